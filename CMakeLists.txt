@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.20)
+project(lhmp VERSION 0.1.0 DESCRIPTION "Long-term human motion prediction on maps of dynamics"
+        LANGUAGES CXX)
+
+option(LHMP_BUILD_TESTS "Build the tests" ON)
+option(LHMP_BUILD_APPS "Build the command-line apps" ON)
+option(LHMP_BUILD_BENCHMARKS "Build the benchmarks under bench/" ON)
+option(LHMP_BUILD_EXAMPLES "Build the examples" ON)
+option(LHMP_NATIVE "Optimise for the build machine's CPU (-march=native); off for portable builds" ON)
+option(LHMP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+# Release by default for a plain configure; never override an explicit choice.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(CompilerOptions)
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+add_subdirectory(mod)
+add_subdirectory(predictor)
+add_subdirectory(planner)
+if(LHMP_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(LHMP_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(LHMP_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+if(LHMP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+include(LhmpInstall)

@@ -1,0 +1,13 @@
+#pragma once
+// Each `lhmp` subcommand lives in its own file and registers itself here. A command adds its
+// options to the CLI11 subcommand and sets its callback; errors are thrown as lhmp::Error.
+
+#include <CLI/CLI.hpp>
+
+namespace lhmp::app {
+
+void addEvalNllCommand(CLI::App& app);
+void addCompareNllCommand(CLI::App& app);
+void addConvertCommand(CLI::App& app);
+
+}  // namespace lhmp::app

@@ -1,0 +1,67 @@
+#include "CommonOptions.hpp"
+
+#include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/Error.hpp"
+
+namespace lhmp::app {
+
+void MapArgs::add(CLI::App& cmd, bool required) {
+  auto* o = cmd.add_option(
+      "--map", path, "Map file: our format, a published CLiFF-map, a model or a YAML manifest");
+  if (required) o->required();
+  cmd.add_option(
+      "--map-format", format, "Map file format (default: detect). Known: " + [] {
+        std::string s;
+        for (const auto& n : io::mapFormatNames()) s += (s.empty() ? "" : ", ") + n;
+        return s;
+      }());
+  cmd.add_option("--radius", radius_m, "Lookup radius of discrete maps [m] (default 1.0)");
+}
+
+std::shared_ptr<const MapOfDynamics> MapArgs::load() const {
+  io::MapLoadOptions opt;
+  opt.radius_m = radius_m;
+  return io::loadMap(path, format, opt);
+}
+
+void DataArgs::add(CLI::App& cmd, bool required) {
+  auto* o = cmd.add_option("--data", files, "Recording files (plain or .gz)");
+  if (required) o->required();
+  cmd.add_option("--data-format", format, "atc (default) | sgan | csv");
+  cmd.add_option("--persons", persons, "all (default) | train | test: held-out split by person id");
+  cmd.add_option("--person-modulus", person_modulus,
+                 "test = persons whose id is divisible by this (default 10)");
+  cmd.add_option("--bounds", bounds, "Keep samples inside XMIN XMAX YMIN YMAX [m], edges included")
+      ->expected(4);
+  cmd.add_option("--sgan-frame-step", sgan_frame_step, "sgan: frame ids per annotation step (10)");
+  cmd.add_option("--sgan-seconds-per-frame", sgan_seconds_per_frame,
+                 "sgan: seconds per frame id (0.04, so one step is 0.4 s)");
+}
+
+io::DataOptions DataArgs::options() const {
+  io::DataOptions o;
+  o.format = io::parseDataFormat(format);
+  o.persons = io::parsePersonSelection(persons);
+  o.person_modulus = person_modulus;
+  if (!bounds.empty()) {
+    if (bounds.size() != 4) throw InvalidArgument("--bounds takes 4 values: XMIN XMAX YMIN YMAX");
+    o.bounds = Bounds{bounds[0], bounds[1], bounds[2], bounds[3]};
+  }
+  o.sgan_frame_step = sgan_frame_step;
+  o.sgan_seconds_per_frame = sgan_seconds_per_frame;
+  o.validate();
+  return o;
+}
+
+Dataset DataArgs::load() const { return io::loadDataset(files, options()); }
+
+void RunArgs::add(CLI::App& cmd) {
+  cmd.add_option("--seed", seed, "Random seed (default 42)");
+  cmd.add_option("--threads", threads, "Worker threads (default 0 = all cores)");
+}
+
+void writeJson(const std::string& path, const std::string& json_text) {
+  io::writeFileAtomically(path, json_text + "\n");
+}
+
+}  // namespace lhmp::app

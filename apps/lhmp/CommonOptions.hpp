@@ -1,0 +1,50 @@
+#pragma once
+// Options that mean the same in every subcommand (issue #2): --map/--map-format, the data options
+// (--data, --data-format, --persons, --person-modulus, --bounds), --occupancy, --seed, --threads.
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lhmp/io/DataReaders.hpp"
+#include "lhmp/io/MapIO.hpp"
+#include "lhmp/mod/MapOfDynamics.hpp"
+
+namespace lhmp::app {
+
+struct MapArgs {
+  std::string path;
+  std::string format;  // "" = detect
+  double radius_m = 1.0;
+  /// Adds --map (required if `required`), --map-format and --radius.
+  void add(CLI::App& cmd, bool required = true);
+  std::shared_ptr<const MapOfDynamics> load() const;
+};
+
+struct DataArgs {
+  std::vector<std::string> files;
+  std::string format = "atc";
+  std::string persons = "all";
+  int person_modulus = 10;
+  std::vector<double> bounds;  // empty or 4 values: xmin xmax ymin ymax
+  int sgan_frame_step = 10;
+  double sgan_seconds_per_frame = 0.04;
+  /// Adds --data (required if `required`), --data-format, --persons, --person-modulus, --bounds,
+  /// --sgan-frame-step, --sgan-seconds-per-frame.
+  void add(CLI::App& cmd, bool required = true);
+  io::DataOptions options() const;
+  Dataset load() const;
+};
+
+struct RunArgs {
+  std::uint64_t seed = 42;
+  int threads = 0;  // 0 = all cores
+  void add(CLI::App& cmd);
+};
+
+/// Writes a JSON text atomically; the folder must exist.
+void writeJson(const std::string& path, const std::string& json_text);
+
+}  // namespace lhmp::app

@@ -1,0 +1,29 @@
+// lhmp: one command-line tool with subcommands. Every failure prints one clear message and exits
+// non-zero.
+
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "Commands.hpp"
+#include "lhmp/mod/Error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"lhmp — long-term human motion prediction on maps of dynamics"};
+  app.require_subcommand(1);
+  lhmp::app::addEvalNllCommand(app);
+  lhmp::app::addCompareNllCommand(app);
+  lhmp::app::addConvertCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const lhmp::Error& e) {
+    std::cerr << "lhmp: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "lhmp: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

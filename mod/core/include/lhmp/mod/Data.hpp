@@ -1,0 +1,53 @@
+#pragma once
+// Recordings: velocity samples and per-person trajectories, in the code's conventions (DESIGN §2):
+// metres in the map frame, speed [m/s] ≥ 0, heading [rad] in [0, 2π), time [s] in the data's base.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace lhmp {
+
+/// One observed velocity of one person.
+struct VelocitySample {
+  double t_s = 0.0;
+  std::int64_t person_id = 0;
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double speed_mps = 0.0;
+  double heading_rad = 0.0;
+};
+
+/// One point of a trajectory.
+struct TrajectoryPoint {
+  double t_s = 0.0;
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double speed_mps = 0.0;
+  double heading_rad = 0.0;
+};
+
+/// All points of one person, sorted by time.
+struct Trajectory {
+  std::int64_t person_id = 0;
+  std::vector<TrajectoryPoint> points;
+};
+
+/// Axis-aligned box [m]; contains() includes the edges.
+struct Bounds {
+  double x_min = 0.0, x_max = 0.0, y_min = 0.0, y_max = 0.0;
+  bool contains(double x, double y) const {
+    return x >= x_min && x <= x_max && y >= y_min && y <= y_max;
+  }
+};
+
+/// A loaded recording: samples in input order (files in the order given, rows in file order) and
+/// trajectories grouped per person (per file for sgan scenes), sorted by time.
+struct Dataset {
+  std::vector<VelocitySample> samples;
+  std::vector<Trajectory> trajectories;
+  std::size_t excluded_by_bounds = 0;   ///< samples dropped by a bounds filter
+  std::size_t excluded_by_persons = 0;  ///< samples dropped by the person selection
+};
+
+}  // namespace lhmp

@@ -1,0 +1,73 @@
+#pragma once
+// The one interface every map of dynamics implements (DESIGN §1). Non-virtual-interface form: the
+// public methods check their input and call the private virtuals. All const methods are
+// thread-safe: a loaded map may be queried from many threads at once.
+
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "lhmp/mod/Mixture.hpp"
+
+namespace lhmp {
+
+/// The random generator used across the project. Always passed in by the caller.
+using Rng = std::mt19937_64;
+
+/// A query point: position [m] in the map frame and time [s] in the data's time base.
+struct QueryPoint {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double t_s = 0.0;
+};
+
+class MapOfDynamics {
+ public:
+  virtual ~MapOfDynamics() = default;
+
+  /// The velocity distribution at (x, y, t), or std::nullopt where the map has no information
+  /// (for a discrete map: no valid location within its lookup radius). Throws InvalidArgument if
+  /// x, y or t is not finite. Backends whose density is not a mixture (STeF) return std::nullopt
+  /// everywhere; use logLikelihood() and sample() for them.
+  std::optional<Mixture> query(double x_m, double y_m, double t_s) const;
+
+  /// query() for many points; out[i] answers points[i]. Same contract as query().
+  std::vector<std::optional<Mixture>> queryBatch(const std::vector<QueryPoint>& points) const;
+
+  /// log max(p(v | x, y, t), 1e−12) (DESIGN §7), or std::nullopt where the map has no information.
+  std::optional<double> logLikelihood(double x_m, double y_m, double t_s, const Velocity& v) const;
+
+  /// Draws one velocity from the map at (x, y, t) with the caller's generator, or std::nullopt
+  /// where the map has no information. For heading-only backends (STeF) the speed is NaN: callers
+  /// keep their own speed.
+  std::optional<Velocity> sample(double x_m, double y_m, double t_s, Rng& rng) const;
+
+  /// Observed-motion intensity at (x, y, t) (CLiFF's motion ratio p), or std::nullopt where the map
+  /// has none (the backend does not model it, or no information there).
+  std::optional<double> intensity(double x_m, double y_m, double t_s) const;
+
+  /// True if the backend answers query() with mixtures (NeMo, CLiFF, online CLiFF); false for
+  /// heading-only backends.
+  virtual bool hasMixtures() const { return true; }
+
+  /// True if t falls in a time the map was built for; a time-indexed sequence returns false for a
+  /// time it answers with the map of the nearest interval instead. Static maps cover every time.
+  virtual bool coversTime(double /*t_s*/) const { return true; }
+
+  /// The backend's type name as used in configs and the registry (e.g. "discrete", "sequence").
+  virtual std::string typeName() const = 0;
+
+ private:
+  virtual std::optional<Mixture> doQuery(double x_m, double y_m, double t_s) const = 0;
+  virtual std::vector<std::optional<Mixture>> doQueryBatch(
+      const std::vector<QueryPoint>& points) const;
+  virtual std::optional<double> doLogLikelihood(double x_m, double y_m, double t_s,
+                                                const Velocity& v) const;
+  virtual std::optional<Velocity> doSample(double x_m, double y_m, double t_s, Rng& rng) const;
+  virtual std::optional<double> doIntensity(double /*x_m*/, double /*y_m*/, double /*t_s*/) const {
+    return std::nullopt;
+  }
+};
+
+}  // namespace lhmp

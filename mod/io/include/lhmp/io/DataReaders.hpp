@@ -1,0 +1,47 @@
+#pragma once
+// Readers of pedestrian recordings (DESIGN §10). Every reader fails on malformed input with a
+// ParseError naming the file, the line and the field.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lhmp/mod/Data.hpp"
+
+namespace lhmp::io {
+
+enum class DataFormat {
+  kAtc,   ///< `t, person_id, x, y, speed, heading` CSV, no header, plain or gzip (ATC 1 Hz files)
+  kSgan,  ///< ETH/UCY sgan `frame ped x y`, tab/space separated; velocities by finite differences
+  kCsv,   ///< generic CSV with a header naming columns (docs/formats.md)
+};
+
+/// Parses "atc" | "sgan" | "csv". Throws InvalidArgument listing the known names.
+DataFormat parseDataFormat(const std::string& name);
+std::string toString(DataFormat f);
+
+enum class PersonSelection { kAll, kTrain, kTest };
+PersonSelection parsePersonSelection(const std::string& name);
+
+struct DataOptions {
+  DataFormat format = DataFormat::kAtc;
+  /// Held-out split (DESIGN §10): kTest keeps persons whose id is divisible by person_modulus,
+  /// kTrain the others.
+  PersonSelection persons = PersonSelection::kAll;
+  int person_modulus = 10;
+  /// Keep only samples inside these bounds (edges included); trajectories are not cut.
+  std::optional<Bounds> bounds;
+  /// sgan: frame ids step by this much per annotation step (10 at 2.5 fps).
+  int sgan_frame_step = 10;
+  /// sgan: seconds per frame id (0.04 s, so one step of 10 frames is 0.4 s).
+  double sgan_seconds_per_frame = 0.04;
+  void validate() const;
+};
+
+/// Reads and concatenates the files (in order), then applies the person selection and bounds.
+Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& options);
+
+/// True if the person id belongs to the selection.
+bool selectPerson(std::int64_t person_id, PersonSelection sel, int modulus);
+
+}  // namespace lhmp::io

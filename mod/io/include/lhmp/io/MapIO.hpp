@@ -1,0 +1,65 @@
+#pragma once
+// Reading and writing maps of dynamics: our own formats, the published CLiFF-map formats and YAML
+// manifests of time-indexed sequences (docs/formats.md). Backends in other targets (NeMo, STeF)
+// add their formats to the registry with registerMapFormat().
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lhmp/mod/DiscreteMap.hpp"
+#include "lhmp/mod/MapOfDynamics.hpp"
+
+namespace lhmp::io {
+
+/// Options that apply when a map is loaded.
+struct MapLoadOptions {
+  double radius_m = 1.0;  ///< lookup radius of discrete maps (DESIGN §7)
+};
+
+/// A map file format: a name (the --map-format value), a sniffing test used when no format is
+/// given, and a loader.
+struct MapFormat {
+  std::string name;
+  std::string description;
+  /// Given the path and the file's first bytes (up to 4 KiB), true if this format should read it.
+  std::function<bool(const std::string& path, const std::string& head)> detect;
+  std::function<std::shared_ptr<const MapOfDynamics>(const std::string& path,
+                                                     const MapLoadOptions& options)>
+      load;
+};
+
+/// Adds a format to the global registry. Throws InvalidArgument on a duplicate name. Thread-safe.
+void registerMapFormat(MapFormat format);
+/// Names of the registered formats.
+std::vector<std::string> mapFormatNames();
+
+/// Loads a map. format "" (or "auto") sniffs the file; otherwise the named format is used.
+/// Throws IoError / ParseError naming the file, InvalidArgument for an unknown format.
+std::shared_ptr<const MapOfDynamics> loadMap(const std::string& path, const std::string& format = "",
+                                             const MapLoadOptions& options = {});
+
+// --- Discrete maps (CLiFF-maps) --------------------------------------------------------------
+
+/// Published CLiFF-map files; readers keep every row as read (DESIGN §10).
+std::vector<MapLocation> readCliffMatlabCsv(const std::string& path);  ///< 11 columns, (θ, ρ)
+std::vector<MapLocation> readCliffPythonCsv(const std::string& path);  ///< 10 columns, (ρ, θ)
+std::vector<MapLocation> readCliffXml(const std::string& path);        ///< Matlab SaveXML
+/// Our own discrete format (`lhmp-discrete-map`, docs/formats.md).
+std::vector<MapLocation> readLhmpDiscrete(const std::string& path);
+
+/// Writers; each writes atomically (temp file + rename). The published writers emit exactly the
+/// columns the readers take, so a round trip keeps every number.
+void writeCliffMatlabCsv(const std::string& path, const std::vector<MapLocation>& locations);
+void writeCliffPythonCsv(const std::string& path, const std::vector<MapLocation>& locations);
+void writeCliffXml(const std::string& path, const std::vector<MapLocation>& locations);
+void writeLhmpDiscrete(const std::string& path, const std::vector<MapLocation>& locations);
+
+/// Reads a discrete map in one of the four formats above ("lhmp-discrete", "cliff-matlab-csv",
+/// "cliff-python-csv", "cliff-xml").
+std::vector<MapLocation> readDiscreteLocations(const std::string& path, const std::string& format);
+void writeDiscreteLocations(const std::string& path, const std::string& format,
+                            const std::vector<MapLocation>& locations);
+
+}  // namespace lhmp::io

@@ -1,0 +1,60 @@
+#pragma once
+// Line-oriented reading of plain or gzip-compressed text, number parsing with file:line:field
+// errors, and atomic writes.
+
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace lhmp::io {
+
+/// Reads a text file line by line; gzip files (by magic bytes) are decompressed on the fly.
+class LineReader {
+ public:
+  /// Throws IoError if the file cannot be opened.
+  explicit LineReader(const std::string& path);
+  ~LineReader();
+  LineReader(const LineReader&) = delete;
+  LineReader& operator=(const LineReader&) = delete;
+
+  /// Next line without its line terminator ("\n" or "\r\n"); false at end of file.
+  bool next(std::string& line);
+  /// 1-based number of the line last returned.
+  std::size_t lineNumber() const { return line_no_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  bool fill();
+  std::string path_;
+  void* gz_ = nullptr;  // gzFile
+  std::vector<char> buf_;
+  std::size_t pos_ = 0, end_ = 0;
+  bool eof_ = false;
+  std::size_t line_no_ = 0;
+};
+
+/// Reads a whole (plain or gzip) file into memory. Throws IoError.
+std::string readWholeFile(const std::string& path);
+
+/// Splits on any of the delimiter characters; consecutive whitespace delimiters are merged when
+/// merge_whitespace is true. Fields are trimmed of surrounding spaces.
+std::vector<std::string_view> splitFields(std::string_view line, std::string_view delimiters,
+                                          bool merge_whitespace = false);
+
+/// Parses a finite double; throws ParseError "file:line: field N (name): ..." otherwise.
+double parseFiniteDouble(std::string_view text, const std::string& path, std::size_t line,
+                         std::size_t field, const char* name);
+
+/// Formats a double with the shortest text that reads back to the same value.
+std::string formatDouble(double v);
+
+/// Writes the content to path atomically: a temporary file in the same folder, flushed and renamed
+/// over the destination. Throws IoError; the destination is untouched on failure.
+void writeFileAtomically(const std::string& path, const std::string& content);
+
+/// "file:line: " prefix for messages.
+std::string where(const std::string& path, std::size_t line);
+
+}  // namespace lhmp::io

@@ -1,0 +1,1 @@
+# planner: see issues
