@@ -1,1 +1,12 @@
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
 
+add_executable(lhmp
+  lhmp/main.cpp
+  lhmp/CommonOptions.cpp
+  lhmp/EvalNllCommand.cpp
+  lhmp/CompareNllCommand.cpp
+  lhmp/ConvertCommand.cpp)
+lhmp_target_options(lhmp)
+target_link_libraries(lhmp PRIVATE lhmp::mod lhmp::io lhmp::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
+install(TARGETS lhmp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,1 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# lhmp_add_test(NAME SOURCES a.cpp b.cpp LIBS lhmp::mod ...)
+# One GoogleTest executable; its tests are registered with CTest one by one.
+function(lhmp_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  lhmp_target_options(${name})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    LHMP_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    LHMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    LHMP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+    LHMP_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+lhmp_add_test(test_mod_core
+  SOURCES mod/MixtureTest.cpp mod/DiscreteMapTest.cpp mod/MapSequenceTest.cpp mod/RegistryTest.cpp
+  LIBS lhmp::mod)
