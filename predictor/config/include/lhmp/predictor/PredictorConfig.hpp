@@ -1,0 +1,31 @@
+#pragma once
+// YAML configuration of `lhmp predict` (docs/predictor.md): two sections, `predictor` (the
+// PredictorOptions fields) and `evaluation` (the EvaluationOptions fields). Every key is optional
+// and defaults to the struct's in-class value; unknown keys are errors.
+
+#include <string>
+
+#include "lhmp/predictor/Evaluation.hpp"
+#include "lhmp/predictor/Predictor.hpp"
+
+namespace lhmp::predictor {
+
+struct PredictConfig {
+  PredictorOptions predictor;
+  EvaluationOptions evaluation;
+  /// Validates both sections (and the horizons against the predictor).
+  void validate() const;
+};
+
+/// Parses YAML text; `source` names the file in messages. Throws ParseError on malformed YAML or
+/// a value of the wrong type (naming source, line, key), InvalidArgument on an unknown key or a
+/// value breaking a rule.
+PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string& source);
+
+/// Reads and parses a config file. Throws IoError if it cannot be read.
+PredictConfig loadPredictConfig(const std::string& path);
+
+/// The effective config as YAML that parsePredictConfig reads back to the same values.
+std::string toYaml(const PredictConfig& config);
+
+}  // namespace lhmp::predictor

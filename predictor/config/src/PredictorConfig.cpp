@@ -1,0 +1,154 @@
+#include "lhmp/predictor/PredictorConfig.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "lhmp/mod/Error.hpp"
+
+namespace lhmp::predictor {
+namespace {
+
+std::string at(const std::string& source, const YAML::Node& n) {
+  const auto m = n.Mark();
+  if (m.is_null()) return source + ": ";
+  return source + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": ";
+}
+
+template <class T>
+void read(const YAML::Node& section, const std::string& name, const std::string& path,
+          const std::string& source, T& out) {
+  const YAML::Node n = section[name];
+  if (!n) return;
+  try {
+    out = n.as<T>();
+  } catch (const YAML::Exception&) {
+    throw ParseError(at(source, n) + path + "." + name + " = '" +
+                     (n.IsScalar() ? n.Scalar() : std::string("<not a scalar>")) +
+                     "' has the wrong type");
+  }
+}
+
+void checkKeys(const YAML::Node& section, const std::string& path, const std::string& source,
+               const std::set<std::string>& known) {
+  if (!section.IsMap()) throw ParseError(at(source, section) + "'" + path + "' must be a mapping");
+  for (const auto& kv : section) {
+    const auto key = kv.first.as<std::string>();
+    if (!known.count(key)) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw InvalidArgument(at(source, kv.first) + "unknown key '" + path + "." + key +
+                            "'; known: " + list);
+    }
+  }
+}
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+void PredictConfig::validate() const {
+  predictor.validate();
+  evaluation.validate(predictor);
+}
+
+PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ParseError(source + ":" + std::to_string(e.mark.line + 1) + ":" +
+                     std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+  PredictConfig cfg;
+  if (root.IsNull()) {
+    cfg.validate();
+    return cfg;
+  }
+  checkKeys(root, "<root>", source, {"predictor", "evaluation"});
+  if (const auto p = root["predictor"]) {
+    checkKeys(p, "predictor", source,
+              {"dt_s", "horizon_s", "num_rollouts", "beta", "velocity_sigma_steps",
+               "speed_blending", "no_information", "location_choice", "search_radius_m",
+               "sqrt_radius", "max_occupancy_redraws"});
+    auto& o = cfg.predictor;
+    read(p, "dt_s", "predictor", source, o.dt_s);
+    read(p, "horizon_s", "predictor", source, o.horizon_s);
+    read(p, "num_rollouts", "predictor", source, o.num_rollouts);
+    read(p, "beta", "predictor", source, o.beta);
+    read(p, "velocity_sigma_steps", "predictor", source, o.velocity_sigma_steps);
+    read(p, "speed_blending", "predictor", source, o.speed_blending);
+    read(p, "search_radius_m", "predictor", source, o.search_radius_m);
+    read(p, "sqrt_radius", "predictor", source, o.sqrt_radius);
+    read(p, "max_occupancy_redraws", "predictor", source, o.max_occupancy_redraws);
+    std::string s = toString(o.no_information);
+    read(p, "no_information", "predictor", source, s);
+    try {
+      o.no_information = parseNoInformation(s);
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(at(source, p["no_information"]) + "predictor." + e.what());
+    }
+    s = toString(o.location_choice);
+    read(p, "location_choice", "predictor", source, s);
+    try {
+      o.location_choice = parseLocationChoice(s);
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(at(source, p["location_choice"]) + "predictor." + e.what());
+    }
+  }
+  if (const auto e = root["evaluation"]) {
+    checkKeys(e, "evaluation", source, {"observe_points", "horizons_s", "horizon_tolerance_s"});
+    auto& o = cfg.evaluation;
+    read(e, "observe_points", "evaluation", source, o.observe_points);
+    read(e, "horizons_s", "evaluation", source, o.horizons_s);
+    read(e, "horizon_tolerance_s", "evaluation", source, o.horizon_tolerance_s);
+  }
+  try {
+    cfg.validate();
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(source + ": " + e.what());
+  }
+  return cfg;
+}
+
+PredictConfig loadPredictConfig(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError("cannot read config '" + path + "'");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parsePredictConfig(ss.str(), path);
+}
+
+std::string toYaml(const PredictConfig& c) {
+  const auto& p = c.predictor;
+  const auto& e = c.evaluation;
+  std::ostringstream os;
+  os << "predictor:\n"
+     << "  dt_s: " << fmt(p.dt_s) << "\n"
+     << "  horizon_s: " << fmt(p.horizon_s) << "\n"
+     << "  num_rollouts: " << p.num_rollouts << "\n"
+     << "  beta: " << fmt(p.beta) << "\n"
+     << "  velocity_sigma_steps: " << fmt(p.velocity_sigma_steps) << "\n"
+     << "  speed_blending: " << (p.speed_blending ? "true" : "false") << "\n"
+     << "  no_information: " << toString(p.no_information) << "\n"
+     << "  location_choice: " << toString(p.location_choice) << "\n"
+     << "  search_radius_m: " << fmt(p.search_radius_m) << "\n"
+     << "  sqrt_radius: " << (p.sqrt_radius ? "true" : "false") << "\n"
+     << "  max_occupancy_redraws: " << p.max_occupancy_redraws << "\n"
+     << "evaluation:\n"
+     << "  observe_points: " << e.observe_points << "\n"
+     << "  horizons_s: [";
+  for (std::size_t i = 0; i < e.horizons_s.size(); ++i) os << (i ? ", " : "") << fmt(e.horizons_s[i]);
+  os << "]\n"
+     << "  horizon_tolerance_s: " << fmt(e.horizon_tolerance_s) << "\n";
+  return os.str();
+}
+
+}  // namespace lhmp::predictor

@@ -1,0 +1,108 @@
+#pragma once
+// ADE/FDE evaluation of long-term predictions (DESIGN §8 step 4): observe the first points of a
+// trajectory, predict the rest, score per horizon against the ground truth interpolated linearly
+// in time at the predicted timestamps.
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "lhmp/mod/Data.hpp"
+#include "lhmp/predictor/Predictor.hpp"
+
+namespace lhmp::predictor {
+
+struct EvaluationOptions {
+  /// Positions in the observed part; the prediction starts from the last of them.
+  int observe_points = 4;
+  /// Horizons [s] scored; each must be a whole number of predictor steps and ≤ its horizon.
+  std::vector<double> horizons_s = {10.0, 20.0, 30.0, 40.0, 50.0, 60.0};
+  /// A trajectory covers a horizon H if its last point is at or after t0 + H − tolerance; the
+  /// ground truth in that last sliver is its last position. Absorbs the timestamp jitter of 1 Hz data.
+  double horizon_tolerance_s = 0.1;
+  /// Throws InvalidArgument naming the field; checks the horizons against the predictor's options.
+  void validate(const PredictorOptions& predictor) const;
+};
+
+/// Ground-truth position at time t by linear interpolation between the bracketing points (sorted
+/// by time). Times within `tolerance_s` outside [t_first, t_last] take the end position; farther
+/// out: std::nullopt. Duplicate timestamps take the later point.
+std::optional<Eigen::Vector2d> interpolatePosition(const std::vector<TrajectoryPoint>& points,
+                                                   double t_s, double tolerance_s = 0.0);
+
+/// Errors of one rollout at one horizon: ADE = mean over steps 1..n of ‖p_i − g(t_i)‖, FDE = the
+/// step-n distance. A rollout with fewer than n points (stopped) holds its last position (or the
+/// start) for the remaining steps.
+struct Displacement {
+  double ade_m = 0.0;
+  double fde_m = 0.0;
+};
+
+/// Mean floored log-density over the rollout's sampled steps among its first n points; −∞ if none.
+double meanLogDensity(const Rollout& rollout, int n);
+
+/// Index of the most likely rollout for the first n steps: the largest meanLogDensity, ties and
+/// all-−∞ to the lowest index. Requires a non-empty prediction.
+std::size_t mostLikelyRollout(const Prediction& prediction, int n);
+
+/// Scores of one trajectory at one horizon.
+struct HorizonScore {
+  bool covered = false;           ///< ground truth reaches this horizon
+  std::size_t most_likely = 0;    ///< rollout chosen for this horizon
+  Displacement most_likely_error; ///< of that rollout
+  double ade_min_k_m = 0.0;       ///< min over rollouts of ADE
+  double fde_min_k_m = 0.0;       ///< min over rollouts of FDE (minimised separately)
+};
+
+/// Everything about one evaluated trajectory.
+struct TrajectoryResult {
+  std::size_t trajectory_index = 0;  ///< index into the evaluated trajectory list
+  std::int64_t person_id = 0;
+  StartState start;
+  std::vector<HorizonScore> horizons;  ///< one per EvaluationOptions::horizons_s
+  std::size_t rollouts = 0;          ///< rollouts of the prediction
+  std::size_t rollout_points = 0;    ///< points over all its rollouts
+  std::size_t stopped_rollouts = 0;  ///< rollouts that ended early (no MoD information)
+  std::optional<Prediction> prediction;  ///< kept only when asked for
+};
+
+/// Scores one prediction against a trajectory whose observed part ends at point observe_points − 1.
+TrajectoryResult scorePrediction(const Prediction& prediction, const Trajectory& trajectory,
+                                 const EvaluationOptions& options, double dt_s);
+
+/// Aggregates over trajectories at one horizon (population std, like numpy's default).
+struct HorizonMetrics {
+  double horizon_s = 0.0;
+  std::size_t n = 0;  ///< trajectories covering this horizon
+  double ade_mean = 0.0, ade_std = 0.0, fde_mean = 0.0, fde_std = 0.0;  ///< most-likely rollout
+  double ade_min_k = 0.0, ade_min_k_std = 0.0, fde_min_k = 0.0, fde_min_k_std = 0.0;
+};
+
+struct EvaluationRun {
+  std::vector<TrajectoryResult> trajectories;  ///< evaluated ones, in input order
+  std::vector<HorizonMetrics> horizons;
+  std::size_t input_trajectories = 0;
+  std::size_t skipped_short = 0;  ///< fewer than observe_points + 1 points
+  std::size_t rollouts = 0;
+  std::size_t rollout_points = 0;  ///< points produced over all rollouts
+  std::size_t stopped_rollouts = 0;
+  double seconds = 0.0;  ///< wall time of the prediction loop
+};
+
+/// Called with (done, total) from one thread at a time, at most about every 1 % of the work.
+using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
+
+/// Predicts and scores every trajectory long enough to observe. Trajectory i uses its own
+/// generator seeded with trajectorySeed(seed, i), so results depend on the seed only, not on the
+/// thread count. threads: as lhmp::resolveThreads. keep_predictions stores every Prediction.
+EvaluationRun evaluatePredictor(const Predictor& predictor,
+                                const std::vector<Trajectory>& trajectories,
+                                const EvaluationOptions& options, std::uint64_t seed, int threads,
+                                bool keep_predictions = false, const ProgressFn& progress = {});
+
+/// Aggregates per-trajectory results into per-horizon metrics.
+std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& results,
+                                      const std::vector<double>& horizons_s);
+
+}  // namespace lhmp::predictor

@@ -1,0 +1,160 @@
+#pragma once
+// Long-term motion prediction by sampling a map of dynamics (CLiFF-LHMP style, DESIGN §8), and the
+// constant-velocity floor. Both predictors are const and thread-safe; the generator is passed in.
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lhmp/mod/Data.hpp"
+#include "lhmp/mod/DiscreteMap.hpp"
+#include "lhmp/mod/MapOfDynamics.hpp"
+
+namespace lhmp::predictor {
+
+/// Occupancy test used while rolling out: true if (x, y) [m] is free space. An empty function means
+/// "everything is free".
+using FreeSpaceFn = std::function<bool(double x_m, double y_m)>;
+
+/// What a rollout does at a step where the MoD has no information (DESIGN §8 step 2).
+enum class NoInformation {
+  kStop,                ///< the rollout ends there (published CLiFF-LHMP behaviour)
+  kConstantVelocity,    ///< it continues with its current speed and heading
+};
+
+/// Which location of a discrete map answers a query during a rollout.
+enum class LocationChoice {
+  kNearest,             ///< the nearest valid location within the radius (the lookup used elsewhere)
+  kLargestMotionRatio,  ///< the valid location with the largest motion ratio p within the radius
+                        ///< (published CLiFF-LHMP); ties go to the earlier location
+};
+
+NoInformation parseNoInformation(const std::string& name);        ///< "stop" | "constant_velocity"
+std::string toString(NoInformation v);
+LocationChoice parseLocationChoice(const std::string& name);      ///< "nearest" | "largest_motion_ratio"
+std::string toString(LocationChoice v);
+
+/// Options of the rollouts. Every default lives here; configs override them.
+struct PredictorOptions {
+  double dt_s = 1.0;                  ///< integration step Δt [s]
+  double horizon_s = 60.0;            ///< predict this far ahead [s]; ceil(horizon/dt − 1e−9) steps
+  int num_rollouts = 5;               ///< k
+  double beta = 1.0;                  ///< heading blending λ = exp(−β Δθ²)
+  double velocity_sigma_steps = 1.5;  ///< Gaussian weights over the observed window [steps]
+  bool speed_blending = false;        ///< false: keep the observed speed (published method); true:
+                                      ///< ρ_new = λ ρ_s + (1 − λ) ρ_c with the same λ
+  NoInformation no_information = NoInformation::kStop;
+  LocationChoice location_choice = LocationChoice::kNearest;
+  /// Search radius r_s [m] of the discrete lookup when location_choice is kLargestMotionRatio or
+  /// sqrt_radius is set; otherwise the map's own lookup (its radius) answers.
+  double search_radius_m = 1.0;
+  /// Reproduce the published slip (a squared distance compared with r_s): search within √r_s.
+  bool sqrt_radius = false;
+  /// With an occupancy test: how often a step that would end in an obstacle is redrawn before the
+  /// rollout keeps its heading and stays in place for that step.
+  int max_occupancy_redraws = 10;
+  /// Throws InvalidArgument naming the field, its value and the rule.
+  void validate() const;
+  /// Number of integration steps.
+  int numSteps() const;
+};
+
+/// The state a prediction starts from: last observed position and time, current velocity.
+struct StartState {
+  double t_s = 0.0;
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double speed_mps = 0.0;
+  double heading_rad = 0.0;  ///< [0, 2π)
+};
+
+/// Current velocity of an observed window (DESIGN §8 step 1): Gaussian weights w_i = exp(−d_i² /
+/// (2σ²)) with d_i = (n − 1 − i) steps from the most recent point; speed = weighted mean of the
+/// points' speeds, heading = weighted circular mean of their headings. Position and time are those
+/// of the last point. Throws InvalidArgument on an empty window or σ ≤ 0.
+StartState estimateStartState(const std::vector<TrajectoryPoint>& observed, double sigma_steps);
+
+/// One rolled-out trajectory. points[i] is the position at start.t_s + (i + 1)·dt; a rollout that
+/// stopped early (NoInformation::kStop) has fewer points than the predictor's step count.
+struct Rollout {
+  struct Point {
+    double t_s = 0.0;
+    double x_m = 0.0;
+    double y_m = 0.0;
+    /// Floored MoD log-density of the velocity sampled for the step that led here (the sampled
+    /// (ρ, θ), before blending); NaN if the step drew no sample (constant-velocity continuation or
+    /// a step blocked by an obstacle after all redraws).
+    double log_density = std::numeric_limits<double>::quiet_NaN();
+  };
+  std::vector<Point> points;
+  bool stopped = false;  ///< true if it ended early because the MoD had no information
+};
+
+/// All rollouts of one prediction.
+struct Prediction {
+  StartState start;
+  std::vector<Rollout> rollouts;
+};
+
+/// Interface shared by the MoD-sampling predictor and the constant-velocity floor.
+class Predictor {
+ public:
+  virtual ~Predictor() = default;
+  /// Predicts from a start state with the caller's generator.
+  virtual Prediction predict(const StartState& start, Rng& rng) const = 0;
+  virtual const PredictorOptions& options() const = 0;
+  virtual std::string name() const = 0;
+};
+
+/// The CLiFF-LHMP-style sampling predictor on any MoD backend (DESIGN §8 steps 2–3). Per step and
+/// rollout: query the MoD at the current (x, y, t), draw a velocity (ρ_s, θ_s), record its floored
+/// log-density, blend θ_new = circular mean of θ_s (weight λ) and θ_c (weight 1 − λ), keep the
+/// current speed (or blend it), move by ρ (cos θ_new, sin θ_new) Δt. Heading-only backends (NaN
+/// sampled speed) keep the current speed; their log-density is evaluated at the current speed.
+class MoDPredictor final : public Predictor {
+ public:
+  /// Throws InvalidArgument on a null map, invalid options, or a discrete-lookup option
+  /// (largest_motion_ratio / sqrt_radius) on a map that is not a DiscreteMap or a MapSequence of
+  /// them.
+  MoDPredictor(std::shared_ptr<const MapOfDynamics> map, PredictorOptions options,
+               FreeSpaceFn is_free = {});
+  Prediction predict(const StartState& start, Rng& rng) const override;
+  const PredictorOptions& options() const override { return options_; }
+  std::string name() const override { return "mod"; }
+
+ private:
+  struct Draw {
+    bool found = false;
+    Velocity v;
+    double log_density = 0.0;
+  };
+  Draw draw(double x_m, double y_m, double t_s, double current_speed, Rng& rng) const;
+  Draw drawDiscrete(const MapOfDynamics& map, double x_m, double y_m, double t_s, Rng& rng) const;
+
+  std::shared_ptr<const MapOfDynamics> map_;
+  PredictorOptions options_;
+  FreeSpaceFn is_free_;
+  bool discrete_lookup_ = false;
+  bool mixtures_ = true;
+};
+
+/// Constant-velocity floor: one rollout moving with the start velocity (no map, no occupancy).
+class ConstantVelocityPredictor final : public Predictor {
+ public:
+  explicit ConstantVelocityPredictor(PredictorOptions options);
+  Prediction predict(const StartState& start, Rng& rng) const override;
+  const PredictorOptions& options() const override { return options_; }
+  std::string name() const override { return "cvm"; }
+
+ private:
+  PredictorOptions options_;
+};
+
+/// The per-trajectory generator seed: a SplitMix64 mix of (seed, index), so that results do not
+/// depend on how trajectories are split over threads.
+std::uint64_t trajectorySeed(std::uint64_t seed, std::uint64_t index);
+
+}  // namespace lhmp::predictor

@@ -1,0 +1,257 @@
+#include "lhmp/predictor/Evaluation.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <string>
+
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Parallel.hpp"
+
+namespace lhmp::predictor {
+namespace {
+
+int horizonSteps(double horizon_s, double dt_s) {
+  return static_cast<int>(std::lround(horizon_s / dt_s));
+}
+
+}  // namespace
+
+void EvaluationOptions::validate(const PredictorOptions& predictor) const {
+  predictor.validate();
+  if (observe_points < 1 || observe_points > 100000)
+    throw InvalidArgument("evaluation.observe_points = " + std::to_string(observe_points) +
+                          "; must be in [1, 100000]");
+  if (!(std::isfinite(horizon_tolerance_s) && horizon_tolerance_s >= 0.0 &&
+        horizon_tolerance_s < predictor.dt_s))
+    throw InvalidArgument("evaluation.horizon_tolerance_s = " + std::to_string(horizon_tolerance_s) +
+                          "; must be finite, ≥ 0 and < predictor.dt_s");
+  if (horizons_s.empty()) throw InvalidArgument("evaluation.horizons_s is empty; give at least one");
+  for (std::size_t i = 0; i < horizons_s.size(); ++i) {
+    const double h = horizons_s[i];
+    const std::string what = "evaluation.horizons_s[" + std::to_string(i) + "] = " + std::to_string(h);
+    if (!(std::isfinite(h) && h > 0.0)) throw InvalidArgument(what + "; must be finite and > 0");
+    const int n = horizonSteps(h, predictor.dt_s);
+    if (n < 1 || std::abs(n * predictor.dt_s - h) > 1e-6 * std::max(1.0, h))
+      throw InvalidArgument(what + "; must be a whole number of predictor.dt_s = " +
+                            std::to_string(predictor.dt_s));
+    if (n > predictor.numSteps())
+      throw InvalidArgument(what + "; must be ≤ predictor.horizon_s = " +
+                            std::to_string(predictor.horizon_s));
+    if (i > 0 && !(h > horizons_s[i - 1]))
+      throw InvalidArgument(what + "; horizons must increase");
+  }
+}
+
+std::optional<Eigen::Vector2d> interpolatePosition(const std::vector<TrajectoryPoint>& points,
+                                                   double t_s, double tolerance_s) {
+  if (points.empty() || !std::isfinite(t_s)) return std::nullopt;
+  const auto& first = points.front();
+  const auto& last = points.back();
+  if (t_s < first.t_s) {
+    if (t_s >= first.t_s - tolerance_s) return Eigen::Vector2d(first.x_m, first.y_m);
+    return std::nullopt;
+  }
+  if (t_s >= last.t_s) {
+    if (t_s <= last.t_s + tolerance_s) return Eigen::Vector2d(last.x_m, last.y_m);
+    return std::nullopt;
+  }
+  // First point strictly after t; its predecessor is at or before t.
+  const auto it = std::upper_bound(points.begin(), points.end(), t_s,
+                                   [](double t, const TrajectoryPoint& p) { return t < p.t_s; });
+  const auto& b = *it;
+  const auto& a = *(it - 1);
+  const double span = b.t_s - a.t_s;
+  const double u = span > 0.0 ? (t_s - a.t_s) / span : 1.0;
+  return Eigen::Vector2d(a.x_m + u * (b.x_m - a.x_m), a.y_m + u * (b.y_m - a.y_m));
+}
+
+double meanLogDensity(const Rollout& rollout, int n) {
+  double sum = 0.0;
+  int count = 0;
+  const int m = std::min<int>(n, static_cast<int>(rollout.points.size()));
+  for (int i = 0; i < m; ++i) {
+    const double ld = rollout.points[i].log_density;
+    if (std::isfinite(ld)) {
+      sum += ld;
+      ++count;
+    }
+  }
+  return count == 0 ? -INFINITY : sum / count;
+}
+
+std::size_t mostLikelyRollout(const Prediction& prediction, int n) {
+  if (prediction.rollouts.empty())
+    throw InvalidArgument("mostLikelyRollout: the prediction has no rollout");
+  std::size_t best = 0;
+  double best_ld = meanLogDensity(prediction.rollouts[0], n);
+  for (std::size_t r = 1; r < prediction.rollouts.size(); ++r) {
+    const double ld = meanLogDensity(prediction.rollouts[r], n);
+    if (ld > best_ld) {
+      best_ld = ld;
+      best = r;
+    }
+  }
+  return best;
+}
+
+TrajectoryResult scorePrediction(const Prediction& prediction, const Trajectory& trajectory,
+                                 const EvaluationOptions& options, double dt_s) {
+  TrajectoryResult res;
+  res.person_id = trajectory.person_id;
+  res.start = prediction.start;
+  const auto& pts = trajectory.points;
+  const std::size_t obs = static_cast<std::size_t>(options.observe_points);
+  if (pts.size() < obs + 1)
+    throw InvalidArgument("scorePrediction: trajectory of person " +
+                          std::to_string(trajectory.person_id) + " has " +
+                          std::to_string(pts.size()) + " points; needs observe_points + 1");
+  if (prediction.rollouts.empty())
+    throw InvalidArgument("scorePrediction: the prediction has no rollout");
+  // Ground truth from the last observed point on.
+  const std::vector<TrajectoryPoint> future(pts.begin() + (obs - 1), pts.end());
+  const double t0 = prediction.start.t_s;
+  const double t_end = future.back().t_s;
+  res.rollouts = prediction.rollouts.size();
+  for (const auto& r : prediction.rollouts) {
+    res.stopped_rollouts += r.stopped ? 1 : 0;
+    res.rollout_points += r.points.size();
+  }
+
+  // Ground truth at every predicted timestamp (needed up to the largest covered horizon).
+  const int max_steps = horizonSteps(options.horizons_s.back(), dt_s);
+  std::vector<Eigen::Vector2d> gt;
+  gt.reserve(max_steps);
+  for (int i = 1; i <= max_steps; ++i) {
+    const auto g = interpolatePosition(future, t0 + i * dt_s, options.horizon_tolerance_s);
+    if (!g) break;
+    gt.push_back(*g);
+  }
+
+  const std::size_t k = prediction.rollouts.size();
+  for (const double h : options.horizons_s) {
+    HorizonScore hs;
+    const int n = horizonSteps(h, dt_s);
+    hs.covered = t_end >= t0 + h - options.horizon_tolerance_s && static_cast<int>(gt.size()) >= n;
+    if (hs.covered) {
+      std::vector<Displacement> err(k);
+      for (std::size_t r = 0; r < k; ++r) {
+        const auto& rp = prediction.rollouts[r].points;
+        double sum = 0.0, last = 0.0;
+        Eigen::Vector2d held(prediction.start.x_m, prediction.start.y_m);
+        for (int i = 0; i < n; ++i) {
+          if (i < static_cast<int>(rp.size())) held = Eigen::Vector2d(rp[i].x_m, rp[i].y_m);
+          last = (held - gt[i]).norm();
+          sum += last;
+        }
+        err[r] = {sum / n, last};
+      }
+      hs.most_likely = mostLikelyRollout(prediction, n);
+      hs.most_likely_error = err[hs.most_likely];
+      hs.ade_min_k_m = INFINITY;
+      hs.fde_min_k_m = INFINITY;
+      for (const auto& e : err) {
+        hs.ade_min_k_m = std::min(hs.ade_min_k_m, e.ade_m);
+        hs.fde_min_k_m = std::min(hs.fde_min_k_m, e.fde_m);
+      }
+    }
+    res.horizons.push_back(hs);
+  }
+  return res;
+}
+
+std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& results,
+                                      const std::vector<double>& horizons_s) {
+  std::vector<HorizonMetrics> out;
+  for (std::size_t h = 0; h < horizons_s.size(); ++h) {
+    HorizonMetrics m;
+    m.horizon_s = horizons_s[h];
+    double s[4] = {0, 0, 0, 0}, s2[4] = {0, 0, 0, 0};
+    for (const auto& r : results) {
+      if (h >= r.horizons.size() || !r.horizons[h].covered) continue;
+      const auto& hs = r.horizons[h];
+      const double v[4] = {hs.most_likely_error.ade_m, hs.most_likely_error.fde_m, hs.ade_min_k_m,
+                           hs.fde_min_k_m};
+      for (int j = 0; j < 4; ++j) {
+        s[j] += v[j];
+        s2[j] += v[j] * v[j];
+      }
+      ++m.n;
+    }
+    if (m.n > 0) {
+      double mean[4], sd[4];
+      for (int j = 0; j < 4; ++j) {
+        mean[j] = s[j] / m.n;
+        sd[j] = std::sqrt(std::max(0.0, s2[j] / m.n - mean[j] * mean[j]));
+      }
+      m.ade_mean = mean[0];
+      m.ade_std = sd[0];
+      m.fde_mean = mean[1];
+      m.fde_std = sd[1];
+      m.ade_min_k = mean[2];
+      m.ade_min_k_std = sd[2];
+      m.fde_min_k = mean[3];
+      m.fde_min_k_std = sd[3];
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
+EvaluationRun evaluatePredictor(const Predictor& predictor,
+                                const std::vector<Trajectory>& trajectories,
+                                const EvaluationOptions& options, std::uint64_t seed, int threads,
+                                bool keep_predictions, const ProgressFn& progress) {
+  const auto& popt = predictor.options();
+  options.validate(popt);
+  EvaluationRun run;
+  run.input_trajectories = trajectories.size();
+  const std::size_t obs = static_cast<std::size_t>(options.observe_points);
+  std::vector<std::size_t> usable;
+  for (std::size_t i = 0; i < trajectories.size(); ++i) {
+    if (trajectories[i].points.size() >= obs + 1)
+      usable.push_back(i);
+    else
+      ++run.skipped_short;
+  }
+  run.trajectories.resize(usable.size());
+  std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;
+  const std::size_t every = std::max<std::size_t>(1, usable.size() / 100);
+
+  const auto t_begin = std::chrono::steady_clock::now();
+  parallelChunks(usable.size(), threads, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t u = b; u < e; ++u) {
+      const std::size_t i = usable[u];
+      const auto& traj = trajectories[i];
+      const std::vector<TrajectoryPoint> observed(traj.points.begin(),
+                                                  traj.points.begin() + obs);
+      const StartState start = estimateStartState(observed, popt.velocity_sigma_steps);
+      // Seeded by the position in the input list, so skipping short trajectories or changing the
+      // thread count leaves every other trajectory's draws unchanged.
+      Rng rng(trajectorySeed(seed, i));
+      Prediction pred = predictor.predict(start, rng);
+      TrajectoryResult res = scorePrediction(pred, traj, options, popt.dt_s);
+      res.trajectory_index = i;
+      if (keep_predictions) res.prediction = std::move(pred);
+      run.trajectories[u] = std::move(res);
+      const std::size_t d = ++done;
+      if (progress && (d % every == 0 || d == usable.size())) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(d, usable.size());
+      }
+    }
+  });
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  for (const auto& r : run.trajectories) {
+    run.stopped_rollouts += r.stopped_rollouts;
+    run.rollouts += r.rollouts;
+    run.rollout_points += r.rollout_points;
+  }
+  run.horizons = aggregate(run.trajectories, options.horizons_s);
+  return run;
+}
+
+}  // namespace lhmp::predictor

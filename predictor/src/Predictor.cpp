@@ -1,0 +1,334 @@
+#include "lhmp/predictor/Predictor.hpp"
+
+#include <cmath>
+#include <optional>
+#include <sstream>
+
+#include "lhmp/mod/Angles.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/MapSequence.hpp"
+
+namespace lhmp::predictor {
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+[[noreturn]] void bad(const std::string& field, const std::string& value, const std::string& rule) {
+  throw InvalidArgument("predictor." + field + " = " + value + "; " + rule);
+}
+
+// Walks MapSequence entries down to the map answering time t.
+const MapOfDynamics& leafAt(const MapOfDynamics& map, double t_s) {
+  const MapOfDynamics* m = &map;
+  while (const auto* seq = dynamic_cast<const MapSequence*>(m))
+    m = seq->entries()[seq->resolve(t_s).index].map.get();
+  return *m;
+}
+
+// True if every leaf of the (possibly nested) sequence is a DiscreteMap.
+bool allLeavesDiscrete(const MapOfDynamics& map) {
+  if (const auto* seq = dynamic_cast<const MapSequence*>(&map)) {
+    for (const auto& e : seq->entries())
+      if (!allLeavesDiscrete(*e.map)) return false;
+    return true;
+  }
+  return dynamic_cast<const DiscreteMap*>(&map) != nullptr;
+}
+
+// θ_new: circular weighted mean of θ_s (weight λ) and θ_c (weight 1 − λ) (DESIGN §8 step 2).
+double blendHeading(double theta_s, double theta_c, double lambda) {
+  const double s = lambda * std::sin(theta_s) + (1.0 - lambda) * std::sin(theta_c);
+  const double c = lambda * std::cos(theta_s) + (1.0 - lambda) * std::cos(theta_c);
+  // Exactly opposite headings with λ = ½ have no mean; keep the current heading then.
+  if (s == 0.0 && c == 0.0) return theta_c;
+  return wrapTo2Pi(std::atan2(s, c));
+}
+
+}  // namespace
+
+NoInformation parseNoInformation(const std::string& name) {
+  if (name == "stop") return NoInformation::kStop;
+  if (name == "constant_velocity") return NoInformation::kConstantVelocity;
+  throw InvalidArgument("no_information = '" + name + "'; known: stop, constant_velocity");
+}
+
+std::string toString(NoInformation v) {
+  return v == NoInformation::kStop ? "stop" : "constant_velocity";
+}
+
+LocationChoice parseLocationChoice(const std::string& name) {
+  if (name == "nearest") return LocationChoice::kNearest;
+  if (name == "largest_motion_ratio") return LocationChoice::kLargestMotionRatio;
+  throw InvalidArgument("location_choice = '" + name + "'; known: nearest, largest_motion_ratio");
+}
+
+std::string toString(LocationChoice v) {
+  return v == LocationChoice::kNearest ? "nearest" : "largest_motion_ratio";
+}
+
+void PredictorOptions::validate() const {
+  if (!(std::isfinite(dt_s) && dt_s > 0.0)) bad("dt_s", num(dt_s), "must be finite and > 0");
+  if (!(std::isfinite(horizon_s) && horizon_s > 0.0))
+    bad("horizon_s", num(horizon_s), "must be finite and > 0");
+  if (horizon_s / dt_s > 1e6) bad("horizon_s", num(horizon_s), "must be ≤ 1e6 steps of dt_s");
+  if (num_rollouts < 1 || num_rollouts > 100000)
+    bad("num_rollouts", std::to_string(num_rollouts), "must be in [1, 100000]");
+  if (!(std::isfinite(beta) && beta >= 0.0)) bad("beta", num(beta), "must be finite and ≥ 0");
+  if (!(std::isfinite(velocity_sigma_steps) && velocity_sigma_steps > 0.0))
+    bad("velocity_sigma_steps", num(velocity_sigma_steps), "must be finite and > 0");
+  if (!(std::isfinite(search_radius_m) && search_radius_m > 0.0))
+    bad("search_radius_m", num(search_radius_m), "must be finite and > 0");
+  if (max_occupancy_redraws < 0 || max_occupancy_redraws > 10000)
+    bad("max_occupancy_redraws", std::to_string(max_occupancy_redraws), "must be in [0, 10000]");
+}
+
+int PredictorOptions::numSteps() const {
+  return static_cast<int>(std::ceil(horizon_s / dt_s - 1e-9));
+}
+
+StartState estimateStartState(const std::vector<TrajectoryPoint>& observed, double sigma_steps) {
+  if (observed.empty()) throw InvalidArgument("estimateStartState: the observed window is empty");
+  if (!(std::isfinite(sigma_steps) && sigma_steps > 0.0))
+    throw InvalidArgument("estimateStartState: sigma_steps = " + num(sigma_steps) +
+                          "; must be finite and > 0");
+  const std::size_t n = observed.size();
+  double w_sum = 0.0, speed = 0.0, s = 0.0, c = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = static_cast<double>(n - 1 - i);
+    const double w = std::exp(-d * d / (2.0 * sigma_steps * sigma_steps));
+    const auto& p = observed[i];
+    if (!std::isfinite(p.speed_mps) || !std::isfinite(p.heading_rad))
+      throw InvalidArgument("estimateStartState: observed point " + std::to_string(i) +
+                            " has a non-finite velocity");
+    w_sum += w;
+    speed += w * p.speed_mps;
+    s += w * std::sin(p.heading_rad);
+    c += w * std::cos(p.heading_rad);
+  }
+  StartState st;
+  st.t_s = observed.back().t_s;
+  st.x_m = observed.back().x_m;
+  st.y_m = observed.back().y_m;
+  st.speed_mps = speed / w_sum;
+  st.heading_rad = (s == 0.0 && c == 0.0) ? wrapTo2Pi(observed.back().heading_rad)
+                                          : wrapTo2Pi(std::atan2(s, c));
+  return st;
+}
+
+std::uint64_t trajectorySeed(std::uint64_t seed, std::uint64_t index) {
+  auto mix = [](std::uint64_t z) {
+    z += 0x9e3779b97f4a7c15ULL;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  };
+  return mix(mix(seed) ^ index);
+}
+
+// --- MoDPredictor ---------------------------------------------------------------------------------
+
+MoDPredictor::MoDPredictor(std::shared_ptr<const MapOfDynamics> map, PredictorOptions options,
+                           FreeSpaceFn is_free)
+    : map_(std::move(map)), options_(options), is_free_(std::move(is_free)) {
+  if (!map_) throw InvalidArgument("MoDPredictor: the map is null");
+  options_.validate();
+  discrete_lookup_ =
+      options_.location_choice == LocationChoice::kLargestMotionRatio || options_.sqrt_radius;
+  if (discrete_lookup_ && !allLeavesDiscrete(*map_))
+    throw InvalidArgument("predictor.location_choice = " + toString(options_.location_choice) +
+                          ", sqrt_radius = " + (options_.sqrt_radius ? "true" : "false") +
+                          "; a discrete lookup needs a discrete map (or a sequence of them), got '" +
+                          map_->typeName() + "'");
+  mixtures_ = map_->hasMixtures();
+}
+
+MoDPredictor::Draw MoDPredictor::drawDiscrete(const MapOfDynamics& map, double x_m, double y_m,
+                                              double t_s, Rng& rng) const {
+  const auto& dm = static_cast<const DiscreteMap&>(leafAt(map, t_s));
+  const double r = options_.sqrt_radius ? std::sqrt(options_.search_radius_m)
+                                        : options_.search_radius_m;
+  const auto candidates = dm.locationsWithin(x_m, y_m, r);
+  Draw d;
+  if (candidates.empty()) return d;
+  std::size_t best = candidates.front();
+  if (options_.location_choice == LocationChoice::kLargestMotionRatio) {
+    double best_p = -INFINITY;
+    for (const std::size_t i : candidates) {
+      const double p = dm.locations()[i].motion_ratio;
+      if (std::isfinite(p) && p > best_p) {
+        best_p = p;
+        best = i;
+      }
+    }
+  } else {
+    double best_d2 = INFINITY;
+    for (const std::size_t i : candidates) {
+      const double dx = dm.locations()[i].x_m - x_m, dy = dm.locations()[i].y_m - y_m;
+      const double d2 = dx * dx + dy * dy;
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best = i;
+      }
+    }
+  }
+  const Mixture& m = *dm.mixtureAt(best);
+  d.found = true;
+  d.v = m.sample(rng);
+  d.log_density = m.logPdfFloored(d.v.speed_mps, d.v.heading_rad);
+  return d;
+}
+
+MoDPredictor::Draw MoDPredictor::draw(double x_m, double y_m, double t_s, double current_speed,
+                                      Rng& rng) const {
+  if (discrete_lookup_) return drawDiscrete(*map_, x_m, y_m, t_s, rng);
+  Draw d;
+  const auto v = map_->sample(x_m, y_m, t_s, rng);
+  if (!v) return d;
+  d.found = true;
+  d.v = *v;
+  Velocity scored = *v;
+  if (!std::isfinite(scored.speed_mps)) scored.speed_mps = current_speed;
+  const auto ll = map_->logLikelihood(x_m, y_m, t_s, scored);
+  // A backend that samples but cannot score the same point breaks the interface; treat it as floor.
+  d.log_density = ll ? *ll : -DensityFloors::kMaxNll;
+  return d;
+}
+
+Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
+  const int steps = options_.numSteps();
+  const int k = options_.num_rollouts;
+  const double dt = options_.dt_s;
+  struct State {
+    double x, y, speed, heading;
+    bool active = true;
+  };
+  Prediction out;
+  out.start = start;
+  out.rollouts.resize(k);
+  std::vector<State> st(k, State{start.x_m, start.y_m, start.speed_mps, start.heading_rad});
+  for (auto& r : out.rollouts) r.points.reserve(steps);
+
+  // Mixture backends with the map's own lookup: one batched query per step for all rollouts, then
+  // sample and score from the same mixture (what sample()/logLikelihood() do by default).
+  const bool batched = mixtures_ && !discrete_lookup_;
+  std::vector<QueryPoint> batch;
+  std::vector<int> who;
+  std::vector<std::optional<Mixture>> answers;
+
+  auto blocked = [&](const State& s, double nx, double ny) {
+    return is_free_ && is_free_(s.x, s.y) && !is_free_(nx, ny);
+  };
+
+  for (int step = 0; step < steps; ++step) {
+    const double t_now = start.t_s + step * dt;
+    const double t_next = start.t_s + (step + 1) * dt;
+    if (batched) {
+      batch.clear();
+      who.clear();
+      for (int r = 0; r < k; ++r)
+        if (st[r].active) {
+          batch.push_back({st[r].x, st[r].y, t_now});
+          who.push_back(r);
+        }
+      if (batch.empty()) break;
+      answers = map_->queryBatch(batch);
+    }
+    std::size_t bi = 0;
+    bool any = false;
+    for (int r = 0; r < k; ++r) {
+      State& s = st[r];
+      if (!s.active) continue;
+      any = true;
+      const std::optional<Mixture>* mix = batched ? &answers[bi++] : nullptr;
+      auto drawOnce = [&]() -> Draw {
+        if (!batched) return draw(s.x, s.y, t_now, s.speed, rng);
+        Draw d;
+        if (!*mix) return d;
+        d.found = true;
+        d.v = (*mix)->sample(rng);
+        d.log_density = (*mix)->logPdfFloored(d.v.speed_mps, d.v.heading_rad);
+        return d;
+      };
+      Rollout::Point p;
+      p.t_s = t_next;
+      Draw d = drawOnce();
+      if (!d.found) {
+        if (options_.no_information == NoInformation::kStop) {
+          s.active = false;
+          out.rollouts[r].stopped = true;
+          continue;
+        }
+        const double nx = s.x + s.speed * std::cos(s.heading) * dt;
+        const double ny = s.y + s.speed * std::sin(s.heading) * dt;
+        if (!blocked(s, nx, ny)) {
+          s.x = nx;
+          s.y = ny;
+        }
+      } else {
+        bool moved = false;
+        for (int attempt = 0;; ++attempt) {
+          const double dtheta = std::abs(wrapToPi(d.v.heading_rad - s.heading));
+          const double lambda = std::exp(-options_.beta * dtheta * dtheta);
+          const double heading = blendHeading(d.v.heading_rad, s.heading, lambda);
+          double speed = s.speed;
+          if (options_.speed_blending && std::isfinite(d.v.speed_mps))
+            speed = lambda * d.v.speed_mps + (1.0 - lambda) * s.speed;
+          const double nx = s.x + speed * std::cos(heading) * dt;
+          const double ny = s.y + speed * std::sin(heading) * dt;
+          if (!blocked(s, nx, ny)) {
+            s.x = nx;
+            s.y = ny;
+            s.heading = heading;
+            s.speed = speed;
+            p.log_density = d.log_density;
+            moved = true;
+            break;
+          }
+          if (attempt >= options_.max_occupancy_redraws) break;
+          d = drawOnce();
+          if (!d.found) break;  // cannot happen for a fixed query point; be safe
+        }
+        (void)moved;  // a blocked step keeps heading and position and records no density
+      }
+      p.x_m = s.x;
+      p.y_m = s.y;
+      out.rollouts[r].points.push_back(p);
+    }
+    if (!any) break;
+  }
+  return out;
+}
+
+// --- ConstantVelocityPredictor --------------------------------------------------------------------
+
+ConstantVelocityPredictor::ConstantVelocityPredictor(PredictorOptions options)
+    : options_(options) {
+  options_.validate();
+}
+
+Prediction ConstantVelocityPredictor::predict(const StartState& start, Rng& /*rng*/) const {
+  const int steps = options_.numSteps();
+  Prediction out;
+  out.start = start;
+  out.rollouts.resize(1);
+  auto& pts = out.rollouts[0].points;
+  pts.reserve(steps);
+  const double vx = start.speed_mps * std::cos(start.heading_rad);
+  const double vy = start.speed_mps * std::sin(start.heading_rad);
+  for (int i = 1; i <= steps; ++i) {
+    const double tau = i * options_.dt_s;
+    Rollout::Point p;
+    p.t_s = start.t_s + tau;
+    p.x_m = start.x_m + vx * tau;
+    p.y_m = start.y_m + vy * tau;
+    pts.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace lhmp::predictor
