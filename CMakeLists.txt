@@ -22,6 +22,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
 add_subdirectory(mod)
+add_subdirectory(viz)
 add_subdirectory(predictor)
 add_subdirectory(planner)
 if(LHMP_BUILD_APPS)

@@ -20,3 +20,6 @@ endfunction()
 lhmp_add_test(test_mod_core
   SOURCES mod/MixtureTest.cpp mod/DiscreteMapTest.cpp mod/MapSequenceTest.cpp mod/RegistryTest.cpp
   LIBS lhmp::mod)
+
+lhmp_add_test(test_occupancy SOURCES occupancy/OccupancyMapTest.cpp LIBS lhmp::occupancy)
+lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp LIBS lhmp::viz)

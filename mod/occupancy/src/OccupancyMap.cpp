@@ -1,0 +1,240 @@
+#include "lhmp/occupancy/OccupancyMap.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "lhmp/mod/Error.hpp"
+
+namespace lhmp::occupancy {
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+void require(bool ok, const std::string& key, double value, const std::string& rule) {
+  if (!ok) throw InvalidArgument("occupancy map: " + key + " = " + num(value) + "; " + rule);
+}
+
+template <class T>
+T scalarAs(const YAML::Node& node, const std::string& path, const std::string& key) {
+  try {
+    return node.as<T>();
+  } catch (const YAML::Exception&) {
+    std::ostringstream os;
+    os << path << ":" << node.Mark().line + 1 << ": key '" << key << "': cannot read '"
+       << (node.IsScalar() ? node.Scalar() : std::string("<not a scalar>")) << "' as "
+       << (std::is_same_v<T, std::string> ? "a string" : "a number");
+    throw ParseError(os.str());
+  }
+}
+
+}  // namespace
+
+void MapServerConfig::validate() const {
+  require(std::isfinite(resolution_m) && resolution_m > 0.0, "resolution", resolution_m,
+          "must be > 0");
+  require(std::isfinite(origin_x_m), "origin[0]", origin_x_m, "must be finite");
+  require(std::isfinite(origin_y_m), "origin[1]", origin_y_m, "must be finite");
+  require(origin_yaw_rad == 0.0, "origin[2]", origin_yaw_rad,
+          "must be 0 (rotated map_server maps are not supported)");
+  require(std::isfinite(occupied_thresh) && occupied_thresh > 0.0 && occupied_thresh <= 1.0,
+          "occupied_thresh", occupied_thresh, "must be in (0, 1]");
+  require(std::isfinite(free_thresh) && free_thresh >= 0.0 && free_thresh < occupied_thresh,
+          "free_thresh", free_thresh, "must be in [0, occupied_thresh)");
+}
+
+MapServerConfig loadMapServerYaml(const std::string& yaml_path) {
+  {
+    std::ifstream probe(yaml_path);
+    if (!probe) throw IoError("cannot open occupancy map YAML '" + yaml_path + "'");
+  }
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(yaml_path);
+  } catch (const YAML::Exception& e) {
+    throw ParseError(yaml_path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (!root.IsMap()) throw ParseError(yaml_path + ": expected a map_server YAML mapping");
+  MapServerConfig c;
+  bool have_image = false, have_resolution = false, have_origin = false;
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    if (key == "image") {
+      c.image = scalarAs<std::string>(v, yaml_path, key);
+      have_image = true;
+    } else if (key == "resolution") {
+      c.resolution_m = scalarAs<double>(v, yaml_path, key);
+      have_resolution = true;
+    } else if (key == "origin") {
+      if (!v.IsSequence() || v.size() != 3)
+        throw ParseError(yaml_path + ":" + std::to_string(v.Mark().line + 1) +
+                         ": key 'origin' must be a list [x, y, yaw]");
+      c.origin_x_m = scalarAs<double>(v[0], yaml_path, "origin[0]");
+      c.origin_y_m = scalarAs<double>(v[1], yaml_path, "origin[1]");
+      c.origin_yaw_rad = scalarAs<double>(v[2], yaml_path, "origin[2]");
+      have_origin = true;
+    } else if (key == "negate") {
+      const int n = scalarAs<int>(v, yaml_path, key);
+      if (n != 0 && n != 1)
+        throw InvalidArgument(yaml_path + ": negate = " + std::to_string(n) + "; must be 0 or 1");
+      c.negate = n == 1;
+    } else if (key == "occupied_thresh") {
+      c.occupied_thresh = scalarAs<double>(v, yaml_path, key);
+    } else if (key == "free_thresh") {
+      c.free_thresh = scalarAs<double>(v, yaml_path, key);
+    } else if (key == "mode") {
+      const std::string m = scalarAs<std::string>(v, yaml_path, key);
+      if (m != "trinary")
+        throw InvalidArgument(yaml_path + ": mode = " + m + "; only 'trinary' is supported");
+    } else {
+      throw InvalidArgument(yaml_path + ":" + std::to_string(kv.first.Mark().line + 1) +
+                            ": unknown key '" + key +
+                            "' (known: image, resolution, origin, negate, occupied_thresh, "
+                            "free_thresh, mode)");
+    }
+  }
+  if (!have_image) throw InvalidArgument(yaml_path + ": missing key 'image'");
+  if (!have_resolution) throw InvalidArgument(yaml_path + ": missing key 'resolution'");
+  if (!have_origin) throw InvalidArgument(yaml_path + ": missing key 'origin'");
+  try {
+    c.validate();
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(yaml_path + ": " + e.what());
+  }
+  std::filesystem::path img(c.image);
+  if (img.is_relative()) img = std::filesystem::path(yaml_path).parent_path() / img;
+  c.image = img.lexically_normal().string();
+  return c;
+}
+
+OccupancyMap OccupancyMap::load(const std::string& yaml_path) {
+  const MapServerConfig c = loadMapServerYaml(yaml_path);
+  if (!std::filesystem::is_regular_file(c.image))
+    throw IoError(yaml_path + ": image '" + c.image + "' does not exist");
+  // map_server averages the colour channels; IMREAD_GRAYSCALE uses luminance weights, which
+  // agree on grey and binary images (the ATC masks).
+  cv::Mat grey = cv::imread(c.image, cv::IMREAD_GRAYSCALE);
+  if (grey.empty())
+    throw IoError(yaml_path + ": image '" + c.image + "' cannot be read as an image");
+  OccupancyMap m = fromImage(grey, c);
+  m.source_ = yaml_path;
+  return m;
+}
+
+OccupancyMap OccupancyMap::fromImage(const cv::Mat& grey, const MapServerConfig& config) {
+  config.validate();
+  if (grey.empty() || grey.type() != CV_8UC1)
+    throw InvalidArgument("occupancy map: image must be a non-empty 8-bit single-channel image");
+  cv::Mat states(grey.rows, grey.cols, CV_8UC1);
+  for (int r = 0; r < grey.rows; ++r) {
+    const auto* in = grey.ptr<std::uint8_t>(r);
+    auto* out = states.ptr<std::uint8_t>(r);
+    for (int c = 0; c < grey.cols; ++c) {
+      const double p = config.negate ? in[c] / 255.0 : (255.0 - in[c]) / 255.0;
+      CellState s = CellState::kUnknown;
+      if (p > config.occupied_thresh)
+        s = CellState::kOccupied;
+      else if (p < config.free_thresh)
+        s = CellState::kFree;
+      out[c] = static_cast<std::uint8_t>(s);
+    }
+  }
+  return OccupancyMap(states, config.resolution_m, config.origin_x_m, config.origin_y_m);
+}
+
+OccupancyMap::OccupancyMap(cv::Mat states, double resolution_m, double origin_x_m,
+                           double origin_y_m)
+    : resolution_m_(resolution_m), origin_x_m_(origin_x_m), origin_y_m_(origin_y_m) {
+  require(std::isfinite(resolution_m) && resolution_m > 0.0, "resolution", resolution_m,
+          "must be > 0");
+  require(std::isfinite(origin_x_m), "origin_x", origin_x_m, "must be finite");
+  require(std::isfinite(origin_y_m), "origin_y", origin_y_m, "must be finite");
+  if (states.empty() || states.type() != CV_8UC1)
+    throw InvalidArgument("occupancy map: states must be a non-empty CV_8UC1 matrix");
+  double mx = 0.0;
+  cv::minMaxLoc(states, nullptr, &mx);
+  if (mx > 2.0)
+    throw InvalidArgument("occupancy map: cell state " + num(mx) +
+                          " is not a CellState (0 free, 1 occupied, 2 unknown)");
+  states_ = states.clone();
+  computeFree();
+}
+
+void OccupancyMap::computeFree() {
+  // Pad with one non-free cell all round so that the border counts as an obstacle.
+  cv::Mat_<std::uint8_t> padded(rows() + 2, cols() + 2, std::uint8_t{0});
+  for (int r = 0; r < rows(); ++r)
+    for (int c = 0; c < cols(); ++c)
+      padded(r + 1, c + 1) = states_(r, c) == static_cast<std::uint8_t>(CellState::kFree) ? 1 : 0;
+  cv::Mat dist;
+  cv::distanceTransform(padded, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  clearance_px_ = dist(cv::Rect(1, 1, cols(), rows())).clone();
+  const float limit = static_cast<float>(inflation_m_ / resolution_m_);
+  free_.create(rows(), cols());
+  for (int r = 0; r < rows(); ++r)
+    for (int c = 0; c < cols(); ++c) {
+      const float d = clearance_px_(r, c);
+      free_(r, c) = (d > 0.0f && d > limit) ? 255 : 0;
+    }
+}
+
+bool OccupancyMap::isInside(double x_m, double y_m) const {
+  return std::isfinite(x_m) && std::isfinite(y_m) && x_m >= origin_x_m_ && x_m < maxX() &&
+         y_m >= origin_y_m_ && y_m < maxY();
+}
+
+std::optional<Cell> OccupancyMap::cellAt(double x_m, double y_m) const {
+  if (!isInside(x_m, y_m)) return std::nullopt;
+  int col = static_cast<int>(std::floor((x_m - origin_x_m_) / resolution_m_));
+  int row_from_bottom = static_cast<int>(std::floor((y_m - origin_y_m_) / resolution_m_));
+  col = std::min(std::max(col, 0), cols() - 1);
+  row_from_bottom = std::min(std::max(row_from_bottom, 0), rows() - 1);
+  return Cell{rows() - 1 - row_from_bottom, col};
+}
+
+cv::Point2d OccupancyMap::cellCenter(int row, int col) const {
+  return {origin_x_m_ + (col + 0.5) * resolution_m_,
+          origin_y_m_ + (rows() - row - 0.5) * resolution_m_};
+}
+
+bool OccupancyMap::isFreeCell(int row, int col) const {
+  if (row < 0 || col < 0 || row >= rows() || col >= cols()) return false;
+  return free_(row, col) != 0;
+}
+
+bool OccupancyMap::isFree(double x_m, double y_m) const {
+  const auto cell = cellAt(x_m, y_m);
+  return cell && free_(cell->row, cell->col) != 0;
+}
+
+std::optional<double> OccupancyMap::clearance(double x_m, double y_m) const {
+  const auto cell = cellAt(x_m, y_m);
+  if (!cell) return std::nullopt;
+  return static_cast<double>(clearance_px_(cell->row, cell->col)) * resolution_m_;
+}
+
+OccupancyMap OccupancyMap::inflated(double radius_m) const {
+  require(std::isfinite(radius_m) && radius_m >= 0.0, "robot_radius", radius_m, "must be >= 0");
+  OccupancyMap m = *this;
+  m.inflation_m_ = radius_m;
+  m.free_ = cv::Mat_<std::uint8_t>();
+  m.computeFree();
+  return m;
+}
+
+std::size_t OccupancyMap::freeCellCount() const {
+  return static_cast<std::size_t>(cv::countNonZero(free_));
+}
+
+}  // namespace lhmp::occupancy

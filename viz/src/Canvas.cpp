@@ -1,0 +1,301 @@
+#include "lhmp/viz/Canvas.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "lhmp/mod/Angles.hpp"
+#include "lhmp/mod/Error.hpp"
+
+namespace lhmp::viz {
+namespace {
+
+constexpr int kMaxSidePx = 20000;
+constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+std::string tickLabel(double v) {
+  if (std::abs(v) < 1e-9) v = 0.0;
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+double niceTick(double span) {
+  const double raw = span / 8.0;
+  const double p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (m * p >= raw) return m * p;
+  return 10.0 * p;
+}
+
+}  // namespace
+
+Color headingColor(double heading_rad) {
+  const double h = wrapTo2Pi(heading_rad) / kTwoPi * 6.0;  // sector in [0, 6)
+  const int i = static_cast<int>(std::floor(h)) % 6;
+  const double f = h - std::floor(h);
+  const auto u = [](double v) { return static_cast<std::uint8_t>(std::lround(255.0 * v)); };
+  switch (i) {
+    case 0:
+      return {255, u(f), 0};
+    case 1:
+      return {u(1.0 - f), 255, 0};
+    case 2:
+      return {0, 255, u(f)};
+    case 3:
+      return {0, u(1.0 - f), 255};
+    case 4:
+      return {u(f), 0, 255};
+    default:
+      return {255, 0, u(1.0 - f)};
+  }
+}
+
+Color paletteColor(std::size_t i) {
+  static const Color kPalette[10] = {
+      {31, 119, 180}, {255, 127, 14},  {44, 160, 44},   {214, 39, 40},  {148, 103, 189},
+      {140, 86, 75},  {227, 119, 194}, {127, 127, 127}, {188, 189, 34}, {23, 190, 207}};
+  return kPalette[i % 10];
+}
+
+void WorldRect::validate() const {
+  if (!(std::isfinite(x_min) && std::isfinite(x_max) && x_min < x_max))
+    throw InvalidArgument("viz: world x range [" + num(x_min) + ", " + num(x_max) +
+                          "]; must be finite with x_min < x_max");
+  if (!(std::isfinite(y_min) && std::isfinite(y_max) && y_min < y_max))
+    throw InvalidArgument("viz: world y range [" + num(y_min) + ", " + num(y_max) +
+                          "]; must be finite with y_min < y_max");
+}
+
+void CanvasOptions::validate() const {
+  if (!(std::isfinite(px_per_m) && px_per_m > 0.0))
+    throw InvalidArgument("viz: px_per_m = " + num(px_per_m) + "; must be > 0");
+  for (auto [name, v] :
+       {std::pair{"margin_left_px", margin_left_px}, std::pair{"margin_right_px", margin_right_px},
+        std::pair{"margin_top_px", margin_top_px}, std::pair{"margin_bottom_px", margin_bottom_px}})
+    if (v < 0 || v > 2000)
+      throw InvalidArgument(std::string("viz: ") + name + " = " + std::to_string(v) +
+                            "; must be in [0, 2000]");
+}
+
+Canvas::Canvas(const WorldRect& world, const CanvasOptions& options)
+    : world_(world), options_(options) {
+  world_.validate();
+  options_.validate();
+  const double w = std::ceil((world_.x_max - world_.x_min) * options_.px_per_m);
+  const double h = std::ceil((world_.y_max - world_.y_min) * options_.px_per_m);
+  const double total_w = w + options_.margin_left_px + options_.margin_right_px;
+  const double total_h = h + options_.margin_top_px + options_.margin_bottom_px;
+  if (total_w > kMaxSidePx || total_h > kMaxSidePx)
+    throw InvalidArgument("viz: canvas of " + num(total_w) + " x " + num(total_h) + " px exceeds " +
+                          std::to_string(kMaxSidePx) + " px a side; lower px_per_m");
+  plot_w_ = std::max(1, static_cast<int>(w));
+  plot_h_ = std::max(1, static_cast<int>(h));
+  image_ = cv::Mat(static_cast<int>(total_h), static_cast<int>(total_w), CV_8UC3,
+                   bgr(options_.background));
+}
+
+Canvas Canvas::overOccupancy(const occupancy::OccupancyMap& map, const CanvasOptions& options,
+                             const WorldRect* world) {
+  const WorldRect full{map.originX(), map.maxX(), map.originY(), map.maxY()};
+  Canvas c(world ? *world : full, options);
+  c.drawOccupancy(map);
+  return c;
+}
+
+cv::Rect Canvas::plotRect() const {
+  return {options_.margin_left_px, options_.margin_top_px, plot_w_, plot_h_};
+}
+
+cv::Point2d Canvas::toPixel(double x_m, double y_m) const {
+  return {options_.margin_left_px + (x_m - world_.x_min) * options_.px_per_m,
+          options_.margin_top_px + (world_.y_max - y_m) * options_.px_per_m};
+}
+
+void Canvas::drawOccupancy(const occupancy::OccupancyMap& map, Color free, Color occupied,
+                           Color unknown) {
+  const cv::Rect pr = plotRect();
+  const cv::Vec3b colours[3] = {{free.b, free.g, free.r},
+                                {occupied.b, occupied.g, occupied.r},
+                                {unknown.b, unknown.g, unknown.r}};
+  // Sample the map at each plot pixel's centre (nearest cell), so any scale works.
+  for (int py = 0; py < pr.height; ++py) {
+    const double y = world_.y_max - (py + 0.5) / options_.px_per_m;
+    auto* row = image_.ptr<cv::Vec3b>(pr.y + py);
+    for (int px = 0; px < pr.width; ++px) {
+      const double x = world_.x_min + (px + 0.5) / options_.px_per_m;
+      const auto cell = map.cellAt(x, y);
+      if (!cell) continue;
+      row[pr.x + px] = colours[static_cast<int>(map.state(cell->row, cell->col))];
+    }
+  }
+}
+
+void Canvas::polyline(const std::vector<cv::Point2d>& points_m, Color color, int thickness_px) {
+  if (points_m.size() < 2) return;
+  constexpr int kShift = 4;  // sub-pixel precision for anti-aliased lines
+  std::vector<cv::Point> pts;
+  pts.reserve(points_m.size());
+  for (const auto& p : points_m) {
+    const cv::Point2d q = toPixel(p.x, p.y);
+    pts.emplace_back(static_cast<int>(std::lround(q.x * (1 << kShift))),
+                     static_cast<int>(std::lround(q.y * (1 << kShift))));
+  }
+  cv::polylines(image_, std::vector<std::vector<cv::Point>>{pts}, false, bgr(color),
+                std::max(1, thickness_px), cv::LINE_AA, kShift);
+}
+
+void Canvas::arrow(double x_m, double y_m, double heading_rad, double length_m, Color color,
+                   int thickness_px, double tip_fraction) {
+  const cv::Point2d a = toPixel(x_m, y_m);
+  const cv::Point2d b =
+      toPixel(x_m + length_m * std::cos(heading_rad), y_m + length_m * std::sin(heading_rad));
+  cv::arrowedLine(image_, a, b, bgr(color), std::max(1, thickness_px), cv::LINE_AA, 0,
+                  tip_fraction);
+}
+
+void Canvas::headingArrow(double x_m, double y_m, double heading_rad, double length_m,
+                          int thickness_px) {
+  arrow(x_m, y_m, heading_rad, length_m, headingColor(heading_rad), thickness_px);
+}
+
+void Canvas::marker(double x_m, double y_m, Color color, int radius_px, bool filled) {
+  cv::circle(image_, toPixel(x_m, y_m), std::max(1, radius_px), bgr(color), filled ? cv::FILLED : 1,
+             cv::LINE_AA);
+}
+
+void Canvas::text(double x_m, double y_m, const std::string& label, Color color, double scale) {
+  cv::putText(image_, label, toPixel(x_m, y_m), kFont, scale, bgr(color), 1, cv::LINE_AA);
+}
+
+void Canvas::title(const std::string& text) {
+  int base = 0;
+  const double scale = 0.6;
+  const cv::Size sz = cv::getTextSize(text, kFont, scale, 1, &base);
+  const int x = std::max(2, options_.margin_left_px + (plot_w_ - sz.width) / 2);
+  const int y = std::max(sz.height + 2, options_.margin_top_px - 12);
+  cv::putText(image_, text, cv::Point(x, y), kFont, scale, bgr(Color::black()), 1, cv::LINE_AA);
+}
+
+void Canvas::axes(double tick_m, const std::string& x_label, const std::string& y_label) {
+  const cv::Rect pr = plotRect();
+  const cv::Scalar ink = bgr(Color::black());
+  cv::rectangle(image_, pr, ink, 1);
+  if (!(tick_m > 0.0) || !std::isfinite(tick_m))
+    tick_m = niceTick(std::max(world_.x_max - world_.x_min, world_.y_max - world_.y_min));
+  const double scale = 0.4;
+  for (double x = std::ceil(world_.x_min / tick_m) * tick_m; x <= world_.x_max + 1e-9;
+       x += tick_m) {
+    const int px = static_cast<int>(std::lround(toPixel(x, 0).x));
+    cv::line(image_, {px, pr.y + pr.height}, {px, pr.y + pr.height + 5}, ink, 1);
+    int base = 0;
+    const std::string s = tickLabel(x);
+    const cv::Size sz = cv::getTextSize(s, kFont, scale, 1, &base);
+    cv::putText(image_, s, {px - sz.width / 2, pr.y + pr.height + 8 + sz.height}, kFont, scale, ink,
+                1, cv::LINE_AA);
+  }
+  for (double y = std::ceil(world_.y_min / tick_m) * tick_m; y <= world_.y_max + 1e-9;
+       y += tick_m) {
+    const int py = static_cast<int>(std::lround(toPixel(0, y).y));
+    cv::line(image_, {pr.x - 5, py}, {pr.x, py}, ink, 1);
+    int base = 0;
+    const std::string s = tickLabel(y);
+    const cv::Size sz = cv::getTextSize(s, kFont, scale, 1, &base);
+    cv::putText(image_, s, {pr.x - 8 - sz.width, py + sz.height / 2}, kFont, scale, ink, 1,
+                cv::LINE_AA);
+  }
+  int base = 0;
+  const cv::Size xs = cv::getTextSize(x_label, kFont, scale, 1, &base);
+  cv::putText(image_, x_label,
+              {pr.x + (pr.width - xs.width) / 2,
+               std::min(image_.rows - 3, pr.y + pr.height + 20 + 2 * xs.height)},
+              kFont, scale, ink, 1, cv::LINE_AA);
+  cv::putText(image_, y_label, {2, std::max(xs.height + 2, pr.y - 4)}, kFont, scale, ink, 1,
+              cv::LINE_AA);
+}
+
+void Canvas::legend(const std::vector<LegendEntry>& entries) {
+  if (entries.empty()) return;
+  const double scale = 0.45;
+  int w = 0, h = 0, base = 0;
+  for (const auto& e : entries) {
+    const cv::Size sz = cv::getTextSize(e.label, kFont, scale, 1, &base);
+    w = std::max(w, sz.width);
+    h = std::max(h, sz.height + base);
+  }
+  const int line_h = h + 6;
+  const cv::Rect pr = plotRect();
+  const int box_w = w + 40, box_h = line_h * static_cast<int>(entries.size()) + 8;
+  const cv::Rect box(std::max(pr.x, pr.x + pr.width - box_w - 8), pr.y + 8, box_w, box_h);
+  cv::rectangle(image_, box, bgr(Color::white()), cv::FILLED);
+  cv::rectangle(image_, box, bgr(Color::black()), 1);
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const int cy = box.y + 4 + line_h * static_cast<int>(i) + line_h / 2;
+    cv::line(image_, {box.x + 6, cy}, {box.x + 26, cy}, bgr(entries[i].color), 3, cv::LINE_AA);
+    cv::putText(image_, entries[i].label, {box.x + 32, cy + h / 2 - base / 2}, kFont, scale,
+                bgr(Color::black()), 1, cv::LINE_AA);
+  }
+}
+
+void Canvas::headingWheel(int radius_px) {
+  radius_px = std::max(8, radius_px);
+  const cv::Rect pr = plotRect();
+  const cv::Point c(pr.x + pr.width - radius_px - 12, pr.y + pr.height - radius_px - 12);
+  cv::circle(image_, c, radius_px + 3, bgr(Color::white()), cv::FILLED);
+  for (int dy = -radius_px; dy <= radius_px; ++dy)
+    for (int dx = -radius_px; dx <= radius_px; ++dx) {
+      const double r = std::hypot(dx, dy);
+      if (r > radius_px || r < radius_px * 0.45) continue;
+      const int x = c.x + dx, y = c.y + dy;
+      if (x < 0 || y < 0 || x >= image_.cols || y >= image_.rows) continue;
+      const Color col = headingColor(std::atan2(-dy, dx));  // image y points down
+      image_.at<cv::Vec3b>(y, x) = {col.b, col.g, col.r};
+    }
+  cv::line(image_, c, {c.x + radius_px + 2, c.y}, bgr(Color::black()), 1, cv::LINE_AA);
+  cv::putText(image_, "0", {c.x + radius_px - 6, c.y - 3}, kFont, 0.35, bgr(Color::black()), 1,
+              cv::LINE_AA);
+}
+
+void Canvas::savePng(const std::string& path) const {
+  std::vector<std::uint8_t> buf;
+  if (!cv::imencode(".png", image_, buf)) throw IoError("cannot encode PNG for '" + path + "'");
+  writeBytesAtomically(path, buf);
+}
+
+void writeBytesAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  namespace fs = std::filesystem;
+  const fs::path dest(path);
+  const fs::path dir = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir))
+    throw IoError("cannot write '" + path + "': folder '" + dir.string() + "' does not exist");
+  const fs::path tmp = dir / ("." + dest.filename().string() + ".tmp" + std::to_string(getpid()));
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw IoError("cannot write '" + tmp.string() + "'");
+  const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() &&
+                  std::fflush(f) == 0 && fsync(fileno(f)) == 0;
+  if (std::fclose(f) != 0 || !ok) {
+    std::remove(tmp.c_str());
+    throw IoError("cannot write '" + tmp.string() + "'");
+  }
+  std::error_code ec;
+  fs::rename(tmp, dest, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw IoError("cannot rename '" + tmp.string() + "' to '" + path + "': " + ec.message());
+  }
+}
+
+}  // namespace lhmp::viz
