@@ -34,8 +34,8 @@ void DataArgs::add(CLI::App& cmd, bool required) {
   cmd.add_option("--bounds", bounds, "Keep samples inside XMIN XMAX YMIN YMAX [m], edges included")
       ->expected(4);
   cmd.add_option("--sgan-frame-step", sgan_frame_step, "sgan: frame ids per annotation step (10)");
-  cmd.add_option("--sgan-seconds-per-frame", sgan_seconds_per_frame,
-                 "sgan: seconds per frame id (0.04, so one step is 0.4 s)");
+  cmd.add_option("--sgan-step-s", sgan_step_s,
+                 "sgan: seconds per annotation step (0.4; t = frame * step_s / frame_step)");
 }
 
 io::DataOptions DataArgs::options() const {
@@ -48,7 +48,7 @@ io::DataOptions DataArgs::options() const {
     o.bounds = Bounds{bounds[0], bounds[1], bounds[2], bounds[3]};
   }
   o.sgan_frame_step = sgan_frame_step;
-  o.sgan_seconds_per_frame = sgan_seconds_per_frame;
+  o.sgan_step_s = sgan_step_s;
   o.validate();
   return o;
 }

@@ -30,9 +30,9 @@ struct DataArgs {
   int person_modulus = 10;
   std::vector<double> bounds;  // empty or 4 values: xmin xmax ymin ymax
   int sgan_frame_step = 10;
-  double sgan_seconds_per_frame = 0.04;
+  double sgan_step_s = 0.4;
   /// Adds --data (required if `required`), --data-format, --persons, --person-modulus, --bounds,
-  /// --sgan-frame-step, --sgan-seconds-per-frame.
+  /// --sgan-frame-step, --sgan-step-s.
   void add(CLI::App& cmd, bool required = true);
   io::DataOptions options() const;
   Dataset load() const;

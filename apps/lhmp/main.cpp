@@ -11,10 +11,11 @@
 int main(int argc, char** argv) {
   CLI::App app{"lhmp — long-term human motion prediction on maps of dynamics"};
   app.require_subcommand(1);
-  lhmp::app::addEvalNllCommand(app);
-  lhmp::app::addCompareNllCommand(app);
-  lhmp::app::addConvertCommand(app);
   try {
+    // Backends in their own targets register their map formats here (before commands list them).
+    lhmp::app::addEvalNllCommand(app);
+    lhmp::app::addCompareNllCommand(app);
+    lhmp::app::addConvertCommand(app);
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

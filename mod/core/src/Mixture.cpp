@@ -1,6 +1,7 @@
 #include "lhmp/mod/Mixture.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <iomanip>

@@ -33,8 +33,9 @@ struct DataOptions {
   std::optional<Bounds> bounds;
   /// sgan: frame ids step by this much per annotation step (10 at 2.5 fps).
   int sgan_frame_step = 10;
-  /// sgan: seconds per frame id (0.04 s, so one step of 10 frames is 0.4 s).
-  double sgan_seconds_per_frame = 0.04;
+  /// sgan: seconds per annotation step (0.4 s by the benchmark convention; ETH's true step is
+  /// 0.667 s). Time is t = frame × sgan_step_s / sgan_frame_step.
+  double sgan_step_s = 0.4;
   void validate() const;
 };
 

@@ -37,7 +37,8 @@ std::vector<std::string> mapFormatNames();
 
 /// Loads a map. format "" (or "auto") sniffs the file; otherwise the named format is used.
 /// Throws IoError / ParseError naming the file, InvalidArgument for an unknown format.
-std::shared_ptr<const MapOfDynamics> loadMap(const std::string& path, const std::string& format = "",
+std::shared_ptr<const MapOfDynamics> loadMap(const std::string& path,
+                                             const std::string& format = "",
                                              const MapLoadOptions& options = {});
 
 // --- Discrete maps (CLiFF-maps) --------------------------------------------------------------

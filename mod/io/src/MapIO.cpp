@@ -1,0 +1,552 @@
+#include "lhmp/io/MapIO.hpp"
+
+#include <tinyxml2.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+#include "lhmp/io/Manifest.hpp"
+#include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Registry.hpp"
+
+namespace lhmp::io {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr const char* kDiscreteMagic = "# lhmp-discrete-map";
+constexpr int kDiscreteVersion = 1;
+
+// Groups rows into locations: rows with the same (x, y) belong to one location, in order of first
+// appearance.
+class LocationCollector {
+ public:
+  MapLocation& at(double x, double y) {
+    const auto key = std::make_pair(x, y);
+    auto it = index_.find(key);
+    if (it == index_.end()) {
+      it = index_.emplace(key, locations_.size()).first;
+      MapLocation loc;
+      loc.x_m = x;
+      loc.y_m = y;
+      locations_.push_back(loc);
+    }
+    return locations_[it->second];
+  }
+  std::vector<MapLocation> take() { return std::move(locations_); }
+
+ private:
+  std::map<std::pair<double, double>, std::size_t> index_;
+  std::vector<MapLocation> locations_;
+};
+
+double parseDoubleOrNan(std::string_view text, const std::string& path, std::size_t line,
+                        std::size_t field, const char* name) {
+  if (text == "nan" || text == "NaN") return kNaN;
+  return parseFiniteDouble(text, path, line, field, name);
+}
+
+std::string fmtOrNan(double v) { return std::isnan(v) ? "nan" : formatDouble(v); }
+
+std::vector<MapLocation> readCliffCsv(const std::string& path, bool matlab) {
+  const std::size_t ncol = matlab ? 11 : 10;
+  LineReader reader(path);
+  LocationCollector locs;
+  std::string line;
+  std::size_t rows = 0;
+  while (reader.next(line)) {
+    if (line.find_first_not_of(" \t") == std::string::npos) continue;
+    const std::size_t ln = reader.lineNumber();
+    const auto f = splitFields(line, ",");
+    if (f.size() != ncol)
+      throw ParseError(where(path, ln) + "expected " + std::to_string(ncol) +
+                       " comma-separated fields (" +
+                       (matlab ? "cliff-matlab-csv: x, y, theta, rho, 4 covariance (theta, rho), "
+                                 "weight, two ratios"
+                               : "cliff-python-csv: x, y, rho, theta, 4 covariance (rho, theta), "
+                                 "weight, count") +
+                       "), found " + std::to_string(f.size()));
+    double v[11];
+    static const char* kMatlabNames[] = {"x",     "y",     "theta",  "rho",     "cov11",  "cov12",
+                                         "cov21", "cov22", "weight", "ratio10", "ratio11"};
+    static const char* kPythonNames[] = {"x",     "y",     "rho",   "theta",  "cov11",
+                                         "cov12", "cov21", "cov22", "weight", "count"};
+    for (std::size_t i = 0; i < ncol; ++i)
+      v[i] = parseFiniteDouble(f[i], path, ln, i + 1, matlab ? kMatlabNames[i] : kPythonNames[i]);
+    MapLocation& loc = locs.at(v[0], v[1]);
+    RawComponent c;
+    c.weight = v[8];
+    if (matlab) {
+      c.mean_heading_rad = v[2];
+      c.mean_speed_mps = v[3];
+      // File covariance is row-major in (θ, ρ) order.
+      c.covariance(1, 1) = v[4];
+      c.covariance(1, 0) = v[5];
+      c.covariance(0, 1) = v[6];
+      c.covariance(0, 0) = v[7];
+      c.extra[0] = v[9];
+      c.extra[1] = v[10];
+      if (loc.components.empty()) {
+        loc.motion_ratio = v[10];
+        loc.observation_ratio = v[9];
+      }
+    } else {
+      c.mean_speed_mps = v[2];
+      c.mean_heading_rad = v[3];
+      c.covariance(0, 0) = v[4];
+      c.covariance(0, 1) = v[5];
+      c.covariance(1, 0) = v[6];
+      c.covariance(1, 1) = v[7];
+      c.extra[0] = v[9];
+    }
+    loc.components.push_back(c);
+    ++rows;
+  }
+  if (rows == 0) throw ParseError(path + ": no data rows (empty file)");
+  auto out = locs.take();
+  if (!matlab) {
+    // The count column: motion ratio p = the location's count / the largest count on the map.
+    double max_count = 0.0;
+    for (const auto& l : out)
+      for (const auto& c : l.components) max_count = std::max(max_count, c.extra[0]);
+    for (auto& l : out)
+      l.motion_ratio = max_count > 0.0 ? l.components.front().extra[0] / max_count : kNaN;
+  }
+  return out;
+}
+
+void writeCliffCsv(const std::string& path, const std::vector<MapLocation>& locations,
+                   bool matlab) {
+  std::string out;
+  for (const auto& l : locations) {
+    for (const auto& c : l.components) {
+      const auto& C = c.covariance;
+      std::vector<double> v;
+      if (matlab)
+        v = {l.x_m,
+             l.y_m,
+             c.mean_heading_rad,
+             c.mean_speed_mps,
+             C(1, 1),
+             C(1, 0),
+             C(0, 1),
+             C(0, 0),
+             c.weight,
+             std::isnan(c.extra[0]) ? (std::isnan(l.observation_ratio) ? 1.0 : l.observation_ratio)
+                                    : c.extra[0],
+             std::isnan(c.extra[1]) ? (std::isnan(l.motion_ratio) ? 1.0 : l.motion_ratio)
+                                    : c.extra[1]};
+      else
+        v = {l.x_m,
+             l.y_m,
+             c.mean_speed_mps,
+             c.mean_heading_rad,
+             C(0, 0),
+             C(0, 1),
+             C(1, 0),
+             C(1, 1),
+             c.weight,
+             std::isnan(c.extra[0]) ? 0.0 : c.extra[0]};
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        if (i) out += ',';
+        out += formatDouble(v[i]);
+      }
+      out += '\n';
+    }
+  }
+  writeFileAtomically(path, out);
+}
+
+// ---- XML ----
+
+const tinyxml2::XMLElement* child(const tinyxml2::XMLElement* e, const char* name) {
+  return e ? e->FirstChildElement(name) : nullptr;
+}
+
+double xmlNumber(const tinyxml2::XMLElement* e, const std::string& path, const char* what,
+                 bool allow_empty) {
+  if (!e) {
+    if (allow_empty) return kNaN;
+    throw ParseError(path + ": missing <" + what + ">");
+  }
+  const char* text = e->GetText();
+  const int line = e->GetLineNum();
+  if (!text || std::string_view(text).find_first_not_of(" \t\r\n") == std::string_view::npos) {
+    if (allow_empty) return kNaN;
+    throw ParseError(where(path, line) + "<" + what + "> is empty, expected a number");
+  }
+  std::string_view t(text);
+  while (!t.empty() && std::isspace(static_cast<unsigned char>(t.front()))) t.remove_prefix(1);
+  while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back()))) t.remove_suffix(1);
+  return parseFiniteDouble(t, path, line, 1, what);
+}
+
+}  // namespace
+
+std::vector<MapLocation> readCliffMatlabCsv(const std::string& path) {
+  return readCliffCsv(path, true);
+}
+std::vector<MapLocation> readCliffPythonCsv(const std::string& path) {
+  return readCliffCsv(path, false);
+}
+void writeCliffMatlabCsv(const std::string& path, const std::vector<MapLocation>& l) {
+  writeCliffCsv(path, l, true);
+}
+void writeCliffPythonCsv(const std::string& path, const std::vector<MapLocation>& l) {
+  writeCliffCsv(path, l, false);
+}
+
+std::vector<MapLocation> readCliffXml(const std::string& path) {
+  const std::string text = readWholeFile(path);
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS)
+    throw ParseError(where(path, static_cast<std::size_t>(std::max(doc.ErrorLineNum(), 0))) +
+                     "malformed XML (" + doc.ErrorStr() + ")");
+  const auto* map = doc.FirstChildElement("map");
+  if (!map) throw ParseError(path + ": no <map> root element (not a CLiFF-map XML file)");
+  const auto* locations = map->FirstChildElement("locations");
+  if (!locations) throw ParseError(where(path, map->GetLineNum()) + "<map> has no <locations>");
+  std::vector<MapLocation> out;
+  for (const auto* loc = locations->FirstChildElement("location"); loc;
+       loc = loc->NextSiblingElement("location")) {
+    MapLocation l;
+    const auto* pose = child(loc, "pose");
+    if (!pose) throw ParseError(where(path, loc->GetLineNum()) + "<location> has no <pose>");
+    l.x_m = xmlNumber(child(pose, "x"), path, "pose/x", false);
+    l.y_m = xmlNumber(child(pose, "y"), path, "pose/y", false);
+    l.motion_ratio = xmlNumber(child(loc, "p"), path, "p", true);
+    l.observation_ratio = xmlNumber(child(loc, "q"), path, "q", true);
+    for (const auto* d = loc->FirstChildElement("distribution"); d;
+         d = d->NextSiblingElement("distribution")) {
+      RawComponent c;
+      c.extra[0] = xmlNumber(child(d, "Cluster"), path, "Cluster", true);
+      c.weight = xmlNumber(child(d, "P"), path, "P", false);
+      const auto* m = child(d, "M");
+      if (!m) throw ParseError(where(path, d->GetLineNum()) + "<distribution> has no <M>");
+      c.mean_heading_rad = xmlNumber(child(m, "th"), path, "M/th", false);
+      c.mean_speed_mps = xmlNumber(child(m, "r"), path, "M/r", false);
+      const auto* cov = child(d, "Cov");
+      if (!cov) throw ParseError(where(path, d->GetLineNum()) + "<distribution> has no <Cov>");
+      // (θ, ρ) order in the file.
+      c.covariance(1, 1) = xmlNumber(child(cov, "e_11"), path, "Cov/e_11", false);
+      c.covariance(1, 0) = xmlNumber(child(cov, "e_12"), path, "Cov/e_12", false);
+      c.covariance(0, 1) = xmlNumber(child(cov, "e_21"), path, "Cov/e_21", false);
+      c.covariance(0, 0) = xmlNumber(child(cov, "e_22"), path, "Cov/e_22", false);
+      l.components.push_back(c);
+    }
+    out.push_back(std::move(l));
+  }
+  if (out.empty()) throw ParseError(path + ": <locations> holds no <location>");
+  return out;
+}
+
+void writeCliffXml(const std::string& path, const std::vector<MapLocation>& locations) {
+  double x_min = INFINITY, x_max = -INFINITY, y_min = INFINITY, y_max = -INFINITY;
+  for (const auto& l : locations) {
+    x_min = std::min(x_min, l.x_m);
+    x_max = std::max(x_max, l.x_m);
+    y_min = std::min(y_min, l.y_m);
+    y_max = std::max(y_max, l.y_m);
+  }
+  std::ostringstream o;
+  o << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<map version=\"0.1\">\n   <parameters>\n";
+  auto tag = [&](int indent, const char* name, double v) {
+    o << std::string(indent, ' ') << "<" << name;
+    if (std::isnan(v))
+      o << "/>\n";
+    else
+      o << ">" << formatDouble(v) << "</" << name << ">\n";
+  };
+  tag(6, "x_min", locations.empty() ? 0 : x_min);
+  tag(6, "x_max", locations.empty() ? 0 : x_max);
+  tag(6, "y_min", locations.empty() ? 0 : y_min);
+  tag(6, "y_max", locations.empty() ? 0 : y_max);
+  tag(6, "step", 1);
+  tag(6, "radious", 1);
+  tag(6, "wind", 0);
+  o << "   </parameters>\n   <locations>\n";
+  for (std::size_t i = 0; i < locations.size(); ++i) {
+    const auto& l = locations[i];
+    o << "      <location>\n";
+    tag(9, "id", static_cast<double>(i + 1));
+    tag(9, "p", l.motion_ratio);
+    tag(9, "q", l.observation_ratio);
+    o << "         <pose>\n";
+    tag(12, "x", l.x_m);
+    tag(12, "y", l.y_m);
+    o << "         </pose>\n";
+    for (const auto& c : l.components) {
+      o << "         <distribution>\n";
+      tag(12, "Cluster", c.extra[0]);
+      tag(12, "P", c.weight);
+      o << "            <M>\n";
+      tag(15, "th", c.mean_heading_rad);
+      tag(15, "r", c.mean_speed_mps);
+      o << "            </M>\n            <Cov>\n";
+      tag(15, "e_11", c.covariance(1, 1));
+      tag(15, "e_12", c.covariance(1, 0));
+      tag(15, "e_21", c.covariance(0, 1));
+      tag(15, "e_22", c.covariance(0, 0));
+      o << "            </Cov>\n         </distribution>\n";
+    }
+    o << "      </location>\n";
+  }
+  o << "   </locations>\n   <locations_sparse/>\n</map>\n";
+  writeFileAtomically(path, o.str());
+}
+
+// ---- Our discrete format ----
+
+std::vector<MapLocation> readLhmpDiscrete(const std::string& path) {
+  LineReader reader(path);
+  std::string line;
+  if (!reader.next(line) || line.rfind(kDiscreteMagic, 0) != 0)
+    throw ParseError(where(path, 1) + "not an lhmp discrete map (expected first line '" +
+                     kDiscreteMagic + " " + std::to_string(kDiscreteVersion) + "')");
+  const std::string ver = line.substr(std::strlen(kDiscreteMagic));
+  if (ver.find_first_not_of(" ") == std::string::npos ||
+      std::stoi(ver.substr(ver.find_first_not_of(" ")) + "0") / 10 != kDiscreteVersion)
+    throw ParseError(where(path, 1) + "unsupported lhmp-discrete-map version '" + ver +
+                     "'; this build reads version " + std::to_string(kDiscreteVersion));
+  std::vector<MapLocation> out;
+  std::size_t expected_components = 0;
+  while (reader.next(line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const std::size_t ln = reader.lineNumber();
+    const auto f = splitFields(line, ",");
+    if (f[0] == "L") {
+      if (expected_components != 0)
+        throw ParseError(where(path, ln) + "previous location lacks " +
+                         std::to_string(expected_components) + " component line(s)");
+      if (f.size() != 6)
+        throw ParseError(where(path, ln) + "location line needs 6 fields (L,x,y,p,q,n), found " +
+                         std::to_string(f.size()));
+      MapLocation l;
+      l.x_m = parseFiniteDouble(f[1], path, ln, 2, "x");
+      l.y_m = parseFiniteDouble(f[2], path, ln, 3, "y");
+      l.motion_ratio = parseDoubleOrNan(f[3], path, ln, 4, "p");
+      l.observation_ratio = parseDoubleOrNan(f[4], path, ln, 5, "q");
+      const double n = parseFiniteDouble(f[5], path, ln, 6, "n");
+      if (n < 0 || n != std::floor(n) || n > 1e6)
+        throw ParseError(where(path, ln) + "field 6 (n): must be a count of components");
+      expected_components = static_cast<std::size_t>(n);
+      out.push_back(std::move(l));
+    } else if (f[0] == "C") {
+      if (out.empty() || expected_components == 0)
+        throw ParseError(where(path, ln) + "component line without a location expecting it");
+      if (f.size() != 11)
+        throw ParseError(where(path, ln) +
+                         "component line needs 11 fields (C,w,mu_rho,mu_theta,c_rr,c_rt,c_tr,"
+                         "c_tt,extra1,extra2), found " +
+                         std::to_string(f.size()) + "");
+      static const char* kNames[] = {"C",    "weight", "mu_rho", "mu_theta", "c_rr",
+                                     "c_rt", "c_tr",   "c_tt",   "extra1",   "extra2"};
+      RawComponent c;
+      c.weight = parseFiniteDouble(f[1], path, ln, 2, kNames[1]);
+      c.mean_speed_mps = parseFiniteDouble(f[2], path, ln, 3, kNames[2]);
+      c.mean_heading_rad = parseFiniteDouble(f[3], path, ln, 4, kNames[3]);
+      c.covariance(0, 0) = parseFiniteDouble(f[4], path, ln, 5, kNames[4]);
+      c.covariance(0, 1) = parseFiniteDouble(f[5], path, ln, 6, kNames[5]);
+      c.covariance(1, 0) = parseFiniteDouble(f[6], path, ln, 7, kNames[6]);
+      c.covariance(1, 1) = parseFiniteDouble(f[7], path, ln, 8, kNames[7]);
+      c.extra[0] = parseDoubleOrNan(f[8], path, ln, 9, kNames[8]);
+      c.extra[1] = parseDoubleOrNan(f[9], path, ln, 10, kNames[9]);
+      out.back().components.push_back(c);
+      --expected_components;
+    } else {
+      throw ParseError(where(path, ln) + "field 1: expected 'L' or 'C', found '" +
+                       std::string(f[0]) + "'");
+    }
+  }
+  if (expected_components != 0)
+    throw ParseError(path + ": file ends before the last location's " +
+                     std::to_string(expected_components) + " component line(s) (truncated?)");
+  return out;
+}
+
+void writeLhmpDiscrete(const std::string& path, const std::vector<MapLocation>& locations) {
+  std::string o = std::string(kDiscreteMagic) + " " + std::to_string(kDiscreteVersion) + "\n";
+  o += "# L,x_m,y_m,motion_ratio_p,observation_ratio_q,n_components\n";
+  o += "# C,weight,mean_speed_mps,mean_heading_rad,cov_rr,cov_rt,cov_tr,cov_tt,extra1,extra2\n";
+  for (const auto& l : locations) {
+    o += "L," + formatDouble(l.x_m) + "," + formatDouble(l.y_m) + "," + fmtOrNan(l.motion_ratio) +
+         "," + fmtOrNan(l.observation_ratio) + "," + std::to_string(l.components.size()) + "\n";
+    for (const auto& c : l.components) {
+      o += "C," + formatDouble(c.weight) + "," + formatDouble(c.mean_speed_mps) + "," +
+           formatDouble(c.mean_heading_rad) + "," + formatDouble(c.covariance(0, 0)) + "," +
+           formatDouble(c.covariance(0, 1)) + "," + formatDouble(c.covariance(1, 0)) + "," +
+           formatDouble(c.covariance(1, 1)) + "," + fmtOrNan(c.extra[0]) + "," +
+           fmtOrNan(c.extra[1]) + "\n";
+    }
+  }
+  writeFileAtomically(path, o);
+}
+
+std::vector<MapLocation> readDiscreteLocations(const std::string& path, const std::string& format) {
+  if (format == "lhmp-discrete") return readLhmpDiscrete(path);
+  if (format == "cliff-matlab-csv") return readCliffMatlabCsv(path);
+  if (format == "cliff-python-csv") return readCliffPythonCsv(path);
+  if (format == "cliff-xml") return readCliffXml(path);
+  throw InvalidArgument("discrete map format '" + format +
+                        "' is unknown; known: lhmp-discrete, cliff-matlab-csv, cliff-python-csv, "
+                        "cliff-xml");
+}
+
+void writeDiscreteLocations(const std::string& path, const std::string& format,
+                            const std::vector<MapLocation>& locations) {
+  if (format == "lhmp-discrete") return writeLhmpDiscrete(path, locations);
+  if (format == "cliff-matlab-csv") return writeCliffMatlabCsv(path, locations);
+  if (format == "cliff-python-csv") return writeCliffPythonCsv(path, locations);
+  if (format == "cliff-xml") return writeCliffXml(path, locations);
+  throw InvalidArgument("discrete map format '" + format +
+                        "' is unknown; known: lhmp-discrete, cliff-matlab-csv, cliff-python-csv, "
+                        "cliff-xml");
+}
+
+// ---- Registry and loading ----
+
+namespace {
+
+std::string extensionOf(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
+  return e;
+}
+
+std::size_t firstLineFieldCount(const std::string& head) {
+  std::size_t start = 0;
+  while (start < head.size()) {
+    std::size_t end = head.find('\n', start);
+    if (end == std::string::npos) end = head.size();
+    const std::string_view line(head.data() + start, end - start);
+    if (line.find_first_not_of(" \t\r") != std::string_view::npos)
+      return static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+    start = end + 1;
+  }
+  return 0;
+}
+
+std::shared_ptr<const MapOfDynamics> discreteLoader(const std::string& path,
+                                                    const MapLoadOptions& o,
+                                                    const std::string& format) {
+  DiscreteMapOptions d;
+  d.radius_m = o.radius_m;
+  return std::make_shared<DiscreteMap>(readDiscreteLocations(path, format), d);
+}
+
+struct GlobalRegistry {
+  std::mutex mutex;
+  Registry<MapFormat> formats{"map format"};
+  std::vector<std::string> order;  // detection order: registration order
+};
+
+GlobalRegistry& global() {
+  static GlobalRegistry* g = [] {
+    auto* r = new GlobalRegistry;
+    auto add = [&](MapFormat f) {
+      const std::string name = f.name;
+      r->order.push_back(name);
+      r->formats.add(name, std::move(f));
+    };
+    add({"manifest", "YAML manifest of a time-indexed map sequence (configs/README.md)",
+         [](const std::string& p, const std::string&) {
+           const auto e = extensionOf(p);
+           return e == ".yaml" || e == ".yml";
+         },
+         [](const std::string& p, const MapLoadOptions& o) { return loadManifest(p, o); }});
+    add({"lhmp-discrete", "lhmp discrete map (docs/formats.md)",
+         [](const std::string&, const std::string& h) { return h.rfind(kDiscreteMagic, 0) == 0; },
+         [](const std::string& p, const MapLoadOptions& o) {
+           return discreteLoader(p, o, "lhmp-discrete");
+         }});
+    add({"cliff-xml", "CLiFF-map XML as written by the Matlab SaveXML",
+         [](const std::string& p, const std::string& h) {
+           return extensionOf(p) == ".xml" || h.find("<map") != std::string::npos;
+         },
+         [](const std::string& p, const MapLoadOptions& o) {
+           return discreteLoader(p, o, "cliff-xml");
+         }});
+    add({"cliff-matlab-csv", "11-column CLiFF-LHMP/Matlab CSV (theta, rho order)",
+         [](const std::string& p, const std::string& h) {
+           return extensionOf(p) == ".csv" && firstLineFieldCount(h) == 11;
+         },
+         [](const std::string& p, const MapLoadOptions& o) {
+           return discreteLoader(p, o, "cliff-matlab-csv");
+         }});
+    add({"cliff-python-csv", "10-column Python/online CLiFF CSV (rho, theta order)",
+         [](const std::string& p, const std::string& h) {
+           return extensionOf(p) == ".csv" && firstLineFieldCount(h) == 10;
+         },
+         [](const std::string& p, const MapLoadOptions& o) {
+           return discreteLoader(p, o, "cliff-python-csv");
+         }});
+    return r;
+  }();
+  return *g;
+}
+
+std::string readHead(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path + ": cannot open map file");
+  std::string head(4096, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  return head;
+}
+
+}  // namespace
+
+void registerMapFormat(MapFormat format) {
+  auto& g = global();
+  std::lock_guard<std::mutex> lock(g.mutex);
+  const std::string name = format.name;
+  g.formats.add(name, std::move(format));
+  // Registered backends are sniffed before the generic CSV/XML rules.
+  g.order.insert(g.order.begin() + 1, name);
+}
+
+std::vector<std::string> mapFormatNames() {
+  auto& g = global();
+  std::lock_guard<std::mutex> lock(g.mutex);
+  return g.formats.names();
+}
+
+std::shared_ptr<const MapOfDynamics> loadMap(const std::string& path, const std::string& format,
+                                             const MapLoadOptions& options) {
+  if (!(std::isfinite(options.radius_m) && options.radius_m > 0.0))
+    throw InvalidArgument("radius = " + formatDouble(options.radius_m) + "; must be > 0");
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw IoError(path + ": map file does not exist");
+  if (std::filesystem::is_directory(path, ec)) throw IoError(path + ": is a directory");
+  auto& g = global();
+  MapFormat chosen;
+  {
+    std::lock_guard<std::mutex> lock(g.mutex);
+    if (!format.empty() && format != "auto") {
+      chosen = g.formats.get(format);
+    } else {
+      const std::string head = readHead(path);
+      for (const auto& name : g.order) {
+        const auto& f = g.formats.get(name);
+        if (f.detect && f.detect(path, head)) {
+          chosen = f;
+          break;
+        }
+      }
+      if (!chosen.load)
+        throw ParseError(path + ": cannot tell the map format; pass --map-format (known: " +
+                         g.formats.knownList() + ")");
+    }
+  }
+  return chosen.load(path, options);
+}
+
+}  // namespace lhmp::io
