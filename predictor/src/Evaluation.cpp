@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <sstream>
 #include <string>
 
 #include "lhmp/mod/Error.hpp"
@@ -12,6 +13,20 @@
 
 namespace lhmp::predictor {
 namespace {
+
+std::string fmtNum(double v) {
+  // Shortest text that reads back to the same double, so messages show what the user wrote.
+  for (int prec = 1; prec <= 17; ++prec) {
+    std::ostringstream os;
+    os.precision(prec);
+    os << v;
+    if (std::stod(os.str()) == v || !std::isfinite(v)) return os.str();
+  }
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
 
 int horizonSteps(double horizon_s, double dt_s) {
   return static_cast<int>(std::lround(horizon_s / dt_s));
@@ -26,22 +41,22 @@ void EvaluationOptions::validate(const PredictorOptions& predictor) const {
                           "; must be in [1, 100000]");
   if (!(std::isfinite(horizon_tolerance_s) && horizon_tolerance_s >= 0.0 &&
         horizon_tolerance_s < predictor.dt_s))
-    throw InvalidArgument("evaluation.horizon_tolerance_s = " + std::to_string(horizon_tolerance_s) +
+    throw InvalidArgument("evaluation.horizon_tolerance_s = " + fmtNum(horizon_tolerance_s) +
                           "; must be finite, ≥ 0 and < predictor.dt_s");
-  if (horizons_s.empty()) throw InvalidArgument("evaluation.horizons_s is empty; give at least one");
+  if (horizons_s.empty())
+    throw InvalidArgument("evaluation.horizons_s is empty; give at least one");
   for (std::size_t i = 0; i < horizons_s.size(); ++i) {
     const double h = horizons_s[i];
-    const std::string what = "evaluation.horizons_s[" + std::to_string(i) + "] = " + std::to_string(h);
+    const std::string what = "evaluation.horizons_s[" + std::to_string(i) + "] = " + fmtNum(h);
     if (!(std::isfinite(h) && h > 0.0)) throw InvalidArgument(what + "; must be finite and > 0");
     const int n = horizonSteps(h, predictor.dt_s);
     if (n < 1 || std::abs(n * predictor.dt_s - h) > 1e-6 * std::max(1.0, h))
-      throw InvalidArgument(what + "; must be a whole number of predictor.dt_s = " +
-                            std::to_string(predictor.dt_s));
+      throw InvalidArgument(
+          what + "; must be a whole number of predictor.dt_s = " + fmtNum(predictor.dt_s));
     if (n > predictor.numSteps())
-      throw InvalidArgument(what + "; must be ≤ predictor.horizon_s = " +
-                            std::to_string(predictor.horizon_s));
-    if (i > 0 && !(h > horizons_s[i - 1]))
-      throw InvalidArgument(what + "; horizons must increase");
+      throw InvalidArgument(what +
+                            "; must be ≤ predictor.horizon_s = " + fmtNum(predictor.horizon_s));
+    if (i > 0 && !(h > horizons_s[i - 1])) throw InvalidArgument(what + "; horizons must increase");
   }
 }
 
@@ -226,8 +241,7 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
     for (std::size_t u = b; u < e; ++u) {
       const std::size_t i = usable[u];
       const auto& traj = trajectories[i];
-      const std::vector<TrajectoryPoint> observed(traj.points.begin(),
-                                                  traj.points.begin() + obs);
+      const std::vector<TrajectoryPoint> observed(traj.points.begin(), traj.points.begin() + obs);
       const StartState start = estimateStartState(observed, popt.velocity_sigma_steps);
       // Seeded by the position in the input list, so skipping short trajectories or changing the
       // thread count leaves every other trajectory's draws unchanged.

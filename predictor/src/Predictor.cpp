@@ -3,6 +3,7 @@
 #include <cmath>
 #include <optional>
 #include <sstream>
+#include <string>
 
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -12,6 +13,13 @@ namespace lhmp::predictor {
 namespace {
 
 std::string num(double v) {
+  // Shortest text that reads back to the same double, so messages show what the user wrote.
+  for (int prec = 1; prec <= 17; ++prec) {
+    std::ostringstream os;
+    os.precision(prec);
+    os << v;
+    if (std::stod(os.str()) == v || !std::isfinite(v)) return os.str();
+  }
   std::ostringstream os;
   os.precision(17);
   os << v;
@@ -115,8 +123,8 @@ StartState estimateStartState(const std::vector<TrajectoryPoint>& observed, doub
   st.x_m = observed.back().x_m;
   st.y_m = observed.back().y_m;
   st.speed_mps = speed / w_sum;
-  st.heading_rad = (s == 0.0 && c == 0.0) ? wrapTo2Pi(observed.back().heading_rad)
-                                          : wrapTo2Pi(std::atan2(s, c));
+  st.heading_rad =
+      (s == 0.0 && c == 0.0) ? wrapTo2Pi(observed.back().heading_rad) : wrapTo2Pi(std::atan2(s, c));
   return st;
 }
 
@@ -130,7 +138,8 @@ std::uint64_t trajectorySeed(std::uint64_t seed, std::uint64_t index) {
   return mix(mix(seed) ^ index);
 }
 
-// --- MoDPredictor ---------------------------------------------------------------------------------
+// --- MoDPredictor
+// ---------------------------------------------------------------------------------
 
 MoDPredictor::MoDPredictor(std::shared_ptr<const MapOfDynamics> map, PredictorOptions options,
                            FreeSpaceFn is_free)
@@ -140,18 +149,19 @@ MoDPredictor::MoDPredictor(std::shared_ptr<const MapOfDynamics> map, PredictorOp
   discrete_lookup_ =
       options_.location_choice == LocationChoice::kLargestMotionRatio || options_.sqrt_radius;
   if (discrete_lookup_ && !allLeavesDiscrete(*map_))
-    throw InvalidArgument("predictor.location_choice = " + toString(options_.location_choice) +
-                          ", sqrt_radius = " + (options_.sqrt_radius ? "true" : "false") +
-                          "; a discrete lookup needs a discrete map (or a sequence of them), got '" +
-                          map_->typeName() + "'");
+    throw InvalidArgument(
+        "predictor.location_choice = " + toString(options_.location_choice) +
+        ", sqrt_radius = " + (options_.sqrt_radius ? "true" : "false") +
+        "; a discrete lookup needs a discrete map (or a sequence of them), got '" +
+        map_->typeName() + "'");
   mixtures_ = map_->hasMixtures();
 }
 
 MoDPredictor::Draw MoDPredictor::drawDiscrete(const MapOfDynamics& map, double x_m, double y_m,
                                               double t_s, Rng& rng) const {
   const auto& dm = static_cast<const DiscreteMap&>(leafAt(map, t_s));
-  const double r = options_.sqrt_radius ? std::sqrt(options_.search_radius_m)
-                                        : options_.search_radius_m;
+  const double r =
+      options_.sqrt_radius ? std::sqrt(options_.search_radius_m) : options_.search_radius_m;
   const auto candidates = dm.locationsWithin(x_m, y_m, r);
   Draw d;
   if (candidates.empty()) return d;
@@ -304,10 +314,10 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
   return out;
 }
 
-// --- ConstantVelocityPredictor --------------------------------------------------------------------
+// --- ConstantVelocityPredictor
+// --------------------------------------------------------------------
 
-ConstantVelocityPredictor::ConstantVelocityPredictor(PredictorOptions options)
-    : options_(options) {
+ConstantVelocityPredictor::ConstantVelocityPredictor(PredictorOptions options) : options_(options) {
   options_.validate();
 }
 

@@ -46,6 +46,13 @@ void checkKeys(const YAML::Node& section, const std::string& path, const std::st
 }
 
 std::string fmt(double v) {
+  // Shortest text that reads back to the same double, so messages show what the user wrote.
+  for (int prec = 1; prec <= 17; ++prec) {
+    std::ostringstream os;
+    os.precision(prec);
+    os << v;
+    if (std::stod(os.str()) == v || !std::isfinite(v)) return os.str();
+  }
   std::ostringstream os;
   os.precision(17);
   os << v;
@@ -145,7 +152,8 @@ std::string toYaml(const PredictConfig& c) {
      << "evaluation:\n"
      << "  observe_points: " << e.observe_points << "\n"
      << "  horizons_s: [";
-  for (std::size_t i = 0; i < e.horizons_s.size(); ++i) os << (i ? ", " : "") << fmt(e.horizons_s[i]);
+  for (std::size_t i = 0; i < e.horizons_s.size(); ++i)
+    os << (i ? ", " : "") << fmt(e.horizons_s[i]);
   os << "]\n"
      << "  horizon_tolerance_s: " << fmt(e.horizon_tolerance_s) << "\n";
   return os.str();

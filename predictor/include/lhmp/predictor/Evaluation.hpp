@@ -19,7 +19,8 @@ struct EvaluationOptions {
   /// Horizons [s] scored; each must be a whole number of predictor steps and ≤ its horizon.
   std::vector<double> horizons_s = {10.0, 20.0, 30.0, 40.0, 50.0, 60.0};
   /// A trajectory covers a horizon H if its last point is at or after t0 + H − tolerance; the
-  /// ground truth in that last sliver is its last position. Absorbs the timestamp jitter of 1 Hz data.
+  /// ground truth in that last sliver is its last position. Absorbs the timestamp jitter of 1 Hz
+  /// data.
   double horizon_tolerance_s = 0.1;
   /// Throws InvalidArgument naming the field; checks the horizons against the predictor's options.
   void validate(const PredictorOptions& predictor) const;
@@ -48,11 +49,11 @@ std::size_t mostLikelyRollout(const Prediction& prediction, int n);
 
 /// Scores of one trajectory at one horizon.
 struct HorizonScore {
-  bool covered = false;           ///< ground truth reaches this horizon
-  std::size_t most_likely = 0;    ///< rollout chosen for this horizon
-  Displacement most_likely_error; ///< of that rollout
-  double ade_min_k_m = 0.0;       ///< min over rollouts of ADE
-  double fde_min_k_m = 0.0;       ///< min over rollouts of FDE (minimised separately)
+  bool covered = false;            ///< ground truth reaches this horizon
+  std::size_t most_likely = 0;     ///< rollout chosen for this horizon
+  Displacement most_likely_error;  ///< of that rollout
+  double ade_min_k_m = 0.0;        ///< min over rollouts of ADE
+  double fde_min_k_m = 0.0;        ///< min over rollouts of FDE (minimised separately)
 };
 
 /// Everything about one evaluated trajectory.
@@ -60,10 +61,10 @@ struct TrajectoryResult {
   std::size_t trajectory_index = 0;  ///< index into the evaluated trajectory list
   std::int64_t person_id = 0;
   StartState start;
-  std::vector<HorizonScore> horizons;  ///< one per EvaluationOptions::horizons_s
-  std::size_t rollouts = 0;          ///< rollouts of the prediction
-  std::size_t rollout_points = 0;    ///< points over all its rollouts
-  std::size_t stopped_rollouts = 0;  ///< rollouts that ended early (no MoD information)
+  std::vector<HorizonScore> horizons;    ///< one per EvaluationOptions::horizons_s
+  std::size_t rollouts = 0;              ///< rollouts of the prediction
+  std::size_t rollout_points = 0;        ///< points over all its rollouts
+  std::size_t stopped_rollouts = 0;      ///< rollouts that ended early (no MoD information)
   std::optional<Prediction> prediction;  ///< kept only when asked for
 };
 

@@ -21,28 +21,29 @@ using FreeSpaceFn = std::function<bool(double x_m, double y_m)>;
 
 /// What a rollout does at a step where the MoD has no information (DESIGN §8 step 2).
 enum class NoInformation {
-  kStop,                ///< the rollout ends there (published CLiFF-LHMP behaviour)
-  kConstantVelocity,    ///< it continues with its current speed and heading
+  kStop,              ///< the rollout ends there (published CLiFF-LHMP behaviour)
+  kConstantVelocity,  ///< it continues with its current speed and heading
 };
 
 /// Which location of a discrete map answers a query during a rollout.
 enum class LocationChoice {
-  kNearest,             ///< the nearest valid location within the radius (the lookup used elsewhere)
+  kNearest,  ///< the nearest valid location within the radius (the lookup used elsewhere)
   kLargestMotionRatio,  ///< the valid location with the largest motion ratio p within the radius
                         ///< (published CLiFF-LHMP); ties go to the earlier location
 };
 
-NoInformation parseNoInformation(const std::string& name);        ///< "stop" | "constant_velocity"
+NoInformation parseNoInformation(const std::string& name);  ///< "stop" | "constant_velocity"
 std::string toString(NoInformation v);
-LocationChoice parseLocationChoice(const std::string& name);      ///< "nearest" | "largest_motion_ratio"
+LocationChoice parseLocationChoice(
+    const std::string& name);  ///< "nearest" | "largest_motion_ratio"
 std::string toString(LocationChoice v);
 
 /// Options of the rollouts. Every default lives here; configs override them.
 struct PredictorOptions {
-  double dt_s = 1.0;                  ///< integration step Δt [s]
-  double horizon_s = 60.0;            ///< predict this far ahead [s]; ceil(horizon/dt − 1e−9) steps
-  int num_rollouts = 5;               ///< k
-  double beta = 1.0;                  ///< heading blending λ = exp(−β Δθ²)
+  double dt_s = 1.0;        ///< integration step Δt [s]
+  double horizon_s = 60.0;  ///< predict this far ahead [s]; ceil(horizon/dt − 1e−9) steps
+  int num_rollouts = 5;     ///< k
+  double beta = 1.0;        ///< heading blending λ = exp(−β Δθ²)
   double velocity_sigma_steps = 1.5;  ///< Gaussian weights over the observed window [steps]
   bool speed_blending = false;        ///< false: keep the observed speed (published method); true:
                                       ///< ρ_new = λ ρ_s + (1 − λ) ρ_c with the same λ

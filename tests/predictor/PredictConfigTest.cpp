@@ -1,0 +1,90 @@
+// The predictor's YAML configs: every shipped config loads and validates; unknown keys and bad
+// values are errors that name the key.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/predictor/PredictorConfig.hpp"
+
+namespace lhmp::predictor {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
+  for (const char* name :
+       {"configs/atc/lhmp.yaml", "configs/atc/lhmp_published.yaml", "configs/ethucy/lhmp.yaml"}) {
+    SCOPED_TRACE(name);
+    const auto cfg = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/" + name);
+    EXPECT_NO_THROW(cfg.validate());
+  }
+  const auto atc = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp.yaml");
+  EXPECT_EQ(atc.evaluation.observe_points, 4);
+  EXPECT_EQ(atc.predictor.num_rollouts, 5);
+  EXPECT_EQ(atc.predictor.no_information, NoInformation::kConstantVelocity);
+  EXPECT_DOUBLE_EQ(atc.evaluation.horizons_s.back(), 60.0);
+  const auto eth = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/ethucy/lhmp.yaml");
+  EXPECT_EQ(eth.evaluation.observe_points, 8);
+  EXPECT_DOUBLE_EQ(eth.predictor.dt_s, 0.4);
+}
+
+TEST(PredictConfig, EmptyTextGivesTheDefaults) {
+  const auto cfg = parsePredictConfig("", "empty.yaml");
+  EXPECT_EQ(cfg.predictor.num_rollouts, PredictorOptions{}.num_rollouts);
+  EXPECT_EQ(cfg.evaluation.horizons_s, EvaluationOptions{}.horizons_s);
+}
+
+TEST(PredictConfig, UnknownKeyIsAnErrorNamingIt) {
+  try {
+    parsePredictConfig("predictor:\n  dt_s: 1.0\n  rollouts: 5\n", "x.yaml");
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("x.yaml:3"));
+    EXPECT_THAT(e.what(), HasSubstr("predictor.rollouts"));
+  }
+  EXPECT_THROW(parsePredictConfig("predictorr: {}\n", "x.yaml"), InvalidArgument);
+}
+
+TEST(PredictConfig, BadValuesNameKeyAndRule) {
+  try {
+    parsePredictConfig("predictor:\n  dt_s: -0.1\n", "x.yaml");
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("predictor.dt_s = -0.1; must be finite and > 0"));
+  }
+  try {
+    parsePredictConfig("predictor:\n  num_rollouts: five\n", "x.yaml");
+    FAIL();
+  } catch (const ParseError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("x.yaml:2"));
+    EXPECT_THAT(e.what(), HasSubstr("num_rollouts"));
+  }
+  EXPECT_THROW(parsePredictConfig("predictor:\n  no_information: halt\n", "x.yaml"),
+               InvalidArgument);
+  EXPECT_THROW(parsePredictConfig("evaluation:\n  horizons_s: [10, 90]\n", "x.yaml"),
+               InvalidArgument);
+  EXPECT_THROW(parsePredictConfig("predictor: [1, 2\n", "x.yaml"), ParseError);
+  EXPECT_THROW(loadPredictConfig("/nonexistent/lhmp.yaml"), IoError);
+}
+
+TEST(PredictConfig, EffectiveYamlReadsBack) {
+  PredictConfig c;
+  c.predictor.dt_s = 0.4;
+  c.predictor.horizon_s = 12.0;
+  c.predictor.beta = 0.3;
+  c.predictor.no_information = NoInformation::kConstantVelocity;
+  c.predictor.location_choice = LocationChoice::kLargestMotionRatio;
+  c.predictor.sqrt_radius = true;
+  c.evaluation.observe_points = 8;
+  c.evaluation.horizons_s = {4.8, 12.0};
+  c.evaluation.horizon_tolerance_s = 0.01;
+  const auto back = parsePredictConfig(toYaml(c), "round-trip");
+  EXPECT_EQ(toYaml(back), toYaml(c));
+  EXPECT_DOUBLE_EQ(back.predictor.beta, 0.3);
+  EXPECT_EQ(back.predictor.location_choice, LocationChoice::kLargestMotionRatio);
+  EXPECT_EQ(back.evaluation.horizons_s, c.evaluation.horizons_s);
+}
+
+}  // namespace
+}  // namespace lhmp::predictor
