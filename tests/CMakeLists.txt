@@ -23,3 +23,7 @@ lhmp_add_test(test_mod_core
 
 lhmp_add_test(test_occupancy SOURCES occupancy/OccupancyMapTest.cpp LIBS lhmp::occupancy)
 lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp LIBS lhmp::viz)
+
+lhmp_add_test(test_predictor
+  SOURCES predictor/PredictorTest.cpp predictor/EvaluationTest.cpp predictor/PredictConfigTest.cpp
+  LIBS lhmp::predictor lhmp::predictor_config)
