@@ -27,3 +27,12 @@ lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp LIBS lhmp::viz)
 lhmp_add_test(test_predictor
   SOURCES predictor/PredictorTest.cpp predictor/EvaluationTest.cpp predictor/PredictConfigTest.cpp
   LIBS lhmp::predictor lhmp::predictor_config)
+
+lhmp_add_test(test_cliff SOURCES cliff/CliffTest.cpp cliff/OnlineCliffTest.cpp LIBS lhmp::cliff)
+
+lhmp_add_test(test_io SOURCES io/DataReadersTest.cpp io/MapIOTest.cpp LIBS lhmp::io)
+
+lhmp_add_test(test_nemo
+  SOURCES nemo/NemoGradientTest.cpp
+  LIBS lhmp::nemo)
+lhmp_add_test(test_eval SOURCES eval/NllTest.cpp LIBS lhmp::eval)

@@ -342,9 +342,9 @@ std::vector<MapLocation> readLhmpDiscrete(const std::string& path) {
     } else if (f[0] == "C") {
       if (out.empty() || expected_components == 0)
         throw ParseError(where(path, ln) + "component line without a location expecting it");
-      if (f.size() != 11)
+      if (f.size() != 10)
         throw ParseError(where(path, ln) +
-                         "component line needs 11 fields (C,w,mu_rho,mu_theta,c_rr,c_rt,c_tr,"
+                         "component line needs 10 fields (C,w,mu_rho,mu_theta,c_rr,c_rt,c_tr,"
                          "c_tt,extra1,extra2), found " +
                          std::to_string(f.size()) + "");
       static const char* kNames[] = {"C",    "weight", "mu_rho", "mu_theta", "c_rr",

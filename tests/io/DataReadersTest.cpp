@@ -1,0 +1,144 @@
+// Readers of recordings on small shipped files, including every malformed case: each error names
+// the file, the line and the field.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lhmp/io/DataReaders.hpp"
+#include "lhmp/mod/Angles.hpp"
+#include "lhmp/mod/Error.hpp"
+
+namespace lhmp::io {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string data(const std::string& f) { return std::string(LHMP_TEST_DATA_DIR) + "/" + f; }
+
+Dataset load(const std::string& f, DataFormat fmt = DataFormat::kAtc) {
+  DataOptions o;
+  o.format = fmt;
+  return loadDataset({data(f)}, o);
+}
+
+std::string errorOf(const std::string& f, DataFormat fmt = DataFormat::kAtc) {
+  try {
+    load(f, fmt);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(AtcReader, ReadsPlainAndGzipIdentically) {
+  const auto a = load("atc_small.csv");
+  const auto b = load("atc_small.csv.gz");
+  ASSERT_EQ(a.samples.size(), 40u);
+  ASSERT_EQ(b.samples.size(), 40u);
+  for (std::size_t i = 0; i < a.samples.size(); ++i) {
+    EXPECT_EQ(a.samples[i].t_s, b.samples[i].t_s);
+    EXPECT_EQ(a.samples[i].heading_rad, b.samples[i].heading_rad);
+  }
+  // Headings in [−π, π] in the file come out in [0, 2π).
+  for (const auto& s : a.samples) {
+    EXPECT_GE(s.heading_rad, 0.0);
+    EXPECT_LT(s.heading_rad, kTwoPi);
+  }
+}
+
+TEST(AtcReader, TrajectoriesAreGroupedPerPersonAndSortedByTime) {
+  const auto d = load("atc_small.csv");
+  std::size_t points = 0;
+  for (const auto& t : d.trajectories) {
+    points += t.points.size();
+    for (std::size_t i = 1; i < t.points.size(); ++i)
+      EXPECT_LT(t.points[i - 1].t_s, t.points[i].t_s);
+  }
+  EXPECT_EQ(points, 40u);
+}
+
+TEST(AtcReader, MalformedInputNamesFileLineAndField) {
+  EXPECT_THAT(errorOf("atc_wrong_columns.csv"), HasSubstr("atc_wrong_columns.csv:2: expected 6"));
+  EXPECT_THAT(errorOf("atc_non_numeric.csv"),
+              HasSubstr("atc_non_numeric.csv:2: field 4 (y): 'abc' is not a number"));
+  EXPECT_THAT(errorOf("atc_nan.csv"),
+              HasSubstr("atc_nan.csv:1: field 5 (speed): 'nan' is not finite"));
+  EXPECT_THAT(errorOf("atc_inf.csv"), HasSubstr("atc_inf.csv:1: field 5 (speed)"));
+  EXPECT_THAT(errorOf("atc_negative_speed.csv"),
+              HasSubstr("atc_negative_speed.csv:1: field 5 (speed): -0.5 is negative"));
+  EXPECT_THAT(errorOf("empty.csv"), HasSubstr("empty.csv: no data rows"));
+  EXPECT_THAT(errorOf("does_not_exist.csv"), HasSubstr("does_not_exist.csv: cannot open"));
+}
+
+TEST(SganReader, FiniteDifferenceVelocities) {
+  const auto d = load("sgan_small.txt", DataFormat::kSgan);
+  // Ped 3 has a single point: dropped. Rows come in file order.
+  ASSERT_EQ(d.samples.size(), 6u);
+  // Ped 1: 1 m per 10 frames = 0.4 s → 2.5 m/s along +x, one-sided at the ends, central inside.
+  for (std::size_t i : {0u, 2u, 4u}) {
+    EXPECT_EQ(d.samples[i].person_id, 1);
+    EXPECT_NEAR(d.samples[i].speed_mps, 2.5, 1e-12);
+    EXPECT_NEAR(d.samples[i].heading_rad, 0.0, 1e-12);
+  }
+  EXPECT_NEAR(d.samples[0].t_s, 0.0, 1e-12);
+  EXPECT_NEAR(d.samples[2].t_s, 0.4, 1e-12);
+  // Ped 2: (5,5) → (5,6) → (4,6). Start: +y at 2.5 m/s; middle (central): (−1, 1)/0.8 s;
+  // end: −x at 2.5 m/s.
+  EXPECT_NEAR(d.samples[1].speed_mps, 2.5, 1e-12);
+  EXPECT_NEAR(d.samples[1].heading_rad, kPi / 2, 1e-12);
+  EXPECT_NEAR(d.samples[3].speed_mps, std::sqrt(2.0) / 0.8, 1e-12);
+  EXPECT_NEAR(d.samples[3].heading_rad, 3 * kPi / 4, 1e-12);
+  EXPECT_NEAR(d.samples[5].heading_rad, kPi, 1e-12);
+  EXPECT_EQ(d.trajectories.size(), 2u);
+}
+
+TEST(SganReader, StepIsConfigurable) {
+  DataOptions o;
+  o.format = DataFormat::kSgan;
+  o.sgan_step_s = 10.0 / 15.0;  // ETH's true step
+  const auto d = loadDataset({data("sgan_small.txt")}, o);
+  EXPECT_NEAR(d.samples[0].speed_mps, 1.5, 1e-12);
+  EXPECT_THAT(errorOf("sgan_wrong_columns.txt", DataFormat::kSgan), HasSubstr(":1: expected 4"));
+}
+
+TEST(GenericCsv, PositionsOnlyAndVelocities) {
+  const auto p = load("generic_positions.csv", DataFormat::kCsv);
+  ASSERT_EQ(p.samples.size(), 3u);
+  EXPECT_NEAR(p.samples[1].speed_mps, 2.0, 1e-12);
+  EXPECT_NEAR(p.samples[1].heading_rad, 3 * kPi / 2, 1e-12);
+  const auto v = load("generic_velocities.csv", DataFormat::kCsv);
+  EXPECT_NEAR(v.samples[0].heading_rad, 3 * kPi / 2, 1e-12);
+  EXPECT_THAT(errorOf("generic_missing_column.csv", DataFormat::kCsv),
+              HasSubstr("lacks required column 'y'"));
+}
+
+TEST(PersonSelection, TestKeepsIdsDivisibleByTheModulus) {
+  DataOptions o;
+  o.format = DataFormat::kSgan;
+  o.persons = PersonSelection::kTest;
+  o.person_modulus = 2;
+  const auto test = loadDataset({data("sgan_small.txt")}, o);
+  for (const auto& s : test.samples) EXPECT_EQ(s.person_id % 2, 0);
+  EXPECT_EQ(test.samples.size(), 3u);
+  EXPECT_EQ(test.excluded_by_persons, 3u);
+  o.persons = PersonSelection::kTrain;
+  const auto train = loadDataset({data("sgan_small.txt")}, o);
+  for (const auto& s : train.samples) EXPECT_NE(s.person_id % 2, 0);
+  EXPECT_THROW(parsePersonSelection("half"), InvalidArgument);
+}
+
+TEST(Bounds, EdgesIncludedAndExcludedCounted) {
+  DataOptions o;
+  o.format = DataFormat::kSgan;
+  o.bounds = Bounds{0.0, 2.0, 0.0, 0.0};  // ped 1's points lie on this segment, edges included
+  const auto d = loadDataset({data("sgan_small.txt")}, o);
+  EXPECT_EQ(d.samples.size(), 3u);
+  EXPECT_EQ(d.excluded_by_bounds, 3u);
+  o.bounds = Bounds{1.0, 0.0, 0.0, 1.0};
+  EXPECT_THROW(loadDataset({data("sgan_small.txt")}, o), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace lhmp::io

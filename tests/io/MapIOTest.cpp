@@ -1,0 +1,217 @@
+// Published CLiFF-map formats: reading, the lossless round trip through our format, detection,
+// manifests and malformed files.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "lhmp/io/Manifest.hpp"
+#include "lhmp/io/MapIO.hpp"
+#include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/Error.hpp"
+
+namespace lhmp::io {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+std::string data(const std::string& f) { return std::string(LHMP_TEST_DATA_DIR) + "/" + f; }
+
+fs::path tmpDir() {
+  const fs::path d =
+      fs::temp_directory_path() /
+      ("lhmp_mapio_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+       ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  fs::create_directories(d);
+  return d;
+}
+
+// Exact equality of everything a file holds (NaN equals NaN).
+void expectSame(const std::vector<MapLocation>& a, const std::vector<MapLocation>& b,
+                bool ratios = true) {
+  auto eq = [](double x, double y) { return (std::isnan(x) && std::isnan(y)) || x == y; };
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].x_m, b[i].x_m);
+    EXPECT_EQ(a[i].y_m, b[i].y_m);
+    if (ratios) {
+      EXPECT_TRUE(eq(a[i].motion_ratio, b[i].motion_ratio)) << i;
+      EXPECT_TRUE(eq(a[i].observation_ratio, b[i].observation_ratio)) << i;
+    }
+    ASSERT_EQ(a[i].components.size(), b[i].components.size()) << i;
+    for (std::size_t j = 0; j < a[i].components.size(); ++j) {
+      const auto &p = a[i].components[j], &q = b[i].components[j];
+      EXPECT_EQ(p.weight, q.weight);
+      EXPECT_EQ(p.mean_speed_mps, q.mean_speed_mps);
+      EXPECT_EQ(p.mean_heading_rad, q.mean_heading_rad);
+      EXPECT_EQ(p.covariance, q.covariance);
+      EXPECT_TRUE(eq(p.extra[0], q.extra[0]));
+      EXPECT_TRUE(eq(p.extra[1], q.extra[1]));
+    }
+  }
+}
+
+TEST(CliffMatlabCsv, ReadsThetaRhoOrderAndRatios) {
+  const auto locs = readCliffMatlabCsv(data("cliff_matlab_small.csv"));
+  // First row: -41.094,-2.754,2.8724,1.1546,0.11148,-0.050344,-0.050344,0.14176,1,1,0.0038478
+  const auto& c = locs[0].components[0];
+  EXPECT_EQ(c.mean_heading_rad, 2.8724);
+  EXPECT_EQ(c.mean_speed_mps, 1.1546);
+  EXPECT_EQ(c.covariance(1, 1), 0.11148);  // θθ
+  EXPECT_EQ(c.covariance(0, 0), 0.14176);  // ρρ
+  EXPECT_EQ(c.covariance(0, 1), -0.050344);
+  EXPECT_EQ(locs[0].motion_ratio, 0.0038478);  // column 11
+  EXPECT_EQ(locs[0].observation_ratio, 1.0);   // column 10
+}
+
+TEST(CliffPythonCsv, ReadsRhoThetaOrderAndCounts) {
+  const auto locs = readCliffPythonCsv(data("cliff_python_small.csv"));
+  ASSERT_FALSE(locs.empty());
+  const auto& c = locs[0].components[0];
+  EXPECT_GT(c.mean_speed_mps, 0.0);
+  EXPECT_FALSE(std::isnan(c.extra[0]));
+  // p is the count normalised by the largest count.
+  for (const auto& l : locs) {
+    EXPECT_GE(l.motion_ratio, 0.0);
+    EXPECT_LE(l.motion_ratio, 1.0);
+  }
+}
+
+TEST(CliffXml, ReadsLocationsWithAndWithoutDistributions) {
+  const auto locs = readCliffXml(data("cliff_small.xml"));
+  EXPECT_EQ(locs.size(), 25u);
+  std::size_t with = 0, dists = 0;
+  for (const auto& l : locs) {
+    with += !l.components.empty();
+    dists += l.components.size();
+    EXPECT_TRUE(std::isnan(l.motion_ratio));  // empty <p/>
+  }
+  EXPECT_EQ(dists, 31u);
+  EXPECT_GT(with, 0u);
+  EXPECT_LT(with, locs.size());
+}
+
+TEST(MapFormats, RoundTripThroughOurFormatLosesNothing) {
+  const auto dir = tmpDir();
+  struct Case {
+    std::string file, format;
+  };
+  for (const Case& c :
+       {Case{"cliff_matlab_small.csv", "cliff-matlab-csv"},
+        Case{"cliff_python_small.csv", "cliff-python-csv"}, Case{"cliff_small.xml", "cliff-xml"}}) {
+    const auto original = readDiscreteLocations(data(c.file), c.format);
+    const auto ours = (dir / "map.lhmp").string();
+    writeLhmpDiscrete(ours, original);
+    const auto back = readLhmpDiscrete(ours);
+    expectSame(original, back);
+    const auto published = (dir / ("again_" + c.file)).string();
+    writeDiscreteLocations(published, c.format, back);
+    const auto again = readDiscreteLocations(published, c.format);
+    expectSame(original, again);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(MapFormats, LoadMapDetectsTheFormat) {
+  EXPECT_EQ(loadMap(data("cliff_matlab_small.csv"))->typeName(), "discrete");
+  const auto xml = std::dynamic_pointer_cast<const DiscreteMap>(loadMap(data("cliff_small.xml")));
+  ASSERT_TRUE(xml);
+  EXPECT_EQ(xml->locations().size(), 25u);
+  const auto py =
+      std::dynamic_pointer_cast<const DiscreteMap>(loadMap(data("cliff_python_small.csv")));
+  ASSERT_TRUE(py);
+  EXPECT_EQ(
+      py->locations().front().components.front().mean_speed_mps,
+      readCliffPythonCsv(data("cliff_python_small.csv")).front().components.front().mean_speed_mps);
+  EXPECT_THROW(loadMap(data("cliff_small.xml"), "no-such-format"), InvalidArgument);
+  EXPECT_THROW(loadMap(data("missing.csv")), IoError);
+}
+
+TEST(MapFormats, MalformedFilesNameFileAndLine) {
+  auto err = [](const std::string& f, const std::string& fmt) -> std::string {
+    try {
+      readDiscreteLocations(f.front() == '/' ? f : data(f), fmt);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_THAT(err("cliff_matlab_wrong_columns.csv", "cliff-matlab-csv"),
+              HasSubstr("cliff_matlab_wrong_columns.csv:1: expected 11"));
+  EXPECT_THAT(err("cliff_matlab_small.csv", "cliff-python-csv"), HasSubstr(":1: expected 10"));
+  EXPECT_THAT(err("cliff_bad_number.xml", "cliff-xml"),
+              HasSubstr("cliff_bad_number.xml:2: field 1 (pose/y): 'oops'"));
+  EXPECT_THAT(err("cliff_truncated.xml", "cliff-xml"), HasSubstr("malformed XML"));
+  EXPECT_THAT(err("empty.csv", "cliff-matlab-csv"), HasSubstr("empty"));
+  const auto dir = tmpDir();
+  const auto ours = (dir / "m.lhmp").string();
+  writeLhmpDiscrete(ours, readCliffMatlabCsv(data("cliff_matlab_small.csv")));
+  // Truncate the file in the middle of a location's component lines.
+  std::string text = readWholeFile(ours);
+  text.resize(text.rfind("\nC,") + 1);
+  { std::ofstream(ours) << text; }
+  EXPECT_THAT(err(ours, "lhmp-discrete"), HasSubstr("truncated"));
+  { std::ofstream(ours) << "# lhmp-discrete-map 7\n"; }
+  EXPECT_THAT(err(ours, "lhmp-discrete"), HasSubstr("unsupported lhmp-discrete-map version"));
+  fs::remove_all(dir);
+}
+
+TEST(Manifest, HourlySequenceWithRelativePaths) {
+  const auto dir = tmpDir();
+  fs::copy_file(data("cliff_python_small.csv"), dir / "a.csv");
+  fs::copy_file(data("cliff_matlab_small.csv"), dir / "b.csv");
+  Manifest m;
+  m.time_base = TimeBase::kHourOfDay;
+  m.utc_offset_h = 9;
+  m.maps = {{9, 10, "a.csv", "cliff-python-csv"}, {10, 11, "b.csv", ""}};
+  writeManifest((dir / "seq.yaml").string(), m);
+  const auto seq =
+      std::dynamic_pointer_cast<const MapSequence>(loadMap((dir / "seq.yaml").string()));
+  ASSERT_TRUE(seq);
+  ASSERT_EQ(seq->entries().size(), 2u);
+  EXPECT_EQ(seq->utcOffsetHours(), 9);
+  fs::remove_all(dir);
+}
+
+TEST(Manifest, ErrorsNameKeyValueAndRule) {
+  const auto dir = tmpDir();
+  auto err = [&](const std::string& text) -> std::string {
+    { std::ofstream(dir / "m.yaml") << text; }
+    try {
+      loadMap((dir / "m.yaml").string());
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_THAT(err("type: sequence\nmaps: []\n"), HasSubstr("maps must be a non-empty list"));
+  EXPECT_THAT(err("type: sequence\ncolour: red\nmaps: []\n"), HasSubstr("unknown key 'colour'"));
+  EXPECT_THAT(err("type: sequence\nmaps:\n  - {start: 3, end: 2, file: x.csv}\n"),
+              HasSubstr("start must be < end"));
+  EXPECT_THAT(err("type: sequence\nmaps:\n  - {start: a, end: 2, file: x.csv}\n"),
+              HasSubstr("maps[0].start = 'a'; must be a number"));
+  EXPECT_THAT(err("type: sequence\nmaps:\n  - {start: 1, end: 2, file: nope.csv}\n"),
+              HasSubstr("nope.csv"));
+  EXPECT_THAT(err(std::string(200, '[') + std::string(200, ']')), HasSubstr("nested deeper"));
+  EXPECT_THAT(err("type: [unclosed\n"), HasSubstr("malformed YAML"));
+  fs::remove_all(dir);
+}
+
+TEST(AtomicWrite, ReplacesTheFileAndLeavesNoTemporary) {
+  const auto dir = tmpDir();
+  const auto f = (dir / "out.txt").string();
+  writeFileAtomically(f, "one");
+  writeFileAtomically(f, "two");
+  EXPECT_EQ(readWholeFile(f), "two\n");
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) n += e.is_regular_file();
+  EXPECT_EQ(n, 1u);
+  EXPECT_THROW(writeFileAtomically((dir / "no/such/dir/x").string(), "x"), IoError);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace lhmp::io
