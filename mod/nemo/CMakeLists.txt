@@ -1,0 +1,22 @@
+# lhmp::nemo — the neural implicit map of dynamics (DESIGN §4): network, loss, training, model
+# files and the MapOfDynamics backend.
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(ZLIB REQUIRED)
+
+add_library(lhmp_nemo
+  src/NemoConfig.cpp
+  src/NemoYaml.cpp
+  src/Network.cpp
+  src/ModelFile.cpp
+  src/NemoMap.cpp
+  src/Trainer.cpp)
+add_library(lhmp::nemo ALIAS lhmp_nemo)
+set_target_properties(lhmp_nemo PROPERTIES EXPORT_NAME nemo)
+lhmp_target_options(lhmp_nemo)
+target_include_directories(lhmp_nemo PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(lhmp_nemo PUBLIC lhmp::mod lhmp::io Eigen3::Eigen
+                      PRIVATE yaml-cpp nlohmann_json::nlohmann_json ZLIB::ZLIB)
+install(TARGETS lhmp_nemo EXPORT lhmpTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

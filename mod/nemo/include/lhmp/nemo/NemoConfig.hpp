@@ -1,0 +1,99 @@
+#pragma once
+// Configuration of the neural map of dynamics (NeMo, DESIGN §4): the network architecture, the
+// input normalisation and the training options. Every default lives here; YAML is read into these
+// structs (NemoYaml.hpp) with these values as defaults.
+
+#include <cstdint>
+#include <string>
+
+namespace lhmp::nemo {
+
+/// How time enters the network (DESIGN §4 and its ablations).
+enum class TimeEncoding {
+  kSiren,    ///< SIREN branch 1 → H_t → F, fused into the spatial features by FiLM (the main model)
+  kGrid,     ///< learnable periodic grid of K bins × F_t features, linearly interpolated, concatenated
+  kFourier,  ///< [sin(2π 2ⁿ τ), cos(2π 2ⁿ τ)], n = 0..F−1, concatenated
+};
+TimeEncoding parseTimeEncoding(const std::string& name);  ///< "siren" | "grid" | "fourier"
+std::string toString(TimeEncoding e);
+
+/// The network architecture. The defaults are the published main (ATC) model.
+struct NetworkConfig {
+  int grid_height = 64;    ///< H: rows of the feature grid (indexed by y)
+  int grid_width = 64;     ///< W: columns of the feature grid (indexed by x)
+  int grid_features = 32;  ///< C: features per grid cell
+  int spatial_hidden = 128;
+  int spatial_out = 64;  ///< also the width of the FiLM-modulated features fed to the head
+  TimeEncoding time_encoding = TimeEncoding::kSiren;
+  int siren_hidden = 128;         ///< first SIREN layer width (its output is spatial_out wide)
+  double siren_omega_first = 30;  ///< ω0 of the first SIREN layer
+  double siren_omega_hidden = 1;  ///< ω0 of the second SIREN layer
+  int time_grid_bins = 24;        ///< K of the time-grid ablation
+  int time_grid_features = 16;    ///< features per time-grid bin
+  int fourier_frequencies = 4;    ///< F of the Fourier ablation (2F features)
+  int components = 3;             ///< J: mixture components
+  /// ETH/UCY variant: dropout probability of whole samples (rows) at each dropout site (0 = off)
+  /// and LayerNorm after each spatial layer and after the SIREN output.
+  double dropout = 0.0;
+  bool layer_norm = false;
+
+  /// Throws InvalidArgument naming the field, its value and the rule.
+  void validate() const;
+  bool usesFilm() const { return time_encoding == TimeEncoding::kSiren; }
+};
+
+/// How time is normalised to τ ∈ [0, 1] (DESIGN §2).
+enum class TimeMode {
+  kDay,     ///< τ = ((t + utc_offset) mod 86400) / 86400
+  kLinear,  ///< τ = (t − t_min) / (t_max − t_min) over the training data's range
+};
+TimeMode parseTimeMode(const std::string& name);  ///< "day" | "linear"
+std::string toString(TimeMode m);
+
+/// Input normalisation, stored in the model file.
+struct Normalization {
+  double x_min = -60.0, x_max = 80.0, y_min = -40.0, y_max = 20.0;  ///< published ATC bounds [m]
+  TimeMode time_mode = TimeMode::kDay;
+  double utc_offset_s = 0.0;     ///< day mode: added to t before taking the time of day
+  double t_min = 0.0, t_max = 1.0;  ///< linear mode: set from the training data when training
+  void validate() const;
+  double xHat(double x) const { return 2.0 * (x - x_min) / (x_max - x_min) - 1.0; }
+  double yHat(double y) const { return 2.0 * (y - y_min) / (y_max - y_min) - 1.0; }
+  /// τ ∈ [0, 1] for day mode; (t − t_min)/(t_max − t_min) (may leave [0, 1]) for linear mode.
+  double tau(double t_s) const;
+};
+
+/// How the training data is split into train and validation parts.
+enum class SplitMode {
+  kPerson,  ///< a seeded fraction of the persons (default; validation sees unseen people)
+  kRow,     ///< a seeded fraction of the rows (the published code)
+};
+SplitMode parseSplitMode(const std::string& name);  ///< "person" | "row"
+std::string toString(SplitMode m);
+
+/// Adam and the training loop (DESIGN §4).
+struct TrainOptions {
+  int epochs = 100;
+  int batch_size = 256;
+  double learning_rate = 1e-3;
+  double beta1 = 0.9, beta2 = 0.999, epsilon = 1e-8;
+  double validation_fraction = 0.1;
+  SplitMode split = SplitMode::kPerson;
+  std::uint64_t seed = 42;
+  int threads = 0;  ///< 0 = all cores; results are deterministic for a seed and a thread count
+  void validate() const;
+};
+
+/// A whole training config file (configs/atc/nemo.yaml).
+struct NemoConfig {
+  NetworkConfig network;
+  Normalization normalization;
+  TrainOptions training;
+  void validate() const {
+    network.validate();
+    normalization.validate();
+    training.validate();
+  }
+};
+
+}  // namespace lhmp::nemo

@@ -1,0 +1,54 @@
+#pragma once
+// A trained NeMo model as a map of dynamics (DESIGN §4): answers every (x, y, t) with a J-component
+// semi-wrapped mixture; it never reports "no information" (points outside the bounds extrapolate).
+// Const methods are thread-safe.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lhmp/mod/MapOfDynamics.hpp"
+#include "lhmp/nemo/ModelFile.hpp"
+#include "lhmp/nemo/Network.hpp"
+
+namespace lhmp::nemo {
+
+class NemoMap : public MapOfDynamics {
+ public:
+  /// Takes a validated model. threads: workers for batch queries (0 = all cores).
+  explicit NemoMap(NemoModel model, int threads = 0);
+
+  std::string typeName() const override { return "nemo"; }
+  const NemoModel& model() const { return model_; }
+  const Network<float>& network() const { return net_; }
+
+  /// Head outputs (6J per point, point-major) for many points. Points that share a time share the
+  /// time branch. Used by the batch query and by logLikelihoodBatch().
+  std::vector<float> headOutputs(const std::vector<QueryPoint>& points) const;
+
+  /// log max(p(v_i | points[i]), 1e−12) for every point, as logLikelihood() but batched. Throws
+  /// InvalidArgument if the sizes differ or a value is not finite.
+  std::vector<double> logLikelihoodBatch(const std::vector<QueryPoint>& points,
+                                         const std::vector<Velocity>& velocities) const;
+
+  /// The mixture encoded by one head output (6J values).
+  Mixture decode(const float* out) const;
+
+ private:
+  std::optional<Mixture> doQuery(double x_m, double y_m, double t_s) const override;
+  std::vector<std::optional<Mixture>> doQueryBatch(
+      const std::vector<QueryPoint>& points) const override;
+
+  NemoModel model_;
+  Network<float> net_;
+  int threads_;
+};
+
+/// Loads a model file (or a checkpoint's best parameters) as a map.
+std::shared_ptr<NemoMap> loadNemoMap(const std::string& path, int threads = 0);
+
+/// Registers the "nemo" map format with lhmp::io (sniffed by the file's magic), so loadMap() and
+/// `lhmp eval-nll --map MODEL` read model files. Safe to call more than once.
+void registerMapFormats();
+
+}  // namespace lhmp::nemo

@@ -1,0 +1,70 @@
+#pragma once
+// Training of the NeMo map (DESIGN §4): Adam on shuffled mini-batches of the semi-wrapped NLL, a
+// seeded train/validation split (by person by default), the best-validation parameters kept,
+// an atomic checkpoint after every epoch and an exact resume. Deterministic for a seed and a thread
+// count: the split, every epoch's shuffle and dropout masks derive from (seed, epoch) only, each
+// mini-batch is split into fixed per-thread chunks and the gradients are summed in thread order.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "lhmp/mod/Data.hpp"
+#include "lhmp/nemo/ModelFile.hpp"
+#include "lhmp/nemo/NemoConfig.hpp"
+
+namespace lhmp::nemo {
+
+/// One epoch's numbers.
+struct EpochRecord {
+  int epoch = 0;                ///< 1-based
+  double train_nll = 0.0;       ///< mean mini-batch NLL over the epoch (dropout on)
+  double validation_nll = 0.0;  ///< mean NLL on the validation part (NaN without one)
+  double seconds = 0.0;         ///< wall time of the epoch (training + validation)
+  double samples_per_s = 0.0;   ///< training samples per second
+  bool best = false;            ///< the best validation NLL so far
+};
+
+struct TrainResult {
+  enum class Status { kCompleted, kNothingToDo };
+  Status status = Status::kCompleted;
+  std::string message;
+  int epochs_completed = 0;  ///< including epochs restored from a checkpoint
+  int best_epoch = 0;
+  double best_validation_nll = 0.0;
+  std::size_t train_samples = 0, validation_samples = 0;
+  std::size_t train_persons = 0, validation_persons = 0;
+  double seconds = 0.0;  ///< wall time of this run (restored epochs not included)
+  std::vector<EpochRecord> history;
+  NemoModel model;  ///< the best-validation parameters
+};
+
+struct TrainRunOptions {
+  std::string checkpoint_path;  ///< written atomically after every epoch; empty: none
+  bool resume = false;          ///< continue from checkpoint_path if it exists
+  std::function<void(const EpochRecord&, double eta_s)> on_epoch;  ///< progress
+  std::function<void(const std::string&)> on_message;              ///< info lines
+};
+
+/// Normalised training rows (float32, the network's input units).
+struct TrainingRows {
+  std::vector<float> x_hat, y_hat, tau, speed, heading;
+  std::vector<std::int64_t> person;
+  std::size_t size() const { return x_hat.size(); }
+};
+
+/// Normalises samples; in linear time mode first sets normalization.t_min/t_max from them.
+/// Throws InvalidArgument if a sample is not finite or linear mode has a zero time range.
+TrainingRows prepareRows(const std::vector<VelocitySample>& samples, Normalization& normalization);
+
+/// Trains on samples with config (config.training.threads workers). Throws InvalidArgument for a
+/// bad config or an empty data set, ParseError/InvalidArgument if a checkpoint to resume does not
+/// belong to this config and data.
+TrainResult train(const NemoConfig& config, const std::vector<VelocitySample>& samples,
+                  const TrainRunOptions& run = {});
+
+/// A fixed-seed Fisher–Yates shuffle (portable: uses only the generator's raw output).
+void shuffleIndices(std::vector<std::size_t>& v, std::uint64_t seed_a, std::uint64_t seed_b);
+
+}  // namespace lhmp::nemo

@@ -1,0 +1,159 @@
+#include "lhmp/nemo/NemoMap.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <numeric>
+
+#include "lhmp/io/MapIO.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Parallel.hpp"
+#include "lhmp/nemo/Loss.hpp"
+
+namespace lhmp::nemo {
+namespace {
+
+constexpr int kSubBatch = 512;  // points per forward pass of a batch query
+
+}  // namespace
+
+NemoMap::NemoMap(NemoModel model, int threads)
+    : model_((model.validate(), std::move(model))), net_(model_.network), threads_(threads) {}
+
+Mixture NemoMap::decode(const float* out) const {
+  const int J = model_.network.components;
+  ComponentParams c[kMaxComponents];
+  decodeComponents(out, J, c);
+  std::vector<MixtureComponent> comps;
+  comps.reserve(J);
+  for (int j = 0; j < J; ++j) {
+    // A weight that underflows to 0 adds nothing to the density; Mixture needs positive weights.
+    if (!(c[j].weight > 0.0)) continue;
+    MixtureComponent m;
+    m.weight = c[j].weight;
+    m.mean = Eigen::Vector2d(c[j].mu_rho, c[j].mu_theta);
+    const double cov = c[j].r * std::sqrt(c[j].var_rho * c[j].var_theta);
+    m.covariance << c[j].var_rho, cov, cov, c[j].var_theta;
+    comps.push_back(m);
+  }
+  return Mixture(std::move(comps));
+}
+
+std::vector<float> NemoMap::headOutputs(const std::vector<QueryPoint>& points) const {
+  const std::size_t n = points.size();
+  const int D = net_.outputDim();
+  std::vector<float> out(n * D);
+  if (n == 0) return out;
+  // Sort by time so that each sub-batch holds runs of equal times (one time column per run).
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return points[a].t_s < points[b].t_s; });
+  const std::size_t n_sub = (n + kSubBatch - 1) / kSubBatch;
+  const Normalization& nz = model_.normalization;
+  parallelChunks(n_sub, n_sub < 4 ? 1 : threads_, [&](std::size_t b, std::size_t e, int) {
+    Network<float>::Workspace ws;
+    std::vector<float> xh, yh, tau;
+    std::vector<int> ti;
+    for (std::size_t s = b; s < e; ++s) {
+      const std::size_t lo = s * kSubBatch, hi = std::min(n, lo + kSubBatch);
+      const int m = static_cast<int>(hi - lo);
+      xh.resize(m);
+      yh.resize(m);
+      ti.resize(m);
+      tau.clear();
+      double last_t = 0.0;
+      for (int i = 0; i < m; ++i) {
+        const QueryPoint& q = points[order[lo + i]];
+        xh[i] = static_cast<float>(nz.xHat(q.x_m));
+        yh[i] = static_cast<float>(nz.yHat(q.y_m));
+        if (i == 0 || q.t_s != last_t) {
+          tau.push_back(static_cast<float>(nz.tau(q.t_s)));
+          last_t = q.t_s;
+        }
+        ti[i] = static_cast<int>(tau.size()) - 1;
+      }
+      Network<float>::Batch batch;
+      batch.x_hat = xh.data();
+      batch.y_hat = yh.data();
+      batch.n = m;
+      batch.tau = tau.data();
+      batch.n_times = static_cast<int>(tau.size());
+      batch.time_index = ti.data();
+      net_.forward(model_.params.data(), batch, ws);
+      for (int i = 0; i < m; ++i)
+        std::copy_n(ws.out.col(i).data(), D, out.data() + order[lo + i] * D);
+    }
+  });
+  return out;
+}
+
+std::optional<Mixture> NemoMap::doQuery(double x_m, double y_m, double t_s) const {
+  thread_local Network<float>::Workspace ws;
+  const Normalization& nz = model_.normalization;
+  const float xh = static_cast<float>(nz.xHat(x_m)), yh = static_cast<float>(nz.yHat(y_m));
+  const float tau = static_cast<float>(nz.tau(t_s));
+  Network<float>::Batch batch;
+  batch.x_hat = &xh;
+  batch.y_hat = &yh;
+  batch.n = 1;
+  batch.tau = &tau;
+  batch.n_times = 1;
+  net_.forward(model_.params.data(), batch, ws);
+  return decode(ws.out.data());
+}
+
+std::vector<std::optional<Mixture>> NemoMap::doQueryBatch(
+    const std::vector<QueryPoint>& points) const {
+  const std::vector<float> o = headOutputs(points);
+  const int D = net_.outputDim();
+  std::vector<std::optional<Mixture>> out(points.size());
+  parallelChunks(points.size(), points.size() < 1024 ? 1 : threads_,
+                 [&](std::size_t b, std::size_t e, int) {
+                   for (std::size_t i = b; i < e; ++i) out[i] = decode(o.data() + i * D);
+                 });
+  return out;
+}
+
+std::vector<double> NemoMap::logLikelihoodBatch(const std::vector<QueryPoint>& points,
+                                                const std::vector<Velocity>& velocities) const {
+  if (points.size() != velocities.size())
+    throw InvalidArgument("NemoMap::logLikelihoodBatch: " + std::to_string(points.size()) +
+                          " points but " + std::to_string(velocities.size()) + " velocities");
+  for (const auto& p : points)
+    if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m) || !std::isfinite(p.t_s))
+      throw InvalidArgument("NemoMap::logLikelihoodBatch: query points must be finite");
+  for (const auto& v : velocities)
+    if (!std::isfinite(v.speed_mps) || !std::isfinite(v.heading_rad))
+      throw InvalidArgument("NemoMap::logLikelihoodBatch: velocities must be finite");
+  const std::vector<float> o = headOutputs(points);
+  const int D = net_.outputDim();
+  std::vector<double> out(points.size());
+  parallelChunks(points.size(), points.size() < 1024 ? 1 : threads_,
+                 [&](std::size_t b, std::size_t e, int) {
+                   for (std::size_t i = b; i < e; ++i)
+                     out[i] = decode(o.data() + i * D)
+                                  .logPdfFloored(velocities[i].speed_mps, velocities[i].heading_rad);
+                 });
+  return out;
+}
+
+std::shared_ptr<NemoMap> loadNemoMap(const std::string& path, int threads) {
+  return std::make_shared<NemoMap>(loadModel(path), threads);
+}
+
+void registerMapFormats() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    io::MapFormat f;
+    f.name = "nemo";
+    f.description = "NeMo neural map model file (lhmp train)";
+    f.detect = [](const std::string&, const std::string& head) { return isNemoFileHead(head); };
+    f.load = [](const std::string& path, const io::MapLoadOptions&) {
+      return std::shared_ptr<const MapOfDynamics>(loadNemoMap(path));
+    };
+    io::registerMapFormat(std::move(f));
+  });
+}
+
+}  // namespace lhmp::nemo

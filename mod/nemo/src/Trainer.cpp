@@ -1,0 +1,445 @@
+#include "lhmp/nemo/Trainer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "lhmp/mod/Angles.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Parallel.hpp"
+#include "lhmp/nemo/Loss.hpp"
+#include "lhmp/nemo/Network.hpp"
+
+namespace lhmp::nemo {
+namespace {
+
+using Json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+constexpr int kEvalSubBatch = 1024;
+
+std::mt19937_64 seededRng(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
+  std::seed_seq seq{static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(a >> 32),
+                    static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(b >> 32),
+                    static_cast<std::uint32_t>(c)};
+  return std::mt19937_64(seq);
+}
+
+// Uniform integer in [0, n) by rejection from the raw 64-bit output (portable across libraries).
+std::uint64_t uniformBelow(std::mt19937_64& rng, std::uint64_t n) {
+  const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() -
+                              std::numeric_limits<std::uint64_t>::max() % n;
+  std::uint64_t r;
+  do r = rng();
+  while (r >= limit);
+  return r % n;
+}
+
+void shuffleWith(std::vector<std::size_t>& v, std::mt19937_64& rng) {
+  for (std::size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[uniformBelow(rng, i)]);
+}
+
+std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t bytes) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < bytes; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::uint64_t fingerprint(const TrainingRows& r) {
+  std::uint64_t h = 1469598103934665603ull;
+  h = fnv(h, r.x_hat.data(), r.size() * sizeof(float));
+  h = fnv(h, r.y_hat.data(), r.size() * sizeof(float));
+  h = fnv(h, r.tau.data(), r.size() * sizeof(float));
+  h = fnv(h, r.speed.data(), r.size() * sizeof(float));
+  h = fnv(h, r.heading.data(), r.size() * sizeof(float));
+  h = fnv(h, r.person.data(), r.size() * sizeof(std::int64_t));
+  return h;
+}
+
+Json toJson(const EpochRecord& e) {
+  return Json{{"epoch", e.epoch},
+              {"train_nll", e.train_nll},
+              {"validation_nll", std::isfinite(e.validation_nll) ? Json(e.validation_nll) : Json()},
+              {"seconds", e.seconds},
+              {"samples_per_s", e.samples_per_s},
+              {"best", e.best}};
+}
+
+EpochRecord recordFromJson(const Json& j) {
+  EpochRecord e;
+  e.epoch = j.at("epoch").get<int>();
+  e.train_nll = j.at("train_nll").get<double>();
+  e.validation_nll = j.at("validation_nll").is_null() ? std::numeric_limits<double>::quiet_NaN()
+                                                      : j.at("validation_nll").get<double>();
+  e.seconds = j.at("seconds").get<double>();
+  e.samples_per_s = j.at("samples_per_s").get<double>();
+  e.best = j.at("best").get<bool>();
+  return e;
+}
+
+Json trainingJson(const TrainOptions& t) {
+  return Json{{"batch_size", t.batch_size},     {"learning_rate", t.learning_rate},
+              {"beta1", t.beta1},               {"beta2", t.beta2},
+              {"epsilon", t.epsilon},           {"validation_fraction", t.validation_fraction},
+              {"split", toString(t.split)},     {"seed", t.seed},
+              {"threads", resolveThreads(t.threads)}};
+}
+
+// Per-thread state for one mini-batch chunk.
+struct ThreadState {
+  Network<float>::Workspace ws;
+  std::vector<float> x, y, tau, speed, heading, masks, d_out, grad;
+  double loss_sum = 0.0;
+};
+
+}  // namespace
+
+void shuffleIndices(std::vector<std::size_t>& v, std::uint64_t seed_a, std::uint64_t seed_b) {
+  auto rng = seededRng(seed_a, seed_b, 0x5fu);
+  shuffleWith(v, rng);
+}
+
+TrainingRows prepareRows(const std::vector<VelocitySample>& samples, Normalization& nz) {
+  if (nz.time_mode == TimeMode::kLinear && !samples.empty()) {
+    double lo = samples.front().t_s, hi = lo;
+    for (const auto& s : samples) {
+      lo = std::min(lo, s.t_s);
+      hi = std::max(hi, s.t_s);
+    }
+    if (!(hi > lo))
+      throw InvalidArgument("linear time mode: the training data spans no time (t_min = t_max = " +
+                            std::to_string(lo) + ")");
+    nz.t_min = lo;
+    nz.t_max = hi;
+  }
+  nz.validate();
+  TrainingRows r;
+  const std::size_t n = samples.size();
+  r.x_hat.resize(n);
+  r.y_hat.resize(n);
+  r.tau.resize(n);
+  r.speed.resize(n);
+  r.heading.resize(n);
+  r.person.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& s = samples[i];
+    if (!std::isfinite(s.x_m) || !std::isfinite(s.y_m) || !std::isfinite(s.t_s) ||
+        !std::isfinite(s.speed_mps) || !std::isfinite(s.heading_rad))
+      throw InvalidArgument("training sample " + std::to_string(i) + " is not finite");
+    r.x_hat[i] = static_cast<float>(nz.xHat(s.x_m));
+    r.y_hat[i] = static_cast<float>(nz.yHat(s.y_m));
+    r.tau[i] = static_cast<float>(nz.tau(s.t_s));
+    r.speed[i] = static_cast<float>(s.speed_mps);
+    r.heading[i] = static_cast<float>(wrapTo2Pi(s.heading_rad));
+    r.person[i] = s.person_id;
+  }
+  return r;
+}
+
+TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>& samples,
+                  const TrainRunOptions& run) {
+  NemoConfig config = config_in;
+  config.validate();
+  if (samples.empty()) throw InvalidArgument("train: no training samples");
+  const TrainOptions& opt = config.training;
+  const int threads = resolveThreads(opt.threads);
+  const TrainingRows rows = prepareRows(samples, config.normalization);
+  const Network<float> net(config.network);
+  const std::size_t P = net.numParams();
+  const int D = net.outputDim();
+  const int J = config.network.components;
+  auto msg = [&](const std::string& s) {
+    if (run.on_message) run.on_message(s);
+  };
+
+  // Split.
+  std::vector<std::size_t> train_idx, val_idx;
+  TrainResult result;
+  if (opt.split == SplitMode::kPerson) {
+    std::vector<std::int64_t> persons(rows.person);
+    std::sort(persons.begin(), persons.end());
+    persons.erase(std::unique(persons.begin(), persons.end()), persons.end());
+    std::vector<std::size_t> order(persons.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    auto rng = seededRng(opt.seed, 0, 0x59u);
+    shuffleWith(order, rng);
+    std::size_t n_val = static_cast<std::size_t>(std::llround(opt.validation_fraction * persons.size()));
+    if (opt.validation_fraction > 0 && n_val == 0 && persons.size() >= 2) n_val = 1;
+    std::vector<std::int64_t> val_persons;
+    for (std::size_t i = 0; i < n_val; ++i) val_persons.push_back(persons[order[i]]);
+    std::sort(val_persons.begin(), val_persons.end());
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      (std::binary_search(val_persons.begin(), val_persons.end(), rows.person[i]) ? val_idx
+                                                                                  : train_idx)
+          .push_back(i);
+    result.validation_persons = n_val;
+    result.train_persons = persons.size() - n_val;
+  } else {
+    std::vector<std::size_t> order(rows.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    auto rng = seededRng(opt.seed, 0, 0x59u);
+    shuffleWith(order, rng);
+    const std::size_t n_val =
+        static_cast<std::size_t>(std::llround(opt.validation_fraction * rows.size()));
+    val_idx.assign(order.begin(), order.begin() + n_val);
+    train_idx.assign(order.begin() + n_val, order.end());
+    std::sort(val_idx.begin(), val_idx.end());
+    std::sort(train_idx.begin(), train_idx.end());
+  }
+  if (train_idx.empty()) throw InvalidArgument("train: the split left no training samples");
+  result.train_samples = train_idx.size();
+  result.validation_samples = val_idx.size();
+
+  // State.
+  std::vector<float> params(P), adam_m(P, 0.f), adam_v(P, 0.f), best_params;
+  std::int64_t step = 0;
+  int epoch_done = 0;
+  double best_val = std::numeric_limits<double>::infinity();
+  int best_epoch = 0;
+  std::vector<EpochRecord> history;
+  const std::uint64_t data_fp = fingerprint(rows);
+  const Json train_json = trainingJson(opt);
+  {
+    auto rng = seededRng(opt.seed, 0, 0x1u);
+    net.initialise(params.data(), rng);
+  }
+  best_params = params;
+
+  if (run.resume && !run.checkpoint_path.empty() &&
+      std::filesystem::exists(run.checkpoint_path)) {
+    const NemoFile ck = readNemoFile(run.checkpoint_path);
+    const std::string& path = run.checkpoint_path;
+    if (ck.kind != "checkpoint") throw ParseError(path + ": not a NeMo training checkpoint");
+    const Json extra = Json::parse(ck.extra_json);
+    auto same = [&](const Json& a, const Json& b, const char* what) {
+      if (a != b)
+        throw InvalidArgument(path + ": cannot resume: the checkpoint's " + std::string(what) +
+                              " differ from this run's (" + a.dump() + " vs " + b.dump() + ")");
+    };
+    {
+      NemoFile tmp;
+      tmp.network = config.network;
+      tmp.normalization = config.normalization;
+      // Compare through the file's own JSON encoding.
+      auto enc = [](const NemoFile& f) {
+        return Json{{"n", f.network.grid_height}, {"w", f.network.grid_width},
+                    {"c", f.network.grid_features}, {"e", toString(f.network.time_encoding)},
+                    {"j", f.network.components},    {"h", f.network.spatial_hidden},
+                    {"o", f.network.spatial_out},   {"s", f.network.siren_hidden},
+                    {"d", f.network.dropout},       {"l", f.network.layer_norm},
+                    {"tm", toString(f.normalization.time_mode)},
+                    {"b", {f.normalization.x_min, f.normalization.x_max, f.normalization.y_min,
+                           f.normalization.y_max}},
+                    {"t", {f.normalization.t_min, f.normalization.t_max}}};
+      };
+      same(enc(ck), enc(tmp), "architecture or normalisation");
+    }
+    same(extra.at("training"), train_json, "training options (or thread count)");
+    if (extra.at("data_fingerprint").get<std::uint64_t>() != data_fp)
+      throw InvalidArgument(path + ": cannot resume: the checkpoint was trained on other data");
+    params = ck.array("params", path);
+    adam_m = ck.array("adam_m", path);
+    adam_v = ck.array("adam_v", path);
+    best_params = ck.array("best_params", path);
+    if (params.size() != P || adam_m.size() != P || adam_v.size() != P || best_params.size() != P)
+      throw ParseError(path + ": checkpoint arrays have the wrong size");
+    step = extra.at("step").get<std::int64_t>();
+    epoch_done = extra.at("epochs_completed").get<int>();
+    best_val = extra.at("best_validation_nll").is_null()
+                   ? std::numeric_limits<double>::infinity()
+                   : extra.at("best_validation_nll").get<double>();
+    best_epoch = extra.at("best_epoch").get<int>();
+    for (const auto& e : extra.at("history")) history.push_back(recordFromJson(e));
+    msg("resumed from " + path + " after epoch " + std::to_string(epoch_done));
+  }
+
+  const int B = opt.batch_size;
+  std::vector<ThreadState> ts(threads);
+  for (auto& t : ts) t.grad.assign(P, 0.f);
+  const bool dropout = config.network.dropout > 0.0;
+  const float keep_scale = static_cast<float>(1.0 / (1.0 - config.network.dropout));
+  std::vector<float> batch_masks;
+
+  // Mean NLL of a row set with the current parameters (no dropout), deterministic per thread count.
+  auto evaluate = [&](const std::vector<std::size_t>& idx) {
+    if (idx.empty()) return std::numeric_limits<double>::quiet_NaN();
+    const std::size_t n_sub = (idx.size() + kEvalSubBatch - 1) / kEvalSubBatch;
+    std::vector<double> sums(threads, 0.0);
+    parallelChunks(n_sub, threads, [&](std::size_t b, std::size_t e, int tid) {
+      ThreadState& t = ts[tid];
+      double acc = 0.0;
+      for (std::size_t s = b; s < e; ++s) {
+        const std::size_t lo = s * kEvalSubBatch, hi = std::min(idx.size(), lo + kEvalSubBatch);
+        const int m = static_cast<int>(hi - lo);
+        t.x.resize(m), t.y.resize(m), t.tau.resize(m), t.speed.resize(m), t.heading.resize(m);
+        for (int i = 0; i < m; ++i) {
+          const std::size_t r = idx[lo + i];
+          t.x[i] = rows.x_hat[r], t.y[i] = rows.y_hat[r], t.tau[i] = rows.tau[r];
+          t.speed[i] = rows.speed[r], t.heading[i] = rows.heading[r];
+        }
+        Network<float>::Batch bt{t.x.data(), t.y.data(), m, t.tau.data(), m, nullptr, nullptr};
+        net.forward(params.data(), bt, t.ws);
+        for (int i = 0; i < m; ++i)
+          acc += mixtureNll<float>(t.ws.out.col(i).data(), J, t.speed[i], t.heading[i], nullptr);
+      }
+      sums[tid] = acc;
+    });
+    double total = 0.0;
+    for (double s : sums) total += s;
+    return total / static_cast<double>(idx.size());
+  };
+
+  const auto run_start = Clock::now();
+  double run_epoch_seconds = 0.0;
+  int run_epochs = 0;
+  std::vector<std::size_t> perm;
+  for (int epoch = epoch_done + 1; epoch <= opt.epochs; ++epoch) {
+    const auto t0 = Clock::now();
+    perm = train_idx;
+    auto rng = seededRng(opt.seed, static_cast<std::uint64_t>(epoch), 0x2u);
+    shuffleWith(perm, rng);
+    double epoch_loss = 0.0;
+    for (std::size_t lo = 0; lo < perm.size(); lo += B) {
+      const int m = static_cast<int>(std::min<std::size_t>(B, perm.size() - lo));
+      if (dropout) {
+        // Whole samples dropped (Dropout1d on batch × features), one draw per site and sample.
+        batch_masks.resize(static_cast<std::size_t>(kDropoutSites) * m);
+        std::uniform_real_distribution<double> uni(0.0, 1.0);
+        for (auto& v : batch_masks) v = uni(rng) < config.network.dropout ? 0.f : keep_scale;
+      }
+      const float scale = 1.0f / static_cast<float>(m);
+      parallelChunks(static_cast<std::size_t>(m), threads,
+                     [&](std::size_t b, std::size_t e, int tid) {
+        ThreadState& t = ts[tid];
+        const int k = static_cast<int>(e - b);
+        t.x.resize(k), t.y.resize(k), t.tau.resize(k), t.speed.resize(k), t.heading.resize(k);
+        for (int i = 0; i < k; ++i) {
+          const std::size_t r = perm[lo + b + i];
+          t.x[i] = rows.x_hat[r], t.y[i] = rows.y_hat[r], t.tau[i] = rows.tau[r];
+          t.speed[i] = rows.speed[r], t.heading[i] = rows.heading[r];
+        }
+        const float* masks = nullptr;
+        if (dropout) {
+          t.masks.resize(static_cast<std::size_t>(kDropoutSites) * k);
+          for (int s = 0; s < kDropoutSites; ++s)
+            for (int i = 0; i < k; ++i) t.masks[s * k + i] = batch_masks[s * m + b + i];
+          masks = t.masks.data();
+        }
+        Network<float>::Batch bt{t.x.data(), t.y.data(), k, t.tau.data(), k, nullptr, masks};
+        net.forward(params.data(), bt, t.ws);
+        t.d_out.resize(static_cast<std::size_t>(D) * k);
+        double acc = 0.0;
+        for (int i = 0; i < k; ++i)
+          acc += mixtureNll<float>(t.ws.out.col(i).data(), J, t.speed[i], t.heading[i],
+                                   t.d_out.data() + static_cast<std::size_t>(i) * D, scale);
+        t.loss_sum = acc;
+        std::fill(t.grad.begin(), t.grad.end(), 0.f);
+        net.backward(params.data(), bt, t.ws, t.d_out.data(), t.grad.data());
+      });
+      const int used = std::min<int>(threads, m);
+      for (int tid = 0; tid < used; ++tid) epoch_loss += ts[tid].loss_sum;
+      // Sum the per-thread gradients in thread order, then Adam (as torch.optim.Adam).
+      ++step;
+      const double bc1 = 1.0 - std::pow(opt.beta1, static_cast<double>(step));
+      const double bc2 = 1.0 - std::pow(opt.beta2, static_cast<double>(step));
+      const float step_size = static_cast<float>(opt.learning_rate / bc1);
+      const float bc2_sqrt = static_cast<float>(std::sqrt(bc2));
+      const float b1 = static_cast<float>(opt.beta1), b2 = static_cast<float>(opt.beta2);
+      const float eps = static_cast<float>(opt.epsilon);
+      parallelChunks(P, threads, [&](std::size_t b, std::size_t e, int) {
+        float* g0 = ts[0].grad.data();
+        for (int tid = 1; tid < used; ++tid) {
+          const float* gi = ts[tid].grad.data();
+          for (std::size_t i = b; i < e; ++i) g0[i] += gi[i];
+        }
+        float* p = params.data();
+        float* mm = adam_m.data();
+        float* vv = adam_v.data();
+        for (std::size_t i = b; i < e; ++i) {
+          const float g = g0[i];
+          mm[i] = b1 * mm[i] + (1.f - b1) * g;
+          vv[i] = b2 * vv[i] + (1.f - b2) * g * g;
+          const float denom = std::sqrt(vv[i]) / bc2_sqrt + eps;
+          p[i] -= step_size * mm[i] / denom;
+        }
+      });
+    }
+    const auto t1 = Clock::now();
+    EpochRecord rec;
+    rec.epoch = epoch;
+    rec.train_nll = epoch_loss / static_cast<double>(perm.size());
+    rec.validation_nll = evaluate(val_idx);
+    const double crit = val_idx.empty() ? rec.train_nll : rec.validation_nll;
+    if (std::isfinite(crit) && crit < best_val) {
+      best_val = crit;
+      best_epoch = epoch;
+      best_params = params;
+      rec.best = true;
+    }
+    const auto t2 = Clock::now();
+    rec.seconds = std::chrono::duration<double>(t2 - t0).count();
+    rec.samples_per_s =
+        static_cast<double>(perm.size()) / std::chrono::duration<double>(t1 - t0).count();
+    history.push_back(rec);
+    epoch_done = epoch;
+    run_epoch_seconds += rec.seconds;
+    ++run_epochs;
+    if (!run.checkpoint_path.empty()) {
+      NemoFile ck;
+      ck.kind = "checkpoint";
+      ck.network = config.network;
+      ck.normalization = config.normalization;
+      Json hist = Json::array();
+      for (const auto& h : history) hist.push_back(toJson(h));
+      ck.extra_json = Json{{"training", train_json},
+                           {"data_fingerprint", data_fp},
+                           {"step", step},
+                           {"epochs_completed", epoch_done},
+                           {"epochs_planned", opt.epochs},
+                           {"best_validation_nll",
+                            std::isfinite(best_val) ? Json(best_val) : Json()},
+                           {"best_epoch", best_epoch},
+                           {"history", hist}}
+                          .dump();
+      ck.arrays = {{"params", params}, {"adam_m", adam_m}, {"adam_v", adam_v},
+                   {"best_params", best_params}};
+      writeNemoFile(run.checkpoint_path, ck);
+    }
+    if (run.on_epoch) run.on_epoch(rec, run_epoch_seconds / run_epochs * (opt.epochs - epoch));
+  }
+
+  result.status = run_epochs == 0 && epoch_done >= opt.epochs && !history.empty()
+                      ? TrainResult::Status::kNothingToDo
+                      : TrainResult::Status::kCompleted;
+  result.message = result.status == TrainResult::Status::kNothingToDo
+                       ? "checkpoint already holds all " + std::to_string(opt.epochs) + " epochs"
+                       : "trained " + std::to_string(epoch_done) + " epochs";
+  result.epochs_completed = epoch_done;
+  result.best_epoch = best_epoch;
+  result.best_validation_nll = best_val;
+  result.seconds = std::chrono::duration<double>(Clock::now() - run_start).count();
+  result.history = history;
+  result.model.network = config.network;
+  result.model.normalization = config.normalization;
+  result.model.params = best_params;
+  Json hist = Json::array();
+  for (const auto& h : history) hist.push_back(toJson(h));
+  result.model.info_json = Json{{"training", train_json},
+                                {"epochs_completed", epoch_done},
+                                {"best_epoch", best_epoch},
+                                {"best_validation_nll",
+                                 std::isfinite(best_val) ? Json(best_val) : Json()},
+                                {"train_samples", result.train_samples},
+                                {"validation_samples", result.validation_samples},
+                                {"history", hist}}
+                               .dump();
+  return result;
+}
+
+}  // namespace lhmp::nemo
