@@ -33,9 +33,9 @@ MapLocation loc(double x, double y, std::vector<RawComponent> rows, double p = 1
 
 TEST(UsableMixture, DropsInvalidRowsAndRenormalises) {
   const auto m = usableMixture({row(0.3, 1, 0), row(0.0, 1, 1), row(-0.2, 1, 2),
-                                row(0.1, 1, 3, 1e-4, 1e-4),       // det 1e−8 < 1e−6
-                                row(0.2, 1, 4, 0.1, 0.1, 0.2),    // not positive definite
-                                row(0.1, 1, 7.0)});               // heading beyond 2π: kept, wrapped
+                                row(0.1, 1, 3, 1e-4, 1e-4),     // det 1e−8 < 1e−6
+                                row(0.2, 1, 4, 0.1, 0.1, 0.2),  // not positive definite
+                                row(0.1, 1, 7.0)});             // heading beyond 2π: kept, wrapped
   ASSERT_TRUE(m);
   ASSERT_EQ(m->size(), 2u);
   EXPECT_NEAR(m->components()[0].weight, 0.75, 1e-12);
@@ -72,7 +72,8 @@ TEST(DiscreteMap, GridIndexAgreesWithBruteForce) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-20, 20);
   std::vector<MapLocation> locs;
-  for (int i = 0; i < 400; ++i) locs.push_back(loc(std::round(u(rng)), std::round(u(rng)), {row(1, 1, 0)}));
+  for (int i = 0; i < 400; ++i)
+    locs.push_back(loc(std::round(u(rng)), std::round(u(rng)), {row(1, 1, 0)}));
   for (double radius : {0.5, 1.0, 2.5}) {
     const DiscreteMap map(locs, DiscreteMapOptions{radius});
     for (int q = 0; q < 2000; ++q) {

@@ -29,10 +29,12 @@ constexpr double kMidnightUtc = 1351036800.0;
 
 TEST(MapSequence, HourOfDayUsesTheLocalHour) {
   const MapSequence seq(TimeBase::kHourOfDay, 9.0,
-                        {{9, 10, mapWithSpeed(9)}, {10, 11, mapWithSpeed(10)},
-                         {11, 12, mapWithSpeed(11)}, {13, 14, mapWithSpeed(13)}});
-  EXPECT_EQ(speedAt(seq, kMidnightUtc + 0.5 * 3600), 9);        // 09:30 JST
-  EXPECT_EQ(speedAt(seq, kMidnightUtc + 1 * 3600), 10);         // 10:00 JST, start inclusive
+                        {{9, 10, mapWithSpeed(9)},
+                         {10, 11, mapWithSpeed(10)},
+                         {11, 12, mapWithSpeed(11)},
+                         {13, 14, mapWithSpeed(13)}});
+  EXPECT_EQ(speedAt(seq, kMidnightUtc + 0.5 * 3600), 9);  // 09:30 JST
+  EXPECT_EQ(speedAt(seq, kMidnightUtc + 1 * 3600), 10);   // 10:00 JST, start inclusive
   EXPECT_TRUE(seq.coversTime(kMidnightUtc + 1.5 * 3600));
   // 12:10 JST (the ATC hour without a map): 12:00, the end of [11, 12), is nearer than 13:00.
   EXPECT_FALSE(seq.coversTime(kMidnightUtc + 3 * 3600 + 600));
@@ -59,8 +61,9 @@ TEST(MapSequence, AbsoluteIntervals) {
 TEST(MapSequence, RejectsBadIntervals) {
   EXPECT_THROW(MapSequence(TimeBase::kAbsolute, 0, {}), InvalidArgument);
   EXPECT_THROW(MapSequence(TimeBase::kAbsolute, 0, {{1, 1, mapWithSpeed(1)}}), InvalidArgument);
-  EXPECT_THROW(MapSequence(TimeBase::kAbsolute, 0, {{0, 2, mapWithSpeed(1)}, {1, 3, mapWithSpeed(1)}}),
-               InvalidArgument);
+  EXPECT_THROW(
+      MapSequence(TimeBase::kAbsolute, 0, {{0, 2, mapWithSpeed(1)}, {1, 3, mapWithSpeed(1)}}),
+      InvalidArgument);
   EXPECT_THROW(MapSequence(TimeBase::kHourOfDay, 0, {{20, 25, mapWithSpeed(1)}}), InvalidArgument);
   EXPECT_THROW(MapSequence(TimeBase::kAbsolute, 0, {{0, 1, nullptr}}), InvalidArgument);
 }
