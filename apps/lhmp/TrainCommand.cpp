@@ -1,0 +1,132 @@
+// lhmp train: trains a NeMo map (DESIGN §4) from a YAML config on recordings; writes the model
+// (best validation epoch), a checkpoint after every epoch, a JSON training log and the effective
+// config. `--resume` continues an interrupted run from its checkpoint with the same result.
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "Commands.hpp"
+#include "CommonOptions.hpp"
+#include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Parallel.hpp"
+#include "lhmp/nemo/NemoYaml.hpp"
+#include "lhmp/nemo/Trainer.hpp"
+
+namespace lhmp::app {
+namespace {
+
+struct TrainArgs {
+  std::string config_path;
+  DataArgs data;
+  RunArgs run;
+  std::string out;
+  std::string log_path;
+  std::string checkpoint_path;
+  int epochs = -1;
+  bool resume = false;
+};
+
+std::string formatDuration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  char buf[32];
+  const long t = static_cast<long>(std::lround(s));
+  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  return buf;
+}
+
+void run(CLI::App& cmd, const TrainArgs& a) {
+  nemo::NemoConfig config = nemo::loadNemoConfig(a.config_path);
+  if (a.epochs >= 0) config.training.epochs = a.epochs;
+  if (cmd.count("--seed")) config.training.seed = a.run.seed;
+  if (cmd.count("--threads")) config.training.threads = a.run.threads;
+  config.validate();
+  const Dataset data = a.data.load();
+  std::cerr << "train: " << data.samples.size() << " samples from " << a.data.files.size()
+            << " file(s); " << config.training.epochs << " epochs, batch "
+            << config.training.batch_size << ", " << resolveThreads(config.training.threads)
+            << " thread(s), seed " << config.training.seed << "\n";
+  const std::string ckpt = a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path;
+  const std::string log = a.log_path.empty() ? a.out + ".log.json" : a.log_path;
+  io::writeFileAtomically(a.out + ".config.yaml", nemo::toYaml(config));
+
+  nlohmann::json log_json{{"config", a.config_path},
+                          {"data", a.data.files},
+                          {"out", a.out},
+                          {"checkpoint", ckpt},
+                          {"epochs_planned", config.training.epochs},
+                          {"epochs", nlohmann::json::array()}};
+  nemo::TrainRunOptions ro;
+  ro.checkpoint_path = ckpt;
+  ro.resume = a.resume;
+  ro.on_message = [](const std::string& m) { std::cerr << "train: " << m << "\n"; };
+  ro.on_epoch = [&](const nemo::EpochRecord& e, double eta_s) {
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "epoch %4d/%d  train NLL %.4f  val NLL %.4f%s  %.2f s  %.0f samples/s  ETA %s",
+                  e.epoch, config.training.epochs, e.train_nll, e.validation_nll,
+                  e.best ? " *" : "  ", e.seconds, e.samples_per_s, formatDuration(eta_s).c_str());
+    std::cerr << line << std::endl;
+    log_json["epochs"].push_back({{"epoch", e.epoch},
+                                  {"train_nll", e.train_nll},
+                                  {"validation_nll", std::isfinite(e.validation_nll)
+                                                         ? nlohmann::json(e.validation_nll)
+                                                         : nlohmann::json()},
+                                  {"seconds", e.seconds},
+                                  {"samples_per_s", e.samples_per_s},
+                                  {"best", e.best}});
+    writeJson(log, log_json.dump(2));
+  };
+  const nemo::TrainResult r = nemo::train(config, data.samples, ro);
+  nemo::saveModel(a.out, r.model);
+  log_json["status"] = r.message;
+  log_json["epochs_completed"] = r.epochs_completed;
+  log_json["best_epoch"] = r.best_epoch;
+  log_json["best_validation_nll"] =
+      std::isfinite(r.best_validation_nll) ? nlohmann::json(r.best_validation_nll) : nlohmann::json();
+  log_json["train_samples"] = r.train_samples;
+  log_json["validation_samples"] = r.validation_samples;
+  log_json["train_persons"] = r.train_persons;
+  log_json["validation_persons"] = r.validation_persons;
+  log_json["seconds_this_run"] = r.seconds;
+  // The full history (restored epochs included) replaces the per-run list.
+  nlohmann::json hist = nlohmann::json::array();
+  for (const auto& e : r.history)
+    hist.push_back({{"epoch", e.epoch},
+                    {"train_nll", e.train_nll},
+                    {"validation_nll", std::isfinite(e.validation_nll)
+                                           ? nlohmann::json(e.validation_nll)
+                                           : nlohmann::json()},
+                    {"seconds", e.seconds},
+                    {"samples_per_s", e.samples_per_s},
+                    {"best", e.best}});
+  log_json["epochs"] = hist;
+  writeJson(log, log_json.dump(2));
+  std::cout << "train: " << r.message << "; best epoch " << r.best_epoch << " (validation NLL "
+            << r.best_validation_nll << "); model written to " << a.out << "\n";
+}
+
+}  // namespace
+
+void addTrainCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "train",
+      "Train a NeMo neural map of dynamics.\nExample: lhmp train --config configs/atc/nemo.yaml "
+      "--data ../shared/data/atc/trajectories_20121024_1hz/*_train.csv.gz --out nemo_atc.nemo");
+  auto a = std::make_shared<TrainArgs>();
+  cmd->add_option("--config", a->config_path, "NeMo YAML config (configs/atc/nemo.yaml)")
+      ->required();
+  a->data.add(*cmd);
+  a->run.add(*cmd);
+  cmd->add_option("--out", a->out, "Model file to write (the best-validation parameters)")
+      ->required();
+  cmd->add_option("--epochs", a->epochs, "Override training.epochs");
+  cmd->add_flag("--resume", a->resume, "Continue from the checkpoint (OUT.ckpt) if it exists");
+  cmd->add_option("--checkpoint", a->checkpoint_path, "Checkpoint file (default OUT.ckpt)");
+  cmd->add_option("--log", a->log_path, "JSON training log (default OUT.log.json)");
+  cmd->callback([cmd, a] { run(*cmd, *a); });
+}
+
+}  // namespace lhmp::app
