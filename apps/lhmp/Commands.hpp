@@ -9,5 +9,6 @@ namespace lhmp::app {
 void addEvalNllCommand(CLI::App& app);
 void addCompareNllCommand(CLI::App& app);
 void addConvertCommand(CLI::App& app);
+void addTrainCommand(CLI::App& app);
 
 }  // namespace lhmp::app

@@ -7,15 +7,18 @@
 
 #include "Commands.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/nemo/NemoMap.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"lhmp — long-term human motion prediction on maps of dynamics"};
   app.require_subcommand(1);
   try {
     // Backends in their own targets register their map formats here (before commands list them).
+    lhmp::nemo::registerMapFormats();
     lhmp::app::addEvalNllCommand(app);
     lhmp::app::addCompareNllCommand(app);
     lhmp::app::addConvertCommand(app);
+    lhmp::app::addTrainCommand(app);
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
