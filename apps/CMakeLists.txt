@@ -7,8 +7,10 @@ add_executable(lhmp
   lhmp/EvalNllCommand.cpp
   lhmp/CompareNllCommand.cpp
   lhmp/ConvertCommand.cpp
-  lhmp/TrainCommand.cpp)
+  lhmp/TrainCommand.cpp
+  lhmp/PredictCommand.cpp)
 lhmp_target_options(lhmp)
 target_link_libraries(lhmp PRIVATE lhmp::mod lhmp::io lhmp::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(lhmp PRIVATE lhmp::predictor lhmp::predictor_config lhmp::occupancy lhmp::viz)
 target_link_libraries(lhmp PRIVATE lhmp::nemo)
 install(TARGETS lhmp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

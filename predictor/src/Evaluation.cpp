@@ -83,6 +83,18 @@ std::optional<Eigen::Vector2d> interpolatePosition(const std::vector<TrajectoryP
   return Eigen::Vector2d(a.x_m + u * (b.x_m - a.x_m), a.y_m + u * (b.y_m - a.y_m));
 }
 
+bool isIdle(const Trajectory& trajectory, int window_points, double min_distance_m) {
+  if (window_points <= 0) return false;
+  const auto& p = trajectory.points;
+  const double d2 = min_distance_m * min_distance_m;
+  for (std::size_t i = 0; i + window_points < p.size(); ++i) {
+    const double dx = p[i + window_points].x_m - p[i].x_m;
+    const double dy = p[i + window_points].y_m - p[i].y_m;
+    if (dx * dx + dy * dy < d2) return true;
+  }
+  return false;
+}
+
 double meanLogDensity(const Rollout& rollout, int n) {
   double sum = 0.0;
   int count = 0;
@@ -226,10 +238,12 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
   const std::size_t obs = static_cast<std::size_t>(options.observe_points);
   std::vector<std::size_t> usable;
   for (std::size_t i = 0; i < trajectories.size(); ++i) {
-    if (trajectories[i].points.size() >= obs + 1)
-      usable.push_back(i);
-    else
+    if (trajectories[i].points.size() < obs + 1)
       ++run.skipped_short;
+    else if (isIdle(trajectories[i], options.idle_window_points, options.idle_min_distance_m))
+      ++run.skipped_idle;
+    else
+      usable.push_back(i);
   }
   run.trajectories.resize(usable.size());
   std::atomic<std::size_t> done{0};

@@ -258,6 +258,24 @@ TEST(EvaluatePredictor, CountsPerHorizonAndSkipsShortTrajectories) {
   EXPECT_EQ(run.rollout_points, 180u);
 }
 
+TEST(EvaluatePredictor, IdleFilterSkipsTrajectoriesThatPause) {
+  auto walker = line(30, 1.0, 1.0, 1);  // 10 rows apart = 10 m apart
+  auto pauser = line(30, 1.0, 1.0, 2);
+  for (int i = 12; i < 30; ++i) pauser.points[i].x_m = pauser.points[i].x_m - (i - 12) * 0.95;
+  // From row 12 on the pauser moves 0.05 m/s: rows 12 and 22 are 0.5 m apart.
+  EXPECT_FALSE(isIdle(walker, 10, 1.0));
+  EXPECT_TRUE(isIdle(pauser, 10, 1.0));
+  EXPECT_FALSE(isIdle(pauser, 0, 1.0));  // off
+  PredictorOptions po;
+  ConstantVelocityPredictor p(po);
+  EvaluationOptions eo;
+  eo.idle_window_points = 10;
+  const auto run = evaluatePredictor(p, {walker, pauser}, eo, 1, 1);
+  EXPECT_EQ(run.skipped_idle, 1u);
+  ASSERT_EQ(run.trajectories.size(), 1u);
+  EXPECT_EQ(run.trajectories[0].person_id, 1);
+}
+
 TEST(EvaluatePredictor, SameResultsForAnyThreadCount) {
   MixtureComponent c;
   c.weight = 1.0;

@@ -111,11 +111,15 @@ PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string
     }
   }
   if (const auto e = root["evaluation"]) {
-    checkKeys(e, "evaluation", source, {"observe_points", "horizons_s", "horizon_tolerance_s"});
+    checkKeys(e, "evaluation", source,
+              {"observe_points", "horizons_s", "horizon_tolerance_s", "idle_window_points",
+               "idle_min_distance_m"});
     auto& o = cfg.evaluation;
     read(e, "observe_points", "evaluation", source, o.observe_points);
     read(e, "horizons_s", "evaluation", source, o.horizons_s);
     read(e, "horizon_tolerance_s", "evaluation", source, o.horizon_tolerance_s);
+    read(e, "idle_window_points", "evaluation", source, o.idle_window_points);
+    read(e, "idle_min_distance_m", "evaluation", source, o.idle_min_distance_m);
   }
   try {
     cfg.validate();
@@ -155,7 +159,9 @@ std::string toYaml(const PredictConfig& c) {
   for (std::size_t i = 0; i < e.horizons_s.size(); ++i)
     os << (i ? ", " : "") << fmt(e.horizons_s[i]);
   os << "]\n"
-     << "  horizon_tolerance_s: " << fmt(e.horizon_tolerance_s) << "\n";
+     << "  horizon_tolerance_s: " << fmt(e.horizon_tolerance_s) << "\n"
+     << "  idle_window_points: " << e.idle_window_points << "\n"
+     << "  idle_min_distance_m: " << fmt(e.idle_min_distance_m) << "\n";
   return os.str();
 }
 

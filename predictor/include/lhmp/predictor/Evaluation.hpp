@@ -22,6 +22,11 @@ struct EvaluationOptions {
   /// ground truth in that last sliver is its last position. Absorbs the timestamp jitter of 1 Hz
   /// data.
   double horizon_tolerance_s = 0.1;
+  /// Published CLiFF-LHMP filter (off with 0): skip a trajectory if any two of its points
+  /// `idle_window_points` rows apart are less than `idle_min_distance_m` apart (someone who pauses
+  /// anywhere). Reproduces the published trajectory selection; not part of DESIGN §8.
+  int idle_window_points = 0;
+  double idle_min_distance_m = 1.0;
   /// Throws InvalidArgument naming the field; checks the horizons against the predictor's options.
   void validate(const PredictorOptions& predictor) const;
 };
@@ -85,6 +90,7 @@ struct EvaluationRun {
   std::vector<HorizonMetrics> horizons;
   std::size_t input_trajectories = 0;
   std::size_t skipped_short = 0;  ///< fewer than observe_points + 1 points
+  std::size_t skipped_idle = 0;   ///< removed by the idle filter (idle_window_points > 0)
   std::size_t rollouts = 0;
   std::size_t rollout_points = 0;  ///< points produced over all rollouts
   std::size_t stopped_rollouts = 0;
@@ -101,6 +107,9 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
                                 const std::vector<Trajectory>& trajectories,
                                 const EvaluationOptions& options, std::uint64_t seed, int threads,
                                 bool keep_predictions = false, const ProgressFn& progress = {});
+
+/// True if the idle filter removes the trajectory (see EvaluationOptions::idle_window_points).
+bool isIdle(const Trajectory& trajectory, int window_points, double min_distance_m);
 
 /// Aggregates per-trajectory results into per-horizon metrics.
 std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& results,

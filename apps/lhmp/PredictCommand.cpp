@@ -1,0 +1,296 @@
+// lhmp predict: long-term prediction on test trajectories with the MoD-sampling predictor or the
+// constant-velocity floor, scored by ADE/FDE per horizon (DESIGN §8, docs/predictor.md).
+
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "Commands.hpp"
+#include "CommonOptions.hpp"
+#include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Parallel.hpp"
+#include "lhmp/occupancy/OccupancyMap.hpp"
+#include "lhmp/predictor/Evaluation.hpp"
+#include "lhmp/predictor/Predictor.hpp"
+#include "lhmp/predictor/PredictorConfig.hpp"
+#include "lhmp/viz/Canvas.hpp"
+
+namespace lhmp::app {
+namespace {
+
+struct PredictArgs {
+  std::string predictor = "mod";
+  MapArgs map;
+  DataArgs data;
+  RunArgs run;
+  std::string occupancy_path;
+  std::string config_path;
+  std::string json_path;
+  std::string csv_path;
+  std::string png_path;
+  int png_trajectories = 25;
+  bool quiet = false;
+};
+
+nlohmann::json configJson(const predictor::PredictConfig& c) {
+  const auto& p = c.predictor;
+  const auto& e = c.evaluation;
+  return {{"predictor",
+           {{"dt_s", p.dt_s},
+            {"horizon_s", p.horizon_s},
+            {"num_rollouts", p.num_rollouts},
+            {"beta", p.beta},
+            {"velocity_sigma_steps", p.velocity_sigma_steps},
+            {"speed_blending", p.speed_blending},
+            {"no_information", predictor::toString(p.no_information)},
+            {"location_choice", predictor::toString(p.location_choice)},
+            {"search_radius_m", p.search_radius_m},
+            {"sqrt_radius", p.sqrt_radius},
+            {"max_occupancy_redraws", p.max_occupancy_redraws}}},
+          {"evaluation",
+           {{"observe_points", e.observe_points},
+            {"horizons_s", e.horizons_s},
+            {"horizon_tolerance_s", e.horizon_tolerance_s},
+            {"idle_window_points", e.idle_window_points},
+            {"idle_min_distance_m", e.idle_min_distance_m}}}};
+}
+
+std::string fmtDuration(double s) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(s < 10 ? 1 : 0) << s << " s";
+  return os.str();
+}
+
+void writeCsv(const std::string& path, const predictor::EvaluationRun& run, int last_horizon) {
+  std::string csv = "person_id,trajectory_index,rollout,step,t_s,x_m,y_m,log_density,most_likely\n";
+  for (const auto& r : run.trajectories) {
+    if (!r.prediction) continue;
+    const std::size_t ml = r.horizons.back().covered
+                               ? r.horizons.back().most_likely
+                               : predictor::mostLikelyRollout(*r.prediction, last_horizon);
+    const auto& rs = r.prediction->rollouts;
+    for (std::size_t k = 0; k < rs.size(); ++k)
+      for (std::size_t i = 0; i < rs[k].points.size(); ++i) {
+        const auto& p = rs[k].points[i];
+        csv += std::to_string(r.person_id) + "," + std::to_string(r.trajectory_index) + "," +
+               std::to_string(k) + "," + std::to_string(i + 1) + "," + io::formatDouble(p.t_s) +
+               "," + io::formatDouble(p.x_m) + "," + io::formatDouble(p.y_m) + "," +
+               (std::isfinite(p.log_density) ? io::formatDouble(p.log_density) : "") + "," +
+               (k == ml ? "1" : "0") + "\n";
+      }
+  }
+  io::writeFileAtomically(path, csv);
+}
+
+void writePng(const PredictArgs& a, const predictor::EvaluationRun& run,
+              const std::vector<Trajectory>& trajectories, const predictor::PredictConfig& cfg,
+              const occupancy::OccupancyMap* occ) {
+  const int obs = cfg.evaluation.observe_points;
+  const int last_n =
+      static_cast<int>(std::lround(cfg.evaluation.horizons_s.back() / cfg.predictor.dt_s));
+  const std::size_t shown =
+      std::min<std::size_t>(run.trajectories.size(), static_cast<std::size_t>(a.png_trajectories));
+  // Spread the shown trajectories over the list rather than taking the first ones (one hour).
+  std::vector<std::size_t> pick;
+  for (std::size_t i = 0; i < shown; ++i) pick.push_back(i * run.trajectories.size() / shown);
+  viz::CanvasOptions co;
+  std::unique_ptr<viz::Canvas> canvas;
+  if (occ) {
+    canvas = std::make_unique<viz::Canvas>(viz::Canvas::overOccupancy(*occ, co));
+  } else {
+    viz::WorldRect w{INFINITY, -INFINITY, INFINITY, -INFINITY};
+    auto grow = [&](double x, double y) {
+      w.x_min = std::min(w.x_min, x);
+      w.x_max = std::max(w.x_max, x);
+      w.y_min = std::min(w.y_min, y);
+      w.y_max = std::max(w.y_max, y);
+    };
+    for (const std::size_t u : pick) {
+      const auto& r = run.trajectories[u];
+      for (const auto& p : trajectories[r.trajectory_index].points) grow(p.x_m, p.y_m);
+      for (const auto& ro : r.prediction->rollouts)
+        for (const auto& p : ro.points) grow(p.x_m, p.y_m);
+    }
+    if (!(w.x_min < w.x_max)) w = {0, 1, 0, 1};
+    w.x_min -= 2;
+    w.x_max += 2;
+    w.y_min -= 2;
+    w.y_max += 2;
+    const double longest = std::max(w.x_max - w.x_min, w.y_max - w.y_min);
+    co.px_per_m = std::clamp(2000.0 / longest, 1.0, 200.0);
+    canvas = std::make_unique<viz::Canvas>(w, co);
+  }
+  for (const std::size_t u : pick) {
+    const auto& r = run.trajectories[u];
+    const auto& pts = trajectories[r.trajectory_index].points;
+    std::vector<cv::Point2d> observed, truth;
+    for (int i = 0; i < obs; ++i) observed.emplace_back(pts[i].x_m, pts[i].y_m);
+    for (std::size_t i = obs - 1;
+         i < pts.size() && pts[i].t_s <= r.start.t_s + cfg.evaluation.horizons_s.back() + 1e-9; ++i)
+      truth.emplace_back(pts[i].x_m, pts[i].y_m);
+    const std::size_t ml = predictor::mostLikelyRollout(*r.prediction, last_n);
+    const auto& rs = r.prediction->rollouts;
+    for (std::size_t k = 0; k < rs.size(); ++k) {
+      if (k == ml) continue;
+      std::vector<cv::Point2d> line{{r.start.x_m, r.start.y_m}};
+      for (const auto& p : rs[k].points) line.emplace_back(p.x_m, p.y_m);
+      canvas->polyline(line, viz::Color{150, 190, 230}, 1);
+    }
+    std::vector<cv::Point2d> best{{r.start.x_m, r.start.y_m}};
+    for (const auto& p : rs[ml].points) best.emplace_back(p.x_m, p.y_m);
+    canvas->polyline(truth, viz::Color::green(), 2);
+    canvas->polyline(best, viz::Color::red(), 2);
+    canvas->polyline(observed, viz::Color::black(), 3);
+    canvas->marker(r.start.x_m, r.start.y_m, viz::Color::black(), 3);
+  }
+  canvas->title("lhmp predict (" + a.predictor + "): " + std::to_string(shown) + " of " +
+                std::to_string(run.trajectories.size()) + " trajectories, " +
+                io::formatDouble(cfg.evaluation.horizons_s.back()) + " s");
+  canvas->axes();
+  canvas->legend({{"observed", viz::Color::black()},
+                  {"ground truth", viz::Color::green()},
+                  {"most likely", viz::Color::red()},
+                  {"other rollouts", viz::Color{150, 190, 230}}});
+  canvas->savePng(a.png_path);
+}
+
+void run(const PredictArgs& a) {
+  if (a.predictor != "mod" && a.predictor != "cvm")
+    throw InvalidArgument("--predictor = '" + a.predictor + "'; known: mod, cvm");
+  if (a.predictor == "mod" && a.map.path.empty())
+    throw InvalidArgument("--predictor mod needs --map");
+  if (a.png_trajectories < 1)
+    throw InvalidArgument("--png-trajectories = " + std::to_string(a.png_trajectories) +
+                          "; must be ≥ 1");
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto cfg = predictor::loadPredictConfig(a.config_path);
+  std::optional<occupancy::OccupancyMap> occ;
+  if (!a.occupancy_path.empty()) occ = occupancy::OccupancyMap::load(a.occupancy_path);
+  std::shared_ptr<const MapOfDynamics> map;
+  std::unique_ptr<predictor::Predictor> pred;
+  if (a.predictor == "mod") {
+    map = a.map.load();
+    predictor::FreeSpaceFn is_free;
+    if (occ) {
+      const occupancy::OccupancyMap* o = &*occ;
+      is_free = [o](double x, double y) { return o->isFree(x, y); };
+    }
+    pred = std::make_unique<predictor::MoDPredictor>(map, cfg.predictor, is_free);
+  } else {
+    pred = std::make_unique<predictor::ConstantVelocityPredictor>(cfg.predictor);
+  }
+  const Dataset data = a.data.load();
+  const auto t1 = std::chrono::steady_clock::now();
+  if (!a.quiet)
+    std::cerr << "predict: " << data.trajectories.size() << " trajectories, predictor "
+              << a.predictor << (map ? ", map " + a.map.path + " (" + map->typeName() + ")" : "")
+              << "\n";
+  const auto start = std::chrono::steady_clock::now();
+  predictor::ProgressFn progress;
+  if (!a.quiet)
+    progress = [start](std::size_t done, std::size_t total) {
+      const double el =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double eta = done > 0 ? el * (total - done) / done : 0.0;
+      std::cerr << "\r  " << done << "/" << total << " trajectories, " << fmtDuration(el)
+                << ", ETA " << fmtDuration(eta) << "   " << std::flush;
+      if (done == total) std::cerr << "\n";
+    };
+  const bool keep = !a.csv_path.empty() || !a.png_path.empty();
+  const auto res = predictor::evaluatePredictor(*pred, data.trajectories, cfg.evaluation,
+                                                a.run.seed, a.run.threads, keep, progress);
+
+  nlohmann::json j;
+  nlohmann::json hs = nlohmann::json::array();
+  for (const auto& h : res.horizons)
+    hs.push_back({{"horizon_s", h.horizon_s},
+                  {"n", h.n},
+                  {"ade_mean", h.ade_mean},
+                  {"ade_std", h.ade_std},
+                  {"fde_mean", h.fde_mean},
+                  {"fde_std", h.fde_std},
+                  {"ade_min_k", h.ade_min_k},
+                  {"fde_min_k", h.fde_min_k},
+                  {"ade_min_k_std", h.ade_min_k_std},
+                  {"fde_min_k_std", h.fde_min_k_std}});
+  j["horizons"] = hs;
+  j["predictor"] = a.predictor;
+  j["map"] = map ? nlohmann::json(a.map.path) : nlohmann::json(nullptr);
+  j["map_type"] = map ? nlohmann::json(map->typeName()) : nlohmann::json(nullptr);
+  j["occupancy"] =
+      a.occupancy_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.occupancy_path);
+  j["data"] = a.data.files;
+  j["persons"] = a.data.persons;
+  if (!a.data.bounds.empty()) j["bounds"] = a.data.bounds;
+  j["config_file"] = a.config_path;
+  j["config"] = configJson(cfg);
+  j["seed"] = a.run.seed;
+  j["threads"] = resolveThreads(a.run.threads);
+  j["trajectories"] = res.input_trajectories;
+  j["evaluated"] = res.trajectories.size();
+  j["skipped_short"] = res.skipped_short;
+  j["skipped_idle"] = res.skipped_idle;
+  j["rollouts"] = res.rollouts;
+  j["rollout_points"] = res.rollout_points;
+  j["stopped_rollouts"] = res.stopped_rollouts;
+  j["load_s"] = std::chrono::duration<double>(t1 - t0).count();
+  j["predict_s"] = res.seconds;
+  j["rollouts_per_s"] = res.seconds > 0 ? res.rollouts / res.seconds : 0.0;
+  j["std_note"] =
+      "population std over trajectories; min_k: ADE and FDE each minimised over rollouts";
+  writeJson(a.json_path, j.dump(2));
+  const int last_n =
+      static_cast<int>(std::lround(cfg.evaluation.horizons_s.back() / cfg.predictor.dt_s));
+  if (!a.csv_path.empty()) writeCsv(a.csv_path, res, last_n);
+  if (!a.png_path.empty() && !res.trajectories.empty())
+    writePng(a, res, data.trajectories, cfg, occ ? &*occ : nullptr);
+
+  std::cout << std::fixed << std::setprecision(3);
+  std::cout << "evaluated " << res.trajectories.size() << " of " << res.input_trajectories
+            << " trajectories (" << res.skipped_short << " too short, " << res.skipped_idle
+            << " idle), " << res.rollouts << " rollouts in " << res.seconds << " s\n";
+  std::cout << "horizon_s      n   ADE (ML)         FDE (ML)         minADE   minFDE\n";
+  for (const auto& h : res.horizons)
+    std::cout << std::setw(9) << h.horizon_s << std::setw(7) << h.n << "   " << h.ade_mean << " ± "
+              << h.ade_std << "   " << h.fde_mean << " ± " << h.fde_std << "   " << h.ade_min_k
+              << "   " << h.fde_min_k << "\n";
+  std::cout << "wrote " << a.json_path << "\n";
+}
+
+}  // namespace
+
+void addPredictCommand(CLI::App& app) {
+  auto args = std::make_shared<PredictArgs>();
+  auto* cmd = app.add_subcommand(
+      "predict", "Long-term prediction (MoD sampling or constant velocity), ADE/FDE per horizon");
+  cmd->footer(
+      "Example:\n  lhmp predict --predictor mod \\\n"
+      "    --map ../shared/data/atc/mods/cliff_map_20121024_full_day.csv \\\n"
+      "    --data ../shared/data/atc/trajectories_20121024_1hz/*_test.csv.gz \\\n"
+      "    --config configs/atc/lhmp.yaml --json out/predict_cliff.json --png out/predict.png");
+  cmd->add_option("--predictor", args->predictor, "mod (default): sample the map | cvm");
+  args->map.add(*cmd, /*required=*/false);
+  args->data.add(*cmd);
+  args->run.add(*cmd);
+  cmd->add_option("--occupancy", args->occupancy_path,
+                  "ROS map_server YAML: steps into obstacles are redrawn; also the --png backdrop");
+  cmd->add_option("--config", args->config_path, "Predictor YAML config (configs/*/lhmp.yaml)")
+      ->required();
+  cmd->add_option("--json", args->json_path, "Summary JSON output")->required();
+  cmd->add_option("--csv", args->csv_path,
+                  "Every rollout point: person_id, trajectory_index, rollout, step, t_s, x_m, y_m, "
+                  "log_density, most_likely (at the last horizon)");
+  cmd->add_option("--png", args->png_path,
+                  "Picture of observed, true and predicted trajectories (on --occupancy if given)");
+  cmd->add_option("--png-trajectories", args->png_trajectories,
+                  "How many trajectories the picture shows (default 25, spread over the list)");
+  cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
+  cmd->callback([args] { run(*args); });
+}
+
+}  // namespace lhmp::app
