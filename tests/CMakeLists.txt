@@ -36,3 +36,4 @@ lhmp_add_test(test_nemo
   SOURCES nemo/NemoGradientTest.cpp
   LIBS lhmp::nemo)
 lhmp_add_test(test_eval SOURCES eval/NllTest.cpp LIBS lhmp::eval)
+lhmp_add_test(test_stef SOURCES stef/StefTest.cpp LIBS lhmp::stef)

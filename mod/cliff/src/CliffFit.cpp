@@ -1,0 +1,505 @@
+#include "lhmp/cliff/CliffFit.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <string>
+#include <utility>
+
+#include "lhmp/mod/Angles.hpp"
+#include "lhmp/mod/Error.hpp"
+
+namespace lhmp::cliff {
+namespace {
+
+constexpr double kLog2Pi = 1.8378770664093453;
+constexpr double kMinStd = 1e-3;
+// Standard deviation of a heading uniform on the circle (2π/√12).
+constexpr double kMaxHeadingStd = 1.8137993642342178;
+
+void require(bool ok, const char* field, double value, const char* rule) {
+  if (!ok)
+    throw InvalidArgument(std::string("cliff.") + field + " = " + std::to_string(value) + "; " +
+                          rule);
+}
+
+// A component's density constants with the floors of DESIGN §3 (σ² ≥ 1e−12, |r| ≤ 0.999).
+struct Evaluator {
+  double log_base = 0.0;  // log w − log(2π σ_ρ σ_θ) − ½ log(1 − r²)
+  double mean_speed = 0.0, mean_heading = 0.0;
+  double inv_sr = 1.0, inv_st = 1.0, r = 0.0, half_inv = 0.5;
+
+  explicit Evaluator(const MixtureComponent& c) {
+    const double sr = std::sqrt(std::max(c.covariance(0, 0), DensityFloors::kMinVariance));
+    const double st = std::sqrt(std::max(c.covariance(1, 1), DensityFloors::kMinVariance));
+    r = std::clamp(c.covariance(0, 1) / (sr * st), -DensityFloors::kMaxCorrelation,
+                   DensityFloors::kMaxCorrelation);
+    const double one_m_r2 = 1.0 - r * r;
+    half_inv = 0.5 / one_m_r2;
+    inv_sr = 1.0 / sr;
+    inv_st = 1.0 / st;
+    mean_speed = c.mean(0);
+    mean_heading = c.mean(1);
+    log_base = std::log(std::max(c.weight, DensityFloors::kMinWeight)) - kLog2Pi -
+               std::log(sr * st) - 0.5 * std::log(one_m_r2);
+  }
+  // log(w N) at speed ρ and angular residual δ (already unwrapped for one winding).
+  double logTerm(double rho, double delta) const {
+    const double nr = (rho - mean_speed) * inv_sr;
+    const double nt = delta * inv_st;
+    return log_base - half_inv * (nr * nr - 2.0 * r * nr * nt + nt * nt);
+  }
+};
+
+double conditionNumber(const Eigen::Matrix2d& c) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(c, Eigen::EigenvaluesOnly);
+  const double lo = es.eigenvalues()(0), hi = es.eigenvalues()(1);
+  if (!(lo > 0.0)) return std::numeric_limits<double>::infinity();
+  return hi / lo;
+}
+
+bool keepComponent(const MixtureComponent& c, const CliffFitOptions& o) {
+  if (!(c.weight > 0.0) || !c.mean.allFinite() || !c.covariance.allFinite()) return false;
+  if (c.covariance(0, 0) < o.min_variance || c.covariance(1, 1) < o.min_variance) return false;
+  return conditionNumber(c.covariance) <= o.max_condition;
+}
+
+void renormalise(std::vector<MixtureComponent>& comps) {
+  double total = 0.0;
+  for (const auto& c : comps) total += c.weight;
+  if (total > 0.0)
+    for (auto& c : comps) c.weight /= total;
+}
+
+// A weighted point of the binned mean-shift data.
+struct WeightedPoint {
+  double rho = 0.0, theta = 0.0, weight = 0.0;
+};
+
+// Bins points into cells of the given width; each bin becomes the weighted mean of its members
+// (headings averaged as residuals about the first member, so a bin never straddles 0/2π wrongly).
+std::vector<WeightedPoint> binPoints(const std::vector<WeightedPoint>& in, double w_rho,
+                                     double w_theta, std::vector<int>* bin_of_input) {
+  std::map<std::pair<long long, long long>, int> index;
+  std::vector<WeightedPoint> out;
+  std::vector<double> ref;
+  if (bin_of_input) bin_of_input->assign(in.size(), 0);
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const auto key = std::make_pair(static_cast<long long>(std::floor(in[i].rho / w_rho)),
+                                    static_cast<long long>(std::floor(in[i].theta / w_theta)));
+    auto [it, inserted] = index.emplace(key, static_cast<int>(out.size()));
+    if (inserted) {
+      out.push_back({0.0, 0.0, 0.0});
+      ref.push_back(in[i].theta);
+    }
+    const int b = it->second;
+    WeightedPoint& p = out[b];
+    p.rho += in[i].weight * in[i].rho;
+    p.theta += in[i].weight * wrapToPi(in[i].theta - ref[b]);
+    p.weight += in[i].weight;
+    if (bin_of_input) (*bin_of_input)[i] = b;
+  }
+  for (std::size_t b = 0; b < out.size(); ++b) {
+    out[b].rho /= out[b].weight;
+    out[b].theta = wrapTo2Pi(ref[b] + out[b].theta / out[b].weight);
+  }
+  return out;
+}
+
+// wrapToPi(a − b) for a, b already in [0, 2π): one compare instead of an fmod.
+inline double headingDiff(double a, double b) {
+  double d = a - b;
+  if (d >= kPi) d -= kTwoPi;
+  if (d < -kPi) d += kTwoPi;
+  return d;
+}
+
+double scaledDistance2(double dr, double dt, const Eigen::Vector2d& h) {
+  const double a = dr / h(0), b = wrapToPi(dt) / h(1);
+  return a * a + b * b;
+}
+
+}  // namespace
+
+void CliffFitOptions::validate() const {
+  require(min_cluster_size >= 1, "min_cluster_size", min_cluster_size, "must be >= 1");
+  require(std::isfinite(mean_shift_tolerance) && mean_shift_tolerance > 0.0, "mean_shift.tolerance",
+          mean_shift_tolerance, "must be finite and > 0");
+  require(mean_shift_max_iterations >= 1, "mean_shift.max_iterations", mean_shift_max_iterations,
+          "must be >= 1");
+  require(std::isfinite(mode_merge_distance) && mode_merge_distance >= 0.0,
+          "mean_shift.merge_distance", mode_merge_distance, "must be finite and >= 0");
+  require(std::isfinite(mode_valley_ratio) && mode_valley_ratio >= 0.0 && mode_valley_ratio <= 1.0,
+          "mean_shift.valley_ratio", mode_valley_ratio, "must be in [0, 1]");
+  require(std::isfinite(bin_fraction) && bin_fraction >= 0.0 && bin_fraction <= 1.0,
+          "mean_shift.bin_fraction", bin_fraction, "must be in [0, 1]");
+  require(std::isfinite(em_tolerance) && em_tolerance > 0.0, "em.tolerance", em_tolerance,
+          "must be finite and > 0");
+  require(em_max_iterations >= 1, "em.max_iterations", em_max_iterations, "must be >= 1");
+  require(std::isfinite(min_variance) && min_variance >= 0.0, "min_variance", min_variance,
+          "must be finite and >= 0");
+  require(max_condition > 1.0, "max_condition", max_condition, "must be > 1");
+}
+
+Eigen::Vector2d silvermanBandwidth(const std::vector<VelocityPoint>& points) {
+  const double n = static_cast<double>(points.size());
+  if (points.empty()) throw InvalidArgument("silvermanBandwidth: needs at least one point");
+  double mean = 0.0, c = 0.0, s = 0.0;
+  for (const auto& p : points) {
+    mean += p(0);
+    c += std::cos(p(1));
+    s += std::sin(p(1));
+  }
+  mean /= n;
+  double var = 0.0;
+  for (const auto& p : points) var += (p(0) - mean) * (p(0) - mean);
+  var = points.size() > 1 ? var / (n - 1.0) : 0.0;
+  const double s_rho = std::max(std::sqrt(var), kMinStd);
+  const double resultant = std::sqrt(c * c + s * s) / n;
+  double s_theta =
+      resultant > 0.0 ? std::sqrt(std::max(0.0, -2.0 * std::log(resultant))) : kMaxHeadingStd;
+  s_theta = std::clamp(s_theta, kMinStd, kMaxHeadingStd);
+  // (4 s⁵ / 3n)^{1/5} = s (4 / 3n)^{1/5}
+  const double factor = std::pow(4.0 / (3.0 * n), 0.2);
+  return {s_rho * factor, s_theta * factor};
+}
+
+std::vector<MeanShiftCluster> meanShift(const std::vector<VelocityPoint>& points,
+                                        const Eigen::Vector2d& h, const CliffFitOptions& o) {
+  std::vector<MeanShiftCluster> clusters;
+  if (points.empty()) return clusters;
+  std::vector<WeightedPoint> raw(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    raw[i] = {points[i](0), wrapTo2Pi(points[i](1)), 1.0};
+  // Kernel data: fine bins (or the raw points). Seeds: bins one bandwidth wide; every point
+  // belongs to the basin of its seed bin.
+  std::vector<WeightedPoint> data =
+      o.bin_fraction > 0.0 ? binPoints(raw, o.bin_fraction * h(0), o.bin_fraction * h(1), nullptr)
+                           : raw;
+  std::vector<int> seed_of_point;
+  const std::vector<WeightedPoint> seeds = binPoints(raw, h(0), h(1), &seed_of_point);
+
+  // Neighbour grid over the kernel data, cells one bandwidth wide (heading cells wrap around).
+  // The Gaussian kernel is truncated at kCutoff bandwidths (weight e^{−4.5} ≈ 1 %) so each step
+  // only visits the (2·kCutoff+1)² surrounding cells.
+  constexpr int kCutoff = 3;
+  constexpr double kCutoff2 = static_cast<double>(kCutoff * kCutoff);
+  const int n_t = std::max(1, static_cast<int>(std::ceil(kTwoPi / h(1))));
+  double rho_min = data[0].rho, rho_max = data[0].rho;
+  for (const auto& p : data) {
+    rho_min = std::min(rho_min, p.rho);
+    rho_max = std::max(rho_max, p.rho);
+  }
+  const int n_r = static_cast<int>(std::floor((rho_max - rho_min) / h(0))) + 1;
+  auto cellR = [&](double rho) {
+    return std::clamp(static_cast<int>(std::floor((rho - rho_min) / h(0))), 0, n_r - 1);
+  };
+  auto cellT = [&](double theta) {
+    return std::clamp(static_cast<int>(std::floor(theta / h(1))), 0, n_t - 1);
+  };
+  std::vector<int> offsets(static_cast<std::size_t>(n_r) * n_t + 1, 0);
+  for (const auto& p : data)
+    ++offsets[static_cast<std::size_t>(cellR(p.rho)) * n_t + cellT(p.theta) + 1];
+  for (std::size_t c = 1; c < offsets.size(); ++c) offsets[c] += offsets[c - 1];
+  std::vector<WeightedPoint> sorted(data.size());
+  {
+    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+    for (const auto& p : data)
+      sorted[fill[static_cast<std::size_t>(cellR(p.rho)) * n_t + cellT(p.theta)]++] = p;
+  }
+  const bool all_t = n_t <= 2 * kCutoff + 1;
+  const double inv_r = 1.0 / h(0), inv_t = 1.0 / h(1);
+
+  struct Mode {
+    double rho, theta, density;
+  };
+  std::vector<Mode> modes;
+  modes.reserve(seeds.size());
+  // Σ K(x_i − m) over the kernel data, with Σ K ρ_i and Σ K δ_i for the mean-shift step.
+  auto kernelSums = [&](double mr, double mt, double& sr, double& sd) {
+    double sw = 0.0;
+    sr = sd = 0.0;
+    const int cr = static_cast<int>(std::floor((mr - rho_min) / h(0)));
+    const int ct = cellT(mt);
+    const int r0 = std::max(0, cr - kCutoff), r1 = std::min(n_r - 1, cr + kCutoff);
+    const int t_lo = all_t ? 0 : ct - kCutoff, t_hi = all_t ? n_t - 1 : ct + kCutoff;
+    for (int ir = r0; ir <= r1; ++ir)
+      for (int itc = t_lo; itc <= t_hi; ++itc) {
+        const int tc = ((itc % n_t) + n_t) % n_t;
+        const std::size_t cell = static_cast<std::size_t>(ir) * n_t + tc;
+        for (int q = offsets[cell]; q < offsets[cell + 1]; ++q) {
+          const WeightedPoint& p = sorted[q];
+          const double a = (p.rho - mr) * inv_r;
+          const double d = headingDiff(p.theta, mt);
+          const double b = d * inv_t;
+          const double qq = a * a + b * b;
+          if (qq > kCutoff2) continue;
+          const double w = p.weight * std::exp(-0.5 * qq);
+          sw += w;
+          sr += w * p.rho;
+          sd += w * d;
+        }
+      }
+    return sw;
+  };
+  // Seeds run in a fixed order. A seed whose path comes within kSnap bandwidths of a mode already
+  // converged would end in it (the mode-merge distance is larger): it stops and takes that mode,
+  // which skips the slow linear tail of mean-shift convergence for most seeds.
+  constexpr double kSnap2 = 0.2 * 0.2;
+  std::vector<int> converged;  // indices into modes of seeds that ran to convergence
+  for (const auto& seed : seeds) {
+    double mr = seed.rho, mt = seed.theta, density = 0.0;
+    int snapped = -1;
+    for (int it = 0; it < o.mean_shift_max_iterations; ++it) {
+      double sr = 0.0, sd = 0.0;
+      const double sw = kernelSums(mr, mt, sr, sd);
+      density = sw;
+      if (!(sw > 0.0)) break;
+      const double nr = sr / sw;
+      const double step_t = sd / sw;
+      const double step_r = nr - mr;
+      mr = nr;
+      mt = wrapTo2Pi(mt + step_t);
+      if (std::abs(step_r) < o.mean_shift_tolerance && std::abs(step_t) < o.mean_shift_tolerance)
+        break;
+      if (o.mode_merge_distance * o.mode_merge_distance > 4.0 * kSnap2)
+        for (const int c : converged)
+          if (scaledDistance2(mr - modes[c].rho, mt - modes[c].theta, h) < kSnap2) {
+            snapped = c;
+            break;
+          }
+      if (snapped >= 0) break;
+    }
+    if (snapped >= 0) {
+      modes.push_back(modes[snapped]);
+    } else {
+      converged.push_back(static_cast<int>(modes.size()));
+      modes.push_back({mr, mt, density});
+    }
+  }
+  // Two modes belong to one cluster unless the kernel density dips below valley_ratio × the
+  // weaker mode's density somewhere on the segment between them (heading along the short way).
+  auto sameHill = [&](const Mode& weak, const Mode& strong) {
+    if (o.mode_valley_ratio <= 0.0) return false;
+    constexpr int kSteps = 16;
+    const double dr = strong.rho - weak.rho, dt = wrapToPi(strong.theta - weak.theta);
+    for (int k = 1; k < kSteps; ++k) {
+      const double f = static_cast<double>(k) / kSteps;
+      double sr, sd;
+      const double dens = kernelSums(weak.rho + f * dr, wrapTo2Pi(weak.theta + f * dt), sr, sd);
+      if (dens < o.mode_valley_ratio * weak.density) return false;
+    }
+    return true;
+  };
+  // Merge: strongest modes first (stable order for ties); a mode within the merge distance of one
+  // already kept joins it.
+  std::vector<int> order(modes.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return modes[a].density > modes[b].density; });
+  const double merge2 = o.mode_merge_distance * o.mode_merge_distance;
+  std::vector<Mode> kept;
+  std::vector<int> cluster_of_seed(modes.size(), -1);
+  for (const int i : order) {
+    int joined = -1;
+    for (std::size_t k = 0; k < kept.size(); ++k)
+      if (scaledDistance2(modes[i].rho - kept[k].rho, modes[i].theta - kept[k].theta, h) <=
+              merge2 ||
+          sameHill(modes[i], kept[k])) {
+        joined = static_cast<int>(k);
+        break;
+      }
+    if (joined < 0) {
+      joined = static_cast<int>(kept.size());
+      kept.push_back(modes[i]);
+    }
+    cluster_of_seed[i] = joined;
+  }
+  std::vector<MeanShiftCluster> all(kept.size());
+  for (std::size_t j = 0; j < kept.size(); ++j) all[j].mode = {kept[j].rho, kept[j].theta};
+  for (std::size_t i = 0; i < points.size(); ++i)
+    all[cluster_of_seed[seed_of_point[i]]].members.push_back(static_cast<int>(i));
+  for (auto& c : all)
+    if (static_cast<int>(c.members.size()) >= o.min_cluster_size) clusters.push_back(std::move(c));
+  return clusters;
+}
+
+std::vector<MixtureComponent> emRefine(const std::vector<VelocityPoint>& input,
+                                       std::vector<MixtureComponent> comps,
+                                       const CliffFitOptions& o) {
+  // The E-step's fast residual needs headings in [0, 2π): wrap a copy only if some are not.
+  std::vector<VelocityPoint> wrapped;
+  const bool need_wrap = std::any_of(input.begin(), input.end(), [](const VelocityPoint& p) {
+    return !(p(1) >= 0.0 && p(1) < kTwoPi);
+  });
+  if (need_wrap) {
+    wrapped = input;
+    for (auto& p : wrapped) p(1) = wrapTo2Pi(p(1));
+  }
+  const std::vector<VelocityPoint>& points = need_wrap ? wrapped : input;
+  const std::size_t n = points.size();
+  if (n == 0) return {};
+  for (auto& c : comps) c.mean(1) = wrapTo2Pi(c.mean(1));
+  comps.erase(std::remove_if(comps.begin(), comps.end(),
+                             [&](const MixtureComponent& c) { return !keepComponent(c, o); }),
+              comps.end());
+  renormalise(comps);
+  double prev_ll = -std::numeric_limits<double>::infinity();
+  std::vector<double> terms;
+  for (int iter = 0; iter < o.em_max_iterations && !comps.empty(); ++iter) {
+    const std::size_t J = comps.size();
+    std::vector<Evaluator> ev;
+    ev.reserve(J);
+    for (const auto& c : comps) ev.emplace_back(c);
+    // Accumulators per component: N, Σrρ, Σrδ, Σrρ², Σrρδ, Σrδ² (δ about the current mean).
+    std::vector<double> acc(6 * J, 0.0);
+    terms.assign(3 * J, 0.0);
+    std::vector<double> deltas(3 * J);
+    double ll = 0.0;
+    for (const auto& p : points) {
+      double m = -std::numeric_limits<double>::infinity();
+      for (std::size_t j = 0; j < J; ++j) {
+        const double d0 = headingDiff(p(1), ev[j].mean_heading);
+        for (int k = 0; k < 3; ++k) {
+          const double d = d0 + kTwoPi * (k - 1);
+          deltas[3 * j + k] = d;
+          terms[3 * j + k] = ev[j].logTerm(p(0), d);
+          m = std::max(m, terms[3 * j + k]);
+        }
+      }
+      double s = 0.0;
+      for (auto& t : terms) {
+        t = std::exp(t - m);
+        s += t;
+      }
+      ll += m + std::log(s);
+      const double inv_s = 1.0 / s;
+      for (std::size_t j = 0; j < J; ++j)
+        for (int k = 0; k < 3; ++k) {
+          const double r = terms[3 * j + k] * inv_s;
+          if (r == 0.0) continue;
+          const double d = deltas[3 * j + k];
+          double* a = &acc[6 * j];
+          a[0] += r;
+          a[1] += r * p(0);
+          a[2] += r * d;
+          a[3] += r * p(0) * p(0);
+          a[4] += r * p(0) * d;
+          a[5] += r * d * d;
+        }
+    }
+    ll /= static_cast<double>(n);
+    // M-step.
+    for (std::size_t j = 0; j < J; ++j) {
+      const double* a = &acc[6 * j];
+      auto& c = comps[j];
+      if (!(a[0] > 0.0)) {
+        c.weight = 0.0;
+        continue;
+      }
+      const double mr = a[1] / a[0], dt = a[2] / a[0];
+      c.weight = a[0] / static_cast<double>(n);
+      c.mean(0) = mr;
+      c.mean(1) = wrapTo2Pi(c.mean(1) + dt);
+      c.covariance(0, 0) = a[3] / a[0] - mr * mr;
+      c.covariance(0, 1) = c.covariance(1, 0) = a[4] / a[0] - mr * dt;
+      c.covariance(1, 1) = a[5] / a[0] - dt * dt;
+    }
+    comps.erase(std::remove_if(comps.begin(), comps.end(),
+                               [&](const MixtureComponent& c) { return !keepComponent(c, o); }),
+                comps.end());
+    renormalise(comps);
+    if (std::abs(ll - prev_ll) < o.em_tolerance && comps.size() == J) break;
+    prev_ll = ll;
+  }
+  return comps;
+}
+
+std::vector<MixtureComponent> fitCliffMixture(const std::vector<VelocityPoint>& points,
+                                              const CliffFitOptions& o) {
+  if (points.empty()) return {};
+  const Eigen::Vector2d h = silvermanBandwidth(points);
+  const auto clusters = meanShift(points, h, o);
+  if (clusters.empty()) return {};
+  std::size_t total = 0;
+  for (const auto& c : clusters) total += c.members.size();
+  std::vector<MixtureComponent> init;
+  init.reserve(clusters.size());
+  for (const auto& cl : clusters) {
+    const double m = static_cast<double>(cl.members.size());
+    double mr = 0.0, cs = 0.0, sn = 0.0;
+    for (const int i : cl.members) {
+      mr += points[i](0);
+      cs += std::cos(points[i](1));
+      sn += std::sin(points[i](1));
+    }
+    mr /= m;
+    const double mt = (cs == 0.0 && sn == 0.0) ? cl.mode(1) : wrapTo2Pi(std::atan2(sn, cs));
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (const int i : cl.members) {
+      const Eigen::Vector2d d(points[i](0) - mr, wrapToPi(points[i](1) - mt));
+      cov += d * d.transpose();
+    }
+    cov /= m;
+    MixtureComponent c;
+    c.weight = m / static_cast<double>(total);
+    c.mean << mr, mt;
+    c.covariance = cov;
+    init.push_back(c);
+  }
+  return emRefine(points, std::move(init), o);
+}
+
+std::vector<SufficientStats> eStepStatistics(const std::vector<VelocityPoint>& points,
+                                             const std::vector<MixtureComponent>& comps,
+                                             double* density_sum) {
+  const std::size_t J = comps.size();
+  std::vector<SufficientStats> out(J);
+  if (density_sum) *density_sum = 0.0;
+  if (points.empty() || J == 0) return out;
+  std::vector<Evaluator> ev;
+  ev.reserve(J);
+  for (const auto& c : comps) ev.emplace_back(c);
+  std::vector<double> terms(3 * J), deltas(3 * J);
+  double dens = 0.0;
+  for (const auto& p : points) {
+    double m = -std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < J; ++j) {
+      const double d0 = wrapToPi(p(1) - ev[j].mean_heading);
+      for (int k = 0; k < 3; ++k) {
+        const double d = d0 + kTwoPi * (k - 1);
+        deltas[3 * j + k] = d;
+        terms[3 * j + k] = ev[j].logTerm(p(0), d);
+        m = std::max(m, terms[3 * j + k]);
+      }
+    }
+    double s = 0.0;
+    for (auto& t : terms) {
+      t = std::exp(t - m);
+      s += t;
+    }
+    dens += std::exp(m) * s;
+    if (!(s > 0.0) || !std::isfinite(m)) continue;
+    for (std::size_t j = 0; j < J; ++j)
+      for (int k = 0; k < 3; ++k) {
+        const double r = terms[3 * j + k] / s;
+        if (r == 0.0) continue;
+        const Eigen::Vector2d x(p(0), comps[j].mean(1) + deltas[3 * j + k]);
+        out[j].n += r;
+        out[j].s += r * x;
+        out[j].t += r * x * x.transpose();
+      }
+  }
+  const double inv_n = 1.0 / static_cast<double>(points.size());
+  for (auto& st : out) {
+    st.n *= inv_n;
+    st.s *= inv_n;
+    st.t *= inv_n;
+  }
+  if (density_sum) *density_sum = dens;
+  return out;
+}
+
+}  // namespace lhmp::cliff

@@ -1,0 +1,446 @@
+#include "lhmp/cliff/CliffMap.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <mutex>
+#include <sstream>
+#include <unordered_map>
+
+#include "lhmp/io/Manifest.hpp"
+#include "lhmp/io/MapIO.hpp"
+#include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/Angles.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Parallel.hpp"
+
+namespace lhmp::cliff {
+namespace {
+
+using Key = std::pair<long long, long long>;
+
+struct KeyHash {
+  std::size_t operator()(const Key& k) const {
+    return std::hash<long long>()(k.first * 1000003LL ^ k.second);
+  }
+};
+
+// Calls f(i) for i in [0, n) on `threads` workers taking the next index from a shared counter
+// (dense and sparse locations are interleaved in the grid, so static chunks balance badly). The
+// results must be written to slot i only, so the output does not depend on the schedule.
+// progress is called from worker 0 only.
+template <class F>
+void dynamicFor(std::size_t n, int threads, F&& f, const ProgressFn& progress) {
+  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> done{0};
+  const int t = std::max(1, std::min<int>(resolveThreads(threads), static_cast<int>(n)));
+  parallelChunks(static_cast<std::size_t>(t), t, [&](std::size_t, std::size_t, int worker) {
+    for (;;) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= n) break;
+      f(i);
+      const std::size_t d = done.fetch_add(1) + 1;
+      if (worker == 0 && progress) progress(d, n);
+    }
+  });
+  if (progress) progress(n, n);
+}
+
+MapLocation makeLocation(const Key& key, double step, const std::vector<MixtureComponent>& comps) {
+  MapLocation loc;
+  loc.x_m = static_cast<double>(key.first) * step;
+  loc.y_m = static_cast<double>(key.second) * step;
+  loc.observation_ratio = 1.0;
+  for (const auto& c : comps) {
+    RawComponent r;
+    r.weight = c.weight;
+    r.mean_speed_mps = c.mean(0);
+    r.mean_heading_rad = c.mean(1);
+    r.covariance = c.covariance;
+    loc.components.push_back(r);
+  }
+  return loc;
+}
+
+std::vector<VelocityPoint> pointsOf(const std::vector<VelocitySample>& samples,
+                                    const std::vector<std::size_t>& idx) {
+  std::vector<VelocityPoint> pts;
+  pts.reserve(idx.size());
+  for (const std::size_t i : idx)
+    pts.emplace_back(samples[i].speed_mps, wrapTo2Pi(samples[i].heading_rad));
+  return pts;
+}
+
+void requireFinitePositive(double v, const char* field) {
+  if (!(std::isfinite(v) && v > 0.0))
+    throw InvalidArgument(std::string(field) + " = " + std::to_string(v) +
+                          "; must be finite and > 0");
+}
+
+}  // namespace
+
+void CliffMapOptions::validate() const {
+  requireFinitePositive(grid_step_m, "cliff.grid_step_m");
+  requireFinitePositive(radius_m, "cliff.radius_m");
+  if (min_samples < 1)
+    throw InvalidArgument("cliff.min_samples = " + std::to_string(min_samples) + "; must be >= 1");
+  fit.validate();
+}
+
+void SequenceOptions::validate() const {
+  requireFinitePositive(interval_s, "sequence.interval_s");
+  if (!std::isfinite(utc_offset_h) || std::abs(utc_offset_h) > 24.0)
+    throw InvalidArgument("sequence.utc_offset_h = " + std::to_string(utc_offset_h) +
+                          "; must be finite and within [-24, 24]");
+  if (!std::isfinite(origin_s)) throw InvalidArgument("sequence.origin_s must be finite");
+  if (time_base == TimeBase::kHourOfDay) {
+    const double k = 86400.0 / interval_s;
+    if (std::abs(k - std::round(k)) > 1e-9)
+      throw InvalidArgument("sequence.interval_s = " + std::to_string(interval_s) +
+                            "; must divide 86400 for time_base hour_of_day");
+  }
+}
+
+void OnlineCliffOptions::validate() const {
+  map.validate();
+  if (!(decay > 0.0 && decay <= 1.0))
+    throw InvalidArgument("online.decay = " + std::to_string(decay) + "; must be in (0, 1]");
+  if (!(std::isfinite(novelty_threshold) && novelty_threshold >= 0.0))
+    throw InvalidArgument("online.novelty_threshold = " + std::to_string(novelty_threshold) +
+                          "; must be finite and >= 0");
+  requireFinitePositive(min_eigenvalue, "online.min_eigenvalue");
+}
+
+GridGather gatherOnGrid(const std::vector<VelocitySample>& samples,
+                        const std::vector<std::size_t>* subset, double step, double radius) {
+  std::unordered_map<Key, std::size_t, KeyHash> index;
+  std::vector<Key> keys;
+  std::vector<std::vector<std::size_t>> members;
+  const double r2 = radius * radius;
+  const std::size_t n = subset ? subset->size() : samples.size();
+  for (std::size_t q = 0; q < n; ++q) {
+    const std::size_t i = subset ? (*subset)[q] : q;
+    const double x = samples[i].x_m, y = samples[i].y_m;
+    if (!std::isfinite(x) || !std::isfinite(y)) continue;
+    const auto ix0 = static_cast<long long>(std::ceil((x - radius) / step));
+    const auto ix1 = static_cast<long long>(std::floor((x + radius) / step));
+    const auto iy0 = static_cast<long long>(std::ceil((y - radius) / step));
+    const auto iy1 = static_cast<long long>(std::floor((y + radius) / step));
+    for (long long ix = ix0; ix <= ix1; ++ix)
+      for (long long iy = iy0; iy <= iy1; ++iy) {
+        const double dx = static_cast<double>(ix) * step - x;
+        const double dy = static_cast<double>(iy) * step - y;
+        if (dx * dx + dy * dy > r2) continue;
+        auto [it, inserted] = index.emplace(Key{ix, iy}, keys.size());
+        if (inserted) {
+          keys.push_back({ix, iy});
+          members.emplace_back();
+        }
+        members[it->second].push_back(i);
+      }
+  }
+  std::vector<std::size_t> order(keys.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return keys[a] < keys[b]; });
+  GridGather g;
+  g.cells.reserve(keys.size());
+  g.members.reserve(keys.size());
+  for (const std::size_t o : order) {
+    g.cells.push_back(keys[o]);
+    g.members.push_back(std::move(members[o]));
+  }
+  return g;
+}
+
+std::vector<MapLocation> buildCliffMap(const std::vector<VelocitySample>& samples,
+                                       const CliffMapOptions& options, int threads,
+                                       const std::vector<std::size_t>* subset,
+                                       const ProgressFn& progress) {
+  options.validate();
+  GridGather g = gatherOnGrid(samples, subset, options.grid_step_m, options.radius_m);
+  std::vector<std::size_t> work;
+  for (std::size_t i = 0; i < g.cells.size(); ++i)
+    if (static_cast<int>(g.members[i].size()) >= options.min_samples) work.push_back(i);
+  std::vector<std::vector<MixtureComponent>> fits(work.size());
+  dynamicFor(
+      work.size(), threads,
+      [&](std::size_t w) {
+        fits[w] = fitCliffMixture(pointsOf(samples, g.members[work[w]]), options.fit);
+      },
+      progress);
+  std::vector<MapLocation> out;
+  double max_count = 0.0;
+  for (std::size_t w = 0; w < work.size(); ++w)
+    if (!fits[w].empty())
+      max_count = std::max(max_count, static_cast<double>(g.members[work[w]].size()));
+  for (std::size_t w = 0; w < work.size(); ++w) {
+    if (fits[w].empty()) continue;
+    MapLocation loc = makeLocation(g.cells[work[w]], options.grid_step_m, fits[w]);
+    loc.motion_ratio = static_cast<double>(g.members[work[w]].size()) / max_count;
+    out.push_back(std::move(loc));
+  }
+  return out;
+}
+
+std::vector<TimeInterval> splitIntoIntervals(const std::vector<VelocitySample>& samples,
+                                             const SequenceOptions& o) {
+  o.validate();
+  std::map<long long, TimeInterval> bins;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const double t = samples[i].t_s;
+    if (!std::isfinite(t)) continue;
+    long long k;
+    if (o.time_base == TimeBase::kHourOfDay) {
+      double local = std::fmod(t + 3600.0 * o.utc_offset_h, 86400.0);
+      if (local < 0.0) local += 86400.0;
+      k = static_cast<long long>(std::floor(local / o.interval_s));
+      const long long per_day = std::llround(86400.0 / o.interval_s);
+      k = std::min(k, per_day - 1);
+    } else {
+      k = static_cast<long long>(std::floor((t - o.origin_s) / o.interval_s));
+    }
+    auto [it, inserted] = bins.try_emplace(k);
+    if (inserted) {
+      if (o.time_base == TimeBase::kHourOfDay) {
+        it->second.start = static_cast<double>(k) * o.interval_s / 3600.0;
+        it->second.end = static_cast<double>(k + 1) * o.interval_s / 3600.0;
+      } else {
+        it->second.start = o.origin_s + static_cast<double>(k) * o.interval_s;
+        it->second.end = o.origin_s + static_cast<double>(k + 1) * o.interval_s;
+      }
+    }
+    it->second.samples.push_back(i);
+  }
+  std::vector<TimeInterval> out;
+  for (auto& [k, v] : bins) out.push_back(std::move(v));
+  return out;
+}
+
+std::vector<SequenceMap> buildCliffSequence(const std::vector<VelocitySample>& samples,
+                                            const CliffMapOptions& map_options,
+                                            const SequenceOptions& sequence, int threads,
+                                            const ProgressFn& progress) {
+  map_options.validate();
+  const auto intervals = splitIntoIntervals(samples, sequence);
+  std::vector<SequenceMap> out;
+  for (std::size_t k = 0; k < intervals.size(); ++k) {
+    SequenceMap m;
+    m.start = intervals[k].start;
+    m.end = intervals[k].end;
+    m.locations = buildCliffMap(samples, map_options, threads, &intervals[k].samples);
+    out.push_back(std::move(m));
+    if (progress) progress(k + 1, intervals.size());
+  }
+  return out;
+}
+
+// ---- Online CLiFF-map -----------------------------------------------------------------------
+
+OnlineCliffMap::OnlineCliffMap(OnlineCliffOptions options) : options_(std::move(options)) {
+  options_.validate();
+}
+
+namespace {
+
+// Parameters from statistics: μ = S/N, Σ = T/N − μμᵀ, then μ_θ re-wrapped into [0, 2π) with the
+// angular parts of S and T shifted alike, and Σ's eigenvalues kept ≥ min_eig (T adjusted so the
+// statistics reproduce the repaired Σ).
+void parametersFromStats(std::vector<MixtureComponent>& comps, std::vector<SufficientStats>& stats,
+                         double min_eig) {
+  std::vector<MixtureComponent> kc;
+  std::vector<SufficientStats> ks;
+  double total = 0.0;
+  for (std::size_t j = 0; j < comps.size(); ++j)
+    if (stats[j].n > 1e-12 && stats[j].s.allFinite() && stats[j].t.allFinite()) total += stats[j].n;
+  for (std::size_t j = 0; j < comps.size(); ++j) {
+    SufficientStats st = stats[j];
+    if (!(st.n > 1e-12) || !st.s.allFinite() || !st.t.allFinite()) continue;
+    Eigen::Vector2d mu = st.s / st.n;
+    const double shift = kTwoPi * std::floor(mu(1) / kTwoPi);
+    if (shift != 0.0) {
+      // x_θ → x_θ − c for every sample: S_θ −= cN, T_θθ −= 2cS_θ − c²N, T_ρθ −= cS_ρ.
+      const double c = shift;
+      st.t(1, 1) += -2.0 * c * st.s(1) + c * c * st.n;
+      st.t(0, 1) -= c * st.s(0);
+      st.t(1, 0) = st.t(0, 1);
+      st.s(1) -= c * st.n;
+      mu = st.s / st.n;
+    }
+    Eigen::Matrix2d cov = st.t / st.n - mu * mu.transpose();
+    cov(0, 1) = cov(1, 0) = 0.5 * (cov(0, 1) + cov(1, 0));
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+    Eigen::Vector2d ev = es.eigenvalues();
+    if (ev(0) < min_eig || ev(1) < min_eig) {
+      ev = ev.cwiseMax(min_eig);
+      cov = es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
+      cov(0, 1) = cov(1, 0) = 0.5 * (cov(0, 1) + cov(1, 0));
+      st.t = st.n * (cov + mu * mu.transpose());
+    }
+    MixtureComponent c;
+    c.weight = st.n / total;
+    c.mean = mu;
+    c.mean(1) = wrapTo2Pi(mu(1));  // already in [0, 2π) up to rounding
+    c.covariance = cov;
+    kc.push_back(c);
+    ks.push_back(st);
+  }
+  comps = std::move(kc);
+  stats = std::move(ks);
+}
+
+}  // namespace
+
+bool OnlineCliffMap::updateCell(Cell& cell, const std::vector<VelocityPoint>& batch,
+                                const OnlineCliffOptions& o) {
+  const double n = static_cast<double>(batch.size());
+  if (cell.components.empty()) {
+    auto fit = fitCliffMixture(batch, o.map.fit);
+    if (fit.empty()) return false;
+    cell.components = fit;
+    cell.stats = eStepStatistics(batch, cell.components);
+    parametersFromStats(cell.components, cell.stats, o.min_eigenvalue);
+    cell.importance = n;
+    return false;
+  }
+  cell.importance *= o.decay;
+  const double s = cell.importance;
+  double density = 0.0;
+  auto batch_stats = eStepStatistics(batch, cell.components, &density);
+  if (density < o.novelty_threshold) {
+    auto fresh = fitCliffMixture(batch, o.map.fit);
+    if (!fresh.empty()) {
+      auto fresh_stats = eStepStatistics(batch, fresh);
+      const double a = s / (s + n), b = n / (s + n);
+      for (auto& st : cell.stats) {
+        st.n *= a;
+        st.s *= a;
+        st.t *= a;
+      }
+      for (auto& st : fresh_stats) {
+        st.n *= b;
+        st.s *= b;
+        st.t *= b;
+      }
+      cell.components.insert(cell.components.end(), fresh.begin(), fresh.end());
+      cell.stats.insert(cell.stats.end(), fresh_stats.begin(), fresh_stats.end());
+      parametersFromStats(cell.components, cell.stats, o.min_eigenvalue);
+      cell.importance = s + n;
+      return true;
+    }
+  }
+  const double gamma = n / (s + n);
+  for (std::size_t j = 0; j < cell.stats.size(); ++j) {
+    auto& st = cell.stats[j];
+    const auto& nw = batch_stats[j];
+    st.n += gamma * (nw.n - st.n);
+    st.s += gamma * (nw.s - st.s);
+    st.t += gamma * (nw.t - st.t);
+  }
+  parametersFromStats(cell.components, cell.stats, o.min_eigenvalue);
+  cell.importance = s + n;
+  return false;
+}
+
+OnlineUpdateSummary OnlineCliffMap::update(const std::vector<VelocitySample>& samples,
+                                           const std::vector<std::size_t>* subset, int threads) {
+  GridGather g = gatherOnGrid(samples, subset, options_.map.grid_step_m, options_.map.radius_m);
+  OnlineUpdateSummary summary;
+  // Make sure every location with enough data has a cell, then update those in parallel (each
+  // cell is touched by one worker only) and decay the rest.
+  std::vector<Cell*> targets(g.cells.size(), nullptr);
+  std::vector<char> was_new(g.cells.size(), 0);
+  for (std::size_t i = 0; i < g.cells.size(); ++i) {
+    if (static_cast<int>(g.members[i].size()) < options_.map.min_samples) continue;
+    auto [it, inserted] = cells_.try_emplace(g.cells[i]);
+    targets[i] = &it->second;
+    was_new[i] = it->second.components.empty() ? 1 : 0;
+  }
+  std::vector<char> novel(g.cells.size(), 0);
+  dynamicFor(g.cells.size(), threads,
+             [&](std::size_t i) {
+               if (!targets[i]) return;
+               novel[i] =
+                   updateCell(*targets[i], pointsOf(samples, g.members[i]), options_) ? 1 : 0;
+             },
+             {});
+  std::map<Key, char> touched;
+  for (std::size_t i = 0; i < g.cells.size(); ++i) {
+    if (!targets[i]) continue;
+    touched[g.cells[i]] = 1;
+    if (was_new[i])
+      ++summary.created;
+    else if (novel[i])
+      ++summary.novel;
+    else
+      ++summary.updated;
+  }
+  for (auto it = cells_.begin(); it != cells_.end();) {
+    if (it->second.components.empty()) {
+      it = cells_.erase(it);  // a first batch whose fit found nothing
+      continue;
+    }
+    if (!touched.count(it->first)) {
+      it->second.importance *= options_.decay;
+      ++summary.decayed;
+    }
+    ++it;
+  }
+  for (std::size_t i = 0; i < g.cells.size(); ++i)
+    if (!targets[i] && cells_.count(g.cells[i])) ++summary.too_few;
+  return summary;
+}
+
+std::vector<MapLocation> OnlineCliffMap::locations() const {
+  std::vector<MapLocation> out;
+  double max_s = 0.0;
+  for (const auto& [k, c] : cells_) max_s = std::max(max_s, c.importance);
+  for (const auto& [k, c] : cells_) {
+    if (c.components.empty()) continue;
+    MapLocation loc = makeLocation(k, options_.map.grid_step_m, c.components);
+    loc.motion_ratio = max_s > 0.0 ? c.importance / max_s : 0.0;
+    out.push_back(std::move(loc));
+  }
+  return out;
+}
+
+std::vector<SequenceMap> buildOnlineCliffSequence(const std::vector<VelocitySample>& samples,
+                                                  const OnlineCliffOptions& options,
+                                                  const SequenceOptions& sequence, int threads,
+                                                  const ProgressFn& progress) {
+  OnlineCliffMap online(options);
+  const auto intervals = splitIntoIntervals(samples, sequence);
+  std::vector<SequenceMap> out;
+  for (std::size_t k = 0; k < intervals.size(); ++k) {
+    online.update(samples, &intervals[k].samples, threads);
+    SequenceMap m;
+    m.start = intervals[k].start;
+    m.end = intervals[k].end;
+    m.locations = online.locations();
+    out.push_back(std::move(m));
+    if (progress) progress(k + 1, intervals.size());
+  }
+  return out;
+}
+
+void writeDiscreteSequence(const std::string& manifest_path, const SequenceOptions& sequence,
+                           const std::vector<SequenceMap>& maps) {
+  namespace fs = std::filesystem;
+  if (maps.empty()) throw InvalidArgument("writeDiscreteSequence: no map to write");
+  const fs::path manifest(manifest_path);
+  const fs::path dir = manifest.has_parent_path() ? manifest.parent_path() : fs::path(".");
+  const std::string stem = manifest.stem().string();
+  io::Manifest out;
+  out.time_base = sequence.time_base;
+  out.utc_offset_h = sequence.utc_offset_h;
+  for (std::size_t i = 0; i < maps.size(); ++i) {
+    const std::string name = stem + "." + std::to_string(i) + ".lhmp";
+    io::writeLhmpDiscrete((dir / name).string(), maps[i].locations);
+    out.maps.push_back({maps[i].start, maps[i].end, name, "lhmp-discrete"});
+  }
+  io::writeManifest(manifest_path, out);
+}
+
+}  // namespace lhmp::cliff
