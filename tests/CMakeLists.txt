@@ -33,7 +33,11 @@ lhmp_add_test(test_cliff SOURCES cliff/CliffTest.cpp cliff/OnlineCliffTest.cpp L
 lhmp_add_test(test_io SOURCES io/DataReadersTest.cpp io/MapIOTest.cpp LIBS lhmp::io)
 
 lhmp_add_test(test_nemo
-  SOURCES nemo/NemoGradientTest.cpp
+  SOURCES nemo/NemoGradientTest.cpp nemo/NemoModelTest.cpp nemo/NemoTrainerTest.cpp
   LIBS lhmp::nemo)
 lhmp_add_test(test_eval SOURCES eval/NllTest.cpp LIBS lhmp::eval)
+lhmp_add_test(test_planner SOURCES planner/FlowCostTest.cpp planner/PlannerTest.cpp LIBS lhmp::planner)
+find_package(nlohmann_json REQUIRED)
+lhmp_add_test(test_cli SOURCES apps/LhmpCliTest.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(test_cli lhmp)
 lhmp_add_test(test_stef SOURCES stef/StefTest.cpp LIBS lhmp::stef)

@@ -1,0 +1,197 @@
+// Integration tests: the lhmp binary on shipped real data, and on ../shared/data where present.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+const std::string kLhmp = std::string(LHMP_BINARY_DIR) + "/apps/lhmp";
+const std::string kSrc = LHMP_SOURCE_DIR;
+const std::string kShared = LHMP_SHARED_DATA_DIR;
+
+struct Run {
+  int status;
+  std::string output;
+};
+
+Run run(const std::string& args) {
+  const std::string cmd = kLhmp + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int st = p ? pclose(p) : -1;
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+nlohmann::json readJson(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+fs::path tmpDir() {
+  const fs::path d =
+      fs::temp_directory_path() /
+      ("lhmp_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string atcTests() {
+  std::string s;
+  for (const auto& e : fs::directory_iterator(kShared + "/atc/trajectories_20121024_1hz"))
+    if (e.path().string().find("_test.csv.gz") != std::string::npos) s += " " + e.path().string();
+  return s;
+}
+
+TEST(EvalNll, ScoresTheShippedSampleAndWritesPerSampleRows) {
+  const auto d = tmpDir();
+  const auto r =
+      run("eval-nll --map " + kSrc + "/data/atc/cliff_map_20121024_full_day.csv --data " + kSrc +
+          "/data/atc/atc-1024-20_test.csv.gz --bounds -60 80 -40 20 --json " +
+          (d / "o.json").string() + " --per-sample " + (d / "o.csv").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = readJson(d / "o.json");
+  EXPECT_EQ(j["n"].get<int>() + j["excluded"].get<int>(), 1332);  // rows of the 20:00 test file
+  EXPECT_GT(j["nll_mean"].get<double>(), -2.0);
+  EXPECT_LT(j["nll_mean"].get<double>(), 5.0);
+  EXPECT_GE(j["nll_std"].get<double>(), 0.0);
+  std::ifstream csv(d / "o.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "t,person_id,x,y,speed,heading,nll");
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, j["n"].get<int>());
+  // A paired comparison of a file with itself: zero difference.
+  const auto c = run("compare-nll " + (d / "o.csv").string() + " " + (d / "o.csv").string() +
+                     " --json " + (d / "c.json").string());
+  ASSERT_EQ(c.status, 0) << c.output;
+  EXPECT_EQ(readJson(d / "c.json")["diff_mean"].get<double>(), 0.0);
+}
+
+TEST(EvalNll, BadInputGivesOneClearMessageAndNonZeroExit) {
+  const auto d = tmpDir();
+  const std::string map = " --map " + kSrc + "/data/atc/cliff_map_20121024_full_day.csv";
+  auto r = run("eval-nll" + map + " --data /no/such/file.csv --json " + (d / "o.json").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("/no/such/file.csv: cannot open"));
+  r = run("eval-nll" + map + " --data " + kSrc + "/tests/data/atc_non_numeric.csv --json " +
+          (d / "o.json").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("atc_non_numeric.csv:2: field 4 (y)"));
+  r = run("eval-nll" + map + " --data x --data-format parquet --json " + (d / "o.json").string());
+  EXPECT_THAT(r.output, HasSubstr("data format 'parquet' is unknown"));
+  r = run("eval-nll --map " + kSrc + "/tests/data/atc_small.csv --map-format cliff-xml --data " +
+          kSrc + "/tests/data/atc_small.csv --json " + (d / "o.json").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("malformed XML"));
+  EXPECT_FALSE(fs::exists(d / "o.json"));
+}
+
+TEST(Convert, PublishedXmlToOursAndBackScoresTheSame) {
+  const auto d = tmpDir();
+  const std::string xml = kSrc + "/tests/data/cliff_small.xml";
+  ASSERT_EQ(
+      run("convert --map " + xml + " --to lhmp-discrete --out " + (d / "m.lhmp").string()).status,
+      0);
+  ASSERT_EQ(run("convert --map " + (d / "m.lhmp").string() + " --to cliff-xml --out " +
+                (d / "m.xml").string())
+                .status,
+            0);
+  const std::string data =
+      " --data " + kSrc + "/tests/data/generic_positions.csv --data-format csv";
+  ASSERT_EQ(run("eval-nll --map " + xml + data + " --json " + (d / "a.json").string()).status, 0);
+  ASSERT_EQ(
+      run("eval-nll --map " + (d / "m.xml").string() + data + " --json " + (d / "b.json").string())
+          .status,
+      0);
+  EXPECT_EQ(readJson(d / "a.json")["nll_mean"], readJson(d / "b.json")["nll_mean"]);
+}
+
+class SharedData : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kShared + "/atc/mods/cliff_map_20121024_full_day.csv"))
+      GTEST_SKIP() << "../shared/data is absent";
+  }
+};
+
+TEST_F(SharedData, AuthorsFullDayMapMatchesTheIndependentProtocol) {
+  const auto d = tmpDir();
+  const auto r =
+      run("eval-nll --map " + kShared + "/atc/mods/cliff_map_20121024_full_day.csv --data" +
+          atcTests() + " --bounds -60 80 -40 20 --json " + (d / "o.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = readJson(d / "o.json");
+  // An independent implementation of DESIGN §7 gives about 1.43 on these samples (issue #2).
+  EXPECT_NEAR(j["nll_mean"].get<double>(), 1.43, 0.01);
+  EXPECT_GT(j["n"].get<int>(), 69000);
+}
+
+TEST_F(SharedData, AuthorsHourlyOnlineMapsAsOneSequence) {
+  const auto d = tmpDir();
+  const auto r = run("eval-nll --map " + kSrc +
+                     "/configs/atc/authors_online_cliff_hourly.yaml --data" + atcTests() +
+                     " --bounds -60 80 -40 20 --utc-offset-h 9 --json " + (d / "o.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = readJson(d / "o.json");
+  EXPECT_EQ(j["map_type"], "sequence");
+  EXPECT_EQ(j["time_fallback"].get<int>(), 0);  // the authors have a map for every hour, 12:00 too
+  EXPECT_EQ(j["by_local_hour"].size(), 12u);
+  EXPECT_GT(j["nll_mean"].get<double>(), 0.5);
+  EXPECT_LT(j["nll_mean"].get<double>(), 3.0);
+}
+
+TEST_F(SharedData, PublishedMapFilesRoundTripThroughOurFormat) {
+  const auto d = tmpDir();
+  struct Case {
+    std::string file, format;
+  };
+  for (const Case& c :
+       {Case{"cliff_map_20121024_full_day.csv", "cliff-matlab-csv"},
+        Case{"cliff_map_20121024_middle_area.csv", "cliff-matlab-csv"},
+        Case{"cliff_map_atc_planning.xml", "cliff-xml"},
+        Case{"online_cliff_20121024_hourly/atc_1024_13_14.csv", "cliff-python-csv"}}) {
+    const std::string in = kShared + "/atc/mods/" + c.file;
+    ASSERT_EQ(run("convert --map " + in + " --map-format " + c.format +
+                  " --to lhmp-discrete --out " + (d / "m.lhmp").string())
+                  .status,
+              0);
+    ASSERT_EQ(run("convert --map " + (d / "m.lhmp").string() + " --to " + c.format + " --out " +
+                  (d / "back").string())
+                  .status,
+              0);
+    // Same numbers, row by row (text may differ: "1" for "1.0").
+    std::ifstream a(in), b(d / "back");
+    std::string la, lb;
+    std::size_t rows = 0;
+    // The XML layout differs in whitespace; its numbers are compared exactly in test_io.
+    if (c.format == "cliff-xml") continue;
+    while (std::getline(a, la)) {
+      ASSERT_TRUE(std::getline(b, lb)) << c.file << " row " << rows;
+      std::stringstream sa(la), sb(lb);
+      std::string fa, fb;
+      while (std::getline(sa, fa, ',')) {
+        ASSERT_TRUE(std::getline(sb, fb, ','));
+        ASSERT_EQ(std::stod(fa), std::stod(fb)) << c.file << " row " << rows;
+      }
+      ++rows;
+    }
+    EXPECT_FALSE(std::getline(b, lb)) << c.file;
+    EXPECT_GT(rows, 1000u);
+  }
+}
+
+}  // namespace
