@@ -18,7 +18,10 @@ constexpr int kSubBatch = 512;  // points per forward pass of a batch query
 }  // namespace
 
 NemoMap::NemoMap(NemoModel model, int threads)
-    : model_((model.validate(), std::move(model))), net_(model_.network), threads_(threads) {}
+    : model_((model.validate(), std::move(model))),
+      net_(model_.network),
+      params_(model_.params.begin(), model_.params.end()),
+      threads_(threads) {}
 
 Mixture NemoMap::decode(const float* out) const {
   const int J = model_.network.components;
@@ -80,7 +83,7 @@ std::vector<float> NemoMap::headOutputs(const std::vector<QueryPoint>& points) c
       batch.tau = tau.data();
       batch.n_times = static_cast<int>(tau.size());
       batch.time_index = ti.data();
-      net_.forward(model_.params.data(), batch, ws);
+      net_.forward(params_.data(), batch, ws);
       for (int i = 0; i < m; ++i)
         std::copy_n(ws.out.col(i).data(), D, out.data() + order[lo + i] * D);
     }
@@ -99,7 +102,7 @@ std::optional<Mixture> NemoMap::doQuery(double x_m, double y_m, double t_s) cons
   batch.n = 1;
   batch.tau = &tau;
   batch.n_times = 1;
-  net_.forward(model_.params.data(), batch, ws);
+  net_.forward(params_.data(), batch, ws);
   return decode(ws.out.data());
 }
 

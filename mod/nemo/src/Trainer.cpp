@@ -94,7 +94,8 @@ Json trainingJson(const TrainOptions& t) {
 // Per-thread state for one mini-batch chunk.
 struct ThreadState {
   Network<float>::Workspace ws;
-  std::vector<float> x, y, tau, speed, heading, masks, d_out, grad;
+  std::vector<float> x, y, tau, speed, heading, masks;
+  AlignedFloats d_out, grad;
   double loss_sum = 0.0;
 };
 
@@ -197,7 +198,9 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
   result.validation_samples = val_idx.size();
 
   // State.
-  std::vector<float> params(P), adam_m(P, 0.f), adam_v(P, 0.f), best_params;
+  AlignedFloats params(P), adam_m(P, 0.f), adam_v(P, 0.f), best_params;
+  auto plain = [](const AlignedFloats& a) { return std::vector<float>(a.begin(), a.end()); };
+  auto aligned = [](const std::vector<float>& a) { return AlignedFloats(a.begin(), a.end()); };
   std::int64_t step = 0;
   int epoch_done = 0;
   double best_val = std::numeric_limits<double>::infinity();
@@ -243,10 +246,10 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
     same(extra.at("training"), train_json, "training options (or thread count)");
     if (extra.at("data_fingerprint").get<std::uint64_t>() != data_fp)
       throw InvalidArgument(path + ": cannot resume: the checkpoint was trained on other data");
-    params = ck.array("params", path);
-    adam_m = ck.array("adam_m", path);
-    adam_v = ck.array("adam_v", path);
-    best_params = ck.array("best_params", path);
+    params = aligned(ck.array("params", path));
+    adam_m = aligned(ck.array("adam_m", path));
+    adam_v = aligned(ck.array("adam_v", path));
+    best_params = aligned(ck.array("best_params", path));
     if (params.size() != P || adam_m.size() != P || adam_v.size() != P || best_params.size() != P)
       throw ParseError(path + ": checkpoint arrays have the wrong size");
     step = extra.at("step").get<std::int64_t>();
@@ -407,8 +410,8 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
                            {"best_epoch", best_epoch},
                            {"history", hist}}
                           .dump();
-      ck.arrays = {{"params", params}, {"adam_m", adam_m}, {"adam_v", adam_v},
-                   {"best_params", best_params}};
+      ck.arrays = {{"params", plain(params)}, {"adam_m", plain(adam_m)},
+                   {"adam_v", plain(adam_v)}, {"best_params", plain(best_params)}};
       writeNemoFile(run.checkpoint_path, ck);
     }
     if (run.on_epoch) run.on_epoch(rec, run_epoch_seconds / run_epochs * (opt.epochs - epoch));
@@ -427,7 +430,7 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
   result.history = history;
   result.model.network = config.network;
   result.model.normalization = config.normalization;
-  result.model.params = best_params;
+  result.model.params = plain(best_params);
   Json hist = Json::array();
   for (const auto& h : history) hist.push_back(toJson(h));
   result.model.info_json = Json{{"training", train_json},

@@ -41,6 +41,7 @@ class NemoMap : public MapOfDynamics {
 
   NemoModel model_;
   Network<float> net_;
+  AlignedFloats params_;  // model_.params, aligned (see AlignedFloats)
   int threads_;
 };
 

@@ -12,6 +12,7 @@
 //   output activations and the semi-wrapped NLL   -> Loss.hpp
 
 #include <Eigen/Core>
+#include <Eigen/StdVector>
 #include <cstddef>
 #include <random>
 #include <vector>
@@ -43,6 +44,12 @@ struct ParamLayout {
   int time_feature_dim = 0; ///< concatenated time features (grid / Fourier ablations)
   std::size_t total = 0;
 };
+
+/// Float buffers aligned as Eigen's own allocations (64 bytes with AVX-512). Eigen's vectorised
+/// kernels peel a different number of scalar (non-FMA) iterations depending on a pointer's
+/// alignment, so buffers handed to the network must be aligned alike for bitwise reproducible
+/// results across runs and processes.
+using AlignedFloats = std::vector<float, Eigen::aligned_allocator<float>>;
 
 /// Dropout sites of the ETH/UCY variant; masks hold one value per sample (0 or 1/(1 − p)).
 enum DropoutSite { kDropSpatial1 = 0, kDropSpatial2 = 1, kDropSiren = 2, kDropFilm = 3 };

@@ -1,0 +1,29 @@
+# NeMo ETH/UCY variant (DESIGN §4) for the sgan scene crowds_zara02: 32×32×32 grid, whole-sample dropout 0.5
+# in both branches and before the FiLM tanh, LayerNorm in both branches, linear time over the
+# dataset clock. Bounds: the scene's data extent (all_data/crowds_zara02.txt) rounded out to the metre.
+# Train on the person split (DESIGN §10):
+#   lhmp train --config configs/ethucy/nemo_crowds_zara02.yaml --data-format sgan --persons train
+#     --data ../shared/data/eth_ucy/sgan_format/all_data/crowds_zara02.txt --out nemo_crowds_zara02.nemo
+network:
+  grid_height: 32
+  grid_width: 32
+  grid_features: 32
+  spatial_hidden: 128
+  spatial_out: 64
+  time_encoding: siren
+  siren_hidden: 128
+  siren_omega_first: 30
+  siren_omega_hidden: 1
+  components: 3
+  dropout: 0.5
+  layer_norm: true
+normalization:
+  bounds: [-1, 16, -1, 14]
+  time_mode: linear
+training:
+  epochs: 100
+  batch_size: 256
+  learning_rate: 0.001
+  validation_fraction: 0.1
+  split: person
+  seed: 42

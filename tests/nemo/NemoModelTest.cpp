@@ -1,0 +1,220 @@
+// NeMo model files, the MapOfDynamics backend and configs.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "lhmp/io/MapIO.hpp"
+#include "lhmp/mod/Angles.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/nemo/Loss.hpp"
+#include "lhmp/nemo/NemoMap.hpp"
+#include "lhmp/nemo/NemoYaml.hpp"
+
+namespace lhmp::nemo {
+namespace {
+
+namespace fs = std::filesystem;
+
+NemoModel smallModel(std::uint64_t seed) {
+  NemoModel m;
+  m.network.grid_height = 5;
+  m.network.grid_width = 6;
+  m.network.grid_features = 4;
+  m.network.spatial_hidden = 16;
+  m.network.spatial_out = 8;
+  m.network.siren_hidden = 16;
+  m.normalization.x_min = -10;
+  m.normalization.x_max = 10;
+  m.normalization.y_min = -5;
+  m.normalization.y_max = 5;
+  const Network<float> net(m.network);
+  m.params.resize(net.numParams());
+  std::mt19937_64 rng(seed);
+  net.initialise(m.params.data(), rng);
+  return m;
+}
+
+std::string tempPath(const std::string& name) {
+  return (fs::temp_directory_path() / ("lhmp_nemo_test_" + name)).string();
+}
+
+std::string readBytes(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void writeBytes(const std::string& p, const std::string& s) {
+  std::ofstream(p, std::ios::binary) << s;
+}
+
+void expectParseError(const std::string& path, const std::string& needle) {
+  try {
+    loadModel(path);
+    FAIL() << "expected a ParseError containing '" << needle << "'";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+TEST(NemoModelFile, RoundTripKeepsEveryNumber) {
+  NemoModel m = smallModel(1);
+  m.normalization.time_mode = TimeMode::kLinear;
+  m.normalization.t_min = 10;
+  m.normalization.t_max = 500;
+  m.info_json = R"({"note":"test"})";
+  const std::string p = tempPath("roundtrip.nemo");
+  saveModel(p, m);
+  const NemoModel r = loadModel(p);
+  EXPECT_EQ(r.params, m.params);
+  EXPECT_EQ(r.network.grid_width, 6);
+  EXPECT_EQ(r.normalization.time_mode, TimeMode::kLinear);
+  EXPECT_EQ(r.normalization.t_max, 500);
+  EXPECT_EQ(r.info_json, m.info_json);
+  fs::remove(p);
+}
+
+TEST(NemoModelFile, TruncatedCorruptedAndWrongVersionFailClearly) {
+  const NemoModel m = smallModel(2);
+  const std::string p = tempPath("bad.nemo");
+  saveModel(p, m);
+  const std::string good = readBytes(p);
+
+  writeBytes(p, good.substr(0, good.size() - 100));
+  expectParseError(p, "truncated");
+  writeBytes(p, good.substr(0, 20));
+  expectParseError(p, "truncated");
+
+  std::string bad = good;
+  bad[good.size() / 2] ^= 0x40;  // a payload byte
+  writeBytes(p, bad);
+  expectParseError(p, "checksum");
+
+  bad = good;
+  bad[8] = 7;  // format version 7
+  writeBytes(p, bad);
+  expectParseError(p, "version 7");
+
+  bad = good;
+  bad[0] = 'X';
+  writeBytes(p, bad);
+  expectParseError(p, "not a NeMo model file");
+
+  writeBytes(p, good + "extra");
+  expectParseError(p, "trailing");
+  fs::remove(p);
+  EXPECT_THROW(loadModel(p), IoError);
+}
+
+TEST(NemoMapBackend, QueryDecodesTheHeadAndAgreesWithBatchAndLikelihood) {
+  const NemoMap map(smallModel(3), 2);
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> ux(-12, 12), uy(-6, 6), ut(0, 86400);
+  std::vector<QueryPoint> pts;
+  for (int i = 0; i < 3000; ++i) pts.push_back({ux(rng), uy(rng), i % 3 == 0 ? 3600.0 : ut(rng)});
+  const auto batch = map.queryBatch(pts);
+  std::vector<Velocity> vel;
+  for (std::size_t i = 0; i < pts.size(); ++i) vel.push_back({0.3 + 0.001 * i, 0.002 * i});
+  const auto ll = map.logLikelihoodBatch(pts, vel);
+  for (std::size_t i = 0; i < pts.size(); i += 37) {
+    const auto q = map.query(pts[i].x_m, pts[i].y_m, pts[i].t_s);
+    ASSERT_TRUE(q && batch[i]);
+    EXPECT_TRUE(q->isApprox(*batch[i], 1e-6)) << i;
+    EXPECT_EQ(q->size(), 3u);
+    const auto l = map.logLikelihood(pts[i].x_m, pts[i].y_m, pts[i].t_s, vel[i]);
+    ASSERT_TRUE(l);
+    EXPECT_NEAR(*l, q->logPdfFloored(vel[i].speed_mps, vel[i].heading_rad), 1e-12);
+    EXPECT_NEAR(ll[i], *l, 1e-5) << i;
+  }
+}
+
+TEST(NemoMapBackend, ConcurrentConstQueriesAgree) {
+  const NemoMap map(smallModel(5), 1);
+  std::vector<double> ref(200);
+  for (int i = 0; i < 200; ++i) ref[i] = *map.logLikelihood(0.05 * i - 5, 0.02 * i - 2, 100.0 * i, {1.0, 1.0});
+  std::vector<std::thread> th;
+  std::vector<int> bad(4, 0);
+  for (int t = 0; t < 4; ++t)
+    th.emplace_back([&, t] {
+      for (int rep = 0; rep < 5; ++rep)
+        for (int i = 0; i < 200; ++i)
+          if (*map.logLikelihood(0.05 * i - 5, 0.02 * i - 2, 100.0 * i, {1.0, 1.0}) != ref[i])
+            ++bad[t];
+    });
+  for (auto& x : th) x.join();
+  for (int b : bad) EXPECT_EQ(b, 0);
+}
+
+TEST(NemoMapBackend, RegisteredAsAMapFormat) {
+  registerMapFormats();
+  registerMapFormats();  // idempotent
+  const std::string p = tempPath("registry.nemo");
+  saveModel(p, smallModel(6));
+  const auto map = io::loadMap(p);
+  EXPECT_EQ(map->typeName(), "nemo");
+  EXPECT_TRUE(map->query(1, 2, 3).has_value());
+  EXPECT_EQ(io::loadMap(p, "nemo")->typeName(), "nemo");
+  fs::remove(p);
+}
+
+TEST(NemoMapBackend, DayModeIsPeriodicInTheTimeOfDay) {
+  const NemoMap map(smallModel(7), 1);
+  const auto a = map.query(1.0, -2.0, 1351036800.0 + 5000.0);
+  const auto b = map.query(1.0, -2.0, 1351036800.0 + 5000.0 + 86400.0);
+  EXPECT_TRUE(a->isApprox(*b, 1e-6));
+}
+
+TEST(NemoConfigFiles, EveryShippedConfigLoadsAndValidates) {
+  int n = 0;
+  for (const char* dir : {"configs/atc", "configs/ethucy"}) {
+    for (const auto& e : fs::directory_iterator(fs::path(LHMP_SOURCE_DIR) / dir)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("nemo", 0) != 0 || e.path().extension() != ".yaml") continue;
+      EXPECT_NO_THROW(loadNemoConfig(e.path().string())) << name;
+      ++n;
+    }
+  }
+  EXPECT_GE(n, 6);
+  const NemoConfig atc = loadNemoConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/nemo.yaml");
+  EXPECT_EQ(atc.network.grid_width, 64);
+  EXPECT_EQ(atc.network.components, 3);
+  EXPECT_EQ(atc.normalization.x_min, -60);
+  EXPECT_EQ(atc.normalization.y_max, 20);
+  EXPECT_EQ(atc.training.batch_size, 256);
+  EXPECT_EQ(atc.training.epochs, 100);
+}
+
+TEST(NemoConfigFiles, UnknownKeysAndBadValuesAreNamed) {
+  try {
+    parseNemoConfig("network:\n  grid_widht: 3\n", "cfg.yaml");
+    FAIL();
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("network.grid_widht"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cfg.yaml:2"), std::string::npos) << e.what();
+  }
+  try {
+    parseNemoConfig("training:\n  batch_size: 0\n", "cfg.yaml");
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("training.batch_size = 0"), std::string::npos);
+  }
+  EXPECT_THROW(parseNemoConfig("network:\n  time_encoding: wavelet\n"), InvalidArgument);
+  EXPECT_THROW(parseNemoConfig("nemo: 1\n"), ParseError);
+  EXPECT_THROW(parseNemoConfig("training:\n  epochs: many\n"), ParseError);
+  // The effective config written next to outputs reads back to the same values.
+  NemoConfig c;
+  c.network.components = 5;
+  c.training.split = SplitMode::kRow;
+  const NemoConfig r = parseNemoConfig(toYaml(c));
+  EXPECT_EQ(r.network.components, 5);
+  EXPECT_EQ(r.training.split, SplitMode::kRow);
+}
+
+}  // namespace
+}  // namespace lhmp::nemo

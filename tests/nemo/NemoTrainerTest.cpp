@@ -1,0 +1,174 @@
+// Training on analytic worlds with known answers, determinism and exact resume.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "lhmp/mod/Angles.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/nemo/NemoMap.hpp"
+#include "lhmp/nemo/Trainer.hpp"
+
+namespace lhmp::nemo {
+namespace {
+
+namespace fs = std::filesystem;
+
+NemoConfig tinyConfig() {
+  NemoConfig c;
+  c.network.grid_height = 4;
+  c.network.grid_width = 4;
+  c.network.grid_features = 4;
+  c.network.spatial_hidden = 32;
+  c.network.spatial_out = 16;
+  c.network.siren_hidden = 16;
+  c.network.components = 2;
+  c.normalization.x_min = 0;
+  c.normalization.x_max = 10;
+  c.normalization.y_min = -5;
+  c.normalization.y_max = 5;
+  c.training.epochs = 30;
+  c.training.batch_size = 64;
+  c.training.learning_rate = 3e-3;
+  c.training.threads = 2;
+  c.training.seed = 3;
+  return c;
+}
+
+// Samples of a flow field: heading(x, y, t) with speed 1.2 and small noise, 4 samples per person.
+template <class Heading>
+std::vector<VelocitySample> world(int n, std::uint64_t seed, Heading heading) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> ux(0, 10), uy(-5, 5), ut(0, 86400);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  std::vector<VelocitySample> s;
+  for (int i = 0; i < n; ++i) {
+    VelocitySample v;
+    v.x_m = ux(rng);
+    v.y_m = uy(rng);
+    v.t_s = ut(rng);
+    v.person_id = i / 4;
+    v.speed_mps = 1.2 + noise(rng);
+    v.heading_rad = wrapTo2Pi(heading(v.x_m, v.y_m, v.t_s) + noise(rng));
+    s.push_back(v);
+  }
+  return s;
+}
+
+double heaviestHeading(const Mixture& m) { return m.components()[m.heaviest()].mean(1); }
+double circDist(double a, double b) { return std::abs(wrapToPi(a - b)); }
+
+TEST(NemoTrainer, LearnsAUniformFlow) {
+  // Optimal NLL = entropy of N(·, 0.05² I) = log(2π · 0.05²) + 1 = −3.30 (per sample).
+  const auto data = world(3000, 1, [](double, double, double) { return 0.5; });
+  NemoConfig c = tinyConfig();
+  const TrainResult r = train(c, data);
+  EXPECT_EQ(r.epochs_completed, 30);
+  EXPECT_LT(r.best_validation_nll, -2.0) << "seed 1";
+  EXPECT_LT(r.history.back().train_nll, r.history.front().train_nll);
+  const NemoMap map(r.model, 1);
+  const auto m = map.query(5.0, 0.0, 40000.0);
+  const auto& top = m->components()[m->heaviest()];
+  EXPECT_NEAR(top.mean(0), 1.2, 0.1);
+  EXPECT_LT(circDist(top.mean(1), 0.5), 0.1);
+}
+
+TEST(NemoTrainer, LearnsATwoWayCorridor) {
+  const auto data =
+      world(4000, 2, [](double, double y, double) { return y > 0 ? 0.0 : kPi; });
+  const TrainResult r = train(tinyConfig(), data);
+  const NemoMap map(r.model, 1);
+  EXPECT_LT(circDist(heaviestHeading(*map.query(5.0, 3.0, 1000.0)), 0.0), 0.2);
+  EXPECT_LT(circDist(heaviestHeading(*map.query(5.0, -3.0, 1000.0)), kPi), 0.2);
+}
+
+TEST(NemoTrainer, LearnsATimeSwitchingFlow) {
+  // Day mode: heading 0 before noon, π/2 after; the SIREN time branch must pick this up.
+  const auto data = world(4000, 3, [](double, double, double t) {
+    return std::fmod(t, 86400.0) < 43200.0 ? 0.0 : kPi / 2;
+  });
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 40;
+  const TrainResult r = train(c, data);
+  const NemoMap map(r.model, 1);
+  EXPECT_LT(circDist(heaviestHeading(*map.query(5.0, 0.0, 20000.0)), 0.0), 0.2);
+  EXPECT_LT(circDist(heaviestHeading(*map.query(5.0, 0.0, 65000.0)), kPi / 2), 0.2);
+}
+
+TEST(NemoTrainer, DeterministicForSeedAndThreadCount) {
+  const auto data = world(1500, 4, [](double x, double, double) { return 0.1 * x; });
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 3;
+  const TrainResult a = train(c, data), b = train(c, data);
+  EXPECT_EQ(a.model.params, b.model.params);
+  EXPECT_EQ(a.best_validation_nll, b.best_validation_nll);
+  c.training.seed = 4;
+  EXPECT_NE(train(c, data).model.params, a.model.params);
+}
+
+TEST(NemoTrainer, PersonSplitKeepsEachPersonOnOneSide) {
+  const auto data = world(2000, 5, [](double, double, double) { return 1.0; });
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 0;
+  const TrainResult r = train(c, data);
+  EXPECT_EQ(r.train_persons + r.validation_persons, 500u);
+  EXPECT_EQ(r.validation_persons, 50u);
+  EXPECT_EQ(r.validation_samples, 200u);  // 4 samples per person
+  c.training.split = SplitMode::kRow;
+  EXPECT_EQ(train(c, data).validation_samples, 200u);
+}
+
+TEST(NemoTrainer, ResumeReproducesTheUninterruptedRun) {
+  const auto data = world(1500, 6, [](double, double y, double) { return 0.3 * y; });
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 4;
+  c.network.dropout = 0.5;  // the dropout masks must resume too
+  c.network.layer_norm = true;
+  const std::string full = (fs::temp_directory_path() / "lhmp_nemo_full.ckpt").string();
+  const std::string part = (fs::temp_directory_path() / "lhmp_nemo_part.ckpt").string();
+  fs::remove(full);
+  fs::remove(part);
+  TrainRunOptions ro;
+  ro.checkpoint_path = full;
+  const TrainResult a = train(c, data, ro);
+
+  NemoConfig c2 = c;
+  c2.training.epochs = 2;  // "killed" after epoch 2
+  ro.checkpoint_path = part;
+  train(c2, data, ro);
+  ro.resume = true;
+  const TrainResult b = train(c, data, ro);
+  EXPECT_EQ(b.epochs_completed, 4);
+  EXPECT_EQ(b.history.size(), 4u);
+  EXPECT_EQ(a.model.params, b.model.params);
+  EXPECT_EQ(a.best_epoch, b.best_epoch);
+  // The checkpoint's final parameters agree too, and it loads as a model (best parameters).
+  EXPECT_EQ(loadModel(full).params, loadModel(part).params);
+
+  // A checkpoint of another run is refused with a clear message.
+  NemoConfig other = c;
+  other.training.seed = 99;
+  EXPECT_THROW(train(other, data, ro), InvalidArgument);
+  fs::remove(full);
+  fs::remove(part);
+}
+
+TEST(NemoTrainer, LinearTimeModeUsesTheDataRange) {
+  auto data = world(400, 7, [](double, double, double) { return 1.0; });
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 1;
+  c.normalization.time_mode = TimeMode::kLinear;
+  const TrainResult r = train(c, data);
+  double lo = 1e300, hi = -1e300;
+  for (const auto& s : data) lo = std::min(lo, s.t_s), hi = std::max(hi, s.t_s);
+  EXPECT_EQ(r.model.normalization.t_min, lo);
+  EXPECT_EQ(r.model.normalization.t_max, hi);
+  for (auto& s : data) s.t_s = 5.0;
+  EXPECT_THROW(train(c, data), InvalidArgument);
+  EXPECT_THROW(train(c, {}), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace lhmp::nemo
