@@ -217,7 +217,9 @@ void run(const PredictArgs& a) {
                   {"ade_min_k", h.ade_min_k},
                   {"fde_min_k", h.fde_min_k},
                   {"ade_min_k_std", h.ade_min_k_std},
-                  {"fde_min_k_std", h.fde_min_k_std}});
+                  {"fde_min_k_std", h.fde_min_k_std},
+                  {"ade_avg_k", h.ade_avg_k},
+                  {"fde_avg_k", h.fde_avg_k}});
   j["horizons"] = hs;
   j["predictor"] = a.predictor;
   j["map"] = map ? nlohmann::json(a.map.path) : nlohmann::json(nullptr);
@@ -238,6 +240,7 @@ void run(const PredictArgs& a) {
   j["rollouts"] = res.rollouts;
   j["rollout_points"] = res.rollout_points;
   j["stopped_rollouts"] = res.stopped_rollouts;
+  j["unsampled_points"] = res.unsampled_points;
   j["load_s"] = std::chrono::duration<double>(t1 - t0).count();
   j["predict_s"] = res.seconds;
   j["rollouts_per_s"] = res.seconds > 0 ? res.rollouts / res.seconds : 0.0;
@@ -254,7 +257,8 @@ void run(const PredictArgs& a) {
   std::cout << "evaluated " << res.trajectories.size() << " of " << res.input_trajectories
             << " trajectories (" << res.skipped_short << " too short, " << res.skipped_idle
             << " idle), " << res.rollouts << " rollouts in " << res.seconds << " s\n";
-  std::cout << "horizon_s      n   ADE (ML)         FDE (ML)         minADE   minFDE\n";
+  std::cout << "horizon_s      n   ADE (ML)         FDE (ML)         minADE   minFDE   "
+               "avgADE   avgFDE\n";
   for (const auto& h : res.horizons)
     std::cout << std::setw(9) << h.horizon_s << std::setw(7) << h.n << "   " << h.ade_mean << " ± "
               << h.ade_std << "   " << h.fde_mean << " ± " << h.fde_std << "   " << h.ade_min_k

@@ -145,6 +145,7 @@ TrajectoryResult scorePrediction(const Prediction& prediction, const Trajectory&
   for (const auto& r : prediction.rollouts) {
     res.stopped_rollouts += r.stopped ? 1 : 0;
     res.rollout_points += r.points.size();
+    for (const auto& p : r.points) res.unsampled_points += std::isfinite(p.log_density) ? 0 : 1;
   }
 
   // Ground truth at every predicted timestamp (needed up to the largest covered horizon).
@@ -182,6 +183,8 @@ TrajectoryResult scorePrediction(const Prediction& prediction, const Trajectory&
       for (const auto& e : err) {
         hs.ade_min_k_m = std::min(hs.ade_min_k_m, e.ade_m);
         hs.fde_min_k_m = std::min(hs.fde_min_k_m, e.fde_m);
+        hs.ade_avg_k_m += e.ade_m / k;
+        hs.fde_avg_k_m += e.fde_m / k;
       }
     }
     res.horizons.push_back(hs);
@@ -195,7 +198,7 @@ std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& resul
   for (std::size_t h = 0; h < horizons_s.size(); ++h) {
     HorizonMetrics m;
     m.horizon_s = horizons_s[h];
-    double s[4] = {0, 0, 0, 0}, s2[4] = {0, 0, 0, 0};
+    double s[4] = {0, 0, 0, 0}, s2[4] = {0, 0, 0, 0}, avg[2] = {0, 0};
     for (const auto& r : results) {
       if (h >= r.horizons.size() || !r.horizons[h].covered) continue;
       const auto& hs = r.horizons[h];
@@ -205,6 +208,8 @@ std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& resul
         s[j] += v[j];
         s2[j] += v[j] * v[j];
       }
+      avg[0] += hs.ade_avg_k_m;
+      avg[1] += hs.fde_avg_k_m;
       ++m.n;
     }
     if (m.n > 0) {
@@ -221,6 +226,8 @@ std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& resul
       m.ade_min_k_std = sd[2];
       m.fde_min_k = mean[3];
       m.fde_min_k_std = sd[3];
+      m.ade_avg_k = avg[0] / m.n;
+      m.fde_avg_k = avg[1] / m.n;
     }
     out.push_back(m);
   }
@@ -277,6 +284,7 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
     run.stopped_rollouts += r.stopped_rollouts;
     run.rollouts += r.rollouts;
     run.rollout_points += r.rollout_points;
+    run.unsampled_points += r.unsampled_points;
   }
   run.horizons = aggregate(run.trajectories, options.horizons_s);
   return run;

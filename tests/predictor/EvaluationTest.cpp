@@ -186,6 +186,8 @@ TEST(ScorePrediction, MinOverKMinimisesAdeAndFdeSeparately) {
   EXPECT_NEAR(res.horizons[0].most_likely_error.fde_m, 1.0, 1e-12);
   EXPECT_NEAR(res.horizons[0].ade_min_k_m, 1.0, 1e-12);  // from A
   EXPECT_NEAR(res.horizons[0].fde_min_k_m, 0.0, 1e-12);  // from B
+  EXPECT_NEAR(res.horizons[0].ade_avg_k_m, (1.0 + 4.0 / 3.0 + 1.0) / 3.0, 1e-12);
+  EXPECT_NEAR(res.horizons[0].fde_avg_k_m, (3.0 + 0.0 + 1.0) / 3.0, 1e-12);
 }
 
 TEST(ScorePrediction, StoppedRolloutHoldsItsLastPosition) {

@@ -59,6 +59,8 @@ struct HorizonScore {
   Displacement most_likely_error;  ///< of that rollout
   double ade_min_k_m = 0.0;        ///< min over rollouts of ADE
   double fde_min_k_m = 0.0;        ///< min over rollouts of FDE (minimised separately)
+  double ade_avg_k_m = 0.0;        ///< mean over rollouts of ADE (what CLiFF-LHMP's code reports)
+  double fde_avg_k_m = 0.0;        ///< mean over rollouts of FDE
 };
 
 /// Everything about one evaluated trajectory.
@@ -66,10 +68,13 @@ struct TrajectoryResult {
   std::size_t trajectory_index = 0;  ///< index into the evaluated trajectory list
   std::int64_t person_id = 0;
   StartState start;
-  std::vector<HorizonScore> horizons;    ///< one per EvaluationOptions::horizons_s
-  std::size_t rollouts = 0;              ///< rollouts of the prediction
-  std::size_t rollout_points = 0;        ///< points over all its rollouts
-  std::size_t stopped_rollouts = 0;      ///< rollouts that ended early (no MoD information)
+  std::vector<HorizonScore> horizons;  ///< one per EvaluationOptions::horizons_s
+  std::size_t rollouts = 0;            ///< rollouts of the prediction
+  std::size_t rollout_points = 0;      ///< points over all its rollouts
+  std::size_t stopped_rollouts = 0;    ///< rollouts that ended early (no MoD information)
+  /// Rollout points reached without a MoD sample (no information: constant velocity; or a step
+  /// blocked by an obstacle).
+  std::size_t unsampled_points = 0;
   std::optional<Prediction> prediction;  ///< kept only when asked for
 };
 
@@ -83,6 +88,7 @@ struct HorizonMetrics {
   std::size_t n = 0;  ///< trajectories covering this horizon
   double ade_mean = 0.0, ade_std = 0.0, fde_mean = 0.0, fde_std = 0.0;  ///< most-likely rollout
   double ade_min_k = 0.0, ade_min_k_std = 0.0, fde_min_k = 0.0, fde_min_k_std = 0.0;
+  double ade_avg_k = 0.0, fde_avg_k = 0.0;  ///< mean over trajectories of the mean over rollouts
 };
 
 struct EvaluationRun {
@@ -94,6 +100,7 @@ struct EvaluationRun {
   std::size_t rollouts = 0;
   std::size_t rollout_points = 0;  ///< points produced over all rollouts
   std::size_t stopped_rollouts = 0;
+  std::size_t unsampled_points = 0;
   double seconds = 0.0;  ///< wall time of the prediction loop
 };
 
