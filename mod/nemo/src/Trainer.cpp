@@ -13,6 +13,7 @@
 #include "lhmp/mod/Parallel.hpp"
 #include "lhmp/nemo/Loss.hpp"
 #include "lhmp/nemo/Network.hpp"
+#include "WorkerPool.hpp"
 
 namespace lhmp::nemo {
 namespace {
@@ -263,6 +264,7 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
   }
 
   const int B = opt.batch_size;
+  WorkerPool pool(threads);
   std::vector<ThreadState> ts(threads);
   for (auto& t : ts) t.grad.assign(P, 0.f);
   const bool dropout = config.network.dropout > 0.0;
@@ -274,7 +276,7 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
     if (idx.empty()) return std::numeric_limits<double>::quiet_NaN();
     const std::size_t n_sub = (idx.size() + kEvalSubBatch - 1) / kEvalSubBatch;
     std::vector<double> sums(threads, 0.0);
-    parallelChunks(n_sub, threads, [&](std::size_t b, std::size_t e, int tid) {
+    pool.run(n_sub, [&](std::size_t b, std::size_t e, int tid) {
       ThreadState& t = ts[tid];
       double acc = 0.0;
       for (std::size_t s = b; s < e; ++s) {
@@ -317,8 +319,7 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
         for (auto& v : batch_masks) v = uni(rng) < config.network.dropout ? 0.f : keep_scale;
       }
       const float scale = 1.0f / static_cast<float>(m);
-      parallelChunks(static_cast<std::size_t>(m), threads,
-                     [&](std::size_t b, std::size_t e, int tid) {
+      pool.run(static_cast<std::size_t>(m), [&](std::size_t b, std::size_t e, int tid) {
         ThreadState& t = ts[tid];
         const int k = static_cast<int>(e - b);
         t.x.resize(k), t.y.resize(k), t.tau.resize(k), t.speed.resize(k), t.heading.resize(k);
@@ -342,7 +343,6 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
           acc += mixtureNll<float>(t.ws.out.col(i).data(), J, t.speed[i], t.heading[i],
                                    t.d_out.data() + static_cast<std::size_t>(i) * D, scale);
         t.loss_sum = acc;
-        std::fill(t.grad.begin(), t.grad.end(), 0.f);
         net.backward(params.data(), bt, t.ws, t.d_out.data(), t.grad.data());
       });
       const int used = std::min<int>(threads, m);
@@ -355,22 +355,17 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
       const float bc2_sqrt = static_cast<float>(std::sqrt(bc2));
       const float b1 = static_cast<float>(opt.beta1), b2 = static_cast<float>(opt.beta2);
       const float eps = static_cast<float>(opt.epsilon);
-      parallelChunks(P, threads, [&](std::size_t b, std::size_t e, int) {
-        float* g0 = ts[0].grad.data();
-        for (int tid = 1; tid < used; ++tid) {
-          const float* gi = ts[tid].grad.data();
-          for (std::size_t i = b; i < e; ++i) g0[i] += gi[i];
-        }
-        float* p = params.data();
-        float* mm = adam_m.data();
-        float* vv = adam_v.data();
-        for (std::size_t i = b; i < e; ++i) {
-          const float g = g0[i];
-          mm[i] = b1 * mm[i] + (1.f - b1) * g;
-          vv[i] = b2 * vv[i] + (1.f - b2) * g * g;
-          const float denom = std::sqrt(vv[i]) / bc2_sqrt + eps;
-          p[i] -= step_size * mm[i] / denom;
-        }
+      pool.run(P, [&](std::size_t b, std::size_t e, int) {
+        using Arr = Eigen::Map<Eigen::ArrayXf>;
+        const Eigen::Index len = static_cast<Eigen::Index>(e - b);
+        Arr g(ts[0].grad.data() + b, len);
+        for (int tid = 1; tid < used; ++tid) g += Arr(ts[tid].grad.data() + b, len);
+        Arr p(params.data() + b, len), mm(adam_m.data() + b, len), vv(adam_v.data() + b, len);
+        mm = b1 * mm + (1.f - b1) * g;
+        vv = b2 * vv + (1.f - b2) * g.square();
+        p -= step_size * mm / (vv.sqrt() / bc2_sqrt + eps);
+        // Zero the gradient buffers for the next step while they are in cache.
+        for (int tid = 0; tid < used; ++tid) Arr(ts[tid].grad.data() + b, len).setZero();
       });
     }
     const auto t1 = Clock::now();

@@ -1,0 +1,191 @@
+// NeMo benchmarks: training throughput (samples/s, GFLOP/s, where the time goes) and query
+// throughput/latency of the published ATC model. Prints one JSON object.
+//   nemo_bench [--samples N] [--queries N]
+// Synthetic inputs with the ATC shapes (positions inside the bounds, times over one day); the
+// arithmetic does not depend on the values. Medians over repetitions after a warm-up.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "lhmp/mod/Parallel.hpp"
+#include "lhmp/nemo/Loss.hpp"
+#include "lhmp/nemo/NemoMap.hpp"
+#include "lhmp/nemo/Trainer.hpp"
+
+using namespace lhmp;
+using namespace lhmp::nemo;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+std::vector<VelocitySample> synthetic(std::size_t n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> ux(-60, 80), uy(-40, 20), ut(0, 86400), us(0, 2),
+      uh(0, 6.283);
+  std::vector<VelocitySample> s(n);
+  for (std::size_t i = 0; i < n; ++i)
+    s[i] = {1351036800.0 + ut(rng), static_cast<std::int64_t>(i / 50), ux(rng), uy(rng), us(rng),
+            uh(rng)};
+  return s;
+}
+
+// Multiply-adds per sample of the forward pass of the SIREN/FiLM model (the GEMM part).
+double forwardMacs(const ParamLayout& L) {
+  auto m = [](const LinearSlot& s) { return static_cast<double>(s.out) * s.in; };
+  return m(L.sp1) + m(L.sp2) + m(L.siren1) + m(L.siren2) + m(L.film) + m(L.head);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::size_t n_train = 100000, n_query = 1000000;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--samples")) n_train = std::strtoull(argv[i + 1], nullptr, 10);
+    if (!std::strcmp(argv[i], "--queries")) n_query = std::strtoull(argv[i + 1], nullptr, 10);
+  }
+  nlohmann::json out;
+  out["machine"] = {{"hardware_threads", std::thread::hardware_concurrency()}};
+  const NemoConfig base;  // the published ATC model
+  const Network<float> net(base.network);
+  const ParamLayout& L = net.layout();
+  const double macs = forwardMacs(L);
+  // Backward: two GEMMs per layer (weights and inputs; the first layer's input gradient only
+  // feeds the grid), so about 2× the forward.
+  const double flop_per_sample = 2.0 * macs * 3.0;
+  out["model"] = {{"params", net.numParams()},
+                  {"forward_macs_per_sample", macs},
+                  {"train_flop_per_sample_estimate", flop_per_sample}};
+
+  // --- Where the time goes: one thread, batch 256 ---------------------------------------------
+  {
+    const int B = 256;
+    AlignedFloats params(net.numParams()), grad(net.numParams()), d_out(18 * B);
+    std::mt19937_64 rng(1);
+    net.initialise(params.data(), rng);
+    std::vector<float> x(B), y(B), tau(B), sp(B), hd(B);
+    std::uniform_real_distribution<float> u(-1, 1);
+    for (int i = 0; i < B; ++i) x[i] = u(rng), y[i] = u(rng), tau[i] = 0.5f * (u(rng) + 1), sp[i] = 1, hd[i] = 1;
+    Network<float>::Workspace ws;
+    Network<float>::Batch bt{x.data(), y.data(), B, tau.data(), B, nullptr, nullptr};
+    std::vector<double> tf, tl, tb, ta;
+    AlignedFloats m(net.numParams()), v(net.numParams());
+    for (int rep = 0; rep < 200; ++rep) {
+      const auto t0 = Clock::now();
+      net.forward(params.data(), bt, ws);
+      const auto t1 = Clock::now();
+      for (int i = 0; i < B; ++i)
+        mixtureNll<float>(ws.out.col(i).data(), 3, sp[i], hd[i], d_out.data() + 18 * i, 1.f / B);
+      const auto t2 = Clock::now();
+      std::fill(grad.begin(), grad.end(), 0.f);
+      net.backward(params.data(), bt, ws, d_out.data(), grad.data());
+      const auto t3 = Clock::now();
+      for (std::size_t i = 0; i < params.size(); ++i) {
+        m[i] = 0.9f * m[i] + 0.1f * grad[i];
+        v[i] = 0.999f * v[i] + 0.001f * grad[i] * grad[i];
+        params[i] -= 1e-9f * m[i] / (std::sqrt(v[i]) + 1e-8f);
+      }
+      const auto t4 = Clock::now();
+      if (rep >= 20) {
+        tf.push_back(seconds(t0, t1));
+        tl.push_back(seconds(t1, t2));
+        tb.push_back(seconds(t2, t3));
+        ta.push_back(seconds(t3, t4));
+      }
+    }
+    const double total = median(tf) + median(tl) + median(tb) + median(ta);
+    out["step_breakdown_1thread_batch256_us"] = {{"forward", 1e6 * median(tf)},
+                                                 {"loss", 1e6 * median(tl)},
+                                                 {"backward_incl_zeroing", 1e6 * median(tb)},
+                                                 {"adam", 1e6 * median(ta)},
+                                                 {"total", 1e6 * total},
+                                                 {"samples_per_s", B / total},
+                                                 {"gflop_per_s", flop_per_sample * B / total / 1e9}};
+  }
+
+  // --- Training throughput: one epoch of the real trainer ------------------------------------
+  {
+    const auto data = synthetic(n_train, 2);
+    nlohmann::json runs = nlohmann::json::array();
+    for (int threads : {1, 2}) {
+      NemoConfig c = base;
+      c.training.epochs = 1;
+      c.training.threads = threads;
+      c.training.validation_fraction = 0.1;
+      const TrainResult r = train(c, data);
+      const auto& e = r.history.back();
+      runs.push_back({{"threads", threads},
+                      {"train_samples", r.train_samples},
+                      {"epoch_s", e.seconds},
+                      {"samples_per_s", e.samples_per_s},
+                      {"gflop_per_s", e.samples_per_s * flop_per_sample / 1e9},
+                      {"atc_epoch_s_estimate", 499472.0 / e.samples_per_s}});
+    }
+    out["training_epoch"] = runs;
+  }
+
+  // --- Queries ----------------------------------------------------------------------------------
+  {
+    NemoModel model;
+    model.network = base.network;
+    model.normalization = base.normalization;
+    model.params.resize(net.numParams());
+    std::mt19937_64 rng(3);
+    net.initialise(model.params.data(), rng);
+    const NemoMap map(model, 0);
+    std::uniform_real_distribution<double> ux(-60, 80), uy(-40, 20), ut(0, 86400);
+    std::vector<QueryPoint> distinct(n_query), shared(n_query);
+    for (std::size_t i = 0; i < n_query; ++i) {
+      distinct[i] = {ux(rng), uy(rng), 1351036800.0 + ut(rng)};
+      shared[i] = {distinct[i].x_m, distinct[i].y_m, 1351036800.0 + 43200.0};
+    }
+    auto rate = [&](const std::vector<QueryPoint>& pts, auto&& f) {
+      f(pts);  // warm-up
+      std::vector<double> ts;
+      for (int rep = 0; rep < 3; ++rep) {
+        const auto t0 = Clock::now();
+        f(pts);
+        ts.push_back(seconds(t0, Clock::now()));
+      }
+      return pts.size() / median(ts);
+    };
+    auto head = [&](const std::vector<QueryPoint>& p) { volatile float s = map.headOutputs(p)[0]; (void)s; };
+    auto mix = [&](const std::vector<QueryPoint>& p) { volatile auto s = map.queryBatch(p).size(); (void)s; };
+    std::vector<QueryPoint> small(distinct.begin(), distinct.begin() + std::min<std::size_t>(n_query, 200000));
+    std::vector<QueryPoint> small_shared(shared.begin(), shared.begin() + small.size());
+    out["queries_per_s_both_cores"] = {
+        {"head_outputs_distinct_times", rate(distinct, head)},
+        {"head_outputs_one_shared_time", rate(shared, head)},
+        {"mixtures_queryBatch_distinct_times", rate(small, mix)},
+        {"mixtures_queryBatch_one_shared_time", rate(small_shared, mix)}};
+    std::vector<double> lat;
+    for (std::size_t i = 0; i < 20000; ++i) {
+      const auto& q = distinct[i % distinct.size()];
+      const auto t0 = Clock::now();
+      volatile auto m = map.query(q.x_m, q.y_m, q.t_s)->size();
+      (void)m;
+      lat.push_back(seconds(t0, Clock::now()));
+    }
+    lat.erase(lat.begin(), lat.begin() + 1000);
+    out["single_query_latency_us"] = {{"median", 1e6 * median(lat)}};
+  }
+  std::cout << out.dump(2) << std::endl;
+  return 0;
+}
