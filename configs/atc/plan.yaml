@@ -1,0 +1,22 @@
+# Flow-aware planning on the ATC map (lhmp plan --config; docs/planner.md). Absent keys keep the
+# defaults of lhmp::planner::PlannerOptions; unknown keys are errors.
+state_space: reeds_shepp      # reeds_shepp | r2
+turning_radius_m: 0.5         # as published (Swaminathan et al. 2022)
+planner: rrtstar              # rrtstar | informed_rrtstar
+iterations: 5000              # iteration-terminated (reproducible); 0 = no iteration limit
+time_limit_s: 0               # wall-clock limit; 0 = none
+range_m: 3.0                  # longest tree edge
+goal_bias: 0.05
+rewire_factor: 1.1
+robot_radius_m: 0.3           # occupancy inflation
+collision_resolution_m: 0.05  # = the map's pixel
+seed: 42
+output_step_m: 0.1
+cost: dtc                     # dtc | upstream | intensity
+w_c: 0.1                      # MoD weight (length-weighted; 0 = plain shortest path)
+w_d: 1.0
+w_q: 1.0
+v_max_mps: 0.5                # robot speed, as published
+dtc_cap: 10.0
+cost_resolution_m: 0.2
+time_mode: fixed              # fixed (query at T) | straight_line (T + distance from start / v_max)

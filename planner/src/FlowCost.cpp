@@ -1,0 +1,155 @@
+#include "lhmp/planner/FlowCost.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "lhmp/mod/Angles.hpp"
+#include "lhmp/mod/DiscreteMap.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/MapSequence.hpp"
+
+namespace lhmp::planner {
+
+std::string toString(FlowCostKind kind) {
+  switch (kind) {
+    case FlowCostKind::kDtc:
+      return "dtc";
+    case FlowCostKind::kUpstream:
+      return "upstream";
+    case FlowCostKind::kIntensity:
+      return "intensity";
+  }
+  return "?";
+}
+
+FlowCostKind parseFlowCostKind(const std::string& name) {
+  if (name == "dtc") return FlowCostKind::kDtc;
+  if (name == "upstream") return FlowCostKind::kUpstream;
+  if (name == "intensity") return FlowCostKind::kIntensity;
+  throw InvalidArgument("cost = " + name + "; must be one of dtc, upstream, intensity");
+}
+
+double defaultFlowWeight(FlowCostKind kind) {
+  switch (kind) {
+    case FlowCostKind::kDtc:
+      return 0.1;
+    case FlowCostKind::kUpstream:
+      return 0.5;
+    case FlowCostKind::kIntensity:
+      return 1.0;
+  }
+  return 0.0;
+}
+
+double dtcCost(const Mixture& mixture, double v_max_mps, double heading_rad, double cap) {
+  double c = 0.0;
+  for (const auto& comp : mixture.components()) {
+    const Eigen::Vector2d d(v_max_mps - comp.mean(0), wrapToPi(heading_rad - comp.mean(1)));
+    // Σ is SPD (Mixture's invariant), so the LDLT solve is well defined.
+    const double m2 = d.dot(comp.covariance.ldlt().solve(d));
+    c += comp.weight * std::min(std::sqrt(std::max(m2, 0.0)), cap);
+  }
+  return c;
+}
+
+double upstreamCost(const Mixture& mixture, double heading_rad) {
+  double c = 0.0;
+  for (const auto& comp : mixture.components())
+    c += comp.weight * (1.0 - std::cos(comp.mean(1) - heading_rad));
+  return c;
+}
+
+double upstreamCostBins(const double* p, int n_bins, double heading_rad) {
+  double sum = 0.0, c = 0.0;
+  for (int i = 0; i < n_bins; ++i) {
+    sum += p[i];
+    c += p[i] * (1.0 - std::cos(kTwoPi * i / n_bins - heading_rad));
+  }
+  return sum > 0.0 ? c / sum : 0.0;
+}
+
+bool mapHasIntensity(const MapOfDynamics& map) {
+  if (const auto* d = dynamic_cast<const DiscreteMap*>(&map)) {
+    for (const auto& loc : d->locations())
+      if (std::isfinite(loc.motion_ratio)) return true;
+    return false;
+  }
+  if (const auto* s = dynamic_cast<const MapSequence*>(&map)) {
+    for (const auto& e : s->entries())
+      if (!e.map || !mapHasIntensity(*e.map)) return false;
+    return !s->entries().empty();
+  }
+  return false;
+}
+
+FlowCost::FlowCost(std::shared_ptr<const MapOfDynamics> map, FlowCostKind kind, double v_max_mps,
+                   double dtc_cap)
+    : map_(std::move(map)), kind_(kind), v_max_mps_(v_max_mps), dtc_cap_(dtc_cap) {
+  if (!map_) throw InvalidArgument("planner: no map of dynamics given");
+  if (!(std::isfinite(v_max_mps) && v_max_mps > 0.0))
+    throw InvalidArgument("v_max_mps = " + std::to_string(v_max_mps) + "; must be > 0");
+  if (!(std::isfinite(dtc_cap) && dtc_cap > 0.0))
+    throw InvalidArgument("dtc_cap = " + std::to_string(dtc_cap) + "; must be > 0");
+  const std::string type = map_->typeName();
+  if (kind_ == FlowCostKind::kDtc && !map_->hasMixtures())
+    throw InvalidArgument(
+        "cost = dtc needs a map of mixtures (NeMo, CLiFF, online CLiFF); map "
+        "type '" +
+        type + "' is heading-only (use cost = upstream)");
+  if (kind_ == FlowCostKind::kIntensity && !mapHasIntensity(*map_))
+    throw InvalidArgument(
+        "cost = intensity needs a map with an observed-motion intensity "
+        "(CLiFF's motion ratio p); map type '" +
+        type + "' has none");
+}
+
+bool FlowCost::headingBins(double x_m, double y_m, double t_s, double* p) const {
+  double sum = 0.0;
+  for (int i = 0; i < kHeadingBins; ++i) {
+    const auto ll =
+        map_->logLikelihood(x_m, y_m, t_s, Velocity{v_max_mps_, kTwoPi * i / kHeadingBins});
+    if (!ll) return false;
+    p[i] = std::exp(*ll);
+    sum += p[i];
+  }
+  if (!(sum > 0.0)) return false;
+  for (int i = 0; i < kHeadingBins; ++i) p[i] /= sum;
+  return true;
+}
+
+double FlowCost::cost(double x_m, double y_m, double t_s, double heading_rad) const {
+  switch (kind_) {
+    case FlowCostKind::kDtc: {
+      const auto m = map_->query(x_m, y_m, t_s);
+      return m ? dtcCost(*m, v_max_mps_, heading_rad, dtc_cap_) : 0.0;
+    }
+    case FlowCostKind::kUpstream: {
+      if (map_->hasMixtures()) {
+        const auto m = map_->query(x_m, y_m, t_s);
+        return m ? upstreamCost(*m, heading_rad) : 0.0;
+      }
+      double p[kHeadingBins];
+      return headingBins(x_m, y_m, t_s, p) ? upstreamCostBins(p, kHeadingBins, heading_rad) : 0.0;
+    }
+    case FlowCostKind::kIntensity: {
+      const auto v = map_->intensity(x_m, y_m, t_s);
+      return (v && std::isfinite(*v)) ? std::max(*v, 0.0) : 0.0;
+    }
+  }
+  return 0.0;
+}
+
+std::optional<double> FlowCost::dominantHeading(double x_m, double y_m, double t_s) const {
+  if (map_->hasMixtures()) {
+    const auto m = map_->query(x_m, y_m, t_s);
+    if (!m || m->empty()) return std::nullopt;
+    return m->components()[m->heaviest()].mean(1);
+  }
+  double p[kHeadingBins];
+  if (!headingBins(x_m, y_m, t_s, p)) return std::nullopt;
+  const int best = static_cast<int>(std::max_element(p, p + kHeadingBins) - p);
+  return kTwoPi * best / kHeadingBins;
+}
+
+}  // namespace lhmp::planner

@@ -1,0 +1,204 @@
+// FlowPlanner on analytic worlds (seeded, iteration-terminated: no wall-clock pass/fail), errors,
+// and the shipped configs.
+
+#include <gtest/gtest.h>
+#include <ompl/util/Console.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "TestWorlds.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/planner/Planner.hpp"
+
+using namespace lhmp;
+using namespace lhmp::planner;
+using lhmp::planner::test::emptyWorld;
+using lhmp::planner::test::flowMixture;
+using lhmp::planner::test::FunctionFlow;
+namespace fs = std::filesystem;
+
+namespace {
+
+// OMPL's INFO lines would drown the test log.
+const int kQuietOmpl = [] {
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  return 0;
+}();
+
+constexpr double kLaneY = 5.0;
+
+// A 20 × 10 m corridor: y > 5 flows +x, y < 5 flows −x.
+std::shared_ptr<const MapOfDynamics> twoLanes() {
+  return std::make_shared<FunctionFlow>([](double, double y, double) {
+    return std::optional<Mixture>(flowMixture(0.5, y >= kLaneY ? 0.0 : kPi, 0.2, 0.3));
+  });
+}
+
+double shareAbove(const std::vector<Pose2>& path, double y0) {
+  double above = 0.0, total = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const double len = std::hypot(path[i].x_m - path[i - 1].x_m, path[i].y_m - path[i - 1].y_m);
+    total += len;
+    if (0.5 * (path[i].y_m + path[i - 1].y_m) > y0) above += len;
+  }
+  return total > 0 ? above / total : 0.0;
+}
+
+PlannerOptions laneOptions(StateSpaceKind space, double w_c) {
+  PlannerOptions o;
+  o.state_space = space;
+  o.iterations = space == StateSpaceKind::kR2 ? 2000 : 1000;
+  o.range_m = 2.0;
+  o.robot_radius_m = 0.2;
+  o.w_c = w_c;
+  o.seed = 11;
+  return o;
+}
+
+PlanRequest lowerLaneEastward() {
+  PlanRequest r;
+  r.start = {1.0, 4.0, 0.0};
+  r.goal = {19.0, 4.0, 0.0};
+  return r;
+}
+
+}  // namespace
+
+TEST(FlowPlanner, TwoLaneWorldPathKeepsToTheLaneGoingItsWay) {
+  const auto occ = emptyWorld(20, 10);
+  for (auto space : {StateSpaceKind::kR2, StateSpaceKind::kReedsShepp}) {
+    SCOPED_TRACE(space == StateSpaceKind::kR2 ? "r2" : "reeds_shepp");
+    const FlowPlanner aware(occ, twoLanes(), laneOptions(space, 0.1));
+    const FlowPlanner plain(occ, twoLanes(), laneOptions(space, 0.0));
+    const PlanResult a = aware.plan(lowerLaneEastward());
+    const PlanResult p = plain.plan(lowerLaneEastward());
+    std::printf("planning time [s]: aware %.2f (grid %.2f), plain %.2f\n", a.time_s, a.cost_grid_s,
+                p.time_s);
+    ASSERT_TRUE(a.solved) << a.status;
+    ASSERT_TRUE(p.solved) << p.status;
+    EXPECT_TRUE(a.all_states_free);
+    // Going +x, the flow-aware path crosses into the upper (+x) lane; the plain one stays low.
+    EXPECT_GT(shareAbove(a.path, kLaneY), 0.7) << "seed 11";
+    // Reeds–Shepp paths after 1000 iterations still wander a little, hence the margin.
+    EXPECT_LT(shareAbove(p.path, kLaneY), 0.25) << "seed 11";
+    EXPECT_LT(a.against_flow_fraction, 0.3);
+    EXPECT_GT(p.against_flow_fraction, 0.8);
+    EXPECT_LT(a.mod_cost, 0.5 * p.mod_cost);
+    EXPECT_GT(a.length_m, p.length_m);  // the detour is longer
+    EXPECT_GE(p.length_m, 18.0 - 1e-6);
+    // total_cost is the objective on the same pieces: w_d·L + w_q·yaw + w_c·mod_cost.
+    EXPECT_GE(a.total_cost, a.length_m + 0.1 * a.mod_cost - 1e-9);
+    EXPECT_EQ(a.iterations, laneOptions(space, 0.1).iterations);
+    EXPECT_GE(a.first_solution_time_s, 0.0);
+  }
+}
+
+TEST(FlowPlanner, SameSeedGivesTheSamePath) {
+  const auto occ = emptyWorld(20, 10);
+  PlannerOptions o = laneOptions(StateSpaceKind::kR2, 0.1);
+  o.iterations = 800;
+  const FlowPlanner planner(occ, twoLanes(), o);
+  const PlanResult a = planner.plan(lowerLaneEastward());
+  const PlanResult b = planner.plan(lowerLaneEastward());
+  ASSERT_EQ(a.waypoints.size(), b.waypoints.size());
+  for (std::size_t i = 0; i < a.waypoints.size(); ++i) {
+    EXPECT_DOUBLE_EQ(a.waypoints[i].x_m, b.waypoints[i].x_m);
+    EXPECT_DOUBLE_EQ(a.waypoints[i].y_m, b.waypoints[i].y_m);
+  }
+  EXPECT_DOUBLE_EQ(a.total_cost, b.total_cost);
+}
+
+TEST(FlowPlanner, InformedRrtStarSolvesWithTheLengthHeuristic) {
+  const auto occ = emptyWorld(20, 10);
+  PlannerOptions o = laneOptions(StateSpaceKind::kR2, 0.1);
+  o.planner = PlannerKind::kInformedRrtStar;
+  const PlanResult r = FlowPlanner(occ, twoLanes(), o).plan(lowerLaneEastward());
+  ASSERT_TRUE(r.solved) << r.status;
+  EXPECT_GT(shareAbove(r.path, kLaneY), 0.6);
+  EXPECT_GE(r.total_cost, std::hypot(18.0, 0.0));  // never below the admissible heuristic
+}
+
+TEST(FlowPlanner, StartOrGoalInAnObstacleOrOffTheMapIsAClearError) {
+  cv::Mat states(100, 200, CV_8UC1, cv::Scalar(0));
+  states(cv::Rect(90, 0, 20, 100)).setTo(1);  // a wall at x = 9..11 m
+  const occupancy::OccupancyMap occ(states, 0.1, 0.0, 0.0);
+  const FlowPlanner planner(occ, twoLanes(), laneOptions(StateSpaceKind::kR2, 0.1));
+  PlanRequest r = lowerLaneEastward();
+  r.start = {10.0, 5.0, 0.0};
+  try {
+    planner.plan(r);
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("start (10, 5) is in an obstacle"), std::string::npos)
+        << e.what();
+  }
+  r = lowerLaneEastward();
+  r.goal = {25.0, 5.0, 0.0};
+  try {
+    planner.plan(r);
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("goal (25, 5) is off the occupancy map"),
+              std::string::npos)
+        << e.what();
+  }
+  // Inside but within the robot radius of the wall.
+  r = lowerLaneEastward();
+  r.goal = {8.85, 5.0, 0.0};
+  EXPECT_THROW(planner.plan(r), InvalidArgument);
+  // The wall splits the world: no exact solution, reported as a status, not an exception.
+  r = lowerLaneEastward();
+  PlannerOptions o = laneOptions(StateSpaceKind::kR2, 0.1);
+  o.iterations = 300;
+  const PlanResult res = FlowPlanner(occ, twoLanes(), o).plan(r);
+  EXPECT_FALSE(res.solved);
+}
+
+TEST(FlowPlanner, OptionsAreValidated) {
+  const auto occ = emptyWorld(20, 10);
+  PlannerOptions o;
+  o.range_m = 0.0;
+  EXPECT_THROW(FlowPlanner(occ, twoLanes(), o), InvalidArgument);
+  o = PlannerOptions();
+  o.iterations = 0;
+  EXPECT_THROW(o.validate(), InvalidArgument);
+  o = PlannerOptions();
+  o.w_c = 0.1;
+  EXPECT_THROW(FlowPlanner(occ, nullptr, o), InvalidArgument);
+  o.w_c = 0.0;
+  EXPECT_NO_THROW(FlowPlanner(occ, nullptr, o));
+  o.cost = FlowCostKind::kIntensity;  // a function map has no intensity
+  EXPECT_THROW(FlowPlanner(occ, twoLanes(), o), InvalidArgument);
+}
+
+TEST(PlannerConfig, ShippedConfigsLoadAndUnknownKeysAreErrors) {
+  const fs::path root(LHMP_SOURCE_DIR);
+  const PlannerOptions o = loadPlannerOptions((root / "configs/atc/plan.yaml").string());
+  EXPECT_NO_THROW(o.validate());
+  EXPECT_EQ(o.state_space, StateSpaceKind::kReedsShepp);
+  EXPECT_DOUBLE_EQ(o.turning_radius_m, 0.5);
+  const auto pairs = loadPlanPairs((root / "configs/atc/plan_pairs.yaml").string());
+  EXPECT_GE(pairs.size(), 4u);
+  for (const auto& p : pairs) EXPECT_GT(p.request.time_s, 1.35e9) << p.name;
+  // Round trip of the effective config.
+  const fs::path d = fs::temp_directory_path() / "lhmp_planner_cfg";
+  fs::create_directories(d);
+  { std::ofstream(d / "eff.yaml") << toYaml(o); }
+  const PlannerOptions back = loadPlannerOptions((d / "eff.yaml").string());
+  EXPECT_EQ(toYaml(back), toYaml(o));
+  { std::ofstream(d / "bad.yaml") << "iterations: 10\nspeed_limit: 3\n"; }
+  try {
+    loadPlannerOptions((d / "bad.yaml").string());
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.yaml:2: unknown key 'speed_limit'"),
+              std::string::npos)
+        << e.what();
+  }
+  { std::ofstream(d / "bad2.yaml") << "cost: fastest\n"; }
+  EXPECT_THROW(loadPlannerOptions((d / "bad2.yaml").string()), InvalidArgument);
+  { std::ofstream(d / "bad3.yaml") << "turning_radius_m: -1\n"; }
+  EXPECT_THROW(loadPlannerOptions((d / "bad3.yaml").string()), InvalidArgument);
+  fs::remove_all(d);
+}
