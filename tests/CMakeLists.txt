@@ -41,3 +41,8 @@ find_package(nlohmann_json REQUIRED)
 lhmp_add_test(test_cli SOURCES apps/LhmpCliTest.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(test_cli lhmp)
 lhmp_add_test(test_stef SOURCES stef/StefTest.cpp LIBS lhmp::stef)
+
+# The installed package works for a consumer project (find_package(lhmp)).
+add_test(NAME cmake_export_consumer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cmake_export/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(cmake_export_consumer PROPERTIES TIMEOUT 600)

@@ -1,8 +1,7 @@
 # lhmp::io — readers and writers: recordings, published CLiFF-map formats, our formats, manifests.
 find_package(ZLIB REQUIRED)
 find_package(yaml-cpp REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+find_package(tinyxml2 REQUIRED)
 
 add_library(lhmp_io
   src/TextFile.cpp
@@ -15,6 +14,6 @@ set_target_properties(lhmp_io PROPERTIES EXPORT_NAME io)
 lhmp_target_options(lhmp_io)
 target_include_directories(lhmp_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(lhmp_io PUBLIC lhmp_mod yaml-cpp PRIVATE ZLIB::ZLIB PkgConfig::TINYXML2)
+target_link_libraries(lhmp_io PUBLIC lhmp_mod yaml-cpp PRIVATE ZLIB::ZLIB tinyxml2::tinyxml2)
 install(TARGETS lhmp_io EXPORT lhmpTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
