@@ -8,6 +8,7 @@ add_executable(lhmp
   lhmp/CompareNllCommand.cpp
   lhmp/ConvertCommand.cpp
   lhmp/TrainCommand.cpp
+  lhmp/ExportCommand.cpp
   lhmp/PredictCommand.cpp)
 lhmp_target_options(lhmp)
 target_link_libraries(lhmp PRIVATE lhmp::mod lhmp::io lhmp::eval CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -10,6 +10,7 @@ void addEvalNllCommand(CLI::App& app);
 void addCompareNllCommand(CLI::App& app);
 void addConvertCommand(CLI::App& app);
 void addTrainCommand(CLI::App& app);
+void addExportCommand(CLI::App& app);
 void addPredictCommand(CLI::App& app);
 
 }  // namespace lhmp::app

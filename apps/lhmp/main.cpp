@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
     lhmp::app::addCompareNllCommand(app);
     lhmp::app::addConvertCommand(app);
     lhmp::app::addTrainCommand(app);
+    lhmp::app::addExportCommand(app);
     lhmp::app::addPredictCommand(app);
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

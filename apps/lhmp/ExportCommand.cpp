@@ -1,0 +1,95 @@
+// lhmp export: samples a NeMo map on a regular grid at one time into the published CLiFF-map
+// formats (as the NeMo authors did for their figures); the file reads back through eval-nll like
+// any discrete map.
+
+#include <cmath>
+#include <iostream>
+
+#include "Commands.hpp"
+#include "CommonOptions.hpp"
+#include "lhmp/io/MapIO.hpp"
+#include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/nemo/NemoMap.hpp"
+
+namespace lhmp::app {
+namespace {
+
+struct ExportArgs {
+  std::string map_path;
+  std::string format = "cliff-python-csv";
+  double step_m = 1.0;
+  std::vector<double> bounds;
+  double time_s = NAN;
+  std::string out;
+  int threads = 0;
+};
+
+void run(const ExportArgs& a) {
+  if (!(a.step_m > 0) || !std::isfinite(a.step_m))
+    throw InvalidArgument("--step = " + io::formatDouble(a.step_m) + "; must be finite and > 0");
+  if (!std::isfinite(a.time_s)) throw InvalidArgument("--time must be a finite time [s]");
+  if (a.format != "cliff-python-csv" && a.format != "cliff-matlab-csv" && a.format != "cliff-xml" &&
+      a.format != "lhmp-discrete")
+    throw InvalidArgument("--format = " + a.format +
+                          "; known: cliff-python-csv, cliff-matlab-csv, cliff-xml, lhmp-discrete");
+  const auto map = nemo::loadNemoMap(a.map_path, a.threads);
+  const nemo::Normalization& nz = map->model().normalization;
+  Bounds b{nz.x_min, nz.x_max, nz.y_min, nz.y_max};
+  if (!a.bounds.empty()) {
+    if (a.bounds.size() != 4) throw InvalidArgument("--bounds takes 4 values: XMIN XMAX YMIN YMAX");
+    b = {a.bounds[0], a.bounds[1], a.bounds[2], a.bounds[3]};
+    if (!(b.x_max > b.x_min) || !(b.y_max > b.y_min))
+      throw InvalidArgument("--bounds: need XMIN < XMAX and YMIN < YMAX");
+  }
+  const long nx = static_cast<long>(std::floor((b.x_max - b.x_min) / a.step_m + 1e-9)) + 1;
+  const long ny = static_cast<long>(std::floor((b.y_max - b.y_min) / a.step_m + 1e-9)) + 1;
+  if (nx * ny > 50'000'000) throw InvalidArgument("--step too small: more than 5e7 grid points");
+  std::vector<QueryPoint> pts;
+  pts.reserve(nx * ny);
+  for (long i = 0; i < nx; ++i)
+    for (long j = 0; j < ny; ++j) pts.push_back({b.x_min + i * a.step_m, b.y_min + j * a.step_m, a.time_s});
+  const auto mixtures = map->queryBatch(pts);
+  std::vector<MapLocation> locs;
+  locs.reserve(pts.size());
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    MapLocation l;
+    l.x_m = pts[k].x_m;
+    l.y_m = pts[k].y_m;
+    for (const auto& c : mixtures[k]->components()) {
+      RawComponent r;
+      r.weight = c.weight;
+      r.mean_speed_mps = c.mean(0);
+      r.mean_heading_rad = c.mean(1);
+      r.covariance = c.covariance;
+      l.components.push_back(r);
+    }
+    locs.push_back(std::move(l));
+  }
+  io::writeDiscreteLocations(a.out, a.format, locs);
+  std::cout << "export: " << locs.size() << " locations (" << nx << " × " << ny << ", step "
+            << a.step_m << " m) at t = " << io::formatDouble(a.time_s) << " written to " << a.out
+            << " (" << a.format << ")\n";
+}
+
+}  // namespace
+
+void addExportCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "export",
+      "Sample a NeMo model on a grid at one time into a CLiFF-map file.\nExample: lhmp export "
+      "--map nemo_atc.nemo --format cliff-python-csv --step 1.0 --time 1351065600 --out nemo.csv");
+  auto a = std::make_shared<ExportArgs>();
+  cmd->add_option("--map", a->map_path, "NeMo model file")->required();
+  cmd->add_option("--format", a->format,
+                  "cliff-python-csv (default) | cliff-matlab-csv | cliff-xml | lhmp-discrete");
+  cmd->add_option("--step", a->step_m, "Grid step [m] (default 1.0)");
+  cmd->add_option("--bounds", a->bounds, "XMIN XMAX YMIN YMAX [m] (default: the model's bounds)")
+      ->expected(4);
+  cmd->add_option("--time", a->time_s, "Time [s] in the data's time base")->required();
+  cmd->add_option("--out", a->out, "Output file")->required();
+  cmd->add_option("--threads", a->threads, "Worker threads (default 0 = all cores)");
+  cmd->callback([a] { run(*a); });
+}
+
+}  // namespace lhmp::app
