@@ -2,7 +2,8 @@
 # axes, title, legend, polylines, heading-coloured arrows; PNGs written atomically (docs/viz.md).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(lhmp_viz
-  src/Canvas.cpp)
+  src/Canvas.cpp
+  src/FlowField.cpp)
 add_library(lhmp::viz ALIAS lhmp_viz)
 set_target_properties(lhmp_viz PROPERTIES EXPORT_NAME viz)
 lhmp_target_options(lhmp_viz)

@@ -28,14 +28,17 @@ CostGrid::CostGrid(const FlowCost& flow, double x0, double x1, double y0, double
                           " entries is too large; raise cost_cache_m");
   table_.assign(static_cast<std::size_t>(entries), 0.0f);
   const std::size_t cells = static_cast<std::size_t>(cols_) * rows_;
+  std::vector<double> headings(bins_);
+  for (int k = 0; k < bins_; ++k) headings[k] = kTwoPi * k / bins_;
   parallelChunks(cells, threads, [&](std::size_t b, std::size_t e, int) {
+    std::vector<double> tmp(bins_);
     for (std::size_t i = b; i < e; ++i) {
       const int r = static_cast<int>(i / cols_), c = static_cast<int>(i % cols_);
       const double x = x0_ + (c + 0.5) * cell_m_, y = y0_ + (r + 0.5) * cell_m_;
       const double t = time_of(x, y);
       float* out = &table_[i * bins_];
-      for (int k = 0; k < bins_; ++k)
-        out[k] = static_cast<float>(flow.cost(x, y, t, kTwoPi * k / bins_));
+      flow.costs(x, y, t, headings.data(), bins_, tmp.data());
+      for (int k = 0; k < bins_; ++k) out[k] = static_cast<float>(tmp[k]);
     }
   });
 }

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/DiscreteMap.hpp"
@@ -138,6 +139,44 @@ double FlowCost::cost(double x_m, double y_m, double t_s, double heading_rad) co
     }
   }
   return 0.0;
+}
+
+void FlowCost::costs(double x_m, double y_m, double t_s, const double* headings, int n,
+                     double* out) const {
+  if (kind_ == FlowCostKind::kDtc) {
+    const auto m = map_->query(x_m, y_m, t_s);
+    if (!m) {
+      std::fill(out, out + n, 0.0);
+      return;
+    }
+    // Invert each Σ once for all headings.
+    std::vector<Eigen::Matrix2d> inv;
+    for (const auto& c : m->components()) inv.push_back(c.covariance.inverse());
+    for (int k = 0; k < n; ++k) {
+      double c = 0.0;
+      for (std::size_t j = 0; j < m->size(); ++j) {
+        const auto& comp = m->components()[j];
+        const Eigen::Vector2d d(v_max_mps_ - comp.mean(0), wrapToPi(headings[k] - comp.mean(1)));
+        c += comp.weight * std::min(std::sqrt(std::max(d.dot(inv[j] * d), 0.0)), dtc_cap_);
+      }
+      out[k] = c;
+    }
+    return;
+  }
+  if (kind_ == FlowCostKind::kUpstream && map_->hasMixtures()) {
+    const auto m = map_->query(x_m, y_m, t_s);
+    for (int k = 0; k < n; ++k) out[k] = m ? upstreamCost(*m, headings[k]) : 0.0;
+    return;
+  }
+  if (kind_ == FlowCostKind::kUpstream) {
+    double p[kHeadingBins];
+    const bool ok = headingBins(x_m, y_m, t_s, p);
+    for (int k = 0; k < n; ++k) out[k] = ok ? upstreamCostBins(p, kHeadingBins, headings[k]) : 0.0;
+    return;
+  }
+  const auto v = map_->intensity(x_m, y_m, t_s);
+  const double c = (v && std::isfinite(*v)) ? std::max(*v, 0.0) : 0.0;
+  std::fill(out, out + n, c);
 }
 
 std::optional<double> FlowCost::dominantHeading(double x_m, double y_m, double t_s) const {

@@ -272,3 +272,26 @@ TEST(CostGrid, AgreesWithExactQueriesAtCellCentresAndTabulatedHeadings) {
   EXPECT_EQ(grid.cost(9.0, 0.0, 0.0), 0.0);   // no information
   EXPECT_THROW(CostGrid(flow, 0, 1, 0, 1, 0.0, 32, timeOf), InvalidArgument);
 }
+
+TEST(FlowCost, BatchCostsEqualSingleCosts) {
+  MixtureComponent c1, c2;
+  c1.weight = 0.4;
+  c1.mean = {0.3, 1.0};
+  c1.covariance << 0.04, 0.01, 0.01, 0.25;
+  c2.weight = 0.6;
+  c2.mean = {1.0, 4.0};
+  c2.covariance << 0.09, 0.0, 0.0, 0.16;
+  const Mixture two({c1, c2});
+  const auto map = std::make_shared<FunctionFlow>([two](double x, double, double) {
+    return x < 0 ? std::nullopt : std::optional<Mixture>(two);
+  });
+  const double headings[5] = {0.0, 1.0, 3.0, 5.5, 6.28};
+  for (auto kind : {FlowCostKind::kDtc, FlowCostKind::kUpstream}) {
+    const FlowCost f(map, kind);
+    for (double x : {-1.0, 1.0}) {
+      double out[5];
+      f.costs(x, 0.0, 0.0, headings, 5, out);
+      for (int k = 0; k < 5; ++k) EXPECT_NEAR(out[k], f.cost(x, 0.0, 0.0, headings[k]), kTol);
+    }
+  }
+}

@@ -50,6 +50,10 @@ class FlowCost {
   /// c_mod at (x, y, t) for moving in direction heading_rad; 0 where the map has no information.
   double cost(double x_m, double y_m, double t_s, double heading_rad) const;
 
+  /// cost() for n headings at one point: out[k] = cost(x, y, t, headings[k]). Queries the map once.
+  void costs(double x_m, double y_m, double t_s, const double* headings_rad, int n,
+             double* out) const;
+
   /// The mean heading of the heaviest mixture component at (x, y, t) (for heading-only maps: the
   /// centre of the most probable of 8 bins), or std::nullopt where the map has no information.
   std::optional<double> dominantHeading(double x_m, double y_m, double t_s) const;
