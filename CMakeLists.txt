@@ -20,6 +20,9 @@ include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
+if(LHMP_BUILD_TESTS)
+  enable_testing()
+endif()
 
 add_subdirectory(mod)
 add_subdirectory(viz)
@@ -35,7 +38,6 @@ if(LHMP_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 if(LHMP_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 

@@ -5,3 +5,28 @@ find_package(nlohmann_json REQUIRED)
 add_executable(nemo_bench nemo_bench.cpp)
 lhmp_target_options(nemo_bench)
 target_link_libraries(nemo_bench PRIVATE lhmp::nemo nlohmann_json::nlohmann_json)
+
+# Flow-aware planning on the ATC map (issue #6); prints JSON.
+add_executable(planner_bench planner_bench.cpp)
+lhmp_target_options(planner_bench)
+target_compile_definitions(planner_bench PRIVATE LHMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(planner_bench PRIVATE lhmp::planner lhmp::io nlohmann_json::nlohmann_json)
+
+# Predictor rollout throughput on the ATC test split (issue #5); prints JSON.
+find_package(nlohmann_json REQUIRED)
+add_executable(predictor_bench predictor_bench.cpp)
+lhmp_target_options(predictor_bench)
+target_link_libraries(predictor_bench PRIVATE lhmp::predictor lhmp::io nlohmann_json::nlohmann_json)
+target_compile_definitions(predictor_bench PRIVATE
+  LHMP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+if(TARGET lhmp_nemo)
+  target_link_libraries(predictor_bench PRIVATE lhmp::nemo)
+  target_compile_definitions(predictor_bench PRIVATE LHMP_BENCH_HAS_NEMO)
+endif()
+
+# Core MoD throughput (issue #2): Google Benchmark.
+find_package(benchmark REQUIRED)
+add_executable(mod_bench mod_bench.cpp)
+lhmp_target_options(mod_bench)
+target_compile_definitions(mod_bench PRIVATE LHMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(mod_bench PRIVATE lhmp::io lhmp::eval benchmark::benchmark)
