@@ -28,7 +28,7 @@ lhmp_add_test(test_predictor
   SOURCES predictor/PredictorTest.cpp predictor/EvaluationTest.cpp predictor/PredictConfigTest.cpp
   LIBS lhmp::predictor lhmp::predictor_config)
 
-lhmp_add_test(test_cliff SOURCES cliff/CliffTest.cpp cliff/OnlineCliffTest.cpp LIBS lhmp::cliff)
+lhmp_add_test(test_cliff SOURCES cliff/CliffTest.cpp cliff/OnlineCliffTest.cpp cliff/CliffConfigTest.cpp LIBS lhmp::cliff)
 
 lhmp_add_test(test_io SOURCES io/DataReadersTest.cpp io/MapIOTest.cpp LIBS lhmp::io)
 

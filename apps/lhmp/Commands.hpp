@@ -12,5 +12,6 @@ void addConvertCommand(CLI::App& app);
 void addTrainCommand(CLI::App& app);
 void addExportCommand(CLI::App& app);
 void addPredictCommand(CLI::App& app);
+void addBuildCommand(CLI::App& app);
 
 }  // namespace lhmp::app

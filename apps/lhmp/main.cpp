@@ -8,6 +8,7 @@
 #include "Commands.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/nemo/NemoMap.hpp"
+#include "lhmp/stef/StefMap.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"lhmp — long-term human motion prediction on maps of dynamics"};
@@ -15,12 +16,14 @@ int main(int argc, char** argv) {
   try {
     // Backends in their own targets register their map formats here (before commands list them).
     lhmp::nemo::registerMapFormats();
+    lhmp::stef::registerMapFormats();
     lhmp::app::addEvalNllCommand(app);
     lhmp::app::addCompareNllCommand(app);
     lhmp::app::addConvertCommand(app);
     lhmp::app::addTrainCommand(app);
     lhmp::app::addExportCommand(app);
     lhmp::app::addPredictCommand(app);
+    lhmp::app::addBuildCommand(app);
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

@@ -1,7 +1,8 @@
 # lhmp::cliff — CLiFF-map (batch, mean shift + EM), interval sequences and the Online CLiFF-map.
 add_library(lhmp_cliff
   src/CliffFit.cpp
-  src/CliffMap.cpp)
+  src/CliffMap.cpp
+  src/CliffConfig.cpp)
 add_library(lhmp::cliff ALIAS lhmp_cliff)
 set_target_properties(lhmp_cliff PROPERTIES EXPORT_NAME cliff)
 lhmp_target_options(lhmp_cliff)

@@ -1,6 +1,7 @@
 # lhmp::stef — STeF-map with FreMEn: a heading-only map of dynamics and its file format.
 add_library(lhmp_stef
-  src/StefMap.cpp)
+  src/StefMap.cpp
+  src/StefConfig.cpp)
 add_library(lhmp::stef ALIAS lhmp_stef)
 set_target_properties(lhmp_stef PROPERTIES EXPORT_NAME stef)
 lhmp_target_options(lhmp_stef)

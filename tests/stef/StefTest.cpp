@@ -200,3 +200,28 @@ TEST(Stef, OptionsRejectBadValues) {
 
 }  // namespace
 }  // namespace lhmp::stef
+
+#include "lhmp/stef/StefConfig.hpp"
+
+namespace lhmp::stef {
+namespace {
+
+TEST(StefConfig, ShippedConfigsLoadAndUnknownKeysAreErrors) {
+  const auto o = loadStefConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/stef.yaml");
+  EXPECT_EQ(o.order, 2);
+  EXPECT_EQ(o.interval_s, 3600.0);
+  const auto eth = std::string(LHMP_SOURCE_DIR) + "/configs/ethucy/stef.yaml";
+  if (std::filesystem::exists(eth)) EXPECT_NO_THROW(loadStefConfig(eth));
+  const auto dir = std::filesystem::path(LHMP_BINARY_DIR) / "test_stef_tmp";
+  std::filesystem::create_directories(dir);
+  const auto p = (dir / "bad.yaml").string();
+  {
+    std::FILE* f = std::fopen(p.c_str(), "w");
+    std::fputs("type: stef\nstef:\n  bins: 16\n", f);
+    std::fclose(f);
+  }
+  EXPECT_THROW(loadStefConfig(p), ParseError);
+}
+
+}  // namespace
+}  // namespace lhmp::stef
