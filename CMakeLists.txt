@@ -8,6 +8,8 @@ option(LHMP_BUILD_BENCHMARKS "Build the benchmarks under bench/" ON)
 option(LHMP_BUILD_EXAMPLES "Build the examples" ON)
 option(LHMP_NATIVE "Optimise for the build machine's CPU (-march=native); off for portable builds" ON)
 option(LHMP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(LHMP_TSAN "Build with ThreadSanitizer" OFF)
+option(LHMP_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 # Release by default for a plain configure; never override an explicit choice.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

@@ -46,3 +46,5 @@ lhmp_add_test(test_stef SOURCES stef/StefTest.cpp LIBS lhmp::stef)
 add_test(NAME cmake_export_consumer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cmake_export/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(cmake_export_consumer PROPERTIES TIMEOUT 600)
+
+add_subdirectory(fuzz)

@@ -1,0 +1,4 @@
+type: sequence
+time_base: absolute
+maps:
+  - {start: 0, end: 200, file: a.csv}
