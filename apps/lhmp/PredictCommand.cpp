@@ -173,16 +173,16 @@ void run(const PredictArgs& a) {
   if (!a.occupancy_path.empty()) occ = occupancy::OccupancyMap::load(a.occupancy_path);
   std::shared_ptr<const MapOfDynamics> map;
   std::unique_ptr<predictor::Predictor> pred;
+  predictor::FreeSpaceFn is_free;
+  if (occ) {
+    const occupancy::OccupancyMap* o = &*occ;
+    is_free = [o](double x, double y) { return o->isFree(x, y); };
+  }
   if (a.predictor == "mod") {
     map = a.map.load();
-    predictor::FreeSpaceFn is_free;
-    if (occ) {
-      const occupancy::OccupancyMap* o = &*occ;
-      is_free = [o](double x, double y) { return o->isFree(x, y); };
-    }
     pred = std::make_unique<predictor::MoDPredictor>(map, cfg.predictor, is_free);
   } else {
-    pred = std::make_unique<predictor::ConstantVelocityPredictor>(cfg.predictor);
+    pred = std::make_unique<predictor::ConstantVelocityPredictor>(cfg.predictor, is_free);
   }
   const Dataset data = a.data.load();
   const auto t1 = std::chrono::steady_clock::now();
@@ -262,8 +262,75 @@ void run(const PredictArgs& a) {
   for (const auto& h : res.horizons)
     std::cout << std::setw(9) << h.horizon_s << std::setw(7) << h.n << "   " << h.ade_mean << " ± "
               << h.ade_std << "   " << h.fde_mean << " ± " << h.fde_std << "   " << h.ade_min_k
-              << "   " << h.fde_min_k << "\n";
+              << "   " << h.fde_min_k << "   " << h.ade_avg_k << "   " << h.fde_avg_k << "\n";
   std::cout << "wrote " << a.json_path << "\n";
+}
+
+struct PlotArgs {
+  std::vector<std::string> json_paths;
+  std::vector<std::string> labels;
+  std::string metric = "ade";
+  std::string png_path;
+  std::string title;
+};
+
+// Curves of ADE or FDE (most-likely rollout) over the horizon, one per `lhmp predict` JSON.
+void plot(const PlotArgs& a) {
+  if (a.metric != "ade" && a.metric != "fde")
+    throw InvalidArgument("--metric = '" + a.metric + "'; known: ade, fde");
+  if (!a.labels.empty() && a.labels.size() != a.json_paths.size())
+    throw InvalidArgument("--labels: " + std::to_string(a.labels.size()) + " labels for " +
+                          std::to_string(a.json_paths.size()) + " --json files");
+  struct Curve {
+    std::string label;
+    std::vector<cv::Point2d> points;
+  };
+  std::vector<Curve> curves;
+  double x_max = 0.0, y_max = 0.0;
+  const std::string key = a.metric + "_mean";
+  for (std::size_t i = 0; i < a.json_paths.size(); ++i) {
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(io::readWholeFile(a.json_paths[i]));
+    } catch (const nlohmann::json::exception& e) {
+      throw ParseError(a.json_paths[i] + ": " + e.what());
+    }
+    if (!j.contains("horizons") || !j["horizons"].is_array())
+      throw ParseError(a.json_paths[i] + ": no \"horizons\" array (not an lhmp predict JSON)");
+    Curve c;
+    c.label = a.labels.empty() ? a.json_paths[i] : a.labels[i];
+    c.points.emplace_back(0.0, 0.0);
+    for (const auto& h : j["horizons"]) {
+      if (!h.contains("horizon_s") || !h.contains(key))
+        throw ParseError(a.json_paths[i] + ": a horizon lacks horizon_s or " + key);
+      const double x = h["horizon_s"].get<double>(), y = h[key].get<double>();
+      c.points.emplace_back(x, y);
+      x_max = std::max(x_max, x);
+      y_max = std::max(y_max, y);
+    }
+    curves.push_back(std::move(c));
+  }
+  if (curves.empty()) throw InvalidArgument("predict-plot needs at least one --json");
+  viz::WorldRect w{0.0, x_max * 1.05, 0.0, std::max(1.0, y_max * 1.1)};
+  viz::CanvasOptions co;
+  co.px_per_m = 900.0 / (w.x_max - w.x_min);  // "metres" here are seconds and metres of error
+  co.margin_right_px = 40;
+  viz::Canvas canvas(w, co);
+  std::vector<viz::LegendEntry> legend;
+  for (std::size_t i = 0; i < curves.size(); ++i) {
+    const auto color = viz::paletteColor(i);
+    canvas.polyline(curves[i].points, color, 2);
+    for (std::size_t p = 1; p < curves[i].points.size(); ++p)
+      canvas.marker(curves[i].points[p].x, curves[i].points[p].y, color, 3);
+    legend.push_back({curves[i].label, color});
+  }
+  canvas.title(a.title.empty() ? (a.metric == "ade" ? "ADE" : "FDE") +
+                                     std::string(" of the most likely rollout over the horizon")
+                               : a.title);
+  canvas.axes(0.0, "horizon [s]", a.metric == "ade" ? "ADE [m]" : "FDE [m]");
+  canvas.legend(legend);
+  canvas.savePng(a.png_path);
+  std::cout << "wrote " << a.png_path << "\n";
 }
 
 }  // namespace
@@ -295,6 +362,19 @@ void addPredictCommand(CLI::App& app) {
                   "How many trajectories the picture shows (default 25, spread over the list)");
   cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
   cmd->callback([args] { run(*args); });
+
+  auto pargs = std::make_shared<PlotArgs>();
+  auto* pc = app.add_subcommand("predict-plot",
+                                "Plot ADE or FDE over the horizon from `lhmp predict` JSON files");
+  pc->footer(
+      "Example:\n  lhmp predict-plot --json out/cvm.json out/cliff.json --labels CVM CLiFF \\\n"
+      "    --metric ade --png out/ade_curves.png");
+  pc->add_option("--json", pargs->json_paths, "lhmp predict JSON files")->required();
+  pc->add_option("--labels", pargs->labels, "One legend label per --json (default: the paths)");
+  pc->add_option("--metric", pargs->metric, "ade (default) | fde");
+  pc->add_option("--title", pargs->title, "Picture title");
+  pc->add_option("--png", pargs->png_path, "Output PNG")->required();
+  pc->callback([pargs] { plot(*pargs); });
 }
 
 }  // namespace lhmp::app

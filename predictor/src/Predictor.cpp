@@ -317,7 +317,8 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
 // --- ConstantVelocityPredictor
 // --------------------------------------------------------------------
 
-ConstantVelocityPredictor::ConstantVelocityPredictor(PredictorOptions options) : options_(options) {
+ConstantVelocityPredictor::ConstantVelocityPredictor(PredictorOptions options, FreeSpaceFn is_free)
+    : options_(options), is_free_(std::move(is_free)) {
   options_.validate();
 }
 
@@ -330,12 +331,25 @@ Prediction ConstantVelocityPredictor::predict(const StartState& start, Rng& /*rn
   pts.reserve(steps);
   const double vx = start.speed_mps * std::cos(start.heading_rad);
   const double vy = start.speed_mps * std::sin(start.heading_rad);
+  // Without walls the position is computed from the start (exact); with walls it is integrated so
+  // that a blocked step can hold the position.
+  double x = start.x_m, y = start.y_m;
   for (int i = 1; i <= steps; ++i) {
     const double tau = i * options_.dt_s;
     Rollout::Point p;
     p.t_s = start.t_s + tau;
-    p.x_m = start.x_m + vx * tau;
-    p.y_m = start.y_m + vy * tau;
+    if (!is_free_) {
+      p.x_m = start.x_m + vx * tau;
+      p.y_m = start.y_m + vy * tau;
+    } else {
+      const double nx = x + vx * options_.dt_s, ny = y + vy * options_.dt_s;
+      if (!(is_free_(x, y) && !is_free_(nx, ny))) {
+        x = nx;
+        y = ny;
+      }
+      p.x_m = x;
+      p.y_m = y;
+    }
     pts.push_back(p);
   }
   return out;

@@ -436,6 +436,19 @@ TEST(ConstantVelocityPredictor, IsExact) {
   }
 }
 
+TEST(ConstantVelocityPredictor, StopsAtWalls) {
+  PredictorOptions o;
+  o.horizon_s = 5.0;
+  ConstantVelocityPredictor p(o, [](double x, double) { return x <= 2.5; });
+  Rng rng(kSeed);
+  const auto pred = p.predict(start(0.0, 0.0, 1.0, 0.0), rng);
+  const double expect[5] = {1, 2, 2, 2, 2};  // the step to x = 3 would enter the wall
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(pred.rollouts[0].points[i].x_m, expect[i], 1e-12);
+  // Starting inside an obstacle, nothing blocks (a step cannot enter what it is already in).
+  const auto inside = p.predict(start(3.0, 0.0, 1.0, 0.0), rng);
+  EXPECT_NEAR(inside.rollouts[0].points[4].x_m, 8.0, 1e-12);
+}
+
 TEST(EstimateStartState, GaussianWeightsFavourTheMostRecentPoint) {
   // σ = 1.5 steps: weights exp(−d²/4.5) for d = 3, 2, 1, 0.
   std::vector<TrajectoryPoint> obs(4);

@@ -142,16 +142,19 @@ class MoDPredictor final : public Predictor {
   bool mixtures_ = true;
 };
 
-/// Constant-velocity floor: one rollout moving with the start velocity (no map, no occupancy).
+/// Constant-velocity floor: one rollout moving with the start velocity (no map). With an
+/// occupancy test, a step that would enter an obstacle is not taken (the rollout stays in place for
+/// that step, as the MoD predictor does after its redraws), so the floor sees the same walls.
 class ConstantVelocityPredictor final : public Predictor {
  public:
-  explicit ConstantVelocityPredictor(PredictorOptions options);
+  explicit ConstantVelocityPredictor(PredictorOptions options, FreeSpaceFn is_free = {});
   Prediction predict(const StartState& start, Rng& rng) const override;
   const PredictorOptions& options() const override { return options_; }
   std::string name() const override { return "cvm"; }
 
  private:
   PredictorOptions options_;
+  FreeSpaceFn is_free_;
 };
 
 /// The per-trajectory generator seed: a SplitMix64 mix of (seed, index), so that results do not

@@ -1,0 +1,135 @@
+// Rollout throughput of the MoD-sampling predictor (issue #5): the whole ATC test split (all
+// *_test files), k rollouts of 60 s each, timed with 1 and 2 threads. Prints one JSON object.
+//
+//   predictor_bench [--map PATH] [--map-format F] [--reps N] [--k K] [--data-dir DIR]
+//
+// Defaults: the authors' full-day CLiFF-map and ../shared/data/atc/trajectories_20121024_1hz.
+// One warm-up run, then N timed runs (default 5); reports the median and min wall time of the
+// prediction loop (data and map loading excluded) and rollouts/s.
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "lhmp/io/DataReaders.hpp"
+#include "lhmp/io/MapIO.hpp"
+#include "lhmp/predictor/Evaluation.hpp"
+#include "lhmp/predictor/Predictor.hpp"
+#ifdef LHMP_BENCH_HAS_NEMO
+#include "lhmp/nemo/NemoMap.hpp"
+#endif
+
+namespace fs = std::filesystem;
+using namespace lhmp;
+
+namespace {
+
+std::string cpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string shared = LHMP_SHARED_DATA_DIR;
+  std::string map_path = shared + "/atc/mods/cliff_map_20121024_full_day.csv";
+  std::string map_format;
+  std::string data_dir = shared + "/atc/trajectories_20121024_1hz";
+  int reps = 5, k = 5;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::cerr << a << " needs a value\n";
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--map") map_path = next();
+    else if (a == "--map-format") map_format = next();
+    else if (a == "--reps") reps = std::stoi(next());
+    else if (a == "--k") k = std::stoi(next());
+    else if (a == "--data-dir") data_dir = next();
+    else {
+      std::cerr << "unknown argument " << a << "\n";
+      return 2;
+    }
+  }
+  try {
+#ifdef LHMP_BENCH_HAS_NEMO
+    nemo::registerMapFormats();
+#endif
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(data_dir)) {
+      const auto name = e.path().filename().string();
+      if (name.find("_test.csv") != std::string::npos) files.push_back(e.path().string());
+    }
+    std::sort(files.begin(), files.end());
+    if (files.empty()) {
+      std::cerr << "no *_test.csv* files in " << data_dir << "\n";
+      return 1;
+    }
+    const Dataset data = io::loadDataset(files, io::DataOptions{});
+    const auto map = io::loadMap(map_path, map_format);
+    predictor::PredictorOptions po;  // the configs/atc/lhmp.yaml protocol
+    po.num_rollouts = k;
+    po.no_information = predictor::NoInformation::kConstantVelocity;
+    predictor::MoDPredictor pred(map, po);
+    predictor::EvaluationOptions eo;
+
+    nlohmann::json out;
+    out["benchmark"] = "predictor_rollouts";
+    out["map"] = map_path;
+    out["map_type"] = map->typeName();
+    out["test_files"] = files.size();
+    out["trajectories"] = data.trajectories.size();
+    out["k"] = k;
+    out["horizon_s"] = po.horizon_s;
+    out["dt_s"] = po.dt_s;
+    out["reps"] = reps;
+    out["cpu"] = cpuModel();
+    out["hardware_threads"] = std::thread::hardware_concurrency();
+    nlohmann::json runs = nlohmann::json::array();
+    for (const int threads : {1, 2}) {
+      predictor::evaluatePredictor(pred, data.trajectories, eo, 42, threads);  // warm-up
+      std::vector<double> secs;
+      std::size_t rollouts = 0, points = 0;
+      for (int r = 0; r < reps; ++r) {
+        const auto res = predictor::evaluatePredictor(pred, data.trajectories, eo, 42, threads);
+        secs.push_back(res.seconds);
+        rollouts = res.rollouts;
+        points = res.rollout_points;
+      }
+      const double med = median(secs);
+      runs.push_back({{"threads", threads},
+                      {"median_s", med},
+                      {"min_s", *std::min_element(secs.begin(), secs.end())},
+                      {"rollouts", rollouts},
+                      {"rollout_points", points},
+                      {"rollouts_per_s", rollouts / med},
+                      {"steps_per_s", points / med}});
+    }
+    out["runs"] = runs;
+    std::cout << out.dump(2) << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "predictor_bench: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
