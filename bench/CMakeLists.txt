@@ -30,15 +30,3 @@ add_executable(mod_bench mod_bench.cpp)
 lhmp_target_options(mod_bench)
 target_compile_definitions(mod_bench PRIVATE LHMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(mod_bench PRIVATE lhmp::io lhmp::eval benchmark::benchmark)
-
-# Predictor rollout throughput on the ATC test split (issue #5); prints JSON.
-find_package(nlohmann_json REQUIRED)
-add_executable(predictor_bench predictor_bench.cpp)
-lhmp_target_options(predictor_bench)
-target_link_libraries(predictor_bench PRIVATE lhmp::predictor lhmp::io nlohmann_json::nlohmann_json)
-target_compile_definitions(predictor_bench PRIVATE
-  LHMP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
-if(TARGET lhmp_nemo)
-  target_link_libraries(predictor_bench PRIVATE lhmp::nemo)
-  target_compile_definitions(predictor_bench PRIVATE LHMP_BENCH_HAS_NEMO)
-endif()
