@@ -30,3 +30,10 @@ add_executable(mod_bench mod_bench.cpp)
 lhmp_target_options(mod_bench)
 target_compile_definitions(mod_bench PRIVATE LHMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(mod_bench PRIVATE lhmp::io lhmp::eval benchmark::benchmark)
+
+# Classical MoD build times on the ATC train split (issue #4); prints JSON.
+add_executable(cliff_bench cliff_bench.cpp)
+lhmp_target_options(cliff_bench)
+target_compile_definitions(cliff_bench PRIVATE
+  LHMP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+target_link_libraries(cliff_bench PRIVATE lhmp::cliff lhmp::stef nlohmann_json::nlohmann_json)
