@@ -311,7 +311,8 @@ void plot(const PlotArgs& a) {
     curves.push_back(std::move(c));
   }
   if (curves.empty()) throw InvalidArgument("predict-plot needs at least one --json");
-  viz::WorldRect w{0.0, x_max * 1.05, 0.0, std::max(1.0, y_max * 1.1)};
+  // Room on the right for the legend, so it does not hide the long-horizon end of the curves.
+  viz::WorldRect w{0.0, x_max * 1.45, 0.0, std::max(1.0, y_max * 1.1)};
   viz::CanvasOptions co;
   co.px_per_m = 900.0 / (w.x_max - w.x_min);  // "metres" here are seconds and metres of error
   co.margin_right_px = 40;
