@@ -1,0 +1,146 @@
+// Planner benchmark (issue #6): on the ATC map, per MoD and state space, time to first solution
+// and objective cost after a fixed iteration budget. A small main printing JSON; one warm-up run,
+// then medians over seeds. Usage:
+//   planner_bench [--map PATH --map-format F]... [--iterations N] [--seeds K] [--space
+//   r2|reeds_shepp|both]
+// Defaults: the authors' full-day CLiFF-map, 3000 iterations, 3 seeds, both spaces.
+
+#include <ompl/util/Console.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "lhmp/io/MapIO.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/occupancy/OccupancyMap.hpp"
+#include "lhmp/planner/Planner.hpp"
+
+using namespace lhmp;
+
+namespace {
+double median(std::vector<double> v) {
+  if (v.empty()) return -1.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    const std::string src = LHMP_SOURCE_DIR;
+    std::vector<std::pair<std::string, std::string>> maps;
+    unsigned iterations = 3000;
+    int seeds = 3;
+    std::string spaces = "both";
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      const auto next = [&]() -> std::string {
+        if (i + 1 >= argc) throw InvalidArgument(a + " needs a value");
+        return argv[++i];
+      };
+      if (a == "--map")
+        maps.push_back({next(), ""});
+      else if (a == "--map-format") {
+        if (maps.empty()) throw InvalidArgument("--map-format must follow --map");
+        maps.back().second = next();
+      } else if (a == "--iterations")
+        iterations = static_cast<unsigned>(std::stoul(next()));
+      else if (a == "--seeds")
+        seeds = std::stoi(next());
+      else if (a == "--space")
+        spaces = next();
+      else
+        throw InvalidArgument("unknown argument " + a);
+    }
+    if (maps.empty())
+      maps.push_back(
+          {src + "/../shared/data/atc/mods/cliff_map_20121024_full_day.csv", "cliff-matlab-csv"});
+    const auto occ = occupancy::OccupancyMap::load(src + "/configs/atc/map.yaml");
+    planner::PlannerOptions base = planner::loadPlannerOptions(src + "/configs/atc/plan.yaml");
+    base.iterations = iterations;
+    base.time_limit_s = 0.0;
+    const auto pairs = planner::loadPlanPairs(src + "/configs/atc/plan_pairs.yaml");
+    const planner::PlanRequest req = pairs.front().request;  // west_to_east, the longest
+
+    nlohmann::json out = {{"benchmark", "planner_bench"},
+                          {"pair", pairs.front().name},
+                          {"iterations", iterations},
+                          {"seeds", seeds},
+                          {"hardware_threads", std::thread::hardware_concurrency()},
+                          {"runs", nlohmann::json::array()}};
+    std::vector<planner::StateSpaceKind> kinds;
+    if (spaces == "both" || spaces == "r2") kinds.push_back(planner::StateSpaceKind::kR2);
+    if (spaces == "both" || spaces == "reeds_shepp")
+      kinds.push_back(planner::StateSpaceKind::kReedsShepp);
+    for (const auto& [path, format] : maps) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto mod = io::loadMap(path, format);
+      const double load_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      for (const auto kind : kinds)
+        for (double w_c : {base.effectiveWc(), 0.0}) {
+          planner::PlannerOptions o = base;
+          o.state_space = kind;
+          o.w_c = w_c;
+          const planner::FlowPlanner fp(occ, mod, o);
+          {  // warm-up (page-in, caches)
+            planner::PlannerOptions w = o;
+            w.iterations = 200;
+            planner::FlowPlanner(occ, mod, w).plan(req);
+          }
+          std::vector<double> first_t, first_it, first_c, final_c, total_t, grid_t, len, modc;
+          int solved = 0;
+          for (int s = 0; s < seeds; ++s) {
+            planner::PlannerOptions so = o;
+            so.seed = 42 + s;
+            const auto r = planner::FlowPlanner(occ, mod, so).plan(req);
+            if (r.first_solution_time_s >= 0) {
+              first_t.push_back(r.first_solution_time_s);
+              first_it.push_back(r.first_solution_iteration);
+              first_c.push_back(r.first_solution_cost);
+            }
+            if (r.solved) {
+              ++solved;
+              final_c.push_back(r.total_cost);
+              len.push_back(r.length_m);
+              modc.push_back(r.mod_cost);
+            }
+            total_t.push_back(r.time_s);
+            grid_t.push_back(r.cost_grid_s);
+            std::cerr << "." << std::flush;
+          }
+          out["runs"].push_back(
+              {{"map", path},
+               {"map_load_s", load_s},
+               {"state_space", kind == planner::StateSpaceKind::kR2 ? "r2" : "reeds_shepp"},
+               {"cost", planner::toString(o.cost)},
+               {"w_c", w_c},
+               {"solved", solved},
+               {"median_first_solution_s", median(first_t)},
+               {"median_first_solution_iteration", median(first_it)},
+               {"median_first_solution_cost", median(first_c)},
+               {"median_final_cost", median(final_c)},
+               {"median_length_m", median(len)},
+               {"median_mod_cost", median(modc)},
+               {"median_total_time_s", median(total_t)},
+               {"median_cost_grid_s", median(grid_t)}});
+        }
+    }
+    std::cerr << "\n";
+    std::cout << out.dump(2) << std::endl;
+  } catch (const std::exception& e) {
+    std::cerr << "planner_bench: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
