@@ -106,6 +106,17 @@ TEST(DiscreteMap, LocationsWithinAndIntensity) {
   EXPECT_FALSE(map.intensity(10, 0, 0));
 }
 
+TEST(DiscreteMap, FarAwayCoordinatesAreLookedUpExactly) {
+  // Regression (fuzzing): cell indices of huge coordinates overflowed a signed shift.
+  const DiscreteMap map({loc(1e300, -1e300, {row(1, 1, 0)}), loc(-4e9, 3e9, {row(1, 2, 0)}),
+                         loc(0, 0, {row(1, 3, 0)})});
+  EXPECT_EQ(map.nearestLocation(1e300, -1e300).value(), 0u);
+  EXPECT_EQ(map.nearestLocation(-4e9 + 0.5, 3e9).value(), 1u);
+  EXPECT_FALSE(map.nearestLocation(-4e9 + 2.0, 3e9));
+  EXPECT_EQ(map.nearestLocation(0.1, 0.0).value(), 2u);
+  EXPECT_FALSE(map.nearestLocation(1e12, 0.0));
+}
+
 TEST(DiscreteMap, QueriesRejectNonFiniteInput) {
   const DiscreteMap map({loc(0, 0, {row(1, 1, 0)})});
   EXPECT_THROW(map.query(NAN, 0, 0), InvalidArgument);

@@ -49,23 +49,26 @@ DiscreteMap::DiscreteMap(std::vector<MapLocation> locations, DiscreteMapOptions 
     mixtures_.push_back(usableMixture(loc.components));
     if (!mixtures_.back()) continue;
     ++valid_count_;
-    const auto ix = static_cast<long long>(std::floor(loc.x_m / cell_m_));
-    const auto iy = static_cast<long long>(std::floor(loc.y_m / cell_m_));
-    cells_[cellKey(ix, iy)].push_back(i);
+    cells_[cellKey(cellIndex(loc.x_m), cellIndex(loc.y_m))].push_back(i);
   }
+}
+
+long long DiscreteMap::cellIndex(double v) const {
+  return static_cast<long long>(std::clamp(std::floor(v / cell_m_), -1e9, 1e9));
 }
 
 template <class Visit>
 void DiscreteMap::forEachCandidate(double x_m, double y_m, double r_m, Visit&& visit) const {
-  const auto span = static_cast<long long>(std::ceil(r_m / cell_m_));
-  if (span > 1000) {
+  const double span_d = std::ceil(r_m / cell_m_);
+  if (!(span_d <= 1000)) {
     // Huge radius: scan everything rather than iterate over millions of empty cells.
     for (std::size_t i = 0; i < locations_.size(); ++i)
       if (mixtures_[i]) visit(i);
     return;
   }
-  const auto cx = static_cast<long long>(std::floor(x_m / cell_m_));
-  const auto cy = static_cast<long long>(std::floor(y_m / cell_m_));
+  const auto span = static_cast<long long>(span_d);
+  const long long cx = cellIndex(x_m);
+  const long long cy = cellIndex(y_m);
   for (long long ix = cx - span; ix <= cx + span; ++ix)
     for (long long iy = cy - span; iy <= cy + span; ++iy) {
       const auto it = cells_.find(cellKey(ix, iy));

@@ -312,8 +312,7 @@ std::vector<MapLocation> readLhmpDiscrete(const std::string& path) {
     throw ParseError(where(path, 1) + "not an lhmp discrete map (expected first line '" +
                      kDiscreteMagic + " " + std::to_string(kDiscreteVersion) + "')");
   const std::string ver = line.substr(std::strlen(kDiscreteMagic));
-  if (ver.find_first_not_of(" ") == std::string::npos ||
-      std::stoi(ver.substr(ver.find_first_not_of(" ")) + "0") / 10 != kDiscreteVersion)
+  if (ver != " " + std::to_string(kDiscreteVersion))
     throw ParseError(where(path, 1) + "unsupported lhmp-discrete-map version '" + ver +
                      "'; this build reads version " + std::to_string(kDiscreteVersion));
   std::vector<MapLocation> out;

@@ -88,7 +88,13 @@ class DiscreteMap final : public MapOfDynamics {
   // Uniform grid over the valid locations, cell size = radius.
   double cell_m_ = 1.0;
   std::unordered_map<long long, std::vector<std::size_t>> cells_;
-  long long cellKey(long long ix, long long iy) const { return (ix << 32) ^ (iy & 0xffffffffLL); }
+  // Cell indices are clamped to ±1e9 (monotone, so lookups stay exact for far-away coordinates)
+  // and packed into one 64-bit key without signed shifts.
+  long long cellIndex(double v) const;
+  static long long cellKey(long long ix, long long iy) {
+    return static_cast<long long>((static_cast<unsigned long long>(ix) << 32) ^
+                                  (static_cast<unsigned long long>(iy) & 0xffffffffULL));
+  }
 };
 
 }  // namespace lhmp
