@@ -42,7 +42,11 @@ std::vector<VelocitySample> synthetic(std::size_t n, std::uint64_t seed) {
       uh(0, 6.283);
   std::vector<VelocitySample> s(n);
   for (std::size_t i = 0; i < n; ++i)
-    s[i] = {1351036800.0 + ut(rng), static_cast<std::int64_t>(i / 50), ux(rng), uy(rng), us(rng),
+    s[i] = {1351036800.0 + ut(rng),
+            static_cast<std::int64_t>(i / 50),
+            ux(rng),
+            uy(rng),
+            us(rng),
             uh(rng)};
   return s;
 }
@@ -82,7 +86,8 @@ int main(int argc, char** argv) {
     net.initialise(params.data(), rng);
     std::vector<float> x(B), y(B), tau(B), sp(B), hd(B);
     std::uniform_real_distribution<float> u(-1, 1);
-    for (int i = 0; i < B; ++i) x[i] = u(rng), y[i] = u(rng), tau[i] = 0.5f * (u(rng) + 1), sp[i] = 1, hd[i] = 1;
+    for (int i = 0; i < B; ++i)
+      x[i] = u(rng), y[i] = u(rng), tau[i] = 0.5f * (u(rng) + 1), sp[i] = 1, hd[i] = 1;
     Network<float>::Workspace ws;
     Network<float>::Batch bt{x.data(), y.data(), B, tau.data(), B, nullptr, nullptr};
     std::vector<double> tf, tl, tb, ta;
@@ -97,10 +102,13 @@ int main(int argc, char** argv) {
       std::fill(grad.begin(), grad.end(), 0.f);
       net.backward(params.data(), bt, ws, d_out.data(), grad.data());
       const auto t3 = Clock::now();
-      for (std::size_t i = 0; i < params.size(); ++i) {
-        m[i] = 0.9f * m[i] + 0.1f * grad[i];
-        v[i] = 0.999f * v[i] + 0.001f * grad[i] * grad[i];
-        params[i] -= 1e-9f * m[i] / (std::sqrt(v[i]) + 1e-8f);
+      {  // as the trainer: vectorised Eigen array expressions
+        using Arr = Eigen::Map<Eigen::ArrayXf>;
+        const Eigen::Index n = static_cast<Eigen::Index>(params.size());
+        Arr g(grad.data(), n), mm(m.data(), n), vv(v.data(), n), p(params.data(), n);
+        mm = 0.9f * mm + 0.1f * g;
+        vv = 0.999f * vv + 0.001f * g.square();
+        p -= 1e-9f * mm / (vv.sqrt() / 0.5f + 1e-8f);
       }
       const auto t4 = Clock::now();
       if (rep >= 20) {
@@ -111,13 +119,14 @@ int main(int argc, char** argv) {
       }
     }
     const double total = median(tf) + median(tl) + median(tb) + median(ta);
-    out["step_breakdown_1thread_batch256_us"] = {{"forward", 1e6 * median(tf)},
-                                                 {"loss", 1e6 * median(tl)},
-                                                 {"backward_incl_zeroing", 1e6 * median(tb)},
-                                                 {"adam", 1e6 * median(ta)},
-                                                 {"total", 1e6 * total},
-                                                 {"samples_per_s", B / total},
-                                                 {"gflop_per_s", flop_per_sample * B / total / 1e9}};
+    out["step_breakdown_1thread_batch256_us"] = {
+        {"forward", 1e6 * median(tf)},
+        {"loss", 1e6 * median(tl)},
+        {"backward_incl_zeroing", 1e6 * median(tb)},
+        {"adam", 1e6 * median(ta)},
+        {"total", 1e6 * total},
+        {"samples_per_s", B / total},
+        {"gflop_per_s", flop_per_sample * B / total / 1e9}};
   }
 
   // --- Training throughput: one epoch of the real trainer ------------------------------------
@@ -166,9 +175,16 @@ int main(int argc, char** argv) {
       }
       return pts.size() / median(ts);
     };
-    auto head = [&](const std::vector<QueryPoint>& p) { volatile float s = map.headOutputs(p)[0]; (void)s; };
-    auto mix = [&](const std::vector<QueryPoint>& p) { volatile auto s = map.queryBatch(p).size(); (void)s; };
-    std::vector<QueryPoint> small(distinct.begin(), distinct.begin() + std::min<std::size_t>(n_query, 200000));
+    auto head = [&](const std::vector<QueryPoint>& p) {
+      volatile float s = map.headOutputs(p)[0];
+      (void)s;
+    };
+    auto mix = [&](const std::vector<QueryPoint>& p) {
+      volatile auto s = map.queryBatch(p).size();
+      (void)s;
+    };
+    std::vector<QueryPoint> small(distinct.begin(),
+                                  distinct.begin() + std::min<std::size_t>(n_query, 200000));
     std::vector<QueryPoint> small_shared(shared.begin(), shared.begin() + small.size());
     out["queries_per_s_both_cores"] = {
         {"head_outputs_distinct_times", rate(distinct, head)},

@@ -48,7 +48,8 @@ void run(const ExportArgs& a) {
   std::vector<QueryPoint> pts;
   pts.reserve(nx * ny);
   for (long i = 0; i < nx; ++i)
-    for (long j = 0; j < ny; ++j) pts.push_back({b.x_min + i * a.step_m, b.y_min + j * a.step_m, a.time_s});
+    for (long j = 0; j < ny; ++j)
+      pts.push_back({b.x_min + i * a.step_m, b.y_min + j * a.step_m, a.time_s});
   const auto mixtures = map->queryBatch(pts);
   std::vector<MapLocation> locs;
   locs.reserve(pts.size());

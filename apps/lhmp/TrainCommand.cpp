@@ -69,14 +69,14 @@ void run(CLI::App& cmd, const TrainArgs& a) {
                   e.epoch, config.training.epochs, e.train_nll, e.validation_nll,
                   e.best ? " *" : "  ", e.seconds, e.samples_per_s, formatDuration(eta_s).c_str());
     std::cerr << line << std::endl;
-    log_json["epochs"].push_back({{"epoch", e.epoch},
-                                  {"train_nll", e.train_nll},
-                                  {"validation_nll", std::isfinite(e.validation_nll)
-                                                         ? nlohmann::json(e.validation_nll)
-                                                         : nlohmann::json()},
-                                  {"seconds", e.seconds},
-                                  {"samples_per_s", e.samples_per_s},
-                                  {"best", e.best}});
+    log_json["epochs"].push_back(
+        {{"epoch", e.epoch},
+         {"train_nll", e.train_nll},
+         {"validation_nll",
+          std::isfinite(e.validation_nll) ? nlohmann::json(e.validation_nll) : nlohmann::json()},
+         {"seconds", e.seconds},
+         {"samples_per_s", e.samples_per_s},
+         {"best", e.best}});
     writeJson(log, log_json.dump(2));
   };
   const nemo::TrainResult r = nemo::train(config, data.samples, ro);
@@ -84,8 +84,9 @@ void run(CLI::App& cmd, const TrainArgs& a) {
   log_json["status"] = r.message;
   log_json["epochs_completed"] = r.epochs_completed;
   log_json["best_epoch"] = r.best_epoch;
-  log_json["best_validation_nll"] =
-      std::isfinite(r.best_validation_nll) ? nlohmann::json(r.best_validation_nll) : nlohmann::json();
+  log_json["best_validation_nll"] = std::isfinite(r.best_validation_nll)
+                                        ? nlohmann::json(r.best_validation_nll)
+                                        : nlohmann::json();
   log_json["train_samples"] = r.train_samples;
   log_json["validation_samples"] = r.validation_samples;
   log_json["train_persons"] = r.train_persons;
@@ -94,14 +95,14 @@ void run(CLI::App& cmd, const TrainArgs& a) {
   // The full history (restored epochs included) replaces the per-run list.
   nlohmann::json hist = nlohmann::json::array();
   for (const auto& e : r.history)
-    hist.push_back({{"epoch", e.epoch},
-                    {"train_nll", e.train_nll},
-                    {"validation_nll", std::isfinite(e.validation_nll)
-                                           ? nlohmann::json(e.validation_nll)
-                                           : nlohmann::json()},
-                    {"seconds", e.seconds},
-                    {"samples_per_s", e.samples_per_s},
-                    {"best", e.best}});
+    hist.push_back(
+        {{"epoch", e.epoch},
+         {"train_nll", e.train_nll},
+         {"validation_nll",
+          std::isfinite(e.validation_nll) ? nlohmann::json(e.validation_nll) : nlohmann::json()},
+         {"seconds", e.seconds},
+         {"samples_per_s", e.samples_per_s},
+         {"best", e.best}});
   log_json["epochs"] = hist;
   writeJson(log, log_json.dump(2));
   std::cout << "train: " << r.message << "; best epoch " << r.best_epoch << " (validation NLL "

@@ -33,7 +33,8 @@ double centralDiff(F&& f, double& x) {
 }
 
 void expectClose(double analytic, double numeric, const std::string& what) {
-  EXPECT_NEAR(analytic, numeric, kAbsTol + kRelTol * std::max(std::abs(analytic), std::abs(numeric)))
+  EXPECT_NEAR(analytic, numeric,
+              kAbsTol + kRelTol * std::max(std::abs(analytic), std::abs(numeric)))
       << what;
 }
 
@@ -91,8 +92,8 @@ TEST(NemoLoss, HandComputedSingleComponent) {
   // μ_θ = 2π + 0.2 wraps: the same as μ_θ = 0.2.
   const double a[6] = {0.0, 1.0, kTwoPi + 0.2, 0.0, 0.0, 0.0};
   const double b[6] = {0.0, 1.0, 0.2, 0.0, 0.0, 0.0};
-  EXPECT_NEAR(mixtureNll<double>(a, 1, 1.0, 0.1, nullptr), mixtureNll<double>(b, 1, 1.0, 0.1, nullptr),
-              1e-12);
+  EXPECT_NEAR(mixtureNll<double>(a, 1, 1.0, 0.1, nullptr),
+              mixtureNll<double>(b, 1, 1.0, 0.1, nullptr), 1e-12);
 }
 
 TEST(NemoLoss, GradientMatchesFiniteDifferences) {
@@ -122,10 +123,10 @@ TEST(NemoLoss, GradientNearTheWrapAtPlusMinusPi) {
 TEST(NemoLoss, GradientInClampedAndRectifiedRegions) {
   std::mt19937_64 rng(17);
   auto o = randomHead(rng, 2);
-  o[1] = -0.4;  // μ_ρ = max(0, ·) inactive: zero gradient
-  o[3] = 12.0;  // log σ_ρ² clamped at +10
+  o[1] = -0.4;    // μ_ρ = max(0, ·) inactive: zero gradient
+  o[3] = 12.0;    // log σ_ρ² clamped at +10
   o[10] = -11.0;  // component 1 log σ_θ² clamped at −10
-  o[5] = 3.0;   // correlation logit in the tanh tail
+  o[5] = 3.0;     // correlation logit in the tanh tail
   std::vector<double> g(12);
   mixtureNll<double>(o.data(), 2, 1.1, 0.3, g.data(), 1.0);
   EXPECT_EQ(g[1], 0.0);
@@ -184,7 +185,12 @@ double batchLoss(const Network<double>& net, const std::vector<double>& p, const
                  std::vector<double>* grad) {
   const int n = static_cast<int>(gc.x.size());
   Network<double>::Workspace ws;
-  Network<double>::Batch b{gc.x.data(), gc.y.data(), n, gc.tau.data(), n, nullptr,
+  Network<double>::Batch b{gc.x.data(),
+                           gc.y.data(),
+                           n,
+                           gc.tau.data(),
+                           n,
+                           nullptr,
                            gc.masks.empty() ? nullptr : gc.masks.data()};
   net.forward(p.data(), b, ws);
   const int D = net.outputDim();
@@ -215,8 +221,9 @@ void checkNetworkGradient(const NetworkConfig& cfg, bool with_masks, std::uint64
   int checked_grid_nonzero = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double num = centralDiff([&] { return batchLoss(net, p, gc, nullptr); }, p[i]);
-    expectClose(g[i], num, "param " + std::to_string(i) + " of " + std::to_string(p.size()) +
-                               " (seed " + std::to_string(seed) + ")");
+    expectClose(g[i], num,
+                "param " + std::to_string(i) + " of " + std::to_string(p.size()) + " (seed " +
+                    std::to_string(seed) + ")");
     if (i >= L.grid && i < L.grid + L.grid_size && g[i] != 0.0) ++checked_grid_nonzero;
   }
   EXPECT_GT(checked_grid_nonzero, 5);
@@ -268,8 +275,9 @@ TEST(NemoNetwork, BilinearLookupIsExactAtCellCornersAndExtrapolatesOutside) {
   const std::vector<double> xs = {-1.0, -0.2, 1.0, 1.5, -1.7}, ys = {-1.0, 0.3, 1.0, -1.4, 2.0};
   const std::vector<double> taus(xs.size(), 0.5);
   Network<double>::Workspace ws;
-  Network<double>::Batch b{xs.data(), ys.data(), static_cast<int>(xs.size()), taus.data(),
-                           static_cast<int>(xs.size()), nullptr, nullptr};
+  Network<double>::Batch b{
+      xs.data(), ys.data(), static_cast<int>(xs.size()), taus.data(), static_cast<int>(xs.size()),
+      nullptr,   nullptr};
   net.forward(p.data(), b, ws);
   const int fs0 = L.input_dim - c.grid_features;
   for (std::size_t k = 0; k < xs.size(); ++k) {
@@ -287,7 +295,8 @@ TEST(NemoNetwork, PublishedInitialisation) {
   const ParamLayout& L = net.layout();
   EXPECT_EQ(L.grid_size, 64u * 64u * 32u);
   double mean = 0, sq = 0;
-  for (std::size_t i = 0; i < L.grid_size; ++i) mean += p[L.grid + i], sq += p[L.grid + i] * p[L.grid + i];
+  for (std::size_t i = 0; i < L.grid_size; ++i)
+    mean += p[L.grid + i], sq += p[L.grid + i] * p[L.grid + i];
   mean /= L.grid_size;
   EXPECT_NEAR(mean, 0.0, 0.01);
   EXPECT_NEAR(sq / L.grid_size, 1.0, 0.02);
@@ -296,7 +305,8 @@ TEST(NemoNetwork, PublishedInitialisation) {
     EXPECT_EQ(p[L.siren1.b + i], 0.0);
   }
   double max2 = 0;
-  for (int i = 0; i < L.siren2.out * L.siren2.in; ++i) max2 = std::max(max2, std::abs(p[L.siren2.w + i]));
+  for (int i = 0; i < L.siren2.out * L.siren2.in; ++i)
+    max2 = std::max(max2, std::abs(p[L.siren2.w + i]));
   EXPECT_LE(max2, std::sqrt(6.0 / 128.0));
   EXPECT_GT(max2, 0.9 * std::sqrt(6.0 / 128.0));
   for (int j = 0; j < 3; ++j) {

@@ -137,7 +137,8 @@ TEST(NemoMapBackend, QueryDecodesTheHeadAndAgreesWithBatchAndLikelihood) {
 TEST(NemoMapBackend, ConcurrentConstQueriesAgree) {
   const NemoMap map(smallModel(5), 1);
   std::vector<double> ref(200);
-  for (int i = 0; i < 200; ++i) ref[i] = *map.logLikelihood(0.05 * i - 5, 0.02 * i - 2, 100.0 * i, {1.0, 1.0});
+  for (int i = 0; i < 200; ++i)
+    ref[i] = *map.logLikelihood(0.05 * i - 5, 0.02 * i - 2, 100.0 * i, {1.0, 1.0});
   std::vector<std::thread> th;
   std::vector<int> bad(4, 0);
   for (int t = 0; t < 4; ++t)

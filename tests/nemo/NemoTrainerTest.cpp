@@ -76,8 +76,7 @@ TEST(NemoTrainer, LearnsAUniformFlow) {
 }
 
 TEST(NemoTrainer, LearnsATwoWayCorridor) {
-  const auto data =
-      world(4000, 2, [](double, double y, double) { return y > 0 ? 0.0 : kPi; });
+  const auto data = world(4000, 2, [](double, double y, double) { return y > 0 ? 0.0 : kPi; });
   const TrainResult r = train(tinyConfig(), data);
   const NemoMap map(r.model, 1);
   EXPECT_LT(circDist(heaviestHeading(*map.query(5.0, 3.0, 1000.0)), 0.0), 0.2);

@@ -73,10 +73,10 @@ void NetworkConfig::validate() const {
           "must be in [1, 4096]");
   require(std::isfinite(siren_omega_first) && siren_omega_first > 0, "network.siren_omega_first",
           siren_omega_first, "must be finite and > 0");
-  require(std::isfinite(siren_omega_hidden) && siren_omega_hidden > 0,
-          "network.siren_omega_hidden", siren_omega_hidden, "must be finite and > 0");
-  require(time_grid_bins >= 2 && time_grid_bins <= 100000, "network.time_grid_bins",
-          time_grid_bins, "must be in [2, 100000]");
+  require(std::isfinite(siren_omega_hidden) && siren_omega_hidden > 0, "network.siren_omega_hidden",
+          siren_omega_hidden, "must be finite and > 0");
+  require(time_grid_bins >= 2 && time_grid_bins <= 100000, "network.time_grid_bins", time_grid_bins,
+          "must be in [2, 100000]");
   require(time_grid_features >= 1 && time_grid_features <= 1024, "network.time_grid_features",
           time_grid_features, "must be in [1, 1024]");
   require(fourier_frequencies >= 1 && fourier_frequencies <= 20, "network.fourier_frequencies",

@@ -50,8 +50,9 @@ std::vector<float> NemoMap::headOutputs(const std::vector<QueryPoint>& points) c
   // Sort by time so that each sub-batch holds runs of equal times (one time column per run).
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return points[a].t_s < points[b].t_s; });
+  const auto by_time = [&](std::size_t a, std::size_t b) { return points[a].t_s < points[b].t_s; };
+  if (!std::is_sorted(order.begin(), order.end(), by_time))
+    std::stable_sort(order.begin(), order.end(), by_time);
   const std::size_t n_sub = (n + kSubBatch - 1) / kSubBatch;
   const Normalization& nz = model_.normalization;
   parallelChunks(n_sub, n_sub < 4 ? 1 : threads_, [&](std::size_t b, std::size_t e, int) {
@@ -132,12 +133,12 @@ std::vector<double> NemoMap::logLikelihoodBatch(const std::vector<QueryPoint>& p
   const std::vector<float> o = headOutputs(points);
   const int D = net_.outputDim();
   std::vector<double> out(points.size());
-  parallelChunks(points.size(), points.size() < 1024 ? 1 : threads_,
-                 [&](std::size_t b, std::size_t e, int) {
-                   for (std::size_t i = b; i < e; ++i)
-                     out[i] = decode(o.data() + i * D)
-                                  .logPdfFloored(velocities[i].speed_mps, velocities[i].heading_rad);
-                 });
+  parallelChunks(
+      points.size(), points.size() < 1024 ? 1 : threads_, [&](std::size_t b, std::size_t e, int) {
+        for (std::size_t i = b; i < e; ++i)
+          out[i] = decode(o.data() + i * D)
+                       .logPdfFloored(velocities[i].speed_mps, velocities[i].heading_rad);
+      });
   return out;
 }
 

@@ -290,8 +290,8 @@ void Network<T>::forward(const T* p, const Batch& bt, Workspace& ws) const {
     const Matrix* film_in = &ws.e;
     if (cfg_.layer_norm) {
       ws.et = ws.e;  // becomes x̂ of the LayerNorm
-      layerNormForward(ws.et, ws.rstd_t, VecC(p + L.ln_t.g, L.ln_t.n),
-                       VecC(p + L.ln_t.b, L.ln_t.n), ws.eo);
+      layerNormForward(ws.et, ws.rstd_t, VecC(p + L.ln_t.g, L.ln_t.n), VecC(p + L.ln_t.b, L.ln_t.n),
+                       ws.eo);
       film_in = &ws.eo;
     }
     MapC FW(p + L.film.w, L.film.out, L.film.in);

@@ -8,12 +8,12 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "WorkerPool.hpp"
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Parallel.hpp"
 #include "lhmp/nemo/Loss.hpp"
 #include "lhmp/nemo/Network.hpp"
-#include "WorkerPool.hpp"
 
 namespace lhmp::nemo {
 namespace {
@@ -31,8 +31,8 @@ std::mt19937_64 seededRng(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
 
 // Uniform integer in [0, n) by rejection from the raw 64-bit output (portable across libraries).
 std::uint64_t uniformBelow(std::mt19937_64& rng, std::uint64_t n) {
-  const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() -
-                              std::numeric_limits<std::uint64_t>::max() % n;
+  const std::uint64_t limit =
+      std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % n;
   std::uint64_t r;
   do r = rng();
   while (r >= limit);
@@ -85,10 +85,14 @@ EpochRecord recordFromJson(const Json& j) {
 }
 
 Json trainingJson(const TrainOptions& t) {
-  return Json{{"batch_size", t.batch_size},     {"learning_rate", t.learning_rate},
-              {"beta1", t.beta1},               {"beta2", t.beta2},
-              {"epsilon", t.epsilon},           {"validation_fraction", t.validation_fraction},
-              {"split", toString(t.split)},     {"seed", t.seed},
+  return Json{{"batch_size", t.batch_size},
+              {"learning_rate", t.learning_rate},
+              {"beta1", t.beta1},
+              {"beta2", t.beta2},
+              {"epsilon", t.epsilon},
+              {"validation_fraction", t.validation_fraction},
+              {"split", toString(t.split)},
+              {"seed", t.seed},
               {"threads", resolveThreads(t.threads)}};
 }
 
@@ -171,7 +175,8 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
     auto rng = seededRng(opt.seed, 0, 0x59u);
     shuffleWith(order, rng);
-    std::size_t n_val = static_cast<std::size_t>(std::llround(opt.validation_fraction * persons.size()));
+    std::size_t n_val =
+        static_cast<std::size_t>(std::llround(opt.validation_fraction * persons.size()));
     if (opt.validation_fraction > 0 && n_val == 0 && persons.size() >= 2) n_val = 1;
     std::vector<std::int64_t> val_persons;
     for (std::size_t i = 0; i < n_val; ++i) val_persons.push_back(persons[order[i]]);
@@ -215,8 +220,7 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
   }
   best_params = params;
 
-  if (run.resume && !run.checkpoint_path.empty() &&
-      std::filesystem::exists(run.checkpoint_path)) {
+  if (run.resume && !run.checkpoint_path.empty() && std::filesystem::exists(run.checkpoint_path)) {
     const NemoFile ck = readNemoFile(run.checkpoint_path);
     const std::string& path = run.checkpoint_path;
     if (ck.kind != "checkpoint") throw ParseError(path + ": not a NeMo training checkpoint");
@@ -232,14 +236,20 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
       tmp.normalization = config.normalization;
       // Compare through the file's own JSON encoding.
       auto enc = [](const NemoFile& f) {
-        return Json{{"n", f.network.grid_height}, {"w", f.network.grid_width},
-                    {"c", f.network.grid_features}, {"e", toString(f.network.time_encoding)},
-                    {"j", f.network.components},    {"h", f.network.spatial_hidden},
-                    {"o", f.network.spatial_out},   {"s", f.network.siren_hidden},
-                    {"d", f.network.dropout},       {"l", f.network.layer_norm},
+        return Json{{"n", f.network.grid_height},
+                    {"w", f.network.grid_width},
+                    {"c", f.network.grid_features},
+                    {"e", toString(f.network.time_encoding)},
+                    {"j", f.network.components},
+                    {"h", f.network.spatial_hidden},
+                    {"o", f.network.spatial_out},
+                    {"s", f.network.siren_hidden},
+                    {"d", f.network.dropout},
+                    {"l", f.network.layer_norm},
                     {"tm", toString(f.normalization.time_mode)},
-                    {"b", {f.normalization.x_min, f.normalization.x_max, f.normalization.y_min,
-                           f.normalization.y_max}},
+                    {"b",
+                     {f.normalization.x_min, f.normalization.x_max, f.normalization.y_min,
+                      f.normalization.y_max}},
                     {"t", {f.normalization.t_min, f.normalization.t_max}}};
       };
       same(enc(ck), enc(tmp), "architecture or normalisation");
@@ -395,18 +405,20 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
       ck.normalization = config.normalization;
       Json hist = Json::array();
       for (const auto& h : history) hist.push_back(toJson(h));
-      ck.extra_json = Json{{"training", train_json},
-                           {"data_fingerprint", data_fp},
-                           {"step", step},
-                           {"epochs_completed", epoch_done},
-                           {"epochs_planned", opt.epochs},
-                           {"best_validation_nll",
-                            std::isfinite(best_val) ? Json(best_val) : Json()},
-                           {"best_epoch", best_epoch},
-                           {"history", hist}}
-                          .dump();
-      ck.arrays = {{"params", plain(params)}, {"adam_m", plain(adam_m)},
-                   {"adam_v", plain(adam_v)}, {"best_params", plain(best_params)}};
+      ck.extra_json = Json{
+          {"training", train_json},
+          {"data_fingerprint", data_fp},
+          {"step", step},
+          {"epochs_completed", epoch_done},
+          {"epochs_planned", opt.epochs},
+          {"best_validation_nll", std::isfinite(best_val) ? Json(best_val) : Json()},
+          {"best_epoch", best_epoch},
+          {"history",
+           hist}}.dump();
+      ck.arrays = {{"params", plain(params)},
+                   {"adam_m", plain(adam_m)},
+                   {"adam_v", plain(adam_v)},
+                   {"best_params", plain(best_params)}};
       writeNemoFile(run.checkpoint_path, ck);
     }
     if (run.on_epoch) run.on_epoch(rec, run_epoch_seconds / run_epochs * (opt.epochs - epoch));
@@ -428,15 +440,14 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
   result.model.params = plain(best_params);
   Json hist = Json::array();
   for (const auto& h : history) hist.push_back(toJson(h));
-  result.model.info_json = Json{{"training", train_json},
-                                {"epochs_completed", epoch_done},
-                                {"best_epoch", best_epoch},
-                                {"best_validation_nll",
-                                 std::isfinite(best_val) ? Json(best_val) : Json()},
-                                {"train_samples", result.train_samples},
-                                {"validation_samples", result.validation_samples},
-                                {"history", hist}}
-                               .dump();
+  result.model.info_json = Json{
+      {"training", train_json},
+      {"epochs_completed", epoch_done},
+      {"best_epoch", best_epoch},
+      {"best_validation_nll", std::isfinite(best_val) ? Json(best_val) : Json()},
+      {"train_samples", result.train_samples},
+      {"validation_samples", result.validation_samples},
+      {"history", hist}}.dump();
   return result;
 }
 

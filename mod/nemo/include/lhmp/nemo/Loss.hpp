@@ -39,7 +39,8 @@ void decodeComponents(const T* o, int J, ComponentParams* out) {
     if (th < 0) th += kTwoPi;
     if (th >= kTwoPi) th = 0.0;
     q.mu_theta = th;
-    q.var_rho = std::exp(std::clamp(static_cast<double>(c[3]), -kVarianceLogClamp, kVarianceLogClamp));
+    q.var_rho =
+        std::exp(std::clamp(static_cast<double>(c[3]), -kVarianceLogClamp, kVarianceLogClamp));
     q.var_theta =
         std::exp(std::clamp(static_cast<double>(c[4]), -kVarianceLogClamp, kVarianceLogClamp));
     q.r = kCorrelationScale * std::tanh(static_cast<double>(c[5]));

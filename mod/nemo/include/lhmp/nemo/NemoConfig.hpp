@@ -10,8 +10,8 @@ namespace lhmp::nemo {
 
 /// How time enters the network (DESIGN §4 and its ablations).
 enum class TimeEncoding {
-  kSiren,    ///< SIREN branch 1 → H_t → F, fused into the spatial features by FiLM (the main model)
-  kGrid,     ///< learnable periodic grid of K bins × F_t features, linearly interpolated, concatenated
+  kSiren,  ///< SIREN branch 1 → H_t → F, fused into the spatial features by FiLM (the main model)
+  kGrid,  ///< learnable periodic grid of K bins × F_t features, linearly interpolated, concatenated
   kFourier,  ///< [sin(2π 2ⁿ τ), cos(2π 2ⁿ τ)], n = 0..F−1, concatenated
 };
 TimeEncoding parseTimeEncoding(const std::string& name);  ///< "siren" | "grid" | "fourier"
@@ -54,7 +54,7 @@ std::string toString(TimeMode m);
 struct Normalization {
   double x_min = -60.0, x_max = 80.0, y_min = -40.0, y_max = 20.0;  ///< published ATC bounds [m]
   TimeMode time_mode = TimeMode::kDay;
-  double utc_offset_s = 0.0;     ///< day mode: added to t before taking the time of day
+  double utc_offset_s = 0.0;        ///< day mode: added to t before taking the time of day
   double t_min = 0.0, t_max = 1.0;  ///< linear mode: set from the training data when training
   void validate() const;
   double xHat(double x) const { return 2.0 * (x - x_min) / (x_max - x_min) - 1.0; }

@@ -39,9 +39,9 @@ struct ParamLayout {
   std::size_t grid = 0, grid_size = 0;
   std::size_t time_grid = 0, time_grid_size = 0;  ///< time-grid ablation only
   LinearSlot sp1, sp2, siren1, siren2, film, head;
-  NormSlot ln1, ln2, ln_t;  ///< LayerNorms of the ETH/UCY variant (n = 0 when off)
-  int input_dim = 0;        ///< width of the spatial MLP input
-  int time_feature_dim = 0; ///< concatenated time features (grid / Fourier ablations)
+  NormSlot ln1, ln2, ln_t;   ///< LayerNorms of the ETH/UCY variant (n = 0 when off)
+  int input_dim = 0;         ///< width of the spatial MLP input
+  int time_feature_dim = 0;  ///< concatenated time features (grid / Fourier ablations)
   std::size_t total = 0;
 };
 
@@ -95,9 +95,9 @@ class Network {
     Matrix hm, out;  // modulated features, head output (6J × n)
     // backward scratch
     Matrix d_hm, d_hxy, d_fz, d_et, d_e, d_s1, d_a, d_b, d_x0;
-    std::vector<int> cell;        // lower-left grid cell per sample
-    std::vector<T> fu, fv;        // fractional offsets per sample
-    std::vector<int> tcell;       // time-grid lower bin per sample
+    std::vector<int> cell;   // lower-left grid cell per sample
+    std::vector<T> fu, fv;   // fractional offsets per sample
+    std::vector<int> tcell;  // time-grid lower bin per sample
     std::vector<T> tfrac;
   };
 
@@ -106,8 +106,7 @@ class Network {
 
   /// Adds d(loss)/d(params) to grad given d(loss)/d(out) (6J × n, column-major). Requires the
   /// forward() of the same batch in ws and one time column per sample (time_index == nullptr).
-  void backward(const T* params, const Batch& batch, Workspace& ws, const T* d_out,
-                T* grad) const;
+  void backward(const T* params, const Batch& batch, Workspace& ws, const T* d_out, T* grad) const;
 
  private:
   NetworkConfig cfg_;
