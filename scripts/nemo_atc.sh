@@ -28,5 +28,7 @@ if [[ "${BASELINES:-1}" == 1 ]]; then
   score cliff_full_day "$MODS/cliff_map_20121024_full_day.csv"
   score online_hourly configs/atc/authors_online_cliff_hourly.yaml
 fi
-"$LHMP" compare-nll "$OUT/$NAME.csv" "$OUT/cliff_full_day.csv" --json "$OUT/${NAME}_vs_cliff_full_day.json"
-"$LHMP" compare-nll "$OUT/$NAME.csv" "$OUT/online_hourly.csv" --json "$OUT/${NAME}_vs_online_hourly.json"
+if [[ -f "$OUT/cliff_full_day.csv" && -f "$OUT/online_hourly.csv" ]]; then
+  "$LHMP" compare-nll "$OUT/$NAME.csv" "$OUT/cliff_full_day.csv" --json "$OUT/${NAME}_vs_cliff_full_day.json"
+  "$LHMP" compare-nll "$OUT/$NAME.csv" "$OUT/online_hourly.csv" --json "$OUT/${NAME}_vs_online_hourly.json"
+fi
