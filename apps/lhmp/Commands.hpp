@@ -13,5 +13,6 @@ void addTrainCommand(CLI::App& app);
 void addExportCommand(CLI::App& app);
 void addPredictCommand(CLI::App& app);
 void addBuildCommand(CLI::App& app);
+void addPlanCommand(CLI::App& app);
 
 }  // namespace lhmp::app

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
     lhmp::app::addExportCommand(app);
     lhmp::app::addPredictCommand(app);
     lhmp::app::addBuildCommand(app);
+    lhmp::app::addPlanCommand(app);
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

@@ -7,8 +7,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "lhmp/mod/Angles.hpp"
+#include "lhmp/mod/DiscreteMap.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/viz/Canvas.hpp"
+#include "lhmp/viz/FlowField.hpp"
 
 namespace fs = std::filesystem;
 using lhmp::viz::Canvas;
@@ -87,4 +89,32 @@ TEST(Viz, DrawsOccupancyPolylinesAndSavesPngAtomically) {
     EXPECT_EQ(e.path().filename(), "c.png") << "temporary file left behind";
   EXPECT_THROW(c.savePng((d / "no_such_folder" / "x.png").string()), lhmp::IoError);
   fs::remove_all(d);
+}
+
+
+TEST(Viz, FlowFieldDrawsOneHeadingColouredArrowPerAnsweringGridPoint) {
+  // One location at (1, 1) heading π/2 (green-yellow on the wheel), radius 1 m.
+  lhmp::MapLocation loc;
+  loc.x_m = 1.0;
+  loc.y_m = 1.0;
+  lhmp::RawComponent r;
+  r.weight = 1.0;
+  r.mean_speed_mps = 1.0;
+  r.mean_heading_rad = lhmp::kPi / 2;
+  r.covariance = Eigen::Vector2d(0.04, 0.09).asDiagonal();
+  loc.components.push_back(r);
+  const lhmp::DiscreteMap map({loc});
+  CanvasOptions o;
+  o.px_per_m = 40.0;
+  Canvas c(WorldRect{0.0, 4.0, 0.0, 4.0}, o);
+  lhmp::viz::FlowFieldStyle style;
+  style.spacing_m = 1.0;
+  style.thickness_px = 3;
+  // Grid points at 0.5, 1.5, ...: those within 1 m of (1, 1) are (0.5|1.5, 0.5|1.5).
+  EXPECT_EQ(lhmp::viz::drawFlowField(c, map, 0.0, style), 4u);
+  const Color want = lhmp::viz::headingColor(lhmp::kPi / 2);
+  EXPECT_LE(colourDistance(at(c, c.toPixel(0.5, 0.5)), want), 40);
+  EXPECT_EQ(colourDistance(at(c, c.toPixel(3.5, 3.5)), Color::white()), 0);
+  style.spacing_m = 0.0;
+  EXPECT_THROW(lhmp::viz::drawFlowField(c, map, 0.0, style), lhmp::InvalidArgument);
 }

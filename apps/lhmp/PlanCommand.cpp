@@ -1,0 +1,257 @@
+// lhmp plan: flow-aware path planning on an occupancy map with a map of dynamics (issue #6,
+// DESIGN §9, docs/planner.md). One query (--start/--goal) or a pairs file (--pairs) with an
+// optional plain-shortest-path baseline (--baseline-w-c 0) drawn side by side.
+
+#include <ompl/util/Console.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+
+#include "Commands.hpp"
+#include "CommonOptions.hpp"
+#include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/occupancy/OccupancyMap.hpp"
+#include "lhmp/planner/Planner.hpp"
+#include "lhmp/viz/Canvas.hpp"
+#include "lhmp/viz/FlowField.hpp"
+
+namespace lhmp::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PlanArgs {
+  MapArgs map;
+  std::string occupancy_path;
+  std::vector<double> start, goal;
+  std::optional<double> time_s;
+  std::string config_path;
+  std::string json_path, csv_path, png_path;
+  std::string pairs_path, out_dir;
+  std::optional<double> w_c, baseline_w_c;
+  std::optional<std::uint32_t> seed;
+  std::optional<unsigned> iterations;
+  std::optional<int> threads;
+  double png_px_per_m = 10.0;
+  double png_arrow_spacing_m = 2.0;
+  bool verbose = false;
+};
+
+planner::Pose2 poseArg(const std::vector<double>& v, const char* name) {
+  if (v.size() != 2 && v.size() != 3)
+    throw InvalidArgument(std::string("--") + name + " takes X Y [YAW]");
+  return {v[0], v[1], v.size() == 3 ? v[2] : 0.0};
+}
+
+nlohmann::json resultJson(const planner::PlanResult& r) {
+  // Exactly the keys of issue #6.
+  return {{"solved", r.solved},
+          {"length_m", r.length_m},
+          {"mod_cost", r.mod_cost},
+          {"total_cost", r.total_cost},
+          {"against_flow_fraction", r.against_flow_fraction},
+          {"time_s", r.time_s},
+          {"iterations", r.iterations}};
+}
+
+std::string pathCsv(const planner::PlanResult& r) {
+  std::ostringstream os;
+  os << "x_m,y_m,yaw_rad\n";
+  for (const auto& p : r.path)
+    os << io::formatDouble(p.x_m) << "," << io::formatDouble(p.y_m) << ","
+       << io::formatDouble(p.yaw_rad) << "\n";
+  return os.str();
+}
+
+std::vector<cv::Point2d> points(const planner::PlanResult& r) {
+  std::vector<cv::Point2d> pts;
+  for (const auto& p : r.path) pts.emplace_back(p.x_m, p.y_m);
+  return pts;
+}
+
+struct DrawnPath {
+  const planner::PlanResult* result;
+  std::string label;
+  viz::Color color;
+};
+
+void drawPng(const std::string& path, const occupancy::OccupancyMap& occ,
+             const planner::FlowPlanner& fp, const planner::PlanRequest& req,
+             const std::vector<DrawnPath>& paths, const std::string& title, const PlanArgs& a) {
+  // Crop to the free area (plus a margin) so the picture shows the walkable part.
+  std::vector<cv::Point> free_px;
+  cv::findNonZero(occ.freeMask(), free_px);
+  viz::WorldRect w{occ.originX(), occ.maxX(), occ.originY(), occ.maxY()};
+  if (!free_px.empty()) {
+    int c0 = free_px[0].x, c1 = c0, r0 = free_px[0].y, r1 = r0;
+    for (const auto& q : free_px)
+      c0 = std::min(c0, q.x), c1 = std::max(c1, q.x), r0 = std::min(r0, q.y),
+      r1 = std::max(r1, q.y);
+    const double res = occ.resolution(), m = 2.0;
+    w.x_min = std::max(occ.originX(), occ.originX() + c0 * res - m);
+    w.x_max = std::min(occ.maxX(), occ.originX() + (c1 + 1) * res + m);
+    w.y_min = std::max(occ.originY(), occ.originY() + (occ.rows() - r1 - 1) * res - m);
+    w.y_max = std::min(occ.maxY(), occ.originY() + (occ.rows() - r0) * res + m);
+  }
+  viz::CanvasOptions co;
+  co.px_per_m = a.png_px_per_m;
+  viz::Canvas canvas = viz::Canvas::overOccupancy(occ, co, &w);
+  if (fp.flowCost()) {
+    viz::FlowFieldStyle style;
+    style.spacing_m = a.png_arrow_spacing_m;
+    viz::drawFlowField(canvas, fp.flowCost()->map(), req.time_s, style, &occ);
+  }
+  std::vector<viz::LegendEntry> legend;
+  for (const auto& p : paths) {
+    canvas.polyline(points(*p.result), viz::Color::black(), 5);
+    canvas.polyline(points(*p.result), p.color, 3);
+    legend.push_back({p.label, p.color});
+  }
+  canvas.marker(req.start.x_m, req.start.y_m, viz::Color::green(), 6);
+  canvas.marker(req.goal.x_m, req.goal.y_m, viz::Color::red(), 6);
+  legend.push_back({"start", viz::Color::green()});
+  legend.push_back({"goal", viz::Color::red()});
+  canvas.axes();
+  canvas.title(title);
+  canvas.legend(legend);
+  canvas.headingWheel();
+  canvas.savePng(path);
+}
+
+std::string label(const planner::PlannerOptions& o) {
+  std::ostringstream os;
+  os << planner::toString(o.cost) << " w_c=" << o.effectiveWc();
+  return os.str();
+}
+
+void runPlan(const PlanArgs& a) {
+  if (!a.verbose) ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  planner::PlannerOptions opt = planner::loadPlannerOptions(a.config_path);
+  if (a.w_c) opt.w_c = *a.w_c;
+  if (a.seed) opt.seed = *a.seed;
+  if (a.iterations) opt.iterations = *a.iterations;
+  if (a.threads) opt.threads = *a.threads;
+  opt.validate();
+  const auto occ = occupancy::OccupancyMap::load(a.occupancy_path);
+  const auto mod = a.map.load();
+  const planner::FlowPlanner fp(occ, mod, opt);
+  const std::string effective =
+      planner::toYaml(opt) + "# map: " + a.map.path + "\n# occupancy: " + a.occupancy_path + "\n";
+
+  if (!a.pairs_path.empty()) {
+    if (a.out_dir.empty()) throw InvalidArgument("--pairs needs --out-dir");
+    if (!a.start.empty() || !a.goal.empty())
+      throw InvalidArgument("--pairs and --start/--goal are exclusive");
+    fs::create_directories(a.out_dir);
+    std::optional<planner::FlowPlanner> base;
+    planner::PlannerOptions bopt = opt;
+    if (a.baseline_w_c) {
+      bopt.w_c = *a.baseline_w_c;
+      base.emplace(occ, mod, bopt);
+    }
+    const auto pairs = planner::loadPlanPairs(a.pairs_path);
+    nlohmann::json summary = {{"config", a.config_path}, {"map", a.map.path}, {"pairs", {}}};
+    for (std::size_t i = 0; i < pairs.size(); ++i) {
+      const auto& p = pairs[i];
+      std::cerr << "[" << i + 1 << "/" << pairs.size() << "] " << p.name << " ..." << std::flush;
+      const planner::PlanResult r = fp.plan(p.request);
+      nlohmann::json entry = {
+          {"name", p.name},
+          {"start", {p.request.start.x_m, p.request.start.y_m, p.request.start.yaw_rad}},
+          {"goal", {p.request.goal.x_m, p.request.goal.y_m, p.request.goal.yaw_rad}},
+          {"time", p.request.time_s},
+          {"aware", resultJson(r)}};
+      entry["aware"]["all_states_free"] = r.all_states_free;
+      io::writeFileAtomically((fs::path(a.out_dir) / (p.name + "_aware.csv")).string(), pathCsv(r));
+      std::vector<DrawnPath> drawn{{&r, "MoD-aware (" + label(opt) + ")", viz::Color::blue()}};
+      planner::PlanResult b;
+      if (base) {
+        b = base->plan(p.request);
+        entry["baseline"] = resultJson(b);
+        entry["baseline"]["all_states_free"] = b.all_states_free;
+        io::writeFileAtomically((fs::path(a.out_dir) / (p.name + "_baseline.csv")).string(),
+                                pathCsv(b));
+        drawn.push_back(
+            {&b, "baseline (w_c=" + io::formatDouble(*a.baseline_w_c) + ")", viz::Color::orange()});
+      }
+      drawPng((fs::path(a.out_dir) / (p.name + ".png")).string(), occ, fp, p.request, drawn,
+              p.name + ": t=" + io::formatDouble(p.request.time_s), a);
+      std::cerr << " aware " << (r.solved ? "solved" : "NOT solved") << " " << std::setprecision(4)
+                << r.length_m << " m, mod " << r.mod_cost << ", against "
+                << r.against_flow_fraction;
+      if (base)
+        std::cerr << " | baseline " << b.length_m << " m, mod " << b.mod_cost << ", against "
+                  << b.against_flow_fraction;
+      std::cerr << " (" << r.time_s + b.time_s << " s)\n";
+      summary["pairs"].push_back(entry);
+    }
+    writeJson((fs::path(a.out_dir) / "summary.json").string(), summary.dump(2));
+    io::writeFileAtomically((fs::path(a.out_dir) / "plan.effective.yaml").string(), effective);
+    return;
+  }
+
+  if (a.start.empty() || a.goal.empty()) throw InvalidArgument("--start and --goal are required");
+  if (a.json_path.empty()) throw InvalidArgument("--json is required");
+  planner::PlanRequest req;
+  req.start = poseArg(a.start, "start");
+  req.goal = poseArg(a.goal, "goal");
+  req.time_s = a.time_s.value_or(0.0);
+  const planner::PlanResult r = fp.plan(req);
+  writeJson(a.json_path, resultJson(r).dump(2));
+  const fs::path jp(a.json_path);
+  io::writeFileAtomically((jp.parent_path() / (jp.stem().string() + ".effective.yaml")).string(),
+                          effective);
+  if (!a.csv_path.empty()) io::writeFileAtomically(a.csv_path, pathCsv(r));
+  if (!a.png_path.empty())
+    drawPng(a.png_path, occ, fp, req, {{&r, label(opt), viz::Color::blue()}},
+            "lhmp plan: t=" + io::formatDouble(req.time_s), a);
+  std::cerr << (r.solved ? "solved" : "not solved (" + r.status + ")") << ": " << r.length_m
+            << " m, mod_cost " << r.mod_cost << ", against_flow_fraction "
+            << r.against_flow_fraction << ", " << r.iterations << " iterations in " << r.time_s
+            << " s\n";
+}
+
+}  // namespace
+
+void addPlanCommand(CLI::App& app) {
+  auto a = std::make_shared<PlanArgs>();
+  auto* cmd = app.add_subcommand(
+      "plan",
+      "Flow-aware path planning (RRT* with a MoD cost) on an occupancy map.\n"
+      "Example:\n  lhmp plan --map ../shared/data/atc/mods/cliff_map_20121024_full_day.csv "
+      "--map-format cliff-matlab-csv --occupancy configs/atc/map.yaml --start -23 1 0 --goal 41 "
+      "-17 0 --time 1351065600 --config configs/atc/plan.yaml --json out/plan.json --png "
+      "out/plan.png");
+  a->map.add(*cmd, true);
+  cmd->add_option("--occupancy", a->occupancy_path, "Occupancy map (ROS map_server YAML)")
+      ->required();
+  cmd->add_option("--start", a->start, "Start X Y [YAW] (m, m, rad)")->expected(2, 3);
+  cmd->add_option("--goal", a->goal, "Goal X Y [YAW] (m, m, rad)")->expected(2, 3);
+  cmd->add_option("--time", a->time_s,
+                  "Time T in the map's time base (epoch s for ATC, e.g. 1351065600 = 17:00 JST)");
+  cmd->add_option("--config", a->config_path, "Planner YAML (configs/atc/plan.yaml)")->required();
+  cmd->add_option("--json", a->json_path, "Result JSON");
+  cmd->add_option("--csv", a->csv_path, "Path states CSV (x_m, y_m, yaw_rad)");
+  cmd->add_option("--png", a->png_path, "Picture: path over the occupancy map and the flow field");
+  cmd->add_option("--pairs", a->pairs_path,
+                  "Plan every pair of a pairs YAML (configs/atc/plan_pairs.yaml)");
+  cmd->add_option("--out-dir", a->out_dir, "Output folder for --pairs");
+  cmd->add_option("--baseline-w-c", a->baseline_w_c,
+                  "With --pairs: also plan with this w_c (0 = plain shortest path) and draw both");
+  cmd->add_option("--w-c", a->w_c, "Override the config's w_c");
+  cmd->add_option("--seed", a->seed, "Override the config's seed");
+  cmd->add_option("--iterations", a->iterations, "Override the config's iterations");
+  cmd->add_option("--threads", a->threads, "Threads for the cost table (0 = all cores)");
+  cmd->add_option("--png-px-per-m", a->png_px_per_m, "PNG scale (default 10)");
+  cmd->add_option("--png-arrow-spacing", a->png_arrow_spacing_m, "Flow arrow spacing [m] (2)");
+  cmd->add_flag("--verbose", a->verbose, "Show OMPL's progress messages");
+  cmd->callback([a] { runPlan(*a); });
+}
+
+}  // namespace lhmp::app
