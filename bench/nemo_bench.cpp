@@ -186,7 +186,14 @@ int main(int argc, char** argv) {
     std::vector<QueryPoint> small(distinct.begin(),
                                   distinct.begin() + std::min<std::size_t>(n_query, 200000));
     std::vector<QueryPoint> small_shared(shared.begin(), shared.begin() + small.size());
+    std::vector<Velocity> vel(n_query, Velocity{1.0, 1.0});
+    auto ll = [&](const std::vector<QueryPoint>& p) {
+      volatile double s = map.logLikelihoodBatch(p, vel)[0];
+      (void)s;
+    };
     out["queries_per_s_both_cores"] = {
+        {"logLikelihoodBatch_distinct_times", rate(distinct, ll)},
+        {"logLikelihoodBatch_one_shared_time", rate(shared, ll)},
         {"head_outputs_distinct_times", rate(distinct, head)},
         {"head_outputs_one_shared_time", rate(shared, head)},
         {"mixtures_queryBatch_distinct_times", rate(small, mix)},

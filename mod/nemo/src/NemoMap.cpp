@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <mutex>
 #include <numeric>
 
@@ -42,29 +43,33 @@ Mixture NemoMap::decode(const float* out) const {
   return Mixture(std::move(comps));
 }
 
-std::vector<float> NemoMap::headOutputs(const std::vector<QueryPoint>& points) const {
+void NemoMap::forEachSubBatch(
+    const std::vector<QueryPoint>& points,
+    const std::function<void(const std::size_t* idx, int m, const float* out)>& fn) const {
   const std::size_t n = points.size();
-  const int D = net_.outputDim();
-  std::vector<float> out(n * D);
-  if (n == 0) return out;
-  // Sort by time so that each sub-batch holds runs of equal times (one time column per run).
+  if (n == 0) return;
+  // Sort by time so that each sub-batch holds runs of equal times (one time column per run); ties
+  // keep the input order, so the split is deterministic.
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
-  const auto by_time = [&](std::size_t a, std::size_t b) { return points[a].t_s < points[b].t_s; };
-  if (!std::is_sorted(order.begin(), order.end(), by_time))
-    std::stable_sort(order.begin(), order.end(), by_time);
+  bool sorted = true;
+  for (std::size_t i = 1; i < n && sorted; ++i) sorted = points[i - 1].t_s <= points[i].t_s;
+  if (!sorted) {
+    std::vector<std::pair<double, std::size_t>> keyed(n);
+    for (std::size_t i = 0; i < n; ++i) keyed[i] = {points[i].t_s, i};
+    std::sort(keyed.begin(), keyed.end());
+    for (std::size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
+  }
   const std::size_t n_sub = (n + kSubBatch - 1) / kSubBatch;
   const Normalization& nz = model_.normalization;
   parallelChunks(n_sub, n_sub < 4 ? 1 : threads_, [&](std::size_t b, std::size_t e, int) {
     Network<float>::Workspace ws;
-    std::vector<float> xh, yh, tau;
-    std::vector<int> ti;
+    std::vector<float> xh(kSubBatch), yh(kSubBatch), tau;
+    std::vector<int> ti(kSubBatch);
+    tau.reserve(kSubBatch);
     for (std::size_t s = b; s < e; ++s) {
       const std::size_t lo = s * kSubBatch, hi = std::min(n, lo + kSubBatch);
       const int m = static_cast<int>(hi - lo);
-      xh.resize(m);
-      yh.resize(m);
-      ti.resize(m);
       tau.clear();
       double last_t = 0.0;
       for (int i = 0; i < m; ++i) {
@@ -85,9 +90,16 @@ std::vector<float> NemoMap::headOutputs(const std::vector<QueryPoint>& points) c
       batch.n_times = static_cast<int>(tau.size());
       batch.time_index = ti.data();
       net_.forward(params_.data(), batch, ws);
-      for (int i = 0; i < m; ++i)
-        std::copy_n(ws.out.col(i).data(), D, out.data() + order[lo + i] * D);
+      fn(order.data() + lo, m, ws.out.data());
     }
+  });
+}
+
+std::vector<float> NemoMap::headOutputs(const std::vector<QueryPoint>& points) const {
+  const int D = net_.outputDim();
+  std::vector<float> out(points.size() * D);
+  forEachSubBatch(points, [&](const std::size_t* idx, int m, const float* o) {
+    for (int i = 0; i < m; ++i) std::copy_n(o + i * D, D, out.data() + idx[i] * D);
   });
   return out;
 }
@@ -109,13 +121,11 @@ std::optional<Mixture> NemoMap::doQuery(double x_m, double y_m, double t_s) cons
 
 std::vector<std::optional<Mixture>> NemoMap::doQueryBatch(
     const std::vector<QueryPoint>& points) const {
-  const std::vector<float> o = headOutputs(points);
   const int D = net_.outputDim();
   std::vector<std::optional<Mixture>> out(points.size());
-  parallelChunks(points.size(), points.size() < 1024 ? 1 : threads_,
-                 [&](std::size_t b, std::size_t e, int) {
-                   for (std::size_t i = b; i < e; ++i) out[i] = decode(o.data() + i * D);
-                 });
+  forEachSubBatch(points, [&](const std::size_t* idx, int m, const float* o) {
+    for (int i = 0; i < m; ++i) out[idx[i]] = decode(o + i * D);
+  });
   return out;
 }
 
@@ -130,15 +140,14 @@ std::vector<double> NemoMap::logLikelihoodBatch(const std::vector<QueryPoint>& p
   for (const auto& v : velocities)
     if (!std::isfinite(v.speed_mps) || !std::isfinite(v.heading_rad))
       throw InvalidArgument("NemoMap::logLikelihoodBatch: velocities must be finite");
-  const std::vector<float> o = headOutputs(points);
   const int D = net_.outputDim();
   std::vector<double> out(points.size());
-  parallelChunks(
-      points.size(), points.size() < 1024 ? 1 : threads_, [&](std::size_t b, std::size_t e, int) {
-        for (std::size_t i = b; i < e; ++i)
-          out[i] = decode(o.data() + i * D)
-                       .logPdfFloored(velocities[i].speed_mps, velocities[i].heading_rad);
-      });
+  forEachSubBatch(points, [&](const std::size_t* idx, int m, const float* o) {
+    for (int i = 0; i < m; ++i) {
+      const Velocity& v = velocities[idx[i]];
+      out[idx[i]] = decode(o + i * D).logPdfFloored(v.speed_mps, v.heading_rad);
+    }
+  });
   return out;
 }
 

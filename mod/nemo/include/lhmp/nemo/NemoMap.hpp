@@ -3,6 +3,7 @@
 // semi-wrapped mixture; it never reports "no information" (points outside the bounds extrapolate).
 // Const methods are thread-safe.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,6 +37,11 @@ class NemoMap : public MapOfDynamics {
 
  private:
   std::optional<Mixture> doQuery(double x_m, double y_m, double t_s) const override;
+  // Runs the network over points in time-sorted sub-batches on all workers; fn gets the original
+  // indices of a sub-batch's points and their head outputs (6J per point).
+  void forEachSubBatch(
+      const std::vector<QueryPoint>& points,
+      const std::function<void(const std::size_t* idx, int m, const float* out)>& fn) const;
   std::vector<std::optional<Mixture>> doQueryBatch(
       const std::vector<QueryPoint>& points) const override;
 
