@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -20,17 +21,28 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+double processCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Median wall and process-CPU seconds of `reps` runs after one warm-up. On a shared machine the
+// CPU seconds are the steadier number; wall ≈ CPU / threads when the cores are free.
 template <class F>
-double medianSeconds(int reps, F&& f) {
+nlohmann::json measure(int reps, F&& f) {
   f();  // warm-up
-  std::vector<double> t;
+  std::vector<double> wall, cpu;
   for (int r = 0; r < reps; ++r) {
     const auto t0 = Clock::now();
+    const double c0 = processCpuSeconds();
     f();
-    t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+    cpu.push_back(processCpuSeconds() - c0);
+    wall.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
   }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
+  std::sort(wall.begin(), wall.end());
+  std::sort(cpu.begin(), cpu.end());
+  return {{"wall_s", wall[wall.size() / 2]}, {"cpu_s", cpu[cpu.size() / 2]}};
 }
 
 }  // namespace
@@ -63,13 +75,11 @@ int main(int argc, char** argv) {
   hourly.utc_offset_h = 9.0;
   for (int threads : {1, 2}) {
     nlohmann::json r;
-    r["cliff_hourly_s"] = medianSeconds(reps, [&] {
-      lhmp::cliff::buildCliffSequence(data.samples, {}, hourly, threads);
-    });
-    r["online_cliff_s"] = medianSeconds(reps, [&] {
-      lhmp::cliff::buildOnlineCliffSequence(data.samples, {}, hourly, threads);
-    });
-    r["stef_s"] = medianSeconds(reps, [&] { lhmp::stef::buildStefMap(data.samples, {}, threads); });
+    r["cliff_hourly"] =
+        measure(reps, [&] { lhmp::cliff::buildCliffSequence(data.samples, {}, hourly, threads); });
+    r["online_cliff"] = measure(
+        reps, [&] { lhmp::cliff::buildOnlineCliffSequence(data.samples, {}, hourly, threads); });
+    r["stef"] = measure(reps, [&] { lhmp::stef::buildStefMap(data.samples, {}, threads); });
     out["threads_" + std::to_string(threads)] = r;
   }
   // Where the hourly CLiFF time goes (one thread, one pass).
@@ -108,12 +118,9 @@ int main(int argc, char** argv) {
       em += std::chrono::duration<double>(t3 - t2).count();
     }
   }
-  out["cliff_hourly_breakdown_1thread"] = {{"locations_fitted", fits},
-                                           {"points", points},
-                                           {"gather_s", gather},
-                                           {"bandwidth_s", bandwidth},
-                                           {"mean_shift_s", mean_shift},
-                                           {"em_s", em}};
+  out["cliff_hourly_breakdown_1thread"] = {{"locations_fitted", fits},   {"points", points},
+                                           {"gather_s", gather},         {"bandwidth_s", bandwidth},
+                                           {"mean_shift_s", mean_shift}, {"em_s", em}};
   std::cout << out.dump(2) << std::endl;
   return 0;
 }

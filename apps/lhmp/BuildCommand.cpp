@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -87,6 +88,9 @@ void run(const BuildArgs& a) {
   } else {
     throw InvalidArgument("--type " + a.type + "; must be cliff, online-cliff or stef");
   }
+  // The output folder is created if missing (the maps of a sequence go next to the manifest).
+  if (const auto parent = std::filesystem::path(a.out).parent_path(); !parent.empty())
+    std::filesystem::create_directories(parent);
   auto t0 = Clock::now();
   const Dataset data = a.data.load();
   const double load_s = secondsSince(t0);
