@@ -1,0 +1,193 @@
+// Integration tests of `lhmp predict` and `lhmp predict-plot`: an analytic world written to files
+// (a uniform CLiFF-map and people walking straight through it), the shipped ATC sample, and errors.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+const std::string kLhmp = std::string(LHMP_BINARY_DIR) + "/apps/lhmp";
+const std::string kSrc = LHMP_SOURCE_DIR;
+const std::string kShared = LHMP_SHARED_DATA_DIR;
+
+struct Run {
+  int status;
+  std::string output;
+};
+
+Run run(const std::string& args) {
+  const std::string cmd = kLhmp + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int st = p ? pclose(p) : -1;
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+nlohmann::json readJson(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+fs::path tmpDir() {
+  const fs::path d = fs::temp_directory_path() /
+                     ("lhmp_predict_" +
+                      std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// A uniform flow along +x at 1 m/s on a 1 m grid x ∈ [−5, 90], y ∈ [−3, 3], in the published
+// 11-column CLiFF-map format (x, y, θ, ρ, cov in (θ, ρ) order, weight, two ratio columns).
+// σ_θ² = 1e−3, σ_ρ² = 1e−2 (det 1e−5 passes the usability test det ≥ 1e−6).
+void writeUniformMap(const fs::path& p) {
+  std::ofstream out(p);
+  for (int x = -5; x <= 90; ++x)
+    for (int y = -3; y <= 3; ++y) out << x << "," << y << ",0,1,0.001,0,0,0.01,1,1,1\n";
+}
+
+// Three people walking straight along +x at 1 m/s (heading 0) for 70 s at 1 Hz, ATC columns
+// (t, id, x, y, speed, heading).
+void writeWalkers(const fs::path& p) {
+  std::ofstream out(p);
+  for (int id = 1; id <= 3; ++id)
+    for (int i = 0; i < 70; ++i)
+      out << 1351040000 + 100 * id + i << "," << id << "," << i << "," << (id - 2) << ",1,0\n";
+}
+
+const std::vector<std::string> kHorizonKeys = {"horizon_s", "n",       "ade_mean",  "ade_std",
+                                               "fde_mean",  "fde_std", "ade_min_k", "fde_min_k"};
+
+TEST(PredictCli, UniformFlowAndStraightWalkersGiveNearZeroErrors) {
+  const auto d = tmpDir();
+  writeUniformMap(d / "map.csv");
+  writeWalkers(d / "walk.csv");
+  const std::string common = " --data " + (d / "walk.csv").string() + " --config " + kSrc +
+                             "/configs/atc/lhmp.yaml --quiet";
+  const auto cvm = run("predict --predictor cvm" + common + " --json " + (d / "cvm.json").string());
+  ASSERT_EQ(cvm.status, 0) << cvm.output;
+  const auto mod =
+      run("predict --map " + (d / "map.csv").string() + " --map-format cliff-matlab-csv" + common +
+          " --json " + (d / "mod.json").string() + " --csv " + (d / "pred.csv").string() +
+          " --png " + (d / "pred.png").string());
+  ASSERT_EQ(mod.status, 0) << mod.output;
+  const auto jc = readJson(d / "cvm.json");
+  const auto jm = readJson(d / "mod.json");
+  ASSERT_EQ(jm["horizons"].size(), 6u);
+  for (std::size_t h = 0; h < 6; ++h) {
+    for (const auto& k : kHorizonKeys) EXPECT_TRUE(jm["horizons"][h].contains(k)) << k;
+    EXPECT_DOUBLE_EQ(jm["horizons"][h]["horizon_s"].get<double>(), 10.0 * (h + 1));
+    EXPECT_EQ(jm["horizons"][h]["n"].get<int>(), 3);  // 70 points: 66 s after the 4th
+    // Constant velocity is exact on a straight walk.
+    EXPECT_NEAR(jc["horizons"][h]["ade_mean"].get<double>(), 0.0, 1e-9);
+    EXPECT_NEAR(jc["horizons"][h]["fde_mean"].get<double>(), 0.0, 1e-9);
+    // The map agrees with the walk: only the sampled heading noise (σ_θ ≈ 0.032 rad per step, a
+    // lateral random walk of ≈ 0.25 m after 60 steps) separates prediction and truth.
+    EXPECT_LT(jm["horizons"][h]["ade_mean"].get<double>(), 0.5);
+    EXPECT_LT(jm["horizons"][h]["fde_mean"].get<double>(), 1.0);
+    EXPECT_LE(jm["horizons"][h]["ade_min_k"].get<double>(),
+              jm["horizons"][h]["ade_mean"].get<double>());
+  }
+  EXPECT_EQ(jm["evaluated"].get<int>(), 3);
+  EXPECT_EQ(jm["rollouts"].get<int>(), 15);
+  EXPECT_EQ(jm["unsampled_points"].get<int>(), 0);  // the walk stays on the map
+  EXPECT_EQ(jm["config"]["predictor"]["num_rollouts"].get<int>(), 5);
+  std::ifstream csv(d / "pred.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "person_id,trajectory_index,rollout,step,t_s,x_m,y_m,log_density,most_likely");
+  int rows = 0, most_likely = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    most_likely += line.back() == '1';
+  }
+  EXPECT_EQ(rows, 3 * 5 * 60);
+  EXPECT_EQ(most_likely, 3 * 60);
+  EXPECT_GT(fs::file_size(d / "pred.png"), 1000u);
+
+  const auto plot =
+      run("predict-plot --json " + (d / "cvm.json").string() + " " + (d / "mod.json").string() +
+          " --labels cvm mod --metric fde --png " + (d / "curves.png").string());
+  ASSERT_EQ(plot.status, 0) << plot.output;
+  EXPECT_GT(fs::file_size(d / "curves.png"), 1000u);
+}
+
+TEST(PredictCli, SameSeedSameResultsForAnyThreadCount) {
+  const auto d = tmpDir();
+  writeUniformMap(d / "map.csv");
+  writeWalkers(d / "walk.csv");
+  std::string base = "predict --map " + (d / "map.csv").string() + " --data " +
+                     (d / "walk.csv").string() + " --config " + kSrc +
+                     "/configs/atc/lhmp.yaml --quiet --seed 7";
+  ASSERT_EQ(run(base + " --threads 1 --json " + (d / "a.json").string()).status, 0);
+  ASSERT_EQ(run(base + " --threads 2 --json " + (d / "b.json").string()).status, 0);
+  EXPECT_EQ(readJson(d / "a.json")["horizons"], readJson(d / "b.json")["horizons"]);
+}
+
+TEST(PredictCli, ErrorsNameTheProblem) {
+  const auto d = tmpDir();
+  writeWalkers(d / "walk.csv");
+  {
+    std::ofstream cfg(d / "bad.yaml");
+    cfg << "predictor:\n  num_rollout: 5\n";
+  }
+  auto r = run("predict --predictor cvm --data " + (d / "walk.csv").string() + " --config " +
+               (d / "bad.yaml").string() + " --json " + (d / "o.json").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("predictor.num_rollout"));
+  r = run("predict --data " + (d / "walk.csv").string() + " --config " + kSrc +
+          "/configs/atc/lhmp.yaml --json " + (d / "o.json").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("--map"));
+  r = run("predict --predictor best --data " + (d / "walk.csv").string() + " --config " + kSrc +
+          "/configs/atc/lhmp.yaml --json " + (d / "o.json").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("known: mod, cvm"));
+  EXPECT_FALSE(fs::exists(d / "o.json"));
+}
+
+TEST(PredictCli, ShippedAtcSampleWithTheAuthorsMap) {
+  const std::string map = kSrc + "/data/atc/cliff_map_20121024_full_day.csv";
+  const std::string data = kSrc + "/data/atc/atc-1024-20_test.csv.gz";
+  if (!fs::exists(map) || !fs::exists(data)) GTEST_SKIP() << "shipped ATC sample not present";
+  const auto d = tmpDir();
+  const auto r = run("predict --map " + map + " --data " + data + " --config " + kSrc +
+                     "/configs/atc/lhmp_published.yaml --quiet --json " + (d / "o.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = readJson(d / "o.json");
+  EXPECT_EQ(j["trajectories"].get<int>(), 35);  // persons in the 20:00 test file
+  const auto& h10 = j["horizons"][0];
+  EXPECT_GT(h10["n"].get<int>(), 0);
+  // Loose sanity bounds for 10 s on a real mall (people walk ≈ 1.2 m/s).
+  EXPECT_GT(h10["ade_mean"].get<double>(), 0.1);
+  EXPECT_LT(h10["ade_mean"].get<double>(), 10.0);
+}
+
+TEST(PredictCli, OccupancyOnRealAtcMap) {
+  const std::string occ = kSrc + "/configs/atc/map.yaml";
+  const std::string data = kSrc + "/data/atc/atc-1024-20_test.csv.gz";
+  if (!fs::exists(kShared + "/atc/maps/atc-occu-black.png") || !fs::exists(data))
+    GTEST_SKIP() << "ATC occupancy image (../shared/data) not present";
+  const auto d = tmpDir();
+  const auto r = run("predict --predictor cvm --occupancy " + occ + " --data " + data +
+                     " --config " + kSrc + "/configs/atc/lhmp.yaml --quiet --json " +
+                     (d / "o.json").string() + " --png " + (d / "o.png").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(readJson(d / "o.json")["occupancy"].is_string());
+  EXPECT_GT(fs::file_size(d / "o.png"), 1000u);
+}
+
+}  // namespace
