@@ -49,6 +49,8 @@ set_tests_properties(cmake_export_consumer PROPERTIES TIMEOUT 600)
 
 add_subdirectory(fuzz)
 
-lhmp_add_test(test_predictor_cli SOURCES predictor/PredictCliTest.cpp
-  LIBS nlohmann_json::nlohmann_json)
-add_dependencies(test_predictor_cli lhmp)
+if(TARGET lhmp)
+  lhmp_add_test(test_predictor_cli SOURCES predictor/PredictCliTest.cpp
+    LIBS nlohmann_json::nlohmann_json)
+  add_dependencies(test_predictor_cli lhmp)
+endif()
