@@ -14,5 +14,6 @@ void addExportCommand(CLI::App& app);
 void addPredictCommand(CLI::App& app);
 void addBuildCommand(CLI::App& app);
 void addPlanCommand(CLI::App& app);
+void addRenderCommand(CLI::App& app);
 
 }  // namespace lhmp::app

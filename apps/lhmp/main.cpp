@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
     lhmp::app::addPredictCommand(app);
     lhmp::app::addBuildCommand(app);
     lhmp::app::addPlanCommand(app);
+    lhmp::app::addRenderCommand(app);
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

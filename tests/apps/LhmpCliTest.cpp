@@ -120,6 +120,23 @@ TEST(Convert, PublishedXmlToOursAndBackScoresTheSame) {
   EXPECT_EQ(readJson(d / "a.json")["nll_mean"], readJson(d / "b.json")["nll_mean"]);
 }
 
+TEST(Render, FlowFieldPanelsAndNllHeatMapAreWritten) {
+  const auto d = tmpDir();
+  const std::string map = " --map " + kSrc + "/data/atc/cliff_map_20121024_full_day.csv";
+  auto r =
+      run("render" + map + " --bounds -20 0 -10 10 --times 0,3600 --png " + (d / "f.png").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("in 2 panel(s)"));
+  EXPECT_GT(fs::file_size(d / "f.png"), 1000u);
+  r = run("render" + map + " --data " + kSrc +
+          "/data/atc/atc-1024-20_test.csv.gz --nll --step 2 --png " + (d / "n.png").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("NLL heat map of 1332 samples"));
+  r = run("render" + map + " --png " + (d / "bad.png").string() + " --min-weight 2");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("--min-weight = 2; must be in [0, 1]"));
+}
+
 class SharedData : public ::testing::Test {
  protected:
   void SetUp() override {
