@@ -1,0 +1,143 @@
+// Integration tests of `lhmp plan`: a synthetic corridor with a published-format CLiFF-map file,
+// and the real ATC map with the authors' CLiFF-map where ../shared/data is present.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <set>
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+const std::string kLhmp = std::string(LHMP_BINARY_DIR) + "/apps/lhmp";
+const std::string kSrc = LHMP_SOURCE_DIR;
+const std::string kShared = LHMP_SHARED_DATA_DIR;
+
+struct Run {
+  int status;
+  std::string output;
+};
+
+Run run(const std::string& args) {
+  const std::string cmd = kLhmp + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int st = p ? pclose(p) : -1;
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+fs::path tmpDir() {
+  const fs::path d = fs::temp_directory_path() /
+                     ("lhmp_plan_cli_" +
+                      std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// A 20 × 10 m free corridor (0.1 m/px) and a 1 m CLiFF grid in the published 11-column format
+// (x, y, θ, ρ, Σ in (θ, ρ) order, weight, q, p): upper half flows +x, lower half −x.
+void writeCorridor(const fs::path& d) {
+  cv::Mat img(100, 200, CV_8UC1, cv::Scalar(255));
+  cv::imwrite((d / "corridor.png").string(), img);
+  std::ofstream(d / "corridor.yaml") << "image: corridor.png\nresolution: 0.1\n"
+                                        "origin: [0.0, 0.0, 0.0]\nnegate: 0\n"
+                                        "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  std::ofstream m(d / "corridor_cliff.csv");
+  for (int x = 0; x <= 20; ++x)
+    for (int y = 0; y <= 10; ++y) {
+      const double heading = y >= 5 ? 0.0 : 3.141592653589793;
+      m << x << "," << y << "," << heading << ",0.5,0.09,0,0,0.04,1,1,0.5\n";
+    }
+  std::ofstream(d / "plan.yaml") << "state_space: r2\niterations: 1500\nrange_m: 2.0\n"
+                                    "robot_radius_m: 0.2\nseed: 3\ncost: dtc\nw_c: 0.1\n";
+}
+
+std::string corridorArgs(const fs::path& d) {
+  return "plan --map " + (d / "corridor_cliff.csv").string() +
+         " --map-format cliff-matlab-csv --occupancy " + (d / "corridor.yaml").string() +
+         " --config " + (d / "plan.yaml").string();
+}
+
+}  // namespace
+
+TEST(PlanCli, WritesTheIssuesJsonKeysCsvAndPng) {
+  const auto d = tmpDir();
+  writeCorridor(d);
+  const auto r =
+      run(corridorArgs(d) + " --start 1 4 --goal 19 4 --time 0 --json " + (d / "p.json").string() +
+          " --csv " + (d / "p.csv").string() + " --png " + (d / "p.png").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(d / "p.json");
+  const auto j = nlohmann::json::parse(in);
+  std::set<std::string> keys;
+  for (const auto& kv : j.items()) keys.insert(kv.key());
+  EXPECT_EQ(keys, (std::set<std::string>{"solved", "length_m", "mod_cost", "total_cost",
+                                         "against_flow_fraction", "time_s", "iterations"}));
+  EXPECT_TRUE(j["solved"].get<bool>());
+  EXPECT_EQ(j["iterations"].get<int>(), 1500);
+  EXPECT_LT(j["against_flow_fraction"].get<double>(), 0.3);  // it takes the +x lane
+  EXPECT_TRUE(fs::exists(d / "p.effective.yaml"));
+  std::ifstream csv(d / "p.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "x_m,y_m,yaw_rad");
+  EXPECT_FALSE(cv::imread((d / "p.png").string()).empty());
+  // The plain shortest path (--w-c 0) goes against the flow.
+  const auto p =
+      run(corridorArgs(d) + " --w-c 0 --start 1 4 --goal 19 4 --json " + (d / "q.json").string());
+  ASSERT_EQ(p.status, 0) << p.output;
+  std::ifstream in2(d / "q.json");
+  const auto q = nlohmann::json::parse(in2);
+  EXPECT_GT(q["against_flow_fraction"].get<double>(), 0.8);
+  EXPECT_GT(q["mod_cost"].get<double>(), j["mod_cost"].get<double>());
+}
+
+TEST(PlanCli, BadInputGivesOneClearMessageAndNonZeroExit) {
+  const auto d = tmpDir();
+  writeCorridor(d);
+  const auto off =
+      run(corridorArgs(d) + " --start 1 4 --goal 25 4 --json " + (d / "x.json").string());
+  EXPECT_NE(off.status, 0);
+  EXPECT_THAT(off.output, HasSubstr("goal (25, 4) is off the occupancy map"));
+  std::ofstream(d / "bad.yaml") << "iterations: 10\ncolour: red\n";
+  const auto bad = run("plan --map " + (d / "corridor_cliff.csv").string() +
+                       " --map-format cliff-matlab-csv --occupancy " +
+                       (d / "corridor.yaml").string() + " --config " + (d / "bad.yaml").string() +
+                       " --start 1 4 --goal 19 4 --json " + (d / "x.json").string());
+  EXPECT_NE(bad.status, 0);
+  EXPECT_THAT(bad.output, HasSubstr("unknown key 'colour'"));
+  EXPECT_FALSE(fs::exists(d / "x.json"));
+}
+
+TEST(PlanCli, AtcPairsWithTheAuthorsCliffMapStayInFreeSpace) {
+  const std::string map = kShared + "/atc/mods/cliff_map_20121024_full_day.csv";
+  if (!fs::exists(map)) GTEST_SKIP() << "shared ATC data not present";
+  const auto d = tmpDir();
+  const auto r = run("plan --map " + map + " --map-format cliff-matlab-csv --occupancy " + kSrc +
+                     "/configs/atc/map.yaml --config " + kSrc + "/configs/atc/plan.yaml --pairs " +
+                     kSrc + "/configs/atc/plan_pairs.yaml --out-dir " + d.string() +
+                     " --iterations 1500 --baseline-w-c 0");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(d / "summary.json");
+  const auto s = nlohmann::json::parse(in);
+  ASSERT_GE(s["pairs"].size(), 4u);
+  for (const auto& p : s["pairs"]) {
+    for (const char* which : {"aware", "baseline"}) {
+      EXPECT_TRUE(p[which]["solved"].get<bool>()) << p["name"] << " " << which;
+      EXPECT_TRUE(p[which]["all_states_free"].get<bool>()) << p["name"] << " " << which;
+      EXPECT_GT(p[which]["mod_cost"].get<double>(), 0.0);
+    }
+    EXPECT_TRUE(fs::exists(d / (p["name"].get<std::string>() + ".png")));
+  }
+}
