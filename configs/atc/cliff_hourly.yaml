@@ -14,6 +14,7 @@ cliff:
     merge_distance: 1.0   # modes closer than 1 bandwidth merge
     valley_ratio: 0.5     # ... and so do modes with no density valley below 50 % between them
     bin_fraction: 0.125   # mean-shift data binned at 1/8 bandwidth
+    seed_bin_width: 2.0   # one mean-shift seed per 2 × 2 bandwidth bin
   em:
     tolerance: 1.0e-5
     max_iterations: 100

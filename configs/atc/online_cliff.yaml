@@ -9,7 +9,7 @@ cliff:
   min_cluster_size: 5
   min_variance: 1.0e-4
   max_condition: 1.0e10
-  mean_shift: {tolerance: 1.0e-5, max_iterations: 100, merge_distance: 1.0, valley_ratio: 0.5, bin_fraction: 0.125}
+  mean_shift: {tolerance: 1.0e-5, max_iterations: 100, merge_distance: 1.0, valley_ratio: 0.5, bin_fraction: 0.125, seed_bin_width: 2.0}
   em: {tolerance: 1.0e-5, max_iterations: 100}
 online:
   decay: 0.5               # λ: importance s ← λ s before each batch

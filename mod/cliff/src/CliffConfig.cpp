@@ -41,9 +41,9 @@ CliffBuildConfig loadCliffBuildConfig(const std::string& path) {
     f.max_condition = io::getScalar<double>(n, path, "cliff.max_condition", f.max_condition);
     if (const YAML::Node ms = n["mean_shift"]) {
       io::requireMap(ms, path, "cliff.mean_shift");
-      io::checkKeys(
-          ms, path, "cliff.mean_shift.",
-          {"tolerance", "max_iterations", "merge_distance", "valley_ratio", "bin_fraction"});
+      io::checkKeys(ms, path, "cliff.mean_shift.",
+                    {"tolerance", "max_iterations", "merge_distance", "valley_ratio",
+                     "bin_fraction", "seed_bin_width"});
       f.mean_shift_tolerance =
           io::getScalar<double>(ms, path, "cliff.mean_shift.tolerance", f.mean_shift_tolerance);
       f.mean_shift_max_iterations = io::getScalar<int>(ms, path, "cliff.mean_shift.max_iterations",
@@ -54,6 +54,8 @@ CliffBuildConfig loadCliffBuildConfig(const std::string& path) {
           io::getScalar<double>(ms, path, "cliff.mean_shift.valley_ratio", f.mode_valley_ratio);
       f.bin_fraction =
           io::getScalar<double>(ms, path, "cliff.mean_shift.bin_fraction", f.bin_fraction);
+      f.seed_bin_width =
+          io::getScalar<double>(ms, path, "cliff.mean_shift.seed_bin_width", f.seed_bin_width);
     }
     if (const YAML::Node em = n["em"]) {
       io::requireMap(em, path, "cliff.em");
@@ -118,6 +120,7 @@ std::string toYaml(const CliffBuildConfig& c) {
   y << "    merge_distance: " << d(f.mode_merge_distance) << "\n";
   y << "    valley_ratio: " << d(f.mode_valley_ratio) << "\n";
   y << "    bin_fraction: " << d(f.bin_fraction) << "\n";
+  y << "    seed_bin_width: " << d(f.seed_bin_width) << "\n";
   y << "  em:\n";
   y << "    tolerance: " << d(f.em_tolerance) << "\n";
   y << "    max_iterations: " << f.em_max_iterations << "\n";

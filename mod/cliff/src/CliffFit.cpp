@@ -133,6 +133,8 @@ void CliffFitOptions::validate() const {
           "mean_shift.merge_distance", mode_merge_distance, "must be finite and >= 0");
   require(std::isfinite(mode_valley_ratio) && mode_valley_ratio >= 0.0 && mode_valley_ratio <= 1.0,
           "mean_shift.valley_ratio", mode_valley_ratio, "must be in [0, 1]");
+  require(std::isfinite(seed_bin_width) && seed_bin_width > 0.0 && seed_bin_width <= 10.0,
+          "mean_shift.seed_bin_width", seed_bin_width, "must be in (0, 10]");
   require(std::isfinite(bin_fraction) && bin_fraction >= 0.0 && bin_fraction <= 1.0,
           "mean_shift.bin_fraction", bin_fraction, "must be in [0, 1]");
   require(std::isfinite(em_tolerance) && em_tolerance > 0.0, "em.tolerance", em_tolerance,
@@ -179,7 +181,8 @@ std::vector<MeanShiftCluster> meanShift(const std::vector<VelocityPoint>& points
       o.bin_fraction > 0.0 ? binPoints(raw, o.bin_fraction * h(0), o.bin_fraction * h(1), nullptr)
                            : raw;
   std::vector<int> seed_of_point;
-  const std::vector<WeightedPoint> seeds = binPoints(raw, h(0), h(1), &seed_of_point);
+  const std::vector<WeightedPoint> seeds =
+      binPoints(raw, o.seed_bin_width * h(0), o.seed_bin_width * h(1), &seed_of_point);
 
   // Neighbour grid over the kernel data, cells one bandwidth wide (heading cells wrap around).
   // The Gaussian kernel is truncated at kCutoff bandwidths (weight e^{−4.5} ≈ 1 %) so each step

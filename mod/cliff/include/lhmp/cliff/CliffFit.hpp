@@ -28,6 +28,9 @@ struct CliffFitOptions {
   /// (each bin a weighted point at its members' mean); seeds are the means of cells one bandwidth
   /// wide. Keeps mean shift near-linear in n. 0 disables binning of the data (seeds stay binned).
   double bin_fraction = 0.125;
+  /// Width of the seed bins in bandwidths: mean shift starts once per bin, from its members' mean,
+  /// and every point joins the cluster its bin's seed reaches.
+  double seed_bin_width = 2.0;
   double em_tolerance = 1e-5;   ///< stop when the mean log-likelihood changes less than this
   int em_max_iterations = 100;  ///< EM iterations
   double min_variance = 1e-4;   ///< components with σ_ρ² or σ_θ² below this are removed
