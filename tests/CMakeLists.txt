@@ -60,3 +60,10 @@ if(TARGET lhmp)
     LIBS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
   add_dependencies(test_planner_cli lhmp)
 endif()
+
+# Interrupted work: SIGKILL during lhmp train / lhmp build (issue #8).
+if(TARGET lhmp)
+  add_test(NAME kill_train_and_build
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reliability/kill_test.sh $<TARGET_FILE:lhmp> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(kill_train_and_build PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+endif()
