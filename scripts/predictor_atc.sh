@@ -28,7 +28,7 @@ predict() {  # name config [args...]
   local name=$1 cfg=$2; shift 2
   echo "== $name"
   "$LHMP" predict --data $TEST --config "$cfg" --seed "$SEED" --quiet \
-    --json "$OUT/$name.json" "$@"
+    --json "$OUT/$name.json" --per-trajectory "$OUT/$name.traj.csv" "$@"
 }
 have() { [[ -e "$1" ]] || { echo "-- skipping $2: $1 not found"; return 1; }; }
 
@@ -75,3 +75,14 @@ for m in ade fde; do
 done
 python3 scripts/predictor_table.py "$OUT"/*.json > "$OUT/table.md"
 cat "$OUT/table.md"
+# Paired comparisons on the same trajectories (mean difference, 95 % CI, one-sided p).
+for pair in "nemo cvm" "nemo cliff_hourly" "nemo_occupancy cvm_occupancy" \
+            "nemo_occupancy cliff_full_day_occupancy" "nemo_occupancy cliff_hourly_stop" \
+            "cliff_full_day_occupancy cvm_occupancy"; do
+  set -- $pair
+  [[ -e "$OUT/$1.traj.csv" && -e "$OUT/$2.traj.csv" ]] || continue
+  for m in ade fde; do
+    echo "#### $1 vs $2 ($m)"
+    python3 scripts/predictor_paired.py "$OUT/$1.traj.csv" "$OUT/$2.traj.csv" --metric $m
+  done
+done > "$OUT/paired.md"

@@ -32,6 +32,7 @@ struct PredictArgs {
   std::string config_path;
   std::string json_path;
   std::string csv_path;
+  std::string per_trajectory_path;
   std::string png_path;
   int png_trajectories = 25;
   bool quiet = false;
@@ -84,6 +85,26 @@ void writeCsv(const std::string& path, const predictor::EvaluationRun& run, int 
                (k == ml ? "1" : "0") + "\n";
       }
   }
+  io::writeFileAtomically(path, csv);
+}
+
+void writePerTrajectory(const std::string& path, const predictor::EvaluationRun& run,
+                        const std::vector<double>& horizons_s) {
+  std::string csv =
+      "person_id,trajectory_index,horizon_s,covered,ade,fde,ade_min_k,fde_min_k,most_likely\n";
+  for (const auto& r : run.trajectories)
+    for (std::size_t h = 0; h < horizons_s.size(); ++h) {
+      const auto& s = r.horizons[h];
+      csv += std::to_string(r.person_id) + "," + std::to_string(r.trajectory_index) + "," +
+             io::formatDouble(horizons_s[h]) + "," + (s.covered ? "1" : "0") + ",";
+      if (s.covered)
+        csv += io::formatDouble(s.most_likely_error.ade_m) + "," +
+               io::formatDouble(s.most_likely_error.fde_m) + "," + io::formatDouble(s.ade_min_k_m) +
+               "," + io::formatDouble(s.fde_min_k_m) + "," + std::to_string(s.most_likely);
+      else
+        csv += ",,,,";
+      csv += "\n";
+    }
   io::writeFileAtomically(path, csv);
 }
 
@@ -250,6 +271,8 @@ void run(const PredictArgs& a) {
   const int last_n =
       static_cast<int>(std::lround(cfg.evaluation.horizons_s.back() / cfg.predictor.dt_s));
   if (!a.csv_path.empty()) writeCsv(a.csv_path, res, last_n);
+  if (!a.per_trajectory_path.empty())
+    writePerTrajectory(a.per_trajectory_path, res, cfg.evaluation.horizons_s);
   if (!a.png_path.empty() && !res.trajectories.empty())
     writePng(a, res, data.trajectories, cfg, occ ? &*occ : nullptr);
 
@@ -357,6 +380,9 @@ void addPredictCommand(CLI::App& app) {
   cmd->add_option("--csv", args->csv_path,
                   "Every rollout point: person_id, trajectory_index, rollout, step, t_s, x_m, y_m, "
                   "log_density, most_likely (at the last horizon)");
+  cmd->add_option("--per-trajectory", args->per_trajectory_path,
+                  "Per trajectory and horizon: person_id, trajectory_index, horizon_s, covered, "
+                  "ade, fde, ade_min_k, fde_min_k, most_likely (for paired comparisons)");
   cmd->add_option("--png", args->png_path,
                   "Picture of observed, true and predicted trajectories (on --occupancy if given)");
   cmd->add_option("--png-trajectories", args->png_trajectories,
