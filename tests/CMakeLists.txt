@@ -41,6 +41,8 @@ find_package(nlohmann_json REQUIRED)
 lhmp_add_test(test_cli SOURCES apps/LhmpCliTest.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(test_cli lhmp)
 lhmp_add_test(test_stef SOURCES stef/StefTest.cpp LIBS lhmp::stef)
+lhmp_add_test(test_classical_cli SOURCES cliff/BuildCliTest.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(test_classical_cli lhmp)
 
 # The installed package works for a consumer project (find_package(lhmp)).
 add_test(NAME cmake_export_consumer

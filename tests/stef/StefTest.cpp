@@ -225,3 +225,42 @@ TEST(StefConfig, ShippedConfigsLoadAndUnknownKeysAreErrors) {
 
 }  // namespace
 }  // namespace lhmp::stef
+
+#include <thread>
+
+namespace lhmp::stef {
+namespace {
+
+TEST(Stef, ConcurrentConstQueriesAgreeWithSerialOnes) {
+  Rng rng(kSeed);
+  const StefMap map = buildStefMap(switchingFlow(rng), {}, 2);
+  std::vector<double> serial, a, b;
+  auto score = [&](std::vector<double>& out) {
+    for (int i = 0; i < 400; ++i) {
+      const double x = 0.01 * i, t = 900.0 * i, h = 0.05 * i;
+      out.push_back(map.logLikelihood(x, 1.5, t, {1.0, h}).value_or(99.0));
+    }
+  };
+  score(serial);
+  std::thread t1([&] { score(a); });
+  std::thread t2([&] { score(b); });
+  t1.join();
+  t2.join();
+  EXPECT_EQ(a, serial);
+  EXPECT_EQ(b, serial);
+}
+
+TEST(Stef, BuildDoesNotDependOnThreadCount) {
+  Rng rng(kSeed);
+  const auto samples = switchingFlow(rng);
+  const StefMap one = buildStefMap(samples, {}, 1), two = buildStefMap(samples, {}, 2);
+  ASSERT_EQ(one.cells().size(), two.cells().size());
+  for (std::size_t i = 0; i < one.cells().size(); ++i)
+    for (int b = 0; b < kBins; ++b) {
+      EXPECT_EQ(one.cells()[i].bins[b].mean, two.cells()[i].bins[b].mean);
+      ASSERT_EQ(one.cells()[i].bins[b].components.size(), two.cells()[i].bins[b].components.size());
+    }
+}
+
+}  // namespace
+}  // namespace lhmp::stef

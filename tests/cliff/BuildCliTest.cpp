@@ -1,0 +1,98 @@
+// Integration: `lhmp build` for every classical type on one small real ETH scene (person split),
+// its output scored as it is by `lhmp eval-nll --map`; bad invocations fail with a clear message.
+// Skips when ../shared/data is absent.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kLhmp = std::string(LHMP_BINARY_DIR) + "/apps/lhmp";
+const std::string kSrc = LHMP_SOURCE_DIR;
+const std::string kScene =
+    std::string(LHMP_SHARED_DATA_DIR) + "/eth_ucy/sgan_format/all_data/biwi_eth.txt";
+
+struct CliRun {
+  int status;
+  std::string output;
+};
+
+CliRun run(const std::string& args) {
+  const std::string cmd = kLhmp + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int st = p ? pclose(p) : -1;
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+class BuildCli : public ::testing::TestWithParam<std::array<const char*, 3>> {};
+
+TEST_P(BuildCli, BuildsAMapThatEvalNllScoresAsItIs) {
+  if (!fs::exists(kScene)) GTEST_SKIP() << "no shared data at " << kScene;
+  const auto [type, config, out_name] = GetParam();
+  const fs::path dir = fs::path(LHMP_BINARY_DIR) / "test_build_cli" / type;
+  fs::remove_all(dir);
+  const std::string out = (dir / out_name).string();  // folder created by lhmp build
+  const CliRun b = run(std::string("build --type ") + type + " --config " + kSrc + "/" + config +
+                    " --data-format sgan --persons train --data " + kScene + " --out " + out);
+  ASSERT_EQ(b.status, 0) << b.output;
+  EXPECT_TRUE(fs::exists(out + ".config.yaml"));
+  std::ifstream bj(out + ".build.json");
+  const auto summary = nlohmann::json::parse(bj);
+  EXPECT_GT(summary["samples"].get<int>(), 1000);
+  const std::string json = (dir / "nll.json").string();
+  const CliRun e = run("eval-nll --map " + out + " --data-format sgan --persons test --data " +
+                    kScene + " --json " + json);
+  ASSERT_EQ(e.status, 0) << e.output;
+  std::ifstream ej(json);
+  const auto nll = nlohmann::json::parse(ej);
+  const int n = nll["n"].get<int>();
+  EXPECT_GT(n, 100);
+  EXPECT_LT(nll["not_found"].get<int>(), n / 10);
+  const double mean = nll["nll_mean"].get<double>();
+  EXPECT_TRUE(std::isfinite(mean));
+  // Well below the 27.631 "no information" score, i.e. the map is informative.
+  EXPECT_LT(mean, 5.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Types, BuildCli,
+    ::testing::Values(std::array<const char*, 3>{"cliff", "configs/ethucy/cliff.yaml", "eth.lhmp"},
+                      std::array<const char*, 3>{"online-cliff", "configs/ethucy/online_cliff.yaml",
+                                                 "eth_online.yaml"},
+                      std::array<const char*, 3>{"stef", "configs/ethucy/stef.yaml", "eth.stef"}),
+    [](const auto& info) {
+      std::string s = info.param[0];
+      for (auto& c : s)
+        if (c == '-') c = '_';
+      return s;
+    });
+
+TEST(BuildCliErrors, MismatchedTypeAndUnknownKeyAreReported) {
+  if (!fs::exists(kScene)) GTEST_SKIP() << "no shared data at " << kScene;
+  const fs::path dir = fs::path(LHMP_BINARY_DIR) / "test_build_cli";
+  fs::create_directories(dir);
+  const CliRun r = run("build --type online-cliff --config " + kSrc +
+                    "/configs/ethucy/cliff.yaml --data-format sgan --data " + kScene + " --out " +
+                    (dir / "x.yaml").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("does not match --type"), std::string::npos) << r.output;
+  const fs::path bad = dir / "bad.yaml";
+  std::ofstream(bad) << "type: stef\nstef:\n  cell_size: 1\n";
+  const CliRun u = run("build --type stef --config " + bad.string() + " --data-format sgan --data " +
+                    kScene + " --out " + (dir / "x.stef").string());
+  EXPECT_NE(u.status, 0);
+  EXPECT_NE(u.output.find("cell_size"), std::string::npos) << u.output;
+}
+
+}  // namespace
