@@ -22,6 +22,12 @@
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/occupancy/OccupancyMap.hpp"
 #include "lhmp/planner/Planner.hpp"
+#ifdef LHMP_BENCH_HAS_NEMO
+#include "lhmp/nemo/NemoMap.hpp"
+#endif
+#ifdef LHMP_BENCH_HAS_STEF
+#include "lhmp/stef/StefMap.hpp"
+#endif
 
 using namespace lhmp;
 
@@ -37,6 +43,12 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   try {
     ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+#ifdef LHMP_BENCH_HAS_NEMO
+    nemo::registerMapFormats();
+#endif
+#ifdef LHMP_BENCH_HAS_STEF
+    stef::registerMapFormats();
+#endif
     const std::string src = LHMP_SOURCE_DIR;
     std::vector<std::pair<std::string, std::string>> maps;
     unsigned iterations = 3000;

@@ -8,6 +8,7 @@ time_limit_s: 0               # wall-clock limit; 0 = none
 range_m: 3.0                  # longest tree edge
 goal_bias: 0.05
 rewire_factor: 1.1
+k_nearest: false              # neighbours by the RRT* radius capped at range_m
 robot_radius_m: 0.3           # occupancy inflation
 collision_resolution_m: 0.05  # = the map's pixel
 seed: 42
@@ -20,3 +21,6 @@ v_max_mps: 0.5                # robot speed, as published
 dtc_cap: 10.0
 cost_resolution_m: 0.2
 time_mode: fixed              # fixed (query at T) | straight_line (T + distance from start / v_max)
+cost_cache_m: 0.25            # MoD cost table cell (0 = query the map on every piece)
+cost_cache_heading_bins: 64
+threads: 0                    # for the cost table; 0 = all cores
