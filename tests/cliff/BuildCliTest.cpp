@@ -44,7 +44,7 @@ TEST_P(BuildCli, BuildsAMapThatEvalNllScoresAsItIs) {
   fs::remove_all(dir);
   const std::string out = (dir / out_name).string();  // folder created by lhmp build
   const CliRun b = run(std::string("build --type ") + type + " --config " + kSrc + "/" + config +
-                    " --data-format sgan --persons train --data " + kScene + " --out " + out);
+                       " --data-format sgan --persons train --data " + kScene + " --out " + out);
   ASSERT_EQ(b.status, 0) << b.output;
   EXPECT_TRUE(fs::exists(out + ".config.yaml"));
   std::ifstream bj(out + ".build.json");
@@ -52,7 +52,7 @@ TEST_P(BuildCli, BuildsAMapThatEvalNllScoresAsItIs) {
   EXPECT_GT(summary["samples"].get<int>(), 1000);
   const std::string json = (dir / "nll.json").string();
   const CliRun e = run("eval-nll --map " + out + " --data-format sgan --persons test --data " +
-                    kScene + " --json " + json);
+                       kScene + " --json " + json);
   ASSERT_EQ(e.status, 0) << e.output;
   std::ifstream ej(json);
   const auto nll = nlohmann::json::parse(ej);
@@ -83,14 +83,15 @@ TEST(BuildCliErrors, MismatchedTypeAndUnknownKeyAreReported) {
   const fs::path dir = fs::path(LHMP_BINARY_DIR) / "test_build_cli";
   fs::create_directories(dir);
   const CliRun r = run("build --type online-cliff --config " + kSrc +
-                    "/configs/ethucy/cliff.yaml --data-format sgan --data " + kScene + " --out " +
-                    (dir / "x.yaml").string());
+                       "/configs/ethucy/cliff.yaml --data-format sgan --data " + kScene +
+                       " --out " + (dir / "x.yaml").string());
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("does not match --type"), std::string::npos) << r.output;
   const fs::path bad = dir / "bad.yaml";
   std::ofstream(bad) << "type: stef\nstef:\n  cell_size: 1\n";
-  const CliRun u = run("build --type stef --config " + bad.string() + " --data-format sgan --data " +
-                    kScene + " --out " + (dir / "x.stef").string());
+  const CliRun u =
+      run("build --type stef --config " + bad.string() + " --data-format sgan --data " + kScene +
+          " --out " + (dir / "x.stef").string());
   EXPECT_NE(u.status, 0);
   EXPECT_NE(u.output.find("cell_size"), std::string::npos) << u.output;
 }
