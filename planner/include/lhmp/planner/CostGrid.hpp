@@ -1,9 +1,10 @@
 #pragma once
 // A precomputed table of a FlowCost over a rectangle: c_mod at each cell centre for K headings,
 // looked up as nearest cell × linear interpolation in heading (cyclic). It trades exactness for
-// speed: RRT* evaluates the objective on millions of pieces, a table lookup is ~100× cheaper than a
-// map query. The query time of each cell comes from a function of position, so the table serves
-// both time modes (fixed T, or T + straight-line distance / v_max).
+// speed where a map query is expensive (NeMo evaluates a network per query); for a discrete map a
+// query costs about as much (docs/benchmarks/planner.md). The query time of each cell comes from a
+// function of position, so the table serves both time modes (fixed T, or T + straight-line distance
+// / v_max).
 
 #include <functional>
 #include <vector>
