@@ -38,11 +38,15 @@ lhmp_add_test(test_nemo
 lhmp_add_test(test_eval SOURCES eval/NllTest.cpp LIBS lhmp::eval)
 lhmp_add_test(test_planner SOURCES planner/FlowCostTest.cpp planner/PlannerTest.cpp LIBS lhmp::planner)
 find_package(nlohmann_json REQUIRED)
-lhmp_add_test(test_cli SOURCES apps/LhmpCliTest.cpp LIBS nlohmann_json::nlohmann_json)
-add_dependencies(test_cli lhmp)
+if(TARGET lhmp)
+  lhmp_add_test(test_cli SOURCES apps/LhmpCliTest.cpp LIBS nlohmann_json::nlohmann_json)
+  add_dependencies(test_cli lhmp)
+endif()
 lhmp_add_test(test_stef SOURCES stef/StefTest.cpp LIBS lhmp::stef)
-lhmp_add_test(test_classical_cli SOURCES cliff/BuildCliTest.cpp LIBS nlohmann_json::nlohmann_json)
-add_dependencies(test_classical_cli lhmp)
+if(TARGET lhmp)
+  lhmp_add_test(test_classical_cli SOURCES cliff/BuildCliTest.cpp LIBS nlohmann_json::nlohmann_json)
+  add_dependencies(test_classical_cli lhmp)
+endif()
 
 # The installed package works for a consumer project (find_package(lhmp)).
 add_test(NAME cmake_export_consumer
