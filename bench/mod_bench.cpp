@@ -1,6 +1,6 @@
 // Core MoD throughput: mixture log-density, discrete-map lookup and NLL scoring of the ATC test
 // split with the authors' full-day CLiFF-map (shipped in data/). Google Benchmark; run with
-//   build/bench/mod_bench --benchmark_format=json --benchmark_repetitions=5 \
+//   build/bench/mod_bench --benchmark_format=json --benchmark_repetitions=5
 //       --benchmark_report_aggregates_only=true
 // (medians in the JSON; Google Benchmark warms up by running each case until its timing settles).
 
