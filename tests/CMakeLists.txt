@@ -73,3 +73,7 @@ if(TARGET lhmp)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reliability/kill_test.sh $<TARGET_FILE:lhmp> ${PROJECT_SOURCE_DIR})
   set_tests_properties(kill_train_and_build PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
+
+# One loaded map of each backend queried from many threads while predicting and planning (#8).
+lhmp_add_test(test_concurrency SOURCES reliability/ConcurrencyStressTest.cpp
+  LIBS lhmp::io lhmp::nemo lhmp::stef lhmp::predictor lhmp::planner lhmp::occupancy)
