@@ -11,29 +11,17 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "support/LhmpCli.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
+using CliRun = lhmp::test::Run;
+using lhmp::test::kSrc;
+using lhmp::test::run;
 
-const std::string kLhmp = std::string(LHMP_BINARY_DIR) + "/apps/lhmp";
-const std::string kSrc = LHMP_SOURCE_DIR;
 const std::string kScene =
     std::string(LHMP_SHARED_DATA_DIR) + "/eth_ucy/sgan_format/all_data/biwi_eth.txt";
-
-struct CliRun {
-  int status;
-  std::string output;
-};
-
-CliRun run(const std::string& args) {
-  const std::string cmd = kLhmp + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int st = p ? pclose(p) : -1;
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
 
 class BuildCli : public ::testing::TestWithParam<std::array<const char*, 3>> {};
 

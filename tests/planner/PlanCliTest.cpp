@@ -12,38 +12,20 @@
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 
+#include "support/LhmpCli.hpp"
+
 namespace {
+
+using lhmp::test::kLhmp;
+using lhmp::test::kShared;
+using lhmp::test::kSrc;
+using lhmp::test::readJson;
+using lhmp::test::run;
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-const std::string kLhmp = std::string(LHMP_BINARY_DIR) + "/apps/lhmp";
-const std::string kSrc = LHMP_SOURCE_DIR;
-const std::string kShared = LHMP_SHARED_DATA_DIR;
-
-struct Run {
-  int status;
-  std::string output;
-};
-
-Run run(const std::string& args) {
-  const std::string cmd = kLhmp + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int st = p ? pclose(p) : -1;
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-
-fs::path tmpDir() {
-  const fs::path d = fs::temp_directory_path() /
-                     ("lhmp_plan_cli_" +
-                      std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path tmpDir() { return lhmp::test::tmpDir("lhmp_plan_cli_"); }
 
 // A 20 × 10 m free corridor (0.1 m/px) and a 1 m CLiFF grid in the published 11-column format
 // (x, y, θ, ρ, Σ in (θ, ρ) order, weight, q, p): upper half flows +x, lower half −x.

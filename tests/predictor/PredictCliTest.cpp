@@ -12,43 +12,20 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "support/LhmpCli.hpp"
+
 namespace {
+
+using lhmp::test::kLhmp;
+using lhmp::test::kShared;
+using lhmp::test::kSrc;
+using lhmp::test::readJson;
+using lhmp::test::run;
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-const std::string kLhmp = std::string(LHMP_BINARY_DIR) + "/apps/lhmp";
-const std::string kSrc = LHMP_SOURCE_DIR;
-const std::string kShared = LHMP_SHARED_DATA_DIR;
-
-struct Run {
-  int status;
-  std::string output;
-};
-
-Run run(const std::string& args) {
-  const std::string cmd = kLhmp + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int st = p ? pclose(p) : -1;
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-
-nlohmann::json readJson(const fs::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
-
-fs::path tmpDir() {
-  const fs::path d = fs::temp_directory_path() /
-                     ("lhmp_predict_" +
-                      std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path tmpDir() { return lhmp::test::tmpDir("lhmp_predict_"); }
 
 // A uniform flow along +x at 1 m/s on a 1 m grid x ∈ [−5, 90], y ∈ [−3, 3], in the published
 // 11-column CLiFF-map format (x, y, θ, ρ, cov in (θ, ρ) order, weight, two ratio columns).
