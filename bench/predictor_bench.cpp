@@ -61,11 +61,16 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--map") map_path = next();
-    else if (a == "--map-format") map_format = next();
-    else if (a == "--reps") reps = std::stoi(next());
-    else if (a == "--k") k = std::stoi(next());
-    else if (a == "--data-dir") data_dir = next();
+    if (a == "--map")
+      map_path = next();
+    else if (a == "--map-format")
+      map_format = next();
+    else if (a == "--reps")
+      reps = std::stoi(next());
+    else if (a == "--k")
+      k = std::stoi(next());
+    else if (a == "--data-dir")
+      data_dir = next();
     else {
       std::cerr << "unknown argument " << a << "\n";
       return 2;

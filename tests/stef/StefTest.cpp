@@ -211,7 +211,9 @@ TEST(StefConfig, ShippedConfigsLoadAndUnknownKeysAreErrors) {
   EXPECT_EQ(o.order, 2);
   EXPECT_EQ(o.interval_s, 3600.0);
   const auto eth = std::string(LHMP_SOURCE_DIR) + "/configs/ethucy/stef.yaml";
-  if (std::filesystem::exists(eth)) EXPECT_NO_THROW(loadStefConfig(eth));
+  if (std::filesystem::exists(eth)) {
+    EXPECT_NO_THROW(loadStefConfig(eth));
+  }
   const auto dir = std::filesystem::path(LHMP_BINARY_DIR) / "test_stef_tmp";
   std::filesystem::create_directories(dir);
   const auto p = (dir / "bad.yaml").string();

@@ -91,7 +91,6 @@ TEST(Viz, DrawsOccupancyPolylinesAndSavesPngAtomically) {
   fs::remove_all(d);
 }
 
-
 TEST(Viz, FlowFieldDrawsOneHeadingColouredArrowPerAnsweringGridPoint) {
   // One location at (1, 1) heading π/2 (green-yellow on the wheel), radius 1 m.
   lhmp::MapLocation loc;
