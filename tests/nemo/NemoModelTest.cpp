@@ -173,7 +173,7 @@ TEST(NemoMapBackend, DayModeIsPeriodicInTheTimeOfDay) {
 
 TEST(NemoConfigFiles, EveryShippedConfigLoadsAndValidates) {
   int n = 0;
-  for (const char* dir : {"configs/atc", "configs/ethucy"}) {
+  for (const char* dir : {"configs/atc", "configs/ethucy", "configs/demo"}) {
     for (const auto& e : fs::directory_iterator(fs::path(LHMP_SOURCE_DIR) / dir)) {
       const std::string name = e.path().filename().string();
       if (name.rfind("nemo", 0) != 0 || e.path().extension() != ".yaml") continue;
