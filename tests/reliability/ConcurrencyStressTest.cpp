@@ -113,8 +113,9 @@ TEST(ConcurrencyStress, ConcurrentQueriesPredictionAndPlanningAgreeWithSerialAns
   });
   // One planner (OMPL's seed is process-global, so planning itself is not run concurrently).
   planner::PlanResult plan;
+  // Loaded before the threads start: image decoding is not what is stressed here.
+  const auto occ = occupancy::OccupancyMap::load(kSrc + "/data/atc/map.yaml");
   workers.emplace_back([&] {
-    const auto occ = occupancy::OccupancyMap::load(kSrc + "/data/atc/map.yaml");
     planner::PlannerOptions o;
     o.iterations = 400;
     const planner::FlowPlanner fp(occ, maps[0], o);
