@@ -3,7 +3,9 @@
 set(LHMP_FUZZ_TARGETS
   "data_readers|FuzzDataReaders.cpp|lhmp::io|data"
   "map_readers|FuzzMapReaders.cpp|lhmp::io|maps"
-  "yaml|FuzzYaml.cpp|lhmp::io|yaml")
+  "yaml|FuzzYaml.cpp|lhmp::io|yaml"
+  "model_files|FuzzModelFiles.cpp|lhmp::nemo,lhmp::stef|models"
+  "configs|FuzzConfigs.cpp|lhmp::nemo,lhmp::cliff,lhmp::stef,lhmp::predictor_config,lhmp::planner,lhmp::occupancy|configs")
 
 function(lhmp_add_fuzz_target spec)
   string(REPLACE "|" ";" parts "${spec}")
