@@ -77,3 +77,5 @@ endif()
 # One loaded map of each backend queried from many threads while predicting and planning (#8).
 lhmp_add_test(test_concurrency SOURCES reliability/ConcurrencyStressTest.cpp
   LIBS lhmp::io lhmp::nemo lhmp::stef lhmp::predictor lhmp::planner lhmp::occupancy)
+lhmp_add_test(test_bad_numbers SOURCES reliability/BadNumbersTest.cpp
+  LIBS lhmp::io lhmp::eval lhmp::cliff lhmp::stef lhmp::nemo)
