@@ -13,6 +13,6 @@ set_target_properties(lhmp_planner PROPERTIES EXPORT_NAME planner)
 lhmp_target_options(lhmp_planner)
 target_include_directories(lhmp_planner PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(lhmp_planner PUBLIC lhmp::mod lhmp::occupancy ompl::ompl PRIVATE yaml-cpp)
+target_link_libraries(lhmp_planner PUBLIC lhmp::mod lhmp::occupancy ompl::ompl PRIVATE yaml-cpp lhmp::io)
 install(TARGETS lhmp_planner EXPORT lhmpTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

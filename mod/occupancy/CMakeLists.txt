@@ -8,6 +8,6 @@ set_target_properties(lhmp_occupancy PROPERTIES EXPORT_NAME occupancy)
 lhmp_target_options(lhmp_occupancy)
 target_include_directories(lhmp_occupancy PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(lhmp_occupancy PUBLIC lhmp::mod opencv_core PRIVATE opencv_imgproc opencv_imgcodecs yaml-cpp)
+target_link_libraries(lhmp_occupancy PUBLIC lhmp::mod opencv_core PRIVATE opencv_imgproc opencv_imgcodecs yaml-cpp lhmp::io)
 install(TARGETS lhmp_occupancy EXPORT lhmpTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

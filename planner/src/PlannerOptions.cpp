@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/planner/Planner.hpp"
 
@@ -69,7 +70,7 @@ PlannerOptions loadPlannerOptions(const std::string& path) {
   }
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    root = io::loadYamlFile(path);  // with the nesting guard
   } catch (const YAML::Exception& e) {
     throw ParseError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
@@ -226,7 +227,7 @@ std::vector<NamedRequest> loadPlanPairs(const std::string& path) {
   }
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    root = io::loadYamlFile(path);  // with the nesting guard
   } catch (const YAML::Exception& e) {
     throw ParseError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }

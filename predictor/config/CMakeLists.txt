@@ -8,6 +8,6 @@ set_target_properties(lhmp_predictor_config PROPERTIES EXPORT_NAME predictor_con
 lhmp_target_options(lhmp_predictor_config)
 target_include_directories(lhmp_predictor_config PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(lhmp_predictor_config PUBLIC lhmp::predictor PRIVATE yaml-cpp)
+target_link_libraries(lhmp_predictor_config PUBLIC lhmp::predictor PRIVATE yaml-cpp lhmp::io)
 install(TARGETS lhmp_predictor_config EXPORT lhmpTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -9,24 +9,13 @@
 #include <string>
 
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Parallel.hpp"
 
 namespace lhmp::predictor {
 namespace {
 
-std::string fmtNum(double v) {
-  // Shortest text that reads back to the same double, so messages show what the user wrote.
-  for (int prec = 1; prec <= 17; ++prec) {
-    std::ostringstream os;
-    os.precision(prec);
-    os << v;
-    if (std::stod(os.str()) == v || !std::isfinite(v)) return os.str();
-  }
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
+std::string fmtNum(double v) { return formatNumber(v); }
 
 int horizonSteps(double horizon_s, double dt_s) {
   return static_cast<int>(std::lround(horizon_s / dt_s));

@@ -7,24 +7,13 @@
 
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/MapSequence.hpp"
 
 namespace lhmp::predictor {
 namespace {
 
-std::string num(double v) {
-  // Shortest text that reads back to the same double, so messages show what the user wrote.
-  for (int prec = 1; prec <= 17; ++prec) {
-    std::ostringstream os;
-    os.precision(prec);
-    os << v;
-    if (std::stod(os.str()) == v || !std::isfinite(v)) return os.str();
-  }
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return formatNumber(v); }
 
 [[noreturn]] void bad(const std::string& field, const std::string& value, const std::string& rule) {
   throw InvalidArgument("predictor." + field + " = " + value + "; " + rule);

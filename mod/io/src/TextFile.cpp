@@ -13,6 +13,7 @@
 #include <system_error>
 
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 
 namespace lhmp::io {
 
@@ -140,11 +141,7 @@ double parseFiniteDouble(std::string_view text, const std::string& path, std::si
   return v;
 }
 
-std::string formatDouble(double v) {
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof(buf), v);
-  return std::string(buf, res.ptr);
-}
+std::string formatDouble(double v) { return formatNumber(v); }
 
 void writeFileAtomically(const std::string& path, const std::string& content) {
   namespace fs = std::filesystem;

@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
 
 namespace lhmp::nemo {
@@ -55,7 +56,7 @@ class Reader {
 NemoConfig parseNemoConfig(const std::string& yaml_text, const std::string& source) {
   YAML::Node root;
   try {
-    root = YAML::Load(yaml_text);
+    root = io::loadYamlString(yaml_text, source);  // with the nesting guard
   } catch (const YAML::Exception& e) {
     throw ParseError(source + ": invalid YAML: " + e.what());
   }

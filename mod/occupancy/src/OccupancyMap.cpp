@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
 
 namespace lhmp::occupancy {
@@ -60,7 +61,7 @@ MapServerConfig loadMapServerYaml(const std::string& yaml_path) {
   }
   YAML::Node root;
   try {
-    root = YAML::LoadFile(yaml_path);
+    root = io::loadYamlFile(yaml_path);  // with the nesting guard
   } catch (const YAML::Exception& e) {
     throw ParseError(yaml_path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }

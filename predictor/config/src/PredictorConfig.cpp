@@ -6,7 +6,9 @@
 #include <set>
 #include <sstream>
 
+#include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 
 namespace lhmp::predictor {
 namespace {
@@ -45,19 +47,7 @@ void checkKeys(const YAML::Node& section, const std::string& path, const std::st
   }
 }
 
-std::string fmt(double v) {
-  // Shortest text that reads back to the same double, so messages show what the user wrote.
-  for (int prec = 1; prec <= 17; ++prec) {
-    std::ostringstream os;
-    os.precision(prec);
-    os << v;
-    if (std::stod(os.str()) == v || !std::isfinite(v)) return os.str();
-  }
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
+std::string fmt(double v) { return formatNumber(v); }
 
 }  // namespace
 
@@ -69,7 +59,7 @@ void PredictConfig::validate() const {
 PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string& source) {
   YAML::Node root;
   try {
-    root = YAML::Load(yaml_text);
+    root = io::loadYamlString(yaml_text, source);  // with the nesting guard
   } catch (const YAML::Exception& e) {
     throw ParseError(source + ":" + std::to_string(e.mark.line + 1) + ":" +
                      std::to_string(e.mark.column + 1) + ": " + e.msg);
