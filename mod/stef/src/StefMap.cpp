@@ -128,16 +128,16 @@ StefMap::StefMap(std::vector<StefCell> cells, double cell_size_m, int order, dou
     const auto& c = cells_[i];
     if (!std::isfinite(c.x_m) || !std::isfinite(c.y_m))
       throw InvalidArgument("StefMap: cell " + std::to_string(i) + " has a non-finite position");
-    const auto ix = static_cast<long long>(std::llround(c.x_m / cell_size_m_));
-    const auto iy = static_cast<long long>(std::llround(c.y_m / cell_size_m_));
+    const auto ix = cellIndex(c.x_m);
+    const auto iy = cellIndex(c.y_m);
     index_.emplace(key(ix, iy), i);  // a duplicate centre keeps the first cell
   }
 }
 
 std::optional<std::size_t> StefMap::nearestCell(double x_m, double y_m) const {
-  const auto span = static_cast<long long>(std::ceil(radius_m_ / cell_size_m_));
-  const auto cx = static_cast<long long>(std::llround(x_m / cell_size_m_));
-  const auto cy = static_cast<long long>(std::llround(y_m / cell_size_m_));
+  const auto span = static_cast<long long>(std::min(1000.0, std::ceil(radius_m_ / cell_size_m_)));
+  const auto cx = cellIndex(x_m);
+  const auto cy = cellIndex(y_m);
   const double r2 = radius_m_ * radius_m_;
   std::optional<std::size_t> best;
   double best_d2 = 0.0;
@@ -208,8 +208,11 @@ StefMap buildStefMap(const std::vector<VelocitySample>& samples, const StefOptio
   std::map<long long, int> interval_ids;
   for (const auto& s : samples) {
     if (!std::isfinite(s.x_m) || !std::isfinite(s.y_m) || !std::isfinite(s.t_s)) continue;
-    const CellKey ck{std::llround(s.x_m / o.cell_size_m), std::llround(s.y_m / o.cell_size_m)};
-    const auto k = static_cast<long long>(std::floor((s.t_s - o.origin_s) / o.interval_s));
+    // Clamped before the integer conversion (a huge double would overflow it: undefined).
+    auto toIndex = [](double v) { return static_cast<long long>(std::clamp(v, -1e15, 1e15)); };
+    const CellKey ck{toIndex(std::round(s.x_m / o.cell_size_m)),
+                     toIndex(std::round(s.y_m / o.cell_size_m))};
+    const auto k = toIndex(std::floor((s.t_s - o.origin_s) / o.interval_s));
     auto& hist = counts[ck][k];
     ++hist[headingBin(s.heading_rad)];
     interval_ids.emplace(k, 0);
@@ -318,12 +321,19 @@ StefMap readStef(const std::string& path, double radius_m) {
     return io::parseFiniteDouble(f[1], path, reader.lineNumber(), 2, name);
   };
   cell_size = header("cell_size_m");
-  order = static_cast<long long>(header("order"));
-  n_cells = static_cast<long long>(header("cells"));
+  // Counts are checked before the conversion: casting a huge double to an integer is undefined.
+  auto count = [&](const char* name) {
+    const double v = header(name);
+    if (!(v >= 0.0 && v <= 1e9 && v == std::floor(v)))
+      throw fail(std::string(name) + " must be a whole number in [0, 1e9]");
+    return static_cast<long long>(v);
+  };
+  order = count("order");
+  n_cells = count("cells");
   if (!(cell_size > 0.0)) throw fail("cell_size_m must be > 0");
   if (order < 0 || n_cells < 0) throw fail("order and cells must be >= 0");
   std::vector<StefCell> cells;
-  cells.reserve(static_cast<std::size_t>(n_cells));
+  cells.reserve(static_cast<std::size_t>(std::min<long long>(n_cells, 1 << 20)));
   while (nextLine()) {
     const auto f = io::splitFields(line, " \t", true);
     const std::size_t ln = reader.lineNumber();

@@ -5,6 +5,7 @@
 // t and normalises them. Heading only: the density is P_bin / (2π/8) over heading.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -94,7 +95,16 @@ class StefMap final : public MapOfDynamics {
   int order_;
   double radius_m_;
   std::unordered_map<long long, std::size_t> index_;  // cell key → index
-  long long key(long long ix, long long iy) const { return (ix << 32) ^ (iy & 0xffffffffLL); }
+  // Unsigned packing: a signed shift of a negative index is undefined behaviour.
+  static long long key(long long ix, long long iy) {
+    return static_cast<long long>((static_cast<unsigned long long>(ix) << 32) ^
+                                  (static_cast<unsigned long long>(iy) & 0xffffffffULL));
+  }
+  /// Cell index of a coordinate, clamped to ±1e9 (monotone, so lookups stay exact).
+  long long cellIndex(double v) const {
+    const double c = std::round(v / cell_size_m_);
+    return static_cast<long long>(c < -1e9 ? -1e9 : (c > 1e9 ? 1e9 : c));
+  }
 };
 
 /// Progress: done of total units.
