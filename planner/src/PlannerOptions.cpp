@@ -68,12 +68,8 @@ PlannerOptions loadPlannerOptions(const std::string& path) {
     std::ifstream probe(path);
     if (!probe) throw IoError("cannot open planner config '" + path + "'");
   }
-  YAML::Node root;
-  try {
-    root = io::loadYamlFile(path);  // with the nesting guard
-  } catch (const YAML::Exception& e) {
-    throw ParseError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  // Malformed or too deeply nested YAML becomes a ParseError with the line there.
+  const YAML::Node root = io::loadYamlFile(path);
   PlannerOptions o;
   if (root.IsNull()) return o;
   if (!root.IsMap()) throw ParseError(path + ": expected a mapping of planner settings");
@@ -225,12 +221,8 @@ std::vector<NamedRequest> loadPlanPairs(const std::string& path) {
     std::ifstream probe(path);
     if (!probe) throw IoError("cannot open plan pairs file '" + path + "'");
   }
-  YAML::Node root;
-  try {
-    root = io::loadYamlFile(path);  // with the nesting guard
-  } catch (const YAML::Exception& e) {
-    throw ParseError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  // Malformed or too deeply nested YAML becomes a ParseError with the line there.
+  const YAML::Node root = io::loadYamlFile(path);
   if (!root.IsMap()) throw ParseError(path + ": expected a mapping with key 'pairs'");
   for (const auto& kv : root)
     if (kv.first.as<std::string>() != "pairs")

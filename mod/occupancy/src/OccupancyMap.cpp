@@ -59,12 +59,8 @@ MapServerConfig loadMapServerYaml(const std::string& yaml_path) {
     std::ifstream probe(yaml_path);
     if (!probe) throw IoError("cannot open occupancy map YAML '" + yaml_path + "'");
   }
-  YAML::Node root;
-  try {
-    root = io::loadYamlFile(yaml_path);  // with the nesting guard
-  } catch (const YAML::Exception& e) {
-    throw ParseError(yaml_path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  // Malformed or too deeply nested YAML becomes a ParseError with the line there.
+  const YAML::Node root = io::loadYamlFile(yaml_path);
   if (!root.IsMap()) throw ParseError(yaml_path + ": expected a map_server YAML mapping");
   MapServerConfig c;
   bool have_image = false, have_resolution = false, have_origin = false;
