@@ -64,6 +64,42 @@ if have "$STEF" STeF; then
   predict stef_stop "$STOP_CFG" --map "$STEF"
 fi
 
+# Scored as the CLiFF-LHMP reference code scores (configs/atc/lhmp_published_code.yaml: stop at
+# the map's edge, largest p within r_s, stopped rollouts left out of the horizons they did not
+# reach, idle trajectories skipped), and with the truncation alone (*_truncate, idle filter off).
+# NeMo as the NeMo authors ran it: sampled at H:30 local time of each hour onto the locations of
+# the full-day CLiFF-map (their generate_MoD_files.py), one map per hour ("nemo_hourly").
+CODE=configs/atc/lhmp_published_code.yaml
+TRUNC="$OUT/lhmp_truncate.yaml"
+sed 's/^  idle_window_points: .*/  idle_window_points: 0/' "$CODE" > "$TRUNC"
+nearest() { sed 's/^  location_choice: .*/  location_choice: nearest/' "$1" > "$2"; }  # STeF: no p
+nearest "$CODE" "$OUT/lhmp_code_nearest.yaml"
+nearest "$TRUNC" "$OUT/lhmp_truncate_nearest.yaml"
+if have "$NEMO" NeMo; then
+  mkdir -p "$OUT/nemo_hourly"
+  manifest="$OUT/nemo_hourly/nemo_hourly.yaml"
+  printf 'type: sequence\ntime_base: hour_of_day\nutc_offset_h: 9\nmaps:\n' > "$manifest.tmp"
+  for h in $(seq 9 20); do
+    t=$(( 1351004400 + h * 3600 + 1800 ))  # 2012-10-24 H:30 in Japan (UTC+9)
+    "$LHMP" export --map "$NEMO" --locations-from $MODS/cliff_map_20121024_full_day.csv \
+      --format lhmp-discrete --time $t --out "$OUT/nemo_hourly/nemo_$h.txt" >/dev/null
+    echo "  - {start: $h, end: $((h + 1)), file: nemo_$h.txt, format: lhmp-discrete}" >> "$manifest.tmp"
+  done
+  mv "$manifest.tmp" "$manifest"
+  predict nemo_hourly configs/atc/lhmp.yaml --map "$manifest"
+fi
+for variant in code truncate; do
+  cfg=$CODE; [[ $variant == truncate ]] && cfg=$TRUNC
+  predict cvm_$variant "$cfg" --predictor cvm
+  predict cliff_full_day_$variant "$cfg" --map $MODS/cliff_map_20121024_full_day.csv
+  predict authors_online_hourly_$variant "$cfg" --map configs/atc/authors_online_cliff_hourly.yaml
+  [[ -e "$OUT/nemo_hourly/nemo_hourly.yaml" ]] &&
+    predict nemo_hourly_$variant "$cfg" --map "$OUT/nemo_hourly/nemo_hourly.yaml"
+  have "$CLIFF_HOURLY" "hourly CLiFF" && predict cliff_hourly_$variant "$cfg" --map "$CLIFF_HOURLY"
+  have "$ONLINE" "online CLiFF" && predict online_cliff_$variant "$cfg" --map "$ONLINE"
+  have "$STEF" STeF && predict stef_$variant "$OUT/lhmp_${variant}_nearest.yaml" --map "$STEF"
+done
+
 # Curves of the main comparison (constant-velocity continuation) and the table.
 curves=() labels=()
 for n in cvm cvm_occupancy nemo nemo_occupancy cliff_full_day_occupancy cliff_hourly online_cliff stef cliff_full_day authors_online_hourly; do
@@ -78,7 +114,9 @@ cat "$OUT/table.md"
 # Paired comparisons on the same trajectories (mean difference, 95 % CI, one-sided p).
 for pair in "nemo cvm" "nemo cliff_hourly" "nemo_occupancy cvm_occupancy" \
             "nemo_occupancy cliff_full_day_occupancy" "nemo_occupancy cliff_hourly_stop" \
-            "cliff_full_day_occupancy cvm_occupancy"; do
+            "cliff_full_day_occupancy cvm_occupancy" "nemo_hourly_code cliff_hourly_code" \
+            "nemo_hourly_code cliff_full_day_code" "nemo_hourly_code cvm_code" \
+            "cliff_hourly_code cvm_code" "nemo_hourly_truncate cliff_hourly_truncate"; do
   set -- $pair
   [[ -e "$OUT/$1.traj.csv" && -e "$OUT/$2.traj.csv" ]] || continue
   for m in ade fde; do

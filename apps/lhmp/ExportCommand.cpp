@@ -1,6 +1,6 @@
-// lhmp export: samples a NeMo map on a regular grid at one time into the published CLiFF-map
-// formats (as the NeMo authors did for their figures); the file reads back through eval-nll like
-// any discrete map.
+// lhmp export: samples a NeMo map at one time, on a regular grid or at the locations of a discrete
+// map, into the published CLiFF-map formats (as the NeMo authors did for their figures and for
+// their prediction runs); the file reads back through eval-nll and predict like any discrete map.
 
 #include <cmath>
 #include <iostream>
@@ -9,6 +9,7 @@
 #include "CommonOptions.hpp"
 #include "lhmp/io/MapIO.hpp"
 #include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/DiscreteMap.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/nemo/NemoMap.hpp"
 
@@ -20,6 +21,9 @@ struct ExportArgs {
   std::string format = "cliff-python-csv";
   double step_m = 1.0;
   std::vector<double> bounds;
+  std::string locations_from;
+  std::string locations_format;
+  bool step_set = false;
   double time_s = NAN;
   std::string out;
   int threads = 0;
@@ -35,28 +39,54 @@ void run(const ExportArgs& a) {
                           "; known: cliff-python-csv, cliff-matlab-csv, cliff-xml, lhmp-discrete");
   const auto map = nemo::loadNemoMap(a.map_path, a.threads);
   const nemo::Normalization& nz = map->model().normalization;
-  Bounds b{nz.x_min, nz.x_max, nz.y_min, nz.y_max};
-  if (!a.bounds.empty()) {
-    if (a.bounds.size() != 4) throw InvalidArgument("--bounds takes 4 values: XMIN XMAX YMIN YMAX");
-    b = {a.bounds[0], a.bounds[1], a.bounds[2], a.bounds[3]};
-    if (!(b.x_max > b.x_min) || !(b.y_max > b.y_min))
-      throw InvalidArgument("--bounds: need XMIN < XMAX and YMIN < YMAX");
-  }
-  const long nx = static_cast<long>(std::floor((b.x_max - b.x_min) / a.step_m + 1e-9)) + 1;
-  const long ny = static_cast<long>(std::floor((b.y_max - b.y_min) / a.step_m + 1e-9)) + 1;
-  if (nx * ny > 50'000'000) throw InvalidArgument("--step too small: more than 5e7 grid points");
   std::vector<QueryPoint> pts;
-  pts.reserve(nx * ny);
-  for (long i = 0; i < nx; ++i)
-    for (long j = 0; j < ny; ++j)
-      pts.push_back({b.x_min + i * a.step_m, b.y_min + j * a.step_m, a.time_s});
+  std::vector<MapLocation> locs;  // positions (and p, q) of the output locations
+  std::string where;
+  if (!a.locations_from.empty()) {
+    if (!a.bounds.empty() || a.step_set)
+      throw InvalidArgument("--locations-from replaces the grid; drop --bounds and --step");
+    const auto src = io::loadMap(a.locations_from, a.locations_format);
+    const auto* dm = dynamic_cast<const DiscreteMap*>(src.get());
+    if (!dm)
+      throw InvalidArgument("--locations-from " + a.locations_from + ": a " + src->typeName() +
+                            " map has no locations; give a discrete map (a CLiFF-map file)");
+    for (const auto& l : dm->locations()) {
+      MapLocation o;
+      o.x_m = l.x_m;
+      o.y_m = l.y_m;
+      o.motion_ratio = l.motion_ratio;
+      o.observation_ratio = l.observation_ratio;
+      locs.push_back(std::move(o));
+      pts.push_back({l.x_m, l.y_m, a.time_s});
+    }
+    where = "the locations of " + a.locations_from;
+  } else {
+    Bounds b{nz.x_min, nz.x_max, nz.y_min, nz.y_max};
+    if (!a.bounds.empty()) {
+      if (a.bounds.size() != 4)
+        throw InvalidArgument("--bounds takes 4 values: XMIN XMAX YMIN YMAX");
+      b = {a.bounds[0], a.bounds[1], a.bounds[2], a.bounds[3]};
+      if (!(b.x_max > b.x_min) || !(b.y_max > b.y_min))
+        throw InvalidArgument("--bounds: need XMIN < XMAX and YMIN < YMAX");
+    }
+    const long nx = static_cast<long>(std::floor((b.x_max - b.x_min) / a.step_m + 1e-9)) + 1;
+    const long ny = static_cast<long>(std::floor((b.y_max - b.y_min) / a.step_m + 1e-9)) + 1;
+    if (nx * ny > 50'000'000) throw InvalidArgument("--step too small: more than 5e7 grid points");
+    pts.reserve(nx * ny);
+    for (long i = 0; i < nx; ++i)
+      for (long j = 0; j < ny; ++j) {
+        pts.push_back({b.x_min + i * a.step_m, b.y_min + j * a.step_m, a.time_s});
+        MapLocation l;
+        l.x_m = pts.back().x_m;
+        l.y_m = pts.back().y_m;
+        locs.push_back(std::move(l));
+      }
+    where = std::to_string(nx) + " × " + std::to_string(ny) + " grid, step " +
+            io::formatDouble(a.step_m) + " m";
+  }
   const auto mixtures = map->queryBatch(pts);
-  std::vector<MapLocation> locs;
-  locs.reserve(pts.size());
   for (std::size_t k = 0; k < pts.size(); ++k) {
-    MapLocation l;
-    l.x_m = pts[k].x_m;
-    l.y_m = pts[k].y_m;
+    MapLocation& l = locs[k];
     for (const auto& c : mixtures[k]->components()) {
       RawComponent r;
       r.weight = c.weight;
@@ -65,12 +95,11 @@ void run(const ExportArgs& a) {
       r.covariance = c.covariance;
       l.components.push_back(r);
     }
-    locs.push_back(std::move(l));
   }
   io::writeDiscreteLocations(a.out, a.format, locs);
-  std::cout << "export: " << locs.size() << " locations (" << nx << " × " << ny << ", step "
-            << a.step_m << " m) at t = " << io::formatDouble(a.time_s) << " written to " << a.out
-            << " (" << a.format << ")\n";
+  std::cout << "export: " << locs.size() << " locations (" << where
+            << ") at t = " << io::formatDouble(a.time_s) << " written to " << a.out << " ("
+            << a.format << ")\n";
 }
 
 }  // namespace
@@ -78,15 +107,22 @@ void run(const ExportArgs& a) {
 void addExportCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "export",
-      "Sample a NeMo model on a grid at one time into a CLiFF-map file.\nExample: lhmp export "
+      "Sample a NeMo model at one time, on a grid or at a CLiFF-map's locations, into a CLiFF-map "
+      "file.\nExample: lhmp export "
       "--map nemo_atc.nemo --format cliff-python-csv --step 1.0 --time 1351065600 --out nemo.csv");
   auto a = std::make_shared<ExportArgs>();
   cmd->add_option("--map", a->map_path, "NeMo model file")->required();
   cmd->add_option("--format", a->format,
                   "cliff-python-csv (default) | cliff-matlab-csv | cliff-xml | lhmp-discrete");
-  cmd->add_option("--step", a->step_m, "Grid step [m] (default 1.0)");
+  cmd->add_option("--step", a->step_m, "Grid step [m] (default 1.0)")
+      ->each([a](const std::string&) { a->step_set = true; });
   cmd->add_option("--bounds", a->bounds, "XMIN XMAX YMIN YMAX [m] (default: the model's bounds)")
       ->expected(4);
+  cmd->add_option("--locations-from", a->locations_from,
+                  "Sample at the locations of this discrete map (copying their motion and "
+                  "observation ratios p, q) instead of on a grid");
+  cmd->add_option("--locations-format", a->locations_format,
+                  "Format of --locations-from (default: detected)");
   cmd->add_option("--time", a->time_s, "Time [s] in the data's time base")->required();
   cmd->add_option("--out", a->out, "Output file")->required();
   cmd->add_option("--threads", a->threads, "Worker threads (default 0 = all cores)");

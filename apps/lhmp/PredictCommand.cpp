@@ -58,7 +58,8 @@ nlohmann::json configJson(const predictor::PredictConfig& c) {
             {"horizons_s", e.horizons_s},
             {"horizon_tolerance_s", e.horizon_tolerance_s},
             {"idle_window_points", e.idle_window_points},
-            {"idle_min_distance_m", e.idle_min_distance_m}}}};
+            {"idle_min_distance_m", e.idle_min_distance_m},
+            {"stopped_rollouts", predictor::toString(e.stopped_rollouts)}}}};
 }
 
 std::string fmtDuration(double s) {
@@ -240,7 +241,9 @@ void run(const PredictArgs& a) {
                   {"ade_min_k_std", h.ade_min_k_std},
                   {"fde_min_k_std", h.fde_min_k_std},
                   {"ade_avg_k", h.ade_avg_k},
-                  {"fde_avg_k", h.fde_avg_k}});
+                  {"fde_avg_k", h.fde_avg_k},
+                  {"truncated", h.truncated},
+                  {"scored_rollouts", h.scored_rollouts}});
   j["horizons"] = hs;
   j["predictor"] = a.predictor;
   j["map"] = map ? nlohmann::json(a.map.path) : nlohmann::json(nullptr);

@@ -23,6 +23,16 @@ int horizonSteps(double horizon_s, double dt_s) {
 
 }  // namespace
 
+std::string toString(StoppedRollouts s) {
+  return s == StoppedRollouts::kTruncate ? "truncate" : "hold";
+}
+
+StoppedRollouts parseStoppedRollouts(const std::string& s) {
+  if (s == "hold") return StoppedRollouts::kHold;
+  if (s == "truncate") return StoppedRollouts::kTruncate;
+  throw InvalidArgument("stopped_rollouts = '" + s + "'; must be one of: hold, truncate");
+}
+
 void EvaluationOptions::validate(const PredictorOptions& predictor) const {
   predictor.validate();
   if (observe_points < 1 || observe_points > 100000)
@@ -101,13 +111,26 @@ double meanLogDensity(const Rollout& rollout, int n) {
 std::size_t mostLikelyRollout(const Prediction& prediction, int n) {
   if (prediction.rollouts.empty())
     throw InvalidArgument("mostLikelyRollout: the prediction has no rollout");
-  std::size_t best = 0;
-  double best_ld = meanLogDensity(prediction.rollouts[0], n);
-  for (std::size_t r = 1; r < prediction.rollouts.size(); ++r) {
+  std::vector<std::size_t> all(prediction.rollouts.size());
+  for (std::size_t r = 0; r < all.size(); ++r) all[r] = r;
+  return mostLikelyRollout(prediction, n, all);
+}
+
+std::size_t mostLikelyRollout(const Prediction& prediction, int n,
+                              const std::vector<std::size_t>& candidates) {
+  if (candidates.empty()) throw InvalidArgument("mostLikelyRollout: no candidate rollout");
+  std::size_t best = candidates[0];
+  double best_ld = -INFINITY;
+  bool first = true;
+  for (const std::size_t r : candidates) {
+    if (r >= prediction.rollouts.size())
+      throw InvalidArgument("mostLikelyRollout: candidate " + std::to_string(r) +
+                            " is not a rollout of the prediction");
     const double ld = meanLogDensity(prediction.rollouts[r], n);
-    if (ld > best_ld) {
+    if (first || ld > best_ld) {
       best_ld = ld;
       best = r;
+      first = false;
     }
   }
   return best;
@@ -148,13 +171,22 @@ TrajectoryResult scorePrediction(const Prediction& prediction, const Trajectory&
   }
 
   const std::size_t k = prediction.rollouts.size();
+  const bool truncate = options.stopped_rollouts == StoppedRollouts::kTruncate;
   for (const double h : options.horizons_s) {
     HorizonScore hs;
     const int n = horizonSteps(h, dt_s);
-    hs.covered = t_end >= t0 + h - options.horizon_tolerance_s && static_cast<int>(gt.size()) >= n;
+    const bool gt_covers =
+        t_end >= t0 + h - options.horizon_tolerance_s && static_cast<int>(gt.size()) >= n;
+    std::vector<std::size_t> scored;
+    for (std::size_t r = 0; r < k; ++r)
+      if (!truncate || static_cast<int>(prediction.rollouts[r].points.size()) >= n)
+        scored.push_back(r);
+    hs.covered = gt_covers && !scored.empty();
+    hs.truncated = gt_covers && scored.empty();
     if (hs.covered) {
+      hs.scored_rollouts = scored.size();
       std::vector<Displacement> err(k);
-      for (std::size_t r = 0; r < k; ++r) {
+      for (const std::size_t r : scored) {
         const auto& rp = prediction.rollouts[r].points;
         double sum = 0.0, last = 0.0;
         Eigen::Vector2d held(prediction.start.x_m, prediction.start.y_m);
@@ -165,15 +197,16 @@ TrajectoryResult scorePrediction(const Prediction& prediction, const Trajectory&
         }
         err[r] = {sum / n, last};
       }
-      hs.most_likely = mostLikelyRollout(prediction, n);
+      hs.most_likely = mostLikelyRollout(prediction, n, scored);
       hs.most_likely_error = err[hs.most_likely];
       hs.ade_min_k_m = INFINITY;
       hs.fde_min_k_m = INFINITY;
-      for (const auto& e : err) {
-        hs.ade_min_k_m = std::min(hs.ade_min_k_m, e.ade_m);
-        hs.fde_min_k_m = std::min(hs.fde_min_k_m, e.fde_m);
-        hs.ade_avg_k_m += e.ade_m / k;
-        hs.fde_avg_k_m += e.fde_m / k;
+      const double m = static_cast<double>(scored.size());
+      for (const std::size_t r : scored) {
+        hs.ade_min_k_m = std::min(hs.ade_min_k_m, err[r].ade_m);
+        hs.fde_min_k_m = std::min(hs.fde_min_k_m, err[r].fde_m);
+        hs.ade_avg_k_m += err[r].ade_m / m;
+        hs.fde_avg_k_m += err[r].fde_m / m;
       }
     }
     res.horizons.push_back(hs);
@@ -189,8 +222,11 @@ std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& resul
     m.horizon_s = horizons_s[h];
     double s[4] = {0, 0, 0, 0}, s2[4] = {0, 0, 0, 0}, avg[2] = {0, 0};
     for (const auto& r : results) {
-      if (h >= r.horizons.size() || !r.horizons[h].covered) continue;
+      if (h >= r.horizons.size()) continue;
+      m.truncated += r.horizons[h].truncated ? 1 : 0;
+      if (!r.horizons[h].covered) continue;
       const auto& hs = r.horizons[h];
+      m.scored_rollouts += hs.scored_rollouts;
       const double v[4] = {hs.most_likely_error.ade_m, hs.most_likely_error.fde_m, hs.ade_min_k_m,
                            hs.fde_min_k_m};
       for (int j = 0; j < 4; ++j) {

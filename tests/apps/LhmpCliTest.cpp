@@ -114,6 +114,49 @@ TEST(Render, FlowFieldPanelsAndNllHeatMapAreWritten) {
   EXPECT_THAT(r.output, HasSubstr("--min-weight = 2; must be in [0, 1]"));
 }
 
+TEST(Export, GridAndLocationsOfADiscreteMapReadBackAsMaps) {
+  const auto d = tmpDir();
+  const std::string model = (d / "m.nemo").string();
+  auto r = run("train --config " + kSrc + "/configs/demo/nemo.yaml --data " + kSrc +
+               "/data/atc/atc-1024-20_train.csv.gz --epochs 1 --out " + model);
+  ASSERT_EQ(r.status, 0) << r.output;
+  // On a grid: 3 × 2 locations at step 5 m.
+  r = run("export --map " + model + " --bounds 0 10 0 5 --step 5 --time 1351076400 --out " +
+          (d / "grid.csv").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("export: 6 locations (3 × 2 grid, step 5 m)"));
+  // At the locations of the shipped full-day CLiFF-map, keeping their motion ratios p.
+  const std::string cliff = kSrc + "/data/atc/cliff_map_20121024_full_day.csv";
+  r = run("export --map " + model + " --locations-from " + cliff +
+          " --format lhmp-discrete --time 1351076400 --out " + (d / "at.txt").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("(the locations of " + cliff + ")"));
+  // Both files score the same test data with no sample missing inside the CLiFF-map's support.
+  const std::string data = " --data " + kSrc + "/data/atc/atc-1024-20_test.csv.gz";
+  r = run("eval-nll --map " + (d / "at.txt").string() + data + " --json " +
+          (d / "at.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run("eval-nll --map " + cliff + data + " --json " + (d / "cliff.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto at = readJson(d / "at.json"), cl = readJson(d / "cliff.json");
+  EXPECT_EQ(at["n"], cl["n"]);
+  EXPECT_EQ(at["not_found"], cl["not_found"]);  // same locations, same lookup
+  // The published predictor's largest-p lookup works on the exported map (p was copied).
+  r = run("predict --map " + (d / "at.txt").string() + data + " --config " + kSrc +
+          "/configs/atc/lhmp_published_code.yaml --json " + (d / "p.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  // Errors name the problem.
+  r = run("export --map " + model + " --locations-from " + model + " --time 0 --out " +
+          (d / "x.csv").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("has no locations; give a discrete map"));
+  r = run("export --map " + model + " --locations-from " + cliff + " --step 2 --time 0 --out " +
+          (d / "x.csv").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("--locations-from replaces the grid"));
+  EXPECT_FALSE(fs::exists(d / "x.csv"));
+}
+
 class SharedData : public ::testing::Test {
  protected:
   void SetUp() override {

@@ -212,6 +212,67 @@ TEST(ScorePrediction, StoppedRolloutHoldsItsLastPosition) {
   EXPECT_NEAR(res2.horizons[0].most_likely_error.ade_m, 2.5, 1e-12);
 }
 
+TEST(ScorePrediction, TruncateLeavesStoppedRolloutsOutOfLongerHorizons) {
+  const auto tr = line(4 + 4, 1.0, 1.0);  // future x = 4, 5, 6, 7
+  EvaluationOptions eo;
+  eo.horizons_s = {2.0, 4.0};
+  eo.stopped_rollouts = StoppedRollouts::kTruncate;
+  Prediction pred;
+  pred.start = {1003.0, 3.0, 5.0, 1.0, 0.0};
+  // Rollout 0 stops after 2 steps with the better density; rollout 1 runs 4 steps, 1 m ahead.
+  auto r0 = rollout({4, 5}, {-1, -1});
+  r0.stopped = true;
+  pred.rollouts.push_back(r0);
+  pred.rollouts.push_back(rollout({5, 6, 7, 8}, {-2, -2, -2, -2}));
+  const auto res = scorePrediction(pred, tr, eo, 1.0);
+  // 2 s: both scored; the stopped one is the most likely (errors 0, 0).
+  ASSERT_TRUE(res.horizons[0].covered);
+  EXPECT_EQ(res.horizons[0].scored_rollouts, 2u);
+  EXPECT_EQ(res.horizons[0].most_likely, 0u);
+  EXPECT_NEAR(res.horizons[0].most_likely_error.ade_m, 0.0, 1e-12);
+  EXPECT_NEAR(res.horizons[0].ade_avg_k_m, 0.5, 1e-12);
+  // 4 s: only rollout 1 (errors 1, 1, 1, 1), although rollout 0 ranks higher.
+  ASSERT_TRUE(res.horizons[1].covered);
+  EXPECT_EQ(res.horizons[1].scored_rollouts, 1u);
+  EXPECT_EQ(res.horizons[1].most_likely, 1u);
+  EXPECT_NEAR(res.horizons[1].most_likely_error.ade_m, 1.0, 1e-12);
+  EXPECT_NEAR(res.horizons[1].ade_avg_k_m, 1.0, 1e-12);
+  EXPECT_NEAR(res.horizons[1].ade_min_k_m, 1.0, 1e-12);
+  // Holding instead: rollout 0 (errors 0, 0, 1, 2) stays the most likely at 4 s.
+  eo.stopped_rollouts = StoppedRollouts::kHold;
+  const auto held = scorePrediction(pred, tr, eo, 1.0);
+  EXPECT_EQ(held.horizons[1].most_likely, 0u);
+  EXPECT_NEAR(held.horizons[1].most_likely_error.ade_m, 0.75, 1e-12);
+  EXPECT_EQ(held.horizons[1].scored_rollouts, 2u);
+  // Every rollout stopped before 4 s: the trajectory leaves that horizon and is counted.
+  eo.stopped_rollouts = StoppedRollouts::kTruncate;
+  Prediction short_only;
+  short_only.start = pred.start;
+  short_only.rollouts.push_back(r0);
+  const auto res2 = scorePrediction(short_only, tr, eo, 1.0);
+  EXPECT_TRUE(res2.horizons[0].covered);
+  EXPECT_FALSE(res2.horizons[1].covered);
+  EXPECT_TRUE(res2.horizons[1].truncated);
+  const auto m = aggregate({res, res2}, eo.horizons_s);
+  EXPECT_EQ(m[0].n, 2u);
+  EXPECT_EQ(m[1].n, 1u);
+  EXPECT_EQ(m[1].truncated, 1u);
+  EXPECT_EQ(m[0].scored_rollouts, 3u);
+  EXPECT_NEAR(m[1].ade_mean, 1.0, 1e-12);
+}
+
+TEST(StoppedRollouts, ParsesAndRejectsNamingTheChoices) {
+  EXPECT_EQ(parseStoppedRollouts("hold"), StoppedRollouts::kHold);
+  EXPECT_EQ(parseStoppedRollouts("truncate"), StoppedRollouts::kTruncate);
+  EXPECT_EQ(toString(StoppedRollouts::kTruncate), "truncate");
+  try {
+    parseStoppedRollouts("drop");
+    FAIL() << "accepted 'drop'";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("hold, truncate"));
+  }
+}
+
 TEST(Aggregate, MeanAndPopulationStdOverCoveringTrajectories) {
   std::vector<TrajectoryResult> rs(3);
   const double ade[3] = {1.0, 3.0, 100.0};

@@ -13,8 +13,8 @@ namespace {
 using ::testing::HasSubstr;
 
 TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
-  for (const char* name :
-       {"configs/atc/lhmp.yaml", "configs/atc/lhmp_published.yaml", "configs/ethucy/lhmp.yaml"}) {
+  for (const char* name : {"configs/atc/lhmp.yaml", "configs/atc/lhmp_published.yaml",
+                           "configs/atc/lhmp_published_code.yaml", "configs/ethucy/lhmp.yaml"}) {
     SCOPED_TRACE(name);
     const auto cfg = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/" + name);
     EXPECT_NO_THROW(cfg.validate());
@@ -24,6 +24,11 @@ TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
   EXPECT_EQ(atc.predictor.num_rollouts, 5);
   EXPECT_EQ(atc.predictor.no_information, NoInformation::kConstantVelocity);
   EXPECT_DOUBLE_EQ(atc.evaluation.horizons_s.back(), 60.0);
+  EXPECT_EQ(atc.evaluation.stopped_rollouts, StoppedRollouts::kHold);
+  const auto trunc =
+      loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp_published_code.yaml");
+  EXPECT_EQ(trunc.evaluation.stopped_rollouts, StoppedRollouts::kTruncate);
+  EXPECT_EQ(trunc.predictor.no_information, NoInformation::kStop);
   const auto eth = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/ethucy/lhmp.yaml");
   EXPECT_EQ(eth.evaluation.observe_points, 8);
   EXPECT_DOUBLE_EQ(eth.predictor.dt_s, 0.4);
@@ -64,6 +69,14 @@ TEST(PredictConfig, BadValuesNameKeyAndRule) {
                InvalidArgument);
   EXPECT_THROW(parsePredictConfig("evaluation:\n  horizons_s: [10, 90]\n", "x.yaml"),
                InvalidArgument);
+  try {
+    parsePredictConfig("evaluation:\n  observe_points: 4\n  stopped_rollouts: drop\n", "x.yaml");
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("x.yaml:3"));
+    EXPECT_THAT(e.what(), HasSubstr("evaluation.stopped_rollouts = 'drop'"));
+    EXPECT_THAT(e.what(), HasSubstr("hold, truncate"));
+  }
   EXPECT_THROW(parsePredictConfig("predictor: [1, 2\n", "x.yaml"), ParseError);
   EXPECT_THROW(loadPredictConfig("/nonexistent/lhmp.yaml"), IoError);
 }
@@ -79,11 +92,13 @@ TEST(PredictConfig, EffectiveYamlReadsBack) {
   c.evaluation.observe_points = 8;
   c.evaluation.horizons_s = {4.8, 12.0};
   c.evaluation.horizon_tolerance_s = 0.01;
+  c.evaluation.stopped_rollouts = StoppedRollouts::kTruncate;
   const auto back = parsePredictConfig(toYaml(c), "round-trip");
   EXPECT_EQ(toYaml(back), toYaml(c));
   EXPECT_DOUBLE_EQ(back.predictor.beta, 0.3);
   EXPECT_EQ(back.predictor.location_choice, LocationChoice::kLargestMotionRatio);
   EXPECT_EQ(back.evaluation.horizons_s, c.evaluation.horizons_s);
+  EXPECT_EQ(back.evaluation.stopped_rollouts, StoppedRollouts::kTruncate);
 }
 
 }  // namespace

@@ -103,13 +103,20 @@ PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string
   if (const auto e = root["evaluation"]) {
     checkKeys(e, "evaluation", source,
               {"observe_points", "horizons_s", "horizon_tolerance_s", "idle_window_points",
-               "idle_min_distance_m"});
+               "idle_min_distance_m", "stopped_rollouts"});
     auto& o = cfg.evaluation;
     read(e, "observe_points", "evaluation", source, o.observe_points);
     read(e, "horizons_s", "evaluation", source, o.horizons_s);
     read(e, "horizon_tolerance_s", "evaluation", source, o.horizon_tolerance_s);
     read(e, "idle_window_points", "evaluation", source, o.idle_window_points);
     read(e, "idle_min_distance_m", "evaluation", source, o.idle_min_distance_m);
+    std::string s = toString(o.stopped_rollouts);
+    read(e, "stopped_rollouts", "evaluation", source, s);
+    try {
+      o.stopped_rollouts = parseStoppedRollouts(s);
+    } catch (const InvalidArgument& ex) {
+      throw InvalidArgument(at(source, e["stopped_rollouts"]) + "evaluation." + ex.what());
+    }
   }
   try {
     cfg.validate();
@@ -151,7 +158,8 @@ std::string toYaml(const PredictConfig& c) {
   os << "]\n"
      << "  horizon_tolerance_s: " << fmt(e.horizon_tolerance_s) << "\n"
      << "  idle_window_points: " << e.idle_window_points << "\n"
-     << "  idle_min_distance_m: " << fmt(e.idle_min_distance_m) << "\n";
+     << "  idle_min_distance_m: " << fmt(e.idle_min_distance_m) << "\n"
+     << "  stopped_rollouts: " << toString(e.stopped_rollouts) << "\n";
   return os.str();
 }
 

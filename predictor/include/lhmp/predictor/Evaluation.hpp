@@ -13,6 +13,17 @@
 
 namespace lhmp::predictor {
 
+/// How a rollout that stopped early (no MoD information, `no_information: stop`) is scored at a
+/// horizon it did not reach.
+enum class StoppedRollouts {
+  kHold,      ///< it holds its last position (or the start) for the missing steps (our default)
+  kTruncate,  ///< it is left out of that horizon (CLiFF-LHMP's code); a trajectory with no rollout
+              ///< reaching the horizon is left out of it too (counted in HorizonMetrics::truncated)
+};
+std::string toString(StoppedRollouts s);
+/// "hold" | "truncate"; throws InvalidArgument naming the value and the choices.
+StoppedRollouts parseStoppedRollouts(const std::string& s);
+
 struct EvaluationOptions {
   /// Positions in the observed part; the prediction starts from the last of them.
   int observe_points = 4;
@@ -27,6 +38,8 @@ struct EvaluationOptions {
   /// anywhere). Reproduces the published trajectory selection; not part of DESIGN §8.
   int idle_window_points = 0;
   double idle_min_distance_m = 1.0;
+  /// Scoring of stopped rollouts at horizons they did not reach.
+  StoppedRollouts stopped_rollouts = StoppedRollouts::kHold;
   /// Throws InvalidArgument naming the field; checks the horizons against the predictor's options.
   void validate(const PredictorOptions& predictor) const;
 };
@@ -38,8 +51,8 @@ std::optional<Eigen::Vector2d> interpolatePosition(const std::vector<TrajectoryP
                                                    double t_s, double tolerance_s = 0.0);
 
 /// Errors of one rollout at one horizon: ADE = mean over steps 1..n of ‖p_i − g(t_i)‖, FDE = the
-/// step-n distance. A rollout with fewer than n points (stopped) holds its last position (or the
-/// start) for the remaining steps.
+/// step-n distance. With StoppedRollouts::kHold a rollout with fewer than n points (stopped) holds
+/// its last position (or the start) for the remaining steps.
 struct Displacement {
   double ade_m = 0.0;
   double fde_m = 0.0;
@@ -51,16 +64,22 @@ double meanLogDensity(const Rollout& rollout, int n);
 /// Index of the most likely rollout for the first n steps: the largest meanLogDensity, ties and
 /// all-−∞ to the lowest index. Requires a non-empty prediction.
 std::size_t mostLikelyRollout(const Prediction& prediction, int n);
+/// The same among the rollouts listed in `candidates` (non-empty, indices into the prediction).
+std::size_t mostLikelyRollout(const Prediction& prediction, int n,
+                              const std::vector<std::size_t>& candidates);
 
 /// Scores of one trajectory at one horizon.
 struct HorizonScore {
-  bool covered = false;            ///< ground truth reaches this horizon
-  std::size_t most_likely = 0;     ///< rollout chosen for this horizon
-  Displacement most_likely_error;  ///< of that rollout
-  double ade_min_k_m = 0.0;        ///< min over rollouts of ADE
-  double fde_min_k_m = 0.0;        ///< min over rollouts of FDE (minimised separately)
-  double ade_avg_k_m = 0.0;        ///< mean over rollouts of ADE (what CLiFF-LHMP's code reports)
-  double fde_avg_k_m = 0.0;        ///< mean over rollouts of FDE
+  bool covered = false;             ///< ground truth reaches this horizon (and, with
+                                    ///< StoppedRollouts::kTruncate, some rollout does)
+  bool truncated = false;           ///< ground truth reaches it but every rollout stopped before
+  std::size_t scored_rollouts = 0;  ///< rollouts scored at this horizon
+  std::size_t most_likely = 0;      ///< rollout chosen for this horizon
+  Displacement most_likely_error;   ///< of that rollout
+  double ade_min_k_m = 0.0;         ///< min over rollouts of ADE
+  double fde_min_k_m = 0.0;         ///< min over rollouts of FDE (minimised separately)
+  double ade_avg_k_m = 0.0;         ///< mean over rollouts of ADE (what CLiFF-LHMP's code reports)
+  double fde_avg_k_m = 0.0;         ///< mean over rollouts of FDE
 };
 
 /// Everything about one evaluated trajectory.
@@ -85,7 +104,9 @@ TrajectoryResult scorePrediction(const Prediction& prediction, const Trajectory&
 /// Aggregates over trajectories at one horizon (population std, like numpy's default).
 struct HorizonMetrics {
   double horizon_s = 0.0;
-  std::size_t n = 0;  ///< trajectories covering this horizon
+  std::size_t n = 0;                ///< trajectories covering this horizon
+  std::size_t truncated = 0;        ///< left out: every rollout stopped before (kTruncate only)
+  std::size_t scored_rollouts = 0;  ///< rollouts scored over the n trajectories
   double ade_mean = 0.0, ade_std = 0.0, fde_mean = 0.0, fde_std = 0.0;  ///< most-likely rollout
   double ade_min_k = 0.0, ade_min_k_std = 0.0, fde_min_k = 0.0, fde_min_k_std = 0.0;
   double ade_avg_k = 0.0, fde_avg_k = 0.0;  ///< mean over trajectories of the mean over rollouts
