@@ -4,7 +4,8 @@
 # horizons 4.8 s and 12 s, k = 5 (configs/ethucy/lhmp.yaml); constant velocity, NeMo and CLiFF maps
 # built from the train pedestrians of the same scene (scripts/nemo_ethucy.sh and lhmp build).
 #   NEMO_DIR=results/nemo_ethucy CLIFF_DIR=out/classical/ethucy scripts/predictor_ethucy.sh
-# Map files: $NEMO_DIR/nemo_<scene>.nemo and $CLIFF_DIR/<scene>.lhmp; missing ones are skipped.
+# Map files: $NEMO_DIR/nemo_<scene>.nemo and $CLIFF_DIR/<scene>.lhmp (or <scene>_cliff.lhmp);
+# missing ones are skipped.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 LHMP=${LHMP:-build/apps/lhmp}
@@ -25,9 +26,11 @@ for s in "${SCENES[@]}"; do
     echo "== $s nemo"
     "$LHMP" predict --map "$NEMO_DIR/nemo_$s.nemo" "${common[@]}" --json "$OUT/${s}_nemo.json"
   else echo "-- no NeMo map for $s"; fi
-  if [[ -e "$CLIFF_DIR/$s.lhmp" ]]; then
+  cliff="$CLIFF_DIR/$s.lhmp"  # or the name scripts/classical_ethucy.sh writes
+  [[ -e "$cliff" ]] || cliff="$CLIFF_DIR/${s}_cliff.lhmp"
+  if [[ -e "$cliff" ]]; then
     echo "== $s cliff"
-    "$LHMP" predict --map "$CLIFF_DIR/$s.lhmp" "${common[@]}" --json "$OUT/${s}_cliff.json"
+    "$LHMP" predict --map "$cliff" "${common[@]}" --json "$OUT/${s}_cliff.json"
   else echo "-- no CLiFF map for $s"; fi
 done
 python3 scripts/predictor_table.py "$OUT"/*.json > "$OUT/table.md"

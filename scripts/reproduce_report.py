@@ -1,67 +1,415 @@
 #!/usr/bin/env python3
-"""Writes the reproduction report (markdown) from the JSON outputs of scripts/reproduce."""
-import json, os, platform, subprocess, sys, datetime
+"""Regenerates docs/results.md from the outputs of scripts/reproduce.
 
-R = sys.argv[1]
+Usage: scripts/reproduce_report.py OUT_DIR REPORT.md
+Reads the JSON / CSV files scripts/reproduce writes under OUT_DIR, writes REPORT.md atomically
+(temp file + rename) and copies its pictures into <folder of REPORT.md>/results/generated/ (for
+docs/results.md) or next to it (any other name). Every table has the paper's number beside ours;
+a table whose inputs are missing says so instead of being left out.
+"""
+import csv
+import datetime
+import json
+import math
+import os
+import platform
+import shutil
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import predictor_paired  # noqa: E402  (t distribution, per-trajectory loader)
+
+R = sys.argv[1] if len(sys.argv) > 1 else sys.exit(__doc__)
+OUT = sys.argv[2] if len(sys.argv) > 2 else sys.exit(__doc__)
+IS_DOCS = os.path.basename(OUT) == "results.md"
+IMG_DIR = os.path.join(os.path.dirname(OUT) or ".", "results", "generated") if IS_DOCS else \
+    os.path.join(os.path.dirname(OUT) or ".", "report_img")
+IMG_REL = "results/generated" if IS_DOCS else "report_img"
+ATC_DATA = "../shared/data/atc/trajectories_20121024_1hz"
+lines = []
+
+
+def out(s=""):
+    lines.append(s)
+
 
 def load(*parts):
     p = os.path.join(R, *parts)
-    return json.load(open(p)) if os.path.exists(p) else None
+    if not os.path.exists(p):
+        return None
+    with open(p) as f:
+        return json.load(f)
+
+
+def picture(src_parts, name, alt):
+    src = os.path.join(R, *src_parts)
+    if not os.path.exists(src):
+        out(f"*(picture `{os.path.join(*src_parts)}` not produced)*")
+        return
+    os.makedirs(IMG_DIR, exist_ok=True)
+    shutil.copyfile(src, os.path.join(IMG_DIR, name))
+    out(f"![{alt}]({IMG_REL}/{name})")
+
 
 def cpu():
     try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
     except OSError:
         pass
-    return platform.processor()
+    return platform.processor() or "unknown CPU"
 
-commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-print("# Reproduction report\n")
-print(f"- date: {datetime.datetime.utcnow():%Y-%m-%d %H:%M} UTC; commit `{commit}`")
-print(f"- machine: {cpu()}, {os.cpu_count()} hardware threads, {platform.platform()}\n")
 
-print("## NLL on the ATC test split (paper Table 1; paper tests on other days)\n")
-print("| map | n | NLL mean ± std | not found | d vs NeMo [95 % CI] | paper |")
-print("|---|---|---|---|---|---|")
-rows = [("NeMo", ("nemo_atc", "nemo.json"), None, "0.775 ± 2.052"),
-        ("NeMo, published row split", ("nemo_atc", "nemo_rowsplit.json"), None, ""),
-        ("hourly CLiFF-maps", ("classical", "nll_atc_cliff_hourly.yaml.json"), ("classical", "nemo_vs_atc_cliff_hourly.yaml.json"), "1.964 ± 4.953"),
-        ("Online CLiFF-map", ("classical", "nll_atc_online_cliff.yaml.json"), ("classical", "nemo_vs_atc_online_cliff.yaml.json"), "1.527 ± 4.156"),
-        ("STeF-map", ("classical", "nll_atc_stef.stef.json"), ("classical", "nemo_vs_atc_stef.stef.json"), "5.576 ± 9.314"),
-        ("authors' hourly online CLiFF-maps", ("nemo_atc", "online_hourly.json"), ("nemo_atc", "nemo_vs_online_hourly.json"), ""),
-        ("authors' full-day CLiFF-map (not held out)", ("nemo_atc", "cliff_full_day.json"), ("nemo_atc", "nemo_vs_cliff_full_day.json"), "")]
-for name, nll, cmp_, paper in rows:
-    j = load(*nll)
+def git(*args):
+    r = subprocess.run(["git", *args], capture_output=True, text=True)
+    return r.stdout.strip()
+
+
+def f3(x):
+    return "—" if x is None else f"{x:.3f}"
+
+
+def nll_cell(j):
+    return f"{j['nll_mean']:.3f} ± {j['nll_std']:.3f}" if j else "not run"
+
+
+def horizon(j, h):
     if not j:
-        print(f"| {name} | — | not run | | | {paper} |"); continue
+        return None
+    for x in j["horizons"]:
+        if abs(x["horizon_s"] - h) < 1e-6:
+            return x
+    return None
+
+
+def ade_fde(j, h, std=True):
+    x = horizon(j, h)
+    if not x or x["n"] == 0:
+        return "—"
+    if std:
+        return f"{x['ade_mean']:.2f} ± {x['ade_std']:.2f} / {x['fde_mean']:.2f} ± {x['fde_std']:.2f}"
+    return f"{x['ade_mean']:.2f} / {x['fde_mean']:.2f}"
+
+
+def paired(a, b, metric="ade"):
+    """Per horizon: (n, mean A − B, CI low, CI high, one-sided p of A < B) on common trajectories."""
+    pa = os.path.join(R, "predictor", a + ".traj.csv")
+    pb = os.path.join(R, "predictor", b + ".traj.csv")
+    if not (os.path.exists(pa) and os.path.exists(pb)):
+        return {}
+    da, db = predictor_paired.load(pa, metric), predictor_paired.load(pb, metric)
+    res = {}
+    for h in sorted({k[1] for k in da}, key=float):
+        d = [da[k] - db[k] for k in da if k[1] == h and k in db]
+        n = len(d)
+        if n < 2:
+            continue
+        m = sum(d) / n
+        sd = math.sqrt(sum((x - m) ** 2 for x in d) / (n - 1))
+        se = sd / math.sqrt(n)
+        tc = predictor_paired.t_crit(n - 1)
+        p = predictor_paired.t_cdf(m / se, n - 1) if se > 0 else (0.0 if m < 0 else 1.0)
+        res[float(h)] = (n, m, m - tc * se, m + tc * se, p)
+    return res
+
+
+def steps():
+    p = os.path.join(R, "steps.tsv")
+    if not os.path.exists(p):
+        return []
+    with open(p) as f:
+        return [tuple(l.rstrip("\n").split("\t")) for l in f if "\t" in l]
+
+
+# --- header -----------------------------------------------------------------------------------
+commit = git("rev-parse", "--short", "HEAD") or "unknown"
+dirty = " (with uncommitted changes)" if git("status", "--porcelain", "--untracked-files=no") else ""
+st = steps()
+total = next((int(s) for n, s in st if n == "total"), None)
+out("# Results")
+out()
+out("<!-- Generated by scripts/reproduce (scripts/reproduce_report.py); do not edit by hand: rerun"
+    " `REPORT_ONLY=1 scripts/reproduce` after changing the generator. -->")
+out()
+out(f"Generated by `scripts/reproduce` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
+    f"from commit `{commit}`{dirty}, on {cpu()} ({os.cpu_count()} hardware threads, "
+    f"{platform.system()} {platform.release()})"
+    + (f"; the whole run took {total / 60:.0f} min." if total else "."))
+if st:
+    out("Steps: " + "; ".join(f"{n} {int(s) / 60:.1f} min" for n, s in st if n != "total") + ".")
+out()
+out("Data: `../shared/data` (DESIGN §10). ATC: train = the 11 `*_train.csv.gz` files of 2012-10-24"
+    " (the 12:00 train file is missing), test = the 12 `*_test.csv.gz` files (held-out 10 % of the"
+    " persons of the same day, 69 846 samples inside the published bounds x ∈ [−60, 80],"
+    " y ∈ [−40, 20]). **The paper tests on three other days (Oct 28, Oct 31, Nov 4), which are not"
+    " available here**, so its numbers are quoted beside ours, not reproduced on the same samples."
+    " ETH/UCY: person split (whole scene, ids divisible by 10 held out).")
+out()
+out("Hand-written analysis of each area, with the commands: [NeMo](results/nemo.md) · "
+    "[classical MoDs](results/classical.md) · [the authors' CLiFF-maps](results/authors_maps.md) · "
+    "[long-term prediction](results/predictor.md) · [planning](results/planner.md) · "
+    "[benchmarks](benchmarks.md). The detail pages were written from earlier runs of the same "
+    "scripts; where a number there differs from this page in the last digits, this page is the "
+    "newer measurement.")
+
+# --- 1. ATC NLL ---------------------------------------------------------------------------------
+out()
+out("## 1. NLL of held-out velocities on ATC (paper Table 1)")
+out()
+out("`scripts/nemo_atc.sh`, `scripts/classical_atc.sh`; d = NLL(map) − NLL(NeMo) on the same samples"
+    " (`lhmp compare-nll`, positive = NeMo better), one-sided paired t-test.")
+out()
+out("| map | n | NLL mean ± std | not found | without 12:00 | d vs NeMo [95 % CI] | p | paper |")
+out("|---|---|---|---|---|---|---|---|")
+rows = [
+    ("**NeMo** (`configs/atc/nemo.yaml`, person split)", ("nemo_atc", "nemo"), None, "0.775 ± 2.052"),
+    ("NeMo, published row split (`configs/atc/nemo_rowsplit.yaml`)", ("nemo_atc", "nemo_rowsplit"),
+     ("nemo_atc", "nemo_vs_nemo_rowsplit.json"), ""),
+    ("hourly CLiFF-maps (ours)", ("classical", "nll_atc_cliff_hourly.yaml"),
+     ("classical", "nemo_vs_atc_cliff_hourly.yaml.json"), "1.964 ± 4.953"),
+    ("Online CLiFF-map, hourly (ours)", ("classical", "nll_atc_online_cliff.yaml"),
+     ("classical", "nemo_vs_atc_online_cliff.yaml.json"), "1.527 ± 4.156"),
+    ("STeF-map (ours)", ("classical", "nll_atc_stef.stef"), ("classical", "nemo_vs_atc_stef.stef.json"),
+     "5.576 ± 9.314"),
+    ("authors' hourly online CLiFF-maps", ("nemo_atc", "online_hourly"),
+     ("nemo_atc", "nemo_vs_online_hourly.json"), ""),
+    ("authors' full-day CLiFF-map (**not held out**)", ("nemo_atc", "cliff_full_day"),
+     ("nemo_atc", "nemo_vs_cliff_full_day.json"), ""),
+]
+for name, (d, base), cmp_, paper in rows:
+    j = load(d, base + ".json")
+    no12 = load(d, base + "_no12.json") or load(d, base + ".no12.json")
     c = load(*cmp_) if cmp_ else None
-    d = f"{c['diff_mean']:.3f} [{c['ci95_low']:.3f}, {c['ci95_high']:.3f}]" if c else "—"
-    print(f"| {name} | {j['n']} | {j['nll_mean']:.3f} ± {j['nll_std']:.3f} | {j['not_found']} | {d} | {paper} |")
-
-print("\n## Prediction at 60 s on the ATC test split (paper Table 3)\n")
-print("| predictor | n | ADE [m] | FDE [m] | paper ADE / FDE |")
-print("|---|---|---|---|---|")
-paper = {"nemo": "5.08 / 10.97", "cliff_hourly": "5.45 / 11.45", "stef": "5.88 / 12.24"}
-for name in ["cvm", "nemo", "cliff_hourly", "online_cliff", "stef", "cliff_full_day",
-             "cvm_occupancy", "nemo_occupancy", "cliff_full_day_occupancy"]:
-    j = load("predictor", name + ".json")
     if not j:
+        out(f"| {name} | — | not run | | | | | {paper} |")
         continue
-    h = [x for x in j["horizons"] if round(x["horizon_s"]) == 60]
-    if h:
-        h = h[0]
-        print(f"| {name} | {h['n']} | {h['ade_mean']:.2f} ± {h['ade_std']:.2f} | {h['fde_mean']:.2f} ± {h['fde_std']:.2f} | {paper.get(name, '')} |")
-
-b = load("bench", "nemo_bench.json")
-if b:
-    q = b.get("queries_per_s_both_cores", {})
-    print("\n## Speed\n")
-    print(f"- NeMo single query {b.get('single_query_latency_us', {}).get('median', float('nan')):.2f} µs; "
-          f"batched network outputs at one time {q.get('head_outputs_one_shared_time', 0)/1e6:.2f} M/s (paper: 1.363e−6 s per query on a GPU)")
+    if c:
+        dd = f"{c['diff_mean']:.3f} [{c['ci95_low']:.3f}, {c['ci95_high']:.3f}]"
+        pv = f"{c['p_value']:.1e}" if c["p_value"] > 0 else "< 1e−300"
+    else:
+        dd, pv = "—", "—"
+    out(f"| {name} | {j['n']} | {nll_cell(j)} | {j['not_found']} | "
+        f"{f3(no12['nll_mean']) if no12 else '—'} | {dd} | {pv} | {paper} |")
 log = load("nemo_atc", "nemo.nemo.log.json")
-if log and isinstance(log, dict) and "history" in log:
-    secs = sum(e.get("seconds", 0) for e in log["history"])
-    print(f"- NeMo training: {len(log['history'])} epochs in {secs/60:.1f} min (paper: 19.26 min on an RTX 3060)")
-print("\nPictures: `flow_nemo_day.png`, `nll_nemo.png`, `predictor/*.png`, `planner_atc/`.")
+if log:
+    out()
+    out(f"NeMo: best validation epoch {log['best_epoch']} of {log['epochs_completed']}; "
+        f"{log['train_samples']} training samples. An independent PyTorch implementation of the "
+        "published model reaches 1.108 on this split after 100 epochs.")
+
+# --- 2. ETH/UCY NLL -----------------------------------------------------------------------------
+out()
+out("## 2. NLL on ETH/UCY (paper Table 2, NeMo vs CLiFF)")
+out()
+out("`scripts/nemo_ethucy.sh`, `scripts/classical_ethucy.sh`. The paper's scenes are ETH, HOTEL, UNIV"
+    " and ZARA with its own split; UNIV is closest to students003 and ZARA to zara01/zara02.")
+out()
+out("| scene | test samples | NeMo | CLiFF | Online CLiFF | STeF | paper NeMo / CLiFF |")
+out("|---|---|---|---|---|---|---|")
+paper_eth = {"biwi_eth": "−0.384 / 0.112", "biwi_hotel": "−0.838 / 0.701",
+             "crowds_zara01": "−0.342 / 0.068 (ZARA)", "crowds_zara02": "−0.342 / 0.068 (ZARA)",
+             "students003": "0.404 / 0.518 (UNIV)"}
+for s in ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003"]:
+    nm = load("nemo_ethucy", f"nemo_{s}.json")
+    cl = load("classical_ethucy", f"nll_{s}_cliff.lhmp.json")
+    on = load("classical_ethucy", f"nll_{s}_online.yaml.json")
+    sf = load("classical_ethucy", f"nll_{s}_stef.stef.json")
+    n = (nm or cl or {}).get("n", "—")
+    cells = [nll_cell(x) for x in (nm, cl, on, sf)]
+    if nm and cl:
+        cells[0 if nm["nll_mean"] < cl["nll_mean"] else 1] = "**" + cells[0 if nm["nll_mean"] < cl["nll_mean"] else 1] + "**"
+    out(f"| {s} | {n} | " + " | ".join(cells) + f" | {paper_eth[s]} |")
+
+# --- 3. Ablations -------------------------------------------------------------------------------
+out()
+out("## 3. NeMo ablations on ATC (paper Table 1 and appendix)")
+out()
+abl = [("SIREN time encoding (main model, J = 3, grid 64)", "nemo", "0.775"),
+       ("time grid", "nemo_timegrid", "0.857"), ("Fourier features", "nemo_fourier", "0.838"),
+       ("J = 1", "nemo_j1", ""), ("J = 2", "nemo_j2", ""), ("J = 4", "nemo_j4", ""),
+       ("J = 5", "nemo_j5", ""), ("grid 16 × 16", "nemo_grid16", ""), ("grid 32 × 32", "nemo_grid32", "")]
+if not os.path.isdir(os.path.join(R, "nemo_ablations")):
+    out("Not run (QUICK=1 skips the ablations).")
+else:
+    out("`scripts/nemo_ablations.sh` (each 100 epochs from the same seed, scored on all ATC test files).")
+    out()
+    out("| variant | NLL mean ± std | paper |")
+    out("|---|---|---|")
+    for name, base, paper in abl:
+        out(f"| {name} | {nll_cell(load('nemo_ablations', base + '.json'))} | {paper} |")
+
+# --- 4. Prediction ------------------------------------------------------------------------------
+out()
+out("## 4. Long-term prediction on ATC (paper Table 3)")
+out()
+out("`scripts/predictor_atc.sh`. ADE / FDE [m] at 60 s, mean ± std over trajectories, of the most "
+    "likely of k = 5 rollouts. **A**: `configs/atc/lhmp.yaml` — a rollout leaving the map's "
+    "information continues at constant velocity, every method is scored on the same trajectories. "
+    "**B**: A plus the walkable-area mask. **C**: the published stop at the map's edge "
+    "(`configs/atc/lhmp_published.yaml`, stopped rollouts hold their position). **D**: scored as "
+    "the CLiFF-LHMP reference code scores (`configs/atc/lhmp_published_code.yaml`: stopped "
+    "rollouts left out of the horizons they did not reach, idle trajectories skipped); NeMo then "
+    "runs as the NeMo authors ran it, sampled hourly onto the full-day CLiFF-map's locations. In D "
+    "each method keeps only its own surviving rollouts, so n differs; see "
+    "[results/predictor.md](results/predictor.md) table D.")
+out()
+out("| map | A: free space | B: with walls | C: stop | D: reference code (n) | paper |")
+out("|---|---|---|---|---|---|")
+pred = [("constant velocity", "cvm", "cvm_occupancy", None, "cvm_code", ""),
+        ("**NeMo** (train files)", "nemo", "nemo_occupancy", None, "nemo_hourly_code", "5.08 ± 4.28 / 10.97 ± 9.92"),
+        ("CLiFF hourly (train files)", "cliff_hourly", None, "cliff_hourly_stop", "cliff_hourly_code",
+         "5.45 ± 4.54 / 11.45 ± 10.20"),
+        ("Online CLiFF hourly (train files)", "online_cliff", None, "online_cliff_stop", "online_cliff_code", ""),
+        ("STeF (train files)", "stef", None, "stef_stop", "stef_code", "5.88 ± 5.55 / 12.24 ± 12.16"),
+        ("authors' CLiFF full day (not held out)", "cliff_full_day", "cliff_full_day_occupancy",
+         "cliff_full_day_stop", "cliff_full_day_code", ""),
+        ("authors' online CLiFF hourly", "authors_online_hourly", None, "authors_online_hourly_stop",
+         "authors_online_hourly_code", "")]
+for name, a, b, c, d, paper in pred:
+    cells = []
+    for key in (a, b, c):
+        cells.append(ade_fde(load("predictor", key + ".json"), 60) if key else "")
+    jd = load("predictor", d + ".json") if d else None
+    hd = horizon(jd, 60)
+    cells.append(f"{ade_fde(jd, 60)} ({hd['n']})" if hd else "—")
+    out(f"| {name} | " + " | ".join(cells) + f" | {paper} |")
+cvm = load("predictor", "cvm.json")
+if cvm:
+    hs = [x["horizon_s"] for x in cvm["horizons"]]
+    out()
+    out(f"Trajectories per horizon in A–C: " + ", ".join(f"{h:g} s: {x['n']}" for h, x in
+                                                       zip(hs, cvm["horizons"])) +
+        f" (of {cvm['evaluated']} evaluated test trajectories).")
+    out()
+    out("ADE / FDE of the most likely rollout per horizon (A and B):")
+    out()
+    out("| run | " + " | ".join(f"{h:g} s" for h in hs) + " |")
+    out("|---|" + "---|" * len(hs))
+    for key in ["cvm", "nemo", "cliff_hourly", "online_cliff", "stef", "cliff_full_day",
+                "cvm_occupancy", "nemo_occupancy", "cliff_full_day_occupancy"]:
+        j = load("predictor", key + ".json")
+        if j:
+            out(f"| {key} | " + " | ".join(ade_fde(j, h, std=False) for h in hs) + " |")
+    out()
+    out("Paired on the same trajectories (`scripts/predictor_paired.py`): mean ADE difference A − B [m],"
+        " 95 % CI, one-sided p of A < B.")
+    out()
+    out("| A vs B | " + " | ".join(f"{h:g} s" for h in hs) + " |")
+    out("|---|" + "---|" * len(hs))
+    for a, b in [("nemo", "cvm"), ("nemo", "cliff_hourly"), ("nemo_occupancy", "cvm_occupancy"),
+                 ("nemo_occupancy", "cliff_full_day_occupancy"), ("cliff_hourly", "cvm"),
+                 ("nemo_hourly_code", "cliff_hourly_code")]:
+        pr = paired(a, b)
+        if pr:
+            out(f"| {a} vs {b} | " + " | ".join(
+                (f"{pr[h][1]:+.2f} [{pr[h][2]:+.2f}, {pr[h][3]:+.2f}] p {pr[h][4]:.2g}" if h in pr else "—")
+                for h in hs) + " |")
+out()
+picture(("predictor", "atc_ade_curves.png"), "predictor_atc_ade_curves.png", "ADE over the horizon")
+out()
+picture(("predictor", "nemo.png"), "predictor_nemo.png", "NeMo predictions on the ATC test split")
+
+out()
+out("### ETH/UCY (held-out pedestrians; observe 3.2 s, Δt 0.4 s)")
+out()
+out("`scripts/predictor_ethucy.sh` with `configs/ethucy/lhmp.yaml`. ADE / FDE [m] of the most likely "
+    "rollout (n trajectories); the test sets are tiny, so differences of 0.1 m are noise.")
+out()
+out("| scene | CVM 4.8 s | NeMo 4.8 s | CLiFF 4.8 s | CVM 12 s | NeMo 12 s | CLiFF 12 s |")
+out("|---|---|---|---|---|---|---|")
+for s in ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003"]:
+    cells = []
+    for h in (4.8, 12.0):
+        for m in ("cvm", "nemo", "cliff"):
+            j = load("predictor", "ethucy", f"{s}_{m}.json")
+            x = horizon(j, h)
+            cells.append(f"{x['ade_mean']:.2f} / {x['fde_mean']:.2f} ({x['n']})" if x and x["n"] else "—")
+    out(f"| {s} | " + " | ".join(cells) + " |")
+
+# --- 5. Planning --------------------------------------------------------------------------------
+out()
+out("## 5. Flow-aware planning on the ATC map")
+out()
+out("`scripts/planner_atc.sh` (authors' full-day CLiFF-map) and `scripts/planner_atc_ours.sh` (our "
+    "maps): the 6 start/goal pairs of `configs/atc/plan_pairs.yaml`, RRT* on Reeds–Shepp, each "
+    "MoD-aware path against the plain shortest path (w_c = 0) with the same seed. Means over the "
+    "pairs both solve. The paper has no planning table; the costs are those of Swaminathan et al.")
+out()
+out("| map, cost | pairs solved aware / plain | length aware / plain [m] | MoD cost aware / plain "
+    "| against-flow share aware / plain |")
+out("|---|---|---|---|---|")
+for d in ["cliff_dtc", "cliff_upstream", "cliff_intensity", "nemo_dtc", "cliff_hourly_dtc", "stef_upstream"]:
+    s = load("planner_atc", d, "summary.json")
+    if not s:
+        out(f"| {d} | not run | | | |")
+        continue
+    both = [p for p in s["pairs"] if p["aware"]["solved"] and p["baseline"]["solved"]]
+    n = len(both) or 1
+    mean = lambda w, k: sum(p[w][k] for p in both) / n  # noqa: E731
+    sa = sum(1 for p in s["pairs"] if p["aware"]["solved"])
+    sb = sum(1 for p in s["pairs"] if p["baseline"]["solved"])
+    out(f"| {d} | {sa} / {sb} of {len(s['pairs'])} | {mean('aware', 'length_m'):.1f} / "
+        f"{mean('baseline', 'length_m'):.1f} | {mean('aware', 'mod_cost'):.1f} / "
+        f"{mean('baseline', 'mod_cost'):.1f} | {mean('aware', 'against_flow_fraction'):.3f} / "
+        f"{mean('baseline', 'against_flow_fraction'):.3f} |")
+out()
+picture(("planner_atc", "cliff_upstream", "east_to_west.png"), "plan_cliff_upstream_east_to_west.png",
+        "Flow-aware path with the authors' CLiFF-map")
+
+# --- 6. Times -----------------------------------------------------------------------------------
+out()
+out("## 6. Build and query times")
+out()
+out("On the machine above; the paper's on an i9-12900K with an RTX 3060. Benchmarks: "
+    "`build/bench/*` (medians after warm-up; [benchmarks.md](benchmarks.md) has the detail).")
+out()
+out("| what | ours | paper |")
+out("|---|---|---|")
+if log:
+    secs = sum(e.get("seconds", 0) for e in log["epochs"])
+    out(f"| NeMo training, {log['epochs_completed']} epochs, {log['train_samples']} samples, 2 threads "
+        f"| {secs / 60:.1f} min ({secs / max(1, len(log['epochs'])):.2f} s/epoch) | 19.26 min (GPU) |")
+for name, f, paper in [("11 hourly CLiFF-maps", "atc_cliff_hourly.yaml.build.json", "1831 min"),
+                       ("Online CLiFF-map sequence", "atc_online_cliff.yaml.build.json", "23.9 min"),
+                       ("STeF-map", "atc_stef.stef.build.json", "0.8 min")]:
+    b = load("classical", f)
+    out(f"| {name}, full ATC train split | {b['build_s']:.2f} s |  {paper} |" if b else f"| {name} | not run | {paper} |")
+nb = load("bench", "nemo_bench.json")
+if nb:
+    q = nb.get("queries_per_s_both_cores", {})
+    out(f"| NeMo single query | {nb['single_query_latency_us']['median']:.2f} µs | |")
+    out(f"| NeMo batched queries at one shared time, 2 threads: network outputs / log-likelihoods / "
+        f"mixtures | {q.get('head_outputs_one_shared_time', 0) / 1e6:.2f} / "
+        f"{q.get('logLikelihoodBatch_one_shared_time', 0) / 1e6:.2f} / "
+        f"{q.get('mixtures_queryBatch_one_shared_time', 0) / 1e6:.2f} M/s | 1.363 µs per query (GPU) |")
+pb = load("bench", "predictor_nemo.json")
+if pb:
+    r2 = [r for r in pb["runs"] if r["threads"] == 2] or pb["runs"]
+    out(f"| whole ATC test split, k = 5, 60 s, NeMo map | {r2[0]['median_s']:.2f} s "
+        f"({r2[0]['rollouts_per_s']:.0f} rollouts/s) | |")
+mb = load("bench", "mod_bench.json")
+if mb:
+    for bm in mb.get("benchmarks", []):
+        if bm.get("aggregate_name") == "median":
+            out(f"| `{bm['run_name']}` (mod_bench) | {bm['real_time']:.3g} {bm['time_unit']} | |")
+
+# --- 7. Pictures --------------------------------------------------------------------------------
+out()
+out("## 7. Pictures")
+out()
+out("NeMo's flow field at 10:00, 13:00 and 17:00 (`lhmp render`; arrow length ∝ speed, colour = "
+    "heading, opacity ∝ weight) and its NLL heat map on the ATC test split:")
+out()
+picture(("flow_nemo_day.png",), "flow_nemo_day.png", "NeMo flow field over the day")
+out()
+picture(("nll_nemo.png",), "nll_nemo.png", "NeMo NLL heat map")
+out()
+
+tmp = OUT + ".tmp"
+with open(tmp, "w") as f:
+    f.write("\n".join(lines))
+os.replace(tmp, OUT)
+print(f"reproduce_report: wrote {OUT} ({len(lines)} lines), pictures in {IMG_DIR}")
