@@ -78,4 +78,4 @@ endif()
 lhmp_add_test(test_concurrency SOURCES reliability/ConcurrencyStressTest.cpp
   LIBS lhmp::io lhmp::nemo lhmp::stef lhmp::predictor lhmp::planner lhmp::occupancy)
 lhmp_add_test(test_bad_numbers SOURCES reliability/BadNumbersTest.cpp
-  LIBS lhmp::io lhmp::eval lhmp::cliff lhmp::stef lhmp::nemo)
+  LIBS lhmp::io lhmp::eval lhmp::cliff lhmp::stef lhmp::nemo lhmp::predictor)

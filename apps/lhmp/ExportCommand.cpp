@@ -85,8 +85,13 @@ void run(const ExportArgs& a) {
             io::formatDouble(a.step_m) + " m";
   }
   const auto mixtures = map->queryBatch(pts);
+  std::size_t no_answer = 0;  // outside the model's bounds: kept without components
   for (std::size_t k = 0; k < pts.size(); ++k) {
     MapLocation& l = locs[k];
+    if (!mixtures[k]) {
+      ++no_answer;
+      continue;
+    }
     for (const auto& c : mixtures[k]->components()) {
       RawComponent r;
       r.weight = c.weight;
@@ -99,7 +104,11 @@ void run(const ExportArgs& a) {
   io::writeDiscreteLocations(a.out, a.format, locs);
   std::cout << "export: " << locs.size() << " locations (" << where
             << ") at t = " << io::formatDouble(a.time_s) << " written to " << a.out << " ("
-            << a.format << ")\n";
+            << a.format << ")";
+  if (no_answer > 0)
+    std::cout << "; " << no_answer
+              << " outside the model's bounds have no components (no information there)";
+  std::cout << "\n";
 }
 
 }  // namespace

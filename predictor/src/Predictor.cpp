@@ -1,5 +1,6 @@
 #include "lhmp/predictor/Predictor.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <sstream>
@@ -275,8 +276,9 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
           const double lambda = std::exp(-options_.beta * dtheta * dtheta);
           const double heading = blendHeading(d.v.heading_rad, s.heading, lambda);
           double speed = s.speed;
+          // A normal speed component can draw a negative speed; a speed is never below 0.
           if (options_.speed_blending && std::isfinite(d.v.speed_mps))
-            speed = lambda * d.v.speed_mps + (1.0 - lambda) * s.speed;
+            speed = std::max(0.0, lambda * d.v.speed_mps + (1.0 - lambda) * s.speed);
           const double nx = s.x + speed * std::cos(heading) * dt;
           const double ny = s.y + speed * std::sin(heading) * dt;
           if (!blocked(s, nx, ny)) {

@@ -131,12 +131,16 @@ TEST(Export, GridAndLocationsOfADiscreteMapReadBackAsMaps) {
           " --format lhmp-discrete --time 1351076400 --out " + (d / "at.txt").string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("(the locations of " + cliff + ")"));
-  // Both files score the same test data with no sample missing inside the CLiFF-map's support.
+  // Locations outside the model's bounds [-60, 80] x [-40, 20] get no components.
+  EXPECT_THAT(r.output, HasSubstr("outside the model's bounds have no components"));
+  // 1 m inside those bounds, every answering CLiFF location is inside them too, so both files
+  // find the same samples.
   const std::string data = " --data " + kSrc + "/data/atc/atc-1024-20_test.csv.gz";
-  r = run("eval-nll --map " + (d / "at.txt").string() + data + " --json " +
+  const std::string inside = " --bounds -59 79 -39 19";
+  r = run("eval-nll --map " + (d / "at.txt").string() + data + inside + " --json " +
           (d / "at.json").string());
   ASSERT_EQ(r.status, 0) << r.output;
-  r = run("eval-nll --map " + cliff + data + " --json " + (d / "cliff.json").string());
+  r = run("eval-nll --map " + cliff + data + inside + " --json " + (d / "cliff.json").string());
   ASSERT_EQ(r.status, 0) << r.output;
   const auto at = readJson(d / "at.json"), cl = readJson(d / "cliff.json");
   EXPECT_EQ(at["n"], cl["n"]);

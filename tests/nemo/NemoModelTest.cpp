@@ -122,8 +122,17 @@ TEST(NemoMapBackend, QueryDecodesTheHeadAndAgreesWithBatchAndLikelihood) {
   std::vector<Velocity> vel;
   for (std::size_t i = 0; i < pts.size(); ++i) vel.push_back({0.3 + 0.001 * i, 0.002 * i});
   const auto ll = map.logLikelihoodBatch(pts, vel);
+  int inside = 0, outside = 0;
   for (std::size_t i = 0; i < pts.size(); i += 37) {
     const auto q = map.query(pts[i].x_m, pts[i].y_m, pts[i].t_s);
+    if (!map.inBounds(pts[i].x_m, pts[i].y_m)) {  // no information outside the bounds
+      ++outside;
+      EXPECT_FALSE(q);
+      EXPECT_FALSE(batch[i]);
+      EXPECT_DOUBLE_EQ(ll[i], -DensityFloors::kMaxNll);
+      continue;
+    }
+    ++inside;
     ASSERT_TRUE(q && batch[i]);
     EXPECT_TRUE(q->isApprox(*batch[i], 1e-6)) << i;
     EXPECT_EQ(q->size(), 3u);
@@ -132,6 +141,8 @@ TEST(NemoMapBackend, QueryDecodesTheHeadAndAgreesWithBatchAndLikelihood) {
     EXPECT_NEAR(*l, q->logPdfFloored(vel[i].speed_mps, vel[i].heading_rad), 1e-12);
     EXPECT_NEAR(ll[i], *l, 1e-5) << i;
   }
+  EXPECT_GT(inside, 0);
+  EXPECT_GT(outside, 0);
 }
 
 TEST(NemoMapBackend, ConcurrentConstQueriesAgree) {

@@ -14,6 +14,7 @@
 #include "lhmp/mod/DiscreteMap.hpp"
 #include "lhmp/nemo/NemoMap.hpp"
 #include "lhmp/nemo/Network.hpp"
+#include "lhmp/predictor/Predictor.hpp"
 #include "lhmp/stef/StefMap.hpp"
 
 namespace lhmp {
@@ -73,23 +74,81 @@ TEST(BadNumbers, MapWithNoLocationsAnswersNothingAndScoresTheCap) {
   }
 }
 
-TEST(BadNumbers, NemoFarOutsideTheBoundsAndTheTrainingTimesStaysFinite) {
+TEST(BadNumbers, NemoAnswersInsideItsBoundsAtAnyTimeAndNotOutside) {
   nemo::NemoModel model;
   const nemo::Network<float> net(model.network);
   model.params.resize(net.numParams());
   std::mt19937_64 rng(5);
   net.initialise(model.params.data(), rng);
   const nemo::NemoMap map(model, 1);
-  for (double x : {-1e4, 0.0, 1e4})
-    for (double t : {-1e9, 0.0, 1351065600.0, 1e12}) {
-      const auto m = map.query(x, -x, t);
-      ASSERT_TRUE(m);
+  const auto& nz = model.normalization;
+  for (double t : {-1e9, 0.0, 1351065600.0, 1e12}) {
+    // Inside and on the edges: finite mixtures at any time (time of day wraps).
+    for (const auto& [x, y] : std::vector<std::pair<double, double>>{
+             {0.5 * (nz.x_min + nz.x_max), 0.5 * (nz.y_min + nz.y_max)},
+             {nz.x_min, nz.y_min},
+             {nz.x_max, nz.y_max}}) {
+      const auto m = map.query(x, y, t);
+      ASSERT_TRUE(m) << x << ", " << y << ", " << t;
       for (const auto& c : m->components()) {
         EXPECT_TRUE(c.mean.allFinite());
         EXPECT_TRUE(c.covariance.allFinite());
       }
-      expectFiniteOrNoAnswer(map, x, -x, t);
+      expectFiniteOrNoAnswer(map, x, y, t);
     }
+    // Outside (1 cm or 10 km): no information, never a made-up or non-finite answer. The grid's
+    // linear extrapolation grew without limit there (a rollout once reached 1e23 m and NaN).
+    for (const auto& [x, y] : std::vector<std::pair<double, double>>{
+             {nz.x_max + 0.01, 0.0}, {0.0, nz.y_min - 0.01}, {-1e4, 1e4}, {1e23, 2e23}}) {
+      EXPECT_FALSE(map.query(x, y, t)) << x << ", " << y;
+      EXPECT_FALSE(map.logLikelihood(x, y, t, Velocity{1.0, 0.0}));
+      EXPECT_FALSE(map.sample(x, y, t, rng));
+    }
+  }
+  // Batches keep their order with points inside and outside mixed; outside scores the floor.
+  const std::vector<QueryPoint> pts = {{0, 0, 0}, {1e4, 0, 0}, {1, 1, 0}, {0, -1e4, 0}};
+  const auto batch = map.queryBatch(pts);
+  ASSERT_EQ(batch.size(), 4u);
+  EXPECT_TRUE(batch[0] && batch[2]);
+  EXPECT_FALSE(batch[1] || batch[3]);
+  EXPECT_TRUE(batch[2]->isApprox(*map.query(1, 1, 0), 1e-5));  // float32 network: batch vs single
+  const auto ll = map.logLikelihoodBatch(pts, std::vector<Velocity>(4, Velocity{1.0, 0.5}));
+  EXPECT_DOUBLE_EQ(ll[1], -DensityFloors::kMaxNll);
+  EXPECT_NEAR(ll[2], *map.logLikelihood(1, 1, 0, Velocity{1.0, 0.5}), 1e-5);
+}
+
+TEST(BadNumbers, SpeedBlendingRolloutsLeavingNemoBoundsStayFinite) {
+  // Regression: with speed blending, rollouts that left the bounds sampled the extrapolated grid's
+  // ever larger speeds, flew off to 1e23 m and the network returned NaN ("Mixture: needs at least
+  // one component"). Now they continue at constant velocity (or stop) outside the bounds.
+  nemo::NemoModel model;
+  const nemo::Network<float> net(model.network);
+  model.params.resize(net.numParams());
+  std::mt19937_64 init(11);
+  net.initialise(model.params.data(), init);
+  const auto map = std::make_shared<nemo::NemoMap>(model, 1);
+  const auto& nz = model.normalization;
+  for (const auto noinfo :
+       {predictor::NoInformation::kConstantVelocity, predictor::NoInformation::kStop}) {
+    predictor::PredictorOptions o;
+    o.speed_blending = true;
+    o.horizon_s = 300.0;
+    o.num_rollouts = 8;
+    o.no_information = noinfo;
+    const predictor::MoDPredictor pred(map, o);
+    predictor::StartState st;
+    st.x_m = nz.x_max - 1.0;
+    st.y_m = 0.5 * (nz.y_min + nz.y_max);
+    st.speed_mps = 1.5;
+    st.heading_rad = 0.0;  // towards the +x edge
+    Rng rng(3);
+    const auto p = pred.predict(st, rng);
+    for (const auto& r : p.rollouts)
+      for (const auto& q : r.points) {
+        ASSERT_TRUE(std::isfinite(q.x_m) && std::isfinite(q.y_m));
+        ASSERT_LT(std::abs(q.x_m), 1e4);
+      }
+  }
 }
 
 TEST(BadNumbers, HeadingOfExactlyTwoPiIsReadAsZero) {

@@ -93,7 +93,9 @@ TEST(ConcurrencyStress, ConcurrentQueriesPredictionAndPlanningAgreeWithSerialAns
     for (int round = 0; round < 3; ++round) {
       const auto b = maps[3]->queryBatch(batches[0]);
       for (std::size_t i = 0; i < b.size(); ++i)
-        if (!b[i] || !b[i]->isApprox(*ref_batch[i], 0.0)) ++mismatches;
+        if (b[i].has_value() != ref_batch[i].has_value() ||
+            (b[i] && !b[i]->isApprox(*ref_batch[i], 0.0)))
+          ++mismatches;
     }
   });
   // Prediction with every backend, reproducible per seed even while the others run.

@@ -24,7 +24,12 @@ NemoMap::NemoMap(NemoModel model, int threads)
       params_(model_.params.begin(), model_.params.end()),
       threads_(threads) {}
 
-Mixture NemoMap::decode(const float* out) const {
+bool NemoMap::inBounds(double x_m, double y_m) const {
+  const Normalization& nz = model_.normalization;
+  return x_m >= nz.x_min && x_m <= nz.x_max && y_m >= nz.y_min && y_m <= nz.y_max;
+}
+
+std::optional<Mixture> NemoMap::decode(const float* out) const {
   const int J = model_.network.components;
   ComponentParams c[kMaxComponents];
   decodeComponents(out, J, c);
@@ -32,7 +37,10 @@ Mixture NemoMap::decode(const float* out) const {
   comps.reserve(J);
   for (int j = 0; j < J; ++j) {
     // A weight that underflows to 0 adds nothing to the density; Mixture needs positive weights.
-    if (!(c[j].weight > 0.0)) continue;
+    if (!(c[j].weight > 0.0) || !std::isfinite(c[j].weight)) continue;
+    if (!std::isfinite(c[j].mu_rho) || !std::isfinite(c[j].mu_theta) ||
+        !std::isfinite(c[j].var_rho) || !std::isfinite(c[j].var_theta) || !std::isfinite(c[j].r))
+      continue;
     MixtureComponent m;
     m.weight = c[j].weight;
     m.mean = Eigen::Vector2d(c[j].mu_rho, c[j].mu_theta);
@@ -40,6 +48,7 @@ Mixture NemoMap::decode(const float* out) const {
     m.covariance << c[j].var_rho, cov, cov, c[j].var_theta;
     comps.push_back(m);
   }
+  if (comps.empty()) return std::nullopt;
   return Mixture(std::move(comps));
 }
 
@@ -105,6 +114,7 @@ std::vector<float> NemoMap::headOutputs(const std::vector<QueryPoint>& points) c
 }
 
 std::optional<Mixture> NemoMap::doQuery(double x_m, double y_m, double t_s) const {
+  if (!inBounds(x_m, y_m)) return std::nullopt;
   thread_local Network<float>::Workspace ws;
   const Normalization& nz = model_.normalization;
   const float xh = static_cast<float>(nz.xHat(x_m)), yh = static_cast<float>(nz.yHat(y_m));
@@ -123,8 +133,18 @@ std::vector<std::optional<Mixture>> NemoMap::doQueryBatch(
     const std::vector<QueryPoint>& points) const {
   const int D = net_.outputDim();
   std::vector<std::optional<Mixture>> out(points.size());
-  forEachSubBatch(points, [&](const std::size_t* idx, int m, const float* o) {
-    for (int i = 0; i < m; ++i) out[idx[i]] = decode(o + i * D);
+  // Only the points inside the bounds go through the network.
+  std::vector<QueryPoint> inside;
+  std::vector<std::size_t> where;
+  inside.reserve(points.size());
+  where.reserve(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (inBounds(points[i].x_m, points[i].y_m)) {
+      inside.push_back(points[i]);
+      where.push_back(i);
+    }
+  forEachSubBatch(inside, [&](const std::size_t* idx, int m, const float* o) {
+    for (int i = 0; i < m; ++i) out[where[idx[i]]] = decode(o + i * D);
   });
   return out;
 }
@@ -141,11 +161,20 @@ std::vector<double> NemoMap::logLikelihoodBatch(const std::vector<QueryPoint>& p
     if (!std::isfinite(v.speed_mps) || !std::isfinite(v.heading_rad))
       throw InvalidArgument("NemoMap::logLikelihoodBatch: velocities must be finite");
   const int D = net_.outputDim();
-  std::vector<double> out(points.size());
-  forEachSubBatch(points, [&](const std::size_t* idx, int m, const float* o) {
+  std::vector<double> out(points.size(), -DensityFloors::kMaxNll);
+  std::vector<QueryPoint> inside;
+  std::vector<std::size_t> where;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (inBounds(points[i].x_m, points[i].y_m)) {
+      inside.push_back(points[i]);
+      where.push_back(i);
+    }
+  forEachSubBatch(inside, [&](const std::size_t* idx, int m, const float* o) {
     for (int i = 0; i < m; ++i) {
-      const Velocity& v = velocities[idx[i]];
-      out[idx[i]] = decode(o + i * D).logPdfFloored(v.speed_mps, v.heading_rad);
+      const std::size_t k = where[idx[i]];
+      const Velocity& v = velocities[k];
+      const auto mix = decode(o + i * D);
+      if (mix) out[k] = mix->logPdfFloored(v.speed_mps, v.heading_rad);
     }
   });
   return out;

@@ -1,7 +1,9 @@
 #pragma once
-// A trained NeMo model as a map of dynamics (DESIGN §4): answers every (x, y, t) with a J-component
-// semi-wrapped mixture; it never reports "no information" (points outside the bounds extrapolate).
-// Const methods are thread-safe.
+// A trained NeMo model as a map of dynamics (DESIGN §4): answers every (x, y, t) inside its
+// normalisation bounds (edges included) with a J-component semi-wrapped mixture, and reports "no
+// information" (std::nullopt) outside them. (The reference code extrapolates the feature grid
+// linearly outside the bounds; far outside, that grows without limit: a rollout sampling speeds
+// there flew off to 1e23 m and the network returned NaN.) Const methods are thread-safe.
 
 #include <functional>
 #include <memory>
@@ -27,13 +29,18 @@ class NemoMap : public MapOfDynamics {
   /// time branch. Used by the batch query and by logLikelihoodBatch().
   std::vector<float> headOutputs(const std::vector<QueryPoint>& points) const;
 
-  /// log max(p(v_i | points[i]), 1e−12) for every point, as logLikelihood() but batched. Throws
-  /// InvalidArgument if the sizes differ or a value is not finite.
+  /// log max(p(v_i | points[i]), 1e−12) for every point, as logLikelihood() but batched; points
+  /// outside the bounds get log 1e−12 (the "not found" score). Throws InvalidArgument if the sizes
+  /// differ or a value is not finite.
   std::vector<double> logLikelihoodBatch(const std::vector<QueryPoint>& points,
                                          const std::vector<Velocity>& velocities) const;
 
-  /// The mixture encoded by one head output (6J values).
-  Mixture decode(const float* out) const;
+  /// True if (x, y) lies inside the normalisation bounds (edges included): where the map answers.
+  bool inBounds(double x_m, double y_m) const;
+
+  /// The mixture encoded by one head output (6J values); std::nullopt if no component has a
+  /// positive finite weight (non-finite outputs).
+  std::optional<Mixture> decode(const float* out) const;
 
  private:
   std::optional<Mixture> doQuery(double x_m, double y_m, double t_s) const override;
