@@ -73,17 +73,10 @@ def load(path, metric):
     return out
 
 
-def main():
-    args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    metric = "fde" if "--metric" in sys.argv and sys.argv[sys.argv.index("--metric") + 1] == "fde" else "ade"
-    args = [a for a in args if a not in ("ade", "fde")]
-    if len(args) != 2:
-        sys.exit(__doc__)
-    a, b = load(args[0], metric), load(args[1], metric)
-    horizons = sorted({h for _, h in a}, key=float)
-    print(f"| horizon [s] | n | mean {metric.upper()} A − B [m] | 95 % CI | p (A < B, one-sided) |")
-    print("|---|---|---|---|---|")
-    for h in horizons:
+def compare(a, b):
+    """Per horizon over the keys both dicts hold: {horizon: (n, mean A − B, CI low, CI high, p)}."""
+    res = {}
+    for h in sorted({h for _, h in a}, key=float):
         keys = [k for k in a if k[1] == h and k in b]
         d = [a[k] - b[k] for k in keys]
         n = len(d)
@@ -94,7 +87,21 @@ def main():
         se = sd / math.sqrt(n)
         tc = t_crit(n - 1)
         p = t_cdf(mean / se, n - 1) if se > 0 else (0.0 if mean < 0 else 1.0)
-        print(f"| {float(h):g} | {n} | {mean:+.3f} | [{mean - tc * se:+.3f}, {mean + tc * se:+.3f}] | {p:.3g} |")
+        res[h] = (n, mean, mean - tc * se, mean + tc * se, p)
+    return res
+
+
+def main():
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    metric = "fde" if "--metric" in sys.argv and sys.argv[sys.argv.index("--metric") + 1] == "fde" else "ade"
+    args = [a for a in args if a not in ("ade", "fde")]
+    if len(args) != 2:
+        sys.exit(__doc__)
+    res = compare(load(args[0], metric), load(args[1], metric))
+    print(f"| horizon [s] | n | mean {metric.upper()} A − B [m] | 95 % CI | p (A < B, one-sided) |")
+    print("|---|---|---|---|---|")
+    for h, (n, mean, lo, hi, p) in res.items():
+        print(f"| {float(h):g} | {n} | {mean:+.3f} | [{lo:+.3f}, {hi:+.3f}] | {p:.3g} |")
 
 
 if __name__ == "__main__":

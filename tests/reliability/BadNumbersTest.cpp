@@ -74,13 +74,20 @@ TEST(BadNumbers, MapWithNoLocationsAnswersNothingAndScoresTheCap) {
   }
 }
 
-TEST(BadNumbers, NemoAnswersInsideItsBoundsAtAnyTimeAndNotOutside) {
+// The default (published) architecture with randomly initialised parameters.
+nemo::NemoModel randomNemoModel(std::uint64_t seed) {
   nemo::NemoModel model;
   const nemo::Network<float> net(model.network);
   model.params.resize(net.numParams());
-  std::mt19937_64 rng(5);
+  std::mt19937_64 rng(seed);
   net.initialise(model.params.data(), rng);
+  return model;
+}
+
+TEST(BadNumbers, NemoAnswersInsideItsBoundsAtAnyTimeAndNotOutside) {
+  const nemo::NemoModel model = randomNemoModel(5);
   const nemo::NemoMap map(model, 1);
+  std::mt19937_64 rng(5);
   const auto& nz = model.normalization;
   for (double t : {-1e9, 0.0, 1351065600.0, 1e12}) {
     // Inside and on the edges: finite mixtures at any time (time of day wraps).
@@ -121,11 +128,7 @@ TEST(BadNumbers, SpeedBlendingRolloutsLeavingNemoBoundsStayFinite) {
   // Regression: with speed blending, rollouts that left the bounds sampled the extrapolated grid's
   // ever larger speeds, flew off to 1e23 m and the network returned NaN ("Mixture: needs at least
   // one component"). Now they continue at constant velocity (or stop) outside the bounds.
-  nemo::NemoModel model;
-  const nemo::Network<float> net(model.network);
-  model.params.resize(net.numParams());
-  std::mt19937_64 init(11);
-  net.initialise(model.params.data(), init);
+  const nemo::NemoModel model = randomNemoModel(11);
   const auto map = std::make_shared<nemo::NemoMap>(model, 1);
   const auto& nz = model.normalization;
   for (const auto noinfo :
