@@ -114,7 +114,7 @@ def steps():
 
 # --- header -----------------------------------------------------------------------------------
 commit = git("rev-parse", "--short", "HEAD") or "unknown"
-dirty = " (with uncommitted changes)" if git("status", "--porcelain", "--untracked-files=no") else ""
+dirty = " (with uncommitted changes)" if git("status", "--porcelain", "--untracked-files=no", "--", ".", ":!docs") else ""
 st = steps()
 run_commit = next((v for n, v in st if n == "commit"), None)
 st = [(n, v) for n, v in st if n != "commit"]
