@@ -79,3 +79,10 @@ lhmp_add_test(test_concurrency SOURCES reliability/ConcurrencyStressTest.cpp
   LIBS lhmp::io lhmp::nemo lhmp::stef lhmp::predictor lhmp::planner lhmp::occupancy)
 lhmp_add_test(test_bad_numbers SOURCES reliability/BadNumbersTest.cpp
   LIBS lhmp::io lhmp::eval lhmp::cliff lhmp::stef lhmp::nemo lhmp::predictor)
+
+# The reproduction report generator on a synthetic output folder (issue #7).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME reproduce_report
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/report_test.sh ${PROJECT_SOURCE_DIR})
+endif()
