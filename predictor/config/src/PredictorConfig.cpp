@@ -33,6 +33,20 @@ void read(const YAML::Node& section, const std::string& name, const std::string&
   }
 }
 
+// An enum-valued key: read as text, parsed by `parse` (which throws InvalidArgument naming the
+// value and the choices); the error gains the file, line and key.
+template <class E, class Parse>
+void readChoice(const YAML::Node& section, const std::string& name, const std::string& path,
+                const std::string& source, E& out, Parse parse) {
+  std::string text = toString(out);
+  read(section, name, path, source, text);
+  try {
+    out = parse(text);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(at(source, section[name]) + path + "." + e.what());
+  }
+}
+
 void checkKeys(const YAML::Node& section, const std::string& path, const std::string& source,
                const std::set<std::string>& known) {
   if (!section.IsMap()) throw ParseError(at(source, section) + "'" + path + "' must be a mapping");
@@ -85,20 +99,8 @@ PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string
     read(p, "search_radius_m", "predictor", source, o.search_radius_m);
     read(p, "sqrt_radius", "predictor", source, o.sqrt_radius);
     read(p, "max_occupancy_redraws", "predictor", source, o.max_occupancy_redraws);
-    std::string s = toString(o.no_information);
-    read(p, "no_information", "predictor", source, s);
-    try {
-      o.no_information = parseNoInformation(s);
-    } catch (const InvalidArgument& e) {
-      throw InvalidArgument(at(source, p["no_information"]) + "predictor." + e.what());
-    }
-    s = toString(o.location_choice);
-    read(p, "location_choice", "predictor", source, s);
-    try {
-      o.location_choice = parseLocationChoice(s);
-    } catch (const InvalidArgument& e) {
-      throw InvalidArgument(at(source, p["location_choice"]) + "predictor." + e.what());
-    }
+    readChoice(p, "no_information", "predictor", source, o.no_information, parseNoInformation);
+    readChoice(p, "location_choice", "predictor", source, o.location_choice, parseLocationChoice);
   }
   if (const auto e = root["evaluation"]) {
     checkKeys(e, "evaluation", source,
@@ -110,13 +112,8 @@ PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string
     read(e, "horizon_tolerance_s", "evaluation", source, o.horizon_tolerance_s);
     read(e, "idle_window_points", "evaluation", source, o.idle_window_points);
     read(e, "idle_min_distance_m", "evaluation", source, o.idle_min_distance_m);
-    std::string s = toString(o.stopped_rollouts);
-    read(e, "stopped_rollouts", "evaluation", source, s);
-    try {
-      o.stopped_rollouts = parseStoppedRollouts(s);
-    } catch (const InvalidArgument& ex) {
-      throw InvalidArgument(at(source, e["stopped_rollouts"]) + "evaluation." + ex.what());
-    }
+    readChoice(e, "stopped_rollouts", "evaluation", source, o.stopped_rollouts,
+               parseStoppedRollouts);
   }
   try {
     cfg.validate();
