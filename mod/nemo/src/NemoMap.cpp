@@ -104,6 +104,32 @@ void NemoMap::forEachSubBatch(
   });
 }
 
+void NemoMap::forEachInBounds(
+    const std::vector<QueryPoint>& points,
+    const std::function<void(std::size_t index, const float* out)>& fn) const {
+  const int D = net_.outputDim();
+  std::size_t n_in = 0;
+  for (const auto& q : points) n_in += inBounds(q.x_m, q.y_m) ? 1 : 0;
+  if (n_in == points.size()) {  // the usual case: no copy
+    forEachSubBatch(points, [&](const std::size_t* idx, int m, const float* o) {
+      for (int i = 0; i < m; ++i) fn(idx[i], o + i * D);
+    });
+    return;
+  }
+  std::vector<QueryPoint> inside;
+  std::vector<std::size_t> where;
+  inside.reserve(n_in);
+  where.reserve(n_in);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (inBounds(points[i].x_m, points[i].y_m)) {
+      inside.push_back(points[i]);
+      where.push_back(i);
+    }
+  forEachSubBatch(inside, [&](const std::size_t* idx, int m, const float* o) {
+    for (int i = 0; i < m; ++i) fn(where[idx[i]], o + i * D);
+  });
+}
+
 std::vector<float> NemoMap::headOutputs(const std::vector<QueryPoint>& points) const {
   const int D = net_.outputDim();
   std::vector<float> out(points.size() * D);
@@ -131,21 +157,8 @@ std::optional<Mixture> NemoMap::doQuery(double x_m, double y_m, double t_s) cons
 
 std::vector<std::optional<Mixture>> NemoMap::doQueryBatch(
     const std::vector<QueryPoint>& points) const {
-  const int D = net_.outputDim();
   std::vector<std::optional<Mixture>> out(points.size());
-  // Only the points inside the bounds go through the network.
-  std::vector<QueryPoint> inside;
-  std::vector<std::size_t> where;
-  inside.reserve(points.size());
-  where.reserve(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i)
-    if (inBounds(points[i].x_m, points[i].y_m)) {
-      inside.push_back(points[i]);
-      where.push_back(i);
-    }
-  forEachSubBatch(inside, [&](const std::size_t* idx, int m, const float* o) {
-    for (int i = 0; i < m; ++i) out[where[idx[i]]] = decode(o + i * D);
-  });
+  forEachInBounds(points, [&](std::size_t k, const float* o) { out[k] = decode(o); });
   return out;
 }
 
@@ -160,22 +173,10 @@ std::vector<double> NemoMap::logLikelihoodBatch(const std::vector<QueryPoint>& p
   for (const auto& v : velocities)
     if (!std::isfinite(v.speed_mps) || !std::isfinite(v.heading_rad))
       throw InvalidArgument("NemoMap::logLikelihoodBatch: velocities must be finite");
-  const int D = net_.outputDim();
   std::vector<double> out(points.size(), -DensityFloors::kMaxNll);
-  std::vector<QueryPoint> inside;
-  std::vector<std::size_t> where;
-  for (std::size_t i = 0; i < points.size(); ++i)
-    if (inBounds(points[i].x_m, points[i].y_m)) {
-      inside.push_back(points[i]);
-      where.push_back(i);
-    }
-  forEachSubBatch(inside, [&](const std::size_t* idx, int m, const float* o) {
-    for (int i = 0; i < m; ++i) {
-      const std::size_t k = where[idx[i]];
-      const Velocity& v = velocities[k];
-      const auto mix = decode(o + i * D);
-      if (mix) out[k] = mix->logPdfFloored(v.speed_mps, v.heading_rad);
-    }
+  forEachInBounds(points, [&](std::size_t k, const float* o) {
+    const auto mix = decode(o);
+    if (mix) out[k] = mix->logPdfFloored(velocities[k].speed_mps, velocities[k].heading_rad);
   });
   return out;
 }

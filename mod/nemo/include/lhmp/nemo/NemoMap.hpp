@@ -49,6 +49,10 @@ class NemoMap : public MapOfDynamics {
   void forEachSubBatch(
       const std::vector<QueryPoint>& points,
       const std::function<void(const std::size_t* idx, int m, const float* out)>& fn) const;
+  // forEachSubBatch over the points inside the bounds only; fn gets each one's index in `points`
+  // and its head output. Points outside are skipped (no information there).
+  void forEachInBounds(const std::vector<QueryPoint>& points,
+                       const std::function<void(std::size_t index, const float* out)>& fn) const;
   std::vector<std::optional<Mixture>> doQueryBatch(
       const std::vector<QueryPoint>& points) const override;
 
