@@ -47,9 +47,12 @@ TEST(BadNumbers, ZeroVarianceCellGivesNoComponentOrAValidOne) {
   // non-positive-definite component; dropping the location is the documented answer.
   const auto locs = cliff::buildCliffMap(samplesAtOnePoint(50, true), {}, 1);
   const DiscreteMap map(locs);
-  for (std::size_t i = 0; i < locs.size(); ++i)
-    if (map.mixtureAt(i))
-      for (const auto& c : map.mixtureAt(i)->components()) EXPECT_TRUE(c.covariance.allFinite());
+  for (std::size_t i = 0; i < locs.size(); ++i) {
+    if (!map.mixtureAt(i)) continue;
+    for (const auto& c : map.mixtureAt(i)->components()) {
+      EXPECT_TRUE(c.covariance.allFinite());
+    }
+  }
   expectFiniteOrNoAnswer(map, 3.0, 4.0, 0.0);
 }
 
