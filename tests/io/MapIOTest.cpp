@@ -200,6 +200,139 @@ TEST(Manifest, ErrorsNameKeyValueAndRule) {
   fs::remove_all(dir);
 }
 
+TEST(FormatDetection, ContentBeatsAMisleadingExtension) {
+  const auto dir = tmpDir();
+  const auto locs = readCliffMatlabCsv(data("cliff_matlab_small.csv"));
+  struct Case {
+    std::string format, file;
+  };
+  for (const Case& c : {Case{"lhmp-discrete", "ours.yaml"}, Case{"lhmp-discrete", "ours.csv"},
+                        Case{"lhmp-discrete", "ours.xml"}, Case{"cliff-python-csv", "py.xml"},
+                        Case{"cliff-python-csv", "py.yaml"}, Case{"cliff-python-csv", "py"},
+                        Case{"cliff-matlab-csv", "matlab.lhmp"}, Case{"cliff-xml", "x.csv"},
+                        Case{"cliff-xml", "x.yml"}}) {
+    SCOPED_TRACE(c.file);
+    const auto path = (dir / c.file).string();
+    writeDiscreteLocations(path, c.format, locs);
+    EXPECT_EQ(detectMapFormat(path), c.format);
+    const auto map = std::dynamic_pointer_cast<const DiscreteMap>(loadMap(path));
+    ASSERT_TRUE(map);
+    EXPECT_EQ(map->locations().size(), locs.size());
+  }
+  fs::remove_all(dir);
+}
+
+TEST(FormatDetection, WrittenManifestsCarryTheirMagicAndReadBackUnderAnyName) {
+  const auto dir = tmpDir();
+  fs::copy_file(data("cliff_python_small.csv"), dir / "a.csv");
+  Manifest m;
+  m.time_base = TimeBase::kAbsolute;
+  m.maps = {{0, 10, "a.csv", ""}};
+  for (const char* name : {"seq.lhmp", "seq.csv", "seq.xml", "seq.map", "seq"}) {
+    SCOPED_TRACE(name);
+    const auto path = (dir / name).string();
+    writeManifest(path, m);
+    EXPECT_EQ(readWholeFile(path).rfind("lhmp: manifest 1\n", 0), 0u) << readWholeFile(path);
+    EXPECT_EQ(detectMapFormat(path), "manifest");
+    const auto seq = std::dynamic_pointer_cast<const MapSequence>(loadMap(path));
+    ASSERT_TRUE(seq);
+    EXPECT_EQ(seq->entries().size(), 1u);
+  }
+  // The writer names the maps relative to the manifest's folder and the reader resolves them
+  // there, also when the manifest itself is given by a relative path.
+  EXPECT_THAT(readWholeFile((dir / "seq.lhmp").string()), HasSubstr("file: a.csv"));
+  const fs::path elsewhere = fs::current_path();
+  fs::current_path(dir.parent_path());
+  EXPECT_NO_THROW(loadMap((dir.filename() / "seq.lhmp").string()));
+  fs::current_path(elsewhere);
+  fs::remove_all(dir);
+}
+
+TEST(FormatDetection, HandWrittenManifestsWithoutTheMagicStillRead) {
+  const auto dir = tmpDir();
+  fs::copy_file(data("cliff_python_small.csv"), dir / "a.csv");
+  const std::string maps = "maps:\n  - {start: 9, end: 10, file: a.csv}\n";
+  for (const std::string& text :
+       {"type: sequence\n" + maps,
+        "# hourly maps\n\ntime_base: hour_of_day\ntype: sequence\n" + maps,
+        "type: 'sequence'   # quoted\n" + maps, "\xEF\xBB\xBFtype: \"sequence\"\r\n" + maps}) {
+    SCOPED_TRACE(text);
+    { std::ofstream(dir / "hand.txt") << text; }
+    EXPECT_EQ(detectMapFormat((dir / "hand.txt").string()), "manifest");
+    EXPECT_NO_THROW(loadMap((dir / "hand.txt").string()));
+  }
+  // The shipped hand-written manifest (no magic) is still known as one.
+  EXPECT_EQ(detectMapFormat(std::string(LHMP_SOURCE_DIR) +
+                            "/configs/atc/authors_online_cliff_hourly.yaml"),
+            "manifest");
+  fs::remove_all(dir);
+}
+
+TEST(FormatDetection, TheExtensionDecidesOnlyForUnrecognisedContent) {
+  const auto dir = tmpDir();
+  auto err = [&](const std::string& name, const std::string& text) -> std::string {
+    { std::ofstream(dir / name) << text; }
+    try {
+      loadMap((dir / name).string());
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  // A header line is not the published layout; .csv and 10 fields pick the Python reader, whose
+  // message names the line and field.
+  { std::ofstream(dir / "h.csv") << "x,y,r,t,a,b,c,d,w,n\n1,2,3,4,5,6,7,8,9,10\n"; }
+  EXPECT_EQ(detectMapFormat((dir / "h.csv").string()), "cliff-python-csv");
+  EXPECT_THAT(err("h.csv", "x,y,r,t,a,b,c,d,w,n\n"), HasSubstr("h.csv:1: field 1 (x): 'x'"));
+  // A broken manifest named .yaml still gets the manifest reader's message.
+  EXPECT_THAT(err("m.yaml", "type: sequense\nmaps: []\n"), HasSubstr("must be 'sequence'"));
+  EXPECT_THAT(err("m.yml", "colour: red\n"), HasSubstr("unknown key 'colour'"));
+  // Unrecognised content without a known extension: refused with the known formats.
+  EXPECT_THAT(err("notes.txt", "hello\n"), HasSubstr("notes.txt: cannot tell the map format"));
+  EXPECT_THAT(err("notes.txt", "1,2,3\n"), HasSubstr("cannot tell the map format"));
+  // 10 numbers with a non-number among them is not the published layout either.
+  EXPECT_THAT(err("n.dat", "1,2,3,4,5,6,7,8,9,x\n"), HasSubstr("cannot tell the map format"));
+  // An XML file without <map> is not a CLiFF-map (by content), but .xml still picks its reader.
+  EXPECT_THAT(err("other.dat", "<?xml version=\"1.0\"?>\n<maps/>\n"),
+              HasSubstr("cannot tell the map format"));
+  EXPECT_THAT(err("other.xml", "<?xml version=\"1.0\"?>\n<maps/>\n"), HasSubstr("no <map> root"));
+  EXPECT_THROW(detectMapFormat((dir / "missing").string()), IoError);
+  fs::remove_all(dir);
+}
+
+TEST(FormatDetection, ManifestMagicVersionAndNesting) {
+  const auto dir = tmpDir();
+  fs::copy_file(data("cliff_python_small.csv"), dir / "a.csv");
+  auto err = [&](const std::string& name, const std::string& text) -> std::string {
+    { std::ofstream(dir / name) << text; }
+    try {
+      loadMap((dir / name).string());
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  const std::string maps = "type: sequence\nmaps:\n  - {start: 9, end: 10, file: a.csv}\n";
+  EXPECT_EQ(err("v1.map", "lhmp: manifest 1\n" + maps), "no error");
+  EXPECT_THAT(err("v2.map", "lhmp: manifest 2\n" + maps),
+              HasSubstr("lhmp = 'manifest 2'; must be 'manifest 1' (this build reads manifest "
+                        "version 1"));
+  EXPECT_THAT(err("bad.yaml", "lhmp: banana\n" + maps), HasSubstr("lhmp = 'banana'"));
+  // A manifest listing a manifest is refused by content, whatever the listed file's name (here
+  // itself: no endless recursion).
+  EXPECT_THAT(
+      err("self.lhmp",
+          "lhmp: manifest 1\ntype: sequence\nmaps:\n  - {start: 0, end: 1, file: self.lhmp}\n"),
+      HasSubstr("manifests cannot nest"));
+  // ... while a map file named .yaml is not taken for a manifest.
+  fs::copy_file(data("cliff_python_small.csv"), dir / "map.yaml");
+  EXPECT_EQ(
+      err("ok.lhmp",
+          "lhmp: manifest 1\ntype: sequence\nmaps:\n  - {start: 0, end: 1, file: map.yaml}\n"),
+      "no error");
+  fs::remove_all(dir);
+}
+
 TEST(AtomicWrite, ReplacesTheFileAndLeavesNoTemporary) {
   const auto dir = tmpDir();
   const auto f = (dir / "out.txt").string();

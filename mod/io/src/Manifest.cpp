@@ -2,9 +2,13 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
+#include <string_view>
+#include <vector>
 
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/io/YamlUtil.hpp"
@@ -12,10 +16,80 @@
 
 namespace lhmp::io {
 
+namespace {
+
+// The lines of a file head, each without its "\r\n" or "\n"; a UTF-8 byte order mark is dropped.
+std::vector<std::string_view> headLines(std::string_view head) {
+  if (head.rfind("\xEF\xBB\xBF", 0) == 0) head.remove_prefix(3);
+  std::vector<std::string_view> lines;
+  while (!head.empty()) {
+    const std::size_t end = std::min(head.find('\n'), head.size());
+    std::string_view line = head.substr(0, end);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    lines.push_back(line);
+    head.remove_prefix(std::min(end + 1, head.size()));
+  }
+  return lines;
+}
+
+std::string_view trimmed(std::string_view s) {
+  const std::size_t b = s.find_first_not_of(" \t");
+  if (b == std::string_view::npos) return {};
+  const std::size_t e = s.find_last_not_of(" \t");
+  return s.substr(b, e - b + 1);
+}
+
+// "key: value  # comment" at the top level (column 0) -> value without quotes or comment; nullopt
+// if the line is not that key.
+std::optional<std::string_view> topLevelValue(std::string_view line, std::string_view key) {
+  if (line.rfind(key, 0) != 0 || line.size() <= key.size() || line[key.size()] != ':')
+    return std::nullopt;
+  std::string_view v = line.substr(key.size() + 1);
+  if (!v.empty() && v.front() != ' ' && v.front() != '\t') return std::nullopt;
+  v = trimmed(v);
+  if (!v.empty() && (v.front() == '"' || v.front() == '\'')) {
+    const std::size_t close = v.find(v.front(), 1);
+    if (close == std::string_view::npos) return std::nullopt;
+    return v.substr(1, close - 1);
+  }
+  if (const std::size_t hash = v.find(" #"); hash != std::string_view::npos)
+    v = trimmed(v.substr(0, hash));
+  return v;
+}
+
+}  // namespace
+
+bool hasManifestMagic(const std::string& head) {
+  for (const std::string_view line : headLines(head)) {
+    const std::string_view t = trimmed(line);
+    if (t.empty() || t.front() == '#' || t.front() == '%' || t == "---") continue;
+    const auto v = topLevelValue(line, kManifestMagicKey);
+    return v && v->rfind("manifest", 0) == 0;
+  }
+  return false;
+}
+
+bool looksLikeManifest(const std::string& head) {
+  if (head.find('\0') != std::string::npos) return false;  // binary, not YAML
+  for (const std::string_view line : headLines(head)) {
+    const auto v = topLevelValue(line, "type");
+    if (v && *v == "sequence") return true;
+  }
+  return false;
+}
 Manifest readManifest(const std::string& path) {
   const YAML::Node root = loadYamlFile(path);
   requireMap(root, path, "(top level)");
-  checkKeys(root, path, "", {"type", "time_base", "utc_offset_h", "maps"});
+  checkKeys(root, path, "", {kManifestMagicKey, "type", "time_base", "utc_offset_h", "maps"});
+  if (root[kManifestMagicKey]) {
+    const std::string magic = getScalar<std::string>(root, path, kManifestMagicKey, std::string());
+    if (magic != kManifestMagicValue)
+      throw ParseError(path + ": " + kManifestMagicKey + " = '" + magic + "'; must be '" +
+                       kManifestMagicValue + "'" +
+                       (magic.rfind("manifest", 0) == 0
+                            ? " (this build reads manifest version 1; written by a newer lhmp?)"
+                            : ""));
+  }
   Manifest m;
   const std::string type = getScalar<std::string>(root, path, "type", std::string());
   if (type != "sequence") throw ParseError(path + ": type = '" + type + "'; must be 'sequence'");
@@ -53,6 +127,7 @@ void writeManifest(const std::string& path, const Manifest& m) {
   YAML::Emitter out;
   out << YAML::BeginMap;
   out << YAML::Key << "type" << YAML::Value << "sequence";
+  out << YAML::Key << kManifestMagicKey << YAML::Value << kManifestMagicValue;
   out << YAML::Key << "time_base" << YAML::Value
       << (m.time_base == TimeBase::kHourOfDay ? "hour_of_day" : "absolute");
   out << YAML::Key << "utc_offset_h" << YAML::Value << m.utc_offset_h;
@@ -80,19 +155,22 @@ std::shared_ptr<const MapSequence> loadManifest(const std::string& path,
     std::filesystem::path file(e.file);
     if (file.is_relative()) file = dir / file;
     const std::string key = file.lexically_normal().string() + "|" + e.format;
-    if (e.format == "manifest" ||
-        (e.format.empty() && (file.extension() == ".yaml" || file.extension() == ".yml")))
-      throw ParseError(path + ": maps[" + std::to_string(i) + "].file = '" + e.file +
-                       "'; manifests cannot nest");
     auto it = cache.find(key);
     if (it == cache.end()) {
+      // The entry's format as loadMap would take it (by content, whatever the file's name), so a
+      // manifest listing a manifest (itself, say) is refused instead of recursing.
+      std::string format = e.format;
       std::shared_ptr<const MapOfDynamics> map;
       try {
-        map = loadMap(file.string(), e.format, options);
+        if (format.empty() || format == "auto") format = detectMapFormat(file.string());
+        if (format != "manifest") map = loadMap(file.string(), format, options);
       } catch (const Error& err) {
         throw ParseError(path + ": maps[" + std::to_string(i) + "] (" + e.file +
                          "): " + err.what());
       }
+      if (format == "manifest")
+        throw ParseError(path + ": maps[" + std::to_string(i) + "].file = '" + e.file +
+                         "'; manifests cannot nest");
       it = cache.emplace(key, map).first;
     }
     entries.push_back(SequenceEntry{e.start, e.end, it->second});

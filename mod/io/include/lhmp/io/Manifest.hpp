@@ -1,6 +1,7 @@
 #pragma once
 // YAML manifests: a time-indexed sequence of map files as one MoD (format in configs/README.md).
 //
+//   lhmp: manifest 1            # magic first key (format and version); writers emit it
 //   type: sequence
 //   time_base: hour_of_day      # or: absolute (seconds in the data's time base)
 //   utc_offset_h: 9             # hour_of_day only: local = UTC + offset (ATC: 9)
@@ -19,6 +20,18 @@
 namespace lhmp::io {
 
 struct ManifestEntry {
+/// The magic key and value writers put first (`lhmp: manifest 1`). Readers accept manifests
+/// without it (hand-written ones); with it, the version must be one this build reads.
+inline constexpr const char* kManifestMagicKey = "lhmp";
+inline constexpr const char* kManifestMagicValue = "manifest 1";
+
+/// True if the file's first bytes begin (after blank and `#` comment lines) with the magic key
+/// `lhmp: manifest ...` (any version, so a newer one is refused by the reader with a message).
+bool hasManifestMagic(const std::string& head);
+/// The content fallback for manifests without the magic: text whose top level has a line
+/// `type: sequence` (quoted or not, comment allowed).
+bool looksLikeManifest(const std::string& head);
+
   double start = 0.0;
   double end = 0.0;
   std::string file;    ///< as written in the manifest (relative to its folder, or absolute)

@@ -18,16 +18,26 @@ struct MapLoadOptions {
   double radius_m = 1.0;  ///< lookup radius of discrete maps (DESIGN §7)
 };
 
-/// A map file format: a name (the --map-format value), a sniffing test used when no format is
+/// A map file format: a name (the --map-format value), sniffing tests used when no format is
 /// given, and a loader.
+///
+/// Detection without --map-format runs in two passes (docs/formats.md): first every format's
+/// `detect` on the file's content (a magic first line or bytes; for the published formats their
+/// layout), then, only if none accepted the file, every `detect_fallback` (by the file name's
+/// extension). So a file reads back under any name, and the extension only decides for files whose
+/// content is not recognised (they then get that format's reader and its error message).
 struct MapFormat {
   std::string name;
   std::string description;
-  /// Given the path and the file's first bytes (up to 4 KiB), true if this format should read it.
+  /// Given the path and the file's first bytes (up to 4 KiB), true if the content is this format.
+  /// Must not look at the file name.
   std::function<bool(const std::string& path, const std::string& head)> detect;
   std::function<std::shared_ptr<const MapOfDynamics>(const std::string& path,
                                                      const MapLoadOptions& options)>
       load;
+  /// Last resort, asked only when no format's `detect` accepted the file (empty = none): usually
+  /// the extension, e.g. `.yaml` for a manifest.
+  std::function<bool(const std::string& path, const std::string& head)> detect_fallback;
 };
 
 /// Adds a format to the global registry. Throws InvalidArgument on a duplicate name. Thread-safe.
@@ -35,7 +45,12 @@ void registerMapFormat(MapFormat format);
 /// Names of the registered formats.
 std::vector<std::string> mapFormatNames();
 
-/// Loads a map. format "" (or "auto") sniffs the file; otherwise the named format is used.
+/// The format a file would be loaded as without --map-format: content first, then extension.
+/// Throws IoError if the file cannot be read, ParseError naming the file if no format matches.
+std::string detectMapFormat(const std::string& path);
+
+/// Loads a map. format "" (or "auto") sniffs the file (detectMapFormat); otherwise the named
+/// format is used.
 /// Throws IoError / ParseError naming the file, InvalidArgument for an unknown format.
 std::shared_ptr<const MapOfDynamics> loadMap(const std::string& path,
                                              const std::string& format = "",
