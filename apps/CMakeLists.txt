@@ -10,6 +10,7 @@ add_executable(lhmp
   lhmp/TrainCommand.cpp
   lhmp/ExportCommand.cpp
   lhmp/PredictCommand.cpp
+  lhmp/CvmNoiseCommand.cpp
   lhmp/BuildCommand.cpp
   lhmp/PlanCommand.cpp
   lhmp/RenderCommand.cpp)

@@ -12,6 +12,7 @@ void addConvertCommand(CLI::App& app);
 void addTrainCommand(CLI::App& app);
 void addExportCommand(CLI::App& app);
 void addPredictCommand(CLI::App& app);
+void addCvmNoiseCommand(CLI::App& app);
 void addBuildCommand(CLI::App& app);
 void addPlanCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);

@@ -59,22 +59,36 @@ nlohmann::json configJson(const predictor::PredictConfig& c) {
             {"horizon_tolerance_s", e.horizon_tolerance_s},
             {"idle_window_points", e.idle_window_points},
             {"idle_min_distance_m", e.idle_min_distance_m},
-            {"stopped_rollouts", predictor::toString(e.stopped_rollouts)}}}};
+            {"stopped_rollouts", predictor::toString(e.stopped_rollouts)},
+            {"point_prediction", predictor::toString(e.point_prediction)},
+            {"kde_bandwidth_floor_m", e.kde_bandwidth_floor_m},
+            {"kde_max_nll", e.kde_max_nll}}},
+          {"cvm",
+           {{"heading_sigma_rad", c.cvm.heading_sigma_rad},
+            {"speed_sigma_mps", c.cvm.speed_sigma_mps},
+            {"rollouts", c.cvm.rollouts}}}};
 }
 
-std::string fmtDuration(double s) {
-  std::ostringstream os;
-  os << std::fixed << std::setprecision(s < 10 ? 1 : 0) << s << " s";
-  return os.str();
+// Per horizon: ADE and FDE of every point prediction (the configured one is ade_mean / fde_mean).
+nlohmann::json byPoint(const predictor::HorizonMetrics& h) {
+  nlohmann::json o = nlohmann::json::object();
+  for (std::size_t j = 0; j < predictor::kNumPointPredictions; ++j)
+    o[predictor::toString(predictor::allPointPredictions()[j])] = {{"ade_mean", h.ade_by_point[j]},
+                                                                   {"fde_mean", h.fde_by_point[j]}};
+  return o;
 }
 
-void writeCsv(const std::string& path, const predictor::EvaluationRun& run, int last_horizon) {
-  std::string csv = "person_id,trajectory_index,rollout,step,t_s,x_m,y_m,log_density,most_likely\n";
+void writeCsv(const std::string& path, const predictor::EvaluationRun& run, int last_horizon,
+              predictor::PointPrediction point) {
+  std::string csv =
+      "person_id,trajectory_index,rollout,step,t_s,x_m,y_m,log_density,executed_log_density,"
+      "most_likely\n";
   for (const auto& r : run.trajectories) {
     if (!r.prediction) continue;
     const std::size_t ml = r.horizons.back().covered
                                ? r.horizons.back().most_likely
-                               : predictor::mostLikelyRollout(*r.prediction, last_horizon);
+                               : predictor::pointPrediction(*r.prediction, last_horizon, point)
+                                     .rollout.value_or(predictor::kNoRollout);
     const auto& rs = r.prediction->rollouts;
     for (std::size_t k = 0; k < rs.size(); ++k)
       for (std::size_t i = 0; i < rs[k].points.size(); ++i) {
@@ -83,7 +97,9 @@ void writeCsv(const std::string& path, const predictor::EvaluationRun& run, int 
                std::to_string(k) + "," + std::to_string(i + 1) + "," + io::formatDouble(p.t_s) +
                "," + io::formatDouble(p.x_m) + "," + io::formatDouble(p.y_m) + "," +
                (std::isfinite(p.log_density) ? io::formatDouble(p.log_density) : "") + "," +
-               (k == ml ? "1" : "0") + "\n";
+               (std::isfinite(p.executed_log_density) ? io::formatDouble(p.executed_log_density)
+                                                      : "") +
+               "," + (k == ml ? "1" : "0") + "\n";
       }
   }
   io::writeFileAtomically(path, csv);
@@ -92,7 +108,8 @@ void writeCsv(const std::string& path, const predictor::EvaluationRun& run, int 
 void writePerTrajectory(const std::string& path, const predictor::EvaluationRun& run,
                         const std::vector<double>& horizons_s) {
   std::string csv =
-      "person_id,trajectory_index,horizon_s,covered,ade,fde,ade_min_k,fde_min_k,most_likely\n";
+      "person_id,trajectory_index,horizon_s,covered,ade,fde,ade_min_k,fde_min_k,most_likely,"
+      "kde_nll\n";
   for (const auto& r : run.trajectories)
     for (std::size_t h = 0; h < horizons_s.size(); ++h) {
       const auto& s = r.horizons[h];
@@ -101,9 +118,11 @@ void writePerTrajectory(const std::string& path, const predictor::EvaluationRun&
       if (s.covered)
         csv += io::formatDouble(s.most_likely_error.ade_m) + "," +
                io::formatDouble(s.most_likely_error.fde_m) + "," + io::formatDouble(s.ade_min_k_m) +
-               "," + io::formatDouble(s.fde_min_k_m) + "," + std::to_string(s.most_likely);
+               "," + io::formatDouble(s.fde_min_k_m) + "," +
+               (s.most_likely == predictor::kNoRollout ? "" : std::to_string(s.most_likely)) + "," +
+               io::formatDouble(s.kde_nll);
       else
-        csv += ",,,,";
+        csv += ",,,,,,";
       csv += "\n";
     }
   io::writeFileAtomically(path, csv);
@@ -155,7 +174,9 @@ void writePng(const PredictArgs& a, const predictor::EvaluationRun& run,
     for (std::size_t i = obs - 1;
          i < pts.size() && pts[i].t_s <= r.start.t_s + cfg.evaluation.horizons_s.back() + 1e-9; ++i)
       truth.emplace_back(pts[i].x_m, pts[i].y_m);
-    const std::size_t ml = predictor::mostLikelyRollout(*r.prediction, last_n);
+    const auto point =
+        predictor::pointPrediction(*r.prediction, last_n, cfg.evaluation.point_prediction);
+    const std::size_t ml = point.rollout.value_or(predictor::kNoRollout);
     const auto& rs = r.prediction->rollouts;
     for (std::size_t k = 0; k < rs.size(); ++k) {
       if (k == ml) continue;
@@ -164,7 +185,7 @@ void writePng(const PredictArgs& a, const predictor::EvaluationRun& run,
       canvas->polyline(line, viz::Color{150, 190, 230}, 1);
     }
     std::vector<cv::Point2d> best{{r.start.x_m, r.start.y_m}};
-    for (const auto& p : rs[ml].points) best.emplace_back(p.x_m, p.y_m);
+    for (const auto& p : point.positions) best.emplace_back(p.x(), p.y());
     canvas->polyline(truth, viz::Color::green(), 2);
     canvas->polyline(best, viz::Color::red(), 2);
     canvas->polyline(observed, viz::Color::black(), 3);
@@ -174,10 +195,12 @@ void writePng(const PredictArgs& a, const predictor::EvaluationRun& run,
                 std::to_string(run.trajectories.size()) + " trajectories, " +
                 io::formatDouble(cfg.evaluation.horizons_s.back()) + " s");
   canvas->axes();
-  canvas->legend({{"observed", viz::Color::black()},
-                  {"ground truth", viz::Color::green()},
-                  {"most likely", viz::Color::red()},
-                  {"other rollouts", viz::Color{150, 190, 230}}});
+  canvas->legend(
+      {{"observed", viz::Color::black()},
+       {"ground truth", viz::Color::green()},
+       {"point prediction (" + predictor::toString(cfg.evaluation.point_prediction) + ")",
+        viz::Color::red()},
+       {"other rollouts", viz::Color{150, 190, 230}}});
   canvas->savePng(a.png_path);
 }
 
@@ -204,7 +227,7 @@ void run(const PredictArgs& a) {
     map = a.map.load();
     pred = std::make_unique<predictor::MoDPredictor>(map, cfg.predictor, is_free);
   } else {
-    pred = std::make_unique<predictor::ConstantVelocityPredictor>(cfg.predictor, is_free);
+    pred = std::make_unique<predictor::ConstantVelocityPredictor>(cfg.predictor, is_free, cfg.cvm);
   }
   const Dataset data = a.data.load();
   const auto t1 = std::chrono::steady_clock::now();
@@ -242,9 +265,13 @@ void run(const PredictArgs& a) {
                   {"fde_min_k_std", h.fde_min_k_std},
                   {"ade_avg_k", h.ade_avg_k},
                   {"fde_avg_k", h.fde_avg_k},
+                  {"kde_nll_mean", h.kde_nll_mean},
+                  {"kde_nll_std", h.kde_nll_std},
+                  {"by_point_prediction", byPoint(h)},
                   {"truncated", h.truncated},
                   {"scored_rollouts", h.scored_rollouts}});
   j["horizons"] = hs;
+  j["point_prediction"] = predictor::toString(cfg.evaluation.point_prediction);
   j["predictor"] = a.predictor;
   j["map"] = map ? nlohmann::json(a.map.path) : nlohmann::json(nullptr);
   j["map_type"] = map ? nlohmann::json(map->typeName()) : nlohmann::json(nullptr);
@@ -273,7 +300,7 @@ void run(const PredictArgs& a) {
   writeJson(a.json_path, j.dump(2));
   const int last_n =
       static_cast<int>(std::lround(cfg.evaluation.horizons_s.back() / cfg.predictor.dt_s));
-  if (!a.csv_path.empty()) writeCsv(a.csv_path, res, last_n);
+  if (!a.csv_path.empty()) writeCsv(a.csv_path, res, last_n, cfg.evaluation.point_prediction);
   if (!a.per_trajectory_path.empty())
     writePerTrajectory(a.per_trajectory_path, res, cfg.evaluation.horizons_s);
   if (!a.png_path.empty() && !res.trajectories.empty())
@@ -283,12 +310,14 @@ void run(const PredictArgs& a) {
   std::cout << "evaluated " << res.trajectories.size() << " of " << res.input_trajectories
             << " trajectories (" << res.skipped_short << " too short, " << res.skipped_idle
             << " idle), " << res.rollouts << " rollouts in " << res.seconds << " s\n";
-  std::cout << "horizon_s      n   ADE (ML)         FDE (ML)         minADE   minFDE   "
-               "avgADE   avgFDE\n";
+  std::cout << "point prediction: " << predictor::toString(cfg.evaluation.point_prediction) << "\n";
+  std::cout << "horizon_s      n   ADE              FDE              minADE   minFDE   "
+               "avgADE   avgFDE   KDE-NLL\n";
   for (const auto& h : res.horizons)
     std::cout << std::setw(9) << h.horizon_s << std::setw(7) << h.n << "   " << h.ade_mean << " ± "
               << h.ade_std << "   " << h.fde_mean << " ± " << h.fde_std << "   " << h.ade_min_k
-              << "   " << h.fde_min_k << "   " << h.ade_avg_k << "   " << h.fde_avg_k << "\n";
+              << "   " << h.fde_min_k << "   " << h.ade_avg_k << "   " << h.fde_avg_k << "   "
+              << h.kde_nll_mean << "\n";
   std::cout << "wrote " << a.json_path << "\n";
 }
 

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Parallel.hpp"
@@ -33,8 +34,41 @@ StoppedRollouts parseStoppedRollouts(const std::string& s) {
   throw InvalidArgument("stopped_rollouts = '" + s + "'; must be one of: hold, truncate");
 }
 
+const std::array<PointPrediction, kNumPointPredictions>& allPointPredictions() {
+  static const std::array<PointPrediction, kNumPointPredictions> all = {
+      PointPrediction::kSampledDensity, PointPrediction::kExecutedDensity, PointPrediction::kMean,
+      PointPrediction::kMedoid};
+  return all;
+}
+
+std::string toString(PointPrediction p) {
+  switch (p) {
+    case PointPrediction::kSampledDensity:
+      return "sampled_density";
+    case PointPrediction::kExecutedDensity:
+      return "executed_density";
+    case PointPrediction::kMean:
+      return "mean";
+    case PointPrediction::kMedoid:
+      return "medoid";
+  }
+  return "sampled_density";
+}
+
+PointPrediction parsePointPrediction(const std::string& s) {
+  for (const auto p : allPointPredictions())
+    if (s == toString(p)) return p;
+  throw InvalidArgument("point_prediction = '" + s +
+                        "'; must be one of: sampled_density, executed_density, mean, medoid");
+}
+
 void EvaluationOptions::validate(const PredictorOptions& predictor) const {
   predictor.validate();
+  if (!(std::isfinite(kde_bandwidth_floor_m) && kde_bandwidth_floor_m > 0.0))
+    throw InvalidArgument("evaluation.kde_bandwidth_floor_m = " + fmtNum(kde_bandwidth_floor_m) +
+                          "; must be finite and > 0");
+  if (!(kde_max_nll > 0.0))
+    throw InvalidArgument("evaluation.kde_max_nll = " + fmtNum(kde_max_nll) + "; must be > 0");
   if (observe_points < 1 || observe_points > 100000)
     throw InvalidArgument("evaluation.observe_points = " + std::to_string(observe_points) +
                           "; must be in [1, 100000]");
@@ -94,12 +128,13 @@ bool isIdle(const Trajectory& trajectory, int window_points, double min_distance
   return false;
 }
 
-double meanLogDensity(const Rollout& rollout, int n) {
+double meanLogDensity(const Rollout& rollout, int n, bool executed) {
   double sum = 0.0;
   int count = 0;
   const int m = std::min<int>(n, static_cast<int>(rollout.points.size()));
   for (int i = 0; i < m; ++i) {
-    const double ld = rollout.points[i].log_density;
+    const double ld =
+        executed ? rollout.points[i].executed_log_density : rollout.points[i].log_density;
     if (std::isfinite(ld)) {
       sum += ld;
       ++count;
@@ -108,16 +143,22 @@ double meanLogDensity(const Rollout& rollout, int n) {
   return count == 0 ? -INFINITY : sum / count;
 }
 
-std::size_t mostLikelyRollout(const Prediction& prediction, int n) {
-  if (prediction.rollouts.empty())
-    throw InvalidArgument("mostLikelyRollout: the prediction has no rollout");
+namespace {
+std::vector<std::size_t> allRollouts(const Prediction& prediction) {
   std::vector<std::size_t> all(prediction.rollouts.size());
   for (std::size_t r = 0; r < all.size(); ++r) all[r] = r;
-  return mostLikelyRollout(prediction, n, all);
+  return all;
+}
+}  // namespace
+
+std::size_t mostLikelyRollout(const Prediction& prediction, int n, bool executed) {
+  if (prediction.rollouts.empty())
+    throw InvalidArgument("mostLikelyRollout: the prediction has no rollout");
+  return mostLikelyRollout(prediction, n, allRollouts(prediction), executed);
 }
 
 std::size_t mostLikelyRollout(const Prediction& prediction, int n,
-                              const std::vector<std::size_t>& candidates) {
+                              const std::vector<std::size_t>& candidates, bool executed) {
   if (candidates.empty()) throw InvalidArgument("mostLikelyRollout: no candidate rollout");
   std::size_t best = candidates[0];
   double best_ld = -INFINITY;
@@ -126,7 +167,7 @@ std::size_t mostLikelyRollout(const Prediction& prediction, int n,
     if (r >= prediction.rollouts.size())
       throw InvalidArgument("mostLikelyRollout: candidate " + std::to_string(r) +
                             " is not a rollout of the prediction");
-    const double ld = meanLogDensity(prediction.rollouts[r], n);
+    const double ld = meanLogDensity(prediction.rollouts[r], n, executed);
     if (first || ld > best_ld) {
       best_ld = ld;
       best = r;
@@ -134,6 +175,106 @@ std::size_t mostLikelyRollout(const Prediction& prediction, int n,
     }
   }
   return best;
+}
+
+std::vector<Eigen::Vector2d> heldPositions(const Prediction& prediction, std::size_t r, int n) {
+  const auto& rp = prediction.rollouts.at(r).points;
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(std::max(0, n));
+  Eigen::Vector2d held(prediction.start.x_m, prediction.start.y_m);
+  for (int i = 0; i < n; ++i) {
+    if (i < static_cast<int>(rp.size())) held = Eigen::Vector2d(rp[i].x_m, rp[i].y_m);
+    out.push_back(held);
+  }
+  return out;
+}
+
+PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction which,
+                          const std::vector<std::size_t>& candidates) {
+  if (candidates.empty()) throw InvalidArgument("pointPrediction: no candidate rollout");
+  for (const std::size_t r : candidates)
+    if (r >= prediction.rollouts.size())
+      throw InvalidArgument("pointPrediction: candidate " + std::to_string(r) +
+                            " is not a rollout of the prediction");
+  PointPath out;
+  switch (which) {
+    case PointPrediction::kSampledDensity:
+    case PointPrediction::kExecutedDensity:
+      out.rollout =
+          mostLikelyRollout(prediction, n, candidates, which == PointPrediction::kExecutedDensity);
+      break;
+    case PointPrediction::kMean: {
+      Eigen::Vector2d held(prediction.start.x_m, prediction.start.y_m);
+      for (int i = 0; i < n; ++i) {
+        Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+        int count = 0;
+        for (const std::size_t r : candidates) {
+          const auto& rp = prediction.rollouts[r].points;
+          if (i < static_cast<int>(rp.size())) {
+            sum += Eigen::Vector2d(rp[i].x_m, rp[i].y_m);
+            ++count;
+          }
+        }
+        if (count > 0) held = sum / count;
+        out.positions.push_back(held);
+      }
+      return out;
+    }
+    case PointPrediction::kMedoid: {
+      std::vector<std::vector<Eigen::Vector2d>> paths;
+      for (const std::size_t r : candidates) paths.push_back(heldPositions(prediction, r, n));
+      double best = INFINITY;
+      for (std::size_t a = 0; a < paths.size(); ++a) {
+        double cost = 0.0;
+        for (std::size_t b = 0; b < paths.size(); ++b)
+          for (int i = 0; i < n && a != b; ++i) cost += (paths[a][i] - paths[b][i]).norm();
+        if (cost < best) {
+          best = cost;
+          out.rollout = candidates[a];
+        }
+      }
+      break;
+    }
+  }
+  out.positions = heldPositions(prediction, *out.rollout, n);
+  return out;
+}
+
+PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction which) {
+  return pointPrediction(prediction, n, which, allRollouts(prediction));
+}
+
+double kdeNll(const std::vector<Eigen::Vector2d>& samples, const Eigen::Vector2d& truth,
+              double floor_m, double max_nll) {
+  if (samples.empty()) throw InvalidArgument("kdeNll: no sample");
+  const double m = static_cast<double>(samples.size());
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : samples) mean += p;
+  mean /= m;
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  if (samples.size() > 1) {
+    for (const auto& p : samples) cov += (p - mean) * (p - mean).transpose();
+    cov /= (m - 1.0);
+  }
+  const Eigen::Matrix2d h =
+      std::pow(m, -1.0 / 3.0) * cov + floor_m * floor_m * Eigen::Matrix2d::Identity();
+  const double det = h(0, 0) * h(1, 1) - h(0, 1) * h(1, 0);
+  Eigen::Matrix2d h_inv;
+  h_inv << h(1, 1) / det, -h(0, 1) / det, -h(1, 0) / det, h(0, 0) / det;
+  const double log_norm = -std::log(2.0 * M_PI) - 0.5 * std::log(det) - std::log(m);
+  // log Σ_j exp(−½ d_jᵀ H⁻¹ d_j), stably.
+  std::vector<double> e;
+  e.reserve(samples.size());
+  double e_max = -INFINITY;
+  for (const auto& p : samples) {
+    const Eigen::Vector2d d = truth - p;
+    e.push_back(-0.5 * d.dot(h_inv * d));
+    e_max = std::max(e_max, e.back());
+  }
+  double sum = 0.0;
+  for (const double v : e) sum += std::exp(v - e_max);
+  const double nll = -(log_norm + e_max + std::log(sum));
+  return std::isfinite(nll) ? std::min(nll, max_nll) : max_nll;
 }
 
 TrajectoryResult scorePrediction(const Prediction& prediction, const Trajectory& trajectory,
@@ -186,19 +327,31 @@ TrajectoryResult scorePrediction(const Prediction& prediction, const Trajectory&
     if (hs.covered) {
       hs.scored_rollouts = scored.size();
       std::vector<Displacement> err(k);
-      for (const std::size_t r : scored) {
-        const auto& rp = prediction.rollouts[r].points;
+      auto score = [&](const std::vector<Eigen::Vector2d>& path) {
         double sum = 0.0, last = 0.0;
-        Eigen::Vector2d held(prediction.start.x_m, prediction.start.y_m);
         for (int i = 0; i < n; ++i) {
-          if (i < static_cast<int>(rp.size())) held = Eigen::Vector2d(rp[i].x_m, rp[i].y_m);
-          last = (held - gt[i]).norm();
+          last = (path[i] - gt[i]).norm();
           sum += last;
         }
-        err[r] = {sum / n, last};
+        return Displacement{sum / n, last};
+      };
+      std::vector<Eigen::Vector2d> at_horizon;
+      for (const std::size_t r : scored) {
+        const auto path = heldPositions(prediction, r, n);
+        err[r] = score(path);
+        at_horizon.push_back(path.back());
       }
-      hs.most_likely = mostLikelyRollout(prediction, n, scored);
-      hs.most_likely_error = err[hs.most_likely];
+      hs.kde_nll =
+          kdeNll(at_horizon, gt[n - 1], options.kde_bandwidth_floor_m, options.kde_max_nll);
+      for (std::size_t j = 0; j < kNumPointPredictions; ++j) {
+        const PointPrediction which = allPointPredictions()[j];
+        const PointPath pp = pointPrediction(prediction, n, which, scored);
+        hs.by_point[j] = pp.rollout ? err[*pp.rollout] : score(pp.positions);
+        if (which == options.point_prediction) {
+          hs.most_likely = pp.rollout ? *pp.rollout : kNoRollout;
+          hs.most_likely_error = hs.by_point[j];
+        }
+      }
       hs.ade_min_k_m = INFINITY;
       hs.fde_min_k_m = INFINITY;
       const double m = static_cast<double>(scored.size());
@@ -220,26 +373,30 @@ std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& resul
   for (std::size_t h = 0; h < horizons_s.size(); ++h) {
     HorizonMetrics m;
     m.horizon_s = horizons_s[h];
-    double s[4] = {0, 0, 0, 0}, s2[4] = {0, 0, 0, 0}, avg[2] = {0, 0};
+    double s[5] = {0, 0, 0, 0, 0}, s2[5] = {0, 0, 0, 0, 0}, avg[2] = {0, 0};
     for (const auto& r : results) {
       if (h >= r.horizons.size()) continue;
       m.truncated += r.horizons[h].truncated ? 1 : 0;
       if (!r.horizons[h].covered) continue;
       const auto& hs = r.horizons[h];
       m.scored_rollouts += hs.scored_rollouts;
-      const double v[4] = {hs.most_likely_error.ade_m, hs.most_likely_error.fde_m, hs.ade_min_k_m,
-                           hs.fde_min_k_m};
-      for (int j = 0; j < 4; ++j) {
+      const double v[5] = {hs.most_likely_error.ade_m, hs.most_likely_error.fde_m, hs.ade_min_k_m,
+                           hs.fde_min_k_m, hs.kde_nll};
+      for (int j = 0; j < 5; ++j) {
         s[j] += v[j];
         s2[j] += v[j] * v[j];
+      }
+      for (std::size_t j = 0; j < kNumPointPredictions; ++j) {
+        m.ade_by_point[j] += hs.by_point[j].ade_m;
+        m.fde_by_point[j] += hs.by_point[j].fde_m;
       }
       avg[0] += hs.ade_avg_k_m;
       avg[1] += hs.fde_avg_k_m;
       ++m.n;
     }
     if (m.n > 0) {
-      double mean[4], sd[4];
-      for (int j = 0; j < 4; ++j) {
+      double mean[5], sd[5];
+      for (int j = 0; j < 5; ++j) {
         mean[j] = s[j] / m.n;
         sd[j] = std::sqrt(std::max(0.0, s2[j] / m.n - mean[j] * mean[j]));
       }
@@ -253,9 +410,99 @@ std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& resul
       m.fde_min_k_std = sd[3];
       m.ade_avg_k = avg[0] / m.n;
       m.fde_avg_k = avg[1] / m.n;
+      m.kde_nll_mean = mean[4];
+      m.kde_nll_std = sd[4];
+      for (std::size_t j = 0; j < kNumPointPredictions; ++j) {
+        m.ade_by_point[j] /= m.n;
+        m.fde_by_point[j] /= m.n;
+      }
     }
     out.push_back(m);
   }
+  return out;
+}
+
+namespace {
+
+double medianOf(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const std::size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + mid, v.end());
+  const double hi = v[mid];
+  if (v.size() % 2) return hi;
+  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + mid));
+}
+
+CvmNoiseHorizon noiseStats(double horizon_s, const std::vector<double>& dtheta,
+                           const std::vector<double>& dspeed) {
+  CvmNoiseHorizon h;
+  h.horizon_s = horizon_s;
+  h.n = dspeed.size();
+  h.n_heading = dtheta.size();
+  double s2 = 0.0;
+  std::vector<double> abs_theta;
+  for (const double d : dtheta) {
+    s2 += d * d;
+    abs_theta.push_back(std::abs(d));
+  }
+  if (!dtheta.empty()) {
+    h.heading_rms_rad = std::sqrt(s2 / dtheta.size());
+    h.heading_mad_sigma_rad = 1.4826 * medianOf(abs_theta);
+  }
+  if (!dspeed.empty()) {
+    double sum = 0.0, sq = 0.0;
+    for (const double d : dspeed) {
+      sum += d;
+      sq += d * d;
+    }
+    h.speed_bias_mps = sum / dspeed.size();
+    h.speed_rms_mps = std::sqrt(sq / dspeed.size());
+    const double med = medianOf(dspeed);
+    std::vector<double> dev;
+    for (const double d : dspeed) dev.push_back(std::abs(d - med));
+    h.speed_mad_sigma_mps = 1.4826 * medianOf(dev);
+  }
+  return h;
+}
+
+}  // namespace
+
+CvmNoiseEstimate estimateCvmNoise(const std::vector<Trajectory>& trajectories,
+                                  const EvaluationOptions& options,
+                                  const PredictorOptions& predictor, double min_displacement_m) {
+  options.validate(predictor);
+  CvmNoiseEstimate out;
+  const std::size_t obs = static_cast<std::size_t>(options.observe_points);
+  const std::size_t nh = options.horizons_s.size();
+  std::vector<std::vector<double>> dth(nh), dsp(nh);
+  std::vector<double> all_th, all_sp;
+  for (const auto& tr : trajectories) {
+    if (tr.points.size() < obs + 1 ||
+        isIdle(tr, options.idle_window_points, options.idle_min_distance_m))
+      continue;
+    ++out.trajectories;
+    const std::vector<TrajectoryPoint> observed(tr.points.begin(), tr.points.begin() + obs);
+    const StartState st = estimateStartState(observed, predictor.velocity_sigma_steps);
+    const std::vector<TrajectoryPoint> future(tr.points.begin() + (obs - 1), tr.points.end());
+    for (std::size_t h = 0; h < nh; ++h) {
+      const double H = options.horizons_s[h];
+      if (future.back().t_s < st.t_s + H - options.horizon_tolerance_s) continue;
+      const auto g = interpolatePosition(future, st.t_s + H, options.horizon_tolerance_s);
+      if (!g) continue;
+      const Eigen::Vector2d d = *g - Eigen::Vector2d(st.x_m, st.y_m);
+      const double ds = d.norm() / H - st.speed_mps;
+      dsp[h].push_back(ds);
+      all_sp.push_back(ds);
+      if (d.norm() >= min_displacement_m) {
+        const double dt = wrapToPi(std::atan2(d.y(), d.x()) - st.heading_rad);
+        dth[h].push_back(dt);
+        all_th.push_back(dt);
+      }
+    }
+  }
+  for (std::size_t h = 0; h < nh; ++h)
+    out.horizons.push_back(noiseStats(options.horizons_s[h], dth[h], dsp[h]));
+  out.pooled = noiseStats(0.0, all_th, all_sp);
   return out;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <string>
 
@@ -180,7 +181,15 @@ MoDPredictor::Draw MoDPredictor::drawDiscrete(const MapOfDynamics& map, double x
   d.found = true;
   d.v = m.sample(rng);
   d.log_density = m.logPdfFloored(d.v.speed_mps, d.v.heading_rad);
+  d.mixture = &m;
   return d;
+}
+
+double MoDPredictor::executedLogDensity(const Draw& d, double x_m, double y_m, double t_s,
+                                        double speed_mps, double heading_rad) const {
+  if (d.mixture) return d.mixture->logPdfFloored(speed_mps, heading_rad);
+  const auto ll = map_->logLikelihood(x_m, y_m, t_s, Velocity{speed_mps, heading_rad});
+  return ll ? *ll : -DensityFloors::kMaxNll;
 }
 
 MoDPredictor::Draw MoDPredictor::draw(double x_m, double y_m, double t_s, double current_speed,
@@ -252,6 +261,7 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
         d.found = true;
         d.v = (*mix)->sample(rng);
         d.log_density = (*mix)->logPdfFloored(d.v.speed_mps, d.v.heading_rad);
+        d.mixture = &**mix;
         return d;
       };
       Rollout::Point p;
@@ -282,11 +292,12 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
           const double nx = s.x + speed * std::cos(heading) * dt;
           const double ny = s.y + speed * std::sin(heading) * dt;
           if (!blocked(s, nx, ny)) {
+            p.log_density = d.log_density;
+            p.executed_log_density = executedLogDensity(d, s.x, s.y, t_now, speed, heading);
             s.x = nx;
             s.y = ny;
             s.heading = heading;
             s.speed = speed;
-            p.log_density = d.log_density;
             moved = true;
             break;
           }
@@ -308,40 +319,62 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
 // --- ConstantVelocityPredictor
 // --------------------------------------------------------------------
 
-ConstantVelocityPredictor::ConstantVelocityPredictor(PredictorOptions options, FreeSpaceFn is_free)
-    : options_(options), is_free_(std::move(is_free)) {
-  options_.validate();
+void CvmOptions::validate() const {
+  if (!(std::isfinite(heading_sigma_rad) && heading_sigma_rad >= 0.0))
+    throw InvalidArgument("cvm.heading_sigma_rad = " + num(heading_sigma_rad) +
+                          "; must be finite and ≥ 0");
+  if (!(std::isfinite(speed_sigma_mps) && speed_sigma_mps >= 0.0))
+    throw InvalidArgument("cvm.speed_sigma_mps = " + num(speed_sigma_mps) +
+                          "; must be finite and ≥ 0");
+  if (rollouts < 1 || rollouts > 100000)
+    throw InvalidArgument("cvm.rollouts = " + std::to_string(rollouts) +
+                          "; must be in [1, 100000]");
 }
 
-Prediction ConstantVelocityPredictor::predict(const StartState& start, Rng& /*rng*/) const {
+ConstantVelocityPredictor::ConstantVelocityPredictor(PredictorOptions options, FreeSpaceFn is_free,
+                                                     CvmOptions cvm)
+    : options_(options), is_free_(std::move(is_free)), cvm_(cvm) {
+  options_.validate();
+  cvm_.validate();
+}
+
+Prediction ConstantVelocityPredictor::predict(const StartState& start, Rng& rng) const {
   const int steps = options_.numSteps();
   Prediction out;
   out.start = start;
-  out.rollouts.resize(1);
-  auto& pts = out.rollouts[0].points;
-  pts.reserve(steps);
-  const double vx = start.speed_mps * std::cos(start.heading_rad);
-  const double vy = start.speed_mps * std::sin(start.heading_rad);
-  // Without walls the position is computed from the start (exact); with walls it is integrated so
-  // that a blocked step can hold the position.
-  double x = start.x_m, y = start.y_m;
-  for (int i = 1; i <= steps; ++i) {
-    const double tau = i * options_.dt_s;
-    Rollout::Point p;
-    p.t_s = start.t_s + tau;
-    if (!is_free_) {
-      p.x_m = start.x_m + vx * tau;
-      p.y_m = start.y_m + vy * tau;
-    } else {
-      const double nx = x + vx * options_.dt_s, ny = y + vy * options_.dt_s;
-      if (!(is_free_(x, y) && !is_free_(nx, ny))) {
-        x = nx;
-        y = ny;
+  out.rollouts.resize(cvm_.rollouts);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (auto& rollout : out.rollouts) {
+    auto& pts = rollout.points;
+    pts.reserve(steps);
+    double heading = start.heading_rad, speed = start.speed_mps;
+    // No draw without noise: the deterministic floor uses no random numbers.
+    if (cvm_.heading_sigma_rad > 0.0) heading += cvm_.heading_sigma_rad * normal(rng);
+    if (cvm_.speed_sigma_mps > 0.0)
+      speed = std::max(0.0, speed + cvm_.speed_sigma_mps * normal(rng));
+    const double vx = speed * std::cos(heading);
+    const double vy = speed * std::sin(heading);
+    // Without walls the position is computed from the start (exact); with walls it is integrated so
+    // that a blocked step can hold the position.
+    double x = start.x_m, y = start.y_m;
+    for (int i = 1; i <= steps; ++i) {
+      const double tau = i * options_.dt_s;
+      Rollout::Point p;
+      p.t_s = start.t_s + tau;
+      if (!is_free_) {
+        p.x_m = start.x_m + vx * tau;
+        p.y_m = start.y_m + vy * tau;
+      } else {
+        const double nx = x + vx * options_.dt_s, ny = y + vy * options_.dt_s;
+        if (!(is_free_(x, y) && !is_free_(nx, ny))) {
+          x = nx;
+          y = ny;
+        }
+        p.x_m = x;
+        p.y_m = y;
       }
-      p.x_m = x;
-      p.y_m = y;
+      pts.push_back(p);
     }
-    pts.push_back(p);
   }
   return out;
 }

@@ -79,20 +79,33 @@ TEST(PredictCli, UniformFlowAndStraightWalkersGiveNearZeroErrors) {
               jm["horizons"][h]["ade_mean"].get<double>());
   }
   EXPECT_EQ(jm["evaluated"].get<int>(), 3);
-  EXPECT_EQ(jm["rollouts"].get<int>(), 15);
+  // k and the point prediction as configs/atc/lhmp.yaml ships them.
+  const int k = jm["config"]["predictor"]["num_rollouts"].get<int>();
+  const auto point = jm["point_prediction"].get<std::string>();
+  EXPECT_EQ(point, jm["config"]["evaluation"]["point_prediction"].get<std::string>());
+  EXPECT_EQ(jm["rollouts"].get<int>(), 3 * k);
   EXPECT_EQ(jm["unsampled_points"].get<int>(), 0);  // the walk stays on the map
-  EXPECT_EQ(jm["config"]["predictor"]["num_rollouts"].get<int>(), 5);
+  for (const char* p : {"sampled_density", "executed_density", "mean", "medoid"})
+    EXPECT_TRUE(jm["horizons"][5]["by_point_prediction"].contains(p)) << p;
+  EXPECT_DOUBLE_EQ(jm["horizons"][5]["by_point_prediction"][point]["ade_mean"].get<double>(),
+                   jm["horizons"][5]["ade_mean"].get<double>());
+  // Narrow rollouts around the truth: a KDE-NLL well below the 20-nat clip.
+  EXPECT_LT(jm["horizons"][5]["kde_nll_mean"].get<double>(), 10.0);
+  EXPECT_TRUE(jm["horizons"][5].contains("kde_nll_std"));
   std::ifstream csv(d / "pred.csv");
   std::string line;
   std::getline(csv, line);
-  EXPECT_EQ(line, "person_id,trajectory_index,rollout,step,t_s,x_m,y_m,log_density,most_likely");
+  EXPECT_EQ(line,
+            "person_id,trajectory_index,rollout,step,t_s,x_m,y_m,log_density,executed_log_density,"
+            "most_likely");
   int rows = 0, most_likely = 0;
   while (std::getline(csv, line)) {
     ++rows;
     most_likely += line.back() == '1';
   }
-  EXPECT_EQ(rows, 3 * 5 * 60);
-  EXPECT_EQ(most_likely, 3 * 60);
+  EXPECT_EQ(rows, 3 * k * 60);
+  // One flagged rollout per trajectory, except for the mean, which is no rollout.
+  EXPECT_EQ(most_likely, point == "mean" ? 0 : 3 * 60);
   EXPECT_GT(fs::file_size(d / "pred.png"), 1000u);
 
   const auto plot =
@@ -112,6 +125,32 @@ TEST(PredictCli, SameSeedSameResultsForAnyThreadCount) {
   ASSERT_EQ(run(base + " --threads 1 --json " + (d / "a.json").string()).status, 0);
   ASSERT_EQ(run(base + " --threads 2 --json " + (d / "b.json").string()).status, 0);
   EXPECT_EQ(readJson(d / "a.json")["horizons"], readJson(d / "b.json")["horizons"]);
+}
+
+TEST(PredictCli, NoisyConstantVelocityAndItsNoiseEstimate) {
+  const auto d = tmpDir();
+  writeWalkers(d / "walk.csv");
+  {
+    std::ofstream cfg(d / "noisy.yaml");
+    cfg << "cvm:\n  heading_sigma_rad: 0.1\n  speed_sigma_mps: 0.05\n  rollouts: 10\n";
+  }
+  const auto r = run("predict --predictor cvm --data " + (d / "walk.csv").string() + " --config " +
+                     (d / "noisy.yaml").string() + " --quiet --json " + (d / "o.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = readJson(d / "o.json");
+  EXPECT_EQ(j["rollouts"].get<int>(), 30);
+  EXPECT_DOUBLE_EQ(j["config"]["cvm"]["heading_sigma_rad"].get<double>(), 0.1);
+  EXPECT_GT(j["horizons"][0]["ade_min_k"].get<double>(), 0.0);
+  // The straight walkers need no noise at all.
+  const auto n = run("cvm-noise --data " + (d / "walk.csv").string() + " --config " + kSrc +
+                     "/configs/atc/lhmp.yaml --json " + (d / "noise.json").string());
+  ASSERT_EQ(n.status, 0) << n.output;
+  const auto jn = readJson(d / "noise.json");
+  EXPECT_EQ(jn["trajectories"].get<int>(), 3);
+  EXPECT_NEAR(jn["pooled"]["heading_rms_rad"].get<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(jn["pooled"]["speed_rms_mps"].get<double>(), 0.0, 1e-9);
+  EXPECT_EQ(jn["pooled"]["n"].get<int>(), 18);  // 3 walkers × 6 horizons
+  EXPECT_THAT(n.output, HasSubstr("heading_sigma_rad"));
 }
 
 TEST(PredictCli, ErrorsNameTheProblem) {

@@ -68,6 +68,7 @@ std::string fmt(double v) { return formatNumber(v); }
 void PredictConfig::validate() const {
   predictor.validate();
   evaluation.validate(predictor);
+  cvm.validate();
 }
 
 PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string& source) {
@@ -83,7 +84,7 @@ PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string
     cfg.validate();
     return cfg;
   }
-  checkKeys(root, "<root>", source, {"predictor", "evaluation"});
+  checkKeys(root, "<root>", source, {"predictor", "evaluation", "cvm"});
   if (const auto p = root["predictor"]) {
     checkKeys(p, "predictor", source,
               {"dt_s", "horizon_s", "num_rollouts", "beta", "velocity_sigma_steps",
@@ -105,7 +106,8 @@ PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string
   if (const auto e = root["evaluation"]) {
     checkKeys(e, "evaluation", source,
               {"observe_points", "horizons_s", "horizon_tolerance_s", "idle_window_points",
-               "idle_min_distance_m", "stopped_rollouts"});
+               "idle_min_distance_m", "stopped_rollouts", "point_prediction",
+               "kde_bandwidth_floor_m", "kde_max_nll"});
     auto& o = cfg.evaluation;
     read(e, "observe_points", "evaluation", source, o.observe_points);
     read(e, "horizons_s", "evaluation", source, o.horizons_s);
@@ -114,6 +116,17 @@ PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string
     read(e, "idle_min_distance_m", "evaluation", source, o.idle_min_distance_m);
     readChoice(e, "stopped_rollouts", "evaluation", source, o.stopped_rollouts,
                parseStoppedRollouts);
+    readChoice(e, "point_prediction", "evaluation", source, o.point_prediction,
+               parsePointPrediction);
+    read(e, "kde_bandwidth_floor_m", "evaluation", source, o.kde_bandwidth_floor_m);
+    read(e, "kde_max_nll", "evaluation", source, o.kde_max_nll);
+  }
+  if (const auto c = root["cvm"]) {
+    checkKeys(c, "cvm", source, {"heading_sigma_rad", "speed_sigma_mps", "rollouts"});
+    auto& o = cfg.cvm;
+    read(c, "heading_sigma_rad", "cvm", source, o.heading_sigma_rad);
+    read(c, "speed_sigma_mps", "cvm", source, o.speed_sigma_mps);
+    read(c, "rollouts", "cvm", source, o.rollouts);
   }
   try {
     cfg.validate();
@@ -156,7 +169,14 @@ std::string toYaml(const PredictConfig& c) {
      << "  horizon_tolerance_s: " << fmt(e.horizon_tolerance_s) << "\n"
      << "  idle_window_points: " << e.idle_window_points << "\n"
      << "  idle_min_distance_m: " << fmt(e.idle_min_distance_m) << "\n"
-     << "  stopped_rollouts: " << toString(e.stopped_rollouts) << "\n";
+     << "  stopped_rollouts: " << toString(e.stopped_rollouts) << "\n"
+     << "  point_prediction: " << toString(e.point_prediction) << "\n"
+     << "  kde_bandwidth_floor_m: " << fmt(e.kde_bandwidth_floor_m) << "\n"
+     << "  kde_max_nll: " << fmt(e.kde_max_nll) << "\n"
+     << "cvm:\n"
+     << "  heading_sigma_rad: " << fmt(c.cvm.heading_sigma_rad) << "\n"
+     << "  speed_sigma_mps: " << fmt(c.cvm.speed_sigma_mps) << "\n"
+     << "  rollouts: " << c.cvm.rollouts << "\n";
   return os.str();
 }
 

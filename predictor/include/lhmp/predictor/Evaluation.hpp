@@ -3,6 +3,7 @@
 // trajectory, predict the rest, score per horizon against the ground truth interpolated linearly
 // in time at the predicted timestamps.
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -24,6 +25,23 @@ std::string toString(StoppedRollouts s);
 /// "hold" | "truncate"; throws InvalidArgument naming the value and the choices.
 StoppedRollouts parseStoppedRollouts(const std::string& s);
 
+/// Which single future a prediction's point estimate is (scored by ade_mean / fde_mean).
+enum class PointPrediction {
+  kSampledDensity,   ///< the rollout with the largest mean log-density of its sampled velocities
+                     ///< (before blending; the published ranking)
+  kExecutedDensity,  ///< the rollout with the largest mean log-density of the velocities it moved
+                     ///< with, at the place and time it moved
+  kMean,             ///< per step, the mean position over the rollouts that reach that step
+  kMedoid,           ///< the rollout with the smallest summed ADE-distance to the others
+};
+inline constexpr std::size_t kNumPointPredictions = 4;
+/// Every choice, in enum order (the order of HorizonScore::by_point).
+const std::array<PointPrediction, kNumPointPredictions>& allPointPredictions();
+std::string toString(PointPrediction p);
+/// "sampled_density" | "executed_density" | "mean" | "medoid"; throws InvalidArgument naming the
+/// value and the choices.
+PointPrediction parsePointPrediction(const std::string& s);
+
 struct EvaluationOptions {
   /// Positions in the observed part; the prediction starts from the last of them.
   int observe_points = 4;
@@ -40,6 +58,14 @@ struct EvaluationOptions {
   double idle_min_distance_m = 1.0;
   /// Scoring of stopped rollouts at horizons they did not reach.
   StoppedRollouts stopped_rollouts = StoppedRollouts::kHold;
+  /// The point prediction scored as ade_mean / fde_mean.
+  PointPrediction point_prediction = PointPrediction::kSampledDensity;
+  /// KDE-NLL: bandwidth matrix H = m^(−1/3) Σ̂ + floor² I (Scott's rule in 2-D, as scipy's
+  /// gaussian_kde, plus an isotropic floor [m] so that one rollout or collinear rollouts still give
+  /// a density).
+  double kde_bandwidth_floor_m = 0.1;
+  /// KDE-NLL values above this [nats] are clipped to it (Trajectron++'s log-pdf lower bound −20).
+  double kde_max_nll = 20.0;
   /// Throws InvalidArgument naming the field; checks the horizons against the predictor's options.
   void validate(const PredictorOptions& predictor) const;
 };
@@ -59,14 +85,39 @@ struct Displacement {
 };
 
 /// Mean floored log-density over the rollout's sampled steps among its first n points; −∞ if none.
-double meanLogDensity(const Rollout& rollout, int n);
+/// executed: of the executed velocities (Rollout::Point::executed_log_density) instead of the
+/// sampled ones.
+double meanLogDensity(const Rollout& rollout, int n, bool executed = false);
 
 /// Index of the most likely rollout for the first n steps: the largest meanLogDensity, ties and
 /// all-−∞ to the lowest index. Requires a non-empty prediction.
-std::size_t mostLikelyRollout(const Prediction& prediction, int n);
+std::size_t mostLikelyRollout(const Prediction& prediction, int n, bool executed = false);
 /// The same among the rollouts listed in `candidates` (non-empty, indices into the prediction).
 std::size_t mostLikelyRollout(const Prediction& prediction, int n,
-                              const std::vector<std::size_t>& candidates);
+                              const std::vector<std::size_t>& candidates, bool executed = false);
+
+/// Position of rollout r at steps 1..n; a rollout with fewer points holds its last one (or the
+/// start).
+std::vector<Eigen::Vector2d> heldPositions(const Prediction& prediction, std::size_t r, int n);
+
+/// A point prediction over the first n steps.
+struct PointPath {
+  std::vector<Eigen::Vector2d> positions;  ///< steps 1..n
+  std::optional<std::size_t> rollout;      ///< the rollout it is (none for PointPrediction::kMean)
+};
+/// The point prediction among `candidates` (non-empty). kMean averages, at step i, the candidates
+/// that reach step i (hold the previous mean, or the start, where none does); kMedoid minimises
+/// Σ_b ADE(a, b) over the held positions, ties to the lower index.
+PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction which,
+                          const std::vector<std::size_t>& candidates);
+/// The same among all rollouts.
+PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction which);
+
+/// Negative log-likelihood of `truth` under the Gaussian KDE of `samples` (non-empty) with
+/// bandwidth matrix H = m^(−1/3) Σ̂ + floor_m² I (Σ̂: sample covariance with m − 1, 0 for one
+/// sample), clipped to max_nll.
+double kdeNll(const std::vector<Eigen::Vector2d>& samples, const Eigen::Vector2d& truth,
+              double floor_m, double max_nll);
 
 /// Scores of one trajectory at one horizon.
 struct HorizonScore {
@@ -74,13 +125,19 @@ struct HorizonScore {
                                     ///< StoppedRollouts::kTruncate, some rollout does)
   bool truncated = false;           ///< ground truth reaches it but every rollout stopped before
   std::size_t scored_rollouts = 0;  ///< rollouts scored at this horizon
-  std::size_t most_likely = 0;      ///< rollout chosen for this horizon
-  Displacement most_likely_error;   ///< of that rollout
-  double ade_min_k_m = 0.0;         ///< min over rollouts of ADE
-  double fde_min_k_m = 0.0;         ///< min over rollouts of FDE (minimised separately)
-  double ade_avg_k_m = 0.0;         ///< mean over rollouts of ADE (what CLiFF-LHMP's code reports)
-  double fde_avg_k_m = 0.0;         ///< mean over rollouts of FDE
+  /// Rollout the configured point prediction is, for this horizon (kNoRollout for kMean).
+  std::size_t most_likely = 0;
+  Displacement most_likely_error;  ///< of the configured point prediction
+  /// Errors of every point prediction, in allPointPredictions() order.
+  std::array<Displacement, kNumPointPredictions> by_point{};
+  double kde_nll = 0.0;  ///< KDE-NLL of the true position at the horizon under the scored rollouts
+  double ade_min_k_m = 0.0;  ///< min over rollouts of ADE
+  double fde_min_k_m = 0.0;  ///< min over rollouts of FDE (minimised separately)
+  double ade_avg_k_m = 0.0;  ///< mean over rollouts of ADE (what CLiFF-LHMP's code reports)
+  double fde_avg_k_m = 0.0;  ///< mean over rollouts of FDE
 };
+
+inline constexpr std::size_t kNoRollout = static_cast<std::size_t>(-1);
 
 /// Everything about one evaluated trajectory.
 struct TrajectoryResult {
@@ -110,6 +167,9 @@ struct HorizonMetrics {
   double ade_mean = 0.0, ade_std = 0.0, fde_mean = 0.0, fde_std = 0.0;  ///< most-likely rollout
   double ade_min_k = 0.0, ade_min_k_std = 0.0, fde_min_k = 0.0, fde_min_k_std = 0.0;
   double ade_avg_k = 0.0, fde_avg_k = 0.0;  ///< mean over trajectories of the mean over rollouts
+  double kde_nll_mean = 0.0, kde_nll_std = 0.0;
+  /// Mean ADE / FDE of every point prediction, in allPointPredictions() order.
+  std::array<double, kNumPointPredictions> ade_by_point{}, fde_by_point{};
 };
 
 struct EvaluationRun {
@@ -138,6 +198,32 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
 
 /// True if the idle filter removes the trajectory (see EvaluationOptions::idle_window_points).
 bool isIdle(const Trajectory& trajectory, int window_points, double min_distance_m);
+
+/// Spread of the constant-velocity error at one horizon (or pooled over all): per trajectory the
+/// constant velocity that would end exactly at the true position g(t_0 + H) has heading
+/// atan2(g − p_0) and speed ‖g − p_0‖ / H; the errors are their differences from the start state's
+/// heading (wrapped to (−π, π]) and speed.
+struct CvmNoiseHorizon {
+  double horizon_s = 0.0;              ///< 0 for the pooled row
+  std::size_t n = 0;                   ///< speed errors (trajectories covering the horizon)
+  std::size_t n_heading = 0;           ///< heading errors (displacement ≥ min_displacement_m)
+  double heading_rms_rad = 0.0;        ///< √(mean Δθ²)
+  double speed_rms_mps = 0.0;          ///< √(mean Δρ²)
+  double heading_mad_sigma_rad = 0.0;  ///< 1.4826 · median |Δθ| (robust σ)
+  double speed_mad_sigma_mps = 0.0;    ///< 1.4826 · median |Δρ − median Δρ|
+  double speed_bias_mps = 0.0;         ///< mean Δρ
+};
+struct CvmNoiseEstimate {
+  std::vector<CvmNoiseHorizon> horizons;  ///< one per EvaluationOptions::horizons_s
+  CvmNoiseHorizon pooled;                 ///< over every (trajectory, horizon) pair
+  std::size_t trajectories = 0;           ///< evaluated (long enough, not idle)
+};
+/// Estimates the noise of the constant-velocity predictor (CvmOptions) from recordings, with the
+/// same observation window, start state and idle filter as evaluatePredictor.
+CvmNoiseEstimate estimateCvmNoise(const std::vector<Trajectory>& trajectories,
+                                  const EvaluationOptions& options,
+                                  const PredictorOptions& predictor,
+                                  double min_displacement_m = 0.5);
 
 /// Aggregates per-trajectory results into per-horizon metrics.
 std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& results,

@@ -89,6 +89,10 @@ struct Rollout {
     /// (ρ, θ), before blending); NaN if the step drew no sample (constant-velocity continuation or
     /// a step blocked by an obstacle after all redraws).
     double log_density = std::numeric_limits<double>::quiet_NaN();
+    /// Floored MoD log-density of the velocity the rollout actually moved with on that step (speed
+    /// and blended heading), under the map's answer at the position and time it moved from; NaN
+    /// where log_density is NaN.
+    double executed_log_density = std::numeric_limits<double>::quiet_NaN();
   };
   std::vector<Point> points;
   bool stopped = false;  ///< true if it ended early because the MoD had no information
@@ -131,7 +135,11 @@ class MoDPredictor final : public Predictor {
     bool found = false;
     Velocity v;
     double log_density = 0.0;
+    const Mixture* mixture = nullptr;  ///< the answering mixture, when the lookup has one
   };
+  /// Floored log-density of the executed velocity (speed, heading) at the step's query point.
+  double executedLogDensity(const Draw& d, double x_m, double y_m, double t_s, double speed_mps,
+                            double heading_rad) const;
   Draw draw(double x_m, double y_m, double t_s, double current_speed, Rng& rng) const;
   Draw drawDiscrete(const MapOfDynamics& map, double x_m, double y_m, double t_s, Rng& rng) const;
 
@@ -142,19 +150,34 @@ class MoDPredictor final : public Predictor {
   bool mixtures_ = true;
 };
 
-/// Constant-velocity floor: one rollout moving with the start velocity (no map). With an
-/// occupancy test, a step that would enter an obstacle is not taken (the rollout stays in place for
-/// that step, as the MoD predictor does after its redraws), so the floor sees the same walls.
+/// Noise of the constant-velocity predictor (config section `cvm`). Each rollout keeps one
+/// velocity for the whole horizon: heading θ_0 + N(0, heading_sigma_rad²), speed max(0, ρ_0 +
+/// N(0, speed_sigma_mps²)). The defaults (0, 0, 1) are the deterministic constant-velocity floor.
+struct CvmOptions {
+  double heading_sigma_rad = 0.0;
+  double speed_sigma_mps = 0.0;
+  int rollouts = 1;
+  /// Throws InvalidArgument naming the key (cvm.*), its value and the rule.
+  void validate() const;
+};
+
+/// Constant-velocity floor: rollouts moving with the start velocity (no map), one by default; with
+/// CvmOptions noise, each rollout draws its own constant velocity. With an occupancy test, a step
+/// that would enter an obstacle is not taken (the rollout stays in place for that step, as the MoD
+/// predictor does after its redraws), so the floor sees the same walls.
 class ConstantVelocityPredictor final : public Predictor {
  public:
-  explicit ConstantVelocityPredictor(PredictorOptions options, FreeSpaceFn is_free = {});
+  explicit ConstantVelocityPredictor(PredictorOptions options, FreeSpaceFn is_free = {},
+                                     CvmOptions cvm = {});
   Prediction predict(const StartState& start, Rng& rng) const override;
   const PredictorOptions& options() const override { return options_; }
+  const CvmOptions& cvmOptions() const { return cvm_; }
   std::string name() const override { return "cvm"; }
 
  private:
   PredictorOptions options_;
   FreeSpaceFn is_free_;
+  CvmOptions cvm_;
 };
 
 /// The per-trajectory generator seed: a SplitMix64 mix of (seed, index), so that results do not

@@ -1,7 +1,7 @@
 #pragma once
-// YAML configuration of `lhmp predict` (docs/predictor.md): two sections, `predictor` (the
-// PredictorOptions fields) and `evaluation` (the EvaluationOptions fields). Every key is optional
-// and defaults to the struct's in-class value; unknown keys are errors.
+// YAML configuration of `lhmp predict` (docs/predictor.md): three sections, `predictor` (the
+// PredictorOptions fields), `evaluation` (the EvaluationOptions fields) and `cvm` (CvmOptions).
+// Every key is optional and defaults to the struct's in-class value; unknown keys are errors.
 
 #include <string>
 
@@ -13,7 +13,8 @@ namespace lhmp::predictor {
 struct PredictConfig {
   PredictorOptions predictor;
   EvaluationOptions evaluation;
-  /// Validates both sections (and the horizons against the predictor).
+  CvmOptions cvm;  ///< section `cvm`: noise of `--predictor cvm`
+  /// Validates every section (and the horizons against the predictor).
   void validate() const;
 };
 
