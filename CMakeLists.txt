@@ -10,6 +10,8 @@ option(LHMP_NATIVE "Optimise for the build machine's CPU (-march=native); off fo
 option(LHMP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(LHMP_TSAN "Build with ThreadSanitizer" OFF)
 option(LHMP_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+set(LHMP_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/datasets" CACHE PATH
+    "Default data location (recordings, the authors' maps); $LHMP_DATA_DIR overrides it at run time")
 
 # Release by default for a plain configure; never override an explicit choice.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

@@ -25,8 +25,6 @@ find_package(nlohmann_json REQUIRED)
 add_executable(predictor_bench predictor_bench.cpp)
 lhmp_target_options(predictor_bench)
 target_link_libraries(predictor_bench PRIVATE lhmp::predictor lhmp::io nlohmann_json::nlohmann_json)
-target_compile_definitions(predictor_bench PRIVATE
-  LHMP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 if(TARGET lhmp_nemo)
   target_link_libraries(predictor_bench PRIVATE lhmp::nemo)
   target_compile_definitions(predictor_bench PRIVATE LHMP_BENCH_HAS_NEMO)
@@ -42,6 +40,4 @@ target_link_libraries(mod_bench PRIVATE lhmp::io lhmp::eval benchmark::benchmark
 # Classical MoD build times on the ATC train split (issue #4); prints JSON.
 add_executable(cliff_bench cliff_bench.cpp)
 lhmp_target_options(cliff_bench)
-target_compile_definitions(cliff_bench PRIVATE
-  LHMP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
-target_link_libraries(cliff_bench PRIVATE lhmp::cliff lhmp::stef nlohmann_json::nlohmann_json)
+target_link_libraries(cliff_bench PRIVATE lhmp::cliff lhmp::stef lhmp::io nlohmann_json::nlohmann_json)

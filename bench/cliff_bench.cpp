@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "lhmp/cliff/CliffMap.hpp"
+#include "lhmp/io/DataDir.hpp"
 #include "lhmp/io/DataReaders.hpp"
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/stef/StefMap.hpp"
@@ -49,7 +50,7 @@ nlohmann::json measure(int reps, F&& f) {
 
 int main(int argc, char** argv) {
   int reps = 3;
-  std::string dir = std::string(LHMP_SHARED_DATA_DIR) + "/atc/trajectories_20121024_1hz";
+  std::string dir = lhmp::io::dataDir() + "/atc/trajectories_20121024_1hz";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--reps" && i + 1 < argc)

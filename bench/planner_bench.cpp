@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "lhmp/io/DataDir.hpp"
 #include "lhmp/io/MapIO.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/occupancy/OccupancyMap.hpp"
@@ -76,7 +77,7 @@ int main(int argc, char** argv) {
     }
     if (maps.empty())
       maps.push_back(
-          {src + "/../shared/data/atc/mods/cliff_map_20121024_full_day.csv", "cliff-matlab-csv"});
+          {io::dataDir() + "/atc/mods/cliff_map_20121024_full_day.csv", "cliff-matlab-csv"});
     const auto occ = occupancy::OccupancyMap::load(src + "/configs/atc/map.yaml");
     planner::PlannerOptions base = planner::loadPlannerOptions(src + "/configs/atc/plan.yaml");
     base.iterations = iterations;

@@ -3,7 +3,8 @@
 //
 //   predictor_bench [--map PATH] [--map-format F] [--reps N] [--k K] [--data-dir DIR]
 //
-// Defaults: the authors' full-day CLiFF-map and ../shared/data/atc/trajectories_20121024_1hz.
+// Defaults: the authors' full-day CLiFF-map and atc/trajectories_20121024_1hz at the data location
+// (lhmp::io::dataDir(): $LHMP_DATA_DIR, else datasets/; scripts/get-data installs them).
 // One warm-up run, then N timed runs (default 5); reports the median and min wall time of the
 // prediction loop (data and map loading excluded) and rollouts/s.
 
@@ -17,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "lhmp/io/DataDir.hpp"
 #include "lhmp/io/DataReaders.hpp"
 #include "lhmp/io/MapIO.hpp"
 #include "lhmp/predictor/Evaluation.hpp"
@@ -47,7 +49,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string shared = LHMP_SHARED_DATA_DIR;
+  const std::string shared = io::dataDir();
   std::string map_path = shared + "/atc/mods/cliff_map_20121024_full_day.csv";
   std::string map_format;
   std::string data_dir = shared + "/atc/trajectories_20121024_1hz";

@@ -4,7 +4,7 @@
 set -euo pipefail
 LHMP=${1:-build}/apps/lhmp
 OUT=${2:-out/classical}
-D=../shared/data/atc/trajectories_20121024_1hz
+D=${LHMP_DATA_DIR:-datasets}/atc/trajectories_20121024_1hz
 mkdir -p "$OUT"
 TRAIN=$(ls $D/*_train.csv.gz)
 TEST=$(ls $D/*_test.csv.gz)

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# CLiFF-map, Online CLiFF-map and STeF-map on five ETH/UCY scenes with the person split of DESIGN
-# §10 (train: id % 10 != 0, test: id % 10 == 0), scored by NLL (docs/results/classical.md).
+# CLiFF-map, Online CLiFF-map and STeF-map on five ETH/UCY scenes with the person split of
+# docs/formats.md (train: id % 10 != 0, test: id % 10 == 0), scored by NLL (docs/results/classical.md).
 # Usage: scripts/classical_ethucy.sh [BUILD_DIR] [OUT_DIR]
 set -euo pipefail
 LHMP=${1:-build}/apps/lhmp
 OUT=${2:-out/classical_ethucy}
-D=../shared/data/eth_ucy/sgan_format/all_data
+D=${LHMP_DATA_DIR:-datasets}/eth_ucy/sgan_format/all_data
 mkdir -p "$OUT"
 for s in biwi_eth biwi_hotel crowds_zara01 crowds_zara02 students003; do
   $LHMP build --type cliff --config configs/ethucy/cliff.yaml --data-format sgan --persons train \

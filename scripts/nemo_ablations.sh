@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 LHMP=${LHMP:-build/apps/lhmp}
 EPOCHS=${EPOCHS:-100}
 OUT=${OUT:-results/nemo_ablations_e$EPOCHS}
-DATA=../shared/data/atc/trajectories_20121024_1hz
+DATA=${LHMP_DATA_DIR:-datasets}/atc/trajectories_20121024_1hz
 NAMES=("$@")
 [[ ${#NAMES[@]} -gt 0 ]] || NAMES=(nemo nemo_timegrid nemo_fourier nemo_j1 nemo_j2 nemo_j4 nemo_j5 nemo_grid16 nemo_grid32)
 mkdir -p "$OUT"

@@ -11,8 +11,8 @@ OUT=${OUT:-results/nemo_atc}
 EPOCHS=${EPOCHS:-100}
 CONFIG=${CONFIG:-configs/atc/nemo.yaml}
 NAME=${NAME:-nemo}
-DATA=../shared/data/atc/trajectories_20121024_1hz
-MODS=../shared/data/atc/mods
+DATA=${LHMP_DATA_DIR:-datasets}/atc/trajectories_20121024_1hz
+MODS=${LHMP_DATA_DIR:-datasets}/atc/mods
 mkdir -p "$OUT"
 "$LHMP" train --config "$CONFIG" --data "$DATA"/*_train.csv.gz --out "$OUT/$NAME.nemo" \
   --epochs "$EPOCHS" --resume

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# NeMo ETH/UCY variant on the ETH/UCY person split (DESIGN §10): per scene the whole recording
+# NeMo ETH/UCY variant on the ETH/UCY person split (docs/formats.md): per scene the whole recording
 # (all_data/<scene>.txt), pedestrians with id % 10 != 0 train, id % 10 == 0 test.
 #   scripts/nemo_ethucy.sh [scene ...]     (default: the five scenes of configs/ethucy)
 set -euo pipefail
@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 LHMP=${LHMP:-build/apps/lhmp}
 OUT=${OUT:-results/nemo_ethucy}
 EPOCHS=${EPOCHS:-100}
-DATA=../shared/data/eth_ucy/sgan_format/all_data
+DATA=${LHMP_DATA_DIR:-datasets}/eth_ucy/sgan_format/all_data
 SCENES=("$@")
 [[ ${#SCENES[@]} -gt 0 ]] || SCENES=(biwi_eth biwi_hotel crowds_zara01 crowds_zara02 students003)
 mkdir -p "$OUT"

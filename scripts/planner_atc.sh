@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 BUILD=${1:-build}
 OUT=${2:-out/planner_atc}
 LHMP="$BUILD/apps/lhmp"
-MAP=../shared/data/atc/mods/cliff_map_20121024_full_day.csv
+MAP=${LHMP_DATA_DIR:-datasets}/atc/mods/cliff_map_20121024_full_day.csv
 mkdir -p "$OUT"
 for cost in dtc upstream intensity; do
   cfg="$OUT/plan_$cost.yaml"

@@ -13,7 +13,7 @@ sed -e "s/^cost: .*/cost: $COST/" configs/atc/plan.yaml > "$OUT/plan.yaml"
 echo "| w_c | length [m] | MoD cost ($COST) | against-flow share | total cost |"
 echo "|---|---|---|---|---|"
 for w in 0 0.25 0.5 1 2 4; do
-  "$LHMP" plan --map ../shared/data/atc/mods/cliff_map_20121024_full_day.csv \
+  "$LHMP" plan --map ${LHMP_DATA_DIR:-datasets}/atc/mods/cliff_map_20121024_full_day.csv \
     --map-format cliff-matlab-csv --occupancy configs/atc/map.yaml --config "$OUT/plan.yaml" \
     --start 41 -17 3.1416 --goal -23 1 3.1416 --time 1351065600 --w-c "$w" \
     --json "$OUT/w$w.json" --png "$OUT/w$w.png" 2>/dev/null

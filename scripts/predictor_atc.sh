@@ -16,8 +16,8 @@ NEMO=${NEMO:-results/nemo_atc/nemo.nemo}
 CLIFF_HOURLY=${CLIFF_HOURLY:-out/classical/atc_cliff_hourly.yaml}
 ONLINE=${ONLINE:-out/classical/atc_online_cliff.yaml}
 STEF=${STEF:-out/classical/atc_stef.stef}
-D=../shared/data/atc/trajectories_20121024_1hz
-MODS=../shared/data/atc/mods
+D=${LHMP_DATA_DIR:-datasets}/atc/trajectories_20121024_1hz
+MODS=${LHMP_DATA_DIR:-datasets}/atc/mods
 TEST=$(ls $D/*_test.csv.gz)
 mkdir -p "$OUT"
 # The published stop-at-the-edge behaviour with our nearest-location lookup (works for every map).

@@ -13,7 +13,7 @@ OUT=${OUT:-out/predictor/ethucy}
 NEMO_DIR=${NEMO_DIR:-results/nemo_ethucy}
 CLIFF_DIR=${CLIFF_DIR:-out/classical/ethucy}
 SEED=${SEED:-42}
-DATA=../shared/data/eth_ucy/sgan_format/all_data
+DATA=${LHMP_DATA_DIR:-datasets}/eth_ucy/sgan_format/all_data
 SCENES=("$@")
 [[ ${#SCENES[@]} -gt 0 ]] || SCENES=(biwi_eth biwi_hotel crowds_zara01 crowds_zara02 students003)
 mkdir -p "$OUT"

@@ -7,12 +7,12 @@ function(lhmp_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   lhmp_target_options(${name})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
+  # lhmp::io for lhmp::io::dataDir(): the tests on the larger recordings find them there.
+  target_link_libraries(${name} PRIVATE ${T_LIBS} lhmp::io GTest::gtest GTest::gtest_main GTest::gmock)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     LHMP_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     LHMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    LHMP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     LHMP_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
@@ -31,7 +31,7 @@ lhmp_add_test(test_predictor
 
 lhmp_add_test(test_cliff SOURCES cliff/CliffTest.cpp cliff/OnlineCliffTest.cpp cliff/CliffConfigTest.cpp LIBS lhmp::cliff)
 
-lhmp_add_test(test_io SOURCES io/DataReadersTest.cpp io/MapIOTest.cpp LIBS lhmp::io)
+lhmp_add_test(test_io SOURCES io/DataReadersTest.cpp io/MapIOTest.cpp io/DataDirTest.cpp LIBS lhmp::io)
 
 lhmp_add_test(test_nemo
   SOURCES nemo/NemoGradientTest.cpp nemo/NemoModelTest.cpp nemo/NemoTrainerTest.cpp
@@ -47,6 +47,13 @@ lhmp_add_test(test_stef SOURCES stef/StefTest.cpp LIBS lhmp::stef)
 if(TARGET lhmp)
   lhmp_add_test(test_classical_cli SOURCES cliff/BuildCliTest.cpp LIBS nlohmann_json::nlohmann_json)
   add_dependencies(test_classical_cli lhmp)
+endif()
+# Every written map reads back under any name; progress logs and --quiet (shipped data only).
+if(TARGET lhmp)
+  lhmp_add_test(test_cli_formats_progress
+    SOURCES apps/MapFormatsCliTest.cpp apps/ProgressCliTest.cpp
+    LIBS lhmp::io nlohmann_json::nlohmann_json)
+  add_dependencies(test_cli_formats_progress lhmp)
 endif()
 
 # The installed package works for a consumer project (find_package(lhmp)).
@@ -80,6 +87,9 @@ lhmp_add_test(test_concurrency SOURCES reliability/ConcurrencyStressTest.cpp
   LIBS lhmp::io lhmp::nemo lhmp::stef lhmp::predictor lhmp::planner lhmp::occupancy)
 lhmp_add_test(test_bad_numbers SOURCES reliability/BadNumbersTest.cpp
   LIBS lhmp::io lhmp::eval lhmp::cliff lhmp::stef lhmp::nemo lhmp::predictor)
+
+# scripts/get-data on a synthetic source list, and the shipped list's shape.
+add_test(NAME get_data COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/get_data_test.sh ${PROJECT_SOURCE_DIR})
 
 # The reproduction report generator on a synthetic output folder (issue #7).
 find_package(Python3 COMPONENTS Interpreter)

@@ -1,5 +1,5 @@
 # ATC walkable-area mask at 0.2 m/px (ROS map_server form), shipped for the demo and tests.
-# atc_walkable_0.2m.png is ../shared/data/atc/maps/atc-occu-black.png (2800 x 1200 at 0.05 m/px)
+# atc_walkable_0.2m.png is atc/maps/atc-occu-black.png of the data location (2800 x 1200 at 0.05 m/px)
 # reduced 4x by area averaging and thresholded at 50 %: white = walkable, black = outside/obstacle.
 image: atc_walkable_0.2m.png
 resolution: 0.2

@@ -8,12 +8,15 @@ add_library(lhmp_io
   src/DataReaders.cpp
   src/MapIO.cpp
   src/Manifest.cpp
-  src/YamlUtil.cpp)
+  src/YamlUtil.cpp
+  src/DataDir.cpp)
 add_library(lhmp::io ALIAS lhmp_io)
 set_target_properties(lhmp_io PROPERTIES EXPORT_NAME io)
 lhmp_target_options(lhmp_io)
 target_include_directories(lhmp_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Where the larger recordings live unless $LHMP_DATA_DIR says otherwise (docs/data.md).
+target_compile_definitions(lhmp_io PRIVATE LHMP_DEFAULT_DATA_DIR="${LHMP_DATA_DIR}")
 target_link_libraries(lhmp_io PUBLIC lhmp_mod yaml-cpp PRIVATE ZLIB::ZLIB tinyxml2::tinyxml2)
 install(TARGETS lhmp_io EXPORT lhmpTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,4 +1,5 @@
-// Integration tests: the lhmp binary on shipped real data, and on ../shared/data where present.
+// Integration tests: the lhmp binary on shipped real data, and on the recordings at the data
+// location (lhmp::io::dataDir()) where present.
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -14,8 +15,8 @@
 
 namespace {
 
+using lhmp::test::kDataDir;
 using lhmp::test::kLhmp;
-using lhmp::test::kShared;
 using lhmp::test::kSrc;
 using lhmp::test::readJson;
 using lhmp::test::run;
@@ -27,7 +28,7 @@ fs::path tmpDir() { return lhmp::test::tmpDir("lhmp_cli_"); }
 
 std::string atcTests() {
   std::string s;
-  for (const auto& e : fs::directory_iterator(kShared + "/atc/trajectories_20121024_1hz"))
+  for (const auto& e : fs::directory_iterator(kDataDir + "/atc/trajectories_20121024_1hz"))
     if (e.path().string().find("_test.csv.gz") != std::string::npos) s += " " + e.path().string();
   return s;
 }
@@ -164,19 +165,20 @@ TEST(Export, GridAndLocationsOfADiscreteMapReadBackAsMaps) {
 class SharedData : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!fs::exists(kShared + "/atc/mods/cliff_map_20121024_full_day.csv"))
-      GTEST_SKIP() << "../shared/data is absent";
+    if (!fs::exists(kDataDir + "/atc/mods/cliff_map_20121024_full_day.csv"))
+      GTEST_SKIP() << "no recordings at the data location " << kDataDir;
   }
 };
 
 TEST_F(SharedData, AuthorsFullDayMapMatchesTheIndependentProtocol) {
   const auto d = tmpDir();
   const auto r =
-      run("eval-nll --map " + kShared + "/atc/mods/cliff_map_20121024_full_day.csv --data" +
+      run("eval-nll --map " + kDataDir + "/atc/mods/cliff_map_20121024_full_day.csv --data" +
           atcTests() + " --bounds -60 80 -40 20 --json " + (d / "o.json").string());
   ASSERT_EQ(r.status, 0) << r.output;
   const auto j = readJson(d / "o.json");
-  // An independent implementation of DESIGN §7 gives about 1.43 on these samples (issue #2).
+  // An independent implementation of the NLL protocol (docs/math.md) gives about 1.43 on these
+  // samples (issue #2).
   EXPECT_NEAR(j["nll_mean"].get<double>(), 1.43, 0.01);
   EXPECT_GT(j["n"].get<int>(), 69000);
 }
@@ -205,7 +207,7 @@ TEST_F(SharedData, PublishedMapFilesRoundTripThroughOurFormat) {
         Case{"cliff_map_20121024_middle_area.csv", "cliff-matlab-csv"},
         Case{"cliff_map_atc_planning.xml", "cliff-xml"},
         Case{"online_cliff_20121024_hourly/atc_1024_13_14.csv", "cliff-python-csv"}}) {
-    const std::string in = kShared + "/atc/mods/" + c.file;
+    const std::string in = kDataDir + "/atc/mods/" + c.file;
     ASSERT_EQ(run("convert --map " + in + " --map-format " + c.format +
                   " --to lhmp-discrete --out " + (d / "m.lhmp").string())
                   .status,

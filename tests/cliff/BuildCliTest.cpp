@@ -1,6 +1,6 @@
 // Integration: `lhmp build` for every classical type on one small real ETH scene (person split),
 // its output scored as it is by `lhmp eval-nll --map`; bad invocations fail with a clear message.
-// Skips when ../shared/data is absent.
+// Skips when the recordings are absent from the data location (lhmp::io::dataDir()).
 
 #include <gtest/gtest.h>
 
@@ -20,13 +20,12 @@ using CliRun = lhmp::test::Run;
 using lhmp::test::kSrc;
 using lhmp::test::run;
 
-const std::string kScene =
-    std::string(LHMP_SHARED_DATA_DIR) + "/eth_ucy/sgan_format/all_data/biwi_eth.txt";
+const std::string kScene = lhmp::test::kDataDir + "/eth_ucy/sgan_format/all_data/biwi_eth.txt";
 
 class BuildCli : public ::testing::TestWithParam<std::array<const char*, 3>> {};
 
 TEST_P(BuildCli, BuildsAMapThatEvalNllScoresAsItIs) {
-  if (!fs::exists(kScene)) GTEST_SKIP() << "no shared data at " << kScene;
+  if (!fs::exists(kScene)) GTEST_SKIP() << "no recordings at " << kScene;
   const auto [type, config, out_name] = GetParam();
   const fs::path dir = fs::path(LHMP_BINARY_DIR) / "test_build_cli" / type;
   fs::remove_all(dir);
@@ -67,7 +66,7 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(BuildCliErrors, MismatchedTypeAndUnknownKeyAreReported) {
-  if (!fs::exists(kScene)) GTEST_SKIP() << "no shared data at " << kScene;
+  if (!fs::exists(kScene)) GTEST_SKIP() << "no recordings at " << kScene;
   const fs::path dir = fs::path(LHMP_BINARY_DIR) / "test_build_cli";
   fs::create_directories(dir);
   const CliRun r = run("build --type online-cliff --config " + kSrc +

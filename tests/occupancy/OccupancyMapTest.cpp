@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 
+#include "lhmp/io/DataDir.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/occupancy/OccupancyMap.hpp"
 
@@ -180,8 +181,8 @@ TEST(OccupancyMap, InflationMatchesBruteForceDistanceToNonFreeCells) {
 
 TEST(OccupancyMap, ShippedAtcYamlLoadsTheWalkableMask) {
   const fs::path yaml = fs::path(LHMP_SOURCE_DIR) / "configs/atc/map.yaml";
-  if (!fs::exists(fs::path(LHMP_SHARED_DATA_DIR) / "atc/maps/atc-occu-black.png"))
-    GTEST_SKIP() << "shared ATC data not present";
+  if (!fs::exists(fs::path(lhmp::io::dataDir()) / "atc/maps/atc-occu-black.png"))
+    GTEST_SKIP() << "ATC mask not at the data location " << lhmp::io::dataDir();
   const OccupancyMap m = OccupancyMap::load(yaml.string());
   EXPECT_EQ(m.rows(), 1200);
   EXPECT_EQ(m.cols(), 2800);

@@ -1,5 +1,5 @@
 // Integration tests of `lhmp plan`: a synthetic corridor with a published-format CLiFF-map file,
-// and the real ATC map with the authors' CLiFF-map where ../shared/data is present.
+// and the real ATC map with the authors' CLiFF-map where the data location has it.
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -16,8 +16,8 @@
 
 namespace {
 
+using lhmp::test::kDataDir;
 using lhmp::test::kLhmp;
-using lhmp::test::kShared;
 using lhmp::test::kSrc;
 using lhmp::test::readJson;
 using lhmp::test::run;
@@ -103,7 +103,7 @@ TEST(PlanCli, BadInputGivesOneClearMessageAndNonZeroExit) {
 }
 
 TEST(PlanCli, AtcPairsWithTheAuthorsCliffMapStayInFreeSpace) {
-  const std::string map = kShared + "/atc/mods/cliff_map_20121024_full_day.csv";
+  const std::string map = kDataDir + "/atc/mods/cliff_map_20121024_full_day.csv";
   if (!fs::exists(map)) GTEST_SKIP() << "shared ATC data not present";
   const auto d = tmpDir();
   const auto r = run("plan --map " + map + " --map-format cliff-matlab-csv --occupancy " + kSrc +

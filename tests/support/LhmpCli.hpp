@@ -12,13 +12,17 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "lhmp/io/DataDir.hpp"
+
 namespace lhmp::test {
 
 namespace fs = std::filesystem;
 
 inline const std::string kLhmp = std::string(LHMP_BINARY_DIR) + "/apps/lhmp";
 inline const std::string kSrc = LHMP_SOURCE_DIR;
-inline const std::string kShared = LHMP_SHARED_DATA_DIR;
+/// The data location (scripts/get-data installs the recordings there); tests that need it skip
+/// when it is absent.
+inline const std::string kDataDir = lhmp::io::dataDir();
 
 struct Run {
   int status;          ///< exit code (−1 if the process did not exit normally)

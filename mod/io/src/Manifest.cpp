@@ -10,12 +10,12 @@
 #include <string_view>
 #include <vector>
 
+#include "lhmp/io/DataDir.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
 
 namespace lhmp::io {
-
 namespace {
 
 // The lines of a file head, each without its "\r\n" or "\n"; a UTF-8 byte order mark is dropped.
@@ -77,6 +77,7 @@ bool looksLikeManifest(const std::string& head) {
   }
   return false;
 }
+
 Manifest readManifest(const std::string& path) {
   const YAML::Node root = loadYamlFile(path);
   requireMap(root, path, "(top level)");
@@ -126,8 +127,8 @@ Manifest readManifest(const std::string& path) {
 void writeManifest(const std::string& path, const Manifest& m) {
   YAML::Emitter out;
   out << YAML::BeginMap;
-  out << YAML::Key << "type" << YAML::Value << "sequence";
   out << YAML::Key << kManifestMagicKey << YAML::Value << kManifestMagicValue;
+  out << YAML::Key << "type" << YAML::Value << "sequence";
   out << YAML::Key << "time_base" << YAML::Value
       << (m.time_base == TimeBase::kHourOfDay ? "hour_of_day" : "absolute");
   out << YAML::Key << "utc_offset_h" << YAML::Value << m.utc_offset_h;
@@ -152,8 +153,7 @@ std::shared_ptr<const MapSequence> loadManifest(const std::string& path,
   std::vector<SequenceEntry> entries;
   for (std::size_t i = 0; i < m.maps.size(); ++i) {
     const auto& e = m.maps[i];
-    std::filesystem::path file(e.file);
-    if (file.is_relative()) file = dir / file;
+    const std::filesystem::path file(resolveConfigPath(e.file, dir.string()));
     const std::string key = file.lexically_normal().string() + "|" + e.format;
     auto it = cache.find(key);
     if (it == cache.end()) {

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "lhmp/io/DataDir.hpp"
 #include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
 
@@ -109,9 +110,7 @@ MapServerConfig loadMapServerYaml(const std::string& yaml_path) {
   } catch (const InvalidArgument& e) {
     throw InvalidArgument(yaml_path + ": " + e.what());
   }
-  std::filesystem::path img(c.image);
-  if (img.is_relative()) img = std::filesystem::path(yaml_path).parent_path() / img;
-  c.image = img.lexically_normal().string();
+  c.image = io::resolveConfigPath(c.image, std::filesystem::path(yaml_path).parent_path().string());
   return c;
 }
 

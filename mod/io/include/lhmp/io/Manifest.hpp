@@ -8,7 +8,8 @@
 //   maps:
 //     - {start: 9, end: 10, file: atc_1024_9_10.csv, format: cliff-python-csv}
 //
-// `file` paths are relative to the manifest's own folder; `format` is optional (detected).
+// `file` paths are relative to the manifest's own folder, absolute, or start with ${LHMP_DATA_DIR}/
+// (the data location, lhmp/io/DataDir.hpp); `format` is optional (detected).
 
 #include <memory>
 #include <string>
@@ -19,7 +20,6 @@
 
 namespace lhmp::io {
 
-struct ManifestEntry {
 /// The magic key and value writers put first (`lhmp: manifest 1`). Readers accept manifests
 /// without it (hand-written ones); with it, the version must be one this build reads.
 inline constexpr const char* kManifestMagicKey = "lhmp";
@@ -32,6 +32,7 @@ bool hasManifestMagic(const std::string& head);
 /// `type: sequence` (quoted or not, comment allowed).
 bool looksLikeManifest(const std::string& head);
 
+struct ManifestEntry {
   double start = 0.0;
   double end = 0.0;
   std::string file;    ///< as written in the manifest (relative to its folder, or absolute)

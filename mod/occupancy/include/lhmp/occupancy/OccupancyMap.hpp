@@ -15,9 +15,9 @@
 namespace lhmp::occupancy {
 
 /// The contents of a map_server YAML file. `image` is resolved relative to the YAML's folder by
-/// loadMapServerYaml().
+/// loadMapServerYaml(); a leading `${LHMP_DATA_DIR}/` names the data location (docs/data.md).
 struct MapServerConfig {
-  std::string image;           ///< path of the image (absolute after loading)
+  std::string image;           ///< path of the image (resolved after loading)
   double resolution_m = 0.05;  ///< metres per pixel, > 0
   double origin_x_m = 0.0;     ///< map frame coordinates of the lower-left image corner
   double origin_y_m = 0.0;
