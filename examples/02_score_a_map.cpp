@@ -1,4 +1,4 @@
-// Example 2: score a map on held-out recordings by negative log-likelihood (DESIGN §7), the way
+// Example 2: score a map on held-out recordings by negative log-likelihood (docs/math.md), the way
 // `lhmp eval-nll` does, in a few lines of library code.
 //
 //   build/examples/02_score_a_map data/atc/cliff_map_20121024_full_day.csv \

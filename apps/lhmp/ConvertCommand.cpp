@@ -18,7 +18,7 @@ void addConvertCommand(CLI::App& app) {
       "convert",
       "Convert a discrete map: lhmp-discrete | cliff-matlab-csv | cliff-python-csv | cliff-xml");
   cmd->footer(
-      "Example:\n  lhmp convert --map ../shared/data/atc/mods/cliff_map_atc_planning.xml \\\n"
+      "Example:\n  lhmp convert --map $LHMP_DATA_DIR/atc/mods/cliff_map_atc_planning.xml \\\n"
       "    --to lhmp-discrete --out atc_planning.lhmp");
   cmd->add_option("--map", a->in, "Input map file")->required();
   cmd->add_option("--map-format", a->in_format, "Input format (default: detect from the file)");

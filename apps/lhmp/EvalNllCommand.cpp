@@ -1,4 +1,5 @@
-// lhmp eval-nll: scores a map on test samples by negative log-likelihood (DESIGN §7).
+// lhmp eval-nll: scores a map on test samples by negative log-likelihood
+// (docs/math.md, "NLL evaluation protocol").
 
 #include <chrono>
 #include <cmath>
@@ -9,6 +10,7 @@
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
+#include "Progress.hpp"
 #include "lhmp/eval/Nll.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -63,8 +65,8 @@ void run(const EvalNllArgs& a) {
         kept.push_back(s);
     data.samples = std::move(kept);
   }
-  std::cerr << "eval-nll: " << data.samples.size() << " samples, map " << a.map.path << " ("
-            << map->typeName() << ")\n";
+  info() << "eval-nll: " << data.samples.size() << " samples, map " << a.map.path << " ("
+         << map->typeName() << ")\n";
   const auto t1 = std::chrono::steady_clock::now();
   const auto scores = eval::scoreSamples(*map, data.samples, a.run.threads);
   const auto t2 = std::chrono::steady_clock::now();
@@ -127,10 +129,10 @@ void run(const EvalNllArgs& a) {
 
 void addEvalNllCommand(CLI::App& app) {
   auto args = std::make_shared<EvalNllArgs>();
-  auto* cmd = app.add_subcommand("eval-nll", "Score a map by NLL of test velocities (DESIGN §7)");
+  auto* cmd = app.add_subcommand("eval-nll", "Score a map by NLL of test velocities");
   cmd->footer(
-      "Example:\n  lhmp eval-nll --map ../shared/data/atc/mods/cliff_map_20121024_full_day.csv \\\n"
-      "    --data ../shared/data/atc/trajectories_20121024_1hz/*_test.csv.gz \\\n"
+      "Example:\n  lhmp eval-nll --map $LHMP_DATA_DIR/atc/mods/cliff_map_20121024_full_day.csv \\\n"
+      "    --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/*_test.csv.gz \\\n"
       "    --bounds -60 80 -40 20 --json nll.json");
   args->map.add(*cmd);
   args->data.add(*cmd);

@@ -1,5 +1,5 @@
 // lhmp plan: flow-aware path planning on an occupancy map with a map of dynamics (issue #6,
-// DESIGN §9, docs/planner.md). One query (--start/--goal) or a pairs file (--pairs) with an
+// docs/planner.md). One query (--start/--goal) or a pairs file (--pairs) with an
 // optional plain-shortest-path baseline (--baseline-w-c 0) drawn side by side.
 
 #include <ompl/util/Console.h>
@@ -14,6 +14,7 @@
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
+#include "Progress.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/occupancy/OccupancyMap.hpp"
@@ -159,7 +160,7 @@ void runPlan(const PlanArgs& a) {
     nlohmann::json summary = {{"config", a.config_path}, {"map", a.map.path}, {"pairs", {}}};
     for (std::size_t i = 0; i < pairs.size(); ++i) {
       const auto& p = pairs[i];
-      std::cerr << "[" << i + 1 << "/" << pairs.size() << "] " << p.name << " ..." << std::flush;
+      info() << "[" << i + 1 << "/" << pairs.size() << "] " << p.name << " ..." << std::flush;
       const planner::PlanResult r = fp.plan(p.request);
       nlohmann::json entry = {
           {"name", p.name},
@@ -182,13 +183,12 @@ void runPlan(const PlanArgs& a) {
       }
       drawPng((fs::path(a.out_dir) / (p.name + ".png")).string(), occ, fp, p.request, drawn,
               p.name + ": t=" + io::formatDouble(p.request.time_s), a);
-      std::cerr << " aware " << (r.solved ? "solved" : "NOT solved") << " " << std::setprecision(4)
-                << r.length_m << " m, mod " << r.mod_cost << ", against "
-                << r.against_flow_fraction;
+      info() << " aware " << (r.solved ? "solved" : "NOT solved") << " " << std::setprecision(4)
+             << r.length_m << " m, mod " << r.mod_cost << ", against " << r.against_flow_fraction;
       if (base)
-        std::cerr << " | baseline " << b.length_m << " m, mod " << b.mod_cost << ", against "
-                  << b.against_flow_fraction;
-      std::cerr << " (" << r.time_s + b.time_s << " s)\n";
+        info() << " | baseline " << b.length_m << " m, mod " << b.mod_cost << ", against "
+               << b.against_flow_fraction;
+      info() << " (" << r.time_s + b.time_s << " s)\n";
       summary["pairs"].push_back(entry);
     }
     writeJson((fs::path(a.out_dir) / "summary.json").string(), summary.dump(2));
@@ -224,7 +224,7 @@ void addPlanCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "plan",
       "Flow-aware path planning (RRT* with a MoD cost) on an occupancy map.\n"
-      "Example:\n  lhmp plan --map ../shared/data/atc/mods/cliff_map_20121024_full_day.csv "
+      "Example:\n  lhmp plan --map $LHMP_DATA_DIR/atc/mods/cliff_map_20121024_full_day.csv "
       "--map-format cliff-matlab-csv --occupancy configs/atc/map.yaml --start -23 1 0 --goal 41 "
       "-17 0 --time 1351065600 --config configs/atc/plan.yaml --json out/plan.json --png "
       "out/plan.png");

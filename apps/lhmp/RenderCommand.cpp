@@ -300,7 +300,7 @@ void addRenderCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("render", "Pictures of a map: flow field(s) or an NLL heat map");
   cmd->footer(
       "Examples:\n"
-      "  lhmp render --map ../shared/data/atc/mods/cliff_map_20121024_full_day.csv \\\n"
+      "  lhmp render --map $LHMP_DATA_DIR/atc/mods/cliff_map_20121024_full_day.csv \\\n"
       "    --occupancy configs/atc/map.yaml --bounds -45 50 -30 25 --png flow.png\n"
       "  lhmp render --map nemo.nemo --times 1351040400,1351065600 --utc-offset-h 9 \\\n"
       "    --step 1.5 --bounds -45 50 -30 25 --png flow_day.png\n"

@@ -1,4 +1,4 @@
-# Hourly CLiFF-maps of ATC (DESIGN §5): one batch map per local hour (UTC+9), each built from
+# Hourly CLiFF-maps of ATC (docs/classical.md): one batch map per local hour (UTC+9), each built from
 # that hour's training samples. Used by: lhmp build --type cliff --config configs/atc/cliff_hourly.yaml
 type: cliff
 cliff:

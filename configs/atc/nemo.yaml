@@ -1,7 +1,7 @@
-# The published NeMo main model on ATC (DESIGN §4): 64×64×32 grid, SIREN time branch with FiLM,
+# The published NeMo main model on ATC (docs/nemo.md): 64×64×32 grid, SIREN time branch with FiLM,
 # J = 3, time of day (UTC seconds, as the official code), bounds x [−60, 80], y [−40, 20] m.
 # Train: lhmp train --config configs/atc/nemo.yaml
-#          --data ../shared/data/atc/trajectories_20121024_1hz/*_train.csv.gz --out nemo_atc.nemo
+#          --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/*_train.csv.gz --out nemo_atc.nemo
 network:
   grid_height: 64
   grid_width: 64

@@ -2,7 +2,7 @@
 # training *rows* (every person on both sides), as the official code does. configs/atc/nemo.yaml
 # splits by person, which validation cannot fool; this file reproduces the published protocol.
 # Train: lhmp train --config configs/atc/nemo_rowsplit.yaml
-#          --data ../shared/data/atc/trajectories_20121024_1hz/*_train.csv.gz --out nemo_row.nemo
+#          --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/*_train.csv.gz --out nemo_row.nemo
 network:
   grid_height: 64
   grid_width: 64

@@ -1,4 +1,4 @@
-# Ablation (DESIGN §4): the published model with the timegrid temporal encoding instead of SIREN + FiLM
+# Ablation (docs/nemo.md): the published model with the timegrid temporal encoding instead of SIREN + FiLM
 # (time features concatenated with [x̂, ŷ, τ, f_s], MLP 128 → 64 → 6J). Otherwise configs/atc/nemo.yaml.
 network:
   grid_height: 64

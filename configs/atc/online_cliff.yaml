@@ -1,4 +1,4 @@
-# Online CLiFF-map of ATC (DESIGN §5): stochastic EM fed one local hour (UTC+9) at a time; the
+# Online CLiFF-map of ATC (docs/classical.md): stochastic EM fed one local hour (UTC+9) at a time; the
 # map after each hour answers that hour. Used by:
 #   lhmp build --type online-cliff --config configs/atc/online_cliff.yaml
 type: online-cliff

@@ -1,4 +1,4 @@
-# STeF-map of ATC (DESIGN §6): 1 m cells, hourly heading histograms (8 bins), FreMEn order 2 with
+# STeF-map of ATC (docs/classical.md): 1 m cells, hourly heading histograms (8 bins), FreMEn order 2 with
 # periods 604800/i s (i = 1..100), usable only if 1.5·T ≤ observed duration (one ATC day admits
 # T ≤ ~7.3 h). Used by: lhmp build --type stef --config configs/atc/stef.yaml
 type: stef

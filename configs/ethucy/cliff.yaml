@@ -1,7 +1,7 @@
-# CLiFF-map of one ETH/UCY scene (DESIGN §5, §10 person split): one static map from all training
-# persons of the scene. Used by:
+# CLiFF-map of one ETH/UCY scene (docs/classical.md): one static map from all training persons of
+# the scene (person split, docs/formats.md). Used by:
 #   lhmp build --type cliff --config configs/ethucy/cliff.yaml --data-format sgan --persons train \
-#     --data ../shared/data/eth_ucy/sgan_format/all_data/biwi_eth.txt --out eth_cliff.lhmp
+#     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/biwi_eth.txt --out eth_cliff.lhmp
 type: cliff
 cliff:
   grid_step_m: 1.0

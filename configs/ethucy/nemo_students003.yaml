@@ -1,9 +1,9 @@
-# NeMo ETH/UCY variant (DESIGN §4) for the sgan scene students003: 32×32×32 grid, whole-sample dropout 0.5
+# NeMo ETH/UCY variant (docs/nemo.md) for the sgan scene students003: 32×32×32 grid, whole-sample dropout 0.5
 # in both branches and before the FiLM tanh, LayerNorm in both branches, linear time over the
 # dataset clock. Bounds: the scene's data extent (all_data/students003.txt) rounded out to the metre.
-# Train on the person split (DESIGN §10):
+# Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_students003.yaml --data-format sgan --persons train
-#     --data ../shared/data/eth_ucy/sgan_format/all_data/students003.txt --out nemo_students003.nemo
+#     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/students003.txt --out nemo_students003.nemo
 network:
   grid_height: 32
   grid_width: 32

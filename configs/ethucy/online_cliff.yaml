@@ -1,7 +1,7 @@
 # Online CLiFF-map of one ETH/UCY scene: one batch per 200 s of the scene's clock (500 annotation
 # steps of 0.4 s); the map after each batch answers that batch's interval. Used by:
 #   lhmp build --type online-cliff --config configs/ethucy/online_cliff.yaml --data-format sgan \
-#     --persons train --data ../shared/data/eth_ucy/sgan_format/all_data/biwi_eth.txt --out eth_online.yaml
+#     --persons train --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/biwi_eth.txt --out eth_online.yaml
 type: online-cliff
 cliff:
   grid_step_m: 1.0

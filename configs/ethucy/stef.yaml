@@ -2,7 +2,7 @@
 # the 1.5·T ≤ duration rule admits no FreMEn period (T ≥ 604800/100 s = 1.68 h): the map is static
 # (each bin predicts its mean). Used by:
 #   lhmp build --type stef --config configs/ethucy/stef.yaml --data-format sgan --persons train \
-#     --data ../shared/data/eth_ucy/sgan_format/all_data/biwi_eth.txt --out eth_stef.stef
+#     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/biwi_eth.txt --out eth_stef.stef
 type: stef
 stef:
   cell_size_m: 1.0

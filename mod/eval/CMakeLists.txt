@@ -1,4 +1,4 @@
-# lhmp::eval — the NLL evaluation protocol (DESIGN §7) and paired statistics (Boost.Math).
+# lhmp::eval — the NLL evaluation protocol (docs/math.md) and paired statistics (Boost.Math).
 find_package(Boost REQUIRED)
 add_library(lhmp_eval src/Nll.cpp)
 add_library(lhmp::eval ALIAS lhmp_eval)

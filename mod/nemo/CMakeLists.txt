@@ -1,4 +1,4 @@
-# lhmp::nemo — the neural implicit map of dynamics (DESIGN §4): network, loss, training, model
+# lhmp::nemo — the neural implicit map of dynamics (docs/nemo.md): network, loss, training, model
 # files and the MapOfDynamics backend.
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)

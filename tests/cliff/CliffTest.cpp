@@ -1,4 +1,4 @@
-// CLiFF-map fits on analytic worlds with known answers (DESIGN §5): uniform flow, a two-way
+// CLiFF-map fits on analytic worlds with known answers (docs/classical.md): uniform flow, a two-way
 // corridor, a flow straddling heading 0/2π; map building, hourly sequences and determinism.
 
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
-// Online CLiFF-map (stochastic EM, DESIGN §5): updates against hand-computed step sizes, the
-// novelty test, re-wrapping μ_θ across 0/2π and keeping Σ positive definite.
+// Online CLiFF-map (stochastic EM; docs/classical.md): updates against hand-computed step sizes,
+// the novelty test, re-wrapping μ_θ across 0/2π and keeping Σ positive definite.
 
 #include <gtest/gtest.h>
 

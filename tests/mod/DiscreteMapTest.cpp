@@ -1,5 +1,5 @@
 // The discrete-map lookup (nearest valid location within r, ties to the earlier location) and the
-// component filtering of DESIGN §7, checked against a brute-force oracle.
+// component filtering of the NLL protocol (docs/math.md), checked against a brute-force oracle.
 
 #include <gtest/gtest.h>
 

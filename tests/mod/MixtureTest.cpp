@@ -1,5 +1,5 @@
-// Golden densities of the semi-wrapped mixture (DESIGN §3), normalisation by quadrature, sampling
-// against the density, validation and printing.
+// Golden densities of the semi-wrapped mixture (docs/math.md); normalisation by quadrature,
+// sampling against the density, validation and printing.
 
 #include <gtest/gtest.h>
 
@@ -14,7 +14,7 @@
 namespace lhmp {
 namespace {
 
-// Golden values: the formula of DESIGN §3 evaluated independently (Python, double precision,
+// Golden values: the formula of docs/math.md evaluated independently (Python, double precision,
 // windings −1, 0, 1 after one wrap of the residual); absolute tolerance for double round-off.
 constexpr double kGoldenTol = 1e-12;
 

@@ -1,5 +1,5 @@
 // Analytic gradients of the NeMo loss and network against central finite differences in double
-// precision (DESIGN §3, §4).
+// precision (docs/math.md, docs/nemo.md).
 
 #include <gtest/gtest.h>
 
@@ -58,7 +58,8 @@ void checkLossGradient(std::vector<double> o, int J, double rho, double theta,
 }
 
 TEST(NemoLoss, MatchesTheCoreMixtureDensity) {
-  // The loss is −log of the DESIGN §3 density, which lhmp::Mixture implements independently.
+  // The loss is −log of the semi-wrapped mixture density (docs/math.md), which lhmp::Mixture
+  // implements independently.
   std::mt19937_64 rng(7);
   for (int trial = 0; trial < 50; ++trial) {
     const int J = 1 + trial % 4;

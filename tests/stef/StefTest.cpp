@@ -1,5 +1,5 @@
-// STeF-map with FreMEn (DESIGN §6): golden FreMEn fits, the 1.5·T duration rule, a flow that
-// switches direction at known hours, the heading-only density and the file format.
+// STeF-map with FreMEn (docs/classical.md): golden FreMEn fits, the 1.5·T duration rule, a flow
+// that switches direction at known hours, the heading-only density and the file format.
 
 #include <gtest/gtest.h>
 

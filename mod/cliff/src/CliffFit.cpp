@@ -25,7 +25,7 @@ void require(bool ok, const char* field, double value, const char* rule) {
                           rule);
 }
 
-// A component's density constants with the floors of DESIGN §3 (σ² ≥ 1e−12, |r| ≤ 0.999).
+// A component's density constants with the evaluation floors (σ² ≥ 1e−12, |r| ≤ 0.999).
 struct Evaluator {
   double log_base = 0.0;  // log w − log(2π σ_ρ σ_θ) − ½ log(1 − r²)
   double mean_speed = 0.0, mean_heading = 0.0;

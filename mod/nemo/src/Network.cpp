@@ -31,7 +31,8 @@ NormSlot norm(std::size_t& off, int n) {
   return s;
 }
 
-// Lower cell index clamped to [0, size − 2]; the fractional part is left unclamped (DESIGN §4).
+// Lower cell index clamped to [0, size − 2]; the fractional part is left unclamped, so points
+// outside the bounds extrapolate (as in the published code).
 template <class T>
 int clampedCell(T u, int size, T& frac) {
   const T fl = std::floor(u);

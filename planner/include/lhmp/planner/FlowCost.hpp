@@ -1,6 +1,6 @@
 #pragma once
-// The MoD costs of flow-aware planning (DESIGN §9; Palmieri et al. ICRA 2017, Swaminathan et al.
-// Frontiers 2022): how much moving at (x, y, t) in direction α goes against the observed flow.
+// The MoD costs of flow-aware planning (docs/planner.md; Palmieri et al. ICRA 2017, Swaminathan et
+// al. Frontiers 2022): how much moving at (x, y, t) in direction α goes against the observed flow.
 // All costs are ≥ 0 and 0 where the map has no information.
 
 #include <memory>

@@ -1,5 +1,5 @@
 #pragma once
-// An OMPL optimization objective over a map of dynamics (DESIGN §9, issue #6). Each motion s1 → s2
+// An OMPL optimization objective over a map of dynamics (docs/planner.md). Each motion s1 → s2
 // is split into pieces of at most cost_resolution_m (along the state space's own interpolation,
 // e.g. the Reeds–Shepp curve); a piece a → b with direction α = atan2(y_b − y_a, x_b − x_a) costs
 //     w_d·|ab| + w_q·sin²(Δyaw/2) + w_c·c_mod(b, α, t_b)·|ab|

@@ -1,7 +1,7 @@
 #pragma once
 // Fitting one CLiFF-map location: mean shift on circular-linear velocity data finds the number of
 // components and their starting points, then EM with windings k ∈ {−1, 0, 1} refines a
-// semi-wrapped Gaussian mixture (DESIGN §5; Kucner et al., RA-L 2017).
+// semi-wrapped Gaussian mixture (Kucner et al., RA-L 2017; docs/classical.md).
 
 #include <Eigen/Core>
 #include <vector>
@@ -74,7 +74,7 @@ std::vector<MixtureComponent> emRefine(const std::vector<VelocityPoint>& points,
 std::vector<MixtureComponent> fitCliffMixture(const std::vector<VelocityPoint>& points,
                                               const CliffFitOptions& options);
 
-/// Sufficient statistics of one component for stochastic EM (online CLiFF-map, DESIGN §5),
+/// Sufficient statistics of one component for stochastic EM (online CLiFF-map, docs/classical.md),
 /// averaged over the n samples of a batch: N = Σ r / n, S = Σ r x / n, T = Σ r x xᵀ / n, where x =
 /// (ρ, μ_θ + δ) with δ the winding-k angular residual about the component's current mean μ_θ.
 struct SufficientStats {

@@ -1,7 +1,7 @@
 #pragma once
-// Building CLiFF-maps from velocity samples (DESIGN §5): a regular grid of locations, each fitting
-// a semi-wrapped mixture to the samples within its radius; hourly (or any fixed-interval) sequences
-// of such maps; and the Online CLiFF-map (stochastic EM fed one interval at a time).
+// Building CLiFF-maps from velocity samples (docs/classical.md): a regular grid of locations, each
+// fitting a semi-wrapped mixture to the samples within its radius; hourly (or any fixed-interval)
+// sequences of such maps; and the Online CLiFF-map (stochastic EM fed one interval at a time).
 
 #include <functional>
 #include <map>
@@ -85,7 +85,7 @@ std::vector<SequenceMap> buildCliffSequence(const std::vector<VelocitySample>& s
                                             const SequenceOptions& sequence, int threads,
                                             const ProgressFn& progress = {});
 
-/// Options of the Online CLiFF-map (DESIGN §5, Zhu et al. ICRA 2025).
+/// Options of the Online CLiFF-map (Zhu et al. ICRA 2025; docs/classical.md).
 struct OnlineCliffOptions {
   CliffMapOptions map;             ///< grid, radius, minimum samples and the batch fits
   double decay = 0.5;              ///< λ: importance s ← λ s before each batch

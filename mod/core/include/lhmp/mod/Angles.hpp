@@ -1,5 +1,5 @@
 #pragma once
-// Angle helpers. Headings are measured counter-clockwise from the map's +x axis (DESIGN §2).
+// Angle helpers. Headings are measured counter-clockwise from the map's +x axis (docs/math.md).
 
 #include <cmath>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Recordings: velocity samples and per-person trajectories, in the code's conventions (DESIGN §2):
+// Recordings: velocity samples and per-person trajectories in the code's conventions:
 // metres in the map frame, speed [m/s] ≥ 0, heading [rad] in [0, 2π), time [s] in the data's base.
 
 #include <cstdint>

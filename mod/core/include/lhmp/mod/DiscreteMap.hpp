@@ -1,6 +1,7 @@
 #pragma once
 // A map of dynamics given at discrete locations (CLiFF-map, online CLiFF-map, published map files),
-// looked up as "nearest valid location within radius r" (DESIGN §7).
+// looked up as "nearest valid location within radius r" (docs/math.md,
+// "NLL evaluation protocol").
 
 #include <Eigen/Core>
 #include <cmath>
@@ -46,8 +47,9 @@ struct DiscreteMapOptions {
   void validate() const;
 };
 
-/// The usable mixture of one location per DESIGN §7: drop rows with weight ≤ 0 (or not finite), a
-/// failed Cholesky or det Σ < 1e−6, wrap headings, renormalise. std::nullopt if no row survives.
+/// The usable mixture of one location (docs/math.md, "NLL evaluation protocol"): drop rows with
+/// weight ≤ 0 (or not finite), a failed Cholesky or det Σ < 1e−6, wrap headings, renormalise.
+/// std::nullopt if no row survives.
 std::optional<Mixture> usableMixture(const std::vector<RawComponent>& rows);
 
 class DiscreteMap final : public MapOfDynamics {

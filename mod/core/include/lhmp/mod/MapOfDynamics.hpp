@@ -1,6 +1,6 @@
 #pragma once
-// The one interface every map of dynamics implements (DESIGN §1). Non-virtual-interface form: the
-// public methods check their input and call the private virtuals. All const methods are
+// The one interface every map of dynamics implements (docs/math.md). Non-virtual-interface
+// form: the public methods check their input and call the private virtuals. All const methods are
 // thread-safe: a loaded map may be queried from many threads at once.
 
 #include <optional>
@@ -35,7 +35,8 @@ class MapOfDynamics {
   /// query() for many points; out[i] answers points[i]. Same contract as query().
   std::vector<std::optional<Mixture>> queryBatch(const std::vector<QueryPoint>& points) const;
 
-  /// log max(p(v | x, y, t), 1e−12) (DESIGN §7), or std::nullopt where the map has no information.
+  /// log max(p(v | x, y, t), 1e−12) (docs/math.md), or std::nullopt where the map has no
+  /// information.
   std::optional<double> logLikelihood(double x_m, double y_m, double t_s, const Velocity& v) const;
 
   /// Draws one velocity from the map at (x, y, t) with the caller's generator, or std::nullopt

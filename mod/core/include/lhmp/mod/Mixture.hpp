@@ -1,5 +1,6 @@
 #pragma once
-// Semi-wrapped Gaussian mixtures over velocity v = (speed ρ [m/s], heading θ [rad]) (DESIGN §3).
+// Semi-wrapped Gaussian mixtures over velocity v = (speed ρ [m/s], heading θ [rad])
+// (docs/math.md, "Semi-wrapped normal mixtures").
 
 #include <Eigen/Core>
 #include <iosfwd>
@@ -21,7 +22,7 @@ struct MixtureComponent {
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();  ///< [[σ_ρ², ·], [·, σ_θ²]]
 };
 
-/// Numerical floors of the published evaluation (DESIGN §3).
+/// Numerical floors of the published evaluation (docs/math.md, "Semi-wrapped normal mixtures").
 struct DensityFloors {
   static constexpr double kMinWeight = 1e-12;
   static constexpr double kMinVariance = 1e-12;
@@ -31,7 +32,7 @@ struct DensityFloors {
   static constexpr double kMaxNll = 27.631021115928547;
 };
 
-/// log N_SW for one component and one winding-truncated evaluation, exactly as DESIGN §3: the
+/// log N_SW for one component and one winding-truncated evaluation, exactly as docs/math.md: the
 /// angular residual is wrapped once into [−π, π], then k ∈ {−1, 0, 1} windings are added without
 /// re-wrapping. Uses the floors σ² ≥ 1e−12 and |r| ≤ 0.999. Returns the log-density of the
 /// semi-wrapped normal.
@@ -53,7 +54,7 @@ class Mixture {
   std::size_t size() const { return components_.size(); }
   bool empty() const { return components_.empty(); }
 
-  /// Mixture log-density at v as in DESIGN §3: log-sum-exp over components j and windings k of
+  /// Mixture log-density at v as in docs/math.md: log-sum-exp over components j and windings k of
   /// log max(w_j, 1e−12) + log N. Not floored; see logPdfFloored().
   double logPdf(double speed_mps, double heading_rad) const;
   double logPdf(const Velocity& v) const { return logPdf(v.speed_mps, v.heading_rad); }

@@ -1,5 +1,5 @@
 #pragma once
-// The NLL evaluation protocol of DESIGN §7 and the paired comparison of two methods.
+// The NLL evaluation protocol (docs/math.md) and the paired comparison of two methods.
 
 #include <cstddef>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// Readers of pedestrian recordings (DESIGN §10). Every reader fails on malformed input with a
+// Readers of pedestrian recordings (docs/formats.md). Every reader fails on malformed input with a
 // ParseError naming the file, the line and the field.
 
 #include <optional>
@@ -25,8 +25,8 @@ PersonSelection parsePersonSelection(const std::string& name);
 
 struct DataOptions {
   DataFormat format = DataFormat::kAtc;
-  /// Held-out split (DESIGN §10): kTest keeps persons whose id is divisible by person_modulus,
-  /// kTrain the others.
+  /// Held-out split (docs/formats.md, "The person split"): kTest keeps persons whose id is
+  /// divisible by person_modulus, kTrain the others.
   PersonSelection persons = PersonSelection::kAll;
   int person_modulus = 10;
   /// Keep only samples inside these bounds (edges included); trajectories are not cut.

@@ -1,10 +1,10 @@
 #pragma once
-// The head's output activations and the semi-wrapped mixture NLL (DESIGN §3, §4) with its analytic
-// gradient. Per component j the head emits 6 numbers o = [a, m_ρ, m_θ, l_ρ, l_θ, c]:
+// The head's output activations and the semi-wrapped mixture NLL with its analytic gradient
+// (docs/nemo.md). Per component j the head emits 6 numbers o = [a, m_ρ, m_θ, l_ρ, l_θ, c]:
 //   w = softmax(a), μ_ρ = max(0, m_ρ), μ_θ = m_θ mod 2π, σ² = exp(clamp(l, −10, 10)),
 //   r = 0.99 tanh(c).
 // The training loss of one sample is −log Σ_{j,k} w_j N([ρ, θ + 2πk]; μ_j, Σ_j) with the angular
-// residual wrapped once and k ∈ {−1, 0, 1} (DESIGN §3): the exact log-softmax, no floors (the
+// residual wrapped once and k ∈ {−1, 0, 1} (docs/math.md): the exact log-softmax, no floors (the
 // activations keep σ² ≥ e^−10 and |r| ≤ 0.99).
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 #pragma once
-// Configuration of the neural map of dynamics (NeMo, DESIGN §4): the network architecture, the
+// Configuration of the neural map of dynamics (NeMo, docs/nemo.md): the network architecture, the
 // input normalisation and the training options. Every default lives here; YAML is read into these
 // structs (NemoYaml.hpp) with these values as defaults.
 
@@ -8,7 +8,7 @@
 
 namespace lhmp::nemo {
 
-/// How time enters the network (DESIGN §4 and its ablations).
+/// How time enters the network (the main model and its ablations, docs/nemo.md).
 enum class TimeEncoding {
   kSiren,  ///< SIREN branch 1 → H_t → F, fused into the spatial features by FiLM (the main model)
   kGrid,  ///< learnable periodic grid of K bins × F_t features, linearly interpolated, concatenated
@@ -42,7 +42,7 @@ struct NetworkConfig {
   bool usesFilm() const { return time_encoding == TimeEncoding::kSiren; }
 };
 
-/// How time is normalised to τ ∈ [0, 1] (DESIGN §2).
+/// How time is normalised to τ ∈ [0, 1] (docs/math.md, Conventions).
 enum class TimeMode {
   kDay,     ///< τ = ((t + utc_offset) mod 86400) / 86400
   kLinear,  ///< τ = (t − t_min) / (t_max − t_min) over the training data's range
@@ -71,7 +71,7 @@ enum class SplitMode {
 SplitMode parseSplitMode(const std::string& name);  ///< "person" | "row"
 std::string toString(SplitMode m);
 
-/// Adam and the training loop (DESIGN §4).
+/// Adam and the training loop (docs/nemo.md, "The published model").
 struct TrainOptions {
   int epochs = 100;
   int batch_size = 256;

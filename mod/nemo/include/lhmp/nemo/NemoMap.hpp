@@ -1,5 +1,5 @@
 #pragma once
-// A trained NeMo model as a map of dynamics (DESIGN §4): answers every (x, y, t) inside its
+// A trained NeMo model as a map of dynamics (docs/nemo.md): answers every (x, y, t) inside its
 // normalisation bounds (edges included) with a J-component semi-wrapped mixture, and reports "no
 // information" (std::nullopt) outside them. (The reference code extrapolates the feature grid
 // linearly outside the bounds; far outside, that grows without limit: a rollout sampling speeds

@@ -1,9 +1,9 @@
 #pragma once
-// The NeMo network (DESIGN §4) as a function of one flat parameter buffer: forward() saves the
+// The NeMo network (docs/nemo.md) as a function of one flat parameter buffer: forward() saves the
 // activations in a Workspace that backward() consumes. Templated on the scalar type: float for
 // training and queries, double for the finite-difference gradient checks.
 //
-// Math-to-code (DESIGN §4):
+// Math-to-code (docs/nemo.md):
 //   feature grid, bilinear, lower index clamped   -> Network::gatherGrid / scatterGrid
 //   spatial MLP [x̂, ŷ, f_s] → 128 → 64, ReLU       -> forward(): z1/a1, z2/hxy
 //   SIREN sin(ω0 (W t̂ + b)), 1 → 128 → 64         -> forward(): u1/s1, u2/s2
@@ -70,7 +70,7 @@ class Network {
   std::size_t numParams() const { return layout_.total; }
   int outputDim() const { return 6 * cfg_.components; }
 
-  /// The published initialisation (DESIGN §4), drawn from rng in a fixed order.
+  /// The published initialisation (docs/nemo.md), drawn from rng in a fixed order.
   void initialise(T* params, std::mt19937_64& rng) const;
 
   /// A batch of n samples. x̂, ŷ are normalised positions; times are τ ∈ [0, 1] per time column.

@@ -1,5 +1,5 @@
 #pragma once
-// Training of the NeMo map (DESIGN §4): Adam on shuffled mini-batches of the semi-wrapped NLL, a
+// Training of the NeMo map (docs/nemo.md): Adam on shuffled mini-batches of the semi-wrapped NLL, a
 // seeded train/validation split (by person by default), the best-validation parameters kept,
 // an atomic checkpoint after every epoch and an exact resume. Deterministic for a seed and a thread
 // count: the split, every epoch's shuffle and dropout masks derive from (seed, epoch) only, each

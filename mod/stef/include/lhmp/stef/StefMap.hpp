@@ -1,6 +1,6 @@
 #pragma once
-// STeF-map (Molina et al., 2022) with FreMEn (Krajník et al., T-RO 2017), DESIGN §6: per grid
-// cell and time interval, headings are counted into 8 bins centred on multiples of 45°; each
+// STeF-map (Molina et al., 2022) with FreMEn (Krajník et al., T-RO 2017; docs/classical.md): per
+// grid cell and time interval, headings are counted into 8 bins centred on multiples of 45°; each
 // (cell, bin) series of max-scaled counts is a FreMEn model; a query predicts the 8 values at time
 // t and normalises them. Heading only: the density is P_bin / (2π/8) over heading.
 
