@@ -4,6 +4,7 @@ find_package(nlohmann_json REQUIRED)
 add_executable(lhmp
   lhmp/main.cpp
   lhmp/CommonOptions.cpp
+  lhmp/Progress.cpp
   lhmp/EvalNllCommand.cpp
   lhmp/CompareNllCommand.cpp
   lhmp/ConvertCommand.cpp

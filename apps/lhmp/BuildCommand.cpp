@@ -13,6 +13,7 @@
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
+#include "Progress.hpp"
 #include "lhmp/cliff/CliffConfig.hpp"
 #include "lhmp/io/MapIO.hpp"
 #include "lhmp/io/TextFile.hpp"
@@ -36,29 +37,6 @@ using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
-
-// Prints "build: <what> done/total  elapsed  ETA" on one refreshed line.
-class Progress {
- public:
-  explicit Progress(std::string what) : what_(std::move(what)), t0_(Clock::now()) {}
-  void operator()(std::size_t done, std::size_t total) {
-    const double el = secondsSince(t0_);
-    if (done < total && el - last_ < 0.5) return;
-    last_ = el;
-    const double eta = done > 0 ? el * (static_cast<double>(total) - done) / done : NAN;
-    std::fprintf(stderr, "\rbuild: %s %zu/%zu  %.1f s  ETA %s   ", what_.c_str(), done, total, el,
-                 std::isfinite(eta)
-                     ? (std::to_string(static_cast<long>(std::lround(eta))) + " s").c_str()
-                     : "?");
-    if (done >= total) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-  }
-
- private:
-  std::string what_;
-  Clock::time_point t0_;
-  double last_ = -1.0;
-};
 
 std::size_t countComponents(const std::vector<MapLocation>& locs) {
   std::size_t n = 0;
@@ -94,9 +72,8 @@ void run(const BuildArgs& a) {
   auto t0 = Clock::now();
   const Dataset data = a.data.load();
   const double load_s = secondsSince(t0);
-  std::cerr << "build: " << data.samples.size() << " samples from " << a.data.files.size()
-            << " file(s) in " << load_s << " s; " << resolveThreads(a.run.threads)
-            << " thread(s)\n";
+  info() << "build: " << data.samples.size() << " samples from " << a.data.files.size()
+         << " file(s) in " << load_s << " s; " << resolveThreads(a.run.threads) << " thread(s)\n";
   if (data.samples.empty()) throw InvalidArgument("build: the data hold no sample");
   summary["samples"] = data.samples.size();
   summary["load_s"] = load_s;
@@ -104,7 +81,7 @@ void run(const BuildArgs& a) {
   t0 = Clock::now();
   double write_s = 0.0;
   if (a.type == "stef") {
-    Progress p("STeF cells");
+    ProgressReporter p("build: STeF cells", "cells");
     const stef::StefMap map =
         stef::buildStefMap(data.samples, stef_options, a.run.threads, std::ref(p));
     summary["build_s"] = secondsSince(t0);
@@ -113,7 +90,7 @@ void run(const BuildArgs& a) {
     stef::writeStef(a.out, map);
     write_s = secondsSince(tw);
   } else if (a.type == "cliff" && !cliff_config.sequence) {
-    Progress p("CLiFF locations");
+    ProgressReporter p("build: CLiFF locations", "locations");
     const auto locs =
         cliff::buildCliffMap(data.samples, cliff_config.cliff, a.run.threads, nullptr, std::ref(p));
     summary["build_s"] = secondsSince(t0);
@@ -123,7 +100,8 @@ void run(const BuildArgs& a) {
     io::writeLhmpDiscrete(a.out, locs);
     write_s = secondsSince(tw);
   } else {
-    Progress p(a.type == "cliff" ? "CLiFF intervals" : "online CLiFF batches");
+    ProgressReporter p(a.type == "cliff" ? "build: CLiFF intervals" : "build: online CLiFF batches",
+                       a.type == "cliff" ? "intervals" : "batches");
     const auto maps =
         a.type == "cliff"
             ? cliff::buildCliffSequence(data.samples, cliff_config.cliff, *cliff_config.sequence,
@@ -146,8 +124,8 @@ void run(const BuildArgs& a) {
   summary["total_s"] = secondsSince(t_start);
   io::writeFileAtomically(a.out + ".config.yaml", effective);
   writeJson(a.out + ".build.json", summary.dump(2));
-  std::cerr << "build: wrote " << a.out << " (build " << summary["build_s"].get<double>()
-            << " s, write " << write_s << " s)\n";
+  info() << "build: wrote " << a.out << " (build " << summary["build_s"].get<double>()
+         << " s, write " << write_s << " s)\n";
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "CommonOptions.hpp"
 
+#include "Progress.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
 
@@ -58,6 +59,13 @@ Dataset DataArgs::load() const { return io::loadDataset(files, options()); }
 void RunArgs::add(CLI::App& cmd) {
   cmd.add_option("--seed", seed, "Random seed (default 42)");
   cmd.add_option("--threads", threads, "Worker threads (default 0 = all cores)");
+}
+
+void addCommonFlags(CLI::App& app) {
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+    sub->add_flag("--quiet", quietFlag(),
+                  "No progress and no informational messages on stderr (errors and results still "
+                  "show)");
 }
 
 void writeJson(const std::string& path, const std::string& json_text) {

@@ -1,6 +1,7 @@
 #pragma once
 // Options that mean the same in every subcommand (issue #2): --map/--map-format, the data options
-// (--data, --data-format, --persons, --person-modulus, --bounds), --occupancy, --seed, --threads.
+// (--data, --data-format, --persons, --person-modulus, --bounds), --occupancy, --seed, --threads,
+// and --quiet (every subcommand; Progress.hpp).
 
 #include <CLI/CLI.hpp>
 #include <memory>
@@ -43,6 +44,10 @@ struct RunArgs {
   int threads = 0;  // 0 = all cores
   void add(CLI::App& cmd);
 };
+
+/// Adds --quiet (no progress and no informational messages on stderr; errors and results still
+/// show) to every subcommand of `app` added so far. Call after all subcommands are added.
+void addCommonFlags(CLI::App& app);
 
 /// Writes a JSON text atomically; the folder must exist.
 void writeJson(const std::string& path, const std::string& json_text);

@@ -11,6 +11,7 @@
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
+#include "Progress.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Parallel.hpp"
@@ -35,7 +36,6 @@ struct PredictArgs {
   std::string per_trajectory_path;
   std::string png_path;
   int png_trajectories = 25;
-  bool quiet = false;
 };
 
 nlohmann::json configJson(const predictor::PredictConfig& c) {
@@ -231,24 +231,13 @@ void run(const PredictArgs& a) {
   }
   const Dataset data = a.data.load();
   const auto t1 = std::chrono::steady_clock::now();
-  if (!a.quiet)
-    std::cerr << "predict: " << data.trajectories.size() << " trajectories, predictor "
-              << a.predictor << (map ? ", map " + a.map.path + " (" + map->typeName() + ")" : "")
-              << "\n";
-  const auto start = std::chrono::steady_clock::now();
-  predictor::ProgressFn progress;
-  if (!a.quiet)
-    progress = [start](std::size_t done, std::size_t total) {
-      const double el =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      const double eta = done > 0 ? el * (total - done) / done : 0.0;
-      std::cerr << "\r  " << done << "/" << total << " trajectories, " << fmtDuration(el)
-                << ", ETA " << fmtDuration(eta) << "   " << std::flush;
-      if (done == total) std::cerr << "\n";
-    };
+  info() << "predict: " << data.trajectories.size() << " trajectories, predictor " << a.predictor
+         << (map ? ", map " + a.map.path + " (" + map->typeName() + ")" : "") << "\n";
+  ProgressReporter progress("predict: trajectories", "trajectories");
   const bool keep = !a.csv_path.empty() || !a.png_path.empty();
-  const auto res = predictor::evaluatePredictor(*pred, data.trajectories, cfg.evaluation,
-                                                a.run.seed, a.run.threads, keep, progress);
+  const auto res =
+      predictor::evaluatePredictor(*pred, data.trajectories, cfg.evaluation, a.run.seed,
+                                   a.run.threads, keep, std::ref(progress));
 
   nlohmann::json j;
   nlohmann::json hs = nlohmann::json::array();
@@ -419,7 +408,6 @@ void addPredictCommand(CLI::App& app) {
                   "Picture of observed, true and predicted trajectories (on --occupancy if given)");
   cmd->add_option("--png-trajectories", args->png_trajectories,
                   "How many trajectories the picture shows (default 25, spread over the list)");
-  cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
   cmd->callback([args] { run(*args); });
 
   auto pargs = std::make_shared<PlotArgs>();

@@ -2,6 +2,7 @@
 // (best validation epoch), a checkpoint after every epoch, a JSON training log and the effective
 // config. `--resume` continues an interrupted run from its checkpoint with the same result.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -9,6 +10,7 @@
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
+#include "Progress.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Parallel.hpp"
@@ -44,10 +46,10 @@ void run(CLI::App& cmd, const TrainArgs& a) {
   if (cmd.count("--threads")) config.training.threads = a.run.threads;
   config.validate();
   const Dataset data = a.data.load();
-  std::cerr << "train: " << data.samples.size() << " samples from " << a.data.files.size()
-            << " file(s); " << config.training.epochs << " epochs, batch "
-            << config.training.batch_size << ", " << resolveThreads(config.training.threads)
-            << " thread(s), seed " << config.training.seed << "\n";
+  info() << "train: " << data.samples.size() << " samples from " << a.data.files.size()
+         << " file(s); " << config.training.epochs << " epochs, batch "
+         << config.training.batch_size << ", " << resolveThreads(config.training.threads)
+         << " thread(s), seed " << config.training.seed << "\n";
   const std::string ckpt = a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path;
   const std::string log = a.log_path.empty() ? a.out + ".log.json" : a.log_path;
   io::writeFileAtomically(a.out + ".config.yaml", nemo::toYaml(config));
@@ -61,14 +63,18 @@ void run(CLI::App& cmd, const TrainArgs& a) {
   nemo::TrainRunOptions ro;
   ro.checkpoint_path = ckpt;
   ro.resume = a.resume;
-  ro.on_message = [](const std::string& m) { std::cerr << "train: " << m << "\n"; };
+  ro.on_message = [](const std::string& m) { info() << "train: " << m << "\n"; };
+  // One line per epoch on a terminal; in a log, the epochs at about every 10 % and the last one
+  // (every epoch is in the JSON log).
+  ProgressReporter epochs("train: epochs", "epochs");
   ro.on_epoch = [&](const nemo::EpochRecord& e, double eta_s) {
     char line[256];
     std::snprintf(line, sizeof line,
                   "epoch %4d/%d  train NLL %.4f  val NLL %.4f%s  %.2f s  %.0f samples/s  ETA %s",
                   e.epoch, config.training.epochs, e.train_nll, e.validation_nll,
                   e.best ? " *" : "  ", e.seconds, e.samples_per_s, formatDuration(eta_s).c_str());
-    std::cerr << line << std::endl;
+    epochs.step(static_cast<std::size_t>(e.epoch),
+                static_cast<std::size_t>(std::max(config.training.epochs, e.epoch)), line);
     log_json["epochs"].push_back(
         {{"epoch", e.epoch},
          {"train_nll", e.train_nll},
@@ -80,6 +86,7 @@ void run(CLI::App& cmd, const TrainArgs& a) {
     writeJson(log, log_json.dump(2));
   };
   const nemo::TrainResult r = nemo::train(config, data.samples, ro);
+  epochs.finish();
   nemo::saveModel(a.out, r.model);
   log_json["status"] = r.message;
   log_json["epochs_completed"] = r.epochs_completed;

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "Commands.hpp"
+#include "CommonOptions.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/nemo/NemoMap.hpp"
 #include "lhmp/stef/StefMap.hpp"
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
     lhmp::app::addBuildCommand(app);
     lhmp::app::addPlanCommand(app);
     lhmp::app::addRenderCommand(app);
+    lhmp::app::addCommonFlags(app);  // --quiet on every subcommand
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
