@@ -8,6 +8,9 @@ add_library(lhmp_nemo
   src/NemoConfig.cpp
   src/NemoYaml.cpp
   src/Network.cpp
+  src/FeatureGrid.cpp
+  src/TimeEncoder.cpp
+  src/FilmMlp.cpp
   src/ModelFile.cpp
   src/NemoMap.cpp
   src/Trainer.cpp)

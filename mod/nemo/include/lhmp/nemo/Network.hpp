@@ -1,15 +1,22 @@
 #pragma once
-// The NeMo network (docs/nemo.md) as a function of one flat parameter buffer: forward() saves the
-// activations in a Workspace that backward() consumes. Templated on the scalar type: float for
-// training and queries, double for the finite-difference gradient checks.
+// The NeMo network (docs/nemo.md) as a function of one flat parameter buffer: the composite of
+// three parts (NetworkParts.hpp) — the feature grid, the time encoding (SIREN, time grid or
+// Fourier) and the spatial MLP with FiLM and head. forward() saves the activations in a
+// Workspace that backward() consumes. Templated on the scalar type: float for training and
+// queries, double for the finite-difference gradient checks.
 //
 // Math-to-code (docs/nemo.md):
-//   feature grid, bilinear, lower index clamped   -> Network::gatherGrid / scatterGrid
-//   spatial MLP [x̂, ŷ, f_s] → 128 → 64, ReLU       -> forward(): z1/a1, z2/hxy
-//   SIREN sin(ω0 (W t̂ + b)), 1 → 128 → 64         -> forward(): u1/s1, u2/s2
-//   FiLM z = tanh(W s + b), γ = 1 + 0.1 g, h = γ ⊙ h_xy + β  -> forward(): fz, hm
-//   head Linear(64 → 6J)                          -> forward(): out
+//   feature grid, bilinear, lower index clamped   -> FeatureGrid::forward / backward
+//   spatial MLP [x̂, ŷ, f_s] → 128 → 64, ReLU       -> FilmMlp::forwardSpatial: z1/a1, z2/hxy
+//   SIREN sin(ω0 (W t̂ + b)), 1 → 128 → 64         -> TimeEncoder::forwardSiren: u1/s1, u2/s2
+//   time grid / Fourier features (ablations)      -> TimeEncoder::forwardConcat
+//   FiLM z = tanh(W s + b), γ = 1 + 0.1 g, h = γ ⊙ h_xy + β  -> FilmMlp::modulate: fz, hm
+//   head Linear(64 → 6J)                          -> FilmMlp::forwardHead: out
 //   output activations and the semi-wrapped NLL   -> Loss.hpp
+//
+// The buffer contract: params (and grad) point to numParams() values laid out as ParamLayout
+// says; forward() and backward() read params and never write it; backward() adds (+=) into
+// grad, which the caller zeroes.
 
 #include <Eigen/Core>
 #include <Eigen/StdVector>
@@ -18,42 +25,15 @@
 #include <vector>
 
 #include "lhmp/nemo/NemoConfig.hpp"
+#include "lhmp/nemo/NetworkParts.hpp"
 
 namespace lhmp::nemo {
-
-/// Offsets of one Linear layer (weight out × in column-major, then bias) in the flat buffer.
-struct LinearSlot {
-  std::size_t w = 0, b = 0;
-  int out = 0, in = 0;
-};
-/// Offsets of one LayerNorm (gain, bias).
-struct NormSlot {
-  std::size_t g = 0, b = 0;
-  int n = 0;
-};
-
-/// Where every parameter lives in the flat buffer. The grid is stored row by row (y), then column
-/// (x), then feature, so one cell's C features are contiguous.
-struct ParamLayout {
-  explicit ParamLayout(const NetworkConfig& cfg);
-  std::size_t grid = 0, grid_size = 0;
-  std::size_t time_grid = 0, time_grid_size = 0;  ///< time-grid ablation only
-  LinearSlot sp1, sp2, siren1, siren2, film, head;
-  NormSlot ln1, ln2, ln_t;   ///< LayerNorms of the ETH/UCY variant (n = 0 when off)
-  int input_dim = 0;         ///< width of the spatial MLP input
-  int time_feature_dim = 0;  ///< concatenated time features (grid / Fourier ablations)
-  std::size_t total = 0;
-};
 
 /// Float buffers aligned as Eigen's own allocations (64 bytes with AVX-512). Eigen's vectorised
 /// kernels peel a different number of scalar (non-FMA) iterations depending on a pointer's
 /// alignment, so buffers handed to the network must be aligned alike for bitwise reproducible
 /// results across runs and processes.
 using AlignedFloats = std::vector<float, Eigen::aligned_allocator<float>>;
-
-/// Dropout sites of the ETH/UCY variant; masks hold one value per sample (0 or 1/(1 − p)).
-enum DropoutSite { kDropSpatial1 = 0, kDropSpatial2 = 1, kDropSiren = 2, kDropFilm = 3 };
-inline constexpr int kDropoutSites = 4;
 
 template <class T>
 class Network {
@@ -88,29 +68,33 @@ class Network {
 
   /// Saved activations, one column per sample (or per time column for the time branch).
   struct Workspace {
-    Matrix x0, z1, a1, n1, z2, a2, hxy;  // spatial branch
-    RowVector rstd1, rstd2;
-    Matrix u1, s1, c1, u2, s2, c2, e, et, eo, fp, fz;  // time branch + FiLM (per time column)
-    RowVector rstd_t;
-    Matrix hm, out;  // modulated features, head output (6J × n)
-    // backward scratch
-    Matrix d_hm, d_hxy, d_fz, d_et, d_e, d_s1, d_a, d_b, d_x0;
-    std::vector<int> cell;   // lower-left grid cell per sample
-    std::vector<T> fu, fv;   // fractional offsets per sample
-    std::vector<int> tcell;  // time-grid lower bin per sample
-    std::vector<T> tfrac;
+    Matrix x0;   ///< MLP input [x̂, ŷ, (τ, f_t), f_s] (input_dim × n)
+    Matrix out;  ///< head output (6J × n)
+    Matrix d_x0;
+    typename FeatureGrid<T>::Saved grid;
+    typename TimeEncoder<T>::Saved time;
+    typename FilmMlp<T>::Saved mlp;
   };
 
-  /// Computes ws.out (6J × n). Thread-safe for distinct workspaces.
+  /// Computes ws.out (6J × n). Thread-safe for distinct workspaces. Checks the batch first and
+  /// throws InvalidArgument (naming the field) for a null params, n < 0, null x̂/ŷ/τ with n > 0,
+  /// n_times < 1, n_times ≠ n without a time_index, a time_index entry outside [0, n_times), or
+  /// dropout masks with a time_index (masks need one time column per sample).
   void forward(const T* params, const Batch& batch, Workspace& ws) const;
 
   /// Adds d(loss)/d(params) to grad given d(loss)/d(out) (6J × n, column-major). Requires the
-  /// forward() of the same batch in ws and one time column per sample (time_index == nullptr).
+  /// forward() of the same batch in ws and one time column per sample (time_index == nullptr);
+  /// throws InvalidArgument otherwise, or for null pointers.
   void backward(const T* params, const Batch& batch, Workspace& ws, const T* d_out, T* grad) const;
 
  private:
+  void checkBatch(const T* params, const Batch& batch) const;
+
   NetworkConfig cfg_;
   ParamLayout layout_;
+  FeatureGrid<T> grid_;
+  TimeEncoder<T> time_;
+  FilmMlp<T> mlp_;
 };
 
 extern template class Network<float>;
