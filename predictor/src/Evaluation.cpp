@@ -37,7 +37,7 @@ StoppedRollouts parseStoppedRollouts(const std::string& s) {
 const std::array<PointPrediction, kNumPointPredictions>& allPointPredictions() {
   static const std::array<PointPrediction, kNumPointPredictions> all = {
       PointPrediction::kSampledDensity, PointPrediction::kExecutedDensity, PointPrediction::kMean,
-      PointPrediction::kMedoid};
+      PointPrediction::kMedoid, PointPrediction::kWeightedMean};
   return all;
 }
 
@@ -51,6 +51,8 @@ std::string toString(PointPrediction p) {
       return "mean";
     case PointPrediction::kMedoid:
       return "medoid";
+    case PointPrediction::kWeightedMean:
+      return "weighted_mean";
   }
   return "sampled_density";
 }
@@ -59,7 +61,8 @@ PointPrediction parsePointPrediction(const std::string& s) {
   for (const auto p : allPointPredictions())
     if (s == toString(p)) return p;
   throw InvalidArgument("point_prediction = '" + s +
-                        "'; must be one of: sampled_density, executed_density, mean, medoid");
+                        "'; must be one of: sampled_density, executed_density, mean, medoid, "
+                        "weighted_mean");
 }
 
 void EvaluationOptions::validate(const PredictorOptions& predictor) const {
@@ -203,19 +206,29 @@ PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction w
       out.rollout =
           mostLikelyRollout(prediction, n, candidates, which == PointPrediction::kExecutedDensity);
       break;
-    case PointPrediction::kMean: {
+    case PointPrediction::kMean:
+    case PointPrediction::kWeightedMean: {
+      std::vector<double> w(candidates.size(), 1.0);
+      if (which == PointPrediction::kWeightedMean) {
+        double best = -INFINITY;
+        for (std::size_t c = 0; c < candidates.size(); ++c) {
+          w[c] = meanLogDensity(prediction.rollouts[candidates[c]], n, /*executed=*/true);
+          best = std::max(best, w[c]);
+        }
+        for (double& v : w) v = std::isfinite(best) ? std::exp(v - best) : 1.0;
+      }
       Eigen::Vector2d held(prediction.start.x_m, prediction.start.y_m);
       for (int i = 0; i < n; ++i) {
         Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-        int count = 0;
-        for (const std::size_t r : candidates) {
-          const auto& rp = prediction.rollouts[r].points;
-          if (i < static_cast<int>(rp.size())) {
-            sum += Eigen::Vector2d(rp[i].x_m, rp[i].y_m);
-            ++count;
+        double weight = 0.0;
+        for (std::size_t c = 0; c < candidates.size(); ++c) {
+          const auto& rp = prediction.rollouts[candidates[c]].points;
+          if (i < static_cast<int>(rp.size()) && w[c] > 0.0) {
+            sum += w[c] * Eigen::Vector2d(rp[i].x_m, rp[i].y_m);
+            weight += w[c];
           }
         }
-        if (count > 0) held = sum / count;
+        if (weight > 0.0) held = sum / weight;
         out.positions.push_back(held);
       }
       return out;

@@ -98,6 +98,20 @@ TEST(PointPrediction, MeanAveragesTheRolloutsReachingEachStep) {
   EXPECT_DOUBLE_EQ(m02.positions[0].x(), 6.0);
 }
 
+TEST(PointPrediction, WeightedMeanWeighsByTheExecutedDensity) {
+  // Executed mean log-densities 0 and −log 2: weights 1 and ½, so (1·0 + ½·3) / 1.5 = 1. A
+  // rollout without any sampled step (−∞) weighs nothing.
+  const double nan = std::nan("");
+  const auto pred = prediction(
+      {rollout({0}, {}, {0.0}), rollout({3}, {}, {-std::log(2.0)}), rollout({100}, {}, {nan})});
+  const auto m = pointPrediction(pred, 1, PointPrediction::kWeightedMean);
+  EXPECT_FALSE(m.rollout);
+  EXPECT_NEAR(m.positions[0].x(), 1.0, 1e-12);
+  // All −∞: the plain mean.
+  const auto none = prediction({rollout({0}, {}, {nan}), rollout({4}, {}, {nan})});
+  EXPECT_DOUBLE_EQ(pointPrediction(none, 1, PointPrediction::kWeightedMean).positions[0].x(), 2.0);
+}
+
 TEST(PointPrediction, MedoidIsTheRolloutClosestToTheOthers) {
   // One-step paths at x = 0, 1, 5: summed distances 6, 5, 9 → rollout 1.
   const auto pred = prediction({rollout({0}), rollout({1}), rollout({5})});

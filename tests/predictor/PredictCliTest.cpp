@@ -85,7 +85,7 @@ TEST(PredictCli, UniformFlowAndStraightWalkersGiveNearZeroErrors) {
   EXPECT_EQ(point, jm["config"]["evaluation"]["point_prediction"].get<std::string>());
   EXPECT_EQ(jm["rollouts"].get<int>(), 3 * k);
   EXPECT_EQ(jm["unsampled_points"].get<int>(), 0);  // the walk stays on the map
-  for (const char* p : {"sampled_density", "executed_density", "mean", "medoid"})
+  for (const char* p : {"sampled_density", "executed_density", "mean", "medoid", "weighted_mean"})
     EXPECT_TRUE(jm["horizons"][5]["by_point_prediction"].contains(p)) << p;
   EXPECT_DOUBLE_EQ(jm["horizons"][5]["by_point_prediction"][point]["ade_mean"].get<double>(),
                    jm["horizons"][5]["ade_mean"].get<double>());
@@ -104,8 +104,8 @@ TEST(PredictCli, UniformFlowAndStraightWalkersGiveNearZeroErrors) {
     most_likely += line.back() == '1';
   }
   EXPECT_EQ(rows, 3 * k * 60);
-  // One flagged rollout per trajectory, except for the mean, which is no rollout.
-  EXPECT_EQ(most_likely, point == "mean" ? 0 : 3 * 60);
+  // One flagged rollout per trajectory, except for the means, which are no rollout.
+  EXPECT_EQ(most_likely, point == "mean" || point == "weighted_mean" ? 0 : 3 * 60);
   EXPECT_GT(fs::file_size(d / "pred.png"), 1000u);
 
   const auto plot =

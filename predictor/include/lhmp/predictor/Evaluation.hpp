@@ -33,13 +33,15 @@ enum class PointPrediction {
                      ///< with, at the place and time it moved
   kMean,             ///< per step, the mean position over the rollouts that reach that step
   kMedoid,           ///< the rollout with the smallest summed ADE-distance to the others
+  kWeightedMean,     ///< per step, the mean position over the rollouts that reach that step,
+                     ///< weighted by exp(mean executed log-density − its maximum)
 };
-inline constexpr std::size_t kNumPointPredictions = 4;
+inline constexpr std::size_t kNumPointPredictions = 5;
 /// Every choice, in enum order (the order of HorizonScore::by_point).
 const std::array<PointPrediction, kNumPointPredictions>& allPointPredictions();
 std::string toString(PointPrediction p);
-/// "sampled_density" | "executed_density" | "mean" | "medoid"; throws InvalidArgument naming the
-/// value and the choices.
+/// "sampled_density" | "executed_density" | "mean" | "medoid" | "weighted_mean"; throws
+/// InvalidArgument naming the value and the choices.
 PointPrediction parsePointPrediction(const std::string& s);
 
 struct EvaluationOptions {
@@ -106,8 +108,10 @@ struct PointPath {
   std::optional<std::size_t> rollout;      ///< the rollout it is (none for PointPrediction::kMean)
 };
 /// The point prediction among `candidates` (non-empty). kMean averages, at step i, the candidates
-/// that reach step i (hold the previous mean, or the start, where none does); kMedoid minimises
-/// Σ_b ADE(a, b) over the held positions, ties to the lower index.
+/// that reach step i (hold the previous mean, or the start, where none does); kWeightedMean does
+/// the same with weights exp(ℓ_r − max ℓ), ℓ_r = meanLogDensity(r, n, executed) (rollouts with
+/// ℓ = −∞ weigh 0 unless all do, then all weigh 1); kMedoid minimises Σ_b ADE(a, b) over the held
+/// positions, ties to the lower index.
 PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction which,
                           const std::vector<std::size_t>& candidates);
 /// The same among all rollouts.
