@@ -31,13 +31,17 @@ lhmp_add_test(test_predictor
 
 lhmp_add_test(test_cliff SOURCES cliff/CliffTest.cpp cliff/OnlineCliffTest.cpp cliff/CliffConfigTest.cpp LIBS lhmp::cliff)
 
-lhmp_add_test(test_io SOURCES io/DataReadersTest.cpp io/MapIOTest.cpp io/DataDirTest.cpp LIBS lhmp::io)
+lhmp_add_test(test_io SOURCES io/DataReadersTest.cpp io/MapIOTest.cpp io/DataDirTest.cpp
+  io/ConfigBindingTest.cpp LIBS lhmp::io)
 
 lhmp_add_test(test_nemo
   SOURCES nemo/NemoGradientTest.cpp nemo/NemoModelTest.cpp nemo/NemoTrainerTest.cpp
           nemo/NetworkBatchTest.cpp
   LIBS lhmp::nemo)
 lhmp_add_test(test_eval SOURCES eval/NllTest.cpp LIBS lhmp::eval)
+# One conformance suite for every map of dynamics (support/ModConformance.hpp): ctest -R Conformance.
+lhmp_add_test(test_conformance SOURCES conformance/ModConformanceTest.cpp
+  LIBS lhmp::io lhmp::cliff lhmp::stef lhmp::nemo)
 lhmp_add_test(test_planner SOURCES planner/FlowCostTest.cpp planner/PlannerTest.cpp LIBS lhmp::planner)
 find_package(nlohmann_json REQUIRED)
 if(TARGET lhmp)

@@ -9,6 +9,7 @@ add_library(lhmp_io
   src/MapIO.cpp
   src/Manifest.cpp
   src/YamlUtil.cpp
+  src/ConfigBinding.cpp
   src/DataDir.cpp)
 add_library(lhmp::io ALIAS lhmp_io)
 set_target_properties(lhmp_io PROPERTIES EXPORT_NAME io)
