@@ -225,6 +225,46 @@ TEST(StefConfig, ShippedConfigsLoadAndUnknownKeysAreErrors) {
   EXPECT_THROW(loadStefConfig(p), ParseError);
 }
 
+TEST(StefConfig, ErrorsNameFileLineKeyValueAndRuleAndToYamlReadsBack) {
+  const auto dir = std::filesystem::path(LHMP_BINARY_DIR) / "test_stef_tmp";
+  std::filesystem::create_directories(dir);
+  const auto write = [&](const std::string& text) {
+    const auto p = (dir / "cfg.yaml").string();
+    std::FILE* f = std::fopen(p.c_str(), "w");
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+    return p;
+  };
+  const auto message = [&](const std::string& text) {
+    try {
+      loadStefConfig(write(text));
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  const std::string p = (dir / "cfg.yaml").string();
+  EXPECT_EQ(message("type: stef\nstef:\n  order: 1\n  cell_size_m: -0.5\n"),
+            p + ":4: stef.cell_size_m = -0.5; must be finite and > 0");
+  EXPECT_EQ(message("stef:\n  num_periods: 0\n"), p + ":2: stef.num_periods = 0; must be >= 1");
+  EXPECT_EQ(message("stef:\n  order: two\n"), p + ":2: stef.order = 'two'; must be an integer");
+  EXPECT_NE(message("stef:\n  bins: 16\n")
+                .find(":2: unknown key 'stef.bins'; known keys: cell_size_m, interval_s, origin_s, "
+                      "order, num_periods, longest_period_s, min_duration_factor, radius_m"),
+            std::string::npos);
+  StefOptions o;
+  o.cell_size_m = 0.4;
+  o.interval_s = 40.0;
+  o.origin_s = -1e9;
+  o.order = 0;
+  o.min_duration_factor = 1.0 / 3.0;
+  const StefOptions back = loadStefConfig(write(toYaml(o)));
+  EXPECT_EQ(toYaml(back), toYaml(o));
+  EXPECT_EQ(back.min_duration_factor, o.min_duration_factor);
+  EXPECT_EQ(back.origin_s, o.origin_s);
+  EXPECT_EQ(loadStefConfig(write("type: stef\n")).longest_period_s, StefOptions{}.longest_period_s);
+}
+
 }  // namespace
 }  // namespace lhmp::stef
 

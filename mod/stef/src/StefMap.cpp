@@ -8,6 +8,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/io/MapIO.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Angles.hpp"
@@ -20,27 +21,30 @@ namespace {
 constexpr double kBinWidth = kTwoPi / kBins;
 constexpr const char* kMagic = "lhmp-stef";
 
-void requirePositive(double v, const char* field) {
-  if (!(std::isfinite(v) && v > 0.0))
-    throw InvalidArgument(std::string("stef.") + field + " = " + std::to_string(v) +
-                          "; must be finite and > 0");
-}
-
 }  // namespace
 
-void StefOptions::validate() const {
-  requirePositive(cell_size_m, "cell_size_m");
-  requirePositive(interval_s, "interval_s");
-  requirePositive(longest_period_s, "longest_period_s");
-  requirePositive(radius_m, "radius_m");
-  if (!std::isfinite(min_duration_factor) || min_duration_factor < 0.0)
-    throw InvalidArgument("stef.min_duration_factor = " + std::to_string(min_duration_factor) +
-                          "; must be finite and >= 0");
-  if (!std::isfinite(origin_s)) throw InvalidArgument("stef.origin_s must be finite");
-  if (order < 0) throw InvalidArgument("stef.order = " + std::to_string(order) + "; must be >= 0");
-  if (num_periods < 1)
-    throw InvalidArgument("stef.num_periods = " + std::to_string(num_periods) + "; must be >= 1");
+const io::Fields<StefOptions>& StefOptions::fields() {
+  using O = StefOptions;
+  static const auto f =
+      io::Fields<O>("stef")
+          .field("cell_size_m", &O::cell_size_m, "cell size; centres at its integer multiples [m]",
+                 Rule::positive())
+          .field("interval_s", &O::interval_s, "histogram interval [s]", Rule::positive())
+          .field("origin_s", &O::origin_s, "intervals start at origin + k·interval [s]",
+                 Rule::finite())
+          .field("order", &O::order, "FreMEn order: periodic components used", Rule::atLeast(0))
+          .field("num_periods", &O::num_periods, "candidate periods longest_period_s / i",
+                 Rule::atLeast(1))
+          .field("longest_period_s", &O::longest_period_s, "longest candidate period [s]",
+                 Rule::positive())
+          .field("min_duration_factor", &O::min_duration_factor,
+                 "a period T is usable if factor · T <= the observed duration", Rule::nonNegative())
+          .field("radius_m", &O::radius_m, "query: nearest cell centre within this distance [m]",
+                 Rule::positive());
+  return f;
 }
+
+void StefOptions::validate() const { fields().check(*this); }
 
 double FremenModel::predict(double t_s) const {
   double p = mean;
@@ -122,8 +126,8 @@ int headingBin(double heading_rad) {
 
 StefMap::StefMap(std::vector<StefCell> cells, double cell_size_m, int order, double radius_m)
     : cells_(std::move(cells)), cell_size_m_(cell_size_m), order_(order), radius_m_(radius_m) {
-  requirePositive(cell_size_m_, "cell_size_m");
-  requirePositive(radius_m_, "radius_m");
+  validate::check("stef.cell_size_m", cell_size_m_, Rule::positive());
+  validate::check("stef.radius_m", radius_m_, Rule::positive());
   for (std::size_t i = 0; i < cells_.size(); ++i) {
     const auto& c = cells_[i];
     if (!std::isfinite(c.x_m) || !std::isfinite(c.y_m))

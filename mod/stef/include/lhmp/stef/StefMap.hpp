@@ -15,6 +15,11 @@
 #include "lhmp/mod/Data.hpp"
 #include "lhmp/mod/MapOfDynamics.hpp"
 
+namespace lhmp::io {
+template <class S>
+class Fields;
+}
+
 namespace lhmp::stef {
 
 inline constexpr int kBins = 8;
@@ -30,7 +35,10 @@ struct StefOptions {
   /// A period is usable only if min_duration_factor · T ≤ the series' observed duration.
   double min_duration_factor = 1.5;
   double radius_m = 1.0;  ///< query lookup: nearest cell centre within this distance (inclusive)
+  /// Throws InvalidArgument "stef.key = value; rule".
   void validate() const;
+  /// The `stef:` section's keys, docs and rules (lhmp/io/ConfigBinding.hpp).
+  static const io::Fields<StefOptions>& fields();
 };
 
 /// One periodic component of a FreMEn model.
