@@ -8,6 +8,7 @@
 #include <string>
 #include <utility>
 
+#include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
 
@@ -18,12 +19,6 @@ constexpr double kLog2Pi = 1.8378770664093453;
 constexpr double kMinStd = 1e-3;
 // Standard deviation of a heading uniform on the circle (2π/√12).
 constexpr double kMaxHeadingStd = 1.8137993642342178;
-
-void require(bool ok, const char* field, double value, const char* rule) {
-  if (!ok)
-    throw InvalidArgument(std::string("cliff.") + field + " = " + std::to_string(value) + "; " +
-                          rule);
-}
 
 // A component's density constants with the evaluation floors (σ² ≥ 1e−12, |r| ≤ 0.999).
 struct Evaluator {
@@ -123,27 +118,43 @@ double scaledDistance2(double dr, double dt, const Eigen::Vector2d& h) {
 
 }  // namespace
 
-void CliffFitOptions::validate() const {
-  require(min_cluster_size >= 1, "min_cluster_size", min_cluster_size, "must be >= 1");
-  require(std::isfinite(mean_shift_tolerance) && mean_shift_tolerance > 0.0, "mean_shift.tolerance",
-          mean_shift_tolerance, "must be finite and > 0");
-  require(mean_shift_max_iterations >= 1, "mean_shift.max_iterations", mean_shift_max_iterations,
-          "must be >= 1");
-  require(std::isfinite(mode_merge_distance) && mode_merge_distance >= 0.0,
-          "mean_shift.merge_distance", mode_merge_distance, "must be finite and >= 0");
-  require(std::isfinite(mode_valley_ratio) && mode_valley_ratio >= 0.0 && mode_valley_ratio <= 1.0,
-          "mean_shift.valley_ratio", mode_valley_ratio, "must be in [0, 1]");
-  require(std::isfinite(seed_bin_width) && seed_bin_width > 0.0 && seed_bin_width <= 10.0,
-          "mean_shift.seed_bin_width", seed_bin_width, "must be in (0, 10]");
-  require(std::isfinite(bin_fraction) && bin_fraction >= 0.0 && bin_fraction <= 1.0,
-          "mean_shift.bin_fraction", bin_fraction, "must be in [0, 1]");
-  require(std::isfinite(em_tolerance) && em_tolerance > 0.0, "em.tolerance", em_tolerance,
-          "must be finite and > 0");
-  require(em_max_iterations >= 1, "em.max_iterations", em_max_iterations, "must be >= 1");
-  require(std::isfinite(min_variance) && min_variance >= 0.0, "min_variance", min_variance,
-          "must be finite and >= 0");
-  require(max_condition > 1.0, "max_condition", max_condition, "must be > 1");
+const io::Fields<CliffFitOptions>& CliffFitOptions::fields() {
+  using O = CliffFitOptions;
+  static const auto f =
+      io::Fields<O>("cliff")
+          .field("min_cluster_size", &O::min_cluster_size,
+                 "mean-shift clusters with fewer points are dropped", Rule::atLeast(1))
+          .field("min_variance", &O::min_variance,
+                 "components with a variance below this are removed", Rule::nonNegative())
+          .field("max_condition", &O::max_condition,
+                 "components whose covariance condition number exceeds this are removed",
+                 Rule::greaterThan(1).orInfinite())
+          .group(io::Fields<O>("mean_shift")
+                     .field("tolerance", &O::mean_shift_tolerance,
+                            "stop when a mode moves less than this", Rule::positive())
+                     .field("max_iterations", &O::mean_shift_max_iterations, "per seed",
+                            Rule::atLeast(1))
+                     .field("merge_distance", &O::mode_merge_distance,
+                            "modes closer than this (bandwidth units) are merged",
+                            Rule::nonNegative())
+                     .field("valley_ratio", &O::mode_valley_ratio,
+                            "a weaker mode without a valley below this fraction joins (0: off)",
+                            Rule::closed(0, 1))
+                     .field("bin_fraction", &O::bin_fraction,
+                            "data bins of this fraction of the bandwidth (0: no binning)",
+                            Rule::closed(0, 1))
+                     .field("seed_bin_width", &O::seed_bin_width, "seed bins [bandwidths]",
+                            Rule::openClosed(0, 10)))
+          .group(io::Fields<O>("em")
+                     .field("tolerance", &O::em_tolerance,
+                            "stop when the mean log-likelihood changes less than this",
+                            Rule::positive())
+                     .field("max_iterations", &O::em_max_iterations, "EM iterations",
+                            Rule::atLeast(1)));
+  return f;
 }
+
+void CliffFitOptions::validate() const { fields().check(*this); }
 
 Eigen::Vector2d silvermanBandwidth(const std::vector<VelocityPoint>& points) {
   const double n = static_cast<double>(points.size());

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/io/Manifest.hpp"
 #include "lhmp/io/MapIO.hpp"
 #include "lhmp/io/TextFile.hpp"
@@ -73,44 +74,66 @@ std::vector<VelocityPoint> pointsOf(const std::vector<VelocitySample>& samples,
   return pts;
 }
 
-void requireFinitePositive(double v, const char* field) {
-  if (!(std::isfinite(v) && v > 0.0))
-    throw InvalidArgument(std::string(field) + " = " + std::to_string(v) +
-                          "; must be finite and > 0");
-}
-
 }  // namespace
 
-void CliffMapOptions::validate() const {
-  requireFinitePositive(grid_step_m, "cliff.grid_step_m");
-  requireFinitePositive(radius_m, "cliff.radius_m");
-  if (min_samples < 1)
-    throw InvalidArgument("cliff.min_samples = " + std::to_string(min_samples) + "; must be >= 1");
-  fit.validate();
+const io::Fields<CliffMapOptions>& CliffMapOptions::fields() {
+  using O = CliffMapOptions;
+  static const auto f =
+      io::Fields<O>("cliff")
+          .field("grid_step_m", &O::grid_step_m, "locations at integer multiples of the step [m]",
+                 Rule::positive())
+          .field("radius_m", &O::radius_m, "a location collects the samples within this [m]",
+                 Rule::positive())
+          .field("min_samples", &O::min_samples, "a location needs at least this many samples",
+                 Rule::atLeast(1))
+          .embed(&O::fit, CliffFitOptions::fields());
+  return f;
+}
+
+void CliffMapOptions::validate() const { fields().check(*this); }
+
+const io::Fields<SequenceOptions>& SequenceOptions::fields() {
+  using O = SequenceOptions;
+  static const auto f =
+      io::Fields<O>("sequence")
+          .choice("time_base", &O::time_base,
+                  "hour_of_day: intervals of the local day; absolute: of the data's clock",
+                  io::Choices<TimeBase>{{"hour_of_day", TimeBase::kHourOfDay},
+                                        {"absolute", TimeBase::kAbsolute}})
+          .field("utc_offset_h", &O::utc_offset_h, "local time = UTC + offset [h]",
+                 Rule::closed(-24, 24))
+          .field("interval_s", &O::interval_s, "interval length [s]; divides 86400 for hour_of_day",
+                 Rule::positive())
+          .field("origin_s", &O::origin_s, "absolute: intervals start at origin + k·interval [s]",
+                 Rule::finite());
+  return f;
 }
 
 void SequenceOptions::validate() const {
-  requireFinitePositive(interval_s, "sequence.interval_s");
-  if (!std::isfinite(utc_offset_h) || std::abs(utc_offset_h) > 24.0)
-    throw InvalidArgument("sequence.utc_offset_h = " + std::to_string(utc_offset_h) +
-                          "; must be finite and within [-24, 24]");
-  if (!std::isfinite(origin_s)) throw InvalidArgument("sequence.origin_s must be finite");
+  fields().check(*this);
   if (time_base == TimeBase::kHourOfDay) {
     const double k = 86400.0 / interval_s;
-    if (std::abs(k - std::round(k)) > 1e-9)
-      throw InvalidArgument("sequence.interval_s = " + std::to_string(interval_s) +
-                            "; must divide 86400 for time_base hour_of_day");
+    validate::require(std::abs(k - std::round(k)) <= 1e-9, "sequence.interval_s", interval_s,
+                      "must divide 86400 for time_base hour_of_day");
   }
+}
+
+const io::Fields<OnlineCliffOptions>& OnlineCliffOptions::fields() {
+  using O = OnlineCliffOptions;
+  static const auto f =
+      io::Fields<O>("online")
+          .field("decay", &O::decay, "importance s <- decay · s before each batch",
+                 Rule::openClosed(0, 1))
+          .field("novelty_threshold", &O::novelty_threshold,
+                 "a batch below this likelihood sum gets a fresh fit", Rule::nonNegative())
+          .field("min_eigenvalue", &O::min_eigenvalue,
+                 "covariance eigenvalues are kept >= this after each update", Rule::positive());
+  return f;
 }
 
 void OnlineCliffOptions::validate() const {
   map.validate();
-  if (!(decay > 0.0 && decay <= 1.0))
-    throw InvalidArgument("online.decay = " + std::to_string(decay) + "; must be in (0, 1]");
-  if (!(std::isfinite(novelty_threshold) && novelty_threshold >= 0.0))
-    throw InvalidArgument("online.novelty_threshold = " + std::to_string(novelty_threshold) +
-                          "; must be finite and >= 0");
-  requireFinitePositive(min_eigenvalue, "online.min_eigenvalue");
+  fields().check(*this);
 }
 
 GridGather gatherOnGrid(const std::vector<VelocitySample>& samples,

@@ -8,6 +8,11 @@
 
 #include "lhmp/mod/Mixture.hpp"
 
+namespace lhmp::io {
+template <class S>
+class Fields;
+}
+
 namespace lhmp::cliff {
 
 /// One velocity observation in the code's order (speed ρ [m/s], heading θ [rad] in [0, 2π)).
@@ -35,8 +40,10 @@ struct CliffFitOptions {
   int em_max_iterations = 100;  ///< EM iterations
   double min_variance = 1e-4;   ///< components with σ_ρ² or σ_θ² below this are removed
   double max_condition = 1e10;  ///< components whose covariance condition number exceeds it too
-  /// Throws InvalidArgument naming the field, its value and the rule.
+  /// Throws InvalidArgument "cliff.key = value; rule".
   void validate() const;
+  /// Its keys under `cliff:` (min_cluster_size, ..., mean_shift:, em:), docs and rules.
+  static const io::Fields<CliffFitOptions>& fields();
 };
 
 /// Per-dimension Silverman bandwidth h = (4 s⁵ / 3n)^{1/5} with s the standard deviation (speed:

@@ -23,6 +23,8 @@ struct CliffMapOptions {
   int min_samples = 3;       ///< a location needs at least this many samples ("more than 2")
   CliffFitOptions fit;
   void validate() const;
+  /// The `cliff:` section: these keys and those of `fit` (lhmp/io/ConfigBinding.hpp).
+  static const io::Fields<CliffMapOptions>& fields();
 };
 
 /// Progress of a long build: `done` of `total` units finished. Called from one thread at a time.
@@ -58,6 +60,7 @@ struct SequenceOptions {
   double interval_s = 3600.0;  ///< for kHourOfDay it must divide 86400
   double origin_s = 0.0;       ///< kAbsolute only
   void validate() const;
+  static const io::Fields<SequenceOptions>& fields();  ///< the `sequence:` section
 };
 
 /// One interval with data: [start, end) in hours (kHourOfDay) or seconds (kAbsolute), and the
@@ -93,6 +96,8 @@ struct OnlineCliffOptions {
   /// Eigenvalues of Σ are kept ≥ this after each update (Σ positive definite) [units of Σ].
   double min_eigenvalue = 1e-6;
   void validate() const;
+  /// The `online:` section (decay, novelty_threshold, min_eigenvalue; `map` is the `cliff:` one).
+  static const io::Fields<OnlineCliffOptions>& fields();
 };
 
 /// What one online update did, counted over locations.

@@ -350,6 +350,41 @@ class Fields {
   Fields& section(Sub S::*member, const Fields<Sub>& sub) {
     return nest(sub, [member](S& s) -> Sub& { return s.*member; });
   }
+  /// An optional nested section: present in `s` exactly when its key is in the file (written and
+  /// checked only when present).
+  template <class Sub>
+  Fields& section(std::optional<Sub> S::*member, const Fields<Sub>& sub) {
+    Entry e;
+    e.key = sub.section_;
+    e.is_section = true;
+    e.read = [sub, member](const YAML::Node& node, const detail::Ctx& ctx,
+                           const std::string& prefix, S& s) {
+      const YAML::Node v = node[sub.section_];
+      if (!v) return false;
+      if (!(s.*member)) (s.*member).emplace();
+      sub.readAt(v, ctx, detail::join(prefix, sub.section_), *(s.*member));
+      return true;
+    };
+    e.check = [sub, member](const S& s, const std::string& prefix) {
+      if (s.*member) sub.checkAt(*(s.*member), detail::join(prefix, sub.section_));
+    };
+    e.yaml = [sub, member](const S& s, int indent, std::string& out) {
+      if (!(s.*member)) return;
+      out += std::string(indent, ' ') + sub.section_ + ":\n";
+      sub.yamlAt(*(s.*member), indent + 2, out);
+    };
+    e.visit = [sub, member](const S& s, std::vector<std::string>& path, const ConfigVisitor& fn) {
+      if (!(s.*member)) return;
+      path.push_back(sub.section_);
+      sub.visitAt(*(s.*member), path, fn);
+      path.pop_back();
+    };
+    e.docs = [sub](const S&, const std::string& prefix, std::string& out) {
+      sub.docsAt(Sub{}, detail::join(prefix, sub.section_), out);
+    };
+    entries_.push_back(std::move(e));
+    return *this;
+  }
   /// A nested section whose keys are fields of S itself (e.g. `mean_shift:` inside `cliff:`).
   Fields& group(const Fields<S>& sub) {
     return nest(sub, [](S& s) -> S& { return s; });
@@ -365,6 +400,8 @@ class Fields {
       e.type = se.type;
       e.required = se.required;
       e.is_section = se.is_section;
+      if (se.written_if)
+        e.written_if = [member, f = se.written_if](const S& s) { return f(s.*member); };
       e.read = [member, r = se.read](const YAML::Node& n, const detail::Ctx& c,
                                      const std::string& p, S& s) { return r(n, c, p, s.*member); };
       e.check = [member, f = se.check](const S& s, const std::string& p) { f(s.*member, p); };
@@ -383,6 +420,14 @@ class Fields {
         };
       entries_.push_back(std::move(e));
     }
+    return *this;
+  }
+
+  /// The key (or section) added last is written by toYaml and visited only when `pred(s)` holds
+  /// (e.g. a section that means something for one `type` only); it is read and checked always.
+  Fields& writtenIf(std::function<bool(const S&)> pred) {
+    Entry& e = entries_.back();
+    e.written_if = std::move(pred);
     return *this;
   }
 
@@ -448,6 +493,7 @@ class Fields {
     std::function<void(const S&, int, std::string&)> yaml;  // sections
     std::function<void(const S&, std::vector<std::string>&, const ConfigVisitor&)> visit;
     std::function<void(const S&, const std::string&, std::string&)> docs;
+    std::function<bool(const S&)> written_if;  // empty: always
   };
 
   static Entry base(const char* key, const char* doc) {
@@ -514,6 +560,7 @@ class Fields {
 
   void yamlAt(const S& s, int indent, std::string& out) const {
     for (const auto& e : entries_) {
+      if (e.written_if && !e.written_if(s)) continue;
       if (e.yaml)
         e.yaml(s, indent, out);
       else
@@ -523,6 +570,7 @@ class Fields {
 
   void visitAt(const S& s, std::vector<std::string>& path, const ConfigVisitor& fn) const {
     for (const auto& e : entries_) {
+      if (e.written_if && !e.written_if(s)) continue;
       if (e.visit) {
         e.visit(s, path, fn);
       } else {
