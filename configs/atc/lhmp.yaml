@@ -1,13 +1,18 @@
-# lhmp predict on ATC (1 Hz): the NeMo-paper protocol (DESIGN §8) — observe 3 s (4 positions),
-# Δt = 1 s, predict 60 s, k = 5 rollouts, most likely by mean log-density — except that a rollout
-# leaving the map's information continues at constant velocity, so every method is scored on the
-# same trajectories at every horizon. configs/atc/lhmp_published.yaml has the published stop.
+# lhmp predict on ATC (1 Hz), the NeMo-paper protocol (docs/predictor.md) — observe 3 s
+# (4 positions), Δt = 1 s, predict 60 s — with settings chosen by scripts/predictor_tune.py on
+# validation persons of the *training* recordings (ids divisible by 7, NeMo trained without them;
+# docs/results/predictor.md, "Tuning"): k = 20 rollouts, β = 1, velocity window σ = 3 steps, the
+# observed speed kept, and the point prediction `weighted_mean` (per step, the mean of the rollouts
+# weighted by the density of the velocities they moved with). A rollout leaving the map's
+# information continues at constant velocity, so every method is scored on the same trajectories
+# at every horizon. configs/atc/lhmp_published.yaml has the published protocol (k = 5, β = 1,
+# σ = 1.5, stop at the edge, the sampled-density ranking).
 predictor:
   dt_s: 1.0
   horizon_s: 60.0
-  num_rollouts: 5
+  num_rollouts: 20
   beta: 1.0
-  velocity_sigma_steps: 1.5
+  velocity_sigma_steps: 3.0
   speed_blending: false
   no_information: constant_velocity
   location_choice: nearest
@@ -18,3 +23,12 @@ evaluation:
   observe_points: 4
   horizons_s: [10, 20, 30, 40, 50, 60]
   horizon_tolerance_s: 0.1   # 1 Hz timestamps jitter by a few hundredths of a second
+  point_prediction: weighted_mean
+  kde_bandwidth_floor_m: 0.1
+  kde_max_nll: 20.0
+# --predictor cvm with this config is the deterministic constant-velocity floor (the ADE baseline);
+# configs/atc/lhmp_cvm_noisy.yaml is the noisy one (the KDE-NLL baseline).
+cvm:
+  heading_sigma_rad: 0.0
+  speed_sigma_mps: 0.0
+  rollouts: 1

@@ -18,3 +18,4 @@ evaluation:
   observe_points: 4
   horizons_s: [10, 20, 30, 40, 50, 60]
   horizon_tolerance_s: 0.1
+  point_prediction: sampled_density   # the published ranking (mean log-density of the draws)

@@ -28,3 +28,4 @@ evaluation:
   stopped_rollouts: truncate
   idle_window_points: 10
   idle_min_distance_m: 1.0
+  point_prediction: sampled_density   # the published ranking (mean log-density of the draws)

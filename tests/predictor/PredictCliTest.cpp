@@ -75,8 +75,12 @@ TEST(PredictCli, UniformFlowAndStraightWalkersGiveNearZeroErrors) {
     // lateral random walk of ≈ 0.25 m after 60 steps) separates prediction and truth.
     EXPECT_LT(jm["horizons"][h]["ade_mean"].get<double>(), 0.5);
     EXPECT_LT(jm["horizons"][h]["fde_mean"].get<double>(), 1.0);
+    // The best rollout is at least as good as any rollout (a mean of rollouts can beat it).
+    EXPECT_LE(
+        jm["horizons"][h]["ade_min_k"].get<double>(),
+        jm["horizons"][h]["by_point_prediction"]["sampled_density"]["ade_mean"].get<double>());
     EXPECT_LE(jm["horizons"][h]["ade_min_k"].get<double>(),
-              jm["horizons"][h]["ade_mean"].get<double>());
+              jm["horizons"][h]["ade_avg_k"].get<double>());
   }
   EXPECT_EQ(jm["evaluated"].get<int>(), 3);
   // k and the point prediction as configs/atc/lhmp.yaml ships them.

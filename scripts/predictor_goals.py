@@ -1,0 +1,157 @@
+#!/usr/bin/env python3
+"""Measure the predictor against the goals of issue 14 on the test splits (docs/results/predictor.md).
+
+ATC test split (*_test files), the shipped configs/atc/lhmp.yaml, a NeMo map trained by
+configs/atc/nemo.yaml on the *_train files: NeMo vs the deterministic constant velocity (ADE per
+horizon, ratio, paired one-sided p) in free space and with walls (configs/atc/map.yaml), and
+KDE-NLL vs the noisy constant velocity (configs/atc/lhmp_cvm_noisy.yaml). ETH/UCY: per scene the
+held-out persons at 4.8 s with configs/ethucy/lhmp.yaml, NeMo vs constant velocity.
+Nothing here is tuned: the settings come from scripts/predictor_tune.py on training persons.
+
+Usage:
+  LHMP=build/apps/lhmp NEMO=out/nemo_atc/nemo.nemo NEMO_ETH=out/nemo_ethucy \
+    OUT=out/predictor_goals scripts/predictor_goals.py
+Writes OUT/goals.md and OUT/goals.json; the runs' JSON and per-trajectory CSV under OUT/.
+"""
+import glob
+import json
+import os
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from predictor_paired import compare, load  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+LHMP = os.environ.get("LHMP", os.path.join(ROOT, "build/apps/lhmp"))
+if os.path.isdir(LHMP):
+    LHMP = os.path.join(LHMP, "lhmp")
+DATA_DIR = os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "datasets"))
+OUT = os.environ.get("OUT", os.path.join(ROOT, "out/predictor_goals"))
+NEMO = os.environ.get("NEMO", os.path.join(ROOT, "out/nemo_atc/nemo.nemo"))
+NEMO_ETH = os.environ.get("NEMO_ETH", os.path.join(ROOT, "out/nemo_ethucy"))
+SEED = os.environ.get("SEED", "42")
+THREADS = os.environ.get("THREADS", "0")
+CFG = os.path.join(ROOT, "configs/atc/lhmp.yaml")
+CFG_NOISY = os.path.join(ROOT, "configs/atc/lhmp_cvm_noisy.yaml")
+CFG_ETH = os.path.join(ROOT, "configs/ethucy/lhmp.yaml")
+OCC = os.path.join(ROOT, "configs/atc/map.yaml")
+SCENES = ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003"]
+
+
+def predict(name, args):
+    js = os.path.join(OUT, name + ".json")
+    cmd = [LHMP, "predict", *args, "--seed", SEED, "--threads", THREADS, "--quiet", "--json", js,
+           "--per-trajectory", os.path.join(OUT, name + ".traj.csv")]
+    print("+ " + " ".join(cmd), file=sys.stderr, flush=True)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    with open(js) as f:
+        return json.load(f)
+
+
+def paired(a, b, metric="ade"):
+    return compare(load(os.path.join(OUT, a + ".traj.csv"), metric),
+                   load(os.path.join(OUT, b + ".traj.csv"), metric))
+
+
+def main():
+    os.makedirs(OUT, exist_ok=True)
+    test = sorted(glob.glob(os.path.join(DATA_DIR, "atc/trajectories_20121024_1hz/*_test.csv.gz")))
+    if not test:
+        sys.exit(f"no *_test.csv.gz under {DATA_DIR}/atc/trajectories_20121024_1hz")
+    runs = {}
+    for walls in (False, True):
+        sfx = "_walls" if walls else ""
+        occ = ["--occupancy", OCC] if walls else []
+        runs["cvm" + sfx] = predict("cvm" + sfx, ["--predictor", "cvm", "--data", *test,
+                                                  "--config", CFG, *occ])
+        runs["cvm_noisy" + sfx] = predict("cvm_noisy" + sfx, ["--predictor", "cvm", "--data",
+                                                              *test, "--config", CFG_NOISY, *occ])
+        runs["nemo" + sfx] = predict("nemo" + sfx, ["--map", NEMO, "--data", *test, "--config",
+                                                    CFG, *occ])
+    md = ["# Issue 14 goals on the test splits", "",
+          f"ATC: {runs['nemo']['evaluated']} test trajectories, NeMo map `{NEMO}`, point prediction "
+          f"`{runs['nemo']['point_prediction']}`, k = {runs['nemo']['config']['predictor']['num_rollouts']}; "
+          f"predict_s {runs['nemo']['predict_s']:.2f} s ({runs['nemo']['rollouts_per_s']:.0f} "
+          "rollouts/s, loaded shared machine).", ""]
+    summary = {"atc": {}, "ethucy": {}}
+    for walls in (False, True):
+        sfx = "_walls" if walls else ""
+        nemo, cvm, noisy = runs["nemo" + sfx], runs["cvm" + sfx], runs["cvm_noisy" + sfx]
+        p_ade = paired("nemo" + sfx, "cvm" + sfx)
+        md += [f"## ATC, {'with walls' if walls else 'free space'}", "",
+               "| horizon [s] | n | ADE NeMo [m] | ADE CVM [m] | ratio | p (NeMo < CVM) | "
+               "FDE NeMo / CVM | minADE NeMo | KDE-NLL NeMo | KDE-NLL noisy CVM | "
+               "KDE-NLL CVM |",
+               "|---|---|---|---|---|---|---|---|---|---|---|"]
+        rows = []
+        for hn, hc, hz in zip(nemo["horizons"], cvm["horizons"], noisy["horizons"]):
+            key = next((k for k in p_ade if float(k) == hn["horizon_s"]), None)
+            p = p_ade[key][4] if key else float("nan")
+            ratio = hn["ade_mean"] / hc["ade_mean"]
+            rows.append({"horizon_s": hn["horizon_s"], "n": hn["n"], "ade": hn["ade_mean"],
+                         "ade_cvm": hc["ade_mean"], "ratio": ratio, "p": p,
+                         "kde_nll": hn["kde_nll_mean"], "kde_nll_noisy_cvm": hz["kde_nll_mean"]})
+            md.append(f"| {hn['horizon_s']:g} | {hn['n']} | {hn['ade_mean']:.2f} | "
+                      f"{hc['ade_mean']:.2f} | {ratio:.3f} | {p:.2g} | {hn['fde_mean']:.2f} / "
+                      f"{hc['fde_mean']:.2f} | {hn['ade_min_k']:.2f} | {hn['kde_nll_mean']:.2f} | "
+                      f"{hz['kde_nll_mean']:.2f} | {hc['kde_nll_mean']:.2f} |")
+        summary["atc"]["walls" if walls else "free"] = rows
+        md.append("")
+        md.append("All point predictions (ADE ratio to CVM): " + "; ".join(
+            f"{p}: " + " ".join(f"{h['by_point_prediction'][p]['ade_mean'] / c['ade_mean']:.3f}"
+                                for h, c in zip(nemo["horizons"], cvm["horizons"]))
+            for p in nemo["horizons"][0]["by_point_prediction"]))
+        md.append("")
+
+    md += ["## ETH/UCY at 4.8 s (held-out persons, configs/ethucy/lhmp.yaml)", "",
+           "| scene | n | ADE NeMo | ADE CVM | ratio | p | FDE NeMo / CVM |", "|---|---|---|---|---|---|---|"]
+    for s in SCENES:
+        m = os.path.join(NEMO_ETH, f"nemo_{s}.nemo")
+        data = os.path.join(DATA_DIR, "eth_ucy/sgan_format/all_data", s + ".txt")
+        if not os.path.exists(m) or not os.path.exists(data):
+            md.append(f"| {s} | map or data missing | | | | | |")
+            continue
+        common = ["--data", data, "--data-format", "sgan", "--persons", "test", "--config", CFG_ETH]
+        c = predict(f"eth_{s}_cvm", ["--predictor", "cvm", *common])
+        n = predict(f"eth_{s}_nemo", ["--map", m, *common])
+        pr = paired(f"eth_{s}_nemo", f"eth_{s}_cvm")
+        hn, hc = n["horizons"][0], c["horizons"][0]
+        key = next((k for k in pr if float(k) == hn["horizon_s"]), None)
+        p = pr[key][4] if key else float("nan")
+        ratio = hn["ade_mean"] / hc["ade_mean"]
+        summary["ethucy"][s] = {"n": hn["n"], "ade": hn["ade_mean"], "ade_cvm": hc["ade_mean"],
+                                "ratio": ratio, "p": p}
+        md.append(f"| {s} | {hn['n']} | {hn['ade_mean']:.3f} | {hc['ade_mean']:.3f} | "
+                  f"{ratio:.3f} | {p:.2g} | {hn['fde_mean']:.3f} / {hc['fde_mean']:.3f} |")
+    md.append("")
+    # Goals.
+    f_rows, w_rows = summary["atc"]["free"], summary["atc"]["walls"]
+    goals = [
+        ("60 s ADE ≤ 0.70 × CVM, free space", f_rows[-1]["ratio"] <= 0.70, f"{f_rows[-1]['ratio']:.3f}"),
+        ("60 s ADE ≤ 0.75 × CVM, with walls", w_rows[-1]["ratio"] <= 0.75, f"{w_rows[-1]['ratio']:.3f}"),
+    ]
+    for label, rows in (("free space", f_rows), ("with walls", w_rows)):
+        worst = max(r["ratio"] for r in rows)
+        worst_p = max(r["p"] for r in rows)
+        goals.append((f"ADE ≤ 0.85 × CVM at every horizon 10–60 s, p < 0.001, {label}",
+                      worst <= 0.85 and worst_p < 0.001, f"worst ratio {worst:.3f}, worst p {worst_p:.2g}"))
+        below = all(r["kde_nll"] < r["kde_nll_noisy_cvm"] for r in rows)
+        goals.append((f"KDE-NLL below the noisy CVM at every horizon, {label}", below,
+                      " ".join(f"{r['kde_nll']:.2f}/{r['kde_nll_noisy_cvm']:.2f}" for r in rows)))
+    eth = summary["ethucy"]
+    at_or_below = sum(1 for v in eth.values() if v["ratio"] <= 1.0)
+    goals.append(("ETH/UCY 4.8 s: NeMo ≤ CVM on ≥ 4 of 5 scenes", at_or_below >= 4 and len(eth) == 5,
+                  f"{at_or_below} of {len(eth)}"))
+    md += ["## Goals", "", "| goal | met | value |", "|---|---|---|"]
+    md += [f"| {g} | {'yes' if ok else 'no'} | {v} |" for g, ok, v in goals]
+    summary["goals"] = [{"goal": g, "met": ok, "value": v} for g, ok, v in goals]
+    with open(os.path.join(OUT, "goals.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    with open(os.path.join(OUT, "goals.json"), "w") as f:
+        json.dump(summary, f, indent=2)
+    print("\n".join(md))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,227 @@
+#!/usr/bin/env python3
+"""Tune the MoD-sampling predictor on validation persons of the ATC *training* recordings.
+
+The validation persons are those of the *_train files whose id is divisible by MODULUS (default 7;
+ATC ids end in 0 far more often than in other digits, so 10 would not split evenly). A NeMo map is
+trained by configs/atc/nemo.yaml on the other persons of the same files (`--persons train
+--person-modulus MODULUS`), so no validation person is in the map and no test file is read.
+
+Coordinate descent from configs/atc/lhmp.yaml with k = 20: heading blending beta, then the
+velocity window sigma, then speed handling, then beta again, then k. Every run scores all point
+predictions at once (`by_point_prediction` in the JSON), so the point prediction is chosen in every
+run; k is the smallest within K_TOLERANCE (0.01) of the best objective and within KDE_TOLERANCE
+(0.5 nats) of the best mean KDE-NLL among those, since time grows with k.
+Objective: the mean over the horizons of ADE(point prediction) / ADE(constant velocity), in
+free space and with walls (their mean). The noisy constant-velocity floor is estimated by
+`lhmp cvm-noise` on the training persons and its scale chosen on the validation persons by KDE-NLL.
+
+Usage:
+  scripts/predictor_tune.py                      # everything; resumes (runs already there are kept)
+  LHMP=build/apps/lhmp OUT=out/predictor_tune NEMO=out/predictor_tune/nemo_val.nemo \
+    scripts/predictor_tune.py
+Data: ${LHMP_DATA_DIR:-datasets}/atc/trajectories_20121024_1hz/*_train.csv.gz and the ATC mask
+(configs/atc/map.yaml). Writes OUT/tune.json (every run) and OUT/tune.md (the tables).
+"""
+import glob
+import json
+import os
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+LHMP = os.environ.get("LHMP", os.path.join(ROOT, "build/apps/lhmp"))
+if os.path.isdir(LHMP):
+    LHMP = os.path.join(LHMP, "lhmp")
+DATA_DIR = os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "datasets"))
+OUT = os.environ.get("OUT", os.path.join(ROOT, "out/predictor_tune"))
+MODULUS = int(os.environ.get("MODULUS", "7"))
+SEED = os.environ.get("SEED", "42")
+THREADS = os.environ.get("THREADS", "0")
+NEMO = os.environ.get("NEMO", os.path.join(OUT, "nemo_val.nemo"))
+WALLS = os.environ.get("WALLS", "1") != "0"
+TRAIN = sorted(glob.glob(os.path.join(DATA_DIR, "atc/trajectories_20121024_1hz/*_train.csv.gz")))
+POINTS = ["sampled_density", "executed_density", "mean", "medoid", "weighted_mean"]
+
+BASE = {
+    "predictor": {
+        "dt_s": 1.0, "horizon_s": 60.0, "num_rollouts": 20, "beta": 1.0,
+        "velocity_sigma_steps": 1.5, "speed_blending": False,
+        "no_information": "constant_velocity", "location_choice": "nearest",
+        "search_radius_m": 1.0, "sqrt_radius": False, "max_occupancy_redraws": 10,
+    },
+    "evaluation": {
+        "observe_points": 4, "horizons_s": [10, 20, 30, 40, 50, 60], "horizon_tolerance_s": 0.1,
+    },
+}
+
+
+def yaml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, list):
+        return "[" + ", ".join(str(x) for x in v) + "]"
+    return str(v)
+
+
+def write_config(path, cfg):
+    lines = []
+    for section, keys in cfg.items():
+        lines.append(f"{section}:")
+        lines += [f"  {k}: {yaml_value(v)}" for k, v in keys.items()]
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+
+
+def run(cmd):
+    print("+ " + " ".join(cmd), file=sys.stderr, flush=True)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+
+
+def predict(name, cfg, predictor="mod", walls=False):
+    """Runs lhmp predict on the validation persons (cached by name); returns the JSON."""
+    tag = name + ("_walls" if walls else "")
+    js = os.path.join(OUT, "runs", tag + ".json")
+    if os.path.exists(js):  # a run of an older lhmp without every point prediction: redo it
+        with open(js) as f:
+            h = json.load(f)["horizons"][0]
+        if not all(p in h.get("by_point_prediction", {}) for p in POINTS):
+            os.remove(js)
+    if not os.path.exists(js):
+        cpath = os.path.join(OUT, "runs", tag + ".yaml")
+        write_config(cpath, cfg)
+        cmd = [LHMP, "predict", "--predictor", predictor, "--data", *TRAIN, "--persons", "test",
+               "--person-modulus", str(MODULUS), "--config", cpath, "--seed", SEED,
+               "--threads", THREADS, "--quiet", "--json", js]
+        if predictor == "mod":
+            cmd += ["--map", NEMO]
+        if walls:
+            cmd += ["--occupancy", os.path.join(ROOT, "configs/atc/map.yaml")]
+        run(cmd)
+    with open(js) as f:
+        return json.load(f)
+
+
+def ratios(j, cvm, point):
+    return [h["by_point_prediction"][point]["ade_mean"] / c["ade_mean"]
+            for h, c in zip(j["horizons"], cvm["horizons"])]
+
+
+def score(cfg, name, cvm_free, cvm_walls, results):
+    """Objective of one setting: best point prediction by the mean ADE ratio (free + walls)."""
+    free = predict(name, cfg)
+    walls = predict(name, cfg, walls=True) if WALLS else None
+    best = None
+    for p in POINTS:
+        r_free = ratios(free, cvm_free, p)
+        r_walls = ratios(walls, cvm_walls, p) if walls else r_free
+        obj = 0.5 * (sum(r_free) / len(r_free) + sum(r_walls) / len(r_walls))
+        results.append({"name": name, "point_prediction": p, "objective": obj,
+                        "ratio_free": r_free, "ratio_walls": r_walls if walls else None,
+                        "predictor": dict(cfg["predictor"]),
+                        "predict_s": free["predict_s"]})
+        if best is None or obj < best[0]:
+            best = (obj, p)
+    print(f"  {name}: best {best[1]} objective {best[0]:.4f}", file=sys.stderr, flush=True)
+    return best
+
+
+def main():
+    if not TRAIN:
+        sys.exit(f"no *_train.csv.gz under {DATA_DIR}/atc/trajectories_20121024_1hz")
+    os.makedirs(os.path.join(OUT, "runs"), exist_ok=True)
+    if not os.path.exists(NEMO):
+        run([LHMP, "train", "--config", os.path.join(ROOT, "configs/atc/nemo.yaml"), "--data",
+             *TRAIN, "--persons", "train", "--person-modulus", str(MODULUS), "--out", NEMO])
+    cvm_free = predict("cvm", BASE, "cvm")
+    cvm_walls = predict("cvm", BASE, "cvm", walls=True) if WALLS else cvm_free
+    results = []
+
+    # Coordinate descent; each stage keeps the best value of one key.
+    cfg = json.loads(json.dumps(BASE))
+    stages = [
+        ("beta", [0.0, 0.1, 0.25, 0.5, 1.0, 2.0, 4.0]),
+        ("velocity_sigma_steps", [0.5, 1.0, 1.5, 3.0, 6.0]),
+        ("speed_blending", [False, True]),
+        ("beta", [0.0, 0.1, 0.25, 0.5, 1.0, 2.0, 4.0]),
+        ("num_rollouts", [5, 10, 20, 40]),
+    ]
+    # k costs time linearly: the smallest k within K_TOLERANCE of the best ADE objective and within
+    # KDE_TOLERANCE nats of the best mean KDE-NLL (free space) among those is kept.
+    k_tolerance = float(os.environ.get("K_TOLERANCE", "0.01"))
+    kde_tolerance = float(os.environ.get("KDE_TOLERANCE", "0.5"))
+    trail = []
+    for key, values in stages:
+        best, tried = None, []
+        for v in values:
+            c = json.loads(json.dumps(cfg))
+            c["predictor"][key] = v
+            p = c["predictor"]
+            name = (f"mod_b{p['beta']:g}_s{p['velocity_sigma_steps']:g}"
+                    f"_sb{int(p['speed_blending'])}_k{p['num_rollouts']}")
+            obj, point = score(c, name, cvm_free, cvm_walls, results)
+            nll = [h["kde_nll_mean"] for h in predict(name, c)["horizons"]]
+            tried.append((obj, point, v, sum(nll) / len(nll)))
+            if best is None or obj < best[0] - 1e-9:
+                best = (obj, point, v)
+        if key == "num_rollouts":
+            close = [t for t in tried if t[0] <= best[0] + k_tolerance]
+            best_nll = min(t[3] for t in close)
+            best = min((t for t in close if t[3] <= best_nll + kde_tolerance), key=lambda t: t[2])
+        cfg["predictor"][key] = best[2]
+        trail.append({"key": key, "value": best[2], "objective": best[0], "point": best[1],
+                      "tried": [{"value": t[2], "objective": t[0], "point": t[1],
+                                 "mean_kde_nll": t[3]} for t in tried]})
+        print(f"stage {key}: {best[2]} (objective {best[0]:.4f}, {best[1]})", file=sys.stderr)
+
+    chosen_obj, chosen_point, _ = trail[-1]["objective"], trail[-1]["point"], None
+    # Noisy constant velocity: sigma from the training persons, scale chosen on validation.
+    noise_json = os.path.join(OUT, "cvm_noise.json")
+    if not os.path.exists(noise_json):
+        write_config(os.path.join(OUT, "base.yaml"), BASE)
+        run([LHMP, "cvm-noise", "--data", *TRAIN, "--persons", "train", "--person-modulus",
+             str(MODULUS), "--config", os.path.join(OUT, "base.yaml"), "--json", noise_json])
+    with open(noise_json) as f:
+        noise = json.load(f)["suggested"]
+    cvm_runs = []
+    for scale in [0.5, 0.75, 1.0, 1.5]:
+        c = json.loads(json.dumps(BASE))
+        c["cvm"] = {"heading_sigma_rad": round(scale * noise["heading_sigma_rad"], 4),
+                    "speed_sigma_mps": round(scale * noise["speed_sigma_mps"], 4),
+                    "rollouts": cfg["predictor"]["num_rollouts"]}
+        j = predict(f"cvm_noisy_x{scale:g}", c, "cvm")
+        nll = [h["kde_nll_mean"] for h in j["horizons"]]
+        cvm_runs.append({"scale": scale, "cvm": c["cvm"], "kde_nll": nll,
+                         "mean_kde_nll": sum(nll) / len(nll)})
+    best_cvm = min(cvm_runs, key=lambda r: r["mean_kde_nll"])
+
+    final = predict("chosen", cfg)
+    summary = {"modulus": MODULUS, "nemo": NEMO, "validation_trajectories": final["evaluated"],
+               "chosen": {"predictor": cfg["predictor"], "point_prediction": chosen_point,
+                          "objective": chosen_obj},
+               "stages": trail, "cvm_noise": noise, "cvm_runs": cvm_runs,
+               "cvm_chosen": best_cvm, "runs": results}
+    with open(os.path.join(OUT, "tune.json"), "w") as f:
+        json.dump(summary, f, indent=2)
+    with open(os.path.join(OUT, "tune.md"), "w") as f:
+        hz = [h["horizon_s"] for h in cvm_free["horizons"]]
+        f.write(f"Validation: {final['evaluated']} trajectories (ids divisible by {MODULUS} in the "
+                f"*_train files); NeMo trained on the others.\n\n")
+        f.write("| run | point prediction | objective | ADE/CVM free " +
+                " ".join(f"{h:g}s" for h in hz) + " | ADE/CVM walls |\n|---|---|---|---|---|\n")
+        for r in results:
+            rw = " ".join(f"{x:.3f}" for x in r["ratio_walls"]) if r["ratio_walls"] else ""
+            f.write(f"| {r['name']} | {r['point_prediction']} | {r['objective']:.4f} | " +
+                    " ".join(f"{x:.3f}" for x in r["ratio_free"]) + f" | {rw} |\n")
+        f.write("\nStages:\n\n")
+        for t in trail:
+            f.write(f"- {t['key']} = {t['value']} (objective {t['objective']:.4f}, "
+                    f"{t['point']})\n")
+        f.write(f"\nNoisy CVM (sigma from cvm-noise on the training persons: {noise}):\n\n")
+        for r in cvm_runs:
+            f.write(f"- scale {r['scale']:g}: {r['cvm']}, mean KDE-NLL {r['mean_kde_nll']:.3f} "
+                    "(" + " ".join(f"{x:.2f}" for x in r["kde_nll"]) + ")\n")
+    print(json.dumps({"chosen": summary["chosen"], "cvm": best_cvm["cvm"]}, indent=2))
+
+
+if __name__ == "__main__":
+    main()
