@@ -62,10 +62,12 @@ void RunArgs::add(CLI::App& cmd) {
 }
 
 void addCommonFlags(CLI::App& app) {
+  const std::string quiet_help =
+      "No progress and no informational messages on stderr (errors and results still show)";
+  // `lhmp --quiet build ...` and `lhmp build ... --quiet` alike.
+  app.add_flag("--quiet", quietFlag(), quiet_help);
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
-    sub->add_flag("--quiet", quietFlag(),
-                  "No progress and no informational messages on stderr (errors and results still "
-                  "show)");
+    sub->add_flag("--quiet", quietFlag(), quiet_help);
 }
 
 void writeJson(const std::string& path, const std::string& json_text) {

@@ -46,7 +46,7 @@ struct RunArgs {
 };
 
 /// Adds --quiet (no progress and no informational messages on stderr; errors and results still
-/// show) to every subcommand of `app` added so far. Call after all subcommands are added.
+/// show) to `app` and to every subcommand added so far. Call after all subcommands are added.
 void addCommonFlags(CLI::App& app);
 
 /// Writes a JSON text atomically; the folder must exist.

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -82,6 +83,8 @@ TEST(ProgressLog, BuildWritesOneUpdatePerLineAndQuietSilencesIt) {
   EXPECT_THAT(err, HasSubstr("build: wrote"));
   ASSERT_EQ(runToFiles(build + " --quiet", d, err), 0) << err;
   EXPECT_EQ(err, "");
+  ASSERT_EQ(runToFiles("--quiet " + build, d, err), 0) << err;  // before the subcommand too
+  EXPECT_EQ(err, "");
 }
 
 TEST(ProgressLog, SequenceBuildAndPredictToo) {
@@ -94,8 +97,12 @@ TEST(ProgressLog, SequenceBuildAndPredictToo) {
             0)
       << err;
   expectPlainProgressLines(err, "build: online CLiFF batches");
-  const std::string predict = "predict --predictor cvm --data " + kTest + " --config " + kSrc +
-                              "/configs/atc/lhmp.yaml --json " + (d / "p.json").string();
+  // A small protocol of our own (the shipped ones are tuned and may change).
+  std::ofstream(d / "p.yaml") << "predictor: {dt_s: 1.0, horizon_s: 20.0, num_rollouts: 2}\n"
+                                 "evaluation: {observe_points: 4, horizons_s: [10, 20], "
+                                 "horizon_tolerance_s: 0.1}\n";
+  const std::string predict = "predict --predictor cvm --data " + kTest + " --config " +
+                              (d / "p.yaml").string() + " --json " + (d / "p.json").string();
   ASSERT_EQ(runToFiles(predict, d, err), 0) << err;
   expectPlainProgressLines(err, "predict: trajectories");
   // predict's own --quiet spelling keeps working: now the common flag.
@@ -127,13 +134,29 @@ TEST(ProgressLog, TrainingEpochsAreLinesAndQuietSilencesThem) {
 }
 
 TEST(ProgressLog, EverySubcommandTakesQuiet) {
-  // The common flag is known to every subcommand (CLI11 refuses unknown options).
-  for (const char* sub : {"eval-nll", "compare-nll", "convert", "train", "export", "predict",
-                          "predict-plot", "build", "plan", "render"}) {
-    const auto r = lhmp::test::run(std::string(sub) + " --help");
+  // Every subcommand `lhmp --help` lists ("  name   description" lines after "Subcommands:").
+  const auto help = lhmp::test::run("--help");
+  ASSERT_EQ(help.status, 0) << help.output;
+  std::vector<std::string> subs;
+  std::istringstream in(help.output.substr(help.output.find("Subcommands:")));
+  for (std::string line; std::getline(in, line);)
+    if (line.size() > 3 && line.rfind("  ", 0) == 0 && line[2] != ' ')
+      subs.push_back(line.substr(2, line.find(' ', 2) - 2));
+  for (const char* known : {"eval-nll", "compare-nll", "convert", "train", "export", "predict",
+                            "predict-plot", "build", "plan", "render"})
+    EXPECT_NE(std::find(subs.begin(), subs.end(), known), subs.end()) << known;
+  // The common flag is known to each (CLI11 refuses unknown options).
+  for (const auto& sub : subs) {
+    const auto r = lhmp::test::run(sub + " --help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_THAT(r.output, HasSubstr("--quiet")) << sub;
   }
+  // And it parses: an invalid run fails on its own error, not on --quiet.
+  const auto r = lhmp::test::run("compare-nll --quiet /no/such/a.csv /no/such/b.csv --json " +
+                                 (tmpDir() / "c.json").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("/no/such/a.csv"));
+  EXPECT_THAT(r.output, ::testing::Not(HasSubstr("quiet")));
   // plan keeps its own --verbose.
   EXPECT_THAT(lhmp::test::run("plan --help").output, HasSubstr("--verbose"));
 }
