@@ -39,6 +39,9 @@ lhmp_add_test(test_nemo
           nemo/NetworkBatchTest.cpp
   LIBS lhmp::nemo)
 lhmp_add_test(test_eval SOURCES eval/NllTest.cpp LIBS lhmp::eval)
+# One conformance suite for every map of dynamics (support/ModConformance.hpp): ctest -R Conformance.
+lhmp_add_test(test_conformance SOURCES conformance/ModConformanceTest.cpp
+  LIBS lhmp::io lhmp::cliff lhmp::stef lhmp::nemo)
 lhmp_add_test(test_planner SOURCES planner/FlowCostTest.cpp planner/PlannerTest.cpp LIBS lhmp::planner)
 find_package(nlohmann_json REQUIRED)
 if(TARGET lhmp)
