@@ -261,10 +261,12 @@ TEST(FormatDetection, HandWrittenManifestsWithoutTheMagicStillRead) {
     EXPECT_EQ(detectMapFormat((dir / "hand.txt").string()), "manifest");
     EXPECT_NO_THROW(loadMap((dir / "hand.txt").string()));
   }
-  // The shipped hand-written manifest (no magic) is still known as one.
-  EXPECT_EQ(detectMapFormat(std::string(LHMP_SOURCE_DIR) +
-                            "/configs/atc/authors_online_cliff_hourly.yaml"),
-            "manifest");
+  // The shipped hand-written manifest (no magic) is still known as one, and parses (its maps are
+  // at the data location, which the CLI tests use when present).
+  const std::string shipped =
+      std::string(LHMP_SOURCE_DIR) + "/configs/atc/authors_online_cliff_hourly.yaml";
+  EXPECT_EQ(detectMapFormat(shipped), "manifest");
+  EXPECT_EQ(readManifest(shipped).maps.size(), 12u);
   fs::remove_all(dir);
 }
 
