@@ -228,5 +228,59 @@ TEST(NemoConfigFiles, UnknownKeysAndBadValuesAreNamed) {
   EXPECT_EQ(r.training.split, SplitMode::kRow);
 }
 
+std::string nemoMessage(const std::string& text) {
+  try {
+    parseNemoConfig(text, "cfg.yaml");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(NemoConfigFiles, MessagesNameLineKeyValueAndRule) {
+  EXPECT_EQ(nemoMessage("training:\n  epochs: 5\n  dropout: 1\n"),
+            "cfg.yaml:3: unknown key 'training.dropout'; known keys: epochs, batch_size, "
+            "learning_rate, beta1, beta2, epsilon, validation_fraction, split, seed, threads");
+  EXPECT_EQ(nemoMessage("network:\n  dropout: 1\n"),
+            "cfg.yaml:2: network.dropout = 1; must be in [0, 1)");
+  EXPECT_EQ(nemoMessage("network:\n  components: 17\n"),
+            "cfg.yaml:2: network.components = 17; must be in [1, 16]");
+  EXPECT_EQ(nemoMessage("training:\n  learning_rate: .nan\n"),
+            "cfg.yaml:2: training.learning_rate = nan; must be finite and > 0");
+  EXPECT_EQ(nemoMessage("network:\n  time_encoding: wavelet\n"),
+            "cfg.yaml:2: network.time_encoding = 'wavelet'; must be one of siren, grid, fourier");
+  EXPECT_EQ(nemoMessage("normalization:\n  bounds: [0, 1, 2]\n"),
+            "cfg.yaml:2: normalization.bounds = (a list); must be a list [x_min, x_max, y_min, "
+            "y_max]");
+  EXPECT_EQ(nemoMessage("normalization:\n  bounds: [5, 1, 0, 2]\n"),
+            "cfg.yaml:2: normalization.bounds = [5, 1, 0, 2]; must be finite with x_max > x_min");
+  EXPECT_EQ(nemoMessage("training: 3\n"),
+            "cfg.yaml:1: training = '3'; must be a mapping of keys to values");
+  EXPECT_EQ(nemoMessage("nemo: 1\n"),
+            "cfg.yaml:1: unknown key 'nemo'; known keys: network, normalization, training");
+}
+
+TEST(NemoConfigFiles, EveryKeyRoundTripsThroughToYaml) {
+  NemoConfig c;
+  c.network.time_encoding = TimeEncoding::kFourier;
+  c.network.dropout = 0.1;
+  c.network.layer_norm = true;
+  c.normalization.x_min = -12.5;
+  c.normalization.time_mode = TimeMode::kLinear;
+  c.normalization.utc_offset_s = 32400;
+  c.training.learning_rate = 3e-4;
+  c.training.seed = 18446744073709551615ull;
+  const NemoConfig r = parseNemoConfig(toYaml(c));
+  EXPECT_EQ(toYaml(r), toYaml(c));
+  EXPECT_EQ(r.network.time_encoding, TimeEncoding::kFourier);
+  EXPECT_TRUE(r.network.layer_norm);
+  EXPECT_EQ(r.normalization.x_min, -12.5);
+  EXPECT_EQ(r.normalization.time_mode, TimeMode::kLinear);
+  EXPECT_EQ(r.training.learning_rate, 3e-4);
+  EXPECT_EQ(r.training.seed, c.training.seed);
+  EXPECT_NE(toYaml(c).find("normalization:\n  bounds: [-12.5, 80, -40, 20]\n"), std::string::npos)
+      << toYaml(c);
+}
+
 }  // namespace
 }  // namespace lhmp::nemo

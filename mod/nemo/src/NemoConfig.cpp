@@ -1,101 +1,103 @@
 #include "lhmp/nemo/NemoConfig.hpp"
 
 #include <cmath>
-#include <sstream>
 
+#include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
+#include "lhmp/mod/Validate.hpp"
 #include "lhmp/nemo/Loss.hpp"
 
 namespace lhmp::nemo {
 namespace {
 
-template <class V>
-std::string str(V v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
-template <class V>
-void require(bool ok, const char* key, V value, const char* rule) {
-  if (!ok) throw InvalidArgument(std::string(key) + " = " + str(value) + "; " + rule);
-}
+const io::Choices<TimeEncoding> kTimeEncodings = {{"siren", TimeEncoding::kSiren},
+                                                  {"grid", TimeEncoding::kGrid},
+                                                  {"fourier", TimeEncoding::kFourier}};
+const io::Choices<TimeMode> kTimeModes = {{"day", TimeMode::kDay}, {"linear", TimeMode::kLinear}};
+const io::Choices<SplitMode> kSplitModes = {{"person", SplitMode::kPerson},
+                                            {"row", SplitMode::kRow}};
 
 }  // namespace
 
 TimeEncoding parseTimeEncoding(const std::string& name) {
-  if (name == "siren") return TimeEncoding::kSiren;
-  if (name == "grid") return TimeEncoding::kGrid;
-  if (name == "fourier") return TimeEncoding::kFourier;
-  throw InvalidArgument("unknown time encoding '" + name + "'; known: siren, grid, fourier");
+  return io::parseChoice(kTimeEncodings, name, "network.time_encoding");
 }
-
-std::string toString(TimeEncoding e) {
-  switch (e) {
-    case TimeEncoding::kSiren:
-      return "siren";
-    case TimeEncoding::kGrid:
-      return "grid";
-    case TimeEncoding::kFourier:
-      return "fourier";
-  }
-  return "?";
-}
+std::string toString(TimeEncoding e) { return io::choiceName(kTimeEncodings, e); }
 
 TimeMode parseTimeMode(const std::string& name) {
-  if (name == "day") return TimeMode::kDay;
-  if (name == "linear") return TimeMode::kLinear;
-  throw InvalidArgument("unknown time mode '" + name + "'; known: day, linear");
+  return io::parseChoice(kTimeModes, name, "normalization.time_mode");
 }
-
-std::string toString(TimeMode m) { return m == TimeMode::kDay ? "day" : "linear"; }
+std::string toString(TimeMode m) { return io::choiceName(kTimeModes, m); }
 
 SplitMode parseSplitMode(const std::string& name) {
-  if (name == "person") return SplitMode::kPerson;
-  if (name == "row") return SplitMode::kRow;
-  throw InvalidArgument("unknown split '" + name + "'; known: person, row");
+  return io::parseChoice(kSplitModes, name, "training.split");
+}
+std::string toString(SplitMode m) { return io::choiceName(kSplitModes, m); }
+
+const io::Fields<NetworkConfig>& NetworkConfig::fields() {
+  using O = NetworkConfig;
+  static const auto f =
+      io::Fields<O>("network")
+          .field("grid_height", &O::grid_height, "H: feature-grid rows (y)", Rule::closed(2, 4096))
+          .field("grid_width", &O::grid_width, "W: feature-grid columns (x)", Rule::closed(2, 4096))
+          .field("grid_features", &O::grid_features, "C: features per grid cell",
+                 Rule::closed(1, 1024))
+          .field("spatial_hidden", &O::spatial_hidden, "spatial MLP hidden width",
+                 Rule::closed(1, 4096))
+          .field("spatial_out", &O::spatial_out, "spatial MLP output (FiLM) width",
+                 Rule::closed(1, 4096))
+          .choice("time_encoding", &O::time_encoding,
+                  "siren (FiLM, the main model), grid or fourier (concatenated)", kTimeEncodings)
+          .field("siren_hidden", &O::siren_hidden, "first SIREN layer width", Rule::closed(1, 4096))
+          .field("siren_omega_first", &O::siren_omega_first, "ω0 of the first SIREN layer",
+                 Rule::positive())
+          .field("siren_omega_hidden", &O::siren_omega_hidden, "ω0 of the second SIREN layer",
+                 Rule::positive())
+          .field("time_grid_bins", &O::time_grid_bins, "K of the time-grid ablation",
+                 Rule::closed(2, 100000))
+          .field("time_grid_features", &O::time_grid_features, "features per time-grid bin",
+                 Rule::closed(1, 1024))
+          .field("fourier_frequencies", &O::fourier_frequencies,
+                 "F of the Fourier ablation (2F features)", Rule::closed(1, 20))
+          .field("components", &O::components, "J: mixture components",
+                 Rule::closed(1, kMaxComponents))
+          .field("dropout", &O::dropout, "row dropout probability per site (0: off)",
+                 Rule::closedOpen(0, 1))
+          .field("layer_norm", &O::layer_norm, "LayerNorm after each spatial layer and SIREN");
+  return f;
 }
 
-std::string toString(SplitMode m) { return m == SplitMode::kPerson ? "person" : "row"; }
+void NetworkConfig::validate() const { fields().check(*this); }
 
-void NetworkConfig::validate() const {
-  require(grid_height >= 2 && grid_height <= 4096, "network.grid_height", grid_height,
-          "must be in [2, 4096]");
-  require(grid_width >= 2 && grid_width <= 4096, "network.grid_width", grid_width,
-          "must be in [2, 4096]");
-  require(grid_features >= 1 && grid_features <= 1024, "network.grid_features", grid_features,
-          "must be in [1, 1024]");
-  require(spatial_hidden >= 1 && spatial_hidden <= 4096, "network.spatial_hidden", spatial_hidden,
-          "must be in [1, 4096]");
-  require(spatial_out >= 1 && spatial_out <= 4096, "network.spatial_out", spatial_out,
-          "must be in [1, 4096]");
-  require(siren_hidden >= 1 && siren_hidden <= 4096, "network.siren_hidden", siren_hidden,
-          "must be in [1, 4096]");
-  require(std::isfinite(siren_omega_first) && siren_omega_first > 0, "network.siren_omega_first",
-          siren_omega_first, "must be finite and > 0");
-  require(std::isfinite(siren_omega_hidden) && siren_omega_hidden > 0, "network.siren_omega_hidden",
-          siren_omega_hidden, "must be finite and > 0");
-  require(time_grid_bins >= 2 && time_grid_bins <= 100000, "network.time_grid_bins", time_grid_bins,
-          "must be in [2, 100000]");
-  require(time_grid_features >= 1 && time_grid_features <= 1024, "network.time_grid_features",
-          time_grid_features, "must be in [1, 1024]");
-  require(fourier_frequencies >= 1 && fourier_frequencies <= 20, "network.fourier_frequencies",
-          fourier_frequencies, "must be in [1, 20]");
-  require(components >= 1 && components <= kMaxComponents, "network.components", components,
-          "must be in [1, 16]");
-  require(dropout >= 0.0 && dropout < 1.0, "network.dropout", dropout, "must be in [0, 1)");
+const io::Fields<Normalization>& Normalization::fields() {
+  using O = Normalization;
+  static const auto f =
+      io::Fields<O>("normalization")
+          .tuple("bounds", {&O::x_min, &O::x_max, &O::y_min, &O::y_max},
+                 "the area mapped to [-1, 1]² [m]", {"x_min", "x_max", "y_min", "y_max"})
+          .choice("time_mode", &O::time_mode,
+                  "day: τ = time of day; linear: τ over the training data's range", kTimeModes)
+          .field("utc_offset_s", &O::utc_offset_s, "day mode: added to t first [s]",
+                 Rule::finite());
+  return f;
 }
 
 void Normalization::validate() const {
-  require(std::isfinite(x_min) && std::isfinite(x_max) && x_max > x_min, "normalization.x_max",
-          x_max, "bounds must be finite with x_max > x_min");
-  require(std::isfinite(y_min) && std::isfinite(y_max) && y_max > y_min, "normalization.y_max",
-          y_max, "bounds must be finite with y_max > y_min");
-  require(std::isfinite(utc_offset_s), "normalization.utc_offset_s", utc_offset_s,
-          "must be finite");
+  const auto bounds = [&] {
+    return "[" + formatNumber(x_min) + ", " + formatNumber(x_max) + ", " + formatNumber(y_min) +
+           ", " + formatNumber(y_max) + "]";
+  };
+  if (!(std::isfinite(x_min) && std::isfinite(x_max) && x_max > x_min))
+    throw InvalidArgument(
+        validate::message("normalization.bounds", bounds(), "must be finite with x_max > x_min"));
+  if (!(std::isfinite(y_min) && std::isfinite(y_max) && y_max > y_min))
+    throw InvalidArgument(
+        validate::message("normalization.bounds", bounds(), "must be finite with y_max > y_min"));
+  fields().check(*this);
   if (time_mode == TimeMode::kLinear)
-    require(std::isfinite(t_min) && std::isfinite(t_max) && t_max > t_min, "normalization.t_max",
-            t_max, "linear time needs finite t_min < t_max");
+    validate::require(std::isfinite(t_min) && std::isfinite(t_max) && t_max > t_min,
+                      "normalization.t_max", t_max, "linear time needs finite t_min < t_max");
 }
 
 double Normalization::tau(double t_s) const {
@@ -107,19 +109,35 @@ double Normalization::tau(double t_s) const {
   return (t_s - t_min) / (t_max - t_min);
 }
 
-void TrainOptions::validate() const {
-  require(epochs >= 0 && epochs <= 1000000, "training.epochs", epochs, "must be in [0, 1e6]");
-  require(batch_size >= 1 && batch_size <= 1 << 20, "training.batch_size", batch_size,
-          "must be in [1, 1048576]");
-  require(std::isfinite(learning_rate) && learning_rate > 0, "training.learning_rate",
-          learning_rate, "must be finite and > 0");
-  require(beta1 >= 0 && beta1 < 1, "training.beta1", beta1, "must be in [0, 1)");
-  require(beta2 >= 0 && beta2 < 1, "training.beta2", beta2, "must be in [0, 1)");
-  require(std::isfinite(epsilon) && epsilon > 0, "training.epsilon", epsilon,
-          "must be finite and > 0");
-  require(validation_fraction >= 0 && validation_fraction < 1, "training.validation_fraction",
-          validation_fraction, "must be in [0, 1)");
-  require(threads >= 0 && threads <= 256, "training.threads", threads, "must be in [0, 256]");
+const io::Fields<TrainOptions>& TrainOptions::fields() {
+  using O = TrainOptions;
+  static const auto f =
+      io::Fields<O>("training")
+          .field("epochs", &O::epochs, "passes over the training split", Rule::closed(0, 1e6))
+          .field("batch_size", &O::batch_size, "samples per Adam step", Rule::closed(1, 1 << 20))
+          .field("learning_rate", &O::learning_rate, "Adam step size", Rule::positive())
+          .field("beta1", &O::beta1, "Adam β1", Rule::closedOpen(0, 1))
+          .field("beta2", &O::beta2, "Adam β2", Rule::closedOpen(0, 1))
+          .field("epsilon", &O::epsilon, "Adam ε", Rule::positive())
+          .field("validation_fraction", &O::validation_fraction,
+                 "held out for validation (persons or rows)", Rule::closedOpen(0, 1))
+          .choice("split", &O::split, "person: whole persons held out; row: rows (published code)",
+                  kSplitModes)
+          .field("seed", &O::seed, "initialisation, split and shuffling seed")
+          .field("threads", &O::threads, "0 = all cores; deterministic per seed and thread count",
+                 Rule::closed(0, 256));
+  return f;
+}
+
+void TrainOptions::validate() const { fields().check(*this); }
+
+const io::Fields<NemoConfig>& NemoConfig::fields() {
+  using O = NemoConfig;
+  static const auto f = io::Fields<O>("")
+                            .section(&O::network, NetworkConfig::fields())
+                            .section(&O::normalization, Normalization::fields())
+                            .section(&O::training, TrainOptions::fields());
+  return f;
 }
 
 }  // namespace lhmp::nemo

@@ -6,6 +6,11 @@
 #include <cstdint>
 #include <string>
 
+namespace lhmp::io {
+template <class S>
+class Fields;
+}
+
 namespace lhmp::nemo {
 
 /// How time enters the network (the main model and its ablations, docs/nemo.md).
@@ -37,8 +42,10 @@ struct NetworkConfig {
   double dropout = 0.0;
   bool layer_norm = false;
 
-  /// Throws InvalidArgument naming the field, its value and the rule.
+  /// Throws InvalidArgument "network.key = value; rule".
   void validate() const;
+  /// The `network:` section's keys, docs and rules (lhmp/io/ConfigBinding.hpp).
+  static const io::Fields<NetworkConfig>& fields();
   bool usesFilm() const { return time_encoding == TimeEncoding::kSiren; }
 };
 
@@ -57,6 +64,8 @@ struct Normalization {
   double utc_offset_s = 0.0;        ///< day mode: added to t before taking the time of day
   double t_min = 0.0, t_max = 1.0;  ///< linear mode: set from the training data when training
   void validate() const;
+  /// The `normalization:` section (bounds, time_mode, utc_offset_s; t_min/t_max come from data).
+  static const io::Fields<Normalization>& fields();
   double xHat(double x) const { return 2.0 * (x - x_min) / (x_max - x_min) - 1.0; }
   double yHat(double y) const { return 2.0 * (y - y_min) / (y_max - y_min) - 1.0; }
   /// τ ∈ [0, 1] for day mode; (t − t_min)/(t_max − t_min) (may leave [0, 1]) for linear mode.
@@ -82,6 +91,7 @@ struct TrainOptions {
   std::uint64_t seed = 42;
   int threads = 0;  ///< 0 = all cores; results are deterministic for a seed and a thread count
   void validate() const;
+  static const io::Fields<TrainOptions>& fields();  ///< the `training:` section
 };
 
 /// A whole training config file (configs/atc/nemo.yaml).
@@ -89,6 +99,8 @@ struct NemoConfig {
   NetworkConfig network;
   Normalization normalization;
   TrainOptions training;
+  /// The whole file: the three sections above.
+  static const io::Fields<NemoConfig>& fields();
   void validate() const {
     network.validate();
     normalization.validate();
