@@ -3,29 +3,16 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <type_traits>
 
+#include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 #include "lhmp/planner/Planner.hpp"
 
 namespace lhmp::planner {
 namespace {
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
-void positive(const char* key, double v) {
-  if (!(std::isfinite(v) && v > 0.0))
-    throw InvalidArgument(std::string(key) + " = " + num(v) + "; must be > 0");
-}
-void nonNegative(const char* key, double v) {
-  if (!(std::isfinite(v) && v >= 0.0))
-    throw InvalidArgument(std::string(key) + " = " + num(v) + "; must be >= 0");
-}
 
 std::string toString(StateSpaceKind k) { return k == StateSpaceKind::kR2 ? "r2" : "reeds_shepp"; }
 std::string toString(PlannerKind k) {
@@ -34,31 +21,62 @@ std::string toString(PlannerKind k) {
 
 }  // namespace
 
+const io::Fields<PlannerOptions>& PlannerOptions::fields() {
+  using O = PlannerOptions;
+  const auto named = [](auto... kinds) {
+    using E = std::common_type_t<decltype(kinds)...>;
+    return io::Choices<E>{{toString(kinds), kinds}...};
+  };
+  static const auto f =
+      io::Fields<O>("")
+          .choice("state_space", &O::state_space, "Reeds–Shepp curves or straight lines in R²",
+                  named(StateSpaceKind::kReedsShepp, StateSpaceKind::kR2))
+          .field("turning_radius_m", &O::turning_radius_m, "Reeds–Shepp turning radius [m]",
+                 Rule::positive())
+          .choice("planner", &O::planner,
+                  "OMPL planner (PRM* does not fit an asymmetric objective)",
+                  named(PlannerKind::kRrtStar, PlannerKind::kInformedRrtStar))
+          .field("iterations", &O::iterations, "stop after this many iterations (0: no limit)")
+          .field("time_limit_s", &O::time_limit_s, "stop after this wall time (0: no limit) [s]",
+                 Rule::nonNegative())
+          .field("range_m", &O::range_m, "longest tree edge [m]", Rule::positive())
+          .field("goal_bias", &O::goal_bias, "probability of sampling the goal", Rule::closed(0, 1))
+          .field("rewire_factor", &O::rewire_factor, "RRT* rewiring factor", Rule::positive())
+          .field("k_nearest", &O::k_nearest, "neighbours by k-nearest instead of the RRT* radius")
+          .field("robot_radius_m", &O::robot_radius_m, "occupancy inflation [m]",
+                 Rule::nonNegative())
+          .field("collision_resolution_m", &O::collision_resolution_m,
+                 "collision-check step along motions [m]", Rule::positive())
+          .field("seed", &O::seed, "ompl::RNG seed", Rule::atLeast(1).because("OMPL ignores 0"))
+          .field("output_step_m", &O::output_step_m, "spacing of the returned path states [m]",
+                 Rule::positive())
+          .choice("cost", &O::cost, "MoD cost term (docs/planner.md)",
+                  named(FlowCostKind::kDtc, FlowCostKind::kUpstream, FlowCostKind::kIntensity))
+          .field(
+              "w_c", &O::w_c, "MoD weight (unset: the cost's default)", Rule::nonNegative(),
+              +[](const O& o) { return o.effectiveWc(); })
+          .field("w_d", &O::w_d, "distance weight", Rule::nonNegative())
+          .field("w_q", &O::w_q, "rotation weight", Rule::nonNegative())
+          .field("v_max_mps", &O::v_max_mps, "robot speed [m/s]", Rule::positive())
+          .field("dtc_cap", &O::dtc_cap, "cap of the DTC cost per piece", Rule::positive())
+          .field("cost_resolution_m", &O::cost_resolution_m, "cost integration step [m]",
+                 Rule::positive())
+          .choice("time_mode", &O::time_mode, "the query time along the path",
+                  named(TimeMode::kFixed, TimeMode::kStraightLine))
+          .field("cost_cache_m", &O::cost_cache_m, "MoD cost table cell size (0: exact) [m]",
+                 Rule::nonNegative())
+          .field("cost_cache_heading_bins", &O::cost_cache_heading_bins,
+                 "heading bins of the cost table", Rule::closed(4, 4096))
+          .field("threads", &O::threads, "threads for the cost table (0: all cores)",
+                 Rule::atLeast(0));
+  return f;
+}
+
 void PlannerOptions::validate() const {
-  positive("turning_radius_m", turning_radius_m);
+  fields().check(*this);
   if (iterations == 0 && !(time_limit_s > 0.0))
-    throw InvalidArgument("iterations = 0 and time_limit_s = " + num(time_limit_s) +
+    throw InvalidArgument("iterations = 0 and time_limit_s = " + formatNumber(time_limit_s) +
                           "; at least one must be > 0");
-  nonNegative("time_limit_s", time_limit_s);
-  positive("range_m", range_m);
-  if (!(goal_bias >= 0.0 && goal_bias <= 1.0))
-    throw InvalidArgument("goal_bias = " + num(goal_bias) + "; must be in [0, 1]");
-  positive("rewire_factor", rewire_factor);
-  nonNegative("robot_radius_m", robot_radius_m);
-  positive("collision_resolution_m", collision_resolution_m);
-  if (seed == 0) throw InvalidArgument("seed = 0; must be > 0 (OMPL ignores 0)");
-  positive("output_step_m", output_step_m);
-  if (w_c) nonNegative("w_c", *w_c);
-  nonNegative("w_d", w_d);
-  nonNegative("w_q", w_q);
-  positive("v_max_mps", v_max_mps);
-  positive("dtc_cap", dtc_cap);
-  positive("cost_resolution_m", cost_resolution_m);
-  nonNegative("cost_cache_m", cost_cache_m);
-  if (cost_cache_heading_bins < 4 || cost_cache_heading_bins > 4096)
-    throw InvalidArgument("cost_cache_heading_bins = " + std::to_string(cost_cache_heading_bins) +
-                          "; must be in [4, 4096]");
-  if (threads < 0) throw InvalidArgument("threads = " + std::to_string(threads) + "; must be >= 0");
   if (w_d == 0.0 && effectiveWc() == 0.0)
     throw InvalidArgument("w_d = 0 and w_c = 0; the objective would be empty");
 }
@@ -71,150 +89,13 @@ PlannerOptions loadPlannerOptions(const std::string& path) {
   // Malformed or too deeply nested YAML becomes a ParseError with the line there.
   const YAML::Node root = io::loadYamlFile(path);
   PlannerOptions o;
-  if (root.IsNull()) return o;
-  if (!root.IsMap()) throw ParseError(path + ": expected a mapping of planner settings");
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    const YAML::Node& v = kv.second;
-    const std::string where = path + ":" + std::to_string(kv.first.Mark().line + 1) + ": ";
-    const auto str = [&]() {
-      if (!v.IsScalar()) throw ParseError(where + "key '" + key + "' must be a scalar");
-      return v.Scalar();
-    };
-    const auto dbl = [&]() {
-      try {
-        const double d = v.as<double>();
-        return d;
-      } catch (const YAML::Exception&) {
-        throw ParseError(where + "key '" + key + "': cannot read '" +
-                         (v.IsScalar() ? v.Scalar() : std::string("<not a scalar>")) +
-                         "' as a number");
-      }
-    };
-    const auto uint = [&]() {
-      const double d = dbl();
-      if (!(d >= 0.0 && d <= 4e9 && d == std::floor(d)))
-        throw InvalidArgument(where + key + " = " + num(d) + "; must be a non-negative integer");
-      return static_cast<std::uint64_t>(d);
-    };
-    try {
-      if (key == "state_space") {
-        const std::string s = str();
-        if (s == "reeds_shepp")
-          o.state_space = StateSpaceKind::kReedsShepp;
-        else if (s == "r2")
-          o.state_space = StateSpaceKind::kR2;
-        else
-          throw InvalidArgument("state_space = " + s + "; must be reeds_shepp or r2");
-      } else if (key == "planner") {
-        const std::string s = str();
-        if (s == "rrtstar")
-          o.planner = PlannerKind::kRrtStar;
-        else if (s == "informed_rrtstar")
-          o.planner = PlannerKind::kInformedRrtStar;
-        else
-          throw InvalidArgument("planner = " + s +
-                                "; must be rrtstar or informed_rrtstar"
-                                " (PRM* does not fit an asymmetric objective)");
-      } else if (key == "turning_radius_m")
-        o.turning_radius_m = dbl();
-      else if (key == "iterations")
-        o.iterations = static_cast<unsigned>(uint());
-      else if (key == "time_limit_s")
-        o.time_limit_s = dbl();
-      else if (key == "range_m")
-        o.range_m = dbl();
-      else if (key == "goal_bias")
-        o.goal_bias = dbl();
-      else if (key == "rewire_factor")
-        o.rewire_factor = dbl();
-      else if (key == "k_nearest") {
-        try {
-          o.k_nearest = v.as<bool>();
-        } catch (const YAML::Exception&) {
-          throw ParseError(where + "key 'k_nearest': cannot read '" + str() + "' as true/false");
-        }
-      } else if (key == "robot_radius_m")
-        o.robot_radius_m = dbl();
-      else if (key == "collision_resolution_m")
-        o.collision_resolution_m = dbl();
-      else if (key == "seed")
-        o.seed = static_cast<std::uint32_t>(uint());
-      else if (key == "output_step_m")
-        o.output_step_m = dbl();
-      else if (key == "cost")
-        o.cost = parseFlowCostKind(str());
-      else if (key == "w_c")
-        o.w_c = dbl();
-      else if (key == "w_d")
-        o.w_d = dbl();
-      else if (key == "w_q")
-        o.w_q = dbl();
-      else if (key == "v_max_mps")
-        o.v_max_mps = dbl();
-      else if (key == "dtc_cap")
-        o.dtc_cap = dbl();
-      else if (key == "cost_resolution_m")
-        o.cost_resolution_m = dbl();
-      else if (key == "time_mode")
-        o.time_mode = parseTimeMode(str());
-      else if (key == "cost_cache_m")
-        o.cost_cache_m = dbl();
-      else if (key == "cost_cache_heading_bins")
-        o.cost_cache_heading_bins = static_cast<int>(uint());
-      else if (key == "threads")
-        o.threads = static_cast<int>(uint());
-      else
-        throw InvalidArgument(
-            "unknown key '" + key +
-            "' (known: state_space, turning_radius_m, planner, iterations, "
-            "time_limit_s, range_m, goal_bias, rewire_factor, k_nearest, robot_radius_m, "
-            "collision_resolution_m, seed, output_step_m, cost, w_c, w_d, w_q, "
-            "v_max_mps, dtc_cap, cost_resolution_m, time_mode, cost_cache_m, "
-            "cost_cache_heading_bins, threads)");
-    } catch (const InvalidArgument& e) {
-      const std::string msg = e.what();
-      if (msg.rfind(path, 0) == 0) throw;
-      throw InvalidArgument(where + msg);
-    }
-  }
-  try {
-    o.validate();
-  } catch (const InvalidArgument& e) {
-    throw InvalidArgument(path + ": " + e.what());
-  }
+  io::ConfigMarks marks;
+  PlannerOptions::fields().read(root, path, o, &marks);
+  io::checkWithMarks([&] { o.validate(); }, path, marks);
   return o;
 }
 
-std::string toYaml(const PlannerOptions& o) {
-  std::ostringstream os;
-  os.precision(17);
-  os << "state_space: " << toString(o.state_space) << "\n"
-     << "turning_radius_m: " << o.turning_radius_m << "\n"
-     << "planner: " << toString(o.planner) << "\n"
-     << "iterations: " << o.iterations << "\n"
-     << "time_limit_s: " << o.time_limit_s << "\n"
-     << "range_m: " << o.range_m << "\n"
-     << "goal_bias: " << o.goal_bias << "\n"
-     << "rewire_factor: " << o.rewire_factor << "\n"
-     << "k_nearest: " << (o.k_nearest ? "true" : "false") << "\n"
-     << "robot_radius_m: " << o.robot_radius_m << "\n"
-     << "collision_resolution_m: " << o.collision_resolution_m << "\n"
-     << "seed: " << o.seed << "\n"
-     << "output_step_m: " << o.output_step_m << "\n"
-     << "cost: " << toString(o.cost) << "\n"
-     << "w_c: " << o.effectiveWc() << "\n"
-     << "w_d: " << o.w_d << "\n"
-     << "w_q: " << o.w_q << "\n"
-     << "v_max_mps: " << o.v_max_mps << "\n"
-     << "dtc_cap: " << o.dtc_cap << "\n"
-     << "cost_resolution_m: " << o.cost_resolution_m << "\n"
-     << "time_mode: " << toString(o.time_mode) << "\n"
-     << "cost_cache_m: " << o.cost_cache_m << "\n"
-     << "cost_cache_heading_bins: " << o.cost_cache_heading_bins << "\n"
-     << "threads: " << o.threads << "\n";
-  return os.str();
-}
+std::string toYaml(const PlannerOptions& o) { return PlannerOptions::fields().toYaml(o); }
 
 std::vector<NamedRequest> loadPlanPairs(const std::string& path) {
   {
@@ -226,8 +107,8 @@ std::vector<NamedRequest> loadPlanPairs(const std::string& path) {
   if (!root.IsMap()) throw ParseError(path + ": expected a mapping with key 'pairs'");
   for (const auto& kv : root)
     if (kv.first.as<std::string>() != "pairs")
-      throw InvalidArgument(path + ": unknown key '" + kv.first.as<std::string>() +
-                            "' (known: pairs)");
+      throw ParseError(path + ":" + std::to_string(kv.first.Mark().line + 1) + ": unknown key '" +
+                       kv.first.as<std::string>() + "'; known keys: pairs");
   const YAML::Node pairs = root["pairs"];
   if (!pairs || !pairs.IsSequence() || pairs.size() == 0)
     throw ParseError(path + ": 'pairs' must be a non-empty list");
@@ -273,8 +154,8 @@ std::vector<NamedRequest> loadPlanPairs(const std::string& path) {
         }
         have_time = true;
       } else {
-        throw InvalidArgument(where + ": unknown key '" + key +
-                              "' (known: name, start, goal, time)");
+        throw ParseError(where + ": unknown key '" + key +
+                         "'; known keys: name, start, goal, time");
       }
     }
     if (!have_start || !have_goal || !have_time)

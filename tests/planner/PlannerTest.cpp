@@ -191,7 +191,7 @@ TEST(PlannerConfig, ShippedConfigsLoadAndUnknownKeysAreErrors) {
   try {
     loadPlannerOptions((d / "bad.yaml").string());
     FAIL() << "no error";
-  } catch (const InvalidArgument& e) {
+  } catch (const ParseError& e) {
     EXPECT_NE(std::string(e.what()).find("bad.yaml:2: unknown key 'speed_limit'"),
               std::string::npos)
         << e.what();
@@ -200,5 +200,43 @@ TEST(PlannerConfig, ShippedConfigsLoadAndUnknownKeysAreErrors) {
   EXPECT_THROW(loadPlannerOptions((d / "bad2.yaml").string()), InvalidArgument);
   { std::ofstream(d / "bad3.yaml") << "turning_radius_m: -1\n"; }
   EXPECT_THROW(loadPlannerOptions((d / "bad3.yaml").string()), InvalidArgument);
+  const auto message = [&](const std::string& text) {
+    std::ofstream(d / "m.yaml") << text;
+    try {
+      loadPlannerOptions((d / "m.yaml").string());
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  const std::string m = (d / "m.yaml").string();
+  EXPECT_EQ(message("iterations: 10\ngoal_bias: 1.5\n"),
+            m + ":2: goal_bias = 1.5; must be in [0, 1]");
+  EXPECT_EQ(message("seed: 0\n"), m + ":1: seed = 0; must be >= 1 (OMPL ignores 0)");
+  EXPECT_EQ(message("cost: fastest\n"),
+            m + ":1: cost = 'fastest'; must be one of dtc, upstream, intensity");
+  EXPECT_EQ(message("iterations: 2.5\n"),
+            m + ":1: iterations = '2.5'; must be a non-negative integer");
+  EXPECT_EQ(message("w_c: -1\n"), m + ":1: w_c = -1; must be finite and >= 0");
+  EXPECT_EQ(message("threads: -2\n"), m + ":1: threads = -2; must be >= 0");
+  EXPECT_EQ(message("k_nearest: perhaps\n"),
+            m + ":1: k_nearest = 'perhaps'; must be true or false");
+  EXPECT_EQ(message("iterations: 0\n"),
+            m + ":1: iterations = 0 and time_limit_s = 0; at least one must be > 0");
+  // Every key, with w_c unset (written as the cost's default), reads back the same.
+  PlannerOptions q;
+  q.state_space = StateSpaceKind::kR2;
+  q.planner = PlannerKind::kInformedRrtStar;
+  q.cost = FlowCostKind::kUpstream;
+  q.time_mode = TimeMode::kStraightLine;
+  q.goal_bias = 0.1;
+  q.seed = 4000000000u;
+  q.k_nearest = true;
+  { std::ofstream(d / "q.yaml") << toYaml(q); }
+  const PlannerOptions qb = loadPlannerOptions((d / "q.yaml").string());
+  EXPECT_EQ(toYaml(qb), toYaml(q));
+  EXPECT_EQ(qb.seed, q.seed);
+  EXPECT_EQ(qb.effectiveWc(), q.effectiveWc());
+  EXPECT_EQ(qb.time_mode, TimeMode::kStraightLine);
   fs::remove_all(d);
 }

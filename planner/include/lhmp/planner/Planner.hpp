@@ -13,6 +13,11 @@
 #include "lhmp/occupancy/OccupancyMap.hpp"
 #include "lhmp/planner/FlowObjective.hpp"
 
+namespace lhmp::io {
+template <class S>
+class Fields;
+}
+
 namespace lhmp::planner {
 
 enum class StateSpaceKind { kReedsShepp, kR2 };
@@ -55,6 +60,8 @@ struct PlannerOptions {
   double effectiveWc() const { return w_c ? *w_c : defaultFlowWeight(cost); }
   /// Throws InvalidArgument "key = value; rule".
   void validate() const;
+  /// Its keys (flat: the file is one mapping), docs and rules (lhmp/io/ConfigBinding.hpp).
+  static const io::Fields<PlannerOptions>& fields();
 };
 
 /// Reads a planner YAML (flat keys named as the fields above; unknown keys are errors; absent keys
