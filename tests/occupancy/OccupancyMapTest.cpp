@@ -127,8 +127,22 @@ TEST(OccupancyMap, BadYamlGivesErrorsNamingFileAndKey) {
             std::string::npos);
   EXPECT_NE(load("image: m.png\nresolution: -1\norigin: [0, 0, 0]\n").find("resolution = -1"),
             std::string::npos);
-  EXPECT_NE(load("image: m.png\nresolution: abc\norigin: [0, 0, 0]\n").find("'resolution'"),
+  EXPECT_NE(load("image: m.png\nresolution: abc\norigin: [0, 0, 0]\n")
+                .find(":2: resolution = 'abc'; must be a number"),
             std::string::npos);
+  // Every message: file:line: key = value; rule.
+  const std::string bad = (d / "bad.yaml").string();
+  EXPECT_EQ(load(ok + "negate: 2\n"), bad + ":4: negate = '2'; must be one of 0, 1");
+  EXPECT_EQ(load(ok + "mode: scale\n"), bad + ":4: mode = 'scale'; must be one of trinary");
+  EXPECT_EQ(load("image: m.png\nresolution: 0.1\norigin: [0, 0, 0.5]\n"),
+            bad + ":3: origin[2] = 0.5; must be 0 (rotated map_server maps are not supported)");
+  EXPECT_EQ(load(ok + "occupied_thresh: 0\n"), bad + ":4: occupied_thresh = 0; must be in (0, 1]");
+  EXPECT_EQ(load(ok + "free_thresh: 0.9\n"),
+            bad + ":4: free_thresh = 0.9; must be in [0, occupied_thresh)");
+  EXPECT_EQ(load(ok + "colour: red\n"),
+            bad +
+                ":4: unknown key 'colour'; known keys: image, resolution, origin, negate, "
+                "occupied_thresh, free_thresh, mode");
   EXPECT_NE(load("image: m.png\nresolution: 0.1\norigin: [0, 0]\n").find("origin"),
             std::string::npos);
   EXPECT_NE(load(ok + "free_thresh: 0.9\n").find("free_thresh"), std::string::npos);

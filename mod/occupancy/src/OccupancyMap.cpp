@@ -9,50 +9,52 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/io/DataDir.hpp"
 #include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
+#include "lhmp/mod/Validate.hpp"
 
 namespace lhmp::occupancy {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return formatNumber(v); }
 
 void require(bool ok, const std::string& key, double value, const std::string& rule) {
   if (!ok) throw InvalidArgument("occupancy map: " + key + " = " + num(value) + "; " + rule);
 }
 
-template <class T>
-T scalarAs(const YAML::Node& node, const std::string& path, const std::string& key) {
-  try {
-    return node.as<T>();
-  } catch (const YAML::Exception&) {
-    std::ostringstream os;
-    os << path << ":" << node.Mark().line + 1 << ": key '" << key << "': cannot read '"
-       << (node.IsScalar() ? node.Scalar() : std::string("<not a scalar>")) << "' as "
-       << (std::is_same_v<T, std::string> ? "a string" : "a number");
-    throw ParseError(os.str());
-  }
-}
-
 }  // namespace
 
+const io::Fields<MapServerConfig>& MapServerConfig::fields() {
+  using O = MapServerConfig;
+  static const auto f =
+      io::Fields<O>("")
+          .field("image", &O::image, "the image: relative to this file or ${LHMP_DATA_DIR}/...")
+          .required()
+          .field("resolution", &O::resolution_m, "metres per pixel", Rule::positive())
+          .required()
+          .tuple("origin", {&O::origin_x_m, &O::origin_y_m, &O::origin_yaw_rad},
+                 "map frame pose of the lower-left image corner [m, m, rad]", {"x", "y", "yaw"},
+                 {Rule::finite(), Rule::finite(),
+                  Rule::equalTo(0).because("rotated map_server maps are not supported")})
+          .required()
+          .choice("negate", &O::negate, "1: white = occupied",
+                  io::Choices<bool>{{"0", false}, {"1", true}})
+          .field("occupied_thresh", &O::occupied_thresh, "occupied if p > this",
+                 Rule::openClosed(0, 1))
+          .field("free_thresh", &O::free_thresh, "free if p < this; in [0, occupied_thresh)")
+          .choice("mode", &O::mode, "map_server mode",
+                  io::Choices<std::string>{{"trinary", "trinary"}});
+  return f;
+}
+
 void MapServerConfig::validate() const {
-  require(std::isfinite(resolution_m) && resolution_m > 0.0, "resolution", resolution_m,
-          "must be > 0");
-  require(std::isfinite(origin_x_m), "origin[0]", origin_x_m, "must be finite");
-  require(std::isfinite(origin_y_m), "origin[1]", origin_y_m, "must be finite");
-  require(origin_yaw_rad == 0.0, "origin[2]", origin_yaw_rad,
-          "must be 0 (rotated map_server maps are not supported)");
-  require(std::isfinite(occupied_thresh) && occupied_thresh > 0.0 && occupied_thresh <= 1.0,
-          "occupied_thresh", occupied_thresh, "must be in (0, 1]");
-  require(std::isfinite(free_thresh) && free_thresh >= 0.0 && free_thresh < occupied_thresh,
-          "free_thresh", free_thresh, "must be in [0, occupied_thresh)");
+  fields().check(*this);
+  validate::require(
+      std::isfinite(free_thresh) && free_thresh >= 0.0 && free_thresh < occupied_thresh,
+      "free_thresh", free_thresh, "must be in [0, occupied_thresh)");
 }
 
 MapServerConfig loadMapServerYaml(const std::string& yaml_path) {
@@ -64,52 +66,9 @@ MapServerConfig loadMapServerYaml(const std::string& yaml_path) {
   const YAML::Node root = io::loadYamlFile(yaml_path);
   if (!root.IsMap()) throw ParseError(yaml_path + ": expected a map_server YAML mapping");
   MapServerConfig c;
-  bool have_image = false, have_resolution = false, have_origin = false;
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    const YAML::Node& v = kv.second;
-    if (key == "image") {
-      c.image = scalarAs<std::string>(v, yaml_path, key);
-      have_image = true;
-    } else if (key == "resolution") {
-      c.resolution_m = scalarAs<double>(v, yaml_path, key);
-      have_resolution = true;
-    } else if (key == "origin") {
-      if (!v.IsSequence() || v.size() != 3)
-        throw ParseError(yaml_path + ":" + std::to_string(v.Mark().line + 1) +
-                         ": key 'origin' must be a list [x, y, yaw]");
-      c.origin_x_m = scalarAs<double>(v[0], yaml_path, "origin[0]");
-      c.origin_y_m = scalarAs<double>(v[1], yaml_path, "origin[1]");
-      c.origin_yaw_rad = scalarAs<double>(v[2], yaml_path, "origin[2]");
-      have_origin = true;
-    } else if (key == "negate") {
-      const int n = scalarAs<int>(v, yaml_path, key);
-      if (n != 0 && n != 1)
-        throw InvalidArgument(yaml_path + ": negate = " + std::to_string(n) + "; must be 0 or 1");
-      c.negate = n == 1;
-    } else if (key == "occupied_thresh") {
-      c.occupied_thresh = scalarAs<double>(v, yaml_path, key);
-    } else if (key == "free_thresh") {
-      c.free_thresh = scalarAs<double>(v, yaml_path, key);
-    } else if (key == "mode") {
-      const std::string m = scalarAs<std::string>(v, yaml_path, key);
-      if (m != "trinary")
-        throw InvalidArgument(yaml_path + ": mode = " + m + "; only 'trinary' is supported");
-    } else {
-      throw InvalidArgument(yaml_path + ":" + std::to_string(kv.first.Mark().line + 1) +
-                            ": unknown key '" + key +
-                            "' (known: image, resolution, origin, negate, occupied_thresh, "
-                            "free_thresh, mode)");
-    }
-  }
-  if (!have_image) throw InvalidArgument(yaml_path + ": missing key 'image'");
-  if (!have_resolution) throw InvalidArgument(yaml_path + ": missing key 'resolution'");
-  if (!have_origin) throw InvalidArgument(yaml_path + ": missing key 'origin'");
-  try {
-    c.validate();
-  } catch (const InvalidArgument& e) {
-    throw InvalidArgument(yaml_path + ": " + e.what());
-  }
+  io::ConfigMarks marks;
+  MapServerConfig::fields().read(root, yaml_path, c, &marks);
+  io::checkWithMarks([&] { c.validate(); }, yaml_path, marks);
   c.image = io::resolveConfigPath(c.image, std::filesystem::path(yaml_path).parent_path().string());
   return c;
 }

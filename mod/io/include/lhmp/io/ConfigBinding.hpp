@@ -293,9 +293,7 @@ class Fields {
       throw InvalidArgument(validate::message(detail::join(prefix, k), "?",
                                               "must be one of " + choiceNames(choices)));
     };
-    e.text = [member, choices](const S& s) {
-      return detail::yamlString(choiceName(choices, s.*member));
-    };
+    e.text = [member, choices](const S& s) { return choiceName(choices, s.*member); };
     e.value = [member, choices](const S& s) { return ConfigValue(choiceName(choices, s.*member)); };
     entries_.push_back(std::move(e));
     return *this;

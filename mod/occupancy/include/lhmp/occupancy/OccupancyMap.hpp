@@ -12,6 +12,11 @@
 #include <optional>
 #include <string>
 
+namespace lhmp::io {
+template <class S>
+class Fields;
+}
+
 namespace lhmp::occupancy {
 
 /// The contents of a map_server YAML file. `image` is resolved relative to the YAML's folder by
@@ -25,8 +30,11 @@ struct MapServerConfig {
   bool negate = false;            ///< true: white = occupied
   double occupied_thresh = 0.65;  ///< in (0, 1]
   double free_thresh = 0.196;     ///< in [0, occupied_thresh)
-  /// Throws InvalidArgument naming the key, the value and the rule.
+  std::string mode = "trinary";   ///< the only map_server mode supported
+  /// Throws InvalidArgument "key = value; rule".
   void validate() const;
+  /// The map_server keys (image, resolution, origin required), docs and rules.
+  static const io::Fields<MapServerConfig>& fields();
 };
 
 /// Reads a map_server YAML. Keys: image, resolution, origin [x, y, yaw], negate (0/1),
