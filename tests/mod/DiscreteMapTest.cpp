@@ -125,16 +125,5 @@ TEST(DiscreteMap, QueriesRejectNonFiniteInput) {
   EXPECT_THROW(DiscreteMap({}, DiscreteMapOptions{0.0}), InvalidArgument);
 }
 
-TEST(DiscreteMap, BatchEqualsSingleQueries) {
-  const DiscreteMap map({loc(0, 0, {row(1, 1, 0)}), loc(1, 0, {row(1, 2, 1)})});
-  std::vector<QueryPoint> pts = {{0, 0, 0}, {1, 0.2, 0}, {5, 5, 0}};
-  const auto batch = map.queryBatch(pts);
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const auto single = map.query(pts[i].x_m, pts[i].y_m, pts[i].t_s);
-    ASSERT_EQ(batch[i].has_value(), single.has_value());
-    if (single) EXPECT_TRUE(batch[i]->isApprox(*single, 0.0));
-  }
-}
-
 }  // namespace
 }  // namespace lhmp

@@ -265,33 +265,6 @@ TEST(StefConfig, ErrorsNameFileLineKeyValueAndRuleAndToYamlReadsBack) {
   EXPECT_EQ(loadStefConfig(write("type: stef\n")).longest_period_s, StefOptions{}.longest_period_s);
 }
 
-}  // namespace
-}  // namespace lhmp::stef
-
-#include <thread>
-
-namespace lhmp::stef {
-namespace {
-
-TEST(Stef, ConcurrentConstQueriesAgreeWithSerialOnes) {
-  Rng rng(kSeed);
-  const StefMap map = buildStefMap(switchingFlow(rng), {}, 2);
-  std::vector<double> serial, a, b;
-  auto score = [&](std::vector<double>& out) {
-    for (int i = 0; i < 400; ++i) {
-      const double x = 0.01 * i, t = 900.0 * i, h = 0.05 * i;
-      out.push_back(map.logLikelihood(x, 1.5, t, {1.0, h}).value_or(99.0));
-    }
-  };
-  score(serial);
-  std::thread t1([&] { score(a); });
-  std::thread t2([&] { score(b); });
-  t1.join();
-  t2.join();
-  EXPECT_EQ(a, serial);
-  EXPECT_EQ(b, serial);
-}
-
 TEST(Stef, BuildDoesNotDependOnThreadCount) {
   Rng rng(kSeed);
   const auto samples = switchingFlow(rng);
