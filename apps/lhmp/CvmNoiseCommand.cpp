@@ -35,8 +35,9 @@ nlohmann::json toJson(const predictor::CvmNoiseHorizon& h) {
 void run(const CvmNoiseArgs& a) {
   const auto cfg = predictor::loadPredictConfig(a.config_path);
   const Dataset data = a.data.load();
-  const auto est = predictor::estimateCvmNoise(data.trajectories, cfg.evaluation, cfg.predictor,
-                                               a.min_displacement_m);
+  // The constant-velocity predictor's start state: its own window if the cvm section sets one.
+  const auto est = predictor::estimateCvmNoise(data.trajectories, cfg.evaluation,
+                                               cfg.cvm.apply(cfg.predictor), a.min_displacement_m);
   std::cout << std::fixed << std::setprecision(4);
   std::cout << "cvm-noise: " << est.trajectories << " trajectories of " << data.trajectories.size()
             << "\nhorizon_s      n   heading RMS / MAD-σ [rad]   speed RMS / MAD-σ [m/s]   "

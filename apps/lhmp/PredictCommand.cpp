@@ -49,6 +49,7 @@ nlohmann::json configJson(const predictor::PredictConfig& c) {
             {"velocity_sigma_steps", p.velocity_sigma_steps},
             {"speed_blending", p.speed_blending},
             {"no_information", predictor::toString(p.no_information)},
+            {"stop_at_last_informed", p.stop_at_last_informed},
             {"location_choice", predictor::toString(p.location_choice)},
             {"search_radius_m", p.search_radius_m},
             {"sqrt_radius", p.sqrt_radius},
@@ -58,6 +59,7 @@ nlohmann::json configJson(const predictor::PredictConfig& c) {
             {"horizons_s", e.horizons_s},
             {"horizon_tolerance_s", e.horizon_tolerance_s},
             {"idle_window_points", e.idle_window_points},
+            {"idle_window_s", e.idle_window_s},
             {"idle_min_distance_m", e.idle_min_distance_m},
             {"stopped_rollouts", predictor::toString(e.stopped_rollouts)},
             {"point_prediction", predictor::toString(e.point_prediction)},
@@ -66,7 +68,8 @@ nlohmann::json configJson(const predictor::PredictConfig& c) {
           {"cvm",
            {{"heading_sigma_rad", c.cvm.heading_sigma_rad},
             {"speed_sigma_mps", c.cvm.speed_sigma_mps},
-            {"rollouts", c.cvm.rollouts}}}};
+            {"rollouts", c.cvm.rollouts},
+            {"velocity_sigma_steps", c.cvm.velocity_sigma_steps}}}};
 }
 
 // Per horizon: ADE and FDE of every point prediction (the configured one is ade_mean / fde_mean).
@@ -227,7 +230,8 @@ void run(const PredictArgs& a) {
     map = a.map.load();
     pred = std::make_unique<predictor::MoDPredictor>(map, cfg.predictor, is_free);
   } else {
-    pred = std::make_unique<predictor::ConstantVelocityPredictor>(cfg.predictor, is_free, cfg.cvm);
+    pred = std::make_unique<predictor::ConstantVelocityPredictor>(cfg.cvm.apply(cfg.predictor),
+                                                                  is_free, cfg.cvm);
   }
   const Dataset data = a.data.load();
   const auto t1 = std::chrono::steady_clock::now();

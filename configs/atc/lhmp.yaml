@@ -26,9 +26,11 @@ evaluation:
   point_prediction: weighted_mean
   kde_bandwidth_floor_m: 0.1
   kde_max_nll: 20.0
-# --predictor cvm with this config is the deterministic constant-velocity floor (the ADE baseline);
-# configs/atc/lhmp_cvm_noisy.yaml is the noisy one (the KDE-NLL baseline).
+# --predictor cvm with this config is the deterministic constant-velocity floor (the ADE baseline)
+# with its own start-velocity window σ = 1.5 steps, the best for it on the validation persons
+# (0.5–6 steps tried; 1 and 1.5 tie); configs/atc/lhmp_cvm_noisy.yaml is the noisy floor.
 cvm:
   heading_sigma_rad: 0.0
   speed_sigma_mps: 0.0
   rollouts: 1
+  velocity_sigma_steps: 1.5

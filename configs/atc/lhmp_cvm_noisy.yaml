@@ -27,3 +27,4 @@ cvm:
   heading_sigma_rad: 0.9247
   speed_sigma_mps: 0.3921
   rollouts: 20
+  velocity_sigma_steps: 1.5   # the deterministic floor's window (configs/atc/lhmp.yaml)

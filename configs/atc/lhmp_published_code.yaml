@@ -6,7 +6,10 @@
 #   position; a trajectory whose rollouts all stopped before a horizon is left out of that horizon
 #   (counted as "truncated" in the JSON);
 # - trajectories in which the person moves less than 1 m between two points 10 rows apart are
-#   skipped (the code's idle filter; 10 rows = 10 s at 1 Hz).
+#   skipped (the code's idle filter). The code's data are 2.5 Hz, so its 10 rows are 4 s
+#   (`idle_window_s: 4` applies that); here 10 rows of 1 Hz ATC data are 10 s, as the table D
+#   numbers of docs/results/predictor.md were made. `stop_at_last_informed: true` would also end a
+#   stopped rollout at its last position with information, as the code does.
 # Methods are then scored on different trajectories at each horizon, and only rollouts that stay
 # inside the map for the whole horizon count: see docs/results/predictor.md.
 predictor:

@@ -20,3 +20,6 @@ evaluation:
   horizons_s: [4.8, 12.0]
   horizon_tolerance_s: 0.01  # sgan timestamps are exact multiples of 0.4 s
   point_prediction: weighted_mean
+# --predictor cvm keeps the constant-velocity floor's earlier start-velocity window (1.5 steps).
+cvm:
+  velocity_sigma_steps: 1.5

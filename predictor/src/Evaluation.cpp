@@ -70,6 +70,9 @@ void EvaluationOptions::validate(const PredictorOptions& predictor) const {
   if (!(std::isfinite(kde_bandwidth_floor_m) && kde_bandwidth_floor_m > 0.0))
     throw InvalidArgument("evaluation.kde_bandwidth_floor_m = " + fmtNum(kde_bandwidth_floor_m) +
                           "; must be finite and > 0");
+  if (!(std::isfinite(idle_window_s) && idle_window_s >= 0.0))
+    throw InvalidArgument("evaluation.idle_window_s = " + fmtNum(idle_window_s) +
+                          "; must be finite and ≥ 0");
   if (!(kde_max_nll > 0.0))
     throw InvalidArgument("evaluation.kde_max_nll = " + fmtNum(kde_max_nll) + "; must be > 0");
   if (observe_points < 1 || observe_points > 100000)
@@ -129,6 +132,28 @@ bool isIdle(const Trajectory& trajectory, int window_points, double min_distance
     if (dx * dx + dy * dy < d2) return true;
   }
   return false;
+}
+
+bool isIdleSeconds(const Trajectory& trajectory, double window_s, double min_distance_m) {
+  if (!(window_s > 0.0)) return false;
+  const auto& p = trajectory.points;
+  const double d2 = min_distance_m * min_distance_m;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    // First point at least window_s after point i (1e−9 s absorbs rounding of exact multiples).
+    j = std::max(j, i + 1);
+    while (j < p.size() && p[j].t_s < p[i].t_s + window_s - 1e-9) ++j;
+    if (j >= p.size()) break;
+    const double dx = p[j].x_m - p[i].x_m;
+    const double dy = p[j].y_m - p[i].y_m;
+    if (dx * dx + dy * dy < d2) return true;
+  }
+  return false;
+}
+
+bool isIdle(const Trajectory& trajectory, const EvaluationOptions& options) {
+  return isIdle(trajectory, options.idle_window_points, options.idle_min_distance_m) ||
+         isIdleSeconds(trajectory, options.idle_window_s, options.idle_min_distance_m);
 }
 
 double meanLogDensity(const Rollout& rollout, int n, bool executed) {
@@ -490,9 +515,7 @@ CvmNoiseEstimate estimateCvmNoise(const std::vector<Trajectory>& trajectories,
   std::vector<std::vector<double>> dth(nh), dsp(nh);
   std::vector<double> all_th, all_sp;
   for (const auto& tr : trajectories) {
-    if (tr.points.size() < obs + 1 ||
-        isIdle(tr, options.idle_window_points, options.idle_min_distance_m))
-      continue;
+    if (tr.points.size() < obs + 1 || isIdle(tr, options)) continue;
     ++out.trajectories;
     const std::vector<TrajectoryPoint> observed(tr.points.begin(), tr.points.begin() + obs);
     const StartState st = estimateStartState(observed, predictor.velocity_sigma_steps);
@@ -532,7 +555,7 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
   for (std::size_t i = 0; i < trajectories.size(); ++i) {
     if (trajectories[i].points.size() < obs + 1)
       ++run.skipped_short;
-    else if (isIdle(trajectories[i], options.idle_window_points, options.idle_min_distance_m))
+    else if (isIdle(trajectories[i], options))
       ++run.skipped_idle;
     else
       usable.push_back(i);

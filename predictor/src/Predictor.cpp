@@ -271,6 +271,10 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
         if (options_.no_information == NoInformation::kStop) {
           s.active = false;
           out.rollouts[r].stopped = true;
+          // The step that led here landed where the map has no information: drop it, so the
+          // rollout ends at its last position with information (the CLiFF-LHMP code's rule).
+          if (options_.stop_at_last_informed && !out.rollouts[r].points.empty())
+            out.rollouts[r].points.pop_back();
           continue;
         }
         const double nx = s.x + s.speed * std::cos(s.heading) * dt;
@@ -329,6 +333,14 @@ void CvmOptions::validate() const {
   if (rollouts < 1 || rollouts > 100000)
     throw InvalidArgument("cvm.rollouts = " + std::to_string(rollouts) +
                           "; must be in [1, 100000]");
+  if (!(std::isfinite(velocity_sigma_steps) && velocity_sigma_steps >= 0.0))
+    throw InvalidArgument("cvm.velocity_sigma_steps = " + num(velocity_sigma_steps) +
+                          "; must be finite and ≥ 0 (0: predictor.velocity_sigma_steps)");
+}
+
+PredictorOptions CvmOptions::apply(PredictorOptions predictor) const {
+  if (velocity_sigma_steps > 0.0) predictor.velocity_sigma_steps = velocity_sigma_steps;
+  return predictor;
 }
 
 ConstantVelocityPredictor::ConstantVelocityPredictor(PredictorOptions options, FreeSpaceFn is_free,

@@ -239,6 +239,20 @@ TEST(ConstantVelocityPredictor, DefaultIsDeterministicAndNoiseDrawsOneVelocityPe
     EXPECT_NEAR(std::atan2(r.points[9].y_m - 2.0, r.points[9].x_m - 1.0), 0.3, 1e-9);
 }
 
+TEST(CvmOptions, OwnVelocityWindowReplacesThePredictorsWhenSet) {
+  PredictorOptions po;
+  po.velocity_sigma_steps = 3.0;
+  CvmOptions c;
+  EXPECT_DOUBLE_EQ(c.apply(po).velocity_sigma_steps, 3.0);  // 0: the predictor's
+  c.velocity_sigma_steps = 1.5;
+  EXPECT_DOUBLE_EQ(c.apply(po).velocity_sigma_steps, 1.5);
+  EXPECT_DOUBLE_EQ(
+      parsePredictConfig("cvm:\n  velocity_sigma_steps: 1.5\n", "x.yaml").cvm.velocity_sigma_steps,
+      1.5);
+  c.velocity_sigma_steps = -1.0;
+  EXPECT_THROW(c.validate(), InvalidArgument);
+}
+
 TEST(CvmOptions, ValidateNamesKeyValueAndRule) {
   CvmOptions c;
   c.heading_sigma_rad = -0.1;
@@ -320,6 +334,66 @@ TEST(EstimateCvmNoise, HandComputedHeadingAndSpeedErrors) {
   }
   EXPECT_EQ(est.pooled.n, 4u);
   EXPECT_NEAR(est.pooled.speed_rms_mps, std::sqrt(0.5), 1e-9);
+}
+
+TEST(IdleFilter, WindowInSecondsFindsThePointThatFarAhead) {
+  // 2.5 Hz; walks 1 m/s, stands still for 3.2 s (8 steps) from t = 4 s, walks on: from t = 3.6 s
+  // to 7.6 s the person moves 0.8 m < 1 m, so a 4 s window (the CLiFF-LHMP code's 10 rows at
+  // 2.5 Hz) finds the pause; a person who never stops moves 4 m in any 4 s.
+  auto walker = [](bool pause) {
+    Trajectory tr;
+    double x = 0.0;
+    for (int i = 0; i < 40; ++i) {
+      const double t = 0.4 * i;
+      TrajectoryPoint p;
+      p.t_s = 100.0 + t;
+      const bool standing = pause && t >= 4.0 - 1e-9 && t < 7.2 - 1e-9;
+      if (i > 0 && !standing) x += 0.4;
+      p.x_m = x;
+      tr.points.push_back(p);
+    }
+    return tr;
+  };
+  EXPECT_TRUE(isIdleSeconds(walker(true), 4.0, 1.0));
+  EXPECT_FALSE(isIdleSeconds(walker(false), 4.0, 1.0));  // 4 m in 4 s
+  EXPECT_FALSE(isIdleSeconds(walker(true), 0.0, 1.0));   // off
+  // 10 rows at 2.5 Hz are the same 4 s.
+  EXPECT_EQ(isIdle(walker(true), 10, 1.0), isIdleSeconds(walker(true), 4.0, 1.0));
+  // A 20 s window finds no point that far ahead in a 15.6 s track: not idle.
+  EXPECT_FALSE(isIdleSeconds(walker(true), 20.0, 1.0));
+  EvaluationOptions eo;
+  eo.idle_window_s = 4.0;
+  EXPECT_TRUE(isIdle(walker(true), eo));
+  eo.idle_window_s = -1.0;
+  EXPECT_THROW(eo.validate(PredictorOptions{}), InvalidArgument);
+  EXPECT_EQ(
+      parsePredictConfig("evaluation:\n  idle_window_s: 4\n", "x.yaml").evaluation.idle_window_s,
+      4.0);
+}
+
+TEST(MoDPredictor, StopAtLastInformedDropsTheStepThatLeftTheMap) {
+  // Information for x < 2.5 only; 1 m/s along +x from 0: steps land at 1, 2, 3; the query at 3
+  // has none. Kept: 1, 2, 3 (the earlier behaviour); with stop_at_last_informed: 1, 2.
+  auto map = std::make_shared<testing::FunctionMap>(
+      [](double x, double, double) -> std::optional<Mixture> {
+        if (x < 2.5) return testing::narrow(1.0, 0.0);
+        return std::nullopt;
+      });
+  PredictorOptions o;
+  o.horizon_s = 10.0;
+  o.num_rollouts = 1;
+  o.no_information = NoInformation::kStop;
+  Rng rng(3);
+  const auto kept = MoDPredictor(map, o).predict({0.0, 0.0, 0.0, 1.0, 0.0}, rng);
+  ASSERT_EQ(kept.rollouts[0].points.size(), 3u);
+  EXPECT_TRUE(kept.rollouts[0].stopped);
+  o.stop_at_last_informed = true;
+  const auto dropped = MoDPredictor(map, o).predict({0.0, 0.0, 0.0, 1.0, 0.0}, rng);
+  ASSERT_EQ(dropped.rollouts[0].points.size(), 2u);
+  EXPECT_NEAR(dropped.rollouts[0].points.back().x_m, 2.0, 1e-3);
+  EXPECT_TRUE(dropped.rollouts[0].stopped);
+  EXPECT_TRUE(parsePredictConfig("predictor:\n  stop_at_last_informed: true\n", "x.yaml")
+                  .predictor.stop_at_last_informed);
 }
 
 }  // namespace

@@ -14,14 +14,19 @@ using ::testing::HasSubstr;
 
 TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
   for (const char* name : {"configs/atc/lhmp.yaml", "configs/atc/lhmp_published.yaml",
-                           "configs/atc/lhmp_published_code.yaml", "configs/ethucy/lhmp.yaml"}) {
+                           "configs/atc/lhmp_published_code.yaml",
+                           "configs/atc/lhmp_cvm_noisy.yaml", "configs/ethucy/lhmp.yaml"}) {
     SCOPED_TRACE(name);
     const auto cfg = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/" + name);
     EXPECT_NO_THROW(cfg.validate());
   }
   const auto atc = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp.yaml");
   EXPECT_EQ(atc.evaluation.observe_points, 4);
-  EXPECT_EQ(atc.predictor.num_rollouts, 5);
+  // The settings tuned on validation persons (docs/results/predictor.md).
+  EXPECT_EQ(atc.predictor.num_rollouts, 20);
+  EXPECT_EQ(atc.evaluation.point_prediction, PointPrediction::kWeightedMean);
+  EXPECT_DOUBLE_EQ(atc.cvm.apply(atc.predictor).velocity_sigma_steps, 1.5);
+  EXPECT_EQ(atc.cvm.rollouts, 1);  // the deterministic floor
   EXPECT_EQ(atc.predictor.no_information, NoInformation::kConstantVelocity);
   EXPECT_DOUBLE_EQ(atc.evaluation.horizons_s.back(), 60.0);
   EXPECT_EQ(atc.evaluation.stopped_rollouts, StoppedRollouts::kHold);
@@ -29,6 +34,8 @@ TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
       loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp_published_code.yaml");
   EXPECT_EQ(trunc.evaluation.stopped_rollouts, StoppedRollouts::kTruncate);
   EXPECT_EQ(trunc.predictor.no_information, NoInformation::kStop);
+  EXPECT_EQ(trunc.evaluation.point_prediction, PointPrediction::kSampledDensity);
+  EXPECT_EQ(trunc.predictor.num_rollouts, 5);
   const auto eth = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/ethucy/lhmp.yaml");
   EXPECT_EQ(eth.evaluation.observe_points, 8);
   EXPECT_DOUBLE_EQ(eth.predictor.dt_s, 0.4);

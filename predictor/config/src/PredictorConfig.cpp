@@ -88,8 +88,8 @@ PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string
   if (const auto p = root["predictor"]) {
     checkKeys(p, "predictor", source,
               {"dt_s", "horizon_s", "num_rollouts", "beta", "velocity_sigma_steps",
-               "speed_blending", "no_information", "location_choice", "search_radius_m",
-               "sqrt_radius", "max_occupancy_redraws"});
+               "speed_blending", "no_information", "stop_at_last_informed", "location_choice",
+               "search_radius_m", "sqrt_radius", "max_occupancy_redraws"});
     auto& o = cfg.predictor;
     read(p, "dt_s", "predictor", source, o.dt_s);
     read(p, "horizon_s", "predictor", source, o.horizon_s);
@@ -97,6 +97,7 @@ PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string
     read(p, "beta", "predictor", source, o.beta);
     read(p, "velocity_sigma_steps", "predictor", source, o.velocity_sigma_steps);
     read(p, "speed_blending", "predictor", source, o.speed_blending);
+    read(p, "stop_at_last_informed", "predictor", source, o.stop_at_last_informed);
     read(p, "search_radius_m", "predictor", source, o.search_radius_m);
     read(p, "sqrt_radius", "predictor", source, o.sqrt_radius);
     read(p, "max_occupancy_redraws", "predictor", source, o.max_occupancy_redraws);
@@ -106,13 +107,14 @@ PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string
   if (const auto e = root["evaluation"]) {
     checkKeys(e, "evaluation", source,
               {"observe_points", "horizons_s", "horizon_tolerance_s", "idle_window_points",
-               "idle_min_distance_m", "stopped_rollouts", "point_prediction",
+               "idle_window_s", "idle_min_distance_m", "stopped_rollouts", "point_prediction",
                "kde_bandwidth_floor_m", "kde_max_nll"});
     auto& o = cfg.evaluation;
     read(e, "observe_points", "evaluation", source, o.observe_points);
     read(e, "horizons_s", "evaluation", source, o.horizons_s);
     read(e, "horizon_tolerance_s", "evaluation", source, o.horizon_tolerance_s);
     read(e, "idle_window_points", "evaluation", source, o.idle_window_points);
+    read(e, "idle_window_s", "evaluation", source, o.idle_window_s);
     read(e, "idle_min_distance_m", "evaluation", source, o.idle_min_distance_m);
     readChoice(e, "stopped_rollouts", "evaluation", source, o.stopped_rollouts,
                parseStoppedRollouts);
@@ -122,11 +124,13 @@ PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string
     read(e, "kde_max_nll", "evaluation", source, o.kde_max_nll);
   }
   if (const auto c = root["cvm"]) {
-    checkKeys(c, "cvm", source, {"heading_sigma_rad", "speed_sigma_mps", "rollouts"});
+    checkKeys(c, "cvm", source,
+              {"heading_sigma_rad", "speed_sigma_mps", "rollouts", "velocity_sigma_steps"});
     auto& o = cfg.cvm;
     read(c, "heading_sigma_rad", "cvm", source, o.heading_sigma_rad);
     read(c, "speed_sigma_mps", "cvm", source, o.speed_sigma_mps);
     read(c, "rollouts", "cvm", source, o.rollouts);
+    read(c, "velocity_sigma_steps", "cvm", source, o.velocity_sigma_steps);
   }
   try {
     cfg.validate();
@@ -156,6 +160,7 @@ std::string toYaml(const PredictConfig& c) {
      << "  velocity_sigma_steps: " << fmt(p.velocity_sigma_steps) << "\n"
      << "  speed_blending: " << (p.speed_blending ? "true" : "false") << "\n"
      << "  no_information: " << toString(p.no_information) << "\n"
+     << "  stop_at_last_informed: " << (p.stop_at_last_informed ? "true" : "false") << "\n"
      << "  location_choice: " << toString(p.location_choice) << "\n"
      << "  search_radius_m: " << fmt(p.search_radius_m) << "\n"
      << "  sqrt_radius: " << (p.sqrt_radius ? "true" : "false") << "\n"
@@ -168,6 +173,7 @@ std::string toYaml(const PredictConfig& c) {
   os << "]\n"
      << "  horizon_tolerance_s: " << fmt(e.horizon_tolerance_s) << "\n"
      << "  idle_window_points: " << e.idle_window_points << "\n"
+     << "  idle_window_s: " << fmt(e.idle_window_s) << "\n"
      << "  idle_min_distance_m: " << fmt(e.idle_min_distance_m) << "\n"
      << "  stopped_rollouts: " << toString(e.stopped_rollouts) << "\n"
      << "  point_prediction: " << toString(e.point_prediction) << "\n"
@@ -176,7 +182,8 @@ std::string toYaml(const PredictConfig& c) {
      << "cvm:\n"
      << "  heading_sigma_rad: " << fmt(c.cvm.heading_sigma_rad) << "\n"
      << "  speed_sigma_mps: " << fmt(c.cvm.speed_sigma_mps) << "\n"
-     << "  rollouts: " << c.cvm.rollouts << "\n";
+     << "  rollouts: " << c.cvm.rollouts << "\n"
+     << "  velocity_sigma_steps: " << fmt(c.cvm.velocity_sigma_steps) << "\n";
   return os.str();
 }
 

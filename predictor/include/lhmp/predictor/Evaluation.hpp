@@ -57,6 +57,10 @@ struct EvaluationOptions {
   /// `idle_window_points` rows apart are less than `idle_min_distance_m` apart (someone who pauses
   /// anywhere). Reproduces the published trajectory selection; not part of DESIGN §8.
   int idle_window_points = 0;
+  /// The same filter with the window in seconds (off with 0): skip a trajectory if some point and
+  /// the first point at least `idle_window_s` later are less than `idle_min_distance_m` apart. The
+  /// CLiFF-LHMP code's 10 rows are 4 s of its 2.5 Hz data. Either window (or both) may be on.
+  double idle_window_s = 0.0;
   double idle_min_distance_m = 1.0;
   /// Scoring of stopped rollouts at horizons they did not reach.
   StoppedRollouts stopped_rollouts = StoppedRollouts::kHold;
@@ -202,6 +206,11 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
 
 /// True if the idle filter removes the trajectory (see EvaluationOptions::idle_window_points).
 bool isIdle(const Trajectory& trajectory, int window_points, double min_distance_m);
+/// True if the time-window idle filter removes it (EvaluationOptions::idle_window_s; points sorted
+/// by time).
+bool isIdleSeconds(const Trajectory& trajectory, double window_s, double min_distance_m);
+/// True if either idle filter of the options removes it.
+bool isIdle(const Trajectory& trajectory, const EvaluationOptions& options);
 
 /// Spread of the constant-velocity error at one horizon (or pooled over all): per trajectory the
 /// constant velocity that would end exactly at the true position g(t_0 + H) has heading

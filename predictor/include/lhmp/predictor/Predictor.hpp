@@ -48,6 +48,10 @@ struct PredictorOptions {
   bool speed_blending = false;        ///< false: keep the observed speed (published method); true:
                                       ///< ρ_new = λ ρ_s + (1 − λ) ρ_c with the same λ
   NoInformation no_information = NoInformation::kStop;
+  /// With kStop: drop the step that landed where the map has no information, so that a stopped
+  /// rollout ends at its last position with information (the CLiFF-LHMP code keeps no step that
+  /// lands outside the map); false keeps that step (the earlier behaviour of this code).
+  bool stop_at_last_informed = false;
   LocationChoice location_choice = LocationChoice::kNearest;
   /// Search radius r_s [m] of the discrete lookup when location_choice is kLargestMotionRatio or
   /// sqrt_radius is set; otherwise the map's own lookup (its radius) answers.
@@ -157,8 +161,14 @@ struct CvmOptions {
   double heading_sigma_rad = 0.0;
   double speed_sigma_mps = 0.0;
   int rollouts = 1;
+  /// The constant-velocity predictor's own observation window σ [steps] for the start velocity
+  /// (estimateStartState); 0 = predictor.velocity_sigma_steps. Lets the baseline keep the window
+  /// that is best for it when the MoD predictor's is tuned.
+  double velocity_sigma_steps = 0.0;
   /// Throws InvalidArgument naming the key (cvm.*), its value and the rule.
   void validate() const;
+  /// `predictor` with velocity_sigma_steps replaced by this one when it is set.
+  PredictorOptions apply(PredictorOptions predictor) const;
 };
 
 /// Constant-velocity floor: rollouts moving with the start velocity (no map), one by default; with
