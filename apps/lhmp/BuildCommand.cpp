@@ -136,7 +136,7 @@ void addBuildCommand(CLI::App& app) {
       "build",
       "Build a classical map of dynamics (CLiFF-map, Online CLiFF-map, STeF-map) from "
       "recordings.\nExample:\n  lhmp build --type cliff --config configs/atc/cliff_hourly.yaml "
-      "--data ../shared/data/atc/trajectories_20121024_1hz/*_train.csv.gz --out atc_cliff.yaml");
+      "--data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/*_train.csv.gz --out atc_cliff.yaml");
   cmd->add_option("--type", args->type, "cliff | online-cliff | stef")
       ->required()
       ->check(CLI::IsMember({"cliff", "online-cliff", "stef"}));

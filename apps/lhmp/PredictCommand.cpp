@@ -1,5 +1,5 @@
 // lhmp predict: long-term prediction on test trajectories with the MoD-sampling predictor or the
-// constant-velocity floor, scored by ADE/FDE per horizon (DESIGN §8, docs/predictor.md).
+// constant-velocity floor, scored by ADE/FDE per horizon (docs/predictor.md).
 
 #include <chrono>
 #include <cmath>
@@ -390,8 +390,8 @@ void addPredictCommand(CLI::App& app) {
       "predict", "Long-term prediction (MoD sampling or constant velocity), ADE/FDE per horizon");
   cmd->footer(
       "Example:\n  lhmp predict --predictor mod \\\n"
-      "    --map ../shared/data/atc/mods/cliff_map_20121024_full_day.csv \\\n"
-      "    --data ../shared/data/atc/trajectories_20121024_1hz/*_test.csv.gz \\\n"
+      "    --map $LHMP_DATA_DIR/atc/mods/cliff_map_20121024_full_day.csv \\\n"
+      "    --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/*_test.csv.gz \\\n"
       "    --config configs/atc/lhmp.yaml --json out/predict_cliff.json --png out/predict.png");
   cmd->add_option("--predictor", args->predictor, "mod (default): sample the map | cvm");
   args->map.add(*cmd, /*required=*/false);

@@ -1,4 +1,4 @@
-// lhmp train: trains a NeMo map (DESIGN §4) from a YAML config on recordings; writes the model
+// lhmp train: trains a NeMo map (docs/nemo.md) from a YAML config on recordings; writes the model
 // (best validation epoch), a checkpoint after every epoch, a JSON training log and the effective
 // config. `--resume` continues an interrupted run from its checkpoint with the same result.
 
@@ -122,7 +122,7 @@ void addTrainCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "train",
       "Train a NeMo neural map of dynamics.\nExample: lhmp train --config configs/atc/nemo.yaml "
-      "--data ../shared/data/atc/trajectories_20121024_1hz/*_train.csv.gz --out nemo_atc.nemo");
+      "--data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/*_train.csv.gz --out nemo_atc.nemo");
   auto a = std::make_shared<TrainArgs>();
   cmd->add_option("--config", a->config_path, "NeMo YAML config (configs/atc/nemo.yaml)")
       ->required();

@@ -14,6 +14,10 @@
 int main(int argc, char** argv) {
   CLI::App app{"lhmp — long-term human motion prediction on maps of dynamics"};
   app.require_subcommand(1);
+  app.footer(
+      "The examples name recordings and the authors' maps under $LHMP_DATA_DIR, the data location "
+      "(default: datasets/ in the source tree), where scripts/get-data installs them "
+      "(docs/data.md).");
   try {
     // Backends in their own targets register their map formats here (before commands list them).
     lhmp::nemo::registerMapFormats();

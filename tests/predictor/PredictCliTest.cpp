@@ -16,8 +16,8 @@
 
 namespace {
 
+using lhmp::test::kDataDir;
 using lhmp::test::kLhmp;
-using lhmp::test::kShared;
 using lhmp::test::kSrc;
 using lhmp::test::readJson;
 using lhmp::test::run;
@@ -199,8 +199,8 @@ TEST(PredictCli, ShippedAtcSampleWithTheAuthorsMap) {
 TEST(PredictCli, OccupancyOnRealAtcMap) {
   const std::string occ = kSrc + "/configs/atc/map.yaml";
   const std::string data = kSrc + "/data/atc/atc-1024-20_test.csv.gz";
-  if (!fs::exists(kShared + "/atc/maps/atc-occu-black.png") || !fs::exists(data))
-    GTEST_SKIP() << "ATC occupancy image (../shared/data) not present";
+  if (!fs::exists(kDataDir + "/atc/maps/atc-occu-black.png") || !fs::exists(data))
+    GTEST_SKIP() << "ATC occupancy image not at the data location " << kDataDir;
   const auto d = tmpDir();
   const auto r = run("predict --predictor cvm --occupancy " + occ + " --data " + data +
                      " --config " + kSrc + "/configs/atc/lhmp.yaml --quiet --json " +

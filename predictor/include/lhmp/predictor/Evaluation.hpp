@@ -1,7 +1,7 @@
 #pragma once
-// ADE/FDE evaluation of long-term predictions (DESIGN §8 step 4): observe the first points of a
-// trajectory, predict the rest, score per horizon against the ground truth interpolated linearly
-// in time at the predicted timestamps.
+// ADE/FDE evaluation of long-term predictions (docs/predictor.md, protocol step 4): observe the
+// first points of a trajectory, predict the rest, score per horizon against the ground truth
+// interpolated linearly in time at the predicted timestamps.
 
 #include <array>
 #include <cstdint>
@@ -55,7 +55,7 @@ struct EvaluationOptions {
   double horizon_tolerance_s = 0.1;
   /// Published CLiFF-LHMP filter (off with 0): skip a trajectory if any two of its points
   /// `idle_window_points` rows apart are less than `idle_min_distance_m` apart (someone who pauses
-  /// anywhere). Reproduces the published trajectory selection; not part of DESIGN §8.
+  /// anywhere). Reproduces the published trajectory selection; not part of the protocol.
   int idle_window_points = 0;
   /// The same filter with the window in seconds (off with 0): skip a trajectory if some point and
   /// the first point at least `idle_window_s` later are less than `idle_min_distance_m` apart. The

@@ -15,7 +15,7 @@ namespace lhmp::io {
 
 /// Options that apply when a map is loaded.
 struct MapLoadOptions {
-  double radius_m = 1.0;  ///< lookup radius of discrete maps (DESIGN §7)
+  double radius_m = 1.0;  ///< lookup radius of discrete maps (docs/math.md)
 };
 
 /// A map file format: a name (the --map-format value), sniffing tests used when no format is
@@ -58,7 +58,7 @@ std::shared_ptr<const MapOfDynamics> loadMap(const std::string& path,
 
 // --- Discrete maps (CLiFF-maps) --------------------------------------------------------------
 
-/// Published CLiFF-map files; readers keep every row as read (DESIGN §10).
+/// Published CLiFF-map files; readers keep every row as read (docs/formats.md).
 std::vector<MapLocation> readCliffMatlabCsv(const std::string& path);  ///< 11 columns, (θ, ρ)
 std::vector<MapLocation> readCliffPythonCsv(const std::string& path);  ///< 10 columns, (ρ, θ)
 std::vector<MapLocation> readCliffXml(const std::string& path);        ///< Matlab SaveXML
