@@ -121,7 +121,8 @@ void FlowObjective::forEachPiece(const ob::State* s1, const ob::State* s2, Visit
     visit(ax, ay, ayaw, bx, by, byaw);
     return;
   }
-  ob::State* tmp = si_->allocState();
+  ob::ScopedState<> tmp_state(si_);  // freed on every exit, also if visit() throws
+  ob::State* tmp = tmp_state.get();
   bool first = false;  // the path is given
   for (int i = 1; i <= n; ++i) {
     double bx, by, byaw;
@@ -140,7 +141,6 @@ void FlowObjective::forEachPiece(const ob::State* s1, const ob::State* s2, Visit
     ay = by;
     ayaw = byaw;
   }
-  si_->freeState(tmp);
 }
 
 ob::Cost FlowObjective::motionCost(const ob::State* s1, const ob::State* s2) const {

@@ -10,7 +10,6 @@
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
-#include "lhmp/mod/MapSequence.hpp"
 
 namespace lhmp::predictor {
 namespace {
@@ -21,25 +20,7 @@ std::string num(double v) { return formatNumber(v); }
   throw InvalidArgument("predictor." + field + " = " + value + "; " + rule);
 }
 
-// Walks MapSequence entries down to the map answering time t.
-const MapOfDynamics& leafAt(const MapOfDynamics& map, double t_s) {
-  const MapOfDynamics* m = &map;
-  while (const auto* seq = dynamic_cast<const MapSequence*>(m))
-    m = seq->entries()[seq->resolve(t_s).index].map.get();
-  return *m;
-}
-
-// True if every leaf of the (possibly nested) sequence is a DiscreteMap.
-bool allLeavesDiscrete(const MapOfDynamics& map) {
-  if (const auto* seq = dynamic_cast<const MapSequence*>(&map)) {
-    for (const auto& e : seq->entries())
-      if (!allLeavesDiscrete(*e.map)) return false;
-    return true;
-  }
-  return dynamic_cast<const DiscreteMap*>(&map) != nullptr;
-}
-
-// θ_new: circular weighted mean of θ_s (weight λ) and θ_c (weight 1 − λ) (DESIGN §8 step 2).
+// θ_new: circular weighted mean of θ_s (weight λ) and θ_c (weight 1 − λ).
 double blendHeading(double theta_s, double theta_c, double lambda) {
   const double s = lambda * std::sin(theta_s) + (1.0 - lambda) * std::sin(theta_c);
   const double c = lambda * std::cos(theta_s) + (1.0 - lambda) * std::cos(theta_c);
@@ -139,7 +120,7 @@ MoDPredictor::MoDPredictor(std::shared_ptr<const MapOfDynamics> map, PredictorOp
   options_.validate();
   discrete_lookup_ =
       options_.location_choice == LocationChoice::kLargestMotionRatio || options_.sqrt_radius;
-  if (discrete_lookup_ && !allLeavesDiscrete(*map_))
+  if (discrete_lookup_ && !map_->hasDiscreteLocations())
     throw InvalidArgument(
         "predictor.location_choice = " + toString(options_.location_choice) +
         ", sqrt_radius = " + (options_.sqrt_radius ? "true" : "false") +
@@ -150,34 +131,32 @@ MoDPredictor::MoDPredictor(std::shared_ptr<const MapOfDynamics> map, PredictorOp
 
 MoDPredictor::Draw MoDPredictor::drawDiscrete(const MapOfDynamics& map, double x_m, double y_m,
                                               double t_s, Rng& rng) const {
-  const auto& dm = static_cast<const DiscreteMap&>(leafAt(map, t_s));
   const double r =
       options_.sqrt_radius ? std::sqrt(options_.search_radius_m) : options_.search_radius_m;
-  const auto candidates = dm.locationsWithin(x_m, y_m, r);
+  const auto candidates = map.candidateLocations(x_m, y_m, t_s, r);
   Draw d;
   if (candidates.empty()) return d;
-  std::size_t best = candidates.front();
+  const CandidateLocation* best = &candidates.front();
   if (options_.location_choice == LocationChoice::kLargestMotionRatio) {
     double best_p = -INFINITY;
-    for (const std::size_t i : candidates) {
-      const double p = dm.locations()[i].motion_ratio;
-      if (std::isfinite(p) && p > best_p) {
-        best_p = p;
-        best = i;
+    for (const auto& c : candidates) {
+      if (std::isfinite(c.motion_ratio) && c.motion_ratio > best_p) {
+        best_p = c.motion_ratio;
+        best = &c;
       }
     }
   } else {
     double best_d2 = INFINITY;
-    for (const std::size_t i : candidates) {
-      const double dx = dm.locations()[i].x_m - x_m, dy = dm.locations()[i].y_m - y_m;
+    for (const auto& c : candidates) {
+      const double dx = c.x_m - x_m, dy = c.y_m - y_m;
       const double d2 = dx * dx + dy * dy;
       if (d2 < best_d2) {
         best_d2 = d2;
-        best = i;
+        best = &c;
       }
     }
   }
-  const Mixture& m = *dm.mixtureAt(best);
+  const Mixture& m = *best->mixture;
   d.found = true;
   d.v = m.sample(rng);
   d.log_density = m.logPdfFloored(d.v.speed_mps, d.v.heading_rad);

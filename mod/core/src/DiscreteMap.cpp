@@ -95,6 +95,15 @@ std::optional<std::size_t> DiscreteMap::nearestLocation(double x_m, double y_m) 
   return best;
 }
 
+std::vector<CandidateLocation> DiscreteMap::doCandidateLocations(double x_m, double y_m,
+                                                                 double /*t_s*/, double r_m) const {
+  std::vector<CandidateLocation> out;
+  for (const std::size_t i : locationsWithin(x_m, y_m, r_m))
+    out.push_back(
+        {locations_[i].x_m, locations_[i].y_m, locations_[i].motion_ratio, &*mixtures_[i]});
+  return out;
+}
+
 std::vector<std::size_t> DiscreteMap::locationsWithin(double x_m, double y_m, double r_m) const {
   std::vector<std::size_t> out;
   if (!std::isfinite(x_m) || !std::isfinite(y_m) || !(r_m >= 0.0)) return out;

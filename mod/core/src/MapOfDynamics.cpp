@@ -4,14 +4,15 @@
 #include <string>
 
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 
 namespace lhmp {
 namespace {
 
 void checkPoint(double x, double y, double t, const char* who) {
   if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(t))
-    throw InvalidArgument(std::string(who) + ": query point (x=" + std::to_string(x) + ", y=" +
-                          std::to_string(y) + ", t=" + std::to_string(t) + ") must be finite");
+    throw InvalidArgument(std::string(who) + ": query point (x=" + formatNumber(x) +
+                          ", y=" + formatNumber(y) + ", t=" + formatNumber(t) + ") must be finite");
 }
 
 }  // namespace
@@ -43,6 +44,15 @@ std::optional<Velocity> MapOfDynamics::sample(double x_m, double y_m, double t_s
 std::optional<double> MapOfDynamics::intensity(double x_m, double y_m, double t_s) const {
   checkPoint(x_m, y_m, t_s, "MapOfDynamics::intensity");
   return doIntensity(x_m, y_m, t_s);
+}
+
+std::vector<CandidateLocation> MapOfDynamics::candidateLocations(double x_m, double y_m, double t_s,
+                                                                 double r_m) const {
+  checkPoint(x_m, y_m, t_s, "MapOfDynamics::candidateLocations");
+  if (!(std::isfinite(r_m) && r_m > 0.0))
+    throw InvalidArgument("MapOfDynamics::candidateLocations: r = " + formatNumber(r_m) +
+                          "; must be > 0");
+  return doCandidateLocations(x_m, y_m, t_s, r_m);
 }
 
 std::vector<std::optional<Mixture>> MapOfDynamics::doQueryBatch(

@@ -77,4 +77,15 @@ std::optional<double> MapSequence::doIntensity(double x_m, double y_m, double t_
   return entries_[resolve(t_s).index].map->intensity(x_m, y_m, t_s);
 }
 
+bool MapSequence::hasDiscreteLocations() const {
+  for (const auto& e : entries_)
+    if (!e.map->hasDiscreteLocations()) return false;
+  return true;
+}
+
+std::vector<CandidateLocation> MapSequence::doCandidateLocations(double x_m, double y_m, double t_s,
+                                                                 double r_m) const {
+  return entries_[resolve(t_s).index].map->candidateLocations(x_m, y_m, t_s, r_m);
+}
+
 }  // namespace lhmp

@@ -1,6 +1,7 @@
 #pragma once
-// Long-term motion prediction by sampling a map of dynamics (CLiFF-LHMP style, DESIGN §8), and the
-// constant-velocity floor. Both predictors are const and thread-safe; the generator is passed in.
+// Long-term motion prediction by sampling a map of dynamics, CLiFF-LHMP style (docs/predictor.md),
+// and the constant-velocity floor. Both predictors are const and thread-safe; the generator is
+// passed in.
 
 #include <cstdint>
 #include <functional>
@@ -16,10 +17,12 @@
 namespace lhmp::predictor {
 
 /// Occupancy test used while rolling out: true if (x, y) [m] is free space. An empty function means
-/// "everything is free".
+/// "everything is free". It is called concurrently from the evaluation's threads (and from every
+/// thread that calls a predictor's const methods), so it must be thread-safe: a pure function or
+/// one that only reads shared state (OccupancyMap::isFree is).
 using FreeSpaceFn = std::function<bool(double x_m, double y_m)>;
 
-/// What a rollout does at a step where the MoD has no information (DESIGN §8 step 2).
+/// What a rollout does at a step where the MoD has no information (protocol step 2).
 enum class NoInformation {
   kStop,              ///< the rollout ends there (published CLiFF-LHMP behaviour)
   kConstantVelocity,  ///< it continues with its current speed and heading
@@ -76,7 +79,7 @@ struct StartState {
   double heading_rad = 0.0;  ///< [0, 2π)
 };
 
-/// Current velocity of an observed window (DESIGN §8 step 1): Gaussian weights w_i = exp(−d_i² /
+/// Current velocity of an observed window (protocol step 1): Gaussian weights w_i = exp(−d_i² /
 /// (2σ²)) with d_i = (n − 1 − i) steps from the most recent point; speed = weighted mean of the
 /// points' speeds, heading = weighted circular mean of their headings. Position and time are those
 /// of the last point. Throws InvalidArgument on an empty window or σ ≤ 0.
@@ -118,7 +121,7 @@ class Predictor {
   virtual std::string name() const = 0;
 };
 
-/// The CLiFF-LHMP-style sampling predictor on any MoD backend (DESIGN §8 steps 2–3). Per step and
+/// The CLiFF-LHMP-style sampling predictor on any MoD backend (protocol steps 2–3). Per step and
 /// rollout: query the MoD at the current (x, y, t), draw a velocity (ρ_s, θ_s), record its floored
 /// log-density, blend θ_new = circular mean of θ_s (weight λ) and θ_c (weight 1 − λ), keep the
 /// current speed (or blend it), move by ρ (cos θ_new, sin θ_new) Δt. Heading-only backends (NaN

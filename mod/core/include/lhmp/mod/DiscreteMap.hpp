@@ -73,8 +73,11 @@ class DiscreteMap final : public MapOfDynamics {
   std::vector<std::size_t> locationsWithin(double x_m, double y_m, double r_m) const;
 
   std::string typeName() const override { return "discrete"; }
+  bool hasDiscreteLocations() const override { return true; }
 
  private:
+  std::vector<CandidateLocation> doCandidateLocations(double x_m, double y_m, double t_s,
+                                                      double r_m) const override;
   std::optional<Mixture> doQuery(double x_m, double y_m, double t_s) const override;
   std::optional<double> doIntensity(double x_m, double y_m, double t_s) const override;
   std::optional<double> doLogLikelihood(double x_m, double y_m, double t_s,

@@ -22,6 +22,15 @@ struct QueryPoint {
   double t_s = 0.0;
 };
 
+/// One location of a discrete map near a query: where it is, its motion ratio p (NaN if unknown)
+/// and its usable mixture (owned by the map: valid while the map lives).
+struct CandidateLocation {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double motion_ratio = 0.0;
+  const Mixture* mixture = nullptr;
+};
+
 class MapOfDynamics {
  public:
   virtual ~MapOfDynamics() = default;
@@ -59,6 +68,17 @@ class MapOfDynamics {
   /// The backend's type name as used in configs and the registry (e.g. "discrete", "sequence").
   virtual std::string typeName() const = 0;
 
+  /// True if the map answers from discrete locations (a CLiFF-map, or a sequence of them only), so
+  /// that candidateLocations() answers everywhere; false for continuous backends (NeMo, STeF).
+  virtual bool hasDiscreteLocations() const { return false; }
+
+  /// The valid locations within r [m] of (x, y) of the map answering time t, in the map's location
+  /// order (for the published lookups: the largest motion ratio within r, or the nearest). Empty
+  /// where none is within r, and for maps without discrete locations (hasDiscreteLocations()
+  /// false). Throws InvalidArgument if x, y or t is not finite or r is not > 0.
+  std::vector<CandidateLocation> candidateLocations(double x_m, double y_m, double t_s,
+                                                    double r_m) const;
+
  private:
   virtual std::optional<Mixture> doQuery(double x_m, double y_m, double t_s) const = 0;
   virtual std::vector<std::optional<Mixture>> doQueryBatch(
@@ -68,6 +88,11 @@ class MapOfDynamics {
   virtual std::optional<Velocity> doSample(double x_m, double y_m, double t_s, Rng& rng) const;
   virtual std::optional<double> doIntensity(double /*x_m*/, double /*y_m*/, double /*t_s*/) const {
     return std::nullopt;
+  }
+  virtual std::vector<CandidateLocation> doCandidateLocations(double /*x_m*/, double /*y_m*/,
+                                                              double /*t_s*/,
+                                                              double /*r_m*/) const {
+    return {};
   }
 };
 

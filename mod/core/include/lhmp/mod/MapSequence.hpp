@@ -46,6 +46,8 @@ class MapSequence final : public MapOfDynamics {
   bool hasMixtures() const override;
   bool coversTime(double t_s) const override { return resolve(t_s).exact; }
   std::string typeName() const override { return "sequence"; }
+  /// True if every entry has discrete locations.
+  bool hasDiscreteLocations() const override;
 
  private:
   std::optional<Mixture> doQuery(double x_m, double y_m, double t_s) const override;
@@ -53,6 +55,8 @@ class MapSequence final : public MapOfDynamics {
                                         const Velocity& v) const override;
   std::optional<Velocity> doSample(double x_m, double y_m, double t_s, Rng& rng) const override;
   std::optional<double> doIntensity(double x_m, double y_m, double t_s) const override;
+  std::vector<CandidateLocation> doCandidateLocations(double x_m, double y_m, double t_s,
+                                                      double r_m) const override;
 
   double position(double t_s) const;  // local hour or t itself
 

@@ -40,11 +40,11 @@ double semiWrappedLogPdf(const Eigen::Vector2d& mean, const Eigen::Matrix2d& cov
                          double speed_mps, double heading_rad);
 
 /// A validated semi-wrapped Gaussian mixture: weights positive and summing to 1, covariances
-/// symmetric positive definite, mean headings in [0, 2π). A value type; cheap to copy for small J.
+/// symmetric positive definite, mean headings in [0, 2π), at least one component. A value type;
+/// cheap to copy for small J. There is no default constructor: "no information" is
+/// std::optional<Mixture>'s empty state, never an empty mixture.
 class Mixture {
  public:
-  Mixture() = default;
-
   /// Builds a mixture, normalising the weights and wrapping mean headings into [0, 2π).
   /// Throws InvalidArgument if there is no component, a weight is ≤ 0 or not finite, a mean is not
   /// finite, or a covariance is not symmetric positive definite.
