@@ -12,7 +12,8 @@ predictions at once (`by_point_prediction` in the JSON), so the point prediction
 run; k is the smallest within K_TOLERANCE (0.01) of the best objective and within KDE_TOLERANCE
 (0.5 nats) of the best mean KDE-NLL among those, since time grows with k.
 Objective: the mean over the horizons of ADE(point prediction) / ADE(constant velocity), in
-free space and with walls (their mean). The noisy constant-velocity floor is estimated by
+free space and with walls (their mean), against the constant velocity with its own best
+start-velocity window (`cvm.velocity_sigma_steps`, chosen first). The noisy constant-velocity floor is estimated by
 `lhmp cvm-noise` on the training persons and its scale chosen on the validation persons by KDE-NLL.
 
 Usage:
@@ -132,6 +133,24 @@ def main():
     if not os.path.exists(NEMO):
         run([LHMP, "train", "--config", os.path.join(ROOT, "configs/atc/nemo.yaml"), "--data",
              *TRAIN, "--persons", "train", "--person-modulus", str(MODULUS), "--out", NEMO])
+    # The constant-velocity baseline's own start-velocity window: 1.5 steps (the earlier default)
+    # unless another is better by more than 1 % of the mean ADE over the horizons (free + walls).
+    cvm_sigma = []
+    for sigma in [0.5, 1.0, 1.5, 2.0, 3.0, 6.0]:
+        c = json.loads(json.dumps(BASE))
+        c["predictor"]["velocity_sigma_steps"] = sigma
+        runs = [predict(f"cvm_s{sigma:g}", c, "cvm")]
+        if WALLS:
+            runs.append(predict(f"cvm_s{sigma:g}", c, "cvm", walls=True))
+        ade = sum(sum(h["ade_mean"] for h in j["horizons"]) / len(j["horizons"]) for j in runs)
+        cvm_sigma.append({"velocity_sigma_steps": sigma, "mean_ade": ade / len(runs)})
+    default = next(r for r in cvm_sigma if r["velocity_sigma_steps"] == 1.5)
+    best = min(cvm_sigma, key=lambda r: r["mean_ade"])
+    if best["mean_ade"] >= 0.99 * default["mean_ade"]:
+        best = default
+    print(f"CVM window: {best['velocity_sigma_steps']} steps ({cvm_sigma})", file=sys.stderr)
+    BASE["predictor"]["velocity_sigma_steps"] = best["velocity_sigma_steps"]
+    BASE["cvm"] = {"velocity_sigma_steps": best["velocity_sigma_steps"]}
     cvm_free = predict("cvm", BASE, "cvm")
     cvm_walls = predict("cvm", BASE, "cvm", walls=True) if WALLS else cvm_free
     results = []
@@ -187,7 +206,8 @@ def main():
         c = json.loads(json.dumps(BASE))
         c["cvm"] = {"heading_sigma_rad": round(scale * noise["heading_sigma_rad"], 4),
                     "speed_sigma_mps": round(scale * noise["speed_sigma_mps"], 4),
-                    "rollouts": cfg["predictor"]["num_rollouts"]}
+                    "rollouts": cfg["predictor"]["num_rollouts"],
+                    "velocity_sigma_steps": BASE["predictor"]["velocity_sigma_steps"]}
         j = predict(f"cvm_noisy_x{scale:g}", c, "cvm")
         nll = [h["kde_nll_mean"] for h in j["horizons"]]
         cvm_runs.append({"scale": scale, "cvm": c["cvm"], "kde_nll": nll,
@@ -198,7 +218,7 @@ def main():
     summary = {"modulus": MODULUS, "nemo": NEMO, "validation_trajectories": final["evaluated"],
                "chosen": {"predictor": cfg["predictor"], "point_prediction": chosen_point,
                           "objective": chosen_obj},
-               "stages": trail, "cvm_noise": noise, "cvm_runs": cvm_runs,
+               "stages": trail, "cvm_window": cvm_sigma, "cvm_noise": noise, "cvm_runs": cvm_runs,
                "cvm_chosen": best_cvm, "runs": results}
     with open(os.path.join(OUT, "tune.json"), "w") as f:
         json.dump(summary, f, indent=2)
