@@ -69,13 +69,13 @@ class Rule {
   std::string text(bool integral = false) const {
     std::string t;
     if (equal_)
-      t = "must be " + formatNumber(lo_);
+      t = "must be " + bound(lo_);
     else if (has_lo_ && has_hi_)
-      t = std::string("must be in ") + (lo_open_ ? "(" : "[") + formatNumber(lo_) + ", " +
-          formatNumber(hi_) + (hi_open_ ? ")" : "]");
+      t = std::string("must be in ") + (lo_open_ ? "(" : "[") + bound(lo_) + ", " + bound(hi_) +
+          (hi_open_ ? ")" : "]");
     else if (has_lo_)
       t = std::string("must be ") + (finite_ && !integral ? "finite and " : "") +
-          (lo_open_ ? "> " : ">= ") + formatNumber(lo_);
+          (lo_open_ ? "> " : ">= ") + bound(lo_);
     else if (finite_)
       t = "must be finite";
     else
@@ -86,6 +86,11 @@ class Rule {
 
  private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
+  // A bound as the rule states it: integral bounds as integers ("[1, 100000]", not "1e+05").
+  static std::string bound(double v) {
+    if (v == std::floor(v) && std::abs(v) < 1e15) return std::to_string(static_cast<long long>(v));
+    return formatNumber(v);
+  }
   static Rule bounded(double lo, bool lo_open, double hi, bool hi_open) {
     Rule r;
     r.finite_ = true;
