@@ -30,7 +30,8 @@ void CliffBuildConfig::validate() const {
   if (type == "online-cliff") {
     online.validate();
     if (!sequence)
-      throw InvalidArgument("online-cliff needs a 'sequence' section (one batch per interval)");
+      throw InvalidArgument(validate::message(
+          "sequence", "(absent)", "must be given for type online-cliff (one batch per interval)"));
   }
   if (sequence) sequence->validate();
 }
