@@ -46,7 +46,8 @@ lhmp_add_test(test_conformance SOURCES conformance/ModConformanceTest.cpp
 lhmp_add_test(test_planner SOURCES planner/FlowCostTest.cpp planner/PlannerTest.cpp LIBS lhmp::planner)
 find_package(nlohmann_json REQUIRED)
 if(TARGET lhmp)
-  lhmp_add_test(test_cli SOURCES apps/LhmpCliTest.cpp LIBS nlohmann_json::nlohmann_json)
+  lhmp_add_test(test_cli SOURCES apps/LhmpCliTest.cpp apps/CliNumbersTest.cpp
+    LIBS nlohmann_json::nlohmann_json)
   add_dependencies(test_cli lhmp)
 endif()
 lhmp_add_test(test_stef SOURCES stef/StefTest.cpp LIBS lhmp::stef)

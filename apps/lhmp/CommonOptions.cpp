@@ -16,7 +16,8 @@ void MapArgs::add(CLI::App& cmd, bool required) {
         for (const auto& n : io::mapFormatNames()) s += (s.empty() ? "" : ", ") + n;
         return s;
       }());
-  cmd.add_option("--radius", radius_m, "Lookup radius of discrete maps [m] (default 1.0)");
+  addChecked(cmd, "--radius", radius_m, "Lookup radius of discrete maps [m] (default 1.0)",
+             Rule::positive());
 }
 
 std::shared_ptr<const MapOfDynamics> MapArgs::load() const {
@@ -30,13 +31,16 @@ void DataArgs::add(CLI::App& cmd, bool required) {
   if (required) o->required();
   cmd.add_option("--data-format", format, "atc (default) | sgan | csv");
   cmd.add_option("--persons", persons, "all (default) | train | test: held-out split by person id");
-  cmd.add_option("--person-modulus", person_modulus,
-                 "test = persons whose id is divisible by this (default 10)");
-  cmd.add_option("--bounds", bounds, "Keep samples inside XMIN XMAX YMIN YMAX [m], edges included")
+  addChecked(cmd, "--person-modulus", person_modulus,
+             "test = persons whose id is divisible by this (default 10)", Rule::atLeast(1));
+  addChecked(cmd, "--bounds", bounds, "Keep samples inside XMIN XMAX YMIN YMAX [m], edges included",
+             Rule::finite())
       ->expected(4);
-  cmd.add_option("--sgan-frame-step", sgan_frame_step, "sgan: frame ids per annotation step (10)");
-  cmd.add_option("--sgan-step-s", sgan_step_s,
-                 "sgan: seconds per annotation step (0.4; t = frame * step_s / frame_step)");
+  addChecked(cmd, "--sgan-frame-step", sgan_frame_step, "sgan: frame ids per annotation step (10)",
+             Rule::atLeast(1));
+  addChecked(cmd, "--sgan-step-s", sgan_step_s,
+             "sgan: seconds per annotation step (0.4; t = frame * step_s / frame_step)",
+             Rule::positive());
 }
 
 io::DataOptions DataArgs::options() const {
@@ -57,8 +61,9 @@ io::DataOptions DataArgs::options() const {
 Dataset DataArgs::load() const { return io::loadDataset(files, options()); }
 
 void RunArgs::add(CLI::App& cmd) {
-  cmd.add_option("--seed", seed, "Random seed (default 42)");
-  cmd.add_option("--threads", threads, "Worker threads (default 0 = all cores)");
+  addChecked(cmd, "--seed", seed, "Random seed (default 42)", Rule::nonNegative());
+  addChecked(cmd, "--threads", threads, "Worker threads (default 0 = all cores)",
+             Rule::nonNegative().because("0 = all cores"));
 }
 
 void addCommonFlags(CLI::App& app) {

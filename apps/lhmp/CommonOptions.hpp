@@ -12,6 +12,7 @@
 #include "lhmp/io/DataReaders.hpp"
 #include "lhmp/io/MapIO.hpp"
 #include "lhmp/mod/MapOfDynamics.hpp"
+#include "lhmp/mod/Validate.hpp"
 
 namespace lhmp::app {
 
@@ -48,6 +49,38 @@ struct RunArgs {
 /// Adds --quiet (no progress and no informational messages on stderr; errors and results still
 /// show) to `app` and to every subcommand added so far. Call after all subcommands are added.
 void addCommonFlags(CLI::App& app);
+
+namespace detail {
+template <class V>
+struct ElementOf {
+  using type = V;
+};
+template <class V, class A>
+struct ElementOf<std::vector<V, A>> {
+  using type = V;
+};
+template <class V>
+struct ElementOf<std::optional<V>> {
+  using type = V;
+};
+}  // namespace detail
+
+/// Adds a numeric option whose every value is checked like a config key: a value the rule refuses
+/// throws InvalidArgument "--flag = value; rule" (the shape of every config error) while parsing;
+/// text that is not a number is left to CLI11's own conversion error. Vector options check each
+/// value; std::optional options check the value they hold.
+template <class V>
+CLI::Option* addChecked(CLI::App& cmd, const std::string& name, V& variable,
+                        const std::string& help, const Rule& rule) {
+  using T = typename detail::ElementOf<V>::type;
+  CLI::Option* opt = cmd.add_option(name, variable, help);
+  opt->each([name, rule](const std::string& text) {
+    T v{};
+    if (!CLI::detail::lexical_cast(text, v)) return;
+    validate::check(name, v, rule);
+  });
+  return opt;
+}
 
 /// Writes a JSON text atomically; the folder must exist.
 void writeJson(const std::string& path, const std::string& json_text);

@@ -87,9 +87,10 @@ void addCvmNoiseCommand(CLI::App& app) {
                   "Predictor YAML config: observation window, horizons, idle filter")
       ->required();
   cmd->add_option("--json", args->json_path, "Per-horizon and pooled estimates as JSON");
-  cmd->add_option("--min-displacement", args->min_displacement_m,
-                  "Heading errors only where the true displacement is at least this [m] "
-                  "(default 0.5)");
+  addChecked(*cmd, "--min-displacement", args->min_displacement_m,
+             "Heading errors only where the true displacement is at least this [m] "
+             "(default 0.5)",
+             Rule::nonNegative());
   cmd->callback([args] { run(*args); });
 }
 

@@ -140,10 +140,11 @@ void addEvalNllCommand(CLI::App& app) {
   cmd->add_option("--json", args->json_path, "Summary JSON output")->required();
   cmd->add_option("--per-sample", args->per_sample_path,
                   "Per-sample CSV (t, person_id, x, y, speed, heading, nll), input order");
-  cmd->add_option("--utc-offset-h", args->utc_offset_h,
-                  "Add a breakdown by local hour (local = UTC + offset; ATC: 9)");
-  cmd->add_option("--exclude-hours", args->exclude_hours,
-                  "Leave out samples of these local hours (needs --utc-offset-h)");
+  addChecked(*cmd, "--utc-offset-h", args->utc_offset_h,
+             "Add a breakdown by local hour (local = UTC + offset; ATC: 9)", Rule::closed(-24, 24));
+  addChecked(*cmd, "--exclude-hours", args->exclude_hours,
+             "Leave out samples of these local hours (needs --utc-offset-h)",
+             Rule::closedOpen(0, 24));
   cmd->callback([args] { run(*args); });
 }
 

@@ -123,18 +123,21 @@ void addExportCommand(CLI::App& app) {
   cmd->add_option("--map", a->map_path, "NeMo model file")->required();
   cmd->add_option("--format", a->format,
                   "cliff-python-csv (default) | cliff-matlab-csv | cliff-xml | lhmp-discrete");
-  cmd->add_option("--step", a->step_m, "Grid step [m] (default 1.0)")
+  addChecked(*cmd, "--step", a->step_m, "Grid step [m] (default 1.0)", Rule::positive())
       ->each([a](const std::string&) { a->step_set = true; });
-  cmd->add_option("--bounds", a->bounds, "XMIN XMAX YMIN YMAX [m] (default: the model's bounds)")
+  addChecked(*cmd, "--bounds", a->bounds, "XMIN XMAX YMIN YMAX [m] (default: the model's bounds)",
+             Rule::finite())
       ->expected(4);
   cmd->add_option("--locations-from", a->locations_from,
                   "Sample at the locations of this discrete map (copying their motion and "
                   "observation ratios p, q) instead of on a grid");
   cmd->add_option("--locations-format", a->locations_format,
                   "Format of --locations-from (default: detected)");
-  cmd->add_option("--time", a->time_s, "Time [s] in the data's time base")->required();
+  addChecked(*cmd, "--time", a->time_s, "Time [s] in the data's time base", Rule::finite())
+      ->required();
   cmd->add_option("--out", a->out, "Output file")->required();
-  cmd->add_option("--threads", a->threads, "Worker threads (default 0 = all cores)");
+  addChecked(*cmd, "--threads", a->threads, "Worker threads (default 0 = all cores)",
+             Rule::nonNegative().because("0 = all cores"));
   cmd->callback([a] { run(*a); });
 }
 

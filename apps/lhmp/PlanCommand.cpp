@@ -231,10 +231,12 @@ void addPlanCommand(CLI::App& app) {
   a->map.add(*cmd, true);
   cmd->add_option("--occupancy", a->occupancy_path, "Occupancy map (ROS map_server YAML)")
       ->required();
-  cmd->add_option("--start", a->start, "Start X Y [YAW] (m, m, rad)")->expected(2, 3);
-  cmd->add_option("--goal", a->goal, "Goal X Y [YAW] (m, m, rad)")->expected(2, 3);
-  cmd->add_option("--time", a->time_s,
-                  "Time T in the map's time base (epoch s for ATC, e.g. 1351065600 = 17:00 JST)");
+  addChecked(*cmd, "--start", a->start, "Start X Y [YAW] (m, m, rad)", Rule::finite())
+      ->expected(2, 3);
+  addChecked(*cmd, "--goal", a->goal, "Goal X Y [YAW] (m, m, rad)", Rule::finite())->expected(2, 3);
+  addChecked(*cmd, "--time", a->time_s,
+             "Time T in the map's time base (epoch s for ATC, e.g. 1351065600 = 17:00 JST)",
+             Rule::finite());
   cmd->add_option("--config", a->config_path, "Planner YAML (configs/atc/plan.yaml)")->required();
   cmd->add_option("--json", a->json_path, "Result JSON");
   cmd->add_option("--csv", a->csv_path, "Path states CSV (x_m, y_m, yaw_rad)");
@@ -242,14 +244,18 @@ void addPlanCommand(CLI::App& app) {
   cmd->add_option("--pairs", a->pairs_path,
                   "Plan every pair of a pairs YAML (configs/atc/plan_pairs.yaml)");
   cmd->add_option("--out-dir", a->out_dir, "Output folder for --pairs");
-  cmd->add_option("--baseline-w-c", a->baseline_w_c,
-                  "With --pairs: also plan with this w_c (0 = plain shortest path) and draw both");
-  cmd->add_option("--w-c", a->w_c, "Override the config's w_c");
-  cmd->add_option("--seed", a->seed, "Override the config's seed");
-  cmd->add_option("--iterations", a->iterations, "Override the config's iterations");
-  cmd->add_option("--threads", a->threads, "Threads for the cost table (0 = all cores)");
-  cmd->add_option("--png-px-per-m", a->png_px_per_m, "PNG scale (default 10)");
-  cmd->add_option("--png-arrow-spacing", a->png_arrow_spacing_m, "Flow arrow spacing [m] (2)");
+  addChecked(*cmd, "--baseline-w-c", a->baseline_w_c,
+             "With --pairs: also plan with this w_c (0 = plain shortest path) and draw both",
+             Rule::nonNegative());
+  addChecked(*cmd, "--w-c", a->w_c, "Override the config's w_c", Rule::nonNegative());
+  addChecked(*cmd, "--seed", a->seed, "Override the config's seed", Rule::nonNegative());
+  addChecked(*cmd, "--iterations", a->iterations, "Override the config's iterations",
+             Rule::atLeast(1));
+  addChecked(*cmd, "--threads", a->threads, "Threads for the cost table (0 = all cores)",
+             Rule::nonNegative().because("0 = all cores"));
+  addChecked(*cmd, "--png-px-per-m", a->png_px_per_m, "PNG scale (default 10)", Rule::positive());
+  addChecked(*cmd, "--png-arrow-spacing", a->png_arrow_spacing_m, "Flow arrow spacing [m] (2)",
+             Rule::positive());
   cmd->add_flag("--verbose", a->verbose, "Show OMPL's progress messages");
   cmd->callback([a] { runPlan(*a); });
 }

@@ -410,8 +410,9 @@ void addPredictCommand(CLI::App& app) {
                   "ade, fde, ade_min_k, fde_min_k, most_likely (for paired comparisons)");
   cmd->add_option("--png", args->png_path,
                   "Picture of observed, true and predicted trajectories (on --occupancy if given)");
-  cmd->add_option("--png-trajectories", args->png_trajectories,
-                  "How many trajectories the picture shows (default 25, spread over the list)");
+  addChecked(*cmd, "--png-trajectories", args->png_trajectories,
+             "How many trajectories the picture shows (default 25, spread over the list)",
+             Rule::atLeast(1));
   cmd->callback([args] { run(*args); });
 
   auto pargs = std::make_shared<PlotArgs>();

@@ -309,19 +309,24 @@ void addRenderCommand(CLI::App& app) {
   a->data.add(*cmd, false);
   a->run.add(*cmd);
   cmd->add_option("--occupancy", a->occupancy, "Occupancy map (ROS map_server YAML) drawn below");
-  cmd->add_option("--time", a->time_s, "Time of the flow field [s, the data's time base]");
-  cmd->add_option("--times", a->times, "Several times: one panel each")->delimiter(',');
+  addChecked(*cmd, "--time", a->time_s, "Time of the flow field [s, the data's time base]",
+             Rule::finite());
+  addChecked(*cmd, "--times", a->times, "Several times: one panel each", Rule::finite())
+      ->delimiter(',');
   cmd->add_option("--png", a->png, "Output PNG")->required();
   cmd->add_flag("--nll", a->nll, "Draw the NLL heat map of --data instead of the flow field");
-  cmd->add_option("--step", a->step_m,
-                  "Grid step [m] (flow: 0 = the map's own locations for discrete maps, else 1; "
-                  "NLL: cell size, default 1)");
-  cmd->add_option("--min-weight", a->min_weight,
-                  "Components lighter than this are not drawn (0.05)");
-  cmd->add_option("--px-per-m", a->px_per_m, "Scale of the picture (10 px per metre)");
-  cmd->add_option("--arrow-m-per-mps", a->arrow_m_per_mps,
-                  "Arrow length per m/s of mean speed (1)");
-  cmd->add_option("--utc-offset-h", a->utc_offset_h, "Show local clock times in panel titles");
+  addChecked(*cmd, "--step", a->step_m,
+             "Grid step [m] (flow: 0 = the map's own locations for discrete maps, else 1; "
+             "NLL: cell size, default 1)",
+             Rule::positive());
+  addChecked(*cmd, "--min-weight", a->min_weight,
+             "Components lighter than this are not drawn (0.05)", Rule::closed(0, 1));
+  addChecked(*cmd, "--px-per-m", a->px_per_m, "Scale of the picture (10 px per metre)",
+             Rule::positive());
+  addChecked(*cmd, "--arrow-m-per-mps", a->arrow_m_per_mps,
+             "Arrow length per m/s of mean speed (1)", Rule::positive());
+  addChecked(*cmd, "--utc-offset-h", a->utc_offset_h, "Show local clock times in panel titles",
+             Rule::closed(-24, 24));
   cmd->add_option("--title", a->title, "Title text");
   cmd->callback([a] { run(*a); });
 }

@@ -130,7 +130,7 @@ void addTrainCommand(CLI::App& app) {
   a->run.add(*cmd);
   cmd->add_option("--out", a->out, "Model file to write (the best-validation parameters)")
       ->required();
-  cmd->add_option("--epochs", a->epochs, "Override training.epochs");
+  addChecked(*cmd, "--epochs", a->epochs, "Override training.epochs", Rule::atLeast(1));
   cmd->add_flag("--resume", a->resume, "Continue from the checkpoint (OUT.ckpt) if it exists");
   cmd->add_option("--checkpoint", a->checkpoint_path, "Checkpoint file (default OUT.ckpt)");
   cmd->add_option("--log", a->log_path, "JSON training log (default OUT.log.json)");

@@ -1,0 +1,98 @@
+// Command-line numbers are checked like config keys: an out-of-range value fails with one message
+// of the config shape, "--flag = value; rule", and a non-zero exit, before any work.
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "support/LhmpCli.hpp"
+
+namespace {
+
+using lhmp::test::kSrc;
+using lhmp::test::run;
+
+struct BadNumber {
+  const char* args;      ///< the subcommand and its arguments, one value out of range
+  const char* expected;  ///< the whole message after "lhmp: error: "
+};
+
+class CliNumbers : public ::testing::TestWithParam<BadNumber> {};
+
+TEST_P(CliNumbers, OutOfRangeValueNamesFlagValueAndRule) {
+  const BadNumber& c = GetParam();
+  const auto r = run(c.args);
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find(std::string("lhmp: error: ") + c.expected), std::string::npos)
+      << "args: " << c.args << "\noutput: " << r.output;
+}
+
+const std::string kTrain = kSrc + "/data/atc/atc-1024-20_train.csv.gz";
+const std::string kTest = kSrc + "/data/atc/atc-1024-20_test.csv.gz";
+const std::string kCliff = kSrc + "/data/atc/cliff_map_20121024_full_day.csv";
+const std::string kMask = kSrc + "/data/atc/map.yaml";
+const std::string kNemoCfg = kSrc + "/configs/demo/nemo.yaml";
+const std::string kPredictCfg = kSrc + "/configs/atc/lhmp.yaml";
+
+// Kept alive for the test's lifetime: GoogleTest stores the parameter structs by value, with
+// pointers into these strings.
+const std::vector<std::string>& argStrings() {
+  static const std::vector<std::string> a = {
+      "train --config " + kNemoCfg + " --data " + kTrain + " --out /nonexistent/x.nemo --epochs -5",
+      "train --config " + kNemoCfg + " --data " + kTrain +
+          " --out /nonexistent/x.nemo --threads -3",
+      "eval-nll --map " + kCliff + " --data " + kTest + " --radius 0",
+      "eval-nll --map " + kCliff + " --data " + kTest + " --person-modulus 0",
+      "eval-nll --map " + kCliff + " --data " + kTest + " --bounds -60 80 -40 inf",
+      "eval-nll --map " + kCliff + " --data " + kTest + " --utc-offset-h 30",
+      "eval-nll --map " + kCliff + " --data " + kTest + " --utc-offset-h 9 --exclude-hours 24",
+      "eval-nll --map " + kCliff + " --data " + kTest + " --data-format sgan --sgan-step-s -0.4",
+      "predict --map " + kCliff + " --data " + kTest + " --config " + kPredictCfg +
+          " --json /nonexistent/p.json --png-trajectories 0",
+      "plan --map " + kCliff + " --occupancy " + kMask +
+          " --start -23 nan --goal 41 -17 --time 1351065600",
+      "plan --map " + kCliff + " --occupancy " + kMask +
+          " --start -23 1 --goal 41 -17 --time 1351065600 --iterations 0",
+      "plan --map " + kCliff + " --occupancy " + kMask +
+          " --start -23 1 --goal 41 -17 --time 1351065600 --w-c -1",
+      "render --map " + kCliff + " --time 0 --step -1 --png /nonexistent/r.png",
+      "render --map " + kCliff + " --times 0,inf --png /nonexistent/r.png",
+      "render --map " + kCliff + " --time 0 --min-weight 2 --png /nonexistent/r.png",
+      "export --map " + kCliff + " --time 0 --step 0 --out /nonexistent/e.csv",
+  };
+  return a;
+}
+
+std::vector<BadNumber> cases() {
+  const auto& a = argStrings();
+  return {
+      {a[0].c_str(), "--epochs = -5; must be >= 1"},
+      {a[1].c_str(), "--threads = -3; must be >= 0 (0 = all cores)"},
+      {a[2].c_str(), "--radius = 0; must be finite and > 0"},
+      {a[3].c_str(), "--person-modulus = 0; must be >= 1"},
+      {a[4].c_str(), "--bounds = inf; must be finite"},
+      {a[5].c_str(), "--utc-offset-h = 30; must be in [-24, 24]"},
+      {a[6].c_str(), "--exclude-hours = 24; must be in [0, 24)"},
+      {a[7].c_str(), "--sgan-step-s = -0.4; must be finite and > 0"},
+      {a[8].c_str(), "--png-trajectories = 0; must be >= 1"},
+      {a[9].c_str(), "--start = nan; must be finite"},
+      {a[10].c_str(), "--iterations = 0; must be >= 1"},
+      {a[11].c_str(), "--w-c = -1; must be finite and >= 0"},
+      {a[12].c_str(), "--step = -1; must be finite and > 0"},
+      {a[13].c_str(), "--times = inf; must be finite"},
+      {a[14].c_str(), "--min-weight = 2; must be in [0, 1]"},
+      {a[15].c_str(), "--step = 0; must be finite and > 0"},
+  };
+}
+
+INSTANTIATE_TEST_SUITE_P(EverySubcommand, CliNumbers, ::testing::ValuesIn(cases()));
+
+TEST(CliNumbers, InRangeValuesStillWork) {
+  const auto dir = lhmp::test::tmpDir("lhmp_cli_numbers_");
+  const auto r = run("eval-nll --map " + kCliff + " --data " + kTest +
+                     " --radius 1.5 --threads 1 --json " + (dir / "nll.json").string());
+  EXPECT_EQ(r.status, 0) << r.output;
+}
+
+}  // namespace
