@@ -8,10 +8,12 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <variant>
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
 #include "Progress.hpp"
+#include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Parallel.hpp"
@@ -38,38 +40,16 @@ struct PredictArgs {
   int png_trajectories = 25;
 };
 
+// The effective config echoed into the JSON result: every key of the config's field list.
 nlohmann::json configJson(const predictor::PredictConfig& c) {
-  const auto& p = c.predictor;
-  const auto& e = c.evaluation;
-  return {{"predictor",
-           {{"dt_s", p.dt_s},
-            {"horizon_s", p.horizon_s},
-            {"num_rollouts", p.num_rollouts},
-            {"beta", p.beta},
-            {"velocity_sigma_steps", p.velocity_sigma_steps},
-            {"speed_blending", p.speed_blending},
-            {"no_information", predictor::toString(p.no_information)},
-            {"stop_at_last_informed", p.stop_at_last_informed},
-            {"location_choice", predictor::toString(p.location_choice)},
-            {"search_radius_m", p.search_radius_m},
-            {"sqrt_radius", p.sqrt_radius},
-            {"max_occupancy_redraws", p.max_occupancy_redraws}}},
-          {"evaluation",
-           {{"observe_points", e.observe_points},
-            {"horizons_s", e.horizons_s},
-            {"horizon_tolerance_s", e.horizon_tolerance_s},
-            {"idle_window_points", e.idle_window_points},
-            {"idle_window_s", e.idle_window_s},
-            {"idle_min_distance_m", e.idle_min_distance_m},
-            {"stopped_rollouts", predictor::toString(e.stopped_rollouts)},
-            {"point_prediction", predictor::toString(e.point_prediction)},
-            {"kde_bandwidth_floor_m", e.kde_bandwidth_floor_m},
-            {"kde_max_nll", e.kde_max_nll}}},
-          {"cvm",
-           {{"heading_sigma_rad", c.cvm.heading_sigma_rad},
-            {"speed_sigma_mps", c.cvm.speed_sigma_mps},
-            {"rollouts", c.cvm.rollouts},
-            {"velocity_sigma_steps", c.cvm.velocity_sigma_steps}}}};
+  nlohmann::json j = nlohmann::json::object();
+  predictor::PredictConfig::fields().visit(
+      c, [&](const std::vector<std::string>& path, const io::ConfigValue& value) {
+        nlohmann::json* slot = &j;
+        for (const auto& key : path) slot = &(*slot)[key];
+        std::visit([&](const auto& v) { *slot = v; }, value);
+      });
+  return j;
 }
 
 // Per horizon: ADE and FDE of every point prediction (the configured one is ade_mean / fde_mean).

@@ -289,7 +289,7 @@ TEST(PredictConfig, ReadsPointPredictionKdeAndCvmKeys) {
   try {
     parsePredictConfig("cvm:\n  sigma: 1\n", "x.yaml");
     FAIL();
-  } catch (const InvalidArgument& e) {
+  } catch (const ParseError& e) {
     EXPECT_THAT(e.what(), HasSubstr("unknown key 'cvm.sigma'"));
   }
   try {

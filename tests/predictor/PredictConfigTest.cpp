@@ -51,11 +51,22 @@ TEST(PredictConfig, UnknownKeyIsAnErrorNamingIt) {
   try {
     parsePredictConfig("predictor:\n  dt_s: 1.0\n  rollouts: 5\n", "x.yaml");
     FAIL();
-  } catch (const InvalidArgument& e) {
+  } catch (const ParseError& e) {
     EXPECT_THAT(e.what(), HasSubstr("x.yaml:3"));
     EXPECT_THAT(e.what(), HasSubstr("predictor.rollouts"));
   }
-  EXPECT_THROW(parsePredictConfig("predictorr: {}\n", "x.yaml"), InvalidArgument);
+  EXPECT_THROW(parsePredictConfig("predictorr: {}\n", "x.yaml"), ParseError);
+  EXPECT_THAT(
+      [] {
+        try {
+          parsePredictConfig("cvm:\n  rollouts: 2\n  noise: 1\n", "x.yaml");
+        } catch (const ParseError& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("x.yaml:3: unknown key 'cvm.noise'; known keys: heading_sigma_rad, "
+                "speed_sigma_mps, rollouts, velocity_sigma_steps"));
 }
 
 TEST(PredictConfig, BadValuesNameKeyAndRule) {
@@ -63,7 +74,7 @@ TEST(PredictConfig, BadValuesNameKeyAndRule) {
     parsePredictConfig("predictor:\n  dt_s: -0.1\n", "x.yaml");
     FAIL();
   } catch (const InvalidArgument& e) {
-    EXPECT_THAT(e.what(), HasSubstr("predictor.dt_s = -0.1; must be finite and > 0"));
+    EXPECT_THAT(e.what(), HasSubstr("x.yaml:2: predictor.dt_s = -0.1; must be finite and > 0"));
   }
   try {
     parsePredictConfig("predictor:\n  num_rollouts: five\n", "x.yaml");

@@ -8,6 +8,11 @@
 #include "lhmp/predictor/Evaluation.hpp"
 #include "lhmp/predictor/Predictor.hpp"
 
+namespace lhmp::io {
+template <class S>
+class Fields;
+}
+
 namespace lhmp::predictor {
 
 struct PredictConfig {
@@ -16,11 +21,13 @@ struct PredictConfig {
   CvmOptions cvm;  ///< section `cvm`: noise of `--predictor cvm`
   /// Validates every section (and the horizons against the predictor).
   void validate() const;
+  /// The three sections' keys (lhmp/io/ConfigBinding.hpp): the reader, toYaml and the JSON echo.
+  static const io::Fields<PredictConfig>& fields();
 };
 
-/// Parses YAML text; `source` names the file in messages. Throws ParseError on malformed YAML or
-/// a value of the wrong type (naming source, line, key), InvalidArgument on an unknown key or a
-/// value breaking a rule.
+/// Parses YAML text; `source` names the file in messages. Throws ParseError on malformed YAML, an
+/// unknown key (listing the known ones) or a value of the wrong type, InvalidArgument on a value
+/// breaking a rule; every message names source, line and key.
 PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string& source);
 
 /// Reads and parses a config file. Throws IoError if it cannot be read.
