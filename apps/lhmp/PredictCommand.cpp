@@ -192,9 +192,6 @@ void run(const PredictArgs& a) {
     throw InvalidArgument("--predictor = '" + a.predictor + "'; known: mod, cvm");
   if (a.predictor == "mod" && a.map.path.empty())
     throw InvalidArgument("--predictor mod needs --map");
-  if (a.png_trajectories < 1)
-    throw InvalidArgument("--png-trajectories = " + std::to_string(a.png_trajectories) +
-                          "; must be ≥ 1");
   const auto t0 = std::chrono::steady_clock::now();
   const auto cfg = predictor::loadPredictConfig(a.config_path);
   std::optional<occupancy::OccupancyMap> occ;
