@@ -324,6 +324,32 @@ TEST(NemoNetwork, PublishedInitialisation) {
   EXPECT_EQ(L.head.out, 18);
 }
 
+// The official time-grid and Fourier ablation models keep PyTorch's default head bias
+// U(±1/√64); only the SIREN/FiLM model sets [0, 0.1, 0, -1.386, -1.386, 0].
+TEST(NemoNetwork, AblationHeadsKeepTheDefaultBias) {
+  for (const TimeEncoding enc : {TimeEncoding::kGrid, TimeEncoding::kFourier}) {
+    NetworkConfig c;
+    c.time_encoding = enc;
+    const Network<double> net(c);
+    std::mt19937_64 rng(42);
+    std::vector<double> p(net.numParams());
+    net.initialise(p.data(), rng);
+    const ParamLayout& L = net.layout();
+    const double bound = 1.0 / std::sqrt(static_cast<double>(L.head.in));
+    EXPECT_EQ(L.head.in, 64);
+    int at_published = 0;
+    double max_abs = 0;
+    for (int j = 0; j < L.head.out; ++j) {
+      const double b = p[L.head.b + j];
+      EXPECT_LE(std::abs(b), bound) << j;
+      max_abs = std::max(max_abs, std::abs(b));
+      if (b == -1.386 || b == 0.1) ++at_published;
+    }
+    EXPECT_EQ(at_published, 0);
+    EXPECT_GT(max_abs, 0.5 * bound);  // drawn, not zero
+  }
+}
+
 TEST(NemoNetwork, FloatForwardAgreesWithDouble) {
   const NetworkConfig c;
   const Network<double> nd(c);

@@ -47,6 +47,9 @@ template <class T>
 void FilmMlp<T>::initialiseFilmAndHead(T* p, std::mt19937_64& rng) const {
   if (cfg_.usesFilm()) usualInit(p, layout_.film, rng);
   usualInit(p, layout_.head, rng);
+  // Only the SIREN/FiLM model sets the special head bias; the official time-grid and Fourier
+  // models (MoDGMMFeatureTimeModel, MoDGMMFeatureFFModel) keep PyTorch's default U(±1/√in) bias.
+  if (!cfg_.usesFilm()) return;
   const T bias[6] = {T(0), T(0.1), T(0), T(-1.386), T(-1.386), T(0)};
   for (int j = 0; j < cfg_.components; ++j)
     for (int k = 0; k < 6; ++k) p[layout_.head.b + 6 * j + k] = bias[k];
