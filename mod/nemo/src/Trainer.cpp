@@ -148,6 +148,20 @@ TrainingRows prepareRows(const std::vector<VelocitySample>& samples, Normalizati
   return r;
 }
 
+// Normalises samples in the given normalization (nothing reset from the data).
+static TrainingRows prepareRowsKept(const std::vector<VelocitySample>& samples, Normalization nz) {
+  const TimeMode mode = nz.time_mode;
+  nz.time_mode = TimeMode::kDay;  // prepareRows leaves day mode's normalization as it is
+  TrainingRows r = prepareRows(samples, nz);
+  if (mode == TimeMode::kLinear) {
+    nz.time_mode = mode;
+    nz.validate();
+    for (std::size_t i = 0; i < samples.size(); ++i)
+      r.tau[i] = static_cast<float>(nz.tau(samples[i].t_s));
+  }
+  return r;
+}
+
 TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>& samples,
                   const TrainRunOptions& run) {
   NemoConfig config = config_in;
@@ -155,9 +169,18 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
   if (samples.empty()) throw InvalidArgument("train: no training samples");
   const TrainOptions& opt = config.training;
   const int threads = resolveThreads(opt.threads);
-  const TrainingRows rows = prepareRows(samples, config.normalization);
+  const TrainingRows rows = run.keep_normalization ? prepareRowsKept(samples, config.normalization)
+                                                   : prepareRows(samples, config.normalization);
   const Network<float> net(config.network);
   const std::size_t P = net.numParams();
+  if (!run.initial_params.empty() && run.initial_params.size() != P)
+    throw InvalidArgument("train: initial parameters have " +
+                          std::to_string(run.initial_params.size()) + " values, the network " +
+                          std::to_string(P));
+  if (run.anchor_weight != 0.0 && (run.initial_params.empty() || !(run.anchor_weight > 0.0) ||
+                                   !std::isfinite(run.anchor_weight)))
+    throw InvalidArgument("train: anchor_weight = " + std::to_string(run.anchor_weight) +
+                          "; must be finite, >= 0 and needs initial parameters");
   const int D = net.outputDim();
   const int J = config.network.components;
   auto msg = [&](const std::string& s) {
@@ -212,12 +235,21 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
   double best_val = std::numeric_limits<double>::infinity();
   int best_epoch = 0;
   std::vector<EpochRecord> history;
-  const std::uint64_t data_fp = fingerprint(rows);
+  std::uint64_t data_fp = fingerprint(rows);
+  if (!run.initial_params.empty()) {
+    // A continued run resumes only onto the same starting point and penalty.
+    data_fp = fnv(data_fp, run.initial_params.data(), P * sizeof(float));
+    data_fp = fnv(data_fp, &run.anchor_weight, sizeof(double));
+  }
   const Json train_json = trainingJson(opt);
-  {
+  if (run.initial_params.empty()) {
     auto rng = seededRng(opt.seed, 0, 0x1u);
     net.initialise(params.data(), rng);
+  } else {
+    params = aligned(run.initial_params);
   }
+  const float anchor_lambda = static_cast<float>(run.anchor_weight);
+  const float* anchor = run.anchor_weight > 0.0 ? run.initial_params.data() : nullptr;
   best_params = params;
 
   if (run.resume && !run.checkpoint_path.empty() && std::filesystem::exists(run.checkpoint_path)) {
@@ -371,6 +403,7 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
         Arr g(ts[0].grad.data() + b, len);
         for (int tid = 1; tid < used; ++tid) g += Arr(ts[tid].grad.data() + b, len);
         Arr p(params.data() + b, len), mm(adam_m.data() + b, len), vv(adam_v.data() + b, len);
+        if (anchor) g += anchor_lambda * (p - Eigen::Map<const Eigen::ArrayXf>(anchor + b, len));
         mm = b1 * mm + (1.f - b1) * g;
         vv = b2 * vv + (1.f - b2) * g.square();
         p -= step_size * mm / (vv.sqrt() / bc2_sqrt + eps);

@@ -45,6 +45,15 @@ struct TrainRunOptions {
   bool resume = false;          ///< continue from checkpoint_path if it exists
   std::function<void(const EpochRecord&, double eta_s)> on_epoch;  ///< progress
   std::function<void(const std::string&)> on_message;              ///< info lines
+  /// Continued training (lhmp update, Update.hpp): start from these parameters instead of a seeded
+  /// initialisation (empty: initialise). They also anchor the penalty below.
+  std::vector<float> initial_params;
+  /// L2-SP penalty weight λ: adds λ/2 ‖θ − θ_initial‖² to every mini-batch's mean loss (0: off;
+  /// needs initial_params).
+  double anchor_weight = 0.0;
+  /// Keep config.normalization as given (linear mode: t_min/t_max are not reset from the data, so
+  /// τ may leave [0, 1]); a model's normalization must stay the one its parameters were trained in.
+  bool keep_normalization = false;
 };
 
 /// Normalised training rows (float32, the network's input units).
