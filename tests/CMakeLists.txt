@@ -28,7 +28,7 @@ lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp LIBS lhmp::viz)
 lhmp_add_test(test_predictor
   SOURCES predictor/PredictorTest.cpp predictor/EvaluationTest.cpp predictor/PredictConfigTest.cpp
     predictor/PointPredictionTest.cpp
-  LIBS lhmp::predictor lhmp::predictor_config)
+  LIBS lhmp::predictor lhmp::predictor_config lhmp::io)
 
 lhmp_add_test(test_cliff SOURCES cliff/CliffTest.cpp cliff/OnlineCliffTest.cpp cliff/CliffConfigTest.cpp LIBS lhmp::cliff)
 

@@ -12,6 +12,8 @@
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Parallel.hpp"
+#include "lhmp/mod/Validate.hpp"
+#include "lhmp/predictor/OptionRules.hpp"
 
 namespace lhmp::predictor {
 namespace {
@@ -67,35 +69,32 @@ PointPrediction parsePointPrediction(const std::string& s) {
 
 void EvaluationOptions::validate(const PredictorOptions& predictor) const {
   predictor.validate();
-  if (!(std::isfinite(kde_bandwidth_floor_m) && kde_bandwidth_floor_m > 0.0))
-    throw InvalidArgument("evaluation.kde_bandwidth_floor_m = " + fmtNum(kde_bandwidth_floor_m) +
-                          "; must be finite and > 0");
-  if (!(std::isfinite(idle_window_s) && idle_window_s >= 0.0))
-    throw InvalidArgument("evaluation.idle_window_s = " + fmtNum(idle_window_s) +
-                          "; must be finite and ≥ 0");
-  if (!(kde_max_nll > 0.0))
-    throw InvalidArgument("evaluation.kde_max_nll = " + fmtNum(kde_max_nll) + "; must be > 0");
-  if (observe_points < 1 || observe_points > 100000)
-    throw InvalidArgument("evaluation.observe_points = " + std::to_string(observe_points) +
-                          "; must be in [1, 100000]");
-  if (!(std::isfinite(horizon_tolerance_s) && horizon_tolerance_s >= 0.0 &&
-        horizon_tolerance_s < predictor.dt_s))
-    throw InvalidArgument("evaluation.horizon_tolerance_s = " + fmtNum(horizon_tolerance_s) +
-                          "; must be finite, ≥ 0 and < predictor.dt_s");
+  validate::check("evaluation.observe_points", observe_points, rules::observePoints());
+  validate::check("evaluation.horizon_tolerance_s", horizon_tolerance_s,
+                  rules::horizonToleranceS());
+  validate::require(horizon_tolerance_s < predictor.dt_s, "evaluation.horizon_tolerance_s",
+                    horizon_tolerance_s, "must be < predictor.dt_s = " + fmtNum(predictor.dt_s));
+  validate::check("evaluation.idle_window_points", idle_window_points, rules::idleWindowPoints());
+  validate::check("evaluation.idle_window_s", idle_window_s, rules::idleWindowS());
+  validate::check("evaluation.idle_min_distance_m", idle_min_distance_m, rules::idleMinDistanceM());
+  validate::check("evaluation.kde_bandwidth_floor_m", kde_bandwidth_floor_m,
+                  rules::kdeBandwidthFloorM());
+  validate::check("evaluation.kde_max_nll", kde_max_nll, rules::kdeMaxNll());
   if (horizons_s.empty())
-    throw InvalidArgument("evaluation.horizons_s is empty; give at least one");
+    throw InvalidArgument("evaluation.horizons_s = []; must hold at least one horizon");
   for (std::size_t i = 0; i < horizons_s.size(); ++i) {
     const double h = horizons_s[i];
-    const std::string what = "evaluation.horizons_s[" + std::to_string(i) + "] = " + fmtNum(h);
-    if (!(std::isfinite(h) && h > 0.0)) throw InvalidArgument(what + "; must be finite and > 0");
+    const std::string key = "evaluation.horizons_s[" + std::to_string(i) + "]";
+    validate::check(key, h, Rule::positive());
     const int n = horizonSteps(h, predictor.dt_s);
-    if (n < 1 || std::abs(n * predictor.dt_s - h) > 1e-6 * std::max(1.0, h))
-      throw InvalidArgument(
-          what + "; must be a whole number of predictor.dt_s = " + fmtNum(predictor.dt_s));
-    if (n > predictor.numSteps())
-      throw InvalidArgument(what +
-                            "; must be ≤ predictor.horizon_s = " + fmtNum(predictor.horizon_s));
-    if (i > 0 && !(h > horizons_s[i - 1])) throw InvalidArgument(what + "; horizons must increase");
+    validate::require(n >= 1 && std::abs(n * predictor.dt_s - h) <= 1e-6 * std::max(1.0, h), key, h,
+                      "must be a whole number of predictor.dt_s = " + fmtNum(predictor.dt_s));
+    validate::require(n <= predictor.numSteps(), key, h,
+                      "must be <= predictor.horizon_s = " + fmtNum(predictor.horizon_s));
+    if (i > 0)
+      validate::require(h > horizons_s[i - 1], key, h,
+                        "must be > evaluation.horizons_s[" + std::to_string(i - 1) +
+                            "] = " + fmtNum(horizons_s[i - 1]) + " (horizons increase)");
   }
 }
 

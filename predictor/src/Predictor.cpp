@@ -10,15 +10,13 @@
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
+#include "lhmp/mod/Validate.hpp"
+#include "lhmp/predictor/OptionRules.hpp"
 
 namespace lhmp::predictor {
 namespace {
 
 std::string num(double v) { return formatNumber(v); }
-
-[[noreturn]] void bad(const std::string& field, const std::string& value, const std::string& rule) {
-  throw InvalidArgument("predictor." + field + " = " + value + "; " + rule);
-}
 
 // θ_new: circular weighted mean of θ_s (weight λ) and θ_c (weight 1 − λ).
 double blendHeading(double theta_s, double theta_c, double lambda) {
@@ -52,19 +50,17 @@ std::string toString(LocationChoice v) {
 }
 
 void PredictorOptions::validate() const {
-  if (!(std::isfinite(dt_s) && dt_s > 0.0)) bad("dt_s", num(dt_s), "must be finite and > 0");
-  if (!(std::isfinite(horizon_s) && horizon_s > 0.0))
-    bad("horizon_s", num(horizon_s), "must be finite and > 0");
-  if (horizon_s / dt_s > 1e6) bad("horizon_s", num(horizon_s), "must be ≤ 1e6 steps of dt_s");
-  if (num_rollouts < 1 || num_rollouts > 100000)
-    bad("num_rollouts", std::to_string(num_rollouts), "must be in [1, 100000]");
-  if (!(std::isfinite(beta) && beta >= 0.0)) bad("beta", num(beta), "must be finite and ≥ 0");
-  if (!(std::isfinite(velocity_sigma_steps) && velocity_sigma_steps > 0.0))
-    bad("velocity_sigma_steps", num(velocity_sigma_steps), "must be finite and > 0");
-  if (!(std::isfinite(search_radius_m) && search_radius_m > 0.0))
-    bad("search_radius_m", num(search_radius_m), "must be finite and > 0");
-  if (max_occupancy_redraws < 0 || max_occupancy_redraws > 10000)
-    bad("max_occupancy_redraws", std::to_string(max_occupancy_redraws), "must be in [0, 10000]");
+  validate::check("predictor.dt_s", dt_s, rules::dtS());
+  validate::check("predictor.horizon_s", horizon_s, rules::horizonS());
+  validate::require(horizon_s / dt_s <= rules::kMaxSteps, "predictor.horizon_s", horizon_s,
+                    "must be <= 1e6 steps of predictor.dt_s = " + num(dt_s));
+  validate::check("predictor.num_rollouts", num_rollouts, rules::numRollouts());
+  validate::check("predictor.beta", beta, rules::beta());
+  validate::check("predictor.velocity_sigma_steps", velocity_sigma_steps,
+                  rules::velocitySigmaSteps());
+  validate::check("predictor.search_radius_m", search_radius_m, rules::searchRadiusM());
+  validate::check("predictor.max_occupancy_redraws", max_occupancy_redraws,
+                  rules::maxOccupancyRedraws());
 }
 
 int PredictorOptions::numSteps() const {
@@ -303,18 +299,10 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
 // --------------------------------------------------------------------
 
 void CvmOptions::validate() const {
-  if (!(std::isfinite(heading_sigma_rad) && heading_sigma_rad >= 0.0))
-    throw InvalidArgument("cvm.heading_sigma_rad = " + num(heading_sigma_rad) +
-                          "; must be finite and ≥ 0");
-  if (!(std::isfinite(speed_sigma_mps) && speed_sigma_mps >= 0.0))
-    throw InvalidArgument("cvm.speed_sigma_mps = " + num(speed_sigma_mps) +
-                          "; must be finite and ≥ 0");
-  if (rollouts < 1 || rollouts > 100000)
-    throw InvalidArgument("cvm.rollouts = " + std::to_string(rollouts) +
-                          "; must be in [1, 100000]");
-  if (!(std::isfinite(velocity_sigma_steps) && velocity_sigma_steps >= 0.0))
-    throw InvalidArgument("cvm.velocity_sigma_steps = " + num(velocity_sigma_steps) +
-                          "; must be finite and ≥ 0 (0: predictor.velocity_sigma_steps)");
+  validate::check("cvm.heading_sigma_rad", heading_sigma_rad, rules::headingSigmaRad());
+  validate::check("cvm.speed_sigma_mps", speed_sigma_mps, rules::speedSigmaMps());
+  validate::check("cvm.rollouts", rollouts, rules::cvmRollouts());
+  validate::check("cvm.velocity_sigma_steps", velocity_sigma_steps, rules::cvmVelocitySigmaSteps());
 }
 
 PredictorOptions CvmOptions::apply(PredictorOptions predictor) const {

@@ -260,7 +260,7 @@ TEST(CvmOptions, ValidateNamesKeyValueAndRule) {
     c.validate();
     FAIL();
   } catch (const InvalidArgument& e) {
-    EXPECT_THAT(e.what(), HasSubstr("cvm.heading_sigma_rad = -0.1; must be finite and ≥ 0"));
+    EXPECT_THAT(e.what(), HasSubstr("cvm.heading_sigma_rad = -0.1; must be finite and >= 0"));
   }
   c = {};
   c.rollouts = 0;

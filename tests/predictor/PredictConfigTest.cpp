@@ -4,6 +4,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "lhmp/io/ConfigBinding.hpp"
+#include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/predictor/PredictorConfig.hpp"
 
@@ -85,8 +87,13 @@ TEST(PredictConfig, BadValuesNameKeyAndRule) {
   }
   EXPECT_THROW(parsePredictConfig("predictor:\n  no_information: halt\n", "x.yaml"),
                InvalidArgument);
-  EXPECT_THROW(parsePredictConfig("evaluation:\n  horizons_s: [10, 90]\n", "x.yaml"),
-               InvalidArgument);
+  try {
+    parsePredictConfig("evaluation:\n  horizons_s: [10, 90]\n", "x.yaml");
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("evaluation.horizons_s[1] = 90; must be <= "
+                                    "predictor.horizon_s = 60"));
+  }
   try {
     parsePredictConfig("evaluation:\n  observe_points: 4\n  stopped_rollouts: drop\n", "x.yaml");
     FAIL();
@@ -117,6 +124,45 @@ TEST(PredictConfig, EffectiveYamlReadsBack) {
   EXPECT_EQ(back.predictor.location_choice, LocationChoice::kLargestMotionRatio);
   EXPECT_EQ(back.evaluation.horizons_s, c.evaluation.horizons_s);
   EXPECT_EQ(back.evaluation.stopped_rollouts, StoppedRollouts::kTruncate);
+}
+
+// The field lists carry the same rules as the structs' validate(): a refused value gets the
+// same message from both (the readers' docs and the checks cannot drift apart).
+TEST(PredictConfig, FieldRulesAgreeWithValidate) {
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"predictor:\n  dt_s: 0\n", "predictor.dt_s = 0; must be finite and > 0"},
+      {"predictor:\n  num_rollouts: 0\n", "predictor.num_rollouts = 0; must be in [1, 100000]"},
+      {"predictor:\n  beta: -1\n", "predictor.beta = -1; must be finite and >= 0"},
+      {"predictor:\n  max_occupancy_redraws: -2\n",
+       "predictor.max_occupancy_redraws = -2; must be in [0, 10000]"},
+      {"evaluation:\n  idle_min_distance_m: -1\n",
+       "evaluation.idle_min_distance_m = -1; must be finite and >= 0"},
+      {"evaluation:\n  idle_window_points: -1\n",
+       "evaluation.idle_window_points = -1; must be >= 0 (0: off)"},
+      {"evaluation:\n  kde_max_nll: 0\n", "evaluation.kde_max_nll = 0; must be finite and > 0"},
+      {"cvm:\n  rollouts: 0\n", "cvm.rollouts = 0; must be in [1, 100000]"},
+      {"cvm:\n  velocity_sigma_steps: -1\n",
+       "cvm.velocity_sigma_steps = -1; must be finite and >= 0 (0: "
+       "predictor.velocity_sigma_steps)"},
+  };
+  for (const auto& [yaml, message] : bad) {
+    SCOPED_TRACE(yaml);
+    std::string from_validate, from_fields;
+    try {
+      parsePredictConfig(yaml, "x.yaml");
+    } catch (const InvalidArgument& e) {
+      from_validate = e.what();
+    }
+    PredictConfig raw;
+    PredictConfig::fields().read(io::loadYamlString(yaml, "x.yaml"), "x.yaml", raw);
+    try {
+      PredictConfig::fields().check(raw);
+    } catch (const InvalidArgument& e) {
+      from_fields = e.what();
+    }
+    EXPECT_THAT(from_validate, HasSubstr("x.yaml:2: " + message));
+    EXPECT_THAT(from_fields, HasSubstr(message));
+  }
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/predictor/OptionRules.hpp"
 
 namespace lhmp::predictor {
 namespace {
@@ -19,18 +20,19 @@ io::Choices<E> named(const std::array<E, N>& values) {
   return c;
 }
 
-// The keys of each section (docs/predictor.md). Their rules live in the structs' validate()
-// (lhmp_predictor), whose messages have the same "section.key = value; rule" shape.
+// The keys of each section (docs/predictor.md), with the rules of lhmp/predictor/OptionRules.hpp
+// that the structs' validate() (lhmp_predictor) applies; cross-field rules live there only.
 const io::Fields<PredictorOptions>& predictorFields() {
   using O = PredictorOptions;
   static const auto f =
       io::Fields<O>("predictor")
-          .field("dt_s", &O::dt_s, "integration step [s]")
-          .field("horizon_s", &O::horizon_s, "predict this far ahead [s]")
-          .field("num_rollouts", &O::num_rollouts, "rollouts per prediction (k)")
-          .field("beta", &O::beta, "heading blending λ = exp(−β Δθ²)")
+          .field("dt_s", &O::dt_s, "integration step [s]", rules::dtS())
+          .field("horizon_s", &O::horizon_s, "predict this far ahead [s]", rules::horizonS())
+          .field("num_rollouts", &O::num_rollouts, "rollouts per prediction (k)",
+                 rules::numRollouts())
+          .field("beta", &O::beta, "heading blending λ = exp(−β Δθ²)", rules::beta())
           .field("velocity_sigma_steps", &O::velocity_sigma_steps,
-                 "Gaussian weights over the observed window [steps]")
+                 "Gaussian weights over the observed window [steps]", rules::velocitySigmaSteps())
           .field("speed_blending", &O::speed_blending, "blend the speed with the same λ")
           .choice("no_information", &O::no_information, "a step without MoD information",
                   named(std::array{NoInformation::kStop, NoInformation::kConstantVelocity}))
@@ -38,10 +40,11 @@ const io::Fields<PredictorOptions>& predictorFields() {
                  "stop: end at the last informed step")
           .choice("location_choice", &O::location_choice, "which map location answers",
                   named(std::array{LocationChoice::kNearest, LocationChoice::kLargestMotionRatio}))
-          .field("search_radius_m", &O::search_radius_m, "location search radius [m]")
+          .field("search_radius_m", &O::search_radius_m, "location search radius [m]",
+                 rules::searchRadiusM())
           .field("sqrt_radius", &O::sqrt_radius, "search within sqrt(search_radius_m)")
           .field("max_occupancy_redraws", &O::max_occupancy_redraws,
-                 "redraws of a velocity leading into an obstacle");
+                 "redraws of a velocity leading into an obstacle", rules::maxOccupancyRedraws());
   return f;
 }
 
@@ -49,19 +52,23 @@ const io::Fields<EvaluationOptions>& evaluationFields() {
   using O = EvaluationOptions;
   static const auto f =
       io::Fields<O>("evaluation")
-          .field("observe_points", &O::observe_points, "observed points before the start")
+          .field("observe_points", &O::observe_points, "observed points before the start",
+                 rules::observePoints())
           .field("horizons_s", &O::horizons_s, "scored horizons [s]")
           .field("horizon_tolerance_s", &O::horizon_tolerance_s,
-                 "ground truth within this of a horizon [s]")
-          .field("idle_window_points", &O::idle_window_points, "idle filter window [points]")
-          .field("idle_window_s", &O::idle_window_s, "idle filter window [s]")
-          .field("idle_min_distance_m", &O::idle_min_distance_m, "idle below this distance [m]")
+                 "ground truth within this of a horizon [s]", rules::horizonToleranceS())
+          .field("idle_window_points", &O::idle_window_points, "idle filter window [points]",
+                 rules::idleWindowPoints())
+          .field("idle_window_s", &O::idle_window_s, "idle filter window [s]", rules::idleWindowS())
+          .field("idle_min_distance_m", &O::idle_min_distance_m, "idle below this distance [m]",
+                 rules::idleMinDistanceM())
           .choice("stopped_rollouts", &O::stopped_rollouts, "scoring of stopped rollouts",
                   named(std::array{StoppedRollouts::kHold, StoppedRollouts::kTruncate}))
           .choice("point_prediction", &O::point_prediction, "the scored point estimate",
                   named(allPointPredictions()))
-          .field("kde_bandwidth_floor_m", &O::kde_bandwidth_floor_m, "KDE-NLL bandwidth floor [m]")
-          .field("kde_max_nll", &O::kde_max_nll, "KDE-NLL clip [nats]");
+          .field("kde_bandwidth_floor_m", &O::kde_bandwidth_floor_m, "KDE-NLL bandwidth floor [m]",
+                 rules::kdeBandwidthFloorM())
+          .field("kde_max_nll", &O::kde_max_nll, "KDE-NLL clip [nats]", rules::kdeMaxNll());
   return f;
 }
 
@@ -69,11 +76,13 @@ const io::Fields<CvmOptions>& cvmFields() {
   using O = CvmOptions;
   static const auto f =
       io::Fields<O>("cvm")
-          .field("heading_sigma_rad", &O::heading_sigma_rad, "heading noise [rad]")
-          .field("speed_sigma_mps", &O::speed_sigma_mps, "speed noise [m/s]")
-          .field("rollouts", &O::rollouts, "rollouts of the noisy baseline")
+          .field("heading_sigma_rad", &O::heading_sigma_rad, "heading noise [rad]",
+                 rules::headingSigmaRad())
+          .field("speed_sigma_mps", &O::speed_sigma_mps, "speed noise [m/s]",
+                 rules::speedSigmaMps())
+          .field("rollouts", &O::rollouts, "rollouts of the noisy baseline", rules::cvmRollouts())
           .field("velocity_sigma_steps", &O::velocity_sigma_steps,
-                 "its own observed-window weights (0: predictor's) [steps]");
+                 "its own observed-window weights [steps]", rules::cvmVelocitySigmaSteps());
   return f;
 }
 

@@ -1,0 +1,37 @@
+#pragma once
+// The rule of every numeric predictor, evaluation and cvm key, stated once. The structs'
+// validate() apply them (messages "section.key = value; rule", lhmp/mod/Validate.hpp) and the
+// config's field lists (lhmp_predictor_config) name the same rules for the docs and the readers.
+#include "lhmp/mod/Validate.hpp"
+
+namespace lhmp::predictor::rules {
+
+// predictor.*
+inline Rule dtS() { return Rule::positive(); }
+inline Rule horizonS() { return Rule::positive(); }
+inline Rule numRollouts() { return Rule::closed(1, 100000); }
+inline Rule beta() { return Rule::nonNegative(); }
+inline Rule velocitySigmaSteps() { return Rule::positive(); }
+inline Rule searchRadiusM() { return Rule::positive(); }
+inline Rule maxOccupancyRedraws() { return Rule::closed(0, 10000); }
+/// Steps per prediction (horizon_s / dt_s) at most this many.
+inline constexpr double kMaxSteps = 1e6;
+
+// evaluation.*
+inline Rule observePoints() { return Rule::closed(1, 100000); }
+inline Rule horizonToleranceS() { return Rule::nonNegative(); }  // and < predictor.dt_s
+inline Rule idleWindowPoints() { return Rule::atLeast(0).because("0: off"); }
+inline Rule idleWindowS() { return Rule::nonNegative().because("0: off"); }
+inline Rule idleMinDistanceM() { return Rule::nonNegative(); }
+inline Rule kdeBandwidthFloorM() { return Rule::positive(); }
+inline Rule kdeMaxNll() { return Rule::positive(); }
+
+// cvm.*
+inline Rule headingSigmaRad() { return Rule::nonNegative(); }
+inline Rule speedSigmaMps() { return Rule::nonNegative(); }
+inline Rule cvmRollouts() { return Rule::closed(1, 100000); }
+inline Rule cvmVelocitySigmaSteps() {
+  return Rule::nonNegative().because("0: predictor.velocity_sigma_steps");
+}
+
+}  // namespace lhmp::predictor::rules
