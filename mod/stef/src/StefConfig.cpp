@@ -3,24 +3,42 @@
 #include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Validate.hpp"
 
 namespace lhmp::stef {
+namespace {
+
+// The file as a whole: `type: stef` (optional) and the `stef:` section.
+struct StefBuildFile {
+  std::string type = "stef";
+  StefOptions stef;
+};
+
+const io::Fields<StefBuildFile>& fileFields() {
+  using F = StefBuildFile;
+  static const auto f = io::Fields<F>("")
+                            .field("type", &F::type, "map type (stef)")
+                            .section(&F::stef, StefOptions::fields());
+  return f;
+}
+
+}  // namespace
 
 StefOptions loadStefConfig(const std::string& path) {
   const YAML::Node root = io::loadYamlFile(path);
   io::requireMap(root, path, "(root)");
-  io::checkKeys(root, path, "", {"type", "stef"});
-  const std::string type = io::getScalar<std::string>(root, path, "type", std::string("stef"));
-  if (type != "stef") throw ParseError(path + ": type = '" + type + "'; must be stef");
-  StefOptions o;
+  StefBuildFile file;
   io::ConfigMarks marks;
-  StefOptions::fields().read(root["stef"], path, o, &marks);
-  io::checkWithMarks([&] { o.validate(); }, path, marks);
-  return o;
+  fileFields().read(root, path, file, &marks);
+  io::checkWithMarks(
+      [&] {
+        validate::require(file.type == "stef", "type", file.type, "must be stef");
+        file.stef.validate();
+      },
+      path, marks);
+  return file.stef;
 }
 
-std::string toYaml(const StefOptions& o) {
-  return "type: stef\nstef:\n" + StefOptions::fields().toYaml(o, 2);
-}
+std::string toYaml(const StefOptions& o) { return fileFields().toYaml(StefBuildFile{"stef", o}); }
 
 }  // namespace lhmp::stef
