@@ -14,7 +14,8 @@ add_executable(lhmp
   lhmp/CvmNoiseCommand.cpp
   lhmp/BuildCommand.cpp
   lhmp/PlanCommand.cpp
-  lhmp/RenderCommand.cpp)
+  lhmp/RenderCommand.cpp
+  lhmp/UpdateCommand.cpp)
 lhmp_target_options(lhmp)
 target_link_libraries(lhmp PRIVATE lhmp::mod lhmp::io lhmp::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(lhmp PRIVATE lhmp::predictor lhmp::predictor_config lhmp::occupancy lhmp::viz)

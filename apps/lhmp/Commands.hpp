@@ -16,5 +16,6 @@ void addCvmNoiseCommand(CLI::App& app);
 void addBuildCommand(CLI::App& app);
 void addPlanCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
+void addUpdateCommand(CLI::App& app);
 
 }  // namespace lhmp::app

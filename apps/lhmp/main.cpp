@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
     lhmp::app::addBuildCommand(app);
     lhmp::app::addPlanCommand(app);
     lhmp::app::addRenderCommand(app);
+    lhmp::app::addUpdateCommand(app);
     lhmp::app::addCommonFlags(app);  // --quiet on every subcommand
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

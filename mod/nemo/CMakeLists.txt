@@ -13,7 +13,8 @@ add_library(lhmp_nemo
   src/FilmMlp.cpp
   src/ModelFile.cpp
   src/NemoMap.cpp
-  src/Trainer.cpp)
+  src/Trainer.cpp
+  src/Update.cpp)
 add_library(lhmp::nemo ALIAS lhmp_nemo)
 set_target_properties(lhmp_nemo PROPERTIES EXPORT_NAME nemo)
 lhmp_target_options(lhmp_nemo)

@@ -1,0 +1,155 @@
+// lhmp update: continues training a NeMo model on new recordings only (online NeMo, docs/nemo.md
+// "Online updates"): the replay buffer beside the model (MAP.replay) and an optional L2-SP penalty
+// keep the past in bounded memory. Writes the updated model, its replay buffer (OUT.replay), a JSON
+// log and the effective update config; `--resume` continues an interrupted update.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "Commands.hpp"
+#include "CommonOptions.hpp"
+#include "Progress.hpp"
+#include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Parallel.hpp"
+#include "lhmp/nemo/ModelFile.hpp"
+#include "lhmp/nemo/Update.hpp"
+
+namespace lhmp::app {
+namespace {
+
+struct UpdateArgs {
+  std::string map_path;
+  std::string config_path;
+  DataArgs data;
+  std::vector<std::string> past_files;
+  RunArgs run;
+  std::string out;
+  std::string log_path;
+  std::string checkpoint_path;
+  int epochs = -1;
+  bool resume = false;
+};
+
+std::string utcNow() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+void run(CLI::App& cmd, const UpdateArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  nemo::UpdateOptions opt;
+  if (!a.config_path.empty()) opt = nemo::loadUpdateConfig(a.config_path);
+  if (a.epochs >= 0) opt.epochs = a.epochs;
+  if (cmd.count("--seed")) opt.seed = a.run.seed;
+  if (cmd.count("--threads")) opt.threads = a.run.threads;
+  opt.validate();
+  if (a.out == a.map_path)
+    throw InvalidArgument("--out = " + a.out + "; must differ from --map (the base is kept)");
+  const nemo::NemoModel base = nemo::loadModel(a.map_path);
+  const std::string replay_in = nemo::replayPathFor(a.map_path);
+  nemo::ReplayBuffer replay;
+  if (std::filesystem::exists(replay_in)) {
+    if (!a.past_files.empty())
+      throw InvalidArgument("--past-data: " + replay_in +
+                            " already holds the past of this model (leave --past-data out)");
+    replay = nemo::loadReplay(replay_in);
+    info() << "update: replay buffer " << replay_in << ": " << replay.size() << " samples of "
+           << replay.batches << " batch(es)\n";
+  } else if (!a.past_files.empty()) {
+    DataArgs past = a.data;
+    past.files = a.past_files;
+    const Dataset pd = past.load();
+    replay.capacity = opt.replay_size;
+    replay.add(pd.samples, opt.seed);
+    info() << "update: no replay buffer beside the map; sampled " << replay.size() << " of "
+           << pd.samples.size() << " samples of --past-data into one\n";
+  } else {
+    info() << "update: note: no replay buffer (" << replay_in
+           << ") and no --past-data: only the new data, the penalty and the learning rate keep "
+              "the past\n";
+  }
+  const Dataset data = a.data.load();
+  info() << "update: " << data.samples.size() << " new samples from " << a.data.files.size()
+         << " file(s), " << (opt.replay_size > 0 ? replay.size() : 0) << " replayed; " << opt.epochs
+         << " epochs, learning rate " << opt.learning_rate << ", penalty " << opt.penalty_weight
+         << ", " << resolveThreads(opt.threads) << " thread(s), seed " << opt.seed << "\n";
+  const std::string ckpt = a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path;
+  const std::string log = a.log_path.empty() ? a.out + ".log.json" : a.log_path;
+  io::writeFileAtomically(a.out + ".update.yaml", nemo::toYaml(opt));
+
+  nemo::UpdateRunOptions ro;
+  ro.checkpoint_path = ckpt;
+  ro.resume = a.resume;
+  ro.data_files = a.data.files;
+  ro.base_map = a.map_path;
+  ro.updated_at = utcNow();
+  ro.on_message = [](const std::string& m) { info() << "update: " << m << "\n"; };
+  ProgressReporter epochs("update: epochs", "epochs");
+  ro.on_epoch = [&](const nemo::EpochRecord& e, double) {
+    char line[160];
+    std::snprintf(line, sizeof line, "epoch %3d/%d  train NLL %.4f  val NLL %.4f%s  %.2f s",
+                  e.epoch, opt.epochs, e.train_nll, e.validation_nll, e.best ? " *" : "  ",
+                  e.seconds);
+    epochs.step(static_cast<std::size_t>(e.epoch),
+                static_cast<std::size_t>(std::max(opt.epochs, e.epoch)), line);
+  };
+  const nemo::UpdateResult r = nemo::update(base, replay, data.samples, opt, ro);
+  epochs.finish();
+  // The replay first: a model file without its buffer would make the next update forget.
+  nemo::saveReplay(nemo::replayPathFor(a.out), r.replay);
+  nemo::saveModel(a.out, r.model);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  nlohmann::json log_json = nlohmann::json::parse(r.history_entry_json);
+  log_json["out"] = a.out;
+  log_json["replay_out"] = nemo::replayPathFor(a.out);
+  log_json["checkpoint"] = ckpt;
+  log_json["config"] = a.config_path;
+  log_json["status"] = r.training.message;
+  log_json["seconds_total"] = seconds;
+  writeJson(log, log_json.dump(2));
+  std::cout << "update: " << r.training.message << " on " << r.new_samples << " new + "
+            << r.replay_samples << " replayed samples; best epoch " << r.training.best_epoch
+            << " (validation NLL " << r.training.best_validation_nll << "); " << seconds
+            << " s; model written to " << a.out << ", replay buffer (" << r.replay.size()
+            << " samples) to " << nemo::replayPathFor(a.out) << "\n";
+}
+
+}  // namespace
+
+void addUpdateCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "update",
+      "Update a trained NeMo map with new recordings only (online NeMo).\nExample: lhmp update "
+      "--map nemo_9.nemo --past-data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/"
+      "atc-1024-9_train.csv.gz --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/"
+      "atc-1024-10_train.csv.gz --config configs/atc/nemo_update.yaml --out nemo_10.nemo");
+  auto a = std::make_shared<UpdateArgs>();
+  cmd->add_option("--map", a->map_path, "NeMo model to update (its replay buffer: MAP.replay)")
+      ->required();
+  cmd->add_option("--config", a->config_path,
+                  "Update config (configs/atc/nemo_update.yaml; default: the built-in defaults)");
+  a->data.add(*cmd);
+  cmd->add_option("--past-data", a->past_files,
+                  "Recordings the map was trained on, sampled into a replay buffer when MAP.replay "
+                  "does not exist (a model from lhmp train); read with the --data options");
+  a->run.add(*cmd);
+  cmd->add_option("--out", a->out, "Updated model to write (and OUT.replay)")->required();
+  addChecked(*cmd, "--epochs", a->epochs, "Override update.epochs", Rule::atLeast(1));
+  cmd->add_flag("--resume", a->resume, "Continue from the checkpoint (OUT.ckpt) if it exists");
+  cmd->add_option("--checkpoint", a->checkpoint_path, "Checkpoint file (default OUT.ckpt)");
+  cmd->add_option("--log", a->log_path, "JSON update log (default OUT.log.json)");
+  cmd->callback([cmd, a] { run(*cmd, *a); });
+}
+
+}  // namespace lhmp::app

@@ -1,0 +1,109 @@
+#pragma once
+// Online NeMo (docs/nemo.md, "Online updates"): continues training a trained model on new
+// recordings only, without retraining from scratch. The past is kept in bounded memory by
+//   - a replay buffer of at most replay_size velocity samples of the earlier data, balanced over
+//     the updates (each batch of data keeps an equal share), stored beside the model
+//     (MODEL.replay, first line "# lhmp-nemo-replay 1"), mixed into every update's training set;
+//   - an L2-SP penalty λ/2 ‖θ − θ_before‖² towards the parameters before the update;
+//   - a fresh Adam at a lower learning rate for a few epochs, the best epoch chosen on held-out
+//     persons of the new data and the replay.
+// The model's normalization never changes (its parameters were trained in it): time of day (ATC)
+// keeps new hours inside the trained range; on a linear clock new data can lie beyond the trained
+// [t_min, t_max], which update.linear_time decides (refused by default).
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "lhmp/mod/Data.hpp"
+#include "lhmp/nemo/ModelFile.hpp"
+#include "lhmp/nemo/Trainer.hpp"
+
+namespace lhmp::io {
+template <class S>
+class Fields;
+}
+
+namespace lhmp::nemo {
+
+/// What an update does with new samples outside a linear-time model's [t_min, t_max].
+enum class LinearTimePolicy {
+  kRefuse,       ///< an error naming the range and the key (the default: nothing silent)
+  kClamp,        ///< trained at the nearest trained time (τ clamped to [0, 1])
+  kExtrapolate,  ///< trained at their τ beyond [0, 1], as the map is queried there
+};
+LinearTimePolicy parseLinearTimePolicy(const std::string& name);  ///< refuse | clamp | extrapolate
+std::string toString(LinearTimePolicy p);
+
+/// The `update:` section of an update config (configs/atc/nemo_update.yaml). The defaults were
+/// chosen on held-out persons of the ATC train files (docs/nemo.md, "Online updates").
+struct UpdateOptions {
+  int epochs = 8;
+  int batch_size = 256;
+  double learning_rate = 3e-4;
+  int replay_size = 20000;      ///< samples of the earlier data kept (0: no replay)
+  double penalty_weight = 0.0;  ///< L2-SP λ (0: off)
+  double validation_fraction = 0.1;
+  std::uint64_t seed = 42;
+  int threads = 0;  ///< 0 = all cores; deterministic per seed and thread count
+  LinearTimePolicy linear_time = LinearTimePolicy::kRefuse;
+  /// Throws InvalidArgument "update.key = value; rule".
+  void validate() const;
+  static const io::Fields<UpdateOptions>& fields();
+};
+
+/// Parses an update config (a top-level `update:` map; unknown keys are ParseErrors).
+UpdateOptions parseUpdateConfig(const std::string& yaml_text, const std::string& source = "<yaml>");
+UpdateOptions loadUpdateConfig(const std::string& path);  ///< throws IoError if unreadable
+std::string toYaml(const UpdateOptions& options);
+
+/// A bounded sample of the data a model has been trained on, balanced over batches (updates).
+struct ReplayBuffer {
+  int capacity = 0;        ///< at most this many samples
+  int batches = 0;         ///< batches of data offered so far (base data included)
+  std::uint64_t seen = 0;  ///< samples offered so far
+  std::vector<VelocitySample> samples;
+  std::vector<int> batch;  ///< the batch of each sample (0-based)
+
+  /// Adds a batch: every batch keeps an equal share (capacity / batches, the remainder to the
+  /// oldest) — the first of its samples, which are kept in a seeded random order, so each share
+  /// is a uniform subsample of its batch. Deterministic for (seed, batches).
+  void add(const std::vector<VelocitySample>& batch_samples, std::uint64_t seed);
+  std::size_t size() const { return samples.size(); }
+};
+
+/// The replay file beside a model: MODEL.replay.
+std::string replayPathFor(const std::string& model_path);
+/// Writes atomically. Throws IoError.
+void saveReplay(const std::string& path, const ReplayBuffer& buffer);
+/// Reads a replay file. Throws IoError if unreadable, ParseError "file:line: ..." if malformed.
+ReplayBuffer loadReplay(const std::string& path);
+
+struct UpdateRunOptions {
+  std::string checkpoint_path;  ///< after every epoch; empty: none
+  bool resume = false;
+  std::function<void(const EpochRecord&, double eta_s)> on_epoch;
+  std::function<void(const std::string&)> on_message;
+  /// Recorded in the history entry.
+  std::vector<std::string> data_files;
+  std::string base_map;
+  std::string updated_at;  ///< a UTC time stamp (left out of the history when empty)
+};
+
+struct UpdateResult {
+  NemoModel model;       ///< the updated parameters; info_json gains an "update_history" entry
+  ReplayBuffer replay;   ///< the buffer with the new data added
+  TrainResult training;  ///< the update's training run
+  std::size_t new_samples = 0, replay_samples = 0, outside_time_range = 0;
+  std::string history_entry_json;
+};
+
+/// Updates a model with new samples and the replay buffer (empty: none). Throws InvalidArgument
+/// for bad options, no new samples, or new samples outside a linear model's time range under
+/// linear_time = refuse.
+UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
+                    const std::vector<VelocitySample>& new_samples, const UpdateOptions& options,
+                    const UpdateRunOptions& run = {});
+
+}  // namespace lhmp::nemo

@@ -1,0 +1,400 @@
+#include "lhmp/nemo/Update.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+
+#include "lhmp/io/ConfigBinding.hpp"
+#include "lhmp/io/TextFile.hpp"
+#include "lhmp/io/YamlUtil.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
+#include "lhmp/mod/Parallel.hpp"
+
+namespace lhmp::nemo {
+namespace {
+
+using Json = nlohmann::json;
+
+const io::Choices<LinearTimePolicy> kLinearTimePolicies = {
+    {"refuse", LinearTimePolicy::kRefuse},
+    {"clamp", LinearTimePolicy::kClamp},
+    {"extrapolate", LinearTimePolicy::kExtrapolate}};
+
+constexpr const char* kReplayMagic = "# lhmp-nemo-replay";
+constexpr int kReplayVersion = 1;
+constexpr const char* kReplayColumns = "batch,t,person_id,x,y,speed,heading";
+
+}  // namespace
+
+LinearTimePolicy parseLinearTimePolicy(const std::string& name) {
+  return io::parseChoice(kLinearTimePolicies, name, "update.linear_time");
+}
+std::string toString(LinearTimePolicy p) { return io::choiceName(kLinearTimePolicies, p); }
+
+const io::Fields<UpdateOptions>& UpdateOptions::fields() {
+  using O = UpdateOptions;
+  static const auto f =
+      io::Fields<O>("update")
+          .field("epochs", &O::epochs, "passes over the new data and the replay",
+                 Rule::closed(1, 1e6))
+          .field("batch_size", &O::batch_size, "samples per Adam step", Rule::closed(1, 1 << 20))
+          .field("learning_rate", &O::learning_rate, "Adam step size (a fresh Adam per update)",
+                 Rule::positive())
+          .field("replay_size", &O::replay_size,
+                 "samples of the earlier data kept beside the model (0: no replay)",
+                 Rule::closed(0, 100000000))
+          .field("penalty_weight", &O::penalty_weight,
+                 "L2-SP λ: λ/2 ‖θ − θ_before‖² added to each mini-batch loss (0: off)",
+                 Rule::nonNegative())
+          .field("validation_fraction", &O::validation_fraction,
+                 "persons held out to pick the best epoch", Rule::closedOpen(0, 1))
+          .field("seed", &O::seed, "split, shuffling and replay sampling seed")
+          .field("threads", &O::threads, "0 = all cores; deterministic per seed and thread count",
+                 Rule::closed(0, 256))
+          .choice("linear_time", &O::linear_time,
+                  "linear-time models: new samples outside [t_min, t_max] are refused, clamped or "
+                  "extrapolated",
+                  kLinearTimePolicies);
+  return f;
+}
+
+void UpdateOptions::validate() const { fields().check(*this); }
+
+namespace {
+
+// The whole update config file: one `update:` section.
+struct UpdateConfigFile {
+  UpdateOptions update;
+  static const io::Fields<UpdateConfigFile>& fields() {
+    static const auto f = io::Fields<UpdateConfigFile>("").section(&UpdateConfigFile::update,
+                                                                   UpdateOptions::fields());
+    return f;
+  }
+};
+
+std::mt19937_64 replayRng(std::uint64_t seed, int batch) {
+  std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                    static_cast<std::uint32_t>(batch), 0x7e9u};
+  return std::mt19937_64(seq);
+}
+
+// Uniform integer in [0, n) from the raw 64-bit output (portable across standard libraries).
+std::uint64_t uniformBelow(std::mt19937_64& rng, std::uint64_t n) {
+  const std::uint64_t max = std::numeric_limits<std::uint64_t>::max();
+  const std::uint64_t limit = max - max % n;
+  std::uint64_t r;
+  do r = rng();
+  while (r >= limit);
+  return r % n;
+}
+
+}  // namespace
+
+UpdateOptions parseUpdateConfig(const std::string& yaml_text, const std::string& source) {
+  const YAML::Node root = io::loadYamlString(yaml_text, source);
+  UpdateConfigFile c;
+  io::ConfigMarks marks;
+  UpdateConfigFile::fields().read(root, source, c, &marks);
+  io::checkWithMarks([&] { c.update.validate(); }, source, marks);
+  return c.update;
+}
+
+UpdateOptions loadUpdateConfig(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw IoError(path + ": cannot open config file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseUpdateConfig(ss.str(), path);
+}
+
+std::string toYaml(const UpdateOptions& options) {
+  UpdateConfigFile c;
+  c.update = options;
+  return UpdateConfigFile::fields().toYaml(c);
+}
+
+// ---- Replay buffer ----
+
+void ReplayBuffer::add(const std::vector<VelocitySample>& batch_samples, std::uint64_t seed) {
+  if (capacity < 0) throw InvalidArgument("replay buffer: capacity < 0");
+  const int nb = batches + 1;
+  // What each batch could keep: the old batches what they hold, the new one all its samples.
+  std::vector<std::size_t> avail(nb, 0), share(nb, 0);
+  for (int b : batch)
+    if (b >= 0 && b < batches) ++avail[b];
+  avail[batches] = batch_samples.size();
+  // Equal shares, filled up to the capacity (a batch with fewer samples leaves the rest to the
+  // others); a remainder goes to the oldest batches.
+  std::size_t left = static_cast<std::size_t>(capacity);
+  std::vector<int> open;
+  for (int b = 0; b < nb; ++b)
+    if (avail[b] > 0) open.push_back(b);
+  while (left > 0 && !open.empty()) {
+    const std::size_t each = left / open.size();
+    if (each == 0) {
+      for (int b : open) {
+        if (left == 0) break;
+        ++share[b];
+        --left;
+      }
+      break;
+    }
+    std::vector<int> still;
+    for (int b : open) {
+      const std::size_t give = std::min(each, avail[b] - share[b]);
+      share[b] += give;
+      left -= give;
+      if (share[b] < avail[b]) still.push_back(b);
+    }
+    open.swap(still);
+  }
+  // The new batch in a seeded random order: any prefix of it is a uniform subsample.
+  std::vector<std::size_t> order(batch_samples.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  auto rng = replayRng(seed, batches);
+  for (std::size_t i = order.size(); i > 1; --i)
+    std::swap(order[i - 1], order[uniformBelow(rng, i)]);
+  std::vector<VelocitySample> kept;
+  std::vector<int> kept_batch;
+  std::vector<std::size_t> taken(nb, 0);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const int b = batch[i];
+    if (b >= 0 && b < batches && taken[b] < share[b]) {
+      ++taken[b];
+      kept.push_back(samples[i]);
+      kept_batch.push_back(b);
+    }
+  }
+  for (std::size_t i = 0; i < share[batches]; ++i) {
+    kept.push_back(batch_samples[order[i]]);
+    kept_batch.push_back(batches);
+  }
+  samples.swap(kept);
+  batch.swap(kept_batch);
+  seen += batch_samples.size();
+  batches = nb;
+}
+
+std::string replayPathFor(const std::string& model_path) { return model_path + ".replay"; }
+
+void saveReplay(const std::string& path, const ReplayBuffer& r) {
+  std::string out;
+  out.reserve(64 * (r.size() + 4));
+  out += std::string(kReplayMagic) + " " + std::to_string(kReplayVersion) + "\n";
+  out += "# capacity " + std::to_string(r.capacity) + " batches " + std::to_string(r.batches) +
+         " seen " + std::to_string(r.seen) + " samples " + std::to_string(r.size()) + "\n";
+  out += std::string(kReplayColumns) + "\n";
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const auto& s = r.samples[i];
+    out += std::to_string(r.batch[i]) + "," + formatNumber(s.t_s) + "," +
+           std::to_string(s.person_id) + "," + formatNumber(s.x_m) + "," + formatNumber(s.y_m) +
+           "," + formatNumber(s.speed_mps) + "," + formatNumber(s.heading_rad) + "\n";
+  }
+  io::writeFileAtomically(path, out);
+}
+
+ReplayBuffer loadReplay(const std::string& path) {
+  io::LineReader in(path);
+  std::string line;
+  auto fail = [&](const std::string& m) -> ParseError {
+    return ParseError(io::where(path, in.lineNumber()) + m);
+  };
+  if (!in.next(line) || line.rfind(kReplayMagic, 0) != 0)
+    throw ParseError(path + ": not a NeMo replay file (the first line must be '" +
+                     std::string(kReplayMagic) + " " + std::to_string(kReplayVersion) + "')");
+  {
+    std::istringstream ss(line.substr(std::string(kReplayMagic).size()));
+    int version = 0;
+    if (!(ss >> version) || version != kReplayVersion)
+      throw fail("replay file version '" + line.substr(std::string(kReplayMagic).size()) +
+                 "' is not supported (this build reads version " + std::to_string(kReplayVersion) +
+                 ")");
+  }
+  ReplayBuffer r;
+  std::size_t declared = 0;
+  {
+    if (!in.next(line)) throw fail("missing the '# capacity C batches B seen N samples S' line");
+    std::istringstream ss(line);
+    std::string hash, k1, k2, k3, k4;
+    long long cap = -1, batches = -1, seen = -1, n = -1;
+    if (!(ss >> hash >> k1 >> cap >> k2 >> batches >> k3 >> seen >> k4 >> n) || hash != "#" ||
+        k1 != "capacity" || k2 != "batches" || k3 != "seen" || k4 != "samples" || cap < 0 ||
+        batches < 0 || seen < 0 || n < 0 || n > cap)
+      throw fail("expected '# capacity C batches B seen N samples S' with 0 <= S <= C, got '" +
+                 line + "'");
+    r.capacity = static_cast<int>(cap);
+    r.batches = static_cast<int>(batches);
+    r.seen = static_cast<std::uint64_t>(seen);
+    declared = static_cast<std::size_t>(n);
+  }
+  if (!in.next(line) || line != kReplayColumns)
+    throw fail("expected the column line '" + std::string(kReplayColumns) + "'");
+  r.samples.reserve(declared);
+  r.batch.reserve(declared);
+  while (in.next(line)) {
+    if (line.empty()) continue;
+    const auto f = io::splitFields(line, ",");
+    if (f.size() != 7) throw fail("expected 7 fields, got " + std::to_string(f.size()));
+    const std::size_t ln = in.lineNumber();
+    const double b = io::parseFiniteDouble(f[0], path, ln, 1, "batch");
+    if (b != std::floor(b) || b < 0 || b >= r.batches)
+      throw fail("field 1 (batch) = " + std::string(f[0]) + "; must be an integer in [0, " +
+                 std::to_string(r.batches) + ")");
+    VelocitySample s;
+    s.t_s = io::parseFiniteDouble(f[1], path, ln, 2, "t");
+    const double pid = io::parseFiniteDouble(f[2], path, ln, 3, "person_id");
+    if (pid != std::floor(pid)) throw fail("field 3 (person_id) must be an integer");
+    s.person_id = std::stoll(std::string(f[2]));
+    s.x_m = io::parseFiniteDouble(f[3], path, ln, 4, "x");
+    s.y_m = io::parseFiniteDouble(f[4], path, ln, 5, "y");
+    s.speed_mps = io::parseFiniteDouble(f[5], path, ln, 6, "speed");
+    s.heading_rad = io::parseFiniteDouble(f[6], path, ln, 7, "heading");
+    r.samples.push_back(s);
+    r.batch.push_back(static_cast<int>(b));
+  }
+  if (r.size() != declared)
+    throw ParseError(path + ": the header declares " + std::to_string(declared) +
+                     " samples, the file holds " + std::to_string(r.size()) +
+                     " (truncated or edited?)");
+  return r;
+}
+
+// ---- The update ----
+
+UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
+                    const std::vector<VelocitySample>& new_samples_in, const UpdateOptions& options,
+                    const UpdateRunOptions& run) {
+  options.validate();
+  model.validate();
+  if (new_samples_in.empty()) throw InvalidArgument("update: no new samples");
+  auto msg = [&](const std::string& s) {
+    if (run.on_message) run.on_message(s);
+  };
+  const Normalization& nz = model.normalization;
+  UpdateResult result;
+  std::vector<VelocitySample> fresh = new_samples_in;
+  double t_first = fresh.front().t_s, t_last = fresh.front().t_s;
+  for (const auto& s : fresh) {
+    t_first = std::min(t_first, s.t_s);
+    t_last = std::max(t_last, s.t_s);
+  }
+  if (nz.time_mode == TimeMode::kLinear) {
+    std::size_t outside = 0;
+    for (const auto& s : fresh)
+      if (!(s.t_s >= nz.t_min && s.t_s <= nz.t_max)) ++outside;
+    result.outside_time_range = outside;
+    if (outside > 0) {
+      const std::string range = "[" + formatNumber(nz.t_min) + ", " + formatNumber(nz.t_max) + "]";
+      if (options.linear_time == LinearTimePolicy::kRefuse)
+        throw InvalidArgument(
+            "update: " + std::to_string(outside) + " of " + std::to_string(fresh.size()) +
+            " new samples lie outside the model's trained time range " + range +
+            " (linear time, data from " + formatNumber(t_first) + " to " + formatNumber(t_last) +
+            "); update.linear_time = refuse; set it to clamp (train them at the nearest trained "
+            "time) or extrapolate (train them at τ beyond [0, 1]), docs/nemo.md \"Online "
+            "updates\"");
+      if (options.linear_time == LinearTimePolicy::kClamp) {
+        for (auto& s : fresh) s.t_s = std::clamp(s.t_s, nz.t_min, nz.t_max);
+        msg(std::to_string(outside) + " new samples outside " + range +
+            " clamped to it (update.linear_time = clamp)");
+      } else {
+        msg(std::to_string(outside) + " new samples outside " + range +
+            " trained at τ beyond [0, 1] (update.linear_time = extrapolate)");
+      }
+    }
+  }
+
+  NemoConfig config;
+  config.network = model.network;
+  config.normalization = nz;
+  config.training.epochs = options.epochs;
+  config.training.batch_size = options.batch_size;
+  config.training.learning_rate = options.learning_rate;
+  config.training.validation_fraction = options.validation_fraction;
+  config.training.split = SplitMode::kPerson;
+  config.training.seed = options.seed;
+  config.training.threads = options.threads;
+
+  std::vector<VelocitySample> rows = fresh;
+  if (options.replay_size > 0)
+    rows.insert(rows.end(), replay.samples.begin(), replay.samples.end());
+  result.new_samples = fresh.size();
+  result.replay_samples = rows.size() - fresh.size();
+
+  TrainRunOptions ro;
+  ro.checkpoint_path = run.checkpoint_path;
+  ro.resume = run.resume;
+  ro.on_epoch = run.on_epoch;
+  ro.on_message = run.on_message;
+  ro.initial_params = model.params;
+  ro.anchor_weight = options.penalty_weight;
+  ro.keep_normalization = true;
+  result.training = train(config, rows, ro);
+
+  result.replay = replay;
+  result.replay.capacity = options.replay_size;
+  result.replay.add(fresh, options.seed);
+
+  const TrainResult& tr = result.training;
+  Json epochs = Json::array();
+  for (const auto& e : tr.history)
+    epochs.push_back(Json{
+        {"epoch", e.epoch},
+        {"train_nll", e.train_nll},
+        {"validation_nll", std::isfinite(e.validation_nll) ? Json(e.validation_nll) : Json()}});
+  Json entry{{"data", run.data_files},
+             {"base_map", run.base_map},
+             {"new_samples", result.new_samples},
+             {"replay_samples", result.replay_samples},
+             {"train_samples", tr.train_samples},
+             {"validation_samples", tr.validation_samples},
+             {"data_time_range", {t_first, t_last}},
+             {"best_epoch", tr.best_epoch},
+             {"best_validation_nll",
+              std::isfinite(tr.best_validation_nll) ? Json(tr.best_validation_nll) : Json()},
+             {"epochs", epochs},
+             {"replay_after",
+              {{"capacity", result.replay.capacity},
+               {"samples", result.replay.size()},
+               {"batches", result.replay.batches},
+               {"seen", result.replay.seen}}},
+             {"seconds", tr.seconds}};
+  Json opts{{"epochs", options.epochs},
+            {"batch_size", options.batch_size},
+            {"learning_rate", options.learning_rate},
+            {"replay_size", options.replay_size},
+            {"penalty_weight", options.penalty_weight},
+            {"validation_fraction", options.validation_fraction},
+            {"seed", options.seed},
+            {"threads", resolveThreads(options.threads)},
+            {"linear_time", toString(options.linear_time)}};
+  entry["options"] = opts;
+  if (nz.time_mode == TimeMode::kLinear) entry["outside_time_range"] = result.outside_time_range;
+  if (!run.updated_at.empty()) entry["updated_at"] = run.updated_at;
+
+  Json info = Json::object();
+  try {
+    info = Json::parse(model.info_json);
+  } catch (const Json::exception&) {
+    info = Json::object();
+  }
+  if (!info.is_object()) info = Json::object();
+  if (!info.contains("update_history") || !info["update_history"].is_array())
+    info["update_history"] = Json::array();
+  info["update_history"].push_back(entry);
+  result.history_entry_json = entry.dump();
+
+  result.model = model;
+  result.model.params = tr.model.params;
+  result.model.info_json = info.dump();
+  return result;
+}
+
+}  // namespace lhmp::nemo
