@@ -33,6 +33,13 @@ void DataArgs::add(CLI::App& cmd, bool required) {
   cmd.add_option("--persons", persons, "all (default) | train | test: held-out split by person id");
   addChecked(cmd, "--person-modulus", person_modulus,
              "test = persons whose id is divisible by this (default 10)", Rule::atLeast(1));
+  addChecked(cmd, "--time-blocks", time_block_s,
+             "Time-block split: blocks of S seconds, block = floor(t / S) in the data's time base "
+             "(needs --block-side; intersects with --persons)",
+             Rule::positive());
+  addChecked(cmd, "--block-modulus", block_modulus,
+             "test = blocks whose index is divisible by this (default 5)", Rule::atLeast(2));
+  cmd.add_option("--block-side", block_side, "train | test: the side of the time-block split kept");
   addChecked(cmd, "--bounds", bounds, "Keep samples inside XMIN XMAX YMIN YMAX [m], edges included",
              Rule::finite())
       ->expected(4);
@@ -48,6 +55,15 @@ io::DataOptions DataArgs::options() const {
   o.format = io::parseDataFormat(format);
   o.persons = io::parsePersonSelection(persons);
   o.person_modulus = person_modulus;
+  if (time_block_s) {
+    if (block_side.empty())
+      throw InvalidArgument("--time-blocks needs --block-side train|test (the side to keep)");
+    o.time_block_s = *time_block_s;
+    o.block_side = io::parseBlockSide(block_side);
+  } else if (!block_side.empty()) {
+    throw InvalidArgument("--block-side = " + block_side + "; needs --time-blocks S");
+  }
+  o.block_modulus = block_modulus;
   if (!bounds.empty()) {
     if (bounds.size() != 4) throw InvalidArgument("--bounds takes 4 values: XMIN XMAX YMIN YMAX");
     o.bounds = Bounds{bounds[0], bounds[1], bounds[2], bounds[3]};

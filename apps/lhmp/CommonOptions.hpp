@@ -30,11 +30,14 @@ struct DataArgs {
   std::string format = "atc";
   std::string persons = "all";
   int person_modulus = 10;
+  std::optional<double> time_block_s;  // --time-blocks S
+  int block_modulus = 5;
+  std::string block_side;      // "" = not given
   std::vector<double> bounds;  // empty or 4 values: xmin xmax ymin ymax
   int sgan_frame_step = 10;
   double sgan_step_s = 0.4;
-  /// Adds --data (required if `required`), --data-format, --persons, --person-modulus, --bounds,
-  /// --sgan-frame-step, --sgan-step-s.
+  /// Adds --data (required if `required`), --data-format, --persons, --person-modulus,
+  /// --time-blocks, --block-modulus, --block-side, --bounds, --sgan-frame-step, --sgan-step-s.
   void add(CLI::App& cmd, bool required = true);
   io::DataOptions options() const;
   Dataset load() const;

@@ -76,6 +76,12 @@ void run(const EvalNllArgs& a) {
   j["excluded"] = data.excluded_by_bounds;
   j["excluded_by_persons"] = data.excluded_by_persons;
   j["excluded_by_time"] = excluded_by_time;
+  if (a.data.time_block_s) {
+    j["excluded_by_time_blocks"] = data.excluded_by_time_blocks;
+    j["time_blocks"] = {{"block_s", *a.data.time_block_s},
+                        {"block_modulus", a.data.block_modulus},
+                        {"side", a.data.block_side}};
+  }
   j["map"] = a.map.path;
   j["map_type"] = map->typeName();
   j["data"] = a.data.files;

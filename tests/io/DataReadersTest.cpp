@@ -140,5 +140,69 @@ TEST(Bounds, EdgesIncludedAndExcludedCounted) {
   EXPECT_THROW(loadDataset({data("sgan_small.txt")}, o), InvalidArgument);
 }
 
+TEST(TimeBlocks, BlockIndexIsTheFloorOfTimeOverBlockLength) {
+  EXPECT_EQ(timeBlockIndex(0.0, 60.0), 0);
+  EXPECT_EQ(timeBlockIndex(59.999, 60.0), 0);
+  EXPECT_EQ(timeBlockIndex(60.0, 60.0), 1);
+  EXPECT_EQ(timeBlockIndex(-0.5, 60.0), -1);  // floor, not truncation
+  EXPECT_EQ(timeBlockIndex(1351076400.975, 10.0), 135107640);
+  // test = blocks divisible by the modulus (negative blocks too), train the others.
+  EXPECT_TRUE(selectTimeBlock(0.0, 60.0, 5, BlockSide::kTest));
+  EXPECT_TRUE(selectTimeBlock(301.0, 60.0, 5, BlockSide::kTest));   // block 5
+  EXPECT_TRUE(selectTimeBlock(61.0, 60.0, 5, BlockSide::kTrain));   // block 1
+  EXPECT_TRUE(selectTimeBlock(-241.0, 60.0, 5, BlockSide::kTest));  // block -5
+  EXPECT_FALSE(selectTimeBlock(-241.0, 60.0, 5, BlockSide::kTrain));
+  EXPECT_TRUE(selectTimeBlock(-61.0, 60.0, 5, BlockSide::kTrain));  // block -2
+  EXPECT_EQ(parseBlockSide("test"), BlockSide::kTest);
+  EXPECT_THROW(parseBlockSide("both"), InvalidArgument);
+}
+
+TEST(TimeBlocks, SidesPartitionTheDataAndIntersectWithPersons) {
+  DataOptions o;
+  o.time_block_s = 10.0;
+  o.block_modulus = 2;
+  o.block_side = BlockSide::kTest;
+  const auto all = load("atc_small.csv");
+  const auto test = loadDataset({data("atc_small.csv")}, o);
+  o.block_side = BlockSide::kTrain;
+  const auto train = loadDataset({data("atc_small.csv")}, o);
+  // Hand count from the file: 10 s blocks; an even block index is test.
+  std::size_t expect_test = 0;
+  for (const auto& s : all.samples)
+    if (static_cast<long long>(std::floor(s.t_s / 10.0)) % 2 == 0) ++expect_test;
+  ASSERT_GT(expect_test, 0u);
+  ASSERT_LT(expect_test, all.samples.size());
+  EXPECT_EQ(test.samples.size(), expect_test);
+  EXPECT_EQ(test.samples.size() + train.samples.size(), all.samples.size());
+  EXPECT_EQ(test.excluded_by_time_blocks, train.samples.size());
+  for (const auto& s : test.samples)
+    EXPECT_EQ(static_cast<long long>(std::floor(s.t_s / 10.0)) % 2, 0) << s.t_s;
+  // Intersection with the person selection.
+  o.persons = PersonSelection::kTest;
+  o.person_modulus = 2;
+  const auto both = loadDataset({data("atc_small.csv")}, o);
+  std::size_t expect_both = 0;
+  for (const auto& s : all.samples)
+    if (s.person_id % 2 == 0 && static_cast<long long>(std::floor(s.t_s / 10.0)) % 2 != 0)
+      ++expect_both;
+  EXPECT_EQ(both.samples.size(), expect_both);
+  for (const auto& s : both.samples) EXPECT_EQ(s.person_id % 2, 0);
+  // Bad values are named.
+  o.time_block_s = 0.0;
+  EXPECT_THAT(
+      [&] {
+        try {
+          loadDataset({data("atc_small.csv")}, o);
+        } catch (const InvalidArgument& e) {
+          return std::string(e.what());
+        }
+        return std::string("no error");
+      }(),
+      HasSubstr("time_block_s = 0; must be finite and > 0"));
+  o.time_block_s = 10.0;
+  o.block_modulus = 1;
+  EXPECT_THROW(loadDataset({data("atc_small.csv")}, o), InvalidArgument);
+}
+
 }  // namespace
 }  // namespace lhmp::io

@@ -220,7 +220,20 @@ PersonSelection parsePersonSelection(const std::string& name) {
   throw InvalidArgument("persons = '" + name + "'; must be one of all, train, test");
 }
 
+BlockSide parseBlockSide(const std::string& name) {
+  if (name == "train") return BlockSide::kTrain;
+  if (name == "test") return BlockSide::kTest;
+  throw InvalidArgument("block_side = '" + name + "'; must be one of train, test");
+}
+
+std::string toString(BlockSide s) { return s == BlockSide::kTest ? "test" : "train"; }
+
 void DataOptions::validate() const {
+  if (time_block_s && !(std::isfinite(*time_block_s) && *time_block_s > 0.0))
+    throw InvalidArgument("time_block_s = " + formatDouble(*time_block_s) +
+                          "; must be finite and > 0");
+  if (block_modulus < 2)
+    throw InvalidArgument("block_modulus = " + std::to_string(block_modulus) + "; must be >= 2");
   if (person_modulus < 1)
     throw InvalidArgument("person_modulus = " + std::to_string(person_modulus) + "; must be >= 1");
   if (sgan_frame_step < 1)
@@ -243,6 +256,16 @@ bool selectPerson(std::int64_t person_id, PersonSelection sel, int modulus) {
   if (sel == PersonSelection::kAll) return true;
   const bool test = person_id % modulus == 0;
   return sel == PersonSelection::kTest ? test : !test;
+}
+
+std::int64_t timeBlockIndex(double t_s, double block_s) {
+  return static_cast<std::int64_t>(std::floor(t_s / block_s));
+}
+
+bool selectTimeBlock(double t_s, double block_s, int modulus, BlockSide side) {
+  std::int64_t r = timeBlockIndex(t_s, block_s) % modulus;
+  if (r < 0) r += modulus;
+  return (r == 0) == (side == BlockSide::kTest);
 }
 
 Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& options) {
@@ -268,6 +291,11 @@ Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& op
     for (const auto& s : samples) {
       if (!selectPerson(s.person_id, options.persons, options.person_modulus)) {
         ++ds.excluded_by_persons;
+        continue;
+      }
+      if (options.time_block_s && !selectTimeBlock(s.t_s, *options.time_block_s,
+                                                   options.block_modulus, options.block_side)) {
+        ++ds.excluded_by_time_blocks;
         continue;
       }
       auto [it, fresh] = traj_index.emplace(s.person_id, ds.trajectories.size());

@@ -46,8 +46,9 @@ struct Bounds {
 struct Dataset {
   std::vector<VelocitySample> samples;
   std::vector<Trajectory> trajectories;
-  std::size_t excluded_by_bounds = 0;   ///< samples dropped by a bounds filter
-  std::size_t excluded_by_persons = 0;  ///< samples dropped by the person selection
+  std::size_t excluded_by_bounds = 0;       ///< samples dropped by a bounds filter
+  std::size_t excluded_by_persons = 0;      ///< samples dropped by the person selection
+  std::size_t excluded_by_time_blocks = 0;  ///< samples dropped by the time-block selection
 };
 
 }  // namespace lhmp

@@ -23,12 +23,23 @@ std::string toString(DataFormat f);
 enum class PersonSelection { kAll, kTrain, kTest };
 PersonSelection parsePersonSelection(const std::string& name);
 
+/// Which side of a time-block split to keep (docs/formats.md, "Time blocks").
+enum class BlockSide { kTrain, kTest };
+BlockSide parseBlockSide(const std::string& name);  ///< "train" | "test"
+std::string toString(BlockSide s);
+
 struct DataOptions {
   DataFormat format = DataFormat::kAtc;
   /// Held-out split (docs/formats.md, "The person split"): kTest keeps persons whose id is
   /// divisible by person_modulus, kTrain the others.
   PersonSelection persons = PersonSelection::kAll;
   int person_modulus = 10;
+  /// Time-block split (docs/formats.md, "Time blocks"): when set, a sample's block is
+  /// floor(t / time_block_s) in the data's own time base; kTest keeps the blocks divisible by
+  /// block_modulus, kTrain the others. Combined with the person selection as an intersection.
+  std::optional<double> time_block_s;
+  int block_modulus = 5;
+  BlockSide block_side = BlockSide::kTrain;
   /// Keep only samples inside these bounds (edges included); trajectories are not cut.
   std::optional<Bounds> bounds;
   /// sgan: frame ids step by this much per annotation step (10 at 2.5 fps).
@@ -44,5 +55,11 @@ Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& op
 
 /// True if the person id belongs to the selection.
 bool selectPerson(std::int64_t person_id, PersonSelection sel, int modulus);
+
+/// floor(t_s / block_s): the time block of a sample (block_s > 0).
+std::int64_t timeBlockIndex(double t_s, double block_s);
+
+/// True if time t_s belongs to the side: kTest = blocks divisible by modulus, kTrain the others.
+bool selectTimeBlock(double t_s, double block_s, int modulus, BlockSide side);
 
 }  // namespace lhmp::io
