@@ -1,5 +1,6 @@
 #include "lhmp/cliff/CliffFit.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -17,6 +18,8 @@ namespace {
 
 constexpr double kLog2Pi = 1.8378770664093453;
 constexpr double kMinStd = 1e-3;
+// log of machine epsilon: densities below it count as 0 under zero_below_eps.
+const double kLogEps = std::log(std::numeric_limits<double>::epsilon());
 // Standard deviation of a heading uniform on the circle (2π/√12).
 constexpr double kMaxHeadingStd = 1.8137993642342178;
 
@@ -122,6 +125,11 @@ const io::Fields<CliffFitOptions>& CliffFitOptions::fields() {
   using O = CliffFitOptions;
   static const auto f =
       io::Fields<O>("cliff")
+          .choice("bandwidth", &O::bandwidth,
+                  "silverman: per-dimension Silverman; origin_spread: one isotropic bandwidth "
+                  "from the spread of the distances to (0, 0)",
+                  io::Choices<BandwidthRule>{{"silverman", BandwidthRule::kSilverman},
+                                             {"origin_spread", BandwidthRule::kOriginSpread}})
           .field("min_cluster_size", &O::min_cluster_size,
                  "mean-shift clusters with fewer points are dropped", Rule::atLeast(1))
           .field("min_variance", &O::min_variance,
@@ -130,6 +138,14 @@ const io::Fields<CliffFitOptions>& CliffFitOptions::fields() {
                  "components whose covariance condition number exceeds this are removed",
                  Rule::greaterThan(1).orInfinite())
           .group(io::Fields<O>("mean_shift")
+                     .choice("mode_merge", &O::mode_merge,
+                             "valley: seed bins, merge_distance and valley_ratio; absolute: every "
+                             "point a seed, centres within group_distance merge",
+                             io::Choices<ModeMerge>{{"valley", ModeMerge::kValley},
+                                                    {"absolute", ModeMerge::kAbsolute}})
+                     .field("group_distance", &O::group_distance,
+                            "absolute: centres closer than this joint distance merge [m/s, rad]",
+                            Rule::nonNegative())
                      .field("tolerance", &O::mean_shift_tolerance,
                             "stop when a mode moves less than this", Rule::positive())
                      .field("max_iterations", &O::mean_shift_max_iterations, "per seed",
@@ -147,8 +163,22 @@ const io::Fields<CliffFitOptions>& CliffFitOptions::fields() {
                             Rule::openClosed(0, 10)))
           .group(io::Fields<O>("em")
                      .field("tolerance", &O::em_tolerance,
-                            "stop when the mean log-likelihood changes less than this",
+                            "stop when the log-likelihood (see stop) changes less than this",
                             Rule::positive())
+                     .choice("stop", &O::em_stop,
+                             "mean: the change of the mean log-likelihood; sum: of the sum",
+                             io::Choices<EmStop>{{"mean", EmStop::kMean}, {"sum", EmStop::kSum}})
+                     .choice("init", &O::em_init,
+                             "cluster: cluster mean and covariance; mode_decade: mean-shift centre "
+                             "and diag(10^(floor(log10 var) - 1))",
+                             io::Choices<EmInit>{{"cluster", EmInit::kCluster},
+                                                 {"mode_decade", EmInit::kModeDecade}})
+                     .choice("data", &O::em_data,
+                             "all: every point; clustered: the points of the kept clusters",
+                             io::Choices<EmData>{{"all", EmData::kAll},
+                                                 {"clustered", EmData::kClustered}})
+                     .field("zero_below_eps", &O::zero_below_eps,
+                            "densities below machine epsilon count as 0 in the E-step")
                      .field("max_iterations", &O::em_max_iterations, "EM iterations",
                             Rule::atLeast(1)));
   return f;
@@ -179,10 +209,209 @@ Eigen::Vector2d silvermanBandwidth(const std::vector<VelocityPoint>& points) {
   return {s_rho * factor, s_theta * factor};
 }
 
+Eigen::Vector2d originSpreadBandwidth(const std::vector<VelocityPoint>& points) {
+  if (points.empty()) throw InvalidArgument("originSpreadBandwidth: needs at least one point");
+  const double n = static_cast<double>(points.size());
+  double s = 1.0;
+  if (points.size() > 1) {
+    std::vector<double> d(points.size());
+    double mean = 0.0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const double a = std::abs(wrapToPi(points[i](1)));
+      d[i] = std::sqrt(a * a + points[i](0) * points[i](0));
+      mean += d[i];
+    }
+    mean /= n;
+    double var = 0.0;
+    for (const double v : d) var += (v - mean) * (v - mean);
+    s = std::sqrt(var / (n - 1.0));
+  }
+  double h = std::pow(4.0 * std::pow(s, 5) / (3.0 * n), 0.2);
+  if (h < std::numeric_limits<double>::epsilon()) h += 1e-10;
+  return {h, h};
+}
+
+Eigen::Vector2d fitBandwidth(const std::vector<VelocityPoint>& points, const CliffFitOptions& o) {
+  return o.bandwidth == BandwidthRule::kOriginSpread ? originSpreadBandwidth(points)
+                                                     : silvermanBandwidth(points);
+}
+
+namespace {
+
+// √(circdiff² + Δρ²): the joint distance of the absolute merge and the nearest-centre assignment.
+double jointDistance(double r1, double t1, double r2, double t2) {
+  const double a = wrapToPi(t1 - t2), b = r1 - r2;
+  return std::sqrt(a * a + b * b);
+}
+
+// ModeMerge::kAbsolute (docs/classical.md): every distinct point is a seed; each moves to the
+// kernel-weighted mean (circular mean of the headings) until it moves less than the tolerance;
+// converged points are ranked by the number of points within one bandwidth and deduplicated within
+// one bandwidth; centres are rounded to 3 decimals; each point joins its nearest centre (joint
+// distance); centres within group_distance merge (later into earlier); small clusters go.
+std::vector<MeanShiftCluster> meanShiftAbsolute(const std::vector<VelocityPoint>& points,
+                                                const Eigen::Vector2d& h,
+                                                const CliffFitOptions& o) {
+  const std::size_t n = points.size();
+  // Distinct points with multiplicities (the kernel sums are the same).
+  std::map<std::pair<double, double>, int> index;
+  std::vector<WeightedPoint> data;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = wrapTo2Pi(points[i](1));
+    auto [it, inserted] =
+        index.emplace(std::make_pair(points[i](0), t), static_cast<int>(data.size()));
+    if (inserted) data.push_back({points[i](0), t, 0.0});
+    data[it->second].weight += 1.0;
+  }
+  // Neighbour grid of cells one bandwidth wide; the kernel is cut at kCutoff bandwidths (weight
+  // e^{−12.5} ≈ 4e−6 of the centre's).
+  constexpr int kCutoff = 5;
+  constexpr double kCutoff2 = static_cast<double>(kCutoff * kCutoff);
+  const int n_t = std::max(1, static_cast<int>(std::ceil(kTwoPi / h(1))));
+  double rho_min = data[0].rho, rho_max = data[0].rho;
+  for (const auto& p : data) {
+    rho_min = std::min(rho_min, p.rho);
+    rho_max = std::max(rho_max, p.rho);
+  }
+  const int n_r = static_cast<int>(std::floor((rho_max - rho_min) / h(0))) + 1;
+  auto cellT = [&](double theta) {
+    return std::clamp(static_cast<int>(std::floor(theta / h(1))), 0, n_t - 1);
+  };
+  auto cellR = [&](double rho) {
+    return std::clamp(static_cast<int>(std::floor((rho - rho_min) / h(0))), 0, n_r - 1);
+  };
+  std::vector<int> offsets(static_cast<std::size_t>(n_r) * n_t + 1, 0);
+  for (const auto& p : data)
+    ++offsets[static_cast<std::size_t>(cellR(p.rho)) * n_t + cellT(p.theta) + 1];
+  for (std::size_t c = 1; c < offsets.size(); ++c) offsets[c] += offsets[c - 1];
+  std::vector<WeightedPoint> sorted(data.size());
+  {
+    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+    for (const auto& p : data)
+      sorted[fill[static_cast<std::size_t>(cellR(p.rho)) * n_t + cellT(p.theta)]++] = p;
+  }
+  const bool all_t = n_t <= 2 * kCutoff + 1;
+  const double inv_r = 1.0 / h(0), inv_t = 1.0 / h(1);
+  // visit(p, q) for the points within the cutoff of (mr, mt), q the scaled squared distance.
+  auto forNear = [&](double mr, double mt, auto&& visit) {
+    const int cr = static_cast<int>(std::floor((mr - rho_min) / h(0)));
+    const int ct = cellT(mt);
+    const int r0 = std::max(0, cr - kCutoff), r1 = std::min(n_r - 1, cr + kCutoff);
+    const int t_lo = all_t ? 0 : ct - kCutoff, t_hi = all_t ? n_t - 1 : ct + kCutoff;
+    for (int ir = r0; ir <= r1; ++ir)
+      for (int itc = t_lo; itc <= t_hi; ++itc) {
+        const int tc = ((itc % n_t) + n_t) % n_t;
+        const std::size_t cell = static_cast<std::size_t>(ir) * n_t + tc;
+        for (int q = offsets[cell]; q < offsets[cell + 1]; ++q) {
+          const WeightedPoint& p = sorted[q];
+          const double a = (p.rho - mr) * inv_r;
+          const double b = headingDiff(p.theta, mt) * inv_t;
+          const double qq = a * a + b * b;
+          if (qq <= kCutoff2) visit(p, qq);
+        }
+      }
+  };
+  struct Mode {
+    double rho, theta;
+    double count;  // points within one bandwidth (strictly)
+  };
+  std::vector<Mode> conv;  // converged modes, one per seed that ran to the end
+  std::vector<int> mode_of(data.size(), -1);
+  constexpr double kSnap2 = 0.05 * 0.05;  // a path this close to a converged mode ends in it
+  for (std::size_t s = 0; s < data.size(); ++s) {
+    double mr = data[s].rho, mt = data[s].theta;
+    int snapped = -1;
+    for (int it = 0; it < o.mean_shift_max_iterations; ++it) {
+      double sw = 0.0, sr = 0.0, sc = 0.0, ss = 0.0;
+      forNear(mr, mt, [&](const WeightedPoint& p, double qq) {
+        const double w = p.weight * std::exp(-0.5 * qq);
+        sw += w;
+        sr += w * p.rho;
+        sc += w * std::cos(p.theta);
+        ss += w * std::sin(p.theta);
+      });
+      if (!(sw > 0.0)) break;
+      const double nr = sr / sw, nt = wrapTo2Pi(std::atan2(ss, sc));
+      const double moved = jointDistance(nr, nt, mr, mt);
+      mr = nr;
+      mt = nt;
+      if (moved < o.mean_shift_tolerance) break;
+      for (std::size_t c = 0; c < conv.size(); ++c)
+        if (scaledDistance2(mr - conv[c].rho, mt - conv[c].theta, h) < kSnap2) {
+          snapped = static_cast<int>(c);
+          break;
+        }
+      if (snapped >= 0) break;
+    }
+    if (snapped >= 0) {
+      mode_of[s] = snapped;
+      continue;
+    }
+    double count = 0.0;
+    forNear(mr, mt, [&](const WeightedPoint& p, double qq) {
+      if (qq < 1.0) count += p.weight;
+    });
+    mode_of[s] = static_cast<int>(conv.size());
+    conv.push_back({mr, mt, count});
+  }
+  // Rank by neighbour count (then by (ρ, θ), both descending); drop modes within one bandwidth of
+  // a stronger one; round to 3 decimals.
+  std::vector<int> order(conv.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    if (conv[a].count != conv[b].count) return conv[a].count > conv[b].count;
+    if (conv[a].rho != conv[b].rho) return conv[a].rho > conv[b].rho;
+    return conv[a].theta > conv[b].theta;
+  });
+  std::vector<Mode> centres;
+  for (const int i : order) {
+    bool near = false;
+    for (const auto& c : centres)
+      if (scaledDistance2(conv[i].rho - c.rho, conv[i].theta - c.theta, h) < 1.0) {
+        near = true;
+        break;
+      }
+    if (!near) centres.push_back(conv[i]);
+  }
+  for (auto& c : centres) {
+    c.rho = std::nearbyint(c.rho * 1000.0) / 1000.0;
+    c.theta = std::nearbyint(c.theta * 1000.0) / 1000.0;
+  }
+  // Nearest centre (first on ties), then merges.
+  std::vector<int> label(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t c = 0; c < centres.size(); ++c) {
+      const double d =
+          jointDistance(points[i](0), wrapTo2Pi(points[i](1)), centres[c].rho, centres[c].theta);
+      if (d < best) {
+        best = d;
+        label[i] = static_cast<int>(c);
+      }
+    }
+  }
+  for (std::size_t i = 0; i < centres.size(); ++i)
+    for (std::size_t j = i + 1; j < centres.size(); ++j)
+      if (jointDistance(centres[i].rho, centres[i].theta, centres[j].rho, centres[j].theta) <
+          o.group_distance)
+        for (auto& l : label)
+          if (l == static_cast<int>(j)) l = static_cast<int>(i);
+  std::vector<MeanShiftCluster> all(centres.size());
+  for (std::size_t c = 0; c < centres.size(); ++c) all[c].mode = {centres[c].rho, centres[c].theta};
+  for (std::size_t i = 0; i < n; ++i) all[label[i]].members.push_back(static_cast<int>(i));
+  std::vector<MeanShiftCluster> clusters;
+  for (auto& c : all)
+    if (static_cast<int>(c.members.size()) >= o.min_cluster_size) clusters.push_back(std::move(c));
+  return clusters;
+}
+
+}  // namespace
+
 std::vector<MeanShiftCluster> meanShift(const std::vector<VelocityPoint>& points,
                                         const Eigen::Vector2d& h, const CliffFitOptions& o) {
   std::vector<MeanShiftCluster> clusters;
   if (points.empty()) return clusters;
+  if (o.mode_merge == ModeMerge::kAbsolute) return meanShiftAbsolute(points, h, o);
   std::vector<WeightedPoint> raw(points.size());
   for (std::size_t i = 0; i < points.size(); ++i)
     raw[i] = {points[i](0), wrapTo2Pi(points[i](1)), 1.0};
@@ -356,8 +585,15 @@ std::vector<MixtureComponent> emRefine(const std::vector<VelocityPoint>& input,
   const std::size_t n = points.size();
   if (n == 0) return {};
   for (auto& c : comps) c.mean(1) = wrapTo2Pi(c.mean(1));
+  // The decade start is meant to be small (it may lie below min_variance): only the M-steps'
+  // components are checked then.
   comps.erase(std::remove_if(comps.begin(), comps.end(),
-                             [&](const MixtureComponent& c) { return !keepComponent(c, o); }),
+                             [&](const MixtureComponent& c) {
+                               if (o.em_init == EmInit::kModeDecade)
+                                 return !(c.weight > 0.0) || !c.mean.allFinite() ||
+                                        !c.covariance.allFinite();
+                               return !keepComponent(c, o);
+                             }),
               comps.end());
   renormalise(comps);
   double prev_ll = -std::numeric_limits<double>::infinity();
@@ -389,6 +625,14 @@ std::vector<MixtureComponent> emRefine(const std::vector<VelocityPoint>& input,
         s += t;
       }
       ll += m + std::log(s);
+      if (o.zero_below_eps) {
+        s = 0.0;
+        for (std::size_t q = 0; q < terms.size(); ++q) {
+          if (std::log(terms[q]) + m < kLogEps) terms[q] = 0.0;
+          s += terms[q];
+        }
+        if (!(s > 0.0)) continue;
+      }
       const double inv_s = 1.0 / s;
       for (std::size_t j = 0; j < J; ++j)
         for (int k = 0; k < 3; ++k) {
@@ -404,7 +648,7 @@ std::vector<MixtureComponent> emRefine(const std::vector<VelocityPoint>& input,
           a[5] += r * d * d;
         }
     }
-    ll /= static_cast<double>(n);
+    if (o.em_stop == EmStop::kMean) ll /= static_cast<double>(n);
     // M-step.
     for (std::size_t j = 0; j < J; ++j) {
       const double* a = &acc[6 * j];
@@ -434,13 +678,15 @@ std::vector<MixtureComponent> emRefine(const std::vector<VelocityPoint>& input,
 std::vector<MixtureComponent> fitCliffMixture(const std::vector<VelocityPoint>& points,
                                               const CliffFitOptions& o) {
   if (points.empty()) return {};
-  const Eigen::Vector2d h = silvermanBandwidth(points);
+  const Eigen::Vector2d h = fitBandwidth(points, o);
   const auto clusters = meanShift(points, h, o);
   if (clusters.empty()) return {};
   std::size_t total = 0;
   for (const auto& c : clusters) total += c.members.size();
   std::vector<MixtureComponent> init;
+  std::vector<VelocityPoint> clustered;
   init.reserve(clusters.size());
+  const bool sample_cov = o.em_init == EmInit::kModeDecade;  // n − 1 and −2 ln R̄, as online-mod
   for (const auto& cl : clusters) {
     const double m = static_cast<double>(cl.members.size());
     double mr = 0.0, cs = 0.0, sn = 0.0;
@@ -456,19 +702,37 @@ std::vector<MixtureComponent> fitCliffMixture(const std::vector<VelocityPoint>& 
       const Eigen::Vector2d d(points[i](0) - mr, wrapToPi(points[i](1) - mt));
       cov += d * d.transpose();
     }
-    cov /= m;
     MixtureComponent c;
     c.weight = m / static_cast<double>(total);
-    c.mean << mr, mt;
-    c.covariance = cov;
+    if (!sample_cov) {
+      cov /= m;
+      c.mean << mr, mt;
+      c.covariance = cov;
+    } else {
+      // Circular variance −2 ln R̄, the others over n − 1. A cluster whose covariance is not
+      // positive definite or has a variance below 1e−10 is dropped (its points leave EM's data
+      // too); the others keep their weights (EM normalises).
+      const double rbar = std::sqrt(cs * cs + sn * sn) / m;
+      cov /= (m - 1.0);
+      cov(1, 1) = std::max(0.0, -2.0 * std::log(rbar));
+      if (cov(0, 0) < 1e-10 || cov(1, 1) < 1e-10) continue;
+      if (Eigen::LLT<Eigen::Matrix2d>(cov).info() != Eigen::Success) continue;
+      c.mean = cl.mode;
+      c.covariance.setZero();
+      for (int d = 0; d < 2; ++d)
+        c.covariance(d, d) = std::pow(10.0, std::floor(std::log10(cov(d, d))) - 1.0);
+    }
     init.push_back(c);
+    if (o.em_data == EmData::kClustered)
+      for (const int i : cl.members) clustered.push_back(points[i]);
   }
-  return emRefine(points, std::move(init), o);
+  if (init.empty()) return {};
+  return emRefine(o.em_data == EmData::kClustered ? clustered : points, std::move(init), o);
 }
 
 std::vector<SufficientStats> eStepStatistics(const std::vector<VelocityPoint>& points,
                                              const std::vector<MixtureComponent>& comps,
-                                             double* density_sum) {
+                                             double* density_sum, bool zero_below_eps) {
   const std::size_t J = comps.size();
   std::vector<SufficientStats> out(J);
   if (density_sum) *density_sum = 0.0;
@@ -492,6 +756,7 @@ std::vector<SufficientStats> eStepStatistics(const std::vector<VelocityPoint>& p
     double s = 0.0;
     for (auto& t : terms) {
       t = std::exp(t - m);
+      if (zero_below_eps && std::log(t) + m < kLogEps) t = 0.0;
       s += t;
     }
     dens += std::exp(m) * s;

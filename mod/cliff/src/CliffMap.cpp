@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <mutex>
 #include <sstream>
 #include <unordered_map>
@@ -66,12 +67,29 @@ MapLocation makeLocation(const Key& key, double step, const std::vector<MixtureC
 }
 
 std::vector<VelocityPoint> pointsOf(const std::vector<VelocitySample>& samples,
-                                    const std::vector<std::size_t>& idx) {
+                                    const std::vector<std::size_t>& idx, int heading_decimals) {
   std::vector<VelocityPoint> pts;
   pts.reserve(idx.size());
-  for (const std::size_t i : idx)
-    pts.emplace_back(samples[i].speed_mps, wrapTo2Pi(samples[i].heading_rad));
+  const double scale = heading_decimals >= 0 ? std::pow(10.0, heading_decimals) : 0.0;
+  for (const std::size_t i : idx) {
+    double t = wrapTo2Pi(samples[i].heading_rad);
+    if (heading_decimals >= 0) t = std::nearbyint(t * scale) / scale;
+    pts.emplace_back(samples[i].speed_mps, t);
+  }
   return pts;
+}
+
+// Rounds the component parameters to `decimals` (−1: unchanged).
+void roundComponents(std::vector<MixtureComponent>& comps, int decimals) {
+  if (decimals < 0) return;
+  const double scale = std::pow(10.0, decimals);
+  auto r = [scale](double v) { return std::nearbyint(v * scale) / scale; };
+  for (auto& c : comps) {
+    c.weight = r(c.weight);
+    c.mean(0) = r(c.mean(0));
+    c.mean(1) = r(c.mean(1));
+    for (int i = 0; i < 4; ++i) c.covariance(i / 2, i % 2) = r(c.covariance(i / 2, i % 2));
+  }
 }
 
 }  // namespace
@@ -86,6 +104,14 @@ const io::Fields<CliffMapOptions>& CliffMapOptions::fields() {
                  Rule::positive())
           .field("min_samples", &O::min_samples, "a location needs at least this many samples",
                  Rule::atLeast(1))
+          .choice("grid_extent", &O::grid_extent,
+                  "radius: every multiple of the step near a sample; bounding_box: only those in "
+                  "[floor(min), ceil(max)) of the data per axis",
+                  io::Choices<GridExtent>{{"radius", GridExtent::kRadius},
+                                          {"bounding_box", GridExtent::kBoundingBox}})
+          .field("heading_decimals", &O::heading_decimals,
+                 "headings are rounded to this many decimals before fitting (-1: not)",
+                 Rule::closed(-1, 12))
           .embed(&O::fit, CliffFitOptions::fields());
   return f;
 }
@@ -127,7 +153,25 @@ const io::Fields<OnlineCliffOptions>& OnlineCliffOptions::fields() {
           .field("novelty_threshold", &O::novelty_threshold,
                  "a batch below this likelihood sum gets a fresh fit", Rule::nonNegative())
           .field("min_eigenvalue", &O::min_eigenvalue,
-                 "covariance eigenvalues are kept >= this after each update", Rule::positive());
+                 "covariance eigenvalues are kept >= this after each update", Rule::positive())
+          .choice("fit_state", &O::fit_state,
+                  "statistics: parameters re-derived from the statistics after a fit, novelty "
+                  "fits blend them; parameters: the fitted parameters kept, statistics = the "
+                  "batch E-step",
+                  io::Choices<O::FitState>{{"statistics", O::FitState::kStatistics},
+                                           {"parameters", O::FitState::kParameters}})
+          .choice("empty_cells", &O::empty_cells,
+                  "drop: a location whose fit found nothing is forgotten; keep: it keeps its "
+                  "importance",
+                  io::Choices<O::EmptyCells>{{"drop", O::EmptyCells::kDrop},
+                                             {"keep", O::EmptyCells::kKeep}})
+          .field("state_decimals", &O::state_decimals,
+                 "parameters rounded to this many decimals after every update (-1: not)",
+                 Rule::closed(-1, 12))
+          .choice("motion_ratio", &O::motion_ratio,
+                  "importance: s / max s; count: cumulative sample count / the largest",
+                  io::Choices<O::MotionRatio>{{"importance", O::MotionRatio::kImportance},
+                                              {"count", O::MotionRatio::kCount}});
   return f;
 }
 
@@ -136,8 +180,41 @@ void OnlineCliffOptions::validate() const {
   fields().check(*this);
 }
 
+void GridBounds::cover(const std::vector<VelocitySample>& samples,
+                       const std::vector<std::size_t>* subset, double step) {
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  const std::size_t n = subset ? subset->size() : samples.size();
+  for (std::size_t q = 0; q < n; ++q) {
+    const auto& s = samples[subset ? (*subset)[q] : q];
+    if (!std::isfinite(s.x_m) || !std::isfinite(s.y_m)) continue;
+    x0 = std::min(x0, s.x_m);
+    x1 = std::max(x1, s.x_m);
+    y0 = std::min(y0, s.y_m);
+    y1 = std::max(y1, s.y_m);
+  }
+  if (!(x0 <= x1)) return;
+  auto lo = [step](double v) { return static_cast<long long>(std::floor(v / step)); };
+  auto hi = [step](double v) { return static_cast<long long>(std::ceil(v / step)); };
+  long long a0 = lo(x0), a1 = hi(x1), b0 = lo(y0), b1 = hi(y1);
+  if (valid) {
+    a0 = std::min(a0, ix0);
+    a1 = std::max(a1, ix1);
+    b0 = std::min(b0, iy0);
+    b1 = std::max(b1, iy1);
+  }
+  // One row or column of centres where the data span no step (online-mod adds one step).
+  if (a0 == a1) ++a1;
+  if (b0 == b1) ++b1;
+  ix0 = a0;
+  ix1 = a1;
+  iy0 = b0;
+  iy1 = b1;
+  valid = true;
+}
+
 GridGather gatherOnGrid(const std::vector<VelocitySample>& samples,
-                        const std::vector<std::size_t>* subset, double step, double radius) {
+                        const std::vector<std::size_t>* subset, double step, double radius,
+                        const GridBounds* bounds) {
   std::unordered_map<Key, std::size_t, KeyHash> index;
   std::vector<Key> keys;
   std::vector<std::vector<std::size_t>> members;
@@ -153,6 +230,9 @@ GridGather gatherOnGrid(const std::vector<VelocitySample>& samples,
     const auto iy1 = static_cast<long long>(std::floor((y + radius) / step));
     for (long long ix = ix0; ix <= ix1; ++ix)
       for (long long iy = iy0; iy <= iy1; ++iy) {
+        if (bounds &&
+            (ix < bounds->ix0 || ix >= bounds->ix1 || iy < bounds->iy0 || iy >= bounds->iy1))
+          continue;
         const double dx = static_cast<double>(ix) * step - x;
         const double dy = static_cast<double>(iy) * step - y;
         if (dx * dx + dy * dy > r2) continue;
@@ -183,7 +263,11 @@ std::vector<MapLocation> buildCliffMap(const std::vector<VelocitySample>& sample
                                        const std::vector<std::size_t>* subset,
                                        const ProgressFn& progress) {
   options.validate();
-  GridGather g = gatherOnGrid(samples, subset, options.grid_step_m, options.radius_m);
+  GridBounds bounds;
+  if (options.grid_extent == GridExtent::kBoundingBox)
+    bounds.cover(samples, subset, options.grid_step_m);
+  GridGather g = gatherOnGrid(samples, subset, options.grid_step_m, options.radius_m,
+                              options.grid_extent == GridExtent::kBoundingBox ? &bounds : nullptr);
   std::vector<std::size_t> work;
   for (std::size_t i = 0; i < g.cells.size(); ++i)
     if (static_cast<int>(g.members[i].size()) >= options.min_samples) work.push_back(i);
@@ -191,7 +275,8 @@ std::vector<MapLocation> buildCliffMap(const std::vector<VelocitySample>& sample
   dynamicFor(
       work.size(), threads,
       [&](std::size_t w) {
-        fits[w] = fitCliffMixture(pointsOf(samples, g.members[work[w]]), options.fit);
+        fits[w] = fitCliffMixture(pointsOf(samples, g.members[work[w]], options.heading_decimals),
+                                  options.fit);
       },
       progress);
   std::vector<MapLocation> out;
@@ -319,23 +404,49 @@ void parametersFromStats(std::vector<MixtureComponent>& comps, std::vector<Suffi
 bool OnlineCliffMap::updateCell(Cell& cell, const std::vector<VelocityPoint>& batch,
                                 const OnlineCliffOptions& o) {
   const double n = static_cast<double>(batch.size());
+  const bool keep_params = o.fit_state == OnlineCliffOptions::FitState::kParameters;
+  const bool zero = o.map.fit.zero_below_eps;
+  cell.count += n;
   if (cell.components.empty()) {
+    // A first batch, or (EmptyCells::kKeep) a location whose fits have found nothing so far: its
+    // importance decays like any other before the batch is added.
+    const double s = cell.seen ? o.decay * cell.importance : 0.0;
+    cell.seen = true;
+    cell.importance = s + n;
     auto fit = fitCliffMixture(batch, o.map.fit);
     if (fit.empty()) return false;
     cell.components = fit;
-    cell.stats = eStepStatistics(batch, cell.components);
-    parametersFromStats(cell.components, cell.stats, o.min_eigenvalue);
-    cell.importance = n;
+    cell.stats = eStepStatistics(batch, cell.components, nullptr, zero);
+    if (!keep_params) parametersFromStats(cell.components, cell.stats, o.min_eigenvalue);
+    roundComponents(cell.components, o.state_decimals);
     return false;
   }
   cell.importance *= o.decay;
   const double s = cell.importance;
   double density = 0.0;
-  auto batch_stats = eStepStatistics(batch, cell.components, &density);
+  auto batch_stats = eStepStatistics(batch, cell.components, &density, zero);
   if (density < o.novelty_threshold) {
     auto fresh = fitCliffMixture(batch, o.map.fit);
+    if (keep_params) {
+      // The old components keep their parameters and share s / (s + n) of the weight, the fresh
+      // fit's share n / (s + n) (an empty fresh fit leaves the old weights summing below 1); the
+      // statistics are the batch's E-step of the combined mixture.
+      roundComponents(fresh, o.state_decimals);
+      auto scale = [](std::vector<MixtureComponent>& cs, double share) {
+        double total = 0.0;
+        for (const auto& c : cs) total += c.weight;
+        if (total > 0.0)
+          for (auto& c : cs) c.weight *= share / total;
+      };
+      scale(cell.components, s / (s + n));
+      scale(fresh, n / (s + n));
+      cell.components.insert(cell.components.end(), fresh.begin(), fresh.end());
+      cell.stats = eStepStatistics(batch, cell.components, nullptr, zero);
+      cell.importance = s + n;
+      return !fresh.empty();
+    }
     if (!fresh.empty()) {
-      auto fresh_stats = eStepStatistics(batch, fresh);
+      auto fresh_stats = eStepStatistics(batch, fresh, nullptr, zero);
       const double a = s / (s + n), b = n / (s + n);
       for (auto& st : cell.stats) {
         st.n *= a;
@@ -350,6 +461,7 @@ bool OnlineCliffMap::updateCell(Cell& cell, const std::vector<VelocityPoint>& ba
       cell.components.insert(cell.components.end(), fresh.begin(), fresh.end());
       cell.stats.insert(cell.stats.end(), fresh_stats.begin(), fresh_stats.end());
       parametersFromStats(cell.components, cell.stats, o.min_eigenvalue);
+      roundComponents(cell.components, o.state_decimals);
       cell.importance = s + n;
       return true;
     }
@@ -363,13 +475,17 @@ bool OnlineCliffMap::updateCell(Cell& cell, const std::vector<VelocityPoint>& ba
     st.t += gamma * (nw.t - st.t);
   }
   parametersFromStats(cell.components, cell.stats, o.min_eigenvalue);
+  roundComponents(cell.components, o.state_decimals);
   cell.importance = s + n;
   return false;
 }
 
 OnlineUpdateSummary OnlineCliffMap::update(const std::vector<VelocitySample>& samples,
                                            const std::vector<std::size_t>* subset, int threads) {
-  GridGather g = gatherOnGrid(samples, subset, options_.map.grid_step_m, options_.map.radius_m);
+  const bool boxed = options_.map.grid_extent == GridExtent::kBoundingBox;
+  if (boxed) bounds_.cover(samples, subset, options_.map.grid_step_m);
+  GridGather g = gatherOnGrid(samples, subset, options_.map.grid_step_m, options_.map.radius_m,
+                              boxed ? &bounds_ : nullptr);
   OnlineUpdateSummary summary;
   // Make sure every location with enough data has a cell, then update those in parallel (each
   // cell is touched by one worker only) and decay the rest.
@@ -385,8 +501,11 @@ OnlineUpdateSummary OnlineCliffMap::update(const std::vector<VelocitySample>& sa
   dynamicFor(g.cells.size(), threads,
              [&](std::size_t i) {
                if (!targets[i]) return;
-               novel[i] =
-                   updateCell(*targets[i], pointsOf(samples, g.members[i]), options_) ? 1 : 0;
+               novel[i] = updateCell(*targets[i],
+                                     pointsOf(samples, g.members[i], options_.map.heading_decimals),
+                                     options_)
+                              ? 1
+                              : 0;
              },
              {});
   std::map<Key, char> touched;
@@ -401,7 +520,8 @@ OnlineUpdateSummary OnlineCliffMap::update(const std::vector<VelocitySample>& sa
       ++summary.updated;
   }
   for (auto it = cells_.begin(); it != cells_.end();) {
-    if (it->second.components.empty()) {
+    if (it->second.components.empty() &&
+        options_.empty_cells == OnlineCliffOptions::EmptyCells::kDrop) {
       it = cells_.erase(it);  // a first batch whose fit found nothing
       continue;
     }
@@ -418,12 +538,15 @@ OnlineUpdateSummary OnlineCliffMap::update(const std::vector<VelocitySample>& sa
 
 std::vector<MapLocation> OnlineCliffMap::locations() const {
   std::vector<MapLocation> out;
+  const bool by_count = options_.motion_ratio == OnlineCliffOptions::MotionRatio::kCount;
+  auto ratio = [by_count](const Cell& c) { return by_count ? c.count : c.importance; };
   double max_s = 0.0;
-  for (const auto& [k, c] : cells_) max_s = std::max(max_s, c.importance);
+  for (const auto& [k, c] : cells_)
+    if (!c.components.empty()) max_s = std::max(max_s, ratio(c));
   for (const auto& [k, c] : cells_) {
     if (c.components.empty()) continue;
     MapLocation loc = makeLocation(k, options_.map.grid_step_m, c.components);
-    loc.motion_ratio = max_s > 0.0 ? c.importance / max_s : 0.0;
+    loc.motion_ratio = max_s > 0.0 ? ratio(c) / max_s : 0.0;
     out.push_back(std::move(loc));
   }
   return out;

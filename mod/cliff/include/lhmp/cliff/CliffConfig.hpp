@@ -12,6 +12,9 @@ namespace lhmp::cliff {
 
 struct CliffBuildConfig {
   std::string type = "cliff";  ///< "cliff" or "online-cliff"
+  /// The defaults the keys start from: "lhmp" (ours) or "authors_python" (the authors' Python
+  /// CLiFF-map, online-mod; docs/classical.md). Keys in the file override it.
+  std::string preset = "lhmp";
   CliffMapOptions cliff;
   OnlineCliffOptions online;  ///< online.map is a copy of `cliff`
   /// Absent: one static map (batch CLiFF only). Online CLiFF requires it.
@@ -19,7 +22,15 @@ struct CliffBuildConfig {
   void validate() const;
 };
 
-/// Reads a config file; ParseError / InvalidArgument name the file, key, value and rule.
+/// The CLiFF presets' names.
+inline constexpr const char* kCliffPresets = "lhmp, authors_python";
+
+/// Sets every option a preset defines (the rest keep their values). Throws InvalidArgument
+/// "preset = 'name'; must be one of lhmp, authors_python" for any other name.
+void applyCliffPreset(CliffBuildConfig& config, const std::string& preset);
+
+/// Reads a config file; a `preset:` key sets the defaults first, then the other keys override;
+/// ParseError / InvalidArgument name the file, key, value and rule.
 CliffBuildConfig loadCliffBuildConfig(const std::string& path);
 
 /// The effective config as YAML text (every key, with its value), for writing next to outputs.

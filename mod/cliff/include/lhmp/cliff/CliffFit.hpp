@@ -18,8 +18,42 @@ namespace lhmp::cliff {
 /// One velocity observation in the code's order (speed ρ [m/s], heading θ [rad] in [0, 2π)).
 using VelocityPoint = Eigen::Vector2d;
 
+/// How the mean-shift kernel bandwidth is chosen (`cliff.bandwidth`).
+enum class BandwidthRule {
+  kSilverman,     ///< per-dimension Silverman bandwidth (silvermanBandwidth; ours)
+  kOriginSpread,  ///< one isotropic bandwidth from the spread of the distances to (0, 0)
+};
+/// How mean-shift modes become clusters (`cliff.mean_shift.mode_merge`).
+enum class ModeMerge {
+  kValley,    ///< seeds per bin, merge within merge_distance bandwidths or without a valley (ours)
+  kAbsolute,  ///< every point a seed; modes within one bandwidth dedup, centres within
+              ///< group_distance (absolute) merge, every point joins the nearest centre
+};
+/// How EM starts from the clusters (`cliff.em.init`).
+enum class EmInit {
+  kCluster,     ///< the cluster's circular-linear sample mean and covariance (ours)
+  kModeDecade,  ///< the mean-shift centre and diag(10^(floor(log10 var) - 1))
+};
+/// Which points EM runs on (`cliff.em.data`).
+enum class EmData {
+  kAll,        ///< every point of the location (ours)
+  kClustered,  ///< only the points of the clusters kept by mean shift
+};
+/// EM's stopping rule (`cliff.em.stop`): the change of the mean or of the summed log-likelihood.
+enum class EmStop { kMean, kSum };
+
 /// Options of the per-location fit. Defaults are the NeMo paper's / the authors' reference values.
 struct CliffFitOptions {
+  BandwidthRule bandwidth = BandwidthRule::kSilverman;
+  ModeMerge mode_merge = ModeMerge::kValley;
+  /// kAbsolute: centres closer than this joint distance √(Δρ² + Δθ²) [m/s, rad] merge.
+  double group_distance = 1.0;
+  EmInit em_init = EmInit::kCluster;
+  EmData em_data = EmData::kAll;
+  EmStop em_stop = EmStop::kMean;
+  /// Component densities w·N below machine epsilon count as 0 in the E-step (a point far from
+  /// every component then takes no responsibility), in EM and in the online statistics.
+  bool zero_below_eps = false;
   int min_cluster_size = 5;             ///< mean-shift clusters with fewer points are dropped
   double mean_shift_tolerance = 1e-5;   ///< stop when a mode moves less than this (ρ and θ units)
   int mean_shift_max_iterations = 100;  ///< per seed
@@ -51,6 +85,15 @@ struct CliffFitOptions {
 /// the standard deviation of a uniform heading). s is floored at 1e−3 so identical values still
 /// give a usable kernel. Requires n ≥ 1.
 Eigen::Vector2d silvermanBandwidth(const std::vector<VelocityPoint>& points);
+
+/// One isotropic bandwidth h = (4 s⁵ / 3n)^{1/5} (both entries equal) with s the sample standard
+/// deviation (n − 1) of each point's joint distance to the origin √(circdiff(θ, 0)² + ρ²);
+/// s = 1 for n ≤ 1, and h < machine epsilon gets 1e−10 added. Requires n ≥ 1.
+Eigen::Vector2d originSpreadBandwidth(const std::vector<VelocityPoint>& points);
+
+/// The bandwidth `options.bandwidth` selects.
+Eigen::Vector2d fitBandwidth(const std::vector<VelocityPoint>& points,
+                             const CliffFitOptions& options);
 
 /// One mean-shift cluster: its mode and the indices of its member points.
 struct MeanShiftCluster {
@@ -93,8 +136,11 @@ struct SufficientStats {
 /// One E-step of `components` on `points`: per-component sufficient statistics, and
 /// `density_sum` = Σ_i Σ_k Σ_j w_j N(x_ik; μ_j, Σ_j) (the unnormalised density sum of the novelty
 /// test).
+/// With zero_below_eps, component densities below machine epsilon count as 0 (in the statistics
+/// and in the sum), and a point with no density left adds nothing.
 std::vector<SufficientStats> eStepStatistics(const std::vector<VelocityPoint>& points,
                                              const std::vector<MixtureComponent>& components,
-                                             double* density_sum = nullptr);
+                                             double* density_sum = nullptr,
+                                             bool zero_below_eps = false);
 
 }  // namespace lhmp::cliff

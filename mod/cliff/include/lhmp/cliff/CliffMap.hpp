@@ -16,11 +16,21 @@
 
 namespace lhmp::cliff {
 
+/// Which grid locations exist (`cliff.grid_extent`).
+enum class GridExtent {
+  kRadius,       ///< every multiple of the step within radius_m of a sample (ours)
+  kBoundingBox,  ///< only multiples k·step with k in [floor(min/step), ceil(max/step)) per axis of
+                 ///< the data seen so far (the row and column at ceil(max) are not locations)
+};
+
 /// Options of a batch CLiFF-map.
 struct CliffMapOptions {
   double grid_step_m = 1.0;  ///< grid locations at integer multiples of the step [m]
   double radius_m = 1.0;     ///< a location collects every sample within this distance (inclusive)
   int min_samples = 3;       ///< a location needs at least this many samples ("more than 2")
+  GridExtent grid_extent = GridExtent::kRadius;
+  /// Headings (wrapped into [0, 2π)) are rounded to this many decimals before fitting; −1: not.
+  int heading_decimals = -1;
   CliffFitOptions fit;
   void validate() const;
   /// The `cliff:` section: these keys and those of `fit` (lhmp/io/ConfigBinding.hpp).
@@ -37,9 +47,20 @@ struct GridGather {
   std::vector<std::vector<std::size_t>> members;
 };
 
-/// Gathers the samples listed in `subset` (all samples if null) onto the grid.
+/// Grid index bounds [ix0, ix1) × [iy0, iy1) of GridExtent::kBoundingBox.
+struct GridBounds {
+  long long ix0 = 0, ix1 = 0, iy0 = 0, iy1 = 0;
+  bool valid = false;
+  /// Grows the bounds to cover the samples listed in `subset` (all if null).
+  void cover(const std::vector<VelocitySample>& samples, const std::vector<std::size_t>* subset,
+             double step_m);
+};
+
+/// Gathers the samples listed in `subset` (all samples if null) onto the grid; with `bounds`,
+/// only locations inside them.
 GridGather gatherOnGrid(const std::vector<VelocitySample>& samples,
-                        const std::vector<std::size_t>* subset, double step_m, double radius_m);
+                        const std::vector<std::size_t>* subset, double step_m, double radius_m,
+                        const GridBounds* bounds = nullptr);
 
 /// A batch CLiFF-map of the samples in `subset` (all if null): every grid location with at least
 /// min_samples samples and a non-empty fit, ordered by (x, y); motion ratio p = the location's
@@ -95,6 +116,20 @@ struct OnlineCliffOptions {
   double novelty_threshold = 0.1;  ///< η on Σ_i Σ_k Σ_j w_j N(x_ik) over a location's batch
   /// Eigenvalues of Σ are kept ≥ this after each update (Σ positive definite) [units of Σ].
   double min_eigenvalue = 1e-6;
+  /// After a fit (first batch or novelty): kStatistics re-derives the parameters from the
+  /// sufficient statistics and a novelty fit blends the old statistics with the fresh fit's
+  /// (ours); kParameters keeps the fitted parameters and sets the statistics to the batch E-step
+  /// of the kept mixture.
+  enum class FitState { kStatistics, kParameters } fit_state = FitState::kStatistics;
+  /// A location whose fit found no component: kDrop forgets it (the next batch is a first batch);
+  /// kKeep keeps its importance (the next batch decays it and fits again).
+  enum class EmptyCells { kDrop, kKeep } empty_cells = EmptyCells::kDrop;
+  /// Component parameters are rounded to this many decimals after every update (the state the
+  /// next batch starts from); −1: not rounded.
+  int state_decimals = -1;
+  /// Motion ratio p of the map: kImportance = s / max s (ours); kCount = the location's cumulative
+  /// sample count / the largest such count.
+  enum class MotionRatio { kImportance, kCount } motion_ratio = MotionRatio::kImportance;
   void validate() const;
   /// The `online:` section (decay, novelty_threshold, min_eigenvalue; `map` is the `cliff:` one).
   static const io::Fields<OnlineCliffOptions>& fields();
@@ -131,6 +166,8 @@ class OnlineCliffMap {
     std::vector<MixtureComponent> components;
     std::vector<SufficientStats> stats;
     double importance = 0.0;
+    double count = 0.0;  ///< samples seen so far
+    bool seen = false;   ///< has had a batch (kept without components under EmptyCells::kKeep)
   };
   const std::map<std::pair<long long, long long>, Cell>& cells() const { return cells_; }
 
@@ -143,6 +180,7 @@ class OnlineCliffMap {
  private:
   OnlineCliffOptions options_;
   std::map<std::pair<long long, long long>, Cell> cells_;
+  GridBounds bounds_;
 };
 
 /// The online CLiFF-map fed one interval at a time; entry i is the map after batch i.
