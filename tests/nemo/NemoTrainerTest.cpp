@@ -169,5 +169,128 @@ TEST(NemoTrainer, LinearTimeModeUsesTheDataRange) {
   EXPECT_THROW(train(c, {}), InvalidArgument);
 }
 
+TEST(NemoTrainer, TimeBlockSplitHoldsOutWholeBlocks) {
+  const auto data = world(2000, 8, [](double, double, double) { return 1.0; });
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 0;
+  c.training.split = SplitMode::kTimeBlocks;
+  c.training.block_s = 3600;
+  c.training.block_modulus = 4;
+  // Hand count: hours 3, 7, 11, 15, 19, 23 of the uniform day are validation.
+  std::size_t expect = 0;
+  for (const auto& s : data)
+    if (static_cast<long long>(std::floor(s.t_s / 3600)) % 4 == 3) ++expect;
+  ASSERT_GT(expect, 300u);
+  const TrainResult r = train(c, data);
+  EXPECT_EQ(r.validation_samples, expect);
+  EXPECT_EQ(r.train_samples + r.validation_samples, data.size());
+  EXPECT_TRUE(isValidationBlock(3 * 3600 + 1, 3600, 4));
+  EXPECT_FALSE(isValidationBlock(4 * 3600 + 1, 3600, 4));
+  EXPECT_TRUE(isValidationBlock(-1, 3600, 4));  // block −1 ≡ 3 (mod 4)
+  EXPECT_EQ(parseSplitMode("time_blocks"), SplitMode::kTimeBlocks);
+}
+
+// The feature-grid penalty and its gradient against a hand-computed value and central differences.
+TEST(NemoRegularisation, GridSmoothnessMatchesHandValueAndFiniteDifferences) {
+  // 1 × 2 grid, 1 feature: R = λ/2 (a − b)².
+  double g2[2] = {0, 0};
+  const double v2[2] = {3.0, 1.0};
+  EXPECT_DOUBLE_EQ(gridSmoothnessPenalty<double>(v2, 1, 2, 1, 0.5, g2), 0.25 * 4.0);
+  EXPECT_DOUBLE_EQ(g2[0], 1.0);
+  EXPECT_DOUBLE_EQ(g2[1], -1.0);
+  const int H = 3, W = 4, C = 2;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n01;
+  std::vector<double> g(H * W * C), grad(H * W * C, 0.0);
+  for (auto& v : g) v = n01(rng);
+  const double lambda = 0.7;
+  gridSmoothnessPenalty<double>(g.data(), H, W, C, lambda, grad.data());
+  // Independent: sum over all 4-neighbour edges.
+  auto value = [&](const std::vector<double>& p) {
+    double r = 0;
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u)
+        for (int c = 0; c < C; ++c) {
+          const double a = p[(v * W + u) * C + c];
+          if (u + 1 < W) r += (a - p[(v * W + u + 1) * C + c]) * (a - p[(v * W + u + 1) * C + c]);
+          if (v + 1 < H)
+            r += (a - p[((v + 1) * W + u) * C + c]) * (a - p[((v + 1) * W + u) * C + c]);
+        }
+    return 0.5 * lambda * r;
+  };
+  EXPECT_NEAR(gridSmoothnessPenalty<double>(g.data(), H, W, C, lambda, nullptr), value(g), 1e-12);
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    auto p = g, m = g;
+    p[i] += 1e-6;
+    m[i] -= 1e-6;
+    EXPECT_NEAR(grad[i], (value(p) - value(m)) / 2e-6, 1e-6) << i;
+  }
+}
+
+TEST(NemoRegularisation, OffByDefaultAndEachOptionChangesTheRun) {
+  const auto data = world(1200, 9, [](double x, double, double) { return 0.2 * x; });
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 2;
+  const TrainResult base = train(c, data);
+  NemoConfig wd = c;
+  wd.training.weight_decay = 0.1;
+  const TrainResult a = train(wd, data);
+  EXPECT_NE(a.model.params, base.model.params);
+  // Decoupled decay shrinks the parameters: the grid's squared norm ends smaller.
+  auto sq = [](const std::vector<float>& p, std::size_t n) {
+    double s = 0;
+    for (std::size_t i = 0; i < n; ++i) s += double(p[i]) * p[i];
+    return s;
+  };
+  const std::size_t grid_n = 4 * 4 * 4;  // the feature grid comes first in the buffer
+  EXPECT_LT(sq(a.model.params, grid_n), sq(base.model.params, grid_n));
+  NemoConfig sm = c;
+  sm.training.grid_smoothness = 1.0;
+  const TrainResult b = train(sm, data);
+  EXPECT_NE(b.model.params, base.model.params);
+  EXPECT_LT(gridSmoothnessPenalty<float>(b.model.params.data(), 4, 4, 4, 1.f, nullptr),
+            gridSmoothnessPenalty<float>(base.model.params.data(), 4, 4, 4, 1.f, nullptr));
+}
+
+TEST(NemoRegularisation, PatienceStopsEarlyAndResumeKeepsTheStop) {
+  // Validation on a different flow than training: it gets worse after the first epochs.
+  auto data = world(1500, 10, [](double, double, double) { return 0.0; });
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 40;
+  c.training.patience = 2;
+  c.training.split = SplitMode::kTimeBlocks;
+  c.training.block_s = 21600;
+  c.training.block_modulus = 4;  // 18:00–24:00 is validation
+  for (auto& s : data)
+    if (isValidationBlock(s.t_s, 21600, 4)) s.heading_rad = wrapTo2Pi(s.heading_rad + 2.0);
+  const TrainResult r = train(c, data);
+  EXPECT_TRUE(r.stopped_early);
+  EXPECT_EQ(r.epochs_completed, r.best_epoch + 2);
+  EXPECT_LT(r.epochs_completed, 40);
+  const std::string ck = (fs::temp_directory_path() / "lhmp_nemo_patience.ckpt").string();
+  fs::remove(ck);
+  TrainRunOptions ro;
+  ro.checkpoint_path = ck;
+  train(c, data, ro);
+  ro.resume = true;
+  const TrainResult again = train(c, data, ro);
+  EXPECT_EQ(again.status, TrainResult::Status::kNothingToDo);
+  EXPECT_EQ(again.model.params, r.model.params);
+  fs::remove(ck);
+}
+
+TEST(NemoTrainer, StaticTimeModeIgnoresTime) {
+  const auto data = world(800, 12, [](double, double, double) { return 1.0; });
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 1;
+  c.normalization.time_mode = TimeMode::kStatic;
+  const TrainResult r = train(c, data);
+  const NemoMap map(r.model, 1);
+  const auto a = map.query(5.0, 0.0, 100.0), b = map.query(5.0, 0.0, 70000.0);
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->components()[0].mean(1), b->components()[0].mean(1));
+  EXPECT_EQ(r.model.normalization.tau(1e9), 0.5);
+}
+
 }  // namespace
 }  // namespace lhmp::nemo

@@ -14,9 +14,11 @@ namespace {
 const io::Choices<TimeEncoding> kTimeEncodings = {{"siren", TimeEncoding::kSiren},
                                                   {"grid", TimeEncoding::kGrid},
                                                   {"fourier", TimeEncoding::kFourier}};
-const io::Choices<TimeMode> kTimeModes = {{"day", TimeMode::kDay}, {"linear", TimeMode::kLinear}};
+const io::Choices<TimeMode> kTimeModes = {
+    {"day", TimeMode::kDay}, {"linear", TimeMode::kLinear}, {"static", TimeMode::kStatic}};
 const io::Choices<SplitMode> kSplitModes = {{"person", SplitMode::kPerson},
-                                            {"row", SplitMode::kRow}};
+                                            {"row", SplitMode::kRow},
+                                            {"time_blocks", SplitMode::kTimeBlocks}};
 
 }  // namespace
 
@@ -77,7 +79,9 @@ const io::Fields<Normalization>& Normalization::fields() {
           .tuple("bounds", {&O::x_min, &O::x_max, &O::y_min, &O::y_max},
                  "the area mapped to [-1, 1]² [m]", {"x_min", "x_max", "y_min", "y_max"})
           .choice("time_mode", &O::time_mode,
-                  "day: τ = time of day; linear: τ over the training data's range", kTimeModes)
+                  "day: τ = time of day; linear: τ over the training data's range; static: "
+                  "τ = 0.5 (no time)",
+                  kTimeModes)
           .field("utc_offset_s", &O::utc_offset_s, "day mode: added to t first [s]",
                  Rule::finite());
   return f;
@@ -101,6 +105,7 @@ void Normalization::validate() const {
 }
 
 double Normalization::tau(double t_s) const {
+  if (time_mode == TimeMode::kStatic) return 0.5;
   if (time_mode == TimeMode::kDay) {
     double d = std::fmod(t_s + utc_offset_s, 86400.0);
     if (d < 0) d += 86400.0;
@@ -121,8 +126,22 @@ const io::Fields<TrainOptions>& TrainOptions::fields() {
           .field("epsilon", &O::epsilon, "Adam ε", Rule::positive())
           .field("validation_fraction", &O::validation_fraction,
                  "held out for validation (persons or rows)", Rule::closedOpen(0, 1))
-          .choice("split", &O::split, "person: whole persons held out; row: rows (published code)",
+          .choice("split", &O::split,
+                  "person: whole persons held out; row: rows (published code); time_blocks: "
+                  "whole time blocks",
                   kSplitModes)
+          .field("block_s", &O::block_s,
+                 "time_blocks: block length [s], block = floor(t / block_s)", Rule::positive())
+          .field("block_modulus", &O::block_modulus,
+                 "time_blocks: validation = blocks with index mod this = this − 1",
+                 Rule::closed(2, 1000000))
+          .field("weight_decay", &O::weight_decay, "decoupled weight decay (AdamW; 0: off)",
+                 Rule::nonNegative())
+          .field("grid_smoothness", &O::grid_smoothness,
+                 "λ of the Laplacian penalty on the feature grid (0: off)", Rule::nonNegative())
+          .field("patience", &O::patience,
+                 "stop after this many epochs without a better validation NLL (0: off)",
+                 Rule::closed(0, 1000000))
           .field("seed", &O::seed, "initialisation, split and shuffling seed")
           .field("threads", &O::threads, "0 = all cores; deterministic per seed and thread count",
                  Rule::closed(0, 256));

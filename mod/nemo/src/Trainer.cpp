@@ -85,15 +85,23 @@ EpochRecord recordFromJson(const Json& j) {
 }
 
 Json trainingJson(const TrainOptions& t) {
-  return Json{{"batch_size", t.batch_size},
-              {"learning_rate", t.learning_rate},
-              {"beta1", t.beta1},
-              {"beta2", t.beta2},
-              {"epsilon", t.epsilon},
-              {"validation_fraction", t.validation_fraction},
-              {"split", toString(t.split)},
-              {"seed", t.seed},
-              {"threads", resolveThreads(t.threads)}};
+  Json j{{"batch_size", t.batch_size},
+         {"learning_rate", t.learning_rate},
+         {"beta1", t.beta1},
+         {"beta2", t.beta2},
+         {"epsilon", t.epsilon},
+         {"validation_fraction", t.validation_fraction},
+         {"split", toString(t.split)},
+         {"seed", t.seed},
+         {"threads", resolveThreads(t.threads)}};
+  if (t.split == SplitMode::kTimeBlocks) {
+    j["block_s"] = t.block_s;
+    j["block_modulus"] = t.block_modulus;
+  }
+  if (t.weight_decay > 0) j["weight_decay"] = t.weight_decay;
+  if (t.grid_smoothness > 0) j["grid_smoothness"] = t.grid_smoothness;
+  if (t.patience > 0) j["patience"] = t.patience;
+  return j;
 }
 
 // Per-thread state for one mini-batch chunk.
@@ -105,6 +113,47 @@ struct ThreadState {
 };
 
 }  // namespace
+
+bool isValidationBlock(double t_s, double block_s, int modulus) {
+  std::int64_t r = static_cast<std::int64_t>(std::floor(t_s / block_s)) % modulus;
+  if (r < 0) r += modulus;
+  return r == modulus - 1;
+}
+
+template <class T>
+double gridSmoothnessPenalty(const T* grid, int height, int width, int features, T lambda,
+                             T* grad) {
+  // R = (λ/2) Σ over horizontally and vertically adjacent cells a, b of ‖G_a − G_b‖²;
+  // ∂R/∂G_a = λ Σ_{b ∈ nbr(a)} (G_a − G_b) (minus λ times the discrete Laplacian).
+  const int C = features;
+  double r = 0.0;
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u) {
+      const T* a = grid + (static_cast<std::size_t>(v) * width + u) * C;
+      T* ga = grad ? grad + (static_cast<std::size_t>(v) * width + u) * C : nullptr;
+      if (u + 1 < width) {
+        const T* b = a + C;
+        T* gb = ga ? ga + C : nullptr;
+        for (int c = 0; c < C; ++c) {
+          const T d = a[c] - b[c];
+          r += static_cast<double>(d) * d;
+          if (ga) ga[c] += lambda * d, gb[c] -= lambda * d;
+        }
+      }
+      if (v + 1 < height) {
+        const T* b = a + static_cast<std::size_t>(width) * C;
+        T* gb = ga ? ga + static_cast<std::size_t>(width) * C : nullptr;
+        for (int c = 0; c < C; ++c) {
+          const T d = a[c] - b[c];
+          r += static_cast<double>(d) * d;
+          if (ga) ga[c] += lambda * d, gb[c] -= lambda * d;
+        }
+      }
+    }
+  return 0.5 * static_cast<double>(lambda) * r;
+}
+template double gridSmoothnessPenalty<float>(const float*, int, int, int, float, float*);
+template double gridSmoothnessPenalty<double>(const double*, int, int, int, double, double*);
 
 void shuffleIndices(std::vector<std::size_t>& v, std::uint64_t seed_a, std::uint64_t seed_b) {
   auto rng = seededRng(seed_a, seed_b, 0x5fu);
@@ -133,6 +182,7 @@ TrainingRows prepareRows(const std::vector<VelocitySample>& samples, Normalizati
   r.speed.resize(n);
   r.heading.resize(n);
   r.person.resize(n);
+  r.t_s.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto& s = samples[i];
     if (!std::isfinite(s.x_m) || !std::isfinite(s.y_m) || !std::isfinite(s.t_s) ||
@@ -144,6 +194,7 @@ TrainingRows prepareRows(const std::vector<VelocitySample>& samples, Normalizati
     r.speed[i] = static_cast<float>(s.speed_mps);
     r.heading[i] = static_cast<float>(wrapTo2Pi(s.heading_rad));
     r.person[i] = s.person_id;
+    r.t_s[i] = s.t_s;
   }
   return r;
 }
@@ -153,7 +204,7 @@ static TrainingRows prepareRowsKept(const std::vector<VelocitySample>& samples, 
   const TimeMode mode = nz.time_mode;
   nz.time_mode = TimeMode::kDay;  // prepareRows leaves day mode's normalization as it is
   TrainingRows r = prepareRows(samples, nz);
-  if (mode == TimeMode::kLinear) {
+  if (mode != TimeMode::kDay) {  // linear or static: τ in the given normalization
     nz.time_mode = mode;
     nz.validate();
     for (std::size_t i = 0; i < samples.size(); ++i)
@@ -210,6 +261,10 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
           .push_back(i);
     result.validation_persons = n_val;
     result.train_persons = persons.size() - n_val;
+  } else if (opt.split == SplitMode::kTimeBlocks) {
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      (isValidationBlock(rows.t_s[i], opt.block_s, opt.block_modulus) ? val_idx : train_idx)
+          .push_back(i);
   } else {
     std::vector<std::size_t> order(rows.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -312,6 +367,9 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
   const bool dropout = config.network.dropout > 0.0;
   const float keep_scale = static_cast<float>(1.0 / (1.0 - config.network.dropout));
   std::vector<float> batch_masks;
+  const float decay = static_cast<float>(opt.learning_rate * opt.weight_decay);
+  const float smooth_lambda = static_cast<float>(opt.grid_smoothness);
+  const std::size_t grid_off = net.layout().grid;
 
   // Mean NLL of a row set with the current parameters (no dropout), deterministic per thread count.
   auto evaluate = [&](const std::vector<std::size_t>& idx) {
@@ -346,7 +404,14 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
   double run_epoch_seconds = 0.0;
   int run_epochs = 0;
   std::vector<std::size_t> perm;
+  bool stopped_early = false;
   for (int epoch = epoch_done + 1; epoch <= opt.epochs; ++epoch) {
+    if (opt.patience > 0 && best_epoch > 0 && epoch - 1 - best_epoch >= opt.patience) {
+      stopped_early = true;
+      msg("stopped early after epoch " + std::to_string(epoch - 1) +
+          ": no better validation NLL in " + std::to_string(opt.patience) + " epochs");
+      break;
+    }
     const auto t0 = Clock::now();
     perm = train_idx;
     auto rng = seededRng(opt.seed, static_cast<std::uint64_t>(epoch), 0x2u);
@@ -397,6 +462,10 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
       const float bc2_sqrt = static_cast<float>(std::sqrt(bc2));
       const float b1 = static_cast<float>(opt.beta1), b2 = static_cast<float>(opt.beta2);
       const float eps = static_cast<float>(opt.epsilon);
+      if (smooth_lambda > 0)
+        gridSmoothnessPenalty(params.data() + grid_off, config.network.grid_height,
+                              config.network.grid_width, config.network.grid_features,
+                              smooth_lambda, ts[0].grad.data() + grid_off);
       pool.run(P, [&](std::size_t b, std::size_t e, int) {
         using Arr = Eigen::Map<Eigen::ArrayXf>;
         const Eigen::Index len = static_cast<Eigen::Index>(e - b);
@@ -406,6 +475,7 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
         if (anchor) g += anchor_lambda * (p - Eigen::Map<const Eigen::ArrayXf>(anchor + b, len));
         mm = b1 * mm + (1.f - b1) * g;
         vv = b2 * vv + (1.f - b2) * g.square();
+        if (decay > 0) p *= 1.f - decay;  // decoupled weight decay (AdamW), before the step
         p -= step_size * mm / (vv.sqrt() / bc2_sqrt + eps);
         // Zero the gradient buffers for the next step while they are in cache.
         for (int tid = 0; tid < used; ++tid) Arr(ts[tid].grad.data() + b, len).setZero();
@@ -457,12 +527,19 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
     if (run.on_epoch) run.on_epoch(rec, run_epoch_seconds / run_epochs * (opt.epochs - epoch));
   }
 
-  result.status = run_epochs == 0 && epoch_done >= opt.epochs && !history.empty()
+  if (!stopped_early && opt.patience > 0 && best_epoch > 0 && epoch_done < opt.epochs &&
+      epoch_done - best_epoch >= opt.patience)
+    stopped_early = true;  // a resumed run that had already stopped
+  result.stopped_early = stopped_early;
+  result.status = run_epochs == 0 && (epoch_done >= opt.epochs || stopped_early) && !history.empty()
                       ? TrainResult::Status::kNothingToDo
                       : TrainResult::Status::kCompleted;
-  result.message = result.status == TrainResult::Status::kNothingToDo
-                       ? "checkpoint already holds all " + std::to_string(opt.epochs) + " epochs"
-                       : "trained " + std::to_string(epoch_done) + " epochs";
+  result.message =
+      result.status == TrainResult::Status::kNothingToDo
+          ? "checkpoint already holds all " + std::to_string(opt.epochs) + " epochs"
+          : "trained " + std::to_string(epoch_done) + " epochs" +
+                (stopped_early ? " (stopped early, patience " + std::to_string(opt.patience) + ")"
+                               : "");
   result.epochs_completed = epoch_done;
   result.best_epoch = best_epoch;
   result.best_validation_nll = best_val;

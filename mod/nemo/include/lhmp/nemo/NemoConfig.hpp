@@ -53,8 +53,9 @@ struct NetworkConfig {
 enum class TimeMode {
   kDay,     ///< τ = ((t + utc_offset) mod 86400) / 86400
   kLinear,  ///< τ = (t − t_min) / (t_max − t_min) over the training data's range
+  kStatic,  ///< τ = 0.5 for every time: one static map (the time branch sees a constant)
 };
-TimeMode parseTimeMode(const std::string& name);  ///< "day" | "linear"
+TimeMode parseTimeMode(const std::string& name);  ///< "day" | "linear" | "static"
 std::string toString(TimeMode m);
 
 /// Input normalisation, stored in the model file.
@@ -76,8 +77,10 @@ struct Normalization {
 enum class SplitMode {
   kPerson,  ///< a seeded fraction of the persons (default; validation sees unseen people)
   kRow,     ///< a seeded fraction of the rows (the published code)
+  /// whole time blocks: floor(t / block_s) mod block_modulus = block_modulus − 1 (raw time base)
+  kTimeBlocks,
 };
-SplitMode parseSplitMode(const std::string& name);  ///< "person" | "row"
+SplitMode parseSplitMode(const std::string& name);  ///< "person" | "row" | "time_blocks"
 std::string toString(SplitMode m);
 
 /// Adam and the training loop (docs/nemo.md, "The published model").
@@ -88,6 +91,12 @@ struct TrainOptions {
   double beta1 = 0.9, beta2 = 0.999, epsilon = 1e-8;
   double validation_fraction = 0.1;
   SplitMode split = SplitMode::kPerson;
+  double block_s = 60.0;   ///< time_blocks split: block length in the data's time base [s]
+  int block_modulus = 10;  ///< time_blocks split: every block_modulus-th block is validation
+  /// Regularisation (docs/nemo.md, "Regularisation"); every default is off, as published.
+  double weight_decay = 0.0;     ///< decoupled (AdamW): p ← p − lr·wd·p each step
+  double grid_smoothness = 0.0;  ///< λ of the Laplacian penalty (λ/2) Σ_edges ‖G_a − G_b‖²
+  int patience = 0;  ///< stop after this many epochs without a new best validation NLL (0: off)
   std::uint64_t seed = 42;
   int threads = 0;  ///< 0 = all cores; results are deterministic for a seed and a thread count
   void validate() const;

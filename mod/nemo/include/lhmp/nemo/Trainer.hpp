@@ -35,7 +35,8 @@ struct TrainResult {
   double best_validation_nll = 0.0;
   std::size_t train_samples = 0, validation_samples = 0;
   std::size_t train_persons = 0, validation_persons = 0;
-  double seconds = 0.0;  ///< wall time of this run (restored epochs not included)
+  double seconds = 0.0;        ///< wall time of this run (restored epochs not included)
+  bool stopped_early = false;  ///< training.patience ended the run before training.epochs
   std::vector<EpochRecord> history;
   NemoModel model;  ///< the best-validation parameters
 };
@@ -60,6 +61,7 @@ struct TrainRunOptions {
 struct TrainingRows {
   std::vector<float> x_hat, y_hat, tau, speed, heading;
   std::vector<std::int64_t> person;
+  std::vector<double> t_s;  ///< raw time (for the time_blocks split)
   std::size_t size() const { return x_hat.size(); }
 };
 
@@ -72,6 +74,15 @@ TrainingRows prepareRows(const std::vector<VelocitySample>& samples, Normalizati
 /// belong to this config and data.
 TrainResult train(const NemoConfig& config, const std::vector<VelocitySample>& samples,
                   const TrainRunOptions& run = {});
+
+/// The time_blocks validation split: floor(t / block_s) mod modulus = modulus − 1.
+bool isValidationBlock(double t_s, double block_s, int modulus);
+
+/// The feature-grid smoothness penalty (training.grid_smoothness; docs/nemo.md): returns
+/// R = (λ/2) Σ ‖G_a − G_b‖² over horizontally and vertically adjacent cells of the H × W × C grid
+/// (row-major, features contiguous) and, if grad is not null, adds ∂R/∂G to it.
+template <class T>
+double gridSmoothnessPenalty(const T* grid, int height, int width, int features, T lambda, T* grad);
 
 /// A fixed-seed Fisher–Yates shuffle (portable: uses only the generator's raw output).
 void shuffleIndices(std::vector<std::size_t>& v, std::uint64_t seed_a, std::uint64_t seed_b);
