@@ -18,7 +18,7 @@ add_executable(lhmp
   lhmp/UpdateCommand.cpp)
 lhmp_target_options(lhmp)
 target_link_libraries(lhmp PRIVATE lhmp::mod lhmp::io lhmp::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_link_libraries(lhmp PRIVATE lhmp::predictor lhmp::predictor_config lhmp::occupancy lhmp::viz)
+target_link_libraries(lhmp PRIVATE lhmp::predictor lhmp::predictor_config lhmp::predictor_report lhmp::occupancy lhmp::viz)
 target_link_libraries(lhmp PRIVATE lhmp::nemo)
 target_link_libraries(lhmp PRIVATE lhmp::cliff lhmp::stef)
 install(TARGETS lhmp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

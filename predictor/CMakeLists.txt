@@ -13,3 +13,4 @@ install(TARGETS lhmp_predictor EXPORT lhmpTargets ARCHIVE DESTINATION ${CMAKE_IN
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 add_subdirectory(config)
+add_subdirectory(report)

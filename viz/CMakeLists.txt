@@ -3,7 +3,9 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(lhmp_viz
   src/Canvas.cpp
-  src/FlowField.cpp)
+  src/FlowField.cpp
+  src/PredictionFigure.cpp
+  src/LinePlot.cpp)
 add_library(lhmp::viz ALIAS lhmp_viz)
 set_target_properties(lhmp_viz PROPERTIES EXPORT_NAME viz)
 lhmp_target_options(lhmp_viz)

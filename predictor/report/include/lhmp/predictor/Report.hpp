@@ -1,0 +1,73 @@
+#pragma once
+// What an evaluation run reports (docs/predictor.md, "Outputs"): the summary JSON, the CSVs, the
+// console table, the prediction picture and the horizon curves. Every file is written atomically
+// (temp file + rename); errors name the file.
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "lhmp/mod/Data.hpp"
+#include "lhmp/occupancy/OccupancyMap.hpp"
+#include "lhmp/predictor/Evaluation.hpp"
+#include "lhmp/predictor/PredictorConfig.hpp"
+
+namespace lhmp::predictor {
+
+/// Where a run's inputs came from, echoed into the summary JSON.
+struct RunContext {
+  std::string predictor;       ///< "mod" or "cvm"
+  std::string map_path;        ///< "" without a map
+  std::string map_type;        ///< the map's typeName(), "" without a map
+  std::string occupancy_path;  ///< "" without one
+  std::vector<std::string> data_files;
+  std::string persons = "all";
+  std::vector<double> bounds;  ///< empty or x_min x_max y_min y_max
+  std::string config_path;
+  std::uint64_t seed = 0;
+  int threads = 1;      ///< resolved thread count
+  double load_s = 0.0;  ///< time to load the map and the data [s]
+};
+
+/// The summary JSON (keys in docs/predictor.md): per horizon ADE/FDE of the configured point
+/// prediction (ade_mean, fde_mean) and of every point prediction (by_point_prediction), min/avg
+/// over k, KDE-NLL; the counts; the effective config (every key of PredictConfig::fields()).
+std::string summaryJson(const EvaluationRun& run, const PredictConfig& config,
+                        const RunContext& context);
+
+/// The effective config as a JSON object, nested by section.
+std::string configJson(const PredictConfig& config);
+
+/// Every rollout point: person_id, trajectory_index, rollout, step, t_s, x_m, y_m, log_density,
+/// executed_log_density, most_likely (1 for the rollout the point prediction picks at the last
+/// horizon). Needs a run with its predictions kept.
+std::string rolloutsCsv(const EvaluationRun& run, const PredictConfig& config);
+
+/// Per trajectory and horizon: person_id, trajectory_index, horizon_s, covered, ade, fde,
+/// ade_min_k, fde_min_k, most_likely, kde_nll (empty fields where not covered).
+std::string perTrajectoryCsv(const EvaluationRun& run, const PredictConfig& config);
+
+/// The console summary: counts, the point prediction, one line per horizon.
+void printSummary(std::ostream& out, const EvaluationRun& run, const PredictConfig& config);
+
+/// The prediction picture of up to `max_shown` trajectories spread over the run (lhmp::viz
+/// PredictionFigure): observed window, ground truth, the rollouts' fading fan, the point
+/// prediction, KDE regions at the last horizon; over `backdrop` if given. `trajectories` are the
+/// evaluated ones (TrajectoryResult::trajectory_index indexes them). Needs kept predictions.
+void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
+                        const std::vector<Trajectory>& trajectories, const PredictConfig& config,
+                        const occupancy::OccupancyMap* backdrop, const std::string& predictor_name,
+                        std::size_t max_shown);
+
+/// One curve of a summary JSON: (0, 0) then (horizon_s, <metric>_mean) per horizon; metric "ade"
+/// or "fde". Throws ParseError naming the file if it is not an lhmp predict summary.
+std::vector<std::pair<double, double>> horizonCurve(const std::string& json_path,
+                                                    const std::string& metric);
+
+/// ADE or FDE over the horizon, one curve per summary JSON (predict-plot).
+void writeHorizonPlot(const std::vector<std::string>& json_paths,
+                      const std::vector<std::string>& labels, const std::string& metric,
+                      const std::string& title, const std::string& png_path);
+
+}  // namespace lhmp::predictor

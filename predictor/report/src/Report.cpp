@@ -1,0 +1,270 @@
+#include "lhmp/predictor/Report.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <variant>
+
+#include "lhmp/io/ConfigBinding.hpp"
+#include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/viz/LinePlot.hpp"
+#include "lhmp/viz/PredictionFigure.hpp"
+
+namespace lhmp::predictor {
+namespace {
+
+using Json = nlohmann::json;
+
+Json configObject(const PredictConfig& c) {
+  Json j = Json::object();
+  PredictConfig::fields().visit(
+      c, [&](const std::vector<std::string>& path, const io::ConfigValue& value) {
+        Json* slot = &j;
+        for (const auto& key : path) slot = &(*slot)[key];
+        std::visit([&](const auto& v) { *slot = v; }, value);
+      });
+  return j;
+}
+
+// Per horizon: ADE and FDE of every point prediction (the configured one is ade_mean / fde_mean).
+Json byPoint(const HorizonMetrics& h) {
+  Json o = Json::object();
+  for (std::size_t j = 0; j < kNumPointPredictions; ++j)
+    o[toString(allPointPredictions()[j])] = {{"ade_mean", h.ade_by_point[j]},
+                                             {"fde_mean", h.fde_by_point[j]}};
+  return o;
+}
+
+int lastHorizonSteps(const PredictConfig& c) {
+  return static_cast<int>(std::lround(c.evaluation.horizons_s.back() / c.predictor.dt_s));
+}
+
+const Prediction& keptPrediction(const TrajectoryResult& r) {
+  if (!r.prediction)
+    throw InvalidArgument("the run kept no predictions (evaluatePredictor keep_predictions)");
+  return *r.prediction;
+}
+
+std::string number(double v) { return io::formatDouble(v); }
+
+}  // namespace
+
+std::string configJson(const PredictConfig& config) { return configObject(config).dump(); }
+
+std::string summaryJson(const EvaluationRun& run, const PredictConfig& config,
+                        const RunContext& ctx) {
+  Json hs = Json::array();
+  for (const auto& h : run.horizons)
+    hs.push_back({{"horizon_s", h.horizon_s},
+                  {"n", h.n},
+                  {"ade_mean", h.ade_mean},
+                  {"ade_std", h.ade_std},
+                  {"fde_mean", h.fde_mean},
+                  {"fde_std", h.fde_std},
+                  {"ade_min_k", h.ade_min_k},
+                  {"fde_min_k", h.fde_min_k},
+                  {"ade_min_k_std", h.ade_min_k_std},
+                  {"fde_min_k_std", h.fde_min_k_std},
+                  {"ade_avg_k", h.ade_avg_k},
+                  {"fde_avg_k", h.fde_avg_k},
+                  {"kde_nll_mean", h.kde_nll_mean},
+                  {"kde_nll_std", h.kde_nll_std},
+                  {"by_point_prediction", byPoint(h)},
+                  {"truncated", h.truncated},
+                  {"scored_rollouts", h.scored_rollouts}});
+  const auto orNull = [](const std::string& s) { return s.empty() ? Json(nullptr) : Json(s); };
+  Json j;
+  j["horizons"] = hs;
+  j["point_prediction"] = toString(config.evaluation.point_prediction);
+  j["predictor"] = ctx.predictor;
+  j["map"] = orNull(ctx.map_path);
+  j["map_type"] = ctx.map_path.empty() ? Json(nullptr) : Json(ctx.map_type);
+  j["occupancy"] = orNull(ctx.occupancy_path);
+  j["data"] = ctx.data_files;
+  j["persons"] = ctx.persons;
+  if (!ctx.bounds.empty()) j["bounds"] = ctx.bounds;
+  j["config_file"] = ctx.config_path;
+  j["config"] = configObject(config);
+  j["seed"] = ctx.seed;
+  j["threads"] = ctx.threads;
+  j["trajectories"] = run.input_trajectories;
+  j["evaluated"] = run.trajectories.size();
+  j["skipped_short"] = run.skipped_short;
+  j["skipped_idle"] = run.skipped_idle;
+  j["rollouts"] = run.rollouts;
+  j["rollout_points"] = run.rollout_points;
+  j["stopped_rollouts"] = run.stopped_rollouts;
+  j["unsampled_points"] = run.unsampled_points;
+  j["load_s"] = ctx.load_s;
+  j["predict_s"] = run.seconds;
+  j["rollouts_per_s"] = run.seconds > 0 ? run.rollouts / run.seconds : 0.0;
+  j["std_note"] =
+      "population std over trajectories; min_k: ADE and FDE each minimised over rollouts";
+  return j.dump(2);
+}
+
+std::string rolloutsCsv(const EvaluationRun& run, const PredictConfig& config) {
+  const int last_n = lastHorizonSteps(config);
+  std::string csv =
+      "person_id,trajectory_index,rollout,step,t_s,x_m,y_m,log_density,executed_log_density,"
+      "most_likely\n";
+  for (const auto& r : run.trajectories) {
+    if (!r.prediction) continue;
+    const std::size_t ml =
+        r.horizons.back().covered
+            ? r.horizons.back().most_likely
+            : pointPrediction(*r.prediction, last_n, config.evaluation.point_prediction)
+                  .rollout.value_or(kNoRollout);
+    const auto& rs = r.prediction->rollouts;
+    for (std::size_t k = 0; k < rs.size(); ++k)
+      for (std::size_t i = 0; i < rs[k].points.size(); ++i) {
+        const auto& p = rs[k].points[i];
+        csv += std::to_string(r.person_id) + "," + std::to_string(r.trajectory_index) + "," +
+               std::to_string(k) + "," + std::to_string(i + 1) + "," + number(p.t_s) + "," +
+               number(p.x_m) + "," + number(p.y_m) + "," +
+               (std::isfinite(p.log_density) ? number(p.log_density) : "") + "," +
+               (std::isfinite(p.executed_log_density) ? number(p.executed_log_density) : "") + "," +
+               (k == ml ? "1" : "0") + "\n";
+      }
+  }
+  return csv;
+}
+
+std::string perTrajectoryCsv(const EvaluationRun& run, const PredictConfig& config) {
+  const auto& horizons_s = config.evaluation.horizons_s;
+  std::string csv =
+      "person_id,trajectory_index,horizon_s,covered,ade,fde,ade_min_k,fde_min_k,most_likely,"
+      "kde_nll\n";
+  for (const auto& r : run.trajectories)
+    for (std::size_t h = 0; h < horizons_s.size() && h < r.horizons.size(); ++h) {
+      const auto& s = r.horizons[h];
+      csv += std::to_string(r.person_id) + "," + std::to_string(r.trajectory_index) + "," +
+             number(horizons_s[h]) + "," + (s.covered ? "1" : "0") + ",";
+      if (s.covered)
+        csv += number(s.most_likely_error.ade_m) + "," + number(s.most_likely_error.fde_m) + "," +
+               number(s.ade_min_k_m) + "," + number(s.fde_min_k_m) + "," +
+               (s.most_likely == kNoRollout ? "" : std::to_string(s.most_likely)) + "," +
+               number(s.kde_nll);
+      else
+        csv += ",,,,,,";
+      csv += "\n";
+    }
+  return csv;
+}
+
+void printSummary(std::ostream& out, const EvaluationRun& run, const PredictConfig& config) {
+  const auto flags = out.flags();
+  const auto precision = out.precision();
+  out << std::fixed << std::setprecision(3);
+  out << "evaluated " << run.trajectories.size() << " of " << run.input_trajectories
+      << " trajectories (" << run.skipped_short << " too short, " << run.skipped_idle << " idle), "
+      << run.rollouts << " rollouts in " << run.seconds << " s\n";
+  out << "point prediction: " << toString(config.evaluation.point_prediction) << "\n";
+  out << "horizon_s      n   ADE              FDE              minADE   minFDE   "
+         "avgADE   avgFDE   KDE-NLL\n";
+  for (const auto& h : run.horizons)
+    out << std::setw(9) << h.horizon_s << std::setw(7) << h.n << "   " << h.ade_mean << " ± "
+        << h.ade_std << "   " << h.fde_mean << " ± " << h.fde_std << "   " << h.ade_min_k << "   "
+        << h.fde_min_k << "   " << h.ade_avg_k << "   " << h.fde_avg_k << "   " << h.kde_nll_mean
+        << "\n";
+  out.flags(flags);
+  out.precision(precision);
+}
+
+void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
+                        const std::vector<Trajectory>& trajectories, const PredictConfig& config,
+                        const occupancy::OccupancyMap* backdrop, const std::string& predictor_name,
+                        std::size_t max_shown) {
+  if (run.trajectories.empty()) throw InvalidArgument(png_path + ": no evaluated trajectories");
+  const int obs = config.evaluation.observe_points;
+  const int last_n = lastHorizonSteps(config);
+  const double last_s = config.evaluation.horizons_s.back();
+  const bool hold = config.evaluation.stopped_rollouts == StoppedRollouts::kHold;
+  const std::size_t shown = std::min(run.trajectories.size(), std::max<std::size_t>(1, max_shown));
+  std::vector<viz::PredictedCase> cases;
+  // Spread the shown trajectories over the list rather than taking the first ones (one hour).
+  for (std::size_t i = 0; i < shown; ++i) {
+    const auto& r = run.trajectories[i * run.trajectories.size() / shown];
+    const Prediction& pred = keptPrediction(r);
+    if (r.trajectory_index >= trajectories.size())
+      throw InvalidArgument("writePredictionPng: trajectory index " +
+                            std::to_string(r.trajectory_index) + " outside the " +
+                            std::to_string(trajectories.size()) + " trajectories given");
+    const auto& pts = trajectories[r.trajectory_index].points;
+    viz::PredictedCase c;
+    for (int k = 0; k < obs && k < static_cast<int>(pts.size()); ++k)
+      c.observed.emplace_back(pts[k].x_m, pts[k].y_m);
+    for (std::size_t k = static_cast<std::size_t>(std::max(0, obs - 1));
+         k < pts.size() && pts[k].t_s <= r.start.t_s + last_s + 1e-9; ++k)
+      c.truth.emplace_back(pts[k].x_m, pts[k].y_m);
+    for (const auto& ro : pred.rollouts) {
+      std::vector<cv::Point2d> line{{r.start.x_m, r.start.y_m}};
+      for (const auto& p : ro.points) line.emplace_back(p.x_m, p.y_m);
+      c.rollouts.push_back(std::move(line));
+      if (static_cast<int>(ro.points.size()) >= last_n)
+        c.final_positions.emplace_back(ro.points[last_n - 1].x_m, ro.points[last_n - 1].y_m);
+      else if (hold && !ro.points.empty())
+        c.final_positions.emplace_back(ro.points.back().x_m, ro.points.back().y_m);
+    }
+    const auto point = pointPrediction(pred, last_n, config.evaluation.point_prediction);
+    c.point_prediction.emplace_back(r.start.x_m, r.start.y_m);
+    for (const auto& p : point.positions) c.point_prediction.emplace_back(p.x(), p.y());
+    cases.push_back(std::move(c));
+  }
+  viz::PredictionFigureOptions o;
+  o.title = "lhmp predict (" + predictor_name + "): " + std::to_string(shown) + " of " +
+            std::to_string(run.trajectories.size()) + " trajectories, " + number(last_s) + " s";
+  o.point_label = "point prediction (" + toString(config.evaluation.point_prediction) + ")";
+  o.kde_floor_m = config.evaluation.kde_bandwidth_floor_m;
+  viz::savePredictionFigure(cases, backdrop, o, png_path);
+}
+
+std::vector<std::pair<double, double>> horizonCurve(const std::string& json_path,
+                                                    const std::string& metric) {
+  if (metric != "ade" && metric != "fde")
+    throw InvalidArgument("metric = '" + metric + "'; must be one of ade, fde");
+  Json j;
+  try {
+    j = Json::parse(io::readWholeFile(json_path));
+  } catch (const Json::exception& e) {
+    throw ParseError(json_path + ": " + e.what());
+  }
+  if (!j.contains("horizons") || !j["horizons"].is_array())
+    throw ParseError(json_path + ": no \"horizons\" array (not an lhmp predict JSON)");
+  const std::string key = metric + "_mean";
+  std::vector<std::pair<double, double>> curve{{0.0, 0.0}};
+  for (const auto& h : j["horizons"]) {
+    if (!h.is_object() || !h.contains("horizon_s") || !h.contains(key) ||
+        !h["horizon_s"].is_number() || !h[key].is_number())
+      throw ParseError(json_path + ": a horizon lacks a number horizon_s or " + key);
+    curve.emplace_back(h["horizon_s"].get<double>(), h[key].get<double>());
+  }
+  return curve;
+}
+
+void writeHorizonPlot(const std::vector<std::string>& json_paths,
+                      const std::vector<std::string>& labels, const std::string& metric,
+                      const std::string& title, const std::string& png_path) {
+  if (json_paths.empty()) throw InvalidArgument("predict-plot needs at least one --json");
+  if (!labels.empty() && labels.size() != json_paths.size())
+    throw InvalidArgument("--labels: " + std::to_string(labels.size()) + " labels for " +
+                          std::to_string(json_paths.size()) + " --json files");
+  std::vector<viz::PlotSeries> series;
+  for (std::size_t i = 0; i < json_paths.size(); ++i) {
+    viz::PlotSeries s;
+    s.label = labels.empty() ? json_paths[i] : labels[i];
+    for (const auto& [x, y] : horizonCurve(json_paths[i], metric)) s.points.emplace_back(x, y);
+    series.push_back(std::move(s));
+  }
+  viz::LinePlotOptions o;
+  o.title = title.empty() ? (metric == "ade" ? "ADE" : "FDE") +
+                                std::string(" of the most likely rollout over the horizon")
+                          : title;
+  o.x_label = "horizon [s]";
+  o.y_label = metric == "ade" ? "ADE [m]" : "FDE [m]";
+  viz::saveLinePlot(series, o, png_path);
+}
+
+}  // namespace lhmp::predictor
