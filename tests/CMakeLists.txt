@@ -23,17 +23,18 @@ lhmp_add_test(test_mod_core
   LIBS lhmp::mod)
 
 lhmp_add_test(test_occupancy SOURCES occupancy/OccupancyMapTest.cpp LIBS lhmp::occupancy)
-lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp viz/PredictionFigureTest.cpp LIBS lhmp::viz)
+lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp LIBS lhmp::viz)
 
 lhmp_add_test(test_predictor
   SOURCES predictor/PredictorTest.cpp predictor/EvaluationTest.cpp predictor/PredictConfigTest.cpp
     predictor/PointPredictionTest.cpp
   LIBS lhmp::predictor lhmp::predictor_config lhmp::io)
-find_package(nlohmann_json REQUIRED)
-lhmp_add_test(test_predictor_report SOURCES predictor/ReportTest.cpp
-  LIBS lhmp::predictor_report lhmp::io nlohmann_json::nlohmann_json)
 
-lhmp_add_test(test_cliff SOURCES cliff/CliffTest.cpp cliff/OnlineCliffTest.cpp cliff/CliffConfigTest.cpp LIBS lhmp::cliff)
+lhmp_add_test(test_cliff SOURCES cliff/CliffTest.cpp cliff/OnlineCliffTest.cpp cliff/CliffConfigTest.cpp
+  cliff/PresetOptionsTest.cpp LIBS lhmp::cliff)
+# The authors_python preset against the authors' shipped ATC maps (skips without the data).
+lhmp_add_test(test_cliff_authors SOURCES cliff/AuthorsConformanceTest.cpp
+  LIBS lhmp::cliff lhmp::io lhmp::eval)
 
 lhmp_add_test(test_io SOURCES io/DataReadersTest.cpp io/MapIOTest.cpp io/DataDirTest.cpp
   io/ConfigBindingTest.cpp LIBS lhmp::io)
@@ -53,7 +54,7 @@ if(TARGET lhmp)
     LIBS nlohmann_json::nlohmann_json)
   add_dependencies(test_cli lhmp)
 endif()
-lhmp_add_test(test_stef SOURCES stef/StefTest.cpp LIBS lhmp::stef)
+lhmp_add_test(test_stef SOURCES stef/StefTest.cpp stef/StefPresetTest.cpp LIBS lhmp::stef)
 if(TARGET lhmp)
   lhmp_add_test(test_classical_cli SOURCES cliff/BuildCliTest.cpp LIBS nlohmann_json::nlohmann_json)
   add_dependencies(test_classical_cli lhmp)

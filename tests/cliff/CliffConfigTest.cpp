@@ -79,8 +79,10 @@ TEST(CliffConfig, MessagesNameFileLineKeyValueAndRule) {
   EXPECT_EQ(messageOf(t),
             t + ":2: sequence.time_base = 'weekly'; must be one of hour_of_day, absolute");
   const auto u = writeTemp("msg5.yaml", "cliff:\n  em:\n    tol: 1\n");
-  EXPECT_EQ(messageOf(u),
-            u + ":3: unknown key 'cliff.em.tol'; known keys: tolerance, max_iterations");
+  EXPECT_EQ(
+      messageOf(u),
+      u + ":3: unknown key 'cliff.em.tol'; known keys: tolerance, max_iterations, stop, init, "
+          "data, zero_below_eps");
   const auto v = writeTemp("msg6.yaml", "sequence:\n  interval_s: 7000\n");
   EXPECT_EQ(messageOf(v),
             v + ":2: sequence.interval_s = 7000; must divide 86400 for time_base hour_of_day");

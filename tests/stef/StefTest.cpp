@@ -248,9 +248,9 @@ TEST(StefConfig, ErrorsNameFileLineKeyValueAndRuleAndToYamlReadsBack) {
             p + ":4: stef.cell_size_m = -0.5; must be finite and > 0");
   EXPECT_EQ(message("stef:\n  num_periods: 0\n"), p + ":2: stef.num_periods = 0; must be >= 1");
   EXPECT_EQ(message("# a STeF map\ntype: cliff\n"), p + ":2: type = 'cliff'; must be stef");
-  EXPECT_NE(
-      message("type: stef\nsteff: {}\n").find(":2: unknown key 'steff'; known keys: type, stef"),
-      std::string::npos);
+  EXPECT_NE(message("type: stef\nsteff: {}\n")
+                .find(":2: unknown key 'steff'; known keys: type, preset, stef"),
+            std::string::npos);
   EXPECT_EQ(message("stef:\n  order: two\n"), p + ":2: stef.order = 'two'; must be an integer");
   EXPECT_NE(message("stef:\n  bins: 16\n")
                 .find(":2: unknown key 'stef.bins'; known keys: cell_size_m, interval_s, origin_s, "

@@ -161,26 +161,26 @@ const io::Fields<CliffFitOptions>& CliffFitOptions::fields() {
                             Rule::closed(0, 1))
                      .field("seed_bin_width", &O::seed_bin_width, "seed bins [bandwidths]",
                             Rule::openClosed(0, 10)))
-          .group(io::Fields<O>("em")
-                     .field("tolerance", &O::em_tolerance,
-                            "stop when the log-likelihood (see stop) changes less than this",
-                            Rule::positive())
-                     .choice("stop", &O::em_stop,
-                             "mean: the change of the mean log-likelihood; sum: of the sum",
-                             io::Choices<EmStop>{{"mean", EmStop::kMean}, {"sum", EmStop::kSum}})
-                     .choice("init", &O::em_init,
-                             "cluster: cluster mean and covariance; mode_decade: mean-shift centre "
-                             "and diag(10^(floor(log10 var) - 1))",
-                             io::Choices<EmInit>{{"cluster", EmInit::kCluster},
-                                                 {"mode_decade", EmInit::kModeDecade}})
-                     .choice("data", &O::em_data,
-                             "all: every point; clustered: the points of the kept clusters",
-                             io::Choices<EmData>{{"all", EmData::kAll},
-                                                 {"clustered", EmData::kClustered}})
-                     .field("zero_below_eps", &O::zero_below_eps,
-                            "densities below machine epsilon count as 0 in the E-step")
-                     .field("max_iterations", &O::em_max_iterations, "EM iterations",
-                            Rule::atLeast(1)));
+          .group(
+              io::Fields<O>("em")
+                  .field("tolerance", &O::em_tolerance,
+                         "stop when the log-likelihood (see stop) changes less than this",
+                         Rule::positive())
+                  .field("max_iterations", &O::em_max_iterations, "EM iterations", Rule::atLeast(1))
+                  .choice("stop", &O::em_stop,
+                          "mean: the change of the mean log-likelihood; sum: of the sum",
+                          io::Choices<EmStop>{{"mean", EmStop::kMean}, {"sum", EmStop::kSum}})
+                  .choice("init", &O::em_init,
+                          "cluster: cluster mean and covariance; mode_decade: mean-shift centre "
+                          "and diag(10^(floor(log10 var) - 1))",
+                          io::Choices<EmInit>{{"cluster", EmInit::kCluster},
+                                              {"mode_decade", EmInit::kModeDecade}})
+                  .choice(
+                      "data", &O::em_data,
+                      "all: every point; clustered: the points of the kept clusters",
+                      io::Choices<EmData>{{"all", EmData::kAll}, {"clustered", EmData::kClustered}})
+                  .field("zero_below_eps", &O::zero_below_eps,
+                         "densities below machine epsilon count as 0 in the E-step"));
   return f;
 }
 

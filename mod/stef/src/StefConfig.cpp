@@ -11,23 +11,58 @@ namespace {
 // The file as a whole: `type: stef` (optional) and the `stef:` section.
 struct StefBuildFile {
   std::string type = "stef";
+  std::string preset = "lhmp";
   StefOptions stef;
 };
 
 const io::Fields<StefBuildFile>& fileFields() {
   using F = StefBuildFile;
-  static const auto f = io::Fields<F>("")
-                            .field("type", &F::type, "map type (stef)")
-                            .section(&F::stef, StefOptions::fields());
+  static const auto f =
+      io::Fields<F>("")
+          .field("type", &F::type, "map type (stef)")
+          .choice("preset", &F::preset,
+                  "the defaults: lhmp (ours) or stefmap_ros (the STeF reference); keys override",
+                  io::Choices<std::string>{{"lhmp", "lhmp"}, {"stefmap_ros", "stefmap_ros"}})
+          .section(&F::stef, StefOptions::fields());
   return f;
 }
 
 }  // namespace
 
+void applyStefPreset(StefOptions& o, const std::string& preset) {
+  if (preset == "lhmp") {
+    o = StefOptions{};
+  } else if (preset == "stefmap_ros") {
+    // sergimolina/stefmap_ros (src/stefmap_node_offline.py and the FreMEn array it feeds).
+    o = StefOptions{};
+    o.missing_intervals = StefOptions::MissingIntervals::kZero;  // whole grid sent per update
+    o.duration = StefOptions::Duration::kGlobal;                 // one FreMEn array, one duration
+    o.truncate_percent = true;                                   // predictions in whole percent
+  } else {
+    throw InvalidArgument(validate::message(
+        "preset", validate::show(preset),
+        "must be one of lhmp, stefmap_ros (STeF presets; authors_python is a CLiFF preset)"));
+  }
+}
+
 StefOptions loadStefConfig(const std::string& path) {
   const YAML::Node root = io::loadYamlFile(path);
   io::requireMap(root, path, "(root)");
   StefBuildFile file;
+  if (const YAML::Node p = root["preset"]) {
+    std::string name;
+    try {
+      name = p.as<std::string>();
+    } catch (const YAML::Exception&) {
+      name = "(not a name)";
+    }
+    try {
+      applyStefPreset(file.stef, name);
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(path + ":" + std::to_string(p.Mark().line + 1) + ": " + e.what());
+    }
+    file.preset = name;
+  }
   io::ConfigMarks marks;
   fileFields().read(root, path, file, &marks);
   io::checkWithMarks(
@@ -39,6 +74,8 @@ StefOptions loadStefConfig(const std::string& path) {
   return file.stef;
 }
 
-std::string toYaml(const StefOptions& o) { return fileFields().toYaml(StefBuildFile{"stef", o}); }
+std::string toYaml(const StefOptions& o) {
+  return fileFields().toYaml(StefBuildFile{"stef", "lhmp", o});
+}
 
 }  // namespace lhmp::stef

@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 #include "lhmp/io/ConfigBinding.hpp"
@@ -40,7 +41,17 @@ const io::Fields<StefOptions>& StefOptions::fields() {
           .field("min_duration_factor", &O::min_duration_factor,
                  "a period T is usable if factor · T <= the observed duration", Rule::nonNegative())
           .field("radius_m", &O::radius_m, "query: nearest cell centre within this distance [m]",
-                 Rule::positive());
+                 Rule::positive())
+          .choice("missing_intervals", &O::missing_intervals,
+                  "unknown: a cell's intervals without data are left out; zero: fed as state 0",
+                  io::Choices<O::MissingIntervals>{{"unknown", O::MissingIntervals::kUnknown},
+                                                   {"zero", O::MissingIntervals::kZero}})
+          .choice("duration", &O::duration,
+                  "per_cell: the period rule uses the cell's own span; global: the data's span",
+                  io::Choices<O::Duration>{{"per_cell", O::Duration::kPerCell},
+                                           {"global", O::Duration::kGlobal}})
+          .field("truncate_percent", &O::truncate_percent,
+                 "predictions truncated to whole percent before the bins are normalised");
   return f;
 }
 
@@ -124,8 +135,13 @@ int headingBin(double heading_rad) {
   return std::min(kBins - 1, static_cast<int>(std::floor(h / kBinWidth)));
 }
 
-StefMap::StefMap(std::vector<StefCell> cells, double cell_size_m, int order, double radius_m)
-    : cells_(std::move(cells)), cell_size_m_(cell_size_m), order_(order), radius_m_(radius_m) {
+StefMap::StefMap(std::vector<StefCell> cells, double cell_size_m, int order, double radius_m,
+                 bool truncate_percent)
+    : cells_(std::move(cells)),
+      cell_size_m_(cell_size_m),
+      order_(order),
+      radius_m_(radius_m),
+      truncate_percent_(truncate_percent) {
   validate::check("stef.cell_size_m", cell_size_m_, Rule::positive());
   validate::check("stef.radius_m", radius_m_, Rule::positive());
   for (std::size_t i = 0; i < cells_.size(); ++i) {
@@ -165,6 +181,7 @@ std::array<double, kBins> StefMap::binProbabilities(std::size_t i, double t_s) c
   double total = 0.0;
   for (int b = 0; b < kBins; ++b) {
     p[b] = cells_.at(i).bins[b].predict(t_s);
+    if (truncate_percent_) p[b] = std::floor(100.0 * p[b]) / 100.0;
     total += p[b];
   }
   for (auto& v : p) v = total > 0.0 ? v / total : 1.0 / kBins;
@@ -221,6 +238,12 @@ StefMap buildStefMap(const std::vector<VelocitySample>& samples, const StefOptio
     ++hist[headingBin(s.heading_rad)];
     interval_ids.emplace(k, 0);
   }
+  // MissingIntervals::kZero: every interval between the first and the last with data is a
+  // measurement time of every cell.
+  if (o.missing_intervals == StefOptions::MissingIntervals::kZero && !interval_ids.empty()) {
+    const long long k0 = interval_ids.begin()->first, k1 = interval_ids.rbegin()->first;
+    for (long long k = k0; k <= k1; ++k) interval_ids.emplace(k, 0);
+  }
   // Interval midpoints and their cos/sin tables, shared by every series.
   const auto periods = candidatePeriods(o);
   const std::size_t P = periods.size();
@@ -254,13 +277,27 @@ StefMap buildStefMap(const std::vector<VelocitySample>& samples, const StefOptio
       cell.x_m = static_cast<double>(ck.first) * o.cell_size_m;
       cell.y_m = static_cast<double>(ck.second) * o.cell_size_m;
       tidx.clear();
-      for (const auto& [k, h] : per_interval) tidx.push_back(interval_ids.at(k));
-      const double duration = mid[tidx.back()] - mid[tidx.front()];
+      const bool zero = o.missing_intervals == StefOptions::MissingIntervals::kZero;
+      if (zero)
+        for (int id = 0; id < static_cast<int>(mid.size()); ++id) tidx.push_back(id);
+      else
+        for (const auto& [k, h] : per_interval) tidx.push_back(interval_ids.at(k));
+      const double duration = o.duration == StefOptions::Duration::kGlobal
+                                  ? mid.back() - mid.front()
+                                  : mid[tidx.back()] - mid[tidx.front()];
       for (int b = 0; b < kBins; ++b) {
         states.clear();
-        for (const auto& [k, h] : per_interval) {
-          const int mx = *std::max_element(h.begin(), h.end());
-          states.push_back(static_cast<double>(h[b]) / mx);  // largest bin = 100 % = 1
+        if (zero) {
+          states.assign(mid.size(), 0.0);
+          for (const auto& [k, h] : per_interval) {
+            const int mx = *std::max_element(h.begin(), h.end());
+            states[static_cast<std::size_t>(interval_ids.at(k))] = static_cast<double>(h[b]) / mx;
+          }
+        } else {
+          for (const auto& [k, h] : per_interval) {
+            const int mx = *std::max_element(h.begin(), h.end());
+            states.push_back(static_cast<double>(h[b]) / mx);  // largest bin = 100 % = 1
+          }
         }
         cell.bins[b] = fitWithTables(states.data(), tidx.data(), states.size(), duration, periods,
                                      cos_t, sin_t, o);
@@ -270,7 +307,7 @@ StefMap buildStefMap(const std::vector<VelocitySample>& samples, const StefOptio
     }
   });
   if (progress) progress(work.size(), work.size());
-  return StefMap(std::move(cells), o.cell_size_m, o.order, o.radius_m);
+  return StefMap(std::move(cells), o.cell_size_m, o.order, o.radius_m, o.truncate_percent);
 }
 
 void writeStef(const std::string& path, const StefMap& map) {
@@ -280,6 +317,7 @@ void writeStef(const std::string& path, const StefMap& map) {
          "mean n_components {period_s amplitude phase_rad}*n\n";
   out << "cell_size_m " << io::formatDouble(map.cellSize()) << "\n";
   out << "order " << map.order() << "\n";
+  if (map.truncatesPercent()) out << "truncate_percent 1\n";
   out << "cells " << map.cells().size() << "\n";
   for (const auto& c : map.cells()) {
     out << io::formatDouble(c.x_m) << ' ' << io::formatDouble(c.y_m);
@@ -300,7 +338,13 @@ StefMap readStef(const std::string& path, double radius_m) {
   auto fail = [&](const std::string& msg) -> ParseError {
     return ParseError(io::where(path, reader.lineNumber()) + msg);
   };
+  std::optional<std::string> pending;  // a line read ahead and handed back
   auto nextLine = [&]() {
+    if (pending) {
+      line = std::move(*pending);
+      pending.reset();
+      return true;
+    }
     while (reader.next(line)) {
       const auto first = line.find_first_not_of(" \t");
       if (first == std::string::npos || line[first] == '#') continue;
@@ -333,6 +377,18 @@ StefMap readStef(const std::string& path, double radius_m) {
     return static_cast<long long>(v);
   };
   order = count("order");
+  // Optional: "truncate_percent 1" (StefOptions::truncate_percent) before the cell count.
+  bool truncate = false;
+  if (!nextLine()) throw fail("missing header line 'cells'");
+  {
+    const auto f = io::splitFields(line, " \t", true);
+    if (f.size() == 2 && f[0] == "truncate_percent") {
+      if (f[1] != "0" && f[1] != "1") throw fail("truncate_percent must be 0 or 1");
+      truncate = f[1] == "1";
+    } else {
+      pending = line;
+    }
+  }
   n_cells = count("cells");
   if (!(cell_size > 0.0)) throw fail("cell_size_m must be > 0");
   if (order < 0 || n_cells < 0) throw fail("order and cells must be >= 0");
@@ -371,7 +427,7 @@ StefMap readStef(const std::string& path, double radius_m) {
   if (static_cast<long long>(cells.size()) != n_cells)
     throw ParseError(path + ": header says " + std::to_string(n_cells) + " cells, found " +
                      std::to_string(cells.size()));
-  return StefMap(std::move(cells), cell_size, static_cast<int>(order), radius_m);
+  return StefMap(std::move(cells), cell_size, static_cast<int>(order), radius_m, truncate);
 }
 
 void registerMapFormats() {

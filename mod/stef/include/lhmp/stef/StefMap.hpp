@@ -35,6 +35,15 @@ struct StefOptions {
   /// A period is usable only if min_duration_factor · T ≤ the series' observed duration.
   double min_duration_factor = 1.5;
   double radius_m = 1.0;  ///< query lookup: nearest cell centre within this distance (inclusive)
+  /// Intervals without data at a cell (between the first and the last interval with data
+  /// anywhere): kUnknown leaves them out of the cell's series (ours); kZero feeds a state of 0
+  /// for every bin (stefmap_ros sends the whole grid at every update).
+  enum class MissingIntervals { kUnknown, kZero } missing_intervals = MissingIntervals::kUnknown;
+  /// The duration of the usable-period rule: kPerCell = the span of the cell's own series (ours);
+  /// kGlobal = the span of all intervals with data, one for every cell (one FreMEn array).
+  enum class Duration { kPerCell, kGlobal } duration = Duration::kPerCell;
+  /// Predictions are truncated to whole percent (floor(100 p) / 100) before normalising the bins.
+  bool truncate_percent = false;
   /// Throws InvalidArgument "stef.key = value; rule".
   void validate() const;
   /// The `stef:` section's keys, docs and rules (lhmp/io/ConfigBinding.hpp).
@@ -75,11 +84,13 @@ struct StefCell {
 class StefMap final : public MapOfDynamics {
  public:
   /// Cells in the given order (exact distance ties go to the earlier cell).
-  StefMap(std::vector<StefCell> cells, double cell_size_m, int order, double radius_m);
+  StefMap(std::vector<StefCell> cells, double cell_size_m, int order, double radius_m,
+          bool truncate_percent = false);
 
   const std::vector<StefCell>& cells() const { return cells_; }
   double cellSize() const { return cell_size_m_; }
   int order() const { return order_; }
+  bool truncatesPercent() const { return truncate_percent_; }
   double radius() const { return radius_m_; }
 
   /// Index of the nearest cell centre within radius (inclusive), or std::nullopt.
@@ -102,6 +113,7 @@ class StefMap final : public MapOfDynamics {
   double cell_size_m_;
   int order_;
   double radius_m_;
+  bool truncate_percent_ = false;
   std::unordered_map<long long, std::size_t> index_;  // cell key → index
   // Unsigned packing: a signed shift of a negative index is undefined behaviour.
   static long long key(long long ix, long long iy) {
