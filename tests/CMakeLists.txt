@@ -23,12 +23,15 @@ lhmp_add_test(test_mod_core
   LIBS lhmp::mod)
 
 lhmp_add_test(test_occupancy SOURCES occupancy/OccupancyMapTest.cpp LIBS lhmp::occupancy)
-lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp LIBS lhmp::viz)
+lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp viz/PredictionFigureTest.cpp LIBS lhmp::viz)
 
 lhmp_add_test(test_predictor
   SOURCES predictor/PredictorTest.cpp predictor/EvaluationTest.cpp predictor/PredictConfigTest.cpp
     predictor/PointPredictionTest.cpp
   LIBS lhmp::predictor lhmp::predictor_config lhmp::io)
+find_package(nlohmann_json REQUIRED)
+lhmp_add_test(test_predictor_report SOURCES predictor/ReportTest.cpp
+  LIBS lhmp::predictor_report lhmp::io nlohmann_json::nlohmann_json)
 
 lhmp_add_test(test_cliff SOURCES cliff/CliffTest.cpp cliff/OnlineCliffTest.cpp cliff/CliffConfigTest.cpp
   cliff/PresetOptionsTest.cpp LIBS lhmp::cliff)
