@@ -419,6 +419,39 @@ out()
 picture(("nll_nemo.png",), "nll_nemo.png", "NeMo NLL heat map")
 out()
 
+# --- 8. Online NeMo ------------------------------------------------------------------------------
+out("## 8. Online NeMo on ATC (`lhmp update`, docs/results/online.md)")
+out()
+osum = load("online", "summary.json")
+if not osum:
+    out("*(not produced: `scripts/online_atc.sh` did not run)*")
+else:
+    out("Base: `lhmp train` (configs/atc/nemo.yaml) on hour 9's train file; then one `lhmp update` "
+        "(configs/atc/nemo_update.yaml) per later hour with that hour's train file only. NLL on each "
+        "hour's test file; Online CLiFF-map (ours) and NeMo retrained from scratch on hours 9..h on "
+        "the same samples. Hour 12 has no train file: scored with the model after 11, not in the "
+        "goals.")
+    out()
+    out("| hour | online NeMo | earlier hours (mean) | Online CLiFF | retrained | update [s] |")
+    out("|---|---|---|---|---|---|")
+    for r in osum["hours"]:
+        u = r.get("update_s")
+        out(f"| {r['hour']} | {f3(r['nll_current'])} | {f3(r['nll_earlier_mean'])} | "
+            f"{f3(r['online_cliff_nll'])} | {f3(r['retrain_nll'])} | "
+            f"{'' if u is None else f'{u:.1f}'} |")
+    g = osum["goals"]
+    fg = ", ".join(f"{h}: {v:+.3f}" for h, v in g["forgetting"].items() if v is not None)
+    out()
+    out(f"Goals: lead over Online CLiFF mean {f3(g['lead_mean'])} (≥ 0.3), min {f3(g['lead_min'])} "
+        f"(≥ 0.1): {'met' if g['lead_met'] else 'not met'}; gap to retraining "
+        f"{f3(g['retrain_gap_mean'])} (≤ 0.03): {'met' if g['retrain_met'] else 'not met'}; "
+        f"forgetting after the last update ({fg}; ≤ 0.05): "
+        f"{'met' if g['forgetting_met'] else 'not met'}; slowest update "
+        f"{g['update_s_max'] or float('nan'):.1f} s (≤ 10): {'met' if g['update_met'] else 'not met'}.")
+    out()
+    picture(("online", "online_nll.png"), "online_nll.png", "Online NeMo NLL per hour")
+    out()
+
 tmp = OUT + ".tmp"
 with open(tmp, "w") as f:
     f.write("\n".join(lines))

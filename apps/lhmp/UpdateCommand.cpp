@@ -19,6 +19,7 @@
 #include "lhmp/mod/Parallel.hpp"
 #include "lhmp/nemo/ModelFile.hpp"
 #include "lhmp/nemo/Update.hpp"
+#include "lhmp/viz/LinePlot.hpp"
 
 namespace lhmp::app {
 namespace {
@@ -125,6 +126,35 @@ void run(CLI::App& cmd, const UpdateArgs& a) {
             << " samples) to " << nemo::replayPathFor(a.out) << "\n";
 }
 
+// NLL per hour of the online protocol (scripts/online_atc.sh's summary.json). LinePlot shares one
+// scale between the axes, so the hour is drawn as hour / 10 (0.9 = 9:00, 2.0 = 20:00).
+void plotSummary(const std::string& summary_path, const std::string& png_path) {
+  const nlohmann::json j = nlohmann::json::parse(io::readWholeFile(summary_path));
+  if (!j.contains("hours") || !j["hours"].is_array())
+    throw ParseError(summary_path + ": no 'hours' list (a scripts/online_atc.sh summary.json?)");
+  const std::vector<std::pair<const char*, const char*>> keys = {
+      {"nll_current", "online NeMo, current hour"},
+      {"nll_earlier_mean", "online NeMo, earlier hours (mean)"},
+      {"online_cliff_nll", "Online CLiFF-map"},
+      {"retrain_nll", "NeMo retrained on 9..h"}};
+  std::vector<viz::PlotSeries> series;
+  for (const auto& [key, label] : keys) {
+    viz::PlotSeries s;
+    s.label = label;
+    for (const auto& h : j["hours"])
+      if (h.contains(key) && h[key].is_number())
+        s.points.emplace_back(h.at("hour").get<double>() / 10.0, h[key].get<double>());
+    if (!s.points.empty()) series.push_back(s);
+  }
+  viz::LinePlotOptions o;
+  o.title = "ATC 2012-10-24: NLL per hour (test files)";
+  o.x_label = "local hour / 10";
+  o.y_label = "NLL";
+  o.include_origin = false;
+  viz::saveLinePlot(series, o, png_path);
+  std::cout << "wrote " << png_path << "\n";
+}
+
 }  // namespace
 
 void addUpdateCommand(CLI::App& app) {
@@ -150,6 +180,14 @@ void addUpdateCommand(CLI::App& app) {
   cmd->add_option("--checkpoint", a->checkpoint_path, "Checkpoint file (default OUT.ckpt)");
   cmd->add_option("--log", a->log_path, "JSON update log (default OUT.log.json)");
   cmd->callback([cmd, a] { run(*cmd, *a); });
+
+  auto summary = std::make_shared<std::pair<std::string, std::string>>();
+  auto* pc = app.add_subcommand("update-plot",
+                                "Plot NLL per hour of the online protocol (scripts/online_atc.sh)");
+  pc->footer("Example:\n  lhmp update-plot --summary out/online/summary.json --png online.png");
+  pc->add_option("--summary", summary->first, "summary.json of scripts/online_atc.sh")->required();
+  pc->add_option("--png", summary->second, "Output PNG")->required();
+  pc->callback([summary] { plotSummary(summary->first, summary->second); });
 }
 
 }  // namespace lhmp::app
