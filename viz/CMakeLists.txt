@@ -4,6 +4,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(lhmp_viz
   src/Canvas.cpp
   src/FlowField.cpp
+  src/PlanFigure.cpp
   src/PredictionFigure.cpp
   src/LinePlot.cpp)
 add_library(lhmp::viz ALIAS lhmp_viz)
