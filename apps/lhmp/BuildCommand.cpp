@@ -54,7 +54,19 @@ void run(const BuildArgs& a) {
   std::string effective;
   cliff::CliffBuildConfig cliff_config;
   stef::StefOptions stef_options;
-  if (a.type == "cliff" || a.type == "online-cliff") {
+  if (a.config_path.empty()) {
+    // No config: one static CLiFF-map with the shipped defaults (docs/classical.md).
+    if (a.type != "cliff")
+      throw InvalidArgument("--type " + a.type +
+                            " needs --config (only --type cliff has defaults)");
+    cliff_config = cliff::CliffBuildConfig{};
+    cliff_config.validate();
+    effective = cliff::toYaml(cliff_config);
+    summary["config"] = "(defaults: one static CLiFF-map)";
+    info() << "build: no --config: one static CLiFF-map with the defaults (grid "
+           << cliff_config.cliff.grid_step_m << " m, radius " << cliff_config.cliff.radius_m
+           << " m)\n";
+  } else if (a.type == "cliff" || a.type == "online-cliff") {
     cliff_config = cliff::loadCliffBuildConfig(a.config_path);
     if (cliff_config.type != a.type)
       throw InvalidArgument(a.config_path + ": type = '" + cliff_config.type +
@@ -140,7 +152,9 @@ void addBuildCommand(CLI::App& app) {
   cmd->add_option("--type", args->type, "cliff | online-cliff | stef")
       ->required()
       ->check(CLI::IsMember({"cliff", "online-cliff", "stef"}));
-  cmd->add_option("--config", args->config_path, "Build config (YAML)")->required();
+  cmd->add_option("--config", args->config_path,
+                  "Build config (YAML); without it --type cliff builds one static map with the "
+                  "defaults");
   cmd->add_option("--out", args->out,
                   "Output map: an lhmp-discrete file, a YAML manifest (sequences; one "
                   "<stem>.<i>.lhmp per interval next to it) or an lhmp-stef file")

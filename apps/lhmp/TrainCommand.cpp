@@ -14,6 +14,7 @@
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Parallel.hpp"
+#include "lhmp/nemo/AutoConfig.hpp"
 #include "lhmp/nemo/NemoYaml.hpp"
 #include "lhmp/nemo/Trainer.hpp"
 
@@ -40,12 +41,21 @@ std::string formatDuration(double s) {
 }
 
 void run(CLI::App& cmd, const TrainArgs& a) {
-  nemo::NemoConfig config = nemo::loadNemoConfig(a.config_path);
+  const Dataset data = a.data.load();
+  nemo::NemoConfig config;
+  if (a.config_path.empty()) {
+    // No config: every setting derived from the data (docs/nemo.md, "Training without a config").
+    const nemo::AutoConfig ac = nemo::autoConfig(data.samples);
+    config = ac.config;
+    info() << "train: no --config; derived from the data:\n";
+    for (const auto& line : ac.choices) info() << "train:   " << line << "\n";
+  } else {
+    config = nemo::loadNemoConfig(a.config_path);
+  }
   if (a.epochs >= 0) config.training.epochs = a.epochs;
   if (cmd.count("--seed")) config.training.seed = a.run.seed;
   if (cmd.count("--threads")) config.training.threads = a.run.threads;
   config.validate();
-  const Dataset data = a.data.load();
   info() << "train: " << data.samples.size() << " samples from " << a.data.files.size()
          << " file(s); " << config.training.epochs << " epochs, batch "
          << config.training.batch_size << ", " << resolveThreads(config.training.threads)
@@ -54,12 +64,13 @@ void run(CLI::App& cmd, const TrainArgs& a) {
   const std::string log = a.log_path.empty() ? a.out + ".log.json" : a.log_path;
   io::writeFileAtomically(a.out + ".config.yaml", nemo::toYaml(config));
 
-  nlohmann::json log_json{{"config", a.config_path},
-                          {"data", a.data.files},
-                          {"out", a.out},
-                          {"checkpoint", ckpt},
-                          {"epochs_planned", config.training.epochs},
-                          {"epochs", nlohmann::json::array()}};
+  nlohmann::json log_json{
+      {"config", a.config_path.empty() ? "(derived from the data)" : a.config_path},
+      {"data", a.data.files},
+      {"out", a.out},
+      {"checkpoint", ckpt},
+      {"epochs_planned", config.training.epochs},
+      {"epochs", nlohmann::json::array()}};
   nemo::TrainRunOptions ro;
   ro.checkpoint_path = ckpt;
   ro.resume = a.resume;
@@ -122,10 +133,13 @@ void addTrainCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "train",
       "Train a NeMo neural map of dynamics.\nExample: lhmp train --config configs/atc/nemo.yaml "
-      "--data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/*_train.csv.gz --out nemo_atc.nemo");
+      "--data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/*_train.csv.gz --out nemo_atc.nemo\n"
+      "Without --config the settings are derived from the data: lhmp train --data rec.csv.gz "
+      "--out rec.nemo");
   auto a = std::make_shared<TrainArgs>();
-  cmd->add_option("--config", a->config_path, "NeMo YAML config (configs/atc/nemo.yaml)")
-      ->required();
+  cmd->add_option("--config", a->config_path,
+                  "NeMo YAML config (configs/atc/nemo.yaml); without it every setting is derived "
+                  "from the data and printed");
   a->data.add(*cmd);
   a->run.add(*cmd);
   cmd->add_option("--out", a->out, "Model file to write (the best-validation parameters)")

@@ -14,6 +14,7 @@ add_library(lhmp_nemo
   src/ModelFile.cpp
   src/NemoMap.cpp
   src/Trainer.cpp
+  src/AutoConfig.cpp
   src/Update.cpp)
 add_library(lhmp::nemo ALIAS lhmp_nemo)
 set_target_properties(lhmp_nemo PROPERTIES EXPORT_NAME nemo)

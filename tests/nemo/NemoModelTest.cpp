@@ -16,6 +16,7 @@
 #include "lhmp/nemo/Loss.hpp"
 #include "lhmp/nemo/NemoMap.hpp"
 #include "lhmp/nemo/NemoYaml.hpp"
+#include "lhmp/nemo/NetworkParts.hpp"
 
 namespace lhmp::nemo {
 namespace {
@@ -81,6 +82,43 @@ TEST(NemoModelFile, RoundTripKeepsEveryNumber) {
   fs::remove(p);
 }
 
+// Version 2 stores the full training config; version-1 files (written by the build before it,
+// tests/data/nemo_v1_tiny.nemo: grid 2 × 2 × 2, J = 1, trained 1 epoch on atc_small.csv) still
+// load.
+TEST(NemoModelFile, Version2StoresTheTrainingConfigAndVersion1StillLoads) {
+  const std::string v1 = std::string(LHMP_TEST_DATA_DIR) + "/nemo_v1_tiny.nemo";
+  const NemoFile f1 = readNemoFile(v1);
+  EXPECT_EQ(f1.version, 1u);
+  EXPECT_TRUE(f1.training_config_yaml.empty());
+  const NemoModel m1 = loadModel(v1);
+  EXPECT_EQ(m1.network.grid_width, 2);
+  EXPECT_EQ(m1.network.components, 1);
+  EXPECT_EQ(m1.params.size(), ParamLayout(m1.network).total);
+  EXPECT_TRUE(m1.training_config_yaml.empty());
+  // Saved again it is a version-2 file with the same parameters.
+  const std::string p = tempPath("v2.nemo");
+  NemoModel m2 = m1;
+  NemoConfig c;
+  c.network = m1.network;
+  c.training.epochs = 7;
+  c.training.weight_decay = 0.25;
+  m2.training_config_yaml = toYaml(c);
+  saveModel(p, m2);
+  EXPECT_EQ(readNemoFile(p).version, kNemoFormatVersion);
+  const NemoModel r = loadModel(p);
+  EXPECT_EQ(r.params, m1.params);
+  ASSERT_EQ(r.training_config_yaml, m2.training_config_yaml);
+  // The stored text is a config file lhmp train reads back to the same config.
+  const std::string y = tempPath("v2.yaml");
+  { std::ofstream(y) << r.training_config_yaml; }
+  const NemoConfig back = loadNemoConfig(y);
+  EXPECT_EQ(back.training.epochs, 7);
+  EXPECT_EQ(back.training.weight_decay, 0.25);
+  EXPECT_EQ(toYaml(back), m2.training_config_yaml);
+  fs::remove(p);
+  fs::remove(y);
+}
+
 TEST(NemoModelFile, TruncatedCorruptedAndWrongVersionFailClearly) {
   const NemoModel m = smallModel(2);
   const std::string p = tempPath("bad.nemo");
@@ -100,7 +138,7 @@ TEST(NemoModelFile, TruncatedCorruptedAndWrongVersionFailClearly) {
   bad = good;
   bad[8] = 7;  // format version 7
   writeBytes(p, bad);
-  expectParseError(p, "version 7");
+  expectParseError(p, "version 7; this build reads versions 1 to 2");
 
   bad = good;
   bad[0] = 'X';

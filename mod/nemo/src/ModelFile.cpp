@@ -118,6 +118,7 @@ void writeNemoFile(const std::string& path, const NemoFile& file) {
               {"network", toJson(file.network)},
               {"normalization", toJson(file.normalization)},
               {"extra", Json::parse(file.extra_json)}};
+  if (!file.training_config_yaml.empty()) header["training_config"] = file.training_config_yaml;
   Json arrays = Json::array();
   std::size_t payload = 0;
   for (const auto& [name, a] : file.arrays) {
@@ -154,9 +155,10 @@ NemoFile readNemoFile(const std::string& path) {
   if (s.size() < kPrefix + 4)
     throw ParseError(where + "truncated NeMo file (" + std::to_string(s.size()) + " bytes)");
   const auto version = get<std::uint32_t>(s, 8);
-  if (version != kNemoFormatVersion)
+  if (version < kNemoOldestReadableVersion || version > kNemoFormatVersion)
     throw ParseError(where + "NeMo file format version " + std::to_string(version) +
-                     "; this build reads version " + std::to_string(kNemoFormatVersion));
+                     "; this build reads versions " + std::to_string(kNemoOldestReadableVersion) +
+                     " to " + std::to_string(kNemoFormatVersion));
   const auto total = get<std::uint64_t>(s, 12);
   if (s.size() < total)
     throw ParseError(where + "truncated NeMo file: " + std::to_string(s.size()) + " of " +
@@ -181,6 +183,9 @@ NemoFile readNemoFile(const std::string& path) {
     f.network = networkFromJson(h.at("network"));
     f.normalization = normalizationFromJson(h.at("normalization"));
     f.extra_json = h.at("extra").dump();
+    f.version = version;
+    if (version >= 2 && h.contains("training_config"))
+      f.training_config_yaml = h.at("training_config").get<std::string>();
     for (const auto& a : h.at("arrays")) {
       f.arrays.emplace_back(a.at("name").get<std::string>(),
                             std::vector<float>(a.at("count").get<std::size_t>()));
@@ -214,6 +219,7 @@ void saveModel(const std::string& path, const NemoModel& model) {
   f.network = model.network;
   f.normalization = model.normalization;
   f.extra_json = Json{{"info", Json::parse(model.info_json)}}.dump();
+  f.training_config_yaml = model.training_config_yaml;
   f.arrays.emplace_back("params", model.params);
   writeNemoFile(path, f);
 }
@@ -223,6 +229,7 @@ NemoModel loadModel(const std::string& path) {
   NemoModel m;
   m.network = f.network;
   m.normalization = f.normalization;
+  m.training_config_yaml = f.training_config_yaml;
   if (f.kind == "model") {
     m.params = f.array("params", path);
   } else if (f.kind == "checkpoint") {

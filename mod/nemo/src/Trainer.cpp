@@ -13,6 +13,7 @@
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Parallel.hpp"
 #include "lhmp/nemo/Loss.hpp"
+#include "lhmp/nemo/NemoYaml.hpp"
 #include "lhmp/nemo/Network.hpp"
 
 namespace lhmp::nemo {
@@ -548,6 +549,7 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
   result.model.network = config.network;
   result.model.normalization = config.normalization;
   result.model.params = plain(best_params);
+  result.model.training_config_yaml = toYaml(config);
   Json hist = Json::array();
   for (const auto& h : history) hist.push_back(toJson(h));
   result.model.info_json = Json{

@@ -20,7 +20,10 @@
 
 namespace lhmp::nemo {
 
-inline constexpr unsigned kNemoFormatVersion = 1;
+/// Version 2 adds the full training config to the header ("training_config"); version-1 files
+/// (without it) are still read.
+inline constexpr unsigned kNemoFormatVersion = 2;
+inline constexpr unsigned kNemoOldestReadableVersion = 1;
 inline constexpr char kNemoMagic[9] = "LHMPNEMO";
 
 /// A trained model: architecture, normalisation and the flat parameter buffer.
@@ -29,6 +32,8 @@ struct NemoModel {
   Normalization normalization;
   std::vector<float> params;
   std::string info_json = "{}";  ///< free-form JSON object (training summary)
+  /// The full training config as YAML (NemoYaml.hpp; version 2); empty for version-1 files.
+  std::string training_config_yaml;
   /// Throws InvalidArgument if the configs are invalid or params has the wrong size.
   void validate() const;
 };
@@ -38,7 +43,9 @@ struct NemoFile {
   std::string kind;
   NetworkConfig network;
   Normalization normalization;
-  std::string extra_json = "{}";  ///< JSON object of kind-specific fields
+  std::string extra_json = "{}";          ///< JSON object of kind-specific fields
+  std::string training_config_yaml;       ///< header "training_config" (version 2; may be empty)
+  unsigned version = kNemoFormatVersion;  ///< the version read (writing always writes the current)
   std::vector<std::pair<std::string, std::vector<float>>> arrays;
   /// The array called name; throws ParseError naming the file if it is missing.
   const std::vector<float>& array(const std::string& name, const std::string& path) const;

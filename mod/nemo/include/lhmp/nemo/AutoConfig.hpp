@@ -1,0 +1,27 @@
+#pragma once
+// A NeMo training config derived from the data (lhmp train without --config; docs/nemo.md,
+// "Training without a config"): bounds from the data extent plus a margin, the time mode from
+// the recording's span, the grid size from the area and the sample count, and the regularisation
+// chosen on validation data (docs/results/nemo.md, "Regularisation sweep").
+
+#include <string>
+#include <vector>
+
+#include "lhmp/mod/Data.hpp"
+#include "lhmp/nemo/NemoConfig.hpp"
+
+namespace lhmp::nemo {
+
+/// Recordings spanning at least this long get time-of-day mode; shorter ones one static map.
+inline constexpr double kAutoDayModeMinSpanS = 3.0 * 3600.0;
+
+struct AutoConfig {
+  NemoConfig config;
+  std::vector<std::string> choices;  ///< one line per derived setting, with the reason
+};
+
+/// Derives a config from the samples. Throws InvalidArgument if there are none or a sample is
+/// not finite.
+AutoConfig autoConfig(const std::vector<VelocitySample>& samples);
+
+}  // namespace lhmp::nemo
