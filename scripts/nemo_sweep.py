@@ -1,0 +1,159 @@
+#!/usr/bin/env python3
+"""Regularisation sweep for NeMo on the five ETH/UCY scenes (docs/results/nemo.md, issue 13).
+
+Every candidate is trained on the training persons of each scene (--persons train) and chosen by
+the mean *validation* NLL over the five scenes; validation is carved out of the training persons
+by the trainer itself (training.split, 10 % of the persons or whole time blocks). The test persons
+are scored for every candidate only to report them; they never choose anything.
+
+    scripts/nemo_sweep.py [--lhmp build/apps/lhmp] [--out results/nemo_sweep] [--only NAME ...]
+
+Writes OUT/<candidate>/<scene>.{yaml,nemo,json,csv} and OUT/summary.{json,md}.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+SCENES = ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003"]
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def scene_bounds(scene):
+    """The bounds of the shipped ETH/UCY config of the scene (the data extent to the metre)."""
+    with open(os.path.join(ROOT, "configs", "ethucy", f"nemo_{scene}.yaml")) as f:
+        for line in f:
+            if line.strip().startswith("bounds:"):
+                return line.split(":", 1)[1].strip()
+    raise SystemExit(f"no bounds in configs/ethucy/nemo_{scene}.yaml")
+
+
+# name -> overrides of the shipped ETH/UCY variant (network / normalization / training keys).
+BASE = {
+    "network": {"grid_height": 32, "grid_width": 32, "grid_features": 32, "dropout": 0.5,
+                "layer_norm": True, "siren_omega_first": 30},
+    "normalization": {"time_mode": "linear"},
+    "training": {"epochs": 100, "batch_size": 256, "learning_rate": 0.001, "split": "person",
+                 "seed": 42},
+}
+
+
+def cand(**kw):
+    c = json.loads(json.dumps(BASE))
+    for key, v in kw.items():
+        sec, k = key.split("__")
+        c[sec][k] = v
+    return c
+
+
+CANDIDATES = {
+    "shipped": cand(),
+    "omega3": cand(network__siren_omega_first=3),
+    "omega1": cand(network__siren_omega_first=1),
+    "static": cand(normalization__time_mode="static"),
+    "static_g16": cand(normalization__time_mode="static", network__grid_height=16,
+                       network__grid_width=16),
+    "static_nodrop": cand(normalization__time_mode="static", network__dropout=0.0,
+                          network__layer_norm=False),
+    "static_wd": cand(normalization__time_mode="static", training__weight_decay=0.1),
+    "static_smooth01": cand(normalization__time_mode="static", training__grid_smoothness=0.01),
+    "static_smooth1": cand(normalization__time_mode="static", training__grid_smoothness=0.1),
+    "static_smooth1_wd": cand(normalization__time_mode="static", training__grid_smoothness=0.1,
+                              training__weight_decay=0.1),
+    "static_g16_smooth1": cand(normalization__time_mode="static", network__grid_height=16,
+                               network__grid_width=16, training__grid_smoothness=0.1),
+    "static_lr3e4": cand(normalization__time_mode="static", training__learning_rate=3e-4),
+    "omega3_smooth1": cand(network__siren_omega_first=3, training__grid_smoothness=0.1),
+    "static_g16_smooth1_wd": cand(normalization__time_mode="static", network__grid_height=16,
+                                  network__grid_width=16, training__grid_smoothness=0.1,
+                                  training__weight_decay=0.1),
+    "static_smooth10_wd": cand(normalization__time_mode="static", training__grid_smoothness=1.0,
+                               training__weight_decay=0.1),
+    "static_smooth1_wd1": cand(normalization__time_mode="static", training__grid_smoothness=0.1,
+                               training__weight_decay=1.0),
+}
+
+
+def yaml_text(c, bounds):
+    out = []
+    for sec in ("network", "normalization", "training"):
+        out.append(f"{sec}:")
+        if sec == "normalization":
+            out.append(f"  bounds: {bounds}")
+        for k, v in c[sec].items():
+            if isinstance(v, bool):
+                v = "true" if v else "false"
+            out.append(f"  {k}: {v}")
+    return "\n".join(out) + "\n"
+
+
+def run(cmd):
+    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if r.returncode != 0:
+        sys.stderr.write(r.stdout)
+        raise SystemExit(f"failed: {' '.join(cmd)}")
+    return r.stdout
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--lhmp", default=os.environ.get("LHMP", "build/apps/lhmp"))
+    ap.add_argument("--out", default="results/nemo_sweep")
+    ap.add_argument("--only", nargs="*")
+    ap.add_argument("--threads", default="2")
+    a = ap.parse_args()
+    data = os.path.join(os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "datasets")),
+                        "eth_ucy", "sgan_format", "all_data")
+    names = a.only or list(CANDIDATES)
+    rows = {}
+    for name in names:
+        c = CANDIDATES[name]
+        d = os.path.join(a.out, name)
+        os.makedirs(d, exist_ok=True)
+        rows[name] = {}
+        for s in SCENES:
+            cfg = os.path.join(d, f"{s}.yaml")
+            with open(cfg, "w") as f:
+                f.write(yaml_text(c, scene_bounds(s)))
+            model = os.path.join(d, f"{s}.nemo")
+            common = ["--data", os.path.join(data, f"{s}.txt"), "--data-format", "sgan"]
+            if not os.path.exists(os.path.join(d, f"{s}.json")):
+                run([a.lhmp, "train", "--quiet", "--config", cfg, *common, "--persons", "train",
+                     "--out", model, "--threads", a.threads, "--resume"])
+                run([a.lhmp, "eval-nll", "--quiet", "--map", model, *common, "--persons", "test",
+                     "--json", os.path.join(d, f"{s}.json"), "--per-sample",
+                     os.path.join(d, f"{s}.csv")])
+            log = json.load(open(model + ".log.json"))
+            ev = json.load(open(os.path.join(d, f"{s}.json")))
+            rows[name][s] = {"validation": log["best_validation_nll"],
+                             "best_epoch": log["best_epoch"],
+                             "epochs": log["epochs_completed"], "test": ev["nll_mean"],
+                             "not_found": ev["not_found"]}
+        v = [rows[name][s]["validation"] for s in SCENES]
+        t = [rows[name][s]["test"] for s in SCENES]
+        rows[name]["_mean_validation"] = sum(v) / len(v)
+        rows[name]["_mean_test"] = sum(t) / len(t)
+        print(f"{name:22s} val {rows[name]['_mean_validation']:.3f}  test "
+              f"{rows[name]['_mean_test']:.3f}  " +
+              "  ".join(f"{rows[name][s]['validation']:.2f}/{rows[name][s]['test']:.2f}"
+                        for s in SCENES), flush=True)
+    best = min(rows, key=lambda n: rows[n]["_mean_validation"])
+    with open(os.path.join(a.out, "summary.json"), "w") as f:
+        json.dump({"chosen_by_validation": best, "candidates": CANDIDATES, "rows": rows}, f,
+                  indent=1)
+    with open(os.path.join(a.out, "summary.md"), "w") as f:
+        f.write("| candidate | mean validation | mean test | " +
+                " | ".join(f"{s} val / test (best epoch)" for s in SCENES) + " |\n")
+        f.write("|---" * (3 + len(SCENES)) + "|\n")
+        for n in sorted(rows, key=lambda n: rows[n]["_mean_validation"]):
+            mark = "**" if n == best else ""
+            f.write(f"| {mark}{n}{mark} | {rows[n]['_mean_validation']:.3f} | "
+                    f"{rows[n]['_mean_test']:.3f} | " +
+                    " | ".join(f"{rows[n][s]['validation']:.2f} / {rows[n][s]['test']:.2f} "
+                               f"({rows[n][s]['best_epoch']})" for s in SCENES) + " |\n")
+    print(f"chosen on validation: {best}")
+
+
+if __name__ == "__main__":
+    main()
