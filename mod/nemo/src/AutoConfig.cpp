@@ -86,9 +86,11 @@ AutoConfig autoConfig(const std::vector<VelocitySample>& samples) {
     c.network.dropout = 0.5;
     c.network.layer_norm = true;
     c.training.grid_smoothness = 0.1;
+    c.training.weight_decay = 0.1;
     a.choices.push_back(
-        "network.dropout = 0.5, layer_norm = true, training.grid_smoothness = 0.1: the "
-        "regularisation chosen on validation persons of ETH/UCY for short recordings");
+        "network.dropout = 0.5, layer_norm = true, training.grid_smoothness = 0.1, "
+        "weight_decay = 0.1: the regularisation chosen on validation persons of five ETH/UCY "
+        "scenes (scripts/nemo_sweep.py)");
     c.training.split = SplitMode::kPerson;
     a.choices.push_back("training.split = person: 10 % of the persons validate");
   } else {
