@@ -1,9 +1,11 @@
-// Planner benchmark (issue #6): on the ATC map, per MoD and state space, time to first solution
-// and objective cost after a fixed iteration budget. A small main printing JSON; one warm-up run,
-// then medians over seeds. Usage:
+// Planner benchmark (issues #6, #15): on the ATC map, per MoD and state space, time to first
+// solution and objective cost after a fixed iteration budget (first pair), and for one planner
+// answering every pair of configs/atc/plan_pairs.yaml: the cost table's build time (once per time
+// window) apart from the per-query search time. A small main printing JSON; one warm-up run, then
+// medians over seeds. Usage:
 //   planner_bench [--map PATH --map-format F]... [--iterations N] [--seeds K] [--space
-//   r2|reeds_shepp|both]
-// Defaults: the authors' full-day CLiFF-map, 3000 iterations, 3 seeds, both spaces.
+//   r2|reeds_shepp|both] [--pairs N]
+// Defaults: the authors' full-day CLiFF-map, 3000 iterations, 3 seeds, both spaces, all pairs.
 
 #include <ompl/util/Console.h>
 
@@ -55,6 +57,7 @@ int main(int argc, char** argv) {
     unsigned iterations = 3000;
     int seeds = 3;
     std::string spaces = "both";
+    std::size_t n_pairs = 0;  // 0: all
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       const auto next = [&]() -> std::string {
@@ -72,6 +75,8 @@ int main(int argc, char** argv) {
         seeds = std::stoi(next());
       else if (a == "--space")
         spaces = next();
+      else if (a == "--pairs")
+        n_pairs = static_cast<std::size_t>(std::stoul(next()));
       else
         throw InvalidArgument("unknown argument " + a);
     }
@@ -84,13 +89,13 @@ int main(int argc, char** argv) {
     base.time_limit_s = 0.0;
     const auto pairs = planner::loadPlanPairs(src + "/configs/atc/plan_pairs.yaml");
     const planner::PlanRequest req = pairs.front().request;  // west_to_east, the longest
+    if (n_pairs == 0 || n_pairs > pairs.size()) n_pairs = pairs.size();
 
-    nlohmann::json out = {{"benchmark", "planner_bench"},
-                          {"pair", pairs.front().name},
-                          {"iterations", iterations},
-                          {"seeds", seeds},
-                          {"hardware_threads", std::thread::hardware_concurrency()},
-                          {"runs", nlohmann::json::array()}};
+    nlohmann::json out = {
+        {"benchmark", "planner_bench"},   {"pair", pairs.front().name},
+        {"iterations", iterations},       {"seeds", seeds},
+        {"pairs_per_planner", n_pairs},   {"hardware_threads", std::thread::hardware_concurrency()},
+        {"runs", nlohmann::json::array()}};
     std::vector<planner::StateSpaceKind> kinds;
     if (spaces == "both" || spaces == "r2") kinds.push_back(planner::StateSpaceKind::kR2);
     if (spaces == "both" || spaces == "reeds_shepp")
@@ -105,31 +110,39 @@ int main(int argc, char** argv) {
           planner::PlannerOptions o = base;
           o.state_space = kind;
           o.w_c = w_c;
-          const planner::FlowPlanner fp(occ, mod, o);
           {  // warm-up (page-in, caches)
             planner::PlannerOptions w = o;
             w.iterations = 200;
             planner::FlowPlanner(occ, mod, w).plan(req);
           }
-          std::vector<double> first_t, first_it, first_c, final_c, total_t, grid_t, len, modc;
+          std::vector<double> first_t, first_it, first_c, final_c, total_t, len, modc;
+          std::vector<double> table_t, search_t, guide_t;
           int solved = 0;
           for (int s = 0; s < seeds; ++s) {
             planner::PlannerOptions so = o;
             so.seed = 42 + s;
-            const auto r = planner::FlowPlanner(occ, mod, so).plan(req);
-            if (r.first_solution_time_s >= 0) {
-              first_t.push_back(r.first_solution_time_s);
-              first_it.push_back(r.first_solution_iteration);
-              first_c.push_back(r.first_solution_cost);
+            // One planner per seed answers every pair: the table of a time window is built by
+            // the first query at that time and reused by the others.
+            const planner::FlowPlanner fp(occ, mod, so);
+            for (std::size_t q = 0; q < n_pairs; ++q) {
+              const auto r = fp.plan(pairs[q].request);
+              if (r.cost_grid_s > 0.0) table_t.push_back(r.cost_grid_s);
+              search_t.push_back(r.search_s);
+              guide_t.push_back(r.guide_s);
+              if (q != 0) continue;  // the classic numbers: the first pair only
+              if (r.first_solution_time_s >= 0) {
+                first_t.push_back(r.first_solution_time_s);
+                first_it.push_back(r.first_solution_iteration);
+                first_c.push_back(r.first_solution_cost);
+              }
+              if (r.solved) {
+                ++solved;
+                final_c.push_back(r.total_cost);
+                len.push_back(r.length_m);
+                modc.push_back(r.mod_cost);
+              }
+              total_t.push_back(r.time_s);
             }
-            if (r.solved) {
-              ++solved;
-              final_c.push_back(r.total_cost);
-              len.push_back(r.length_m);
-              modc.push_back(r.mod_cost);
-            }
-            total_t.push_back(r.time_s);
-            grid_t.push_back(r.cost_grid_s);
             std::cerr << "." << std::flush;
           }
           out["runs"].push_back(
@@ -137,6 +150,7 @@ int main(int argc, char** argv) {
                {"map_load_s", load_s},
                {"state_space", kind == planner::StateSpaceKind::kR2 ? "r2" : "reeds_shepp"},
                {"cost", planner::toString(o.cost)},
+               {"sampler", planner::toString(o.sampler)},
                {"w_c", w_c},
                {"solved", solved},
                {"median_first_solution_s", median(first_t)},
@@ -146,7 +160,11 @@ int main(int argc, char** argv) {
                {"median_length_m", median(len)},
                {"median_mod_cost", median(modc)},
                {"median_total_time_s", median(total_t)},
-               {"median_cost_grid_s", median(grid_t)}});
+               {"tables_built", table_t.size()},
+               {"median_table_build_s", median(table_t)},
+               {"queries", search_t.size()},
+               {"median_query_search_s", median(search_t)},
+               {"median_query_guide_s", median(guide_t)}});
         }
     }
     std::cerr << "\n";

@@ -19,8 +19,7 @@
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/occupancy/OccupancyMap.hpp"
 #include "lhmp/planner/Planner.hpp"
-#include "lhmp/viz/Canvas.hpp"
-#include "lhmp/viz/FlowField.hpp"
+#include "lhmp/viz/PlanFigure.hpp"
 
 namespace lhmp::app {
 namespace {
@@ -51,14 +50,19 @@ planner::Pose2 poseArg(const std::vector<double>& v, const char* name) {
 }
 
 nlohmann::json resultJson(const planner::PlanResult& r) {
-  // Exactly the keys of issue #6.
+  // The keys of issue #6, then those of issue #15.
   return {{"solved", r.solved},
           {"length_m", r.length_m},
           {"mod_cost", r.mod_cost},
           {"total_cost", r.total_cost},
           {"against_flow_fraction", r.against_flow_fraction},
           {"time_s", r.time_s},
-          {"iterations", r.iterations}};
+          {"iterations", r.iterations},
+          {"mod_cost_timed", r.mod_cost_timed},
+          {"against_flow_fraction_weighted", r.against_flow_fraction_weighted},
+          {"cost_table_s", r.cost_grid_s},
+          {"guide_s", r.guide_s},
+          {"search_s", r.search_s}};
 }
 
 std::string pathCsv(const planner::PlanResult& r) {
@@ -70,59 +74,30 @@ std::string pathCsv(const planner::PlanResult& r) {
   return os.str();
 }
 
-std::vector<cv::Point2d> points(const planner::PlanResult& r) {
-  std::vector<cv::Point2d> pts;
-  for (const auto& p : r.path) pts.emplace_back(p.x_m, p.y_m);
-  return pts;
+std::vector<viz::PathPiece> pieces(const planner::PlanResult& r) {
+  std::vector<viz::PathPiece> out;
+  out.reserve(r.pieces.size());
+  for (const auto& p : r.pieces) out.push_back({p.x0, p.y0, p.x1, p.y1, p.against});
+  if (out.empty())  // no map of dynamics: the path states, "no information"
+    for (std::size_t i = 0; i + 1 < r.path.size(); ++i)
+      out.push_back({r.path[i].x_m, r.path[i].y_m, r.path[i + 1].x_m, r.path[i + 1].y_m, -1});
+  return out;
 }
-
-struct DrawnPath {
-  const planner::PlanResult* result;
-  std::string label;
-  viz::Color color;
-};
 
 void drawPng(const std::string& path, const occupancy::OccupancyMap& occ,
              const planner::FlowPlanner& fp, const planner::PlanRequest& req,
-             const std::vector<DrawnPath>& paths, const std::string& title, const PlanArgs& a) {
-  // Crop to the free area (plus a margin) so the picture shows the walkable part.
-  std::vector<cv::Point> free_px;
-  cv::findNonZero(occ.freeMask(), free_px);
-  viz::WorldRect w{occ.originX(), occ.maxX(), occ.originY(), occ.maxY()};
-  if (!free_px.empty()) {
-    int c0 = free_px[0].x, c1 = c0, r0 = free_px[0].y, r1 = r0;
-    for (const auto& q : free_px)
-      c0 = std::min(c0, q.x), c1 = std::max(c1, q.x), r0 = std::min(r0, q.y),
-      r1 = std::max(r1, q.y);
-    const double res = occ.resolution(), m = 2.0;
-    w.x_min = std::max(occ.originX(), occ.originX() + c0 * res - m);
-    w.x_max = std::min(occ.maxX(), occ.originX() + (c1 + 1) * res + m);
-    w.y_min = std::max(occ.originY(), occ.originY() + (occ.rows() - r1 - 1) * res - m);
-    w.y_max = std::min(occ.maxY(), occ.originY() + (occ.rows() - r0) * res + m);
-  }
-  viz::CanvasOptions co;
-  co.px_per_m = a.png_px_per_m;
-  viz::Canvas canvas = viz::Canvas::overOccupancy(occ, co, &w);
-  if (fp.flowCost()) {
-    viz::FlowFieldStyle style;
-    style.spacing_m = a.png_arrow_spacing_m;
-    viz::drawFlowField(canvas, fp.flowCost()->map(), req.time_s, style, &occ);
-  }
-  std::vector<viz::LegendEntry> legend;
-  for (const auto& p : paths) {
-    canvas.polyline(points(*p.result), viz::Color::black(), 5);
-    canvas.polyline(points(*p.result), p.color, 3);
-    legend.push_back({p.label, p.color});
-  }
-  canvas.marker(req.start.x_m, req.start.y_m, viz::Color::green(), 6);
-  canvas.marker(req.goal.x_m, req.goal.y_m, viz::Color::red(), 6);
-  legend.push_back({"start", viz::Color::green()});
-  legend.push_back({"goal", viz::Color::red()});
-  canvas.axes();
-  canvas.title(title);
-  canvas.legend(legend);
-  canvas.headingWheel();
-  canvas.savePng(path);
+             std::vector<viz::PlanFigurePath> paths, const std::string& title, const PlanArgs& a) {
+  viz::PlanFigure f;
+  f.occupancy = &occ;
+  f.map = fp.flowCost() ? &fp.flowCost()->map() : nullptr;
+  f.time_s = req.time_s;
+  f.paths = std::move(paths);
+  f.start_x_m = req.start.x_m, f.start_y_m = req.start.y_m;
+  f.goal_x_m = req.goal.x_m, f.goal_y_m = req.goal.y_m;
+  f.title = title;
+  f.px_per_m = a.png_px_per_m;
+  f.arrow_spacing_m = a.png_arrow_spacing_m;
+  viz::drawPlanFigure(f, path);
 }
 
 std::string label(const planner::PlannerOptions& o) {
@@ -150,18 +125,12 @@ void runPlan(const PlanArgs& a) {
     if (!a.start.empty() || !a.goal.empty())
       throw InvalidArgument("--pairs and --start/--goal are exclusive");
     fs::create_directories(a.out_dir);
-    std::optional<planner::FlowPlanner> base;
-    planner::PlannerOptions bopt = opt;
-    if (a.baseline_w_c) {
-      bopt.w_c = *a.baseline_w_c;
-      base.emplace(occ, mod, bopt);
-    }
     const auto pairs = planner::loadPlanPairs(a.pairs_path);
     nlohmann::json summary = {{"config", a.config_path}, {"map", a.map.path}, {"pairs", {}}};
     for (std::size_t i = 0; i < pairs.size(); ++i) {
       const auto& p = pairs[i];
       info() << "[" << i + 1 << "/" << pairs.size() << "] " << p.name << " ..." << std::flush;
-      const planner::PlanResult r = fp.plan(p.request);
+      const planner::PlanResult r = fp.plan(p.request);  // one planner: tables kept per time
       nlohmann::json entry = {
           {"name", p.name},
           {"start", {p.request.start.x_m, p.request.start.y_m, p.request.start.yaw_rad}},
@@ -169,23 +138,28 @@ void runPlan(const PlanArgs& a) {
           {"time", p.request.time_s},
           {"aware", resultJson(r)}};
       entry["aware"]["all_states_free"] = r.all_states_free;
+      entry["aware"]["guide_length_m"] = r.guide_length_m;
+      entry["aware"]["cost_curve"] = r.cost_curve;  // [[iteration, best cost], ...]
       io::writeFileAtomically((fs::path(a.out_dir) / (p.name + "_aware.csv")).string(), pathCsv(r));
-      std::vector<DrawnPath> drawn{{&r, "MoD-aware (" + label(opt) + ")", viz::Color::blue()}};
+      std::vector<viz::PlanFigurePath> drawn;
       planner::PlanResult b;
-      if (base) {
-        b = base->plan(p.request);
+      if (a.baseline_w_c) {
+        planner::PlanRequest breq = p.request;
+        breq.w_c = *a.baseline_w_c;
+        b = fp.plan(breq);
         entry["baseline"] = resultJson(b);
         entry["baseline"]["all_states_free"] = b.all_states_free;
         io::writeFileAtomically((fs::path(a.out_dir) / (p.name + "_baseline.csv")).string(),
                                 pathCsv(b));
         drawn.push_back(
-            {&b, "baseline (w_c=" + io::formatDouble(*a.baseline_w_c) + ")", viz::Color::orange()});
+            viz::shortestPathStyle("baseline w_c=" + io::formatDouble(*a.baseline_w_c), pieces(b)));
       }
+      drawn.push_back(viz::awarePathStyle("aware " + label(opt), pieces(r)));
       drawPng((fs::path(a.out_dir) / (p.name + ".png")).string(), occ, fp, p.request, drawn,
               p.name + ": t=" + io::formatDouble(p.request.time_s), a);
       info() << " aware " << (r.solved ? "solved" : "NOT solved") << " " << std::setprecision(4)
              << r.length_m << " m, mod " << r.mod_cost << ", against " << r.against_flow_fraction;
-      if (base)
+      if (a.baseline_w_c)
         info() << " | baseline " << b.length_m << " m, mod " << b.mod_cost << ", against "
                << b.against_flow_fraction;
       info() << " (" << r.time_s + b.time_s << " s)\n";
@@ -209,7 +183,7 @@ void runPlan(const PlanArgs& a) {
                           effective);
   if (!a.csv_path.empty()) io::writeFileAtomically(a.csv_path, pathCsv(r));
   if (!a.png_path.empty())
-    drawPng(a.png_path, occ, fp, req, {{&r, label(opt), viz::Color::blue()}},
+    drawPng(a.png_path, occ, fp, req, {viz::awarePathStyle(label(opt), pieces(r))},
             "lhmp plan: t=" + io::formatDouble(req.time_s), a);
   std::cerr << (r.solved ? "solved" : "not solved (" + r.status + ")") << ": " << r.length_m
             << " m, mod_cost " << r.mod_cost << ", against_flow_fraction "

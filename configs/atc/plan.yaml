@@ -13,8 +13,12 @@ robot_radius_m: 0.3           # occupancy inflation
 collision_resolution_m: 0.05  # = the map's pixel
 seed: 42
 output_step_m: 0.1
-cost: dtc                     # dtc | upstream | intensity
-w_c: 0.1                      # MoD weight (length-weighted; 0 = plain shortest path)
+# Cost and weight chosen by the sweep of docs/results/planner.md (scripts/planner_sweep.py on
+# plan_pairs.yaml + the demo pair): upstream at w_c 0.5 reduced the against-flow share on every
+# tuning case (mean -38 %) at +1.8 % length; DTC at v_max 0.5 m/s hardly moves it.
+cost: upstream                # dtc | upstream | intensity
+dtc_trust: none               # dtc only: none | pq (p·q) | intensity
+w_c: 0.5                      # MoD weight (length-weighted; 0 = plain shortest path)
 w_d: 1.0
 w_q: 1.0
 v_max_mps: 0.5                # robot speed, as published
@@ -24,3 +28,7 @@ time_mode: fixed              # fixed (query at T) | straight_line (T + distance
 cost_cache_m: 0.25            # MoD cost table cell (0 = query the map on every piece)
 cost_cache_heading_bins: 64
 threads: 0                    # for the cost table; 0 = all cores
+sampler: guide_path           # uniform | guide_path (RRT* samples near a grid-search guide path)
+sampler_bias: 0.5             # share of samples near the guide path
+guide_cell_m: 0.5             # grid of the guide path's A* search
+guide_sigma_m: 1.0            # spread of the samples around the guide path

@@ -24,6 +24,48 @@ std::string toString(FlowCostKind kind) {
   return "?";
 }
 
+std::string toString(DtcTrust trust) {
+  switch (trust) {
+    case DtcTrust::kNone:
+      return "none";
+    case DtcTrust::kPq:
+      return "pq";
+    case DtcTrust::kIntensity:
+      return "intensity";
+  }
+  return "?";
+}
+
+std::optional<double> trustPq(const MapOfDynamics& map, double x_m, double y_m, double t_s) {
+  if (const auto* d = dynamic_cast<const DiscreteMap*>(&map)) {
+    const auto i = d->nearestLocation(x_m, y_m);
+    if (!i) return std::nullopt;
+    const auto& loc = d->locations()[*i];
+    const double pq = loc.motion_ratio * loc.observation_ratio;
+    if (!std::isfinite(pq)) return std::nullopt;
+    return std::max(pq, 0.0);
+  }
+  if (const auto* s = dynamic_cast<const MapSequence*>(&map)) {
+    const auto& e = s->entries()[s->resolve(t_s).index];
+    return e.map ? trustPq(*e.map, x_m, y_m, t_s) : std::nullopt;
+  }
+  return std::nullopt;
+}
+
+bool mapHasTrustPq(const MapOfDynamics& map) {
+  if (const auto* d = dynamic_cast<const DiscreteMap*>(&map)) {
+    for (const auto& loc : d->locations())
+      if (std::isfinite(loc.motion_ratio * loc.observation_ratio)) return true;
+    return false;
+  }
+  if (const auto* s = dynamic_cast<const MapSequence*>(&map)) {
+    for (const auto& e : s->entries())
+      if (!e.map || !mapHasTrustPq(*e.map)) return false;
+    return !s->entries().empty();
+  }
+  return false;
+}
+
 FlowCostKind parseFlowCostKind(const std::string& name) {
   if (name == "dtc") return FlowCostKind::kDtc;
   if (name == "upstream") return FlowCostKind::kUpstream;
@@ -85,8 +127,12 @@ bool mapHasIntensity(const MapOfDynamics& map) {
 }
 
 FlowCost::FlowCost(std::shared_ptr<const MapOfDynamics> map, FlowCostKind kind, double v_max_mps,
-                   double dtc_cap)
-    : map_(std::move(map)), kind_(kind), v_max_mps_(v_max_mps), dtc_cap_(dtc_cap) {
+                   double dtc_cap, DtcTrust trust)
+    : map_(std::move(map)),
+      kind_(kind),
+      v_max_mps_(v_max_mps),
+      dtc_cap_(dtc_cap),
+      trust_(kind == FlowCostKind::kDtc ? trust : DtcTrust::kNone) {
   if (!map_) throw InvalidArgument("planner: no map of dynamics given");
   if (!(std::isfinite(v_max_mps) && v_max_mps > 0.0))
     throw InvalidArgument("v_max_mps = " + std::to_string(v_max_mps) + "; must be > 0");
@@ -103,6 +149,38 @@ FlowCost::FlowCost(std::shared_ptr<const MapOfDynamics> map, FlowCostKind kind, 
         "cost = intensity needs a map with an observed-motion intensity "
         "(CLiFF's motion ratio p); map type '" +
         type + "' has none");
+  if (trust_ == DtcTrust::kPq && !mapHasTrustPq(*map_))
+    throw InvalidArgument(
+        "dtc_trust = pq needs a CLiFF-map with motion ratio p and observation ratio q per "
+        "location; map type '" +
+        type + "' has none");
+  if (trust_ == DtcTrust::kIntensity && !mapHasIntensity(*map_))
+    throw InvalidArgument(
+        "dtc_trust = intensity needs a map with an observed-motion intensity (CLiFF's motion "
+        "ratio p); map type '" +
+        type + "' has none");
+}
+
+double FlowCost::trustFactor(double x_m, double y_m, double t_s) const {
+  switch (trust_) {
+    case DtcTrust::kNone:
+      return 1.0;
+    case DtcTrust::kPq:
+      return trustPq(*map_, x_m, y_m, t_s).value_or(0.0);
+    case DtcTrust::kIntensity: {
+      const auto v = map_->intensity(x_m, y_m, t_s);
+      return (v && std::isfinite(*v)) ? std::max(*v, 0.0) : 0.0;
+    }
+  }
+  return 1.0;
+}
+
+double FlowCost::intensityWeight(double x_m, double y_m, double t_s) const {
+  const auto v = map_->intensity(x_m, y_m, t_s);
+  if (v && std::isfinite(*v)) return std::max(*v, 0.0);
+  if (map_->hasMixtures()) return map_->query(x_m, y_m, t_s) ? 1.0 : 0.0;
+  double p[kHeadingBins];
+  return headingBins(x_m, y_m, t_s, p) ? 1.0 : 0.0;
 }
 
 bool FlowCost::headingBins(double x_m, double y_m, double t_s, double* p) const {
@@ -123,7 +201,9 @@ double FlowCost::cost(double x_m, double y_m, double t_s, double heading_rad) co
   switch (kind_) {
     case FlowCostKind::kDtc: {
       const auto m = map_->query(x_m, y_m, t_s);
-      return m ? dtcCost(*m, v_max_mps_, heading_rad, dtc_cap_) : 0.0;
+      if (!m) return 0.0;
+      const double f = trustFactor(x_m, y_m, t_s);
+      return f > 0.0 ? f * dtcCost(*m, v_max_mps_, heading_rad, dtc_cap_) : 0.0;
     }
     case FlowCostKind::kUpstream: {
       if (map_->hasMixtures()) {
@@ -149,6 +229,7 @@ void FlowCost::costs(double x_m, double y_m, double t_s, const double* headings,
       std::fill(out, out + n, 0.0);
       return;
     }
+    const double f = trustFactor(x_m, y_m, t_s);
     // Invert each Σ once for all headings.
     std::vector<Eigen::Matrix2d> inv;
     for (const auto& c : m->components()) inv.push_back(c.covariance.inverse());
@@ -159,7 +240,7 @@ void FlowCost::costs(double x_m, double y_m, double t_s, const double* headings,
         const Eigen::Vector2d d(v_max_mps_ - comp.mean(0), wrapToPi(headings[k] - comp.mean(1)));
         c += comp.weight * std::min(std::sqrt(std::max(d.dot(inv[j] * d), 0.0)), dtc_cap_);
       }
-      out[k] = c;
+      out[k] = f * c;
     }
     return;
   }

@@ -200,6 +200,12 @@ CostBreakdown FlowObjective::breakdown(const ob::State* s1, const ob::State* s2)
   return b;
 }
 
+void FlowObjective::pieces(
+    const ob::State* s1, const ob::State* s2,
+    const std::function<void(double, double, double, double, double, double)>& visit) const {
+  forEachPiece(s1, s2, visit);
+}
+
 ob::Cost FlowObjective::motionCostHeuristic(const ob::State* s1, const ob::State* s2) const {
   double x1, y1, t1, x2, y2, t2;
   pose(s1, x1, y1, t1);

@@ -52,6 +52,10 @@ const io::Fields<PlannerOptions>& PlannerOptions::fields() {
                  Rule::positive())
           .choice("cost", &O::cost, "MoD cost term (docs/planner.md)",
                   named(FlowCostKind::kDtc, FlowCostKind::kUpstream, FlowCostKind::kIntensity))
+          .choice("dtc_trust", &O::dtc_trust,
+                  "DTC's factor: none, pq (p·q, ksatyaki/ompl_planners) or intensity "
+                  "(OrebroUniversity/mod)",
+                  named(DtcTrust::kNone, DtcTrust::kPq, DtcTrust::kIntensity))
           .field(
               "w_c", &O::w_c, "MoD weight (unset: the cost's default)", Rule::nonNegative(),
               +[](const O& o) { return o.effectiveWc(); })
@@ -68,7 +72,15 @@ const io::Fields<PlannerOptions>& PlannerOptions::fields() {
           .field("cost_cache_heading_bins", &O::cost_cache_heading_bins,
                  "heading bins of the cost table", Rule::closed(4, 4096))
           .field("threads", &O::threads, "threads for the cost table (0: all cores)",
-                 Rule::atLeast(0));
+                 Rule::atLeast(0))
+          .choice("sampler", &O::sampler,
+                  "RRT* samples: uniform, or biased to a grid-search guide path",
+                  named(SamplerKind::kUniform, SamplerKind::kGuidePath))
+          .field("sampler_bias", &O::sampler_bias, "share of samples near the guide path",
+                 Rule::closed(0, 1))
+          .field("guide_cell_m", &O::guide_cell_m, "guide path grid cell [m]", Rule::positive())
+          .field("guide_sigma_m", &O::guide_sigma_m, "spread of samples around the guide [m]",
+                 Rule::positive());
   return f;
 }
 

@@ -15,6 +15,21 @@ enum class FlowCostKind { kDtc, kUpstream, kIntensity };
 
 /// "dtc" | "upstream" | "intensity".
 std::string toString(FlowCostKind kind);
+
+/// The factor DTC's sum is multiplied by (docs/planner.md, "Costs and their sources"):
+/// kNone: 1; kPq: the location's trust p·q (motion ratio × observation ratio), as in the CLiFF
+/// planners of ksatyaki/ompl_planners; kIntensity: the observed-motion intensity at the point, as
+/// in the DTC objective of the ROS mod planners (OrebroUniversity/mod, "DownTheCLiFF-q").
+enum class DtcTrust { kNone, kPq, kIntensity };
+/// "none" | "pq" | "intensity".
+std::string toString(DtcTrust trust);
+
+/// p·q of the discrete location answering (x, y, t): a DiscreteMap's nearest valid location, or
+/// that of the sequence entry answering t; std::nullopt where there is none or p or q is unknown.
+std::optional<double> trustPq(const MapOfDynamics& map, double x_m, double y_m, double t_s);
+/// True if the map can answer trustPq (a DiscreteMap with at least one finite p·q, or a
+/// MapSequence of such maps).
+bool mapHasTrustPq(const MapOfDynamics& map);
 /// Parses a cost name; throws InvalidArgument "cost = X; must be one of dtc, upstream, intensity".
 FlowCostKind parseFlowCostKind(const std::string& name);
 
@@ -43,9 +58,10 @@ class FlowCost {
  public:
   /// Throws InvalidArgument for a pairing the map cannot answer: dtc needs a mixture map;
   /// upstream a mixture or heading-only map; intensity a map with an intensity (mapHasIntensity).
-  /// Also if map is null, v_max ≤ 0 or cap ≤ 0.
+  /// Also if map is null, v_max ≤ 0 or cap ≤ 0, or for a DTC trust the map cannot answer (pq:
+  /// mapHasTrustPq; intensity: mapHasIntensity). The trust only applies to cost = dtc.
   FlowCost(std::shared_ptr<const MapOfDynamics> map, FlowCostKind kind, double v_max_mps = 0.5,
-           double dtc_cap = 10.0);
+           double dtc_cap = 10.0, DtcTrust trust = DtcTrust::kNone);
 
   /// c_mod at (x, y, t) for moving in direction heading_rad; 0 where the map has no information.
   double cost(double x_m, double y_m, double t_s, double heading_rad) const;
@@ -58,7 +74,12 @@ class FlowCost {
   /// centre of the most probable of 8 bins), or std::nullopt where the map has no information.
   std::optional<double> dominantHeading(double x_m, double y_m, double t_s) const;
 
+  /// Observed-motion intensity at (x, y, t) for weighting (intensity() where the map has one and
+  /// it is finite, else 1 where the map has information, else 0).
+  double intensityWeight(double x_m, double y_m, double t_s) const;
+
   FlowCostKind kind() const { return kind_; }
+  DtcTrust trust() const { return trust_; }
   const MapOfDynamics& map() const { return *map_; }
   double vMax() const { return v_max_mps_; }
 
@@ -67,10 +88,13 @@ class FlowCost {
  private:
   // Bin probabilities of a heading-only map; false where it has no information.
   bool headingBins(double x_m, double y_m, double t_s, double* p) const;
+  // The DTC trust factor at (x, y, t) (1 for kNone; 0 where the factor is unknown).
+  double trustFactor(double x_m, double y_m, double t_s) const;
   std::shared_ptr<const MapOfDynamics> map_;
   FlowCostKind kind_;
   double v_max_mps_;
   double dtc_cap_;
+  DtcTrust trust_;
 };
 
 }  // namespace lhmp::planner

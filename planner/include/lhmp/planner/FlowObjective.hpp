@@ -11,6 +11,7 @@
 #include <ompl/base/OptimizationObjective.h>
 #include <ompl/base/SpaceInformation.h>
 
+#include <functional>
 #include <memory>
 
 #include "lhmp/planner/CostGrid.hpp"
@@ -64,6 +65,12 @@ class FlowObjective : public ompl::base::OptimizationObjective {
   /// The pieces of s1 → s2 summed by part (the same pieces motionCost() sums; breakdown().total
   /// equals motionCost() when no cost grid is set). Always queries the map exactly.
   CostBreakdown breakdown(const ompl::base::State* s1, const ompl::base::State* s2) const;
+
+  /// Calls visit(ax, ay, ayaw, bx, by, byaw) for each piece a → b of s1 → s2, the same pieces
+  /// motionCost() and breakdown() sum.
+  void pieces(
+      const ompl::base::State* s1, const ompl::base::State* s2,
+      const std::function<void(double, double, double, double, double, double)>& visit) const;
 
   /// Makes motionCost() read the MoD term from a precomputed table (see CostGrid) instead of
   /// querying the map; breakdown() keeps querying the map exactly. nullptr switches it off.

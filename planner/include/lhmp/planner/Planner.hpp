@@ -13,6 +13,11 @@
 #include "lhmp/occupancy/OccupancyMap.hpp"
 #include "lhmp/planner/FlowObjective.hpp"
 
+namespace ompl::base {
+class SpaceInformation;
+class StateSpace;
+}  // namespace ompl::base
+
 namespace lhmp::io {
 template <class S>
 class Fields;
@@ -22,6 +27,12 @@ namespace lhmp::planner {
 
 enum class StateSpaceKind { kReedsShepp, kR2 };
 enum class PlannerKind { kRrtStar, kInformedRrtStar };
+/// How RRT* draws its samples: uniformly over the free bounding box (OMPL's default sampler), or
+/// with probability sampler_bias near a grid-search guide path (A* over the same objective on an
+/// R² grid of guide_cell_m, as the DijkstraSampler of the ROS mod planners), else uniformly.
+enum class SamplerKind { kUniform, kGuidePath };
+/// "uniform" | "guide_path".
+std::string toString(SamplerKind kind);
 
 /// Every setting of a plan; in-class values are the defaults (configs/atc/plan.yaml,
 /// docs/planner.md).
@@ -43,8 +54,9 @@ struct PlannerOptions {
   std::uint32_t seed = 42;               ///< ompl::RNG seed (> 0)
   double output_step_m = 0.1;            ///< spacing of the returned path states
   // Objective.
-  FlowCostKind cost = FlowCostKind::kDtc;  ///< "dtc" | "upstream" | "intensity"
-  std::optional<double> w_c;               ///< MoD weight; unset = defaultFlowWeight(cost)
+  FlowCostKind cost = FlowCostKind::kUpstream;  ///< "dtc" | "upstream" | "intensity"
+  DtcTrust dtc_trust = DtcTrust::kNone;         ///< DTC's factor: "none" | "pq" | "intensity"
+  std::optional<double> w_c;                    ///< MoD weight; unset = defaultFlowWeight(cost)
   double w_d = 1.0;
   double w_q = 1.0;
   double v_max_mps = 0.5;
@@ -56,6 +68,11 @@ struct PlannerOptions {
   double cost_cache_m = 0.25;
   int cost_cache_heading_bins = 64;
   int threads = 0;  ///< threads for building the table (0 = all cores)
+  // Sampling (RRT* only; InformedRRT* keeps its informed sampler).
+  SamplerKind sampler = SamplerKind::kGuidePath;
+  double sampler_bias = 0.5;   ///< share of samples drawn near the guide path
+  double guide_cell_m = 0.5;   ///< cell of the guide path's grid search [m]
+  double guide_sigma_m = 1.0;  ///< spread of the samples around the guide path [m]
 
   double effectiveWc() const { return w_c ? *w_c : defaultFlowWeight(cost); }
   /// Throws InvalidArgument "key = value; rule".
@@ -80,6 +97,9 @@ struct PlanRequest {
   Pose2 start;
   Pose2 goal;
   double time_s = 0.0;  ///< T in the map's time base (epoch seconds for ATC)
+  /// This query's MoD weight instead of the options' (e.g. 0: the plain shortest path on the same
+  /// planner); unset = options.effectiveWc().
+  std::optional<double> w_c;
 };
 
 /// One named start/goal query of a pairs file.
@@ -109,10 +129,34 @@ struct PlanResult {
   double first_solution_time_s = -1.0;  ///< −1 if none
   unsigned first_solution_iteration = 0;
   double first_solution_cost = -1.0;
-  double cost_grid_s = 0.0;      ///< time spent tabulating the MoD cost (part of time_s)
+  double cost_grid_s = 0.0;      ///< time spent tabulating the MoD cost (part of time_s; 0 when
+                                 ///< the planner had the table of this time window already)
+  double guide_s = 0.0;          ///< time of the guide path's grid search (part of time_s)
+  double search_s = 0.0;         ///< RRT* time (time_s − cost_grid_s − guide_s)
   bool all_states_free = false;  ///< every returned path state passes the (inflated) free test
+  /// ∫ c_mod ds with each piece queried at T + arc length from the start / v_max (the time the
+  /// robot gets there at v_max), whatever time_mode the search used.
+  double mod_cost_timed = 0.0;
+  /// against_flow_fraction with each piece weighted by the observed-motion intensity at its end
+  /// (FlowCost::intensityWeight: CLiFF's p, or 1 on maps without one); 0 if the weights sum to 0.
+  double against_flow_fraction_weighted = 0.0;
+  double guide_length_m = 0.0;  ///< length of the guide path (0 without one)
+  /// Best objective cost after each improvement, as (iteration, cost) (the planner's own cost,
+  /// read from the cost table when there is one).
+  std::vector<std::pair<unsigned, double>> cost_curve;
+  /// The path's pieces (at cost_resolution_m), each with its direction against the flow (1), along
+  /// it (0) or where the map has no information (−1), as against_flow_fraction counts them.
+  struct Piece {
+    double x0, y0, x1, y1;
+    int against;
+  };
+  std::vector<Piece> pieces;
 };
 
+/// One map, many queries: the planner keeps the inflated occupancy, the state space with its
+/// validity checker and the MoD cost table of each time window it was asked about (fixed time
+/// mode: one table per query time T; straight_line: per T and start), and answers start/goal
+/// queries on them without rebuilding.
 class FlowPlanner {
  public:
   /// occupancy: the raw map (inflated here by options.robot_radius_m). map may be null only if
@@ -120,20 +164,38 @@ class FlowPlanner {
   /// options or a cost the map cannot answer.
   FlowPlanner(const occupancy::OccupancyMap& occupancy, std::shared_ptr<const MapOfDynamics> map,
               const PlannerOptions& options);
+  ~FlowPlanner();
+  FlowPlanner(const FlowPlanner&) = delete;
+  FlowPlanner& operator=(const FlowPlanner&) = delete;
 
   /// Plans one query. Throws InvalidArgument if the start or goal is off the map or not free
-  /// (naming the point, the map and the robot radius). Not thread-safe (OMPL's global seed).
+  /// (naming the point, the map and the robot radius). Not thread-safe (OMPL's global seed and
+  /// the planner's table cache).
   PlanResult plan(const PlanRequest& request) const;
+
+  /// The cost table for a query at time T from (start_x, start_y) (built now, or the kept one);
+  /// nullptr when the options use none (cost_cache_m 0 or no map). build_s: seconds spent building
+  /// (0 if kept). Tables of up to kMaxTables time windows are kept (oldest dropped first).
+  std::shared_ptr<const CostGrid> costTable(double time_s, double start_x_m, double start_y_m,
+                                            double* build_s = nullptr) const;
+  static constexpr std::size_t kMaxTables = 8;
+
+  /// The grid-search guide path from start to goal (x, y, heading of the next step) over the
+  /// objective w_d·length + w_c·∫c_mod ds on a grid of options.guide_cell_m; empty if the goal
+  /// cannot be reached on the grid.
+  std::vector<Pose2> guidePath(const PlanRequest& request) const;
 
   const occupancy::OccupancyMap& occupancy() const { return occupancy_; }
   const PlannerOptions& options() const { return options_; }
   const std::shared_ptr<const FlowCost>& flowCost() const { return flow_; }
 
  private:
+  struct Impl;
   occupancy::OccupancyMap occupancy_;  // inflated
   std::shared_ptr<const FlowCost> flow_;
   PlannerOptions options_;
   double bx0_, bx1_, by0_, by1_;  // sampling bounds: bounding box of free cells
+  std::unique_ptr<Impl> impl_;    // state space, space information, table cache
 };
 
 }  // namespace lhmp::planner

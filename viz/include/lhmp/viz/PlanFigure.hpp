@@ -1,0 +1,52 @@
+#pragma once
+// The picture of flow-aware planning (lhmp plan --png, docs/planner.md): the occupancy map cropped
+// to its walkable area, the flow field at the query time, and one or more paths drawn piece by
+// piece in one colour where they go along the flow and another where they go against it.
+
+#include <string>
+#include <vector>
+
+#include "lhmp/mod/MapOfDynamics.hpp"
+#include "lhmp/occupancy/OccupancyMap.hpp"
+#include "lhmp/viz/Canvas.hpp"
+
+namespace lhmp::viz {
+
+/// One piece of a drawn path and how it goes: 1 against the flow, 0 along, −1 where the map has no
+/// information (as the planner's against_flow_fraction counts it).
+struct PathPiece {
+  double x0_m = 0.0, y0_m = 0.0, x1_m = 0.0, y1_m = 0.0;
+  int against = -1;
+};
+
+struct PlanFigurePath {
+  std::string label;              ///< legend prefix, e.g. "flow-aware"
+  std::vector<PathPiece> pieces;  ///< drawn coloured by `against`
+  std::vector<cv::Point2d> line;  ///< drawn in `along` when pieces is empty
+  int thickness_px = 3;
+  Color along = Color::blue();
+  Color against = Color::red();
+  Color unknown = Color::grey(120);
+};
+
+struct PlanFigure {
+  const occupancy::OccupancyMap* occupancy = nullptr;  ///< required (inflated or raw)
+  const MapOfDynamics* map = nullptr;                  ///< flow field drawn if set
+  double time_s = 0.0;                                 ///< the flow field's time
+  std::vector<PlanFigurePath> paths;                   ///< drawn in order (last on top)
+  double start_x_m = 0.0, start_y_m = 0.0, goal_x_m = 0.0, goal_y_m = 0.0;
+  std::string title;
+  double px_per_m = 10.0;
+  double arrow_spacing_m = 2.0;
+};
+
+/// The usual pair: the flow-aware path (thick; blue along, red against) over the shortest path
+/// (thin; light blue along, orange against).
+PlanFigurePath awarePathStyle(std::string label, std::vector<PathPiece> pieces);
+PlanFigurePath shortestPathStyle(std::string label, std::vector<PathPiece> pieces);
+
+/// Draws the figure and writes it as PNG (atomically). Throws InvalidArgument without an
+/// occupancy map, IoError if the file cannot be written.
+void drawPlanFigure(const PlanFigure& figure, const std::string& png_path);
+
+}  // namespace lhmp::viz
