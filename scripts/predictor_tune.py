@@ -7,7 +7,8 @@ trained by configs/atc/nemo.yaml on the other persons of the same files (`--pers
 --person-modulus MODULUS`), so no validation person is in the map and no test file is read.
 
 Coordinate descent from configs/atc/lhmp.yaml with k = 20: heading blending beta, then the
-velocity window sigma, then speed handling, then beta again, then k. Every run scores all point
+velocity window sigma, then speed handling, then beta again, then k, then the coverage threshold
+predictor.min_coverage (the map must carry its coverage: trained by this version of lhmp train). Every run scores all point
 predictions at once (`by_point_prediction` in the JSON), so the point prediction is chosen in every
 run; k is the smallest within K_TOLERANCE (0.01) of the best objective and within KDE_TOLERANCE
 (0.5 nats) of the best mean KDE-NLL among those, since time grows with k.
@@ -163,6 +164,9 @@ def main():
         ("speed_blending", [False, True]),
         ("beta", [0.0, 0.1, 0.25, 0.5, 1.0, 2.0, 4.0]),
         ("num_rollouts", [5, 10, 20, 40]),
+        # Coverage (docs/predictor.md): steps where the map saw too few training people have no
+        # information (constant velocity there); 0 = off. Needs a NeMo model with its coverage.
+        ("min_coverage", [0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.4]),
     ]
     # k costs time linearly: the smallest k within K_TOLERANCE of the best ADE objective and within
     # KDE_TOLERANCE nats of the best mean KDE-NLL (free space) among those is kept.
@@ -177,6 +181,8 @@ def main():
             p = c["predictor"]
             name = (f"mod_b{p['beta']:g}_s{p['velocity_sigma_steps']:g}"
                     f"_sb{int(p['speed_blending'])}_k{p['num_rollouts']}")
+            if p.get("min_coverage", 0.0) > 0.0:
+                name += f"_c{p['min_coverage']:g}"
             obj, point = score(c, name, cvm_free, cvm_walls, results)
             nll = [h["kde_nll_mean"] for h in predict(name, c)["horizons"]]
             tried.append((obj, point, v, sum(nll) / len(nll)))

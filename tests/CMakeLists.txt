@@ -44,7 +44,7 @@ lhmp_add_test(test_io SOURCES io/DataReadersTest.cpp io/MapIOTest.cpp io/DataDir
 
 lhmp_add_test(test_nemo
   SOURCES nemo/NemoGradientTest.cpp nemo/NemoModelTest.cpp nemo/NemoTrainerTest.cpp
-          nemo/NetworkBatchTest.cpp nemo/NemoUpdateTest.cpp
+          nemo/NetworkBatchTest.cpp nemo/NemoUpdateTest.cpp nemo/CoverageTest.cpp
   LIBS lhmp::nemo)
 lhmp_add_test(test_eval SOURCES eval/NllTest.cpp LIBS lhmp::eval)
 # One conformance suite for every map of dynamics (support/ModConformance.hpp): ctest -R Conformance.

@@ -33,6 +33,7 @@ struct RenderArgs {
   std::vector<double> times;
   std::string png;
   bool nll = false;
+  bool intensity = false;
   double step_m = 0.0;  // 0 = map locations for discrete maps, 1 m otherwise
   double min_weight = 0.05;
   double px_per_m = 10.0;
@@ -249,6 +250,56 @@ void renderNll(const RenderArgs& a, const MapOfDynamics& map, const occupancy::O
             << a.png << "\n";
 }
 
+// Heat map of the map's intensity() at one time (a CLiFF-map's motion ratio p, a NeMo map's
+// coverage) on cells of --step; cells where the map has none stay blank.
+void renderIntensity(const RenderArgs& a, const MapOfDynamics& map,
+                     const occupancy::OccupancyMap* occ, double t) {
+  const viz::WorldRect w = worldOf(a, occ, discreteAt(map, t));
+  const double step = a.step_m > 0.0 ? a.step_m : 1.0;
+  const int nx = static_cast<int>(std::ceil((w.x_max - w.x_min) / step));
+  const int ny = static_cast<int>(std::ceil((w.y_max - w.y_min) / step));
+  if (nx <= 0 || ny <= 0 || static_cast<long long>(nx) * ny > 50'000'000)
+    throw InvalidArgument("render --intensity: --step gives a grid of " + std::to_string(nx) +
+                          " x " + std::to_string(ny) + " cells; choose a larger step");
+  viz::CanvasOptions o;
+  o.px_per_m = a.px_per_m;
+  o.margin_right_px = 90;
+  o.margin_top_px = 46;
+  viz::Canvas c(w, o);
+  if (occ) c.drawOccupancy(*occ, viz::Color::white(), viz::Color::grey(150), viz::Color::grey(225));
+  std::size_t answered = 0;
+  for (int iy = 0; iy < ny; ++iy)
+    for (int ix = 0; ix < nx; ++ix) {
+      const double x = w.x_min + (ix + 0.5) * step, y = w.y_min + (iy + 0.5) * step;
+      const auto v = map.intensity(x, y, t);
+      if (!v || !std::isfinite(*v)) continue;
+      ++answered;
+      cv::Mat px(1, 1, CV_8UC1,
+                 cv::Scalar(static_cast<int>(std::lround(255 * std::clamp(*v, 0.0, 1.0)))));
+      cv::Mat col;
+      cv::applyColorMap(px, col, cv::COLORMAP_VIRIDIS);
+      const auto bgr = col.at<cv::Vec3b>(0, 0);
+      const auto p0 = c.toPixel(w.x_min + ix * step, w.y_min + (iy + 1) * step);
+      const auto p1 = c.toPixel(w.x_min + (ix + 1) * step, w.y_min + iy * step);
+      cv::rectangle(c.image(), cv::Point(static_cast<int>(p0.x), static_cast<int>(p0.y)),
+                    cv::Point(static_cast<int>(p1.x) - 1, static_cast<int>(p1.y) - 1),
+                    cv::Scalar(bgr[0], bgr[1], bgr[2]), cv::FILLED);
+    }
+  if (answered == 0)
+    throw InvalidArgument("render --intensity: the " + map.typeName() +
+                          " map has no intensity here (a NeMo model needs its coverage: train it "
+                          "with this version of lhmp train)");
+  c.title((a.title.empty() ? "Intensity (motion ratio / coverage)" : a.title) + ", " +
+          timeLabel(t, a.utc_offset_h));
+  c.axes();
+  const auto tl = c.toPixel(w.x_max, w.y_max);
+  colourBar(c.image(), static_cast<int>(tl.x) + 18, static_cast<int>(tl.y) + 20,
+            std::max(40, static_cast<int>(c.toPixel(w.x_max, w.y_min).y - tl.y) - 40), 0.0, 1.0,
+            "intensity");
+  c.savePng(a.png);
+  std::cout << "intensity heat map: " << answered << " cells -> " << a.png << "\n";
+}
+
 void run(const RenderArgs& a) {
   if (a.png.empty()) throw InvalidArgument("--png is required");
   if (!(a.min_weight >= 0.0 && a.min_weight <= 1.0))
@@ -261,9 +312,15 @@ void run(const RenderArgs& a) {
   std::optional<occupancy::OccupancyMap> occ;
   if (!a.occupancy.empty()) occ = occupancy::OccupancyMap::load(a.occupancy);
   const occupancy::OccupancyMap* occp = occ ? &*occ : nullptr;
+  if (a.nll && a.intensity)
+    throw InvalidArgument("--intensity and --nll draw different pictures; give one");
   if (a.nll) {
     if (a.data.files.empty()) throw InvalidArgument("--nll needs --data");
     renderNll(a, *map, occp);
+    return;
+  }
+  if (a.intensity) {
+    renderIntensity(a, *map, occp, std::isnan(a.time_s) ? 0.0 : a.time_s);
     return;
   }
   std::vector<double> times = a.times;
@@ -315,6 +372,9 @@ void addRenderCommand(CLI::App& app) {
       ->delimiter(',');
   cmd->add_option("--png", a->png, "Output PNG")->required();
   cmd->add_flag("--nll", a->nll, "Draw the NLL heat map of --data instead of the flow field");
+  cmd->add_flag("--intensity", a->intensity,
+                "Draw the map's intensity at --time (motion ratio p; a NeMo map's coverage) "
+                "on cells of --step instead of the flow field");
   addChecked(*cmd, "--step", a->step_m,
              "Grid step [m] (flow: 0 = the map's own locations for discrete maps, else 1; "
              "NLL: cell size, default 1)",

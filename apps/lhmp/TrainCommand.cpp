@@ -15,6 +15,7 @@
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Parallel.hpp"
 #include "lhmp/nemo/AutoConfig.hpp"
+#include "lhmp/nemo/Coverage.hpp"
 #include "lhmp/nemo/NemoYaml.hpp"
 #include "lhmp/nemo/Trainer.hpp"
 
@@ -96,8 +97,11 @@ void run(CLI::App& cmd, const TrainArgs& a) {
          {"best", e.best}});
     writeJson(log, log_json.dump(2));
   };
-  const nemo::TrainResult r = nemo::train(config, data.samples, ro);
+  nemo::TrainResult r = nemo::train(config, data.samples, ro);
   epochs.finish();
+  // Where the map has seen people: every sample given to training, per feature-grid cell and
+  // hour (intensity(), predictor.min_coverage; docs/nemo.md "Coverage").
+  r.model.coverage = nemo::countCoverage(r.model.network, r.model.normalization, data.samples);
   nemo::saveModel(a.out, r.model);
   log_json["status"] = r.message;
   log_json["epochs_completed"] = r.epochs_completed;

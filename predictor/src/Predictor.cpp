@@ -61,6 +61,7 @@ void PredictorOptions::validate() const {
   validate::check("predictor.search_radius_m", search_radius_m, rules::searchRadiusM());
   validate::check("predictor.max_occupancy_redraws", max_occupancy_redraws,
                   rules::maxOccupancyRedraws());
+  validate::check("predictor.min_coverage", min_coverage, rules::minCoverage());
 }
 
 int PredictorOptions::numSteps() const {
@@ -167,6 +168,11 @@ double MoDPredictor::executedLogDensity(const Draw& d, double x_m, double y_m, d
   return ll ? *ll : -DensityFloors::kMaxNll;
 }
 
+bool MoDPredictor::lowCoverage(double x_m, double y_m, double t_s) const {
+  const auto c = map_->intensity(x_m, y_m, t_s);
+  return c && *c < options_.min_coverage;
+}
+
 MoDPredictor::Draw MoDPredictor::draw(double x_m, double y_m, double t_s, double current_speed,
                                       Rng& rng) const {
   if (discrete_lookup_) return drawDiscrete(*map_, x_m, y_m, t_s, rng);
@@ -241,7 +247,10 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
       };
       Rollout::Point p;
       p.t_s = t_next;
-      Draw d = drawOnce();
+      // Too little observed motion here: no information (checked before drawing, so that with
+      // min_coverage 0 the random stream is the one without the option).
+      const bool uncovered = options_.min_coverage > 0.0 && lowCoverage(s.x, s.y, t_now);
+      Draw d = uncovered ? Draw{} : drawOnce();
       if (!d.found) {
         if (options_.no_information == NoInformation::kStop) {
           s.active = false;

@@ -204,6 +204,57 @@ TEST(MoDPredictor, StopsWhereTheMapHasNoInformation) {
   }
 }
 
+// Flow along +x everywhere, with an intensity (coverage) of 0.9 left of x = 2.5 and 0.05 right.
+class CoveredFlow : public FunctionMap {
+ public:
+  CoveredFlow()
+      : FunctionMap(
+            [](double, double, double) -> std::optional<Mixture> { return narrow(1.0, 0.0); }) {}
+
+ private:
+  std::optional<double> doIntensity(double x, double, double) const override {
+    return x < 2.5 ? 0.9 : 0.05;
+  }
+};
+
+// predictor.min_coverage: where the intensity is below it the step has no information (the flow
+// itself answers everywhere); 0 leaves the rollouts as without the option, draw for draw.
+TEST(MoDPredictor, LowCoverageIsNoInformation) {
+  PredictorOptions o;
+  o.horizon_s = 10.0;
+  o.num_rollouts = 2;
+  o.no_information = NoInformation::kStop;
+  const auto map = std::make_shared<CoveredFlow>();
+  o.min_coverage = 0.1;
+  {
+    MoDPredictor p(map, o);
+    Rng rng(kSeed);
+    const auto pred = p.predict(start(0, 0, 1.0, 0.0), rng);
+    for (const auto& r : pred.rollouts) {
+      // Steps from x = 0, 1, 2 are covered; at x = 3 the coverage is 0.05 < 0.1: stopped there.
+      EXPECT_TRUE(r.stopped);
+      ASSERT_EQ(r.points.size(), 3u);
+      EXPECT_NEAR(r.points.back().x_m, 3.0, kNarrowTol);
+    }
+  }
+  o.min_coverage = 0.01;  // below 0.05: covered everywhere
+  MoDPredictor low(map, o);
+  o.min_coverage = 0.0;
+  MoDPredictor off(map, o);
+  Rng r1(kSeed), r2(kSeed);
+  const auto a = low.predict(start(0, 0, 1.0, 0.0), r1);
+  const auto b = off.predict(start(0, 0, 1.0, 0.0), r2);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_FALSE(a.rollouts[k].stopped);
+    ASSERT_EQ(a.rollouts[k].points.size(), 10u);
+    ASSERT_EQ(b.rollouts[k].points.size(), 10u);
+    for (std::size_t i = 0; i < 10; ++i)
+      EXPECT_EQ(a.rollouts[k].points[i].x_m, b.rollouts[k].points[i].x_m);
+  }
+  o.min_coverage = 1.5;
+  EXPECT_THROW(MoDPredictor(map, o), InvalidArgument);
+}
+
 TEST(MoDPredictor, ContinuesAtConstantVelocityWithoutInformation) {
   PredictorOptions o;
   o.horizon_s = 10.0;

@@ -39,7 +39,7 @@ inline Mixture narrow(double speed, double heading, double sigma = 1e-6) {
 /// A MoD answering with a function of (x, y, t); std::nullopt where the function says so. With
 /// mixtures = false it behaves like a heading-only backend: query() answers std::nullopt
 /// everywhere, while logLikelihood() still scores the function's mixture.
-class FunctionMap final : public MapOfDynamics {
+class FunctionMap : public MapOfDynamics {
  public:
   using Fn = std::function<std::optional<Mixture>(double x, double y, double t)>;
   explicit FunctionMap(Fn fn, bool mixtures = true) : fn_(std::move(fn)), mixtures_(mixtures) {}

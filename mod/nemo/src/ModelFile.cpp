@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -99,6 +100,7 @@ Normalization normalizationFromJson(const Json& j) {
 void NemoModel::validate() const {
   network.validate();
   normalization.validate();
+  if (coverage) coverage->validate();
   const ParamLayout layout(network);
   if (params.size() != layout.total)
     throw InvalidArgument("NeMo model: " + std::to_string(params.size()) +
@@ -221,6 +223,13 @@ void saveModel(const std::string& path, const NemoModel& model) {
   f.extra_json = Json{{"info", Json::parse(model.info_json)}}.dump();
   f.training_config_yaml = model.training_config_yaml;
   f.arrays.emplace_back("params", model.params);
+  if (model.coverage) {  // optional: where the training data was (Coverage.hpp)
+    Json extra = Json::parse(f.extra_json);
+    extra["coverage"] = {
+        {"nx", model.coverage->nx}, {"ny", model.coverage->ny}, {"nt", model.coverage->nt}};
+    f.extra_json = extra.dump();
+    f.arrays.emplace_back("coverage", model.coverage->counts);
+  }
   writeNemoFile(path, f);
 }
 
@@ -240,6 +249,20 @@ NemoModel loadModel(const std::string& path) {
   try {
     const Json extra = Json::parse(f.extra_json);
     if (extra.contains("info")) m.info_json = extra["info"].dump();
+    if (extra.contains("coverage")) {
+      const Json& c = extra["coverage"];
+      if (!c.is_object() || !c.contains("nx") || !c.contains("ny") || !c.contains("nt") ||
+          !c["nx"].is_number_integer() || !c["ny"].is_number_integer() ||
+          !c["nt"].is_number_integer())
+        throw ParseError(path + ": NeMo header 'coverage' must be {nx, ny, nt} integers");
+      Coverage cov;
+      cov.nx = c["nx"].get<int>();
+      cov.ny = c["ny"].get<int>();
+      cov.nt = c["nt"].get<int>();
+      cov.counts = f.array("coverage", path);
+      cov.reference_count = cov.referenceCount();
+      m.coverage = std::move(cov);
+    }
     m.validate();
   } catch (const InvalidArgument& e) {
     throw ParseError(path + ": " + e.what());

@@ -139,6 +139,11 @@ std::vector<float> NemoMap::headOutputs(const std::vector<QueryPoint>& points) c
   return out;
 }
 
+std::optional<double> NemoMap::doIntensity(double x_m, double y_m, double t_s) const {
+  if (!model_.coverage) return std::nullopt;
+  return model_.coverage->value(model_.normalization, x_m, y_m, t_s);
+}
+
 std::optional<Mixture> NemoMap::doQuery(double x_m, double y_m, double t_s) const {
   if (!inBounds(x_m, y_m)) return std::nullopt;
   thread_local Network<float>::Workspace ws;

@@ -44,7 +44,9 @@ const io::Fields<PredictorOptions>& predictorFields() {
                  rules::searchRadiusM())
           .field("sqrt_radius", &O::sqrt_radius, "search within sqrt(search_radius_m)")
           .field("max_occupancy_redraws", &O::max_occupancy_redraws,
-                 "redraws of a velocity leading into an obstacle", rules::maxOccupancyRedraws());
+                 "redraws of a velocity leading into an obstacle", rules::maxOccupancyRedraws())
+          .field("min_coverage", &O::min_coverage, "below this map intensity: no information",
+                 rules::minCoverage());
   return f;
 }
 

@@ -14,6 +14,7 @@ inline Rule beta() { return Rule::nonNegative(); }
 inline Rule velocitySigmaSteps() { return Rule::positive(); }
 inline Rule searchRadiusM() { return Rule::positive(); }
 inline Rule maxOccupancyRedraws() { return Rule::closed(0, 10000); }
+inline Rule minCoverage() { return Rule::closed(0, 1).because("0: off"); }
 /// Steps per prediction (horizon_s / dt_s) at most this many.
 inline constexpr double kMaxSteps = 1e6;
 

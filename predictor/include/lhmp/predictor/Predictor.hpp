@@ -64,6 +64,10 @@ struct PredictorOptions {
   /// With an occupancy test: how often a step that would end in an obstacle is redrawn before the
   /// rollout keeps its heading and stays in place for that step.
   int max_occupancy_redraws = 10;
+  /// Where the map's intensity() (a CLiFF-map's motion ratio p, a NeMo map's coverage: count /
+  /// largest count of its training samples per cell and hour) is below this, the step has no
+  /// information and `no_information` applies. 0: off. Maps without an intensity are not affected.
+  double min_coverage = 0.0;
   /// Throws InvalidArgument naming the field, its value and the rule.
   void validate() const;
   /// Number of integration steps.
@@ -149,6 +153,8 @@ class MoDPredictor final : public Predictor {
                             double heading_rad) const;
   Draw draw(double x_m, double y_m, double t_s, double current_speed, Rng& rng) const;
   Draw drawDiscrete(const MapOfDynamics& map, double x_m, double y_m, double t_s, Rng& rng) const;
+  // True if the map has an intensity at (x, y, t) and it is below options_.min_coverage.
+  bool lowCoverage(double x_m, double y_m, double t_s) const;
 
   std::shared_ptr<const MapOfDynamics> map_;
   PredictorOptions options_;

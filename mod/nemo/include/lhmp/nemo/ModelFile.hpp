@@ -12,10 +12,12 @@
 // Model files (kind "model") hold the parameters; training checkpoints (kind "checkpoint") add
 // the optimizer state and the best parameters.
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "lhmp/nemo/Coverage.hpp"
 #include "lhmp/nemo/NemoConfig.hpp"
 
 namespace lhmp::nemo {
@@ -34,6 +36,9 @@ struct NemoModel {
   std::string info_json = "{}";  ///< free-form JSON object (training summary)
   /// The full training config as YAML (NemoYaml.hpp; version 2); empty for version-1 files.
   std::string training_config_yaml;
+  /// Where the training data was (optional; files without it have none): intensity() of the map.
+  /// Stored as the array "coverage" with {nx, ny, nt} in the header's "extra".
+  std::optional<Coverage> coverage;
   /// Throws InvalidArgument if the configs are invalid or params has the wrong size.
   void validate() const;
 };
