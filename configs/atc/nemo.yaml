@@ -1,5 +1,8 @@
 # The published NeMo main model on ATC (docs/nemo.md): 64×64×32 grid, SIREN time branch with FiLM,
 # J = 3, time of day (UTC seconds, as the official code), bounds x [−60, 80], y [−40, 20] m.
+# Validation by person; decoupled weight decay 0.01 (issue 13: chosen on the validation persons,
+# 1.042 → 1.029 against 0 and 0.1; docs/results/nemo.md). configs/atc/nemo_rowsplit.yaml is the
+# published model exactly (row split, no weight decay).
 # Train: lhmp train --config configs/atc/nemo.yaml
 #          --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/*_train.csv.gz --out nemo_atc.nemo
 network:
@@ -30,3 +33,4 @@ training:
   split: person
   seed: 42
   threads: 0
+  weight_decay: 0.01

@@ -8,6 +8,7 @@
 
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/nemo/AutoConfig.hpp"
 #include "lhmp/nemo/NemoMap.hpp"
 #include "lhmp/nemo/Trainer.hpp"
 
@@ -290,6 +291,42 @@ TEST(NemoTrainer, StaticTimeModeIgnoresTime) {
   ASSERT_TRUE(a && b);
   EXPECT_EQ(a->components()[0].mean(1), b->components()[0].mean(1));
   EXPECT_EQ(r.model.normalization.tau(1e9), 0.5);
+}
+
+// lhmp train without a config: settings derived from the data, checked by hand.
+TEST(NemoAutoConfig, DerivesBoundsTimeModeAndGridFromTheData) {
+  std::vector<VelocitySample> d(4000);
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    d[i].x_m = 10.0 + 20.0 * static_cast<double>(i % 100) / 99.0;  // [10, 30]
+    d[i].y_m = -5.0 + 10.0 * static_cast<double>(i / 100) / 39.0;  // [-5, 5]
+    d[i].t_s = 1000.0 + static_cast<double>(i) * 0.1;              // 400 s
+    d[i].person_id = static_cast<std::int64_t>(i / 20);
+    d[i].speed_mps = 1.0;
+  }
+  AutoConfig a = autoConfig(d);
+  const Normalization& n = a.config.normalization;
+  // Margin max(1, 5 % of the extent): x 20 m → 1 m, y 10 m → 1 m.
+  EXPECT_EQ(n.x_min, 9.0);
+  EXPECT_EQ(n.x_max, 31.0);
+  EXPECT_EQ(n.y_min, -6.0);
+  EXPECT_EQ(n.y_max, 6.0);
+  EXPECT_EQ(n.time_mode, TimeMode::kStatic);  // 400 s < 3 h
+  // Cell = sqrt(22 · 12 · 20 / 4000) = 1.149 m → 22 / 1.149 + 1 = 20, 12 / 1.149 + 1 = 11.
+  EXPECT_EQ(a.config.network.grid_width, 20);
+  EXPECT_EQ(a.config.network.grid_height, 11);
+  EXPECT_EQ(a.config.training.split, SplitMode::kPerson);
+  EXPECT_GT(a.config.training.grid_smoothness, 0.0);
+  EXPECT_FALSE(a.choices.empty());
+  // Ten hours: time of day, the middle of the recording at τ = 0.5.
+  for (std::size_t i = 0; i < d.size(); ++i) d[i].t_s = 1351036800.0 + static_cast<double>(i) * 9.0;
+  a = autoConfig(d);
+  EXPECT_EQ(a.config.normalization.time_mode, TimeMode::kDay);
+  const double mid = 0.5 * (d.front().t_s + d.back().t_s);
+  EXPECT_NEAR(a.config.normalization.tau(mid), 0.5, 1e-5);
+  EXPECT_GT(a.config.normalization.tau(d.front().t_s), 0.2);  // no wrap inside the recording
+  EXPECT_LT(a.config.normalization.tau(d.back().t_s), 0.8);
+  EXPECT_EQ(a.config.training.split, SplitMode::kTimeBlocks);
+  EXPECT_THROW(autoConfig({}), InvalidArgument);
 }
 
 }  // namespace

@@ -97,6 +97,10 @@ AutoConfig autoConfig(const std::vector<VelocitySample>& samples) {
     c.training.split = SplitMode::kTimeBlocks;
     c.training.block_s = 600.0;
     c.training.block_modulus = 10;
+    c.training.weight_decay = 0.01;
+    a.choices.push_back(
+        "training.weight_decay = 0.01: chosen on ATC validation persons "
+        "(configs/atc/nemo.yaml)");
     a.choices.push_back(
         "training.split = time_blocks (block_s = 600, block_modulus = 10): every 10th "
         "10-minute block validates, so validation sees unseen times");
