@@ -5,7 +5,7 @@ path, the relative reduction (shortest - aware) / shortest and the length ratio 
 then the means. With --convergence DIR (a --pairs run at 20000 iterations, aware only): the
 planner's best cost at 5000 iterations (the last improvement at or before it) against the cost at
 the end, per pair and on average.
-Usage: planner_goals.py [--title T] OUT_DIR ... [--convergence DIR [--at 5000]]"""
+Usage: planner_goals.py [--title T] OUT_DIR ... [--convergence DIR [--at 5000] [--curve-svg SVG]]"""
 import argparse
 import json
 import os
@@ -48,17 +48,63 @@ def convergence(d, at):
         print(f"| **mean** | | | | **{sum(ratios) / len(ratios):.4f}** |")
 
 
+def curve_svg(d, path, at):
+    """Cost (relative to each pair's final cost) against iterations, one line per pair."""
+    s = json.load(open(os.path.join(d, "summary.json")))
+    W, H, L, B, T, R = 640, 400, 70, 50, 30, 150
+    curves = [(p["name"], p["aware"]["cost_curve"], p["aware"]["iterations"]) for p in s["pairs"]
+              if p["aware"]["cost_curve"]]
+    xmax = max(it for _, _, it in curves)
+    y0, y1 = 1.0, 1.3
+    sx = lambda x: L + x / xmax * (W - L - R)
+    sy = lambda y: H - B - (min(y, y1) - y0) / (y1 - y0) * (H - B - T)
+    colors = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2"]
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="11">',
+           f'<rect width="{W}" height="{H}" fill="white"/>',
+           f'<line x1="{L}" y1="{H-B}" x2="{W-R}" y2="{H-B}" stroke="black"/>',
+           f'<line x1="{L}" y1="{T}" x2="{L}" y2="{H-B}" stroke="black"/>',
+           f'<line x1="{sx(at)}" y1="{T}" x2="{sx(at)}" y2="{H-B}" stroke="grey" stroke-dasharray="4"/>',
+           f'<text x="{(L+W-R)/2}" y="{H-12}" text-anchor="middle">RRT* iterations</text>',
+           f'<text x="14" y="{(T+H-B)/2}" transform="rotate(-90 14 {(T+H-B)/2})" text-anchor="middle">best cost / final cost (clipped at 1.3)</text>',
+           f'<text x="{L}" y="18">Cost against iterations (shipped config, seed 42); dashed: {at}</text>']
+    for i in range(5):
+        xv = xmax * i / 4
+        yv = y0 + (y1 - y0) * i / 4
+        out.append(f'<text x="{sx(xv)}" y="{H-B+14}" text-anchor="middle">{xv:.0f}</text>')
+        out.append(f'<text x="{L-6}" y="{sy(yv)+4}" text-anchor="end">{yv:.3f}</text>')
+    for k, (name, curve, it_end) in enumerate(curves):
+        c_end = curve[-1][1]
+        pts, last = [], None
+        for it, c in curve:
+            if last is not None:
+                pts.append((it, last))
+            pts.append((it, c / c_end))
+            last = c / c_end
+        pts.append((it_end, last))
+        col = colors[k % len(colors)]
+        out.append('<polyline fill="none" stroke="%s" stroke-width="2" points="%s"/>' %
+                   (col, " ".join(f"{sx(x):.1f},{sy(y):.1f}" for x, y in pts)))
+        out.append(f'<text x="{W-R+8}" y="{T+14*k+10}" fill="{col}">{name}</text>')
+    out.append("</svg>")
+    with open(path + ".tmp", "w") as f:
+        f.write("\n".join(out) + "\n")
+    os.replace(path + ".tmp", path)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("dirs", nargs="*")
     ap.add_argument("--title", action="append", default=[])
     ap.add_argument("--convergence")
     ap.add_argument("--at", type=int, default=5000)
+    ap.add_argument("--curve-svg", help="with --convergence: write the cost-vs-iterations picture")
     a = ap.parse_args()
     for i, d in enumerate(a.dirs):
         goals(d, a.title[i] if i < len(a.title) else None)
     if a.convergence:
         convergence(a.convergence, a.at)
+        if a.curve_svg:
+            curve_svg(a.convergence, a.curve_svg, a.at)
 
 
 if __name__ == "__main__":
