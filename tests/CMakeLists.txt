@@ -70,6 +70,13 @@ if(TARGET lhmp)
   add_dependencies(test_cli_formats_progress lhmp)
 endif()
 
+# lhmp update end to end (shipped data only).
+if(TARGET lhmp)
+  lhmp_add_test(test_update_cli SOURCES apps/UpdateCliTest.cpp
+    LIBS lhmp::nemo nlohmann_json::nlohmann_json)
+  add_dependencies(test_update_cli lhmp)
+endif()
+
 # The installed package works for a consumer project (find_package(lhmp)).
 add_test(NAME cmake_export_consumer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cmake_export/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
