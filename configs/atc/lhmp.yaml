@@ -19,6 +19,7 @@ predictor:
   search_radius_m: 1.0
   sqrt_radius: false
   max_occupancy_redraws: 10
+  min_coverage: 0.0   # off: every threshold scored worse on the validation persons (docs/predictor.md)
 evaluation:
   observe_points: 4
   horizons_s: [10, 20, 30, 40, 50, 60]
