@@ -18,7 +18,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 LHMP=${LHMP:-build/apps/lhmp}
 OUT=${OUT:-out/online}
-UPDATE_CONFIG=${UPDATE_CONFIG:-configs/atc/nemo_update.yaml}
+UPDATE_CONFIG=${UPDATE_CONFIG:-configs/atc/online_nemo.yaml}
 BASE_CONFIG=${BASE_CONFIG:-configs/atc/nemo.yaml}
 RETRAIN_HOURS=${RETRAIN_HOURS:-11 15 20}
 RETRAIN_20=${RETRAIN_20:-}
@@ -53,9 +53,12 @@ for h in "${HOURS[@]}"; do
     m="$OUT/nemo_11.nemo"  # no train file: the model after 11 answers hour 12
   elif [[ $h != 9 && ! -f "$m" ]]; then
     past=(); [[ ! -f "$prev.replay" ]] && past=(--past-data "$D/atc-1024-9_train.csv.gz")
+    # Wall and CPU seconds of the whole command (loading and writing included): on a shared machine
+    # the wall time grows with the load, the CPU time (user + system) much less; %M: peak memory [KiB].
+    timer=(); [[ -x /usr/bin/time ]] && timer=(/usr/bin/time -f '%e %U %S %M' -o "$OUT/nemo_$h.time")
     t0=$(date +%s.%N)
-    "$LHMP" update --map "$prev" "${past[@]}" --data "$D/atc-1024-${h}_train.csv.gz" "${FIT[@]}" \
-      --config "$UPDATE_CONFIG" --threads "$THREADS" --out "$m" --resume --quiet >/dev/null
+    "${timer[@]}" "$LHMP" update --map "$prev" "${past[@]}" --data "$D/atc-1024-${h}_train.csv.gz" \
+      "${FIT[@]}" --config "$UPDATE_CONFIG" --threads "$THREADS" --out "$m" --resume --quiet >/dev/null
     t1=$(date +%s.%N)
     python3 -c "print($t1 - $t0)" > "$OUT/nemo_$h.wall_s"
   fi

@@ -45,12 +45,22 @@ def main():
         if os.path.exists(p):
             with open(p) as f:
                 wall = float(f.read())
+        cpu, rss, p = None, None, os.path.join(out, f"nemo_{h}.time")
+        if os.path.exists(p):
+            with open(p) as f:
+                parts = f.read().split()
+            if len(parts) >= 3:
+                cpu = float(parts[1]) + float(parts[2])
+            if len(parts) >= 4:
+                rss = float(parts[3]) / 1024.0
         rows.append({
             "hour": h,
             "nll_current": cur,
             "nll_earlier_mean": mean(earlier.values()) if earlier else None,
             "update_s": wall,
             "update_s_in_process": log.get("seconds_total") if log else None,
+            "update_cpu_s": cpu,
+            "update_peak_mib": rss,
             "online_cliff_nll": oc,
             "retrain_nll": rt,
             "n": n,
@@ -78,6 +88,9 @@ def main():
         "forgetting_met": all(v is not None and v <= 0.05 for v in forget.values()),
         "update_s_max": max(upd) if upd else None,
         "update_met": bool(upd) and max(upd) <= 10.0,
+        "update_cpu_s_max": max([by[h]["update_cpu_s"] for h in GOAL_HOURS
+                                 if by[h]["update_cpu_s"] is not None], default=None),
+        "load_average_at_summary": os.getloadavg()[0],
         "same_samples": all(r["n"] == r["n_online_cliff"] for r in rows if r["n"] is not None),
     }
     summary = {"hours": rows, "nll_after_update": matrix, "goals": goals,

@@ -427,7 +427,7 @@ if not osum:
     out("*(not produced: `scripts/online_atc.sh` did not run)*")
 else:
     out("Base: `lhmp train` (configs/atc/nemo.yaml) on hour 9's train file; then one `lhmp update` "
-        "(configs/atc/nemo_update.yaml) per later hour with that hour's train file only. NLL on each "
+        "(configs/atc/online_nemo.yaml) per later hour with that hour's train file only. NLL on each "
         "hour's test file; Online CLiFF-map (ours) and NeMo retrained from scratch on hours 9..h on "
         "the same samples. Hour 12 has no train file: scored with the model after 11, not in the "
         "goals.")

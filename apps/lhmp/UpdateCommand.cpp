@@ -163,12 +163,12 @@ void addUpdateCommand(CLI::App& app) {
       "Update a trained NeMo map with new recordings only (online NeMo).\nExample: lhmp update "
       "--map nemo_9.nemo --past-data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/"
       "atc-1024-9_train.csv.gz --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/"
-      "atc-1024-10_train.csv.gz --config configs/atc/nemo_update.yaml --out nemo_10.nemo");
+      "atc-1024-10_train.csv.gz --config configs/atc/online_nemo.yaml --out nemo_10.nemo");
   auto a = std::make_shared<UpdateArgs>();
   cmd->add_option("--map", a->map_path, "NeMo model to update (its replay buffer: MAP.replay)")
       ->required();
   cmd->add_option("--config", a->config_path,
-                  "Update config (configs/atc/nemo_update.yaml; default: the built-in defaults)");
+                  "Update config (configs/atc/online_nemo.yaml; default: the built-in defaults)");
   a->data.add(*cmd);
   cmd->add_option("--past-data", a->past_files,
                   "Recordings the map was trained on, sampled into a replay buffer when MAP.replay "

@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 const std::string kTrain = kSrc + "/data/atc/atc-1024-20_train.csv.gz";
 const std::string kTest = kSrc + "/data/atc/atc-1024-20_test.csv.gz";
 const std::string kNemoCfg = kSrc + "/configs/demo/nemo.yaml";
-const std::string kUpdateCfg = kSrc + "/configs/atc/nemo_update.yaml";
+const std::string kUpdateCfg = kSrc + "/configs/atc/online_nemo.yaml";
 
 std::string firstLine(const std::string& path) {
   std::ifstream in(path);

@@ -36,12 +36,12 @@ enum class LinearTimePolicy {
 LinearTimePolicy parseLinearTimePolicy(const std::string& name);  ///< refuse | clamp | extrapolate
 std::string toString(LinearTimePolicy p);
 
-/// The `update:` section of an update config (configs/atc/nemo_update.yaml). The defaults were
+/// The `update:` section of an update config (configs/atc/online_nemo.yaml). The defaults were
 /// chosen on held-out persons of the ATC train files (docs/nemo.md, "Online updates").
 struct UpdateOptions {
-  int epochs = 8;
+  int epochs = 4;
   int batch_size = 256;
-  double learning_rate = 3e-4;
+  double learning_rate = 1e-3;
   int replay_size = 20000;      ///< samples of the earlier data kept (0: no replay)
   double penalty_weight = 0.0;  ///< L2-SP λ (0: off)
   double validation_fraction = 0.1;
