@@ -159,6 +159,48 @@ TEST(FlowCost, IntensityReadsTheMotionRatioOfADiscreteMap) {
   EXPECT_EQ(c.cost(10.0, 0.0, 0.0, 1.0), 0.0);  // no location within 1 m
 }
 
+TEST(FlowCost, DtcTrustMultipliesBySourcesFactor) {
+  // One location with p = 0.5, q = 0.4 and one narrow-ish component heading 0 at 0.5 m/s.
+  std::vector<MapLocation> locs(1);
+  locs[0].motion_ratio = 0.5;
+  locs[0].observation_ratio = 0.4;
+  RawComponent r;
+  r.weight = 1.0;
+  r.mean_speed_mps = 0.5;
+  r.covariance = Eigen::Vector2d(0.04, 0.09).asDiagonal();
+  locs[0].components.push_back(r);
+  const auto map = std::make_shared<DiscreteMap>(locs);
+  ASSERT_TRUE(mapHasTrustPq(*map));
+  EXPECT_DOUBLE_EQ(*trustPq(*map, 0.1, 0.0, 0.0), 0.2);
+  EXPECT_FALSE(trustPq(*map, 5.0, 0.0, 0.0));  // no location within 1 m
+  // Heading π/2 at v = 0.5: Mahalanobis (π/2)/0.3 = 5.236 (speed residual 0); hand-computed.
+  const double plain = (kPi / 2) / 0.3;
+  const FlowCost none(map, FlowCostKind::kDtc, 0.5, 10.0, DtcTrust::kNone);
+  const FlowCost pq(map, FlowCostKind::kDtc, 0.5, 10.0, DtcTrust::kPq);
+  const FlowCost in(map, FlowCostKind::kDtc, 0.5, 10.0, DtcTrust::kIntensity);
+  EXPECT_NEAR(none.cost(0.0, 0.0, 0.0, kPi / 2), plain, 1e-9);
+  EXPECT_NEAR(pq.cost(0.0, 0.0, 0.0, kPi / 2), 0.2 * plain, 1e-9);  // × p·q
+  EXPECT_NEAR(in.cost(0.0, 0.0, 0.0, kPi / 2), 0.5 * plain, 1e-9);  // × p
+  // The batch form used by the cost table applies the same factor.
+  const double h[2] = {kPi / 2, 0.0};
+  double out[2];
+  pq.costs(0.0, 0.0, 0.0, h, 2, out);
+  EXPECT_NEAR(out[0], 0.2 * plain, 1e-9);
+  EXPECT_NEAR(out[1], 0.0, 1e-9);
+  // Maps without p and q refuse the factor, naming it.
+  try {
+    FlowCost(uniformFlow(0.0), FlowCostKind::kDtc, 0.5, 10.0, DtcTrust::kPq);
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("dtc_trust = pq"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(FlowCost(uniformFlow(0.0), FlowCostKind::kDtc, 0.5, 10.0, DtcTrust::kIntensity),
+               InvalidArgument);
+  // Other costs ignore the trust.
+  EXPECT_EQ(FlowCost(uniformFlow(0.0), FlowCostKind::kUpstream, 0.5, 10.0, DtcTrust::kPq).trust(),
+            DtcTrust::kNone);
+}
+
 TEST(FlowObjective, UniformFlowWithIsCheaperThanAgainstByTheFormulasAmount) {
   const auto si = r2Space();
   const auto flow = std::make_shared<FlowCost>(uniformFlow(0.0), FlowCostKind::kDtc);

@@ -64,8 +64,13 @@ TEST(PlanCli, WritesTheIssuesJsonKeysCsvAndPng) {
   const auto j = nlohmann::json::parse(in);
   std::set<std::string> keys;
   for (const auto& kv : j.items()) keys.insert(kv.key());
+  // Issue #6's keys, then issue #15's.
   EXPECT_EQ(keys, (std::set<std::string>{"solved", "length_m", "mod_cost", "total_cost",
-                                         "against_flow_fraction", "time_s", "iterations"}));
+                                         "against_flow_fraction", "time_s", "iterations",
+                                         "mod_cost_timed", "against_flow_fraction_weighted",
+                                         "cost_table_s", "guide_s", "search_s"}));
+  // A static map: the timed MoD cost is the proxy's.
+  EXPECT_DOUBLE_EQ(j["mod_cost_timed"].get<double>(), j["mod_cost"].get<double>());
   EXPECT_TRUE(j["solved"].get<bool>());
   EXPECT_EQ(j["iterations"].get<int>(), 1500);
   EXPECT_LT(j["against_flow_fraction"].get<double>(), 0.3);  // it takes the +x lane
@@ -120,6 +125,9 @@ TEST(PlanCli, AtcPairsWithTheAuthorsCliffMapStayInFreeSpace) {
       EXPECT_TRUE(p[which]["all_states_free"].get<bool>()) << p["name"] << " " << which;
       EXPECT_GT(p[which]["mod_cost"].get<double>(), 0.0);
     }
+    // One planner answers every pair: a table per time window, not per query.
+    EXPECT_EQ(p["baseline"]["cost_table_s"].get<double>(), 0.0);
+    EXPECT_FALSE(p["aware"]["cost_curve"].empty());
     EXPECT_TRUE(fs::exists(d / (p["name"].get<std::string>() + ".png")));
   }
 }

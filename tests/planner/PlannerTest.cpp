@@ -47,6 +47,7 @@ double shareAbove(const std::vector<Pose2>& path, double y0) {
 
 PlannerOptions laneOptions(StateSpaceKind space, double w_c) {
   PlannerOptions o;
+  o.cost = FlowCostKind::kDtc;  // the lane tests' weights are DTC's
   o.state_space = space;
   o.iterations = space == StateSpaceKind::kR2 ? 2000 : 1000;
   o.range_m = 2.0;
@@ -107,6 +108,126 @@ TEST(FlowPlanner, SameSeedGivesTheSamePath) {
     EXPECT_DOUBLE_EQ(a.waypoints[i].y_m, b.waypoints[i].y_m);
   }
   EXPECT_DOUBLE_EQ(a.total_cost, b.total_cost);
+}
+
+TEST(FlowPlanner, OnePlannerAnswersManyQueriesWithOneTablePerTime) {
+  const auto occ = emptyWorld(20, 10);
+  PlannerOptions o = laneOptions(StateSpaceKind::kR2, 0.1);
+  o.iterations = 500;
+  const FlowPlanner planner(occ, twoLanes(), o);
+  PlanRequest q1 = lowerLaneEastward(), q2 = lowerLaneEastward();
+  q2.start = {2.0, 8.0, 0.0};
+  q2.goal = {18.0, 2.0, 0.0};
+  const PlanResult a = planner.plan(q1);
+  const PlanResult b = planner.plan(q2);  // same time: the kept table
+  EXPECT_GT(a.cost_grid_s, 0.0);
+  EXPECT_EQ(b.cost_grid_s, 0.0);
+  EXPECT_EQ(planner.costTable(0.0, 0, 0).get(), planner.costTable(0.0, 5, 5).get());  // fixed mode
+  double built = -1.0;
+  const auto other = planner.costTable(100.0, 0, 0, &built);
+  EXPECT_GT(built, 0.0);
+  EXPECT_NE(other.get(), planner.costTable(0.0, 0, 0).get());
+  // Answers equal a fresh planner's (same seed): nothing of one query leaks into the next.
+  const PlanResult fresh = FlowPlanner(occ, twoLanes(), o).plan(q2);
+  ASSERT_EQ(b.waypoints.size(), fresh.waypoints.size());
+  for (std::size_t i = 0; i < b.waypoints.size(); ++i) {
+    EXPECT_DOUBLE_EQ(b.waypoints[i].x_m, fresh.waypoints[i].x_m);
+    EXPECT_DOUBLE_EQ(b.waypoints[i].y_m, fresh.waypoints[i].y_m);
+  }
+  // A per-query w_c = 0 is the plain planner's answer.
+  PlanRequest q0 = q1;
+  q0.w_c = 0.0;
+  const PlanResult p0 = planner.plan(q0);
+  const PlanResult plain =
+      FlowPlanner(occ, twoLanes(), laneOptions(StateSpaceKind::kR2, 0.0)).plan(lowerLaneEastward());
+  PlannerOptions po = laneOptions(StateSpaceKind::kR2, 0.0);
+  po.iterations = 500;
+  const PlanResult plain500 = FlowPlanner(occ, twoLanes(), po).plan(lowerLaneEastward());
+  EXPECT_DOUBLE_EQ(p0.total_cost, plain500.total_cost);
+  EXPECT_LE(plain.total_cost, plain500.total_cost + 1e-9);
+}
+
+TEST(FlowPlanner, GuidePathFollowsTheObjectiveOnTheGrid) {
+  const auto occ = emptyWorld(20, 10);
+  const FlowPlanner aware(occ, twoLanes(), laneOptions(StateSpaceKind::kR2, 0.1));
+  const FlowPlanner plain(occ, twoLanes(), laneOptions(StateSpaceKind::kR2, 0.0));
+  const auto ga = aware.guidePath(lowerLaneEastward());
+  const auto gp = plain.guidePath(lowerLaneEastward());
+  ASSERT_GE(ga.size(), 2u);
+  ASSERT_GE(gp.size(), 2u);
+  // Ends at the request's points exactly.
+  EXPECT_DOUBLE_EQ(ga.front().x_m, 1.0);
+  EXPECT_DOUBLE_EQ(ga.back().x_m, 19.0);
+  EXPECT_DOUBLE_EQ(ga.back().y_m, 4.0);
+  // The plain guide is the straight line at y = 4 (the grid row through it): 18 m.
+  double len = 0.0;
+  for (std::size_t i = 1; i < gp.size(); ++i)
+    len += std::hypot(gp[i].x_m - gp[i - 1].x_m, gp[i].y_m - gp[i - 1].y_m);
+  EXPECT_NEAR(len, 18.0, 0.5);
+  EXPECT_LT(shareAbove(gp, kLaneY), 0.05);
+  // The aware one crosses into the +x lane (y > 5) for most of the way.
+  // The aware one moves into the +x lane (y > 5) for most of the way; up to the cost table's cell
+  // (0.25 m) from the boundary, where the table already reads the +x lane.
+  EXPECT_GT(shareAbove(ga, kLaneY - 0.25), 0.7);
+  // Headings point to the next guide point.
+  EXPECT_NEAR(gp[1].yaw_rad, 0.0, 1e-9);
+}
+
+TEST(FlowPlanner, GuidedSamplingConvergesFasterThanUniformOnTheLaneWorld) {
+  const auto occ = emptyWorld(20, 10);
+  PlannerOptions o = laneOptions(StateSpaceKind::kReedsShepp, 0.1);
+  o.iterations = 600;
+  PlannerOptions u = o;
+  u.sampler = SamplerKind::kUniform;
+  const PlanResult g = FlowPlanner(occ, twoLanes(), o).plan(lowerLaneEastward());
+  const PlanResult r = FlowPlanner(occ, twoLanes(), u).plan(lowerLaneEastward());
+  ASSERT_TRUE(g.solved);
+  ASSERT_TRUE(r.solved);
+  EXPECT_LT(g.total_cost, r.total_cost) << "seed 11";
+  EXPECT_GT(g.guide_length_m, 18.0);
+  EXPECT_EQ(r.guide_length_m, 0.0);
+  // The cost curve decreases and ends at the planner's final cost.
+  ASSERT_FALSE(g.cost_curve.empty());
+  for (std::size_t i = 1; i < g.cost_curve.size(); ++i) {
+    EXPECT_LT(g.cost_curve[i].second, g.cost_curve[i - 1].second);
+    EXPECT_GT(g.cost_curve[i].first, g.cost_curve[i - 1].first);
+  }
+  EXPECT_LE(g.cost_curve.back().first, o.iterations);
+}
+
+TEST(FlowPlanner, TimedModCostAndWeightedShareOnAnalyticFlows) {
+  // Uniform +x flow until t = 10 s, then −x. Straight R² path x = 1 → 19 at y = 4 from T = 0 at
+  // v_max = 0.5 m/s: the robot reaches x = 1 + 5 = 6 at t = 10 s. Upstream: 0 with, 2 against.
+  const auto occ = emptyWorld(20, 1);  // a 1 m corridor: the path is nearly straight
+  const auto switching = std::make_shared<FunctionFlow>([](double, double, double t) {
+    return std::optional<Mixture>(flowMixture(0.5, t < 10.0 ? 0.0 : kPi, 0.2, 0.3));
+  });
+  PlannerOptions o = laneOptions(StateSpaceKind::kR2, 0.0);  // shortest: the straight line
+  o.cost = FlowCostKind::kUpstream;
+  o.iterations = 300;
+  o.sampler = SamplerKind::kGuidePath;
+  o.cost_resolution_m = 0.05;
+  PlanRequest q;
+  q.start = {1.0, 0.5, 0.0};
+  q.goal = {19.0, 0.5, 0.0};
+  const PlanResult r = FlowPlanner(occ, switching, o).plan(q);
+  ASSERT_TRUE(r.solved);
+  ASSERT_GE(r.length_m, 18.0 - 1e-9);
+  ASSERT_LT(r.length_m, 18.3);
+  EXPECT_LT(r.mod_cost, 0.2);  // queried at T = 0: with the flow, but for the small wiggles
+  // Timed: after 5 m of arc (10 s at 0.5 m/s) the flow turns: the remaining L − 5 m cost ≈ 2/m.
+  EXPECT_NEAR(r.mod_cost_timed, 2.0 * (r.length_m - 5.0), 0.3);
+  EXPECT_NEAR(r.against_flow_fraction, 0.0, 1e-12);
+  // A function map has no intensity: weight 1 where it answers, so the weighted share equals
+  // the plain one.
+  EXPECT_DOUBLE_EQ(r.against_flow_fraction_weighted, r.against_flow_fraction);
+  // The pieces are the ones the share counts.
+  double len = 0.0;
+  for (const auto& p : r.pieces) {
+    len += std::hypot(p.x1 - p.x0, p.y1 - p.y0);
+    EXPECT_EQ(p.against, 0);
+  }
+  EXPECT_NEAR(len, r.length_m, 1e-9);
 }
 
 TEST(FlowPlanner, InformedRrtStarSolvesWithTheLengthHeuristic) {
@@ -219,6 +340,12 @@ TEST(PlannerConfig, ShippedConfigsLoadAndUnknownKeysAreErrors) {
             m + ":1: iterations = '2.5'; must be a non-negative integer");
   EXPECT_EQ(message("w_c: -1\n"), m + ":1: w_c = -1; must be finite and >= 0");
   EXPECT_EQ(message("threads: -2\n"), m + ":1: threads = -2; must be >= 0");
+  EXPECT_EQ(message("sampler_bias: 1.5\n"), m + ":1: sampler_bias = 1.5; must be in [0, 1]");
+  EXPECT_EQ(message("sampler: smart\n"),
+            m + ":1: sampler = 'smart'; must be one of uniform, guide_path");
+  EXPECT_EQ(message("dtc_trust: full\n"),
+            m + ":1: dtc_trust = 'full'; must be one of none, pq, intensity");
+  EXPECT_EQ(message("guide_cell_m: 0\n"), m + ":1: guide_cell_m = 0; must be finite and > 0");
   EXPECT_EQ(message("k_nearest: perhaps\n"),
             m + ":1: k_nearest = 'perhaps'; must be true or false");
   EXPECT_EQ(message("iterations: 0\n"),
@@ -232,11 +359,19 @@ TEST(PlannerConfig, ShippedConfigsLoadAndUnknownKeysAreErrors) {
   q.goal_bias = 0.1;
   q.seed = 4000000000u;
   q.k_nearest = true;
+  q.dtc_trust = DtcTrust::kIntensity;
+  q.sampler = SamplerKind::kUniform;
+  q.sampler_bias = 0.25;
   { std::ofstream(d / "q.yaml") << toYaml(q); }
   const PlannerOptions qb = loadPlannerOptions((d / "q.yaml").string());
   EXPECT_EQ(toYaml(qb), toYaml(q));
   EXPECT_EQ(qb.seed, q.seed);
   EXPECT_EQ(qb.effectiveWc(), q.effectiveWc());
   EXPECT_EQ(qb.time_mode, TimeMode::kStraightLine);
+  EXPECT_EQ(qb.dtc_trust, DtcTrust::kIntensity);
+  EXPECT_EQ(qb.sampler, SamplerKind::kUniform);
+  EXPECT_DOUBLE_EQ(qb.sampler_bias, 0.25);
+  const auto holdout = loadPlanPairs((root / "configs/atc/plan_pairs_holdout.yaml").string());
+  EXPECT_GE(holdout.size(), 4u);
   fs::remove_all(d);
 }
