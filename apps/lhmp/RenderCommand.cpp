@@ -186,6 +186,21 @@ void colourBar(cv::Mat& img, int x0, int y0, int h, double lo, double hi,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
 }
 
+// Fills grid cell (ix, iy) of `step` metres from w's lower-left corner with the viridis colour of
+// v ∈ [0, 1] (clamped).
+void fillCell(viz::Canvas& c, const viz::WorldRect& w, double step, int ix, int iy, double v) {
+  cv::Mat px(1, 1, CV_8UC1,
+             cv::Scalar(static_cast<int>(std::lround(255 * std::clamp(v, 0.0, 1.0)))));
+  cv::Mat col;
+  cv::applyColorMap(px, col, cv::COLORMAP_VIRIDIS);
+  const auto bgr = col.at<cv::Vec3b>(0, 0);
+  const auto p0 = c.toPixel(w.x_min + ix * step, w.y_min + (iy + 1) * step);
+  const auto p1 = c.toPixel(w.x_min + (ix + 1) * step, w.y_min + iy * step);
+  cv::rectangle(c.image(), cv::Point(static_cast<int>(p0.x), static_cast<int>(p0.y)),
+                cv::Point(static_cast<int>(p1.x) - 1, static_cast<int>(p1.y) - 1),
+                cv::Scalar(bgr[0], bgr[1], bgr[2]), cv::FILLED);
+}
+
 void renderNll(const RenderArgs& a, const MapOfDynamics& map, const occupancy::OccupancyMap* occ) {
   Dataset data = a.data.load();
   if (data.samples.empty()) throw InvalidArgument("render --nll: no samples left to score");
@@ -224,16 +239,7 @@ void renderNll(const RenderArgs& a, const MapOfDynamics& map, const occupancy::O
     for (int ix = 0; ix < nx; ++ix) {
       const int k = iy * nx + ix;
       if (!cnt[k]) continue;
-      const double v = std::clamp((sum[k] / cnt[k] - lo) / std::max(1e-9, hi - lo), 0.0, 1.0);
-      cv::Mat px(1, 1, CV_8UC1, cv::Scalar(static_cast<int>(std::lround(255 * v))));
-      cv::Mat col;
-      cv::applyColorMap(px, col, cv::COLORMAP_VIRIDIS);
-      const auto bgr = col.at<cv::Vec3b>(0, 0);
-      const auto p0 = c.toPixel(w.x_min + ix * step, w.y_min + (iy + 1) * step);
-      const auto p1 = c.toPixel(w.x_min + (ix + 1) * step, w.y_min + iy * step);
-      cv::rectangle(c.image(), cv::Point(static_cast<int>(p0.x), static_cast<int>(p0.y)),
-                    cv::Point(static_cast<int>(p1.x) - 1, static_cast<int>(p1.y) - 1),
-                    cv::Scalar(bgr[0], bgr[1], bgr[2]), cv::FILLED);
+      fillCell(c, w, step, ix, iy, (sum[k] / cnt[k] - lo) / std::max(1e-9, hi - lo));
     }
   std::ostringstream t;
   t << (a.title.empty() ? "NLL per " + io::formatDouble(step) + " m cell" : a.title)
@@ -274,16 +280,7 @@ void renderIntensity(const RenderArgs& a, const MapOfDynamics& map,
       const auto v = map.intensity(x, y, t);
       if (!v || !std::isfinite(*v)) continue;
       ++answered;
-      cv::Mat px(1, 1, CV_8UC1,
-                 cv::Scalar(static_cast<int>(std::lround(255 * std::clamp(*v, 0.0, 1.0)))));
-      cv::Mat col;
-      cv::applyColorMap(px, col, cv::COLORMAP_VIRIDIS);
-      const auto bgr = col.at<cv::Vec3b>(0, 0);
-      const auto p0 = c.toPixel(w.x_min + ix * step, w.y_min + (iy + 1) * step);
-      const auto p1 = c.toPixel(w.x_min + (ix + 1) * step, w.y_min + iy * step);
-      cv::rectangle(c.image(), cv::Point(static_cast<int>(p0.x), static_cast<int>(p0.y)),
-                    cv::Point(static_cast<int>(p1.x) - 1, static_cast<int>(p1.y) - 1),
-                    cv::Scalar(bgr[0], bgr[1], bgr[2]), cv::FILLED);
+      fillCell(c, w, step, ix, iy, *v);
     }
   if (answered == 0)
     throw InvalidArgument("render --intensity: the " + map.typeName() +

@@ -121,6 +121,17 @@ TEST(Export, GridAndLocationsOfADiscreteMapReadBackAsMaps) {
   auto r = run("train --config " + kSrc + "/configs/demo/nemo.yaml --data " + kSrc +
                "/data/atc/atc-1024-20_train.csv.gz --epochs 1 --out " + model);
   ASSERT_EQ(r.status, 0) << r.output;
+  // The model carries its coverage (lhmp train counts its samples): render --intensity draws it
+  // on every 2 m cell of the bounds (70 × 30), both --intensity and --nll is an error.
+  r = run("render --map " + model +
+          " --intensity --time 1351078200 --bounds -60 80 -40 20 --step 2 --png " +
+          (d / "i.png").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("intensity heat map: 2100 cells"));
+  r = run("render --map " + model + " --intensity --nll --bounds -60 80 -40 20 --png " +
+          (d / "i2.png").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("--intensity and --nll draw different pictures"));
   // On a grid: 3 × 2 locations at step 5 m.
   r = run("export --map " + model + " --bounds 0 10 0 5 --step 5 --time 1351076400 --out " +
           (d / "grid.csv").string());
