@@ -69,8 +69,9 @@ TEST(PlanCli, WritesTheIssuesJsonKeysCsvAndPng) {
                                          "against_flow_fraction", "time_s", "iterations",
                                          "mod_cost_timed", "against_flow_fraction_weighted",
                                          "cost_table_s", "guide_s", "search_s"}));
-  // A static map: the timed MoD cost is the proxy's.
-  EXPECT_DOUBLE_EQ(j["mod_cost_timed"].get<double>(), j["mod_cost"].get<double>());
+  // A static map: the timed MoD cost is the proxy's (up to the order of the sums).
+  EXPECT_NEAR(j["mod_cost_timed"].get<double>(), j["mod_cost"].get<double>(),
+              1e-9 * j["mod_cost"].get<double>());
   EXPECT_TRUE(j["solved"].get<bool>());
   EXPECT_EQ(j["iterations"].get<int>(), 1500);
   EXPECT_LT(j["against_flow_fraction"].get<double>(), 0.3);  // it takes the +x lane
