@@ -24,8 +24,8 @@ struct Coverage {
   /// Throws InvalidArgument unless the sizes are positive, counts has nx·ny·nt finite values ≥ 0.
   void validate() const;
   /// min(1, count / reference_count) at (x, y, t), std::nullopt outside the bounds (or for an
-  /// all-zero coverage). t goes through the normalisation's τ (linear time outside the training range
-  /// is clamped into the first or last bin).
+  /// all-zero coverage). t goes through the normalisation's τ (linear time outside the training
+  /// range is clamped into the first or last bin).
   std::optional<double> value(const Normalization& n, double x_m, double y_m, double t_s) const;
   /// The flat index of (x, y, t), or std::nullopt outside the bounds.
   std::optional<std::size_t> index(const Normalization& n, double x_m, double y_m,
