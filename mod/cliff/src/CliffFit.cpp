@@ -119,6 +119,75 @@ double scaledDistance2(double dr, double dt, const Eigen::Vector2d& h) {
   return a * a + b * b;
 }
 
+// Neighbour grid over weighted (ρ, θ) points: cells one bandwidth wide (heading cells wrap around),
+// points sorted by cell. forNear(mr, mt, visit) calls visit(p, q, δ) for every point within
+// `cutoff` bandwidths of (mr, mt): q is the scaled squared distance, δ = headingDiff(p.θ, mt).
+class NeighbourGrid {
+ public:
+  NeighbourGrid(const std::vector<WeightedPoint>& data, const Eigen::Vector2d& h, int cutoff)
+      : h_(h), cutoff_(cutoff), cutoff2_(static_cast<double>(cutoff) * cutoff) {
+    n_t_ = std::max(1, static_cast<int>(std::ceil(kTwoPi / h(1))));
+    rho_min_ = data[0].rho;
+    double rho_max = data[0].rho;
+    for (const auto& p : data) {
+      rho_min_ = std::min(rho_min_, p.rho);
+      rho_max = std::max(rho_max, p.rho);
+    }
+    n_r_ = static_cast<int>(std::floor((rho_max - rho_min_) / h(0))) + 1;
+    offsets_.assign(static_cast<std::size_t>(n_r_) * n_t_ + 1, 0);
+    for (const auto& p : data) ++offsets_[cellOf(p) + 1];
+    for (std::size_t c = 1; c < offsets_.size(); ++c) offsets_[c] += offsets_[c - 1];
+    sorted_.resize(data.size());
+    std::vector<int> fill(offsets_.begin(), offsets_.end() - 1);
+    for (const auto& p : data) sorted_[fill[cellOf(p)]++] = p;
+    all_t_ = n_t_ <= 2 * cutoff_ + 1;
+    inv_r_ = 1.0 / h(0);
+    inv_t_ = 1.0 / h(1);
+  }
+
+  template <class Visit>
+  void forNear(double mr, double mt, Visit&& visit) const {
+    const int cr = static_cast<int>(std::floor((mr - rho_min_) / h_(0)));
+    const int ct = cellT(mt);
+    const int r0 = std::max(0, cr - cutoff_), r1 = std::min(n_r_ - 1, cr + cutoff_);
+    const int t_lo = all_t_ ? 0 : ct - cutoff_, t_hi = all_t_ ? n_t_ - 1 : ct + cutoff_;
+    for (int ir = r0; ir <= r1; ++ir)
+      for (int itc = t_lo; itc <= t_hi; ++itc) {
+        const int tc = ((itc % n_t_) + n_t_) % n_t_;
+        const std::size_t cell = static_cast<std::size_t>(ir) * n_t_ + tc;
+        for (int q = offsets_[cell]; q < offsets_[cell + 1]; ++q) {
+          const WeightedPoint& p = sorted_[q];
+          const double a = (p.rho - mr) * inv_r_;
+          const double d = headingDiff(p.theta, mt);
+          const double b = d * inv_t_;
+          const double qq = a * a + b * b;
+          if (qq <= cutoff2_) visit(p, qq, d);
+        }
+      }
+  }
+
+ private:
+  int cellT(double theta) const {
+    return std::clamp(static_cast<int>(std::floor(theta / h_(1))), 0, n_t_ - 1);
+  }
+  int cellR(double rho) const {
+    return std::clamp(static_cast<int>(std::floor((rho - rho_min_) / h_(0))), 0, n_r_ - 1);
+  }
+  std::size_t cellOf(const WeightedPoint& p) const {
+    return static_cast<std::size_t>(cellR(p.rho)) * n_t_ + cellT(p.theta);
+  }
+
+  Eigen::Vector2d h_;
+  int cutoff_;
+  double cutoff2_;
+  int n_t_ = 1, n_r_ = 1;
+  double rho_min_ = 0.0;
+  bool all_t_ = false;
+  double inv_r_ = 1.0, inv_t_ = 1.0;
+  std::vector<int> offsets_;
+  std::vector<WeightedPoint> sorted_;
+};
+
 }  // namespace
 
 const io::Fields<CliffFitOptions>& CliffFitOptions::fields() {
@@ -263,53 +332,11 @@ std::vector<MeanShiftCluster> meanShiftAbsolute(const std::vector<VelocityPoint>
     if (inserted) data.push_back({points[i](0), t, 0.0});
     data[it->second].weight += 1.0;
   }
-  // Neighbour grid of cells one bandwidth wide; the kernel is cut at kCutoff bandwidths (weight
+  // Neighbour grid of cells one bandwidth wide; the kernel is cut at 5 bandwidths (weight
   // e^{−12.5} ≈ 4e−6 of the centre's).
-  constexpr int kCutoff = 5;
-  constexpr double kCutoff2 = static_cast<double>(kCutoff * kCutoff);
-  const int n_t = std::max(1, static_cast<int>(std::ceil(kTwoPi / h(1))));
-  double rho_min = data[0].rho, rho_max = data[0].rho;
-  for (const auto& p : data) {
-    rho_min = std::min(rho_min, p.rho);
-    rho_max = std::max(rho_max, p.rho);
-  }
-  const int n_r = static_cast<int>(std::floor((rho_max - rho_min) / h(0))) + 1;
-  auto cellT = [&](double theta) {
-    return std::clamp(static_cast<int>(std::floor(theta / h(1))), 0, n_t - 1);
-  };
-  auto cellR = [&](double rho) {
-    return std::clamp(static_cast<int>(std::floor((rho - rho_min) / h(0))), 0, n_r - 1);
-  };
-  std::vector<int> offsets(static_cast<std::size_t>(n_r) * n_t + 1, 0);
-  for (const auto& p : data)
-    ++offsets[static_cast<std::size_t>(cellR(p.rho)) * n_t + cellT(p.theta) + 1];
-  for (std::size_t c = 1; c < offsets.size(); ++c) offsets[c] += offsets[c - 1];
-  std::vector<WeightedPoint> sorted(data.size());
-  {
-    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
-    for (const auto& p : data)
-      sorted[fill[static_cast<std::size_t>(cellR(p.rho)) * n_t + cellT(p.theta)]++] = p;
-  }
-  const bool all_t = n_t <= 2 * kCutoff + 1;
-  const double inv_r = 1.0 / h(0), inv_t = 1.0 / h(1);
-  // visit(p, q) for the points within the cutoff of (mr, mt), q the scaled squared distance.
+  const NeighbourGrid grid(data, h, 5);
   auto forNear = [&](double mr, double mt, auto&& visit) {
-    const int cr = static_cast<int>(std::floor((mr - rho_min) / h(0)));
-    const int ct = cellT(mt);
-    const int r0 = std::max(0, cr - kCutoff), r1 = std::min(n_r - 1, cr + kCutoff);
-    const int t_lo = all_t ? 0 : ct - kCutoff, t_hi = all_t ? n_t - 1 : ct + kCutoff;
-    for (int ir = r0; ir <= r1; ++ir)
-      for (int itc = t_lo; itc <= t_hi; ++itc) {
-        const int tc = ((itc % n_t) + n_t) % n_t;
-        const std::size_t cell = static_cast<std::size_t>(ir) * n_t + tc;
-        for (int q = offsets[cell]; q < offsets[cell + 1]; ++q) {
-          const WeightedPoint& p = sorted[q];
-          const double a = (p.rho - mr) * inv_r;
-          const double b = headingDiff(p.theta, mt) * inv_t;
-          const double qq = a * a + b * b;
-          if (qq <= kCutoff2) visit(p, qq);
-        }
-      }
+    grid.forNear(mr, mt, [&](const WeightedPoint& p, double qq, double) { visit(p, qq); });
   };
   struct Mode {
     double rho, theta;
@@ -425,36 +452,9 @@ std::vector<MeanShiftCluster> meanShift(const std::vector<VelocityPoint>& points
       binPoints(raw, o.seed_bin_width * h(0), o.seed_bin_width * h(1), &seed_of_point);
 
   // Neighbour grid over the kernel data, cells one bandwidth wide (heading cells wrap around).
-  // The Gaussian kernel is truncated at kCutoff bandwidths (weight e^{−4.5} ≈ 1 %) so each step
-  // only visits the (2·kCutoff+1)² surrounding cells.
-  constexpr int kCutoff = 3;
-  constexpr double kCutoff2 = static_cast<double>(kCutoff * kCutoff);
-  const int n_t = std::max(1, static_cast<int>(std::ceil(kTwoPi / h(1))));
-  double rho_min = data[0].rho, rho_max = data[0].rho;
-  for (const auto& p : data) {
-    rho_min = std::min(rho_min, p.rho);
-    rho_max = std::max(rho_max, p.rho);
-  }
-  const int n_r = static_cast<int>(std::floor((rho_max - rho_min) / h(0))) + 1;
-  auto cellR = [&](double rho) {
-    return std::clamp(static_cast<int>(std::floor((rho - rho_min) / h(0))), 0, n_r - 1);
-  };
-  auto cellT = [&](double theta) {
-    return std::clamp(static_cast<int>(std::floor(theta / h(1))), 0, n_t - 1);
-  };
-  std::vector<int> offsets(static_cast<std::size_t>(n_r) * n_t + 1, 0);
-  for (const auto& p : data)
-    ++offsets[static_cast<std::size_t>(cellR(p.rho)) * n_t + cellT(p.theta) + 1];
-  for (std::size_t c = 1; c < offsets.size(); ++c) offsets[c] += offsets[c - 1];
-  std::vector<WeightedPoint> sorted(data.size());
-  {
-    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
-    for (const auto& p : data)
-      sorted[fill[static_cast<std::size_t>(cellR(p.rho)) * n_t + cellT(p.theta)]++] = p;
-  }
-  const bool all_t = n_t <= 2 * kCutoff + 1;
-  const double inv_r = 1.0 / h(0), inv_t = 1.0 / h(1);
-
+  // The Gaussian kernel is truncated at 3 bandwidths (weight e^{−4.5} ≈ 1 %) so each step
+  // only visits the 7² surrounding cells.
+  const NeighbourGrid grid(data, h, 3);
   struct Mode {
     double rho, theta, density;
   };
@@ -464,27 +464,12 @@ std::vector<MeanShiftCluster> meanShift(const std::vector<VelocityPoint>& points
   auto kernelSums = [&](double mr, double mt, double& sr, double& sd) {
     double sw = 0.0;
     sr = sd = 0.0;
-    const int cr = static_cast<int>(std::floor((mr - rho_min) / h(0)));
-    const int ct = cellT(mt);
-    const int r0 = std::max(0, cr - kCutoff), r1 = std::min(n_r - 1, cr + kCutoff);
-    const int t_lo = all_t ? 0 : ct - kCutoff, t_hi = all_t ? n_t - 1 : ct + kCutoff;
-    for (int ir = r0; ir <= r1; ++ir)
-      for (int itc = t_lo; itc <= t_hi; ++itc) {
-        const int tc = ((itc % n_t) + n_t) % n_t;
-        const std::size_t cell = static_cast<std::size_t>(ir) * n_t + tc;
-        for (int q = offsets[cell]; q < offsets[cell + 1]; ++q) {
-          const WeightedPoint& p = sorted[q];
-          const double a = (p.rho - mr) * inv_r;
-          const double d = headingDiff(p.theta, mt);
-          const double b = d * inv_t;
-          const double qq = a * a + b * b;
-          if (qq > kCutoff2) continue;
-          const double w = p.weight * std::exp(-0.5 * qq);
-          sw += w;
-          sr += w * p.rho;
-          sd += w * d;
-        }
-      }
+    grid.forNear(mr, mt, [&](const WeightedPoint& p, double qq, double d) {
+      const double w = p.weight * std::exp(-0.5 * qq);
+      sw += w;
+      sr += w * p.rho;
+      sd += w * d;
+    });
     return sw;
   };
   // Seeds run in a fixed order. A seed whose path comes within kSnap bandwidths of a mode already
