@@ -41,3 +41,11 @@ target_link_libraries(mod_bench PRIVATE lhmp::io lhmp::eval benchmark::benchmark
 add_executable(cliff_bench cliff_bench.cpp)
 lhmp_target_options(cliff_bench)
 target_link_libraries(cliff_bench PRIVATE lhmp::cliff lhmp::stef lhmp::io nlohmann_json::nlohmann_json)
+
+# Online NeMo update cost on a real ATC hour (issue #17); prints JSON.
+if(TARGET lhmp_nemo)
+  add_executable(update_bench update_bench.cpp)
+  lhmp_target_options(update_bench)
+  target_compile_definitions(update_bench PRIVATE LHMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(update_bench PRIVATE lhmp::nemo lhmp::io nlohmann_json::nlohmann_json)
+endif()
