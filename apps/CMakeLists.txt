@@ -15,7 +15,8 @@ add_executable(lhmp
   lhmp/BuildCommand.cpp
   lhmp/PlanCommand.cpp
   lhmp/RenderCommand.cpp
-  lhmp/UpdateCommand.cpp)
+  lhmp/UpdateCommand.cpp
+  lhmp/PackCommand.cpp)
 lhmp_target_options(lhmp)
 target_link_libraries(lhmp PRIVATE lhmp::mod lhmp::io lhmp::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(lhmp PRIVATE lhmp::predictor lhmp::predictor_config lhmp::predictor_report lhmp::occupancy lhmp::viz)

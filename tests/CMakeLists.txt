@@ -46,6 +46,8 @@ lhmp_add_test(test_nemo
   SOURCES nemo/NemoGradientTest.cpp nemo/NemoModelTest.cpp nemo/NemoTrainerTest.cpp
           nemo/NetworkBatchTest.cpp nemo/NemoUpdateTest.cpp nemo/CoverageTest.cpp
   LIBS lhmp::nemo)
+# Issue 20: compact data, fast loading, data cache, data-parallel training (tests/scale/).
+lhmp_add_test(test_scale SOURCES scale/TrainGoldenTest.cpp LIBS lhmp::nemo)
 lhmp_add_test(test_eval SOURCES eval/NllTest.cpp LIBS lhmp::eval)
 # One conformance suite for every map of dynamics (support/ModConformance.hpp): ctest -R Conformance.
 lhmp_add_test(test_conformance SOURCES conformance/ModConformanceTest.cpp

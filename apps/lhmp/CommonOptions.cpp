@@ -27,7 +27,8 @@ std::shared_ptr<const MapOfDynamics> MapArgs::load() const {
 }
 
 void DataArgs::add(CLI::App& cmd, bool required) {
-  auto* o = cmd.add_option("--data", files, "Recording files (plain or .gz)");
+  auto* o = cmd.add_option("--data", files,
+                           "Recording files (plain or .gz, or .lhmpd data caches from lhmp pack)");
   if (required) o->required();
   cmd.add_option("--data-format", format, "atc (default) | sgan | csv");
   cmd.add_option("--persons", persons, "all (default) | train | test: held-out split by person id");
@@ -75,6 +76,12 @@ io::DataOptions DataArgs::options() const {
 }
 
 Dataset DataArgs::load() const { return io::loadDataset(files, options()); }
+
+Dataset DataArgs::loadSamples() const {
+  io::DataOptions o = options();
+  o.trajectories = false;
+  return io::loadDataset(files, o);
+}
 
 void RunArgs::add(CLI::App& cmd) {
   addChecked(cmd, "--seed", seed, "Random seed (default 42)", Rule::nonNegative());

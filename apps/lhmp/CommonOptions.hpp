@@ -41,6 +41,8 @@ struct DataArgs {
   void add(CLI::App& cmd, bool required = true);
   io::DataOptions options() const;
   Dataset load() const;
+  /// load() without the per-person trajectories (for commands that use only the samples).
+  Dataset loadSamples() const;
 };
 
 struct RunArgs {

@@ -6,14 +6,64 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "lhmp/io/DataCache.hpp"
 #include "lhmp/io/TextFile.hpp"
+
+#if LHMP_HAVE_FAST_FLOAT
+#include <fast_float/fast_float.h>
+#else
+#include <charconv>
+#endif
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
 
 namespace lhmp::io {
 namespace {
 
-bool isBlank(const std::string& line) { return line.find_first_not_of(" \t") == std::string::npos; }
+bool isBlank(std::string_view line) { return line.find_first_not_of(" \t") == std::string::npos; }
+
+// The fast path of every reader: a line is split into views without allocating and each number is
+// parsed once (fast_float where it is installed; it rounds correctly, as std::from_chars does, so
+// the values are the same). Anything the fast path does not accept as it stands (an error, a zero
+// that could be an underflow, a leading '+') goes through the original per-line code, which gives
+// the value or throws the error message with file, line and field exactly as before.
+inline bool fastDouble(std::string_view t, double& v) {
+  if (t.empty() || t.front() == '+') return false;
+#if LHMP_HAVE_FAST_FLOAT
+  const auto r = fast_float::from_chars(t.data(), t.data() + t.size(), v);
+#else
+  const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+#endif
+  return r.ec == std::errc() && r.ptr == t.data() + t.size() && std::isfinite(v) && v != 0.0;
+}
+
+inline std::string_view trimmed(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+// splitFields(line, {delim}) into out[0..max): returns the field count (which may exceed max).
+inline std::size_t splitInto(std::string_view line, char delim, std::string_view* out,
+                             std::size_t max) {
+  std::size_t n = 0, start = 0;
+  for (;;) {
+    const std::size_t i = line.find(delim, start);
+    const std::size_t stop = i == std::string_view::npos ? line.size() : i;
+    if (n < max) out[n] = trimmed(line.substr(start, stop - start));
+    ++n;
+    if (i == std::string_view::npos) return n;
+    start = i + 1;
+  }
+}
+
+// A person id the fast path accepts: an integral double within the range parsePersonId allows.
+inline bool fastPersonId(std::string_view t, std::int64_t& id) {
+  double v;
+  if (!fastDouble(t, v) || v != std::floor(v) || std::abs(v) > 9.0e15) return false;
+  id = static_cast<std::int64_t>(v);
+  return true;
+}
 
 std::int64_t parsePersonId(std::string_view text, const std::string& path, std::size_t line,
                            std::size_t field) {
@@ -80,62 +130,82 @@ std::vector<VelocitySample> differentiate(const std::vector<PositionRow>& rows,
   return kept;
 }
 
-std::vector<VelocitySample> readAtc(const std::string& path) {
+// The original per-line ATC parser: the reference for values and error messages.
+VelocitySample parseAtcLine(std::string_view line, const std::string& path, std::size_t ln) {
+  const auto f = splitFields(line, ",");
+  if (f.size() != 6)
+    throw ParseError(where(path, ln) +
+                     "expected 6 comma-separated fields (t, person_id, x, y, "
+                     "speed, heading), found " +
+                     std::to_string(f.size()));
+  VelocitySample s;
+  s.t_s = parseFiniteDouble(f[0], path, ln, 1, "t");
+  s.person_id = parsePersonId(f[1], path, ln, 2);
+  s.x_m = parseFiniteDouble(f[2], path, ln, 3, "x");
+  s.y_m = parseFiniteDouble(f[3], path, ln, 4, "y");
+  s.speed_mps = parseFiniteDouble(f[4], path, ln, 5, "speed");
+  checkSpeed(s.speed_mps, path, ln, 5);
+  s.heading_rad = wrapTo2Pi(parseFiniteDouble(f[5], path, ln, 6, "heading"));
+  return s;
+}
+
+template <class Emit>
+void readAtc(const std::string& path, Emit&& emit) {
   LineReader reader(path);
-  std::vector<VelocitySample> out;
-  std::string line;
+  std::string_view line;
+  std::size_t rows = 0;
+  std::string_view f[6];
   while (reader.next(line)) {
     if (isBlank(line)) continue;
-    const auto f = splitFields(line, ",");
-    const std::size_t ln = reader.lineNumber();
-    if (f.size() != 6)
-      throw ParseError(where(path, ln) +
-                       "expected 6 comma-separated fields (t, person_id, x, y, "
-                       "speed, heading), found " +
-                       std::to_string(f.size()));
     VelocitySample s;
-    s.t_s = parseFiniteDouble(f[0], path, ln, 1, "t");
-    s.person_id = parsePersonId(f[1], path, ln, 2);
-    s.x_m = parseFiniteDouble(f[2], path, ln, 3, "x");
-    s.y_m = parseFiniteDouble(f[3], path, ln, 4, "y");
-    s.speed_mps = parseFiniteDouble(f[4], path, ln, 5, "speed");
-    checkSpeed(s.speed_mps, path, ln, 5);
-    s.heading_rad = wrapTo2Pi(parseFiniteDouble(f[5], path, ln, 6, "heading"));
-    out.push_back(s);
+    double heading;
+    if (splitInto(line, ',', f, 6) == 6 && fastDouble(f[0], s.t_s) &&
+        fastPersonId(f[1], s.person_id) && fastDouble(f[2], s.x_m) && fastDouble(f[3], s.y_m) &&
+        fastDouble(f[4], s.speed_mps) && s.speed_mps > 0.0 && fastDouble(f[5], heading)) {
+      s.heading_rad = wrapTo2Pi(heading);
+    } else {
+      s = parseAtcLine(line, path, reader.lineNumber());
+    }
+    emit(s);
+    ++rows;
   }
-  if (out.empty()) throw ParseError(path + ": no data rows (empty file)");
-  return out;
+  if (rows == 0) throw ParseError(path + ": no data rows (empty file)");
+}
+
+PositionRow parseSganLine(std::string_view line, const std::string& path, std::size_t ln,
+                          double s_per_frame) {
+  const auto f = splitFields(line, " \t", true);
+  if (f.size() != 4)
+    throw ParseError(where(path, ln) +
+                     "expected 4 tab-separated fields (frame, ped, x, y), found " +
+                     std::to_string(f.size()));
+  const double frame = parseFiniteDouble(f[0], path, ln, 1, "frame");
+  PositionRow r;
+  r.t_s = frame * s_per_frame;
+  r.id = parsePersonId(f[1], path, ln, 2);
+  r.x = parseFiniteDouble(f[2], path, ln, 3, "x");
+  r.y = parseFiniteDouble(f[3], path, ln, 4, "y");
+  r.line = ln;
+  return r;
 }
 
 std::vector<VelocitySample> readSgan(const std::string& path, const DataOptions& o) {
   LineReader reader(path);
   std::vector<PositionRow> rows;
-  std::string line;
+  std::string_view line;
   const double s_per_frame = o.sgan_step_s / o.sgan_frame_step;
   while (reader.next(line)) {
     if (isBlank(line)) continue;
-    const auto f = splitFields(line, " \t", true);
-    const std::size_t ln = reader.lineNumber();
-    if (f.size() != 4)
-      throw ParseError(where(path, ln) +
-                       "expected 4 tab-separated fields (frame, ped, x, y), found " +
-                       std::to_string(f.size()));
-    const double frame = parseFiniteDouble(f[0], path, ln, 1, "frame");
-    PositionRow r;
-    r.t_s = frame * s_per_frame;
-    r.id = parsePersonId(f[1], path, ln, 2);
-    r.x = parseFiniteDouble(f[2], path, ln, 3, "x");
-    r.y = parseFiniteDouble(f[3], path, ln, 4, "y");
-    r.line = ln;
-    rows.push_back(r);
+    rows.push_back(parseSganLine(line, path, reader.lineNumber(), s_per_frame));
   }
   if (rows.empty()) throw ParseError(path + ": no data rows (empty file)");
   return differentiate(rows, path);
 }
 
-std::vector<VelocitySample> readGenericCsv(const std::string& path) {
+template <class Emit>
+void readGenericCsv(const std::string& path, Emit&& emit) {
   LineReader reader(path);
-  std::string line;
+  std::string_view line;
   std::size_t header_line = 0;
   while (reader.next(line)) {
     if (!isBlank(line) && line[0] != '#') {
@@ -144,10 +214,11 @@ std::vector<VelocitySample> readGenericCsv(const std::string& path) {
     }
   }
   if (header_line == 0) throw ParseError(path + ": empty file (expected a header line)");
-  const auto header = splitFields(line, ",");
+  const auto header_views = splitFields(line, ",");
+  std::vector<std::string> header(header_views.begin(), header_views.end());
   std::map<std::string, std::size_t> col;
   for (std::size_t i = 0; i < header.size(); ++i) {
-    const std::string name(header[i]);
+    const std::string& name = header[i];
     if (!col.emplace(name, i).second)
       throw ParseError(where(path, header_line) + "column '" + name + "' appears twice");
   }
@@ -159,37 +230,66 @@ std::vector<VelocitySample> readGenericCsv(const std::string& path) {
   if (has_speed != has_heading)
     throw ParseError(where(path, header_line) +
                      "give both 'speed' and 'heading' columns or neither");
-  std::vector<VelocitySample> samples;
-  std::vector<PositionRow> rows;
-  while (reader.next(line)) {
-    if (isBlank(line) || line[0] == '#') continue;
-    const auto f = splitFields(line, ",");
-    const std::size_t ln = reader.lineNumber();
+  const std::size_t c_t = col["t"], c_id = col["person_id"], c_x = col["x"], c_y = col["y"];
+  const std::size_t c_speed = has_speed ? col["speed"] : 0,
+                    c_heading = has_speed ? col["heading"] : 0;
+  // The original per-line code: the reference for values and messages.
+  auto slow = [&](std::string_view l, std::size_t ln, VelocitySample* s, PositionRow* r) {
+    const auto f = splitFields(l, ",");
     if (f.size() != header.size())
       throw ParseError(where(path, ln) + "expected " + std::to_string(header.size()) +
                        " fields as in the header, found " + std::to_string(f.size()));
     auto num = [&](const char* name) {
       return parseFiniteDouble(f[col[name]], path, ln, col[name] + 1, name);
     };
+    if (s) {
+      s->t_s = num("t");
+      s->person_id = parsePersonId(f[col["person_id"]], path, ln, col["person_id"] + 1);
+      s->x_m = num("x");
+      s->y_m = num("y");
+      s->speed_mps = num("speed");
+      checkSpeed(s->speed_mps, path, ln, col["speed"] + 1);
+      s->heading_rad = wrapTo2Pi(num("heading"));
+    } else {
+      *r = PositionRow{num("t"), parsePersonId(f[col["person_id"]], path, ln, col["person_id"] + 1),
+                       num("x"), num("y"), ln};
+    }
+  };
+  std::vector<std::string_view> f(header.size());
+  std::vector<PositionRow> rows;
+  std::size_t n_samples = 0;
+  while (reader.next(line)) {
+    if (isBlank(line) || line[0] == '#') continue;
+    const std::size_t ln = reader.lineNumber();
+    const bool split_ok = splitInto(line, ',', f.data(), f.size()) == f.size();
     if (has_speed) {
       VelocitySample s;
-      s.t_s = num("t");
-      s.person_id = parsePersonId(f[col["person_id"]], path, ln, col["person_id"] + 1);
-      s.x_m = num("x");
-      s.y_m = num("y");
-      s.speed_mps = num("speed");
-      checkSpeed(s.speed_mps, path, ln, col["speed"] + 1);
-      s.heading_rad = wrapTo2Pi(num("heading"));
-      samples.push_back(s);
+      double heading;
+      if (split_ok && fastDouble(f[c_t], s.t_s) && fastPersonId(f[c_id], s.person_id) &&
+          fastDouble(f[c_x], s.x_m) && fastDouble(f[c_y], s.y_m) &&
+          fastDouble(f[c_speed], s.speed_mps) && s.speed_mps > 0.0 &&
+          fastDouble(f[c_heading], heading))
+        s.heading_rad = wrapTo2Pi(heading);
+      else
+        slow(line, ln, &s, nullptr);
+      emit(s);
+      ++n_samples;
     } else {
-      PositionRow r{num("t"), parsePersonId(f[col["person_id"]], path, ln, col["person_id"] + 1),
-                    num("x"), num("y"), ln};
+      PositionRow r;
+      if (split_ok && fastDouble(f[c_t], r.t_s) && fastPersonId(f[c_id], r.id) &&
+          fastDouble(f[c_x], r.x) && fastDouble(f[c_y], r.y))
+        r.line = ln;
+      else
+        slow(line, ln, nullptr, &r);
       rows.push_back(r);
     }
   }
-  if (!has_speed) samples = differentiate(rows, path);
-  if (samples.empty()) throw ParseError(path + ": no data rows");
-  return samples;
+  if (!has_speed)
+    for (const auto& s : differentiate(rows, path)) {
+      emit(s);
+      ++n_samples;
+    }
+  if (n_samples == 0) throw ParseError(path + ": no data rows");
 }
 
 }  // namespace
@@ -268,47 +368,148 @@ bool selectTimeBlock(double t_s, double block_s, int modulus, BlockSide side) {
   return (r == 0) == (side == BlockSide::kTest);
 }
 
+namespace {
+
+// Streams the raw samples (no selection) of every source in order: on_source(per_file_trajectories)
+// before each file (or each source file a cache was packed from), then emit(sample) per row.
+// A file is read as a data cache when its first bytes are the cache's magic line, whatever its
+// name; otherwise in options.format.
+template <class OnSource, class Emit>
+void readSources(const std::vector<std::string>& files, const DataOptions& options,
+                 OnSource&& on_source, Emit&& emit) {
+  for (const auto& file : files) {
+    if (isDataCache(file)) {
+      const DataCache cache(file);
+      const auto& seg = cache.segments();
+      const bool sgan = cache.sourceFormat() == DataFormat::kSgan;
+      for (std::size_t k = 0; k < seg.size(); ++k) {
+        on_source(sgan);
+        const std::size_t end = k + 1 < seg.size() ? seg[k + 1] : cache.size();
+        for (std::size_t i = seg[k]; i < end; ++i) emit(cache.sample(i));
+      }
+      continue;
+    }
+    // sgan scenes reuse pedestrian ids across files: trajectories are per file there.
+    on_source(options.format == DataFormat::kSgan);
+    switch (options.format) {
+      case DataFormat::kAtc:
+        readAtc(file, emit);
+        break;
+      case DataFormat::kSgan:
+        for (const auto& s : readSgan(file, options)) emit(s);
+        break;
+      case DataFormat::kCsv:
+        readGenericCsv(file, emit);
+        break;
+    }
+  }
+}
+
+}  // namespace
+
+SampleCounts forEachSample(const std::vector<std::string>& files, const DataOptions& options,
+                           const SampleChunkFn& fn, std::size_t chunk) {
+  options.validate();
+  if (files.empty()) throw InvalidArgument("no data files given");
+  if (chunk == 0) chunk = 1;
+  SampleCounts counts;
+  std::vector<VelocitySample> buf;
+  buf.reserve(chunk);
+  readSources(
+      files, options, [](bool) {},
+      [&](const VelocitySample& s) {
+        if (!selectPerson(s.person_id, options.persons, options.person_modulus)) {
+          ++counts.excluded_by_persons;
+          return;
+        }
+        if (options.time_block_s && !selectTimeBlock(s.t_s, *options.time_block_s,
+                                                     options.block_modulus, options.block_side)) {
+          ++counts.excluded_by_time_blocks;
+          return;
+        }
+        if (options.bounds && !options.bounds->contains(s.x_m, s.y_m)) {
+          ++counts.excluded_by_bounds;
+          return;
+        }
+        buf.push_back(s);
+        if (buf.size() == chunk) {
+          counts.samples += buf.size();
+          fn(buf.data(), buf.size());
+          buf.clear();
+        }
+      });
+  if (!buf.empty()) {
+    counts.samples += buf.size();
+    fn(buf.data(), buf.size());
+  }
+  return counts;
+}
+
+void packRecordings(const std::vector<std::string>& files, const DataOptions& options,
+                    const std::string& out_path) {
+  options.validate();
+  if (files.empty()) throw InvalidArgument("no data files given");
+  std::vector<VelocitySample> samples;
+  std::vector<std::uint64_t> segments;
+  bool sgan = options.format == DataFormat::kSgan, mixed = false;
+  bool first = true;
+  readSources(
+      files, options,
+      [&](bool per_file) {
+        if (!first && per_file != sgan) mixed = true;
+        if (first) sgan = per_file;
+        first = false;
+        segments.push_back(samples.size());
+      },
+      [&](const VelocitySample& s) { samples.push_back(s); });
+  if (mixed)
+    throw InvalidArgument(out_path +
+                          ": cannot pack sgan scenes together with other recordings (their "
+                          "trajectories are per file)");
+  writeDataCache(out_path, samples, segments, sgan ? DataFormat::kSgan : options.format);
+}
+
 Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& options) {
   options.validate();
   if (files.empty()) throw InvalidArgument("no data files given");
   Dataset ds;
-  std::map<std::int64_t, std::size_t> traj_index;
-  for (const auto& file : files) {
-    std::vector<VelocitySample> samples;
-    switch (options.format) {
-      case DataFormat::kAtc:
-        samples = readAtc(file);
-        break;
-      case DataFormat::kSgan:
-        samples = readSgan(file, options);
-        break;
-      case DataFormat::kCsv:
-        samples = readGenericCsv(file);
-        break;
-    }
-    // sgan scenes reuse pedestrian ids across files: trajectories are per file there.
-    if (options.format == DataFormat::kSgan) traj_index.clear();
-    for (const auto& s : samples) {
-      if (!selectPerson(s.person_id, options.persons, options.person_modulus)) {
-        ++ds.excluded_by_persons;
-        continue;
-      }
-      if (options.time_block_s && !selectTimeBlock(s.t_s, *options.time_block_s,
-                                                   options.block_modulus, options.block_side)) {
-        ++ds.excluded_by_time_blocks;
-        continue;
-      }
-      auto [it, fresh] = traj_index.emplace(s.person_id, ds.trajectories.size());
-      if (fresh) ds.trajectories.push_back(Trajectory{s.person_id, {}});
-      ds.trajectories[it->second].points.push_back(
-          TrajectoryPoint{s.t_s, s.x_m, s.y_m, s.speed_mps, s.heading_rad});
-      if (options.bounds && !options.bounds->contains(s.x_m, s.y_m)) {
-        ++ds.excluded_by_bounds;
-        continue;
-      }
-      ds.samples.push_back(s);
-    }
-  }
+  // Index of each person's trajectory (order of first appearance; the hash map only looks up).
+  std::unordered_map<std::int64_t, std::size_t> traj_index;
+  std::int64_t last_id = 0;
+  std::size_t last_traj = static_cast<std::size_t>(-1);
+  readSources(
+      files, options,
+      [&](bool per_file) {
+        if (per_file) traj_index.clear();
+        last_traj = static_cast<std::size_t>(-1);
+      },
+      [&](const VelocitySample& s) {
+        if (!selectPerson(s.person_id, options.persons, options.person_modulus)) {
+          ++ds.excluded_by_persons;
+          return;
+        }
+        if (options.time_block_s && !selectTimeBlock(s.t_s, *options.time_block_s,
+                                                     options.block_modulus, options.block_side)) {
+          ++ds.excluded_by_time_blocks;
+          return;
+        }
+        if (options.trajectories) {
+          if (last_traj == static_cast<std::size_t>(-1) || s.person_id != last_id) {
+            auto [it, fresh] = traj_index.emplace(s.person_id, ds.trajectories.size());
+            if (fresh) ds.trajectories.push_back(Trajectory{s.person_id, {}});
+            last_id = s.person_id;
+            last_traj = it->second;
+          }
+          ds.trajectories[last_traj].points.push_back(
+              TrajectoryPoint{s.t_s, s.x_m, s.y_m, s.speed_mps, s.heading_rad});
+        }
+        if (options.bounds && !options.bounds->contains(s.x_m, s.y_m)) {
+          ++ds.excluded_by_bounds;
+          return;
+        }
+        ds.samples.push_back(s);
+      });
+  ds.samples.shrink_to_fit();
   for (auto& tr : ds.trajectories)
     std::stable_sort(
         tr.points.begin(), tr.points.end(),

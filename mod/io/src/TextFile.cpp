@@ -21,13 +21,13 @@ std::string where(const std::string& path, std::size_t line) {
   return path + ":" + std::to_string(line) + ": ";
 }
 
-LineReader::LineReader(const std::string& path) : path_(path), buf_(1 << 16) {
+LineReader::LineReader(const std::string& path) : path_(path), buf_(1 << 20) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw IoError(path + ": is a directory, not a file");
   // gzopen reads plain files transparently, so one code path serves both.
   gz_ = gzopen(path.c_str(), "rb");
   if (!gz_) throw IoError(path + ": cannot open (" + std::strerror(errno) + ")");
-  gzbuffer(static_cast<gzFile>(gz_), 1 << 17);
+  gzbuffer(static_cast<gzFile>(gz_), 1 << 18);
 }
 
 LineReader::~LineReader() {
@@ -59,6 +59,13 @@ bool LineReader::fill() {
 }
 
 bool LineReader::next(std::string& line) {
+  std::string_view v;
+  if (!next(v)) return false;
+  line.assign(v.data(), v.size());
+  return true;
+}
+
+bool LineReader::next(std::string_view& line) {
   for (;;) {
     const char* begin = buf_.data() + pos_;
     const void* nl = std::memchr(begin, '\n', end_ - pos_);
@@ -66,7 +73,7 @@ bool LineReader::next(std::string& line) {
       const char* stop = static_cast<const char*>(nl);
       std::size_t len = stop - begin;
       if (len > 0 && begin[len - 1] == '\r') --len;
-      line.assign(begin, len);
+      line = std::string_view(begin, len);
       pos_ += (stop - begin) + 1;
       ++line_no_;
       return true;
@@ -76,7 +83,7 @@ bool LineReader::next(std::string& line) {
       std::size_t len = end_ - pos_;
       const char* b = buf_.data() + pos_;
       if (len > 0 && b[len - 1] == '\r') --len;
-      line.assign(b, len);
+      line = std::string_view(b, len);
       pos_ = end_;
       ++line_no_;
       return true;

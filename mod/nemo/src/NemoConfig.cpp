@@ -144,7 +144,12 @@ const io::Fields<TrainOptions>& TrainOptions::fields() {
                  Rule::closed(0, 1000000))
           .field("seed", &O::seed, "initialisation, split and shuffling seed")
           .field("threads", &O::threads, "0 = all cores; deterministic per seed and thread count",
-                 Rule::closed(0, 256));
+                 Rule::closed(0, 256))
+          .field("data_parallel_workers", &O::data_parallel_workers,
+                 "micro-batches of batch_size per Adam step, gradients averaged (1: off; "
+                 "docs/scaling.md)",
+                 Rule::closed(1, 4096))
+          .writtenIf([](const O& o) { return o.data_parallel_workers != 1; });
   return f;
 }
 

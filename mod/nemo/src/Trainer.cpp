@@ -7,6 +7,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <unordered_map>
 
 #include "WorkerPool.hpp"
 #include "lhmp/mod/Angles.hpp"
@@ -40,7 +41,8 @@ std::uint64_t uniformBelow(std::mt19937_64& rng, std::uint64_t n) {
   return r % n;
 }
 
-void shuffleWith(std::vector<std::size_t>& v, std::mt19937_64& rng) {
+template <class Index>
+void shuffleWith(std::vector<Index>& v, std::mt19937_64& rng) {
   for (std::size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[uniformBelow(rng, i)]);
 }
 
@@ -53,16 +55,18 @@ std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t bytes) {
   return h;
 }
 
-std::uint64_t fingerprint(const TrainingRows& r) {
-  std::uint64_t h = 1469598103934665603ull;
-  h = fnv(h, r.x_hat.data(), r.size() * sizeof(float));
-  h = fnv(h, r.y_hat.data(), r.size() * sizeof(float));
-  h = fnv(h, r.tau.data(), r.size() * sizeof(float));
-  h = fnv(h, r.speed.data(), r.size() * sizeof(float));
-  h = fnv(h, r.heading.data(), r.size() * sizeof(float));
-  h = fnv(h, r.person.data(), r.size() * sizeof(std::int64_t));
-  return h;
-}
+// Compact training rows (float32, the network's input units), one column per input.
+struct CompactRows {
+  std::vector<float> x, y, tau, speed, heading;
+  std::size_t size() const { return x.size(); }
+  void reserve(std::size_t n) {
+    x.reserve(n), y.reserve(n), tau.reserve(n), speed.reserve(n), heading.reserve(n);
+  }
+  void push(float xv, float yv, float tv, float sv, float hv) {
+    x.push_back(xv), y.push_back(yv), tau.push_back(tv), speed.push_back(sv), heading.push_back(hv);
+  }
+  std::size_t bytes() const { return 5 * sizeof(float) * x.capacity(); }
+};
 
 Json toJson(const EpochRecord& e) {
   return Json{{"epoch", e.epoch},
@@ -200,29 +204,60 @@ TrainingRows prepareRows(const std::vector<VelocitySample>& samples, Normalizati
   return r;
 }
 
-// Normalises samples in the given normalization (nothing reset from the data).
-static TrainingRows prepareRowsKept(const std::vector<VelocitySample>& samples, Normalization nz) {
-  const TimeMode mode = nz.time_mode;
-  nz.time_mode = TimeMode::kDay;  // prepareRows leaves day mode's normalization as it is
-  TrainingRows r = prepareRows(samples, nz);
-  if (mode != TimeMode::kDay) {  // linear or static: τ in the given normalization
-    nz.time_mode = mode;
-    nz.validate();
-    for (std::size_t i = 0; i < samples.size(); ++i)
-      r.tau[i] = static_cast<float>(nz.tau(samples[i].t_s));
-  }
-  return r;
+TrainResult train(const NemoConfig& config, const std::vector<VelocitySample>& samples,
+                  const TrainRunOptions& run) {
+  const SampleSource source = [&samples](const io::SampleChunkFn& fn) {
+    if (!samples.empty()) fn(samples.data(), samples.size());
+  };
+  return trainStreaming(config, source, run);
 }
 
-TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>& samples,
-                  const TrainRunOptions& run) {
+TrainResult trainStreaming(const NemoConfig& config_in, const SampleSource& source,
+                           const TrainRunOptions& run) {
   NemoConfig config = config_in;
   config.validate();
-  if (samples.empty()) throw InvalidArgument("train: no training samples");
   const TrainOptions& opt = config.training;
   const int threads = resolveThreads(opt.threads);
-  const TrainingRows rows = run.keep_normalization ? prepareRowsKept(samples, config.normalization)
-                                                   : prepareRows(samples, config.normalization);
+  const Communicator* comm =
+      run.communicator && run.communicator->size > 1 ? run.communicator : nullptr;
+  const std::size_t R = comm ? static_cast<std::size_t>(comm->size) : 1;
+  const std::size_t rank = comm ? static_cast<std::size_t>(comm->rank) : 0;
+  const bool writer = rank == 0;
+
+  // Pass 1: count, check, the time range (linear mode) and what the split needs to know.
+  std::size_t n = 0;
+  double t_lo = 0.0, t_hi = 0.0;
+  std::unordered_map<std::int64_t, std::size_t> person_count;
+  std::size_t n_val_blocks = 0;
+  source([&](const VelocitySample* s, std::size_t k) {
+    for (std::size_t i = 0; i < k; ++i, ++n) {
+      const VelocitySample& v = s[i];
+      if (!std::isfinite(v.x_m) || !std::isfinite(v.y_m) || !std::isfinite(v.t_s) ||
+          !std::isfinite(v.speed_mps) || !std::isfinite(v.heading_rad))
+        throw InvalidArgument("training sample " + std::to_string(n) + " is not finite");
+      if (n == 0) t_lo = t_hi = v.t_s;
+      t_lo = std::min(t_lo, v.t_s);
+      t_hi = std::max(t_hi, v.t_s);
+      if (opt.split == SplitMode::kPerson) ++person_count[v.person_id];
+      if (opt.split == SplitMode::kTimeBlocks &&
+          isValidationBlock(v.t_s, opt.block_s, opt.block_modulus))
+        ++n_val_blocks;
+    }
+  });
+  if (n == 0) throw InvalidArgument("train: no training samples");
+  if (n > std::numeric_limits<std::uint32_t>::max())
+    throw InvalidArgument("train: " + std::to_string(n) +
+                          " samples; at most 4294967295 in one run (32-bit row indices)");
+  Normalization& nz = config.normalization;
+  if (!run.keep_normalization && nz.time_mode == TimeMode::kLinear) {
+    if (!(t_hi > t_lo))
+      throw InvalidArgument("linear time mode: the training data spans no time (t_min = t_max = " +
+                            std::to_string(t_lo) + ")");
+    nz.t_min = t_lo;
+    nz.t_max = t_hi;
+  }
+  nz.validate();
+
   const Network<float> net(config.network);
   const std::size_t P = net.numParams();
   if (!run.initial_params.empty() && run.initial_params.size() != P)
@@ -235,52 +270,87 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
                           "; must be finite, >= 0 and needs initial parameters");
   const int D = net.outputDim();
   const int J = config.network.components;
-  auto msg = [&](const std::string& s) {
-    if (run.on_message) run.on_message(s);
+  auto msg = [&](const std::string& m) {
+    if (run.on_message && writer) run.on_message(m);
   };
 
-  // Split.
-  std::vector<std::size_t> train_idx, val_idx;
+  // Split: which samples are validation (the same sets as ever: the person shuffle, the row
+  // shuffle and the blocks are unchanged), decided before the rows are made.
   TrainResult result;
+  std::size_t n_val = 0;
+  std::vector<std::int64_t> val_persons;
+  std::vector<std::uint8_t> val_mask;  // row split: 1 byte per sample
   if (opt.split == SplitMode::kPerson) {
-    std::vector<std::int64_t> persons(rows.person);
+    std::vector<std::int64_t> persons;
+    persons.reserve(person_count.size());
+    for (const auto& pc : person_count) persons.push_back(pc.first);
     std::sort(persons.begin(), persons.end());
-    persons.erase(std::unique(persons.begin(), persons.end()), persons.end());
     std::vector<std::size_t> order(persons.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
     auto rng = seededRng(opt.seed, 0, 0x59u);
     shuffleWith(order, rng);
-    std::size_t n_val =
+    std::size_t n_val_p =
         static_cast<std::size_t>(std::llround(opt.validation_fraction * persons.size()));
-    if (opt.validation_fraction > 0 && n_val == 0 && persons.size() >= 2) n_val = 1;
-    std::vector<std::int64_t> val_persons;
-    for (std::size_t i = 0; i < n_val; ++i) val_persons.push_back(persons[order[i]]);
+    if (opt.validation_fraction > 0 && n_val_p == 0 && persons.size() >= 2) n_val_p = 1;
+    for (std::size_t i = 0; i < n_val_p; ++i) val_persons.push_back(persons[order[i]]);
     std::sort(val_persons.begin(), val_persons.end());
-    for (std::size_t i = 0; i < rows.size(); ++i)
-      (std::binary_search(val_persons.begin(), val_persons.end(), rows.person[i]) ? val_idx
-                                                                                  : train_idx)
-          .push_back(i);
-    result.validation_persons = n_val;
-    result.train_persons = persons.size() - n_val;
+    for (const auto id : val_persons) n_val += person_count[id];
+    result.validation_persons = n_val_p;
+    result.train_persons = persons.size() - n_val_p;
   } else if (opt.split == SplitMode::kTimeBlocks) {
-    for (std::size_t i = 0; i < rows.size(); ++i)
-      (isValidationBlock(rows.t_s[i], opt.block_s, opt.block_modulus) ? val_idx : train_idx)
-          .push_back(i);
+    n_val = n_val_blocks;
   } else {
-    std::vector<std::size_t> order(rows.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::vector<std::uint32_t> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
     auto rng = seededRng(opt.seed, 0, 0x59u);
     shuffleWith(order, rng);
-    const std::size_t n_val =
-        static_cast<std::size_t>(std::llround(opt.validation_fraction * rows.size()));
-    val_idx.assign(order.begin(), order.begin() + n_val);
-    train_idx.assign(order.begin() + n_val, order.end());
-    std::sort(val_idx.begin(), val_idx.end());
-    std::sort(train_idx.begin(), train_idx.end());
+    n_val = static_cast<std::size_t>(std::llround(opt.validation_fraction * n));
+    val_mask.assign(n, 0);
+    for (std::size_t k = 0; k < n_val; ++k) val_mask[order[k]] = 1;
   }
-  if (train_idx.empty()) throw InvalidArgument("train: the split left no training samples");
-  result.train_samples = train_idx.size();
-  result.validation_samples = val_idx.size();
+  person_count = {};
+  const std::size_t n_train = n - n_val;
+  if (n_train == 0) throw InvalidArgument("train: the split left no training samples");
+  result.train_samples = n_train;
+  result.validation_samples = n_val;
+
+  // Pass 2: the rows of this rank (training row j and validation row v in sample order; rank r
+  // holds those with j mod ranks = r) and the data fingerprint of all of them.
+  CompactRows train_rows, val_rows;
+  train_rows.reserve((n_train + R - 1 - rank) / R);
+  val_rows.reserve((n_val + R - 1 - rank) / R);
+  std::uint64_t data_fp = 1469598103934665603ull;
+  {
+    std::size_t i = 0, j = 0, v = 0;
+    source([&](const VelocitySample* s, std::size_t k) {
+      for (std::size_t q = 0; q < k; ++q, ++i) {
+        const VelocitySample& smp = s[q];
+        const float row[5] = {
+            static_cast<float>(nz.xHat(smp.x_m)), static_cast<float>(nz.yHat(smp.y_m)),
+            static_cast<float>(nz.tau(smp.t_s)), static_cast<float>(smp.speed_mps),
+            static_cast<float>(wrapTo2Pi(smp.heading_rad))};
+        data_fp = fnv(data_fp, row, sizeof row);
+        data_fp = fnv(data_fp, &smp.person_id, sizeof smp.person_id);
+        bool val = false;
+        if (opt.split == SplitMode::kPerson)
+          val = std::binary_search(val_persons.begin(), val_persons.end(), smp.person_id);
+        else if (opt.split == SplitMode::kTimeBlocks)
+          val = isValidationBlock(smp.t_s, opt.block_s, opt.block_modulus);
+        else
+          val = val_mask[i] != 0;
+        const std::size_t pos = val ? v++ : j++;
+        if (pos % R == rank)
+          (val ? val_rows : train_rows).push(row[0], row[1], row[2], row[3], row[4]);
+      }
+    });
+    if (i != n || j != n_train || v != n_val)
+      throw InvalidArgument("train: the sample source gave " + std::to_string(i) +
+                            " samples on its second pass, " + std::to_string(n) +
+                            " on its first (it must give the same samples every time)");
+  }
+  const std::size_t split_bytes = val_mask.capacity();
+  val_mask = {};
+  val_persons = {};
 
   // State.
   AlignedFloats params(P), adam_m(P, 0.f), adam_v(P, 0.f), best_params;
@@ -291,13 +361,13 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
   double best_val = std::numeric_limits<double>::infinity();
   int best_epoch = 0;
   std::vector<EpochRecord> history;
-  std::uint64_t data_fp = fingerprint(rows);
   if (!run.initial_params.empty()) {
     // A continued run resumes only onto the same starting point and penalty.
     data_fp = fnv(data_fp, run.initial_params.data(), P * sizeof(float));
     data_fp = fnv(data_fp, &run.anchor_weight, sizeof(double));
   }
-  const Json train_json = trainingJson(opt);
+  Json train_json = trainingJson(opt);
+  if (comm) train_json["ranks"] = comm->size;
   if (run.initial_params.empty()) {
     auto rng = seededRng(opt.seed, 0, 0x1u);
     net.initialise(params.data(), rng);
@@ -372,39 +442,49 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
   const float smooth_lambda = static_cast<float>(opt.grid_smoothness);
   const std::size_t grid_off = net.layout().grid;
 
-  // Mean NLL of a row set with the current parameters (no dropout), deterministic per thread count.
-  auto evaluate = [&](const std::vector<std::size_t>& idx) {
-    if (idx.empty()) return std::numeric_limits<double>::quiet_NaN();
-    const std::size_t n_sub = (idx.size() + kEvalSubBatch - 1) / kEvalSubBatch;
+  // Mean NLL of the validation rows with the current parameters (no dropout), deterministic per
+  // thread count (and rank count: each rank scores its share, the sums are added).
+  auto evaluate = [&]() {
+    if (n_val == 0) return std::numeric_limits<double>::quiet_NaN();
+    const CompactRows& rows = val_rows;
+    const std::size_t n_local = rows.size();
+    const std::size_t n_sub = (n_local + kEvalSubBatch - 1) / kEvalSubBatch;
     std::vector<double> sums(threads, 0.0);
     pool.run(n_sub, [&](std::size_t b, std::size_t e, int tid) {
       ThreadState& t = ts[tid];
       double acc = 0.0;
       for (std::size_t s = b; s < e; ++s) {
-        const std::size_t lo = s * kEvalSubBatch, hi = std::min(idx.size(), lo + kEvalSubBatch);
+        const std::size_t lo = s * kEvalSubBatch, hi = std::min(n_local, lo + kEvalSubBatch);
         const int m = static_cast<int>(hi - lo);
-        t.x.resize(m), t.y.resize(m), t.tau.resize(m), t.speed.resize(m), t.heading.resize(m);
-        for (int i = 0; i < m; ++i) {
-          const std::size_t r = idx[lo + i];
-          t.x[i] = rows.x_hat[r], t.y[i] = rows.y_hat[r], t.tau[i] = rows.tau[r];
-          t.speed[i] = rows.speed[r], t.heading[i] = rows.heading[r];
-        }
-        Network<float>::Batch bt{t.x.data(), t.y.data(), m, t.tau.data(), m, nullptr, nullptr};
+        Network<float>::Batch bt{
+            rows.x.data() + lo, rows.y.data() + lo, m, rows.tau.data() + lo, m, nullptr, nullptr};
         net.forward(params.data(), bt, t.ws);
         for (int i = 0; i < m; ++i)
-          acc += mixtureNll<float>(t.ws.out.col(i).data(), J, t.speed[i], t.heading[i], nullptr);
+          acc += mixtureNll<float>(t.ws.out.col(i).data(), J, rows.speed[lo + i],
+                                   rows.heading[lo + i], nullptr);
       }
       sums[tid] = acc;
     });
     double total = 0.0;
     for (double s : sums) total += s;
-    return total / static_cast<double>(idx.size());
+    if (comm) comm->sum_doubles(&total, 1);
+    return total / static_cast<double>(n_val);
   };
 
   const auto run_start = Clock::now();
   double run_epoch_seconds = 0.0;
   int run_epochs = 0;
-  std::vector<std::size_t> perm;
+  // The epoch's shuffle of all training rows (global positions); this rank's rows are those
+  // with position mod ranks = rank, stored at position / ranks.
+  std::vector<std::uint32_t> perm(n_train);
+  // The step's samples this rank computes: local row and column in the step (for the masks).
+  std::vector<std::uint32_t> step_rows, step_cols;
+  const int W = opt.data_parallel_workers;
+  const std::size_t step_samples = static_cast<std::size_t>(B) * W;
+  result.data_bytes_per_sample =
+      static_cast<double>(train_rows.bytes() + val_rows.bytes() + perm.capacity() * 4 +
+                          std::max(split_bytes, 2 * 4 * step_samples)) /
+      static_cast<double>((n + R - 1 - rank) / R);
   bool stopped_early = false;
   for (int epoch = epoch_done + 1; epoch <= opt.epochs; ++epoch) {
     if (opt.patience > 0 && best_epoch > 0 && epoch - 1 - best_epoch >= opt.patience) {
@@ -414,33 +494,45 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
       break;
     }
     const auto t0 = Clock::now();
-    perm = train_idx;
+    for (std::size_t k = 0; k < n_train; ++k) perm[k] = static_cast<std::uint32_t>(k);
     auto rng = seededRng(opt.seed, static_cast<std::uint64_t>(epoch), 0x2u);
     shuffleWith(perm, rng);
     double epoch_loss = 0.0;
-    for (std::size_t lo = 0; lo < perm.size(); lo += B) {
-      const int m = static_cast<int>(std::min<std::size_t>(B, perm.size() - lo));
+    for (std::size_t lo = 0; lo < perm.size(); lo += step_samples) {
+      const int m = static_cast<int>(std::min<std::size_t>(step_samples, perm.size() - lo));
       if (dropout) {
         // Whole samples dropped (Dropout1d on batch × features), one draw per site and sample.
         batch_masks.resize(static_cast<std::size_t>(kDropoutSites) * m);
         std::uniform_real_distribution<double> uni(0.0, 1.0);
         for (auto& v : batch_masks) v = uni(rng) < config.network.dropout ? 0.f : keep_scale;
       }
+      step_rows.clear();
+      step_cols.clear();
+      for (int c = 0; c < m; ++c) {
+        const std::uint32_t g = perm[lo + c];
+        if (g % R == rank) {
+          step_rows.push_back(static_cast<std::uint32_t>(g / R));
+          step_cols.push_back(static_cast<std::uint32_t>(c));
+        }
+      }
+      const int m_local = static_cast<int>(step_rows.size());
       const float scale = 1.0f / static_cast<float>(m);
-      pool.run(static_cast<std::size_t>(m), [&](std::size_t b, std::size_t e, int tid) {
-        ThreadState& t = ts[tid];
+      // Forward and backward of the step's local samples [b, e) on one thread; adds to its
+      // gradient and loss.
+      auto chunk = [&](ThreadState& t, std::size_t b, std::size_t e) {
         const int k = static_cast<int>(e - b);
+        if (k <= 0) return;
         t.x.resize(k), t.y.resize(k), t.tau.resize(k), t.speed.resize(k), t.heading.resize(k);
         for (int i = 0; i < k; ++i) {
-          const std::size_t r = perm[lo + b + i];
-          t.x[i] = rows.x_hat[r], t.y[i] = rows.y_hat[r], t.tau[i] = rows.tau[r];
-          t.speed[i] = rows.speed[r], t.heading[i] = rows.heading[r];
+          const std::size_t r = step_rows[b + i];
+          t.x[i] = train_rows.x[r], t.y[i] = train_rows.y[r], t.tau[i] = train_rows.tau[r];
+          t.speed[i] = train_rows.speed[r], t.heading[i] = train_rows.heading[r];
         }
         const float* masks = nullptr;
         if (dropout) {
           t.masks.resize(static_cast<std::size_t>(kDropoutSites) * k);
           for (int s = 0; s < kDropoutSites; ++s)
-            for (int i = 0; i < k; ++i) t.masks[s * k + i] = batch_masks[s * m + b + i];
+            for (int i = 0; i < k; ++i) t.masks[s * k + i] = batch_masks[s * m + step_cols[b + i]];
           masks = t.masks.data();
         }
         Network<float>::Batch bt{t.x.data(), t.y.data(), k, t.tau.data(), k, nullptr, masks};
@@ -450,11 +542,42 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
         for (int i = 0; i < k; ++i)
           acc += mixtureNll<float>(t.ws.out.col(i).data(), J, t.speed[i], t.heading[i],
                                    t.d_out.data() + static_cast<std::size_t>(i) * D, scale);
-        t.loss_sum = acc;
+        t.loss_sum += acc;
         net.backward(params.data(), bt, t.ws, t.d_out.data(), t.grad.data());
-      });
-      const int used = std::min<int>(threads, m);
-      for (int tid = 0; tid < used; ++tid) epoch_loss += ts[tid].loss_sum;
+      };
+      for (auto& t : ts) t.loss_sum = 0.0;
+      if (W == 1) {
+        // The published step: the batch split into one contiguous chunk per thread.
+        pool.run(static_cast<std::size_t>(m_local),
+                 [&](std::size_t b, std::size_t e, int tid) { chunk(ts[tid], b, e); });
+      } else {
+        // Data-parallel workers: micro-batch w is the step's samples [w·mb, (w+1)·mb), one
+        // forward/backward each; a thread runs its workers one after the other.
+        const std::size_t mb = (static_cast<std::size_t>(m_local) + W - 1) / W;
+        pool.run(static_cast<std::size_t>(W), [&](std::size_t b, std::size_t e, int tid) {
+          for (std::size_t w = b; w < e; ++w)
+            chunk(ts[tid], std::min<std::size_t>(w * mb, m_local),
+                  std::min<std::size_t>((w + 1) * mb, m_local));
+        });
+      }
+      for (const auto& t : ts) epoch_loss += t.loss_sum;
+      int used = std::min<int>(threads, std::max(1, W == 1 ? m_local : W));
+      if (comm) {
+        // Sum this rank's thread gradients into ts[0], then over the ranks; Adam below then sees
+        // one buffer, the gradient of the whole global step.
+        pool.run(P, [&](std::size_t b, std::size_t e, int) {
+          using Arr = Eigen::Map<Eigen::ArrayXf>;
+          const Eigen::Index len = static_cast<Eigen::Index>(e - b);
+          Arr g(ts[0].grad.data() + b, len);
+          for (int tid = 1; tid < used; ++tid) {
+            Arr o(ts[tid].grad.data() + b, len);
+            g += o;
+            o.setZero();
+          }
+        });
+        used = 1;
+        comm->sum_floats(ts[0].grad.data(), P);
+      }
       // Sum the per-thread gradients in thread order, then Adam (as torch.optim.Adam).
       ++step;
       const double bc1 = 1.0 - std::pow(opt.beta1, static_cast<double>(step));
@@ -482,12 +605,13 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
         for (int tid = 0; tid < used; ++tid) Arr(ts[tid].grad.data() + b, len).setZero();
       });
     }
+    if (comm) comm->sum_doubles(&epoch_loss, 1);
     const auto t1 = Clock::now();
     EpochRecord rec;
     rec.epoch = epoch;
     rec.train_nll = epoch_loss / static_cast<double>(perm.size());
-    rec.validation_nll = evaluate(val_idx);
-    const double crit = val_idx.empty() ? rec.train_nll : rec.validation_nll;
+    rec.validation_nll = evaluate();
+    const double crit = n_val == 0 ? rec.train_nll : rec.validation_nll;
     if (std::isfinite(crit) && crit < best_val) {
       best_val = crit;
       best_epoch = epoch;
@@ -502,7 +626,7 @@ TrainResult train(const NemoConfig& config_in, const std::vector<VelocitySample>
     epoch_done = epoch;
     run_epoch_seconds += rec.seconds;
     ++run_epochs;
-    if (!run.checkpoint_path.empty()) {
+    if (!run.checkpoint_path.empty() && writer) {
       NemoFile ck;
       ck.kind = "checkpoint";
       ck.network = config.network;

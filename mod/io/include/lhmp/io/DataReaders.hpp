@@ -2,6 +2,8 @@
 // Readers of pedestrian recordings (docs/formats.md). Every reader fails on malformed input with a
 // ParseError naming the file, the line and the field.
 
+#include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,11 +49,38 @@ struct DataOptions {
   /// sgan: seconds per annotation step (0.4 s by the benchmark convention; ETH's true step is
   /// 0.667 s). Time is t = frame × sgan_step_s / sgan_frame_step.
   double sgan_step_s = 0.4;
+  /// loadDataset: group the selected samples into per-person trajectories (false: leave
+  /// Dataset::trajectories empty; training and NLL scoring need only the samples).
+  bool trajectories = true;
   void validate() const;
 };
 
 /// Reads and concatenates the files (in order), then applies the person selection and bounds.
+/// Data caches (`lhmp pack`, DataCache.hpp) are read like recordings, known by their magic line.
 Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& options);
+
+/// How many samples a streaming read passed on and how many each selection dropped.
+struct SampleCounts {
+  std::size_t samples = 0;
+  std::size_t excluded_by_bounds = 0, excluded_by_persons = 0, excluded_by_time_blocks = 0;
+};
+
+/// Called with consecutive chunks of samples; the pointer is valid during the call only.
+using SampleChunkFn = std::function<void(const VelocitySample* samples, std::size_t n)>;
+
+/// Streams the samples loadDataset would keep (same values, same order, same errors) through fn in
+/// chunks of at most `chunk`, without holding the recording in memory (sgan files and generic CSV
+/// without velocities are held one file at a time, for the finite differences). A file whose first
+/// bytes are the data cache's magic line (DataCache.hpp, `lhmp pack`) is read as a cache whatever
+/// options.format says. Throws like loadDataset; chunks passed before an error stay passed.
+SampleCounts forEachSample(const std::vector<std::string>& files, const DataOptions& options,
+                           const SampleChunkFn& fn, std::size_t chunk = 4096);
+
+/// Reads the recordings in options.format (the format options only: no selection is applied) and
+/// writes them as one data cache (DataCache.hpp) to out_path, atomically; the cache keeps the
+/// source-file boundaries, so that sgan scenes keep their per-file trajectories.
+void packRecordings(const std::vector<std::string>& files, const DataOptions& options,
+                    const std::string& out_path);
 
 /// True if the person id belongs to the selection.
 bool selectPerson(std::int64_t person_id, PersonSelection sel, int modulus);

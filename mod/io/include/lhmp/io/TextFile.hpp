@@ -21,6 +21,9 @@ class LineReader {
 
   /// Next line without its line terminator ("\n" or "\r\n"); false at end of file.
   bool next(std::string& line);
+  /// Same as next(std::string&) without a copy: the view points into the reader's buffer and stays
+  /// valid until the next call.
+  bool next(std::string_view& line);
   /// 1-based number of the line last returned.
   std::size_t lineNumber() const { return line_no_; }
   const std::string& path() const { return path_; }

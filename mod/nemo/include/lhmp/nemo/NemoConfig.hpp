@@ -99,6 +99,11 @@ struct TrainOptions {
   int patience = 0;  ///< stop after this many epochs without a new best validation NLL (0: off)
   std::uint64_t seed = 42;
   int threads = 0;  ///< 0 = all cores; results are deterministic for a seed and a thread count
+  /// Data-parallel workers (docs/scaling.md): each Adam step takes data_parallel_workers ×
+  /// batch_size samples, each worker one micro-batch of batch_size, the gradients averaged (the
+  /// mean loss of the whole step); the learning rate is not scaled. 1 (default): the published
+  /// step of batch_size samples, split across the threads.
+  int data_parallel_workers = 1;
   void validate() const;
   static const io::Fields<TrainOptions>& fields();  ///< the `training:` section
 };

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "lhmp/io/DataReaders.hpp"
 #include "lhmp/mod/Data.hpp"
 #include "lhmp/nemo/ModelFile.hpp"
 #include "lhmp/nemo/NemoConfig.hpp"
@@ -26,6 +27,21 @@ struct EpochRecord {
   bool best = false;            ///< the best validation NLL so far
 };
 
+/// Collective operations of a distributed run (docs/scaling.md; `lhmp train --distributed` gives
+/// MPI's). The trainer library itself does not link MPI. Every function is called by all ranks in
+/// the same order.
+struct Communicator {
+  int rank = 0, size = 1;
+  std::function<void(float* data, std::size_t n)> sum_floats;    ///< in place, over all ranks
+  std::function<void(double* data, std::size_t n)> sum_doubles;  ///< in place, over all ranks
+};
+
+/// A training set read on demand: calling it passes every sample to the function, in chunks, in
+/// the same order on every call (io::forEachSample over recordings or a data cache). The trainer
+/// calls it once, or twice in linear time mode or for the person and row splits (to count before
+/// it allocates), and keeps only its compact rows.
+using SampleSource = std::function<void(const io::SampleChunkFn& fn)>;
+
 struct TrainResult {
   enum class Status { kCompleted, kNothingToDo };
   Status status = Status::kCompleted;
@@ -39,6 +55,8 @@ struct TrainResult {
   bool stopped_early = false;  ///< training.patience ended the run before training.epochs
   std::vector<EpochRecord> history;
   NemoModel model;  ///< the best-validation parameters
+  /// Bytes the trainer held per sample of its share for the data (rows and indices), at its peak.
+  double data_bytes_per_sample = 0.0;
 };
 
 struct TrainRunOptions {
@@ -55,6 +73,10 @@ struct TrainRunOptions {
   /// Keep config.normalization as given (linear mode: t_min/t_max are not reset from the data, so
   /// τ may leave [0, 1]); a model's normalization must stay the one its parameters were trained in.
   bool keep_normalization = false;
+  /// Distributed data-parallel run (docs/scaling.md): this rank holds the training rows j with
+  /// j mod size = rank, every step's gradient is summed over the ranks, and only rank 0 writes the
+  /// checkpoint. Null: one process.
+  const Communicator* communicator = nullptr;
 };
 
 /// Normalised training rows (float32, the network's input units).
@@ -74,6 +96,12 @@ TrainingRows prepareRows(const std::vector<VelocitySample>& samples, Normalizati
 /// belong to this config and data.
 TrainResult train(const NemoConfig& config, const std::vector<VelocitySample>& samples,
                   const TrainRunOptions& run = {});
+
+/// train() reading the samples from a source (memory: about 24 bytes per sample for
+/// the rows and the shuffle, docs/scaling.md). Identical results to the overload above on the same
+/// samples.
+TrainResult trainStreaming(const NemoConfig& config, const SampleSource& source,
+                           const TrainRunOptions& run = {});
 
 /// The time_blocks validation split: floor(t / block_s) mod modulus = modulus − 1.
 bool isValidationBlock(double t_s, double block_s, int modulus);

@@ -1,0 +1,75 @@
+#pragma once
+// The binary recording cache (`lhmp pack`, docs/formats.md ".lhmpd"): the samples of one or more
+// recordings as read (velocities already derived), columnar, little-endian, checksummed, read back
+// memory-mapped. Every --data option reads it like a recording; it is known by its magic line, not
+// by its name.
+//
+// Layout (version 1): bytes 0-11 the magic line "lhmp-data 1\n", 4 zero bytes; a 112-byte header
+// of little-endian u64/u32 fields (endianness probe 0x0102030405060708, rows, segments, source
+// format, column count 6, payload offset and size, CRC-32 of the payload); the payload at offset
+// 128: the first row of every source file (u64 × segments), then the columns t [s], person_id
+// (i64), x, y [m], speed [m/s], heading [rad] (f64 × rows each, 8-byte aligned).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "lhmp/io/DataReaders.hpp"
+#include "lhmp/mod/Data.hpp"
+
+namespace lhmp::io {
+
+/// The cache's magic line, without its version and newline.
+inline constexpr const char* kDataCacheMagic = "lhmp-data";
+/// The version this build writes and reads.
+inline constexpr int kDataCacheVersion = 1;
+
+/// True if the file begins with the cache's magic ("lhmp-data " then a version); false for any
+/// other file, and for one that cannot be opened (the reader then reports that).
+bool isDataCache(const std::string& path);
+
+/// Writes samples as a cache, atomically. segment_starts: the first row of each source file
+/// (ascending, first 0; empty: one segment). source_format: sgan keeps trajectories per segment.
+void writeDataCache(const std::string& path, const std::vector<VelocitySample>& samples,
+                    const std::vector<std::uint64_t>& segment_starts, DataFormat source_format);
+
+/// A cache opened read-only and memory-mapped. The constructor checks the magic, the version, the
+/// sizes against the file's length and the checksum, and throws ParseError naming the file and
+/// what is wrong (IoError if it cannot be opened).
+class DataCache {
+ public:
+  explicit DataCache(const std::string& path);
+  ~DataCache();
+  DataCache(const DataCache&) = delete;
+  DataCache& operator=(const DataCache&) = delete;
+
+  std::size_t size() const { return rows_; }
+  const double* t_s() const { return col(0); }
+  const std::int64_t* person_id() const { return reinterpret_cast<const std::int64_t*>(col(1)); }
+  const double* x_m() const { return col(2); }
+  const double* y_m() const { return col(3); }
+  const double* speed_mps() const { return col(4); }
+  const double* heading_rad() const { return col(5); }
+  VelocitySample sample(std::size_t i) const {
+    return VelocitySample{t_s()[i], person_id()[i], x_m()[i],
+                          y_m()[i], speed_mps()[i], heading_rad()[i]};
+  }
+  /// First row of each source file (ascending; the first is 0).
+  const std::vector<std::uint64_t>& segments() const { return segments_; }
+  DataFormat sourceFormat() const { return format_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  const double* col(int c) const {
+    return reinterpret_cast<const double*>(columns_) + static_cast<std::size_t>(c) * rows_;
+  }
+  std::string path_;
+  void* map_ = nullptr;
+  std::size_t map_bytes_ = 0;
+  const unsigned char* columns_ = nullptr;
+  std::size_t rows_ = 0;
+  std::vector<std::uint64_t> segments_;
+  DataFormat format_ = DataFormat::kAtc;
+};
+
+}  // namespace lhmp::io
