@@ -16,6 +16,7 @@ add_executable(lhmp
   lhmp/PlanCommand.cpp
   lhmp/RenderCommand.cpp
   lhmp/UpdateCommand.cpp
+  lhmp/ImportTorchCommand.cpp
   lhmp/PackCommand.cpp)
 lhmp_target_options(lhmp)
 target_link_libraries(lhmp PRIVATE lhmp::mod lhmp::io lhmp::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
@@ -24,3 +25,8 @@ target_link_libraries(lhmp PRIVATE lhmp::nemo)
 target_link_libraries(lhmp PRIVATE lhmp::cliff lhmp::stef)
 install(TARGETS lhmp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_link_libraries(lhmp PRIVATE lhmp::planner)
+# import-torch runs scripts/torch_to_lhmp.py (Debian's python3 + python3-torch; docs/import-torch.md):
+# from the source tree when run from the build tree, from share/lhmp/ when installed.
+target_compile_definitions(lhmp PRIVATE
+  LHMP_TORCH_HELPER_SOURCE="${PROJECT_SOURCE_DIR}/scripts/torch_to_lhmp.py")
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/torch_to_lhmp.py DESTINATION ${CMAKE_INSTALL_DATADIR}/lhmp)

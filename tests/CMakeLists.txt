@@ -45,6 +45,7 @@ lhmp_add_test(test_io SOURCES io/DataReadersTest.cpp io/MapIOTest.cpp io/DataDir
 lhmp_add_test(test_nemo
   SOURCES nemo/NemoGradientTest.cpp nemo/NemoModelTest.cpp nemo/NemoTrainerTest.cpp
           nemo/NetworkBatchTest.cpp nemo/NemoUpdateTest.cpp nemo/CoverageTest.cpp
+          nemo/TorchImportTest.cpp
   LIBS lhmp::nemo)
 # Issue 20: compact data, fast loading, data cache, data-parallel training (tests/scale/).
 lhmp_add_test(test_scale SOURCES scale/TrainGoldenTest.cpp LIBS lhmp::nemo)
@@ -119,4 +120,20 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME reproduce_report
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/report_test.sh ${PROJECT_SOURCE_DIR})
+endif()
+
+# lhmp import-torch against PyTorch (docs/import-torch.md): random official-structure models, head
+# values within 1e-5 and per-sample ATC NLL within 1e-4. Needs Debian's /usr/bin/python3 with
+# python3-torch; the script exits 77 (skipped) without torch.
+add_executable(nemo_head_dump nemo/nemo_head_dump.cpp)
+lhmp_target_options(nemo_head_dump)
+target_link_libraries(nemo_head_dump PRIVATE lhmp::nemo)
+if(TARGET lhmp AND EXISTS /usr/bin/python3)
+  add_test(NAME torch_import_golden
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/nemo/torch_golden_test.py
+                   $<TARGET_FILE:lhmp> $<TARGET_FILE:nemo_head_dump> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/torch_import_golden)
+  set_tests_properties(torch_import_golden PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+elseif(TARGET lhmp)
+  message(STATUS "torch_import_golden: /usr/bin/python3 not found; the import-torch golden test is skipped")
 endif()

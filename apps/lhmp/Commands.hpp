@@ -17,6 +17,7 @@ void addBuildCommand(CLI::App& app);
 void addPlanCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addUpdateCommand(CLI::App& app);
+void addImportTorchCommand(CLI::App& app);
 void addPackCommand(CLI::App& app);
 
 }  // namespace lhmp::app

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
     lhmp::app::addPlanCommand(app);
     lhmp::app::addRenderCommand(app);
     lhmp::app::addUpdateCommand(app);
+    lhmp::app::addImportTorchCommand(app);
     lhmp::app::addPackCommand(app);
     lhmp::app::addCommonFlags(app);  // --quiet on every subcommand
     app.parse(argc, argv);

@@ -16,7 +16,8 @@ add_library(lhmp_nemo
   src/Trainer.cpp
   src/AutoConfig.cpp
   src/Update.cpp
-  src/Coverage.cpp)
+  src/Coverage.cpp
+  src/TorchImport.cpp)
 add_library(lhmp::nemo ALIAS lhmp_nemo)
 set_target_properties(lhmp_nemo PROPERTIES EXPORT_NAME nemo)
 lhmp_target_options(lhmp_nemo)

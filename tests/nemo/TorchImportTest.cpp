@@ -1,0 +1,303 @@
+// lhmp import-torch's mapping (TorchImport.hpp) without torch: synthetic state_dicts with the
+// official key names. The numbers against PyTorch itself are checked by torch_golden_test.py.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/nemo/Network.hpp"
+#include "lhmp/nemo/TorchImport.hpp"
+
+namespace lhmp::nemo {
+namespace {
+
+using ::testing::HasSubstr;
+
+// A state_dict of the config's official model with value(key, flat index) everywhere.
+TensorFile stateDict(const NetworkConfig& c, bool v2) {
+  TensorFile f;
+  auto add = [&](const std::string& name, std::vector<std::int64_t> shape) {
+    NamedTensor t;
+    t.name = name;
+    t.dtype = "float32";
+    t.shape = shape;
+    std::int64_t n = 1;
+    for (auto d : shape) n *= d;
+    t.values.resize(n);
+    for (std::int64_t i = 0; i < n; ++i)
+      t.values[i] = static_cast<float>(f.tensors.size() * 1000 + i % 997) * 1e-3f;
+    f.tensors.push_back(t);
+  };
+  add("feature_grid", {c.grid_height, c.grid_width, c.grid_features});
+  if (c.usesFilm()) {
+    add("xy_net.0.weight", {c.spatial_hidden, 2 + c.grid_features});
+    add("xy_net.0.bias", {c.spatial_hidden});
+    if (v2) {
+      add("xy_net.3.weight", {c.spatial_hidden});
+      add("xy_net.3.bias", {c.spatial_hidden});
+    }
+    add(v2 ? "xy_net.4.weight" : "xy_net.2.weight", {c.spatial_out, c.spatial_hidden});
+    add(v2 ? "xy_net.4.bias" : "xy_net.2.bias", {c.spatial_out});
+    if (v2) {
+      add("xy_net.7.weight", {c.spatial_out});
+      add("xy_net.7.bias", {c.spatial_out});
+    }
+    add("net.0.linear.weight", {c.siren_hidden, 1});
+    add("net.0.linear.bias", {c.siren_hidden});
+    add("net.1.linear.weight", {c.spatial_out, c.siren_hidden});
+    add("net.1.linear.bias", {c.spatial_out});
+    if (v2) {
+      add("net.3.weight", {c.spatial_out});
+      add("net.3.bias", {c.spatial_out});
+    }
+    add("film.0.weight", {2 * c.spatial_out, c.spatial_out});
+    add("film.0.bias", {2 * c.spatial_out});
+    add("head.weight", {6 * c.components, c.spatial_out});
+    add("head.bias", {6 * c.components});
+  } else {
+    const bool grid = c.time_encoding == TimeEncoding::kGrid;
+    const int ft = grid ? c.time_grid_features : 2 * c.fourier_frequencies;
+    if (grid) add("time_grid", {c.time_grid_bins, c.time_grid_features});
+    add("net.0.weight", {c.spatial_hidden, 3 + c.grid_features + ft});
+    add("net.0.bias", {c.spatial_hidden});
+    add("net.2.weight", {c.spatial_out, c.spatial_hidden});
+    add("net.2.bias", {c.spatial_out});
+    add("net.4.weight", {6 * c.components, c.spatial_out});
+    add("net.4.bias", {6 * c.components});
+  }
+  return f;
+}
+
+NemoConfig small(TimeEncoding enc, bool layer_norm = false) {
+  NemoConfig cfg;
+  cfg.network.grid_height = 4;
+  cfg.network.grid_width = 5;
+  cfg.network.grid_features = 3;
+  cfg.network.spatial_hidden = 7;
+  cfg.network.spatial_out = 6;
+  cfg.network.siren_hidden = 5;
+  cfg.network.time_encoding = enc;
+  cfg.network.time_grid_bins = 4;
+  cfg.network.time_grid_features = 2;
+  cfg.network.fourier_frequencies = 3;
+  cfg.network.components = 2;
+  cfg.network.layer_norm = layer_norm;
+  return cfg;
+}
+
+const NamedTensor& get(const TensorFile& f, const std::string& key) {
+  const NamedTensor* t = f.find(key);
+  if (!t) throw std::runtime_error("no " + key);
+  return *t;
+}
+
+TEST(TorchImport, SirenLayoutTransposesLinearWeightsAndCopiesTheGrid) {
+  const NemoConfig cfg = small(TimeEncoding::kSiren);
+  const TensorFile sd = stateDict(cfg.network, false);
+  const NemoModel m = importOfficialStateDict(sd, cfg, "ckpt.pt");
+  const ParamLayout L(cfg.network);
+  ASSERT_EQ(m.params.size(), L.total);
+  // Grid [H, W, C] C order = ours (row y, column x, feature).
+  const auto& g = get(sd, "feature_grid").values;
+  for (std::size_t i = 0; i < g.size(); ++i) ASSERT_EQ(m.params[L.grid + i], g[i]);
+  // Linear [out, in] row-major → column-major: ours (o, i) at o + out·i is torch's o·in + i.
+  const auto& w = get(sd, "film.0.weight").values;
+  for (int o = 0; o < L.film.out; ++o)
+    for (int i = 0; i < L.film.in; ++i)
+      ASSERT_EQ(m.params[L.film.w + o + static_cast<std::size_t>(L.film.out) * i],
+                w[static_cast<std::size_t>(o) * L.film.in + i]);
+  const auto& hb = get(sd, "head.bias").values;
+  for (int o = 0; o < L.head.out; ++o) ASSERT_EQ(m.params[L.head.b + o], hb[o]);
+  const auto& s1 = get(sd, "net.0.linear.weight").values;
+  for (int o = 0; o < L.siren1.out; ++o) ASSERT_EQ(m.params[L.siren1.w + o], s1[o]);
+  EXPECT_THAT(m.info_json, HasSubstr("MoDGMMSirenHybridModel"));
+}
+
+TEST(TorchImport, FourierFirstLayerColumnsAreReordered) {
+  // Official input [x, y, t, f_s (3), sin f0..f2, cos f0..f2]; ours [x, y, t, sin f0, cos f0,
+  // sin f1, cos f1, sin f2, cos f2, f_s (3)].
+  const NemoConfig cfg = small(TimeEncoding::kFourier);
+  const TensorFile sd = stateDict(cfg.network, false);
+  const NemoModel m = importOfficialStateDict(sd, cfg, "ckpt.pt");
+  const ParamLayout L(cfg.network);
+  const auto& w = get(sd, "net.0.weight").values;
+  const int in = L.sp1.in, out = L.sp1.out;
+  ASSERT_EQ(in, 3 + 6 + 3);
+  const int torch_col[12] = {0, 1, 2, 6, 9, 7, 10, 8, 11, 3, 4, 5};
+  for (int o = 0; o < out; ++o)
+    for (int i = 0; i < in; ++i)
+      ASSERT_EQ(m.params[L.sp1.w + o + static_cast<std::size_t>(out) * i],
+                w[static_cast<std::size_t>(o) * in + torch_col[i]])
+          << "column " << i;
+}
+
+TEST(TorchImport, TimeGridFirstLayerColumnsAreReordered) {
+  const NemoConfig cfg = small(TimeEncoding::kGrid);
+  const TensorFile sd = stateDict(cfg.network, false);
+  const NemoModel m = importOfficialStateDict(sd, cfg, "ckpt.pt");
+  const ParamLayout L(cfg.network);
+  const auto& w = get(sd, "net.0.weight").values;
+  const int in = L.sp1.in, out = L.sp1.out;
+  ASSERT_EQ(in, 3 + 2 + 3);
+  const int torch_col[8] = {0, 1, 2, 6, 7, 3, 4, 5};
+  for (int o = 0; o < out; ++o)
+    for (int i = 0; i < in; ++i)
+      ASSERT_EQ(m.params[L.sp1.w + o + static_cast<std::size_t>(out) * i],
+                w[static_cast<std::size_t>(o) * in + torch_col[i]]);
+  const auto& tg = get(sd, "time_grid").values;
+  for (std::size_t i = 0; i < tg.size(); ++i) ASSERT_EQ(m.params[L.time_grid + i], tg[i]);
+}
+
+TEST(TorchImport, V2LayerNormsLandInTheirSlots) {
+  const NemoConfig cfg = small(TimeEncoding::kSiren, true);
+  const TensorFile sd = stateDict(cfg.network, true);
+  const NemoModel m = importOfficialStateDict(sd, cfg, "ckpt.pt");
+  const ParamLayout L(cfg.network);
+  const auto& g = get(sd, "net.3.weight").values;
+  const auto& b = get(sd, "xy_net.7.bias").values;
+  for (int i = 0; i < L.ln_t.n; ++i) ASSERT_EQ(m.params[L.ln_t.g + i], g[i]);
+  for (int i = 0; i < L.ln2.n; ++i) ASSERT_EQ(m.params[L.ln2.b + i], b[i]);
+}
+
+TEST(TorchImport, WrongShapeNamesKeyShapesAndConfigKeys) {
+  NemoConfig cfg = small(TimeEncoding::kSiren);
+  TensorFile sd = stateDict(cfg.network, false);
+  cfg.network.grid_features = 4;  // the checkpoint has 3
+  try {
+    importOfficialStateDict(sd, cfg, "best.pt");
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    const std::string msg = e.what();
+    EXPECT_THAT(msg, HasSubstr("best.pt: "));
+    EXPECT_THAT(msg, HasSubstr("key 'feature_grid': expected shape [4, 5, 4] = "
+                               "[network.grid_height, network.grid_width, network.grid_features]"
+                               ", found [4, 5, 3]"));
+    EXPECT_THAT(msg,
+                HasSubstr("key 'xy_net.0.weight': expected shape [7, 6] = "
+                          "[network.spatial_hidden, 2 + network.grid_features], found [7, 5]"));
+  }
+}
+
+TEST(TorchImport, MissingAndUnexpectedKeysAndTheVariantHint) {
+  // A v2 checkpoint against a config without LayerNorm.
+  const NemoConfig cfg = small(TimeEncoding::kSiren, false);
+  const TensorFile sd = stateDict(cfg.network, true);
+  try {
+    importOfficialStateDict(sd, cfg, "best.pt");
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    const std::string msg = e.what();
+    EXPECT_THAT(msg, HasSubstr("does not fit MoDGMMSirenHybridModel (the config's "
+                               "network.time_encoding = siren, network.layer_norm = false)"));
+    EXPECT_THAT(msg, HasSubstr("missing key 'xy_net.2.weight' (expected shape [6, 7]"));
+    EXPECT_THAT(msg, HasSubstr("unexpected key 'net.3.weight' (shape [6])"));
+    EXPECT_THAT(msg, HasSubstr("the keys are those of MoDGMMSirenHybridModel_v2: set "
+                               "network.time_encoding: siren, network.layer_norm: true"));
+  }
+  // A Fourier checkpoint against a time-grid config.
+  const NemoConfig grid = small(TimeEncoding::kGrid);
+  try {
+    importOfficialStateDict(stateDict(small(TimeEncoding::kFourier).network, false), grid, "x.pt");
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("missing key 'time_grid'"));
+    EXPECT_THAT(e.what(), HasSubstr("set network.time_encoding: fourier"));
+  }
+}
+
+TEST(TorchImport, RefusesOtherSirenFrequenciesAndNonFiniteValues) {
+  NemoConfig cfg = small(TimeEncoding::kSiren);
+  TensorFile sd = stateDict(cfg.network, false);
+  cfg.network.siren_omega_first = 20;
+  EXPECT_THROW(
+      {
+        try {
+          importOfficialStateDict(sd, cfg, "b.pt");
+        } catch (const InvalidArgument& e) {
+          EXPECT_THAT(e.what(), HasSubstr("network.siren_omega_first = 20"));
+          throw;
+        }
+      },
+      InvalidArgument);
+  cfg.network.siren_omega_first = 30;
+  sd.tensors[3].values[1] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(
+      {
+        try {
+          importOfficialStateDict(sd, cfg, "b.pt");
+        } catch (const InvalidArgument& e) {
+          EXPECT_THAT(e.what(),
+                      HasSubstr("key '" + sd.tensors[3].name + "': value 1 is not finite"));
+          throw;
+        }
+      },
+      InvalidArgument);
+}
+
+TEST(TorchImport, GuessesTheOfficialClassFromTheKeys) {
+  EXPECT_EQ(guessOfficialModel(stateDict(small(TimeEncoding::kSiren).network, false)),
+            OfficialModel::kSirenHybrid);
+  EXPECT_EQ(guessOfficialModel(stateDict(small(TimeEncoding::kSiren, true).network, true)),
+            OfficialModel::kSirenHybridV2);
+  EXPECT_EQ(guessOfficialModel(stateDict(small(TimeEncoding::kGrid).network, false)),
+            OfficialModel::kTimeGrid);
+  EXPECT_EQ(guessOfficialModel(stateDict(small(TimeEncoding::kFourier).network, false)),
+            OfficialModel::kFourier);
+  EXPECT_EQ(guessOfficialModel(TensorFile{}), std::nullopt);
+}
+
+std::string tensorFileBytes(const std::string& header, const std::string& payload) {
+  std::string s = "LHMPTNSR";
+  const std::uint64_t n = header.size();
+  s.append(reinterpret_cast<const char*>(&n), 8);
+  return s + header + payload;
+}
+
+TEST(TorchImport, ReadsTensorFilesAndRejectsBrokenOnes) {
+  const auto dir = std::filesystem::temp_directory_path() / "lhmp_torch_import_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "t.tensors").string();
+  const float vals[3] = {1.5f, -2.0f, 3.25f};
+  const std::string payload(reinterpret_cast<const char*>(vals), sizeof(vals));
+  auto write = [&](const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; };
+  write(tensorFileBytes(R"({"format":"lhmp-tensors","version":1,"container":"model",)"
+                        R"("tensors":[{"name":"a","dtype":"float64","shape":[1,3],"offset":0,)"
+                        R"("count":3}]})",
+                        payload));
+  const TensorFile f = readTensorFile(path);
+  ASSERT_EQ(f.tensors.size(), 1u);
+  EXPECT_EQ(f.container, "model");
+  EXPECT_EQ(f.tensors[0].dtype, "float64");
+  EXPECT_EQ(f.tensors[0].shape, (std::vector<std::int64_t>{1, 3}));
+  EXPECT_EQ(f.tensors[0].values, (std::vector<float>{1.5f, -2.0f, 3.25f}));
+
+  write(tensorFileBytes(R"({"format":"lhmp-tensors","version":1,"tensors":[{"name":"a",)"
+                        R"("shape":[2,2],"offset":0,"count":3}]})",
+                        payload));
+  EXPECT_THROW(
+      {
+        try {
+          readTensorFile(path);
+        } catch (const ParseError& e) {
+          EXPECT_THAT(e.what(), HasSubstr("tensor 'a' has shape [2, 2] but 3 values"));
+          throw;
+        }
+      },
+      ParseError);
+  write(tensorFileBytes(R"({"format":"lhmp-tensors","version":1,"tensors":[{"name":"a",)"
+                        R"("shape":[3],"offset":8,"count":3}]})",
+                        payload));
+  EXPECT_THROW(readTensorFile(path), ParseError);
+  write("PK\x03\x04 a zip");
+  EXPECT_THROW(readTensorFile(path), ParseError);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace lhmp::nemo
