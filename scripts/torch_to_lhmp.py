@@ -76,7 +76,7 @@ def main(argv):
             obj = torch.load(src, map_location="cpu")
     except Exception as e:  # noqa: BLE001 - every load failure is reported the same way
         hint = ""
-        if "Unpickler" in str(e) or "Unsupported" in str(e):
+        if "Unsupported class" in str(e):
             hint = (" (it holds pickled objects beyond tensors, e.g. a whole nn.Module: re-save it "
                     "with torch.save(model.state_dict(), path))")
         fail(4, "%s: cannot read the checkpoint with torch %s%s: %s"
