@@ -10,6 +10,12 @@ option(LHMP_NATIVE "Optimise for the build machine's CPU (-march=native); off fo
 option(LHMP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(LHMP_TSAN "Build with ThreadSanitizer" OFF)
 option(LHMP_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+# MPI data-parallel training (lhmp train --distributed; docs/scaling.md): on where MPI is found.
+find_package(MPI COMPONENTS CXX QUIET)
+option(LHMP_MPI "Build lhmp train --distributed with MPI (OpenMPI)" ${MPI_CXX_FOUND})
+if(LHMP_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "LHMP_MPI=ON but MPI was not found (Debian: apt-get install libopenmpi-dev)")
+endif()
 set(LHMP_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/datasets" CACHE PATH
     "Default data location (recordings, the authors' maps); $LHMP_DATA_DIR overrides it at run time")
 

@@ -17,7 +17,8 @@ add_executable(lhmp
   lhmp/RenderCommand.cpp
   lhmp/UpdateCommand.cpp
   lhmp/ImportTorchCommand.cpp
-  lhmp/PackCommand.cpp)
+  lhmp/PackCommand.cpp
+  lhmp/Distributed.cpp)
 lhmp_target_options(lhmp)
 target_link_libraries(lhmp PRIVATE lhmp::mod lhmp::io lhmp::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(lhmp PRIVATE lhmp::predictor lhmp::predictor_config lhmp::predictor_report lhmp::occupancy lhmp::viz)
@@ -30,3 +31,10 @@ target_link_libraries(lhmp PRIVATE lhmp::planner)
 target_compile_definitions(lhmp PRIVATE
   LHMP_TORCH_HELPER_SOURCE="${PROJECT_SOURCE_DIR}/scripts/torch_to_lhmp.py")
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/torch_to_lhmp.py DESTINATION ${CMAKE_INSTALL_DATADIR}/lhmp)
+# lhmp train --distributed (docs/scaling.md): MPI data-parallel training, only where MPI is found.
+if(LHMP_MPI AND MPI_CXX_FOUND)
+  target_link_libraries(lhmp PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(lhmp PRIVATE LHMP_HAVE_MPI=1)
+else()
+  target_compile_definitions(lhmp PRIVATE LHMP_HAVE_MPI=0)
+endif()

@@ -49,6 +49,16 @@ lhmp_add_test(test_nemo
   LIBS lhmp::nemo)
 # Issue 20: compact data, fast loading, data cache, data-parallel training (tests/scale/).
 lhmp_add_test(test_scale SOURCES scale/TrainGoldenTest.cpp LIBS lhmp::nemo)
+# Issue 20: compact data, fast loading, data cache, data-parallel training (tests/scale/).
+lhmp_add_test(test_scale SOURCES scale/TrainGoldenTest.cpp LIBS lhmp::nemo)
+# mpirun -np 2 lhmp train --distributed = the single-process model (test NLL within 1e-6), exact
+# resume, the .lhmpd cache read like the CSV (docs/scaling.md).
+if(TARGET lhmp AND LHMP_MPI AND MPIEXEC_EXECUTABLE)
+  add_test(NAME mpi_train_distributed
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scale/mpi_train_test.sh $<TARGET_FILE:lhmp>
+                   ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi_train_distributed PROPERTIES TIMEOUT 300)
+endif()
 lhmp_add_test(test_eval SOURCES eval/NllTest.cpp LIBS lhmp::eval)
 # One conformance suite for every map of dynamics (support/ModConformance.hpp): ctest -R Conformance.
 lhmp_add_test(test_conformance SOURCES conformance/ModConformanceTest.cpp

@@ -10,6 +10,7 @@
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
+#include "Distributed.hpp"
 #include "Progress.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -31,6 +32,8 @@ struct TrainArgs {
   std::string checkpoint_path;
   int epochs = -1;
   bool resume = false;
+  bool distributed = false;
+  int data_parallel = 0;  // 0: the config's training.data_parallel_workers
 };
 
 std::string formatDuration(double s) {
@@ -41,8 +44,22 @@ std::string formatDuration(double s) {
   return buf;
 }
 
-void run(CLI::App& cmd, const TrainArgs& a) {
-  const Dataset data = a.data.load();
+void runTrain(CLI::App& cmd, const TrainArgs& a) {
+  const nemo::Communicator* comm = a.distributed ? &mpiWorld() : nullptr;
+  const bool writer = !comm || comm->rank == 0;
+  // With a config the samples are streamed from the files (twice: the trainer counts, then keeps
+  // its compact rows; docs/scaling.md), never held as a whole; without one, the settings are
+  // derived from the loaded data.
+  const bool streaming = !a.config_path.empty();
+  Dataset data;
+  if (!streaming) data = a.data.loadSamples();
+  const io::DataOptions data_options = a.data.options();
+  const nemo::SampleSource source = [&](const io::SampleChunkFn& fn) {
+    if (streaming)
+      io::forEachSample(a.data.files, data_options, fn);
+    else if (!data.samples.empty())
+      fn(data.samples.data(), data.samples.size());
+  };
   nemo::NemoConfig config;
   if (a.config_path.empty()) {
     // No config: every setting derived from the data (docs/nemo.md, "Training without a config").
@@ -56,14 +73,23 @@ void run(CLI::App& cmd, const TrainArgs& a) {
   if (a.epochs >= 0) config.training.epochs = a.epochs;
   if (cmd.count("--seed")) config.training.seed = a.run.seed;
   if (cmd.count("--threads")) config.training.threads = a.run.threads;
+  if (a.data_parallel > 0) config.training.data_parallel_workers = a.data_parallel;
   config.validate();
-  info() << "train: " << data.samples.size() << " samples from " << a.data.files.size()
-         << " file(s); " << config.training.epochs << " epochs, batch "
-         << config.training.batch_size << ", " << resolveThreads(config.training.threads)
-         << " thread(s), seed " << config.training.seed << "\n";
+  if (writer)
+    info() << "train: "
+           << (streaming ? "streaming the samples"
+                         : std::to_string(data.samples.size()) + " samples")
+           << " from " << a.data.files.size() << " file(s); " << config.training.epochs
+           << " epochs, batch " << config.training.batch_size
+           << (config.training.data_parallel_workers > 1
+                   ? " x " + std::to_string(config.training.data_parallel_workers) + " workers"
+                   : std::string())
+           << ", " << resolveThreads(config.training.threads) << " thread(s)"
+           << (comm ? " x " + std::to_string(comm->size) + " ranks" : std::string()) << ", seed "
+           << config.training.seed << "\n";
   const std::string ckpt = a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path;
   const std::string log = a.log_path.empty() ? a.out + ".log.json" : a.log_path;
-  io::writeFileAtomically(a.out + ".config.yaml", nemo::toYaml(config));
+  if (writer) io::writeFileAtomically(a.out + ".config.yaml", nemo::toYaml(config));
 
   nlohmann::json log_json{
       {"config", a.config_path.empty() ? "(derived from the data)" : a.config_path},
@@ -75,11 +101,15 @@ void run(CLI::App& cmd, const TrainArgs& a) {
   nemo::TrainRunOptions ro;
   ro.checkpoint_path = ckpt;
   ro.resume = a.resume;
-  ro.on_message = [](const std::string& m) { info() << "train: " << m << "\n"; };
+  ro.communicator = comm;
+  ro.on_message = [writer](const std::string& m) {
+    if (writer) info() << "train: " << m << "\n";
+  };
   // One line per epoch on a terminal; in a log, the epochs at about every 10 % and the last one
   // (every epoch is in the JSON log).
   ProgressReporter epochs("train: epochs", "epochs");
   ro.on_epoch = [&](const nemo::EpochRecord& e, double eta_s) {
+    if (!writer) return;
     char line[256];
     std::snprintf(line, sizeof line,
                   "epoch %4d/%d  train NLL %.4f  val NLL %.4f%s  %.2f s  %.0f samples/s  ETA %s",
@@ -97,11 +127,23 @@ void run(CLI::App& cmd, const TrainArgs& a) {
          {"best", e.best}});
     writeJson(log, log_json.dump(2));
   };
-  nemo::TrainResult r = nemo::train(config, data.samples, ro);
-  epochs.finish();
+  nemo::TrainResult r = nemo::trainStreaming(config, source, ro);
+  if (writer) epochs.finish();
+  if (!writer) return;
   // Where the map has seen people: every sample given to training, per feature-grid cell and
   // hour (intensity(), predictor.min_coverage; docs/nemo.md "Coverage").
-  r.model.coverage = nemo::countCoverage(r.model.network, r.model.normalization, data.samples);
+  if (streaming) {
+    nemo::Coverage c = nemo::countCoverage(r.model.network, r.model.normalization, {});
+    source([&](const VelocitySample* s, std::size_t k) {
+      for (std::size_t i = 0; i < k; ++i)
+        if (const auto idx = c.index(r.model.normalization, s[i].x_m, s[i].y_m, s[i].t_s))
+          c.counts[*idx] += 1.0f;
+    });
+    c.reference_count = c.referenceCount();
+    r.model.coverage = std::move(c);
+  } else {
+    r.model.coverage = nemo::countCoverage(r.model.network, r.model.normalization, data.samples);
+  }
   nemo::saveModel(a.out, r.model);
   log_json["status"] = r.message;
   log_json["epochs_completed"] = r.epochs_completed;
@@ -131,6 +173,17 @@ void run(CLI::App& cmd, const TrainArgs& a) {
             << r.best_validation_nll << "); model written to " << a.out << "\n";
 }
 
+void run(CLI::App& cmd, const TrainArgs& a) {
+  if (!a.distributed) return runTrain(cmd, a);
+  try {
+    runTrain(cmd, a);
+  } catch (const std::exception& e) {
+    // One rank's error ends them all (the others would wait in the next sum).
+    std::cerr << "lhmp: error: " << e.what() << "\n";
+    mpiAbort(1);
+  }
+}
+
 }  // namespace
 
 void addTrainCommand(CLI::App& app) {
@@ -152,6 +205,13 @@ void addTrainCommand(CLI::App& app) {
   cmd->add_flag("--resume", a->resume, "Continue from the checkpoint (OUT.ckpt) if it exists");
   cmd->add_option("--checkpoint", a->checkpoint_path, "Checkpoint file (default OUT.ckpt)");
   cmd->add_option("--log", a->log_path, "JSON training log (default OUT.log.json)");
+  addChecked(*cmd, "--data-parallel", a->data_parallel,
+             "Override training.data_parallel_workers: N micro-batches of batch_size per step, "
+             "gradients averaged (docs/scaling.md)",
+             Rule::closed(1, 4096));
+  cmd->add_flag("--distributed", a->distributed,
+                "MPI data-parallel training under mpirun (docs/scaling.md): each rank keeps its "
+                "share of the rows, gradients are summed every step, rank 0 writes the outputs");
   cmd->callback([cmd, a] { run(*cmd, *a); });
 }
 

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# Issue 20: `mpirun -np 2 lhmp train --distributed` gives the model of the single-process run with
+# the same config and seed (test NLL within 1e-6), resumes exactly from its checkpoint, and reads a
+# .lhmpd data cache like the recording. Usage: mpi_train_test.sh LHMP MPIEXEC
+set -euo pipefail
+lhmp=$1
+mpiexec=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+fail() { echo "FAIL: $*"; exit 1; }
+
+# A two-way corridor (eastward above y = 0, westward below), 80 persons × 6 samples, from a fixed
+# linear congruential generator (awk, no library random numbers).
+gen() {
+  awk -v seed="$1" -v n="$2" 'BEGIN {
+    s = seed; pi = 3.14159265358979
+    for (p = 0; p < n; ++p) {
+      s = (s * 1103515245 + 12345) % 2147483648; y = -8 + 16 * s / 2147483648
+      s = (s * 1103515245 + 12345) % 2147483648; x = -40 + 60 * s / 2147483648
+      s = (s * 1103515245 + 12345) % 2147483648; t = 1351040400 + 40000 * s / 2147483648
+      h = y > 0 ? 0.05 : pi - 0.05
+      for (k = 0; k < 6; ++k) {
+        s = (s * 1103515245 + 12345) % 2147483648; sp = 1 + 0.4 * s / 2147483648
+        printf "%.3f,%d,%.3f,%.3f,%.3f,%.3f\n", t + k, 1000 + p, x + k * (y > 0 ? 1 : -1), y, sp, h
+      }
+    }
+  }'
+}
+gen 17 80 > train.csv
+gen 99 30 > test.csv
+cat > tiny.yaml <<'YAML'
+network: {grid_height: 6, grid_width: 6, grid_features: 4, spatial_hidden: 16, spatial_out: 8,
+          siren_hidden: 8, components: 2}
+normalization: {bounds: [-60, 80, -40, 20], time_mode: day}
+training: {epochs: 2, batch_size: 32, learning_rate: 0.003, seed: 5, threads: 1}
+YAML
+nll() { "$lhmp" eval-nll --map "$1" --data test.csv --json "$1.json" --quiet > /dev/null
+        sed -n 's/.*"nll_mean": *\([-0-9.eE+]*\).*/\1/p' "$1.json"; }
+close() { awk -v a="$1" -v b="$2" -v tol="$3" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= tol) }'; }
+
+"$lhmp" train --config tiny.yaml --data train.csv --out single.nemo --quiet > /dev/null
+"$mpiexec" -np 2 "$lhmp" train --config tiny.yaml --data train.csv --out dist.nemo --quiet \
+  --distributed > /dev/null
+a=$(nll single.nemo); b=$(nll dist.nemo)
+echo "test NLL: single process $a, 2 ranks $b"
+close "$a" "$b" 1e-6 || fail "2 ranks give test NLL $b, one process $a (more than 1e-6 apart)"
+
+# Resume: 1 epoch, then --resume to 2 epochs, is the uninterrupted 2-rank run.
+"$mpiexec" -np 2 "$lhmp" train --config tiny.yaml --data train.csv --out part.nemo --epochs 1 \
+  --quiet --distributed > /dev/null
+[ -f part.nemo.ckpt ] || fail "rank 0 wrote no checkpoint"
+"$mpiexec" -np 2 "$lhmp" train --config tiny.yaml --data train.csv --out part.nemo --resume \
+  --checkpoint part.nemo.ckpt --quiet --distributed > /dev/null
+c=$(nll part.nemo)
+echo "resumed 2-rank run: $c"
+close "$b" "$c" 0 || fail "the resumed 2-rank run gives $c, the uninterrupted one $b"
+
+# The data cache is read like the recording (same model as from the CSV).
+"$lhmp" pack train.csv --out train.lhmpd --quiet > /dev/null
+"$mpiexec" -np 2 "$lhmp" train --config tiny.yaml --data train.lhmpd --out cache.nemo --quiet \
+  --distributed > /dev/null
+d=$(nll cache.nemo)
+close "$b" "$d" 0 || fail "2 ranks on the .lhmpd cache give $d, on the CSV $b"
+echo "OK"
