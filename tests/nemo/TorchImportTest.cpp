@@ -211,6 +211,32 @@ TEST(TorchImport, MissingAndUnexpectedKeysAndTheVariantHint) {
   }
 }
 
+TEST(TorchImport, RefusesTheConcatModeOfTheHybridModel) {
+  // mode = "concat": no film.* keys and the head reads [h_xy, h_t] (2 × spatial_out features).
+  const NemoConfig cfg = small(TimeEncoding::kSiren);
+  TensorFile sd = stateDict(cfg.network, false);
+  std::vector<NamedTensor> kept;
+  for (auto& t : sd.tensors)
+    if (t.name.rfind("film.", 0) != 0) kept.push_back(t);
+  sd.tensors = kept;
+  NamedTensor* head = nullptr;
+  for (auto& t : sd.tensors)
+    if (t.name == "head.weight") head = &t;
+  ASSERT_NE(head, nullptr);
+  head->shape = {6 * cfg.network.components, 2 * cfg.network.spatial_out};
+  head->values.assign(6 * cfg.network.components * 2 * cfg.network.spatial_out, 0.5f);
+  try {
+    importOfficialStateDict(sd, cfg, "concat.pt");
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("missing key 'film.0.weight'"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("key 'head.weight': expected shape [12, 6] = "
+                          "[6 × network.components, network.spatial_out], found [12, 12]"));
+    EXPECT_THAT(e.what(), HasSubstr("mode = \"concat\""));
+  }
+}
+
 TEST(TorchImport, RefusesOtherSirenFrequenciesAndNonFiniteValues) {
   NemoConfig cfg = small(TimeEncoding::kSiren);
   TensorFile sd = stateDict(cfg.network, false);

@@ -211,6 +211,53 @@ def write_config(path, model_kind, H, W, C, J, time_mode):
                 % (BOUNDS + (time_mode,)))
 
 
+def check_errors(lhmp, work, t_range):
+    """Refusals of the command: each exits 1 with its message and writes no model file."""
+    out = os.path.join(work, "refused.nemo")
+    sd = SirenHybrid(8, 8, 4, 3, True).state_dict()
+    v2_ckpt = os.path.join(work, "refused_v2.pt")
+    torch.save(sd, v2_ckpt)
+    module_ckpt = os.path.join(work, "refused_module.pt")
+    torch.save(nn.Linear(2, 3), module_ckpt)
+    hybrid_cfg = os.path.join(work, "refused_hybrid.yaml")
+    write_config(hybrid_cfg, "hybrid", 8, 8, 4, 3, "day")
+    linear_cfg = os.path.join(work, "refused_linear.yaml")
+    write_config(linear_cfg, "v2", 8, 8, 4, 3, "linear")
+    base = [lhmp, "import-torch", "--out", out]
+    cases = [
+        ("v2 keys, hybrid config", base + ["--checkpoint", v2_ckpt, "--config", hybrid_cfg], {},
+         ["missing key 'xy_net.2.weight'", "unexpected key 'net.3.weight'",
+          "the keys are those of MoDGMMSirenHybridModel_v2"]),
+        ("pickled module", base + ["--checkpoint", module_ckpt, "--config", hybrid_cfg], {},
+         ["torch.save(model.state_dict(), path)", "the checkpoint reader failed"]),
+        ("linear time without --t-range", base + ["--checkpoint", v2_ckpt, "--config", linear_cfg],
+         {}, ["needs --t-range T_MIN T_MAX"]),
+        ("no such python", base + ["--checkpoint", v2_ckpt, "--config", hybrid_cfg, "--python",
+                                   os.path.join(work, "no-python")], {},
+         ["no such Python interpreter"]),
+        ("no such helper", base + ["--checkpoint", v2_ckpt, "--config", hybrid_cfg],
+         {"LHMP_TORCH_HELPER": os.path.join(work, "no-helper.py")}, ["LHMP_TORCH_HELPER = "]),
+    ]
+    bad = 0
+    for name, cmd, env, expect in cases:
+        if os.path.exists(out):
+            os.unlink(out)
+        r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           env=dict(os.environ, **env))
+        missing = [e for e in expect if e not in r.stdout]
+        ok = r.returncode == 1 and not missing and not os.path.exists(out)
+        if not ok:
+            bad += 1
+            print("refusal '%s': exit %d, missing %s in:\n%s" % (name, r.returncode, missing,
+                                                                 r.stdout))
+        print("refusal %-32s %s" % (name, "ok" if ok else "FAIL"))
+    leftovers = [f for f in os.listdir(work) if ".tensors." in f]
+    if leftovers:
+        bad += 1
+        print("temporary tensor files left behind: %s" % leftovers)
+    return bad
+
+
 def main(argv):
     if len(argv) != 5:
         raise SystemExit(__doc__)
@@ -322,6 +369,7 @@ def main(argv):
         print("%-8s %s  head raw %.2e, activated %.2e (tol 1e-5); NLL per sample %.2e (tol 1e-4); "
               "mean NLL torch %.6f, lhmp %.6f" % (kind, "ok  " if ok else "FAIL", d_raw, d_gmm,
                                                  d_nll, ref_nll.mean().item(), mean_ours))
+    failures += check_errors(lhmp, work, t_range)
     with open(os.path.join(work, "summary.json"), "w") as f:
         json.dump(summary, f, indent=2)
     return 1 if failures else 0

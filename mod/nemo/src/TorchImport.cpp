@@ -298,7 +298,13 @@ NemoModel importOfficialStateDict(const TensorFile& tensors, const NemoConfig& c
                       configHint(c) + "):";
     for (const auto& p : problems) msg += "\n  " + p;
     const auto guess = guessOfficialModel(tensors);
-    if (guess && *guess != model)
+    const NamedTensor* head = tensors.find("head.weight");
+    if (c.usesFilm() && !tensors.find("film.0.weight") && head && head->shape.size() == 2 &&
+        head->shape[1] > c.spatial_out)
+      msg += "\n  no FiLM layer and a head over " + std::to_string(head->shape[1]) +
+             " features: the hybrid model's mode = \"concat\" (head on [h_xy, h_t]), which lhmp "
+             "cannot represent (its SIREN models fuse time by FiLM only)";
+    else if (guess && *guess != model)
       msg += "\n  the keys are those of " + toString(*guess) + ": set " + settingFor(*guess);
     throw InvalidArgument(msg);
   }
