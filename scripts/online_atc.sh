@@ -11,7 +11,8 @@
 #                                               # nemo.yaml on all train files as the hour-20 retrain
 #   TUNE=1 OUT=out/online_tune UPDATE_CONFIG=my.yaml scripts/online_atc.sh
 #       # the same protocol on the train files only: updates on their train persons, scores on their
-#       # held-out persons (--persons test), no retrains: how the update defaults were chosen
+#       # held-out persons (--persons test); retrains (on the train persons) only at
+#       # TUNE_RETRAIN_HOURS (default none): how the update defaults were chosen
 # Resumable: training and updates continue from their checkpoints; a finished step is not redone.
 # Writes OUT/summary.json and OUT/online_nll.png.
 set -euo pipefail
@@ -28,7 +29,8 @@ B=(--bounds -60 80 -40 20)
 HOURS=(9 10 11 12 13 14 15 16 17 18 19 20)
 if [[ -n "${TUNE:-}" ]]; then
   # ATC ids are mostly multiples of 100: held-out persons are those with id divisible by 7.
-  FIT=(--persons train --person-modulus 7); SCORE=(--persons test --person-modulus 7); RETRAIN_HOURS=""
+  FIT=(--persons train --person-modulus 7); SCORE=(--persons test --person-modulus 7)
+  RETRAIN_HOURS=${TUNE_RETRAIN_HOURS:-}  # retrains on the train persons, scored on the held-out ones
   HOURS=(9 10 11 13 14 15 16 17 18 19 20)  # hour 12 has no train file to hold persons out of
   test_file() { echo "$D/atc-1024-$1_train.csv.gz"; }
 else
@@ -84,7 +86,8 @@ for h in $RETRAIN_HOURS; do
     m=$RETRAIN_20
   elif [[ ! -f "$m" ]]; then
     files=(); for e in "${HOURS[@]}"; do (( e > h )) && break; [[ $e != 12 ]] && files+=("$D/atc-1024-${e}_train.csv.gz"); done
-    "$LHMP" train --config "$BASE_CONFIG" --data "${files[@]}" --threads "$THREADS" --out "$m" --resume --quiet
+    "$LHMP" train --config "$BASE_CONFIG" --data "${files[@]}" "${FIT[@]}" --threads "$THREADS" --out "$m" \
+      --resume --quiet
   fi
   score retrain "$m" "$h"
 done

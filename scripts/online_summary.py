@@ -1,7 +1,11 @@
 #!/usr/bin/env python3
 """Summarises scripts/online_atc.sh: OUT/summary.json with one row per hour and the issue's goals.
 
-  python3 scripts/online_summary.py OUT [--retrain-20 MODEL]
+  python3 scripts/online_summary.py OUT [--retrain-20 MODEL] [--markdown FILE] [--splice DOC]
+
+--markdown writes the tables of docs/results/online.md (per hour, the NLL matrix, the goals) to
+FILE; --splice replaces the part of DOC between the lines "<!-- online-tables:begin -->" and
+"<!-- online-tables:end -->" with them (scripts/reproduce does both). Both written atomically.
 """
 import json
 import math
@@ -28,6 +32,65 @@ def nll(out, name, hour):
 def mean(xs):
     xs = [x for x in xs if x is not None]
     return sum(xs) / len(xs) if xs else None
+
+
+def atomic_write(path, text):
+    tmp = os.path.join(os.path.dirname(os.path.abspath(path)), "." + os.path.basename(path) + ".tmp")
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def markdown(summary):
+    rows, matrix, g = summary["hours"], summary["nll_after_update"], summary["goals"]
+    f3 = lambda v: "—" if v is None else f"{v:.3f}"
+    f1 = lambda v: "—" if v is None else f"{v:.1f}"
+    sg = lambda v: "—" if v is None else f"{v:+.3f}"
+    out = ["| hour | test samples | online NeMo, current hour | earlier hours (mean) | "
+           "Online CLiFF-map | lead | NeMo retrained on 9..h | update wall [s] | update CPU [s] |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lead = (None if r["online_cliff_nll"] is None or r["nll_current"] is None
+                else r["online_cliff_nll"] - r["nll_current"])
+        name = f"{r['hour']}" + ("" if r["counted_in_goals"] or r["hour"] == 9 else
+                                 " (not in the goals)")
+        out.append(f"| {name} | {r['n'] or '—'} | {f3(r['nll_current'])} | "
+                   f"{f3(r['nll_earlier_mean'])} | {f3(r['online_cliff_nll'])} | {sg(lead)} | "
+                   f"{f3(r['retrain_nll'])} | {f1(r['update_s'])} | {f1(r['update_cpu_s'])} |")
+    out += ["", "NLL of the model after each update (rows) on each hour's test file (columns):", "",
+            "| after \\ test | " + " | ".join(str(h) for h in HOURS) + " |",
+            "|---|" + "---|" * len(HOURS)]
+    for h in HOURS:
+        m = matrix.get(str(h), {})
+        out.append(f"| {h} | " + " | ".join(f3(m.get(str(e))) if e <= h else " "
+                                             for e in HOURS) + " |")
+    fg = g["forgetting"]
+    close = [(r["hour"], r["nll_current"] - r["retrain_nll"]) for r in rows
+             if r["counted_in_goals"] and r["retrain_nll"] is not None and r["nll_current"] is not None]
+    met = lambda b: "met" if b else "**not met**"
+    out += ["", "| goal | measured | |", "|---|---|---|",
+            f"| lead over Online CLiFF, hours 10–20 without 12: mean ≥ 0.3 and ≥ 0.1 on every hour | "
+            f"mean {f3(g['lead_mean'])}, min {f3(g['lead_min'])} | {met(g['lead_met'])} |",
+            f"| within 0.03 of retraining from scratch on average | {sg(g['retrain_gap_mean'])} ("
+            + ", ".join(f"{h}: {d:+.3f}" for h, d in close) + f") | {met(g['retrain_met'])} |",
+            "| no forgetting: after the last update, hours 9 / 10 / 11 each ≤ 0.05 above their score "
+            f"right after their update | {' / '.join(sg(fg[k]) for k in ('9', '10', '11'))} | "
+            f"{met(g['forgetting_met'])} |",
+            f"| each update ≤ 10 s on 2 cores | slowest {f1(g['update_s_max'])} s wall, "
+            f"{f1(g['update_cpu_s_max'])} s CPU (load average {g['load_average_at_summary']:.1f} "
+            f"when summarised) | {met(g['update_met'])} |"]
+    return "\n".join(out) + "\n"
+
+
+def splice(doc, tables):
+    begin, end = "<!-- online-tables:begin -->", "<!-- online-tables:end -->"
+    with open(doc) as f:
+        text = f.read()
+    if begin not in text or end not in text:
+        sys.exit(f"online_summary: {doc}: no '{begin}' ... '{end}' lines to replace")
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    atomic_write(doc, head + begin + "\n" + tables + end + tail)
 
 
 def main():
@@ -99,6 +162,12 @@ def main():
     with open(tmp, "w") as f:
         json.dump(summary, f, indent=2)
     os.replace(tmp, os.path.join(out, "summary.json"))
+    if "--markdown" in sys.argv or "--splice" in sys.argv:
+        tables = markdown(summary)
+        if "--markdown" in sys.argv:
+            atomic_write(sys.argv[sys.argv.index("--markdown") + 1], tables)
+        if "--splice" in sys.argv:
+            splice(sys.argv[sys.argv.index("--splice") + 1], tables)
     fmt = lambda v: "  -   " if v is None else f"{v:6.3f}"
     print("hour  current earlier  cliff  retrain  update_s")
     for r in rows:

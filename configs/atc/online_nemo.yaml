@@ -4,7 +4,7 @@
 #   lhmp update --map nemo_9.nemo --config configs/atc/online_nemo.yaml
 #     --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/atc-1024-10_train.csv.gz --out nemo_10.nemo
 update:
-  epochs: 4
+  epochs: 8
   batch_size: 256
   learning_rate: 1.0e-3
   replay_size: 20000

@@ -39,7 +39,7 @@ std::string toString(LinearTimePolicy p);
 /// The `update:` section of an update config (configs/atc/online_nemo.yaml). The defaults were
 /// chosen on held-out persons of the ATC train files (docs/nemo.md, "Online updates").
 struct UpdateOptions {
-  int epochs = 4;
+  int epochs = 8;
   int batch_size = 256;
   double learning_rate = 1e-3;
   int replay_size = 20000;      ///< samples of the earlier data kept (0: no replay)
