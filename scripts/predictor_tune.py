@@ -42,7 +42,8 @@ THREADS = os.environ.get("THREADS", "0")
 NEMO = os.environ.get("NEMO", os.path.join(OUT, "nemo_val.nemo"))
 WALLS = os.environ.get("WALLS", "1") != "0"
 TRAIN = sorted(glob.glob(os.path.join(DATA_DIR, "atc/trajectories_20121024_1hz/*_train.csv.gz")))
-POINTS = ["sampled_density", "executed_density", "mean", "medoid", "weighted_mean"]
+POINTS = ["sampled_density", "executed_density", "mean", "medoid", "weighted_mean",
+          "geometric_median"]
 
 BASE = {
     "predictor": {
@@ -103,6 +104,25 @@ def predict(name, cfg, predictor="mod", walls=False):
         return json.load(f)
 
 
+# Run names: the first round's keys always, later keys only where they differ from off.
+EXTRA = [("predictor", "min_coverage", "c", 0.0), ("predictor", "speed_relaxation_time_s", "sr", 0.0),
+         ("predictor", "beta_ramp_s", "br", 0.0), ("predictor", "start_heading_sigma_rad", "nh", 0.0),
+         ("predictor", "start_speed_sigma_mps", "ns", 0.0),
+         ("evaluation", "weight_temperature", "wt", 1.0),
+         ("evaluation", "kde_bandwidth_growth_mps", "kg", 0.0)]
+
+
+def run_name(c):
+    p = c["predictor"]
+    name = (f"mod_b{p['beta']:g}_s{p['velocity_sigma_steps']:g}"
+            f"_sb{int(p['speed_blending'])}_k{p['num_rollouts']}")
+    for section, key, tag, off in EXTRA:
+        v = c.get(section, {}).get(key, off)
+        if v != off:
+            name += f"_{tag}{v:g}"
+    return name
+
+
 def ratios(j, cvm, point):
     return [h["by_point_prediction"][point]["ade_mean"] / c["ade_mean"]
             for h, c in zip(j["horizons"], cvm["horizons"])]
@@ -125,6 +145,37 @@ def score(cfg, name, cvm_free, cvm_walls, results):
             best = (obj, p)
     print(f"  {name}: best {best[1]} objective {best[0]:.4f}", file=sys.stderr, flush=True)
     return best
+
+
+CVM_SCALES = [0.5, 0.75, 1.0, 1.5]
+NOISE_KEYS = ("start_heading_sigma_rad", "start_speed_sigma_mps")
+
+
+def mean_nll(j):
+    nll = [h["kde_nll_mean"] for h in j["horizons"]]
+    return sum(nll) / len(nll)
+
+
+def cvm_noise():
+    """The noisy CVM's sigma from lhmp cvm-noise on the training persons (cached)."""
+    noise_json = os.path.join(OUT, "cvm_noise.json")
+    if not os.path.exists(noise_json):
+        write_config(os.path.join(OUT, "base.yaml"), BASE)
+        run([LHMP, "cvm-noise", "--data", *TRAIN, "--persons", "train", "--person-modulus",
+             str(MODULUS), "--config", os.path.join(OUT, "base.yaml"), "--json", noise_json])
+    with open(noise_json) as f:
+        return json.load(f)["suggested"]
+
+
+def noisy_cfg(noise, scale, cfg, growth):
+    c = json.loads(json.dumps(BASE))
+    c["cvm"] = {"heading_sigma_rad": round(scale * noise["heading_sigma_rad"], 4),
+                "speed_sigma_mps": round(scale * noise["speed_sigma_mps"], 4),
+                "rollouts": cfg["predictor"]["num_rollouts"],
+                "velocity_sigma_steps": BASE["predictor"]["velocity_sigma_steps"]}
+    if growth:
+        c.setdefault("evaluation", {})["kde_bandwidth_growth_mps"] = growth
+    return c
 
 
 def main():
@@ -171,18 +222,49 @@ def main():
     # k costs time linearly: the smallest k within K_TOLERANCE of the best ADE objective and within
     # KDE_TOLERANCE nats of the best mean KDE-NLL (free space) among those is kept.
     k_tolerance = float(os.environ.get("K_TOLERANCE", "0.01"))
+    noise_tolerance = float(os.environ.get("NOISE_TOLERANCE", "0.005"))
     kde_tolerance = float(os.environ.get("KDE_TOLERANCE", "0.5"))
+    # Issue 14, second round: speed relaxation toward the map, a beta ramp, per-rollout start
+    # noise, the temperature of the density weights (evaluation.weight_temperature), then beta and
+    # the velocity window again.
+    stages += [
+        ("evaluation.kde_bandwidth_growth_mps", [0.0, 0.02, 0.05, 0.1, 0.2, 0.4]),
+        ("speed_relaxation_time_s", [0.0, 3.0, 10.0, 30.0, 100.0]),
+        ("beta_ramp_s", [0.0, 3.0, 10.0, 30.0]),
+        ("start_heading_sigma_rad", [0.0, 0.05, 0.1, 0.2]),
+        ("start_speed_sigma_mps", [0.0, 0.05, 0.1, 0.2]),
+        ("evaluation.weight_temperature", [0.25, 0.5, 1.0, 2.0, 4.0]),
+        ("beta", [0.5, 1.0, 2.0]),
+        ("velocity_sigma_steps", [1.5, 3.0, 6.0]),
+    ]
     trail = []
+    noise = cvm_noise()
     for key, values in stages:
         best, tried = None, []
+        if key == "evaluation.kde_bandwidth_growth_mps":
+            # A rule of the metric, not of a method: the growth b of the bandwidth floor
+            # f(H) = 0.1 m + b H that gives the lowest validation KDE-NLL summed over NeMo (the
+            # current setting) and the noisy CVM (its best sigma scale at that b), free space.
+            for v in values:
+                c = json.loads(json.dumps(cfg))
+                c.setdefault("evaluation", {})[key.split(".")[1]] = v
+                nll = mean_nll(predict(run_name(c), c))
+                cvm = min(mean_nll(predict(f"cvm_noisy_x{sc:g}" + (f"_kg{v:g}" if v else ""),
+                                           noisy_cfg(noise, sc, cfg, v), "cvm"))
+                          for sc in CVM_SCALES)
+                tried.append((nll + cvm, "kde", v, nll, cvm))
+            best = min(tried, key=lambda t: t[0])
+            cfg.setdefault("evaluation", {})["kde_bandwidth_growth_mps"] = best[2]
+            trail.append({"key": key, "value": best[2], "objective": None, "point": None,
+                          "tried": [{"value": t[2], "mean_kde_nll": t[3],
+                                     "mean_kde_nll_noisy_cvm": t[4]} for t in tried]})
+            print(f"stage {key}: {best[2]} ({tried})", file=sys.stderr)
+            continue
         for v in values:
             c = json.loads(json.dumps(cfg))
-            c["predictor"][key] = v
-            p = c["predictor"]
-            name = (f"mod_b{p['beta']:g}_s{p['velocity_sigma_steps']:g}"
-                    f"_sb{int(p['speed_blending'])}_k{p['num_rollouts']}")
-            if p.get("min_coverage", 0.0) > 0.0:
-                name += f"_c{p['min_coverage']:g}"
+            section, k_ = key.split(".") if "." in key else ("predictor", key)
+            c.setdefault(section, {})[k_] = v
+            name = run_name(c)
             obj, point = score(c, name, cvm_free, cvm_walls, results)
             nll = [h["kde_nll_mean"] for h in predict(name, c)["horizons"]]
             tried.append((obj, point, v, sum(nll) / len(nll)))
@@ -192,38 +274,39 @@ def main():
             close = [t for t in tried if t[0] <= best[0] + k_tolerance]
             best_nll = min(t[3] for t in close)
             best = min((t for t in close if t[3] <= best_nll + kde_tolerance), key=lambda t: t[2])
-        cfg["predictor"][key] = best[2]
+        if key in NOISE_KEYS:
+            # Start noise widens the fan for the KDE at a small ADE cost: the lowest mean KDE-NLL
+            # among the values within NOISE_TOLERANCE of the best objective.
+            close = [t for t in tried if t[0] <= best[0] + noise_tolerance]
+            best = min(close, key=lambda t: t[3])
+        section, k_ = key.split(".") if "." in key else ("predictor", key)
+        cfg.setdefault(section, {})[k_] = best[2]
         trail.append({"key": key, "value": best[2], "objective": best[0], "point": best[1],
                       "tried": [{"value": t[2], "objective": t[0], "point": t[1],
                                  "mean_kde_nll": t[3]} for t in tried]})
         print(f"stage {key}: {best[2]} (objective {best[0]:.4f}, {best[1]})", file=sys.stderr)
 
-    chosen_obj, chosen_point, _ = trail[-1]["objective"], trail[-1]["point"], None
-    # Noisy constant velocity: sigma from the training persons, scale chosen on validation.
-    noise_json = os.path.join(OUT, "cvm_noise.json")
-    if not os.path.exists(noise_json):
-        write_config(os.path.join(OUT, "base.yaml"), BASE)
-        run([LHMP, "cvm-noise", "--data", *TRAIN, "--persons", "train", "--person-modulus",
-             str(MODULUS), "--config", os.path.join(OUT, "base.yaml"), "--json", noise_json])
-    with open(noise_json) as f:
-        noise = json.load(f)["suggested"]
+    last = next(t for t in reversed(trail) if t["objective"] is not None)
+    chosen_obj, chosen_point = last["objective"], last["point"]
+    # Noisy constant velocity: sigma from the training persons, scale chosen on validation (with
+    # the chosen KDE bandwidth rule).
+    growth = cfg.get("evaluation", {}).get("kde_bandwidth_growth_mps", 0.0)
     cvm_runs = []
-    for scale in [0.5, 0.75, 1.0, 1.5]:
-        c = json.loads(json.dumps(BASE))
-        c["cvm"] = {"heading_sigma_rad": round(scale * noise["heading_sigma_rad"], 4),
-                    "speed_sigma_mps": round(scale * noise["speed_sigma_mps"], 4),
-                    "rollouts": cfg["predictor"]["num_rollouts"],
-                    "velocity_sigma_steps": BASE["predictor"]["velocity_sigma_steps"]}
-        j = predict(f"cvm_noisy_x{scale:g}", c, "cvm")
+    for scale in CVM_SCALES:
+        c = noisy_cfg(noise, scale, cfg, growth)
+        j = predict(f"cvm_noisy_x{scale:g}" + (f"_kg{growth:g}" if growth else ""), c, "cvm")
         nll = [h["kde_nll_mean"] for h in j["horizons"]]
         cvm_runs.append({"scale": scale, "cvm": c["cvm"], "kde_nll": nll,
                          "mean_kde_nll": sum(nll) / len(nll)})
     best_cvm = min(cvm_runs, key=lambda r: r["mean_kde_nll"])
 
+    cfg.setdefault("evaluation", {})["point_prediction"] = chosen_point
     final = predict("chosen", cfg)
     summary = {"modulus": MODULUS, "nemo": NEMO, "validation_trajectories": final["evaluated"],
-               "chosen": {"predictor": cfg["predictor"], "point_prediction": chosen_point,
-                          "objective": chosen_obj},
+               "chosen": {"predictor": cfg["predictor"], "evaluation": cfg["evaluation"],
+                          "point_prediction": chosen_point, "objective": chosen_obj,
+                          "kde_nll": [h["kde_nll_mean"] for h in final["horizons"]],
+                          "ratio_free": ratios(final, cvm_free, chosen_point)},
                "stages": trail, "cvm_window": cvm_sigma, "cvm_noise": noise, "cvm_runs": cvm_runs,
                "cvm_chosen": best_cvm, "runs": results}
     with open(os.path.join(OUT, "tune.json"), "w") as f:
@@ -240,8 +323,18 @@ def main():
                     " ".join(f"{x:.3f}" for x in r["ratio_free"]) + f" | {rw} |\n")
         f.write("\nStages:\n\n")
         for t in trail:
+            if t["objective"] is None:
+                f.write(f"- {t['key']} = {t['value']} (mean KDE-NLL NeMo / noisy CVM: " +
+                        ", ".join(f"{x['value']:g}: {x['mean_kde_nll']:.3f} / "
+                                  f"{x['mean_kde_nll_noisy_cvm']:.3f}" for x in t["tried"]) + ")\n")
+                continue
             f.write(f"- {t['key']} = {t['value']} (objective {t['objective']:.4f}, "
-                    f"{t['point']})\n")
+                    f"{t['point']}; tried " +
+                    ", ".join(f"{x['value']:g}: {x['objective']:.4f} {x['point']} "
+                              f"KDE-NLL {x['mean_kde_nll']:.2f}" for x in t["tried"]) + ")\n")
+        f.write("\nChosen, free space: ADE/CVM " +
+                " ".join(f"{x:.3f}" for x in summary["chosen"]["ratio_free"]) + "; KDE-NLL " +
+                " ".join(f"{x:.2f}" for x in summary["chosen"]["kde_nll"]) + "\n")
         f.write(f"\nNoisy CVM (sigma from cvm-noise on the training persons: {noise}):\n\n")
         for r in cvm_runs:
             f.write(f"- scale {r['scale']:g}: {r['cvm']}, mean KDE-NLL {r['mean_kde_nll']:.3f} "

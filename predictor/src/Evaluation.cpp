@@ -38,8 +38,9 @@ StoppedRollouts parseStoppedRollouts(const std::string& s) {
 
 const std::array<PointPrediction, kNumPointPredictions>& allPointPredictions() {
   static const std::array<PointPrediction, kNumPointPredictions> all = {
-      PointPrediction::kSampledDensity, PointPrediction::kExecutedDensity, PointPrediction::kMean,
-      PointPrediction::kMedoid, PointPrediction::kWeightedMean};
+      PointPrediction::kSampledDensity, PointPrediction::kExecutedDensity,
+      PointPrediction::kMean,           PointPrediction::kMedoid,
+      PointPrediction::kWeightedMean,   PointPrediction::kGeometricMedian};
   return all;
 }
 
@@ -55,6 +56,8 @@ std::string toString(PointPrediction p) {
       return "medoid";
     case PointPrediction::kWeightedMean:
       return "weighted_mean";
+    case PointPrediction::kGeometricMedian:
+      return "geometric_median";
   }
   return "sampled_density";
 }
@@ -64,7 +67,7 @@ PointPrediction parsePointPrediction(const std::string& s) {
     if (s == toString(p)) return p;
   throw InvalidArgument("point_prediction = '" + s +
                         "'; must be one of: sampled_density, executed_density, mean, medoid, "
-                        "weighted_mean");
+                        "weighted_mean, geometric_median");
 }
 
 void EvaluationOptions::validate(const PredictorOptions& predictor) const {
@@ -79,6 +82,9 @@ void EvaluationOptions::validate(const PredictorOptions& predictor) const {
   validate::check("evaluation.idle_min_distance_m", idle_min_distance_m, rules::idleMinDistanceM());
   validate::check("evaluation.kde_bandwidth_floor_m", kde_bandwidth_floor_m,
                   rules::kdeBandwidthFloorM());
+  validate::check("evaluation.kde_bandwidth_growth_mps", kde_bandwidth_growth_mps,
+                  rules::kdeBandwidthGrowthMps());
+  validate::check("evaluation.weight_temperature", weight_temperature, rules::weightTemperature());
   validate::check("evaluation.kde_max_nll", kde_max_nll, rules::kdeMaxNll());
   if (horizons_s.empty())
     throw InvalidArgument("evaluation.horizons_s = []; must hold at least one horizon");
@@ -216,8 +222,38 @@ std::vector<Eigen::Vector2d> heldPositions(const Prediction& prediction, std::si
   return out;
 }
 
+Eigen::Vector2d geometricMedian(const std::vector<Eigen::Vector2d>& points,
+                                const std::vector<double>& weights) {
+  if (points.empty() || points.size() != weights.size())
+    throw InvalidArgument("geometricMedian: needs as many weights as points, at least one");
+  Eigen::Vector2d x = Eigen::Vector2d::Zero();
+  double w_sum = 0.0;
+  for (std::size_t j = 0; j < points.size(); ++j) {
+    x += weights[j] * points[j];
+    w_sum += weights[j];
+  }
+  if (!(w_sum > 0.0)) throw InvalidArgument("geometricMedian: the weights sum to 0");
+  x /= w_sum;
+  for (int it = 0; it < 100; ++it) {
+    Eigen::Vector2d num = Eigen::Vector2d::Zero();
+    double den = 0.0;
+    for (std::size_t j = 0; j < points.size(); ++j) {
+      if (weights[j] <= 0.0) continue;
+      // A point at the estimate would divide by 0; its pull is bounded by the 1e−9 m guard.
+      const double d = std::max((points[j] - x).norm(), 1e-9);
+      num += (weights[j] / d) * points[j];
+      den += weights[j] / d;
+    }
+    const Eigen::Vector2d next = num / den;
+    const double step = (next - x).norm();
+    x = next;
+    if (step < 1e-6) break;
+  }
+  return x;
+}
+
 PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction which,
-                          const std::vector<std::size_t>& candidates) {
+                          const std::vector<std::size_t>& candidates, double weight_temperature) {
   if (candidates.empty()) throw InvalidArgument("pointPrediction: no candidate rollout");
   for (const std::size_t r : candidates)
     if (r >= prediction.rollouts.size())
@@ -231,28 +267,43 @@ PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction w
           mostLikelyRollout(prediction, n, candidates, which == PointPrediction::kExecutedDensity);
       break;
     case PointPrediction::kMean:
-    case PointPrediction::kWeightedMean: {
+    case PointPrediction::kWeightedMean:
+    case PointPrediction::kGeometricMedian: {
       std::vector<double> w(candidates.size(), 1.0);
-      if (which == PointPrediction::kWeightedMean) {
+      if (which != PointPrediction::kMean) {
         double best = -INFINITY;
         for (std::size_t c = 0; c < candidates.size(); ++c) {
           w[c] = meanLogDensity(prediction.rollouts[candidates[c]], n, /*executed=*/true);
           best = std::max(best, w[c]);
         }
-        for (double& v : w) v = std::isfinite(best) ? std::exp(v - best) : 1.0;
+        // exp(τ (ℓ − max ℓ)); −∞ weighs 0 (also with τ = 0), all −∞: equal weights.
+        for (double& v : w)
+          v = !std::isfinite(best) ? 1.0
+              : !std::isfinite(v)  ? 0.0
+                                   : std::exp(weight_temperature * (v - best));
       }
+      const bool median = which == PointPrediction::kGeometricMedian;
       Eigen::Vector2d held(prediction.start.x_m, prediction.start.y_m);
+      std::vector<Eigen::Vector2d> pts;
+      std::vector<double> pw;
       for (int i = 0; i < n; ++i) {
         Eigen::Vector2d sum = Eigen::Vector2d::Zero();
         double weight = 0.0;
+        pts.clear();
+        pw.clear();
         for (std::size_t c = 0; c < candidates.size(); ++c) {
           const auto& rp = prediction.rollouts[candidates[c]].points;
           if (i < static_cast<int>(rp.size()) && w[c] > 0.0) {
-            sum += w[c] * Eigen::Vector2d(rp[i].x_m, rp[i].y_m);
+            const Eigen::Vector2d p(rp[i].x_m, rp[i].y_m);
+            sum += w[c] * p;
             weight += w[c];
+            if (median) {
+              pts.push_back(p);
+              pw.push_back(w[c]);
+            }
           }
         }
-        if (weight > 0.0) held = sum / weight;
+        if (weight > 0.0) held = median ? geometricMedian(pts, pw) : Eigen::Vector2d(sum / weight);
         out.positions.push_back(held);
       }
       return out;
@@ -277,8 +328,9 @@ PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction w
   return out;
 }
 
-PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction which) {
-  return pointPrediction(prediction, n, which, allRollouts(prediction));
+PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction which,
+                          double weight_temperature) {
+  return pointPrediction(prediction, n, which, allRollouts(prediction), weight_temperature);
 }
 
 double kdeNll(const std::vector<Eigen::Vector2d>& samples, const Eigen::Vector2d& truth,
@@ -378,11 +430,11 @@ TrajectoryResult scorePrediction(const Prediction& prediction, const Trajectory&
         err[r] = score(path);
         at_horizon.push_back(path.back());
       }
-      hs.kde_nll =
-          kdeNll(at_horizon, gt[n - 1], options.kde_bandwidth_floor_m, options.kde_max_nll);
+      hs.kde_nll = kdeNll(at_horizon, gt[n - 1], options.kdeFloorAt(h), options.kde_max_nll);
       for (std::size_t j = 0; j < kNumPointPredictions; ++j) {
         const PointPrediction which = allPointPredictions()[j];
-        const PointPath pp = pointPrediction(prediction, n, which, scored);
+        const PointPath pp =
+            pointPrediction(prediction, n, which, scored, options.weight_temperature);
         hs.by_point[j] = pp.rollout ? err[*pp.rollout] : score(pp.positions);
         if (which == options.point_prediction) {
           hs.most_likely = pp.rollout ? *pp.rollout : kNoRollout;

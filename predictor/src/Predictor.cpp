@@ -62,6 +62,16 @@ void PredictorOptions::validate() const {
   validate::check("predictor.max_occupancy_redraws", max_occupancy_redraws,
                   rules::maxOccupancyRedraws());
   validate::check("predictor.min_coverage", min_coverage, rules::minCoverage());
+  validate::check("predictor.speed_relaxation_time_s", speed_relaxation_time_s,
+                  rules::speedRelaxationTimeS());
+  validate::require(!(speed_blending && speed_relaxation_time_s > 0.0),
+                    "predictor.speed_relaxation_time_s", speed_relaxation_time_s,
+                    "must be 0 with predictor.speed_blending = true (two speed rules)");
+  validate::check("predictor.beta_ramp_s", beta_ramp_s, rules::betaRampS());
+  validate::check("predictor.start_heading_sigma_rad", start_heading_sigma_rad,
+                  rules::startHeadingSigmaRad());
+  validate::check("predictor.start_speed_sigma_mps", start_speed_sigma_mps,
+                  rules::startSpeedSigmaMps());
 }
 
 int PredictorOptions::numSteps() const {
@@ -202,6 +212,19 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
   out.rollouts.resize(k);
   std::vector<State> st(k, State{start.x_m, start.y_m, start.speed_mps, start.heading_rad});
   for (auto& r : out.rollouts) r.points.reserve(steps);
+  // Per-rollout start noise; nothing is drawn when it is off (the random stream stays the same).
+  if (options_.start_heading_sigma_rad > 0.0 || options_.start_speed_sigma_mps > 0.0) {
+    std::normal_distribution<double> normal(0.0, 1.0);
+    for (auto& s : st) {
+      if (options_.start_heading_sigma_rad > 0.0)
+        s.heading = wrapTo2Pi(s.heading + options_.start_heading_sigma_rad * normal(rng));
+      if (options_.start_speed_sigma_mps > 0.0)
+        s.speed = std::max(0.0, s.speed + options_.start_speed_sigma_mps * normal(rng));
+    }
+  }
+  const double relax = options_.speed_relaxation_time_s > 0.0
+                           ? 1.0 - std::exp(-dt / options_.speed_relaxation_time_s)
+                           : 0.0;
 
   // Mixture backends with the map's own lookup: one batched query per step for all rollouts, then
   // sample and score from the same mixture (what sample()/logLikelihood() do by default).
@@ -217,6 +240,9 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
   for (int step = 0; step < steps; ++step) {
     const double t_now = start.t_s + step * dt;
     const double t_next = start.t_s + (step + 1) * dt;
+    const double beta = options_.beta_ramp_s > 0.0
+                            ? options_.beta * std::min(1.0, (step + 1) * dt / options_.beta_ramp_s)
+                            : options_.beta;
     if (batched) {
       batch.clear();
       who.clear();
@@ -271,12 +297,14 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
         bool moved = false;
         for (int attempt = 0;; ++attempt) {
           const double dtheta = std::abs(wrapToPi(d.v.heading_rad - s.heading));
-          const double lambda = std::exp(-options_.beta * dtheta * dtheta);
+          const double lambda = std::exp(-beta * dtheta * dtheta);
           const double heading = blendHeading(d.v.heading_rad, s.heading, lambda);
           double speed = s.speed;
           // A normal speed component can draw a negative speed; a speed is never below 0.
           if (options_.speed_blending && std::isfinite(d.v.speed_mps))
             speed = std::max(0.0, lambda * d.v.speed_mps + (1.0 - lambda) * s.speed);
+          else if (relax > 0.0 && std::isfinite(d.v.speed_mps))
+            speed = std::max(0.0, s.speed + relax * (d.v.speed_mps - s.speed));
           const double nx = s.x + speed * std::cos(heading) * dt;
           const double ny = s.y + speed * std::sin(heading) * dt;
           if (!blocked(s, nx, ny)) {

@@ -89,7 +89,8 @@ TEST(PredictCli, UniformFlowAndStraightWalkersGiveNearZeroErrors) {
   EXPECT_EQ(point, jm["config"]["evaluation"]["point_prediction"].get<std::string>());
   EXPECT_EQ(jm["rollouts"].get<int>(), 3 * k);
   EXPECT_EQ(jm["unsampled_points"].get<int>(), 0);  // the walk stays on the map
-  for (const char* p : {"sampled_density", "executed_density", "mean", "medoid", "weighted_mean"})
+  for (const char* p : {"sampled_density", "executed_density", "mean", "medoid", "weighted_mean",
+                        "geometric_median"})
     EXPECT_TRUE(jm["horizons"][5]["by_point_prediction"].contains(p)) << p;
   EXPECT_DOUBLE_EQ(jm["horizons"][5]["by_point_prediction"][point]["ade_mean"].get<double>(),
                    jm["horizons"][5]["ade_mean"].get<double>());

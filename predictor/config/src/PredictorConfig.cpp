@@ -46,7 +46,16 @@ const io::Fields<PredictorOptions>& predictorFields() {
           .field("max_occupancy_redraws", &O::max_occupancy_redraws,
                  "redraws of a velocity leading into an obstacle", rules::maxOccupancyRedraws())
           .field("min_coverage", &O::min_coverage, "below this map intensity: no information",
-                 rules::minCoverage());
+                 rules::minCoverage())
+          .field("speed_relaxation_time_s", &O::speed_relaxation_time_s,
+                 "relax the speed toward the sampled one over this time [s]",
+                 rules::speedRelaxationTimeS())
+          .field("beta_ramp_s", &O::beta_ramp_s, "ramp beta up from 0 over this time [s]",
+                 rules::betaRampS())
+          .field("start_heading_sigma_rad", &O::start_heading_sigma_rad,
+                 "per-rollout start heading noise [rad]", rules::startHeadingSigmaRad())
+          .field("start_speed_sigma_mps", &O::start_speed_sigma_mps,
+                 "per-rollout start speed noise [m/s]", rules::startSpeedSigmaMps());
   return f;
 }
 
@@ -70,6 +79,11 @@ const io::Fields<EvaluationOptions>& evaluationFields() {
                   named(allPointPredictions()))
           .field("kde_bandwidth_floor_m", &O::kde_bandwidth_floor_m, "KDE-NLL bandwidth floor [m]",
                  rules::kdeBandwidthFloorM())
+          .field("kde_bandwidth_growth_mps", &O::kde_bandwidth_growth_mps,
+                 "KDE-NLL floor growth with the horizon [m/s]", rules::kdeBandwidthGrowthMps())
+          .field("weight_temperature", &O::weight_temperature,
+                 "tau of the density weights of the weighted point predictions",
+                 rules::weightTemperature())
           .field("kde_max_nll", &O::kde_max_nll, "KDE-NLL clip [nats]", rules::kdeMaxNll());
   return f;
 }

@@ -208,7 +208,8 @@ void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
       else if (hold && !ro.points.empty())
         c.final_positions.emplace_back(ro.points.back().x_m, ro.points.back().y_m);
     }
-    const auto point = pointPrediction(pred, last_n, config.evaluation.point_prediction);
+    const auto point = pointPrediction(pred, last_n, config.evaluation.point_prediction,
+                                       config.evaluation.weight_temperature);
     c.point_prediction.emplace_back(r.start.x_m, r.start.y_m);
     for (const auto& p : point.positions) c.point_prediction.emplace_back(p.x(), p.y());
     cases.push_back(std::move(c));
@@ -217,7 +218,7 @@ void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
   o.title = "lhmp predict (" + predictor_name + "): " + std::to_string(shown) + " of " +
             std::to_string(run.trajectories.size()) + " trajectories, " + number(last_s) + " s";
   o.point_label = "point prediction (" + toString(config.evaluation.point_prediction) + ")";
-  o.kde_floor_m = config.evaluation.kde_bandwidth_floor_m;
+  o.kde_floor_m = config.evaluation.kdeFloorAt(last_s);
   viz::savePredictionFigure(cases, backdrop, o, png_path);
 }
 

@@ -34,13 +34,17 @@ enum class PointPrediction {
   kMean,             ///< per step, the mean position over the rollouts that reach that step
   kMedoid,           ///< the rollout with the smallest summed ADE-distance to the others
   kWeightedMean,     ///< per step, the mean position over the rollouts that reach that step,
-                     ///< weighted by exp(mean executed log-density − its maximum)
+                     ///< weighted by exp(τ (mean executed log-density − its maximum))
+  kGeometricMedian,  ///< per step, the weighted geometric median (Weiszfeld) of the same
+                     ///< positions with the same weights: the point of least weighted summed
+                     ///< distance, the ADE-optimal summary
 };
-inline constexpr std::size_t kNumPointPredictions = 5;
+inline constexpr std::size_t kNumPointPredictions = 6;
 /// Every choice, in enum order (the order of HorizonScore::by_point).
 const std::array<PointPrediction, kNumPointPredictions>& allPointPredictions();
 std::string toString(PointPrediction p);
-/// "sampled_density" | "executed_density" | "mean" | "medoid" | "weighted_mean"; throws
+/// "sampled_density" | "executed_density" | "mean" | "medoid" | "weighted_mean" |
+/// "geometric_median"; throws
 /// InvalidArgument naming the value and the choices.
 PointPrediction parsePointPrediction(const std::string& s);
 
@@ -70,6 +74,14 @@ struct EvaluationOptions {
   /// gaussian_kde, plus an isotropic floor [m] so that one rollout or collinear rollouts still give
   /// a density).
   double kde_bandwidth_floor_m = 0.1;
+  /// The floor grows with the horizon H: f(H) = kde_bandwidth_floor_m + kde_bandwidth_growth_mps ·
+  /// H [m]; 0 keeps the fixed floor.
+  double kde_bandwidth_growth_mps = 0.0;
+  /// Temperature τ of the density weights of weighted_mean and geometric_median: rollout r weighs
+  /// exp(τ (ℓ_r − max ℓ)); 1 = the densities themselves, 0 = equal weights.
+  double weight_temperature = 1.0;
+  /// The KDE bandwidth floor at horizon h [s].
+  double kdeFloorAt(double h) const { return kde_bandwidth_floor_m + kde_bandwidth_growth_mps * h; }
   /// KDE-NLL values above this [nats] are clipped to it (Trajectron++'s log-pdf lower bound −20).
   double kde_max_nll = 20.0;
   /// Throws InvalidArgument naming the field; checks the horizons against the predictor's options.
@@ -116,10 +128,20 @@ struct PointPath {
 /// the same with weights exp(ℓ_r − max ℓ), ℓ_r = meanLogDensity(r, n, executed) (rollouts with
 /// ℓ = −∞ weigh 0 unless all do, then all weigh 1); kMedoid minimises Σ_b ADE(a, b) over the held
 /// positions, ties to the lower index.
+/// kGeometricMedian: per step the weighted geometric median of the positions kWeightedMean
+/// averages (Weiszfeld iterations from the weighted mean). weight_temperature: τ of the weights.
 PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction which,
-                          const std::vector<std::size_t>& candidates);
+                          const std::vector<std::size_t>& candidates,
+                          double weight_temperature = 1.0);
 /// The same among all rollouts.
-PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction which);
+PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction which,
+                          double weight_temperature = 1.0);
+
+/// Weighted geometric median of points (non-empty, weights ≥ 0 with a positive sum): the point x
+/// minimising Σ w_j ‖x − p_j‖, by Weiszfeld iterations from the weighted mean (at most 100, until a
+/// step is below 1e−6 m).
+Eigen::Vector2d geometricMedian(const std::vector<Eigen::Vector2d>& points,
+                                const std::vector<double>& weights);
 
 /// Negative log-likelihood of `truth` under the Gaussian KDE of `samples` (non-empty) with
 /// bandwidth matrix H = m^(−1/3) Σ̂ + floor_m² I (Σ̂: sample covariance with m − 1, 0 for one

@@ -15,6 +15,10 @@ inline Rule velocitySigmaSteps() { return Rule::positive(); }
 inline Rule searchRadiusM() { return Rule::positive(); }
 inline Rule maxOccupancyRedraws() { return Rule::closed(0, 10000); }
 inline Rule minCoverage() { return Rule::closed(0, 1).because("0: off"); }
+inline Rule speedRelaxationTimeS() { return Rule::nonNegative().because("0: off"); }
+inline Rule betaRampS() { return Rule::nonNegative().because("0: off"); }
+inline Rule startHeadingSigmaRad() { return Rule::nonNegative().because("0: off"); }
+inline Rule startSpeedSigmaMps() { return Rule::nonNegative().because("0: off"); }
 /// Steps per prediction (horizon_s / dt_s) at most this many.
 inline constexpr double kMaxSteps = 1e6;
 
@@ -25,6 +29,8 @@ inline Rule idleWindowPoints() { return Rule::atLeast(0).because("0: off"); }
 inline Rule idleWindowS() { return Rule::nonNegative().because("0: off"); }
 inline Rule idleMinDistanceM() { return Rule::nonNegative(); }
 inline Rule kdeBandwidthFloorM() { return Rule::positive(); }
+inline Rule kdeBandwidthGrowthMps() { return Rule::nonNegative().because("0: a fixed floor"); }
+inline Rule weightTemperature() { return Rule::nonNegative().because("0: equal weights"); }
 inline Rule kdeMaxNll() { return Rule::positive(); }
 
 // cvm.*

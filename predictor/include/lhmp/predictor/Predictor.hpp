@@ -50,6 +50,19 @@ struct PredictorOptions {
   double velocity_sigma_steps = 1.5;  ///< Gaussian weights over the observed window [steps]
   bool speed_blending = false;        ///< false: keep the observed speed (published method); true:
                                       ///< ρ_new = λ ρ_s + (1 − λ) ρ_c with the same λ
+  /// Speed relaxation toward the map (0: off, the speed is kept): each sampled step moves the
+  /// speed a fraction α = 1 − exp(−Δt / τ) of the way to the sampled speed, ρ_new = max(0, ρ_c +
+  /// α (ρ_s − ρ_c)), so over about τ seconds the rollout takes on the speeds the map has seen
+  /// there. Excludes speed_blending.
+  double speed_relaxation_time_s = 0.0;
+  /// Heading-blending ramp (0: off): the β of the step that ends at τ seconds after the start is
+  /// β · min(1, τ / beta_ramp_s), so the rollout follows the observed velocity first and the map
+  /// more and more over the first beta_ramp_s seconds.
+  double beta_ramp_s = 0.0;
+  /// Per-rollout start noise (0: off, no random number drawn): each rollout starts with heading
+  /// θ_0 + N(0, start_heading_sigma_rad²) and speed max(0, ρ_0 + N(0, start_speed_sigma_mps²)).
+  double start_heading_sigma_rad = 0.0;
+  double start_speed_sigma_mps = 0.0;
   NoInformation no_information = NoInformation::kStop;
   /// With kStop: drop the step that landed where the map has no information, so that a stopped
   /// rollout ends at its last position with information (the CLiFF-LHMP code keeps no step that

@@ -1,0 +1,193 @@
+#!/usr/bin/env python3
+"""Tune the MoD-sampling predictor for ETH/UCY on validation persons of the training persons.
+
+Per scene, the training persons of the person split (all_data/<scene>.txt, id % 10 != 0; the test
+persons id % 10 == 0 are dropped here and never read again) are written to OUT/data/<scene>.txt;
+of those, the persons with id % MODULUS == 0 (default 7) are the validation persons, and a NeMo map
+is trained by configs/ethucy/nemo_<scene>.yaml on the others (`--persons train --person-modulus
+MODULUS`). The five scenes are tiny (a few dozen validation trajectories each), so the tuning pools
+them: objective = sum over the scenes' validation trajectories of the ADE of the point prediction
+at 4.8 s over the same sum for the constant velocity (configs/ethucy/lhmp.yaml's cvm section);
+every run scores all point predictions at once. Coordinate descent from configs/ethucy/lhmp.yaml
+(the ATC-tuned values) over beta, the beta ramp, the velocity window, the speed relaxation and
+beta again; a stage keeps a new value only if it lowers the objective by more than TOL (0.005),
+since differences below that are noise on these sets.
+
+Usage:
+  LHMP=build/apps/lhmp OUT=out/predictor_tune_ethucy scripts/predictor_tune_ethucy.py
+Writes OUT/tune.json and OUT/tune.md; resumes (maps and runs already there are kept).
+"""
+import json
+import os
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+LHMP = os.environ.get("LHMP", os.path.join(ROOT, "build/apps/lhmp"))
+if os.path.isdir(LHMP):
+    LHMP = os.path.join(LHMP, "lhmp")
+DATA_DIR = os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "datasets"))
+OUT = os.environ.get("OUT", os.path.join(ROOT, "out/predictor_tune_ethucy"))
+MODULUS = int(os.environ.get("MODULUS", "7"))
+SEED = os.environ.get("SEED", "42")
+THREADS = os.environ.get("THREADS", "0")
+EPOCHS = os.environ.get("EPOCHS", "100")
+TOL = float(os.environ.get("TOL", "0.005"))
+SCENES = ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003"]
+POINTS = ["sampled_density", "executed_density", "mean", "medoid", "weighted_mean",
+          "geometric_median"]
+HORIZON = 4.8
+
+BASE = {
+    "predictor": {
+        "dt_s": 0.4, "horizon_s": 12.0, "num_rollouts": 20, "beta": 1.0,
+        "velocity_sigma_steps": 3.0, "speed_blending": False,
+        "no_information": "constant_velocity", "max_occupancy_redraws": 10,
+        "speed_relaxation_time_s": 0.0, "beta_ramp_s": 0.0,
+    },
+    "evaluation": {"observe_points": 8, "horizons_s": [4.8, 12.0], "horizon_tolerance_s": 0.01},
+    "cvm": {"velocity_sigma_steps": 1.5},
+}
+
+
+def run(cmd):
+    print("+ " + " ".join(cmd), file=sys.stderr, flush=True)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+
+
+def write_config(path, cfg):
+    def val(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, list):
+            return "[" + ", ".join(str(x) for x in v) + "]"
+        return str(v)
+    with open(path, "w") as f:
+        for section, keys in cfg.items():
+            f.write(f"{section}:\n" + "".join(f"  {k}: {val(v)}\n" for k, v in keys.items()))
+
+
+def training_persons(scene):
+    """OUT/data/<scene>.txt: the rows of the scene's training persons (id % 10 != 0)."""
+    src = os.path.join(DATA_DIR, "eth_ucy/sgan_format/all_data", scene + ".txt")
+    dst = os.path.join(OUT, "data", scene + ".txt")
+    if not os.path.exists(dst):
+        rows = []
+        with open(src) as f:
+            for line in f:
+                cols = line.split()
+                if len(cols) >= 4 and int(float(cols[1])) % 10 != 0:
+                    rows.append(line)
+        tmp = dst + ".tmp"
+        with open(tmp, "w") as f:
+            f.writelines(rows)
+        os.replace(tmp, dst)
+    return dst
+
+
+def name_of(cfg):
+    p = cfg["predictor"]
+    return (f"b{p['beta']:g}_s{p['velocity_sigma_steps']:g}_br{p['beta_ramp_s']:g}"
+            f"_sr{p['speed_relaxation_time_s']:g}_k{p['num_rollouts']}")
+
+
+def predict(scene, name, cfg, predictor="mod"):
+    js = os.path.join(OUT, "runs", f"{scene}_{name}.json")
+    if not os.path.exists(js):
+        cpath = os.path.join(OUT, "runs", f"{scene}_{name}.yaml")
+        write_config(cpath, cfg)
+        cmd = [LHMP, "predict", "--predictor", predictor, "--data", training_persons(scene),
+               "--data-format", "sgan", "--persons", "test", "--person-modulus", str(MODULUS),
+               "--config", cpath, "--seed", SEED, "--threads", THREADS, "--quiet", "--json", js]
+        if predictor == "mod":
+            cmd += ["--map", os.path.join(OUT, f"nemo_{scene}.nemo")]
+        run(cmd)
+    with open(js) as f:
+        return json.load(f)
+
+
+def at(j, horizon=HORIZON):
+    return next(h for h in j["horizons"] if abs(h["horizon_s"] - horizon) < 1e-9)
+
+
+def score(cfg, cvm):
+    """Pooled ADE ratio at 4.8 s of every point prediction; per-scene ratios of each."""
+    name = name_of(cfg)
+    per = {s: predict(s, name, cfg) for s in SCENES}
+    out = {}
+    for p in POINTS:
+        num = sum(at(per[s])["n"] * at(per[s])["by_point_prediction"][p]["ade_mean"] for s in SCENES)
+        den = sum(at(cvm[s])["n"] * at(cvm[s])["ade_mean"] for s in SCENES)
+        out[p] = {"pooled": num / den,
+                  "scenes": {s: at(per[s])["by_point_prediction"][p]["ade_mean"] /
+                             at(cvm[s])["ade_mean"] for s in SCENES}}
+    best = min(POINTS, key=lambda p: out[p]["pooled"])
+    return name, best, out
+
+
+def main():
+    os.makedirs(os.path.join(OUT, "runs"), exist_ok=True)
+    os.makedirs(os.path.join(OUT, "data"), exist_ok=True)
+    for s in SCENES:
+        m = os.path.join(OUT, f"nemo_{s}.nemo")
+        if not os.path.exists(m):
+            run([LHMP, "train", "--config", os.path.join(ROOT, f"configs/ethucy/nemo_{s}.yaml"),
+                 "--data", training_persons(s), "--data-format", "sgan", "--persons", "train",
+                 "--person-modulus", str(MODULUS), "--out", m, "--epochs", EPOCHS])
+    cvm = {s: predict(s, "cvm", BASE, "cvm") for s in SCENES}
+    n = {s: at(cvm[s])["n"] for s in SCENES}
+    cfg = json.loads(json.dumps(BASE))
+    name, point, res = score(cfg, cvm)
+    current = res[point]["pooled"]
+    trail = [{"stage": "start (ATC values)", "name": name, "point": point, "objective": current}]
+    stages = [
+        ("beta", [0.0, 0.25, 0.5, 1.0, 2.0, 4.0]),
+        ("beta_ramp_s", [0.0, 0.8, 1.6, 3.2, 6.4]),
+        ("velocity_sigma_steps", [1.0, 1.5, 3.0, 6.0]),
+        ("speed_relaxation_time_s", [0.0, 1.0, 3.0, 10.0]),
+        ("beta", [0.0, 0.25, 0.5, 1.0, 2.0, 4.0]),
+    ]
+    runs = []
+    for key, values in stages:
+        tried = []
+        for v in values:
+            c = json.loads(json.dumps(cfg))
+            c["predictor"][key] = v
+            name, p, r = score(c, cvm)
+            tried.append({"value": v, "point": p, "objective": r[p]["pooled"],
+                          "scenes": r[p]["scenes"], "all": {q: r[q]["pooled"] for q in POINTS}})
+            runs.append({"name": name, **tried[-1]})
+        best = min(tried, key=lambda t: t["objective"])
+        keep = cfg["predictor"][key]
+        if best["objective"] < current - TOL:
+            keep, current, point = best["value"], best["objective"], best["point"]
+        cfg["predictor"][key] = keep
+        trail.append({"stage": key, "value": keep, "objective": current, "point": point,
+                      "tried": tried})
+        print(f"stage {key}: {keep} (pooled ratio {current:.4f}, {point})", file=sys.stderr)
+    name, point, res = score(cfg, cvm)
+    summary = {"modulus": MODULUS, "validation_trajectories_4_8s": n,
+               "chosen": {"predictor": cfg["predictor"], "point_prediction": point,
+                          "pooled_ratio": res[point]["pooled"], "scenes": res[point]["scenes"]},
+               "stages": trail, "runs": runs}
+    with open(os.path.join(OUT, "tune.json"), "w") as f:
+        json.dump(summary, f, indent=2)
+    md = [f"ETH/UCY validation: per scene the training persons (id % 10 != 0) with id % {MODULUS} "
+          "== 0; NeMo trained on the other training persons. n at 4.8 s: " +
+          ", ".join(f"{s} {n[s]}" for s in SCENES) + f" (pooled {sum(n.values())}).", "",
+          "| stage | value | pooled ADE / CVM at 4.8 s | point prediction | tried |",
+          "|---|---|---|---|---|"]
+    for t in trail:
+        tried = "; ".join(f"{x['value']:g}: {x['objective']:.3f} ({x['point']})"
+                          for x in t.get("tried", []))
+        md.append(f"| {t['stage']} | {t.get('value', '')} | {t['objective']:.4f} | {t['point']} | "
+                  f"{tried} |")
+    md += ["", "Chosen: " + json.dumps(cfg["predictor"]) + f", point prediction {point}; per scene "
+           "ADE / CVM: " + ", ".join(f"{s} {v:.3f}" for s, v in res[point]["scenes"].items())]
+    with open(os.path.join(OUT, "tune.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    print("\n".join(md))
+
+
+if __name__ == "__main__":
+    main()
