@@ -49,3 +49,12 @@ if(TARGET lhmp_nemo)
   target_compile_definitions(update_bench PRIVATE LHMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(update_bench PRIVATE lhmp::nemo lhmp::io nlohmann_json::nlohmann_json)
 endif()
+
+# Issue 20: load (CSV, .gz, .lhmpd cache), memory per sample and training throughput at 1x, 10x
+# (and memory at 100x) the ATC day; prints JSON (docs/scaling.md).
+if(TARGET lhmp_nemo)
+  add_executable(scale_bench scale_bench.cpp)
+  lhmp_target_options(scale_bench)
+  find_package(ZLIB REQUIRED)
+  target_link_libraries(scale_bench PRIVATE lhmp::nemo lhmp::io nlohmann_json::nlohmann_json ZLIB::ZLIB)
+endif()

@@ -4,7 +4,6 @@
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <cerrno>
 #include <cstdio>
@@ -39,16 +38,71 @@ T get(const unsigned char* p, std::size_t off) {
   return v;
 }
 
-// CRC-32 (zlib) of a buffer of any length.
-std::uint32_t crc(const unsigned char* p, std::size_t n) {
-  uLong c = crc32(0L, Z_NULL, 0);
-  while (n > 0) {
-    const std::size_t k = std::min<std::size_t>(n, 1u << 30);
-    c = crc32(c, p, static_cast<uInt>(k));
-    p += k;
-    n -= k;
+// XXH64 (Yann Collet's xxHash, 64-bit, seed 0) of a buffer: a checksum fast enough (several GB/s)
+// that verifying every read costs little next to using the data; zlib's CRC-32 runs at under
+// 1 GB/s here and would cap the cache at about 15 M rows/s.
+constexpr std::uint64_t kP1 = 11400714785074694791ull, kP2 = 14029467366897019727ull,
+                        kP3 = 1609587929392839161ull, kP4 = 9650029242287828579ull,
+                        kP5 = 2870177450012600261ull;
+inline std::uint64_t rotl(std::uint64_t x, int r) { return (x << r) | (x >> (64 - r)); }
+inline std::uint64_t round1(std::uint64_t acc, std::uint64_t in) {
+  return rotl(acc + in * kP2, 31) * kP1;
+}
+inline std::uint64_t merge(std::uint64_t acc, std::uint64_t v) {
+  return (acc ^ round1(0, v)) * kP1 + kP4;
+}
+
+class Xxh64 {
+ public:
+  // Whole 32-byte stripes only, except in finish().
+  void stripes(const unsigned char* p, std::size_t n) {
+    for (; n >= 32; p += 32, n -= 32) {
+      v_[0] = round1(v_[0], get<std::uint64_t>(p, 0));
+      v_[1] = round1(v_[1], get<std::uint64_t>(p, 8));
+      v_[2] = round1(v_[2], get<std::uint64_t>(p, 16));
+      v_[3] = round1(v_[3], get<std::uint64_t>(p, 24));
+      total_ += 32;
+    }
   }
-  return static_cast<std::uint32_t>(c);
+  std::uint64_t finish(const unsigned char* p, std::size_t n) {
+    stripes(p, n - n % 32);
+    p += n - n % 32;
+    n %= 32;
+    total_ += n;
+    std::uint64_t h;
+    if (total_ >= 32) {
+      h = rotl(v_[0], 1) + rotl(v_[1], 7) + rotl(v_[2], 12) + rotl(v_[3], 18);
+      for (const auto v : v_) h = merge(h, v);
+    } else {
+      h = kP5;
+    }
+    h += total_;
+    for (; n >= 8; p += 8, n -= 8)
+      h = rotl(h ^ round1(0, get<std::uint64_t>(p, 0)), 27) * kP1 + kP4;
+    if (n >= 4) {
+      h = rotl(h ^ (static_cast<std::uint64_t>(get<std::uint32_t>(p, 0)) * kP1), 23) * kP2 + kP3;
+      p += 4, n -= 4;
+    }
+    for (; n > 0; ++p, --n) h = rotl(h ^ (*p * kP5), 11) * kP1;
+    h ^= h >> 33;
+    h *= kP2;
+    h ^= h >> 29;
+    h *= kP3;
+    h ^= h >> 32;
+    return h;
+  }
+
+ private:
+  std::uint64_t v_[4] = {kP1 + kP2, kP2, 0, 0ull - kP1};
+  std::uint64_t total_ = 0;
+};
+
+// Pages of [p, p + n) this process may drop (it keeps the ones the range only partly covers).
+void releasePages(const unsigned char* p, std::size_t n) {
+  static const std::size_t page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+  const auto a = reinterpret_cast<std::uintptr_t>(p), e = a + n;
+  const std::uintptr_t lo = (a + page - 1) / page * page, hi = e / page * page;
+  if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_DONTNEED);
 }
 
 }  // namespace
@@ -94,7 +148,7 @@ void writeDataCache(const std::string& path, const std::vector<VelocitySample>& 
     c[4 * rows + i] = s.speed_mps;
     c[5 * rows + i] = s.heading_rad;
   }
-  put<std::uint32_t>(buf, kOffCrc, crc(p, payload_bytes));
+  put<std::uint64_t>(buf, kOffCrc, Xxh64().finish(p, payload_bytes));
   writeFileAtomically(path, buf);
 }
 
@@ -147,14 +201,25 @@ DataCache::DataCache(const std::string& path) : path_(path) {
   if (off + pbytes != bytes)
     fail("data cache truncated or padded: the header promises " + std::to_string(off + pbytes) +
          " bytes (" + std::to_string(rows) + " rows), the file has " + std::to_string(bytes));
-  const std::uint32_t stored = get<std::uint32_t>(b, kOffCrc);
-  const std::uint32_t computed = crc(b + off, pbytes);
+  // Verified in blocks whose pages are then dropped again, so that opening a cache does not
+  // make the whole file resident (the reader touches it block by block too).
+  const std::uint64_t stored = get<std::uint64_t>(b, kOffCrc);
+  Xxh64 hash;
+  constexpr std::size_t kBlock = std::size_t{1} << 22;  // a multiple of 32
+  std::size_t done = 0;
+  for (; pbytes - done > kBlock; done += kBlock) {
+    hash.stripes(b + off + done, kBlock);
+    releasePages(b + off + done, kBlock);
+  }
+  const std::uint64_t computed = hash.finish(b + off + done, pbytes - done);
+  releasePages(b + off + done, pbytes - done);
   if (stored != computed) {
     char msg[160];
     std::snprintf(msg, sizeof msg,
-                  "data cache checksum mismatch (stored CRC-32 %08x, computed %08x): the file is "
-                  "corrupt",
-                  stored, computed);
+                  "data cache checksum mismatch (stored XXH64 %016llx, computed %016llx): the file "
+                  "is corrupt",
+                  static_cast<unsigned long long>(stored),
+                  static_cast<unsigned long long>(computed));
     fail(msg);
   }
   rows_ = rows;
@@ -166,6 +231,12 @@ DataCache::DataCache(const std::string& path) : path_(path) {
         segments_[k] > rows)
       fail("data cache segment table is damaged");
   columns_ = b + off + nseg * 8;
+}
+
+void DataCache::release(std::size_t begin, std::size_t end) const {
+  if (end <= begin) return;
+  for (int c = 0; c < kColumns; ++c)
+    releasePages(reinterpret_cast<const unsigned char*>(col(c) + begin), (end - begin) * 8);
 }
 
 DataCache::~DataCache() {

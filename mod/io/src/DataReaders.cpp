@@ -385,7 +385,12 @@ void readSources(const std::vector<std::string>& files, const DataOptions& optio
       for (std::size_t k = 0; k < seg.size(); ++k) {
         on_source(sgan);
         const std::size_t end = k + 1 < seg.size() ? seg[k + 1] : cache.size();
-        for (std::size_t i = seg[k]; i < end; ++i) emit(cache.sample(i));
+        constexpr std::size_t kBlock = 1 << 16;
+        for (std::size_t b = seg[k]; b < end; b += kBlock) {
+          const std::size_t e = std::min(end, b + kBlock);
+          for (std::size_t i = b; i < e; ++i) emit(cache.sample(i));
+          cache.release(b, e);
+        }
       }
       continue;
     }

@@ -6,7 +6,7 @@
 //
 // Layout (version 1): bytes 0-11 the magic line "lhmp-data 1\n", 4 zero bytes; a 112-byte header
 // of little-endian u64/u32 fields (endianness probe 0x0102030405060708, rows, segments, source
-// format, column count 6, payload offset and size, CRC-32 of the payload); the payload at offset
+// format, column count 6, payload offset and size, XXH64 of the payload); the payload at offset
 // 128: the first row of every source file (u64 × segments), then the columns t [s], person_id
 // (i64), x, y [m], speed [m/s], heading [rad] (f64 × rows each, 8-byte aligned).
 
@@ -58,6 +58,9 @@ class DataCache {
   const std::vector<std::uint64_t>& segments() const { return segments_; }
   DataFormat sourceFormat() const { return format_; }
   const std::string& path() const { return path_; }
+  /// Lets the kernel drop this process's pages of rows [begin, end) (they are read again from the
+  /// page cache if touched): a streaming reader keeps its resident memory small.
+  void release(std::size_t begin, std::size_t end) const;
 
  private:
   const double* col(int c) const {

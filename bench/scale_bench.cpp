@@ -1,0 +1,291 @@
+// Issue 20 benchmarks (docs/scaling.md, docs/benchmarks.md): how loading, memory and training cost
+// grow with the amount of data. The data is made on the fly from the ATC train split (one day):
+// K copies, copy k with person ids + k·10⁸ and times + k days, written as plain CSV, gzip CSV and a
+// .lhmpd cache. Prints one JSON object.
+//   scale_bench [--copies 1,10] [--work DIR] [--repeats 3] [--epochs 1] [--mem-copies 100]
+//               [--threads 2]
+// Load rates: rows/s, median of the repeats after one warm-up read (the files are in the page
+// cache: parsing, not the disk, is measured). Memory: peak RSS of a child process that streams the
+// samples into the trainer (epochs 0: rows and indices, no training) minus its RSS before, per
+// sample. Training: samples/s of `--epochs` epochs of the shipped ATC config (configs/atc/nemo.yaml
+// network) on the K-copy cache, 1 and 2 data-parallel workers. --mem-copies: the largest size whose
+// memory is measured from an in-memory source (no files).
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "lhmp/io/DataCache.hpp"
+#include "lhmp/io/DataDir.hpp"
+#include "lhmp/io/DataReaders.hpp"
+#include "lhmp/mod/Format.hpp"
+#include "lhmp/nemo/Trainer.hpp"
+
+using namespace lhmp;
+using Clock = std::chrono::steady_clock;
+using Json = nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+std::vector<int> parseList(const std::string& s) {
+  std::vector<int> v;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) v.push_back(std::stoi(item));
+  return v;
+}
+
+constexpr std::int64_t kIdStride = 100000000;
+constexpr double kDay = 86400.0;
+
+VelocitySample copyOf(const VelocitySample& s, int k) {
+  VelocitySample c = s;
+  c.person_id += k * kIdStride;
+  c.t_s += k * kDay;
+  return c;
+}
+
+std::string line(const VelocitySample& s) {
+  return formatNumber(s.t_s) + "," + std::to_string(s.person_id) + "," + formatNumber(s.x_m) + "," +
+         formatNumber(s.y_m) + "," + formatNumber(s.speed_mps) + "," + formatNumber(s.heading_rad) +
+         "\n";
+}
+
+// Rows/s of a read, median of `repeats` after one warm-up.
+template <class F>
+Json rate(std::size_t rows, int repeats, F&& read) {
+  read();
+  std::vector<double> t;
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = Clock::now();
+    read();
+    t.push_back(since(t0));
+  }
+  const double m = median(t);
+  return Json{{"rows", rows}, {"seconds_median", m}, {"rows_per_s", rows / m}};
+}
+
+long rssKb() {
+  std::ifstream in("/proc/self/status");
+  std::string l;
+  while (std::getline(in, l))
+    if (l.rfind("VmRSS:", 0) == 0) return std::stol(l.substr(6));
+  return 0;
+}
+
+// Peak RSS growth [bytes] of a child running body (which returns the sample count).
+Json childMemory(const std::function<std::size_t()>& body) {
+  int fds[2];
+  if (pipe(fds) != 0) return Json();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    const long before = rssKb();
+    std::size_t n = 0;
+    try {
+      n = body();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "child: %s\n", e.what());
+    }
+    const long values[2] = {before, static_cast<long>(n)};
+    if (write(fds[1], values, sizeof values) != sizeof values) _exit(2);
+    _exit(0);
+  }
+  close(fds[1]);
+  long values[2] = {0, 0};
+  if (read(fds[0], values, sizeof values) != sizeof values) values[1] = 0;
+  close(fds[0]);
+  int status = 0;
+  struct rusage ru {};
+  wait4(pid, &status, 0, &ru);
+  const double peak = static_cast<double>(ru.ru_maxrss) * 1024.0;
+  const double before = static_cast<double>(values[0]) * 1024.0;
+  const double n = static_cast<double>(values[1]);
+  return Json{{"samples", values[1]},
+              {"peak_rss_bytes", peak},
+              {"rss_before_bytes", before},
+              {"bytes_per_sample", n > 0 ? (peak - before) / n : 0.0}};
+}
+
+nemo::NemoConfig atcConfig(int threads, int epochs) {
+  nemo::NemoConfig c;  // the defaults are the published ATC network (64×64×32, SIREN, J = 3)
+  c.normalization.x_min = -60, c.normalization.x_max = 80;
+  c.normalization.y_min = -40, c.normalization.y_max = 20;
+  c.training.epochs = epochs;
+  c.training.threads = threads;
+  c.training.weight_decay = 0.01;
+  return c;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<int> copies = {1, 10};
+  std::string work = (fs::temp_directory_path() / "lhmp_scale_bench").string();
+  int repeats = 3, epochs = 1, mem_copies = 100, threads = 2;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i], v = argv[i + 1];
+    if (a == "--copies")
+      copies = parseList(v);
+    else if (a == "--work")
+      work = v;
+    else if (a == "--repeats")
+      repeats = std::stoi(v);
+    else if (a == "--epochs")
+      epochs = std::stoi(v);
+    else if (a == "--mem-copies")
+      mem_copies = std::stoi(v);
+    else if (a == "--threads")
+      threads = std::stoi(v);
+    else {
+      std::cerr << "scale_bench: unknown option " << a << "\n";
+      return 2;
+    }
+  }
+  const fs::path dir = fs::path(io::dataDir()) / "atc" / "trajectories_20121024_1hz";
+  std::vector<std::string> day_files;
+  if (fs::exists(dir))
+    for (const auto& e : fs::directory_iterator(dir))
+      if (e.path().filename().string().find("_train.csv.gz") != std::string::npos)
+        day_files.push_back(e.path().string());
+  std::sort(day_files.begin(), day_files.end());
+  if (day_files.empty()) {
+    std::cerr << "scale_bench: no ATC train split under " << dir << " (scripts/get-data)\n";
+    return 77;
+  }
+  fs::create_directories(work);
+  io::DataOptions o;
+  const Dataset day = io::loadDataset(day_files, o);
+  Json out;
+  out["machine"] = {{"hardware_threads", std::thread::hardware_concurrency()}};
+  {
+    std::ifstream la("/proc/loadavg");
+    std::string l1;
+    la >> l1;
+    out["machine"]["loadavg_1min_at_start"] = l1;
+  }
+  out["day_rows"] = day.samples.size();
+  Json sizes = Json::array();
+  for (const int K : copies) {
+    Json r{{"copies", K}};
+    const std::string csv = work + "/atc_x" + std::to_string(K) + ".csv";
+    const std::string gz = csv + ".gz";
+    const std::string cache = work + "/atc_x" + std::to_string(K) + ".lhmpd";
+    {
+      std::ofstream f(csv, std::ios::binary);
+      gzFile g = K <= 10 ? gzopen(gz.c_str(), "wb6") : nullptr;
+      std::string buf;
+      for (int k = 0; k < K; ++k) {
+        for (const auto& s : day.samples) buf += line(copyOf(s, k));
+        f << buf;
+        if (g) gzwrite(g, buf.data(), static_cast<unsigned>(buf.size()));
+        buf.clear();
+      }
+      if (g) gzclose(g);
+    }
+    const auto t_pack = Clock::now();
+    io::packRecordings({csv}, o, cache);
+    r["pack_seconds"] = since(t_pack);
+    const std::size_t rows = day.samples.size() * K;
+    r["csv_bytes"] = fs::file_size(csv);
+    r["cache_bytes"] = fs::file_size(cache);
+    io::DataOptions samples_only = o;
+    samples_only.trajectories = false;
+    double sink = 0;
+    auto stream = [&](const std::string& f) {
+      io::forEachSample({f}, o, [&](const VelocitySample* s, std::size_t n) {
+        for (std::size_t i = 0; i < n; ++i) sink += s[i].x_m;
+      });
+    };
+    r["load"]["csv_stream"] = rate(rows, repeats, [&] { stream(csv); });
+    r["load"]["csv_dataset"] = rate(rows, repeats, [&] { io::loadDataset({csv}, samples_only); });
+    if (fs::exists(gz)) r["load"]["gz_stream"] = rate(rows, repeats, [&] { stream(gz); });
+    r["load"]["cache_columns"] = rate(rows, repeats, [&] {
+      const io::DataCache c(cache);
+      const double* x = c.x_m();
+      for (std::size_t i = 0; i < c.size(); ++i) sink += x[i];
+    });
+    r["load"]["cache_stream"] = rate(rows, repeats, [&] { stream(cache); });
+    r["load"]["cache_dataset"] =
+        rate(rows, repeats, [&] { io::loadDataset({cache}, samples_only); });
+    // Memory: the trainer's rows and indices from the streamed cache (epochs 0).
+    r["memory_trainer_streaming"] = childMemory([&] {
+      const nemo::SampleSource src = [&](const io::SampleChunkFn& fn) {
+        io::forEachSample({cache}, o, fn);
+      };
+      nemo::trainStreaming(atcConfig(threads, 0), src);
+      return rows;
+    });
+    r["memory_dataset_then_train"] = childMemory([&] {
+      const Dataset d = io::loadDataset({cache}, samples_only);
+      nemo::train(atcConfig(threads, 0), d.samples);
+      return d.samples.size();
+    });
+    // Training throughput, one and two data-parallel workers.
+    for (const int w : {1, 2}) {
+      nemo::NemoConfig c = atcConfig(threads, epochs);
+      c.training.data_parallel_workers = w;
+      const nemo::SampleSource src = [&](const io::SampleChunkFn& fn) {
+        io::forEachSample({cache}, o, fn);
+      };
+      const auto t0 = Clock::now();
+      const nemo::TrainResult tr = nemo::trainStreaming(c, src);
+      std::vector<double> sps;
+      for (const auto& e : tr.history) sps.push_back(e.samples_per_s);
+      r["train"]["workers_" + std::to_string(w)] = {
+          {"epochs", epochs},
+          {"samples_per_s_median", median(sps)},
+          {"wall_s", since(t0)},
+          {"best_validation_nll", tr.best_validation_nll},
+          {"data_bytes_per_sample", tr.data_bytes_per_sample}};
+    }
+    fs::remove(csv);
+    fs::remove(gz);
+    fs::remove(cache);
+    r["sink"] = sink != 0;
+    sizes.push_back(r);
+    std::cerr << "scale_bench: " << K << "x done\n";
+  }
+  out["sizes"] = sizes;
+  // The largest size: memory only, from an in-memory source (K copies of the day, no files).
+  if (mem_copies > 0) {
+    const std::size_t rows = day.samples.size() * mem_copies;
+    out["memory_in_memory_source"] = childMemory([&] {
+      const nemo::SampleSource src = [&](const io::SampleChunkFn& fn) {
+        std::vector<VelocitySample> buf;
+        for (int k = 0; k < mem_copies; ++k) {
+          buf.clear();
+          for (const auto& s : day.samples) buf.push_back(copyOf(s, k));
+          fn(buf.data(), buf.size());
+        }
+      };
+      nemo::trainStreaming(atcConfig(threads, 0), src);
+      return rows;
+    });
+    out["memory_in_memory_source"]["copies"] = mem_copies;
+  }
+  std::cout << out.dump(2) << "\n";
+  return 0;
+}
