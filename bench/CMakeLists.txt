@@ -50,6 +50,15 @@ if(TARGET lhmp_nemo)
   target_link_libraries(update_bench PRIVATE lhmp::nemo lhmp::io nlohmann_json::nlohmann_json)
 endif()
 
+# Python Map.log_likelihood vs the C++ batch call (issue #18): bench/python_bench.py runs this
+# C++ side and its own, side by side; prints JSON.
+if(TARGET lhmp_python)
+  add_executable(python_bench_cpp python_bench_cpp.cpp)
+  lhmp_target_options(python_bench_cpp)
+  target_link_libraries(python_bench_cpp PRIVATE lhmp::io lhmp::eval lhmp::nemo lhmp::stef
+                        nlohmann_json::nlohmann_json)
+endif()
+
 # Issue 20: load (CSV, .gz, .lhmpd cache), memory per sample and training throughput at 1x, 10x
 # (and memory at 100x) the ATC day; prints JSON (docs/scaling.md).
 if(TARGET lhmp_nemo)

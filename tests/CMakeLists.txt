@@ -147,3 +147,18 @@ if(TARGET lhmp AND EXISTS /usr/bin/python3)
 elseif(TARGET lhmp)
   message(STATUS "torch_import_golden: /usr/bin/python3 not found; the import-torch golden test is skipped")
 endif()
+
+# The Python module (docs/python.md): pytest on tests/python against the CLI of this build, and the
+# end-to-end example, so that neither can rot. Registered only when the module is built.
+if(TARGET lhmp_python AND TARGET lhmp)
+  set(lhmp_python_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "LHMP_CLI=$<TARGET_FILE:lhmp>"
+                      "LHMP_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1")
+  add_test(NAME python_pytest
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  add_test(NAME python_example
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/end_to_end.py
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/python_example --epochs 2 --threads 2)
+  set_tests_properties(python_pytest python_example PROPERTIES
+                       ENVIRONMENT "${lhmp_python_env}" TIMEOUT 300)
+endif()

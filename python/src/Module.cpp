@@ -1,0 +1,192 @@
+// The extension module lhmp._lhmp behind `import lhmp` (docs/python.md): exception types, the
+// array conversions shared by the bindings, and the module definition.
+
+#include <cstring>
+#include <string>
+
+#include "Common.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/nemo/NemoMap.hpp"
+#include "lhmp/stef/StefMap.hpp"
+
+namespace lhmp::python {
+
+std::size_t checkRows(const Array& a, py::ssize_t cols, const char* name, const char* what) {
+  auto shapeText = [&] {
+    std::string s = "(";
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+    return s + (a.ndim() == 1 ? ",)" : ")");
+  };
+  if (a.ndim() == 1 && a.shape(0) == cols) return 1;
+  if (a.ndim() != 2 || a.shape(1) != cols)
+    throw InvalidArgument(std::string(name) + ": shape (N, " + std::to_string(cols) +
+                          ") expected (" + what + "), got " + shapeText());
+  return static_cast<std::size_t>(a.shape(0));
+}
+
+std::vector<QueryPoint> toPoints(const Array& points) {
+  const std::size_t n = checkRows(points, 3, "points", "x, y, t");
+  const double* p = points.data();
+  std::vector<QueryPoint> out(n);
+  for (std::size_t i = 0; i < n; ++i) out[i] = {p[3 * i], p[3 * i + 1], p[3 * i + 2]};
+  return out;
+}
+
+namespace {
+
+// One column of a samples dict as float64 of length n (n = -1: take its length).
+Array column(const py::dict& d, const char* key, long long& n, bool required) {
+  if (!d.contains(key)) {
+    if (required)
+      throw InvalidArgument(std::string("samples: missing column '") + key +
+                            "' (columns: t, person_id, x, y, speed, heading)");
+    return Array();
+  }
+  Array a = Array::ensure(d[key]);
+  if (!a || a.ndim() != 1)
+    throw InvalidArgument(std::string("samples['") + key + "']: a 1-D array expected");
+  if (n < 0) n = a.shape(0);
+  if (a.shape(0) != n)
+    throw InvalidArgument(std::string("samples['") + key + "']: " + std::to_string(a.shape(0)) +
+                          " values, the other columns have " + std::to_string(n));
+  return a;
+}
+
+}  // namespace
+
+std::vector<VelocitySample> toSamples(const py::object& samples) {
+  std::vector<VelocitySample> out;
+  if (py::isinstance<py::dict>(samples)) {
+    // A read_recordings result: its samples.
+    if (samples.cast<py::dict>().contains("samples"))
+      return toSamples(samples.cast<py::dict>()["samples"]);
+    const py::dict d = samples.cast<py::dict>();
+    long long n = -1;
+    const Array t = column(d, "t", n, true), x = column(d, "x", n, true),
+                y = column(d, "y", n, true), s = column(d, "speed", n, true),
+                h = column(d, "heading", n, true);
+    using Ids = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+    Ids pid;
+    const bool has_pid = d.contains("person_id");
+    if (has_pid) {
+      pid = Ids::ensure(d["person_id"]);
+      if (!pid || pid.ndim() != 1 || pid.shape(0) != n)
+        throw InvalidArgument("samples['person_id']: a 1-D array of " + std::to_string(n) +
+                              " integers expected");
+    }
+    out.resize(static_cast<std::size_t>(n));
+    for (long long i = 0; i < n; ++i)
+      out[i] = {t.data()[i], has_pid ? pid.data()[i] : 0, x.data()[i], y.data()[i], s.data()[i],
+                h.data()[i]};
+    return out;
+  }
+  const Array a = Array::ensure(samples);
+  if (!a) throw InvalidArgument("samples: a dict of columns or an (N, 6) array expected");
+  const std::size_t n = checkRows(a, 6, "samples", "t, person_id, x, y, speed, heading");
+  const double* p = a.data();
+  out.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* r = p + 6 * i;
+    out[i] = {r[0], static_cast<std::int64_t>(r[1]), r[2], r[3], r[4], r[5]};
+  }
+  return out;
+}
+
+Array makeArray(std::vector<py::ssize_t> shape) { return Array(shape); }
+
+py::dict samplesToDict(const std::vector<VelocitySample>& samples) {
+  const auto n = static_cast<py::ssize_t>(samples.size());
+  Array t({n}), x({n}), y({n}), s({n}), h({n});
+  py::array_t<std::int64_t> pid({n});
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const auto& v = samples[i];
+    t.mutable_data()[i] = v.t_s;
+    pid.mutable_data()[i] = v.person_id;
+    x.mutable_data()[i] = v.x_m;
+    y.mutable_data()[i] = v.y_m;
+    s.mutable_data()[i] = v.speed_mps;
+    h.mutable_data()[i] = v.heading_rad;
+  }
+  py::dict d;
+  d["t"] = t;
+  d["person_id"] = pid;
+  d["x"] = x;
+  d["y"] = y;
+  d["speed"] = s;
+  d["heading"] = h;
+  return d;
+}
+
+}  // namespace lhmp::python
+
+namespace py = pybind11;
+
+namespace {
+
+// Python types of the project's exceptions; each is also the built-in type it fits, so that
+// `except ValueError` and `except FileNotFoundError` work as usual.
+PyObject* g_error = nullptr;
+PyObject* g_invalid = nullptr;
+PyObject* g_parse = nullptr;
+PyObject* g_io = nullptr;
+PyObject* g_not_found = nullptr;
+
+PyObject* newException(py::module_& m, const char* name, PyObject* bases, const char* doc) {
+  const std::string full = std::string("lhmp.") + name;
+  PyObject* t = PyErr_NewExceptionWithDoc(full.c_str(), doc, bases, nullptr);
+  if (!t) throw py::error_already_set();
+  m.add_object(name, py::handle(t));
+  return t;
+}
+
+bool endsWith(const std::string& s, const char* tail) {
+  const std::size_t n = std::strlen(tail);
+  return s.size() >= n && s.compare(s.size() - n, n, tail) == 0;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_lhmp, m) {
+  m.doc() = "Long-term human motion prediction on maps of dynamics (C++ core; docs/python.md)";
+
+  g_error = newException(m, "Error", PyExc_RuntimeError, "Base of every error lhmp raises.");
+  g_invalid = newException(
+      m, "InvalidArgument",
+      py::make_tuple(py::handle(g_error), py::handle(PyExc_ValueError)).release().ptr(),
+      "A value breaks a documented rule (also a ValueError).");
+  g_parse = newException(
+      m, "ParseError",
+      py::make_tuple(py::handle(g_error), py::handle(PyExc_ValueError)).release().ptr(),
+      "A file or config is malformed; the message names file, line and field (also a "
+      "ValueError).");
+  g_io = newException(
+      m, "IoError", py::make_tuple(py::handle(g_error), py::handle(PyExc_OSError)).release().ptr(),
+      "A file cannot be opened or written (also an OSError).");
+  g_not_found = newException(
+      m, "FileNotFound",
+      py::make_tuple(py::handle(g_io), py::handle(PyExc_FileNotFoundError)).release().ptr(),
+      "A file does not exist (an IoError and a FileNotFoundError).");
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const lhmp::InvalidArgument& e) {
+      PyErr_SetString(g_invalid, e.what());
+    } catch (const lhmp::ParseError& e) {
+      PyErr_SetString(g_parse, e.what());
+    } catch (const lhmp::IoError& e) {
+      const std::string msg = e.what();
+      const bool missing = endsWith(msg, "does not exist") ||
+                           msg.find("No such file or directory") != std::string::npos;
+      PyErr_SetString(missing ? g_not_found : g_io, e.what());
+    } catch (const lhmp::Error& e) {
+      PyErr_SetString(g_error, e.what());
+    }
+  });
+
+  // As `lhmp` main does: the backends in their own targets add their map formats.
+  lhmp::nemo::registerMapFormats();
+  lhmp::stef::registerMapFormats();
+
+  lhmp::python::bindMaps(m);
+  lhmp::python::bindTasks(m);
+}

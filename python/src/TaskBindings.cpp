@@ -1,0 +1,506 @@
+// lhmp.train_nemo, lhmp.build_map, lhmp.predict, lhmp.eval_predictor and lhmp.plan
+// (docs/python.md): the library calls behind `lhmp train`, `build`, `predict` and `plan`, with
+// arrays in and out. Long work releases the GIL.
+
+#include <ompl/util/Console.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <opencv2/core.hpp>
+
+#include "Common.hpp"
+#include "lhmp/cliff/CliffConfig.hpp"
+#include "lhmp/cliff/CliffMap.hpp"
+#include "lhmp/io/DataReaders.hpp"
+#include "lhmp/io/MapIO.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Parallel.hpp"
+#include "lhmp/mod/Validate.hpp"
+#include "lhmp/nemo/AutoConfig.hpp"
+#include "lhmp/nemo/Coverage.hpp"
+#include "lhmp/nemo/NemoMap.hpp"
+#include "lhmp/nemo/NemoYaml.hpp"
+#include "lhmp/nemo/Trainer.hpp"
+#include "lhmp/occupancy/OccupancyMap.hpp"
+#include "lhmp/planner/Planner.hpp"
+#include "lhmp/predictor/Evaluation.hpp"
+#include "lhmp/predictor/Predictor.hpp"
+#include "lhmp/predictor/PredictorConfig.hpp"
+#include "lhmp/predictor/Report.hpp"
+#include "lhmp/stef/StefConfig.hpp"
+#include "lhmp/stef/StefMap.hpp"
+#include "lhmp/viz/PlanFigure.hpp"
+
+namespace lhmp::python {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool isFileList(const py::object& o) {
+  if (py::isinstance<py::str>(o) || py::hasattr(o, "__fspath__")) return true;
+  if (py::isinstance<py::list>(o) || py::isinstance<py::tuple>(o)) {
+    for (const auto& e : o)
+      if (!py::isinstance<py::str>(e) && !py::hasattr(e, "__fspath__")) return false;
+    return py::len(o) > 0;
+  }
+  return false;
+}
+
+std::vector<std::string> fileList(const py::object& files) {
+  if (py::isinstance<py::str>(files) || py::hasattr(files, "__fspath__"))
+    return {py::str(files).cast<std::string>()};
+  std::vector<std::string> out;
+  for (const auto& f : files) out.push_back(py::str(f).cast<std::string>());
+  return out;
+}
+
+// Samples from files (read with the format's defaults), a read_recordings dict, a samples dict
+// or an (N, 6) array.
+std::vector<VelocitySample> samplesOf(const py::object& data, const std::string& data_format) {
+  if (isFileList(data)) {
+    io::DataOptions o;
+    o.format = io::parseDataFormat(data_format);
+    const auto files = fileList(data);
+    py::gil_scoped_release release;
+    return io::loadDataset(files, o).samples;
+  }
+  if (py::isinstance<py::dict>(data) && data.cast<py::dict>().contains("samples"))
+    return toSamples(data.cast<py::dict>()["samples"]);
+  return toSamples(data);
+}
+
+// A dict config as YAML text: JSON is YAML, so the project's reader sees it with its own rules.
+std::string dictAsYaml(const py::dict& d) {
+  return py::module_::import("json").attr("dumps")(d).cast<std::string>();
+}
+
+std::vector<TrajectoryPoint> toTrack(const py::object& o, const char* name) {
+  const Array a = Array::ensure(o);
+  if (!a) throw InvalidArgument(std::string(name) + ": an (M, 5) array expected");
+  const std::size_t n = checkRows(a, 5, name, "t, x, y, speed, heading");
+  std::vector<TrajectoryPoint> out(n);
+  const double* p = a.data();
+  for (std::size_t i = 0; i < n; ++i)
+    out[i] = {p[5 * i], p[5 * i + 1], p[5 * i + 2], p[5 * i + 3], p[5 * i + 4]};
+  return out;
+}
+
+// Trajectories from files, a read_recordings dict, or a list of {person_id, points} dicts or
+// (M, 5) arrays.
+std::vector<Trajectory> trajectoriesOf(const py::object& data, const std::string& data_format,
+                                       const std::string& persons) {
+  if (isFileList(data)) {
+    io::DataOptions o;
+    o.format = io::parseDataFormat(data_format);
+    o.persons = io::parsePersonSelection(persons);
+    const auto files = fileList(data);
+    py::gil_scoped_release release;
+    return io::loadDataset(files, o).trajectories;
+  }
+  py::object list = data;
+  if (py::isinstance<py::dict>(data)) list = data.cast<py::dict>()["trajectories"];
+  std::vector<Trajectory> out;
+  std::int64_t index = 0;
+  for (const auto& e : list) {
+    Trajectory t;
+    if (py::isinstance<py::dict>(e)) {
+      const auto d = e.cast<py::dict>();
+      t.person_id = d.contains("person_id") ? d["person_id"].cast<std::int64_t>() : index;
+      t.points = toTrack(d["points"], "trajectory points");
+    } else {
+      t.person_id = index;
+      t.points = toTrack(py::reinterpret_borrow<py::object>(e), "trajectory points");
+    }
+    out.push_back(std::move(t));
+    ++index;
+  }
+  return out;
+}
+
+py::object parseJson(const std::string& text) {
+  return py::module_::import("json").attr("loads")(text);
+}
+
+predictor::PredictConfig predictConfigOf(const py::object& config) {
+  if (config.is_none()) {
+    predictor::PredictConfig c;
+    c.validate();
+    return c;
+  }
+  if (py::isinstance<py::dict>(config))
+    return predictor::parsePredictConfig(dictAsYaml(config.cast<py::dict>()), "<config dict>");
+  return predictor::loadPredictConfig(py::str(config).cast<std::string>());
+}
+
+// The occupancy map of a map_server YAML path, or of an 8-bit image (row 0 at the top) with its
+// resolution and lower-left origin, classified with the map_server defaults.
+std::shared_ptr<const occupancy::OccupancyMap> occupancyOf(const py::object& occ, double resolution,
+                                                           const std::vector<double>& origin) {
+  if (occ.is_none()) return nullptr;
+  if (py::isinstance<py::str>(occ) || py::hasattr(occ, "__fspath__"))
+    return std::make_shared<occupancy::OccupancyMap>(
+        occupancy::OccupancyMap::load(py::str(occ).cast<std::string>()));
+  auto img = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(occ);
+  if (!img || img.ndim() != 2)
+    throw InvalidArgument("occupancy: a map_server YAML path or a 2-D uint8 image expected");
+  if (origin.size() != 2) throw InvalidArgument("origin takes 2 values: (x, y) [m]");
+  occupancy::MapServerConfig cfg;
+  cfg.resolution_m = resolution;
+  cfg.origin_x_m = origin[0];
+  cfg.origin_y_m = origin[1];
+  cfg.validate();
+  const cv::Mat view(static_cast<int>(img.shape(0)), static_cast<int>(img.shape(1)), CV_8UC1,
+                     const_cast<std::uint8_t*>(img.data()));
+  return std::make_shared<occupancy::OccupancyMap>(
+      occupancy::OccupancyMap::fromImage(view.clone(), cfg));
+}
+
+struct TrainOutcome {
+  std::shared_ptr<MapHandle> map;
+  std::string status, message;
+  int epochs_completed = 0, best_epoch = 0;
+  double best_validation_nll = kNaN, seconds = 0.0;
+  std::size_t train_samples = 0, validation_samples = 0;
+  py::list history;
+  std::vector<std::string> derived;  // autoConfig's choices when no config was given
+  std::string config_yaml;
+};
+
+TrainOutcome trainNemo(const py::object& data, const py::object& config,
+                       const std::optional<std::string>& out, std::optional<int> epochs,
+                       std::optional<std::uint64_t> seed, std::optional<int> threads,
+                       const std::optional<std::string>& checkpoint, bool resume,
+                       const std::string& data_format) {
+  const auto samples = samplesOf(data, data_format);
+  TrainOutcome o;
+  nemo::NemoConfig cfg;
+  if (config.is_none()) {
+    // As `lhmp train` without --config: every setting derived from the data.
+    const nemo::AutoConfig ac = nemo::autoConfig(samples);
+    cfg = ac.config;
+    o.derived = ac.choices;
+  } else if (py::isinstance<py::dict>(config)) {
+    cfg = nemo::parseNemoConfig(dictAsYaml(config.cast<py::dict>()), "<config dict>");
+  } else {
+    cfg = nemo::loadNemoConfig(py::str(config).cast<std::string>());
+  }
+  if (epochs) {
+    validate::check("epochs", *epochs, Rule::atLeast(1));
+    cfg.training.epochs = *epochs;
+  }
+  if (seed) cfg.training.seed = *seed;
+  if (threads) cfg.training.threads = *threads;
+  cfg.validate();
+  nemo::TrainRunOptions ro;
+  if (checkpoint) ro.checkpoint_path = *checkpoint;
+  ro.resume = resume;
+  nemo::TrainResult r;
+  {
+    py::gil_scoped_release release;
+    r = nemo::train(cfg, samples, ro);
+    // As `lhmp train`: the coverage of every sample given to training (intensity()).
+    r.model.coverage = nemo::countCoverage(r.model.network, r.model.normalization, samples);
+    if (out) nemo::saveModel(*out, r.model);
+  }
+  o.status = r.status == nemo::TrainResult::Status::kCompleted ? "completed" : "nothing_to_do";
+  o.message = r.message;
+  o.epochs_completed = r.epochs_completed;
+  o.best_epoch = r.best_epoch;
+  o.best_validation_nll = r.best_validation_nll;
+  o.seconds = r.seconds;
+  o.train_samples = r.train_samples;
+  o.validation_samples = r.validation_samples;
+  for (const auto& e : r.history) {
+    py::dict d;
+    d["epoch"] = e.epoch;
+    d["train_nll"] = e.train_nll;
+    d["validation_nll"] = e.validation_nll;
+    d["seconds"] = e.seconds;
+    d["best"] = e.best;
+    o.history.append(d);
+  }
+  o.config_yaml = nemo::toYaml(cfg);
+  o.map = std::make_shared<MapHandle>();
+  o.map->path = out.value_or("");
+  o.map->map = std::make_shared<nemo::NemoMap>(std::move(r.model), cfg.training.threads);
+  return o;
+}
+
+std::shared_ptr<MapHandle> buildMap(const std::string& type, const py::object& data,
+                                    const std::string& out,
+                                    const std::optional<std::string>& config, int threads,
+                                    const std::string& data_format, double radius) {
+  // The same dispatch as `lhmp build` (apps/lhmp/BuildCommand.cpp), without its summary files.
+  cliff::CliffBuildConfig cc;
+  stef::StefOptions so;
+  if (!config) {
+    if (type != "cliff")
+      throw InvalidArgument("type " + type + " needs config (only type cliff has defaults)");
+    cc.validate();
+  } else if (type == "cliff" || type == "online-cliff") {
+    cc = cliff::loadCliffBuildConfig(*config);
+    if (cc.type != type)
+      throw InvalidArgument(*config + ": type = '" + cc.type + "' does not match type " + type);
+  } else if (type == "stef") {
+    so = stef::loadStefConfig(*config);
+  } else {
+    throw InvalidArgument("type " + type + "; must be cliff, online-cliff or stef");
+  }
+  const auto samples = samplesOf(data, data_format);
+  if (samples.empty()) throw InvalidArgument("build: the data hold no sample");
+  {
+    py::gil_scoped_release release;
+    if (const auto parent = std::filesystem::path(out).parent_path(); !parent.empty())
+      std::filesystem::create_directories(parent);
+    if (type == "stef") {
+      stef::writeStef(out, stef::buildStefMap(samples, so, threads));
+    } else if (type == "cliff" && !cc.sequence) {
+      io::writeLhmpDiscrete(out, cliff::buildCliffMap(samples, cc.cliff, threads));
+    } else {
+      const auto maps =
+          type == "cliff"
+              ? cliff::buildCliffSequence(samples, cc.cliff, *cc.sequence, threads)
+              : cliff::buildOnlineCliffSequence(samples, cc.online, *cc.sequence, threads);
+      cliff::writeDiscreteSequence(out, *cc.sequence, maps);
+    }
+  }
+  auto h = std::make_shared<MapHandle>();
+  h->path = out;
+  h->radius_m = radius;
+  io::MapLoadOptions lo;
+  lo.radius_m = radius;
+  h->map = io::loadMap(out, "", lo);
+  return h;
+}
+
+std::unique_ptr<predictor::Predictor> makePredictor(
+    const std::string& kind, const std::shared_ptr<MapHandle>& map,
+    const predictor::PredictConfig& cfg,
+    const std::shared_ptr<const occupancy::OccupancyMap>& occ) {
+  predictor::FreeSpaceFn is_free;
+  if (occ) is_free = [occ](double x, double y) { return occ->isFree(x, y); };
+  if (kind == "mod") {
+    if (!map) throw InvalidArgument("predictor 'mod' needs a map");
+    return std::make_unique<predictor::MoDPredictor>(map->map, cfg.predictor, is_free);
+  }
+  if (kind == "cvm")
+    return std::make_unique<predictor::ConstantVelocityPredictor>(cfg.cvm.apply(cfg.predictor),
+                                                                  is_free, cfg.cvm);
+  throw InvalidArgument("predictor = '" + kind + "'; known: mod, cvm");
+}
+
+py::dict predict(const std::shared_ptr<MapHandle>& map, const py::object& observed,
+                 const py::object& config, std::uint64_t seed, const std::string& kind,
+                 const py::object& occupancy) {
+  const auto cfg = predictConfigOf(config);
+  const auto track = toTrack(observed, "observed");
+  const auto occ = occupancyOf(occupancy, 0.05, {0.0, 0.0});
+  const auto pred = makePredictor(kind, map, cfg, occ);
+  predictor::Prediction p;
+  const int steps = cfg.predictor.numSteps();
+  std::size_t best = 0;
+  predictor::PointPath point;
+  {
+    py::gil_scoped_release release;
+    const auto start = predictor::estimateStartState(track, cfg.predictor.velocity_sigma_steps);
+    Rng rng(seed);
+    p = pred->predict(start, rng);
+    best = predictor::mostLikelyRollout(p, steps);
+    point = predictor::pointPrediction(p, steps, cfg.evaluation.point_prediction);
+  }
+  const auto k = static_cast<py::ssize_t>(p.rollouts.size());
+  const auto s = static_cast<py::ssize_t>(steps);
+  Array xy({k, s, py::ssize_t{2}}), logd({k, s}), t({s}), pt({s, py::ssize_t{2}});
+  py::array_t<std::int64_t> len({k});
+  py::array_t<bool> stopped({k});
+  std::fill_n(xy.mutable_data(), k * s * 2, kNaN);
+  std::fill_n(logd.mutable_data(), k * s, kNaN);
+  for (py::ssize_t i = 0; i < s; ++i)
+    t.mutable_data()[i] = p.start.t_s + static_cast<double>(i + 1) * cfg.predictor.dt_s;
+  for (py::ssize_t r = 0; r < k; ++r) {
+    const auto& ro = p.rollouts[r];
+    len.mutable_data()[r] = static_cast<std::int64_t>(ro.points.size());
+    stopped.mutable_data()[r] = ro.stopped;
+    for (std::size_t i = 0; i < ro.points.size() && static_cast<py::ssize_t>(i) < s; ++i) {
+      xy.mutable_data()[2 * (r * s + i)] = ro.points[i].x_m;
+      xy.mutable_data()[2 * (r * s + i) + 1] = ro.points[i].y_m;
+      logd.mutable_data()[r * s + i] = ro.points[i].log_density;
+    }
+  }
+  for (py::ssize_t i = 0; i < s; ++i) {
+    pt.mutable_data()[2 * i] = point.positions[i].x();
+    pt.mutable_data()[2 * i + 1] = point.positions[i].y();
+  }
+  py::dict start;
+  start["t"] = p.start.t_s;
+  start["x"] = p.start.x_m;
+  start["y"] = p.start.y_m;
+  start["speed"] = p.start.speed_mps;
+  start["heading"] = p.start.heading_rad;
+  py::dict d;
+  d["start"] = start;
+  d["times"] = t;
+  d["rollouts"] = xy;
+  d["log_density"] = logd;
+  d["lengths"] = len;
+  d["stopped"] = stopped;
+  d["most_likely"] = best;
+  d["point"] = pt;
+  d["point_prediction"] = predictor::toString(cfg.evaluation.point_prediction);
+  return d;
+}
+
+py::object evalPredictor(const std::shared_ptr<MapHandle>& map, const py::object& data,
+                         const py::object& config, const std::string& kind, std::uint64_t seed,
+                         int threads, const py::object& occupancy, const std::string& data_format,
+                         const std::string& persons) {
+  const auto cfg = predictConfigOf(config);
+  const auto occ = occupancyOf(occupancy, 0.05, {0.0, 0.0});
+  const auto pred = makePredictor(kind, map, cfg, occ);
+  const auto trajectories = trajectoriesOf(data, data_format, persons);
+  predictor::RunContext ctx;
+  ctx.predictor = kind;
+  ctx.map_path = map && kind == "mod" ? map->path : "";
+  ctx.map_type = map && kind == "mod" ? map->map->typeName() : "";
+  if (!occupancy.is_none()) ctx.occupancy_path = py::str(occupancy).cast<std::string>();
+  if (isFileList(data)) ctx.data_files = fileList(data);
+  ctx.persons = persons;
+  ctx.config_path = config.is_none()                   ? ""
+                    : py::isinstance<py::dict>(config) ? "<config dict>"
+                                                       : py::str(config).cast<std::string>();
+  ctx.seed = seed;
+  ctx.threads = resolveThreads(threads);
+  std::string json;
+  {
+    py::gil_scoped_release release;
+    const auto res =
+        predictor::evaluatePredictor(*pred, trajectories, cfg.evaluation, seed, threads);
+    json = predictor::summaryJson(res, cfg, ctx);
+  }
+  return parseJson(json);
+}
+
+std::vector<viz::PathPiece> pieces(const planner::PlanResult& r) {
+  std::vector<viz::PathPiece> out;
+  for (const auto& p : r.pieces) out.push_back({p.x0, p.y0, p.x1, p.y1, p.against});
+  if (out.empty())
+    for (std::size_t i = 0; i + 1 < r.path.size(); ++i)
+      out.push_back({r.path[i].x_m, r.path[i].y_m, r.path[i + 1].x_m, r.path[i + 1].y_m, -1});
+  return out;
+}
+
+planner::Pose2 pose(const std::vector<double>& v, const char* name) {
+  if (v.size() != 2 && v.size() != 3)
+    throw InvalidArgument(std::string(name) + " takes (x, y) or (x, y, yaw)");
+  return {v[0], v[1], v.size() == 3 ? v[2] : 0.0};
+}
+
+py::dict plan(const std::shared_ptr<MapHandle>& map, const py::object& occupancy,
+              const std::vector<double>& start, const std::vector<double>& goal, double time_s,
+              const std::optional<std::string>& config, std::optional<double> w_c,
+              std::optional<std::uint32_t> seed, std::optional<unsigned> iterations,
+              std::optional<int> threads, double resolution, const std::vector<double>& origin,
+              const std::optional<std::string>& png) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  planner::PlannerOptions opt =
+      config ? planner::loadPlannerOptions(*config) : planner::PlannerOptions{};
+  if (w_c) opt.w_c = *w_c;
+  if (seed) opt.seed = *seed;
+  if (iterations) opt.iterations = *iterations;
+  if (threads) opt.threads = *threads;
+  opt.validate();
+  const auto occ = occupancyOf(occupancy, resolution, origin);
+  if (!occ) throw InvalidArgument("plan needs an occupancy map");
+  planner::PlanRequest req;
+  req.start = pose(start, "start");
+  req.goal = pose(goal, "goal");
+  req.time_s = time_s;
+  planner::PlanResult r;
+  {
+    py::gil_scoped_release release;
+    const planner::FlowPlanner fp(*occ, map ? map->map : nullptr, opt);
+    r = fp.plan(req);
+    if (png) {
+      viz::PlanFigure f;
+      f.occupancy = occ.get();
+      f.map = fp.flowCost() ? &fp.flowCost()->map() : nullptr;
+      f.time_s = req.time_s;
+      f.paths = {viz::awarePathStyle("w_c=" + std::to_string(opt.effectiveWc()), pieces(r))};
+      f.start_x_m = req.start.x_m, f.start_y_m = req.start.y_m;
+      f.goal_x_m = req.goal.x_m, f.goal_y_m = req.goal.y_m;
+      f.title = "lhmp.plan";
+      viz::drawPlanFigure(f, *png);
+    }
+  }
+  Array path({static_cast<py::ssize_t>(r.path.size()), py::ssize_t{3}});
+  for (std::size_t i = 0; i < r.path.size(); ++i) {
+    path.mutable_data()[3 * i] = r.path[i].x_m;
+    path.mutable_data()[3 * i + 1] = r.path[i].y_m;
+    path.mutable_data()[3 * i + 2] = r.path[i].yaw_rad;
+  }
+  py::dict d;
+  d["path"] = path;
+  d["solved"] = r.solved;
+  d["status"] = r.status;
+  d["length_m"] = r.length_m;
+  d["mod_cost"] = r.mod_cost;
+  d["total_cost"] = r.total_cost;
+  d["against_flow_fraction"] = r.against_flow_fraction;
+  d["all_states_free"] = r.all_states_free;
+  d["iterations"] = r.iterations;
+  d["time_s"] = r.time_s;
+  return d;
+}
+
+}  // namespace
+
+void bindTasks(py::module_& m) {
+  py::class_<TrainOutcome>(m, "TrainResult", "The outcome of train_nemo")
+      .def_readonly("map", &TrainOutcome::map, "The trained map (best-validation parameters)")
+      .def_readonly("status", &TrainOutcome::status)
+      .def_readonly("message", &TrainOutcome::message)
+      .def_readonly("epochs_completed", &TrainOutcome::epochs_completed)
+      .def_readonly("best_epoch", &TrainOutcome::best_epoch)
+      .def_readonly("best_validation_nll", &TrainOutcome::best_validation_nll)
+      .def_readonly("seconds", &TrainOutcome::seconds)
+      .def_readonly("train_samples", &TrainOutcome::train_samples)
+      .def_readonly("validation_samples", &TrainOutcome::validation_samples)
+      .def_readonly("history", &TrainOutcome::history, "One dict per epoch")
+      .def_readonly("derived", &TrainOutcome::derived,
+                    "Without a config: the settings derived from the data")
+      .def_readonly("config_yaml", &TrainOutcome::config_yaml, "The effective config");
+
+  m.def("train_nemo", &trainNemo, py::arg("data"), py::arg("config") = py::none(),
+        py::arg("out") = py::none(), py::arg("epochs") = py::none(), py::arg("seed") = py::none(),
+        py::arg("threads") = py::none(), py::arg("checkpoint") = py::none(),
+        py::arg("resume") = false, py::arg("data_format") = "atc",
+        "Trains a NeMo map as `lhmp train`. data: recording file(s), a read_recordings dict, a "
+        "samples dict or an (N, 6) array; config: a NeMo YAML path, a dict of the same keys, or "
+        "None (derived from the data); out: model file to write. Returns a TrainResult");
+  m.def("build_map", &buildMap, py::arg("type"), py::arg("data"), py::arg("out"),
+        py::arg("config") = py::none(), py::arg("threads") = 0, py::arg("data_format") = "atc",
+        py::arg("radius") = 1.0,
+        "Builds a classical map as `lhmp build` (type cliff, online-cliff or stef; config None: "
+        "one static CLiFF-map with the defaults), writes it to out and returns it loaded");
+  m.def("predict", &predict, py::arg("map"), py::arg("observed"), py::arg("config") = py::none(),
+        py::arg("seed") = 42, py::arg("predictor") = "mod", py::arg("occupancy") = py::none(),
+        "Predicts from an observed track (M, 5: t, x, y, speed, heading). Returns a dict: start, "
+        "times (S,), rollouts (k, S, 2; NaN after a stop), log_density (k, S), lengths, stopped, "
+        "most_likely, point (S, 2: the configured point prediction)");
+  m.def("eval_predictor", &evalPredictor, py::arg("map"), py::arg("data"),
+        py::arg("config") = py::none(), py::arg("predictor") = "mod", py::arg("seed") = 42,
+        py::arg("threads") = 0, py::arg("occupancy") = py::none(), py::arg("data_format") = "atc",
+        py::arg("persons") = "all",
+        "ADE/FDE per horizon as `lhmp predict`: returns its summary JSON as a dict");
+  m.def("plan", &plan, py::arg("map"), py::arg("occupancy"), py::arg("start"), py::arg("goal"),
+        py::arg("time") = 0.0, py::arg("config") = py::none(), py::arg("w_c") = py::none(),
+        py::arg("seed") = py::none(), py::arg("iterations") = py::none(),
+        py::arg("threads") = py::none(), py::arg("resolution") = 0.05,
+        py::arg("origin") = std::vector<double>{0.0, 0.0}, py::arg("png") = py::none(),
+        "Flow-aware planning as `lhmp plan`. occupancy: a map_server YAML path or a uint8 image "
+        "(row 0 at the top; map_server thresholds) with resolution [m/px] and origin (x, y) of "
+        "its lower-left corner. Returns a dict with path (P, 3: x, y, yaw) and the metrics");
+}
+
+}  // namespace lhmp::python

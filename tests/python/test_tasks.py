@@ -1,0 +1,136 @@
+"""Training, building, prediction and planning from Python."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import lhmp
+from conftest import ATC_CLIFF, ATC_TEST, ATC_TRAIN, cli_error
+
+# A small NeMo (seconds to train on the 10 833 shipped ATC training rows, 2 threads).
+TINY_NEMO = {
+    "network": {"grid_height": 8, "grid_width": 8, "grid_features": 8, "spatial_hidden": 32,
+                "spatial_out": 16, "siren_hidden": 16, "components": 2},
+    "normalization": {"bounds": [-60, 80, -40, 20], "time_mode": "static"},
+    "training": {"epochs": 4, "batch_size": 256, "learning_rate": 0.01, "seed": 3,
+                 "threads": 2},
+}
+
+
+def test_train_from_arrays_lowers_the_nll(tmp_path):
+    if not ATC_TRAIN.exists():
+        pytest.skip(f"{ATC_TRAIN} is missing")
+    train = lhmp.read_recordings(str(ATC_TRAIN))["samples"]
+    test = lhmp.read_recordings(str(ATC_TEST))["samples"]
+    array = np.column_stack([train["t"], train["person_id"], train["x"], train["y"],
+                             train["speed"], train["heading"]])
+    one = lhmp.train_nemo(array, config=dict(TINY_NEMO, training=dict(TINY_NEMO["training"], epochs=1)))
+    four = lhmp.train_nemo(array, config=TINY_NEMO, out=str(tmp_path / "tiny.nemo"))
+    assert four.status == "completed" and four.epochs_completed == 4 and len(four.history) == 4
+    assert four.map.kind == "nemo"
+    nll_one = lhmp.eval_nll(one.map, test)["nll_mean"]
+    nll_four = lhmp.eval_nll(four.map, test)["nll_mean"]
+    assert nll_four < nll_one
+    # The model written reads back as the same map.
+    back = lhmp.load_map(str(tmp_path / "tiny.nemo"))
+    p, v = lhmp.columns(test)
+    np.testing.assert_array_equal(back.log_likelihood(p, v), four.map.log_likelihood(p, v))
+
+
+def test_bad_config_gives_the_cli_message(cli, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("network:\n  dropout: 1\n")
+    r = cli("train", "--config", bad, "--data", ATC_TEST, "--out", tmp_path / "m.nemo",
+            check=False)
+    with pytest.raises(lhmp.InvalidArgument) as e:
+        lhmp.train_nemo(str(ATC_TEST), config=str(bad))
+    assert str(e.value) == cli_error(r)
+    with pytest.raises(lhmp.ParseError, match="unknown key 'training.dropout'"):
+        lhmp.train_nemo(str(ATC_TEST), config={"training": {"dropout": 0.5}})
+
+
+def test_build_map_writes_what_lhmp_build_writes(cli, tmp_path):
+    cli("build", "--type", "cliff", "--data", ATC_TEST, "--out", tmp_path / "cli.lhmp")
+    m = lhmp.build_map("cliff", str(ATC_TEST), out=str(tmp_path / "py.lhmp"), threads=2)
+    assert m.kind == "discrete"
+    assert (tmp_path / "py.lhmp").read_bytes() == (tmp_path / "cli.lhmp").read_bytes()
+
+
+def _straight_walker(n=5, speed=1.2, heading=0.0):
+    t = np.arange(n, dtype=float)
+    x = speed * math.cos(heading) * t
+    y = speed * math.sin(heading) * t
+    return np.column_stack([t, x, y, np.full(n, speed), np.full(n, heading)])
+
+
+def test_predict_constant_velocity_is_exact():
+    track = _straight_walker(heading=0.5)
+    cfg = {"predictor": {"dt_s": 1.0, "horizon_s": 10.0},
+           "evaluation": {"horizons_s": [10.0]}}
+    p = lhmp.predict(None, track, config=cfg, predictor="cvm")
+    assert p["rollouts"].shape == (1, 10, 2)
+    k = np.arange(1, 11)
+    expect = np.column_stack([track[-1, 1] + 1.2 * math.cos(0.5) * k,
+                              track[-1, 2] + 1.2 * math.sin(0.5) * k])
+    np.testing.assert_allclose(p["rollouts"][0], expect, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(p["point"], expect, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(p["times"], track[-1, 0] + k)
+
+
+def test_predict_on_a_map_gives_k_rollouts():
+    m = lhmp.load_map(str(ATC_CLIFF))
+    track = np.column_stack([np.arange(4.0), -20 + np.arange(4.0), np.zeros(4), np.ones(4),
+                             np.zeros(4)])
+    p = lhmp.predict(m, track, config={"predictor": {"num_rollouts": 7}}, seed=5)
+    assert p["rollouts"].shape[0] == 7 and p["rollouts"].shape[2] == 2
+    again = lhmp.predict(m, track, config={"predictor": {"num_rollouts": 7}}, seed=5)
+    np.testing.assert_array_equal(p["rollouts"], again["rollouts"])
+    assert 0 <= p["most_likely"] < 7
+
+
+def test_eval_predictor_equals_lhmp_predict(cli, tmp_path):
+    cfg = tmp_path / "p.yaml"
+    cfg.write_text("predictor:\n  horizon_s: 20\n  num_rollouts: 3\n"
+                   "evaluation:\n  horizons_s: [10, 20]\n")
+    cli("predict", "--map", ATC_CLIFF, "--data", ATC_TEST, "--config", cfg, "--json",
+        tmp_path / "p.json", "--threads", "2")
+    ref = json.loads((tmp_path / "p.json").read_text())
+    got = lhmp.eval_predictor(lhmp.load_map(str(ATC_CLIFF)), str(ATC_TEST), config=str(cfg),
+                              threads=2)
+    assert len(got["horizons"]) == 2
+    for a, b in zip(got["horizons"], ref["horizons"]):
+        for key in ("n", "ade_mean", "fde_mean", "ade_min_k", "fde_min_k"):
+            assert a[key] == b[key], key
+
+
+def test_plan_returns_a_collision_free_path(tmp_path):
+    # 20 m × 10 m at 0.1 m/px, a wall across x = 10 m with a 2 m gap at y in [7, 9] m.
+    res, h, w = 0.1, 100, 200
+    img = np.full((h, w), 255, dtype=np.uint8)
+    img[:, 98:102] = 0
+    rows_gap = slice(h - 90, h - 70)  # y in [7, 9] m: rows counted from the top
+    img[rows_gap, 98:102] = 255
+    cfg = tmp_path / "plan.yaml"
+    cfg.write_text("state_space: r2\ncollision_resolution_m: 0.05\n")
+    out = lhmp.plan(None, img, start=(2, 2), goal=(18, 2), config=str(cfg), w_c=0.0,
+                    iterations=1500, resolution=res, origin=(0, 0), threads=1)
+    assert out["solved"] and out["all_states_free"]
+    path = out["path"]
+    assert np.allclose(path[0, :2], (2, 2)) and np.allclose(path[-1, :2], (18, 2), atol=1e-6)
+    # Independent check on the image: every state lies on a free pixel, and the path crosses the
+    # wall through the gap.
+    cols = np.floor(path[:, 0] / res).astype(int)
+    rows = h - 1 - np.floor(path[:, 1] / res).astype(int)
+    assert np.all(img[rows, cols] == 255)
+    crossing = path[np.abs(path[:, 0] - 10) < 0.2]
+    assert len(crossing) and np.all((crossing[:, 1] > 7) & (crossing[:, 1] < 9))
+    assert out["length_m"] > 16
+
+
+def test_plan_refuses_a_start_in_a_wall():
+    img = np.full((50, 50), 255, dtype=np.uint8)
+    img[:, 20:30] = 0
+    with pytest.raises(lhmp.InvalidArgument):
+        lhmp.plan(None, img, start=(2.5, 1), goal=(4.5, 1), w_c=0.0, resolution=0.1)
