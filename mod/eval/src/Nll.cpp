@@ -12,20 +12,13 @@ namespace lhmp::eval {
 std::vector<SampleNll> scoreSamples(const MapOfDynamics& map,
                                     const std::vector<VelocitySample>& samples, int threads) {
   std::vector<SampleNll> out(samples.size());
-  // Below a few thousand samples, starting threads costs more than it saves.
-  constexpr std::size_t kMinSamplesPerThread = 4096;
-  const int t = samples.size() < 2 * kMinSamplesPerThread ? 1 : threads;
-  parallelChunks(samples.size(), t, [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t i = b; i < e; ++i) {
-      const auto& s = samples[i];
-      const auto ll = map.logLikelihood(s.x_m, s.y_m, s.t_s, Velocity{s.speed_mps, s.heading_rad});
-      SampleNll r;
-      r.found = ll.has_value();
-      r.nll = ll ? -*ll : DensityFloors::kMaxNll;
-      r.time_covered = map.coversTime(s.t_s);
-      out[i] = r;
-    }
-  });
+  scoreEach(
+      map, samples.size(), threads,
+      [&](std::size_t i, double& x, double& y, double& t, Velocity& v) {
+        const auto& s = samples[i];
+        x = s.x_m, y = s.y_m, t = s.t_s, v = Velocity{s.speed_mps, s.heading_rad};
+      },
+      [&](std::size_t i, const SampleNll& r) { out[i] = r; });
   return out;
 }
 

@@ -6,6 +6,7 @@
 
 #include "lhmp/mod/Data.hpp"
 #include "lhmp/mod/MapOfDynamics.hpp"
+#include "lhmp/mod/Parallel.hpp"
 
 namespace lhmp::eval {
 
@@ -23,6 +24,38 @@ struct NllSummary {
   std::size_t not_found = 0;
   std::size_t time_fallback = 0;  ///< samples at a time with no map of its own
 };
+
+/// The score of one sample: the map's floored log-likelihood, 27.631 where it has no answer.
+inline SampleNll scoreSample(const MapOfDynamics& map, double x_m, double y_m, double t_s,
+                             const Velocity& v) {
+  const auto ll = map.logLikelihood(x_m, y_m, t_s, v);
+  SampleNll r;
+  r.found = ll.has_value();
+  r.nll = ll ? -*ll : DensityFloors::kMaxNll;
+  r.time_covered = map.coversTime(t_s);
+  return r;
+}
+
+/// Below this many samples per thread, starting threads costs more than it saves.
+inline constexpr std::size_t kMinSamplesPerThread = 4096;
+
+/// The loop of scoreSamples over any row source, for callers whose samples are not
+/// VelocitySamples (the Python module's arrays): emit(i, scoreSample(map, x, y, t, v)) for every
+/// i in [0, n), where at(i, x, y, t, v) fills row i; on `threads` threads (0 = all cores; one
+/// below 2 · kMinSamplesPerThread samples). Both callbacks are called concurrently for distinct i.
+template <class At, class Emit>
+void scoreEach(const MapOfDynamics& map, std::size_t n, int threads, const At& at,
+               const Emit& emit) {
+  const int t = n < 2 * kMinSamplesPerThread ? 1 : threads;
+  parallelChunks(n, t, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) {
+      double x = 0.0, y = 0.0, t_s = 0.0;
+      Velocity v;
+      at(i, x, y, t_s, v);
+      emit(i, scoreSample(map, x, y, t_s, v));
+    }
+  });
+}
 
 /// Scores every sample (in order) with the map, on `threads` threads (0 = all cores). The result
 /// does not depend on the thread count.
