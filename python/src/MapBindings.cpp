@@ -51,29 +51,34 @@ py::object boundsTuple(const std::optional<Bounds>& b) {
   return py::make_tuple(b->x_min, b->x_max, b->y_min, b->y_max);
 }
 
-std::vector<VelocitySample> toScoredSamples(const Array& points, const Array& velocities) {
-  const auto pts = toPoints(points);
+// Shape checks of a (points, velocities) pair; returns N.
+std::size_t checkPairs(const Array& points, const Array& velocities) {
+  const std::size_t n = checkRows(points, 3, "points", "x, y, t");
   const std::size_t nv = checkRows(velocities, 2, "velocities", "speed, heading");
-  if (nv != pts.size())
-    throw InvalidArgument("log_likelihood: " + std::to_string(pts.size()) + " points but " +
+  if (nv != n)
+    throw InvalidArgument("log_likelihood: " + std::to_string(n) + " points but " +
                           std::to_string(nv) + " velocities; must be equal");
-  const double* v = velocities.data();
-  std::vector<VelocitySample> s(pts.size());
-  for (std::size_t i = 0; i < pts.size(); ++i)
-    s[i] = {pts[i].t_s, 0, pts[i].x_m, pts[i].y_m, v[2 * i], v[2 * i + 1]};
-  return s;
+  return n;
 }
 
+// eval-nll's loop (eval::scoreEach, as eval::scoreSamples) reading the rows straight from the
+// arrays and writing −nll (NaN where not found) straight into the result: no copies.
 Array logLikelihood(const MapHandle& h, const Array& points, const Array& velocities, int threads) {
-  const auto samples = toScoredSamples(points, velocities);
-  std::vector<eval::SampleNll> scores;
+  const std::size_t n = checkPairs(points, velocities);
+  Array out({static_cast<py::ssize_t>(n)});
+  const double* p = points.data();
+  const double* v = velocities.data();
+  double* o = out.mutable_data();
   {
     py::gil_scoped_release release;
-    scores = eval::scoreSamples(*h.map, samples, threads);
+    eval::scoreEach(
+        *h.map, n, threads,
+        [p, v](std::size_t i, double& x, double& y, double& t, Velocity& vel) {
+          x = p[3 * i], y = p[3 * i + 1], t = p[3 * i + 2];
+          vel = Velocity{v[2 * i], v[2 * i + 1]};
+        },
+        [o](std::size_t i, const eval::SampleNll& r) { o[i] = r.found ? -r.nll : kNaN; });
   }
-  Array out({static_cast<py::ssize_t>(scores.size())});
-  double* o = out.mutable_data();
-  for (std::size_t i = 0; i < scores.size(); ++i) o[i] = scores[i].found ? -scores[i].nll : kNaN;
   return out;
 }
 
