@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import lhmp
-from conftest import ATC_CLIFF, ATC_TEST, MAX_NLL, TEST_DATA, cli_error, read_per_sample
+from conftest import ATC_CLIFF, ATC_TEST, MAX_NLL, SOURCE, TEST_DATA, cli_error, read_per_sample
 
 
 def _check_equals_eval_nll(cli, tmp_path, map_path, data_path, extra=()):
@@ -154,3 +154,53 @@ def test_read_recordings_split_and_bounds():
     assert tr.shape[1] == 5 and np.all(np.diff(tr[:, 0]) >= 0)
     with pytest.raises(ValueError, match="time_blocks needs block_side"):
         lhmp.read_recordings(str(ATC_TEST), time_blocks=600)
+
+
+def test_log_likelihood_equals_eval_nll_with_a_radius(cli, tmp_path):
+    # The lookup radius of discrete maps, as --radius: fewer answers at 0.3 m than at 1 m.
+    cli("eval-nll", "--map", ATC_CLIFF, "--data", ATC_TEST, "--radius", "0.3", "--json",
+        tmp_path / "r.json", "--per-sample", tmp_path / "r.csv")
+    ref = read_per_sample(tmp_path / "r.csv")
+    m = lhmp.load_map(str(ATC_CLIFF), radius=0.3)
+    assert m.radius == 0.3
+    ll = m.log_likelihood(*lhmp.columns(lhmp.read_recordings(str(ATC_TEST))["samples"]))
+    found = ~np.isnan(ll)
+    np.testing.assert_array_equal(-ll[found], ref[found])
+    assert np.all(ref[~found] == MAX_NLL)
+    wide = lhmp.load_map(str(ATC_CLIFF)).log_likelihood(
+        *lhmp.columns(lhmp.read_recordings(str(ATC_TEST))["samples"]))
+    assert np.isnan(ll).sum() > np.isnan(wide).sum()
+    with pytest.raises(ValueError, match=r"radius = 0; must be finite and > 0"):
+        lhmp.load_map(str(ATC_CLIFF), radius=0)
+
+
+@pytest.mark.parametrize("kind,config", [("stef", "stef.yaml"), ("cliff", "cliff_hourly.yaml")])
+def test_log_likelihood_equals_eval_nll_on_built_maps(cli, tmp_path, kind, config):
+    # STeF (heading-only) and an hourly CLiFF sequence (a manifest), built by the CLI.
+    out = tmp_path / ("m.stef" if kind == "stef" else "m.yaml")
+    cli("build", "--type", kind, "--config", SOURCE / "configs" / "atc" / config, "--data",
+        ATC_TEST, "--out", out)
+    ll, _ = _check_equals_eval_nll(cli, tmp_path, out, ATC_TEST)
+    assert np.isfinite(ll).sum() > 1000
+    assert lhmp.load_map(str(out)).kind == ("stef" if kind == "stef" else "sequence")
+
+
+def test_concurrent_calls_from_python_threads_agree():
+    # Batch calls release the GIL: many Python threads on one map give the single-thread answer.
+    import threading
+
+    m = lhmp.load_map(str(ATC_CLIFF))
+    p, v = lhmp.columns(lhmp.read_recordings(str(ATC_TEST))["samples"])
+    ref = m.log_likelihood(p, v, threads=1)
+    results = [None] * 6
+
+    def work(i):
+        results[i] = m.log_likelihood(p, v, threads=1)
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(6)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for r in results:
+        np.testing.assert_array_equal(r, ref)
