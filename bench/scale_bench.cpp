@@ -11,6 +11,7 @@
 // network) on the K-copy cache, 1 and 2 data-parallel workers. --mem-copies: the largest size whose
 // memory is measured from an in-memory source (no files).
 
+#include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -102,6 +103,7 @@ Json childMemory(const std::function<std::size_t()>& body) {
   const pid_t pid = fork();
   if (pid == 0) {
     close(fds[0]);
+    malloc_trim(0);  // the parent's freed heap would otherwise count as "before" and be reused
     const long before = rssKb();
     std::size_t n = 0;
     try {

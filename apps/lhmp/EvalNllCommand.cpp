@@ -53,7 +53,7 @@ void run(const EvalNllArgs& a) {
       throw InvalidArgument("--exclude-hours: " + std::to_string(h) + "; must be 0..23");
   const auto t0 = std::chrono::steady_clock::now();
   const auto map = a.map.load();
-  Dataset data = a.data.load();
+  Dataset data = a.data.loadSamples();  // the trajectories are not needed for scoring
   std::size_t excluded_by_time = 0;
   if (!a.exclude_hours.empty()) {
     const std::set<int> ex(a.exclude_hours.begin(), a.exclude_hours.end());

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "Commands.hpp"
+#include "Progress.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/nemo/ModelFile.hpp"
@@ -146,9 +147,9 @@ void run(const Args& a) {
             << (tf.container.empty() ? std::string() : ", state_dict under '" + tf.container + "'")
             << ") from " << a.checkpoint << "\nwrote " << a.out << "\n";
   if (cfg.normalization.time_mode == nemo::TimeMode::kDay && cfg.normalization.utc_offset_s != 0)
-    std::cerr << "lhmp: note: normalization.utc_offset_s = "
-              << io::formatDouble(cfg.normalization.utc_offset_s)
-              << "; the official code takes the time of day of UTC seconds (offset 0)\n";
+    info() << "import-torch: note: normalization.utc_offset_s = "
+           << io::formatDouble(cfg.normalization.utc_offset_s)
+           << "; the official code takes the time of day of UTC seconds (offset 0)\n";
 }
 
 }  // namespace

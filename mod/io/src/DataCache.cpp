@@ -116,6 +116,17 @@ bool isDataCache(const std::string& path) {
   return n == sizeof head && std::memcmp(head, "lhmp-data ", sizeof head) == 0;
 }
 
+std::size_t dataCacheRows(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return 0;
+  unsigned char head[kOffRows + 8] = {};
+  const std::size_t n = std::fread(head, 1, sizeof head, f);
+  std::fclose(f);
+  if (n != sizeof head) return 0;
+  const auto rows = get<std::uint64_t>(head, kOffRows);
+  return rows < (1ull << 40) ? static_cast<std::size_t>(rows) : 0;
+}
+
 void writeDataCache(const std::string& path, const std::vector<VelocitySample>& samples,
                     const std::vector<std::uint64_t>& segment_starts, DataFormat source_format) {
   std::vector<std::uint64_t> seg = segment_starts;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <map>
 #include <numeric>
 #include <unordered_map>
@@ -478,6 +480,24 @@ Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& op
   options.validate();
   if (files.empty()) throw InvalidArgument("no data files given");
   Dataset ds;
+  // Room for every row up front (reserved, not touched: pages the samples do not fill cost no
+  // memory), so that the samples are never copied into a larger vector: caches say how many rows
+  // they hold, plain text has at least 24 bytes per row; gzip files are left to grow.
+  std::size_t rows_bound = 0;
+  for (const auto& file : files) {
+    std::error_code ec;
+    if (isDataCache(file)) {
+      rows_bound += dataCacheRows(file);
+    } else if (const auto bytes = std::filesystem::file_size(file, ec); !ec) {
+      unsigned char magic[2] = {0, 0};
+      if (std::FILE* f = std::fopen(file.c_str(), "rb")) {
+        if (std::fread(magic, 1, 2, f) != 2) magic[0] = 0;
+        std::fclose(f);
+      }
+      if (!(magic[0] == 0x1f && magic[1] == 0x8b)) rows_bound += bytes / 24 + 1;
+    }
+  }
+  ds.samples.reserve(rows_bound);
   // Index of each person's trajectory (order of first appearance; the hash map only looks up).
   std::unordered_map<std::int64_t, std::size_t> traj_index;
   std::int64_t last_id = 0;
@@ -514,7 +534,6 @@ Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& op
         }
         ds.samples.push_back(s);
       });
-  ds.samples.shrink_to_fit();
   for (auto& tr : ds.trajectories)
     std::stable_sort(
         tr.points.begin(), tr.points.end(),

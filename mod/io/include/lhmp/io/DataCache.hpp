@@ -28,6 +28,9 @@ inline constexpr int kDataCacheVersion = 1;
 /// other file, and for one that cannot be opened (the reader then reports that).
 bool isDataCache(const std::string& path);
 
+/// The row count its header states (unverified: for reserving memory), 0 if unreadable.
+std::size_t dataCacheRows(const std::string& path);
+
 /// Writes samples as a cache, atomically. segment_starts: the first row of each source file
 /// (ascending, first 0; empty: one segment). source_format: sgan keeps trajectories per segment.
 void writeDataCache(const std::string& path, const std::vector<VelocitySample>& samples,

@@ -1,0 +1,258 @@
+// Issue 20: the fast readers give the values strtod gives and the messages of before (the value
+// and message cases of tests/io/DataReadersTest.cpp run on the same code); the .lhmpd cache reads
+// back exactly what the recording gives, is known by its content, and refuses a corrupt,
+// truncated or other-version file with a message naming it; forEachSample is loadDataset's
+// samples; the trainer's streaming input is the vector input; data-parallel workers average the
+// micro-batch gradients (the same step as one batch of workers × batch_size, up to float sums).
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "lhmp/io/DataCache.hpp"
+#include "lhmp/io/DataReaders.hpp"
+#include "lhmp/mod/Angles.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/nemo/Trainer.hpp"
+
+namespace lhmp::io {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+std::string data(const std::string& f) { return std::string(LHMP_TEST_DATA_DIR) + "/" + f; }
+
+std::string tmp(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("lhmp_scale_test_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return (d / name).string();
+}
+
+std::string bytesOf(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void writeBytes(const std::string& path, const std::string& b) {
+  std::ofstream(path, std::ios::binary) << b;
+}
+
+std::string errorOf(const std::string& path) {
+  try {
+    loadDataset({path}, DataOptions{});
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+void expectSameDataset(const Dataset& a, const Dataset& b) {
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  for (std::size_t i = 0; i < a.samples.size(); ++i) {
+    EXPECT_EQ(a.samples[i].t_s, b.samples[i].t_s);
+    EXPECT_EQ(a.samples[i].person_id, b.samples[i].person_id);
+    EXPECT_EQ(a.samples[i].x_m, b.samples[i].x_m);
+    EXPECT_EQ(a.samples[i].y_m, b.samples[i].y_m);
+    EXPECT_EQ(a.samples[i].speed_mps, b.samples[i].speed_mps);
+    EXPECT_EQ(a.samples[i].heading_rad, b.samples[i].heading_rad);
+  }
+  ASSERT_EQ(a.trajectories.size(), b.trajectories.size());
+  for (std::size_t i = 0; i < a.trajectories.size(); ++i) {
+    EXPECT_EQ(a.trajectories[i].person_id, b.trajectories[i].person_id);
+    EXPECT_EQ(a.trajectories[i].points.size(), b.trajectories[i].points.size());
+  }
+  EXPECT_EQ(a.excluded_by_bounds, b.excluded_by_bounds);
+  EXPECT_EQ(a.excluded_by_persons, b.excluded_by_persons);
+}
+
+TEST(FastReader, ValuesAreTheOnesStrtodGives) {
+  // Every field of the file parsed independently with strtod (correctly rounded in glibc).
+  std::ifstream in(data("atc_small.csv"));
+  std::string line;
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> r;
+    std::stringstream ss(line);
+    std::string f;
+    while (std::getline(ss, f, ',')) r.push_back(std::strtod(f.c_str(), nullptr));
+    rows.push_back(r);
+  }
+  const Dataset d = loadDataset({data("atc_small.csv")}, DataOptions{});
+  ASSERT_EQ(d.samples.size(), rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(d.samples[i].t_s, rows[i][0]);
+    EXPECT_EQ(d.samples[i].person_id, static_cast<std::int64_t>(rows[i][1]));
+    EXPECT_EQ(d.samples[i].x_m, rows[i][2]);
+    EXPECT_EQ(d.samples[i].y_m, rows[i][3]);
+    EXPECT_EQ(d.samples[i].speed_mps, rows[i][4]);
+    EXPECT_EQ(d.samples[i].heading_rad, wrapTo2Pi(rows[i][5]));
+  }
+}
+
+TEST(FastReader, SlowPathCasesKeepTheirValues) {
+  // A leading '+', a zero speed, spaces around fields and CRLF endings go through the original
+  // per-line code: same values as the plain spelling.
+  const std::string a = tmp("plain.csv"), b = tmp("odd.csv");
+  writeBytes(a, "10.5,7,1.25,-2,0,3.5\n11.5,7,1.5,-2,1,3\n");
+  writeBytes(b, "+10.5, 7 ,1.25,-2.0,0.0,3.5\r\n11.5,+7,1.5,-2,1e0, 3\r\n");
+  const Dataset da = loadDataset({a}, DataOptions{}), db = loadDataset({b}, DataOptions{});
+  expectSameDataset(da, db);
+  EXPECT_EQ(da.samples[0].speed_mps, 0.0);
+}
+
+TEST(DataCache, ReadsBackExactlyWhatTheRecordingGives) {
+  DataOptions o;
+  const std::string c = tmp("atc.lhmpd");
+  packRecordings({data("atc_small.csv"), data("atc_small.csv.gz")}, o, c);
+  o.bounds = Bounds{-40, 0, -10, 10};
+  o.persons = PersonSelection::kTrain;
+  expectSameDataset(loadDataset({data("atc_small.csv"), data("atc_small.csv.gz")}, o),
+                    loadDataset({c}, o));
+  const DataCache cache(c);
+  EXPECT_EQ(cache.size(), 80u);
+  EXPECT_EQ(cache.segments(), (std::vector<std::uint64_t>{0, 40}));
+  // Known by its content: any name, any --data-format.
+  const std::string renamed = tmp("atc_cache.csv");
+  fs::copy_file(c, renamed, fs::copy_options::overwrite_existing);
+  o.format = DataFormat::kSgan;
+  expectSameDataset(loadDataset({c}, o), loadDataset({renamed}, o));
+}
+
+TEST(DataCache, SganScenesKeepTheirPerFileTrajectories) {
+  DataOptions o;
+  o.format = DataFormat::kSgan;
+  const std::string c = tmp("sgan.lhmpd");
+  packRecordings({data("sgan_small.txt"), data("sgan_small.txt")}, o, c);
+  const Dataset a = loadDataset({data("sgan_small.txt"), data("sgan_small.txt")}, o);
+  const Dataset b = loadDataset({c}, DataOptions{});
+  expectSameDataset(a, b);
+  EXPECT_EQ(b.trajectories.size(),
+            2 * loadDataset({data("sgan_small.txt")}, o).trajectories.size());
+}
+
+TEST(DataCache, CorruptTruncatedAndOtherVersionsAreRefusedByName) {
+  const std::string c = tmp("good.lhmpd");
+  packRecordings({data("atc_small.csv")}, DataOptions{}, c);
+  const std::string good = bytesOf(c);
+  std::string bad = good;
+  bad[bad.size() - 100] ^= 0x10;  // one bit of a heading
+  writeBytes(tmp("bad.lhmpd"), bad);
+  EXPECT_THAT(errorOf(tmp("bad.lhmpd")),
+              HasSubstr("bad.lhmpd: data cache checksum mismatch (stored XXH64"));
+  writeBytes(tmp("short.lhmpd"), good.substr(0, good.size() - 8));
+  EXPECT_THAT(errorOf(tmp("short.lhmpd")), HasSubstr("short.lhmpd: data cache truncated"));
+  writeBytes(tmp("header.lhmpd"), good.substr(0, 60));
+  EXPECT_THAT(errorOf(tmp("header.lhmpd")),
+              HasSubstr("header.lhmpd: data cache truncated: 60 bytes"));
+  std::string v2 = good;
+  v2[10] = '2';
+  writeBytes(tmp("v2.lhmpd"), v2);
+  EXPECT_THAT(errorOf(tmp("v2.lhmpd")),
+              HasSubstr("v2.lhmpd: data cache version '2'; this build reads version 1"));
+}
+
+TEST(ForEachSample, IsLoadDatasetsSamplesInChunks) {
+  DataOptions o;
+  o.bounds = Bounds{-40, 0, -10, 10};
+  const Dataset d = loadDataset({data("atc_small.csv"), data("atc_small.csv.gz")}, o);
+  std::vector<VelocitySample> got;
+  std::size_t calls = 0;
+  const SampleCounts n = forEachSample(
+      {data("atc_small.csv"), data("atc_small.csv.gz")}, o,
+      [&](const VelocitySample* s, std::size_t k) {
+        ++calls;
+        EXPECT_LE(k, 7u);
+        got.insert(got.end(), s, s + k);
+      },
+      7);
+  EXPECT_EQ(n.samples, d.samples.size());
+  EXPECT_EQ(n.excluded_by_bounds, d.excluded_by_bounds);
+  EXPECT_EQ(calls, (d.samples.size() + 6) / 7);
+  Dataset g;
+  g.samples = got;
+  g.trajectories = d.trajectories;
+  g.excluded_by_bounds = d.excluded_by_bounds;
+  expectSameDataset(d, g);
+}
+
+}  // namespace
+}  // namespace lhmp::io
+
+namespace lhmp::nemo {
+namespace {
+
+NemoConfig tiny() {
+  NemoConfig c;
+  c.network.grid_height = 4;
+  c.network.grid_width = 4;
+  c.network.grid_features = 4;
+  c.network.spatial_hidden = 16;
+  c.network.spatial_out = 8;
+  c.network.siren_hidden = 8;
+  c.network.components = 2;
+  c.normalization.x_min = 0;
+  c.normalization.x_max = 10;
+  c.normalization.y_min = -5;
+  c.normalization.y_max = 5;
+  c.training.epochs = 3;
+  c.training.batch_size = 32;
+  c.training.threads = 2;
+  return c;
+}
+
+std::vector<VelocitySample> world(int n) {
+  std::mt19937_64 rng(9);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  std::vector<VelocitySample> s;
+  for (int i = 0; i < n; ++i)
+    s.push_back({43200 * u(), 10 + i / 4, 10 * u(), -5 + 10 * u(), 1 + 0.3 * u(),
+                 wrapTo2Pi(u() < 0.5 ? 0.1 : 3.0)});
+  return s;
+}
+
+TEST(TrainStreaming, ChunkedSourceIsTheVectorInput) {
+  const auto s = world(500);
+  const NemoConfig c = tiny();
+  const TrainResult a = train(c, s);
+  const SampleSource src = [&](const io::SampleChunkFn& fn) {
+    for (std::size_t i = 0; i < s.size(); i += 37)
+      fn(s.data() + i, std::min<std::size_t>(37, s.size() - i));
+  };
+  const TrainResult b = trainStreaming(c, src);
+  EXPECT_EQ(a.model.params, b.model.params);
+  EXPECT_EQ(a.train_samples, b.train_samples);
+  EXPECT_LE(b.data_bytes_per_sample, 32.0);
+  // A source that changes between its passes is refused.
+  int calls = 0;
+  const SampleSource fickle = [&](const io::SampleChunkFn& fn) {
+    fn(s.data(), s.size() - (calls++ > 0 ? 1 : 0));
+  };
+  EXPECT_THROW(trainStreaming(c, fickle), InvalidArgument);
+}
+
+TEST(DataParallel, WorkersAverageTheirMicroBatchGradients) {
+  const auto s = world(600);
+  NemoConfig big = tiny();
+  big.training.batch_size = 64;
+  NemoConfig dp = tiny();
+  dp.training.batch_size = 32;
+  dp.training.data_parallel_workers = 2;
+  const TrainResult a = train(big, s), b = train(dp, s);
+  // The same steps (2 × 32 = 64 samples, the same shuffle), summed in another order.
+  ASSERT_EQ(a.model.params.size(), b.model.params.size());
+  EXPECT_NEAR(a.best_validation_nll, b.best_validation_nll, 1e-5);
+  EXPECT_NE(a.model.params, train(tiny(), s).model.params);  // a different run from batch 32
+  // Deterministic.
+  EXPECT_EQ(b.model.params, train(dp, s).model.params);
+}
+
+}  // namespace
+}  // namespace lhmp::nemo
