@@ -48,7 +48,7 @@ lhmp_add_test(test_nemo
           nemo/TorchImportTest.cpp
   LIBS lhmp::nemo)
 # Issue 20: compact data, fast loading, data cache, data-parallel training (tests/scale/).
-lhmp_add_test(test_scale SOURCES scale/TrainGoldenTest.cpp LIBS lhmp::nemo)
+lhmp_add_test(test_scale SOURCES scale/TrainGoldenTest.cpp scale/DataCacheTest.cpp LIBS lhmp::nemo)
 # Issue 20: compact data, fast loading, data cache, data-parallel training (tests/scale/).
 lhmp_add_test(test_scale SOURCES scale/TrainGoldenTest.cpp LIBS lhmp::nemo)
 # mpirun -np 2 lhmp train --distributed = the single-process model (test NLL within 1e-6), exact
