@@ -307,7 +307,8 @@ py::dict predict(const std::shared_ptr<MapHandle>& map, const py::object& observ
     Rng rng(seed);
     p = pred->predict(start, rng);
     best = predictor::mostLikelyRollout(p, steps);
-    point = predictor::pointPrediction(p, steps, cfg.evaluation.point_prediction);
+    point = predictor::pointPrediction(p, steps, cfg.evaluation.point_prediction,
+                                       cfg.evaluation.weight_temperature);
   }
   const auto k = static_cast<py::ssize_t>(p.rollouts.size());
   const auto s = static_cast<py::ssize_t>(steps);
