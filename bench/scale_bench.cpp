@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -35,6 +36,7 @@
 #include "lhmp/io/DataReaders.hpp"
 #include "lhmp/mod/Format.hpp"
 #include "lhmp/nemo/Trainer.hpp"
+#include "lhmp/viz/LinePlot.hpp"
 
 using namespace lhmp;
 using Clock = std::chrono::steady_clock;
@@ -143,7 +145,50 @@ nemo::NemoConfig atcConfig(int threads, int epochs) {
 
 }  // namespace
 
+// scale_bench --plot RESULT.json OUT.png: cost against data size, log-log, from a run's JSON.
+int plot(const std::string& in_path, const std::string& png) {
+  std::ifstream in(in_path);
+  const Json d = Json::parse(in);
+  const double day = d.at("day_rows").get<double>();
+  viz::PlotSeries csv{"parse CSV, one pass [s]", {}}, gz{"parse .csv.gz, one pass [s]", {}},
+      cache{"read .lhmpd, one pass [s]", {}}, epoch{"train one epoch, 1 worker [s]", {}},
+      epoch2{"train one epoch, 2 workers [s]", {}}, mem{"trainer data memory [GB]", {}};
+  for (const auto& s : d.at("sizes")) {
+    const double rows = day * s.at("copies").get<double>(), x = std::log10(rows);
+    auto secs = [&](const char* k) {
+      return std::log10(rows / s.at("load").at(k).at("rows_per_s").get<double>());
+    };
+    csv.points.push_back({x, secs("csv_stream")});
+    if (s.at("load").contains("gz_stream")) gz.points.push_back({x, secs("gz_stream")});
+    cache.points.push_back({x, secs("cache_stream")});
+    epoch.points.push_back(
+        {x, std::log10(rows /
+                       s.at("train").at("workers_1").at("samples_per_s_median").get<double>())});
+    epoch2.points.push_back(
+        {x, std::log10(rows /
+                       s.at("train").at("workers_2").at("samples_per_s_median").get<double>())});
+    mem.points.push_back(
+        {x,
+         std::log10(rows * s.at("train").at("workers_1").at("data_bytes_per_sample").get<double>() /
+                    1e9)});
+  }
+  if (d.contains("memory_in_memory_source")) {
+    const auto& m = d.at("memory_in_memory_source");
+    const double rows = m.at("samples").get<double>();
+    mem.points.push_back(
+        {std::log10(rows), std::log10(rows * m.at("bytes_per_sample").get<double>() / 1e9)});
+  }
+  viz::LinePlotOptions o;
+  o.title = "lhmp: cost against data size (ATC day = 555 k rows; log10-log10)";
+  o.x_label = "log10 rows";
+  o.y_label = "log10 cost";
+  o.include_origin = false;
+  viz::saveLinePlot({csv, gz, cache, epoch, epoch2, mem}, o, png);
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc == 4 && std::string(argv[1]) == "--plot") return plot(argv[2], argv[3]);
   std::vector<int> copies = {1, 10};
   std::string work = (fs::temp_directory_path() / "lhmp_scale_bench").string();
   int repeats = 3, epochs = 1, mem_copies = 100, threads = 2;
