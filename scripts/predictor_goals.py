@@ -104,6 +104,22 @@ def main():
             for p in nemo["horizons"][0]["by_point_prediction"]))
         md.append("")
 
+    # Curves over the horizon: ADE, FDE, minADE (best of k) and KDE-NLL of NeMo, the deterministic
+    # and the noisy constant velocity, free space and with walls.
+    curves = []
+    for metric in ("ade", "fde", "min_ade", "kde_nll"):
+        for walls in (False, True):
+            sfx = "_walls" if walls else ""
+            png = os.path.join(OUT, f"atc_{metric}{sfx}.png")
+            names = ["nemo" + sfx, "cvm" + sfx, "cvm_noisy" + sfx]
+            cmd = [LHMP, "predict-plot", "--json", *[os.path.join(OUT, n + ".json") for n in names],
+                   "--labels", "NeMo", "constant velocity", "noisy constant velocity",
+                   "--metric", metric, "--png", png, "--title",
+                   f"ATC test, {'with walls' if walls else 'free space'}: {metric}"]
+            print("+ " + " ".join(cmd), file=sys.stderr, flush=True)
+            if subprocess.run(cmd, stdout=subprocess.DEVNULL).returncode == 0:
+                curves.append(png)
+    md += ["Curves: " + ", ".join(f"`{os.path.relpath(c, OUT)}`" for c in curves), ""]
     md += ["## ETH/UCY at 4.8 s (held-out persons, configs/ethucy/lhmp.yaml)", "",
            "| scene | n | ADE NeMo | ADE CVM | ratio | p | FDE NeMo / CVM |", "|---|---|---|---|---|---|---|"]
     for s in SCENES:

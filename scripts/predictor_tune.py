@@ -42,6 +42,9 @@ THREADS = os.environ.get("THREADS", "0")
 NEMO = os.environ.get("NEMO", os.path.join(OUT, "nemo_val.nemo"))
 WALLS = os.environ.get("WALLS", "1") != "0"
 TRAIN = sorted(glob.glob(os.path.join(DATA_DIR, "atc/trajectories_20121024_1hz/*_train.csv.gz")))
+# REDO_OLD=1 reruns every cached run that lacks a point prediction of this version; the default
+# keeps them (the first round's runs then compare the five older point predictions only).
+REDO_OLD = os.environ.get("REDO_OLD", "0") != "0"
 POINTS = ["sampled_density", "executed_density", "mean", "medoid", "weighted_mean",
           "geometric_median"]
 
@@ -84,7 +87,7 @@ def predict(name, cfg, predictor="mod", walls=False):
     """Runs lhmp predict on the validation persons (cached by name); returns the JSON."""
     tag = name + ("_walls" if walls else "")
     js = os.path.join(OUT, "runs", tag + ".json")
-    if os.path.exists(js):  # a run of an older lhmp without every point prediction: redo it
+    if os.path.exists(js) and REDO_OLD:  # a run of an older lhmp without every point prediction
         with open(js) as f:
             h = json.load(f)["horizons"][0]
         if not all(p in h.get("by_point_prediction", {}) for p in POINTS):
@@ -134,6 +137,8 @@ def score(cfg, name, cvm_free, cvm_walls, results):
     walls = predict(name, cfg, walls=True) if WALLS else None
     best = None
     for p in POINTS:
+        if any(p not in j["horizons"][0]["by_point_prediction"] for j in (free, walls) if j):
+            continue  # a kept run of an older lhmp (REDO_OLD=0)
         r_free = ratios(free, cvm_free, p)
         r_walls = ratios(walls, cvm_walls, p) if walls else r_free
         obj = 0.5 * (sum(r_free) / len(r_free) + sum(r_walls) / len(r_walls))
@@ -228,12 +233,12 @@ def main():
     # noise, the temperature of the density weights (evaluation.weight_temperature), then beta and
     # the velocity window again.
     stages += [
-        ("evaluation.kde_bandwidth_growth_mps", [0.0, 0.02, 0.05, 0.1, 0.2, 0.4]),
-        ("speed_relaxation_time_s", [0.0, 3.0, 10.0, 30.0, 100.0]),
-        ("beta_ramp_s", [0.0, 3.0, 10.0, 30.0]),
-        ("start_heading_sigma_rad", [0.0, 0.05, 0.1, 0.2]),
-        ("start_speed_sigma_mps", [0.0, 0.05, 0.1, 0.2]),
-        ("evaluation.weight_temperature", [0.25, 0.5, 1.0, 2.0, 4.0]),
+        ("evaluation.kde_bandwidth_growth_mps", [0.0, 0.02, 0.05, 0.1, 0.2]),
+        ("speed_relaxation_time_s", [0.0, 5.0, 20.0, 60.0]),
+        ("beta_ramp_s", [0.0, 3.0, 10.0]),
+        ("start_heading_sigma_rad", [0.0, 0.05, 0.15]),
+        ("start_speed_sigma_mps", [0.0, 0.1]),
+        ("evaluation.weight_temperature", [0.5, 1.0, 2.0]),
         ("beta", [0.5, 1.0, 2.0]),
         ("velocity_sigma_steps", [1.5, 3.0, 6.0]),
     ]
@@ -301,7 +306,7 @@ def main():
     best_cvm = min(cvm_runs, key=lambda r: r["mean_kde_nll"])
 
     cfg.setdefault("evaluation", {})["point_prediction"] = chosen_point
-    final = predict("chosen", cfg)
+    final = predict(run_name(cfg), cfg)
     summary = {"modulus": MODULUS, "nemo": NEMO, "validation_trajectories": final["evaluated"],
                "chosen": {"predictor": cfg["predictor"], "evaluation": cfg["evaluation"],
                           "point_prediction": chosen_point, "objective": chosen_obj,

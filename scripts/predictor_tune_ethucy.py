@@ -37,6 +37,7 @@ SCENES = ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students0
 POINTS = ["sampled_density", "executed_density", "mean", "medoid", "weighted_mean",
           "geometric_median"]
 HORIZON = 4.8
+CVM_WINDOWS = [0.5, 1.0, 1.5, 3.0]
 
 BASE = {
     "predictor": {
@@ -134,18 +135,32 @@ def main():
             run([LHMP, "train", "--config", os.path.join(ROOT, f"configs/ethucy/nemo_{s}.yaml"),
                  "--data", training_persons(s), "--data-format", "sgan", "--persons", "train",
                  "--person-modulus", str(MODULUS), "--out", m, "--epochs", EPOCHS])
-    cvm = {s: predict(s, "cvm", BASE, "cvm") for s in SCENES}
+    # The constant velocity's own start-velocity window, chosen first on the same persons (as for
+    # ATC): 1.5 steps unless another lowers its pooled 4.8 s ADE by more than 1 %.
+    def pooled_cvm(sigma):
+        c = json.loads(json.dumps(BASE))
+        c["cvm"]["velocity_sigma_steps"] = sigma
+        runs = {s: predict(s, f"cvm_s{sigma:g}", c, "cvm") for s in SCENES}
+        return sum(at(runs[s])["n"] * at(runs[s])["ade_mean"] for s in SCENES), runs
+    cvm_window = {sg: pooled_cvm(sg)[0] for sg in CVM_WINDOWS}
+    best_window = min(cvm_window, key=cvm_window.get)
+    if cvm_window[best_window] >= 0.99 * cvm_window[1.5]:
+        best_window = 1.5
+    BASE["cvm"]["velocity_sigma_steps"] = best_window
+    print(f"CVM window {best_window} ({cvm_window})", file=sys.stderr)
+    cvm = pooled_cvm(best_window)[1]
     n = {s: at(cvm[s])["n"] for s in SCENES}
     cfg = json.loads(json.dumps(BASE))
     name, point, res = score(cfg, cvm)
     current = res[point]["pooled"]
     trail = [{"stage": "start (ATC values)", "name": name, "point": point, "objective": current}]
     stages = [
-        ("beta", [0.0, 0.25, 0.5, 1.0, 2.0, 4.0]),
+        ("beta", [0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0]),
         ("beta_ramp_s", [0.0, 0.8, 1.6, 3.2, 6.4]),
-        ("velocity_sigma_steps", [1.0, 1.5, 3.0, 6.0]),
-        ("speed_relaxation_time_s", [0.0, 1.0, 3.0, 10.0]),
-        ("beta", [0.0, 0.25, 0.5, 1.0, 2.0, 4.0]),
+        ("velocity_sigma_steps", [0.5, 1.0, 1.5, 3.0, 6.0]),
+        ("speed_relaxation_time_s", [0.0, 1.0, 3.0, 10.0, 30.0]),
+        ("beta", [0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0]),
+        ("velocity_sigma_steps", [0.5, 1.0, 1.5]),
     ]
     runs = []
     for key, values in stages:
@@ -167,6 +182,7 @@ def main():
         print(f"stage {key}: {keep} (pooled ratio {current:.4f}, {point})", file=sys.stderr)
     name, point, res = score(cfg, cvm)
     summary = {"modulus": MODULUS, "validation_trajectories_4_8s": n,
+               "cvm_window": {"chosen": best_window, "pooled_ade_sum": cvm_window},
                "chosen": {"predictor": cfg["predictor"], "point_prediction": point,
                           "pooled_ratio": res[point]["pooled"], "scenes": res[point]["scenes"]},
                "stages": trail, "runs": runs}
@@ -174,7 +190,9 @@ def main():
         json.dump(summary, f, indent=2)
     md = [f"ETH/UCY validation: per scene the training persons (id % 10 != 0) with id % {MODULUS} "
           "== 0; NeMo trained on the other training persons. n at 4.8 s: " +
-          ", ".join(f"{s} {n[s]}" for s in SCENES) + f" (pooled {sum(n.values())}).", "",
+          ", ".join(f"{s} {n[s]}" for s in SCENES) + f" (pooled {sum(n.values())}). CVM window "
+          f"{best_window} steps (pooled ADE sums " +
+          ", ".join(f"{k:g}: {v:.2f}" for k, v in cvm_window.items()) + ").", "",
           "| stage | value | pooled ADE / CVM at 4.8 s | point prediction | tried |",
           "|---|---|---|---|---|"]
     for t in trail:

@@ -100,8 +100,11 @@ struct PlotArgs {
 
 // Curves of ADE or FDE (most-likely rollout) over the horizon, one per `lhmp predict` JSON.
 void plot(const PlotArgs& a) {
-  if (a.metric != "ade" && a.metric != "fde")
-    throw InvalidArgument("--metric = '" + a.metric + "'; known: ade, fde");
+  try {
+    predictor::horizonMetricKey(a.metric);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(std::string("--") + e.what());
+  }
   predictor::writeHorizonPlot(a.json_paths, a.labels, a.metric, a.title, a.png_path);
   std::cout << "wrote " << a.png_path << "\n";
 }
@@ -147,7 +150,7 @@ void addPredictCommand(CLI::App& app) {
       "    --metric ade --png out/ade_curves.png");
   pc->add_option("--json", pargs->json_paths, "lhmp predict JSON files")->required();
   pc->add_option("--labels", pargs->labels, "One legend label per --json (default: the paths)");
-  pc->add_option("--metric", pargs->metric, "ade (default) | fde");
+  pc->add_option("--metric", pargs->metric, "ade (default) | fde | min_ade | min_fde | kde_nll");
   pc->add_option("--title", pargs->title, "Picture title");
   pc->add_option("--png", pargs->png_path, "Output PNG")->required();
   pc->callback([pargs] { plot(*pargs); });

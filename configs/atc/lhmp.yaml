@@ -3,10 +3,17 @@
 # validation persons of the *training* recordings (ids divisible by 7, NeMo trained without them;
 # docs/results/predictor.md, "Tuning"): k = 20 rollouts, β = 1, velocity window σ = 3 steps, the
 # observed speed kept, and the point prediction `weighted_mean` (per step, the mean of the rollouts
-# weighted by the density of the velocities they moved with). A rollout leaving the map's
-# information continues at constant velocity, so every method is scored on the same trajectories
-# at every horizon. configs/atc/lhmp_published.yaml has the published protocol (k = 5, β = 1,
-# σ = 1.5, stop at the edge, the sampled-density ranking).
+# weighted by the density of the velocities they moved with). Second round (issue 14): β ramps up
+# over the first 3 s (`beta_ramp_s`: 0, 3, 10 tried), each rollout starts with its own heading
+# N(0, 0.05²) rad off the observed one (0, 0.05, 0.15 tried: the lowest KDE-NLL within 0.005 of
+# the best objective), the density weights are squared (`weight_temperature: 2`; 0.5, 1, 2 tried);
+# the speed relaxation toward the map (5, 20, 60 s), start speed noise (0.1 m/s) and the geometric
+# median lost on validation. KDE-NLL: the bandwidth floor grows by 0.2 m per second of horizon
+# (0.1 m + 0.2 m/s · H, the growth that maximised the validation likelihood of NeMo and the noisy
+# CVM together; 0–0.2 tried). A rollout leaving the map's information continues at constant
+# velocity, so every method is scored on the same trajectories at every horizon.
+# configs/atc/lhmp_published.yaml has the published protocol (k = 5, β = 1, σ = 1.5, stop at the
+# edge, the sampled-density ranking).
 predictor:
   dt_s: 1.0
   horizon_s: 60.0
@@ -20,12 +27,18 @@ predictor:
   sqrt_radius: false
   max_occupancy_redraws: 10
   min_coverage: 0.0   # off: every threshold scored worse on the validation persons (docs/predictor.md)
+  beta_ramp_s: 3.0
+  start_heading_sigma_rad: 0.05
+  start_speed_sigma_mps: 0.0
+  speed_relaxation_time_s: 0.0
 evaluation:
   observe_points: 4
   horizons_s: [10, 20, 30, 40, 50, 60]
   horizon_tolerance_s: 0.1   # 1 Hz timestamps jitter by a few hundredths of a second
   point_prediction: weighted_mean
+  weight_temperature: 2.0
   kde_bandwidth_floor_m: 0.1
+  kde_bandwidth_growth_mps: 0.2
   kde_max_nll: 20.0
 # --predictor cvm with this config is the deterministic constant-velocity floor (the ADE baseline)
 # with its own start-velocity window σ = 1.5 steps, the best for it on the validation persons

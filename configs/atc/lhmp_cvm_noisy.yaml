@@ -3,7 +3,9 @@
 # each with its own constant heading θ_0 + N(0, σ_θ²) and speed max(0, ρ_0 + N(0, σ_ρ²)). σ_θ and
 # σ_ρ are the pooled RMS errors that `lhmp cvm-noise` measures on the ATC *_train recordings
 # (persons not divisible by 7; 0.925 rad, 0.392 m/s); scripts/predictor_tune.py compared 0.5, 0.75,
-# 1 and 1.5 times them on the validation persons by KDE-NLL and kept 1.
+# 1 and 1.5 times them on the validation persons by KDE-NLL with the KDE bandwidth rule of
+# configs/atc/lhmp.yaml (floor 0.1 m + 0.2 m/s · H) and kept 0.75 (mean validation KDE-NLL 8.31,
+# 8.16, 8.27, 8.60 nats; with the earlier fixed 0.1 m floor 1 × was best).
 predictor:
   dt_s: 1.0
   horizon_s: 60.0
@@ -22,9 +24,10 @@ evaluation:
   horizon_tolerance_s: 0.1   # 1 Hz timestamps jitter by a few hundredths of a second
   point_prediction: weighted_mean
   kde_bandwidth_floor_m: 0.1
+  kde_bandwidth_growth_mps: 0.2   # the same KDE rule as configs/atc/lhmp.yaml
   kde_max_nll: 20.0
 cvm:
-  heading_sigma_rad: 0.9247
-  speed_sigma_mps: 0.3921
+  heading_sigma_rad: 0.6935
+  speed_sigma_mps: 0.2941
   rollouts: 20
   velocity_sigma_steps: 1.5   # the deterministic floor's window (configs/atc/lhmp.yaml)

@@ -110,6 +110,14 @@ TEST(Report, HorizonCurvesReadSummariesAndNameBadFiles) {
     EXPECT_THAT(e.what(), HasSubstr(bad + ": a horizon lacks a number horizon_s or ade_mean"));
   }
   EXPECT_THROW(horizonCurve(good, "nll"), InvalidArgument);
+  // minADE and KDE-NLL read their own keys; the KDE-NLL curve has no start point.
+  const auto min_ade = horizonCurve(good, "min_ade");
+  ASSERT_EQ(min_ade.size(), 7u);
+  EXPECT_DOUBLE_EQ(min_ade[6].second, f.run.horizons[5].ade_min_k);
+  const auto nll = horizonCurve(good, "kde_nll");
+  ASSERT_EQ(nll.size(), 6u);
+  EXPECT_EQ(nll[0].first, 10.0);
+  EXPECT_DOUBLE_EQ(nll[5].second, f.run.horizons[5].kde_nll_mean);
   const auto png = (dir / "curves.png").string();
   writeHorizonPlot({good, good}, {"a", "b"}, "ade", "", png);
   EXPECT_TRUE(fs::exists(png));

@@ -222,10 +222,18 @@ void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
   viz::savePredictionFigure(cases, backdrop, o, png_path);
 }
 
+std::string horizonMetricKey(const std::string& metric) {
+  if (metric == "ade" || metric == "fde") return metric + "_mean";
+  if (metric == "min_ade") return "ade_min_k";
+  if (metric == "min_fde") return "fde_min_k";
+  if (metric == "kde_nll") return "kde_nll_mean";
+  throw InvalidArgument("metric = '" + metric +
+                        "'; must be one of ade, fde, min_ade, min_fde, kde_nll");
+}
+
 std::vector<std::pair<double, double>> horizonCurve(const std::string& json_path,
                                                     const std::string& metric) {
-  if (metric != "ade" && metric != "fde")
-    throw InvalidArgument("metric = '" + metric + "'; must be one of ade, fde");
+  const std::string key = horizonMetricKey(metric);
   Json j;
   try {
     j = Json::parse(io::readWholeFile(json_path));
@@ -234,8 +242,9 @@ std::vector<std::pair<double, double>> horizonCurve(const std::string& json_path
   }
   if (!j.contains("horizons") || !j["horizons"].is_array())
     throw ParseError(json_path + ": no \"horizons\" array (not an lhmp predict JSON)");
-  const std::string key = metric + "_mean";
-  std::vector<std::pair<double, double>> curve{{0.0, 0.0}};
+  // The errors are 0 at the start; a KDE-NLL has no value there.
+  std::vector<std::pair<double, double>> curve;
+  if (metric != "kde_nll") curve.emplace_back(0.0, 0.0);
   for (const auto& h : j["horizons"]) {
     if (!h.is_object() || !h.contains("horizon_s") || !h.contains(key) ||
         !h["horizon_s"].is_number() || !h[key].is_number())
@@ -260,11 +269,17 @@ void writeHorizonPlot(const std::vector<std::string>& json_paths,
     series.push_back(std::move(s));
   }
   viz::LinePlotOptions o;
-  o.title = title.empty() ? (metric == "ade" ? "ADE" : "FDE") +
-                                std::string(" of the most likely rollout over the horizon")
+  const std::string what = metric == "ade"       ? "ADE"
+                           : metric == "fde"     ? "FDE"
+                           : metric == "min_ade" ? "minADE"
+                           : metric == "min_fde" ? "minFDE"
+                                                 : "KDE-NLL";
+  o.title = title.empty() ? what + (metric == "ade" || metric == "fde"
+                                        ? std::string(" of the point prediction over the horizon")
+                                        : std::string(" of the rollouts over the horizon"))
                           : title;
   o.x_label = "horizon [s]";
-  o.y_label = metric == "ade" ? "ADE [m]" : "FDE [m]";
+  o.y_label = what + (metric == "kde_nll" ? " [nats]" : " [m]");
   viz::saveLinePlot(series, o, png_path);
 }
 

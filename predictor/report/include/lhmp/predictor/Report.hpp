@@ -60,12 +60,17 @@ void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
                         const occupancy::OccupancyMap* backdrop, const std::string& predictor_name,
                         std::size_t max_shown);
 
-/// One curve of a summary JSON: (0, 0) then (horizon_s, <metric>_mean) per horizon; metric "ade"
-/// or "fde". Throws ParseError naming the file if it is not an lhmp predict summary.
+/// The summary JSON key of a curve metric: ade → ade_mean, fde → fde_mean, min_ade → ade_min_k,
+/// min_fde → fde_min_k, kde_nll → kde_nll_mean; throws InvalidArgument naming the choices.
+std::string horizonMetricKey(const std::string& metric);
+
+/// One curve of a summary JSON: (0, 0) (not for kde_nll) then (horizon_s, value) per horizon;
+/// metric as horizonMetricKey. Throws ParseError naming the file if it is not an lhmp predict
+/// summary.
 std::vector<std::pair<double, double>> horizonCurve(const std::string& json_path,
                                                     const std::string& metric);
 
-/// ADE or FDE over the horizon, one curve per summary JSON (predict-plot).
+/// A metric over the horizon, one curve per summary JSON (predict-plot).
 void writeHorizonPlot(const std::vector<std::string>& json_paths,
                       const std::vector<std::string>& labels, const std::string& metric,
                       const std::string& title, const std::string& png_path);
