@@ -164,6 +164,27 @@ def main():
     summary["goals"] = [{"goal": g, "met": ok, "value": v} for g, ok, v in goals]
     with open(os.path.join(OUT, "goals.md"), "w") as f:
         f.write("\n".join(md) + "\n")
+    # The short block docs/results.md carries (scripts/reproduce_report.py includes it verbatim).
+    short = ["### Issue 14 goals (`scripts/predictor_goals.py`)", "",
+             f"Shipped `configs/atc/lhmp.yaml` (point prediction `{runs['nemo']['point_prediction']}`, "
+             f"k = {runs['nemo']['config']['predictor']['num_rollouts']}), NeMo vs the deterministic "
+             "constant velocity (ADE ratio, paired one-sided p) and KDE-NLL vs the noisy one "
+             "(`configs/atc/lhmp_cvm_noisy.yaml`); details in "
+             "[results/predictor.md](results/predictor.md).", "",
+             "| horizon [s] | n | free: ADE ratio (p) | free: KDE-NLL NeMo / noisy CVM | "
+             "walls: ADE ratio (p) | walls: KDE-NLL NeMo / noisy CVM |", "|---|---|---|---|---|---|"]
+    for rf, rw in zip(f_rows, w_rows):
+        short.append(f"| {rf['horizon_s']:g} | {rf['n']} | {rf['ratio']:.3f} ({rf['p']:.2g}) | "
+                     f"{rf['kde_nll']:.2f} / {rf['kde_nll_noisy_cvm']:.2f} | {rw['ratio']:.3f} "
+                     f"({rw['p']:.2g}) | {rw['kde_nll']:.2f} / {rw['kde_nll_noisy_cvm']:.2f} |")
+    short += ["", "ETH/UCY 4.8 s, ADE NeMo / CVM (n): " + ", ".join(
+        f"{s} {v['ade']:.3f} / {v['ade_cvm']:.3f} ({v['n']})" for s, v in eth.items()), "",
+        "| goal | met | value |", "|---|---|---|"]
+    short += [f"| {g} | {'yes' if ok else 'no'} | {v} |" for g, ok, v in goals]
+    tmp = os.path.join(OUT, "goals_short.md.tmp")
+    with open(tmp, "w") as f:
+        f.write("\n".join(short) + "\n")
+    os.replace(tmp, os.path.join(OUT, "goals_short.md"))
     with open(os.path.join(OUT, "goals.json"), "w") as f:
         json.dump(summary, f, indent=2)
     print("\n".join(md))

@@ -340,6 +340,12 @@ for s in ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students0
             cells.append(f"{x['ade_mean']:.2f} / {x['fde_mean']:.2f} ({x['n']})" if x and x["n"] else "—")
     out(f"| {s} | " + " | ".join(cells) + " |")
 
+goals_short = os.path.join(R, "predictor_goals", "goals_short.md")
+if os.path.exists(goals_short):  # written by scripts/predictor_goals.py
+    out()
+    with open(goals_short) as f:
+        out(f.read().rstrip("\n"))
+
 # --- 5. Planning --------------------------------------------------------------------------------
 out()
 out("## 5. Flow-aware planning on the ATC map")
