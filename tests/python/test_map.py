@@ -10,13 +10,14 @@ import lhmp
 from conftest import ATC_CLIFF, ATC_TEST, MAX_NLL, SOURCE, TEST_DATA, cli_error, read_per_sample
 
 
-def _check_equals_eval_nll(cli, tmp_path, map_path, data_path, extra=()):
+def _check_equals_eval_nll(cli, tmp_path, map_path, data_path, fmt=None):
+    extra = ("--map-format", fmt) if fmt else ()
     cli("eval-nll", "--map", map_path, "--data", data_path, "--json", tmp_path / "nll.json",
         "--per-sample", tmp_path / "nll.csv", *extra)
     ref = read_per_sample(tmp_path / "nll.csv")
     summary = json.loads((tmp_path / "nll.json").read_text())
 
-    m = lhmp.load_map(str(map_path))
+    m = lhmp.load_map(str(map_path), format=fmt)
     rec = lhmp.read_recordings(str(data_path))
     points, velocities = lhmp.columns(rec["samples"])
     ll = m.log_likelihood(points, velocities)
@@ -204,3 +205,11 @@ def test_concurrent_calls_from_python_threads_agree():
         t.join()
     for r in results:
         np.testing.assert_array_equal(r, ref)
+
+
+@pytest.mark.parametrize("name,fmt", [("cliff_python_small.csv", "cliff-python-csv"),
+                                      ("cliff_small.xml", "cliff-xml"),
+                                      ("cliff_matlab_small.csv", None)])
+def test_log_likelihood_equals_eval_nll_for_every_published_format(cli, tmp_path, name, fmt):
+    # The small published-format maps of the unit tests, with and without --map-format.
+    _check_equals_eval_nll(cli, tmp_path, TEST_DATA / name, ATC_TEST, fmt)
