@@ -41,6 +41,17 @@ TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
   const auto eth = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/ethucy/lhmp.yaml");
   EXPECT_EQ(eth.evaluation.observe_points, 8);
   EXPECT_DOUBLE_EQ(eth.predictor.dt_s, 0.4);
+  // The second tuning round (docs/results/predictor.md): ATC and ETH/UCY values of their own, the
+  // same KDE rule for the MoD predictor and the noisy floor.
+  EXPECT_DOUBLE_EQ(atc.predictor.beta_ramp_s, 3.0);
+  EXPECT_DOUBLE_EQ(atc.evaluation.weight_temperature, 2.0);
+  const auto noisy =
+      loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp_cvm_noisy.yaml");
+  EXPECT_DOUBLE_EQ(noisy.evaluation.kde_bandwidth_growth_mps,
+                   atc.evaluation.kde_bandwidth_growth_mps);
+  EXPECT_DOUBLE_EQ(noisy.evaluation.kde_bandwidth_floor_m, atc.evaluation.kde_bandwidth_floor_m);
+  EXPECT_EQ(eth.evaluation.point_prediction, PointPrediction::kGeometricMedian);
+  EXPECT_DOUBLE_EQ(eth.cvm.apply(eth.predictor).velocity_sigma_steps, 0.5);
 }
 
 TEST(PredictConfig, EmptyTextGivesTheDefaults) {
