@@ -1,5 +1,7 @@
 #include "lhmp/io/DataReaders.hpp"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -372,6 +374,17 @@ bool selectTimeBlock(double t_s, double block_s, int modulus, BlockSide side) {
 
 namespace {
 
+// Millions of samples written once into fresh memory: 2 MiB pages take 512 times fewer page
+// faults than 4 KiB ones (expensive in a virtual machine). Only advice: where transparent huge
+// pages are off, nothing changes.
+void adviseHugePages(void* p, std::size_t bytes) {
+  constexpr std::uintptr_t kHuge = std::uintptr_t{1} << 21;
+  if (bytes < 4 * kHuge) return;
+  const auto a = reinterpret_cast<std::uintptr_t>(p);
+  const std::uintptr_t lo = (a + kHuge - 1) & ~(kHuge - 1), hi = (a + bytes) & ~(kHuge - 1);
+  if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+}
+
 // Streams the raw samples (no selection) of every source in order: on_source(per_file_trajectories)
 // before each file (or each source file a cache was packed from), then emit(sample) per row.
 // A file is read as a data cache when its first bytes are the cache's magic line, whatever its
@@ -498,6 +511,7 @@ Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& op
     }
   }
   ds.samples.reserve(rows_bound);
+  adviseHugePages(ds.samples.data(), rows_bound * sizeof(VelocitySample));
   // Index of each person's trajectory (order of first appearance; the hash map only looks up).
   std::unordered_map<std::int64_t, std::size_t> traj_index;
   std::int64_t last_id = 0;
