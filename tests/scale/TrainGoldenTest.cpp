@@ -1,9 +1,10 @@
 // Guards "results at today's sizes are unchanged" (issue 20): tiny deterministic training runs
 // whose parameters were hashed before the trainer's data structures became compact (columnar rows,
 // 32-bit indices, the streaming input, data-parallel workers and the MPI path). The final
-// validation NLL is checked on every machine to 1e-6; the parameter bytes are checked where the
-// build has the same vector instruction set as the machine that recorded them (the float sums of
-// Eigen's kernels depend on the vector width, -march=native).
+// validation NLL is checked on every machine (to 1e-4 where the vector width differs); the
+// parameter bytes are checked where the build has the same vector instruction set as the machine
+// that recorded them (the float sums of Eigen's kernels depend on the vector width,
+// -march=native).
 
 #include <gtest/gtest.h>
 
@@ -113,7 +114,9 @@ TEST(TrainGolden, TinyRunsAreTheOnesRecordedBeforeTheCompactTrainer) {
     const TrainResult r = train(variant(g.name), data);
     std::printf("      {\"%s\", 0x%016llxull, %.17g},\n", g.name,
                 static_cast<unsigned long long>(hashParams(r.model.params)), r.best_validation_nll);
-    EXPECT_NEAR(r.best_validation_nll, g.val_nll, 1e-6) << g.name;
+    // Same vector width: the very same numbers; another: the float sums' order differs a little.
+    const double tol = std::string(kIsa) == kRecordedIsa ? 1e-12 : 1e-4;
+    EXPECT_NEAR(r.best_validation_nll, g.val_nll, tol) << g.name;
     if (std::string(kIsa) == kRecordedIsa) {
       EXPECT_EQ(hashParams(r.model.params), g.hash) << g.name;
     }
