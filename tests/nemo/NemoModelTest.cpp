@@ -281,7 +281,8 @@ TEST(NemoConfigFiles, MessagesNameLineKeyValueAndRule) {
       nemoMessage("training:\n  epochs: 5\n  dropout: 1\n"),
       "cfg.yaml:3: unknown key 'training.dropout'; known keys: epochs, batch_size, "
       "learning_rate, beta1, beta2, epsilon, validation_fraction, split, block_s, block_modulus, "
-      "weight_decay, grid_smoothness, patience, seed, threads, data_parallel_workers");
+      "weight_decay, grid_smoothness, patience, lr_schedule, lr_min_fraction, seed, threads, "
+      "data_parallel_workers");
   EXPECT_EQ(nemoMessage("network:\n  dropout: 1\n"),
             "cfg.yaml:2: network.dropout = 1; must be in [0, 1)");
   EXPECT_EQ(nemoMessage("network:\n  components: 17\n"),

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <random>
+#include <stdexcept>
 
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -278,6 +279,57 @@ TEST(NemoRegularisation, PatienceStopsEarlyAndResumeKeepsTheStop) {
   EXPECT_EQ(again.status, TrainResult::Status::kNothingToDo);
   EXPECT_EQ(again.model.params, r.model.params);
   fs::remove(ck);
+}
+
+TEST(NemoRegularisation, CosineScheduleEndsAtTheFloorAndResumes) {
+  const auto data = world(1200, 12, [](double x, double, double) { return 0.2 * x; });
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 4;
+  c.training.weight_decay = 0.01;  // the decay follows the schedule
+  const TrainResult constant = train(c, data);
+  // A floor of 1 is the constant rate, bit for bit (the factor is exactly 1).
+  c.training.lr_schedule = LrSchedule::kCosine;
+  c.training.lr_min_fraction = 1.0;
+  EXPECT_EQ(train(c, data).model.params, constant.model.params);
+  // Decaying to 0 moves the parameters less than the constant rate does, from the same start.
+  c.training.lr_min_fraction = 0.0;
+  const TrainResult cosine = train(c, data);
+  EXPECT_NE(cosine.model.params, constant.model.params);
+  const double rate = c.training.learning_rate;
+  c.training.epochs = 1;  // about the initial parameters: one epoch at a negligible rate
+  c.training.learning_rate = 1e-12;
+  const TrainResult start = train(c, data);
+  auto dist = [&](const std::vector<float>& p) {
+    double d = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) d += std::pow(p[i] - start.model.params[i], 2);
+    return d;
+  };
+  EXPECT_LT(dist(cosine.model.params), dist(constant.model.params));
+  // An interrupted cosine run resumes on the same schedule (the step counter is restored).
+  c.training.epochs = 4;
+  c.training.learning_rate = rate;
+  const std::string ck = (fs::temp_directory_path() / "lhmp_nemo_cosine.ckpt").string();
+  fs::remove(ck);
+  TrainRunOptions ro;
+  ro.checkpoint_path = ck;
+  ro.on_epoch = [](const EpochRecord& e, double) {
+    if (e.epoch == 2) throw std::runtime_error("killed");
+  };
+  EXPECT_THROW(train(c, data, ro), std::runtime_error);
+  ro.on_epoch = nullptr;
+  ro.resume = true;
+  EXPECT_EQ(train(c, data, ro).model.params, cosine.model.params);
+  fs::remove(ck);
+  // Bad values name the key.
+  c.training.lr_min_fraction = 1.5;
+  try {
+    c.validate();
+    ADD_FAILURE() << "lr_min_fraction 1.5 accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("training.lr_min_fraction"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(parseLrSchedule("linear"), InvalidArgument);
 }
 
 TEST(NemoTrainer, StaticTimeModeIgnoresTime) {

@@ -19,6 +19,8 @@ const io::Choices<TimeMode> kTimeModes = {
 const io::Choices<SplitMode> kSplitModes = {{"person", SplitMode::kPerson},
                                             {"row", SplitMode::kRow},
                                             {"time_blocks", SplitMode::kTimeBlocks}};
+const io::Choices<LrSchedule> kLrSchedules = {{"constant", LrSchedule::kConstant},
+                                              {"cosine", LrSchedule::kCosine}};
 
 }  // namespace
 
@@ -36,6 +38,10 @@ SplitMode parseSplitMode(const std::string& name) {
   return io::parseChoice(kSplitModes, name, "training.split");
 }
 std::string toString(SplitMode m) { return io::choiceName(kSplitModes, m); }
+LrSchedule parseLrSchedule(const std::string& name) {
+  return io::parseChoice(kLrSchedules, name, "training.lr_schedule");
+}
+std::string toString(LrSchedule s) { return io::choiceName(kLrSchedules, s); }
 
 const io::Fields<NetworkConfig>& NetworkConfig::fields() {
   using O = NetworkConfig;
@@ -142,6 +148,14 @@ const io::Fields<TrainOptions>& TrainOptions::fields() {
           .field("patience", &O::patience,
                  "stop after this many epochs without a better validation NLL (0: off)",
                  Rule::closed(0, 1000000))
+          .choice("lr_schedule", &O::lr_schedule,
+                  "constant: the published fixed rate; cosine: half a cosine down to "
+                  "lr_min_fraction × learning_rate over the planned epochs",
+                  kLrSchedules)
+          .writtenIf([](const O& o) { return o.lr_schedule != LrSchedule::kConstant; })
+          .field("lr_min_fraction", &O::lr_min_fraction,
+                 "cosine: the final rate as a fraction of learning_rate", Rule::closed(0, 1))
+          .writtenIf([](const O& o) { return o.lr_schedule != LrSchedule::kConstant; })
           .field("seed", &O::seed, "initialisation, split and shuffling seed")
           .field("threads", &O::threads, "0 = all cores; deterministic per seed and thread count",
                  Rule::closed(0, 256))

@@ -106,6 +106,10 @@ Json trainingJson(const TrainOptions& t) {
   if (t.weight_decay > 0) j["weight_decay"] = t.weight_decay;
   if (t.grid_smoothness > 0) j["grid_smoothness"] = t.grid_smoothness;
   if (t.patience > 0) j["patience"] = t.patience;
+  if (t.lr_schedule != LrSchedule::kConstant) {
+    j["lr_schedule"] = toString(t.lr_schedule);
+    j["lr_min_fraction"] = t.lr_min_fraction;
+  }
   return j;
 }
 
@@ -438,7 +442,7 @@ TrainResult trainStreaming(const NemoConfig& config_in, const SampleSource& sour
   const bool dropout = config.network.dropout > 0.0;
   const float keep_scale = static_cast<float>(1.0 / (1.0 - config.network.dropout));
   std::vector<float> batch_masks;
-  const float decay = static_cast<float>(opt.learning_rate * opt.weight_decay);
+  float decay = static_cast<float>(opt.learning_rate * opt.weight_decay);
   const float smooth_lambda = static_cast<float>(opt.grid_smoothness);
   const std::size_t grid_off = net.layout().grid;
 
@@ -582,7 +586,18 @@ TrainResult trainStreaming(const NemoConfig& config_in, const SampleSource& sour
       ++step;
       const double bc1 = 1.0 - std::pow(opt.beta1, static_cast<double>(step));
       const double bc2 = 1.0 - std::pow(opt.beta2, static_cast<double>(step));
-      const float step_size = static_cast<float>(opt.learning_rate / bc1);
+      double lr = opt.learning_rate;
+      if (opt.lr_schedule == LrSchedule::kCosine) {
+        // Half a cosine over the planned steps: step 1 at learning_rate, the last planned step at
+        // lr_min_fraction × learning_rate; the step counter survives a resume.
+        const double planned = static_cast<double>(opt.epochs) *
+                               static_cast<double>((n_train + step_samples - 1) / step_samples);
+        const double progress = planned > 1 ? std::min(1.0, (step - 1) / (planned - 1)) : 1.0;
+        const double floor = opt.lr_min_fraction;
+        lr *= floor + (1.0 - floor) * 0.5 * (1.0 + std::cos(3.14159265358979323846 * progress));
+        decay = static_cast<float>(lr * opt.weight_decay);
+      }
+      const float step_size = static_cast<float>(lr / bc1);
       const float bc2_sqrt = static_cast<float>(std::sqrt(bc2));
       const float b1 = static_cast<float>(opt.beta1), b2 = static_cast<float>(opt.beta2);
       const float eps = static_cast<float>(opt.epsilon);

@@ -83,6 +83,15 @@ enum class SplitMode {
 SplitMode parseSplitMode(const std::string& name);  ///< "person" | "row" | "time_blocks"
 std::string toString(SplitMode m);
 
+/// Learning-rate schedule over the planned training (docs/nemo.md, "Regularisation").
+enum class LrSchedule {
+  kConstant,  ///< the published fixed rate
+  kCosine,    ///< half a cosine from learning_rate to lr_min_fraction × learning_rate over the
+              ///< planned steps (epochs × steps per epoch); decoupled weight decay follows it
+};
+LrSchedule parseLrSchedule(const std::string& name);  ///< "constant" | "cosine"
+std::string toString(LrSchedule s);
+
 /// Adam and the training loop (docs/nemo.md, "The published model").
 struct TrainOptions {
   int epochs = 100;
@@ -97,6 +106,8 @@ struct TrainOptions {
   double weight_decay = 0.0;     ///< decoupled (AdamW): p ← p − lr·wd·p each step
   double grid_smoothness = 0.0;  ///< λ of the Laplacian penalty (λ/2) Σ_edges ‖G_a − G_b‖²
   int patience = 0;  ///< stop after this many epochs without a new best validation NLL (0: off)
+  LrSchedule lr_schedule = LrSchedule::kConstant;
+  double lr_min_fraction = 0.0;  ///< cosine: the last step's rate as a fraction of learning_rate
   std::uint64_t seed = 42;
   int threads = 0;  ///< 0 = all cores; results are deterministic for a seed and a thread count
   /// Data-parallel workers (docs/scaling.md): each Adam step takes data_parallel_workers ×
