@@ -49,8 +49,6 @@ lhmp_add_test(test_nemo
   LIBS lhmp::nemo)
 # Issue 20: compact data, fast loading, data cache, data-parallel training (tests/scale/).
 lhmp_add_test(test_scale SOURCES scale/TrainGoldenTest.cpp scale/DataCacheTest.cpp LIBS lhmp::nemo)
-# Issue 20: compact data, fast loading, data cache, data-parallel training (tests/scale/).
-lhmp_add_test(test_scale SOURCES scale/TrainGoldenTest.cpp LIBS lhmp::nemo)
 # mpirun -np 2 lhmp train --distributed = the single-process model (test NLL within 1e-6), exact
 # resume, the .lhmpd cache read like the CSV (docs/scaling.md).
 if(TARGET lhmp AND LHMP_MPI AND MPIEXEC_EXECUTABLE)
