@@ -35,6 +35,9 @@ std::size_t checkRows(const Array& a, py::ssize_t cols, const char* name, const 
 /// Rows of an (N, 3) array as query points.
 std::vector<QueryPoint> toPoints(const Array& points);
 
+/// A path (str or os.PathLike) or an iterable of them → file names.
+std::vector<std::string> fileList(const py::object& files);
+
 /// An (N, 6) or column dict of samples → VelocitySample rows (t, person_id, x, y, speed, heading).
 std::vector<VelocitySample> toSamples(const py::object& samples);
 

@@ -182,14 +182,6 @@ io::DataOptions dataOptions(const std::string& format, const std::string& person
   return o;
 }
 
-std::vector<std::string> fileList(const py::object& files) {
-  if (py::isinstance<py::str>(files) || py::hasattr(files, "__fspath__"))
-    return {py::str(files).cast<std::string>()};
-  std::vector<std::string> out;
-  for (const auto& f : files) out.push_back(py::str(f).cast<std::string>());
-  return out;
-}
-
 py::dict datasetToDict(const Dataset& d) {
   py::list trajectories;
   for (const auto& t : d.trajectories) {

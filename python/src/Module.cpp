@@ -54,6 +54,14 @@ Array column(const py::dict& d, const char* key, long long& n, bool required) {
 
 }  // namespace
 
+std::vector<std::string> fileList(const py::object& files) {
+  if (py::isinstance<py::str>(files) || py::hasattr(files, "__fspath__"))
+    return {py::str(files).cast<std::string>()};
+  std::vector<std::string> out;
+  for (const auto& f : files) out.push_back(py::str(f).cast<std::string>());
+  return out;
+}
+
 std::vector<VelocitySample> toSamples(const py::object& samples) {
   std::vector<VelocitySample> out;
   if (py::isinstance<py::dict>(samples)) {

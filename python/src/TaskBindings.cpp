@@ -47,14 +47,6 @@ bool isFileList(const py::object& o) {
   return false;
 }
 
-std::vector<std::string> fileList(const py::object& files) {
-  if (py::isinstance<py::str>(files) || py::hasattr(files, "__fspath__"))
-    return {py::str(files).cast<std::string>()};
-  std::vector<std::string> out;
-  for (const auto& f : files) out.push_back(py::str(f).cast<std::string>());
-  return out;
-}
-
 // Samples from files (read with the format's defaults), a read_recordings dict, a samples dict
 // or an (N, 6) array.
 std::vector<VelocitySample> samplesOf(const py::object& data, const std::string& data_format) {
