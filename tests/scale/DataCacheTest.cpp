@@ -19,6 +19,7 @@
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/nemo/Trainer.hpp"
+#include "scale/TinyNemo.hpp"
 
 namespace lhmp::io {
 namespace {
@@ -189,24 +190,7 @@ TEST(ForEachSample, IsLoadDatasetsSamplesInChunks) {
 namespace lhmp::nemo {
 namespace {
 
-NemoConfig tiny() {
-  NemoConfig c;
-  c.network.grid_height = 4;
-  c.network.grid_width = 4;
-  c.network.grid_features = 4;
-  c.network.spatial_hidden = 16;
-  c.network.spatial_out = 8;
-  c.network.siren_hidden = 8;
-  c.network.components = 2;
-  c.normalization.x_min = 0;
-  c.normalization.x_max = 10;
-  c.normalization.y_min = -5;
-  c.normalization.y_max = 5;
-  c.training.epochs = 3;
-  c.training.batch_size = 32;
-  c.training.threads = 2;
-  return c;
-}
+NemoConfig tiny() { return testing::tinyNemoConfig(); }
 
 std::vector<VelocitySample> world(int n) {
   std::mt19937_64 rng(9);
