@@ -12,51 +12,19 @@
 #include "lhmp/nemo/AutoConfig.hpp"
 #include "lhmp/nemo/NemoMap.hpp"
 #include "lhmp/nemo/Trainer.hpp"
+#include "support/NemoWorlds.hpp"
 
 namespace lhmp::nemo {
 namespace {
 
 namespace fs = std::filesystem;
 
-NemoConfig tinyConfig() {
-  NemoConfig c;
-  c.network.grid_height = 4;
-  c.network.grid_width = 4;
-  c.network.grid_features = 4;
-  c.network.spatial_hidden = 32;
-  c.network.spatial_out = 16;
-  c.network.siren_hidden = 16;
-  c.network.components = 2;
-  c.normalization.x_min = 0;
-  c.normalization.x_max = 10;
-  c.normalization.y_min = -5;
-  c.normalization.y_max = 5;
-  c.training.epochs = 30;
-  c.training.batch_size = 64;
-  c.training.learning_rate = 3e-3;
-  c.training.threads = 2;
-  c.training.seed = 3;
-  return c;
-}
+NemoConfig tinyConfig() { return testing::tinyTrainingConfig(); }
 
 // Samples of a flow field: heading(x, y, t) with speed 1.2 and small noise, 4 samples per person.
 template <class Heading>
 std::vector<VelocitySample> world(int n, std::uint64_t seed, Heading heading) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> ux(0, 10), uy(-5, 5), ut(0, 86400);
-  std::normal_distribution<double> noise(0.0, 0.05);
-  std::vector<VelocitySample> s;
-  for (int i = 0; i < n; ++i) {
-    VelocitySample v;
-    v.x_m = ux(rng);
-    v.y_m = uy(rng);
-    v.t_s = ut(rng);
-    v.person_id = i / 4;
-    v.speed_mps = 1.2 + noise(rng);
-    v.heading_rad = wrapTo2Pi(heading(v.x_m, v.y_m, v.t_s) + noise(rng));
-    s.push_back(v);
-  }
-  return s;
+  return testing::flowWorld(n, seed, heading);
 }
 
 double heaviestHeading(const Mixture& m) { return m.components()[m.heaviest()].mean(1); }

@@ -15,52 +15,21 @@
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/nemo/NemoMap.hpp"
 #include "lhmp/nemo/Update.hpp"
+#include "support/NemoWorlds.hpp"
 
 namespace lhmp::nemo {
 namespace {
 
 namespace fs = std::filesystem;
 
-NemoConfig tinyConfig() {
-  NemoConfig c;
-  c.network.grid_height = 4;
-  c.network.grid_width = 4;
-  c.network.grid_features = 4;
-  c.network.spatial_hidden = 32;
-  c.network.spatial_out = 16;
-  c.network.siren_hidden = 16;
-  c.network.components = 2;
-  c.normalization.x_min = 0;
-  c.normalization.x_max = 10;
-  c.normalization.y_min = -5;
-  c.normalization.y_max = 5;
-  c.training.epochs = 30;
-  c.training.batch_size = 64;
-  c.training.learning_rate = 3e-3;
-  c.training.threads = 2;
-  c.training.seed = 3;
-  return c;
-}
+NemoConfig tinyConfig() { return testing::tinyTrainingConfig(); }
 
 // Samples of a uniform flow with `heading` at times in [t0, t1), speed 1.2, small noise, 4 samples
 // per person (ids from id0).
 std::vector<VelocitySample> flow(int n, std::uint64_t seed, double heading, double t0, double t1,
                                  std::int64_t id0 = 0) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> ux(0, 10), uy(-5, 5), ut(t0, t1);
-  std::normal_distribution<double> noise(0.0, 0.05);
-  std::vector<VelocitySample> s;
-  for (int i = 0; i < n; ++i) {
-    VelocitySample v;
-    v.x_m = ux(rng);
-    v.y_m = uy(rng);
-    v.t_s = ut(rng);
-    v.person_id = id0 + i / 4;
-    v.speed_mps = 1.2 + noise(rng);
-    v.heading_rad = wrapTo2Pi(heading + noise(rng));
-    s.push_back(v);
-  }
-  return s;
+  return testing::flowWorld(
+      n, seed, [heading](double, double, double) { return heading; }, t0, t1, id0);
 }
 
 double topHeading(const NemoModel& m, double x, double y, double t) {
