@@ -90,19 +90,7 @@ CliffBuildConfig loadCliffBuildConfig(const std::string& path) {
   const YAML::Node root = io::loadYamlFile(path);
   io::requireMap(root, path, "(root)");
   CliffBuildConfig c;
-  if (const YAML::Node p = root["preset"]) {
-    std::string name;
-    try {
-      name = p.as<std::string>();
-    } catch (const YAML::Exception&) {
-      name = "(not a name)";
-    }
-    try {
-      applyCliffPreset(c, name);
-    } catch (const InvalidArgument& e) {
-      throw InvalidArgument(path + ":" + std::to_string(p.Mark().line + 1) + ": " + e.what());
-    }
-  }
+  io::applyPresetKey(root, path, [&](const std::string& name) { applyCliffPreset(c, name); });
   io::ConfigMarks marks;
   configFields().read(root, path, c, &marks);
   c.online.map = c.cliff;

@@ -96,4 +96,22 @@ void checkKeys(const YAML::Node& node, const std::string& file, const std::strin
   }
 }
 
+std::string applyPresetKey(const YAML::Node& root, const std::string& file,
+                           const std::function<void(const std::string&)>& apply) {
+  const YAML::Node p = root["preset"];
+  if (!p) return "";
+  std::string name;
+  try {
+    name = p.as<std::string>();
+  } catch (const YAML::Exception&) {
+    name = "(not a name)";
+  }
+  try {
+    apply(name);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(file + ":" + std::to_string(p.Mark().line + 1) + ": " + e.what());
+  }
+  return name;
+}
+
 }  // namespace lhmp::io

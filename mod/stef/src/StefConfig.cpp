@@ -49,20 +49,9 @@ StefOptions loadStefConfig(const std::string& path) {
   const YAML::Node root = io::loadYamlFile(path);
   io::requireMap(root, path, "(root)");
   StefBuildFile file;
-  if (const YAML::Node p = root["preset"]) {
-    std::string name;
-    try {
-      name = p.as<std::string>();
-    } catch (const YAML::Exception&) {
-      name = "(not a name)";
-    }
-    try {
-      applyStefPreset(file.stef, name);
-    } catch (const InvalidArgument& e) {
-      throw InvalidArgument(path + ":" + std::to_string(p.Mark().line + 1) + ": " + e.what());
-    }
-    file.preset = name;
-  }
+  const std::string preset =
+      io::applyPresetKey(root, path, [&](const std::string& n) { applyStefPreset(file.stef, n); });
+  if (!preset.empty()) file.preset = preset;
   io::ConfigMarks marks;
   fileFields().read(root, path, file, &marks);
   io::checkWithMarks(

@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <functional>
 #include <initializer_list>
 #include <optional>
 #include <string>
@@ -54,5 +55,11 @@ T getScalar(const YAML::Node& node, const std::string& file, const std::string& 
                                                     : "string"));
   }
 }
+
+/// Reads the top-level `preset:` key of a config, if there is one, and calls apply(name) with it
+/// (a value that is not a name is passed as "(not a name)"). An InvalidArgument thrown by apply
+/// (an unknown preset) is rethrown as "file:line: message". Returns the name ("" without a key).
+std::string applyPresetKey(const YAML::Node& root, const std::string& file,
+                           const std::function<void(const std::string&)>& apply);
 
 }  // namespace lhmp::io
