@@ -92,9 +92,12 @@ viz::WorldRect worldOf(const RenderArgs& a, const occupancy::OccupancyMap* occ,
   throw InvalidArgument("render: give --bounds XMIN XMAX YMIN YMAX (or --occupancy) for this map");
 }
 
-viz::Canvas makeCanvas(const viz::WorldRect& w, const occupancy::OccupancyMap* occ, double px) {
+// A canvas over w with the occupancy drawn in; heat maps ask for room on the right for their key.
+viz::Canvas makeCanvas(const viz::WorldRect& w, const occupancy::OccupancyMap* occ, double px,
+                       int margin_right_px = viz::CanvasOptions{}.margin_right_px) {
   viz::CanvasOptions o;
   o.px_per_m = px;
+  o.margin_right_px = margin_right_px;
   o.margin_top_px = 46;
   viz::Canvas c(w, o);
   if (occ) c.drawOccupancy(*occ, viz::Color::white(), viz::Color::grey(150), viz::Color::grey(225));
@@ -229,12 +232,7 @@ void renderNll(const RenderArgs& a, const MapOfDynamics& map, const occupancy::O
   std::sort(means.begin(), means.end());
   const double lo = means[means.size() * 5 / 100],
                hi = means[std::min(means.size() - 1, means.size() * 95 / 100)];
-  viz::CanvasOptions o;
-  o.px_per_m = a.px_per_m;
-  o.margin_right_px = 90;
-  o.margin_top_px = 46;
-  viz::Canvas c(w, o);
-  if (occ) c.drawOccupancy(*occ, viz::Color::white(), viz::Color::grey(150), viz::Color::grey(225));
+  viz::Canvas c = makeCanvas(w, occ, a.px_per_m, 90);
   for (int iy = 0; iy < ny; ++iy)
     for (int ix = 0; ix < nx; ++ix) {
       const int k = iy * nx + ix;
@@ -267,12 +265,7 @@ void renderIntensity(const RenderArgs& a, const MapOfDynamics& map,
   if (nx <= 0 || ny <= 0 || static_cast<long long>(nx) * ny > 50'000'000)
     throw InvalidArgument("render --intensity: --step gives a grid of " + std::to_string(nx) +
                           " x " + std::to_string(ny) + " cells; choose a larger step");
-  viz::CanvasOptions o;
-  o.px_per_m = a.px_per_m;
-  o.margin_right_px = 90;
-  o.margin_top_px = 46;
-  viz::Canvas c(w, o);
-  if (occ) c.drawOccupancy(*occ, viz::Color::white(), viz::Color::grey(150), viz::Color::grey(225));
+  viz::Canvas c = makeCanvas(w, occ, a.px_per_m, 90);
   std::size_t answered = 0;
   for (int iy = 0; iy < ny; ++iy)
     for (int ix = 0; ix < nx; ++ix) {
