@@ -281,10 +281,16 @@ TEST(NemoConfigFiles, MessagesNameLineKeyValueAndRule) {
       nemoMessage("training:\n  epochs: 5\n  dropout: 1\n"),
       "cfg.yaml:3: unknown key 'training.dropout'; known keys: epochs, batch_size, "
       "learning_rate, beta1, beta2, epsilon, validation_fraction, split, block_s, block_modulus, "
-      "weight_decay, grid_smoothness, patience, lr_schedule, lr_min_fraction, seed, threads, "
-      "data_parallel_workers");
+      "weight_decay, grid_smoothness, patience, lr_schedule, lr_min_fraction, ema_decay, seed, "
+      "threads, data_parallel_workers");
   EXPECT_EQ(nemoMessage("network:\n  dropout: 1\n"),
             "cfg.yaml:2: network.dropout = 1; must be in [0, 1)");
+  EXPECT_EQ(nemoMessage("training:\n  epochs: 5\n  ema_decay: 1\n"),
+            "cfg.yaml:3: training.ema_decay = 1; must be in [0, 1)");
+  EXPECT_EQ(nemoMessage("training:\n  ema_decay: -0.5\n"),
+            "cfg.yaml:2: training.ema_decay = -0.5; must be in [0, 1)");
+  EXPECT_EQ(nemoMessage("training:\n  ema_decay: .nan\n"),
+            "cfg.yaml:2: training.ema_decay = nan; must be in [0, 1)");
   EXPECT_EQ(nemoMessage("network:\n  components: 17\n"),
             "cfg.yaml:2: network.components = 17; must be in [1, 16]");
   EXPECT_EQ(nemoMessage("training:\n  learning_rate: .nan\n"),
@@ -337,6 +343,11 @@ TEST(NemoConfigFiles, EveryKeyRoundTripsThroughToYaml) {
   EXPECT_EQ(r.training.seed, c.training.seed);
   EXPECT_NE(toYaml(c).find("normalization:\n  bounds: [-12.5, 80, -40, 20]\n"), std::string::npos)
       << toYaml(c);
+  // training.ema_decay is written only when on (the stored config of older models is unchanged).
+  EXPECT_EQ(toYaml(c).find("ema_decay"), std::string::npos) << toYaml(c);
+  c.training.ema_decay = 0.999;
+  EXPECT_NE(toYaml(c).find("  ema_decay: 0.999\n"), std::string::npos) << toYaml(c);
+  EXPECT_EQ(parseNemoConfig(toYaml(c)).training.ema_decay, 0.999);
 }
 
 }  // namespace

@@ -300,6 +300,149 @@ TEST(NemoRegularisation, CosineScheduleEndsAtTheFloorAndResumes) {
   EXPECT_THROW(parseLrSchedule("linear"), InvalidArgument);
 }
 
+TEST(NemoAveraging, WeightAndUpdateMatchHandValues) {
+  // d = 0.75: the plain mean of the first 1/(1 − d) = 4 steps (weights 1, 1/2, 1/3, 1/4), then
+  // 1 − d = 0.25.
+  EXPECT_EQ(emaWeight(0.75, 1), 1.0);
+  EXPECT_DOUBLE_EQ(emaWeight(0.75, 2), 0.5);
+  EXPECT_DOUBLE_EQ(emaWeight(0.75, 3), 1.0 / 3);
+  EXPECT_DOUBLE_EQ(emaWeight(0.75, 4), 0.25);
+  EXPECT_DOUBLE_EQ(emaWeight(0.75, 1000), 0.25);
+  EXPECT_NEAR(emaWeight(0.999, 10), 0.1, 1e-15);
+  EXPECT_NEAR(emaWeight(0.999, 5000), 0.001, 1e-15);
+  // Parameters 4, 8, 2, 6, 10 at steps 1..5: 4, 6, 14/3 (their mean), then
+  // 14/3 + (6 − 14/3)/4 = 5 and 5 + (10 − 5)/4 = 6.25; a second value follows its own sequence.
+  std::vector<float> avg = {100.f, -7.f};  // step 1 overwrites whatever was there
+  const float seq[5][2] = {{4, 1}, {8, 1}, {2, 4}, {6, 0}, {10, 2}};
+  const double want[5][2] = {{4, 1}, {6, 1}, {14.0 / 3, 2}, {5, 1.5}, {6.25, 1.625}};
+  for (int t = 0; t < 5; ++t) {
+    emaUpdate(avg.data(), seq[t], 2, 0.75, t + 1);
+    EXPECT_NEAR(avg[0], want[t][0], 1e-6) << "step " << t + 1;
+    EXPECT_NEAR(avg[1], want[t][1], 1e-6) << "step " << t + 1;
+  }
+}
+
+// One Adam step per epoch, so the checkpoint after each epoch holds the raw parameters θ_t and
+// the average A_t of every step: A_t must be the recursion over the θ_t of a run without
+// averaging (written out here in double, not with emaUpdate), and the raw training must not change.
+TEST(NemoAveraging, TheAverageIsTheRecursionOverTheRawParameters) {
+  const auto data = world(400, 13, [](double x, double, double) { return 0.2 * x; });
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 8;
+  c.training.batch_size = 512;  // ≥ the 360 training rows: one step per epoch
+  c.network.dropout = 0.2;      // the averaging must not disturb the masks' random stream
+  const std::string ck = (fs::temp_directory_path() / "lhmp_nemo_ema_rec.ckpt").string();
+  auto record = [&](const NemoConfig& cfg, std::vector<std::vector<float>>& raw,
+                    std::vector<std::vector<float>>& avg) {
+    fs::remove(ck);
+    TrainRunOptions ro;
+    ro.checkpoint_path = ck;
+    ro.on_epoch = [&](const EpochRecord&, double) {
+      const NemoFile f = readNemoFile(ck);
+      raw.push_back(f.array("params", ck));
+      if (cfg.training.ema_decay > 0)
+        avg.push_back(f.array("ema", ck));
+      else
+        EXPECT_EQ(f.arrays.size(), 4u) << "no average stored when off";
+    };
+    return train(cfg, data, ro);
+  };
+  std::vector<std::vector<float>> raw0, none, raw, avg;
+  const TrainResult off = record(c, raw0, none);
+  c.training.ema_decay = 0.8;  // 1/(1 − d) = 5: steps 1–5 averaged equally, 6–8 with 0.2
+  const TrainResult on = record(c, raw, avg);
+  fs::remove(ck);
+  ASSERT_EQ(raw.size(), 8u);
+  ASSERT_EQ(avg.size(), 8u);
+  EXPECT_EQ(raw, raw0) << "averaging changed the raw training";
+  const std::size_t P = raw[0].size();
+  std::vector<double> a(P);
+  double max_gap = 0.0;
+  for (int t = 1; t <= 8; ++t) {
+    const double w = t <= 5 ? 1.0 / t : 0.2;
+    for (std::size_t i = 0; i < P; ++i) {
+      a[i] += w * (raw[t - 1][i] - a[i]);
+      ASSERT_NEAR(avg[t - 1][i], a[i], 1e-6) << "step " << t << ", parameter " << i;
+      max_gap = std::max(max_gap, std::abs(a[i] - raw[t - 1][i]));
+    }
+    EXPECT_EQ(on.history[t - 1].train_nll, off.history[t - 1].train_nll) << "epoch " << t;
+  }
+  EXPECT_GT(max_gap, 1e-3) << "the average should differ from the last iterate";
+  // Validation scores the average: the same as the raw run after step 1 (A_1 = θ_1), then not.
+  EXPECT_EQ(on.history[0].validation_nll, off.history[0].validation_nll);
+  EXPECT_NE(on.history.back().validation_nll, off.history.back().validation_nll);
+  // The model holds the average of the best epoch.
+  EXPECT_EQ(on.model.params, avg[on.best_epoch - 1]);
+  EXPECT_EQ(off.model.params, raw0[off.best_epoch - 1]);
+}
+
+TEST(NemoAveraging, ResumeReproducesTheUninterruptedRunAndOldCheckpointsAreRefused) {
+  const auto data = world(1500, 14, [](double, double y, double) { return 0.3 * y; });
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 4;
+  c.training.ema_decay = 0.97;  // 22 steps per epoch: the switch to 1 − d (step 34) is in epoch 2
+  const std::string full = (fs::temp_directory_path() / "lhmp_nemo_ema_full.ckpt").string();
+  const std::string part = (fs::temp_directory_path() / "lhmp_nemo_ema_part.ckpt").string();
+  fs::remove(full);
+  fs::remove(part);
+  TrainRunOptions ro;
+  ro.checkpoint_path = full;
+  const TrainResult a = train(c, data, ro);
+  NemoConfig c2 = c;
+  c2.training.epochs = 2;
+  ro.checkpoint_path = part;
+  train(c2, data, ro);
+  ro.resume = true;
+  const TrainResult b = train(c, data, ro);
+  EXPECT_EQ(b.epochs_completed, 4);
+  EXPECT_EQ(a.model.params, b.model.params);
+  EXPECT_EQ(a.best_epoch, b.best_epoch);
+  for (int e = 0; e < 4; ++e)
+    EXPECT_EQ(a.history[e].validation_nll, b.history[e].validation_nll) << "epoch " << e + 1;
+  EXPECT_EQ(readNemoFile(full).array("ema", full), readNemoFile(part).array("ema", part));
+  EXPECT_EQ(loadModel(full).params, loadModel(part).params);
+  EXPECT_NE(a.model.info_json.find("\"ema_decay\":0.97"), std::string::npos) << a.model.info_json;
+
+  // A checkpoint without an average (ema_decay 0, as every older run) cannot continue one, and
+  // the reverse; the message names the key and both values.
+  auto message = [&](const NemoConfig& cfg) -> std::string {
+    try {
+      train(cfg, data, ro);
+    } catch (const InvalidArgument& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  NemoConfig plain = c2;
+  plain.training.ema_decay = 0;
+  fs::remove(part);
+  ro.resume = false;
+  const TrainResult p = train(plain, data, ro);
+  EXPECT_EQ(p.model.info_json.find("ema_decay"), std::string::npos) << "JSON unchanged when off";
+  ro.resume = true;
+  EXPECT_EQ(message(c),
+            part +
+                ": cannot resume: the checkpoint was trained with training.ema_decay = 0 and "
+                "this run has training.ema_decay = 0.97 (the checkpoint holds no parameter "
+                "average to continue); use the checkpoint's value or start a new run without "
+                "--resume");
+  fs::remove(part);
+  ro.resume = false;
+  train(c2, data, ro);
+  ro.resume = true;
+  plain.training.epochs = 4;
+  EXPECT_EQ(message(plain),
+            part +
+                ": cannot resume: the checkpoint was trained with training.ema_decay = 0.97 "
+                "and this run has training.ema_decay = 0; use the checkpoint's value or "
+                "start a new run without --resume");
+  NemoConfig other = c;
+  other.training.ema_decay = 0.99;
+  EXPECT_NE(message(other).find("training options"), std::string::npos) << message(other);
+  fs::remove(full);
+  fs::remove(part);
+}
+
 TEST(NemoTrainer, StaticTimeModeIgnoresTime) {
   const auto data = world(800, 12, [](double, double, double) { return 1.0; });
   NemoConfig c = tinyConfig();

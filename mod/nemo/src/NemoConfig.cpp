@@ -156,6 +156,11 @@ const io::Fields<TrainOptions>& TrainOptions::fields() {
           .field("lr_min_fraction", &O::lr_min_fraction,
                  "cosine: the final rate as a fraction of learning_rate", Rule::closed(0, 1))
           .writtenIf([](const O& o) { return o.lr_schedule != LrSchedule::kConstant; })
+          .field("ema_decay", &O::ema_decay,
+                 "parameter averaging: validation, best epoch and model use an exponential "
+                 "moving average of the parameters with this decay per step (0: off)",
+                 Rule::closedOpen(0, 1))
+          .writtenIf([](const O& o) { return o.ema_decay > 0; })
           .field("seed", &O::seed, "initialisation, split and shuffling seed")
           .field("threads", &O::threads, "0 = all cores; deterministic per seed and thread count",
                  Rule::closed(0, 256))

@@ -12,6 +12,7 @@
 #include "WorkerPool.hpp"
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Parallel.hpp"
 #include "lhmp/nemo/Loss.hpp"
 #include "lhmp/nemo/NemoYaml.hpp"
@@ -110,6 +111,7 @@ Json trainingJson(const TrainOptions& t) {
     j["lr_schedule"] = toString(t.lr_schedule);
     j["lr_min_fraction"] = t.lr_min_fraction;
   }
+  if (t.ema_decay > 0) j["ema_decay"] = t.ema_decay;
   return j;
 }
 
@@ -163,6 +165,22 @@ double gridSmoothnessPenalty(const T* grid, int height, int width, int features,
 }
 template double gridSmoothnessPenalty<float>(const float*, int, int, int, float, float*);
 template double gridSmoothnessPenalty<double>(const double*, int, int, int, double, double*);
+
+double emaWeight(double decay, std::int64_t step) {
+  const double t = static_cast<double>(std::max<std::int64_t>(step, 1));
+  return 1.0 - std::min(decay, (t - 1.0) / t);
+}
+
+void emaUpdate(float* average, const float* params, std::size_t n, double decay,
+               std::int64_t step) {
+  const Eigen::Map<const Eigen::ArrayXf> p(params, static_cast<Eigen::Index>(n));
+  Eigen::Map<Eigen::ArrayXf> avg(average, static_cast<Eigen::Index>(n));
+  if (step <= 1) {
+    avg = p;  // exactly, whatever the buffer held
+    return;
+  }
+  avg += static_cast<float>(emaWeight(decay, step)) * (p - avg);
+}
 
 void shuffleIndices(std::vector<std::size_t>& v, std::uint64_t seed_a, std::uint64_t seed_b) {
   auto rng = seededRng(seed_a, seed_b, 0x5fu);
@@ -358,6 +376,10 @@ TrainResult trainStreaming(const NemoConfig& config_in, const SampleSource& sour
 
   // State.
   AlignedFloats params(P), adam_m(P, 0.f), adam_v(P, 0.f), best_params;
+  // Parameter averaging (training.ema_decay): the average, updated after every Adam step; empty
+  // when off (the old code path).
+  const bool averaging = opt.ema_decay > 0.0;
+  AlignedFloats average;
   auto plain = [](const AlignedFloats& a) { return std::vector<float>(a.begin(), a.end()); };
   auto aligned = [](const std::vector<float>& a) { return AlignedFloats(a.begin(), a.end()); };
   std::int64_t step = 0;
@@ -381,6 +403,7 @@ TrainResult trainStreaming(const NemoConfig& config_in, const SampleSource& sour
   const float anchor_lambda = static_cast<float>(run.anchor_weight);
   const float* anchor = run.anchor_weight > 0.0 ? run.initial_params.data() : nullptr;
   best_params = params;
+  if (averaging) average = params;
 
   if (run.resume && !run.checkpoint_path.empty() && std::filesystem::exists(run.checkpoint_path)) {
     const NemoFile ck = readNemoFile(run.checkpoint_path);
@@ -416,6 +439,18 @@ TrainResult trainStreaming(const NemoConfig& config_in, const SampleSource& sour
       };
       same(enc(ck), enc(tmp), "architecture or normalisation");
     }
+    {
+      // An average cannot be rebuilt from the iterates: say so before the generic comparison.
+      const Json& ck_training = extra.at("training");
+      const bool ck_averaging = ck_training.contains("ema_decay");
+      if (ck_averaging != averaging)
+        throw InvalidArgument(
+            path + ": cannot resume: the checkpoint was trained with training.ema_decay = " +
+            (ck_averaging ? ck_training.at("ema_decay").dump() : std::string("0")) +
+            " and this run has training.ema_decay = " + formatNumber(opt.ema_decay) +
+            (averaging ? " (the checkpoint holds no parameter average to continue)" : "") +
+            "; use the checkpoint's value or start a new run without --resume");
+    }
     same(extra.at("training"), train_json, "training options (or thread count)");
     if (extra.at("data_fingerprint").get<std::uint64_t>() != data_fp)
       throw InvalidArgument(path + ": cannot resume: the checkpoint was trained on other data");
@@ -423,7 +458,9 @@ TrainResult trainStreaming(const NemoConfig& config_in, const SampleSource& sour
     adam_m = aligned(ck.array("adam_m", path));
     adam_v = aligned(ck.array("adam_v", path));
     best_params = aligned(ck.array("best_params", path));
-    if (params.size() != P || adam_m.size() != P || adam_v.size() != P || best_params.size() != P)
+    if (averaging) average = aligned(ck.array("ema", path));
+    if (params.size() != P || adam_m.size() != P || adam_v.size() != P || best_params.size() != P ||
+        (averaging && average.size() != P))
       throw ParseError(path + ": checkpoint arrays have the wrong size");
     step = extra.at("step").get<std::int64_t>();
     epoch_done = extra.at("epochs_completed").get<int>();
@@ -446,9 +483,9 @@ TrainResult trainStreaming(const NemoConfig& config_in, const SampleSource& sour
   const float smooth_lambda = static_cast<float>(opt.grid_smoothness);
   const std::size_t grid_off = net.layout().grid;
 
-  // Mean NLL of the validation rows with the current parameters (no dropout), deterministic per
+  // Mean NLL of the validation rows with the parameters at p (no dropout), deterministic per
   // thread count (and rank count: each rank scores its share, the sums are added).
-  auto evaluate = [&]() {
+  auto evaluate = [&](const float* p) {
     if (n_val == 0) return std::numeric_limits<double>::quiet_NaN();
     const CompactRows& rows = val_rows;
     const std::size_t n_local = rows.size();
@@ -462,7 +499,7 @@ TrainResult trainStreaming(const NemoConfig& config_in, const SampleSource& sour
         const int m = static_cast<int>(hi - lo);
         Network<float>::Batch bt{
             rows.x.data() + lo, rows.y.data() + lo, m, rows.tau.data() + lo, m, nullptr, nullptr};
-        net.forward(params.data(), bt, t.ws);
+        net.forward(p, bt, t.ws);
         for (int i = 0; i < m; ++i)
           acc += mixtureNll<float>(t.ws.out.col(i).data(), J, rows.speed[lo + i],
                                    rows.heading[lo + i], nullptr);
@@ -618,6 +655,7 @@ TrainResult trainStreaming(const NemoConfig& config_in, const SampleSource& sour
         p -= step_size * mm / (vv.sqrt() / bc2_sqrt + eps);
         // Zero the gradient buffers for the next step while they are in cache.
         for (int tid = 0; tid < used; ++tid) Arr(ts[tid].grad.data() + b, len).setZero();
+        if (averaging) emaUpdate(average.data() + b, params.data() + b, e - b, opt.ema_decay, step);
       });
     }
     if (comm) comm->sum_doubles(&epoch_loss, 1);
@@ -625,12 +663,15 @@ TrainResult trainStreaming(const NemoConfig& config_in, const SampleSource& sour
     EpochRecord rec;
     rec.epoch = epoch;
     rec.train_nll = epoch_loss / static_cast<double>(perm.size());
-    rec.validation_nll = evaluate();
+    // With averaging, validation and the kept parameters are the average's; the training NLL
+    // above stays the raw parameters'.
+    const AlignedFloats& scored = averaging ? average : params;
+    rec.validation_nll = evaluate(scored.data());
     const double crit = n_val == 0 ? rec.train_nll : rec.validation_nll;
     if (std::isfinite(crit) && crit < best_val) {
       best_val = crit;
       best_epoch = epoch;
-      best_params = params;
+      best_params = scored;
       rec.best = true;
     }
     const auto t2 = Clock::now();
@@ -662,6 +703,7 @@ TrainResult trainStreaming(const NemoConfig& config_in, const SampleSource& sour
                    {"adam_m", plain(adam_m)},
                    {"adam_v", plain(adam_v)},
                    {"best_params", plain(best_params)}};
+      if (averaging) ck.arrays.push_back({"ema", plain(average)});
       writeNemoFile(run.checkpoint_path, ck);
     }
     if (run.on_epoch) run.on_epoch(rec, run_epoch_seconds / run_epochs * (opt.epochs - epoch));

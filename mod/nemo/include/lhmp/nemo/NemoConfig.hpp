@@ -108,6 +108,10 @@ struct TrainOptions {
   int patience = 0;  ///< stop after this many epochs without a new best validation NLL (0: off)
   LrSchedule lr_schedule = LrSchedule::kConstant;
   double lr_min_fraction = 0.0;  ///< cosine: the last step's rate as a fraction of learning_rate
+  /// Parameter averaging d (0: off): after Adam step t the average A ← A + a_t·(θ − A) with
+  /// a_t = emaWeight(d, t) (Trainer.hpp; the plain mean of the first 1/(1 − d) steps, then an
+  /// exponential moving average). Validation, the best epoch and the model use A.
+  double ema_decay = 0.0;
   std::uint64_t seed = 42;
   int threads = 0;  ///< 0 = all cores; results are deterministic for a seed and a thread count
   /// Data-parallel workers (docs/scaling.md): each Adam step takes data_parallel_workers ×

@@ -112,6 +112,17 @@ bool isValidationBlock(double t_s, double block_s, int modulus);
 template <class T>
 double gridSmoothnessPenalty(const T* grid, int height, int width, int features, T lambda, T* grad);
 
+/// Parameter averaging (training.ema_decay = d > 0; docs/nemo.md): the weight of Adam step t's
+/// parameters (t = 1, 2, … over the whole run) in the average, a_t = 1 − min(d, (t − 1)/t). The
+/// first 1/(1 − d) steps are averaged with equal weights (a_t = 1/t; step 1 copies the
+/// parameters), later ones exponentially (a_t = 1 − d), so the average never holds the random
+/// initialisation and needs no bias correction.
+double emaWeight(double decay, std::int64_t step);
+
+/// One averaging step over n values: average[i] += a·(params[i] − average[i]), a =
+/// emaWeight(decay, step) (the trainer runs the same update inside its Adam loop).
+void emaUpdate(float* average, const float* params, std::size_t n, double decay, std::int64_t step);
+
 /// A fixed-seed Fisher–Yates shuffle (portable: uses only the generator's raw output).
 void shuffleIndices(std::vector<std::size_t>& v, std::uint64_t seed_a, std::uint64_t seed_b);
 
