@@ -1,5 +1,6 @@
-// NeMo benchmarks: training throughput (samples/s, GFLOP/s, where the time goes) and query
-// throughput/latency of the published ATC model. Prints one JSON object.
+// NeMo benchmarks: training throughput (samples/s, GFLOP/s, where the time goes, the cost of
+// training.ema_decay) and query throughput/latency of the published ATC model. Prints one JSON
+// object.
 //   nemo_bench [--samples N] [--queries N]
 // Synthetic inputs with the ATC shapes (positions inside the bounds, times over one day); the
 // arithmetic does not depend on the values. Medians over repetitions after a warm-up.
@@ -90,8 +91,8 @@ int main(int argc, char** argv) {
       x[i] = u(rng), y[i] = u(rng), tau[i] = 0.5f * (u(rng) + 1), sp[i] = 1, hd[i] = 1;
     Network<float>::Workspace ws;
     Network<float>::Batch bt{x.data(), y.data(), B, tau.data(), B, nullptr, nullptr};
-    std::vector<double> tf, tl, tb, ta;
-    AlignedFloats m(net.numParams()), v(net.numParams());
+    std::vector<double> tf, tl, tb, ta, te;
+    AlignedFloats m(net.numParams()), v(net.numParams()), avg(params);
     for (int rep = 0; rep < 200; ++rep) {
       const auto t0 = Clock::now();
       net.forward(params.data(), bt, ws);
@@ -111,11 +112,15 @@ int main(int argc, char** argv) {
         p -= 1e-9f * mm / (vv.sqrt() / 0.5f + 1e-8f);
       }
       const auto t4 = Clock::now();
+      // training.ema_decay > 0: the parameter average (the trainer fuses it into Adam's pass).
+      emaUpdate(avg.data(), params.data(), params.size(), 0.999, rep + 2);
+      const auto t5 = Clock::now();
       if (rep >= 20) {
         tf.push_back(seconds(t0, t1));
         tl.push_back(seconds(t1, t2));
         tb.push_back(seconds(t2, t3));
         ta.push_back(seconds(t3, t4));
+        te.push_back(seconds(t4, t5));
       }
     }
     const double total = median(tf) + median(tl) + median(tb) + median(ta);
@@ -124,6 +129,7 @@ int main(int argc, char** argv) {
         {"loss", 1e6 * median(tl)},
         {"backward_incl_zeroing", 1e6 * median(tb)},
         {"adam", 1e6 * median(ta)},
+        {"ema_update_not_in_total", 1e6 * median(te)},
         {"total", 1e6 * total},
         {"samples_per_s", B / total},
         {"gflop_per_s", flop_per_sample * B / total / 1e9}};
@@ -148,6 +154,23 @@ int main(int argc, char** argv) {
                       {"atc_epoch_s_estimate", 499472.0 / e.samples_per_s}});
     }
     out["training_epoch"] = runs;
+    // Parameter averaging (training.ema_decay) against none, 2 threads, one epoch each,
+    // alternated after a warm-up epoch; medians of 5.
+    std::vector<double> plain_s, ema_s;
+    for (int rep = 0; rep < 6; ++rep)
+      for (double d : {0.0, 0.999}) {
+        NemoConfig c = base;
+        c.training.epochs = 1;
+        c.training.threads = 2;
+        c.training.ema_decay = d;
+        const double s = train(c, data).history.back().seconds;
+        if (rep > 0) (d > 0 ? ema_s : plain_s).push_back(s);
+      }
+    out["training_epoch_ema"] = {{"threads", 2},
+                                 {"ema_decay", 0.999},
+                                 {"epoch_s_without", median(plain_s)},
+                                 {"epoch_s_with", median(ema_s)},
+                                 {"ratio", median(ema_s) / median(plain_s)}};
   }
 
   // --- Queries ----------------------------------------------------------------------------------

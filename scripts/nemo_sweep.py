@@ -78,6 +78,22 @@ CANDIDATES = {
                                training__weight_decay=1.0),
 }
 
+# Parameter averaging (training.ema_decay) on top of the chosen static_g16_smooth1_wd, at 100 and
+# 300 epochs (about 10-70 Adam steps per epoch on these scenes):
+#   scripts/nemo_sweep.py --out results/nemo_sweep_ema --only static_g16_smooth1_wd <ema names>
+CHOSEN = {"normalization__time_mode": "static", "network__grid_height": 16,
+          "network__grid_width": 16, "training__grid_smoothness": 0.1,
+          "training__weight_decay": 0.1}
+for _name, _extra in {
+        "ema09": {"training__ema_decay": 0.9},
+        "ema095": {"training__ema_decay": 0.95},
+        "ema099": {"training__ema_decay": 0.99},
+        "e300": {"training__epochs": 300},
+        "e300_ema099": {"training__epochs": 300, "training__ema_decay": 0.99},
+        "e300_ema0995": {"training__epochs": 300, "training__ema_decay": 0.995},
+        "e300_ema0999": {"training__epochs": 300, "training__ema_decay": 0.999}}.items():
+    CANDIDATES[f"static_g16_smooth1_wd_{_name}"] = cand(**CHOSEN, **_extra)
+
 
 def yaml_text(c, bounds):
     out = []

@@ -1,8 +1,11 @@
 # The published NeMo main model on ATC (docs/nemo.md): 64×64×32 grid, SIREN time branch with FiLM,
 # J = 3, time of day (UTC seconds, as the official code), bounds x [−60, 80], y [−40, 20] m.
 # Validation by person; decoupled weight decay 0.01 (issue 13: chosen on the validation persons,
-# 1.042 → 1.029 against 0 and 0.1; docs/results/nemo.md). configs/atc/nemo_rowsplit.yaml is the
-# published model exactly (row split, no weight decay).
+# 1.042 → 1.029 against 0 and 0.1; docs/results/nemo.md) and parameter averaging ema_decay 0.999
+# (validation and the model use a moving average of the parameters with a memory of about 1000
+# Adam steps, half an epoch; chosen on the validation persons: 1.029 → 1.010 against 0 and 0.9999,
+# docs/results/nemo.md). configs/atc/nemo_rowsplit.yaml is the published model exactly (row split,
+# no weight decay, no averaging).
 # Train: lhmp train --config configs/atc/nemo.yaml
 #          --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/*_train.csv.gz --out nemo_atc.nemo
 network:
@@ -34,3 +37,4 @@ training:
   seed: 42
   threads: 0
   weight_decay: 0.01
+  ema_decay: 0.999
