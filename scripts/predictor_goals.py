@@ -60,6 +60,19 @@ def main():
     if not test:
         sys.exit(f"no *_test.csv.gz under {DATA_DIR}/atc/trajectories_20121024_1hz")
     runs = {}
+    with open(CFG) as f:
+        text = f.read()
+    sections = [ln for ln in text.splitlines() if ln and not ln.startswith((" ", "#"))]
+    if sections[-1] != "cvm:":
+        sys.exit(f"{CFG}: expected the cvm: section last (the decayed baseline's keys go there)")
+    keys = {}
+    for ln in text.splitlines():
+        for k in ("speed_decay_time_s", "speed_decay_exponent"):
+            if ln.strip().startswith(k + ":"):
+                keys[k] = ln.split(":", 1)[1].split("#")[0].strip()
+    decay_cfg = os.path.join(OUT, "lhmp_cvm_decay.yaml")
+    with open(decay_cfg, "w") as f:
+        f.write(text.rstrip("\n") + "\n" + "".join(f"  {k}: {v}\n" for k, v in keys.items()))
     for walls in (False, True):
         sfx = "_walls" if walls else ""
         occ = ["--occupancy", OCC] if walls else []
@@ -69,6 +82,10 @@ def main():
                                                               *test, "--config", CFG_NOISY, *occ])
         runs["nemo" + sfx] = predict("nemo" + sfx, ["--map", NEMO, "--data", *test, "--config",
                                                     CFG, *occ])
+        # The constant velocity with the MoD predictor's speed decay: how much of the gain is the
+        # speed model and how much the map (not a goal; reported beside them).
+        runs["cvm_decay" + sfx] = predict("cvm_decay" + sfx, ["--predictor", "cvm", "--data",
+                                                              *test, "--config", decay_cfg, *occ])
     md = ["# Issue 14 goals on the test splits", "",
           f"ATC: {runs['nemo']['evaluated']} test trajectories, NeMo map `{NEMO}`, point prediction "
           f"`{runs['nemo']['point_prediction']}`, k = {runs['nemo']['config']['predictor']['num_rollouts']}; "
@@ -82,20 +99,24 @@ def main():
         md += [f"## ATC, {'with walls' if walls else 'free space'}", "",
                "| horizon [s] | n | ADE NeMo [m] | ADE CVM [m] | ratio | p (NeMo < CVM) | "
                "FDE NeMo / CVM | minADE NeMo | KDE-NLL NeMo | KDE-NLL noisy CVM | "
-               "KDE-NLL CVM |",
-               "|---|---|---|---|---|---|---|---|---|---|---|"]
+               "KDE-NLL CVM | ADE CVM + speed decay [m] | NeMo / (CVM + decay) |",
+               "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         rows = []
-        for hn, hc, hz in zip(nemo["horizons"], cvm["horizons"], noisy["horizons"]):
+        decay = runs["cvm_decay" + sfx]
+        for hn, hc, hz, hd in zip(nemo["horizons"], cvm["horizons"], noisy["horizons"],
+                                  decay["horizons"]):
             key = next((k for k in p_ade if float(k) == hn["horizon_s"]), None)
             p = p_ade[key][4] if key else float("nan")
             ratio = hn["ade_mean"] / hc["ade_mean"]
             rows.append({"horizon_s": hn["horizon_s"], "n": hn["n"], "ade": hn["ade_mean"],
                          "ade_cvm": hc["ade_mean"], "ratio": ratio, "p": p,
-                         "kde_nll": hn["kde_nll_mean"], "kde_nll_noisy_cvm": hz["kde_nll_mean"]})
+                         "kde_nll": hn["kde_nll_mean"], "kde_nll_noisy_cvm": hz["kde_nll_mean"],
+                         "ade_cvm_decay": hd["ade_mean"]})
             md.append(f"| {hn['horizon_s']:g} | {hn['n']} | {hn['ade_mean']:.2f} | "
                       f"{hc['ade_mean']:.2f} | {ratio:.3f} | {p:.2g} | {hn['fde_mean']:.2f} / "
                       f"{hc['fde_mean']:.2f} | {hn['ade_min_k']:.2f} | {hn['kde_nll_mean']:.2f} | "
-                      f"{hz['kde_nll_mean']:.2f} | {hc['kde_nll_mean']:.2f} |")
+                      f"{hz['kde_nll_mean']:.2f} | {hc['kde_nll_mean']:.2f} | "
+                      f"{hd['ade_mean']:.2f} | {hn['ade_mean'] / hd['ade_mean']:.3f} |")
         summary["atc"]["walls" if walls else "free"] = rows
         md.append("")
         md.append("All point predictions (ADE ratio to CVM): " + "; ".join(

@@ -111,6 +111,8 @@ def predict(name, cfg, predictor="mod", walls=False):
 EXTRA = [("predictor", "min_coverage", "c", 0.0), ("predictor", "speed_relaxation_time_s", "sr", 0.0),
          ("predictor", "beta_ramp_s", "br", 0.0), ("predictor", "start_heading_sigma_rad", "nh", 0.0),
          ("predictor", "start_speed_sigma_mps", "ns", 0.0),
+         ("predictor", "speed_decay_time_s", "sd", 0.0),
+         ("predictor", "speed_decay_exponent", "se", 0.0),
          ("evaluation", "weight_temperature", "wt", 1.0),
          ("evaluation", "kde_bandwidth_growth_mps", "kg", 0.0)]
 
@@ -241,6 +243,24 @@ def main():
         ("evaluation.weight_temperature", [0.5, 1.0, 2.0]),
         ("beta", [0.5, 1.0, 2.0]),
         ("velocity_sigma_steps", [1.5, 3.0, 6.0]),
+    ]
+    # Third round: the rollout speed decays (predictor.speed_decay_time_s; the persons still
+    # walking after a minute are slower and wander more than their start speed says), with a
+    # decay time that grows with the start speed (speed_decay_exponent: slow walkers stop far
+    # more often), then the weight temperature, beta and the start heading noise again.
+    stages += [
+        ("speed_decay_time_s", [0.0, 60.0, 120.0, 240.0, 480.0]),
+        ("speed_decay_exponent", [0.0, 2.0, 4.0, 8.0, 12.0]),
+        ("speed_decay_time_s", [60.0, 120.0, 240.0, 480.0, 960.0]),
+        ("speed_decay_exponent", [4.0, 8.0, 12.0, 16.0]),
+        ("evaluation.weight_temperature", [1.0, 2.0, 4.0]),
+        ("beta", [0.5, 1.0, 2.0]),
+        ("start_heading_sigma_rad", [0.0, 0.05, 0.15]),
+        # The decay time and exponent together set a soft start-speed threshold below which
+        # rollouts stop; both were at the edge of their grids, so one more pass over each.
+        ("speed_decay_time_s", [480.0, 960.0, 1920.0, 3840.0]),
+        ("speed_decay_exponent", [12.0, 16.0, 24.0, 32.0]),
+        ("beta", [1.0, 2.0, 4.0]),
     ]
     trail = []
     noise = cvm_noise()

@@ -88,8 +88,13 @@ def training_persons(scene):
 
 def name_of(cfg):
     p = cfg["predictor"]
-    return (f"b{p['beta']:g}_s{p['velocity_sigma_steps']:g}_br{p['beta_ramp_s']:g}"
+    name = (f"b{p['beta']:g}_s{p['velocity_sigma_steps']:g}_br{p['beta_ramp_s']:g}"
             f"_sr{p['speed_relaxation_time_s']:g}_k{p['num_rollouts']}")
+    # Keys added later appear in the name only when on, so earlier runs stay cached.
+    for key, tag in (("speed_decay_time_s", "sd"), ("speed_decay_exponent", "se")):
+        if p.get(key, 0.0):
+            name += f"_{tag}{p[key]:g}"
+    return name
 
 
 def predict(scene, name, cfg, predictor="mod"):
@@ -161,6 +166,10 @@ def main():
         ("speed_relaxation_time_s", [0.0, 1.0, 3.0, 10.0, 30.0]),
         ("beta", [0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0]),
         ("velocity_sigma_steps", [0.5, 1.0, 1.5]),
+        # Third round (as on ATC): the rollout speed decays, T(rho_0) = T (rho_0 / 1 m/s)^a.
+        ("speed_decay_time_s", [0.0, 10.0, 30.0, 100.0, 300.0]),
+        ("speed_decay_exponent", [0.0, 4.0, 8.0, 16.0]),
+        ("speed_decay_time_s", [10.0, 30.0, 100.0, 300.0, 1000.0]),
     ]
     runs = []
     for key, values in stages:

@@ -1,24 +1,32 @@
 # lhmp predict on ATC (1 Hz), the NeMo-paper protocol (docs/predictor.md) — observe 3 s
 # (4 positions), Δt = 1 s, predict 60 s — with settings chosen by scripts/predictor_tune.py on
 # validation persons of the *training* recordings (ids divisible by 7, NeMo trained without them;
-# docs/results/predictor.md, "Tuning"): k = 20 rollouts, β = 1, velocity window σ = 3 steps, the
-# observed speed kept, and the point prediction `weighted_mean` (per step, the mean of the rollouts
-# weighted by the density of the velocities they moved with). Second round (issue 14): β ramps up
-# over the first 3 s (`beta_ramp_s`: 0, 3, 10 tried), each rollout starts with its own heading
-# N(0, 0.05²) rad off the observed one (0, 0.05, 0.15 tried: the lowest KDE-NLL within 0.005 of
-# the best objective), the density weights are squared (`weight_temperature: 2`; 0.5, 1, 2 tried);
-# the speed relaxation toward the map (5, 20, 60 s), start speed noise (0.1 m/s) and the geometric
-# median lost on validation. KDE-NLL: the bandwidth floor grows by 0.2 m per second of horizon
-# (0.1 m + 0.2 m/s · H, the growth that maximised the validation likelihood of NeMo and the noisy
-# CVM together; 0–0.2 tried). A rollout leaving the map's information continues at constant
-# velocity, so every method is scored on the same trajectories at every horizon.
+# docs/results/predictor.md, "Tuning"); coordinate descent over three rounds, each value below the
+# best of the values tried on that validation set:
+# - k = 20 rollouts (5, 10, 20, 40: the smallest within 0.01 of the best);
+# - heading blending β = 2 (0–4 tried; 1 until the speed decay came in), ramped up over the first
+#   3 s (`beta_ramp_s`: 0, 3, 10 tried); velocity window σ = 3 steps (0.5–6 tried);
+# - each rollout starts with its own heading N(0, 0.15²) rad off the observed one (0, 0.05, 0.15);
+# - the speed decays (third round): every step multiplies it by exp(−Δt / T) with
+#   T = 960 s · (ρ_0 / 1 m/s)^16 for the start speed ρ_0 (T: 60–3840 s, exponent 0–32 tried). That is
+#   a soft start-speed threshold: a rollout starting at 0.7 m/s stops within seconds (T = 3 s), at
+#   0.85 m/s it slows over about a minute (T = 71 s), at 1.1 m/s it keeps its speed (T > 1 h). On the
+#   validation persons a third of those still tracked after 60 s end within 12 m of where they
+#   started, and they are the slow walkers; relaxing toward the map's speeds (5, 20, 60 s) and start
+#   speed noise (0.1 m/s) lost;
+# - the point prediction `geometric_median` (per step the weighted geometric median of the
+#   rollouts, density weights with temperature 1; 0.5–4 tried).
+# KDE-NLL: the bandwidth floor grows by 0.2 m per second of horizon (0.1 m + 0.2 m/s · H, the
+# growth that maximised the validation likelihood of NeMo and the noisy CVM together; 0–0.2 tried).
+# A rollout leaving the map's information continues at constant velocity, so every method is
+# scored on the same trajectories at every horizon.
 # configs/atc/lhmp_published.yaml has the published protocol (k = 5, β = 1, σ = 1.5, stop at the
 # edge, the sampled-density ranking).
 predictor:
   dt_s: 1.0
   horizon_s: 60.0
   num_rollouts: 20
-  beta: 1.0
+  beta: 2.0
   velocity_sigma_steps: 3.0
   speed_blending: false
   no_information: constant_velocity
@@ -28,15 +36,17 @@ predictor:
   max_occupancy_redraws: 10
   min_coverage: 0.0   # off: every threshold scored worse on the validation persons (docs/predictor.md)
   beta_ramp_s: 3.0
-  start_heading_sigma_rad: 0.05
+  start_heading_sigma_rad: 0.15
   start_speed_sigma_mps: 0.0
   speed_relaxation_time_s: 0.0
+  speed_decay_time_s: 960.0
+  speed_decay_exponent: 16.0
 evaluation:
   observe_points: 4
   horizons_s: [10, 20, 30, 40, 50, 60]
   horizon_tolerance_s: 0.1   # 1 Hz timestamps jitter by a few hundredths of a second
-  point_prediction: weighted_mean
-  weight_temperature: 2.0
+  point_prediction: geometric_median
+  weight_temperature: 1.0
   kde_bandwidth_floor_m: 0.1
   kde_bandwidth_growth_mps: 0.2
   kde_max_nll: 20.0

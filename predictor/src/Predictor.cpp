@@ -67,6 +67,9 @@ void PredictorOptions::validate() const {
   validate::require(!(speed_blending && speed_relaxation_time_s > 0.0),
                     "predictor.speed_relaxation_time_s", speed_relaxation_time_s,
                     "must be 0 with predictor.speed_blending = true (two speed rules)");
+  validate::check("predictor.speed_decay_time_s", speed_decay_time_s, rules::speedDecayTimeS());
+  validate::check("predictor.speed_decay_exponent", speed_decay_exponent,
+                  rules::speedDecayExponent());
   validate::check("predictor.beta_ramp_s", beta_ramp_s, rules::betaRampS());
   validate::check("predictor.start_heading_sigma_rad", start_heading_sigma_rad,
                   rules::startHeadingSigmaRad());
@@ -225,6 +228,14 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
   const double relax = options_.speed_relaxation_time_s > 0.0
                            ? 1.0 - std::exp(-dt / options_.speed_relaxation_time_s)
                            : 0.0;
+  // Per-rollout speed decay factor, from the rollout's start speed (after the start noise).
+  std::vector<double> decay(k, 1.0);
+  if (options_.speed_decay_time_s > 0.0)
+    for (int r = 0; r < k; ++r) {
+      const double T =
+          options_.speed_decay_time_s * std::pow(st[r].speed / 1.0, options_.speed_decay_exponent);
+      decay[r] = T > 0.0 ? std::exp(-dt / T) : 0.0;
+    }
 
   // Mixture backends with the map's own lookup: one batched query per step for all rollouts, then
   // sample and score from the same mixture (what sample()/logLikelihood() do by default).
@@ -260,6 +271,7 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
       State& s = st[r];
       if (!s.active) continue;
       any = true;
+      s.speed *= decay[r];
       const std::optional<Mixture>* mix = batched ? &answers[bi++] : nullptr;
       auto drawOnce = [&]() -> Draw {
         if (!batched) return draw(s.x, s.y, t_now, s.speed, rng);
@@ -340,6 +352,8 @@ void CvmOptions::validate() const {
   validate::check("cvm.speed_sigma_mps", speed_sigma_mps, rules::speedSigmaMps());
   validate::check("cvm.rollouts", rollouts, rules::cvmRollouts());
   validate::check("cvm.velocity_sigma_steps", velocity_sigma_steps, rules::cvmVelocitySigmaSteps());
+  validate::check("cvm.speed_decay_time_s", speed_decay_time_s, rules::speedDecayTimeS());
+  validate::check("cvm.speed_decay_exponent", speed_decay_exponent, rules::speedDecayExponent());
 }
 
 PredictorOptions CvmOptions::apply(PredictorOptions predictor) const {
@@ -370,18 +384,29 @@ Prediction ConstantVelocityPredictor::predict(const StartState& start, Rng& rng)
       speed = std::max(0.0, speed + cvm_.speed_sigma_mps * normal(rng));
     const double vx = speed * std::cos(heading);
     const double vy = speed * std::sin(heading);
+    // Speed decay as the MoD predictor's: the step ending at i Δt moves at exp(−i Δt / T) of the
+    // start speed; the distance factor Σ_j e^(−j Δt / T) Δt replaces τ.
+    double decay = 1.0;
+    if (cvm_.speed_decay_time_s > 0.0) {
+      const double T = cvm_.speed_decay_time_s * std::pow(speed, cvm_.speed_decay_exponent);
+      decay = T > 0.0 ? std::exp(-options_.dt_s / T) : 0.0;
+    }
     // Without walls the position is computed from the start (exact); with walls it is integrated so
     // that a blocked step can hold the position.
-    double x = start.x_m, y = start.y_m;
+    double x = start.x_m, y = start.y_m, factor = 1.0, travelled = 0.0;
     for (int i = 1; i <= steps; ++i) {
       const double tau = i * options_.dt_s;
+      factor *= decay;
+      travelled += factor * options_.dt_s;
+      const double along = cvm_.speed_decay_time_s > 0.0 ? travelled : tau;
       Rollout::Point p;
       p.t_s = start.t_s + tau;
       if (!is_free_) {
-        p.x_m = start.x_m + vx * tau;
-        p.y_m = start.y_m + vy * tau;
+        p.x_m = start.x_m + vx * along;
+        p.y_m = start.y_m + vy * along;
       } else {
-        const double nx = x + vx * options_.dt_s, ny = y + vy * options_.dt_s;
+        const double step = cvm_.speed_decay_time_s > 0.0 ? factor * options_.dt_s : options_.dt_s;
+        const double nx = x + vx * step, ny = y + vy * step;
         if (!(is_free_(x, y) && !is_free_(nx, ny))) {
           x = nx;
           y = ny;

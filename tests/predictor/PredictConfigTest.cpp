@@ -26,7 +26,7 @@ TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
   EXPECT_EQ(atc.evaluation.observe_points, 4);
   // The settings tuned on validation persons (docs/results/predictor.md).
   EXPECT_EQ(atc.predictor.num_rollouts, 20);
-  EXPECT_EQ(atc.evaluation.point_prediction, PointPrediction::kWeightedMean);
+  EXPECT_EQ(atc.evaluation.point_prediction, PointPrediction::kGeometricMedian);
   EXPECT_DOUBLE_EQ(atc.cvm.apply(atc.predictor).velocity_sigma_steps, 1.5);
   EXPECT_EQ(atc.cvm.rollouts, 1);  // the deterministic floor
   EXPECT_EQ(atc.predictor.no_information, NoInformation::kConstantVelocity);
@@ -44,7 +44,12 @@ TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
   // The second tuning round (docs/results/predictor.md): ATC and ETH/UCY values of their own, the
   // same KDE rule for the MoD predictor and the noisy floor.
   EXPECT_DOUBLE_EQ(atc.predictor.beta_ramp_s, 3.0);
-  EXPECT_DOUBLE_EQ(atc.evaluation.weight_temperature, 2.0);
+  EXPECT_DOUBLE_EQ(atc.evaluation.weight_temperature, 1.0);
+  // Third round: the speed decay with its start-speed threshold, on ATC only; the baseline keeps
+  // its constant velocity.
+  EXPECT_DOUBLE_EQ(atc.predictor.speed_decay_time_s, 960.0);
+  EXPECT_DOUBLE_EQ(atc.predictor.speed_decay_exponent, 16.0);
+  EXPECT_DOUBLE_EQ(atc.cvm.speed_decay_time_s, 0.0);
   const auto noisy =
       loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp_cvm_noisy.yaml");
   EXPECT_DOUBLE_EQ(noisy.evaluation.kde_bandwidth_growth_mps,

@@ -80,6 +80,83 @@ TEST(SpeedRelaxation, ExcludesSpeedBlendingAndNegativeTimes) {
   EXPECT_THROW(o.validate(), InvalidArgument);
 }
 
+TEST(SpeedDecay, TheSpeedShrinksByTheSameFactorEveryStep) {
+  // Walker 2 m/s along the flow, T = 4 s, Δt = 1 s: step i moves 2 e^(−i/4) m, so
+  // x_i = 2 Σ_{j=1..i} e^(−j/4) (1.557602, 2.770663, 3.715396).
+  PredictorOptions o;
+  o.horizon_s = 3.0;
+  o.num_rollouts = 2;
+  o.speed_decay_time_s = 4.0;
+  Rng rng(kSeed);
+  const auto pred = MoDPredictor(uniformFlow(2.0, 0.0), o).predict(start(2.0, 0.0), rng);
+  for (const auto& r : pred.rollouts) {
+    EXPECT_NEAR(r.points[0].x_m, 1.557602, 1e-5);
+    EXPECT_NEAR(r.points[1].x_m, 2.770663, 1e-5);
+    EXPECT_NEAR(r.points[2].x_m, 3.715396, 1e-5);
+    EXPECT_NEAR(r.points[2].y_m, 0.0, 1e-4);  // the narrow mixture's heading spread
+  }
+  // The decay time scales with the start speed: T = 2 s · (2 m/s / 1 m/s)^1 = 4 s, the same walk;
+  // at 1 m/s the same option gives T = 2 s: x_1 = e^(−1/2) = 0.606531.
+  o.speed_decay_time_s = 2.0;
+  o.speed_decay_exponent = 1.0;
+  const auto scaled = MoDPredictor(uniformFlow(2.0, 0.0), o).predict(start(2.0, 0.0), rng);
+  EXPECT_NEAR(scaled.rollouts[0].points[2].x_m, 3.715396, 1e-5);
+  const auto slow = MoDPredictor(uniformFlow(1.0, 0.0), o).predict(start(1.0, 0.0), rng);
+  EXPECT_NEAR(slow.rollouts[0].points[0].x_m, 0.606531, 1e-5);
+  o.speed_decay_time_s = 4.0;
+  o.speed_decay_exponent = 0.0;
+  // Where the map has no information the rollout continues at its decaying speed, too.
+  o.no_information = NoInformation::kConstantVelocity;
+  const auto cv = MoDPredictor(noInformation(), o).predict(start(2.0, kPi / 2), rng);
+  EXPECT_NEAR(cv.rollouts[0].points[2].y_m, 3.715396, 1e-5);
+  // Off (0): the speed is kept, bit for bit the same positions as without the option.
+  o.speed_decay_time_s = 0.0;
+  const auto kept = MoDPredictor(noInformation(), o).predict(start(2.0, kPi / 2), rng);
+  EXPECT_NEAR(kept.rollouts[0].points[2].y_m, 6.0, 1e-9);
+  o.speed_decay_time_s = -1.0;
+  try {
+    o.validate();
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("predictor.speed_decay_time_s = -1"));
+  }
+  o.speed_decay_time_s = 4.0;
+  o.speed_decay_exponent = 65.0;
+  EXPECT_THROW(o.validate(), InvalidArgument);
+}
+
+TEST(SpeedDecay, TheConstantVelocityBaselineCanDecayTheSameWay) {
+  // cvm.speed_decay_time_s = 4 s at 2 m/s along y: the same walk as above, with and without walls
+  // (an open field: every step is free), and exactly constant velocity when off.
+  PredictorOptions o;
+  o.horizon_s = 3.0;
+  CvmOptions c;
+  c.speed_decay_time_s = 4.0;
+  Rng rng(kSeed);
+  const auto free = ConstantVelocityPredictor(o, {}, c).predict(start(2.0, kPi / 2), rng);
+  const auto walls = ConstantVelocityPredictor(
+                         o, [](double, double) { return true; }, c)
+                         .predict(start(2.0, kPi / 2), rng);
+  const double want[] = {1.557602, 2.770663, 3.715396};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(free.rollouts[0].points[i].y_m, want[i], 1e-6);
+    EXPECT_NEAR(walls.rollouts[0].points[i].y_m, want[i], 1e-6);
+  }
+  c.speed_decay_exponent = 1.0;  // T = 4 s · 2 = 8 s
+  const auto scaled = ConstantVelocityPredictor(o, {}, c).predict(start(2.0, 0.0), rng);
+  EXPECT_NEAR(scaled.rollouts[0].points[0].x_m, 2.0 * std::exp(-1.0 / 8.0), 1e-9);
+  c.speed_decay_time_s = 0.0;
+  const auto off = ConstantVelocityPredictor(o, {}, c).predict(start(2.0, 0.0), rng);
+  EXPECT_DOUBLE_EQ(off.rollouts[0].points[2].x_m, 6.0);
+  c.speed_decay_exponent = -1.0;
+  try {
+    c.validate();
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("cvm.speed_decay_exponent = -1"));
+  }
+}
+
 TEST(BetaRamp, BetaGrowsLinearlyOverTheRamp) {
   // Flow π/2, walker heading 0 at 2 m/s, β = 1, ramp 4 s, Δt = 1 s: the step ending at τ uses
   // β_τ = min(1, τ / 4), λ = exp(−β_τ Δθ²); the same recursion as the unramped closed form.
@@ -246,6 +323,7 @@ TEST(KdeBandwidthGrowth, TheFloorGrowsWithTheHorizon) {
 TEST(RolloutShapingConfig, KeysReadAndDefaultsAreOff) {
   const auto d = parsePredictConfig("", "x.yaml");
   EXPECT_DOUBLE_EQ(d.predictor.speed_relaxation_time_s, 0.0);
+  EXPECT_DOUBLE_EQ(d.predictor.speed_decay_time_s, 0.0);
   EXPECT_DOUBLE_EQ(d.predictor.beta_ramp_s, 0.0);
   EXPECT_DOUBLE_EQ(d.predictor.start_heading_sigma_rad, 0.0);
   EXPECT_DOUBLE_EQ(d.predictor.start_speed_sigma_mps, 0.0);
@@ -253,9 +331,10 @@ TEST(RolloutShapingConfig, KeysReadAndDefaultsAreOff) {
   EXPECT_DOUBLE_EQ(d.evaluation.weight_temperature, 1.0);
   const auto c = parsePredictConfig(
       "predictor:\n  speed_relaxation_time_s: 10\n  beta_ramp_s: 3\n"
-      "  start_heading_sigma_rad: 0.1\n  start_speed_sigma_mps: 0.05\n",
+      "  start_heading_sigma_rad: 0.1\n  start_speed_sigma_mps: 0.05\n  speed_decay_time_s: 240\n",
       "x.yaml");
   EXPECT_DOUBLE_EQ(c.predictor.speed_relaxation_time_s, 10.0);
+  EXPECT_DOUBLE_EQ(c.predictor.speed_decay_time_s, 240.0);
   EXPECT_DOUBLE_EQ(c.predictor.beta_ramp_s, 3.0);
   EXPECT_DOUBLE_EQ(c.predictor.start_heading_sigma_rad, 0.1);
   EXPECT_DOUBLE_EQ(c.predictor.start_speed_sigma_mps, 0.05);

@@ -50,6 +50,10 @@ const io::Fields<PredictorOptions>& predictorFields() {
           .field("speed_relaxation_time_s", &O::speed_relaxation_time_s,
                  "relax the speed toward the sampled one over this time [s]",
                  rules::speedRelaxationTimeS())
+          .field("speed_decay_time_s", &O::speed_decay_time_s,
+                 "multiply the speed by exp(-dt / T) every step [s]", rules::speedDecayTimeS())
+          .field("speed_decay_exponent", &O::speed_decay_exponent,
+                 "T = speed_decay_time_s * (start speed / 1 m/s)^a", rules::speedDecayExponent())
           .field("beta_ramp_s", &O::beta_ramp_s, "ramp beta up from 0 over this time [s]",
                  rules::betaRampS())
           .field("start_heading_sigma_rad", &O::start_heading_sigma_rad,
@@ -98,7 +102,11 @@ const io::Fields<CvmOptions>& cvmFields() {
                  rules::speedSigmaMps())
           .field("rollouts", &O::rollouts, "rollouts of the noisy baseline", rules::cvmRollouts())
           .field("velocity_sigma_steps", &O::velocity_sigma_steps,
-                 "its own observed-window weights [steps]", rules::cvmVelocitySigmaSteps());
+                 "its own observed-window weights [steps]", rules::cvmVelocitySigmaSteps())
+          .field("speed_decay_time_s", &O::speed_decay_time_s,
+                 "the predictor's speed decay for the baseline too [s]", rules::speedDecayTimeS())
+          .field("speed_decay_exponent", &O::speed_decay_exponent, "its start-speed exponent",
+                 rules::speedDecayExponent());
   return f;
 }
 

@@ -16,6 +16,8 @@ inline Rule searchRadiusM() { return Rule::positive(); }
 inline Rule maxOccupancyRedraws() { return Rule::closed(0, 10000); }
 inline Rule minCoverage() { return Rule::closed(0, 1).because("0: off"); }
 inline Rule speedRelaxationTimeS() { return Rule::nonNegative().because("0: off"); }
+inline Rule speedDecayTimeS() { return Rule::nonNegative().because("0: off"); }
+inline Rule speedDecayExponent() { return Rule::closed(0.0, 64.0); }
 inline Rule betaRampS() { return Rule::nonNegative().because("0: off"); }
 inline Rule startHeadingSigmaRad() { return Rule::nonNegative().because("0: off"); }
 inline Rule startSpeedSigmaMps() { return Rule::nonNegative().because("0: off"); }

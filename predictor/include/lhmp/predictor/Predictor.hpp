@@ -55,6 +55,15 @@ struct PredictorOptions {
   /// α (ρ_s − ρ_c)), so over about τ seconds the rollout takes on the speeds the map has seen
   /// there. Excludes speed_blending.
   double speed_relaxation_time_s = 0.0;
+  /// Speed decay (0: off): every step first multiplies the rollout's speed by exp(−Δt / T), so
+  /// the step ending at i Δt moves at ρ_0 exp(−i Δt / T), with T = speed_decay_time_s ·
+  /// (ρ_0 / 1 m/s)^speed_decay_exponent for the rollout's start speed ρ_0 (a start speed of 0
+  /// stays 0). People who are still walking after a minute have slowed down, lingered or turned
+  /// back on average, and slow walkers far more often than fast ones; the map's own speeds
+  /// describe everyone who passes and so speed slow walkers up instead (speed_relaxation_time_s).
+  /// Composes with speed_blending and speed_relaxation_time_s (applied before them).
+  double speed_decay_time_s = 0.0;
+  double speed_decay_exponent = 0.0;  ///< a of T(ρ_0) above (0: the same T for every speed)
   /// Heading-blending ramp (0: off): the β of the step that ends at τ seconds after the start is
   /// β · min(1, τ / beta_ramp_s), so the rollout follows the observed velocity first and the map
   /// more and more over the first beta_ramp_s seconds.
@@ -187,6 +196,11 @@ struct CvmOptions {
   /// (estimateStartState); 0 = predictor.velocity_sigma_steps. Lets the baseline keep the window
   /// that is best for it when the MoD predictor's is tuned.
   double velocity_sigma_steps = 0.0;
+  /// The MoD predictor's speed decay (PredictorOptions::speed_decay_time_s and
+  /// speed_decay_exponent) for the baseline too (0: off, the velocity is constant): a comparison
+  /// that shows how much of the MoD predictor's gain is the speed model and how much the map.
+  double speed_decay_time_s = 0.0;
+  double speed_decay_exponent = 0.0;
   /// Throws InvalidArgument naming the key (cvm.*), its value and the rule.
   void validate() const;
   /// `predictor` with velocity_sigma_steps replaced by this one when it is set.
