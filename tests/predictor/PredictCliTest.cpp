@@ -36,13 +36,15 @@ void writeUniformMap(const fs::path& p) {
     for (int y = -3; y <= 3; ++y) out << x << "," << y << ",0,1,0.001,0,0,0.01,1,1,1\n";
 }
 
-// Three people walking straight along +x at 1 m/s (heading 0) for 70 s at 1 Hz, ATC columns
-// (t, id, x, y, speed, heading).
+// Three people walking straight along +x at 1.3 m/s (heading 0) for 70 s at 1 Hz, ATC columns
+// (t, id, x, y, speed, heading). At 1.3 m/s the speed decay of configs/atc/lhmp.yaml (T = 960 s ·
+// 1.3^16 ≈ 18 h) takes about 4 cm off the 78 m walked in 60 s.
 void writeWalkers(const fs::path& p) {
   std::ofstream out(p);
   for (int id = 1; id <= 3; ++id)
     for (int i = 0; i < 70; ++i)
-      out << 1351040000 + 100 * id + i << "," << id << "," << i << "," << (id - 2) << ",1,0\n";
+      out << 1351040000 + 100 * id + i << "," << id << "," << 1.3 * i << "," << (id - 2)
+          << ",1.3,0\n";
 }
 
 const std::vector<std::string> kHorizonKeys = {"horizon_s", "n",       "ade_mean",  "ade_std",
@@ -109,8 +111,9 @@ TEST(PredictCli, UniformFlowAndStraightWalkersGiveNearZeroErrors) {
     most_likely += line.back() == '1';
   }
   EXPECT_EQ(rows, 3 * k * 60);
-  // One flagged rollout per trajectory, except for the means, which are no rollout.
-  EXPECT_EQ(most_likely, point == "mean" || point == "weighted_mean" ? 0 : 3 * 60);
+  // One flagged rollout per trajectory, except for the means and the median, which are no rollout.
+  const bool summary = point == "mean" || point == "weighted_mean" || point == "geometric_median";
+  EXPECT_EQ(most_likely, summary ? 0 : 3 * 60);
   EXPECT_GT(fs::file_size(d / "pred.png"), 1000u);
 
   const auto plot =
