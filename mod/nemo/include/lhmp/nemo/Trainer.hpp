@@ -54,7 +54,7 @@ struct TrainResult {
   double seconds = 0.0;        ///< wall time of this run (restored epochs not included)
   bool stopped_early = false;  ///< training.patience ended the run before training.epochs
   std::vector<EpochRecord> history;
-  NemoModel model;  ///< the best-validation parameters
+  NemoModel model;  ///< the best-validation parameters (their average with training.ema_decay)
   /// Bytes the trainer held per sample of its share for the data (rows and indices), at its peak.
   double data_bytes_per_sample = 0.0;
 };
