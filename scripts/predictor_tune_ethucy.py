@@ -45,6 +45,7 @@ BASE = {
         "velocity_sigma_steps": 3.0, "speed_blending": False,
         "no_information": "constant_velocity", "max_occupancy_redraws": 10,
         "speed_relaxation_time_s": 0.0, "beta_ramp_s": 0.0,
+        "speed_decay_time_s": 0.0, "speed_decay_exponent": 0.0,
     },
     "evaluation": {"observe_points": 8, "horizons_s": [4.8, 12.0], "horizon_tolerance_s": 0.01},
     "cvm": {"velocity_sigma_steps": 1.5},

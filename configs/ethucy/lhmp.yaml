@@ -8,8 +8,11 @@
 # at once: 0.5–16 tried), the last observed velocity (window σ = 0.5 steps; 0.5–6 tried), the
 # speed relaxed toward the map's over τ = 30 s (1, 3, 10, 30 tried; 10 ties), no β ramp, and the
 # point prediction `geometric_median` (per step the density-weighted geometric median of the
-# rollouts). Pooled validation ADE at 4.8 s: 0.932 × constant velocity (the ATC values gave
-# 1.166 ×).
+# rollouts). Third round (as on ATC): the rollout speed decays with T = 100 s, the same for
+# every start speed (`speed_decay_time_s`: 10, 30, 100, 300, 1000 tried; `speed_decay_exponent`
+# 4, 8, 16 lost: the ATC start-speed threshold does not carry over to these scenes). Pooled
+# validation ADE at 4.8 s: 0.921 × constant velocity (0.932 × without the decay; the ATC values
+# gave 1.166 ×).
 predictor:
   dt_s: 0.4
   horizon_s: 12.0
@@ -18,6 +21,8 @@ predictor:
   velocity_sigma_steps: 0.5
   speed_blending: false
   speed_relaxation_time_s: 30.0
+  speed_decay_time_s: 100.0
+  speed_decay_exponent: 0.0
   beta_ramp_s: 0.0
   no_information: constant_velocity
   location_choice: nearest
