@@ -16,6 +16,7 @@
 #include "Progress.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Parallel.hpp"
 #include "lhmp/nemo/ModelFile.hpp"
 #include "lhmp/nemo/Update.hpp"
@@ -83,6 +84,7 @@ void run(CLI::App& cmd, const UpdateArgs& a) {
   info() << "update: " << data.samples.size() << " new samples from " << a.data.files.size()
          << " file(s), " << (opt.replay_size > 0 ? replay.size() : 0) << " replayed; " << opt.epochs
          << " epochs, learning rate " << opt.learning_rate << ", penalty " << opt.penalty_weight
+         << (opt.ema_decay > 0 ? ", averaging " + formatNumber(opt.ema_decay) : std::string())
          << ", " << resolveThreads(opt.threads) << " thread(s), seed " << opt.seed << "\n";
   const std::string ckpt = a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path;
   const std::string log = a.log_path.empty() ? a.out + ".log.json" : a.log_path;

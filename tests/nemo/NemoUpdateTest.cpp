@@ -1,6 +1,7 @@
 // Online NeMo (lhmp update): the balanced replay buffer (hand-counted shares), its file, the update
 // on analytic worlds (a new time of day learnt, the old one kept), the L2-SP penalty, determinism,
-// exact resume, the linear-time policy and the config's messages.
+// exact resume, the linear-time policy, parameter averaging (update.ema_decay: the average starts
+// from the model being updated, resumes exactly) and the config's messages.
 
 #include <gtest/gtest.h>
 
@@ -13,6 +14,7 @@
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/nemo/ModelFile.hpp"
 #include "lhmp/nemo/NemoMap.hpp"
 #include "lhmp/nemo/Update.hpp"
 #include "support/NemoWorlds.hpp"
@@ -279,6 +281,136 @@ TEST(NemoUpdate, LinearTimeOutsideTheTrainedRangeIsRefusedByDefault) {
   EXPECT_EQ(inside.outside_time_range, 0u);
 }
 
+// Parameter averaging during an update. One Adam step per epoch (the batch holds every training
+// row), so the checkpoint after epoch t holds the raw iterate θ_t and the average A_t: with
+// d = 0.9 (a plain mean of the first 10 members) A_t must be the mean of the model being updated
+// θ_0 and θ_1..θ_t, written out here in double (t + 1 members, not the t iterates alone).
+TEST(NemoUpdateAveraging, TheAverageStartsFromTheModelBeingUpdated) {
+  const auto a = flow(600, 51, 0.5, 0, 43200);
+  const auto b = flow(400, 52, 2.0, 43200, 86400, 100000);
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 3;
+  const TrainResult base = train(c, a);
+  UpdateOptions o = fastOptions();
+  o.replay_size = 0;
+  o.epochs = 4;
+  o.batch_size = 4096;  // ≥ the 400 new rows: one step per epoch
+  const std::string ck = tempPath("ema_rec.ckpt");
+  auto record = [&](const UpdateOptions& opt, std::vector<std::vector<float>>& raw,
+                    std::vector<std::vector<float>>& avg) {
+    fs::remove(ck);
+    UpdateRunOptions ro;
+    ro.checkpoint_path = ck;
+    ro.on_epoch = [&](const EpochRecord&, double) {
+      const NemoFile f = readNemoFile(ck);
+      raw.push_back(f.array("params", ck));
+      if (opt.ema_decay > 0) avg.push_back(f.array("ema", ck));
+    };
+    return update(base.model, {}, b, opt, ro);
+  };
+  std::vector<std::vector<float>> raw0, none, raw, avg;
+  const UpdateResult off = record(o, raw0, none);
+  o.ema_decay = 0.9;
+  const UpdateResult on = record(o, raw, avg);
+  fs::remove(ck);
+  ASSERT_EQ(raw.size(), 4u);
+  ASSERT_EQ(avg.size(), 4u);
+  EXPECT_EQ(raw, raw0) << "averaging changed the raw update";
+  const std::vector<float>& theta0 = base.model.params;
+  const std::size_t P = theta0.size();
+  double gap_to_iterates_only = 0.0;
+  for (std::size_t t = 1; t <= 4; ++t) {
+    for (std::size_t i = 0; i < P; ++i) {
+      double with_start = theta0[i], iterates = 0.0;
+      for (std::size_t k = 0; k < t; ++k) with_start += raw[k][i], iterates += raw[k][i];
+      with_start /= double(t + 1);
+      iterates /= double(t);
+      ASSERT_NEAR(avg[t - 1][i], with_start, 1e-6) << "step " << t << ", parameter " << i;
+      gap_to_iterates_only = std::max(gap_to_iterates_only, std::abs(with_start - iterates));
+    }
+  }
+  EXPECT_GT(gap_to_iterates_only, 1e-3) << "the test could not tell the two warm starts apart";
+  // The kept model is the average of the best epoch and differs from the raw update's.
+  EXPECT_EQ(on.model.params, avg[on.training.best_epoch - 1]);
+  EXPECT_NE(on.model.params, off.model.params);
+  EXPECT_NE(on.model.info_json.find("\"ema_decay\":0.9"), std::string::npos);
+  EXPECT_EQ(off.model.info_json.find("ema_decay"), std::string::npos) << "history unchanged off";
+}
+
+// Off (the default) is the update without averaging: the same parameters as the trainer run
+// with the update's settings written out here, no key in the history or the effective config.
+TEST(NemoUpdateAveraging, OffIsThePlainUpdate) {
+  const auto a = flow(800, 61, 0.5, 0, 43200);
+  const auto b = flow(800, 62, 2.0, 43200, 86400, 100000);
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 3;
+  const TrainResult base = train(c, a);
+  UpdateOptions o = fastOptions();
+  o.replay_size = 0;
+  o.epochs = 3;
+  const UpdateResult u = update(base.model, {}, b, o);
+  NemoConfig direct;
+  direct.network = base.model.network;
+  direct.normalization = base.model.normalization;
+  direct.training.epochs = 3;
+  direct.training.batch_size = o.batch_size;
+  direct.training.learning_rate = o.learning_rate;
+  direct.training.validation_fraction = o.validation_fraction;
+  direct.training.split = SplitMode::kPerson;
+  direct.training.seed = o.seed;
+  direct.training.threads = o.threads;
+  TrainRunOptions ro;
+  ro.initial_params = base.model.params;
+  ro.keep_normalization = true;
+  EXPECT_EQ(u.model.params, train(direct, b, ro).model.params);
+  EXPECT_EQ(toYaml(o).find("ema_decay"), std::string::npos) << toYaml(o);
+  o.ema_decay = 0.99;
+  EXPECT_NE(toYaml(o).find("ema_decay: 0.99"), std::string::npos) << toYaml(o);
+  EXPECT_EQ(parseUpdateConfig(toYaml(o), "echo").ema_decay, 0.99);
+  EXPECT_NE(update(base.model, {}, b, o).model.params, u.model.params) << "on changes the result";
+}
+
+TEST(NemoUpdateAveraging, ResumesExactlyAndRefusesACheckpointWithoutTheAverage) {
+  const auto a = flow(1200, 71, 0.5, 0, 43200);
+  const auto b = flow(1200, 72, 2.0, 43200, 86400, 100000);
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 3;
+  const TrainResult base = train(c, a);
+  ReplayBuffer replay;
+  replay.capacity = 500;
+  replay.add(a, 3);
+  UpdateOptions o = fastOptions();
+  o.epochs = 6;
+  o.ema_decay = 0.97;  // 27 steps per epoch: the switch to 1 − d (step 33) is in epoch 2
+  const UpdateResult straight = update(base.model, replay, b, o);
+  const std::string ck = tempPath("ema.ckpt");
+  fs::remove(ck);
+  UpdateRunOptions ro;
+  ro.checkpoint_path = ck;
+  ro.resume = true;
+  UpdateOptions o3 = o;
+  o3.epochs = 3;
+  update(base.model, replay, b, o3, ro);
+  const UpdateResult resumed = update(base.model, replay, b, o, ro);
+  EXPECT_EQ(resumed.model.params, straight.model.params);
+  EXPECT_EQ(resumed.training.best_epoch, straight.training.best_epoch);
+  // A checkpoint of an update without averaging cannot continue one: the message names the key.
+  fs::remove(ck);
+  o3.ema_decay = 0;
+  update(base.model, replay, b, o3, ro);
+  try {
+    update(base.model, replay, b, o, ro);
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidArgument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("update.ema_decay = 0 and this run has update.ema_decay = 0.97"),
+              std::string::npos)
+        << m;
+    EXPECT_EQ(m.find("training.ema_decay"), std::string::npos) << m;
+  }
+  fs::remove(ck);
+}
+
 TEST(NemoUpdateConfig, KeysRulesAndMessages) {
   const UpdateOptions d =
       parseUpdateConfig("update:\n  epochs: 3\n  linear_time: clamp\n", "u.yaml");
@@ -303,6 +435,14 @@ TEST(NemoUpdateConfig, KeysRulesAndMessages) {
       << message("update:\n  linear_time: stretch\n");
   EXPECT_NE(message("update:\n  penalty_weight: -0.5\n").find("update.penalty_weight = -0.5"),
             std::string::npos);
+  EXPECT_EQ(d.ema_decay, 0.0) << "off by default";
+  EXPECT_NE(message("update:\n  epochs: 2\n  ema_decay: 1\n")
+                .find("u.yaml:3: update.ema_decay = 1; must be in [0, 1)"),
+            std::string::npos)
+      << message("update:\n  epochs: 2\n  ema_decay: 1\n");
+  EXPECT_NE(message("update:\n  ema_decay: -0.1\n").find("update.ema_decay = -0.1"),
+            std::string::npos);
+  EXPECT_EQ(parseUpdateConfig("update:\n  ema_decay: 0.999\n", "u.yaml").ema_decay, 0.999);
 }
 
 }  // namespace

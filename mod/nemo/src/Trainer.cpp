@@ -404,6 +404,10 @@ TrainResult trainStreaming(const NemoConfig& config_in, const SampleSource& sour
   const float* anchor = run.anchor_weight > 0.0 ? run.initial_params.data() : nullptr;
   best_params = params;
   if (averaging) average = params;
+  // A continued run (initial_params) starts the average from its starting point: those parameters
+  // are its first member (the average's step counter runs one ahead of Adam's), so an update's
+  // average is the mean of the model being updated and its iterates, never of the iterates alone.
+  const std::int64_t average_offset = run.initial_params.empty() ? 0 : 1;
 
   if (run.resume && !run.checkpoint_path.empty() && std::filesystem::exists(run.checkpoint_path)) {
     const NemoFile ck = readNemoFile(run.checkpoint_path);
@@ -655,7 +659,9 @@ TrainResult trainStreaming(const NemoConfig& config_in, const SampleSource& sour
         p -= step_size * mm / (vv.sqrt() / bc2_sqrt + eps);
         // Zero the gradient buffers for the next step while they are in cache.
         for (int tid = 0; tid < used; ++tid) Arr(ts[tid].grad.data() + b, len).setZero();
-        if (averaging) emaUpdate(average.data() + b, params.data() + b, e - b, opt.ema_decay, step);
+        if (averaging)
+          emaUpdate(average.data() + b, params.data() + b, e - b, opt.ema_decay,
+                    step + average_offset);
       });
     }
     if (comm) comm->sum_doubles(&epoch_loss, 1);

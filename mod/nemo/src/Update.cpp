@@ -53,6 +53,12 @@ const io::Fields<UpdateOptions>& UpdateOptions::fields() {
           .field("penalty_weight", &O::penalty_weight,
                  "L2-SP λ: λ/2 ‖θ − θ_before‖² added to each mini-batch loss (0: off)",
                  Rule::nonNegative())
+          .field("ema_decay", &O::ema_decay,
+                 "parameter averaging from the model being updated: validation, best epoch and "
+                 "the kept model use a moving average of the parameters with this decay per step "
+                 "(0: off)",
+                 Rule::closedOpen(0, 1))
+          .writtenIf([](const O& o) { return o.ema_decay > 0; })
           .field("validation_fraction", &O::validation_fraction,
                  "persons held out to pick the best epoch", Rule::closedOpen(0, 1))
           .field("seed", &O::seed, "split, shuffling and replay sampling seed")
@@ -321,6 +327,7 @@ UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
   config.training.split = SplitMode::kPerson;
   config.training.seed = options.seed;
   config.training.threads = options.threads;
+  config.training.ema_decay = options.ema_decay;  // the trainer starts the average at model.params
 
   std::vector<VelocitySample> rows = fresh;
   if (options.replay_size > 0)
@@ -336,7 +343,17 @@ UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
   ro.initial_params = model.params;
   ro.anchor_weight = options.penalty_weight;
   ro.keep_normalization = true;
-  result.training = train(config, rows, ro);
+  try {
+    result.training = train(config, rows, ro);
+  } catch (const InvalidArgument& e) {
+    // The trainer names its own key; an update's averaging is update.ema_decay.
+    std::string m = e.what();
+    const std::string from = "training.ema_decay", to = "update.ema_decay";
+    if (m.find(from) == std::string::npos) throw;
+    for (std::size_t p = 0; (p = m.find(from, p)) != std::string::npos; p += to.size())
+      m.replace(p, from.size(), to);
+    throw InvalidArgument(m);
+  }
 
   result.replay = replay;
   result.replay.capacity = options.replay_size;
@@ -375,6 +392,7 @@ UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
             {"seed", options.seed},
             {"threads", resolveThreads(options.threads)},
             {"linear_time", toString(options.linear_time)}};
+  if (options.ema_decay > 0) opts["ema_decay"] = options.ema_decay;  // left out when off
   entry["options"] = opts;
   if (nz.time_mode == TimeMode::kLinear) entry["outside_time_range"] = result.outside_time_range;
   if (!run.updated_at.empty()) entry["updated_at"] = run.updated_at;

@@ -65,7 +65,11 @@ struct TrainRunOptions {
   std::function<void(const EpochRecord&, double eta_s)> on_epoch;  ///< progress
   std::function<void(const std::string&)> on_message;              ///< info lines
   /// Continued training (lhmp update, Update.hpp): start from these parameters instead of a seeded
-  /// initialisation (empty: initialise). They also anchor the penalty below.
+  /// initialisation (empty: initialise). They also anchor the penalty below, and with
+  /// training.ema_decay they are the average's first member: after Adam step t the average is
+  /// emaUpdate(…, t + 1) of the iterates, starting from these parameters (the plain mean of them
+  /// and the first iterates, then an EMA), instead of emaUpdate(…, t) starting from step 1's
+  /// iterate.
   std::vector<float> initial_params;
   /// L2-SP penalty weight λ: adds λ/2 ‖θ − θ_initial‖² to every mini-batch's mean loss (0: off;
   /// needs initial_params).

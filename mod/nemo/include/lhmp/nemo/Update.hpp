@@ -6,7 +6,9 @@
 //     (MODEL.replay, first line "# lhmp-nemo-replay 1"), mixed into every update's training set;
 //   - an L2-SP penalty λ/2 ‖θ − θ_before‖² towards the parameters before the update;
 //   - a fresh Adam at a lower learning rate for a few epochs, the best epoch chosen on held-out
-//     persons of the new data and the replay.
+//     persons of the new data and the replay;
+//   - optionally (update.ema_decay) a moving average of the parameters that starts from the model
+//     being updated, scored and kept instead of the last iterate.
 // The model's normalization never changes (its parameters were trained in it): time of day (ATC)
 // keeps new hours inside the trained range; on a linear clock new data can lie beyond the trained
 // [t_min, t_max], which update.linear_time decides (refused by default).
@@ -44,6 +46,10 @@ struct UpdateOptions {
   double learning_rate = 1e-3;
   int replay_size = 20000;      ///< samples of the earlier data kept (0: no replay)
   double penalty_weight = 0.0;  ///< L2-SP λ (0: off)
+  /// Parameter averaging during the update (as training.ema_decay; 0: off). The average starts
+  /// from the model being updated: it is the first member of the plain mean of the first
+  /// 1/(1 − d) steps, then an EMA; validation, the best epoch and the kept model use it.
+  double ema_decay = 0.0;
   double validation_fraction = 0.1;
   std::uint64_t seed = 42;
   int threads = 0;  ///< 0 = all cores; deterministic per seed and thread count
