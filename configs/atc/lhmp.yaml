@@ -1,9 +1,11 @@
 # lhmp predict on ATC (1 Hz), the NeMo-paper protocol (docs/predictor.md) — observe 3 s
 # (4 positions), Δt = 1 s, predict 60 s — with settings chosen by scripts/predictor_tune.py on
-# validation persons of the *training* recordings (ids divisible by 7, NeMo trained without them;
-# docs/results/predictor.md, "Tuning"); coordinate descent over three rounds, each value below the
-# best of the values tried on that validation set:
-# - k = 20 rollouts (5, 10, 20, 40: the smallest within 0.01 of the best);
+# validation persons of the *training* recordings (ids divisible by 7, NeMo trained by
+# configs/atc/nemo.yaml without them; docs/results/predictor.md, "Tuning"); coordinate descent over
+# three rounds, each value below the best of the values tried on that validation set:
+# - k = 40 rollouts (5, 10, 20, 40: the smallest within 0.01 of the best objective and within 0.5
+#   nats of the best KDE-NLL among those; 20 with the validation map of the config before
+#   parameter averaging);
 # - heading blending β = 2 (0–4 tried; 1 until the speed decay came in), ramped up over the first
 #   3 s (`beta_ramp_s`: 0, 3, 10 tried); velocity window σ = 3 steps (0.5–6 tried);
 # - each rollout starts with its own heading N(0, 0.15²) rad off the observed one (0, 0.05, 0.15);
@@ -25,7 +27,7 @@
 predictor:
   dt_s: 1.0
   horizon_s: 60.0
-  num_rollouts: 20
+  num_rollouts: 40
   beta: 2.0
   velocity_sigma_steps: 3.0
   speed_blending: false
