@@ -1,6 +1,9 @@
 # Online NeMo on ATC (docs/nemo.md, "Online updates"): each new hour updates the model trained on the
 # hours before it, on the new hour's recordings and a balanced replay buffer of the earlier ones.
-# The values are the built-in defaults, chosen on held-out persons of the train files.
+# The values are the built-in defaults, chosen on held-out persons of the train files, except
+# ema_decay (built-in 0 = off): parameter averaging from the model being updated, 0.99 chosen on the
+# held-out persons against 0, 0.995 and 0.999 once the base model and the retrains average too
+# (gap to retraining on validation +0.057 -> +0.035; docs/nemo.md, "Online updates").
 #   lhmp update --map nemo_9.nemo --config configs/atc/online_nemo.yaml
 #     --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/atc-1024-10_train.csv.gz --out nemo_10.nemo
 update:
@@ -9,6 +12,7 @@ update:
   learning_rate: 1.0e-3
   replay_size: 20000
   penalty_weight: 0
+  ema_decay: 0.99
   validation_fraction: 0.1
   seed: 42
   threads: 0
