@@ -256,8 +256,12 @@ else:
 out()
 out("## 4. Long-term prediction on ATC (paper Table 3)")
 out()
-out("`scripts/predictor_atc.sh`. ADE / FDE [m] at 60 s, mean ± std over trajectories, of the most "
-    "likely of k = 5 rollouts. **A**: `configs/atc/lhmp.yaml` — a rollout leaving the map's "
+_pn = load("predictor", "nemo.json")
+_pp = (f"the configured point prediction (`{_pn['point_prediction']}` of k = "
+       f"{_pn['config']['predictor']['num_rollouts']} rollouts for the maps; C and D as their "
+       "configs say)") if _pn else "the configured point prediction"
+out("`scripts/predictor_atc.sh`. ADE / FDE [m] at 60 s, mean ± std over trajectories, of "
+    f"{_pp}. **A**: `configs/atc/lhmp.yaml` — a rollout leaving the map's "
     "information continues at constant velocity, every method is scored on the same trajectories. "
     "**B**: A plus the walkable-area mask. **C**: the published stop at the map's edge "
     "(`configs/atc/lhmp_published.yaml`, stopped rollouts hold their position). **D**: scored as "
@@ -295,7 +299,7 @@ if cvm:
                                                        zip(hs, cvm["horizons"])) +
         f" (of {cvm['evaluated']} evaluated test trajectories).")
     out()
-    out("ADE / FDE of the most likely rollout per horizon (A and B):")
+    out("ADE / FDE of the point prediction per horizon (A and B):")
     out()
     out("| run | " + " | ".join(f"{h:g} s" for h in hs) + " |")
     out("|---|" + "---|" * len(hs))
@@ -405,7 +409,7 @@ if nb:
 pb = load("bench", "predictor_nemo.json")
 if pb:
     r2 = [r for r in pb["runs"] if r["threads"] == 2] or pb["runs"]
-    out(f"| whole ATC test split, k = 5, 60 s, NeMo map | {r2[0]['median_s']:.2f} s "
+    out(f"| whole ATC test split, k = {pb.get('k', '?')}, 60 s, NeMo map | {r2[0]['median_s']:.2f} s "
         f"({r2[0]['rollouts_per_s']:.0f} rollouts/s) | |")
 mb = load("bench", "mod_bench.json")
 if mb:
