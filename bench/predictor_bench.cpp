@@ -1,7 +1,12 @@
 // Rollout throughput of the MoD-sampling predictor (issue #5): the whole ATC test split (all
 // *_test files), k rollouts of 60 s each, timed with 1 and 2 threads. Prints one JSON object.
 //
-//   predictor_bench [--map PATH] [--map-format F] [--reps N] [--k K] [--data-dir DIR]
+//   predictor_bench [--map PATH] [--map-format F] [--reps N] [--k K] [--config YAML]
+//                   [--data-dir DIR]
+//
+// --config: the predictor and evaluation options of a predictor YAML (configs/atc/lhmp.yaml: its
+// rollout shaping, speed decay and point prediction); --k then overrides its num_rollouts.
+// Without it: the default options with constant-velocity continuation (the issue-5 protocol).
 //
 // Defaults: the authors' full-day CLiFF-map and atc/trajectories_20121024_1hz at the data location
 // (lhmp::io::dataDir(): $LHMP_DATA_DIR, else datasets/; scripts/get-data installs them).
@@ -23,6 +28,7 @@
 #include "lhmp/io/MapIO.hpp"
 #include "lhmp/predictor/Evaluation.hpp"
 #include "lhmp/predictor/Predictor.hpp"
+#include "lhmp/predictor/PredictorConfig.hpp"
 #ifdef LHMP_BENCH_HAS_NEMO
 #include "lhmp/nemo/NemoMap.hpp"
 #endif
@@ -53,7 +59,8 @@ int main(int argc, char** argv) {
   std::string map_path = shared + "/atc/mods/cliff_map_20121024_full_day.csv";
   std::string map_format;
   std::string data_dir = shared + "/atc/trajectories_20121024_1hz";
-  int reps = 5, k = 5;
+  int reps = 5, k = 0;
+  std::string config_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -71,6 +78,8 @@ int main(int argc, char** argv) {
       reps = std::stoi(next());
     else if (a == "--k")
       k = std::stoi(next());
+    else if (a == "--config")
+      config_path = next();
     else if (a == "--data-dir")
       data_dir = next();
     else {
@@ -94,11 +103,18 @@ int main(int argc, char** argv) {
     }
     const Dataset data = io::loadDataset(files, io::DataOptions{});
     const auto map = io::loadMap(map_path, map_format);
-    predictor::PredictorOptions po;  // the configs/atc/lhmp.yaml protocol
-    po.num_rollouts = k;
+    predictor::PredictorOptions po;  // the issue-5 protocol
+    po.num_rollouts = 5;
     po.no_information = predictor::NoInformation::kConstantVelocity;
-    predictor::MoDPredictor pred(map, po);
     predictor::EvaluationOptions eo;
+    if (!config_path.empty()) {
+      const auto cfg = predictor::loadPredictConfig(config_path);
+      po = cfg.predictor;
+      eo = cfg.evaluation;
+    }
+    if (k > 0) po.num_rollouts = k;
+    k = po.num_rollouts;
+    predictor::MoDPredictor pred(map, po);
 
     nlohmann::json out;
     out["benchmark"] = "predictor_rollouts";
@@ -107,6 +123,8 @@ int main(int argc, char** argv) {
     out["test_files"] = files.size();
     out["trajectories"] = data.trajectories.size();
     out["k"] = k;
+    out["config"] = config_path.empty() ? "defaults (issue 5)" : config_path;
+    out["point_prediction"] = predictor::toString(eo.point_prediction);
     out["horizon_s"] = po.horizon_s;
     out["dt_s"] = po.dt_s;
     out["reps"] = reps;
