@@ -5,12 +5,14 @@ ATC test split (*_test files), the shipped configs/atc/lhmp.yaml, a NeMo map tra
 configs/atc/nemo.yaml on the *_train files: NeMo vs the deterministic constant velocity (ADE per
 horizon, ratio, paired one-sided p) in free space and with walls (configs/atc/map.yaml), and
 KDE-NLL vs the noisy constant velocity (configs/atc/lhmp_cvm_noisy.yaml). ETH/UCY: per scene the
-held-out persons at 4.8 s with configs/ethucy/lhmp.yaml, NeMo vs constant velocity.
+held-out persons at 4.8 s with configs/ethucy/lhmp.yaml, NeMo vs constant velocity; and the same
+settings, unchanged, on the three ETH/UCY scenes no setting was tuned on (NEMO_HELD, maps of
+scripts/nemo_noconfig.sh): the carry-over check.
 Nothing here is tuned: the settings come from scripts/predictor_tune.py on training persons.
 
 Usage:
   LHMP=build/apps/lhmp NEMO=out/nemo_atc/nemo.nemo NEMO_ETH=out/nemo_ethucy \
-    OUT=out/predictor_goals scripts/predictor_goals.py
+    NEMO_HELD=out/noconfig OUT=out/predictor_goals scripts/predictor_goals.py
 Writes OUT/goals.md and OUT/goals.json; the runs' JSON and per-trajectory CSV under OUT/.
 """
 import glob
@@ -30,6 +32,10 @@ DATA_DIR = os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "datasets"))
 OUT = os.environ.get("OUT", os.path.join(ROOT, "out/predictor_goals"))
 NEMO = os.environ.get("NEMO", os.path.join(ROOT, "out/nemo_atc/nemo.nemo"))
 NEMO_ETH = os.environ.get("NEMO_ETH", os.path.join(ROOT, "out/nemo_ethucy"))
+# Carry-over check: NeMo maps of the ETH/UCY scenes nobody tuned on (scripts/nemo_noconfig.sh
+# writes NEMO_HELD/<scene>.nemo, trained without a config on their train persons).
+NEMO_HELD = os.environ.get("NEMO_HELD", os.path.join(ROOT, "out/noconfig"))
+HELD_SCENES = ["crowds_zara03", "students001", "uni_examples"]
 SEED = os.environ.get("SEED", "42")
 THREADS = os.environ.get("THREADS", "0")
 CFG = os.path.join(ROOT, "configs/atc/lhmp.yaml")
@@ -162,6 +168,34 @@ def main():
         md.append(f"| {s} | {hn['n']} | {hn['ade_mean']:.3f} | {hc['ade_mean']:.3f} | "
                   f"{ratio:.3f} | {p:.2g} | {hn['fde_mean']:.3f} / {hc['fde_mean']:.3f} |")
     md.append("")
+    # Carry-over: the shipped ETH/UCY settings, unchanged, on scenes no setting was tuned on.
+    md += ["## Carry-over: ETH/UCY scenes nobody tuned on (configs/ethucy/lhmp.yaml unchanged)", "",
+           "NeMo maps trained without a config on each scene's train persons "
+           "(`scripts/nemo_noconfig.sh`), test persons (id % 10 == 0); every horizon of the config.",
+           "", "| scene | horizon [s] | n | ADE NeMo | ADE CVM | ratio | p |", "|---|---|---|---|---|---|---|"]
+    held = {}
+    for s in HELD_SCENES:
+        m = os.path.join(NEMO_HELD, f"{s}.nemo")
+        data = os.path.join(DATA_DIR, "eth_ucy/sgan_format/all_data", s + ".txt")
+        if not os.path.exists(m) or not os.path.exists(data):
+            md.append(f"| {s} | map or data missing | | | | | |")
+            continue
+        common = ["--data", data, "--data-format", "sgan", "--persons", "test", "--config", CFG_ETH]
+        c = predict(f"held_{s}_cvm", ["--predictor", "cvm", *common])
+        n = predict(f"held_{s}_nemo", ["--map", m, *common])
+        pr = paired(f"held_{s}_nemo", f"held_{s}_cvm")
+        for hn, hc in zip(n["horizons"], c["horizons"]):
+            if not hn["n"]:
+                continue
+            key = next((k for k in pr if float(k) == hn["horizon_s"]), None)
+            p = pr[key][4] if key else float("nan")
+            ratio = hn["ade_mean"] / hc["ade_mean"]
+            held.setdefault(s, []).append({"horizon_s": hn["horizon_s"], "n": hn["n"], "ratio": ratio,
+                                           "p": p})
+            md.append(f"| {s} | {hn['horizon_s']:g} | {hn['n']} | {hn['ade_mean']:.3f} | "
+                      f"{hc['ade_mean']:.3f} | {ratio:.3f} | {p:.2g} |")
+    summary["carry_over"] = held
+    md.append("")
     # Goals.
     f_rows, w_rows = summary["atc"]["free"], summary["atc"]["walls"]
     goals = [
@@ -180,6 +214,11 @@ def main():
     at_or_below = sum(1 for v in eth.values() if v["ratio"] <= 1.0)
     goals.append(("ETH/UCY 4.8 s: NeMo ≤ CVM on ≥ 4 of 5 scenes", at_or_below >= 4 and len(eth) == 5,
                   f"{at_or_below} of {len(eth)}"))
+    if held:
+        worst = max(r["ratio"] for rows in held.values() for r in rows)
+        goals.append(("carry-over proxy: ≤ 0.90 × CVM at every horizon on the untuned ETH/UCY scenes",
+                      worst <= 0.90 and len(held) == len(HELD_SCENES),
+                      f"worst ratio {worst:.3f} over {len(held)} scenes"))
     md += ["## Goals", "", "| goal | met | value |", "|---|---|---|"]
     md += [f"| {g} | {'yes' if ok else 'no'} | {v} |" for g, ok, v in goals]
     summary["goals"] = [{"goal": g, "met": ok, "value": v} for g, ok, v in goals]
