@@ -370,6 +370,50 @@ TEST(NemoUpdateAveraging, OffIsThePlainUpdate) {
   EXPECT_NE(update(base.model, {}, b, o).model.params, u.model.params) << "on changes the result";
 }
 
+TEST(NemoUpdateWeightDecay, IsTheTrainersDecoupledWeightDecayOnTheUpdate) {
+  // update.weight_decay = w is the trainer's training.weight_decay = w on the same rows, started
+  // from the model being updated (the same parameters as a hand-built train()); off is left out of
+  // the YAML, on round-trips and changes the result; a negative value names the key and the rule.
+  const auto a = flow(800, 81, 0.5, 0, 43200);
+  const auto b = flow(800, 82, 2.0, 43200, 86400, 100000);
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 3;
+  const TrainResult base = train(c, a);
+  UpdateOptions o = fastOptions();
+  o.replay_size = 0;
+  o.epochs = 3;
+  EXPECT_EQ(toYaml(o).find("weight_decay"), std::string::npos) << toYaml(o);
+  const UpdateResult off = update(base.model, {}, b, o);
+  o.weight_decay = 0.5;
+  const UpdateResult on = update(base.model, {}, b, o);
+  EXPECT_NE(on.model.params, off.model.params);
+  NemoConfig direct;
+  direct.network = base.model.network;
+  direct.normalization = base.model.normalization;
+  direct.training.epochs = 3;
+  direct.training.batch_size = o.batch_size;
+  direct.training.learning_rate = o.learning_rate;
+  direct.training.validation_fraction = o.validation_fraction;
+  direct.training.split = SplitMode::kPerson;
+  direct.training.seed = o.seed;
+  direct.training.threads = o.threads;
+  direct.training.weight_decay = 0.5;
+  TrainRunOptions ro;
+  ro.initial_params = base.model.params;
+  ro.keep_normalization = true;
+  EXPECT_EQ(on.model.params, train(direct, b, ro).model.params);
+  EXPECT_NE(toYaml(o).find("weight_decay: 0.5"), std::string::npos) << toYaml(o);
+  EXPECT_EQ(parseUpdateConfig(toYaml(o), "echo").weight_decay, 0.5);
+  try {
+    parseUpdateConfig("update:\n  weight_decay: -1\n", "u.yaml");
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("u.yaml:2: update.weight_decay = -1; must be"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(NemoUpdateAveraging, ResumesExactlyAndRefusesACheckpointWithoutTheAverage) {
   const auto a = flow(1200, 71, 0.5, 0, 43200);
   const auto b = flow(1200, 72, 2.0, 43200, 86400, 100000);

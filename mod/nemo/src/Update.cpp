@@ -59,6 +59,11 @@ const io::Fields<UpdateOptions>& UpdateOptions::fields() {
                  "(0: off)",
                  Rule::closedOpen(0, 1))
           .writtenIf([](const O& o) { return o.ema_decay > 0; })
+          .field("weight_decay", &O::weight_decay,
+                 "decoupled weight decay during the update (AdamW, as training.weight_decay; 0: "
+                 "off)",
+                 Rule::nonNegative())
+          .writtenIf([](const O& o) { return o.weight_decay > 0; })
           .field("validation_fraction", &O::validation_fraction,
                  "persons held out to pick the best epoch", Rule::closedOpen(0, 1))
           .field("seed", &O::seed, "split, shuffling and replay sampling seed")
@@ -328,6 +333,7 @@ UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
   config.training.seed = options.seed;
   config.training.threads = options.threads;
   config.training.ema_decay = options.ema_decay;  // the trainer starts the average at model.params
+  config.training.weight_decay = options.weight_decay;
 
   std::vector<VelocitySample> rows = fresh;
   if (options.replay_size > 0)
@@ -393,6 +399,7 @@ UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
             {"threads", resolveThreads(options.threads)},
             {"linear_time", toString(options.linear_time)}};
   if (options.ema_decay > 0) opts["ema_decay"] = options.ema_decay;  // left out when off
+  if (options.weight_decay > 0) opts["weight_decay"] = options.weight_decay;
   entry["options"] = opts;
   if (nz.time_mode == TimeMode::kLinear) entry["outside_time_range"] = result.outside_time_range;
   if (!run.updated_at.empty()) entry["updated_at"] = run.updated_at;

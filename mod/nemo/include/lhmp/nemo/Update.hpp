@@ -50,6 +50,8 @@ struct UpdateOptions {
   /// from the model being updated: it is the first member of the plain mean of the first
   /// 1/(1 − d) steps, then an EMA; validation, the best epoch and the kept model use it.
   double ema_decay = 0.0;
+  /// Decoupled weight decay during the update (as training.weight_decay; 0: off).
+  double weight_decay = 0.0;
   double validation_fraction = 0.1;
   std::uint64_t seed = 42;
   int threads = 0;  ///< 0 = all cores; deterministic per seed and thread count
