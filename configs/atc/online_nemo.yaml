@@ -3,7 +3,10 @@
 # The values are the built-in defaults, chosen on held-out persons of the train files, except
 # ema_decay (built-in 0 = off): parameter averaging from the model being updated, 0.99 chosen on the
 # held-out persons against 0, 0.995 and 0.999 once the base model and the retrains average too
-# (gap to retraining on validation +0.057 -> +0.035; docs/nemo.md, "Online updates").
+# (gap to retraining on validation +0.057 -> +0.035; docs/nemo.md, "Online updates"), and
+# weight_decay (built-in 0 = off): 0.01, the base model's own (configs/atc/nemo.yaml), chosen on the
+# same held-out persons with ema_decay 0.99 against 0 and against a 60 000-sample replay (validation
+# gap +0.035 -> +0.024; the larger replay +0.049).
 #   lhmp update --map nemo_9.nemo --config configs/atc/online_nemo.yaml
 #     --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/atc-1024-10_train.csv.gz --out nemo_10.nemo
 update:
@@ -13,6 +16,7 @@ update:
   replay_size: 20000
   penalty_weight: 0
   ema_decay: 0.99
+  weight_decay: 0.01
   validation_fraction: 0.1
   seed: 42
   threads: 0
