@@ -58,6 +58,27 @@ UpdateOptions fastOptions() {
   return o;
 }
 
+// What an update with `o` and no replay is: training from `base` on `rows` with the update's
+// options as training options (the independent reference of the tests below).
+std::vector<float> trainedAsUpdate(const NemoModel& base, const UpdateOptions& o,
+                                   const std::vector<VelocitySample>& rows) {
+  NemoConfig direct;
+  direct.network = base.network;
+  direct.normalization = base.normalization;
+  direct.training.epochs = o.epochs;
+  direct.training.batch_size = o.batch_size;
+  direct.training.learning_rate = o.learning_rate;
+  direct.training.validation_fraction = o.validation_fraction;
+  direct.training.split = SplitMode::kPerson;
+  direct.training.seed = o.seed;
+  direct.training.threads = o.threads;
+  direct.training.weight_decay = o.weight_decay;
+  TrainRunOptions ro;
+  ro.initial_params = base.params;
+  ro.keep_normalization = true;
+  return train(direct, rows, ro).model.params;
+}
+
 std::string tempPath(const std::string& name) {
   return (fs::temp_directory_path() / ("lhmp_update_" + name)).string();
 }
@@ -349,20 +370,7 @@ TEST(NemoUpdateAveraging, OffIsThePlainUpdate) {
   o.replay_size = 0;
   o.epochs = 3;
   const UpdateResult u = update(base.model, {}, b, o);
-  NemoConfig direct;
-  direct.network = base.model.network;
-  direct.normalization = base.model.normalization;
-  direct.training.epochs = 3;
-  direct.training.batch_size = o.batch_size;
-  direct.training.learning_rate = o.learning_rate;
-  direct.training.validation_fraction = o.validation_fraction;
-  direct.training.split = SplitMode::kPerson;
-  direct.training.seed = o.seed;
-  direct.training.threads = o.threads;
-  TrainRunOptions ro;
-  ro.initial_params = base.model.params;
-  ro.keep_normalization = true;
-  EXPECT_EQ(u.model.params, train(direct, b, ro).model.params);
+  EXPECT_EQ(u.model.params, trainedAsUpdate(base.model, o, b));
   EXPECT_EQ(toYaml(o).find("ema_decay"), std::string::npos) << toYaml(o);
   o.ema_decay = 0.99;
   EXPECT_NE(toYaml(o).find("ema_decay: 0.99"), std::string::npos) << toYaml(o);
@@ -387,21 +395,7 @@ TEST(NemoUpdateWeightDecay, IsTheTrainersDecoupledWeightDecayOnTheUpdate) {
   o.weight_decay = 0.5;
   const UpdateResult on = update(base.model, {}, b, o);
   EXPECT_NE(on.model.params, off.model.params);
-  NemoConfig direct;
-  direct.network = base.model.network;
-  direct.normalization = base.model.normalization;
-  direct.training.epochs = 3;
-  direct.training.batch_size = o.batch_size;
-  direct.training.learning_rate = o.learning_rate;
-  direct.training.validation_fraction = o.validation_fraction;
-  direct.training.split = SplitMode::kPerson;
-  direct.training.seed = o.seed;
-  direct.training.threads = o.threads;
-  direct.training.weight_decay = 0.5;
-  TrainRunOptions ro;
-  ro.initial_params = base.model.params;
-  ro.keep_normalization = true;
-  EXPECT_EQ(on.model.params, train(direct, b, ro).model.params);
+  EXPECT_EQ(on.model.params, trainedAsUpdate(base.model, o, b));
   EXPECT_NE(toYaml(o).find("weight_decay: 0.5"), std::string::npos) << toYaml(o);
   EXPECT_EQ(parseUpdateConfig(toYaml(o), "echo").weight_decay, 0.5);
   try {
