@@ -4,9 +4,9 @@
 # ema_decay (built-in 0 = off): parameter averaging from the model being updated, 0.99 chosen on the
 # held-out persons against 0, 0.995 and 0.999 once the base model and the retrains average too
 # (gap to retraining on validation +0.057 -> +0.035; docs/nemo.md, "Online updates"), and
-# weight_decay (built-in 0 = off): 0.01, the base model's own (configs/atc/nemo.yaml), chosen on the
-# same held-out persons with ema_decay 0.99 against 0 and against a 60 000-sample replay (validation
-# gap +0.035 -> +0.024; the larger replay +0.049).
+# weight_decay (built-in 0 = off): 0.03, chosen on the same held-out persons with ema_decay 0.99
+# (validation gap to retraining: 0 +0.035, 0.01 (the base model's own) +0.024, 0.03 +0.018, 0.1
+# +0.022; 0.01 with 12 epochs +0.029, a 60 000-sample replay +0.049).
 #   lhmp update --map nemo_9.nemo --config configs/atc/online_nemo.yaml
 #     --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/atc-1024-10_train.csv.gz --out nemo_10.nemo
 update:
@@ -16,7 +16,7 @@ update:
   replay_size: 20000
   penalty_weight: 0
   ema_decay: 0.99
-  weight_decay: 0.01
+  weight_decay: 0.03
   validation_fraction: 0.1
   seed: 42
   threads: 0
