@@ -168,32 +168,40 @@ def main():
         md.append(f"| {s} | {hn['n']} | {hn['ade_mean']:.3f} | {hc['ade_mean']:.3f} | "
                   f"{ratio:.3f} | {p:.2g} | {hn['fde_mean']:.3f} / {hc['fde_mean']:.3f} |")
     md.append("")
-    # Carry-over: the shipped ETH/UCY settings, unchanged, on scenes no setting was tuned on.
+    # Carry-over: the shipped ETH/UCY settings, unchanged, on scenes no setting was tuned on, with
+    # the NeMo and the CLiFF-map that `lhmp train` / `lhmp build` make without a config.
     md += ["## Carry-over: ETH/UCY scenes nobody tuned on (configs/ethucy/lhmp.yaml unchanged)", "",
-           "NeMo maps trained without a config on each scene's train persons "
-           "(`scripts/nemo_noconfig.sh`), test persons (id % 10 == 0); every horizon of the config.",
-           "", "| scene | horizon [s] | n | ADE NeMo | ADE CVM | ratio | p |", "|---|---|---|---|---|---|---|"]
+           "Maps trained or built without a config on each scene's train persons "
+           "(`scripts/nemo_noconfig.sh`: `SCENE.nemo`, `SCENE.cliff.lhmp`), test persons "
+           "(id % 10 == 0); every horizon of the config.", "",
+           "| scene | map | horizon [s] | n | ADE map | ADE CVM | ratio | p |",
+           "|---|---|---|---|---|---|---|---|"]
     held = {}
     for s in HELD_SCENES:
-        m = os.path.join(NEMO_HELD, f"{s}.nemo")
         data = os.path.join(DATA_DIR, "eth_ucy/sgan_format/all_data", s + ".txt")
-        if not os.path.exists(m) or not os.path.exists(data):
-            md.append(f"| {s} | map or data missing | | | | | |")
+        maps = [(kind, os.path.join(NEMO_HELD, f"{s}.{ext}"))
+                for kind, ext in (("nemo", "nemo"), ("cliff", "cliff.lhmp"))]
+        if not os.path.exists(data) or not any(os.path.exists(m) for _, m in maps):
+            md.append(f"| {s} | maps or data missing | | | | | | |")
             continue
         common = ["--data", data, "--data-format", "sgan", "--persons", "test", "--config", CFG_ETH]
         c = predict(f"held_{s}_cvm", ["--predictor", "cvm", *common])
-        n = predict(f"held_{s}_nemo", ["--map", m, *common])
-        pr = paired(f"held_{s}_nemo", f"held_{s}_cvm")
-        for hn, hc in zip(n["horizons"], c["horizons"]):
-            if not hn["n"]:
+        for kind, m in maps:
+            if not os.path.exists(m):
                 continue
-            key = next((k for k in pr if float(k) == hn["horizon_s"]), None)
-            p = pr[key][4] if key else float("nan")
-            ratio = hn["ade_mean"] / hc["ade_mean"]
-            held.setdefault(s, []).append({"horizon_s": hn["horizon_s"], "n": hn["n"], "ratio": ratio,
-                                           "p": p})
-            md.append(f"| {s} | {hn['horizon_s']:g} | {hn['n']} | {hn['ade_mean']:.3f} | "
-                      f"{hc['ade_mean']:.3f} | {ratio:.3f} | {p:.2g} |")
+            n = predict(f"held_{s}_{kind}", ["--map", m, *common])
+            pr = paired(f"held_{s}_{kind}", f"held_{s}_cvm")
+            for hn, hc in zip(n["horizons"], c["horizons"]):
+                if not hn["n"]:
+                    continue
+                key = next((k for k in pr if float(k) == hn["horizon_s"]), None)
+                p = pr[key][4] if key else float("nan")
+                ratio = hn["ade_mean"] / hc["ade_mean"]
+                held.setdefault(kind, {}).setdefault(s, []).append(
+                    {"horizon_s": hn["horizon_s"], "n": hn["n"], "ratio": ratio, "p": p})
+                md.append(f"| {s} | {'NeMo' if kind == 'nemo' else 'CLiFF'} | {hn['horizon_s']:g} | "
+                          f"{hn['n']} | {hn['ade_mean']:.3f} | {hc['ade_mean']:.3f} | {ratio:.3f} | "
+                          f"{p:.2g} |")
     summary["carry_over"] = held
     md.append("")
     # Goals.
@@ -214,11 +222,13 @@ def main():
     at_or_below = sum(1 for v in eth.values() if v["ratio"] <= 1.0)
     goals.append(("ETH/UCY 4.8 s: NeMo ≤ CVM on ≥ 4 of 5 scenes", at_or_below >= 4 and len(eth) == 5,
                   f"{at_or_below} of {len(eth)}"))
-    if held:
-        worst = max(r["ratio"] for rows in held.values() for r in rows)
-        goals.append(("carry-over proxy: ≤ 0.90 × CVM at every horizon on the untuned ETH/UCY scenes",
-                      worst <= 0.90 and len(held) == len(HELD_SCENES),
-                      f"worst ratio {worst:.3f} over {len(held)} scenes"))
+    for kind, label in (("nemo", "NeMo"), ("cliff", "CLiFF")):
+        rows = held.get(kind, {})
+        if rows:
+            worst = max(r["ratio"] for scene in rows.values() for r in scene)
+            goals.append((f"carry-over proxy ({label} maps): ≤ 0.90 × CVM at every horizon on the "
+                           "untuned ETH/UCY scenes", worst <= 0.90 and len(rows) == len(HELD_SCENES),
+                           f"worst ratio {worst:.3f} over {len(rows)} scenes"))
     md += ["## Goals", "", "| goal | met | value |", "|---|---|---|"]
     md += [f"| {g} | {'yes' if ok else 'no'} | {v} |" for g, ok, v in goals]
     summary["goals"] = [{"goal": g, "met": ok, "value": v} for g, ok, v in goals]
