@@ -27,6 +27,32 @@ std::vector<VelocitySample> world(int n, std::uint64_t seed, Heading heading) {
   return testing::flowWorld(n, seed, heading);
 }
 
+// A run of c.training.epochs straight through (checkpoint `name`_full.ckpt) and the same run
+// "killed" after epoch 2 and resumed (`name`_part.ckpt); `ro` is left resuming onto the part file.
+struct StraightAndResumed {
+  TrainResult straight, resumed;
+  std::string full, part;
+  TrainRunOptions ro;
+};
+StraightAndResumed trainStraightAndResumed(const NemoConfig& c,
+                                           const std::vector<VelocitySample>& data,
+                                           const std::string& name) {
+  StraightAndResumed r;
+  r.full = (fs::temp_directory_path() / (name + "_full.ckpt")).string();
+  r.part = (fs::temp_directory_path() / (name + "_part.ckpt")).string();
+  fs::remove(r.full);
+  fs::remove(r.part);
+  r.ro.checkpoint_path = r.full;
+  r.straight = train(c, data, r.ro);
+  NemoConfig killed = c;
+  killed.training.epochs = 2;
+  r.ro.checkpoint_path = r.part;
+  train(killed, data, r.ro);
+  r.ro.resume = true;
+  r.resumed = train(c, data, r.ro);
+  return r;
+}
+
 double heaviestHeading(const Mixture& m) { return m.components()[m.heaviest()].mean(1); }
 double circDist(double a, double b) { return std::abs(wrapToPi(a - b)); }
 
@@ -95,20 +121,10 @@ TEST(NemoTrainer, ResumeReproducesTheUninterruptedRun) {
   c.training.epochs = 4;
   c.network.dropout = 0.5;  // the dropout masks must resume too
   c.network.layer_norm = true;
-  const std::string full = (fs::temp_directory_path() / "lhmp_nemo_full.ckpt").string();
-  const std::string part = (fs::temp_directory_path() / "lhmp_nemo_part.ckpt").string();
-  fs::remove(full);
-  fs::remove(part);
-  TrainRunOptions ro;
-  ro.checkpoint_path = full;
-  const TrainResult a = train(c, data, ro);
-
-  NemoConfig c2 = c;
-  c2.training.epochs = 2;  // "killed" after epoch 2
-  ro.checkpoint_path = part;
-  train(c2, data, ro);
-  ro.resume = true;
-  const TrainResult b = train(c, data, ro);
+  StraightAndResumed r = trainStraightAndResumed(c, data, "lhmp_nemo");
+  const TrainResult &a = r.straight, &b = r.resumed;
+  const std::string &full = r.full, &part = r.part;
+  TrainRunOptions& ro = r.ro;
   EXPECT_EQ(b.epochs_completed, 4);
   EXPECT_EQ(b.history.size(), 4u);
   EXPECT_EQ(a.model.params, b.model.params);
@@ -381,19 +397,12 @@ TEST(NemoAveraging, ResumeReproducesTheUninterruptedRunAndOldCheckpointsAreRefus
   NemoConfig c = tinyConfig();
   c.training.epochs = 4;
   c.training.ema_decay = 0.97;  // 22 steps per epoch: the switch to 1 − d (step 34) is in epoch 2
-  const std::string full = (fs::temp_directory_path() / "lhmp_nemo_ema_full.ckpt").string();
-  const std::string part = (fs::temp_directory_path() / "lhmp_nemo_ema_part.ckpt").string();
-  fs::remove(full);
-  fs::remove(part);
-  TrainRunOptions ro;
-  ro.checkpoint_path = full;
-  const TrainResult a = train(c, data, ro);
+  StraightAndResumed r = trainStraightAndResumed(c, data, "lhmp_nemo_ema");
+  const TrainResult &a = r.straight, &b = r.resumed;
+  const std::string &full = r.full, &part = r.part;
+  TrainRunOptions& ro = r.ro;
   NemoConfig c2 = c;
   c2.training.epochs = 2;
-  ro.checkpoint_path = part;
-  train(c2, data, ro);
-  ro.resume = true;
-  const TrainResult b = train(c, data, ro);
   EXPECT_EQ(b.epochs_completed, 4);
   EXPECT_EQ(a.model.params, b.model.params);
   EXPECT_EQ(a.best_epoch, b.best_epoch);
