@@ -4,6 +4,7 @@
 #include <chrono>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
@@ -32,6 +33,7 @@ struct PredictArgs {
   std::string per_trajectory_path;
   std::string png_path;
   int png_trajectories = 25;
+  std::optional<double> start_stride_s;  // unset: evaluation.start_stride_s of the config
 };
 
 void run(const PredictArgs& a) {
@@ -40,7 +42,8 @@ void run(const PredictArgs& a) {
   if (a.predictor == "mod" && a.map.path.empty())
     throw InvalidArgument("--predictor mod needs --map");
   const auto t0 = std::chrono::steady_clock::now();
-  const auto cfg = predictor::loadPredictConfig(a.config_path);
+  auto cfg = predictor::loadPredictConfig(a.config_path);
+  if (a.start_stride_s) cfg.evaluation.start_stride_s = *a.start_stride_s;
   std::optional<occupancy::OccupancyMap> occ;
   if (!a.occupancy_path.empty()) occ = occupancy::OccupancyMap::load(a.occupancy_path);
   std::shared_ptr<const MapOfDynamics> map;
@@ -140,6 +143,10 @@ void addPredictCommand(CLI::App& app) {
   addChecked(*cmd, "--png-trajectories", args->png_trajectories,
              "How many trajectories the picture shows (default 25, spread over the list)",
              Rule::atLeast(1));
+  addChecked(*cmd, "--start-stride", args->start_stride_s,
+             "Predict a window every S seconds along each trajectory, not once from its start "
+             "(overrides evaluation.start_stride_s; 0: once)",
+             Rule::nonNegative());
   cmd->callback([args] { run(*args); });
 
   auto pargs = std::make_shared<PlotArgs>();

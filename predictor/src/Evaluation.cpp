@@ -80,6 +80,7 @@ void EvaluationOptions::validate(const PredictorOptions& predictor) const {
   validate::check("evaluation.idle_window_points", idle_window_points, rules::idleWindowPoints());
   validate::check("evaluation.idle_window_s", idle_window_s, rules::idleWindowS());
   validate::check("evaluation.idle_min_distance_m", idle_min_distance_m, rules::idleMinDistanceM());
+  validate::check("evaluation.start_stride_s", start_stride_s, rules::startStrideS());
   validate::check("evaluation.kde_bandwidth_floor_m", kde_bandwidth_floor_m,
                   rules::kdeBandwidthFloorM());
   validate::check("evaluation.kde_bandwidth_growth_mps", kde_bandwidth_growth_mps,
@@ -125,6 +126,50 @@ std::optional<Eigen::Vector2d> interpolatePosition(const std::vector<TrajectoryP
   const double span = b.t_s - a.t_s;
   const double u = span > 0.0 ? (t_s - a.t_s) / span : 1.0;
   return Eigen::Vector2d(a.x_m + u * (b.x_m - a.x_m), a.y_m + u * (b.y_m - a.y_m));
+}
+
+std::vector<Trajectory> predictionStarts(const std::vector<Trajectory>& trajectories,
+                                         const EvaluationOptions& options) {
+  if (!(options.start_stride_s > 0.0) || options.horizons_s.empty()) return trajectories;
+  const std::size_t obs = static_cast<std::size_t>(std::max(1, options.observe_points));
+  const double first_h = options.horizons_s.front();
+  const double last_h = options.horizons_s.back();
+  const double stride = options.start_stride_s;
+  std::vector<Trajectory> windows;
+  for (const auto& traj : trajectories) {
+    const auto& p = traj.points;
+    if (p.size() < obs + 1) continue;
+    const double t_first = p.front().t_s;
+    std::size_t k = 0;
+    std::size_t end = 0;      // one past the last point a window needs (monotone in k)
+    double next_t = t_first;  // the next start time t_first + j·stride
+    while (true) {
+      // 1e−9 s absorbs the rounding of exact multiples.
+      while (k < p.size() && p[k].t_s < next_t - 1e-9) ++k;
+      if (k + obs >= p.size()) break;  // fewer than obs + 1 points left
+      const double t0 = p[k + obs - 1].t_s;
+      if (p.back().t_s < t0 + first_h - options.horizon_tolerance_s) break;  // later ones neither
+      // Up to and including the first point at or after the last horizon: enough for the
+      // interpolated ground truth there.
+      end = std::max(end, k + obs + 1);
+      while (end < p.size() && p[end - 1].t_s < t0 + last_h) ++end;
+      Trajectory w;
+      w.person_id = traj.person_id;
+      w.points.assign(p.begin() + static_cast<std::ptrdiff_t>(k),
+                      p.begin() + static_cast<std::ptrdiff_t>(end));
+      windows.push_back(std::move(w));
+      // The next start: the first multiple of the stride after this point (a gap in the
+      // trajectory skips the multiples inside it); a point starts one window at most.
+      next_t = t_first + (std::floor((p[k].t_s - t_first + 1e-9) / stride) + 1.0) * stride;
+      ++k;
+    }
+  }
+  return windows;
+}
+
+const std::vector<Trajectory>& evaluatedTrajectories(const EvaluationRun& run,
+                                                     const std::vector<Trajectory>& input) {
+  return run.windowed ? run.windows : input;
 }
 
 bool isIdle(const Trajectory& trajectory, int window_points, double min_distance_m) {
@@ -565,7 +610,7 @@ CvmNoiseEstimate estimateCvmNoise(const std::vector<Trajectory>& trajectories,
   const std::size_t nh = options.horizons_s.size();
   std::vector<std::vector<double>> dth(nh), dsp(nh);
   std::vector<double> all_th, all_sp;
-  for (const auto& tr : trajectories) {
+  for (const auto& tr : predictionStarts(trajectories, options)) {
     if (tr.points.size() < obs + 1 || isIdle(tr, options)) continue;
     ++out.trajectories;
     const std::vector<TrajectoryPoint> observed(tr.points.begin(), tr.points.begin() + obs);
@@ -602,11 +647,17 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
   EvaluationRun run;
   run.input_trajectories = trajectories.size();
   const std::size_t obs = static_cast<std::size_t>(options.observe_points);
+  if (options.start_stride_s > 0.0) {
+    run.windows = predictionStarts(trajectories, options);
+    run.windowed = true;
+    run.input_windows = run.windows.size();
+  }
+  const std::vector<Trajectory>& list = evaluatedTrajectories(run, trajectories);
   std::vector<std::size_t> usable;
-  for (std::size_t i = 0; i < trajectories.size(); ++i) {
-    if (trajectories[i].points.size() < obs + 1)
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (list[i].points.size() < obs + 1)
       ++run.skipped_short;
-    else if (isIdle(trajectories[i], options))
+    else if (isIdle(list[i], options))
       ++run.skipped_idle;
     else
       usable.push_back(i);
@@ -620,10 +671,10 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
   parallelChunks(usable.size(), threads, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t u = b; u < e; ++u) {
       const std::size_t i = usable[u];
-      const auto& traj = trajectories[i];
+      const auto& traj = list[i];
       const std::vector<TrajectoryPoint> observed(traj.points.begin(), traj.points.begin() + obs);
       const StartState start = estimateStartState(observed, popt.velocity_sigma_steps);
-      // Seeded by the position in the input list, so skipping short trajectories or changing the
+      // Seeded by the position in the (window) list, so skipping short trajectories or changing the
       // thread count leaves every other trajectory's draws unchanged.
       Rng rng(trajectorySeed(seed, i));
       Prediction pred = predictor.predict(start, rng);

@@ -339,6 +339,104 @@ TEST(EvaluatePredictor, IdleFilterSkipsTrajectoriesThatPause) {
   EXPECT_EQ(run.trajectories[0].person_id, 1);
 }
 
+// Start times of the windows, relative to each window's trajectory, and their point counts.
+std::vector<std::pair<double, std::size_t>> windowStarts(const std::vector<Trajectory>& ws) {
+  std::vector<std::pair<double, std::size_t>> out;
+  for (const auto& w : ws) out.emplace_back(w.points.front().t_s - 1000.0, w.points.size());
+  return out;
+}
+
+TEST(PredictionStarts, OffGivesTheInputAndOnCutsHandCountedWindows) {
+  EvaluationOptions eo;
+  eo.observe_points = 2;
+  eo.horizons_s = {2.0, 3.0};
+  const std::vector<Trajectory> one = {line(10, 1.0, 1.0, 3)};  // t = 1000 .. 1009
+  const auto off = predictionStarts(one, eo);
+  ASSERT_EQ(off.size(), 1u);
+  EXPECT_EQ(off[0].points.size(), 10u);
+  eo.start_stride_s = 2.0;
+  // Window k observes points k, k+1 (t0 = k+1) and needs the truth at t0 + 2 = k+3 <= 9: k <= 6.
+  // Each keeps the points up to the first at or after t0 + 3 = k+4 (or the end).
+  using P = std::pair<double, std::size_t>;
+  const auto ws = predictionStarts(one, eo);
+  EXPECT_EQ(windowStarts(ws), (std::vector<P>{{0, 5}, {2, 5}, {4, 5}, {6, 4}}));
+  for (const auto& w : ws) EXPECT_EQ(w.person_id, 3);
+  eo.start_stride_s = 1.0;
+  EXPECT_EQ(predictionStarts(one, eo).size(), 7u);  // k = 0 .. 6
+  eo.start_stride_s = 0.4;  // finer than the points: every point starts one window at most
+  EXPECT_EQ(predictionStarts(one, eo).size(), 7u);
+  eo.start_stride_s = 100.0;
+  EXPECT_EQ(windowStarts(predictionStarts(one, eo)), (std::vector<P>{{0, 5}}));
+  // Too short for the first horizon (t0 = 1, truth to 2 < 3): no window at all; one more point is
+  // enough.
+  EXPECT_TRUE(predictionStarts({line(3, 1.0, 1.0)}, eo).empty());
+  EXPECT_EQ(predictionStarts({line(4, 1.0, 1.0)}, eo).size(), 1u);
+}
+
+TEST(PredictionStarts, AGapSkipsTheStartsInsideIt) {
+  // t = 0, 1, 2, then 10 .. 14.
+  Trajectory tr = line(8, 1.0, 1.0, 5);
+  for (std::size_t i = 3; i < tr.points.size(); ++i) tr.points[i].t_s = 1000.0 + 7.0 + i;
+  EvaluationOptions eo;
+  eo.observe_points = 1;
+  eo.horizons_s = {1.0};
+  eo.start_stride_s = 5.0;
+  // Starts at multiples of 5 s: t = 0, then the first point at or after 5 is t = 10 (it stands for
+  // 5 and 10), then 15 lies beyond the end.
+  using P = std::pair<double, std::size_t>;
+  EXPECT_EQ(windowStarts(predictionStarts({tr}, eo)), (std::vector<P>{{0, 2}, {10, 2}}));
+  eo.start_stride_s = 1.0;
+  // Every point but the last; the one at t = 2 keeps the point at t = 10 for its truth.
+  EXPECT_EQ(windowStarts(predictionStarts({tr}, eo)),
+            (std::vector<P>{{0, 2}, {1, 2}, {2, 2}, {10, 2}, {11, 2}, {12, 2}, {13, 2}}));
+}
+
+TEST(EvaluatePredictor, WindowsArePredictedFromTheirOwnStarts) {
+  PredictorOptions po;
+  po.horizon_s = 10.0;
+  ConstantVelocityPredictor p(po);
+  EvaluationOptions eo;
+  eo.horizons_s = {5.0, 10.0};
+  eo.start_stride_s = 3.0;
+  std::vector<Trajectory> trs = {line(4 + 12, 1.2, 1.2, 1), line(3, 1.0, 1.0, 2),
+                                 line(4 + 5, 0.5, 0.5, 9)};
+  const auto run = evaluatePredictor(p, trs, eo, 42, 2);
+  EXPECT_TRUE(run.windowed);
+  EXPECT_EQ(run.input_trajectories, 3u);
+  // Person 1: starts at t = 0, 3, 6 have t0 = 3, 6, 9 and truth to 15 >= t0 + 5; t = 9 (t0 = 12)
+  // does not reach 17. Person 2 is too short; person 9 only from its first point.
+  ASSERT_EQ(run.input_windows, 4u);
+  ASSERT_EQ(run.windows.size(), 4u);
+  ASSERT_EQ(run.trajectories.size(), 4u);
+  const std::int64_t ids[4] = {1, 1, 1, 9};
+  const double t0[4] = {1003, 1006, 1009, 1003};
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto& r = run.trajectories[i];
+    EXPECT_EQ(r.trajectory_index, i);
+    EXPECT_EQ(r.person_id, ids[i]);
+    EXPECT_DOUBLE_EQ(r.start.t_s, t0[i]);
+    EXPECT_DOUBLE_EQ(r.start.x_m, run.windows[i].points[3].x_m);
+    EXPECT_NEAR(r.horizons[0].most_likely_error.ade_m, 0.0, 1e-9);  // a straight walk
+  }
+  EXPECT_EQ(&evaluatedTrajectories(run, trs), &run.windows);
+  // 5 s covered by all four, 10 s by the first window of person 1 only (t0 + 10 <= 15).
+  EXPECT_EQ(run.horizons[0].n, 4u);
+  EXPECT_EQ(run.horizons[1].n, 1u);
+  // Off: the input itself, one prediction per trajectory.
+  eo.start_stride_s = 0.0;
+  const auto plain = evaluatePredictor(p, trs, eo, 42, 2);
+  EXPECT_FALSE(plain.windowed);
+  EXPECT_EQ(plain.trajectories.size(), 2u);
+  EXPECT_EQ(&evaluatedTrajectories(plain, trs), &trs);
+  eo.start_stride_s = -1.0;
+  try {
+    evaluatePredictor(p, trs, eo, 42, 1);
+    FAIL() << "a negative stride was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("evaluation.start_stride_s"));
+  }
+}
+
 TEST(EvaluatePredictor, SameResultsForAnyThreadCount) {
   MixtureComponent c;
   c.weight = 1.0;

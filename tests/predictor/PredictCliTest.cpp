@@ -161,6 +161,38 @@ TEST(PredictCli, NoisyConstantVelocityAndItsNoiseEstimate) {
   EXPECT_THAT(n.output, HasSubstr("heading_sigma_rad"));
 }
 
+TEST(PredictCli, StartStrideCutsWindowsAndThePngStillDraws) {
+  const auto d = tmpDir();
+  writeUniformMap(d / "map.csv");
+  writeWalkers(d / "walk.csv");
+  // 70 points at 1 Hz (t = 0 .. 69 s after each walker's first), observe 4 (t0 = start + 3 s),
+  // horizons 10..60 s, a start every 5 s: the truth reaches t0 + 10 for starts 0, 5, ..., 55, 12
+  // windows per walker; it reaches t0 + 60 for the starts at 0 and 5 only.
+  const std::string common = " --data " + (d / "walk.csv").string() + " --config " + kSrc +
+                             "/configs/atc/lhmp.yaml --quiet --start-stride 5";
+  const auto cvm = run("predict --predictor cvm" + common + " --json " + (d / "cvm.json").string());
+  ASSERT_EQ(cvm.status, 0) << cvm.output;
+  const auto mod =
+      run("predict --map " + (d / "map.csv").string() + " --map-format cliff-matlab-csv" + common +
+          " --json " + (d / "mod.json").string() + " --png " + (d / "pred.png").string() +
+          " --per-trajectory " + (d / "per.csv").string());
+  ASSERT_EQ(mod.status, 0) << mod.output;
+  for (const auto& j : {readJson(d / "cvm.json"), readJson(d / "mod.json")}) {
+    EXPECT_EQ(j["trajectories"].get<int>(), 3);
+    EXPECT_EQ(j["windows"].get<int>(), 36);
+    EXPECT_EQ(j["evaluated"].get<int>(), 36);
+    EXPECT_DOUBLE_EQ(j["config"]["evaluation"]["start_stride_s"].get<double>(), 5.0);
+    EXPECT_EQ(j["horizons"][0]["n"].get<int>(), 36);
+    EXPECT_EQ(j["horizons"][5]["n"].get<int>(), 6);
+  }
+  EXPECT_NEAR(readJson(d / "cvm.json")["horizons"][5]["ade_mean"].get<double>(), 0.0, 1e-9);
+  EXPECT_GT(fs::file_size(d / "pred.png"), 1000u);
+  const auto bad = run("predict --predictor cvm" + common + " --start-stride -2 --json " +
+                       (d / "bad.json").string());
+  EXPECT_NE(bad.status, 0);
+  EXPECT_THAT(bad.output, HasSubstr("--start-stride"));
+}
+
 TEST(PredictCli, ErrorsNameTheProblem) {
   const auto d = tmpDir();
   writeWalkers(d / "walk.csv");

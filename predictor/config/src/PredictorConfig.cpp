@@ -77,6 +77,9 @@ const io::Fields<EvaluationOptions>& evaluationFields() {
           .field("idle_window_s", &O::idle_window_s, "idle filter window [s]", rules::idleWindowS())
           .field("idle_min_distance_m", &O::idle_min_distance_m, "idle below this distance [m]",
                  rules::idleMinDistanceM())
+          .field("start_stride_s", &O::start_stride_s,
+                 "a prediction window every this many seconds along a trajectory [s]",
+                 rules::startStrideS())
           .choice("stopped_rollouts", &O::stopped_rollouts, "scoring of stopped rollouts",
                   named(std::array{StoppedRollouts::kHold, StoppedRollouts::kTruncate}))
           .choice("point_prediction", &O::point_prediction, "the scored point estimate",

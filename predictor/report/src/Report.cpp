@@ -90,6 +90,7 @@ std::string summaryJson(const EvaluationRun& run, const PredictConfig& config,
   j["seed"] = ctx.seed;
   j["threads"] = ctx.threads;
   j["trajectories"] = run.input_trajectories;
+  if (run.windowed) j["windows"] = run.input_windows;
   j["evaluated"] = run.trajectories.size();
   j["skipped_short"] = run.skipped_short;
   j["skipped_idle"] = run.skipped_idle;
@@ -158,9 +159,13 @@ void printSummary(std::ostream& out, const EvaluationRun& run, const PredictConf
   const auto flags = out.flags();
   const auto precision = out.precision();
   out << std::fixed << std::setprecision(3);
-  out << "evaluated " << run.trajectories.size() << " of " << run.input_trajectories
-      << " trajectories (" << run.skipped_short << " too short, " << run.skipped_idle << " idle), "
-      << run.rollouts << " rollouts in " << run.seconds << " s\n";
+  out << "evaluated " << run.trajectories.size() << " of ";
+  if (run.windowed)
+    out << run.input_windows << " windows of " << run.input_trajectories << " trajectories (";
+  else
+    out << run.input_trajectories << " trajectories (";
+  out << run.skipped_short << " too short, " << run.skipped_idle << " idle), " << run.rollouts
+      << " rollouts in " << run.seconds << " s\n";
   out << "point prediction: " << toString(config.evaluation.point_prediction) << "\n";
   out << "horizon_s      n   ADE              FDE              minADE   minFDE   "
          "avgADE   avgFDE   KDE-NLL\n";
@@ -182,17 +187,18 @@ void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
   const int last_n = lastHorizonSteps(config);
   const double last_s = config.evaluation.horizons_s.back();
   const bool hold = config.evaluation.stopped_rollouts == StoppedRollouts::kHold;
+  const std::vector<Trajectory>& list = evaluatedTrajectories(run, trajectories);
   const std::size_t shown = std::min(run.trajectories.size(), std::max<std::size_t>(1, max_shown));
   std::vector<viz::PredictedCase> cases;
   // Spread the shown trajectories over the list rather than taking the first ones (one hour).
   for (std::size_t i = 0; i < shown; ++i) {
     const auto& r = run.trajectories[i * run.trajectories.size() / shown];
     const Prediction& pred = keptPrediction(r);
-    if (r.trajectory_index >= trajectories.size())
+    if (r.trajectory_index >= list.size())
       throw InvalidArgument("writePredictionPng: trajectory index " +
                             std::to_string(r.trajectory_index) + " outside the " +
-                            std::to_string(trajectories.size()) + " trajectories given");
-    const auto& pts = trajectories[r.trajectory_index].points;
+                            std::to_string(list.size()) + " trajectories given");
+    const auto& pts = list[r.trajectory_index].points;
     viz::PredictedCase c;
     for (int k = 0; k < obs && k < static_cast<int>(pts.size()); ++k)
       c.observed.emplace_back(pts[k].x_m, pts[k].y_m);

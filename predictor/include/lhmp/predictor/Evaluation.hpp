@@ -66,6 +66,14 @@ struct EvaluationOptions {
   /// CLiFF-LHMP code's 10 rows are 4 s of its 2.5 Hz data. Either window (or both) may be on.
   double idle_window_s = 0.0;
   double idle_min_distance_m = 1.0;
+  /// Prediction starts along each trajectory (0: off, one prediction per trajectory from its
+  /// beginning). With S > 0 every trajectory is cut into windows that begin at its first point at
+  /// or after t_first + j S (j = 0, 1, ...) and run to its end; a window is predicted if it has
+  /// observe_points + 1 points and its ground truth reaches the first horizon (the usual ETH/UCY
+  /// protocol of every 20-frame window, with S = Δt for every frame). Windows of one person
+  /// overlap, so their errors are correlated: test across persons, not windows. The idle filter
+  /// applies to each window.
+  double start_stride_s = 0.0;
   /// Scoring of stopped rollouts at horizons they did not reach.
   StoppedRollouts stopped_rollouts = StoppedRollouts::kHold;
   /// The point prediction scored as ade_mean / fde_mean.
@@ -204,10 +212,16 @@ struct HorizonMetrics {
 
 struct EvaluationRun {
   std::vector<TrajectoryResult> trajectories;  ///< evaluated ones, in input order
+  /// With EvaluationOptions::start_stride_s > 0: the windows predicted (predictionStarts of the
+  /// input), which TrajectoryResult::trajectory_index then indexes; empty otherwise (it indexes
+  /// the input).
+  std::vector<Trajectory> windows;
+  bool windowed = false;  ///< start_stride_s > 0: windows were cut (possibly none)
   std::vector<HorizonMetrics> horizons;
-  std::size_t input_trajectories = 0;
-  std::size_t skipped_short = 0;  ///< fewer than observe_points + 1 points
-  std::size_t skipped_idle = 0;   ///< removed by the idle filter (idle_window_points > 0)
+  std::size_t input_trajectories = 0;  ///< trajectories given (before the windows are cut)
+  std::size_t input_windows = 0;       ///< windows cut from them (start_stride_s > 0; else 0)
+  std::size_t skipped_short = 0;       ///< fewer than observe_points + 1 points
+  std::size_t skipped_idle = 0;        ///< removed by the idle filter (idle_window_points > 0)
   std::size_t rollouts = 0;
   std::size_t rollout_points = 0;  ///< points produced over all rollouts
   std::size_t stopped_rollouts = 0;
@@ -225,6 +239,16 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
                                 const std::vector<Trajectory>& trajectories,
                                 const EvaluationOptions& options, std::uint64_t seed, int threads,
                                 bool keep_predictions = false, const ProgressFn& progress = {});
+
+/// The prediction windows of EvaluationOptions::start_stride_s (see there), in input order and
+/// by start time within a trajectory; each keeps its person id. With start_stride_s = 0: a copy of
+/// the input. Points must be sorted by time (as the readers give them).
+std::vector<Trajectory> predictionStarts(const std::vector<Trajectory>& trajectories,
+                                         const EvaluationOptions& options);
+/// The trajectories run.trajectories[i].trajectory_index indexes: run.windows if windows were
+/// cut (EvaluationRun::windowed), else `input` (the list given to evaluatePredictor).
+const std::vector<Trajectory>& evaluatedTrajectories(const EvaluationRun& run,
+                                                     const std::vector<Trajectory>& input);
 
 /// True if the idle filter removes the trajectory (see EvaluationOptions::idle_window_points).
 bool isIdle(const Trajectory& trajectory, int window_points, double min_distance_m);
@@ -251,10 +275,10 @@ struct CvmNoiseHorizon {
 struct CvmNoiseEstimate {
   std::vector<CvmNoiseHorizon> horizons;  ///< one per EvaluationOptions::horizons_s
   CvmNoiseHorizon pooled;                 ///< over every (trajectory, horizon) pair
-  std::size_t trajectories = 0;           ///< evaluated (long enough, not idle)
+  std::size_t trajectories = 0;           ///< evaluated (long enough, not idle; windows if cut)
 };
 /// Estimates the noise of the constant-velocity predictor (CvmOptions) from recordings, with the
-/// same observation window, start state and idle filter as evaluatePredictor.
+/// same observation window, start state, prediction windows and idle filter as evaluatePredictor.
 CvmNoiseEstimate estimateCvmNoise(const std::vector<Trajectory>& trajectories,
                                   const EvaluationOptions& options,
                                   const PredictorOptions& predictor,

@@ -30,6 +30,7 @@ inline Rule horizonToleranceS() { return Rule::nonNegative(); }  // and < predic
 inline Rule idleWindowPoints() { return Rule::atLeast(0).because("0: off"); }
 inline Rule idleWindowS() { return Rule::nonNegative().because("0: off"); }
 inline Rule idleMinDistanceM() { return Rule::nonNegative(); }
+inline Rule startStrideS() { return Rule::nonNegative().because("0: one start per trajectory"); }
 inline Rule kdeBandwidthFloorM() { return Rule::positive(); }
 inline Rule kdeBandwidthGrowthMps() { return Rule::nonNegative().because("0: a fixed floor"); }
 inline Rule weightTemperature() { return Rule::nonNegative().because("0: equal weights"); }

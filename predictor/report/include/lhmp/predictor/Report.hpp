@@ -54,7 +54,8 @@ void printSummary(std::ostream& out, const EvaluationRun& run, const PredictConf
 /// The prediction picture of up to `max_shown` trajectories spread over the run (lhmp::viz
 /// PredictionFigure): observed window, ground truth, the rollouts' fading fan, the point
 /// prediction, KDE regions at the last horizon; over `backdrop` if given. `trajectories` are the
-/// evaluated ones (TrajectoryResult::trajectory_index indexes them). Needs kept predictions.
+/// ones given to evaluatePredictor (its windows, if it cut any, come from the run). Needs kept
+/// predictions.
 void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
                         const std::vector<Trajectory>& trajectories, const PredictConfig& config,
                         const occupancy::OccupancyMap* backdrop, const std::string& predictor_name,
