@@ -17,6 +17,7 @@ Writes OUT/goals.md and OUT/goals.json; the runs' JSON and per-trajectory CSV un
 """
 import glob
 import json
+import csv
 import os
 import subprocess
 import sys
@@ -36,6 +37,9 @@ NEMO_ETH = os.environ.get("NEMO_ETH", os.path.join(ROOT, "out/nemo_ethucy"))
 # writes NEMO_HELD/<scene>.nemo, trained without a config on their train persons).
 NEMO_HELD = os.environ.get("NEMO_HELD", os.path.join(ROOT, "out/noconfig"))
 HELD_SCENES = ["crowds_zara03", "students001", "uni_examples"]
+# The usual every-frame ETH/UCY windows (lhmp predict --start-stride), reported beside the goals.
+STRIDE = os.environ.get("STRIDE", "0.4")
+CLIFF_ETH = os.environ.get("CLIFF_ETH", os.path.join(ROOT, "out/classical_ethucy"))
 SEED = os.environ.get("SEED", "42")
 THREADS = os.environ.get("THREADS", "0")
 CFG = os.path.join(ROOT, "configs/atc/lhmp.yaml")
@@ -53,6 +57,26 @@ def predict(name, args):
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     with open(js) as f:
         return json.load(f)
+
+
+def load_persons(path, metric="ade"):
+    """{(person_id, horizon_s): mean metric over the person's covered windows}."""
+    sums = {}
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            if r["covered"] == "1":
+                k = (r["person_id"], r["horizon_s"])
+                t = sums.setdefault(k, [0.0, 0])
+                t[0] += float(r[metric])
+                t[1] += 1
+    return {k: v[0] / v[1] for k, v in sums.items()}
+
+
+def paired_persons(a, b, metric="ade"):
+    """Paired test over persons (each person's mean over its windows): windows of one person
+    overlap, so they are not independent samples."""
+    return compare(load_persons(os.path.join(OUT, a + ".traj.csv"), metric),
+                   load_persons(os.path.join(OUT, b + ".traj.csv"), metric))
 
 
 def paired(a, b, metric="ade"):
@@ -168,6 +192,53 @@ def main():
         md.append(f"| {s} | {hn['n']} | {hn['ade_mean']:.3f} | {hc['ade_mean']:.3f} | "
                   f"{ratio:.3f} | {p:.2g} | {hn['fde_mean']:.3f} / {hc['fde_mean']:.3f} |")
     md.append("")
+    # The same test persons, predicted from a window every STRIDE seconds (not a goal: more
+    # predictions per person, people who stand or turn included; p over persons).
+    md += [f"## ETH/UCY with a window every {STRIDE} s (`--start-stride {STRIDE}`; not a goal)", "",
+           "Test persons as above, predicted from every window that reaches the horizon; ratio of "
+           "the mean ADE over windows; p: one-sided paired t-test over persons (each person's mean "
+           "over its windows). CLiFF: the maps of `scripts/classical_ethucy.sh` "
+           "(configs/ethucy/cliff.yaml).", "",
+           "| scene | horizon [s] | windows | persons | CVM ADE | NeMo / CVM (p) | CLiFF / CVM (p) |",
+           "|---|---|---|---|---|---|---|"]
+    windows = {}
+    for s in SCENES:
+        data = os.path.join(DATA_DIR, "eth_ucy/sgan_format/all_data", s + ".txt")
+        maps = [("nemo", os.path.join(NEMO_ETH, f"nemo_{s}.nemo")),
+                ("cliff", os.path.join(CLIFF_ETH, f"{s}_cliff.lhmp"))]
+        if not os.path.exists(data) or not any(os.path.exists(m) for _, m in maps):
+            continue
+        common = ["--data", data, "--data-format", "sgan", "--persons", "test", "--config", CFG_ETH,
+                  "--start-stride", STRIDE]
+        c = predict(f"ethw_{s}_cvm", ["--predictor", "cvm", *common])
+        res = {}
+        for kind, m in maps:
+            if os.path.exists(m):
+                res[kind] = (predict(f"ethw_{s}_{kind}", ["--map", m, *common]),
+                             paired_persons(f"ethw_{s}_{kind}", f"ethw_{s}_cvm"))
+        for i, hc in enumerate(c["horizons"]):
+            if not hc["n"]:
+                continue
+            key = f"{hc['horizon_s']:g}"
+            cells, row = [], {"windows": hc["n"], "ade_cvm": hc["ade_mean"]}
+            persons = 0
+            for kind in ("nemo", "cliff"):
+                if kind not in res:
+                    cells.append("—")
+                    continue
+                j, pr = res[kind]
+                hk = next((k for k in pr if float(k) == hc["horizon_s"]), None)
+                p = pr[hk][4] if hk else float("nan")
+                persons = pr[hk][0] if hk else persons
+                ratio = j["horizons"][i]["ade_mean"] / hc["ade_mean"]
+                row[kind] = {"ratio": ratio, "p": p}
+                cells.append(f"{ratio:.3f} ({p:.2g})")
+            row["persons"] = persons
+            windows.setdefault(s, {})[key] = row
+            md.append(f"| {s} | {key} | {hc['n']} | {persons} | {hc['ade_mean']:.3f} | "
+                      f"{cells[0]} | {cells[1]} |")
+    summary["ethucy_windows"] = windows
+    md.append("")
     # Carry-over: the shipped ETH/UCY settings, unchanged, on scenes no setting was tuned on, with
     # the NeMo and the CLiFF-map that `lhmp train` / `lhmp build` make without a config.
     md += ["## Carry-over: ETH/UCY scenes nobody tuned on (configs/ethucy/lhmp.yaml unchanged)", "",
@@ -248,7 +319,14 @@ def main():
                      f"{rf['kde_nll']:.2f} / {rf['kde_nll_noisy_cvm']:.2f} | {rw['ratio']:.3f} "
                      f"({rw['p']:.2g}) | {rw['kde_nll']:.2f} / {rw['kde_nll_noisy_cvm']:.2f} |")
     short += ["", "ETH/UCY 4.8 s, ADE NeMo / CVM (n): " + ", ".join(
-        f"{s} {v['ade']:.3f} / {v['ade_cvm']:.3f} ({v['n']})" for s, v in eth.items()), "",
+        f"{s} {v['ade']:.3f} / {v['ade_cvm']:.3f} ({v['n']})" for s, v in eth.items())]
+    if windows:
+        short += ["", f"The same persons with a window every {STRIDE} s (not a goal), 4.8 s, "
+                  "NeMo / CVM and CLiFF / CVM (windows): " + ", ".join(
+                      f"{s} {w['4.8']['nemo']['ratio']:.3f} / {w['4.8']['cliff']['ratio']:.3f} "
+                      f"({w['4.8']['windows']})" for s, w in windows.items()
+                      if "4.8" in w and "nemo" in w["4.8"] and "cliff" in w["4.8"])]
+    short += ["",
         "| goal | met | value |", "|---|---|---|"]
     short += [f"| {g} | {'yes' if ok else 'no'} | {v} |" for g, ok, v in goals]
     tmp = os.path.join(OUT, "goals_short.md.tmp")

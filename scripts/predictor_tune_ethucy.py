@@ -13,8 +13,14 @@ every run scores all point predictions at once. Coordinate descent from configs/
 beta again; a stage keeps a new value only if it lowers the objective by more than TOL (0.005),
 since differences below that are noise on these sets.
 
+With STRIDE=S (seconds, e.g. 0.4) every validation trajectory is predicted from a window every S
+seconds along it (`lhmp predict --start-stride S`, the usual every-frame ETH/UCY windows) instead of
+once from its start: some thirty times the trajectories, people who stand or turn included; the
+objective is the same pooled ratio over the windows.
+
 Usage:
   LHMP=build/apps/lhmp OUT=out/predictor_tune_ethucy scripts/predictor_tune_ethucy.py
+  STRIDE=0.4 LHMP=build/apps/lhmp OUT=out/predictor_tune_ethucy_w scripts/predictor_tune_ethucy.py
 Writes OUT/tune.json and OUT/tune.md; resumes (maps and runs already there are kept).
 """
 import json
@@ -33,6 +39,7 @@ SEED = os.environ.get("SEED", "42")
 THREADS = os.environ.get("THREADS", "0")
 EPOCHS = os.environ.get("EPOCHS", "100")
 TOL = float(os.environ.get("TOL", "0.005"))
+STRIDE = float(os.environ.get("STRIDE", "0"))
 SCENES = ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003"]
 POINTS = ["sampled_density", "executed_density", "mean", "medoid", "weighted_mean",
           "geometric_median"]
@@ -45,7 +52,7 @@ BASE = {
         "velocity_sigma_steps": 3.0, "speed_blending": False,
         "no_information": "constant_velocity", "max_occupancy_redraws": 10,
         "speed_relaxation_time_s": 0.0, "beta_ramp_s": 0.0,
-        "speed_decay_time_s": 0.0, "speed_decay_exponent": 0.0,
+        "speed_decay_time_s": 0.0, "speed_decay_exponent": 0.0, "start_heading_sigma_rad": 0.0,
     },
     "evaluation": {"observe_points": 8, "horizons_s": [4.8, 12.0], "horizon_tolerance_s": 0.01},
     "cvm": {"velocity_sigma_steps": 1.5},
@@ -92,10 +99,11 @@ def name_of(cfg):
     name = (f"b{p['beta']:g}_s{p['velocity_sigma_steps']:g}_br{p['beta_ramp_s']:g}"
             f"_sr{p['speed_relaxation_time_s']:g}_k{p['num_rollouts']}")
     # Keys added later appear in the name only when on, so earlier runs stay cached.
-    for key, tag in (("speed_decay_time_s", "sd"), ("speed_decay_exponent", "se")):
+    for key, tag in (("speed_decay_time_s", "sd"), ("speed_decay_exponent", "se"),
+                     ("start_heading_sigma_rad", "hn")):
         if p.get(key, 0.0):
             name += f"_{tag}{p[key]:g}"
-    return name
+    return name + (f"_w{STRIDE:g}" if STRIDE > 0 else "")
 
 
 def predict(scene, name, cfg, predictor="mod"):
@@ -106,6 +114,8 @@ def predict(scene, name, cfg, predictor="mod"):
         cmd = [LHMP, "predict", "--predictor", predictor, "--data", training_persons(scene),
                "--data-format", "sgan", "--persons", "test", "--person-modulus", str(MODULUS),
                "--config", cpath, "--seed", SEED, "--threads", THREADS, "--quiet", "--json", js]
+        if STRIDE > 0:
+            cmd += ["--start-stride", f"{STRIDE:g}"]
         if predictor == "mod":
             cmd += ["--map", os.path.join(OUT, f"nemo_{scene}.nemo")]
         run(cmd)
@@ -146,7 +156,8 @@ def main():
     def pooled_cvm(sigma):
         c = json.loads(json.dumps(BASE))
         c["cvm"]["velocity_sigma_steps"] = sigma
-        runs = {s: predict(s, f"cvm_s{sigma:g}", c, "cvm") for s in SCENES}
+        tag = f"cvm_s{sigma:g}" + (f"_w{STRIDE:g}" if STRIDE > 0 else "")
+        runs = {s: predict(s, tag, c, "cvm") for s in SCENES}
         return sum(at(runs[s])["n"] * at(runs[s])["ade_mean"] for s in SCENES), runs
     cvm_window = {sg: pooled_cvm(sg)[0] for sg in CVM_WINDOWS}
     best_window = min(cvm_window, key=cvm_window.get)
@@ -172,6 +183,16 @@ def main():
         ("speed_decay_exponent", [0.0, 4.0, 8.0, 16.0]),
         ("speed_decay_time_s", [10.0, 30.0, 100.0, 300.0, 1000.0]),
     ]
+    if STRIDE > 0:
+        # Windows include people who stand or start to turn: the exponent on a finer grid, the
+        # relaxation (which speeds standing people up) and beta once more after the decay.
+        stages += [
+            ("speed_decay_exponent", [0.0, 1.0, 2.0, 4.0, 8.0, 16.0]),
+            ("speed_relaxation_time_s", [0.0, 3.0, 10.0, 30.0, 100.0]),
+            ("beta", [1.0, 2.0, 4.0, 8.0, 16.0]),
+            ("start_heading_sigma_rad", [0.0, 0.05, 0.15]),
+            ("speed_decay_time_s", [10.0, 30.0, 100.0, 300.0, 1000.0]),
+        ]
     runs = []
     for key, values in stages:
         tried = []
@@ -191,7 +212,7 @@ def main():
                       "tried": tried})
         print(f"stage {key}: {keep} (pooled ratio {current:.4f}, {point})", file=sys.stderr)
     name, point, res = score(cfg, cvm)
-    summary = {"modulus": MODULUS, "validation_trajectories_4_8s": n,
+    summary = {"modulus": MODULUS, "stride_s": STRIDE, "validation_trajectories_4_8s": n,
                "cvm_window": {"chosen": best_window, "pooled_ade_sum": cvm_window},
                "chosen": {"predictor": cfg["predictor"], "point_prediction": point,
                           "pooled_ratio": res[point]["pooled"], "scenes": res[point]["scenes"]},
@@ -199,7 +220,8 @@ def main():
     with open(os.path.join(OUT, "tune.json"), "w") as f:
         json.dump(summary, f, indent=2)
     md = [f"ETH/UCY validation: per scene the training persons (id % 10 != 0) with id % {MODULUS} "
-          "== 0; NeMo trained on the other training persons. n at 4.8 s: " +
+          "== 0; NeMo trained on the other training persons" +
+          (f"; a window every {STRIDE:g} s along each" if STRIDE > 0 else "") + ". n at 4.8 s: " +
           ", ".join(f"{s} {n[s]}" for s in SCENES) + f" (pooled {sum(n.values())}). CVM window "
           f"{best_window} steps (pooled ADE sums " +
           ", ".join(f"{k:g}: {v:.2f}" for k, v in cvm_window.items()) + ").", "",

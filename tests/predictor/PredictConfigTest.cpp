@@ -57,6 +57,12 @@ TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
   EXPECT_DOUBLE_EQ(noisy.evaluation.kde_bandwidth_floor_m, atc.evaluation.kde_bandwidth_floor_m);
   EXPECT_EQ(eth.evaluation.point_prediction, PointPrediction::kGeometricMedian);
   EXPECT_DOUBLE_EQ(eth.cvm.apply(eth.predictor).velocity_sigma_steps, 0.5);
+  // Fourth round on ETH/UCY (every-window validation too): no relaxation toward the map's speeds,
+  // a plain 30 s decay; the shipped protocol still predicts once per person.
+  EXPECT_DOUBLE_EQ(eth.predictor.speed_relaxation_time_s, 0.0);
+  EXPECT_DOUBLE_EQ(eth.predictor.speed_decay_time_s, 30.0);
+  EXPECT_DOUBLE_EQ(eth.predictor.speed_decay_exponent, 0.0);
+  EXPECT_DOUBLE_EQ(eth.evaluation.start_stride_s, 0.0);
 }
 
 TEST(PredictConfig, EmptyTextGivesTheDefaults) {
