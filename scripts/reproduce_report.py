@@ -211,6 +211,25 @@ if log:
         f"{log['train_samples']} training samples. An independent PyTorch implementation of the "
         "published model reaches 1.108 on this split after 100 epochs.")
 
+def pfmt(p):
+    return f"{p:.2g}" if p > 0 else "< 1e−300"
+
+
+tbn, tbc, tbk = (load("atc_blocks", f"tb.{x}.json") for x in ("nemo", "cliff", "compare"))
+if tbn and tbc and tbk:
+    out()
+    out("Under a time-block split (`scripts/nemo_vs_cliff_atc_blocks.sh`: the train and test files of "
+        "the day pooled, 10-minute blocks, every 5th block test; NeMo by `configs/atc/nemo.yaml`, "
+        "CLiFF by `configs/atc/cliff_hourly.yaml`, both on the other blocks; not-found samples at "
+        "the floor; d = CLiFF − NeMo, one-sided paired p):")
+    out()
+    out("| map | n | NLL mean ± std | not found | d [95 % CI] | p |")
+    out("|---|---|---|---|---|---|")
+    out(f"| **NeMo** | {tbn['n']} | {nll_cell(tbn)} | {tbn['not_found']} | — | — |")
+    out(f"| hourly CLiFF-maps | {tbc['n']} | {nll_cell(tbc)} | {tbc['not_found']} | "
+        f"{tbk['diff_mean']:+.3f} [{tbk['ci95_low']:+.3f}, {tbk['ci95_high']:+.3f}] | "
+        f"{pfmt(tbk['p_value'])} |")
+
 # --- 2. ETH/UCY NLL -----------------------------------------------------------------------------
 out()
 out("## 2. NLL on ETH/UCY (paper Table 2, NeMo vs CLiFF)")
@@ -233,6 +252,44 @@ for s in ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students0
     if nm and cl:
         cells[0 if nm["nll_mean"] < cl["nll_mean"] else 1] = "**" + cells[0 if nm["nll_mean"] < cl["nll_mean"] else 1] + "**"
     out(f"| {s} | {n} | " + " | ".join(cells) + f" | {paper_eth[s]} |")
+
+# NeMo vs CLiFF under the person and the time-block split, and both without a config
+# (scripts/nemo_vs_cliff_ethucy.sh, scripts/nemo_noconfig.sh).
+def vs_row(label, scene, base):
+    n, c, k = (load(*base[:-1], f"{base[-1]}.{x}.json") for x in ("nemo", "cliff", "compare"))
+    if not (n and c and k):
+        return None
+    return (f"| {label} | {scene} | {n['n']} | {f3(n['nll_mean'])} | {f3(c['nll_mean'])} "
+            f"({c['not_found']}) | {k['diff_mean']:+.3f} [{k['ci95_low']:+.3f}, "
+            f"{k['ci95_high']:+.3f}] | {pfmt(k['p_value'])} |")
+
+
+vs_rows = [r for split, label in (("person", "person"), ("blocks", "time blocks"))
+           for s in ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003"]
+           for r in [vs_row(label, s, ("nemo_vs_cliff_ethucy", f"{s}_{split}"))] if r]
+if vs_rows:
+    out()
+    out("NeMo (`configs/ethucy/nemo_<scene>.yaml`) against the CLiFF-map of `configs/ethucy/cliff.yaml`"
+        " under the person split and a time-block split (`--time-blocks 30 --block-modulus 5`: 30 s"
+        " blocks of the scene's clock, every 5th test), `scripts/nemo_vs_cliff_ethucy.sh`; not-found"
+        " samples scored at the floor; d = CLiFF − NeMo on the same samples (`lhmp compare-nll`),"
+        " one-sided paired p for \"NeMo better\".")
+    out()
+    out("| split | scene | test n | NeMo | CLiFF (not found) | d [95 % CI] | p |")
+    out("|---|---|---|---|---|---|---|")
+    for r in vs_rows:
+        out(r)
+nc_rows = [r for s in ["crowds_zara03", "students001", "uni_examples"]
+           for r in [vs_row("no config", s, ("nemo_noconfig", s))] if r]
+if nc_rows:
+    out()
+    out("Without a config on the three scenes no setting was tuned on (`scripts/nemo_noconfig.sh`:"
+        " `lhmp train` / `lhmp build --type cliff` with only `--data`, person split):")
+    out()
+    out("| split | scene | test n | NeMo | CLiFF (not found) | d [95 % CI] | p |")
+    out("|---|---|---|---|---|---|---|")
+    for r in nc_rows:
+        out(r)
 
 # --- 3. Ablations -------------------------------------------------------------------------------
 out()
