@@ -1,0 +1,97 @@
+#!/usr/bin/env python3
+"""Seven-fold person cross-validation of ETH/UCY predictor configs on the training persons.
+
+Per scene the training persons of the person split (id % 10 != 0; the test persons are never read)
+are split into seven folds by id % 7; for fold r the persons with id % 7 == r are validation and a
+NeMo map (configs/ethucy/nemo_<scene>.yaml) and a CLiFF-map (configs/ethucy/cliff.yaml) are made
+from the others. Every candidate config is scored on every fold with both maps, predicted once per
+person (first window) and from a window every 0.4 s (`lhmp predict --start-stride 0.4`), at 4.8 s
+and 12 s; each of the eight pooled ADE / CVM ratios sums over all folds and scenes, and the line
+printed per candidate starts with their mean (the objective of docs/results/predictor.md,
+"Fourth round").
+
+Usage:
+  scripts/predictor_cv_ethucy.py                       # make the 35 + 35 maps (about 3 min)
+  scripts/predictor_cv_ethucy.py NAME=CONFIG.yaml ...  # score candidates (about 50 s each)
+  env: LHMP (default build/apps/lhmp), OUT (default out/predictor_cv_ethucy), LHMP_DATA_DIR
+"""
+import json
+import os
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+O = os.environ.get("OUT", os.path.join(ROOT, "out/predictor_cv_ethucy"))
+LHMP = os.environ.get("LHMP", os.path.join(ROOT, "build/apps/lhmp"))
+DATA_DIR = os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "datasets"))
+S = ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003"]
+def sh(cmd):
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+def fold_data(s, r):
+    """The scene's training persons with ids shifted so that id % 7 == r becomes id % 7 == 0 (the
+    held-out side of `--person-modulus 7`)."""
+    dst = f"{O}/data/{s}_r{r}.txt"
+    if not os.path.exists(dst):
+        os.makedirs(f"{O}/data", exist_ok=True)
+        shift = (7 - r) % 7
+        src = os.path.join(DATA_DIR, "eth_ucy/sgan_format/all_data", s + ".txt")
+        with open(src) as f, open(dst + ".tmp", "w") as g:
+            for line in f:
+                c = line.split()
+                if len(c) < 4 or int(float(c[1])) % 10 == 0:
+                    continue  # test persons of the person split: never read
+                c[1] = f"{int(float(c[1])) + shift}.0"
+                g.write("\t".join(c) + "\n")
+        os.replace(dst + ".tmp", dst)
+    return dst
+def maps(s, r):
+    d = fold_data(s, r)
+    n = f"{O}/nemo_{s}_r{r}.nemo"; c = f"{O}/cliff_{s}_r{r}.lhmp"
+    if not os.path.exists(n):
+        sh([LHMP, "train", "--quiet", "--config", f"{ROOT}/configs/ethucy/nemo_{s}.yaml", "--data", d, "--data-format", "sgan",
+            "--persons", "train", "--person-modulus", "7", "--out", n])
+    if not os.path.exists(c):
+        sh([LHMP, "build", "--quiet", "--type", "cliff", "--config", f"{ROOT}/configs/ethucy/cliff.yaml", "--data", d,
+            "--data-format", "sgan", "--persons", "train", "--person-modulus", "7", "--out", c])
+    return d, n, c
+def run(cfgname, cfg, s, r, kind, stride):
+    d, n, c = maps(s, r)
+    tag = "cvm" if kind == "cvm" else cfgname
+    js = f"{O}/runs/{s}_r{r}_{kind}_{tag}_{stride}.json"
+    if not os.path.exists(js):
+        os.makedirs(f"{O}/runs", exist_ok=True)
+        cmd = [LHMP, "predict", "--data", d, "--data-format", "sgan", "--persons", "test", "--person-modulus", "7",
+               "--config", cfg if kind != "cvm" else f"{ROOT}/configs/ethucy/lhmp.yaml", "--seed", "42", "--quiet",
+               "--json", js, "--start-stride", str(stride)]
+        cmd += {"cvm": ["--predictor", "cvm"], "nemo": ["--map", n], "cliff": ["--map", c]}[kind]
+        sh(cmd)
+    return {h["horizon_s"]: h for h in json.load(open(js))["horizons"]}
+def main():
+    cands = sys.argv[1:]  # name=path
+    if not cands:  # just build maps
+        for s in S:
+            for r in range(7): maps(s, r)
+        sys.exit(0)
+    for cand in cands:
+        name, path = cand.split("=", 1)
+        path = os.path.abspath(path)
+        vals = []; per = {}
+        for stride in (0, 0.4):
+            for kind in ("nemo", "cliff"):
+                for H in (4.8, 12.0):
+                    num = den = 0
+                    for s in S:
+                        sn = sd = 0
+                        for r in range(7):
+                            cv = run(name, path, s, r, "cvm", stride)[H]; m = run(name, path, s, r, kind, stride)[H]
+                            num += m["n"] * m["ade_mean"]; den += cv["n"] * cv["ade_mean"]
+                            sn += m["n"] * m["ade_mean"]; sd += cv["n"] * cv["ade_mean"]
+                        if stride == 0 and kind == "nemo" and H == 4.8: per[s] = sn / sd if sd else float("nan")
+                    vals.append(num / den)
+        print(f"{name:10s} mean8 {sum(vals)/8:.4f} max {max(vals):.3f} | first windows NeMo 4.8 / 12 s, CLiFF 4.8 / 12 s; every window the same: " +
+              " ".join(f"{v:.3f}" for v in vals) +
+              " | per-scene first-window NeMo 4.8: " + " ".join(f"{per[s]:.3f}" for s in S), flush=True)
+
+
+if __name__ == "__main__":
+    main()
