@@ -501,5 +501,54 @@ TEST(NemoAutoConfig, DerivesBoundsTimeModeAndGridFromTheData) {
   EXPECT_THROW(autoConfig({}), InvalidArgument);
 }
 
+// The regularisation of the no-config rule: short recordings, sparse or dense, get 8 grid features,
+// weight decay 1 and no early stopping (all epochs, the best kept); recordings of several hours
+// keep the ATC settings.
+TEST(NemoAutoConfig, RegularisationOfShortAndLongRecordings) {
+  // Sparse: 2000 samples over 40 m x 40 m. Bounds [-2, 42]^2, cell sqrt(44² · 20 / 2000) = 4.4 m
+  // → 44 / 4.4 + 1 = 11 cells per axis.
+  // Dense: 40000 samples over 10 m x 10 m (students001 has about 60 per m²). Bounds [-1, 11]^2,
+  // cell sqrt(144 · 20 / 40000) = 0.27 m → the 0.5 m floor → 12 / 0.5 + 1 = 25 cells per axis.
+  auto square = [](std::size_t n, double side, double dt) {
+    std::vector<VelocitySample> d(n);
+    const std::size_t k = 100;  // k x (n / k) lattice
+    for (std::size_t i = 0; i < n; ++i) {
+      d[i].x_m = side * static_cast<double>(i % k) / static_cast<double>(k - 1);
+      d[i].y_m = side * static_cast<double>(i / k) / static_cast<double>(n / k - 1);
+      d[i].t_s = static_cast<double>(i) * dt;
+      d[i].person_id = static_cast<std::int64_t>(i / 50);
+      d[i].speed_mps = 1.0;
+    }
+    return d;
+  };
+  const AutoConfig sparse = autoConfig(square(2000, 40.0, 0.4));
+  const AutoConfig dense = autoConfig(square(40000, 10.0, 0.01));  // 400 s
+  EXPECT_EQ(sparse.config.network.grid_width, 11);
+  EXPECT_EQ(sparse.config.network.grid_height, 11);
+  EXPECT_EQ(dense.config.network.grid_width, 25);
+  EXPECT_EQ(dense.config.network.grid_height, 25);
+  for (const AutoConfig* a : {&sparse, &dense}) {
+    const NemoConfig& c = a->config;
+    EXPECT_EQ(c.normalization.time_mode, TimeMode::kStatic);
+    EXPECT_EQ(c.training.weight_decay, 1.0);
+    EXPECT_EQ(c.training.patience, 0);  // no early stopping
+    EXPECT_EQ(c.training.epochs, 100);
+    EXPECT_EQ(c.training.grid_smoothness, 0.1);
+    EXPECT_EQ(c.network.dropout, 0.5);
+    EXPECT_TRUE(c.network.layer_norm);
+    EXPECT_EQ(c.network.grid_features, 8);
+    EXPECT_EQ(c.training.split, SplitMode::kPerson);
+  }
+  // Ten hours (ATC-size): unchanged, weight decay 0.01, patience 20, no dropout.
+  const AutoConfig day = autoConfig(square(4000, 40.0, 9.0));
+  EXPECT_EQ(day.config.normalization.time_mode, TimeMode::kDay);
+  EXPECT_EQ(day.config.training.weight_decay, 0.01);
+  EXPECT_EQ(day.config.training.patience, 20);
+  EXPECT_EQ(day.config.network.dropout, 0.0);
+  EXPECT_FALSE(day.config.network.layer_norm);
+  EXPECT_EQ(day.config.training.grid_smoothness, 0.0);
+  EXPECT_EQ(day.config.network.grid_features, 32);
+}
+
 }  // namespace
 }  // namespace lhmp::nemo

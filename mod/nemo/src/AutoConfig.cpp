@@ -77,23 +77,34 @@ AutoConfig autoConfig(const std::vector<VelocitySample>& samples) {
                       " samples per cell, " + std::to_string(kMinGrid) + ".." +
                       std::to_string(kMaxGrid) + " cells per axis)");
 
-  // Regularisation chosen on validation data (docs/results/nemo.md, "Regularisation sweep").
-  c.training.patience = 20;
-  a.choices.push_back(
-      "training.patience = 20: stop after 20 epochs without a better validation NLL (the best "
-      "epoch is kept either way)");
+  // Regularisation chosen on validation data (docs/results/nemo.md, "Regularisation sweep" for
+  // ATC-size recordings, "Training and building without a config" for short ones).
   if (nz.time_mode == TimeMode::kStatic) {
-    c.network.dropout = 0.5;
+    c.network.grid_features = kAutoStaticGridFeatures;
+    c.network.dropout = kAutoStaticDropout;
     c.network.layer_norm = true;
-    c.training.grid_smoothness = 0.1;
-    c.training.weight_decay = 0.1;
+    c.training.grid_smoothness = kAutoStaticGridSmoothness;
+    c.training.weight_decay = kAutoStaticWeightDecay;
     a.choices.push_back(
-        "network.dropout = 0.5, layer_norm = true, training.grid_smoothness = 0.1, "
-        "weight_decay = 0.1: the regularisation chosen on validation persons of five ETH/UCY "
-        "scenes (scripts/nemo_sweep.py)");
+        "network.grid_features = " + std::to_string(kAutoStaticGridFeatures) +
+        ", dropout = " + num(kAutoStaticDropout) +
+        ", layer_norm = true, training.grid_smoothness = " + num(kAutoStaticGridSmoothness) +
+        ", weight_decay = " + num(kAutoStaticWeightDecay) +
+        ": chosen on validation persons of eight ETH/UCY scenes "
+        "(scripts/nemo_noconfig_sweep.py)");
+    c.training.patience = kAutoStaticPatience;
+    a.choices.push_back("training.patience = " + std::to_string(kAutoStaticPatience) + ": all " +
+                        std::to_string(c.training.epochs) +
+                        " epochs run (stopping on the noisy validation NLL of a short recording "
+                        "stopped too early); the best-validation model is kept");
     c.training.split = SplitMode::kPerson;
     a.choices.push_back("training.split = person: 10 % of the persons validate");
   } else {
+    c.training.patience = kAutoDayPatience;
+    a.choices.push_back("training.patience = " + std::to_string(kAutoDayPatience) +
+                        ": stop after " + std::to_string(kAutoDayPatience) +
+                        " epochs without a better validation NLL (the best epoch is kept either "
+                        "way)");
     c.training.split = SplitMode::kTimeBlocks;
     c.training.block_s = 600.0;
     c.training.block_modulus = 10;

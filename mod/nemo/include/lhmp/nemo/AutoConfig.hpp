@@ -2,7 +2,8 @@
 // A NeMo training config derived from the data (lhmp train without --config; docs/nemo.md,
 // "Training without a config"): bounds from the data extent plus a margin, the time mode from
 // the recording's span, the grid size from the area and the sample count, and the regularisation
-// chosen on validation data (docs/results/nemo.md, "Regularisation sweep").
+// chosen on validation data (docs/results/nemo.md, "Regularisation sweep" and "Training and
+// building without a config").
 
 #include <string>
 #include <vector>
@@ -14,6 +15,17 @@ namespace lhmp::nemo {
 
 /// Recordings spanning at least this long get time-of-day mode; shorter ones one static map.
 inline constexpr double kAutoDayModeMinSpanS = 3.0 * 3600.0;
+
+/// Short (static) recordings: the regularisation chosen on validation persons of eight ETH/UCY
+/// scenes (scripts/nemo_noconfig_sweep.py; docs/results/nemo.md, "Training and building without
+/// a config"). Patience 0: no early stopping, every epoch runs and the best one is kept.
+inline constexpr int kAutoStaticGridFeatures = 8;
+inline constexpr double kAutoStaticDropout = 0.5;
+inline constexpr double kAutoStaticGridSmoothness = 0.1;
+inline constexpr double kAutoStaticWeightDecay = 1.0;
+inline constexpr int kAutoStaticPatience = 0;
+/// Day-mode (ATC-size) recordings: stop after this many epochs without a better validation NLL.
+inline constexpr int kAutoDayPatience = 20;
 
 struct AutoConfig {
   NemoConfig config;
