@@ -488,6 +488,7 @@ TEST(NemoAutoConfig, DerivesBoundsTimeModeAndGridFromTheData) {
   EXPECT_EQ(a.config.network.grid_height, 11);
   EXPECT_EQ(a.config.training.split, SplitMode::kPerson);
   EXPECT_GT(a.config.training.grid_smoothness, 0.0);
+  EXPECT_EQ(a.config.training.weight_decay, 2.0);  // 8000 / 4000 samples
   EXPECT_FALSE(a.choices.empty());
   // Ten hours: time of day, the middle of the recording at τ = 0.5.
   for (std::size_t i = 0; i < d.size(); ++i) d[i].t_s = 1351036800.0 + static_cast<double>(i) * 9.0;
@@ -501,9 +502,9 @@ TEST(NemoAutoConfig, DerivesBoundsTimeModeAndGridFromTheData) {
   EXPECT_THROW(autoConfig({}), InvalidArgument);
 }
 
-// The regularisation of the no-config rule: short recordings, sparse or dense, get 8 grid features,
-// weight decay 1 and no early stopping (all epochs, the best kept); recordings of several hours
-// keep the ATC settings.
+// The regularisation of the no-config rule: short recordings get weight decay 8000 / samples within
+// [1, 3] and no early stopping (all epochs, the best kept); recordings of several hours keep the
+// ATC settings.
 TEST(NemoAutoConfig, RegularisationOfShortAndLongRecordings) {
   // Sparse: 2000 samples over 40 m x 40 m. Bounds [-2, 42]^2, cell sqrt(44² · 20 / 2000) = 4.4 m
   // → 44 / 4.4 + 1 = 11 cells per axis.
@@ -527,16 +528,20 @@ TEST(NemoAutoConfig, RegularisationOfShortAndLongRecordings) {
   EXPECT_EQ(sparse.config.network.grid_height, 11);
   EXPECT_EQ(dense.config.network.grid_width, 25);
   EXPECT_EQ(dense.config.network.grid_height, 25);
+  // 8000 / 2000 = 4 → the upper limit 3; 8000 / 40000 = 0.2 → the lower limit 1; in between
+  // 8000 / 5000 = 1.6.
+  EXPECT_EQ(sparse.config.training.weight_decay, 3.0);
+  EXPECT_EQ(dense.config.training.weight_decay, 1.0);
+  EXPECT_DOUBLE_EQ(autoConfig(square(5000, 40.0, 0.1)).config.training.weight_decay, 1.6);
   for (const AutoConfig* a : {&sparse, &dense}) {
     const NemoConfig& c = a->config;
     EXPECT_EQ(c.normalization.time_mode, TimeMode::kStatic);
-    EXPECT_EQ(c.training.weight_decay, 1.0);
     EXPECT_EQ(c.training.patience, 0);  // no early stopping
     EXPECT_EQ(c.training.epochs, 100);
     EXPECT_EQ(c.training.grid_smoothness, 0.1);
     EXPECT_EQ(c.network.dropout, 0.5);
     EXPECT_TRUE(c.network.layer_norm);
-    EXPECT_EQ(c.network.grid_features, 8);
+    EXPECT_EQ(c.network.grid_features, 32);
     EXPECT_EQ(c.training.split, SplitMode::kPerson);
   }
   // Ten hours (ATC-size): unchanged, weight decay 0.01, patience 20, no dropout.

@@ -80,18 +80,23 @@ AutoConfig autoConfig(const std::vector<VelocitySample>& samples) {
   // Regularisation chosen on validation data (docs/results/nemo.md, "Regularisation sweep" for
   // ATC-size recordings, "Training and building without a config" for short ones).
   if (nz.time_mode == TimeMode::kStatic) {
-    c.network.grid_features = kAutoStaticGridFeatures;
     c.network.dropout = kAutoStaticDropout;
     c.network.layer_norm = true;
     c.training.grid_smoothness = kAutoStaticGridSmoothness;
-    c.training.weight_decay = kAutoStaticWeightDecay;
     a.choices.push_back(
-        "network.grid_features = " + std::to_string(kAutoStaticGridFeatures) +
-        ", dropout = " + num(kAutoStaticDropout) +
+        "network.dropout = " + num(kAutoStaticDropout) +
         ", layer_norm = true, training.grid_smoothness = " + num(kAutoStaticGridSmoothness) +
-        ", weight_decay = " + num(kAutoStaticWeightDecay) +
         ": chosen on validation persons of eight ETH/UCY scenes "
         "(scripts/nemo_noconfig_sweep.py)");
+    const double n = static_cast<double>(samples.size());
+    c.training.weight_decay = std::clamp(kAutoStaticWeightDecaySamples / n,
+                                         kAutoStaticWeightDecayMin, kAutoStaticWeightDecayMax);
+    a.choices.push_back(
+        "training.weight_decay = " + num(std::round(c.training.weight_decay * 1000.0) / 1000.0) +
+        ": " + num(kAutoStaticWeightDecaySamples) + " / " + std::to_string(samples.size()) +
+        " samples, within [" + num(kAutoStaticWeightDecayMin) + ", " +
+        num(kAutoStaticWeightDecayMax) +
+        "] (fewer samples, stronger decay; chosen on validation persons)");
     c.training.patience = kAutoStaticPatience;
     a.choices.push_back("training.patience = " + std::to_string(kAutoStaticPatience) + ": all " +
                         std::to_string(c.training.epochs) +
