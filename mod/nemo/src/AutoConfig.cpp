@@ -98,10 +98,10 @@ AutoConfig autoConfig(const std::vector<VelocitySample>& samples) {
         num(kAutoStaticWeightDecayMax) +
         "] (fewer samples, stronger decay; chosen on validation persons)");
     c.training.patience = kAutoStaticPatience;
-    a.choices.push_back("training.patience = " + std::to_string(kAutoStaticPatience) + ": all " +
-                        std::to_string(c.training.epochs) +
-                        " epochs run (stopping on the noisy validation NLL of a short recording "
-                        "stopped too early); the best-validation model is kept");
+    a.choices.push_back("training.patience = " + std::to_string(kAutoStaticPatience) +
+                        ": no early stopping, every epoch runs (stopping on the noisy validation "
+                        "NLL of a short recording stopped too early); the best-validation model "
+                        "is kept");
     c.training.split = SplitMode::kPerson;
     a.choices.push_back("training.split = person: 10 % of the persons validate");
   } else {
