@@ -32,19 +32,25 @@ struct KeyHash {
 // Calls f(i) for i in [0, n) on `threads` workers taking the next index from a shared counter
 // (dense and sparse locations are interleaved in the grid, so static chunks balance badly). The
 // results must be written to slot i only, so the output does not depend on the schedule.
-// progress is called from worker 0 only.
+// progress is called by whichever worker finishes an item and finds no other worker reporting
+// (one call at a time; a worker descheduled on a loaded machine does not hold it up), so the
+// counts it sees may arrive slightly out of order.
 template <class F>
 void dynamicFor(std::size_t n, int threads, F&& f, const ProgressFn& progress) {
   std::atomic<std::size_t> next{0};
   std::atomic<std::size_t> done{0};
+  std::mutex reporting;
   const int t = std::max(1, std::min<int>(resolveThreads(threads), static_cast<int>(n)));
-  parallelChunks(static_cast<std::size_t>(t), t, [&](std::size_t, std::size_t, int worker) {
+  parallelChunks(static_cast<std::size_t>(t), t, [&](std::size_t, std::size_t, int) {
     for (;;) {
       const std::size_t i = next.fetch_add(1);
       if (i >= n) break;
       f(i);
       const std::size_t d = done.fetch_add(1) + 1;
-      if (worker == 0 && progress) progress(d, n);
+      if (progress && reporting.try_lock()) {
+        std::lock_guard<std::mutex> held(reporting, std::adopt_lock);
+        progress(d, n);
+      }
     }
   });
   if (progress) progress(n, n);

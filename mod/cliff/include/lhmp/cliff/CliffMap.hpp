@@ -37,7 +37,8 @@ struct CliffMapOptions {
   static const io::Fields<CliffMapOptions>& fields();
 };
 
-/// Progress of a long build: `done` of `total` units finished. Called from one thread at a time.
+/// Progress of a long build: `done` of `total` units finished. Called from one thread at a time;
+/// with several threads a count may arrive after a larger one (the last call is total, total).
 using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
 
 /// Grid locations with the indices (into the sample vector) of the samples within the radius,
