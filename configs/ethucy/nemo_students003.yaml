@@ -1,16 +1,18 @@
-# NeMo on the sgan scene students003 (docs/nemo.md), the regularised ETH/UCY setting chosen on validation
-# persons by scripts/nemo_sweep.py (docs/results/nemo.md, "Regularisation sweep"; candidate
-# static_g16_smooth1_wd): one static map (a time branch over a few minutes learns who walked when),
-# a 16×16×32 grid with the Laplacian smoothness penalty 0.1 and weight decay 0.1, whole-sample
-# dropout 0.5 and LayerNorm as the published ETH/UCY variant. The published variant itself (32×32,
-# linear time, no penalty) is the sweep's candidate `shipped`. Bounds: the scene's data extent
-# (all_data/students003.txt) rounded out to the metre.
+# NeMo on the sgan scene students003 (docs/nemo.md): the settings `lhmp train` derives without a config
+# for this scene's training persons (docs/nemo.md, "Training without a config"), which scored
+# below the earlier per-scene setting on validation persons of every one of the five scenes
+# (docs/results/nemo.md, "ETH/UCY: NeMo vs CLiFF"): one static map (a time branch over a few
+# minutes learns who walked when), the grid of about 20 samples per cell (31 x 28
+# cells), weight decay 8000 / 16282 training samples = 1.000 (within [1, 3]), the Laplacian
+# grid smoothness 0.1, whole-sample dropout 0.5 with LayerNorm, no early stopping (the best
+# validation epoch of 100 is kept). Bounds: the data extent plus 5 % (at least 1 m), rounded out
+# to the metre.
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_students003.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/students003.txt --out nemo_students003.nemo
 network:
-  grid_height: 16
-  grid_width: 16
+  grid_height: 28
+  grid_width: 31
   grid_features: 32
   spatial_hidden: 128
   spatial_out: 64
@@ -22,7 +24,7 @@ network:
   dropout: 0.5
   layer_norm: true
 normalization:
-  bounds: [-1, 16, -1, 14]
+  bounds: [-2, 17, -2, 15]
   time_mode: static
 training:
   epochs: 100
@@ -30,6 +32,7 @@ training:
   learning_rate: 0.001
   validation_fraction: 0.1
   split: person
-  weight_decay: 0.1
+  weight_decay: 1.000
   grid_smoothness: 0.1
+  patience: 0
   seed: 42
