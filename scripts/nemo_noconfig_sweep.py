@@ -22,13 +22,15 @@ import argparse
 import json
 import math
 import os
-import subprocess
 import sys
 
 SCENES = ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003",
           "crowds_zara03", "students001", "uni_examples"]
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 MODULUS = 7
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from nemo_sweep import run  # noqa: E402  (run a command, its output on failure)
 
 
 def grid_for(cfg, n, samples_per_cell, min_cell=0.5):
@@ -89,14 +91,6 @@ CANDIDATES = {
                                          min(3.0, max(1.0, 8000.0 / n)),
                                          "training__patience": 0, "network__grid_features": 8},
 }
-
-
-def run(cmd):
-    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    if r.returncode != 0:
-        sys.stderr.write(r.stdout)
-        raise SystemExit(f"failed: {' '.join(cmd)}")
-    return r.stdout
 
 
 def fold_data(out, data, scene, k):
