@@ -7,12 +7,15 @@ horizon, ratio, paired one-sided p) in free space and with walls (configs/atc/ma
 KDE-NLL vs the noisy constant velocity (configs/atc/lhmp_cvm_noisy.yaml). ETH/UCY: per scene the
 held-out persons at 4.8 s with configs/ethucy/lhmp.yaml, NeMo vs constant velocity; and the same
 settings, unchanged, on the three ETH/UCY scenes no setting was tuned on (NEMO_HELD, maps of
-scripts/nemo_noconfig.sh): the carry-over check.
+scripts/nemo_noconfig.sh): the carry-over check. Beside the goals, not counted: the ETH/UCY test
+persons predicted from a window every STRIDE seconds (default 0.4), NeMo and the CLiFF-maps of
+CLIFF_ETH (scripts/classical_ethucy.sh) against constant velocity, tested over persons.
 Nothing here is tuned: the settings come from scripts/predictor_tune.py on training persons.
 
 Usage:
   LHMP=build/apps/lhmp NEMO=out/nemo_atc/nemo.nemo NEMO_ETH=out/nemo_ethucy \
-    NEMO_HELD=out/noconfig OUT=out/predictor_goals scripts/predictor_goals.py
+    NEMO_HELD=out/noconfig CLIFF_ETH=out/classical_ethucy OUT=out/predictor_goals \
+    scripts/predictor_goals.py
 Writes OUT/goals.md and OUT/goals.json; the runs' JSON and per-trajectory CSV under OUT/.
 """
 import glob
