@@ -210,6 +210,7 @@ def main():
         maps = [("nemo", os.path.join(NEMO_ETH, f"nemo_{s}.nemo")),
                 ("cliff", os.path.join(CLIFF_ETH, f"{s}_cliff.lhmp"))]
         if not os.path.exists(data) or not any(os.path.exists(m) for _, m in maps):
+            md.append(f"| {s} | maps or data missing | | | | | |")
             continue
         common = ["--data", data, "--data-format", "sgan", "--persons", "test", "--config", CFG_ETH,
                   "--start-stride", STRIDE]

@@ -650,7 +650,6 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
   if (options.start_stride_s > 0.0) {
     run.windows = predictionStarts(trajectories, options);
     run.windowed = true;
-    run.input_windows = run.windows.size();
   }
   const std::vector<Trajectory>& list = evaluatedTrajectories(run, trajectories);
   std::vector<std::size_t> usable;

@@ -405,7 +405,6 @@ TEST(EvaluatePredictor, WindowsArePredictedFromTheirOwnStarts) {
   EXPECT_EQ(run.input_trajectories, 3u);
   // Person 1: starts at t = 0, 3, 6 have t0 = 3, 6, 9 and truth to 15 >= t0 + 5; t = 9 (t0 = 12)
   // does not reach 17. Person 2 is too short; person 9 only from its first point.
-  ASSERT_EQ(run.input_windows, 4u);
   ASSERT_EQ(run.windows.size(), 4u);
   ASSERT_EQ(run.trajectories.size(), 4u);
   const std::int64_t ids[4] = {1, 1, 1, 9};

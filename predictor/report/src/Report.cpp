@@ -90,7 +90,7 @@ std::string summaryJson(const EvaluationRun& run, const PredictConfig& config,
   j["seed"] = ctx.seed;
   j["threads"] = ctx.threads;
   j["trajectories"] = run.input_trajectories;
-  if (run.windowed) j["windows"] = run.input_windows;
+  if (run.windowed) j["windows"] = run.windows.size();
   j["evaluated"] = run.trajectories.size();
   j["skipped_short"] = run.skipped_short;
   j["skipped_idle"] = run.skipped_idle;
@@ -161,7 +161,7 @@ void printSummary(std::ostream& out, const EvaluationRun& run, const PredictConf
   out << std::fixed << std::setprecision(3);
   out << "evaluated " << run.trajectories.size() << " of ";
   if (run.windowed)
-    out << run.input_windows << " windows of " << run.input_trajectories << " trajectories (";
+    out << run.windows.size() << " windows of " << run.input_trajectories << " trajectories (";
   else
     out << run.input_trajectories << " trajectories (";
   out << run.skipped_short << " too short, " << run.skipped_idle << " idle), " << run.rollouts

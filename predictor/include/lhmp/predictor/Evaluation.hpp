@@ -219,7 +219,6 @@ struct EvaluationRun {
   bool windowed = false;  ///< start_stride_s > 0: windows were cut (possibly none)
   std::vector<HorizonMetrics> horizons;
   std::size_t input_trajectories = 0;  ///< trajectories given (before the windows are cut)
-  std::size_t input_windows = 0;       ///< windows cut from them (start_stride_s > 0; else 0)
   std::size_t skipped_short = 0;       ///< fewer than observe_points + 1 points
   std::size_t skipped_idle = 0;        ///< removed by the idle filter (idle_window_points > 0)
   std::size_t rollouts = 0;
