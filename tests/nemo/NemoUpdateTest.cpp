@@ -73,6 +73,8 @@ std::vector<float> trainedAsUpdate(const NemoModel& base, const UpdateOptions& o
   direct.training.seed = o.seed;
   direct.training.threads = o.threads;
   direct.training.weight_decay = o.weight_decay;
+  direct.training.lr_schedule = o.lr_schedule;
+  direct.training.lr_min_fraction = o.lr_min_fraction;
   TrainRunOptions ro;
   ro.initial_params = base.params;
   ro.keep_normalization = true;
@@ -405,6 +407,44 @@ TEST(NemoUpdateWeightDecay, IsTheTrainersDecoupledWeightDecayOnTheUpdate) {
     EXPECT_NE(std::string(e.what()).find("u.yaml:2: update.weight_decay = -1; must be"),
               std::string::npos)
         << e.what();
+  }
+}
+
+TEST(NemoUpdateSchedule, IsTheTrainersCosineScheduleOverTheUpdatesSteps) {
+  // update.lr_schedule = cosine is the trainer's cosine schedule over the update's planned steps,
+  // started from the model being updated; constant is left out of the YAML and the history,
+  // cosine round-trips, changes the result and is recorded; a bad value names the key.
+  const auto a = flow(800, 91, 0.5, 0, 43200);
+  const auto b = flow(800, 92, 2.0, 43200, 86400, 100000);
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 3;
+  const TrainResult base = train(c, a);
+  UpdateOptions o = fastOptions();
+  o.replay_size = 0;
+  o.epochs = 3;
+  EXPECT_EQ(toYaml(o).find("lr_schedule"), std::string::npos) << toYaml(o);
+  const UpdateResult constant = update(base.model, {}, b, o);
+  EXPECT_EQ(constant.history_entry_json.find("lr_schedule"), std::string::npos);
+  o.lr_schedule = LrSchedule::kCosine;
+  o.lr_min_fraction = 0.1;
+  const UpdateResult cosine = update(base.model, {}, b, o);
+  EXPECT_NE(cosine.model.params, constant.model.params);
+  EXPECT_EQ(cosine.model.params, trainedAsUpdate(base.model, o, b));
+  EXPECT_NE(cosine.history_entry_json.find("\"lr_schedule\":\"cosine\""), std::string::npos)
+      << cosine.history_entry_json;
+  const UpdateOptions back = parseUpdateConfig(toYaml(o), "echo");
+  EXPECT_EQ(back.lr_schedule, LrSchedule::kCosine) << toYaml(o);
+  EXPECT_EQ(back.lr_min_fraction, 0.1);
+  // lr_min_fraction 1 is the constant rate, bit for bit.
+  o.lr_min_fraction = 1.0;
+  EXPECT_EQ(update(base.model, {}, b, o).model.params, constant.model.params);
+  try {
+    parseUpdateConfig("update:\n  epochs: 4\n  lr_schedule: linear\n", "u.yaml");
+    FAIL();
+  } catch (const std::exception& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("u.yaml:3"), std::string::npos) << m;
+    EXPECT_NE(m.find("update.lr_schedule"), std::string::npos) << m;
   }
 }
 

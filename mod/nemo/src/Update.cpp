@@ -30,6 +30,8 @@ const io::Choices<LinearTimePolicy> kLinearTimePolicies = {
 constexpr const char* kReplayMagic = "# lhmp-nemo-replay";
 constexpr int kReplayVersion = 1;
 constexpr const char* kReplayColumns = "batch,t,person_id,x,y,speed,heading";
+const io::Choices<LrSchedule> kUpdateLrSchedules = {{"constant", LrSchedule::kConstant},
+                                                    {"cosine", LrSchedule::kCosine}};
 
 }  // namespace
 
@@ -64,6 +66,14 @@ const io::Fields<UpdateOptions>& UpdateOptions::fields() {
                  "off)",
                  Rule::nonNegative())
           .writtenIf([](const O& o) { return o.weight_decay > 0; })
+          .choice("lr_schedule", &O::lr_schedule,
+                  "constant: a fixed rate; cosine: half a cosine from learning_rate down to "
+                  "lr_min_fraction × learning_rate over the update's planned epochs",
+                  kUpdateLrSchedules)
+          .writtenIf([](const O& o) { return o.lr_schedule != LrSchedule::kConstant; })
+          .field("lr_min_fraction", &O::lr_min_fraction,
+                 "cosine: the final rate as a fraction of learning_rate", Rule::closed(0, 1))
+          .writtenIf([](const O& o) { return o.lr_schedule != LrSchedule::kConstant; })
           .field("validation_fraction", &O::validation_fraction,
                  "persons held out to pick the best epoch", Rule::closedOpen(0, 1))
           .field("seed", &O::seed, "split, shuffling and replay sampling seed")
@@ -334,6 +344,8 @@ UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
   config.training.threads = options.threads;
   config.training.ema_decay = options.ema_decay;  // the trainer starts the average at model.params
   config.training.weight_decay = options.weight_decay;
+  config.training.lr_schedule = options.lr_schedule;
+  config.training.lr_min_fraction = options.lr_min_fraction;
 
   std::vector<VelocitySample> rows = fresh;
   if (options.replay_size > 0)
@@ -400,6 +412,10 @@ UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
             {"linear_time", toString(options.linear_time)}};
   if (options.ema_decay > 0) opts["ema_decay"] = options.ema_decay;  // left out when off
   if (options.weight_decay > 0) opts["weight_decay"] = options.weight_decay;
+  if (options.lr_schedule != LrSchedule::kConstant) {
+    opts["lr_schedule"] = toString(options.lr_schedule);
+    opts["lr_min_fraction"] = options.lr_min_fraction;
+  }
   entry["options"] = opts;
   if (nz.time_mode == TimeMode::kLinear) entry["outside_time_range"] = result.outside_time_range;
   if (!run.updated_at.empty()) entry["updated_at"] = run.updated_at;

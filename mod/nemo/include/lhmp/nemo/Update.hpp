@@ -52,6 +52,10 @@ struct UpdateOptions {
   double ema_decay = 0.0;
   /// Decoupled weight decay during the update (as training.weight_decay; 0: off).
   double weight_decay = 0.0;
+  /// Learning-rate schedule over the update's planned steps (as training.lr_schedule): constant
+  /// (default) or half a cosine down to lr_min_fraction × learning_rate.
+  LrSchedule lr_schedule = LrSchedule::kConstant;
+  double lr_min_fraction = 0.0;  ///< cosine: the last step's rate as a fraction of learning_rate
   double validation_fraction = 0.1;
   std::uint64_t seed = 42;
   int threads = 0;  ///< 0 = all cores; deterministic per seed and thread count
