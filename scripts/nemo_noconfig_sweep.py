@@ -90,6 +90,13 @@ CANDIDATES = {
     "wdn_patience0_feat8": lambda c, n: {"training__weight_decay":
                                          min(3.0, max(1.0, 8000.0 / n)),
                                          "training__patience": 0, "network__grid_features": 8},
+    # Fifth round (2026-12-23), on the fourth round's rule (now "noconfig"): the whole-sample
+    # dropout it kept from the published ETH/UCY variant, off or lower, and with more decay.
+    "drop0": lambda c, n: {"network__dropout": 0.0},
+    "drop02": lambda c, n: {"network__dropout": 0.2},
+    "drop0_noln": lambda c, n: {"network__dropout": 0.0, "network__layer_norm": False},
+    "drop0_wd2n": lambda c, n: {"network__dropout": 0.0,
+                                "training__weight_decay": min(6.0, max(2.0, 16000.0 / n))},
 }
 
 

@@ -7,6 +7,8 @@
 # grid smoothness 0.1, whole-sample dropout 0.5 with LayerNorm, no early stopping (the best
 # validation epoch of 100 is kept). Bounds: the data extent plus 5 % (at least 1 m), rounded out
 # to the metre.
+# Changed on validation (scripts/nemo_scene_cv_ethucy.py, seven person folds of the training
+# persons): no dropout and no LayerNorm, pooled validation NLL 1.458 -> 1.320 (CLiFF 1.817).
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_biwi_eth.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/biwi_eth.txt --out nemo_biwi_eth.nemo
@@ -21,8 +23,8 @@ network:
   siren_omega_first: 30
   siren_omega_hidden: 1
   components: 3
-  dropout: 0.5
-  layer_norm: true
+  dropout: 0
+  layer_norm: false
 normalization:
   bounds: [-9, 16, -5, 15]
   time_mode: static

@@ -7,6 +7,8 @@
 # grid smoothness 0.1, whole-sample dropout 0.5 with LayerNorm, no early stopping (the best
 # validation epoch of 100 is kept). Bounds: the data extent plus 5 % (at least 1 m), rounded out
 # to the metre.
+# Changed on validation (scripts/nemo_scene_cv_ethucy.py, seven person folds of the training
+# persons): dropout 0.2 instead of 0.5, pooled validation NLL 0.278 -> 0.239 (CLiFF 1.677).
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_biwi_hotel.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/biwi_hotel.txt --out nemo_biwi_hotel.nemo
@@ -21,7 +23,7 @@ network:
   siren_omega_first: 30
   siren_omega_hidden: 1
   components: 3
-  dropout: 0.5
+  dropout: 0.2
   layer_norm: true
 normalization:
   bounds: [-5, 6, -12, 6]

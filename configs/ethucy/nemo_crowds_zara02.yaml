@@ -7,6 +7,8 @@
 # grid smoothness 0.1, whole-sample dropout 0.5 with LayerNorm, no early stopping (the best
 # validation epoch of 100 is kept). Bounds: the data extent plus 5 % (at least 1 m), rounded out
 # to the metre.
+# Changed on validation (scripts/nemo_scene_cv_ethucy.py, seven person folds of the training
+# persons): no dropout and no LayerNorm, pooled validation NLL 2.546 -> 2.498 (CLiFF 3.086).
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_crowds_zara02.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/crowds_zara02.txt --out nemo_crowds_zara02.nemo
@@ -21,8 +23,8 @@ network:
   siren_omega_first: 30
   siren_omega_hidden: 1
   components: 3
-  dropout: 0.5
-  layer_norm: true
+  dropout: 0
+  layer_norm: false
 normalization:
   bounds: [-2, 17, -2, 15]
   time_mode: static

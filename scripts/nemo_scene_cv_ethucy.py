@@ -1,0 +1,121 @@
+#!/usr/bin/env python3
+"""Seven-fold person cross-validation of per-scene NeMo settings on the ETH/UCY scenes.
+
+Per scene the training persons of the person split (id % 10 != 0; the test persons are never
+read) are split into seven folds by id % 7 (the fold files of scripts/predictor_cv_ethucy.py).
+Each candidate is configs/ethucy/nemo_<scene>.yaml with a few keys changed; for every fold it is
+trained on the other six folds (its own 10 % validation persons pick the best epoch as always)
+and scored by `lhmp eval-nll` on the held-out fold, as is the CLiFF-map of configs/ethucy/cliff.yaml.
+Per scene and candidate the printed NLL is the mean over all seven folds' samples, so every
+training person is validated once.
+
+Rule (written before the first run): per scene the candidate with the lowest pooled validation
+NLL; the shipped config changes only if that is at least 0.02 below the shipped one's ("base").
+
+Usage:
+  scripts/nemo_scene_cv_ethucy.py [CANDIDATE ...]   (default: all below; a few minutes on 2 cores)
+  env: LHMP (default build/apps/lhmp), OUT (default out/nemo_scene_cv_ethucy), LHMP_DATA_DIR,
+       SCENES (default the five scenes)
+Writes OUT/summary.json and prints a Markdown table.
+"""
+import json
+import os
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import predictor_cv_ethucy as folds  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+OUT = os.environ.get("OUT", os.path.join(ROOT, "out/nemo_scene_cv_ethucy"))
+LHMP = os.environ.get("LHMP", os.path.join(ROOT, "build/apps/lhmp"))
+folds.O = OUT  # the fold files go under OUT/data
+
+# name -> keys changed in configs/ethucy/nemo_<scene>.yaml ("section.key": value).
+CANDIDATES = {
+    "base": {},
+    "drop0": {"network.dropout": 0.0},
+    "drop0_noln": {"network.dropout": 0.0, "network.layer_norm": False},
+    "drop02": {"network.dropout": 0.2},
+}
+
+
+def run(cmd):
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def config_for(scene, changes, path):
+    """The scene's config with `changes` applied, written as the flat two-level YAML lhmp reads."""
+    lines = open(os.path.join(ROOT, f"configs/ethucy/nemo_{scene}.yaml")).read().splitlines()
+    out, sec, done = [], None, set()
+    for line in lines:
+        if line.startswith("#") or not line.strip():
+            continue
+        if not line.startswith(" "):
+            sec = line.strip().rstrip(":")
+        else:
+            k = line.split(":", 1)[0].strip()
+            key = f"{sec}.{k}"
+            if key in changes:
+                v = changes[key]
+                line = f"  {k}: {str(v).lower() if isinstance(v, bool) else v}"
+                done.add(key)
+        out.append(line)
+    missing = set(changes) - done
+    if missing:
+        raise SystemExit(f"nemo_scene_cv_ethucy: {sorted(missing)} not in configs/ethucy/nemo_{scene}.yaml")
+    with open(path + ".tmp", "w") as f:
+        f.write("\n".join(out) + "\n")
+    os.replace(path + ".tmp", path)
+
+
+def score_fold(scene, r, name):
+    data = folds.fold_data(scene, r)
+    side = lambda s: ["--data", data, "--data-format", "sgan", "--persons", s, "--person-modulus", "7"]
+    if name == "cliff":
+        m = os.path.join(OUT, f"cliff_{scene}_r{r}.lhmp")
+        if not os.path.exists(m + ".json"):
+            run([LHMP, "build", "--quiet", "--type", "cliff", "--config",
+                 os.path.join(ROOT, "configs/ethucy/cliff.yaml"), *side("train"), "--out", m])
+    else:
+        m = os.path.join(OUT, f"{name}_{scene}_r{r}.nemo")
+        if not os.path.exists(m + ".json"):
+            cfg = os.path.join(OUT, f"{name}_{scene}.yaml")
+            config_for(scene, CANDIDATES[name], cfg)
+            run([LHMP, "train", "--quiet", "--config", cfg, *side("train"), "--threads", "2",
+                 "--out", m])
+    if not os.path.exists(m + ".json"):
+        run([LHMP, "eval-nll", "--quiet", "--map", m, *side("test"), "--json", m + ".json"])
+    j = json.load(open(m + ".json"))
+    return j["n"], j["nll_mean"]
+
+
+def main():
+    names = sys.argv[1:] or list(CANDIDATES)
+    if "base" not in names:
+        names = ["base"] + names
+    scenes = os.environ.get("SCENES", " ".join(folds.S)).split()
+    os.makedirs(OUT, exist_ok=True)
+    summary = {}
+    for s in scenes:
+        for name in ["cliff"] + names:
+            rows = [score_fold(s, r, name) for r in range(7)]
+            n = sum(x[0] for x in rows)
+            summary.setdefault(s, {})[name] = {
+                "n": n, "nll": sum(x[0] * x[1] for x in rows) / n, "folds": [x[1] for x in rows]}
+            print(f"{s} {name}: {summary[s][name]['nll']:.4f} (n {n})", flush=True)
+        best = min(names, key=lambda c: summary[s][c]["nll"])
+        keep = best if summary[s][best]["nll"] <= summary[s]["base"]["nll"] - 0.02 else "base"
+        summary[s]["chosen"] = keep
+    with open(os.path.join(OUT, "summary.json.tmp"), "w") as f:
+        json.dump(summary, f, indent=2)
+    os.replace(os.path.join(OUT, "summary.json.tmp"), os.path.join(OUT, "summary.json"))
+    print("| scene | CLiFF | " + " | ".join(names) + " | chosen |")
+    print("|---|---|" + "---|" * len(names) + "---|")
+    for s in scenes:
+        print(f"| {s} | {summary[s]['cliff']['nll']:.3f} | " +
+              " | ".join(f"{summary[s][c]['nll']:.3f}" for c in names) + f" | {summary[s]['chosen']} |")
+
+
+if __name__ == "__main__":
+    main()
