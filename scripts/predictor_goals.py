@@ -123,7 +123,7 @@ def main():
           f"ATC: {runs['nemo']['evaluated']} test trajectories, NeMo map `{NEMO}`, point prediction "
           f"`{runs['nemo']['point_prediction']}`, k = {runs['nemo']['config']['predictor']['num_rollouts']}; "
           f"predict_s {runs['nemo']['predict_s']:.2f} s ({runs['nemo']['rollouts_per_s']:.0f} "
-          "rollouts/s, loaded shared machine).", ""]
+          f"rollouts/s, load average {os.getloadavg()[0]:.1f} when summarised).", ""]
     summary = {"atc": {}, "ethucy": {}}
     for walls in (False, True):
         sfx = "_walls" if walls else ""
