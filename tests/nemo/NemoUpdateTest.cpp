@@ -432,6 +432,19 @@ TEST(NemoUpdateSchedule, IsTheTrainersCosineScheduleOverTheUpdatesSteps) {
   EXPECT_EQ(cosine.model.params, trainedAsUpdate(base.model, o, b));
   EXPECT_NE(cosine.history_entry_json.find("\"lr_schedule\":\"cosine\""), std::string::npos)
       << cosine.history_entry_json;
+  // Killed after its first epoch and resumed: the same schedule, the same parameters.
+  const std::string ck = tempPath("cosine.ckpt");
+  fs::remove(ck);
+  UpdateRunOptions ro;
+  ro.checkpoint_path = ck;
+  ro.on_epoch = [](const EpochRecord& e, double) {
+    if (e.epoch == 1) throw std::runtime_error("killed");
+  };
+  EXPECT_THROW(update(base.model, {}, b, o, ro), std::runtime_error);
+  ro.on_epoch = nullptr;
+  ro.resume = true;
+  EXPECT_EQ(update(base.model, {}, b, o, ro).model.params, cosine.model.params);
+  fs::remove(ck);
   const UpdateOptions back = parseUpdateConfig(toYaml(o), "echo");
   EXPECT_EQ(back.lr_schedule, LrSchedule::kCosine) << toYaml(o);
   EXPECT_EQ(back.lr_min_fraction, 0.1);
