@@ -14,6 +14,7 @@ NLL; the shipped config changes only if that is at least 0.02 below the shipped 
 
 Usage:
   scripts/nemo_scene_cv_ethucy.py [CANDIDATE ...]   (default: all below; a few minutes on 2 cores)
+  OUT=out/nemo_scene_cv_ethucy_r2 scripts/nemo_scene_cv_ethucy.py j5 e300   (the second round)
   env: LHMP (default build/apps/lhmp), OUT (default out/nemo_scene_cv_ethucy), LHMP_DATA_DIR,
        SCENES (default the five scenes)
 Writes OUT/summary.json and prints a Markdown table.
@@ -37,6 +38,9 @@ CANDIDATES = {
     "drop0": {"network.dropout": 0.0},
     "drop0_noln": {"network.dropout": 0.0, "network.layer_norm": False},
     "drop02": {"network.dropout": 0.2},
+    # Second round (on the configs the first round chose): five mixture components, 300 epochs.
+    "j5": {"network.components": 5},
+    "e300": {"training.epochs": 300},
 }
 
 

@@ -9,6 +9,8 @@
 # to the metre.
 # Changed on validation (scripts/nemo_scene_cv_ethucy.py, seven person folds of the training
 # persons): dropout 0.2 instead of 0.5, pooled validation NLL 0.278 -> 0.239 (CLiFF 1.677).
+# Second round (the same folds): 5 mixture components instead of 3, pooled validation NLL
+# 0.239 -> -0.056.
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_biwi_hotel.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/biwi_hotel.txt --out nemo_biwi_hotel.nemo
@@ -22,7 +24,7 @@ network:
   siren_hidden: 128
   siren_omega_first: 30
   siren_omega_hidden: 1
-  components: 3
+  components: 5
   dropout: 0.2
   layer_norm: true
 normalization:

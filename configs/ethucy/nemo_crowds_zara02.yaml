@@ -9,6 +9,8 @@
 # to the metre.
 # Changed on validation (scripts/nemo_scene_cv_ethucy.py, seven person folds of the training
 # persons): no dropout and no LayerNorm, pooled validation NLL 2.546 -> 2.498 (CLiFF 3.086).
+# Second round (the same folds): 5 mixture components instead of 3, pooled validation NLL
+# 2.498 -> 1.526.
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_crowds_zara02.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/crowds_zara02.txt --out nemo_crowds_zara02.nemo
@@ -22,7 +24,7 @@ network:
   siren_hidden: 128
   siren_omega_first: 30
   siren_omega_hidden: 1
-  components: 3
+  components: 5
   dropout: 0
   layer_norm: false
 normalization:

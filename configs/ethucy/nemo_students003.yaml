@@ -7,6 +7,8 @@
 # grid smoothness 0.1, whole-sample dropout 0.5 with LayerNorm, no early stopping (the best
 # validation epoch of 100 is kept). Bounds: the data extent plus 5 % (at least 1 m), rounded out
 # to the metre.
+# Second round (the same folds): 5 mixture components instead of 3, pooled validation NLL
+# 1.810 -> 1.747.
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_students003.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/students003.txt --out nemo_students003.nemo
@@ -20,7 +22,7 @@ network:
   siren_hidden: 128
   siren_omega_first: 30
   siren_omega_hidden: 1
-  components: 3
+  components: 5
   dropout: 0.5
   layer_norm: true
 normalization:
