@@ -81,6 +81,25 @@ std::vector<float> trainedAsUpdate(const NemoModel& base, const UpdateOptions& o
   return train(direct, rows, ro).model.params;
 }
 
+// The setting of the option tests: a 3-epoch base model trained on a morning flow (seed `seed`)
+// and the afternoon flow that updates it (seed + 1), with fastOptions() less the replay, 3 epochs.
+struct OptionCase {
+  TrainResult base;
+  std::vector<VelocitySample> fresh;
+  UpdateOptions options;
+};
+OptionCase optionCase(std::uint64_t seed) {
+  OptionCase k;
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 3;
+  k.base = train(c, flow(800, seed, 0.5, 0, 43200));
+  k.fresh = flow(800, seed + 1, 2.0, 43200, 86400, 100000);
+  k.options = fastOptions();
+  k.options.replay_size = 0;
+  k.options.epochs = 3;
+  return k;
+}
+
 std::string tempPath(const std::string& name) {
   return (fs::temp_directory_path() / ("lhmp_update_" + name)).string();
 }
@@ -363,14 +382,10 @@ TEST(NemoUpdateAveraging, TheAverageStartsFromTheModelBeingUpdated) {
 // Off (the default) is the update without averaging: the same parameters as the trainer run
 // with the update's settings written out here, no key in the history or the effective config.
 TEST(NemoUpdateAveraging, OffIsThePlainUpdate) {
-  const auto a = flow(800, 61, 0.5, 0, 43200);
-  const auto b = flow(800, 62, 2.0, 43200, 86400, 100000);
-  NemoConfig c = tinyConfig();
-  c.training.epochs = 3;
-  const TrainResult base = train(c, a);
-  UpdateOptions o = fastOptions();
-  o.replay_size = 0;
-  o.epochs = 3;
+  const OptionCase k = optionCase(61);
+  const TrainResult& base = k.base;
+  const std::vector<VelocitySample>& b = k.fresh;
+  UpdateOptions o = k.options;
   const UpdateResult u = update(base.model, {}, b, o);
   EXPECT_EQ(u.model.params, trainedAsUpdate(base.model, o, b));
   EXPECT_EQ(toYaml(o).find("ema_decay"), std::string::npos) << toYaml(o);
@@ -384,14 +399,10 @@ TEST(NemoUpdateWeightDecay, IsTheTrainersDecoupledWeightDecayOnTheUpdate) {
   // update.weight_decay = w is the trainer's training.weight_decay = w on the same rows, started
   // from the model being updated (the same parameters as a hand-built train()); off is left out of
   // the YAML, on round-trips and changes the result; a negative value names the key and the rule.
-  const auto a = flow(800, 81, 0.5, 0, 43200);
-  const auto b = flow(800, 82, 2.0, 43200, 86400, 100000);
-  NemoConfig c = tinyConfig();
-  c.training.epochs = 3;
-  const TrainResult base = train(c, a);
-  UpdateOptions o = fastOptions();
-  o.replay_size = 0;
-  o.epochs = 3;
+  const OptionCase k = optionCase(81);
+  const TrainResult& base = k.base;
+  const std::vector<VelocitySample>& b = k.fresh;
+  UpdateOptions o = k.options;
   EXPECT_EQ(toYaml(o).find("weight_decay"), std::string::npos) << toYaml(o);
   const UpdateResult off = update(base.model, {}, b, o);
   o.weight_decay = 0.5;
@@ -414,14 +425,10 @@ TEST(NemoUpdateSchedule, IsTheTrainersCosineScheduleOverTheUpdatesSteps) {
   // update.lr_schedule = cosine is the trainer's cosine schedule over the update's planned steps,
   // started from the model being updated; constant is left out of the YAML and the history,
   // cosine round-trips, changes the result and is recorded; a bad value names the key.
-  const auto a = flow(800, 91, 0.5, 0, 43200);
-  const auto b = flow(800, 92, 2.0, 43200, 86400, 100000);
-  NemoConfig c = tinyConfig();
-  c.training.epochs = 3;
-  const TrainResult base = train(c, a);
-  UpdateOptions o = fastOptions();
-  o.replay_size = 0;
-  o.epochs = 3;
+  const OptionCase k = optionCase(91);
+  const TrainResult& base = k.base;
+  const std::vector<VelocitySample>& b = k.fresh;
+  UpdateOptions o = k.options;
   EXPECT_EQ(toYaml(o).find("lr_schedule"), std::string::npos) << toYaml(o);
   const UpdateResult constant = update(base.model, {}, b, o);
   EXPECT_EQ(constant.history_entry_json.find("lr_schedule"), std::string::npos);
