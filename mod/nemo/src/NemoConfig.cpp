@@ -38,6 +38,7 @@ SplitMode parseSplitMode(const std::string& name) {
   return io::parseChoice(kSplitModes, name, "training.split");
 }
 std::string toString(SplitMode m) { return io::choiceName(kSplitModes, m); }
+const io::Choices<LrSchedule>& lrScheduleChoices() { return kLrSchedules; }
 LrSchedule parseLrSchedule(const std::string& name) {
   return io::parseChoice(kLrSchedules, name, "training.lr_schedule");
 }

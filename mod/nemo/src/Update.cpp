@@ -30,8 +30,6 @@ const io::Choices<LinearTimePolicy> kLinearTimePolicies = {
 constexpr const char* kReplayMagic = "# lhmp-nemo-replay";
 constexpr int kReplayVersion = 1;
 constexpr const char* kReplayColumns = "batch,t,person_id,x,y,speed,heading";
-const io::Choices<LrSchedule> kUpdateLrSchedules = {{"constant", LrSchedule::kConstant},
-                                                    {"cosine", LrSchedule::kCosine}};
 
 }  // namespace
 
@@ -69,7 +67,7 @@ const io::Fields<UpdateOptions>& UpdateOptions::fields() {
           .choice("lr_schedule", &O::lr_schedule,
                   "constant: a fixed rate; cosine: half a cosine from learning_rate down to "
                   "lr_min_fraction × learning_rate over the update's planned epochs",
-                  kUpdateLrSchedules)
+                  lrScheduleChoices())
           .writtenIf([](const O& o) { return o.lr_schedule != LrSchedule::kConstant; })
           .field("lr_min_fraction", &O::lr_min_fraction,
                  "cosine: the final rate as a fraction of learning_rate", Rule::closed(0, 1))

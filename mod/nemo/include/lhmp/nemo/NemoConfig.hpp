@@ -5,6 +5,8 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace lhmp::io {
 template <class S>
@@ -90,6 +92,8 @@ enum class LrSchedule {
               ///< planned steps (epochs × steps per epoch); decoupled weight decay follows it
 };
 LrSchedule parseLrSchedule(const std::string& name);  ///< "constant" | "cosine"
+/// The names of the schedules (io::Choices), shared by training.lr_schedule and update.lr_schedule.
+const std::vector<std::pair<std::string, LrSchedule>>& lrScheduleChoices();
 std::string toString(LrSchedule s);
 
 /// Adam and the training loop (docs/nemo.md, "The published model").
