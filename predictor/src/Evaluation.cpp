@@ -86,6 +86,7 @@ void EvaluationOptions::validate(const PredictorOptions& predictor) const {
   validate::check("evaluation.kde_bandwidth_growth_mps", kde_bandwidth_growth_mps,
                   rules::kdeBandwidthGrowthMps());
   validate::check("evaluation.weight_temperature", weight_temperature, rules::weightTemperature());
+  validate::check("evaluation.cvm_blend_time_s", cvm_blend_time_s, rules::cvmBlendTimeS());
   validate::check("evaluation.kde_max_nll", kde_max_nll, rules::kdeMaxNll());
   if (horizons_s.empty())
     throw InvalidArgument("evaluation.horizons_s = []; must hold at least one horizon");
@@ -378,6 +379,21 @@ PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction w
   return pointPrediction(prediction, n, which, allRollouts(prediction), weight_temperature);
 }
 
+PointPath blendWithConstantVelocity(PointPath path, const StartState& start, double dt_s,
+                                    double tau_s) {
+  if (!(tau_s > 0.0)) return path;
+  const Eigen::Vector2d p0(start.x_m, start.y_m);
+  const Eigen::Vector2d v0 =
+      start.speed_mps * Eigen::Vector2d(std::cos(start.heading_rad), std::sin(start.heading_rad));
+  for (std::size_t i = 0; i < path.positions.size(); ++i) {
+    const double t = static_cast<double>(i + 1) * dt_s;
+    const double w = std::exp(-t / tau_s);
+    path.positions[i] = w * (p0 + t * v0) + (1.0 - w) * path.positions[i];
+  }
+  path.rollout.reset();
+  return path;
+}
+
 double kdeNll(const std::vector<Eigen::Vector2d>& samples, const Eigen::Vector2d& truth,
               double floor_m, double max_nll) {
   if (samples.empty()) throw InvalidArgument("kdeNll: no sample");
@@ -478,8 +494,9 @@ TrajectoryResult scorePrediction(const Prediction& prediction, const Trajectory&
       hs.kde_nll = kdeNll(at_horizon, gt[n - 1], options.kdeFloorAt(h), options.kde_max_nll);
       for (std::size_t j = 0; j < kNumPointPredictions; ++j) {
         const PointPrediction which = allPointPredictions()[j];
-        const PointPath pp =
-            pointPrediction(prediction, n, which, scored, options.weight_temperature);
+        const PointPath pp = blendWithConstantVelocity(
+            pointPrediction(prediction, n, which, scored, options.weight_temperature),
+            prediction.start, dt_s, options.cvm_blend_time_s);
         hs.by_point[j] = pp.rollout ? err[*pp.rollout] : score(pp.positions);
         if (which == options.point_prediction) {
           hs.most_likely = pp.rollout ? *pp.rollout : kNoRollout;

@@ -287,6 +287,67 @@ TEST(WeightTemperature, TemperesTheDensityWeights) {
                InvalidArgument);
 }
 
+TEST(CvmBlend, ThePointPredictionShrinksTowardConstantVelocity) {
+  // Rollouts at x = 4 and 6 (mean 5) on y = 5 at steps 1 and 2 (Δt = 1 s); the start (3, 5)
+  // moves at 1 m/s along +y, so constant velocity is at (3, 6) and (3, 7). With τ = 1 s step i
+  // weighs w = e^(−i) on it: (5 − 2w, 5 + i w).
+  Prediction pred = threeRollouts({{4, 4}, {6, 6}}, {-1, -1});
+  pred.start.heading_rad = kPi / 2;
+  const auto mean = pointPrediction(pred, 2, PointPrediction::kMean);
+  const auto same = blendWithConstantVelocity(mean, pred.start, 1.0, 0.0);
+  EXPECT_EQ(same.positions, mean.positions);
+  const auto b = blendWithConstantVelocity(mean, pred.start, 1.0, 1.0);
+  ASSERT_EQ(b.positions.size(), 2u);
+  for (int i = 1; i <= 2; ++i) {
+    const double w = std::exp(-i);
+    EXPECT_NEAR(b.positions[i - 1].x(), 5.0 - 2.0 * w, 1e-12);
+    EXPECT_NEAR(b.positions[i - 1].y(), 5.0 + i * w, 1e-12);
+  }
+  // A rollout point prediction becomes a path of its own.
+  const auto ml = pointPrediction(pred, 2, PointPrediction::kExecutedDensity);
+  ASSERT_TRUE(ml.rollout);
+  EXPECT_TRUE(blendWithConstantVelocity(ml, pred.start, 1.0, 0.0).rollout);
+  EXPECT_FALSE(blendWithConstantVelocity(ml, pred.start, 1.0, 1.0).rollout);
+
+  // Scoring uses the shrunk path: the truth is the constant-velocity line itself, so the error
+  // at step i is (1 − w) times the mean's distance from it, ‖(2, −i)‖.
+  Trajectory tr;
+  tr.person_id = 1;
+  for (int i = 0; i < 6; ++i) {
+    TrajectoryPoint q;
+    q.t_s = 1000.0 + i;
+    q.x_m = 3.0;
+    q.y_m = 5.0 + (i - 3);
+    tr.points.push_back(q);
+  }
+  EvaluationOptions eo;
+  eo.observe_points = 4;
+  eo.horizons_s = {2.0};
+  eo.point_prediction = PointPrediction::kMean;
+  eo.cvm_blend_time_s = 1.0;
+  const auto res = scorePrediction(pred, tr, eo, 1.0);
+  const double e1 = (1 - std::exp(-1.0)) * std::hypot(2.0, 1.0);
+  const double e2 = (1 - std::exp(-2.0)) * std::hypot(2.0, 2.0);
+  EXPECT_NEAR(res.horizons[0].most_likely_error.ade_m, (e1 + e2) / 2, 1e-12);
+  EXPECT_NEAR(res.horizons[0].most_likely_error.fde_m, e2, 1e-12);
+  EXPECT_EQ(res.horizons[0].most_likely, kNoRollout);
+  eo.cvm_blend_time_s = 0.0;
+  EXPECT_NEAR(scorePrediction(pred, tr, eo, 1.0).horizons[0].most_likely_error.fde_m,
+              std::hypot(2.0, 2.0), 1e-12);
+
+  EXPECT_DOUBLE_EQ(parsePredictConfig("", "x.yaml").evaluation.cvm_blend_time_s, 0.0);
+  EXPECT_DOUBLE_EQ(parsePredictConfig("evaluation:\n  cvm_blend_time_s: 2.5\n", "x.yaml")
+                       .evaluation.cvm_blend_time_s,
+                   2.5);
+  try {
+    parsePredictConfig("evaluation:\n  cvm_blend_time_s: -1\n", "x.yaml");
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("x.yaml:2"));
+    EXPECT_THAT(e.what(), HasSubstr("evaluation.cvm_blend_time_s = -1"));
+  }
+}
+
 TEST(KdeBandwidthGrowth, TheFloorGrowsWithTheHorizon) {
   // One rollout 0.5 m from the truth at both horizons: the NLL of the floor Gaussian
   // log(2π f²) + d² / (2 f²) with f = 0.1 + 0.05 H.

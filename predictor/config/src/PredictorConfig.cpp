@@ -91,6 +91,9 @@ const io::Fields<EvaluationOptions>& evaluationFields() {
           .field("weight_temperature", &O::weight_temperature,
                  "tau of the density weights of the weighted point predictions",
                  rules::weightTemperature())
+          .field("cvm_blend_time_s", &O::cvm_blend_time_s,
+                 "time constant of the point prediction's shrinkage toward constant velocity [s]",
+                 rules::cvmBlendTimeS())
           .field("kde_max_nll", &O::kde_max_nll, "KDE-NLL clip [nats]", rules::kdeMaxNll());
   return f;
 }

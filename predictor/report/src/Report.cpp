@@ -78,6 +78,7 @@ std::string summaryJson(const EvaluationRun& run, const PredictConfig& config,
   Json j;
   j["horizons"] = hs;
   j["point_prediction"] = toString(config.evaluation.point_prediction);
+  j["cvm_blend_time_s"] = config.evaluation.cvm_blend_time_s;
   j["predictor"] = ctx.predictor;
   j["map"] = orNull(ctx.map_path);
   j["map_type"] = ctx.map_path.empty() ? Json(nullptr) : Json(ctx.map_type);
@@ -116,7 +117,9 @@ std::string rolloutsCsv(const EvaluationRun& run, const PredictConfig& config) {
     const std::size_t ml =
         r.horizons.back().covered
             ? r.horizons.back().most_likely
-            : pointPrediction(*r.prediction, last_n, config.evaluation.point_prediction)
+            : blendWithConstantVelocity(
+                  pointPrediction(*r.prediction, last_n, config.evaluation.point_prediction),
+                  r.prediction->start, config.predictor.dt_s, config.evaluation.cvm_blend_time_s)
                   .rollout.value_or(kNoRollout);
     const auto& rs = r.prediction->rollouts;
     for (std::size_t k = 0; k < rs.size(); ++k)
@@ -166,7 +169,10 @@ void printSummary(std::ostream& out, const EvaluationRun& run, const PredictConf
     out << run.input_trajectories << " trajectories (";
   out << run.skipped_short << " too short, " << run.skipped_idle << " idle), " << run.rollouts
       << " rollouts in " << run.seconds << " s\n";
-  out << "point prediction: " << toString(config.evaluation.point_prediction) << "\n";
+  out << "point prediction: " << toString(config.evaluation.point_prediction);
+  if (config.evaluation.cvm_blend_time_s > 0.0)
+    out << ", shrunk toward constant velocity (tau " << config.evaluation.cvm_blend_time_s << " s)";
+  out << "\n";
   out << "horizon_s      n   ADE              FDE              minADE   minFDE   "
          "avgADE   avgFDE   KDE-NLL\n";
   for (const auto& h : run.horizons)
@@ -214,8 +220,10 @@ void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
       else if (hold && !ro.points.empty())
         c.final_positions.emplace_back(ro.points.back().x_m, ro.points.back().y_m);
     }
-    const auto point = pointPrediction(pred, last_n, config.evaluation.point_prediction,
-                                       config.evaluation.weight_temperature);
+    const auto point = blendWithConstantVelocity(
+        pointPrediction(pred, last_n, config.evaluation.point_prediction,
+                        config.evaluation.weight_temperature),
+        pred.start, config.predictor.dt_s, config.evaluation.cvm_blend_time_s);
     c.point_prediction.emplace_back(r.start.x_m, r.start.y_m);
     for (const auto& p : point.positions) c.point_prediction.emplace_back(p.x(), p.y());
     cases.push_back(std::move(c));

@@ -88,6 +88,10 @@ struct EvaluationOptions {
   /// Temperature τ of the density weights of weighted_mean and geometric_median: rollout r weighs
   /// exp(τ (ℓ_r − max ℓ)); 1 = the densities themselves, 0 = equal weights.
   double weight_temperature = 1.0;
+  /// Shrinkage of the point prediction toward constant velocity (0: off): the point at step time
+  /// t (from the start) becomes w c(t) + (1 − w) p(t), w = exp(−t / τ), c(t) the start position
+  /// plus t times the start velocity (no decay). The rollouts and the KDE-NLL are unchanged.
+  double cvm_blend_time_s = 0.0;
   /// The KDE bandwidth floor at horizon h [s].
   double kdeFloorAt(double h) const { return kde_bandwidth_floor_m + kde_bandwidth_growth_mps * h; }
   /// KDE-NLL values above this [nats] are clipped to it (Trajectron++'s log-pdf lower bound −20).
@@ -144,6 +148,13 @@ PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction w
 /// The same among all rollouts.
 PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction which,
                           double weight_temperature = 1.0);
+
+/// `path` shrunk toward constant velocity from `start` (EvaluationOptions::cvm_blend_time_s = τ):
+/// position i (time (i + 1) Δt) becomes w c + (1 − w) p with w = exp(−(i + 1) Δt / τ) and c the
+/// start position plus that time times the start velocity. τ = 0 returns `path` unchanged;
+/// otherwise the result is no single rollout (`rollout` empty).
+PointPath blendWithConstantVelocity(PointPath path, const StartState& start, double dt_s,
+                                    double tau_s);
 
 /// Weighted geometric median of points (non-empty, weights ≥ 0 with a positive sum): the point x
 /// minimising Σ w_j ‖x − p_j‖, by Weiszfeld iterations from the weighted mean (at most 100, until a

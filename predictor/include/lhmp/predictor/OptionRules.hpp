@@ -34,6 +34,7 @@ inline Rule startStrideS() { return Rule::nonNegative().because("0: one start pe
 inline Rule kdeBandwidthFloorM() { return Rule::positive(); }
 inline Rule kdeBandwidthGrowthMps() { return Rule::nonNegative().because("0: a fixed floor"); }
 inline Rule weightTemperature() { return Rule::nonNegative().because("0: equal weights"); }
+inline Rule cvmBlendTimeS() { return Rule::nonNegative().because("0: off"); }
 inline Rule kdeMaxNll() { return Rule::positive(); }
 
 // cvm.*
