@@ -15,6 +15,7 @@ NLL; the shipped config changes only if that is at least 0.02 below the shipped 
 Usage:
   scripts/nemo_scene_cv_ethucy.py [CANDIDATE ...]   (default: all below; a few minutes on 2 cores)
   OUT=out/nemo_scene_cv_ethucy_r2 scripts/nemo_scene_cv_ethucy.py j5 e300   (the second round)
+  OUT=out/nemo_scene_cv_ethucy_r3 scripts/nemo_scene_cv_ethucy.py j7 e300 ema099   (the third)
   env: LHMP (default build/apps/lhmp), OUT (default out/nemo_scene_cv_ethucy), LHMP_DATA_DIR,
        SCENES (default the five scenes)
 Writes OUT/summary.json and prints a Markdown table.
@@ -41,6 +42,10 @@ CANDIDATES = {
     # Second round (on the configs the first round chose): five mixture components, 300 epochs.
     "j5": {"network.components": 5},
     "e300": {"training.epochs": 300},
+    # Third round (on the configs the second round chose): seven components; parameter averaging
+    # (an exponential moving average of the weights, as configs/atc/nemo.yaml).
+    "j7": {"network.components": 7},
+    "ema099": {"training.ema_decay": 0.99},
 }
 
 
@@ -65,9 +70,16 @@ def config_for(scene, changes, path):
                 line = f"  {k}: {str(v).lower() if isinstance(v, bool) else v}"
                 done.add(key)
         out.append(line)
-    missing = set(changes) - done
-    if missing:
-        raise SystemExit(f"nemo_scene_cv_ethucy: {sorted(missing)} not in configs/ethucy/nemo_{scene}.yaml")
+    # A key the scene's config leaves at its default is added at the end of its section.
+    for key in sorted(set(changes) - done):
+        sec, k = key.split(".", 1)
+        v = changes[key]
+        if f"{sec}:" not in out:
+            raise SystemExit(f"nemo_scene_cv_ethucy: no section {sec} in configs/ethucy/nemo_{scene}.yaml")
+        end = out.index(f"{sec}:") + 1
+        while end < len(out) and out[end].startswith(" "):
+            end += 1
+        out.insert(end, f"  {k}: {str(v).lower() if isinstance(v, bool) else v}")
     with open(path + ".tmp", "w") as f:
         f.write("\n".join(out) + "\n")
     os.replace(path + ".tmp", path)

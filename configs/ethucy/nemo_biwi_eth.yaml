@@ -11,6 +11,7 @@
 # persons): no dropout and no LayerNorm, pooled validation NLL 1.458 -> 1.320 (CLiFF 1.817).
 # Second round (the same folds): 5 mixture components instead of 3, pooled validation NLL
 # 1.320 -> 1.173.
+# Third round (the same folds): 300 epochs instead of 100, pooled validation NLL 1.173 -> 1.124.
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_biwi_eth.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/biwi_eth.txt --out nemo_biwi_eth.nemo
@@ -31,7 +32,7 @@ normalization:
   bounds: [-9, 16, -5, 15]
   time_mode: static
 training:
-  epochs: 100
+  epochs: 300
   batch_size: 256
   learning_rate: 0.001
   validation_fraction: 0.1

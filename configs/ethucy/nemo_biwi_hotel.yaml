@@ -11,6 +11,7 @@
 # persons): dropout 0.2 instead of 0.5, pooled validation NLL 0.278 -> 0.239 (CLiFF 1.677).
 # Second round (the same folds): 5 mixture components instead of 3, pooled validation NLL
 # 0.239 -> -0.056.
+# Third round (the same folds): 300 epochs instead of 100, pooled validation NLL -0.056 -> -0.172.
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_biwi_hotel.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/biwi_hotel.txt --out nemo_biwi_hotel.nemo
@@ -31,7 +32,7 @@ normalization:
   bounds: [-5, 6, -12, 6]
   time_mode: static
 training:
-  epochs: 100
+  epochs: 300
   batch_size: 256
   learning_rate: 0.001
   validation_fraction: 0.1

@@ -11,6 +11,7 @@
 # persons): no dropout and no LayerNorm, pooled validation NLL 2.546 -> 2.498 (CLiFF 3.086).
 # Second round (the same folds): 5 mixture components instead of 3, pooled validation NLL
 # 2.498 -> 1.526.
+# Third round (the same folds): 300 epochs instead of 100, pooled validation NLL 1.526 -> 1.472.
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_crowds_zara02.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/crowds_zara02.txt --out nemo_crowds_zara02.nemo
@@ -31,7 +32,7 @@ normalization:
   bounds: [-2, 17, -2, 15]
   time_mode: static
 training:
-  epochs: 100
+  epochs: 300
   batch_size: 256
   learning_rate: 0.001
   validation_fraction: 0.1
