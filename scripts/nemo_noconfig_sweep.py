@@ -97,6 +97,10 @@ CANDIDATES = {
     "drop0_noln": lambda c, n: {"network__dropout": 0.0, "network__layer_norm": False},
     "drop0_wd2n": lambda c, n: {"network__dropout": 0.0,
                                 "training__weight_decay": min(6.0, max(2.0, 16000.0 / n))},
+    # Sixth round (2026-12-23, the per-scene third round's winner and parameter averaging): 300
+    # epochs, and an exponential moving average of the weights.
+    "e300": lambda c, n: {"training__epochs": 300},
+    "ema099": lambda c, n: {"training__ema_decay": 0.99},
 }
 
 

@@ -102,6 +102,10 @@ AutoConfig autoConfig(const std::vector<VelocitySample>& samples) {
                         ": no early stopping, every epoch runs (stopping on the noisy validation "
                         "NLL of a short recording stopped too early); the best-validation model "
                         "is kept");
+    c.training.ema_decay = kAutoStaticEmaDecay;
+    a.choices.push_back("training.ema_decay = " + num(kAutoStaticEmaDecay) +
+                        ": parameter averaging (an exponential moving average of the weights, "
+                        "validated and kept; chosen on validation persons)");
     c.training.split = SplitMode::kPerson;
     a.choices.push_back("training.split = person: 10 % of the persons validate");
   } else {

@@ -19,12 +19,14 @@ inline constexpr double kAutoDayModeMinSpanS = 3.0 * 3600.0;
 /// Short (static) recordings: the regularisation chosen on validation persons of eight ETH/UCY
 /// scenes (scripts/nemo_noconfig_sweep.py; docs/results/nemo.md, "Training and building without
 /// a config"). Weight decay kAutoStaticWeightDecaySamples / samples within [min, max] (fewer
-/// samples, stronger decay); patience 0: no early stopping, every epoch runs, the best is kept.
+/// samples, stronger decay); patience 0: no early stopping, every epoch runs, the best is kept;
+/// parameter averaging with kAutoStaticEmaDecay (validated and kept: the average).
 inline constexpr double kAutoStaticWeightDecaySamples = 8000.0;
 inline constexpr double kAutoStaticWeightDecayMin = 1.0, kAutoStaticWeightDecayMax = 3.0;
 inline constexpr double kAutoStaticDropout = 0.5;
 inline constexpr double kAutoStaticGridSmoothness = 0.1;
 inline constexpr int kAutoStaticPatience = 0;
+inline constexpr double kAutoStaticEmaDecay = 0.99;
 /// Day-mode (ATC-size) recordings: stop after this many epochs without a better validation NLL.
 inline constexpr int kAutoDayPatience = 20;
 
