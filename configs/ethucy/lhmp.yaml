@@ -13,6 +13,10 @@
 # biwi_hotel), the speed decaying with T = 30 s for every start speed (15–100 s tried; start-speed
 # exponents lost), point prediction `geometric_median`. Mean of the eight: 0.884 (the third round's
 # values: 0.974, worst 1.21).
+# Fifth round (2026-12-23, the seven folds of scripts/predictor_cv_ethucy.py with fold maps of the
+# NeMo configs of that day): the point prediction shrunk toward constant velocity,
+# `cvm_blend_time_s: 3` (weight exp(-t / 3 s) on the constant-velocity position t after the start;
+# 1, 2, 3, 4, 6 and 8 s tried): mean of the eight 0.902 -> 0.887, worst 0.964 -> 0.938.
 predictor:
   dt_s: 0.4
   horizon_s: 12.0
@@ -34,6 +38,7 @@ evaluation:
   horizons_s: [4.8, 12.0]
   horizon_tolerance_s: 0.01  # sgan timestamps are exact multiples of 0.4 s
   point_prediction: geometric_median
+  cvm_blend_time_s: 3.0
 # --predictor cvm: the constant-velocity floor with its own start-velocity window, chosen first on
 # the same validation persons (0.5, 1, 1.5, 3 steps: pooled 4.8 s ADE 67.8, 71.2, 74.1, 81.5 m
 # summed over the trajectories), so the baseline is the strongest we found.
