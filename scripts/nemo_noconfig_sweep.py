@@ -101,6 +101,11 @@ CANDIDATES = {
     # epochs, and an exponential moving average of the weights.
     "e300": lambda c, n: {"training__epochs": 300},
     "ema099": lambda c, n: {"training__ema_decay": 0.99},
+    # Seventh round (on the sixth round's choice, averaging with 0.99): how the kept epoch is
+    # chosen. A fifth of the persons validate instead of a tenth, or none (then the epoch of the
+    # lowest training NLL is kept, in practice one of the last).
+    "ema099_vf02": lambda c, n: {"training__ema_decay": 0.99, "training__validation_fraction": 0.2},
+    "ema099_vf0": lambda c, n: {"training__ema_decay": 0.99, "training__validation_fraction": 0.0},
 }
 
 
