@@ -90,6 +90,27 @@ def test_predict_on_a_map_gives_k_rollouts():
     assert 0 <= p["most_likely"] < 7
 
 
+def test_predict_point_shrinks_toward_constant_velocity():
+    # The same seed gives the same rollouts; with evaluation.cvm_blend_time_s = tau the point at
+    # time t is w c(t) + (1 - w) p(t), w = exp(-t / tau), c the start's constant-velocity line.
+    m = lhmp.load_map(str(ATC_CLIFF))
+    track = np.column_stack([np.arange(4.0), -20 + np.arange(4.0), np.zeros(4), np.ones(4),
+                             np.zeros(4)])
+    base = {"predictor": {"num_rollouts": 7}, "evaluation": {"point_prediction": "geometric_median"}}
+    p = lhmp.predict(m, track, config=base, seed=5)
+    shrunk = json.loads(json.dumps(base))
+    shrunk["evaluation"]["cvm_blend_time_s"] = 4.0
+    q = lhmp.predict(m, track, config=shrunk, seed=5)
+    np.testing.assert_array_equal(p["rollouts"], q["rollouts"])
+    t = p["times"] - p["start"]["t"]
+    sp, hd = p["start"]["speed"], p["start"]["heading"]
+    c = np.column_stack([p["start"]["x"] + sp * math.cos(hd) * t,
+                         p["start"]["y"] + sp * math.sin(hd) * t])
+    w = np.exp(-t / 4.0)[:, None]
+    np.testing.assert_allclose(q["point"], w * c + (1 - w) * p["point"], rtol=0, atol=1e-9)
+    assert np.abs(q["point"] - p["point"]).max() > 1e-3  # the shrinkage did something
+
+
 def test_eval_predictor_equals_lhmp_predict(cli, tmp_path):
     cfg = tmp_path / "p.yaml"
     cfg.write_text("predictor:\n  horizon_s: 20\n  num_rollouts: 3\n"
