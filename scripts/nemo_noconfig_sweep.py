@@ -106,6 +106,10 @@ CANDIDATES = {
     # lowest training NLL is kept, in practice one of the last).
     "ema099_vf02": lambda c, n: {"training__ema_decay": 0.99, "training__validation_fraction": 0.2},
     "ema099_vf0": lambda c, n: {"training__ema_decay": 0.99, "training__validation_fraction": 0.0},
+    # Ninth round: the averaging constant, tried at one value in the sixth round, on both sides.
+    "ema098": lambda c, n: {"training__ema_decay": 0.98},
+    "ema0995": lambda c, n: {"training__ema_decay": 0.995},
+    "ema0999p0": lambda c, n: {"training__ema_decay": 0.999},
 }
 
 
