@@ -537,7 +537,7 @@ TEST(NemoAutoConfig, RegularisationOfShortAndLongRecordings) {
     const NemoConfig& c = a->config;
     EXPECT_EQ(c.normalization.time_mode, TimeMode::kStatic);
     EXPECT_EQ(c.training.patience, 0);  // no early stopping
-    EXPECT_EQ(c.training.ema_decay, 0.995);
+    EXPECT_EQ(c.training.ema_decay, 0.99);
     EXPECT_EQ(c.training.epochs, 100);
     EXPECT_EQ(c.training.grid_smoothness, 0.1);
     EXPECT_EQ(c.network.dropout, 0.5);

@@ -26,7 +26,7 @@ inline constexpr double kAutoStaticWeightDecayMin = 1.0, kAutoStaticWeightDecayM
 inline constexpr double kAutoStaticDropout = 0.5;
 inline constexpr double kAutoStaticGridSmoothness = 0.1;
 inline constexpr int kAutoStaticPatience = 0;
-inline constexpr double kAutoStaticEmaDecay = 0.995;
+inline constexpr double kAutoStaticEmaDecay = 0.99;
 /// Day-mode (ATC-size) recordings: stop after this many epochs without a better validation NLL.
 inline constexpr int kAutoDayPatience = 20;
 

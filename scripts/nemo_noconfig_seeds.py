@@ -1,0 +1,82 @@
+#!/usr/bin/env python3
+"""Seed check of no-config sweep candidates, and what an ensemble of the seeds would score.
+
+scripts/nemo_noconfig_sweep.py trains every candidate once, with the config's seed 42. This trains
+a candidate's fold configs again with seeds 1..S (a different random tenth of the persons picks the
+kept epoch, a different start and shuffle) on the same folds (the training persons of eight ETH/UCY
+scenes, (id + k) % 7 == 0 held out; no test person read) and prints per scene:
+  - the mean validation NLL of the S single models;
+  - the NLL of their equal-weight ensemble, -log(mean_r p_r(v)) per sample: the mixture of the
+    S models' mixtures, computed from `lhmp eval-nll --per-sample` (no such map type exists yet).
+
+    scripts/nemo_noconfig_seeds.py CANDIDATE [--out out/noconfig_sweep5] [--seeds 5] [--lhmp L]
+
+CANDIDATE: "noconfig" (the configs OUT/noconfig/<scene>_f<k>.nemo.config.yaml the binary's rule
+derived) or a sweep candidate whose OUT/<CANDIDATE>/<scene>_f<k>.yaml exist. Writes
+OUT/seeds_<CANDIDATE>/.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from nemo_noconfig_sweep import MODULUS, SCENES, read_yaml, write_yaml  # noqa: E402
+
+
+def sh(cmd):
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("candidate")
+    ap.add_argument("--out", default="out/noconfig_sweep5")
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--folds", type=int, default=3)
+    ap.add_argument("--lhmp", default=os.environ.get("LHMP", "build/apps/lhmp"))
+    a = ap.parse_args()
+    od = os.path.join(a.out, f"seeds_{a.candidate}")
+    os.makedirs(od, exist_ok=True)
+    single, ens = {}, {}
+    for s in SCENES:
+        sv, ev = [], []
+        for k in range(a.folds):
+            d = ["--data", os.path.join(a.out, "data", f"{s}_f{k}.txt"), "--data-format", "sgan"]
+            side = lambda x: ["--persons", x, "--person-modulus", str(MODULUS)]
+            src = (os.path.join(a.out, "noconfig", f"{s}_f{k}.nemo.config.yaml")
+                   if a.candidate == "noconfig" else os.path.join(a.out, a.candidate, f"{s}_f{k}.yaml"))
+            cfg = read_yaml(src)
+            runs = []
+            for seed in range(1, a.seeds + 1):
+                m = os.path.join(od, f"{s}_f{k}_s{seed}")
+                if not os.path.exists(m + ".nemo"):
+                    c = json.loads(json.dumps(cfg))
+                    c["training"]["seed"] = seed
+                    write_yaml(m + ".yaml", c)
+                    sh([a.lhmp, "train", "--quiet", *d, *side("train"), "--config", m + ".yaml",
+                        "--out", m + ".nemo", "--threads", "2"])
+                if not os.path.exists(m + ".csv"):
+                    sh([a.lhmp, "eval-nll", "--quiet", "--map", m + ".nemo", *d, *side("test"),
+                        "--json", m + ".json", "--per-sample", m + ".csv"])
+                runs.append([float(r["nll"]) for r in csv.DictReader(open(m + ".csv"))])
+            n = len(runs[0])
+            sv.append(sum(sum(r) for r in runs) / (n * len(runs)))
+            tot = 0.0
+            for i in range(n):
+                ll = [-r[i] for r in runs]
+                mx = max(ll)
+                tot -= mx + math.log(sum(math.exp(x - mx) for x in ll) / len(ll))
+            ev.append(tot / n)
+        single[s], ens[s] = sum(sv) / len(sv), sum(ev) / len(ev)
+        print(f"{a.candidate} {s}: single {single[s]:.3f}, ensemble of {a.seeds} {ens[s]:.3f}",
+              flush=True)
+    print(f"{a.candidate}: mean over the eight scenes, single models {sum(single.values()) / 8:.3f}, "
+          f"ensembles {sum(ens.values()) / 8:.3f}")
+
+
+if __name__ == "__main__":
+    main()
