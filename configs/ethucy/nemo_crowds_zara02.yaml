@@ -11,7 +11,8 @@
 # persons): no dropout and no LayerNorm, pooled validation NLL 2.546 -> 2.498 (CLiFF 3.086).
 # Second round (the same folds): 5 mixture components instead of 3, pooled validation NLL
 # 2.498 -> 1.526.
-# Third round (the same folds): 300 epochs instead of 100, pooled validation NLL 1.526 -> 1.472.
+# Third round (the same folds): 300 epochs, pooled validation NLL 1.526 -> 1.472 with seed 42, but
+# worse with seeds 1-3 (1.500 -> 1.579), so it stays at 100 epochs.
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_crowds_zara02.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/crowds_zara02.txt --out nemo_crowds_zara02.nemo
@@ -32,7 +33,7 @@ normalization:
   bounds: [-2, 17, -2, 15]
   time_mode: static
 training:
-  epochs: 300
+  epochs: 100
   batch_size: 256
   learning_rate: 0.001
   validation_fraction: 0.1
