@@ -9,7 +9,8 @@ next). This candidate replaces the one split by R of them: R trainings with the 
 seeds 1..R (each a different random tenth of the persons validates, and a different start), their
 validation curves averaged epoch by epoch, E* = the epoch of the lowest mean; then one training on
 all the fold's training persons (`validation_fraction: 0`) for E* epochs, scored on the held-out
-fold like the sweep's candidates. It runs on the binary's own options, so nothing is built in
+fold like the sweep's candidates. The R seed models are scripts/nemo_noconfig_seeds.py's
+(OUT/seeds_<base>/). It runs on the binary's own options, so nothing is built in
 before it wins; R + 1 trainings per model.
 
     scripts/nemo_noconfig_cvepochs.py [--lhmp build/apps/lhmp] [--out out/noconfig_sweep5] [--r 5]
@@ -24,6 +25,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from nemo_noconfig_sweep import MODULUS, ROOT, SCENES, fold_data, read_yaml, write_yaml  # noqa: E402
+from nemo_noconfig_seeds import seed_model  # noqa: E402
 from nemo_sweep import run  # noqa: E402
 
 
@@ -47,15 +49,10 @@ def main():
         for k in range(a.folds):
             d = ["--data", fold_data(a.out, data, s, k), "--data-format", "sgan"]
             cfg = read_yaml(os.path.join(a.out, a.base, f"{s}_f{k}.yaml"))
+            # The R seed models are those of scripts/nemo_noconfig_seeds.py (trained once).
             curves = []
             for seed in range(1, a.r + 1):
-                m = os.path.join(od, f"{s}_f{k}_s{seed}")
-                c = json.loads(json.dumps(cfg))
-                c["training"]["seed"] = seed
-                if not os.path.exists(m + ".nemo.log.json"):
-                    write_yaml(m + ".yaml", c)
-                    run([a.lhmp, "train", "--quiet", *d, *side("train"), "--config", m + ".yaml",
-                         "--out", m + ".nemo", "--threads", a.threads])
+                m = seed_model(a.lhmp, a.out, a.base, s, k, seed, a.threads)
                 log = json.load(open(m + ".nemo.log.json"))
                 curves.append([e["validation_nll"] for e in log["epochs"]])
             n_ep = min(len(c) for c in curves)

@@ -17,7 +17,6 @@ OUT/seeds_<CANDIDATE>/.
 """
 import argparse
 import csv
-import json
 import math
 import os
 import subprocess
@@ -31,6 +30,32 @@ def sh(cmd):
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
 
 
+def fold_args(out, scene, k, side):
+    return ["--data", os.path.join(out, "data", f"{scene}_f{k}.txt"), "--data-format", "sgan",
+            "--persons", side, "--person-modulus", str(MODULUS)]
+
+
+def candidate_config(out, candidate, scene, k):
+    """The config the sweep trained for `candidate` on fold k (noconfig: the rule's derivation)."""
+    return read_yaml(os.path.join(out, "noconfig", f"{scene}_f{k}.nemo.config.yaml")
+                     if candidate == "noconfig"
+                     else os.path.join(out, candidate, f"{scene}_f{k}.yaml"))
+
+
+def seed_model(lhmp, out, candidate, scene, k, seed, threads="2"):
+    """OUT/seeds_<candidate>/<scene>_f<k>_s<seed>: the candidate's fold config trained with `seed`
+    (once; later calls reuse it). Returns that path without extension (.nemo, .nemo.log.json)."""
+    m = os.path.join(out, f"seeds_{candidate}", f"{scene}_f{k}_s{seed}")
+    if not os.path.exists(m + ".nemo"):
+        os.makedirs(os.path.dirname(m), exist_ok=True)
+        c = candidate_config(out, candidate, scene, k)
+        c["training"]["seed"] = seed
+        write_yaml(m + ".yaml", c)
+        sh([lhmp, "train", "--quiet", *fold_args(out, scene, k, "train"), "--config", m + ".yaml",
+            "--out", m + ".nemo", "--threads", threads])
+    return m
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("candidate")
@@ -39,29 +64,17 @@ def main():
     ap.add_argument("--folds", type=int, default=3)
     ap.add_argument("--lhmp", default=os.environ.get("LHMP", "build/apps/lhmp"))
     a = ap.parse_args()
-    od = os.path.join(a.out, f"seeds_{a.candidate}")
-    os.makedirs(od, exist_ok=True)
     single, ens = {}, {}
     for s in SCENES:
         sv, ev = [], []
         for k in range(a.folds):
-            d = ["--data", os.path.join(a.out, "data", f"{s}_f{k}.txt"), "--data-format", "sgan"]
-            side = lambda x: ["--persons", x, "--person-modulus", str(MODULUS)]
-            src = (os.path.join(a.out, "noconfig", f"{s}_f{k}.nemo.config.yaml")
-                   if a.candidate == "noconfig" else os.path.join(a.out, a.candidate, f"{s}_f{k}.yaml"))
-            cfg = read_yaml(src)
             runs = []
             for seed in range(1, a.seeds + 1):
-                m = os.path.join(od, f"{s}_f{k}_s{seed}")
-                if not os.path.exists(m + ".nemo"):
-                    c = json.loads(json.dumps(cfg))
-                    c["training"]["seed"] = seed
-                    write_yaml(m + ".yaml", c)
-                    sh([a.lhmp, "train", "--quiet", *d, *side("train"), "--config", m + ".yaml",
-                        "--out", m + ".nemo", "--threads", "2"])
+                m = seed_model(a.lhmp, a.out, a.candidate, s, k, seed)
                 if not os.path.exists(m + ".csv"):
-                    sh([a.lhmp, "eval-nll", "--quiet", "--map", m + ".nemo", *d, *side("test"),
-                        "--json", m + ".json", "--per-sample", m + ".csv"])
+                    sh([a.lhmp, "eval-nll", "--quiet", "--map", m + ".nemo",
+                        *fold_args(a.out, s, k, "test"), "--json", m + ".json", "--per-sample",
+                        m + ".csv"])
                 runs.append([float(r["nll"]) for r in csv.DictReader(open(m + ".csv"))])
             n = len(runs[0])
             sv.append(sum(sum(r) for r in runs) / (n * len(runs)))
