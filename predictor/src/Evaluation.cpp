@@ -394,6 +394,13 @@ PointPath blendWithConstantVelocity(PointPath path, const StartState& start, dou
   return path;
 }
 
+PointPath pointPrediction(const Prediction& prediction, int n, const EvaluationOptions& options,
+                          double dt_s) {
+  return blendWithConstantVelocity(
+      pointPrediction(prediction, n, options.point_prediction, options.weight_temperature),
+      prediction.start, dt_s, options.cvm_blend_time_s);
+}
+
 double kdeNll(const std::vector<Eigen::Vector2d>& samples, const Eigen::Vector2d& truth,
               double floor_m, double max_nll) {
   if (samples.empty()) throw InvalidArgument("kdeNll: no sample");

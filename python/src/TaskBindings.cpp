@@ -299,10 +299,7 @@ py::dict predict(const std::shared_ptr<MapHandle>& map, const py::object& observ
     Rng rng(seed);
     p = pred->predict(start, rng);
     best = predictor::mostLikelyRollout(p, steps);
-    point = predictor::blendWithConstantVelocity(
-        predictor::pointPrediction(p, steps, cfg.evaluation.point_prediction,
-                                   cfg.evaluation.weight_temperature),
-        p.start, cfg.predictor.dt_s, cfg.evaluation.cvm_blend_time_s);
+    point = predictor::pointPrediction(p, steps, cfg.evaluation, cfg.predictor.dt_s);
   }
   const auto k = static_cast<py::ssize_t>(p.rollouts.size());
   const auto s = static_cast<py::ssize_t>(steps);

@@ -117,9 +117,7 @@ std::string rolloutsCsv(const EvaluationRun& run, const PredictConfig& config) {
     const std::size_t ml =
         r.horizons.back().covered
             ? r.horizons.back().most_likely
-            : blendWithConstantVelocity(
-                  pointPrediction(*r.prediction, last_n, config.evaluation.point_prediction),
-                  r.prediction->start, config.predictor.dt_s, config.evaluation.cvm_blend_time_s)
+            : pointPrediction(*r.prediction, last_n, config.evaluation, config.predictor.dt_s)
                   .rollout.value_or(kNoRollout);
     const auto& rs = r.prediction->rollouts;
     for (std::size_t k = 0; k < rs.size(); ++k)
@@ -220,10 +218,7 @@ void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
       else if (hold && !ro.points.empty())
         c.final_positions.emplace_back(ro.points.back().x_m, ro.points.back().y_m);
     }
-    const auto point = blendWithConstantVelocity(
-        pointPrediction(pred, last_n, config.evaluation.point_prediction,
-                        config.evaluation.weight_temperature),
-        pred.start, config.predictor.dt_s, config.evaluation.cvm_blend_time_s);
+    const auto point = pointPrediction(pred, last_n, config.evaluation, config.predictor.dt_s);
     c.point_prediction.emplace_back(r.start.x_m, r.start.y_m);
     for (const auto& p : point.positions) c.point_prediction.emplace_back(p.x(), p.y());
     cases.push_back(std::move(c));

@@ -156,6 +156,11 @@ PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction w
 PointPath blendWithConstantVelocity(PointPath path, const StartState& start, double dt_s,
                                     double tau_s);
 
+/// The configured point prediction over all rollouts: options.point_prediction with
+/// options.weight_temperature, shrunk by options.cvm_blend_time_s (steps of dt_s).
+PointPath pointPrediction(const Prediction& prediction, int n, const EvaluationOptions& options,
+                          double dt_s);
+
 /// Weighted geometric median of points (non-empty, weights ≥ 0 with a positive sum): the point x
 /// minimising Σ w_j ‖x − p_j‖, by Weiszfeld iterations from the weighted mean (at most 100, until a
 /// step is below 1e−6 m).
