@@ -10,6 +10,13 @@ scenes, (id + k) % 7 == 0 held out; no test person read) and prints per scene:
     S models' mixtures, computed from `lhmp eval-nll --per-sample` (no such map type exists yet).
 
     scripts/nemo_noconfig_seeds.py CANDIDATE [--out out/noconfig_sweep5] [--seeds 5] [--lhmp L]
+                                   [--curve]
+
+--curve also prints the eight-scene mean of the ensemble of the first K seeds for K = 1 .. S (the
+ensemble size of the no-config rule, training.ensemble_members, was chosen from it: the smallest K
+whose mean is within 0.01 of the lowest of the curve; rule written before the curve was printed).
+`lhmp train` with training.ensemble_members = K and seed 1 trains exactly these K models, and its
+map's per-sample NLL equals the mixture computed here (to 1e-15 on biwi_hotel fold 0).
 
 CANDIDATE: "noconfig" (the configs OUT/noconfig/<scene>_f<k>.nemo.config.yaml the binary's rule
 derived) or a sweep candidate whose OUT/<CANDIDATE>/<scene>_f<k>.yaml exist. Writes
@@ -63,10 +70,13 @@ def main():
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--folds", type=int, default=3)
     ap.add_argument("--lhmp", default=os.environ.get("LHMP", "build/apps/lhmp"))
+    ap.add_argument("--curve", action="store_true")
     a = ap.parse_args()
     single, ens = {}, {}
+    curve = {K: [] for K in range(1, a.seeds + 1)}  # K -> per-scene ensemble means
     for s in SCENES:
         sv, ev = [], []
+        cv = {K: [] for K in curve}
         for k in range(a.folds):
             runs = []
             for seed in range(1, a.seeds + 1):
@@ -84,11 +94,27 @@ def main():
                 mx = max(ll)
                 tot -= mx + math.log(sum(math.exp(x - mx) for x in ll) / len(ll))
             ev.append(tot / n)
+            for K in cv:
+                t = 0.0
+                for i in range(n):
+                    ll = [-r[i] for r in runs[:K]]
+                    mx = max(ll)
+                    t -= mx + math.log(sum(math.exp(x - mx) for x in ll) / K)
+                cv[K].append(t / n)
+        for K in curve:
+            curve[K].append(sum(cv[K]) / len(cv[K]))
         single[s], ens[s] = sum(sv) / len(sv), sum(ev) / len(ev)
         print(f"{a.candidate} {s}: single {single[s]:.3f}, ensemble of {a.seeds} {ens[s]:.3f}",
               flush=True)
     print(f"{a.candidate}: mean over the eight scenes, single models {sum(single.values()) / 8:.3f}, "
           f"ensembles {sum(ens.values()) / 8:.3f}")
+    if a.curve:
+        means = {K: sum(v) / len(v) for K, v in curve.items()}
+        best = min(means.values())
+        chosen = min(K for K, m in means.items() if m <= best + 0.01)
+        for K, m in means.items():
+            print(f"{a.candidate}: ensemble of seeds 1..{K}: mean {m:.3f}"
+                  + (" (chosen: smallest K within 0.01 of the lowest)" if K == chosen else ""))
 
 
 if __name__ == "__main__":

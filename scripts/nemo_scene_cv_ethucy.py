@@ -16,6 +16,7 @@ Usage:
   scripts/nemo_scene_cv_ethucy.py [CANDIDATE ...]   (default: all below; a few minutes on 2 cores)
   OUT=out/nemo_scene_cv_ethucy_r2 scripts/nemo_scene_cv_ethucy.py j5 e300   (the second round)
   OUT=out/nemo_scene_cv_ethucy_r3 scripts/nemo_scene_cv_ethucy.py j7 e300 ema099   (the third)
+  OUT=out/nemo_scene_cv_ethucy_r4 scripts/nemo_scene_cv_ethucy.py ens5   (the fourth)
   env: LHMP (default build/apps/lhmp), OUT (default out/nemo_scene_cv_ethucy), LHMP_DATA_DIR,
        SCENES (default the five scenes)
 Writes OUT/summary.json and prints a Markdown table.
@@ -46,6 +47,9 @@ CANDIDATES = {
     # (an exponential moving average of the weights, as configs/atc/nemo.yaml).
     "j7": {"network.components": 7},
     "ema099": {"training.ema_decay": 0.99},
+    # Fourth round (on the configs the third round chose): a seed ensemble of five networks (seeds
+    # 42..46, each its own validation persons), one map answering with their mixture.
+    "ens5": {"training.ensemble_members": 5},
 }
 
 

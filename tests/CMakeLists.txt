@@ -45,7 +45,7 @@ lhmp_add_test(test_io SOURCES io/DataReadersTest.cpp io/MapIOTest.cpp io/DataDir
 lhmp_add_test(test_nemo
   SOURCES nemo/NemoGradientTest.cpp nemo/NemoModelTest.cpp nemo/NemoTrainerTest.cpp
           nemo/NetworkBatchTest.cpp nemo/NemoUpdateTest.cpp nemo/CoverageTest.cpp
-          nemo/TorchImportTest.cpp
+          nemo/TorchImportTest.cpp nemo/NemoEnsembleTest.cpp
   LIBS lhmp::nemo)
 # Issue 20: compact data, fast loading, data cache, data-parallel training (tests/scale/).
 lhmp_add_test(test_scale SOURCES scale/TrainGoldenTest.cpp scale/DataCacheTest.cpp LIBS lhmp::nemo)

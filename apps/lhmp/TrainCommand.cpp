@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
@@ -34,6 +35,7 @@ struct TrainArgs {
   bool resume = false;
   bool distributed = false;
   int data_parallel = 0;  // 0: the config's training.data_parallel_workers
+  int ensemble = 0;       // 0: the config's training.ensemble_members
 };
 
 std::string formatDuration(double s) {
@@ -74,19 +76,27 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
   if (cmd.count("--seed")) config.training.seed = a.run.seed;
   if (cmd.count("--threads")) config.training.threads = a.run.threads;
   if (a.data_parallel > 0) config.training.data_parallel_workers = a.data_parallel;
+  if (a.ensemble > 0) config.training.ensemble_members = a.ensemble;
   config.validate();
   if (writer)
-    info() << "train: "
-           << (streaming ? "streaming the samples"
-                         : std::to_string(data.samples.size()) + " samples")
-           << " from " << a.data.files.size() << " file(s); " << config.training.epochs
-           << " epochs, batch " << config.training.batch_size
-           << (config.training.data_parallel_workers > 1
-                   ? " x " + std::to_string(config.training.data_parallel_workers) + " workers"
-                   : std::string())
-           << ", " << resolveThreads(config.training.threads) << " thread(s)"
-           << (comm ? " x " + std::to_string(comm->size) + " ranks" : std::string()) << ", seed "
-           << config.training.seed << "\n";
+    info()
+        << "train: "
+        << (streaming ? "streaming the samples" : std::to_string(data.samples.size()) + " samples")
+        << " from " << a.data.files.size() << " file(s); " << config.training.epochs
+        << " epochs, batch " << config.training.batch_size
+        << (config.training.data_parallel_workers > 1
+                ? " x " + std::to_string(config.training.data_parallel_workers) + " workers"
+                : std::string())
+        << ", " << resolveThreads(config.training.threads) << " thread(s)"
+        << (comm ? " x " + std::to_string(comm->size) + " ranks" : std::string()) << ", seed "
+        << config.training.seed
+        << (config.training.ensemble_members > 1
+                ? "; an ensemble of " + std::to_string(config.training.ensemble_members) +
+                      " members (seeds " + std::to_string(config.training.seed) + " to " +
+                      std::to_string(config.training.seed + config.training.ensemble_members - 1) +
+                      ")"
+                : std::string())
+        << "\n";
   const std::string ckpt = a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path;
   const std::string log = a.log_path.empty() ? a.out + ".log.json" : a.log_path;
   if (writer) io::writeFileAtomically(a.out + ".config.yaml", nemo::toYaml(config));
@@ -102,23 +112,37 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
   ro.checkpoint_path = ckpt;
   ro.resume = a.resume;
   ro.communicator = comm;
-  ro.on_message = [writer](const std::string& m) {
-    if (writer) info() << "train: " << m << "\n";
-  };
   // One line per epoch on a terminal; in a log, the epochs at about every 10 % and the last one
   // (every epoch is in the JSON log).
-  ProgressReporter epochs("train: epochs", "epochs");
+  // An ensemble's members each count their own epochs from 1: one reporter per member.
+  std::optional<ProgressReporter> epochs(std::in_place, "train: epochs", "epochs");
+  const int K = config.training.ensemble_members;
+  int member = 0;  // 0-based: which ensemble member the epochs belong to
+  ro.on_message = [writer, &member, K, &epochs](const std::string& m) {
+    if (!writer) return;
+    if (K > 1 && m.rfind("ensemble member ", 0) == 0) {
+      member = std::stoi(m.substr(16)) - 1;
+      if (member > 0) {
+        epochs->finish();
+        epochs.emplace("train: epochs", "epochs");
+      }
+    }
+    info() << "train: " << m << "\n";
+  };
   ro.on_epoch = [&](const nemo::EpochRecord& e, double eta_s) {
     if (!writer) return;
+    // An ensemble's ETA adds the members still to come (about as long as this one).
+    if (K > 1) eta_s += (K - 1 - member) * e.seconds * config.training.epochs;
     char line[256];
     std::snprintf(line, sizeof line,
                   "epoch %4d/%d  train NLL %.4f  val NLL %.4f%s  %.2f s  %.0f samples/s  ETA %s",
                   e.epoch, config.training.epochs, e.train_nll, e.validation_nll,
                   e.best ? " *" : "  ", e.seconds, e.samples_per_s, formatDuration(eta_s).c_str());
-    epochs.step(static_cast<std::size_t>(e.epoch),
-                static_cast<std::size_t>(std::max(config.training.epochs, e.epoch)), line);
+    epochs->step(static_cast<std::size_t>(e.epoch),
+                 static_cast<std::size_t>(std::max(config.training.epochs, e.epoch)), line);
     log_json["epochs"].push_back(
-        {{"epoch", e.epoch},
+        {{"member", member + 1},
+         {"epoch", e.epoch},
          {"train_nll", e.train_nll},
          {"validation_nll",
           std::isfinite(e.validation_nll) ? nlohmann::json(e.validation_nll) : nlohmann::json()},
@@ -128,7 +152,7 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
     writeJson(log, log_json.dump(2));
   };
   nemo::TrainResult r = nemo::trainStreaming(config, source, ro);
-  if (writer) epochs.finish();
+  if (writer) epochs->finish();
   if (!writer) return;
   // Where the map has seen people: every sample given to training, per feature-grid cell and
   // hour (intensity(), predictor.min_coverage; docs/nemo.md "Coverage").
@@ -168,9 +192,45 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
          {"samples_per_s", e.samples_per_s},
          {"best", e.best}});
   log_json["epochs"] = hist;
+  if (!r.members.empty()) {
+    // A seed ensemble: the fields above are member 1's (seconds_this_run: all members'); every
+    // member's run, its history included, is here.
+    nlohmann::json members = nlohmann::json::array();
+    for (const auto& m : r.members) {
+      nlohmann::json h = nlohmann::json::array();
+      for (const auto& e : m.history)
+        h.push_back(
+            {{"epoch", e.epoch},
+             {"train_nll", e.train_nll},
+             {"validation_nll", std::isfinite(e.validation_nll) ? nlohmann::json(e.validation_nll)
+                                                                : nlohmann::json()},
+             {"seconds", e.seconds},
+             {"best", e.best}});
+      members.push_back({{"seed", m.seed},
+                         {"checkpoint", m.checkpoint_path},
+                         {"status", m.message},
+                         {"epochs_completed", m.epochs_completed},
+                         {"best_epoch", m.best_epoch},
+                         {"best_validation_nll", std::isfinite(m.best_validation_nll)
+                                                     ? nlohmann::json(m.best_validation_nll)
+                                                     : nlohmann::json()},
+                         {"seconds_this_run", m.seconds},
+                         {"epochs", h}});
+    }
+    log_json["ensemble_members"] = members;
+  }
   writeJson(log, log_json.dump(2));
-  std::cout << "train: " << r.message << "; best epoch " << r.best_epoch << " (validation NLL "
-            << r.best_validation_nll << "); model written to " << a.out << "\n";
+  if (r.members.empty()) {
+    std::cout << "train: " << r.message << "; best epoch " << r.best_epoch << " (validation NLL "
+              << r.best_validation_nll << "); model written to " << a.out << "\n";
+  } else {
+    std::cout << "train: " << r.message << ";";
+    for (std::size_t k = 0; k < r.members.size(); ++k)
+      std::cout << (k ? "," : "") << " member " << k + 1 << " best epoch "
+                << r.members[k].best_epoch << " (validation NLL "
+                << r.members[k].best_validation_nll << ")";
+    std::cout << "; model written to " << a.out << "\n";
+  }
 }
 
 void run(CLI::App& cmd, const TrainArgs& a) {
@@ -209,6 +269,11 @@ void addTrainCommand(CLI::App& app) {
              "Override training.data_parallel_workers: N micro-batches of batch_size per step, "
              "gradients averaged (docs/scaling.md)",
              Rule::closed(1, 4096));
+  addChecked(*cmd, "--ensemble", a->ensemble,
+             "Override training.ensemble_members: train a seed ensemble of K networks (seeds "
+             "seed .. seed + K - 1), one model file answering with the mixture of their "
+             "mixtures (docs/nemo.md, \"Ensembles\")",
+             Rule::closed(1, 64));
   cmd->add_flag("--distributed", a->distributed,
                 "MPI data-parallel training under mpirun (docs/scaling.md): each rank keeps its "
                 "share of the rows, gradients are summed every step, rank 0 writes the outputs");

@@ -115,6 +115,38 @@ TEST(Render, FlowFieldPanelsAndNllHeatMapAreWritten) {
   EXPECT_THAT(r.output, HasSubstr("--min-weight = 2; must be in [0, 1]"));
 }
 
+// `lhmp train --ensemble K`: one model file with K members, a log with every member, and a map
+// that eval-nll, export and a resumed run read as any other.
+TEST(Train, EnsembleFlagWritesOneFileWithEveryMember) {
+  const auto d = tmpDir();
+  const std::string model = (d / "e.nemo").string();
+  const std::string data = " --data " + kSrc + "/data/atc/atc-1024-20_train.csv.gz";
+  auto r = run("train --config " + kSrc + "/configs/demo/nemo.yaml" + data +
+               " --epochs 1 --ensemble 2 --out " + model);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("an ensemble of 2 members (seeds 42 to 43)"));
+  EXPECT_THAT(r.output, HasSubstr("train: ensemble member 2/2 (seed 43)"));
+  EXPECT_THAT(r.output, HasSubstr("trained 2 ensemble members"));
+  EXPECT_TRUE(fs::exists(model + ".ckpt.member2"));
+  std::ifstream in(model + ".log.json");
+  const auto log = nlohmann::json::parse(in);
+  ASSERT_EQ(log.at("ensemble_members").size(), 2u);
+  EXPECT_EQ(log["ensemble_members"][1]["seed"], 43);
+  EXPECT_EQ(log["ensemble_members"][1]["epochs"].size(), 1u);
+  r = run("eval-nll --map " + model + " --data " + kSrc +
+          "/data/atc/atc-1024-20_test.csv.gz --json " + (d / "e.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("not found = 0"));
+  r = run("train --config " + kSrc + "/configs/demo/nemo.yaml" + data +
+          " --epochs 1 --ensemble 2 --resume --out " + model);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("checkpoints already hold 2 ensemble members"));
+  r = run("train --config " + kSrc + "/configs/demo/nemo.yaml" + data +
+          " --epochs 1 --ensemble 0 --out " + model);
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("--ensemble"));
+}
+
 TEST(Export, GridAndLocationsOfADiscreteMapReadBackAsMaps) {
   const auto d = tmpDir();
   const std::string model = (d / "m.nemo").string();

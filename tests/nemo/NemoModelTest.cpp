@@ -138,7 +138,7 @@ TEST(NemoModelFile, TruncatedCorruptedAndWrongVersionFailClearly) {
   bad = good;
   bad[8] = 7;  // format version 7
   writeBytes(p, bad);
-  expectParseError(p, "version 7; this build reads versions 1 to 2");
+  expectParseError(p, "version 7; this build reads versions 1 to 3");
 
   bad = good;
   bad[0] = 'X';
@@ -282,7 +282,7 @@ TEST(NemoConfigFiles, MessagesNameLineKeyValueAndRule) {
       "cfg.yaml:3: unknown key 'training.dropout'; known keys: epochs, batch_size, "
       "learning_rate, beta1, beta2, epsilon, validation_fraction, split, block_s, block_modulus, "
       "weight_decay, grid_smoothness, patience, lr_schedule, lr_min_fraction, ema_decay, seed, "
-      "threads, data_parallel_workers");
+      "threads, data_parallel_workers, ensemble_members");
   EXPECT_EQ(nemoMessage("network:\n  dropout: 1\n"),
             "cfg.yaml:2: network.dropout = 1; must be in [0, 1)");
   EXPECT_EQ(nemoMessage("training:\n  epochs: 5\n  ema_decay: 1\n"),

@@ -538,6 +538,7 @@ TEST(NemoAutoConfig, RegularisationOfShortAndLongRecordings) {
     EXPECT_EQ(c.normalization.time_mode, TimeMode::kStatic);
     EXPECT_EQ(c.training.patience, 0);  // no early stopping
     EXPECT_EQ(c.training.ema_decay, 0.99);
+    EXPECT_EQ(c.training.ensemble_members, 5);  // a seed ensemble
     EXPECT_EQ(c.training.epochs, 100);
     EXPECT_EQ(c.training.grid_smoothness, 0.1);
     EXPECT_EQ(c.network.dropout, 0.5);
@@ -551,6 +552,7 @@ TEST(NemoAutoConfig, RegularisationOfShortAndLongRecordings) {
   EXPECT_EQ(day.config.training.weight_decay, 0.01);
   EXPECT_EQ(day.config.training.patience, 20);
   EXPECT_EQ(day.config.training.ema_decay, 0.0);
+  EXPECT_EQ(day.config.training.ensemble_members, 1);
   EXPECT_EQ(day.config.network.dropout, 0.0);
   EXPECT_FALSE(day.config.network.layer_norm);
   EXPECT_EQ(day.config.training.grid_smoothness, 0.0);

@@ -106,6 +106,14 @@ AutoConfig autoConfig(const std::vector<VelocitySample>& samples) {
     a.choices.push_back("training.ema_decay = " + num(kAutoStaticEmaDecay) +
                         ": parameter averaging (an exponential moving average of the weights, "
                         "validated and kept; chosen on validation persons)");
+    c.training.ensemble_members = kAutoStaticEnsembleMembers;
+    a.choices.push_back(
+        "training.ensemble_members = " + std::to_string(kAutoStaticEnsembleMembers) +
+        ": a seed ensemble (seeds " + std::to_string(c.training.seed) + " to " +
+        std::to_string(c.training.seed + kAutoStaticEnsembleMembers - 1) +
+        ", each its own validation persons), the map is the mixture of their mixtures (one "
+        "network's kept epoch and start vary more than the settings do; chosen on validation "
+        "persons)");
     c.training.split = SplitMode::kPerson;
     a.choices.push_back("training.split = person: 10 % of the persons validate");
   } else {

@@ -102,9 +102,15 @@ void NemoModel::validate() const {
   normalization.validate();
   if (coverage) coverage->validate();
   const ParamLayout layout(network);
-  if (params.size() != layout.total)
-    throw InvalidArgument("NeMo model: " + std::to_string(params.size()) +
-                          " parameters; the architecture needs " + std::to_string(layout.total));
+  if (memberCount() > kMaxEnsembleMembers)
+    throw InvalidArgument("NeMo model: " + std::to_string(memberCount()) +
+                          " ensemble members; at most " + std::to_string(kMaxEnsembleMembers));
+  for (int k = 0; k < memberCount(); ++k)
+    if (memberParams(k).size() != layout.total)
+      throw InvalidArgument(
+          "NeMo model: " + std::to_string(memberParams(k).size()) + " parameters" +
+          (memberCount() > 1 ? " in ensemble member " + std::to_string(k + 1) : std::string()) +
+          "; the architecture needs " + std::to_string(layout.total));
 }
 
 const std::vector<float>& NemoFile::array(const std::string& name, const std::string& path) const {
@@ -223,6 +229,13 @@ void saveModel(const std::string& path, const NemoModel& model) {
   f.extra_json = Json{{"info", Json::parse(model.info_json)}}.dump();
   f.training_config_yaml = model.training_config_yaml;
   f.arrays.emplace_back("params", model.params);
+  if (model.memberCount() > 1) {  // a seed ensemble (version 3): params_2 … params_K
+    Json extra = Json::parse(f.extra_json);
+    extra["ensemble_members"] = model.memberCount();
+    f.extra_json = extra.dump();
+    for (int k = 1; k < model.memberCount(); ++k)
+      f.arrays.emplace_back("params_" + std::to_string(k + 1), model.memberParams(k));
+  }
   if (model.coverage) {  // optional: where the training data was (Coverage.hpp)
     Json extra = Json::parse(f.extra_json);
     extra["coverage"] = {
@@ -249,6 +262,15 @@ NemoModel loadModel(const std::string& path) {
   try {
     const Json extra = Json::parse(f.extra_json);
     if (extra.contains("info")) m.info_json = extra["info"].dump();
+    if (extra.contains("ensemble_members")) {
+      const Json& k = extra["ensemble_members"];
+      if (f.kind != "model" || !k.is_number_integer() || k.get<long long>() < 1 ||
+          k.get<long long>() > kMaxEnsembleMembers)
+        throw ParseError(path + ": NeMo header 'ensemble_members' must be an integer in [1, " +
+                         std::to_string(kMaxEnsembleMembers) + "] in a model file");
+      for (int j = 2; j <= k.get<int>(); ++j)
+        m.ensemble_params.push_back(f.array("params_" + std::to_string(j), path));
+    }
     if (extra.contains("coverage")) {
       const Json& c = extra["coverage"];
       if (!c.is_object() || !c.contains("nx") || !c.contains("ny") || !c.contains("nt") ||

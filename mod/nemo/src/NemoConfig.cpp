@@ -169,7 +169,12 @@ const io::Fields<TrainOptions>& TrainOptions::fields() {
                  "micro-batches of batch_size per Adam step, gradients averaged (1: off; "
                  "docs/scaling.md)",
                  Rule::closed(1, 4096))
-          .writtenIf([](const O& o) { return o.data_parallel_workers != 1; });
+          .writtenIf([](const O& o) { return o.data_parallel_workers != 1; })
+          .field("ensemble_members", &O::ensemble_members,
+                 "seed ensemble: members trained with seeds seed, seed + 1, ...; the map is the "
+                 "equal-weight mixture of their mixtures (1: one network)",
+                 Rule::closed(1, 64))
+          .writtenIf([](const O& o) { return o.ensemble_members != 1; });
   return f;
 }
 

@@ -19,10 +19,12 @@ constexpr int kSubBatch = 512;  // points per forward pass of a batch query
 }  // namespace
 
 NemoMap::NemoMap(NemoModel model, int threads)
-    : model_((model.validate(), std::move(model))),
-      net_(model_.network),
-      params_(model_.params.begin(), model_.params.end()),
-      threads_(threads) {}
+    : model_((model.validate(), std::move(model))), net_(model_.network), threads_(threads) {
+  for (int k = 0; k < model_.memberCount(); ++k)
+    members_.emplace_back(model_.memberParams(k).begin(), model_.memberParams(k).end());
+}
+
+int NemoMap::headDim() const { return net_.outputDim() * static_cast<int>(members_.size()); }
 
 bool NemoMap::inBounds(double x_m, double y_m) const {
   const Normalization& nz = model_.normalization;
@@ -30,11 +32,22 @@ bool NemoMap::inBounds(double x_m, double y_m) const {
 }
 
 std::optional<Mixture> NemoMap::decode(const float* out) const {
+  const int J = model_.network.components, K = static_cast<int>(members_.size());
+  const int D = net_.outputDim();
+  std::vector<MixtureComponent> comps;
+  comps.reserve(static_cast<std::size_t>(J * K));
+  // A seed ensemble is the equal-weight mixture of its members' mixtures: every member's
+  // component weights scaled by 1/K (each member's own weights sum to 1).
+  for (int k = 0; k < K; ++k) appendComponents(out + k * D, 1.0 / K, comps);
+  if (comps.empty()) return std::nullopt;
+  return Mixture(std::move(comps));
+}
+
+void NemoMap::appendComponents(const float* out, double scale,
+                               std::vector<MixtureComponent>& comps) const {
   const int J = model_.network.components;
   ComponentParams c[kMaxComponents];
   decodeComponents(out, J, c);
-  std::vector<MixtureComponent> comps;
-  comps.reserve(J);
   for (int j = 0; j < J; ++j) {
     // A weight that underflows to 0 adds nothing to the density; Mixture needs positive weights.
     if (!(c[j].weight > 0.0) || !std::isfinite(c[j].weight)) continue;
@@ -42,14 +55,12 @@ std::optional<Mixture> NemoMap::decode(const float* out) const {
         !std::isfinite(c[j].var_rho) || !std::isfinite(c[j].var_theta) || !std::isfinite(c[j].r))
       continue;
     MixtureComponent m;
-    m.weight = c[j].weight;
+    m.weight = c[j].weight * scale;
     m.mean = Eigen::Vector2d(c[j].mu_rho, c[j].mu_theta);
     const double cov = c[j].r * std::sqrt(c[j].var_rho * c[j].var_theta);
     m.covariance << c[j].var_rho, cov, cov, c[j].var_theta;
     comps.push_back(m);
   }
-  if (comps.empty()) return std::nullopt;
-  return Mixture(std::move(comps));
 }
 
 void NemoMap::forEachSubBatch(
@@ -71,8 +82,10 @@ void NemoMap::forEachSubBatch(
   }
   const std::size_t n_sub = (n + kSubBatch - 1) / kSubBatch;
   const Normalization& nz = model_.normalization;
+  const int K = static_cast<int>(members_.size()), D = net_.outputDim(), KD = headDim();
   parallelChunks(n_sub, n_sub < 4 ? 1 : threads_, [&](std::size_t b, std::size_t e, int) {
     Network<float>::Workspace ws;
+    std::vector<float> joined(K == 1 ? 0 : static_cast<std::size_t>(kSubBatch) * KD);
     std::vector<float> xh(kSubBatch), yh(kSubBatch), tau;
     std::vector<int> ti(kSubBatch);
     tau.reserve(kSubBatch);
@@ -98,8 +111,19 @@ void NemoMap::forEachSubBatch(
       batch.tau = tau.data();
       batch.n_times = static_cast<int>(tau.size());
       batch.time_index = ti.data();
-      net_.forward(params_.data(), batch, ws);
-      fn(order.data() + lo, m, ws.out.data());
+      if (K == 1) {
+        net_.forward(members_[0].data(), batch, ws);
+        fn(order.data() + lo, m, ws.out.data());
+        continue;
+      }
+      // A seed ensemble: every member over the same sub-batch, each point's K head outputs side
+      // by side (member-major within a point).
+      for (int k = 0; k < K; ++k) {
+        net_.forward(members_[k].data(), batch, ws);
+        for (int i = 0; i < m; ++i)
+          std::copy_n(ws.out.data() + i * D, D, joined.data() + (i * K + k) * D);
+      }
+      fn(order.data() + lo, m, joined.data());
     }
   });
 }
@@ -107,7 +131,7 @@ void NemoMap::forEachSubBatch(
 void NemoMap::forEachInBounds(
     const std::vector<QueryPoint>& points,
     const std::function<void(std::size_t index, const float* out)>& fn) const {
-  const int D = net_.outputDim();
+  const int D = headDim();
   std::size_t n_in = 0;
   for (const auto& q : points) n_in += inBounds(q.x_m, q.y_m) ? 1 : 0;
   if (n_in == points.size()) {  // the usual case: no copy
@@ -131,7 +155,7 @@ void NemoMap::forEachInBounds(
 }
 
 std::vector<float> NemoMap::headOutputs(const std::vector<QueryPoint>& points) const {
-  const int D = net_.outputDim();
+  const int D = headDim();
   std::vector<float> out(points.size() * D);
   forEachSubBatch(points, [&](const std::size_t* idx, int m, const float* o) {
     for (int i = 0; i < m; ++i) std::copy_n(o + i * D, D, out.data() + idx[i] * D);
@@ -156,8 +180,18 @@ std::optional<Mixture> NemoMap::doQuery(double x_m, double y_m, double t_s) cons
   batch.n = 1;
   batch.tau = &tau;
   batch.n_times = 1;
-  net_.forward(params_.data(), batch, ws);
-  return decode(ws.out.data());
+  if (members_.size() == 1) {
+    net_.forward(members_[0].data(), batch, ws);
+    return decode(ws.out.data());
+  }
+  thread_local std::vector<float> joined;
+  const int D = net_.outputDim();
+  joined.resize(static_cast<std::size_t>(headDim()));
+  for (std::size_t k = 0; k < members_.size(); ++k) {
+    net_.forward(members_[k].data(), batch, ws);
+    std::copy_n(ws.out.data(), D, joined.data() + k * D);
+  }
+  return decode(joined.data());
 }
 
 std::vector<std::optional<Mixture>> NemoMap::doQueryBatch(

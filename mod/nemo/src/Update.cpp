@@ -292,6 +292,11 @@ UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
                     const UpdateRunOptions& run) {
   options.validate();
   model.validate();
+  if (model.memberCount() > 1)
+    throw InvalidArgument("update: the model is a seed ensemble of " +
+                          std::to_string(model.memberCount()) +
+                          " members; online updates take one network (train the base with "
+                          "training.ensemble_members: 1)");
   if (new_samples_in.empty()) throw InvalidArgument("update: no new samples");
   auto msg = [&](const std::string& s) {
     if (run.on_message) run.on_message(s);

@@ -27,6 +27,9 @@ inline constexpr double kAutoStaticDropout = 0.5;
 inline constexpr double kAutoStaticGridSmoothness = 0.1;
 inline constexpr int kAutoStaticPatience = 0;
 inline constexpr double kAutoStaticEmaDecay = 0.99;
+/// Short recordings: a seed ensemble of this many networks (training.ensemble_members; the
+/// smallest size within 0.01 of the best of 1..5 on validation persons of eight ETH/UCY scenes).
+inline constexpr int kAutoStaticEnsembleMembers = 5;
 /// Day-mode (ATC-size) recordings: stop after this many epochs without a better validation NLL.
 inline constexpr int kAutoDayPatience = 20;
 

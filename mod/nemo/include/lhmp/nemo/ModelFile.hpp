@@ -22,24 +22,37 @@
 
 namespace lhmp::nemo {
 
-/// Version 2 adds the full training config to the header ("training_config"); version-1 files
-/// (without it) are still read.
-inline constexpr unsigned kNemoFormatVersion = 2;
+/// Version 2 adds the full training config to the header ("training_config"); version 3 adds seed
+/// ensembles (arrays "params_2" … "params_K", header extra "ensemble_members": K). Version-1 and
+/// version-2 files are still read (one network each).
+inline constexpr unsigned kNemoFormatVersion = 3;
 inline constexpr unsigned kNemoOldestReadableVersion = 1;
 inline constexpr char kNemoMagic[9] = "LHMPNEMO";
+/// The most members a seed ensemble may have (training.ensemble_members).
+inline constexpr int kMaxEnsembleMembers = 64;
 
-/// A trained model: architecture, normalisation and the flat parameter buffer.
+/// A trained model: architecture, normalisation and the flat parameter buffer (or, for a seed
+/// ensemble, one buffer per member, all of the same architecture and normalisation).
 struct NemoModel {
   NetworkConfig network;
   Normalization normalization;
-  std::vector<float> params;
+  std::vector<float> params;  ///< the (first) network's parameters
+  /// A seed ensemble's further members (training.ensemble_members; version 3): members 2 … K.
+  /// The map answers with the equal-weight mixture of all K members' mixtures. Empty: one network.
+  std::vector<std::vector<float>> ensemble_params;
+  /// K: 1 + ensemble_params.size().
+  int memberCount() const { return 1 + static_cast<int>(ensemble_params.size()); }
+  /// Member k's parameters (0 ≤ k < memberCount(); 0 is params).
+  const std::vector<float>& memberParams(int k) const {
+    return k == 0 ? params : ensemble_params[static_cast<std::size_t>(k - 1)];
+  }
   std::string info_json = "{}";  ///< free-form JSON object (training summary)
   /// The full training config as YAML (NemoYaml.hpp; version 2); empty for version-1 files.
   std::string training_config_yaml;
   /// Where the training data was (optional; files without it have none): intensity() of the map.
   /// Stored as the array "coverage" with {nx, ny, nt} in the header's "extra".
   std::optional<Coverage> coverage;
-  /// Throws InvalidArgument if the configs are invalid or params has the wrong size.
+  /// Throws InvalidArgument if the configs are invalid or a member's params have the wrong size.
   void validate() const;
 };
 

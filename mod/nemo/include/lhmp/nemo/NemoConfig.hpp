@@ -123,6 +123,10 @@ struct TrainOptions {
   /// mean loss of the whole step); the learning rate is not scaled. 1 (default): the published
   /// step of batch_size samples, split across the threads.
   int data_parallel_workers = 1;
+  /// Seed ensemble K (docs/nemo.md, "Ensembles"): K members trained one after another with seeds
+  /// seed, seed + 1, …, seed + K − 1 (each its own initialisation, shuffle and validation persons);
+  /// the model answers with the equal-weight mixture of their mixtures. 1 (default): one network.
+  int ensemble_members = 1;
   void validate() const;
   static const io::Fields<TrainOptions>& fields();  ///< the `training:` section
 };

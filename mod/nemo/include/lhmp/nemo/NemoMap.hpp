@@ -3,7 +3,9 @@
 // normalisation bounds (edges included) with a J-component semi-wrapped mixture, and reports "no
 // information" (std::nullopt) outside them. (The reference code extrapolates the feature grid
 // linearly outside the bounds; far outside, that grows without limit: a rollout sampling speeds
-// there flew off to 1e23 m and the network returned NaN.) Const methods are thread-safe.
+// there flew off to 1e23 m and the network returned NaN.) A seed ensemble of K members
+// (training.ensemble_members) answers with the equal-weight mixture of the K members' mixtures
+// (K·J components). Const methods are thread-safe.
 
 #include <functional>
 #include <memory>
@@ -25,8 +27,11 @@ class NemoMap : public MapOfDynamics {
   const NemoModel& model() const { return model_; }
   const Network<float>& network() const { return net_; }
 
-  /// Head outputs (6J per point, point-major) for many points. Points that share a time share the
-  /// time branch. Used by the batch query and by logLikelihoodBatch().
+  /// Values of head output per point: 6J, times K for a K-member ensemble (member-major).
+  int headDim() const;
+
+  /// Head outputs (headDim() per point, point-major) for many points. Points that share a time
+  /// share the time branch. Used by the batch query and by logLikelihoodBatch().
   std::vector<float> headOutputs(const std::vector<QueryPoint>& points) const;
 
   /// log max(p(v_i | points[i]), 1e−12) for every point, as logLikelihood() but batched; points
@@ -38,14 +43,17 @@ class NemoMap : public MapOfDynamics {
   /// True if (x, y) lies inside the normalisation bounds (edges included): where the map answers.
   bool inBounds(double x_m, double y_m) const;
 
-  /// The mixture encoded by one head output (6J values); std::nullopt if no component has a
-  /// positive finite weight (non-finite outputs).
+  /// The mixture encoded by one point's head output (headDim() values; an ensemble's members'
+  /// weights scaled by 1/K); std::nullopt if no component has a positive finite weight.
   std::optional<Mixture> decode(const float* out) const;
 
  private:
   std::optional<Mixture> doQuery(double x_m, double y_m, double t_s) const override;
+  // Appends one network's components (6J head values) with their weights times scale, skipping
+  // non-finite ones and weights that underflow to 0.
+  void appendComponents(const float* out, double scale, std::vector<MixtureComponent>& comps) const;
   // Runs the network over points in time-sorted sub-batches on all workers; fn gets the original
-  // indices of a sub-batch's points and their head outputs (6J per point).
+  // indices of a sub-batch's points and their head outputs (headDim() per point).
   void forEachSubBatch(
       const std::vector<QueryPoint>& points,
       const std::function<void(const std::size_t* idx, int m, const float* out)>& fn) const;
@@ -61,7 +69,7 @@ class NemoMap : public MapOfDynamics {
 
   NemoModel model_;
   Network<float> net_;
-  AlignedFloats params_;  // model_.params, aligned (see AlignedFloats)
+  std::vector<AlignedFloats> members_;  // each member's parameters, aligned (see AlignedFloats)
   int threads_;
 };
 

@@ -42,6 +42,19 @@ struct Communicator {
 /// it allocates), and keeps only its compact rows.
 using SampleSource = std::function<void(const io::SampleChunkFn& fn)>;
 
+/// One seed-ensemble member's run (trainStreaming with training.ensemble_members > 1).
+struct EnsembleMemberResult {
+  std::uint64_t seed = 0;
+  std::string checkpoint_path;
+  std::string message;
+  int epochs_completed = 0, best_epoch = 0;
+  double best_validation_nll = 0.0;
+  std::size_t train_samples = 0, validation_samples = 0;
+  double seconds = 0.0;
+  bool stopped_early = false;
+  std::vector<EpochRecord> history;
+};
+
 struct TrainResult {
   enum class Status { kCompleted, kNothingToDo };
   Status status = Status::kCompleted;
@@ -57,6 +70,10 @@ struct TrainResult {
   NemoModel model;  ///< the best-validation parameters (their average with training.ema_decay)
   /// Bytes the trainer held per sample of its share for the data (rows and indices), at its peak.
   double data_bytes_per_sample = 0.0;
+  /// training.ensemble_members K > 1: every member's run, in order (the fields
+  /// above are member 1's, except seconds, the sum, and status, kNothingToDo only if no member
+  /// trained). Empty for one network.
+  std::vector<EnsembleMemberResult> members;
 };
 
 struct TrainRunOptions {
@@ -104,8 +121,17 @@ TrainResult train(const NemoConfig& config, const std::vector<VelocitySample>& s
 /// train() reading the samples from a source (memory: about 24 bytes per sample for
 /// the rows and the shuffle, docs/scaling.md). Identical results to the overload above on the same
 /// samples.
+///
+/// A seed ensemble (training.ensemble_members = K > 1; docs/nemo.md "Ensembles"): K runs one after
+/// another, member k (0-based) with training.seed + k and the checkpoint
+/// ensembleCheckpointPath(run.checkpoint_path, k), each resumable on its own; the model holds every
+/// member's best parameters (NemoModel::ensemble_params) and the ensemble's config. Not with
+/// run.initial_params or a communicator (InvalidArgument naming the key).
 TrainResult trainStreaming(const NemoConfig& config, const SampleSource& source,
                            const TrainRunOptions& run = {});
+
+/// Member k's checkpoint: the path itself for k = 0, PATH.member<k+1> after it (empty stays empty).
+std::string ensembleCheckpointPath(const std::string& path, int k);
 
 /// The time_blocks validation split: floor(t / block_s) mod modulus = modulus − 1.
 bool isValidationBlock(double t_s, double block_s, int modulus);
