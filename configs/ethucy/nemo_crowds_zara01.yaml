@@ -7,6 +7,9 @@
 # grid smoothness 0.1, whole-sample dropout 0.5 with LayerNorm, no early stopping (the best
 # validation epoch of 100 is kept). Bounds: the data extent plus 5 % (at least 1 m), rounded out
 # to the metre.
+# Fourth round (the same folds): a seed ensemble of five networks (seeds 42 to 46, each its own
+# validation persons; the map is the mixture of their mixtures), pooled validation NLL
+# 0.946 -> 0.917.
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_crowds_zara01.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/crowds_zara01.txt --out nemo_crowds_zara01.nemo
@@ -36,3 +39,4 @@ training:
   grid_smoothness: 0.1
   patience: 0
   seed: 42
+  ensemble_members: 5

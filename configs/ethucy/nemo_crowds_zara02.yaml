@@ -13,6 +13,9 @@
 # 2.498 -> 1.526.
 # Third round (the same folds): 300 epochs, pooled validation NLL 1.526 -> 1.472 with seed 42, but
 # worse with seeds 1-3 (1.500 -> 1.579), so it stays at 100 epochs.
+# Fourth round (the same folds): a seed ensemble of five networks (seeds 42 to 46, each its own
+# validation persons; the map is the mixture of their mixtures), pooled validation NLL
+# 1.526 -> 1.012.
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_crowds_zara02.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/crowds_zara02.txt --out nemo_crowds_zara02.nemo
@@ -42,3 +45,4 @@ training:
   grid_smoothness: 0.1
   patience: 0
   seed: 42
+  ensemble_members: 5
