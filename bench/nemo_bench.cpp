@@ -1,6 +1,6 @@
 // NeMo benchmarks: training throughput (samples/s, GFLOP/s, where the time goes, the cost of
-// training.ema_decay) and query throughput/latency of the published ATC model. Prints one JSON
-// object.
+// training.ema_decay) and query throughput/latency of the published ATC model, one network and a
+// seed ensemble of five. Prints one JSON object.
 //   nemo_bench [--samples N] [--queries N]
 // Synthetic inputs with the ATC shapes (positions inside the bounds, times over one day); the
 // arithmetic does not depend on the values. Medians over repetitions after a warm-up.
@@ -231,6 +231,38 @@ int main(int argc, char** argv) {
     }
     lat.erase(lat.begin(), lat.begin() + 1000);
     out["single_query_latency_us"] = {{"median", 1e6 * median(lat)}};
+
+    // A seed ensemble of 5 members (training.ensemble_members) against the one network above,
+    // side by side: every query runs each member.
+    NemoModel ens_model = model;
+    for (int k = 1; k < 5; ++k) {
+      ens_model.ensemble_params.emplace_back(net.numParams());
+      net.initialise(ens_model.ensemble_params.back().data(), rng);
+    }
+    const NemoMap ens(ens_model, 0);
+    const std::vector<Velocity> small_vel(small.size(), Velocity{1.0, 1.0});
+    auto one_ll = [&](const std::vector<QueryPoint>& p) {
+      volatile double s = map.logLikelihoodBatch(p, small_vel)[0];
+      (void)s;
+    };
+    auto ens_ll = [&](const std::vector<QueryPoint>& p) {
+      volatile double s = ens.logLikelihoodBatch(p, small_vel)[0];
+      (void)s;
+    };
+    const double one_rate = rate(small, one_ll), ens_rate = rate(small, ens_ll);
+    std::vector<double> ens_lat;
+    for (std::size_t i = 0; i < 20000; ++i) {
+      const auto& q = distinct[i % distinct.size()];
+      const auto t0 = Clock::now();
+      volatile auto m = ens.query(q.x_m, q.y_m, q.t_s)->size();
+      (void)m;
+      ens_lat.push_back(seconds(t0, Clock::now()));
+    }
+    ens_lat.erase(ens_lat.begin(), ens_lat.begin() + 1000);
+    out["ensemble_of_5"] = {{"logLikelihoodBatch_distinct_times_per_s", ens_rate},
+                            {"one_network_same_run_per_s", one_rate},
+                            {"slowdown", one_rate / ens_rate},
+                            {"single_query_latency_us_median", 1e6 * median(ens_lat)}};
   }
   std::cout << out.dump(2) << std::endl;
   return 0;

@@ -17,6 +17,8 @@ Usage:
   OUT=out/nemo_scene_cv_ethucy_r2 scripts/nemo_scene_cv_ethucy.py j5 e300   (the second round)
   OUT=out/nemo_scene_cv_ethucy_r3 scripts/nemo_scene_cv_ethucy.py j7 e300 ema099   (the third)
   OUT=out/nemo_scene_cv_ethucy_r4 scripts/nemo_scene_cv_ethucy.py ens5   (the fourth)
+  OUT=out/nemo_scene_cv_ethucy_r5 scripts/nemo_scene_cv_ethucy.py ens10  (the fifth; its base maps
+    are the fourth round's ens5 maps, the same config)
   env: LHMP (default build/apps/lhmp), OUT (default out/nemo_scene_cv_ethucy), LHMP_DATA_DIR,
        SCENES (default the five scenes)
 Writes OUT/summary.json and prints a Markdown table.
@@ -50,6 +52,8 @@ CANDIDATES = {
     # Fourth round (on the configs the third round chose): a seed ensemble of five networks (seeds
     # 42..46, each its own validation persons), one map answering with their mixture.
     "ens5": {"training.ensemble_members": 5},
+    # Fifth round (on the configs the fourth round chose): ten members instead of five.
+    "ens10": {"training.ensemble_members": 10},
 }
 
 

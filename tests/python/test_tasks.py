@@ -39,6 +39,23 @@ def test_train_from_arrays_lowers_the_nll(tmp_path):
     np.testing.assert_array_equal(back.log_likelihood(p, v), four.map.log_likelihood(p, v))
 
 
+def test_an_ensemble_is_the_mean_density_of_its_members(tmp_path):
+    if not ATC_TRAIN.exists():
+        pytest.skip(f"{ATC_TRAIN} is missing")
+    train = lhmp.read_recordings(str(ATC_TRAIN))["samples"]
+    test = lhmp.read_recordings(str(ATC_TEST))["samples"]
+    one_epoch = dict(TINY_NEMO["training"], epochs=1)
+    ens = lhmp.train_nemo(train, config=dict(TINY_NEMO, training=dict(one_epoch, ensemble_members=2)),
+                          out=str(tmp_path / "ens.nemo"))
+    members = [lhmp.train_nemo(train, config=dict(TINY_NEMO, training=dict(one_epoch, seed=seed)))
+               for seed in (one_epoch.get("seed", 42), one_epoch.get("seed", 42) + 1)]
+    p, v = lhmp.columns(test)
+    mean = np.log(sum(np.exp(m.map.log_likelihood(p, v)) for m in members) / 2)
+    np.testing.assert_allclose(ens.map.log_likelihood(p, v), mean, atol=1e-6)
+    back = lhmp.load_map(str(tmp_path / "ens.nemo"))
+    np.testing.assert_array_equal(back.log_likelihood(p, v), ens.map.log_likelihood(p, v))
+
+
 def test_bad_config_gives_the_cli_message(cli, tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("network:\n  dropout: 1\n")
