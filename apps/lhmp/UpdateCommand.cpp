@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
@@ -96,18 +97,25 @@ void run(CLI::App& cmd, const UpdateArgs& a) {
   ro.data_files = a.data.files;
   ro.base_map = a.map_path;
   ro.updated_at = utcNow();
-  ro.on_message = [](const std::string& m) { info() << "update: " << m << "\n"; };
-  ProgressReporter epochs("update: epochs", "epochs");
+  // A seed ensemble's members each count their own epochs from 1: one reporter per member.
+  std::optional<ProgressReporter> epochs(std::in_place, "update: epochs", "epochs");
+  ro.on_message = [&epochs](const std::string& m) {
+    if (m.rfind("ensemble member ", 0) == 0 && m.rfind("ensemble member 1/", 0) != 0) {
+      epochs->finish();
+      epochs.emplace("update: epochs", "epochs");
+    }
+    info() << "update: " << m << "\n";
+  };
   ro.on_epoch = [&](const nemo::EpochRecord& e, double) {
     char line[160];
     std::snprintf(line, sizeof line, "epoch %3d/%d  train NLL %.4f  val NLL %.4f%s  %.2f s",
                   e.epoch, opt.epochs, e.train_nll, e.validation_nll, e.best ? " *" : "  ",
                   e.seconds);
-    epochs.step(static_cast<std::size_t>(e.epoch),
-                static_cast<std::size_t>(std::max(opt.epochs, e.epoch)), line);
+    epochs->step(static_cast<std::size_t>(e.epoch),
+                 static_cast<std::size_t>(std::max(opt.epochs, e.epoch)), line);
   };
   const nemo::UpdateResult r = nemo::update(base, replay, data.samples, opt, ro);
-  epochs.finish();
+  epochs->finish();
   // The replay first: a model file without its buffer would make the next update forget.
   nemo::saveReplay(nemo::replayPathFor(a.out), r.replay);
   nemo::saveModel(a.out, r.model);

@@ -30,6 +30,26 @@ std::string firstLine(const std::string& path) {
   return line;
 }
 
+// A seed-ensemble base (lhmp train --ensemble 2): the update keeps both members, each updated.
+TEST(UpdateCli, AnEnsembleBaseStaysAnEnsemble) {
+  const auto dir = lhmp::test::tmpDir("lhmp_update_cli_ens_");
+  const std::string base = (dir / "base.nemo").string(), u1 = (dir / "u1.nemo").string();
+  auto r = run("train --config " + kNemoCfg + " --data " + kTrain +
+               " --epochs 1 --ensemble 2 --threads 2 --out " + base + " --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run("update --map " + base + " --past-data " + kTrain + " --data " + kTest + " --config " +
+          kUpdateCfg + " --epochs 1 --threads 2 --out " + u1);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("update: ensemble member 2/2"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(u1 + ".ckpt.member2"));
+  const lhmp::nemo::NemoModel b = lhmp::nemo::loadModel(base), u = lhmp::nemo::loadModel(u1);
+  ASSERT_EQ(u.memberCount(), 2);
+  EXPECT_NE(u.memberParams(0), b.memberParams(0));
+  EXPECT_NE(u.memberParams(1), b.memberParams(1));
+  const auto info = nlohmann::json::parse(u.info_json);
+  EXPECT_EQ(info.at("update_history").back().at("ensemble_members").size(), 2u);
+}
+
 TEST(UpdateCli, BaseThenTwoUpdatesKeepAHistoryAndAReplayBuffer) {
   const auto dir = lhmp::test::tmpDir("lhmp_update_cli_");
   const std::string base = (dir / "base.nemo").string(), u1 = (dir / "u1.nemo").string(),

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/nemo/NemoMap.hpp"
@@ -181,17 +182,48 @@ TEST(NemoEnsemble, BadFilesConfigsAndUpdatesFailClearly) {
   } catch (const InvalidArgument& e) {
     EXPECT_EQ(std::string(e.what()), "training.ensemble_members = 0; must be in [1, 64]");
   }
-  // Continued training takes one network.
+  // Continued training (the trainer's initial_params) takes one network.
   TrainRunOptions ro;
   ro.initial_params = m.params;
   EXPECT_THROW(train(ensembleConfig(2), corridor(), ro), InvalidArgument);
-  try {
-    update(m, {}, corridor(), UpdateOptions{});
-    FAIL() << "expected an InvalidArgument";
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("seed ensemble of 2 members"), std::string::npos)
-        << e.what();
+}
+
+// lhmp update on an ensemble: every member updated as a model of its own (member k with
+// update.seed + k) on the same new samples and replay; the buffer after it is member 1's.
+TEST(NemoEnsemble, AnUpdateUpdatesEveryMemberAsItsOwnModel) {
+  const NemoModel base = train(ensembleConfig(2), corridor()).model;
+  const auto fresh = testing::flowWorld(
+      600, 31, [](double, double, double) { return 1.5; }, 0, 86400, 100000);
+  ReplayBuffer replay;
+  replay.capacity = 300;
+  replay.add(corridor(), 5);
+  UpdateOptions o;
+  o.epochs = 2;
+  o.replay_size = 300;
+  o.seed = 11;
+  o.threads = 2;
+  const UpdateResult u = update(base, replay, fresh, o);
+  ASSERT_EQ(u.model.memberCount(), 2);
+  for (int k = 0; k < 2; ++k) {
+    NemoModel member = base;
+    member.params = base.memberParams(k);
+    member.ensemble_params.clear();
+    UpdateOptions ok = o;
+    ok.seed = 11 + k;
+    const UpdateResult alone = update(member, replay, fresh, ok);
+    EXPECT_EQ(u.model.memberParams(k), alone.model.params) << "member " << k + 1;
+    if (k == 0) {  // the buffer after the update is member 1's
+      ASSERT_EQ(u.replay.samples.size(), alone.replay.samples.size());
+      for (std::size_t i = 0; i < u.replay.samples.size(); ++i)
+        ASSERT_EQ(u.replay.samples[i].x_m, alone.replay.samples[i].x_m) << i;
+    }
   }
+  EXPECT_NE(u.model.memberParams(0), base.memberParams(0));
+  const auto entry = nlohmann::json::parse(u.history_entry_json);
+  ASSERT_EQ(entry.at("ensemble_members").size(), 2u);
+  EXPECT_EQ(entry["ensemble_members"][1]["seed"], 12);
+  const auto info = nlohmann::json::parse(u.model.info_json);
+  EXPECT_EQ(info["update_history"].back()["ensemble_members"].size(), 2u);
 }
 
 }  // namespace

@@ -287,16 +287,64 @@ ReplayBuffer loadReplay(const std::string& path) {
 
 // ---- The update ----
 
+namespace {
+
+// A seed ensemble (Trainer.hpp): every member updated as a model of its own on the same new
+// samples and replay buffer, member k (0-based) with update.seed + k and the checkpoint
+// ensembleCheckpointPath(run.checkpoint_path, k). The replay buffer after the update and the
+// history entry are member 1's (the buffer depends on update.seed only); the entry lists every
+// member's best epoch.
+UpdateResult updateEnsemble(const NemoModel& model, const ReplayBuffer& replay,
+                            const std::vector<VelocitySample>& new_samples,
+                            const UpdateOptions& options, const UpdateRunOptions& run) {
+  const int K = model.memberCount();
+  UpdateResult out;
+  Json members = Json::array();
+  for (int k = 0; k < K; ++k) {
+    NemoModel member = model;
+    member.params = model.memberParams(k);
+    member.ensemble_params.clear();
+    UpdateOptions o = options;
+    o.seed = options.seed + static_cast<std::uint64_t>(k);
+    UpdateRunOptions ro = run;
+    ro.checkpoint_path = ensembleCheckpointPath(run.checkpoint_path, k);
+    if (run.on_message)
+      run.on_message("ensemble member " + std::to_string(k + 1) + "/" + std::to_string(K) +
+                     " (seed " + std::to_string(o.seed) + ")");
+    UpdateResult r = update(member, replay, new_samples, o, ro);
+    const TrainResult& tr = r.training;
+    members.push_back(
+        {{"seed", o.seed},
+         {"best_epoch", tr.best_epoch},
+         {"best_validation_nll",
+          std::isfinite(tr.best_validation_nll) ? Json(tr.best_validation_nll) : Json()},
+         {"seconds", tr.seconds}});
+    if (k == 0) {
+      out = std::move(r);
+    } else {
+      out.model.ensemble_params.push_back(std::move(r.model.params));
+      out.training.seconds += tr.seconds;
+    }
+  }
+  // Member 1's entry, with every member: in the returned entry and in the model's history.
+  Json entry = Json::parse(out.history_entry_json);
+  entry["ensemble_members"] = members;
+  out.history_entry_json = entry.dump();
+  Json info = Json::parse(out.model.info_json);
+  info["update_history"].back() = entry;
+  out.model.info_json = info.dump();
+  out.model.validate();
+  return out;
+}
+
+}  // namespace
+
 UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
                     const std::vector<VelocitySample>& new_samples_in, const UpdateOptions& options,
                     const UpdateRunOptions& run) {
   options.validate();
   model.validate();
-  if (model.memberCount() > 1)
-    throw InvalidArgument("update: the model is a seed ensemble of " +
-                          std::to_string(model.memberCount()) +
-                          " members; online updates take one network (train the base with "
-                          "training.ensemble_members: 1)");
+  if (model.memberCount() > 1) return updateEnsemble(model, replay, new_samples_in, options, run);
   if (new_samples_in.empty()) throw InvalidArgument("update: no new samples");
   auto msg = [&](const std::string& s) {
     if (run.on_message) run.on_message(s);
