@@ -16,6 +16,8 @@
 # Fourth round (the same folds): a seed ensemble of five networks (seeds 42 to 46, each its own
 # validation persons; the map is the mixture of their mixtures), pooled validation NLL
 # 1.526 -> 1.012.
+# Fifth round (the same folds): ten members instead of five (seeds 42 to 51), pooled validation
+# NLL 1.012 -> 0.935.
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_crowds_zara02.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/crowds_zara02.txt --out nemo_crowds_zara02.nemo
@@ -45,4 +47,4 @@ training:
   grid_smoothness: 0.1
   patience: 0
   seed: 42
-  ensemble_members: 5
+  ensemble_members: 10

@@ -12,6 +12,8 @@
 # Fourth round (the same folds): a seed ensemble of five networks (seeds 42 to 46, each its own
 # validation persons; the map is the mixture of their mixtures), pooled validation NLL
 # 1.747 -> 1.677.
+# Fifth round (the same folds): ten members instead of five (seeds 42 to 51), pooled validation
+# NLL 1.677 -> 1.656.
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_students003.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/students003.txt --out nemo_students003.nemo
@@ -41,4 +43,4 @@ training:
   grid_smoothness: 0.1
   patience: 0
   seed: 42
-  ensemble_members: 5
+  ensemble_members: 10
