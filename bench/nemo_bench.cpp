@@ -221,16 +221,20 @@ int main(int argc, char** argv) {
         {"head_outputs_one_shared_time", rate(shared, head)},
         {"mixtures_queryBatch_distinct_times", rate(small, mix)},
         {"mixtures_queryBatch_one_shared_time", rate(small_shared, mix)}};
-    std::vector<double> lat;
-    for (std::size_t i = 0; i < 20000; ++i) {
-      const auto& q = distinct[i % distinct.size()];
-      const auto t0 = Clock::now();
-      volatile auto m = map.query(q.x_m, q.y_m, q.t_s)->size();
-      (void)m;
-      lat.push_back(seconds(t0, Clock::now()));
-    }
-    lat.erase(lat.begin(), lat.begin() + 1000);
-    out["single_query_latency_us"] = {{"median", 1e6 * median(lat)}};
+    // Median single-query latency [µs] over 19 000 queries after 1 000 of warm-up.
+    auto latency_us = [&](const NemoMap& m) {
+      std::vector<double> lat;
+      for (std::size_t i = 0; i < 20000; ++i) {
+        const auto& q = distinct[i % distinct.size()];
+        const auto t0 = Clock::now();
+        volatile auto k = m.query(q.x_m, q.y_m, q.t_s)->size();
+        (void)k;
+        lat.push_back(seconds(t0, Clock::now()));
+      }
+      lat.erase(lat.begin(), lat.begin() + 1000);
+      return 1e6 * median(lat);
+    };
+    out["single_query_latency_us"] = {{"median", latency_us(map)}};
 
     // A seed ensemble of 5 members (training.ensemble_members) against the one network above,
     // side by side: every query runs each member.
@@ -250,19 +254,10 @@ int main(int argc, char** argv) {
       (void)s;
     };
     const double one_rate = rate(small, one_ll), ens_rate = rate(small, ens_ll);
-    std::vector<double> ens_lat;
-    for (std::size_t i = 0; i < 20000; ++i) {
-      const auto& q = distinct[i % distinct.size()];
-      const auto t0 = Clock::now();
-      volatile auto m = ens.query(q.x_m, q.y_m, q.t_s)->size();
-      (void)m;
-      ens_lat.push_back(seconds(t0, Clock::now()));
-    }
-    ens_lat.erase(ens_lat.begin(), ens_lat.begin() + 1000);
     out["ensemble_of_5"] = {{"logLikelihoodBatch_distinct_times_per_s", ens_rate},
                             {"one_network_same_run_per_s", one_rate},
                             {"slowdown", one_rate / ens_rate},
-                            {"single_query_latency_us_median", 1e6 * median(ens_lat)}};
+                            {"single_query_latency_us_median", latency_us(ens)}};
   }
   std::cout << out.dump(2) << std::endl;
   return 0;

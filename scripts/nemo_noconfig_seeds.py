@@ -7,7 +7,8 @@ kept epoch, a different start and shuffle) on the same folds (the training perso
 scenes, (id + k) % 7 == 0 held out; no test person read) and prints per scene:
   - the mean validation NLL of the S single models;
   - the NLL of their equal-weight ensemble, -log(mean_r p_r(v)) per sample: the mixture of the
-    S models' mixtures, computed from `lhmp eval-nll --per-sample` (no such map type exists yet).
+    S models' mixtures, computed from `lhmp eval-nll --per-sample` (as the map type
+    training.ensemble_members answers).
 
     scripts/nemo_noconfig_seeds.py CANDIDATE [--out out/noconfig_sweep5] [--seeds 5] [--lhmp L]
                                    [--curve]
