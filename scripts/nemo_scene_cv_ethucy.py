@@ -19,6 +19,8 @@ Usage:
   OUT=out/nemo_scene_cv_ethucy_r4 scripts/nemo_scene_cv_ethucy.py ens5   (the fourth)
   OUT=out/nemo_scene_cv_ethucy_r5 scripts/nemo_scene_cv_ethucy.py ens10  (the fifth; its base maps
     are the fourth round's ens5 maps, the same config)
+  OUT=out/nemo_scene_cv_ethucy_r6 scripts/nemo_scene_cv_ethucy.py wd05x  (the sixth; base maps from
+    the fourth and fifth rounds)
   env: LHMP (default build/apps/lhmp), OUT (default out/nemo_scene_cv_ethucy), LHMP_DATA_DIR,
        SCENES (default the five scenes)
 Writes OUT/summary.json and prints a Markdown table.
@@ -54,6 +56,10 @@ CANDIDATES = {
     "ens5": {"training.ensemble_members": 5},
     # Fifth round (on the configs the fourth round chose): ten members instead of five.
     "ens10": {"training.ensemble_members": 10},
+    # Sixth round (on the configs the fifth round chose): half the weight decay. An ensemble
+    # averages out its members' variance, so less regularised (lower-bias) members may now win.
+    # A callable gets the config's value (text) and returns the new one.
+    "wd05x": {"training.weight_decay": lambda v: round(float(v) * 0.5, 4)},
 }
 
 
@@ -75,6 +81,8 @@ def config_for(scene, changes, path):
             key = f"{sec}.{k}"
             if key in changes:
                 v = changes[key]
+                if callable(v):
+                    v = v(line.split(":", 1)[1].strip())
                 line = f"  {k}: {str(v).lower() if isinstance(v, bool) else v}"
                 done.add(key)
         out.append(line)

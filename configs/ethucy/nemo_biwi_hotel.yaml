@@ -17,6 +17,8 @@
 # -0.172 -> -0.230.
 # Fifth round (the same folds): ten members instead of five (seeds 42 to 51), pooled validation
 # NLL -0.230 -> -0.257.
+# Sixth round (the same folds): half the weight decay (1.352 -> 0.676), pooled validation NLL
+# -0.257 -> -0.320.
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_biwi_hotel.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/biwi_hotel.txt --out nemo_biwi_hotel.nemo
@@ -42,7 +44,7 @@ training:
   learning_rate: 0.001
   validation_fraction: 0.1
   split: person
-  weight_decay: 1.352
+  weight_decay: 0.676
   grid_smoothness: 0.1
   patience: 0
   seed: 42
