@@ -46,6 +46,17 @@ std::string formatDuration(double s) {
   return buf;
 }
 
+// One epoch of the JSON log (a missing validation NLL is null).
+nlohmann::json epochJson(const nemo::EpochRecord& e) {
+  return {{"epoch", e.epoch},
+          {"train_nll", e.train_nll},
+          {"validation_nll",
+           std::isfinite(e.validation_nll) ? nlohmann::json(e.validation_nll) : nlohmann::json()},
+          {"seconds", e.seconds},
+          {"samples_per_s", e.samples_per_s},
+          {"best", e.best}};
+}
+
 void runTrain(CLI::App& cmd, const TrainArgs& a) {
   const nemo::Communicator* comm = a.distributed ? &mpiWorld() : nullptr;
   const bool writer = !comm || comm->rank == 0;
@@ -118,16 +129,14 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
   std::optional<ProgressReporter> epochs(std::in_place, "train: epochs", "epochs");
   const int K = config.training.ensemble_members;
   int member = 0;  // 0-based: which ensemble member the epochs belong to
-  ro.on_message = [writer, &member, K, &epochs](const std::string& m) {
-    if (!writer) return;
-    if (K > 1 && m.rfind("ensemble member ", 0) == 0) {
-      member = std::stoi(m.substr(16)) - 1;
-      if (member > 0) {
-        epochs->finish();
-        epochs.emplace("train: epochs", "epochs");
-      }
-    }
-    info() << "train: " << m << "\n";
+  ro.on_message = [writer](const std::string& m) {
+    if (writer) info() << "train: " << m << "\n";
+  };
+  ro.on_member = [writer, &member, &epochs](int k, int, std::uint64_t) {
+    member = k;
+    if (!writer || k == 0) return;
+    epochs->finish();
+    epochs.emplace("train: epochs", "epochs");
   };
   ro.on_epoch = [&](const nemo::EpochRecord& e, double eta_s) {
     if (!writer) return;
@@ -140,15 +149,9 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
                   e.best ? " *" : "  ", e.seconds, e.samples_per_s, formatDuration(eta_s).c_str());
     epochs->step(static_cast<std::size_t>(e.epoch),
                  static_cast<std::size_t>(std::max(config.training.epochs, e.epoch)), line);
-    log_json["epochs"].push_back(
-        {{"member", member + 1},
-         {"epoch", e.epoch},
-         {"train_nll", e.train_nll},
-         {"validation_nll",
-          std::isfinite(e.validation_nll) ? nlohmann::json(e.validation_nll) : nlohmann::json()},
-         {"seconds", e.seconds},
-         {"samples_per_s", e.samples_per_s},
-         {"best", e.best}});
+    nlohmann::json j = epochJson(e);
+    j["member"] = member + 1;
+    log_json["epochs"].push_back(std::move(j));
     writeJson(log, log_json.dump(2));
   };
   nemo::TrainResult r = nemo::trainStreaming(config, source, ro);
@@ -182,15 +185,7 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
   log_json["seconds_this_run"] = r.seconds;
   // The full history (restored epochs included) replaces the per-run list.
   nlohmann::json hist = nlohmann::json::array();
-  for (const auto& e : r.history)
-    hist.push_back(
-        {{"epoch", e.epoch},
-         {"train_nll", e.train_nll},
-         {"validation_nll",
-          std::isfinite(e.validation_nll) ? nlohmann::json(e.validation_nll) : nlohmann::json()},
-         {"seconds", e.seconds},
-         {"samples_per_s", e.samples_per_s},
-         {"best", e.best}});
+  for (const auto& e : r.history) hist.push_back(epochJson(e));
   log_json["epochs"] = hist;
   if (!r.members.empty()) {
     // A seed ensemble: the fields above are member 1's (seconds_this_run: all members'); every
@@ -198,14 +193,7 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
     nlohmann::json members = nlohmann::json::array();
     for (const auto& m : r.members) {
       nlohmann::json h = nlohmann::json::array();
-      for (const auto& e : m.history)
-        h.push_back(
-            {{"epoch", e.epoch},
-             {"train_nll", e.train_nll},
-             {"validation_nll", std::isfinite(e.validation_nll) ? nlohmann::json(e.validation_nll)
-                                                                : nlohmann::json()},
-             {"seconds", e.seconds},
-             {"best", e.best}});
+      for (const auto& e : m.history) h.push_back(epochJson(e));
       members.push_back({{"seed", m.seed},
                          {"checkpoint", m.checkpoint_path},
                          {"status", m.message},

@@ -99,12 +99,11 @@ void run(CLI::App& cmd, const UpdateArgs& a) {
   ro.updated_at = utcNow();
   // A seed ensemble's members each count their own epochs from 1: one reporter per member.
   std::optional<ProgressReporter> epochs(std::in_place, "update: epochs", "epochs");
-  ro.on_message = [&epochs](const std::string& m) {
-    if (m.rfind("ensemble member ", 0) == 0 && m.rfind("ensemble member 1/", 0) != 0) {
-      epochs->finish();
-      epochs.emplace("update: epochs", "epochs");
-    }
-    info() << "update: " << m << "\n";
+  ro.on_message = [](const std::string& m) { info() << "update: " << m << "\n"; };
+  ro.on_member = [&epochs](int member, int, std::uint64_t) {
+    if (member == 0) return;
+    epochs->finish();
+    epochs.emplace("update: epochs", "epochs");
   };
   ro.on_epoch = [&](const nemo::EpochRecord& e, double) {
     char line[160];

@@ -791,6 +791,7 @@ TrainResult trainEnsembleMembers(const NemoConfig& config, const SampleSource& s
     member.training.seed = config.training.seed + static_cast<std::uint64_t>(k);
     TrainRunOptions ro = run;
     ro.checkpoint_path = ensembleCheckpointPath(run.checkpoint_path, k);
+    if (run.on_member) run.on_member(k, K, member.training.seed);
     if (run.on_message)
       run.on_message("ensemble member " + std::to_string(k + 1) + "/" + std::to_string(K) +
                      " (seed " + std::to_string(member.training.seed) + ")");

@@ -308,6 +308,7 @@ UpdateResult updateEnsemble(const NemoModel& model, const ReplayBuffer& replay,
     o.seed = options.seed + static_cast<std::uint64_t>(k);
     UpdateRunOptions ro = run;
     ro.checkpoint_path = ensembleCheckpointPath(run.checkpoint_path, k);
+    if (run.on_member) run.on_member(k, K, o.seed);
     if (run.on_message)
       run.on_message("ensemble member " + std::to_string(k + 1) + "/" + std::to_string(K) +
                      " (seed " + std::to_string(o.seed) + ")");

@@ -81,6 +81,9 @@ struct TrainRunOptions {
   bool resume = false;          ///< continue from checkpoint_path if it exists
   std::function<void(const EpochRecord&, double eta_s)> on_epoch;  ///< progress
   std::function<void(const std::string&)> on_message;              ///< info lines
+  /// A seed ensemble (training.ensemble_members = K > 1): called as member (0-based) of K, with
+  /// its seed, starts; its epochs then count from 1 again.
+  std::function<void(int member, int members, std::uint64_t seed)> on_member;
   /// Continued training (lhmp update, Update.hpp): start from these parameters instead of a seeded
   /// initialisation (empty: initialise). They also anchor the penalty below, and with
   /// training.ema_decay they are the average's first member: after Adam step t the average is

@@ -97,6 +97,9 @@ struct UpdateRunOptions {
   bool resume = false;
   std::function<void(const EpochRecord&, double eta_s)> on_epoch;
   std::function<void(const std::string&)> on_message;
+  /// An ensemble model: called as member (0-based) of K, with its seed, starts (as
+  /// TrainRunOptions::on_member).
+  std::function<void(int member, int members, std::uint64_t seed)> on_member;
   /// Recorded in the history entry.
   std::vector<std::string> data_files;
   std::string base_map;
