@@ -28,6 +28,7 @@ lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp viz/PredictionFigureTest.cpp L
 lhmp_add_test(test_predictor
   SOURCES predictor/PredictorTest.cpp predictor/EvaluationTest.cpp predictor/PredictConfigTest.cpp
     predictor/PointPredictionTest.cpp predictor/RolloutShapingTest.cpp
+    predictor/ComponentDrawTest.cpp
   LIBS lhmp::predictor lhmp::predictor_config lhmp::io)
 find_package(nlohmann_json REQUIRED)
 lhmp_add_test(test_predictor_report SOURCES predictor/ReportTest.cpp

@@ -49,6 +49,16 @@ std::string toString(LocationChoice v) {
   return v == LocationChoice::kNearest ? "nearest" : "largest_motion_ratio";
 }
 
+ComponentDraw parseComponentDraw(const std::string& name) {
+  if (name == "weights") return ComponentDraw::kWeights;
+  if (name == "current_velocity") return ComponentDraw::kCurrentVelocity;
+  throw InvalidArgument("component_draw = '" + name + "'; known: weights, current_velocity");
+}
+
+std::string toString(ComponentDraw v) {
+  return v == ComponentDraw::kWeights ? "weights" : "current_velocity";
+}
+
 void PredictorOptions::validate() const {
   validate::check("predictor.dt_s", dt_s, rules::dtS());
   validate::check("predictor.horizon_s", horizon_s, rules::horizonS());
@@ -137,10 +147,32 @@ MoDPredictor::MoDPredictor(std::shared_ptr<const MapOfDynamics> map, PredictorOp
         "; a discrete lookup needs a discrete map (or a sequence of them), got '" +
         map_->typeName() + "'");
   mixtures_ = map_->hasMixtures();
+  if (options_.component_draw == ComponentDraw::kCurrentVelocity && !mixtures_)
+    throw InvalidArgument(
+        "predictor.component_draw = current_velocity needs a map that answers with mixtures, got "
+        "'" +
+        map_->typeName() + "'");
+}
+
+Velocity MoDPredictor::drawFrom(const Mixture& m, const Velocity& current, Rng& rng) const {
+  if (options_.component_draw == ComponentDraw::kWeights) return m.sample(rng);
+  const auto r = m.responsibilities(current.speed_mps, current.heading_rad);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const double u = uni(rng);
+  double acc = 0.0;
+  std::size_t j = r.size() - 1;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    acc += r[i];
+    if (u < acc) {
+      j = i;
+      break;
+    }
+  }
+  return m.sampleFrom(j, rng);
 }
 
 MoDPredictor::Draw MoDPredictor::drawDiscrete(const MapOfDynamics& map, double x_m, double y_m,
-                                              double t_s, Rng& rng) const {
+                                              double t_s, const Velocity& current, Rng& rng) const {
   const double r =
       options_.sqrt_radius ? std::sqrt(options_.search_radius_m) : options_.search_radius_m;
   const auto candidates = map.candidateLocations(x_m, y_m, t_s, r);
@@ -168,7 +200,7 @@ MoDPredictor::Draw MoDPredictor::drawDiscrete(const MapOfDynamics& map, double x
   }
   const Mixture& m = *best->mixture;
   d.found = true;
-  d.v = m.sample(rng);
+  d.v = drawFrom(m, current, rng);
   d.log_density = m.logPdfFloored(d.v.speed_mps, d.v.heading_rad);
   d.mixture = &m;
   return d;
@@ -186,16 +218,16 @@ bool MoDPredictor::lowCoverage(double x_m, double y_m, double t_s) const {
   return c && *c < options_.min_coverage;
 }
 
-MoDPredictor::Draw MoDPredictor::draw(double x_m, double y_m, double t_s, double current_speed,
+MoDPredictor::Draw MoDPredictor::draw(double x_m, double y_m, double t_s, const Velocity& current,
                                       Rng& rng) const {
-  if (discrete_lookup_) return drawDiscrete(*map_, x_m, y_m, t_s, rng);
+  if (discrete_lookup_) return drawDiscrete(*map_, x_m, y_m, t_s, current, rng);
   Draw d;
   const auto v = map_->sample(x_m, y_m, t_s, rng);
   if (!v) return d;
   d.found = true;
   d.v = *v;
   Velocity scored = *v;
-  if (!std::isfinite(scored.speed_mps)) scored.speed_mps = current_speed;
+  if (!std::isfinite(scored.speed_mps)) scored.speed_mps = current.speed_mps;
   const auto ll = map_->logLikelihood(x_m, y_m, t_s, scored);
   // A backend that samples but cannot score the same point breaks the interface; treat it as floor.
   d.log_density = ll ? *ll : -DensityFloors::kMaxNll;
@@ -274,11 +306,12 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
       s.speed *= decay[r];
       const std::optional<Mixture>* mix = batched ? &answers[bi++] : nullptr;
       auto drawOnce = [&]() -> Draw {
-        if (!batched) return draw(s.x, s.y, t_now, s.speed, rng);
+        const Velocity current{s.speed, s.heading};
+        if (!batched) return draw(s.x, s.y, t_now, current, rng);
         Draw d;
         if (!*mix) return d;
         d.found = true;
-        d.v = (*mix)->sample(rng);
+        d.v = drawFrom(**mix, current, rng);
         d.log_density = (*mix)->logPdfFloored(d.v.speed_mps, d.v.heading_rad);
         d.mixture = &**mix;
         return d;

@@ -160,6 +160,65 @@ TEST(Mixture, SamplingIsDeterministicForASeed) {
   }
 }
 
+TEST(Mixture, ResponsibilitiesAreTheComponentPosteriorsByHand) {
+  // r_j = w_j N_j(v) / Σ_i w_i N_i(v), with N_j from the free function (its three windings).
+  const MixtureComponent a = comp(0.3, 1.0, 0.2, 0.04, 0.09, 0.3);
+  const MixtureComponent b = comp(0.7, 1.4, 6.0, 0.09, 0.25, -0.2);  // straddles 0 / 2π
+  const Mixture m({a, b});
+  for (const auto& [rho, th] : {std::pair{1.1, 0.1}, {1.3, 6.2}, {0.2, 3.0}}) {
+    const double la = std::log(0.3) + semiWrappedLogPdf(a.mean, a.covariance, rho, th);
+    const double lb = std::log(0.7) + semiWrappedLogPdf(b.mean, b.covariance, rho, th);
+    const double ra = 1.0 / (1.0 + std::exp(lb - la));
+    const auto r = m.responsibilities(rho, th);
+    ASSERT_EQ(r.size(), 2u);
+    EXPECT_NEAR(r[0], ra, 1e-12) << rho << " " << th;
+    EXPECT_NEAR(r[0] + r[1], 1.0, 1e-15);
+  }
+  // Equidistant from two mirror-image components with the same covariance: r = the weights.
+  const Mixture sym(
+      {comp(0.25, 1.0, 0.5, 0.01, 0.04, 0.0), comp(0.75, 1.0, kTwoPi - 0.5, 0.01, 0.04, 0.0)});
+  const auto rs = sym.responsibilities(1.0, 0.0);
+  EXPECT_NEAR(rs[0], 0.25, 1e-12);
+  EXPECT_NEAR(rs[1], 0.75, 1e-12);
+  // Far from two tight components and equidistant from them, where each density is about
+  // exp(−1000) and underflows to 0 in double: computed in logs, still the posterior (the weights).
+  const Mixture tight(
+      {comp(0.4, 1.0, 0.0, 0.01, 0.001125, 0.0), comp(0.6, 1.0, 3.0, 0.01, 0.001125, 0.0)});
+  ASSERT_EQ(std::exp(tight.logPdf(1.0, 1.5)), 0.0);
+  const auto rf = tight.responsibilities(1.0, 1.5);
+  EXPECT_NEAR(rf[0], 0.4, 1e-9);
+  EXPECT_NEAR(rf[1], 0.6, 1e-9);
+  // A velocity that is not a number: the weights.
+  const auto rn = tight.responsibilities(std::nan(""), 1.5);
+  EXPECT_NEAR(rn[0], 0.4, 1e-15);
+  EXPECT_NEAR(rn[1], 0.6, 1e-15);
+}
+
+TEST(Mixture, SampleFromDrawsOneComponentAndSampleIsAUniformThenThat) {
+  const Mixture m({comp(0.5, 1.0, 1.0, 0.01, 0.01, 0.0), comp(0.5, 2.0, 4.0, 0.04, 0.01, 0.0)});
+  Rng rng(5);
+  double sr = 0.0, st = 0.0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    const auto v = m.sampleFrom(1, rng);
+    sr += v.speed_mps;
+    st += v.heading_rad;
+  }
+  EXPECT_NEAR(sr / n, 2.0, 4 * 0.2 / std::sqrt(n));
+  EXPECT_NEAR(st / n, 4.0, 4 * 0.1 / std::sqrt(n));
+  // sample() = one uniform number for the component, then sampleFrom(j) on the same stream.
+  Rng a(11), b(11);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  for (int i = 0; i < 50; ++i) {
+    const auto va = m.sample(a);
+    const std::size_t j = uni(b) < 0.5 ? 0 : 1;
+    const auto vb = m.sampleFrom(j, b);
+    EXPECT_EQ(va.speed_mps, vb.speed_mps);
+    EXPECT_EQ(va.heading_rad, vb.heading_rad);
+  }
+  EXPECT_THROW(m.sampleFrom(2, rng), InvalidArgument);
+}
+
 TEST(Mixture, ApproxComparisonAndPrinting) {
   const Mixture a({comp(1.0, 1.0, 1e-12, 0.1, 0.1, 0.0)});
   const Mixture b({comp(1.0, 1.0, kTwoPi - 1e-12, 0.1, 0.1, 0.0)});

@@ -128,6 +128,36 @@ double Mixture::logPdf(double speed_mps, double heading_rad) const {
   return m + std::log(s);
 }
 
+std::vector<double> Mixture::responsibilities(double speed_mps, double heading_rad) const {
+  std::vector<double> r(components_.size());
+  double m = -std::numeric_limits<double>::infinity();
+  for (std::size_t j = 0; j < components_.size(); ++j) {
+    const Cached& k = cache_[j];
+    const double nr = (speed_mps - components_[j].mean(0)) * k.inv_sr;
+    const double d0 = wrapToPi(heading_rad - components_[j].mean(1));
+    // log Σ_w exp(t_w) over the three windings, as logPdf() sums them.
+    double t[3], tm = -std::numeric_limits<double>::infinity();
+    for (int w = -1; w <= 1; ++w) {
+      const double nt = (d0 + kTwoPi * w) * k.inv_st;
+      t[w + 1] = k.log_norm - (nr * nr - 2.0 * k.r * nr * nt + nt * nt) * k.half_inv_1mr2;
+      tm = std::max(tm, t[w + 1]);
+    }
+    r[j] = std::isfinite(tm)
+               ? tm + std::log(std::exp(t[0] - tm) + std::exp(t[1] - tm) + std::exp(t[2] - tm))
+               : tm;
+    m = std::max(m, r[j]);
+  }
+  double sum = 0.0;
+  if (std::isfinite(m))
+    for (double& x : r) sum += (x = std::exp(x - m));
+  if (!(sum > 0.0) || !std::isfinite(sum)) {
+    for (std::size_t j = 0; j < components_.size(); ++j) r[j] = components_[j].weight;
+    return r;
+  }
+  for (double& x : r) x /= sum;
+  return r;
+}
+
 double Mixture::logPdfFloored(double speed_mps, double heading_rad) const {
   const double lp = logPdf(speed_mps, heading_rad);
   const double floor = -DensityFloors::kMaxNll;

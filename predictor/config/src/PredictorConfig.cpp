@@ -59,7 +59,10 @@ const io::Fields<PredictorOptions>& predictorFields() {
           .field("start_heading_sigma_rad", &O::start_heading_sigma_rad,
                  "per-rollout start heading noise [rad]", rules::startHeadingSigmaRad())
           .field("start_speed_sigma_mps", &O::start_speed_sigma_mps,
-                 "per-rollout start speed noise [m/s]", rules::startSpeedSigmaMps());
+                 "per-rollout start speed noise [m/s]", rules::startSpeedSigmaMps())
+          .choice("component_draw", &O::component_draw,
+                  "mixture component of a step: by weight, or given the current velocity",
+                  named(std::array{ComponentDraw::kWeights, ComponentDraw::kCurrentVelocity}));
   return f;
 }
 

@@ -35,11 +35,22 @@ enum class LocationChoice {
                         ///< (published CLiFF-LHMP); ties go to the earlier location
 };
 
+/// Which component of the map's mixture a rollout step draws its velocity from.
+enum class ComponentDraw {
+  kWeights,  ///< component j with probability w_j (published CLiFF-LHMP)
+  /// component j with probability ∝ w_j N_j(ρ_c, θ_c), its posterior given the rollout's current
+  /// speed and heading (Mixture::responsibilities): the flow the person is already walking with
+  /// answers, not the flows of people walking elsewhere through the same place
+  kCurrentVelocity,
+};
+
 NoInformation parseNoInformation(const std::string& name);  ///< "stop" | "constant_velocity"
 std::string toString(NoInformation v);
 LocationChoice parseLocationChoice(
     const std::string& name);  ///< "nearest" | "largest_motion_ratio"
 std::string toString(LocationChoice v);
+ComponentDraw parseComponentDraw(const std::string& name);  ///< "weights" | "current_velocity"
+std::string toString(ComponentDraw v);
 
 /// Options of the rollouts. Every default lives here; configs override them.
 struct PredictorOptions {
@@ -72,6 +83,9 @@ struct PredictorOptions {
   /// θ_0 + N(0, start_heading_sigma_rad²) and speed max(0, ρ_0 + N(0, start_speed_sigma_mps²)).
   double start_heading_sigma_rad = 0.0;
   double start_speed_sigma_mps = 0.0;
+  /// How a step picks the mixture component it draws from (needs a map answering with mixtures
+  /// for kCurrentVelocity). Either way the drawn velocity is then blended with λ = exp(−β Δθ²).
+  ComponentDraw component_draw = ComponentDraw::kWeights;
   NoInformation no_information = NoInformation::kStop;
   /// With kStop: drop the step that landed where the map has no information, so that a stopped
   /// rollout ends at its last position with information (the CLiFF-LHMP code keeps no step that
@@ -173,8 +187,11 @@ class MoDPredictor final : public Predictor {
   /// Floored log-density of the executed velocity (speed, heading) at the step's query point.
   double executedLogDensity(const Draw& d, double x_m, double y_m, double t_s, double speed_mps,
                             double heading_rad) const;
-  Draw draw(double x_m, double y_m, double t_s, double current_speed, Rng& rng) const;
-  Draw drawDiscrete(const MapOfDynamics& map, double x_m, double y_m, double t_s, Rng& rng) const;
+  Draw draw(double x_m, double y_m, double t_s, const Velocity& current, Rng& rng) const;
+  Draw drawDiscrete(const MapOfDynamics& map, double x_m, double y_m, double t_s,
+                    const Velocity& current, Rng& rng) const;
+  /// One velocity from the mixture, its component chosen by options_.component_draw.
+  Velocity drawFrom(const Mixture& m, const Velocity& current, Rng& rng) const;
   // True if the map has an intensity at (x, y, t) and it is below options_.min_coverage.
   bool lowCoverage(double x_m, double y_m, double t_s) const;
 

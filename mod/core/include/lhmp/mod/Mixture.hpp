@@ -5,7 +5,10 @@
 #include <Eigen/Core>
 #include <iosfwd>
 #include <random>
+#include <string>
 #include <vector>
+
+#include "lhmp/mod/Error.hpp"
 
 namespace lhmp {
 
@@ -68,6 +71,16 @@ class Mixture {
   template <class Generator>
   Velocity sample(Generator& gen) const;
 
+  /// Draws (ρ, θ) from component j alone, with sample()'s rule for negative speeds. sample() is
+  /// one uniform number for the component, then this. Throws InvalidArgument if j >= size().
+  template <class Generator>
+  Velocity sampleFrom(std::size_t j, Generator& gen) const;
+
+  /// The posterior probabilities of the components given a velocity v, r_j = w_j N_j(v) / p(v)
+  /// (each N_j summed over the windings of logPdf()), computed in logs so that they stay defined
+  /// where every density underflows; they sum to 1. For a velocity that is not finite: the weights.
+  std::vector<double> responsibilities(double speed_mps, double heading_rad) const;
+
   /// The index of the heaviest component (first on ties). Requires a non-empty mixture.
   std::size_t heaviest() const;
 
@@ -94,7 +107,6 @@ std::ostream& operator<<(std::ostream& os, const Mixture& m);
 template <class Generator>
 Velocity Mixture::sample(Generator& gen) const {
   std::uniform_real_distribution<double> uni(0.0, 1.0);
-  std::normal_distribution<double> normal(0.0, 1.0);
   const double u = uni(gen);
   double acc = 0.0;
   std::size_t j = components_.size() - 1;
@@ -105,6 +117,15 @@ Velocity Mixture::sample(Generator& gen) const {
       break;
     }
   }
+  return sampleFrom(j, gen);
+}
+
+template <class Generator>
+Velocity Mixture::sampleFrom(std::size_t j, Generator& gen) const {
+  if (j >= components_.size())
+    throw InvalidArgument("Mixture::sampleFrom: component " + std::to_string(j) + " of " +
+                          std::to_string(components_.size()));
+  std::normal_distribution<double> normal(0.0, 1.0);
   Velocity v;
   for (int attempt = 0; attempt <= kMaxSpeedRedraws; ++attempt) {
     const double z0 = normal(gen);
