@@ -21,6 +21,10 @@ Usage:
     are the fourth round's ens5 maps, the same config)
   OUT=out/nemo_scene_cv_ethucy_r6 scripts/nemo_scene_cv_ethucy.py wd05x  (the sixth; base maps from
     the fourth and fifth rounds)
+  SCENES=biwi_eth OUT=out/nemo_scene_cv_ethucy_r7 scripts/nemo_scene_cv_ethucy.py wd025x \
+    wd05x_ens10 gs05x gs2x grid15x e600   (the seventh, eth only; base maps from the fourth round)
+  SCENES=biwi_eth OUT=out/nemo_scene_cv_ethucy_r8 scripts/nemo_scene_cv_ethucy.py wd05x gs05x_wd \
+    ens10   (the eighth, eth only; base maps = the seventh round's wd025x maps)
   env: LHMP (default build/apps/lhmp), OUT (default out/nemo_scene_cv_ethucy), LHMP_DATA_DIR,
        SCENES (default the five scenes)
 Writes OUT/summary.json and prints a Markdown table.
@@ -60,6 +64,21 @@ CANDIDATES = {
     # averages out its members' variance, so less regularised (lower-bias) members may now win.
     # A callable gets the config's value (text) and returns the new one.
     "wd05x": {"training.weight_decay": lambda v: round(float(v) * 0.5, 4)},
+    # Seventh round (biwi_eth only, on the config the sixth round kept: five members, weight decay
+    # 1.614, grid smoothness 0.1, 19 x 15 cells, 300 epochs): the weight decay again (a quarter;
+    # and half with ten members), the grid smoothness halved and doubled, a finer grid (1.5 x the
+    # cells per side) and 600 epochs.
+    "wd025x": {"training.weight_decay": lambda v: round(float(v) * 0.25, 4)},
+    "wd05x_ens10": {"training.weight_decay": lambda v: round(float(v) * 0.5, 4),
+                    "training.ensemble_members": 10},
+    "gs05x": {"training.grid_smoothness": lambda v: round(float(v) * 0.5, 4)},
+    "gs2x": {"training.grid_smoothness": lambda v: round(float(v) * 2, 4)},
+    "grid15x": {"network.grid_height": lambda v: int(round(int(v) * 1.5)),
+                "network.grid_width": lambda v: int(round(int(v) * 1.5))},
+    "e600": {"training.epochs": 600},
+    # Eighth round (biwi_eth only, on the seventh round's choice, weight decay 0.4035): half of
+    # it again, the grid smoothness halved (gs05x under its own name), ten members.
+    "gs05x_wd": {"training.grid_smoothness": lambda v: round(float(v) * 0.5, 4)},
 }
 
 

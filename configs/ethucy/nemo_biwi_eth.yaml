@@ -15,6 +15,10 @@
 # Fourth round (the same folds): a seed ensemble of five networks (seeds 42 to 46, each its own
 # validation persons; the map is the mixture of their mixtures), pooled validation NLL
 # 1.124 -> 1.018.
+# Sixth round: half the weight decay, 1.018 -> 1.003, below the 0.02 the rule asks for.
+# Seventh round (the same folds, eth only): a quarter of the weight decay, 1.614 -> 0.4035, pooled
+# validation NLL 1.018 -> 0.987 (also tried: half with ten members 0.990, the grid smoothness
+# halved 0.996 or doubled 1.026, 1.5 x the cells per side 1.028, 600 epochs 1.012).
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_biwi_eth.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/biwi_eth.txt --out nemo_biwi_eth.nemo
@@ -40,7 +44,7 @@ training:
   learning_rate: 0.001
   validation_fraction: 0.1
   split: person
-  weight_decay: 1.614
+  weight_decay: 0.4035
   grid_smoothness: 0.1
   patience: 0
   seed: 42
