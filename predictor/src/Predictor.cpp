@@ -156,19 +156,7 @@ MoDPredictor::MoDPredictor(std::shared_ptr<const MapOfDynamics> map, PredictorOp
 
 Velocity MoDPredictor::drawFrom(const Mixture& m, const Velocity& current, Rng& rng) const {
   if (options_.component_draw == ComponentDraw::kWeights) return m.sample(rng);
-  const auto r = m.responsibilities(current.speed_mps, current.heading_rad);
-  std::uniform_real_distribution<double> uni(0.0, 1.0);
-  const double u = uni(rng);
-  double acc = 0.0;
-  std::size_t j = r.size() - 1;
-  for (std::size_t i = 0; i < r.size(); ++i) {
-    acc += r[i];
-    if (u < acc) {
-      j = i;
-      break;
-    }
-  }
-  return m.sampleFrom(j, rng);
+  return m.sampleGiven(current.speed_mps, current.heading_rad, rng);
 }
 
 MoDPredictor::Draw MoDPredictor::drawDiscrete(const MapOfDynamics& map, double x_m, double y_m,

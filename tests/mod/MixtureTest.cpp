@@ -217,6 +217,18 @@ TEST(Mixture, SampleFromDrawsOneComponentAndSampleIsAUniformThenThat) {
     EXPECT_EQ(va.heading_rad, vb.heading_rad);
   }
   EXPECT_THROW(m.sampleFrom(2, rng), InvalidArgument);
+  // sampleGiven() draws j from the responsibilities instead. Midway between two mirror-image
+  // components they are the weights, so it draws what sample() draws; at one component's mean
+  // (the other 1 rad = 10 σ_θ away) it always draws that one.
+  const Mixture sym(
+      {comp(0.3, 1.0, 0.5, 0.01, 0.01, 0.0), comp(0.7, 1.0, kTwoPi - 0.5, 0.01, 0.01, 0.0)});
+  Rng c(12), d(12);
+  for (int i = 0; i < 50; ++i) {
+    const auto vc = sym.sample(c), vd = sym.sampleGiven(1.0, 0.0, d);
+    EXPECT_EQ(vc.speed_mps, vd.speed_mps);
+    EXPECT_EQ(vc.heading_rad, vd.heading_rad);
+  }
+  for (int i = 0; i < 200; ++i) EXPECT_NEAR(sym.sampleGiven(1.0, 0.5, c).heading_rad, 0.5, 0.6);
 }
 
 TEST(Mixture, ApproxComparisonAndPrinting) {

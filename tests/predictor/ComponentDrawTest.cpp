@@ -23,13 +23,7 @@ using ::testing::HasSubstr;
 
 constexpr std::uint64_t kSeed = 20261223;
 
-StartState start(double speed, double heading) {
-  StartState s;
-  s.t_s = 100.0;
-  s.speed_mps = speed;
-  s.heading_rad = heading;
-  return s;
-}
+StartState start(double speed, double heading) { return testing::startState(0, 0, speed, heading); }
 
 // Everywhere two narrow flows at 1 m/s: east (heading 0) with weight 0.2, west (π) with 0.8.
 std::shared_ptr<const MapOfDynamics> twoWayFlow(bool mixtures = true) {

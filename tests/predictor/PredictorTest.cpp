@@ -25,13 +25,7 @@ constexpr double kNarrowTol = 1e-3;
 constexpr std::uint64_t kSeed = 20261212;
 
 StartState start(double x, double y, double speed, double heading, double t = 100.0) {
-  StartState s;
-  s.x_m = x;
-  s.y_m = y;
-  s.speed_mps = speed;
-  s.heading_rad = heading;
-  s.t_s = t;
-  return s;
+  return testing::startState(x, y, speed, heading, t);
 }
 
 std::shared_ptr<const MapOfDynamics> uniformFlow(double speed, double heading) {

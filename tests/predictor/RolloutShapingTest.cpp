@@ -25,13 +25,7 @@ using testing::narrow;
 
 constexpr std::uint64_t kSeed = 20261215;
 
-StartState start(double speed, double heading) {
-  StartState s;
-  s.t_s = 100.0;
-  s.speed_mps = speed;
-  s.heading_rad = heading;
-  return s;
-}
+StartState start(double speed, double heading) { return testing::startState(0, 0, speed, heading); }
 
 std::shared_ptr<const MapOfDynamics> uniformFlow(double speed, double heading) {
   return std::make_shared<FunctionMap>(

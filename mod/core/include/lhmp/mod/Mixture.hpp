@@ -76,6 +76,12 @@ class Mixture {
   template <class Generator>
   Velocity sampleFrom(std::size_t j, Generator& gen) const;
 
+  /// Draws from the components' posterior given a velocity v: component j with probability
+  /// responsibilities(v)[j], then sampleFrom(j); one uniform number, then sampleFrom's, as
+  /// sample().
+  template <class Generator>
+  Velocity sampleGiven(double speed_mps, double heading_rad, Generator& gen) const;
+
   /// The posterior probabilities of the components given a velocity v, r_j = w_j N_j(v) / p(v)
   /// (each N_j summed over the windings of logPdf()), computed in logs so that they stay defined
   /// where every density underflows; they sum to 1. For a velocity that is not finite: the weights.
@@ -98,26 +104,38 @@ class Mixture {
     double l00 = 1.0, l10 = 0.0, l11 = 1.0;  // Cholesky factor of Σ for sampling
   };
   Velocity sampleComponent(std::size_t j, double z0, double z1) const;
+  // The first j with u < p_0 + … + p_j (the last one if rounding leaves u above the sum).
+  template <class Probability>
+  std::size_t pick(double u, Probability p) const;
   std::vector<MixtureComponent> components_;
   std::vector<Cached> cache_;
 };
 
 std::ostream& operator<<(std::ostream& os, const Mixture& m);
 
+template <class Probability>
+std::size_t Mixture::pick(double u, Probability p) const {
+  double acc = 0.0;
+  for (std::size_t i = 0; i < components_.size(); ++i) {
+    acc += p(i);
+    if (u < acc) return i;
+  }
+  return components_.size() - 1;
+}
+
 template <class Generator>
 Velocity Mixture::sample(Generator& gen) const {
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   const double u = uni(gen);
-  double acc = 0.0;
-  std::size_t j = components_.size() - 1;
-  for (std::size_t i = 0; i < components_.size(); ++i) {
-    acc += components_[i].weight;
-    if (u < acc) {
-      j = i;
-      break;
-    }
-  }
-  return sampleFrom(j, gen);
+  return sampleFrom(pick(u, [this](std::size_t i) { return components_[i].weight; }), gen);
+}
+
+template <class Generator>
+Velocity Mixture::sampleGiven(double speed_mps, double heading_rad, Generator& gen) const {
+  const std::vector<double> r = responsibilities(speed_mps, heading_rad);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const double u = uni(gen);
+  return sampleFrom(pick(u, [&r](std::size_t i) { return r[i]; }), gen);
 }
 
 template <class Generator>
