@@ -19,6 +19,8 @@
 # Seventh round (the same folds, eth only): a quarter of the weight decay, 1.614 -> 0.4035, pooled
 # validation NLL 1.018 -> 0.987 (also tried: half with ten members 0.990, the grid smoothness
 # halved 0.996 or doubled 1.026, 1.5 x the cells per side 1.028, 600 epochs 1.012).
+# Eighth round (the same folds, eth only): ten members instead of five, 0.987 -> 0.964 (also
+# tried: the weight decay halved again 1.010, the grid smoothness halved 0.992).
 # Train on the person split (docs/formats.md):
 #   lhmp train --config configs/ethucy/nemo_biwi_eth.yaml --data-format sgan --persons train
 #     --data $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data/biwi_eth.txt --out nemo_biwi_eth.nemo
@@ -48,4 +50,4 @@ training:
   grid_smoothness: 0.1
   patience: 0
   seed: 42
-  ensemble_members: 5
+  ensemble_members: 10
