@@ -229,6 +229,15 @@ TEST(Mixture, SampleFromDrawsOneComponentAndSampleIsAUniformThenThat) {
     EXPECT_EQ(vc.heading_rad, vd.heading_rad);
   }
   for (int i = 0; i < 200; ++i) EXPECT_NEAR(sym.sampleGiven(1.0, 0.5, c).heading_rad, 0.5, 0.6);
+  // More components than sampleGiven's stack buffer (an ensemble of ten five-component maps has
+  // 50, the largest allowed far more): 70 headings 2π/70 apart, σ_θ = 0.005.
+  std::vector<MixtureComponent> many;
+  for (int j = 0; j < 70; ++j) many.push_back(comp(1.0, 1.0, j * kTwoPi / 70, 0.01, 2.5e-5, 0.0));
+  const Mixture wide(many);
+  const double h33 = 33 * kTwoPi / 70;
+  const auto r = wide.responsibilities(1.0, h33);
+  EXPECT_NEAR(r[33], 1.0, 1e-12);
+  for (int i = 0; i < 200; ++i) EXPECT_NEAR(wide.sampleGiven(1.0, h33, c).heading_rad, h33, 0.03);
 }
 
 TEST(Mixture, ApproxComparisonAndPrinting) {

@@ -130,6 +130,11 @@ double Mixture::logPdf(double speed_mps, double heading_rad) const {
 
 std::vector<double> Mixture::responsibilities(double speed_mps, double heading_rad) const {
   std::vector<double> r(components_.size());
+  fillResponsibilities(speed_mps, heading_rad, r.data());
+  return r;
+}
+
+void Mixture::fillResponsibilities(double speed_mps, double heading_rad, double* r) const {
   double m = -std::numeric_limits<double>::infinity();
   for (std::size_t j = 0; j < components_.size(); ++j) {
     const Cached& k = cache_[j];
@@ -147,15 +152,15 @@ std::vector<double> Mixture::responsibilities(double speed_mps, double heading_r
                : tm;
     m = std::max(m, r[j]);
   }
+  const std::size_t n = components_.size();
   double sum = 0.0;
   if (std::isfinite(m))
-    for (double& x : r) sum += (x = std::exp(x - m));
+    for (std::size_t j = 0; j < n; ++j) sum += (r[j] = std::exp(r[j] - m));
   if (!(sum > 0.0) || !std::isfinite(sum)) {
-    for (std::size_t j = 0; j < components_.size(); ++j) r[j] = components_[j].weight;
-    return r;
+    for (std::size_t j = 0; j < n; ++j) r[j] = components_[j].weight;
+    return;
   }
-  for (double& x : r) x /= sum;
-  return r;
+  for (std::size_t j = 0; j < n; ++j) r[j] /= sum;
 }
 
 double Mixture::logPdfFloored(double speed_mps, double heading_rad) const {

@@ -104,6 +104,8 @@ class Mixture {
     double l00 = 1.0, l10 = 0.0, l11 = 1.0;  // Cholesky factor of Σ for sampling
   };
   Velocity sampleComponent(std::size_t j, double z0, double z1) const;
+  // responsibilities() into r[0 .. size()).
+  void fillResponsibilities(double speed_mps, double heading_rad, double* r) const;
   // The first j with u < p_0 + … + p_j (the last one if rounding leaves u above the sum).
   template <class Probability>
   std::size_t pick(double u, Probability p) const;
@@ -132,10 +134,18 @@ Velocity Mixture::sample(Generator& gen) const {
 
 template <class Generator>
 Velocity Mixture::sampleGiven(double speed_mps, double heading_rad, Generator& gen) const {
-  const std::vector<double> r = responsibilities(speed_mps, heading_rad);
+  // On the stack for up to 64 components (a per-step call in the predictor allocates nothing).
+  double small[64];
+  std::vector<double> big;
+  double* r = small;
+  if (components_.size() > 64) {
+    big.resize(components_.size());
+    r = big.data();
+  }
+  fillResponsibilities(speed_mps, heading_rad, r);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   const double u = uni(gen);
-  return sampleFrom(pick(u, [&r](std::size_t i) { return r[i]; }), gen);
+  return sampleFrom(pick(u, [r](std::size_t i) { return r[i]; }), gen);
 }
 
 template <class Generator>
