@@ -523,4 +523,29 @@ tmp = OUT + ".tmp"
 with open(tmp, "w") as f:
     f.write("\n".join(lines))
 os.replace(tmp, OUT)
+
+# docs/results/predictor.md: the goal tables of scripts/predictor_goals.py between its markers (their
+# "## " headings one level down as "#### "), and the goal curves beside docs/results.md's pictures.
+goals_md = os.path.join(R, "predictor_goals", "goals.md")
+if IS_DOCS and os.path.exists(goals_md):
+    doc = os.path.join(os.path.dirname(OUT) or ".", "results", "predictor.md")
+    begin, end = "<!-- predictor-goals:begin -->", "<!-- predictor-goals:end -->"
+    with open(doc) as f:
+        text = f.read()
+    if begin not in text or end not in text:
+        sys.exit(f"reproduce_report: {doc}: no '{begin}' ... '{end}' lines to replace")
+    with open(goals_md) as f:
+        body = f.read().splitlines()[2:]  # without the title and the blank line after it
+    body = ["#### " + x[3:] if x.startswith("## ") else x for x in body]
+    head, rest = text.split(begin, 1)
+    tail = rest.split(end, 1)[1]
+    with open(doc + ".tmp", "w") as f:
+        f.write(head + begin + "\n" + "\n".join(body).rstrip("\n") + "\n" + end + tail)
+    os.replace(doc + ".tmp", doc)
+    for metric in ("ade", "fde", "min_ade", "kde_nll"):
+        for sfx in ("", "_walls"):
+            src = os.path.join(R, "predictor_goals", f"atc_{metric}{sfx}.png")
+            if os.path.exists(src):
+                shutil.copyfile(src, os.path.join(IMG_DIR, f"predictor_goals_{metric}{sfx}.png"))
+    print(f"reproduce_report: spliced the issue 14 goal tables into {doc}")
 print(f"reproduce_report: wrote {OUT} ({len(lines)} lines), pictures in {IMG_DIR}")

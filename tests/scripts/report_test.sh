@@ -44,4 +44,19 @@ assert abs(lo - (-2 - 4.302653 / 3 ** 0.5)) < 1e-4 and abs(hi - (-2 + 4.302653 /
 # one-sided p of t = −2 / (1/√3) = −3.4641 with 2 df: 0.03709
 assert abs(p - 0.037089) < 1e-4, p
 PY
+# Written as docs/results.md, the report also splices predictor_goals/goals.md (below its title, "## "
+# headings as "#### ") between the markers of docs/results/predictor.md, leaving the rest alone.
+mkdir -p "$R/predictor_goals" "$work/docs/results"
+printf '# Issue 14 goals\n\nATC: 3 test trajectories\n\n## ATC, free space\n\n| a | b |\n' > "$R/predictor_goals/goals.md"
+printf 'hand-written before\n<!-- predictor-goals:begin -->\nold table\n<!-- predictor-goals:end -->\nhand-written after\n' \
+  > "$work/docs/results/predictor.md"
+python3 "$src/scripts/reproduce_report.py" "$R" "$work/docs/results.md" > /dev/null
+want=$(printf 'hand-written before\n<!-- predictor-goals:begin -->\nATC: 3 test trajectories\n\n#### ATC, free space\n\n| a | b |\n<!-- predictor-goals:end -->\nhand-written after')
+[ "$(cat "$work/docs/results/predictor.md")" = "$want" ] || fail "goal tables not spliced: $(cat "$work/docs/results/predictor.md")"
+printf 'no markers\n' > "$work/docs/results/predictor.md"
+if python3 "$src/scripts/reproduce_report.py" "$R" "$work/docs/results.md" > /dev/null 2> "$work/err"; then
+  fail "a predictor.md without markers was accepted"
+fi
+grep -q "predictor.md: no '<!-- predictor-goals:begin -->'" "$work/err" || fail "unclear error: $(cat "$work/err")"
+[ "$(cat "$work/docs/results/predictor.md")" = "no markers" ] || fail "predictor.md changed on error"
 echo "report_test: all checks passed"
