@@ -1,8 +1,9 @@
 // Example 2: score a map on held-out recordings by negative log-likelihood (docs/math.md), the way
 // `lhmp eval-nll` does, in a few lines of library code.
 //
-//   build/examples/02_score_a_map data/atc/cliff_map_20121024_full_day.csv \
-//       data/atc/atc-1024-20_test.csv.gz
+//   build/examples/02_score_a_map MAP TEST_FILE
+//   with MAP = data/atc/cliff_map_20121024_full_day.csv
+//   and TEST_FILE = data/atc/atc-1024-20_test.csv.gz
 
 #include <iostream>
 

@@ -1,8 +1,9 @@
 // Example 3: predict where a person walks while their track comes in, one observed position at a
 // time (docs/predictor.md), and save the rollouts.
 //
-//   build/examples/03_predict_a_live_track data/atc/cliff_map_20121024_full_day.csv \
-//       data/atc/atc-1024-20_test.csv.gz predictions.csv
+//   build/examples/03_predict_a_live_track MAP TEST_FILE predictions.csv
+//   with MAP = data/atc/cliff_map_20121024_full_day.csv
+//   and TEST_FILE = data/atc/atc-1024-20_test.csv.gz
 //
 // A tracker delivers positions as they arrive; we keep the last few, estimate the current velocity
 // from them, and after every new position roll out k futures on the map of dynamics plus one point

@@ -1,9 +1,8 @@
 // Example 4: plan a robot path through the ATC mall that goes with the flow of people, and compare
 // it with the shortest path (docs/planner.md).
 //
-//   build/examples/04_plan_with_the_flow data/atc/map.yaml data/atc/cliff_map_20121024_full_day.csv
-//   \
-//       paths.csv
+//   build/examples/04_plan_with_the_flow OCCUPANCY MAP paths.csv
+//   with OCCUPANCY = data/atc/map.yaml and MAP = data/atc/cliff_map_20121024_full_day.csv
 //
 // The planner (RRT* on Reeds–Shepp curves, OMPL) minimises w_d · length + w_c · ∫ c_mod ds, where
 // the upstream cost c_mod is high when the robot moves against the velocities the map of dynamics

@@ -58,8 +58,8 @@ INSTANTIATE_TEST_SUITE_P(
                       std::array<const char*, 3>{"online-cliff", "configs/ethucy/online_cliff.yaml",
                                                  "eth_online.yaml"},
                       std::array<const char*, 3>{"stef", "configs/ethucy/stef.yaml", "eth.stef"}),
-    [](const auto& info) {
-      std::string s = info.param[0];
+    [](const auto& param_info) {
+      std::string s = param_info.param[0];
       for (auto& c : s)
         if (c == '-') c = '_';
       return s;

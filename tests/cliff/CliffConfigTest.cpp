@@ -25,8 +25,11 @@ TEST(CliffConfig, ShippedConfigsLoadAndValidate) {
   EXPECT_EQ(online.type, "online-cliff");
   EXPECT_EQ(online.online.decay, 0.5);
   EXPECT_EQ(online.online.novelty_threshold, 0.1);
-  for (const char* f : {"configs/ethucy/cliff.yaml", "configs/ethucy/online_cliff.yaml"})
-    if (std::filesystem::exists(config(f))) EXPECT_NO_THROW(loadCliffBuildConfig(config(f))) << f;
+  for (const char* f : {"configs/ethucy/cliff.yaml", "configs/ethucy/online_cliff.yaml"}) {
+    if (std::filesystem::exists(config(f))) {
+      EXPECT_NO_THROW(loadCliffBuildConfig(config(f))) << f;
+    }
+  }
 }
 
 std::string writeTemp(const std::string& name, const std::string& text) {
