@@ -82,12 +82,14 @@ def markdown(summary):
     return "\n".join(out) + "\n"
 
 
-def splice(doc, tables):
-    begin, end = "<!-- online-tables:begin -->", "<!-- online-tables:end -->"
+def splice(doc, tables, name="online-tables", prog="online_summary"):
+    """Replaces the part of DOC between "<!-- NAME:begin -->" and "<!-- NAME:end -->" with TABLES
+    (atomically); exits naming DOC and the markers, DOC untouched, when they are missing."""
+    begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
     with open(doc) as f:
         text = f.read()
     if begin not in text or end not in text:
-        sys.exit(f"online_summary: {doc}: no '{begin}' ... '{end}' lines to replace")
+        sys.exit(f"{prog}: {doc}: no '{begin}' ... '{end}' lines to replace")
     head, rest = text.split(begin, 1)
     _, tail = rest.split(end, 1)
     atomic_write(doc, head + begin + "\n" + tables + end + tail)

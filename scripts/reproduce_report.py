@@ -19,6 +19,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import predictor_paired  # noqa: E402  (t distribution, per-trajectory loader)
+import online_summary  # noqa: E402  (the marker splice)
 
 R = sys.argv[1] if len(sys.argv) > 1 else sys.exit(__doc__)
 OUT = sys.argv[2] if len(sys.argv) > 2 else sys.exit(__doc__)
@@ -529,19 +530,10 @@ os.replace(tmp, OUT)
 goals_md = os.path.join(R, "predictor_goals", "goals.md")
 if IS_DOCS and os.path.exists(goals_md):
     doc = os.path.join(os.path.dirname(OUT) or ".", "results", "predictor.md")
-    begin, end = "<!-- predictor-goals:begin -->", "<!-- predictor-goals:end -->"
-    with open(doc) as f:
-        text = f.read()
-    if begin not in text or end not in text:
-        sys.exit(f"reproduce_report: {doc}: no '{begin}' ... '{end}' lines to replace")
     with open(goals_md) as f:
         body = f.read().splitlines()[2:]  # without the title and the blank line after it
     body = ["#### " + x[3:] if x.startswith("## ") else x for x in body]
-    head, rest = text.split(begin, 1)
-    tail = rest.split(end, 1)[1]
-    with open(doc + ".tmp", "w") as f:
-        f.write(head + begin + "\n" + "\n".join(body).rstrip("\n") + "\n" + end + tail)
-    os.replace(doc + ".tmp", doc)
+    online_summary.splice(doc, "\n".join(body).rstrip("\n") + "\n", "predictor-goals", "reproduce_report")
     for metric in ("ade", "fde", "min_ade", "kde_nll"):
         for sfx in ("", "_walls"):
             src = os.path.join(R, "predictor_goals", f"atc_{metric}{sfx}.png")
