@@ -129,6 +129,28 @@ std::optional<Eigen::Vector2d> interpolatePosition(const std::vector<TrajectoryP
   return Eigen::Vector2d(a.x_m + u * (b.x_m - a.x_m), a.y_m + u * (b.y_m - a.y_m));
 }
 
+std::vector<TrajectoryPoint> observedWindow(const Trajectory& trajectory, std::size_t count) {
+  const auto& p = trajectory.points;
+  if (count == 0 || count > p.size())
+    throw InvalidArgument("observedWindow: " + std::to_string(count) + " observed points of a " +
+                          std::to_string(p.size()) + "-point trajectory (person " +
+                          std::to_string(trajectory.person_id) + ")");
+  std::vector<TrajectoryPoint> obs(p.begin(), p.begin() + static_cast<std::ptrdiff_t>(count));
+  if (!trajectory.velocities_from_positions) return obs;
+  if (count < 2)
+    throw InvalidArgument(
+        "evaluation.observe_points = 1: the velocities of this recording are differentiated from "
+        "positions, so a start velocity needs at least 2 observed positions (with one, it would "
+        "use the first predicted position)");
+  TrajectoryPoint& last = obs.back();
+  const TrajectoryPoint& prev = obs[count - 2];
+  const double dt = last.t_s - prev.t_s;
+  const double vx = (last.x_m - prev.x_m) / dt, vy = (last.y_m - prev.y_m) / dt;
+  last.speed_mps = std::hypot(vx, vy);
+  last.heading_rad = last.speed_mps > 0.0 ? wrapTo2Pi(std::atan2(vy, vx)) : prev.heading_rad;
+  return obs;
+}
+
 std::vector<Trajectory> predictionStarts(const std::vector<Trajectory>& trajectories,
                                          const EvaluationOptions& options) {
   if (!(options.start_stride_s > 0.0) || options.horizons_s.empty()) return trajectories;
@@ -156,6 +178,7 @@ std::vector<Trajectory> predictionStarts(const std::vector<Trajectory>& trajecto
       while (end < p.size() && p[end - 1].t_s < t0 + last_h) ++end;
       Trajectory w;
       w.person_id = traj.person_id;
+      w.velocities_from_positions = traj.velocities_from_positions;
       w.points.assign(p.begin() + static_cast<std::ptrdiff_t>(k),
                       p.begin() + static_cast<std::ptrdiff_t>(end));
       windows.push_back(std::move(w));
@@ -637,7 +660,7 @@ CvmNoiseEstimate estimateCvmNoise(const std::vector<Trajectory>& trajectories,
   for (const auto& tr : predictionStarts(trajectories, options)) {
     if (tr.points.size() < obs + 1 || isIdle(tr, options)) continue;
     ++out.trajectories;
-    const std::vector<TrajectoryPoint> observed(tr.points.begin(), tr.points.begin() + obs);
+    const std::vector<TrajectoryPoint> observed = observedWindow(tr, obs);
     const StartState st = estimateStartState(observed, predictor.velocity_sigma_steps);
     const std::vector<TrajectoryPoint> future(tr.points.begin() + (obs - 1), tr.points.end());
     for (std::size_t h = 0; h < nh; ++h) {
@@ -695,7 +718,7 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
     for (std::size_t u = b; u < e; ++u) {
       const std::size_t i = usable[u];
       const auto& traj = list[i];
-      const std::vector<TrajectoryPoint> observed(traj.points.begin(), traj.points.begin() + obs);
+      const std::vector<TrajectoryPoint> observed = observedWindow(traj, obs);
       const StartState start = estimateStartState(observed, popt.velocity_sigma_steps);
       // Seeded by the position in the (window) list, so skipping short trajectories or changing the
       // thread count leaves every other trajectory's draws unchanged.

@@ -195,6 +195,7 @@ py::dict datasetToDict(const Dataset& d) {
     py::dict tj;
     tj["person_id"] = t.person_id;
     tj["points"] = pts;
+    tj["velocities_from_positions"] = t.velocities_from_positions;
     trajectories.append(tj);
   }
   py::dict out;
@@ -291,7 +292,10 @@ void bindMaps(py::module_& m) {
       py::arg("sgan_step_s") = 0.4,
       "Reads recordings as the CLI's --data options do. Returns a dict: samples (columns t, "
       "person_id, x, y, speed, heading as arrays), trajectories (list of {person_id, points (M, "
-      "5: t, x, y, speed, heading)}), excluded_by_bounds, excluded_by_persons, "
+      "5: t, x, y, speed, heading), velocities_from_positions (True where the reader "
+      "differentiated them: sgan, csv without speed; eval_predictor then starts from the "
+      "backward difference of the last two observed positions)}), excluded_by_bounds, "
+      "excluded_by_persons, "
       "excluded_by_time_blocks");
 
   m.def(

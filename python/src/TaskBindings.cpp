@@ -100,6 +100,8 @@ std::vector<Trajectory> trajectoriesOf(const py::object& data, const std::string
       const auto d = e.cast<py::dict>();
       t.person_id = d.contains("person_id") ? d["person_id"].cast<std::int64_t>() : index;
       t.points = toTrack(d["points"], "trajectory points");
+      if (d.contains("velocities_from_positions"))
+        t.velocities_from_positions = d["velocities_from_positions"].cast<bool>();
     } else {
       t.person_id = index;
       t.points = toTrack(py::reinterpret_borrow<py::object>(e), "trajectory points");

@@ -114,6 +114,27 @@ TEST(GenericCsv, PositionsOnlyAndVelocities) {
               HasSubstr("lacks required column 'y'"));
 }
 
+TEST(Readers, MarkTrajectoriesWhoseVelocitiesComeFromPositions) {
+  // Differentiated by the reader (a window's last velocity then uses the next position): sgan and
+  // csv without speed columns. Read from the file: ATC's tracker columns and csv with velocities.
+  auto flags = [](const Dataset& d) {
+    std::vector<bool> f;
+    for (const auto& t : d.trajectories) f.push_back(t.velocities_from_positions);
+    return f;
+  };
+  using ::testing::Each;
+  using ::testing::IsEmpty;
+  using ::testing::Not;
+  const auto sgan = load("sgan_small.txt", DataFormat::kSgan);
+  EXPECT_THAT(flags(sgan), Not(IsEmpty()));
+  EXPECT_THAT(flags(sgan), Each(true));
+  EXPECT_THAT(flags(load("generic_positions.csv", DataFormat::kCsv)), Each(true));
+  EXPECT_THAT(flags(load("generic_velocities.csv", DataFormat::kCsv)), Each(false));
+  const auto atc = load("atc_small.csv");
+  EXPECT_THAT(flags(atc), Not(IsEmpty()));
+  EXPECT_THAT(flags(atc), Each(false));
+}
+
 TEST(PersonSelection, TestKeepsIdsDivisibleByTheModulus) {
   DataOptions o;
   o.format = DataFormat::kSgan;

@@ -4,6 +4,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 
@@ -433,6 +435,85 @@ TEST(EvaluatePredictor, WindowsArePredictedFromTheirOwnStarts) {
     FAIL() << "a negative stride was accepted";
   } catch (const InvalidArgument& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("evaluation.start_stride_s"));
+  }
+}
+
+// Velocities as the sgan reader derives them: central differences (one-sided at the ends).
+Trajectory differentiated(const std::vector<std::array<double, 3>>& txy, std::int64_t id = 3) {
+  Trajectory tr;
+  tr.person_id = id;
+  tr.velocities_from_positions = true;
+  const std::size_t n = txy.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& a = txy[k == 0 ? 0 : k - 1];
+    const auto& b = txy[k + 1 == n ? k : k + 1];
+    const double vx = (b[1] - a[1]) / (b[0] - a[0]), vy = (b[2] - a[2]) / (b[0] - a[0]);
+    const double sp = std::hypot(vx, vy);
+    tr.points.push_back({txy[k][0], txy[k][1], txy[k][2], sp,
+                         sp > 0.0 ? std::fmod(std::atan2(vy, vx) + 2.0 * M_PI, 2.0 * M_PI) : 0.0});
+  }
+  return tr;
+}
+
+TEST(ObservedWindow, DerivedVelocitiesEndWithTheBackwardDifference) {
+  // Observed: (0,0) (1,0) (2,0) at 1 Hz; the next position (2,1) turns left. The reader's central
+  // difference at (2,0) is ((2,1) - (1,0)) / 2 s = (0.5, 0.5): it sees the turn.
+  const auto tr = differentiated({{{0, 0, 0}}, {{1, 1, 0}}, {{2, 2, 0}}, {{3, 2, 1}}, {{4, 2, 2}}});
+  EXPECT_NEAR(tr.points[2].speed_mps, std::sqrt(0.5), 1e-12);
+  const auto obs = observedWindow(tr, 3);
+  ASSERT_EQ(obs.size(), 3u);
+  EXPECT_NEAR(obs[2].speed_mps, 1.0, 1e-12);  // (2,0) - (1,0) over 1 s
+  EXPECT_NEAR(obs[2].heading_rad, 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(obs[1].speed_mps, tr.points[1].speed_mps);  // inside the window: unchanged
+  EXPECT_DOUBLE_EQ(obs[2].x_m, 2.0);
+  // Recorded velocities (ATC's tracker columns) are the data's own: kept as they are.
+  Trajectory rec = tr;
+  rec.velocities_from_positions = false;
+  EXPECT_DOUBLE_EQ(observedWindow(rec, 3)[2].speed_mps, tr.points[2].speed_mps);
+  // No displacement: speed 0, the previous point's heading (not an arbitrary 0).
+  const auto stop = differentiated({{{0, 0, 0}}, {{1, 0, 1}}, {{2, 0, 1}}, {{3, 0, 2}}});
+  const auto so = observedWindow(stop, 3);
+  EXPECT_DOUBLE_EQ(so[2].speed_mps, 0.0);
+  EXPECT_NEAR(so[2].heading_rad, M_PI / 2, 1e-12);
+  // One observed position of a differentiated recording: no velocity without the future.
+  try {
+    observedWindow(tr, 1);
+    FAIL() << "one derived observed point was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("evaluation.observe_points = 1"));
+  }
+  EXPECT_THROW(observedWindow(tr, 6), InvalidArgument);
+  EXPECT_THROW(observedWindow(tr, 0), InvalidArgument);
+}
+
+TEST(EvaluatePredictor, PredictionsDoNotDependOnThePositionsAfterTheObservedWindow) {
+  // Two people with the same 4 observed positions; one walks straight on, the other turns at the
+  // first predicted step. With the reader's central differences as they are, the second's last
+  // observed velocity would already point into the turn.
+  std::vector<std::array<double, 3>> a, b;
+  for (int i = 0; i < 4 + 12; ++i) {
+    a.push_back({{1000.0 + i, 1.0 * i, 0.0}});
+    b.push_back({{1000.0 + i, i < 4 ? 1.0 * i : 3.0, i < 4 ? 0.0 : 1.0 * (i - 3)}});
+  }
+  const std::vector<Trajectory> trs = {differentiated(a, 1), differentiated(b, 2)};
+  PredictorOptions po;
+  po.horizon_s = 10.0;
+  po.velocity_sigma_steps = 0.5;
+  ConstantVelocityPredictor p(po);
+  EvaluationOptions eo;
+  eo.horizons_s = {10.0};
+  for (const double stride : {0.0, 1.0}) {
+    eo.start_stride_s = stride;
+    const auto run = evaluatePredictor(p, trs, eo, 42, 1, /*keep_predictions=*/true);
+    ASSERT_GE(run.trajectories.size(), 2u);
+    const auto& ra = run.trajectories.front();
+    const auto it = std::find_if(run.trajectories.begin(), run.trajectories.end(),
+                                 [](const TrajectoryResult& r) { return r.person_id == 2; });
+    ASSERT_NE(it, run.trajectories.end());
+    EXPECT_DOUBLE_EQ(ra.start.speed_mps, it->start.speed_mps) << "stride " << stride;
+    EXPECT_DOUBLE_EQ(ra.start.heading_rad, it->start.heading_rad) << "stride " << stride;
+    EXPECT_NEAR(ra.start.speed_mps, 1.0, 1e-12);
+    EXPECT_NEAR(ra.horizons[0].most_likely_error.ade_m, 0.0, 1e-9);  // the straight walker
   }
 }
 

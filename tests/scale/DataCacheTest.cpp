@@ -69,6 +69,8 @@ void expectSameDataset(const Dataset& a, const Dataset& b) {
   for (std::size_t i = 0; i < a.trajectories.size(); ++i) {
     EXPECT_EQ(a.trajectories[i].person_id, b.trajectories[i].person_id);
     EXPECT_EQ(a.trajectories[i].points.size(), b.trajectories[i].points.size());
+    EXPECT_EQ(a.trajectories[i].velocities_from_positions,
+              b.trajectories[i].velocities_from_positions);
   }
   EXPECT_EQ(a.excluded_by_bounds, b.excluded_by_bounds);
   EXPECT_EQ(a.excluded_by_persons, b.excluded_by_persons);
@@ -137,6 +139,21 @@ TEST(DataCache, SganScenesKeepTheirPerFileTrajectories) {
   expectSameDataset(a, b);
   EXPECT_EQ(b.trajectories.size(),
             2 * loadDataset({data("sgan_small.txt")}, o).trajectories.size());
+}
+
+TEST(DataCache, KeepsWhetherTheVelocitiesCameFromPositions) {
+  DataOptions o;
+  o.format = DataFormat::kCsv;
+  const std::string derived = tmp("positions.lhmpd"), recorded = tmp("velocities.lhmpd");
+  packRecordings({data("generic_positions.csv")}, o, derived);
+  packRecordings({data("generic_velocities.csv")}, o, recorded);
+  EXPECT_TRUE(DataCache(derived).velocitiesFromPositions());
+  EXPECT_FALSE(DataCache(recorded).velocitiesFromPositions());
+  const Dataset d = loadDataset({derived}, DataOptions{});
+  ASSERT_FALSE(d.trajectories.empty());
+  for (const auto& t : d.trajectories) EXPECT_TRUE(t.velocities_from_positions);
+  for (const auto& t : loadDataset({recorded}, DataOptions{}).trajectories)
+    EXPECT_FALSE(t.velocities_from_positions);
 }
 
 TEST(DataCache, CorruptTruncatedAndOtherVersionsAreRefusedByName) {

@@ -21,7 +21,8 @@ constexpr int kColumns = 6;
 
 // Header fields (offsets from the file's start).
 constexpr std::size_t kOffProbe = 16, kOffRows = 24, kOffSegments = 32, kOffFormat = 40,
-                      kOffColumns = 44, kOffPayload = 48, kOffPayloadBytes = 56, kOffCrc = 64;
+                      kOffColumns = 44, kOffPayload = 48, kOffPayloadBytes = 56, kOffCrc = 64,
+                      kOffFlags = 72;
 
 std::string magicLine() {
   return std::string(kDataCacheMagic) + " " + std::to_string(kDataCacheVersion) + "\n";
@@ -128,7 +129,8 @@ std::size_t dataCacheRows(const std::string& path) {
 }
 
 void writeDataCache(const std::string& path, const std::vector<VelocitySample>& samples,
-                    const std::vector<std::uint64_t>& segment_starts, DataFormat source_format) {
+                    const std::vector<std::uint64_t>& segment_starts, DataFormat source_format,
+                    bool velocities_from_positions) {
   std::vector<std::uint64_t> seg = segment_starts;
   if (seg.empty()) seg.push_back(0);
   if (seg.front() != 0) throw InvalidArgument(path + ": the first segment must start at row 0");
@@ -147,6 +149,7 @@ void writeDataCache(const std::string& path, const std::vector<VelocitySample>& 
   put<std::uint32_t>(buf, kOffColumns, kColumns);
   put<std::uint64_t>(buf, kOffPayload, kHeaderBytes);
   put<std::uint64_t>(buf, kOffPayloadBytes, payload_bytes);
+  put<std::uint32_t>(buf, kOffFlags, velocities_from_positions ? 1u : 0u);
   unsigned char* p = reinterpret_cast<unsigned char*>(&buf[kHeaderBytes]);
   std::memcpy(p, seg.data(), seg.size() * 8);
   double* c = reinterpret_cast<double*>(p + seg.size() * 8);
@@ -235,6 +238,7 @@ DataCache::DataCache(const std::string& path) : path_(path) {
   }
   rows_ = rows;
   format_ = static_cast<DataFormat>(fmt);
+  flags_ = get<std::uint32_t>(b, kOffFlags);
   segments_.resize(nseg);
   std::memcpy(segments_.data(), b + off, nseg * 8);
   for (std::size_t k = 0; k < nseg; ++k)

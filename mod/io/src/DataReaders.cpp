@@ -385,8 +385,23 @@ void adviseHugePages(void* p, std::size_t bytes) {
   if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
 }
 
-// Streams the raw samples (no selection) of every source in order: on_source(per_file_trajectories)
-// before each file (or each source file a cache was packed from), then emit(sample) per row.
+// True if a generic csv file's header names a speed column (its velocities are then read, not
+// differentiated); the reader itself reports a malformed header.
+bool csvHasSpeed(const std::string& path) {
+  LineReader reader(path);
+  std::string_view line;
+  while (reader.next(line)) {
+    if (isBlank(line) || line[0] == '#') continue;
+    for (const auto f : splitFields(line, ","))
+      if (f == "speed") return true;
+    return false;
+  }
+  return false;
+}
+
+// Streams the raw samples (no selection) of every source in order:
+// on_source(per_file_trajectories, velocities_from_positions) before each file (or each source
+// file a cache was packed from), then emit(sample) per row.
 // A file is read as a data cache when its first bytes are the cache's magic line, whatever its
 // name; otherwise in options.format.
 template <class OnSource, class Emit>
@@ -397,8 +412,9 @@ void readSources(const std::vector<std::string>& files, const DataOptions& optio
       const DataCache cache(file);
       const auto& seg = cache.segments();
       const bool sgan = cache.sourceFormat() == DataFormat::kSgan;
+      const bool derived = cache.velocitiesFromPositions();
       for (std::size_t k = 0; k < seg.size(); ++k) {
-        on_source(sgan);
+        on_source(sgan, derived);
         const std::size_t end = k + 1 < seg.size() ? seg[k + 1] : cache.size();
         constexpr std::size_t kBlock = 1 << 16;
         for (std::size_t b = seg[k]; b < end; b += kBlock) {
@@ -410,7 +426,9 @@ void readSources(const std::vector<std::string>& files, const DataOptions& optio
       continue;
     }
     // sgan scenes reuse pedestrian ids across files: trajectories are per file there.
-    on_source(options.format == DataFormat::kSgan);
+    on_source(options.format == DataFormat::kSgan,
+              options.format == DataFormat::kSgan ||
+                  (options.format == DataFormat::kCsv && !csvHasSpeed(file)));
     switch (options.format) {
       case DataFormat::kAtc:
         readAtc(file, emit);
@@ -436,7 +454,7 @@ SampleCounts forEachSample(const std::vector<std::string>& files, const DataOpti
   std::vector<VelocitySample> buf;
   buf.reserve(chunk);
   readSources(
-      files, options, [](bool) {},
+      files, options, [](bool, bool) {},
       [&](const VelocitySample& s) {
         if (!selectPerson(s.person_id, options.persons, options.person_modulus)) {
           ++counts.excluded_by_persons;
@@ -472,10 +490,11 @@ void packRecordings(const std::vector<std::string>& files, const DataOptions& op
   std::vector<VelocitySample> samples;
   std::vector<std::uint64_t> segments;
   bool sgan = options.format == DataFormat::kSgan, mixed = false;
-  bool first = true;
+  bool first = true, derived = false;
   readSources(
       files, options,
-      [&](bool per_file) {
+      [&](bool per_file, bool from_positions) {
+        derived = derived || from_positions;
         if (!first && per_file != sgan) mixed = true;
         if (first) sgan = per_file;
         first = false;
@@ -486,7 +505,7 @@ void packRecordings(const std::vector<std::string>& files, const DataOptions& op
     throw InvalidArgument(out_path +
                           ": cannot pack sgan scenes together with other recordings (their "
                           "trajectories are per file)");
-  writeDataCache(out_path, samples, segments, sgan ? DataFormat::kSgan : options.format);
+  writeDataCache(out_path, samples, segments, sgan ? DataFormat::kSgan : options.format, derived);
 }
 
 Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& options) {
@@ -516,11 +535,13 @@ Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& op
   std::unordered_map<std::int64_t, std::size_t> traj_index;
   std::int64_t last_id = 0;
   std::size_t last_traj = static_cast<std::size_t>(-1);
+  bool derived = false;  // the current source's velocities were differentiated from positions
   readSources(
       files, options,
-      [&](bool per_file) {
+      [&](bool per_file, bool from_positions) {
         if (per_file) traj_index.clear();
         last_traj = static_cast<std::size_t>(-1);
+        derived = from_positions;
       },
       [&](const VelocitySample& s) {
         if (!selectPerson(s.person_id, options.persons, options.person_modulus)) {
@@ -539,8 +560,9 @@ Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& op
             last_id = s.person_id;
             last_traj = it->second;
           }
-          ds.trajectories[last_traj].points.push_back(
-              TrajectoryPoint{s.t_s, s.x_m, s.y_m, s.speed_mps, s.heading_rad});
+          Trajectory& tr = ds.trajectories[last_traj];
+          tr.points.push_back(TrajectoryPoint{s.t_s, s.x_m, s.y_m, s.speed_mps, s.heading_rad});
+          tr.velocities_from_positions = tr.velocities_from_positions || derived;
         }
         if (options.bounds && !options.bounds->contains(s.x_m, s.y_m)) {
           ++ds.excluded_by_bounds;

@@ -255,8 +255,18 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
                                 const EvaluationOptions& options, std::uint64_t seed, int threads,
                                 bool keep_predictions = false, const ProgressFn& progress = {});
 
+/// The first `count` points of a trajectory as a predictor observes them (what evaluatePredictor
+/// and the noise estimate start from). Where the reader differentiated the velocities from the
+/// positions (Trajectory::velocities_from_positions), the last point's velocity was a central
+/// difference with the next, unobserved position; it becomes the backward difference of the last
+/// two observed positions (with no displacement: speed 0, the previous point's heading). Throws
+/// InvalidArgument if count is 0 or above the point count, or if count is 1 for such a trajectory
+/// (no velocity can be had from one position without the next).
+std::vector<TrajectoryPoint> observedWindow(const Trajectory& trajectory, std::size_t count);
+
 /// The prediction windows of EvaluationOptions::start_stride_s (see there), in input order and
-/// by start time within a trajectory; each keeps its person id. With start_stride_s = 0: a copy of
+/// by start time within a trajectory; each keeps its person id and velocities_from_positions.
+/// With start_stride_s = 0: a copy of
 /// the input. Points must be sorted by time (as the readers give them).
 std::vector<Trajectory> predictionStarts(const std::vector<Trajectory>& trajectories,
                                          const EvaluationOptions& options);

@@ -31,6 +31,11 @@ struct TrajectoryPoint {
 struct Trajectory {
   std::int64_t person_id = 0;
   std::vector<TrajectoryPoint> points;
+  /// True when the reader differentiated the velocities from the positions (sgan files, csv files
+  /// without speed columns, caches packed from them): central differences, so a point's velocity
+  /// uses the next position too. A predictor observing a window must then not take the last
+  /// observed point's velocity as it is (it would see the first predicted position).
+  bool velocities_from_positions = false;
 };
 
 /// Axis-aligned box [m]; contains() includes the edges.

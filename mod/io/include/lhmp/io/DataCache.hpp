@@ -6,9 +6,10 @@
 //
 // Layout (version 1): bytes 0-11 the magic line "lhmp-data 1\n", 4 zero bytes; a 112-byte header
 // of little-endian u64/u32 fields (endianness probe 0x0102030405060708, rows, segments, source
-// format, column count 6, payload offset and size, XXH64 of the payload); the payload at offset
-// 128: the first row of every source file (u64 × segments), then the columns t [s], person_id
-// (i64), x, y [m], speed [m/s], heading [rad] (f64 × rows each, 8-byte aligned).
+// format, column count 6, payload offset and size, XXH64 of the payload, a u32 of flags at byte 72:
+// bit 0 = velocities differentiated from positions; older caches have 0 there); the payload at
+// offset 128: the first row of every source file (u64 × segments), then the columns t [s],
+// person_id (i64), x, y [m], speed [m/s], heading [rad] (f64 × rows each, 8-byte aligned).
 
 #include <cstdint>
 #include <string>
@@ -33,8 +34,10 @@ std::size_t dataCacheRows(const std::string& path);
 
 /// Writes samples as a cache, atomically. segment_starts: the first row of each source file
 /// (ascending, first 0; empty: one segment). source_format: sgan keeps trajectories per segment.
+/// velocities_from_positions: the readers differentiated the velocities (Trajectory's flag).
 void writeDataCache(const std::string& path, const std::vector<VelocitySample>& samples,
-                    const std::vector<std::uint64_t>& segment_starts, DataFormat source_format);
+                    const std::vector<std::uint64_t>& segment_starts, DataFormat source_format,
+                    bool velocities_from_positions = false);
 
 /// A cache opened read-only and memory-mapped. The constructor checks the magic, the version, the
 /// sizes against the file's length and the checksum, and throws ParseError naming the file and
@@ -60,6 +63,10 @@ class DataCache {
   /// First row of each source file (ascending; the first is 0).
   const std::vector<std::uint64_t>& segments() const { return segments_; }
   DataFormat sourceFormat() const { return format_; }
+  /// True if the velocities were differentiated from positions (flag bit 0, or an sgan source).
+  bool velocitiesFromPositions() const {
+    return (flags_ & 1u) != 0 || format_ == DataFormat::kSgan;
+  }
   const std::string& path() const { return path_; }
   /// Lets the kernel drop this process's pages of rows [begin, end) (they are read again from the
   /// page cache if touched): a streaming reader keeps its resident memory small.
@@ -76,6 +83,7 @@ class DataCache {
   std::size_t rows_ = 0;
   std::vector<std::uint64_t> segments_;
   DataFormat format_ = DataFormat::kAtc;
+  std::uint32_t flags_ = 0;
 };
 
 }  // namespace lhmp::io
