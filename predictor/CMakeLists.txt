@@ -2,7 +2,8 @@
 # Depends on lhmp::mod only; occupancy comes in as a callback.
 add_library(lhmp_predictor
   src/Predictor.cpp
-  src/Evaluation.cpp)
+  src/Evaluation.cpp
+  src/Neighbours.cpp)
 add_library(lhmp::predictor ALIAS lhmp_predictor)
 set_target_properties(lhmp_predictor PROPERTIES EXPORT_NAME predictor)
 lhmp_target_options(lhmp_predictor)

@@ -27,6 +27,7 @@ lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp viz/PredictionFigureTest.cpp L
 
 lhmp_add_test(test_predictor
   SOURCES predictor/PredictorTest.cpp predictor/EvaluationTest.cpp predictor/PredictConfigTest.cpp
+    predictor/NeighboursTest.cpp
     predictor/PointPredictionTest.cpp predictor/RolloutShapingTest.cpp
     predictor/ComponentDrawTest.cpp
   LIBS lhmp::predictor lhmp::predictor_config lhmp::io)

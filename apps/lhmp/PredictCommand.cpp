@@ -61,14 +61,21 @@ void run(const PredictArgs& a) {
                                                                   is_free, cfg.cvm);
   }
   const Dataset data = a.data.load();
+  // The group start velocity looks at everyone in the recording, not only the evaluated persons.
+  std::optional<predictor::NeighbourIndex> neighbours;
+  if (pred->options().group_radius_m > 0.0) {
+    DataArgs everyone = a.data;
+    everyone.persons = "all";
+    neighbours.emplace(everyone.load().trajectories);
+  }
   const auto t1 = std::chrono::steady_clock::now();
   info() << "predict: " << data.trajectories.size() << " trajectories, predictor " << a.predictor
          << (map ? ", map " + a.map.path + " (" + map->typeName() + ")" : "") << "\n";
   ProgressReporter progress("predict: trajectories", "trajectories");
   const bool keep = !a.csv_path.empty() || !a.png_path.empty();
-  const auto res =
-      predictor::evaluatePredictor(*pred, data.trajectories, cfg.evaluation, a.run.seed,
-                                   a.run.threads, keep, std::ref(progress));
+  const auto res = predictor::evaluatePredictor(*pred, data.trajectories, cfg.evaluation,
+                                                a.run.seed, a.run.threads, keep, std::ref(progress),
+                                                neighbours ? &*neighbours : nullptr);
 
   predictor::RunContext ctx;
   ctx.predictor = a.predictor;

@@ -179,6 +179,7 @@ std::vector<Trajectory> predictionStarts(const std::vector<Trajectory>& trajecto
       Trajectory w;
       w.person_id = traj.person_id;
       w.velocities_from_positions = traj.velocities_from_positions;
+      w.source = traj.source;
       w.points.assign(p.begin() + static_cast<std::ptrdiff_t>(k),
                       p.begin() + static_cast<std::ptrdiff_t>(end));
       windows.push_back(std::move(w));
@@ -688,9 +689,16 @@ CvmNoiseEstimate estimateCvmNoise(const std::vector<Trajectory>& trajectories,
 EvaluationRun evaluatePredictor(const Predictor& predictor,
                                 const std::vector<Trajectory>& trajectories,
                                 const EvaluationOptions& options, std::uint64_t seed, int threads,
-                                bool keep_predictions, const ProgressFn& progress) {
+                                bool keep_predictions, const ProgressFn& progress,
+                                const NeighbourIndex* neighbours) {
   const auto& popt = predictor.options();
   options.validate(popt);
+  const bool group = popt.group_radius_m > 0.0;
+  if (group && !neighbours)
+    throw InvalidArgument("predictor.group_radius_m = " + fmtNum(popt.group_radius_m) +
+                          ": the group start velocity needs the other people of the recording "
+                          "(evaluatePredictor's neighbours)");
+  std::atomic<std::size_t> group_starts{0};
   EvaluationRun run;
   run.input_trajectories = trajectories.size();
   const std::size_t obs = static_cast<std::size_t>(options.observe_points);
@@ -719,7 +727,12 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
       const std::size_t i = usable[u];
       const auto& traj = list[i];
       const std::vector<TrajectoryPoint> observed = observedWindow(traj, obs);
-      const StartState start = estimateStartState(observed, popt.velocity_sigma_steps);
+      StartState start = estimateStartState(observed, popt.velocity_sigma_steps);
+      if (group) {
+        std::size_t used = 0;
+        start = groupStart(start, traj, *neighbours, popt, 0.5 * popt.dt_s, &used);
+        if (used > 0) ++group_starts;
+      }
       // Seeded by the position in the (window) list, so skipping short trajectories or changing the
       // thread count leaves every other trajectory's draws unchanged.
       Rng rng(trajectorySeed(seed, i));
@@ -736,6 +749,7 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
     }
   });
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  run.group_starts = group_starts;
   for (const auto& r : run.trajectories) {
     run.stopped_rollouts += r.stopped_rollouts;
     run.rollouts += r.rollouts;

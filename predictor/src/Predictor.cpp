@@ -72,6 +72,10 @@ void PredictorOptions::validate() const {
   validate::check("predictor.max_occupancy_redraws", max_occupancy_redraws,
                   rules::maxOccupancyRedraws());
   validate::check("predictor.min_coverage", min_coverage, rules::minCoverage());
+  validate::check("predictor.group_radius_m", group_radius_m, rules::groupRadiusM());
+  validate::check("predictor.group_speed_difference_mps", group_speed_difference_mps,
+                  rules::groupSpeedDifferenceMps());
+  validate::check("predictor.group_weight", group_weight, rules::groupWeight());
   validate::check("predictor.speed_relaxation_time_s", speed_relaxation_time_s,
                   rules::speedRelaxationTimeS());
   validate::require(!(speed_blending && speed_relaxation_time_s > 0.0),
@@ -379,6 +383,7 @@ void CvmOptions::validate() const {
 
 PredictorOptions CvmOptions::apply(PredictorOptions predictor) const {
   if (velocity_sigma_steps > 0.0) predictor.velocity_sigma_steps = velocity_sigma_steps;
+  predictor.group_radius_m = 0.0;  // the baseline walks on from its own velocity
   return predictor;
 }
 

@@ -196,6 +196,7 @@ py::dict datasetToDict(const Dataset& d) {
     tj["person_id"] = t.person_id;
     tj["points"] = pts;
     tj["velocities_from_positions"] = t.velocities_from_positions;
+    tj["source"] = t.source;
     trajectories.append(tj);
   }
   py::dict out;
@@ -294,7 +295,8 @@ void bindMaps(py::module_& m) {
       "person_id, x, y, speed, heading as arrays), trajectories (list of {person_id, points (M, "
       "5: t, x, y, speed, heading), velocities_from_positions (True where the reader "
       "differentiated them: sgan, csv without speed; eval_predictor then starts from the "
-      "backward difference of the last two observed positions)}), excluded_by_bounds, "
+      "backward difference of the last two observed positions), source (the file, for sgan's "
+      "per-file scenes; 0 otherwise)}), excluded_by_bounds, "
       "excluded_by_persons, "
       "excluded_by_time_blocks");
 

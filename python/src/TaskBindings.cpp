@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "Common.hpp"
 #include "lhmp/cliff/CliffConfig.hpp"
@@ -102,6 +103,7 @@ std::vector<Trajectory> trajectoriesOf(const py::object& data, const std::string
       t.points = toTrack(d["points"], "trajectory points");
       if (d.contains("velocities_from_positions"))
         t.velocities_from_positions = d["velocities_from_positions"].cast<bool>();
+      if (d.contains("source")) t.source = d["source"].cast<std::uint32_t>();
     } else {
       t.person_id = index;
       t.points = toTrack(py::reinterpret_borrow<py::object>(e), "trajectory points");
@@ -353,6 +355,10 @@ py::object evalPredictor(const std::shared_ptr<MapHandle>& map, const py::object
   const auto occ = occupancyOf(occupancy, 0.05, {0.0, 0.0});
   const auto pred = makePredictor(kind, map, cfg, occ);
   const auto trajectories = trajectoriesOf(data, data_format, persons);
+  // The group start velocity's neighbours: everyone in the files, or the trajectories given.
+  std::optional<predictor::NeighbourIndex> neighbours;
+  if (pred->options().group_radius_m > 0.0)
+    neighbours.emplace(isFileList(data) ? trajectoriesOf(data, data_format, "all") : trajectories);
   predictor::RunContext ctx;
   ctx.predictor = kind;
   ctx.map_path = map && kind == "mod" ? map->path : "";
@@ -369,7 +375,8 @@ py::object evalPredictor(const std::shared_ptr<MapHandle>& map, const py::object
   {
     py::gil_scoped_release release;
     const auto res =
-        predictor::evaluatePredictor(*pred, trajectories, cfg.evaluation, seed, threads);
+        predictor::evaluatePredictor(*pred, trajectories, cfg.evaluation, seed, threads, false, {},
+                                     neighbours ? &*neighbours : nullptr);
     json = predictor::summaryJson(res, cfg, ctx);
   }
   return parseJson(json);
@@ -486,7 +493,9 @@ void bindTasks(py::module_& m) {
         py::arg("config") = py::none(), py::arg("predictor") = "mod", py::arg("seed") = 42,
         py::arg("threads") = 0, py::arg("occupancy") = py::none(), py::arg("data_format") = "atc",
         py::arg("persons") = "all",
-        "ADE/FDE per horizon as `lhmp predict`: returns its summary JSON as a dict");
+        "ADE/FDE per horizon as `lhmp predict`: returns its summary JSON as a dict. With "
+        "predictor.group_radius_m > 0 the neighbours are everyone in the files (any persons), or "
+        "the trajectories given as they are");
   m.def("plan", &plan, py::arg("map"), py::arg("occupancy"), py::arg("start"), py::arg("goal"),
         py::arg("time") = 0.0, py::arg("config") = py::none(), py::arg("w_c") = py::none(),
         py::arg("seed") = py::none(), py::arg("iterations") = py::none(),

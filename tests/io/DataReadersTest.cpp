@@ -135,6 +135,18 @@ TEST(Readers, MarkTrajectoriesWhoseVelocitiesComeFromPositions) {
   EXPECT_THAT(flags(atc), Each(false));
 }
 
+TEST(Readers, SganTrajectoriesKnowTheirFile) {
+  DataOptions o;
+  o.format = DataFormat::kSgan;
+  const auto two = loadDataset({data("sgan_small.txt"), data("sgan_small.txt")}, o);
+  ASSERT_EQ(two.trajectories.size(), 4u);  // per file: the same ids twice
+  EXPECT_EQ(two.trajectories[0].source, 0u);
+  EXPECT_EQ(two.trajectories[1].source, 0u);
+  EXPECT_EQ(two.trajectories[2].source, 1u);
+  EXPECT_EQ(two.trajectories[3].source, 1u);
+  for (const auto& t : load("atc_small.csv").trajectories) EXPECT_EQ(t.source, 0u);
+}
+
 TEST(PersonSelection, TestKeepsIdsDivisibleByTheModulus) {
   DataOptions o;
   o.format = DataFormat::kSgan;

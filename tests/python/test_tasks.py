@@ -143,6 +143,29 @@ def test_eval_predictor_equals_lhmp_predict(cli, tmp_path):
             assert a[key] == b[key], key
 
 
+def test_group_start_uses_everyone_in_the_files_as_lhmp_predict_does(cli, tmp_path):
+    # Predict the test persons (id % 10 == 0) of the shipped hour; their neighbours are everyone
+    # in both files.
+    if not ATC_TRAIN.exists():
+        pytest.skip(f"{ATC_TRAIN} is missing")
+    cfg = tmp_path / "g.yaml"
+    cfg.write_text("predictor:\n  horizon_s: 20\n  num_rollouts: 3\n  group_radius_m: 2.0\n"
+                   "evaluation:\n  horizons_s: [10, 20]\n")
+    cli("predict", "--map", ATC_CLIFF, "--data", ATC_TEST, ATC_TRAIN, "--persons", "test",
+        "--config", cfg, "--json", tmp_path / "g.json", "--threads", "2")
+    ref = json.loads((tmp_path / "g.json").read_text())
+    m = lhmp.load_map(str(ATC_CLIFF))
+    files = [str(ATC_TEST), str(ATC_TRAIN)]
+    got = lhmp.eval_predictor(m, files, config=str(cfg), threads=2, persons="test")
+    assert got["group_starts"] == ref["group_starts"] > 0
+    for a, b in zip(got["horizons"], ref["horizons"]):
+        assert a["ade_mean"] == b["ade_mean"]
+    cfg.write_text(cfg.read_text().replace("group_radius_m: 2.0", "group_radius_m: 0.0"))
+    off = lhmp.eval_predictor(m, files, config=str(cfg), threads=2, persons="test")
+    assert off["group_starts"] == 0
+    assert off["horizons"][0]["ade_mean"] != got["horizons"][0]["ade_mean"]
+
+
 def test_plan_returns_a_collision_free_path(tmp_path):
     # 20 m × 10 m at 0.1 m/px, a wall across x = 10 m with a 2 m gap at y in [7, 9] m.
     res, h, w = 0.1, 100, 200

@@ -536,12 +536,14 @@ Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& op
   std::int64_t last_id = 0;
   std::size_t last_traj = static_cast<std::size_t>(-1);
   bool derived = false;  // the current source's velocities were differentiated from positions
+  std::uint32_t source = 0, per_file_sources = 0;
   readSources(
       files, options,
       [&](bool per_file, bool from_positions) {
         if (per_file) traj_index.clear();
         last_traj = static_cast<std::size_t>(-1);
         derived = from_positions;
+        source = per_file ? per_file_sources++ : 0;
       },
       [&](const VelocitySample& s) {
         if (!selectPerson(s.person_id, options.persons, options.person_modulus)) {
@@ -556,7 +558,10 @@ Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& op
         if (options.trajectories) {
           if (last_traj == static_cast<std::size_t>(-1) || s.person_id != last_id) {
             auto [it, fresh] = traj_index.emplace(s.person_id, ds.trajectories.size());
-            if (fresh) ds.trajectories.push_back(Trajectory{s.person_id, {}});
+            if (fresh) {
+              ds.trajectories.push_back(Trajectory{s.person_id, {}});
+              ds.trajectories.back().source = source;
+            }
             last_id = s.person_id;
             last_traj = it->second;
           }

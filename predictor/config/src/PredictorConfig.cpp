@@ -47,6 +47,14 @@ const io::Fields<PredictorOptions>& predictorFields() {
                  "redraws of a velocity leading into an obstacle", rules::maxOccupancyRedraws())
           .field("min_coverage", &O::min_coverage, "below this map intensity: no information",
                  rules::minCoverage())
+          .field("group_radius_m", &O::group_radius_m,
+                 "average the start velocity with co-moving people this close [m]",
+                 rules::groupRadiusM())
+          .field("group_speed_difference_mps", &O::group_speed_difference_mps,
+                 "co-moving: velocity differs by less than this [m/s]",
+                 rules::groupSpeedDifferenceMps())
+          .field("group_weight", &O::group_weight, "weight of the co-moving people's mean velocity",
+                 rules::groupWeight())
           .field("speed_relaxation_time_s", &O::speed_relaxation_time_s,
                  "relax the speed toward the sampled one over this time [s]",
                  rules::speedRelaxationTimeS())

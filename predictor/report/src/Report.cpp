@@ -99,6 +99,7 @@ std::string summaryJson(const EvaluationRun& run, const PredictConfig& config,
   j["rollout_points"] = run.rollout_points;
   j["stopped_rollouts"] = run.stopped_rollouts;
   j["unsampled_points"] = run.unsampled_points;
+  j["group_starts"] = run.group_starts;
   j["load_s"] = ctx.load_s;
   j["predict_s"] = run.seconds;
   j["rollouts_per_s"] = run.seconds > 0 ? run.rollouts / run.seconds : 0.0;

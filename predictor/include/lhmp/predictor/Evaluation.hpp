@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "lhmp/mod/Data.hpp"
+#include "lhmp/predictor/Neighbours.hpp"
 #include "lhmp/predictor/Predictor.hpp"
 
 namespace lhmp::predictor {
@@ -241,6 +242,9 @@ struct EvaluationRun {
   std::size_t rollout_points = 0;  ///< points produced over all rollouts
   std::size_t stopped_rollouts = 0;
   std::size_t unsampled_points = 0;
+  /// With the group start velocity (PredictorOptions::group_radius_m > 0): the predictions whose
+  /// start was averaged with at least one co-moving neighbour.
+  std::size_t group_starts = 0;
   double seconds = 0.0;  ///< wall time of the prediction loop
 };
 
@@ -250,10 +254,15 @@ using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
 /// Predicts and scores every trajectory long enough to observe. Trajectory i uses its own
 /// generator seeded with trajectorySeed(seed, i), so results depend on the seed only, not on the
 /// thread count. threads: as lhmp::resolveThreads. keep_predictions stores every Prediction.
+/// neighbours: the people of the recording (all of them, not only the evaluated ones) for the
+/// group start velocity; required when the predictor's options set group_radius_m > 0 (throws
+/// InvalidArgument otherwise), not read when they do not. Neighbours are looked up within half a
+/// step (predictor.dt_s / 2) of the start time.
 EvaluationRun evaluatePredictor(const Predictor& predictor,
                                 const std::vector<Trajectory>& trajectories,
                                 const EvaluationOptions& options, std::uint64_t seed, int threads,
-                                bool keep_predictions = false, const ProgressFn& progress = {});
+                                bool keep_predictions = false, const ProgressFn& progress = {},
+                                const NeighbourIndex* neighbours = nullptr);
 
 /// The first `count` points of a trajectory as a predictor observes them (what evaluatePredictor
 /// and the noise estimate start from). Where the reader differentiated the velocities from the

@@ -21,6 +21,9 @@ inline Rule speedDecayExponent() { return Rule::closed(0.0, 64.0); }
 inline Rule betaRampS() { return Rule::nonNegative().because("0: off"); }
 inline Rule startHeadingSigmaRad() { return Rule::nonNegative().because("0: off"); }
 inline Rule startSpeedSigmaMps() { return Rule::nonNegative().because("0: off"); }
+inline Rule groupRadiusM() { return Rule::nonNegative().because("0: off"); }
+inline Rule groupSpeedDifferenceMps() { return Rule::positive(); }
+inline Rule groupWeight() { return Rule::closed(0, 1); }
 /// Steps per prediction (horizon_s / dt_s) at most this many.
 inline constexpr double kMaxSteps = 1e6;
 

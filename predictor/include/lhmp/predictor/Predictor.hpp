@@ -104,6 +104,16 @@ struct PredictorOptions {
   /// largest count of its training samples per cell and hour) is below this, the step has no
   /// information and `no_information` applies. 0: off. Maps without an intensity are not affected.
   double min_coverage = 0.0;
+  /// Group start velocity (groupStart, lhmp/predictor/Neighbours.hpp): the start velocity v is
+  /// averaged with the mean velocity m of the other people within group_radius_m of the start at
+  /// the start time whose velocity differs from v by less than group_speed_difference_mps:
+  /// (1 − group_weight) v + group_weight m. People walking together move alike, so their mean is
+  /// a less noisy estimate of where each is going than one person's last step. 0: off. Needs the
+  /// other people of the recording (evaluatePredictor's neighbours); the constant-velocity
+  /// baseline never uses it.
+  double group_radius_m = 0.0;
+  double group_speed_difference_mps = 0.6;
+  double group_weight = 0.3;
   /// Throws InvalidArgument naming the field, its value and the rule.
   void validate() const;
   /// Number of integration steps.
@@ -220,7 +230,8 @@ struct CvmOptions {
   double speed_decay_exponent = 0.0;
   /// Throws InvalidArgument naming the key (cvm.*), its value and the rule.
   void validate() const;
-  /// `predictor` with velocity_sigma_steps replaced by this one when it is set.
+  /// `predictor` with velocity_sigma_steps replaced by this one when it is set, and the group start
+  /// velocity off (PredictorOptions::group_radius_m = 0).
   PredictorOptions apply(PredictorOptions predictor) const;
 };
 

@@ -36,6 +36,10 @@ struct Trajectory {
   /// uses the next position too. A predictor observing a window must then not take the last
   /// observed point's velocity as it is (it would see the first predicted position).
   bool velocities_from_positions = false;
+  /// Which recording it came from where trajectories are per file (sgan scenes: the k-th such file
+  /// or cache segment read, from 0); 0 where persons continue across files (ATC, csv). People of
+  /// different sources never meet (their times and ids are their own).
+  std::uint32_t source = 0;
 };
 
 /// Axis-aligned box [m]; contains() includes the edges.
