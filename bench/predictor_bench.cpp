@@ -130,13 +130,19 @@ int main(int argc, char** argv) {
     out["reps"] = reps;
     out["cpu"] = cpuModel();
     out["hardware_threads"] = std::thread::hardware_concurrency();
+    // The group start velocity (configs/atc/lhmp.yaml) looks at the test files' people.
+    const predictor::NeighbourIndex neighbours(data.trajectories);
+    const predictor::NeighbourIndex* nb = po.group_radius_m > 0.0 ? &neighbours : nullptr;
+    out["group_start"] = nb != nullptr;
     nlohmann::json runs = nlohmann::json::array();
     for (const int threads : {1, 2}) {
-      predictor::evaluatePredictor(pred, data.trajectories, eo, 42, threads);  // warm-up
+      predictor::evaluatePredictor(pred, data.trajectories, eo, 42, threads, false, {},
+                                   nb);  // warm-up
       std::vector<double> secs;
       std::size_t rollouts = 0, points = 0;
       for (int r = 0; r < reps; ++r) {
-        const auto res = predictor::evaluatePredictor(pred, data.trajectories, eo, 42, threads);
+        const auto res =
+            predictor::evaluatePredictor(pred, data.trajectories, eo, 42, threads, false, {}, nb);
         secs.push_back(res.seconds);
         rollouts = res.rollouts;
         points = res.rollout_points;

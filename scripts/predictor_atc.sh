@@ -19,6 +19,7 @@ STEF=${STEF:-out/classical/atc_stef.stef}
 D=${LHMP_DATA_DIR:-datasets}/atc/trajectories_20121024_1hz
 MODS=${LHMP_DATA_DIR:-datasets}/atc/mods
 TEST=$(ls $D/*_test.csv.gz)
+TRAIN=$(ls $D/*_train.csv.gz)
 mkdir -p "$OUT"
 # The published stop-at-the-edge behaviour with our nearest-location lookup (works for every map).
 STOP_CFG="$OUT/lhmp_stop.yaml"
@@ -26,8 +27,14 @@ sed 's/^  no_information: .*/  no_information: stop/' configs/atc/lhmp.yaml > "$
 
 predict() {  # name config [args...]
   local name=$1 cfg=$2; shift 2
+  # The group start velocity of configs/atc/lhmp.yaml (and the stop variant) looks at everyone in
+  # the mall: the training split of the same hours as context (the baseline never uses it).
+  local context=()
+  if [[ ( $cfg == configs/atc/lhmp.yaml || $cfg == "$STOP_CFG" ) && " $* " != *" cvm "* ]]; then
+    context=(--context-data $TRAIN)
+  fi
   echo "== $name"
-  "$LHMP" predict --data $TEST --config "$cfg" --seed "$SEED" --quiet \
+  "$LHMP" predict --data $TEST "${context[@]}" --config "$cfg" --seed "$SEED" --quiet \
     --json "$OUT/$name.json" --per-trajectory "$OUT/$name.traj.csv" "$@"
 }
 have() { [[ -e "$1" ]] || { echo "-- skipping $2: $1 not found"; return 1; }; }

@@ -9,7 +9,9 @@ held-out persons at 4.8 s with configs/ethucy/lhmp.yaml, NeMo vs constant veloci
 settings, unchanged, on the three ETH/UCY scenes no setting was tuned on (NEMO_HELD, maps of
 scripts/nemo_noconfig.sh): the carry-over check. Beside the goals, not counted: the ETH/UCY test
 persons predicted from a window every STRIDE seconds (default 0.4), NeMo and the CLiFF-maps of
-CLIFF_ETH (scripts/classical_ethucy.sh) against constant velocity, tested over persons.
+CLIFF_ETH (scripts/classical_ethucy.sh) against constant velocity, tested over persons. The group
+start velocity's neighbours are everyone in the recordings: on ATC the *_train files of the same
+hours are passed as --context-data, on ETH/UCY each scene file holds everyone.
 Nothing here is tuned: the settings come from scripts/predictor_tune.py on training persons.
 
 Usage:
@@ -92,6 +94,10 @@ def main():
     test = sorted(glob.glob(os.path.join(DATA_DIR, "atc/trajectories_20121024_1hz/*_test.csv.gz")))
     if not test:
         sys.exit(f"no *_test.csv.gz under {DATA_DIR}/atc/trajectories_20121024_1hz")
+    # Everyone else in the mall at the time: the group start velocity's neighbours (the test files
+    # hold a tenth of each hour's people).
+    train = sorted(glob.glob(os.path.join(DATA_DIR, "atc/trajectories_20121024_1hz/*_train.csv.gz")))
+    context = ["--context-data", *train] if train else []
     runs = {}
     with open(CFG) as f:
         text = f.read()
@@ -113,8 +119,8 @@ def main():
                                                   "--config", CFG, *occ])
         runs["cvm_noisy" + sfx] = predict("cvm_noisy" + sfx, ["--predictor", "cvm", "--data",
                                                               *test, "--config", CFG_NOISY, *occ])
-        runs["nemo" + sfx] = predict("nemo" + sfx, ["--map", NEMO, "--data", *test, "--config",
-                                                    CFG, *occ])
+        runs["nemo" + sfx] = predict("nemo" + sfx, ["--map", NEMO, "--data", *test, *context,
+                                                    "--config", CFG, *occ])
         # The constant velocity with the MoD predictor's speed decay: how much of the gain is the
         # speed model and how much the map (not a goal; reported beside them).
         runs["cvm_decay" + sfx] = predict("cvm_decay" + sfx, ["--predictor", "cvm", "--data",

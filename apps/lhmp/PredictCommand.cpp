@@ -33,7 +33,8 @@ struct PredictArgs {
   std::string per_trajectory_path;
   std::string png_path;
   int png_trajectories = 25;
-  std::optional<double> start_stride_s;  // unset: evaluation.start_stride_s of the config
+  std::optional<double> start_stride_s;    // unset: evaluation.start_stride_s of the config
+  std::vector<std::string> context_files;  // more neighbours for the group start velocity
 };
 
 void run(const PredictArgs& a) {
@@ -63,9 +64,15 @@ void run(const PredictArgs& a) {
   const Dataset data = a.data.load();
   // The group start velocity looks at everyone in the recording, not only the evaluated persons.
   std::optional<predictor::NeighbourIndex> neighbours;
+  if (!a.context_files.empty() && !(pred->options().group_radius_m > 0.0))
+    throw InvalidArgument(
+        "--context-data is only read by the group start velocity (predictor.group_radius_m > 0), " +
+        std::string(a.predictor == "cvm" ? "which --predictor cvm never uses"
+                                         : "which the config " + a.config_path + " leaves off"));
   if (pred->options().group_radius_m > 0.0) {
     DataArgs everyone = a.data;
     everyone.persons = "all";
+    everyone.files.insert(everyone.files.end(), a.context_files.begin(), a.context_files.end());
     neighbours.emplace(everyone.load().trajectories);
   }
   const auto t1 = std::chrono::steady_clock::now();
@@ -154,6 +161,11 @@ void addPredictCommand(CLI::App& app) {
              "Predict a window every S seconds along each trajectory, not once from its start "
              "(overrides evaluation.start_stride_s; 0: once)",
              Rule::nonNegative());
+  cmd->add_option("--context-data", args->context_files,
+                  "More recordings (same --data-format) whose people count as neighbours of the "
+                  "group start velocity only, e.g. the training split of the same hours; sgan "
+                  "files are scenes of their own")
+      ->check(CLI::ExistingFile);
   cmd->callback([args] { run(*args); });
 
   auto pargs = std::make_shared<PlotArgs>();

@@ -24,6 +24,11 @@
 # scored on the same trajectories at every horizon.
 # configs/atc/lhmp_published.yaml has the published protocol (k = 5, β = 1, σ = 1.5, stop at the
 # edge, the sampled-density ranking).
+# 2026-12-24: the group start velocity (the start averaged with the people within 1.5 m walking
+# alike, |dv| < 0.6 m/s, weight 0.3), one stage on the same validation persons (1, 1.5, 2 m tried):
+# objective 0.6169 -> 0.6117. Its neighbours are everyone in the --data files; the ATC test files
+# hold a tenth of the people of each hour, so the goals pass the *_train files of the same hours as
+# --context-data (everyone in the mall at the time).
 predictor:
   dt_s: 1.0
   horizon_s: 60.0
@@ -36,6 +41,9 @@ predictor:
   search_radius_m: 1.0
   sqrt_radius: false
   max_occupancy_redraws: 10
+  group_radius_m: 1.5
+  group_speed_difference_mps: 0.6
+  group_weight: 0.3
   min_coverage: 0.0   # off: every threshold scored worse on the validation persons (docs/predictor.md)
   beta_ramp_s: 3.0
   start_heading_sigma_rad: 0.15

@@ -17,11 +17,18 @@
 # NeMo configs of that day): the point prediction shrunk toward constant velocity,
 # `cvm_blend_time_s: 3` (weight exp(-t / 3 s) on the constant-velocity position t after the start;
 # 1, 2, 3, 4, 6 and 8 s tried): mean of the eight 0.902 -> 0.887, worst 0.964 -> 0.938.
+# Ninth round (2026-12-24, the same seven folds, rule written first): the start velocity no longer
+# sees the first predicted position (the sgan reader's central difference at the last observed
+# point used it; it is now the backward difference). Chosen again under that: the windows stay 0.5
+# steps (CVM 0.5-3 and the predictor's 0.5-3 tried), cvm_blend_time_s stays 3 s (2, 4 tried),
+# beta 4 -> 2 (1, 2, 8 tried; 0.8803 -> 0.8734), and the group start velocity: the start averaged
+# with the people within 1 m walking alike (|dv| < 0.6 m/s, weight 0.3; 0.5, 1.5, 2 m and weights
+# 0.2, 0.5 tried): 0.8734 -> 0.8646, worst 0.922 -> 0.915.
 predictor:
   dt_s: 0.4
   horizon_s: 12.0
   num_rollouts: 20
-  beta: 4.0
+  beta: 2.0
   velocity_sigma_steps: 0.5
   speed_blending: false
   speed_relaxation_time_s: 0.0
@@ -33,6 +40,9 @@ predictor:
   search_radius_m: 1.0
   sqrt_radius: false
   max_occupancy_redraws: 10
+  group_radius_m: 1.0   # neighbours: everyone in the --data files at the start time
+  group_speed_difference_mps: 0.6
+  group_weight: 0.3
 evaluation:
   observe_points: 8
   horizons_s: [4.8, 12.0]

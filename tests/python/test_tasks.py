@@ -166,6 +166,29 @@ def test_group_start_uses_everyone_in_the_files_as_lhmp_predict_does(cli, tmp_pa
     assert off["horizons"][0]["ade_mean"] != got["horizons"][0]["ade_mean"]
 
 
+def test_context_data_adds_neighbours_only(cli, tmp_path):
+    # The shipped hour's test file alone has no two people walking together; with the training
+    # file as context the same test persons (and only they) are predicted, and some starts find
+    # company.
+    if not ATC_TRAIN.exists():
+        pytest.skip(f"{ATC_TRAIN} is missing")
+    cfg = tmp_path / "g.yaml"
+    cfg.write_text("predictor:\n  horizon_s: 10\n  num_rollouts: 2\n  group_radius_m: 1.5\n"
+                   "evaluation:\n  horizons_s: [10]\n")
+    runs = {}
+    for name, extra in (("alone", []), ("context", ["--context-data", ATC_TRAIN])):
+        cli("predict", "--map", ATC_CLIFF, "--data", ATC_TEST, *extra, "--config", cfg, "--json",
+            tmp_path / f"{name}.json", "--threads", "2")
+        runs[name] = json.loads((tmp_path / f"{name}.json").read_text())
+    assert runs["alone"]["group_starts"] == 0 < runs["context"]["group_starts"]
+    assert runs["alone"]["evaluated"] == runs["context"]["evaluated"]
+    off = tmp_path / "off.yaml"
+    off.write_text(cfg.read_text().replace("group_radius_m: 1.5", "group_radius_m: 0"))
+    r = cli("predict", "--map", ATC_CLIFF, "--data", ATC_TEST, "--context-data", ATC_TRAIN,
+            "--config", off, "--json", tmp_path / "x.json", check=False)
+    assert "--context-data is only read by the group start velocity" in cli_error(r)
+
+
 def test_plan_returns_a_collision_free_path(tmp_path):
     # 20 m × 10 m at 0.1 m/px, a wall across x = 10 m with a 2 m gap at y in [7, 9] m.
     res, h, w = 0.1, 100, 200
