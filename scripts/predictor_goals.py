@@ -49,7 +49,8 @@ SEED = os.environ.get("SEED", "42")
 THREADS = os.environ.get("THREADS", "0")
 CFG = os.path.join(ROOT, "configs/atc/lhmp.yaml")
 CFG_NOISY = os.path.join(ROOT, "configs/atc/lhmp_cvm_noisy.yaml")
-CFG_ETH = os.path.join(ROOT, "configs/ethucy/lhmp.yaml")
+# CFG_ETH: another ETH/UCY predictor config for a record-only comparison (default the shipped one).
+CFG_ETH = os.environ.get("CFG_ETH", os.path.join(ROOT, "configs/ethucy/lhmp.yaml"))
 OCC = os.path.join(ROOT, "configs/atc/map.yaml")
 SCENES = ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003"]
 

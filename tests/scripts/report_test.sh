@@ -21,9 +21,12 @@ for i in 0 1 2; do
   echo "1,$i,60,1,$((i + 1)),0,0,0,0" >> "$R/predictor/nemo.traj.csv"
   echo "1,$i,60,1,$((2 * i + 2)),0,0,0,0" >> "$R/predictor/cvm.traj.csv"
 done
+printf 'prediction\tabc1234\ta fix\n' > "$R/reruns.tsv"
 python3 "$src/scripts/reproduce_report.py" "$R" "$work/REPORT.md" > /dev/null
 f=$work/REPORT.md
 fail() { echo "FAIL: $*"; exit 1; }
+grep -q "Rerun later into the same outputs: prediction at \`abc1234\` (a fix)." "$f" ||
+  fail "reruns.tsv not reported in the header"
 for s in "## 1." "## 2." "## 3." "## 4." "## 5." "## 6." "## 7."; do grep -q "^$s" "$f" || fail "no section $s"; done
 grep -q "| 1.234 ± 0.500 | 0 |" "$f" || fail "NeMo NLL not taken from its JSON"
 grep -q "0.266 \[0.100, 0.400\]" "$f" || fail "paired NLL difference not shown"
