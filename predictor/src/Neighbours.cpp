@@ -65,7 +65,8 @@ std::vector<NeighbourIndex::Entry> NeighbourIndex::near(std::uint32_t source,
 StartState groupStart(const StartState& start, const Trajectory& who, const NeighbourIndex& index,
                       const PredictorOptions& options, double tolerance_s, std::size_t* used) {
   if (used) *used = 0;
-  if (!(options.group_radius_m > 0.0)) return start;
+  if (!(options.group_radius_m > 0.0) || start.speed_mps < options.group_min_speed_mps)
+    return start;
   const double vx = start.speed_mps * std::cos(start.heading_rad);
   const double vy = start.speed_mps * std::sin(start.heading_rad);
   double mx = 0.0, my = 0.0;
@@ -73,6 +74,7 @@ StartState groupStart(const StartState& start, const Trajectory& who, const Neig
   for (const auto& e : index.near(who.source, who.person_id, start.t_s, start.x_m, start.y_m,
                                   options.group_radius_m, tolerance_s)) {
     if (std::hypot(e.vx_mps - vx, e.vy_mps - vy) >= options.group_speed_difference_mps) continue;
+    if (std::hypot(e.vx_mps, e.vy_mps) < options.group_min_speed_mps) continue;
     mx += e.vx_mps;
     my += e.vy_mps;
     ++n;

@@ -76,6 +76,7 @@ void PredictorOptions::validate() const {
   validate::check("predictor.group_speed_difference_mps", group_speed_difference_mps,
                   rules::groupSpeedDifferenceMps());
   validate::check("predictor.group_weight", group_weight, rules::groupWeight());
+  validate::check("predictor.group_min_speed_mps", group_min_speed_mps, rules::groupMinSpeedMps());
   validate::check("predictor.speed_relaxation_time_s", speed_relaxation_time_s,
                   rules::speedRelaxationTimeS());
   validate::require(!(speed_blending && speed_relaxation_time_s > 0.0),

@@ -86,6 +86,26 @@ TEST(GroupStart, AveragesWithCoMovingNeighboursOnly) {
   EXPECT_EQ(used, 0u);
 }
 
+TEST(GroupStart, SlowPeopleNeitherTakeNorGiveAGroupVelocity) {
+  // A standing person beside a slow walker (|dv| = 0.5 < 0.6): without a minimum it starts to
+  // move; with a minimum of 0.4 m/s it keeps standing, and the walker ignores the stander.
+  const Trajectory stander = walker(1, 0, 0, 0.0, 0.0);
+  const Trajectory slow = walker(2, 0, 0.8, 0.5, 0.0);
+  const NeighbourIndex index({stander, slow});
+  PredictorOptions o = groupOptions();
+  std::size_t used = 0;
+  const StartState moved = groupStart(startOf(stander, 3), stander, index, o, 0.01, &used);
+  EXPECT_EQ(used, 1u);
+  EXPECT_NEAR(moved.speed_mps, 0.15, 1e-12);  // 0.3 × 0.5
+  o.group_min_speed_mps = 0.4;
+  EXPECT_DOUBLE_EQ(groupStart(startOf(stander, 3), stander, index, o, 0.01, &used).speed_mps, 0.0);
+  EXPECT_EQ(used, 0u);
+  EXPECT_DOUBLE_EQ(groupStart(startOf(slow, 3), slow, index, o, 0.01, &used).speed_mps, 0.5);
+  EXPECT_EQ(used, 0u);
+  o.group_min_speed_mps = -1.0;
+  EXPECT_THROW(o.validate(), InvalidArgument);
+}
+
 TEST(NeighbourIndex, DifferentiatedVelocitiesLookBackOnly) {
   // The neighbour's columns say 99 m/s; from positions its velocity at t is (p(t) - p(t-1)) / 1 s.
   Trajectory n = walker(2, 0, 1.0, 1.0, 0.0, 6, /*derived=*/true);

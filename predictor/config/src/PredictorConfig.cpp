@@ -55,6 +55,9 @@ const io::Fields<PredictorOptions>& predictorFields() {
                  rules::groupSpeedDifferenceMps())
           .field("group_weight", &O::group_weight, "weight of the co-moving people's mean velocity",
                  rules::groupWeight())
+          .field("group_min_speed_mps", &O::group_min_speed_mps,
+                 "slower people neither take nor give a group velocity [m/s]",
+                 rules::groupMinSpeedMps())
           .field("speed_relaxation_time_s", &O::speed_relaxation_time_s,
                  "relax the speed toward the sampled one over this time [s]",
                  rules::speedRelaxationTimeS())

@@ -37,9 +37,10 @@ class NeighbourIndex {
 
 /// The group start velocity: with v the start velocity and m the mean velocity of the neighbours
 /// walking with the person (near() within options.group_radius_m and tolerance_s, and |v_n − v| <
-/// options.group_speed_difference_mps), the start becomes (1 − w) v + w m with w =
-/// options.group_weight; position and time stay. Unchanged with group_radius_m = 0 or without such
-/// a neighbour. `used` (optional) receives the number of neighbours averaged.
+/// options.group_speed_difference_mps, not slower than options.group_min_speed_mps), the start
+/// becomes (1 − w) v + w m with w = options.group_weight; position and time stay. Unchanged with
+/// group_radius_m = 0, a start slower than group_min_speed_mps, or without such a neighbour. `used`
+/// (optional) receives the number of neighbours averaged.
 StartState groupStart(const StartState& start, const Trajectory& who, const NeighbourIndex& index,
                       const PredictorOptions& options, double tolerance_s,
                       std::size_t* used = nullptr);

@@ -24,6 +24,7 @@ inline Rule startSpeedSigmaMps() { return Rule::nonNegative().because("0: off");
 inline Rule groupRadiusM() { return Rule::nonNegative().because("0: off"); }
 inline Rule groupSpeedDifferenceMps() { return Rule::positive(); }
 inline Rule groupWeight() { return Rule::closed(0, 1); }
+inline Rule groupMinSpeedMps() { return Rule::nonNegative().because("0: no minimum"); }
 /// Steps per prediction (horizon_s / dt_s) at most this many.
 inline constexpr double kMaxSteps = 1e6;
 

@@ -114,6 +114,9 @@ struct PredictorOptions {
   double group_radius_m = 0.0;
   double group_speed_difference_mps = 0.6;
   double group_weight = 0.3;
+  /// People slower than this neither take nor give a group velocity (a standing person is not
+  /// walking with anyone); 0: no minimum.
+  double group_min_speed_mps = 0.0;
   /// Throws InvalidArgument naming the field, its value and the rule.
   void validate() const;
   /// Number of integration steps.
