@@ -157,6 +157,16 @@ def test_read_recordings_split_and_bounds():
         lhmp.read_recordings(str(ATC_TEST), time_blocks=600)
 
 
+def test_read_recordings_says_where_velocities_and_scenes_come_from():
+    # ATC's velocities are the tracker's columns; sgan's are differentiated, per file (scene).
+    assert not any(t["velocities_from_positions"]
+                   for t in lhmp.read_recordings(str(ATC_TEST))["trajectories"])
+    sgan = str(TEST_DATA / "sgan_small.txt")
+    two = lhmp.read_recordings([sgan, sgan], format="sgan")["trajectories"]
+    assert all(t["velocities_from_positions"] for t in two)
+    assert [t["source"] for t in two] == [0, 0, 1, 1]
+
+
 def test_log_likelihood_equals_eval_nll_with_a_radius(cli, tmp_path):
     # The lookup radius of discrete maps, as --radius: fewer answers at 0.3 m than at 1 m.
     cli("eval-nll", "--map", ATC_CLIFF, "--data", ATC_TEST, "--radius", "0.3", "--json",

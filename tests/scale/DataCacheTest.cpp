@@ -71,6 +71,7 @@ void expectSameDataset(const Dataset& a, const Dataset& b) {
     EXPECT_EQ(a.trajectories[i].points.size(), b.trajectories[i].points.size());
     EXPECT_EQ(a.trajectories[i].velocities_from_positions,
               b.trajectories[i].velocities_from_positions);
+    EXPECT_EQ(a.trajectories[i].source, b.trajectories[i].source);
   }
   EXPECT_EQ(a.excluded_by_bounds, b.excluded_by_bounds);
   EXPECT_EQ(a.excluded_by_persons, b.excluded_by_persons);
