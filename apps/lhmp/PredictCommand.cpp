@@ -70,10 +70,14 @@ void run(const PredictArgs& a) {
         std::string(a.predictor == "cvm" ? "which --predictor cvm never uses"
                                          : "which the config " + a.config_path + " leaves off"));
   if (pred->options().group_radius_m > 0.0) {
-    DataArgs everyone = a.data;
-    everyone.persons = "all";
-    everyone.files.insert(everyone.files.end(), a.context_files.begin(), a.context_files.end());
-    neighbours.emplace(everyone.load().trajectories);
+    if (a.data.persons == "all" && a.context_files.empty()) {
+      neighbours.emplace(data.trajectories);  // the evaluated persons are everyone already
+    } else {
+      DataArgs everyone = a.data;
+      everyone.persons = "all";
+      everyone.files.insert(everyone.files.end(), a.context_files.begin(), a.context_files.end());
+      neighbours.emplace(everyone.load().trajectories);
+    }
   }
   const auto t1 = std::chrono::steady_clock::now();
   info() << "predict: " << data.trajectories.size() << " trajectories, predictor " << a.predictor

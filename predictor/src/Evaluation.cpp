@@ -142,12 +142,12 @@ std::vector<TrajectoryPoint> observedWindow(const Trajectory& trajectory, std::s
         "evaluation.observe_points = 1: the velocities of this recording are differentiated from "
         "positions, so a start velocity needs at least 2 observed positions (with one, it would "
         "use the first predicted position)");
+  // The readers' points are sorted with distinct times, so the backward difference exists.
+  const auto [vx, vy] = *observedVelocity(trajectory, count - 1);
   TrajectoryPoint& last = obs.back();
-  const TrajectoryPoint& prev = obs[count - 2];
-  const double dt = last.t_s - prev.t_s;
-  const double vx = (last.x_m - prev.x_m) / dt, vy = (last.y_m - prev.y_m) / dt;
   last.speed_mps = std::hypot(vx, vy);
-  last.heading_rad = last.speed_mps > 0.0 ? wrapTo2Pi(std::atan2(vy, vx)) : prev.heading_rad;
+  last.heading_rad =
+      last.speed_mps > 0.0 ? wrapTo2Pi(std::atan2(vy, vx)) : obs[count - 2].heading_rad;
   return obs;
 }
 

@@ -9,24 +9,25 @@
 
 namespace lhmp::predictor {
 
+std::optional<std::pair<double, double>> observedVelocity(const Trajectory& trajectory,
+                                                          std::size_t k) {
+  const auto& p = trajectory.points;
+  if (!trajectory.velocities_from_positions)
+    return std::make_pair(p[k].speed_mps * std::cos(p[k].heading_rad),
+                          p[k].speed_mps * std::sin(p[k].heading_rad));
+  if (k == 0) return std::nullopt;
+  const double dt = p[k].t_s - p[k - 1].t_s;
+  if (!(dt > 0.0)) return std::nullopt;
+  return std::make_pair((p[k].x_m - p[k - 1].x_m) / dt, (p[k].y_m - p[k - 1].y_m) / dt);
+}
+
 NeighbourIndex::NeighbourIndex(const std::vector<Trajectory>& trajectories) {
-  for (const auto& tr : trajectories) {
-    const auto& p = tr.points;
-    for (std::size_t k = 0; k < p.size(); ++k) {
-      Entry e{tr.source, tr.person_id, p[k].t_s, p[k].x_m, p[k].y_m, 0.0, 0.0};
-      if (tr.velocities_from_positions) {
-        if (k == 0) continue;
-        const double dt = p[k].t_s - p[k - 1].t_s;
-        if (!(dt > 0.0)) continue;
-        e.vx_mps = (p[k].x_m - p[k - 1].x_m) / dt;
-        e.vy_mps = (p[k].y_m - p[k - 1].y_m) / dt;
-      } else {
-        e.vx_mps = p[k].speed_mps * std::cos(p[k].heading_rad);
-        e.vy_mps = p[k].speed_mps * std::sin(p[k].heading_rad);
+  for (const auto& tr : trajectories)
+    for (std::size_t k = 0; k < tr.points.size(); ++k)
+      if (const auto v = observedVelocity(tr, k)) {
+        const auto& q = tr.points[k];
+        entries_.push_back({tr.source, tr.person_id, q.t_s, q.x_m, q.y_m, v->first, v->second});
       }
-      entries_.push_back(e);
-    }
-  }
   std::sort(entries_.begin(), entries_.end(), [](const Entry& a, const Entry& b) {
     return std::tie(a.source, a.t_s) < std::tie(b.source, b.t_s);
   });

@@ -358,7 +358,9 @@ py::object evalPredictor(const std::shared_ptr<MapHandle>& map, const py::object
   // The group start velocity's neighbours: everyone in the files, or the trajectories given.
   std::optional<predictor::NeighbourIndex> neighbours;
   if (pred->options().group_radius_m > 0.0)
-    neighbours.emplace(isFileList(data) ? trajectoriesOf(data, data_format, "all") : trajectories);
+    neighbours.emplace(isFileList(data) && persons != "all"
+                           ? trajectoriesOf(data, data_format, "all")
+                           : trajectories);
   predictor::RunContext ctx;
   ctx.predictor = kind;
   ctx.map_path = map && kind == "mod" ? map->path : "";

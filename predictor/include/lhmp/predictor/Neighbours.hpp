@@ -3,12 +3,20 @@
 // that averages over those walking with it (PredictorOptions::group_*; docs/predictor.md).
 
 #include <cstdint>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include "lhmp/mod/Data.hpp"
 #include "lhmp/predictor/Predictor.hpp"
 
 namespace lhmp::predictor {
+
+/// The velocity (vx, vy) [m/s] an observer had at point k of a trajectory: the recorded one, or,
+/// where the reader differentiated the positions (Trajectory::velocities_from_positions), the
+/// backward difference with point k − 1 (none for k = 0 or a non-increasing time).
+std::optional<std::pair<double, double>> observedVelocity(const Trajectory& trajectory,
+                                                          std::size_t k);
 
 /// Every person's position and velocity at every point of a recording, for lookups by source, time
 /// and place. The velocity is one an observer had at that time: the recorded one, or, where the
