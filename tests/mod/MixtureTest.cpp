@@ -39,6 +39,18 @@ TEST(Mixture, CorrelatedWideComponentSumsThreeWindings) {
   EXPECT_NEAR(m.logPdf(1.2, 0.3), -1.08088884961608, kGoldenTol);
 }
 
+TEST(Mixture, PdfIsTheDensityOfTheGoldenValues) {
+  // The same golden values as logPdf, without the log: three windings, and mass across 0 / 2π.
+  const Mixture wide({comp(1.0, 1.0, 0.1, 0.25, 1.0, 0.5)});
+  EXPECT_NEAR(wide.pdf(1.2, 0.3), std::exp(-1.08088884961608), 1e-12);
+  const Mixture two({comp(0.6, 1.0, 6.2, 0.1, 0.09, 0.0), comp(0.4, 1.5, 0.2, 0.2, 0.16, -0.3)});
+  EXPECT_NEAR(two.pdf(1.0, 0.05), std::exp(0.061517231726541), 1e-12);
+  EXPECT_NEAR(two.pdf(1.0, kTwoPi - 1e-9), std::exp(0.0995810073083964), 1e-9);
+  // Far from every component (log-density about −2000) the skipped terms leave exactly 0.
+  ASSERT_LT(two.logPdf(10.0, 3.0), -60.0);
+  EXPECT_EQ(two.pdf(10.0, 3.0), 0.0);
+}
+
 TEST(Mixture, MassStraddlingZeroAndTwoPi) {
   const Mixture m({comp(0.6, 1.0, 6.2, 0.1, 0.09, 0.0), comp(0.4, 1.5, 0.2, 0.2, 0.16, -0.3)});
   EXPECT_NEAR(m.logPdf(1.0, 0.05), 0.061517231726541, kGoldenTol);

@@ -128,6 +128,22 @@ double Mixture::logPdf(double speed_mps, double heading_rad) const {
   return m + std::log(s);
 }
 
+double Mixture::pdf(double speed_mps, double heading_rad) const {
+  constexpr double kSkip = -60.0;
+  double s = 0.0;
+  for (std::size_t j = 0; j < components_.size(); ++j) {
+    const Cached& k = cache_[j];
+    const double nr = (speed_mps - components_[j].mean(0)) * k.inv_sr;
+    const double d0 = wrapToPi(heading_rad - components_[j].mean(1));
+    for (int w = -1; w <= 1; ++w) {
+      const double nt = (d0 + kTwoPi * w) * k.inv_st;
+      const double t = k.log_norm - (nr * nr - 2.0 * k.r * nr * nt + nt * nt) * k.half_inv_1mr2;
+      if (t > kSkip) s += std::exp(t);
+    }
+  }
+  return s;
+}
+
 std::vector<double> Mixture::responsibilities(double speed_mps, double heading_rad) const {
   std::vector<double> r(components_.size());
   fillResponsibilities(speed_mps, heading_rad, r.data());

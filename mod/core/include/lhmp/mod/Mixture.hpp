@@ -62,6 +62,11 @@ class Mixture {
   double logPdf(double speed_mps, double heading_rad) const;
   double logPdf(const Velocity& v) const { return logPdf(v.speed_mps, v.heading_rad); }
 
+  /// The density itself, exp(logPdf) without the log-sum-exp: the terms whose exponent is below
+  /// −60 (each under 1e−26) are left out without calling exp, so scoring a velocity under many
+  /// mixtures (a pooled lookup) costs about one exp per component that is near it.
+  double pdf(double speed_mps, double heading_rad) const;
+
   /// log max(p(v), 1e−12): the published evaluation's floored log-density.
   double logPdfFloored(double speed_mps, double heading_rad) const;
 
