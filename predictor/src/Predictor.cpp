@@ -42,11 +42,21 @@ std::string toString(NoInformation v) {
 LocationChoice parseLocationChoice(const std::string& name) {
   if (name == "nearest") return LocationChoice::kNearest;
   if (name == "largest_motion_ratio") return LocationChoice::kLargestMotionRatio;
-  throw InvalidArgument("location_choice = '" + name + "'; known: nearest, largest_motion_ratio");
+  if (name == "pooled") return LocationChoice::kPooled;
+  throw InvalidArgument("location_choice = '" + name +
+                        "'; known: nearest, largest_motion_ratio, pooled");
 }
 
 std::string toString(LocationChoice v) {
-  return v == LocationChoice::kNearest ? "nearest" : "largest_motion_ratio";
+  switch (v) {
+    case LocationChoice::kNearest:
+      return "nearest";
+    case LocationChoice::kLargestMotionRatio:
+      return "largest_motion_ratio";
+    case LocationChoice::kPooled:
+      return "pooled";
+  }
+  return "nearest";
 }
 
 ComponentDraw parseComponentDraw(const std::string& name) {
@@ -138,6 +148,21 @@ std::uint64_t trajectorySeed(std::uint64_t seed, std::uint64_t index) {
 // --- MoDPredictor
 // ---------------------------------------------------------------------------------
 
+namespace {
+// Location weights of location_choice = pooled: ∝ the motion ratio p, equal if no p is positive.
+std::vector<double> poolWeights(const std::vector<CandidateLocation>& candidates) {
+  std::vector<double> w(candidates.size());
+  double total = 0.0;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const double p = candidates[i].motion_ratio;
+    w[i] = std::isfinite(p) && p > 0.0 ? p : 0.0;
+    total += w[i];
+  }
+  if (!(total > 0.0)) std::fill(w.begin(), w.end(), 1.0);
+  return w;
+}
+}  // namespace
+
 MoDPredictor::MoDPredictor(std::shared_ptr<const MapOfDynamics> map, PredictorOptions options,
                            FreeSpaceFn is_free)
     : map_(std::move(map)), options_(options), is_free_(std::move(is_free)) {
@@ -145,6 +170,9 @@ MoDPredictor::MoDPredictor(std::shared_ptr<const MapOfDynamics> map, PredictorOp
   options_.validate();
   discrete_lookup_ =
       options_.location_choice == LocationChoice::kLargestMotionRatio || options_.sqrt_radius;
+  // Pooling needs discrete locations; a continuous map (NeMo) answers at the point itself.
+  if (options_.location_choice == LocationChoice::kPooled && map_->hasDiscreteLocations())
+    discrete_lookup_ = true;
   if (discrete_lookup_ && !map_->hasDiscreteLocations())
     throw InvalidArgument(
         "predictor.location_choice = " + toString(options_.location_choice) +
@@ -166,11 +194,37 @@ Velocity MoDPredictor::drawFrom(const Mixture& m, const Velocity& current, Rng& 
 
 MoDPredictor::Draw MoDPredictor::drawDiscrete(const MapOfDynamics& map, double x_m, double y_m,
                                               double t_s, const Velocity& current, Rng& rng) const {
-  const double r =
-      options_.sqrt_radius ? std::sqrt(options_.search_radius_m) : options_.search_radius_m;
-  const auto candidates = map.candidateLocations(x_m, y_m, t_s, r);
+  auto candidates = map.candidateLocations(x_m, y_m, t_s, lookupRadius());
   Draw d;
   if (candidates.empty()) return d;
+  if (options_.location_choice == LocationChoice::kPooled) {
+    // With component_draw = current_velocity the location, like the component, is chosen by its
+    // posterior given the current velocity.
+    std::vector<double> w = poolWeights(candidates);
+    std::vector<double> pick = w;
+    if (options_.component_draw == ComponentDraw::kCurrentVelocity) {
+      double s = 0.0;
+      for (std::size_t i = 0; i < candidates.size(); ++i) {
+        pick[i] = w[i] * candidates[i].mixture->pdf(current.speed_mps, current.heading_rad);
+        s += pick[i];
+      }
+      if (!(s > 0.0) || !std::isfinite(s)) pick = w;
+    }
+    double sum = 0.0;
+    for (double v : pick) sum += v;
+    std::uniform_real_distribution<double> uni(0.0, sum);
+    const double u = uni(rng);
+    std::size_t j = 0;
+    for (double acc = pick[0]; j + 1 < pick.size() && acc <= u; acc += pick[++j]) {
+    }
+    d.found = true;
+    d.v = drawFrom(*candidates[j].mixture, current, rng);
+    d.log_density = pooledLogDensity(candidates, w, d.v.speed_mps, d.v.heading_rad);
+    // The executed velocity is scored at the same place and time: keep the pool for it.
+    d.pool = std::move(candidates);
+    d.pool_weights = std::move(w);
+    return d;
+  }
   const CandidateLocation* best = &candidates.front();
   if (options_.location_choice == LocationChoice::kLargestMotionRatio) {
     double best_p = -INFINITY;
@@ -199,9 +253,22 @@ MoDPredictor::Draw MoDPredictor::drawDiscrete(const MapOfDynamics& map, double x
   return d;
 }
 
+double MoDPredictor::pooledLogDensity(const std::vector<CandidateLocation>& candidates,
+                                      const std::vector<double>& weights, double speed_mps,
+                                      double heading_rad) const {
+  double num = 0.0, den = 0.0;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    num += weights[i] * candidates[i].mixture->pdf(speed_mps, heading_rad);
+    den += weights[i];
+  }
+  const double density = den > 0.0 ? num / den : 0.0;
+  return std::log(std::max(density, DensityFloors::kMinDensity));
+}
+
 double MoDPredictor::executedLogDensity(const Draw& d, double x_m, double y_m, double t_s,
                                         double speed_mps, double heading_rad) const {
   if (d.mixture) return d.mixture->logPdfFloored(speed_mps, heading_rad);
+  if (!d.pool.empty()) return pooledLogDensity(d.pool, d.pool_weights, speed_mps, heading_rad);
   const auto ll = map_->logLikelihood(x_m, y_m, t_s, Velocity{speed_mps, heading_rad});
   return ll ? *ll : -DensityFloors::kMaxNll;
 }

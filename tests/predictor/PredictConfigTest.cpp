@@ -146,6 +146,11 @@ TEST(PredictConfig, EffectiveYamlReadsBack) {
   EXPECT_EQ(back.predictor.location_choice, LocationChoice::kLargestMotionRatio);
   EXPECT_EQ(back.evaluation.horizons_s, c.evaluation.horizons_s);
   EXPECT_EQ(back.evaluation.stopped_rollouts, StoppedRollouts::kTruncate);
+  c.predictor.location_choice = LocationChoice::kPooled;
+  c.predictor.sqrt_radius = false;
+  const auto pooled = parsePredictConfig(toYaml(c), "round-trip");
+  EXPECT_EQ(pooled.predictor.location_choice, LocationChoice::kPooled);
+  EXPECT_EQ(toYaml(pooled), toYaml(c));
 }
 
 // The field lists carry the same rules as the structs' validate(): a refused value gets the

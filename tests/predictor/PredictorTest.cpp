@@ -324,6 +324,79 @@ TEST(MoDPredictor, LargestMotionRatioWithinTheSearchRadius) {
   EXPECT_NEAR(firstStepHeading(MoDPredictor(threeLocations(), o)), kPi, 0.05);
 }
 
+TEST(MoDPredictor, PooledDrawsEachLocationInProportionToItsMotionRatio) {
+  // Within 1 m of the origin: heading 0 (p = 0.1) and heading π/2 (p = 0.9); the p = 1 location
+  // 1.8 m away is out of reach. Each rollout's first step (β = 0) takes the sampled heading, so
+  // about 10 % of the rollouts go along x and 90 % along y (binomial σ = 0.0067 for 2000).
+  PredictorOptions o;
+  o.horizon_s = 1.0;
+  o.num_rollouts = 2000;
+  o.beta = 0.0;
+  o.location_choice = LocationChoice::kPooled;
+  o.search_radius_m = 1.0;
+  const auto map = threeLocations();
+  MoDPredictor p(map, o);
+  Rng rng(kSeed);
+  const auto pred = p.predict(start(0, 0, 1.0, 0.0), rng);
+  const auto candidates = map->candidateLocations(0.0, 0.0, 100.0, 1.0);
+  ASSERT_EQ(candidates.size(), 2u);
+  int along_x = 0, along_y = 0;
+  for (const auto& r : pred.rollouts) {
+    ASSERT_EQ(r.points.size(), 1u);
+    const auto& q = r.points[0];
+    const double h = wrapTo2Pi(std::atan2(q.y_m, q.x_m));
+    if (std::abs(wrapToPi(h)) < 0.05) ++along_x;
+    if (std::abs(h - kPi / 2) < 0.05) ++along_y;
+    // The executed velocity (speed 1, heading h) scored under the pooled mixture, by hand:
+    // (p_1 N_1 + p_2 N_2) / (p_1 + p_2).
+    double num = 0.0, den = 0.0;
+    for (const auto& c : candidates) {
+      num += c.motion_ratio * std::exp(c.mixture->logPdf(1.0, h));
+      den += c.motion_ratio;
+    }
+    EXPECT_NEAR(q.executed_log_density, std::log(num / den), 1e-6);
+  }
+  EXPECT_EQ(along_x + along_y, 2000);
+  EXPECT_NEAR(along_x / 2000.0, 0.1, 0.03);
+  // A radius of 2 m adds the p = 1 location (heading π): shares 0.1 / 0.9 / 1.0 of 2.0.
+  o.search_radius_m = 2.0;
+  o.num_rollouts = 2000;
+  Rng rng2(kSeed);
+  int back = 0;
+  for (const auto& r : MoDPredictor(map, o).predict(start(0, 0, 1.0, 0.0), rng2).rollouts) {
+    const auto& q = r.points[0];
+    if (std::abs(wrapTo2Pi(std::atan2(q.y_m, q.x_m)) - kPi) < 0.05) ++back;
+  }
+  EXPECT_NEAR(back / 2000.0, 0.5, 0.035);
+}
+
+TEST(MoDPredictor, PooledWithCurrentVelocityDrawPicksTheLocationWalkedWith) {
+  // component_draw = current_velocity also chooses the location by its posterior given the
+  // current velocity: walking along x, the heading-0 location (p = 0.1) answers every rollout.
+  PredictorOptions o;
+  o.horizon_s = 1.0;
+  o.num_rollouts = 200;
+  o.beta = 0.0;
+  o.location_choice = LocationChoice::kPooled;
+  o.component_draw = ComponentDraw::kCurrentVelocity;
+  MoDPredictor p(threeLocations(), o);
+  Rng rng(kSeed);
+  for (const auto& r : p.predict(start(0, 0, 1.0, 0.0), rng).rollouts)
+    EXPECT_NEAR(wrapToPi(std::atan2(r.points[0].y_m, r.points[0].x_m)), 0.0, 0.05);
+}
+
+TEST(MoDPredictor, PooledOnAContinuousMapAnswersAtThePoint) {
+  // NeMo-like maps have no discrete locations: pooled is accepted and reads the map at the point.
+  PredictorOptions o;
+  o.horizon_s = 3.0;
+  o.num_rollouts = 2;
+  o.location_choice = LocationChoice::kPooled;
+  MoDPredictor p(uniformFlow(1.0, 0.7), o);
+  Rng rng(kSeed);
+  const auto pred = p.predict(start(0, 0, 1.0, 0.7), rng);
+  EXPECT_NEAR(pred.rollouts[0].points[2].x_m, 3.0 * std::cos(0.7), kNarrowTol);
+}
+
 TEST(MoDPredictor, SqrtRadiusShrinksTheNearestLookup) {
   PredictorOptions o;
   o.horizon_s = 1.0;

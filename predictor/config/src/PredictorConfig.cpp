@@ -39,7 +39,8 @@ const io::Fields<PredictorOptions>& predictorFields() {
           .field("stop_at_last_informed", &O::stop_at_last_informed,
                  "stop: end at the last informed step")
           .choice("location_choice", &O::location_choice, "which map location answers",
-                  named(std::array{LocationChoice::kNearest, LocationChoice::kLargestMotionRatio}))
+                  named(std::array{LocationChoice::kNearest, LocationChoice::kLargestMotionRatio,
+                                   LocationChoice::kPooled}))
           .field("search_radius_m", &O::search_radius_m, "location search radius [m]",
                  rules::searchRadiusM())
           .field("sqrt_radius", &O::sqrt_radius, "search within sqrt(search_radius_m)")

@@ -3,6 +3,7 @@
 // and the constant-velocity floor. Both predictors are const and thread-safe; the generator is
 // passed in.
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -33,6 +34,12 @@ enum class LocationChoice {
   kNearest,  ///< the nearest valid location within the radius (the lookup used elsewhere)
   kLargestMotionRatio,  ///< the valid location with the largest motion ratio p within the radius
                         ///< (published CLiFF-LHMP); ties go to the earlier location
+  /// Every valid location within the radius, pooled into one mixture with location weights ∝
+  /// their motion ratio p (the share of the map's samples each was fitted to; equal weights where
+  /// no location has a positive p): the same neighbourhood answers whatever the map's grid step,
+  /// so a 0.2 m map is not read one noisy cell at a time. A map without discrete locations
+  /// (NeMo) answers at the point itself, as with kNearest.
+  kPooled,
 };
 
 /// Which component of the map's mixture a rollout step draws its velocity from.
@@ -47,7 +54,7 @@ enum class ComponentDraw {
 NoInformation parseNoInformation(const std::string& name);  ///< "stop" | "constant_velocity"
 std::string toString(NoInformation v);
 LocationChoice parseLocationChoice(
-    const std::string& name);  ///< "nearest" | "largest_motion_ratio"
+    const std::string& name);  ///< "nearest" | "largest_motion_ratio" | "pooled"
 std::string toString(LocationChoice v);
 ComponentDraw parseComponentDraw(const std::string& name);  ///< "weights" | "current_velocity"
 std::string toString(ComponentDraw v);
@@ -93,7 +100,7 @@ struct PredictorOptions {
   bool stop_at_last_informed = false;
   LocationChoice location_choice = LocationChoice::kNearest;
   /// Search radius r_s [m] of the discrete lookup when location_choice is kLargestMotionRatio or
-  /// sqrt_radius is set; otherwise the map's own lookup (its radius) answers.
+  /// kPooled or sqrt_radius is set; otherwise the map's own lookup (its radius) answers.
   double search_radius_m = 1.0;
   /// Reproduce the published slip (a squared distance compared with r_s): search within √r_s.
   bool sqrt_radius = false;
@@ -196,6 +203,10 @@ class MoDPredictor final : public Predictor {
     Velocity v;
     double log_density = 0.0;
     const Mixture* mixture = nullptr;  ///< the answering mixture, when the lookup has one
+    /// kPooled: the locations that answered and their weights (the executed velocity is scored
+    /// under the same pooled mixture); empty otherwise.
+    std::vector<CandidateLocation> pool;
+    std::vector<double> pool_weights;
   };
   /// Floored log-density of the executed velocity (speed, heading) at the step's query point.
   double executedLogDensity(const Draw& d, double x_m, double y_m, double t_s, double speed_mps,
@@ -203,6 +214,14 @@ class MoDPredictor final : public Predictor {
   Draw draw(double x_m, double y_m, double t_s, const Velocity& current, Rng& rng) const;
   Draw drawDiscrete(const MapOfDynamics& map, double x_m, double y_m, double t_s,
                     const Velocity& current, Rng& rng) const;
+  /// search_radius_m, or its square root with sqrt_radius.
+  double lookupRadius() const {
+    return options_.sqrt_radius ? std::sqrt(options_.search_radius_m) : options_.search_radius_m;
+  }
+  /// Floored log-density of (speed, heading) under the pooled mixture of the candidates.
+  double pooledLogDensity(const std::vector<CandidateLocation>& candidates,
+                          const std::vector<double>& weights, double speed_mps,
+                          double heading_rad) const;
   /// One velocity from the mixture, its component chosen by options_.component_draw.
   Velocity drawFrom(const Mixture& m, const Velocity& current, Rng& rng) const;
   // True if the map has an intensity at (x, y, t) and it is below options_.min_coverage.
