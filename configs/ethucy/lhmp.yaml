@@ -24,6 +24,12 @@
 # beta 4 -> 2 (1, 2, 8 tried; 0.8803 -> 0.8734), and the group start velocity: the start averaged
 # with the people within 1 m walking alike (|dv| < 0.6 m/s, weight 0.3; 0.5, 1.5, 2 m and weights
 # 0.2, 0.5 tried): 0.8734 -> 0.8646, worst 0.922 -> 0.915.
+# Tenth round (2026-12-24): a lab's CLiFF-maps can sit on a much finer grid than ours (0.2 m);
+# read one 0.2 m location at a time, they guided the folds far worse. `location_choice: pooled`
+# (every location within search_radius_m, weighted by its motion ratio p; NeMo is not affected)
+# on the seven folds with the 1 m maps and with grid 0.2 m / radius 0.2 m maps: mean of the
+# twelve ratios 0.8870 -> 0.8793 (0.5 and 1.5 m tried: 0.8827, 0.8797), 1 m maps alone 0.8646 ->
+# 0.8635.
 predictor:
   dt_s: 0.4
   horizon_s: 12.0
@@ -36,7 +42,7 @@ predictor:
   speed_decay_exponent: 0.0
   beta_ramp_s: 0.0
   no_information: constant_velocity
-  location_choice: nearest
+  location_choice: pooled   # discrete maps: every location within search_radius_m
   search_radius_m: 1.0
   sqrt_radius: false
   max_occupancy_redraws: 10
