@@ -13,7 +13,10 @@ printed per candidate starts with their mean (the objective of docs/results/pred
 Usage:
   scripts/predictor_cv_ethucy.py                       # make the 35 + 35 maps (about 3 min)
   scripts/predictor_cv_ethucy.py NAME=CONFIG.yaml ...  # score candidates (about 50 s each)
-  env: LHMP (default build/apps/lhmp), OUT (default out/predictor_cv_ethucy), LHMP_DATA_DIR
+  env: LHMP (default build/apps/lhmp), OUT (default out/predictor_cv_ethucy), LHMP_DATA_DIR;
+       CLIFF_GRID_M and CLIFF_RADIUS_M build the fold CLiFF-maps of configs/ethucy/cliff.yaml on
+       another grid step / sample radius (the tenth round's fine maps: both 0.2; the NeMo maps,
+       data and CVM runs of another OUT can be linked in, they do not depend on it)
 """
 import json
 import os
@@ -44,6 +47,26 @@ def fold_data(s, r):
                 g.write("\t".join(c) + "\n")
         os.replace(dst + ".tmp", dst)
     return dst
+def cliff_config():
+    """configs/ethucy/cliff.yaml, with grid_step_m / radius_m from CLIFF_GRID_M / CLIFF_RADIUS_M."""
+    base = f"{ROOT}/configs/ethucy/cliff.yaml"
+    grid, radius = os.environ.get("CLIFF_GRID_M"), os.environ.get("CLIFF_RADIUS_M")
+    if not grid and not radius:
+        return base
+    text = open(base).read()
+    for key, val in (("grid_step_m", grid), ("radius_m", radius)):
+        if val:
+            float(val)  # a clear error for a value that is not a number
+            lines = [ln for ln in text.splitlines() if ln.strip().startswith(key + ":")]
+            if len(lines) != 1:
+                sys.exit(f"predictor_cv_ethucy: {base} has no single '{key}:' line to replace")
+            text = text.replace(lines[0], f"  {key}: {val}")
+    os.makedirs(O, exist_ok=True)
+    dst = f"{O}/cliff.yaml"
+    with open(dst + ".tmp", "w") as f:
+        f.write(text + "\n")
+    os.replace(dst + ".tmp", dst)
+    return dst
 def maps(s, r):
     d = fold_data(s, r)
     n = f"{O}/nemo_{s}_r{r}.nemo"; c = f"{O}/cliff_{s}_r{r}.lhmp"
@@ -51,7 +74,7 @@ def maps(s, r):
         sh([LHMP, "train", "--quiet", "--config", f"{ROOT}/configs/ethucy/nemo_{s}.yaml", "--data", d, "--data-format", "sgan",
             "--persons", "train", "--person-modulus", "7", "--out", n])
     if not os.path.exists(c):
-        sh([LHMP, "build", "--quiet", "--type", "cliff", "--config", f"{ROOT}/configs/ethucy/cliff.yaml", "--data", d,
+        sh([LHMP, "build", "--quiet", "--type", "cliff", "--config", cliff_config(), "--data", d,
             "--data-format", "sgan", "--persons", "train", "--person-modulus", "7", "--out", c])
     return d, n, c
 def run(cfgname, cfg, s, r, kind, stride):
