@@ -99,6 +99,16 @@ Mixture::Mixture(std::vector<MixtureComponent> components) : components_(std::mo
   }
 }
 
+inline void Mixture::windingTerms(std::size_t j, double speed_mps, double heading_rad, double* t) const {
+  const Cached& k = cache_[j];
+  const double nr = (speed_mps - components_[j].mean(0)) * k.inv_sr;
+  const double d0 = wrapToPi(heading_rad - components_[j].mean(1));
+  for (int w = -1; w <= 1; ++w) {
+    const double nt = (d0 + kTwoPi * w) * k.inv_st;
+    t[w + 1] = k.log_norm - (nr * nr - 2.0 * k.r * nr * nt + nt * nt) * k.half_inv_1mr2;
+  }
+}
+
 double Mixture::logPdf(double speed_mps, double heading_rad) const {
   if (components_.empty()) return -std::numeric_limits<double>::infinity();
   // Small fixed buffer for typical J; fall back to a running log-sum-exp for larger mixtures.
@@ -112,15 +122,9 @@ double Mixture::logPdf(double speed_mps, double heading_rad) const {
     terms = terms_big.data();
   }
   for (std::size_t j = 0; j < components_.size(); ++j) {
-    const Cached& k = cache_[j];
-    const double nr = (speed_mps - components_[j].mean(0)) * k.inv_sr;
-    const double d0 = wrapToPi(heading_rad - components_[j].mean(1));
-    for (int w = -1; w <= 1; ++w) {
-      const double nt = (d0 + kTwoPi * w) * k.inv_st;
-      const double t = k.log_norm - (nr * nr - 2.0 * k.r * nr * nt + nt * nt) * k.half_inv_1mr2;
-      terms[3 * j + (w + 1)] = t;
-      m = std::max(m, t);
-    }
+    double* t = terms + 3 * j;
+    windingTerms(j, speed_mps, heading_rad, t);
+    m = std::max({m, t[0], t[1], t[2]});
   }
   if (!std::isfinite(m)) return m;
   double s = 0.0;
@@ -132,14 +136,10 @@ double Mixture::pdf(double speed_mps, double heading_rad) const {
   constexpr double kSkip = -60.0;
   double s = 0.0;
   for (std::size_t j = 0; j < components_.size(); ++j) {
-    const Cached& k = cache_[j];
-    const double nr = (speed_mps - components_[j].mean(0)) * k.inv_sr;
-    const double d0 = wrapToPi(heading_rad - components_[j].mean(1));
-    for (int w = -1; w <= 1; ++w) {
-      const double nt = (d0 + kTwoPi * w) * k.inv_st;
-      const double t = k.log_norm - (nr * nr - 2.0 * k.r * nr * nt + nt * nt) * k.half_inv_1mr2;
-      if (t > kSkip) s += std::exp(t);
-    }
+    double t[3];
+    windingTerms(j, speed_mps, heading_rad, t);
+    for (double v : t)
+      if (v > kSkip) s += std::exp(v);
   }
   return s;
 }
@@ -153,16 +153,10 @@ std::vector<double> Mixture::responsibilities(double speed_mps, double heading_r
 void Mixture::fillResponsibilities(double speed_mps, double heading_rad, double* r) const {
   double m = -std::numeric_limits<double>::infinity();
   for (std::size_t j = 0; j < components_.size(); ++j) {
-    const Cached& k = cache_[j];
-    const double nr = (speed_mps - components_[j].mean(0)) * k.inv_sr;
-    const double d0 = wrapToPi(heading_rad - components_[j].mean(1));
     // log Σ_w exp(t_w) over the three windings, as logPdf() sums them.
-    double t[3], tm = -std::numeric_limits<double>::infinity();
-    for (int w = -1; w <= 1; ++w) {
-      const double nt = (d0 + kTwoPi * w) * k.inv_st;
-      t[w + 1] = k.log_norm - (nr * nr - 2.0 * k.r * nr * nt + nt * nt) * k.half_inv_1mr2;
-      tm = std::max(tm, t[w + 1]);
-    }
+    double t[3];
+    windingTerms(j, speed_mps, heading_rad, t);
+    const double tm = std::max({-std::numeric_limits<double>::infinity(), t[0], t[1], t[2]});
     r[j] = std::isfinite(tm)
                ? tm + std::log(std::exp(t[0] - tm) + std::exp(t[1] - tm) + std::exp(t[2] - tm))
                : tm;

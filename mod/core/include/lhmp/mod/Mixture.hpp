@@ -109,6 +109,8 @@ class Mixture {
     double l00 = 1.0, l10 = 0.0, l11 = 1.0;  // Cholesky factor of Σ for sampling
   };
   Velocity sampleComponent(std::size_t j, double z0, double z1) const;
+  // t[0..2]: log w_j + log N_j at (speed, heading + 2πk) for the windings k = −1, 0, 1.
+  void windingTerms(std::size_t j, double speed_mps, double heading_rad, double* t) const;
   // responsibilities() into r[0 .. size()).
   void fillResponsibilities(double speed_mps, double heading_rad, double* r) const;
   // The first j with u < p_0 + … + p_j (the last one if rounding leaves u above the sum).
