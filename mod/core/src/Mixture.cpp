@@ -99,7 +99,8 @@ Mixture::Mixture(std::vector<MixtureComponent> components) : components_(std::mo
   }
 }
 
-inline void Mixture::windingTerms(std::size_t j, double speed_mps, double heading_rad, double* t) const {
+inline void Mixture::windingTerms(std::size_t j, double speed_mps, double heading_rad,
+                                  double* t) const {
   const Cached& k = cache_[j];
   const double nr = (speed_mps - components_[j].mean(0)) * k.inv_sr;
   const double d0 = wrapToPi(heading_rad - components_[j].mean(1));
