@@ -201,21 +201,24 @@ MoDPredictor::Draw MoDPredictor::drawDiscrete(const MapOfDynamics& map, double x
     // With component_draw = current_velocity the location, like the component, is chosen by its
     // posterior given the current velocity.
     std::vector<double> w = poolWeights(candidates);
-    std::vector<double> pick = w;
+    const std::vector<double>* pick = &w;
+    std::vector<double> posterior;
     if (options_.component_draw == ComponentDraw::kCurrentVelocity) {
+      posterior.resize(candidates.size());
       double s = 0.0;
       for (std::size_t i = 0; i < candidates.size(); ++i) {
-        pick[i] = w[i] * candidates[i].mixture->pdf(current.speed_mps, current.heading_rad);
-        s += pick[i];
+        posterior[i] = w[i] * candidates[i].mixture->pdf(current.speed_mps, current.heading_rad);
+        s += posterior[i];
       }
-      if (!(s > 0.0) || !std::isfinite(s)) pick = w;
+      if (s > 0.0 && std::isfinite(s)) pick = &posterior;
     }
+    const std::vector<double>& p = *pick;
     double sum = 0.0;
-    for (double v : pick) sum += v;
+    for (double v : p) sum += v;
     std::uniform_real_distribution<double> uni(0.0, sum);
     const double u = uni(rng);
     std::size_t j = 0;
-    for (double acc = pick[0]; j + 1 < pick.size() && acc <= u; acc += pick[++j]) {
+    for (double acc = p[0]; j + 1 < p.size() && acc <= u; acc += p[++j]) {
     }
     d.found = true;
     d.v = drawFrom(*candidates[j].mixture, current, rng);
