@@ -7,7 +7,9 @@ horizon, ratio, paired one-sided p) in free space and with walls (configs/atc/ma
 KDE-NLL vs the noisy constant velocity (configs/atc/lhmp_cvm_noisy.yaml). ETH/UCY: per scene the
 held-out persons at 4.8 s with configs/ethucy/lhmp.yaml, NeMo vs constant velocity; and the same
 settings, unchanged, on the three ETH/UCY scenes no setting was tuned on (NEMO_HELD, maps of
-scripts/nemo_noconfig.sh): the carry-over check. Beside the goals, not counted: the ETH/UCY test
+scripts/nemo_noconfig.sh): the carry-over proxy; and the carry-over check proper on a lab's runs
+with the lab's own CLiFF-maps (the public THÖR runs, optional files under LAB_DIR, default
+$LHMP_DATA_DIR/thor; skipped without them). Beside the goals, not counted: the ETH/UCY test
 persons predicted from a window every STRIDE seconds (default 0.4), NeMo and the CLiFF-maps of
 CLIFF_ETH (scripts/classical_ethucy.sh) against constant velocity, tested over persons. The group
 start velocity's neighbours are everyone in the recordings: on ATC the *_train files of the same
@@ -42,6 +44,14 @@ NEMO_ETH = os.environ.get("NEMO_ETH", os.path.join(ROOT, "out/nemo_ethucy"))
 # writes NEMO_HELD/<scene>.nemo, trained without a config on their train persons).
 NEMO_HELD = os.environ.get("NEMO_HELD", os.path.join(ROOT, "out/noconfig"))
 HELD_SCENES = ["crowds_zara03", "students001", "uni_examples"]
+# Carry-over on a lab's recordings with the lab's own CLiFF-maps: the public THÖR runs that the
+# CLiFF-LHMP code predicts (2.5 Hz, `atc` layout; optional files of scripts/get-data under
+# LAB_DIR). Skipped when they are absent. Nothing was ever tuned on them.
+LAB_DIR = os.environ.get("LAB_DIR", os.path.join(DATA_DIR, "thor"))
+LAB_RUNS = [("thor1", "exp-1-run-2.csv", "thor1_cliff.csv"), ("thor3", "exp-3-run-2.csv", "thor3_cliff.csv")]
+LAB_SEEDS = [str(k) for k in range(1, 9)]  # the spread over rollout seeds, beside SEED
+# Record only: the constant velocity with longer start-velocity windows than the config's.
+LAB_CVM_WINDOWS = ["1", "1.5", "3"]
 # The usual every-frame ETH/UCY windows (lhmp predict --start-stride), reported beside the goals.
 STRIDE = os.environ.get("STRIDE", "0.4")
 CLIFF_ETH = os.environ.get("CLIFF_ETH", os.path.join(ROOT, "out/classical_ethucy"))
@@ -55,9 +65,9 @@ OCC = os.path.join(ROOT, "configs/atc/map.yaml")
 SCENES = ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003"]
 
 
-def predict(name, args):
+def predict(name, args, seed=None):
     js = os.path.join(OUT, name + ".json")
-    cmd = [LHMP, "predict", *args, "--seed", SEED, "--threads", THREADS, "--quiet", "--json", js,
+    cmd = [LHMP, "predict", *args, "--seed", seed or SEED, "--threads", THREADS, "--quiet", "--json", js,
            "--per-trajectory", os.path.join(OUT, name + ".traj.csv")]
     print("+ " + " ".join(cmd), file=sys.stderr, flush=True)
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
@@ -286,6 +296,8 @@ def main():
                           f"{p:.2g} |")
     summary["carry_over"] = held
     md.append("")
+    lab = lab_carry_over(md)
+    summary["carry_over_lab"] = lab
     # Goals.
     f_rows, w_rows = summary["atc"]["free"], summary["atc"]["walls"]
     goals = [
@@ -311,6 +323,13 @@ def main():
             goals.append((f"carry-over proxy ({label} maps): ≤ 0.90 × CVM at every horizon on the "
                            "untuned ETH/UCY scenes", worst <= 0.90 and len(rows) == len(HELD_SCENES),
                            f"worst ratio {worst:.3f} over {len(rows)} scenes"))
+    if lab:
+        worst = max(r["ratio"] for rows in lab.values() for r in rows)
+        worst_seeds = max(r["ratio_seeds_max"] for rows in lab.values() for r in rows)
+        goals.append(("carry-over: ≤ 0.90 × CVM at every horizon on a lab's runs with its own "
+                      "CLiFF-maps (THÖR)", worst <= 0.90 and len(lab) == len(LAB_RUNS),
+                      f"worst ratio {worst:.3f} over {len(lab)} runs (seeds {LAB_SEEDS[0]}–"
+                      f"{LAB_SEEDS[-1]}: at most {worst_seeds:.3f})"))
     md += ["## Goals", "", "| goal | met | value |", "|---|---|---|"]
     md += [f"| {g} | {'yes' if ok else 'no'} | {v} |" for g, ok, v in goals]
     summary["goals"] = [{"goal": g, "met": ok, "value": v} for g, ok, v in goals]
@@ -347,6 +366,77 @@ def main():
     with open(os.path.join(OUT, "goals.json"), "w") as f:
         json.dump(summary, f, indent=2)
     print("\n".join(md))
+
+
+def cvm_window_config(sigma):
+    """CFG_ETH with the cvm: section's velocity_sigma_steps set to sigma (written under OUT)."""
+    with open(CFG_ETH) as f:
+        lines = f.read().splitlines()
+    out, in_cvm, done = [], False, False
+    for ln in lines:
+        if ln and not ln.startswith((" ", "#")):
+            in_cvm = ln.startswith("cvm:")
+        if in_cvm and ln.strip().startswith("velocity_sigma_steps:"):
+            ln, done = f"  velocity_sigma_steps: {sigma}", True
+        out.append(ln)
+    if not done:
+        sys.exit(f"{CFG_ETH}: no cvm.velocity_sigma_steps to vary")
+    path = os.path.join(OUT, f"lab_cvm_window_{sigma}.yaml")
+    with open(path, "w") as f:
+        f.write("\n".join(out) + "\n")
+    return path
+
+
+def lab_carry_over(md):
+    """The shipped ETH/UCY settings, unchanged, on the lab runs with the lab's maps: per run and
+    horizon the ratio to the config's constant velocity (paired p over trajectories), its largest
+    value over LAB_SEEDS, best of k, and (record) the ratio to constant velocity with longer
+    windows. Returns {} when the files are absent."""
+    runs = [(name, os.path.join(LAB_DIR, d), os.path.join(LAB_DIR, m)) for name, d, m in LAB_RUNS]
+    md += ["## Carry-over: a lab's runs with its own CLiFF-maps (THÖR; configs/ethucy/lhmp.yaml "
+           "unchanged)", ""]
+    if not all(os.path.exists(d) and os.path.exists(m) for _, d, m in runs):
+        md += [f"Not run: the optional THÖR files are not under {LAB_DIR} (scripts/get-data "
+               "installs them where its source has them).", ""]
+        return {}
+    md += ["The public THÖR runs and the CLiFF-maps the CLiFF-LHMP code predicts them with "
+           "(2.5 Hz, `--data-format atc`, every person of the run). Ratio = MoD point prediction / "
+           "the config's constant velocity (ADE), p one-sided paired over trajectories; seeds: the "
+           f"largest ratio over seeds {LAB_SEEDS[0]}–{LAB_SEEDS[-1]}; min-k: best of k / CVM. "
+           "Record only: the ratio to constant velocity with start-velocity windows of "
+           + ", ".join(LAB_CVM_WINDOWS) + " steps.", "",
+           "| run | horizon [s] | n | ADE map | ADE CVM | ratio | p | seeds: max | min-k | "
+           + " | ".join(f"vs CVM {w}" for w in LAB_CVM_WINDOWS) + " |",
+           "|---|---|---|---|---|---|---|---|---|" + "---|" * len(LAB_CVM_WINDOWS)]
+    out = {}
+    wcfg = {w: cvm_window_config(w) for w in LAB_CVM_WINDOWS}
+    for name, data, mp in runs:
+        common = ["--data", data, "--data-format", "atc", "--config", CFG_ETH]
+        c = predict(f"lab_{name}_cvm", ["--predictor", "cvm", *common])
+        cw = {w: predict(f"lab_{name}_cvm_w{w}", ["--predictor", "cvm", "--data", data,
+                                                   "--data-format", "atc", "--config", wcfg[w]])
+              for w in LAB_CVM_WINDOWS}
+        m = predict(f"lab_{name}_cliff", ["--map", mp, *common])
+        seeds = [predict(f"lab_{name}_cliff_s{k}", ["--map", mp, *common], seed=k) for k in LAB_SEEDS]
+        pr = paired(f"lab_{name}_cliff", f"lab_{name}_cvm")
+        for i, (hm, hc) in enumerate(zip(m["horizons"], c["horizons"])):
+            if not hm["n"]:
+                continue
+            key = next((k for k in pr if float(k) == hm["horizon_s"]), None)
+            p = pr[key][4] if key else float("nan")
+            ratio = hm["ade_mean"] / hc["ade_mean"]
+            smax = max(r["horizons"][i]["ade_mean"] for r in seeds) / hc["ade_mean"]
+            vs = {w: hm["ade_mean"] / cw[w]["horizons"][i]["ade_mean"] for w in LAB_CVM_WINDOWS}
+            out.setdefault(name, []).append(
+                {"horizon_s": hm["horizon_s"], "n": hm["n"], "ade": hm["ade_mean"],
+                 "ade_cvm": hc["ade_mean"], "ratio": ratio, "p": p, "ratio_seeds_max": smax,
+                 "ratio_min_k": hm["ade_min_k"] / hc["ade_mean"], "ratio_vs_cvm_windows": vs})
+            md.append(f"| {name} | {hm['horizon_s']:g} | {hm['n']} | {hm['ade_mean']:.3f} | "
+                      f"{hc['ade_mean']:.3f} | {ratio:.3f} | {p:.2g} | {smax:.3f} | "
+                      f"{hm['ade_min_k'] / hc['ade_mean']:.3f} | "
+                      + " | ".join(f"{vs[w]:.3f}" for w in LAB_CVM_WINDOWS) + " |")
+    md.append("")
+    return out
 
 
 if __name__ == "__main__":

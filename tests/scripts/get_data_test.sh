@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # scripts/get-data --from on a synthetic source list: installs and verifies every file (a *.gz
 # target from a plain or a gzip'd source), keeps intact files, repairs a damaged one, refuses a
-# file whose checksum is wrong, and --check reports what is missing. Usage: get_data_test.sh SRC
+# file whose checksum is wrong, --check reports what is missing, and an `optional` line is skipped
+# when its source lacks it. Usage: get_data_test.sh SRC
 set -euo pipefail
 src=$1
 work=$(mktemp -d)
@@ -44,12 +45,27 @@ grep -q "b/map.txt: SHA-256 .*expected" <<< "$out" || fail "no checksum message:
 [ ! -e "$dest/b/map.txt" ] || fail "installed a wrong file"
 [ -z "$(find "$dest" -name '*.part.*')" ] || fail "left a temporary file"
 
+# An optional line: skipped without failing when the source lacks it (copy, --check), installed
+# when the source has it, and its checksum still checked.
+printf 'c/opt.csv\t%s\thttps://example.invalid/opt.csv\toptional\n' "$(printf 'o\n' | sha)" >> "$work/sources.tsv"
+printf 'x y\n' > "$work/from/b/map.txt"  # undo the tampering above
+out=$("$gd" --from "$work/from" --dest "$dest") || fail "a missing optional file failed the run: $out"
+grep -q "3 of 4 files intact (1 new), 0 missing, 1 optional not installed" <<< "$out" || fail "optional skip: $out"
+"$gd" --check --dest "$dest" --quiet || fail "--check failed on a missing optional file"
+mkdir -p "$work/from/c" && printf 'o\n' > "$work/from/c/opt.csv"
+out=$("$gd" --from "$work/from" --dest "$dest") || fail "optional install: $out"
+grep -q "4 of 4 files intact (1 new), 0 missing$" <<< "$out" || fail "optional install: $out"
+echo damaged > "$dest/c/opt.csv"
+if "$gd" --check --dest "$dest" > /dev/null 2> "$work/err"; then fail "--check passed a damaged optional file"; fi
+grep -q "c/opt.csv: missing or damaged" "$work/err" || fail "damaged optional not named"
+
 # Bad arguments are refused with a message.
 if "$gd" --from "$work/nowhere" --dest "$dest" 2> "$work/err"; then fail "missing --from folder"; fi
 grep -q "no such folder" "$work/err" || fail "no message for a missing folder"
 
-# The shipped list: three tab-separated fields a line, unique paths, SHA-256 in hex, https URLs.
+# The shipped list: three tab-separated fields a line (a fourth only as `optional`), unique paths,
+# SHA-256 in hex, https URLs.
 awk -F'\t' '!/^#/ && NF {
-  if (NF != 3 || length($2) != 64 || $2 ~ /[^0-9a-f]/ || $3 !~ /^https:\/\// || seen[$1]++) { print "bad line " NR ": " $0; bad = 1 }
+  if ((NF != 3 && !(NF == 4 && $4 == "optional")) || length($2) != 64 || $2 ~ /[^0-9a-f]/ || $3 !~ /^https:\/\// || seen[$1]++) { print "bad line " NR ": " $0; bad = 1 }
 } END { exit bad }' "$src/scripts/data/sources.tsv" || fail "scripts/data/sources.tsv"
 echo "get_data_test: 1 passed, 0 failed"
