@@ -144,6 +144,14 @@ if(TARGET lhmp AND EXISTS /usr/bin/python3)
                    $<TARGET_FILE:lhmp> $<TARGET_FILE:nemo_head_dump> ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/torch_import_golden)
   set_tests_properties(torch_import_golden PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # The NeMo group's real ATC checkpoints (optional files of scripts/get-data) against a float64
+  # PyTorch reference on the whole ATC test split; skipped (77) without them, the ATC test files or
+  # torch.
+  add_test(NAME torch_import_real
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/nemo/torch_real_checkpoints_test.py
+                   $<TARGET_FILE:lhmp> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/torch_import_real
+                   ${LHMP_DATA_DIR})
+  set_tests_properties(torch_import_real PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 elseif(TARGET lhmp)
   message(STATUS "torch_import_golden: /usr/bin/python3 not found; the import-torch golden test is skipped")
 endif()

@@ -160,7 +160,8 @@ void addImportTorchCommand(CLI::App& app) {
       "import-torch", "Convert an official NeMo PyTorch checkpoint (state_dict) into a model file");
   cmd->footer(
       "Supported: MoDGMMSirenHybridModel, MoDGMMSirenHybridModel_v2 (ETH/UCY), "
-      "MoDGMMFeatureTimeModel, MoDGMMFeatureFFModel (docs/import-torch.md).\n"
+      "MoDGMMFeatureTimeModel, MoDGMMFeatureFFModel, MoDGMMFeatureModel (static; "
+      "configs/atc/nemo_feature_static.yaml) (docs/import-torch.md).\n"
       "Example:\n  lhmp import-torch --checkpoint models/distri_gmm_siren_v2/best.pt \\\n"
       "    --config configs/atc/nemo.yaml --out nemo_official.nemo");
   cmd->add_option("--checkpoint", a->checkpoint,

@@ -112,7 +112,7 @@ TEST(NemoEnsemble, TheFileKeepsEveryMemberAndTheMapIsTheirMeanDensity) {
   const NemoModel back = loadModel(p);
   ASSERT_EQ(back.memberCount(), 3);
   for (int k = 0; k < 3; ++k) EXPECT_EQ(back.memberParams(k), e.model.memberParams(k));
-  EXPECT_EQ(readNemoFile(p).version, 3u);
+  EXPECT_EQ(readNemoFile(p).version, kNemoFormatVersion);  // ensembles since version 3
 
   const NemoMap ens(back, 1);
   std::vector<NemoMap> singles;

@@ -254,6 +254,67 @@ TEST(NemoNetwork, FourierAblationGradient) {
   checkNetworkGradient(c, false, 25);
 }
 
+TEST(NemoNetwork, StaticFeatureModelGradient) {
+  // time_encoding none (MoDGMMFeatureModel): [x̂, ŷ, f_s] → LayerNorm MLP → head; unit lookup,
+  // whose x̂ < 0 half extrapolates (the case's points reach x̂ = −1.3).
+  NetworkConfig c = smallConfig();
+  c.time_encoding = TimeEncoding::kNone;
+  c.layer_norm = true;
+  c.dropout = 0.5;
+  c.grid_index = GridIndex::kUnit;
+  checkNetworkGradient(c, false, 27);
+  // With masks a sample reaches the grid only if it survives both dropout sites (1 in 4); seed
+  // 29 leaves some (seed 27 drops all nine).
+  checkNetworkGradient(c, true, 29);
+}
+
+TEST(NemoNetwork, StaticNetworkIgnoresTime) {
+  NetworkConfig c = smallConfig();
+  c.time_encoding = TimeEncoding::kNone;
+  const Network<double> net(c);
+  EXPECT_EQ(net.layout().input_dim, 2 + c.grid_features);
+  std::mt19937_64 rng(5);
+  std::vector<double> p(net.numParams());
+  net.initialise(p.data(), rng);
+  const std::vector<double> xs = {-0.7, 0.1, 0.9}, ys = {0.4, -0.6, 0.0};
+  std::vector<double> t1 = {0.0, 0.3, 0.9}, t2 = {0.5, 0.99, 0.01};
+  Network<double>::Workspace a, b;
+  net.forward(p.data(), {xs.data(), ys.data(), 3, t1.data(), 3, nullptr, nullptr}, a);
+  net.forward(p.data(), {xs.data(), ys.data(), 3, t2.data(), 3, nullptr, nullptr}, b);
+  EXPECT_EQ(a.out, b.out);
+}
+
+TEST(NemoNetwork, UnitGridIndexReadsXHatTimesWidthAndExtrapolatesBelowZero) {
+  // grid_index unit (MoDGMMFeatureModel): u = x̂ (W − 1), v = ŷ (H − 1); for x̂ < 0 the lower
+  // cell is clamped to 0 and the fraction is negative, so the first two columns extrapolate.
+  NetworkConfig c = smallConfig();
+  c.time_encoding = TimeEncoding::kNone;
+  c.grid_index = GridIndex::kUnit;
+  const Network<double> net(c);
+  std::vector<double> p(net.numParams(), 0.0);
+  const ParamLayout& L = net.layout();
+  for (int j = 0; j < c.grid_height; ++j)
+    for (int i = 0; i < c.grid_width; ++i) {
+      p[L.grid + (j * c.grid_width + i) * c.grid_features + 0] = i;
+      p[L.grid + (j * c.grid_width + i) * c.grid_features + 1] = j * j;  // not linear in v
+    }
+  const std::vector<double> xs = {-1.0, -0.2, 0.5, 1.0}, ys = {-1.0, -0.25, 0.5, 1.0};
+  const std::vector<double> taus(xs.size(), 0.5);
+  Network<double>::Workspace ws;
+  net.forward(p.data(), {xs.data(), ys.data(), 4, taus.data(), 4, nullptr, nullptr}, ws);
+  const int fs0 = L.input_dim - c.grid_features;
+  EXPECT_EQ(fs0, 2);
+  // H = 3: v = 2ŷ. Rows 0, 1, 4 (j²); lower row clamped to [0, 1].
+  const double v_expected[] = {0 + (-2.0) * (1 - 0),  // v = −2: row 0 + (−2)·(row 1 − row 0)
+                               0 + (-0.5) * (1 - 0),  // v = −0.5
+                               1.0 * 1,               // v = 1: row 1 exactly
+                               1 + 1.0 * (4 - 1)};    // v = 2: lower row 1, fraction 1
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    EXPECT_NEAR(ws.x0(fs0 + 0, k), xs[k] * (c.grid_width - 1), 1e-12) << k;
+    EXPECT_NEAR(ws.x0(fs0 + 1, k), v_expected[k], 1e-12) << k;
+  }
+}
+
 TEST(NemoNetwork, PublishedOmegaThirtyGradient) {
   // ω0 = 30 as published: derivatives are 30× steeper; checked on a few samples only.
   NetworkConfig c = smallConfig();

@@ -138,7 +138,7 @@ TEST(NemoModelFile, TruncatedCorruptedAndWrongVersionFailClearly) {
   bad = good;
   bad[8] = 7;  // format version 7
   writeBytes(p, bad);
-  expectParseError(p, "version 7; this build reads versions 1 to 3");
+  expectParseError(p, "version 7; this build reads versions 1 to 4");
 
   bad = good;
   bad[0] = 'X';
@@ -211,6 +211,54 @@ TEST(NemoMapBackend, RegisteredAsAMapFormat) {
   EXPECT_EQ(map->typeName(), "nemo");
   EXPECT_TRUE(map->query(1, 2, 3).has_value());
   EXPECT_EQ(io::loadMap(p, "nemo")->typeName(), "nemo");
+  fs::remove(p);
+}
+
+// Version 4: the static network (time_encoding none) and the unit grid lookup survive the file;
+// the map answers alike at every time; a static network with a time-of-day mode is refused.
+TEST(NemoModelFile, StaticUnitLookupModelRoundTripsAndAnswersAlikeAtEveryTime) {
+  NemoModel m;
+  m.network.grid_height = 4;
+  m.network.grid_width = 5;
+  m.network.grid_features = 3;
+  m.network.spatial_hidden = 8;
+  m.network.spatial_out = 6;
+  m.network.time_encoding = TimeEncoding::kNone;
+  m.network.layer_norm = true;
+  m.network.grid_index = GridIndex::kUnit;
+  m.normalization.time_mode = TimeMode::kStatic;
+  const Network<float> net(m.network);
+  m.params.resize(net.numParams());
+  std::mt19937_64 rng(11);
+  net.initialise(m.params.data(), rng);
+  const std::string p = tempPath("static_unit.nemo");
+  saveModel(p, m);
+  EXPECT_EQ(readNemoFile(p).version, 4u);
+  EXPECT_NE(readBytes(p).find("\"grid_index\": \"unit\""), std::string::npos);
+  const NemoModel r = loadModel(p);
+  EXPECT_EQ(r.network.time_encoding, TimeEncoding::kNone);
+  EXPECT_EQ(r.network.grid_index, GridIndex::kUnit);
+  EXPECT_EQ(r.params, m.params);
+  const NemoMap map(r, 1);
+  const auto a = map.query(20.0, -10.0, 1351036800.0 + 3600.0);
+  const auto b = map.query(20.0, -10.0, 1351036800.0 + 50000.0);
+  ASSERT_TRUE(a && b);
+  EXPECT_TRUE(a->isApprox(*b, 0.0));
+  // The lookup matters: the same parameters read centred answer differently.
+  NemoModel centred = r;
+  centred.network.grid_index = GridIndex::kCentered;
+  EXPECT_FALSE(NemoMap(centred, 1).query(20.0, -10.0, 0.0)->isApprox(*a, 1e-6));
+  NemoModel day = r;
+  day.normalization.time_mode = TimeMode::kDay;
+  try {
+    saveModel(p + ".day", day);
+    FAIL() << "a static network with time_mode day was saved";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("normalization.time_mode = day; network.time_encoding = "
+                                         "none has no time input"),
+              std::string::npos)
+        << e.what();
+  }
   fs::remove(p);
 }
 
@@ -296,7 +344,8 @@ TEST(NemoConfigFiles, MessagesNameLineKeyValueAndRule) {
   EXPECT_EQ(nemoMessage("training:\n  learning_rate: .nan\n"),
             "cfg.yaml:2: training.learning_rate = nan; must be finite and > 0");
   EXPECT_EQ(nemoMessage("network:\n  time_encoding: wavelet\n"),
-            "cfg.yaml:2: network.time_encoding = 'wavelet'; must be one of siren, grid, fourier");
+            "cfg.yaml:2: network.time_encoding = 'wavelet'; must be one of siren, grid, fourier, "
+            "none");
   EXPECT_EQ(nemoMessage("normalization:\n  bounds: [0, 1, 2]\n"),
             "cfg.yaml:2: normalization.bounds = (a list); must be a list [x_min, x_max, y_min, "
             "y_max]");

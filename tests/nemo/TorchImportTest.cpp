@@ -35,7 +35,18 @@ TensorFile stateDict(const NetworkConfig& c, bool v2) {
     f.tensors.push_back(t);
   };
   add("feature_grid", {c.grid_height, c.grid_width, c.grid_features});
-  if (c.usesFilm()) {
+  if (c.time_encoding == TimeEncoding::kNone) {  // MoDGMMFeatureModel
+    add("net.0.weight", {c.spatial_hidden, 2 + c.grid_features});
+    add("net.0.bias", {c.spatial_hidden});
+    add("net.3.weight", {c.spatial_hidden});
+    add("net.3.bias", {c.spatial_hidden});
+    add("net.4.weight", {c.spatial_out, c.spatial_hidden});
+    add("net.4.bias", {c.spatial_out});
+    add("net.7.weight", {c.spatial_out});
+    add("net.7.bias", {c.spatial_out});
+    add("net.8.weight", {6 * c.components, c.spatial_out});
+    add("net.8.bias", {6 * c.components});
+  } else if (c.usesFilm()) {
     add("xy_net.0.weight", {c.spatial_hidden, 2 + c.grid_features});
     add("xy_net.0.bias", {c.spatial_hidden});
     if (v2) {
@@ -89,6 +100,29 @@ NemoConfig small(TimeEncoding enc, bool layer_norm = false) {
   cfg.network.components = 2;
   cfg.network.layer_norm = layer_norm;
   return cfg;
+}
+
+// The static MoDGMMFeatureModel's config (configs/atc/nemo_feature_static.yaml, small sizes).
+NemoConfig smallStatic() {
+  NemoConfig cfg = small(TimeEncoding::kNone, true);
+  cfg.network.grid_index = GridIndex::kUnit;
+  cfg.normalization.time_mode = TimeMode::kStatic;
+  return cfg;
+}
+
+std::string importError(const TensorFile& sd, const NemoConfig& cfg) {
+  try {
+    importOfficialStateDict(sd, cfg, "ckpt.pt");
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+int count(const std::string& s, const std::string& needle) {
+  int n = 0;
+  for (auto i = s.find(needle); i != std::string::npos; i = s.find(needle, i + 1)) ++n;
+  return n;
 }
 
 const NamedTensor& get(const TensorFile& f, const std::string& key) {
@@ -197,7 +231,7 @@ TEST(TorchImport, MissingAndUnexpectedKeysAndTheVariantHint) {
                                "network.time_encoding = siren, network.layer_norm = false)"));
     EXPECT_THAT(msg, HasSubstr("missing key 'xy_net.2.weight' (expected shape [6, 7]"));
     EXPECT_THAT(msg, HasSubstr("unexpected key 'net.3.weight' (shape [6])"));
-    EXPECT_THAT(msg, HasSubstr("the keys are those of MoDGMMSirenHybridModel_v2: set "
+    EXPECT_THAT(msg, HasSubstr("the keys and shapes are those of MoDGMMSirenHybridModel_v2: set "
                                "network.time_encoding: siren, network.layer_norm: true"));
   }
   // A Fourier checkpoint against a time-grid config.
@@ -209,6 +243,111 @@ TEST(TorchImport, MissingAndUnexpectedKeysAndTheVariantHint) {
     EXPECT_THAT(e.what(), HasSubstr("missing key 'time_grid'"));
     EXPECT_THAT(e.what(), HasSubstr("set network.time_encoding: fourier"));
   }
+}
+
+TEST(TorchImport, StaticFeatureModelLayerNormsAndHeadLandInTheirSlots) {
+  const NemoConfig cfg = smallStatic();
+  const TensorFile sd = stateDict(cfg.network, false);
+  const NemoModel m = importOfficialStateDict(sd, cfg, "feature_best.pt");
+  const ParamLayout L(cfg.network);
+  EXPECT_EQ(L.input_dim, 2 + cfg.network.grid_features);  // [x̂, ŷ, f_s]: no time column
+  EXPECT_EQ(L.film.out, 0);
+  EXPECT_EQ(m.params.size(), L.total);
+  const auto& w0 = get(sd, "net.0.weight").values;                  // [7, 5]: (o, i) at o * 5 + i
+  EXPECT_EQ(m.params[L.sp1.w + 2 * L.sp1.out + 4], w0[4 * 5 + 2]);  // column 2 = f_s[0]
+  EXPECT_EQ(m.params[L.ln1.g + 3], get(sd, "net.3.weight").values[3]);
+  EXPECT_EQ(m.params[L.ln1.b + 6], get(sd, "net.3.bias").values[6]);
+  EXPECT_EQ(m.params[L.sp2.b + 5], get(sd, "net.4.bias").values[5]);
+  EXPECT_EQ(m.params[L.ln2.g + 1], get(sd, "net.7.weight").values[1]);
+  const auto& h = get(sd, "net.8.weight").values;  // [12, 6]
+  EXPECT_EQ(m.params[L.head.w + 4 * L.head.out + 11], h[11 * 6 + 4]);
+  EXPECT_EQ(m.params[L.head.b + 11], get(sd, "net.8.bias").values[11]);
+  EXPECT_THAT(m.info_json, HasSubstr("MoDGMMFeatureModel"));
+  EXPECT_EQ(officialModelFor(cfg.network), OfficialModel::kFeature);
+  EXPECT_EQ(guessOfficialModel(sd), OfficialModel::kFeature);
+}
+
+TEST(TorchImport, StaticFeatureModelNeedsItsLookupLayerNormAndAStaticTimeMode) {
+  const TensorFile sd = stateDict(smallStatic().network, false);
+  NemoConfig cfg = smallStatic();
+  cfg.network.grid_index = GridIndex::kCentered;
+  EXPECT_THAT(importError(sd, cfg), HasSubstr("MoDGMMFeatureModel needs network.layer_norm: true, "
+                                              "network.grid_index: unit"));
+  cfg = smallStatic();
+  cfg.network.layer_norm = false;
+  EXPECT_THAT(importError(sd, cfg), HasSubstr("needs network.layer_norm: true"));
+  cfg = smallStatic();
+  cfg.normalization.time_mode = TimeMode::kDay;
+  EXPECT_THAT(importError(sd, cfg),
+              HasSubstr("normalization.time_mode = day; network.time_encoding = none has no time "
+                        "input"));
+  // The other classes index their grid centred: a unit config is refused for them.
+  NemoConfig siren = small(TimeEncoding::kSiren);
+  siren.network.grid_index = GridIndex::kUnit;
+  EXPECT_THAT(importError(stateDict(small(TimeEncoding::kSiren).network, false), siren),
+              HasSubstr("MoDGMMSirenHybridModel needs network.layer_norm: false, "
+                        "network.grid_index: centered"));
+}
+
+TEST(TorchImport, ConcatenatedModelsWithLayerNormAreRefusedNotLeftWithZeroGains) {
+  // The official time-grid and Fourier classes have no LayerNorm; a config with one used to
+  // import with its gains left 0 (every output the LayerNorm bias) instead of an error.
+  for (const TimeEncoding enc : {TimeEncoding::kGrid, TimeEncoding::kFourier}) {
+    const NemoConfig cfg = small(enc, true);
+    EXPECT_THAT(importError(stateDict(small(enc).network, false), cfg),
+                HasSubstr("needs network.layer_norm: false"))
+        << toString(enc);
+  }
+}
+
+TEST(TorchImport, HintsNameOnlyAClassWhoseKeysAndShapesFit) {
+  // The static model's keys (net.0, net.3, net.4, net.7, net.8) against the main model's config:
+  // the hint is MoDGMMFeatureModel with its own sizes, never MoDGMMFeatureFFModel (whose net.0 /
+  // net.4 names it shares, with other shapes).
+  NemoConfig feature = smallStatic();
+  feature.network.grid_height = 6;
+  feature.network.grid_width = 6;
+  const TensorFile fsd = stateDict(feature.network, false);
+  std::string msg = importError(fsd, small(TimeEncoding::kSiren));
+  EXPECT_THAT(msg, HasSubstr("the keys and shapes are those of MoDGMMFeatureModel: set "
+                             "network.time_encoding: none, network.layer_norm: true, "
+                             "network.grid_index: unit, network.grid_height: 6, "
+                             "network.grid_width: 6, normalization.time_mode: static"));
+  EXPECT_EQ(count(msg, "the keys and shapes are those of"), 1) << msg;
+  EXPECT_THAT(msg, ::testing::Not(HasSubstr("MoDGMMFeatureFFModel")));
+  msg = importError(fsd, small(TimeEncoding::kFourier));
+  EXPECT_THAT(msg, HasSubstr("the keys and shapes are those of MoDGMMFeatureModel"));
+  EXPECT_EQ(count(msg, "the keys and shapes are those of"), 1) << msg;
+
+  // The main model's state_dict against the static config: MoDGMMSirenHybridModel only.
+  msg = importError(stateDict(small(TimeEncoding::kSiren).network, false), smallStatic());
+  EXPECT_THAT(msg, HasSubstr("does not fit MoDGMMFeatureModel"));
+  EXPECT_THAT(msg, HasSubstr("the keys and shapes are those of MoDGMMSirenHybridModel: set "
+                             "network.time_encoding: siren, network.layer_norm: false, "
+                             "network.grid_index: centered"));
+  EXPECT_EQ(count(msg, "the keys and shapes are those of"), 1) << msg;
+
+  // The right class with other sizes: the hint names the sizes to set.
+  NemoConfig big = small(TimeEncoding::kFourier);
+  big.network.grid_features = 5;
+  big.network.fourier_frequencies = 2;
+  msg = importError(stateDict(big.network, false), small(TimeEncoding::kFourier));
+  EXPECT_THAT(msg, HasSubstr("the keys and shapes are those of MoDGMMFeatureFFModel: set "
+                             "network.time_encoding: fourier, network.layer_norm: false, "
+                             "network.grid_features: 5, network.fourier_frequencies: 2"));
+
+  // Keys of the static model whose shapes fit no class (a head of 7 rows): no hint at all.
+  TensorFile broken = fsd;
+  for (auto& t : broken.tensors)
+    if (t.name == "net.8.weight") {
+      t.shape = {7, feature.network.spatial_out};
+      t.values.resize(7 * feature.network.spatial_out);
+    }
+  msg = importError(broken, small(TimeEncoding::kSiren));
+  EXPECT_THAT(msg, HasSubstr("does not fit MoDGMMSirenHybridModel"));
+  EXPECT_EQ(count(msg, "the keys and shapes are those of"), 0) << msg;
+  EXPECT_EQ(guessOfficialModel(broken), std::nullopt);
+  EXPECT_TRUE(fittingOfficialModels(broken, NetworkConfig{}).empty());
 }
 
 TEST(TorchImport, RefusesTheConcatModeOfTheHybridModel) {
@@ -275,6 +414,7 @@ TEST(TorchImport, GuessesTheOfficialClassFromTheKeys) {
             OfficialModel::kTimeGrid);
   EXPECT_EQ(guessOfficialModel(stateDict(small(TimeEncoding::kFourier).network, false)),
             OfficialModel::kFourier);
+  EXPECT_EQ(guessOfficialModel(stateDict(smallStatic().network, false)), OfficialModel::kFeature);
   EXPECT_EQ(guessOfficialModel(TensorFile{}), std::nullopt);
 }
 

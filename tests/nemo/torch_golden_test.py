@@ -4,7 +4,7 @@
     torch_golden_test.py LHMP NEMO_HEAD_DUMP SOURCE_DIR WORK_DIR
 
 For each official NeMo model class (MoDGMMSirenHybridModel, MoDGMMSirenHybridModel_v2,
-MoDGMMFeatureTimeModel, MoDGMMFeatureFFModel) a PyTorch module with the official structure and
+MoDGMMFeatureTimeModel, MoDGMMFeatureFFModel and the static MoDGMMFeatureModel) a PyTorch module with the official structure and
 key names (written here from a reading of the official models.py) gets seeded random weights and
 is saved as a state_dict (one of them wrapped under "model_state_dict"). `lhmp import-torch`
 converts it; then
@@ -63,10 +63,14 @@ class Sine(nn.Module):
         return torch.sin(self.w0 * self.linear(x))
 
 
-def bilinear(grid, xh, yh):
+def bilinear(grid, xh, yh, unit=False):
     H, W = grid.shape[0], grid.shape[1]
-    u = (xh + 1) * 0.5 * (W - 1)
-    v = (yh + 1) * 0.5 * (H - 1)
+    if unit:  # MoDGMMFeatureModel: coordinate * (size - 1), fed x^, y^ in [-1, 1]
+        u = xh * (W - 1)
+        v = yh * (H - 1)
+    else:
+        u = (xh + 1) * 0.5 * (W - 1)
+        v = (yh + 1) * 0.5 * (H - 1)
     i0 = torch.floor(u).long().clamp(0, W - 2)
     j0 = torch.floor(v).long().clamp(0, H - 2)
     fu = (u - i0.float()).unsqueeze(1)
@@ -149,6 +153,22 @@ class Concat(nn.Module):
         return self.net(x)
 
 
+class StaticFeature(nn.Module):
+    """MoDGMMFeatureModel: no time; [x^, y^, f] -> (Linear, Dropout, ReLU, LayerNorm) x 2 -> head."""
+
+    def __init__(self, H, W, C, J):
+        super().__init__()
+        self.J = J
+        self.feature_grid = nn.Parameter(torch.randn(H, W, C))
+        self.net = nn.Sequential(nn.Linear(2 + C, 128), nn.Dropout(0.5), nn.ReLU(), nn.LayerNorm(128),
+                                 nn.Linear(128, 64), nn.Dropout(0.5), nn.ReLU(), nn.LayerNorm(64),
+                                 nn.Linear(64, 6 * J))
+
+    def raw(self, xh, yh, tau):
+        f = bilinear(self.feature_grid, xh, yh, unit=True)
+        return self.net(torch.cat([xh[:, None], yh[:, None], f], dim=-1))
+
+
 def randomise_constants(model, gen):
     """The official init leaves LayerNorm gains 1, biases 0 and SIREN biases 0; give them random
     values so that a swapped or dropped one shows."""
@@ -186,6 +206,8 @@ def normalise(x, y, t, time_mode, t_range):
     yh = [2.0 * (v - y0) / (y1 - y0) - 1.0 for v in y]
     if time_mode == "day":
         tau = [math.fmod(v, 86400.0) / 86400.0 for v in t]
+    elif time_mode == "static":
+        tau = [0.5 for v in t]
     else:
         tau = [(v - t_range[0]) / (t_range[1] - t_range[0]) for v in t]
     f = lambda a: torch.tensor(a, dtype=torch.float64).to(torch.float32)  # noqa: E731
@@ -201,12 +223,15 @@ def run(cmd):
 
 
 def write_config(path, model_kind, H, W, C, J, time_mode):
-    enc = {"hybrid": "siren", "v2": "siren", "grid": "grid", "fourier": "fourier"}[model_kind]
+    enc = {"hybrid": "siren", "v2": "siren", "grid": "grid", "fourier": "fourier",
+           "feature": "none"}[model_kind]
     with open(path, "w") as f:
         f.write("network:\n  grid_height: %d\n  grid_width: %d\n  grid_features: %d\n"
                 "  time_encoding: %s\n  components: %d\n  layer_norm: %s\n  dropout: %s\n"
-                % (H, W, C, enc, J, "true" if model_kind == "v2" else "false",
+                % (H, W, C, enc, J, "true" if model_kind in ("v2", "feature") else "false",
                    "0.5" if model_kind == "v2" else "0.0"))
+        if model_kind == "feature":
+            f.write("  grid_index: unit\n")
         f.write("normalization:\n  bounds: [%g, %g, %g, %g]\n  time_mode: %s\n"
                 % (BOUNDS + (time_mode,)))
 
@@ -227,7 +252,7 @@ def check_errors(lhmp, work, t_range):
     cases = [
         ("v2 keys, hybrid config", base + ["--checkpoint", v2_ckpt, "--config", hybrid_cfg], {},
          ["missing key 'xy_net.2.weight'", "unexpected key 'net.3.weight'",
-          "the keys are those of MoDGMMSirenHybridModel_v2"]),
+          "the keys and shapes are those of MoDGMMSirenHybridModel_v2"]),
         ("pickled module", base + ["--checkpoint", module_ckpt, "--config", hybrid_cfg], {},
          ["torch.save(model.state_dict(), path)", "the checkpoint reader failed"]),
         ("linear time without --t-range", base + ["--checkpoint", v2_ckpt, "--config", linear_cfg],
@@ -298,6 +323,7 @@ def main(argv):
         ("v2", 32, 32, 32, 3, "linear", None),
         ("grid", 64, 64, 32, 3, "day", None),
         ("fourier", 16, 24, 8, 2, "day", "state_dict"),
+        ("feature", 32, 32, 32, 3, "static", None),
     ]
     failures = 0
     summary = {}
@@ -305,6 +331,8 @@ def main(argv):
         torch.manual_seed(100 + i)
         if kind in ("hybrid", "v2"):
             model = SirenHybrid(H, W, C, J, kind == "v2")
+        elif kind == "feature":
+            model = StaticFeature(H, W, C, J)
         else:
             model = Concat(H, W, C, J, kind)
         randomise_constants(model, torch.Generator().manual_seed(200 + i))

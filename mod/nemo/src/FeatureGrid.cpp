@@ -30,7 +30,8 @@ FeatureGrid<T>::FeatureGrid(const NetworkConfig& cfg, const ParamLayout& layout)
     : offset_(layout.grid),
       height_(cfg.grid_height),
       width_(cfg.grid_width),
-      features_(cfg.grid_features) {}
+      features_(cfg.grid_features),
+      unit_(cfg.grid_index == GridIndex::kUnit) {}
 
 template <class T>
 void FeatureGrid<T>::initialise(T* p, std::mt19937_64& rng,
@@ -51,8 +52,9 @@ void FeatureGrid<T>::forward(const T* p, const T* x_hat, const T* y_hat, int n, 
   for (int i = 0; i < n; ++i) {
     const T xh = x_hat[i], yh = y_hat[i];
     T fu, fv;
-    const int iu = clampedCell((xh + T(1)) * sx, W, fu);
-    const int iv = clampedCell((yh + T(1)) * sy, H, fv);
+    // unit (MoDGMMFeatureModel): x̂ · (W − 1), as that class computes it (one float product).
+    const int iu = clampedCell(unit_ ? xh * T(W - 1) : (xh + T(1)) * sx, W, fu);
+    const int iv = clampedCell(unit_ ? yh * T(H - 1) : (yh + T(1)) * sy, H, fv);
     s.cell[i] = iv * W + iu;
     s.fu[i] = fu;
     s.fv[i] = fv;

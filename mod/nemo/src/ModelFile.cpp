@@ -48,7 +48,8 @@ Json toJson(const NetworkConfig& n) {
               {"fourier_frequencies", n.fourier_frequencies},
               {"components", n.components},
               {"dropout", n.dropout},
-              {"layer_norm", n.layer_norm}};
+              {"layer_norm", n.layer_norm},
+              {"grid_index", toString(n.grid_index)}};
 }
 
 Json toJson(const Normalization& n) {
@@ -79,6 +80,9 @@ NetworkConfig networkFromJson(const Json& j) {
   n.components = j.at("components").get<int>();
   n.dropout = j.at("dropout").get<double>();
   n.layer_norm = j.at("layer_norm").get<bool>();
+  // Version 4; older files have none (and were all centered).
+  if (j.contains("grid_index"))
+    n.grid_index = parseGridIndex(j.at("grid_index").get<std::string>());
   return n;
 }
 
@@ -100,6 +104,7 @@ Normalization normalizationFromJson(const Json& j) {
 void NemoModel::validate() const {
   network.validate();
   normalization.validate();
+  checkTimeInput(network, normalization);
   if (coverage) coverage->validate();
   const ParamLayout layout(network);
   if (memberCount() > kMaxEnsembleMembers)
@@ -214,6 +219,7 @@ NemoFile readNemoFile(const std::string& path) {
   try {
     f.network.validate();
     f.normalization.validate();
+    checkTimeInput(f.network, f.normalization);
   } catch (const InvalidArgument& e) {
     throw ParseError(where + "invalid NeMo header: " + e.what());
   }

@@ -13,7 +13,10 @@ namespace {
 
 const io::Choices<TimeEncoding> kTimeEncodings = {{"siren", TimeEncoding::kSiren},
                                                   {"grid", TimeEncoding::kGrid},
-                                                  {"fourier", TimeEncoding::kFourier}};
+                                                  {"fourier", TimeEncoding::kFourier},
+                                                  {"none", TimeEncoding::kNone}};
+const io::Choices<GridIndex> kGridIndexes = {{"centered", GridIndex::kCentered},
+                                             {"unit", GridIndex::kUnit}};
 const io::Choices<TimeMode> kTimeModes = {
     {"day", TimeMode::kDay}, {"linear", TimeMode::kLinear}, {"static", TimeMode::kStatic}};
 const io::Choices<SplitMode> kSplitModes = {{"person", SplitMode::kPerson},
@@ -28,6 +31,11 @@ TimeEncoding parseTimeEncoding(const std::string& name) {
   return io::parseChoice(kTimeEncodings, name, "network.time_encoding");
 }
 std::string toString(TimeEncoding e) { return io::choiceName(kTimeEncodings, e); }
+
+GridIndex parseGridIndex(const std::string& name) {
+  return io::parseChoice(kGridIndexes, name, "network.grid_index");
+}
+std::string toString(GridIndex g) { return io::choiceName(kGridIndexes, g); }
 
 TimeMode parseTimeMode(const std::string& name) {
   return io::parseChoice(kTimeModes, name, "normalization.time_mode");
@@ -57,7 +65,9 @@ const io::Fields<NetworkConfig>& NetworkConfig::fields() {
           .field("spatial_out", &O::spatial_out, "spatial MLP output (FiLM) width",
                  Rule::closed(1, 4096))
           .choice("time_encoding", &O::time_encoding,
-                  "siren (FiLM, the main model), grid or fourier (concatenated)", kTimeEncodings)
+                  "siren (FiLM, the main model), grid or fourier (concatenated), none (a static "
+                  "map: no time input; needs normalization.time_mode: static)",
+                  kTimeEncodings)
           .field("siren_hidden", &O::siren_hidden, "first SIREN layer width", Rule::closed(1, 4096))
           .field("siren_omega_first", &O::siren_omega_first, "ω0 of the first SIREN layer",
                  Rule::positive())
@@ -73,7 +83,12 @@ const io::Fields<NetworkConfig>& NetworkConfig::fields() {
                  Rule::closed(1, kMaxComponents))
           .field("dropout", &O::dropout, "row dropout probability per site (0: off)",
                  Rule::closedOpen(0, 1))
-          .field("layer_norm", &O::layer_norm, "LayerNorm after each spatial layer and SIREN");
+          .field("layer_norm", &O::layer_norm, "LayerNorm after each spatial layer and SIREN")
+          .choice("grid_index", &O::grid_index,
+                  "feature-grid lookup: centered u = (x̂ + 1)/2·(W − 1) (default), or unit "
+                  "u = x̂·(W − 1), the official MoDGMMFeatureModel's (for import-torch)",
+                  kGridIndexes)
+          .writtenIf([](const O& o) { return o.grid_index != GridIndex::kCentered; });
   return f;
 }
 
@@ -109,6 +124,14 @@ void Normalization::validate() const {
   if (time_mode == TimeMode::kLinear)
     validate::require(std::isfinite(t_min) && std::isfinite(t_max) && t_max > t_min,
                       "normalization.t_max", t_max, "linear time needs finite t_min < t_max");
+}
+
+void checkTimeInput(const NetworkConfig& network, const Normalization& normalization) {
+  if (!network.hasTimeInput() && normalization.time_mode != TimeMode::kStatic)
+    throw InvalidArgument(
+        validate::message("normalization.time_mode", toString(normalization.time_mode),
+                          "network.time_encoding = none has no time input: the map is static, set "
+                          "normalization.time_mode: static"));
 }
 
 double Normalization::tau(double t_s) const {

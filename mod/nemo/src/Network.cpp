@@ -44,6 +44,7 @@ ParamLayout::ParamLayout(const NetworkConfig& cfg) {
   off += grid_size;
   switch (cfg.time_encoding) {
     case TimeEncoding::kSiren:
+    case TimeEncoding::kNone:
       time_feature_dim = 0;
       break;
     case TimeEncoding::kGrid:
@@ -56,7 +57,8 @@ ParamLayout::ParamLayout(const NetworkConfig& cfg) {
       time_feature_dim = 2 * cfg.fourier_frequencies;
       break;
   }
-  input_dim = cfg.usesFilm() ? 2 + cfg.grid_features : 3 + time_feature_dim + cfg.grid_features;
+  input_dim =
+      cfg.concatenatesTime() ? 3 + time_feature_dim + cfg.grid_features : 2 + cfg.grid_features;
   sp1 = linear(off, cfg.spatial_hidden, input_dim);
   if (cfg.layer_norm) ln1 = norm(off, cfg.spatial_hidden);
   sp2 = linear(off, cfg.spatial_out, cfg.spatial_hidden);
@@ -122,7 +124,7 @@ void Network<T>::forward(const T* p, const Batch& bt, Workspace& ws) const {
     ws.x0(1, i) = bt.y_hat[i];
   }
   grid_.forward(p, bt.x_hat, bt.y_hat, n, layout_.input_dim - cfg_.grid_features, ws.x0, ws.grid);
-  if (!cfg_.usesFilm()) time_.forwardConcat(p, bt.tau, bt.time_index, n, ws.x0, ws.time);
+  if (cfg_.concatenatesTime()) time_.forwardConcat(p, bt.tau, bt.time_index, n, ws.x0, ws.time);
   mlp_.forwardSpatial(p, ws.x0, masks, ws.mlp);
   if (cfg_.usesFilm()) {
     const auto& features = time_.forwardSiren(p, bt.tau, bt.n_times, masks, n, ws.time);

@@ -129,28 +129,145 @@ std::vector<Expected> expectedTensors(const NetworkConfig& c, const ParamLayout&
       addLinear(e, "net.4", L.head, head_out, out);
       break;
     }
+    case OfficialModel::kFeature:
+      // net = [Linear, Dropout, ReLU, LayerNorm] × 2 + [Linear]; input [x̂, ŷ, f_s] as ours.
+      addLinear(e, "net.0", L.sp1, hidden, "2 + network.grid_features");
+      addNorm(e, "net.3", L.ln1, hidden);
+      addLinear(e, "net.4", L.sp2, out, hidden);
+      addNorm(e, "net.7", L.ln2, out);
+      addLinear(e, "net.8", L.head, head_out, out);
+      break;
   }
   return e;
 }
 
-std::string configHint(const NetworkConfig& c) {
-  return "network.time_encoding = " + toString(c.time_encoding) +
-         (c.usesFilm() ? std::string(", network.layer_norm = ") + (c.layer_norm ? "true" : "false")
-                       : std::string());
-}
-
-std::string settingFor(OfficialModel m) {
+// The architecture switches each class fixes (beyond the sizes).
+void setClass(NetworkConfig& c, OfficialModel m) {
+  c.layer_norm = m == OfficialModel::kSirenHybridV2 || m == OfficialModel::kFeature;
+  c.grid_index = m == OfficialModel::kFeature ? GridIndex::kUnit : GridIndex::kCentered;
   switch (m) {
     case OfficialModel::kSirenHybrid:
-      return "network.time_encoding: siren, network.layer_norm: false";
     case OfficialModel::kSirenHybridV2:
-      return "network.time_encoding: siren, network.layer_norm: true";
+      c.time_encoding = TimeEncoding::kSiren;
+      break;
     case OfficialModel::kTimeGrid:
-      return "network.time_encoding: grid";
+      c.time_encoding = TimeEncoding::kGrid;
+      break;
     case OfficialModel::kFourier:
-      return "network.time_encoding: fourier";
+      c.time_encoding = TimeEncoding::kFourier;
+      break;
+    case OfficialModel::kFeature:
+      c.time_encoding = TimeEncoding::kNone;
+      break;
   }
-  return "";
+}
+
+const std::vector<OfficialModel>& allModels() {
+  static const std::vector<OfficialModel> all = {
+      OfficialModel::kSirenHybrid, OfficialModel::kSirenHybridV2, OfficialModel::kTimeGrid,
+      OfficialModel::kFourier, OfficialModel::kFeature};
+  return all;
+}
+
+// Dimension d of tensor key, or -1 if it is absent or has another rank.
+std::int64_t dim(const TensorFile& t, const std::string& key, std::size_t rank, std::size_t d) {
+  const NamedTensor* x = t.find(key);
+  return x && x->shape.size() == rank ? x->shape[d] : -1;
+}
+
+// The config of class m (sizes read from the tensors' shapes, everything else from base) whose
+// expected tensors are exactly the state_dict's keys with exactly its shapes; nullopt if none.
+std::optional<NetworkConfig> fittingConfig(const TensorFile& t, OfficialModel m,
+                                           const NetworkConfig& base) {
+  NetworkConfig c = base;
+  setClass(c, m);
+  const auto set = [](int& field, std::int64_t v) {
+    if (v < 1 || v > (1 << 30)) return false;
+    field = static_cast<int>(v);
+    return true;
+  };
+  const auto setHead = [&](const std::string& key) {
+    const std::int64_t n = dim(t, key, 2, 0);
+    return n > 0 && n % 6 == 0 && set(c.components, n / 6) && set(c.spatial_out, dim(t, key, 2, 1));
+  };
+  bool ok = set(c.grid_height, dim(t, "feature_grid", 3, 0)) &&
+            set(c.grid_width, dim(t, "feature_grid", 3, 1)) &&
+            set(c.grid_features, dim(t, "feature_grid", 3, 2));
+  switch (m) {
+    case OfficialModel::kSirenHybrid:
+    case OfficialModel::kSirenHybridV2:
+      ok = ok && set(c.spatial_hidden, dim(t, "xy_net.0.weight", 2, 0)) && setHead("head.weight") &&
+           set(c.siren_hidden, dim(t, "net.0.linear.weight", 2, 0));
+      break;
+    case OfficialModel::kTimeGrid:
+      ok = ok && set(c.time_grid_bins, dim(t, "time_grid", 2, 0)) &&
+           set(c.time_grid_features, dim(t, "time_grid", 2, 1));
+      [[fallthrough]];
+    case OfficialModel::kFourier:
+      ok = ok && set(c.spatial_hidden, dim(t, "net.0.weight", 2, 0)) && setHead("net.4.weight");
+      if (ok && m == OfficialModel::kFourier) {
+        const std::int64_t f2 = dim(t, "net.0.weight", 2, 1) - 3 - c.grid_features;
+        ok = f2 > 0 && f2 % 2 == 0 && set(c.fourier_frequencies, f2 / 2);
+      }
+      break;
+    case OfficialModel::kFeature:
+      ok = ok && set(c.spatial_hidden, dim(t, "net.0.weight", 2, 0)) && setHead("net.8.weight");
+      break;
+  }
+  if (!ok) return std::nullopt;
+  try {
+    c.validate();
+  } catch (const InvalidArgument&) {
+    return std::nullopt;
+  }
+  const ParamLayout layout(c);
+  const auto expected = expectedTensors(c, layout, m);
+  if (expected.size() != t.tensors.size()) return std::nullopt;
+  for (const auto& e : expected) {
+    const NamedTensor* x = t.find(e.key);
+    if (!x || x->shape != e.shape) return std::nullopt;
+  }
+  return c;
+}
+
+std::string boolText(bool b) { return b ? "true" : "false"; }
+
+std::string configHint(const NetworkConfig& c) {
+  std::string s = "network.time_encoding = " + toString(c.time_encoding) +
+                  ", network.layer_norm = " + boolText(c.layer_norm);
+  if (c.grid_index != GridIndex::kCentered) s += ", network.grid_index = " + toString(c.grid_index);
+  return s;
+}
+
+// What to set for class m with the sizes of fit: its switches, then every size that differs
+// from the given config.
+std::string settingFor(OfficialModel m, const NetworkConfig& fit, const NetworkConfig& given,
+                       const Normalization& given_norm) {
+  std::string s = "network.time_encoding: " + toString(fit.time_encoding) +
+                  ", network.layer_norm: " + boolText(fit.layer_norm);
+  if (fit.grid_index != GridIndex::kCentered || given.grid_index != GridIndex::kCentered)
+    s += ", network.grid_index: " + toString(fit.grid_index);
+  const auto size = [&](const char* key, int NetworkConfig::*f) {
+    if (fit.*f != given.*f) s += std::string(", network.") + key + ": " + std::to_string(fit.*f);
+  };
+  size("grid_height", &NetworkConfig::grid_height);
+  size("grid_width", &NetworkConfig::grid_width);
+  size("grid_features", &NetworkConfig::grid_features);
+  size("spatial_hidden", &NetworkConfig::spatial_hidden);
+  size("spatial_out", &NetworkConfig::spatial_out);
+  size("components", &NetworkConfig::components);
+  if (fit.usesFilm()) size("siren_hidden", &NetworkConfig::siren_hidden);
+  if (m == OfficialModel::kTimeGrid) {
+    size("time_grid_bins", &NetworkConfig::time_grid_bins);
+    size("time_grid_features", &NetworkConfig::time_grid_features);
+  }
+  if (m == OfficialModel::kFourier)
+    size("fourier_frequencies", &NetworkConfig::fourier_frequencies);
+  if (!fit.hasTimeInput() && given_norm.time_mode != TimeMode::kStatic)
+    s += ", normalization.time_mode: static";
+  if (fit.hasTimeInput() && given_norm.time_mode == TimeMode::kStatic)
+    s += ", normalization.time_mode: day (or linear: the time base it was trained with)";
+  return s;
 }
 
 }  // namespace
@@ -220,6 +337,8 @@ std::string toString(OfficialModel m) {
       return "MoDGMMFeatureTimeModel";
     case OfficialModel::kFourier:
       return "MoDGMMFeatureFFModel";
+    case OfficialModel::kFeature:
+      return "MoDGMMFeatureModel";
   }
   return "?";
 }
@@ -232,19 +351,23 @@ OfficialModel officialModelFor(const NetworkConfig& c) {
       return OfficialModel::kTimeGrid;
     case TimeEncoding::kFourier:
       return OfficialModel::kFourier;
+    case TimeEncoding::kNone:
+      return OfficialModel::kFeature;
   }
   return OfficialModel::kSirenHybrid;
 }
 
+std::vector<OfficialFit> fittingOfficialModels(const TensorFile& t, const NetworkConfig& base) {
+  std::vector<OfficialFit> fits;
+  for (OfficialModel m : allModels())
+    if (auto c = fittingConfig(t, m, base)) fits.push_back({m, *c});
+  return fits;
+}
+
 std::optional<OfficialModel> guessOfficialModel(const TensorFile& t) {
-  if (!t.find("feature_grid")) return std::nullopt;
-  if (t.find("xy_net.0.weight")) {
-    if (t.find("xy_net.3.weight") || t.find("net.3.weight")) return OfficialModel::kSirenHybridV2;
-    return OfficialModel::kSirenHybrid;
-  }
-  if (t.find("net.0.weight") && t.find("net.4.weight"))
-    return t.find("time_grid") ? OfficialModel::kTimeGrid : OfficialModel::kFourier;
-  return std::nullopt;
+  const auto fits = fittingOfficialModels(t, NetworkConfig{});
+  if (fits.empty()) return std::nullopt;
+  return fits.front().model;
 }
 
 NemoModel importOfficialStateDict(const TensorFile& tensors, const NemoConfig& config,
@@ -261,6 +384,20 @@ NemoModel importOfficialStateDict(const TensorFile& tensors, const NemoConfig& c
                           "; " + toString(model) +
                           " hard-codes ω0 = 30 and 1 (a state_dict does not store them), so the "
                           "config must say 30 and 1");
+  // The switches a class fixes that the key and shape check cannot see (a layout with slots the
+  // checkpoint has no keys for is caught there; these would be silently wrong).
+  NetworkConfig need = c;
+  setClass(need, model);
+  if (need.layer_norm != c.layer_norm || need.grid_index != c.grid_index)
+    throw InvalidArgument(
+        where + configHint(c) + "; " + toString(model) + " needs network.layer_norm: " +
+        boolText(need.layer_norm) + ", network.grid_index: " + toString(need.grid_index) +
+        (model == OfficialModel::kFeature
+             ? " (it indexes its grid as x̂ · (W − 1) and has a LayerNorm after both layers)"
+         : model == OfficialModel::kSirenHybrid || model == OfficialModel::kSirenHybridV2
+             ? " (its grid is indexed as (x̂ + 1)/2 · (W − 1))"
+             : " (it has no LayerNorm; its grid is indexed as (x̂ + 1)/2 · (W − 1))"));
+  checkTimeInput(c, config.normalization);
   const ParamLayout layout(c);
   const auto expected = expectedTensors(c, layout, model);
 
@@ -297,15 +434,17 @@ NemoModel importOfficialStateDict(const TensorFile& tensors, const NemoConfig& c
     std::string msg = where + "the state_dict does not fit " + toString(model) + " (the config's " +
                       configHint(c) + "):";
     for (const auto& p : problems) msg += "\n  " + p;
-    const auto guess = guessOfficialModel(tensors);
     const NamedTensor* head = tensors.find("head.weight");
     if (c.usesFilm() && !tensors.find("film.0.weight") && head && head->shape.size() == 2 &&
         head->shape[1] > c.spatial_out)
       msg += "\n  no FiLM layer and a head over " + std::to_string(head->shape[1]) +
              " features: the hybrid model's mode = \"concat\" (head on [h_xy, h_t]), which lhmp "
              "cannot represent (its SIREN models fuse time by FiLM only)";
-    else if (guess && *guess != model)
-      msg += "\n  the keys are those of " + toString(*guess) + ": set " + settingFor(*guess);
+    else
+      // Only a class whose keys and shapes both fit exactly (with sizes read from the shapes).
+      for (const auto& fit : fittingOfficialModels(tensors, c))
+        msg += "\n  the keys and shapes are those of " + toString(fit.model) + ": set " +
+               settingFor(fit.model, fit.network, c, config.normalization);
     throw InvalidArgument(msg);
   }
   m.training_config_yaml = toYaml(config);

@@ -23,9 +23,11 @@
 namespace lhmp::nemo {
 
 /// Version 2 adds the full training config to the header ("training_config"); version 3 adds seed
-/// ensembles (arrays "params_2" … "params_K", header extra "ensemble_members": K). Version-1 and
-/// version-2 files are still read (one network each).
-inline constexpr unsigned kNemoFormatVersion = 3;
+/// ensembles (arrays "params_2" … "params_K", header extra "ensemble_members": K); version 4 adds
+/// the static network (network "time_encoding": "none") and the feature-grid lookup (network
+/// "grid_index": "centered" | "unit", absent = centered), which an older build must not misread.
+/// Version-1 to version-3 files are still read.
+inline constexpr unsigned kNemoFormatVersion = 4;
 inline constexpr unsigned kNemoOldestReadableVersion = 1;
 inline constexpr char kNemoMagic[9] = "LHMPNEMO";
 /// The most members a seed ensemble may have (training.ensemble_members).

@@ -20,9 +20,25 @@ enum class TimeEncoding {
   kSiren,  ///< SIREN branch 1 → H_t → F, fused into the spatial features by FiLM (the main model)
   kGrid,  ///< learnable periodic grid of K bins × F_t features, linearly interpolated, concatenated
   kFourier,  ///< [sin(2π 2ⁿ τ), cos(2π 2ⁿ τ)], n = 0..F−1, concatenated
+  /// No time input: a static map, the spatial MLP [x̂, ŷ, f_s] straight into the head (the
+  /// official MoDGMMFeatureModel). Needs normalization.time_mode: static.
+  kNone,
 };
-TimeEncoding parseTimeEncoding(const std::string& name);  ///< "siren" | "grid" | "fourier"
+TimeEncoding parseTimeEncoding(const std::string& name);  ///< "siren" | "grid" | "fourier" | "none"
 std::string toString(TimeEncoding e);
+
+/// How the feature grid is indexed from the normalised position x̂, ŷ ∈ [−1, 1].
+enum class GridIndex {
+  /// u = (x̂ + 1)/2 · (W − 1), v = (ŷ + 1)/2 · (H − 1): the grid's corner points on the bounds
+  /// (every model lhmp trains, and the official SIREN / time-grid / Fourier classes).
+  kCentered,
+  /// u = x̂ · (W − 1), v = ŷ · (H − 1): the official MoDGMMFeatureModel, written for [0, 1] inputs
+  /// but fed [−1, 1] by its own inference code, so x̂ < 0 (ŷ < 0) extrapolates from the first two
+  /// columns (rows) and only x̂, ŷ ∈ [0, 1] interpolates. For importing that class exactly.
+  kUnit,
+};
+GridIndex parseGridIndex(const std::string& name);  ///< "centered" | "unit"
+std::string toString(GridIndex g);
 
 /// The network architecture. The defaults are the published main (ATC) model.
 struct NetworkConfig {
@@ -43,12 +59,19 @@ struct NetworkConfig {
   /// and LayerNorm after each spatial layer and after the SIREN output.
   double dropout = 0.0;
   bool layer_norm = false;
+  GridIndex grid_index = GridIndex::kCentered;  ///< feature-grid lookup (kUnit: imports only)
 
   /// Throws InvalidArgument "network.key = value; rule".
   void validate() const;
   /// The `network:` section's keys, docs and rules (lhmp/io/ConfigBinding.hpp).
   static const io::Fields<NetworkConfig>& fields();
   bool usesFilm() const { return time_encoding == TimeEncoding::kSiren; }
+  /// Time features concatenated to the MLP input (with τ itself): the grid and Fourier ablations.
+  bool concatenatesTime() const {
+    return time_encoding == TimeEncoding::kGrid || time_encoding == TimeEncoding::kFourier;
+  }
+  /// False for time_encoding none: the network's output does not depend on time.
+  bool hasTimeInput() const { return time_encoding != TimeEncoding::kNone; }
 };
 
 /// How time is normalised to τ ∈ [0, 1] (docs/math.md, Conventions).
@@ -74,6 +97,11 @@ struct Normalization {
   /// τ ∈ [0, 1] for day mode; (t − t_min)/(t_max − t_min) (may leave [0, 1]) for linear mode.
   double tau(double t_s) const;
 };
+
+/// The rule that joins the two sections: a network without a time input (time_encoding none) needs
+/// normalization.time_mode: static, so that the map, its coverage and every reader agree that it
+/// is static. Throws InvalidArgument "normalization.time_mode = day; rule".
+void checkTimeInput(const NetworkConfig& network, const Normalization& normalization);
 
 /// How the training data is split into train and validation parts.
 enum class SplitMode {
@@ -141,6 +169,7 @@ struct NemoConfig {
   void validate() const {
     network.validate();
     normalization.validate();
+    checkTimeInput(network, normalization);
     training.validate();
   }
 };

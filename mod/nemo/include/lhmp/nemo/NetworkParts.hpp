@@ -3,7 +3,7 @@
 //
 //   FeatureGrid   learnable H × W × C grid, bilinear lookup f_s(x̂, ŷ)
 //   TimeEncoder   SIREN (feeds FiLM), or the time-grid / Fourier ablations (concatenated to the
-//                 MLP input)
+//                 MLP input); nothing for time_encoding none (a static map)
 //   FilmMlp       spatial MLP [x̂, ŷ, (τ, f_t), f_s] → h_xy, FiLM modulation by the time
 //                 features, head Linear(F → 6J)
 //
@@ -71,8 +71,9 @@ class FeatureGrid {
   /// N(0, 1) per entry, in buffer order (one normal distribution shared with the time grid, so
   /// the draws continue exactly where the grid's stop).
   void initialise(T* params, std::mt19937_64& rng, std::normal_distribution<double>& normal) const;
-  /// Bilinear lookup u = (x̂ + 1)/2 · (W − 1), v = (ŷ + 1)/2 · (H − 1); the lower corner is
-  /// clamped to [0, W − 2] × [0, H − 2], the fractions are not (points outside extrapolate).
+  /// Bilinear lookup u = (x̂ + 1)/2 · (W − 1), v = (ŷ + 1)/2 · (H − 1) (grid_index unit:
+  /// u = x̂ · (W − 1), v = ŷ · (H − 1)); the lower corner is clamped to [0, W − 2] × [0, H − 2],
+  /// the fractions are not (points outside extrapolate).
   void forward(const T* params, const T* x_hat, const T* y_hat, int n, int row0, Matrix& x0,
                Saved& s) const;
   /// Scatters rows [row0, row0 + C) of d_x0 into the grid's gradient.
@@ -81,6 +82,7 @@ class FeatureGrid {
  private:
   std::size_t offset_;
   int height_, width_, features_;
+  bool unit_;
 };
 
 /// The time encoding: SIREN for the FiLM models, or features concatenated to the MLP input.

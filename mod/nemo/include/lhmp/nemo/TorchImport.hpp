@@ -1,11 +1,11 @@
 #pragma once
 // Importing the official NeMo PyTorch models (docs/import-torch.md): a state_dict of
 // MoDGMMSirenHybridModel, its ETH/UCY variant MoDGMMSirenHybridModel_v2, MoDGMMFeatureTimeModel
-// (time grid) or MoDGMMFeatureFFModel (Fourier), read from an lhmp tensor file (written by
-// scripts/torch_to_lhmp.py from a .pt), becomes our model by the official key names. The network
-// is the same function as the official forward(): only the memory layout of the parameters
-// differs (Linear weights [out, in] row-major → column-major; the concatenated models' first-layer
-// input columns are reordered). No torch is linked or needed here.
+// (time grid), MoDGMMFeatureFFModel (Fourier) or the static MoDGMMFeatureModel, read from an lhmp
+// tensor file (written by scripts/torch_to_lhmp.py from a .pt), becomes our model by the official
+// key names. The network is the same function as the official forward(): only the memory layout of
+// the parameters differs (Linear weights [out, in] row-major → column-major; the concatenated
+// models' first-layer input columns are reordered). No torch is linked or needed here.
 
 #include <cstdint>
 #include <optional>
@@ -40,14 +40,24 @@ inline constexpr char kTensorFileMagic[9] = "LHMPTNSR";
 TensorFile readTensorFile(const std::string& path);
 
 /// The official model classes (models.py of the official NeMo code).
-enum class OfficialModel { kSirenHybrid, kSirenHybridV2, kTimeGrid, kFourier };
+enum class OfficialModel { kSirenHybrid, kSirenHybridV2, kTimeGrid, kFourier, kFeature };
 /// The class name, e.g. "MoDGMMSirenHybridModel".
 std::string toString(OfficialModel m);
 /// The class a network config corresponds to: siren → MoDGMMSirenHybridModel (layer_norm false) or
 /// MoDGMMSirenHybridModel_v2 (layer_norm true); grid → MoDGMMFeatureTimeModel; fourier →
-/// MoDGMMFeatureFFModel.
+/// MoDGMMFeatureFFModel; none → MoDGMMFeatureModel (static).
 OfficialModel officialModelFor(const NetworkConfig& network);
-/// The class whose key names a state_dict has (std::nullopt if none fits).
+/// A class that a state_dict fits, with the network config (sizes read from the shapes) under
+/// which its keys and shapes are exactly the state_dict's.
+struct OfficialFit {
+  OfficialModel model;
+  NetworkConfig network;
+};
+/// Every class whose keys AND shapes the state_dict has exactly (the sizes read from the shapes;
+/// the rest of the config from base). Empty if none fits.
+std::vector<OfficialFit> fittingOfficialModels(const TensorFile& tensors,
+                                               const NetworkConfig& base);
+/// The first class that fits (fittingOfficialModels with the default config), or std::nullopt.
 std::optional<OfficialModel> guessOfficialModel(const TensorFile& tensors);
 
 /// Builds our model from an official state_dict. config gives the architecture (the sizes every
@@ -57,7 +67,10 @@ std::optional<OfficialModel> guessOfficialModel(const TensorFile& tensors);
 /// (naming the expected and the found shape and the config keys that set each size) — is
 /// collected and thrown as one InvalidArgument, prefixed with `source`. Also refused: SIREN
 /// frequencies other than the official ω0 = 30 / 1 (models.py hard-codes them; a checkpoint does
-/// not store them) and non-finite values.
+/// not store them), non-finite values, and a config whose network.layer_norm / network.grid_index
+/// differ from the class's (MoDGMMFeatureModel: true / unit; the others: centered, LayerNorm only
+/// in MoDGMMSirenHybridModel_v2). A mismatch message ends with a hint for every class whose keys
+/// and shapes really fit (fittingOfficialModels), with the settings and sizes to use.
 NemoModel importOfficialStateDict(const TensorFile& tensors, const NemoConfig& config,
                                   const std::string& source);
 
