@@ -15,6 +15,7 @@
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
 #include "Progress.hpp"
+#include "lhmp/io/DataReaders.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
@@ -82,6 +83,24 @@ void run(CLI::App& cmd, const UpdateArgs& a) {
               "the past\n";
   }
   const Dataset data = a.data.load();
+  if (opt.spatial == nemo::SpatialPolicy::kRefuse) {
+    // Refused before anything is written, naming the files the samples came from.
+    const std::size_t outside = nemo::countOutsideBounds(base.normalization, data.samples);
+    if (outside > 0) {
+      std::string where;
+      const io::DataOptions o = a.data.options();
+      for (const auto& file : a.data.files) {
+        std::size_t n = 0;
+        io::forEachSample({file}, o, [&](const VelocitySample* s, std::size_t k) {
+          for (std::size_t i = 0; i < k; ++i)
+            if (!nemo::insideBounds(base.normalization, s[i].x_m, s[i].y_m)) ++n;
+        });
+        if (n > 0) where += (where.empty() ? "" : ", ") + file + ": " + std::to_string(n);
+      }
+      throw InvalidArgument(
+          nemo::outsideBoundsMessage(base.normalization, outside, data.samples.size(), where));
+    }
+  }
   info() << "update: " << data.samples.size() << " new samples from " << a.data.files.size()
          << " file(s), " << (opt.replay_size > 0 ? replay.size() : 0) << " replayed; " << opt.epochs
          << " epochs, learning rate " << opt.learning_rate << ", penalty " << opt.penalty_weight
@@ -89,7 +108,14 @@ void run(CLI::App& cmd, const UpdateArgs& a) {
          << ", " << resolveThreads(opt.threads) << " thread(s), seed " << opt.seed << "\n";
   const std::string ckpt = a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path;
   const std::string log = a.log_path.empty() ? a.out + ".log.json" : a.log_path;
-  io::writeFileAtomically(a.out + ".update.yaml", nemo::toYaml(opt));
+  // The checkpoints of this run: removed if its result is refused (nemo::UpdateRefused), so that a
+  // refused update leaves nothing behind; with --resume, those it continued stay. (An interrupted
+  // or failed update keeps them for --resume.)
+  std::vector<std::string> own_checkpoints;
+  for (int k = 0; k < base.memberCount(); ++k) {
+    const std::string p = nemo::ensembleCheckpointPath(ckpt, k);
+    if (!a.resume || !std::filesystem::exists(p)) own_checkpoints.push_back(p);
+  }
 
   nemo::UpdateRunOptions ro;
   ro.checkpoint_path = ckpt;
@@ -113,8 +139,20 @@ void run(CLI::App& cmd, const UpdateArgs& a) {
     epochs->step(static_cast<std::size_t>(e.epoch),
                  static_cast<std::size_t>(std::max(opt.epochs, e.epoch)), line);
   };
-  const nemo::UpdateResult r = nemo::update(base, replay, data.samples, opt, ro);
+  std::optional<nemo::UpdateResult> result;
+  try {
+    result.emplace(nemo::update(base, replay, data.samples, opt, ro));
+  } catch (const nemo::UpdateRefused&) {
+    epochs->finish();
+    for (const auto& p : own_checkpoints) {
+      std::error_code ec;
+      std::filesystem::remove(p, ec);
+    }
+    throw;
+  }
+  const nemo::UpdateResult& r = *result;
   epochs->finish();
+  io::writeFileAtomically(a.out + ".update.yaml", nemo::toYaml(opt));
   // The replay first: a model file without its buffer would make the next update forget.
   nemo::saveReplay(nemo::replayPathFor(a.out), r.replay);
   nemo::saveModel(a.out, r.model);

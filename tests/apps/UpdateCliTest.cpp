@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "lhmp/io/TextFile.hpp"
 #include "lhmp/nemo/ModelFile.hpp"
 #include "support/LhmpCli.hpp"
 
@@ -22,6 +23,37 @@ const std::string kTrain = kSrc + "/data/atc/atc-1024-20_train.csv.gz";
 const std::string kTest = kSrc + "/data/atc/atc-1024-20_test.csv.gz";
 const std::string kNemoCfg = kSrc + "/configs/demo/nemo.yaml";
 const std::string kUpdateCfg = kSrc + "/configs/atc/online_nemo.yaml";
+
+std::string readAll(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// The first `rows` rows of an ATC recording as plain CSV (t,id,x,y,speed,heading), x moved by
+// dx [m], then `extra` rows of the same first person 2 km east (x + 2000).
+std::string atcRows(const std::string& path, std::size_t rows, double dx, int extra,
+                    std::size_t* written = nullptr) {
+  lhmp::io::LineReader in(path);
+  std::string line, out, first;
+  std::size_t n = 0;
+  while (n < rows && in.next(line)) {
+    if (line.empty()) continue;
+    const auto f = lhmp::io::splitFields(line, ",");
+    const double x = std::stod(std::string(f[2])) + dx;
+    std::string row = std::string(f[0]) + "," + std::string(f[1]) + "," + std::to_string(x) + "," +
+                      std::string(f[3]) + "," + std::string(f[4]) + "," + std::string(f[5]);
+    if (first.empty()) first = line;
+    out += row + "\n";
+    ++n;
+  }
+  const auto f = lhmp::io::splitFields(first, ",");
+  for (int k = 0; k < extra; ++k)
+    out += std::to_string(std::stod(std::string(f[0])) + 1000 + k) + "," + std::string(f[1]) + "," +
+           std::to_string(std::stod(std::string(f[2])) + 2000) + "," + std::string(f[3]) + "," +
+           std::string(f[4]) + "," + std::string(f[5]) + "\n";
+  if (written) *written = n + extra;
+  return out;
+}
 
 std::string firstLine(const std::string& path) {
   std::ifstream in(path);
@@ -90,6 +122,65 @@ TEST(UpdateCli, BaseThenTwoUpdatesKeepAHistoryAndAReplayBuffer) {
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("lhmp: error: --epochs = -5; must be >= 1"), std::string::npos)
       << r.output;
+}
+
+// Issue 37: new samples outside the model's normalisation bounds are refused by default, before
+// anything is written, naming the file, the count and the key; update.spatial = drop leaves them
+// out with a count; an update whose best validation NLL is above the density floor's (27.631) is
+// refused with both numbers and writes nothing (the previous OUT stays as it was).
+TEST(UpdateCli, OutOfBoundsSamplesAndAHopelessUpdateAreRefused) {
+  const auto dir = lhmp::test::tmpDir("lhmp_update_cli_bounds_");
+  const std::string base = (dir / "base.nemo").string(), out = (dir / "u.nemo").string();
+  auto r = run("train --config " + kNemoCfg + " --data " + kTrain +
+               " --epochs 1 --threads 2 --out " + base + " --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::size_t total = 0;
+  const std::string far = (dir / "far.csv").string();
+  lhmp::io::writeFileAtomically(far, atcRows(kTest, 600, 0.0, 2, &total));
+  r = run("update --map " + base + " --data " + kTest + " " + far +
+          " --epochs 1 --threads 2 --out " + out);
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("new samples lie outside the model's spatial normalisation bounds x "
+                          "[-60, 80], y [-40, 20] m (" +
+                          far + ": 2); update.spatial = refuse"),
+            std::string::npos)
+      << r.output;
+  for (const std::string& p :
+       {out, out + ".replay", out + ".update.yaml", out + ".ckpt", out + ".log.json"})
+    EXPECT_FALSE(fs::exists(p)) << p;
+
+  const std::string drop = (dir / "drop.yaml").string();
+  lhmp::io::writeFileAtomically(drop, "update:\n  spatial: drop\n  epochs: 1\n");
+  r = run("update --map " + base + " --data " + far + " --config " + drop + " --threads 2 --out " +
+          out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("update: 2 of " + std::to_string(total) +
+                          " new samples outside x [-60, 80], y [-40, 20] m dropped "
+                          "(update.spatial = drop)"),
+            std::string::npos)
+      << r.output;
+  const auto entry =
+      nlohmann::json::parse(lhmp::nemo::loadModel(out).info_json).at("update_history").back();
+  EXPECT_EQ(entry.at("new_samples"), total - 2);
+  EXPECT_EQ(entry.at("outside_bounds"), 2);
+
+  // Every new sample 2 km east, trained where it lies: hopeless, refused; the earlier u.nemo stays.
+  const std::string hopeless = (dir / "hopeless.csv").string(),
+                    cfg = (dir / "extrapolate.yaml").string();
+  lhmp::io::writeFileAtomically(hopeless, atcRows(kTest, 600, 2000.0, 0));
+  lhmp::io::writeFileAtomically(cfg, "update:\n  spatial: extrapolate\n  epochs: 1\n");
+  const std::string before = readAll(out), replay_before = readAll(out + ".replay");
+  r = run("update --map " + base + " --data " + hopeless + " --config " + cfg +
+          " --threads 2 --out " + out);
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("update: 600 of 600 new samples outside"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("lhmp: error: update: the best validation NLL of the update is "),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find(", above the density floor's NLL 27.631"), std::string::npos) << r.output;
+  EXPECT_EQ(readAll(out), before) << "the previous model is untouched";
+  EXPECT_EQ(readAll(out + ".replay"), replay_before);
+  EXPECT_FALSE(fs::exists(out + ".ckpt")) << "the refused run's checkpoint is removed";
 }
 
 }  // namespace

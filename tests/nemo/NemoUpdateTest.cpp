@@ -8,12 +8,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <set>
 
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Mixture.hpp"
 #include "lhmp/nemo/ModelFile.hpp"
 #include "lhmp/nemo/NemoMap.hpp"
 #include "lhmp/nemo/Update.hpp"
@@ -321,6 +323,111 @@ TEST(NemoUpdate, LinearTimeOutsideTheTrainedRangeIsRefusedByDefault) {
   o.linear_time = LinearTimePolicy::kRefuse;
   const UpdateResult inside = update(base.model, {}, flow(400, 43, 2.0, 1200, 1800, 1e5), o);
   EXPECT_EQ(inside.outside_time_range, 0u);
+}
+
+// update.spatial (issue 37): new samples outside the model's spatial normalisation bounds are
+// refused by default; drop is the update on the samples inside, clamp the update on the samples
+// moved to the bounds, extrapolate the update on them where they lie (each checked against the
+// update it must equal, built by hand).
+TEST(NemoUpdate, SamplesOutsideTheSpatialBoundsAreRefusedByDefault) {
+  const OptionCase k = optionCase(81);
+  UpdateOptions o = k.options;
+  o.epochs = 2;
+  std::vector<VelocitySample> fresh = k.fresh;  // inside x [0, 10], y [-5, 5]
+  VelocitySample far = fresh[5];
+  far.x_m = 2000.0;  // 2 km east
+  far.person_id = 999001;
+  fresh.push_back(far);
+  far.y_m = -7.5;  // beyond y_min only
+  far.x_m = 4.0;
+  far.person_id = 999002;
+  fresh.push_back(far);
+  ASSERT_EQ(countOutsideBounds(k.base.model.normalization, k.fresh), 0u);
+  ASSERT_EQ(countOutsideBounds(k.base.model.normalization, fresh), 2u);
+  EXPECT_TRUE(insideBounds(k.base.model.normalization, 10.0, -5.0)) << "edges are inside";
+  EXPECT_EQ(o.spatial, SpatialPolicy::kRefuse) << "the default";
+  try {
+    update(k.base.model, {}, fresh, o);
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidArgument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("2 of " + std::to_string(fresh.size()) + " new samples lie outside"),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find("x [0, 10], y [-5, 5] m"), std::string::npos) << m;
+    EXPECT_NE(m.find("update.spatial = refuse"), std::string::npos) << m;
+  }
+  std::vector<std::string> messages;
+  UpdateRunOptions ro;
+  ro.on_message = [&](const std::string& m) { messages.push_back(m); };
+  o.spatial = SpatialPolicy::kDrop;
+  const UpdateResult dropped = update(k.base.model, {}, fresh, o, ro);
+  EXPECT_EQ(dropped.outside_bounds, 2u);
+  EXPECT_EQ(dropped.new_samples, k.fresh.size());
+  o.spatial = SpatialPolicy::kRefuse;
+  EXPECT_EQ(dropped.model.params, update(k.base.model, {}, k.fresh, o).model.params);
+  ASSERT_FALSE(messages.empty());
+  EXPECT_NE(messages[0].find("2 of " + std::to_string(fresh.size())), std::string::npos)
+      << messages[0];
+  EXPECT_NE(messages[0].find("dropped (update.spatial = drop)"), std::string::npos) << messages[0];
+  std::vector<VelocitySample> moved = fresh;
+  moved[moved.size() - 2].x_m = 10.0;
+  moved[moved.size() - 1].y_m = -5.0;
+  o.spatial = SpatialPolicy::kClamp;
+  const UpdateResult clamped = update(k.base.model, {}, fresh, o);
+  EXPECT_EQ(clamped.new_samples, fresh.size());
+  o.spatial = SpatialPolicy::kRefuse;
+  EXPECT_EQ(clamped.model.params, update(k.base.model, {}, moved, o).model.params);
+  o.spatial = SpatialPolicy::kExtrapolate;
+  const UpdateResult where = update(k.base.model, {}, fresh, o);
+  EXPECT_EQ(where.model.params, trainedAsUpdate(k.base.model, o, fresh));
+  EXPECT_NE(where.model.params, clamped.model.params);
+  const auto entry = nlohmann::json::parse(where.history_entry_json);
+  EXPECT_EQ(entry.at("outside_bounds"), 2);
+  EXPECT_EQ(entry.at("options").at("spatial"), "extrapolate");
+  // Nothing left after dropping is an error of its own.
+  o.spatial = SpatialPolicy::kDrop;
+  try {
+    update(k.base.model, {}, {fresh.back()}, o);
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("none is left"), std::string::npos) << e.what();
+  }
+  const UpdateOptions parsed =
+      parseUpdateConfig("update:\n  spatial: clamp\n  epochs: 2\n", "u.yaml");
+  EXPECT_EQ(parsed.spatial, SpatialPolicy::kClamp);
+  EXPECT_EQ(parseUpdateConfig(toYaml(parsed), "echo").spatial, SpatialPolicy::kClamp);
+  try {
+    parseUpdateConfig("update:\n  spatial: wrap\n", "u.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("u.yaml:2"), std::string::npos) << m;
+    EXPECT_NE(m.find("update.spatial"), std::string::npos) << m;
+  }
+}
+
+// An update whose best validation NLL is above the density floor's −ln 1e−12 = 27.631 (here: all
+// new samples 2 km outside the bounds, trained where they lie, so the grid extrapolates 400-fold)
+// is refused with both numbers; the same update inside the bounds is not.
+TEST(NemoUpdate, AnUpdateWorseThanTheDensityFloorIsRefused) {
+  const OptionCase k = optionCase(91);
+  UpdateOptions o = k.options;
+  o.epochs = 1;
+  o.spatial = SpatialPolicy::kExtrapolate;
+  std::vector<VelocitySample> far = k.fresh;
+  for (auto& s : far) s.x_m += 2000.0;
+  try {
+    const UpdateResult r = update(k.base.model, {}, far, o);
+    ADD_FAILURE() << "no error; best validation NLL " << r.training.best_validation_nll;
+  } catch (const InvalidArgument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("the best validation NLL of the update is "), std::string::npos) << m;
+    EXPECT_NE(m.find("above the density floor's NLL 27.631"), std::string::npos) << m;
+    EXPECT_NE(m.find("the model is not written"), std::string::npos) << m;
+  }
+  const UpdateResult ok = update(k.base.model, {}, k.fresh, o);
+  EXPECT_LT(ok.training.best_validation_nll, DensityFloors::kMaxNll);
 }
 
 // Parameter averaging during an update. One Adam step per epoch (the batch holds every training

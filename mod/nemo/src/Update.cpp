@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -15,6 +16,7 @@
 #include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
+#include "lhmp/mod/Mixture.hpp"
 #include "lhmp/mod/Parallel.hpp"
 
 namespace lhmp::nemo {
@@ -27,6 +29,11 @@ const io::Choices<LinearTimePolicy> kLinearTimePolicies = {
     {"clamp", LinearTimePolicy::kClamp},
     {"extrapolate", LinearTimePolicy::kExtrapolate}};
 
+const io::Choices<SpatialPolicy> kSpatialPolicies = {{"refuse", SpatialPolicy::kRefuse},
+                                                     {"drop", SpatialPolicy::kDrop},
+                                                     {"clamp", SpatialPolicy::kClamp},
+                                                     {"extrapolate", SpatialPolicy::kExtrapolate}};
+
 constexpr const char* kReplayMagic = "# lhmp-nemo-replay";
 constexpr int kReplayVersion = 1;
 constexpr const char* kReplayColumns = "batch,t,person_id,x,y,speed,heading";
@@ -37,6 +44,35 @@ LinearTimePolicy parseLinearTimePolicy(const std::string& name) {
   return io::parseChoice(kLinearTimePolicies, name, "update.linear_time");
 }
 std::string toString(LinearTimePolicy p) { return io::choiceName(kLinearTimePolicies, p); }
+
+SpatialPolicy parseSpatialPolicy(const std::string& name) {
+  return io::parseChoice(kSpatialPolicies, name, "update.spatial");
+}
+std::string toString(SpatialPolicy p) { return io::choiceName(kSpatialPolicies, p); }
+
+bool insideBounds(const Normalization& nz, double x_m, double y_m) {
+  return x_m >= nz.x_min && x_m <= nz.x_max && y_m >= nz.y_min && y_m <= nz.y_max;
+}
+
+std::size_t countOutsideBounds(const Normalization& nz,
+                               const std::vector<VelocitySample>& samples) {
+  std::size_t n = 0;
+  for (const auto& s : samples)
+    if (!insideBounds(nz, s.x_m, s.y_m)) ++n;
+  return n;
+}
+
+std::string outsideBoundsMessage(const Normalization& nz, std::size_t outside, std::size_t total,
+                                 const std::string& where) {
+  return "update: " + std::to_string(outside) + " of " + std::to_string(total) +
+         " new samples lie outside the model's spatial normalisation bounds x [" +
+         formatNumber(nz.x_min) + ", " + formatNumber(nz.x_max) + "], y [" +
+         formatNumber(nz.y_min) + ", " + formatNumber(nz.y_max) + "] m" +
+         (where.empty() ? std::string() : " (" + where + ")") +
+         "; update.spatial = refuse; set it to drop (leave them out), clamp (move them to the "
+         "nearest point of the bounds) or extrapolate (train them where they lie, as lhmp train "
+         "does), or select the data with --bounds; docs/nemo.md \"Online updates\"";
+}
 
 const io::Fields<UpdateOptions>& UpdateOptions::fields() {
   using O = UpdateOptions;
@@ -80,7 +116,11 @@ const io::Fields<UpdateOptions>& UpdateOptions::fields() {
           .choice("linear_time", &O::linear_time,
                   "linear-time models: new samples outside [t_min, t_max] are refused, clamped or "
                   "extrapolated",
-                  kLinearTimePolicies);
+                  kLinearTimePolicies)
+          .choice("spatial", &O::spatial,
+                  "new samples outside the model's spatial normalisation bounds are refused, "
+                  "dropped, clamped to the bounds or extrapolated (trained where they lie)",
+                  kSpatialPolicies);
   return f;
 }
 
@@ -289,6 +329,11 @@ ReplayBuffer loadReplay(const std::string& path) {
 
 namespace {
 
+// One network's update (below).
+UpdateResult updateOne(const NemoModel& model, const ReplayBuffer& replay,
+                       const std::vector<VelocitySample>& fresh, std::size_t outside_bounds,
+                       const UpdateOptions& options, const UpdateRunOptions& run);
+
 // A seed ensemble (Trainer.hpp): every member updated as a model of its own on the same new
 // samples and replay buffer, member k (0-based) with update.seed + k and the checkpoint
 // ensembleCheckpointPath(run.checkpoint_path, k). The replay buffer after the update and the
@@ -296,7 +341,8 @@ namespace {
 // member's best epoch.
 UpdateResult updateEnsemble(const NemoModel& model, const ReplayBuffer& replay,
                             const std::vector<VelocitySample>& new_samples,
-                            const UpdateOptions& options, const UpdateRunOptions& run) {
+                            std::size_t outside_bounds, const UpdateOptions& options,
+                            const UpdateRunOptions& run) {
   const int K = model.memberCount();
   UpdateResult out;
   Json members = Json::array();
@@ -312,7 +358,7 @@ UpdateResult updateEnsemble(const NemoModel& model, const ReplayBuffer& replay,
     if (run.on_message)
       run.on_message("ensemble member " + std::to_string(k + 1) + "/" + std::to_string(K) +
                      " (seed " + std::to_string(o.seed) + ")");
-    UpdateResult r = update(member, replay, new_samples, o, ro);
+    UpdateResult r = updateOne(member, replay, new_samples, outside_bounds, o, ro);
     const TrainResult& tr = r.training;
     members.push_back(
         {{"seed", o.seed},
@@ -338,21 +384,17 @@ UpdateResult updateEnsemble(const NemoModel& model, const ReplayBuffer& replay,
   return out;
 }
 
-}  // namespace
-
-UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
-                    const std::vector<VelocitySample>& new_samples_in, const UpdateOptions& options,
-                    const UpdateRunOptions& run) {
-  options.validate();
-  model.validate();
-  if (model.memberCount() > 1) return updateEnsemble(model, replay, new_samples_in, options, run);
-  if (new_samples_in.empty()) throw InvalidArgument("update: no new samples");
+// One network's update on the new samples as update.spatial left them.
+UpdateResult updateOne(const NemoModel& model, const ReplayBuffer& replay,
+                       const std::vector<VelocitySample>& new_samples, std::size_t outside_bounds,
+                       const UpdateOptions& options, const UpdateRunOptions& run) {
   auto msg = [&](const std::string& s) {
     if (run.on_message) run.on_message(s);
   };
   const Normalization& nz = model.normalization;
   UpdateResult result;
-  std::vector<VelocitySample> fresh = new_samples_in;
+  result.outside_bounds = outside_bounds;
+  std::vector<VelocitySample> fresh = new_samples;
   double t_first = fresh.front().t_s, t_last = fresh.front().t_s;
   for (const auto& s : fresh) {
     t_first = std::min(t_first, s.t_s);
@@ -424,6 +466,25 @@ UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
       m.replace(p, from.size(), to);
     throw InvalidArgument(m);
   }
+  // A model that describes its own validation data worse than the density floor does is no
+  // model: refused (nothing is returned to be written).
+  {
+    const double best = result.training.best_validation_nll;
+    auto num = [](double v) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.6g", v);
+      return std::string(buf);
+    };
+    if (!std::isfinite(best) || best > DensityFloors::kMaxNll)
+      throw UpdateRefused(
+          "update: the best validation NLL of the update is " +
+          (std::isfinite(best) ? num(best) : std::string("not finite")) +
+          (std::isfinite(best) ? ", above" : "; it must be finite and at most") +
+          " the density floor's NLL " + num(DensityFloors::kMaxNll) +
+          " (−ln 1e−12, a sample the map has no answer for); the model is not written: the new "
+          "data lie where the model cannot describe them (update.spatial, update.linear_time) or "
+          "the update diverged (lower update.learning_rate); docs/nemo.md \"Online updates\"");
+  }
 
   result.replay = replay;
   result.replay.capacity = options.replay_size;
@@ -461,7 +522,8 @@ UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
             {"validation_fraction", options.validation_fraction},
             {"seed", options.seed},
             {"threads", resolveThreads(options.threads)},
-            {"linear_time", toString(options.linear_time)}};
+            {"linear_time", toString(options.linear_time)},
+            {"spatial", toString(options.spatial)}};
   if (options.ema_decay > 0) opts["ema_decay"] = options.ema_decay;  // left out when off
   if (options.weight_decay > 0) opts["weight_decay"] = options.weight_decay;
   if (options.lr_schedule != LrSchedule::kConstant) {
@@ -470,6 +532,7 @@ UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
   }
   entry["options"] = opts;
   if (nz.time_mode == TimeMode::kLinear) entry["outside_time_range"] = result.outside_time_range;
+  entry["outside_bounds"] = result.outside_bounds;
   if (!run.updated_at.empty()) entry["updated_at"] = run.updated_at;
 
   Json info = Json::object();
@@ -488,6 +551,61 @@ UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
   result.model.params = tr.model.params;
   result.model.info_json = info.dump();
   return result;
+}
+
+}  // namespace
+
+UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
+                    const std::vector<VelocitySample>& new_samples_in, const UpdateOptions& options,
+                    const UpdateRunOptions& run) {
+  options.validate();
+  model.validate();
+  if (new_samples_in.empty()) throw InvalidArgument("update: no new samples");
+  const Normalization& nz = model.normalization;
+  const std::size_t outside = countOutsideBounds(nz, new_samples_in);
+  std::vector<VelocitySample> fresh;
+  const std::vector<VelocitySample>* samples = &new_samples_in;
+  if (outside > 0) {
+    auto msg = [&](const std::string& s) {
+      if (run.on_message) run.on_message(s);
+    };
+    const std::string bounds = "x [" + formatNumber(nz.x_min) + ", " + formatNumber(nz.x_max) +
+                               "], y [" + formatNumber(nz.y_min) + ", " + formatNumber(nz.y_max) +
+                               "] m";
+    const std::string of = std::to_string(outside) + " of " +
+                           std::to_string(new_samples_in.size()) + " new samples outside " + bounds;
+    switch (options.spatial) {
+      case SpatialPolicy::kRefuse:
+        throw InvalidArgument(outsideBoundsMessage(nz, outside, new_samples_in.size()));
+      case SpatialPolicy::kDrop:
+        fresh.reserve(new_samples_in.size() - outside);
+        for (const auto& s : new_samples_in)
+          if (insideBounds(nz, s.x_m, s.y_m)) fresh.push_back(s);
+        samples = &fresh;
+        msg(of + " dropped (update.spatial = drop)");
+        if (fresh.empty())
+          throw InvalidArgument("update: all " + std::to_string(outside) +
+                                " new samples lie outside the model's spatial normalisation "
+                                "bounds " +
+                                bounds + "; none is left to update with (update.spatial = drop)");
+        break;
+      case SpatialPolicy::kClamp:
+        fresh = new_samples_in;
+        for (auto& s : fresh) {
+          s.x_m = std::clamp(s.x_m, nz.x_min, nz.x_max);
+          s.y_m = std::clamp(s.y_m, nz.y_min, nz.y_max);
+        }
+        samples = &fresh;
+        msg(of + " clamped to them (update.spatial = clamp)");
+        break;
+      case SpatialPolicy::kExtrapolate:
+        msg(of + " trained where they lie (update.spatial = extrapolate)");
+        break;
+    }
+  }
+  if (model.memberCount() > 1)
+    return updateEnsemble(model, replay, *samples, outside, options, run);
+  return updateOne(model, replay, *samples, outside, options, run);
 }
 
 }  // namespace lhmp::nemo

@@ -11,7 +11,10 @@
 //     being updated, scored and kept instead of the last iterate.
 // The model's normalization never changes (its parameters were trained in it): time of day (ATC)
 // keeps new hours inside the trained range; on a linear clock new data can lie beyond the trained
-// [t_min, t_max], which update.linear_time decides (refused by default).
+// [t_min, t_max], which update.linear_time decides (refused by default). New samples outside the
+// spatial normalisation bounds are refused by default too (update.spatial), and an update whose
+// best validation NLL is not finite or above the density floor's (−ln 1e−12 = 27.631) is refused
+// instead of returned.
 
 #include <cstdint>
 #include <functional>
@@ -19,6 +22,7 @@
 #include <vector>
 
 #include "lhmp/mod/Data.hpp"
+#include "lhmp/mod/Error.hpp"
 #include "lhmp/nemo/ModelFile.hpp"
 #include "lhmp/nemo/Trainer.hpp"
 
@@ -37,6 +41,26 @@ enum class LinearTimePolicy {
 };
 LinearTimePolicy parseLinearTimePolicy(const std::string& name);  ///< refuse | clamp | extrapolate
 std::string toString(LinearTimePolicy p);
+
+/// What an update does with new samples outside the model's spatial normalisation bounds
+/// [x_min, x_max] × [y_min, y_max] (edges inside): the feature grid's edge cells extrapolate there.
+enum class SpatialPolicy {
+  kRefuse,       ///< an error naming the count, the bounds and the key (the default)
+  kDrop,         ///< left out of the update (the count is reported)
+  kClamp,        ///< moved to the nearest point of the bounds (x and y clamped)
+  kExtrapolate,  ///< trained where they lie, as `lhmp train` trains the base model's samples
+};
+SpatialPolicy parseSpatialPolicy(const std::string& name);  ///< refuse | drop | clamp | extrapolate
+std::string toString(SpatialPolicy p);
+
+/// True if (x, y) lies inside the normalisation bounds, edges included.
+bool insideBounds(const Normalization& nz, double x_m, double y_m);
+/// How many samples lie outside the normalisation bounds.
+std::size_t countOutsideBounds(const Normalization& nz, const std::vector<VelocitySample>& samples);
+/// The refusal under update.spatial = refuse: "update: N of M new samples lie outside ... (WHERE);
+/// update.spatial = refuse; ..." (where: e.g. the files and their counts; empty: left out).
+std::string outsideBoundsMessage(const Normalization& nz, std::size_t outside, std::size_t total,
+                                 const std::string& where = "");
 
 /// The `update:` section of an update config (configs/atc/online_nemo.yaml). The defaults were
 /// chosen on held-out persons of the ATC train files (docs/nemo.md, "Online updates").
@@ -60,6 +84,7 @@ struct UpdateOptions {
   std::uint64_t seed = 42;
   int threads = 0;  ///< 0 = all cores; deterministic per seed and thread count
   LinearTimePolicy linear_time = LinearTimePolicy::kRefuse;
+  SpatialPolicy spatial = SpatialPolicy::kRefuse;
   /// Throws InvalidArgument "update.key = value; rule".
   void validate() const;
   static const io::Fields<UpdateOptions>& fields();
@@ -111,12 +136,24 @@ struct UpdateResult {
   ReplayBuffer replay;   ///< the buffer with the new data added
   TrainResult training;  ///< the update's training run
   std::size_t new_samples = 0, replay_samples = 0, outside_time_range = 0;
+  std::size_t outside_bounds =
+      0;  ///< new samples outside the spatial bounds (before update.spatial)
   std::string history_entry_json;
 };
 
+/// The refusal of an update that ran but whose result is no model (its best validation NLL is not
+/// finite or above the density floor's): nothing of it is to be written.
+class UpdateRefused : public InvalidArgument {
+ public:
+  using InvalidArgument::InvalidArgument;
+};
+
 /// Updates a model with new samples and the replay buffer (empty: none). Throws InvalidArgument
-/// for bad options, no new samples, or new samples outside a linear model's time range under
-/// linear_time = refuse.
+/// for bad options, no new samples (none left after update.spatial = drop), new samples outside
+/// the spatial bounds under spatial = refuse or outside a linear model's time range under
+/// linear_time = refuse, and for an update whose best validation NLL (the training NLL without
+/// validation persons; each member's for an ensemble) is not finite or above
+/// DensityFloors::kMaxNll (27.631), with both numbers in the message (UpdateRefused).
 UpdateResult update(const NemoModel& model, const ReplayBuffer& replay,
                     const std::vector<VelocitySample>& new_samples, const UpdateOptions& options,
                     const UpdateRunOptions& run = {});
