@@ -59,6 +59,19 @@ if(TARGET lhmp AND LHMP_MPI AND MPIEXEC_EXECUTABLE)
                    ${MPIEXEC_EXECUTABLE})
   set_tests_properties(mpi_train_distributed PROPERTIES TIMEOUT 300)
 endif()
+# The communicator of lhmp train --distributed (apps/lhmp/Distributed.*) in a one-rank world, and
+# the trainer's world_size / rank_train_samples with it and with a fake two-rank world (threads).
+if(TARGET lhmp)
+  lhmp_add_test(test_distributed SOURCES apps/DistributedTest.cpp
+    ${PROJECT_SOURCE_DIR}/apps/lhmp/Distributed.cpp LIBS lhmp::nemo)
+  target_include_directories(test_distributed PRIVATE ${PROJECT_SOURCE_DIR}/apps/lhmp)
+  if(LHMP_MPI AND MPI_CXX_FOUND)
+    target_link_libraries(test_distributed PRIVATE MPI::MPI_CXX)
+    target_compile_definitions(test_distributed PRIVATE LHMP_HAVE_MPI=1)
+  else()
+    target_compile_definitions(test_distributed PRIVATE LHMP_HAVE_MPI=0)
+  endif()
+endif()
 lhmp_add_test(test_eval SOURCES eval/NllTest.cpp LIBS lhmp::eval)
 # One conformance suite for every map of dynamics (support/ModConformance.hpp): ctest -R Conformance.
 lhmp_add_test(test_conformance SOURCES conformance/ModConformanceTest.cpp

@@ -60,6 +60,11 @@ nlohmann::json epochJson(const nemo::EpochRecord& e) {
 void runTrain(CLI::App& cmd, const TrainArgs& a) {
   const nemo::Communicator* comm = a.distributed ? &mpiWorld() : nullptr;
   const bool writer = !comm || comm->rank == 0;
+  // A process not started by mpirun (or started as a job of its own) is a world of one rank: it
+  // trains alone. Said on stderr even under --quiet, and the log's world_size is 1.
+  if (comm && comm->size == 1)
+    std::cerr << "train: note: --distributed, but MPI gives this process a world of 1 rank (not "
+                 "started by mpirun -np N?): it trains as one process (world_size 1 in the log)\n";
   // With a config the samples are streamed from the files (twice: the trainer counts, then keeps
   // its compact rows; docs/scaling.md), never held as a whole; without one, the settings are
   // derived from the loaded data.
@@ -118,6 +123,7 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
       {"out", a.out},
       {"checkpoint", ckpt},
       {"epochs_planned", config.training.epochs},
+      {"world_size", comm ? comm->size : 1},
       {"epochs", nlohmann::json::array()}};
   nemo::TrainRunOptions ro;
   ro.checkpoint_path = ckpt;
@@ -183,6 +189,9 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
   log_json["train_persons"] = r.train_persons;
   log_json["validation_persons"] = r.validation_persons;
   log_json["seconds_this_run"] = r.seconds;
+  // The world the run had (1 without --distributed) and each rank's share of the training rows.
+  log_json["world_size"] = r.world_size;
+  log_json["rank_train_samples"] = r.rank_train_samples;
   // The full history (restored epochs included) replaces the per-run list.
   nlohmann::json hist = nlohmann::json::array();
   for (const auto& e : r.history) hist.push_back(epochJson(e));

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Issue 20: `mpirun -np 2 lhmp train --distributed` gives the model of the single-process run with
 # the same config and seed (test NLL within 1e-6), resumes exactly from its checkpoint, and reads a
-# .lhmpd data cache like the recording. Usage: mpi_train_test.sh LHMP MPIEXEC
+# .lhmpd data cache like the recording. Issue 37: the run's log shows it had two ranks (world_size
+# and each rank's share of the rows), so a fallback to one-process jobs fails the test.
+# Usage: mpi_train_test.sh LHMP MPIEXEC
 set -euo pipefail
 lhmp=$1
 mpiexec=$2
@@ -43,6 +45,28 @@ close() { awk -v a="$1" -v b="$2" -v tol="$3" 'BEGIN { d = a - b; if (d < 0) d =
 "$lhmp" train --config tiny.yaml --data train.csv --out single.nemo --quiet > /dev/null
 "$mpiexec" -np 2 "$lhmp" train --config tiny.yaml --data train.csv --out dist.nemo --quiet \
   --distributed > /dev/null
+# The run really had two ranks (a fallback to one-rank jobs would give the same NLL): its log says
+# world_size 2 and two shares of the training rows that sum to all of them; the one-process run
+# says world_size 1, and so does --distributed in a process not started by mpirun (with a note).
+world() {  # log.json -> "world_size shares..." ; fails if the keys are missing
+  python3 -c 'import json, sys
+j = json.load(open(sys.argv[1]))
+s = j["rank_train_samples"]
+assert sum(s) == j["train_samples"], (s, j["train_samples"])
+print(j["world_size"], *s)' "$1" || fail "$1 has no world_size / rank_train_samples"
+}
+w=$(world dist.nemo.log.json)
+echo "2-rank run: world size and shares: $w"
+read -r ws s0 s1 rest <<< "$w"
+[ "$ws" = 2 ] || fail "mpiexec -np 2 ran a world of $ws rank(s) ($w): not two ranks"
+[ -n "$s1" ] && [ -z "$rest" ] && [ "$s0" -gt 0 ] && [ "$s1" -gt 0 ] ||
+  fail "expected two non-empty shares of the training rows, got '$w'"
+[ "$(world single.nemo.log.json)" = "1 $((s0 + s1))" ] || fail "the one-process log says $(world single.nemo.log.json)"
+"$lhmp" train --config tiny.yaml --data train.csv --out alone.nemo --quiet --distributed \
+  > /dev/null 2> alone.err || fail "--distributed outside mpirun failed: $(cat alone.err)"
+grep -q "world of 1 rank" alone.err || fail "no note for a one-rank world: $(cat alone.err)"
+[ "$(world alone.nemo.log.json | cut -d' ' -f1)" = 1 ] || fail "a one-rank world logs $(world alone.nemo.log.json)"
+
 a=$(nll single.nemo); b=$(nll dist.nemo)
 echo "test NLL: single process $a, 2 ranks $b"
 close "$a" "$b" 1e-6 || fail "2 ranks give test NLL $b, one process $a (more than 1e-6 apart)"

@@ -387,6 +387,17 @@ TrainResult trainNetwork(const NemoConfig& config_in, const SampleSource& source
                             " samples on its second pass, " + std::to_string(n) +
                             " on its first (it must give the same samples every time)");
   }
+  // Who holds what: the world's size and every rank's training rows (a collective: every rank
+  // sums its own count into its slot), so a run that came up as one-rank jobs shows it.
+  result.world_size = run.communicator ? run.communicator->size : 1;
+  {
+    std::vector<double> shard(R, 0.0);
+    shard[rank] = static_cast<double>(train_rows.size());
+    if (comm) comm->sum_doubles(shard.data(), R);
+    result.rank_train_samples.assign(R, 0);
+    for (std::size_t r = 0; r < R; ++r)
+      result.rank_train_samples[r] = static_cast<std::size_t>(std::llround(shard[r]));
+  }
   const std::size_t split_bytes = val_mask.capacity();
   val_mask = {};
   val_persons = {};

@@ -70,6 +70,12 @@ struct TrainResult {
   NemoModel model;  ///< the best-validation parameters (their average with training.ema_decay)
   /// Bytes the trainer held per sample of its share for the data (rows and indices), at its peak.
   double data_bytes_per_sample = 0.0;
+  /// The communicator's size (1 without one): a distributed run whose processes each came up as
+  /// a world of their own shows 1 here.
+  int world_size = 1;
+  /// The training rows each rank held (rank order; one entry in a one-process run); they sum to
+  /// train_samples.
+  std::vector<std::size_t> rank_train_samples;
   /// training.ensemble_members K > 1: every member's run, in order (the fields
   /// above are member 1's, except seconds, the sum, and status, kNothingToDo only if no member
   /// trained). Empty for one network.
