@@ -56,6 +56,7 @@ void run(const PredictArgs& a) {
   }
   if (a.predictor == "mod") {
     map = a.map.load();
+    predictor::checkMinCoverage(*map, cfg.predictor, a.map.path);
     pred = std::make_unique<predictor::MoDPredictor>(map, cfg.predictor, is_free);
   } else {
     pred = std::make_unique<predictor::ConstantVelocityPredictor>(cfg.cvm.apply(cfg.predictor),

@@ -163,11 +163,23 @@ std::vector<double> poolWeights(const std::vector<CandidateLocation>& candidates
 }
 }  // namespace
 
+void checkMinCoverage(const MapOfDynamics& map, const PredictorOptions& options,
+                      const std::string& map_name) {
+  if (!(options.min_coverage > 0.0) || map.hasIntensity()) return;
+  throw InvalidArgument(validate::message(
+      "predictor.min_coverage", num(options.min_coverage),
+      "needs a map with coverage (an intensity), and the map " + map_name + " (" + map.typeName() +
+          ") has none (STeF, a NeMo model imported from torch or trained before coverage existed, "
+          "a CLiFF-map without motion ratios): set it to 0, or use a NeMo model trained by this "
+          "lhmp train or a CLiFF-map with p (docs/predictor.md, \"Coverage\")"));
+}
+
 MoDPredictor::MoDPredictor(std::shared_ptr<const MapOfDynamics> map, PredictorOptions options,
                            FreeSpaceFn is_free)
     : map_(std::move(map)), options_(options), is_free_(std::move(is_free)) {
   if (!map_) throw InvalidArgument("MoDPredictor: the map is null");
   options_.validate();
+  checkMinCoverage(*map_, options_, "given");
   discrete_lookup_ =
       options_.location_choice == LocationChoice::kLargestMotionRatio || options_.sqrt_radius;
   // Pooling needs discrete locations; a continuous map (NeMo) answers at the point itself.

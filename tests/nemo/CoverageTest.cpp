@@ -110,6 +110,7 @@ TEST(Coverage, TravelsWithTheModelFileAndIsTheMapsIntensity) {
   saveModel(path, m);
   EXPECT_FALSE(loadModel(path).coverage.has_value());
   EXPECT_FALSE(NemoMap(loadModel(path), 1).intensity(3, 3, 0).has_value());
+  EXPECT_FALSE(NemoMap(loadModel(path), 1).hasIntensity()) << "no coverage: no intensity at all";
 
   m.coverage = countCoverage(m.network, m.normalization, samples());
   EXPECT_EQ(m.coverage->nx, 6);
@@ -121,6 +122,7 @@ TEST(Coverage, TravelsWithTheModelFileAndIsTheMapsIntensity) {
   EXPECT_EQ(back.coverage->reference_count, m.coverage->reference_count);
   EXPECT_EQ(back.params, m.params);
   const NemoMap map(back, 1);
+  EXPECT_TRUE(map.hasIntensity());
   // Cells of 10/6 × 2 m: (9, 1) and (10, 0) share the last column's first row at 13:xx (the
   // largest count, 2); every other sample has a cell of its own.
   EXPECT_EQ(back.coverage->reference_count, 2.0f);

@@ -215,6 +215,30 @@ TEST(PredictCli, ErrorsNameTheProblem) {
   EXPECT_FALSE(fs::exists(d / "o.json"));
 }
 
+// Issue 37: predictor.min_coverage > 0 with a map that has no coverage (here a model file written
+// before coverage existed) is an error naming the key and the map, not a run without the option;
+// a map with an intensity (the uniform CLiFF-map's p = 1) takes it.
+TEST(PredictCli, MinCoverageNeedsAMapWithCoverage) {
+  const auto d = tmpDir();
+  writeUniformMap(d / "map.csv");
+  writeWalkers(d / "walk.csv");
+  {
+    std::ofstream cfg(d / "cov.yaml");
+    cfg << "predictor:\n  horizon_s: 10\n  min_coverage: 0.1\nevaluation:\n  horizons_s: [10]\n";
+  }
+  const std::string old_model = kSrc + "/tests/data/nemo_v1_tiny.nemo";
+  const std::string common = " --data " + (d / "walk.csv").string() + " --config " +
+                             (d / "cov.yaml").string() + " --json " + (d / "o.json").string();
+  auto r = run("predict --map " + old_model + common);
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("lhmp: error: predictor.min_coverage = 0.1; needs a map with "
+                                  "coverage (an intensity), and the map " +
+                                  old_model + " (nemo) has none"));
+  EXPECT_FALSE(fs::exists(d / "o.json"));
+  r = run("predict --map " + (d / "map.csv").string() + common + " --quiet");
+  EXPECT_EQ(r.status, 0) << r.output;
+}
+
 TEST(PredictCli, ShippedAtcSampleWithTheAuthorsMap) {
   const std::string map = kSrc + "/data/atc/cliff_map_20121024_full_day.csv";
   const std::string data = kSrc + "/data/atc/atc-1024-20_test.csv.gz";

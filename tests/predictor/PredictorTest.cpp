@@ -204,6 +204,7 @@ class CoveredFlow : public FunctionMap {
   CoveredFlow()
       : FunctionMap(
             [](double, double, double) -> std::optional<Mixture> { return narrow(1.0, 0.0); }) {}
+  bool hasIntensity() const override { return true; }
 
  private:
   std::optional<double> doIntensity(double x, double, double) const override {
@@ -247,6 +248,36 @@ TEST(MoDPredictor, LowCoverageIsNoInformation) {
   }
   o.min_coverage = 1.5;
   EXPECT_THROW(MoDPredictor(map, o), InvalidArgument);
+}
+
+// Issue 37: min_coverage > 0 on a map without an intensity (STeF, a NeMo model without coverage,
+// a CLiFF-map without p) would silently do nothing: an error naming the key, its value and the
+// map instead; 0 stays fine, and a map with an intensity takes any value.
+TEST(MoDPredictor, MinCoverageOnAMapWithoutAnIntensityIsAnError) {
+  PredictorOptions o;
+  o.horizon_s = 10.0;
+  o.min_coverage = 0.2;
+  const auto flat = std::make_shared<FunctionMap>(
+      [](double, double, double) -> std::optional<Mixture> { return narrow(1.0, 0.0); });
+  EXPECT_FALSE(flat->hasIntensity());
+  try {
+    MoDPredictor p(flat, o);
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), ::testing::StartsWith("predictor.min_coverage = 0.2; needs a map with "
+                                                "coverage"));
+  }
+  try {
+    checkMinCoverage(*flat, o, "flat.csv");
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(),
+                ::testing::HasSubstr("the map flat.csv (" + flat->typeName() + ") has none"));
+  }
+  EXPECT_NO_THROW(MoDPredictor(std::make_shared<CoveredFlow>(), o));
+  o.min_coverage = 0.0;
+  EXPECT_NO_THROW(MoDPredictor(flat, o));
+  EXPECT_NO_THROW(checkMinCoverage(*flat, o, "flat.csv"));
 }
 
 TEST(MoDPredictor, ContinuesAtConstantVelocityWithoutInformation) {
@@ -306,6 +337,28 @@ TEST(MoDPredictor, DiscreteLookupNearestByDefault) {
   // The same through the explicit discrete path (sqrt_radius with r_s = 1 changes nothing).
   o.sqrt_radius = true;
   EXPECT_NEAR(firstStepHeading(MoDPredictor(threeLocations(), o)), 0.0, 0.05);
+}
+
+// A CLiFF-map has an intensity where its locations carry p; without any p it has none.
+TEST(MoDPredictor, ADiscreteMapHasAnIntensityIfItsLocationsHaveMotionRatios) {
+  const auto with_p = threeLocations();
+  EXPECT_TRUE(with_p->hasIntensity());
+  std::vector<MapLocation> locs = with_p->locations();
+  for (auto& l : locs) l.motion_ratio = std::nan("");
+  const auto without_p = std::make_shared<DiscreteMap>(locs, DiscreteMapOptions{1.0});
+  EXPECT_FALSE(without_p->hasIntensity());
+  EXPECT_FALSE(without_p->intensity(0.3, 0.0, 0.0).has_value());
+  PredictorOptions o;
+  o.horizon_s = 1.0;
+  o.min_coverage = 0.05;
+  EXPECT_NO_THROW(MoDPredictor(with_p, o));
+  EXPECT_THROW(MoDPredictor(without_p, o), InvalidArgument);
+  const MapSequence both(TimeBase::kHourOfDay, 0.0,
+                         std::vector<SequenceEntry>{{0.0, 12.0, with_p}, {12.0, 24.0, with_p}});
+  EXPECT_TRUE(both.hasIntensity());
+  const MapSequence mixed(TimeBase::kHourOfDay, 0.0,
+                          std::vector<SequenceEntry>{{0.0, 12.0, with_p}, {12.0, 24.0, without_p}});
+  EXPECT_FALSE(mixed.hasIntensity()) << "half the day without p";
 }
 
 TEST(MoDPredictor, LargestMotionRatioWithinTheSearchRadius) {

@@ -130,6 +130,12 @@ std::optional<double> DiscreteMap::doLogLikelihood(double x_m, double y_m, doubl
   return mixtures_[*i]->logPdfFloored(v.speed_mps, v.heading_rad);
 }
 
+bool DiscreteMap::hasIntensity() const {
+  for (std::size_t i = 0; i < locations_.size(); ++i)
+    if (mixtures_[i] && std::isfinite(locations_[i].motion_ratio)) return true;
+  return false;
+}
+
 std::optional<double> DiscreteMap::doIntensity(double x_m, double y_m, double /*t_s*/) const {
   const auto i = nearestLocation(x_m, y_m);
   if (!i || !std::isfinite(locations_[*i].motion_ratio)) return std::nullopt;

@@ -83,6 +83,12 @@ bool MapSequence::hasDiscreteLocations() const {
   return true;
 }
 
+bool MapSequence::hasIntensity() const {
+  for (const auto& e : entries_)
+    if (!e.map->hasIntensity()) return false;
+  return !entries_.empty();
+}
+
 std::vector<CandidateLocation> MapSequence::doCandidateLocations(double x_m, double y_m, double t_s,
                                                                  double r_m) const {
   return entries_[resolve(t_s).index].map->candidateLocations(x_m, y_m, t_s, r_m);

@@ -107,9 +107,10 @@ struct PredictorOptions {
   /// With an occupancy test: how often a step that would end in an obstacle is redrawn before the
   /// rollout keeps its heading and stays in place for that step.
   int max_occupancy_redraws = 10;
-  /// Where the map's intensity() (a CLiFF-map's motion ratio p, a NeMo map's coverage: count /
-  /// largest count of its training samples per cell and hour) is below this, the step has no
-  /// information and `no_information` applies. 0: off. Maps without an intensity are not affected.
+  /// Where the map's intensity() (a CLiFF-map's motion ratio p, a NeMo map's coverage: its
+  /// training samples per cell and hour over the 95th percentile of the non-empty cells' counts,
+  /// capped at 1) is below this, the step has no information and `no_information` applies. 0: off.
+  /// A value > 0 with a map without an intensity is an error (checkMinCoverage).
   double min_coverage = 0.0;
   /// Group start velocity (groupStart, lhmp/predictor/Neighbours.hpp): the start velocity v is
   /// averaged with the mean velocity m of the other people within group_radius_m of the start at
@@ -180,6 +181,12 @@ class Predictor {
   virtual const PredictorOptions& options() const = 0;
   virtual std::string name() const = 0;
 };
+
+/// predictor.min_coverage > 0 needs a map with an intensity (MapOfDynamics::hasIntensity): throws
+/// InvalidArgument "predictor.min_coverage = V; ..." naming `map_name` (a path, or the type) when
+/// the map has none, instead of running as if the option were off.
+void checkMinCoverage(const MapOfDynamics& map, const PredictorOptions& options,
+                      const std::string& map_name);
 
 /// The CLiFF-LHMP-style sampling predictor on any MoD backend (protocol steps 2–3). Per step and
 /// rollout: query the MoD at the current (x, y, t), draw a velocity (ρ_s, θ_s), record its floored

@@ -74,6 +74,8 @@ class DiscreteMap final : public MapOfDynamics {
 
   std::string typeName() const override { return "discrete"; }
   bool hasDiscreteLocations() const override { return true; }
+  /// True if some location with a usable mixture has a finite motion ratio p.
+  bool hasIntensity() const override;
 
  private:
   std::vector<CandidateLocation> doCandidateLocations(double x_m, double y_m, double t_s,

@@ -57,6 +57,12 @@ class MapOfDynamics {
   /// has none (the backend does not model it, or no information there).
   std::optional<double> intensity(double x_m, double y_m, double t_s) const;
 
+  /// True if the map has an intensity at all (intensity() can answer somewhere): a NeMo model with
+  /// its coverage, a CLiFF-map with motion ratios, a sequence of such maps only. False for STeF, a
+  /// NeMo model without coverage (imported from torch, or older than coverage) and a CLiFF-map
+  /// without p; predictor.min_coverage > 0 needs it.
+  virtual bool hasIntensity() const { return false; }
+
   /// True if the backend answers query() with mixtures (NeMo, CLiFF, online CLiFF); false for
   /// heading-only backends.
   virtual bool hasMixtures() const { return true; }

@@ -48,6 +48,8 @@ class MapSequence final : public MapOfDynamics {
   std::string typeName() const override { return "sequence"; }
   /// True if every entry has discrete locations.
   bool hasDiscreteLocations() const override;
+  /// True if every entry has an intensity.
+  bool hasIntensity() const override;
 
  private:
   std::optional<Mixture> doQuery(double x_m, double y_m, double t_s) const override;

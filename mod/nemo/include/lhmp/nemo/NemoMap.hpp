@@ -24,6 +24,8 @@ class NemoMap : public MapOfDynamics {
   explicit NemoMap(NemoModel model, int threads = 0);
 
   std::string typeName() const override { return "nemo"; }
+  /// True if the model carries its coverage (trained by lhmp train since coverage exists).
+  bool hasIntensity() const override { return model_.coverage.has_value(); }
   const NemoModel& model() const { return model_; }
   const Network<float>& network() const { return net_; }
 
