@@ -6,12 +6,16 @@ ATC ids end in 0 far more often than in other digits, so 10 would not split even
 trained by configs/atc/nemo.yaml on the other persons of the same files (`--persons train
 --person-modulus MODULUS`), so no validation person is in the map and no test file is read.
 
-Coordinate descent from configs/atc/lhmp.yaml with k = 20: heading blending beta, then the
-velocity window sigma, then speed handling, then beta again, then k, then the coverage threshold
-predictor.min_coverage (the map must carry its coverage: trained by this version of lhmp train). Every run scores all point
-predictions at once (`by_point_prediction` in the JSON), so the point prediction is chosen in every
-run; k is the smallest within K_TOLERANCE (0.01) of the best objective and within KDE_TOLERANCE
-(0.5 nats) of the best mean KDE-NLL among those, since time grows with k.
+Coordinate descent from the start values in BASE below, fixed in this script (beta 1, velocity
+window sigma 1.5 steps, speed not blended, k = 20, nearest location within 1 m, constant velocity
+without information, 4 observed points, horizons 10..60 s); they are not read from
+configs/atc/lhmp.yaml, which holds the tuning's outcome (a rerun starts where the first one did).
+The order: heading blending beta, then the velocity window sigma, then speed handling, then beta
+again, then k, then the coverage threshold predictor.min_coverage (the map must carry its
+coverage: trained by this version of lhmp train). Every run scores all point predictions at once
+(`by_point_prediction` in the JSON), so the point prediction is chosen in every run; k is the
+smallest within K_TOLERANCE (0.01) of the best objective and within KDE_TOLERANCE (0.5 nats) of
+the best mean KDE-NLL among those, since time grows with k.
 Objective: the mean over the horizons of ADE(point prediction) / ADE(constant velocity), in
 free space and with walls (their mean), against the constant velocity with its own best
 start-velocity window (`cvm.velocity_sigma_steps`, chosen first). The noisy constant-velocity floor is estimated by

@@ -143,6 +143,11 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME reproduce_report
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/report_test.sh ${PROJECT_SOURCE_DIR})
+  # Comments and docstrings against the code (issue 37): predictor_tune.py's start values, the
+  # NeMo coverage's scale.
+  add_test(NAME docs_claims
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/docs_claims_test.py
+                   ${PROJECT_SOURCE_DIR})
 endif()
 
 # lhmp import-torch against PyTorch (docs/import-torch.md): random official-structure models, head

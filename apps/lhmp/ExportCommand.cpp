@@ -79,8 +79,8 @@ void run(const ExportArgs& a) {
         MapLocation l;
         l.x_m = pts.back().x_m;
         l.y_m = pts.back().y_m;
-        // p: the model's coverage there (count / largest count of its training samples in that
-        // cell and hour), if it has one.
+        // p: the model's coverage there (its training samples in that cell and hour over the
+        // 95th percentile of the non-empty cells' counts, capped at 1), if it has one.
         if (const auto c = map->intensity(l.x_m, l.y_m, a.time_s)) l.motion_ratio = *c;
         locs.push_back(std::move(l));
       }

@@ -65,8 +65,9 @@ class NemoMap : public MapOfDynamics {
                        const std::function<void(std::size_t index, const float* out)>& fn) const;
   std::vector<std::optional<Mixture>> doQueryBatch(
       const std::vector<QueryPoint>& points) const override;
-  // The model's coverage (count / largest count ∈ [0, 1]) inside the bounds; std::nullopt for a
-  // model without coverage or outside the bounds.
+  // The model's coverage inside the bounds: the cell's count over the reference count (the 95th
+  // percentile of the non-empty cells' counts), capped at 1 (Coverage::value); std::nullopt for
+  // a model without coverage or outside the bounds.
   std::optional<double> doIntensity(double x_m, double y_m, double t_s) const override;
 
   NemoModel model_;
