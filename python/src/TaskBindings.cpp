@@ -299,7 +299,9 @@ py::dict predict(const std::shared_ptr<MapHandle>& map, const py::object& observ
   predictor::PointPath point;
   {
     py::gil_scoped_release release;
-    const auto start = predictor::estimateStartState(track, cfg.predictor.velocity_sigma_steps);
+    // The predictor's own window, as lhmp predict and eval_predictor take it: cvm.* replaces
+    // predictor.velocity_sigma_steps for the constant-velocity predictor (CvmOptions::apply).
+    const auto start = predictor::estimateStartState(track, pred->options().velocity_sigma_steps);
     Rng rng(seed);
     p = pred->predict(start, rng);
     best = predictor::mostLikelyRollout(p, steps);

@@ -96,6 +96,49 @@ def test_predict_constant_velocity_is_exact():
     np.testing.assert_array_equal(p["times"], track[-1, 0] + k)
 
 
+def _turning_walker():
+    """East at 1.0 m/s for 3 s, then north at 1.4 m/s: the observed window's first points head
+    east, its last ones north, so a wide and a narrow start-velocity window differ."""
+    rows, x, y = [], 0.0, 0.0
+    for k in range(15):
+        heading, speed = (0.0, 1.0) if k < 3 else (math.pi / 2, 1.4)
+        rows.append([float(k), x, y, speed, heading])
+        x += speed * math.cos(heading)
+        y += speed * math.sin(heading)
+    return np.array(rows)
+
+
+def test_predict_cvm_uses_the_cvm_window_as_lhmp_predict_does(cli, tmp_path):
+    # cvm.velocity_sigma_steps (3) replaces predictor.velocity_sigma_steps (0.3) for the constant
+    # velocity predictor in lhmp predict; Python's predict must take the same start velocity.
+    walker = _turning_walker()
+    rec = tmp_path / "walker.csv"
+    rec.write_text("".join(f"{t:.3f},7,{x:.6f},{y:.6f},{sp:.6f},{h:.6f}\n"
+                           for t, x, y, sp, h in walker))
+    track = np.loadtxt(rec, delimiter=",")[:, [0, 2, 3, 4, 5]]  # the values the CLI reads
+    cfg = {"predictor": {"dt_s": 1.0, "horizon_s": 10.0, "velocity_sigma_steps": 0.3},
+           "cvm": {"velocity_sigma_steps": 3.0},
+           "evaluation": {"observe_points": 4, "horizons_s": [10.0]}}
+    yaml = tmp_path / "cvm.yaml"
+    yaml.write_text("predictor:\n  dt_s: 1.0\n  horizon_s: 10.0\n  velocity_sigma_steps: 0.3\n"
+                    "cvm:\n  velocity_sigma_steps: 3.0\n"
+                    "evaluation:\n  observe_points: 4\n  horizons_s: [10.0]\n")
+    cli("predict", "--predictor", "cvm", "--data", rec, "--config", yaml, "--json",
+        tmp_path / "p.json", "--csv", tmp_path / "p.csv", "--threads", "1")
+    rows = np.genfromtxt(tmp_path / "p.csv", delimiter=",", names=True)
+    rows = rows[rows["rollout"] == 0]
+    assert len(rows) == 10
+    got = lhmp.predict(None, track[:4], config=cfg, predictor="cvm")
+    np.testing.assert_allclose(got["rollouts"][0], np.column_stack([rows["x_m"], rows["y_m"]]),
+                               rtol=0, atol=1e-9)
+    # The two windows give distinct predictions here, so the predictor's window would fail the
+    # comparison above: cvm.velocity_sigma_steps = 0 falls back to predictor.velocity_sigma_steps.
+    narrow = lhmp.predict(None, track[:4], config=dict(cfg, cvm={"velocity_sigma_steps": 0.0}),
+                          predictor="cvm")
+    assert np.abs(narrow["rollouts"][0] - got["rollouts"][0]).max() > 1.0
+    assert abs(narrow["start"]["heading"] - got["start"]["heading"]) > 0.1
+
+
 def test_predict_on_a_map_gives_k_rollouts():
     m = lhmp.load_map(str(ATC_CLIFF))
     track = np.column_stack([np.arange(4.0), -20 + np.arange(4.0), np.zeros(4), np.ones(4),
