@@ -12,7 +12,7 @@
 # 2e-3 with a 40 000-sample replay and 2e-3 constant with a 40 000-sample replay (validation gap
 # to retraining +0.018 -> +0.005, forgetting at most +0.003; docs/nemo.md, "Fifth round").
 # spatial: extrapolate (built-in refuse): every ATC hour has samples up to 4.6 m beyond the published
-# bounds' y_max = 20 (0.07-0.5 % of its train file; y reaches 24.6), and the base model
+# bounds' y_max = 20 (0.07-0.44 % of its train file; y reaches 24.6), and the base model
 # (configs/atc/nemo.yaml) was trained on its hour's samples where they lie, the feature grid
 # extrapolating beyond its edge: the updates train them the same way (the protocol's results as
 # before the key existed).
