@@ -305,6 +305,8 @@ TEST_P(ModConformance, NoInformationOffTheMap) {
       EXPECT_LE(*in, 1.0) << describe(p);
     }
   }
+  // What predictor.min_coverage asks before it runs (checkMinCoverage).
+  EXPECT_EQ(map().hasIntensity(), caps_.intensity);
 }
 
 // NaN or ±inf in x, y or t throws InvalidArgument from every query (MapOfDynamics.hpp), and so
