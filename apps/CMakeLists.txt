@@ -18,6 +18,7 @@ add_executable(lhmp
   lhmp/UpdateCommand.cpp
   lhmp/ImportTorchCommand.cpp
   lhmp/PackCommand.cpp
+  lhmp/ViewCommand.cpp
   lhmp/Distributed.cpp)
 lhmp_target_options(lhmp)
 target_link_libraries(lhmp PRIVATE lhmp::mod lhmp::io lhmp::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
@@ -26,6 +27,7 @@ target_link_libraries(lhmp PRIVATE lhmp::nemo)
 target_link_libraries(lhmp PRIVATE lhmp::cliff lhmp::stef)
 install(TARGETS lhmp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_link_libraries(lhmp PRIVATE lhmp::planner)
+target_link_libraries(lhmp PRIVATE lhmp::view)
 # import-torch runs scripts/torch_to_lhmp.py (Debian's python3 + python3-torch; docs/import-torch.md):
 # from the source tree when run from the build tree, from share/lhmp/ when installed.
 target_compile_definitions(lhmp PRIVATE

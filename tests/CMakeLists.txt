@@ -24,6 +24,11 @@ lhmp_add_test(test_mod_core
 
 lhmp_add_test(test_occupancy SOURCES occupancy/OccupancyMapTest.cpp LIBS lhmp::occupancy)
 lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp viz/PredictionFigureTest.cpp LIBS lhmp::viz)
+# lhmp view: the page's data and, in headless chromium, the page itself (skips without chromium).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(nlohmann_json REQUIRED)
+lhmp_add_test(test_view SOURCES viz/ViewTest.cpp
+  LIBS lhmp::view opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 lhmp_add_test(test_predictor
   SOURCES predictor/PredictorTest.cpp predictor/EvaluationTest.cpp predictor/PredictConfigTest.cpp
