@@ -9,12 +9,13 @@ set(LHMP_PYTHON_PACKAGE_DIR "${PROJECT_BINARY_DIR}/python/lhmp")
 
 # NO_EXTRAS: no link-time optimisation (the libraries it links are not LTO objects either, and the
 # LTO link takes minutes) and no stripping.
-pybind11_add_module(lhmp_python MODULE NO_EXTRAS src/Module.cpp src/MapBindings.cpp src/TaskBindings.cpp)
+pybind11_add_module(lhmp_python MODULE NO_EXTRAS src/Module.cpp src/MapBindings.cpp src/TaskBindings.cpp
+  src/ViewBindings.cpp)
 lhmp_target_options(lhmp_python)
 target_include_directories(lhmp_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lhmp_python PRIVATE lhmp::mod lhmp::io lhmp::eval lhmp::nemo lhmp::cliff
                       lhmp::stef lhmp::predictor lhmp::predictor_config lhmp::predictor_report lhmp::planner
-                      lhmp::occupancy lhmp::viz nlohmann_json::nlohmann_json)
+                      lhmp::occupancy lhmp::viz lhmp::view nlohmann_json::nlohmann_json)
 set_target_properties(lhmp_python PROPERTIES
   OUTPUT_NAME _lhmp
   LIBRARY_OUTPUT_DIRECTORY "${LHMP_PYTHON_PACKAGE_DIR}"

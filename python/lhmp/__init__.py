@@ -29,12 +29,13 @@ from ._lhmp import (  # noqa: F401
     predict,
     read_recordings,
     train_nemo,
+    view,
 )
 
 __all__ = [
     "Error", "FileNotFound", "InvalidArgument", "IoError", "Map", "ParseError", "TrainResult",
     "build_map", "eval_nll", "eval_predictor", "load_map", "map_formats", "plan", "predict",
-    "read_recordings", "train_nemo", "columns",
+    "read_recordings", "train_nemo", "view", "columns",
 ]
 
 

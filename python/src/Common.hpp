@@ -49,5 +49,6 @@ Array makeArray(std::vector<py::ssize_t> shape);
 
 void bindMaps(py::module_& m);
 void bindTasks(py::module_& m);
+void bindView(py::module_& m);  ///< ViewBindings.cpp: lhmp.view
 
 }  // namespace lhmp::python

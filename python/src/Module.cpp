@@ -197,4 +197,5 @@ PYBIND11_MODULE(_lhmp, m) {
 
   lhmp::python::bindMaps(m);
   lhmp::python::bindTasks(m);
+  lhmp::python::bindView(m);
 }

@@ -343,9 +343,10 @@ TEST(ViewBrowser, TwoFragmentTimesDrawDifferentFlowWithoutScriptErrors) {
 
   // The DOM: the scripts ran, show the fragment's time and logged no error.
   int rc = -1;
-  const std::string dom = run(
-      common + "--dump-dom " + url("t=18:00&layer=flow,walls") + " 2>" + (dir / "dom.log").string(),
-      &rc);
+  const std::string dom =
+      run(common + "--dump-dom " + url("t=18:00&layer=flow,walls&probe=5.1,4.9") + " 2>" +
+              (dir / "dom.log").string(),
+          &rc);
   ASSERT_EQ(rc, 0) << dom;
   EXPECT_NE(dom.find("data-ready=\"1\""), std::string::npos) << dom.substr(0, 2000);
   EXPECT_NE(dom.find("data-time=\"18:00\""), std::string::npos);
@@ -354,6 +355,10 @@ TEST(ViewBrowser, TwoFragmentTimesDrawDifferentFlowWithoutScriptErrors) {
   EXPECT_NE(dom.find("<pre id=\"lhmp-errors\" hidden=\"\"></pre>"), std::string::npos)
       << "script errors in the page";
   EXPECT_NE(dom.find("data-layers=\"flow,walls\""), std::string::npos);
+  // The readout pinned at (5.1, 4.9): the nearest cell's one component at 18:00, quantised —
+  // weight 255/255, speed 60 · 0.02 m/s ± 20 · 0.01, heading byte 64 = 90° ± 18·180/255 = 12.7°.
+  EXPECT_NE(dom.find("<td>1.00</td><td>1.20 ±0.20</td><td>90° ±13°</td>"), std::string::npos)
+      << dom.substr(dom.find("id=\"readout\""), 1500);
   const auto arrows = dom.find("data-arrows=\"");
   ASSERT_NE(arrows, std::string::npos);
   EXPECT_GT(std::stoi(dom.substr(arrows + 13)), 100);

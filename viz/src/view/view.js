@@ -42,7 +42,7 @@
 
   // ---- state and fragment -------------------------------------------------------------------
   var defaults = ['flow', 'walls', 'plans', 'predictions'];
-  var state = { frame: 0, layers: new Set(defaults), traj: '', zoom: null, c: null };
+  var state = { frame: 0, layers: new Set(defaults), traj: '', zoom: null, c: null, probe: null };
   var available = {
     flow: true, coverage: !!cov, nll: !!D.nll, walls: !!D.walls,
     plans: D.plans.length > 0, predictions: (D.trajectories || []).length > 0
@@ -107,6 +107,12 @@
       var xy = p.c.split(',').map(Number);
       if (xy.length === 2 && isFinite(xy[0]) && isFinite(xy[1])) state.c = xy;
     }
+    state.probe = null;
+    if ('probe' in p) {
+      var pr = p.probe.split(',').map(Number);
+      if (pr.length === 2 && isFinite(pr[0]) && isFinite(pr[1])) state.probe = pr;
+      else msgs.push('probe=' + p.probe + ': x,y in metres expected');
+    }
     document.getElementById('time-note').textContent = msgs.join('; ');
   }
   var lastHash = null, writing = true;
@@ -115,6 +121,7 @@
     if (F > 1) parts.push('t=' + D.frames[state.frame].label);
     parts.push('layer=' + LAYERS.filter(function (l) { return state.layers.has(l); }).join(','));
     if (state.traj) parts.push('traj=' + state.traj);
+    if (state.probe) parts.push('probe=' + state.probe[0] + ',' + state.probe[1]);
     if (map) {
       var c = map.getCenter();
       parts.push('zoom=' + (Math.round(map.getZoom() * 100) / 100));
@@ -358,7 +365,7 @@
         pts.push([t.o[1] + qy * 0.02, t.o[0] + qx * 0.02]);
       }
       if (r === t.ml) ml = pts;
-      else L.polyline(pts, { color: '#7b3294', weight: 1, opacity: 0.3, interactive: false }).addTo(predLayer);
+      else L.polyline(pts, { color: '#7b3294', weight: 1.2, opacity: 0.4, interactive: false }).addTo(predLayer);
     }
     if (ml) L.polyline(ml, { color: '#e6550d', weight: 2.5, opacity: 0.95 }).bindTooltip('most likely rollout').addTo(predLayer);
     var sw = function (p) { return [p[1], p[0]]; };
@@ -367,8 +374,8 @@
     L.circleMarker([t.o[1], t.o[0]], { radius: 4, color: '#000', fillColor: '#000', fillOpacity: 1 }).addTo(predLayer);
     info.innerHTML = 'person ' + t.person + ', start ' + t.clock + ', ' + t.len.length + ' rollouts over ' +
       t.horizon_s + ' s<br><span class="swatch" style="background:#000"></span>observed (10 s) ' +
-      '<span class="swatch" style="background:#2ca02c"></span>truth <span class="swatch" style="background:#7b3294"></span>rollouts ' +
-      '<span class="swatch" style="background:#e6550d"></span>most likely';
+      '<span class="swatch" style="background:#2ca02c"></span>truth <span class="swatch" style="background:#7b3294"></span>rollouts' +
+      (ml ? ' <span class="swatch" style="background:#e6550d"></span>most likely' : '');
   }
   var sel = document.getElementById('traj');
   sel.add(new Option((D.trajectories || []).length ? '(none)' : '(no predictions)', ''));
@@ -419,7 +426,21 @@
     }
     el.innerHTML = h;
   }
+  // Hover: the readout follows the mouse; a click pins it (probe=x,y in the fragment), so a link
+  // reproduces it.
+  var probeMarker = null;
+  function showProbe() {
+    if (probeMarker) { map.removeLayer(probeMarker); probeMarker = null; }
+    if (!state.probe) return;
+    readout(state.probe[0], state.probe[1]);
+    probeMarker = L.circleMarker([state.probe[1], state.probe[0]], { radius: 6, color: '#000', weight: 2, fill: false, interactive: false }).addTo(map);
+  }
   map.on('mousemove', function (e) { readout(e.latlng.lng, e.latlng.lat); });
+  map.on('mouseout', function () { if (state.probe) readout(state.probe[0], state.probe[1]); });
+  map.on('click', function (e) {
+    state.probe = [Math.round(e.latlng.lng * 100) / 100, Math.round(e.latlng.lat * 100) / 100];
+    render();
+  });
 
   // ---- legend -------------------------------------------------------------------------------
   (function wheel() {
@@ -518,6 +539,7 @@
       lastFrameDrawn = state.frame;
     }
     drawPrediction();
+    showProbe();
     heatLegend();
     publishState();
     writeFragment();
