@@ -244,6 +244,33 @@ TEST(View, PredictionsCarryTheirTruthAndRollouts) {
   fs::remove_all(dir);
 }
 
+TEST(View, ManyRolloutsKeepEveryKthTrajectory) {
+  if (!haveLeaflet()) GTEST_SKIP() << "no Leaflet (Debian libjs-leaflet) at the default place";
+  const auto dir = tempDir("many");
+  std::string csv = "person_id,trajectory_index,rollout,step,t_s,x_m,y_m\n";
+  for (int person : {7, 8, 9})
+    for (int k = 1; k <= 2; ++k)
+      csv += std::to_string(person) + ",0,0," + std::to_string(k) + "," + std::to_string(100 + k) +
+             ",3,5\n";
+  writeText(dir / "rollouts.csv", csv);
+  Trajectory t;
+  t.person_id = 7;  // only the kept trajectory needs its truth
+  for (int k = 0; k <= 3; ++k) t.points.push_back({100.0 + k, 2.0, 5.0, 1.0, 0.0});
+  std::vector<Trajectory> truth{t};
+  viz::ViewOptions o;
+  o.predictions_csv = (dir / "rollouts.csv").string();
+  o.truth = &truth;
+  o.max_rollout_points = 2;  // 6 points: every 3rd trajectory
+  viz::ViewSummary s;
+  const auto d = pageData(viz::viewHtml(*switchingMap(), o, &s));
+  EXPECT_EQ(s.trajectories_in, 3u);
+  EXPECT_EQ(s.trajectories, 1u);
+  ASSERT_EQ(d["trajectories"].size(), 1u);
+  EXPECT_EQ(d["trajectories"][0]["person"], 7);
+  EXPECT_NE(d["trajectory_note"].get<std::string>().find("showing 1 of the 3"), std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST(View, BadInputNamesFileLineAndField) {
   if (!haveLeaflet()) GTEST_SKIP() << "no Leaflet (Debian libjs-leaflet) at the default place";
   const auto dir = tempDir("bad");

@@ -404,15 +404,27 @@ json predictionsLayer(const std::string& path, const std::vector<Trajectory>* tr
   if (!truth)
     throw InvalidArgument("--predictions " + path +
                           ": needs --data (the recordings predicted on) for the truth");
+  // Two passes, so that a large file is never held whole: the first counts the rows (points) to
+  // choose every k-th trajectory, the second keeps only those.
+  std::size_t points = 0;
+  {
+    io::LineReader count(path);
+    std::string_view line;
+    while (count.next(line))
+      if (!line.empty()) ++points;
+    if (points > 0) --points;  // the header
+  }
+  const std::size_t every = std::max<std::size_t>(1, (points + max_points - 1) / max_points);
   io::LineReader r(path);
   const auto cols =
       readHeader(r, path, {"person_id", "trajectory_index", "rollout", "step", "t_s", "x_m", "y_m"},
                  "lhmp predict --csv columns");
   const bool has_ml = cols.index.count("most_likely") > 0;
   std::vector<PredictedTrajectory> trajs;
+  // (person, index) → its position in trajs, or kSkipped for one left out.
+  constexpr std::size_t kSkipped = static_cast<std::size_t>(-1);
   std::map<std::pair<std::int64_t, std::int64_t>, std::size_t> where;
   std::string_view line;
-  std::size_t points = 0;
   while (r.next(line)) {
     if (line.empty()) continue;
     const auto f = io::splitFields(line, ",");
@@ -423,23 +435,23 @@ json predictionsLayer(const std::string& path, const std::vector<Trajectory>* tr
     const auto step = intField(f, cols, "step", path, ln);
     const RolloutPoint p{step, field(f, cols, "t_s", path, ln), field(f, cols, "x_m", path, ln),
                          field(f, cols, "y_m", path, ln)};
-    auto [it, fresh] = where.try_emplace({person, index}, trajs.size());
-    if (fresh) {
+    const bool ml = has_ml && intField(f, cols, "most_likely", path, ln) == 1;
+    auto [it, fresh] = where.try_emplace({person, index}, kSkipped);
+    if (fresh && (where.size() - 1) % every == 0) {
+      it->second = trajs.size();
       trajs.emplace_back();
       trajs.back().person = person, trajs.back().index = index, trajs.back().first_line = ln;
     }
+    if (it->second == kSkipped) continue;
     auto& tr = trajs[it->second];
     tr.rollouts[rollout].push_back(p);
-    if (has_ml && intField(f, cols, "most_likely", path, ln) == 1) tr.most_likely = rollout;
-    ++points;
+    if (ml) tr.most_likely = rollout;
   }
-  s.trajectories_in = trajs.size();
-  const std::size_t every = std::max<std::size_t>(1, (points + max_points - 1) / max_points);
+  s.trajectories_in = where.size();
   std::unordered_multimap<std::int64_t, const Trajectory*> by_person;
   for (const auto& t : *truth) by_person.emplace(t.person_id, &t);
   json out = json::array();
-  for (std::size_t ti = 0; ti < trajs.size(); ti += every) {
-    auto& tr = trajs[ti];
+  for (auto& tr : trajs) {
     for (auto& [k, pts] : tr.rollouts)
       std::sort(pts.begin(), pts.end(),
                 [](const RolloutPoint& a, const RolloutPoint& b) { return a.step < b.step; });
@@ -788,9 +800,8 @@ std::string viewHtml(const MapOfDynamics& map, const ViewOptions& o, ViewSummary
     d["trajectory_note"] =
         s.trajectories < s.trajectories_in
             ? "showing " + std::to_string(s.trajectories) + " of the " +
-                  std::to_string(s.trajectories_in) + " predicted trajectories (every " +
-                  std::to_string((s.trajectories_in + s.trajectories - 1) / s.trajectories) +
-                  "th, to keep the page small)"
+                  std::to_string(s.trajectories_in) +
+                  " predicted trajectories (every k-th in the file, to keep the page small)"
             : "";
   } else {
     d["trajectories"] = json::array();
