@@ -29,6 +29,9 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json REQUIRED)
 lhmp_add_test(test_view SOURCES viz/ViewTest.cpp
   LIBS lhmp::view opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
+if(TARGET lhmp)
+  add_dependencies(test_view lhmp)  # View.CommandTakesEveryFlagOnTheShippedData runs it
+endif()
 
 lhmp_add_test(test_predictor
   SOURCES predictor/PredictorTest.cpp predictor/EvaluationTest.cpp predictor/PredictConfigTest.cpp

@@ -87,9 +87,10 @@ void addViewCommand(CLI::App& app) {
                   "lhmp eval-nll --per-sample CSV: the NLL heat layer");
   cmd->add_option("--predictions", a->predictions,
                   "lhmp predict --csv rollouts: the prediction fans (needs --data for the truth)");
-  cmd->add_option("--plan", a->plans,
-                  "lhmp plan --csv path(s); the JSON beside each (same name, .json) is its summary")
-      ->take_all();
+  cmd->add_option(
+      "--plan", a->plans,
+      "lhmp plan --csv path(s), after one --plan or several; the JSON beside each (same "
+      "name, .json) is its summary");
   cmd->add_option("--title", a->title, "Page title (default: lhmp view)");
   cmd->add_option("--out", a->out, "Output HTML page")->required();
   cmd->callback([a] { run(*a); });

@@ -315,6 +315,54 @@ TEST(View, BadInputNamesFileLineAndField) {
   fs::remove_all(dir);
 }
 
+// The command with every flag of the issue, on the shipped ATC hour: constant-velocity rollouts of
+// the test people (lhmp predict --csv) with their truth, a per-sample NLL file, a plan with its
+// JSON.
+TEST(View, CommandTakesEveryFlagOnTheShippedData) {
+  if (!haveLeaflet()) GTEST_SKIP() << "no Leaflet (Debian libjs-leaflet) at the default place";
+  const std::string lhmp = std::string(LHMP_BINARY_DIR) + "/apps/lhmp";
+  if (!fs::exists(lhmp)) GTEST_SKIP() << "no lhmp binary at " << lhmp;
+  const std::string src = LHMP_SOURCE_DIR;
+  const std::string test = src + "/data/atc/atc-1024-20_test.csv.gz";
+  const auto dir = tempDir("cli");
+  int rc = -1;
+  std::string out = run(lhmp + " predict --predictor cvm --data " + test + " --config " + src +
+                            "/configs/atc/lhmp.yaml --json " + (dir / "p.json").string() +
+                            " --csv " + (dir / "rollouts.csv").string() + " --quiet 2>&1",
+                        &rc);
+  ASSERT_EQ(rc, 0) << out;
+  writeText(dir / "nll.csv", "t,person_id,x,y,speed,heading,nll\n1351077300,1,0.2,0.3,1,0,1.5\n");
+  writeText(dir / "plan.csv", "x_m,y_m,yaw_rad\n-23,1,0\n0,-5,0\n41,-17,0\n");
+  writeText(dir / "plan.json", R"({"solved": true, "length_m": 70.0})");
+  const std::string page = (dir / "view.html").string();
+  out = run(lhmp + " view --map " + src + "/data/atc/cliff_map_20121024_full_day.csv --occupancy " +
+                src + "/data/atc/map.yaml --utc-offset-h 9 --per-sample " +
+                (dir / "nll.csv").string() + " --predictions " + (dir / "rollouts.csv").string() +
+                " --data " + test + " --plan " + (dir / "plan.csv").string() + " --out " + page +
+                " 2>&1",
+            &rc);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find(page), std::string::npos) << out;  // the page's path is printed
+  const auto d = pageData(io::readWholeFile(page));
+  EXPECT_EQ(d["frames"].size(), 1u);  // one static CLiFF-map
+  EXPECT_EQ(d["utc_offset_h"], 9.0);
+  EXPECT_FALSE(d["walls"].is_null());
+  EXPECT_EQ(d["nll"]["samples"], 1);
+  EXPECT_GT(d["trajectories"].size(), 10u);
+  for (const auto& t : d["trajectories"]) EXPECT_FALSE(t["truth"].empty()) << t["id"];
+  EXPECT_EQ(d["trajectories"][0]["clock"].get<std::string>().substr(0, 2), "20");  // 20:xx JST
+  ASSERT_EQ(d["plans"].size(), 1u);
+  EXPECT_EQ(d["plans"][0]["summary"]["length_m"], 70.0);
+  // --predictions without --data: refused, naming both.
+  out =
+      run(lhmp + " view --map " + src + "/data/atc/cliff_map_20121024_full_day.csv --predictions " +
+              (dir / "rollouts.csv").string() + " --out " + page + " 2>&1",
+          &rc);
+  EXPECT_EQ(rc, 1);
+  EXPECT_NE(out.find("needs --data"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
 // The page in a real browser: headless chromium at two fragment times.
 TEST(ViewBrowser, TwoFragmentTimesDrawDifferentFlowWithoutScriptErrors) {
   const std::string browser = chromium();
@@ -371,8 +419,8 @@ TEST(ViewBrowser, TwoFragmentTimesDrawDifferentFlowWithoutScriptErrors) {
   // The DOM: the scripts ran, show the fragment's time and logged no error.
   int rc = -1;
   const std::string dom =
-      run(common + "--dump-dom " + url("t=18:00&layer=flow,walls&probe=5.1,4.9") + " 2>" +
-              (dir / "dom.log").string(),
+      run(common + "--dump-dom " + url("t=18:00&layer=flow,walls&probe=5.1,4.9&zoom=4&c=10,5") +
+              " 2>" + (dir / "dom.log").string(),
           &rc);
   ASSERT_EQ(rc, 0) << dom;
   EXPECT_NE(dom.find("data-ready=\"1\""), std::string::npos) << dom.substr(0, 2000);
@@ -382,6 +430,7 @@ TEST(ViewBrowser, TwoFragmentTimesDrawDifferentFlowWithoutScriptErrors) {
   EXPECT_NE(dom.find("<pre id=\"lhmp-errors\" hidden=\"\"></pre>"), std::string::npos)
       << "script errors in the page";
   EXPECT_NE(dom.find("data-layers=\"flow,walls\""), std::string::npos);
+  EXPECT_NE(dom.find("data-zoom=\"4\""), std::string::npos);  // the fragment's zoom, reproduced
   // The readout pinned at (5.1, 4.9): the nearest cell's one component at 18:00, quantised —
   // weight 255/255, speed 60 · 0.02 m/s ± 20 · 0.01, heading byte 64 = 90° ± 18·180/255 = 12.7°.
   EXPECT_NE(dom.find("<td>1.00</td><td>1.20 ±0.20</td><td>90° ±13°</td>"), std::string::npos)
