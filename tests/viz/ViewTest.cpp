@@ -374,6 +374,19 @@ TEST(ViewBrowser, TwoFragmentTimesDrawDifferentFlowWithoutScriptErrors) {
   const fs::path page = dir / "view.html";
   viz::ViewOptions o;
   o.title = "time-switching test map";
+  // A plan westwards and one predicted person (drawn only with their layers; the screenshots show
+  // the flow alone).
+  writeText(dir / "west.csv", "x_m,y_m,yaw_rad\n15,5,3.14\n10,5,3.14\n5,5,3.14\n");
+  writeText(
+      dir / "rollouts.csv",
+      "person_id,trajectory_index,rollout,step,t_s,x_m,y_m\n7,0,0,1,101,3,5\n7,0,0,2,102,4,5\n");
+  Trajectory person;
+  person.person_id = 7;
+  for (int k = -2; k <= 3; ++k) person.points.push_back({100.0 + k, 2.0 + k, 5.0, 1.0, 0.0});
+  const std::vector<Trajectory> truth{person};
+  o.plan_csvs = {(dir / "west.csv").string()};
+  o.predictions_csv = (dir / "rollouts.csv").string();
+  o.truth = &truth;
   viz::writeView(*switchingMap(), o, page.string());
   const std::string common = "timeout 60 '" + browser +
                              "' --headless --no-sandbox --disable-gpu --hide-scrollbars "
@@ -418,10 +431,11 @@ TEST(ViewBrowser, TwoFragmentTimesDrawDifferentFlowWithoutScriptErrors) {
 
   // The DOM: the scripts ran, show the fragment's time and logged no error.
   int rc = -1;
-  const std::string dom =
-      run(common + "--dump-dom " + url("t=18:00&layer=flow,walls&probe=5.1,4.9&zoom=4&c=10,5") +
-              " 2>" + (dir / "dom.log").string(),
-          &rc);
+  const std::string dom = run(
+      common + "--dump-dom " +
+          url("t=18:00&layer=flow,walls,plans,predictions&traj=7.0&probe=5.1,4.9&zoom=4&c=10,5") +
+          " 2>" + (dir / "dom.log").string(),
+      &rc);
   ASSERT_EQ(rc, 0) << dom;
   EXPECT_NE(dom.find("data-ready=\"1\""), std::string::npos) << dom.substr(0, 2000);
   EXPECT_NE(dom.find("data-time=\"18:00\""), std::string::npos);
@@ -429,7 +443,16 @@ TEST(ViewBrowser, TwoFragmentTimesDrawDifferentFlowWithoutScriptErrors) {
   EXPECT_NE(dom.find("data-errors=\"0\""), std::string::npos);
   EXPECT_NE(dom.find("<pre id=\"lhmp-errors\" hidden=\"\"></pre>"), std::string::npos)
       << "script errors in the page";
-  EXPECT_NE(dom.find("data-layers=\"flow,walls\""), std::string::npos);
+  EXPECT_NE(dom.find("data-layers=\"flow,walls,plans,predictions\""), std::string::npos);
+  // The chosen trajectory's fan and truth, and the plan coloured along the flow at 18:00 (north;
+  // the path runs west: 90° off, not against).
+  EXPECT_NE(dom.find("data-traj=\"7.0\""), std::string::npos);
+  EXPECT_NE(dom.find("person 7, start 00:01, 1 rollout over 2 s"), std::string::npos);
+  EXPECT_NE(dom.find("stroke=\"#2ca02c\""), std::string::npos) << "no truth drawn";
+  EXPECT_NE(dom.find("stroke=\"#7b3294\""), std::string::npos) << "no rollout drawn";
+  EXPECT_NE(dom.find("stroke=\"#1f77b4\""), std::string::npos) << "no along-flow plan piece";
+  EXPECT_EQ(dom.find("stroke=\"#d62728\""), std::string::npos) << "an against-flow piece at 18:00";
+  EXPECT_NE(dom.find("<b>west</b>: 10.0 m drawn, 0 % against the flow shown"), std::string::npos);
   EXPECT_NE(dom.find("data-zoom=\"4\""), std::string::npos);  // the fragment's zoom, reproduced
   // The readout pinned at (5.1, 4.9): the nearest cell's one component at 18:00, quantised —
   // weight 255/255, speed 60 · 0.02 m/s ± 20 · 0.01, heading byte 64 = 90° ± 18·180/255 = 12.7°.

@@ -372,7 +372,7 @@
     if (t.truth.length) L.polyline(t.truth.map(sw), { color: '#2ca02c', weight: 3.5 }).bindTooltip('truth').addTo(predLayer);
     if (t.obs.length) L.polyline(t.obs.map(sw), { color: '#000', weight: 3.5 }).bindTooltip('observed').addTo(predLayer);
     L.circleMarker([t.o[1], t.o[0]], { radius: 4, color: '#000', fillColor: '#000', fillOpacity: 1 }).addTo(predLayer);
-    info.innerHTML = 'person ' + t.person + ', start ' + t.clock + ', ' + t.len.length + ' rollouts over ' +
+    info.innerHTML = 'person ' + t.person + ', start ' + t.clock + ', ' + t.len.length + (t.len.length === 1 ? ' rollout' : ' rollouts') + ' over ' +
       t.horizon_s + ' s<br><span class="swatch" style="background:#000"></span>observed (10 s) ' +
       '<span class="swatch" style="background:#2ca02c"></span>truth <span class="swatch" style="background:#7b3294"></span>rollouts' +
       (ml ? ' <span class="swatch" style="background:#e6550d"></span>most likely' : '');
