@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -80,6 +81,24 @@ nlohmann::json pageData(const std::string& html) {
   EXPECT_NE(a, std::string::npos);
   std::string text = html.substr(a + open.size(), b - a - open.size());
   return nlohmann::json::parse(text);
+}
+
+std::vector<std::uint8_t> fromBase64(const std::string& text) {
+  std::vector<std::uint8_t> out;
+  unsigned acc = 0;
+  int bits = 0;
+  for (char ch : text) {
+    const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    const char* at = std::strchr(k, ch);
+    if (ch == '=' || !at) break;
+    acc = (acc << 6) | static_cast<unsigned>(at - k);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<std::uint8_t>((acc >> bits) & 0xff));
+    }
+  }
+  return out;
 }
 
 std::string run(const std::string& cmd, int* rc = nullptr) {
@@ -161,9 +180,20 @@ TEST(View, PageIsSelfContainedAndCarriesTheMapPerFrame) {
   // The extent is the locations ± the radius: 22 m × 12 m of 0.5 m cells.
   EXPECT_EQ(d["grid"]["nx"], 44);
   EXPECT_EQ(d["grid"]["ny"], 24);
-  // Each cell's dominant heading byte: 0 before noon, 64 (π/2) after.
   const std::string mix = d["mix"];
   EXPECT_EQ(mix.size(), (24 * s.cells * 15 + 2) / 3 * 4);
+  // Decoded: every exported cell's one component — weight 255, speed 60 (1.2 m/s), heading byte 0
+  // at 06:00 (east) and 64 (π/2) at 18:00; no second component.
+  const auto bytes = fromBase64(mix);
+  ASSERT_EQ(bytes.size(), 24 * s.cells * 15);
+  for (std::size_t frame : {6u, 18u})
+    for (std::size_t c = 0; c < s.cells; ++c) {
+      const std::uint8_t* p = bytes.data() + (frame * s.cells + c) * 15;
+      ASSERT_EQ(p[0], 255) << "frame " << frame << " cell " << c;
+      EXPECT_EQ(p[1], 60);
+      EXPECT_EQ(p[2], frame == 6 ? 0 : 64);
+      EXPECT_EQ(p[5], 0);
+    }
 }
 
 TEST(View, PlansAreColouredAgainstTheFlowOfEachFrame) {
