@@ -25,7 +25,7 @@ target_link_libraries(lhmp PRIVATE lhmp::predictor lhmp::predictor_config lhmp::
 target_link_libraries(lhmp PRIVATE lhmp::nemo)
 target_link_libraries(lhmp PRIVATE lhmp::cliff lhmp::stef)
 install(TARGETS lhmp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-target_link_libraries(lhmp PRIVATE lhmp::planner)
+target_link_libraries(lhmp PRIVATE lhmp::planner lhmp::people)
 # import-torch runs scripts/torch_to_lhmp.py (Debian's python3 + python3-torch; docs/import-torch.md):
 # from the source tree when run from the build tree, from share/lhmp/ when installed.
 target_compile_definitions(lhmp PRIVATE

@@ -7,6 +7,7 @@ add_library(lhmp_planner
   src/FlowCost.cpp
   src/FlowObjective.cpp
   src/Planner.cpp
+  src/SpaceTimeCost.cpp
   src/PlannerOptions.cpp)
 add_library(lhmp::planner ALIAS lhmp_planner)
 set_target_properties(lhmp_planner PROPERTIES EXPORT_NAME planner)

@@ -64,6 +64,7 @@ lhmp_add_test(test_eval SOURCES eval/NllTest.cpp LIBS lhmp::eval)
 lhmp_add_test(test_conformance SOURCES conformance/ModConformanceTest.cpp
   LIBS lhmp::io lhmp::cliff lhmp::stef lhmp::nemo)
 lhmp_add_test(test_planner SOURCES planner/FlowCostTest.cpp planner/PlannerTest.cpp LIBS lhmp::planner)
+lhmp_add_test(test_plan_people SOURCES planner/PeopleTest.cpp LIBS lhmp::people lhmp::planner)
 find_package(nlohmann_json REQUIRED)
 if(TARGET lhmp)
   lhmp_add_test(test_cli SOURCES apps/LhmpCliTest.cpp apps/CliNumbersTest.cpp

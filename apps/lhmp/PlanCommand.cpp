@@ -1,9 +1,12 @@
 // lhmp plan: flow-aware path planning on an occupancy map with a map of dynamics (issue #6,
 // docs/planner.md). One query (--start/--goal) or a pairs file (--pairs) with an
-// optional plain-shortest-path baseline (--baseline-w-c 0) drawn side by side.
+// optional plain-shortest-path baseline (--baseline-w-c 0) drawn side by side. With --people
+// (issue #36) the people present at T are predicted by the MoD predictor and their rollout density
+// becomes the planner's space-time cost (lhmp::people, docs/planner.md "People").
 
 #include <ompl/util/Console.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -15,10 +18,13 @@
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
 #include "Progress.hpp"
+#include "lhmp/io/DataReaders.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/occupancy/OccupancyMap.hpp"
+#include "lhmp/people/People.hpp"
 #include "lhmp/planner/Planner.hpp"
+#include "lhmp/predictor/PredictorConfig.hpp"
 #include "lhmp/viz/PlanFigure.hpp"
 
 namespace lhmp::app {
@@ -38,6 +44,10 @@ struct PlanArgs {
   std::optional<std::uint32_t> seed;
   std::optional<unsigned> iterations;
   std::optional<int> threads;
+  std::vector<std::string> people_files;
+  std::string people_format = "atc";
+  std::string people_persons = "all";
+  std::string predictor_config = "configs/atc/lhmp.yaml";
   double png_px_per_m = 10.0;
   double png_arrow_spacing_m = 2.0;
   bool verbose = false;
@@ -62,7 +72,75 @@ nlohmann::json resultJson(const planner::PlanResult& r) {
           {"against_flow_fraction_weighted", r.against_flow_fraction_weighted},
           {"cost_table_s", r.cost_grid_s},
           {"guide_s", r.guide_s},
-          {"search_s", r.search_s}};
+          {"search_s", r.search_s},
+          {"people_cost", r.people_cost}};
+}
+
+// The people of --people: their recordings and the predictor, loaded once.
+struct PeopleSource {
+  std::vector<Trajectory> trajectories;
+  std::unique_ptr<predictor::Predictor> predictor;
+  int observe_points = 4;
+  planner::PeopleOptions options;
+  std::uint64_t seed = 42;
+};
+
+struct PeopleAt {
+  people::PeopleAtTime present;
+  people::PeoplePrediction prediction;
+};
+
+PeopleAt peopleAt(const PeopleSource& src, double t) {
+  PeopleAt out;
+  out.present = people::peopleAt(src.trajectories, t, src.observe_points);
+  out.prediction = people::predictPeople(*src.predictor, out.present.observed, t, src.options,
+                                         src.observe_points, src.seed);
+  return out;
+}
+
+nlohmann::json peopleJson(const PeopleAt& p) {
+  nlohmann::json ids = nlohmann::json::array();
+  for (const auto& tr : p.present.observed) ids.push_back(tr.person_id);
+  return {{"present", p.present.observed.size()},
+          {"person_ids", ids},
+          {"predict_s", p.prediction.predict_s}};
+}
+
+std::vector<viz::PersonFan> fans(const PeopleAt& p) {
+  std::vector<viz::PersonFan> out;
+  for (std::size_t i = 0; i < p.present.observed.size(); ++i) {
+    viz::PersonFan f;
+    for (const auto& q : p.present.observed[i].points) f.observed.push_back({q.x_m, q.y_m});
+    if (!f.observed.empty()) f.actual.push_back(f.observed.back());
+    for (const auto& q : p.present.future[i].points) f.actual.push_back({q.x_m, q.y_m});
+    if (f.actual.size() < 2) f.actual.clear();
+    if (i < p.prediction.predictions.size()) {
+      const auto& pr = p.prediction.predictions[i];
+      for (const auto& r : pr.rollouts) {
+        std::vector<cv::Point2d> line{{pr.start.x_m, pr.start.y_m}};
+        for (const auto& q : r.points) line.push_back({q.x_m, q.y_m});
+        f.rollouts.push_back(std::move(line));
+      }
+    }
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+// Ticks every `every_s` seconds of robot time along the path at v_max.
+std::vector<viz::TimeTick> ticks(const planner::PlanResult& r, double v_max, double every_s) {
+  std::vector<viz::TimeTick> out;
+  double arc = 0.0, next = every_s;
+  for (std::size_t i = 1; i < r.path.size(); ++i) {
+    const double len =
+        std::hypot(r.path[i].x_m - r.path[i - 1].x_m, r.path[i].y_m - r.path[i - 1].y_m);
+    arc += len;
+    while (arc / v_max >= next) {
+      out.push_back({r.path[i].x_m, r.path[i].y_m, next});
+      next += every_s;
+    }
+  }
+  return out;
 }
 
 std::string pathCsv(const planner::PlanResult& r) {
@@ -86,7 +164,8 @@ std::vector<viz::PathPiece> pieces(const planner::PlanResult& r) {
 
 void drawPng(const std::string& path, const occupancy::OccupancyMap& occ,
              const planner::FlowPlanner& fp, const planner::PlanRequest& req,
-             std::vector<viz::PlanFigurePath> paths, const std::string& title, const PlanArgs& a) {
+             std::vector<viz::PlanFigurePath> paths, const std::string& title, const PlanArgs& a,
+             const PeopleAt* people = nullptr, const planner::PlanResult* timed = nullptr) {
   viz::PlanFigure f;
   f.occupancy = &occ;
   f.map = fp.flowCost() ? &fp.flowCost()->map() : nullptr;
@@ -97,7 +176,12 @@ void drawPng(const std::string& path, const occupancy::OccupancyMap& occ,
   f.title = title;
   f.px_per_m = a.png_px_per_m;
   f.arrow_spacing_m = a.png_arrow_spacing_m;
-  viz::drawPlanFigure(f, path);
+  if (people)
+    viz::drawPeoplePlanFigure(
+        f, fans(*people),
+        timed ? ticks(*timed, fp.options().v_max_mps, 10.0) : std::vector<viz::TimeTick>{}, path);
+  else
+    viz::drawPlanFigure(f, path);
 }
 
 std::string label(const planner::PlannerOptions& o) {
@@ -117,8 +201,29 @@ void runPlan(const PlanArgs& a) {
   const auto occ = occupancy::OccupancyMap::load(a.occupancy_path);
   const auto mod = a.map.load();
   const planner::FlowPlanner fp(occ, mod, opt);
-  const std::string effective =
+  std::string effective =
       planner::toYaml(opt) + "# map: " + a.map.path + "\n# occupancy: " + a.occupancy_path + "\n";
+  std::optional<PeopleSource> people_src;
+  if (!a.people_files.empty()) {
+    if (!mod) throw InvalidArgument("--people needs --map (the predictor uses the same map)");
+    const auto cfg = predictor::loadPredictConfig(a.predictor_config);
+    PeopleSource src;
+    src.options = opt.people;
+    src.observe_points = cfg.evaluation.observe_points;
+    const occupancy::OccupancyMap* raw = &occ;
+    src.predictor = std::make_unique<predictor::MoDPredictor>(
+        mod, people::makePredictorOptions(cfg.predictor, opt.people),
+        [raw](double x, double y) { return raw->isFree(x, y); });
+    io::DataOptions dopt;
+    dopt.format = io::parseDataFormat(a.people_format);
+    dopt.persons = io::parsePersonSelection(a.people_persons);
+    src.trajectories = io::loadDataset(a.people_files, dopt).trajectories;
+    people_src = std::move(src);
+    effective += "# people: " + std::to_string(a.people_files.size()) + " file(s), predictor " +
+                 a.predictor_config + " (k = 20, horizon people.horizon_s)\n";
+  } else if (a.people_format != "atc" || a.people_persons != "all") {
+    throw InvalidArgument("--data-format and --people-persons are read only with --people");
+  }
 
   if (!a.pairs_path.empty()) {
     if (a.out_dir.empty()) throw InvalidArgument("--pairs needs --out-dir");
@@ -130,13 +235,34 @@ void runPlan(const PlanArgs& a) {
     for (std::size_t i = 0; i < pairs.size(); ++i) {
       const auto& p = pairs[i];
       info() << "[" << i + 1 << "/" << pairs.size() << "] " << p.name << " ..." << std::flush;
-      const planner::PlanResult r = fp.plan(p.request);  // one planner: tables kept per time
+      planner::PlanRequest request = p.request;
+      if (a.time_s) request.time_s = *a.time_s;  // --time overrides every pair's own time
+      std::optional<PeopleAt> present;
+      const auto t_people = std::chrono::steady_clock::now();
+      if (people_src) {
+        present = peopleAt(*people_src, request.time_s);
+        request.people = present->prediction.field;
+      }
+      const planner::PlanResult r = fp.plan(request);  // one planner: tables kept per time
+      const double with_people_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_people).count();
       nlohmann::json entry = {
           {"name", p.name},
-          {"start", {p.request.start.x_m, p.request.start.y_m, p.request.start.yaw_rad}},
-          {"goal", {p.request.goal.x_m, p.request.goal.y_m, p.request.goal.yaw_rad}},
-          {"time", p.request.time_s},
+          {"start", {request.start.x_m, request.start.y_m, request.start.yaw_rad}},
+          {"goal", {request.goal.x_m, request.goal.y_m, request.goal.yaw_rad}},
+          {"time", request.time_s},
           {"aware", resultJson(r)}};
+      if (present) {
+        entry["people"] = peopleJson(*present);
+        entry["people"]["query_with_prediction_s"] = with_people_s;
+        planner::PlanRequest flow_only = request;
+        flow_only.people = nullptr;
+        const planner::PlanResult f = fp.plan(flow_only);
+        entry["flow_only"] = resultJson(f);
+        entry["flow_only"]["all_states_free"] = f.all_states_free;
+        io::writeFileAtomically((fs::path(a.out_dir) / (p.name + "_flow_only.csv")).string(),
+                                pathCsv(f));
+      }
       entry["aware"]["all_states_free"] = r.all_states_free;
       entry["aware"]["guide_length_m"] = r.guide_length_m;
       entry["aware"]["cost_curve"] = r.cost_curve;  // [[iteration, best cost], ...]
@@ -144,7 +270,8 @@ void runPlan(const PlanArgs& a) {
       std::vector<viz::PlanFigurePath> drawn;
       planner::PlanResult b;
       if (a.baseline_w_c) {
-        planner::PlanRequest breq = p.request;
+        planner::PlanRequest breq = request;
+        breq.people = nullptr;
         breq.w_c = *a.baseline_w_c;
         b = fp.plan(breq);
         entry["baseline"] = resultJson(b);
@@ -155,8 +282,9 @@ void runPlan(const PlanArgs& a) {
             viz::shortestPathStyle("baseline w_c=" + io::formatDouble(*a.baseline_w_c), pieces(b)));
       }
       drawn.push_back(viz::awarePathStyle("aware " + label(opt), pieces(r)));
-      drawPng((fs::path(a.out_dir) / (p.name + ".png")).string(), occ, fp, p.request, drawn,
-              p.name + ": t=" + io::formatDouble(p.request.time_s), a);
+      drawPng((fs::path(a.out_dir) / (p.name + ".png")).string(), occ, fp, request, drawn,
+              p.name + ": t=" + io::formatDouble(request.time_s), a, present ? &*present : nullptr,
+              &r);
       info() << " aware " << (r.solved ? "solved" : "NOT solved") << " " << std::setprecision(4)
              << r.length_m << " m, mod " << r.mod_cost << ", against " << r.against_flow_fraction;
       if (a.baseline_w_c)
@@ -176,15 +304,28 @@ void runPlan(const PlanArgs& a) {
   req.start = poseArg(a.start, "start");
   req.goal = poseArg(a.goal, "goal");
   req.time_s = a.time_s.value_or(0.0);
+  if (people_src && !a.time_s) throw InvalidArgument("--people needs --time (the moment T)");
+  std::optional<PeopleAt> present;
+  const auto t_people = std::chrono::steady_clock::now();
+  if (people_src) {
+    present = peopleAt(*people_src, req.time_s);
+    req.people = present->prediction.field;
+  }
   const planner::PlanResult r = fp.plan(req);
-  writeJson(a.json_path, resultJson(r).dump(2));
+  nlohmann::json out = resultJson(r);
+  if (present) {
+    out["people"] = peopleJson(*present);
+    out["people"]["query_with_prediction_s"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_people).count();
+  }
+  writeJson(a.json_path, out.dump(2));
   const fs::path jp(a.json_path);
   io::writeFileAtomically((jp.parent_path() / (jp.stem().string() + ".effective.yaml")).string(),
                           effective);
   if (!a.csv_path.empty()) io::writeFileAtomically(a.csv_path, pathCsv(r));
   if (!a.png_path.empty())
     drawPng(a.png_path, occ, fp, req, {viz::awarePathStyle(label(opt), pieces(r))},
-            "lhmp plan: t=" + io::formatDouble(req.time_s), a);
+            "lhmp plan: t=" + io::formatDouble(req.time_s), a, present ? &*present : nullptr, &r);
   std::cerr << (r.solved ? "solved" : "not solved (" + r.status + ")") << ": " << r.length_m
             << " m, mod_cost " << r.mod_cost << ", against_flow_fraction "
             << r.against_flow_fraction << ", " << r.iterations << " iterations in " << r.time_s
@@ -209,8 +350,20 @@ void addPlanCommand(CLI::App& app) {
       ->expected(2, 3);
   addChecked(*cmd, "--goal", a->goal, "Goal X Y [YAW] (m, m, rad)", Rule::finite())->expected(2, 3);
   addChecked(*cmd, "--time", a->time_s,
-             "Time T in the map's time base (epoch s for ATC, e.g. 1351065600 = 17:00 JST)",
+             "Time T in the map's time base (epoch s for ATC, e.g. 1351065600 = 17:00 JST); with "
+             "--pairs it replaces every pair's own time",
              Rule::finite());
+  cmd->add_option("--people", a->people_files,
+                  "Recordings of the people around (read like --data of lhmp predict): those "
+                  "with evaluation.observe_points points at or before T, the last within 1 s of "
+                  "T, are predicted and avoided (docs/planner.md, People)");
+  cmd->add_option("--data-format", a->people_format,
+                  "Format of --people: atc (default) | sgan | csv");
+  cmd->add_option("--people-persons", a->people_persons,
+                  "all (default) | train | test: the person split of --people");
+  cmd->add_option("--predictor-config", a->predictor_config,
+                  "Predictor YAML for --people (default configs/atc/lhmp.yaml; k = 20 rollouts, "
+                  "horizon people.horizon_s)");
   cmd->add_option("--config", a->config_path, "Planner YAML (configs/atc/plan.yaml)")->required();
   cmd->add_option("--json", a->json_path, "Result JSON");
   cmd->add_option("--csv", a->csv_path, "Path states CSV (x_m, y_m, yaw_rad)");

@@ -1,5 +1,6 @@
 #include "lhmp/planner/CostGrid.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "lhmp/mod/Angles.hpp"
@@ -53,6 +54,25 @@ double CostGrid::cost(double x_m, double y_m, double heading_rad) const {
   const int k1 = (k0 + 1) % bins_;
   const double f = u - std::floor(u);
   return (1.0 - f) * v[k0] + f * v[k1];
+}
+
+double CostGrid::costBilinear(double x_m, double y_m, double heading_rad) const {
+  const double fc = (x_m - x0_) / cell_m_, fr = (y_m - y0_) / cell_m_;
+  if (!(fc >= 0.0 && fr >= 0.0 && fc < cols_ && fr < rows_)) return 0.0;
+  const double gc = fc - 0.5, gr = fr - 0.5;  // in cell-centre coordinates
+  const int c0 = static_cast<int>(std::floor(gc)), r0 = static_cast<int>(std::floor(gr));
+  const double wc = gc - c0, wr = gr - r0;
+  const double u = wrapTo2Pi(heading_rad) / kTwoPi * bins_;
+  const int k0 = static_cast<int>(u) % bins_;
+  const int k1 = (k0 + 1) % bins_;
+  const double f = u - std::floor(u);
+  const auto at = [&](int r, int c) {
+    r = std::clamp(r, 0, rows_ - 1), c = std::clamp(c, 0, cols_ - 1);
+    const float* v = &table_[(static_cast<std::size_t>(r) * cols_ + c) * bins_];
+    return (1.0 - f) * v[k0] + f * v[k1];
+  };
+  return (1.0 - wr) * ((1.0 - wc) * at(r0, c0) + wc * at(r0, c0 + 1)) +
+         wr * ((1.0 - wc) * at(r0 + 1, c0) + wc * at(r0 + 1, c0 + 1));
 }
 
 }  // namespace lhmp::planner

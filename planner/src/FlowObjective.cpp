@@ -35,6 +35,9 @@ void ObjectiveOptions::validate() const {
     throw InvalidArgument("cost_resolution_m = " + std::to_string(cost_resolution_m) +
                           "; must be > 0");
   if (!std::isfinite(time_s)) throw InvalidArgument("time must be finite");
+  nonneg("people.weight", people_weight);
+  if (!(std::isfinite(v_max_mps) && v_max_mps > 0.0))
+    throw InvalidArgument("v_max_mps = " + std::to_string(v_max_mps) + "; must be > 0");
 }
 
 CostBreakdown& CostBreakdown::operator+=(const CostBreakdown& o) {
@@ -42,6 +45,7 @@ CostBreakdown& CostBreakdown::operator+=(const CostBreakdown& o) {
   yaw_term += o.yaw_term;
   mod_cost += o.mod_cost;
   against_length_m += o.against_length_m;
+  people_cost += o.people_cost;
   total += o.total;
   return *this;
 }
@@ -144,49 +148,84 @@ void FlowObjective::forEachPiece(const ob::State* s1, const ob::State* s2, Visit
 }
 
 ob::Cost FlowObjective::motionCost(const ob::State* s1, const ob::State* s2) const {
+  return ob::Cost(cost(s1, s2, -1.0, nullptr));
+}
+
+double FlowObjective::motionCostFrom(const ob::State* s1, const ob::State* s2, double arc0,
+                                     double* length) const {
+  return cost(s1, s2, std::max(0.0, arc0), length);
+}
+
+double FlowObjective::cost(const ob::State* s1, const ob::State* s2, double arc0,
+                           double* length) const {
   const bool use_mod = options_.w_c > 0.0 && flow_;
+  const bool people = options_.hasPeople();
+  if (people && arc0 < 0.0) {
+    double x, y, yaw;
+    pose(s1, x, y, yaw);
+    arc0 = std::hypot(x - options_.start_x_m, y - options_.start_y_m);
+  }
+  const double inv_v = 1.0 / options_.v_max_mps;
   if (!se2_) {
     // R²: one straight piece direction; skip OMPL's interpolation and the trigonometry per piece.
     const double* a = s1->as<ob::RealVectorStateSpace::StateType>()->values;
     const double* b = s2->as<ob::RealVectorStateSpace::StateType>()->values;
     const double dx = b[0] - a[0], dy = b[1] - a[1];
     const double len = std::sqrt(dx * dx + dy * dy);
+    if (length) *length = len;
     double total = options_.w_d * len;
-    if (use_mod && len > 0.0) {
+    if ((use_mod || people) && len > 0.0) {
       const double alpha = std::atan2(dy, dx);
       const int n = std::max(1, static_cast<int>(std::ceil(len / options_.cost_resolution_m)));
-      double c = 0.0;
+      double c = 0.0, p = 0.0;
       for (int i = 1; i <= n; ++i) {
         const double f = static_cast<double>(i) / n;
         const double x = a[0] + f * dx, y = a[1] + f * dy;
-        c += grid_ ? grid_->cost(x, y, alpha) : flow_->cost(x, y, timeAt(x, y), alpha);
+        if (use_mod) c += grid_ ? gridCost(x, y, alpha) : flow_->cost(x, y, timeAt(x, y), alpha);
+        if (people) p += options_.people->cost(x, y, options_.time_s + (arc0 + f * len) * inv_v);
       }
-      total += options_.w_c * c * (len / n);
+      total += options_.w_c * c * (len / n) + options_.people_weight * p * (len / n);
     }
-    return ob::Cost(total);
+    return total;
   }
-  double total = 0.0;
+  double total = 0.0, arc = arc0;
   forEachPiece(s1, s2, [&](double ax, double ay, double ayaw, double bx, double by, double byaw) {
     const double dx = bx - ax, dy = by - ay;
     const double len = std::sqrt(dx * dx + dy * dy);
     const double s = std::sin(0.5 * wrapToPi(byaw - ayaw));
     total += options_.w_d * len + options_.w_q * s * s;
+    arc += len;
     if (use_mod && len > 0.0) {
       const double alpha = std::atan2(dy, dx);
-      const double c =
-          grid_ ? grid_->cost(bx, by, alpha) : flow_->cost(bx, by, timeAt(bx, by), alpha);
+      const double c = grid_ ? gridCost(bx, by, alpha) : flow_->cost(bx, by, timeAt(bx, by), alpha);
       total += options_.w_c * c * len;
     }
+    if (people && len > 0.0)
+      total += options_.people_weight *
+               options_.people->cost(bx, by, options_.time_s + arc * inv_v) * len;
   });
-  return ob::Cost(total);
+  if (length) *length = arc - arc0;
+  return total;
 }
 
 CostBreakdown FlowObjective::breakdown(const ob::State* s1, const ob::State* s2) const {
+  double x, y, yaw;
+  pose(s1, x, y, yaw);
+  return breakdown(s1, s2, std::hypot(x - options_.start_x_m, y - options_.start_y_m));
+}
+
+CostBreakdown FlowObjective::breakdown(const ob::State* s1, const ob::State* s2,
+                                       double arc0) const {
   CostBreakdown b;
+  const bool people = options_.hasPeople();
   forEachPiece(s1, s2, [&](double ax, double ay, double ayaw, double bx, double by, double byaw) {
     const double len = std::hypot(bx - ax, by - ay);
     const double s = std::sin(0.5 * wrapToPi(byaw - ayaw));
     b.length_m += len;
+    if (people && len > 0.0)
+      b.people_cost += options_.people->cost(
+                           bx, by, options_.time_s + (arc0 + b.length_m) / options_.v_max_mps) *
+                       len;
     b.yaw_term += s * s;
     if (flow_ && len > 0.0) {
       const double alpha = std::atan2(by - ay, bx - ax);
@@ -197,6 +236,7 @@ CostBreakdown FlowObjective::breakdown(const ob::State* s1, const ob::State* s2)
     }
   });
   b.total = options_.w_d * b.length_m + options_.w_q * b.yaw_term + options_.w_c * b.mod_cost;
+  if (people) b.total += options_.people_weight * b.people_cost;
   return b;
 }
 

@@ -6,6 +6,8 @@
 #include <ompl/base/spaces/ReedsSheppStateSpace.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/planners/informedtrees/ABITstar.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
 #include <ompl/geometric/planners/rrt/InformedRRTstar.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 #include <ompl/util/Console.h>
@@ -85,6 +87,193 @@ class GuidedSampler : public ob::StateSampler {
   double bias_, sigma_;
   bool se2_;
 };
+
+void setPose(ob::State* s, const Pose2& p, bool se2) {
+  if (se2) {
+    s->as<ob::SE2StateSpace::StateType>()->setXY(p.x_m, p.y_m);
+    s->as<ob::SE2StateSpace::StateType>()->setYaw(wrapToPi(p.yaw_rad));
+  } else {
+    s->as<ob::RealVectorStateSpace::StateType>()->values[0] = p.x_m;
+    s->as<ob::RealVectorStateSpace::StateType>()->values[1] = p.y_m;
+  }
+}
+
+// The astar_refine planner (PlannerKind::kAstarRefine): the guide path's nodes as states (yaw: the
+// guide's heading over ±2 nodes; start and goal as requested), a shortest path over them where
+// node i links to node j > i by one state-space motion when the guide's arc from i to j is at
+// most span_m (the motion's validity checked only where it would improve), motions longer than
+// 2·step split at their midpoint, then coordinate descent: per round r (step = step_m / 2^r, the
+// yaw step the same in rad) and pass, each interior waypoint is dropped if the joined motion is
+// cheaper, else moved by ±step in x, y (and yaw on SE(2)) while that lowers the cost of its two
+// motions; a round ends after a pass without change. Returns the waypoints (empty if the guide
+// has no valid chain). Deterministic.
+struct RefineOutcome {
+  std::vector<ob::ScopedState<>> states;
+  unsigned evaluations = 0;
+  std::vector<std::pair<unsigned, double>> curve;  // (round, cost)
+};
+
+using MotionCheck = std::function<bool(const ob::State*, const ob::State*)>;
+
+RefineOutcome refinePath(const ob::SpaceInformationPtr& si, const FlowObjective& obj,
+                         const std::vector<Pose2>& guide, const Pose2& start, const Pose2& goal,
+                         const PlannerOptions& o, bool se2, const MotionCheck& motionFree) {
+  // The chain over the guide nodes is checked as OMPL checks motions; the descent with a margin.
+  const auto chainFree = [&](const ob::State* a, const ob::State* b) {
+    return si->checkMotion(a, b);
+  };
+  RefineOutcome out;
+  const std::size_t n = guide.size();
+  if (n < 2) return out;
+  std::vector<ob::ScopedState<>> nodes;
+  nodes.reserve(n);
+  std::vector<double> arc(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    Pose2 p = guide[i];
+    if (i == 0) {
+      p = start;
+    } else if (i + 1 == n) {
+      p = goal;
+    } else {
+      const Pose2& a = guide[i >= 2 ? i - 2 : 0];
+      const Pose2& b = guide[std::min(n - 1, i + 2)];
+      p.yaw_rad = std::atan2(b.y_m - a.y_m, b.x_m - a.x_m);
+    }
+    if (i > 0) arc[i] = arc[i - 1] + std::hypot(p.x_m - guide[i - 1].x_m, p.y_m - guide[i - 1].y_m);
+    ob::ScopedState<> st(si);
+    setPose(st.get(), p, se2);
+    nodes.push_back(st);
+  }
+  // The cost of motion a → b starting at arc length arc0 of the path (the people term's time);
+  // *len receives its length.
+  const auto cost = [&](const ob::State* a, const ob::State* b, double arc0, double* len) {
+    ++out.evaluations;
+    return obj.motionCostFrom(a, b, arc0, len);
+  };
+  // Shortest chain over the guide nodes.
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> best(n, inf), best_arc(n, 0.0);
+  std::vector<std::size_t> prev(n, 0);
+  best[0] = 0.0;
+  for (std::size_t j = 1; j < n; ++j)
+    for (std::size_t i = j; i-- > 0;) {
+      if (i + 1 < j && arc[j] - arc[i] > o.refine_span_m) break;
+      if (!std::isfinite(best[i])) continue;
+      double len = 0.0;
+      const double c = best[i] + cost(nodes[i].get(), nodes[j].get(), best_arc[i], &len);
+      if (c < best[j] && chainFree(nodes[i].get(), nodes[j].get())) {
+        best[j] = c;
+        best_arc[j] = best_arc[i] + len;
+        prev[j] = i;
+      }
+    }
+  if (!std::isfinite(best[n - 1])) return out;
+  std::vector<std::size_t> chain;
+  for (std::size_t j = n - 1; j != 0; j = prev[j]) chain.push_back(j);
+  chain.push_back(0);
+  std::reverse(chain.begin(), chain.end());
+  auto& w = out.states;
+  const auto& space = si->getStateSpace();
+  const double split_m = 2.0 * o.refine_step_m;
+  for (std::size_t k = 0; k < chain.size(); ++k) {
+    if (k > 0) {
+      const ob::State* a = nodes[chain[k - 1]].get();
+      const ob::State* b = nodes[chain[k]].get();
+      const int parts = static_cast<int>(std::ceil(space->distance(a, b) / split_m));
+      for (int m = 1; m < parts; ++m) {
+        ob::ScopedState<> mid(si);
+        space->interpolate(a, b, static_cast<double>(m) / parts, mid.get());
+        w.push_back(mid);
+      }
+    }
+    w.push_back(nodes[chain[k]]);
+  }
+  // Motion costs; splitting a valid motion along its own curve keeps it valid, but check anyway.
+  std::vector<double> seg(w.size() - 1);
+  for (std::size_t i = 0; i + 1 < w.size(); ++i) {
+    if (!chainFree(w[i].get(), w[i + 1].get())) {  // should not happen: keep the chain
+      w.clear();
+      for (std::size_t k : chain) w.push_back(nodes[k]);
+      seg.assign(w.size() - 1, 0.0);
+      break;
+    }
+  }
+  // seg[i]: cost of motion i; at[i]: arc length up to waypoint i (the people term's time).
+  std::vector<double> at(w.size(), 0.0);
+  const auto rescore = [&] {
+    seg.resize(w.size() - 1);
+    at.assign(w.size(), 0.0);
+    for (std::size_t i = 0; i + 1 < w.size(); ++i) {
+      double len = 0.0;
+      seg[i] = cost(w[i].get(), w[i + 1].get(), at[i], &len);
+      at[i + 1] = at[i] + len;
+    }
+  };
+  rescore();
+  const auto total = [&] {
+    double t = 0.0;
+    for (double c : seg) t += c;
+    return t;
+  };
+  out.curve.emplace_back(0, total());
+  ob::ScopedState<> cand(si);
+  for (int round = 0; round < o.refine_rounds; ++round) {
+    const double step = o.refine_step_m / std::pow(2.0, round);
+    const double moves[6][3] = {{step, 0, 0},  {-step, 0, 0}, {0, step, 0},
+                                {0, -step, 0}, {0, 0, step},  {0, 0, -step}};
+    const int n_moves = se2 ? 6 : 4;
+    for (int pass = 0; pass < 50; ++pass) {
+      bool changed = false;
+      for (std::size_t i = 1; i + 1 < w.size();) {
+        const double here = seg[i - 1] + seg[i];
+        const double tol = 1e-9 * std::max(1.0, here);
+        // Drop the waypoint if the joined motion is cheaper.
+        const double joined = cost(w[i - 1].get(), w[i + 1].get(), at[i - 1], nullptr);
+        if (joined < here - tol && motionFree(w[i - 1].get(), w[i + 1].get())) {
+          w.erase(w.begin() + static_cast<std::ptrdiff_t>(i));
+          seg.erase(seg.begin() + static_cast<std::ptrdiff_t>(i));
+          at.erase(at.begin() + static_cast<std::ptrdiff_t>(i));
+          seg[i - 1] = joined;
+          changed = true;
+          continue;
+        }
+        Pose2 p;
+        if (se2) {
+          const auto* st = w[i]->as<ob::SE2StateSpace::StateType>();
+          p = {st->getX(), st->getY(), st->getYaw()};
+        } else {
+          const auto* st = w[i]->as<ob::RealVectorStateSpace::StateType>();
+          p = {st->values[0], st->values[1], 0.0};
+        }
+        for (int m = 0; m < n_moves; ++m) {
+          for (int repeat = 0; repeat < 16; ++repeat) {  // keep going while it helps
+            const Pose2 q{p.x_m + moves[m][0], p.y_m + moves[m][1], p.yaw_rad + moves[m][2]};
+            setPose(cand.get(), q, se2);
+            if (!si->isValid(cand.get())) break;
+            double len1 = 0.0;
+            const double c1 = cost(w[i - 1].get(), cand.get(), at[i - 1], &len1);
+            const double c2 = cost(cand.get(), w[i + 1].get(), at[i - 1] + len1, nullptr);
+            const double now = seg[i - 1] + seg[i];
+            if (!(c1 + c2 < now - 1e-9 * std::max(1.0, now))) break;
+            if (!motionFree(w[i - 1].get(), cand.get()) || !motionFree(cand.get(), w[i + 1].get()))
+              break;
+            si->copyState(w[i].get(), cand.get());
+            seg[i - 1] = c1, seg[i] = c2;
+            at[i] = at[i - 1] + len1;
+            p = q;
+            changed = true;
+          }
+        }
+        ++i;
+      }
+      // Later motions' times moved with the lengths changed (people term): score them anew.
+      if (obj.options().hasPeople()) rescore();
+      if (!changed) break;
+    }
+    out.curve.emplace_back(round + 1, total());
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -190,6 +379,10 @@ std::shared_ptr<const CostGrid> FlowPlanner::costTable(double time_s, double sta
 }
 
 std::vector<Pose2> FlowPlanner::guidePath(const PlanRequest& req) const {
+  return guidePath(req, std::min(0.1, 0.5 * options_.guide_cell_m));
+}
+
+std::vector<Pose2> FlowPlanner::guidePath(const PlanRequest& req, double check_step) const {
   const double w_c = req.w_c ? *req.w_c : options_.effectiveWc();
   const double w_d = options_.w_d;
   const bool use_mod = flow_ && w_c > 0.0;
@@ -203,6 +396,9 @@ std::vector<Pose2> FlowPlanner::guidePath(const PlanRequest& req) const {
               : req.time_s + std::hypot(x - req.start.x_m, y - req.start.y_m) / flow_->vMax();
     return flow_->cost(x, y, t, alpha);
   };
+  const SpaceTimeCost* people =
+      req.people && options_.people.weight > 0.0 ? req.people.get() : nullptr;
+  const double w_p = options_.people.weight, inv_v = 1.0 / options_.v_max_mps;
   const double g = options_.guide_cell_m;
   const int cols = std::max(1, static_cast<int>(std::ceil((bx1_ - bx0_) / g)));
   const int rows = std::max(1, static_cast<int>(std::ceil((by1_ - by0_) / g)));
@@ -226,6 +422,7 @@ std::vector<Pose2> FlowPlanner::guidePath(const PlanRequest& req) const {
   };
   const std::size_t n_nodes = static_cast<std::size_t>(cols) * rows;
   std::vector<double> dist(n_nodes, std::numeric_limits<double>::infinity());
+  std::vector<double> arc(people ? n_nodes : 0, 0.0);  // arc length along the tree [m]
   std::vector<int> parent(n_nodes, -1);
   std::vector<char> closed(n_nodes, 0);
   using Item = std::pair<double, int>;  // (f = g + h, node)
@@ -240,7 +437,6 @@ std::vector<Pose2> FlowPlanner::guidePath(const PlanRequest& req) const {
   static const int kOff[16][2] = {{1, 0},  {-1, 0},  {0, 1},   {0, -1}, {1, 1},  {1, -1},
                                   {-1, 1}, {-1, -1}, {1, 2},   {2, 1},  {-1, 2}, {-2, 1},
                                   {1, -2}, {2, -1},  {-1, -2}, {-2, -1}};
-  const double check_step = std::min(0.1, 0.5 * g);
   while (!open.empty()) {
     const int n = open.top().second;
     open.pop();
@@ -279,9 +475,20 @@ std::vector<Pose2> FlowPlanner::guidePath(const PlanRequest& req) const {
         }
         cost += w_c * cm * (len / pieces);
       }
+      if (people) {
+        const int pieces =
+            std::max(1, static_cast<int>(std::ceil(len / options_.cost_resolution_m)));
+        double cp = 0.0;
+        for (int i = 1; i <= pieces; ++i) {
+          const double f = static_cast<double>(i) / pieces;
+          cp += people->cost(ax + f * dx, ay + f * dy, req.time_s + (arc[n] + f * len) * inv_v);
+        }
+        cost += w_p * cp * (len / pieces);
+      }
       if (dist[n] + cost < dist[m]) {
         dist[m] = dist[n] + cost;
         parent[m] = n;
+        if (people) arc[m] = arc[n] + len;
         open.push({dist[m] + h(bx, by), m});
       }
     }
@@ -367,6 +574,9 @@ PlanResult FlowPlanner::plan(const PlanRequest& req) const {
   oo.time_s = req.time_s;
   oo.start_x_m = req.start.x_m;
   oo.start_y_m = req.start.y_m;
+  oo.people = req.people;
+  oo.people_weight = req.people ? options_.people.weight : 0.0;
+  oo.v_max_mps = options_.v_max_mps;
   auto objective = std::make_shared<FlowObjective>(si, flow_, oo);
   pdef->setOptimizationObjective(objective);
 
@@ -374,21 +584,24 @@ PlanResult FlowPlanner::plan(const PlanRequest& req) const {
   const auto t0 = std::chrono::steady_clock::now();
   const auto elapsed = [&t0] { return seconds(t0); };
   if (flow_ && w_c > 0.0 && options_.cost_cache_m > 0.0)
-    objective->setCostGrid(
-        costTable(req.time_s, req.start.x_m, req.start.y_m, &result.cost_grid_s));
+    objective->setCostGrid(costTable(req.time_s, req.start.x_m, req.start.y_m, &result.cost_grid_s),
+                           options_.planner == PlannerKind::kAstarRefine);
 
   std::shared_ptr<const std::vector<Pose2>> guide;
-  const bool guided =
-      options_.sampler == SamplerKind::kGuidePath && options_.planner == PlannerKind::kRrtStar;
+  const bool refine = options_.planner == PlannerKind::kAstarRefine;
+  const bool guided = refine || (options_.sampler == SamplerKind::kGuidePath &&
+                                 options_.planner == PlannerKind::kRrtStar);
   if (guided) {
     const auto tg = std::chrono::steady_clock::now();
     PlanRequest greq = req;
     greq.w_c = w_c;
-    auto pts = guidePath(greq);
+    auto pts = refine ? guidePath(greq, options_.collision_resolution_m) : guidePath(greq);
     result.guide_s = seconds(tg);
     for (std::size_t i = 1; i < pts.size(); ++i)
       result.guide_length_m += std::hypot(pts[i].x_m - pts[i - 1].x_m, pts[i].y_m - pts[i - 1].y_m);
     guide = std::make_shared<const std::vector<Pose2>>(std::move(pts));
+  }
+  if (guided && !refine) {
     const double bias = options_.sampler_bias, sigma = options_.guide_sigma_m;
     space->setStateSamplerAllocator([guide, bias, sigma, se2](const ob::StateSpace* sp) {
       return std::make_shared<GuidedSampler>(sp, guide, bias, sigma, se2);
@@ -402,48 +615,140 @@ PlanResult FlowPlanner::plan(const PlanRequest& req) const {
   } clear_allocator{space.get()};
   const double search_t0 = elapsed();
 
-  std::shared_ptr<og::RRTstar> rrt;
-  if (options_.planner == PlannerKind::kInformedRrtStar)
-    rrt = std::make_shared<og::InformedRRTstar>(si);
-  else
-    rrt = std::make_shared<og::RRTstar>(si);
-  rrt->setRange(options_.range_m);
-  rrt->setGoalBias(options_.goal_bias);
-  rrt->setRewireFactor(options_.rewire_factor);
-  rrt->setKNearest(options_.k_nearest);
-  rrt->setProblemDefinition(pdef);
-  rrt->setup();
-
-  og::RRTstar* planner = rrt.get();
-  pdef->setIntermediateSolutionCallback(
-      [&result, &elapsed, planner](const ob::Planner*, const std::vector<const ob::State*>&,
-                                   const ob::Cost cost) {
-        if (result.first_solution_time_s < 0.0) {
-          result.first_solution_time_s = elapsed();
-          result.first_solution_iteration = planner->numIterations();
-          result.first_solution_cost = cost.value();
-        }
-        if (result.cost_curve.empty() || cost.value() < result.cost_curve.back().second)
-          result.cost_curve.emplace_back(planner->numIterations(), cost.value());
+  std::shared_ptr<og::PathGeometric> path;
+  bool fallback = false;  // astar_refine found no motion chain: RRT* with the same options
+  RefineOutcome ro;
+  if (refine) {
+    // A local optimiser pushes paths against the inflated obstacles, so its motions are checked
+    // with one collision step of margin: every state every collision_resolution_m along the
+    // motion and its four neighbours at that distance must be free (the returned path states lie
+    // between such checks); within 0.3 m of the request's start and goal the states alone.
+    const double m = options_.collision_resolution_m;
+    const occupancy::OccupancyMap* occ = &occupancy_;
+    const ob::StateSpace* sp = space.get();
+    ob::ScopedState<> probe(si);
+    const auto* rs = se2 ? dynamic_cast<const ob::ReedsSheppStateSpace*>(sp) : nullptr;
+    const MotionCheck motionFree = [&, occ, sp, rs, m](const ob::State* a, const ob::State* b) {
+      ob::ReedsSheppStateSpace::ReedsSheppPath rs_path;
+      double d;
+      if (rs) {
+        rs_path = rs->reedsShepp(a, b);
+        d = options_.turning_radius_m * rs_path.length();
+      } else {
+        d = sp->distance(a, b);
+      }
+      const int n = std::max(1, static_cast<int>(std::ceil(d / m)));
+      bool first = false;
+      for (int i = 0; i <= n; ++i) {
+        if (rs)
+          rs->interpolate(a, b, static_cast<double>(i) / n, first, rs_path, probe.get());
+        else
+          sp->interpolate(a, b, static_cast<double>(i) / n, probe.get());
+        double x, y, yaw;
+        objective->pose(probe.get(), x, y, yaw);
+        if (!sp->satisfiesBounds(probe.get()) || !occ->isFree(x, y)) return false;
+        if (std::hypot(x - req.start.x_m, y - req.start.y_m) < 0.3 ||
+            std::hypot(x - req.goal.x_m, y - req.goal.y_m) < 0.3)
+          continue;
+        if (!occ->isFree(x + m, y) || !occ->isFree(x - m, y) || !occ->isFree(x, y + m) ||
+            !occ->isFree(x, y - m))
+          return false;
+      }
+      return true;
+    };
+    ro = refinePath(si, *objective, *guide, req.start, req.goal, options_, se2, motionFree);
+    result.time_s = elapsed();
+    result.search_s = result.time_s - search_t0;
+    result.iterations = ro.evaluations;
+    result.cost_curve = ro.curve;
+    if (ro.states.empty() && guide->empty()) {
+      result.status = "No solution (the guide path's grid search found none)";
+      return result;
+    }
+    fallback = ro.states.empty();
+    if (fallback) {
+      // The grid's chain has no valid state-space motions (a tight corner for Reeds–Shepp
+      // curves): the OMPL branch below with RRT* and the guide's samples, on the exact table.
+      objective->setCostGrid(flow_ && w_c > 0.0 && options_.cost_cache_m > 0.0
+                                 ? costTable(req.time_s, req.start.x_m, req.start.y_m)
+                                 : nullptr,
+                             false);
+      const double bias = options_.sampler_bias, sigma = options_.guide_sigma_m;
+      space->setStateSamplerAllocator([guide, bias, sigma, se2](const ob::StateSpace* sp) {
+        return std::make_shared<GuidedSampler>(sp, guide, bias, sigma, se2);
       });
-  const unsigned max_iter = options_.iterations;
-  const double max_time = options_.time_limit_s;
-  ob::PlannerTerminationCondition ptc([&] {
-    return (max_iter > 0 && planner->numIterations() >= max_iter) ||
-           (max_time > 0.0 && elapsed() >= max_time);
-  });
-  const ob::PlannerStatus status = rrt->solve(ptc);
-  result.time_s = elapsed();
-  result.search_s = result.time_s - search_t0;
-  result.iterations = rrt->numIterations();
-  result.status = status.asString();
-  result.solved = status == ob::PlannerStatus::EXACT_SOLUTION;
-  if (!pdef->hasSolution()) return result;
+      result.cost_curve.clear();
+    }
+  }
+  if (refine && !fallback) {
+    path = std::make_shared<og::PathGeometric>(si);
+    for (const auto& st : ro.states) path->append(st.get());
+    result.solved = true;
+    result.status = "Exact solution";
+    result.first_solution_time_s = result.time_s;
+    result.first_solution_iteration = ro.evaluations;
+    result.first_solution_cost = ro.curve.empty() ? -1.0 : ro.curve.back().second;
+  } else {
+    ob::PlannerPtr ompl_planner;
+    std::function<unsigned()> iterations_of;
+    const unsigned max_iter = fallback && options_.iterations == 0 ? 5000 : options_.iterations;
+    if (options_.planner == PlannerKind::kBitStar || options_.planner == PlannerKind::kAbitStar) {
+      std::shared_ptr<og::BITstar> bit;
+      if (options_.planner == PlannerKind::kAbitStar)
+        bit = std::make_shared<og::ABITstar>(si);
+      else
+        bit = std::make_shared<og::BITstar>(si);
+      og::BITstar* raw = bit.get();
+      iterations_of = [raw] { return raw->numIterations(); };
+      ompl_planner = bit;
+    } else {
+      std::shared_ptr<og::RRTstar> rrt;
+      if (options_.planner == PlannerKind::kInformedRrtStar)
+        rrt = std::make_shared<og::InformedRRTstar>(si);
+      else
+        rrt = std::make_shared<og::RRTstar>(si);
+      rrt->setRange(options_.range_m);
+      rrt->setGoalBias(options_.goal_bias);
+      rrt->setRewireFactor(options_.rewire_factor);
+      rrt->setKNearest(options_.k_nearest);
+      og::RRTstar* raw = rrt.get();
+      iterations_of = [raw] { return raw->numIterations(); };
+      ompl_planner = rrt;
+    }
+    ompl_planner->setProblemDefinition(pdef);
+    ompl_planner->setup();
 
-  auto path = std::static_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());
+    pdef->setIntermediateSolutionCallback(
+        [&result, &elapsed, &iterations_of](
+            const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost cost) {
+          if (result.first_solution_time_s < 0.0) {
+            result.first_solution_time_s = elapsed();
+            result.first_solution_iteration = iterations_of();
+            result.first_solution_cost = cost.value();
+          }
+          if (result.cost_curve.empty() || cost.value() < result.cost_curve.back().second)
+            result.cost_curve.emplace_back(iterations_of(), cost.value());
+        });
+    const double max_time = options_.time_limit_s;
+    ob::PlannerTerminationCondition ptc([&] {
+      return (max_iter > 0 && iterations_of() >= max_iter) ||
+             (max_time > 0.0 && elapsed() >= max_time);
+    });
+    const ob::PlannerStatus status = ompl_planner->solve(ptc);
+    result.time_s = elapsed();
+    result.search_s = result.time_s - search_t0;
+    result.iterations = iterations_of();
+    result.status = status.asString();
+    if (fallback) result.status += " (RRT* fallback: no valid motion chain along the guide)";
+    result.solved = status == ob::PlannerStatus::EXACT_SOLUTION;
+    if (!pdef->hasSolution()) return result;
+    path = std::static_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());
+  }
+
   CostBreakdown sum;
   for (std::size_t i = 0; i + 1 < path->getStateCount(); ++i)
-    sum += objective->breakdown(path->getState(i), path->getState(i + 1));
+    sum += objective->breakdown(path->getState(i), path->getState(i + 1), sum.length_m);
+  result.people_cost = sum.people_cost;
   result.length_m = sum.length_m;
   result.mod_cost = sum.mod_cost;
   result.total_cost = sum.total;

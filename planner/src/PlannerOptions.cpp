@@ -15,10 +15,37 @@ namespace lhmp::planner {
 namespace {
 
 std::string toString(StateSpaceKind k) { return k == StateSpaceKind::kR2 ? "r2" : "reeds_shepp"; }
+}  // namespace
+
 std::string toString(PlannerKind k) {
-  return k == PlannerKind::kRrtStar ? "rrtstar" : "informed_rrtstar";
+  switch (k) {
+    case PlannerKind::kRrtStar:
+      return "rrtstar";
+    case PlannerKind::kInformedRrtStar:
+      return "informed_rrtstar";
+    case PlannerKind::kBitStar:
+      return "bitstar";
+    case PlannerKind::kAbitStar:
+      return "abitstar";
+    case PlannerKind::kAstarRefine:
+      return "astar_refine";
+  }
+  return "rrtstar";
 }
 
+namespace {
+const io::Fields<PeopleOptions>& peopleFields() {
+  using P = PeopleOptions;
+  static const auto f =
+      io::Fields<P>("people")
+          .field("weight", &P::weight, "w_p: weight of the people cost ∫ P ds (0: off)",
+                 Rule::nonNegative())
+          .field("radius_m", &P::radius_m, "kernel radius of the people's rollout density [m]",
+                 Rule::positive())
+          .field("horizon_s", &P::horizon_s, "predict people this far ahead of T [s]",
+                 Rule::positive());
+  return f;
+}
 }  // namespace
 
 const io::Fields<PlannerOptions>& PlannerOptions::fields() {
@@ -34,8 +61,10 @@ const io::Fields<PlannerOptions>& PlannerOptions::fields() {
           .field("turning_radius_m", &O::turning_radius_m, "Reeds–Shepp turning radius [m]",
                  Rule::positive())
           .choice("planner", &O::planner,
-                  "OMPL planner (PRM* does not fit an asymmetric objective)",
-                  named(PlannerKind::kRrtStar, PlannerKind::kInformedRrtStar))
+                  "OMPL planner, or astar_refine: the guide path's A* refined by a local "
+                  "optimiser (PRM* does not fit an asymmetric objective)",
+                  named(PlannerKind::kRrtStar, PlannerKind::kInformedRrtStar, PlannerKind::kBitStar,
+                        PlannerKind::kAbitStar, PlannerKind::kAstarRefine))
           .field("iterations", &O::iterations, "stop after this many iterations (0: no limit)")
           .field("time_limit_s", &O::time_limit_s, "stop after this wall time (0: no limit) [s]",
                  Rule::nonNegative())
@@ -80,7 +109,16 @@ const io::Fields<PlannerOptions>& PlannerOptions::fields() {
                  Rule::closed(0, 1))
           .field("guide_cell_m", &O::guide_cell_m, "guide path grid cell [m]", Rule::positive())
           .field("guide_sigma_m", &O::guide_sigma_m, "spread of samples around the guide [m]",
-                 Rule::positive());
+                 Rule::positive())
+          .field("refine_span_m", &O::refine_span_m,
+                 "astar_refine: longest shortcut over the guide path's nodes (guide arc) [m]",
+                 Rule::positive())
+          .field("refine_step_m", &O::refine_step_m,
+                 "astar_refine: first descent step [m] (yaw: the same in rad)", Rule::positive())
+          .field("refine_rounds", &O::refine_rounds,
+                 "astar_refine: descent rounds, each halving the step (0: DP shortcut only)",
+                 Rule::closed(0, 20))
+          .section(&O::people, peopleFields());
   return f;
 }
 

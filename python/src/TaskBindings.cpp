@@ -24,6 +24,7 @@
 #include "lhmp/nemo/NemoYaml.hpp"
 #include "lhmp/nemo/Trainer.hpp"
 #include "lhmp/occupancy/OccupancyMap.hpp"
+#include "lhmp/people/People.hpp"
 #include "lhmp/planner/Planner.hpp"
 #include "lhmp/predictor/Evaluation.hpp"
 #include "lhmp/predictor/Predictor.hpp"
@@ -404,7 +405,9 @@ py::dict plan(const std::shared_ptr<MapHandle>& map, const py::object& occupancy
               const std::optional<std::string>& config, std::optional<double> w_c,
               std::optional<std::uint32_t> seed, std::optional<unsigned> iterations,
               std::optional<int> threads, double resolution, const std::vector<double>& origin,
-              const std::optional<std::string>& png) {
+              const std::optional<std::string>& png, const py::object& people_data,
+              const std::string& data_format, const std::string& people_persons,
+              const std::optional<std::string>& predictor_config) {
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   planner::PlannerOptions opt =
       config ? planner::loadPlannerOptions(*config) : planner::PlannerOptions{};
@@ -419,10 +422,31 @@ py::dict plan(const std::shared_ptr<MapHandle>& map, const py::object& occupancy
   req.start = pose(start, "start");
   req.goal = pose(goal, "goal");
   req.time_s = time_s;
+  // People (issue #36): the same selection, prediction and field as `lhmp plan --people`.
+  std::vector<Trajectory> people_tracks;
+  const bool with_people = !people_data.is_none();
+  if (with_people) {
+    if (!map) throw InvalidArgument("plan: people needs a map (the predictor uses the same map)");
+    people_tracks = trajectoriesOf(people_data, data_format, people_persons);
+  }
   planner::PlanResult r;
+  people::PeopleAtTime present;
+  people::PeoplePrediction prediction;
   {
     py::gil_scoped_release release;
     const planner::FlowPlanner fp(*occ, map ? map->map : nullptr, opt);
+    if (with_people) {
+      const auto cfg =
+          predictor::loadPredictConfig(predictor_config.value_or("configs/atc/lhmp.yaml"));
+      const occupancy::OccupancyMap* raw = occ.get();
+      const predictor::MoDPredictor pred(map->map,
+                                         people::makePredictorOptions(cfg.predictor, opt.people),
+                                         [raw](double x, double y) { return raw->isFree(x, y); });
+      present = people::peopleAt(people_tracks, time_s, cfg.evaluation.observe_points);
+      prediction = people::predictPeople(pred, present.observed, time_s, opt.people,
+                                         cfg.evaluation.observe_points);
+      req.people = prediction.field;
+    }
     r = fp.plan(req);
     if (png) {
       viz::PlanFigure f;
@@ -453,6 +477,13 @@ py::dict plan(const std::shared_ptr<MapHandle>& map, const py::object& occupancy
   d["all_states_free"] = r.all_states_free;
   d["iterations"] = r.iterations;
   d["time_s"] = r.time_s;
+  d["people_cost"] = r.people_cost;
+  if (with_people) {
+    std::vector<std::int64_t> ids;
+    for (const auto& tr : present.observed) ids.push_back(tr.person_id);
+    d["people_present"] = ids;
+    d["predict_s"] = prediction.predict_s;
+  }
   return d;
 }
 
@@ -503,9 +534,14 @@ void bindTasks(py::module_& m) {
         py::arg("seed") = py::none(), py::arg("iterations") = py::none(),
         py::arg("threads") = py::none(), py::arg("resolution") = 0.05,
         py::arg("origin") = std::vector<double>{0.0, 0.0}, py::arg("png") = py::none(),
+        py::arg("people") = py::none(), py::arg("data_format") = "atc",
+        py::arg("people_persons") = "all", py::arg("predictor_config") = py::none(),
         "Flow-aware planning as `lhmp plan`. occupancy: a map_server YAML path or a uint8 image "
         "(row 0 at the top; map_server thresholds) with resolution [m/px] and origin (x, y) of "
-        "its lower-left corner. Returns a dict with path (P, 3: x, y, yaw) and the metrics");
+        "its lower-left corner. people: recordings (files, a read_recordings dict or a list of "
+        "tracks) of the people around, predicted at `time` as `lhmp plan --people` "
+        "(predictor_config: default configs/atc/lhmp.yaml). Returns a dict with path (P, 3: x, "
+        "y, yaw) and the metrics (people_cost, people_present, predict_s with people)");
 }
 
 }  // namespace lhmp::python

@@ -240,6 +240,109 @@ TEST(FlowPlanner, InformedRrtStarSolvesWithTheLengthHeuristic) {
   EXPECT_GE(r.total_cost, std::hypot(18.0, 0.0));  // never below the admissible heuristic
 }
 
+// astar_refine (issue #36): the guide's A*, a DP shortcut over its nodes and coordinate descent.
+PlannerOptions refineOptions(StateSpaceKind space, double w_c) {
+  PlannerOptions o = laneOptions(space, w_c);
+  o.planner = PlannerKind::kAstarRefine;
+  return o;
+}
+
+TEST(AstarRefine, EmptyWorldShortestPathIsTheStraightLine) {
+  const auto occ = emptyWorld(20, 10);
+  for (auto space : {StateSpaceKind::kR2, StateSpaceKind::kReedsShepp}) {
+    SCOPED_TRACE(space == StateSpaceKind::kR2 ? "r2" : "reeds_shepp");
+    PlanRequest q;
+    q.start = {1.3, 2.2, 0.4};
+    q.goal = {18.1, 7.9, 0.4};  // the yaws of the line's direction (atan2(5.7, 16.8) = 0.327)
+    q.start.yaw_rad = q.goal.yaw_rad = std::atan2(5.7, 16.8);
+    const PlanResult r = FlowPlanner(occ, twoLanes(), refineOptions(space, 0.0)).plan(q);
+    ASSERT_TRUE(r.solved) << r.status;
+    EXPECT_TRUE(r.all_states_free);
+    const double straight = std::hypot(16.8, 5.7);
+    EXPECT_GE(r.length_m, straight - 1e-9);
+    EXPECT_NEAR(r.length_m, straight, 1e-6);  // the grid's zig-zag is gone
+    EXPECT_NEAR(r.total_cost, straight, 1e-6);
+  }
+}
+
+TEST(AstarRefine, AroundAWallItIsNearTheHandComputedShortestPath) {
+  // A wall x = 9.5..10.5 m from y = 0 to 7 m; start (2, 2), goal (18, 2). Inflated by 0.2 m, the
+  // shortest R² path bends over the corner (10.5 ± 0.5 ± 0.2, 7.2): it is at least the two
+  // straight legs to the inflated corners and the top edge between them.
+  cv::Mat states(100, 200, CV_8UC1, cv::Scalar(0));
+  states(cv::Rect(95, 30, 10, 70)).setTo(1);  // rows from the top: y = 0..7 m
+  const occupancy::OccupancyMap occ(states, 0.1, 0.0, 0.0);
+  PlanRequest q;
+  q.start = {2.0, 2.0, 0.0};
+  q.goal = {18.0, 2.0, 0.0};
+  const PlanResult r =
+      FlowPlanner(occ, twoLanes(), refineOptions(StateSpaceKind::kR2, 0.0)).plan(q);
+  ASSERT_TRUE(r.solved) << r.status;
+  EXPECT_TRUE(r.all_states_free);
+  const double bound = 2.0 * std::hypot(9.3 - 2.0, 7.2 - 2.0) + 1.4;
+  EXPECT_GE(r.length_m, bound - 0.05);  // the inflation is rasterised at 0.1 m
+  EXPECT_LT(r.length_m, bound * 1.02);
+  // RRT* with many iterations on the same objective is no better.
+  PlannerOptions rrt = laneOptions(StateSpaceKind::kR2, 0.0);
+  rrt.iterations = 4000;
+  const PlanResult b = FlowPlanner(occ, twoLanes(), rrt).plan(q);
+  ASSERT_TRUE(b.solved);
+  EXPECT_LE(r.total_cost, b.total_cost * 1.005);
+}
+
+TEST(AstarRefine, TwoLaneWorldMatchesRrtStarAndIsDeterministic) {
+  const auto occ = emptyWorld(20, 10);
+  for (auto space : {StateSpaceKind::kR2, StateSpaceKind::kReedsShepp}) {
+    SCOPED_TRACE(space == StateSpaceKind::kR2 ? "r2" : "reeds_shepp");
+    const FlowPlanner refine(occ, twoLanes(), refineOptions(space, 0.1));
+    const PlanResult a = refine.plan(lowerLaneEastward());
+    ASSERT_TRUE(a.solved) << a.status;
+    EXPECT_TRUE(a.all_states_free);
+    EXPECT_GT(shareAbove(a.path, kLaneY), 0.6);  // in the lane that goes its way
+    // The descent only ever lowers the cost: the curve is non-increasing, and the planner's own
+    // (table) cost of the final path is its last entry.
+    ASSERT_GE(a.cost_curve.size(), 2u);
+    for (std::size_t i = 1; i < a.cost_curve.size(); ++i)
+      EXPECT_LE(a.cost_curve[i].second, a.cost_curve[i - 1].second + 1e-12);
+    PlannerOptions ro = laneOptions(space, 0.1);
+    ro.iterations = 3000;
+    const PlanResult rrt = FlowPlanner(occ, twoLanes(), ro).plan(lowerLaneEastward());
+    ASSERT_TRUE(rrt.solved);
+    EXPECT_LT(a.total_cost, rrt.total_cost * 1.03);
+    // Same answer on a second query of the same planner (no seed involved).
+    const PlanResult b = refine.plan(lowerLaneEastward());
+    ASSERT_EQ(a.waypoints.size(), b.waypoints.size());
+    for (std::size_t i = 0; i < a.waypoints.size(); ++i) {
+      EXPECT_EQ(a.waypoints[i].x_m, b.waypoints[i].x_m);
+      EXPECT_EQ(a.waypoints[i].y_m, b.waypoints[i].y_m);
+    }
+    EXPECT_EQ(a.total_cost, b.total_cost);
+  }
+}
+
+TEST(AstarRefine, SplitWorldIsNoSolutionNotAnException) {
+  cv::Mat states(100, 200, CV_8UC1, cv::Scalar(0));
+  states(cv::Rect(90, 0, 20, 100)).setTo(1);
+  const occupancy::OccupancyMap occ(states, 0.1, 0.0, 0.0);
+  const PlanResult r = FlowPlanner(occ, twoLanes(), refineOptions(StateSpaceKind::kReedsShepp, 0.1))
+                           .plan(lowerLaneEastward());
+  EXPECT_FALSE(r.solved);
+  EXPECT_NE(r.status.find("No solution"), std::string::npos) << r.status;
+}
+
+TEST(FlowPlanner, BitStarSolvesOnTheLaneWorld) {
+  const auto occ = emptyWorld(20, 10);
+  for (auto kind : {PlannerKind::kBitStar, PlannerKind::kAbitStar}) {
+    PlannerOptions o = laneOptions(StateSpaceKind::kR2, 0.1);
+    o.planner = kind;
+    o.iterations = 3000;
+    const PlanResult r = FlowPlanner(occ, twoLanes(), o).plan(lowerLaneEastward());
+    ASSERT_TRUE(r.solved) << toString(kind) << ": " << r.status;
+    EXPECT_GE(r.total_cost, 18.0);
+    EXPECT_TRUE(r.all_states_free);
+  }
+}
+
 TEST(FlowPlanner, StartOrGoalInAnObstacleOrOffTheMapIsAClearError) {
   cv::Mat states(100, 200, CV_8UC1, cv::Scalar(0));
   states(cv::Rect(90, 0, 20, 100)).setTo(1);  // a wall at x = 9..11 m
@@ -346,6 +449,10 @@ TEST(PlannerConfig, ShippedConfigsLoadAndUnknownKeysAreErrors) {
   EXPECT_EQ(message("dtc_trust: full\n"),
             m + ":1: dtc_trust = 'full'; must be one of none, pq, intensity");
   EXPECT_EQ(message("guide_cell_m: 0\n"), m + ":1: guide_cell_m = 0; must be finite and > 0");
+  EXPECT_EQ(message("planner: prmstar\n"),
+            m + ":1: planner = 'prmstar'; must be one of rrtstar, informed_rrtstar, bitstar, "
+                "abitstar, astar_refine");
+  EXPECT_EQ(message("refine_rounds: 30\n"), m + ":1: refine_rounds = 30; must be in [0, 20]");
   EXPECT_EQ(message("k_nearest: perhaps\n"),
             m + ":1: k_nearest = 'perhaps'; must be true or false");
   EXPECT_EQ(message("iterations: 0\n"),

@@ -1,7 +1,9 @@
 #include "lhmp/viz/PlanFigure.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <opencv2/core.hpp>
+#include <sstream>
 
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/viz/FlowField.hpp"
@@ -28,7 +30,18 @@ PlanFigurePath shortestPathStyle(std::string label, std::vector<PathPiece> piece
   return p;
 }
 
+namespace {
+
+void drawPaths(const PlanFigure& f, Canvas& canvas, std::vector<LegendEntry>& legend);
+
+}  // namespace
+
 void drawPlanFigure(const PlanFigure& f, const std::string& png_path) {
+  drawPeoplePlanFigure(f, {}, {}, png_path);
+}
+
+void drawPeoplePlanFigure(const PlanFigure& f, const std::vector<PersonFan>& people,
+                          const std::vector<TimeTick>& ticks, const std::string& png_path) {
   if (!f.occupancy) throw InvalidArgument("plan figure: no occupancy map");
   const occupancy::OccupancyMap& occ = *f.occupancy;
   // Crop to the free area (plus a margin) so the picture shows the walkable part.
@@ -55,6 +68,48 @@ void drawPlanFigure(const PlanFigure& f, const std::string& png_path) {
     drawFlowField(canvas, *f.map, f.time_s, style, &occ);
   }
   std::vector<LegendEntry> legend;
+  for (std::size_t i = 0; i < people.size(); ++i) {
+    const Color c = paletteColor(i);
+    for (const auto& r : people[i].rollouts) canvas.polyline(r, c, 1);
+  }
+  for (std::size_t i = 0; i < people.size(); ++i) {
+    const Color c = paletteColor(i);
+    const auto& a = people[i].actual;
+    for (std::size_t k = 0; k + 1 < a.size(); k += 2) {  // dashed: every other segment
+      canvas.polyline({a[k], a[k + 1]}, Color::black(), 4);
+      canvas.polyline({a[k], a[k + 1]}, c, 2);
+    }
+    canvas.polyline(people[i].observed, c, 4);
+    if (!people[i].observed.empty())
+      canvas.marker(people[i].observed.back().x, people[i].observed.back().y, c, 4);
+  }
+  if (!people.empty()) {
+    legend.push_back({"people: predicted fans (thin)", Color::grey(120)});
+    legend.push_back({"people: observed to T (thick)", Color::grey(120)});
+    legend.push_back({"people: actual after T (dashed)", Color::grey(120)});
+  }
+  drawPaths(f, canvas, legend);
+  for (const auto& t : ticks) {
+    canvas.marker(t.x_m, t.y_m, Color::black(), 3);
+    std::ostringstream os;
+    os << static_cast<int>(std::lround(t.seconds_after_t)) << "s";
+    canvas.text(t.x_m, t.y_m, os.str(), Color::black());
+  }
+  canvas.marker(f.start_x_m, f.start_y_m, Color::green(), 6);
+  canvas.marker(f.goal_x_m, f.goal_y_m, Color::purple(), 6);
+  legend.push_back({"start", Color::green()});
+  legend.push_back({"goal", Color::purple()});
+  if (!ticks.empty()) legend.push_back({"robot time after T (ticks)", Color::black()});
+  canvas.axes();
+  canvas.title(f.title);
+  canvas.legend(legend);
+  canvas.headingWheel();
+  canvas.savePng(png_path);
+}
+
+namespace {
+
+void drawPaths(const PlanFigure& f, Canvas& canvas, std::vector<LegendEntry>& legend) {
   for (const auto& p : f.paths) {
     if (p.pieces.empty()) {
       canvas.polyline(p.line, Color::black(), p.thickness_px + 2);
@@ -71,15 +126,8 @@ void drawPlanFigure(const PlanFigure& f, const std::string& png_path) {
     legend.push_back({p.label + ": along the flow", p.along});
     legend.push_back({p.label + ": against the flow", p.against});
   }
-  canvas.marker(f.start_x_m, f.start_y_m, Color::green(), 6);
-  canvas.marker(f.goal_x_m, f.goal_y_m, Color::purple(), 6);
-  legend.push_back({"start", Color::green()});
-  legend.push_back({"goal", Color::purple()});
-  canvas.axes();
-  canvas.title(f.title);
-  canvas.legend(legend);
-  canvas.headingWheel();
-  canvas.savePng(png_path);
 }
+
+}  // namespace
 
 }  // namespace lhmp::viz

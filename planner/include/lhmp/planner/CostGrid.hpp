@@ -26,6 +26,11 @@ class CostGrid {
   /// two neighbouring tabulated headings. Outside the rectangle: 0 (as "no information").
   double cost(double x_m, double y_m, double heading_rad) const;
 
+  /// cost() interpolated bilinearly between the four nearest cell centres (clamped at the
+  /// rectangle's edge; outside it 0): continuous in position, so a local optimiser (astar_refine)
+  /// does not settle on a cell edge where the nearest-cell table says "along" but the map does not.
+  double costBilinear(double x_m, double y_m, double heading_rad) const;
+
   int cols() const { return cols_; }
   int rows() const { return rows_; }
   int headingBins() const { return bins_; }

@@ -1,8 +1,9 @@
 #pragma once
-// Flow-aware path planning with OMPL (issue #6): RRT* (default) or InformedRRT* on SE(2) with
-// Reeds–Shepp curves or on R², over an occupancy map inflated by the robot radius, minimising the
+// Flow-aware path planning with OMPL (issue #6): RRT* (default), InformedRRT*, BIT*, ABIT*, or the
+// guide path's A* refined by a local optimiser (issue #36, astar_refine) on SE(2) with Reeds–Shepp
+// curves or on R², over an occupancy map inflated by the robot radius, minimising the
 // FlowObjective. Seeded (ompl::RNG::setSeed before anything is created) and iteration- or
-// time-terminated.
+// time-terminated (astar_refine is deterministic and terminates by itself).
 
 #include <memory>
 #include <optional>
@@ -12,6 +13,7 @@
 #include "lhmp/mod/MapOfDynamics.hpp"
 #include "lhmp/occupancy/OccupancyMap.hpp"
 #include "lhmp/planner/FlowObjective.hpp"
+#include "lhmp/planner/SpaceTimeCost.hpp"
 
 namespace ompl::base {
 class SpaceInformation;
@@ -26,7 +28,13 @@ class Fields;
 namespace lhmp::planner {
 
 enum class StateSpaceKind { kReedsShepp, kR2 };
-enum class PlannerKind { kRrtStar, kInformedRrtStar };
+/// kAstarRefine: the grid A* of guidePath() over the same objective, shortcut by a dynamic
+/// programme over its nodes (state-space motions of at most range_m between them) and refined by
+/// coordinate descent on the waypoints (x, y, yaw) with steps refine_step_m / 2^r for
+/// refine_rounds rounds; every accepted change lowers the objective and keeps the motions valid.
+enum class PlannerKind { kRrtStar, kInformedRrtStar, kBitStar, kAbitStar, kAstarRefine };
+/// "rrtstar" | "informed_rrtstar" | "bitstar" | "abitstar" | "astar_refine".
+std::string toString(PlannerKind kind);
 /// How RRT* draws its samples: uniformly over the free bounding box (OMPL's default sampler), or
 /// with probability sampler_bias near a grid-search guide path (A* over the same objective on an
 /// R² grid of guide_cell_m, as the DijkstraSampler of the ROS mod planners), else uniformly.
@@ -34,13 +42,25 @@ enum class SamplerKind { kUniform, kGuidePath };
 /// "uniform" | "guide_path".
 std::string toString(SamplerKind kind);
 
+/// The people term (issue #36, docs/planner.md "People"): section `people` of a planner config.
+/// The planner reads weight; the layers that build the field from predictions (the app, Python)
+/// read radius_m and horizon_s.
+struct PeopleOptions {
+  double weight = 2.0;      ///< w_p: weight of ∫ P ds (0: people play no part)
+  double radius_m = 1.0;    ///< kernel radius of the rollout density [m]
+  double horizon_s = 30.0;  ///< predict people this far ahead of T; P = 0 after T + horizon_s [s]
+};
+
 /// Every setting of a plan; in-class values are the defaults (configs/atc/plan.yaml,
 /// docs/planner.md).
 struct PlannerOptions {
   StateSpaceKind state_space = StateSpaceKind::kReedsShepp;  ///< "reeds_shepp" | "r2"
   double turning_radius_m = 0.5;                             ///< Reeds–Shepp, as published
-  PlannerKind planner = PlannerKind::kRrtStar;               ///< "rrtstar" | "informed_rrtstar"
-  unsigned iterations = 5000;  ///< stop after this many planner iterations (0 = no limit)
+  /// "rrtstar" | "informed_rrtstar" | "bitstar" | "abitstar" | "astar_refine" (the shipped
+  /// configs/atc/plan.yaml uses astar_refine; the in-class default stays RRT*).
+  PlannerKind planner = PlannerKind::kRrtStar;
+  unsigned iterations = 5000;  ///< stop after this many planner iterations (0 = no limit; BIT*:
+                               ///< batches; astar_refine: ignored)
   double time_limit_s = 0.0;   ///< stop after this wall time (0 = no limit); one of the two > 0
   double range_m = 3.0;        ///< longest tree edge (RRT* range)
   double goal_bias = 0.05;
@@ -73,6 +93,11 @@ struct PlannerOptions {
   double sampler_bias = 0.5;   ///< share of samples drawn near the guide path
   double guide_cell_m = 0.5;   ///< cell of the guide path's grid search [m]
   double guide_sigma_m = 1.0;  ///< spread of the samples around the guide path [m]
+  // astar_refine.
+  double refine_span_m = 6.0;  ///< longest shortcut of the DP over the guide nodes (guide arc) [m]
+  double refine_step_m = 0.4;  ///< first descent step in x and y [m] (yaw: refine_step_m rad)
+  int refine_rounds = 4;       ///< descent rounds, each with half the previous step
+  PeopleOptions people;        ///< section `people`
 
   double effectiveWc() const { return w_c ? *w_c : defaultFlowWeight(cost); }
   /// Throws InvalidArgument "key = value; rule".
@@ -100,6 +125,10 @@ struct PlanRequest {
   /// This query's MoD weight instead of the options' (e.g. 0: the plain shortest path on the same
   /// planner); unset = options.effectiveWc().
   std::optional<double> w_c;
+  /// People near the robot (issue #36): a space-time cost field P(x, y, t) added as
+  /// options.people.weight · ∫ P ds with t = time_s + arc length / v_max. Null (or weight 0): the
+  /// flow-only objective exactly.
+  std::shared_ptr<const SpaceTimeCost> people;
 };
 
 /// One named start/goal query of a pairs file.
@@ -137,6 +166,8 @@ struct PlanResult {
   /// ∫ c_mod ds with each piece queried at T + arc length from the start / v_max (the time the
   /// robot gets there at v_max), whatever time_mode the search used.
   double mod_cost_timed = 0.0;
+  /// ∫ P ds of the people field along the path at T + arc length / v_max (0 without people).
+  double people_cost = 0.0;
   /// against_flow_fraction with each piece weighted by the observed-motion intensity at its end
   /// (FlowCost::intensityWeight: CLiFF's p, or 1 on maps without one); 0 if the weights sum to 0.
   double against_flow_fraction_weighted = 0.0;
@@ -181,9 +212,13 @@ class FlowPlanner {
   static constexpr std::size_t kMaxTables = 8;
 
   /// The grid-search guide path from start to goal (x, y, heading of the next step) over the
-  /// objective w_d·length + w_c·∫c_mod ds on a grid of options.guide_cell_m; empty if the goal
+  /// objective w_d·length + w_c·∫c_mod ds (+ w_p·∫P ds with the request's people, timed by the
+  /// arc length along the search tree) on a grid of options.guide_cell_m; empty if the goal
   /// cannot be reached on the grid.
   std::vector<Pose2> guidePath(const PlanRequest& request) const;
+  /// The same with the edges' collision checks every check_step_m (guidePath(): min(0.1 m, half a
+  /// cell); astar_refine: collision_resolution_m, the step its motions are checked at).
+  std::vector<Pose2> guidePath(const PlanRequest& request, double check_step_m) const;
 
   const occupancy::OccupancyMap& occupancy() const { return occupancy_; }
   const PlannerOptions& options() const { return options_; }

@@ -49,4 +49,25 @@ PlanFigurePath shortestPathStyle(std::string label, std::vector<PathPiece> piece
 /// occupancy map, IoError if the file cannot be written.
 void drawPlanFigure(const PlanFigure& figure, const std::string& png_path);
 
+/// One person of a prediction-aware plan (issue #36): what was observed up to T, the predicted
+/// rollouts (the fan) and, when the recording holds it, where they actually went after T.
+struct PersonFan {
+  std::vector<cv::Point2d> observed;
+  std::vector<std::vector<cv::Point2d>> rollouts;
+  std::vector<cv::Point2d> actual;  ///< empty if unknown
+};
+
+/// A time tick on the robot's path: its position at T + `seconds_after_t`.
+struct TimeTick {
+  double x_m = 0.0, y_m = 0.0;
+  double seconds_after_t = 0.0;
+};
+
+/// The plan figure with people: everything of drawPlanFigure, plus each person's predicted fan
+/// (thin lines, one colour per person), their observed track (thick, same colour), their actual
+/// future (dashed black-edged, same colour) and the robot path's time ticks labelled in seconds
+/// after T. Throws like drawPlanFigure.
+void drawPeoplePlanFigure(const PlanFigure& figure, const std::vector<PersonFan>& people,
+                          const std::vector<TimeTick>& ticks, const std::string& png_path);
+
 }  // namespace lhmp::viz
