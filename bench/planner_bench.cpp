@@ -15,7 +15,8 @@
 // --reference-cache so that it runs once), and on the holdout pairs the against-flow checks
 // against the same planner's shortest path (w_c = 0). Usage:
 //   planner_bench --compare [--map PATH --map-format F]... [--repeats R]
-//   [--reference-cache FILE] [--planners a,b,...] [--bit-time S]
+//   [--reference-cache FILE] [--no-reference-runs] [--planners a,b,...] [--bit-time S]
+// (--no-reference-runs: pairs without a cached reference get cost_vs_rrtstar20000 = -1)
 
 #include <ompl/util/Console.h>
 
@@ -90,7 +91,8 @@ struct Variant {
 };
 
 int runCompare(const std::vector<std::pair<std::string, std::string>>& maps, int repeats,
-               const std::string& cache_path, const std::string& only, double bit_time_s) {
+               const std::string& cache_path, const std::string& only, double bit_time_s,
+               bool reference_runs) {
   const std::string src = LHMP_SOURCE_DIR;
   const auto occ = occupancy::OccupancyMap::load(src + "/configs/atc/map.yaml");
   const planner::PlannerOptions shipped =
@@ -162,6 +164,7 @@ int runCompare(const std::vector<std::pair<std::string, std::string>>& maps, int
           ref[i] = cache[key][pairs[i].name]["total_cost"].get<double>();
           continue;
         }
+        if (!reference_runs) continue;
         std::cerr << "reference " << pairs[i].name << " ..." << std::flush;
         const auto r = fp.plan(pairs[i].request);
         ref[i] = r.solved ? r.total_cost : -1.0;
@@ -180,7 +183,10 @@ int runCompare(const std::vector<std::pair<std::string, std::string>>& maps, int
       mj["reference_total_cost"] = ref;
       const std::string key_s = key;
       std::vector<double> ref_t;
-      for (const auto& p : pairs) ref_t.push_back(cache[key_s][p.name]["query_s"].get<double>());
+      for (const auto& p : pairs)
+        if (cache.contains(key_s) && cache[key_s].contains(p.name))
+          ref_t.push_back(cache[key_s][p.name]["query_s"].get<double>());
+      mj["reference_pairs"] = ref_t.size();
       mj["reference_median_query_s"] = median(ref_t);
     }
     for (const auto& v : variants) {
@@ -198,7 +204,8 @@ int runCompare(const std::vector<std::pair<std::string, std::string>>& maps, int
         if (w.planner == planner::PlannerKind::kRrtStar) w.iterations = 200;
         planner::FlowPlanner(occ, mod, w).plan(pairs.front().request);
       }
-      std::vector<double> query_s, ratio, ratio_holdout, solved_flags;
+      std::vector<double> query_s, ratio, ratio_holdout;
+      int solved_n = 0;
       nlohmann::json per_pair = nlohmann::json::array();
       std::vector<double> reduction, length_ratio;
       int lower = 0, holdout_n = 0;
@@ -210,6 +217,7 @@ int runCompare(const std::vector<std::pair<std::string, std::string>>& maps, int
           ts.push_back(r.time_s - r.cost_grid_s);
           query_s.push_back(ts.back());
         }
+        solved_n += r.solved;
         const double rel = r.solved && ref[i] > 0.0 ? r.total_cost / ref[i] : -1.0;
         if (rel > 0.0) ratio.push_back(rel);
         if (rel > 0.0 && i >= n_tuning) ratio_holdout.push_back(rel);
@@ -249,7 +257,8 @@ int runCompare(const std::vector<std::pair<std::string, std::string>>& maps, int
                            {"max_cost_vs_rrtstar20000",
                             ratio.empty() ? -1.0 : *std::max_element(ratio.begin(), ratio.end())},
                            {"mean_cost_vs_rrtstar20000_holdout", mean(ratio_holdout)},
-                           {"solved", ratio.size()},
+                           {"solved", solved_n},
+                           {"pairs_with_reference", ratio.size()},
                            {"per_pair", per_pair}};
       if (v.shortest) {
         pj["holdout_against_flow_lower"] = std::to_string(lower) + "/" + std::to_string(holdout_n);
@@ -295,6 +304,7 @@ int main(int argc, char** argv) {
     int repeats = 3;
     std::string cache_path, only;
     double bit_time_s = 0.25;
+    bool reference_runs = true;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       const auto next = [&]() -> std::string {
@@ -322,6 +332,8 @@ int main(int argc, char** argv) {
         cache_path = next();
       else if (a == "--planners")
         only = next();
+      else if (a == "--no-reference-runs")
+        reference_runs = false;
       else if (a == "--bit-time")
         bit_time_s = std::stod(next());
       else
@@ -330,7 +342,7 @@ int main(int argc, char** argv) {
     if (maps.empty())
       maps.push_back(
           {io::dataDir() + "/atc/mods/cliff_map_20121024_full_day.csv", "cliff-matlab-csv"});
-    if (compare) return runCompare(maps, repeats, cache_path, only, bit_time_s);
+    if (compare) return runCompare(maps, repeats, cache_path, only, bit_time_s, reference_runs);
     const auto occ = occupancy::OccupancyMap::load(src + "/configs/atc/map.yaml");
     planner::PlannerOptions base = planner::loadPlannerOptions(src + "/configs/atc/plan.yaml");
     base.iterations = iterations;

@@ -157,7 +157,7 @@ def plan_all(a, times, pairs_file, people_files, cfg):
         cmd = [a.lhmp, "plan", "--map", a.map, "--occupancy", os.path.join(ROOT, "configs/atc/map.yaml"),
                "--config", cfg, "--pairs", pairs_file, "--out-dir", out, "--baseline-w-c", "0",
                "--time", str(t), "--people", *people_files, "--predictor-config", a.predictor_config,
-               "--threads", str(a.threads)]
+               "--threads", str(a.threads), "--no-png"]
         if a.map_format:
             cmd[4:4] = ["--map-format", a.map_format]
         print(f"T = {t} ...", file=sys.stderr, flush=True)

@@ -51,6 +51,7 @@ struct PlanArgs {
   double png_px_per_m = 10.0;
   double png_arrow_spacing_m = 2.0;
   bool verbose = false;
+  bool no_png = false;
 };
 
 planner::Pose2 poseArg(const std::vector<double>& v, const char* name) {
@@ -282,9 +283,10 @@ void runPlan(const PlanArgs& a) {
             viz::shortestPathStyle("baseline w_c=" + io::formatDouble(*a.baseline_w_c), pieces(b)));
       }
       drawn.push_back(viz::awarePathStyle("aware " + label(opt), pieces(r)));
-      drawPng((fs::path(a.out_dir) / (p.name + ".png")).string(), occ, fp, request, drawn,
-              p.name + ": t=" + io::formatDouble(request.time_s), a, present ? &*present : nullptr,
-              &r);
+      if (!a.no_png)
+        drawPng((fs::path(a.out_dir) / (p.name + ".png")).string(), occ, fp, request, drawn,
+                p.name + ": t=" + io::formatDouble(request.time_s), a,
+                present ? &*present : nullptr, &r);
       info() << " aware " << (r.solved ? "solved" : "NOT solved") << " " << std::setprecision(4)
              << r.length_m << " m, mod " << r.mod_cost << ", against " << r.against_flow_fraction;
       if (a.baseline_w_c)
@@ -384,6 +386,7 @@ void addPlanCommand(CLI::App& app) {
   addChecked(*cmd, "--png-arrow-spacing", a->png_arrow_spacing_m, "Flow arrow spacing [m] (2)",
              Rule::positive());
   cmd->add_flag("--verbose", a->verbose, "Show OMPL's progress messages");
+  cmd->add_flag("--no-png", a->no_png, "With --pairs: no pictures (replays, sweeps)");
   cmd->callback([a] { runPlan(*a); });
 }
 

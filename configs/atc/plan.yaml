@@ -2,8 +2,11 @@
 # defaults of lhmp::planner::PlannerOptions; unknown keys are errors.
 state_space: reeds_shepp      # reeds_shepp | r2
 turning_radius_m: 0.5         # as published (Swaminathan et al. 2022)
-planner: rrtstar              # rrtstar | informed_rrtstar
-iterations: 5000              # iteration-terminated (reproducible); 0 = no iteration limit
+# astar_refine (issue #36): the guide path's A* refined by a local optimiser over the same objective,
+# the fastest option within 3 % of RRT* at 20 000 iterations (docs/benchmarks/planner.md). RRT* as
+# before: planner: rrtstar (iterations, sampler: guide_path).
+planner: astar_refine         # astar_refine | rrtstar | informed_rrtstar | bitstar | abitstar
+iterations: 5000              # RRT*/BIT*: iteration-terminated (reproducible); 0 = no iteration limit
 time_limit_s: 0               # wall-clock limit; 0 = none
 range_m: 3.0                  # longest tree edge
 goal_bias: 0.05
@@ -32,3 +35,11 @@ sampler: guide_path           # uniform | guide_path (RRT* samples near a grid-s
 sampler_bias: 0.5             # share of samples near the guide path
 guide_cell_m: 0.5             # grid of the guide path's A* search
 guide_sigma_m: 1.0            # spread of the samples around the guide path
+refine_span_m: 6.0            # astar_refine: longest shortcut over the guide's nodes
+refine_step_m: 0.4            # astar_refine: first descent step (halved every round)
+refine_rounds: 4
+# Prediction-aware planning (lhmp plan --people; docs/planner.md, People).
+people:
+  weight: 2.0                 # w_p of the people cost
+  radius_m: 1.0               # kernel radius of each person's rollout density
+  horizon_s: 30.0             # predict people this far ahead of T

@@ -698,6 +698,7 @@ PlanResult FlowPlanner::plan(const PlanRequest& req) const {
         bit = std::make_shared<og::ABITstar>(si);
       else
         bit = std::make_shared<og::BITstar>(si);
+      bit->setUseKNearest(options_.k_nearest);  // as RRT*: radius neighbours by default
       og::BITstar* raw = bit.get();
       iterations_of = [raw] { return raw->numIterations(); };
       ompl_planner = bit;

@@ -2,12 +2,13 @@
 
 import json
 import math
+import os
 
 import numpy as np
 import pytest
 
 import lhmp
-from conftest import ATC_CLIFF, ATC_TEST, ATC_TRAIN, cli_error
+from conftest import ATC_CLIFF, ATC_TEST, ATC_TRAIN, SOURCE, cli_error
 
 # A small NeMo (seconds to train on the 10 833 shipped ATC training rows, 2 threads).
 TINY_NEMO = {
@@ -218,3 +219,36 @@ def test_plan_refuses_a_start_in_a_wall():
     img[:, 20:30] = 0
     with pytest.raises(lhmp.InvalidArgument):
         lhmp.plan(None, img, start=(2.5, 1), goal=(4.5, 1), w_c=0.0, resolution=0.1)
+
+
+def test_plan_with_people_matches_the_cli(tmp_path, cli):
+    # Issue #36: the same people, prediction and planner from Python as from `lhmp plan --people`.
+    occ = SOURCE / "configs" / "atc" / "map.yaml"
+    data_dir = os.environ.get("LHMP_DATA_DIR", str(SOURCE / "data"))
+    if not (ATC_TEST.exists() and ATC_CLIFF.exists()
+            and os.path.exists(os.path.join(data_dir, "atc", "maps", "atc-occu-black.png"))):
+        pytest.skip("ATC test file, CLiFF-map or occupancy image missing")
+    cfg, pred = SOURCE / "configs" / "atc" / "plan.yaml", SOURCE / "configs" / "atc" / "lhmp.yaml"
+    m = lhmp.load_map(str(ATC_CLIFF), format="cliff-matlab-csv")
+    t = 1351076880  # 20:08 JST: two of the shipped 20:00 test persons are present
+    start, goal = (-4.0, -11.0, 0.0), (24.0, -14.0, 0.0)
+    out = lhmp.plan(m, str(occ), start=start, goal=goal, time=t, config=str(cfg),
+                    people=[str(ATC_TEST)], predictor_config=str(pred), threads=1)
+    cli("plan", "--map", ATC_CLIFF, "--map-format", "cliff-matlab-csv", "--occupancy", occ,
+        "--config", cfg, "--start", *start, "--goal", *goal, "--time", t, "--people", ATC_TEST,
+        "--predictor-config", pred, "--threads", 1, "--json", tmp_path / "p.json")
+    j = json.loads((tmp_path / "p.json").read_text())
+    assert out["solved"] and j["solved"]
+    assert out["people_present"] == j["people"]["person_ids"]
+    assert len(out["people_present"]) > 0
+    assert out["length_m"] == pytest.approx(j["length_m"], abs=1e-9)
+    assert out["people_cost"] == pytest.approx(j["people_cost"], abs=1e-9)
+    assert out["total_cost"] == pytest.approx(j["total_cost"], abs=1e-9)
+    # Nobody present (an hour before the file starts): exactly the flow-only plan.
+    early = lhmp.plan(m, str(occ), start=start, goal=goal, time=t - 3 * 3600, config=str(cfg),
+                      people=[str(ATC_TEST)], predictor_config=str(pred), threads=1)
+    plain = lhmp.plan(m, str(occ), start=start, goal=goal, time=t - 3 * 3600, config=str(cfg),
+                      threads=1)
+    assert early["people_present"] == []
+    assert np.array_equal(early["path"], plain["path"])
+    assert early["total_cost"] == plain["total_cost"]
