@@ -13,7 +13,7 @@ mkdir -p "$OUT"
 for cost in dtc upstream intensity; do
   cfg="$OUT/plan_$cost.yaml"
   # The shipped config with only the cost (and its default weight) changed.
-  sed -e "s/^cost: .*/cost: $cost/" -e "/^w_c:/d" configs/atc/plan.yaml > "$cfg"
+  sed -e "s/^planner: .*/planner: rrtstar/" -e "s/^cost: .*/cost: $cost/" -e "/^w_c:/d" configs/atc/plan.yaml > "$cfg"
   echo "== $cost" >&2
   "$LHMP" plan --map "$MAP" --map-format cliff-matlab-csv --occupancy configs/atc/map.yaml \
     --config "$cfg" --pairs configs/atc/plan_pairs.yaml --out-dir "$OUT/cliff_$cost" \

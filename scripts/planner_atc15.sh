@@ -12,13 +12,15 @@ NEMO=${3:-}
 LHMP="$BUILD/apps/lhmp"
 CLIFF=${LHMP_DATA_DIR:-datasets}/atc/mods/cliff_map_20121024_full_day.csv
 mkdir -p "$OUT"
+# Issue #15 measured RRT* (the shipped planner then; issue #36 made astar_refine the default).
+sed 's/^planner: .*/planner: rrtstar/' configs/atc/plan.yaml > "$OUT/plan_rrtstar.yaml"
 { cat configs/atc/plan_pairs.yaml
   echo "  - {name: demo_west_to_east, start: [-23.0, 1.0, 0.0], goal: [41.0, -17.0, 0.0], time: 1351077300}"
 } > "$OUT/tuning_pairs.yaml"
 plan() {  # MAP FORMAT PAIRS DIR [extra args]
   local map=$1 fmt=$2 pairs=$3 dir=$4; shift 4
   local f=(); [[ -n $fmt ]] && f=(--map-format "$fmt")
-  "$LHMP" plan --map "$map" "${f[@]}" --occupancy configs/atc/map.yaml --config configs/atc/plan.yaml \
+  "$LHMP" plan --map "$map" "${f[@]}" --occupancy configs/atc/map.yaml --config "$OUT/plan_rrtstar.yaml" \
     --pairs "$pairs" --out-dir "$OUT/$dir" "$@"
 }
 plan "$CLIFF" cliff-matlab-csv "$OUT/tuning_pairs.yaml" final_cliff --baseline-w-c 0

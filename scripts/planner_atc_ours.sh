@@ -14,7 +14,7 @@ LHMP="$BUILD/apps/lhmp"
 mkdir -p "$OUT"
 run() {  # name map format cost
   local cfg="$OUT/plan_$4.yaml"
-  sed -e "s/^cost: .*/cost: $4/" -e "/^w_c:/d" configs/atc/plan.yaml > "$cfg"
+  sed -e "s/^planner: .*/planner: rrtstar/" -e "s/^cost: .*/cost: $4/" -e "/^w_c:/d" configs/atc/plan.yaml > "$cfg"
   echo "== $1 ($4)" >&2
   "$LHMP" plan --map "$2" ${3:+--map-format "$3"} --occupancy configs/atc/map.yaml --config "$cfg" \
     --pairs configs/atc/plan_pairs.yaml --out-dir "$OUT/$1_$4" --baseline-w-c 0

@@ -57,6 +57,8 @@ def run(args, name, changes, pairs_file):
     cfg = os.path.join(args.out, f"{name}.yaml")
     with open(os.path.join(ROOT, "configs/atc/plan.yaml")) as f:
         base = f.read()
+    # The sweep of issue #15 ran RRT* (issue #36 made astar_refine the shipped planner).
+    base = re.sub(r"(?m)^planner: .*$", "planner: rrtstar", base)
     with open(cfg, "w") as f:
         f.write(config_text(base, changes))
     cmd = [args.lhmp, "plan", "--map", args.map, "--occupancy", os.path.join(ROOT, "configs/atc/map.yaml"),

@@ -9,7 +9,7 @@ OUT=${2:-out/planner_sweep}
 COST=${3:-upstream}
 LHMP="$BUILD/apps/lhmp"
 mkdir -p "$OUT"
-sed -e "s/^cost: .*/cost: $COST/" configs/atc/plan.yaml > "$OUT/plan.yaml"
+sed -e "s/^planner: .*/planner: rrtstar/" -e "s/^cost: .*/cost: $COST/" configs/atc/plan.yaml > "$OUT/plan.yaml"
 echo "| w_c | length [m] | MoD cost ($COST) | against-flow share | total cost |"
 echo "|---|---|---|---|---|"
 for w in 0 0.25 0.5 1 2 4; do
