@@ -235,6 +235,10 @@ def main():
             v = float(line.split(":", 1)[1].split("#")[0])
     tracks = load_tracks(people_files)
     cases = []
+    done = [t for t in times if os.path.exists(os.path.join(a.out, "runs", str(t), "summary.json"))]
+    if a.report_only and len(done) < len(times):
+        print(f"report on {len(done)} of {len(times)} planning times (the others not run)", file=sys.stderr)
+    times = done
     for t in times:
         d = os.path.join(a.out, "runs", str(t))
         s = json.load(open(os.path.join(d, "summary.json")))

@@ -64,11 +64,11 @@ TEST(PlanCli, WritesTheIssuesJsonKeysCsvAndPng) {
   const auto j = nlohmann::json::parse(in);
   std::set<std::string> keys;
   for (const auto& kv : j.items()) keys.insert(kv.key());
-  // Issue #6's keys, then issue #15's.
+  // Issue #6's keys, then issue #15's, then issue #36's.
   EXPECT_EQ(keys, (std::set<std::string>{"solved", "length_m", "mod_cost", "total_cost",
                                          "against_flow_fraction", "time_s", "iterations",
                                          "mod_cost_timed", "against_flow_fraction_weighted",
-                                         "cost_table_s", "guide_s", "search_s"}));
+                                         "cost_table_s", "guide_s", "search_s", "people_cost"}));
   // A static map: the timed MoD cost is the proxy's (up to the order of the sums).
   EXPECT_NEAR(j["mod_cost_timed"].get<double>(), j["mod_cost"].get<double>(),
               1e-9 * j["mod_cost"].get<double>());
@@ -131,4 +131,47 @@ TEST(PlanCli, AtcPairsWithTheAuthorsCliffMapStayInFreeSpace) {
     EXPECT_FALSE(p["aware"]["cost_curve"].empty());
     EXPECT_TRUE(fs::exists(d / (p["name"].get<std::string>() + ".png")));
   }
+}
+
+TEST(PlanCli, PeopleArePredictedAvoidedAndBadRowsAreClearErrors) {
+  // Issue #36: a person walking slowly toward the robot's start along y = 4 is present at T,
+  // predicted and drawn; nobody before their track; --people needs --time; a bad row names its
+  // file and line.
+  const auto d = tmpDir();
+  writeCorridor(d);
+  {
+    std::ofstream p(d / "people.csv");
+    for (int i = 0; i <= 10; ++i)  // t, id, x, y, speed, heading (the atc layout)
+      p << 90 + i << ",7," << 15.0 - 0.1 * i << ",4.0,0.1,3.14159\n";
+    p << 105 << ",7,13.5,4.0,0.1,3.14159\n";  // after T: never read by the planner
+  }
+  const std::string common = corridorArgs(d) + " --start 1 4 --goal 19 4 --predictor-config " +
+                             kSrc + "/configs/atc/lhmp.yaml --people " +
+                             (d / "people.csv").string();
+  const auto r = run(common + " --time 100 --json " + (d / "p.json").string() + " --png " +
+                     (d / "p.png").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(d / "p.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_TRUE(j["solved"].get<bool>());
+  EXPECT_EQ(j["people"]["present"].get<int>(), 1);
+  EXPECT_EQ(j["people"]["person_ids"][0].get<int>(), 7);
+  EXPECT_GE(j["people_cost"].get<double>(), 0.0);
+  EXPECT_TRUE(fs::exists(d / "p.png"));
+  // Nobody present at T = 50 (before the track): people_cost 0, the flow-only plan.
+  const auto early = run(common + " --time 50 --json " + (d / "e.json").string());
+  ASSERT_EQ(early.status, 0) << early.output;
+  std::ifstream ein(d / "e.json");
+  EXPECT_EQ(nlohmann::json::parse(ein)["people"]["present"].get<int>(), 0);
+  // --people without --time, and a bad row: one clear message each.
+  const auto no_t = run(common + " --json " + (d / "x.json").string());
+  EXPECT_NE(no_t.status, 0);
+  EXPECT_THAT(no_t.output, HasSubstr("--people needs --time"));
+  { std::ofstream(d / "bad.csv") << "90,7,15,4,0.1,3.1\n91,7,abc,4,0.1,3.1\n"; }
+  const auto bad = run(corridorArgs(d) + " --start 1 4 --goal 19 4 --time 100 --people " +
+                       (d / "bad.csv").string() + " --predictor-config " + kSrc +
+                       "/configs/atc/lhmp.yaml --json " + (d / "x.json").string());
+  EXPECT_NE(bad.status, 0);
+  EXPECT_THAT(bad.output, HasSubstr("bad.csv:2"));
+  EXPECT_FALSE(fs::exists(d / "x.json"));
 }
