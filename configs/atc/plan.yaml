@@ -38,7 +38,9 @@ guide_sigma_m: 1.0            # spread of the samples around the guide path
 refine_span_m: 6.0            # astar_refine: longest shortcut over the guide's nodes
 refine_step_m: 0.4            # astar_refine: first descent step (halved every round)
 refine_rounds: 4
-# Prediction-aware planning (lhmp plan --people; docs/planner.md, People).
+# Prediction-aware planning (lhmp plan --people; docs/planner.md, People). weight 2 at radius 1 m
+# reduced close encounters most on the validation runs (train-side persons at other times than
+# the replay; against weight 10 and weight 5 at radius 2 m; docs/results/planner.md, issue #36).
 people:
   weight: 2.0                 # w_p of the people cost
   radius_m: 1.0               # kernel radius of each person's rollout density
