@@ -12,6 +12,7 @@ add_executable(lhmp
   lhmp/ExportCommand.cpp
   lhmp/PredictCommand.cpp
   lhmp/CvmNoiseCommand.cpp
+  lhmp/CalibrateCommand.cpp
   lhmp/BuildCommand.cpp
   lhmp/PlanCommand.cpp
   lhmp/RenderCommand.cpp

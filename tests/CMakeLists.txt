@@ -29,7 +29,8 @@ lhmp_add_test(test_predictor
   SOURCES predictor/PredictorTest.cpp predictor/EvaluationTest.cpp predictor/PredictConfigTest.cpp
     predictor/NeighboursTest.cpp
     predictor/PointPredictionTest.cpp predictor/RolloutShapingTest.cpp
-    predictor/ComponentDrawTest.cpp
+    predictor/ComponentDrawTest.cpp predictor/KdeMetricTest.cpp
+    predictor/CalibrationTest.cpp
   LIBS lhmp::predictor lhmp::predictor_config lhmp::io)
 find_package(nlohmann_json REQUIRED)
 lhmp_add_test(test_predictor_report SOURCES predictor/ReportTest.cpp
@@ -146,6 +147,15 @@ if(TARGET lhmp AND EXISTS /usr/bin/python3)
   set_tests_properties(torch_import_golden PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 elseif(TARGET lhmp)
   message(STATUS "torch_import_golden: /usr/bin/python3 not found; the import-torch golden test is skipped")
+endif()
+
+# The standard KDE-NLL against SciPy's gaussian_kde on recorded rollouts (issue #35). Needs Debian's
+# /usr/bin/python3 with python3-scipy (scripts/setup-deps, tests only); exits 77 (skipped) without.
+if(TARGET lhmp AND EXISTS /usr/bin/python3)
+  add_test(NAME kde_nll_scipy
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/predictor/kde_scipy_test.py
+                   $<TARGET_FILE:lhmp> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/kde_nll_scipy)
+  set_tests_properties(kde_nll_scipy PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 
 # The Python module (docs/python.md): pytest on tests/python against the CLI of this build, and the

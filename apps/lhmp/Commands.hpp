@@ -13,6 +13,7 @@ void addTrainCommand(CLI::App& app);
 void addExportCommand(CLI::App& app);
 void addPredictCommand(CLI::App& app);
 void addCvmNoiseCommand(CLI::App& app);
+void addCalibrateCommand(CLI::App& app);
 void addBuildCommand(CLI::App& app);
 void addPlanCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);

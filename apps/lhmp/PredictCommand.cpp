@@ -43,7 +43,19 @@ void run(const PredictArgs& a) {
   if (a.predictor == "mod" && a.map.path.empty())
     throw InvalidArgument("--predictor mod needs --map");
   const auto t0 = std::chrono::steady_clock::now();
-  auto cfg = predictor::loadPredictConfig(a.config_path);
+  Dataset data = a.data.load();
+  predictor::PredictConfig cfg;
+  if (a.config_path.empty()) {
+    // No config: the protocol from the recording's rate (docs/predictor.md, "Without a config").
+    const predictor::DerivedProtocol proto = predictor::deriveProtocol(data.trajectories);
+    info() << "predict: no --config; derived from the data:\n";
+    for (const auto& line : proto.choices) info() << "predict:   " << line << "\n";
+    cfg = proto.config;
+    if (proto.resample_step_s > 0.0)
+      data.trajectories = predictor::resampleTrajectories(data.trajectories, proto.resample_step_s);
+  } else {
+    cfg = predictor::loadPredictConfig(a.config_path);
+  }
   if (a.start_stride_s) cfg.evaluation.start_stride_s = *a.start_stride_s;
   std::optional<occupancy::OccupancyMap> occ;
   if (!a.occupancy_path.empty()) occ = occupancy::OccupancyMap::load(a.occupancy_path);
@@ -61,7 +73,6 @@ void run(const PredictArgs& a) {
     pred = std::make_unique<predictor::ConstantVelocityPredictor>(cfg.cvm.apply(cfg.predictor),
                                                                   is_free, cfg.cvm);
   }
-  const Dataset data = a.data.load();
   // The group start velocity looks at everyone in the recording, not only the evaluated persons.
   std::optional<predictor::NeighbourIndex> neighbours;
   if (!a.context_files.empty() && !(pred->options().group_radius_m > 0.0))
@@ -96,7 +107,7 @@ void run(const PredictArgs& a) {
   ctx.data_files = a.data.files;
   ctx.persons = a.data.persons;
   ctx.bounds = a.data.bounds;
-  ctx.config_path = a.config_path;
+  ctx.config_path = a.config_path.empty() ? "(derived from the data)" : a.config_path;
   ctx.seed = a.run.seed;
   ctx.threads = resolveThreads(a.run.threads);
   ctx.load_s = std::chrono::duration<double>(t1 - t0).count();
@@ -147,8 +158,11 @@ void addPredictCommand(CLI::App& app) {
   args->run.add(*cmd);
   cmd->add_option("--occupancy", args->occupancy_path,
                   "ROS map_server YAML: steps into obstacles are redrawn; also the --png backdrop");
-  cmd->add_option("--config", args->config_path, "Predictor YAML config (configs/*/lhmp.yaml)")
-      ->required();
+  cmd->add_option("--config", args->config_path,
+                  "Predictor YAML config (configs/*/lhmp.yaml, or from lhmp calibrate); without "
+                  "it the step, observation and horizons follow the recording's median time step "
+                  "(about 1 Hz: 4 points, 1 s, 10-60 s; about 2.5 Hz: 8 points, 0.4 s, 4.8 and "
+                  "12 s; other rates: the nearer, resampled), each choice printed");
   cmd->add_option("--json", args->json_path, "Summary JSON output")->required();
   cmd->add_option("--csv", args->csv_path,
                   "Every rollout point: person_id, trajectory_index, rollout, step, t_s, x_m, y_m, "

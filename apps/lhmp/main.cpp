@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
     lhmp::app::addExportCommand(app);
     lhmp::app::addPredictCommand(app);
     lhmp::app::addCvmNoiseCommand(app);
+    lhmp::app::addCalibrateCommand(app);
     lhmp::app::addBuildCommand(app);
     lhmp::app::addPlanCommand(app);
     lhmp::app::addRenderCommand(app);

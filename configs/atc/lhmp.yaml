@@ -3,9 +3,10 @@
 # validation persons of the *training* recordings (ids divisible by 7, NeMo trained by
 # configs/atc/nemo.yaml without them; docs/results/predictor.md, "Tuning"); coordinate descent over
 # three rounds, each value below the best of the values tried on that validation set:
-# - k = 40 rollouts (5, 10, 20, 40: the smallest within 0.01 of the best objective and within 0.5
-#   nats of the best KDE-NLL among those; 20 with the validation map of the config before
-#   parameter averaging);
+# - k = 20 rollouts, the k of the noisy constant-velocity baseline (configs/atc/lhmp_cvm_noisy.yaml)
+#   so that both are scored on the same number of rollouts (the tuning had kept 40 of 5, 10, 20,
+#   40 by an objective with the old KDE bandwidth rule; 20 with the validation map of the config
+#   before parameter averaging);
 # - heading blending β = 2 (0–4 tried; 1 until the speed decay came in), ramped up over the first
 #   3 s (`beta_ramp_s`: 0, 3, 10 tried); velocity window σ = 3 steps (0.5–6 tried);
 # - each rollout starts with its own heading N(0, 0.15²) rad off the observed one (0, 0.05, 0.15);
@@ -18,8 +19,9 @@
 #   speed noise (0.1 m/s) lost;
 # - the point prediction `geometric_median` (per step the weighted geometric median of the
 #   rollouts, density weights with temperature 1; 0.5–4 tried).
-# KDE-NLL: the bandwidth floor grows by 0.2 m per second of horizon (0.1 m + 0.2 m/s · H, the
-# growth that maximised the validation likelihood of NeMo and the noisy CVM together; 0–0.2 tried).
+# KDE-NLL: the standard metric (scipy's gaussian_kde with Scott's rule on the k positions at the
+# horizon, log-density clipped at -20) with the one floor of 0.01 m, the data's resolution, the same
+# for every method; the growth with the horizon is off (it was chosen on methods' scores).
 # A rollout leaving the map's information continues at constant velocity, so every method is
 # scored on the same trajectories at every horizon.
 # configs/atc/lhmp_published.yaml has the published protocol (k = 5, β = 1, σ = 1.5, stop at the
@@ -32,7 +34,7 @@
 predictor:
   dt_s: 1.0
   horizon_s: 60.0
-  num_rollouts: 40
+  num_rollouts: 20
   beta: 2.0
   velocity_sigma_steps: 3.0
   speed_blending: false
@@ -57,8 +59,8 @@ evaluation:
   horizon_tolerance_s: 0.1   # 1 Hz timestamps jitter by a few hundredths of a second
   point_prediction: geometric_median
   weight_temperature: 1.0
-  kde_bandwidth_floor_m: 0.1
-  kde_bandwidth_growth_mps: 0.2
+  kde_bandwidth_floor_m: 0.01   # the standard KDE-NLL (docs/predictor.md)
+  kde_bandwidth_growth_mps: 0.0
   kde_max_nll: 20.0
 # --predictor cvm with this config is the deterministic constant-velocity floor (the ADE baseline)
 # with its own start-velocity window σ = 1.5 steps, the best for it on the validation persons

@@ -23,8 +23,8 @@ evaluation:
   horizons_s: [10, 20, 30, 40, 50, 60]
   horizon_tolerance_s: 0.1   # 1 Hz timestamps jitter by a few hundredths of a second
   point_prediction: weighted_mean
-  kde_bandwidth_floor_m: 0.1
-  kde_bandwidth_growth_mps: 0.2   # the same KDE rule as configs/atc/lhmp.yaml
+  kde_bandwidth_floor_m: 0.01     # the standard KDE-NLL, as configs/atc/lhmp.yaml
+  kde_bandwidth_growth_mps: 0.0
   kde_max_nll: 20.0
 cvm:
   heading_sigma_rad: 0.6935

@@ -425,37 +425,158 @@ PointPath pointPrediction(const Prediction& prediction, int n, const EvaluationO
       prediction.start, dt_s, options.cvm_blend_time_s);
 }
 
-double kdeNll(const std::vector<Eigen::Vector2d>& samples, const Eigen::Vector2d& truth,
-              double floor_m, double max_nll) {
+namespace {
+
+// The KDE of kdeNll: sample covariance (m − 1; 0 for one sample) and H = m^(−1/3) Σ̂ + floor² I.
+struct Kde {
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  Eigen::Matrix2d h;
+  Eigen::Matrix2d h_inv;
+  double det = 0.0;
+};
+
+Kde kdeOf(const std::vector<Eigen::Vector2d>& samples, double floor_m) {
   if (samples.empty()) throw InvalidArgument("kdeNll: no sample");
+  Kde k;
   const double m = static_cast<double>(samples.size());
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const auto& p : samples) mean += p;
   mean /= m;
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
   if (samples.size() > 1) {
-    for (const auto& p : samples) cov += (p - mean) * (p - mean).transpose();
-    cov /= (m - 1.0);
+    for (const auto& p : samples) k.cov += (p - mean) * (p - mean).transpose();
+    k.cov /= (m - 1.0);
   }
-  const Eigen::Matrix2d h =
-      std::pow(m, -1.0 / 3.0) * cov + floor_m * floor_m * Eigen::Matrix2d::Identity();
-  const double det = h(0, 0) * h(1, 1) - h(0, 1) * h(1, 0);
-  Eigen::Matrix2d h_inv;
-  h_inv << h(1, 1) / det, -h(0, 1) / det, -h(1, 0) / det, h(0, 0) / det;
-  const double log_norm = -std::log(2.0 * M_PI) - 0.5 * std::log(det) - std::log(m);
-  // log Σ_j exp(−½ d_jᵀ H⁻¹ d_j), stably.
-  std::vector<double> e;
+  k.h = std::pow(m, -1.0 / 3.0) * k.cov + floor_m * floor_m * Eigen::Matrix2d::Identity();
+  const Eigen::Matrix2d& h = k.h;
+  k.det = h(0, 0) * h(1, 1) - h(0, 1) * h(1, 0);
+  k.h_inv << h(1, 1) / k.det, -h(0, 1) / k.det, -h(1, 0) / k.det, h(0, 0) / k.det;
+  return k;
+}
+
+// −½ dᵀ H⁻¹ d for every sample (d = x − sample) and their maximum.
+double exponents(const std::vector<Eigen::Vector2d>& samples, const Kde& k,
+                 const Eigen::Vector2d& x, std::vector<double>& e) {
+  e.clear();
   e.reserve(samples.size());
   double e_max = -INFINITY;
   for (const auto& p : samples) {
-    const Eigen::Vector2d d = truth - p;
-    e.push_back(-0.5 * d.dot(h_inv * d));
+    const Eigen::Vector2d d = x - p;
+    e.push_back(-0.5 * d.dot(k.h_inv * d));
     e_max = std::max(e_max, e.back());
   }
+  return e_max;
+}
+
+double nllOf(const std::vector<Eigen::Vector2d>& samples, const Kde& k, const Eigen::Vector2d& x,
+             double max_nll) {
+  const double m = static_cast<double>(samples.size());
+  const double log_norm = -std::log(2.0 * M_PI) - 0.5 * std::log(k.det) - std::log(m);
+  // log Σ_j exp(−½ d_jᵀ H⁻¹ d_j), stably.
+  std::vector<double> e;
+  const double e_max = exponents(samples, k, x, e);
   double sum = 0.0;
   for (const double v : e) sum += std::exp(v - e_max);
   const double nll = -(log_norm + e_max + std::log(sum));
   return std::isfinite(nll) ? std::min(nll, max_nll) : max_nll;
+}
+
+// Unnormalised density Σ_j exp(−½ d_jᵀ H⁻¹ d_j) on the cells of a grid (row-major, ny × nx, cell
+// centres x0 + (c + ½) cell, y0 + (r + ½) cell). Along a row the exponent of one sample is a
+// concave quadratic in x, so each row starts at the cell nearest its peak and walks outwards by
+// ratios (two exp per sample and row, then products), stopping where the terms vanish.
+std::vector<double> gridDensity(const std::vector<Eigen::Vector2d>& samples, const Kde& k,
+                                double x0, double y0, double cell, int nx, int ny) {
+  std::vector<double> d(static_cast<std::size_t>(nx) * ny, 0.0);
+  const double a = k.h_inv(0, 0), b = k.h_inv(0, 1), c = k.h_inv(1, 1);
+  const double step = cell;
+  const double decay = std::exp(-a * step * step);
+  for (const auto& s : samples)
+    for (int r = 0; r < ny; ++r) {
+      const double dy = y0 + (r + 0.5) * cell - s.y();
+      // q(dx) = −½ (a dx² + 2 b dx dy + c dy²), largest at dx = −b dy / a.
+      const double peak = s.x() - b * dy / a;
+      const int c0 = std::clamp(static_cast<int>(std::floor((peak - x0) / cell)), 0, nx - 1);
+      const double dx0 = x0 + (c0 + 0.5) * cell - s.x();
+      const double q0 = -0.5 * (a * dx0 * dx0 + 2.0 * b * dx0 * dy + c * dy * dy);
+      if (q0 < -700.0) continue;  // the whole row underflows
+      double* row = d.data() + static_cast<std::size_t>(r) * nx;
+      const double e0 = std::exp(q0);
+      row[c0] += e0;
+      // q(dx ± h) − q(dx) = −½ a (±2 dx h + h²) ∓ b dy h; the ratio shrinks by exp(−a h²) a cell.
+      double v = e0, ratio = std::exp(-0.5 * a * (2.0 * dx0 * step + step * step) - b * dy * step);
+      for (int cc = c0 + 1; cc < nx; ++cc) {
+        v *= ratio;
+        if (!(v > 1e-300)) break;
+        row[cc] += v;
+        ratio *= decay;
+      }
+      v = e0;
+      ratio = std::exp(-0.5 * a * (-2.0 * dx0 * step + step * step) + b * dy * step);
+      for (int cc = c0 - 1; cc >= 0; --cc) {
+        v *= ratio;
+        if (!(v > 1e-300)) break;
+        row[cc] += v;
+        ratio *= decay;
+      }
+    }
+  return d;
+}
+
+}  // namespace
+
+double kdeNll(const std::vector<Eigen::Vector2d>& samples, const Eigen::Vector2d& truth,
+              double floor_m, double max_nll) {
+  return nllOf(samples, kdeOf(samples, floor_m), truth, max_nll);
+}
+
+KdeScore kdeScore(const std::vector<Eigen::Vector2d>& samples, const Eigen::Vector2d& truth,
+                  double floor_m, double max_nll) {
+  const Kde k = kdeOf(samples, floor_m);
+  KdeScore out;
+  out.nll = nllOf(samples, k, truth, max_nll);
+  const double tr = k.cov.trace();
+  const double det_cov = k.cov(0, 0) * k.cov(1, 1) - k.cov(0, 1) * k.cov(1, 0);
+  out.degenerate = !(tr > 0.0) || det_cov <= 1e-12 * 0.25 * tr * tr;
+  // The grid of viz::kdeContours: the samples ± 4 bandwidths, square cells.
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  for (const auto& s : samples) {
+    if (!std::isfinite(s.x()) || !std::isfinite(s.y()))
+      throw InvalidArgument("kdeScore: a sample is not finite");
+    x0 = std::min(x0, s.x());
+    x1 = std::max(x1, s.x());
+    y0 = std::min(y0, s.y());
+    y1 = std::max(y1, s.y());
+  }
+  const double bx = 4.0 * std::sqrt(k.h(0, 0)), by = 4.0 * std::sqrt(k.h(1, 1));
+  x0 -= bx;
+  x1 += bx;
+  y0 -= by;
+  y1 += by;
+  const double cell = std::max(x1 - x0, y1 - y0) / kKdeRegionCells;
+  const int nx = std::max(1, static_cast<int>(std::ceil((x1 - x0) / cell - 1e-9)));
+  const int ny = std::max(1, static_cast<int>(std::ceil((y1 - y0) / cell - 1e-9)));
+  std::vector<double> d = gridDensity(samples, k, x0, y0, cell, nx, ny);
+  std::sort(d.begin(), d.end(), std::greater<>());
+  double total = 0.0;
+  for (const double v : d) total += v;
+  // Thresholds: the density of the cell at which the cumulated mass first reaches α.
+  const double masses[2] = {0.5, 0.9};
+  double thresholds[2] = {d.front(), d.front()};
+  double acc = 0.0;
+  int next = 0;
+  for (const double v : d) {
+    acc += v;
+    while (next < 2 && acc >= masses[next] * total) thresholds[next++] = v;
+    if (next == 2) break;
+  }
+  std::vector<double> e;
+  exponents(samples, k, truth, e);
+  double f = 0.0;
+  for (const double v : e) f += std::exp(v);
+  // A KDE too narrow for the grid to resolve (every cell underflows) has no region to hold it.
+  out.in_50 = total > 0.0 && f >= thresholds[0];
+  out.in_90 = total > 0.0 && f >= thresholds[1];
+  return out;
 }
 
 TrajectoryResult scorePrediction(const Prediction& prediction, const Trajectory& trajectory,
@@ -522,7 +643,12 @@ TrajectoryResult scorePrediction(const Prediction& prediction, const Trajectory&
         err[r] = score(path);
         at_horizon.push_back(path.back());
       }
-      hs.kde_nll = kdeNll(at_horizon, gt[n - 1], options.kdeFloorAt(h), options.kde_max_nll);
+      const KdeScore kde =
+          kdeScore(at_horizon, gt[n - 1], options.kdeFloorAt(h), options.kde_max_nll);
+      hs.kde_nll = kde.nll;
+      hs.kde_degenerate = kde.degenerate;
+      hs.kde_in_50 = kde.in_50;
+      hs.kde_in_90 = kde.in_90;
       for (std::size_t j = 0; j < kNumPointPredictions; ++j) {
         const PointPrediction which = allPointPredictions()[j];
         const PointPath pp = blendWithConstantVelocity(
@@ -572,6 +698,9 @@ std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& resul
         m.ade_by_point[j] += hs.by_point[j].ade_m;
         m.fde_by_point[j] += hs.by_point[j].fde_m;
       }
+      m.kde_degenerate_fraction += hs.kde_degenerate ? 1.0 : 0.0;
+      m.kde_coverage_50 += hs.kde_in_50 ? 1.0 : 0.0;
+      m.kde_coverage_90 += hs.kde_in_90 ? 1.0 : 0.0;
       avg[0] += hs.ade_avg_k_m;
       avg[1] += hs.fde_avg_k_m;
       ++m.n;
@@ -594,6 +723,9 @@ std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& resul
       m.fde_avg_k = avg[1] / m.n;
       m.kde_nll_mean = mean[4];
       m.kde_nll_std = sd[4];
+      m.kde_degenerate_fraction /= static_cast<double>(m.n);
+      m.kde_coverage_50 /= static_cast<double>(m.n);
+      m.kde_coverage_90 /= static_cast<double>(m.n);
       for (std::size_t j = 0; j < kNumPointPredictions; ++j) {
         m.ade_by_point[j] /= m.n;
         m.fde_by_point[j] /= m.n;
@@ -649,6 +781,59 @@ CvmNoiseHorizon noiseStats(double horizon_s, const std::vector<double>& dtheta,
 
 }  // namespace
 
+double medianStepS(const std::vector<Trajectory>& trajectories) {
+  std::vector<double> steps;
+  for (const auto& tr : trajectories)
+    for (std::size_t i = 1; i < tr.points.size(); ++i) {
+      const double d = tr.points[i].t_s - tr.points[i - 1].t_s;
+      if (d > 0.0 && std::isfinite(d)) steps.push_back(d);
+    }
+  if (steps.empty())
+    throw InvalidArgument("the recording has no trajectory with two points at increasing times");
+  return medianOf(std::move(steps));
+}
+
+std::vector<Trajectory> resampleTrajectories(const std::vector<Trajectory>& trajectories,
+                                             double step_s) {
+  if (!(step_s > 0.0) || !std::isfinite(step_s))
+    throw InvalidArgument("resampleTrajectories: step_s = " + fmtNum(step_s) + "; must be > 0");
+  const double gap = 3.0 * medianStepS(trajectories);
+  std::vector<Trajectory> out;
+  for (const auto& tr : trajectories) {
+    const auto& p = tr.points;
+    std::size_t begin = 0;
+    while (begin < p.size()) {
+      std::size_t end = begin + 1;  // one past the part's last point
+      while (end < p.size() && p[end].t_s - p[end - 1].t_s <= gap) ++end;
+      Trajectory part;
+      part.person_id = tr.person_id;
+      part.source = tr.source;
+      part.velocities_from_positions = tr.velocities_from_positions;
+      const double t0 = p[begin].t_s, t1 = p[end - 1].t_s;
+      std::size_t k = begin;
+      for (int j = 0;; ++j) {
+        const double t = t0 + j * step_s;
+        if (t > t1 + 1e-9) break;
+        while (k + 2 < end && p[k + 1].t_s <= t) ++k;
+        const TrajectoryPoint& a = p[k];
+        const TrajectoryPoint& b = p[std::min(k + 1, end - 1)];
+        const double span = b.t_s - a.t_s;
+        const double u = span > 0.0 ? std::clamp((t - a.t_s) / span, 0.0, 1.0) : 0.0;
+        TrajectoryPoint q;
+        q.t_s = t;
+        q.x_m = a.x_m + u * (b.x_m - a.x_m);
+        q.y_m = a.y_m + u * (b.y_m - a.y_m);
+        q.speed_mps = a.speed_mps + u * (b.speed_mps - a.speed_mps);
+        q.heading_rad = wrapTo2Pi(a.heading_rad + u * wrapToPi(b.heading_rad - a.heading_rad));
+        part.points.push_back(q);
+      }
+      if (part.points.size() >= 2) out.push_back(std::move(part));
+      begin = end;
+    }
+  }
+  return out;
+}
+
 CvmNoiseEstimate estimateCvmNoise(const std::vector<Trajectory>& trajectories,
                                   const EvaluationOptions& options,
                                   const PredictorOptions& predictor, double min_displacement_m) {
@@ -662,7 +847,7 @@ CvmNoiseEstimate estimateCvmNoise(const std::vector<Trajectory>& trajectories,
     if (tr.points.size() < obs + 1 || isIdle(tr, options)) continue;
     ++out.trajectories;
     const std::vector<TrajectoryPoint> observed = observedWindow(tr, obs);
-    const StartState st = estimateStartState(observed, predictor.velocity_sigma_steps);
+    const StartState st = estimateStartState(observed, predictor);
     const std::vector<TrajectoryPoint> future(tr.points.begin() + (obs - 1), tr.points.end());
     for (std::size_t h = 0; h < nh; ++h) {
       const double H = options.horizons_s[h];
@@ -727,10 +912,12 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
       const std::size_t i = usable[u];
       const auto& traj = list[i];
       const std::vector<TrajectoryPoint> observed = observedWindow(traj, obs);
-      StartState start = estimateStartState(observed, popt.velocity_sigma_steps);
+      StartState start = estimateStartState(observed, popt);
       if (group) {
         std::size_t used = 0;
-        start = groupStart(start, traj, *neighbours, popt, 0.5 * popt.dt_s, &used);
+        // The neighbours' latest points within one step before the start (a person tracked at
+        // the step rate always has one), never after it.
+        start = groupStart(start, traj, *neighbours, popt, popt.dt_s, &used);
         if (used > 0) ++group_starts;
       }
       // Seeded by the position in the (window) list, so skipping short trajectories or changing the

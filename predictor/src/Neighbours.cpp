@@ -42,13 +42,13 @@ std::vector<NeighbourIndex::Entry> NeighbourIndex::near(std::uint32_t source,
                        [](const Entry& e, const std::pair<std::uint32_t, double>& k) {
                          return std::tie(e.source, e.t_s) < std::tie(k.first, k.second);
                        });
-  // Per person the point closest in time, moved to t_s with its velocity.
+  // Per person the latest point at or before t_s (never one after: that would be the future of
+  // the prediction), moved to t_s with its velocity.
   std::unordered_map<std::int64_t, Entry> best;
-  for (auto it = lo; it != entries_.end() && it->source == source && it->t_s <= t_s + tolerance_s;
-       ++it) {
+  for (auto it = lo; it != entries_.end() && it->source == source && it->t_s <= t_s; ++it) {
     if (it->person_id == person_id) continue;
     auto [b, fresh] = best.emplace(it->person_id, *it);
-    if (!fresh && std::abs(it->t_s - t_s) < std::abs(b->second.t_s - t_s)) b->second = *it;
+    if (!fresh && it->t_s >= b->second.t_s) b->second = *it;
   }
   std::vector<Entry> out;
   for (auto& [id, e] : best) {

@@ -69,6 +69,36 @@ std::string toString(ComponentDraw v) {
   return v == ComponentDraw::kWeights ? "weights" : "current_velocity";
 }
 
+StartVelocity parseStartVelocity(const std::string& name) {
+  if (name == "columns") return StartVelocity::kColumns;
+  if (name == "displacements") return StartVelocity::kDisplacements;
+  throw InvalidArgument("start_velocity = '" + name + "'; known: columns, displacements");
+}
+
+std::string toString(StartVelocity v) {
+  return v == StartVelocity::kColumns ? "columns" : "displacements";
+}
+
+CvmStartVelocity parseCvmStartVelocity(const std::string& name) {
+  if (name == "predictor") return CvmStartVelocity::kPredictor;
+  if (name == "columns") return CvmStartVelocity::kColumns;
+  if (name == "displacements") return CvmStartVelocity::kDisplacements;
+  throw InvalidArgument("start_velocity = '" + name +
+                        "'; known: predictor, columns, displacements");
+}
+
+std::string toString(CvmStartVelocity v) {
+  switch (v) {
+    case CvmStartVelocity::kPredictor:
+      return "predictor";
+    case CvmStartVelocity::kColumns:
+      return "columns";
+    case CvmStartVelocity::kDisplacements:
+      return "displacements";
+  }
+  return "predictor";
+}
+
 void PredictorOptions::validate() const {
   validate::check("predictor.dt_s", dt_s, rules::dtS());
   validate::check("predictor.horizon_s", horizon_s, rules::horizonS());
@@ -100,6 +130,17 @@ void PredictorOptions::validate() const {
                   rules::startHeadingSigmaRad());
   validate::check("predictor.start_speed_sigma_mps", start_speed_sigma_mps,
                   rules::startSpeedSigmaMps());
+  validate::check("predictor.mixture_cvm_share", mixture_cvm_share, rules::mixtureCvmShare());
+  validate::check("predictor.mixture_heading_sigma_rad", mixture_heading_sigma_rad,
+                  rules::headingSigmaRad());
+  validate::check("predictor.mixture_speed_sigma_mps", mixture_speed_sigma_mps,
+                  rules::speedSigmaMps());
+}
+
+int PredictorOptions::mixtureCvmRollouts() const {
+  if (!(mixture_cvm_share > 0.0)) return 0;
+  const int n = static_cast<int>(std::lround(mixture_cvm_share * num_rollouts));
+  return std::clamp(n, 0, std::max(0, num_rollouts - 1));
 }
 
 int PredictorOptions::numSteps() const {
@@ -133,6 +174,27 @@ StartState estimateStartState(const std::vector<TrajectoryPoint>& observed, doub
   st.heading_rad =
       (s == 0.0 && c == 0.0) ? wrapTo2Pi(observed.back().heading_rad) : wrapTo2Pi(std::atan2(s, c));
   return st;
+}
+
+StartState estimateStartState(const std::vector<TrajectoryPoint>& observed,
+                              const PredictorOptions& options) {
+  if (options.start_velocity == StartVelocity::kColumns || observed.size() < 2)
+    return estimateStartState(observed, options.velocity_sigma_steps);
+  std::vector<TrajectoryPoint> moved(observed.begin() + 1, observed.end());
+  for (std::size_t i = 0; i < moved.size(); ++i) {
+    const TrajectoryPoint& a = observed[i];
+    TrajectoryPoint& b = moved[i];
+    const double dt = b.t_s - a.t_s;
+    if (!(dt > 0.0))
+      throw InvalidArgument("estimateStartState: observed points " + std::to_string(i) + " and " +
+                            std::to_string(i + 1) + " have non-increasing times (" + num(a.t_s) +
+                            ", " + num(b.t_s) + " s)");
+    const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m;
+    b.speed_mps = std::hypot(dx, dy) / dt;
+    b.heading_rad = b.speed_mps > 0.0 ? wrapTo2Pi(std::atan2(dy, dx))
+                                      : (i > 0 ? moved[i - 1].heading_rad : a.heading_rad);
+  }
+  return estimateStartState(moved, options.velocity_sigma_steps);
 }
 
 std::uint64_t trajectorySeed(std::uint64_t seed, std::uint64_t index) {
@@ -180,6 +242,15 @@ MoDPredictor::MoDPredictor(std::shared_ptr<const MapOfDynamics> map, PredictorOp
         "; a discrete lookup needs a discrete map (or a sequence of them), got '" +
         map_->typeName() + "'");
   mixtures_ = map_->hasMixtures();
+  if (const int n = options_.mixtureCvmRollouts(); n > 0) {
+    CvmOptions c;
+    c.heading_sigma_rad = options_.mixture_heading_sigma_rad;
+    c.speed_sigma_mps = options_.mixture_speed_sigma_mps;
+    c.rollouts = n;
+    PredictorOptions po = options_;
+    po.mixture_cvm_share = 0.0;
+    mixture_cvm_ = std::make_shared<ConstantVelocityPredictor>(po, is_free_, c);
+  }
   if (options_.component_draw == ComponentDraw::kCurrentVelocity && !mixtures_)
     throw InvalidArgument(
         "predictor.component_draw = current_velocity needs a map that answers with mixtures, got "
@@ -299,7 +370,7 @@ MoDPredictor::Draw MoDPredictor::draw(double x_m, double y_m, double t_s, const 
 
 Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
   const int steps = options_.numSteps();
-  const int k = options_.num_rollouts;
+  const int k = options_.num_rollouts - options_.mixtureCvmRollouts();
   const double dt = options_.dt_s;
   struct State {
     double x, y, speed, heading;
@@ -437,6 +508,10 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
     }
     if (!any) break;
   }
+  if (mixture_cvm_) {
+    Prediction c = mixture_cvm_->predict(start, rng);
+    for (auto& r : c.rollouts) out.rollouts.push_back(std::move(r));
+  }
   return out;
 }
 
@@ -454,6 +529,10 @@ void CvmOptions::validate() const {
 
 PredictorOptions CvmOptions::apply(PredictorOptions predictor) const {
   if (velocity_sigma_steps > 0.0) predictor.velocity_sigma_steps = velocity_sigma_steps;
+  if (start_velocity == CvmStartVelocity::kColumns)
+    predictor.start_velocity = StartVelocity::kColumns;
+  else if (start_velocity == CvmStartVelocity::kDisplacements)
+    predictor.start_velocity = StartVelocity::kDisplacements;
   predictor.group_radius_m = 0.0;  // the baseline walks on from its own velocity
   return predictor;
 }

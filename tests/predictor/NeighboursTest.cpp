@@ -137,6 +137,41 @@ TEST(NeighbourIndex, UnsynchronisedPointsAreMovedToTheStartTime) {
   EXPECT_TRUE(index.near(0, 1, 103.0, 1.0, 0.0, 0.5, 0.5).empty());  // 1.2 m from the moved point
 }
 
+TEST(NeighbourIndex, OnlyPointsAtOrBeforeTheStartCount) {
+  // Issue #35: a neighbour's point after the prediction start is its future. The neighbour walks
+  // east at 1 m/s and turns north at t = 103.2 (its points at 102.7 and 103.2 record (1, 0) and
+  // (0, 1)); the nearest point in time to t = 103 is the later one, but only 102.7 may be used.
+  Trajectory n;
+  n.person_id = 9;
+  n.points.push_back({101.7, -1.3, 0.0, 1.0, 0.0});
+  n.points.push_back({102.7, -0.3, 0.0, 1.0, 0.0});
+  n.points.push_back({103.2, 0.2, 0.0, 1.0, M_PI / 2});
+  n.points.push_back({104.2, 0.2, 1.0, 1.0, M_PI / 2});
+  const NeighbourIndex index({n});
+  const auto e = index.near(0, 1, 103.0, 0.0, 0.0, 1.0, 0.5);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_NEAR(e[0].t_s, 103.0, 1e-12);
+  EXPECT_NEAR(e[0].x_m, 0.0, 1e-12);  // −0.3 + 0.3 s · 1 m/s, from the point at 102.7
+  EXPECT_NEAR(e[0].vx_mps, 1.0, 1e-12);
+  EXPECT_NEAR(e[0].vy_mps, 0.0, 1e-12);
+  // A neighbour whose only point near the start lies after it is not seen at all.
+  Trajectory late;
+  late.person_id = 10;
+  late.points.push_back({103.3, 0.0, 0.5, 1.0, 0.0});
+  late.points.push_back({104.3, 1.0, 0.5, 1.0, 0.0});
+  EXPECT_TRUE(NeighbourIndex({late}).near(0, 1, 103.0, 0.0, 0.0, 1.0, 0.5).empty());
+  // Through the group start of evaluatePredictor (look-back one step): walker 1 starts at t = 103
+  // going east at 1 m/s; with only the late neighbour (its future at 103.3) nothing changes.
+  PredictorOptions po = groupOptions();
+  const Trajectory me = walker(1, 0, 0, 1.0, 0.0);
+  std::size_t used = 99;
+  const StartState st = estimateStartState(observedWindow(me, 4), po.velocity_sigma_steps);
+  groupStart(st, me, NeighbourIndex({late}), po, po.dt_s, &used);
+  EXPECT_EQ(used, 0u);
+  groupStart(st, me, NeighbourIndex({late, n}), po, po.dt_s, &used);
+  EXPECT_EQ(used, 1u);
+}
+
 TEST(EvaluatePredictor, GroupStartNeedsNeighboursAndMovesTheStart) {
   PredictorOptions po = groupOptions();
   po.horizon_s = 2.0;

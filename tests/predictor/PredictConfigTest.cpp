@@ -25,7 +25,8 @@ TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
   const auto atc = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp.yaml");
   EXPECT_EQ(atc.evaluation.observe_points, 4);
   // The settings tuned on validation persons (docs/results/predictor.md).
-  EXPECT_EQ(atc.predictor.num_rollouts, 40);
+  // k = 20: the noisy constant-velocity baseline's k (the same k for every compared predictor).
+  EXPECT_EQ(atc.predictor.num_rollouts, 20);
   EXPECT_EQ(atc.evaluation.point_prediction, PointPrediction::kGeometricMedian);
   EXPECT_DOUBLE_EQ(atc.cvm.apply(atc.predictor).velocity_sigma_steps, 1.5);
   EXPECT_EQ(atc.cvm.rollouts, 1);  // the deterministic floor

@@ -358,6 +358,7 @@ TEST(KdeBandwidthGrowth, TheFloorGrowsWithTheHorizon) {
   }
   EvaluationOptions eo;
   eo.horizons_s = {1.0, 4.0};
+  eo.kde_bandwidth_floor_m = 0.1;  // not the standard 0.01: the growth is an option
   eo.kde_bandwidth_growth_mps = 0.05;
   EXPECT_DOUBLE_EQ(eo.kdeFloorAt(4.0), 0.3);
   const auto res = scorePrediction(pred, tr, eo, 1.0);

@@ -1,12 +1,14 @@
 #include "lhmp/predictor/PredictorConfig.hpp"
 
 #include <array>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 #include "lhmp/predictor/OptionRules.hpp"
 
 namespace lhmp::predictor {
@@ -33,6 +35,9 @@ const io::Fields<PredictorOptions>& predictorFields() {
           .field("beta", &O::beta, "heading blending λ = exp(−β Δθ²)", rules::beta())
           .field("velocity_sigma_steps", &O::velocity_sigma_steps,
                  "Gaussian weights over the observed window [steps]", rules::velocitySigmaSteps())
+          .choice("start_velocity", &O::start_velocity,
+                  "velocities the window averages: the recording's columns or the displacements",
+                  named(std::array{StartVelocity::kColumns, StartVelocity::kDisplacements}))
           .field("speed_blending", &O::speed_blending, "blend the speed with the same λ")
           .choice("no_information", &O::no_information, "a step without MoD information",
                   named(std::array{NoInformation::kStop, NoInformation::kConstantVelocity}))
@@ -72,6 +77,13 @@ const io::Fields<PredictorOptions>& predictorFields() {
                  "per-rollout start heading noise [rad]", rules::startHeadingSigmaRad())
           .field("start_speed_sigma_mps", &O::start_speed_sigma_mps,
                  "per-rollout start speed noise [m/s]", rules::startSpeedSigmaMps())
+          .field("mixture_cvm_share", &O::mixture_cvm_share,
+                 "share of the k rollouts drawn as noisy constant velocity",
+                 rules::mixtureCvmShare())
+          .field("mixture_heading_sigma_rad", &O::mixture_heading_sigma_rad,
+                 "their heading noise [rad]", rules::headingSigmaRad())
+          .field("mixture_speed_sigma_mps", &O::mixture_speed_sigma_mps, "their speed noise [m/s]",
+                 rules::speedSigmaMps())
           .choice("component_draw", &O::component_draw,
                   "mixture component of a step: by weight, or given the current velocity",
                   named(std::array{ComponentDraw::kWeights, ComponentDraw::kCurrentVelocity}));
@@ -124,6 +136,10 @@ const io::Fields<CvmOptions>& cvmFields() {
           .field("rollouts", &O::rollouts, "rollouts of the noisy baseline", rules::cvmRollouts())
           .field("velocity_sigma_steps", &O::velocity_sigma_steps,
                  "its own observed-window weights [steps]", rules::cvmVelocitySigmaSteps())
+          .choice("start_velocity", &O::start_velocity,
+                  "its own start velocity source (predictor: predictor.start_velocity)",
+                  named(std::array{CvmStartVelocity::kPredictor, CvmStartVelocity::kColumns,
+                                   CvmStartVelocity::kDisplacements}))
           .field("speed_decay_time_s", &O::speed_decay_time_s,
                  "the predictor's speed decay for the baseline too [s]", rules::speedDecayTimeS())
           .field("speed_decay_exponent", &O::speed_decay_exponent, "its start-speed exponent",
@@ -166,5 +182,56 @@ PredictConfig loadPredictConfig(const std::string& path) {
 }
 
 std::string toYaml(const PredictConfig& c) { return PredictConfig::fields().toYaml(c); }
+
+DerivedProtocol deriveProtocol(const std::vector<Trajectory>& trajectories) {
+  DerivedProtocol d;
+  d.median_step_s = medianStepS(trajectories);
+  const double m = d.median_step_s;
+  const auto num = [](double v) { return formatNumber(v); };
+  // The nearer protocol by the ratio of the steps: 1 s above √(1 · 0.4) = 0.632 s, 0.4 s below.
+  const bool slow = m >= std::sqrt(0.4);
+  PredictConfig& c = d.config;
+  if (slow) {
+    c.predictor.dt_s = 1.0;
+    c.predictor.horizon_s = 60.0;
+    c.evaluation.observe_points = 4;
+    c.evaluation.horizons_s = {10, 20, 30, 40, 50, 60};
+  } else {
+    c.predictor.dt_s = 0.4;
+    c.predictor.horizon_s = 12.0;
+    c.evaluation.observe_points = 8;
+    c.evaluation.horizons_s = {4.8, 12.0};
+  }
+  const double dt = c.predictor.dt_s;
+  if (std::abs(m / dt - 1.0) > 0.1) d.resample_step_s = dt;
+  d.choices.push_back(
+      "median time between points " + num(m) + " s (about " + num(1.0 / m) + " Hz): the " +
+      (slow ? "1 Hz protocol (ATC)" : "2.5 Hz protocol (ETH/UCY, THÖR)") +
+      (d.resample_step_s > 0.0
+           ? ", the nearer of the two; the trajectories are resampled to " + num(dt) + " s steps"
+           : ""));
+  d.choices.push_back("predictor.dt_s = " + num(dt) +
+                      ", predictor.horizon_s = " + num(c.predictor.horizon_s));
+  std::string hs;
+  for (const double h : c.evaluation.horizons_s) hs += (hs.empty() ? "" : ", ") + num(h);
+  d.choices.push_back("evaluation.observe_points = " + std::to_string(c.evaluation.observe_points) +
+                      " (" + num((c.evaluation.observe_points - 1) * dt) +
+                      " s observed), evaluation.horizons_s = [" + hs + "]");
+  c.evaluation.horizon_tolerance_s = 0.1;
+  d.choices.push_back("evaluation.horizon_tolerance_s = 0.1 (timestamp jitter)");
+  c.predictor.num_rollouts = 20;
+  d.choices.push_back("predictor.num_rollouts = 20 (k of the KDE-NLL and minADE)");
+  c.predictor.no_information = NoInformation::kConstantVelocity;
+  d.choices.push_back(
+      "predictor.no_information = constant_velocity (every method scored at every horizon)");
+  c.evaluation.point_prediction = PointPrediction::kGeometricMedian;
+  d.choices.push_back("evaluation.point_prediction = geometric_median");
+  d.choices.push_back(
+      "evaluation.kde_bandwidth_floor_m = " + num(c.evaluation.kde_bandwidth_floor_m) +
+      ", kde_bandwidth_growth_mps = 0 (the standard KDE-NLL)");
+  d.choices.push_back("cvm: the deterministic constant-velocity floor (no noise, 1 rollout)");
+  c.validate();
+  return d;
+}
 
 }  // namespace lhmp::predictor

@@ -71,6 +71,9 @@ std::string summaryJson(const EvaluationRun& run, const PredictConfig& config,
                   {"fde_avg_k", h.fde_avg_k},
                   {"kde_nll_mean", h.kde_nll_mean},
                   {"kde_nll_std", h.kde_nll_std},
+                  {"kde_degenerate_fraction", h.kde_degenerate_fraction},
+                  {"kde_coverage_50", h.kde_coverage_50},
+                  {"kde_coverage_90", h.kde_coverage_90},
                   {"by_point_prediction", byPoint(h)},
                   {"truncated", h.truncated},
                   {"scored_rollouts", h.scored_rollouts}});
@@ -139,7 +142,7 @@ std::string perTrajectoryCsv(const EvaluationRun& run, const PredictConfig& conf
   const auto& horizons_s = config.evaluation.horizons_s;
   std::string csv =
       "person_id,trajectory_index,horizon_s,covered,ade,fde,ade_min_k,fde_min_k,most_likely,"
-      "kde_nll\n";
+      "kde_nll,kde_degenerate,kde_in_50,kde_in_90\n";
   for (const auto& r : run.trajectories)
     for (std::size_t h = 0; h < horizons_s.size() && h < r.horizons.size(); ++h) {
       const auto& s = r.horizons[h];
@@ -149,9 +152,10 @@ std::string perTrajectoryCsv(const EvaluationRun& run, const PredictConfig& conf
         csv += number(s.most_likely_error.ade_m) + "," + number(s.most_likely_error.fde_m) + "," +
                number(s.ade_min_k_m) + "," + number(s.fde_min_k_m) + "," +
                (s.most_likely == kNoRollout ? "" : std::to_string(s.most_likely)) + "," +
-               number(s.kde_nll);
+               number(s.kde_nll) + "," + (s.kde_degenerate ? "1" : "0") + "," +
+               (s.kde_in_50 ? "1" : "0") + "," + (s.kde_in_90 ? "1" : "0");
       else
-        csv += ",,,,,,";
+        csv += ",,,,,,,,,";
       csv += "\n";
     }
   return csv;
@@ -173,12 +177,12 @@ void printSummary(std::ostream& out, const EvaluationRun& run, const PredictConf
     out << ", shrunk toward constant velocity (tau " << config.evaluation.cvm_blend_time_s << " s)";
   out << "\n";
   out << "horizon_s      n   ADE              FDE              minADE   minFDE   "
-         "avgADE   avgFDE   KDE-NLL\n";
+         "avgADE   avgFDE   KDE-NLL   in50%   in90%\n";
   for (const auto& h : run.horizons)
     out << std::setw(9) << h.horizon_s << std::setw(7) << h.n << "   " << h.ade_mean << " ± "
         << h.ade_std << "   " << h.fde_mean << " ± " << h.fde_std << "   " << h.ade_min_k << "   "
         << h.fde_min_k << "   " << h.ade_avg_k << "   " << h.fde_avg_k << "   " << h.kde_nll_mean
-        << "\n";
+        << "   " << h.kde_coverage_50 << "   " << h.kde_coverage_90 << "\n";
   out.flags(flags);
   out.precision(precision);
 }

@@ -79,12 +79,15 @@ struct EvaluationOptions {
   StoppedRollouts stopped_rollouts = StoppedRollouts::kHold;
   /// The point prediction scored as ade_mean / fde_mean.
   PointPrediction point_prediction = PointPrediction::kSampledDensity;
-  /// KDE-NLL: bandwidth matrix H = m^(−1/3) Σ̂ + floor² I (Scott's rule in 2-D, as scipy's
-  /// gaussian_kde, plus an isotropic floor [m] so that one rollout or collinear rollouts still give
-  /// a density).
-  double kde_bandwidth_floor_m = 0.1;
+  /// KDE-NLL (the standard metric of the trajectory-prediction literature): bandwidth matrix
+  /// H = m^(−1/3) Σ̂ + floor² I, Scott's rule in 2-D exactly as scipy's gaussian_kde, plus an
+  /// isotropic floor [m] at the data's resolution so that one rollout or stacked / collinear
+  /// rollouts (a standing person) still give a finite density. The same for every method; never
+  /// chosen on a method's score.
+  double kde_bandwidth_floor_m = 0.01;
   /// The floor grows with the horizon H: f(H) = kde_bandwidth_floor_m + kde_bandwidth_growth_mps ·
-  /// H [m]; 0 keeps the fixed floor.
+  /// H [m]; 0 (the standard metric, every shipped config) keeps the fixed floor. A non-zero growth
+  /// is no longer the standard KDE-NLL.
   double kde_bandwidth_growth_mps = 0.0;
   /// Temperature τ of the density weights of weighted_mean and geometric_median: rollout r weighs
   /// exp(τ (ℓ_r − max ℓ)); 1 = the densities themselves, 0 = equal weights.
@@ -174,6 +177,25 @@ Eigen::Vector2d geometricMedian(const std::vector<Eigen::Vector2d>& points,
 double kdeNll(const std::vector<Eigen::Vector2d>& samples, const Eigen::Vector2d& truth,
               double floor_m, double max_nll);
 
+/// The KDE of kdeNll at one horizon, with its calibration: is the sample covariance singular, and
+/// does the truth lie inside the KDE's 50 % / 90 % highest-density regions?
+struct KdeScore {
+  double nll = 0.0;         ///< kdeNll
+  bool degenerate = false;  ///< Σ̂ singular (one sample, or all on a line): only the floor spreads
+  bool in_50 = false;       ///< truth inside the 50 % highest-density region
+  bool in_90 = false;       ///< truth inside the 90 % highest-density region
+};
+/// Cells a side of the grid of kdeScore's highest-density regions (at most).
+inline constexpr int kKdeRegionCells = 64;
+/// kdeNll and the calibration of the same KDE. The highest-density regions are built as
+/// viz::kdeContours builds its outlines: the unnormalised density on a grid of square cells over
+/// the samples ± 4 bandwidths (kKdeRegionCells cells along the longer side), the cells ranked by
+/// density, the region of mass α the highest cells whose summed density first reaches α of the
+/// grid's total; the truth is inside if its own density is at least that of the region's last
+/// cell. Σ̂ is singular when det Σ̂ ≤ 1e−12 (tr Σ̂ / 2)² (or Σ̂ = 0).
+KdeScore kdeScore(const std::vector<Eigen::Vector2d>& samples, const Eigen::Vector2d& truth,
+                  double floor_m, double max_nll);
+
 /// Scores of one trajectory at one horizon.
 struct HorizonScore {
   bool covered = false;             ///< ground truth reaches this horizon (and, with
@@ -186,10 +208,13 @@ struct HorizonScore {
   /// Errors of every point prediction, in allPointPredictions() order.
   std::array<Displacement, kNumPointPredictions> by_point{};
   double kde_nll = 0.0;  ///< KDE-NLL of the true position at the horizon under the scored rollouts
-  double ade_min_k_m = 0.0;  ///< min over rollouts of ADE
-  double fde_min_k_m = 0.0;  ///< min over rollouts of FDE (minimised separately)
-  double ade_avg_k_m = 0.0;  ///< mean over rollouts of ADE (what CLiFF-LHMP's code reports)
-  double fde_avg_k_m = 0.0;  ///< mean over rollouts of FDE
+  bool kde_degenerate = false;  ///< their covariance is singular (KdeScore::degenerate)
+  bool kde_in_50 = false;       ///< the truth is inside their KDE's 50 % highest-density region
+  bool kde_in_90 = false;       ///< ... and its 90 % one
+  double ade_min_k_m = 0.0;     ///< min over rollouts of ADE
+  double fde_min_k_m = 0.0;     ///< min over rollouts of FDE (minimised separately)
+  double ade_avg_k_m = 0.0;     ///< mean over rollouts of ADE (what CLiFF-LHMP's code reports)
+  double fde_avg_k_m = 0.0;     ///< mean over rollouts of FDE
 };
 
 inline constexpr std::size_t kNoRollout = static_cast<std::size_t>(-1);
@@ -223,6 +248,9 @@ struct HorizonMetrics {
   double ade_min_k = 0.0, ade_min_k_std = 0.0, fde_min_k = 0.0, fde_min_k_std = 0.0;
   double ade_avg_k = 0.0, fde_avg_k = 0.0;  ///< mean over trajectories of the mean over rollouts
   double kde_nll_mean = 0.0, kde_nll_std = 0.0;
+  /// Shares of the n trajectories whose rollouts' covariance is singular, and whose truth lies
+  /// inside the 50 % / 90 % highest-density region of their KDE (calibrated: 0.5 / 0.9).
+  double kde_degenerate_fraction = 0.0, kde_coverage_50 = 0.0, kde_coverage_90 = 0.0;
   /// Mean ADE / FDE of every point prediction, in allPointPredictions() order.
   std::array<double, kNumPointPredictions> ade_by_point{}, fde_by_point{};
 };
@@ -256,8 +284,9 @@ using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
 /// thread count. threads: as lhmp::resolveThreads. keep_predictions stores every Prediction.
 /// neighbours: the people of the recording (all of them, not only the evaluated ones) for the
 /// group start velocity; required when the predictor's options set group_radius_m > 0 (throws
-/// InvalidArgument otherwise), not read when they do not. Neighbours are looked up within half a
-/// step (predictor.dt_s / 2) of the start time.
+/// InvalidArgument otherwise), not read when they do not. Neighbours are looked up causally: each
+/// one's latest point within one step (predictor.dt_s) before the start time, never a point after
+/// it.
 EvaluationRun evaluatePredictor(const Predictor& predictor,
                                 const std::vector<Trajectory>& trajectories,
                                 const EvaluationOptions& options, std::uint64_t seed, int threads,
@@ -317,6 +346,18 @@ CvmNoiseEstimate estimateCvmNoise(const std::vector<Trajectory>& trajectories,
                                   const EvaluationOptions& options,
                                   const PredictorOptions& predictor,
                                   double min_displacement_m = 0.5);
+
+/// Median time between consecutive points over all trajectories [s]. Throws InvalidArgument if
+/// no trajectory has two points with increasing times.
+double medianStepS(const std::vector<Trajectory>& trajectories);
+
+/// Trajectories resampled to a fixed step: points at t_first + j step_s up to the last point,
+/// positions linearly interpolated between the bracketing points, speed linearly and heading along
+/// the shorter arc. A gap longer than three median steps of the recording splits a trajectory (the
+/// parts keep the person id); parts with fewer than two points are dropped. Keeps person id, source
+/// and velocities_from_positions.
+std::vector<Trajectory> resampleTrajectories(const std::vector<Trajectory>& trajectories,
+                                             double step_s);
 
 /// Aggregates per-trajectory results into per-horizon metrics.
 std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& results,

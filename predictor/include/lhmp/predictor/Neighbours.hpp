@@ -31,10 +31,11 @@ class NeighbourIndex {
     double t_s = 0.0, x_m = 0.0, y_m = 0.0, vx_mps = 0.0, vy_mps = 0.0;
   };
   explicit NeighbourIndex(const std::vector<Trajectory>& trajectories);
-  /// The persons other than `person_id` of the same source (Trajectory::source) with a point
-  /// within tolerance_s of t_s: per person the point closest in time, moved to t_s with its own
-  /// velocity (so that unsynchronised recordings such as ATC's compare positions at one time),
-  /// kept if within radius_m of (x_m, y_m), edges included; ordered by person id.
+  /// The persons other than `person_id` of the same source (Trajectory::source) with a point in
+  /// [t_s − tolerance_s, t_s] (causal: at or before t_s, never after): per person the latest such
+  /// point, moved to t_s with its own velocity (so that unsynchronised recordings such as ATC's
+  /// compare positions at one time), kept if within radius_m of (x_m, y_m), edges included;
+  /// ordered by person id.
   std::vector<Entry> near(std::uint32_t source, std::int64_t person_id, double t_s, double x_m,
                           double y_m, double radius_m, double tolerance_s) const;
   std::size_t size() const { return entries_.size(); }

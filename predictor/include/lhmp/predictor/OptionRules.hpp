@@ -41,6 +41,8 @@ inline Rule weightTemperature() { return Rule::nonNegative().because("0: equal w
 inline Rule cvmBlendTimeS() { return Rule::nonNegative().because("0: off"); }
 inline Rule kdeMaxNll() { return Rule::positive(); }
 
+inline Rule mixtureCvmShare() { return Rule::closed(0, 1).because("0: off"); }
+
 // cvm.*
 inline Rule headingSigmaRad() { return Rule::nonNegative(); }
 inline Rule speedSigmaMps() { return Rule::nonNegative(); }

@@ -51,6 +51,19 @@ enum class ComponentDraw {
   kCurrentVelocity,
 };
 
+/// Where the start velocity of a prediction comes from (estimateStartState).
+enum class StartVelocity {
+  /// The recording's velocity of each observed point (the speed and heading columns, or the
+  /// reader's differences where it derived them), Gaussian-weighted over the window.
+  kColumns,
+  /// The displacement of each observed point from the one before, divided by their time
+  /// difference, Gaussian-weighted over the window the same way (the first observed point has
+  /// none). With a small velocity_sigma_steps (0.3) it is the last observed displacement.
+  kDisplacements,
+};
+/// A `cvm.start_velocity`: the predictor's own choice, or one of StartVelocity.
+enum class CvmStartVelocity { kPredictor, kColumns, kDisplacements };
+
 NoInformation parseNoInformation(const std::string& name);  ///< "stop" | "constant_velocity"
 std::string toString(NoInformation v);
 LocationChoice parseLocationChoice(
@@ -58,6 +71,11 @@ LocationChoice parseLocationChoice(
 std::string toString(LocationChoice v);
 ComponentDraw parseComponentDraw(const std::string& name);  ///< "weights" | "current_velocity"
 std::string toString(ComponentDraw v);
+StartVelocity parseStartVelocity(const std::string& name);  ///< "columns" | "displacements"
+std::string toString(StartVelocity v);
+/// "predictor" | "columns" | "displacements"
+CvmStartVelocity parseCvmStartVelocity(const std::string& name);
+std::string toString(CvmStartVelocity v);
 
 /// Options of the rollouts. Every default lives here; configs override them.
 struct PredictorOptions {
@@ -66,8 +84,10 @@ struct PredictorOptions {
   int num_rollouts = 5;     ///< k
   double beta = 1.0;        ///< heading blending λ = exp(−β Δθ²)
   double velocity_sigma_steps = 1.5;  ///< Gaussian weights over the observed window [steps]
-  bool speed_blending = false;        ///< false: keep the observed speed (published method); true:
-                                      ///< ρ_new = λ ρ_s + (1 − λ) ρ_c with the same λ
+  /// The velocities the window averages: the recording's columns or the observed displacements.
+  StartVelocity start_velocity = StartVelocity::kColumns;
+  bool speed_blending = false;  ///< false: keep the observed speed (published method); true:
+                                ///< ρ_new = λ ρ_s + (1 − λ) ρ_c with the same λ
   /// Speed relaxation toward the map (0: off, the speed is kept): each sampled step moves the
   /// speed a fraction α = 1 − exp(−Δt / τ) of the way to the sampled speed, ρ_new = max(0, ρ_c +
   /// α (ρ_s − ρ_c)), so over about τ seconds the rollout takes on the speeds the map has seen
@@ -124,6 +144,19 @@ struct PredictorOptions {
   /// People slower than this neither take nor give a group velocity (a standing person is not
   /// walking with anyone); 0: no minimum.
   double group_min_speed_mps = 0.0;
+  /// A mixture with the noisy constant-velocity baseline (0: off): round(mixture_cvm_share · k)
+  /// of the k rollouts (at most k − 1) ignore the map and keep one velocity each, heading
+  /// θ_0 + N(0, mixture_heading_sigma_rad²) and speed max(0, ρ_0 + N(0, mixture_speed_sigma_mps²))
+  /// from the rollout's own start (ConstantVelocityPredictor with those σ); they are drawn after
+  /// the map's rollouts, so the others' random stream is unchanged. They record no map density, so
+  /// the density-ranked point predictions (sampled/executed density, weighted mean, geometric
+  /// median) stay the map's; the KDE-NLL and minADE see all k. Where the map's flows do not cover
+  /// where people go, these rollouts keep the distribution's mass there.
+  double mixture_cvm_share = 0.0;
+  double mixture_heading_sigma_rad = 0.0;
+  double mixture_speed_sigma_mps = 0.0;
+  /// The rollouts mixture_cvm_share gives the constant-velocity component.
+  int mixtureCvmRollouts() const;
   /// Throws InvalidArgument naming the field, its value and the rule.
   void validate() const;
   /// Number of integration steps.
@@ -144,6 +177,12 @@ struct StartState {
 /// points' speeds, heading = weighted circular mean of their headings. Position and time are those
 /// of the last point. Throws InvalidArgument on an empty window or σ ≤ 0.
 StartState estimateStartState(const std::vector<TrajectoryPoint>& observed, double sigma_steps);
+/// The same with the velocities options.start_velocity names and σ = options.velocity_sigma_steps.
+/// StartVelocity::kDisplacements replaces the velocity of points 1..n−1 by their displacement from
+/// the point before over the time between (a point with no displacement: speed 0 and the previous
+/// heading) and leaves point 0 out; a one-point window keeps its columns.
+StartState estimateStartState(const std::vector<TrajectoryPoint>& observed,
+                              const PredictorOptions& options);
 
 /// One rolled-out trajectory. points[i] is the position at start.t_s + (i + 1)·dt; a rollout that
 /// stopped early (NoInformation::kStop) has fewer points than the predictor's step count.
@@ -232,6 +271,7 @@ class MoDPredictor final : public Predictor {
   FreeSpaceFn is_free_;
   bool discrete_lookup_ = false;
   bool mixtures_ = true;
+  std::shared_ptr<const Predictor> mixture_cvm_;  ///< the constant-velocity component, if any
 };
 
 /// Noise of the constant-velocity predictor (config section `cvm`). Each rollout keeps one
@@ -245,6 +285,8 @@ struct CvmOptions {
   /// (estimateStartState); 0 = predictor.velocity_sigma_steps. Lets the baseline keep the window
   /// that is best for it when the MoD predictor's is tuned.
   double velocity_sigma_steps = 0.0;
+  /// Its own start velocity source (kPredictor: predictor.start_velocity).
+  CvmStartVelocity start_velocity = CvmStartVelocity::kPredictor;
   /// The MoD predictor's speed decay (PredictorOptions::speed_decay_time_s and
   /// speed_decay_exponent) for the baseline too (0: off, the velocity is constant): a comparison
   /// that shows how much of the MoD predictor's gain is the speed model and how much the map.
@@ -252,8 +294,8 @@ struct CvmOptions {
   double speed_decay_exponent = 0.0;
   /// Throws InvalidArgument naming the key (cvm.*), its value and the rule.
   void validate() const;
-  /// `predictor` with velocity_sigma_steps replaced by this one when it is set, and the group start
-  /// velocity off (PredictorOptions::group_radius_m = 0).
+  /// `predictor` with velocity_sigma_steps and start_velocity replaced by these when they are set,
+  /// and the group start velocity off (PredictorOptions::group_radius_m = 0).
   PredictorOptions apply(PredictorOptions predictor) const;
 };
 

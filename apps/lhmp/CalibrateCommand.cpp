@@ -1,0 +1,370 @@
+// lhmp calibrate: the product's own procedure to set up the predictor for a new recording (issue
+// #35, docs/predictor.md "Calibration"). From training recordings only: carve validation persons
+// out of the given persons, train the map on the rest by `lhmp train`'s no-config rule (or build a
+// CLiFF-map by `lhmp build`'s defaults), then choose on the validation windows, in this order:
+//   1. the constant-velocity baseline's start velocity (columns or displacements) and window, by
+//      its own point ADE;
+//   2. its noise: σ from `lhmp cvm-noise` on the map-training persons, scaled by 0.5, 0.75, 1 or
+//      1.5, by its own KDE-NLL;
+//   3. the sampler's start velocity and window, by its point ADE;
+//   4. the sampler's heading blending β and its mixture with the noisy constant velocity, by an
+//      objective with KDE-NLL, minADE and point ADE all in it (J below).
+// Writes the config (predictor, evaluation, cvm with rollouts = predictor.num_rollouts) and prints
+// every choice.
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "Commands.hpp"
+#include "CommonOptions.hpp"
+#include "Progress.hpp"
+#include "lhmp/cliff/CliffConfig.hpp"
+#include "lhmp/cliff/CliffMap.hpp"
+#include "lhmp/io/MapIO.hpp"
+#include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
+#include "lhmp/mod/Parallel.hpp"
+#include "lhmp/nemo/AutoConfig.hpp"
+#include "lhmp/nemo/Coverage.hpp"
+#include "lhmp/nemo/ModelFile.hpp"
+#include "lhmp/nemo/Trainer.hpp"
+#include "lhmp/predictor/Evaluation.hpp"
+#include "lhmp/predictor/Predictor.hpp"
+#include "lhmp/predictor/PredictorConfig.hpp"
+#include "lhmp/predictor/Report.hpp"
+
+namespace lhmp::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct CalibrateArgs {
+  DataArgs data;
+  RunArgs run;
+  std::string map_type = "nemo";
+  std::string out;
+  std::string json_path;
+  int validation_modulus = 7;
+  int min_trajectories_once = 300;
+};
+
+std::string num(double v) { return formatNumber(v); }
+
+// Means over the horizons of one run's scores.
+struct Scores {
+  double ade = 0.0, min_ade = 0.0, nll = 0.0, cov50 = 0.0, cov90 = 0.0;
+  std::size_t n = 0;  // windows at the first horizon
+  std::vector<double> ade_h, min_ade_h, nll_h;
+};
+
+Scores scoresOf(const predictor::EvaluationRun& run) {
+  Scores s;
+  std::size_t used = 0;
+  for (const auto& h : run.horizons) {
+    s.ade_h.push_back(h.ade_mean);
+    s.min_ade_h.push_back(h.ade_min_k);
+    s.nll_h.push_back(h.kde_nll_mean);
+    if (h.n == 0) continue;
+    s.ade += h.ade_mean;
+    s.min_ade += h.ade_min_k;
+    s.nll += h.kde_nll_mean;
+    s.cov50 += h.kde_coverage_50;
+    s.cov90 += h.kde_coverage_90;
+    ++used;
+  }
+  if (used > 0) {
+    s.ade /= used;
+    s.min_ade /= used;
+    s.nll /= used;
+    s.cov50 /= used;
+    s.cov90 /= used;
+  }
+  s.n = run.horizons.empty() ? 0 : run.horizons.front().n;
+  return s;
+}
+
+// J = mean_h ADE / ADE_cvm + mean_h minADE / minADE_noisy + 0.1 · mean_h (NLL − NLL_noisy): a
+// point ADE 10 % below the deterministic constant velocity's, a minADE 10 % below the noisy one's
+// and 1 nat of KDE-NLL below the noisy one's weigh the same.
+double objective(const Scores& s, const Scores& cvm, const Scores& noisy) {
+  double j = 0.0;
+  std::size_t n = 0;
+  for (std::size_t h = 0; h < s.ade_h.size(); ++h) {
+    if (!(cvm.ade_h[h] > 0.0) || !(noisy.min_ade_h[h] > 0.0)) continue;
+    j += s.ade_h[h] / cvm.ade_h[h] + s.min_ade_h[h] / noisy.min_ade_h[h] +
+         0.1 * (s.nll_h[h] - noisy.nll_h[h]);
+    ++n;
+  }
+  return n ? j / n : INFINITY;
+}
+
+std::string scoreLine(const Scores& s) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(3) << "ADE " << s.ade << " m, minADE " << s.min_ade
+    << " m, KDE-NLL " << s.nll << ", in 50/90 % " << s.cov50 << " / " << s.cov90;
+  return o.str();
+}
+
+void run(const CalibrateArgs& a) {
+  const auto t_start = Clock::now();
+  if (a.map_type != "nemo" && a.map_type != "cliff")
+    throw InvalidArgument("--map-type = '" + a.map_type + "'; known: nemo, cliff");
+  if (const auto parent = std::filesystem::path(a.out).parent_path(); !parent.empty())
+    std::filesystem::create_directories(parent);
+  Dataset data = a.data.load();
+  if (data.trajectories.empty()) throw InvalidArgument("calibrate: the data hold no trajectory");
+  std::vector<std::string> log;  // every choice, printed as it is made and written to the YAML
+  const auto say = [&log](const std::string& line) {
+    std::cout << "calibrate: " << line << "\n" << std::flush;
+    log.push_back(line);
+  };
+
+  // The protocol from the recording's rate.
+  predictor::DerivedProtocol proto = predictor::deriveProtocol(data.trajectories);
+  for (const auto& c : proto.choices) say(c);
+  std::vector<Trajectory> trajectories =
+      proto.resample_step_s > 0.0
+          ? predictor::resampleTrajectories(data.trajectories, proto.resample_step_s)
+          : data.trajectories;
+  predictor::PredictConfig cfg = proto.config;
+
+  // Validation persons out of the given (training) persons only.
+  const int vm = a.validation_modulus;
+  const auto validates = [vm](std::int64_t id) { return id % vm == 0; };
+  std::vector<Trajectory> val, rest;
+  for (const auto& t : trajectories) (validates(t.person_id) ? val : rest).push_back(t);
+  std::vector<VelocitySample> rest_samples;
+  for (const auto& s : data.samples)
+    if (!validates(s.person_id)) rest_samples.push_back(s);
+  if (val.empty() || rest.empty() || rest_samples.empty())
+    throw InvalidArgument("--validation-modulus = " + std::to_string(vm) + "; leaves " +
+                          std::to_string(val.size()) + " validation and " +
+                          std::to_string(rest.size()) +
+                          " map-training trajectories; both need at least one");
+  say("validation persons: id % " + std::to_string(vm) + " == 0 of the given persons (" +
+      std::to_string(val.size()) + " trajectories); the map and the noise estimate use the other " +
+      std::to_string(rest.size()) + " (" + std::to_string(rest_samples.size()) + " samples)");
+
+  // Validation windows: one per trajectory where there are enough, else one every 4 s.
+  predictor::EvaluationOptions eval = cfg.evaluation;
+  const bool once = static_cast<int>(val.size()) >= a.min_trajectories_once;
+  eval.start_stride_s = once ? 0.0 : 4.0;
+  say(once ? "validation windows: one per trajectory (at least " +
+                 std::to_string(a.min_trajectories_once) + " trajectories)"
+           : "validation windows: one every 4 s along each trajectory (fewer than " +
+                 std::to_string(a.min_trajectories_once) + " trajectories)");
+
+  // The map on the rest.
+  const std::string map_path =
+      a.out + (a.map_type == "nemo" ? ".validation.nemo" : ".validation.lhmp");
+  if (a.map_type == "nemo") {
+    const nemo::AutoConfig ac = nemo::autoConfig(rest_samples);
+    nemo::NemoConfig nc = ac.config;
+    for (const auto& line : ac.choices) say("map (lhmp train, no config): " + line);
+    nc.training.threads = a.run.threads;
+    nc.training.seed = a.run.seed;
+    nc.validate();
+    nemo::TrainRunOptions ro;
+    ro.checkpoint_path = map_path + ".ckpt";
+    ProgressReporter epochs("calibrate: map epochs", "epochs");
+    ro.on_epoch = [&](const nemo::EpochRecord& e, double) {
+      epochs(static_cast<std::size_t>(e.epoch),
+             static_cast<std::size_t>(std::max(nc.training.epochs, e.epoch)));
+    };
+    const nemo::SampleSource source = [&](const io::SampleChunkFn& fn) {
+      fn(rest_samples.data(), rest_samples.size());
+    };
+    nemo::TrainResult r = nemo::trainStreaming(nc, source, ro);
+    epochs.finish();
+    r.model.coverage = nemo::countCoverage(r.model.network, r.model.normalization, rest_samples);
+    nemo::saveModel(map_path, r.model);
+    std::error_code ec;
+    std::filesystem::remove(ro.checkpoint_path, ec);
+  } else {
+    cliff::CliffBuildConfig cc;
+    cc.validate();
+    say("map (lhmp build --type cliff, no config): one static CLiFF-map, grid " +
+        num(cc.cliff.grid_step_m) + " m, radius " + num(cc.cliff.radius_m) + " m");
+    ProgressReporter p("calibrate: CLiFF locations", "locations");
+    const auto locs =
+        cliff::buildCliffMap(rest_samples, cc.cliff, a.run.threads, nullptr, std::ref(p));
+    io::writeLhmpDiscrete(map_path, locs);
+  }
+  say("validation map written to " + map_path);
+  const auto map = io::loadMap(map_path, "", io::MapLoadOptions{});
+
+  const auto evaluate = [&](const predictor::Predictor& p) {
+    return scoresOf(predictor::evaluatePredictor(p, val, eval, a.run.seed, a.run.threads));
+  };
+  const auto cvmRun = [&](const predictor::CvmOptions& c) {
+    const predictor::ConstantVelocityPredictor p(c.apply(cfg.predictor), {}, c);
+    return evaluate(p);
+  };
+
+  // 1. The baseline's start velocity, by its own point ADE.
+  const std::vector<double> windows = {0.3, 0.75, 1.5, 3.0};
+  const std::vector<predictor::StartVelocity> sources = {predictor::StartVelocity::kColumns,
+                                                         predictor::StartVelocity::kDisplacements};
+  predictor::CvmOptions cvm;
+  double best = INFINITY;
+  Scores cvm_scores;
+  for (const auto sv : sources)
+    for (const double w : windows) {
+      predictor::CvmOptions c;
+      c.velocity_sigma_steps = w;
+      c.start_velocity = sv == predictor::StartVelocity::kColumns
+                             ? predictor::CvmStartVelocity::kColumns
+                             : predictor::CvmStartVelocity::kDisplacements;
+      const Scores s = cvmRun(c);
+      say("  cvm start velocity " + predictor::toString(sv) + ", window " + num(w) +
+          " steps: " + scoreLine(s));
+      if (s.ade < best) {
+        best = s.ade;
+        cvm = c;
+        cvm_scores = s;
+      }
+    }
+  say("cvm.start_velocity = " + predictor::toString(cvm.start_velocity) +
+      ", cvm.velocity_sigma_steps = " + num(cvm.velocity_sigma_steps) +
+      ": the lowest validation point ADE of the deterministic constant velocity (" +
+      num(std::round(best * 1000) / 1000) + " m, mean over the horizons)");
+
+  // 2. Its noise: σ from the map-training persons, the scale by its own KDE-NLL.
+  const auto est = predictor::estimateCvmNoise(rest, eval, cvm.apply(cfg.predictor));
+  say("cvm-noise on the map-training persons: heading RMS " + num(est.pooled.heading_rms_rad) +
+      " rad, speed RMS " + num(est.pooled.speed_rms_mps) + " m/s (pooled over " +
+      std::to_string(est.trajectories) + " windows and the horizons)");
+  const int k = cfg.predictor.num_rollouts;
+  predictor::CvmOptions noisy = cvm;
+  noisy.rollouts = k;
+  best = INFINITY;
+  double best_scale = 1.0;
+  Scores noisy_scores;
+  for (const double scale : {0.5, 0.75, 1.0, 1.5}) {
+    predictor::CvmOptions c = cvm;
+    c.rollouts = k;
+    c.heading_sigma_rad = scale * est.pooled.heading_rms_rad;
+    c.speed_sigma_mps = scale * est.pooled.speed_rms_mps;
+    const Scores s = cvmRun(c);
+    say("  cvm noise scale " + num(scale) + ": " + scoreLine(s));
+    if (s.nll < best) {
+      best = s.nll;
+      best_scale = scale;
+      noisy = c;
+      noisy_scores = s;
+    }
+  }
+  say("cvm.heading_sigma_rad = " + num(noisy.heading_sigma_rad) +
+      ", cvm.speed_sigma_mps = " + num(noisy.speed_sigma_mps) + " (" + num(best_scale) +
+      " x cvm-noise): the lowest validation KDE-NLL of the noisy constant velocity; cvm.rollouts "
+      "= " +
+      std::to_string(k) + " = predictor.num_rollouts");
+
+  // 3. The sampler's start velocity, by its point ADE (defaults otherwise: β = 2).
+  cfg.predictor.beta = 2.0;
+  const auto modRun = [&](const predictor::PredictorOptions& o) {
+    const predictor::MoDPredictor p(map, o);
+    return evaluate(p);
+  };
+  predictor::PredictorOptions po = cfg.predictor;
+  best = INFINITY;
+  for (const auto sv : sources)
+    for (const double w : {0.5, 1.5, 3.0}) {
+      predictor::PredictorOptions o = cfg.predictor;
+      o.start_velocity = sv;
+      o.velocity_sigma_steps = w;
+      const Scores s = modRun(o);
+      say("  predictor start velocity " + predictor::toString(sv) + ", window " + num(w) +
+          " steps: " + scoreLine(s));
+      if (s.ade < best) {
+        best = s.ade;
+        po = o;
+      }
+    }
+  say("predictor.start_velocity = " + predictor::toString(po.start_velocity) +
+      ", predictor.velocity_sigma_steps = " + num(po.velocity_sigma_steps) +
+      ": the lowest validation point ADE of the sampler");
+
+  // 4. β and the mixture with the noisy constant velocity, by J.
+  say("objective J = mean over the horizons of ADE / ADE(deterministic cvm) + minADE / "
+      "minADE(noisy cvm) + 0.1 x (KDE-NLL - KDE-NLL(noisy cvm)) on the validation windows");
+  best = INFINITY;
+  predictor::PredictorOptions chosen = po;
+  for (const double beta : {1.0, 2.0, 4.0})
+    for (const double share : {0.0, 0.25, 0.5}) {
+      predictor::PredictorOptions o = po;
+      o.beta = beta;
+      o.mixture_cvm_share = share;
+      o.mixture_heading_sigma_rad = share > 0.0 ? noisy.heading_sigma_rad : 0.0;
+      o.mixture_speed_sigma_mps = share > 0.0 ? noisy.speed_sigma_mps : 0.0;
+      const Scores s = modRun(o);
+      const double j = objective(s, cvm_scores, noisy_scores);
+      std::ostringstream js;
+      js << std::fixed << std::setprecision(4) << j;
+      say("  beta " + num(beta) + ", mixture_cvm_share " + num(share) + ": " + scoreLine(s) +
+          ", J " + js.str());
+      if (j < best) {
+        best = j;
+        chosen = o;
+      }
+    }
+  say("predictor.beta = " + num(chosen.beta) + ", predictor.mixture_cvm_share = " +
+      num(chosen.mixture_cvm_share) + " (its sigma the noisy constant velocity's): the lowest J");
+  cfg.predictor = chosen;
+  cfg.cvm = noisy;
+  cfg.evaluation.start_stride_s = 0.0;
+  cfg.validate();
+
+  std::string yaml = "# lhmp calibrate --map-type " + a.map_type + " on";
+  for (const auto& f : a.data.files) yaml += " " + f;
+  yaml += " (--persons " + a.data.persons +
+          ")\n# Every choice, on validation persons of these "
+          "training persons only:\n";
+  for (const auto& line : log) yaml += "#   " + line + "\n";
+  yaml +=
+      "# --predictor cvm with this config is the calibrated noisy constant velocity; with\n"
+      "# cvm.rollouts: 1 and both sigma 0 the deterministic one.\n";
+  yaml += predictor::toYaml(cfg);
+  io::writeFileAtomically(a.out, yaml);
+  if (!a.json_path.empty()) {
+    nlohmann::json j;
+    j["choices"] = log;
+    j["config"] = nlohmann::json::parse(predictor::configJson(cfg));
+    j["seconds"] = std::chrono::duration<double>(Clock::now() - t_start).count();
+    writeJson(a.json_path, j.dump(2));
+  }
+  std::cout << "calibrate: wrote " << a.out << " in "
+            << std::chrono::duration<double>(Clock::now() - t_start).count() << " s\n";
+}
+
+}  // namespace
+
+void addCalibrateCommand(CLI::App& app) {
+  auto args = std::make_shared<CalibrateArgs>();
+  auto* cmd = app.add_subcommand(
+      "calibrate",
+      "Choose the predictor's settings and the noisy constant velocity's on validation persons "
+      "of training recordings; write a predictor config");
+  cmd->footer(
+      "Example:\n  lhmp calibrate --data $LHMP_DATA_DIR/eth_ucy/sgan_format/train/"
+      "students003_train.txt \\\n    --data-format sgan --map-type nemo --out out/P_nemo.yaml\n"
+      "Then: lhmp predict --map M.nemo --data TEST --config out/P_nemo.yaml --json out.json");
+  args->data.add(*cmd);
+  args->run.add(*cmd);
+  cmd->add_option("--map-type", args->map_type,
+                  "nemo (default): lhmp train's no-config rule | cliff: lhmp build --type cliff");
+  cmd->add_option("--out", args->out, "The predictor config (YAML)")->required();
+  cmd->add_option("--json", args->json_path, "Every choice and the config as JSON");
+  addChecked(*cmd, "--validation-modulus", args->validation_modulus,
+             "Validation persons: id divisible by this, among the given persons (default 7)",
+             Rule::atLeast(2));
+  cmd->callback([args] { run(*args); });
+}
+
+}  // namespace lhmp::app
