@@ -184,8 +184,10 @@ void run(const CalibrateArgs& a) {
     epochs.finish();
     r.model.coverage = nemo::countCoverage(r.model.network, r.model.normalization, rest_samples);
     nemo::saveModel(map_path, r.model);
-    std::error_code ec;
+    std::error_code ec;  // the checkpoints of training (one per ensemble member) are not kept
     std::filesystem::remove(ro.checkpoint_path, ec);
+    for (int m = 1; m <= nc.training.ensemble_members; ++m)
+      std::filesystem::remove(ro.checkpoint_path + ".member" + std::to_string(m), ec);
   } else {
     cliff::CliffBuildConfig cc;
     cc.validate();
@@ -291,31 +293,54 @@ void run(const CalibrateArgs& a) {
       ", predictor.velocity_sigma_steps = " + num(po.velocity_sigma_steps) +
       ": the lowest validation point ADE of the sampler");
 
-  // 4. β and the mixture with the noisy constant velocity, by J.
+  // 4. β and the start noise (a share of the noisy constant velocity's σ, so the map's rollouts
+  //    fan out as far as people do), then the mixture with the noisy constant velocity, by J.
   say("objective J = mean over the horizons of ADE / ADE(deterministic cvm) + minADE / "
       "minADE(noisy cvm) + 0.1 x (KDE-NLL - KDE-NLL(noisy cvm)) on the validation windows");
+  const auto scored = [&](const predictor::PredictorOptions& o, const std::string& label) {
+    const Scores s = modRun(o);
+    const double j = objective(s, cvm_scores, noisy_scores);
+    std::ostringstream js;
+    js << std::fixed << std::setprecision(4) << j;
+    say("  " + label + ": " + scoreLine(s) + ", J " + js.str());
+    return j;
+  };
   best = INFINITY;
   predictor::PredictorOptions chosen = po;
+  double chosen_noise = 0.0;
   for (const double beta : {1.0, 2.0, 4.0})
-    for (const double share : {0.0, 0.25, 0.5}) {
+    for (const double noise : {0.0, 0.5, 1.0}) {
       predictor::PredictorOptions o = po;
       o.beta = beta;
-      o.mixture_cvm_share = share;
-      o.mixture_heading_sigma_rad = share > 0.0 ? noisy.heading_sigma_rad : 0.0;
-      o.mixture_speed_sigma_mps = share > 0.0 ? noisy.speed_sigma_mps : 0.0;
-      const Scores s = modRun(o);
-      const double j = objective(s, cvm_scores, noisy_scores);
-      std::ostringstream js;
-      js << std::fixed << std::setprecision(4) << j;
-      say("  beta " + num(beta) + ", mixture_cvm_share " + num(share) + ": " + scoreLine(s) +
-          ", J " + js.str());
+      o.start_heading_sigma_rad = noise * noisy.heading_sigma_rad;
+      o.start_speed_sigma_mps = noise * noisy.speed_sigma_mps;
+      const double j =
+          scored(o, "beta " + num(beta) + ", start noise " + num(noise) + " x the cvm sigma");
       if (j < best) {
         best = j;
         chosen = o;
+        chosen_noise = noise;
       }
     }
-  say("predictor.beta = " + num(chosen.beta) + ", predictor.mixture_cvm_share = " +
-      num(chosen.mixture_cvm_share) + " (its sigma the noisy constant velocity's): the lowest J");
+  say("predictor.beta = " + num(chosen.beta) +
+      ", predictor.start_heading_sigma_rad = " + num(chosen.start_heading_sigma_rad) +
+      ", predictor.start_speed_sigma_mps = " + num(chosen.start_speed_sigma_mps) + " (" +
+      num(chosen_noise) + " x the noisy constant velocity's): the lowest J");
+  const predictor::PredictorOptions before_mixture = chosen;
+  for (const double share : {0.25, 0.5, 0.75}) {
+    predictor::PredictorOptions o = before_mixture;
+    o.mixture_cvm_share = share;
+    o.mixture_heading_sigma_rad = noisy.heading_sigma_rad;
+    o.mixture_speed_sigma_mps = noisy.speed_sigma_mps;
+    const double j = scored(o, "mixture_cvm_share " + num(share));
+    if (j < best) {
+      best = j;
+      chosen = o;
+    }
+  }
+  say("predictor.mixture_cvm_share = " + num(chosen.mixture_cvm_share) +
+      (chosen.mixture_cvm_share > 0.0 ? " (its sigma the noisy constant velocity's)" : "") +
+      ": the lowest J (0 is the value above)");
   cfg.predictor = chosen;
   cfg.cvm = noisy;
   cfg.evaluation.start_stride_s = 0.0;

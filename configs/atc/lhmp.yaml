@@ -63,10 +63,13 @@ evaluation:
   kde_bandwidth_growth_mps: 0.0
   kde_max_nll: 20.0
 # --predictor cvm with this config is the deterministic constant-velocity floor (the ADE baseline)
-# with its own start-velocity window σ = 1.5 steps, the best for it on the validation persons
-# (0.5–6 steps tried; 1 and 1.5 tie); configs/atc/lhmp_cvm_noisy.yaml is the noisy floor.
+# with its own start velocity: the observed displacements with window σ = 0.75 steps, the best for
+# it on the validation persons (scripts/predictor_cvm_baseline_atc.py: mean ADE 8.63 m against
+# 9.94 m with the speed/heading columns and the earlier σ = 1.5); configs/atc/lhmp_cvm_noisy.yaml
+# is the noisy floor with the same start velocity.
 cvm:
   heading_sigma_rad: 0.0
   speed_sigma_mps: 0.0
   rollouts: 1
-  velocity_sigma_steps: 1.5
+  velocity_sigma_steps: 0.75
+  start_velocity: displacements

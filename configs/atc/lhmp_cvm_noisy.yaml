@@ -1,11 +1,18 @@
 # The noisy constant-velocity floor on ATC (the KDE-NLL baseline of docs/predictor.md): the
-# protocol of configs/atc/lhmp.yaml, and `lhmp predict --predictor cvm` draws 20 straight rollouts,
-# each with its own constant heading θ_0 + N(0, σ_θ²) and speed max(0, ρ_0 + N(0, σ_ρ²)). σ_θ and
-# σ_ρ are the pooled RMS errors that `lhmp cvm-noise` measures on the ATC *_train recordings
-# (persons not divisible by 7; 0.925 rad, 0.392 m/s); scripts/predictor_tune.py compared 0.5, 0.75,
-# 1 and 1.5 times them on the validation persons by KDE-NLL with the KDE bandwidth rule of
-# configs/atc/lhmp.yaml (floor 0.1 m + 0.2 m/s · H) and kept 0.75 (mean validation KDE-NLL 8.31,
-# 8.16, 8.27, 8.60 nats; with the earlier fixed 0.1 m floor 1 × was best).
+# protocol of configs/atc/lhmp.yaml, and `lhmp predict --predictor cvm` draws 20 straight rollouts
+# (k = predictor.num_rollouts of configs/atc/lhmp.yaml), each with its own constant heading
+# θ_0 + N(0, σ_θ²) and speed max(0, ρ_0 + N(0, σ_ρ²)). Given its best shot first (issue #35,
+# scripts/predictor_cvm_baseline_atc.py) on validation persons of the *_train recordings (ids
+# divisible by 7; the *_test files never read):
+# - its start velocity: the observed displacements with window σ = 0.75 steps, the lowest
+#   validation point ADE of the deterministic constant velocity (mean over 10-60 s: 8.63 m, against
+#   9.94 m for the speed/heading columns with the earlier 1.5 steps; columns 0.3-3 and
+#   displacements 0.3-3 steps tried);
+# - σ_θ, σ_ρ: the pooled RMS errors that `lhmp cvm-noise` measures with that start velocity on the
+#   other training persons (0.8855 rad, 0.3396 m/s), scale 1 of 0.5, 0.75, 1, 1.5 by the lowest
+#   validation KDE-NLL under the standard metric (mean 8.84, 8.05, 8.02, 8.32 nats).
+# The σ of `lhmp cvm-noise` before (0.6935 rad, 0.2941 m/s, columns, window 1.5) is the second
+# baseline the results score against (docs/results/predictor.md).
 predictor:
   dt_s: 1.0
   horizon_s: 60.0
@@ -27,7 +34,8 @@ evaluation:
   kde_bandwidth_growth_mps: 0.0
   kde_max_nll: 20.0
 cvm:
-  heading_sigma_rad: 0.6935
-  speed_sigma_mps: 0.2941
+  heading_sigma_rad: 0.8855
+  speed_sigma_mps: 0.3396
   rollouts: 20
-  velocity_sigma_steps: 1.5   # the deterministic floor's window (configs/atc/lhmp.yaml)
+  velocity_sigma_steps: 0.75
+  start_velocity: displacements

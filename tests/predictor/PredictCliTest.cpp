@@ -96,8 +96,11 @@ TEST(PredictCli, UniformFlowAndStraightWalkersGiveNearZeroErrors) {
     EXPECT_TRUE(jm["horizons"][5]["by_point_prediction"].contains(p)) << p;
   EXPECT_DOUBLE_EQ(jm["horizons"][5]["by_point_prediction"][point]["ade_mean"].get<double>(),
                    jm["horizons"][5]["ade_mean"].get<double>());
-  // Narrow rollouts around the truth: a KDE-NLL well below the 20-nat clip.
-  EXPECT_LT(jm["horizons"][5]["kde_nll_mean"].get<double>(), 10.0);
+  // Narrow rollouts around the truth: under the standard KDE-NLL (0.01 m floor) their spread
+  // along the walk is a few millimetres, so the speed decay's 4 cm shortfall costs nats, but the
+  // value stays below the 20-nat clip; at 10 s (no decay to speak of yet) it is low.
+  EXPECT_LT(jm["horizons"][5]["kde_nll_mean"].get<double>(), 20.0);
+  EXPECT_LT(jm["horizons"][0]["kde_nll_mean"].get<double>(), 5.0);
   EXPECT_TRUE(jm["horizons"][5].contains("kde_nll_std"));
   std::ifstream csv(d / "pred.csv");
   std::string line;
@@ -191,6 +194,76 @@ TEST(PredictCli, StartStrideCutsWindowsAndThePngStillDraws) {
                        (d / "bad.json").string());
   EXPECT_NE(bad.status, 0);
   EXPECT_THAT(bad.output, HasSubstr("--start-stride"));
+}
+
+// People at 2.5 Hz (0.4 s steps) in the generic csv format (t, id, x, y), walking along +x at
+// 1 m/s in lanes, some turning north after a while: enough persons for validation and a map.
+void writeLanes(const fs::path& p) {
+  std::ofstream out(p);
+  out << "t,person_id,x,y\n";
+  for (int id = 1; id <= 60; ++id)
+    for (int i = 0; i < 60; ++i) {
+      const double t = 0.4 * i + 2.0 * id;
+      const double turn = (id % 3 == 0 && i > 30) ? 0.4 * (i - 30) : 0.0;
+      out << t << "," << id << ","
+          << 0.4 * std::min(i, 30) + (id % 3 == 0 ? 0.0 : 0.4 * std::max(0, i - 30)) << ","
+          << (id % 5) + turn << "\n";
+    }
+}
+
+TEST(PredictCli, WithoutAConfigTheProtocolFollowsTheRecordingsRate) {
+  const auto d = tmpDir();
+  writeLanes(d / "lanes.csv");
+  const auto r = run("predict --predictor cvm --data " + (d / "lanes.csv").string() +
+                     " --data-format csv --json " + (d / "p.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("no --config"));
+  EXPECT_THAT(r.output, HasSubstr("2.5 Hz protocol"));
+  const auto j = readJson(d / "p.json");
+  EXPECT_DOUBLE_EQ(j["config"]["predictor"]["dt_s"].get<double>(), 0.4);
+  EXPECT_EQ(j["config"]["evaluation"]["observe_points"].get<int>(), 8);
+  ASSERT_EQ(j["horizons"].size(), 2u);
+  EXPECT_DOUBLE_EQ(j["horizons"][1]["horizon_s"].get<double>(), 12.0);
+  EXPECT_TRUE(j["horizons"][0].contains("kde_coverage_50"));
+  EXPECT_TRUE(j["horizons"][0].contains("kde_degenerate_fraction"));
+}
+
+TEST(PredictCli, CalibrateWritesAConfigThatPredictAndTheBaselineRead) {
+  const auto d = tmpDir();
+  writeLanes(d / "lanes.csv");
+  const std::string data = " --data " + (d / "lanes.csv").string() + " --data-format csv";
+  const auto cal = run("calibrate" + data + " --persons train --map-type cliff --out " +
+                       (d / "P.yaml").string() + " --json " + (d / "cal.json").string());
+  ASSERT_EQ(cal.status, 0) << cal.output;
+  // Every choice is printed and kept in the file's comments.
+  for (const char* what : {"cvm.start_velocity", "cvm.heading_sigma_rad", "predictor.beta",
+                           "predictor.mixture_cvm_share", "validation persons"})
+    EXPECT_THAT(cal.output, HasSubstr(what)) << what;
+  const auto j = readJson(d / "cal.json");
+  const auto& c = j["config"];
+  EXPECT_EQ(c["cvm"]["rollouts"].get<int>(), c["predictor"]["num_rollouts"].get<int>());
+  EXPECT_GT(c["cvm"]["heading_sigma_rad"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(c["evaluation"]["kde_bandwidth_growth_mps"].get<double>(), 0.0);
+  // The held-back check's commands: build the map, predict with the config, and the noisy CVM.
+  ASSERT_EQ(
+      run("build --type cliff" + data + " --persons train --out " + (d / "M.lhmp").string()).status,
+      0);
+  const auto mod = run("predict --map " + (d / "M.lhmp").string() + data +
+                       " --persons test --start-stride 4 --config " + (d / "P.yaml").string() +
+                       " --json " + (d / "mod.json").string());
+  ASSERT_EQ(mod.status, 0) << mod.output;
+  const auto cvm =
+      run("predict --predictor cvm" + data + " --persons test --start-stride 4 --config " +
+          (d / "P.yaml").string() + " --json " + (d / "cvm.json").string());
+  ASSERT_EQ(cvm.status, 0) << cvm.output;
+  EXPECT_GT(readJson(d / "mod.json")["horizons"][0]["n"].get<int>(), 0);
+  EXPECT_EQ(readJson(d / "cvm.json")["rollouts"].get<int>() /
+                readJson(d / "cvm.json")["evaluated"].get<int>(),
+            c["predictor"]["num_rollouts"].get<int>());
+  // A bad map type names the flag.
+  const auto bad = run("calibrate" + data + " --map-type grid --out " + (d / "X.yaml").string());
+  EXPECT_NE(bad.status, 0);
+  EXPECT_THAT(bad.output, HasSubstr("--map-type = 'grid'"));
 }
 
 TEST(PredictCli, ErrorsNameTheProblem) {

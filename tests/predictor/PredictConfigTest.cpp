@@ -28,7 +28,9 @@ TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
   // k = 20: the noisy constant-velocity baseline's k (the same k for every compared predictor).
   EXPECT_EQ(atc.predictor.num_rollouts, 20);
   EXPECT_EQ(atc.evaluation.point_prediction, PointPrediction::kGeometricMedian);
-  EXPECT_DOUBLE_EQ(atc.cvm.apply(atc.predictor).velocity_sigma_steps, 1.5);
+  // The baseline's own start velocity, chosen by its validation ADE (issue #35).
+  EXPECT_DOUBLE_EQ(atc.cvm.apply(atc.predictor).velocity_sigma_steps, 0.75);
+  EXPECT_EQ(atc.cvm.apply(atc.predictor).start_velocity, StartVelocity::kDisplacements);
   EXPECT_EQ(atc.cvm.rollouts, 1);  // the deterministic floor
   EXPECT_EQ(atc.predictor.no_information, NoInformation::kConstantVelocity);
   EXPECT_DOUBLE_EQ(atc.evaluation.horizons_s.back(), 60.0);

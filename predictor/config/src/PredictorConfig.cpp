@@ -215,7 +215,7 @@ DerivedProtocol deriveProtocol(const std::vector<Trajectory>& trajectories) {
   std::string hs;
   for (const double h : c.evaluation.horizons_s) hs += (hs.empty() ? "" : ", ") + num(h);
   d.choices.push_back("evaluation.observe_points = " + std::to_string(c.evaluation.observe_points) +
-                      " (" + num((c.evaluation.observe_points - 1) * dt) +
+                      " (" + num(std::round((c.evaluation.observe_points - 1) * dt * 1e6) / 1e6) +
                       " s observed), evaluation.horizons_s = [" + hs + "]");
   c.evaluation.horizon_tolerance_s = 0.1;
   d.choices.push_back("evaluation.horizon_tolerance_s = 0.1 (timestamp jitter)");
