@@ -194,7 +194,10 @@ void addPredictCommand(CLI::App& app) {
       "    --metric ade --png out/ade_curves.png");
   pc->add_option("--json", pargs->json_paths, "lhmp predict JSON files")->required();
   pc->add_option("--labels", pargs->labels, "One legend label per --json (default: the paths)");
-  pc->add_option("--metric", pargs->metric, "ade (default) | fde | min_ade | min_fde | kde_nll");
+  pc->add_option("--metric", pargs->metric,
+                 "ade (default) | fde | min_ade | min_fde | kde_nll | kde_coverage_50 | "
+                 "kde_coverage_90 (calibration: the share of truths inside the KDE's 50 / 90 % "
+                 "region, with the calibrated level drawn)");
   pc->add_option("--title", pargs->title, "Picture title");
   pc->add_option("--png", pargs->png_path, "Output PNG")->required();
   pc->callback([pargs] { plot(*pargs); });

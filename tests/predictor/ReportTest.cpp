@@ -118,6 +118,12 @@ TEST(Report, HorizonCurvesReadSummariesAndNameBadFiles) {
   ASSERT_EQ(nll.size(), 6u);
   EXPECT_EQ(nll[0].first, 10.0);
   EXPECT_DOUBLE_EQ(nll[5].second, f.run.horizons[5].kde_nll_mean);
+  // The calibration curves: the shares inside the 50 / 90 % regions, no start point.
+  const auto c90 = horizonCurve(good, "kde_coverage_90");
+  ASSERT_EQ(c90.size(), 6u);
+  EXPECT_DOUBLE_EQ(c90[5].second, f.run.horizons[5].kde_coverage_90);
+  writeHorizonPlot({good}, {"a"}, "kde_coverage_50", "", (dir / "cov.png").string());
+  EXPECT_TRUE(fs::exists(dir / "cov.png"));
   const auto png = (dir / "curves.png").string();
   writeHorizonPlot({good, good}, {"a", "b"}, "ade", "", png);
   EXPECT_TRUE(fs::exists(png));

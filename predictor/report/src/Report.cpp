@@ -9,6 +9,7 @@
 #include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 #include "lhmp/viz/LinePlot.hpp"
 #include "lhmp/viz/PredictionFigure.hpp"
 
@@ -241,8 +242,10 @@ std::string horizonMetricKey(const std::string& metric) {
   if (metric == "min_ade") return "ade_min_k";
   if (metric == "min_fde") return "fde_min_k";
   if (metric == "kde_nll") return "kde_nll_mean";
+  if (metric == "kde_coverage_50" || metric == "kde_coverage_90") return metric;
   throw InvalidArgument("metric = '" + metric +
-                        "'; must be one of ade, fde, min_ade, min_fde, kde_nll");
+                        "'; must be one of ade, fde, min_ade, min_fde, kde_nll, kde_coverage_50, "
+                        "kde_coverage_90");
 }
 
 std::vector<std::pair<double, double>> horizonCurve(const std::string& json_path,
@@ -258,7 +261,8 @@ std::vector<std::pair<double, double>> horizonCurve(const std::string& json_path
     throw ParseError(json_path + ": no \"horizons\" array (not an lhmp predict JSON)");
   // The errors are 0 at the start; a KDE-NLL has no value there.
   std::vector<std::pair<double, double>> curve;
-  if (metric != "kde_nll") curve.emplace_back(0.0, 0.0);
+  const bool coverage = metric == "kde_coverage_50" || metric == "kde_coverage_90";
+  if (metric != "kde_nll" && !coverage) curve.emplace_back(0.0, 0.0);
   for (const auto& h : j["horizons"]) {
     if (!h.is_object() || !h.contains("horizon_s") || !h.contains(key) ||
         !h["horizon_s"].is_number() || !h[key].is_number())
@@ -276,24 +280,40 @@ void writeHorizonPlot(const std::vector<std::string>& json_paths,
     throw InvalidArgument("--labels: " + std::to_string(labels.size()) + " labels for " +
                           std::to_string(json_paths.size()) + " --json files");
   std::vector<viz::PlotSeries> series;
+  double h_min = INFINITY, h_max = -INFINITY;
   for (std::size_t i = 0; i < json_paths.size(); ++i) {
     viz::PlotSeries s;
     s.label = labels.empty() ? json_paths[i] : labels[i];
-    for (const auto& [x, y] : horizonCurve(json_paths[i], metric)) s.points.emplace_back(x, y);
+    for (const auto& [x, y] : horizonCurve(json_paths[i], metric)) {
+      s.points.emplace_back(x, y);
+      h_min = std::min(h_min, x);
+      h_max = std::max(h_max, x);
+    }
     series.push_back(std::move(s));
   }
+  const bool coverage = metric == "kde_coverage_50" || metric == "kde_coverage_90";
+  if (coverage && h_min <= h_max) {
+    // The calibration target: a calibrated distribution holds the truth in 50 % / 90 % of windows.
+    const double target = metric == "kde_coverage_50" ? 0.5 : 0.9;
+    viz::PlotSeries t;
+    t.label = "calibrated (" + formatNumber(target) + ")";
+    t.points = {{h_min, target}, {h_max, target}};
+    series.push_back(std::move(t));
+  }
   viz::LinePlotOptions o;
-  const std::string what = metric == "ade"       ? "ADE"
-                           : metric == "fde"     ? "FDE"
-                           : metric == "min_ade" ? "minADE"
-                           : metric == "min_fde" ? "minFDE"
-                                                 : "KDE-NLL";
+  const std::string what = metric == "ade"               ? "ADE"
+                           : metric == "fde"             ? "FDE"
+                           : metric == "min_ade"         ? "minADE"
+                           : metric == "min_fde"         ? "minFDE"
+                           : metric == "kde_coverage_50" ? "share of truths inside the 50 % region"
+                           : metric == "kde_coverage_90" ? "share of truths inside the 90 % region"
+                                                         : "KDE-NLL";
   o.title = title.empty() ? what + (metric == "ade" || metric == "fde"
                                         ? std::string(" of the point prediction over the horizon")
                                         : std::string(" of the rollouts over the horizon"))
                           : title;
   o.x_label = "horizon [s]";
-  o.y_label = what + (metric == "kde_nll" ? " [nats]" : " [m]");
+  o.y_label = what + (metric == "kde_nll" ? " [nats]" : coverage ? "" : " [m]");
   viz::saveLinePlot(series, o, png_path);
 }
 
