@@ -281,22 +281,24 @@ void writeHorizonPlot(const std::vector<std::string>& json_paths,
                           std::to_string(json_paths.size()) + " --json files");
   std::vector<viz::PlotSeries> series;
   double h_min = INFINITY, h_max = -INFINITY;
+  const bool coverage = metric == "kde_coverage_50" || metric == "kde_coverage_90";
+  // Shares are drawn in percent: the plot's axes keep the data's aspect, and 0..1 would be flat.
+  const double y_scale = coverage ? 100.0 : 1.0;
   for (std::size_t i = 0; i < json_paths.size(); ++i) {
     viz::PlotSeries s;
     s.label = labels.empty() ? json_paths[i] : labels[i];
     for (const auto& [x, y] : horizonCurve(json_paths[i], metric)) {
-      s.points.emplace_back(x, y);
+      s.points.emplace_back(x, y_scale * y);
       h_min = std::min(h_min, x);
       h_max = std::max(h_max, x);
     }
     series.push_back(std::move(s));
   }
-  const bool coverage = metric == "kde_coverage_50" || metric == "kde_coverage_90";
   if (coverage && h_min <= h_max) {
     // The calibration target: a calibrated distribution holds the truth in 50 % / 90 % of windows.
-    const double target = metric == "kde_coverage_50" ? 0.5 : 0.9;
+    const double target = metric == "kde_coverage_50" ? 50.0 : 90.0;
     viz::PlotSeries t;
-    t.label = "calibrated (" + formatNumber(target) + ")";
+    t.label = "calibrated (" + formatNumber(target) + " %)";
     t.points = {{h_min, target}, {h_max, target}};
     series.push_back(std::move(t));
   }
@@ -313,7 +315,7 @@ void writeHorizonPlot(const std::vector<std::string>& json_paths,
                                         : std::string(" of the rollouts over the horizon"))
                           : title;
   o.x_label = "horizon [s]";
-  o.y_label = what + (metric == "kde_nll" ? " [nats]" : coverage ? "" : " [m]");
+  o.y_label = what + (metric == "kde_nll" ? " [nats]" : coverage ? " [%]" : " [m]");
   viz::saveLinePlot(series, o, png_path);
 }
 
