@@ -556,18 +556,21 @@ KdeScore kdeScore(const std::vector<Eigen::Vector2d>& samples, const Eigen::Vect
   const int nx = std::max(1, static_cast<int>(std::ceil((x1 - x0) / cell - 1e-9)));
   const int ny = std::max(1, static_cast<int>(std::ceil((y1 - y0) / cell - 1e-9)));
   std::vector<double> d = gridDensity(samples, k, x0, y0, cell, nx, ny);
-  std::sort(d.begin(), d.end(), std::greater<>());
   double total = 0.0;
   for (const double v : d) total += v;
-  // Thresholds: the density of the cell at which the cumulated mass first reaches α.
+  // Thresholds: the density of the cell at which the cumulated mass, highest cells first, first
+  // reaches α. A max-heap pops the cells in that order without sorting the low ones (the same
+  // thresholds as a full sort, in O(cells + popped · log cells)).
   const double masses[2] = {0.5, 0.9};
+  std::make_heap(d.begin(), d.end());
   double thresholds[2] = {d.front(), d.front()};
   double acc = 0.0;
   int next = 0;
-  for (const double v : d) {
+  for (auto end = d.end(); end != d.begin() && next < 2; --end) {
+    std::pop_heap(d.begin(), end);
+    const double v = *(end - 1);
     acc += v;
     while (next < 2 && acc >= masses[next] * total) thresholds[next++] = v;
-    if (next == 2) break;
   }
   std::vector<double> e;
   exponents(samples, k, truth, e);
