@@ -2,6 +2,7 @@
 // constant-velocity floor, scored by ADE/FDE per horizon (docs/predictor.md).
 
 #include <chrono>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -55,6 +56,15 @@ void run(const PredictArgs& a) {
       data.trajectories = predictor::resampleTrajectories(data.trajectories, proto.resample_step_s);
   } else {
     cfg = predictor::loadPredictConfig(a.config_path);
+    if (cfg.evaluation.resample_to_step) {
+      const double m = predictor::medianStepS(data.trajectories);
+      if (std::abs(m / cfg.predictor.dt_s - 1.0) > 0.1) {
+        info() << "predict: the recording's median step " << m
+               << " s is more than 10 % off predictor.dt_s = " << cfg.predictor.dt_s
+               << " s: resampled to it (evaluation.resample_to_step)\n";
+        data.trajectories = predictor::resampleTrajectories(data.trajectories, cfg.predictor.dt_s);
+      }
+    }
   }
   if (a.start_stride_s) cfg.evaluation.start_stride_s = *a.start_stride_s;
   std::optional<occupancy::OccupancyMap> occ;

@@ -148,6 +148,12 @@ TEST(DeriveProtocol, FollowsThePublishedProtocolsByRate) {
   EXPECT_DOUBLE_EQ(deriveProtocol({track(1, 0.7, 30)}).config.predictor.dt_s, 1.0);
   EXPECT_DOUBLE_EQ(deriveProtocol({track(1, 0.6, 30)}).config.predictor.dt_s, 0.4);
   EXPECT_THROW(deriveProtocol({track(1, 1.0, 1)}), InvalidArgument);
+  // The derived config asks `lhmp predict` to resample a recording of another rate as well.
+  EXPECT_TRUE(eth.config.evaluation.resample_to_step);
+  EXPECT_FALSE(EvaluationOptions{}.resample_to_step);
+  const auto back = parsePredictConfig(toYaml(eth.config), "derived.yaml");
+  EXPECT_TRUE(back.evaluation.resample_to_step);
+  EXPECT_EQ(back.evaluation.horizons_s, eth.config.evaluation.horizons_s);
 }
 
 TEST(ResampleTrajectories, InterpolatesAndSplitsAtGaps) {

@@ -107,6 +107,8 @@ const io::Fields<EvaluationOptions>& evaluationFields() {
           .field("start_stride_s", &O::start_stride_s,
                  "a prediction window every this many seconds along a trajectory [s]",
                  rules::startStrideS())
+          .field("resample_to_step", &O::resample_to_step,
+                 "resample to predictor.dt_s when the recording's median step is >10 % off")
           .choice("stopped_rollouts", &O::stopped_rollouts, "scoring of stopped rollouts",
                   named(std::array{StoppedRollouts::kHold, StoppedRollouts::kTruncate}))
           .choice("point_prediction", &O::point_prediction, "the scored point estimate",
@@ -217,6 +219,9 @@ DerivedProtocol deriveProtocol(const std::vector<Trajectory>& trajectories) {
   d.choices.push_back("evaluation.observe_points = " + std::to_string(c.evaluation.observe_points) +
                       " (" + num(std::round((c.evaluation.observe_points - 1) * dt * 1e6) / 1e6) +
                       " s observed), evaluation.horizons_s = [" + hs + "]");
+  c.evaluation.resample_to_step = true;
+  d.choices.push_back(
+      "evaluation.resample_to_step = true (a recording of another rate is resampled to the step)");
   c.evaluation.horizon_tolerance_s = 0.1;
   d.choices.push_back("evaluation.horizon_tolerance_s = 0.1 (timestamp jitter)");
   c.predictor.num_rollouts = 20;

@@ -75,6 +75,10 @@ struct EvaluationOptions {
   /// overlap, so their errors are correlated: test across persons, not windows. The idle filter
   /// applies to each window.
   double start_stride_s = 0.0;
+  /// `lhmp predict`: resample the recording's trajectories to predictor.dt_s when their median
+  /// time step is more than 10 % off it (resampleTrajectories), as `lhmp calibrate` chose its
+  /// settings on (it writes true). false: the recording is used as it is.
+  bool resample_to_step = false;
   /// Scoring of stopped rollouts at horizons they did not reach.
   StoppedRollouts stopped_rollouts = StoppedRollouts::kHold;
   /// The point prediction scored as ade_mean / fde_mean.
