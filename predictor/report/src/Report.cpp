@@ -9,6 +9,7 @@
 #include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 #include "lhmp/viz/LinePlot.hpp"
 #include "lhmp/viz/PredictionFigure.hpp"
 
@@ -71,6 +72,9 @@ std::string summaryJson(const EvaluationRun& run, const PredictConfig& config,
                   {"fde_avg_k", h.fde_avg_k},
                   {"kde_nll_mean", h.kde_nll_mean},
                   {"kde_nll_std", h.kde_nll_std},
+                  {"kde_degenerate_fraction", h.kde_degenerate_fraction},
+                  {"kde_coverage_50", h.kde_coverage_50},
+                  {"kde_coverage_90", h.kde_coverage_90},
                   {"by_point_prediction", byPoint(h)},
                   {"truncated", h.truncated},
                   {"scored_rollouts", h.scored_rollouts}});
@@ -139,7 +143,7 @@ std::string perTrajectoryCsv(const EvaluationRun& run, const PredictConfig& conf
   const auto& horizons_s = config.evaluation.horizons_s;
   std::string csv =
       "person_id,trajectory_index,horizon_s,covered,ade,fde,ade_min_k,fde_min_k,most_likely,"
-      "kde_nll\n";
+      "kde_nll,kde_degenerate,kde_in_50,kde_in_90\n";
   for (const auto& r : run.trajectories)
     for (std::size_t h = 0; h < horizons_s.size() && h < r.horizons.size(); ++h) {
       const auto& s = r.horizons[h];
@@ -149,9 +153,10 @@ std::string perTrajectoryCsv(const EvaluationRun& run, const PredictConfig& conf
         csv += number(s.most_likely_error.ade_m) + "," + number(s.most_likely_error.fde_m) + "," +
                number(s.ade_min_k_m) + "," + number(s.fde_min_k_m) + "," +
                (s.most_likely == kNoRollout ? "" : std::to_string(s.most_likely)) + "," +
-               number(s.kde_nll);
+               number(s.kde_nll) + "," + (s.kde_degenerate ? "1" : "0") + "," +
+               (s.kde_in_50 ? "1" : "0") + "," + (s.kde_in_90 ? "1" : "0");
       else
-        csv += ",,,,,,";
+        csv += ",,,,,,,,,";
       csv += "\n";
     }
   return csv;
@@ -173,12 +178,12 @@ void printSummary(std::ostream& out, const EvaluationRun& run, const PredictConf
     out << ", shrunk toward constant velocity (tau " << config.evaluation.cvm_blend_time_s << " s)";
   out << "\n";
   out << "horizon_s      n   ADE              FDE              minADE   minFDE   "
-         "avgADE   avgFDE   KDE-NLL\n";
+         "avgADE   avgFDE   KDE-NLL   in50%   in90%\n";
   for (const auto& h : run.horizons)
     out << std::setw(9) << h.horizon_s << std::setw(7) << h.n << "   " << h.ade_mean << " ± "
         << h.ade_std << "   " << h.fde_mean << " ± " << h.fde_std << "   " << h.ade_min_k << "   "
         << h.fde_min_k << "   " << h.ade_avg_k << "   " << h.fde_avg_k << "   " << h.kde_nll_mean
-        << "\n";
+        << "   " << h.kde_coverage_50 << "   " << h.kde_coverage_90 << "\n";
   out.flags(flags);
   out.precision(precision);
 }
@@ -237,8 +242,10 @@ std::string horizonMetricKey(const std::string& metric) {
   if (metric == "min_ade") return "ade_min_k";
   if (metric == "min_fde") return "fde_min_k";
   if (metric == "kde_nll") return "kde_nll_mean";
+  if (metric == "kde_coverage_50" || metric == "kde_coverage_90") return metric;
   throw InvalidArgument("metric = '" + metric +
-                        "'; must be one of ade, fde, min_ade, min_fde, kde_nll");
+                        "'; must be one of ade, fde, min_ade, min_fde, kde_nll, kde_coverage_50, "
+                        "kde_coverage_90");
 }
 
 std::vector<std::pair<double, double>> horizonCurve(const std::string& json_path,
@@ -254,7 +261,8 @@ std::vector<std::pair<double, double>> horizonCurve(const std::string& json_path
     throw ParseError(json_path + ": no \"horizons\" array (not an lhmp predict JSON)");
   // The errors are 0 at the start; a KDE-NLL has no value there.
   std::vector<std::pair<double, double>> curve;
-  if (metric != "kde_nll") curve.emplace_back(0.0, 0.0);
+  const bool coverage = metric == "kde_coverage_50" || metric == "kde_coverage_90";
+  if (metric != "kde_nll" && !coverage) curve.emplace_back(0.0, 0.0);
   for (const auto& h : j["horizons"]) {
     if (!h.is_object() || !h.contains("horizon_s") || !h.contains(key) ||
         !h["horizon_s"].is_number() || !h[key].is_number())
@@ -272,24 +280,42 @@ void writeHorizonPlot(const std::vector<std::string>& json_paths,
     throw InvalidArgument("--labels: " + std::to_string(labels.size()) + " labels for " +
                           std::to_string(json_paths.size()) + " --json files");
   std::vector<viz::PlotSeries> series;
+  double h_min = INFINITY, h_max = -INFINITY;
+  const bool coverage = metric == "kde_coverage_50" || metric == "kde_coverage_90";
+  // Shares are drawn in percent: the plot's axes keep the data's aspect, and 0..1 would be flat.
+  const double y_scale = coverage ? 100.0 : 1.0;
   for (std::size_t i = 0; i < json_paths.size(); ++i) {
     viz::PlotSeries s;
     s.label = labels.empty() ? json_paths[i] : labels[i];
-    for (const auto& [x, y] : horizonCurve(json_paths[i], metric)) s.points.emplace_back(x, y);
+    for (const auto& [x, y] : horizonCurve(json_paths[i], metric)) {
+      s.points.emplace_back(x, y_scale * y);
+      h_min = std::min(h_min, x);
+      h_max = std::max(h_max, x);
+    }
     series.push_back(std::move(s));
   }
+  if (coverage && h_min <= h_max) {
+    // The calibration target: a calibrated distribution holds the truth in 50 % / 90 % of windows.
+    const double target = metric == "kde_coverage_50" ? 50.0 : 90.0;
+    viz::PlotSeries t;
+    t.label = "calibrated (" + formatNumber(target) + " %)";
+    t.points = {{h_min, target}, {h_max, target}};
+    series.push_back(std::move(t));
+  }
   viz::LinePlotOptions o;
-  const std::string what = metric == "ade"       ? "ADE"
-                           : metric == "fde"     ? "FDE"
-                           : metric == "min_ade" ? "minADE"
-                           : metric == "min_fde" ? "minFDE"
-                                                 : "KDE-NLL";
+  const std::string what = metric == "ade"               ? "ADE"
+                           : metric == "fde"             ? "FDE"
+                           : metric == "min_ade"         ? "minADE"
+                           : metric == "min_fde"         ? "minFDE"
+                           : metric == "kde_coverage_50" ? "share of truths inside the 50 % region"
+                           : metric == "kde_coverage_90" ? "share of truths inside the 90 % region"
+                                                         : "KDE-NLL";
   o.title = title.empty() ? what + (metric == "ade" || metric == "fde"
                                         ? std::string(" of the point prediction over the horizon")
                                         : std::string(" of the rollouts over the horizon"))
                           : title;
   o.x_label = "horizon [s]";
-  o.y_label = what + (metric == "kde_nll" ? " [nats]" : " [m]");
+  o.y_label = what + (metric == "kde_nll" ? " [nats]" : coverage ? " [%]" : " [m]");
   viz::saveLinePlot(series, o, png_path);
 }
 
