@@ -1,7 +1,8 @@
 // Issue 20: the fast readers give the values strtod gives and the messages of before (the value
 // and message cases of tests/io/DataReadersTest.cpp run on the same code); the .lhmpd cache reads
 // back exactly what the recording gives, is known by its content, and refuses a corrupt,
-// truncated or other-version file with a message naming it; forEachSample is loadDataset's
+// truncated or other-version file with a message naming it (version 2: every header byte under the
+// checksum; version 1 refused, issue 37); forEachSample is loadDataset's
 // samples; the trainer's streaming input is the vector input; data-parallel workers average the
 // micro-batch gradients (the same step as one batch of workers × batch_size, up to float sums).
 
@@ -171,11 +172,62 @@ TEST(DataCache, CorruptTruncatedAndOtherVersionsAreRefusedByName) {
   writeBytes(tmp("header.lhmpd"), good.substr(0, 60));
   EXPECT_THAT(errorOf(tmp("header.lhmpd")),
               HasSubstr("header.lhmpd: data cache truncated: 60 bytes"));
-  std::string v2 = good;
-  v2[10] = '2';
-  writeBytes(tmp("v2.lhmpd"), v2);
-  EXPECT_THAT(errorOf(tmp("v2.lhmpd")),
-              HasSubstr("v2.lhmpd: data cache version '2'; this build reads version 1"));
+  std::string v3 = good;
+  v3[10] = '3';
+  writeBytes(tmp("v3.lhmpd"), v3);
+  EXPECT_THAT(errorOf(tmp("v3.lhmpd")),
+              HasSubstr("v3.lhmpd: data cache version '3'; this build reads version 2"));
+}
+
+// Issue 37 item 5: version 2's checksum covers the whole header. Flipping any header byte outside
+// the fields the reader checks on their own (the flags at byte 72, the source format at byte 40,
+// the padding) was accepted silently by version 1.
+TEST(DataCache, EveryHeaderByteIsCoveredByTheChecksum) {
+  const std::string c = tmp("header_good.lhmpd");
+  packRecordings({data("atc_small.csv")}, DataOptions{}, c);
+  const std::string good = bytesOf(c);
+  ASSERT_EQ(good.substr(0, 12), "lhmp-data 2\n");
+  EXPECT_EQ(errorOf(c), "no error");
+  struct Flip {
+    std::size_t byte;
+    unsigned char mask;
+    const char* what;
+  };
+  for (const Flip f :
+       {Flip{72, 0x01, "flags bit 0"}, Flip{40, 0x01, "format atc -> sgan"},
+        Flip{41, 0x01, "format, high byte"}, Flip{12, 0x01, "after the magic"},
+        Flip{76, 0x80, "padding after the flags"}, Flip{127, 0x01, "last header byte"}}) {
+    std::string bad = good;
+    bad[f.byte] = static_cast<char>(bad[f.byte] ^ f.mask);
+    const std::string name = "header_" + std::to_string(f.byte) + ".lhmpd";
+    writeBytes(tmp(name), bad);
+    const std::string e = errorOf(tmp(name));
+    EXPECT_THAT(e, HasSubstr(name + ": data cache")) << f.what;
+    EXPECT_THAT(e, ::testing::AnyOf(HasSubstr("checksum mismatch"), HasSubstr("header is damaged")))
+        << f.what;
+  }
+  // The flags byte is the case version 1 missed entirely: a silent switch of the velocities'
+  // provenance. It must be the checksum that refuses it.
+  std::string flags = good;
+  flags[72] = static_cast<char>(flags[72] ^ 0x01);
+  writeBytes(tmp("flags.lhmpd"), flags);
+  EXPECT_THAT(errorOf(tmp("flags.lhmpd")),
+              HasSubstr("flags.lhmpd: data cache checksum mismatch (stored XXH64"));
+}
+
+// Version 1 (checksum over the payload only) is refused, as docs/formats.md says, with the command
+// that packs the recordings again.
+TEST(DataCache, VersionOneIsRefusedWithHowToPackAgain) {
+  const std::string c = tmp("v1_src.lhmpd");
+  packRecordings({data("atc_small.csv")}, DataOptions{}, c);
+  std::string v1 = bytesOf(c);
+  v1[10] = '1';
+  writeBytes(tmp("v1.lhmpd"), v1);
+  const std::string e = errorOf(tmp("v1.lhmpd"));
+  EXPECT_THAT(e, HasSubstr("v1.lhmpd: data cache version 1, whose header the checksum does not "
+                           "cover; this build reads version 2 only"));
+  EXPECT_THAT(e, HasSubstr("lhmp pack RECORDINGS --out "));
+  EXPECT_THAT(e, HasSubstr("v1.lhmpd)"));
 }
 
 TEST(ForEachSample, IsLoadDatasetsSamplesInChunks) {

@@ -150,7 +150,8 @@ void writeDataCache(const std::string& path, const std::vector<VelocitySample>& 
   put<std::uint64_t>(buf, kOffPayload, kHeaderBytes);
   put<std::uint64_t>(buf, kOffPayloadBytes, payload_bytes);
   put<std::uint32_t>(buf, kOffFlags, velocities_from_positions ? 1u : 0u);
-  unsigned char* p = reinterpret_cast<unsigned char*>(&buf[kHeaderBytes]);
+  unsigned char* h = reinterpret_cast<unsigned char*>(&buf[0]);
+  unsigned char* p = h + kHeaderBytes;
   std::memcpy(p, seg.data(), seg.size() * 8);
   double* c = reinterpret_cast<double*>(p + seg.size() * 8);
   for (std::size_t i = 0; i < rows; ++i) {
@@ -162,7 +163,10 @@ void writeDataCache(const std::string& path, const std::vector<VelocitySample>& 
     c[4 * rows + i] = s.speed_mps;
     c[5 * rows + i] = s.heading_rad;
   }
-  put<std::uint64_t>(buf, kOffCrc, Xxh64().finish(p, payload_bytes));
+  // Version 2: the whole header (its checksum field as zeros) and then the payload.
+  Xxh64 hash;
+  hash.stripes(h, kHeaderBytes);  // the checksum field is still 0 here
+  put<std::uint64_t>(buf, kOffCrc, hash.finish(p, payload_bytes));
   writeFileAtomically(path, buf);
 }
 
@@ -197,9 +201,16 @@ DataCache::DataCache(const std::string& path) : path_(path) {
   if (!nl) fail("data cache magic line is malformed");
   const std::string version(reinterpret_cast<const char*>(b) + 10,
                             nl - reinterpret_cast<const char*>(b) - 10);
+  if (version == "1")
+    fail(
+        "data cache version 1, whose header the checksum does not cover; this build reads "
+        "version " +
+        std::to_string(kDataCacheVersion) +
+        " only: pack the recordings again (lhmp pack RECORDINGS --out " + path + ")");
   if (version != std::to_string(kDataCacheVersion))
     fail("data cache version '" + version + "'; this build reads version " +
-         std::to_string(kDataCacheVersion) + " (pack the recordings again with this lhmp)");
+         std::to_string(kDataCacheVersion) + " (pack the recordings again with this lhmp: lhmp " +
+         "pack RECORDINGS --out " + path + ")");
   if (get<std::uint64_t>(b, kOffProbe) != kEndianProbe)
     fail("data cache has the wrong byte order or a damaged header");
   const auto rows = get<std::uint64_t>(b, kOffRows);
@@ -217,8 +228,13 @@ DataCache::DataCache(const std::string& path) : path_(path) {
          " bytes (" + std::to_string(rows) + " rows), the file has " + std::to_string(bytes));
   // Verified in blocks whose pages are then dropped again, so that opening a cache does not
   // make the whole file resident (the reader touches it block by block too).
+  // The checksum covers the whole header (its own field read as zeros), then the payload.
   const std::uint64_t stored = get<std::uint64_t>(b, kOffCrc);
+  unsigned char header[kHeaderBytes];
+  std::memcpy(header, b, kHeaderBytes);
+  std::memset(header + kOffCrc, 0, 8);
   Xxh64 hash;
+  hash.stripes(header, kHeaderBytes);
   constexpr std::size_t kBlock = std::size_t{1} << 22;  // a multiple of 32
   std::size_t done = 0;
   for (; pbytes - done > kBlock; done += kBlock) {

@@ -4,12 +4,15 @@
 // memory-mapped. Every --data option reads it like a recording; it is known by its magic line, not
 // by its name.
 //
-// Layout (version 1): bytes 0-11 the magic line "lhmp-data 1\n", 4 zero bytes; a 112-byte header
+// Layout (version 2): bytes 0-11 the magic line "lhmp-data 2\n", 4 zero bytes; a 112-byte header
 // of little-endian u64/u32 fields (endianness probe 0x0102030405060708, rows, segments, source
-// format, column count 6, payload offset and size, XXH64 of the payload, a u32 of flags at byte 72:
-// bit 0 = velocities differentiated from positions; older caches have 0 there); the payload at
-// offset 128: the first row of every source file (u64 × segments), then the columns t [s],
-// person_id (i64), x, y [m], speed [m/s], heading [rad] (f64 × rows each, 8-byte aligned).
+// format, column count 6, payload offset and size, the XXH64 checksum, a u32 of flags at byte 72:
+// bit 0 = velocities differentiated from positions); the payload at offset 128: the first row of
+// every source file (u64 × segments), then the columns t [s], person_id (i64), x, y [m],
+// speed [m/s], heading [rad] (f64 × rows each, 8-byte aligned). The checksum covers the whole
+// file: the 128 header bytes with its own field (bytes 64-71) as zeros, then the payload.
+// Version 1 (the same layout, the checksum over the payload only) is refused with a message
+// saying how to pack again: its flags and format fields could not be verified.
 
 #include <cstdint>
 #include <string>
@@ -23,7 +26,7 @@ namespace lhmp::io {
 /// The cache's magic line, without its version and newline.
 inline constexpr const char* kDataCacheMagic = "lhmp-data";
 /// The version this build writes and reads.
-inline constexpr int kDataCacheVersion = 1;
+inline constexpr int kDataCacheVersion = 2;
 
 /// True if the file begins with the cache's magic ("lhmp-data " then a version); false for any
 /// other file, and for one that cannot be opened (the reader then reports that).
