@@ -83,6 +83,13 @@ if(TARGET lhmp)
   add_dependencies(test_cli_formats_progress lhmp)
 endif()
 
+# Issue 37: eval-nll in chunks gives the whole-file results (shipped data only).
+if(TARGET lhmp)
+  lhmp_add_test(test_eval_stream_cli SOURCES apps/EvalNllStreamTest.cpp
+    LIBS lhmp::io nlohmann_json::nlohmann_json)
+  add_dependencies(test_eval_stream_cli lhmp)
+endif()
+
 # lhmp update end to end (shipped data only).
 if(TARGET lhmp)
   lhmp_add_test(test_update_cli SOURCES apps/UpdateCliTest.cpp

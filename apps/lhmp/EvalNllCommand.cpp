@@ -1,12 +1,17 @@
 // lhmp eval-nll: scores a map on test samples by negative log-likelihood
 // (docs/math.md, "NLL evaluation protocol").
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
-#include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
-#include <set>
+#include <random>
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
@@ -18,6 +23,8 @@
 namespace lhmp::app {
 namespace {
 
+namespace fs = std::filesystem;
+
 struct EvalNllArgs {
   MapArgs map;
   DataArgs data;
@@ -26,6 +33,7 @@ struct EvalNllArgs {
   std::string per_sample_path;
   double utc_offset_h = NAN;
   std::vector<int> exclude_hours;
+  std::size_t chunk_samples = std::size_t{1} << 16;  // hidden --chunk-samples (tests)
 };
 
 nlohmann::json toJson(const eval::NllSummary& s) {
@@ -42,6 +50,60 @@ int localHour(double t_s, double offset_h) {
   return static_cast<int>(local / 3600.0);
 }
 
+// A file written in pieces and put under its name only when complete (writeFileAtomically's
+// temporary file, flush, fsync and rename, for output too large to hold): until commit() the
+// destination is untouched, and a writer destroyed without commit() removes its temporary file.
+class AtomicStreamFile {
+ public:
+  explicit AtomicStreamFile(const std::string& path) : path_(path) {
+    const fs::path target(path);
+    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    std::random_device rd;
+    tmp_ = dir / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) + "." +
+                  std::to_string(rd()));
+    out_.open(tmp_, std::ios::binary | std::ios::trunc);
+    if (!out_) throw IoError(path + ": cannot write (temporary file " + tmp_.string() + ")");
+  }
+  AtomicStreamFile(const AtomicStreamFile&) = delete;
+  AtomicStreamFile& operator=(const AtomicStreamFile&) = delete;
+  ~AtomicStreamFile() {
+    if (committed_) return;
+    out_.close();
+    std::error_code ec;
+    fs::remove(tmp_, ec);
+  }
+  void write(const std::string& text) {
+    out_.write(text.data(), static_cast<std::streamsize>(text.size()));
+    if (!out_) throw IoError(path_ + ": write failed");
+  }
+  void commit() {
+    out_.flush();
+    if (!out_) throw IoError(path_ + ": write failed");
+    out_.close();
+    // fsync so a crash after the rename cannot leave an empty file under the final name.
+    if (FILE* f = std::fopen(tmp_.c_str(), "rb")) {
+      ::fsync(fileno(f));
+      std::fclose(f);
+    }
+    std::error_code ec;
+    fs::rename(tmp_, path_, ec);
+    if (ec) throw IoError(path_ + ": cannot rename temporary file into place");
+    committed_ = true;
+  }
+
+ private:
+  std::string path_;
+  fs::path tmp_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+// The samples are read, filtered, scored and written in chunks of `chunk_samples` (memory does not
+// hold the recording; docs/math.md "NLL evaluation protocol"); only the scores stay, 9 bytes a
+// sample (eval::ScoreStream), for the summaries, which are exactly the whole-file ones.
 void run(const EvalNllArgs& a) {
   if (!std::isnan(a.utc_offset_h) && std::abs(a.utc_offset_h) > 24)
     throw InvalidArgument("--utc-offset-h = " + io::formatDouble(a.utc_offset_h) +
@@ -51,33 +113,79 @@ void run(const EvalNllArgs& a) {
   for (int h : a.exclude_hours)
     if (h < 0 || h > 23)
       throw InvalidArgument("--exclude-hours: " + std::to_string(h) + "; must be 0..23");
-  const auto t0 = std::chrono::steady_clock::now();
+  const bool by_hour = !std::isnan(a.utc_offset_h);
+  bool excluded_hour[24] = {};
+  for (int h : a.exclude_hours) excluded_hour[h] = true;
+  io::DataOptions data_options = a.data.options();
+  data_options.trajectories = false;  // the trajectories are not needed for scoring
+
+  const auto t0 = Clock::now();
   const auto map = a.map.load();
-  Dataset data = a.data.loadSamples();  // the trajectories are not needed for scoring
-  std::size_t excluded_by_time = 0;
-  if (!a.exclude_hours.empty()) {
-    const std::set<int> ex(a.exclude_hours.begin(), a.exclude_hours.end());
-    std::vector<VelocitySample> kept;
-    for (const auto& s : data.samples)
-      if (ex.count(localHour(s.t_s, a.utc_offset_h)))
-        ++excluded_by_time;
-      else
-        kept.push_back(s);
-    data.samples = std::move(kept);
+  const auto t1 = Clock::now();
+  info() << "eval-nll: map " << a.map.path << " (" << map->typeName()
+         << "), scoring the samples in chunks of " << a.chunk_samples << "\n";
+
+  std::unique_ptr<AtomicStreamFile> csv;
+  if (!a.per_sample_path.empty()) {
+    csv = std::make_unique<AtomicStreamFile>(a.per_sample_path);
+    csv->write("t,person_id,x,y,speed,heading,nll\n");
   }
-  info() << "eval-nll: " << data.samples.size() << " samples, map " << a.map.path << " ("
-         << map->typeName() << ")\n";
-  const auto t1 = std::chrono::steady_clock::now();
-  const auto scores = eval::scoreSamples(*map, data.samples, a.run.threads);
-  const auto t2 = std::chrono::steady_clock::now();
-  const auto summary = eval::summarise(scores);
+  eval::ScoreStream stream;
+  std::size_t excluded_by_time = 0;
+  std::vector<VelocitySample> kept;
+  std::vector<eval::SampleNll> scores;
+  std::string text;
+  Clock::duration read_time{}, score_time{};
+  auto mark = Clock::now();
+  const io::SampleCounts counts = io::forEachSample(
+      a.data.files, data_options,
+      [&](const VelocitySample* chunk, std::size_t n) {
+        const auto t_in = Clock::now();
+        read_time += t_in - mark;
+        const VelocitySample* s = chunk;
+        if (!a.exclude_hours.empty()) {
+          kept.clear();
+          for (std::size_t i = 0; i < n; ++i)
+            if (excluded_hour[localHour(chunk[i].t_s, a.utc_offset_h)])
+              ++excluded_by_time;
+            else
+              kept.push_back(chunk[i]);
+          s = kept.data();
+          n = kept.size();
+        }
+        scores.resize(n);
+        const auto t_score = Clock::now();
+        eval::scoreEach(
+            *map, n, a.run.threads,
+            [&](std::size_t i, double& x, double& y, double& t, Velocity& v) {
+              x = s[i].x_m, y = s[i].y_m, t = s[i].t_s,
+              v = Velocity{s[i].speed_mps, s[i].heading_rad};
+            },
+            [&](std::size_t i, const eval::SampleNll& r) { scores[i] = r; });
+        score_time += Clock::now() - t_score;
+        for (std::size_t i = 0; i < n; ++i)
+          stream.add(scores[i], by_hour ? localHour(s[i].t_s, a.utc_offset_h) : 0);
+        if (csv) {
+          text.clear();
+          for (std::size_t i = 0; i < n; ++i)
+            text += io::formatDouble(s[i].t_s) + "," + std::to_string(s[i].person_id) + "," +
+                    io::formatDouble(s[i].x_m) + "," + io::formatDouble(s[i].y_m) + "," +
+                    io::formatDouble(s[i].speed_mps) + "," + io::formatDouble(s[i].heading_rad) +
+                    "," + io::formatDouble(scores[i].nll) + "\n";
+          csv->write(text);
+        }
+        mark = Clock::now();
+      },
+      a.chunk_samples);
+  read_time += Clock::now() - mark;
+  const auto summary = stream.all();
 
   nlohmann::json j = toJson(summary);
-  j["excluded"] = data.excluded_by_bounds;
-  j["excluded_by_persons"] = data.excluded_by_persons;
+  j["excluded"] = counts.excluded_by_bounds;
+  j["excluded_by_persons"] = counts.excluded_by_persons;
   j["excluded_by_time"] = excluded_by_time;
   if (a.data.time_block_s) {
-    j["excluded_by_time_blocks"] = data.excluded_by_time_blocks;
+    j["excluded_by_time_blocks"] = counts.excluded_by_time_blocks;
     j["time_blocks"] = {{"block_s", *a.data.time_block_s},
                         {"block_modulus", a.data.block_modulus},
                         {"side", a.data.block_side}};
@@ -87,25 +195,19 @@ void run(const EvalNllArgs& a) {
   j["data"] = a.data.files;
   j["persons"] = a.data.persons;
   if (!a.data.bounds.empty()) j["bounds"] = a.data.bounds;
-  j["load_s"] = std::chrono::duration<double>(t1 - t0).count();
-  j["score_s"] = std::chrono::duration<double>(t2 - t1).count();
+  // load_s: the map and the data, as before streaming; data_load_s: reading the data alone.
+  j["load_s"] = seconds(t1 - t0) + seconds(read_time);
+  j["data_load_s"] = seconds(read_time);
+  j["score_s"] = seconds(score_time);
   if (summary.time_fallback > 0) {
-    std::vector<bool> covered(scores.size());
-    for (std::size_t i = 0; i < scores.size(); ++i) covered[i] = scores[i].time_covered;
-    j["time_covered"] = toJson(eval::summarise(scores, covered));
+    j["time_covered"] = toJson(stream.timeCovered());
     j["time_fallback_note"] =
         "samples at times with no map of their own were scored with the nearest interval's map";
   }
-  if (!std::isnan(a.utc_offset_h)) {
-    std::map<int, std::vector<bool>> masks;
-    for (std::size_t i = 0; i < scores.size(); ++i) {
-      auto& m = masks[localHour(data.samples[i].t_s, a.utc_offset_h)];
-      if (m.empty()) m.assign(scores.size(), false);
-      m[i] = true;
-    }
+  if (by_hour) {
     nlohmann::json hours = nlohmann::json::array();
-    for (const auto& [h, m] : masks) {
-      auto hj = toJson(eval::summarise(scores, m));
+    for (const auto& [h, hs] : stream.byLabel()) {
+      auto hj = toJson(hs);
       hj["hour"] = h;
       hours.push_back(hj);
     }
@@ -113,20 +215,12 @@ void run(const EvalNllArgs& a) {
     j["by_local_hour"] = hours;
   }
   writeJson(a.json_path, j.dump(2));
-  if (!a.per_sample_path.empty()) {
-    std::string csv = "t,person_id,x,y,speed,heading,nll\n";
-    csv.reserve(64 * scores.size());
-    for (std::size_t i = 0; i < scores.size(); ++i) {
-      const auto& s = data.samples[i];
-      csv += io::formatDouble(s.t_s) + "," + std::to_string(s.person_id) + "," +
-             io::formatDouble(s.x_m) + "," + io::formatDouble(s.y_m) + "," +
-             io::formatDouble(s.speed_mps) + "," + io::formatDouble(s.heading_rad) + "," +
-             io::formatDouble(scores[i].nll) + "\n";
-    }
-    io::writeFileAtomically(a.per_sample_path, csv);
-  }
+  if (csv) csv->commit();
+  info() << "eval-nll: " << summary.n << " samples read in " << seconds(read_time)
+         << " s, scored in " << seconds(score_time) << " s\n";
   std::cout << "n = " << summary.n << ", NLL = " << summary.nll_mean << " ± " << summary.nll_std
-            << ", not found = " << summary.not_found << ", excluded = " << data.excluded_by_bounds;
+            << ", not found = " << summary.not_found
+            << ", excluded = " << counts.excluded_by_bounds;
   if (summary.time_fallback) std::cout << ", time fallback = " << summary.time_fallback;
   std::cout << "\nwrote " << a.json_path << "\n";
 }
@@ -151,6 +245,11 @@ void addEvalNllCommand(CLI::App& app) {
   addChecked(*cmd, "--exclude-hours", args->exclude_hours,
              "Leave out samples of these local hours (needs --utc-offset-h)",
              Rule::closedOpen(0, 24));
+  // Samples per chunk of the streamed read (hidden: tests set it small to compare a chunked run
+  // with a one-chunk run; the results do not depend on it).
+  addChecked(*cmd, "--chunk-samples", args->chunk_samples, "Samples read and scored per chunk",
+             Rule::atLeast(1))
+      ->group("");
   cmd->callback([args] { run(*args); });
 }
 

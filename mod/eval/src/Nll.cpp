@@ -22,28 +22,86 @@ std::vector<SampleNll> scoreSamples(const MapOfDynamics& map,
   return out;
 }
 
+namespace {
+
+// The one summary code path: summarise() and ScoreStream both call it, so that a streamed
+// evaluation gives the whole-vector numbers to the last digit. nll(i), found(i), covered(i) and
+// keep(i) describe sample i of n; sums in long double, in index order, the std (ddof 0) from a
+// second pass around the rounded mean.
+template <class Nll, class Found, class Covered, class Keep>
+NllSummary summariseOver(std::size_t n, const Nll& nll, const Found& found, const Covered& covered,
+                         const Keep& keep) {
+  NllSummary s;
+  long double sum = 0.0L;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!keep(i)) continue;
+    ++s.n;
+    sum += nll(i);
+    if (!found(i)) ++s.not_found;
+    if (!covered(i)) ++s.time_fallback;
+  }
+  if (s.n == 0) return s;
+  s.nll_mean = static_cast<double>(sum / s.n);
+  long double ss = 0.0L;
+  for (std::size_t i = 0; i < n; ++i)
+    if (keep(i)) ss += (nll(i) - s.nll_mean) * (nll(i) - s.nll_mean);
+  s.nll_std = std::sqrt(static_cast<double>(ss / s.n));
+  return s;
+}
+
+constexpr std::uint8_t kCovered = 0x80, kFound = 0x40, kLabel = 0x3f;
+
+}  // namespace
+
 NllSummary summarise(const std::vector<SampleNll>& scores) {
   return summarise(scores, std::vector<bool>(scores.size(), true));
 }
 
 NllSummary summarise(const std::vector<SampleNll>& scores, const std::vector<bool>& mask) {
   if (mask.size() != scores.size()) throw InvalidArgument("summarise: mask size differs");
-  NllSummary s;
-  long double sum = 0.0L;
-  for (std::size_t i = 0; i < scores.size(); ++i) {
-    if (!mask[i]) continue;
-    ++s.n;
-    sum += scores[i].nll;
-    if (!scores[i].found) ++s.not_found;
-    if (!scores[i].time_covered) ++s.time_fallback;
-  }
-  if (s.n == 0) return s;
-  s.nll_mean = static_cast<double>(sum / s.n);
-  long double ss = 0.0L;
-  for (std::size_t i = 0; i < scores.size(); ++i)
-    if (mask[i]) ss += (scores[i].nll - s.nll_mean) * (scores[i].nll - s.nll_mean);
-  s.nll_std = std::sqrt(static_cast<double>(ss / s.n));
-  return s;
+  return summariseOver(
+      scores.size(), [&](std::size_t i) { return scores[i].nll; },
+      [&](std::size_t i) { return scores[i].found; },
+      [&](std::size_t i) { return scores[i].time_covered; },
+      [&](std::size_t i) { return static_cast<bool>(mask[i]); });
+}
+
+void ScoreStream::add(const SampleNll& s, int label) {
+  if (label < 0 || label > kMaxLabel)
+    throw InvalidArgument("ScoreStream: label " + std::to_string(label) + "; must be 0.." +
+                          std::to_string(kMaxLabel));
+  nll_.push_back(s.nll);
+  code_.push_back(
+      static_cast<std::uint8_t>((s.time_covered ? kCovered : 0) | (s.found ? kFound : 0) | label));
+}
+
+NllSummary ScoreStream::all() const {
+  return summariseOver(
+      nll_.size(), [&](std::size_t i) { return nll_[i]; },
+      [&](std::size_t i) { return (code_[i] & kFound) != 0; },
+      [&](std::size_t i) { return (code_[i] & kCovered) != 0; }, [](std::size_t) { return true; });
+}
+
+NllSummary ScoreStream::timeCovered() const {
+  return summariseOver(
+      nll_.size(), [&](std::size_t i) { return nll_[i]; },
+      [&](std::size_t i) { return (code_[i] & kFound) != 0; },
+      [&](std::size_t i) { return (code_[i] & kCovered) != 0; },
+      [&](std::size_t i) { return (code_[i] & kCovered) != 0; });
+}
+
+std::vector<std::pair<int, NllSummary>> ScoreStream::byLabel() const {
+  bool seen[kMaxLabel + 1] = {};
+  for (const auto c : code_) seen[c & kLabel] = true;
+  std::vector<std::pair<int, NllSummary>> out;
+  for (int l = 0; l <= kMaxLabel; ++l)
+    if (seen[l])
+      out.emplace_back(l, summariseOver(
+                              nll_.size(), [&](std::size_t i) { return nll_[i]; },
+                              [&](std::size_t i) { return (code_[i] & kFound) != 0; },
+                              [&](std::size_t i) { return (code_[i] & kCovered) != 0; },
+                              [&](std::size_t i) { return (code_[i] & kLabel) == l; }));
+  return out;
 }
 
 PairedComparison comparePaired(const std::vector<double>& ours,

@@ -2,6 +2,8 @@
 // The NLL evaluation protocol (docs/math.md) and the paired comparison of two methods.
 
 #include <cstddef>
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "lhmp/mod/Data.hpp"
@@ -66,6 +68,29 @@ std::vector<SampleNll> scoreSamples(const MapOfDynamics& map,
 NllSummary summarise(const std::vector<SampleNll>& scores);
 /// The same over a subset (mask[i] true keeps sample i).
 NllSummary summarise(const std::vector<SampleNll>& scores, const std::vector<bool>& mask);
+
+/// The scores of a stream of samples, kept compactly (9 bytes a sample: the NLL and a byte of
+/// flags and label) so that `lhmp eval-nll` can read and score a recording in chunks and still
+/// summarise it exactly as summarise() does over the whole vector: the same sums, in the same
+/// order, by the same code (the std needs the mean first, hence the kept NLLs). Each sample may
+/// carry a label (0..63, e.g. its local hour) for per-label summaries.
+class ScoreStream {
+ public:
+  static constexpr int kMaxLabel = 63;
+  /// Appends one score (label in [0, kMaxLabel]; throws InvalidArgument otherwise).
+  void add(const SampleNll& s, int label = 0);
+  std::size_t size() const { return nll_.size(); }
+  /// summarise() of every score added so far.
+  NllSummary all() const;
+  /// summarise() of the time-covered scores (SampleNll::time_covered).
+  NllSummary timeCovered() const;
+  /// summarise() of each label's scores, ascending by label; labels never added are left out.
+  std::vector<std::pair<int, NllSummary>> byLabel() const;
+
+ private:
+  std::vector<double> nll_;
+  std::vector<std::uint8_t> code_;  // bit 7: time covered, bit 6: found, bits 0-5: label
+};
 
 /// Paired comparison on the same samples: d_i = baseline_i − ours_i (positive = ours better).
 struct PairedComparison {
