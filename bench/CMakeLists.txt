@@ -67,4 +67,7 @@ if(TARGET lhmp_nemo)
   lhmp_target_options(scale_bench)
   find_package(ZLIB REQUIRED)
   target_link_libraries(scale_bench PRIVATE lhmp::nemo lhmp::io lhmp::viz nlohmann_json::nlohmann_json ZLIB::ZLIB)
+  # Issue 37: it runs `lhmp eval-nll` (--lhmp overrides the path).
+  target_compile_definitions(scale_bench PRIVATE LHMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    LHMP_BENCH_LHMP="$<IF:$<TARGET_EXISTS:lhmp>,$<TARGET_FILE:lhmp>,lhmp>")
 endif()

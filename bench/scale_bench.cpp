@@ -10,14 +10,24 @@
 // sample. Training: samples/s of `--epochs` epochs of the shipped ATC config (configs/atc/nemo.yaml
 // network) on the K-copy cache, 1 and 2 data-parallel workers. --mem-copies: the largest size whose
 // memory is measured from an in-memory source (no files).
+// Evaluation (issue 37): `lhmp eval-nll` (the binary: --lhmp PATH, default the one built beside
+// this bench) with the map --map (default the shipped full-day CLiFF-map) on the K-copy cache and
+// CSV: its peak RSS (ru_maxrss of the process, file-backed pages of the mapped cache included,
+// measured through a fresh copy of this program so that none of this process's memory counts) and
+// its own data_load_s as rows/s (median of the repeats after one warm-up); "eval_nll" at the end:
+// peak RSS per extra sample between the smallest and the largest K. --parts load,train,eval picks
+// what runs (default all).
 
+#include <fcntl.h>
 #include <malloc.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -133,6 +143,92 @@ Json childMemory(const std::function<std::size_t()>& body) {
               {"bytes_per_sample", n > 0 ? (peak - before) / n : 0.0}};
 }
 
+// scale_bench --measure-rss OUT PROGRAM ARGS...: runs PROGRAM and writes its exit status and peak
+// RSS [KiB] (ru_maxrss) to OUT. Run as a fresh process: a child forked from the big benchmark
+// process would start with the benchmark's resident pages as its high-water mark.
+int measureRss(char** argv) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    if (devnull >= 0) dup2(devnull, STDOUT_FILENO);
+    execv(argv[3], argv + 3);
+    std::fprintf(stderr, "scale_bench: cannot run %s: %s\n", argv[3], std::strerror(errno));
+    _exit(127);
+  }
+  int status = 0;
+  struct rusage ru {};
+  if (wait4(pid, &status, 0, &ru) != pid) return 1;
+  std::ofstream out(argv[2]);
+  out << (WIFEXITED(status) ? WEXITSTATUS(status) : -1) << " " << ru.ru_maxrss << "\n";
+  return out ? 0 : 1;
+}
+
+// Runs args (args[0] the program) through `scale_bench --measure-rss`: {exit status, peak bytes}.
+std::pair<int, double> peakRssOf(const std::string& self, const std::vector<std::string>& args,
+                                 const std::string& work) {
+  const std::string out = work + "/rss.txt";
+  std::vector<std::string> full = {self, "--measure-rss", out};
+  full.insert(full.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : full) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execv(self.c_str(), argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  std::ifstream in(out);
+  int rc = -1;
+  long kb = 0;
+  if (!(in >> rc >> kb)) return {-1, 0.0};
+  return {rc, static_cast<double>(kb) * 1024.0};
+}
+
+// `lhmp eval-nll` on one data file: peak RSS and the JSON's data_load_s (falls back to load_s,
+// map included, for a binary from before data_load_s), median of `repeats` after one warm-up.
+Json evalNll(const std::string& self, const std::string& lhmp, const std::string& map,
+             const std::string& data, std::size_t rows, int repeats, int threads,
+             const std::string& work) {
+  const std::string json = work + "/eval.json";
+  std::vector<double> load, cpu, peak, score;
+  Json last;
+  for (int r = 0; r <= repeats; ++r) {
+    const auto [rc, bytes] = peakRssOf(self,
+                                       {lhmp, "eval-nll", "--quiet", "--map", map, "--data", data,
+                                        "--json", json, "--threads", std::to_string(threads)},
+                                       work);
+    if (rc != 0) {
+      std::cerr << "scale_bench: lhmp eval-nll failed (status " << rc << ") on " << data << "\n";
+      return Json{{"error", "lhmp eval-nll failed"}};
+    }
+    std::ifstream in(json);
+    last = Json::parse(in);
+    if (r == 0) continue;  // warm-up
+    peak.push_back(bytes);
+    load.push_back(last.contains("data_load_s") ? last.at("data_load_s").get<double>()
+                                                : last.at("load_s").get<double>());
+    score.push_back(last.at("score_s").get<double>());
+    if (last.contains("data_load_cpu_s")) cpu.push_back(last.at("data_load_cpu_s").get<double>());
+  }
+  const double l = median(load);
+  Json cpu_json;  // absent for a binary from before data_load_cpu_s
+  if (!cpu.empty())
+    cpu_json = {{"data_load_cpu_s_median", median(cpu)},
+                {"data_rows_per_cpu_s", rows / median(cpu)}};
+  return Json{{"rows", rows},
+              {"cpu", cpu_json},
+              {"n", last.at("n")},
+              {"nll_mean", last.at("nll_mean")},
+              {"peak_rss_bytes_median", median(peak)},
+              {"peak_rss_bytes_max", *std::max_element(peak.begin(), peak.end())},
+              {"load_key", last.contains("data_load_s") ? "data_load_s" : "load_s"},
+              {"data_load_s_median", l},
+              {"data_rows_per_s", rows / l},
+              {"score_s_median", median(score)}};
+}
+
 nemo::NemoConfig atcConfig(int threads, int epochs) {
   nemo::NemoConfig c;  // the defaults are the published ATC network (64×64×32, SIREN, J = 3)
   c.normalization.x_min = -60, c.normalization.x_max = 80;
@@ -189,9 +285,13 @@ int plot(const std::string& in_path, const std::string& png) {
 
 int main(int argc, char** argv) {
   if (argc == 4 && std::string(argv[1]) == "--plot") return plot(argv[2], argv[3]);
+  if (argc >= 4 && std::string(argv[1]) == "--measure-rss") return measureRss(argv);
   std::vector<int> copies = {1, 10};
   std::string work = (fs::temp_directory_path() / "lhmp_scale_bench").string();
   int repeats = 3, epochs = 1, mem_copies = 100, threads = 2;
+  std::string lhmp = LHMP_BENCH_LHMP,
+              eval_map = std::string(LHMP_SOURCE_DIR) + "/data/atc/cliff_map_20121024_full_day.csv";
+  std::string parts = "load,train,eval";
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
     if (a == "--copies")
@@ -206,6 +306,12 @@ int main(int argc, char** argv) {
       mem_copies = std::stoi(v);
     else if (a == "--threads")
       threads = std::stoi(v);
+    else if (a == "--lhmp")
+      lhmp = v;
+    else if (a == "--map")
+      eval_map = v;
+    else if (a == "--parts")
+      parts = v;
     else {
       std::cerr << "scale_bench: unknown option " << a << "\n";
       return 2;
@@ -223,6 +329,11 @@ int main(int argc, char** argv) {
     return 77;
   }
   fs::create_directories(work);
+  const bool do_load = parts.find("load") != std::string::npos,
+             do_train = parts.find("train") != std::string::npos,
+             do_eval = parts.find("eval") != std::string::npos;
+  const std::string self = fs::canonical("/proc/self/exe").string();
+  if (do_eval) lhmp = fs::absolute(lhmp).string();
   io::DataOptions o;
   const Dataset day = io::loadDataset(day_files, o);
   Json out;
@@ -266,47 +377,55 @@ int main(int argc, char** argv) {
         for (std::size_t i = 0; i < n; ++i) sink += s[i].x_m;
       });
     };
-    r["load"]["csv_stream"] = rate(rows, repeats, [&] { stream(csv); });
-    r["load"]["csv_dataset"] = rate(rows, repeats, [&] { io::loadDataset({csv}, samples_only); });
-    if (fs::exists(gz)) r["load"]["gz_stream"] = rate(rows, repeats, [&] { stream(gz); });
-    r["load"]["cache_columns"] = rate(rows, repeats, [&] {
-      const io::DataCache c(cache);
-      const double* x = c.x_m();
-      for (std::size_t i = 0; i < c.size(); ++i) sink += x[i];
-    });
-    r["load"]["cache_stream"] = rate(rows, repeats, [&] { stream(cache); });
-    r["load"]["cache_dataset"] =
-        rate(rows, repeats, [&] { io::loadDataset({cache}, samples_only); });
-    // Memory: the trainer's rows and indices from the streamed cache (epochs 0).
-    r["memory_trainer_streaming"] = childMemory([&] {
-      const nemo::SampleSource src = [&](const io::SampleChunkFn& fn) {
-        io::forEachSample({cache}, o, fn);
-      };
-      nemo::trainStreaming(atcConfig(threads, 0), src);
-      return rows;
-    });
-    r["memory_dataset_then_train"] = childMemory([&] {
-      const Dataset d = io::loadDataset({cache}, samples_only);
-      nemo::train(atcConfig(threads, 0), d.samples);
-      return d.samples.size();
-    });
-    // Training throughput, one and two data-parallel workers.
-    for (const int w : {1, 2}) {
-      nemo::NemoConfig c = atcConfig(threads, epochs);
-      c.training.data_parallel_workers = w;
-      const nemo::SampleSource src = [&](const io::SampleChunkFn& fn) {
-        io::forEachSample({cache}, o, fn);
-      };
-      const auto t0 = Clock::now();
-      const nemo::TrainResult tr = nemo::trainStreaming(c, src);
-      std::vector<double> sps;
-      for (const auto& e : tr.history) sps.push_back(e.samples_per_s);
-      r["train"]["workers_" + std::to_string(w)] = {
-          {"epochs", epochs},
-          {"samples_per_s_median", median(sps)},
-          {"wall_s", since(t0)},
-          {"best_validation_nll", tr.best_validation_nll},
-          {"data_bytes_per_sample", tr.data_bytes_per_sample}};
+    if (do_load) {
+      r["load"]["csv_stream"] = rate(rows, repeats, [&] { stream(csv); });
+      r["load"]["csv_dataset"] = rate(rows, repeats, [&] { io::loadDataset({csv}, samples_only); });
+      if (fs::exists(gz)) r["load"]["gz_stream"] = rate(rows, repeats, [&] { stream(gz); });
+      r["load"]["cache_columns"] = rate(rows, repeats, [&] {
+        const io::DataCache c(cache);
+        const double* x = c.x_m();
+        for (std::size_t i = 0; i < c.size(); ++i) sink += x[i];
+      });
+      r["load"]["cache_stream"] = rate(rows, repeats, [&] { stream(cache); });
+      r["load"]["cache_dataset"] =
+          rate(rows, repeats, [&] { io::loadDataset({cache}, samples_only); });
+    }
+    if (do_eval) {
+      r["eval_nll"]["cache"] = evalNll(self, lhmp, eval_map, cache, rows, repeats, threads, work);
+      r["eval_nll"]["csv"] = evalNll(self, lhmp, eval_map, csv, rows, 1, threads, work);
+    }
+    if (do_train) {
+      // Memory: the trainer's rows and indices from the streamed cache (epochs 0).
+      r["memory_trainer_streaming"] = childMemory([&] {
+        const nemo::SampleSource src = [&](const io::SampleChunkFn& fn) {
+          io::forEachSample({cache}, o, fn);
+        };
+        nemo::trainStreaming(atcConfig(threads, 0), src);
+        return rows;
+      });
+      r["memory_dataset_then_train"] = childMemory([&] {
+        const Dataset d = io::loadDataset({cache}, samples_only);
+        nemo::train(atcConfig(threads, 0), d.samples);
+        return d.samples.size();
+      });
+      // Training throughput, one and two data-parallel workers.
+      for (const int w : {1, 2}) {
+        nemo::NemoConfig c = atcConfig(threads, epochs);
+        c.training.data_parallel_workers = w;
+        const nemo::SampleSource src = [&](const io::SampleChunkFn& fn) {
+          io::forEachSample({cache}, o, fn);
+        };
+        const auto t0 = Clock::now();
+        const nemo::TrainResult tr = nemo::trainStreaming(c, src);
+        std::vector<double> sps;
+        for (const auto& e : tr.history) sps.push_back(e.samples_per_s);
+        r["train"]["workers_" + std::to_string(w)] = {
+            {"epochs", epochs},
+            {"samples_per_s_median", median(sps)},
+            {"wall_s", since(t0)},
+            {"best_validation_nll", tr.best_validation_nll},
+            {"data_bytes_per_sample", tr.data_bytes_per_sample}};
+      }
     }
     fs::remove(csv);
     fs::remove(gz);
@@ -316,8 +435,25 @@ int main(int argc, char** argv) {
     std::cerr << "scale_bench: " << K << "x done\n";
   }
   out["sizes"] = sizes;
+  // eval-nll: peak RSS per extra sample between the smallest and the largest size.
+  if (do_eval && sizes.size() >= 2) {
+    const Json &a = sizes.front(), &b = sizes.back();
+    Json e{{"copies", {a.at("copies"), b.at("copies")}}, {"lhmp", lhmp}, {"map", eval_map}};
+    for (const char* src : {"cache", "csv"}) {
+      const Json &ea = a.at("eval_nll").at(src), &eb = b.at("eval_nll").at(src);
+      if (!ea.contains("rows") || !eb.contains("rows")) continue;
+      const double extra = eb.at("rows").get<double>() - ea.at("rows").get<double>();
+      e[src] = {
+          {"peak_rss_bytes", {ea.at("peak_rss_bytes_median"), eb.at("peak_rss_bytes_median")}},
+          {"bytes_per_extra_sample", (eb.at("peak_rss_bytes_median").get<double>() -
+                                      ea.at("peak_rss_bytes_median").get<double>()) /
+                                         extra},
+          {"data_rows_per_s", {ea.at("data_rows_per_s"), eb.at("data_rows_per_s")}}};
+    }
+    out["eval_nll"] = e;
+  }
   // The largest size: memory only, from an in-memory source (K copies of the day, no files).
-  if (mem_copies > 0) {
+  if (do_train && mem_copies > 0) {
     const std::size_t rows = day.samples.size() * mem_copies;
     out["memory_in_memory_source"] = childMemory([&] {
       const nemo::SampleSource src = [&](const io::SampleChunkFn& fn) {

@@ -1,6 +1,7 @@
 // lhmp eval-nll: scores a map on test samples by negative log-likelihood
 // (docs/math.md, "NLL evaluation protocol").
 
+#include <time.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -100,6 +101,13 @@ class AtomicStreamFile {
 
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+// CPU seconds of the calling thread (the reading runs on it): unlike the wall time, this does not
+// grow when other jobs share the cores.
+double threadCpuSeconds() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 // The samples are read, filtered, scored and written in chunks of `chunk_samples` (memory does not
 // hold the recording; docs/math.md "NLL evaluation protocol"); only the scores stay, 9 bytes a
@@ -136,12 +144,14 @@ void run(const EvalNllArgs& a) {
   std::vector<eval::SampleNll> scores;
   std::string text;
   Clock::duration read_time{}, score_time{};
+  double read_cpu_s = 0.0, cpu_mark = threadCpuSeconds();
   auto mark = Clock::now();
   const io::SampleCounts counts = io::forEachSample(
       a.data.files, data_options,
       [&](const VelocitySample* chunk, std::size_t n) {
         const auto t_in = Clock::now();
         read_time += t_in - mark;
+        read_cpu_s += threadCpuSeconds() - cpu_mark;
         const VelocitySample* s = chunk;
         if (!a.exclude_hours.empty()) {
           kept.clear();
@@ -174,10 +184,12 @@ void run(const EvalNllArgs& a) {
                     "," + io::formatDouble(scores[i].nll) + "\n";
           csv->write(text);
         }
+        cpu_mark = threadCpuSeconds();
         mark = Clock::now();
       },
       a.chunk_samples);
   read_time += Clock::now() - mark;
+  read_cpu_s += threadCpuSeconds() - cpu_mark;
   const auto summary = stream.all();
 
   nlohmann::json j = toJson(summary);
@@ -198,6 +210,7 @@ void run(const EvalNllArgs& a) {
   // load_s: the map and the data, as before streaming; data_load_s: reading the data alone.
   j["load_s"] = seconds(t1 - t0) + seconds(read_time);
   j["data_load_s"] = seconds(read_time);
+  j["data_load_cpu_s"] = read_cpu_s;  // the same span in CPU time of the reading thread
   j["score_s"] = seconds(score_time);
   if (summary.time_fallback > 0) {
     j["time_covered"] = toJson(stream.timeCovered());

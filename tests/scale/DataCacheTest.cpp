@@ -215,6 +215,54 @@ TEST(DataCache, EveryHeaderByteIsCoveredByTheChecksum) {
               HasSubstr("flags.lhmpd: data cache checksum mismatch (stored XXH64"));
 }
 
+// The checksum is verified while the rows stream (DataCache::forEachBlock: per-column hashes over
+// blocks of 65 536 rows) as well as on open: a cache of several blocks, with segment starts that
+// are not multiples of the block or of 4 and an empty segment, reads back exactly, and one flipped
+// bit in any column, deep in a later block, is refused by name on both paths.
+TEST(DataCache, VerifiedWhileStreamingAcrossBlocksAndSegments) {
+  std::vector<VelocitySample> s;
+  for (int i = 0; i < 150003; ++i)
+    s.push_back({0.5 * i, 10 + i / 7, 0.001 * i, -0.002 * i, 1.0 + 1e-6 * i, 0.25 + 1e-7 * i});
+  const std::vector<std::uint64_t> seg = {0, 70001, 70001, 131073};
+  const std::string c = tmp("blocks.lhmpd");
+  writeDataCache(c, s, seg, DataFormat::kAtc);
+  EXPECT_NO_THROW(DataCache{c});  // verified on open
+  std::vector<VelocitySample> got;
+  std::vector<std::size_t> sources;
+  const DataCache streamed(c, DataCache::Verify::kWhileReading);
+  streamed.forEachBlock(1 << 16, [&](std::size_t k, std::size_t b, std::size_t e) {
+    if (sources.empty() || sources.back() != k) sources.push_back(k);
+    for (std::size_t i = b; i < e; ++i) got.push_back(streamed.sample(i));
+  });
+  ASSERT_EQ(got.size(), s.size());
+  EXPECT_EQ(got[131073].x_m, s[131073].x_m);
+  EXPECT_EQ(sources, (std::vector<std::size_t>{0, 1, 2, 3}));  // the empty segment too
+  const Dataset d = loadDataset({c}, DataOptions{});
+  ASSERT_EQ(d.samples.size(), s.size());
+  for (std::size_t i = 0; i < s.size(); i += 997) {
+    EXPECT_EQ(d.samples[i].t_s, s[i].t_s);
+    EXPECT_EQ(d.samples[i].heading_rad, s[i].heading_rad);
+  }
+  const std::string good = bytesOf(c);
+  const std::size_t payload = 128 + seg.size() * 8;
+  for (int col = 0; col < 6; ++col) {
+    for (const std::size_t row : {std::size_t{100001}, s.size() - 1}) {
+      std::string bad = good;
+      bad[payload + (col * s.size() + row) * 8 + 3] ^= 0x04;
+      const std::string name = "blocks_bad_" + std::to_string(col) + "_" + std::to_string(row);
+      writeBytes(tmp(name), bad);
+      EXPECT_THAT(errorOf(tmp(name)), HasSubstr(name + ": data cache checksum mismatch"))
+          << "column " << col << " row " << row;
+      try {
+        DataCache cache(tmp(name));
+        ADD_FAILURE() << "opened " << name;
+      } catch (const ParseError& e) {
+        EXPECT_THAT(e.what(), HasSubstr(name + ": data cache checksum mismatch"));
+      }
+    }
+  }
+}
+
 // Version 1 (checksum over the payload only) is refused, as docs/formats.md says, with the command
 // that packs the recordings again.
 TEST(DataCache, VersionOneIsRefusedWithHowToPackAgain) {

@@ -70,37 +70,41 @@ void ScoreStream::add(const SampleNll& s, int label) {
   if (label < 0 || label > kMaxLabel)
     throw InvalidArgument("ScoreStream: label " + std::to_string(label) + "; must be 0.." +
                           std::to_string(kMaxLabel));
-  nll_.push_back(s.nll);
-  code_.push_back(
-      static_cast<std::uint8_t>((s.time_covered ? kCovered : 0) | (s.found ? kFound : 0) | label));
+  const std::size_t k = n_ & (kBlock - 1);
+  if (k == 0) blocks_.emplace_back(new Block);  // default-initialised: no page touched yet
+  Block& b = *blocks_.back();
+  b.nll[k] = s.nll;
+  b.code[k] =
+      static_cast<std::uint8_t>((s.time_covered ? kCovered : 0) | (s.found ? kFound : 0) | label);
+  ++n_;
 }
 
 NllSummary ScoreStream::all() const {
   return summariseOver(
-      nll_.size(), [&](std::size_t i) { return nll_[i]; },
-      [&](std::size_t i) { return (code_[i] & kFound) != 0; },
-      [&](std::size_t i) { return (code_[i] & kCovered) != 0; }, [](std::size_t) { return true; });
+      n_, [&](std::size_t i) { return nll(i); },
+      [&](std::size_t i) { return (code(i) & kFound) != 0; },
+      [&](std::size_t i) { return (code(i) & kCovered) != 0; }, [](std::size_t) { return true; });
 }
 
 NllSummary ScoreStream::timeCovered() const {
   return summariseOver(
-      nll_.size(), [&](std::size_t i) { return nll_[i]; },
-      [&](std::size_t i) { return (code_[i] & kFound) != 0; },
-      [&](std::size_t i) { return (code_[i] & kCovered) != 0; },
-      [&](std::size_t i) { return (code_[i] & kCovered) != 0; });
+      n_, [&](std::size_t i) { return nll(i); },
+      [&](std::size_t i) { return (code(i) & kFound) != 0; },
+      [&](std::size_t i) { return (code(i) & kCovered) != 0; },
+      [&](std::size_t i) { return (code(i) & kCovered) != 0; });
 }
 
 std::vector<std::pair<int, NllSummary>> ScoreStream::byLabel() const {
   bool seen[kMaxLabel + 1] = {};
-  for (const auto c : code_) seen[c & kLabel] = true;
+  for (std::size_t i = 0; i < n_; ++i) seen[code(i) & kLabel] = true;
   std::vector<std::pair<int, NllSummary>> out;
   for (int l = 0; l <= kMaxLabel; ++l)
     if (seen[l])
       out.emplace_back(l, summariseOver(
-                              nll_.size(), [&](std::size_t i) { return nll_[i]; },
-                              [&](std::size_t i) { return (code_[i] & kFound) != 0; },
-                              [&](std::size_t i) { return (code_[i] & kCovered) != 0; },
-                              [&](std::size_t i) { return (code_[i] & kLabel) == l; }));
+                              n_, [&](std::size_t i) { return nll(i); },
+                              [&](std::size_t i) { return (code(i) & kFound) != 0; },
+                              [&](std::size_t i) { return (code(i) & kCovered) != 0; },
+                              [&](std::size_t i) { return (code(i) & kLabel) == l; }));
   return out;
 }
 

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -106,6 +107,43 @@ void releasePages(const unsigned char* p, std::size_t n) {
   if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_DONTNEED);
 }
 
+// Version 2's checksum: XXH64 of the 128 header bytes (the checksum field as zeros) followed by
+// the XXH64s (u64, little-endian) of the segment table and of each of the six columns. Hashing the
+// columns separately lets a reader verify the rows while it streams them, in one pass over the
+// file (each column is read in order).
+std::uint64_t combineChecksum(const unsigned char* header, const std::uint64_t part[1 + kColumns]) {
+  unsigned char h[kHeaderBytes];
+  std::memcpy(h, header, kHeaderBytes);
+  std::memset(h + kOffCrc, 0, 8);
+  Xxh64 hash;
+  hash.stripes(h, kHeaderBytes);
+  return hash.finish(reinterpret_cast<const unsigned char*>(part), (1 + kColumns) * 8);
+}
+
+// XXH64 of n bytes, in blocks whose pages are dropped after hashing (release true), so that
+// verifying a mapped file does not make it resident.
+std::uint64_t hashRegion(const unsigned char* p, std::size_t n, bool release) {
+  Xxh64 hash;
+  constexpr std::size_t kBlock = std::size_t{1} << 22;  // a multiple of 32
+  std::size_t done = 0;
+  for (; n - done > kBlock; done += kBlock) {
+    hash.stripes(p + done, kBlock);
+    if (release) releasePages(p + done, kBlock);
+  }
+  const std::uint64_t h = hash.finish(p + done, n - done);
+  if (release) releasePages(p + done, n - done);
+  return h;
+}
+
+std::string mismatch(std::uint64_t stored, std::uint64_t computed) {
+  char msg[160];
+  std::snprintf(msg, sizeof msg,
+                "data cache checksum mismatch (stored XXH64 %016llx, computed %016llx): the file "
+                "is corrupt",
+                static_cast<unsigned long long>(stored), static_cast<unsigned long long>(computed));
+  return msg;
+}
+
 }  // namespace
 
 bool isDataCache(const std::string& path) {
@@ -163,14 +201,16 @@ void writeDataCache(const std::string& path, const std::vector<VelocitySample>& 
     c[4 * rows + i] = s.speed_mps;
     c[5 * rows + i] = s.heading_rad;
   }
-  // Version 2: the whole header (its checksum field as zeros) and then the payload.
-  Xxh64 hash;
-  hash.stripes(h, kHeaderBytes);  // the checksum field is still 0 here
-  put<std::uint64_t>(buf, kOffCrc, hash.finish(p, payload_bytes));
+  // Version 2: the whole header, the segment table and every column (combineChecksum).
+  std::uint64_t part[1 + kColumns];
+  part[0] = hashRegion(p, seg.size() * 8, false);
+  for (int k = 0; k < kColumns; ++k)
+    part[1 + k] = hashRegion(reinterpret_cast<const unsigned char*>(c + k * rows), rows * 8, false);
+  put<std::uint64_t>(buf, kOffCrc, combineChecksum(h, part));
   writeFileAtomically(path, buf);
 }
 
-DataCache::DataCache(const std::string& path) : path_(path) {
+DataCache::DataCache(const std::string& path, Verify verify) : path_(path) {
   const int fd = ::open(path.c_str(), O_RDONLY);
   if (fd < 0) throw IoError(path + ": cannot open (" + std::strerror(errno) + ")");
   struct stat st {};
@@ -226,33 +266,20 @@ DataCache::DataCache(const std::string& path) : path_(path) {
   if (off + pbytes != bytes)
     fail("data cache truncated or padded: the header promises " + std::to_string(off + pbytes) +
          " bytes (" + std::to_string(rows) + " rows), the file has " + std::to_string(bytes));
-  // Verified in blocks whose pages are then dropped again, so that opening a cache does not
-  // make the whole file resident (the reader touches it block by block too).
-  // The checksum covers the whole header (its own field read as zeros), then the payload.
-  const std::uint64_t stored = get<std::uint64_t>(b, kOffCrc);
-  unsigned char header[kHeaderBytes];
-  std::memcpy(header, b, kHeaderBytes);
-  std::memset(header + kOffCrc, 0, 8);
-  Xxh64 hash;
-  hash.stripes(header, kHeaderBytes);
-  constexpr std::size_t kBlock = std::size_t{1} << 22;  // a multiple of 32
-  std::size_t done = 0;
-  for (; pbytes - done > kBlock; done += kBlock) {
-    hash.stripes(b + off + done, kBlock);
-    releasePages(b + off + done, kBlock);
-  }
-  const std::uint64_t computed = hash.finish(b + off + done, pbytes - done);
-  releasePages(b + off + done, pbytes - done);
-  if (stored != computed) {
-    char msg[160];
-    std::snprintf(msg, sizeof msg,
-                  "data cache checksum mismatch (stored XXH64 %016llx, computed %016llx): the file "
-                  "is corrupt",
-                  static_cast<unsigned long long>(stored),
-                  static_cast<unsigned long long>(computed));
-    fail(msg);
-  }
+  stored_checksum_ = get<std::uint64_t>(b, kOffCrc);
+  std::memcpy(header_, b, kHeaderBytes);
   rows_ = rows;
+  columns_ = b + off + nseg * 8;
+  // Verified on open in blocks whose pages are then dropped again, so that opening a cache does
+  // not make the whole file resident; or by forEachBlock while it streams the rows.
+  if (verify == Verify::kOnOpen) {
+    std::uint64_t part[1 + kColumns];
+    part[0] = hashRegion(b + off, nseg * 8, true);
+    for (int c = 0; c < kColumns; ++c)
+      part[1 + c] = hashRegion(reinterpret_cast<const unsigned char*>(col(c)), rows * 8, true);
+    const std::uint64_t computed = combineChecksum(header_, part);
+    if (computed != stored_checksum_) fail(mismatch(stored_checksum_, computed));
+  }
   format_ = static_cast<DataFormat>(fmt);
   flags_ = get<std::uint32_t>(b, kOffFlags);
   segments_.resize(nseg);
@@ -261,13 +288,45 @@ DataCache::DataCache(const std::string& path) : path_(path) {
     if ((k == 0 && segments_[k] != 0) || (k > 0 && segments_[k] < segments_[k - 1]) ||
         segments_[k] > rows)
       fail("data cache segment table is damaged");
-  columns_ = b + off + nseg * 8;
 }
 
 void DataCache::release(std::size_t begin, std::size_t end) const {
   if (end <= begin) return;
   for (int c = 0; c < kColumns; ++c)
     releasePages(reinterpret_cast<const unsigned char*>(col(c) + begin), (end - begin) * 8);
+}
+
+void DataCache::forEachBlock(std::size_t block_rows, const BlockFn& fn) const {
+  if (block_rows == 0) block_rows = 1;
+  block_rows = (block_rows + 3) / 4 * 4;  // whole 32-byte stripes of every column
+  Xxh64 hash[kColumns];
+  std::size_t hashed = 0;  // rows hashed in every column: a multiple of 4
+  for (std::size_t k = 0; k < segments_.size(); ++k) {
+    const std::size_t begin = segments_[k];
+    const std::size_t end = k + 1 < segments_.size() ? segments_[k + 1] : rows_;
+    if (begin == end) fn(k, begin, end);  // an empty source file is still a source
+    for (std::size_t b = begin; b < end; b += block_rows) {
+      const std::size_t e = std::min(end, b + block_rows);
+      fn(k, b, e);
+      const std::size_t upto = e / 4 * 4;
+      if (upto > hashed) {
+        for (int c = 0; c < kColumns; ++c)
+          hash[c].stripes(reinterpret_cast<const unsigned char*>(col(c) + hashed),
+                          (upto - hashed) * 8);
+        hashed = upto;
+      }
+      release(b, e);
+    }
+  }
+  std::uint64_t part[1 + kColumns];
+  part[0] = hashRegion(reinterpret_cast<const unsigned char*>(columns_) - segments_.size() * 8,
+                       segments_.size() * 8, false);
+  for (int c = 0; c < kColumns; ++c)
+    part[1 + c] = hash[c].finish(reinterpret_cast<const unsigned char*>(col(c) + hashed),
+                                 (rows_ - hashed) * 8);
+  const std::uint64_t computed = combineChecksum(header_, part);
+  if (computed != stored_checksum_)
+    throw ParseError(path_ + ": " + mismatch(stored_checksum_, computed));
 }
 
 DataCache::~DataCache() {

@@ -409,20 +409,19 @@ void readSources(const std::vector<std::string>& files, const DataOptions& optio
                  OnSource&& on_source, Emit&& emit) {
   for (const auto& file : files) {
     if (isDataCache(file)) {
-      const DataCache cache(file);
-      const auto& seg = cache.segments();
+      // Verified while streamed (one pass over the file); a corrupt cache throws at its end,
+      // before any reader returns.
+      const DataCache cache(file, DataCache::Verify::kWhileReading);
       const bool sgan = cache.sourceFormat() == DataFormat::kSgan;
       const bool derived = cache.velocitiesFromPositions();
-      for (std::size_t k = 0; k < seg.size(); ++k) {
-        on_source(sgan, derived);
-        const std::size_t end = k + 1 < seg.size() ? seg[k + 1] : cache.size();
-        constexpr std::size_t kBlock = 1 << 16;
-        for (std::size_t b = seg[k]; b < end; b += kBlock) {
-          const std::size_t e = std::min(end, b + kBlock);
-          for (std::size_t i = b; i < e; ++i) emit(cache.sample(i));
-          cache.release(b, e);
+      std::size_t source = static_cast<std::size_t>(-1);
+      cache.forEachBlock(std::size_t{1} << 16, [&](std::size_t k, std::size_t b, std::size_t e) {
+        if (k != source) {
+          on_source(sgan, derived);
+          source = k;
         }
-      }
+        for (std::size_t i = b; i < e; ++i) emit(cache.sample(i));
+      });
       continue;
     }
     // sgan scenes reuse pedestrian ids across files: trajectories are per file there.

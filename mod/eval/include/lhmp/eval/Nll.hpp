@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -70,16 +71,17 @@ NllSummary summarise(const std::vector<SampleNll>& scores);
 NllSummary summarise(const std::vector<SampleNll>& scores, const std::vector<bool>& mask);
 
 /// The scores of a stream of samples, kept compactly (9 bytes a sample: the NLL and a byte of
-/// flags and label) so that `lhmp eval-nll` can read and score a recording in chunks and still
-/// summarise it exactly as summarise() does over the whole vector: the same sums, in the same
-/// order, by the same code (the std needs the mean first, hence the kept NLLs). Each sample may
-/// carry a label (0..63, e.g. its local hour) for per-label summaries.
+/// flags and label, in blocks that are never copied as they grow) so that `lhmp eval-nll` can read
+/// and score a recording in chunks and still summarise it exactly as summarise() does over the
+/// whole vector: the same sums, in the same order, by the same code (the std needs the mean first,
+/// hence the kept NLLs). Each sample may carry a label (0..63, e.g. its local hour) for per-label
+/// summaries.
 class ScoreStream {
  public:
   static constexpr int kMaxLabel = 63;
   /// Appends one score (label in [0, kMaxLabel]; throws InvalidArgument otherwise).
   void add(const SampleNll& s, int label = 0);
-  std::size_t size() const { return nll_.size(); }
+  std::size_t size() const { return n_; }
   /// summarise() of every score added so far.
   NllSummary all() const;
   /// summarise() of the time-covered scores (SampleNll::time_covered).
@@ -88,8 +90,18 @@ class ScoreStream {
   std::vector<std::pair<int, NllSummary>> byLabel() const;
 
  private:
-  std::vector<double> nll_;
-  std::vector<std::uint8_t> code_;  // bit 7: time covered, bit 6: found, bits 0-5: label
+  static constexpr int kBlockBits = 16;
+  static constexpr std::size_t kBlock = std::size_t{1} << kBlockBits;
+  struct Block {
+    double nll[kBlock];
+    std::uint8_t code[kBlock];  // bit 7: time covered, bit 6: found, bits 0-5: label
+  };
+  double nll(std::size_t i) const { return blocks_[i >> kBlockBits]->nll[i & (kBlock - 1)]; }
+  std::uint8_t code(std::size_t i) const {
+    return blocks_[i >> kBlockBits]->code[i & (kBlock - 1)];
+  }
+  std::vector<std::unique_ptr<Block>> blocks_;  // left uninitialised: untouched pages cost nothing
+  std::size_t n_ = 0;
 };
 
 /// Paired comparison on the same samples: d_i = baseline_i − ours_i (positive = ours better).

@@ -10,11 +10,14 @@
 // bit 0 = velocities differentiated from positions); the payload at offset 128: the first row of
 // every source file (u64 × segments), then the columns t [s], person_id (i64), x, y [m],
 // speed [m/s], heading [rad] (f64 × rows each, 8-byte aligned). The checksum covers the whole
-// file: the 128 header bytes with its own field (bytes 64-71) as zeros, then the payload.
+// file: XXH64 of the 128 header bytes with its own field (bytes 64-71) as zeros followed by the
+// XXH64s (u64) of the segment table and of each column (so that a reader can verify the rows in
+// the one pass that streams them).
 // Version 1 (the same layout, the checksum over the payload only) is refused with a message
 // saying how to pack again: its flags and format fields could not be verified.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -43,11 +46,15 @@ void writeDataCache(const std::string& path, const std::vector<VelocitySample>& 
                     bool velocities_from_positions = false);
 
 /// A cache opened read-only and memory-mapped. The constructor checks the magic, the version, the
-/// sizes against the file's length and the checksum, and throws ParseError naming the file and
-/// what is wrong (IoError if it cannot be opened).
+/// sizes against the file's length and (Verify::kOnOpen) the checksum, and throws ParseError naming
+/// the file and what is wrong (IoError if it cannot be opened).
 class DataCache {
  public:
-  explicit DataCache(const std::string& path);
+  /// kOnOpen: the constructor reads the whole file once to verify it. kWhileReading: forEachBlock
+  /// verifies the rows as it streams them (one pass over the file, not two) and throws at the end
+  /// of the read; nothing else may be read before that.
+  enum class Verify { kOnOpen, kWhileReading };
+  explicit DataCache(const std::string& path, Verify verify = Verify::kOnOpen);
   ~DataCache();
   DataCache(const DataCache&) = delete;
   DataCache& operator=(const DataCache&) = delete;
@@ -74,6 +81,13 @@ class DataCache {
   /// Lets the kernel drop this process's pages of rows [begin, end) (they are read again from the
   /// page cache if touched): a streaming reader keeps its resident memory small.
   void release(std::size_t begin, std::size_t end) const;
+  /// fn(segment, begin, end) for consecutive blocks of at most block_rows rows (rounded up to a
+  /// multiple of 4) covering every row in order, split at the segment starts (an empty segment
+  /// gets one call with begin == end); after each call the block is hashed and its pages dropped.
+  /// At the end throws ParseError naming the file if the checksum does not match (the blocks were
+  /// passed by then: callers must not act on them before forEachBlock returns).
+  using BlockFn = std::function<void(std::size_t segment, std::size_t begin, std::size_t end)>;
+  void forEachBlock(std::size_t block_rows, const BlockFn& fn) const;
 
  private:
   const double* col(int c) const {
@@ -87,6 +101,8 @@ class DataCache {
   std::vector<std::uint64_t> segments_;
   DataFormat format_ = DataFormat::kAtc;
   std::uint32_t flags_ = 0;
+  std::uint64_t stored_checksum_ = 0;
+  unsigned char header_[128] = {};
 };
 
 }  // namespace lhmp::io
