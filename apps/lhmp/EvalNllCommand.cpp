@@ -34,7 +34,7 @@ struct EvalNllArgs {
   std::string per_sample_path;
   double utc_offset_h = NAN;
   std::vector<int> exclude_hours;
-  std::size_t chunk_samples = std::size_t{1} << 16;  // hidden --chunk-samples (tests)
+  std::size_t chunk_samples = std::size_t{1} << 14;  // hidden --chunk-samples (tests)
 };
 
 nlohmann::json toJson(const eval::NllSummary& s) {

@@ -47,7 +47,7 @@ nlohmann::json expectChunkedIsWhole(const fs::path& d, const std::string& args, 
           many + ".json --per-sample " + many + ".csv");
   EXPECT_EQ(r.status, 0) << r.output;
   nlohmann::json a = readJson(one + ".json"), b = readJson(many + ".json");
-  for (const char* k : {"load_s", "data_load_s", "score_s"}) {
+  for (const char* k : {"load_s", "data_load_s", "data_load_cpu_s", "score_s"}) {
     EXPECT_TRUE(a.contains(k)) << k;
     EXPECT_TRUE(b.contains(k)) << k;
     a.erase(k);

@@ -301,6 +301,10 @@ void DataCache::forEachBlock(std::size_t block_rows, const BlockFn& fn) const {
   block_rows = (block_rows + 3) / 4 * 4;  // whole 32-byte stripes of every column
   Xxh64 hash[kColumns];
   std::size_t hashed = 0;  // rows hashed in every column: a multiple of 4
+  // Each block is hashed right after fn has read it, while it is still in the CPU's cache; its
+  // pages are dropped in larger batches (fewer madvise calls).
+  constexpr std::size_t kReleaseRows = std::size_t{1} << 16;
+  std::size_t released = 0;
   for (std::size_t k = 0; k < segments_.size(); ++k) {
     const std::size_t begin = segments_[k];
     const std::size_t end = k + 1 < segments_.size() ? segments_[k + 1] : rows_;
@@ -315,7 +319,10 @@ void DataCache::forEachBlock(std::size_t block_rows, const BlockFn& fn) const {
                           (upto - hashed) * 8);
         hashed = upto;
       }
-      release(b, e);
+      if (hashed - std::min(hashed, released) >= kReleaseRows) {
+        release(released, hashed);
+        released = hashed;
+      }
     }
   }
   std::uint64_t part[1 + kColumns];
@@ -324,6 +331,7 @@ void DataCache::forEachBlock(std::size_t block_rows, const BlockFn& fn) const {
   for (int c = 0; c < kColumns; ++c)
     part[1 + c] = hash[c].finish(reinterpret_cast<const unsigned char*>(col(c) + hashed),
                                  (rows_ - hashed) * 8);
+  release(released, rows_);
   const std::uint64_t computed = combineChecksum(header_, part);
   if (computed != stored_checksum_)
     throw ParseError(path_ + ": " + mismatch(stored_checksum_, computed));

@@ -415,7 +415,7 @@ void readSources(const std::vector<std::string>& files, const DataOptions& optio
       const bool sgan = cache.sourceFormat() == DataFormat::kSgan;
       const bool derived = cache.velocitiesFromPositions();
       std::size_t source = static_cast<std::size_t>(-1);
-      cache.forEachBlock(std::size_t{1} << 16, [&](std::size_t k, std::size_t b, std::size_t e) {
+      cache.forEachBlock(std::size_t{1} << 13, [&](std::size_t k, std::size_t b, std::size_t e) {
         if (k != source) {
           on_source(sgan, derived);
           source = k;

@@ -83,7 +83,8 @@ class DataCache {
   void release(std::size_t begin, std::size_t end) const;
   /// fn(segment, begin, end) for consecutive blocks of at most block_rows rows (rounded up to a
   /// multiple of 4) covering every row in order, split at the segment starts (an empty segment
-  /// gets one call with begin == end); after each call the block is hashed and its pages dropped.
+  /// gets one call with begin == end); after each call the block is hashed (while still in the
+  /// CPU's cache), and the pages of what was hashed are dropped in batches of 65 536 rows.
   /// At the end throws ParseError naming the file if the checksum does not match (the blocks were
   /// passed by then: callers must not act on them before forEachBlock returns).
   using BlockFn = std::function<void(std::size_t segment, std::size_t begin, std::size_t end)>;
