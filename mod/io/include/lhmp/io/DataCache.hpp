@@ -4,14 +4,20 @@
 // memory-mapped. Every --data option reads it like a recording; it is known by its magic line, not
 // by its name.
 //
-// Layout (version 1): bytes 0-11 the magic line "lhmp-data 1\n", 4 zero bytes; a 112-byte header
+// Layout (version 2): bytes 0-11 the magic line "lhmp-data 2\n", 4 zero bytes; a 112-byte header
 // of little-endian u64/u32 fields (endianness probe 0x0102030405060708, rows, segments, source
-// format, column count 6, payload offset and size, XXH64 of the payload, a u32 of flags at byte 72:
-// bit 0 = velocities differentiated from positions; older caches have 0 there); the payload at
-// offset 128: the first row of every source file (u64 × segments), then the columns t [s],
-// person_id (i64), x, y [m], speed [m/s], heading [rad] (f64 × rows each, 8-byte aligned).
+// format, column count 6, payload offset and size, the XXH64 checksum, a u32 of flags at byte 72:
+// bit 0 = velocities differentiated from positions); the payload at offset 128: the first row of
+// every source file (u64 × segments), then the columns t [s], person_id (i64), x, y [m],
+// speed [m/s], heading [rad] (f64 × rows each, 8-byte aligned). The checksum covers the whole
+// file: XXH64 of the 128 header bytes with its own field (bytes 64-71) as zeros followed by the
+// XXH64s (u64) of the segment table and of each column (so that a reader can verify the rows in
+// the one pass that streams them).
+// Version 1 (the same layout, the checksum over the payload only) is refused with a message
+// saying how to pack again: its flags and format fields could not be verified.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -23,7 +29,7 @@ namespace lhmp::io {
 /// The cache's magic line, without its version and newline.
 inline constexpr const char* kDataCacheMagic = "lhmp-data";
 /// The version this build writes and reads.
-inline constexpr int kDataCacheVersion = 1;
+inline constexpr int kDataCacheVersion = 2;
 
 /// True if the file begins with the cache's magic ("lhmp-data " then a version); false for any
 /// other file, and for one that cannot be opened (the reader then reports that).
@@ -40,11 +46,15 @@ void writeDataCache(const std::string& path, const std::vector<VelocitySample>& 
                     bool velocities_from_positions = false);
 
 /// A cache opened read-only and memory-mapped. The constructor checks the magic, the version, the
-/// sizes against the file's length and the checksum, and throws ParseError naming the file and
-/// what is wrong (IoError if it cannot be opened).
+/// sizes against the file's length and (Verify::kOnOpen) the checksum, and throws ParseError naming
+/// the file and what is wrong (IoError if it cannot be opened).
 class DataCache {
  public:
-  explicit DataCache(const std::string& path);
+  /// kOnOpen: the constructor reads the whole file once to verify it. kWhileReading: forEachBlock
+  /// verifies the rows as it streams them (one pass over the file, not two) and throws at the end
+  /// of the read; nothing else may be read before that.
+  enum class Verify { kOnOpen, kWhileReading };
+  explicit DataCache(const std::string& path, Verify verify = Verify::kOnOpen);
   ~DataCache();
   DataCache(const DataCache&) = delete;
   DataCache& operator=(const DataCache&) = delete;
@@ -71,6 +81,14 @@ class DataCache {
   /// Lets the kernel drop this process's pages of rows [begin, end) (they are read again from the
   /// page cache if touched): a streaming reader keeps its resident memory small.
   void release(std::size_t begin, std::size_t end) const;
+  /// fn(segment, begin, end) for consecutive blocks of at most block_rows rows (rounded up to a
+  /// multiple of 4) covering every row in order, split at the segment starts (an empty segment
+  /// gets one call with begin == end); after each call the block is hashed (while still in the
+  /// CPU's cache), and the pages of what was hashed are dropped in batches of 65 536 rows.
+  /// At the end throws ParseError naming the file if the checksum does not match (the blocks were
+  /// passed by then: callers must not act on them before forEachBlock returns).
+  using BlockFn = std::function<void(std::size_t segment, std::size_t begin, std::size_t end)>;
+  void forEachBlock(std::size_t block_rows, const BlockFn& fn) const;
 
  private:
   const double* col(int c) const {
@@ -84,6 +102,8 @@ class DataCache {
   std::vector<std::uint64_t> segments_;
   DataFormat format_ = DataFormat::kAtc;
   std::uint32_t flags_ = 0;
+  std::uint64_t stored_checksum_ = 0;
+  unsigned char header_[128] = {};
 };
 
 }  // namespace lhmp::io
