@@ -162,3 +162,14 @@ if(TARGET lhmp_python AND TARGET lhmp)
   set_tests_properties(python_pytest python_example PROPERTIES
                        ENVIRONMENT "${lhmp_python_env}" TIMEOUT 300)
 endif()
+
+# Compressed input must end properly (issue 37): truncated, cut, corrupt and padded gzip streams
+# through every LineReader-based reader, and lhmp eval-nll on a truncated recording.
+find_package(ZLIB REQUIRED)
+lhmp_add_test(test_gzip_integrity SOURCES io/GzipIntegrityTest.cpp
+  LIBS lhmp::io lhmp::nemo ZLIB::ZLIB)
+if(TARGET lhmp)
+  lhmp_add_test(test_gzip_cli SOURCES apps/GzipCliTest.cpp
+    LIBS ZLIB::ZLIB nlohmann_json::nlohmann_json)
+  add_dependencies(test_gzip_cli lhmp)
+endif()

@@ -1,5 +1,6 @@
 """lhmp.load_map / Map against the CLI on the same files."""
 
+import gzip
 import json
 import math
 
@@ -223,3 +224,17 @@ def test_concurrent_calls_from_python_threads_agree():
 def test_log_likelihood_equals_eval_nll_for_every_published_format(cli, tmp_path, name, fmt):
     # The small published-format maps of the unit tests, with and without --map-format.
     _check_equals_eval_nll(cli, tmp_path, TEST_DATA / name, ATC_TEST, fmt)
+
+
+def test_truncated_gzip_recording_gives_the_cli_message(cli, tmp_path):
+    # A recording without its 8-byte gzip trailer (every row still there): refused by both, with
+    # the same message naming the file (issue 37).
+    data = gzip.compress(gzip.decompress(ATC_TEST.read_bytes()))
+    bad = tmp_path / "no_trailer.csv.gz"
+    bad.write_bytes(data[:-8])
+    r = cli("eval-nll", "--map", ATC_CLIFF, "--data", bad, "--json", tmp_path / "x.json",
+            check=False)
+    with pytest.raises(lhmp.ParseError) as e:
+        lhmp.read_recordings(str(bad))
+    assert str(e.value) == cli_error(r)
+    assert str(bad) + ": truncated gzip stream" in str(e.value)

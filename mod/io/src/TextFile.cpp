@@ -1,11 +1,14 @@
 #include "lhmp/io/TextFile.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -21,18 +24,192 @@ std::string where(const std::string& path, std::size_t line) {
   return path + ":" + std::to_string(line) + ": ";
 }
 
+// The bytes of a file: copied as they are, or decoded member by member with zlib's inflate if the
+// file begins with the gzip magic (1f 8b). Unlike gzread, which takes a file that ends inside a
+// member for the end of the data, every member must reach Z_STREAM_END (inflate has then checked
+// its trailer: CRC-32 and length); the end of the file is accepted only between members.
+struct LineReader::Source {
+  std::string path;
+  int fd = -1;
+  bool gzip = false;
+  z_stream zs{};
+  bool z_ready = false;
+  std::vector<unsigned char> in = std::vector<unsigned char>(1 << 18);
+  std::size_t plain_pos = 0, plain_end = 0;  // plain files: the bytes read by the magic check
+  std::uint64_t file_bytes = 0;              // bytes read from the file so far
+  bool file_eof = false;
+  bool in_member = false;  // inside a gzip member (its end not yet reached)
+  bool padding = false;    // zero bytes after the last member (gzip ignores them; so do we)
+  std::uint64_t members = 0;
+  bool done = false;
+
+  explicit Source(const std::string& p) : path(p) {
+    fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw IoError(p + ": cannot open (" + std::strerror(errno) + ")");
+    // The magic check: up to two bytes (a short read is retried until the end of the file).
+    try {
+      while (plain_end < 2) {
+        const std::size_t got = readMore(in.data() + plain_end, in.size() - plain_end, 0);
+        if (got == 0) break;
+        plain_end += got;
+      }
+    } catch (...) {
+      ::close(fd);
+      throw;
+    }
+    gzip = plain_end >= 2 && in[0] == 0x1f && in[1] == 0x8b;
+    if (gzip) {
+      if (inflateInit2(&zs, 15 + 16) != Z_OK) {
+        ::close(fd);
+        throw IoError(p + ": cannot start the gzip decoder (out of memory)");
+      }
+      z_ready = true;
+      zs.next_in = in.data();
+      zs.avail_in = static_cast<uInt>(plain_end);
+    }
+  }
+  ~Source() {
+    if (z_ready) inflateEnd(&zs);
+    if (fd >= 0) ::close(fd);
+  }
+  Source(const Source&) = delete;
+  Source& operator=(const Source&) = delete;
+
+  // One read(2) into [dst, dst + n); 0 at the end of the file. line: for the message.
+  std::size_t readMore(unsigned char* dst, std::size_t n, std::size_t line) {
+    if (file_eof || n == 0) return 0;
+    for (;;) {
+      const ssize_t r = ::read(fd, dst, n);
+      if (r < 0 && errno == EINTR) continue;
+      if (r < 0)
+        throw IoError(path + ": read error after line " + std::to_string(line) + " (" +
+                      std::strerror(errno) + ")");
+      if (r == 0) file_eof = true;
+      file_bytes += static_cast<std::uint64_t>(r);
+      return static_cast<std::size_t>(r);
+    }
+  }
+
+  // Moves the unread input to the front of the buffer and reads more behind it; false if nothing
+  // is left to read.
+  bool refill(std::size_t line) {
+    const std::size_t keep = zs.avail_in;
+    if (keep > 0 && zs.next_in != in.data()) std::memmove(in.data(), zs.next_in, keep);
+    const std::size_t got = readMore(in.data() + keep, in.size() - keep, line);
+    zs.next_in = in.data();
+    zs.avail_in = static_cast<uInt>(keep + got);
+    return got > 0;
+  }
+
+  // Offset in the file of the next compressed byte inflate would read.
+  std::uint64_t offset() const { return file_bytes - zs.avail_in; }
+
+  std::string memberText() const { return "gzip member " + std::to_string(members + 1); }
+
+  // A truncated or corrupt stream: the message up to and after the line count, which is filled in
+  // when the error is thrown (the bytes decoded before it are returned first).
+  struct Failed {};
+  bool failed = false;
+  std::string fail_head, fail_tail;
+  [[noreturn]] void fail(std::string head, std::string tail) {
+    fail_head = std::move(head);
+    fail_tail = std::move(tail);
+    throw Failed{};
+  }
+  [[noreturn]] void corrupt(const std::string& what) {
+    fail(path + ": corrupt gzip stream: " + what + " (" + memberText() + ", compressed byte " +
+             std::to_string(offset()) + " of " + std::to_string(file_bytes) +
+             "; decoded up to line ",
+         ")");
+  }
+  [[noreturn]] void throwFailure(std::size_t line) const {
+    throw ParseError(fail_head + std::to_string(line) + fail_tail);
+  }
+
+  // Up to n decoded bytes; 0 only at the proper end of the data. Throws IoError, or ParseError for
+  // a truncated or corrupt stream once the bytes decoded before the damage have been returned.
+  std::size_t read(char* out, std::size_t n, std::size_t line) {
+    if (failed) throwFailure(line);
+    if (done || n == 0) return 0;
+    if (!gzip) {
+      if (plain_pos < plain_end) {
+        const std::size_t k = std::min(n, plain_end - plain_pos);
+        std::memcpy(out, in.data() + plain_pos, k);
+        plain_pos += k;
+        return k;
+      }
+      const std::size_t k = readMore(reinterpret_cast<unsigned char*>(out), n, line);
+      if (k == 0) done = true;
+      return k;
+    }
+    zs.next_out = reinterpret_cast<Bytef*>(out);
+    zs.avail_out = static_cast<uInt>(std::min<std::size_t>(n, 1u << 30));
+    const uInt want = zs.avail_out;
+    try {
+      decode(line);
+    } catch (const Failed&) {
+      failed = true;
+    }
+    const std::size_t got = want - zs.avail_out;
+    if (failed && got == 0) throwFailure(line);
+    return got;
+  }
+
+  // Fills zs's output buffer, or up to the end of the data.
+  void decode(std::size_t line) {
+    while (zs.avail_out > 0) {
+      if (zs.avail_in == 0 && !refill(line)) {
+        if (in_member)
+          fail(path + ": truncated gzip stream: the file ends inside " + memberText() + " after " +
+                   std::to_string(file_bytes) +
+                   " bytes, before the end of its compressed data and its 8-byte trailer "
+                   "(CRC-32 and length); decoded up to line ",
+               " (copy or compress the file again)");
+        done = true;
+        return;
+      }
+      if (!in_member) {
+        // Between members: another member (its magic), zero padding, or nothing else.
+        if (!padding && zs.next_in[0] == 0x1f) {
+          if (zs.avail_in < 2 && !refill(line)) corrupt("1 byte after the last member");
+          if (zs.next_in[1] == 0x8b) {
+            if (inflateReset(&zs) != Z_OK) corrupt("cannot restart the decoder");
+            in_member = true;
+          }
+        }
+        if (!in_member) {
+          if (zs.next_in[0] != 0)
+            corrupt("bytes after the end of the last member that are not another gzip member");
+          padding = true;
+          while (zs.avail_in > 0 && zs.next_in[0] == 0) {
+            ++zs.next_in;
+            --zs.avail_in;
+          }
+          continue;
+        }
+      }
+      const int ret = inflate(&zs, Z_NO_FLUSH);
+      if (ret == Z_STREAM_END) {
+        // inflate has checked the member's trailer (CRC-32 and length of the decoded data).
+        in_member = false;
+        ++members;
+        continue;
+      }
+      if (ret == Z_OK) continue;
+      if (ret == Z_BUF_ERROR && zs.avail_in == 0) continue;  // needs more input
+      if (ret == Z_MEM_ERROR) throw IoError(path + ": out of memory decoding the gzip stream");
+      corrupt(zs.msg ? zs.msg : ("zlib error " + std::to_string(ret)));
+    }
+  }
+};
+
 LineReader::LineReader(const std::string& path) : path_(path), buf_(1 << 20) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw IoError(path + ": is a directory, not a file");
-  // gzopen reads plain files transparently, so one code path serves both.
-  gz_ = gzopen(path.c_str(), "rb");
-  if (!gz_) throw IoError(path + ": cannot open (" + std::strerror(errno) + ")");
-  gzbuffer(static_cast<gzFile>(gz_), 1 << 18);
+  src_ = std::make_unique<Source>(path);
 }
 
-LineReader::~LineReader() {
-  if (gz_) gzclose(static_cast<gzFile>(gz_));
-}
+LineReader::~LineReader() = default;
 
 bool LineReader::fill() {
   if (eof_) return false;
@@ -42,19 +219,12 @@ bool LineReader::fill() {
     pos_ = 0;
   }
   if (end_ == buf_.size()) buf_.resize(buf_.size() * 2);
-  const int n = gzread(static_cast<gzFile>(gz_), buf_.data() + end_,
-                       static_cast<unsigned>(buf_.size() - end_));
-  if (n < 0) {
-    int err = 0;
-    const char* msg = gzerror(static_cast<gzFile>(gz_), &err);
-    throw IoError(path_ + ": read error after line " + std::to_string(line_no_) + " (" +
-                  (msg ? msg : "unknown") + ")");
-  }
+  const std::size_t n = src_->read(buf_.data() + end_, buf_.size() - end_, line_no_);
   if (n == 0) {
     eof_ = true;
     return false;
   }
-  end_ += static_cast<std::size_t>(n);
+  end_ += n;
   return true;
 }
 

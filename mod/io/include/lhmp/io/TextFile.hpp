@@ -11,6 +11,13 @@
 namespace lhmp::io {
 
 /// Reads a text file line by line; gzip files (by magic bytes) are decompressed on the fly.
+///
+/// A gzip file must end properly: every member (concatenated members are read one after the other)
+/// must reach its end of compressed data and carry its 8-byte trailer, whose CRC-32 and length
+/// must match what was decoded. A file that ends inside a member (truncated, even at a line
+/// boundary), a corrupt member (a bad block, a CRC or length mismatch) or bytes after the last
+/// member that are neither another member nor zero padding is a ParseError naming the file, the
+/// member and the compressed byte offset; next() throws it instead of returning false.
 class LineReader {
  public:
   /// Throws IoError if the file cannot be opened.
@@ -30,15 +37,17 @@ class LineReader {
 
  private:
   bool fill();
+  struct Source;  // the file, decompressed if gzip
   std::string path_;
-  void* gz_ = nullptr;  // gzFile
+  std::unique_ptr<Source> src_;
   std::vector<char> buf_;
   std::size_t pos_ = 0, end_ = 0;
   bool eof_ = false;
   std::size_t line_no_ = 0;
 };
 
-/// Reads a whole (plain or gzip) file into memory. Throws IoError.
+/// Reads a whole (plain or gzip) file into memory. Throws IoError, or ParseError for a truncated or
+/// corrupt gzip stream (as LineReader).
 std::string readWholeFile(const std::string& path);
 
 /// Splits on any of the delimiter characters; consecutive whitespace delimiters are merged when
