@@ -164,9 +164,10 @@ if(TARGET lhmp_python AND TARGET lhmp)
 endif()
 
 # Compressed input must end properly (issue 37): truncated, cut, corrupt and padded gzip streams
-# through every LineReader-based reader, and lhmp eval-nll on a truncated recording.
+# through every LineReader-based reader, and lhmp eval-nll on a truncated recording; what the fuzz
+# targets of the replay, tensor-file and .lhmpd readers found.
 find_package(ZLIB REQUIRED)
-lhmp_add_test(test_gzip_integrity SOURCES io/GzipIntegrityTest.cpp
+lhmp_add_test(test_input_integrity SOURCES io/GzipIntegrityTest.cpp io/ReaderRegressionTest.cpp
   LIBS lhmp::io lhmp::nemo ZLIB::ZLIB)
 if(TARGET lhmp)
   lhmp_add_test(test_gzip_cli SOURCES apps/GzipCliTest.cpp

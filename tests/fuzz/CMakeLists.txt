@@ -5,7 +5,11 @@ set(LHMP_FUZZ_TARGETS
   "map_readers|FuzzMapReaders.cpp|lhmp::io|maps"
   "yaml|FuzzYaml.cpp|lhmp::io|yaml"
   "model_files|FuzzModelFiles.cpp|lhmp::nemo,lhmp::stef|models"
-  "configs|FuzzConfigs.cpp|lhmp::nemo,lhmp::cliff,lhmp::stef,lhmp::predictor_config,lhmp::planner,lhmp::occupancy|configs")
+  "configs|FuzzConfigs.cpp|lhmp::nemo,lhmp::cliff,lhmp::stef,lhmp::predictor_config,lhmp::planner,lhmp::occupancy|configs"
+  "replay|FuzzReplay.cpp|lhmp::nemo|replay"
+  "lhmpd|FuzzDataCache.cpp|lhmp::io|lhmpd"
+  "update_config|FuzzUpdateConfig.cpp|lhmp::nemo|update_config"
+  "tensor_file|FuzzTensorFile.cpp|lhmp::nemo|tensor_file")
 
 function(lhmp_add_fuzz_target spec)
   string(REPLACE "|" ";" parts "${spec}")

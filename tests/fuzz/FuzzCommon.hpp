@@ -32,13 +32,16 @@ class TempInput {
   std::string path_;
 };
 
-/// Runs f; lhmp::Error is the expected outcome for bad input. Any other exception aborts so the
-/// fuzzer (or the corpus test) reports it.
+/// Runs f; lhmp::Error is the expected outcome for bad input (printed if $LHMP_FUZZ_VERBOSE is
+/// set). Any other exception aborts so the fuzzer (or the corpus test) reports it.
 template <class F>
 void expectOnlyLhmpErrors(F&& f) {
   try {
     f();
-  } catch (const lhmp::Error&) {
+  } catch (const lhmp::Error& e) {
+    // LHMP_FUZZ_VERBOSE=1: print what each input was refused for (to check a seed corpus).
+    static const bool verbose = std::getenv("LHMP_FUZZ_VERBOSE") != nullptr;
+    if (verbose) std::fprintf(stderr, "refused: %s\n", e.what());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "unexpected exception: %s\n", e.what());
     std::abort();

@@ -235,7 +235,7 @@ TEST_F(GzipIntegrity, ASecondMemberCutShortIsTruncated) {
 TEST_F(GzipIntegrity, BytesAfterTheLastMemberThatAreNotAMemberAreAnError) {
   const fs::path p = dir / "garbage.csv.gz";
   for (const std::string& tail : {std::string("x"), std::string("\x1f"), std::string("\x1fz"),
-                                 std::string("\0\0\0junk", 7)}) {
+                                  std::string("\0\0\0junk", 7)}) {
     writeBytes(p, gz + tail);
     const auto r = readAll(p);
     EXPECT_THAT(r.error, HasSubstr(p.string() + ": corrupt gzip stream")) << tail;

@@ -122,10 +122,16 @@ std::size_t dataCacheRows(const std::string& path) {
   if (!f) return 0;
   unsigned char head[kOffRows + 8] = {};
   const std::size_t n = std::fread(head, 1, sizeof head, f);
+  struct stat st {};
+  const bool sized = ::fstat(fileno(f), &st) == 0;
   std::fclose(f);
-  if (n != sizeof head) return 0;
+  if (n != sizeof head || !sized) return 0;
   const auto rows = get<std::uint64_t>(head, kOffRows);
-  return rows < (1ull << 40) ? static_cast<std::size_t>(rows) : 0;
+  // Never more rows than the file can hold (48 bytes each): loadDataset reserves memory for them
+  // before the cache is verified.
+  return rows <= static_cast<std::uint64_t>(st.st_size) / (kColumns * 8)
+             ? static_cast<std::size_t>(rows)
+             : 0;
 }
 
 void writeDataCache(const std::string& path, const std::vector<VelocitySample>& samples,

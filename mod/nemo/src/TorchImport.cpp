@@ -193,12 +193,14 @@ TensorFile readTensorFile(const std::string& path) {
       std::uint64_t prod = 1;
       for (auto d : nt.shape) {
         if (d < 0) throw ParseError(where + "tensor '" + nt.name + "' has a negative size");
-        prod *= static_cast<std::uint64_t>(d);
+        if (__builtin_mul_overflow(prod, static_cast<std::uint64_t>(d), &prod))
+          throw ParseError(where + "tensor '" + nt.name + "' has shape " + shapeText(nt.shape) +
+                           ", more values than 64 bits count");
       }
       if (prod != count)
         throw ParseError(where + "tensor '" + nt.name + "' has shape " + shapeText(nt.shape) +
                          " but " + std::to_string(count) + " values");
-      if (offset > payload || count * 4 > payload - offset)
+      if (offset > payload || count > (payload - offset) / 4)  // count * 4 could wrap
         throw ParseError(where + "tensor '" + nt.name + "' lies outside the payload");
       nt.values.resize(count);
       if (count) std::memcpy(nt.values.data(), s.data() + payload0 + offset, count * 4);

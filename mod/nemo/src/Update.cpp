@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -13,6 +14,7 @@
 #include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/io/YamlUtil.hpp"
+#include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Parallel.hpp"
@@ -248,6 +250,10 @@ ReplayBuffer loadReplay(const std::string& path) {
         batches < 0 || seen < 0 || n < 0 || n > cap)
       throw fail("expected '# capacity C batches B seen N samples S' with 0 <= S <= C, got '" +
                  line + "'");
+    constexpr long long kIntMax = std::numeric_limits<int>::max();
+    if (cap > kIntMax || batches > kIntMax)
+      throw fail("capacity " + std::to_string(cap) + " and batches " + std::to_string(batches) +
+                 " must be at most " + std::to_string(kIntMax));
     r.capacity = static_cast<int>(cap);
     r.batches = static_cast<int>(batches);
     r.seen = static_cast<std::uint64_t>(seen);
@@ -255,8 +261,9 @@ ReplayBuffer loadReplay(const std::string& path) {
   }
   if (!in.next(line) || line != kReplayColumns)
     throw fail("expected the column line '" + std::string(kReplayColumns) + "'");
-  r.samples.reserve(declared);
-  r.batch.reserve(declared);
+  // The header is unverified until the samples are counted: reserve no more than a modest size.
+  r.samples.reserve(std::min<std::size_t>(declared, std::size_t{1} << 20));
+  r.batch.reserve(std::min<std::size_t>(declared, std::size_t{1} << 20));
   while (in.next(line)) {
     if (line.empty()) continue;
     const auto f = io::splitFields(line, ",");
@@ -268,13 +275,19 @@ ReplayBuffer loadReplay(const std::string& path) {
                  std::to_string(r.batches) + ")");
     VelocitySample s;
     s.t_s = io::parseFiniteDouble(f[1], path, ln, 2, "t");
-    const double pid = io::parseFiniteDouble(f[2], path, ln, 3, "person_id");
-    if (pid != std::floor(pid)) throw fail("field 3 (person_id) must be an integer");
-    s.person_id = std::stoll(std::string(f[2]));
+    // saveReplay writes the id as a plain integer: nothing else is one (std::stoll read "1e3" as 1
+    // and threw std::out_of_range on "1e30").
+    io::parseFiniteDouble(f[2], path, ln, 3, "person_id");
+    const auto id = std::from_chars(f[2].data(), f[2].data() + f[2].size(), s.person_id);
+    if (id.ec != std::errc() || id.ptr != f[2].data() + f[2].size())
+      throw fail("field 3 (person_id) = " + std::string(f[2]) + "; must be an integer");
     s.x_m = io::parseFiniteDouble(f[3], path, ln, 4, "x");
     s.y_m = io::parseFiniteDouble(f[4], path, ln, 5, "y");
     s.speed_mps = io::parseFiniteDouble(f[5], path, ln, 6, "speed");
+    if (s.speed_mps < 0.0) throw fail("field 6 (speed) = " + std::string(f[5]) + "; must be >= 0");
     s.heading_rad = io::parseFiniteDouble(f[6], path, ln, 7, "heading");
+    if (!(s.heading_rad >= 0.0 && s.heading_rad < kTwoPi))
+      throw fail("field 7 (heading) = " + std::string(f[6]) + "; must be in [0, 2pi)");
     r.samples.push_back(s);
     r.batch.push_back(static_cast<int>(b));
   }
