@@ -261,9 +261,10 @@ ReplayBuffer loadReplay(const std::string& path) {
   }
   if (!in.next(line) || line != kReplayColumns)
     throw fail("expected the column line '" + std::string(kReplayColumns) + "'");
-  // The header is unverified until the samples are counted: reserve no more than a modest size.
-  r.samples.reserve(std::min<std::size_t>(declared, std::size_t{1} << 20));
-  r.batch.reserve(std::min<std::size_t>(declared, std::size_t{1} << 20));
+  // The header is unverified until the samples are counted: reserve no more than a modest size
+  // (the vectors grow as needed beyond it).
+  r.samples.reserve(std::min<std::size_t>(declared, std::size_t{1} << 14));
+  r.batch.reserve(std::min<std::size_t>(declared, std::size_t{1} << 14));
   while (in.next(line)) {
     if (line.empty()) continue;
     const auto f = io::splitFields(line, ",");
