@@ -34,7 +34,9 @@ struct LineReader::Source {
   bool gzip = false;
   z_stream zs{};
   bool z_ready = false;
-  std::vector<unsigned char> in = std::vector<unsigned char>(1 << 18);
+  // Input bytes; not zero-filled: only what read(2) wrote is ever looked at.
+  static constexpr std::size_t kInBytes = std::size_t{1} << 18;
+  std::unique_ptr<unsigned char[]> in{new unsigned char[kInBytes]};
   std::size_t plain_pos = 0, plain_end = 0;  // plain files: the bytes read by the magic check
   std::uint64_t file_bytes = 0;              // bytes read from the file so far
   bool file_eof = false;
@@ -49,7 +51,7 @@ struct LineReader::Source {
     // The magic check: up to two bytes (a short read is retried until the end of the file).
     try {
       while (plain_end < 2) {
-        const std::size_t got = readMore(in.data() + plain_end, in.size() - plain_end, 0);
+        const std::size_t got = readMore(in.get() + plain_end, kInBytes - plain_end, 0);
         if (got == 0) break;
         plain_end += got;
       }
@@ -64,7 +66,7 @@ struct LineReader::Source {
         throw IoError(p + ": cannot start the gzip decoder (out of memory)");
       }
       z_ready = true;
-      zs.next_in = in.data();
+      zs.next_in = in.get();
       zs.avail_in = static_cast<uInt>(plain_end);
     }
   }
@@ -94,9 +96,9 @@ struct LineReader::Source {
   // is left to read.
   bool refill(std::size_t line) {
     const std::size_t keep = zs.avail_in;
-    if (keep > 0 && zs.next_in != in.data()) std::memmove(in.data(), zs.next_in, keep);
-    const std::size_t got = readMore(in.data() + keep, in.size() - keep, line);
-    zs.next_in = in.data();
+    if (keep > 0 && zs.next_in != in.get()) std::memmove(in.get(), zs.next_in, keep);
+    const std::size_t got = readMore(in.get() + keep, kInBytes - keep, line);
+    zs.next_in = in.get();
     zs.avail_in = static_cast<uInt>(keep + got);
     return got > 0;
   }
@@ -134,7 +136,7 @@ struct LineReader::Source {
     if (!gzip) {
       if (plain_pos < plain_end) {
         const std::size_t k = std::min(n, plain_end - plain_pos);
-        std::memcpy(out, in.data() + plain_pos, k);
+        std::memcpy(out, in.get() + plain_pos, k);
         plain_pos += k;
         return k;
       }
@@ -203,7 +205,8 @@ struct LineReader::Source {
   }
 };
 
-LineReader::LineReader(const std::string& path) : path_(path), buf_(1 << 20) {
+LineReader::LineReader(const std::string& path)
+    : path_(path), buf_(new char[std::size_t{1} << 20]), buf_size_(std::size_t{1} << 20) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw IoError(path + ": is a directory, not a file");
   src_ = std::make_unique<Source>(path);
@@ -214,12 +217,17 @@ LineReader::~LineReader() = default;
 bool LineReader::fill() {
   if (eof_) return false;
   if (pos_ > 0) {
-    std::memmove(buf_.data(), buf_.data() + pos_, end_ - pos_);
+    std::memmove(buf_.get(), buf_.get() + pos_, end_ - pos_);
     end_ -= pos_;
     pos_ = 0;
   }
-  if (end_ == buf_.size()) buf_.resize(buf_.size() * 2);
-  const std::size_t n = src_->read(buf_.data() + end_, buf_.size() - end_, line_no_);
+  if (end_ == buf_size_) {  // a line longer than the buffer
+    std::unique_ptr<char[]> bigger(new char[2 * buf_size_]);
+    std::memcpy(bigger.get(), buf_.get(), end_);
+    buf_ = std::move(bigger);
+    buf_size_ *= 2;
+  }
+  const std::size_t n = src_->read(buf_.get() + end_, buf_size_ - end_, line_no_);
   if (n == 0) {
     eof_ = true;
     return false;
@@ -237,7 +245,7 @@ bool LineReader::next(std::string& line) {
 
 bool LineReader::next(std::string_view& line) {
   for (;;) {
-    const char* begin = buf_.data() + pos_;
+    const char* begin = buf_.get() + pos_;
     const void* nl = std::memchr(begin, '\n', end_ - pos_);
     if (nl) {
       const char* stop = static_cast<const char*>(nl);
@@ -251,7 +259,7 @@ bool LineReader::next(std::string_view& line) {
     if (!fill()) {
       if (pos_ == end_) return false;
       std::size_t len = end_ - pos_;
-      const char* b = buf_.data() + pos_;
+      const char* b = buf_.get() + pos_;
       if (len > 0 && b[len - 1] == '\r') --len;
       line = std::string_view(b, len);
       pos_ = end_;

@@ -40,7 +40,8 @@ class LineReader {
   struct Source;  // the file, decompressed if gzip
   std::string path_;
   std::unique_ptr<Source> src_;
-  std::vector<char> buf_;
+  std::unique_ptr<char[]> buf_;  // not zero-filled: only bytes read into it are looked at
+  std::size_t buf_size_ = 0;
   std::size_t pos_ = 0, end_ = 0;
   bool eof_ = false;
   std::size_t line_no_ = 0;
