@@ -18,6 +18,7 @@ add_executable(lhmp
   lhmp/UpdateCommand.cpp
   lhmp/ImportTorchCommand.cpp
   lhmp/PackCommand.cpp
+  lhmp/ForecasterCommand.cpp
   lhmp/Distributed.cpp)
 lhmp_target_options(lhmp)
 target_link_libraries(lhmp PRIVATE lhmp::mod lhmp::io lhmp::eval CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -59,6 +59,9 @@ if(TARGET lhmp AND LHMP_MPI AND MPIEXEC_EXECUTABLE)
                    ${MPIEXEC_EXECUTABLE})
   set_tests_properties(mpi_train_distributed PROPERTIES TIMEOUT 300)
 endif()
+# Issue 40: lhmp::nn and the learned forecaster.
+lhmp_add_test(test_nn SOURCES nn/NnTest.cpp LIBS lhmp::nn)
+lhmp_add_test(test_forecaster SOURCES predictor/ForecasterTest.cpp LIBS lhmp::predictor lhmp::nn)
 lhmp_add_test(test_eval SOURCES eval/NllTest.cpp LIBS lhmp::eval)
 # One conformance suite for every map of dynamics (support/ModConformance.hpp): ctest -R Conformance.
 lhmp_add_test(test_conformance SOURCES conformance/ModConformanceTest.cpp
@@ -97,6 +100,11 @@ set_tests_properties(cmake_export_consumer PROPERTIES TIMEOUT 600)
 
 add_subdirectory(fuzz)
 
+if(TARGET lhmp)
+  lhmp_add_test(test_forecaster_cli SOURCES predictor/ForecasterCliTest.cpp
+    LIBS nlohmann_json::nlohmann_json)
+  add_dependencies(test_forecaster_cli lhmp)
+endif()
 if(TARGET lhmp)
   lhmp_add_test(test_predictor_cli SOURCES predictor/PredictCliTest.cpp
     LIBS nlohmann_json::nlohmann_json)

@@ -19,5 +19,6 @@ void addRenderCommand(CLI::App& app);
 void addUpdateCommand(CLI::App& app);
 void addImportTorchCommand(CLI::App& app);
 void addPackCommand(CLI::App& app);
+void addForecasterCommand(CLI::App& app);
 
 }  // namespace lhmp::app

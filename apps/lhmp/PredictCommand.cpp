@@ -8,6 +8,7 @@
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
+#include "ForecasterCommand.hpp"
 #include "Progress.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -23,6 +24,7 @@ namespace {
 
 struct PredictArgs {
   std::string predictor = "mod";
+  std::string forecaster_path;  // --predictor forecaster
   MapArgs map;
   DataArgs data;
   RunArgs run;
@@ -38,8 +40,10 @@ struct PredictArgs {
 };
 
 void run(const PredictArgs& a) {
-  if (a.predictor != "mod" && a.predictor != "cvm")
-    throw InvalidArgument("--predictor = '" + a.predictor + "'; known: mod, cvm");
+  if (a.predictor != "mod" && a.predictor != "cvm" && a.predictor != "forecaster")
+    throw InvalidArgument("--predictor = '" + a.predictor + "'; known: mod, cvm, forecaster");
+  if (!a.forecaster_path.empty() && a.predictor != "forecaster")
+    throw InvalidArgument("--forecaster is read by --predictor forecaster only");
   if (a.predictor == "mod" && a.map.path.empty())
     throw InvalidArgument("--predictor mod needs --map");
   const auto t0 = std::chrono::steady_clock::now();
@@ -54,7 +58,9 @@ void run(const PredictArgs& a) {
     const occupancy::OccupancyMap* o = &*occ;
     is_free = [o](double x, double y) { return o->isFree(x, y); };
   }
-  if (a.predictor == "mod") {
+  if (a.predictor == "forecaster") {
+    pred = makeForecasterPredictor(a.forecaster_path, cfg, a.map, map);  // ForecasterCommand.cpp
+  } else if (a.predictor == "mod") {
     map = a.map.load();
     pred = std::make_unique<predictor::MoDPredictor>(map, cfg.predictor, is_free);
   } else {
@@ -141,7 +147,10 @@ void addPredictCommand(CLI::App& app) {
       "    --map $LHMP_DATA_DIR/atc/mods/cliff_map_20121024_full_day.csv \\\n"
       "    --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/*_test.csv.gz \\\n"
       "    --config configs/atc/lhmp.yaml --json out/predict_cliff.json --png out/predict.png");
-  cmd->add_option("--predictor", args->predictor, "mod (default): sample the map | cvm");
+  cmd->add_option("--predictor", args->predictor,
+                  "mod (default): sample the map | cvm | forecaster (--forecaster F.lhmpf)");
+  cmd->add_option("--forecaster", args->forecaster_path,
+                  "Model file of lhmp train-forecaster (--predictor forecaster)");
   args->map.add(*cmd, /*required=*/false);
   args->data.add(*cmd);
   args->run.add(*cmd);

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
     lhmp::app::addUpdateCommand(app);
     lhmp::app::addImportTorchCommand(app);
     lhmp::app::addPackCommand(app);
+    lhmp::app::addForecasterCommand(app);
     lhmp::app::addCommonFlags(app);  // --quiet on every subcommand
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

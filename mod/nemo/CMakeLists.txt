@@ -23,7 +23,7 @@ set_target_properties(lhmp_nemo PROPERTIES EXPORT_NAME nemo)
 lhmp_target_options(lhmp_nemo)
 target_include_directories(lhmp_nemo PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(lhmp_nemo PUBLIC lhmp::mod lhmp::io Eigen3::Eigen
+target_link_libraries(lhmp_nemo PUBLIC lhmp::mod lhmp::nn lhmp::io Eigen3::Eigen
                       PRIVATE yaml-cpp nlohmann_json::nlohmann_json ZLIB::ZLIB)
 install(TARGETS lhmp_nemo EXPORT lhmpTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -13,6 +13,7 @@
 #include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Parallel.hpp"
 #include "lhmp/mod/Validate.hpp"
+#include "lhmp/predictor/Forecaster.hpp"
 #include "lhmp/predictor/OptionRules.hpp"
 
 namespace lhmp::predictor {
@@ -40,7 +41,8 @@ const std::array<PointPrediction, kNumPointPredictions>& allPointPredictions() {
   static const std::array<PointPrediction, kNumPointPredictions> all = {
       PointPrediction::kSampledDensity, PointPrediction::kExecutedDensity,
       PointPrediction::kMean,           PointPrediction::kMedoid,
-      PointPrediction::kWeightedMean,   PointPrediction::kGeometricMedian};
+      PointPrediction::kWeightedMean,   PointPrediction::kGeometricMedian,
+      PointPrediction::kModel};
   return all;
 }
 
@@ -58,6 +60,8 @@ std::string toString(PointPrediction p) {
       return "weighted_mean";
     case PointPrediction::kGeometricMedian:
       return "geometric_median";
+    case PointPrediction::kModel:
+      return "model";
   }
   return "sampled_density";
 }
@@ -67,7 +71,7 @@ PointPrediction parsePointPrediction(const std::string& s) {
     if (s == toString(p)) return p;
   throw InvalidArgument("point_prediction = '" + s +
                         "'; must be one of: sampled_density, executed_density, mean, medoid, "
-                        "weighted_mean, geometric_median");
+                        "weighted_mean, geometric_median, model");
 }
 
 void EvaluationOptions::validate(const PredictorOptions& predictor) const {
@@ -81,6 +85,9 @@ void EvaluationOptions::validate(const PredictorOptions& predictor) const {
   validate::check("evaluation.idle_window_s", idle_window_s, rules::idleWindowS());
   validate::check("evaluation.idle_min_distance_m", idle_min_distance_m, rules::idleMinDistanceM());
   validate::check("evaluation.start_stride_s", start_stride_s, rules::startStrideS());
+  validate::require(window_rule != WindowRule::kPeer || !(start_stride_s > 0.0),
+                    "evaluation.start_stride_s", start_stride_s,
+                    "must be 0 with evaluation.window_rule = peer (one window per trajectory)");
   validate::check("evaluation.kde_bandwidth_floor_m", kde_bandwidth_floor_m,
                   rules::kdeBandwidthFloorM());
   validate::check("evaluation.kde_bandwidth_growth_mps", kde_bandwidth_growth_mps,
@@ -325,6 +332,16 @@ Eigen::Vector2d geometricMedian(const std::vector<Eigen::Vector2d>& points,
 PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction which,
                           const std::vector<std::size_t>& candidates, double weight_temperature) {
   if (candidates.empty()) throw InvalidArgument("pointPrediction: no candidate rollout");
+  if (which == PointPrediction::kModel) {
+    if (!prediction.point.empty()) {  // the predictor's own forecast (held past its end)
+      PointPath own;
+      for (int i = 0; i < n; ++i)
+        own.positions.push_back(
+            prediction.point[std::min<std::size_t>(i, prediction.point.size() - 1)]);
+      return own;
+    }
+    which = PointPrediction::kMean;
+  }
   for (const std::size_t r : candidates)
     if (r >= prediction.rollouts.size())
       throw InvalidArgument("pointPrediction: candidate " + std::to_string(r) +
@@ -523,6 +540,7 @@ TrajectoryResult scorePrediction(const Prediction& prediction, const Trajectory&
         at_horizon.push_back(path.back());
       }
       hs.kde_nll = kdeNll(at_horizon, gt[n - 1], options.kdeFloorAt(h), options.kde_max_nll);
+      if (prediction.nll_at) hs.model_nll = prediction.nll_at(n - 1, gt[n - 1].x(), gt[n - 1].y());
       for (std::size_t j = 0; j < kNumPointPredictions; ++j) {
         const PointPrediction which = allPointPredictions()[j];
         const PointPath pp = blendWithConstantVelocity(
@@ -556,6 +574,7 @@ std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& resul
     HorizonMetrics m;
     m.horizon_s = horizons_s[h];
     double s[5] = {0, 0, 0, 0, 0}, s2[5] = {0, 0, 0, 0, 0}, avg[2] = {0, 0};
+    double model_nll = 0.0;  // NaN as soon as one covered trajectory has no model density
     for (const auto& r : results) {
       if (h >= r.horizons.size()) continue;
       m.truncated += r.horizons[h].truncated ? 1 : 0;
@@ -574,6 +593,7 @@ std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& resul
       }
       avg[0] += hs.ade_avg_k_m;
       avg[1] += hs.fde_avg_k_m;
+      model_nll += hs.model_nll;
       ++m.n;
     }
     if (m.n > 0) {
@@ -594,6 +614,7 @@ std::vector<HorizonMetrics> aggregate(const std::vector<TrajectoryResult>& resul
       m.fde_avg_k = avg[1] / m.n;
       m.kde_nll_mean = mean[4];
       m.kde_nll_std = sd[4];
+      m.model_nll_mean = model_nll / m.n;
       for (std::size_t j = 0; j < kNumPointPredictions; ++j) {
         m.ade_by_point[j] /= m.n;
         m.fde_by_point[j] /= m.n;
@@ -705,6 +726,9 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
   if (options.start_stride_s > 0.0) {
     run.windows = predictionStarts(trajectories, options);
     run.windowed = true;
+  } else if (options.window_rule == WindowRule::kPeer) {
+    run.windows = peerWindows(trajectories, popt.dt_s);  // Forecaster.hpp
+    run.windowed = true;
   }
   const std::vector<Trajectory>& list = evaluatedTrajectories(run, trajectories);
   std::vector<std::size_t> usable;
@@ -736,7 +760,7 @@ EvaluationRun evaluatePredictor(const Predictor& predictor,
       // Seeded by the position in the (window) list, so skipping short trajectories or changing the
       // thread count leaves every other trajectory's draws unchanged.
       Rng rng(trajectorySeed(seed, i));
-      Prediction pred = predictor.predict(start, rng);
+      Prediction pred = predictor.predictObserved(Observation{start, observed}, rng);
       TrajectoryResult res = scorePrediction(pred, traj, options, popt.dt_s);
       res.trajectory_index = i;
       if (keep_predictions) res.prediction = std::move(pred);

@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <random>
 
+#include "lhmp/nn/Linear.hpp"
+
 namespace lhmp::nemo::detail {
 
 // x_to_hat becomes x̂ in place; 1/std is saved per column; out = g ⊙ x̂ + b.
@@ -47,11 +49,7 @@ void layerNormBackward(const M& dy, const M& xhat, const R& rstd, const V& g, GV
   }
 }
 
-// U(−bound, bound) into count entries from off, in order.
-template <class T>
-void uniformInit(T* p, std::size_t off, std::size_t count, double bound, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-bound, bound);
-  for (std::size_t i = 0; i < count; ++i) p[off + i] = static_cast<T>(u(rng));
-}
+// U(−bound, bound) into count entries from off, in order (lhmp::nn).
+using nn::uniformInit;
 
 }  // namespace lhmp::nemo::detail

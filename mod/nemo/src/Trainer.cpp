@@ -9,7 +9,6 @@
 #include <random>
 #include <unordered_map>
 
-#include "WorkerPool.hpp"
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
@@ -18,6 +17,8 @@
 #include "lhmp/nemo/Loss.hpp"
 #include "lhmp/nemo/NemoYaml.hpp"
 #include "lhmp/nemo/Network.hpp"
+#include "lhmp/nn/Adam.hpp"
+#include "lhmp/nn/WorkerPool.hpp"
 
 namespace lhmp::nemo {
 namespace {
@@ -494,7 +495,7 @@ TrainResult trainNetwork(const NemoConfig& config_in, const SampleSource& source
   }
 
   const int B = opt.batch_size;
-  WorkerPool pool(threads);
+  nn::WorkerPool pool(threads);
   std::vector<ThreadState> ts(threads);
   for (auto& t : ts) t.grad.assign(P, 0.f);
   const bool dropout = config.network.dropout > 0.0;
@@ -659,6 +660,13 @@ TrainResult trainNetwork(const NemoConfig& config_in, const SampleSource& source
       const float bc2_sqrt = static_cast<float>(std::sqrt(bc2));
       const float b1 = static_cast<float>(opt.beta1), b2 = static_cast<float>(opt.beta2);
       const float eps = static_cast<float>(opt.epsilon);
+      nn::AdamStep adam;
+      adam.step_size = step_size;
+      adam.bc2_sqrt = bc2_sqrt;
+      adam.b1 = b1;
+      adam.b2 = b2;
+      adam.eps = eps;
+      adam.decay = decay;
       if (smooth_lambda > 0)
         gridSmoothnessPenalty(params.data() + grid_off, config.network.grid_height,
                               config.network.grid_width, config.network.grid_features,
@@ -670,10 +678,7 @@ TrainResult trainNetwork(const NemoConfig& config_in, const SampleSource& source
         for (int tid = 1; tid < used; ++tid) g += Arr(ts[tid].grad.data() + b, len);
         Arr p(params.data() + b, len), mm(adam_m.data() + b, len), vv(adam_v.data() + b, len);
         if (anchor) g += anchor_lambda * (p - Eigen::Map<const Eigen::ArrayXf>(anchor + b, len));
-        mm = b1 * mm + (1.f - b1) * g;
-        vv = b2 * vv + (1.f - b2) * g.square();
-        if (decay > 0) p *= 1.f - decay;  // decoupled weight decay (AdamW), before the step
-        p -= step_size * mm / (vv.sqrt() / bc2_sqrt + eps);
+        nn::adamUpdate(p, mm, vv, g, adam);
         // Zero the gradient buffers for the next step while they are in cache.
         for (int tid = 0; tid < used; ++tid) Arr(ts[tid].grad.data() + b, len).setZero();
         if (averaging)

@@ -95,6 +95,9 @@ const io::Fields<EvaluationOptions>& evaluationFields() {
           .field("start_stride_s", &O::start_stride_s,
                  "a prediction window every this many seconds along a trajectory [s]",
                  rules::startStrideS())
+          .choice("window_rule", &O::window_rule,
+                  "product: the recorded windows; peer: one per trajectory on its exact dt grid",
+                  named(std::array{WindowRule::kProduct, WindowRule::kPeer}))
           .choice("stopped_rollouts", &O::stopped_rollouts, "scoring of stopped rollouts",
                   named(std::array{StoppedRollouts::kHold, StoppedRollouts::kTruncate}))
           .choice("point_prediction", &O::point_prediction, "the scored point estimate",

@@ -56,7 +56,7 @@ std::string configJson(const PredictConfig& config) { return configObject(config
 std::string summaryJson(const EvaluationRun& run, const PredictConfig& config,
                         const RunContext& ctx) {
   Json hs = Json::array();
-  for (const auto& h : run.horizons)
+  for (const auto& h : run.horizons) {
     hs.push_back({{"horizon_s", h.horizon_s},
                   {"n", h.n},
                   {"ade_mean", h.ade_mean},
@@ -74,6 +74,9 @@ std::string summaryJson(const EvaluationRun& run, const PredictConfig& config,
                   {"by_point_prediction", byPoint(h)},
                   {"truncated", h.truncated},
                   {"scored_rollouts", h.scored_rollouts}});
+    // The forecaster's exact NLL (issue 40), only where the predictor has a density.
+    if (std::isfinite(h.model_nll_mean)) hs.back()["model_nll_mean"] = h.model_nll_mean;
+  }
   const auto orNull = [](const std::string& s) { return s.empty() ? Json(nullptr) : Json(s); };
   Json j;
   j["horizons"] = hs;

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -39,8 +40,10 @@ enum class PointPrediction {
   kGeometricMedian,  ///< per step, the weighted geometric median (Weiszfeld) of the same
                      ///< positions with the same weights: the point of least weighted summed
                      ///< distance, the ADE-optimal summary
+  kModel,  ///< the predictor's own point forecast (Prediction::point: the learned mixture's most
+           ///< likely mode); predictors without one: kMean
 };
-inline constexpr std::size_t kNumPointPredictions = 6;
+inline constexpr std::size_t kNumPointPredictions = 7;
 /// Every choice, in enum order (the order of HorizonScore::by_point).
 const std::array<PointPrediction, kNumPointPredictions>& allPointPredictions();
 std::string toString(PointPrediction p);
@@ -48,6 +51,18 @@ std::string toString(PointPrediction p);
 /// "geometric_median"; throws
 /// InvalidArgument naming the value and the choices.
 PointPrediction parsePointPrediction(const std::string& s);
+
+/// Which windows are predicted and scored (docs/forecaster.md).
+enum class WindowRule {
+  kProduct,  ///< the recorded points as they are (observe the first observe_points rows)
+  /// Every trajectory resampled to an exact predictor.dt_s grid from its first point
+  /// (resampleToGrid, Forecaster.hpp), one window per trajectory: its first observe_points grid
+  /// points observed, the truth the later grid points (the learned MLP peer's scoring)
+  kPeer,
+};
+std::string toString(WindowRule r);
+/// "product" | "peer"; throws InvalidArgument naming the value and the choices.
+WindowRule parseWindowRule(const std::string& s);
 
 struct EvaluationOptions {
   /// Positions in the observed part; the prediction starts from the last of them.
@@ -75,6 +90,9 @@ struct EvaluationOptions {
   /// overlap, so their errors are correlated: test across persons, not windows. The idle filter
   /// applies to each window.
   double start_stride_s = 0.0;
+  /// Which windows are scored (kPeer: one per trajectory on its resampled grid; excludes
+  /// start_stride_s > 0).
+  WindowRule window_rule = WindowRule::kProduct;
   /// Scoring of stopped rollouts at horizons they did not reach.
   StoppedRollouts stopped_rollouts = StoppedRollouts::kHold;
   /// The point prediction scored as ade_mean / fde_mean.
@@ -186,6 +204,9 @@ struct HorizonScore {
   /// Errors of every point prediction, in allPointPredictions() order.
   std::array<Displacement, kNumPointPredictions> by_point{};
   double kde_nll = 0.0;  ///< KDE-NLL of the true position at the horizon under the scored rollouts
+  /// The predictor's exact NLL of the true position at the horizon (Prediction::nll_at); NaN
+  /// where it has no density.
+  double model_nll = std::numeric_limits<double>::quiet_NaN();
   double ade_min_k_m = 0.0;  ///< min over rollouts of ADE
   double fde_min_k_m = 0.0;  ///< min over rollouts of FDE (minimised separately)
   double ade_avg_k_m = 0.0;  ///< mean over rollouts of ADE (what CLiFF-LHMP's code reports)
@@ -223,6 +244,8 @@ struct HorizonMetrics {
   double ade_min_k = 0.0, ade_min_k_std = 0.0, fde_min_k = 0.0, fde_min_k_std = 0.0;
   double ade_avg_k = 0.0, fde_avg_k = 0.0;  ///< mean over trajectories of the mean over rollouts
   double kde_nll_mean = 0.0, kde_nll_std = 0.0;
+  /// Mean exact NLL of the predictor's density (NaN unless every covered trajectory has one).
+  double model_nll_mean = std::numeric_limits<double>::quiet_NaN();
   /// Mean ADE / FDE of every point prediction, in allPointPredictions() order.
   std::array<double, kNumPointPredictions> ade_by_point{}, fde_by_point{};
 };

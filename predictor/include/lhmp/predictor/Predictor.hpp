@@ -169,14 +169,34 @@ struct Rollout {
 struct Prediction {
   StartState start;
   std::vector<Rollout> rollouts;
+  /// The predictor's own point forecast at steps 1..H (the learned mixture's most likely mode;
+  /// `point_prediction: model`); empty for predictors without one.
+  std::vector<Eigen::Vector2d> point;
+  /// The exact NLL of position (x, y) at step i (0-based) where the predictor has a density (the
+  /// learned mixture forecaster); empty otherwise.
+  std::function<double(int step, double x_m, double y_m)> nll_at;
 };
 
-/// Interface shared by the MoD-sampling predictor and the constant-velocity floor.
+/// What a predictor sees of one person: the start state and the observed window it came from
+/// (the points up to and including the start, sorted by time; may be empty where only a start
+/// state is known).
+struct Observation {
+  StartState start;
+  std::vector<TrajectoryPoint> observed;
+};
+
+/// Interface shared by the MoD-sampling predictor, the constant-velocity floor and the learned
+/// forecasters (Forecaster.hpp).
 class Predictor {
  public:
   virtual ~Predictor() = default;
   /// Predicts from a start state with the caller's generator.
   virtual Prediction predict(const StartState& start, Rng& rng) const = 0;
+  /// Predicts from the observed window; by default predict(observation.start, rng). Predictors
+  /// that read the whole window (the learned forecasters) override it.
+  virtual Prediction predictObserved(const Observation& observation, Rng& rng) const {
+    return predict(observation.start, rng);
+  }
   virtual const PredictorOptions& options() const = 0;
   virtual std::string name() const = 0;
 };

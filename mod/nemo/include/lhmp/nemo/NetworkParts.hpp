@@ -18,14 +18,13 @@
 #include <vector>
 
 #include "lhmp/nemo/NemoConfig.hpp"
+#include "lhmp/nn/Linear.hpp"
 
 namespace lhmp::nemo {
 
-/// Offsets of one Linear layer (weight out × in column-major, then bias) in the flat buffer.
-struct LinearSlot {
-  std::size_t w = 0, b = 0;
-  int out = 0, in = 0;
-};
+/// Offsets of one Linear layer (weight out × in column-major, then bias) in the flat buffer
+/// (lhmp::nn, shared with the learned forecaster).
+using nn::LinearSlot;
 /// Offsets of one LayerNorm (gain, bias).
 struct NormSlot {
   std::size_t g = 0, b = 0;

@@ -1,10 +1,12 @@
 #pragma once
-// A persistent pool of std::threads running parallelChunks-style loops. Training issues two
-// parallel loops per mini-batch (thousands per epoch); starting threads for each costs more than
-// the work on this machine, so the trainer keeps its workers. The split into chunks is the one of
-// lhmp::parallelChunks (contiguous, one per thread, depending only on n and the thread count), so
-// results are deterministic for a thread count. Mutex + condition variables only (TSan-clean).
+// lhmp::nn — a persistent pool of std::threads running parallelChunks-style loops. Training issues
+// two parallel loops per mini-batch (thousands per epoch); starting threads for each costs more
+// than the work on this machine, so the trainers (NeMo's, the forecaster's) keep their workers. The
+// split into chunks is the one of lhmp::parallelChunks (contiguous, one per thread, depending only
+// on n and the thread count), so results are deterministic for a thread count. Mutex + condition
+// variables only (TSan-clean).
 
+#include <algorithm>
 #include <condition_variable>
 #include <cstddef>
 #include <exception>
@@ -13,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-namespace lhmp::nemo {
+namespace lhmp::nn {
 
 class WorkerPool {
  public:
@@ -101,4 +103,4 @@ class WorkerPool {
   bool stop_ = false;
 };
 
-}  // namespace lhmp::nemo
+}  // namespace lhmp::nn

@@ -1,0 +1,271 @@
+// lhmp train-forecaster: trains the learned MLP forecaster (docs/forecaster.md) on recordings and
+// writes its model file; `lhmp predict --predictor forecaster --forecaster F` serves it
+// (makeForecasterPredictor below, called from PredictCommand.cpp).
+
+#include "ForecasterCommand.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "Commands.hpp"
+#include "CommonOptions.hpp"
+#include "Progress.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
+#include "lhmp/mod/Parallel.hpp"
+#include "lhmp/predictor/Forecaster.hpp"
+#include "lhmp/predictor/PredictorConfig.hpp"
+
+namespace lhmp::app {
+namespace {
+
+struct TrainForecasterArgs {
+  std::string kind;  // "": mixture with --map, else refused
+  DataArgs data;
+  MapArgs map;
+  std::vector<std::string> fold_maps;
+  int modes = 3;
+  std::vector<double> map_times_s;
+  bool zero_map = false;
+  std::string config_path;
+  std::string out;
+  std::string checkpoint_path;
+  bool resume = false;
+  std::vector<double> scale_bounds;
+  int epochs = -1;
+  std::uint64_t seed = 0;
+  int threads = 0;
+  int stride = 3;
+};
+
+std::string clock(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  char buf[32];
+  const long t = std::lround(s);
+  std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
+  return buf;
+}
+
+void run(const TrainForecasterArgs& a) {
+  const std::string kind = a.kind.empty() ? "mixture" : a.kind;
+  if (kind != "mlp" && kind != "mixture")
+    throw InvalidArgument("--kind = '" + kind + "'; known: mlp, mixture");
+  if (kind == "mlp" && (!a.map.path.empty() || !a.fold_maps.empty() || a.zero_map))
+    throw InvalidArgument(
+        "--kind mlp is the map-free baseline: it takes no --map, --fold-maps or "
+        "--zero-map-inputs");
+  if (kind == "mixture" && a.map.path.empty() && !a.zero_map)
+    throw InvalidArgument(
+        "the map-conditioned forecaster needs --map M (or --zero-map-inputs for "
+        "the ablation; --kind mlp for the map-free baseline)");
+  if (a.zero_map && (!a.map.path.empty() || !a.fold_maps.empty()))
+    throw InvalidArgument("--zero-map-inputs reads no map: drop --map and --fold-maps");
+  if (!a.fold_maps.empty() && a.fold_maps.size() != 2)
+    throw InvalidArgument(
+        "--fold-maps: two maps (built without the even-id and without the "
+        "odd-id persons); got " +
+        std::to_string(a.fold_maps.size()));
+  const Dataset data = a.data.load();
+  predictor::ForecasterHeader h;
+  h.kind = kind;
+  // The grid, window and horizon: from the predict config, or derived from the data.
+  if (!a.config_path.empty()) {
+    const auto cfg = predictor::loadPredictConfig(a.config_path);
+    h.dt_s = cfg.predictor.dt_s;
+    h.observe_points = cfg.evaluation.observe_points;
+    h.horizon_steps = cfg.predictor.numSteps();
+  } else {
+    std::vector<double> steps;
+    for (const auto& t : data.trajectories)
+      for (std::size_t i = 1; i < t.points.size(); ++i)
+        steps.push_back(t.points[i].t_s - t.points[i - 1].t_s);
+    if (steps.empty())
+      throw InvalidArgument("--data: no trajectory with two points in " +
+                            std::to_string(a.data.files.size()) + " file(s)");
+    std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+    const double med = steps[steps.size() / 2];
+    // Round the median step to 0.01 s; 1 Hz data observes 4 points for 60 s, faster data 8
+    // points for 12 s (the ETH/UCY protocol at 0.4 s).
+    h.dt_s = std::max(0.01, std::round(med * 100.0) / 100.0);
+    const bool slow = h.dt_s >= 0.75;
+    h.observe_points = slow ? 4 : 8;
+    h.horizon_steps = static_cast<int>(std::lround((slow ? 60.0 : 12.0) / h.dt_s));
+    info() << "train-forecaster: no --config; derived from the data: dt_s = "
+           << formatNumber(h.dt_s) << " (median step " << formatNumber(med) << " s), "
+           << "observe_points = " << h.observe_points
+           << ", horizon_s = " << formatNumber(h.dt_s * h.horizon_steps) << "\n";
+  }
+  if (!a.scale_bounds.empty()) {
+    if (a.scale_bounds.size() != 4 || !(a.scale_bounds[1] > a.scale_bounds[0]) ||
+        !(a.scale_bounds[3] > a.scale_bounds[2]))
+      throw InvalidArgument(
+          "--scale-bounds: 4 values x_min x_max y_min y_max with x_min < x_max, "
+          "y_min < y_max");
+    h.bounds = Bounds{a.scale_bounds[0], a.scale_bounds[1], a.scale_bounds[2], a.scale_bounds[3]};
+  } else if (!a.data.bounds.empty()) {
+    h.bounds = Bounds{a.data.bounds[0], a.data.bounds[1], a.data.bounds[2], a.data.bounds[3]};
+  } else {
+    Bounds b{1e300, -1e300, 1e300, -1e300};
+    for (const auto& t : data.trajectories)
+      for (const auto& p : t.points) {
+        b.x_min = std::min(b.x_min, p.x_m);
+        b.x_max = std::max(b.x_max, p.x_m);
+        b.y_min = std::min(b.y_min, p.y_m);
+        b.y_max = std::max(b.y_max, p.y_m);
+      }
+    if (!(b.x_max > b.x_min) || !(b.y_max > b.y_min))
+      throw InvalidArgument("--data: the trajectories span no area; give --scale-bounds");
+    h.bounds = b;
+    info() << "train-forecaster: position scaling from the data's extent [" << formatNumber(b.x_min)
+           << ", " << formatNumber(b.x_max) << "] x [" << formatNumber(b.y_min) << ", "
+           << formatNumber(b.y_max) << "]\n";
+  }
+  predictor::ForecasterMaps maps;
+  if (h.mixture()) {
+    h.modes = a.modes;
+    const double H = h.dt_s * h.horizon_steps;
+    h.map_times_s = a.map_times_s.empty()
+                        ? std::vector<double>{0.0, H / 12, H / 6, H / 3, 2 * H / 3}
+                        : a.map_times_s;
+    h.map_zero = a.zero_map;
+    if (!a.zero_map) {
+      maps.map = a.map.load();
+      h.map_type = maps.map->typeName();
+      h.map_hash = predictor::fileContentHash(a.map.path);
+      for (int f = 0; f < static_cast<int>(a.fold_maps.size()); ++f) {
+        MapArgs fm = a.map;
+        fm.path = a.fold_maps[f];
+        maps.fold[f] = fm.load();
+      }
+    }
+    std::string times;
+    for (const double t : h.map_times_s) times += (times.empty() ? "" : ", ") + formatNumber(t);
+    info() << "train-forecaster: mixture of " << h.modes << " modes; map "
+           << (a.zero_map ? std::string("inputs set to zero (ablation)")
+                          : a.map.path + " (" + h.map_type + ")")
+           << ", queried at the last position and along the constant velocity at [" << times
+           << "] s\n";
+    if (!a.zero_map)
+      info() << "train-forecaster: "
+             << (a.fold_maps.empty()
+                     ? std::string("no --fold-maps: the training windows' map features are "
+                                   "in-sample (the map saw their persons)")
+                     : "cross-fitted map features: even ids from " + a.fold_maps[0] +
+                           ", odd ids from " + a.fold_maps[1])
+             << "\n";
+  }
+  predictor::ForecasterTraining t;
+  if (a.epochs >= 0) t.epochs = a.epochs;
+  t.seed = a.seed;
+  t.threads = a.threads;
+  t.window_stride_steps = a.stride;
+  info() << "train-forecaster: " << data.trajectories.size() << " trajectories from "
+         << a.data.files.size() << " file(s); " << kind << ", MLP 2 x " << t.hidden_width << ", "
+         << t.epochs << " epochs, batch " << t.batch_size << ", seed " << t.seed << ", "
+         << resolveThreads(t.threads) << " thread(s)\n";
+  predictor::ForecasterCheckpoint ck;
+  ck.path = a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path;
+  ck.resume = a.resume;
+  const auto model = predictor::trainForecaster(
+      h, data.trajectories, t, ck,
+      [&h](int e, int n, double loss, double s) {
+        char l[32];
+        std::snprintf(l, sizeof l, "%.4f", loss);
+        info() << "train-forecaster: epoch " << e << "/" << n << ", loss " << l << " "
+               << (h.mixture() ? "nats/step" : "m") << ", " << clock(s) << " elapsed, ETA "
+               << clock(s / e * (n - e)) << "\n";
+      },
+      &maps);
+  predictor::saveForecaster(model, a.out);
+  std::cout << "wrote " << a.out << "\n";
+}
+
+}  // namespace
+
+std::unique_ptr<predictor::Predictor> makeForecasterPredictor(
+    const std::string& path, predictor::PredictConfig& cfg, const MapArgs& map_args,
+    std::shared_ptr<const MapOfDynamics>& map) {
+  if (path.empty()) throw InvalidArgument("--predictor forecaster needs --forecaster F.lhmpf");
+  auto model = std::make_shared<const predictor::ForecasterModel>(predictor::loadForecaster(path));
+  const auto& h = model->header;
+  predictor::checkForecasterConfig(h, cfg.predictor.dt_s, cfg.predictor.horizon_s,
+                                   cfg.evaluation.observe_points, path);
+  const bool needs_map = h.mixture() && !h.map_zero;
+  if (!needs_map && !map_args.path.empty())
+    throw InvalidArgument("--map: the forecaster " + path + " reads no map (" +
+                          (h.mixture() ? "map inputs set to zero" : "the map-free MLP") + ")");
+  if (needs_map) {
+    if (map_args.path.empty())
+      throw InvalidArgument("--predictor forecaster: " + path + " was trained with a " +
+                            h.map_type + " map (content hash " + h.map_hash +
+                            "); give it as --map");
+    const std::string hash = predictor::fileContentHash(map_args.path);
+    if (hash != h.map_hash)
+      throw InvalidArgument("--map = " + map_args.path +
+                            "; must be the map the forecaster was "
+                            "trained with (content hash " +
+                            hash + ", the model's " + h.map_hash + ")");
+    map = map_args.load();
+  }
+  // The forecaster reads its own window: no group start velocity, no shrinkage toward constant
+  // velocity; the mixture's point forecast is its most likely mode.
+  cfg.predictor.group_radius_m = 0.0;
+  cfg.evaluation.cvm_blend_time_s = 0.0;
+  if (h.mixture()) cfg.evaluation.point_prediction = predictor::PointPrediction::kModel;
+  return std::make_unique<predictor::ForecasterPredictor>(model, map, cfg.predictor.num_rollouts);
+}
+
+void addForecasterCommand(CLI::App& app) {
+  auto args = std::make_shared<TrainForecasterArgs>();
+  auto* cmd = app.add_subcommand(
+      "train-forecaster",
+      "Train a learned forecaster on recordings: map-conditioned (--map) or the map-free MLP");
+  cmd->footer(
+      "Example:\n  lhmp train-forecaster --kind mlp \\\n"
+      "    --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/*_train.csv.gz \\\n"
+      "    --config configs/atc/lhmp.yaml --scale-bounds -60 80 -40 20 --out out/mlp.lhmpf");
+  cmd->add_option("--kind", args->kind,
+                  "mixture (default, needs --map): the map-conditioned mixture of modes | mlp: "
+                  "the map-free MLP baseline");
+  args->data.add(*cmd);
+  args->map.add(*cmd, /*required=*/false);
+  cmd->add_option("--fold-maps", args->fold_maps,
+                  "Cross-fitting: two maps of the --map's kind, the first built without the "
+                  "even-id persons (--persons train --person-modulus 2), the second without the "
+                  "odd-id ones (--persons test --person-modulus 2); each answers the training "
+                  "windows of the persons it never saw")
+      ->expected(2)
+      ->check(CLI::ExistingFile);
+  addChecked(*cmd, "--modes", args->modes, "Mixture: trajectory modes K (default 3)",
+             Rule::closed(1, 64));
+  addChecked(*cmd, "--map-times", args->map_times_s,
+             "Mixture: times τ [s] along the constant velocity where the map is asked "
+             "(default: horizon × 0, 1/12, 1/6, 1/3, 2/3)",
+             Rule::closed(0, 1e6));
+  cmd->add_flag("--zero-map-inputs", args->zero_map,
+                "Mixture: the map inputs set to zero (the ablation; no map read)");
+  cmd->add_option("--config", args->config_path,
+                  "Predict YAML config whose predictor.dt_s, predictor.horizon_s and "
+                  "evaluation.observe_points the model uses (default: derived from the data)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", args->out, "Model file (.lhmpf)")->required();
+  cmd->add_option("--checkpoint", args->checkpoint_path,
+                  "Checkpoint after every epoch (default: OUT.ckpt)");
+  cmd->add_flag("--resume", args->resume, "Continue from the checkpoint (same result)");
+  cmd->add_option("--scale-bounds", args->scale_bounds,
+                  "x_min x_max y_min y_max [m] scaled to [-1, 1] (default: --bounds, else the "
+                  "data's extent)")
+      ->expected(4);
+  addChecked(*cmd, "--epochs", args->epochs, "Epochs (default 40)", Rule::closed(1, 1 << 20));
+  cmd->add_option("--seed", args->seed, "Seed (default 0)");
+  addChecked(*cmd, "--threads", args->threads, "Threads (0: all cores; results depend on it)",
+             Rule::closed(0, 1024));
+  addChecked(*cmd, "--window-stride", args->stride,
+             "A training window every this many grid steps (default 3)", Rule::closed(1, 1 << 20));
+  cmd->callback([args] { run(*args); });
+}
+
+}  // namespace lhmp::app

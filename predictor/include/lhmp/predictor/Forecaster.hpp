@@ -1,0 +1,211 @@
+#pragma once
+// Learned forecasters (docs/forecaster.md): the map-free MLP baseline ("the peer" of issue 40,
+// kind "mlp") and the map-conditioned mixture of trajectory modes (kind "mixture"), trained by
+// `lhmp train-forecaster` and served by `lhmp predict --predictor forecaster`.
+//
+//   tracks resampled to an exact Δt grid from their first point        -> resampleToGrid
+//   training windows every `window_stride_steps` grid steps            -> forecasterWindows
+//   input [x̂, ŷ (bounds → [−1, 1]), observed step displacements [m],
+//          sin, cos of 2π (t mod 86400) / 86400]                        -> forecasterInput
+//   output: the H future offsets from the last observed position [m]
+//   loss: Σ |Δx| + |Δy| over the coordinates the truth reaches / their count in the batch
+//   Adam, mini-batches (the last partial batch kept), shuffled per epoch -> trainForecaster
+//
+// The mixture kind adds to the input the map's answers (MapOfDynamics::query, a fixed-size
+// encoding per point: mapFeatures) at the last position and along the constant-velocity
+// extrapolation at map_times_s, and outputs K modes (H offsets and H spreads each) and K weights,
+// trained by the exact NLL of the reached future (mixtureNll).
+//
+// The network is an lhmp::nn::Mlp (Linear → ReLU → … → Linear) with PyTorch's default
+// initialisation.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lhmp/mod/Data.hpp"
+#include "lhmp/mod/MapOfDynamics.hpp"
+#include "lhmp/predictor/Predictor.hpp"
+
+namespace lhmp::predictor {
+
+/// A trajectory resampled to t_first + k Δt (k = 0, 1, … while ≤ t_last + 1e−9 s), positions
+/// interpolated linearly in time; velocities are differences of the grid positions (central
+/// inside, one-sided at the ends; velocities_from_positions is set). Person id and source are
+/// kept. A trajectory with one point gives one point.
+Trajectory resampleToGrid(const Trajectory& trajectory, double dt_s);
+
+/// The windows of evaluation.window_rule = peer: every trajectory resampled to dt_s (input order;
+/// the idle filter and the short-trajectory skip of evaluatePredictor then apply as usual).
+std::vector<Trajectory> peerWindows(const std::vector<Trajectory>& trajectories, double dt_s);
+
+/// What a forecaster file holds besides its parameters.
+struct ForecasterHeader {
+  std::string kind = "mlp";       ///< "mlp": the map-free MLP baseline; "mixture": map-conditioned
+  double dt_s = 1.0;              ///< grid step [s]
+  int observe_points = 4;         ///< observed grid points (the last is the prediction's start)
+  int horizon_steps = 60;         ///< predicted steps
+  Bounds bounds;                  ///< position scaling to [−1, 1]
+  std::string time_mode = "day";  ///< sin, cos of t mod 86400 s in the data's time base
+  std::vector<int> widths;        ///< the MLP's layer widths (input … output)
+  std::string map_type;           ///< "" for the map-free kind
+  std::string map_hash;           ///< content hash of the map file ("" for the map-free kind)
+  int modes = 0;                  ///< mixture: K trajectory modes
+  std::vector<double> map_times_s;  ///< mixture: map queried at last + v τ, t + τ for these τ
+  bool map_zero = false;            ///< mixture: map inputs set to 0 (the ablation; no map read)
+  bool mixture() const { return kind == "mixture"; }
+  int input_dim() const {
+    return 2 + 2 * (observe_points - 1) + 2 +
+           (mixture() ? static_cast<int>(map_times_s.size()) * kMapFeaturesPerPoint : 0);
+  }
+  int output_dim() const {
+    return mixture() ? modes * 3 * horizon_steps + modes : 2 * horizon_steps;
+  }
+  int output_dim_targets() const { return 2 * horizon_steps; }  ///< targets and mask per window
+  static constexpr int kMapFeaturesPerPoint = 9;
+};
+
+/// Features per map point: [answered, Σ w ρ cos θ, Σ w ρ sin θ, then for the two heaviest
+/// components w, ρ cos θ, ρ sin θ] (zeros where the map has no answer or no second component).
+inline constexpr int kMapFeatures = ForecasterHeader::kMapFeaturesPerPoint;
+/// Spreads are σ = kMinSpread + softplus(u) [m].
+inline constexpr double kMinSpread = 0.05;
+
+/// The map features of one window (map_times_s.size() × kMapFeatures values): velocity v from the
+/// last two observed points; zeros with a null map or header.map_zero.
+void mapFeatures(const ForecasterHeader& header, const MapOfDynamics* map,
+                 const TrajectoryPoint* observed, float* out);
+
+/// The NLL of one window's reached future under the mixture output `out` (K modes × 3H then K
+/// logits; mode k: offsets [x1, y1, …] then H spread parameters u): −log Σ_k π_k Π_i N(y_i; μ_ki,
+/// σ_ki² I) over the steps with mask > 0. Adds d(NLL)/d(out) to grad when not null.
+template <class T>
+T mixtureNll(const T* out, const float* target, const float* mask, int K, int H, T* grad);
+
+/// A decoded mixture forecast (offsets from the last observed position).
+struct MixtureForecast {
+  std::vector<double> weights;                      ///< π_k
+  std::vector<std::vector<Eigen::Vector2d>> means;  ///< [k][step]
+  std::vector<std::vector<double>> spreads;         ///< σ_k,step [m]
+  /// −log Σ_k π_k N(offset; μ_k,step, σ² I), the exact NLL of a position at one step.
+  double nllAt(int step, const Eigen::Vector2d& offset) const;
+  std::size_t mostLikelyMode() const;
+};
+MixtureForecast decodeMixture(const float* out, int K, int H);
+
+/// The input of one window (header.input_dim() values) from its observed points
+/// (header.observe_points of them, sorted by time).
+void forecasterInput(const ForecasterHeader& header, const TrajectoryPoint* observed, float* out);
+
+/// Training settings (`lhmp train-forecaster`); every default is the issue's peer.
+struct ForecasterTraining {
+  int hidden_width = 256;
+  int hidden_layers = 2;
+  int epochs = 40;
+  int batch_size = 512;
+  double learning_rate = 1e-3;
+  double beta1 = 0.9, beta2 = 0.999, epsilon = 1e-8;
+  int window_stride_steps = 3;  ///< a training window starts every this many grid steps
+  std::uint64_t seed = 0;
+  int threads = 0;  ///< 0: all cores (lhmp::resolveThreads); results depend on the count
+  /// Throws InvalidArgument naming the key (`forecaster.<key> = value; rule`).
+  void validate() const;
+};
+
+/// Training windows: every track resampled to header.dt_s, a window starting at every
+/// window_stride_steps-th grid point that has observe_points points and at least one future
+/// point. inputs: input_dim × n, targets: output_dim × n (offsets from the last observed point,
+/// [x1, y1, x2, y2, …]), mask: 1 where the truth reaches the coordinate, else 0.
+struct ForecasterWindows {
+  std::vector<float> inputs, targets, mask;
+  std::vector<std::int64_t> person_ids;  ///< per window
+  std::size_t n = 0;
+};
+
+/// The maps of a mixture forecaster's training: `map` is the one it is served with; fold[f],
+/// where given, answers the windows of the persons with id ≡ f (mod 2) and must have been built
+/// without them (cross-fitting: fold[0] from `--persons train --person-modulus 2`, the odd ids;
+/// fold[1] from `--persons test --person-modulus 2`, the even ids).
+struct ForecasterMaps {
+  std::shared_ptr<const MapOfDynamics> map;
+  std::shared_ptr<const MapOfDynamics> fold[2];
+};
+
+/// Windows of the mixture kind carry the map features of `maps` (cross-fitted where fold maps are
+/// given; zeros with header.map_zero).
+ForecasterWindows forecasterWindows(const ForecasterHeader& header,
+                                    const std::vector<Trajectory>& trajectories,
+                                    int window_stride_steps, const ForecasterMaps* maps = nullptr);
+
+/// A trained forecaster: header and parameters.
+struct ForecasterModel {
+  ForecasterHeader header;
+  std::vector<float> params;
+};
+
+/// One line per epoch: (epoch from 1, epochs, mean training loss of the epoch, seconds so far).
+using ForecasterProgressFn = std::function<void(int, int, double, double)>;
+
+/// Where training keeps its state between epochs (empty path: no checkpoint). With resume and an
+/// existing checkpoint, training continues after its last epoch; the result is bitwise the one of
+/// an uninterrupted run (same settings and thread count).
+struct ForecasterCheckpoint {
+  std::string path;
+  bool resume = false;
+};
+
+/// Trains the MLP on the windows of `trajectories`. header gives dt, observed points, horizon,
+/// bounds and time mode; its widths are set from the training settings. Deterministic for a seed
+/// and thread count. Throws InvalidArgument when there are no windows.
+ForecasterModel trainForecaster(ForecasterHeader header,
+                                const std::vector<Trajectory>& trajectories,
+                                const ForecasterTraining& training,
+                                const ForecasterCheckpoint& checkpoint = {},
+                                const ForecasterProgressFn& progress = {},
+                                const ForecasterMaps* maps = nullptr);
+
+/// Writes the model file atomically (magic line, version, JSON header line, float32 parameters).
+void saveForecaster(const ForecasterModel& model, const std::string& path);
+/// Reads a model file; throws ParseError naming the file, the line and the field on anything
+/// malformed (wrong magic, an unknown version, a missing or out-of-range field, a parameter count
+/// that does not match the widths, a truncated or corrupted parameter block).
+ForecasterModel loadForecaster(const std::string& path);
+
+/// The forecaster as a Predictor. Needs the observed window (predictObserved); predict(StartState)
+/// throws InvalidArgument. options() carries the model's dt and horizon.
+///   mlp: one rollout, the MLP's H offsets added to the last observed position (steps t + i Δt);
+///   mixture: `rollouts` independent draws from the mixture (a mode by its weight, then every
+///   step μ + σ N(0, I)), Prediction::point the most likely mode's mean and Prediction::nll_at the
+///   exact NLL. The map must be the one the model was trained with (the caller checks its hash).
+class ForecasterPredictor final : public Predictor {
+ public:
+  explicit ForecasterPredictor(std::shared_ptr<const ForecasterModel> model,
+                               std::shared_ptr<const MapOfDynamics> map = nullptr,
+                               int rollouts = 1);
+  Prediction predict(const StartState& start, Rng& rng) const override;
+  Prediction predictObserved(const Observation& observation, Rng& rng) const override;
+  const PredictorOptions& options() const override { return options_; }
+  std::string name() const override { return "forecaster"; }
+  const ForecasterModel& model() const { return *model_; }
+
+ private:
+  std::shared_ptr<const ForecasterModel> model_;
+  std::shared_ptr<const MapOfDynamics> map_;
+  PredictorOptions options_;
+  /// The parameters in a buffer aligned as the trainer's: Eigen's kernels then do bitwise the
+  /// trainer's arithmetic, whatever the alignment of model_->params.
+  std::vector<float, Eigen::aligned_allocator<float>> params_;
+};
+
+/// FNV-1a of a file's bytes, as hex (the map's content hash in the model file).
+std::string fileContentHash(const std::string& path);
+
+/// Checks that a predict config agrees with the model: predictor.dt_s, predictor.horizon_s and
+/// evaluation.observe_points; throws InvalidArgument "key = value; rule" otherwise.
+void checkForecasterConfig(const ForecasterHeader& header, double dt_s, double horizon_s,
+                           int observe_points, const std::string& model_path);
+
+}  // namespace lhmp::predictor

@@ -1,0 +1,136 @@
+// The learned forecaster's data: grid resampling, the peer window rule, inputs and training
+// windows (Forecaster.hpp; docs/forecaster.md).
+
+#include <cmath>
+#include <string>
+
+#include "lhmp/mod/Angles.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Validate.hpp"
+#include "lhmp/predictor/Evaluation.hpp"
+#include "lhmp/predictor/Forecaster.hpp"
+
+namespace lhmp::predictor {
+
+std::string toString(WindowRule r) { return r == WindowRule::kPeer ? "peer" : "product"; }
+
+WindowRule parseWindowRule(const std::string& s) {
+  if (s == "product") return WindowRule::kProduct;
+  if (s == "peer") return WindowRule::kPeer;
+  throw InvalidArgument("window_rule = '" + s + "'; must be one of: product, peer");
+}
+
+Trajectory resampleToGrid(const Trajectory& tr, double dt_s) {
+  if (!(dt_s > 0.0)) throw InvalidArgument("resampleToGrid: dt_s must be > 0");
+  Trajectory out;
+  out.person_id = tr.person_id;
+  out.source = tr.source;
+  out.velocities_from_positions = true;
+  if (tr.points.empty()) return out;
+  const double t0 = tr.points.front().t_s, t1 = tr.points.back().t_s;
+  std::size_t j = 0;  // points[j].t_s <= t < points[j + 1].t_s
+  for (long k = 0;; ++k) {
+    const double t = t0 + static_cast<double>(k) * dt_s;
+    if (t > t1 + 1e-9) break;
+    while (j + 1 < tr.points.size() && tr.points[j + 1].t_s <= t) ++j;
+    TrajectoryPoint p;
+    p.t_s = t;
+    if (j + 1 >= tr.points.size()) {
+      p.x_m = tr.points.back().x_m;
+      p.y_m = tr.points.back().y_m;
+    } else {
+      const auto& a = tr.points[j];
+      const auto& b = tr.points[j + 1];
+      const double span = b.t_s - a.t_s;
+      const double f = span > 0 ? (t - a.t_s) / span : 1.0;
+      p.x_m = a.x_m + f * (b.x_m - a.x_m);
+      p.y_m = a.y_m + f * (b.y_m - a.y_m);
+    }
+    out.points.push_back(p);
+  }
+  const std::size_t n = out.points.size();
+  for (std::size_t i = 0; i < n && n > 1; ++i) {
+    const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 < n ? i + 1 : n - 1;
+    const double dx = out.points[b].x_m - out.points[a].x_m;
+    const double dy = out.points[b].y_m - out.points[a].y_m;
+    const double dt = out.points[b].t_s - out.points[a].t_s;
+    out.points[i].speed_mps = std::hypot(dx, dy) / dt;
+    out.points[i].heading_rad = wrapTo2Pi(std::atan2(dy, dx));
+  }
+  return out;
+}
+
+std::vector<Trajectory> peerWindows(const std::vector<Trajectory>& trajectories, double dt_s) {
+  std::vector<Trajectory> out;
+  out.reserve(trajectories.size());
+  for (const auto& t : trajectories) out.push_back(resampleToGrid(t, dt_s));
+  return out;
+}
+
+void forecasterInput(const ForecasterHeader& h, const TrajectoryPoint* obs, float* out) {
+  const int m = h.observe_points;
+  const TrajectoryPoint& last = obs[m - 1];
+  const double wx = h.bounds.x_max - h.bounds.x_min, wy = h.bounds.y_max - h.bounds.y_min;
+  out[0] = static_cast<float>(2.0 * (last.x_m - h.bounds.x_min) / wx - 1.0);
+  out[1] = static_cast<float>(2.0 * (last.y_m - h.bounds.y_min) / wy - 1.0);
+  for (int i = 1; i < m; ++i) {
+    out[2 * i] = static_cast<float>(obs[i].x_m - obs[i - 1].x_m);
+    out[2 * i + 1] = static_cast<float>(obs[i].y_m - obs[i - 1].y_m);
+  }
+  const double day = std::fmod(last.t_s, 86400.0);
+  const double a = 2.0 * 3.14159265358979323846 * (day < 0 ? day + 86400.0 : day) / 86400.0;
+  out[2 * m] = static_cast<float>(std::sin(a));
+  out[2 * m + 1] = static_cast<float>(std::cos(a));
+}
+
+void ForecasterTraining::validate() const {
+  validate::check("forecaster.hidden_width", hidden_width, Rule::closed(1, 1 << 14));
+  validate::check("forecaster.hidden_layers", hidden_layers, Rule::closed(0, 16));
+  validate::check("forecaster.epochs", epochs, Rule::closed(1, 1 << 20));
+  validate::check("forecaster.batch_size", batch_size, Rule::closed(1, 1 << 20));
+  validate::check("forecaster.learning_rate", learning_rate, Rule::positive());
+  validate::check("forecaster.beta1", beta1, Rule::closedOpen(0, 1));
+  validate::check("forecaster.beta2", beta2, Rule::closedOpen(0, 1));
+  validate::check("forecaster.epsilon", epsilon, Rule::positive());
+  validate::check("forecaster.window_stride_steps", window_stride_steps, Rule::closed(1, 1 << 20));
+  validate::check("forecaster.threads", threads, Rule::closed(0, 1024));
+}
+
+ForecasterWindows forecasterWindows(const ForecasterHeader& h,
+                                    const std::vector<Trajectory>& trajectories, int stride,
+                                    const ForecasterMaps* maps) {
+  ForecasterWindows w;
+  const int m = h.observe_points, H = h.horizon_steps;
+  const int in = h.input_dim();
+  const int base = 2 + 2 * (m - 1) + 2;
+  std::vector<float> x(in);
+  for (const auto& tr : trajectories) {
+    const Trajectory g = resampleToGrid(tr, h.dt_s);
+    const int n = static_cast<int>(g.points.size());
+    // Cross-fitting: a window's map features come from the fold map that never saw its person.
+    const MapOfDynamics* map = nullptr;
+    if (maps && h.mixture() && !h.map_zero) {
+      const int fold = static_cast<int>(((tr.person_id % 2) + 2) % 2);
+      map = maps->fold[fold] ? maps->fold[fold].get() : maps->map.get();
+    }
+    for (int s = 0; s + m < n; s += stride) {  // m observed points and ≥ 1 future point
+      forecasterInput(h, g.points.data() + s, x.data());
+      if (h.mixture()) mapFeatures(h, map, g.points.data() + s, x.data() + base);
+      w.inputs.insert(w.inputs.end(), x.begin(), x.end());
+      const TrajectoryPoint& last = g.points[s + m - 1];
+      for (int i = 1; i <= H; ++i) {
+        const int k = s + m - 1 + i;
+        const bool reached = k < n;
+        w.targets.push_back(reached ? static_cast<float>(g.points[k].x_m - last.x_m) : 0.f);
+        w.targets.push_back(reached ? static_cast<float>(g.points[k].y_m - last.y_m) : 0.f);
+        w.mask.push_back(reached ? 1.f : 0.f);
+        w.mask.push_back(reached ? 1.f : 0.f);
+      }
+      w.person_ids.push_back(tr.person_id);
+      ++w.n;
+    }
+  }
+  return w;
+}
+
+}  // namespace lhmp::predictor

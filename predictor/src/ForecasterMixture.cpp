@@ -1,0 +1,156 @@
+// The map-conditioned forecaster's parts (Forecaster.hpp; docs/forecaster.md): the fixed-size
+// encoding of the map's answers along the constant-velocity extrapolation, the mixture-of-modes
+// NLL with its gradient, the point prediction, draws and the exact NLL at a step.
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/predictor/Forecaster.hpp"
+
+namespace lhmp::predictor {
+namespace {
+
+constexpr double kLog2Pi = 1.8378770664093453;
+
+template <class T>
+T softplus(T u) {
+  return u > T(20) ? u : std::log1p(std::exp(u));
+}
+template <class T>
+T sigmoid(T u) {
+  return T(1) / (T(1) + std::exp(-u));
+}
+
+}  // namespace
+
+void mapFeatures(const ForecasterHeader& h, const MapOfDynamics* map, const TrajectoryPoint* obs,
+                 float* out) {
+  const int P = static_cast<int>(h.map_times_s.size());
+  std::fill(out, out + P * kMapFeatures, 0.f);
+  if (!map || h.map_zero) return;
+  const int m = h.observe_points;
+  const TrajectoryPoint& a = obs[m - 2];
+  const TrajectoryPoint& b = obs[m - 1];
+  const double dt = b.t_s - a.t_s;
+  const double vx = dt > 0 ? (b.x_m - a.x_m) / dt : 0.0, vy = dt > 0 ? (b.y_m - a.y_m) / dt : 0.0;
+  for (int p = 0; p < P; ++p) {
+    const double tau = h.map_times_s[p];
+    const auto mix = map->query(b.x_m + vx * tau, b.y_m + vy * tau, b.t_s + tau);
+    if (!mix) continue;
+    float* f = out + p * kMapFeatures;
+    f[0] = 1.f;
+    std::vector<std::size_t> order(mix->components().size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) {
+      return mix->components()[i].weight > mix->components()[j].weight;
+    });
+    double mx = 0, my = 0;
+    for (const auto& c : mix->components()) {
+      mx += c.weight * c.mean(0) * std::cos(c.mean(1));
+      my += c.weight * c.mean(0) * std::sin(c.mean(1));
+    }
+    f[1] = static_cast<float>(mx);
+    f[2] = static_cast<float>(my);
+    for (std::size_t r = 0; r < 2 && r < order.size(); ++r) {
+      const auto& c = mix->components()[order[r]];
+      f[3 + 3 * r] = static_cast<float>(c.weight);
+      f[4 + 3 * r] = static_cast<float>(c.mean(0) * std::cos(c.mean(1)));
+      f[5 + 3 * r] = static_cast<float>(c.mean(0) * std::sin(c.mean(1)));
+    }
+  }
+}
+
+template <class T>
+T mixtureNll(const T* out, const float* target, const float* mask, int K, int H, T* grad) {
+  // Per mode k: offsets out[k·3H + 2i, +1], spread σ = σ_min + softplus(out[k·3H + 2H + i]);
+  // logits out[3HK + k].
+  const T* logits = out + 3 * H * K;
+  T lmax = logits[0];
+  for (int k = 1; k < K; ++k) lmax = std::max(lmax, logits[k]);
+  T lse = 0;
+  for (int k = 0; k < K; ++k) lse += std::exp(logits[k] - lmax);
+  lse = lmax + std::log(lse);
+  std::vector<T> a(K);
+  for (int k = 0; k < K; ++k) {
+    const T* mu = out + 3 * H * k;
+    const T* u = mu + 2 * H;
+    T l = logits[k] - lse;
+    for (int i = 0; i < H; ++i) {
+      if (!(mask[2 * i] > 0.f)) continue;
+      const T s = T(kMinSpread) + softplus(u[i]);
+      const T dx = T(target[2 * i]) - mu[2 * i], dy = T(target[2 * i + 1]) - mu[2 * i + 1];
+      l += -T(kLog2Pi) - 2 * std::log(s) - (dx * dx + dy * dy) / (2 * s * s);
+    }
+    a[k] = l;
+  }
+  T amax = a[0];
+  for (int k = 1; k < K; ++k) amax = std::max(amax, a[k]);
+  T z = 0;
+  for (int k = 0; k < K; ++k) z += std::exp(a[k] - amax);
+  const T log_lik = amax + std::log(z);
+  if (grad) {
+    for (int k = 0; k < K; ++k) {
+      const T r = std::exp(a[k] - log_lik);    // responsibility of mode k
+      const T pi = std::exp(logits[k] - lse);  // its weight
+      grad[3 * H * K + k] += pi - r;
+      const T* mu = out + 3 * H * k;
+      const T* u = mu + 2 * H;
+      T* gmu = grad + 3 * H * k;
+      T* gu = gmu + 2 * H;
+      for (int i = 0; i < H; ++i) {
+        if (!(mask[2 * i] > 0.f)) continue;
+        const T s = T(kMinSpread) + softplus(u[i]);
+        const T dx = T(target[2 * i]) - mu[2 * i], dy = T(target[2 * i + 1]) - mu[2 * i + 1];
+        gmu[2 * i] += -r * dx / (s * s);
+        gmu[2 * i + 1] += -r * dy / (s * s);
+        const T d2 = dx * dx + dy * dy;
+        gu[i] += -r * (-2 / s + d2 / (s * s * s)) * sigmoid(u[i]);
+      }
+    }
+  }
+  return -log_lik;
+}
+
+template double mixtureNll<double>(const double*, const float*, const float*, int, int, double*);
+template float mixtureNll<float>(const float*, const float*, const float*, int, int, float*);
+
+MixtureForecast decodeMixture(const float* out, int K, int H) {
+  MixtureForecast f;
+  f.weights.resize(K);
+  const float* logits = out + 3 * H * K;
+  const double lmax = *std::max_element(logits, logits + K);
+  double z = 0;
+  for (int k = 0; k < K; ++k) z += std::exp(logits[k] - lmax);
+  for (int k = 0; k < K; ++k) f.weights[k] = std::exp(logits[k] - lmax) / z;
+  f.means.assign(K, std::vector<Eigen::Vector2d>(H));
+  f.spreads.assign(K, std::vector<double>(H));
+  for (int k = 0; k < K; ++k)
+    for (int i = 0; i < H; ++i) {
+      f.means[k][i] = Eigen::Vector2d(out[3 * H * k + 2 * i], out[3 * H * k + 2 * i + 1]);
+      f.spreads[k][i] = kMinSpread + softplus(static_cast<double>(out[3 * H * k + 2 * H + i]));
+    }
+  return f;
+}
+
+double MixtureForecast::nllAt(int step, const Eigen::Vector2d& offset) const {
+  double best = -1e300;
+  std::vector<double> l(weights.size());
+  for (std::size_t k = 0; k < weights.size(); ++k) {
+    const double s = spreads[k][step];
+    l[k] = std::log(weights[k]) - kLog2Pi - 2 * std::log(s) -
+           (offset - means[k][step]).squaredNorm() / (2 * s * s);
+    best = std::max(best, l[k]);
+  }
+  double z = 0;
+  for (const double v : l) z += std::exp(v - best);
+  return -(best + std::log(z));
+}
+
+std::size_t MixtureForecast::mostLikelyMode() const {
+  return static_cast<std::size_t>(std::max_element(weights.begin(), weights.end()) -
+                                  weights.begin());
+}
+
+}  // namespace lhmp::predictor

@@ -1,0 +1,390 @@
+// The forecaster file (ForecasterFile.hpp) and the forecaster as a Predictor (Forecaster.hpp).
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "ForecasterFile.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
+#include "lhmp/mod/Parallel.hpp"
+#include "lhmp/nn/Mlp.hpp"
+#include "lhmp/predictor/Forecaster.hpp"
+
+namespace lhmp::predictor {
+namespace {
+
+using Json = nlohmann::json;
+constexpr const char* kMagic = "lhmp-forecaster";
+constexpr int kVersion = 1;
+
+std::uint64_t fnv(const std::vector<float>& v) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  const auto* b = reinterpret_cast<const unsigned char*>(v.data());
+  for (std::size_t i = 0; i < v.size() * sizeof(float); ++i) {
+    h ^= b[i];
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+std::string hex(std::uint64_t h) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+Json headerJson(const ForecasterHeader& h) {
+  return Json{{"kind", h.kind},
+              {"dt_s", h.dt_s},
+              {"observe_points", h.observe_points},
+              {"horizon_steps", h.horizon_steps},
+              {"bounds", {h.bounds.x_min, h.bounds.x_max, h.bounds.y_min, h.bounds.y_max}},
+              {"time_mode", h.time_mode},
+              {"widths", h.widths},
+              {"map_type", h.map_type},
+              {"map_hash", h.map_hash},
+              {"modes", h.modes},
+              {"map_times_s", h.map_times_s},
+              {"map_zero", h.map_zero}};
+}
+
+void writeAtomically(const std::string& path, const std::string& bytes) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw IoError(path + ": cannot write (" + tmp + ")");
+    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!f) throw IoError(path + ": write failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw IoError(path + ": cannot move the finished file into place");
+  }
+}
+
+void appendFloats(std::string& s, const std::vector<float>& v) {
+  // Little-endian float32 (the build machines are little-endian; checked at load by the FNV).
+  s.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
+}
+
+std::string encode(const Json& meta, const std::vector<const std::vector<float>*>& blocks) {
+  std::string s =
+      std::string(kMagic) + "\nversion " + std::to_string(kVersion) + "\n" + meta.dump() + "\n";
+  for (const auto* b : blocks) appendFloats(s, *b);
+  return s;
+}
+
+struct RawFile {
+  Json meta;
+  std::string payload;
+};
+
+[[noreturn]] void bad(const std::string& path, int line, const std::string& what) {
+  throw ParseError(path + ": line " + std::to_string(line) + ": " + what);
+}
+
+RawFile readRaw(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw IoError(path + ": cannot open the forecaster file");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string all = ss.str();
+  std::size_t pos = 0;
+  auto line = [&](int no) {
+    const std::size_t e = all.find('\n', pos);
+    if (e == std::string::npos) bad(path, no, "truncated (the header ends early)");
+    std::string l = all.substr(pos, e - pos);
+    pos = e + 1;
+    return l;
+  };
+  if (all.compare(0, std::strlen(kMagic) + 1, std::string(kMagic) + "\n") != 0)
+    bad(path, 1,
+        "not an lhmp forecaster file (the first line must be '" + std::string(kMagic) + "')");
+  line(1);
+  const std::string v = line(2);
+  if (v != "version " + std::to_string(kVersion))
+    bad(path, 2,
+        "field 'version' = '" + v.substr(0, 40) + "'; this build reads version " +
+            std::to_string(kVersion));
+  RawFile r;
+  const std::string js = line(3);
+  try {
+    r.meta = Json::parse(js);
+  } catch (const std::exception&) {
+    bad(path, 3, "the header is not valid JSON");
+  }
+  if (!r.meta.is_object()) bad(path, 3, "the header is not a JSON object");
+  r.payload = all.substr(pos);
+  return r;
+}
+
+template <class T>
+T field(const Json& j, const char* key, const std::string& path) {
+  if (!j.contains(key)) bad(path, 3, "field '" + std::string(key) + "' is missing");
+  try {
+    return j.at(key).get<T>();
+  } catch (const std::exception&) {
+    bad(path, 3, "field '" + std::string(key) + "' has the wrong type");
+  }
+}
+
+ForecasterHeader parseHeader(const Json& j, const std::string& path) {
+  ForecasterHeader h;
+  h.kind = field<std::string>(j, "kind", path);
+  if (h.kind != "mlp" && h.kind != "mixture")
+    bad(path, 3, "field 'kind' = '" + h.kind + "'; must be one of: mlp, mixture");
+  if (h.mixture()) {
+    h.modes = field<int>(j, "modes", path);
+    if (h.modes < 1 || h.modes > 64)
+      bad(path, 3, "field 'modes' = " + std::to_string(h.modes) + "; must be in [1, 64]");
+    h.map_times_s = field<std::vector<double>>(j, "map_times_s", path);
+    if (h.map_times_s.size() > 64) bad(path, 3, "field 'map_times_s' holds more than 64 times");
+    for (const double t : h.map_times_s)
+      if (!std::isfinite(t) || t < 0)
+        bad(path, 3, "field 'map_times_s' holds " + formatNumber(t) + "; every time must be ≥ 0");
+    h.map_zero = field<bool>(j, "map_zero", path);
+  }
+  h.dt_s = field<double>(j, "dt_s", path);
+  if (!(h.dt_s > 0) || !std::isfinite(h.dt_s))
+    bad(path, 3, "field 'dt_s' = " + formatNumber(h.dt_s) + "; must be > 0");
+  h.observe_points = field<int>(j, "observe_points", path);
+  if (h.observe_points < 2 || h.observe_points > 1000)
+    bad(path, 3,
+        "field 'observe_points' = " + std::to_string(h.observe_points) + "; must be in [2, 1000]");
+  h.horizon_steps = field<int>(j, "horizon_steps", path);
+  if (h.horizon_steps < 1 || h.horizon_steps > 100000)
+    bad(path, 3,
+        "field 'horizon_steps' = " + std::to_string(h.horizon_steps) + "; must be in [1, 100000]");
+  const auto b = field<std::vector<double>>(j, "bounds", path);
+  if (b.size() != 4 || !(b[1] > b[0]) || !(b[3] > b[2]))
+    bad(path, 3,
+        "field 'bounds' must be [x_min, x_max, y_min, y_max] with x_min < x_max, y_min < "
+        "y_max");
+  h.bounds = Bounds{b[0], b[1], b[2], b[3]};
+  h.time_mode = field<std::string>(j, "time_mode", path);
+  if (h.time_mode != "day")
+    bad(path, 3, "field 'time_mode' = '" + h.time_mode + "'; must be one of: day");
+  h.widths = field<std::vector<int>>(j, "widths", path);
+  if (h.widths.size() < 2 || h.widths.front() != h.input_dim() || h.widths.back() != h.output_dim())
+    bad(path, 3,
+        "field 'widths' must start with the input width " + std::to_string(h.input_dim()) +
+            " and end with the output width " + std::to_string(h.output_dim()));
+  for (const int w : h.widths)
+    if (w < 1 || w > (1 << 14)) bad(path, 3, "field 'widths' holds " + std::to_string(w));
+  h.map_type = field<std::string>(j, "map_type", path);
+  h.map_hash = field<std::string>(j, "map_hash", path);
+  return h;
+}
+
+std::vector<float> floats(const std::string& payload, std::size_t offset, std::size_t n) {
+  std::vector<float> v(n);
+  std::memcpy(v.data(), payload.data() + offset, n * sizeof(float));
+  return v;
+}
+
+}  // namespace
+
+std::string trainingFingerprint(const ForecasterHeader& header, const ForecasterTraining& t,
+                                std::size_t windows) {
+  Json j = headerJson(header);
+  j["training"] = {{"hidden_width", t.hidden_width},
+                   {"hidden_layers", t.hidden_layers},
+                   {"batch_size", t.batch_size},
+                   {"learning_rate", t.learning_rate},
+                   {"beta1", t.beta1},
+                   {"beta2", t.beta2},
+                   {"epsilon", t.epsilon},
+                   {"stride", t.window_stride_steps},
+                   {"seed", t.seed},
+                   {"threads", resolveThreads(t.threads)}};
+  j["windows"] = windows;
+  return j.dump();
+}
+
+void saveForecaster(const ForecasterModel& model, const std::string& path) {
+  Json meta = headerJson(model.header);
+  meta["file"] = "model";
+  meta["params"] = model.params.size();
+  meta["fnv"] = hex(fnv(model.params));
+  writeAtomically(path, encode(meta, {&model.params}));
+}
+
+ForecasterModel loadForecaster(const std::string& path) {
+  const RawFile r = readRaw(path);
+  if (field<std::string>(r.meta, "file", path) != "model")
+    bad(path, 3,
+        "field 'file' = '" + r.meta["file"].dump() +
+            "'; a training checkpoint is not a model (train to the end first)");
+  ForecasterModel m;
+  m.header = parseHeader(r.meta, path);
+  const nn::Mlp<float> net(m.header.widths);
+  const auto count = field<std::size_t>(r.meta, "params", path);
+  if (count != net.numParams())
+    bad(path, 3,
+        "field 'params' = " + std::to_string(count) + "; the widths need " +
+            std::to_string(net.numParams()));
+  if (r.payload.size() != count * sizeof(float))
+    throw ParseError(path + ": the parameter block holds " + std::to_string(r.payload.size()) +
+                     " bytes; the header announces " + std::to_string(count * sizeof(float)) +
+                     " (truncated or padded file)");
+  m.params = floats(r.payload, 0, count);
+  if (hex(fnv(m.params)) != field<std::string>(r.meta, "fnv", path))
+    throw ParseError(path +
+                     ": the parameters do not match the header's checksum 'fnv' (corrupted "
+                     "file)");
+  for (const float p : m.params)
+    if (!std::isfinite(p)) throw ParseError(path + ": a parameter is not finite");
+  return m;
+}
+
+void saveForecasterCheckpoint(const ForecasterHeader& header, const ForecasterCheckpointState& st,
+                              const std::string& path) {
+  Json meta = headerJson(header);
+  meta["file"] = "checkpoint";
+  meta["params"] = st.params.size();
+  meta["epoch"] = st.epoch;
+  meta["step"] = st.step;
+  meta["fingerprint"] = st.fingerprint;
+  std::vector<float> all = st.params;
+  all.insert(all.end(), st.adam_m.begin(), st.adam_m.end());
+  all.insert(all.end(), st.adam_v.begin(), st.adam_v.end());
+  meta["fnv"] = hex(fnv(all));
+  writeAtomically(path, encode(meta, {&all}));
+}
+
+ForecasterCheckpointState loadForecasterCheckpoint(const std::string& path) {
+  const RawFile r = readRaw(path);
+  if (field<std::string>(r.meta, "file", path) != "checkpoint")
+    bad(path, 3, "field 'file' must be 'checkpoint' (not a training checkpoint)");
+  ForecasterCheckpointState st;
+  st.fingerprint = field<std::string>(r.meta, "fingerprint", path);
+  st.epoch = field<int>(r.meta, "epoch", path);
+  st.step = field<std::int64_t>(r.meta, "step", path);
+  const auto P = field<std::size_t>(r.meta, "params", path);
+  if (r.payload.size() != 3 * P * sizeof(float))
+    throw ParseError(path + ": truncated checkpoint (the parameter block is short)");
+  const std::vector<float> all = floats(r.payload, 0, 3 * P);
+  if (hex(fnv(all)) != field<std::string>(r.meta, "fnv", path))
+    throw ParseError(path + ": the checkpoint does not match its checksum 'fnv' (corrupted file)");
+  st.params.assign(all.begin(), all.begin() + P);
+  st.adam_m.assign(all.begin() + P, all.begin() + 2 * P);
+  st.adam_v.assign(all.begin() + 2 * P, all.end());
+  return st;
+}
+
+std::string fileContentHash(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw IoError(path + ": cannot open the map to hash it");
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  char buf[1 << 16];
+  while (f) {
+    f.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < f.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 0x100000001b3ull;
+    }
+  }
+  return hex(h);
+}
+
+ForecasterPredictor::ForecasterPredictor(std::shared_ptr<const ForecasterModel> model,
+                                         std::shared_ptr<const MapOfDynamics> map, int rollouts)
+    : model_(std::move(model)), map_(std::move(map)) {
+  if (!model_) throw InvalidArgument("ForecasterPredictor: null model");
+  const ForecasterHeader& h = model_->header;
+  if (h.mixture() && !h.map_zero && !map_)
+    throw InvalidArgument("the mixture forecaster needs its map (--map)");
+  if (rollouts < 1) throw InvalidArgument("ForecasterPredictor: rollouts must be ≥ 1");
+  params_.assign(model_->params.begin(), model_->params.end());
+  options_.dt_s = model_->header.dt_s;
+  options_.horizon_s = model_->header.dt_s * model_->header.horizon_steps;
+  options_.num_rollouts = h.mixture() ? rollouts : 1;
+  options_.group_radius_m = 0.0;  // the forecaster reads its own window only
+}
+
+Prediction ForecasterPredictor::predict(const StartState&, Rng&) const {
+  throw InvalidArgument(
+      "the forecaster predicts from the observed window (predictObserved), not a start state");
+}
+
+Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng) const {
+  const ForecasterHeader& h = model_->header;
+  if (static_cast<int>(obs.observed.size()) != h.observe_points)
+    throw InvalidArgument("the forecaster needs " + std::to_string(h.observe_points) +
+                          " observed points (evaluation.observe_points); got " +
+                          std::to_string(obs.observed.size()));
+  const nn::Mlp<float> net(h.widths);
+  Eigen::MatrixXf x(h.input_dim(), 1);
+  forecasterInput(h, obs.observed.data(), x.data());
+  if (h.mixture())
+    mapFeatures(h, map_.get(), obs.observed.data(), x.data() + 2 * h.observe_points + 2);
+  nn::Mlp<float>::Workspace ws;
+  const Eigen::MatrixXf& y = net.forward(params_.data(), x, ws);
+  Prediction p;
+  p.start = obs.start;
+  const TrajectoryPoint& last = obs.observed.back();
+  if (h.mixture()) {
+    auto f = std::make_shared<MixtureForecast>(decodeMixture(y.data(), h.modes, h.horizon_steps));
+    std::discrete_distribution<int> pick(f->weights.begin(), f->weights.end());
+    std::normal_distribution<double> n01(0.0, 1.0);
+    for (int r = 0; r < options_.num_rollouts; ++r) {
+      const int k = pick(rng);
+      Rollout ro;
+      for (int i = 0; i < h.horizon_steps; ++i) {
+        Rollout::Point q;
+        q.t_s = obs.start.t_s + (i + 1) * h.dt_s;
+        const double s = f->spreads[k][i];
+        q.x_m = last.x_m + f->means[k][i].x() + s * n01(rng);
+        q.y_m = last.y_m + f->means[k][i].y() + s * n01(rng);
+        ro.points.push_back(q);
+      }
+      p.rollouts.push_back(std::move(ro));
+    }
+    const std::size_t best = f->mostLikelyMode();
+    for (int i = 0; i < h.horizon_steps; ++i)
+      p.point.push_back(Eigen::Vector2d(last.x_m, last.y_m) + f->means[best][i]);
+    const Eigen::Vector2d origin(last.x_m, last.y_m);
+    p.nll_at = [f, origin](int step, double x, double y) {
+      return f->nllAt(step, Eigen::Vector2d(x, y) - origin);
+    };
+    return p;
+  }
+  Rollout r;
+  for (int i = 0; i < h.horizon_steps; ++i) {
+    Rollout::Point q;
+    q.t_s = obs.start.t_s + (i + 1) * h.dt_s;
+    q.x_m = last.x_m + y(2 * i, 0);
+    q.y_m = last.y_m + y(2 * i + 1, 0);
+    r.points.push_back(q);
+  }
+  p.rollouts.push_back(std::move(r));
+  return p;
+}
+
+void checkForecasterConfig(const ForecasterHeader& h, double dt_s, double horizon_s,
+                           int observe_points, const std::string& model_path) {
+  if (std::abs(dt_s - h.dt_s) > 1e-9 * std::max(1.0, h.dt_s))
+    throw InvalidArgument("predictor.dt_s = " + formatNumber(dt_s) + "; must be the model's " +
+                          formatNumber(h.dt_s) + " (" + model_path + ")");
+  const double model_h = h.dt_s * h.horizon_steps;
+  if (std::abs(horizon_s - model_h) > 1e-6 * std::max(1.0, model_h))
+    throw InvalidArgument("predictor.horizon_s = " + formatNumber(horizon_s) +
+                          "; must be the model's " + formatNumber(model_h) + " (" + model_path +
+                          ")");
+  if (observe_points != h.observe_points)
+    throw InvalidArgument("evaluation.observe_points = " + std::to_string(observe_points) +
+                          "; must be the model's " + std::to_string(h.observe_points) + " (" +
+                          model_path + ")");
+}
+
+}  // namespace lhmp::predictor

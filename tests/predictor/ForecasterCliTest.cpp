@@ -1,0 +1,136 @@
+// `lhmp train-forecaster` and `lhmp predict --predictor forecaster` (issue 40): a round trip on
+// straight walkers, both window rules, and the refusals of files, configs and flags.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "support/LhmpCli.hpp"
+
+namespace {
+
+using lhmp::test::kSrc;
+using lhmp::test::readJson;
+using lhmp::test::run;
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+// Eight people walking straight along +x at 1.3 m/s for 70 s at 1 Hz (ATC columns), timestamps
+// jittered by a few hundredths of a second as the 1 Hz recordings are.
+void writeWalkers(const fs::path& p) {
+  std::ofstream out(p);
+  for (int id = 1; id <= 8; ++id)
+    for (int i = 0; i < 70; ++i) {
+      const double t = 1351040000 + 100 * id + i + 0.03 * ((i * 7 + id) % 3 - 1);
+      out.precision(15);
+      out << t << "," << id << "," << 1.3 * (t - 1351040000 - 100 * id) << "," << (id % 4 - 2)
+          << ",1.3,0\n";
+    }
+}
+
+TEST(ForecasterCli, TrainPredictRoundTripOnBothWindowRules) {
+  const auto d = lhmp::test::tmpDir("lhmp_forecaster_");
+  writeWalkers(d / "walk.csv");
+  const std::string model = (d / "mlp.lhmpf").string();
+  const auto tr =
+      run("train-forecaster --kind mlp --data " + (d / "walk.csv").string() + " --config " + kSrc +
+          "/configs/atc/lhmp.yaml --epochs 400 --threads 2" + " --out " + model);
+  ASSERT_EQ(tr.status, 0) << tr.output;
+  EXPECT_THAT(tr.output, HasSubstr("epoch 400/400"));
+  EXPECT_THAT(tr.output, HasSubstr("ETA"));
+  EXPECT_TRUE(fs::exists(model));
+  EXPECT_TRUE(fs::exists(model + ".ckpt"));
+  {
+    std::ifstream in(model);
+    std::string magic;
+    std::getline(in, magic);
+    EXPECT_EQ(magic, "lhmp-forecaster");
+  }
+  const std::string common = " --data " + (d / "walk.csv").string() + " --quiet";
+  const auto pr = run("predict --predictor forecaster --forecaster " + model + common +
+                      " --config " + kSrc + "/configs/atc/lhmp.yaml --json " +
+                      (d / "f.json").string() + " --csv " + (d / "f.csv").string());
+  ASSERT_EQ(pr.status, 0) << pr.output;
+  const auto j = readJson(d / "f.json");
+  ASSERT_EQ(j["horizons"].size(), 6u);
+  EXPECT_EQ(j["horizons"][0]["n"], 8);
+  // A straight walk is easy: well below standing still (ADE 1.3 m/s · 5.5 s = 7.15 m at 10 s,
+  // 39.65 m at 60 s) after training on it.
+  EXPECT_LT(j["horizons"][0]["ade_mean"].get<double>(), 2.0);
+  EXPECT_LT(j["horizons"][5]["ade_mean"].get<double>(), 10.0);
+  EXPECT_TRUE(fs::exists(d / "f.csv"));
+
+  // The peer's windows: the same people on their exact grid.
+  std::ofstream(d / "peer.yaml") << "predictor:\n  dt_s: 1.0\n  horizon_s: 60\n"
+                                    "evaluation:\n  observe_points: 4\n  window_rule: peer\n";
+  const auto pp =
+      run("predict --predictor forecaster --forecaster " + model + common + " --config " +
+          (d / "peer.yaml").string() + " --json " + (d / "p.json").string());
+  ASSERT_EQ(pp.status, 0) << pp.output;
+  const auto jp = readJson(d / "p.json");
+  EXPECT_EQ(jp["horizons"][0]["n"], 8);
+  EXPECT_EQ(jp["config"]["evaluation"]["window_rule"], "peer");
+}
+
+TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
+  const auto d = lhmp::test::tmpDir("lhmp_forecaster_");
+  writeWalkers(d / "walk.csv");
+  const std::string model = (d / "mlp.lhmpf").string();
+  const std::string data = " --data " + (d / "walk.csv").string();
+  const std::string atc = " --config " + kSrc + "/configs/atc/lhmp.yaml";
+  ASSERT_EQ(run("train-forecaster --kind mlp" + data + atc + " --epochs 1 --out " + model).status,
+            0);
+  // Without a config the grid step is the data's median step, rounded to 0.01 s.
+  const auto derived =
+      run("train-forecaster --kind mlp" + data + " --epochs 1 --out " + model + ".derived");
+  ASSERT_EQ(derived.status, 0) << derived.output;
+  EXPECT_THAT(derived.output, HasSubstr("no --config; derived from the data: dt_s = "));
+  auto fails = [&](const std::string& args, const std::string& what) {
+    const auto r = run(args);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_THAT(r.output, HasSubstr(what)) << args;
+    EXPECT_THAT(r.output, ::testing::Not(HasSubstr("terminate called"))) << args;
+  };
+  const std::string json = " --json " + (d / "x.json").string();
+  fails("predict --predictor forecaster" + data + atc + json, "needs --forecaster");
+  fails("predict --predictor cvm --forecaster " + model + data + atc + json,
+        "--forecaster is read by --predictor forecaster only");
+  fails("predict --predictor forecaster --forecaster " + model + data + " --config " + kSrc +
+            "/configs/ethucy/lhmp.yaml" + json,
+        "predictor.dt_s = 0.4; must be the model's 1");
+  std::ofstream(d / "h.yaml")
+      << "predictor:\n  horizon_s: 30\nevaluation:\n  horizons_s: [10, 30]\n";
+  fails("predict --predictor forecaster --forecaster " + model + data + " --config " +
+            (d / "h.yaml").string() + json,
+        "predictor.horizon_s = 30; must be the model's 60");
+  std::ofstream(d / "o.yaml") << "evaluation:\n  observe_points: 5\n";
+  fails("predict --predictor forecaster --forecaster " + model + data + " --config " +
+            (d / "o.yaml").string() + json,
+        "evaluation.observe_points = 5; must be the model's 4");
+  std::ofstream(d / "bad.lhmpf")
+      << "lhmp-forecaster\nversion 1\n{\"file\": \"model\", \"kind\": 3}\n";
+  fails("predict --predictor forecaster --forecaster " + (d / "bad.lhmpf").string() + data + atc +
+            json,
+        "bad.lhmpf: line 3: field 'kind' has the wrong type");
+  fails("predict --predictor forecaster --forecaster " + model + ".ckpt" + data + atc + json,
+        "a training checkpoint is not a model");
+  std::ofstream(d / "w.yaml") << "evaluation:\n  window_rule: grid\n";
+  fails("predict --predictor cvm" + data + " --config " + (d / "w.yaml").string() + json,
+        "window_rule");
+  fails("train-forecaster --kind lstm" + data + " --out " + model, "--kind = 'lstm'; known: mlp");
+  fails("train-forecaster --kind mlp" + data + " --epochs 0 --out " + model, "--epochs = 0");
+  fails("train-forecaster --kind mlp" + data + " --scale-bounds 5 1 0 1 --out " + model,
+        "--scale-bounds");
+  fails("train-forecaster --kind mlp" + data + " --map " + model + " --out " + model,
+        "--kind mlp is the map-free baseline: it takes no --map");
+  fails("train-forecaster" + data + " --out " + model, "needs --map M");
+  fails("predict --predictor forecaster --forecaster " + model + " --map " + model + data + atc +
+            json,
+        "reads no map");
+  fails("train-forecaster --kind mlp --data " + (d / "missing.csv").string() + " --out " + model,
+        "missing.csv");
+}
+
+}  // namespace
