@@ -68,3 +68,8 @@ if(TARGET lhmp_nemo)
   find_package(ZLIB REQUIRED)
   target_link_libraries(scale_bench PRIVATE lhmp::nemo lhmp::io lhmp::viz nlohmann_json::nlohmann_json ZLIB::ZLIB)
 endif()
+
+# Training and prediction time of the learned MLP forecaster (issue 40); prints JSON.
+add_executable(forecaster_bench forecaster_bench.cpp)
+lhmp_target_options(forecaster_bench)
+target_link_libraries(forecaster_bench PRIVATE lhmp::predictor lhmp::io nlohmann_json::nlohmann_json)
