@@ -259,7 +259,9 @@ TEST(GeometricMedian, PointPredictionIsThePerStepMedian) {
   EXPECT_NEAR(gm.positions[1].x(), 6.0, 1e-4);
   EXPECT_NEAR(gm.positions[1].y(), 5.0, 1e-9);
   EXPECT_EQ(parsePointPrediction("geometric_median"), PointPrediction::kGeometricMedian);
-  EXPECT_EQ(allPointPredictions().back(), PointPrediction::kGeometricMedian);
+  EXPECT_EQ(allPointPredictions()[5], PointPrediction::kGeometricMedian);
+  // Issue 40 appended `model` (a predictor's own forecast) after it.
+  EXPECT_EQ(allPointPredictions().back(), PointPrediction::kModel);
 }
 
 TEST(WeightTemperature, TemperesTheDensityWeights) {
