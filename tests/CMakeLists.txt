@@ -24,12 +24,21 @@ lhmp_add_test(test_mod_core
 
 lhmp_add_test(test_occupancy SOURCES occupancy/OccupancyMapTest.cpp LIBS lhmp::occupancy)
 lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp viz/PredictionFigureTest.cpp LIBS lhmp::viz)
+# lhmp view: the page's data and, in headless chromium, the page itself (skips without chromium).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(nlohmann_json REQUIRED)
+lhmp_add_test(test_view SOURCES viz/ViewTest.cpp
+  LIBS lhmp::view opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
+if(TARGET lhmp)
+  add_dependencies(test_view lhmp)  # View.CommandTakesEveryFlagOnTheShippedData runs it
+endif()
 
 lhmp_add_test(test_predictor
   SOURCES predictor/PredictorTest.cpp predictor/EvaluationTest.cpp predictor/PredictConfigTest.cpp
     predictor/NeighboursTest.cpp
     predictor/PointPredictionTest.cpp predictor/RolloutShapingTest.cpp
-    predictor/ComponentDrawTest.cpp
+    predictor/ComponentDrawTest.cpp predictor/KdeMetricTest.cpp
+    predictor/CalibrationTest.cpp
   LIBS lhmp::predictor lhmp::predictor_config lhmp::io)
 find_package(nlohmann_json REQUIRED)
 lhmp_add_test(test_predictor_report SOURCES predictor/ReportTest.cpp
@@ -59,6 +68,19 @@ if(TARGET lhmp AND LHMP_MPI AND MPIEXEC_EXECUTABLE)
                    ${MPIEXEC_EXECUTABLE})
   set_tests_properties(mpi_train_distributed PROPERTIES TIMEOUT 300)
 endif()
+# The communicator of lhmp train --distributed (apps/lhmp/Distributed.*) in a one-rank world, and
+# the trainer's world_size / rank_train_samples with it and with a fake two-rank world (threads).
+if(TARGET lhmp)
+  lhmp_add_test(test_distributed SOURCES apps/DistributedTest.cpp
+    ${PROJECT_SOURCE_DIR}/apps/lhmp/Distributed.cpp LIBS lhmp::nemo)
+  target_include_directories(test_distributed PRIVATE ${PROJECT_SOURCE_DIR}/apps/lhmp)
+  if(LHMP_MPI AND MPI_CXX_FOUND)
+    target_link_libraries(test_distributed PRIVATE MPI::MPI_CXX)
+    target_compile_definitions(test_distributed PRIVATE LHMP_HAVE_MPI=1)
+  else()
+    target_compile_definitions(test_distributed PRIVATE LHMP_HAVE_MPI=0)
+  endif()
+endif()
 # Issue 40: lhmp::nn and the learned forecaster.
 lhmp_add_test(test_nn SOURCES nn/NnTest.cpp LIBS lhmp::nn)
 lhmp_add_test(test_forecaster SOURCES predictor/ForecasterTest.cpp LIBS lhmp::predictor lhmp::nn)
@@ -67,6 +89,7 @@ lhmp_add_test(test_eval SOURCES eval/NllTest.cpp LIBS lhmp::eval)
 lhmp_add_test(test_conformance SOURCES conformance/ModConformanceTest.cpp
   LIBS lhmp::io lhmp::cliff lhmp::stef lhmp::nemo)
 lhmp_add_test(test_planner SOURCES planner/FlowCostTest.cpp planner/PlannerTest.cpp LIBS lhmp::planner)
+lhmp_add_test(test_plan_people SOURCES planner/PeopleTest.cpp LIBS lhmp::people lhmp::planner)
 find_package(nlohmann_json REQUIRED)
 if(TARGET lhmp)
   lhmp_add_test(test_cli SOURCES apps/LhmpCliTest.cpp apps/CliNumbersTest.cpp
@@ -84,6 +107,13 @@ if(TARGET lhmp)
     SOURCES apps/MapFormatsCliTest.cpp apps/ProgressCliTest.cpp
     LIBS lhmp::io nlohmann_json::nlohmann_json)
   add_dependencies(test_cli_formats_progress lhmp)
+endif()
+
+# Issue 37: eval-nll in chunks gives the whole-file results (shipped data only).
+if(TARGET lhmp)
+  lhmp_add_test(test_eval_stream_cli SOURCES apps/EvalNllStreamTest.cpp
+    LIBS lhmp::io nlohmann_json::nlohmann_json)
+  add_dependencies(test_eval_stream_cli lhmp)
 endif()
 
 # lhmp update end to end (shipped data only).
@@ -138,6 +168,11 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME reproduce_report
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/report_test.sh ${PROJECT_SOURCE_DIR})
+  # Comments and docstrings against the code (issue 37): predictor_tune.py's start values, the
+  # NeMo coverage's scale.
+  add_test(NAME docs_claims
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/docs_claims_test.py
+                   ${PROJECT_SOURCE_DIR})
 endif()
 
 # lhmp import-torch against PyTorch (docs/import-torch.md): random official-structure models, head
@@ -152,8 +187,25 @@ if(TARGET lhmp AND EXISTS /usr/bin/python3)
                    $<TARGET_FILE:lhmp> $<TARGET_FILE:nemo_head_dump> ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/torch_import_golden)
   set_tests_properties(torch_import_golden PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # The NeMo group's real ATC checkpoints (optional files of scripts/get-data) against a float64
+  # PyTorch reference on the whole ATC test split; skipped (77) without them, the ATC test files or
+  # torch.
+  add_test(NAME torch_import_real
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/nemo/torch_real_checkpoints_test.py
+                   $<TARGET_FILE:lhmp> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/torch_import_real
+                   ${LHMP_DATA_DIR})
+  set_tests_properties(torch_import_real PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 elseif(TARGET lhmp)
   message(STATUS "torch_import_golden: /usr/bin/python3 not found; the import-torch golden test is skipped")
+endif()
+
+# The standard KDE-NLL against SciPy's gaussian_kde on recorded rollouts (issue #35). Needs Debian's
+# /usr/bin/python3 with python3-scipy (scripts/setup-deps, tests only); exits 77 (skipped) without.
+if(TARGET lhmp AND EXISTS /usr/bin/python3)
+  add_test(NAME kde_nll_scipy
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/predictor/kde_scipy_test.py
+                   $<TARGET_FILE:lhmp> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/kde_nll_scipy)
+  set_tests_properties(kde_nll_scipy PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 
 # The Python module (docs/python.md): pytest on tests/python against the CLI of this build, and the
@@ -169,4 +221,16 @@ if(TARGET lhmp_python AND TARGET lhmp)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/python_example --epochs 2 --threads 2)
   set_tests_properties(python_pytest python_example PROPERTIES
                        ENVIRONMENT "${lhmp_python_env}" TIMEOUT 300)
+endif()
+
+# Compressed input must end properly (issue 37): truncated, cut, corrupt and padded gzip streams
+# through every LineReader-based reader, and lhmp eval-nll on a truncated recording; what the fuzz
+# targets of the replay, tensor-file and .lhmpd readers found.
+find_package(ZLIB REQUIRED)
+lhmp_add_test(test_input_integrity SOURCES io/GzipIntegrityTest.cpp io/ReaderRegressionTest.cpp
+  LIBS lhmp::io lhmp::nemo ZLIB::ZLIB)
+if(TARGET lhmp)
+  lhmp_add_test(test_gzip_cli SOURCES apps/GzipCliTest.cpp
+    LIBS ZLIB::ZLIB nlohmann_json::nlohmann_json)
+  add_dependencies(test_gzip_cli lhmp)
 endif()

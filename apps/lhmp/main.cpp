@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
     lhmp::app::addExportCommand(app);
     lhmp::app::addPredictCommand(app);
     lhmp::app::addCvmNoiseCommand(app);
+    lhmp::app::addCalibrateCommand(app);
     lhmp::app::addBuildCommand(app);
     lhmp::app::addPlanCommand(app);
     lhmp::app::addRenderCommand(app);
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
     lhmp::app::addImportTorchCommand(app);
     lhmp::app::addPackCommand(app);
     lhmp::app::addForecasterCommand(app);
+    lhmp::app::addViewCommand(app);
     lhmp::app::addCommonFlags(app);  // --quiet on every subcommand
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

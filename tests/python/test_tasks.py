@@ -2,12 +2,13 @@
 
 import json
 import math
+import os
 
 import numpy as np
 import pytest
 
 import lhmp
-from conftest import ATC_CLIFF, ATC_TEST, ATC_TRAIN, cli_error
+from conftest import ATC_CLIFF, ATC_TEST, ATC_TRAIN, SOURCE, cli_error
 
 # A small NeMo (seconds to train on the 10 833 shipped ATC training rows, 2 threads).
 TINY_NEMO = {
@@ -94,6 +95,49 @@ def test_predict_constant_velocity_is_exact():
     np.testing.assert_allclose(p["rollouts"][0], expect, rtol=0, atol=1e-12)
     np.testing.assert_allclose(p["point"], expect, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(p["times"], track[-1, 0] + k)
+
+
+def _turning_walker():
+    """East at 1.0 m/s for 3 s, then north at 1.4 m/s: the observed window's first points head
+    east, its last ones north, so a wide and a narrow start-velocity window differ."""
+    rows, x, y = [], 0.0, 0.0
+    for k in range(15):
+        heading, speed = (0.0, 1.0) if k < 3 else (math.pi / 2, 1.4)
+        rows.append([float(k), x, y, speed, heading])
+        x += speed * math.cos(heading)
+        y += speed * math.sin(heading)
+    return np.array(rows)
+
+
+def test_predict_cvm_uses_the_cvm_window_as_lhmp_predict_does(cli, tmp_path):
+    # cvm.velocity_sigma_steps (3) replaces predictor.velocity_sigma_steps (0.3) for the constant
+    # velocity predictor in lhmp predict; Python's predict must take the same start velocity.
+    walker = _turning_walker()
+    rec = tmp_path / "walker.csv"
+    rec.write_text("".join(f"{t:.3f},7,{x:.6f},{y:.6f},{sp:.6f},{h:.6f}\n"
+                           for t, x, y, sp, h in walker))
+    track = np.loadtxt(rec, delimiter=",")[:, [0, 2, 3, 4, 5]]  # the values the CLI reads
+    cfg = {"predictor": {"dt_s": 1.0, "horizon_s": 10.0, "velocity_sigma_steps": 0.3},
+           "cvm": {"velocity_sigma_steps": 3.0},
+           "evaluation": {"observe_points": 4, "horizons_s": [10.0]}}
+    yaml = tmp_path / "cvm.yaml"
+    yaml.write_text("predictor:\n  dt_s: 1.0\n  horizon_s: 10.0\n  velocity_sigma_steps: 0.3\n"
+                    "cvm:\n  velocity_sigma_steps: 3.0\n"
+                    "evaluation:\n  observe_points: 4\n  horizons_s: [10.0]\n")
+    cli("predict", "--predictor", "cvm", "--data", rec, "--config", yaml, "--json",
+        tmp_path / "p.json", "--csv", tmp_path / "p.csv", "--threads", "1")
+    rows = np.genfromtxt(tmp_path / "p.csv", delimiter=",", names=True)
+    rows = rows[rows["rollout"] == 0]
+    assert len(rows) == 10
+    got = lhmp.predict(None, track[:4], config=cfg, predictor="cvm")
+    np.testing.assert_allclose(got["rollouts"][0], np.column_stack([rows["x_m"], rows["y_m"]]),
+                               rtol=0, atol=1e-9)
+    # The two windows give distinct predictions here, so the predictor's window would fail the
+    # comparison above: cvm.velocity_sigma_steps = 0 falls back to predictor.velocity_sigma_steps.
+    narrow = lhmp.predict(None, track[:4], config=dict(cfg, cvm={"velocity_sigma_steps": 0.0}),
+                          predictor="cvm")
+    assert np.abs(narrow["rollouts"][0] - got["rollouts"][0]).max() > 1.0
+    assert abs(narrow["start"]["heading"] - got["start"]["heading"]) > 0.1
 
 
 def test_predict_on_a_map_gives_k_rollouts():
@@ -218,3 +262,36 @@ def test_plan_refuses_a_start_in_a_wall():
     img[:, 20:30] = 0
     with pytest.raises(lhmp.InvalidArgument):
         lhmp.plan(None, img, start=(2.5, 1), goal=(4.5, 1), w_c=0.0, resolution=0.1)
+
+
+def test_plan_with_people_matches_the_cli(tmp_path, cli):
+    # Issue #36: the same people, prediction and planner from Python as from `lhmp plan --people`.
+    occ = SOURCE / "configs" / "atc" / "map.yaml"
+    data_dir = os.environ.get("LHMP_DATA_DIR", str(SOURCE / "data"))
+    if not (ATC_TEST.exists() and ATC_CLIFF.exists()
+            and os.path.exists(os.path.join(data_dir, "atc", "maps", "atc-occu-black.png"))):
+        pytest.skip("ATC test file, CLiFF-map or occupancy image missing")
+    cfg, pred = SOURCE / "configs" / "atc" / "plan.yaml", SOURCE / "configs" / "atc" / "lhmp.yaml"
+    m = lhmp.load_map(str(ATC_CLIFF), format="cliff-matlab-csv")
+    t = 1351076880  # 20:08 JST: two of the shipped 20:00 test persons are present
+    start, goal = (-4.0, -11.0, 0.0), (24.0, -14.0, 0.0)
+    out = lhmp.plan(m, str(occ), start=start, goal=goal, time=t, config=str(cfg),
+                    people=[str(ATC_TEST)], predictor_config=str(pred), threads=1)
+    cli("plan", "--map", ATC_CLIFF, "--map-format", "cliff-matlab-csv", "--occupancy", occ,
+        "--config", cfg, "--start", *start, "--goal", *goal, "--time", t, "--people", ATC_TEST,
+        "--predictor-config", pred, "--threads", 1, "--json", tmp_path / "p.json")
+    j = json.loads((tmp_path / "p.json").read_text())
+    assert out["solved"] and j["solved"]
+    assert out["people_present"] == j["people"]["person_ids"]
+    assert len(out["people_present"]) > 0
+    assert out["length_m"] == pytest.approx(j["length_m"], abs=1e-9)
+    assert out["people_cost"] == pytest.approx(j["people_cost"], abs=1e-9)
+    assert out["total_cost"] == pytest.approx(j["total_cost"], abs=1e-9)
+    # Nobody present (an hour before the file starts): exactly the flow-only plan.
+    early = lhmp.plan(m, str(occ), start=start, goal=goal, time=t - 3 * 3600, config=str(cfg),
+                      people=[str(ATC_TEST)], predictor_config=str(pred), threads=1)
+    plain = lhmp.plan(m, str(occ), start=start, goal=goal, time=t - 3 * 3600, config=str(cfg),
+                      threads=1)
+    assert early["people_present"] == []
+    assert np.array_equal(early["path"], plain["path"])
+    assert early["total_cost"] == plain["total_cost"]
