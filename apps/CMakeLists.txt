@@ -19,6 +19,7 @@ add_executable(lhmp
   lhmp/UpdateCommand.cpp
   lhmp/ImportTorchCommand.cpp
   lhmp/PackCommand.cpp
+  lhmp/ForecasterCommand.cpp
   lhmp/ViewCommand.cpp
   lhmp/Distributed.cpp)
 lhmp_target_options(lhmp)

@@ -71,3 +71,8 @@ if(TARGET lhmp_nemo)
   target_compile_definitions(scale_bench PRIVATE LHMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     LHMP_BENCH_LHMP="$<IF:$<TARGET_EXISTS:lhmp>,$<TARGET_FILE:lhmp>,lhmp>")
 endif()
+
+# Training and prediction time of the learned MLP forecaster (issue 40); prints JSON.
+add_executable(forecaster_bench forecaster_bench.cpp)
+lhmp_target_options(forecaster_bench)
+target_link_libraries(forecaster_bench PRIVATE lhmp::predictor lhmp::io nlohmann_json::nlohmann_json)

@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
     lhmp::app::addUpdateCommand(app);
     lhmp::app::addImportTorchCommand(app);
     lhmp::app::addPackCommand(app);
+    lhmp::app::addForecasterCommand(app);
     lhmp::app::addViewCommand(app);
     lhmp::app::addCommonFlags(app);  // --quiet on every subcommand
     app.parse(argc, argv);

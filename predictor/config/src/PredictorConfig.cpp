@@ -107,6 +107,9 @@ const io::Fields<EvaluationOptions>& evaluationFields() {
           .field("start_stride_s", &O::start_stride_s,
                  "a prediction window every this many seconds along a trajectory [s]",
                  rules::startStrideS())
+          .choice("window_rule", &O::window_rule,
+                  "product: the recorded windows; peer: one per trajectory on its exact dt grid",
+                  named(std::array{WindowRule::kProduct, WindowRule::kPeer}))
           .field("resample_to_step", &O::resample_to_step,
                  "resample to predictor.dt_s when the recording's median step is >10 % off")
           .choice("stopped_rollouts", &O::stopped_rollouts, "scoring of stopped rollouts",
