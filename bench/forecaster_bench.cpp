@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "BenchUtil.hpp"
 #include "lhmp/io/DataDir.hpp"
 #include "lhmp/io/DataReaders.hpp"
 #include "lhmp/predictor/Evaluation.hpp"
@@ -27,19 +28,8 @@ using namespace lhmp;
 
 namespace {
 
-std::string cpuModel() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown";
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using bench::cpuModel;
+using bench::median;
 
 std::vector<std::string> files(const fs::path& dir, const std::string& suffix) {
   std::vector<std::string> out;

@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "BenchUtil.hpp"
 #include "lhmp/io/DataDir.hpp"
 #include "lhmp/io/DataReaders.hpp"
 #include "lhmp/io/MapIO.hpp"
@@ -38,19 +39,8 @@ using namespace lhmp;
 
 namespace {
 
-std::string cpuModel() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown";
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using bench::cpuModel;
+using bench::median;
 
 }  // namespace
 
