@@ -340,7 +340,8 @@ void addPlanCommand(CLI::App& app) {
   auto a = std::make_shared<PlanArgs>();
   auto* cmd = app.add_subcommand(
       "plan",
-      "Flow-aware path planning (RRT* with a MoD cost) on an occupancy map.\n"
+      "Flow-aware path planning with a MoD cost on an occupancy map (planner: astar_refine in "
+      "configs/atc/plan.yaml, rrtstar where a config names no planner).\n"
       "Example:\n  lhmp plan --map $LHMP_DATA_DIR/atc/mods/cliff_map_20121024_full_day.csv "
       "--map-format cliff-matlab-csv --occupancy configs/atc/map.yaml --start -23 1 0 --goal 41 "
       "-17 0 --time 1351065600 --config configs/atc/plan.yaml --json out/plan.json --png "
