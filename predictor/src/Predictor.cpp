@@ -79,6 +79,77 @@ std::string toString(StartVelocity v) {
   return v == StartVelocity::kColumns ? "columns" : "displacements";
 }
 
+NoiseSampling parseNoiseSampling(const std::string& name) {
+  if (name == "random") return NoiseSampling::kRandom;
+  if (name == "stratified") return NoiseSampling::kStratified;
+  throw InvalidArgument("start_noise_sampling = '" + name + "'; known: random, stratified");
+}
+
+std::string toString(NoiseSampling v) {
+  return v == NoiseSampling::kRandom ? "random" : "stratified";
+}
+
+namespace {
+// c[0] + c[1] r + ... + c[7] r^7 (Horner).
+double poly7(const double (&c)[8], double r) {
+  double v = c[7];
+  for (int i = 6; i >= 0; --i) v = v * r + c[i];
+  return v;
+}
+}  // namespace
+
+double normalQuantile(double p) {
+  // Wichura, M. J. (1988), Algorithm AS 241: The percentage points of the normal distribution
+  // (PPND16), Applied Statistics 37, 477-484; coefficients from the lowest power up.
+  static constexpr double a[8] = {
+      3.387132872796366608,  133.14166789178437745, 1971.5909503065514427, 13731.693765509461125,
+      45921.953931549871457, 67265.770927008700853, 33430.575583588128105, 2509.0809287301226727};
+  static constexpr double b[8] = {1.0,
+                                  42.313330701600911252,
+                                  687.1870074920579083,
+                                  5394.1960214247511077,
+                                  21213.794301586595867,
+                                  39307.89580009271061,
+                                  28729.085735721942674,
+                                  5226.495278852545925};
+  static constexpr double c[8] = {1.42343711074968357734,   4.6303378461565452959,
+                                  5.7694972214606914055,    3.64784832476320460504,
+                                  1.27045825245236838258,   0.24178072517745061177,
+                                  0.0227238449892691845833, 7.7454501427834140764e-4};
+  static constexpr double d[8] = {1.0,
+                                  2.05319162663775882187,
+                                  1.6763848301838038494,
+                                  0.68976733498510000455,
+                                  0.14810397642748007459,
+                                  0.0151986665636164571966,
+                                  5.475938084995344946e-4,
+                                  1.05075007164441684324e-9};
+  static constexpr double e[8] = {6.6579046435011037772,     5.4637849111641143699,
+                                  1.7848265399172913358,     0.29656057182850489123,
+                                  0.026532189526576123093,   0.0012426609473880784386,
+                                  2.71155556874348757815e-5, 2.01033439929228813265e-7};
+  static constexpr double f[8] = {1.0,
+                                  0.59983220655588793769,
+                                  0.13692988092273580531,
+                                  0.0148753612908506148525,
+                                  7.868691311456132591e-4,
+                                  1.8463183175100546818e-5,
+                                  1.4215117583164458887e-7,
+                                  2.04426310338993978564e-15};
+  if (std::isnan(p) || p < 0.0 || p > 1.0) return std::numeric_limits<double>::quiet_NaN();
+  if (p == 0.0) return -INFINITY;
+  if (p == 1.0) return INFINITY;
+  const double q = p - 0.5;
+  if (std::abs(q) <= 0.425) {
+    const double r = 0.180625 - q * q;
+    return q * poly7(a, r) / poly7(b, r);
+  }
+  const double r = std::sqrt(-std::log(q < 0.0 ? p : 1.0 - p));
+  const double v =
+      r <= 5.0 ? poly7(c, r - 1.6) / poly7(d, r - 1.6) : poly7(e, r - 5.0) / poly7(f, r - 5.0);
+  return q < 0.0 ? -v : v;
+}
+
 CvmStartVelocity parseCvmStartVelocity(const std::string& name) {
   if (name == "predictor") return CvmStartVelocity::kPredictor;
   if (name == "columns") return CvmStartVelocity::kColumns;
@@ -131,6 +202,11 @@ void PredictorOptions::validate() const {
   validate::check("predictor.start_speed_sigma_mps", start_speed_sigma_mps,
                   rules::startSpeedSigmaMps());
   validate::check("predictor.mixture_cvm_share", mixture_cvm_share, rules::mixtureCvmShare());
+  validate::check("predictor.heading_noise_rad_per_sqrt_s", heading_noise_rad_per_sqrt_s,
+                  rules::headingNoiseRadPerSqrtS());
+  validate::check("predictor.stop_rate_per_s", stop_rate_per_s, rules::stopRatePerS());
+  validate::check("predictor.position_noise_m_per_sqrt_s", position_noise_m_per_sqrt_s,
+                  rules::positionNoiseMPerSqrtS());
   validate::check("predictor.mixture_heading_sigma_rad", mixture_heading_sigma_rad,
                   rules::headingSigmaRad());
   validate::check("predictor.mixture_speed_sigma_mps", mixture_speed_sigma_mps,
@@ -211,6 +287,26 @@ std::uint64_t trajectorySeed(std::uint64_t seed, std::uint64_t index) {
 // ---------------------------------------------------------------------------------
 
 namespace {
+// k stratified uniforms on (0, 1): (π_i + u_i) / k with π a random permutation of 0..k−1
+// (Fisher–Yates) and u_i uniform; a u of exactly 0 (probability 2^−53) is taken as ½ so that the
+// quantile stays finite.
+std::vector<double> stratifiedUniforms(int k, Rng& rng) {
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::vector<int> perm(k);
+  for (int i = 0; i < k; ++i) perm[i] = i;
+  for (int i = k - 1; i > 0; --i) {
+    const int j = std::min(i, static_cast<int>(uni(rng) * (i + 1)));
+    std::swap(perm[i], perm[j]);
+  }
+  std::vector<double> u(k);
+  for (int i = 0; i < k; ++i) {
+    double v = uni(rng);
+    if (!(v > 0.0)) v = 0.5;
+    u[i] = (perm[i] + v) / k;
+  }
+  return u;
+}
+
 // Location weights of location_choice = pooled: ∝ the motion ratio p, equal if no p is positive.
 std::vector<double> poolWeights(const std::vector<CandidateLocation>& candidates) {
   std::vector<double> w(candidates.size());
@@ -394,15 +490,54 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
   std::vector<State> st(k, State{start.x_m, start.y_m, start.speed_mps, start.heading_rad});
   for (auto& r : out.rollouts) r.points.reserve(steps);
   // Per-rollout start noise; nothing is drawn when it is off (the random stream stays the same).
-  if (options_.start_heading_sigma_rad > 0.0 || options_.start_speed_sigma_mps > 0.0) {
+  const bool stratified = options_.start_noise_sampling == NoiseSampling::kStratified;
+  const double sh = options_.start_heading_sigma_rad, ss = options_.start_speed_sigma_mps;
+  if (!stratified && (sh > 0.0 || ss > 0.0)) {
     std::normal_distribution<double> normal(0.0, 1.0);
     for (auto& s : st) {
-      if (options_.start_heading_sigma_rad > 0.0)
-        s.heading = wrapTo2Pi(s.heading + options_.start_heading_sigma_rad * normal(rng));
-      if (options_.start_speed_sigma_mps > 0.0)
-        s.speed = std::max(0.0, s.speed + options_.start_speed_sigma_mps * normal(rng));
+      if (sh > 0.0) s.heading = wrapTo2Pi(s.heading + sh * normal(rng));
+      if (ss > 0.0) s.speed = std::max(0.0, s.speed + ss * normal(rng));
+    }
+  } else if (stratified) {
+    if (sh > 0.0) {
+      const auto u = stratifiedUniforms(k, rng);
+      for (int r = 0; r < k; ++r)
+        st[r].heading = wrapTo2Pi(st[r].heading + sh * normalQuantile(u[r]));
+    }
+    if (ss > 0.0) {
+      const auto u = stratifiedUniforms(k, rng);
+      for (int r = 0; r < k; ++r)
+        st[r].speed = std::max(0.0, st[r].speed + ss * normalQuantile(u[r]));
     }
   }
+  // Per-rollout stop times, T ~ Exp(rate) from the start (none drawn when off).
+  std::vector<double> stop_at(k, INFINITY);
+  if (options_.stop_rate_per_s > 0.0) {
+    const double rate = options_.stop_rate_per_s;
+    if (stratified) {
+      const auto u = stratifiedUniforms(k, rng);
+      for (int r = 0; r < k; ++r) stop_at[r] = -std::log1p(-u[r]) / rate;
+    } else {
+      std::exponential_distribution<double> exponential(rate);
+      for (int r = 0; r < k; ++r) stop_at[r] = exponential(rng);
+    }
+  }
+  const double heading_noise = options_.heading_noise_rad_per_sqrt_s * std::sqrt(dt);
+  std::normal_distribution<double> step_normal(0.0, 1.0);
+  // Position noise of a step (none drawn when off); a displacement into an obstacle is not taken.
+  const double position_noise = options_.position_noise_m_per_sqrt_s * std::sqrt(dt);
+  auto blockedAt = [&](double x, double y, double nx, double ny) {
+    return is_free_ && is_free_(x, y) && !is_free_(nx, ny);
+  };
+  auto jitter = [&](State& s) {
+    if (!(position_noise > 0.0)) return;
+    const double nx = s.x + position_noise * step_normal(rng);
+    const double ny = s.y + position_noise * step_normal(rng);
+    if (!blockedAt(s.x, s.y, nx, ny)) {
+      s.x = nx;
+      s.y = ny;
+    }
+  };
   const double relax = options_.speed_relaxation_time_s > 0.0
                            ? 1.0 - std::exp(-dt / options_.speed_relaxation_time_s)
                            : 0.0;
@@ -436,12 +571,12 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
       batch.clear();
       who.clear();
       for (int r = 0; r < k; ++r)
-        if (st[r].active) {
+        if (st[r].active && !(step * dt >= stop_at[r])) {
           batch.push_back({st[r].x, st[r].y, t_now});
           who.push_back(r);
         }
-      if (batch.empty()) break;
-      answers = map_->queryBatch(batch);
+      answers.clear();  // every rollout may be standing (stop_rate_per_s)
+      if (!batch.empty()) answers = map_->queryBatch(batch);
     }
     std::size_t bi = 0;
     bool any = false;
@@ -449,6 +584,17 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
       State& s = st[r];
       if (!s.active) continue;
       any = true;
+      if (step * dt >= stop_at[r]) {
+        // Stopped: it stands where it is for this step and every later one.
+        s.speed = 0.0;
+        jitter(s);
+        Rollout::Point p;
+        p.t_s = t_next;
+        p.x_m = s.x;
+        p.y_m = s.y;
+        out.rollouts[r].points.push_back(p);
+        continue;
+      }
       s.speed *= decay[r];
       const std::optional<Mixture>* mix = batched ? &answers[bi++] : nullptr;
       auto drawOnce = [&]() -> Draw {
@@ -478,18 +624,25 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
             out.rollouts[r].points.pop_back();
           continue;
         }
-        const double nx = s.x + s.speed * std::cos(s.heading) * dt;
-        const double ny = s.y + s.speed * std::sin(s.heading) * dt;
+        const double heading = heading_noise > 0.0
+                                   ? wrapTo2Pi(s.heading + heading_noise * step_normal(rng))
+                                   : s.heading;
+        const double nx = s.x + s.speed * std::cos(heading) * dt;
+        const double ny = s.y + s.speed * std::sin(heading) * dt;
         if (!blocked(s, nx, ny)) {
           s.x = nx;
           s.y = ny;
+          s.heading = heading;
         }
       } else {
         bool moved = false;
+        // One heading perturbation per step, kept through the occupancy redraws.
+        const double perturb = heading_noise > 0.0 ? heading_noise * step_normal(rng) : 0.0;
         for (int attempt = 0;; ++attempt) {
           const double dtheta = std::abs(wrapToPi(d.v.heading_rad - s.heading));
           const double lambda = std::exp(-beta * dtheta * dtheta);
-          const double heading = blendHeading(d.v.heading_rad, s.heading, lambda);
+          const double blended = blendHeading(d.v.heading_rad, s.heading, lambda);
+          const double heading = perturb != 0.0 ? wrapTo2Pi(blended + perturb) : blended;
           double speed = s.speed;
           // A normal speed component can draw a negative speed; a speed is never below 0.
           if (options_.speed_blending && std::isfinite(d.v.speed_mps))
@@ -514,6 +667,7 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
         }
         (void)moved;  // a blocked step keeps heading and position and records no density
       }
+      jitter(s);
       p.x_m = s.x;
       p.y_m = s.y;
       out.rollouts[r].points.push_back(p);

@@ -86,7 +86,20 @@ const io::Fields<PredictorOptions>& predictorFields() {
                  rules::speedSigmaMps())
           .choice("component_draw", &O::component_draw,
                   "mixture component of a step: by weight, or given the current velocity",
-                  named(std::array{ComponentDraw::kWeights, ComponentDraw::kCurrentVelocity}));
+                  named(std::array{ComponentDraw::kWeights, ComponentDraw::kCurrentVelocity}))
+          .choice("start_noise_sampling", &O::start_noise_sampling,
+                  "per-rollout start draws: independent, or a Latin hypercube over the k",
+                  named(std::array{NoiseSampling::kRandom, NoiseSampling::kStratified}))
+          .field("heading_noise_rad_per_sqrt_s", &O::heading_noise_rad_per_sqrt_s,
+                 "heading random walk: sigma * sqrt(dt) * N(0, 1) added every step [rad/sqrt(s)]",
+                 rules::headingNoiseRadPerSqrtS())
+          .field("stop_rate_per_s", &O::stop_rate_per_s,
+                 "each rollout stands still from a time T ~ Exp(rate) on [1/s]",
+                 rules::stopRatePerS())
+          .field("position_noise_m_per_sqrt_s", &O::position_noise_m_per_sqrt_s,
+                 "position random walk: sigma * sqrt(dt) * N(0, 1) added to x and y every step "
+                 "[m/sqrt(s)]",
+                 rules::positionNoiseMPerSqrtS());
   return f;
 }
 

@@ -21,6 +21,9 @@ inline Rule speedDecayExponent() { return Rule::closed(0.0, 64.0); }
 inline Rule betaRampS() { return Rule::nonNegative().because("0: off"); }
 inline Rule startHeadingSigmaRad() { return Rule::nonNegative().because("0: off"); }
 inline Rule startSpeedSigmaMps() { return Rule::nonNegative().because("0: off"); }
+inline Rule headingNoiseRadPerSqrtS() { return Rule::nonNegative().because("0: off"); }
+inline Rule positionNoiseMPerSqrtS() { return Rule::nonNegative().because("0: off"); }
+inline Rule stopRatePerS() { return Rule::nonNegative().because("0: off"); }
 inline Rule groupRadiusM() { return Rule::nonNegative().because("0: off"); }
 inline Rule groupSpeedDifferenceMps() { return Rule::positive(); }
 inline Rule groupWeight() { return Rule::closed(0, 1); }

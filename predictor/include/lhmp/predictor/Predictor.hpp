@@ -61,6 +61,17 @@ enum class StartVelocity {
   /// none). With a small velocity_sigma_steps (0.3) it is the last observed displacement.
   kDisplacements,
 };
+/// How the per-rollout draws at the start of a prediction (start heading and speed noise, stop
+/// times) are made.
+enum class NoiseSampling {
+  kRandom,  ///< each rollout draws its own, independently (the default)
+  /// Latin hypercube over the k map rollouts: for each quantity the k draws take the quantiles
+  /// (π_i + u_i) / k of its distribution, π a random permutation of 0..k−1 (one per quantity) and
+  /// u_i uniform on [0, 1). Every draw still has the configured distribution, but the k draws
+  /// cover it evenly, so their median and spread are those of the distribution up to 1/k (a
+  /// random sample of 20 misses its median by 0.28 σ on average).
+  kStratified,
+};
 /// A `cvm.start_velocity`: the predictor's own choice, or one of StartVelocity.
 enum class CvmStartVelocity { kPredictor, kColumns, kDisplacements };
 
@@ -73,6 +84,11 @@ ComponentDraw parseComponentDraw(const std::string& name);  ///< "weights" | "cu
 std::string toString(ComponentDraw v);
 StartVelocity parseStartVelocity(const std::string& name);  ///< "columns" | "displacements"
 std::string toString(StartVelocity v);
+NoiseSampling parseNoiseSampling(const std::string& name);  ///< "random" | "stratified"
+std::string toString(NoiseSampling v);
+/// The standard normal quantile Φ^{-1}(p) for p in (0, 1) (Wichura's AS 241, relative error about
+/// 1e−16); −∞ / +∞ at 0 / 1, NaN outside [0, 1].
+double normalQuantile(double p);
 /// "predictor" | "columns" | "displacements"
 CvmStartVelocity parseCvmStartVelocity(const std::string& name);
 std::string toString(CvmStartVelocity v);
@@ -156,6 +172,28 @@ struct PredictorOptions {
   double mixture_cvm_share = 0.0;
   double mixture_heading_sigma_rad = 0.0;
   double mixture_speed_sigma_mps = 0.0;
+  /// How the map rollouts' start noise and stop times are drawn (NoiseSampling): kRandom (the
+  /// default) or kStratified (a Latin hypercube over the k rollouts). With neither start noise
+  /// nor stops nothing is drawn either way.
+  NoiseSampling start_noise_sampling = NoiseSampling::kRandom;
+  /// Heading noise per step (0: off, no random number drawn): every step of a map rollout that
+  /// moves adds σ √Δt · N(0, 1) to its new heading (after the blending, and on the steps that
+  /// continue at constant velocity where the map has no information), a random walk of the
+  /// heading that the blending pulls back toward the map's flow where the map has one.
+  double heading_noise_rad_per_sqrt_s = 0.0;
+  /// Stops (0: off, no random number drawn): each map rollout draws a stop time T ~ Exp(rate)
+  /// [1/s] at the start (after the start noise); the step that begins at or after T and every
+  /// later one leave it standing where it is (speed 0, no map sample, no density recorded). At
+  /// horizon H a share 1 − exp(−rate · H) of the rollouts have stopped somewhere along their way:
+  /// people stop to wait, to shop or to talk, which no flow of the map and no symmetric speed
+  /// noise describes.
+  double stop_rate_per_s = 0.0;
+  /// Position noise per step (0: off, no random number drawn): every step of a map rollout, also
+  /// a standing one (stop_rate_per_s), adds σ √Δt · N(0, 1) to x and to y (a displacement that
+  /// would end in an obstacle is not taken). People who stand shift, and trackers jitter: without
+  /// it the rollouts of a person who stands are stacked on one point, and the KDE of a stack puts
+  /// the truth a few decimetres away at the clip of the KDE-NLL.
+  double position_noise_m_per_sqrt_s = 0.0;
   /// The rollouts mixture_cvm_share gives the constant-velocity component.
   int mixtureCvmRollouts() const;
   /// Throws InvalidArgument naming the field, its value and the rule.
