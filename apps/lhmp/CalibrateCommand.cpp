@@ -7,11 +7,15 @@
 //   2. its noise: σ from `lhmp cvm-noise` on the map-training persons, scaled by 0.5, 0.75, 1 or
 //      1.5, by its own KDE-NLL;
 //   3. the sampler's start velocity and window, by its point ADE;
-//   4. the sampler's heading blending β and its mixture with the noisy constant velocity, by an
-//      objective with KDE-NLL, minADE and point ADE all in it (J below).
+//   4. the sampler's spread, by an objective with KDE-NLL, minADE and point ADE all in it (J
+//      below): β with the start noise (stratified over the k rollouts), then the component
+//      draw, the speed relaxation, stops, heading and position noise, the mixture with the noisy
+//      constant velocity, the sampling rule and the point prediction's weight temperature, each
+//      tried against the best so far.
 // Writes the config (predictor, evaluation, cvm with rollouts = predictor.num_rollouts) and prints
 // every choice.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -293,24 +297,35 @@ void run(const CalibrateArgs& a) {
       ", predictor.velocity_sigma_steps = " + num(po.velocity_sigma_steps) +
       ": the lowest validation point ADE of the sampler");
 
-  // 4. β and the start noise (a share of the noisy constant velocity's σ, so the map's rollouts
-  //    fan out as far as people do), then the mixture with the noisy constant velocity, by J.
+  // 4. The rollouts' spread, by J, in stages, each value tried against the best so far. The
+  //    draws at the start are stratified (a Latin hypercube over the k rollouts) and the point
+  //    prediction's density weights are off (τ = 0) while the spread is chosen: with speed noise
+  //    the map's density favours its typical speed over the person's own (τ = 1 is tried last).
   say("objective J = mean over the horizons of ADE / ADE(deterministic cvm) + minADE / "
       "minADE(noisy cvm) + 0.1 x (KDE-NLL - KDE-NLL(noisy cvm)) on the validation windows");
-  const auto scored = [&](const predictor::PredictorOptions& o, const std::string& label) {
-    const Scores s = modRun(o);
+  predictor::EvaluationOptions eval_mod = eval;
+  eval_mod.weight_temperature = 0.0;
+  const auto scoredWith = [&](const predictor::PredictorOptions& o,
+                              const predictor::EvaluationOptions& e, const std::string& label) {
+    const predictor::MoDPredictor p(map, o);
+    const Scores s = scoresOf(predictor::evaluatePredictor(p, val, e, a.run.seed, a.run.threads));
     const double j = objective(s, cvm_scores, noisy_scores);
     std::ostringstream js;
     js << std::fixed << std::setprecision(4) << j;
     say("  " + label + ": " + scoreLine(s) + ", J " + js.str());
     return j;
   };
+  const auto scored = [&](const predictor::PredictorOptions& o, const std::string& label) {
+    return scoredWith(o, eval_mod, label);
+  };
   best = INFINITY;
   predictor::PredictorOptions chosen = po;
+  chosen.start_noise_sampling = predictor::NoiseSampling::kStratified;
   double chosen_noise = 0.0;
   for (const double beta : {1.0, 2.0, 4.0})
     for (const double noise : {0.0, 0.5, 1.0}) {
       predictor::PredictorOptions o = po;
+      o.start_noise_sampling = predictor::NoiseSampling::kStratified;
       o.beta = beta;
       o.start_heading_sigma_rad = noise * noisy.heading_sigma_rad;
       o.start_speed_sigma_mps = noise * noisy.speed_sigma_mps;
@@ -325,22 +340,100 @@ void run(const CalibrateArgs& a) {
   say("predictor.beta = " + num(chosen.beta) +
       ", predictor.start_heading_sigma_rad = " + num(chosen.start_heading_sigma_rad) +
       ", predictor.start_speed_sigma_mps = " + num(chosen.start_speed_sigma_mps) + " (" +
-      num(chosen_noise) + " x the noisy constant velocity's): the lowest J");
+      num(chosen_noise) +
+      " x the noisy constant velocity's), start_noise_sampling = " + "stratified: the lowest J");
+  // One value of a key against the best so far; kept if its J is lower.
+  const auto tryValue = [&](const predictor::PredictorOptions& o, const std::string& label) {
+    const double j = scored(o, label);
+    if (j < best) {
+      best = j;
+      chosen = o;
+      return true;
+    }
+    return false;
+  };
+  const double h_max = *std::max_element(eval.horizons_s.begin(), eval.horizons_s.end());
+  {
+    predictor::PredictorOptions o = chosen;
+    o.component_draw = predictor::ComponentDraw::kCurrentVelocity;
+    tryValue(o, "component_draw current_velocity");
+    say("predictor.component_draw = " + predictor::toString(chosen.component_draw) +
+        ": the lower J of weights and current_velocity");
+  }
+  {
+    predictor::PredictorOptions o = chosen;
+    o.speed_relaxation_time_s = h_max / 2.0;
+    o.speed_blending = false;
+    tryValue(o, "speed_relaxation_time_s " + num(o.speed_relaxation_time_s) +
+                    " (half the longest horizon)");
+    say("predictor.speed_relaxation_time_s = " + num(chosen.speed_relaxation_time_s) +
+        ": the lower J (0 is the value above)");
+  }
+  {
+    const predictor::PredictorOptions before = chosen;
+    for (const double f : {0.25, 1.0}) {
+      predictor::PredictorOptions o = before;
+      o.stop_rate_per_s = f / h_max;
+      tryValue(o, "stop_rate_per_s " + num(o.stop_rate_per_s) + " (" + num(f) +
+                      " / the longest horizon)");
+    }
+    say("predictor.stop_rate_per_s = " + num(chosen.stop_rate_per_s) +
+        ": the lowest J (0 is the value above)");
+  }
+  {
+    const predictor::PredictorOptions before = chosen;
+    for (const double f : {0.5, 1.0}) {
+      predictor::PredictorOptions o = before;
+      o.heading_noise_rad_per_sqrt_s = f * noisy.heading_sigma_rad / std::sqrt(h_max);
+      tryValue(o, "heading_noise_rad_per_sqrt_s " + num(o.heading_noise_rad_per_sqrt_s) + " (" +
+                      num(f) + " x the cvm heading sigma / sqrt(the longest horizon))");
+    }
+    say("predictor.heading_noise_rad_per_sqrt_s = " + num(chosen.heading_noise_rad_per_sqrt_s) +
+        ": the lowest J (0 is the value above)");
+  }
+  {
+    const predictor::PredictorOptions before = chosen;
+    for (const double f : {0.25, 0.5}) {
+      predictor::PredictorOptions o = before;
+      o.position_noise_m_per_sqrt_s = f * noisy.speed_sigma_mps * std::sqrt(cfg.predictor.dt_s);
+      if (!(o.position_noise_m_per_sqrt_s > 0.0)) continue;
+      tryValue(o, "position_noise_m_per_sqrt_s " + num(o.position_noise_m_per_sqrt_s) + " (" +
+                      num(f) + " x the cvm speed sigma x sqrt(dt))");
+    }
+    say("predictor.position_noise_m_per_sqrt_s = " + num(chosen.position_noise_m_per_sqrt_s) +
+        ": the lowest J (0 is the value above)");
+  }
   const predictor::PredictorOptions before_mixture = chosen;
   for (const double share : {0.25, 0.5, 0.75}) {
     predictor::PredictorOptions o = before_mixture;
     o.mixture_cvm_share = share;
     o.mixture_heading_sigma_rad = noisy.heading_sigma_rad;
     o.mixture_speed_sigma_mps = noisy.speed_sigma_mps;
-    const double j = scored(o, "mixture_cvm_share " + num(share));
-    if (j < best) {
-      best = j;
-      chosen = o;
-    }
+    tryValue(o, "mixture_cvm_share " + num(share));
   }
   say("predictor.mixture_cvm_share = " + num(chosen.mixture_cvm_share) +
       (chosen.mixture_cvm_share > 0.0 ? " (its sigma the noisy constant velocity's)" : "") +
       ": the lowest J (0 is the value above)");
+  {
+    predictor::PredictorOptions o = chosen;
+    o.start_noise_sampling = predictor::NoiseSampling::kRandom;
+    tryValue(o, "start_noise_sampling random");
+    say("predictor.start_noise_sampling = " + predictor::toString(chosen.start_noise_sampling) +
+        ": the lower J of stratified and random");
+  }
+  double temperature = 0.0;
+  {
+    predictor::EvaluationOptions e = eval_mod;
+    e.weight_temperature = 1.0;
+    const double j = scoredWith(chosen, e, "evaluation.weight_temperature 1");
+    if (j < best) {
+      best = j;
+      temperature = 1.0;
+    }
+    say("evaluation.weight_temperature = " + num(temperature) +
+        ": the lower J of 0 (equal weights) and 1 (the density weights)");
+  }
+  cfg.evaluation.weight_temperature = temperature;
   cfg.predictor = chosen;
   cfg.cvm = noisy;
   cfg.evaluation.start_stride_s = 0.0;

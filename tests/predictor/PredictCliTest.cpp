@@ -11,6 +11,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "support/LhmpCli.hpp"
 
@@ -50,12 +53,40 @@ void writeWalkers(const fs::path& p) {
 const std::vector<std::string> kHorizonKeys = {"horizon_s", "n",       "ade_mean",  "ade_std",
                                                "fde_mean",  "fde_std", "ade_min_k", "fde_min_k"};
 
+// The shipped configs/atc/lhmp.yaml with the values of some of its `  key:` lines replaced.
+fs::path shippedAtcWith(const fs::path& dir,
+                        const std::vector<std::pair<std::string, std::string>>& values) {
+  std::ifstream in(kSrc + "/configs/atc/lhmp.yaml");
+  std::ostringstream out;
+  std::string line;
+  std::size_t replaced = 0;
+  while (std::getline(in, line)) {
+    for (const auto& [key, value] : values)
+      if (line.rfind("  " + key + ":", 0) == 0) {
+        line = "  " + key + ": " + value;
+        ++replaced;
+      }
+    out << line << "\n";
+  }
+  EXPECT_EQ(replaced, values.size());  // every key is in the shipped file
+  const fs::path p = dir / "atc_without_spread.yaml";
+  std::ofstream(p) << out.str();
+  return p;
+}
+
 TEST(PredictCli, UniformFlowAndStraightWalkersGiveNearZeroErrors) {
   const auto d = tmpDir();
   writeUniformMap(d / "map.csv");
   writeWalkers(d / "walk.csv");
-  const std::string common = " --data " + (d / "walk.csv").string() + " --config " + kSrc +
-                             "/configs/atc/lhmp.yaml --quiet";
+  // The error bounds hold for the shipped sampler without its spread of futures (issue #35:
+  // speed noise, stops, position noise and the relaxation toward the map's 1 m/s, which the
+  // 1.3 m/s walkers do not follow); the shipped config itself is run below.
+  const fs::path bare = shippedAtcWith(d, {{"start_speed_sigma_mps", "0.0"},
+                                           {"stop_rate_per_s", "0.0"},
+                                           {"position_noise_m_per_sqrt_s", "0.0"},
+                                           {"speed_relaxation_time_s", "0.0"}});
+  const std::string common =
+      " --data " + (d / "walk.csv").string() + " --config " + bare.string() + " --quiet";
   const auto cvm = run("predict --predictor cvm" + common + " --json " + (d / "cvm.json").string());
   ASSERT_EQ(cvm.status, 0) << cvm.output;
   const auto mod =
@@ -124,6 +155,26 @@ TEST(PredictCli, UniformFlowAndStraightWalkersGiveNearZeroErrors) {
           " --labels cvm mod --metric fde --png " + (d / "curves.png").string());
   ASSERT_EQ(plot.status, 0) << plot.output;
   EXPECT_GT(fs::file_size(d / "curves.png"), 1000u);
+
+  // The shipped config: a spread of futures around the walk. The rollouts' speeds are
+  // stratified around the observed 1.3 m/s, so the best of the 20 stays near the truth while
+  // the point prediction, the median, lags behind it (stops; the map's 1 m/s); the truth lies
+  // inside the KDE's 90 % region at every horizon, and the standing steps of stopped rollouts
+  // draw no map sample.
+  const auto shipped =
+      run("predict --map " + (d / "map.csv").string() + " --map-format cliff-matlab-csv --data " +
+          (d / "walk.csv").string() + " --config " + kSrc + "/configs/atc/lhmp.yaml --quiet" +
+          " --json " + (d / "shipped.json").string());
+  ASSERT_EQ(shipped.status, 0) << shipped.output;
+  const auto js = readJson(d / "shipped.json");
+  for (std::size_t h = 0; h < 6; ++h) {
+    const auto& hj = js["horizons"][h];
+    EXPECT_LT(hj["ade_min_k"].get<double>(), 0.1 * hj["horizon_s"].get<double>());
+    EXPECT_LE(hj["ade_min_k"].get<double>(), hj["ade_mean"].get<double>());
+    EXPECT_DOUBLE_EQ(hj["kde_coverage_90"].get<double>(), 1.0);
+    EXPECT_LT(hj["kde_nll_mean"].get<double>(), 20.0);
+  }
+  EXPECT_GT(js["unsampled_points"].get<int>(), 0);
 }
 
 TEST(PredictCli, SameSeedSameResultsForAnyThreadCount) {
@@ -236,11 +287,24 @@ TEST(PredictCli, CalibrateWritesAConfigThatPredictAndTheBaselineRead) {
                        (d / "P.yaml").string() + " --json " + (d / "cal.json").string());
   ASSERT_EQ(cal.status, 0) << cal.output;
   // Every choice is printed and kept in the file's comments.
-  for (const char* what : {"cvm.start_velocity", "cvm.heading_sigma_rad", "predictor.beta",
-                           "predictor.mixture_cvm_share", "validation persons"})
+  for (const char* what :
+       {"cvm.start_velocity", "cvm.heading_sigma_rad", "predictor.beta",
+        "predictor.mixture_cvm_share", "validation persons", "predictor.component_draw",
+        "predictor.speed_relaxation_time_s", "predictor.stop_rate_per_s",
+        "predictor.heading_noise_rad_per_sqrt_s", "predictor.position_noise_m_per_sqrt_s",
+        "predictor.start_noise_sampling", "evaluation.weight_temperature"})
     EXPECT_THAT(cal.output, HasSubstr(what)) << what;
   const auto j = readJson(d / "cal.json");
   const auto& c = j["config"];
+  // The file holds what was printed (issue #35 item 2: the sampler's spread).
+  EXPECT_THAT(cal.output,
+              HasSubstr("predictor.start_noise_sampling = " +
+                        c["predictor"]["start_noise_sampling"].get<std::string>() + ":"));
+  EXPECT_THAT(cal.output, HasSubstr("predictor.component_draw = " +
+                                    c["predictor"]["component_draw"].get<std::string>() + ":"));
+  EXPECT_THAT(cal.output,
+              HasSubstr("evaluation.weight_temperature = " +
+                        std::to_string(c["evaluation"]["weight_temperature"].get<int>()) + ":"));
   EXPECT_EQ(c["cvm"]["rollouts"].get<int>(), c["predictor"]["num_rollouts"].get<int>());
   EXPECT_GT(c["cvm"]["heading_sigma_rad"].get<double>(), 0.0);
   EXPECT_DOUBLE_EQ(c["evaluation"]["kde_bandwidth_growth_mps"].get<double>(), 0.0);

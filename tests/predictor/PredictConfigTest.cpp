@@ -47,12 +47,30 @@ TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
   // The second tuning round (docs/results/predictor.md): ATC and ETH/UCY values of their own, the
   // same KDE rule for the MoD predictor and the noisy floor.
   EXPECT_DOUBLE_EQ(atc.predictor.beta_ramp_s, 3.0);
-  EXPECT_DOUBLE_EQ(atc.evaluation.weight_temperature, 1.0);
+  // Equal weights since issue #35 item 2 (the density weights favour the map's typical speed
+  // over a rollout's own once the speeds are spread).
+  EXPECT_DOUBLE_EQ(atc.evaluation.weight_temperature, 0.0);
   // Third round: the speed decay with its start-speed threshold, on ATC only; the baseline keeps
   // its constant velocity.
   EXPECT_DOUBLE_EQ(atc.predictor.speed_decay_time_s, 960.0);
   EXPECT_DOUBLE_EQ(atc.predictor.speed_decay_exponent, 16.0);
   EXPECT_DOUBLE_EQ(atc.cvm.speed_decay_time_s, 0.0);
+  // Issue #35 item 2: a calibrated spread of futures (docs/predictor.md).
+  EXPECT_DOUBLE_EQ(atc.predictor.start_speed_sigma_mps, 0.26);
+  EXPECT_EQ(atc.predictor.start_noise_sampling, NoiseSampling::kStratified);
+  EXPECT_EQ(atc.predictor.component_draw, ComponentDraw::kCurrentVelocity);
+  EXPECT_DOUBLE_EQ(atc.predictor.stop_rate_per_s, 0.005);
+  EXPECT_DOUBLE_EQ(atc.predictor.position_noise_m_per_sqrt_s, 0.15);
+  // Every other shipped config leaves the new keys off.
+  for (const char* name :
+       {"configs/atc/lhmp_published.yaml", "configs/atc/lhmp_published_code.yaml",
+        "configs/atc/lhmp_cvm_noisy.yaml", "configs/ethucy/lhmp.yaml"}) {
+    const auto c = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/" + name);
+    EXPECT_EQ(c.predictor.start_noise_sampling, NoiseSampling::kRandom) << name;
+    EXPECT_DOUBLE_EQ(c.predictor.stop_rate_per_s, 0.0) << name;
+    EXPECT_DOUBLE_EQ(c.predictor.position_noise_m_per_sqrt_s, 0.0) << name;
+    EXPECT_DOUBLE_EQ(c.predictor.heading_noise_rad_per_sqrt_s, 0.0) << name;
+  }
   const auto noisy =
       loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp_cvm_noisy.yaml");
   EXPECT_DOUBLE_EQ(noisy.evaluation.kde_bandwidth_growth_mps,
