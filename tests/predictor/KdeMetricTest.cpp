@@ -23,8 +23,9 @@ TEST(KdeMetric, DefaultsAreTheStandardMetric) {
   EXPECT_DOUBLE_EQ(o.kde_bandwidth_growth_mps, 0.0);
   EXPECT_DOUBLE_EQ(o.kde_max_nll, 20.0);
   // Every shipped config scores with the standard metric.
-  for (const char* name : {"atc/lhmp.yaml", "atc/lhmp_cvm_noisy.yaml", "atc/lhmp_published.yaml",
-                           "atc/lhmp_published_code.yaml", "ethucy/lhmp.yaml"}) {
+  for (const char* name :
+       {"atc/lhmp.yaml", "atc/lhmp_cvm_noisy.yaml", "atc/lhmp_published.yaml",
+        "atc/lhmp_published_code.yaml", "ethucy/lhmp.yaml", "atc/lhmp_cvm_noisy_cvmnoise.yaml"}) {
     const auto c = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/" + name);
     EXPECT_DOUBLE_EQ(c.evaluation.kde_bandwidth_floor_m, 0.01) << name;
     EXPECT_DOUBLE_EQ(c.evaluation.kde_bandwidth_growth_mps, 0.0) << name;
@@ -35,6 +36,11 @@ TEST(KdeMetric, DefaultsAreTheStandardMetric) {
   const auto noisy =
       loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp_cvm_noisy.yaml");
   EXPECT_EQ(atc.predictor.num_rollouts, noisy.cvm.rollouts);
+  const auto raw =
+      loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp_cvm_noisy_cvmnoise.yaml");
+  EXPECT_EQ(atc.predictor.num_rollouts, raw.cvm.rollouts);
+  EXPECT_DOUBLE_EQ(raw.cvm.heading_sigma_rad, 0.6935);  // lhmp cvm-noise's as measured
+  EXPECT_EQ(raw.cvm.apply(raw.predictor).start_velocity, StartVelocity::kColumns);
 }
 
 TEST(KdeMetric, OneSampleIsAGaussianOfTheFloor) {

@@ -15,9 +15,10 @@ namespace {
 using ::testing::HasSubstr;
 
 TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
-  for (const char* name : {"configs/atc/lhmp.yaml", "configs/atc/lhmp_published.yaml",
-                           "configs/atc/lhmp_published_code.yaml",
-                           "configs/atc/lhmp_cvm_noisy.yaml", "configs/ethucy/lhmp.yaml"}) {
+  for (const char* name :
+       {"configs/atc/lhmp.yaml", "configs/atc/lhmp_published.yaml",
+        "configs/atc/lhmp_published_code.yaml", "configs/atc/lhmp_cvm_noisy.yaml",
+        "configs/ethucy/lhmp.yaml", "configs/atc/lhmp_cvm_noisy_cvmnoise.yaml"}) {
     SCOPED_TRACE(name);
     const auto cfg = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/" + name);
     EXPECT_NO_THROW(cfg.validate());
