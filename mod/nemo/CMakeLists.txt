@@ -14,6 +14,12 @@ add_library(lhmp_nemo
   src/ModelFile.cpp
   src/NemoMap.cpp
   src/Trainer.cpp
+  src/TrainData.cpp
+  src/TrainStep.cpp
+  src/TrainCheckpoint.cpp
+  src/Ema.cpp
+  src/GridSmoothness.cpp
+  src/Ensemble.cpp
   src/AutoConfig.cpp
   src/Update.cpp
   src/Coverage.cpp

@@ -1,0 +1,159 @@
+// The trainer's checkpoints (Trainer.hpp): what they record of the run and the options, the exact
+// resume and its refusals.
+
+#include <cmath>
+
+#include "TrainDetail.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
+#include "lhmp/mod/Parallel.hpp"
+#include "lhmp/nemo/ModelFile.hpp"
+
+namespace lhmp::nemo::detail {
+namespace {
+
+EpochRecord recordFromJson(const Json& j) {
+  EpochRecord e;
+  e.epoch = j.at("epoch").get<int>();
+  e.train_nll = j.at("train_nll").get<double>();
+  e.validation_nll = j.at("validation_nll").is_null() ? std::numeric_limits<double>::quiet_NaN()
+                                                      : j.at("validation_nll").get<double>();
+  e.seconds = j.at("seconds").get<double>();
+  e.samples_per_s = j.at("samples_per_s").get<double>();
+  e.best = j.at("best").get<bool>();
+  return e;
+}
+
+std::vector<float> plain(const AlignedFloats& a) { return std::vector<float>(a.begin(), a.end()); }
+AlignedFloats aligned(const std::vector<float>& a) { return AlignedFloats(a.begin(), a.end()); }
+
+}  // namespace
+
+Json toJson(const EpochRecord& e) {
+  return Json{{"epoch", e.epoch},
+              {"train_nll", e.train_nll},
+              {"validation_nll", std::isfinite(e.validation_nll) ? Json(e.validation_nll) : Json()},
+              {"seconds", e.seconds},
+              {"samples_per_s", e.samples_per_s},
+              {"best", e.best}};
+}
+
+Json trainingJson(const TrainOptions& t) {
+  Json j{{"batch_size", t.batch_size},
+         {"learning_rate", t.learning_rate},
+         {"beta1", t.beta1},
+         {"beta2", t.beta2},
+         {"epsilon", t.epsilon},
+         {"validation_fraction", t.validation_fraction},
+         {"split", toString(t.split)},
+         {"seed", t.seed},
+         {"threads", resolveThreads(t.threads)}};
+  if (t.split == SplitMode::kTimeBlocks) {
+    j["block_s"] = t.block_s;
+    j["block_modulus"] = t.block_modulus;
+  }
+  if (t.weight_decay > 0) j["weight_decay"] = t.weight_decay;
+  if (t.grid_smoothness > 0) j["grid_smoothness"] = t.grid_smoothness;
+  if (t.patience > 0) j["patience"] = t.patience;
+  if (t.lr_schedule != LrSchedule::kConstant) {
+    j["lr_schedule"] = toString(t.lr_schedule);
+    j["lr_min_fraction"] = t.lr_min_fraction;
+  }
+  if (t.ema_decay > 0) j["ema_decay"] = t.ema_decay;
+  return j;
+}
+
+void restoreCheckpoint(const std::string& path, const NemoConfig& config, const Json& train_json,
+                       std::uint64_t data_fp, bool averaging, std::size_t P, TrainState& s) {
+  const TrainOptions& opt = config.training;
+  const NemoFile ck = readNemoFile(path);
+  if (ck.kind != "checkpoint") throw ParseError(path + ": not a NeMo training checkpoint");
+  const Json extra = Json::parse(ck.extra_json);
+  auto same = [&](const Json& a, const Json& b, const char* what) {
+    if (a != b)
+      throw InvalidArgument(path + ": cannot resume: the checkpoint's " + std::string(what) +
+                            " differ from this run's (" + a.dump() + " vs " + b.dump() + ")");
+  };
+  {
+    NemoFile tmp;
+    tmp.network = config.network;
+    tmp.normalization = config.normalization;
+    // Compare through the file's own JSON encoding.
+    auto enc = [](const NemoFile& f) {
+      return Json{{"n", f.network.grid_height},
+                  {"w", f.network.grid_width},
+                  {"c", f.network.grid_features},
+                  {"e", toString(f.network.time_encoding)},
+                  {"j", f.network.components},
+                  {"h", f.network.spatial_hidden},
+                  {"o", f.network.spatial_out},
+                  {"s", f.network.siren_hidden},
+                  {"d", f.network.dropout},
+                  {"l", f.network.layer_norm},
+                  {"tm", toString(f.normalization.time_mode)},
+                  {"b",
+                   {f.normalization.x_min, f.normalization.x_max, f.normalization.y_min,
+                    f.normalization.y_max}},
+                  {"t", {f.normalization.t_min, f.normalization.t_max}}};
+    };
+    same(enc(ck), enc(tmp), "architecture or normalisation");
+  }
+  {
+    // An average cannot be rebuilt from the iterates: say so before the generic comparison.
+    const Json& ck_training = extra.at("training");
+    const bool ck_averaging = ck_training.contains("ema_decay");
+    if (ck_averaging != averaging)
+      throw InvalidArgument(
+          path + ": cannot resume: the checkpoint was trained with training.ema_decay = " +
+          (ck_averaging ? ck_training.at("ema_decay").dump() : std::string("0")) +
+          " and this run has training.ema_decay = " + formatNumber(opt.ema_decay) +
+          (averaging ? " (the checkpoint holds no parameter average to continue)" : "") +
+          "; use the checkpoint's value or start a new run without --resume");
+  }
+  same(extra.at("training"), train_json, "training options (or thread count)");
+  if (extra.at("data_fingerprint").get<std::uint64_t>() != data_fp)
+    throw InvalidArgument(path + ": cannot resume: the checkpoint was trained on other data");
+  s.params = aligned(ck.array("params", path));
+  s.adam_m = aligned(ck.array("adam_m", path));
+  s.adam_v = aligned(ck.array("adam_v", path));
+  s.best_params = aligned(ck.array("best_params", path));
+  if (averaging) s.average = aligned(ck.array("ema", path));
+  if (s.params.size() != P || s.adam_m.size() != P || s.adam_v.size() != P ||
+      s.best_params.size() != P || (averaging && s.average.size() != P))
+    throw ParseError(path + ": checkpoint arrays have the wrong size");
+  s.step = extra.at("step").get<std::int64_t>();
+  s.epoch_done = extra.at("epochs_completed").get<int>();
+  s.best_val = extra.at("best_validation_nll").is_null()
+                   ? std::numeric_limits<double>::infinity()
+                   : extra.at("best_validation_nll").get<double>();
+  s.best_epoch = extra.at("best_epoch").get<int>();
+  for (const auto& e : extra.at("history")) s.history.push_back(recordFromJson(e));
+}
+
+void writeCheckpoint(const std::string& path, const NemoConfig& config, const Json& train_json,
+                     std::uint64_t data_fp, const TrainState& s, bool averaging) {
+  NemoFile ck;
+  ck.kind = "checkpoint";
+  ck.network = config.network;
+  ck.normalization = config.normalization;
+  Json hist = Json::array();
+  for (const auto& h : s.history) hist.push_back(toJson(h));
+  ck.extra_json = Json{
+      {"training", train_json},
+      {"data_fingerprint", data_fp},
+      {"step", s.step},
+      {"epochs_completed", s.epoch_done},
+      {"epochs_planned", config.training.epochs},
+      {"best_validation_nll", std::isfinite(s.best_val) ? Json(s.best_val) : Json()},
+      {"best_epoch", s.best_epoch},
+      {"history",
+       hist}}.dump();
+  ck.arrays = {{"params", plain(s.params)},
+               {"adam_m", plain(s.adam_m)},
+               {"adam_v", plain(s.adam_v)},
+               {"best_params", plain(s.best_params)}};
+  if (averaging) ck.arrays.push_back({"ema", plain(s.average)});
+  writeNemoFile(path, ck);
+}
+
+}  // namespace lhmp::nemo::detail
