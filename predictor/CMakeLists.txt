@@ -5,6 +5,12 @@ find_package(nlohmann_json REQUIRED)
 add_library(lhmp_predictor
   src/Predictor.cpp
   src/Evaluation.cpp
+  src/EvaluationOptions.cpp
+  src/EvaluationWindows.cpp
+  src/PointPrediction.cpp
+  src/KdeScore.cpp
+  src/Scoring.cpp
+  src/CvmNoise.cpp
   src/Neighbours.cpp
   src/ForecasterData.cpp
   src/ForecasterTrain.cpp
