@@ -1,6 +1,7 @@
 # lhmp::cliff — CLiFF-map (batch, mean shift + EM), interval sequences and the Online CLiFF-map.
 add_library(lhmp_cliff
   src/CliffFit.cpp
+  src/MeanShift.cpp
   src/CliffMap.cpp
   src/CliffConfig.cpp)
 add_library(lhmp::cliff ALIAS lhmp_cliff)
