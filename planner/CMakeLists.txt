@@ -7,6 +7,8 @@ add_library(lhmp_planner
   src/FlowCost.cpp
   src/FlowObjective.cpp
   src/Planner.cpp
+  src/GuidePath.cpp
+  src/RefinePath.cpp
   src/SpaceTimeCost.cpp
   src/PlannerOptions.cpp)
 add_library(lhmp::planner ALIAS lhmp_planner)
