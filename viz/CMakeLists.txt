@@ -29,7 +29,7 @@ add_custom_command(OUTPUT ${LHMP_VIEW_GENERATED}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/EmbedAssets.cmake
   DEPENDS ${LHMP_VIEW_ASSETS} ${CMAKE_CURRENT_SOURCE_DIR}/EmbedAssets.cmake
   COMMENT "Embedding the lhmp view page assets")
-add_library(lhmp_view src/HtmlView.cpp ${LHMP_VIEW_GENERATED})
+add_library(lhmp_view src/HtmlView.cpp src/ViewSampling.cpp src/ViewLayers.cpp ${LHMP_VIEW_GENERATED})
 add_library(lhmp::view ALIAS lhmp_view)
 lhmp_target_options(lhmp_view)
 target_include_directories(lhmp_view PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
