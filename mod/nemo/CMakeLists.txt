@@ -22,6 +22,7 @@ add_library(lhmp_nemo
   src/Ensemble.cpp
   src/AutoConfig.cpp
   src/Update.cpp
+  src/Replay.cpp
   src/Coverage.cpp
   src/TorchImport.cpp)
 add_library(lhmp::nemo ALIAS lhmp_nemo)
