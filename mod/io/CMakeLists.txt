@@ -8,6 +8,7 @@ add_library(lhmp_io
   src/DataReaders.cpp
   src/DataCache.cpp
   src/MapIO.cpp
+  src/MapFormats.cpp
   src/Manifest.cpp
   src/YamlUtil.cpp
   src/ConfigBinding.cpp
