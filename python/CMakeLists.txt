@@ -14,7 +14,7 @@ pybind11_add_module(lhmp_python MODULE NO_EXTRAS src/Module.cpp src/MapBindings.
 lhmp_target_options(lhmp_python)
 target_include_directories(lhmp_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lhmp_python PRIVATE lhmp::mod lhmp::io lhmp::eval lhmp::nemo lhmp::cliff
-                      lhmp::stef lhmp::predictor lhmp::predictor_config lhmp::predictor_report lhmp::planner lhmp::people
+                      lhmp::stef lhmp::classical lhmp::predictor lhmp::predictor_config lhmp::predictor_report lhmp::planner lhmp::people
                       lhmp::occupancy lhmp::viz lhmp::view nlohmann_json::nlohmann_json)
 set_target_properties(lhmp_python PROPERTIES
   OUTPUT_NAME _lhmp

@@ -10,16 +10,16 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <utility>
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
 #include "Progress.hpp"
-#include "lhmp/cliff/CliffConfig.hpp"
-#include "lhmp/io/MapIO.hpp"
+#include "lhmp/classical/BuildMap.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Parallel.hpp"
-#include "lhmp/stef/StefConfig.hpp"
 
 namespace lhmp::app {
 namespace {
@@ -44,6 +44,20 @@ std::size_t countComponents(const std::vector<MapLocation>& locs) {
   return n;
 }
 
+// The progress bar's label and unit: what the build counts.
+std::pair<const char*, const char*> progressLabel(const classical::BuildSpec& spec) {
+  switch (spec.output()) {
+    case classical::BuildOutput::kStef:
+      return {"build: STeF cells", "cells"};
+    case classical::BuildOutput::kCliffMap:
+      return {"build: CLiFF locations", "locations"};
+    case classical::BuildOutput::kSequence:
+      break;
+  }
+  if (spec.type == "cliff") return {"build: CLiFF intervals", "intervals"};
+  return {"build: online CLiFF batches", "batches"};
+}
+
 void run(const BuildArgs& a) {
   const auto t_start = Clock::now();
   nlohmann::json summary{{"type", a.type},
@@ -51,32 +65,12 @@ void run(const BuildArgs& a) {
                          {"data", a.data.files},
                          {"out", a.out},
                          {"threads", resolveThreads(a.run.threads)}};
-  std::string effective;
-  cliff::CliffBuildConfig cliff_config;
-  stef::StefOptions stef_options;
-  if (a.config_path.empty()) {
-    // No config: one static CLiFF-map with the shipped defaults (docs/classical.md).
-    if (a.type != "cliff")
-      throw InvalidArgument("--type " + a.type +
-                            " needs --config (only --type cliff has defaults)");
-    cliff_config = cliff::CliffBuildConfig{};
-    cliff_config.validate();
-    effective = cliff::toYaml(cliff_config);
+  const classical::BuildSpec spec = classical::chooseBuild(
+      a.type, a.config_path.empty() ? std::nullopt : std::optional<std::string>(a.config_path));
+  if (spec.defaults) {
     summary["config"] = "(defaults: one static CLiFF-map)";
     info() << "build: no --config: one static CLiFF-map with the defaults (grid "
-           << cliff_config.cliff.grid_step_m << " m, radius " << cliff_config.cliff.radius_m
-           << " m)\n";
-  } else if (a.type == "cliff" || a.type == "online-cliff") {
-    cliff_config = cliff::loadCliffBuildConfig(a.config_path);
-    if (cliff_config.type != a.type)
-      throw InvalidArgument(a.config_path + ": type = '" + cliff_config.type +
-                            "' does not match --type " + a.type);
-    effective = cliff::toYaml(cliff_config);
-  } else if (a.type == "stef") {
-    stef_options = stef::loadStefConfig(a.config_path);
-    effective = stef::toYaml(stef_options);
-  } else {
-    throw InvalidArgument("--type " + a.type + "; must be cliff, online-cliff or stef");
+           << spec.cliff.cliff.grid_step_m << " m, radius " << spec.cliff.cliff.radius_m << " m)\n";
   }
   // The output folder is created if missing (the maps of a sequence go next to the manifest).
   if (const auto parent = std::filesystem::path(a.out).parent_path(); !parent.empty())
@@ -91,50 +85,35 @@ void run(const BuildArgs& a) {
   summary["load_s"] = load_s;
 
   t0 = Clock::now();
+  const classical::BuildOutput output = spec.output();
   double write_s = 0.0;
-  if (a.type == "stef") {
-    ProgressReporter p("build: STeF cells", "cells");
-    const stef::StefMap map =
-        stef::buildStefMap(data.samples, stef_options, a.run.threads, std::ref(p));
+  {
+    const auto [label, unit] = progressLabel(spec);
+    ProgressReporter p(label, unit);
+    const classical::BuiltMap built =
+        classical::buildMap(spec, data.samples, a.run.threads, std::ref(p));
     summary["build_s"] = secondsSince(t0);
-    summary["cells"] = map.cells().size();
+    if (output == classical::BuildOutput::kStef) {
+      summary["cells"] = built.stef->cells().size();
+    } else if (output == classical::BuildOutput::kCliffMap) {
+      summary["locations"] = built.locations.size();
+      summary["components"] = countComponents(built.locations);
+    } else {
+      nlohmann::json per = nlohmann::json::array();
+      for (const auto& m : built.sequence)
+        per.push_back({{"start", m.start},
+                       {"end", m.end},
+                       {"locations", m.locations.size()},
+                       {"components", countComponents(m.locations)}});
+      summary["maps"] = per;
+    }
     const auto tw = Clock::now();
-    stef::writeStef(a.out, map);
-    write_s = secondsSince(tw);
-  } else if (a.type == "cliff" && !cliff_config.sequence) {
-    ProgressReporter p("build: CLiFF locations", "locations");
-    const auto locs =
-        cliff::buildCliffMap(data.samples, cliff_config.cliff, a.run.threads, nullptr, std::ref(p));
-    summary["build_s"] = secondsSince(t0);
-    summary["locations"] = locs.size();
-    summary["components"] = countComponents(locs);
-    const auto tw = Clock::now();
-    io::writeLhmpDiscrete(a.out, locs);
-    write_s = secondsSince(tw);
-  } else {
-    ProgressReporter p(a.type == "cliff" ? "build: CLiFF intervals" : "build: online CLiFF batches",
-                       a.type == "cliff" ? "intervals" : "batches");
-    const auto maps =
-        a.type == "cliff"
-            ? cliff::buildCliffSequence(data.samples, cliff_config.cliff, *cliff_config.sequence,
-                                        a.run.threads, std::ref(p))
-            : cliff::buildOnlineCliffSequence(data.samples, cliff_config.online,
-                                              *cliff_config.sequence, a.run.threads, std::ref(p));
-    summary["build_s"] = secondsSince(t0);
-    nlohmann::json per = nlohmann::json::array();
-    for (const auto& m : maps)
-      per.push_back({{"start", m.start},
-                     {"end", m.end},
-                     {"locations", m.locations.size()},
-                     {"components", countComponents(m.locations)}});
-    summary["maps"] = per;
-    const auto tw = Clock::now();
-    cliff::writeDiscreteSequence(a.out, *cliff_config.sequence, maps);
+    classical::writeBuiltMap(a.out, spec, built);
     write_s = secondsSince(tw);
   }
   summary["write_s"] = write_s;
   summary["total_s"] = secondsSince(t_start);
-  io::writeFileAtomically(a.out + ".config.yaml", effective);
+  io::writeFileAtomically(a.out + ".config.yaml", spec.effectiveYaml());
   writeJson(a.out + ".build.json", summary.dump(2));
   info() << "build: wrote " << a.out << " (build " << summary["build_s"].get<double>()
          << " s, write " << write_s << " s)\n";

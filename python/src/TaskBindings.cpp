@@ -11,8 +11,7 @@
 #include <optional>
 
 #include "Common.hpp"
-#include "lhmp/cliff/CliffConfig.hpp"
-#include "lhmp/cliff/CliffMap.hpp"
+#include "lhmp/classical/BuildMap.hpp"
 #include "lhmp/io/DataReaders.hpp"
 #include "lhmp/io/MapIO.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -30,8 +29,6 @@
 #include "lhmp/predictor/Predictor.hpp"
 #include "lhmp/predictor/PredictorConfig.hpp"
 #include "lhmp/predictor/Report.hpp"
-#include "lhmp/stef/StefConfig.hpp"
-#include "lhmp/stef/StefMap.hpp"
 #include "lhmp/viz/PlanFigure.hpp"
 
 namespace lhmp::python {
@@ -228,39 +225,15 @@ std::shared_ptr<MapHandle> buildMap(const std::string& type, const py::object& d
                                     const std::string& out,
                                     const std::optional<std::string>& config, int threads,
                                     const std::string& data_format, double radius) {
-  // The same dispatch as `lhmp build` (apps/lhmp/BuildCommand.cpp), without its summary files.
-  cliff::CliffBuildConfig cc;
-  stef::StefOptions so;
-  if (!config) {
-    if (type != "cliff")
-      throw InvalidArgument("type " + type + " needs config (only type cliff has defaults)");
-    cc.validate();
-  } else if (type == "cliff" || type == "online-cliff") {
-    cc = cliff::loadCliffBuildConfig(*config);
-    if (cc.type != type)
-      throw InvalidArgument(*config + ": type = '" + cc.type + "' does not match type " + type);
-  } else if (type == "stef") {
-    so = stef::loadStefConfig(*config);
-  } else {
-    throw InvalidArgument("type " + type + "; must be cliff, online-cliff or stef");
-  }
+  // The same choice of builder as `lhmp build` (lhmp::classical), without its summary files.
+  const classical::BuildSpec spec = classical::chooseBuild(type, config, {"type", "config"});
   const auto samples = samplesOf(data, data_format);
   if (samples.empty()) throw InvalidArgument("build: the data hold no sample");
   {
     py::gil_scoped_release release;
     if (const auto parent = std::filesystem::path(out).parent_path(); !parent.empty())
       std::filesystem::create_directories(parent);
-    if (type == "stef") {
-      stef::writeStef(out, stef::buildStefMap(samples, so, threads));
-    } else if (type == "cliff" && !cc.sequence) {
-      io::writeLhmpDiscrete(out, cliff::buildCliffMap(samples, cc.cliff, threads));
-    } else {
-      const auto maps =
-          type == "cliff"
-              ? cliff::buildCliffSequence(samples, cc.cliff, *cc.sequence, threads)
-              : cliff::buildOnlineCliffSequence(samples, cc.online, *cc.sequence, threads);
-      cliff::writeDiscreteSequence(out, *cc.sequence, maps);
-    }
+    classical::writeBuiltMap(out, spec, classical::buildMap(spec, samples, threads));
   }
   auto h = std::make_shared<MapHandle>();
   h->path = out;
