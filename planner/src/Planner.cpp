@@ -239,13 +239,7 @@ PlanResult FlowPlanner::plan(const PlanRequest& req) const {
   const bool se2 = impl_->se2;
   const auto makeState = [&](const Pose2& p) {
     ob::ScopedState<> s(space);
-    if (se2) {
-      s->as<ob::SE2StateSpace::StateType>()->setXY(p.x_m, p.y_m);
-      s->as<ob::SE2StateSpace::StateType>()->setYaw(wrapToPi(p.yaw_rad));
-    } else {
-      s->as<ob::RealVectorStateSpace::StateType>()->values[0] = p.x_m;
-      s->as<ob::RealVectorStateSpace::StateType>()->values[1] = p.y_m;
-    }
+    setPose(s.get(), p, se2);
     return s;
   };
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
