@@ -23,7 +23,8 @@ lhmp_add_test(test_mod_core
   LIBS lhmp::mod)
 
 lhmp_add_test(test_occupancy SOURCES occupancy/OccupancyMapTest.cpp LIBS lhmp::occupancy)
-lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp viz/PredictionFigureTest.cpp LIBS lhmp::viz)
+lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp viz/PredictionFigureTest.cpp viz/KdeRegionTest.cpp
+  LIBS lhmp::viz)
 # lhmp view: the page's data and, in headless chromium, the page itself (skips without chromium).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json REQUIRED)
@@ -41,8 +42,9 @@ lhmp_add_test(test_predictor
     predictor/CalibrationTest.cpp
   LIBS lhmp::predictor lhmp::predictor_config lhmp::io)
 find_package(nlohmann_json REQUIRED)
-lhmp_add_test(test_predictor_report SOURCES predictor/ReportTest.cpp
-  LIBS lhmp::predictor_report lhmp::io nlohmann_json::nlohmann_json)
+lhmp_add_test(test_predictor_report SOURCES predictor/ReportTest.cpp predictor/KdeRegionMetricTest.cpp
+  LIBS lhmp::predictor_report lhmp::viz lhmp::io nlohmann_json::nlohmann_json opencv_imgproc
+       opencv_imgcodecs)
 
 lhmp_add_test(test_cliff SOURCES cliff/CliffTest.cpp cliff/OnlineCliffTest.cpp cliff/CliffConfigTest.cpp
   cliff/PresetOptionsTest.cpp LIBS lhmp::cliff)

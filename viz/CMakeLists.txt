@@ -6,6 +6,7 @@ add_library(lhmp_viz
   src/FlowField.cpp
   src/PlanFigure.cpp
   src/PredictionFigure.cpp
+  src/KdeRegion.cpp
   src/LinePlot.cpp)
 add_library(lhmp::viz ALIAS lhmp_viz)
 set_target_properties(lhmp_viz PROPERTIES EXPORT_NAME viz)

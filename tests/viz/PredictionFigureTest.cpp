@@ -158,3 +158,129 @@ TEST(LinePlot, WritesAPngAndRefusesNonFinitePoints) {
   EXPECT_THROW(saveLinePlot({}, {}, path), lhmp::InvalidArgument);
   EXPECT_THROW(saveLinePlot({{"a", {{0, NAN}}}}, {}, path), lhmp::InvalidArgument);
 }
+
+namespace {
+
+Color pixelAt(const Canvas& c, cv::Point2d world) {
+  const cv::Point2d p = c.toPixel(world.x, world.y);
+  const auto v =
+      c.image().at<cv::Vec3b>(static_cast<int>(std::floor(p.y)), static_cast<int>(std::floor(p.x)));
+  return {v[2], v[1], v[0]};
+}
+
+// White under `layers` fills of colour c at opacities a_k, as Canvas::fillRegion blends them.
+Color tinted(Color c, std::vector<double> alphas) {
+  double keep = 1.0;
+  for (const double a : alphas) keep *= 1.0 - a;
+  const auto m = [&](std::uint8_t v) {
+    return static_cast<std::uint8_t>(std::lround(255.0 - (1.0 - keep) * (255.0 - v)));
+  };
+  return {m(c.r), m(c.g), m(c.b)};
+}
+
+int distance(Color a, Color b) {
+  return std::abs(a.r - b.r) + std::abs(a.g - b.g) + std::abs(a.b - b.b);
+}
+
+// A case walking down +y at x = cx towards (cx, cy): a short fan, final positions near the end.
+PredictedCase caseAt(double cx, double cy) {
+  PredictedCase c;
+  c.observed = {{cx, cy + 3.0}, {cx, cy + 2.5}, {cx, cy + 2.0}};
+  c.truth = {{cx, cy + 2.0}, {cx, cy + 1.0}, {cx, cy}};
+  for (int k = -2; k <= 2; ++k) {
+    c.rollouts.push_back({{cx, cy + 2.0}, {cx + 0.05 * k, cy}});
+    c.final_positions.emplace_back(cx + 0.05 * k, cy);
+  }
+  c.point_prediction = {{cx, cy + 2.0}, {cx, cy}};
+  return c;
+}
+
+}  // namespace
+
+// A map free above y = 10 m and occupied below: the 90 % region (radius ≈ 2.15 · 1.5 m) of a case
+// ending at y = 12 reaches past the wall. Below it nothing is tinted, not even the outline; just
+// above it the region is filled at its full size (clipped, not shrunk).
+TEST(PredictionFigure, RegionsAreClippedToTheWalkableAreaNotShrunk) {
+  cv::Mat states(200, 200, CV_8UC1, cv::Scalar(0));  // 20 × 20 m at 0.1 m, row 0 at the top
+  states.rowRange(100, 200).setTo(1);                // y < 10 m occupied
+  const lhmp::occupancy::OccupancyMap map(states, 0.1, 0.0, 0.0);
+  PredictionFigureOptions o;
+  o.kde_floor_m = 1.5;
+  const Canvas c = drawPredictionFigure({caseAt(10.0, 12.0)}, &map, o);
+  // The picture shows the walkable part plus its margin: y from 8 m.
+  EXPECT_NEAR(c.world().y_min, 8.0, 1e-9);
+  const Color occupied = Color::grey(60);
+  int checked = 0;
+  for (double y = 8.2; y < 9.95; y += 0.05)  // off the plot's frame
+    for (double x = 0.2; x < 19.8; x += 0.05, ++checked)
+      ASSERT_EQ(distance(pixelAt(c, {x, y}), occupied), 0) << x << ", " << y;
+  EXPECT_GT(checked, 10000);
+  // Inside the 90 % region, outside the 50 % one, on the free side of the wall.
+  EXPECT_LE(
+      distance(pixelAt(c, {11.5, 10.1}), tinted(trajectoryColor(0), {0.5 * o.kde_fill_alpha})), 3);
+  EXPECT_EQ(distance(pixelAt(c, {18.0, 10.1}), Color::white()), 0);  // beyond the region
+}
+
+// Two cases far apart: each region in its own trajectory's colour, at the opacities of its two
+// regions; where no case is, the background stays white.
+TEST(PredictionFigure, EachShownCaseGetsRegionsInItsOwnColourAndNoOtherDoes) {
+  PredictionFigureOptions o;
+  o.kde_floor_m = 1.0;
+  o.margin_m = 10.0;
+  const Canvas c = drawPredictionFigure({caseAt(0.0, 0.0), caseAt(30.0, 0.0)}, nullptr, o);
+  const std::vector<double> both{0.5 * o.kde_fill_alpha, o.kde_fill_alpha};
+  // 0.8 m beside the end: inside the 50 % region (radius ≈ 1.18 m), off every line.
+  EXPECT_LE(distance(pixelAt(c, {0.8, 0.0}), tinted(trajectoryColor(0), both)), 3);
+  EXPECT_LE(distance(pixelAt(c, {30.8, 0.0}), tinted(trajectoryColor(1), both)), 3);
+  EXPECT_NE(trajectoryColor(0).r, trajectoryColor(1).r);
+  EXPECT_EQ(distance(pixelAt(c, {15.0, 0.0}), Color::white()), 0);  // between them: nothing
+  // A case without final positions gets no region, and nothing breaks.
+  PredictedCase bare = caseAt(0.0, 0.0);
+  bare.final_positions.clear();
+  const Canvas d = drawPredictionFigure({bare}, nullptr, o);
+  EXPECT_EQ(distance(pixelAt(d, {0.8, 0.0}), Color::white()), 0);
+}
+
+TEST(PredictionFigure, LegendSaysWhatIsDrawn) {
+  PredictionFigureOptions o;
+  o.point_label = "point prediction (mean)";
+  const auto legend = predictionLegend(o);
+  std::vector<std::string> labels;
+  for (const auto& e : legend) labels.push_back(e.label);
+  EXPECT_THAT(labels, ::testing::Contains("observed"));
+  EXPECT_THAT(labels, ::testing::Contains("point prediction (mean), dashed"));
+  EXPECT_THAT(labels, ::testing::Contains(::testing::HasSubstr(
+                          "KDE 50 and 90 % regions at the last horizon (the 50 % one darker")));
+  EXPECT_THAT(labels, ::testing::Contains("each trajectory in its own colour"));
+  o.kde_masses = {0.9, 0.5, 0.75};
+  bool found = false;
+  for (const auto& e : predictionLegend(o))
+    found |= e.label.find("KDE 50, 75 and 90 % regions") != std::string::npos;
+  EXPECT_TRUE(found);
+  o.kde_masses.clear();
+  for (const auto& e : predictionLegend(o)) EXPECT_EQ(e.label.find("KDE"), std::string::npos);
+}
+
+TEST(PredictionFigure, DashedPolylineLeavesGaps) {
+  CanvasOptions co;
+  co.px_per_m = 50.0;
+  Canvas canvas(WorldRect{0, 10, -1, 1}, co);
+  dashedPolyline(canvas, {{0.0, 0.0}, {5.0, 0.0}, {10.0, 0.0}}, Color::blue(), 2, 1.0);
+  // Dashes of 1 m from 0, 1.5, …, 9 m (gaps of 0.5 m = 25 px, less the round caps): seven runs
+  // of coloured pixels, the one over the vertex at 5 m unbroken.
+  std::vector<int> dashes, gaps;
+  bool was_on = false;
+  for (double x = 0.01; x < 10.0; x += 0.02) {
+    const bool on = distance(pixelAt(canvas, {x, 0.0}), Color::white()) > 200;
+    if (on != was_on || (dashes.empty() && on)) (on ? dashes : gaps).push_back(0);
+    if (on && !dashes.empty()) ++dashes.back();
+    if (!on && !gaps.empty()) ++gaps.back();
+    was_on = on;
+  }
+  ASSERT_EQ(dashes.size(), 7u);
+  for (std::size_t k = 0; k + 1 < dashes.size(); ++k) EXPECT_NEAR(dashes[k], 50, 6) << k;
+  ASSERT_EQ(gaps.size(), 6u);
+  for (const int g : gaps) EXPECT_NEAR(g, 25, 6);
+  EXPECT_THROW(dashedPolyline(canvas, {{0, 0}, {1, 0}}, Color::blue(), 1, 0.0),
+               lhmp::InvalidArgument);
+}

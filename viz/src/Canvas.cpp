@@ -158,6 +158,103 @@ void Canvas::polyline(const std::vector<cv::Point2d>& points_m, Color color, int
                 std::max(1, thickness_px), cv::LINE_AA, kShift);
 }
 
+namespace {
+constexpr int kShiftBits = 4;  // sub-pixel precision of anti-aliased polygons
+}  // namespace
+
+std::vector<std::vector<cv::Point>> Canvas::toFixedPoint(
+    const std::vector<std::vector<cv::Point2d>>& rings_m, cv::Rect& bounds) const {
+  std::vector<std::vector<cv::Point>> out;
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  for (const auto& ring : rings_m) {
+    if (ring.size() < 2) continue;
+    std::vector<cv::Point> pts;
+    pts.reserve(ring.size());
+    for (const auto& p : ring) {
+      const cv::Point2d q = toPixel(p.x, p.y);
+      // Far outside the image: clamp so fixed-point coordinates cannot overflow.
+      const double qx = std::clamp(q.x, -4.0 * image_.cols, 5.0 * image_.cols);
+      const double qy = std::clamp(q.y, -4.0 * image_.rows, 5.0 * image_.rows);
+      x0 = std::min(x0, qx), x1 = std::max(x1, qx), y0 = std::min(y0, qy), y1 = std::max(y1, qy);
+      pts.emplace_back(static_cast<int>(std::lround(qx * (1 << kShiftBits))),
+                       static_cast<int>(std::lround(qy * (1 << kShiftBits))));
+    }
+    out.push_back(std::move(pts));
+  }
+  bounds = cv::Rect();
+  if (out.empty()) return out;
+  const cv::Rect pr = plotRect();
+  const int bx0 = std::max(pr.x, static_cast<int>(std::floor(x0)) - 3);
+  const int by0 = std::max(pr.y, static_cast<int>(std::floor(y0)) - 3);
+  const int bx1 = std::min(pr.x + pr.width, static_cast<int>(std::ceil(x1)) + 4);
+  const int by1 = std::min(pr.y + pr.height, static_cast<int>(std::ceil(y1)) + 4);
+  if (bx1 > bx0 && by1 > by0) bounds = cv::Rect(bx0, by0, bx1 - bx0, by1 - by0);
+  return out;
+}
+
+void Canvas::blendCoverage(const cv::Mat& coverage, const cv::Rect& roi, Color color, double alpha,
+                           const cv::Mat* clip) {
+  const double k = std::clamp(alpha, 0.0, 1.0) / 255.0;
+  const double cb = color.b, cg = color.g, cr = color.r;
+  for (int y = 0; y < roi.height; ++y) {
+    const auto* cov = coverage.ptr<std::uint8_t>(y);
+    const auto* cl = clip ? clip->ptr<std::uint8_t>(roi.y + y) + roi.x : nullptr;
+    auto* px = image_.ptr<cv::Vec3b>(roi.y + y) + roi.x;
+    for (int x = 0; x < roi.width; ++x) {
+      if (!cov[x] || (cl && !cl[x])) continue;
+      const double a = k * cov[x] * (cl ? cl[x] / 255.0 : 1.0);
+      px[x][0] = static_cast<std::uint8_t>(std::lround((1.0 - a) * px[x][0] + a * cb));
+      px[x][1] = static_cast<std::uint8_t>(std::lround((1.0 - a) * px[x][1] + a * cg));
+      px[x][2] = static_cast<std::uint8_t>(std::lround((1.0 - a) * px[x][2] + a * cr));
+    }
+  }
+}
+
+void Canvas::fillRegion(const std::vector<std::vector<cv::Point2d>>& rings_m, Color color,
+                        double alpha, const cv::Mat* clip) {
+  if (clip && (clip->type() != CV_8UC1 || clip->size() != image_.size()))
+    throw InvalidArgument("viz: fillRegion's clip mask must be CV_8U of the image's size");
+  cv::Rect roi;
+  auto rings = toFixedPoint(rings_m, roi);
+  if (roi.empty()) return;
+  for (auto& ring : rings)
+    for (auto& p : ring) p -= cv::Point(roi.x << kShiftBits, roi.y << kShiftBits);
+  cv::Mat coverage = cv::Mat::zeros(roi.size(), CV_8UC1);
+  cv::fillPoly(coverage, rings, cv::Scalar(255), cv::LINE_AA, kShiftBits);
+  blendCoverage(coverage, roi, color, alpha, clip);
+}
+
+void Canvas::outlineRegion(const std::vector<std::vector<cv::Point2d>>& rings_m, Color color,
+                           int thickness_px, double alpha, const cv::Mat* clip) {
+  if (clip && (clip->type() != CV_8UC1 || clip->size() != image_.size()))
+    throw InvalidArgument("viz: outlineRegion's clip mask must be CV_8U of the image's size");
+  cv::Rect roi;
+  auto rings = toFixedPoint(rings_m, roi);
+  if (roi.empty()) return;
+  for (auto& ring : rings)
+    for (auto& p : ring) p -= cv::Point(roi.x << kShiftBits, roi.y << kShiftBits);
+  cv::Mat coverage = cv::Mat::zeros(roi.size(), CV_8UC1);
+  cv::polylines(coverage, rings, true, cv::Scalar(255), std::max(1, thickness_px), cv::LINE_AA,
+                kShiftBits);
+  blendCoverage(coverage, roi, color, alpha, clip);
+}
+
+cv::Mat Canvas::walkableMask(const occupancy::OccupancyMap& map) const {
+  cv::Mat mask = cv::Mat::zeros(image_.size(), CV_8UC1);
+  const cv::Rect pr = plotRect();
+  for (int py = 0; py < pr.height; ++py) {
+    const double y = world_.y_max - (py + 0.5) / options_.px_per_m;
+    auto* row = mask.ptr<std::uint8_t>(pr.y + py);
+    for (int px = 0; px < pr.width; ++px) {
+      const double x = world_.x_min + (px + 0.5) / options_.px_per_m;
+      const auto cell = map.cellAt(x, y);
+      if (cell && map.state(cell->row, cell->col) == occupancy::CellState::kFree)
+        row[pr.x + px] = 255;
+    }
+  }
+  return mask;
+}
+
 void Canvas::arrow(double x_m, double y_m, double heading_rad, double length_m, Color color,
                    int thickness_px, double tip_fraction) {
   const cv::Point2d a = toPixel(x_m, y_m);
@@ -244,7 +341,26 @@ void Canvas::legend(const std::vector<LegendEntry>& entries) {
   cv::rectangle(image_, box, bgr(Color::black()), 1);
   for (std::size_t i = 0; i < entries.size(); ++i) {
     const int cy = box.y + 4 + line_h * static_cast<int>(i) + line_h / 2;
-    cv::line(image_, {box.x + 6, cy}, {box.x + 26, cy}, bgr(entries[i].color), 3, cv::LINE_AA);
+    const LegendEntry& e = entries[i];
+    const int t = std::max(1, e.thickness_px);  // a box's outline
+    if (e.fill_alpha > 0.0) {
+      const cv::Rect key(box.x + 6, cy - h / 2, 20, h);
+      const cv::Mat cover(key.size(), CV_8UC1, cv::Scalar(255));
+      blendCoverage(cover, key, e.color, e.fill_alpha, nullptr);
+      cv::rectangle(image_, key, bgr(e.color), t);
+    } else if (e.thickness_px > 0) {
+      if (e.cased && !e.dashed)
+        cv::line(image_, {box.x + 6, cy}, {box.x + 26, cy}, bgr(Color::black()), t + 2,
+                 cv::LINE_AA);
+      if (e.dashed)
+        for (int x = box.x + 6; x < box.x + 26; x += 11) {
+          const cv::Point a{x, cy}, b{std::min(x + 7, box.x + 26), cy};
+          if (e.cased) cv::line(image_, a, b, bgr(Color::black()), t + 2, cv::LINE_AA);
+          cv::line(image_, a, b, bgr(e.color), t, cv::LINE_AA);
+        }
+      else
+        cv::line(image_, {box.x + 6, cy}, {box.x + 26, cy}, bgr(e.color), t, cv::LINE_AA);
+    }
     cv::putText(image_, entries[i].label, {box.x + 32, cy + h / 2 - base / 2}, kFont, scale,
                 bgr(Color::black()), 1, cv::LINE_AA);
   }

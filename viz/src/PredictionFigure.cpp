@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <memory>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Validate.hpp"
+#include "lhmp/viz/KdeRegion.hpp"
 
 namespace lhmp::viz {
 namespace {
@@ -19,9 +19,8 @@ Color mix(Color a, Color b, double t) {
   return {m(a.r, b.r), m(a.g, b.g), m(a.b, b.b)};
 }
 
-constexpr Color kRollout{110, 160, 215};
-constexpr Color kContour{148, 103, 189};
-constexpr int kMaxKdeCells = 160;  // per side of the KDE grid
+constexpr int kMaxKdeCells = 160;           // per side of kdeContours' grid
+constexpr int kMaxSmoothCells = 400 * 400;  // of the smooth regions' density grid
 
 }  // namespace
 
@@ -32,6 +31,41 @@ void PredictionFigureOptions::validate() const {
   validate::check("margin_m", margin_m, Rule::nonNegative());
   validate::check("fade", fade, Rule::closedOpen(0, 1));
   validate::check("longest_side_px", longest_side_px, Rule::closed(100, 20000));
+  validate::check("kde_level_cells", kde_level_cells, Rule::atLeast(1));
+  validate::check("kde_fill_alpha", kde_fill_alpha, Rule::closed(0, 1));
+}
+
+Color trajectoryColor(std::size_t i) {
+  static constexpr std::size_t kOrder[9] = {0, 1, 2, 3, 4, 9, 6, 5, 8};  // the palette minus grey
+  return paletteColor(kOrder[i % 9]);
+}
+
+void dashedPolyline(Canvas& canvas, const std::vector<cv::Point2d>& points_m, Color color,
+                    int thickness_px, double dash_m, bool cased) {
+  if (!(dash_m > 0.0) || !std::isfinite(dash_m))
+    throw InvalidArgument("dashedPolyline: dash_m = " + formatNumber(dash_m) + "; must be > 0");
+  // Dashes of dash_m with gaps of half that, continued across the polyline's vertices.
+  const double gap_m = 0.5 * dash_m;
+  bool on = true;
+  double left = dash_m;
+  for (std::size_t i = 0; i + 1 < points_m.size(); ++i) {
+    cv::Point2d a = points_m[i];
+    const cv::Point2d b = points_m[i + 1];
+    double len = std::hypot(b.x - a.x, b.y - a.y);
+    while (len > 0.0) {
+      const double step = std::min(left, len);
+      const cv::Point2d q = a + (b - a) * (step / len);
+      if (on && cased) canvas.polyline({a, q}, Color::black(), thickness_px + 2);
+      if (on) canvas.polyline({a, q}, color, thickness_px);
+      a = q;
+      len -= step;
+      left -= step;
+      if (left <= 0.0) {
+        on = !on;
+        left = on ? dash_m : gap_m;
+      }
+    }
+  }
 }
 
 void fadingPolyline(Canvas& canvas, const std::vector<cv::Point2d>& points_m, Color color,
@@ -125,64 +159,136 @@ std::vector<std::vector<cv::Point2d>> kdeContours(const std::vector<cv::Point2d>
   return out;
 }
 
-void savePredictionFigure(const std::vector<PredictedCase>& cases,
-                          const occupancy::OccupancyMap* backdrop,
-                          const PredictionFigureOptions& options, const std::string& png_path) {
+Canvas drawPredictionFigure(const std::vector<PredictedCase>& cases,
+                            const occupancy::OccupancyMap* backdrop,
+                            const PredictionFigureOptions& options) {
   options.validate();
   CanvasOptions co;
-  std::unique_ptr<Canvas> canvas;
-  if (backdrop) {
-    canvas = std::make_unique<Canvas>(Canvas::overOccupancy(*backdrop, co));
-  } else {
-    WorldRect w{INFINITY, -INFINITY, INFINITY, -INFINITY};
-    const auto grow = [&](const std::vector<cv::Point2d>& pts) {
-      for (const auto& p : pts) {
-        w.x_min = std::min(w.x_min, p.x);
-        w.x_max = std::max(w.x_max, p.x);
-        w.y_min = std::min(w.y_min, p.y);
-        w.y_max = std::max(w.y_max, p.y);
-      }
-    };
-    for (const auto& c : cases) {
-      grow(c.observed);
-      grow(c.truth);
-      for (const auto& r : c.rollouts) grow(r);
+  WorldRect w{INFINITY, -INFINITY, INFINITY, -INFINITY};
+  const auto grow = [&](const std::vector<cv::Point2d>& pts) {
+    for (const auto& p : pts) {
+      w.x_min = std::min(w.x_min, p.x);
+      w.x_max = std::max(w.x_max, p.x);
+      w.y_min = std::min(w.y_min, p.y);
+      w.y_max = std::max(w.y_max, p.y);
     }
-    if (!(w.x_min < w.x_max) || !(w.y_min < w.y_max)) w = {0, 1, 0, 1};
+  };
+  for (const auto& c : cases) {
+    grow(c.observed);
+    grow(c.truth);
+    for (const auto& r : c.rollouts) grow(r);
+  }
+  if (backdrop) {
+    // The map's walkable part and whatever is drawn, not the whole image: the picture is larger.
+    const cv::Mat free = backdrop->states() == static_cast<int>(occupancy::CellState::kFree);
+    std::vector<cv::Point> free_px;
+    cv::findNonZero(free, free_px);
+    if (!free_px.empty()) {
+      const cv::Rect b = cv::boundingRect(free_px);
+      const double res = backdrop->resolution();
+      grow({{backdrop->originX() + b.x * res,
+             backdrop->originY() + (backdrop->rows() - b.y - b.height) * res},
+            {backdrop->originX() + (b.x + b.width) * res,
+             backdrop->originY() + (backdrop->rows() - b.y) * res}});
+    }
+  }
+  if (!(w.x_min < w.x_max) || !(w.y_min < w.y_max)) {
+    w = backdrop ? WorldRect{backdrop->originX(), backdrop->maxX(), backdrop->originY(),
+                             backdrop->maxY()}
+                 : WorldRect{0, 1, 0, 1};
+  } else {
     w.x_min -= options.margin_m;
     w.x_max += options.margin_m;
     w.y_min -= options.margin_m;
     w.y_max += options.margin_m;
+  }
+  if (backdrop) {
+    w.x_min = std::max(w.x_min, backdrop->originX());
+    w.x_max = std::min(w.x_max, backdrop->maxX());
+    w.y_min = std::max(w.y_min, backdrop->originY());
+    w.y_max = std::min(w.y_max, backdrop->maxY());
+    if (!(w.x_min < w.x_max) || !(w.y_min < w.y_max))
+      w = {backdrop->originX(), backdrop->maxX(), backdrop->originY(), backdrop->maxY()};
+  } else {
     const double longest = std::max(w.x_max - w.x_min, w.y_max - w.y_min);
     co.px_per_m = std::clamp(options.longest_side_px / longest, 1.0, 200.0);
-    canvas = std::make_unique<Canvas>(w, co);
   }
-  const double cell_m = 1.0 / canvas->options().px_per_m;  // about a pixel
+  Canvas fig(w, co);
+  if (backdrop) fig.drawOccupancy(*backdrop);
+  // Regions are clipped to the walkable cells, not shrunk: a wide distribution gets a wide region.
+  cv::Mat walkable;
+  if (backdrop) walkable = fig.walkableMask(*backdrop);
+  const cv::Mat* clip = backdrop ? &walkable : nullptr;
+  // Per case and mass (largest mass first, so the smaller regions lie on top) the level set.
+  std::vector<double> masses = options.kde_masses;
+  std::sort(masses.begin(), masses.end(), std::greater<>());
+  std::vector<std::vector<std::vector<std::vector<cv::Point2d>>>> regions(cases.size());
+  const double cell_m = 1.0 / fig.options().px_per_m;  // about a pixel, or coarser for a wide KDE
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    if (cases[i].final_positions.empty() || masses.empty()) continue;
+    const GaussianKde2 kde(cases[i].final_positions, options.kde_floor_m);
+    const ScalarGrid grid = kdeDensityGrid(kde, cell_m, kMaxSmoothCells);
+    for (const double mass : masses) {
+      const double level = kdeRegionLevel(kde, mass, options.kde_level_cells);
+      regions[i].push_back(level > 0.0 ? levelSet(grid, level)
+                                       : std::vector<std::vector<cv::Point2d>>{});
+    }
+  }
+  for (std::size_t i = 0; i < cases.size(); ++i)
+    for (std::size_t k = 0; k < regions[i].size(); ++k)  // the larger regions paler
+      fig.fillRegion(regions[i][k], trajectoryColor(i),
+                     options.kde_fill_alpha * static_cast<double>(k + 1) /
+                         static_cast<double>(regions[i].size()),
+                     clip);
+  for (std::size_t i = 0; i < cases.size(); ++i)
+    for (const auto& r : cases[i].rollouts)
+      fadingPolyline(fig, r, trajectoryColor(i), fig.options().background, options.fade, 1);
+  for (std::size_t i = 0; i < cases.size(); ++i)
+    for (std::size_t k = 0; k < regions[i].size(); ++k)  // the smallest region's outline thickest
+      fig.outlineRegion(regions[i][k], trajectoryColor(i), k + 1 == regions[i].size() ? 2 : 1, 1.0,
+                        clip);
+  const double dash_m = 14.0 / fig.options().px_per_m;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const PredictedCase& c = cases[i];
+    fig.polyline(c.truth, Color::black(), 5);
+    fig.polyline(c.truth, trajectoryColor(i), 3);
+    dashedPolyline(fig, c.point_prediction, trajectoryColor(i), 2, dash_m, /*cased=*/true);
+  }
   for (const auto& c : cases) {
-    for (const auto& r : c.rollouts)
-      fadingPolyline(*canvas, r, kRollout, canvas->options().background, options.fade, 1);
-    for (const double mass : options.kde_masses)
-      for (const auto& line : kdeContours(c.final_positions, options.kde_floor_m, mass, cell_m))
-        canvas->polyline(line, kContour, 1);
-    canvas->polyline(c.truth, Color::green(), 2);
-    canvas->polyline(c.point_prediction, Color::red(), 2);
-    canvas->polyline(c.observed, Color::black(), 3);
+    fig.polyline(c.observed, Color::black(), 3);
     if (!c.observed.empty())
-      canvas->marker(c.observed.back().x, c.observed.back().y, Color::black(), 3);
+      fig.marker(c.observed.back().x, c.observed.back().y, Color::black(), 3);
   }
-  canvas->title(options.title);
-  canvas->axes();
-  std::string masses;
-  for (std::size_t i = 0; i < options.kde_masses.size(); ++i)
-    masses += (i ? ", " : "") + formatNumber(100.0 * options.kde_masses[i]) + " %";
-  std::vector<LegendEntry> legend{{"observed", Color::black()},
-                                  {"ground truth", Color::green()},
-                                  {options.point_label, Color::red()},
-                                  {"rollouts (fading with time)", kRollout}};
-  if (!options.kde_masses.empty())
-    legend.push_back({"KDE regions " + masses + " (last horizon)", kContour});
-  canvas->legend(legend);
-  canvas->savePng(png_path);
+  fig.title(options.title);
+  fig.axes();
+  fig.legend(predictionLegend(options));
+  return fig;
+}
+
+std::vector<LegendEntry> predictionLegend(const PredictionFigureOptions& options) {
+  std::vector<double> masses = options.kde_masses;
+  std::sort(masses.begin(), masses.end());
+  std::string list;
+  for (std::size_t i = 0; i < masses.size(); ++i)
+    list += (i ? (i + 1 == masses.size() ? " and " : ", ") : "") + formatNumber(100.0 * masses[i]);
+  const Color c = trajectoryColor(0);
+  std::vector<LegendEntry> legend;
+  legend.push_back({"observed", Color::black()});
+  legend.push_back({"ground truth (black-edged)", c, 3, false, true});
+  legend.push_back({options.point_label + ", dashed", c, 2, true, true});
+  legend.push_back({"rollouts, fading with time", c, 1});
+  if (!masses.empty())
+    legend.push_back({"KDE " + list + " % regions at the last horizon (the " +
+                          formatNumber(100.0 * masses.front()) + " % one darker, outlined thicker)",
+                      c, 1, false, false, 1.5 * options.kde_fill_alpha});
+  legend.push_back({"each trajectory in its own colour", c, 0, false, false, 0.0});
+  return legend;
+}
+
+void savePredictionFigure(const std::vector<PredictedCase>& cases,
+                          const occupancy::OccupancyMap* backdrop,
+                          const PredictionFigureOptions& options, const std::string& png_path) {
+  drawPredictionFigure(cases, backdrop, options).savePng(png_path);
 }
 
 }  // namespace lhmp::viz

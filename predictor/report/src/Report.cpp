@@ -237,6 +237,7 @@ void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
             std::to_string(run.trajectories.size()) + " trajectories, " + number(last_s) + " s";
   o.point_label = "point prediction (" + toString(config.evaluation.point_prediction) + ")";
   o.kde_floor_m = config.evaluation.kdeFloorAt(last_s);
+  o.kde_level_cells = kKdeRegionCells;  // the drawn regions are those kde_coverage_50/90 count
   viz::savePredictionFigure(cases, backdrop, o, png_path);
 }
 

@@ -54,6 +54,13 @@ struct CanvasOptions {
 struct LegendEntry {
   std::string label;
   Color color;
+  /// How the key is drawn: a line of thickness_px (dashed: in dashes; cased: on a black edge
+  /// 2 px wider), or, with fill_alpha > 0, a box filled at that opacity and outlined in color;
+  /// no key for thickness_px ≤ 0 without a fill (a line of text).
+  int thickness_px = 3;
+  bool dashed = false;
+  bool cased = false;
+  double fill_alpha = 0.0;
 };
 
 class Canvas {
@@ -89,6 +96,19 @@ class Canvas {
   void text(double x_m, double y_m, const std::string& label, Color color = Color::black(),
             double scale = 0.45);
 
+  /// Fills the area inside the closed rings [m] at opacity alpha ∈ [0, 1], anti-aliased, by the
+  /// even-odd rule (a ring inside another is a hole). Only the plot area is touched, and where
+  /// `clip` is given (CV_8U, the image's size, e.g. walkableMask()) each pixel's opacity is scaled
+  /// by clip / 255: a region drawn over the map stops at its walls.
+  void fillRegion(const std::vector<std::vector<cv::Point2d>>& rings_m, Color color, double alpha,
+                  const cv::Mat* clip = nullptr);
+  /// The rings' outlines (closed), anti-aliased, at opacity alpha, clipped like fillRegion().
+  void outlineRegion(const std::vector<std::vector<cv::Point2d>>& rings_m, Color color,
+                     int thickness_px = 1, double alpha = 1.0, const cv::Mat* clip = nullptr);
+  /// A mask of the image's size (CV_8U): 255 on the plot pixels whose centre lies on a free cell
+  /// of `map` (the walkable area, sampled as drawOccupancy() samples it), 0 elsewhere.
+  cv::Mat walkableMask(const occupancy::OccupancyMap& map) const;
+
   /// Title centred above the plot area.
   void title(const std::string& text);
   /// A frame around the plot area with ticks and labels in metres every tick_m (0 = automatic:
@@ -113,6 +133,11 @@ class Canvas {
 
  private:
   cv::Scalar bgr(Color c) const { return cv::Scalar(c.b, c.g, c.r); }
+  // Blends colour into the image by coverage (CV_8U over roi) · alpha · clip / 255.
+  void blendCoverage(const cv::Mat& coverage, const cv::Rect& roi, Color color, double alpha,
+                     const cv::Mat* clip);
+  std::vector<std::vector<cv::Point>> toFixedPoint(
+      const std::vector<std::vector<cv::Point2d>>& rings_m, cv::Rect& bounds) const;
   cv::Rect plotRect() const;
   WorldRect world_;
   CanvasOptions options_;
