@@ -1,6 +1,6 @@
-// lhmp render: pictures of a map of dynamics — the flow field (one arrow per mixture component,
-// length ∝ mean speed, colour = heading, opacity ∝ weight) at one or several times, and the NLL
-// heat map of test data.
+// lhmp render: pictures of a map of dynamics — the flow field (per cell the heaviest mixture
+// component in full colour, the others paler and only from --others-min-weight; length ∝ mean
+// speed, colour = heading) at one or several times, and the NLL heat map of test data.
 
 #include <algorithm>
 #include <cmath>
@@ -20,6 +20,7 @@
 #include "lhmp/mod/MapSequence.hpp"
 #include "lhmp/occupancy/OccupancyMap.hpp"
 #include "lhmp/viz/Canvas.hpp"
+#include "lhmp/viz/FlowField.hpp"
 
 namespace lhmp::app {
 namespace {
@@ -36,6 +37,7 @@ struct RenderArgs {
   bool intensity = false;
   double step_m = 0.0;  // 0 = map locations for discrete maps, 1 m otherwise
   double min_weight = 0.05;
+  double others_min_weight = viz::kDefaultOthersMinWeight;
   double px_per_m = 10.0;
   double arrow_m_per_mps = 1.0;
   double utc_offset_h = NAN;
@@ -104,19 +106,46 @@ viz::Canvas makeCanvas(const viz::WorldRect& w, const occupancy::OccupancyMap* o
   return c;
 }
 
-// One arrow per component above the weight threshold, centred on the point.
-std::size_t drawComponents(viz::Canvas& c, const Mixture& m, double x, double y,
-                           const RenderArgs& a) {
-  std::size_t n = 0;
-  for (const auto& comp : m.components()) {
-    if (comp.weight < a.min_weight) continue;
-    const double len = std::max(0.05, comp.mean(0) * a.arrow_m_per_mps);
-    const double th = comp.mean(1);
-    const auto col = blend(viz::headingColor(th), viz::Color::white(), 0.25 + 0.75 * comp.weight);
-    c.arrow(x - 0.5 * len * std::cos(th), y - 0.5 * len * std::sin(th), th, len, col, 1, 0.35);
-    ++n;
+// The cell's arrows (viz::cellArrows): the heaviest component in its heading's full colour (2 px
+// where cells lie at least 14 px apart, else 1 px so that dense maps stay readable), the others
+// 1 px and paler, drawn first so the heaviest lies on top. A lone arrow is centred on the point;
+// several start from it, so opposite directions do not hide each other.
+std::size_t drawComponents(viz::Canvas& c, const std::vector<MixtureComponent>& comps, double x,
+                           double y, const RenderArgs& a, int bold_px, bool by_speed = true) {
+  const auto arrows = viz::cellArrows(comps, a.min_weight, a.others_min_weight);
+  const bool centred = by_speed && arrows.size() == 1;
+  for (auto it = arrows.rbegin(); it != arrows.rend(); ++it) {
+    const double len =
+        by_speed ? std::max(0.05, it->speed_mps * a.arrow_m_per_mps) : 0.5 * a.arrow_m_per_mps;
+    const double th = it->heading_rad;
+    const auto col = it->dominant ? viz::headingColor(th)
+                                  : blend(viz::headingColor(th), viz::Color::white(), 0.6);
+    const double x0 = centred ? x - 0.5 * len * std::cos(th) : x;
+    const double y0 = centred ? y - 0.5 * len * std::sin(th) : y;
+    c.arrow(x0, y0, th, len, col, it->dominant ? bold_px : 1, 0.35);
   }
-  return n;
+  return arrows.size();
+}
+
+// Typical distance [m] between a discrete map's neighbouring locations: the median, over up to 256
+// locations spread over the list, of the distance to the nearest other one within 3 radii.
+double locationSpacing(const DiscreteMap& d) {
+  std::vector<double> nearest;
+  const auto& locs = d.locations();
+  const std::size_t stride = std::max<std::size_t>(1, locs.size() / 256);
+  for (std::size_t i = 0; i < locs.size(); i += stride) {
+    double best = INFINITY;
+    for (const std::size_t j :
+         d.locationsWithin(locs[i].x_m, locs[i].y_m, 3.0 * d.options().radius_m))
+      if (j != i) {
+        const double r = std::hypot(locs[j].x_m - locs[i].x_m, locs[j].y_m - locs[i].y_m);
+        if (r > 0.0) best = std::min(best, r);
+      }
+    if (std::isfinite(best)) nearest.push_back(best);
+  }
+  if (nearest.empty()) return d.options().radius_m;
+  std::nth_element(nearest.begin(), nearest.begin() + nearest.size() / 2, nearest.end());
+  return nearest[nearest.size() / 2];
 }
 
 std::size_t drawFlow(viz::Canvas& c, const MapOfDynamics& map, double t, const RenderArgs& a,
@@ -124,13 +153,16 @@ std::size_t drawFlow(viz::Canvas& c, const MapOfDynamics& map, double t, const R
   std::size_t arrows = 0;
   const auto* d = discreteAt(map, t);
   const auto& w = c.world();
+  const bool own_locations = d && a.step_m <= 0.0;
+  const double spacing_m = own_locations ? locationSpacing(*d) : (a.step_m > 0.0 ? a.step_m : 1.0);
+  const int bold_px = spacing_m * c.options().px_per_m >= 14.0 ? 2 : 1;
   auto at = [&](double x, double y) {
     if (map.hasMixtures()) {
       const auto m = map.query(x, y, t);
-      if (m) arrows += drawComponents(c, *m, x, y, a);
+      if (m) arrows += drawComponents(c, m->components(), x, y, a, bold_px);
       return;
     }
-    // Heading-only map (STeF): one arrow per heading bin, opacity ∝ its probability.
+    // Heading-only map (STeF): each of 8 heading bins a component weighing its probability.
     std::vector<MixtureComponent> bins;
     for (int k = 0; k < 8; ++k) {
       const auto ll = map.logLikelihood(x, y, t, Velocity{1.0, k * kPi / 4});
@@ -140,21 +172,15 @@ std::size_t drawFlow(viz::Canvas& c, const MapOfDynamics& map, double t, const R
       mc.mean << 1.0, k * kPi / 4;
       bins.push_back(mc);
     }
-    for (const auto& b : bins) {
-      if (b.weight < a.min_weight) continue;
-      const auto col =
-          blend(viz::headingColor(b.mean(1)), viz::Color::white(), 0.25 + 0.75 * b.weight);
-      c.arrow(x, y, b.mean(1), 0.5 * a.arrow_m_per_mps, col, 1, 0.35);
-      ++arrows;
-    }
+    arrows += drawComponents(c, bins, x, y, a, bold_px, /*by_speed=*/false);
   };
-  if (d && a.step_m <= 0.0) {
+  if (own_locations) {
     for (std::size_t i = 0; i < d->locations().size(); ++i) {
       const auto& l = d->locations()[i];
       if (!d->mixtureAt(i) || l.x_m < w.x_min || l.x_m > w.x_max || l.y_m < w.y_min ||
           l.y_m > w.y_max)
         continue;
-      arrows += drawComponents(c, *d->mixtureAt(i), l.x_m, l.y_m, a);
+      arrows += drawComponents(c, d->mixtureAt(i)->components(), l.x_m, l.y_m, a, bold_px);
     }
     return arrows;
   }
@@ -328,6 +354,7 @@ void run(const RenderArgs& a) {
     c.title((a.title.empty() ? "Flow field" : a.title) +
             (static_only ? std::string() : ", " + timeLabel(t, a.utc_offset_h)));
     c.axes();
+    c.legend(viz::flowLegend(a.min_weight, a.others_min_weight, map->hasMixtures()));
     c.headingWheel();
     panels.push_back(c.image());
   }
@@ -371,6 +398,12 @@ void addRenderCommand(CLI::App& app) {
              Rule::positive());
   addChecked(*cmd, "--min-weight", a->min_weight,
              "Components lighter than this are not drawn (0.05)", Rule::closed(0, 1));
+  addChecked(*cmd, "--others-min-weight", a->others_min_weight,
+             "Flow: each cell's heaviest component is drawn in full colour, the others paler "
+             "and only from this weight on (default " +
+                 io::formatDouble(viz::kDefaultOthersMinWeight) +
+                 "; 0: every component from --min-weight on; 1: the heaviest alone)",
+             Rule::closed(0, 1));
   addChecked(*cmd, "--px-per-m", a->px_per_m, "Scale of the picture (10 px per metre)",
              Rule::positive());
   addChecked(*cmd, "--arrow-m-per-mps", a->arrow_m_per_mps,

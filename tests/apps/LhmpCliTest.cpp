@@ -115,6 +115,30 @@ TEST(Render, FlowFieldPanelsAndNllHeatMapAreWritten) {
   EXPECT_THAT(r.output, HasSubstr("--min-weight = 2; must be in [0, 1]"));
 }
 
+// Flow pictures: each cell's heaviest component, the others only from --others-min-weight (0:
+// every component from --min-weight, as before; 1: the heaviest alone), a bad value named.
+TEST(Render, OthersMinWeightChoosesWhichComponentsBesideTheHeaviestAreDrawn) {
+  const auto d = tmpDir();
+  const std::string base = "render --map " + kSrc + "/data/atc/cliff_map_20121024_full_day.csv" +
+                           " --bounds -20 0 -10 10 --time 0 --png " + (d / "w.png").string();
+  const auto arrows = [&](const std::string& extra) {
+    const auto r = run(base + extra);
+    EXPECT_EQ(r.status, 0) << r.output;
+    const auto at = r.output.find("flow field: ");
+    return at == std::string::npos ? -1 : std::stoi(r.output.substr(at + 12));
+  };
+  const int all = arrows(" --others-min-weight 0"), fallback = arrows(""),
+            heaviest = arrows(" --others-min-weight 1");
+  EXPECT_GT(heaviest, 100);  // one arrow per cell
+  EXPECT_GT(fallback, heaviest);
+  EXPECT_GT(all, fallback);
+  EXPECT_EQ(arrows(" --others-min-weight 0.25"), fallback);
+  EXPECT_EQ(arrows(" --others-min-weight 1 --min-weight 0"), heaviest);
+  const auto r = run(base + " --others-min-weight 1.5");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("--others-min-weight"));
+}
+
 // `lhmp train --ensemble K`: one model file with K members, a log with every member, and a map
 // that eval-nll, export and a resumed run read as any other.
 TEST(Train, EnsembleFlagWritesOneFileWithEveryMember) {
