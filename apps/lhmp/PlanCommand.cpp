@@ -20,6 +20,7 @@
 #include "Progress.hpp"
 #include "lhmp/io/DataReaders.hpp"
 #include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/occupancy/OccupancyMap.hpp"
 #include "lhmp/people/People.hpp"
@@ -39,6 +40,7 @@ struct PlanArgs {
   std::optional<double> time_s;
   std::string config_path;
   std::string json_path, csv_path, png_path;
+  std::string png_compare_path, png_compare_label;
   std::string pairs_path, out_dir;
   std::optional<double> w_c, baseline_w_c;
   std::optional<std::uint32_t> seed;
@@ -163,6 +165,47 @@ std::vector<viz::PathPiece> pieces(const planner::PlanResult& r) {
   return out;
 }
 
+// The path of a --png-compare file (lhmp plan --csv: a header naming x_m and y_m, one state a
+// row), cut into pieces between consecutive states, each flagged against / along the flow at the
+// query time as the planner flags its own (the dominant heading at the piece's end).
+std::vector<viz::PathPiece> comparedPieces(const std::string& path, const planner::FlowPlanner& fp,
+                                           double time_s) {
+  io::LineReader r(path);
+  std::string line;
+  if (!r.next(line)) throw ParseError(path + ": empty (an lhmp plan --csv file expected)");
+  const auto header = io::splitFields(line, ",");
+  int cx = -1, cy = -1;
+  for (std::size_t k = 0; k < header.size(); ++k) {
+    if (header[k] == "x_m") cx = static_cast<int>(k);
+    if (header[k] == "y_m") cy = static_cast<int>(k);
+  }
+  if (cx < 0 || cy < 0)
+    throw ParseError(io::where(path, 1) + "the header names no x_m and y_m columns (lhmp plan " +
+                     "--csv writes x_m,y_m,yaw_rad)");
+  std::vector<cv::Point2d> pts;
+  while (r.next(line)) {
+    if (line.empty()) continue;
+    const auto f = io::splitFields(line, ",");
+    if (f.size() <= static_cast<std::size_t>(std::max(cx, cy)))
+      throw ParseError(io::where(path, r.lineNumber()) + std::to_string(f.size()) +
+                       " fields; the header has " + std::to_string(header.size()));
+    pts.emplace_back(io::parseFiniteDouble(f[cx], path, r.lineNumber(), cx + 1, "x_m"),
+                     io::parseFiniteDouble(f[cy], path, r.lineNumber(), cy + 1, "y_m"));
+  }
+  if (pts.size() < 2) throw ParseError(path + ": fewer than two path states");
+  std::vector<viz::PathPiece> out;
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    const cv::Point2d a = pts[i], b = pts[i + 1];
+    int against = -1;
+    if (fp.flowCost() && (b.x != a.x || b.y != a.y)) {
+      const auto dom = fp.flowCost()->dominantHeading(b.x, b.y, time_s);
+      if (dom) against = std::abs(wrapToPi(std::atan2(b.y - a.y, b.x - a.x) - *dom)) > 0.5 * kPi;
+    }
+    out.push_back({a.x, a.y, b.x, b.y, against});
+  }
+  return out;
+}
+
 void drawPng(const std::string& path, const occupancy::OccupancyMap& occ,
              const planner::FlowPlanner& fp, const planner::PlanRequest& req,
              std::vector<viz::PlanFigurePath> paths, const std::string& title, const PlanArgs& a,
@@ -192,6 +235,15 @@ std::string label(const planner::PlannerOptions& o) {
 }
 
 void runPlan(const PlanArgs& a) {
+  if (!a.png_compare_path.empty() || !a.png_compare_label.empty()) {
+    if (!a.pairs_path.empty())
+      throw InvalidArgument(
+          "--png-compare draws into a single query's --png; with --pairs, --baseline-w-c plans "
+          "and draws a second path");
+    if (a.png_compare_path.empty())
+      throw InvalidArgument("--png-compare-label needs --png-compare (the path it labels)");
+    if (a.png_path.empty()) throw InvalidArgument("--png-compare draws into --png; give --png");
+  }
   if (!a.verbose) ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   planner::PlannerOptions opt = planner::loadPlannerOptions(a.config_path);
   if (a.w_c) opt.w_c = *a.w_c;
@@ -325,9 +377,20 @@ void runPlan(const PlanArgs& a) {
   io::writeFileAtomically((jp.parent_path() / (jp.stem().string() + ".effective.yaml")).string(),
                           effective);
   if (!a.csv_path.empty()) io::writeFileAtomically(a.csv_path, pathCsv(r));
-  if (!a.png_path.empty())
-    drawPng(a.png_path, occ, fp, req, {viz::awarePathStyle(label(opt), pieces(r))},
+  if (!a.png_path.empty()) {
+    std::vector<viz::PlanFigurePath> drawn;
+    if (!a.png_compare_path.empty())
+      drawn.push_back(viz::shortestPathStyle(
+          a.png_compare_label.empty()
+              ? "compared (" + fs::path(a.png_compare_path).stem().string() + ")"
+              : a.png_compare_label,
+          comparedPieces(a.png_compare_path, fp, req.time_s)));
+    drawn.push_back(viz::awarePathStyle(
+        (opt.effectiveWc() > 0.0 && !a.png_compare_path.empty() ? "flow-aware " : "") + label(opt),
+        pieces(r)));
+    drawPng(a.png_path, occ, fp, req, std::move(drawn),
             "lhmp plan: t=" + io::formatDouble(req.time_s), a, present ? &*present : nullptr, &r);
+  }
   std::cerr << (r.solved ? "solved" : "not solved (" + r.status + ")") << ": " << r.length_m
             << " m, mod_cost " << r.mod_cost << ", against_flow_fraction "
             << r.against_flow_fraction << ", " << r.iterations << " iterations in " << r.time_s
@@ -371,6 +434,12 @@ void addPlanCommand(CLI::App& app) {
   cmd->add_option("--json", a->json_path, "Result JSON");
   cmd->add_option("--csv", a->csv_path, "Path states CSV (x_m, y_m, yaw_rad)");
   cmd->add_option("--png", a->png_path, "Picture: path over the occupancy map and the flow field");
+  cmd->add_option("--png-compare", a->png_compare_path,
+                  "Also draw this path in the --png picture, thinner and under the planned one, "
+                  "coloured along / against the flow at --time like it: an lhmp plan --csv file, "
+                  "e.g. the shortest path of a run with w_c: 0 (single queries)");
+  cmd->add_option("--png-compare-label", a->png_compare_label,
+                  "Legend label of --png-compare (default: compared (FILE STEM))");
   cmd->add_option("--pairs", a->pairs_path,
                   "Plan every pair of a pairs YAML (configs/atc/plan_pairs.yaml)");
   cmd->add_option("--out-dir", a->out_dir, "Output folder for --pairs");

@@ -91,6 +91,60 @@ TEST(PlanCli, WritesTheIssuesJsonKeysCsvAndPng) {
   EXPECT_GT(q["mod_cost"].get<double>(), j["mod_cost"].get<double>());
 }
 
+// --png-compare draws a second path (an lhmp plan --csv) under the planned one, its pieces
+// coloured along / against the flow: y = 2 m lies in the −x lane, so a path to +x there is
+// against the flow (orange), one to −x along it (light blue); neither colour is drawn without it.
+TEST(PlanCli, PngCompareDrawsASecondPathColouredByTheFlow) {
+  const auto d = tmpDir();
+  writeCorridor(d);
+  std::ofstream(d / "east.csv") << "x_m,y_m,yaw_rad\n2,2,0\n10,2,0\n18,2,0\n";
+  std::ofstream(d / "west.csv") << "x_m,y_m,yaw_rad\n18,2,3.14\n10,2,3.14\n2,2,3.14\n";
+  const std::string common = corridorArgs(d) + " --start 1 6 --goal 19 6 --time 0 --json " +
+                             (d / "c.json").string() + " --png " + (d / "c.png").string() +
+                             " --png-px-per-m 40";
+  // Pixels of exactly that colour in the band 1.5 m < y < 2.5 m (the map's 10 m at 40 px/m below
+  // the 40 px top margin: image rows 340 to 380), well below the legend.
+  const auto count = [&](cv::Vec3b bgr) {
+    const cv::Mat img = cv::imread((d / "c.png").string());
+    EXPECT_GT(img.rows, 400);
+    int n = 0;
+    for (int r = 340; r < 380 && r < img.rows; ++r)
+      for (int c = 0; c < img.cols; ++c) n += img.at<cv::Vec3b>(r, c) == bgr;
+    return n;
+  };
+  const cv::Vec3b orange(14, 127, 255), light_blue(240, 200, 120);  // shortestPathStyle, BGR
+  auto r = run(common);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(count(orange), 0);
+  EXPECT_EQ(count(light_blue), 0);
+  r = run(common + " --png-compare " + (d / "east.csv").string() + " --png-compare-label east");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_GT(count(orange), 300);
+  EXPECT_EQ(count(light_blue), 0);
+  r = run(common + " --png-compare " + (d / "west.csv").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_GT(count(light_blue), 300);
+  EXPECT_EQ(count(orange), 0);
+  // The JSON is the planned path's, with or without a compared one.
+  EXPECT_TRUE(readJson(d / "c.json")["solved"].get<bool>());
+  // Errors: no --png, a label alone, --pairs, a file without x_m / y_m, a bad number.
+  r = run(corridorArgs(d) + " --start 1 6 --goal 19 6 --json " + (d / "e.json").string() +
+          " --png-compare " + (d / "east.csv").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("--png-compare draws into --png; give --png"));
+  r = run(common + " --png-compare-label x");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("--png-compare-label needs --png-compare"));
+  std::ofstream(d / "bad.csv") << "a,b\n1,2\n";
+  r = run(common + " --png-compare " + (d / "bad.csv").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("bad.csv:1: the header names no x_m and y_m columns"));
+  std::ofstream(d / "nan.csv") << "x_m,y_m\n1,2\n3,oops\n";
+  r = run(common + " --png-compare " + (d / "nan.csv").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("nan.csv:3"));
+}
+
 TEST(PlanCli, BadInputGivesOneClearMessageAndNonZeroExit) {
   const auto d = tmpDir();
   writeCorridor(d);
