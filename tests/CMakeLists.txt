@@ -1,6 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Scratch files of the tests go to a folder of this build, not to a name shared in /tmp: two builds
+# (two checkouts, or a sanitizer build beside the normal one) can run their tests at the same time.
+set(LHMP_TEST_TMPDIR "${PROJECT_BINARY_DIR}/test-tmp")
+file(MAKE_DIRECTORY "${LHMP_TEST_TMPDIR}")
+
 # lhmp_add_test(NAME SOURCES a.cpp b.cpp LIBS lhmp::mod ...)
 # One GoogleTest executable; its tests are registered with CTest one by one.
 function(lhmp_add_test name)
@@ -14,7 +19,8 @@ function(lhmp_add_test name)
     LHMP_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     LHMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     LHMP_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 600 ENVIRONMENT "TMPDIR=${LHMP_TEST_TMPDIR}")
 endfunction()
 
 lhmp_add_test(test_mod_core
