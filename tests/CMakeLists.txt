@@ -1,6 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Scratch files of the tests go to a folder of this build, not to a name shared in /tmp: two builds
+# (two checkouts, or a sanitizer build beside the normal one) can run their tests at the same time.
+set(LHMP_TEST_TMPDIR "${PROJECT_BINARY_DIR}/test-tmp")
+file(MAKE_DIRECTORY "${LHMP_TEST_TMPDIR}")
+
 # lhmp_add_test(NAME SOURCES a.cpp b.cpp LIBS lhmp::mod ...)
 # One GoogleTest executable; its tests are registered with CTest one by one.
 function(lhmp_add_test name)
@@ -14,7 +19,8 @@ function(lhmp_add_test name)
     LHMP_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     LHMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     LHMP_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 600 ENVIRONMENT "TMPDIR=${LHMP_TEST_TMPDIR}")
 endfunction()
 
 lhmp_add_test(test_mod_core
@@ -23,7 +29,8 @@ lhmp_add_test(test_mod_core
   LIBS lhmp::mod)
 
 lhmp_add_test(test_occupancy SOURCES occupancy/OccupancyMapTest.cpp LIBS lhmp::occupancy)
-lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp viz/PredictionFigureTest.cpp LIBS lhmp::viz)
+lhmp_add_test(test_viz SOURCES viz/CanvasTest.cpp viz/PredictionFigureTest.cpp viz/KdeRegionTest.cpp
+  LIBS lhmp::viz)
 # lhmp view: the page's data and, in headless chromium, the page itself (skips without chromium).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json REQUIRED)
@@ -41,8 +48,9 @@ lhmp_add_test(test_predictor
     predictor/CalibrationTest.cpp predictor/SamplerNoiseTest.cpp
   LIBS lhmp::predictor lhmp::predictor_config lhmp::io)
 find_package(nlohmann_json REQUIRED)
-lhmp_add_test(test_predictor_report SOURCES predictor/ReportTest.cpp
-  LIBS lhmp::predictor_report lhmp::io nlohmann_json::nlohmann_json)
+lhmp_add_test(test_predictor_report SOURCES predictor/ReportTest.cpp predictor/KdeRegionMetricTest.cpp
+  LIBS lhmp::predictor_report lhmp::viz lhmp::io nlohmann_json::nlohmann_json opencv_imgproc
+       opencv_imgcodecs)
 
 lhmp_add_test(test_cliff SOURCES cliff/CliffTest.cpp cliff/OnlineCliffTest.cpp cliff/CliffConfigTest.cpp
   cliff/PresetOptionsTest.cpp LIBS lhmp::cliff)
@@ -97,6 +105,7 @@ if(TARGET lhmp)
   add_dependencies(test_cli lhmp)
 endif()
 lhmp_add_test(test_stef SOURCES stef/StefTest.cpp stef/StefPresetTest.cpp LIBS lhmp::stef)
+lhmp_add_test(test_classical SOURCES classical/BuildMapTest.cpp LIBS lhmp::classical)
 if(TARGET lhmp)
   lhmp_add_test(test_classical_cli SOURCES cliff/BuildCliTest.cpp LIBS nlohmann_json::nlohmann_json)
   add_dependencies(test_classical_cli lhmp)
