@@ -215,10 +215,11 @@ TEST(DataCache, EveryHeaderByteIsCoveredByTheChecksum) {
               HasSubstr("flags.lhmpd: data cache checksum mismatch (stored XXH64"));
 }
 
-// The checksum is verified while the rows stream (DataCache::forEachBlock: per-column hashes over
-// blocks of 65 536 rows) as well as on open: a cache of several blocks, with segment starts that
-// are not multiples of the block or of 4 and an empty segment, reads back exactly, and one flipped
-// bit in any column, deep in a later block, is refused by name on both paths.
+// The checksum is verified while the rows stream (DataCache::forEachBlock over the mapping, and
+// DataCache::streamSamples, the readers' pread path, through loadDataset) as well as on open: a
+// cache of several blocks, with segment starts that are not multiples of the block or of 4 and an
+// empty segment, reads back exactly, and one flipped bit in any column, deep in a later block, is
+// refused by name on both paths.
 TEST(DataCache, VerifiedWhileStreamingAcrossBlocksAndSegments) {
   std::vector<VelocitySample> s;
   for (int i = 0; i < 150003; ++i)
@@ -260,6 +261,122 @@ TEST(DataCache, VerifiedWhileStreamingAcrossBlocksAndSegments) {
         EXPECT_THAT(e.what(), HasSubstr(name + ": data cache checksum mismatch"));
       }
     }
+  }
+}
+
+// DataCache::streamSamples (what loadDataset and forEachSample read a cache with: pread into a
+// buffer, hashed as read) gives exactly the rows of the mapping, in order, split at the segment
+// starts, in runs of at most the block (and 1 024), an empty segment included, for block sizes that
+// are and are not multiples of 4 or of the segment starts; a flipped bit in any column, in the
+// first block, a middle one or the partial last one, is refused at the end by name.
+TEST(DataCache, StreamedSamplesAreTheRowsAndAreVerified) {
+  std::vector<VelocitySample> s;
+  for (int i = 0; i < 5003; ++i)
+    s.push_back({0.25 * i, 3 + i / 5, -0.003 * i, 0.004 * i, 0.5 + 1e-5 * i, 1.5 - 1e-6 * i});
+  const std::vector<std::uint64_t> seg = {0, 1, 1, 2050, 2051, 4999, 5003};  // the last empty
+  const std::string c = tmp("stream.lhmpd");
+  writeDataCache(c, s, seg, DataFormat::kAtc);
+  for (const std::size_t block : {std::size_t{1}, std::size_t{6}, std::size_t{64},
+                                  std::size_t{1000}, std::size_t{4096}, std::size_t{1} << 14}) {
+    const DataCache cache(c, DataCache::Verify::kWhileReading);
+    std::vector<VelocitySample> got;
+    std::vector<std::size_t> calls_per_segment(seg.size(), 0);
+    std::size_t largest = 0;
+    cache.streamSamples(block, [&](std::size_t k, const VelocitySample* r, std::size_t n) {
+      ASSERT_LT(k, seg.size());
+      ++calls_per_segment[k];
+      largest = std::max(largest, n);
+      // Rows of segment k only, in order.
+      EXPECT_GE(got.size(), seg[k]);
+      if (k + 1 < seg.size()) {
+        EXPECT_LE(got.size() + n, seg[k + 1]);
+      }
+      got.insert(got.end(), r, r + n);
+    });
+    ASSERT_EQ(got.size(), s.size()) << "block " << block;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      ASSERT_EQ(got[i].t_s, s[i].t_s) << i;
+      ASSERT_EQ(got[i].person_id, s[i].person_id) << i;
+      ASSERT_EQ(got[i].x_m, s[i].x_m) << i;
+      ASSERT_EQ(got[i].y_m, s[i].y_m) << i;
+      ASSERT_EQ(got[i].speed_mps, s[i].speed_mps) << i;
+      ASSERT_EQ(got[i].heading_rad, s[i].heading_rad) << i;
+    }
+    for (std::size_t k = 0; k < seg.size(); ++k)
+      EXPECT_GE(calls_per_segment[k], 1u) << "segment " << k << ", block " << block;
+    EXPECT_LE(largest, std::min<std::size_t>((block + 3) / 4 * 4, 1024)) << block;
+  }
+  const std::string good = bytesOf(c);
+  const std::size_t payload = 128 + seg.size() * 8;
+  for (int col = 0; col < 6; ++col) {
+    for (const std::size_t row : {std::size_t{0}, std::size_t{2500}, s.size() - 1}) {
+      std::string bad = good;
+      bad[payload + (col * s.size() + row) * 8] ^= 0x01;
+      const std::string name = "stream_bad_" + std::to_string(col) + "_" + std::to_string(row);
+      writeBytes(tmp(name), bad);
+      const DataCache cache(tmp(name), DataCache::Verify::kWhileReading);
+      std::size_t rows = 0;
+      try {
+        cache.streamSamples(1000,
+                            [&](std::size_t, const VelocitySample*, std::size_t n) { rows += n; });
+        ADD_FAILURE() << "column " << col << " row " << row << ": no error";
+      } catch (const ParseError& e) {
+        EXPECT_THAT(e.what(), HasSubstr(name + ": data cache checksum mismatch"));
+        EXPECT_EQ(rows, s.size());  // thrown at the end, after the last row
+      }
+    }
+  }
+  // No rows at all: the empty segment is passed, and the checksum still checked.
+  const std::string empty = tmp("stream_empty.lhmpd");
+  writeDataCache(empty, {}, {0}, DataFormat::kAtc);
+  std::size_t calls = 0;
+  DataCache(empty, DataCache::Verify::kWhileReading)
+      .streamSamples(64, [&](std::size_t k, const VelocitySample*, std::size_t n) {
+        EXPECT_EQ(k, 0u);
+        EXPECT_EQ(n, 0u);
+        ++calls;
+      });
+  EXPECT_EQ(calls, 1u);
+}
+
+// The streamed read reads the file as it is while it streams: a cache cut short after it was
+// opened (its header checked) is an error naming the file, not a crash (a mapping would fault with
+// SIGBUS there), and a byte changed after the open is a checksum mismatch.
+TEST(DataCache, ChangedAfterOpenIsAnErrorNamingTheFile) {
+  std::vector<VelocitySample> s;
+  for (int i = 0; i < 40000; ++i) s.push_back({1.0 * i, i / 3, 0.01 * i, 0.02 * i, 1.0, 0.5});
+  const std::string c = tmp("shrinks.lhmpd");
+  writeDataCache(c, s, {0}, DataFormat::kAtc);
+  const std::string good = bytesOf(c);
+  {
+    const DataCache cache(c, DataCache::Verify::kWhileReading);
+    fs::resize_file(c, good.size() / 2);
+    try {
+      cache.streamSamples(4096, [](std::size_t, const VelocitySample*, std::size_t) {});
+      ADD_FAILURE() << "no error";
+    } catch (const ParseError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("shrinks.lhmpd: data cache truncated while it was read"));
+    }
+  }
+  writeBytes(c, good);
+  {
+    const DataCache cache(c, DataCache::Verify::kWhileReading);
+    std::string changed = good;
+    changed[good.size() - 5] ^= 0x20;  // the last heading, written in place (same inode)
+    std::fstream f(c, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(good.size() - 5));
+    f.put(changed[good.size() - 5]);
+    f.close();
+    EXPECT_THROW(
+        {
+          try {
+            cache.streamSamples(4096, [](std::size_t, const VelocitySample*, std::size_t) {});
+          } catch (const ParseError& e) {
+            EXPECT_THAT(e.what(), HasSubstr("shrinks.lhmpd: data cache checksum mismatch"));
+            throw;
+          }
+        },
+        ParseError);
   }
 }
 

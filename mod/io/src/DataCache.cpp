@@ -66,6 +66,43 @@ class Xxh64 {
       total_ += 32;
     }
   }
+  // Stripes of K hashes over n bytes each (n a multiple of 32) in one loop. One hash at a time
+  // waits on its lanes' multiply chains (8-17 GB/s in a micro-benchmark on the 2-vCPU VM of
+  // docs/benchmarks.md); the six columns interleaved, 24 independent lanes in AVX-512's vector
+  // registers (a 64-bit multiply per lane), ran at 26-42 GB/s. Without AVX-512: two at a time in
+  // general registers (24 lanes do not fit the 16).
+  template <int K>
+  [[gnu::noinline]] static void stripesOf(Xxh64* h, const unsigned char* const* p, std::size_t n) {
+#if defined(__AVX512DQ__) && defined(__AVX512VL__)
+    typedef std::uint64_t Lanes __attribute__((vector_size(32)));
+    Lanes v[K];
+    for (int k = 0; k < K; ++k) std::memcpy(&v[k], h[k].v_, 32);
+    for (std::size_t o = 0; o + 32 <= n; o += 32) {
+#pragma GCC unroll 8
+      for (int k = 0; k < K; ++k) {
+        Lanes in;
+        std::memcpy(&in, p[k] + o, 32);
+        const Lanes a = v[k] + in * kP2;
+        v[k] = ((a << 31) | (a >> 33)) * kP1;  // round1, lane by lane
+      }
+    }
+    for (int k = 0; k < K; ++k) std::memcpy(h[k].v_, &v[k], 32);
+#else
+    for (int k0 = 0; k0 < K; k0 += 2) {
+      const int m = std::min(2, K - k0);
+      std::uint64_t v[2][4] = {};
+      for (int k = 0; k < m; ++k)
+        for (int j = 0; j < 4; ++j) v[k][j] = h[k0 + k].v_[j];
+      for (std::size_t o = 0; o + 32 <= n; o += 32)
+        for (int k = 0; k < m; ++k)
+          for (int j = 0; j < 4; ++j)
+            v[k][j] = round1(v[k][j], get<std::uint64_t>(p[k0 + k] + o, 8 * j));
+      for (int k = 0; k < m; ++k)
+        for (int j = 0; j < 4; ++j) h[k0 + k].v_[j] = v[k][j];
+    }
+#endif
+    for (int k = 0; k < K; ++k) h[k].total_ += n / 32 * 32;
+  }
   std::uint64_t finish(const unsigned char* p, std::size_t n) {
     stripes(p, n - n % 32);
     p += n - n % 32;
@@ -217,7 +254,7 @@ void writeDataCache(const std::string& path, const std::vector<VelocitySample>& 
 }
 
 DataCache::DataCache(const std::string& path, Verify verify) : path_(path) {
-  const int fd = ::open(path.c_str(), O_RDONLY);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw IoError(path + ": cannot open (" + std::strerror(errno) + ")");
   struct stat st {};
   if (::fstat(fd, &st) != 0) {
@@ -231,14 +268,20 @@ DataCache::DataCache(const std::string& path, Verify verify) : path_(path) {
                      " bytes, shorter than the " + std::to_string(kHeaderBytes) + "-byte header");
   }
   void* m = ::mmap(nullptr, bytes, PROT_READ, MAP_PRIVATE, fd, 0);
-  ::close(fd);
-  if (m == MAP_FAILED) throw IoError(path + ": cannot map (" + std::strerror(errno) + ")");
+  if (m == MAP_FAILED) {
+    const int err = errno;
+    ::close(fd);
+    throw IoError(path + ": cannot map (" + std::strerror(err) + ")");
+  }
+  fd_ = fd;
   map_ = m;
   map_bytes_ = bytes;
   const auto* b = static_cast<const unsigned char*>(m);
   auto fail = [&](const std::string& what) {
     ::munmap(map_, map_bytes_);
     map_ = nullptr;
+    ::close(fd_);
+    fd_ = -1;
     throw ParseError(path + ": " + what);
   };
   if (std::memcmp(b, "lhmp-data ", 10) != 0)
@@ -343,8 +386,91 @@ void DataCache::forEachBlock(std::size_t block_rows, const BlockFn& fn) const {
     throw ParseError(path_ + ": " + mismatch(stored_checksum_, computed));
 }
 
+void DataCache::readAt(unsigned char* dst, std::size_t n, std::size_t offset) const {
+  while (n > 0) {
+    const ssize_t got = ::pread(fd_, dst, n, static_cast<off_t>(offset));
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) throw IoError(path_ + ": read failed (" + std::strerror(errno) + ")");
+    if (got == 0)
+      throw ParseError(path_ + ": data cache truncated while it was read: it ends before byte " +
+                       std::to_string(offset + n) + " (it had " + std::to_string(map_bytes_) +
+                       " bytes when opened)");
+    dst += got, n -= static_cast<std::size_t>(got), offset += static_cast<std::size_t>(got);
+  }
+}
+
+void DataCache::streamSamples(std::size_t block_rows, const SamplesFn& fn) const {
+  block_rows = std::max<std::size_t>(4, (block_rows + 3) / 4 * 4);  // whole 32-byte stripes
+  const std::size_t cap = std::min(block_rows, (rows_ + 3) / 4 * 4);
+  // The samples are made and passed on in runs of at most 1 024 rows (48 KiB, while the CPU's
+  // cache holds them) out of the block of columns read.
+  const std::size_t run = std::min<std::size_t>(cap, 1024);
+  std::vector<double> staged(static_cast<std::size_t>(kColumns) * cap);
+  std::vector<VelocitySample> samples(run);
+  Xxh64 hash[kColumns];
+  std::uint64_t part[1 + kColumns];
+  part[0] = hashRegion(reinterpret_cast<const unsigned char*>(segments_.data()),
+                       segments_.size() * 8, false);  // the bytes read and checked on open
+  bool finished = false;
+  const std::size_t columns_at = kHeaderBytes + segments_.size() * 8;
+  std::size_t lo = 0, hi = 0;  // the rows in `staged`
+  // Reads and hashes the next block (rows hi .. hi + cap) of every column.
+  auto next_block = [&] {
+    lo = hi;
+    hi = std::min(rows_, lo + cap);
+    const std::size_t n = hi - lo;
+    const unsigned char* col[kColumns];
+    for (int c = 0; c < kColumns; ++c) {
+      auto* dst = reinterpret_cast<unsigned char*>(staged.data() + c * cap);
+      readAt(dst, n * 8, columns_at + (static_cast<std::size_t>(c) * rows_ + lo) * 8);
+      col[c] = dst;
+    }
+    if (hi < rows_) {  // n is a multiple of 4: whole stripes
+      Xxh64::stripesOf<kColumns>(hash, col, n * 8);
+    } else {
+      for (int c = 0; c < kColumns; ++c) part[1 + c] = hash[c].finish(col[c], n * 8);
+      finished = true;
+    }
+  };
+  // fn(k, samples of rows [b, e)), b and e within the block read.
+  auto pass = [&](std::size_t k, std::size_t b, std::size_t e) {
+    for (; b < e; b += run) {
+      const std::size_t n = std::min(run, e - b), i0 = b - lo;
+      const double *t = staged.data() + i0, *id = t + cap, *x = t + 2 * cap, *y = t + 3 * cap,
+                   *v = t + 4 * cap, *h = t + 5 * cap;
+      VelocitySample* out = samples.data();
+      for (std::size_t i = 0; i < n; ++i) {
+        out[i].t_s = t[i];
+        std::memcpy(&out[i].person_id, id + i, 8);
+        out[i].x_m = x[i];
+        out[i].y_m = y[i];
+        out[i].speed_mps = v[i];
+        out[i].heading_rad = h[i];
+      }
+      fn(k, out, n);
+    }
+  };
+  for (std::size_t k = 0; k < segments_.size(); ++k) {
+    const std::size_t begin = segments_[k];
+    const std::size_t end = k + 1 < segments_.size() ? segments_[k + 1] : rows_;
+    if (begin == end) fn(k, samples.data(), 0);  // an empty source file is still a source
+    for (std::size_t b = begin; b < end;) {
+      if (b == hi) next_block();
+      const std::size_t e = std::min(end, hi);
+      pass(k, b, e);
+      b = e;
+    }
+  }
+  if (!finished)  // no rows
+    for (int c = 0; c < kColumns; ++c) part[1 + c] = hash[c].finish(nullptr, 0);
+  const std::uint64_t computed = combineChecksum(header_, part);
+  if (computed != stored_checksum_)
+    throw ParseError(path_ + ": " + mismatch(stored_checksum_, computed));
+}
+
 DataCache::~DataCache() {
   if (map_) ::munmap(map_, map_bytes_);
+  if (fd_ >= 0) ::close(fd_);
 }
 
 }  // namespace lhmp::io

@@ -415,13 +415,14 @@ void readSources(const std::vector<std::string>& files, const DataOptions& optio
       const bool sgan = cache.sourceFormat() == DataFormat::kSgan;
       const bool derived = cache.velocitiesFromPositions();
       std::size_t source = static_cast<std::size_t>(-1);
-      cache.forEachBlock(std::size_t{1} << 13, [&](std::size_t k, std::size_t b, std::size_t e) {
-        if (k != source) {
-          on_source(sgan, derived);
-          source = k;
-        }
-        for (std::size_t i = b; i < e; ++i) emit(cache.sample(i));
-      });
+      cache.streamSamples(std::size_t{1} << 14,
+                          [&](std::size_t k, const VelocitySample* s, std::size_t n) {
+                            if (k != source) {
+                              on_source(sgan, derived);
+                              source = k;
+                            }
+                            for (std::size_t i = 0; i < n; ++i) emit(s[i]);
+                          });
       continue;
     }
     // sgan scenes reuse pedestrian ids across files: trajectories are per file there.

@@ -1,8 +1,8 @@
 #pragma once
 // The binary recording cache (`lhmp pack`, docs/formats.md ".lhmpd"): the samples of one or more
 // recordings as read (velocities already derived), columnar, little-endian, checksummed, read back
-// memory-mapped. Every --data option reads it like a recording; it is known by its magic line, not
-// by its name.
+// memory-mapped or streamed with pread (DataCache::streamSamples, what every reader uses). Every
+// --data option reads it like a recording; it is known by its magic line, not by its name.
 //
 // Layout (version 2): bytes 0-11 the magic line "lhmp-data 2\n", 4 zero bytes; a 112-byte header
 // of little-endian u64/u32 fields (endianness probe 0x0102030405060708, rows, segments, source
@@ -89,12 +89,29 @@ class DataCache {
   /// passed by then: callers must not act on them before forEachBlock returns).
   using BlockFn = std::function<void(std::size_t segment, std::size_t begin, std::size_t end)>;
   void forEachBlock(std::size_t block_rows, const BlockFn& fn) const;
+  /// The rows as samples, in order, the way the readers (loadDataset, forEachSample) stream a
+  /// cache: fn(segment, samples, n) for consecutive runs of at most min(block_rows, 1024) rows,
+  /// split at the segment starts (an empty segment gets one call with n == 0). The columns are
+  /// read in blocks of block_rows rows (rounded up to a multiple of 4) with pread(2) into a buffer,
+  /// not through the mapping (in the VM of docs/benchmarks.md, faulting mapped pages in and
+  /// dropping them again cost more than the copy: "Evaluation at scale"), so none of the file's
+  /// pages count in the process's resident memory; each block is hashed right after it is read,
+  /// before fn sees any of it. samples is valid during the call only. Throws ParseError naming the
+  /// file if it has become shorter than when it was opened (IoError if reading fails) and, at the
+  /// end, if the checksum of what was read does not match: callers must not act on the samples
+  /// before streamSamples returns.
+  using SamplesFn =
+      std::function<void(std::size_t segment, const VelocitySample* samples, std::size_t n)>;
+  void streamSamples(std::size_t block_rows, const SamplesFn& fn) const;
 
  private:
+  // n bytes at offset into dst, with pread (short reads continued).
+  void readAt(unsigned char* dst, std::size_t n, std::size_t offset) const;
   const double* col(int c) const {
     return reinterpret_cast<const double*>(columns_) + static_cast<std::size_t>(c) * rows_;
   }
   std::string path_;
+  int fd_ = -1;  // kept open for streamSamples
   void* map_ = nullptr;
   std::size_t map_bytes_ = 0;
   const unsigned char* columns_ = nullptr;
