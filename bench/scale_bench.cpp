@@ -16,7 +16,12 @@
 // measured through a fresh copy of this program so that none of this process's memory counts) and
 // its own data_load_s as rows/s (median of the repeats after one warm-up); "eval_nll" at the end:
 // peak RSS per extra sample between the smallest and the largest K. --parts load,train,eval picks
-// what runs (default all).
+// what runs (default all). --baseline-lhmp OLD: every eval-nll run on the cache is paired with one
+// of OLD on the same file (the order alternating), so that the two are measured side by side under
+// the same machine load; "cache_baseline" and "cache_speedup" (OLD's median data_load_s / this
+// one's) are added. Every run's data_load_s, data_load_cpu_s and minor page faults are kept
+// ("runs"), and the machine (CPU model, hardware threads, load averages at the start and the end).
+// --help prints the options.
 
 #include <fcntl.h>
 #include <malloc.h>
@@ -41,6 +46,7 @@
 #include <thread>
 #include <vector>
 
+#include "BenchUtil.hpp"
 #include "lhmp/io/DataCache.hpp"
 #include "lhmp/io/DataDir.hpp"
 #include "lhmp/io/DataReaders.hpp"
@@ -159,13 +165,21 @@ int measureRss(char** argv) {
   struct rusage ru {};
   if (wait4(pid, &status, 0, &ru) != pid) return 1;
   std::ofstream out(argv[2]);
-  out << (WIFEXITED(status) ? WEXITSTATUS(status) : -1) << " " << ru.ru_maxrss << "\n";
+  out << (WIFEXITED(status) ? WEXITSTATUS(status) : -1) << " " << ru.ru_maxrss << " "
+      << ru.ru_minflt << "\n";
   return out ? 0 : 1;
 }
 
-// Runs args (args[0] the program) through `scale_bench --measure-rss`: {exit status, peak bytes}.
-std::pair<int, double> peakRssOf(const std::string& self, const std::vector<std::string>& args,
-                                 const std::string& work) {
+struct ChildRun {
+  int rc = -1;
+  double peak_bytes = 0.0;
+  long minor_faults = 0;
+};
+
+// Runs args (args[0] the program) through `scale_bench --measure-rss`: its exit status, peak RSS
+// and minor page faults.
+ChildRun peakRssOf(const std::string& self, const std::vector<std::string>& args,
+                   const std::string& work) {
   const std::string out = work + "/rss.txt";
   std::vector<std::string> full = {self, "--measure-rss", out};
   full.insert(full.end(), args.begin(), args.end());
@@ -180,53 +194,82 @@ std::pair<int, double> peakRssOf(const std::string& self, const std::vector<std:
   int status = 0;
   waitpid(pid, &status, 0);
   std::ifstream in(out);
-  int rc = -1;
+  ChildRun r;
   long kb = 0;
-  if (!(in >> rc >> kb)) return {-1, 0.0};
-  return {rc, static_cast<double>(kb) * 1024.0};
+  if (!(in >> r.rc >> kb >> r.minor_faults)) return ChildRun{};
+  r.peak_bytes = static_cast<double>(kb) * 1024.0;
+  return r;
 }
 
-// `lhmp eval-nll` on one data file: peak RSS and the JSON's data_load_s (falls back to load_s,
-// map included, for a binary from before data_load_s), median of `repeats` after one warm-up.
-Json evalNll(const std::string& self, const std::string& lhmp, const std::string& map,
-             const std::string& data, std::size_t rows, int repeats, int threads,
-             const std::string& work) {
+// `lhmp eval-nll` on one data file, for each binary of `lhmps` (the first is the one measured, a
+// second the baseline): peak RSS and the JSON's data_load_s (falls back to load_s, map included,
+// for a binary from before data_load_s), median of `repeats` after one warm-up of each. The
+// binaries take turns on every repeat, the order alternating, so that they see the same load.
+std::vector<Json> evalNll(const std::string& self, const std::vector<std::string>& lhmps,
+                          const std::string& map, const std::string& data, std::size_t rows,
+                          int repeats, int threads, const std::string& work) {
   const std::string json = work + "/eval.json";
-  std::vector<double> load, cpu, peak, score;
-  Json last;
+  const std::size_t nb = lhmps.size();
+  std::vector<std::vector<double>> load(nb), cpu(nb), peak(nb), score(nb), faults(nb);
+  std::vector<Json> last(nb);
   for (int r = 0; r <= repeats; ++r) {
-    const auto [rc, bytes] = peakRssOf(self,
-                                       {lhmp, "eval-nll", "--quiet", "--map", map, "--data", data,
-                                        "--json", json, "--threads", std::to_string(threads)},
-                                       work);
-    if (rc != 0) {
-      std::cerr << "scale_bench: lhmp eval-nll failed (status " << rc << ") on " << data << "\n";
-      return Json{{"error", "lhmp eval-nll failed"}};
+    for (std::size_t q = 0; q < nb; ++q) {
+      const std::size_t b = r % 2 ? nb - 1 - q : q;
+      const ChildRun run = peakRssOf(self,
+                                     {lhmps[b], "eval-nll", "--quiet", "--map", map, "--data", data,
+                                      "--json", json, "--threads", std::to_string(threads)},
+                                     work);
+      if (run.rc != 0) {
+        std::cerr << "scale_bench: " << lhmps[b] << " eval-nll failed (status " << run.rc << ") on "
+                  << data << "\n";
+        return std::vector<Json>(nb, Json{{"error", "lhmp eval-nll failed"}});
+      }
+      std::ifstream in(json);
+      last[b] = Json::parse(in);
+      if (r == 0) continue;  // warm-up
+      const Json& j = last[b];
+      peak[b].push_back(run.peak_bytes);
+      faults[b].push_back(static_cast<double>(run.minor_faults));
+      load[b].push_back(j.contains("data_load_s") ? j.at("data_load_s").get<double>()
+                                                  : j.at("load_s").get<double>());
+      score[b].push_back(j.at("score_s").get<double>());
+      if (j.contains("data_load_cpu_s")) cpu[b].push_back(j.at("data_load_cpu_s").get<double>());
     }
-    std::ifstream in(json);
-    last = Json::parse(in);
-    if (r == 0) continue;  // warm-up
-    peak.push_back(bytes);
-    load.push_back(last.contains("data_load_s") ? last.at("data_load_s").get<double>()
-                                                : last.at("load_s").get<double>());
-    score.push_back(last.at("score_s").get<double>());
-    if (last.contains("data_load_cpu_s")) cpu.push_back(last.at("data_load_cpu_s").get<double>());
   }
-  const double l = median(load);
-  Json cpu_json;  // absent for a binary from before data_load_cpu_s
-  if (!cpu.empty())
-    cpu_json = {{"data_load_cpu_s_median", median(cpu)},
-                {"data_rows_per_cpu_s", rows / median(cpu)}};
-  return Json{{"rows", rows},
-              {"cpu", cpu_json},
-              {"n", last.at("n")},
-              {"nll_mean", last.at("nll_mean")},
-              {"peak_rss_bytes_median", median(peak)},
-              {"peak_rss_bytes_max", *std::max_element(peak.begin(), peak.end())},
-              {"load_key", last.contains("data_load_s") ? "data_load_s" : "load_s"},
-              {"data_load_s_median", l},
-              {"data_rows_per_s", rows / l},
-              {"score_s_median", median(score)}};
+  std::vector<Json> out;
+  for (std::size_t b = 0; b < nb; ++b) {
+    const double l = median(load[b]);
+    Json cpu_json;  // absent for a binary from before data_load_cpu_s
+    if (!cpu[b].empty())
+      cpu_json = {{"data_load_cpu_s_median", median(cpu[b])},
+                  {"data_rows_per_cpu_s", rows / median(cpu[b])}};
+    const Json& j = last[b];
+    out.push_back(Json{{"lhmp", lhmps[b]},
+                       {"rows", rows},
+                       {"cpu", cpu_json},
+                       {"n", j.at("n")},
+                       {"nll_mean", j.at("nll_mean")},
+                       {"peak_rss_bytes_median", median(peak[b])},
+                       {"peak_rss_bytes_max", *std::max_element(peak[b].begin(), peak[b].end())},
+                       {"minor_faults_median", median(faults[b])},
+                       {"load_key", j.contains("data_load_s") ? "data_load_s" : "load_s"},
+                       {"data_load_s_median", l},
+                       {"data_rows_per_s", rows / l},
+                       {"score_s_median", median(score[b])},
+                       {"runs",
+                        {{"data_load_s", load[b]},
+                         {"data_load_cpu_s", cpu[b]},
+                         {"score_s", score[b]},
+                         {"minor_faults", faults[b]}}}});
+  }
+  return out;
+}
+
+Json loadAverages() {
+  std::ifstream la("/proc/loadavg");
+  std::string l1, l5, l15;
+  la >> l1 >> l5 >> l15;
+  return Json{{"1min", l1}, {"5min", l5}, {"15min", l15}};
 }
 
 nemo::NemoConfig atcConfig(int threads, int epochs) {
@@ -291,7 +334,18 @@ int main(int argc, char** argv) {
   int repeats = 3, epochs = 1, mem_copies = 100, threads = 2;
   std::string lhmp = LHMP_BENCH_LHMP,
               eval_map = std::string(LHMP_SOURCE_DIR) + "/data/atc/cliff_map_20121024_full_day.csv";
-  std::string parts = "load,train,eval";
+  std::string parts = "load,train,eval", baseline_lhmp;
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
+      std::cout << "scale_bench [--copies 1,10] [--work DIR] [--repeats 3] [--epochs 1]\n"
+                   "            [--mem-copies 100] [--threads 2] [--parts load,train,eval]\n"
+                   "            [--lhmp PATH] [--baseline-lhmp PATH] [--map MAP]\n"
+                   "  Prints one JSON object (how loading, memory, training and eval-nll grow\n"
+                   "  with K copies of the ATC train split); see the comment at the top of\n"
+                   "  bench/scale_bench.cpp and docs/benchmarks.md.\n"
+                   "scale_bench --plot RESULT.json OUT.png\n";
+      return 0;
+    }
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
     if (a == "--copies")
@@ -312,6 +366,8 @@ int main(int argc, char** argv) {
       eval_map = v;
     else if (a == "--parts")
       parts = v;
+    else if (a == "--baseline-lhmp")
+      baseline_lhmp = v;
     else {
       std::cerr << "scale_bench: unknown option " << a << "\n";
       return 2;
@@ -334,16 +390,14 @@ int main(int argc, char** argv) {
              do_eval = parts.find("eval") != std::string::npos;
   const std::string self = fs::canonical("/proc/self/exe").string();
   if (do_eval) lhmp = fs::absolute(lhmp).string();
+  if (!baseline_lhmp.empty()) baseline_lhmp = fs::absolute(baseline_lhmp).string();
   io::DataOptions o;
   const Dataset day = io::loadDataset(day_files, o);
   Json out;
-  out["machine"] = {{"hardware_threads", std::thread::hardware_concurrency()}};
-  {
-    std::ifstream la("/proc/loadavg");
-    std::string l1;
-    la >> l1;
-    out["machine"]["loadavg_1min_at_start"] = l1;
-  }
+  out["machine"] = {{"hardware_threads", std::thread::hardware_concurrency()},
+                    {"cpu_model", lhmp::bench::cpuModel()}};
+  out["machine"]["loadavg_1min_at_start"] = loadAverages().at("1min");
+  out["machine"]["loadavg_at_start"] = loadAverages();
   out["day_rows"] = day.samples.size();
   Json sizes = Json::array();
   for (const int K : copies) {
@@ -391,8 +445,24 @@ int main(int argc, char** argv) {
           rate(rows, repeats, [&] { io::loadDataset({cache}, samples_only); });
     }
     if (do_eval) {
-      r["eval_nll"]["cache"] = evalNll(self, lhmp, eval_map, cache, rows, repeats, threads, work);
-      r["eval_nll"]["csv"] = evalNll(self, lhmp, eval_map, csv, rows, 1, threads, work);
+      std::vector<std::string> bins = {lhmp};
+      if (!baseline_lhmp.empty()) bins.push_back(baseline_lhmp);
+      const auto e = evalNll(self, bins, eval_map, cache, rows, repeats, threads, work);
+      r["eval_nll"]["cache"] = e[0];
+      if (e.size() > 1) {
+        r["eval_nll"]["cache_baseline"] = e[1];
+        if (e[0].contains("data_load_s_median") && e[1].contains("data_load_s_median")) {
+          Json sp{{"data_load_s", e[1].at("data_load_s_median").get<double>() /
+                                      e[0].at("data_load_s_median").get<double>()},
+                  {"same_n_and_nll",
+                   e[0].at("n") == e[1].at("n") && e[0].at("nll_mean") == e[1].at("nll_mean")}};
+          if (!e[0].at("cpu").is_null() && !e[1].at("cpu").is_null())
+            sp["data_load_cpu_s"] = e[1].at("cpu").at("data_load_cpu_s_median").get<double>() /
+                                    e[0].at("cpu").at("data_load_cpu_s_median").get<double>();
+          r["eval_nll"]["cache_speedup"] = sp;
+        }
+      }
+      r["eval_nll"]["csv"] = evalNll(self, {lhmp}, eval_map, csv, rows, 1, threads, work)[0];
     }
     if (do_train) {
       // Memory: the trainer's rows and indices from the streamed cache (epochs 0).
@@ -469,6 +539,7 @@ int main(int argc, char** argv) {
     });
     out["memory_in_memory_source"]["copies"] = mem_copies;
   }
+  out["machine"]["loadavg_at_end"] = loadAverages();
   std::cout << out.dump(2) << "\n";
   return 0;
 }
