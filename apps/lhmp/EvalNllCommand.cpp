@@ -207,7 +207,11 @@ void run(const EvalNllArgs& a) {
   j["data"] = a.data.files;
   j["persons"] = a.data.persons;
   if (!a.data.bounds.empty()) j["bounds"] = a.data.bounds;
-  // load_s: the map and the data, as before streaming; data_load_s: reading the data alone.
+  // load_s: the map and the data, as before streaming. data_load_s: the wall time this thread
+  // spends in io::forEachSample outside the per-chunk callback: opening each file, reading,
+  // verifying (a .lhmpd's checksum, to its end) and selecting the samples, and filling the chunks;
+  // not the map, nor what the callback does with a chunk (hour filter, scoring, summaries,
+  // per-sample CSV). Nothing runs on other threads while it is counted.
   j["load_s"] = seconds(t1 - t0) + seconds(read_time);
   j["data_load_s"] = seconds(read_time);
   j["data_load_cpu_s"] = read_cpu_s;  // the same span in CPU time of the reading thread
