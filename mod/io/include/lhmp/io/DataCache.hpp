@@ -94,8 +94,8 @@ class DataCache {
   /// split at the segment starts (an empty segment gets one call with n == 0). The columns are
   /// read in blocks of block_rows rows (rounded up to a multiple of 4) with pread(2) into a buffer,
   /// not through the mapping (in the VM of docs/benchmarks.md, faulting mapped pages in and
-  /// dropping them again cost more than the copy: "Evaluation at scale"), so none of the file's
-  /// pages count in the process's resident memory; each block is hashed right after it is read,
+  /// dropping them again cost more than the copy: "Evaluation at scale"), so the columns' pages
+  /// never count in the process's resident memory; each block is hashed right after it is read,
   /// before fn sees any of it. samples is valid during the call only. Throws ParseError naming the
   /// file if it has become shorter than when it was opened (IoError if reading fails) and, at the
   /// end, if the checksum of what was read does not match: callers must not act on the samples
