@@ -2,6 +2,7 @@
 // windows (Forecaster.hpp; docs/forecaster.md).
 
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include "lhmp/mod/Angles.hpp"
@@ -96,14 +97,37 @@ void ForecasterTraining::validate() const {
   validate::check("forecaster.threads", threads, Rule::closed(0, 1024));
 }
 
+namespace {
+
+// The number of points resampleToGrid gives a trajectory (the same loop, without building them).
+std::size_t gridPoints(const Trajectory& tr, double dt_s) {
+  if (tr.points.empty()) return 0;
+  const double t0 = tr.points.front().t_s, t1 = tr.points.back().t_s;
+  std::size_t k = 0;
+  while (!(t0 + static_cast<double>(k) * dt_s > t1 + 1e-9)) ++k;
+  return k;
+}
+
+}  // namespace
+
 ForecasterWindows forecasterWindows(const ForecasterHeader& h,
                                     const std::vector<Trajectory>& trajectories, int stride,
                                     const ForecasterMaps* maps) {
   ForecasterWindows w;
   const int m = h.observe_points, H = h.horizon_steps;
-  const int in = h.input_dim();
+  const std::size_t in = static_cast<std::size_t>(h.input_dim());
+  const std::size_t tw = static_cast<std::size_t>(h.output_dim_targets());
   const int base = 2 + 2 * (m - 1) + 2;
-  std::vector<float> x(in);
+  // First the count, so that the buffers are allocated once (no regrowth of tens of MB).
+  std::size_t total = 0;
+  for (const auto& tr : trajectories) {
+    const long n = static_cast<long>(gridPoints(tr, h.dt_s));
+    if (n > m) total += static_cast<std::size_t>((n - m - 1) / stride + 1);
+  }
+  w.inputs.assign(total * in, 0.f);
+  w.targets.assign(total * tw, 0.f);
+  w.mask.assign(total * tw, 0.f);
+  w.person_ids.reserve(total);
   for (const auto& tr : trajectories) {
     const Trajectory g = resampleToGrid(tr, h.dt_s);
     const int n = static_cast<int>(g.points.size());
@@ -114,22 +138,26 @@ ForecasterWindows forecasterWindows(const ForecasterHeader& h,
       map = maps->fold[fold] ? maps->fold[fold].get() : maps->map.get();
     }
     for (int s = 0; s + m < n; s += stride) {  // m observed points and ≥ 1 future point
-      forecasterInput(h, g.points.data() + s, x.data());
-      if (h.mixture()) mapFeatures(h, map, g.points.data() + s, x.data() + base);
-      w.inputs.insert(w.inputs.end(), x.begin(), x.end());
+      if (w.n >= total) throw std::logic_error("forecasterWindows: window count mismatch");
+      float* x = w.inputs.data() + w.n * in;
+      forecasterInput(h, g.points.data() + s, x);
+      if (h.mixture()) mapFeatures(h, map, g.points.data() + s, x + base);
       const TrajectoryPoint& last = g.points[s + m - 1];
+      float* tg = w.targets.data() + w.n * tw;
+      float* mk = w.mask.data() + w.n * tw;
       for (int i = 1; i <= H; ++i) {
         const int k = s + m - 1 + i;
-        const bool reached = k < n;
-        w.targets.push_back(reached ? static_cast<float>(g.points[k].x_m - last.x_m) : 0.f);
-        w.targets.push_back(reached ? static_cast<float>(g.points[k].y_m - last.y_m) : 0.f);
-        w.mask.push_back(reached ? 1.f : 0.f);
-        w.mask.push_back(reached ? 1.f : 0.f);
+        if (k >= n) break;  // unreached: target and mask stay 0
+        tg[2 * i - 2] = static_cast<float>(g.points[k].x_m - last.x_m);
+        tg[2 * i - 1] = static_cast<float>(g.points[k].y_m - last.y_m);
+        mk[2 * i - 2] = 1.f;
+        mk[2 * i - 1] = 1.f;
       }
       w.person_ids.push_back(tr.person_id);
       ++w.n;
     }
   }
+  if (w.n != total) throw std::logic_error("forecasterWindows: window count mismatch");
   return w;
 }
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <vector>
 
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/predictor/Forecaster.hpp"
@@ -64,22 +65,27 @@ void mapFeatures(const ForecasterHeader& h, const MapOfDynamics* map, const Traj
 
 template <class T>
 T mixtureNll(const T* out, const float* target, const float* mask, int K, int H, T* grad) {
-  // Per mode k: offsets out[k·3H + 2i, +1], spread σ = σ_min + softplus(out[k·3H + 2H + i]);
-  // logits out[3HK + k].
+  // Per mode k: offsets out[k·3H + 2i, +1], spread σ = σ_min + softplus(u), u = out[k·3H + 2H + i];
+  // logits out[3HK + k]. Each reached step's σ is computed once and kept for the gradient (the
+  // same expression, so bitwise the values of computing it twice).
+  thread_local std::vector<T> a, spread;
+  a.resize(K);
+  spread.resize(static_cast<std::size_t>(K) * H);
   const T* logits = out + 3 * H * K;
   T lmax = logits[0];
   for (int k = 1; k < K; ++k) lmax = std::max(lmax, logits[k]);
   T lse = 0;
   for (int k = 0; k < K; ++k) lse += std::exp(logits[k] - lmax);
   lse = lmax + std::log(lse);
-  std::vector<T> a(K);
   for (int k = 0; k < K; ++k) {
     const T* mu = out + 3 * H * k;
     const T* u = mu + 2 * H;
+    T* sk = spread.data() + static_cast<std::size_t>(k) * H;
     T l = logits[k] - lse;
     for (int i = 0; i < H; ++i) {
       if (!(mask[2 * i] > 0.f)) continue;
       const T s = T(kMinSpread) + softplus(u[i]);
+      sk[i] = s;
       const T dx = T(target[2 * i]) - mu[2 * i], dy = T(target[2 * i + 1]) - mu[2 * i + 1];
       l += -T(kLog2Pi) - 2 * std::log(s) - (dx * dx + dy * dy) / (2 * s * s);
     }
@@ -97,11 +103,12 @@ T mixtureNll(const T* out, const float* target, const float* mask, int K, int H,
       grad[3 * H * K + k] += pi - r;
       const T* mu = out + 3 * H * k;
       const T* u = mu + 2 * H;
+      const T* sk = spread.data() + static_cast<std::size_t>(k) * H;
       T* gmu = grad + 3 * H * k;
       T* gu = gmu + 2 * H;
       for (int i = 0; i < H; ++i) {
         if (!(mask[2 * i] > 0.f)) continue;
-        const T s = T(kMinSpread) + softplus(u[i]);
+        const T s = sk[i];
         const T dx = T(target[2 * i]) - mu[2 * i], dy = T(target[2 * i + 1]) - mu[2 * i + 1];
         gmu[2 * i] += -r * dx / (s * s);
         gmu[2 * i + 1] += -r * dy / (s * s);

@@ -1,11 +1,14 @@
-// Training of the learned MLP forecaster (Forecaster.hpp; docs/forecaster.md): Adam on shuffled
-// mini-batches of the masked L1 loss, data-parallel over a persistent worker pool (each thread a
-// contiguous chunk of the batch, gradients summed in thread order: deterministic for a seed and
-// thread count), a checkpoint after every epoch.
+// Training of the learned forecasters (Forecaster.hpp; docs/forecaster.md): Adam on shuffled
+// mini-batches of the masked L1 loss (mlp) or the mixture's NLL (mixture), data-parallel over a
+// persistent worker pool (the batch in one contiguous chunk per thread, each chunk's gradient in
+// its own buffer, the buffers summed in chunk order: deterministic for a seed and thread count),
+// a checkpoint after every epoch. Per batch: one hand-over to the workers (forward, loss,
+// backward), then the gradient sum and Adam on the calling thread.
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -46,10 +49,11 @@ std::vector<std::uint32_t> epochOrder(std::size_t n, std::uint64_t seed, int epo
   return order;
 }
 
-struct ThreadState {
+struct ThreadState {  // one per chunk of the batch
   AlignedFloats grad;
   nn::Mlp<float>::Workspace ws;
   Matrix x, d_out;
+  Eigen::ArrayXf diff;  // one window's y − target (the L1 loss)
   double loss_sum = 0.0;
 };
 
@@ -112,6 +116,38 @@ ForecasterModel trainForecaster(ForecasterHeader header,
   nn::WorkerPool pool(threads);
   std::vector<ThreadState> ts(threads);
   for (auto& t : ts) t.grad.assign(P, 0.f);
+  const int tw = header.output_dim_targets();
+  // The reached coordinates of every window, counted once. forecasterWindows' masks are a prefix
+  // of ones (the steps the truth reaches) and zeros after it, so the loss reads every window's
+  // mask from one shared row, ones then zeros (mask_rows + tw − reached: the same values at a
+  // cache-resident address instead of a random row of w.mask), and the batch's count is the exact
+  // integer the per-batch sum of the mask gave. A mask of another shape is read as it is.
+  std::vector<std::uint32_t> reached(w.n, 0);
+  bool prefix_masks = true;
+  for (std::size_t i = 0; i < w.n; ++i) {
+    const float* mk = w.mask.data() + i * static_cast<std::size_t>(tw);
+    int c = 0;
+    while (c < tw && mk[c] == 1.f) ++c;
+    for (int k = c; k < tw; ++k) prefix_masks = prefix_masks && mk[k] == 0.f;
+    reached[i] = static_cast<std::uint32_t>(c);
+  }
+  std::vector<double> mask_sums;  // only for masks that are not 0/1 prefixes
+  if (!prefix_masks) {
+    mask_sums.assign(w.n, 0.0);
+    for (std::size_t i = 0; i < w.n; ++i)
+      for (int k = 0; k < tw; ++k) mask_sums[i] += w.mask[i * static_cast<std::size_t>(tw) + k];
+  }
+  AlignedFloats mask_rows(2 * static_cast<std::size_t>(tw), 0.f);
+  std::fill_n(mask_rows.begin(), tw, 1.f);
+  const auto maskOf = [&](std::size_t idx) {
+    return prefix_masks ? mask_rows.data() + (tw - reached[idx])
+                        : w.mask.data() + idx * static_cast<std::size_t>(tw);
+  };
+  // Adam's chunks: the ones a pool.run over the P parameters would give each thread, run here on
+  // the calling thread in thread order (the same arithmetic on the same slices, so bitwise the
+  // result of running them in parallel; the update is too small to pay for a second hand-over to
+  // the workers per batch).
+  const std::size_t adam_chunk = (P + threads - 1) / static_cast<std::size_t>(threads);
   const auto t_begin = std::chrono::steady_clock::now();
   const std::size_t B = static_cast<std::size_t>(opt.batch_size);
   for (int epoch = epoch_done; epoch < opt.epochs; ++epoch) {
@@ -120,42 +156,56 @@ ForecasterModel trainForecaster(ForecasterHeader header,
     for (std::size_t b0 = 0; b0 < w.n; b0 += B) {
       const std::size_t nb = std::min(B, w.n - b0);
       double count = 0.0;  // reached coordinates in the batch (mixture: reached steps)
-      const int tw = header.output_dim_targets();
-      for (std::size_t i = 0; i < nb; ++i) {
-        const float* mk = w.mask.data() + static_cast<std::size_t>(order[b0 + i]) * tw;
-        for (int k = 0; k < tw; ++k) count += mk[k];
+      if (prefix_masks) {
+        std::uint64_t coords = 0;
+        for (std::size_t i = 0; i < nb; ++i) coords += reached[order[b0 + i]];
+        count = static_cast<double>(coords);
+      } else {
+        for (std::size_t i = 0; i < nb; ++i) count += mask_sums[order[b0 + i]];
       }
       if (mixture) count *= 0.5;
       if (count <= 0) continue;
       const float inv = static_cast<float>(1.0 / count);
       const int used = static_cast<int>(std::min<std::size_t>(threads, nb));
-      pool.run(nb, [&](std::size_t b, std::size_t e, int tid) {
-        ThreadState& t = ts[tid];
+      for (auto& t : ts) t.loss_sum = 0.0;  // a chunk left empty adds nothing
+      // One hand-over per batch: chunk `part` of the batch (one per thread, contiguous) is run by
+      // whichever thread is free and keeps its own buffers, so the sum below is the same whatever
+      // thread ran it.
+      pool.runBalanced(nb, [&](std::size_t b, std::size_t e, int part) {
+        ThreadState& t = ts[part];
         const int m = static_cast<int>(e - b);
         t.x.resize(in, m);
         for (int c = 0; c < m; ++c) {
           const std::size_t idx = order[b0 + b + c];
           std::copy_n(w.inputs.data() + idx * in, in, t.x.col(c).data());
+          // The window's target row is read after the forward pass: fetch it now (a random row
+          // of a large buffer, which would otherwise stall the loss on memory).
+          const float* tg = w.targets.data() + idx * tw;
+          for (int k = 0; k < tw; k += 16) __builtin_prefetch(tg + k, 0, 2);
+          __builtin_prefetch(tg + tw - 1, 0, 2);
         }
         const Matrix& y = net.forward(params.data(), t.x, t.ws);
         t.d_out.resize(out, m);
         double loss = 0.0;
-        const int tw = header.output_dim_targets();
         for (int c = 0; c < m; ++c) {
           const std::size_t idx = order[b0 + b + c];
           const float* tg = w.targets.data() + idx * tw;
-          const float* mk = w.mask.data() + idx * tw;
+          const float* mk = maskOf(idx);
           if (mixture) {
             t.d_out.col(c).setZero();
             loss += mixtureNll<float>(y.col(c).data(), tg, mk, K, H, t.d_out.col(c).data());
             t.d_out.col(c) *= inv;
             continue;
           }
-          for (int k = 0; k < out; ++k) {
-            const float d = y(k, c) - tg[k];
-            loss += mk[k] * std::abs(d);
-            t.d_out(k, c) = mk[k] * inv * (d > 0.f ? 1.f : (d < 0.f ? -1.f : 0.f));
-          }
+          // The masked L1: |y − target| where reached, its gradient mask · inv · sign(y − target)
+          // (sign as two comparisons: exactly ±1 or 0, vectorised). The loss is summed per window
+          // in float (it is only reported).
+          using ConstArr = Eigen::Map<const Eigen::ArrayXf>;
+          const ConstArr target(tg, out), reach(mk, out);
+          t.diff = y.col(c).array() - target;
+          loss += static_cast<double>((reach * t.diff.abs()).sum());
+          t.d_out.col(c).array() = (reach * inv) * ((t.diff > 0.f).template cast<float>() -
+                                                    (t.diff < 0.f).template cast<float>());
         }
         t.loss_sum = loss;
         net.backward(params.data(), t.x, t.ws, t.d_out, t.grad.data());
@@ -165,15 +215,17 @@ ForecasterModel trainForecaster(ForecasterHeader header,
       ++step;
       const nn::AdamStep adam =
           nn::AdamStep::at(step, opt.learning_rate, opt.beta1, opt.beta2, opt.epsilon);
-      pool.run(P, [&](std::size_t b, std::size_t e, int) {
+      for (int chunk = 0; chunk < threads; ++chunk) {
         using Arr = Eigen::Map<Eigen::ArrayXf>;
+        const std::size_t b = std::min(P, chunk * adam_chunk), e = std::min(P, b + adam_chunk);
+        if (b >= e) continue;
         const Eigen::Index len = static_cast<Eigen::Index>(e - b);
         Arr g(ts[0].grad.data() + b, len);
         for (int tid = 1; tid < used; ++tid) g += Arr(ts[tid].grad.data() + b, len);
         Arr p(params.data() + b, len), mm(adam_m.data() + b, len), vv(adam_v.data() + b, len);
         nn::adamUpdate(p, mm, vv, g, adam);
         for (int tid = 0; tid < used; ++tid) Arr(ts[tid].grad.data() + b, len).setZero();
-      });
+      }
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();

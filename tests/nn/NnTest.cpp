@@ -6,6 +6,8 @@
 #include <atomic>
 #include <cmath>
 #include <random>
+#include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "lhmp/nn/Adam.hpp"
@@ -117,6 +119,37 @@ TEST(Nn, WorkerPoolCoversEveryIndexOnceInContiguousChunks) {
                           if (t == 1) throw std::runtime_error("x");
                         }),
                std::runtime_error);
+}
+
+TEST(Nn, WorkerPoolBalancedRunsRunsTheSameChunksOnceEach) {
+  WorkerPool pool(3);
+  for (const std::size_t n : {1, 2, 5, 100}) {
+    // run()'s chunks, recorded by thread index.
+    std::vector<std::pair<std::size_t, std::size_t>> fixed(3, {0, 0}), balanced(3, {0, 0});
+    pool.run(n, [&](std::size_t b, std::size_t e, int t) { fixed[t] = {b, e}; });
+    std::vector<std::atomic<int>> hits(n);
+    std::vector<std::atomic<int>> calls(3);
+    for (int rep = 0; rep < 50; ++rep)  // many runs: late workers find nothing left to take
+      pool.runBalanced(n, [&](std::size_t b, std::size_t e, int chunk) {
+        ++calls[chunk];
+        balanced[chunk] = {b, e};
+        for (std::size_t i = b; i < e; ++i) ++hits[i];
+      });
+    for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(hits[i], 50) << "n " << n << " index " << i;
+    EXPECT_EQ(balanced, fixed) << "n " << n;
+    for (int c = 0; c < 3; ++c)
+      if (fixed[c].second > fixed[c].first || (n == 1 && c == 0)) EXPECT_EQ(calls[c], 50);
+  }
+  EXPECT_THROW(pool.runBalanced(10,
+                                [](std::size_t, std::size_t, int chunk) {
+                                  if (chunk == 2) throw std::runtime_error("x");
+                                }),
+               std::runtime_error);
+  // The pool still works after the exception, in both modes.
+  std::atomic<int> after{0};
+  pool.runBalanced(9, [&](std::size_t b, std::size_t e, int) { after += static_cast<int>(e - b); });
+  pool.run(9, [&](std::size_t b, std::size_t e, int) { after += static_cast<int>(e - b); });
+  EXPECT_EQ(after, 18);
 }
 
 }  // namespace

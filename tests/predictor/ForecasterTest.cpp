@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -208,6 +210,110 @@ TEST(Forecaster, LearnsTwoFlowsDeterministicallyAndResumesToTheSameModel) {
   }
   Rng rng(1);
   EXPECT_THROW(pred.predict(StartState{}, rng), InvalidArgument);
+}
+
+// Guards "the speed-ups changed nothing the forecaster learns": tiny deterministic trainings whose
+// parameters were hashed before the training loop was restructured (one hand-over per batch,
+// balanced chunks, Adam on the calling thread, the masks' shared row, the mixture's spreads kept
+// for its gradient). The parameter bytes are checked where the build has the vector instruction
+// set of the machine that recorded them (Eigen's float sums depend on the vector width); the last
+// epoch's mean loss everywhere (to 1e-3 where the width differs).
+// A small world of straight walkers with hand-rolled draws (no <random> distributions, whose
+// algorithms are the library's): tracks of 8-40 points on a 1 s grid with jittered times, so the
+// windows have every reached length and the batches end with a partial one.
+std::vector<Trajectory> goldenWorld() {
+  std::uint64_t s = 12345;
+  auto u = [&] {
+    s = s * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(s >> 11) * 0x1.0p-53;
+  };
+  std::vector<Trajectory> out;
+  for (int p = 0; p < 60; ++p) {
+    Trajectory t;
+    t.person_id = 100 + p;
+    const int n = 8 + static_cast<int>(32 * u());
+    const double th = 6.283185307179586 * u(), v = 0.5 + u();
+    const double x0 = -20 + 40 * u(), y0 = -10 + 20 * u(), t0 = 36000 + 7200 * u();
+    for (int i = 0; i < n; ++i) {
+      TrajectoryPoint q;
+      q.t_s = t0 + i + (i > 0 ? 0.2 * (u() - 0.5) : 0.0);
+      q.x_m = x0 + v * std::cos(th) * (q.t_s - t0) + 0.05 * (u() - 0.5);
+      q.y_m = y0 + v * std::sin(th) * (q.t_s - t0) + 0.05 * (u() - 0.5);
+      q.speed_mps = v;
+      q.heading_rad = th;
+      t.points.push_back(q);
+    }
+    out.push_back(t);
+  }
+  return out;
+}
+
+std::uint64_t goldenHash(const std::vector<float>& p) {
+  std::uint64_t h = 1469598103934665603ull;
+  const auto* b = reinterpret_cast<const unsigned char*>(p.data());
+  for (std::size_t i = 0; i < p.size() * sizeof(float); ++i) h = (h ^ b[i]) * 1099511628211ull;
+  return h;
+}
+
+struct GoldenRun {
+  std::uint64_t hash = 0;
+  double last_loss = 0;
+};
+
+GoldenRun goldenTrain(const std::string& kind, int threads) {
+  ForecasterHeader h;
+  h.kind = kind;
+  h.horizon_steps = 12;
+  h.bounds = Bounds{-40, 40, -30, 30};
+  if (h.mixture()) {
+    h.modes = 3;
+    h.map_times_s = {0, 3, 6};
+    h.map_zero = true;
+  }
+  ForecasterTraining t;
+  t.hidden_width = 32;
+  t.epochs = 6;
+  t.batch_size = 64;
+  t.window_stride_steps = 2;
+  t.seed = 7;
+  t.threads = threads;
+  GoldenRun r;
+  const ForecasterModel m = trainForecaster(
+      h, goldenWorld(), t, {}, [&](int, int, double loss, double) { r.last_loss = loss; });
+  r.hash = goldenHash(m.params);
+  return r;
+}
+
+#if defined(__AVX512F__)
+constexpr bool kRecordedIsa = true;  // recorded with -march=native on AVX-512
+#else
+constexpr bool kRecordedIsa = false;
+#endif
+
+TEST(Forecaster, TinyTrainingsAreTheOnesRecordedBeforeTheFasterLoop) {
+  struct Golden {
+    const char* kind;
+    int threads;
+    std::uint64_t hash;
+    double loss;
+  };
+  const Golden golden[] = {
+      {"mlp", 1, 0x0b32600944534ecbull, 3.620006023873044},
+      {"mlp", 2, 0xd982368de7f37c70ull, 3.6200060259630615},
+      {"mlp", 3, 0x6fdc7d7ce59bd80bull, 3.6200060660675284},
+      {"mixture", 1, 0xf3c9542cb72b02acull, 28.93778434733084},
+      {"mixture", 2, 0x5cc34303321a0e4aull, 28.937784253683606},
+      {"mixture", 3, 0x090672e52d38524eull, 28.93778406448584},
+  };
+  for (const auto& g : golden) {
+    const GoldenRun r = goldenTrain(g.kind, g.threads);
+    std::printf("      {\"%s\", %d, 0x%016llxull, %.17g},\n", g.kind, g.threads,
+                static_cast<unsigned long long>(r.hash), r.last_loss);
+    // The loss is summed in another order than before (it is only reported): 1e-7 relative.
+    EXPECT_NEAR(r.last_loss, g.loss, (kRecordedIsa ? 1e-7 : 1e-3) * g.loss)
+        << g.kind << " " << g.threads;
+    if (kRecordedIsa) EXPECT_EQ(r.hash, g.hash) << g.kind << " " << g.threads << " thread(s)";
+  }
 }
 
 TEST(Forecaster, ModelFileRoundTripsAndRefusesBrokenFiles) {
