@@ -114,8 +114,13 @@ ForecasterModel trainForecaster(ForecasterHeader header,
 
   const int threads = resolveThreads(opt.threads);
   nn::WorkerPool pool(threads);
-  std::vector<ThreadState> ts(threads);
-  for (auto& t : ts) t.grad.assign(P, 0.f);
+  // The buffers of each chunk of the batch. Full batches and the last, shorter one keep apart
+  // sets, so that no buffer is ever resized: a chunk may run on another thread than the last time,
+  // and a buffer reallocated by another thread than the one that allocated it made glibc hand its
+  // pages back and fault them in again on every batch.
+  std::vector<ThreadState> full_states(threads), last_states(threads);
+  for (auto* set : {&full_states, &last_states})
+    for (auto& t : *set) t.grad.assign(P, 0.f);
   const int tw = header.output_dim_targets();
   // The reached coordinates of every window, counted once. forecasterWindows' masks are a prefix
   // of ones (the steps the truth reaches) and zeros after it, so the loss reads every window's
@@ -167,6 +172,7 @@ ForecasterModel trainForecaster(ForecasterHeader header,
       if (count <= 0) continue;
       const float inv = static_cast<float>(1.0 / count);
       const int used = static_cast<int>(std::min<std::size_t>(threads, nb));
+      std::vector<ThreadState>& ts = nb == B ? full_states : last_states;
       for (auto& t : ts) t.loss_sum = 0.0;  // a chunk left empty adds nothing
       // One hand-over per batch: chunk `part` of the batch (one per thread, contiguous) is run by
       // whichever thread is free and keeps its own buffers, so the sum below is the same whatever
