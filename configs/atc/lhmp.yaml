@@ -1,5 +1,5 @@
 # lhmp predict on ATC (1 Hz), the NeMo-paper protocol (docs/predictor.md) — observe 3 s
-# (4 positions), Δt = 1 s, predict 60 s — with settings chosen by scripts/predictor_tune.py on
+# (4 positions), Δt = 1 s, predict 60 s — with settings chosen by experiments/predictor_tune.py on
 # validation persons of the *training* recordings (ids divisible by 7, NeMo trained by
 # configs/atc/nemo.yaml without them; docs/results/predictor.md, "Tuning"); coordinate descent over
 # three rounds, each value below the best of the values tried on that validation set:
@@ -64,7 +64,7 @@ evaluation:
   kde_max_nll: 20.0
 # --predictor cvm with this config is the deterministic constant-velocity floor (the ADE baseline)
 # with its own start velocity: the observed displacements with window σ = 0.75 steps, the best for
-# it on the validation persons (scripts/predictor_cvm_baseline_atc.py: mean ADE 8.63 m against
+# it on the validation persons (experiments/predictor_cvm_baseline_atc.py: mean ADE 8.63 m against
 # 9.94 m with the speed/heading columns and the earlier σ = 1.5); configs/atc/lhmp_cvm_noisy.yaml
 # is the noisy floor with the same start velocity.
 cvm:

@@ -2,7 +2,7 @@
 # protocol of configs/atc/lhmp.yaml, and `lhmp predict --predictor cvm` draws 20 straight rollouts
 # (k = predictor.num_rollouts of configs/atc/lhmp.yaml), each with its own constant heading
 # θ_0 + N(0, σ_θ²) and speed max(0, ρ_0 + N(0, σ_ρ²)). Given its best shot first (issue #35,
-# scripts/predictor_cvm_baseline_atc.py) on validation persons of the *_train recordings (ids
+# experiments/predictor_cvm_baseline_atc.py) on validation persons of the *_train recordings (ids
 # divisible by 7; the *_test files never read):
 # - its start velocity: the observed displacements with window σ = 0.75 steps, the lowest
 #   validation point ADE of the deterministic constant velocity (mean over 10-60 s: 8.63 m, against

@@ -16,7 +16,7 @@ robot_radius_m: 0.3           # occupancy inflation
 collision_resolution_m: 0.05  # = the map's pixel
 seed: 42
 output_step_m: 0.1
-# Cost and weight chosen by the sweep of docs/results/planner.md (scripts/planner_sweep.py on
+# Cost and weight chosen by the sweep of docs/results/planner.md (experiments/planner_sweep.py on
 # plan_pairs.yaml + the demo pair): upstream at w_c 0.5 reduced the against-flow share on every
 # tuning case (mean -38 %) at +1.8 % length; DTC at v_max 0.5 m/s hardly moves it.
 cost: upstream                # dtc | upstream | intensity

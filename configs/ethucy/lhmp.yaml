@@ -1,7 +1,7 @@
 # lhmp predict on ETH/UCY (sgan files, one step = 0.4 s): observe 3.2 s (8 positions), Δt = 0.4 s,
 # predict 12 s, scored at 4.8 s (the usual 12-step benchmark horizon) and 12 s. A rollout leaving
 # the map's information continues at constant velocity.
-# The sampling settings were chosen by scripts/predictor_tune_ethucy.py and a follow-up grid on
+# The sampling settings were chosen by experiments/predictor_tune_ethucy.py and a follow-up grid on
 # validation persons of the *training* persons (per scene: id % 10 != 0 and id % 7 == 0, maps trained
 # or built on the other training persons; test persons never read; docs/results/predictor.md,
 # "ETH/UCY tuning"). Fourth round: each validation person also predicted from a window every 0.4 s
@@ -13,7 +13,7 @@
 # biwi_hotel), the speed decaying with T = 30 s for every start speed (15–100 s tried; start-speed
 # exponents lost), point prediction `geometric_median`. Mean of the eight: 0.884 (the third round's
 # values: 0.974, worst 1.21).
-# Fifth round (2026-12-23, the seven folds of scripts/predictor_cv_ethucy.py with fold maps of the
+# Fifth round (2026-12-23, the seven folds of experiments/predictor_cv_ethucy.py with fold maps of the
 # NeMo configs of that day): the point prediction shrunk toward constant velocity,
 # `cvm_blend_time_s: 3` (weight exp(-t / 3 s) on the constant-velocity position t after the start;
 # 1, 2, 3, 4, 6 and 8 s tried): mean of the eight 0.902 -> 0.887, worst 0.964 -> 0.938.

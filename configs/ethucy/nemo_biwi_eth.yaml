@@ -7,7 +7,7 @@
 # grid smoothness 0.1, whole-sample dropout 0.5 with LayerNorm, no early stopping (the best
 # validation epoch of 100 is kept). Bounds: the data extent plus 5 % (at least 1 m), rounded out
 # to the metre.
-# Changed on validation (scripts/nemo_scene_cv_ethucy.py, seven person folds of the training
+# Changed on validation (experiments/nemo_scene_cv_ethucy.py, seven person folds of the training
 # persons): no dropout and no LayerNorm, pooled validation NLL 1.458 -> 1.320 (CLiFF 1.817).
 # Second round (the same folds): 5 mixture components instead of 3, pooled validation NLL
 # 1.320 -> 1.173.

@@ -7,7 +7,7 @@
 # grid smoothness 0.1, whole-sample dropout 0.5 with LayerNorm, no early stopping (the best
 # validation epoch of 100 is kept). Bounds: the data extent plus 5 % (at least 1 m), rounded out
 # to the metre.
-# Changed on validation (scripts/nemo_scene_cv_ethucy.py, seven person folds of the training
+# Changed on validation (experiments/nemo_scene_cv_ethucy.py, seven person folds of the training
 # persons): dropout 0.2 instead of 0.5, pooled validation NLL 0.278 -> 0.239 (CLiFF 1.677).
 # Second round (the same folds): 5 mixture components instead of 3, pooled validation NLL
 # 0.239 -> -0.056.

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """What the comments and docstrings say against what the code does (issue 37, item 8).
 
-- scripts/predictor_tune.py: the start values its docstring names (beta, the velocity window, k)
+- experiments/predictor_tune.py: the start values its docstring names (beta, the velocity window, k)
   are those of its BASE (the code's start), and the docstring says they are fixed there, not read
   from configs/atc/lhmp.yaml (the script never reads that file).
 - The NeMo coverage (intensity) is described as the count over the 95th percentile of the
@@ -16,8 +16,8 @@ import sys
 src = pathlib.Path(sys.argv[1])
 failures = []
 
-# --- scripts/predictor_tune.py ---
-text = (src / "scripts/predictor_tune.py").read_text()
+# --- experiments/predictor_tune.py ---
+text = (src / "experiments/predictor_tune.py").read_text()
 tree = ast.parse(text)
 doc = ast.get_docstring(tree) or ""
 base = None

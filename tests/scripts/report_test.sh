@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # scripts/reproduce_report.py on a synthetic output folder: every section is written, numbers come
 # from the JSON files, missing inputs say "not run", and the paired statistics of
-# scripts/predictor_paired.py match hand-computed values. Usage: report_test.sh SOURCE_DIR
+# experiments/predictor_paired.py match hand-computed values. Usage: report_test.sh SOURCE_DIR
 set -euo pipefail
 src=$1
 work=$(mktemp -d)
@@ -35,7 +35,7 @@ grep -q "| constant velocity | 7.25 ± 1.00 / 12.50 ± 2.00 |" "$f" || fail "60 
 grep -q "10 s: 5, 60 s: 3" "$f" || fail "trajectories per horizon wrong"
 grep -q "not produced" "$f" || fail "missing picture not reported"
 # t critical value for 2 degrees of freedom is 4.303: CI −2 ± 4.303/√3.
-python3 - "$src/scripts" <<'PY'
+python3 - "$src/experiments" <<'PY'
 import sys
 sys.path.insert(0, sys.argv[1])
 import predictor_paired as pp

@@ -87,7 +87,7 @@ AutoConfig autoConfig(const std::vector<VelocitySample>& samples) {
         "network.dropout = " + num(kAutoStaticDropout) +
         ", layer_norm = true, training.grid_smoothness = " + num(kAutoStaticGridSmoothness) +
         ": chosen on validation persons of eight ETH/UCY scenes "
-        "(scripts/nemo_noconfig_sweep.py)");
+        "(experiments/nemo_noconfig_sweep.py)");
     const double n = static_cast<double>(samples.size());
     c.training.weight_decay = std::clamp(kAutoStaticWeightDecaySamples / n,
                                          kAutoStaticWeightDecayMin, kAutoStaticWeightDecayMax);

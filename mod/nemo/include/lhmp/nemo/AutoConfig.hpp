@@ -17,7 +17,7 @@ namespace lhmp::nemo {
 inline constexpr double kAutoDayModeMinSpanS = 3.0 * 3600.0;
 
 /// Short (static) recordings: the regularisation chosen on validation persons of eight ETH/UCY
-/// scenes (scripts/nemo_noconfig_sweep.py; docs/results/nemo.md, "Training and building without
+/// scenes (experiments/nemo_noconfig_sweep.py; docs/results/nemo.md, "Training and building without
 /// a config"). Weight decay kAutoStaticWeightDecaySamples / samples within [min, max] (fewer
 /// samples, stronger decay); patience 0: no early stopping, every epoch runs, the best is kept;
 /// parameter averaging with kAutoStaticEmaDecay (validated and kept: the average).

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Flow-aware planning on the ATC map with our own maps (issue #6; docs/results/planner.md):
-# NeMo (scripts/nemo_atc.sh), hourly CLiFF (lhmp build --config configs/atc/cliff_hourly.yaml) with
+# NeMo (experiments/nemo_atc.sh), hourly CLiFF (lhmp build --config configs/atc/cliff_hourly.yaml) with
 # DTC, STeF (lhmp build --config configs/atc/stef.yaml) with upstream on its heading bins; each
 # against the plain shortest path (w_c = 0).
-#   scripts/planner_atc_ours.sh BUILD_DIR MAPS_DIR [OUT_DIR]
+#   experiments/planner_atc_ours.sh BUILD_DIR MAPS_DIR [OUT_DIR]
 #   MAPS_DIR holds nemo_atc.nemo, atc_cliff_hourly.yaml (+ its .lhmp files) and atc_stef.stef.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,4 +22,4 @@ run() {  # name map format cost
 run nemo "$MAPS/nemo_atc.nemo" "" dtc
 run cliff_hourly "$MAPS/atc_cliff_hourly.yaml" "" dtc
 run stef "$MAPS/atc_stef.stef" "" upstream
-python3 scripts/planner_summary.py "$OUT"/nemo_dtc "$OUT"/cliff_hourly_dtc "$OUT"/stef_upstream
+python3 experiments/planner_summary.py "$OUT"/nemo_dtc "$OUT"/cliff_hourly_dtc "$OUT"/stef_upstream

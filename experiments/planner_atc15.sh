@@ -3,7 +3,7 @@
 # shortest path (w_c = 0) on the tuning cases (plan_pairs.yaml + the demo pair) and on the held-out
 # cases (plan_pairs_holdout.yaml), with the authors' full-day CLiFF-map and, if given, a NeMo model;
 # then the convergence run (20 000 iterations on plan_pairs.yaml).
-#   scripts/planner_atc15.sh BUILD_DIR OUT_DIR [NEMO_MODEL]
+#   experiments/planner_atc15.sh BUILD_DIR OUT_DIR [NEMO_MODEL]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${1:?build dir}
@@ -32,4 +32,4 @@ if [[ -n $NEMO ]]; then
   dirs+=("$OUT/final_nemo" "$OUT/holdout_nemo")
 fi
 plan "$CLIFF" cliff-matlab-csv configs/atc/plan_pairs.yaml conv --iterations 20000
-python3 scripts/planner_goals.py "${dirs[@]}" --convergence "$OUT/conv" --curve-svg "$OUT/convergence.svg"
+python3 experiments/planner_goals.py "${dirs[@]}" --convergence "$OUT/conv" --curve-svg "$OUT/convergence.svg"

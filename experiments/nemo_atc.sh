@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Trains the published NeMo ATC model (configs/atc/nemo.yaml) on all ATC 2012-10-24 train files and
 # scores it on all test files next to the original authors' CLiFF-maps (docs/results/nemo.md).
-#   scripts/nemo_atc.sh                 # 100 epochs into results/nemo_atc
-#   EPOCHS=30 OUT=/tmp/n scripts/nemo_atc.sh
+#   experiments/nemo_atc.sh                 # 100 epochs into results/nemo_atc
+#   EPOCHS=30 OUT=/tmp/n experiments/nemo_atc.sh
 # Resumable: rerun after an interruption and training continues from OUT/nemo_atc.nemo.ckpt.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The paper's ablations on ATC (temporal encodings; J ∈ {1..5}; grid 16/32/64), each trained for
 # EPOCHS epochs (default 100) and scored on all ATC test files (docs/results/nemo.md).
-#   EPOCHS=10 scripts/nemo_ablations.sh [name ...]   (names: nemo nemo_timegrid nemo_fourier ...)
+#   EPOCHS=10 experiments/nemo_ablations.sh [name ...]   (names: nemo nemo_timegrid nemo_fourier ...)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 LHMP=${LHMP:-build/apps/lhmp}

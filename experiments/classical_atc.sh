@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the classical maps of dynamics on the ATC train split and scores them on the test split
-# (docs/results/classical.md). Usage: scripts/classical_atc.sh [BUILD_DIR] [OUT_DIR]
+# (docs/results/classical.md). Usage: experiments/classical_atc.sh [BUILD_DIR] [OUT_DIR]
 set -euo pipefail
 LHMP=${1:-build}/apps/lhmp
 OUT=${2:-out/classical}

@@ -5,7 +5,7 @@
 #   time blocks: 30 s blocks, every 5th block test (--time-blocks 30 --block-modulus 5)
 # Per scene and split: train + build on the training side, eval-nll on the test side (not-found
 # samples scored at the floor), lhmp compare-nll for the paired one-sided test (d = CLiFF − NeMo).
-#   scripts/nemo_vs_cliff_ethucy.sh [scene ...]        (docs/results/nemo.md)
+#   experiments/nemo_vs_cliff_ethucy.sh [scene ...]        (docs/results/nemo.md)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 LHMP=${LHMP:-build/apps/lhmp}

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # CLiFF-map, Online CLiFF-map and STeF-map on five ETH/UCY scenes with the person split of
 # docs/formats.md (train: id % 10 != 0, test: id % 10 == 0), scored by NLL (docs/results/classical.md).
-# Usage: scripts/classical_ethucy.sh [BUILD_DIR] [OUT_DIR]
+# Usage: experiments/classical_ethucy.sh [BUILD_DIR] [OUT_DIR]
 set -euo pipefail
 LHMP=${1:-build}/apps/lhmp
 OUT=${2:-out/classical_ethucy}

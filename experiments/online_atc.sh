@@ -6,10 +6,10 @@
 # model is scored on that hour's test file and on every earlier hour's (forgetting). References on
 # the same samples: our Online CLiFF-map sequence (configs/atc/online_cliff.yaml) and NeMo trained
 # from scratch on hours 9..h (configs/atc/nemo.yaml) at RETRAIN_HOURS.
-#   scripts/online_atc.sh                       # into out/online (about 5-10 min on 2 cores)
-#   RETRAIN_20=results/nemo_atc/nemo.nemo scripts/online_atc.sh   # reuse a model trained with
+#   experiments/online_atc.sh                       # into out/online (about 5-10 min on 2 cores)
+#   RETRAIN_20=results/nemo_atc/nemo.nemo experiments/online_atc.sh   # reuse a model trained with
 #                                               # nemo.yaml on all train files as the hour-20 retrain
-#   TUNE=1 OUT=out/online_tune UPDATE_CONFIG=my.yaml scripts/online_atc.sh
+#   TUNE=1 OUT=out/online_tune UPDATE_CONFIG=my.yaml experiments/online_atc.sh
 #       # the same protocol on the train files only: updates on their train persons, scores on their
 #       # held-out persons (--persons test); retrains (on the train persons) only at
 #       # TUNE_RETRAIN_HOURS (default none): how the update defaults were chosen
@@ -91,5 +91,5 @@ for h in $RETRAIN_HOURS; do
   fi
   score retrain "$m" "$h"
 done
-python3 scripts/online_summary.py "$OUT" ${RETRAIN_20:+--retrain-20 "$RETRAIN_20"}
+python3 experiments/online_summary.py "$OUT" ${RETRAIN_20:+--retrain-20 "$RETRAIN_20"}
 "$LHMP" update-plot --summary "$OUT/summary.json" --png "$OUT/online_nll.png" --quiet

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # MoD weight sweep on one ATC pair (east_to_west, 17:00 JST) with the authors' full-day CLiFF-map:
 # length vs MoD cost vs against-flow share as w_c grows (docs/results/planner.md).
-#   scripts/planner_weight_sweep.sh BUILD_DIR [OUT_DIR] [COST]
+#   experiments/planner_weight_sweep.sh BUILD_DIR [OUT_DIR] [COST]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${1:?build dir}

@@ -4,7 +4,7 @@
 # recording's clock, every 5th block test (--time-blocks 600 --block-modulus 5), the others train.
 # Not-found samples are scored at the floor; lhmp compare-nll gives the paired one-sided test
 # (d = CLiFF − NeMo). docs/results/nemo.md, "ATC under the time-block split".
-#   OUT=out/atc_blocks scripts/nemo_vs_cliff_atc_blocks.sh     (resumable; 100 epochs ≈ 2 min)
+#   OUT=out/atc_blocks experiments/nemo_vs_cliff_atc_blocks.sh     (resumable; 100 epochs ≈ 2 min)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 LHMP=${LHMP:-build/apps/lhmp}

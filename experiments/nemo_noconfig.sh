@@ -2,9 +2,9 @@
 # `lhmp train` and `lhmp build --type cliff` without a config (every setting from the data or the
 # shipped defaults) on recordings held back, scored on held-out people of each: the ETH/UCY scenes
 # crowds_zara03, students001 and uni_examples, ids divisible by 10 test (docs/results/nemo.md). The
-# no-config rule was chosen by scripts/nemo_noconfig_sweep.py on validation persons carved out of
+# no-config rule was chosen by experiments/nemo_noconfig_sweep.py on validation persons carved out of
 # the training persons only (of these three and the other five scenes); no test person chose it.
-#   scripts/nemo_noconfig.sh [scene ...]
+#   experiments/nemo_noconfig.sh [scene ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 LHMP=${LHMP:-build/apps/lhmp}

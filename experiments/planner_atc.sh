@@ -2,7 +2,7 @@
 # Flow-aware planning on the ATC map (issue #6; docs/results/planner.md): every pair of
 # configs/atc/plan_pairs.yaml with the authors' full-day CLiFF-map, MoD-aware (each cost) against the
 # plain shortest path (w_c = 0), then a markdown summary.
-#   scripts/planner_atc.sh [BUILD_DIR] [OUT_DIR]
+#   experiments/planner_atc.sh [BUILD_DIR] [OUT_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${1:-build}
@@ -19,4 +19,4 @@ for cost in dtc upstream intensity; do
     --config "$cfg" --pairs configs/atc/plan_pairs.yaml --out-dir "$OUT/cliff_$cost" \
     --baseline-w-c 0
 done
-python3 scripts/planner_summary.py "$OUT"/cliff_dtc "$OUT"/cliff_upstream "$OUT"/cliff_intensity
+python3 experiments/planner_summary.py "$OUT"/cliff_dtc "$OUT"/cliff_upstream "$OUT"/cliff_intensity

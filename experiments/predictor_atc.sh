@@ -3,10 +3,10 @@
 # horizon for constant velocity and every available MoD, with the configs/atc/lhmp.yaml protocol
 # (constant-velocity continuation where a map has no information), plus the published
 # stop-at-the-edge variants and an occupancy-aware run. Maps that are not there are skipped.
-#   scripts/predictor_atc.sh
+#   experiments/predictor_atc.sh
 #   LHMP=build/apps/lhmp OUT=out/predictor NEMO=results/nemo_atc/nemo.nemo \
 #     CLIFF_HOURLY=out/classical/atc_cliff_hourly.yaml ONLINE=out/classical/atc_online_cliff.yaml \
-#     STEF=out/classical/atc_stef.stef scripts/predictor_atc.sh
+#     STEF=out/classical/atc_stef.stef experiments/predictor_atc.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 LHMP=${LHMP:-build/apps/lhmp}
@@ -116,7 +116,7 @@ for m in ade fde; do
   "$LHMP" predict-plot --json "${curves[@]}" --labels "${labels[@]}" --metric $m \
     --title "ATC test split: ${m^^} of the most likely of k = 5 rollouts" --png "$OUT/atc_${m}_curves.png"
 done
-python3 scripts/predictor_table.py "$OUT"/*.json > "$OUT/table.md"
+python3 experiments/predictor_table.py "$OUT"/*.json > "$OUT/table.md"
 cat "$OUT/table.md"
 # Paired comparisons on the same trajectories (mean difference, 95 % CI, one-sided p).
 for pair in "nemo cvm" "nemo cliff_hourly" "nemo_occupancy cvm_occupancy" \
@@ -128,6 +128,6 @@ for pair in "nemo cvm" "nemo cliff_hourly" "nemo_occupancy cvm_occupancy" \
   [[ -e "$OUT/$1.traj.csv" && -e "$OUT/$2.traj.csv" ]] || continue
   for m in ade fde; do
     echo "#### $1 vs $2 ($m)"
-    python3 scripts/predictor_paired.py "$OUT/$1.traj.csv" "$OUT/$2.traj.csv" --metric $m
+    python3 experiments/predictor_paired.py "$OUT/$1.traj.csv" "$OUT/$2.traj.csv" --metric $m
   done
 done > "$OUT/paired.md"

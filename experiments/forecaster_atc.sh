@@ -3,7 +3,7 @@
 # "Learned forecasters"): the MLP peer (seeds), hourly CLiFF-maps of the train split and their two
 # person folds, the map-conditioned mixture with cross-fitted features, its zero-map retraining,
 # each scored on the product's and the peer's windows. Usage:
-#   SEEDS="0 1 2 3 4" MIX_SEEDS="0" scripts/forecaster_atc.sh [BUILD_DIR] [OUT_DIR]
+#   SEEDS="0 1 2 3 4" MIX_SEEDS="0" experiments/forecaster_atc.sh [BUILD_DIR] [OUT_DIR]
 set -euo pipefail
 LHMP=${LHMP:-${1:-build}/apps/lhmp}
 OUT=${2:-out/forecaster}

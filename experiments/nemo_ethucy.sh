@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # NeMo ETH/UCY variant on the ETH/UCY person split (docs/formats.md): per scene the whole recording
 # (all_data/<scene>.txt), pedestrians with id % 10 != 0 train, id % 10 == 0 test.
-#   scripts/nemo_ethucy.sh [scene ...]     (default: the five scenes of configs/ethucy)
+#   experiments/nemo_ethucy.sh [scene ...]     (default: the five scenes of configs/ethucy)
 # EPOCHS (unset: each config's training.epochs) overrides the number of epochs.
 set -euo pipefail
 cd "$(dirname "$0")/.."

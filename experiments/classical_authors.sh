@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Our Online CLiFF-map of ATC with the authors_python preset and with our defaults, against the
 # authors' shipped hourly online maps, scored on the same test samples per local hour
-# (docs/results/classical.md, "Presets"). Usage: scripts/classical_authors.sh [BUILD_DIR] [OUT_DIR]
+# (docs/results/classical.md, "Presets"). Usage: experiments/classical_authors.sh [BUILD_DIR] [OUT_DIR]
 set -euo pipefail
 LHMP=${1:-build}/apps/lhmp
 OUT=${2:-out/classical_authors}
@@ -23,7 +23,7 @@ for m in atc_online_cliff_authors atc_online_cliff; do
 done
 $LHMP eval-nll --map configs/atc/authors_online_cliff_hourly.yaml --data $TEST $B --utc-offset-h 9 \
   --json "$OUT/nll_authors_shipped.json" --per-sample "$OUT/nll_authors_shipped.csv"
-python3 scripts/classical_authors_table.py "$OUT/nll_atc_online_cliff.csv" \
+python3 experiments/classical_authors_table.py "$OUT/nll_atc_online_cliff.csv" \
   "$OUT/nll_atc_online_cliff_authors.csv" "$OUT/nll_authors_shipped.csv" \
   --ours-manifest "$OUT/atc_online_cliff_authors.yaml" \
   --shipped-dir "$DATA/atc/mods/online_cliff_20121024_hourly" | tee "$OUT/table.md"

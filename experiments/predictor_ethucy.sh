@@ -2,8 +2,8 @@
 # Long-term prediction on ETH/UCY (docs/results/predictor.md): per scene, the held-out pedestrians
 # of the person split (all_data/<scene>.txt, id % 10 == 0), observe 3.2 s (8 points), Δt 0.4 s,
 # horizons 4.8 s and 12 s, k = 5 (configs/ethucy/lhmp.yaml); constant velocity, NeMo and CLiFF maps
-# built from the train pedestrians of the same scene (scripts/nemo_ethucy.sh and lhmp build).
-#   NEMO_DIR=results/nemo_ethucy CLIFF_DIR=out/classical/ethucy scripts/predictor_ethucy.sh
+# built from the train pedestrians of the same scene (experiments/nemo_ethucy.sh and lhmp build).
+#   NEMO_DIR=results/nemo_ethucy CLIFF_DIR=out/classical/ethucy experiments/predictor_ethucy.sh
 # Map files: $NEMO_DIR/nemo_<scene>.nemo and $CLIFF_DIR/<scene>.lhmp (or <scene>_cliff.lhmp);
 # missing ones are skipped.
 set -euo pipefail
@@ -26,12 +26,12 @@ for s in "${SCENES[@]}"; do
     echo "== $s nemo"
     "$LHMP" predict --map "$NEMO_DIR/nemo_$s.nemo" "${common[@]}" --json "$OUT/${s}_nemo.json"
   else echo "-- no NeMo map for $s"; fi
-  cliff="$CLIFF_DIR/$s.lhmp"  # or the name scripts/classical_ethucy.sh writes
+  cliff="$CLIFF_DIR/$s.lhmp"  # or the name experiments/classical_ethucy.sh writes
   [[ -e "$cliff" ]] || cliff="$CLIFF_DIR/${s}_cliff.lhmp"
   if [[ -e "$cliff" ]]; then
     echo "== $s cliff"
     "$LHMP" predict --map "$cliff" "${common[@]}" --json "$OUT/${s}_cliff.json"
   else echo "-- no CLiFF map for $s"; fi
 done
-python3 scripts/predictor_table.py "$OUT"/*.json > "$OUT/table.md"
+python3 experiments/predictor_table.py "$OUT"/*.json > "$OUT/table.md"
 cat "$OUT/table.md"
