@@ -1,44 +1,27 @@
 #!/usr/bin/env python3
-"""Summarises scripts/online_atc.sh: OUT/summary.json with one row per hour and the issue's goals.
+"""Summarises experiments/online_atc.sh: OUT/summary.json with one row per hour and the issue's goals.
 
-  python3 scripts/online_summary.py OUT [--retrain-20 MODEL] [--markdown FILE] [--splice DOC]
+  python3 experiments/online_summary.py OUT [--retrain-20 MODEL] [--markdown FILE] [--splice DOC]
 
 --markdown writes the tables of docs/results/online.md (per hour, the NLL matrix, the goals) to
 FILE; --splice replaces the part of DOC between the lines "<!-- online-tables:begin -->" and
 "<!-- online-tables:end -->" with them (scripts/reproduce does both). Both written atomically.
 """
 import json
-import math
 import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
+from experiments.common import atomic_write, load_json as load, mean  # noqa: E402
 
 HOURS = list(range(9, 21))
 GOAL_HOURS = [h for h in HOURS if h not in (9, 12)]
 
 
-def load(path):
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except FileNotFoundError:
-        return None
-
-
 def nll(out, name, hour):
     j = load(os.path.join(out, "eval", f"{name}_h{hour}.json"))
     return (j["nll_mean"], j["n"]) if j else (None, None)
-
-
-def mean(xs):
-    xs = [x for x in xs if x is not None]
-    return sum(xs) / len(xs) if xs else None
-
-
-def atomic_write(path, text):
-    tmp = os.path.join(os.path.dirname(os.path.abspath(path)), "." + os.path.basename(path) + ".tmp")
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
 
 
 def markdown(summary):
@@ -80,19 +63,6 @@ def markdown(summary):
             f"{f1(g['update_cpu_s_max'])} s CPU (load average {g['load_average_at_summary']:.1f} "
             f"when summarised) | {met(g['update_met'])} |"]
     return "\n".join(out) + "\n"
-
-
-def splice(doc, tables, name="online-tables", prog="online_summary"):
-    """Replaces the part of DOC between "<!-- NAME:begin -->" and "<!-- NAME:end -->" with TABLES
-    (atomically); exits naming DOC and the markers, DOC untouched, when they are missing."""
-    begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
-    with open(doc) as f:
-        text = f.read()
-    if begin not in text or end not in text:
-        sys.exit(f"{prog}: {doc}: no '{begin}' ... '{end}' lines to replace")
-    head, rest = text.split(begin, 1)
-    _, tail = rest.split(end, 1)
-    atomic_write(doc, head + begin + "\n" + tables + end + tail)
 
 
 def main():
@@ -169,7 +139,7 @@ def main():
         if "--markdown" in sys.argv:
             atomic_write(sys.argv[sys.argv.index("--markdown") + 1], tables)
         if "--splice" in sys.argv:
-            splice(sys.argv[sys.argv.index("--splice") + 1], tables)
+            common.splice(sys.argv[sys.argv.index("--splice") + 1], tables)
     fmt = lambda v: "  -   " if v is None else f"{v:6.3f}"
     print("hour  current earlier  cliff  retrain  update_s")
     for r in rows:

@@ -17,9 +17,8 @@ import shutil
 import subprocess
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "experiments"))
-import predictor_paired  # noqa: E402  (t distribution, per-trajectory loader)
-import online_summary  # noqa: E402  (the marker splice)
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402  (the paired t-test, the marker splice)
 
 R = sys.argv[1] if len(sys.argv) > 1 else sys.exit(__doc__)
 OUT = sys.argv[2] if len(sys.argv) > 2 else sys.exit(__doc__)
@@ -101,7 +100,7 @@ def paired(a, b, metric="ade"):
     pb = os.path.join(R, "predictor", b + ".traj.csv")
     if not (os.path.exists(pa) and os.path.exists(pb)):
         return {}
-    res = predictor_paired.compare(predictor_paired.load(pa, metric), predictor_paired.load(pb, metric))
+    res = common.compare(common.load_traj(pa, metric), common.load_traj(pb, metric))
     return {float(h): v for h, v in res.items()}
 
 
@@ -542,7 +541,7 @@ if IS_DOCS and os.path.exists(goals_md):
     with open(goals_md) as f:
         body = f.read().splitlines()[2:]  # without the title and the blank line after it
     body = ["#### " + x[3:] if x.startswith("## ") else x for x in body]
-    online_summary.splice(doc, "\n".join(body).rstrip("\n") + "\n", "predictor-goals", "reproduce_report")
+    common.splice(doc, "\n".join(body).rstrip("\n") + "\n", "predictor-goals", "reproduce_report")
     for metric in ("ade", "fde", "min_ade", "kde_nll"):
         for sfx in ("", "_walls"):
             src = os.path.join(R, "predictor_goals", f"atc_{metric}{sfx}.png")

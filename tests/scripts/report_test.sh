@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # scripts/reproduce_report.py on a synthetic output folder: every section is written, numbers come
 # from the JSON files, missing inputs say "not run", and the paired statistics of
-# experiments/predictor_paired.py match hand-computed values. Usage: report_test.sh SOURCE_DIR
+# experiments/common.py (and experiments/predictor_paired.py's table) match hand-computed values.
+# Usage: report_test.sh SOURCE_DIR
 set -euo pipefail
 src=$1
 work=$(mktemp -d)
@@ -35,10 +36,10 @@ grep -q "| constant velocity | 7.25 ± 1.00 / 12.50 ± 2.00 |" "$f" || fail "60 
 grep -q "10 s: 5, 60 s: 3" "$f" || fail "trajectories per horizon wrong"
 grep -q "not produced" "$f" || fail "missing picture not reported"
 # t critical value for 2 degrees of freedom is 4.303: CI −2 ± 4.303/√3.
-python3 - "$src/experiments" <<'PY'
+python3 - "$src" <<'PY'
 import sys
 sys.path.insert(0, sys.argv[1])
-import predictor_paired as pp
+from experiments import common as pp
 a = {("0", "60"): 1.0, ("1", "60"): 2.0, ("2", "60"): 3.0}
 b = {("0", "60"): 2.0, ("1", "60"): 4.0, ("2", "60"): 6.0}
 n, m, lo, hi, p = pp.compare(a, b)["60"]
@@ -47,6 +48,11 @@ assert abs(lo - (-2 - 4.302653 / 3 ** 0.5)) < 1e-4 and abs(hi - (-2 + 4.302653 /
 # one-sided p of t = −2 / (1/√3) = −3.4641 with 2 df: 0.03709
 assert abs(p - 0.037089) < 1e-4, p
 PY
+# The same test as the table of experiments/predictor_paired.py.
+python3 "$src/experiments/predictor_paired.py" "$R/predictor/nemo.traj.csv" "$R/predictor/cvm.traj.csv" \
+  > "$work/paired.md"
+grep -q "^| 60 | 3 | -2.000 | \[-4.484, +0.484\] | 0.0371 |$" "$work/paired.md" ||
+  fail "predictor_paired.py table wrong: $(cat "$work/paired.md")"
 # Written as docs/results.md, the report also splices predictor_goals/goals.md (below its title, "## "
 # headings as "#### ") between the markers of docs/results/predictor.md, leaving the rest alone.
 mkdir -p "$R/predictor_goals" "$work/docs/results"
