@@ -8,10 +8,12 @@ positive definite, as the readers keep them).
 Usage: classical_authors_table.py DEFAULT.csv PRESET.csv SHIPPED.csv [--utc-offset-h 9]
        [--ours-manifest M.yaml --shipped-dir DIR]"""
 import argparse
-import csv
-import math
 import os
 import re
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments.classical_per_hour import ci_text, per_hour  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("default")
@@ -23,26 +25,7 @@ ap.add_argument("--shipped-dir")
 a = ap.parse_args()
 
 
-def rows(path):
-    with open(path) as f:
-        for row in csv.DictReader(f):
-            yield float(row["t"]), float(row["nll"])
-
-
-per = {}
-for (t1, n1), (t2, n2), (t3, n3) in zip(rows(a.default), rows(a.preset), rows(a.shipped)):
-    if not (t1 == t2 == t3):
-        raise SystemExit("the CSVs do not list the same samples in the same order")
-    h = int(((t1 + 3600 * a.utc_offset_h) % 86400) // 3600)
-    per.setdefault(h, []).append((n1, n2, n3))
-
-
-def ci(d):
-    n = len(d)
-    m = sum(d) / n
-    sd = math.sqrt(sum((x - m) ** 2 for x in d) / (n - 1)) if n > 1 else float("nan")
-    se = sd / math.sqrt(n)
-    return f"{m:+.4f} [{m - 1.96 * se:+.4f}, {m + 1.96 * se:+.4f}]"
+per = per_hour([a.default, a.preset, a.shipped], a.utc_offset_h)
 
 
 def usable(c):
@@ -123,5 +106,5 @@ for h in sorted(per):
     c = comp.get(h)
     cs = (f"{c[0]} / {c[1]} / {c[2]} | {100.0 * c[3] / max(1, c[2]):.1f} % | {c[4]} / {c[5]} "
           f"({100.0 * (c[4] - c[5]) / max(1, c[5]):+.1f} %)") if c else "– | – | –"
-    print(f"| {h} | {n} | {m1:.4f} | {m2:.4f} | {m3:.4f} | {ci([x[1] - x[2] for x in v])} | "
-          f"{ci([x[0] - x[1] for x in v])} | {cs} |")
+    print(f"| {h} | {n} | {m1:.4f} | {m2:.4f} | {m3:.4f} | {ci_text([x[1] - x[2] for x in v], 4)} | "
+          f"{ci_text([x[0] - x[1] for x in v], 4)} | {cs} |")

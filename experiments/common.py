@@ -70,9 +70,33 @@ def lhmp_binary(build=None):
     return os.path.join(path, "lhmp") if os.path.isdir(path) else path
 
 
-def enter_root():
-    """Work from the repository root, as every entry's relative paths (configs/...) assume."""
+def enter_root(*paths):
+    """Work from the repository root, where the entries' relative paths (configs/...) and their
+    environment's (OUT, LHMP) start. PATHS (command-line arguments, relative to the caller's
+    folder) come back naming the same files from there."""
+    here = os.path.realpath(os.getcwd()) == os.path.realpath(ROOT)
+    fixed = [p if here or not p or os.path.isabs(p) else os.path.abspath(p) for p in paths]
     os.chdir(ROOT)
+    return fixed
+
+
+def argv(index, default):
+    """sys.argv[INDEX], or DEFAULT where it is not given."""
+    return sys.argv[index] if len(sys.argv) > index else default
+
+
+def entry(out_default, positional=False):
+    """The start of an entry: the repository root as the working folder, the lhmp binary and the
+    output folder (made). From the environment (LHMP, OUT), or with POSITIONAL from the command
+    line (BUILD_DIR OUT_DIR, default build and OUT_DEFAULT; $LHMP still wins over BUILD_DIR)."""
+    if positional:
+        build, out = enter_root(argv(1, "build"), argv(2, out_default))
+        lhmp = lhmp_binary() if os.environ.get("LHMP") else lhmp_binary(build)
+    else:
+        enter_root()
+        lhmp, out = lhmp_binary(), env("OUT", out_default)
+    os.makedirs(out, exist_ok=True)
+    return lhmp, out
 
 
 def env(name, default):
@@ -150,9 +174,10 @@ def test_split_use(cmd):
     return None
 
 
-def run(cmd, quiet=False, echo=False, drop=None, log=None):
+def run(cmd, quiet=False, echo=False, drop=None, log=None, check=True):
     """Runs CMD. quiet: its output only when it fails; drop: without the lines holding that text;
-    log: its output into that file. A failure ends the entry, naming the command."""
+    log: its output into that file. A failure ends the entry, naming the command (check=False:
+    returns the exit status instead)."""
     cmd = [str(c) for c in cmd]
     if _tuning:
         why = test_split_use(cmd)
@@ -174,9 +199,30 @@ def run(cmd, quiet=False, echo=False, drop=None, log=None):
     else:
         sys.stdout.flush()
         r = subprocess.run(cmd)
-    if r.returncode != 0:
+    if r.returncode != 0 and check:
         sys.exit(f"{prog()}: failed (exit {r.returncode}): {' '.join(cmd)}"
                  + (f" (output in {log})" if log else ""))
+    return r.returncode
+
+
+def output(cmd):
+    """CMD's standard output as text (its standard error passes); a failure ends the entry."""
+    cmd = [str(c) for c in cmd]
+    r = subprocess.run(cmd, stdout=subprocess.PIPE, text=True)
+    if r.returncode != 0:
+        sys.exit(f"{prog()}: failed (exit {r.returncode}): {' '.join(cmd)}")
+    return r.stdout
+
+
+def nll(lhmp, map_path, data, json_path, per_sample=None, extra=(), quiet=False):
+    """lhmp eval-nll of MAP_PATH on DATA (its arguments) into JSON_PATH (and PER_SAMPLE)."""
+    run([lhmp, "eval-nll", *(["--quiet"] if quiet else []), "--map", map_path, *data, *extra,
+         "--json", json_path, *(["--per-sample", per_sample] if per_sample else [])])
+
+
+def compare_nll(lhmp, a_csv, b_csv, json_path, quiet=False):
+    """lhmp compare-nll: d = NLL(B) − NLL(A) on the same samples, one-sided paired test."""
+    run([lhmp, "compare-nll", *(["--quiet"] if quiet else []), a_csv, b_csv, "--json", json_path])
 
 
 def prog():
@@ -274,7 +320,9 @@ def set_key(text, key, value):
         end = len(lines)
         while end > 0 and not (lines[end - 1] or "").strip():
             end -= 1
-    if not found and value is not None and not callable(value):
+    if not found and callable(value):
+        sys.exit(f"{prog()}: no {key} in the config to change")
+    if not found and value is not None:
         lines.insert(end, prefix + " " + yaml_value(value))
     return "\n".join(l for l in lines if l is not None) + "\n"
 
@@ -283,6 +331,35 @@ def table(header, rows=()):
     """A Markdown table: the header cells, the rule, one line per row of cells."""
     out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     return out + ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+
+
+def svg_plot(size, margins, x_range, y_range, labels, ticks=4, formats=(".0f", ".3f")):
+    """The start of an SVG plot of SIZE (W, H) with MARGINS (L, B, T, R): the white page, the axes,
+    their LABELS (x, y, title) and TICKS + 1 tick labels over X_RANGE and Y_RANGE in FORMATS.
+    Returns the lines and the maps sx, sy of data to page coordinates (y clipped at the top);
+    `write_svg` closes and writes them."""
+    (W, H), (L, B, T, R) = size, margins
+    (x0, x1), (y0, y1) = x_range, y_range
+    sx = lambda x: L + (x - x0) / (x1 - x0) * (W - L - R)  # noqa: E731
+    sy = lambda y: H - B - (min(y, y1) - y0) / (y1 - y0) * (H - B - T)  # noqa: E731
+    xlabel, ylabel, title = labels
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="11">',
+           f'<rect width="{W}" height="{H}" fill="white"/>',
+           f'<line x1="{L}" y1="{H-B}" x2="{W-R}" y2="{H-B}" stroke="black"/>',
+           f'<line x1="{L}" y1="{T}" x2="{L}" y2="{H-B}" stroke="black"/>',
+           f'<text x="{(L+W-R)/2}" y="{H-12}" text-anchor="middle">{xlabel}</text>',
+           f'<text x="14" y="{(T+H-B)/2}" transform="rotate(-90 14 {(T+H-B)/2})" text-anchor="middle">{ylabel}</text>',
+           f'<text x="{L}" y="18">{title}</text>']
+    for i in range(ticks + 1):
+        xv = x0 + (x1 - x0) * i / ticks
+        yv = y0 + (y1 - y0) * i / ticks
+        out.append(f'<text x="{sx(xv)}" y="{H-B+14}" text-anchor="middle">{xv:{formats[0]}}</text>')
+        out.append(f'<text x="{L-6}" y="{sy(yv)+4}" text-anchor="end">{yv:{formats[1]}}</text>')
+    return out, sx, sy
+
+
+def write_svg(path, lines):
+    atomic_write(path, "\n".join(lines + ["</svg>"]) + "\n")
 
 
 def splice(doc, tables, name="online-tables", prog_name="online_summary"):

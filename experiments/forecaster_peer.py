@@ -11,10 +11,10 @@ Architecture, inputs, loss and training as docs/forecaster.md describes them:
   * loss: sum |dx| + |dy| over the reached coordinates / their count in the batch;
   * Adam 1e-3, batch 512 (last partial batch kept), 40 epochs, seed 0.
 Scoring (the peer window rule): one window per test track, its first OBS grid points observed,
-ADE over steps 1..h for the tracks whose grid reaches h.
+ADE over steps 1..h for the tracks whose grid reaches h. Chooses nothing (a reference).
 
 Usage:
-  scripts/forecaster_peer.py --train A_train.csv.gz ... --test A_test.csv.gz ... \
+  experiments/forecaster_peer.py --train A_train.csv.gz ... --test A_test.csv.gz ... \
       [--dt 1 --obs 4 --horizon 60 --bounds -60 80 -40 20 --seed 0 --epochs 40] [--json OUT]
 Files: ATC csv (epoch_s, person_id, x_m, y_m, speed, heading; gzip or plain).
 """

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Seed check of no-config sweep candidates, and what an ensemble of the seeds would score.
 
-scripts/nemo_noconfig_sweep.py trains every candidate once, with the config's seed 42. This trains
+experiments/nemo_noconfig_sweep.py trains every candidate once, with the config's seed 42. This trains
 a candidate's fold configs again with seeds 1..S (a different random tenth of the persons picks the
 kept epoch, a different start and shuffle) on the same folds (the training persons of eight ETH/UCY
 scenes, (id + k) % 7 == 0 held out; no test person read) and prints per scene:
@@ -10,7 +10,7 @@ scenes, (id + k) % 7 == 0 held out; no test person read) and prints per scene:
     S models' mixtures, computed from `lhmp eval-nll --per-sample` (as the map type
     training.ensemble_members answers).
 
-    scripts/nemo_noconfig_seeds.py CANDIDATE [--out out/noconfig_sweep5] [--seeds 5] [--lhmp L]
+    experiments/nemo_noconfig_seeds.py CANDIDATE [--out out/noconfig_sweep5] [--seeds 5] [--lhmp L]
                                    [--curve]
 
 --curve also prints the eight-scene mean of the ensemble of the first K seeds for K = 1 .. S (the
@@ -18,6 +18,9 @@ ensemble size of the no-config rule, training.ensemble_members, was chosen from 
 whose mean is within 0.01 of the lowest of the curve; rule written before the curve was printed).
 `lhmp train` with training.ensemble_members = K and seed 1 trains exactly these K models, and its
 map's per-sample NLL equals the mixture computed here (to 1e-15 on biwi_hotel fold 0).
+
+Chose the no-config rule's `ensemble_members: 5` (nemo::autoConfig, short recordings) from
+`ema099 --curve` by the rule above. A tuning entry (common.tuning()): no test person is read.
 
 CANDIDATE: "noconfig" (the configs OUT/noconfig/<scene>_f<k>.nemo.config.yaml the binary's rule
 derived) or a sweep candidate whose OUT/<CANDIDATE>/<scene>_f<k>.yaml exist. Writes
@@ -27,27 +30,26 @@ import argparse
 import csv
 import math
 import os
-import subprocess
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from nemo_noconfig_sweep import MODULUS, SCENES, read_yaml, write_yaml  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
+from experiments.nemo_noconfig_sweep import SCENES, g, side, train_args  # noqa: E402
 
 
 def sh(cmd):
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    common.run(cmd, quiet=True)
 
 
-def fold_args(out, scene, k, side):
-    return ["--data", os.path.join(out, "data", f"{scene}_f{k}.txt"), "--data-format", "sgan",
-            "--persons", side, "--person-modulus", str(MODULUS)]
+def fold_args(out, scene, k, s):
+    return [*train_args(out, scene, k), *side(s)]
 
 
 def candidate_config(out, candidate, scene, k):
     """The config the sweep trained for `candidate` on fold k (noconfig: the rule's derivation)."""
-    return read_yaml(os.path.join(out, "noconfig", f"{scene}_f{k}.nemo.config.yaml")
-                     if candidate == "noconfig"
-                     else os.path.join(out, candidate, f"{scene}_f{k}.yaml"))
+    return common.read_yaml(os.path.join(out, "noconfig", f"{scene}_f{k}.nemo.config.yaml")
+                            if candidate == "noconfig"
+                            else os.path.join(out, candidate, f"{scene}_f{k}.yaml"))
 
 
 def seed_model(lhmp, out, candidate, scene, k, seed, threads="2"):
@@ -58,7 +60,7 @@ def seed_model(lhmp, out, candidate, scene, k, seed, threads="2"):
         os.makedirs(os.path.dirname(m), exist_ok=True)
         c = candidate_config(out, candidate, scene, k)
         c["training"]["seed"] = seed
-        write_yaml(m + ".yaml", c)
+        common.write_yaml(m + ".yaml", c, g)
         sh([lhmp, "train", "--quiet", *fold_args(out, scene, k, "train"), "--config", m + ".yaml",
             "--out", m + ".nemo", "--threads", threads])
     return m
@@ -73,6 +75,7 @@ def main():
     ap.add_argument("--lhmp", default=os.environ.get("LHMP", "build/apps/lhmp"))
     ap.add_argument("--curve", action="store_true")
     a = ap.parse_args()
+    common.tuning()
     single, ens = {}, {}
     curve = {K: [] for K in range(1, a.seeds + 1)}  # K -> per-scene ensemble means
     for s in SCENES:

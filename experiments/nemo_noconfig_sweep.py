@@ -10,8 +10,16 @@ no-config CLiFF-map for comparison) is trained on the other training persons and
 Candidate "noconfig" is the binary's own no-config rule; every other candidate takes the config
 that rule derived for the same data (OUT/noconfig/<scene>_f<k>.nemo.config.yaml) and changes a few
 keys, so a sweep run on an old binary measures the proposed rules before any of them is built in.
+A tuning entry (common.tuning()): no test person is read; experiments/nemo_noconfig.py scores the
+rule once on the test persons of the three held-back scenes.
 
-    scripts/nemo_noconfig_sweep.py [--lhmp build/apps/lhmp] [--out results/nemo_noconfig_sweep]
+Chose, round by round (the candidates below, in their rounds), the no-config rule of short
+(static) recordings built into nemo::autoConfig (mod/nemo/src/AutoConfig.cpp; docs/nemo.md,
+"Training without a config"): weight_decay 8000 / samples within [1, 3], patience 0 and
+ema_decay 0.99, each by the rule: the lowest mean validation NLL over the eight scenes, built in
+when it beats the rule of that time (its ensemble size: experiments/nemo_noconfig_seeds.py).
+
+    experiments/nemo_noconfig_sweep.py [--lhmp build/apps/lhmp] [--out results/nemo_noconfig_sweep]
                                    [--only NAME ...] [--folds 3] [--threads 2]
 
 Writes OUT/data/, OUT/cliff/, OUT/<candidate>/<scene>_f<k>.{yaml,nemo,json} and
@@ -24,13 +32,16 @@ import math
 import os
 import sys
 
-SCENES = ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003",
-          "crowds_zara03", "students001", "uni_examples"]
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-MODULUS = 7
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from nemo_sweep import run  # noqa: E402  (run a command, its output on failure)
+SCENES = common.SCENES + common.HELD_SCENES
+MODULUS = common.VALIDATION_MODULUS
+
+
+def g(x):
+    """The sweep's number format in written configs (a config's bounds as %g)."""
+    return f"{x:g}"
 
 
 def grid_for(cfg, n, samples_per_cell, min_cell=0.5):
@@ -113,51 +124,17 @@ CANDIDATES = {
 }
 
 
-def fold_data(out, data, scene, k):
+def fold_data(out, scene, k):
     """OUT/data/<scene>_f<k>.txt: the training persons (id % 10 != 0), ids shifted by k."""
-    dst = os.path.join(out, "data", f"{scene}_f{k}.txt")
-    if not os.path.exists(dst):
-        os.makedirs(os.path.dirname(dst), exist_ok=True)
-        rows = []
-        with open(os.path.join(data, scene + ".txt")) as f:
-            for line in f:
-                cols = line.split()
-                if len(cols) >= 4 and int(float(cols[1])) % 10 != 0:
-                    cols[1] = f"{int(float(cols[1])) + k}.0"
-                    rows.append("\t".join(cols) + "\n")
-        with open(dst + ".tmp", "w") as f:
-            f.writelines(rows)
-        os.replace(dst + ".tmp", dst)
-    return dst
+    return common.training_persons(scene, os.path.join(out, "data", f"{scene}_f{k}.txt"), k)
 
 
-def read_yaml(path):
-    """The flat two-level YAML that lhmp writes (section: / key: value)."""
-    cfg, sec = {}, None
-    for line in open(path):
-        if not line.strip():
-            continue
-        if not line.startswith(" "):
-            sec = line.strip().rstrip(":")
-            cfg[sec] = {}
-            continue
-        k, v = (s.strip() for s in line.split(":", 1))
-        if v.startswith("["):
-            v = [float(x) for x in v.strip("[]").split(",")]
-        cfg[sec][k] = v
-    return cfg
+def side(s):
+    return common.persons(s, MODULUS)
 
 
-def write_yaml(path, cfg):
-    with open(path, "w") as f:
-        for sec, keys in cfg.items():
-            f.write(f"{sec}:\n")
-            for k, v in keys.items():
-                if isinstance(v, list):
-                    v = "[" + ", ".join(f"{x:g}" for x in v) + "]"
-                elif isinstance(v, bool):
-                    v = "true" if v else "false"
-                f.write(f"  {k}: {v}\n")
+def train_args(out, scene, k):
+    return common.sgan(fold_data(out, scene, k))
 
 
 def main():
@@ -168,13 +145,12 @@ def main():
     ap.add_argument("--folds", type=int, default=3)
     ap.add_argument("--threads", default="2")
     a = ap.parse_args()
-    data = os.path.join(os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "datasets")),
-                        "eth_ucy", "sgan_format", "all_data")
+    common.tuning()
     names = a.only or list(CANDIDATES)
     if "noconfig" not in names:
         names = ["noconfig"] + names
     folds = range(a.folds)
-    side = lambda s: ["--persons", s, "--person-modulus", str(MODULUS)]
+    run = lambda cmd: common.run(cmd, quiet=True)  # noqa: E731
 
     # The no-config CLiFF-map on the same training / validation persons.
     cliff = {}
@@ -182,7 +158,7 @@ def main():
     for s in SCENES:
         v = []
         for k in folds:
-            d = ["--data", fold_data(a.out, data, s, k), "--data-format", "sgan"]
+            d = train_args(a.out, s, k)
             m = os.path.join(a.out, "cliff", f"{s}_f{k}")
             if not os.path.exists(m + ".json"):
                 run([a.lhmp, "build", "--quiet", "--type", "cliff", *d, *side("train"), "--out",
@@ -203,20 +179,20 @@ def main():
         for s in SCENES:
             per = []
             for k in folds:
-                d = ["--data", fold_data(a.out, data, s, k), "--data-format", "sgan"]
+                d = train_args(a.out, s, k)
                 m = os.path.join(od, f"{s}_f{k}")
                 if not os.path.exists(m + ".json"):
                     cmd = [a.lhmp, "train", "--quiet", *d, *side("train"), "--out", m + ".nemo",
                            "--threads", a.threads, "--resume"]
                     if CANDIDATES[name] is not None:
                         base = os.path.join(a.out, "noconfig", f"{s}_f{k}.nemo")
-                        cfg = read_yaml(base + ".config.yaml")
+                        cfg = common.read_yaml(base + ".config.yaml")
                         log = json.load(open(base + ".log.json"))
                         n = log["train_samples"] + log["validation_samples"]
                         for key, v in CANDIDATES[name](cfg, n).items():
                             sec, kk = key.split("__")
                             cfg[sec][kk] = v
-                        write_yaml(m + ".yaml", cfg)
+                        common.write_yaml(m + ".yaml", cfg, g)
                         cmd += ["--config", m + ".yaml"]
                     run(cmd)
                     run([a.lhmp, "eval-nll", "--quiet", "--map", m + ".nemo", *d, *side("test"),

@@ -2,7 +2,7 @@
 """Seven-fold person cross-validation of per-scene NeMo settings on the ETH/UCY scenes.
 
 Per scene the training persons of the person split (id % 10 != 0; the test persons are never
-read) are split into seven folds by id % 7 (the fold files of scripts/predictor_cv_ethucy.py).
+read) are split into seven folds by id % 7 (the fold files of experiments/predictor_cv_ethucy.py).
 Each candidate is configs/ethucy/nemo_<scene>.yaml with a few keys changed; for every fold it is
 trained on the other six folds (its own 10 % validation persons pick the best epoch as always)
 and scored by `lhmp eval-nll` on the held-out fold, as is the CLiFF-map of configs/ethucy/cliff.yaml.
@@ -11,19 +11,22 @@ training person is validated once.
 
 Rule (written before the first run): per scene the candidate with the lowest pooled validation
 NLL; the shipped config changes only if that is at least 0.02 below the shipped one's ("base").
+By it, in eight rounds, this chose the per-scene keys of the shipped configs/ethucy/nemo_<scene>.yaml
+(each config's comments name them: dropout, components, epochs, ensemble_members, weight_decay).
+A tuning entry (common.tuning()): no test person is read.
 
 Usage:
-  scripts/nemo_scene_cv_ethucy.py [CANDIDATE ...]   (default: all below; a few minutes on 2 cores)
-  OUT=out/nemo_scene_cv_ethucy_r2 scripts/nemo_scene_cv_ethucy.py j5 e300   (the second round)
-  OUT=out/nemo_scene_cv_ethucy_r3 scripts/nemo_scene_cv_ethucy.py j7 e300 ema099   (the third)
-  OUT=out/nemo_scene_cv_ethucy_r4 scripts/nemo_scene_cv_ethucy.py ens5   (the fourth)
-  OUT=out/nemo_scene_cv_ethucy_r5 scripts/nemo_scene_cv_ethucy.py ens10  (the fifth; its base maps
+  experiments/nemo_scene_cv_ethucy.py [CANDIDATE ...]   (default: all below; a few minutes on 2 cores)
+  OUT=out/nemo_scene_cv_ethucy_r2 experiments/nemo_scene_cv_ethucy.py j5 e300   (the second round)
+  OUT=out/nemo_scene_cv_ethucy_r3 experiments/nemo_scene_cv_ethucy.py j7 e300 ema099   (the third)
+  OUT=out/nemo_scene_cv_ethucy_r4 experiments/nemo_scene_cv_ethucy.py ens5   (the fourth)
+  OUT=out/nemo_scene_cv_ethucy_r5 experiments/nemo_scene_cv_ethucy.py ens10  (the fifth; its base maps
     are the fourth round's ens5 maps, the same config)
-  OUT=out/nemo_scene_cv_ethucy_r6 scripts/nemo_scene_cv_ethucy.py wd05x  (the sixth; base maps from
+  OUT=out/nemo_scene_cv_ethucy_r6 experiments/nemo_scene_cv_ethucy.py wd05x  (the sixth; base maps from
     the fourth and fifth rounds)
-  SCENES=biwi_eth OUT=out/nemo_scene_cv_ethucy_r7 scripts/nemo_scene_cv_ethucy.py wd025x \
+  SCENES=biwi_eth OUT=out/nemo_scene_cv_ethucy_r7 experiments/nemo_scene_cv_ethucy.py wd025x \
     wd05x_ens10 gs05x gs2x grid15x e600   (the seventh, eth only; base maps from the fourth round)
-  SCENES=biwi_eth OUT=out/nemo_scene_cv_ethucy_r8 scripts/nemo_scene_cv_ethucy.py wd05x gs05x_wd \
+  SCENES=biwi_eth OUT=out/nemo_scene_cv_ethucy_r8 experiments/nemo_scene_cv_ethucy.py wd05x gs05x_wd \
     ens10   (the eighth, eth only; base maps = the seventh round's wd025x maps)
   env: LHMP (default build/apps/lhmp), OUT (default out/nemo_scene_cv_ethucy), LHMP_DATA_DIR,
        SCENES (default the five scenes)
@@ -31,15 +34,15 @@ Writes OUT/summary.json and prints a Markdown table.
 """
 import json
 import os
-import subprocess
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import predictor_cv_ethucy as folds  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
+from experiments import predictor_cv_ethucy as folds  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = common.ROOT
 OUT = os.environ.get("OUT", os.path.join(ROOT, "out/nemo_scene_cv_ethucy"))
-LHMP = os.environ.get("LHMP", os.path.join(ROOT, "build/apps/lhmp"))
+LHMP = common.lhmp_binary()
 folds.O = OUT  # the fold files go under OUT/data
 
 # name -> keys changed in configs/ethucy/nemo_<scene>.yaml ("section.key": value).
@@ -83,41 +86,17 @@ CANDIDATES = {
 
 
 def run(cmd):
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    common.run(cmd, quiet=True)
 
 
 def config_for(scene, changes, path):
-    """The scene's config with `changes` applied, written as the flat two-level YAML lhmp reads."""
-    lines = open(os.path.join(ROOT, f"configs/ethucy/nemo_{scene}.yaml")).read().splitlines()
-    out, sec, done = [], None, set()
-    for line in lines:
-        if line.startswith("#") or not line.strip():
-            continue
-        if not line.startswith(" "):
-            sec = line.strip().rstrip(":")
-        else:
-            k = line.split(":", 1)[0].strip()
-            key = f"{sec}.{k}"
-            if key in changes:
-                v = changes[key]
-                if callable(v):
-                    v = v(line.split(":", 1)[1].strip())
-                line = f"  {k}: {str(v).lower() if isinstance(v, bool) else v}"
-                done.add(key)
-        out.append(line)
-    # A key the scene's config leaves at its default is added at the end of its section.
-    for key in sorted(set(changes) - done):
-        sec, k = key.split(".", 1)
-        v = changes[key]
-        if f"{sec}:" not in out:
-            raise SystemExit(f"nemo_scene_cv_ethucy: no section {sec} in configs/ethucy/nemo_{scene}.yaml")
-        end = out.index(f"{sec}:") + 1
-        while end < len(out) and out[end].startswith(" "):
-            end += 1
-        out.insert(end, f"  {k}: {str(v).lower() if isinstance(v, bool) else v}")
-    with open(path + ".tmp", "w") as f:
-        f.write("\n".join(out) + "\n")
-    os.replace(path + ".tmp", path)
+    """The scene's config with `changes` applied (common.set_key; a key the scene's config leaves
+    at its default is added at the end of its section)."""
+    with open(os.path.join(ROOT, f"configs/ethucy/nemo_{scene}.yaml")) as f:
+        text = f.read()
+    for key, v in changes.items():
+        text = common.set_key(text, key, v)
+    common.atomic_write(path, text)
 
 
 def score_fold(scene, r, name):
@@ -142,6 +121,7 @@ def score_fold(scene, r, name):
 
 
 def main():
+    common.tuning()
     names = sys.argv[1:] or list(CANDIDATES)
     if "base" not in names:
         names = ["base"] + names

@@ -3,21 +3,31 @@
 
 Every candidate is trained on the training persons of each scene (--persons train) and chosen by
 the mean *validation* NLL over the five scenes; validation is carved out of the training persons
-by the trainer itself (training.split, 10 % of the persons or whole time blocks). The test persons
-are scored for every candidate only to report them; they never choose anything.
+by the trainer itself (training.split, 10 % of the persons or whole time blocks). No test person is
+read (a tuning entry: common.tuning()); the chosen setting is scored on the test persons by
+experiments/nemo_ethucy.py. (Until the experiments layer this script also scored every candidate's
+test persons beside its validation NLL, for the record: docs/results/nemo.md's tables of issue 13
+show them; they chose nothing.)
 
-    scripts/nemo_sweep.py [--lhmp build/apps/lhmp] [--out results/nemo_sweep] [--only NAME ...]
+Chose, in issue 13, static_g16_smooth1_wd (`time_mode: static`, a 16 x 16 grid, grid_smoothness 0.1,
+weight_decay 0.1) by the lowest mean validation NLL; the shipped configs/ethucy/nemo_<scene>.yaml
+have since been replaced by the no-config rule (experiments/nemo_noconfig_sweep.py) and the
+per-scene rounds (experiments/nemo_scene_cv_ethucy.py).
 
-Writes OUT/<candidate>/<scene>.{yaml,nemo,json,csv} and OUT/summary.{json,md}.
+    experiments/nemo_sweep.py [--lhmp build/apps/lhmp] [--out results/nemo_sweep] [--only NAME ...]
+
+Writes OUT/<candidate>/<scene>.{yaml,nemo} and OUT/summary.{json,md}.
 """
 import argparse
 import json
 import os
-import subprocess
 import sys
 
-SCENES = ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003"]
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
+
+SCENES = common.SCENES
+ROOT = common.ROOT
 
 
 def scene_bounds(scene):
@@ -80,7 +90,7 @@ CANDIDATES = {
 
 # Parameter averaging (training.ema_decay) on top of the chosen static_g16_smooth1_wd, at 100 and
 # 300 epochs (about 10-70 Adam steps per epoch on these scenes):
-#   scripts/nemo_sweep.py --out results/nemo_sweep_ema --only static_g16_smooth1_wd <ema names>
+#   experiments/nemo_sweep.py --out results/nemo_sweep_ema --only static_g16_smooth1_wd <ema names>
 CHOSEN = {"normalization__time_mode": "static", "network__grid_height": 16,
           "network__grid_width": 16, "training__grid_smoothness": 0.1,
           "training__weight_decay": 0.1}
@@ -95,25 +105,11 @@ for _name, _extra in {
     CANDIDATES[f"static_g16_smooth1_wd_{_name}"] = cand(**CHOSEN, **_extra)
 
 
-def yaml_text(c, bounds):
-    out = []
-    for sec in ("network", "normalization", "training"):
-        out.append(f"{sec}:")
-        if sec == "normalization":
-            out.append(f"  bounds: {bounds}")
-        for k, v in c[sec].items():
-            if isinstance(v, bool):
-                v = "true" if v else "false"
-            out.append(f"  {k}: {v}")
-    return "\n".join(out) + "\n"
-
-
-def run(cmd):
-    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    if r.returncode != 0:
-        sys.stderr.write(r.stdout)
-        raise SystemExit(f"failed: {' '.join(cmd)}")
-    return r.stdout
+def config(c, bounds):
+    """The candidate's config: its network / normalization / training keys, the scene's bounds first
+    in normalization."""
+    return {"network": c["network"], "normalization": {"bounds": bounds, **c["normalization"]},
+            "training": c["training"]}
 
 
 def main():
@@ -123,8 +119,7 @@ def main():
     ap.add_argument("--only", nargs="*")
     ap.add_argument("--threads", default="2")
     a = ap.parse_args()
-    data = os.path.join(os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "datasets")),
-                        "eth_ucy", "sgan_format", "all_data")
+    common.tuning()
     names = a.only or list(CANDIDATES)
     rows = {}
     for name in names:
@@ -134,44 +129,29 @@ def main():
         rows[name] = {}
         for s in SCENES:
             cfg = os.path.join(d, f"{s}.yaml")
-            with open(cfg, "w") as f:
-                f.write(yaml_text(c, scene_bounds(s)))
+            common.write_yaml(cfg, config(c, scene_bounds(s)))
             model = os.path.join(d, f"{s}.nemo")
-            common = ["--data", os.path.join(data, f"{s}.txt"), "--data-format", "sgan"]
-            if not os.path.exists(os.path.join(d, f"{s}.json")):
-                run([a.lhmp, "train", "--quiet", "--config", cfg, *common, "--persons", "train",
-                     "--out", model, "--threads", a.threads, "--resume"])
-                run([a.lhmp, "eval-nll", "--quiet", "--map", model, *common, "--persons", "test",
-                     "--json", os.path.join(d, f"{s}.json"), "--per-sample",
-                     os.path.join(d, f"{s}.csv")])
-            log = json.load(open(model + ".log.json"))
-            ev = json.load(open(os.path.join(d, f"{s}.json")))
+            log = common.load_json(model + ".log.json")
+            if not log or "status" not in log:  # not a finished training
+                common.run([a.lhmp, "train", "--quiet", "--config", cfg,
+                            *common.sgan(common.ethucy_file(s)), "--persons", "train", "--out",
+                            model, "--threads", a.threads, "--resume"], quiet=True)
+                log = common.load_json(model + ".log.json")
             rows[name][s] = {"validation": log["best_validation_nll"],
-                             "best_epoch": log["best_epoch"],
-                             "epochs": log["epochs_completed"], "test": ev["nll_mean"],
-                             "not_found": ev["not_found"]}
+                             "best_epoch": log["best_epoch"], "epochs": log["epochs_completed"]}
         v = [rows[name][s]["validation"] for s in SCENES]
-        t = [rows[name][s]["test"] for s in SCENES]
         rows[name]["_mean_validation"] = sum(v) / len(v)
-        rows[name]["_mean_test"] = sum(t) / len(t)
-        print(f"{name:22s} val {rows[name]['_mean_validation']:.3f}  test "
-              f"{rows[name]['_mean_test']:.3f}  " +
-              "  ".join(f"{rows[name][s]['validation']:.2f}/{rows[name][s]['test']:.2f}"
-                        for s in SCENES), flush=True)
+        print(f"{name:22s} val {rows[name]['_mean_validation']:.3f}  " +
+              "  ".join(f"{rows[name][s]['validation']:.2f}" for s in SCENES), flush=True)
     best = min(rows, key=lambda n: rows[n]["_mean_validation"])
-    with open(os.path.join(a.out, "summary.json"), "w") as f:
-        json.dump({"chosen_by_validation": best, "candidates": CANDIDATES, "rows": rows}, f,
-                  indent=1)
-    with open(os.path.join(a.out, "summary.md"), "w") as f:
-        f.write("| candidate | mean validation | mean test | " +
-                " | ".join(f"{s} val / test (best epoch)" for s in SCENES) + " |\n")
-        f.write("|---" * (3 + len(SCENES)) + "|\n")
-        for n in sorted(rows, key=lambda n: rows[n]["_mean_validation"]):
-            mark = "**" if n == best else ""
-            f.write(f"| {mark}{n}{mark} | {rows[n]['_mean_validation']:.3f} | "
-                    f"{rows[n]['_mean_test']:.3f} | " +
-                    " | ".join(f"{rows[n][s]['validation']:.2f} / {rows[n][s]['test']:.2f} "
-                               f"({rows[n][s]['best_epoch']})" for s in SCENES) + " |\n")
+    common.write_json(os.path.join(a.out, "summary.json"),
+                      {"chosen_by_validation": best, "candidates": CANDIDATES, "rows": rows})
+    mark = lambda n: f"**{n}**" if n == best else n  # noqa: E731
+    common.atomic_write(os.path.join(a.out, "summary.md"), "\n".join(common.table(
+        ["candidate", "mean validation", *(f"{s} validation (best epoch)" for s in SCENES)],
+        [[mark(n), f"{rows[n]['_mean_validation']:.3f}",
+          *(f"{rows[n][s]['validation']:.2f} ({rows[n][s]['best_epoch']})" for s in SCENES)]
+         for n in sorted(rows, key=lambda n: rows[n]["_mean_validation"])])) + "\n")
     print(f"chosen on validation: {best}")
 
 

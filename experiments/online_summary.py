@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Summarises experiments/online_atc.sh: OUT/summary.json with one row per hour and the issue's goals.
+"""Summarises experiments/online_atc.py: OUT/summary.json with one row per hour and the issue's goals.
 
   python3 experiments/online_summary.py OUT [--retrain-20 MODEL] [--markdown FILE] [--splice DOC]
 

@@ -9,6 +9,10 @@ Usage: planner_goals.py [--title T] OUT_DIR ... [--convergence DIR [--at 5000] [
 import argparse
 import json
 import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
 
 
 def goals(d, title):
@@ -55,23 +59,12 @@ def curve_svg(d, path, at):
     curves = [(p["name"], p["aware"]["cost_curve"], p["aware"]["iterations"]) for p in s["pairs"]
               if p["aware"]["cost_curve"]]
     xmax = max(it for _, _, it in curves)
-    y0, y1 = 1.0, 1.3
-    sx = lambda x: L + x / xmax * (W - L - R)
-    sy = lambda y: H - B - (min(y, y1) - y0) / (y1 - y0) * (H - B - T)
     colors = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2"]
-    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="11">',
-           f'<rect width="{W}" height="{H}" fill="white"/>',
-           f'<line x1="{L}" y1="{H-B}" x2="{W-R}" y2="{H-B}" stroke="black"/>',
-           f'<line x1="{L}" y1="{T}" x2="{L}" y2="{H-B}" stroke="black"/>',
-           f'<line x1="{sx(at)}" y1="{T}" x2="{sx(at)}" y2="{H-B}" stroke="grey" stroke-dasharray="4"/>',
-           f'<text x="{(L+W-R)/2}" y="{H-12}" text-anchor="middle">RRT* iterations</text>',
-           f'<text x="14" y="{(T+H-B)/2}" transform="rotate(-90 14 {(T+H-B)/2})" text-anchor="middle">best cost / final cost (clipped at 1.3)</text>',
-           f'<text x="{L}" y="18">Cost against iterations (shipped config, seed 42); dashed: {at}</text>']
-    for i in range(5):
-        xv = xmax * i / 4
-        yv = y0 + (y1 - y0) * i / 4
-        out.append(f'<text x="{sx(xv)}" y="{H-B+14}" text-anchor="middle">{xv:.0f}</text>')
-        out.append(f'<text x="{L-6}" y="{sy(yv)+4}" text-anchor="end">{yv:.3f}</text>')
+    out, sx, sy = common.svg_plot(
+        (W, H), (L, B, T, R), (0, xmax), (1.0, 1.3),
+        ("RRT* iterations", "best cost / final cost (clipped at 1.3)",
+         f"Cost against iterations (shipped config, seed 42); dashed: {at}"))
+    out.append(f'<line x1="{sx(at)}" y1="{T}" x2="{sx(at)}" y2="{H-B}" stroke="grey" stroke-dasharray="4"/>')
     for k, (name, curve, it_end) in enumerate(curves):
         c_end = curve[-1][1]
         pts, last = [], None
@@ -85,10 +78,7 @@ def curve_svg(d, path, at):
         out.append('<polyline fill="none" stroke="%s" stroke-width="2" points="%s"/>' %
                    (col, " ".join(f"{sx(x):.1f},{sy(y):.1f}" for x, y in pts)))
         out.append(f'<text x="{W-R+8}" y="{T+14*k+10}" fill="{col}">{name}</text>')
-    out.append("</svg>")
-    with open(path + ".tmp", "w") as f:
-        f.write("\n".join(out) + "\n")
-    os.replace(path + ".tmp", path)
+    common.write_svg(path, out)
 
 
 def main():

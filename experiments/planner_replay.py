@@ -19,19 +19,22 @@ Usage:
       [--people FILE ...] [--config configs/atc/plan.yaml] [--set people.weight=2 ...]
       [--from 10:00] [--to 20:00] [--every-min 10] [--offset-min 0] [--report-only]
 The people files default to the ATC test split ($LHMP_DATA_DIR/atc/trajectories_20121024_1hz/
-*_test.csv.gz). Tuning runs (--set, other --people, other times) write to their own --out.
+*_test.csv.gz). Chooses nothing: the people.* defaults of configs/atc/plan.yaml were chosen by
+experiments/planner_people_tune.py (this replay on the train-side persons at other times); --set
+runs variants for the record, each into its own --out.
 """
 import argparse
 import csv
-import glob
 import gzip
 import json
 import math
 import os
-import subprocess
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
+
+ROOT = common.ROOT
 JST_10H = 1351040400  # 2012-10-24 10:00 JST in epoch seconds
 STEP_S = 0.5
 CLOSE_M = 1.0
@@ -119,36 +122,6 @@ def traverse(path, t0, v, tracks, ids):
     return length, duration, mins
 
 
-def normal_sf(z):
-    return 0.5 * math.erfc(z / math.sqrt(2.0))
-
-
-def wilcoxon_greater(diffs):
-    """One-sided Wilcoxon signed-rank test of H1: the differences tend to be > 0."""
-    d = [x for x in diffs if x != 0]
-    n = len(d)
-    if n == 0:
-        return {"n_nonzero": 0, "w_plus": 0.0, "p": 1.0}
-    order = sorted(range(n), key=lambda i: abs(d[i]))
-    ranks = [0.0] * n
-    i, tie_term = 0, 0.0
-    while i < n:
-        j = i
-        while j + 1 < n and abs(d[order[j + 1]]) == abs(d[order[i]]):
-            j += 1
-        r = 0.5 * (i + j) + 1.0
-        for k in range(i, j + 1):
-            ranks[order[k]] = r
-        t = j - i + 1
-        tie_term += t ** 3 - t
-        i = j + 1
-    w_plus = sum(r for r, x in zip(ranks, d) if x > 0)
-    mean = n * (n + 1) / 4.0
-    var = n * (n + 1) * (2 * n + 1) / 24.0 - tie_term / 48.0
-    z = (w_plus - mean - 0.5) / math.sqrt(var) if var > 0 else 0.0
-    return {"n_nonzero": n, "w_plus": w_plus, "z": z, "p": normal_sf(z)}
-
-
 def plan_all(a, times, pairs_file, people_files, cfg):
     for t in times:
         out = os.path.join(a.out, "runs", str(t))
@@ -161,10 +134,10 @@ def plan_all(a, times, pairs_file, people_files, cfg):
         if a.map_format:
             cmd[4:4] = ["--map-format", a.map_format]
         print(f"T = {t} ...", file=sys.stderr, flush=True)
-        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+        common.run(cmd, quiet=True)
 
 
-def main():
+def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--lhmp", default=os.path.join(ROOT, "build/apps/lhmp"))
     ap.add_argument("--map", required=True)
@@ -180,9 +153,8 @@ def main():
     ap.add_argument("--offset-min", type=int, default=0)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--report-only", action="store_true")
-    a = ap.parse_args()
-    data = os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "data"))
-    people_files = a.people or sorted(glob.glob(os.path.join(data, "atc/trajectories_20121024_1hz/*_test.csv.gz")))
+    a = ap.parse_args(argv)
+    people_files = a.people or common.atc_files("test")
     if not people_files:
         sys.exit("no people files (set LHMP_DATA_DIR or pass --people)")
     os.makedirs(a.out, exist_ok=True)
@@ -196,34 +168,15 @@ def main():
                     out.write(line)
     cfg = a.config
     if a.set:
-        text = open(a.config).read()
-        people = {}
+        with open(a.config) as f:
+            text = f.read()
         for kv in a.set:
             k, v = kv.split("=", 1)
             if not k.startswith("people."):
                 sys.exit(f"--set {kv}: only people.* keys")
-            people[k.split(".", 1)[1]] = v
-        lines, skip = [], False
-        for line in text.splitlines():
-            if line.startswith("people:"):
-                skip = True
-                continue
-            if skip and line.startswith("  "):
-                continue
-            skip = False
-            lines.append(line)
-        base = dict(weight=None, radius_m=None, horizon_s=None)
-        for line in text.splitlines():
-            s = line.strip()
-            for k in base:
-                if s.startswith(k + ":") and line.startswith("  "):
-                    base[k] = s.split(":", 1)[1].split("#")[0].strip()
-        base.update(people)
-        lines.append("people:")
-        lines += [f"  {k}: {v}" for k, v in base.items() if v is not None]
+            text = common.set_key(text, k, v)
         cfg = os.path.join(a.out, "plan.yaml")
-        with open(cfg, "w") as out:
-            out.write("\n".join(lines) + "\n")
+        common.atomic_write(cfg, text)
     t0, t1 = hhmm_to_epoch(a.t_from), hhmm_to_epoch(a.t_to)
     times = list(range(t0 + 60 * a.offset_min, t1 + 1, 60 * a.every_min))
     if not a.report_only:
@@ -293,9 +246,9 @@ def main():
         1.0 - aw["close_encounters"] / fo["close_encounters"] if fo["close_encounters"] else None)
     summary["encounter_reduction_all_vs_flow_only"] = (
         1.0 - aw["close_encounters_all"] / fo["close_encounters_all"] if fo["close_encounters_all"] else None)
-    summary["wilcoxon_flow_only_minus_aware"] = wilcoxon_greater(
+    summary["wilcoxon_flow_only_minus_aware"] = common.wilcoxon_greater(
         [c["flow_only"]["close_encounters"] - c["aware"]["close_encounters"] for c in cases])
-    summary["wilcoxon_all_flow_only_minus_aware"] = wilcoxon_greater(
+    summary["wilcoxon_all_flow_only_minus_aware"] = common.wilcoxon_greater(
         [c["flow_only"]["close_encounters_all"] - c["aware"]["close_encounters_all"] for c in cases])
     summary["traversal_ratio_aware_vs_flow_only"] = aw["mean_traversal_s"] / fo["mean_traversal_s"]
     summary["against_flow_rise_aware_vs_flow_only"] = (
@@ -327,6 +280,7 @@ def main():
           f"against_flow_fraction {summary['against_flow_rise_aware_vs_flow_only']:+.3f}; people present "
           f"median {summary['median_people_present']}; query with prediction median "
           f"{summary['median_query_with_prediction_s']:.3f} s, p90 {summary['p90_query_with_prediction_s']:.3f} s")
+    return summary
 
 
 if __name__ == "__main__":

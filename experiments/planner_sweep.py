@@ -11,18 +11,24 @@ changed) on the tuning cases (configs/atc/plan_pairs.yaml plus the demo pair), a
 Writes DIR/sweep.md (table), DIR/sweep.json and DIR/pareto.svg (extra length vs mean against-flow
 share). Runs already in DIR are reused (delete DIR/<name> to rerun one).
 
-  scripts/planner_sweep.py --lhmp BUILD/apps/lhmp --out DIR [--iterations 2000]
-        [--map PATH --map-format F] [--pairs FILE] [--configs NAME ...] [--holdout]
+Chose the shipped `cost: upstream` and `w_c: 0.5` of configs/atc/plan.yaml by the rule (in the code,
+--choose-max-length): among the configurations that lower the against-flow share on every tuning
+case with a mean length ratio aware / shortest of at most 1.03, the largest mean relative
+reduction. A tuning entry (common.tuning()): the held-out cases (plan_pairs_holdout.yaml) are
+refused; experiments/planner_atc15.py scores them once.
+
+  experiments/planner_sweep.py --lhmp BUILD/apps/lhmp --out DIR [--iterations 2000]
+        [--map PATH --map-format F] [--pairs FILE] [--configs NAME ...]
 """
 import argparse
 import json
 import os
-import re
-import subprocess
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DATA = os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "datasets"))
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
+
+ROOT = common.ROOT
 
 # The demo pair (scripts/demo): west to east at 2012-10-24 20:15 JST.
 DEMO = "  - {name: demo_west_to_east, start: [-23.0, 1.0, 0.0], goal: [41.0, -17.0, 0.0], time: 1351077300}\n"
@@ -40,12 +46,12 @@ for w in ("1.0", "4.0"):
     CONFIGS[f"intensity_{w}"] = {"cost": "intensity", "w_c": w}
 
 
-def config_text(base, changes):
-    text = base
-    for k, v in changes.items():
-        pat = re.compile(rf"^{re.escape(k)}:.*$", re.M)
-        text = pat.sub(f"{k}: {v}", text) if pat.search(text) else text + f"\n{k}: {v}\n"
-    return text
+def tuning_pairs(path):
+    """PATH: the tuning cases, configs/atc/plan_pairs.yaml and the demo pair."""
+    with open(os.path.join(ROOT, "configs/atc/plan_pairs.yaml")) as f:
+        text = f.read()
+    common.atomic_write(path, text.rstrip("\n") + "\n" + DEMO)
+    return path
 
 
 def run(args, name, changes, pairs_file):
@@ -56,17 +62,18 @@ def run(args, name, changes, pairs_file):
     os.makedirs(args.out, exist_ok=True)
     cfg = os.path.join(args.out, f"{name}.yaml")
     with open(os.path.join(ROOT, "configs/atc/plan.yaml")) as f:
-        base = f.read()
+        text = f.read()
     # The sweep of issue #15 ran RRT* (issue #36 made astar_refine the shipped planner).
-    base = re.sub(r"(?m)^planner: .*$", "planner: rrtstar", base)
-    with open(cfg, "w") as f:
-        f.write(config_text(base, changes))
+    for k, v in {"planner": "rrtstar", **changes}.items():
+        text = common.set_key(text, k, v)
+    common.atomic_write(cfg, text)
     cmd = [args.lhmp, "plan", "--map", args.map, "--occupancy", os.path.join(ROOT, "configs/atc/map.yaml"),
            "--config", cfg, "--pairs", pairs_file, "--out-dir", out, "--iterations", str(args.iterations)]
     if args.map_format:
         cmd[4:4] = ["--map-format", args.map_format]
     print(f"== {name}", file=sys.stderr, flush=True)
-    subprocess.run(cmd, check=True)
+    if common.run(cmd, check=False) != 0:
+        return None
     return json.load(open(summary))
 
 
@@ -98,20 +105,10 @@ def pareto_svg(points, path):
     ys = [p[2] for p in points]
     x0, x1 = min(xs) - 0.5, max(xs) + 0.5
     y0, y1 = min(ys) - 0.02, max(ys) + 0.02
-    sx = lambda x: L + (x - x0) / (x1 - x0) * (W - L - R)
-    sy = lambda y: H - B - (y - y0) / (y1 - y0) * (H - B - T)
-    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="11">',
-           f'<rect width="{W}" height="{H}" fill="white"/>',
-           f'<line x1="{L}" y1="{H-B}" x2="{W-R}" y2="{H-B}" stroke="black"/>',
-           f'<line x1="{L}" y1="{T}" x2="{L}" y2="{H-B}" stroke="black"/>',
-           f'<text x="{(L+W-R)/2}" y="{H-12}" text-anchor="middle">mean extra length vs the shortest path [%]</text>',
-           f'<text x="14" y="{(T+H-B)/2}" transform="rotate(-90 14 {(T+H-B)/2})" text-anchor="middle">mean against-flow share</text>',
-           f'<text x="{L}" y="18">Pareto picture of the sweep (tuning cases); filled = chosen default</text>']
-    for i in range(6):
-        xv = x0 + (x1 - x0) * i / 5
-        yv = y0 + (y1 - y0) * i / 5
-        out.append(f'<text x="{sx(xv)}" y="{H-B+14}" text-anchor="middle">{xv:.1f}</text>')
-        out.append(f'<text x="{L-6}" y="{sy(yv)+4}" text-anchor="end">{yv:.3f}</text>')
+    out, sx, sy = common.svg_plot(
+        (W, H), (L, B, T, R), (x0, x1), (y0, y1),
+        ("mean extra length vs the shortest path [%]", "mean against-flow share",
+         "Pareto picture of the sweep (tuning cases); filled = chosen default"), 5, (".1f", ".3f"))
     colors = {"upstream": "#1f77b4", "dtc_pq": "#9467bd", "dtc_intensity": "#8c564b", "dtc": "#d62728",
               "intensity": "#2ca02c", "shortest": "black"}
     for label, x, y, chosen in points:
@@ -120,10 +117,7 @@ def pareto_svg(points, path):
         fill = c if chosen or fam == "shortest" else "white"
         out.append(f'<circle cx="{sx(x):.1f}" cy="{sy(y):.1f}" r="5" stroke="{c}" stroke-width="2" fill="{fill}"/>')
         out.append(f'<text x="{sx(x)+7:.1f}" y="{sy(y)-5:.1f}" fill="{c}">{label}</text>')
-    out.append("</svg>")
-    with open(path + ".tmp", "w") as f:
-        f.write("\n".join(out) + "\n")
-    os.replace(path + ".tmp", path)
+    common.write_svg(path, out)
 
 
 def main():
@@ -131,30 +125,26 @@ def main():
     ap.add_argument("--lhmp", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--iterations", type=int, default=2000)
-    ap.add_argument("--map", default=os.path.join(DATA, "atc/mods/cliff_map_20121024_full_day.csv"))
+    ap.add_argument("--map", default=common.authors_full_day_map())
     ap.add_argument("--map-format", default="cliff-matlab-csv")
     ap.add_argument("--pairs", default=None, help="cases (default: plan_pairs.yaml + the demo pair)")
     ap.add_argument("--configs", nargs="*", default=None, help="names (default: all)")
     ap.add_argument("--choose-max-length", type=float, default=1.03,
                     help="the default is the best config whose mean length ratio is at most this")
     args = ap.parse_args()
+    common.tuning()
     os.makedirs(args.out, exist_ok=True)
-    pairs_file = args.pairs
-    if pairs_file is None:
-        pairs_file = os.path.join(args.out, "tuning_pairs.yaml")
-        with open(os.path.join(ROOT, "configs/atc/plan_pairs.yaml")) as f:
-            text = f.read()
-        with open(pairs_file, "w") as f:
-            f.write(text.rstrip("\n") + "\n" + DEMO)
+    pairs_file = args.pairs or tuning_pairs(os.path.join(args.out, "tuning_pairs.yaml"))
     names = args.configs or list(CONFIGS)
     if "shortest" not in names:
         names = ["shortest"] + names
     results = {}
     for name in names:
-        try:
-            results[name] = run(args, name, CONFIGS[name], pairs_file)
-        except subprocess.CalledProcessError as e:
-            print(f"{name}: failed ({e})", file=sys.stderr)
+        r = run(args, name, CONFIGS[name], pairs_file)
+        if r is None:
+            print(f"{name}: failed", file=sys.stderr)
+        else:
+            results[name] = r
     shortest = results["shortest"]
     table = {n: compare(r, shortest) for n, r in results.items() if n != "shortest"}
     # The rule: every case reduced, mean length ratio <= the bound; then the largest mean reduction.

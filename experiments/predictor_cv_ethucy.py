@@ -8,11 +8,17 @@ from the others. Every candidate config is scored on every fold with both maps, 
 person (first window) and from a window every 0.4 s (`lhmp predict --start-stride 0.4`), at 4.8 s
 and 12 s; each of the eight pooled ADE / CVM ratios sums over all folds and scenes, and the line
 printed per candidate starts with their mean (the objective of docs/results/predictor.md,
-"Fourth round").
+"Fourth round"). A tuning entry (common.tuning()): no test person is read.
+
+Chose, in the fifth, ninth and tenth ETH/UCY rounds (configs/ethucy/lhmp.yaml's comments), the
+shipped `cvm_blend_time_s: 3`, `beta: 2`, the group start velocity (within 1 m, |dv| < 0.6 m/s,
+weight 0.3) and `location_choice: pooled` by the rule: the lowest mean of the pooled ratios
+(candidates named in each round, the rule written before it ran). Its fold files (OUT/data) are
+those of experiments/nemo_scene_cv_ethucy.py too.
 
 Usage:
-  scripts/predictor_cv_ethucy.py                       # make the 35 + 35 maps (about 3 min)
-  scripts/predictor_cv_ethucy.py NAME=CONFIG.yaml ...  # score candidates (about 50 s each)
+  experiments/predictor_cv_ethucy.py                       # make the 35 + 35 maps (about 3 min)
+  experiments/predictor_cv_ethucy.py NAME=CONFIG.yaml ...  # score candidates (about 50 s each)
   env: LHMP (default build/apps/lhmp), OUT (default out/predictor_cv_ethucy), LHMP_DATA_DIR;
        CLIFF_GRID_M and CLIFF_RADIUS_M build the fold CLiFF-maps of configs/ethucy/cliff.yaml on
        another grid step / sample radius (the tenth round's fine maps: both 0.2; the NeMo maps,
@@ -20,33 +26,27 @@ Usage:
 """
 import json
 import os
-import subprocess
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
+
+ROOT = common.ROOT
 O = os.environ.get("OUT", os.path.join(ROOT, "out/predictor_cv_ethucy"))
-LHMP = os.environ.get("LHMP", os.path.join(ROOT, "build/apps/lhmp"))
-DATA_DIR = os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "datasets"))
-S = ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003"]
+LHMP = common.lhmp_binary()
+S = common.SCENES
+
+
 def sh(cmd):
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    common.run(cmd, quiet=True)
+
+
 def fold_data(s, r):
     """The scene's training persons with ids shifted so that id % 7 == r becomes id % 7 == 0 (the
-    held-out side of `--person-modulus 7`)."""
-    dst = f"{O}/data/{s}_r{r}.txt"
-    if not os.path.exists(dst):
-        os.makedirs(f"{O}/data", exist_ok=True)
-        shift = (7 - r) % 7
-        src = os.path.join(DATA_DIR, "eth_ucy/sgan_format/all_data", s + ".txt")
-        with open(src) as f, open(dst + ".tmp", "w") as g:
-            for line in f:
-                c = line.split()
-                if len(c) < 4 or int(float(c[1])) % 10 == 0:
-                    continue  # test persons of the person split: never read
-                c[1] = f"{int(float(c[1])) + shift}.0"
-                g.write("\t".join(c) + "\n")
-        os.replace(dst + ".tmp", dst)
-    return dst
+    held-out side of `--person-modulus 7`); the test persons of the person split are never read."""
+    return common.training_persons(s, f"{O}/data/{s}_r{r}.txt", (7 - r) % 7)
+
+
 def cliff_config():
     """configs/ethucy/cliff.yaml, with grid_step_m / radius_m from CLIFF_GRID_M / CLIFF_RADIUS_M."""
     base = f"{ROOT}/configs/ethucy/cliff.yaml"
@@ -67,6 +67,8 @@ def cliff_config():
         f.write(text + "\n")
     os.replace(dst + ".tmp", dst)
     return dst
+
+
 def maps(s, r):
     d = fold_data(s, r)
     n = f"{O}/nemo_{s}_r{r}.nemo"; c = f"{O}/cliff_{s}_r{r}.lhmp"
@@ -77,6 +79,8 @@ def maps(s, r):
         sh([LHMP, "build", "--quiet", "--type", "cliff", "--config", cliff_config(), "--data", d,
             "--data-format", "sgan", "--persons", "train", "--person-modulus", "7", "--out", c])
     return d, n, c
+
+
 def run(cfgname, cfg, s, r, kind, stride):
     d, n, c = maps(s, r)
     tag = "cvm" if kind == "cvm" else cfgname
@@ -89,7 +93,10 @@ def run(cfgname, cfg, s, r, kind, stride):
         cmd += {"cvm": ["--predictor", "cvm"], "nemo": ["--map", n], "cliff": ["--map", c]}[kind]
         sh(cmd)
     return {h["horizon_s"]: h for h in json.load(open(js))["horizons"]}
+
+
 def main():
+    common.tuning()
     cands = sys.argv[1:]  # name=path
     if not cands:  # just build maps
         for s in S:

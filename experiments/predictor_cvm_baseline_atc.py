@@ -8,16 +8,18 @@ files are never read):
 2. its noise: `lhmp cvm-noise` on the other training persons with that start velocity, pooled RMS,
    scaled by 0.5, 0.75, 1 or 1.5, chosen by its own validation KDE-NLL (standard metric, k = 20).
 
-    scripts/predictor_cvm_baseline_atc.py LHMP OUT_DIR
+    experiments/predictor_cvm_baseline_atc.py LHMP OUT_DIR
 
 Needs $LHMP_DATA_DIR/atc. Writes OUT_DIR/cvm_baseline.json and prints the choices; the chosen values
-are what configs/atc/lhmp_cvm_noisy.yaml ships.
+are what configs/atc/lhmp_cvm_noisy.yaml ships (each step's rule: the lowest mean over the
+horizons). A tuning entry (common.tuning()): no test file is read.
 """
-import glob
 import json
 import os
-import subprocess
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
 
 BASE = """predictor:
   dt_s: 1.0
@@ -39,15 +41,16 @@ cvm:
 
 
 def main():
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
     lhmp, out = sys.argv[1], sys.argv[2]
+    common.tuning()
     os.makedirs(out, exist_ok=True)
-    data_dir = os.environ.get("LHMP_DATA_DIR", "datasets")
-    train = sorted(glob.glob(os.path.join(data_dir, "atc", "trajectories_20121024_1hz",
-                                          "*_train.csv.gz")))
+    train = common.atc_files("train")
     if not train:
-        print("no ATC *_train files under %s/atc" % data_dir)
+        print("no ATC *_train files under %s" % common.atc_dir())
         return 77
-    common = ["--data"] + train + ["--person-modulus", "7", "--quiet"]
+    args = ["--data"] + train + ["--person-modulus", "7", "--quiet"]
 
     def config(name, **kw):
         path = os.path.join(out, name + ".yaml")
@@ -58,8 +61,8 @@ def main():
     def predict(name, **kw):
         cfg = config(name, **kw)
         js = os.path.join(out, name + ".json")
-        subprocess.run([lhmp, "predict", "--predictor", "cvm", "--config", cfg, "--json", js,
-                        "--persons", "test", "--threads", "2"] + common, check=True, stdout=subprocess.DEVNULL)
+        common.run([lhmp, "predict", "--predictor", "cvm", "--config", cfg, "--json", js,
+                     "--persons", "test", "--threads", "2"] + args, quiet=True)
         return json.load(open(js))["horizons"]
 
     mean = lambda hs, key: sum(h[key] for h in hs) / len(hs)
@@ -78,8 +81,8 @@ def main():
     print("chosen: start_velocity %s, velocity_sigma_steps %g" % (sv, w))
     noise_cfg = config("noise", h=0, s=0, k=1, w=w, sv=sv)
     nj = os.path.join(out, "cvm_noise.json")
-    subprocess.run([lhmp, "cvm-noise", "--config", noise_cfg, "--json", nj, "--persons", "train"]
-                   + common, check=True, stdout=subprocess.DEVNULL)
+    common.run([lhmp, "cvm-noise", "--config", noise_cfg, "--json", nj, "--persons", "train"]
+                + args, quiet=True)
     pooled = json.load(open(nj))["pooled"]
     h0, s0 = pooled["heading_rms_rad"], pooled["speed_rms_mps"]
     print("cvm-noise on the other training persons: %.4f rad, %.4f m/s" % (h0, s0))

@@ -7,43 +7,38 @@ horizon, ratio, paired one-sided p) in free space and with walls (configs/atc/ma
 KDE-NLL vs the noisy constant velocity (configs/atc/lhmp_cvm_noisy.yaml). ETH/UCY: per scene the
 held-out persons at 4.8 s with configs/ethucy/lhmp.yaml, NeMo vs constant velocity; and the same
 settings, unchanged, on the three ETH/UCY scenes no setting was tuned on (NEMO_HELD, maps of
-scripts/nemo_noconfig.sh): the carry-over proxy; and the carry-over check proper on a lab's runs
+experiments/nemo_noconfig.py): the carry-over proxy; and the carry-over check proper on a lab's runs
 with the lab's own CLiFF-maps (the public THÖR runs, optional files under LAB_DIR, default
 $LHMP_DATA_DIR/thor; skipped without them). Beside the goals, not counted: the ETH/UCY test
 persons predicted from a window every STRIDE seconds (default 0.4), NeMo and the CLiFF-maps of
-CLIFF_ETH (scripts/classical_ethucy.sh) against constant velocity, tested over persons. The group
+CLIFF_ETH (experiments/classical_ethucy.py) against constant velocity, tested over persons. The group
 start velocity's neighbours are everyone in the recordings: on ATC the *_train files of the same
 hours are passed as --context-data, on ETH/UCY each scene file holds everyone.
-Nothing here is tuned: the settings come from scripts/predictor_tune.py on training persons.
+Nothing here is tuned: the settings come from experiments/predictor_tune.py on training persons.
 
 Usage:
   LHMP=build/apps/lhmp NEMO=out/nemo_atc/nemo.nemo NEMO_ETH=out/nemo_ethucy \
     NEMO_HELD=out/noconfig CLIFF_ETH=out/classical_ethucy OUT=out/predictor_goals \
-    scripts/predictor_goals.py
+    experiments/predictor_goals.py
 Writes OUT/goals.md and OUT/goals.json; the runs' JSON and per-trajectory CSV under OUT/.
 """
-import glob
 import json
-import csv
 import os
-import subprocess
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from predictor_paired import compare, load  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-LHMP = os.environ.get("LHMP", os.path.join(ROOT, "build/apps/lhmp"))
-if os.path.isdir(LHMP):
-    LHMP = os.path.join(LHMP, "lhmp")
-DATA_DIR = os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "datasets"))
+ROOT = common.ROOT
+LHMP = common.lhmp_binary()
+DATA_DIR = common.data_dir()
 OUT = os.environ.get("OUT", os.path.join(ROOT, "out/predictor_goals"))
 NEMO = os.environ.get("NEMO", os.path.join(ROOT, "out/nemo_atc/nemo.nemo"))
 NEMO_ETH = os.environ.get("NEMO_ETH", os.path.join(ROOT, "out/nemo_ethucy"))
-# Carry-over check: NeMo maps of the ETH/UCY scenes nobody tuned on (scripts/nemo_noconfig.sh
+# Carry-over check: NeMo maps of the ETH/UCY scenes nobody tuned on (experiments/nemo_noconfig.py
 # writes NEMO_HELD/<scene>.nemo, trained without a config on their train persons).
 NEMO_HELD = os.environ.get("NEMO_HELD", os.path.join(ROOT, "out/noconfig"))
-HELD_SCENES = ["crowds_zara03", "students001", "uni_examples"]
+HELD_SCENES = common.HELD_SCENES
 # Carry-over on a lab's recordings with the lab's own CLiFF-maps: the public THÖR runs that the
 # CLiFF-LHMP code predicts (2.5 Hz, `atc` layout; optional files of scripts/get-data under
 # LAB_DIR). Skipped when they are absent. Nothing was ever tuned on them.
@@ -62,52 +57,53 @@ CFG_NOISY = os.path.join(ROOT, "configs/atc/lhmp_cvm_noisy.yaml")
 # CFG_ETH: another ETH/UCY predictor config for a record-only comparison (default the shipped one).
 CFG_ETH = os.environ.get("CFG_ETH", os.path.join(ROOT, "configs/ethucy/lhmp.yaml"))
 OCC = os.path.join(ROOT, "configs/atc/map.yaml")
-SCENES = ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003"]
+SCENES = common.SCENES
 
 
 def predict(name, args, seed=None):
     js = os.path.join(OUT, name + ".json")
     cmd = [LHMP, "predict", *args, "--seed", seed or SEED, "--threads", THREADS, "--quiet", "--json", js,
            "--per-trajectory", os.path.join(OUT, name + ".traj.csv")]
-    print("+ " + " ".join(cmd), file=sys.stderr, flush=True)
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    common.run(cmd, echo=True, quiet=True)
     with open(js) as f:
         return json.load(f)
 
 
-def load_persons(path, metric="ade"):
-    """{(person_id, horizon_s): mean metric over the person's covered windows}."""
-    sums = {}
-    with open(path) as f:
-        for r in csv.DictReader(f):
-            if r["covered"] == "1":
-                k = (r["person_id"], r["horizon_s"])
-                t = sums.setdefault(k, [0.0, 0])
-                t[0] += float(r[metric])
-                t[1] += 1
-    return {k: v[0] / v[1] for k, v in sums.items()}
+def eth_args(scene, *extra):
+    """The arguments of lhmp predict on the scene's test persons with CFG_ETH, or None where the
+    scene's file is missing."""
+    data = common.ethucy_file(scene)
+    if not os.path.exists(data):
+        return None
+    return [*common.sgan(data), "--persons", "test", "--config", CFG_ETH, *extra]
+
+
+def p_at(pr, horizon_s):
+    """The one-sided p of a paired comparison at HORIZON_S (NaN where it has none)."""
+    x = common.at_horizon(pr, horizon_s)
+    return x[4] if x else float("nan")
 
 
 def paired_persons(a, b, metric="ade"):
     """Paired test over persons (each person's mean over its windows): windows of one person
     overlap, so they are not independent samples."""
-    return compare(load_persons(os.path.join(OUT, a + ".traj.csv"), metric),
-                   load_persons(os.path.join(OUT, b + ".traj.csv"), metric))
+    return common.compare(common.load_persons(os.path.join(OUT, a + ".traj.csv"), metric),
+                          common.load_persons(os.path.join(OUT, b + ".traj.csv"), metric))
 
 
 def paired(a, b, metric="ade"):
-    return compare(load(os.path.join(OUT, a + ".traj.csv"), metric),
-                   load(os.path.join(OUT, b + ".traj.csv"), metric))
+    return common.compare(common.load_traj(os.path.join(OUT, a + ".traj.csv"), metric),
+                          common.load_traj(os.path.join(OUT, b + ".traj.csv"), metric))
 
 
 def main():
     os.makedirs(OUT, exist_ok=True)
-    test = sorted(glob.glob(os.path.join(DATA_DIR, "atc/trajectories_20121024_1hz/*_test.csv.gz")))
+    test = common.atc_files("test")
     if not test:
-        sys.exit(f"no *_test.csv.gz under {DATA_DIR}/atc/trajectories_20121024_1hz")
+        sys.exit(f"no *_test.csv.gz under {common.atc_dir()}")
     # Everyone else in the mall at the time: the group start velocity's neighbours (the test files
     # hold a tenth of each hour's people).
-    train = sorted(glob.glob(os.path.join(DATA_DIR, "atc/trajectories_20121024_1hz/*_train.csv.gz")))
+    train = common.atc_files("train")
     context = ["--context-data", *train] if train else []
     runs = {}
     with open(CFG) as f:
@@ -155,8 +151,7 @@ def main():
         decay = runs["cvm_decay" + sfx]
         for hn, hc, hz, hd in zip(nemo["horizons"], cvm["horizons"], noisy["horizons"],
                                   decay["horizons"]):
-            key = next((k for k in p_ade if float(k) == hn["horizon_s"]), None)
-            p = p_ade[key][4] if key else float("nan")
+            p = p_at(p_ade, hn["horizon_s"])
             ratio = hn["ade_mean"] / hc["ade_mean"]
             rows.append({"horizon_s": hn["horizon_s"], "n": hn["n"], "ade": hn["ade_mean"],
                          "ade_cvm": hc["ade_mean"], "ratio": ratio, "p": p,
@@ -187,25 +182,21 @@ def main():
                    "--labels", "NeMo", "constant velocity", "noisy constant velocity",
                    "--metric", metric, "--png", png, "--title",
                    f"ATC test, {'with walls' if walls else 'free space'}: {metric}"]
-            print("+ " + " ".join(cmd), file=sys.stderr, flush=True)
-            if subprocess.run(cmd, stdout=subprocess.DEVNULL).returncode == 0:
+            if common.run(cmd, echo=True, quiet=True, check=False) == 0:
                 curves.append(png)
     md += ["Curves: " + ", ".join(f"`{os.path.relpath(c, OUT)}`" for c in curves), ""]
     md += ["## ETH/UCY at 4.8 s (held-out persons, configs/ethucy/lhmp.yaml)", "",
            "| scene | n | ADE NeMo | ADE CVM | ratio | p | FDE NeMo / CVM |", "|---|---|---|---|---|---|---|"]
     for s in SCENES:
         m = os.path.join(NEMO_ETH, f"nemo_{s}.nemo")
-        data = os.path.join(DATA_DIR, "eth_ucy/sgan_format/all_data", s + ".txt")
-        if not os.path.exists(m) or not os.path.exists(data):
+        args = eth_args(s)
+        if not os.path.exists(m) or not args:
             md.append(f"| {s} | map or data missing | | | | | |")
             continue
-        common = ["--data", data, "--data-format", "sgan", "--persons", "test", "--config", CFG_ETH]
-        c = predict(f"eth_{s}_cvm", ["--predictor", "cvm", *common])
-        n = predict(f"eth_{s}_nemo", ["--map", m, *common])
-        pr = paired(f"eth_{s}_nemo", f"eth_{s}_cvm")
+        c = predict(f"eth_{s}_cvm", ["--predictor", "cvm", *args])
+        n = predict(f"eth_{s}_nemo", ["--map", m, *args])
         hn, hc = n["horizons"][0], c["horizons"][0]
-        key = next((k for k in pr if float(k) == hn["horizon_s"]), None)
-        p = pr[key][4] if key else float("nan")
+        p = p_at(paired(f"eth_{s}_nemo", f"eth_{s}_cvm"), hn["horizon_s"])
         ratio = hn["ade_mean"] / hc["ade_mean"]
         summary["ethucy"][s] = {"n": hn["n"], "ade": hn["ade_mean"], "ade_cvm": hc["ade_mean"],
                                 "ratio": ratio, "p": p}
@@ -217,25 +208,23 @@ def main():
     md += [f"## ETH/UCY with a window every {STRIDE} s (`--start-stride {STRIDE}`; not a goal)", "",
            "Test persons as above, predicted from every window that reaches the horizon; ratio of "
            "the mean ADE over windows; p: one-sided paired t-test over persons (each person's mean "
-           "over its windows). CLiFF: the maps of `scripts/classical_ethucy.sh` "
+           "over its windows). CLiFF: the maps of `experiments/classical_ethucy.py` "
            "(configs/ethucy/cliff.yaml).", "",
            "| scene | horizon [s] | windows | persons | CVM ADE | NeMo / CVM (p) | CLiFF / CVM (p) |",
            "|---|---|---|---|---|---|---|"]
     windows = {}
     for s in SCENES:
-        data = os.path.join(DATA_DIR, "eth_ucy/sgan_format/all_data", s + ".txt")
         maps = [("nemo", os.path.join(NEMO_ETH, f"nemo_{s}.nemo")),
                 ("cliff", os.path.join(CLIFF_ETH, f"{s}_cliff.lhmp"))]
-        if not os.path.exists(data) or not any(os.path.exists(m) for _, m in maps):
+        args = eth_args(s, "--start-stride", STRIDE)
+        if not args or not any(os.path.exists(m) for _, m in maps):
             md.append(f"| {s} | maps or data missing | | | | | |")
             continue
-        common = ["--data", data, "--data-format", "sgan", "--persons", "test", "--config", CFG_ETH,
-                  "--start-stride", STRIDE]
-        c = predict(f"ethw_{s}_cvm", ["--predictor", "cvm", *common])
+        c = predict(f"ethw_{s}_cvm", ["--predictor", "cvm", *args])
         res = {}
         for kind, m in maps:
             if os.path.exists(m):
-                res[kind] = (predict(f"ethw_{s}_{kind}", ["--map", m, *common]),
+                res[kind] = (predict(f"ethw_{s}_{kind}", ["--map", m, *args]),
                              paired_persons(f"ethw_{s}_{kind}", f"ethw_{s}_cvm"))
         for i, hc in enumerate(c["horizons"]):
             if not hc["n"]:
@@ -248,9 +237,9 @@ def main():
                     cells.append("—")
                     continue
                 j, pr = res[kind]
-                hk = next((k for k in pr if float(k) == hc["horizon_s"]), None)
-                p = pr[hk][4] if hk else float("nan")
-                persons = pr[hk][0] if hk else persons
+                at = common.at_horizon(pr, hc["horizon_s"])
+                p = at[4] if at else float("nan")
+                persons = at[0] if at else persons
                 ratio = j["horizons"][i]["ade_mean"] / hc["ade_mean"]
                 row[kind] = {"ratio": ratio, "p": p}
                 cells.append(f"{ratio:.3f} ({p:.2g})")
@@ -264,30 +253,28 @@ def main():
     # the NeMo and the CLiFF-map that `lhmp train` / `lhmp build` make without a config.
     md += ["## Carry-over: ETH/UCY scenes nobody tuned on (configs/ethucy/lhmp.yaml unchanged)", "",
            "Maps trained or built without a config on each scene's train persons "
-           "(`scripts/nemo_noconfig.sh`: `SCENE.nemo`, `SCENE.cliff.lhmp`), test persons "
+           "(`experiments/nemo_noconfig.py`: `SCENE.nemo`, `SCENE.cliff.lhmp`), test persons "
            "(id % 10 == 0); every horizon of the config.", "",
            "| scene | map | horizon [s] | n | ADE map | ADE CVM | ratio | p |",
            "|---|---|---|---|---|---|---|---|"]
     held = {}
     for s in HELD_SCENES:
-        data = os.path.join(DATA_DIR, "eth_ucy/sgan_format/all_data", s + ".txt")
         maps = [(kind, os.path.join(NEMO_HELD, f"{s}.{ext}"))
                 for kind, ext in (("nemo", "nemo"), ("cliff", "cliff.lhmp"))]
-        if not os.path.exists(data) or not any(os.path.exists(m) for _, m in maps):
+        args = eth_args(s)
+        if not args or not any(os.path.exists(m) for _, m in maps):
             md.append(f"| {s} | maps or data missing | | | | | | |")
             continue
-        common = ["--data", data, "--data-format", "sgan", "--persons", "test", "--config", CFG_ETH]
-        c = predict(f"held_{s}_cvm", ["--predictor", "cvm", *common])
+        c = predict(f"held_{s}_cvm", ["--predictor", "cvm", *args])
         for kind, m in maps:
             if not os.path.exists(m):
                 continue
-            n = predict(f"held_{s}_{kind}", ["--map", m, *common])
+            n = predict(f"held_{s}_{kind}", ["--map", m, *args])
             pr = paired(f"held_{s}_{kind}", f"held_{s}_cvm")
             for hn, hc in zip(n["horizons"], c["horizons"]):
                 if not hn["n"]:
                     continue
-                key = next((k for k in pr if float(k) == hn["horizon_s"]), None)
-                p = pr[key][4] if key else float("nan")
+                p = p_at(pr, hn["horizon_s"])
                 ratio = hn["ade_mean"] / hc["ade_mean"]
                 held.setdefault(kind, {}).setdefault(s, []).append(
                     {"horizon_s": hn["horizon_s"], "n": hn["n"], "ratio": ratio, "p": p})
@@ -336,7 +323,7 @@ def main():
     with open(os.path.join(OUT, "goals.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     # The short block docs/results.md carries (scripts/reproduce_report.py includes it verbatim).
-    short = ["### Issue 14 goals (`scripts/predictor_goals.py`)", "",
+    short = ["### Issue 14 goals (`experiments/predictor_goals.py`)", "",
              f"Shipped `configs/atc/lhmp.yaml` (point prediction `{runs['nemo']['point_prediction']}`, "
              f"k = {runs['nemo']['config']['predictor']['num_rollouts']}), NeMo vs the deterministic "
              "constant velocity (ADE ratio, paired one-sided p) and KDE-NLL vs the noisy one "
@@ -411,19 +398,18 @@ def lab_carry_over(md):
     out = {}
     wcfg = {w: cvm_window_config(w) for w in LAB_CVM_WINDOWS}
     for name, data, mp in runs:
-        common = ["--data", data, "--data-format", "atc", "--config", CFG_ETH]
-        c = predict(f"lab_{name}_cvm", ["--predictor", "cvm", *common])
+        args = ["--data", data, "--data-format", "atc", "--config", CFG_ETH]
+        c = predict(f"lab_{name}_cvm", ["--predictor", "cvm", *args])
         cw = {w: predict(f"lab_{name}_cvm_w{w}", ["--predictor", "cvm", "--data", data,
                                                    "--data-format", "atc", "--config", wcfg[w]])
               for w in LAB_CVM_WINDOWS}
-        m = predict(f"lab_{name}_cliff", ["--map", mp, *common])
-        seeds = [predict(f"lab_{name}_cliff_s{k}", ["--map", mp, *common], seed=k) for k in LAB_SEEDS]
+        m = predict(f"lab_{name}_cliff", ["--map", mp, *args])
+        seeds = [predict(f"lab_{name}_cliff_s{k}", ["--map", mp, *args], seed=k) for k in LAB_SEEDS]
         pr = paired(f"lab_{name}_cliff", f"lab_{name}_cvm")
         for i, (hm, hc) in enumerate(zip(m["horizons"], c["horizons"])):
             if not hm["n"]:
                 continue
-            key = next((k for k in pr if float(k) == hm["horizon_s"]), None)
-            p = pr[key][4] if key else float("nan")
+            p = p_at(pr, hm["horizon_s"])
             ratio = hm["ade_mean"] / hc["ade_mean"]
             smax = max(r["horizons"][i]["ade_mean"] for r in seeds) / hc["ade_mean"]
             vs = {w: hm["ade_mean"] / cw[w]["horizons"][i]["ade_mean"] for w in LAB_CVM_WINDOWS}

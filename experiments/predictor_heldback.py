@@ -12,22 +12,24 @@ recording's training side only for every choice:
 
 TRAIN / TEST: one sgan file with --persons train|test (ids divisible by 10 are the test side).
 
-    scripts/predictor_heldback.py LHMP OUT_DIR --map-type cliff|nemo SCENE...
+    experiments/predictor_heldback.py LHMP OUT_DIR --map-type cliff|nemo SCENE...
 
 Scenes are ETH/UCY names under $LHMP_DATA_DIR/eth_ucy/sgan_format/all_data (crowds_zara03,
 students001, uni_examples). Writes OUT_DIR/heldback_<type>.json and a Markdown table on stdout.
+Chooses nothing: `lhmp calibrate` chooses on the training side itself; this scores it once.
 """
 import argparse
 import json
 import os
 import re
-import subprocess
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
 
 
 def run(cmd, log):
-    with open(log, "w") as f:
-        subprocess.run(cmd, check=True, stdout=f, stderr=subprocess.STDOUT)
+    common.run(cmd, log=log)
 
 
 def main():
@@ -38,11 +40,9 @@ def main():
     ap.add_argument("scenes", nargs="+")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
-    data_dir = os.environ.get("LHMP_DATA_DIR", "datasets")
     results = {}
     for scene in a.scenes:
-        f = os.path.join(data_dir, "eth_ucy", "sgan_format", "all_data", scene + ".txt")
-        d = ["--data", f, "--data-format", "sgan"]
+        d = common.sgan(common.ethucy_file(scene))
         train, test = d + ["--persons", "train"], d + ["--persons", "test"]
         o = lambda name: os.path.join(a.out, "%s_%s_%s" % (scene, a.map_type, name))
         m = o("M.nemo" if a.map_type == "nemo" else "M.lhmp")
@@ -74,12 +74,12 @@ def main():
             "det": with_cvm(cfg, 0.0, 0.0, 1),
         }
         runs = {}
-        common = test + ["--start-stride", "4", "--threads", "2", "--quiet"]
+        args = test + ["--start-stride", "4", "--threads", "2", "--quiet"]
         js = o("mod.json")
-        run([a.lhmp, "predict", "--map", m, "--config", p, "--json", js] + common, o("mod.log"))
+        run([a.lhmp, "predict", "--map", m, "--config", p, "--json", js] + args, o("mod.log"))
         runs["mod"] = json.load(open(js))["horizons"]
         js = o("cvm_noisy.json")
-        run([a.lhmp, "predict", "--predictor", "cvm", "--config", p, "--json", js] + common,
+        run([a.lhmp, "predict", "--predictor", "cvm", "--config", p, "--json", js] + args,
             o("cvm_noisy.log"))
         runs["cvm_noisy"] = json.load(open(js))["horizons"]
         for name, text in variants.items():
@@ -87,7 +87,7 @@ def main():
             with open(pv, "w") as g:
                 g.write(text)
             js = o("cvm_%s.json" % name)
-            run([a.lhmp, "predict", "--predictor", "cvm", "--config", pv, "--json", js] + common,
+            run([a.lhmp, "predict", "--predictor", "cvm", "--config", pv, "--json", js] + args,
                 o("cvm_%s.log" % name))
             runs["cvm_" + name] = json.load(open(js))["horizons"]
         results[scene] = runs

@@ -15,37 +15,36 @@ again, then k, then the coverage threshold predictor.min_coverage (the map must 
 coverage: trained by this version of lhmp train). Every run scores all point predictions at once
 (`by_point_prediction` in the JSON), so the point prediction is chosen in every run; k is the
 smallest within K_TOLERANCE (0.01) of the best objective and within KDE_TOLERANCE (0.5 nats) of
-the best mean KDE-NLL among those, since time grows with k.
+the best mean KDE-NLL among those, since time grows with k. A tuning entry (common.tuning()): no
+test file is read; experiments/predictor_goals.py scores the outcome once on the test split.
 Objective: the mean over the horizons of ADE(point prediction) / ADE(constant velocity), in
 free space and with walls (their mean), against the constant velocity with its own best
 start-velocity window (`cvm.velocity_sigma_steps`, chosen first). The noisy constant-velocity floor is estimated by
 `lhmp cvm-noise` on the training persons and its scale chosen on the validation persons by KDE-NLL.
 
 Usage:
-  scripts/predictor_tune.py                      # everything; resumes (runs already there are kept)
+  experiments/predictor_tune.py                      # everything; resumes (runs already there are kept)
   LHMP=build/apps/lhmp OUT=out/predictor_tune NEMO=out/predictor_tune/nemo_val.nemo \
-    scripts/predictor_tune.py
+    experiments/predictor_tune.py
 Data: ${LHMP_DATA_DIR:-datasets}/atc/trajectories_20121024_1hz/*_train.csv.gz and the ATC mask
 (configs/atc/map.yaml). Writes OUT/tune.json (every run) and OUT/tune.md (the tables).
 """
-import glob
 import json
 import os
-import subprocess
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-LHMP = os.environ.get("LHMP", os.path.join(ROOT, "build/apps/lhmp"))
-if os.path.isdir(LHMP):
-    LHMP = os.path.join(LHMP, "lhmp")
-DATA_DIR = os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "datasets"))
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
+
+ROOT = common.ROOT
+LHMP = common.lhmp_binary()
 OUT = os.environ.get("OUT", os.path.join(ROOT, "out/predictor_tune"))
-MODULUS = int(os.environ.get("MODULUS", "7"))
+MODULUS = int(os.environ.get("MODULUS", str(common.VALIDATION_MODULUS)))
 SEED = os.environ.get("SEED", "42")
 THREADS = os.environ.get("THREADS", "0")
 NEMO = os.environ.get("NEMO", os.path.join(OUT, "nemo_val.nemo"))
 WALLS = os.environ.get("WALLS", "1") != "0"
-TRAIN = sorted(glob.glob(os.path.join(DATA_DIR, "atc/trajectories_20121024_1hz/*_train.csv.gz")))
+TRAIN = common.atc_files("train")
 # REDO_OLD=1 reruns every cached run that lacks a point prediction of this version; the default
 # keeps them (the first round's runs then compare the five older point predictions only).
 REDO_OLD = os.environ.get("REDO_OLD", "0") != "0"
@@ -65,26 +64,11 @@ BASE = {
 }
 
 
-def yaml_value(v):
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, list):
-        return "[" + ", ".join(str(x) for x in v) + "]"
-    return str(v)
-
-
-def write_config(path, cfg):
-    lines = []
-    for section, keys in cfg.items():
-        lines.append(f"{section}:")
-        lines += [f"  {k}: {yaml_value(v)}" for k, v in keys.items()]
-    with open(path, "w") as f:
-        f.write("\n".join(lines) + "\n")
+write_config = common.write_yaml
 
 
 def run(cmd):
-    print("+ " + " ".join(cmd), file=sys.stderr, flush=True)
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    common.run(cmd, echo=True, quiet=True)
 
 
 def predict(name, cfg, predictor="mod", walls=False):
@@ -190,8 +174,9 @@ def noisy_cfg(noise, scale, cfg, growth):
 
 
 def main():
+    common.tuning()
     if not TRAIN:
-        sys.exit(f"no *_train.csv.gz under {DATA_DIR}/atc/trajectories_20121024_1hz")
+        sys.exit(f"no *_train.csv.gz under {common.atc_dir()}")
     os.makedirs(os.path.join(OUT, "runs"), exist_ok=True)
     if not os.path.exists(NEMO):
         run([LHMP, "train", "--config", os.path.join(ROOT, "configs/atc/nemo.yaml"), "--data",

@@ -11,7 +11,13 @@ at 4.8 s over the same sum for the constant velocity (configs/ethucy/lhmp.yaml's
 every run scores all point predictions at once. Coordinate descent from configs/ethucy/lhmp.yaml
 (the ATC-tuned values) over beta, the beta ramp, the velocity window, the speed relaxation and
 beta again; a stage keeps a new value only if it lowers the objective by more than TOL (0.005),
-since differences below that are noise on these sets.
+since differences below that are noise on these sets. A tuning entry (common.tuning()): no test
+person is read; experiments/predictor_ethucy.py and experiments/predictor_goals.py score the
+outcome once. Chose (its rounds up to the fourth, STRIDE=0.4, with a follow-up grid; the comments
+of configs/ethucy/lhmp.yaml) the shipped velocity window (0.5 steps), no speed relaxation, the speed
+decay (speed_decay_time_s 30) and the point prediction geometric_median by the rule above; beta,
+cvm_blend_time_s, the group start velocity and location_choice came later from
+experiments/predictor_cv_ethucy.py.
 
 With STRIDE=S (seconds, e.g. 0.4) every validation trajectory is predicted from a window every S
 seconds along it (`lhmp predict --start-stride S`, the usual every-frame ETH/UCY windows) instead of
@@ -19,30 +25,24 @@ once from its start: some thirty times the trajectories, people who stand or tur
 objective is the same pooled ratio over the windows.
 
 Usage:
-  LHMP=build/apps/lhmp OUT=out/predictor_tune_ethucy scripts/predictor_tune_ethucy.py
-  STRIDE=0.4 LHMP=build/apps/lhmp OUT=out/predictor_tune_ethucy_w scripts/predictor_tune_ethucy.py
+  LHMP=build/apps/lhmp OUT=out/predictor_tune_ethucy experiments/predictor_tune_ethucy.py
+  STRIDE=0.4 LHMP=build/apps/lhmp OUT=out/predictor_tune_ethucy_w experiments/predictor_tune_ethucy.py
 Writes OUT/tune.json and OUT/tune.md; resumes (maps and runs already there are kept).
 """
 import json
 import os
-import subprocess
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-LHMP = os.environ.get("LHMP", os.path.join(ROOT, "build/apps/lhmp"))
-if os.path.isdir(LHMP):
-    LHMP = os.path.join(LHMP, "lhmp")
-DATA_DIR = os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "datasets"))
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
+from experiments.predictor_tune import LHMP, MODULUS, POINTS, SEED, THREADS, run, write_config  # noqa: E402
+
+ROOT = common.ROOT
 OUT = os.environ.get("OUT", os.path.join(ROOT, "out/predictor_tune_ethucy"))
-MODULUS = int(os.environ.get("MODULUS", "7"))
-SEED = os.environ.get("SEED", "42")
-THREADS = os.environ.get("THREADS", "0")
 EPOCHS = os.environ.get("EPOCHS", "100")
 TOL = float(os.environ.get("TOL", "0.005"))
 STRIDE = float(os.environ.get("STRIDE", "0"))
-SCENES = ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003"]
-POINTS = ["sampled_density", "executed_density", "mean", "medoid", "weighted_mean",
-          "geometric_median"]
+SCENES = common.SCENES
 HORIZON = 4.8
 CVM_WINDOWS = [0.5, 1.0, 1.5, 3.0]
 
@@ -59,39 +59,9 @@ BASE = {
 }
 
 
-def run(cmd):
-    print("+ " + " ".join(cmd), file=sys.stderr, flush=True)
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-
-
-def write_config(path, cfg):
-    def val(v):
-        if isinstance(v, bool):
-            return "true" if v else "false"
-        if isinstance(v, list):
-            return "[" + ", ".join(str(x) for x in v) + "]"
-        return str(v)
-    with open(path, "w") as f:
-        for section, keys in cfg.items():
-            f.write(f"{section}:\n" + "".join(f"  {k}: {val(v)}\n" for k, v in keys.items()))
-
-
 def training_persons(scene):
     """OUT/data/<scene>.txt: the rows of the scene's training persons (id % 10 != 0)."""
-    src = os.path.join(DATA_DIR, "eth_ucy/sgan_format/all_data", scene + ".txt")
-    dst = os.path.join(OUT, "data", scene + ".txt")
-    if not os.path.exists(dst):
-        rows = []
-        with open(src) as f:
-            for line in f:
-                cols = line.split()
-                if len(cols) >= 4 and int(float(cols[1])) % 10 != 0:
-                    rows.append(line)
-        tmp = dst + ".tmp"
-        with open(tmp, "w") as f:
-            f.writelines(rows)
-        os.replace(tmp, dst)
-    return dst
+    return common.training_persons(scene, os.path.join(OUT, "data", scene + ".txt"))
 
 
 def name_of(cfg):
@@ -143,6 +113,7 @@ def score(cfg, cvm):
 
 
 def main():
+    common.tuning()
     os.makedirs(os.path.join(OUT, "runs"), exist_ok=True)
     os.makedirs(os.path.join(OUT, "data"), exist_ok=True)
     for s in SCENES:

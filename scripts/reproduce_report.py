@@ -174,7 +174,7 @@ out("Hand-written analysis of each area, with the commands: [NeMo](results/nemo.
 out()
 out("## 1. NLL of held-out velocities on ATC (paper Table 1)")
 out()
-out("`experiments/nemo_atc.sh`, `experiments/classical_atc.sh`; d = NLL(map) − NLL(NeMo) on the same samples"
+out("`experiments/nemo_atc.py`, `experiments/classical_atc.py`; d = NLL(map) − NLL(NeMo) on the same samples"
     " (`lhmp compare-nll`, positive = NeMo better), one-sided paired t-test.")
 out()
 out("| map | n | NLL mean ± std | not found | without 12:00 | d vs NeMo [95 % CI] | p | paper |")
@@ -227,7 +227,7 @@ def pfmt(p):
 tbn, tbc, tbk = (load("atc_blocks", f"tb.{x}.json") for x in ("nemo", "cliff", "compare"))
 if tbn and tbc and tbk:
     out()
-    out("Under a time-block split (`experiments/nemo_vs_cliff_atc_blocks.sh`: the train and test files of "
+    out("Under a time-block split (`experiments/nemo_vs_cliff_atc_blocks.py`: the train and test files of "
         "the day pooled, 10-minute blocks, every 5th block test; NeMo by `configs/atc/nemo.yaml`, "
         "CLiFF by `configs/atc/cliff_hourly.yaml`, both on the other blocks; not-found samples at "
         "the floor; d = CLiFF − NeMo, one-sided paired p):")
@@ -243,7 +243,7 @@ if tbn and tbc and tbk:
 out()
 out("## 2. NLL on ETH/UCY (paper Table 2, NeMo vs CLiFF)")
 out()
-out("`experiments/nemo_ethucy.sh`, `experiments/classical_ethucy.sh`. The paper's scenes are ETH, HOTEL, UNIV"
+out("`experiments/nemo_ethucy.py`, `experiments/classical_ethucy.py`. The paper's scenes are ETH, HOTEL, UNIV"
     " and ZARA with its own split; UNIV is closest to students003 and ZARA to zara01/zara02.")
 out()
 out("| scene | test samples | NeMo | CLiFF | Online CLiFF | STeF | paper NeMo / CLiFF |")
@@ -263,7 +263,7 @@ for s in ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students0
     out(f"| {s} | {n} | " + " | ".join(cells) + f" | {paper_eth[s]} |")
 
 # NeMo vs CLiFF under the person and the time-block split, and both without a config
-# (experiments/nemo_vs_cliff_ethucy.sh, experiments/nemo_noconfig.sh).
+# (experiments/nemo_vs_cliff_ethucy.py, experiments/nemo_noconfig.py).
 def vs_row(label, scene, base):
     n, c, k = (load(*base[:-1], f"{base[-1]}.{x}.json") for x in ("nemo", "cliff", "compare"))
     if not (n and c and k):
@@ -280,7 +280,7 @@ if vs_rows:
     out()
     out("NeMo (`configs/ethucy/nemo_<scene>.yaml`) against the CLiFF-map of `configs/ethucy/cliff.yaml`"
         " under the person split and a time-block split (`--time-blocks 30 --block-modulus 5`: 30 s"
-        " blocks of the scene's clock, every 5th test), `experiments/nemo_vs_cliff_ethucy.sh`; not-found"
+        " blocks of the scene's clock, every 5th test), `experiments/nemo_vs_cliff_ethucy.py`; not-found"
         " samples scored at the floor; d = CLiFF − NeMo on the same samples (`lhmp compare-nll`),"
         " one-sided paired p for \"NeMo better\".")
     out()
@@ -292,7 +292,7 @@ nc_rows = [r for s in ["crowds_zara03", "students001", "uni_examples"]
            for r in [vs_row("no config", s, ("nemo_noconfig", s))] if r]
 if nc_rows:
     out()
-    out("Without a config on the three scenes no setting was tuned on (`experiments/nemo_noconfig.sh`:"
+    out("Without a config on the three scenes no setting was tuned on (`experiments/nemo_noconfig.py`:"
         " `lhmp train` / `lhmp build --type cliff` with only `--data`, person split):")
     out()
     out("| split | scene | test n | NeMo | CLiFF (not found) | d [95 % CI] | p |")
@@ -311,7 +311,7 @@ abl = [("SIREN time encoding (main model, J = 3, grid 64)", "nemo", "0.775"),
 if not os.path.isdir(os.path.join(R, "nemo_ablations")):
     out("Not run (QUICK=1 skips the ablations).")
 else:
-    out("`experiments/nemo_ablations.sh` (each 100 epochs from the same seed, scored on all ATC test files).")
+    out("`experiments/nemo_ablations.py` (each 100 epochs from the same seed, scored on all ATC test files).")
     out()
     out("| variant | NLL mean ± std | paper |")
     out("|---|---|---|")
@@ -326,7 +326,7 @@ _pn = load("predictor", "nemo.json")
 _pp = (f"the configured point prediction (`{_pn['point_prediction']}` of k = "
        f"{_pn['config']['predictor']['num_rollouts']} rollouts for the maps; C and D as their "
        "configs say)") if _pn else "the configured point prediction"
-out("`experiments/predictor_atc.sh`. ADE / FDE [m] at 60 s, mean ± std over trajectories, of "
+out("`experiments/predictor_atc.py`. ADE / FDE [m] at 60 s, mean ± std over trajectories, of "
     f"{_pp}. **A**: `configs/atc/lhmp.yaml` — a rollout leaving the map's "
     "information continues at constant velocity, every method is scored on the same trajectories. "
     "**B**: A plus the walkable-area mask. **C**: the published stop at the map's edge "
@@ -396,7 +396,7 @@ picture(("predictor", "nemo.png"), "predictor_nemo.png", "NeMo predictions on th
 out()
 out("### ETH/UCY (held-out pedestrians; observe 3.2 s, Δt 0.4 s)")
 out()
-out("`experiments/predictor_ethucy.sh` with `configs/ethucy/lhmp.yaml`. ADE / FDE [m] of the most likely "
+out("`experiments/predictor_ethucy.py` with `configs/ethucy/lhmp.yaml`. ADE / FDE [m] of the most likely "
     "rollout (n trajectories); the test sets are tiny, so differences of 0.1 m are noise.")
 out()
 out("| scene | CVM 4.8 s | NeMo 4.8 s | CLiFF 4.8 s | CVM 12 s | NeMo 12 s | CLiFF 12 s |")
@@ -420,7 +420,7 @@ if os.path.exists(goals_short):  # written by experiments/predictor_goals.py
 out()
 out("## 5. Flow-aware planning on the ATC map")
 out()
-out("`experiments/planner_atc.sh` (authors' full-day CLiFF-map) and `experiments/planner_atc_ours.sh` (our "
+out("`experiments/planner_atc.py` (authors' full-day CLiFF-map) and `experiments/planner_atc_ours.py` (our "
     "maps): the 6 start/goal pairs of `configs/atc/plan_pairs.yaml`, RRT* on Reeds–Shepp, each "
     "MoD-aware path against the plain shortest path (w_c = 0) with the same seed. Means over the "
     "pairs both solve. The paper has no planning table; the costs are those of Swaminathan et al.")
@@ -500,7 +500,7 @@ out("## 8. Online NeMo on ATC (`lhmp update`, docs/results/online.md)")
 out()
 osum = load("online", "summary.json")
 if not osum:
-    out("*(not produced: `experiments/online_atc.sh` did not run)*")
+    out("*(not produced: `experiments/online_atc.py` did not run)*")
 else:
     out("Base: `lhmp train` (configs/atc/nemo.yaml) on hour 9's train file; then one `lhmp update` "
         "(configs/atc/online_nemo.yaml) per later hour with that hour's train file only. NLL on each "

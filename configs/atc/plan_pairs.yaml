@@ -1,4 +1,4 @@
-# Start/goal pairs across the ATC mall for `experiments/planner_atc.sh` (positions in the map frame [m],
+# Start/goal pairs across the ATC mall for `experiments/planner_atc.py` (positions in the map frame [m],
 # yaw [rad]; time in epoch seconds: 1351065600 = 2012-10-24 17:00 JST, 1351051200 = 13:00 JST).
 # Points lie on the busiest 1 m cells of the 15:00 trajectories, all in the walkable mask.
 pairs:

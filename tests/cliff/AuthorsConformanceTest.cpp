@@ -61,7 +61,7 @@ TEST(AuthorsConformance, OnlineSequenceOfHours9To11MatchesTheShippedMaps) {
   const auto seq = buildOnlineCliffSequence(data.samples, config.online, *config.sequence, 0);
   ASSERT_EQ(seq.size(), 3u);
   io::DataOptions scored;
-  scored.bounds = Bounds{-60.0, 80.0, -40.0, 20.0};  // as experiments/classical_atc.sh
+  scored.bounds = Bounds{-60.0, 80.0, -40.0, 20.0};  // as experiments/classical_atc.py
   for (int k = 0; k < 3; ++k) {
     SCOPED_TRACE("hour " + std::to_string(9 + k));
     EXPECT_EQ(seq[k].start, 9.0 + k);

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Eighth round of the no-config sweep: the number of epochs chosen by repeated validation splits.
 
-On the sweep's folds (scripts/nemo_noconfig_sweep.py: the training persons of eight ETH/UCY
+On the sweep's folds (experiments/nemo_noconfig_sweep.py: the training persons of eight ETH/UCY
 scenes, (id + k) % 7 == 0 held out, k = 0, 1, 2; no test person read), the rule's model keeps
 the epoch with the lowest NLL on one random tenth of its training persons. On dense scenes that
 tenth is noisy (students001: the kept epoch moved between 25 and 86 from one training set to the
@@ -9,11 +9,11 @@ next). This candidate replaces the one split by R of them: R trainings with the 
 seeds 1..R (each a different random tenth of the persons validates, and a different start), their
 validation curves averaged epoch by epoch, E* = the epoch of the lowest mean; then one training on
 all the fold's training persons (`validation_fraction: 0`) for E* epochs, scored on the held-out
-fold like the sweep's candidates. The R seed models are scripts/nemo_noconfig_seeds.py's
+fold like the sweep's candidates. The R seed models are experiments/nemo_noconfig_seeds.py's
 (OUT/seeds_<base>/). It runs on the binary's own options, so nothing is built in
 before it wins; R + 1 trainings per model.
 
-    scripts/nemo_noconfig_cvepochs.py [--lhmp build/apps/lhmp] [--out out/noconfig_sweep5] [--r 5]
+    experiments/archive/nemo_noconfig_cvepochs.py [--lhmp build/apps/lhmp] [--out out/noconfig_sweep5] [--r 5]
 
 Needs the sweep's OUT/noconfig/<scene>_f<k>.nemo.config.yaml (the rule's config, with averaging
 from 2026-12-23 on) and OUT/cliff/; writes OUT/cvepochs_r<R>/ and prints the sweep's row.
@@ -23,10 +23,14 @@ import json
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from nemo_noconfig_sweep import MODULUS, ROOT, SCENES, fold_data, read_yaml, write_yaml  # noqa: E402
-from nemo_noconfig_seeds import seed_model  # noqa: E402
-from nemo_sweep import run  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+from experiments import common  # noqa: E402
+from experiments.nemo_noconfig_seeds import seed_model  # noqa: E402
+from experiments.nemo_noconfig_sweep import SCENES, g, side, train_args  # noqa: E402
+
+
+def run(cmd):
+    common.run(cmd, quiet=True)
 
 
 def main():
@@ -38,18 +42,16 @@ def main():
     ap.add_argument("--folds", type=int, default=3)
     ap.add_argument("--threads", default="2")
     a = ap.parse_args()
-    data = os.path.join(os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "datasets")),
-                        "eth_ucy", "sgan_format", "all_data")
-    side = lambda s: ["--persons", s, "--person-modulus", str(MODULUS)]
+    common.tuning()
     od = os.path.join(a.out, f"cvepochs_r{a.r}")
     os.makedirs(od, exist_ok=True)
     res, cliff = {}, {}
     for s in SCENES:
         per, cl = [], []
         for k in range(a.folds):
-            d = ["--data", fold_data(a.out, data, s, k), "--data-format", "sgan"]
-            cfg = read_yaml(os.path.join(a.out, a.base, f"{s}_f{k}.yaml"))
-            # The R seed models are those of scripts/nemo_noconfig_seeds.py (trained once).
+            d = train_args(a.out, s, k)
+            cfg = common.read_yaml(os.path.join(a.out, a.base, f"{s}_f{k}.yaml"))
+            # The R seed models are those of experiments/nemo_noconfig_seeds.py (trained once).
             curves = []
             for seed in range(1, a.r + 1):
                 m = seed_model(a.lhmp, a.out, a.base, s, k, seed, a.threads)
@@ -63,7 +65,7 @@ def main():
                 c = json.loads(json.dumps(cfg))
                 c["training"]["validation_fraction"] = 0.0
                 c["training"]["epochs"] = e_star
-                write_yaml(m + ".yaml", c)
+                common.write_yaml(m + ".yaml", c, g)
                 run([a.lhmp, "train", "--quiet", *d, *side("train"), "--config", m + ".yaml",
                      "--out", m + ".nemo", "--threads", a.threads])
                 run([a.lhmp, "eval-nll", "--quiet", "--map", m + ".nemo", *d, *side("test"),

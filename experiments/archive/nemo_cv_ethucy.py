@@ -2,7 +2,7 @@
 """Seven-fold person cross-validation of the NeMo training length on the ETH/UCY scenes.
 
 Per scene the training persons of the person split (id % 10 != 0; the test persons are never
-read) are split into seven folds by id % 7 (the fold files of scripts/predictor_cv_ethucy.py). For
+read) are split into seven folds by id % 7 (the fold files of experiments/predictor_cv_ethucy.py). For
 each fold and each candidate number of epochs E, `lhmp train --config configs/ethucy/nemo_<scene>.yaml
 --epochs E` runs on the other six folds (its own validation split, 10 % of those persons, picks the
 best epoch as always) and `lhmp eval-nll` scores the held-out fold. Per scene and E the printed
@@ -10,26 +10,26 @@ NLL is the mean over all seven folds' samples, so every training person is valid
 whole procedure (train E epochs, keep the best validation epoch) is what is scored.
 
 Usage:
-  scripts/nemo_cv_ethucy.py [E ...]          (default 100 300 500; about 25 min on 2 cores)
+  experiments/archive/nemo_cv_ethucy.py [E ...]          (default 100 300 500; about 25 min on 2 cores)
   env: LHMP (default build/apps/lhmp), OUT (default out/nemo_cv_ethucy), LHMP_DATA_DIR
 Writes OUT/summary.json and prints a table.
 """
 import json
 import os
-import subprocess
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import predictor_cv_ethucy as folds  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+from experiments import common  # noqa: E402
+from experiments import predictor_cv_ethucy as folds  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = common.ROOT
 OUT = os.environ.get("OUT", os.path.join(ROOT, "out/nemo_cv_ethucy"))
-LHMP = os.environ.get("LHMP", os.path.join(ROOT, "build/apps/lhmp"))
+LHMP = common.lhmp_binary()
 folds.O = OUT  # the fold files go under OUT/data
 
 
 def run(cmd):
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    common.run(cmd, quiet=True)
 
 
 def score(scene, r, epochs):
@@ -51,6 +51,7 @@ def score(scene, r, epochs):
 
 
 def main():
+    common.tuning()
     epochs = [int(e) for e in sys.argv[1:]] or [100, 300, 500]
     os.makedirs(OUT, exist_ok=True)
     summary = {}

@@ -17,7 +17,7 @@ window are the persons seen at its last observed frame and the frame before.
 Printed per variant and window kind: the pooled 4.8 s ADE over the baseline's, per scene and their
 mean. Pure Python, no map, a few minutes.
 
-Usage: scripts/cvm_variants_ethucy.py [--json OUT.json]     env: LHMP_DATA_DIR (default datasets)
+Usage: experiments/archive/cvm_variants_ethucy.py [--json OUT.json]     env: LHMP_DATA_DIR (default datasets)
 """
 import collections
 import json
@@ -25,9 +25,10 @@ import math
 import os
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DATA_DIR = os.environ.get("LHMP_DATA_DIR", os.path.join(ROOT, "datasets"))
-SCENES = ["biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003"]
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+from experiments import common  # noqa: E402
+
+SCENES = common.SCENES
 DT, OBS, PRED = 0.4, 8, 12
 
 # name -> (family, parameters); the baseline first.
@@ -51,16 +52,8 @@ VARIANTS = [
 def load(scene):
     """{person: {frame: (x, y)}}, {frame: {person: (x, y)}} and the frame step, training persons only."""
     tracks = collections.defaultdict(dict)
-    path = os.path.join(DATA_DIR, "eth_ucy/sgan_format/all_data", scene + ".txt")
-    with open(path) as f:
-        for line in f:
-            c = line.split()
-            if len(c) < 4:
-                continue
-            person = int(float(c[1]))
-            if person % 10 == 0:
-                continue  # a test person of the person split: never read
-            tracks[person][int(round(float(c[0])))] = (float(c[2]), float(c[3]))
+    for c in common.training_rows(scene):  # a test person of the person split is never read
+        tracks[int(float(c[1]))][int(round(float(c[0])))] = (float(c[2]), float(c[3]))
     frames = collections.defaultdict(dict)
     for person, d in tracks.items():
         for fr, p in d.items():
