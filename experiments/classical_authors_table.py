@@ -4,7 +4,8 @@ default Online CLiFF, our authors_python preset, the authors' shipped maps), wit
 differences preset − shipped and default − preset (95% CI, normal approximation). With
 --ours-manifest and --shipped-dir also the components per location of the preset's maps against
 the shipped files, matched by coordinates (usable components only: weight > 0, det Σ >= 1e-6, Σ
-positive definite, as the readers keep them).
+positive definite, as the readers keep them). Chooses nothing (experiments/classical_authors.py
+writes its table).
 Usage: classical_authors_table.py DEFAULT.csv PRESET.csv SHIPPED.csv [--utc-offset-h 9]
        [--ours-manifest M.yaml --shipped-dir DIR]"""
 import argparse

@@ -175,7 +175,7 @@ def test_split_use(cmd):
 
 
 def run(cmd, quiet=False, echo=False, drop=None, log=None, check=True):
-    """Runs CMD. quiet: its output only when it fails; drop: without the lines holding that text;
+    """Runs CMD. quiet: its output only when it fails; drop: without the lines that start so;
     log: its output into that file. A failure ends the entry, naming the command (check=False:
     returns the exit status instead)."""
     cmd = [str(c) for c in cmd]
@@ -194,7 +194,8 @@ def run(cmd, quiet=False, echo=False, drop=None, log=None, check=True):
         if r.returncode != 0:
             sys.stderr.write(r.stdout)
         elif drop:
-            sys.stdout.write("".join(l for l in r.stdout.splitlines(True) if drop not in l))
+            sys.stdout.write("".join(l for l in r.stdout.splitlines(True)
+                                     if not l.lstrip().startswith(drop)))
             sys.stdout.flush()
     else:
         sys.stdout.flush()

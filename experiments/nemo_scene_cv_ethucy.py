@@ -11,7 +11,7 @@ training person is validated once.
 
 Rule (written before the first run): per scene the candidate with the lowest pooled validation
 NLL; the shipped config changes only if that is at least 0.02 below the shipped one's ("base").
-By it, in eight rounds, this chose the per-scene keys of the shipped configs/ethucy/nemo_<scene>.yaml
+Chose by it, in eight rounds, the per-scene keys of the shipped configs/ethucy/nemo_<scene>.yaml
 (each config's comments name them: dropout, components, epochs, ensemble_members, weight_decay).
 A tuning entry (common.tuning()): no test person is read.
 

@@ -30,7 +30,7 @@ def compare(lhmp, base, data, sides, nemo=(), cliff=(), cliff_suffix=".cliff.lhm
     common.run([lhmp, "build", "--quiet", "--type", "cliff", *cliff, *data, *train,
                 "--out", base + cliff_suffix])
     common.run([lhmp, "train", *nemo, *data, *train, "--out", base + ".nemo", "--resume"],
-               drop=" epoch ")
+               drop="epoch ")
     for m, path in (("nemo", base + ".nemo"), ("cliff", base + cliff_suffix)):
         common.nll(lhmp, path, [*data, *test, *score], f"{base}.{m}.json", f"{base}.{m}.csv",
                    quiet=True)

@@ -6,6 +6,7 @@
 --markdown writes the tables of docs/results/online.md (per hour, the NLL matrix, the goals) to
 FILE; --splice replaces the part of DOC between the lines "<!-- online-tables:begin -->" and
 "<!-- online-tables:end -->" with them (scripts/reproduce does both). Both written atomically.
+Chooses nothing: it summarises one run of the protocol (reported, or a tuning candidate's).
 """
 import json
 import os

@@ -7,10 +7,10 @@ ATC train files only. Every model learns from the train files' training persons
 hold persons out of and is left out; no test file is read (a tuning entry: common.tuning()).
 Retrains (on the training persons) only at TUNE_RETRAIN_HOURS (default none).
 
-One run scores one candidate UPDATE_CONFIG; the rounds compared their OUT/summary.json. The
-shipped configs/atc/online_nemo.yaml (8 epochs, learning_rate 3e-3 with lr_schedule cosine,
-replay 20000, no penalty, ema_decay 0.99, weight_decay 0.03) is the fifth round's choice by the
-rule written before it ran: among the candidates whose validation forgetting after hour 20 is at
+One run scores one candidate UPDATE_CONFIG; the rounds compared their OUT/summary.json. Chose, over
+five rounds, the shipped configs/atc/online_nemo.yaml (8 epochs, learning_rate 3e-3 with
+lr_schedule cosine, replay 20000, no penalty, ema_decay 0.99, weight_decay 0.03); the fifth round
+by the rule written before it ran: among the candidates whose validation forgetting after hour 20 is at
 most +0.025 on each of hours 9, 10 and 11 and which meet the lead and cost goals, the lowest
 validation gap to retraining, shipped only if at least 0.005 below the shipped setting's.
 

@@ -5,6 +5,7 @@ path, the relative reduction (shortest - aware) / shortest and the length ratio 
 then the means. With --convergence DIR (a --pairs run at 20000 iterations, aware only): the
 planner's best cost at 5000 iterations (the last improvement at or before it) against the cost at
 the end, per pair and on average.
+Chooses nothing (experiments/planner_atc15.py runs it).
 Usage: planner_goals.py [--title T] OUT_DIR ... [--convergence DIR [--at 5000] [--curve-svg SVG]]"""
 import argparse
 import json

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
 """Markdown tables from `lhmp plan --pairs ... --baseline-w-c 0` summaries (docs/results/planner.md).
+Chooses nothing (experiments/planner_atc.py and planner_atc_ours.py print it).
 Usage: planner_summary.py OUT_DIR [OUT_DIR ...]   (each holds summary.json)"""
 import json
 import os

@@ -11,8 +11,9 @@ files are never read):
     experiments/predictor_cvm_baseline_atc.py LHMP OUT_DIR
 
 Needs $LHMP_DATA_DIR/atc. Writes OUT_DIR/cvm_baseline.json and prints the choices; the chosen values
-are what configs/atc/lhmp_cvm_noisy.yaml ships (each step's rule: the lowest mean over the
-horizons). A tuning entry (common.tuning()): no test file is read.
+are what configs/atc/lhmp_cvm_noisy.yaml ships. Chose its start velocity, window and noise scale by
+the rule of each step: the lowest mean over the horizons. A tuning entry (common.tuning()): no test
+file is read.
 """
 import json
 import os

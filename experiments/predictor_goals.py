@@ -14,7 +14,7 @@ persons predicted from a window every STRIDE seconds (default 0.4), NeMo and the
 CLIFF_ETH (experiments/classical_ethucy.py) against constant velocity, tested over persons. The group
 start velocity's neighbours are everyone in the recordings: on ATC the *_train files of the same
 hours are passed as --context-data, on ETH/UCY each scene file holds everyone.
-Nothing here is tuned: the settings come from experiments/predictor_tune.py on training persons.
+Chooses nothing: the settings come from experiments/predictor_tune.py on training persons.
 
 Usage:
   LHMP=build/apps/lhmp NEMO=out/nemo_atc/nemo.nemo NEMO_ETH=out/nemo_ethucy \

@@ -3,7 +3,7 @@
 
 Usage: experiments/predictor_table.py OUT/*.json
 Prints, per file, ADE/FDE at every horizon (most likely rollout, mean ± std over trajectories),
-min-over-k and the number of trajectories, then a 60 s summary table.
+min-over-k and the number of trajectories, then a 60 s summary table. Chooses nothing.
 """
 import json
 import os

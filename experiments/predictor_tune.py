@@ -21,6 +21,10 @@ Objective: the mean over the horizons of ADE(point prediction) / ADE(constant ve
 free space and with walls (their mean), against the constant velocity with its own best
 start-velocity window (`cvm.velocity_sigma_steps`, chosen first). The noisy constant-velocity floor is estimated by
 `lhmp cvm-noise` on the training persons and its scale chosen on the validation persons by KDE-NLL.
+Chose every predictor and evaluation key of the shipped configs/atc/lhmp.yaml (k 40, beta 2 with
+beta_ramp_s 3, velocity window 3 steps, start_heading_sigma_rad 0.15, speed_decay_time_s 960 with
+speed_decay_exponent 16, point prediction geometric_median with weight_temperature 1,
+kde_bandwidth_growth_mps 0.2) by the stage rules above, stage by stage over its three rounds.
 
 Usage:
   experiments/predictor_tune.py                      # everything; resumes (runs already there are kept)

@@ -173,6 +173,12 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME docs_claims
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/docs_claims_test.py
                    ${PROJECT_SOURCE_DIR})
+  # The experiments layer (issue 38): experiments/common.py's splits, tuning guard, configs and
+  # statistics, and every entry's docstring, guard and listing (experiments/README.md).
+  add_test(NAME experiments
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/experiments_test.py
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(experiments PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endif()
 
 # lhmp import-torch against PyTorch (docs/import-torch.md): random official-structure models, head

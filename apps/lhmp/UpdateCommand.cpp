@@ -173,12 +173,13 @@ void run(CLI::App& cmd, const UpdateArgs& a) {
             << " samples) to " << nemo::replayPathFor(a.out) << "\n";
 }
 
-// NLL per hour of the online protocol (experiments/online_atc.py's summary.json). LinePlot shares one
-// scale between the axes, so the hour is drawn as hour / 10 (0.9 = 9:00, 2.0 = 20:00).
+// NLL per hour of the online protocol (experiments/online_atc.py's summary.json). LinePlot shares
+// one scale between the axes, so the hour is drawn as hour / 10 (0.9 = 9:00, 2.0 = 20:00).
 void plotSummary(const std::string& summary_path, const std::string& png_path) {
   const nlohmann::json j = nlohmann::json::parse(io::readWholeFile(summary_path));
   if (!j.contains("hours") || !j["hours"].is_array())
-    throw ParseError(summary_path + ": no 'hours' list (a experiments/online_atc.py summary.json?)");
+    throw ParseError(summary_path +
+                     ": no 'hours' list (an experiments/online_atc.py summary.json?)");
   const std::vector<std::pair<const char*, const char*>> keys = {
       {"nll_current", "online NeMo, current hour"},
       {"nll_earlier_mean", "online NeMo, earlier hours (mean)"},
@@ -229,10 +230,11 @@ void addUpdateCommand(CLI::App& app) {
   cmd->callback([cmd, a] { run(*cmd, *a); });
 
   auto summary = std::make_shared<std::pair<std::string, std::string>>();
-  auto* pc = app.add_subcommand("update-plot",
-                                "Plot NLL per hour of the online protocol (experiments/online_atc.py)");
+  auto* pc = app.add_subcommand(
+      "update-plot", "Plot NLL per hour of the online protocol (experiments/online_atc.py)");
   pc->footer("Example:\n  lhmp update-plot --summary out/online/summary.json --png online.png");
-  pc->add_option("--summary", summary->first, "summary.json of experiments/online_atc.py")->required();
+  pc->add_option("--summary", summary->first, "summary.json of experiments/online_atc.py")
+      ->required();
   pc->add_option("--png", summary->second, "Output PNG")->required();
   pc->callback([summary] { plotSummary(summary->first, summary->second); });
 }

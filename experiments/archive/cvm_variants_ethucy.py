@@ -15,7 +15,8 @@ last velocity almost alone: window sigma 0.5 steps); every variant starts from i
 window are the persons seen at its last observed frame and the frame before.
 
 Printed per variant and window kind: the pooled 4.8 s ADE over the baseline's, per scene and their
-mean. Pure Python, no map, a few minutes.
+mean. Pure Python, no map, a few minutes. Chooses nothing (a side study, retired:
+experiments/archive/README.md).
 
 Usage: experiments/archive/cvm_variants_ethucy.py [--json OUT.json]     env: LHMP_DATA_DIR (default datasets)
 """

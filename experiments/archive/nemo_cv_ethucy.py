@@ -8,6 +8,8 @@ each fold and each candidate number of epochs E, `lhmp train --config configs/et
 best epoch as always) and `lhmp eval-nll` scores the held-out fold. Per scene and E the printed
 NLL is the mean over all seven folds' samples, so every training person is validated once; the
 whole procedure (train E epochs, keep the best validation epoch) is what is scored.
+Chooses nothing: the configs kept their epochs then (docs/results/nemo.md, "Seven-fold check of
+the training length"); retired (experiments/archive/README.md).
 
 Usage:
   experiments/archive/nemo_cv_ethucy.py [E ...]          (default 100 300 500; about 25 min on 2 cores)

@@ -9,7 +9,8 @@ next). This candidate replaces the one split by R of them: R trainings with the 
 seeds 1..R (each a different random tenth of the persons validates, and a different start), their
 validation curves averaged epoch by epoch, E* = the epoch of the lowest mean; then one training on
 all the fold's training persons (`validation_fraction: 0`) for E* epochs, scored on the held-out
-fold like the sweep's candidates. The R seed models are experiments/nemo_noconfig_seeds.py's
+fold like the sweep's candidates. Chooses nothing: the candidate lost and the rule stays
+(docs/results/nemo.md, "Eighth round"); retired (experiments/archive/README.md). The R seed models are experiments/nemo_noconfig_seeds.py's
 (OUT/seeds_<base>/). It runs on the binary's own options, so nothing is built in
 before it wins; R + 1 trainings per model.
 

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """MoD weight sweep on one ATC pair (east_to_west, 17:00 JST) with the authors' full-day CLiFF-map:
 length vs MoD cost vs against-flow share as w_c grows (docs/results/planner.md, issue #6).
-Retired (experiments/archive/README.md): its only result is that record; the weight was chosen
-later by experiments/planner_sweep.py on all tuning cases.
+Chooses nothing; retired (experiments/archive/README.md): its only result is that record; the
+weight was chosen later by experiments/planner_sweep.py on all tuning cases.
 
     experiments/archive/planner_weight_sweep.py BUILD_DIR [OUT_DIR] [COST]   (out/planner_sweep, upstream)
 """
