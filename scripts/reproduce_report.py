@@ -533,11 +533,11 @@ with open(tmp, "w") as f:
     f.write("\n".join(lines))
 os.replace(tmp, OUT)
 
-# docs/results/predictor.md: the goal tables of experiments/predictor_goals.py between its markers (their
+# docs/results/predictor_goals.md: the goal tables of experiments/predictor_goals.py between its markers (their
 # "## " headings one level down as "#### "), and the goal curves beside docs/results.md's pictures.
 goals_md = os.path.join(R, "predictor_goals", "goals.md")
 if IS_DOCS and os.path.exists(goals_md):
-    doc = os.path.join(os.path.dirname(OUT) or ".", "results", "predictor.md")
+    doc = os.path.join(os.path.dirname(OUT) or ".", "results", "predictor_goals.md")
     with open(goals_md) as f:
         body = f.read().splitlines()[2:]  # without the title and the blank line after it
     body = ["#### " + x[3:] if x.startswith("## ") else x for x in body]

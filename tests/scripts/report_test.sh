@@ -54,18 +54,18 @@ python3 "$src/experiments/predictor_paired.py" "$R/predictor/nemo.traj.csv" "$R/
 grep -q "^| 60 | 3 | -2.000 | \[-4.484, +0.484\] | 0.0371 |$" "$work/paired.md" ||
   fail "predictor_paired.py table wrong: $(cat "$work/paired.md")"
 # Written as docs/results.md, the report also splices predictor_goals/goals.md (below its title, "## "
-# headings as "#### ") between the markers of docs/results/predictor.md, leaving the rest alone.
+# headings as "#### ") between the markers of docs/results/predictor_goals.md, leaving the rest alone.
 mkdir -p "$R/predictor_goals" "$work/docs/results"
 printf '# Issue 14 goals\n\nATC: 3 test trajectories\n\n## ATC, free space\n\n| a | b |\n' > "$R/predictor_goals/goals.md"
 printf 'hand-written before\n<!-- predictor-goals:begin -->\nold table\n<!-- predictor-goals:end -->\nhand-written after\n' \
-  > "$work/docs/results/predictor.md"
+  > "$work/docs/results/predictor_goals.md"
 python3 "$src/scripts/reproduce_report.py" "$R" "$work/docs/results.md" > /dev/null
 want=$(printf 'hand-written before\n<!-- predictor-goals:begin -->\nATC: 3 test trajectories\n\n#### ATC, free space\n\n| a | b |\n<!-- predictor-goals:end -->\nhand-written after')
-[ "$(cat "$work/docs/results/predictor.md")" = "$want" ] || fail "goal tables not spliced: $(cat "$work/docs/results/predictor.md")"
-printf 'no markers\n' > "$work/docs/results/predictor.md"
+[ "$(cat "$work/docs/results/predictor_goals.md")" = "$want" ] || fail "goal tables not spliced: $(cat "$work/docs/results/predictor_goals.md")"
+printf 'no markers\n' > "$work/docs/results/predictor_goals.md"
 if python3 "$src/scripts/reproduce_report.py" "$R" "$work/docs/results.md" > /dev/null 2> "$work/err"; then
   fail "a predictor.md without markers was accepted"
 fi
-grep -q "predictor.md: no '<!-- predictor-goals:begin -->'" "$work/err" || fail "unclear error: $(cat "$work/err")"
-[ "$(cat "$work/docs/results/predictor.md")" = "no markers" ] || fail "predictor.md changed on error"
+grep -q "predictor_goals.md: no '<!-- predictor-goals:begin -->'" "$work/err" || fail "unclear error: $(cat "$work/err")"
+[ "$(cat "$work/docs/results/predictor_goals.md")" = "no markers" ] || fail "predictor_goals.md changed on error"
 echo "report_test: all checks passed"
