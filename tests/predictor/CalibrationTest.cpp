@@ -16,12 +16,7 @@
 namespace lhmp::predictor {
 namespace {
 
-std::shared_ptr<const MapOfDynamics> uniformFlow(double speed, double heading) {
-  return std::make_shared<testing::FunctionMap>(
-      [=](double, double, double) -> std::optional<Mixture> {
-        return testing::narrow(speed, heading);
-      });
-}
+using testing::uniformFlow;
 
 std::vector<TrajectoryPoint> window(const std::vector<std::array<double, 3>>& txy, double speed,
                                     double heading) {

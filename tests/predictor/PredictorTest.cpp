@@ -16,6 +16,8 @@
 namespace lhmp::predictor {
 namespace {
 
+using testing::uniformFlow;
+
 using testing::FunctionMap;
 using testing::HeadingOnlyMap;
 using testing::narrow;
@@ -26,11 +28,6 @@ constexpr std::uint64_t kSeed = 20261212;
 
 StartState start(double x, double y, double speed, double heading, double t = 100.0) {
   return testing::startState(x, y, speed, heading, t);
-}
-
-std::shared_ptr<const MapOfDynamics> uniformFlow(double speed, double heading) {
-  return std::make_shared<FunctionMap>(
-      [=](double, double, double) -> std::optional<Mixture> { return narrow(speed, heading); });
 }
 
 TEST(MoDPredictor, UniformFlowAlongTheHeadingGivesStraightLinesAtTheObservedSpeed) {

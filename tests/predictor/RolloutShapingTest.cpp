@@ -19,6 +19,9 @@
 namespace lhmp::predictor {
 namespace {
 
+using testing::noInformation;
+using testing::uniformFlow;
+
 using testing::FunctionMap;
 using ::testing::HasSubstr;
 using testing::narrow;
@@ -26,16 +29,6 @@ using testing::narrow;
 constexpr std::uint64_t kSeed = 20261215;
 
 StartState start(double speed, double heading) { return testing::startState(0, 0, speed, heading); }
-
-std::shared_ptr<const MapOfDynamics> uniformFlow(double speed, double heading) {
-  return std::make_shared<FunctionMap>(
-      [=](double, double, double) -> std::optional<Mixture> { return narrow(speed, heading); });
-}
-
-std::shared_ptr<const MapOfDynamics> noInformation() {
-  return std::make_shared<FunctionMap>(
-      [](double, double, double) -> std::optional<Mixture> { return std::nullopt; });
-}
 
 TEST(SpeedRelaxation, MovesAFractionOfTheWayToTheMapSpeedEachStep) {
   // Map 3 m/s along the walker's heading, walker 1 m/s, τ = 2 s, Δt = 1 s: α = 1 − e^(−1/2) =

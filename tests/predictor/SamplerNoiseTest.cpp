@@ -20,6 +20,9 @@
 namespace lhmp::predictor {
 namespace {
 
+using testing::noInformation;
+using testing::uniformFlow;
+
 using testing::FunctionMap;
 using ::testing::HasSubstr;
 using testing::narrow;
@@ -27,16 +30,6 @@ using testing::narrow;
 constexpr std::uint64_t kSeed = 20261224;
 
 StartState start(double speed, double heading) { return testing::startState(0, 0, speed, heading); }
-
-std::shared_ptr<const MapOfDynamics> uniformFlow(double speed, double heading) {
-  return std::make_shared<FunctionMap>(
-      [=](double, double, double) -> std::optional<Mixture> { return narrow(speed, heading); });
-}
-
-std::shared_ptr<const MapOfDynamics> noInformation() {
-  return std::make_shared<FunctionMap>(
-      [](double, double, double) -> std::optional<Mixture> { return std::nullopt; });
-}
 
 // The standard normal CDF.
 double phi(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }

@@ -210,33 +210,32 @@ void Canvas::blendCoverage(const cv::Mat& coverage, const cv::Rect& roi, Color c
   }
 }
 
-void Canvas::fillRegion(const std::vector<std::vector<cv::Point2d>>& rings_m, Color color,
-                        double alpha, const cv::Mat* clip) {
+void Canvas::drawRegion(const std::vector<std::vector<cv::Point2d>>& rings_m, Color color,
+                        double alpha, const cv::Mat* clip, int outline_px, const char* what) {
   if (clip && (clip->type() != CV_8UC1 || clip->size() != image_.size()))
-    throw InvalidArgument("viz: fillRegion's clip mask must be CV_8U of the image's size");
+    throw InvalidArgument(std::string("viz: ") + what +
+                          "'s clip mask must be CV_8U of the image's size");
   cv::Rect roi;
   auto rings = toFixedPoint(rings_m, roi);
   if (roi.empty()) return;
   for (auto& ring : rings)
     for (auto& p : ring) p -= cv::Point(roi.x << kShiftBits, roi.y << kShiftBits);
   cv::Mat coverage = cv::Mat::zeros(roi.size(), CV_8UC1);
-  cv::fillPoly(coverage, rings, cv::Scalar(255), cv::LINE_AA, kShiftBits);
+  if (outline_px > 0)
+    cv::polylines(coverage, rings, true, cv::Scalar(255), outline_px, cv::LINE_AA, kShiftBits);
+  else
+    cv::fillPoly(coverage, rings, cv::Scalar(255), cv::LINE_AA, kShiftBits);
   blendCoverage(coverage, roi, color, alpha, clip);
+}
+
+void Canvas::fillRegion(const std::vector<std::vector<cv::Point2d>>& rings_m, Color color,
+                        double alpha, const cv::Mat* clip) {
+  drawRegion(rings_m, color, alpha, clip, 0, "fillRegion");
 }
 
 void Canvas::outlineRegion(const std::vector<std::vector<cv::Point2d>>& rings_m, Color color,
                            int thickness_px, double alpha, const cv::Mat* clip) {
-  if (clip && (clip->type() != CV_8UC1 || clip->size() != image_.size()))
-    throw InvalidArgument("viz: outlineRegion's clip mask must be CV_8U of the image's size");
-  cv::Rect roi;
-  auto rings = toFixedPoint(rings_m, roi);
-  if (roi.empty()) return;
-  for (auto& ring : rings)
-    for (auto& p : ring) p -= cv::Point(roi.x << kShiftBits, roi.y << kShiftBits);
-  cv::Mat coverage = cv::Mat::zeros(roi.size(), CV_8UC1);
-  cv::polylines(coverage, rings, true, cv::Scalar(255), std::max(1, thickness_px), cv::LINE_AA,
-                kShiftBits);
-  blendCoverage(coverage, roi, color, alpha, clip);
+  drawRegion(rings_m, color, alpha, clip, std::max(1, thickness_px), "outlineRegion");
 }
 
 cv::Mat Canvas::walkableMask(const occupancy::OccupancyMap& map) const {

@@ -138,6 +138,9 @@ class Canvas {
                      const cv::Mat* clip);
   std::vector<std::vector<cv::Point>> toFixedPoint(
       const std::vector<std::vector<cv::Point2d>>& rings_m, cv::Rect& bounds) const;
+  // fillRegion (outline_px 0) and outlineRegion (outline_px > 0); what names the caller in errors.
+  void drawRegion(const std::vector<std::vector<cv::Point2d>>& rings_m, Color color, double alpha,
+                  const cv::Mat* clip, int outline_px, const char* what);
   cv::Rect plotRect() const;
   WorldRect world_;
   CanvasOptions options_;
