@@ -4,6 +4,7 @@
 find_package(nlohmann_json REQUIRED)
 add_library(lhmp_predictor
   src/Predictor.cpp
+  src/PredictorOptions.cpp
   src/Evaluation.cpp
   src/EvaluationOptions.cpp
   src/EvaluationWindows.cpp
