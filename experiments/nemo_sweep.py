@@ -9,10 +9,12 @@ experiments/nemo_ethucy.py. (Until the experiments layer this script also scored
 test persons beside its validation NLL, for the record: docs/results/nemo.md's tables of issue 13
 show them; they chose nothing.)
 
-Chose, in issue 13, static_g16_smooth1_wd (`time_mode: static`, a 16 x 16 grid, grid_smoothness 0.1,
-weight_decay 0.1) by the lowest mean validation NLL; the shipped configs/ethucy/nemo_<scene>.yaml
-have since been replaced by the no-config rule (experiments/nemo_noconfig_sweep.py) and the
-per-scene rounds (experiments/nemo_scene_cv_ethucy.py).
+Chose, in issue 13's first round (the candidates before CHOSEN below), static_g16_smooth1_wd
+(`time_mode: static`, a 16 x 16 grid, grid_smoothness 0.1, weight_decay 0.1) by the lowest mean
+validation NLL; the candidates on top of it (parameter averaging, 300 epochs) were recorded and
+not shipped (docs/results/nemo.md). The shipped configs/ethucy/nemo_<scene>.yaml have since been
+replaced by the no-config rule (experiments/nemo_noconfig_sweep.py) and the per-scene rounds
+(experiments/nemo_scene_cv_ethucy.py).
 
     experiments/nemo_sweep.py [--lhmp build/apps/lhmp] [--out results/nemo_sweep] [--only NAME ...]
 
