@@ -273,9 +273,10 @@ py::dict predict(const std::shared_ptr<MapHandle>& map, const py::object& observ
   predictor::PointPath point;
   {
     py::gil_scoped_release release;
-    // The predictor's own window, as lhmp predict and eval_predictor take it: cvm.* replaces
-    // predictor.velocity_sigma_steps for the constant-velocity predictor (CvmOptions::apply).
-    const auto start = predictor::estimateStartState(track, pred->options().velocity_sigma_steps);
+    // The predictor's own window and start velocity (columns or displacements), as lhmp predict
+    // and eval_predictor take them: cvm.* replaces predictor.velocity_sigma_steps and
+    // predictor.start_velocity for the constant-velocity predictor (CvmOptions::apply).
+    const auto start = predictor::estimateStartState(track, pred->options());
     Rng rng(seed);
     p = pred->predict(start, rng);
     best = predictor::mostLikelyRollout(p, steps);

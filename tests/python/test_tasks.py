@@ -140,6 +140,55 @@ def test_predict_cvm_uses_the_cvm_window_as_lhmp_predict_does(cli, tmp_path):
     assert abs(narrow["start"]["heading"] - got["start"]["heading"]) > 0.1
 
 
+def _walker_with_wrong_columns(n=12):
+    """East at 1.2 m/s by its positions, while its speed and heading columns say 0.3 m/s north:
+    a start velocity from the columns and one from the displacements differ by far."""
+    return np.array([[float(k), 1.2 * k, 0.0, 0.3, math.pi / 2] for k in range(n)])
+
+
+def test_predict_takes_the_configs_start_velocity_as_lhmp_predict_does(cli, tmp_path):
+    # predictor.start_velocity / cvm.start_velocity (docs/predictor.md) choose the columns or the
+    # observed displacements; Python's predict must start where lhmp predict starts.
+    walker = _walker_with_wrong_columns()
+    rec = tmp_path / "walker.csv"
+    rec.write_text("".join(f"{t:.3f},7,{x:.6f},{y:.6f},{sp:.6f},{h:.6f}\n"
+                           for t, x, y, sp, h in walker))
+    track = np.loadtxt(rec, delimiter=",")[:, [0, 2, 3, 4, 5]]
+    base = {"predictor": {"dt_s": 1.0, "horizon_s": 6.0, "velocity_sigma_steps": 0.3},
+            "evaluation": {"observe_points": 4, "horizons_s": [6.0]}}
+    starts = {}
+    for sv in ("columns", "displacements"):
+        yaml = tmp_path / f"{sv}.yaml"
+        yaml.write_text("predictor:\n  dt_s: 1.0\n  horizon_s: 6.0\n  velocity_sigma_steps: 0.3\n"
+                        f"  start_velocity: {sv}\n"
+                        "evaluation:\n  observe_points: 4\n  horizons_s: [6.0]\n")
+        cli("predict", "--predictor", "cvm", "--data", rec, "--config", yaml, "--json",
+            tmp_path / f"{sv}.json", "--csv", tmp_path / f"{sv}.csv", "--threads", "1")
+        rows = np.genfromtxt(tmp_path / f"{sv}.csv", delimiter=",", names=True)
+        rows = rows[(rows["rollout"] == 0) & (rows["trajectory_index"] == 0)]
+        cfg = json.loads(json.dumps(base))
+        cfg["predictor"]["start_velocity"] = sv
+        got = lhmp.predict(None, track[:4], config=cfg, predictor="cvm")
+        np.testing.assert_allclose(got["rollouts"][0], np.column_stack([rows["x_m"], rows["y_m"]]),
+                                   rtol=0, atol=1e-9)
+        starts[sv] = got["start"]
+        # eval_predictor reads the same key from the config file
+        ref = json.loads((tmp_path / f"{sv}.json").read_text())["horizons"][0]
+        ev = lhmp.eval_predictor(None, str(rec), config=str(yaml), predictor="cvm", threads=1)
+        assert ev["horizons"][0]["ade_mean"] == ref["ade_mean"]
+    assert abs(starts["columns"]["speed"] - 0.3) < 1e-9
+    assert abs(starts["displacements"]["speed"] - 1.2) < 1e-9
+    assert abs(starts["displacements"]["heading"]) < 1e-9
+    # cvm.start_velocity overrides the predictor's for the constant velocity only.
+    cfg = json.loads(json.dumps(base))
+    cfg["predictor"]["start_velocity"] = "columns"
+    cfg["cvm"] = {"start_velocity": "displacements"}
+    assert abs(lhmp.predict(None, track[:4], config=cfg, predictor="cvm")["start"]["speed"]
+               - 1.2) < 1e-9
+    m = lhmp.load_map(str(ATC_CLIFF))
+    assert abs(lhmp.predict(m, track[:4], config=cfg)["start"]["speed"] - 0.3) < 1e-9
+
+
 def test_predict_on_a_map_gives_k_rollouts():
     m = lhmp.load_map(str(ATC_CLIFF))
     track = np.column_stack([np.arange(4.0), -20 + np.arange(4.0), np.zeros(4), np.ones(4),
