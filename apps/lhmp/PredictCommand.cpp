@@ -36,6 +36,8 @@ struct PredictArgs {
   std::string per_trajectory_path;
   std::string png_path;
   int png_trajectories = 25;
+  std::optional<double> png_horizon_s;     // unset: the last horizon
+  std::optional<int> png_window;           // unset: png_trajectories spread over the list
   std::optional<double> start_stride_s;    // unset: evaluation.start_stride_s of the config
   std::vector<std::string> context_files;  // more neighbours for the group start velocity
 };
@@ -133,8 +135,11 @@ void run(const PredictArgs& a) {
   if (!a.per_trajectory_path.empty())
     io::writeFileAtomically(a.per_trajectory_path, predictor::perTrajectoryCsv(res, cfg));
   if (!a.png_path.empty() && !res.trajectories.empty())
-    predictor::writePredictionPng(a.png_path, res, data.trajectories, cfg, occ ? &*occ : nullptr,
-                                  a.predictor, static_cast<std::size_t>(a.png_trajectories));
+    predictor::writePredictionPng(
+        a.png_path, res, data.trajectories, cfg, occ ? &*occ : nullptr, a.predictor,
+        static_cast<std::size_t>(a.png_trajectories), a.png_horizon_s,
+        a.png_window ? std::optional<std::size_t>(static_cast<std::size_t>(*a.png_window))
+                     : std::nullopt);
   predictor::printSummary(std::cout, res, cfg);
   std::cout << "wrote " << a.json_path << "\n";
 }
@@ -195,6 +200,14 @@ void addPredictCommand(CLI::App& app) {
   addChecked(*cmd, "--png-trajectories", args->png_trajectories,
              "How many trajectories the picture shows (default 25, spread over the list)",
              Rule::atLeast(1));
+  addChecked(*cmd, "--png-horizon", args->png_horizon_s,
+             "The picture's horizon [s], one of evaluation.horizons_s (default the last): truth, "
+             "rollouts and KDE regions up to it",
+             Rule::positive());
+  addChecked(*cmd, "--png-window", args->png_window,
+             "Show this window alone (its trajectory_index in --per-trajectory) instead of "
+             "--png-trajectories spread over the list",
+             Rule::nonNegative());
   addChecked(*cmd, "--start-stride", args->start_stride_s,
              "Predict a window every S seconds along each trajectory, not once from its start "
              "(overrides evaluation.start_stride_s; 0: once)",

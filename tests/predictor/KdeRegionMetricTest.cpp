@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "lhmp/mod/Error.hpp"
 #include "lhmp/predictor/Report.hpp"
 #include "lhmp/viz/KdeRegion.hpp"
 #include "lhmp/viz/PredictionFigure.hpp"
@@ -129,6 +130,62 @@ TEST(KdeRegionMetric, OnlyTheShownTrajectoriesGetRegions) {
   EXPECT_FALSE(white(colour(end_x, 30.0 + 1.5)));
   EXPECT_TRUE(white(colour(end_x, 60.0 + 1.5)));
   EXPECT_TRUE(white(colour(end_x, 60.0)));  // nor a fan, a truth or a point prediction
+}
+
+// --png-window 1 --png-horizon 10: the second walker alone, its region around where it is at 10 s,
+// none at its 60 s end and none around the first walker; a horizon the config does not score
+// and a window the run lacks are errors naming the option.
+TEST(KdeRegionMetric, OneWindowAtAnEarlierHorizon) {
+  PredictConfig cfg;
+  cfg.evaluation.kde_bandwidth_floor_m = 2.0;
+  std::vector<Trajectory> data;
+  for (int i = 0; i < 3; ++i) {
+    Trajectory t;
+    t.person_id = 100 + i;
+    for (int k = 0; k < 70; ++k) t.points.push_back({double(k), double(k), 30.0 * i, 1.0, 0.0});
+    data.push_back(t);
+  }
+  const ConstantVelocityPredictor cvm(cfg.predictor);
+  const EvaluationRun run = evaluatePredictor(cvm, data, cfg.evaluation, 7, 1, true);
+  const occupancy::OccupancyMap map(cv::Mat(200, 180, CV_8UC1, cv::Scalar(0)), 0.5, -10.0, -10.0);
+  const auto dir = fs::path(LHMP_BINARY_DIR) / "test_report_tmp";
+  fs::create_directories(dir);
+  const auto png = (dir / "one_window_10s.png").string();
+  writePredictionPng(png, run, data, cfg, &map, "cvm", 25, 10.0, std::size_t{1});
+  const cv::Mat img = cv::imread(png);
+  ASSERT_FALSE(img.empty());
+  const viz::Canvas frame(viz::WorldRect{-10.0, 80.0, -10.0, 90.0}, viz::CanvasOptions{});
+  ASSERT_EQ(img.size(), frame.image().size());
+  const auto colour = [&](double x, double y) {
+    const cv::Point2d p = frame.toPixel(x, y);
+    const auto v = img.at<cv::Vec3b>(static_cast<int>(p.y), static_cast<int>(p.x));
+    return viz::Color{v[2], v[1], v[0]};
+  };
+  const auto white = [](viz::Color c) { return c.r == 255 && c.g == 255 && c.b == 255; };
+  const double at10 = cfg.evaluation.observe_points - 1 + 10.0;
+  const double at60 = cfg.evaluation.observe_points - 1 + 60.0;
+  EXPECT_FALSE(white(colour(at10, 30.0 + 1.5)));  // its region at 10 s
+  EXPECT_TRUE(white(colour(at60, 30.0 + 1.5)));   // none at 60 s
+  EXPECT_TRUE(white(colour(at60 - 5.0, 30.0)));   // nor a fan, truth or point beyond 10 s
+  EXPECT_TRUE(white(colour(at10, 0.0 + 1.5)));    // the other walkers are not drawn
+  EXPECT_TRUE(white(colour(at10, 0.0)));
+  try {
+    writePredictionPng(png, run, data, cfg, &map, "cvm", 25, 15.0);
+    ADD_FAILURE() << "a horizon outside evaluation.horizons_s was drawn";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("--png-horizon = 15; must be one of "
+                                         "evaluation.horizons_s (10, 20, 30, 40, 50, 60)"),
+              std::string::npos)
+        << e.what();
+  }
+  try {
+    writePredictionPng(png, run, data, cfg, &map, "cvm", 25, std::nullopt, std::size_t{3});
+    ADD_FAILURE() << "a window the run lacks was drawn";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("--png-window = 3: no evaluated window"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

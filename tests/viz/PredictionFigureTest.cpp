@@ -250,7 +250,7 @@ TEST(PredictionFigure, LegendSaysWhatIsDrawn) {
   EXPECT_THAT(labels, ::testing::Contains("observed"));
   EXPECT_THAT(labels, ::testing::Contains("point prediction (mean), dashed"));
   EXPECT_THAT(labels, ::testing::Contains(::testing::HasSubstr(
-                          "KDE 50 and 90 % regions at the last horizon (the 50 % one darker")));
+                          "KDE 50 and 90 % regions at the title's horizon (the 50 % one darker")));
   EXPECT_THAT(labels, ::testing::Contains("each trajectory in its own colour"));
   o.kde_masses = {0.9, 0.5, 0.75};
   bool found = false;

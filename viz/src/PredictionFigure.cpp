@@ -278,7 +278,7 @@ std::vector<LegendEntry> predictionLegend(const PredictionFigureOptions& options
   legend.push_back({options.point_label + ", dashed", c, 2, true, true});
   legend.push_back({"rollouts, fading with time", c, 1});
   if (!masses.empty())
-    legend.push_back({"KDE " + list + " % regions at the last horizon (the " +
+    legend.push_back({"KDE " + list + " % regions at the title's horizon (the " +
                           formatNumber(100.0 * masses.front()) + " % one darker, outlined thicker)",
                       c, 1, false, false, 1.5 * options.kde_fill_alpha});
   legend.push_back({"each trajectory in its own colour", c, 0, false, false, 0.0});

@@ -1,5 +1,6 @@
 #include "lhmp/predictor/Report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <nlohmann/json.hpp>
@@ -194,18 +195,44 @@ void printSummary(std::ostream& out, const EvaluationRun& run, const PredictConf
 void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
                         const std::vector<Trajectory>& trajectories, const PredictConfig& config,
                         const occupancy::OccupancyMap* backdrop, const std::string& predictor_name,
-                        std::size_t max_shown) {
+                        std::size_t max_shown, std::optional<double> horizon_s,
+                        std::optional<std::size_t> window) {
   if (run.trajectories.empty()) throw InvalidArgument(png_path + ": no evaluated trajectories");
+  const auto& horizons = config.evaluation.horizons_s;
+  double last_s = horizons.back();
+  if (horizon_s) {
+    const auto it = std::find_if(horizons.begin(), horizons.end(),
+                                 [&](double h) { return std::abs(h - *horizon_s) < 1e-9; });
+    if (it == horizons.end()) {
+      std::string known;
+      for (double h : horizons) known += (known.empty() ? "" : ", ") + number(h);
+      throw InvalidArgument("--png-horizon = " + number(*horizon_s) +
+                            "; must be one of evaluation.horizons_s (" + known + ")");
+    }
+    last_s = *it;
+  }
   const int obs = config.evaluation.observe_points;
-  const int last_n = lastHorizonSteps(config);
-  const double last_s = config.evaluation.horizons_s.back();
+  const int last_n = static_cast<int>(std::lround(last_s / config.predictor.dt_s));
   const bool hold = config.evaluation.stopped_rollouts == StoppedRollouts::kHold;
   const std::vector<Trajectory>& list = evaluatedTrajectories(run, trajectories);
-  const std::size_t shown = std::min(run.trajectories.size(), std::max<std::size_t>(1, max_shown));
+  std::vector<const TrajectoryResult*> picked;
+  if (window) {
+    for (const auto& r : run.trajectories)
+      if (r.trajectory_index == *window) picked.push_back(&r);
+    if (picked.empty())
+      throw InvalidArgument("--png-window = " + std::to_string(*window) +
+                            ": no evaluated window has that trajectory_index (the run has " +
+                            std::to_string(run.trajectories.size()) + ")");
+  } else {
+    const std::size_t shown =
+        std::min(run.trajectories.size(), std::max<std::size_t>(1, max_shown));
+    // Spread the shown trajectories over the list rather than taking the first ones (one hour).
+    for (std::size_t i = 0; i < shown; ++i)
+      picked.push_back(&run.trajectories[i * run.trajectories.size() / shown]);
+  }
   std::vector<viz::PredictedCase> cases;
-  // Spread the shown trajectories over the list rather than taking the first ones (one hour).
-  for (std::size_t i = 0; i < shown; ++i) {
-    const auto& r = run.trajectories[i * run.trajectories.size() / shown];
+  for (const TrajectoryResult* rp : picked) {
+    const auto& r = *rp;
     const Prediction& pred = keptPrediction(r);
     if (r.trajectory_index >= list.size())
       throw InvalidArgument("writePredictionPng: trajectory index " +
@@ -220,7 +247,8 @@ void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
       c.truth.emplace_back(pts[k].x_m, pts[k].y_m);
     for (const auto& ro : pred.rollouts) {
       std::vector<cv::Point2d> line{{r.start.x_m, r.start.y_m}};
-      for (const auto& p : ro.points) line.emplace_back(p.x_m, p.y_m);
+      for (std::size_t k = 0; k < ro.points.size() && static_cast<int>(k) < last_n; ++k)
+        line.emplace_back(ro.points[k].x_m, ro.points[k].y_m);
       c.rollouts.push_back(std::move(line));
       if (static_cast<int>(ro.points.size()) >= last_n)
         c.final_positions.emplace_back(ro.points[last_n - 1].x_m, ro.points[last_n - 1].y_m);
@@ -229,12 +257,16 @@ void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
     }
     const auto point = pointPrediction(pred, last_n, config.evaluation, config.predictor.dt_s);
     c.point_prediction.emplace_back(r.start.x_m, r.start.y_m);
-    for (const auto& p : point.positions) c.point_prediction.emplace_back(p.x(), p.y());
+    for (std::size_t k = 0; k < point.positions.size() && static_cast<int>(k) < last_n; ++k)
+      c.point_prediction.emplace_back(point.positions[k].x(), point.positions[k].y());
     cases.push_back(std::move(c));
   }
   viz::PredictionFigureOptions o;
-  o.title = "lhmp predict (" + predictor_name + "): " + std::to_string(shown) + " of " +
-            std::to_string(run.trajectories.size()) + " trajectories, " + number(last_s) + " s";
+  o.title = "lhmp predict (" + predictor_name + "): " +
+            (window ? "window " + std::to_string(*window)
+                    : std::to_string(picked.size()) + " of " +
+                          std::to_string(run.trajectories.size()) + " trajectories") +
+            ", " + number(last_s) + " s";
   o.point_label = "point prediction (" + toString(config.evaluation.point_prediction) + ")";
   o.kde_floor_m = config.evaluation.kdeFloorAt(last_s);
   o.kde_level_cells = kKdeRegionCells;  // the drawn regions are those kde_coverage_50/90 count

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,11 +56,15 @@ void printSummary(std::ostream& out, const EvaluationRun& run, const PredictConf
 /// PredictionFigure): observed window, ground truth, the rollouts' fading fan, the point
 /// prediction, KDE regions at the last horizon; over `backdrop` if given. `trajectories` are the
 /// ones given to evaluatePredictor (its windows, if it cut any, come from the run). Needs kept
-/// predictions.
+/// predictions. `horizon_s` (one of evaluation.horizons_s; unset: the last) draws the truth, the
+/// rollouts, the point prediction and the KDE regions up to that horizon only; `window` (a
+/// trajectory_index of the run, as the per-trajectory CSV numbers them) shows that window alone
+/// instead of `max_shown` spread over the list.
 void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
                         const std::vector<Trajectory>& trajectories, const PredictConfig& config,
                         const occupancy::OccupancyMap* backdrop, const std::string& predictor_name,
-                        std::size_t max_shown);
+                        std::size_t max_shown, std::optional<double> horizon_s = std::nullopt,
+                        std::optional<std::size_t> window = std::nullopt);
 
 /// The summary JSON key of a curve metric: ade → ade_mean, fde → fde_mean, min_ade → ade_min_k,
 /// min_fde → fde_min_k, kde_nll → kde_nll_mean; throws InvalidArgument naming the choices.
