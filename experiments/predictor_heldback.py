@@ -24,9 +24,9 @@ issue names it). Recordings and their TRAIN / TEST sides:
     experiments/predictor_heldback.py LHMP OUT_DIR [--map-type cliff|nemo|both] RECORDING...
 
 Writes OUT_DIR/heldback_<type>.json (every run's horizons, calibrate's wall time and the goal rows)
-and Markdown tables on stdout: every predictor, then the goals at 4.8 and 12 s (NeMo against the
-better of the two noisy CVMs, against the deterministic CVM, and NeMo vs CLiFF mean ADE on the
-windows of every recording pooled, paired). A recording whose outputs exist in OUT_DIR is not
+and Markdown tables on stdout: every predictor, then the goals at 4.8 and 12 s (10 and 60 s at
+1 Hz; NeMo against the better of the two noisy CVMs, against the deterministic CVM, and NeMo vs
+CLiFF mean ADE on the windows of every recording pooled, paired). A recording whose outputs exist in OUT_DIR is not
 rerun (delete them to rerun). Chooses nothing: `lhmp calibrate` chooses on the training side
 itself; this scores it once.
 """
@@ -43,7 +43,6 @@ from experiments import common  # noqa: E402
 THOR = {"thor1": "exp-1-run-2.csv", "thor3": "exp-3-run-2.csv"}
 THOR_BLOCKS = ["--time-blocks", "30", "--block-modulus", "5", "--block-side"]
 ATC_BLOCKS = ["--time-blocks", "600", "--block-modulus", "5", "--block-side"]
-HORIZONS = (4.8, 12.0)
 
 
 def sides(name):
@@ -69,6 +68,13 @@ def with_cvm(text, h, s, k):
 
 def at(hs, h):
     return next(x for x in hs if abs(x["horizon_s"] - h) < 1e-6)
+
+
+def horizons(res):
+    """The first and the last horizon of a recording's runs (4.8 and 12 s at 2.5 Hz, 10 and 60 s
+    at 1 Hz: the protocols `lhmp calibrate` writes)."""
+    hs = [x["horizon_s"] for x in next(iter(res["runs"].values()))]
+    return hs[0], hs[-1]
 
 
 def recording(lhmp, out, name, types):
@@ -120,17 +126,18 @@ def recording(lhmp, out, name, types):
 
 
 def goals(name, res):
-    """The goal rows of one recording at 4.8 and 12 s (None where NeMo was not run)."""
+    """The goal rows of one recording at its first and last horizon (None without NeMo)."""
     runs = res["runs"]
     if "nemo" not in runs:
         return None
     row = {}
-    for h in HORIZONS:
+    for h in horizons(res):
         nemo = at(runs["nemo"], h)
         noisy = [at(runs[k], h) for k in ("cvm_noisy", "cvm_raw")]
         better = min(noisy, key=lambda x: x["kde_nll_mean"])  # the better distribution
         det = at(runs["cvm_det"], h)
         row[str(h)] = {
+            "horizon_s": h,
             "n": nemo["n"],
             "kde_nll_nemo": nemo["kde_nll_mean"],
             "kde_nll_better_cvm": better["kde_nll_mean"],
@@ -178,12 +185,13 @@ def main():
     label = {"nemo": "nemo (calibrated)", "cliff": "cliff (calibrated)",
              "cvm_noisy": "noisy CVM, calibrated", "cvm_raw": "noisy CVM, cvm-noise sigma",
              "cvm_det": "deterministic CVM"}
+    print("At 4.8 / 12 s (a 1 Hz recording such as ATC: its first and last horizon, 10 / 60 s).\n")
     print("| recording | predictor | n | KDE-NLL 4.8 / 12 s | minADE20 4.8 / 12 s [m] | "
           "point ADE 4.8 / 12 s [m] | in 50 % | in 90 % |")
     print("|---|---|---|---|---|---|---|---|")
     for r, res in results.items():
         for key in types + ["cvm_noisy", "cvm_raw", "cvm_det"]:
-            h0, h1 = (at(res["runs"][key], h) for h in HORIZONS)
+            h0, h1 = (at(res["runs"][key], h) for h in horizons(res))
             print("| %s | %s | %d | %.2f / %.2f | %.2f / %.2f | %.2f / %.2f | %.2f / %.2f | "
                   "%.2f / %.2f |" % (
                       r, label[key], h0["n"], h0["kde_nll_mean"], h1["kde_nll_mean"],
@@ -198,7 +206,7 @@ def main():
         for r, g in summary["goals"].items():
             if not g:
                 continue
-            x, y = g["4.8"], g["12.0"]
+            x, y = g.values()
             cal = " / ".join("%s %.0f" % kv for kv in results[r]["calibrate_s"].items())
             print("| %s | %d / %d | %+.2f / %+.2f | %.2f / %.2f | %.2f / %.2f | %s |" % (
                 r, x["n"], y["n"], x["kde_nll_gap"], y["kde_nll_gap"], x["min_ade_ratio"],
