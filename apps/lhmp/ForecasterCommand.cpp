@@ -78,23 +78,21 @@ void run(const TrainForecasterArgs& a) {
     h.observe_points = cfg.evaluation.observe_points;
     h.horizon_steps = cfg.predictor.numSteps();
   } else {
-    std::vector<double> steps;
-    for (const auto& t : data.trajectories)
-      for (std::size_t i = 1; i < t.points.size(); ++i)
-        steps.push_back(t.points[i].t_s - t.points[i - 1].t_s);
-    if (steps.empty())
+    const bool any_step = std::any_of(data.trajectories.begin(), data.trajectories.end(),
+                                      [](const Trajectory& t) { return t.points.size() > 1; });
+    if (!any_step)
       throw InvalidArgument("--data: no trajectory with two points in " +
                             std::to_string(a.data.files.size()) + " file(s)");
-    std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
-    const double med = steps[steps.size() / 2];
-    // Round the median step to 0.01 s; 1 Hz data observes 4 points for 60 s, faster data 8
-    // points for 12 s (the ETH/UCY protocol at 0.4 s).
-    h.dt_s = std::max(0.01, std::round(med * 100.0) / 100.0);
-    const bool slow = h.dt_s >= 0.75;
-    h.observe_points = slow ? 4 : 8;
-    h.horizon_steps = static_cast<int>(std::lround((slow ? 60.0 : 12.0) / h.dt_s));
+    // The protocol `lhmp predict` derives without a config (predictor::deriveProtocol), so that
+    // the no-config model and the no-config predict agree: 1 Hz data observes 4 points for 60 s,
+    // about 2.5 Hz data 8 points for 12 s at 0.4 s (a 0.41 s recording too).
+    const predictor::DerivedProtocol proto = predictor::deriveProtocol(data.trajectories);
+    h.dt_s = proto.config.predictor.dt_s;
+    h.observe_points = proto.config.evaluation.observe_points;
+    h.horizon_steps = proto.config.predictor.numSteps();
     info() << "train-forecaster: no --config; derived from the data: dt_s = "
-           << formatNumber(h.dt_s) << " (median step " << formatNumber(med) << " s), "
+           << formatNumber(h.dt_s) << " (median step " << formatNumber(proto.median_step_s)
+           << " s; the protocol of lhmp predict without a config), "
            << "observe_points = " << h.observe_points
            << ", horizon_s = " << formatNumber(h.dt_s * h.horizon_steps) << "\n";
   }

@@ -74,6 +74,33 @@ TEST(ForecasterCli, TrainPredictRoundTripOnBothWindowRules) {
   EXPECT_EQ(jp["config"]["evaluation"]["window_rule"], "peer");
 }
 
+// Without a config, train-forecaster and predict derive the same protocol: a recording at 0.41 s
+// steps (as the THÖR runs) is the 2.5 Hz protocol, dt 0.4 s, for both (the model once took the
+// median step rounded to 0.01 s, 0.41, and the no-config predict refused it).
+TEST(ForecasterCli, NoConfigTrainAndPredictDeriveTheSameProtocol) {
+  const auto d = lhmp::test::tmpDir("lhmp_forecaster_");
+  {
+    std::ofstream out(d / "lab.csv");
+    out.precision(15);
+    for (int id = 1; id <= 6; ++id)
+      for (int i = 0; i < 60; ++i)
+        out << 0.41 * i + 30 * id << "," << id << "," << 0.41 * i * 1.2 << "," << id << ",1.2,0\n";
+  }
+  const std::string model = (d / "m.lhmpf").string();
+  const std::string data = " --data " + (d / "lab.csv").string();
+  const auto tr = run("train-forecaster --kind mlp" + data + " --epochs 2 --out " + model);
+  ASSERT_EQ(tr.status, 0) << tr.output;
+  EXPECT_THAT(tr.output, HasSubstr("derived from the data: dt_s = 0.4 "));
+  EXPECT_THAT(tr.output, HasSubstr("observe_points = 8, horizon_s = 12"));
+  const auto pr = run("predict --predictor forecaster --forecaster " + model + data +
+                      " --quiet --json " + (d / "p.json").string());
+  ASSERT_EQ(pr.status, 0) << pr.output;
+  const auto j = readJson(d / "p.json");
+  ASSERT_EQ(j["horizons"].size(), 2u);
+  EXPECT_EQ(j["horizons"][0]["n"], 6);
+  EXPECT_EQ(j["horizons"][1]["n"], 6);
+}
+
 TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
   const auto d = lhmp::test::tmpDir("lhmp_forecaster_");
   writeWalkers(d / "walk.csv");
@@ -82,7 +109,7 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
   const std::string atc = " --config " + kSrc + "/configs/atc/lhmp.yaml";
   ASSERT_EQ(run("train-forecaster --kind mlp" + data + atc + " --epochs 1 --out " + model).status,
             0);
-  // Without a config the grid step is the data's median step, rounded to 0.01 s.
+  // Without a config the protocol is lhmp predict's (the test above).
   const auto derived =
       run("train-forecaster --kind mlp" + data + " --epochs 1 --out " + model + ".derived");
   ASSERT_EQ(derived.status, 0) << derived.output;
