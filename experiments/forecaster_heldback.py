@@ -281,6 +281,11 @@ def fp_(p):
     return "—" if p is None or math.isnan(p) else f"{p:.2g}"
 
 
+def fd(d):
+    """A paired difference and its p ("—" under two persons)."""
+    return "— (n < 2)" if math.isnan(d[1]) else f"{d[1]:+.3f} ({fp_(d[4])})"
+
+
 def tables(results):
     recs = list(results)
     groups = [(r, [r]) for r in recs] + ([("pooled", recs)] if len(recs) > 1 else [])
@@ -338,7 +343,7 @@ def tables(results):
 
     # 2. The product's windows (no config): every learned row and the CVM, the distribution.
     md += ["### The product's windows (`lhmp predict` without a config)", "",
-           "Mean over windows (one per test track); p: paired one-sided over persons, forecaster "
+           "Mean over persons (one window per test track); p: paired one-sided over persons, forecaster "
            "< MLP. KDE-NLL: the standard one at k = 20; exact NLL: `model_nll_mean`. The MLP and "
            "the CVM are deterministic (no minADE / KDE-NLL).", ""]
     head = ["recording", "n 4.8 / 12 s", "forecaster", "built-in MLP", "CVM", "forecaster / MLP",
@@ -391,8 +396,7 @@ def tables(results):
             ra = mean_at(ma, h, keys)[0] / mean_at(za, h, keys)[0]
             rows.append([g, f"{h:g} s", " / ".join(f3(mean_at(m, h)[0]) for m in mixes),
                          " / ".join(f3(mean_at(z, h)[0]) for z in zeros),
-                         *(f"{d[1]:+.3f} ({fp_(d[4])})" for d in ds),
-                         f"{dm[1]:+.3f} ({fp_(dm[4])})", f3(ra)])
+                         *(fd(d) for d in ds), fd(dm), f3(ra)])
             summary.setdefault(g, {})[f"map_matters_{h:g}"] = {
                 "d_per_seed": [d[1] for d in ds], "p_per_seed": [d[4] for d in ds],
                 "d_seed_mean": dm[1], "p_seed_mean": dm[4], "ratio_seed_mean": ra, "n": dm[0]}
@@ -420,7 +424,7 @@ def tables(results):
             c["r"].append(f3(a / b if b else float("nan")))
             c["p"].append(fp_(pm[4]))
             c["z"].append(f3(mean_at(zero, h, keys)[0]))
-            c["dz"].append(f"{pz[1]:+.3f} ({fp_(pz[4])})")
+            c["dz"].append(fd(pz))
         rows.append([g, *(" / ".join(c[k]) for k in c)])
     md += common.table(head, rows) + [""]
     return md, summary
