@@ -12,7 +12,9 @@ Recordings and their sides (the splits the other held-back entries use; none is 
 Per recording (TRAIN / TEST: those data arguments; every command without --config):
   lhmp train --data TRAIN --out M.nemo
   lhmp train-forecaster --data TRAIN --map M.nemo --out mix_s0.lhmpf        (the default kind)
-      the same with --seed 1, 2; and --zero-map-inputs (no map), seeds 0-2 (the map matters)
+      the same with --seed 1, 2; and --zero-map-inputs (no map), seeds 0-2 (the map matters);
+      a record: --fold-maps A B (cross-fitted features; A, B: lhmp train without a config on
+      the training side's odd-id / even-id persons), seeds 0-2
   lhmp train-forecaster --kind mlp --data TRAIN --out mlp_s0.lhmpf          (the built-in MLP)
   experiments/forecaster_peer.py on TRAIN (the PyTorch peer, seed 0, dt, observed points and
       horizon from the no-config models, the bounds the MLP's: the training data's extent)
@@ -187,6 +189,21 @@ def run_recording(lhmp, out, name, spec):
                                ["--map", p("M.nemo")])
         models[f"zero_s{s}"] = (["--zero-map-inputs"] + (["--seed", s] if s != "0" else []), [])
     models["mlp_s0"] = (["--kind", "mlp"], [])
+    # A record beside the no-config path: cross-fitted map features (--fold-maps), two no-config
+    # NeMo maps of the training side without its even-id / its odd-id persons.
+    fold_src = (common.sgan(common.training_persons(name, p("train_persons.txt")))
+                if kind == "sgan" else train)
+    folds = []
+    for f, side in (("A", "train"), ("B", "test")):
+        m = p(f"fold{f}.nemo")
+        if not os.path.exists(m):
+            timed([lhmp, "train", *fold_src, "--persons", side, "--person-modulus", "2", "--out", m,
+                   "--threads", THREADS, "--resume"], p(f"fold{f}.nemo.log"), times, "nemo_" + f)
+            save_times()
+        folds.append(m)
+    for s in SEEDS:
+        models[f"mixcf_s{s}"] = (["--map", p("M.nemo"), "--fold-maps", *folds]
+                                 + (["--seed", s] if s != "0" else []), ["--map", p("M.nemo")])
     for m, (args, _) in models.items():
         if not os.path.exists(p(m + ".lhmpf")):
             timed([lhmp, "train-forecaster", *train, *args, "--threads", THREADS,
@@ -402,7 +419,38 @@ def tables(results):
                 "d_seed_mean": dm[1], "p_seed_mean": dm[4], "ratio_seed_mean": ra, "n": dm[0]}
     md += common.table(head, rows) + [""]
 
-    # 4. Record: a window every 4 s (--start-stride 4), the forecaster against the MLP.
+    # 4. Record: cross-fitted map features.
+    md += ["### Record: cross-fitted map features (`--fold-maps`, seeds 0–2)", "",
+           "Point ADE [m], product's windows; each person's error averaged over seeds 0–2; d paired "
+           "over persons, one-sided p of d < 0. In-sample: the no-config path (the map saw the "
+           "training persons); cross-fitted: each training window's features from a NeMo map "
+           "(no config) trained without its person's id parity.", ""]
+    head = ["recording", "in-sample 4.8 / 12 s", "cross-fitted", "zero map",
+            "d cross-fitted − zero (p)", "d cross-fitted − in-sample (p)"]
+    rows = []
+    for g, group in groups:
+        cfs = [pool(f"mixcf_s{s}", group) for s in SEEDS]
+        ca = avg_seeds(cfs)
+        ma = avg_seeds([pool(f"mix_s{s}", group) for s in SEEDS])
+        za = avg_seeds([pool(f"zero_s{s}", group) for s in SEEDS])
+        c = {k: [] for k in ("m", "c", "z", "dz", "dm")}
+        for h in HORIZONS:
+            keys = {k for k in ca if k[2] == h and k in ma and k in za}
+            dz, dm = paired(ca, za, h), paired(ca, ma, h)
+            c["m"].append(f3(mean_at(ma, h, keys)[0]))
+            c["c"].append(f3(mean_at(ca, h, keys)[0]))
+            c["z"].append(f3(mean_at(za, h, keys)[0]))
+            c["dz"].append(fd(dz))
+            c["dm"].append(fd(dm))
+            summary.setdefault(g, {})[f"cross_fitted_{h:g}"] = {
+                "per_seed": [mean_at(x, h)[0] for x in cfs],
+                "in_sample": mean_at(ma, h, keys)[0], "cross_fitted": mean_at(ca, h, keys)[0],
+                "zero": mean_at(za, h, keys)[0], "d_zero": dz[1], "p_zero": dz[4],
+                "d_in_sample": dm[1], "p_in_sample": dm[4]}
+        rows.append([g, *(" / ".join(c[k]) for k in c)])
+    md += common.table(head, rows) + [""]
+
+    # 5. Record: a window every 4 s (--start-stride 4), the forecaster against the MLP.
     md += ["### Record: a window every 4 s (`--start-stride 4`)", "",
            "Point ADE [m], mean over persons; p paired one-sided over persons.", ""]
     head = ["recording", "persons 4.8 / 12 s", "forecaster", "built-in MLP", "CVM",
