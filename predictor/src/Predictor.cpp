@@ -6,6 +6,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -105,16 +106,35 @@ MoDPredictor::MoDPredictor(std::shared_ptr<const MapOfDynamics> map, PredictorOp
     po.mixture_cvm_share = 0.0;
     mixture_cvm_ = std::make_shared<ConstantVelocityPredictor>(po, is_free_, c);
   }
-  if (options_.component_draw == ComponentDraw::kCurrentVelocity && !mixtures_)
+  if (options_.component_draw != ComponentDraw::kWeights && !mixtures_)
+    throw InvalidArgument("predictor.component_draw = " + toString(options_.component_draw) +
+                          " needs a map that answers with mixtures, got '" + map_->typeName() +
+                          "'");
+  if (options_.component_draw == ComponentDraw::kPersistent && map_->hasDiscreteLocations())
     throw InvalidArgument(
-        "predictor.component_draw = current_velocity needs a map that answers with mixtures, got "
-        "'" +
-        map_->typeName() + "'");
+        "predictor.component_draw = persistent needs a continuous mixture map whose component j "
+        "is one output of the model everywhere (NeMo); the map '" +
+        map_->typeName() +
+        "' numbers its components per location: use current_velocity (docs/predictor.md)");
 }
 
-Velocity MoDPredictor::drawFrom(const Mixture& m, const Velocity& current, Rng& rng) const {
+Velocity MoDPredictor::drawFrom(const Mixture& m, const Velocity& current, int& mode,
+                                Rng& rng) const {
   if (options_.component_draw == ComponentDraw::kWeights) return m.sample(rng);
-  return m.sampleGiven(current.speed_mps, current.heading_rad, rng);
+  if (options_.component_draw == ComponentDraw::kCurrentVelocity)
+    return m.sampleGiven(current.speed_mps, current.heading_rad, rng);
+  // kPersistent: the first draw picks j from the posterior (one uniform, as sampleGiven), later
+  // draws keep it.
+  if (mode < 0 || static_cast<std::size_t>(mode) >= m.size()) {
+    const std::vector<double> r = m.responsibilities(current.speed_mps, current.heading_rad);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    const double u = uni(rng);
+    std::size_t j = 0;
+    for (double acc = r[0]; j + 1 < r.size() && !(u < acc); acc += r[++j]) {
+    }
+    mode = static_cast<int>(j);
+  }
+  return m.sampleFrom(static_cast<std::size_t>(mode), rng);
 }
 
 MoDPredictor::Draw MoDPredictor::drawDiscrete(const MapOfDynamics& map, double x_m, double y_m,
@@ -146,7 +166,8 @@ MoDPredictor::Draw MoDPredictor::drawDiscrete(const MapOfDynamics& map, double x
     for (double acc = p[0]; j + 1 < p.size() && acc <= u; acc += p[++j]) {
     }
     d.found = true;
-    d.v = drawFrom(*candidates[j].mixture, current, rng);
+    int no_mode = -1;  // persistent is refused on discrete maps
+    d.v = drawFrom(*candidates[j].mixture, current, no_mode, rng);
     d.log_density = pooledLogDensity(candidates, w, d.v.speed_mps, d.v.heading_rad);
     // The executed velocity is scored at the same place and time: keep the pool for it.
     d.pool = std::move(candidates);
@@ -175,7 +196,8 @@ MoDPredictor::Draw MoDPredictor::drawDiscrete(const MapOfDynamics& map, double x
   }
   const Mixture& m = *best->mixture;
   d.found = true;
-  d.v = drawFrom(m, current, rng);
+  int no_mode = -1;
+  d.v = drawFrom(m, current, no_mode, rng);
   d.log_density = m.logPdfFloored(d.v.speed_mps, d.v.heading_rad);
   d.mixture = &m;
   return d;
@@ -223,8 +245,59 @@ MoDPredictor::Draw MoDPredictor::draw(double x_m, double y_m, double t_s, const 
 }
 
 Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
-  const int steps = options_.numSteps();
   const int k = options_.num_rollouts - options_.mixtureCvmRollouts();
+  Prediction out;
+  if (options_.resample_factor > 1) {
+    // Importance resampling: k of factor · k candidates, without replacement, with probability
+    // ∝ exp(τ ℓ̄) (Gumbel top-k: the k largest τ ℓ̄_r + G_r, G_r standard Gumbel).
+    Prediction cand = rollOut(start, options_.resample_factor * k, rng);
+    const std::size_t n = cand.rollouts.size();
+    std::vector<double> ell(n, NAN);
+    double sum = 0.0;
+    int counted = 0;
+    for (std::size_t r = 0; r < n; ++r) {
+      double s = 0.0;
+      int m = 0;
+      for (const auto& p : cand.rollouts[r].points)
+        if (std::isfinite(p.executed_log_density)) {
+          s += p.executed_log_density;
+          ++m;
+        }
+      if (m > 0) {
+        ell[r] = s / m;
+        sum += ell[r];
+        ++counted;
+      }
+    }
+    const double fill = counted > 0 ? sum / counted : 0.0;
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    std::vector<std::pair<double, std::size_t>> keys(n);
+    for (std::size_t r = 0; r < n; ++r) {
+      double u = uni(rng);
+      if (!(u > 0.0)) u = 0.5;
+      const double l = std::isfinite(ell[r]) ? ell[r] : fill;
+      keys[r] = {options_.resample_temperature * l - std::log(-std::log(u)), r};
+    }
+    std::partial_sort(keys.begin(), keys.begin() + k, keys.end(),
+                      [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::vector<std::size_t> keep(k);
+    for (int i = 0; i < k; ++i) keep[i] = keys[i].second;
+    std::sort(keep.begin(), keep.end());
+    out.start = cand.start;
+    out.rollouts.reserve(k);
+    for (const std::size_t r : keep) out.rollouts.push_back(std::move(cand.rollouts[r]));
+  } else {
+    out = rollOut(start, k, rng);
+  }
+  if (mixture_cvm_) {
+    Prediction c = mixture_cvm_->predict(start, rng);
+    for (auto& r : c.rollouts) out.rollouts.push_back(std::move(r));
+  }
+  return out;
+}
+
+Prediction MoDPredictor::rollOut(const StartState& start, int k, Rng& rng) const {
+  const int steps = options_.numSteps();
   const double dt = options_.dt_s;
   struct State {
     double x, y, speed, heading;
@@ -269,6 +342,8 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
     }
   }
   const double heading_noise = options_.heading_noise_rad_per_sqrt_s * std::sqrt(dt);
+  const double speed_noise = options_.speed_noise_mps_per_sqrt_s * std::sqrt(dt);
+  std::vector<int> mode(k, -1);  // component_draw = persistent: each rollout's component
   std::normal_distribution<double> step_normal(0.0, 1.0);
   // Position noise of a step (none drawn when off); a displacement into an obstacle is not taken.
   const double position_noise = options_.position_noise_m_per_sqrt_s * std::sqrt(dt);
@@ -349,7 +424,7 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
         Draw d;
         if (!*mix) return d;
         d.found = true;
-        d.v = drawFrom(**mix, current, rng);
+        d.v = drawFrom(**mix, current, mode[r], rng);
         d.log_density = (*mix)->logPdfFloored(d.v.speed_mps, d.v.heading_rad);
         d.mixture = &**mix;
         return d;
@@ -373,17 +448,22 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
         const double heading = heading_noise > 0.0
                                    ? wrapTo2Pi(s.heading + heading_noise * step_normal(rng))
                                    : s.heading;
-        const double nx = s.x + s.speed * std::cos(heading) * dt;
-        const double ny = s.y + s.speed * std::sin(heading) * dt;
+        const double speed =
+            speed_noise > 0.0 ? std::max(0.0, s.speed + speed_noise * step_normal(rng)) : s.speed;
+        const double nx = s.x + speed * std::cos(heading) * dt;
+        const double ny = s.y + speed * std::sin(heading) * dt;
         if (!blocked(s, nx, ny)) {
           s.x = nx;
           s.y = ny;
           s.heading = heading;
+          s.speed = speed;
         }
       } else {
         bool moved = false;
         // One heading perturbation per step, kept through the occupancy redraws.
         const double perturb = heading_noise > 0.0 ? heading_noise * step_normal(rng) : 0.0;
+        // One speed perturbation per step, likewise (after the decay and the relaxation).
+        const double dspeed = speed_noise > 0.0 ? speed_noise * step_normal(rng) : 0.0;
         for (int attempt = 0;; ++attempt) {
           const double dtheta = std::abs(wrapToPi(d.v.heading_rad - s.heading));
           const double lambda = std::exp(-beta * dtheta * dtheta);
@@ -395,6 +475,7 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
             speed = std::max(0.0, lambda * d.v.speed_mps + (1.0 - lambda) * s.speed);
           else if (relax > 0.0 && std::isfinite(d.v.speed_mps))
             speed = std::max(0.0, s.speed + relax * (d.v.speed_mps - s.speed));
+          if (dspeed != 0.0) speed = std::max(0.0, speed + dspeed);
           const double nx = s.x + speed * std::cos(heading) * dt;
           const double ny = s.y + speed * std::sin(heading) * dt;
           if (!blocked(s, nx, ny)) {
@@ -419,10 +500,6 @@ Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
       out.rollouts[r].points.push_back(p);
     }
     if (!any) break;
-  }
-  if (mixture_cvm_) {
-    Prediction c = mixture_cvm_->predict(start, rng);
-    for (auto& r : c.rollouts) out.rollouts.push_back(std::move(r));
   }
   return out;
 }

@@ -54,11 +54,21 @@ std::string toString(LocationChoice v) {
 ComponentDraw parseComponentDraw(const std::string& name) {
   if (name == "weights") return ComponentDraw::kWeights;
   if (name == "current_velocity") return ComponentDraw::kCurrentVelocity;
-  throw InvalidArgument("component_draw = '" + name + "'; known: weights, current_velocity");
+  if (name == "persistent") return ComponentDraw::kPersistent;
+  throw InvalidArgument("component_draw = '" + name +
+                        "'; known: weights, current_velocity, persistent");
 }
 
 std::string toString(ComponentDraw v) {
-  return v == ComponentDraw::kWeights ? "weights" : "current_velocity";
+  switch (v) {
+    case ComponentDraw::kWeights:
+      return "weights";
+    case ComponentDraw::kCurrentVelocity:
+      return "current_velocity";
+    case ComponentDraw::kPersistent:
+      return "persistent";
+  }
+  return "weights";
 }
 
 StartVelocity parseStartVelocity(const std::string& name) {
@@ -199,6 +209,14 @@ void PredictorOptions::validate() const {
   validate::check("predictor.stop_rate_per_s", stop_rate_per_s, rules::stopRatePerS());
   validate::check("predictor.position_noise_m_per_sqrt_s", position_noise_m_per_sqrt_s,
                   rules::positionNoiseMPerSqrtS());
+  validate::check("predictor.speed_noise_mps_per_sqrt_s", speed_noise_mps_per_sqrt_s,
+                  rules::speedNoiseMpsPerSqrtS());
+  validate::check("predictor.resample_factor", resample_factor, rules::resampleFactor());
+  validate::check("predictor.resample_temperature", resample_temperature,
+                  rules::resampleTemperature());
+  validate::require(static_cast<double>(resample_factor) * num_rollouts <= 100000.0,
+                    "predictor.resample_factor", resample_factor,
+                    "resample_factor * num_rollouts must be <= 100000 candidates");
   validate::check("predictor.mixture_heading_sigma_rad", mixture_heading_sigma_rad,
                   rules::headingSigmaRad());
   validate::check("predictor.mixture_speed_sigma_mps", mixture_speed_sigma_mps,

@@ -86,7 +86,8 @@ const io::Fields<PredictorOptions>& predictorFields() {
                  rules::speedSigmaMps())
           .choice("component_draw", &O::component_draw,
                   "mixture component of a step: by weight, or given the current velocity",
-                  named(std::array{ComponentDraw::kWeights, ComponentDraw::kCurrentVelocity}))
+                  named(std::array{ComponentDraw::kWeights, ComponentDraw::kCurrentVelocity,
+                                   ComponentDraw::kPersistent}))
           .choice("start_noise_sampling", &O::start_noise_sampling,
                   "per-rollout start draws: independent, or a Latin hypercube over the k",
                   named(std::array{NoiseSampling::kRandom, NoiseSampling::kStratified}))
@@ -99,7 +100,17 @@ const io::Fields<PredictorOptions>& predictorFields() {
           .field("position_noise_m_per_sqrt_s", &O::position_noise_m_per_sqrt_s,
                  "position random walk: sigma * sqrt(dt) * N(0, 1) added to x and y every step "
                  "[m/sqrt(s)]",
-                 rules::positionNoiseMPerSqrtS());
+                 rules::positionNoiseMPerSqrtS())
+          .field("speed_noise_mps_per_sqrt_s", &O::speed_noise_mps_per_sqrt_s,
+                 "speed random walk: sigma * sqrt(dt) * N(0, 1) added every step [m/s/sqrt(s)]",
+                 rules::speedNoiseMpsPerSqrtS())
+          .field("resample_factor", &O::resample_factor,
+                 "importance resampling: roll out this many times k candidates, keep k (1: off)",
+                 rules::resampleFactor())
+          .field("resample_temperature", &O::resample_temperature,
+                 "keep a candidate with probability ~ exp(temperature * its mean executed "
+                 "log-density)",
+                 rules::resampleTemperature());
   return f;
 }
 

@@ -24,6 +24,9 @@ inline Rule startSpeedSigmaMps() { return Rule::nonNegative().because("0: off");
 inline Rule headingNoiseRadPerSqrtS() { return Rule::nonNegative().because("0: off"); }
 inline Rule positionNoiseMPerSqrtS() { return Rule::nonNegative().because("0: off"); }
 inline Rule stopRatePerS() { return Rule::nonNegative().because("0: off"); }
+inline Rule speedNoiseMpsPerSqrtS() { return Rule::nonNegative().because("0: off"); }
+inline Rule resampleFactor() { return Rule::closed(1, 100).because("1: off"); }
+inline Rule resampleTemperature() { return Rule::closed(0.0, 1000.0); }
 inline Rule groupRadiusM() { return Rule::nonNegative().because("0: off"); }
 inline Rule groupSpeedDifferenceMps() { return Rule::positive(); }
 inline Rule groupWeight() { return Rule::closed(0, 1); }

@@ -49,6 +49,13 @@ enum class ComponentDraw {
   /// speed and heading (Mixture::responsibilities): the flow the person is already walking with
   /// answers, not the flows of people walking elsewhere through the same place
   kCurrentVelocity,
+  /// A persistent mode per rollout: at its first map step the rollout draws component j from the
+  /// posterior given its start velocity (as kCurrentVelocity), and every later step draws from
+  /// the same component j, so that each rollout keeps the flow it started with instead of
+  /// choosing again at every step. It needs a continuous mixture map whose component j is one
+  /// output of the model everywhere (NeMo); a discrete map (a CLiFF-map, STeF) numbers its
+  /// components per location, so it is an error there.
+  kPersistent,
 };
 
 /// Where the start velocity of a prediction comes from (estimateStartState).
@@ -194,6 +201,20 @@ struct PredictorOptions {
   /// it the rollouts of a person who stands are stacked on one point, and the KDE of a stack puts
   /// the truth a few decimetres away at the clip of the KDE-NLL.
   double position_noise_m_per_sqrt_s = 0.0;
+  /// Speed noise per step (0: off, no random number drawn): every step of a map rollout that
+  /// moves adds σ √Δt · N(0, 1) to its speed (after the decay and the relaxation, before it
+  /// moves; a speed is never below 0), a random walk of the speed. The spread along the track it
+  /// gives grows as t^1.5, against t for start_speed_sigma_mps: with it the start noise can be
+  /// smaller, for a sharper core at short horizons and the same spread at long ones.
+  double speed_noise_mps_per_sqrt_s = 0.0;
+  /// Importance resampling (1: off): the predictor rolls out resample_factor · k' candidates (k'
+  /// the map rollouts; their start noise and stops drawn over all candidates) and keeps k' of
+  /// them, drawn without replacement with probability ∝ exp(resample_temperature · ℓ̄), ℓ̄ the
+  /// mean executed log-density of the candidate's steps under the map (Gumbel top-k; a candidate
+  /// without any density gets the mean ℓ̄ of the others). Paths that agree with the map along
+  /// their whole length are kept more often. Costs resample_factor times the rollouts.
+  int resample_factor = 1;
+  double resample_temperature = 1.0;
   /// The rollouts mixture_cvm_share gives the constant-velocity component.
   int mixtureCvmRollouts() const;
   /// Throws InvalidArgument naming the field, its value and the rule.
@@ -326,8 +347,11 @@ class MoDPredictor final : public Predictor {
   double pooledLogDensity(const std::vector<CandidateLocation>& candidates,
                           const std::vector<double>& weights, double speed_mps,
                           double heading_rad) const;
-  /// One velocity from the mixture, its component chosen by options_.component_draw.
-  Velocity drawFrom(const Mixture& m, const Velocity& current, Rng& rng) const;
+  /// One velocity from the mixture, its component chosen by options_.component_draw; `mode` is
+  /// the rollout's persistent component (kPersistent; −1 before its first draw).
+  Velocity drawFrom(const Mixture& m, const Velocity& current, int& mode, Rng& rng) const;
+  /// k map rollouts (no constant-velocity mixture, no resampling).
+  Prediction rollOut(const StartState& start, int k, Rng& rng) const;
   // True if the map has an intensity at (x, y, t) and it is below options_.min_coverage.
   bool lowCoverage(double x_m, double y_m, double t_s) const;
 
