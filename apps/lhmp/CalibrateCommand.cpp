@@ -10,8 +10,9 @@
 //   4. the sampler's spread, by an objective with KDE-NLL, minADE and point ADE all in it (J
 //      below): β with the start noise (stratified over the k rollouts), then the component
 //      draw, the speed relaxation, stops, heading and position noise, the mixture with the noisy
-//      constant velocity, the sampling rule and the point prediction's weight temperature, each
-//      tried against the best so far.
+//      constant velocity, the sampling rule, importance resampling of 2k candidates by their
+//      path likelihood and the point prediction's weight temperature, each tried against the
+//      best so far.
 // Writes the config (predictor, evaluation, cvm with rollouts = predictor.num_rollouts) and prints
 // every choice.
 
@@ -420,6 +421,20 @@ void run(const CalibrateArgs& a) {
     tryValue(o, "start_noise_sampling random");
     say("predictor.start_noise_sampling = " + predictor::toString(chosen.start_noise_sampling) +
         ": the lower J of stratified and random");
+  }
+  {
+    // Importance resampling: k of 2k candidates by their path likelihood under the map (a factor
+    // of 2 keeps lhmp predict within twice its time).
+    const predictor::PredictorOptions before = chosen;
+    for (const double tau : {0.25, 0.5, 1.0}) {
+      predictor::PredictorOptions o = before;
+      o.resample_factor = 2;
+      o.resample_temperature = tau;
+      tryValue(o, "resample_factor 2, resample_temperature " + num(tau));
+    }
+    say("predictor.resample_factor = " + std::to_string(chosen.resample_factor) +
+        ", predictor.resample_temperature = " + num(chosen.resample_temperature) +
+        ": the lowest J (factor 1, no resampling, is the value above)");
   }
   double temperature = 0.0;
   {

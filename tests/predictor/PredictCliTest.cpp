@@ -292,7 +292,8 @@ TEST(PredictCli, CalibrateWritesAConfigThatPredictAndTheBaselineRead) {
         "predictor.mixture_cvm_share", "validation persons", "predictor.component_draw",
         "predictor.speed_relaxation_time_s", "predictor.stop_rate_per_s",
         "predictor.heading_noise_rad_per_sqrt_s", "predictor.position_noise_m_per_sqrt_s",
-        "predictor.start_noise_sampling", "evaluation.weight_temperature"})
+        "predictor.start_noise_sampling", "predictor.resample_factor",
+        "evaluation.weight_temperature"})
     EXPECT_THAT(cal.output, HasSubstr(what)) << what;
   const auto j = readJson(d / "cal.json");
   const auto& c = j["config"];
