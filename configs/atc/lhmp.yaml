@@ -54,6 +54,15 @@
 # - evaluation.weight_temperature: 0 (with speed noise the density weights favour the map's
 #   typical speed, and stopped rollouts, over the person's own: 60 s ADE 16.8 m at 1, 11.1 m
 #   at 0).
+# 2026-12-24, issue #35 item 2, second round (same carve, same objective J, mean over seeds 42,
+# 1 and 2; docs/predictor.md, "A calibrated distribution of futures", second round): importance
+# resampling, each prediction rolls out 2 x 20 candidates and keeps 20 of them without
+# replacement with probability ~ exp(0.5 x the candidate's mean executed log-density under the
+# map): J 1.195 -> 1.144, mean KDE-NLL 6.97 -> 6.83 (temperature 0.1, 0.3, 0.5, 1 and factors
+# 3, 5, 8 tried; a factor of 2 keeps lhmp predict within twice its time). Tried and not kept: a
+# persistent component per rollout (component_draw: persistent, J +0.01), a speed random walk
+# (0.02-0.06 m/s/sqrt(s), with start speed noise 0.18-0.26), and on top of the resampling start
+# speed noise 0.30, position noise 0.2, start heading noise 0.05.
 predictor:
   dt_s: 1.0
   horizon_s: 60.0
@@ -81,6 +90,8 @@ predictor:
   speed_relaxation_time_s: 30.0
   speed_decay_time_s: 960.0
   speed_decay_exponent: 16.0
+  resample_factor: 2
+  resample_temperature: 0.5
 evaluation:
   observe_points: 4
   horizons_s: [10, 20, 30, 40, 50, 60]

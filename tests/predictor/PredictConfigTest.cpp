@@ -62,6 +62,10 @@ TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
   EXPECT_EQ(atc.predictor.component_draw, ComponentDraw::kCurrentVelocity);
   EXPECT_DOUBLE_EQ(atc.predictor.stop_rate_per_s, 0.005);
   EXPECT_DOUBLE_EQ(atc.predictor.position_noise_m_per_sqrt_s, 0.15);
+  // Second round: importance resampling of 2k candidates; the speed random walk stays off.
+  EXPECT_EQ(atc.predictor.resample_factor, 2);
+  EXPECT_DOUBLE_EQ(atc.predictor.resample_temperature, 0.5);
+  EXPECT_DOUBLE_EQ(atc.predictor.speed_noise_mps_per_sqrt_s, 0.0);
   // Every other shipped config leaves the new keys off.
   for (const char* name :
        {"configs/atc/lhmp_published.yaml", "configs/atc/lhmp_published_code.yaml",
@@ -71,6 +75,9 @@ TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
     EXPECT_DOUBLE_EQ(c.predictor.stop_rate_per_s, 0.0) << name;
     EXPECT_DOUBLE_EQ(c.predictor.position_noise_m_per_sqrt_s, 0.0) << name;
     EXPECT_DOUBLE_EQ(c.predictor.heading_noise_rad_per_sqrt_s, 0.0) << name;
+    EXPECT_EQ(c.predictor.resample_factor, 1) << name;
+    EXPECT_DOUBLE_EQ(c.predictor.speed_noise_mps_per_sqrt_s, 0.0) << name;
+    EXPECT_NE(c.predictor.component_draw, ComponentDraw::kPersistent) << name;
   }
   const auto noisy =
       loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp_cvm_noisy.yaml");
