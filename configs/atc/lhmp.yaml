@@ -62,7 +62,8 @@
 # 3, 5, 8 tried; a factor of 2 keeps lhmp predict within twice its time). Tried and not kept: a
 # persistent component per rollout (component_draw: persistent, J +0.01), a speed random walk
 # (0.02-0.06 m/s/sqrt(s), with start speed noise 0.18-0.26), and on top of the resampling start
-# speed noise 0.30, position noise 0.2, start heading noise 0.05.
+# speed noise 0.22 and 0.30, position noise 0.2, start heading noise 0.05, heading noise 0.05,
+# beta 1 and 4, stops 0.01, no speed relaxation (none lower by more than the seed-to-seed spread).
 predictor:
   dt_s: 1.0
   horizon_s: 60.0
