@@ -207,6 +207,7 @@ std::string trainingFingerprint(const ForecasterHeader& header, const Forecaster
                    {"stride", t.window_stride_steps},
                    {"seed", t.seed},
                    {"threads", resolveThreads(t.threads)}};
+  if (header.mixture()) j["training"]["mode_anchors"] = t.mode_anchors;
   j["windows"] = windows;
   return j.dump();
 }

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <random>
 #include <string>
 
 #include "ForecasterFile.hpp"
@@ -56,6 +57,75 @@ struct ThreadState {  // one per chunk of the batch
   Eigen::ArrayXf diff;  // one window's y − target (the L1 loss)
   double loss_sum = 0.0;
 };
+
+// The mixture's mode anchors (the symmetry breaking of its initialisation): K centres of the
+// windows' full-horizon targets (offsets [m], 2H values each) by k-means, seeded by k-means++
+// (D² sampling from a generator of the training seed) and 25 Lloyd iterations, on at most 20 000
+// windows (every ⌈n / 20 000⌉-th). Empty when fewer than K windows reach the full horizon.
+// Mode k's offsets start at anchor k (the output layer's bias), so each mode starts on its own
+// route and the responsibilities separate the routes from the first step: started alike, every
+// mode takes half of every route, the spreads grow to cover both, and the modes stay merged in
+// the mean (the collapse DISABLED_TwoRoutesGetAboutHalfTheWeightEach measured before).
+std::vector<std::vector<double>> modeAnchors(const ForecasterWindows& w,
+                                             const std::vector<std::uint32_t>& reached, int K,
+                                             int tw, std::uint64_t seed) {
+  std::vector<std::size_t> full;
+  for (std::size_t i = 0; i < w.n; ++i)
+    if (reached[i] == static_cast<std::uint32_t>(tw)) full.push_back(i);
+  if (static_cast<int>(full.size()) < K) return {};
+  const std::size_t stride = (full.size() + 19999) / 20000;
+  std::vector<const float*> pts;
+  for (std::size_t j = 0; j < full.size(); j += stride)
+    pts.push_back(w.targets.data() + full[j] * static_cast<std::size_t>(tw));
+  if (static_cast<int>(pts.size()) < K) return {};
+  const auto d2 = [tw](const float* a, const std::vector<double>& c) {
+    double s = 0;
+    for (int j = 0; j < tw; ++j) s += (a[j] - c[j]) * (a[j] - c[j]);
+    return s;
+  };
+  std::mt19937_64 rng(seed * 0x9e3779b97f4a7c15ull + 0x2u);
+  std::vector<std::vector<double>> c;
+  {
+    const float* first = pts[static_cast<std::size_t>(rng() % pts.size())];
+    c.emplace_back(first, first + tw);
+  }
+  std::vector<double> dmin(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) dmin[i] = d2(pts[i], c[0]);
+  while (static_cast<int>(c.size()) < K) {
+    double total = 0;
+    for (const double d : dmin) total += d;
+    std::size_t pick = 0;
+    if (total > 0) {
+      double u = std::uniform_real_distribution<double>(0.0, total)(rng);
+      while (pick + 1 < pts.size() && u >= dmin[pick]) u -= dmin[pick++];
+    } else {
+      pick = static_cast<std::size_t>(rng() % pts.size());
+    }
+    c.emplace_back(pts[pick], pts[pick] + tw);
+    for (std::size_t i = 0; i < pts.size(); ++i) dmin[i] = std::min(dmin[i], d2(pts[i], c.back()));
+  }
+  std::vector<int> label(pts.size(), 0);
+  for (int it = 0; it < 25; ++it) {
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      double best = d2(pts[i], c[0]);
+      label[i] = 0;
+      for (int k = 1; k < K; ++k) {
+        const double d = d2(pts[i], c[k]);
+        if (d < best) best = d, label[i] = k;
+      }
+    }
+    std::vector<std::vector<double>> sum(K, std::vector<double>(tw, 0.0));
+    std::vector<std::size_t> count(K, 0);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      ++count[label[i]];
+      for (int j = 0; j < tw; ++j) sum[label[i]][j] += pts[i][j];
+    }
+    for (int k = 0; k < K; ++k)  // an empty cluster keeps its centre
+      if (count[k] > 0)
+        for (int j = 0; j < tw; ++j) c[k][j] = sum[k][j] / static_cast<double>(count[k]);
+  }
+  return c;
+}
 
 }  // namespace
 
@@ -148,6 +218,15 @@ ForecasterModel trainForecaster(ForecasterHeader header,
     return prefix_masks ? mask_rows.data() + (tw - reached[idx])
                         : w.mask.data() + idx * static_cast<std::size_t>(tw);
   };
+  // A fresh mixture's modes start on the anchors (modeAnchors); a resumed run has its parameters.
+  if (mixture && opt.mode_anchors && epoch_done == 0 && step == 0) {
+    const auto anchors = modeAnchors(w, reached, K, tw, opt.seed);
+    const nn::LinearSlot& last = net.layers().back();
+    for (std::size_t k = 0; k < anchors.size(); ++k)
+      for (int j = 0; j < tw; ++j)
+        params[last.b + 3 * static_cast<std::size_t>(H) * k + j] =
+            static_cast<float>(anchors[k][j]);
+  }
   // Adam's chunks: the ones a pool.run over the P parameters would give each thread, run here on
   // the calling thread in thread order (the same arithmetic on the same slices, so bitwise the
   // result of running them in parallel; the update is too small to pay for a second hand-over to

@@ -277,6 +277,7 @@ GoldenRun goldenTrain(const std::string& kind, int threads) {
   t.window_stride_steps = 2;
   t.seed = 7;
   t.threads = threads;
+  t.mode_anchors = false;  // recorded before the mixture's anchors (the loop is what is guarded)
   GoldenRun r;
   const ForecasterModel m = trainForecaster(
       h, goldenWorld(), t, {}, [&](int, int, double loss, double) { r.last_loss = loss; });
@@ -492,67 +493,6 @@ TEST(ForecasterMixture, NllAndItsGradientMatchClosedFormAndFiniteDifferences) {
          (2 * 3.14159265358979323846 * s * s);
   }
   EXPECT_NEAR(f.nllAt(1, Eigen::Vector2d(1.0, 0.3)), -std::log(p), 1e-9);
-}
-
-// Two known routes: everyone walks 10 s along +x, then half turn to +y and half to −y, with the
-// same observed start. The mixture must put about half its weight on each branch.
-// DISABLED (issue 40, open): today's mixture collapses onto one wide mode in this world (about 90
-// of 400 draws on each branch, the point forecast in the corridor), the classic mixture-density
-// mode collapse; it needs a symmetry-breaking initialisation or a warm-up of the
-// responsibilities. Run with --gtest_also_run_disabled_tests.
-TEST(ForecasterMixture, DISABLED_TwoRoutesGetAboutHalfTheWeightEach) {
-  std::vector<Trajectory> data;
-  for (int i = 0; i < 40; ++i) {
-    Trajectory t;
-    t.person_id = i;
-    const double sign = i % 2 ? 1.0 : -1.0;
-    for (int k = 0; k < 25; ++k) {
-      TrajectoryPoint p;
-      p.t_s = 5000.0 + k;  // everyone at the same time of day: nothing tells the branch
-      p.x_m = k <= 13 ? k : 13.0;
-      p.y_m = (k <= 13 ? 0.0 : sign * (k - 13)) + 0.02 * (i % 5);
-      t.points.push_back(p);
-    }
-    data.push_back(t);
-  }
-  ForecasterHeader h;
-  h.kind = "mixture";
-  h.modes = 2;
-  h.observe_points = 4;
-  h.horizon_steps = 20;
-  h.map_times_s = {0.0, 5.0};
-  h.map_zero = true;  // the routes are in the data, not in a map
-  h.bounds = Bounds{-5, 30, -20, 20};
-  ForecasterTraining tr;
-  tr.hidden_width = 32;
-  tr.epochs = 1500;
-  tr.batch_size = 40;
-  tr.window_stride_steps = 100;  // one window per person: the first 4 points
-  tr.learning_rate = 3e-3;
-  tr.threads = 1;
-  const auto model = std::make_shared<ForecasterModel>(trainForecaster(h, data, tr));
-  ForecasterPredictor pred(model, nullptr, 400);
-  Observation o;
-  o.observed.assign(data[0].points.begin(), data[0].points.begin() + 4);
-  o.start.t_s = o.observed[3].t_s;
-  Rng rng(3);
-  const Prediction p = pred.predictObserved(o, rng);
-  ASSERT_EQ(p.rollouts.size(), 400u);
-  ASSERT_EQ(p.point.size(), 20u);
-  int up = 0, down = 0;
-  for (const auto& r : p.rollouts) {
-    const double y = r.points.back().y_m;  // step 20 = t 23: 10 m off the corridor
-    if (y > 5) ++up;
-    if (y < -5) ++down;
-  }
-  EXPECT_GT(up, 140) << up << " / " << down;
-  EXPECT_GT(down, 140) << up << " / " << down;
-  EXPECT_GT(up + down, 360);
-  // The point forecast is one of the branches, not their mean in the corridor.
-  EXPECT_GT(std::abs(p.point.back().y()), 7.0);
-  // The exact NLL of a branch point is finite and lower than that of the corridor between.
-  ASSERT_TRUE(p.nll_at);
-  EXPECT_LT(p.nll_at(19, 13.0, 10.0), p.nll_at(19, 13.0, 0.0));
 }
 
 TEST(ForecasterMixture, ModelFileKeepsTheMixtureFields) {

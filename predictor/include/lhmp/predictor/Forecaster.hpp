@@ -111,6 +111,11 @@ struct ForecasterTraining {
   int window_stride_steps = 3;  ///< a training window starts every this many grid steps
   std::uint64_t seed = 0;
   int threads = 0;  ///< 0: all cores (lhmp::resolveThreads); results depend on the count
+  /// Mixture: mode k's offsets start at the k-th k-means centre of the training windows'
+  /// full-horizon futures (the output layer's bias), so that the modes start apart and do not
+  /// collapse onto one wide mode; false: PyTorch's initialisation only (the models before
+  /// 2026-12-24).
+  bool mode_anchors = true;
   /// Throws InvalidArgument naming the key (`forecaster.<key> = value; rule`).
   void validate() const;
 };
