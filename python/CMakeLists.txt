@@ -10,7 +10,7 @@ set(LHMP_PYTHON_PACKAGE_DIR "${PROJECT_BINARY_DIR}/python/lhmp")
 # NO_EXTRAS: no link-time optimisation (the libraries it links are not LTO objects either, and the
 # LTO link takes minutes) and no stripping.
 pybind11_add_module(lhmp_python MODULE NO_EXTRAS src/Module.cpp src/MapBindings.cpp src/TaskBindings.cpp
-  src/ViewBindings.cpp)
+  src/ViewBindings.cpp src/ForecasterBindings.cpp)
 lhmp_target_options(lhmp_python)
 target_include_directories(lhmp_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lhmp_python PRIVATE lhmp::mod lhmp::io lhmp::eval lhmp::nemo lhmp::cliff

@@ -78,21 +78,8 @@ void run(const TrainForecasterArgs& a) {
     h.observe_points = cfg.evaluation.observe_points;
     h.horizon_steps = cfg.predictor.numSteps();
   } else {
-    std::vector<double> steps;
-    for (const auto& t : data.trajectories)
-      for (std::size_t i = 1; i < t.points.size(); ++i)
-        steps.push_back(t.points[i].t_s - t.points[i - 1].t_s);
-    if (steps.empty())
-      throw InvalidArgument("--data: no trajectory with two points in " +
-                            std::to_string(a.data.files.size()) + " file(s)");
-    std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
-    const double med = steps[steps.size() / 2];
-    // Round the median step to 0.01 s; 1 Hz data observes 4 points for 60 s, faster data 8
-    // points for 12 s (the ETH/UCY protocol at 0.4 s).
-    h.dt_s = std::max(0.01, std::round(med * 100.0) / 100.0);
-    const bool slow = h.dt_s >= 0.75;
-    h.observe_points = slow ? 4 : 8;
-    h.horizon_steps = static_cast<int>(std::lround((slow ? 60.0 : 12.0) / h.dt_s));
+    const double med = predictor::deriveForecasterGrid(
+        data.trajectories, h, "--data", " in " + std::to_string(a.data.files.size()) + " file(s)");
     info() << "train-forecaster: no --config; derived from the data: dt_s = "
            << formatNumber(h.dt_s) << " (median step " << formatNumber(med) << " s), "
            << "observe_points = " << h.observe_points
@@ -108,16 +95,7 @@ void run(const TrainForecasterArgs& a) {
   } else if (!a.data.bounds.empty()) {
     h.bounds = Bounds{a.data.bounds[0], a.data.bounds[1], a.data.bounds[2], a.data.bounds[3]};
   } else {
-    Bounds b{1e300, -1e300, 1e300, -1e300};
-    for (const auto& t : data.trajectories)
-      for (const auto& p : t.points) {
-        b.x_min = std::min(b.x_min, p.x_m);
-        b.x_max = std::max(b.x_max, p.x_m);
-        b.y_min = std::min(b.y_min, p.y_m);
-        b.y_max = std::max(b.y_max, p.y_m);
-      }
-    if (!(b.x_max > b.x_min) || !(b.y_max > b.y_min))
-      throw InvalidArgument("--data: the trajectories span no area; give --scale-bounds");
+    const Bounds b = predictor::trajectoryExtent(data.trajectories, "--data", "--scale-bounds");
     h.bounds = b;
     info() << "train-forecaster: position scaling from the data's extent [" << formatNumber(b.x_min)
            << ", " << formatNumber(b.x_max) << "] x [" << formatNumber(b.y_min) << ", "
@@ -126,10 +104,7 @@ void run(const TrainForecasterArgs& a) {
   predictor::ForecasterMaps maps;
   if (h.mixture()) {
     h.modes = a.modes;
-    const double H = h.dt_s * h.horizon_steps;
-    h.map_times_s = a.map_times_s.empty()
-                        ? std::vector<double>{0.0, H / 12, H / 6, H / 3, 2 * H / 3}
-                        : a.map_times_s;
+    h.map_times_s = a.map_times_s.empty() ? predictor::defaultMapTimes(h) : a.map_times_s;
     h.map_zero = a.zero_map;
     if (!a.zero_map) {
       maps.map = a.map.load();

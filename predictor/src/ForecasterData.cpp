@@ -1,9 +1,11 @@
 // The learned forecaster's data: grid resampling, the peer window rule, inputs and training
 // windows (Forecaster.hpp; docs/forecaster.md).
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -59,6 +61,44 @@ Trajectory resampleToGrid(const Trajectory& tr, double dt_s) {
     out.points[i].heading_rad = wrapTo2Pi(std::atan2(dy, dx));
   }
   return out;
+}
+
+double deriveForecasterGrid(const std::vector<Trajectory>& trajectories, ForecasterHeader& h,
+                            const std::string& key, const std::string& suffix) {
+  std::vector<double> steps;
+  for (const auto& t : trajectories)
+    for (std::size_t i = 1; i < t.points.size(); ++i)
+      steps.push_back(t.points[i].t_s - t.points[i - 1].t_s);
+  if (steps.empty()) throw InvalidArgument(key + ": no trajectory with two points" + suffix);
+  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+  const double med = steps[steps.size() / 2];
+  // Round the median step to 0.01 s; 1 Hz data observes 4 points for 60 s, faster data 8 points
+  // for 12 s (the ETH/UCY protocol at 0.4 s).
+  h.dt_s = std::max(0.01, std::round(med * 100.0) / 100.0);
+  const bool slow = h.dt_s >= 0.75;
+  h.observe_points = slow ? 4 : 8;
+  h.horizon_steps = static_cast<int>(std::lround((slow ? 60.0 : 12.0) / h.dt_s));
+  return med;
+}
+
+Bounds trajectoryExtent(const std::vector<Trajectory>& trajectories, const std::string& key,
+                        const std::string& hint) {
+  Bounds b{1e300, -1e300, 1e300, -1e300};
+  for (const auto& t : trajectories)
+    for (const auto& p : t.points) {
+      b.x_min = std::min(b.x_min, p.x_m);
+      b.x_max = std::max(b.x_max, p.x_m);
+      b.y_min = std::min(b.y_min, p.y_m);
+      b.y_max = std::max(b.y_max, p.y_m);
+    }
+  if (!(b.x_max > b.x_min) || !(b.y_max > b.y_min))
+    throw InvalidArgument(key + ": the trajectories span no area; give " + hint);
+  return b;
+}
+
+std::vector<double> defaultMapTimes(const ForecasterHeader& h) {
+  const double H = h.dt_s * h.horizon_steps;
+  return {0.0, H / 12, H / 6, H / 3, 2 * H / 3};
 }
 
 std::vector<Trajectory> peerWindows(const std::vector<Trajectory>& trajectories, double dt_s) {

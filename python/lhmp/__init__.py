@@ -15,6 +15,8 @@ also ValueError, IoError is an OSError, FileNotFound also a FileNotFoundError.
 from ._lhmp import (  # noqa: F401
     Error,
     FileNotFound,
+    Forecaster,
+    ForecasterTrainResult,
     InvalidArgument,
     IoError,
     Map,
@@ -23,19 +25,23 @@ from ._lhmp import (  # noqa: F401
     build_map,
     eval_nll,
     eval_predictor,
+    load_forecaster,
     load_map,
     map_formats,
     plan,
     predict,
     read_recordings,
+    train_forecaster,
     train_nemo,
+    trajectory_seed,
     view,
 )
 
 __all__ = [
-    "Error", "FileNotFound", "InvalidArgument", "IoError", "Map", "ParseError", "TrainResult",
-    "build_map", "eval_nll", "eval_predictor", "load_map", "map_formats", "plan", "predict",
-    "read_recordings", "train_nemo", "view", "columns",
+    "Error", "FileNotFound", "Forecaster", "ForecasterTrainResult", "InvalidArgument", "IoError",
+    "Map", "ParseError", "TrainResult", "build_map", "eval_nll", "eval_predictor",
+    "load_forecaster", "load_map", "map_formats", "plan", "predict", "read_recordings",
+    "train_forecaster", "train_nemo", "trajectory_seed", "view", "columns",
 ]
 
 

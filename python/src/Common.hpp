@@ -13,6 +13,11 @@
 #include "lhmp/mod/Data.hpp"
 #include "lhmp/mod/MapOfDynamics.hpp"
 
+namespace lhmp::predictor {
+class Predictor;
+struct PredictConfig;
+}  // namespace lhmp::predictor
+
 namespace lhmp::python {
 
 namespace py = pybind11;
@@ -47,8 +52,28 @@ py::dict samplesToDict(const std::vector<VelocitySample>& samples);
 /// A float64 array of the given shape, uninitialised.
 Array makeArray(std::vector<py::ssize_t> shape);
 
+/// Trajectories from files (read with the format's defaults and the persons selection), a
+/// read_recordings dict, or a list of {person_id, points} dicts or (M, 5) arrays
+/// (TaskBindings.cpp).
+std::vector<Trajectory> trajectoriesOf(const py::object& data, const std::string& data_format,
+                                       const std::string& persons);
+
+/// A predict config from a YAML path, a dict of the same keys, or None (the defaults).
+predictor::PredictConfig predictConfigOf(const py::object& config);
+
+/// ForecasterBindings.cpp: the learned forecaster of `forecaster` (a Forecaster handle or a model
+/// path) as `lhmp predict --predictor forecaster` makes it: the config checked against the model
+/// (the same `key = value; rule` refusals), the map checked against the model's content hash,
+/// and in cfg the group start velocity and the shrinkage toward constant velocity turned off
+/// (the mixture's point prediction: model). reads_map: whether the forecaster reads the map.
+std::unique_ptr<predictor::Predictor> makeForecaster(const py::object& forecaster,
+                                                     const std::shared_ptr<MapHandle>& map,
+                                                     predictor::PredictConfig& cfg,
+                                                     bool& reads_map);
+
 void bindMaps(py::module_& m);
 void bindTasks(py::module_& m);
-void bindView(py::module_& m);  ///< ViewBindings.cpp: lhmp.view
+void bindView(py::module_& m);        ///< ViewBindings.cpp: lhmp.view
+void bindForecaster(py::module_& m);  ///< ForecasterBindings.cpp: train_forecaster, load_forecaster
 
 }  // namespace lhmp::python

@@ -197,5 +197,6 @@ PYBIND11_MODULE(_lhmp, m) {
 
   lhmp::python::bindMaps(m);
   lhmp::python::bindTasks(m);
+  lhmp::python::bindForecaster(m);
   lhmp::python::bindView(m);
 }

@@ -77,8 +77,8 @@ std::vector<TrajectoryPoint> toTrack(const py::object& o, const char* name) {
   return out;
 }
 
-// Trajectories from files, a read_recordings dict, or a list of {person_id, points} dicts or
-// (M, 5) arrays.
+}  // namespace
+
 std::vector<Trajectory> trajectoriesOf(const py::object& data, const std::string& data_format,
                                        const std::string& persons) {
   if (isFileList(data)) {
@@ -112,10 +112,6 @@ std::vector<Trajectory> trajectoriesOf(const py::object& data, const std::string
   return out;
 }
 
-py::object parseJson(const std::string& text) {
-  return py::module_::import("json").attr("loads")(text);
-}
-
 predictor::PredictConfig predictConfigOf(const py::object& config) {
   if (config.is_none()) {
     predictor::PredictConfig c;
@@ -125,6 +121,12 @@ predictor::PredictConfig predictConfigOf(const py::object& config) {
   if (py::isinstance<py::dict>(config))
     return predictor::parsePredictConfig(dictAsYaml(config.cast<py::dict>()), "<config dict>");
   return predictor::loadPredictConfig(py::str(config).cast<std::string>());
+}
+
+namespace {
+
+py::object parseJson(const std::string& text) {
+  return py::module_::import("json").attr("loads")(text);
 }
 
 // The occupancy map of a map_server YAML path, or of an 8-bit image (row 0 at the top) with its
@@ -260,13 +262,45 @@ std::unique_ptr<predictor::Predictor> makePredictor(
   throw InvalidArgument("predictor = '" + kind + "'; known: mod, cvm");
 }
 
+// The predictor kind: `predictor`, else "forecaster" with a forecaster, else "mod"; the
+// forecaster is read by predictor "forecaster" only (as lhmp predict's --forecaster).
+std::string predictorKind(const std::optional<std::string>& kind, const py::object& forecaster) {
+  const std::string k = kind.value_or(forecaster.is_none() ? "mod" : "forecaster");
+  if (!forecaster.is_none() && k != "forecaster")
+    throw InvalidArgument("forecaster is read by predictor = 'forecaster' only (predictor = '" + k +
+                          "')");
+  return k;
+}
+
+std::unique_ptr<predictor::Predictor> makeAny(
+    const std::string& kind, const std::shared_ptr<MapHandle>& map, predictor::PredictConfig& cfg,
+    const std::shared_ptr<const occupancy::OccupancyMap>& occ, const py::object& forecaster,
+    bool& reads_map) {
+  if (kind != "forecaster") return makePredictor(kind, map, cfg, occ);
+  if (forecaster.is_none())
+    throw InvalidArgument("predictor = 'forecaster' needs forecaster= (lhmp.load_forecaster)");
+  return makeForecaster(forecaster, map, cfg, reads_map);  // ForecasterBindings.cpp
+}
+
 py::dict predict(const std::shared_ptr<MapHandle>& map, const py::object& observed,
-                 const py::object& config, std::uint64_t seed, const std::string& kind,
-                 const py::object& occupancy) {
-  const auto cfg = predictConfigOf(config);
-  const auto track = toTrack(observed, "observed");
+                 const py::object& config, std::uint64_t seed,
+                 const std::optional<std::string>& predictor_kind, const py::object& occupancy,
+                 const py::object& forecaster) {
+  const std::string kind = predictorKind(predictor_kind, forecaster);
+  auto cfg = predictConfigOf(config);
+  auto track = toTrack(observed, "observed");
   const auto occ = occupancyOf(occupancy, 0.05, {0.0, 0.0});
-  const auto pred = makePredictor(kind, map, cfg, occ);
+  bool reads_map = false;
+  const auto pred = makeAny(kind, map, cfg, occ, forecaster, reads_map);
+  const auto window = static_cast<std::size_t>(cfg.evaluation.observe_points);
+  if (kind == "forecaster") {
+    // The forecaster reads the last evaluation.observe_points points (its window).
+    if (track.size() < window)
+      throw InvalidArgument(
+          "observed: " + std::to_string(track.size()) +
+          " points; the forecaster needs evaluation.observe_points = " + std::to_string(window));
+    track.erase(track.begin(), track.end() - static_cast<std::ptrdiff_t>(window));
+  }
   predictor::Prediction p;
   const int steps = cfg.predictor.numSteps();
   std::size_t best = 0;
@@ -275,9 +309,14 @@ py::dict predict(const std::shared_ptr<MapHandle>& map, const py::object& observ
     py::gil_scoped_release release;
     // The predictor's own window, as lhmp predict and eval_predictor take it: cvm.* replaces
     // predictor.velocity_sigma_steps for the constant-velocity predictor (CvmOptions::apply).
-    const auto start = predictor::estimateStartState(track, pred->options().velocity_sigma_steps);
     Rng rng(seed);
-    p = pred->predict(start, rng);
+    if (kind == "forecaster") {
+      const auto start = predictor::estimateStartState(track, pred->options());
+      p = pred->predictObserved(predictor::Observation{start, track}, rng);
+    } else {
+      const auto start = predictor::estimateStartState(track, pred->options().velocity_sigma_steps);
+      p = pred->predict(start, rng);
+    }
     best = predictor::mostLikelyRollout(p, steps);
     point = predictor::pointPrediction(p, steps, cfg.evaluation, cfg.predictor.dt_s);
   }
@@ -324,12 +363,15 @@ py::dict predict(const std::shared_ptr<MapHandle>& map, const py::object& observ
 }
 
 py::object evalPredictor(const std::shared_ptr<MapHandle>& map, const py::object& data,
-                         const py::object& config, const std::string& kind, std::uint64_t seed,
-                         int threads, const py::object& occupancy, const std::string& data_format,
-                         const std::string& persons) {
-  const auto cfg = predictConfigOf(config);
+                         const py::object& config, const std::optional<std::string>& predictor_kind,
+                         std::uint64_t seed, int threads, const py::object& occupancy,
+                         const std::string& data_format, const std::string& persons,
+                         const py::object& forecaster) {
+  const std::string kind = predictorKind(predictor_kind, forecaster);
+  auto cfg = predictConfigOf(config);
   const auto occ = occupancyOf(occupancy, 0.05, {0.0, 0.0});
-  const auto pred = makePredictor(kind, map, cfg, occ);
+  bool reads_map = false;
+  const auto pred = makeAny(kind, map, cfg, occ, forecaster, reads_map);
   const auto trajectories = trajectoriesOf(data, data_format, persons);
   // The group start velocity's neighbours: everyone in the files, or the trajectories given.
   std::optional<predictor::NeighbourIndex> neighbours;
@@ -339,8 +381,10 @@ py::object evalPredictor(const std::shared_ptr<MapHandle>& map, const py::object
                            : trajectories);
   predictor::RunContext ctx;
   ctx.predictor = kind;
-  ctx.map_path = map && kind == "mod" ? map->path : "";
-  ctx.map_type = map && kind == "mod" ? map->map->typeName() : "";
+  // As lhmp predict: the map of the mod predictor, or the one a mixture forecaster reads.
+  reads_map = reads_map || kind == "mod";
+  ctx.map_path = map && reads_map ? map->path : "";
+  ctx.map_type = map && reads_map ? map->map->typeName() : "";
   if (!occupancy.is_none()) ctx.occupancy_path = py::str(occupancy).cast<std::string>();
   if (isFileList(data)) ctx.data_files = fileList(data);
   ctx.persons = persons;
@@ -493,17 +537,23 @@ void bindTasks(py::module_& m) {
         "Builds a classical map as `lhmp build` (type cliff, online-cliff or stef; config None: "
         "one static CLiFF-map with the defaults), writes it to out and returns it loaded");
   m.def("predict", &predict, py::arg("map"), py::arg("observed"), py::arg("config") = py::none(),
-        py::arg("seed") = 42, py::arg("predictor") = "mod", py::arg("occupancy") = py::none(),
-        "Predicts from an observed track (M, 5: t, x, y, speed, heading). Returns a dict: start, "
-        "times (S,), rollouts (k, S, 2; NaN after a stop), log_density (k, S), lengths, stopped, "
-        "most_likely, point (S, 2: the configured point prediction)");
+        py::arg("seed") = 42, py::arg("predictor") = py::none(), py::arg("occupancy") = py::none(),
+        py::arg("forecaster") = py::none(),
+        "Predicts from an observed track (M, 5: t, x, y, speed, heading). predictor: mod "
+        "(default), cvm or forecaster (the default with forecaster=: a Forecaster or a model "
+        "path; it reads the last evaluation.observe_points points, and a mixture needs the map it "
+        "was trained with). Returns a dict: start, times (S,), rollouts (k, S, 2; NaN after a "
+        "stop), log_density (k, S), lengths, stopped, most_likely, point (S, 2: the configured "
+        "point prediction)");
   m.def("eval_predictor", &evalPredictor, py::arg("map"), py::arg("data"),
-        py::arg("config") = py::none(), py::arg("predictor") = "mod", py::arg("seed") = 42,
+        py::arg("config") = py::none(), py::arg("predictor") = py::none(), py::arg("seed") = 42,
         py::arg("threads") = 0, py::arg("occupancy") = py::none(), py::arg("data_format") = "atc",
-        py::arg("persons") = "all",
-        "ADE/FDE per horizon as `lhmp predict`: returns its summary JSON as a dict. With "
-        "predictor.group_radius_m > 0 the neighbours are everyone in the files (any persons), or "
-        "the trajectories given as they are");
+        py::arg("persons") = "all", py::arg("forecaster") = py::none(),
+        "ADE/FDE per horizon as `lhmp predict`: returns its summary JSON as a dict. predictor: "
+        "mod (default), cvm or forecaster (the default with forecaster=, as `lhmp predict "
+        "--predictor forecaster --forecaster F`). With predictor.group_radius_m > 0 the "
+        "neighbours are everyone in the files (any persons), or the trajectories given as they "
+        "are");
   m.def("plan", &plan, py::arg("map"), py::arg("occupancy"), py::arg("start"), py::arg("goal"),
         py::arg("time") = 0.0, py::arg("config") = py::none(), py::arg("w_c") = py::none(),
         py::arg("seed") = py::none(), py::arg("iterations") = py::none(),

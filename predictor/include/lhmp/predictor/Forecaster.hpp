@@ -100,6 +100,19 @@ MixtureForecast decodeMixture(const float* out, int K, int H);
 /// (header.observe_points of them, sorted by time).
 void forecasterInput(const ForecasterHeader& header, const TrajectoryPoint* observed, float* out);
 
+/// `lhmp train-forecaster` without --config: dt the median time step of the trajectories rounded
+/// to 0.01 s (at least 0.01 s); at >= 0.75 s steps 4 observed points and 60 s, otherwise 8 points
+/// and 12 s. Sets header.dt_s, observe_points and horizon_steps and returns the median step [s];
+/// throws InvalidArgument "KEY: no trajectory with two points SUFFIX" when none has two.
+double deriveForecasterGrid(const std::vector<Trajectory>& trajectories, ForecasterHeader& header,
+                            const std::string& key, const std::string& suffix = "");
+/// The trajectories' extent (the position scaling without --scale-bounds or --bounds); throws
+/// InvalidArgument "KEY: the trajectories span no area; give HINT" when they span none.
+Bounds trajectoryExtent(const std::vector<Trajectory>& trajectories, const std::string& key,
+                        const std::string& hint);
+/// The mixture's default map times: the horizon × 0, 1/12, 1/6, 1/3, 2/3.
+std::vector<double> defaultMapTimes(const ForecasterHeader& header);
+
 /// Training settings (`lhmp train-forecaster`); every default is the peer.
 struct ForecasterTraining {
   int hidden_width = 256;

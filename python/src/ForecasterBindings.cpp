@@ -1,0 +1,344 @@
+// lhmp.train_forecaster, lhmp.load_forecaster and lhmp.Forecaster (docs/python.md): the library
+// calls behind `lhmp train-forecaster`, and the forecaster of `lhmp predict --predictor
+// forecaster` for lhmp.predict and lhmp.eval_predictor (makeForecaster). The refusals are the
+// CLI's, with the Python argument names. Training releases the GIL.
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+#include "Common.hpp"
+#include "lhmp/io/DataReaders.hpp"
+#include "lhmp/io/MapIO.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
+#include "lhmp/mod/Validate.hpp"
+#include "lhmp/predictor/Forecaster.hpp"
+#include "lhmp/predictor/Predictor.hpp"
+#include "lhmp/predictor/PredictorConfig.hpp"
+
+namespace lhmp::python {
+namespace {
+
+/// What a Python `Forecaster` holds: the model (const, shared by every predictor made from it)
+/// and the file it was read from or written to ("" for none).
+struct ForecasterHandle {
+  std::shared_ptr<const predictor::ForecasterModel> model;
+  std::string path;
+};
+
+std::string reprOf(const ForecasterHandle& f) {
+  const auto& h = f.model->header;
+  std::ostringstream s;
+  s << "<lhmp.Forecaster kind=" << h.kind << " dt=" << formatNumber(h.dt_s)
+    << " s observe_points=" << h.observe_points
+    << " horizon=" << formatNumber(h.dt_s * h.horizon_steps) << " s (" << h.horizon_steps
+    << " steps)";
+  if (h.mixture()) {
+    s << " modes=" << h.modes;
+    if (h.map_zero)
+      s << " map=zero (ablation)";
+    else
+      s << " map=" << h.map_type << " hash=" << h.map_hash;
+  } else {
+    s << " map=none";
+  }
+  s << " params=" << f.model->params.size();
+  if (!f.path.empty()) s << " path='" << f.path << "'";
+  s << ">";
+  return s.str();
+}
+
+std::shared_ptr<ForecasterHandle> loadForecasterFile(const std::string& path) {
+  auto f = std::make_shared<ForecasterHandle>();
+  f->path = path;
+  py::gil_scoped_release release;
+  f->model = std::make_shared<const predictor::ForecasterModel>(predictor::loadForecaster(path));
+  return f;
+}
+
+/// A map argument: a Map (its file is what the model's content hash is of) or a path.
+std::shared_ptr<MapHandle> mapOf(const py::object& o, const char* name, double radius) {
+  if (o.is_none()) return nullptr;
+  if (py::isinstance<MapHandle>(o)) return o.cast<std::shared_ptr<MapHandle>>();
+  if (!py::isinstance<py::str>(o) && !py::hasattr(o, "__fspath__"))
+    throw InvalidArgument(std::string(name) + ": a Map (lhmp.load_map) or a map path expected");
+  auto h = std::make_shared<MapHandle>();
+  h->path = py::str(o).cast<std::string>();
+  h->radius_m = radius;
+  io::MapLoadOptions lo;
+  lo.radius_m = radius;
+  py::gil_scoped_release release;
+  h->map = io::loadMap(h->path, "", lo);
+  return h;
+}
+
+/// The file behind a map handle; a map made in memory has none, and the model needs its hash.
+const std::string& mapFile(const MapHandle& m, const char* name) {
+  if (m.path.empty())
+    throw InvalidArgument(std::string(name) +
+                          ": a map made in memory has no file; the forecaster stores the content "
+                          "hash of its map file (give a map written with out= or loaded with "
+                          "lhmp.load_map)");
+  return m.path;
+}
+
+struct ForecasterTrainOutcome {
+  std::shared_ptr<ForecasterHandle> forecaster;
+  py::list history;                  // {epoch, loss, seconds} per epoch
+  std::vector<std::string> derived;  // the settings derived from the data, as the CLI prints them
+};
+
+ForecasterTrainOutcome trainForecaster(
+    const py::object& data, const std::optional<std::string>& out,
+    const std::optional<std::string>& kind_arg, const py::object& map_arg,
+    const std::optional<std::vector<py::object>>& fold_maps, int modes,
+    const std::optional<std::vector<double>>& map_times, bool zero_map, const py::object& config,
+    const std::optional<std::vector<double>>& scale_bounds, std::optional<int> epochs,
+    std::uint64_t seed, int threads, int window_stride,
+    const std::optional<std::string>& checkpoint, bool resume, const std::string& data_format,
+    const std::string& persons, double radius) {
+  // The CLI's checks, in its order and with its messages (the argument names of Python).
+  const std::string kind = kind_arg.value_or("mixture");
+  if (kind != "mlp" && kind != "mixture")
+    throw InvalidArgument("kind = '" + kind + "'; known: mlp, mixture");
+  const bool with_map = !map_arg.is_none();
+  if (kind == "mlp" && (with_map || fold_maps || zero_map))
+    throw InvalidArgument(
+        "kind = 'mlp' is the map-free baseline: it takes no map, fold_maps or zero_map_inputs");
+  if (kind == "mixture" && !with_map && !zero_map)
+    throw InvalidArgument(
+        "the map-conditioned forecaster needs map= (or zero_map_inputs=True for the ablation; "
+        "kind='mlp' for the map-free baseline)");
+  if (zero_map && (with_map || fold_maps))
+    throw InvalidArgument("zero_map_inputs reads no map: drop map and fold_maps");
+  if (fold_maps && fold_maps->size() != 2)
+    throw InvalidArgument(
+        "fold_maps: two maps (built without the even-id and without the odd-id persons); got " +
+        std::to_string(fold_maps->size()));
+  validate::check("modes", modes, Rule::closed(1, 64));
+  if (map_times)
+    for (const double t : *map_times) validate::check("map_times", t, Rule::closed(0, 1e6));
+  if (epochs) validate::check("epochs", *epochs, Rule::closed(1, 1 << 20));
+  validate::check("threads", threads, Rule::closed(0, 1024));
+  validate::check("window_stride", window_stride, Rule::closed(1, 1 << 20));
+  validate::check("radius", radius, Rule::positive());
+  if (resume && !out && !checkpoint)
+    throw InvalidArgument("resume: needs checkpoint= (or out=, whose OUT.ckpt it reads)");
+
+  const std::vector<Trajectory> trajectories = trajectoriesOf(data, data_format, persons);
+  ForecasterTrainOutcome o;
+  predictor::ForecasterHeader h;
+  h.kind = kind;
+  if (!config.is_none()) {
+    const auto cfg = predictConfigOf(config);
+    h.dt_s = cfg.predictor.dt_s;
+    h.observe_points = cfg.evaluation.observe_points;
+    h.horizon_steps = cfg.predictor.numSteps();
+  } else {
+    const double med = predictor::deriveForecasterGrid(trajectories, h, "data");
+    o.derived.push_back("dt_s = " + formatNumber(h.dt_s) + " (median step " + formatNumber(med) +
+                        " s)");
+    o.derived.push_back("observe_points = " + std::to_string(h.observe_points));
+    o.derived.push_back("horizon_s = " + formatNumber(h.dt_s * h.horizon_steps));
+  }
+  if (scale_bounds) {
+    const auto& b = *scale_bounds;
+    if (b.size() != 4 || !(b[1] > b[0]) || !(b[3] > b[2]))
+      throw InvalidArgument(
+          "scale_bounds: 4 values x_min x_max y_min y_max with x_min < x_max, y_min < y_max");
+    h.bounds = Bounds{b[0], b[1], b[2], b[3]};
+  } else {
+    h.bounds = predictor::trajectoryExtent(trajectories, "data", "scale_bounds");
+    o.derived.push_back("position scaling from the data's extent [" + formatNumber(h.bounds.x_min) +
+                        ", " + formatNumber(h.bounds.x_max) + "] x [" +
+                        formatNumber(h.bounds.y_min) + ", " + formatNumber(h.bounds.y_max) + "]");
+  }
+  predictor::ForecasterMaps maps;
+  if (h.mixture()) {
+    h.modes = modes;
+    h.map_times_s = map_times ? *map_times : predictor::defaultMapTimes(h);
+    h.map_zero = zero_map;
+    if (!zero_map) {
+      const auto m = mapOf(map_arg, "map", radius);
+      maps.map = m->map;
+      h.map_type = m->map->typeName();
+      h.map_hash = predictor::fileContentHash(mapFile(*m, "map"));
+      for (std::size_t f = 0; fold_maps && f < 2; ++f)
+        maps.fold[f] = mapOf((*fold_maps)[f], "fold_maps", radius)->map;
+    }
+  }
+  predictor::ForecasterTraining t;
+  if (epochs) t.epochs = *epochs;
+  t.seed = seed;
+  t.threads = threads;
+  t.window_stride_steps = window_stride;
+  predictor::ForecasterCheckpoint ck;
+  ck.path = checkpoint ? *checkpoint : (out ? *out + ".ckpt" : "");
+  ck.resume = resume;
+  std::vector<std::array<double, 3>> epochs_seen;
+  predictor::ForecasterModel model;
+  {
+    py::gil_scoped_release release;
+    model = predictor::trainForecaster(
+        h, trajectories, t, ck,
+        [&epochs_seen](int e, int, double loss, double s) {
+          epochs_seen.push_back({static_cast<double>(e), loss, s});
+        },
+        &maps);
+    if (out) predictor::saveForecaster(model, *out);
+  }
+  for (const auto& e : epochs_seen) {
+    py::dict d;
+    d["epoch"] = static_cast<int>(e[0]);
+    d["loss"] = e[1];
+    d["seconds"] = e[2];
+    o.history.append(d);
+  }
+  o.forecaster = std::make_shared<ForecasterHandle>();
+  o.forecaster->model = std::make_shared<const predictor::ForecasterModel>(std::move(model));
+  o.forecaster->path = out.value_or("");
+  return o;
+}
+
+py::dict headerDict(const predictor::ForecasterHeader& h) {
+  py::dict d;
+  d["kind"] = h.kind;
+  d["dt_s"] = h.dt_s;
+  d["observe_points"] = h.observe_points;
+  d["horizon_steps"] = h.horizon_steps;
+  d["bounds"] = std::vector<double>{h.bounds.x_min, h.bounds.x_max, h.bounds.y_min, h.bounds.y_max};
+  d["time_mode"] = h.time_mode;
+  d["widths"] = h.widths;
+  d["map_type"] = h.map_type;
+  d["map_hash"] = h.map_hash;
+  d["modes"] = h.modes;
+  d["map_times_s"] = h.map_times_s;
+  d["map_zero"] = h.map_zero;
+  return d;
+}
+
+}  // namespace
+
+std::unique_ptr<predictor::Predictor> makeForecaster(const py::object& forecaster,
+                                                     const std::shared_ptr<MapHandle>& map,
+                                                     predictor::PredictConfig& cfg,
+                                                     bool& reads_map) {
+  std::shared_ptr<ForecasterHandle> f;
+  if (py::isinstance<ForecasterHandle>(forecaster))
+    f = forecaster.cast<std::shared_ptr<ForecasterHandle>>();
+  else if (py::isinstance<py::str>(forecaster) || py::hasattr(forecaster, "__fspath__"))
+    f = loadForecasterFile(py::str(forecaster).cast<std::string>());
+  else
+    throw InvalidArgument(
+        "forecaster: a Forecaster (lhmp.load_forecaster) or a model path expected");
+  const auto& h = f->model->header;
+  const std::string name = f->path.empty() ? std::string("the forecaster") : f->path;
+  predictor::checkForecasterConfig(h, cfg.predictor.dt_s, cfg.predictor.horizon_s,
+                                   cfg.evaluation.observe_points, name);
+  const bool needs_map = h.mixture() && !h.map_zero;
+  if (!needs_map && map)
+    throw InvalidArgument("map: the forecaster " + name + " reads no map (" +
+                          (h.mixture() ? "map inputs set to zero" : "the map-free MLP") +
+                          "); give map=None");
+  std::shared_ptr<const MapOfDynamics> m;
+  if (needs_map) {
+    if (!map)
+      throw InvalidArgument("predictor = 'forecaster': " + name + " was trained with a " +
+                            h.map_type + " map (content hash " + h.map_hash + "); give it as map");
+    const std::string& file = mapFile(*map, "map");
+    const std::string hash = predictor::fileContentHash(file);
+    if (hash != h.map_hash)
+      throw InvalidArgument("map = " + file +
+                            "; must be the map the forecaster was trained with (content hash " +
+                            hash + ", the model's " + h.map_hash + ")");
+    m = map->map;
+  }
+  reads_map = needs_map;
+  // As lhmp predict: no group start velocity, no shrinkage toward constant velocity; the mixture's
+  // point forecast is its most likely mode.
+  cfg.predictor.group_radius_m = 0.0;
+  cfg.evaluation.cvm_blend_time_s = 0.0;
+  if (h.mixture()) cfg.evaluation.point_prediction = predictor::PointPrediction::kModel;
+  return std::make_unique<predictor::ForecasterPredictor>(f->model, m, cfg.predictor.num_rollouts);
+}
+
+void bindForecaster(py::module_& m) {
+  py::class_<ForecasterHandle, std::shared_ptr<ForecasterHandle>>(
+      m, "Forecaster",
+      "A learned forecaster (lhmp.train_forecaster, lhmp.load_forecaster): give it to "
+      "lhmp.predict or lhmp.eval_predictor as forecaster=")
+      .def_property_readonly("kind", [](const ForecasterHandle& f) { return f.model->header.kind; })
+      .def_property_readonly("dt", [](const ForecasterHandle& f) { return f.model->header.dt_s; })
+      .def_property_readonly(
+          "observe_points",
+          [](const ForecasterHandle& f) { return f.model->header.observe_points; })
+      .def_property_readonly(
+          "horizon_steps", [](const ForecasterHandle& f) { return f.model->header.horizon_steps; })
+      .def_property_readonly(
+          "horizon",
+          [](const ForecasterHandle& f) {
+            return f.model->header.dt_s * f.model->header.horizon_steps;
+          },
+          "The horizon [s]")
+      .def_property_readonly("map_type",
+                             [](const ForecasterHandle& f) { return f.model->header.map_type; })
+      .def_property_readonly("map_hash",
+                             [](const ForecasterHandle& f) { return f.model->header.map_hash; })
+      .def_property_readonly("modes",
+                             [](const ForecasterHandle& f) { return f.model->header.modes; })
+      .def_property_readonly(
+          "path", [](const ForecasterHandle& f) { return f.path; },
+          "The model file (\"\" for a model trained without out=)")
+      .def_property_readonly(
+          "header", [](const ForecasterHandle& f) { return headerDict(f.model->header); },
+          "Every field of the model file's header line")
+      .def_property_readonly("params",
+                             [](const ForecasterHandle& f) { return f.model->params.size(); })
+      .def(
+          "save",
+          [](ForecasterHandle& f, const std::string& path) {
+            {
+              py::gil_scoped_release release;
+              predictor::saveForecaster(*f.model, path);
+            }
+            f.path = path;
+          },
+          py::arg("path"), "Writes the model file (atomically)")
+      .def("__repr__", &reprOf);
+
+  py::class_<ForecasterTrainOutcome>(m, "ForecasterTrainResult", "The outcome of train_forecaster")
+      .def_readonly("forecaster", &ForecasterTrainOutcome::forecaster)
+      .def_readonly("history", &ForecasterTrainOutcome::history,
+                    "One dict per epoch: epoch, loss (m for mlp, nats per step for mixture), "
+                    "seconds")
+      .def_readonly("derived", &ForecasterTrainOutcome::derived,
+                    "The settings derived from the data (without config / scale_bounds)");
+
+  m.def("train_forecaster", &trainForecaster, py::arg("data"), py::arg("out") = py::none(),
+        py::arg("kind") = py::none(), py::arg("map") = py::none(),
+        py::arg("fold_maps") = py::none(), py::arg("modes") = 3, py::arg("map_times") = py::none(),
+        py::arg("zero_map_inputs") = false, py::arg("config") = py::none(),
+        py::arg("scale_bounds") = py::none(), py::arg("epochs") = py::none(), py::arg("seed") = 0,
+        py::arg("threads") = 0, py::arg("window_stride") = 3, py::arg("checkpoint") = py::none(),
+        py::arg("resume") = false, py::arg("data_format") = "atc", py::arg("persons") = "all",
+        py::arg("radius") = 1.0,
+        "Trains a learned forecaster as `lhmp train-forecaster` (the same model for the same "
+        "settings, seed and threads). data: recording file(s), a read_recordings dict or a list "
+        "of tracks; kind: 'mixture' (default, needs map: a Map loaded from its file, or a path) "
+        "or 'mlp'; fold_maps: two maps for cross-fitting; config: a predict config (path or "
+        "dict) whose dt, observe_points and horizon the model takes (None: derived from the "
+        "data); scale_bounds: (x_min, x_max, y_min, y_max); out: model file (checkpoint: "
+        "OUT.ckpt unless given). Returns a ForecasterTrainResult");
+  m.def("trajectory_seed", &predictor::trajectorySeed, py::arg("seed"), py::arg("index"),
+        "The seed of trajectory `index` (its position in the window list) in lhmp predict "
+        "--seed SEED and eval_predictor: predict(..., seed=trajectory_seed(S, i)) on its "
+        "observed window draws its rollouts");
+  m.def(
+      "load_forecaster",
+      [](const py::object& path) { return loadForecasterFile(py::str(path).cast<std::string>()); },
+      py::arg("path"), "Reads a model file of lhmp train-forecaster (.lhmpf) as a Forecaster");
+}
+
+}  // namespace lhmp::python

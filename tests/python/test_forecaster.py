@@ -1,0 +1,193 @@
+"""The learned forecasters from Python (lhmp.train_forecaster, lhmp.load_forecaster, forecaster=
+in lhmp.predict and lhmp.eval_predictor) against `lhmp train-forecaster` and `lhmp predict
+--predictor forecaster` of the same build (docs/python.md, docs/forecaster.md)."""
+
+import csv
+import io
+import json
+
+import numpy as np
+import pytest
+
+import lhmp
+from conftest import ATC_CLIFF, ATC_TEST, ATC_TRAIN, SOURCE, cli_error
+
+ATC_CONFIG = SOURCE / "configs" / "atc" / "lhmp.yaml"
+FORECASTER_CONFIG = SOURCE / "configs" / "atc" / "forecaster.yaml"
+BOUNDS = (-60, 80, -40, 20)
+SETTINGS = ["--config", ATC_CONFIG, "--scale-bounds", *BOUNDS, "--epochs", 2, "--threads", 2,
+            "--seed", 5]
+
+
+def _need_data():
+    for f in (ATC_TRAIN, ATC_TEST, ATC_CLIFF):
+        if not f.exists():
+            pytest.skip(f"{f} is missing")
+
+
+@pytest.fixture(scope="module")
+def models(tmp_path_factory):
+    """A tiny MLP and a tiny CLiFF-map mixture (2 epochs), each trained once in Python and once by
+    the CLI with the same settings."""
+    _need_data()
+    d = tmp_path_factory.mktemp("forecaster")
+    cliff = lhmp.load_map(str(ATC_CLIFF))
+    common = dict(config=str(ATC_CONFIG), scale_bounds=BOUNDS, epochs=2, threads=2, seed=5)
+    py_mlp = lhmp.train_forecaster(str(ATC_TRAIN), kind="mlp", out=str(d / "py_mlp.lhmpf"), **common)
+    py_mix = lhmp.train_forecaster(str(ATC_TRAIN), map=cliff, out=str(d / "py_mix.lhmpf"), **common)
+    return dict(dir=d, cliff=cliff, py_mlp=py_mlp, py_mix=py_mix)
+
+
+def test_python_trains_the_cli_model(models, cli):
+    d = models["dir"]
+    cli("train-forecaster", "--kind", "mlp", "--data", ATC_TRAIN, *SETTINGS, "--out", d / "cli_mlp.lhmpf")
+    cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, *SETTINGS, "--out",
+        d / "cli_mix.lhmpf")
+    for name in ("mlp", "mix"):
+        assert (d / f"py_{name}.lhmpf").read_bytes() == (d / f"cli_{name}.lhmpf").read_bytes(), name
+        assert (d / f"py_{name}.lhmpf.ckpt").exists()  # OUT.ckpt, as the CLI's
+    r = models["py_mix"]
+    assert [e["epoch"] for e in r.history] == [1, 2]
+    assert all(np.isfinite(e["loss"]) for e in r.history)
+    assert r.derived == []  # config and scale_bounds given: nothing derived
+
+
+def test_a_forecaster_says_what_it_is(models):
+    mlp = lhmp.load_forecaster(str(models["dir"] / "py_mlp.lhmpf"))
+    mix = models["py_mix"].forecaster
+    assert (mlp.kind, mlp.dt, mlp.observe_points, mlp.horizon_steps, mlp.horizon) == ("mlp", 1.0, 4, 60, 60.0)
+    assert mlp.map_type == "" and mlp.map_hash == ""
+    assert repr(mlp).startswith("<lhmp.Forecaster kind=mlp dt=1 s observe_points=4 horizon=60 s "
+                                "(60 steps) map=none params=")
+    assert mix.kind == "mixture" and mix.modes == 3 and mix.map_type == models["cliff"].kind
+    assert len(mix.map_hash) == 16
+    assert f"map={mix.map_type} hash={mix.map_hash}" in repr(mix)
+    assert mix.header["map_times_s"] == [0, 5, 10, 20, 40]
+    assert mix.header["bounds"] == list(BOUNDS)
+    assert "py_mix.lhmpf" in repr(mix)
+
+
+def _cli_predict(cli, d, name, *args):
+    cli("predict", "--predictor", "forecaster", "--data", ATC_TEST, "--config", FORECASTER_CONFIG,
+        "--threads", 2, "--seed", 42, "--json", d / f"{name}.json", "--csv", d / f"{name}.csv", *args)
+    rows = list(csv.DictReader(io.StringIO((d / f"{name}.csv").read_text())))
+    return json.loads((d / f"{name}.json").read_text()), rows
+
+
+def _rollouts_of(rows, index):
+    pts = [r for r in rows if int(r["trajectory_index"]) == index]
+    k = 1 + max(int(r["rollout"]) for r in pts)
+    out = np.full((k, 60, 2), np.nan)
+    for r in pts:
+        out[int(r["rollout"]), int(r["step"]) - 1] = (float(r["x_m"]), float(r["y_m"]))
+    return out
+
+
+@pytest.mark.parametrize("name", ["mlp", "mix"])
+def test_python_predicts_the_cli_rollouts(models, cli, name):
+    d = models["dir"]
+    path = d / f"py_{name}.lhmpf"
+    map_args = ["--map", ATC_CLIFF] if name == "mix" else []
+    summary, rows = _cli_predict(cli, d, f"cli_{name}", "--forecaster", path, *map_args)
+    m = models["cliff"] if name == "mix" else None
+    f = lhmp.load_forecaster(str(path))
+    ours = lhmp.eval_predictor(m, str(ATC_TEST), config=str(FORECASTER_CONFIG), forecaster=f,
+                               threads=2, seed=42)
+    assert ours["horizons"] == summary["horizons"]
+    assert ours["predictor"] == summary["predictor"] == "forecaster"
+    # One window at a time: the trajectory's first 4 points and its seed give the CLI's rollouts.
+    tracks = lhmp.read_recordings(str(ATC_TEST))["trajectories"]
+    checked = 0
+    for i in sorted({int(r["trajectory_index"]) for r in rows})[:5]:
+        p = lhmp.predict(m, tracks[i]["points"][:4], config=str(FORECASTER_CONFIG), forecaster=f,
+                         seed=lhmp.trajectory_seed(42, i))
+        want = _rollouts_of(rows, i)
+        assert p["rollouts"].shape == want.shape == ((20 if name == "mix" else 1), 60, 2)
+        np.testing.assert_allclose(p["rollouts"], want, rtol=0, atol=1e-9)
+        checked += 1
+        if name == "mix":
+            assert p["point_prediction"] == "model"
+    assert checked == 5
+    # Longer tracks: the forecaster reads the last observe_points points.
+    track = tracks[0]["points"][:9]
+    np.testing.assert_array_equal(
+        lhmp.predict(m, track, config=str(FORECASTER_CONFIG), forecaster=f, seed=1)["rollouts"],
+        lhmp.predict(m, track[-4:], config=str(FORECASTER_CONFIG), forecaster=f, seed=1)["rollouts"])
+
+
+def test_refusals_are_the_cli_ones(models, cli, tmp_path):
+    d = models["dir"]
+    mix_path, mlp_path = d / "py_mix.lhmpf", d / "py_mlp.lhmpf"
+    mix, mlp = lhmp.load_forecaster(str(mix_path)), lhmp.load_forecaster(str(mlp_path))
+    track = lhmp.read_recordings(str(ATC_TEST))["trajectories"][0]["points"][:4]
+    # A config whose dt, horizon or window disagrees: the CLI's `key = value; rule` message.
+    for bad, key in [({"predictor": {"dt_s": 0.5, "horizon_s": 60}}, "predictor.dt_s = 0.5"),
+                     ({"predictor": {"horizon_s": 30}, "evaluation": {"horizons_s": [10, 30]}},
+                      "predictor.horizon_s = 30"),
+                     ({"evaluation": {"observe_points": 3}}, "evaluation.observe_points = 3")]:
+        cfg = tmp_path / "bad.yaml"
+        cfg.write_text(json.dumps(bad))
+        r = cli("predict", "--predictor", "forecaster", "--forecaster", mlp_path, "--data", ATC_TEST,
+                "--config", cfg, "--json", tmp_path / "x.json", check=False)
+        with pytest.raises(lhmp.InvalidArgument) as e:
+            lhmp.eval_predictor(None, str(ATC_TEST), config=str(cfg), forecaster=mlp)
+        assert str(e.value) == cli_error(r)
+        assert str(e.value).startswith(key + "; must be the model's")
+        with pytest.raises(lhmp.InvalidArgument, match=f"^{key}; must be the model's"):
+            lhmp.predict(None, track, config=bad, forecaster=str(mlp_path))
+    # Another map than the one trained with (CLI: --map = ...; Python: map = ...).
+    other = tmp_path / "other.csv"
+    other.write_text(ATC_CLIFF.read_text() + "\n")
+    r = cli("predict", "--predictor", "forecaster", "--forecaster", mix_path, "--map", other,
+            "--data", ATC_TEST, "--config", FORECASTER_CONFIG, "--json", tmp_path / "x.json",
+            check=False)
+    with pytest.raises(lhmp.InvalidArgument) as e:
+        lhmp.predict(lhmp.load_map(str(other)), track, config=str(FORECASTER_CONFIG), forecaster=mix)
+    assert cli_error(r) == "--" + str(e.value)
+    assert "must be the map the forecaster was trained with" in str(e.value)
+    with pytest.raises(lhmp.InvalidArgument, match="was trained with a .* map .*give it as map"):
+        lhmp.predict(None, track, config=str(FORECASTER_CONFIG), forecaster=mix)
+    with pytest.raises(lhmp.InvalidArgument, match="reads no map"):
+        lhmp.predict(models["cliff"], track, config=str(FORECASTER_CONFIG), forecaster=mlp)
+    with pytest.raises(lhmp.InvalidArgument, match="forecaster is read by predictor = 'forecaster' only"):
+        lhmp.predict(None, track, config=str(FORECASTER_CONFIG), forecaster=mlp, predictor="cvm")
+    with pytest.raises(lhmp.InvalidArgument, match="needs forecaster="):
+        lhmp.eval_predictor(None, str(ATC_TEST), predictor="forecaster")
+    with pytest.raises(lhmp.InvalidArgument, match="observed: 3 points; the forecaster needs"):
+        lhmp.predict(None, track[:3], config=str(FORECASTER_CONFIG), forecaster=mlp)
+    # A broken model file: the CLI's ParseError, naming the file, line and field.
+    bad = tmp_path / "bad.lhmpf"
+    bad.write_text('lhmp-forecaster\nversion 1\n{"file": "model", "kind": 3}\n')
+    r = cli("predict", "--predictor", "forecaster", "--forecaster", bad, "--data", ATC_TEST,
+            "--config", FORECASTER_CONFIG, "--json", tmp_path / "x.json", check=False)
+    with pytest.raises(lhmp.ParseError) as e:
+        lhmp.load_forecaster(str(bad))
+    assert str(e.value) == cli_error(r)
+    with pytest.raises(lhmp.IoError, match="missing.lhmpf: cannot open the forecaster file"):
+        lhmp.load_forecaster(str(tmp_path / "missing.lhmpf"))
+
+
+def test_training_refusals(models, tmp_path):
+    data = str(ATC_TRAIN)
+    with pytest.raises(lhmp.InvalidArgument, match="kind = 'lstm'; known: mlp, mixture"):
+        lhmp.train_forecaster(data, kind="lstm")
+    with pytest.raises(lhmp.InvalidArgument, match="needs map="):
+        lhmp.train_forecaster(data)
+    with pytest.raises(lhmp.InvalidArgument, match="map-free baseline"):
+        lhmp.train_forecaster(data, kind="mlp", map=models["cliff"])
+    with pytest.raises(lhmp.InvalidArgument, match="epochs = 0"):
+        lhmp.train_forecaster(data, kind="mlp", epochs=0)
+    with pytest.raises(lhmp.InvalidArgument, match="scale_bounds: 4 values"):
+        lhmp.train_forecaster(data, kind="mlp", scale_bounds=(5, 1, 0, 1))
+    with pytest.raises(lhmp.InvalidArgument, match="fold_maps: two maps"):
+        lhmp.train_forecaster(data, map=models["cliff"], fold_maps=[models["cliff"]])
+    # A map made in memory has no file to hash.
+    from test_tasks import TINY_NEMO
+    memory = lhmp.train_nemo(data, config=dict(TINY_NEMO, training=dict(TINY_NEMO["training"], epochs=1))).map
+    with pytest.raises(lhmp.InvalidArgument, match="map: a map made in memory has no file"):
+        lhmp.train_forecaster(data, map=memory, epochs=1)
+    # Without a config the grid is derived from the data, and said.
+    r = lhmp.train_forecaster(data, kind="mlp", epochs=1, threads=2, out=str(tmp_path / "d.lhmpf"))
+    assert r.derived[0].startswith("dt_s = 1 (median step")
+    assert r.derived[1:3] == ["observe_points = 4", "horizon_s = 60"]
+    assert r.derived[3].startswith("position scaling from the data's extent")
