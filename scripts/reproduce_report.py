@@ -393,6 +393,21 @@ picture(("predictor", "atc_ade_curves.png"), "predictor_atc_ade_curves.png", "AD
 out()
 picture(("predictor", "nemo.png"), "predictor_nemo.png", "NeMo predictions on the ATC test split")
 
+# Issue 40's table of every predictor (written by experiments/forecaster_table.py --write-docs,
+# not a step of this run).
+UNIFIED = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "docs",
+                       "results", "generated", "forecaster_table.md")
+if os.path.isfile(UNIFIED):
+    out()
+    out("### Every predictor at k = 20 (issue 40; `experiments/forecaster_table.py`, not a step of this run)")
+    out()
+    out("The ATC test split with the shipped settings; each cell: point ADE / FDE [m] · minADE₂₀ [m] · "
+        "standard KDE-NLL [nats] (the deterministic rows: ADE / FDE only). The peer's windows and the "
+        "runs are in [results/predictor.md](results/predictor.md#every-predictor-on-the-atc-test-split-issue-40).")
+    out()
+    with open(UNIFIED) as f:
+        out(f.read().rstrip("\n"))
+
 out()
 out("### ETH/UCY (held-out pedestrians; observe 3.2 s, Δt 0.4 s)")
 out()
