@@ -30,6 +30,7 @@ struct TrainForecasterArgs {
   int modes = 3;
   std::vector<double> map_times_s;
   bool zero_map = false;
+  bool no_anchors = false;
   std::string config_path;
   std::string out;
   std::string checkpoint_path;
@@ -137,6 +138,9 @@ void run(const TrainForecasterArgs& a) {
   t.seed = a.seed;
   t.threads = a.threads;
   t.window_stride_steps = a.stride;
+  if (a.no_anchors && !h.mixture())
+    throw InvalidArgument("--no-mode-anchors: the MLP (--kind mlp) has no modes");
+  t.mode_anchors = !a.no_anchors;
   info() << "train-forecaster: " << data.trajectories.size() << " trajectories from "
          << a.data.files.size() << " file(s); " << kind << ", MLP 2 x " << t.hidden_width << ", "
          << t.epochs << " epochs, batch " << t.batch_size << ", seed " << t.seed << ", "
@@ -222,6 +226,9 @@ void addForecasterCommand(CLI::App& app) {
              Rule::closed(0, 1e6));
   cmd->add_flag("--zero-map-inputs", args->zero_map,
                 "Mixture: the map inputs set to zero (the ablation; no map read)");
+  cmd->add_flag("--no-mode-anchors", args->no_anchors,
+                "Mixture: start the modes from PyTorch's initialisation only, not on k-means "
+                "anchors of the training futures (the models before 2026-12-24)");
   cmd->add_option("--config", args->config_path,
                   "Predict YAML config whose predictor.dt_s, predictor.horizon_s and "
                   "evaluation.observe_points the model uses (default: derived from the data)")

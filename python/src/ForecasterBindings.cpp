@@ -98,7 +98,7 @@ ForecasterTrainOutcome trainForecaster(
     const std::optional<std::vector<double>>& scale_bounds, std::optional<int> epochs,
     std::uint64_t seed, int threads, int window_stride,
     const std::optional<std::string>& checkpoint, bool resume, const std::string& data_format,
-    const std::string& persons, double radius) {
+    const std::string& persons, double radius, bool mode_anchors) {
   // The CLI's checks, in its order and with its messages (the argument names of Python).
   const std::string kind = kind_arg.value_or("mixture");
   if (kind != "mlp" && kind != "mixture")
@@ -174,6 +174,9 @@ ForecasterTrainOutcome trainForecaster(
   t.seed = seed;
   t.threads = threads;
   t.window_stride_steps = window_stride;
+  if (!mode_anchors && !h.mixture())
+    throw InvalidArgument("mode_anchors: the MLP (kind = 'mlp') has no modes");
+  t.mode_anchors = mode_anchors;
   predictor::ForecasterCheckpoint ck;
   ck.path = checkpoint ? *checkpoint : (out ? *out + ".ckpt" : "");
   ck.resume = resume;
@@ -323,14 +326,15 @@ void bindForecaster(py::module_& m) {
         py::arg("scale_bounds") = py::none(), py::arg("epochs") = py::none(), py::arg("seed") = 0,
         py::arg("threads") = 0, py::arg("window_stride") = 3, py::arg("checkpoint") = py::none(),
         py::arg("resume") = false, py::arg("data_format") = "atc", py::arg("persons") = "all",
-        py::arg("radius") = 1.0,
+        py::arg("radius") = 1.0, py::arg("mode_anchors") = true,
         "Trains a learned forecaster as `lhmp train-forecaster` (the same model for the same "
         "settings, seed and threads). data: recording file(s), a read_recordings dict or a list "
         "of tracks; kind: 'mixture' (default, needs map: a Map loaded from its file, or a path) "
         "or 'mlp'; fold_maps: two maps for cross-fitting; config: a predict config (path or "
         "dict) whose dt, observe_points and horizon the model takes (None: derived from the "
         "data); scale_bounds: (x_min, x_max, y_min, y_max); out: model file (checkpoint: "
-        "OUT.ckpt unless given). Returns a ForecasterTrainResult");
+        "OUT.ckpt unless given); mode_anchors=False: the mixture's modes from PyTorch's "
+        "initialisation only (CLI --no-mode-anchors). Returns a ForecasterTrainResult");
   m.def("trajectory_seed", &predictor::trajectorySeed, py::arg("seed"), py::arg("index"),
         "The seed of trajectory `index` (its position in the window list) in lhmp predict "
         "--seed SEED and eval_predictor: predict(..., seed=trajectory_seed(S, i)) on its "

@@ -126,6 +126,8 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
   fails("train-forecaster --kind mlp" + data + " --map " + model + " --out " + model,
         "--kind mlp is the map-free baseline: it takes no --map");
   fails("train-forecaster" + data + " --out " + model, "needs --map M");
+  fails("train-forecaster --kind mlp --no-mode-anchors" + data + " --out " + model,
+        "--no-mode-anchors: the MLP (--kind mlp) has no modes");
   fails("predict --predictor forecaster --forecaster " + model + " --map " + model + data + atc +
             json,
         "reads no map");

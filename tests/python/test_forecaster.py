@@ -46,6 +46,16 @@ def test_python_trains_the_cli_model(models, cli):
     for name in ("mlp", "mix"):
         assert (d / f"py_{name}.lhmpf").read_bytes() == (d / f"cli_{name}.lhmpf").read_bytes(), name
         assert (d / f"py_{name}.lhmpf.ckpt").exists()  # OUT.ckpt, as the CLI's
+    # Without the mode anchors (the earlier initialisation): the CLI's --no-mode-anchors bytes,
+    # and another model than the anchored one.
+    lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                          scale_bounds=BOUNDS, epochs=2, threads=2, seed=5, mode_anchors=False,
+                          out=str(d / "py_mix_plain.lhmpf"))
+    cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, *SETTINGS, "--no-mode-anchors",
+        "--out", d / "cli_mix_plain.lhmpf")
+    plain = (d / "py_mix_plain.lhmpf").read_bytes()
+    assert plain == (d / "cli_mix_plain.lhmpf").read_bytes()
+    assert plain != (d / "py_mix.lhmpf").read_bytes()
     r = models["py_mix"]
     assert [e["epoch"] for e in r.history] == [1, 2]
     assert all(np.isfinite(e["loss"]) for e in r.history)
@@ -179,6 +189,8 @@ def test_training_refusals(models, tmp_path):
         lhmp.train_forecaster(data, kind="mlp", epochs=0)
     with pytest.raises(lhmp.InvalidArgument, match="scale_bounds: 4 values"):
         lhmp.train_forecaster(data, kind="mlp", scale_bounds=(5, 1, 0, 1))
+    with pytest.raises(lhmp.InvalidArgument, match="mode_anchors: the MLP"):
+        lhmp.train_forecaster(data, kind="mlp", mode_anchors=False)
     with pytest.raises(lhmp.InvalidArgument, match="fold_maps: two maps"):
         lhmp.train_forecaster(data, map=models["cliff"], fold_maps=[models["cliff"]])
     # A map made in memory has no file to hash.
