@@ -65,7 +65,7 @@ struct ThreadState {  // one per chunk of the batch
 // Mode k's offsets start at anchor k (the output layer's bias), so each mode starts on its own
 // route and the responsibilities separate the routes from the first step: started alike, every
 // mode takes half of every route, the spreads grow to cover both, and the modes stay merged in
-// the mean (the collapse DISABLED_TwoRoutesGetAboutHalfTheWeightEach measured before).
+// the mean (the collapse that ForecasterMixture.TwoRoutesCollapseWithoutAnchors measures).
 std::vector<std::vector<double>> modeAnchors(const ForecasterWindows& w,
                                              const std::vector<std::uint32_t>& reached, int K,
                                              int tw, std::uint64_t seed) {
