@@ -30,6 +30,7 @@ struct TrainForecasterArgs {
   int modes = 3;
   std::vector<double> map_times_s;
   bool zero_map = false;
+  bool no_anchors = false;
   std::string config_path;
   std::string out;
   std::string checkpoint_path;
@@ -78,20 +79,12 @@ void run(const TrainForecasterArgs& a) {
     h.observe_points = cfg.evaluation.observe_points;
     h.horizon_steps = cfg.predictor.numSteps();
   } else {
-    const bool any_step = std::any_of(data.trajectories.begin(), data.trajectories.end(),
-                                      [](const Trajectory& t) { return t.points.size() > 1; });
-    if (!any_step)
-      throw InvalidArgument("--data: no trajectory with two points in " +
-                            std::to_string(a.data.files.size()) + " file(s)");
     // The protocol `lhmp predict` derives without a config (predictor::deriveProtocol), so that
-    // the no-config model and the no-config predict agree: 1 Hz data observes 4 points for 60 s,
-    // about 2.5 Hz data 8 points for 12 s at 0.4 s (a 0.41 s recording too).
-    const predictor::DerivedProtocol proto = predictor::deriveProtocol(data.trajectories);
-    h.dt_s = proto.config.predictor.dt_s;
-    h.observe_points = proto.config.evaluation.observe_points;
-    h.horizon_steps = proto.config.predictor.numSteps();
+    // the no-config model and the no-config predict agree.
+    const double med = predictor::deriveForecasterGrid(
+        data.trajectories, h, "--data", " in " + std::to_string(a.data.files.size()) + " file(s)");
     info() << "train-forecaster: no --config; derived from the data: dt_s = "
-           << formatNumber(h.dt_s) << " (median step " << formatNumber(proto.median_step_s)
+           << formatNumber(h.dt_s) << " (median step " << formatNumber(med)
            << " s; the protocol of lhmp predict without a config), "
            << "observe_points = " << h.observe_points
            << ", horizon_s = " << formatNumber(h.dt_s * h.horizon_steps) << "\n";
@@ -106,16 +99,7 @@ void run(const TrainForecasterArgs& a) {
   } else if (!a.data.bounds.empty()) {
     h.bounds = Bounds{a.data.bounds[0], a.data.bounds[1], a.data.bounds[2], a.data.bounds[3]};
   } else {
-    Bounds b{1e300, -1e300, 1e300, -1e300};
-    for (const auto& t : data.trajectories)
-      for (const auto& p : t.points) {
-        b.x_min = std::min(b.x_min, p.x_m);
-        b.x_max = std::max(b.x_max, p.x_m);
-        b.y_min = std::min(b.y_min, p.y_m);
-        b.y_max = std::max(b.y_max, p.y_m);
-      }
-    if (!(b.x_max > b.x_min) || !(b.y_max > b.y_min))
-      throw InvalidArgument("--data: the trajectories span no area; give --scale-bounds");
+    const Bounds b = predictor::trajectoryExtent(data.trajectories, "--data", "--scale-bounds");
     h.bounds = b;
     info() << "train-forecaster: position scaling from the data's extent [" << formatNumber(b.x_min)
            << ", " << formatNumber(b.x_max) << "] x [" << formatNumber(b.y_min) << ", "
@@ -124,10 +108,7 @@ void run(const TrainForecasterArgs& a) {
   predictor::ForecasterMaps maps;
   if (h.mixture()) {
     h.modes = a.modes;
-    const double H = h.dt_s * h.horizon_steps;
-    h.map_times_s = a.map_times_s.empty()
-                        ? std::vector<double>{0.0, H / 12, H / 6, H / 3, 2 * H / 3}
-                        : a.map_times_s;
+    h.map_times_s = a.map_times_s.empty() ? predictor::defaultMapTimes(h) : a.map_times_s;
     h.map_zero = a.zero_map;
     if (!a.zero_map) {
       maps.map = a.map.load();
@@ -160,6 +141,9 @@ void run(const TrainForecasterArgs& a) {
   t.seed = a.seed;
   t.threads = a.threads;
   t.window_stride_steps = a.stride;
+  if (a.no_anchors && !h.mixture())
+    throw InvalidArgument("--no-mode-anchors: the MLP (--kind mlp) has no modes");
+  t.mode_anchors = !a.no_anchors;
   info() << "train-forecaster: " << data.trajectories.size() << " trajectories from "
          << a.data.files.size() << " file(s); " << kind << ", MLP 2 x " << t.hidden_width << ", "
          << t.epochs << " epochs, batch " << t.batch_size << ", seed " << t.seed << ", "
@@ -245,6 +229,9 @@ void addForecasterCommand(CLI::App& app) {
              Rule::closed(0, 1e6));
   cmd->add_flag("--zero-map-inputs", args->zero_map,
                 "Mixture: the map inputs set to zero (the ablation; no map read)");
+  cmd->add_flag("--no-mode-anchors", args->no_anchors,
+                "Mixture: start the modes from PyTorch's initialisation only, not on k-means "
+                "anchors of the training futures (the models before 2026-12-24)");
   cmd->add_option("--config", args->config_path,
                   "Predict YAML config whose predictor.dt_s, predictor.horizon_s and "
                   "evaluation.observe_points the model uses (default: derived from the data)")

@@ -1,5 +1,6 @@
 #include "lhmp/predictor/PredictorConfig.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <fstream>
@@ -264,6 +265,18 @@ DerivedProtocol deriveProtocol(const std::vector<Trajectory>& trajectories) {
   d.choices.push_back("cvm: the deterministic constant-velocity floor (no noise, 1 rollout)");
   c.validate();
   return d;
+}
+
+double deriveForecasterGrid(const std::vector<Trajectory>& trajectories, ForecasterHeader& h,
+                            const std::string& key, const std::string& suffix) {
+  const bool any_step = std::any_of(trajectories.begin(), trajectories.end(),
+                                    [](const Trajectory& t) { return t.points.size() > 1; });
+  if (!any_step) throw InvalidArgument(key + ": no trajectory with two points" + suffix);
+  const DerivedProtocol proto = deriveProtocol(trajectories);
+  h.dt_s = proto.config.predictor.dt_s;
+  h.observe_points = proto.config.evaluation.observe_points;
+  h.horizon_steps = proto.config.predictor.numSteps();
+  return proto.median_step_s;
 }
 
 }  // namespace lhmp::predictor

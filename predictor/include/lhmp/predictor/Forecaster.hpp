@@ -100,6 +100,13 @@ MixtureForecast decodeMixture(const float* out, int K, int H);
 /// (header.observe_points of them, sorted by time).
 void forecasterInput(const ForecasterHeader& header, const TrajectoryPoint* observed, float* out);
 
+/// The trajectories' extent (the position scaling without --scale-bounds or --bounds); throws
+/// InvalidArgument "KEY: the trajectories span no area; give HINT" when they span none.
+Bounds trajectoryExtent(const std::vector<Trajectory>& trajectories, const std::string& key,
+                        const std::string& hint);
+/// The mixture's default map times: the horizon × 0, 1/12, 1/6, 1/3, 2/3.
+std::vector<double> defaultMapTimes(const ForecasterHeader& header);
+
 /// Training settings (`lhmp train-forecaster`); every default is the peer.
 struct ForecasterTraining {
   int hidden_width = 256;
@@ -111,6 +118,11 @@ struct ForecasterTraining {
   int window_stride_steps = 3;  ///< a training window starts every this many grid steps
   std::uint64_t seed = 0;
   int threads = 0;  ///< 0: all cores (lhmp::resolveThreads); results depend on the count
+  /// Mixture: mode k's offsets start at the k-th k-means centre of the training windows'
+  /// full-horizon futures (the output layer's bias), so that the modes start apart and do not
+  /// collapse onto one wide mode; false: PyTorch's initialisation only (the models before
+  /// 2026-12-24).
+  bool mode_anchors = true;
   /// Throws InvalidArgument naming the key (`forecaster.<key> = value; rule`).
   void validate() const;
 };

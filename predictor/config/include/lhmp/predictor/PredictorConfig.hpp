@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "lhmp/predictor/Evaluation.hpp"
+#include "lhmp/predictor/Forecaster.hpp"
 #include "lhmp/predictor/Predictor.hpp"
 
 namespace lhmp::io {
@@ -45,6 +46,13 @@ struct DerivedProtocol {
 };
 /// Throws InvalidArgument if no trajectory has two points.
 DerivedProtocol deriveProtocol(const std::vector<Trajectory>& trajectories);
+/// `lhmp train-forecaster` (and Python's train_forecaster) without a config: the grid, window and
+/// horizon of deriveProtocol, so that the no-config model and the no-config `lhmp predict` agree
+/// (1 Hz data: 1 s, 4 points, 60 s; about 2.5 Hz: 0.4 s, 8 points, 12 s, a 0.41 s recording too).
+/// Sets header.dt_s, observe_points and horizon_steps and returns the recording's median step [s];
+/// throws InvalidArgument "KEY: no trajectory with two points SUFFIX" when none has two.
+double deriveForecasterGrid(const std::vector<Trajectory>& trajectories, ForecasterHeader& header,
+                            const std::string& key, const std::string& suffix = "");
 
 /// Parses YAML text; `source` names the file in messages. Throws ParseError on malformed YAML, an
 /// unknown key (listing the known ones) or a value of the wrong type, InvalidArgument on a value
