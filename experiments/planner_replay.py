@@ -130,7 +130,7 @@ def plan_all(a, times, pairs_file, people_files, cfg):
         cmd = [a.lhmp, "plan", "--map", a.map, "--occupancy", os.path.join(ROOT, "configs/atc/map.yaml"),
                "--config", cfg, "--pairs", pairs_file, "--out-dir", out, "--baseline-w-c", "0",
                "--time", str(t), "--people", *people_files, "--predictor-config", a.predictor_config,
-               "--threads", str(a.threads), "--no-png"]
+               "--threads", str(a.threads), "--no-png", *(["--people-risk"] if a.people_risk else [])]
         if a.map_format:
             cmd[4:4] = ["--map-format", a.map_format]
         print(f"T = {t} ...", file=sys.stderr, flush=True)
@@ -153,16 +153,24 @@ def main(argv=None):
     ap.add_argument("--offset-min", type=int, default=0)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--report-only", action="store_true")
+    ap.add_argument("--pair-sets", nargs="+", default=["plan_pairs.yaml", "plan_pairs_holdout.yaml"],
+                    help="pairs files of configs/atc/ to plan (tuning: plan_pairs.yaml only)")
+    ap.add_argument("--people-risk", action="store_true",
+                    help="lhmp plan --people-risk: what the prediction said along each path (diagnosis)")
     a = ap.parse_args(argv)
     people_files = a.people or common.atc_files("test")
     if not people_files:
         sys.exit("no people files (set LHMP_DATA_DIR or pass --people)")
     os.makedirs(a.out, exist_ok=True)
     # One pairs file with both sets.
+    if getattr(common, "_tuning", False):  # a tuning entry plans no held-out case either
+        why = common.test_split_use([os.path.join(ROOT, "configs/atc", f) for f in a.pair_sets])
+        if why:
+            sys.exit(f"planner_replay: a tuning entry may not read a test split, and {why}")
     pairs_file = os.path.join(a.out, "pairs.yaml")
     with open(pairs_file, "w") as out:
         out.write("pairs:\n")
-        for f in ("plan_pairs.yaml", "plan_pairs_holdout.yaml"):
+        for f in a.pair_sets:
             for line in open(os.path.join(ROOT, "configs/atc", f)):
                 if line.strip().startswith("- {"):
                     out.write(line)

@@ -6,6 +6,7 @@
 
 #include <ompl/util/Console.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -54,6 +55,7 @@ struct PlanArgs {
   double png_arrow_spacing_m = 2.0;
   bool verbose = false;
   bool no_png = false;
+  bool people_risk = false;
 };
 
 planner::Pose2 poseArg(const std::vector<double>& v, const char* name) {
@@ -107,6 +109,49 @@ nlohmann::json peopleJson(const PeopleAt& p) {
   return {{"present", p.present.observed.size()},
           {"person_ids", ids},
           {"predict_s", p.prediction.predict_s}};
+}
+
+// What the prediction said about a path (the replay's diagnosis, docs/results/planner.md): the
+// path traversed at v_max from T every 0.5 s (by arc length along its states); per step [t − T,
+// P at the robot]; per person present, the largest share of their rollouts within 1.0 m of the
+// robot at the same time and when [s after T] ("max_share_1m", "at_s").
+nlohmann::json peopleRisk(const PeopleAt& p, const planner::PlanResult& r, double t0, double v) {
+  nlohmann::json profile = nlohmann::json::array(), persons = nlohmann::json::array();
+  const auto& field = p.prediction.field;
+  const auto& path = r.path;
+  if (path.empty() || !field || !(v > 0.0)) return {{"profile", profile}, {"persons", persons}};
+  std::vector<double> cum(path.size(), 0.0);
+  for (std::size_t i = 1; i < path.size(); ++i)
+    cum[i] = cum[i - 1] + std::hypot(path[i].x_m - path[i - 1].x_m, path[i].y_m - path[i - 1].y_m);
+  const double duration = cum.back() / v;
+  std::vector<double> best(p.prediction.predictions.size(), 0.0), at(best.size(), 0.0);
+  std::size_t j = 0;
+  for (int k = 0;; ++k) {
+    const double dt = std::min(duration, 0.5 * k), s = dt * v;
+    while (j + 2 < cum.size() && cum[j + 1] < s) ++j;
+    const std::size_t j1 = std::min(j + 1, path.size() - 1);
+    const double seg = cum[j1] - cum[j],
+                 f = seg > 0.0 ? std::clamp((s - cum[j]) / seg, 0.0, 1.0) : 0.0;
+    const double x = path[j].x_m + f * (path[j1].x_m - path[j].x_m);
+    const double y = path[j].y_m + f * (path[j1].y_m - path[j].y_m);
+    const double t = t0 + dt;
+    profile.push_back({std::round(dt * 10.0) / 10.0, field->cost(x, y, t)});
+    std::size_t track = 0;
+    for (std::size_t i = 0; i < best.size(); ++i) {
+      const std::size_t n = p.prediction.predictions[i].rollouts.size();
+      int near = 0;
+      for (std::size_t q = 0; q < n; ++q, ++track) {
+        double px, py;
+        if (field->position(track, t, px, py) && std::hypot(px - x, py - y) < 1.0) ++near;
+      }
+      const double share = n ? static_cast<double>(near) / static_cast<double>(n) : 0.0;
+      if (share > best[i]) best[i] = share, at[i] = dt;
+    }
+    if (dt >= duration) break;
+  }
+  for (std::size_t i = 0; i < best.size(); ++i)
+    persons.push_back({{"max_share_1m", best[i]}, {"at_s", at[i]}});
+  return {{"profile", profile}, {"persons", persons}};
 }
 
 std::vector<viz::PersonFan> fans(const PeopleAt& p) {
@@ -313,6 +358,11 @@ void runPlan(const PlanArgs& a) {
         const planner::PlanResult f = fp.plan(flow_only);
         entry["flow_only"] = resultJson(f);
         entry["flow_only"]["all_states_free"] = f.all_states_free;
+        if (a.people_risk) {
+          entry["flow_only"]["people_risk"] =
+              peopleRisk(*present, f, request.time_s, opt.v_max_mps);
+          entry["aware"]["people_risk"] = peopleRisk(*present, r, request.time_s, opt.v_max_mps);
+        }
         io::writeFileAtomically((fs::path(a.out_dir) / (p.name + "_flow_only.csv")).string(),
                                 pathCsv(f));
       }
@@ -457,6 +507,10 @@ void addPlanCommand(CLI::App& app) {
              Rule::positive());
   cmd->add_flag("--verbose", a->verbose, "Show OMPL's progress messages");
   cmd->add_flag("--no-png", a->no_png, "With --pairs: no pictures (replays, sweeps)");
+  cmd->add_flag("--people-risk", a->people_risk,
+                "With --pairs --people: per path `people_risk`, what the prediction said along it "
+                "at robot time (the field every 0.5 s, each person's largest share of rollouts "
+                "within 1 m; the replay's diagnosis)");
   cmd->callback([a] { runPlan(*a); });
 }
 

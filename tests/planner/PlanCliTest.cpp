@@ -229,3 +229,39 @@ TEST(PlanCli, PeopleArePredictedAvoidedAndBadRowsAreClearErrors) {
   EXPECT_THAT(bad.output, HasSubstr("bad.csv:2"));
   EXPECT_FALSE(fs::exists(d / "x.json"));
 }
+
+TEST(PlanCli, PeopleRiskSaysWhatThePredictionPutOnEachPath) {
+  // --pairs --people --people-risk: per path the field at the robot every 0.5 s of robot time
+  // and per person present the largest share of rollouts within 1 m (one person standing ahead).
+  const auto d = tmpDir();
+  writeCorridor(d);
+  {
+    std::ofstream p(d / "people.csv");
+    for (int i = 0; i <= 10; ++i) p << 90 + i << ",7,6.0,4.0,0.0,0.0\n";
+  }
+  std::ofstream(d / "pairs.yaml") << "pairs:\n  - {name: east, start: [1, 4, 0], goal: [19, 4, 0], "
+                                     "time: 100}\n";
+  const auto r =
+      run("plan --map " + (d / "corridor_cliff.csv").string() +
+          " --map-format cliff-matlab-csv --occupancy " + (d / "corridor.yaml").string() +
+          " --config " + (d / "plan.yaml").string() + " --pairs " + (d / "pairs.yaml").string() +
+          " --out-dir " + (d / "out").string() + " --no-png --people-risk --predictor-config " +
+          kSrc + "/configs/atc/lhmp.yaml --people " + (d / "people.csv").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(d / "out" / "summary.json");
+  const auto s = nlohmann::json::parse(in);
+  const auto& p = s["pairs"][0];
+  ASSERT_EQ(p["people"]["present"].get<int>(), 1);
+  for (const char* which : {"flow_only", "aware"}) {
+    const auto& risk = p[which]["people_risk"];
+    ASSERT_FALSE(risk["profile"].empty()) << which;
+    EXPECT_EQ(risk["profile"][0][0].get<double>(), 0.0);
+    const double duration = p[which]["length_m"].get<double>() / 0.5;
+    EXPECT_NEAR(risk["profile"].back()[0].get<double>(), duration, 0.051) << which;
+    for (const auto& e : risk["profile"]) EXPECT_GE(e[1].get<double>(), 0.0);
+    ASSERT_EQ(risk["persons"].size(), 1u);
+    const double share = risk["persons"][0]["max_share_1m"].get<double>();
+    EXPECT_GE(share, 0.0);
+    EXPECT_LE(share, 1.0);
+  }
+}
