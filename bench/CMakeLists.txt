@@ -76,3 +76,10 @@ endif()
 add_executable(forecaster_bench forecaster_bench.cpp)
 lhmp_target_options(forecaster_bench)
 target_link_libraries(forecaster_bench PRIVATE lhmp::predictor lhmp::io nlohmann_json::nlohmann_json)
+
+# Latency of a prediction-aware query with 5, 10, 20 people on ATC (issue #36); prints JSON.
+add_executable(planner_people_bench planner_people_bench.cpp)
+lhmp_target_options(planner_people_bench)
+target_compile_definitions(planner_people_bench PRIVATE LHMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(planner_people_bench PRIVATE lhmp::people lhmp::predictor_config lhmp::io
+                                                   nlohmann_json::nlohmann_json)
