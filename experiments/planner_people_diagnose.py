@@ -7,10 +7,11 @@ much the people field put on the robot there and then (P at the robot's position
 the largest P within +-2 s), and how many of that person's rollouts the prediction had within
 1 m of the robot at any time along the path (max_share_1m, and when).
 
-    experiments/planner_people_diagnose.py --replay out/p36/val/w2_r1 [--people FILE ...]
+    experiments/planner_people_diagnose.py --replay out/p36/tune/w2_r1/r0 [...] [--people FILE ...]
         [--horizon-s 30] [--json OUT.json]
 
-The people files default to those the replay's replay.json names. Chooses nothing.
+Several --replay folders are pooled. The people files default to those each replay.json names.
+Chooses nothing.
 """
 import argparse
 import json
@@ -54,18 +55,26 @@ def first_within(path, t0, v, track, close):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--replay", required=True, help="a planner_replay.py --out folder (with --people-risk)")
+    ap.add_argument("--replay", required=True, nargs="+",
+                    help="planner_replay.py --out folders (run with --people-risk); pooled")
     ap.add_argument("--people", nargs="*")
     ap.add_argument("--horizon-s", type=float, default=30.0)
     ap.add_argument("--json")
     a = ap.parse_args(argv)
-    rep = json.load(open(os.path.join(a.replay, "replay.json")))
-    files = a.people or rep["summary"]["people_files"]
+    rows = []
+    for folder in a.replay:
+        rows += diagnose(folder, a.people)
+    report(rows, a)
+
+
+def diagnose(folder, people):
+    rep = json.load(open(os.path.join(folder, "replay.json")))
+    files = people or rep["summary"]["people_files"]
     v = rep["summary"]["v_max_mps"]
     tracks = rp.load_tracks(files)
     rows = []
     for case in rep["cases"]:
-        d = os.path.join(a.replay, "runs", str(case["time"]))
+        d = os.path.join(folder, "runs", str(case["time"]))
         s = json.load(open(os.path.join(d, "summary.json")))
         pair = next(p for p in s["pairs"] if p["name"] == case["pair"])
         ids = pair.get("people", {}).get("person_ids", [])
@@ -88,6 +97,10 @@ def main(argv=None):
                              "max_share_1m": risk["persons"][i]["max_share_1m"],
                              "max_share_at_s": risk["persons"][i]["at_s"],
                              "aware_changed": abs(case["aware"]["length_m"] - case["flow_only"]["length_m"]) > 1e-6})
+    return rows
+
+
+def report(rows, a):
     out = {"replay": a.replay, "encounters": rows}
     for key in ("flow_only", "aware"):
         r = [x for x in rows if x["path"] == key]

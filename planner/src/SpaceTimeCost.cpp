@@ -53,8 +53,10 @@ TrackCost::TrackCost(std::vector<Track> tracks, double radius_m, double t_end_s,
   std::vector<std::vector<std::pair<int, int>>> entries(static_cast<std::size_t>(steps_));
   for (std::size_t i = 0; i < tracks_.size(); ++i) {
     const auto& pts = tracks_[i].points;
+    std::size_t next = 0;  // the first point after the bin's start (bins go forward in time)
     for (int b = 0; b < steps_; ++b) {
       const double ta = t0_ + b * step_, tb = std::min(t_end_, ta + step_);
+      while (next < pts.size() && !(pts[next].t_s > ta)) ++next;
       if (tb < pts.front().t_s) continue;
       double bx0 = std::numeric_limits<double>::infinity(), bx1 = -bx0, by0 = bx0, by1 = -bx0;
       const auto add = [&](double x, double y) {
@@ -64,8 +66,8 @@ TrackCost::TrackCost(std::vector<Track> tracks, double radius_m, double t_end_s,
       double x, y;
       if (position(i, std::max(ta, pts.front().t_s), x, y)) add(x, y);
       if (position(i, tb, x, y)) add(x, y);
-      for (const auto& p : pts)
-        if (p.t_s > ta && p.t_s < tb) add(p.x_m, p.y_m);
+      for (std::size_t k = next; k < pts.size() && pts[k].t_s < tb; ++k)
+        add(pts[k].x_m, pts[k].y_m);
       if (!(bx0 <= bx1)) continue;
       const int c0 = std::max(0, static_cast<int>(std::floor((bx0 - r_ - x0_) / r_)));
       const int c1 = std::min(cols_ - 1, static_cast<int>(std::floor((bx1 + r_ - x0_) / r_)));

@@ -222,6 +222,42 @@ TEST(PeopleCost, PlannerWalksAroundAStandingPersonAndStillReachesAGoalSomeoneSta
   }
 }
 
+TEST(PeopleCost, AtTheShippedDefaultsAStandingPersonIsPassedWideAndOneOnTheGoalFailsNothing) {
+  // The people section of the shipped configs/atc/plan.yaml: the path keeps more than the kernel
+  // radius from a person standing on the straight line, and a person on the goal leaves the query
+  // solved, ending on the goal, with the cost that was left reported.
+  const auto occ = emptyWorld(20, 10);
+  const PeopleOptions shipped =
+      loadPlannerOptions(std::string(LHMP_SOURCE_DIR) + "/configs/atc/plan.yaml").people;
+  const auto standing = [&](double x, double y) {
+    return std::make_shared<const TrackCost>(std::vector{track({{0, x, y}})}, shipped.radius_m,
+                                             100.0);
+  };
+  for (auto space : {StateSpaceKind::kR2, StateSpaceKind::kReedsShepp}) {
+    PlannerOptions o = refine(shipped.weight);
+    o.state_space = space;
+    o.cost_resolution_m = 0.1;
+    PlanRequest q = acrossTheRoom();
+    q.people = standing(10.0, 5.0);
+    const PlanResult aware = FlowPlanner(occ, eastward(), o).plan(q);
+    ASSERT_TRUE(aware.solved) << static_cast<int>(space);
+    EXPECT_TRUE(aware.all_states_free);
+    EXPECT_GT(minDistance(aware, 10.0, 5.0), 0.9 * shipped.radius_m) << static_cast<int>(space);
+    PlanRequest g = acrossTheRoom();
+    g.people = standing(19.0, 5.0);
+    for (auto kind : {PlannerKind::kAstarRefine, PlannerKind::kRrtStar}) {
+      o.planner = kind;
+      o.iterations = 500;
+      const PlanResult r = FlowPlanner(occ, eastward(), o).plan(g);
+      ASSERT_TRUE(r.solved) << toString(kind) << " " << static_cast<int>(space) << " " << r.status;
+      EXPECT_NEAR(r.path.back().x_m, 19.0, 1e-6);
+      EXPECT_NEAR(r.path.back().y_m, 5.0, 1e-6);
+      EXPECT_GT(r.people_cost, 0.0);
+      EXPECT_TRUE(std::isfinite(r.total_cost));
+    }
+  }
+}
+
 TEST(People, PresentAtTAndNothingAfterIt) {
   const auto walker = [](std::int64_t id, double t0, int n) {
     Trajectory t;
