@@ -38,10 +38,11 @@ guide_sigma_m: 1.0            # spread of the samples around the guide path
 refine_span_m: 6.0            # astar_refine: longest shortcut over the guide's nodes
 refine_step_m: 0.4            # astar_refine: first descent step (halved every round)
 refine_rounds: 4
-# Prediction-aware planning (lhmp plan --people; docs/planner.md, People). weight 2 at radius 1 m
-# reduced close encounters most on the validation runs (train-side persons at other times than
-# the replay; against weight 10 and weight 5 at radius 2 m; docs/results/planner.md, issue #36).
+# Prediction-aware planning (lhmp plan --people; docs/planner.md, People). Chosen on validation
+# (experiments/planner_people_tune.py: train-side persons subsampled to the test split's density,
+# other planning times than the replay's, the tuning pairs only): weight 100 at radius 2 m and
+# horizon 90 s reduced close encounters most (44 -> 27) at +2.0 % traversal (docs/results/planner.md).
 people:
-  weight: 2.0                 # w_p of the people cost
-  radius_m: 1.0               # kernel radius of each person's rollout density
-  horizon_s: 30.0             # predict people this far ahead of T
+  weight: 100.0               # w_p of the people cost (a sure meeting ~ 100 m of detour per metre)
+  radius_m: 2.0               # kernel radius of each person's rollout density (> the 1 m encounter)
+  horizon_s: 90.0             # predict people this far ahead of T (a path takes ~80 s at 0.5 m/s)
