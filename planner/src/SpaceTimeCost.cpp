@@ -78,15 +78,38 @@ TrackCost::TrackCost(std::vector<Track> tracks, double radius_m, double t_end_s,
           entries[static_cast<std::size_t>(b)].push_back({rr * cols_ + cc, static_cast<int>(i)});
     }
   }
-  // Per bin: the entries sorted by cell; buckets_ holds the track ids in that order and
-  // cell_start_ would index them. Keep it simple: one sorted vector of (cell, track) per bin,
-  // flattened into buckets_ as [cell, track, cell, track, ...].
+  // Per bin: the (cell, track) entries sorted by cell, then track, flattened into buckets_ as
+  // [cell, track, cell, track, ...]. The entries of a bin come in increasing track order with each
+  // cell at most once per track, so a stable counting sort by cell gives std::sort's order.
+  const std::size_t n_cells = static_cast<std::size_t>(rows_) * static_cast<std::size_t>(cols_);
+  std::vector<int> count(n_cells <= (std::size_t{1} << 24) ? n_cells : 0, 0);
   for (int b = 0; b < steps_; ++b) {
     auto& e = entries[static_cast<std::size_t>(b)];
-    std::sort(e.begin(), e.end());
     auto& out = buckets_[static_cast<std::size_t>(b)];
-    out.reserve(2 * e.size());
-    for (const auto& [cell, track] : e) out.push_back(cell), out.push_back(track);
+    if (e.empty()) continue;
+    out.resize(2 * e.size());
+    if (count.empty()) {  // a huge grid: sort instead
+      std::sort(e.begin(), e.end());
+      for (std::size_t k = 0; k < e.size(); ++k)
+        out[2 * k] = e[k].first, out[2 * k + 1] = e[k].second;
+      continue;
+    }
+    int lo = std::numeric_limits<int>::max(), hi = -1;
+    for (const auto& [cell, track] : e) {
+      ++count[static_cast<std::size_t>(cell)];
+      lo = std::min(lo, cell), hi = std::max(hi, cell);
+    }
+    int run = 0;
+    for (int c = lo; c <= hi; ++c) {
+      const int n = count[static_cast<std::size_t>(c)];
+      count[static_cast<std::size_t>(c)] = run;
+      run += n;
+    }
+    for (const auto& [cell, track] : e) {
+      const auto k = static_cast<std::size_t>(count[static_cast<std::size_t>(cell)]++);
+      out[2 * k] = cell, out[2 * k + 1] = track;
+    }
+    for (int c = lo; c <= hi; ++c) count[static_cast<std::size_t>(c)] = 0;
   }
 }
 
