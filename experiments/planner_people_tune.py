@@ -22,6 +22,12 @@ against-flow share rises by at most 0.05, the largest pooled reduction of close 
 (present at T) against flow-only; ties: the smaller weight, then the smaller radius, then the
 shorter horizon.
 
+Result (issue #36, second round; the table in docs/results/planner.md): weight 100, radius 2 m,
+horizon 90 s — close encounters 44 -> 27 (38.6 %) at traversal x1.020 and against-flow +0.007,
+against 44 -> 39 for the first round's 2 / 1 m / 30 s. Two more candidates (weight 30 at radius
+1.5 m; weight 30 at radius 2 m and horizon 90 s) were started and stopped unfinished for time; they
+are not in CANDIDATES and played no part.
+
     experiments/planner_people_tune.py --map out/p36/cliff_hourly_train/atc.yaml --out out/p36/tune
         [--lhmp build/apps/lhmp] [--threads 1] [--residues 0 3 6] [--every-min 30]
         [--candidates w2_r1 w20_r2 ...] [--report-only]
@@ -41,9 +47,8 @@ from experiments import planner_replay  # noqa: E402
 
 # name: (people.weight, people.radius_m, people.horizon_s)
 CANDIDATES = {"w2_r1": (2.0, 1.0, 30.0), "w10_r2": (10.0, 2.0, 30.0), "w30_r2": (30.0, 2.0, 30.0),
-              "w100_r2": (100.0, 2.0, 30.0), "w30_r1.5": (30.0, 1.5, 30.0), "w30_r3": (30.0, 3.0, 30.0),
-              "w30_r2_h90": (30.0, 2.0, 90.0), "w100_r2_h90": (100.0, 2.0, 90.0),
-              "w300_r2_h90": (300.0, 2.0, 90.0)}
+              "w100_r2": (100.0, 2.0, 30.0), "w30_r3": (30.0, 3.0, 30.0),
+              "w100_r2_h90": (100.0, 2.0, 90.0), "w300_r2_h90": (300.0, 2.0, 90.0)}
 MAX_TRAVERSAL_RATIO, MAX_AGAINST_RISE = 1.05, 0.05
 KEEP_EVERY = 9
 
