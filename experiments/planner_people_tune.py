@@ -22,15 +22,15 @@ against-flow share rises by at most 0.05, the largest pooled reduction of close 
 (present at T) against flow-only; ties: the smaller weight, then the smaller radius, then the
 shorter horizon.
 
-Result (issue #36, second round; the table in docs/results/planner.md): weight 100, radius 2 m,
-horizon 90 s — close encounters 44 -> 27 (38.6 %) at traversal x1.020 and against-flow +0.007,
-against 44 -> 39 for the first round's 2 / 1 m / 30 s. Two more candidates (weight 30 at radius
+Chose the shipped `weight: 100.0`, `radius_m: 2.0`, `horizon_s: 90.0` (issue #36, second round;
+the table in docs/results/planner.md) by this rule: close encounters 44 -> 27 (38.6 %) at
+traversal x1.020 and against-flow +0.007, against 44 -> 39 for the first round's 2 / 1 m / 30 s. Two more candidates (weight 30 at radius
 1.5 m; weight 30 at radius 2 m and horizon 90 s) were started and stopped unfinished for time; they
 are not in CANDIDATES and played no part.
 
     experiments/planner_people_tune.py --map out/p36/cliff_hourly_train/atc.yaml --out out/p36/tune
         [--lhmp build/apps/lhmp] [--threads 1] [--residues 0 3 6] [--every-min 30]
-        [--candidates w2_r1 w20_r2 ...] [--report-only]
+        [--candidates w2_r1 w100_r2_h90 ...] [--report-only]
 Writes OUT/people/r<j>/ (the subsampled files), OUT/<candidate>/r<j>/replay.json
 (experiments/planner_replay.py) and OUT/tune.json.
 """
