@@ -43,6 +43,6 @@ refine_rounds: 4
 # other planning times than the replay's, the tuning pairs only): weight 100 at radius 2 m and
 # horizon 90 s reduced close encounters most (44 -> 27) at +2.0 % traversal (docs/results/planner.md).
 people:
-  weight: 100.0               # w_p of the people cost (a sure meeting ~ 100 m of detour per metre)
+  weight: 100.0               # w_p: a metre where all of a person's rollouts meet the robot = 100 m of path
   radius_m: 2.0               # kernel radius of each person's rollout density (> the 1 m encounter)
   horizon_s: 90.0             # predict people this far ahead of T (a path takes ~80 s at 0.5 m/s)
