@@ -53,8 +53,10 @@ TrackCost::TrackCost(std::vector<Track> tracks, double radius_m, double t_end_s,
   std::vector<std::vector<std::pair<int, int>>> entries(static_cast<std::size_t>(steps_));
   for (std::size_t i = 0; i < tracks_.size(); ++i) {
     const auto& pts = tracks_[i].points;
+    std::size_t next = 0;  // the first point after the bin's start (bins go forward in time)
     for (int b = 0; b < steps_; ++b) {
       const double ta = t0_ + b * step_, tb = std::min(t_end_, ta + step_);
+      while (next < pts.size() && !(pts[next].t_s > ta)) ++next;
       if (tb < pts.front().t_s) continue;
       double bx0 = std::numeric_limits<double>::infinity(), bx1 = -bx0, by0 = bx0, by1 = -bx0;
       const auto add = [&](double x, double y) {
@@ -64,8 +66,8 @@ TrackCost::TrackCost(std::vector<Track> tracks, double radius_m, double t_end_s,
       double x, y;
       if (position(i, std::max(ta, pts.front().t_s), x, y)) add(x, y);
       if (position(i, tb, x, y)) add(x, y);
-      for (const auto& p : pts)
-        if (p.t_s > ta && p.t_s < tb) add(p.x_m, p.y_m);
+      for (std::size_t k = next; k < pts.size() && pts[k].t_s < tb; ++k)
+        add(pts[k].x_m, pts[k].y_m);
       if (!(bx0 <= bx1)) continue;
       const int c0 = std::max(0, static_cast<int>(std::floor((bx0 - r_ - x0_) / r_)));
       const int c1 = std::min(cols_ - 1, static_cast<int>(std::floor((bx1 + r_ - x0_) / r_)));
@@ -76,15 +78,38 @@ TrackCost::TrackCost(std::vector<Track> tracks, double radius_m, double t_end_s,
           entries[static_cast<std::size_t>(b)].push_back({rr * cols_ + cc, static_cast<int>(i)});
     }
   }
-  // Per bin: the entries sorted by cell; buckets_ holds the track ids in that order and
-  // cell_start_ would index them. Keep it simple: one sorted vector of (cell, track) per bin,
-  // flattened into buckets_ as [cell, track, cell, track, ...].
+  // Per bin: the (cell, track) entries sorted by cell, then track, flattened into buckets_ as
+  // [cell, track, cell, track, ...]. The entries of a bin come in increasing track order with each
+  // cell at most once per track, so a stable counting sort by cell gives std::sort's order.
+  const std::size_t n_cells = static_cast<std::size_t>(rows_) * static_cast<std::size_t>(cols_);
+  std::vector<int> count(n_cells <= (std::size_t{1} << 24) ? n_cells : 0, 0);
   for (int b = 0; b < steps_; ++b) {
     auto& e = entries[static_cast<std::size_t>(b)];
-    std::sort(e.begin(), e.end());
     auto& out = buckets_[static_cast<std::size_t>(b)];
-    out.reserve(2 * e.size());
-    for (const auto& [cell, track] : e) out.push_back(cell), out.push_back(track);
+    if (e.empty()) continue;
+    out.resize(2 * e.size());
+    if (count.empty()) {  // a huge grid: sort instead
+      std::sort(e.begin(), e.end());
+      for (std::size_t k = 0; k < e.size(); ++k)
+        out[2 * k] = e[k].first, out[2 * k + 1] = e[k].second;
+      continue;
+    }
+    int lo = std::numeric_limits<int>::max(), hi = -1;
+    for (const auto& [cell, track] : e) {
+      ++count[static_cast<std::size_t>(cell)];
+      lo = std::min(lo, cell), hi = std::max(hi, cell);
+    }
+    int run = 0;
+    for (int c = lo; c <= hi; ++c) {
+      const int n = count[static_cast<std::size_t>(c)];
+      count[static_cast<std::size_t>(c)] = run;
+      run += n;
+    }
+    for (const auto& [cell, track] : e) {
+      const auto k = static_cast<std::size_t>(count[static_cast<std::size_t>(cell)]++);
+      out[2 * k] = cell, out[2 * k + 1] = track;
+    }
+    for (int c = lo; c <= hi; ++c) count[static_cast<std::size_t>(c)] = 0;
   }
 }
 
