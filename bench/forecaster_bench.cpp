@@ -43,6 +43,7 @@ using namespace lhmp;
 namespace {
 
 using bench::cpuModel;
+using bench::cpuNow;
 using bench::median;
 
 std::vector<std::string> files(const fs::path& dir, const std::string& suffix) {
@@ -58,13 +59,6 @@ std::vector<std::string> files(const fs::path& dir, const std::string& suffix) {
 
 double wallNow() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-// CPU time of the whole process (every thread) [s].
-double cpuNow() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 // The 1-minute load average (-1 where /proc/loadavg is missing).

@@ -33,6 +33,7 @@
 #include <thread>
 #include <vector>
 
+#include "BenchUtil.hpp"
 #include "lhmp/io/DataDir.hpp"
 #include "lhmp/io/MapIO.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -48,21 +49,12 @@
 using namespace lhmp;
 
 namespace {
+using bench::quantile;
 double median(std::vector<double> v) {
   if (v.empty()) return -1.0;
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-// The q-quantile by linear interpolation between order statistics (numpy's default).
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return -1.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
 double mean(const std::vector<double>& v) {
