@@ -121,7 +121,7 @@ TEST(ConcurrencyStress, ConcurrentQueriesPredictionAndPlanningAgreeWithSerialAns
     planner::PlannerOptions o;
     o.iterations = 400;
     const planner::FlowPlanner fp(occ, maps[0], o);
-    plan = fp.plan({{-23, 1, 0}, {0, 0, 0}, kT20, std::nullopt});
+    plan = fp.plan({{-23, 1, 0}, {0, 0, 0}, kT20, std::nullopt, nullptr});
   });
   for (auto& t : workers) t.join();
   EXPECT_EQ(mismatches.load(), 0);
