@@ -19,6 +19,17 @@ CFG = "configs/atc/forecaster.yaml"
 PEER = "configs/atc/forecaster_peer.yaml"
 
 
+def cliff_fold_maps(lhmp, train, out):
+    """Hourly CLiFF-maps (configs/atc/cliff_hourly.yaml) of all training persons and of the even /
+    the odd ids (the cross-fitting folds) as OUT/cliff_{all,even,odd}.yaml; kept where they exist."""
+    for name, persons in (("all", "all"), ("even", "train"), ("odd", "test")):
+        m = f"{out}/cliff_{name}.yaml"
+        if not os.path.isfile(m):
+            common.run([lhmp, "build", "--type", "cliff", "--config", "configs/atc/cliff_hourly.yaml",
+                        "--data", *train, "--persons", persons, "--person-modulus", "2", "--out", m,
+                        "--quiet"])
+
+
 def main():
     lhmp, out = common.entry("out/forecaster", positional=True)
     train = common.atc_files("train")
@@ -44,12 +55,7 @@ def main():
     if not mix_seeds:
         return
     # Hourly CLiFF-maps: of all training persons, and without the even / the odd ids (cross-fitting).
-    for name, persons in (("all", "all"), ("even", "train"), ("odd", "test")):
-        m = f"{out}/cliff_{name}.yaml"
-        if not os.path.isfile(m):
-            common.run([lhmp, "build", "--type", "cliff", "--config", "configs/atc/cliff_hourly.yaml",
-                        "--data", *train, "--persons", persons, "--person-modulus", "2", "--out", m,
-                        "--quiet"])
+    cliff_fold_maps(lhmp, train, out)
     for s in mix_seeds:
         fit(f"mix_cliff_s{s}.lhmpf", "--seed", s, "--map", f"{out}/cliff_all.yaml", "--fold-maps",
             f"{out}/cliff_even.yaml", f"{out}/cliff_odd.yaml")

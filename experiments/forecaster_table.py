@@ -25,7 +25,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from experiments import common  # noqa: E402
+from experiments import common, forecaster_atc  # noqa: E402
 
 HORIZONS = [10, 20, 30, 40, 50, 60]
 FC = "configs/atc/forecaster.yaml"
@@ -51,12 +51,7 @@ def main():
     if not os.path.isfile(nemo):
         common.run([lhmp, "train", "--config", "configs/atc/nemo.yaml", "--data", *train,
                     "--out", nemo, "--quiet"])
-    for name, persons in (("all", "all"), ("even", "train"), ("odd", "test")):
-        m = f"{models}/cliff_{name}.yaml"
-        if not os.path.isfile(m):
-            common.run([lhmp, "build", "--type", "cliff", "--config", "configs/atc/cliff_hourly.yaml",
-                        "--data", *train, "--persons", persons, "--person-modulus", "2", "--out", m,
-                        "--quiet"])
+    forecaster_atc.cliff_fold_maps(lhmp, train, models)
     cliff = f"{models}/cliff_all.yaml"
     shared = ["--config", FC, "--scale-bounds", "-60", "80", "-40", "20", "--threads", threads,
               "--seed", "0"]

@@ -21,6 +21,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Three walkers at 1 m/s along x, far apart (y = 0, 30, 60 m), 70 s each.
+std::vector<Trajectory> threeWalkers() {
+  std::vector<Trajectory> data;
+  for (int i = 0; i < 3; ++i) {
+    Trajectory t;
+    t.person_id = 100 + i;
+    for (int k = 0; k < 70; ++k) t.points.push_back({double(k), double(k), 30.0 * i, 1.0, 0.0});
+    data.push_back(t);
+  }
+  return data;
+}
+
 // Inside the even-odd union of the rings (holes are rings of their own).
 bool insideRings(const std::vector<std::vector<cv::Point2d>>& rings, cv::Point2d p) {
   bool in = false;
@@ -98,13 +110,7 @@ TEST(KdeRegionMetric, DrawnRegionsAreTheRegionsTheCoverageMetricCounts) {
 TEST(KdeRegionMetric, OnlyTheShownTrajectoriesGetRegions) {
   PredictConfig cfg;
   cfg.evaluation.kde_bandwidth_floor_m = 2.0;  // constant velocity agrees with itself: a disc
-  std::vector<Trajectory> data;
-  for (int i = 0; i < 3; ++i) {
-    Trajectory t;
-    t.person_id = 100 + i;
-    for (int k = 0; k < 70; ++k) t.points.push_back({double(k), double(k), 30.0 * i, 1.0, 0.0});
-    data.push_back(t);
-  }
+  const std::vector<Trajectory> data = threeWalkers();
   const ConstantVelocityPredictor cvm(cfg.predictor);
   const EvaluationRun run = evaluatePredictor(cvm, data, cfg.evaluation, 7, 1, true);
   ASSERT_EQ(run.trajectories.size(), 3u);
@@ -138,13 +144,7 @@ TEST(KdeRegionMetric, OnlyTheShownTrajectoriesGetRegions) {
 TEST(KdeRegionMetric, OneWindowAtAnEarlierHorizon) {
   PredictConfig cfg;
   cfg.evaluation.kde_bandwidth_floor_m = 2.0;
-  std::vector<Trajectory> data;
-  for (int i = 0; i < 3; ++i) {
-    Trajectory t;
-    t.person_id = 100 + i;
-    for (int k = 0; k < 70; ++k) t.points.push_back({double(k), double(k), 30.0 * i, 1.0, 0.0});
-    data.push_back(t);
-  }
+  const std::vector<Trajectory> data = threeWalkers();
   const ConstantVelocityPredictor cvm(cfg.predictor);
   const EvaluationRun run = evaluatePredictor(cvm, data, cfg.evaluation, 7, 1, true);
   const occupancy::OccupancyMap map(cv::Mat(200, 180, CV_8UC1, cv::Scalar(0)), 0.5, -10.0, -10.0);
