@@ -91,7 +91,7 @@ if(TARGET lhmp)
 endif()
 # Issue 40: lhmp::nn and the learned forecaster.
 lhmp_add_test(test_nn SOURCES nn/NnTest.cpp LIBS lhmp::nn)
-lhmp_add_test(test_forecaster SOURCES predictor/ForecasterTest.cpp predictor/ForecasterRoutesTest.cpp
+lhmp_add_test(test_forecaster SOURCES predictor/ForecasterTest.cpp predictor/ForecasterRoutesTest.cpp predictor/ForecasterLaplaceTest.cpp
               LIBS lhmp::predictor lhmp::nn)
 lhmp_add_test(test_eval SOURCES eval/NllTest.cpp LIBS lhmp::eval)
 # One conformance suite for every map of dynamics (support/ModConformance.hpp): ctest -R Conformance.

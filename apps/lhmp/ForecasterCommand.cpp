@@ -31,6 +31,7 @@ struct TrainForecasterArgs {
   std::vector<double> map_times_s;
   bool zero_map = false;
   bool no_anchors = false;
+  std::string density;  // "": gaussian
   std::string config_path;
   std::string out;
   std::string checkpoint_path;
@@ -62,6 +63,11 @@ void run(const TrainForecasterArgs& a) {
     throw InvalidArgument(
         "the map-conditioned forecaster needs --map M (or --zero-map-inputs for "
         "the ablation; --kind mlp for the map-free baseline)");
+  if (!a.density.empty()) {
+    predictor::parseForecasterDensity(a.density, "--density");
+    if (kind == "mlp")
+      throw InvalidArgument("--density: the map-free MLP (--kind mlp) has no mode density");
+  }
   if (a.zero_map && (!a.map.path.empty() || !a.fold_maps.empty()))
     throw InvalidArgument("--zero-map-inputs reads no map: drop --map and --fold-maps");
   if (!a.fold_maps.empty() && a.fold_maps.size() != 2)
@@ -110,6 +116,7 @@ void run(const TrainForecasterArgs& a) {
     h.modes = a.modes;
     h.map_times_s = a.map_times_s.empty() ? predictor::defaultMapTimes(h) : a.map_times_s;
     h.map_zero = a.zero_map;
+    h.density = a.density.empty() ? "gaussian" : a.density;
     if (!a.zero_map) {
       maps.map = a.map.load();
       h.map_type = maps.map->typeName();
@@ -122,7 +129,8 @@ void run(const TrainForecasterArgs& a) {
     }
     std::string times;
     for (const double t : h.map_times_s) times += (times.empty() ? "" : ", ") + formatNumber(t);
-    info() << "train-forecaster: mixture of " << h.modes << " modes; map "
+    info() << "train-forecaster: mixture of " << h.modes << " modes"
+           << (h.laplace() ? " (Laplace density)" : "") << "; map "
            << (a.zero_map ? std::string("inputs set to zero (ablation)")
                           : a.map.path + " (" + h.map_type + ")")
            << ", queried at the last position and along the constant velocity at [" << times
@@ -232,6 +240,9 @@ void addForecasterCommand(CLI::App& app) {
   cmd->add_flag("--no-mode-anchors", args->no_anchors,
                 "Mixture: start the modes from PyTorch's initialisation only, not on k-means "
                 "anchors of the training futures (the models before 2026-12-24)");
+  cmd->add_option("--density", args->density,
+                  "Mixture: the modes' per-step density, gaussian (default) | laplace (two 1-D "
+                  "Laplace densities of one scale: an L1-like fit, robust to heavy tails)");
   cmd->add_option("--config", args->config_path,
                   "Predict YAML config whose predictor.dt_s, predictor.horizon_s and "
                   "evaluation.observe_points the model uses (default: derived from the data)")

@@ -1,6 +1,7 @@
 // The map-conditioned forecaster's parts (Forecaster.hpp; docs/forecaster.md): the fixed-size
 // encoding of the map's answers along the constant-velocity extrapolation, the mixture-of-modes
-// NLL with its gradient, the point prediction, draws and the exact NLL at a step.
+// NLL with its gradient (Gaussian or Laplace modes), the point prediction, draws and the exact
+// NLL at a step.
 
 #include <algorithm>
 #include <cmath>
@@ -14,6 +15,7 @@ namespace lhmp::predictor {
 namespace {
 
 constexpr double kLog2Pi = 1.8378770664093453;
+constexpr double kLog2 = 0.6931471805599453;
 
 template <class T>
 T softplus(T u) {
@@ -23,8 +25,18 @@ template <class T>
 T sigmoid(T u) {
   return T(1) / (T(1) + std::exp(-u));
 }
+template <class T>
+T sign(T v) {
+  return T(v > T(0)) - T(v < T(0));
+}
 
 }  // namespace
+
+ForecasterDensity parseForecasterDensity(const std::string& name, const std::string& key) {
+  if (name == "gaussian") return ForecasterDensity::kGaussian;
+  if (name == "laplace") return ForecasterDensity::kLaplace;
+  throw InvalidArgument(key + " = '" + name + "'; must be one of: gaussian, laplace");
+}
 
 void mapFeatures(const ForecasterHeader& h, const MapOfDynamics* map, const TrajectoryPoint* obs,
                  float* out) {
@@ -64,7 +76,9 @@ void mapFeatures(const ForecasterHeader& h, const MapOfDynamics* map, const Traj
 }
 
 template <class T>
-T mixtureNll(const T* out, const float* target, const float* mask, int K, int H, T* grad) {
+T mixtureNll(const T* out, const float* target, const float* mask, int K, int H, T* grad,
+             ForecasterDensity density) {
+  const bool laplace = density == ForecasterDensity::kLaplace;
   // Per mode k: offsets out[k·3H + 2i, +1], spread σ = σ_min + softplus(u), u = out[k·3H + 2H + i];
   // logits out[3HK + k]. Each reached step's σ is computed once and kept for the gradient (the
   // same expression, so bitwise the values of computing it twice).
@@ -87,7 +101,10 @@ T mixtureNll(const T* out, const float* target, const float* mask, int K, int H,
       const T s = T(kMinSpread) + softplus(u[i]);
       sk[i] = s;
       const T dx = T(target[2 * i]) - mu[2 * i], dy = T(target[2 * i + 1]) - mu[2 * i + 1];
-      l += -T(kLog2Pi) - 2 * std::log(s) - (dx * dx + dy * dy) / (2 * s * s);
+      if (laplace)
+        l += -2 * (T(kLog2) + std::log(s)) - (std::abs(dx) + std::abs(dy)) / s;
+      else
+        l += -T(kLog2Pi) - 2 * std::log(s) - (dx * dx + dy * dy) / (2 * s * s);
     }
     a[k] = l;
   }
@@ -110,6 +127,12 @@ T mixtureNll(const T* out, const float* target, const float* mask, int K, int H,
         if (!(mask[2 * i] > 0.f)) continue;
         const T s = sk[i];
         const T dx = T(target[2 * i]) - mu[2 * i], dy = T(target[2 * i + 1]) - mu[2 * i + 1];
+        if (laplace) {  // d/dμ of (|Δx| + |Δy|) / s is −sign(Δ) / s; d/ds of the NLL 2/s − L1/s²
+          gmu[2 * i] += -r * sign(dx) / s;
+          gmu[2 * i + 1] += -r * sign(dy) / s;
+          gu[i] += -r * (-2 / s + (std::abs(dx) + std::abs(dy)) / (s * s)) * sigmoid(u[i]);
+          continue;
+        }
         gmu[2 * i] += -r * dx / (s * s);
         gmu[2 * i + 1] += -r * dy / (s * s);
         const T d2 = dx * dx + dy * dy;
@@ -120,11 +143,14 @@ T mixtureNll(const T* out, const float* target, const float* mask, int K, int H,
   return -log_lik;
 }
 
-template double mixtureNll<double>(const double*, const float*, const float*, int, int, double*);
-template float mixtureNll<float>(const float*, const float*, const float*, int, int, float*);
+template double mixtureNll<double>(const double*, const float*, const float*, int, int, double*,
+                                   ForecasterDensity);
+template float mixtureNll<float>(const float*, const float*, const float*, int, int, float*,
+                                 ForecasterDensity);
 
-MixtureForecast decodeMixture(const float* out, int K, int H) {
+MixtureForecast decodeMixture(const float* out, int K, int H, ForecasterDensity density) {
   MixtureForecast f;
+  f.density = density;
   f.weights.resize(K);
   const float* logits = out + 3 * H * K;
   const double lmax = *std::max_element(logits, logits + K);
@@ -146,13 +172,23 @@ double MixtureForecast::nllAt(int step, const Eigen::Vector2d& offset) const {
   std::vector<double> l(weights.size());
   for (std::size_t k = 0; k < weights.size(); ++k) {
     const double s = spreads[k][step];
-    l[k] = std::log(weights[k]) - kLog2Pi - 2 * std::log(s) -
-           (offset - means[k][step]).squaredNorm() / (2 * s * s);
+    if (density == ForecasterDensity::kLaplace)
+      l[k] = std::log(weights[k]) - 2 * (kLog2 + std::log(s)) -
+             (offset - means[k][step]).lpNorm<1>() / s;
+    else
+      l[k] = std::log(weights[k]) - kLog2Pi - 2 * std::log(s) -
+             (offset - means[k][step]).squaredNorm() / (2 * s * s);
     best = std::max(best, l[k]);
   }
   double z = 0;
   for (const double v : l) z += std::exp(v - best);
   return -(best + std::log(z));
+}
+
+Eigen::Vector2d MixtureForecast::meanAt(int step) const {
+  Eigen::Vector2d m = Eigen::Vector2d::Zero();
+  for (std::size_t k = 0; k < weights.size(); ++k) m += weights[k] * means[k][step];
+  return m;
 }
 
 std::size_t MixtureForecast::mostLikelyMode() const {

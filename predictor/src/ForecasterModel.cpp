@@ -42,18 +42,22 @@ std::string hex(std::uint64_t h) {
 }
 
 Json headerJson(const ForecasterHeader& h) {
-  return Json{{"kind", h.kind},
-              {"dt_s", h.dt_s},
-              {"observe_points", h.observe_points},
-              {"horizon_steps", h.horizon_steps},
-              {"bounds", {h.bounds.x_min, h.bounds.x_max, h.bounds.y_min, h.bounds.y_max}},
-              {"time_mode", h.time_mode},
-              {"widths", h.widths},
-              {"map_type", h.map_type},
-              {"map_hash", h.map_hash},
-              {"modes", h.modes},
-              {"map_times_s", h.map_times_s},
-              {"map_zero", h.map_zero}};
+  Json j{{"kind", h.kind},
+         {"dt_s", h.dt_s},
+         {"observe_points", h.observe_points},
+         {"horizon_steps", h.horizon_steps},
+         {"bounds", {h.bounds.x_min, h.bounds.x_max, h.bounds.y_min, h.bounds.y_max}},
+         {"time_mode", h.time_mode},
+         {"widths", h.widths},
+         {"map_type", h.map_type},
+         {"map_hash", h.map_hash},
+         {"modes", h.modes},
+         {"map_times_s", h.map_times_s},
+         {"map_zero", h.map_zero}};
+  // Written for the non-default density only: a gaussian model's header (and its checkpoint's
+  // fingerprint) stays the one of the builds before the field.
+  if (h.mixture() && h.density != "gaussian") j["density"] = h.density;
+  return j;
 }
 
 void writeAtomically(const std::string& path, const std::string& bytes) {
@@ -153,6 +157,13 @@ ForecasterHeader parseHeader(const Json& j, const std::string& path) {
       if (!std::isfinite(t) || t < 0)
         bad(path, 3, "field 'map_times_s' holds " + formatNumber(t) + "; every time must be ≥ 0");
     h.map_zero = field<bool>(j, "map_zero", path);
+    if (j.contains("density")) {
+      h.density = field<std::string>(j, "density", path);
+      if (h.density != "gaussian" && h.density != "laplace")
+        bad(path, 3, "field 'density' = '" + h.density + "'; must be one of: gaussian, laplace");
+    }
+  } else if (j.contains("density")) {
+    bad(path, 3, "field 'density': the map-free MLP (kind 'mlp') has no mode density");
   }
   h.dt_s = field<double>(j, "dt_s", path);
   if (!(h.dt_s > 0) || !std::isfinite(h.dt_s))
@@ -335,9 +346,15 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
   p.start = obs.start;
   const TrajectoryPoint& last = obs.observed.back();
   if (h.mixture()) {
-    auto f = std::make_shared<MixtureForecast>(decodeMixture(y.data(), h.modes, h.horizon_steps));
+    const bool laplace = h.laplace();
+    auto f = std::make_shared<MixtureForecast>(
+        decodeMixture(y.data(), h.modes, h.horizon_steps,
+                      laplace ? ForecasterDensity::kLaplace : ForecasterDensity::kGaussian));
     std::discrete_distribution<int> pick(f->weights.begin(), f->weights.end());
     std::normal_distribution<double> n01(0.0, 1.0);
+    std::exponential_distribution<double> e1(1.0);
+    // A standard Laplace draw: the difference of two independent Exp(1) draws.
+    const auto noise = [&] { return laplace ? e1(rng) - e1(rng) : n01(rng); };
     for (int r = 0; r < options_.num_rollouts; ++r) {
       const int k = pick(rng);
       Rollout ro;
@@ -345,8 +362,8 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
         Rollout::Point q;
         q.t_s = obs.start.t_s + (i + 1) * h.dt_s;
         const double s = f->spreads[k][i];
-        q.x_m = last.x_m + f->means[k][i].x() + s * n01(rng);
-        q.y_m = last.y_m + f->means[k][i].y() + s * n01(rng);
+        q.x_m = last.x_m + f->means[k][i].x() + s * noise();
+        q.y_m = last.y_m + f->means[k][i].y() + s * noise();
         ro.points.push_back(q);
       }
       p.rollouts.push_back(std::move(ro));

@@ -1,5 +1,6 @@
 // Training of the learned forecasters (Forecaster.hpp; docs/forecaster.md): Adam on shuffled
-// mini-batches of the masked L1 loss (mlp) or the mixture's NLL (mixture), data-parallel over a
+// mini-batches of the masked L1 loss (mlp) or the mixture's NLL (mixture; Gaussian or Laplace
+// modes), data-parallel over a
 // persistent worker pool (the batch in one contiguous chunk per thread, each chunk's gradient in
 // its own buffer, the buffers summed in chunk order: deterministic for a seed and thread count),
 // a checkpoint after every epoch. Per batch: one hand-over to the workers (forward, loss,
@@ -141,6 +142,12 @@ ForecasterModel trainForecaster(ForecasterHeader header,
   if (mixture && (header.modes < 1 || header.modes > 64))
     throw InvalidArgument("forecaster.modes = " + std::to_string(header.modes) +
                           "; must be in [1, 64]");
+  if (header.kind == "mlp" && header.density != "gaussian")
+    throw InvalidArgument("forecaster.density = '" + header.density +
+                          "'; the map-free MLP (kind mlp) has no mode density");
+  const ForecasterDensity density =
+      mixture ? parseForecasterDensity(header.density, "forecaster.density")
+              : ForecasterDensity::kGaussian;
   if (mixture && !header.map_zero && (!maps || !maps->map))
     throw InvalidArgument("the mixture forecaster needs a map (or map inputs set to zero)");
   const int K = header.modes, H = header.horizon_steps;
@@ -278,7 +285,8 @@ ForecasterModel trainForecaster(ForecasterHeader header,
           const float* mk = maskOf(idx);
           if (mixture) {
             t.d_out.col(c).setZero();
-            loss += mixtureNll<float>(y.col(c).data(), tg, mk, K, H, t.d_out.col(c).data());
+            loss +=
+                mixtureNll<float>(y.col(c).data(), tg, mk, K, H, t.d_out.col(c).data(), density);
             t.d_out.col(c) *= inv;
             continue;
           }

@@ -37,6 +37,7 @@ std::string reprOf(const ForecasterHandle& f) {
     << " steps)";
   if (h.mixture()) {
     s << " modes=" << h.modes;
+    if (h.laplace()) s << " density=laplace";
     if (h.map_zero)
       s << " map=zero (ablation)";
     else
@@ -98,11 +99,17 @@ ForecasterTrainOutcome trainForecaster(
     const std::optional<std::vector<double>>& scale_bounds, std::optional<int> epochs,
     std::uint64_t seed, int threads, int window_stride,
     const std::optional<std::string>& checkpoint, bool resume, const std::string& data_format,
-    const std::string& persons, double radius, bool mode_anchors) {
+    const std::string& persons, double radius, bool mode_anchors,
+    const std::optional<std::string>& density) {
   // The CLI's checks, in its order and with its messages (the argument names of Python).
   const std::string kind = kind_arg.value_or("mixture");
   if (kind != "mlp" && kind != "mixture")
     throw InvalidArgument("kind = '" + kind + "'; known: mlp, mixture");
+  if (density) {
+    predictor::parseForecasterDensity(*density, "density");
+    if (kind == "mlp")
+      throw InvalidArgument("density: the map-free MLP (kind = 'mlp') has no mode density");
+  }
   const bool with_map = !map_arg.is_none();
   if (kind == "mlp" && (with_map || fold_maps || zero_map))
     throw InvalidArgument(
@@ -160,6 +167,7 @@ ForecasterTrainOutcome trainForecaster(
     h.modes = modes;
     h.map_times_s = map_times ? *map_times : predictor::defaultMapTimes(h);
     h.map_zero = zero_map;
+    h.density = density.value_or("gaussian");
     if (!zero_map) {
       const auto m = mapOf(map_arg, "map", radius);
       maps.map = m->map;
@@ -219,6 +227,7 @@ py::dict headerDict(const predictor::ForecasterHeader& h) {
   d["modes"] = h.modes;
   d["map_times_s"] = h.map_times_s;
   d["map_zero"] = h.map_zero;
+  d["density"] = h.density;
   return d;
 }
 
@@ -326,7 +335,7 @@ void bindForecaster(py::module_& m) {
         py::arg("scale_bounds") = py::none(), py::arg("epochs") = py::none(), py::arg("seed") = 0,
         py::arg("threads") = 0, py::arg("window_stride") = 3, py::arg("checkpoint") = py::none(),
         py::arg("resume") = false, py::arg("data_format") = "atc", py::arg("persons") = "all",
-        py::arg("radius") = 1.0, py::arg("mode_anchors") = true,
+        py::arg("radius") = 1.0, py::arg("mode_anchors") = true, py::arg("density") = py::none(),
         "Trains a learned forecaster as `lhmp train-forecaster` (the same model for the same "
         "settings, seed and threads). data: recording file(s), a read_recordings dict or a list "
         "of tracks; kind: 'mixture' (default, needs map: a Map loaded from its file, or a path) "
@@ -334,7 +343,8 @@ void bindForecaster(py::module_& m) {
         "dict) whose dt, observe_points and horizon the model takes (None: derived from the "
         "data); scale_bounds: (x_min, x_max, y_min, y_max); out: model file (checkpoint: "
         "OUT.ckpt unless given); mode_anchors=False: the mixture's modes from PyTorch's "
-        "initialisation only (CLI --no-mode-anchors). Returns a ForecasterTrainResult");
+        "initialisation only (CLI --no-mode-anchors); density: the mixture's mode density, "
+        "'gaussian' (default) or 'laplace' (CLI --density). Returns a ForecasterTrainResult");
   m.def("trajectory_seed", &predictor::trajectorySeed, py::arg("seed"), py::arg("index"),
         "The seed of trajectory `index` (its position in the window list) in lhmp predict "
         "--seed SEED and eval_predictor: predict(..., seed=trajectory_seed(S, i)) on its "

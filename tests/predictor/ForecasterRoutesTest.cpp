@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "lhmp/nn/Mlp.hpp"
@@ -46,7 +47,7 @@ struct TwoRouteFit {
   Prediction prediction;
 };
 
-TwoRouteFit fitTwoRoutes(bool anchors) {
+TwoRouteFit fitTwoRoutes(bool anchors, const std::string& density = "gaussian") {
   const std::vector<Trajectory> data = twoRoutes();
   ForecasterHeader h;
   h.kind = "mixture";
@@ -56,6 +57,7 @@ TwoRouteFit fitTwoRoutes(bool anchors) {
   h.map_times_s = {0.0, 5.0};
   h.map_zero = true;  // the routes are in the data, not in a map
   h.bounds = Bounds{-5, 30, -20, 20};
+  h.density = density;
   ForecasterTraining tr;
   tr.hidden_width = 32;
   tr.epochs = 1500;
@@ -75,14 +77,16 @@ TwoRouteFit fitTwoRoutes(bool anchors) {
   nn::Mlp<float>::Workspace ws;
   const Eigen::MatrixXf in = Eigen::Map<const Eigen::MatrixXf>(x.data(), h.input_dim(), 1);
   const Eigen::MatrixXf& y = net.forward(model->params.data(), in, ws);
-  TwoRouteFit f{decodeMixture(y.data(), h.modes, h.horizon_steps), {}};
+  TwoRouteFit f{
+      decodeMixture(y.data(), h.modes, h.horizon_steps,
+                    h.laplace() ? ForecasterDensity::kLaplace : ForecasterDensity::kGaussian),
+      {}};
   Rng rng(3);
   f.prediction = pred.predictObserved(o, rng);
   return f;
 }
 
-TEST(ForecasterMixture, TwoRoutesGetAboutHalfTheWeightEach) {
-  const TwoRouteFit f = fitTwoRoutes(true);
+void expectTwoRoutes(const TwoRouteFit& f) {
   const MixtureForecast& m = f.forecast;
   ASSERT_EQ(m.weights.size(), 2u);
   for (int k = 0; k < 2; ++k)
@@ -119,6 +123,15 @@ TEST(ForecasterMixture, TwoRoutesGetAboutHalfTheWeightEach) {
   // The exact NLL of a branch point is finite and lower than that of the corridor between.
   ASSERT_TRUE(p.nll_at);
   EXPECT_LT(p.nll_at(19, 13.0, 10.0), p.nll_at(19, 13.0, 0.0));
+}
+
+TEST(ForecasterMixture, TwoRoutesGetAboutHalfTheWeightEach) { expectTwoRoutes(fitTwoRoutes(true)); }
+
+// The same with Laplace modes (`--density laplace`).
+TEST(ForecasterMixture, TwoRoutesGetAboutHalfTheWeightEachWithLaplaceModes) {
+  const TwoRouteFit f = fitTwoRoutes(true, "laplace");
+  EXPECT_EQ(f.forecast.density, ForecasterDensity::kLaplace);
+  expectTwoRoutes(f);
 }
 
 // The same world without the anchors: the collapse that the anchors fix (so the test above can

@@ -14,7 +14,10 @@
 // The mixture kind adds to the input the map's answers (MapOfDynamics::query, a fixed-size
 // encoding per point: mapFeatures) at the last position and along the constant-velocity
 // extrapolation at map_times_s, and outputs K modes (H offsets and H spreads each) and K weights,
-// trained by the exact NLL of the reached future (mixtureNll).
+// trained by the exact NLL of the reached future (mixtureNll) under the mode density of
+// header.density: an isotropic Gaussian per step (gaussian, the default) or a product of two 1-D
+// Laplace densities of one scale per step (laplace; with K = 1 and a fixed scale its NLL is the
+// peer's L1 loss up to constants).
 //
 // The network is an lhmp::nn::Mlp (Linear → ReLU → … → Linear) with PyTorch's default
 // initialisation.
@@ -56,7 +59,12 @@ struct ForecasterHeader {
   int modes = 0;                  ///< mixture: K trajectory modes
   std::vector<double> map_times_s;  ///< mixture: map queried at last + v τ, t + τ for these τ
   bool map_zero = false;            ///< mixture: map inputs set to 0 (the ablation; no map read)
+  /// mixture: the modes' per-step density, "gaussian" or "laplace" (ForecasterDensity). Files
+  /// without the field are gaussian (the models before 2026-12-24); the field is written for
+  /// laplace only, so a gaussian model's file is the one earlier builds wrote.
+  std::string density = "gaussian";
   bool mixture() const { return kind == "mixture"; }
+  bool laplace() const { return density == "laplace"; }
   int input_dim() const {
     return 2 + 2 * (observe_points - 1) + 2 +
            (mixture() ? static_cast<int>(map_times_s.size()) * kMapFeaturesPerPoint : 0);
@@ -71,8 +79,16 @@ struct ForecasterHeader {
 /// Features per map point: [answered, Σ w ρ cos θ, Σ w ρ sin θ, then for the two heaviest
 /// components w, ρ cos θ, ρ sin θ] (zeros where the map has no answer or no second component).
 inline constexpr int kMapFeatures = ForecasterHeader::kMapFeaturesPerPoint;
-/// Spreads are σ = kMinSpread + softplus(u) [m].
+/// Spreads are σ = kMinSpread + softplus(u) [m] (the Laplace scale b likewise).
 inline constexpr double kMinSpread = 0.05;
+
+/// The mixture modes' per-step density of an offset y around the mode's μ with spread s:
+///   kGaussian: N(y; μ, s² I), NLL log 2π + 2 log s + |y − μ|² / (2 s²);
+///   kLaplace:  Laplace(y_x; μ_x, s) Laplace(y_y; μ_y, s), NLL 2 log 2s + (|Δx| + |Δy|) / s.
+enum class ForecasterDensity { kGaussian, kLaplace };
+/// "gaussian" | "laplace"; throws InvalidArgument "KEY = 'value'; must be one of: gaussian,
+/// laplace" otherwise.
+ForecasterDensity parseForecasterDensity(const std::string& name, const std::string& key);
 
 /// The map features of one window (map_times_s.size() × kMapFeatures values): velocity v from the
 /// last two observed points; zeros with a null map or header.map_zero.
@@ -80,21 +96,27 @@ void mapFeatures(const ForecasterHeader& header, const MapOfDynamics* map,
                  const TrajectoryPoint* observed, float* out);
 
 /// The NLL of one window's reached future under the mixture output `out` (K modes × 3H then K
-/// logits; mode k: offsets [x1, y1, …] then H spread parameters u): −log Σ_k π_k Π_i N(y_i; μ_ki,
-/// σ_ki² I) over the steps with mask > 0. Adds d(NLL)/d(out) to grad when not null.
+/// logits; mode k: offsets [x1, y1, …] then H spread parameters u): −log Σ_k π_k Π_i p(y_i; μ_ki,
+/// s_ki) over the steps with mask > 0, p the density (Gaussian N(μ, s² I) by default, or the
+/// product of two Laplace densities of scale s). Adds d(NLL)/d(out) to grad when not null.
 template <class T>
-T mixtureNll(const T* out, const float* target, const float* mask, int K, int H, T* grad);
+T mixtureNll(const T* out, const float* target, const float* mask, int K, int H, T* grad,
+             ForecasterDensity density = ForecasterDensity::kGaussian);
 
 /// A decoded mixture forecast (offsets from the last observed position).
 struct MixtureForecast {
   std::vector<double> weights;                      ///< π_k
   std::vector<std::vector<Eigen::Vector2d>> means;  ///< [k][step]
-  std::vector<std::vector<double>> spreads;         ///< σ_k,step [m]
-  /// −log Σ_k π_k N(offset; μ_k,step, σ² I), the exact NLL of a position at one step.
+  std::vector<std::vector<double>> spreads;         ///< σ_k,step (Laplace: the scale b) [m]
+  ForecasterDensity density = ForecasterDensity::kGaussian;
+  /// −log Σ_k π_k p(offset; μ_k,step, s_k,step), the exact NLL of a position at one step.
   double nllAt(int step, const Eigen::Vector2d& offset) const;
   std::size_t mostLikelyMode() const;
+  /// Σ_k π_k μ_k,step: the mixture's mean offset at a step.
+  Eigen::Vector2d meanAt(int step) const;
 };
-MixtureForecast decodeMixture(const float* out, int K, int H);
+MixtureForecast decodeMixture(const float* out, int K, int H,
+                              ForecasterDensity density = ForecasterDensity::kGaussian);
 
 /// The input of one window (header.input_dim() values) from its observed points
 /// (header.observe_points of them, sorted by time).
@@ -190,8 +212,9 @@ ForecasterModel loadForecaster(const std::string& path);
 /// throws InvalidArgument. options() carries the model's dt and horizon.
 ///   mlp: one rollout, the MLP's H offsets added to the last observed position (steps t + i Δt);
 ///   mixture: `rollouts` independent draws from the mixture (a mode by its weight, then every
-///   step μ + σ N(0, I)), Prediction::point the most likely mode's mean and Prediction::nll_at the
-///   exact NLL. The map must be the one the model was trained with (the caller checks its hash).
+///   step μ + σ N(0, I); laplace: μ + b (L_x, L_y), L independent standard Laplace draws),
+///   Prediction::point the most likely mode's mean and Prediction::nll_at the exact NLL. The map
+///   must be the one the model was trained with (the caller checks its hash).
 class ForecasterPredictor final : public Predictor {
  public:
   explicit ForecasterPredictor(std::shared_ptr<const ForecasterModel> model,
