@@ -31,7 +31,8 @@ struct TrainForecasterArgs {
   std::vector<double> map_times_s;
   bool zero_map = false;
   bool no_anchors = false;
-  std::string density;  // "": gaussian
+  std::string density;                             // "": gaussian
+  bool point_head = false, no_point_head = false;  // the mixture's default: a point head
   std::string config_path;
   std::string out;
   std::string checkpoint_path;
@@ -68,6 +69,11 @@ void run(const TrainForecasterArgs& a) {
     if (kind == "mlp")
       throw InvalidArgument("--density: the map-free MLP (--kind mlp) has no mode density");
   }
+  if ((a.point_head || a.no_point_head) && kind == "mlp")
+    throw InvalidArgument(std::string(a.point_head ? "--point-head" : "--no-point-head") +
+                          ": the map-free MLP (--kind mlp) is a point forecaster");
+  if (a.point_head && a.no_point_head)
+    throw InvalidArgument("--point-head and --no-point-head: give one");
   if (a.zero_map && (!a.map.path.empty() || !a.fold_maps.empty()))
     throw InvalidArgument("--zero-map-inputs reads no map: drop --map and --fold-maps");
   if (!a.fold_maps.empty() && a.fold_maps.size() != 2)
@@ -117,6 +123,7 @@ void run(const TrainForecasterArgs& a) {
     h.map_times_s = a.map_times_s.empty() ? predictor::defaultMapTimes(h) : a.map_times_s;
     h.map_zero = a.zero_map;
     h.density = a.density.empty() ? "gaussian" : a.density;
+    h.point_head = !a.no_point_head;
     if (!a.zero_map) {
       maps.map = a.map.load();
       h.map_type = maps.map->typeName();
@@ -130,7 +137,8 @@ void run(const TrainForecasterArgs& a) {
     std::string times;
     for (const double t : h.map_times_s) times += (times.empty() ? "" : ", ") + formatNumber(t);
     info() << "train-forecaster: mixture of " << h.modes << " modes"
-           << (h.laplace() ? " (Laplace density)" : "") << "; map "
+           << (h.laplace() ? " (Laplace density)" : "")
+           << (h.point_head ? ", an L1 point head" : "") << "; map "
            << (a.zero_map ? std::string("inputs set to zero (ablation)")
                           : a.map.path + " (" + h.map_type + ")")
            << ", queried at the last position and along the constant velocity at [" << times
@@ -201,10 +209,12 @@ std::unique_ptr<predictor::Predictor> makeForecasterPredictor(
     map = map_args.load();
   }
   // The forecaster reads its own window: no group start velocity, no shrinkage toward constant
-  // velocity; the mixture's point forecast is its most likely mode.
+  // velocity; the mixture's point forecast is its most likely mode unless the config
+  // names another rule (forecasterPointPrediction).
   cfg.predictor.group_radius_m = 0.0;
   cfg.evaluation.cvm_blend_time_s = 0.0;
-  if (h.mixture()) cfg.evaluation.point_prediction = predictor::PointPrediction::kModel;
+  cfg.evaluation.point_prediction =
+      predictor::forecasterPointPrediction(h, cfg.evaluation.point_prediction);
   return std::make_unique<predictor::ForecasterPredictor>(model, map, cfg.predictor.num_rollouts);
 }
 
@@ -243,6 +253,12 @@ void addForecasterCommand(CLI::App& app) {
   cmd->add_option("--density", args->density,
                   "Mixture: the modes' per-step density, gaussian (default) | laplace (two 1-D "
                   "Laplace densities of one scale: an L1-like fit, robust to heavy tails)");
+  cmd->add_flag("--point-head", args->point_head,
+                "Mixture (the default): an auxiliary point head, H offsets trained by the L1 loss "
+                "beside the NLL, served as the point forecast (point_prediction: model)");
+  cmd->add_flag("--no-point-head", args->no_point_head,
+                "Mixture: no point head; the point forecast is the most likely mode (the models "
+                "before 2026-12-24)");
   cmd->add_option("--config", args->config_path,
                   "Predict YAML config whose predictor.dt_s, predictor.horizon_s and "
                   "evaluation.observe_points the model uses (default: derived from the data)")

@@ -148,6 +148,24 @@ template double mixtureNll<double>(const double*, const float*, const float*, in
 template float mixtureNll<float>(const float*, const float*, const float*, int, int, float*,
                                  ForecasterDensity);
 
+template <class T>
+T pointHeadL1(const T* point, const float* target, const float* mask, int H, T weight, T* grad) {
+  T l = 0;
+  for (int i = 0; i < H; ++i) {
+    if (!(mask[2 * i] > 0.f)) continue;
+    for (int c = 2 * i; c < 2 * i + 2; ++c) {
+      const T d = point[c] - T(target[c]);
+      l += std::abs(d);
+      if (grad) grad[c] += weight * sign(d);
+    }
+  }
+  return weight * l;
+}
+
+template double pointHeadL1<double>(const double*, const float*, const float*, int, double,
+                                    double*);
+template float pointHeadL1<float>(const float*, const float*, const float*, int, float, float*);
+
 MixtureForecast decodeMixture(const float* out, int K, int H, ForecasterDensity density) {
   MixtureForecast f;
   f.density = density;

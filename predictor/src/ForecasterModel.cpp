@@ -57,6 +57,7 @@ Json headerJson(const ForecasterHeader& h) {
   // Written for the non-default density only: a gaussian model's header (and its checkpoint's
   // fingerprint) stays the one of the builds before the field.
   if (h.mixture() && h.density != "gaussian") j["density"] = h.density;
+  if (h.mixture() && h.point_head) j["point_head"] = true;
   return j;
 }
 
@@ -162,8 +163,11 @@ ForecasterHeader parseHeader(const Json& j, const std::string& path) {
       if (h.density != "gaussian" && h.density != "laplace")
         bad(path, 3, "field 'density' = '" + h.density + "'; must be one of: gaussian, laplace");
     }
+    if (j.contains("point_head")) h.point_head = field<bool>(j, "point_head", path);
   } else if (j.contains("density")) {
     bad(path, 3, "field 'density': the map-free MLP (kind 'mlp') has no mode density");
+  } else if (j.contains("point_head")) {
+    bad(path, 3, "field 'point_head': the map-free MLP (kind 'mlp') is a point forecaster");
   }
   h.dt_s = field<double>(j, "dt_s", path);
   if (!(h.dt_s > 0) || !std::isfinite(h.dt_s))
@@ -369,8 +373,11 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
       p.rollouts.push_back(std::move(ro));
     }
     const std::size_t best = f->mostLikelyMode();
+    const float* head = y.data() + 3 * h.horizon_steps * h.modes + h.modes;
     for (int i = 0; i < h.horizon_steps; ++i)
-      p.point.push_back(Eigen::Vector2d(last.x_m, last.y_m) + f->means[best][i]);
+      p.point.push_back(
+          Eigen::Vector2d(last.x_m, last.y_m) +
+          (h.point_head ? Eigen::Vector2d(head[2 * i], head[2 * i + 1]) : f->means[best][i]));
     const Eigen::Vector2d origin(last.x_m, last.y_m);
     p.nll_at = [f, origin](int step, double x, double y) {
       return f->nllAt(step, Eigen::Vector2d(x, y) - origin);
@@ -387,6 +394,11 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
   }
   p.rollouts.push_back(std::move(r));
   return p;
+}
+
+PointPrediction forecasterPointPrediction(const ForecasterHeader& h, PointPrediction configured) {
+  return h.mixture() && configured == PointPrediction::kSampledDensity ? PointPrediction::kModel
+                                                                       : configured;
 }
 
 void checkForecasterConfig(const ForecasterHeader& h, double dt_s, double horizon_s,

@@ -142,6 +142,9 @@ ForecasterModel trainForecaster(ForecasterHeader header,
   if (mixture && (header.modes < 1 || header.modes > 64))
     throw InvalidArgument("forecaster.modes = " + std::to_string(header.modes) +
                           "; must be in [1, 64]");
+  if (header.kind == "mlp" && header.point_head)
+    throw InvalidArgument(
+        "forecaster.point_head: the map-free MLP (kind mlp) is a point forecaster");
   if (header.kind == "mlp" && header.density != "gaussian")
     throw InvalidArgument("forecaster.density = '" + header.density +
                           "'; the map-free MLP (kind mlp) has no mode density");
@@ -287,6 +290,10 @@ ForecasterModel trainForecaster(ForecasterHeader header,
             t.d_out.col(c).setZero();
             loss +=
                 mixtureNll<float>(y.col(c).data(), tg, mk, K, H, t.d_out.col(c).data(), density);
+            if (header.point_head)
+              loss += pointHeadL1<float>(y.col(c).data() + 3 * H * K + K, tg, mk, H,
+                                         static_cast<float>(kPointHeadWeight),
+                                         t.d_out.col(c).data() + 3 * H * K + K);
             t.d_out.col(c) *= inv;
             continue;
           }

@@ -38,6 +38,7 @@ std::string reprOf(const ForecasterHandle& f) {
   if (h.mixture()) {
     s << " modes=" << h.modes;
     if (h.laplace()) s << " density=laplace";
+    if (h.point_head) s << " point_head";
     if (h.map_zero)
       s << " map=zero (ablation)";
     else
@@ -100,7 +101,7 @@ ForecasterTrainOutcome trainForecaster(
     std::uint64_t seed, int threads, int window_stride,
     const std::optional<std::string>& checkpoint, bool resume, const std::string& data_format,
     const std::string& persons, double radius, bool mode_anchors,
-    const std::optional<std::string>& density) {
+    const std::optional<std::string>& density, std::optional<bool> point_head) {
   // The CLI's checks, in its order and with its messages (the argument names of Python).
   const std::string kind = kind_arg.value_or("mixture");
   if (kind != "mlp" && kind != "mixture")
@@ -118,6 +119,8 @@ ForecasterTrainOutcome trainForecaster(
     throw InvalidArgument(
         "the map-conditioned forecaster needs map= (or zero_map_inputs=True for the ablation; "
         "kind='mlp' for the map-free baseline)");
+  if (point_head && kind == "mlp")
+    throw InvalidArgument("point_head: the map-free MLP (kind = 'mlp') is a point forecaster");
   if (zero_map && (with_map || fold_maps))
     throw InvalidArgument("zero_map_inputs reads no map: drop map and fold_maps");
   if (fold_maps && fold_maps->size() != 2)
@@ -168,6 +171,7 @@ ForecasterTrainOutcome trainForecaster(
     h.map_times_s = map_times ? *map_times : predictor::defaultMapTimes(h);
     h.map_zero = zero_map;
     h.density = density.value_or("gaussian");
+    h.point_head = point_head.value_or(true);
     if (!zero_map) {
       const auto m = mapOf(map_arg, "map", radius);
       maps.map = m->map;
@@ -228,6 +232,7 @@ py::dict headerDict(const predictor::ForecasterHeader& h) {
   d["map_times_s"] = h.map_times_s;
   d["map_zero"] = h.map_zero;
   d["density"] = h.density;
+  d["point_head"] = h.point_head;
   return d;
 }
 
@@ -269,10 +274,12 @@ std::unique_ptr<predictor::Predictor> makeForecaster(const py::object& forecaste
   }
   reads_map = needs_map;
   // As lhmp predict: no group start velocity, no shrinkage toward constant velocity; the mixture's
-  // point forecast is its most likely mode.
+  // point forecast is its most likely mode unless the config names
+  // another rule (forecasterPointPrediction).
   cfg.predictor.group_radius_m = 0.0;
   cfg.evaluation.cvm_blend_time_s = 0.0;
-  if (h.mixture()) cfg.evaluation.point_prediction = predictor::PointPrediction::kModel;
+  cfg.evaluation.point_prediction =
+      predictor::forecasterPointPrediction(h, cfg.evaluation.point_prediction);
   return std::make_unique<predictor::ForecasterPredictor>(f->model, m, cfg.predictor.num_rollouts);
 }
 
@@ -336,6 +343,7 @@ void bindForecaster(py::module_& m) {
         py::arg("threads") = 0, py::arg("window_stride") = 3, py::arg("checkpoint") = py::none(),
         py::arg("resume") = false, py::arg("data_format") = "atc", py::arg("persons") = "all",
         py::arg("radius") = 1.0, py::arg("mode_anchors") = true, py::arg("density") = py::none(),
+        py::arg("point_head") = py::none(),
         "Trains a learned forecaster as `lhmp train-forecaster` (the same model for the same "
         "settings, seed and threads). data: recording file(s), a read_recordings dict or a list "
         "of tracks; kind: 'mixture' (default, needs map: a Map loaded from its file, or a path) "
@@ -344,7 +352,10 @@ void bindForecaster(py::module_& m) {
         "data); scale_bounds: (x_min, x_max, y_min, y_max); out: model file (checkpoint: "
         "OUT.ckpt unless given); mode_anchors=False: the mixture's modes from PyTorch's "
         "initialisation only (CLI --no-mode-anchors); density: the mixture's mode density, "
-        "'gaussian' (default) or 'laplace' (CLI --density). Returns a ForecasterTrainResult");
+        "'gaussian' (default) or 'laplace' (CLI --density); point_head: the mixture's auxiliary "
+        "L1 point head, served as the point forecast (None: True for the mixture; False: CLI "
+        "--no-point-head, the most likely mode, the models before 2026-12-24). Returns a "
+        "ForecasterTrainResult");
   m.def("trajectory_seed", &predictor::trajectorySeed, py::arg("seed"), py::arg("index"),
         "The seed of trajectory `index` (its position in the window list) in lhmp predict "
         "--seed SEED and eval_predictor: predict(..., seed=trajectory_seed(S, i)) on its "

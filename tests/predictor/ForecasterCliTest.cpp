@@ -158,8 +158,33 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
   fails("predict --predictor forecaster --forecaster " + model + " --map " + model + data + atc +
             json,
         "reads no map");
+  fails("train-forecaster --zero-map-inputs --density cauchy" + data + " --out " + model,
+        "--density = 'cauchy'; must be one of: gaussian, laplace");
+  fails("train-forecaster --kind mlp --density laplace" + data + " --out " + model,
+        "--density: the map-free MLP (--kind mlp) has no mode density");
+  fails("train-forecaster --kind mlp --point-head" + data + " --out " + model,
+        "--point-head: the map-free MLP (--kind mlp) is a point forecaster");
+  fails(
+      "train-forecaster --zero-map-inputs --point-head --no-point-head" + data + " --out " + model,
+      "--point-head and --no-point-head: give one");
   fails("train-forecaster --kind mlp --data " + (d / "missing.csv").string() + " --out " + model,
         "missing.csv");
+  // The mixture's point head is the default (--no-point-head: the models before it); --density
+  // laplace is written into the header, gaussian is not.
+  const auto header = [&](const std::string& flags) {
+    const std::string out = (d / "mix.lhmpf").string();
+    const auto r =
+        run("train-forecaster --zero-map-inputs --epochs 1" + flags + data + atc + " --out " + out);
+    EXPECT_EQ(r.status, 0) << r.output;
+    std::ifstream in(out);
+    std::string line;
+    for (int i = 0; i < 3; ++i) std::getline(in, line);
+    return line;
+  };
+  EXPECT_THAT(header(""), HasSubstr("\"point_head\":true"));
+  EXPECT_THAT(header(""), ::testing::Not(HasSubstr("density")));
+  EXPECT_THAT(header(" --no-point-head"), ::testing::Not(HasSubstr("point_head")));
+  EXPECT_THAT(header(" --density laplace"), HasSubstr("\"density\":\"laplace\""));
 }
 
 }  // namespace

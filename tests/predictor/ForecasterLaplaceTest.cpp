@@ -1,7 +1,9 @@
 // The mixture forecaster's Laplace mode density (issue 40, `--density laplace`): its NLL by hand
 // and its gradient by finite differences, the peer's L1 loss as its K = 1 case, the fit's mode mean
 // at the median of a skewed target (where the Gaussian fit sits at the mean), its draws, the exact
-// NLL at a step, and the model file's optional `density` field.
+// NLL at a step, and the model file's optional `density` field; the auxiliary L1 point head
+// (`--point-head`): its loss and gradient, its fit at the median beside Gaussian modes, and its
+// file field.
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -132,6 +134,27 @@ std::vector<Trajectory> skewedDrift(int people) {
   return data;
 }
 
+TEST(ForecasterPointHead, L1LossAndGradientMatchFiniteDifferences) {
+  const int H = 3;
+  const std::vector<double> point = {0.3, -0.4, 2.0, 1.0, 0.2, -0.1};
+  const std::vector<float> tg = {0.5f, -0.9f, 1.0f, 1.5f, 7.0f, 7.0f};
+  const std::vector<float> mk = {1, 1, 1, 1, 0, 0};  // the third step not reached
+  std::vector<double> g(point.size(), 0.0);
+  const double l = pointHeadL1<double>(point.data(), tg.data(), mk.data(), H, 2.0, g.data());
+  EXPECT_NEAR(l, 2.0 * (0.2 + 0.5 + 1.0 + 0.5), 1e-6);
+  for (std::size_t i = 0; i < point.size(); ++i) {
+    std::vector<double> a = point, b = point;
+    a[i] += 1e-6;
+    b[i] -= 1e-6;
+    const double fd = (pointHeadL1<double>(a.data(), tg.data(), mk.data(), H, 2.0, nullptr) -
+                       pointHeadL1<double>(b.data(), tg.data(), mk.data(), H, 2.0, nullptr)) /
+                      2e-6;
+    EXPECT_NEAR(g[i], fd, 1e-6) << i;
+  }
+  EXPECT_EQ(g[4], 0.0);
+  EXPECT_EQ(g[5], 0.0);
+}
+
 ForecasterHeader oneModeHeader(const std::string& density) {
   ForecasterHeader h;
   h.kind = "mixture";
@@ -228,6 +251,45 @@ TEST(ForecasterLaplace, OneModeFitsTheMedianOfASkewedTargetWhereTheGaussianFitsT
               1e-4);
 }
 
+// Gaussian modes with a point head on the skewed target: the mode at the mean, the head (L1) at
+// the median, and the served point forecast is the head.
+TEST(ForecasterPointHead, FitsTheMedianBesideAGaussianModeAtTheMean) {
+  const auto data = skewedDrift(200);
+  ForecasterHeader h = oneModeHeader("gaussian");
+  h.point_head = true;
+  const auto model = std::make_shared<ForecasterModel>(trainForecaster(h, data, smallFit()));
+  EXPECT_EQ(model->header.widths.back(), 3 * 10 + 1 + 2 * 10);
+  Observation o;
+  o.observed.assign(data[0].points.begin(), data[0].points.begin() + 4);
+  o.start.t_s = o.observed[3].t_s;
+  std::vector<float> x(h.input_dim());
+  forecasterInput(h, o.observed.data(), x.data());
+  const nn::Mlp<float> net(model->header.widths);
+  nn::Mlp<float>::Workspace ws;
+  const Eigen::MatrixXf in = Eigen::Map<const Eigen::MatrixXf>(x.data(), h.input_dim(), 1);
+  const Eigen::MatrixXf& y = net.forward(model->params.data(), in, ws);
+  const MixtureForecast f = decodeMixture(y.data(), 1, 10);
+  const Eigen::Vector2d head(y(31 + 18, 0), y(31 + 19, 0));
+  std::printf("      mode step 10 at (%.3f, %.3f); head (%.3f, %.3f)\n", f.means[0][9].x(),
+              f.means[0][9].y(), head.x(), head.y());
+  EXPECT_NEAR(f.means[0][9].y(), 3.0, 0.25);
+  EXPECT_NEAR(head.y(), 3.0 * std::log(2.0), 0.25);
+  EXPECT_NEAR(head.x(), 10.0, 0.1);
+  ForecasterPredictor pred(model, nullptr, 5);
+  Rng rng(1);
+  const Prediction p = pred.predictObserved(o, rng);
+  ASSERT_EQ(p.point.size(), 10u);
+  EXPECT_NEAR(p.point[9].x(), 3.0 + head.x(), 1e-9);
+  EXPECT_NEAR(p.point[9].y(), head.y(), 1e-9);
+  // The file keeps the field (written where true only); the MLP refuses it.
+  const fs::path path = tmp("head.lhmpf");
+  saveForecaster(*model, path.string());
+  EXPECT_TRUE(loadForecaster(path.string()).header.point_head);
+  ForecasterHeader mlp;
+  mlp.point_head = true;
+  EXPECT_THROW(trainForecaster(mlp, data, smallFit()), InvalidArgument);
+}
+
 TEST(ForecasterLaplace, ModelFileKeepsTheDensityAndGaussianFilesAreUnchanged) {
   ForecasterHeader h = oneModeHeader("laplace");
   ForecasterTraining t = smallFit();
@@ -254,6 +316,7 @@ TEST(ForecasterLaplace, ModelFileKeepsTheDensityAndGaussianFilesAreUnchanged) {
   const fs::path pg = tmp("gau.lhmpf");
   saveForecaster(g, pg.string());
   EXPECT_EQ(text(pg).find("density"), std::string::npos);
+  EXPECT_EQ(text(pg).find("point_head"), std::string::npos);
   EXPECT_EQ(loadForecaster(pg.string()).header.density, "gaussian");
   EXPECT_NE(g.params, m.params);
   // Refusals: an unknown density in training and in the file, and a density on the MLP.

@@ -56,6 +56,29 @@ def test_python_trains_the_cli_model(models, cli):
     plain = (d / "py_mix_plain.lhmpf").read_bytes()
     assert plain == (d / "cli_mix_plain.lhmpf").read_bytes()
     assert plain != (d / "py_mix.lhmpf").read_bytes()
+    # Laplace modes (density='laplace', CLI --density laplace): the same bytes, the header says so,
+    # and another model than the Gaussian one. A gaussian model's file has no density field.
+    lap = lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                                scale_bounds=BOUNDS, epochs=2, threads=2, seed=5, density="laplace",
+                                out=str(d / "py_mix_laplace.lhmpf"))
+    cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, *SETTINGS, "--density", "laplace",
+        "--out", d / "cli_mix_laplace.lhmpf")
+    laplace = (d / "py_mix_laplace.lhmpf").read_bytes()
+    assert laplace == (d / "cli_mix_laplace.lhmpf").read_bytes()
+    assert laplace != (d / "py_mix.lhmpf").read_bytes()
+    assert lap.forecaster.header["density"] == "laplace"
+    assert b'"density"' in laplace and b'"density"' not in (d / "py_mix.lhmpf").read_bytes()
+    assert models["py_mix"].forecaster.header["density"] == "gaussian"
+    # The point head is the mixture's default; point_head=False is the CLI's --no-point-head.
+    assert models["py_mix"].forecaster.header["point_head"] is True
+    lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                          scale_bounds=BOUNDS, epochs=2, threads=2, seed=5, point_head=False,
+                          out=str(d / "py_mix_nohead.lhmpf"))
+    cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, *SETTINGS, "--no-point-head",
+        "--out", d / "cli_mix_nohead.lhmpf")
+    nohead = (d / "py_mix_nohead.lhmpf").read_bytes()
+    assert nohead == (d / "cli_mix_nohead.lhmpf").read_bytes()
+    assert b'"point_head"' not in nohead and b'"point_head":true' in (d / "py_mix.lhmpf").read_bytes()
     r = models["py_mix"]
     assert [e["epoch"] for e in r.history] == [1, 2]
     assert all(np.isfinite(e["loss"]) for e in r.history)
@@ -118,6 +141,15 @@ def test_python_predicts_the_cli_rollouts(models, cli, name):
         if name == "mix":
             assert p["point_prediction"] == "model"
     assert checked == 5
+    if name == "mix":
+        # A config naming another point rule keeps it (the mixture's most likely mode is the
+        # default only where the config leaves the key at the library's sampled_density).
+        text = FORECASTER_CONFIG.read_text()
+        for rule, want in (("geometric_median", "geometric_median"), ("sampled_density", "model")):
+            cfg = d / f"forecaster_{rule}.yaml"
+            cfg.write_text(text.replace("point_prediction: model", f"point_prediction: {rule}"))
+            p = lhmp.predict(m, tracks[0]["points"][:4], config=str(cfg), forecaster=f, seed=1)
+            assert p["point_prediction"] == want, rule
     # Longer tracks: the forecaster reads the last observe_points points.
     track = tracks[0]["points"][:9]
     np.testing.assert_array_equal(
@@ -191,6 +223,10 @@ def test_training_refusals(models, tmp_path):
         lhmp.train_forecaster(data, kind="mlp", scale_bounds=(5, 1, 0, 1))
     with pytest.raises(lhmp.InvalidArgument, match="mode_anchors: the MLP"):
         lhmp.train_forecaster(data, kind="mlp", mode_anchors=False)
+    with pytest.raises(lhmp.InvalidArgument, match="density = 'cauchy'; must be one of: gaussian, laplace"):
+        lhmp.train_forecaster(data, map=models["cliff"], density="cauchy")
+    with pytest.raises(lhmp.InvalidArgument, match="density: the map-free MLP"):
+        lhmp.train_forecaster(data, kind="mlp", density="laplace")
     with pytest.raises(lhmp.InvalidArgument, match="fold_maps: two maps"):
         lhmp.train_forecaster(data, map=models["cliff"], fold_maps=[models["cliff"]])
     # A map made in memory has no file to hash.

@@ -31,6 +31,7 @@
 
 #include "lhmp/mod/Data.hpp"
 #include "lhmp/mod/MapOfDynamics.hpp"
+#include "lhmp/predictor/Evaluation.hpp"
 #include "lhmp/predictor/Predictor.hpp"
 
 namespace lhmp::predictor {
@@ -63,6 +64,10 @@ struct ForecasterHeader {
   /// without the field are gaussian (the models before 2026-12-24); the field is written for
   /// laplace only, so a gaussian model's file is the one earlier builds wrote.
   std::string density = "gaussian";
+  /// mixture: an auxiliary point head, H more offsets after the logits trained by the masked L1
+  /// loss beside the NLL (pointHeadL1); it is the served point forecast (Prediction::point). Files
+  /// without the field have none; the field is written where it is true only.
+  bool point_head = false;
   bool mixture() const { return kind == "mixture"; }
   bool laplace() const { return density == "laplace"; }
   int input_dim() const {
@@ -70,7 +75,8 @@ struct ForecasterHeader {
            (mixture() ? static_cast<int>(map_times_s.size()) * kMapFeaturesPerPoint : 0);
   }
   int output_dim() const {
-    return mixture() ? modes * 3 * horizon_steps + modes : 2 * horizon_steps;
+    return mixture() ? modes * 3 * horizon_steps + modes + (point_head ? 2 * horizon_steps : 0)
+                     : 2 * horizon_steps;
   }
   int output_dim_targets() const { return 2 * horizon_steps; }  ///< targets and mask per window
   static constexpr int kMapFeaturesPerPoint = 9;
@@ -102,6 +108,14 @@ void mapFeatures(const ForecasterHeader& header, const MapOfDynamics* map,
 template <class T>
 T mixtureNll(const T* out, const float* target, const float* mask, int K, int H, T* grad,
              ForecasterDensity density = ForecasterDensity::kGaussian);
+
+/// The auxiliary point head's loss: weight · Σ |Δx| + |Δy| over the reached steps (mask > 0) of
+/// the H offsets `point` ([x1, y1, …], out + 3HK + K of the mixture output); adds its gradient
+/// weight · sign(point − target) to grad when not null.
+template <class T>
+T pointHeadL1(const T* point, const float* target, const float* mask, int H, T weight, T* grad);
+/// The weight of the point head's L1 [nats per m] beside the NLL.
+inline constexpr double kPointHeadWeight = 1.0;
 
 /// A decoded mixture forecast (offsets from the last observed position).
 struct MixtureForecast {
@@ -213,7 +227,8 @@ ForecasterModel loadForecaster(const std::string& path);
 ///   mlp: one rollout, the MLP's H offsets added to the last observed position (steps t + i Δt);
 ///   mixture: `rollouts` independent draws from the mixture (a mode by its weight, then every
 ///   step μ + σ N(0, I); laplace: μ + b (L_x, L_y), L independent standard Laplace draws),
-///   Prediction::point the most likely mode's mean and Prediction::nll_at the exact NLL. The map
+///   Prediction::point the most likely mode's mean (with a point head: the head's offsets) and
+///   Prediction::nll_at the exact NLL. The map
 ///   must be the one the model was trained with (the caller checks its hash).
 class ForecasterPredictor final : public Predictor {
  public:
@@ -234,6 +249,14 @@ class ForecasterPredictor final : public Predictor {
   /// trainer's arithmetic, whatever the alignment of model_->params.
   std::vector<float, Eigen::aligned_allocator<float>> params_;
 };
+
+/// The point rule the forecaster is scored with (lhmp predict, Python's predict): for the mixture,
+/// its most likely mode (`model`) where the config leaves evaluation.point_prediction at the
+/// library's default (`sampled_density`, what a config without the key gets), else the rule the
+/// config names (e.g. `geometric_median` of the draws); the MLP keeps the config's (its one
+/// rollout is every rule).
+PointPrediction forecasterPointPrediction(const ForecasterHeader& header,
+                                          PointPrediction configured);
 
 /// FNV-1a of a file's bytes, as hex (the map's content hash in the model file).
 std::string fileContentHash(const std::string& path);
