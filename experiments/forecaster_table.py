@@ -6,7 +6,9 @@ peer added to each config): the deterministic CVM (`--predictor cvm` with config
 both noisy CVMs (configs/atc/lhmp_cvm_noisy.yaml, lhmp_cvm_noisy_cvmnoise.yaml), the sampler
 (configs/atc/lhmp.yaml) with the NeMo map of configs/atc/nemo.yaml and with the hourly CLiFF-maps
 of configs/atc/cliff_hourly.yaml, the MLP baseline (seed 0) and the mixture forecaster with each
-map (CLiFF cross-fitted, NeMo in-sample) and with its map inputs zero (configs/atc/forecaster*.yaml).
+map (CLiFF cross-fitted, NeMo in-sample) and with its map inputs zero (configs/atc/forecaster*.yaml),
+trained with `lhmp train-forecaster`'s defaults (since 2026-12-24 with the L1 point head: models of
+an earlier default in MODELS are reused as they are).
 Each cell: point ADE / point FDE [m] · minADE_20 [m] · the standard KDE-NLL [nats] at 10-60 s
 (the deterministic predictors have no minADE or KDE-NLL: left out). Chooses nothing, tunes nothing: every
 setting is a shipped config's; the test split is scored once per model.
@@ -78,11 +80,12 @@ def main():
         ("sampler + NeMo (lhmp.yaml)", SAMPLER, ["--map", nemo], False),
         ("sampler + CLiFF hourly (lhmp.yaml)", SAMPLER, ["--map", cliff], False),
         ("MLP baseline, seed 0", FC, ["--predictor", "forecaster", "--forecaster", mlp], True),
-        ("mixture + NeMo (in-sample features)", FC,
+        ("mixture + NeMo (in-sample features, point head)", FC,
          ["--predictor", "forecaster", "--forecaster", mix_nemo, "--map", nemo], False),
-        ("mixture + CLiFF (cross-fitted)", FC,
+        ("mixture + CLiFF (cross-fitted, point head)", FC,
          ["--predictor", "forecaster", "--forecaster", mix_cliff, "--map", cliff], False),
-        ("mixture, map inputs zero", FC, ["--predictor", "forecaster", "--forecaster", mix_zero], False),
+        ("mixture, map inputs zero (point head)", FC,
+         ["--predictor", "forecaster", "--forecaster", mix_zero], False),
     ]
     results = {}
     for i, (label, cfg, args, det) in enumerate(rows):

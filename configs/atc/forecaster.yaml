@@ -3,8 +3,9 @@
 # same KDE rule, the standard KDE-NLL (scipy's gaussian_kde with Scott's rule on the k positions at
 # the horizon, log-density clipped at -20, the one floor of 0.01 m, no growth), on the product's
 # windows. (Before 2026-12-24 these two configs set the old floor rule, 0.1 m + 0.2 m/s · H.)
-# The forecaster sets point_prediction: model itself for the mixture kind (its most likely mode);
-# the MLP gives one rollout.
+# point_prediction: model is the mixture's own point forecast (its L1 point head, or without one its
+# most likely mode); another rule named here is kept (e.g. geometric_median of the k draws). The MLP
+# gives one rollout.
 # configs/atc/forecaster_peer.yaml: the same on the peer's windows (evaluation.window_rule: peer).
 predictor:
   dt_s: 1.0

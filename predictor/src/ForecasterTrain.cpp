@@ -1,10 +1,10 @@
 // Training of the learned forecasters (Forecaster.hpp; docs/forecaster.md): Adam on shuffled
 // mini-batches of the masked L1 loss (mlp) or the mixture's NLL (mixture; Gaussian or Laplace
-// modes), data-parallel over a
-// persistent worker pool (the batch in one contiguous chunk per thread, each chunk's gradient in
-// its own buffer, the buffers summed in chunk order: deterministic for a seed and thread count),
-// a checkpoint after every epoch. Per batch: one hand-over to the workers (forward, loss,
-// backward), then the gradient sum and Adam on the calling thread.
+// modes; plus the point head's L1 where it has one), data-parallel over a persistent worker pool
+// (the batch in one contiguous chunk per thread, each chunk's gradient in its own buffer, the
+// buffers summed in chunk order: deterministic for a seed and thread count), a checkpoint after
+// every epoch. Per batch: one hand-over to the workers (forward, loss, backward), then the
+// gradient sum and Adam on the calling thread.
 
 #include <algorithm>
 #include <chrono>
