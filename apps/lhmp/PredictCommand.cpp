@@ -58,6 +58,10 @@ void run(const PredictArgs& a) {
     info() << "predict: no --config; derived from the data:\n";
     for (const auto& line : proto.choices) info() << "predict:   " << line << "\n";
     cfg = proto.config;
+    // The derived geometric median is the sampler's point rule; the forecaster serves its own
+    // point forecast (point_prediction: model), as before configs could name another.
+    if (a.predictor == "forecaster")
+      cfg.evaluation.point_prediction = predictor::PointPrediction::kModel;
     if (proto.resample_step_s > 0.0)
       data.trajectories = predictor::resampleTrajectories(data.trajectories, proto.resample_step_s);
   } else {

@@ -99,6 +99,20 @@ TEST(ForecasterCli, NoConfigTrainAndPredictDeriveTheSameProtocol) {
   ASSERT_EQ(j["horizons"].size(), 2u);
   EXPECT_EQ(j["horizons"][0]["n"], 6);
   EXPECT_EQ(j["horizons"][1]["n"], 6);
+  // Without a config the forecaster serves its own point forecast, not the derived protocol's
+  // geometric median (the sampler's rule): the mixture's point head.
+  const std::string mix = (d / "mix.lhmpf").string();
+  ASSERT_EQ(run("train-forecaster --zero-map-inputs" + data + " --epochs 2 --out " + mix).status,
+            0);
+  ASSERT_EQ(run("predict --predictor forecaster --forecaster " + mix + data + " --quiet --json " +
+                (d / "mix.json").string())
+                .status,
+            0);
+  const auto jm = readJson(d / "mix.json");
+  EXPECT_EQ(jm["point_prediction"], "model");
+  const auto& bp = jm["horizons"][1]["by_point_prediction"];
+  EXPECT_EQ(jm["horizons"][1]["ade_mean"], bp["model"]["ade_mean"]);
+  EXPECT_NE(bp["model"]["ade_mean"], bp["geometric_median"]["ade_mean"]);
 }
 
 TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
