@@ -20,7 +20,8 @@ Per recording (TRAIN / TEST: those data arguments; every command without --confi
       horizon from the no-config models, the bounds the MLP's: the training data's extent)
   lhmp predict --predictor forecaster --forecaster F.lhmpf [--map M.nemo] --data TEST
       (the product's windows), the same with the derived protocol plus
-      evaluation.window_rule: peer (the peer's windows), and with --start-stride 4 (more windows,
+      evaluation.window_rule: peer and point_prediction: model (the peer's windows; the no-config
+      forecaster's own point forecast), and with --start-stride 4 (more windows,
       a record beside the goal), the deterministic CVM the same three ways
 All with --threads 2, predict with --seed 42. Point ADE at 4.8 and 12 s, ratios to the peer and
 the built-in MLP, the paired one-sided t-test over persons (common.load_persons, common.compare),
@@ -224,6 +225,9 @@ def run_recording(lhmp, out, name, spec):
     predict("cvm", ["--predictor", "cvm"])
     cfg = common.load_json(p("cvm.json"))["config"]
     cfg["evaluation"]["window_rule"] = "peer"
+    # The no-config forecaster's point rule (lhmp predict without a config serves the forecaster's
+    # own point forecast, not the derived geometric median; the deterministic CVM's is the same).
+    cfg["evaluation"]["point_prediction"] = "model"
     if not os.path.exists(p("peer_rule.yaml")):
         common.write_yaml(p("peer_rule.yaml"), cfg, number=repr)
     rules = {"": [], "_peer": ["--config", p("peer_rule.yaml")], "_stride4": ["--start-stride", "4"]}
