@@ -9,7 +9,7 @@ MLP peer (--kind mlp) is scored on the same windows.
 
 Chose (2026-12-24): the auxiliary L1 point head as the mixture's default (`lhmp train-forecaster`
 without --no-point-head), with Gaussian modes and configs/atc/forecaster.yaml's point rule `model`
-(now the head): mean ratio to the MLP 0.990, against 1.108 for gaussian/model. The first rule
+(now the head): mean ratio to the MLP 0.992, against 1.108 for gaussian/model. The first rule
 chose gaussian/geometric_median (1.036); Laplace modes were excluded by the KDE-NLL condition
 (laplace/geometric_median 1.024, but its 30 s KDE-NLL 5.946 nats, 0.101 above gaussian/model's).
 
