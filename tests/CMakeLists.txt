@@ -46,6 +46,7 @@ lhmp_add_test(test_predictor
     predictor/PointPredictionTest.cpp predictor/RolloutShapingTest.cpp
     predictor/ComponentDrawTest.cpp predictor/KdeMetricTest.cpp
     predictor/CalibrationTest.cpp predictor/SamplerNoiseTest.cpp predictor/SamplerModeTest.cpp
+    predictor/PoolPredictorTest.cpp
   LIBS lhmp::predictor lhmp::predictor_config lhmp::io)
 find_package(nlohmann_json REQUIRED)
 lhmp_add_test(test_predictor_report SOURCES predictor/ReportTest.cpp predictor/KdeRegionMetricTest.cpp

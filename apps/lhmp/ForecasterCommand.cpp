@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -17,6 +18,7 @@
 #include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Parallel.hpp"
 #include "lhmp/predictor/Forecaster.hpp"
+#include "lhmp/predictor/PoolPredictor.hpp"
 #include "lhmp/predictor/PredictorConfig.hpp"
 
 namespace lhmp::app {
@@ -167,37 +169,154 @@ void run(const TrainForecasterArgs& a) {
 
 }  // namespace
 
-std::unique_ptr<predictor::Predictor> makeForecasterPredictor(
-    const std::string& path, predictor::PredictConfig& cfg, const MapArgs& map_args,
-    std::shared_ptr<const MapOfDynamics>& map) {
-  if (path.empty()) throw InvalidArgument("--predictor forecaster needs --forecaster F.lhmpf");
+namespace {
+
+// The model file to serve: --forecaster, else the config's forecaster.model (resolved against
+// the config's directory); a missing file is refused naming the flag or the key and its line.
+std::string servedModelPath(const std::string& flag_path, const predictor::PredictConfig& cfg,
+                            const std::string& type) {
+  if (!flag_path.empty()) return flag_path;
+  const std::string path = cfg.forecasterModelPath();
+  if (path.empty()) {
+    if (cfg.sets("predictor.type") && predictor::toString(cfg.type) == type) {
+      const std::string m = "predictor.type = '" + type +
+                            "'; needs forecaster.model (a model file of lhmp train-forecaster) "
+                            "or --forecaster F.lhmpf";
+      throw InvalidArgument(cfg.where(m) + m);
+    }
+    throw InvalidArgument("--predictor " + type +
+                          " needs --forecaster F.lhmpf (or forecaster.model in --config)");
+  }
+  if (!std::filesystem::is_regular_file(path)) {
+    const std::string m =
+        "forecaster.model = '" + cfg.forecaster.model + "'; no such file" +
+        (path != cfg.forecaster.model ? " (" + path + ", relative to the config's directory)"
+                                      : std::string());
+    throw InvalidArgument(cfg.where(m) + m);
+  }
+  return path;
+}
+
+std::shared_ptr<const predictor::ForecasterModel> loadServed(const std::string& path,
+                                                             const predictor::PredictConfig& cfg) {
   auto model = std::make_shared<const predictor::ForecasterModel>(predictor::loadForecaster(path));
   const auto& h = model->header;
-  predictor::checkForecasterConfig(h, cfg.predictor.dt_s, cfg.predictor.horizon_s,
-                                   cfg.evaluation.observe_points, path);
-  const bool needs_map = h.mixture() && !h.map_zero;
-  if (!needs_map && !map_args.path.empty())
-    throw InvalidArgument("--map: the forecaster " + path + " reads no map (" +
-                          (h.mixture() ? "map inputs set to zero" : "the map-free MLP") + ")");
-  if (needs_map) {
-    if (map_args.path.empty())
-      throw InvalidArgument("--predictor forecaster: " + path + " was trained with a " +
-                            h.map_type + " map (content hash " + h.map_hash +
-                            "); give it as --map");
-    const std::string hash = predictor::fileContentHash(map_args.path);
+  try {
+    predictor::checkForecasterConfig(h, cfg.predictor.dt_s, cfg.predictor.horizon_s,
+                                     cfg.evaluation.observe_points, path);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(cfg.where(e.what()) + e.what());
+  }
+  return model;
+}
+
+// The map a map-conditioned model is served with: forecaster.map_check hash (the map it was
+// trained with) or type (any map of its type; a note says when the content differs).
+std::shared_ptr<const MapOfDynamics> servedMap(const predictor::ForecasterHeader& h,
+                                               const std::string& path,
+                                               const predictor::PredictConfig& cfg,
+                                               const MapArgs& map_args, const std::string& type) {
+  if (map_args.path.empty())
+    throw InvalidArgument("--predictor " + type + ": " + path + " was trained with a " +
+                          h.map_type + " map (content hash " + h.map_hash + "); give it as --map");
+  const std::string hash = predictor::fileContentHash(map_args.path);
+  if (cfg.forecaster.map_check == predictor::ForecasterMapCheck::kHash) {
     if (hash != h.map_hash)
       throw InvalidArgument("--map = " + map_args.path +
                             "; must be the map the forecaster was "
                             "trained with (content hash " +
                             hash + ", the model's " + h.map_hash + ")");
-    map = map_args.load();
+    return map_args.load();
   }
+  auto map = map_args.load();
+  if (map->typeName() != h.map_type)
+    throw InvalidArgument("--map = " + map_args.path + "; must be a " + h.map_type +
+                          " map, the type the forecaster " + path + " was trained with (" +
+                          "forecaster.map_check = type); it is a " + map->typeName() + " map");
+  if (hash != h.map_hash)
+    info() << "predict: note: --map " << map_args.path << " is not the map " << path
+           << " was trained with (content hash " << hash << ", the model's " << h.map_hash
+           << "); forecaster.map_check = type accepts any " << h.map_type << " map\n";
+  return map;
+}
+
+}  // namespace
+
+std::unique_ptr<predictor::ForecasterPredictor> makeForecasterPredictor(
+    std::shared_ptr<const predictor::ForecasterModel> model, predictor::PredictConfig& cfg,
+    std::shared_ptr<const MapOfDynamics> map) {
+  const auto& h = model->header;
   // The forecaster reads its own window: no group start velocity, no shrinkage toward constant
   // velocity; the mixture's point forecast is its most likely mode.
   cfg.predictor.group_radius_m = 0.0;
   cfg.evaluation.cvm_blend_time_s = 0.0;
   if (h.mixture()) cfg.evaluation.point_prediction = predictor::PointPrediction::kModel;
-  return std::make_unique<predictor::ForecasterPredictor>(model, map, cfg.predictor.num_rollouts);
+  return std::make_unique<predictor::ForecasterPredictor>(std::move(model), std::move(map),
+                                                          cfg.predictor.num_rollouts);
+}
+
+std::unique_ptr<predictor::Predictor> makeForecasterPredictor(
+    const std::string& flag_path, predictor::PredictConfig& cfg, const MapArgs& map_args,
+    std::shared_ptr<const MapOfDynamics>& map) {
+  const std::string path = servedModelPath(flag_path, cfg, "forecaster");
+  auto model = loadServed(path, cfg);
+  const auto& h = model->header;
+  const bool needs_map = h.mixture() && !h.map_zero;
+  if (!needs_map && !map_args.path.empty())
+    throw InvalidArgument("--map: the forecaster " + path + " reads no map (" +
+                          (h.mixture() ? "map inputs set to zero" : "the map-free MLP") + ")");
+  if (needs_map) map = servedMap(h, path, cfg, map_args, "forecaster");
+  return makeForecasterPredictor(std::move(model), cfg, needs_map ? map : nullptr);
+}
+
+std::unique_ptr<predictor::Predictor> makePoolPredictor(
+    std::shared_ptr<const predictor::ForecasterModel> model, predictor::PredictConfig& cfg,
+    std::shared_ptr<const MapOfDynamics> map, const predictor::FreeSpaceFn& is_free) {
+  const auto& h = model->header;
+  if (!h.mixture())
+    throw InvalidArgument(
+        "predictor.type = 'pool'; needs the map-conditioned mixture forecaster (the map-free "
+        "MLP gives one rollout, no distribution to pool)");
+  const int k = cfg.predictor.num_rollouts;
+  const int kf = predictor::poolFirstRollouts(cfg.forecaster.pool_share, k);
+  if (kf < 1 || kf > k - 1)
+    throw InvalidArgument("forecaster.pool_share = " + formatNumber(cfg.forecaster.pool_share) +
+                          "; round(pool_share x predictor.num_rollouts = " + std::to_string(k) +
+                          ") = " + std::to_string(kf) +
+                          " forecaster rollouts; a pool needs 1 to k - 1 of them");
+  // The point prediction is the forecaster's own unless forecaster.pool_point chooses the rule
+  // of evaluation.point_prediction over the pooled rollouts; the sampler keeps every other
+  // setting of the config.
+  if (cfg.forecaster.pool_point == predictor::PoolPoint::kModel) {
+    cfg.evaluation.point_prediction = predictor::PointPrediction::kModel;
+    cfg.evaluation.cvm_blend_time_s = 0.0;
+  }
+  auto forecaster = std::make_shared<const predictor::ForecasterPredictor>(
+      std::move(model), h.map_zero ? nullptr : map, kf);
+  predictor::PredictorOptions so = cfg.predictor;
+  so.num_rollouts = k - kf;
+  predictor::checkMinCoverage(*map, so, "the pool's map");
+  auto sampler = std::make_shared<const predictor::MoDPredictor>(map, so, is_free);
+  return std::make_unique<predictor::PoolPredictor>(std::move(forecaster), std::move(sampler));
+}
+
+std::unique_ptr<predictor::Predictor> makePoolPredictor(const std::string& flag_path,
+                                                        predictor::PredictConfig& cfg,
+                                                        const MapArgs& map_args,
+                                                        const predictor::FreeSpaceFn& is_free,
+                                                        std::shared_ptr<const MapOfDynamics>& map) {
+  if (map_args.path.empty())
+    throw InvalidArgument(
+        "predictor.type = 'pool' needs --map (the sampler's map, and the forecaster's)");
+  const std::string path = servedModelPath(flag_path, cfg, "pool");
+  auto model = loadServed(path, cfg);
+  const auto& h = model->header;
+  if (!h.mixture())
+    throw InvalidArgument(
+        "predictor.type = 'pool'; needs the map-conditioned mixture forecaster, " + path +
+        " is the map-free MLP (one rollout, no distribution to pool)");
+  map = h.map_zero ? map_args.load() : servedMap(h, path, cfg, map_args, "pool");
+  return makePoolPredictor(std::move(model), cfg, map, is_free);
 }
 
 void addForecasterCommand(CLI::App& app) {

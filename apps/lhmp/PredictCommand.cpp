@@ -24,8 +24,8 @@ namespace lhmp::app {
 namespace {
 
 struct PredictArgs {
-  std::string predictor = "mod";
-  std::string forecaster_path;  // --predictor forecaster
+  std::optional<std::string> predictor;  // unset: the config's predictor.type (default mod)
+  std::string forecaster_path;           // --predictor forecaster | pool
   MapArgs map;
   DataArgs data;
   RunArgs run;
@@ -43,11 +43,15 @@ struct PredictArgs {
 };
 
 void run(const PredictArgs& a) {
-  if (a.predictor != "mod" && a.predictor != "cvm" && a.predictor != "forecaster")
-    throw InvalidArgument("--predictor = '" + a.predictor + "'; known: mod, cvm, forecaster");
-  if (!a.forecaster_path.empty() && a.predictor != "forecaster")
-    throw InvalidArgument("--forecaster is read by --predictor forecaster only");
-  if (a.predictor == "mod" && a.map.path.empty())
+  if (a.predictor && *a.predictor != "mod" && *a.predictor != "cvm" &&
+      *a.predictor != "forecaster" && *a.predictor != "pool")
+    throw InvalidArgument("--predictor = '" + *a.predictor +
+                          "'; known: mod, cvm, forecaster, pool");
+  if (a.predictor && !a.forecaster_path.empty() && *a.predictor != "forecaster" &&
+      *a.predictor != "pool")
+    throw InvalidArgument(
+        "--forecaster is read by --predictor forecaster only (or --predictor pool)");
+  if (a.predictor && *a.predictor == "mod" && a.map.path.empty())
     throw InvalidArgument("--predictor mod needs --map");
   const auto t0 = std::chrono::steady_clock::now();
   Dataset data = a.data.load();
@@ -73,6 +77,20 @@ void run(const PredictArgs& a) {
     }
   }
   if (a.start_stride_s) cfg.evaluation.start_stride_s = *a.start_stride_s;
+  // --predictor overrides the config's predictor.type.
+  const std::string type = a.predictor ? *a.predictor : predictor::toString(cfg.type);
+  if (!a.predictor) {
+    const std::string why = "predictor.type = '" + type + "'";
+    if (!a.forecaster_path.empty() && type != "forecaster" && type != "pool")
+      throw InvalidArgument(
+          "--forecaster is read by --predictor forecaster only (or --predictor pool); the config "
+          "sets " +
+          why);
+    if (type == "mod" && a.map.path.empty())
+      throw InvalidArgument("--predictor mod needs --map" + (cfg.sets("predictor.type")
+                                                                 ? " (" + cfg.where(why) + why + ")"
+                                                                 : std::string()));
+  }
   std::optional<occupancy::OccupancyMap> occ;
   if (!a.occupancy_path.empty()) occ = occupancy::OccupancyMap::load(a.occupancy_path);
   std::shared_ptr<const MapOfDynamics> map;
@@ -82,9 +100,11 @@ void run(const PredictArgs& a) {
     const occupancy::OccupancyMap* o = &*occ;
     is_free = [o](double x, double y) { return o->isFree(x, y); };
   }
-  if (a.predictor == "forecaster") {
+  if (type == "forecaster") {
     pred = makeForecasterPredictor(a.forecaster_path, cfg, a.map, map);  // ForecasterCommand.cpp
-  } else if (a.predictor == "mod") {
+  } else if (type == "pool") {
+    pred = makePoolPredictor(a.forecaster_path, cfg, a.map, is_free, map);  // the same file
+  } else if (type == "mod") {
     map = a.map.load();
     predictor::checkMinCoverage(*map, cfg.predictor, a.map.path);
     pred = std::make_unique<predictor::MoDPredictor>(map, cfg.predictor, is_free);
@@ -97,8 +117,8 @@ void run(const PredictArgs& a) {
   if (!a.context_files.empty() && !(pred->options().group_radius_m > 0.0))
     throw InvalidArgument(
         "--context-data is only read by the group start velocity (predictor.group_radius_m > 0), " +
-        std::string(a.predictor == "cvm" ? "which --predictor cvm never uses"
-                                         : "which the config " + a.config_path + " leaves off"));
+        std::string(type == "cvm" ? "which --predictor cvm never uses"
+                                  : "which the config " + a.config_path + " leaves off"));
   if (pred->options().group_radius_m > 0.0) {
     if (a.data.persons == "all" && a.context_files.empty()) {
       neighbours.emplace(data.trajectories);  // the evaluated persons are everyone already
@@ -110,7 +130,7 @@ void run(const PredictArgs& a) {
     }
   }
   const auto t1 = std::chrono::steady_clock::now();
-  info() << "predict: " << data.trajectories.size() << " trajectories, predictor " << a.predictor
+  info() << "predict: " << data.trajectories.size() << " trajectories, predictor " << type
          << (map ? ", map " + a.map.path + " (" + map->typeName() + ")" : "") << "\n";
   ProgressReporter progress("predict: trajectories", "trajectories");
   const bool keep = !a.csv_path.empty() || !a.png_path.empty();
@@ -118,8 +138,9 @@ void run(const PredictArgs& a) {
                                                 a.run.seed, a.run.threads, keep, std::ref(progress),
                                                 neighbours ? &*neighbours : nullptr);
 
+  cfg.type = predictor::parsePredictorType(type);  // the echo names what was served
   predictor::RunContext ctx;
-  ctx.predictor = a.predictor;
+  ctx.predictor = type;
   ctx.map_path = map ? a.map.path : "";
   ctx.map_type = map ? map->typeName() : "";
   ctx.occupancy_path = a.occupancy_path;
@@ -136,7 +157,7 @@ void run(const PredictArgs& a) {
     io::writeFileAtomically(a.per_trajectory_path, predictor::perTrajectoryCsv(res, cfg));
   if (!a.png_path.empty() && !res.trajectories.empty())
     predictor::writePredictionPng(
-        a.png_path, res, data.trajectories, cfg, occ ? &*occ : nullptr, a.predictor,
+        a.png_path, res, data.trajectories, cfg, occ ? &*occ : nullptr, type,
         static_cast<std::size_t>(a.png_trajectories), a.png_horizon_s,
         a.png_window ? std::optional<std::size_t>(static_cast<std::size_t>(*a.png_window))
                      : std::nullopt);
@@ -175,9 +196,12 @@ void addPredictCommand(CLI::App& app) {
       "    --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/*_test.csv.gz \\\n"
       "    --config configs/atc/lhmp.yaml --json out/predict_cliff.json --png out/predict.png");
   cmd->add_option("--predictor", args->predictor,
-                  "mod (default): sample the map | cvm | forecaster (--forecaster F.lhmpf)");
+                  "mod (default): sample the map | cvm | forecaster (--forecaster F.lhmpf) | "
+                  "pool: forecaster.pool_share of the rollouts from the forecaster, the rest "
+                  "from the sampler (overrides the config's predictor.type)");
   cmd->add_option("--forecaster", args->forecaster_path,
-                  "Model file of lhmp train-forecaster (--predictor forecaster)");
+                  "Model file of lhmp train-forecaster (--predictor forecaster or pool; "
+                  "overrides the config's forecaster.model)");
   args->map.add(*cmd, /*required=*/false);
   args->data.add(*cmd);
   args->run.add(*cmd);

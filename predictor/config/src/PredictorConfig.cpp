@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -177,14 +178,94 @@ const io::Fields<CvmOptions>& cvmFields() {
   return f;
 }
 
+const io::Choices<PredictorType>& predictorTypes() {
+  static const io::Choices<PredictorType> c = named(std::array{
+      PredictorType::kMod, PredictorType::kCvm, PredictorType::kForecaster, PredictorType::kPool});
+  return c;
+}
+
+const io::Fields<ForecasterConfig>& forecasterFields() {
+  using O = ForecasterConfig;
+  static const auto f =
+      io::Fields<O>("forecaster")
+          .field("model", &O::model,
+                 "model file of lhmp train-forecaster (relative: to the config's directory)")
+          .choice("map_check", &O::map_check,
+                  "hash: the map it was trained with; type: any map of its map type",
+                  named(std::array{ForecasterMapCheck::kHash, ForecasterMapCheck::kType}))
+          .field("pool_share", &O::pool_share,
+                 "predictor.type pool: the forecaster's share of the k rollouts, in (0, 1)")
+          .choice("pool_point", &O::pool_point,
+                  "predictor.type pool: the point prediction, the forecaster's own (model) or "
+                  "evaluation.point_prediction over the pooled rollouts (rollouts)",
+                  named(std::array{PoolPoint::kModel, PoolPoint::kRollouts}));
+  return f;
+}
+
+// The `predictor` section: the PredictorOptions fields and `type` (a PredictConfig member).
+const io::Fields<PredictConfig>& predictorSection() {
+  using O = PredictConfig;
+  static const auto f =
+      io::Fields<O>("predictor")
+          .embed(&O::predictor, predictorFields())
+          .choice("type", &O::type,
+                  "what lhmp predict serves without --predictor: the sampler, the constant "
+                  "velocity, the forecaster (forecaster.model) or a pool of sampler and "
+                  "forecaster",
+                  predictorTypes())
+          .writtenIf([](const O& c) { return c.type != PredictorType::kMod; });
+  return f;
+}
+
+void readKeyLines(const YAML::Node& root, std::map<std::string, int>& lines) {
+  if (!root.IsMap()) return;
+  for (const auto& section : root) {
+    if (!section.second.IsMap()) continue;
+    const std::string name = section.first.as<std::string>();
+    for (const auto& key : section.second) {
+      const auto m = key.second.Mark();
+      if (!m.is_null()) lines[name + "." + key.first.as<std::string>()] = m.line + 1;
+    }
+  }
+}
+
 }  // namespace
+
+std::string toString(PredictorType v) {
+  switch (v) {
+    case PredictorType::kMod:
+      return "mod";
+    case PredictorType::kCvm:
+      return "cvm";
+    case PredictorType::kForecaster:
+      return "forecaster";
+    case PredictorType::kPool:
+      return "pool";
+  }
+  return "?";
+}
+
+std::string toString(PoolPoint v) { return v == PoolPoint::kModel ? "model" : "rollouts"; }
+
+PredictorType parsePredictorType(const std::string& name) {
+  return io::parseChoice(predictorTypes(), name, "predictor.type");
+}
+
+std::string toString(ForecasterMapCheck v) {
+  return v == ForecasterMapCheck::kHash ? "hash" : "type";
+}
 
 const io::Fields<PredictConfig>& PredictConfig::fields() {
   using O = PredictConfig;
   static const auto f = io::Fields<O>("")
-                            .section(&O::predictor, predictorFields())
+                            .group(predictorSection())
                             .section(&O::evaluation, evaluationFields())
-                            .section(&O::cvm, cvmFields());
+                            .section(&O::cvm, cvmFields())
+                            .section(&O::forecaster, forecasterFields())
+                            .writtenIf([](const O& c) {
+                              return c.type == PredictorType::kForecaster ||
+                                     c.type == PredictorType::kPool || !c.forecaster.model.empty();
+                            });
   return f;
 }
 
@@ -192,6 +273,39 @@ void PredictConfig::validate() const {
   predictor.validate();
   evaluation.validate(predictor);
   cvm.validate();
+  const double s = forecaster.pool_share;
+  if (!(s > 0.0 && s < 1.0))
+    throw InvalidArgument(
+        validate::message("forecaster.pool_share", validate::show(s), "must be in (0, 1)"));
+  if (type == PredictorType::kPool) {
+    const int k = predictor.num_rollouts;
+    const long kf = std::lround(s * k);
+    if (kf < 1 || kf > k - 1)
+      throw InvalidArgument(validate::message(
+          "forecaster.pool_share", validate::show(s),
+          "round(pool_share x predictor.num_rollouts = " + std::to_string(k) + ") = " +
+              std::to_string(kf) + " forecaster rollouts; a pool needs 1 to k - 1 of them"));
+  }
+}
+
+std::string PredictConfig::forecasterModelPath() const {
+  if (forecaster.model.empty()) return "";
+  const std::filesystem::path p(forecaster.model);
+  if (p.is_absolute() || source_dir.empty()) return forecaster.model;
+  return (std::filesystem::path(source_dir) / p).lexically_normal().string();
+}
+
+std::string PredictConfig::where(const std::string& message) const {
+  if (source.empty()) return "";
+  std::size_t best = 0;
+  int line = 0;
+  for (const auto& [key, l] : key_lines)
+    if (key.size() > best && message.compare(0, key.size(), key) == 0 &&
+        message.compare(key.size(), 3, " = ") == 0) {
+      best = key.size();
+      line = l;
+    }
+  return best ? source + ":" + std::to_string(line) + ": " : source + ": ";
 }
 
 PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string& source) {
@@ -200,6 +314,8 @@ PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string
   io::ConfigMarks marks;
   PredictConfig::fields().read(root, source, cfg, &marks);
   io::checkWithMarks([&] { cfg.validate(); }, source, marks);
+  cfg.source = source;
+  readKeyLines(root, cfg.key_lines);
   return cfg;
 }
 
@@ -208,7 +324,10 @@ PredictConfig loadPredictConfig(const std::string& path) {
   if (!in) throw IoError("cannot read config '" + path + "'");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parsePredictConfig(ss.str(), path);
+  PredictConfig cfg = parsePredictConfig(ss.str(), path);
+  const auto dir = std::filesystem::path(path).parent_path();
+  cfg.source_dir = dir.empty() ? "." : dir.string();
+  return cfg;
 }
 
 std::string toYaml(const PredictConfig& c) { return PredictConfig::fields().toYaml(c); }

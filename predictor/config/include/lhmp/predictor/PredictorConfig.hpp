@@ -1,8 +1,10 @@
 #pragma once
-// YAML configuration of `lhmp predict` (docs/predictor.md): three sections, `predictor` (the
-// PredictorOptions fields), `evaluation` (the EvaluationOptions fields) and `cvm` (CvmOptions).
+// YAML configuration of `lhmp predict` (docs/predictor.md): four sections, `predictor` (the
+// PredictorOptions fields and `type`), `evaluation` (the EvaluationOptions fields), `cvm`
+// (CvmOptions) and `forecaster` (ForecasterConfig: the learned forecaster a config serves).
 // Every key is optional and defaults to the struct's in-class value; unknown keys are errors.
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -17,14 +19,65 @@ class Fields;
 
 namespace lhmp::predictor {
 
+/// `predictor.type`: what `lhmp predict` serves when no --predictor is given.
+enum class PredictorType {
+  kMod,         ///< the MoD sampler (the default)
+  kCvm,         ///< the constant velocity of section `cvm`
+  kForecaster,  ///< the learned forecaster of forecaster.model
+  /// A pool: round(forecaster.pool_share · k) of the k = predictor.num_rollouts rollouts are
+  /// independent draws of the forecaster, the rest the MoD sampler's (PoolPredictor.hpp).
+  kPool,
+};
+std::string toString(PredictorType v);
+/// "mod" | "cvm" | "forecaster" | "pool"; throws InvalidArgument "predictor.type = 'x'; ...".
+PredictorType parsePredictorType(const std::string& name);
+/// `forecaster.map_check`: which map a map-conditioned forecaster accepts.
+enum class ForecasterMapCheck {
+  kHash,  ///< the map file it was trained with (the content hash in the model file)
+  kType,  ///< any map of its map type (lhmp calibrate trains with its own validation map)
+};
+std::string toString(ForecasterMapCheck v);
+/// `forecaster.pool_point`: the point prediction of a pool.
+enum class PoolPoint {
+  kModel,     ///< the forecaster's own (its most likely mode; point_prediction model)
+  kRollouts,  ///< evaluation.point_prediction over the pooled k rollouts
+};
+std::string toString(PoolPoint v);
+
+/// Section `forecaster`: the learned forecaster a config serves (predictor.type forecaster or
+/// pool).
+struct ForecasterConfig {
+  /// The model file (`lhmp train-forecaster`); relative paths are relative to the config file's
+  /// directory (PredictConfig::forecasterModelPath); `--forecaster` overrides it.
+  std::string model;
+  ForecasterMapCheck map_check = ForecasterMapCheck::kHash;
+  double pool_share = 0.5;  ///< predictor.type pool: the forecaster's share of the k, in (0, 1)
+  PoolPoint pool_point = PoolPoint::kModel;  ///< predictor.type pool: its point prediction
+};
+
 struct PredictConfig {
   PredictorOptions predictor;
   EvaluationOptions evaluation;
-  CvmOptions cvm;  ///< section `cvm`: noise of `--predictor cvm`
+  CvmOptions cvm;                            ///< section `cvm`: noise of `--predictor cvm`
+  PredictorType type = PredictorType::kMod;  ///< key `predictor.type`
+  ForecasterConfig forecaster;               ///< section `forecaster`
+  /// Where the config came from (set by parsePredictConfig / loadPredictConfig; not written):
+  /// the source named in messages, the directory relative model paths start from ("" for text
+  /// that is no file: the working directory), and the line of every key the text sets.
+  std::string source;
+  std::string source_dir;
+  std::map<std::string, int> key_lines;
   /// Validates every section (and the horizons against the predictor).
   void validate() const;
-  /// The three sections' keys (lhmp/io/ConfigBinding.hpp): the reader, toYaml and the JSON echo.
+  /// The sections' keys (lhmp/io/ConfigBinding.hpp): the reader, toYaml and the JSON echo.
   static const io::Fields<PredictConfig>& fields();
+  /// forecaster.model resolved against source_dir ("" when unset; absolute paths as they are).
+  std::string forecasterModelPath() const;
+  /// True if the config text set `key` ("section.key").
+  bool sets(const std::string& key) const { return key_lines.count(key) > 0; }
+  /// "source:line: " of the key a message "key = ..." starts with (as ConfigMarks), "source: "
+  /// when the text does not set it, "" for a config that came from no text.
+  std::string where(const std::string& message) const;
 };
 
 /// The protocol of a recording without a hand-written config (`lhmp predict` without --config,
