@@ -147,6 +147,11 @@ if(TARGET lhmp)
   add_dependencies(test_forecaster_cli lhmp)
 endif()
 if(TARGET lhmp)
+  lhmp_add_test(test_pool_cli SOURCES predictor/PoolCliTest.cpp
+    LIBS nlohmann_json::nlohmann_json)
+  add_dependencies(test_pool_cli lhmp)
+endif()
+if(TARGET lhmp)
   lhmp_add_test(test_predictor_cli SOURCES predictor/PredictCliTest.cpp
     LIBS nlohmann_json::nlohmann_json)
   add_dependencies(test_predictor_cli lhmp)

@@ -12,9 +12,14 @@
 //      draw, the speed relaxation, stops, heading and position noise, the mixture with the noisy
 //      constant velocity, the sampling rule, importance resampling of 2k candidates by their
 //      path likelihood and the point prediction's weight temperature, each tried against the
-//      best so far.
-// Writes the config (predictor, evaluation, cvm with rollouts = predictor.num_rollouts) and prints
-// every choice.
+//      best so far;
+//   7. (unless --no-forecaster) the map-conditioned mixture forecaster, trained on the
+//      map-training persons with the same map, and pools of its rollouts with the sampler's
+//      (forecaster.pool_share 0.5, 0.25, 0.75), scored by the same J: the lowest J of the sampler
+//      of steps 1-6, the forecaster and the pools is the config's predictor.type.
+// Writes the config (predictor, evaluation, cvm with rollouts = predictor.num_rollouts; with the
+// forecaster or a pool chosen also predictor.type and the forecaster section, the model written
+// next to it as OUT.forecaster.lhmpf) and prints every choice.
 
 #include <algorithm>
 #include <chrono>
@@ -27,6 +32,7 @@
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
+#include "ForecasterCommand.hpp"
 #include "Progress.hpp"
 #include "lhmp/cliff/CliffConfig.hpp"
 #include "lhmp/cliff/CliffMap.hpp"
@@ -40,6 +46,8 @@
 #include "lhmp/nemo/ModelFile.hpp"
 #include "lhmp/nemo/Trainer.hpp"
 #include "lhmp/predictor/Evaluation.hpp"
+#include "lhmp/predictor/Forecaster.hpp"
+#include "lhmp/predictor/PoolPredictor.hpp"
 #include "lhmp/predictor/Predictor.hpp"
 #include "lhmp/predictor/PredictorConfig.hpp"
 #include "lhmp/predictor/Report.hpp"
@@ -57,7 +65,16 @@ struct CalibrateArgs {
   std::string json_path;
   int validation_modulus = 7;
   int min_trajectories_once = 300;
+  bool no_forecaster = false;
 };
+
+std::string clockText(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long t = std::lround(s);
+  std::ostringstream o;
+  o << t / 60 << ":" << std::setw(2) << std::setfill('0') << t % 60;
+  return o.str();
+}
 
 std::string num(double v) { return formatNumber(v); }
 
@@ -454,6 +471,121 @@ void run(const CalibrateArgs& a) {
   cfg.evaluation.start_stride_s = 0.0;
   cfg.validate();
 
+  // 7. The learned forecaster and the pools against the sampler, by the same J.
+  const std::string model_path = a.out + ".forecaster.lhmpf";
+  if (!a.no_forecaster) {
+    const auto t7 = Clock::now();
+    predictor::ForecasterHeader h;
+    h.kind = "mixture";
+    h.dt_s = cfg.predictor.dt_s;
+    h.observe_points = cfg.evaluation.observe_points;
+    h.horizon_steps = cfg.predictor.numSteps();
+    h.bounds = !a.data.bounds.empty()
+                   ? Bounds{a.data.bounds[0], a.data.bounds[1], a.data.bounds[2], a.data.bounds[3]}
+                   : predictor::trajectoryExtent(rest, "--data", "--bounds");
+    h.modes = 3;
+    h.map_times_s = predictor::defaultMapTimes(h);
+    h.map_type = map->typeName();
+    h.map_hash = predictor::fileContentHash(map_path);
+    predictor::ForecasterMaps maps;
+    maps.map = map;
+    predictor::ForecasterTraining t;
+    t.seed = a.run.seed;
+    t.threads = a.run.threads;
+    t.validate();
+    say("7. the map-conditioned mixture forecaster (lhmp train-forecaster's defaults: " +
+        std::to_string(h.modes) + " modes, MLP 2 x " + std::to_string(t.hidden_width) + ", " +
+        std::to_string(t.epochs) + " epochs, seed " + std::to_string(t.seed) +
+        ") on the map-training persons with the validation map (features in-sample, as "
+        "lhmp train-forecaster without --fold-maps), then scored on the validation windows "
+        "with the same k and J, alone and pooled with the sampler");
+    ProgressReporter epochs("calibrate: forecaster epochs", "epochs");
+    const auto trained = predictor::trainForecaster(
+        h, rest, t, {},
+        [&epochs](int e, int n, double loss, double secs) {
+          std::ostringstream m;
+          m << "calibrate: forecaster epoch " << e << "/" << n << ", loss " << std::fixed
+            << std::setprecision(4) << loss << " nats/step, " << clockText(secs) << " elapsed, ETA "
+            << clockText(secs / e * (n - e));
+          epochs.step(static_cast<std::size_t>(e), static_cast<std::size_t>(n), m.str());
+        },
+        &maps);
+    epochs.finish();
+    const auto model = std::make_shared<const predictor::ForecasterModel>(trained);
+    std::ostringstream sj;
+    sj << std::fixed << std::setprecision(4) << best;
+    say("  sampler (steps 1-6): J " + sj.str());
+    const auto jText = [](double j) {
+      std::ostringstream o;
+      o << std::fixed << std::setprecision(4) << j;
+      return o.str();
+    };
+    // Scored as lhmp predict serves it: the config's adjustments of ForecasterCommand.cpp.
+    const auto scoreServed = [&](predictor::PredictConfig c, bool pool, const std::string& label) {
+      c.evaluation.start_stride_s = eval.start_stride_s;
+      const std::unique_ptr<predictor::Predictor> p =
+          pool ? makePoolPredictor(model, c, map) : makeForecasterPredictor(model, c, map);
+      const Scores s =
+          scoresOf(predictor::evaluatePredictor(*p, val, c.evaluation, a.run.seed, a.run.threads));
+      const double j = objective(s, cvm_scores, noisy_scores);
+      say("  " + label + ": " + scoreLine(s) + ", J " + jText(j));
+      return j;
+    };
+    predictor::PredictConfig out_cfg = cfg;
+    out_cfg.type = predictor::PredictorType::kForecaster;
+    const double j_forecaster = scoreServed(out_cfg, false, "forecaster");
+    std::string chosen_label = "the sampler";
+    double j_best = best;
+    predictor::PredictConfig best_cfg = cfg;
+    if (j_forecaster < j_best) {
+      j_best = j_forecaster;
+      best_cfg = out_cfg;
+      chosen_label = "the forecaster";
+    }
+    // Each pool with the forecaster's point prediction (pool_point model) and with the sampler's
+    // rule over the pooled rollouts (pool_point rollouts: evaluation.point_prediction).
+    for (const double share : {0.5, 0.25, 0.75})
+      for (const auto point : {predictor::PoolPoint::kModel, predictor::PoolPoint::kRollouts}) {
+        predictor::PredictConfig c = cfg;
+        c.type = predictor::PredictorType::kPool;
+        c.forecaster.pool_share = share;
+        c.forecaster.pool_point = point;
+        const int kf = predictor::poolFirstRollouts(share, k);
+        if (kf < 1 || kf > k - 1) continue;
+        const std::string label = "pool, forecaster.pool_share " + num(share) +
+                                  ", forecaster.pool_point " + predictor::toString(point);
+        const double j = scoreServed(c, true,
+                                     label + " (" + std::to_string(kf) + " forecaster + " +
+                                         std::to_string(k - kf) + " sampler rollouts)");
+        if (j < j_best) {
+          j_best = j;
+          best_cfg = c;
+          chosen_label = "the " + label;
+        }
+      }
+    const double secs7 = std::chrono::duration<double>(Clock::now() - t7).count();
+    if (best_cfg.type == predictor::PredictorType::kMod) {
+      say("predictor.type = mod: the sampler's J " + jText(best) + " is the lowest (forecaster " +
+          jText(j_forecaster) + "); no model file written (" + num(std::round(secs7)) + " s)");
+    } else {
+      predictor::saveForecaster(*model, model_path);  // atomic
+      best_cfg.forecaster.model = std::filesystem::path(model_path).filename().string();
+      best_cfg.forecaster.map_check = predictor::ForecasterMapCheck::kType;
+      cfg = best_cfg;
+      cfg.validate();
+      say("predictor.type = " + predictor::toString(cfg.type) + ": " + chosen_label +
+          " has the lowest J (" + jText(j_best) + " against the sampler's " + jText(best) +
+          "); forecaster.model = " + cfg.forecaster.model +
+          " (written next to this config), forecaster.map_check = type (the model was trained "
+          "with the validation map; lhmp predict is given the user's map of the same type)" +
+          (cfg.type == predictor::PredictorType::kPool
+               ? ", forecaster.pool_share = " + num(cfg.forecaster.pool_share) +
+                     ", forecaster.pool_point = " + predictor::toString(cfg.forecaster.pool_point)
+               : std::string()) +
+          " (" + num(std::round(secs7)) + " s)");
+    }
+  }
+
   std::string yaml = "# lhmp calibrate --map-type " + a.map_type + " on";
   for (const auto& f : a.data.files) yaml += " " + f;
   yaml += " (--persons " + a.data.persons +
@@ -494,6 +626,9 @@ void addCalibrateCommand(CLI::App& app) {
                   "nemo (default): lhmp train's no-config rule | cliff: lhmp build --type cliff");
   cmd->add_option("--out", args->out, "The predictor config (YAML)")->required();
   cmd->add_option("--json", args->json_path, "Every choice and the config as JSON");
+  cmd->add_flag("--no-forecaster", args->no_forecaster,
+                "Skip step 7 (training the learned forecaster and choosing between the sampler, "
+                "the forecaster and pools of both): the config of the sampler alone");
   addChecked(*cmd, "--validation-modulus", args->validation_modulus,
              "Validation persons: id divisible by this, among the given persons (default 7)",
              Rule::atLeast(2));
