@@ -238,8 +238,12 @@ std::unique_ptr<predictor::Predictor> makeForecaster(const py::object& forecaste
         "forecaster: a Forecaster (lhmp.load_forecaster) or a model path expected");
   const auto& h = f->model->header;
   const std::string name = f->path.empty() ? std::string("the forecaster") : f->path;
-  predictor::checkForecasterConfig(h, cfg.predictor.dt_s, cfg.predictor.horizon_s,
-                                   cfg.evaluation.observe_points, name);
+  try {  // the message names the config file and line, as lhmp predict's
+    predictor::checkForecasterConfig(h, cfg.predictor.dt_s, cfg.predictor.horizon_s,
+                                     cfg.evaluation.observe_points, name);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(cfg.where(e.what()) + e.what());
+  }
   const bool needs_map = h.mixture() && !h.map_zero;
   if (!needs_map && map)
     throw InvalidArgument("map: the forecaster " + name + " reads no map (" +
@@ -252,10 +256,18 @@ std::unique_ptr<predictor::Predictor> makeForecaster(const py::object& forecaste
                             h.map_type + " map (content hash " + h.map_hash + "); give it as map");
     const std::string& file = mapFile(*map, "map");
     const std::string hash = predictor::fileContentHash(file);
-    if (hash != h.map_hash)
+    if (cfg.forecaster.map_check == predictor::ForecasterMapCheck::kType) {
+      // forecaster.map_check type (a config of lhmp calibrate): any map of the model's type.
+      if (map->map->typeName() != h.map_type)
+        throw InvalidArgument("map = " + file + "; must be a " + h.map_type +
+                              " map, the type the forecaster " + name +
+                              " was trained with (forecaster.map_check = type); it is a " +
+                              map->map->typeName() + " map");
+    } else if (hash != h.map_hash) {
       throw InvalidArgument("map = " + file +
                             "; must be the map the forecaster was trained with (content hash " +
                             hash + ", the model's " + h.map_hash + ")");
+    }
     m = map->map;
   }
   reads_map = needs_map;

@@ -26,6 +26,8 @@
 #include "lhmp/people/People.hpp"
 #include "lhmp/planner/Planner.hpp"
 #include "lhmp/predictor/Evaluation.hpp"
+#include "lhmp/predictor/Forecaster.hpp"
+#include "lhmp/predictor/PoolPredictor.hpp"
 #include "lhmp/predictor/Predictor.hpp"
 #include "lhmp/predictor/PredictorConfig.hpp"
 #include "lhmp/predictor/Report.hpp"
@@ -262,38 +264,82 @@ std::unique_ptr<predictor::Predictor> makePredictor(
   throw InvalidArgument("predictor = '" + kind + "'; known: mod, cvm");
 }
 
-// The predictor kind: `predictor`, else "forecaster" with a forecaster, else "mod"; the
-// forecaster is read by predictor "forecaster" only (as lhmp predict's --forecaster).
-std::string predictorKind(const std::optional<std::string>& kind, const py::object& forecaster) {
-  const std::string k = kind.value_or(forecaster.is_none() ? "mod" : "forecaster");
-  if (!forecaster.is_none() && k != "forecaster")
-    throw InvalidArgument("forecaster is read by predictor = 'forecaster' only (predictor = '" + k +
-                          "')");
+// The predictor kind: `predictor`, else "forecaster" with a forecaster, else the config's
+// predictor.type (default "mod"); the forecaster is read by predictor "forecaster" or "pool" only
+// (as lhmp predict's --forecaster).
+std::string predictorKind(const std::optional<std::string>& kind, const py::object& forecaster,
+                          const predictor::PredictConfig& cfg) {
+  const std::string k = kind.value_or(forecaster.is_none() ? predictor::toString(cfg.type)
+                                                           : std::string("forecaster"));
+  if (!forecaster.is_none() && k != "forecaster" && k != "pool")
+    throw InvalidArgument(
+        "forecaster is read by predictor = 'forecaster' only (or 'pool'; "
+        "predictor = '" +
+        k + "')");
   return k;
+}
+
+// forecaster=, else the config's forecaster.model (relative to the config file's directory).
+py::object forecasterOf(const py::object& forecaster, const predictor::PredictConfig& cfg) {
+  if (!forecaster.is_none() || cfg.forecaster.model.empty()) return forecaster;
+  return py::str(cfg.forecasterModelPath());
 }
 
 std::unique_ptr<predictor::Predictor> makeAny(
     const std::string& kind, const std::shared_ptr<MapHandle>& map, predictor::PredictConfig& cfg,
-    const std::shared_ptr<const occupancy::OccupancyMap>& occ, const py::object& forecaster,
+    const std::shared_ptr<const occupancy::OccupancyMap>& occ, const py::object& forecaster_arg,
     bool& reads_map) {
-  if (kind != "forecaster") return makePredictor(kind, map, cfg, occ);
+  if (kind != "forecaster" && kind != "pool") return makePredictor(kind, map, cfg, occ);
+  const py::object forecaster = forecasterOf(forecaster_arg, cfg);
   if (forecaster.is_none())
-    throw InvalidArgument("predictor = 'forecaster' needs forecaster= (lhmp.load_forecaster)");
-  return makeForecaster(forecaster, map, cfg, reads_map);  // ForecasterBindings.cpp
+    throw InvalidArgument("predictor = '" + kind +
+                          "' needs forecaster= (lhmp.load_forecaster) or forecaster.model in the "
+                          "config");
+  if (kind == "forecaster")
+    return makeForecaster(forecaster, map, cfg, reads_map);  // ForecasterBindings.cpp
+  // A pool (lhmp predict's predictor.type pool): round(forecaster.pool_share · k) forecaster
+  // draws, then the sampler's rollouts with the config's predictor settings, both on `map`.
+  if (!map)
+    throw InvalidArgument("predictor 'pool' needs a map (the sampler's and the forecaster's)");
+  const int k = cfg.predictor.num_rollouts;
+  const int kf = predictor::poolFirstRollouts(cfg.forecaster.pool_share, k);
+  if (kf < 1 || kf > k - 1)
+    throw InvalidArgument("forecaster.pool_share = " + formatNumber(cfg.forecaster.pool_share) +
+                          "; round(pool_share x predictor.num_rollouts = " + std::to_string(k) +
+                          ") = " + std::to_string(kf) +
+                          " forecaster rollouts; a pool needs 1 to k - 1 of them");
+  predictor::PredictConfig fc = cfg;
+  fc.predictor.num_rollouts = kf;
+  std::shared_ptr<const predictor::Predictor> first =
+      makeForecaster(forecaster, map, fc, reads_map);
+  const auto* fp = dynamic_cast<const predictor::ForecasterPredictor*>(first.get());
+  if (!fp || !fp->model().header.mixture())
+    throw InvalidArgument(
+        "predictor = 'pool'; needs the map-conditioned mixture forecaster (the map-free MLP "
+        "gives one rollout, no distribution to pool)");
+  if (cfg.forecaster.pool_point == predictor::PoolPoint::kModel) {
+    cfg.evaluation.point_prediction = predictor::PointPrediction::kModel;
+    cfg.evaluation.cvm_blend_time_s = 0.0;
+  }
+  predictor::PredictConfig sc = cfg;
+  sc.predictor.num_rollouts = k - kf;
+  std::shared_ptr<const predictor::Predictor> second = makePredictor("mod", map, sc, occ);
+  reads_map = true;
+  return std::make_unique<predictor::PoolPredictor>(std::move(first), std::move(second));
 }
 
 py::dict predict(const std::shared_ptr<MapHandle>& map, const py::object& observed,
                  const py::object& config, std::uint64_t seed,
                  const std::optional<std::string>& predictor_kind, const py::object& occupancy,
                  const py::object& forecaster) {
-  const std::string kind = predictorKind(predictor_kind, forecaster);
   auto cfg = predictConfigOf(config);
+  const std::string kind = predictorKind(predictor_kind, forecaster, cfg);
   auto track = toTrack(observed, "observed");
   const auto occ = occupancyOf(occupancy, 0.05, {0.0, 0.0});
   bool reads_map = false;
   const auto pred = makeAny(kind, map, cfg, occ, forecaster, reads_map);
   const auto window = static_cast<std::size_t>(cfg.evaluation.observe_points);
-  if (kind == "forecaster") {
+  if (kind == "forecaster" || kind == "pool") {
     // The forecaster reads the last evaluation.observe_points points (its window).
     if (track.size() < window)
       throw InvalidArgument(
@@ -312,7 +358,7 @@ py::dict predict(const std::shared_ptr<MapHandle>& map, const py::object& observ
     // predictor.start_velocity for the constant-velocity predictor (CvmOptions::apply).
     const auto start = predictor::estimateStartState(track, pred->options());
     Rng rng(seed);
-    if (kind == "forecaster")
+    if (kind == "forecaster" || kind == "pool")
       p = pred->predictObserved(predictor::Observation{start, track}, rng);
     else
       p = pred->predict(start, rng);
@@ -366,11 +412,12 @@ py::object evalPredictor(const std::shared_ptr<MapHandle>& map, const py::object
                          std::uint64_t seed, int threads, const py::object& occupancy,
                          const std::string& data_format, const std::string& persons,
                          const py::object& forecaster) {
-  const std::string kind = predictorKind(predictor_kind, forecaster);
   auto cfg = predictConfigOf(config);
+  const std::string kind = predictorKind(predictor_kind, forecaster, cfg);
   const auto occ = occupancyOf(occupancy, 0.05, {0.0, 0.0});
   bool reads_map = false;
   const auto pred = makeAny(kind, map, cfg, occ, forecaster, reads_map);
+  cfg.type = predictor::parsePredictorType(kind);  // the echo names what was served
   const auto trajectories = trajectoriesOf(data, data_format, persons);
   // The group start velocity's neighbours: everyone in the files, or the trajectories given.
   std::optional<predictor::NeighbourIndex> neighbours;
@@ -539,9 +586,11 @@ void bindTasks(py::module_& m) {
         py::arg("seed") = 42, py::arg("predictor") = py::none(), py::arg("occupancy") = py::none(),
         py::arg("forecaster") = py::none(),
         "Predicts from an observed track (M, 5: t, x, y, speed, heading). predictor: mod "
-        "(default), cvm or forecaster (the default with forecaster=: a Forecaster or a model "
+        "(default), cvm, forecaster (the default with forecaster=: a Forecaster or a model "
         "path; it reads the last evaluation.observe_points points, and a mixture needs the map it "
-        "was trained with). Returns a dict: start, times (S,), rollouts (k, S, 2; NaN after a "
+        "was trained with) or pool; without it the config's predictor.type, and without "
+        "forecaster= the config's forecaster.model. Returns a dict: start, times (S,), rollouts "
+        "(k, S, 2; NaN after a "
         "stop), log_density (k, S), lengths, stopped, most_likely, point (S, 2: the configured "
         "point prediction)");
   m.def("eval_predictor", &evalPredictor, py::arg("map"), py::arg("data"),
@@ -549,8 +598,10 @@ void bindTasks(py::module_& m) {
         py::arg("threads") = 0, py::arg("occupancy") = py::none(), py::arg("data_format") = "atc",
         py::arg("persons") = "all", py::arg("forecaster") = py::none(),
         "ADE/FDE per horizon as `lhmp predict`: returns its summary JSON as a dict. predictor: "
-        "mod (default), cvm or forecaster (the default with forecaster=, as `lhmp predict "
-        "--predictor forecaster --forecaster F`). With predictor.group_radius_m > 0 the "
+        "mod (default), cvm, forecaster (the default with forecaster=, as `lhmp predict "
+        "--predictor forecaster --forecaster F`) or pool; without it the config's "
+        "predictor.type, and without forecaster= the config's forecaster.model. With "
+        "predictor.group_radius_m > 0 the "
         "neighbours are everyone in the files (any persons), or the trajectories given as they "
         "are");
   m.def("plan", &plan, py::arg("map"), py::arg("occupancy"), py::arg("start"), py::arg("goal"),

@@ -142,8 +142,10 @@ def test_refusals_are_the_cli_ones(models, cli, tmp_path):
         with pytest.raises(lhmp.InvalidArgument) as e:
             lhmp.eval_predictor(None, str(ATC_TEST), config=str(cfg), forecaster=mlp)
         assert str(e.value) == cli_error(r)
-        assert str(e.value).startswith(key + "; must be the model's")
-        with pytest.raises(lhmp.InvalidArgument, match=f"^{key}; must be the model's"):
+        # The config's file and the key's line, then `key = value; rule`.
+        assert str(e.value).startswith(f"{cfg}:1: {key}; must be the model's")
+        with pytest.raises(lhmp.InvalidArgument,
+                           match=f"^<config dict>:[0-9]+: {key}; must be the model's"):
             lhmp.predict(None, track, config=bad, forecaster=str(mlp_path))
     # Another map than the one trained with (CLI: --map = ...; Python: map = ...).
     other = tmp_path / "other.csv"
