@@ -4,7 +4,8 @@ recording's training side only for every choice:
 
     lhmp train --data TRAIN --out M.nemo            (map type nemo)
     lhmp build --type cliff --data TRAIN --out M.lhmp (map type cliff)
-    lhmp calibrate --data TRAIN --map-type T --out P_T.yaml
+    lhmp calibrate --data TRAIN --map-type T --out P_T.yaml   (its step 7 may choose the learned
+                                                   forecaster or a pool: what P_T.yaml serves)
     lhmp predict --map M --data TEST --config P_T.yaml --start-stride 4
     lhmp predict --predictor cvm --data TEST --config P_T.yaml --start-stride 4   (calibrated noisy)
     the same with cvm-noise's sigma as they are (on TRAIN, 20 rollouts), and the deterministic CVM
@@ -23,7 +24,7 @@ issue names it). Recordings and their TRAIN / TEST sides:
 
     experiments/predictor_heldback.py LHMP OUT_DIR [--map-type cliff|nemo|both] RECORDING...
 
-Writes OUT_DIR/heldback_<type>.json (every run's horizons, calibrate's wall time and the goal rows)
+Writes OUT_DIR/heldback_<type>.json (every run's horizons, calibrate's wall time and choice, the goal rows)
 and Markdown tables on stdout: every predictor, then the goals at 4.8 and 12 s (10 and 60 s at
 1 Hz; NeMo against the better of the two noisy CVMs, against the deterministic CVM, and NeMo vs
 CLiFF mean ADE on the windows of every recording pooled, paired). A recording whose outputs exist in OUT_DIR is not
@@ -66,6 +67,16 @@ def with_cvm(text, h, s, k):
     return head + "\ncvm:\n" + tail
 
 
+def chosen_predictor(config):
+    """What `lhmp calibrate` chose (its step 7): the sampler (mod), the forecaster, or a pool with
+    its share and point rule."""
+    kind = config["predictor"].get("type", "mod")
+    if kind != "pool":
+        return kind
+    f = config["forecaster"]
+    return "pool %g (%s)" % (f["pool_share"], f["pool_point"])
+
+
 def at(hs, h):
     return next(x for x in hs if abs(x["horizon_s"] - h) < 1e-6)
 
@@ -85,7 +96,7 @@ def recording(lhmp, out, name, types):
     if os.path.exists(done):
         return common.load_json(done)
     args = test + ["--threads", "2", "--quiet"] + (["--start-stride", stride] if stride else [])
-    runs, cal_s, configs = {}, {}, {}
+    runs, cal_s, configs, chosen = {}, {}, {}, {}
     for t in types:
         m = o("M.nemo" if t == "nemo" else "M.lhmp")
         if t == "nemo":
@@ -95,10 +106,13 @@ def recording(lhmp, out, name, types):
                        log=o("build.log"))
         p = o("P_%s.yaml" % t)
         t0 = time.time()
-        common.run([lhmp, "calibrate"] + train + ["--map-type", t, "--out", p, "--threads", "2"],
+        cj = o("calibrate_%s.json" % t)
+        common.run([lhmp, "calibrate"] + train + ["--map-type", t, "--out", p, "--threads", "2",
+                                                  "--json", cj],
                    log=o("calibrate_%s.log" % t))
         cal_s[t] = round(time.time() - t0, 1)
         configs[t] = p
+        chosen[t] = chosen_predictor(json.load(open(cj))["config"])
         js = o("%s.json" % t)
         common.run([lhmp, "predict", "--map", m, "--config", p, "--json", js, "--per-trajectory",
                     o("%s.csv" % t)] + args, log=o("%s.log" % t))
@@ -119,7 +133,7 @@ def recording(lhmp, out, name, types):
         common.run([lhmp, "predict", "--predictor", "cvm", "--config", pv, "--json", js,
                     "--per-trajectory", o("%s.csv" % key)] + args, log=o("%s.log" % key))
         runs[key] = json.load(open(js))["horizons"]
-    res = {"runs": runs, "calibrate_s": cal_s, "cvm_config": types[0],
+    res = {"runs": runs, "calibrate_s": cal_s, "chosen": chosen, "cvm_config": types[0],
            "cvm_noise_sigma": [raw["heading_rms_rad"], raw["speed_rms_mps"]]}
     common.write_json(done, res)
     return res
@@ -185,6 +199,13 @@ def main():
     label = {"nemo": "nemo (calibrated)", "cliff": "cliff (calibrated)",
              "cvm_noisy": "noisy CVM, calibrated", "cvm_raw": "noisy CVM, cvm-noise sigma",
              "cvm_det": "deterministic CVM"}
+    print("What lhmp calibrate chose (the config's predictor.type; the rows named nemo / cliff "
+          "below are what each config serves with its map):\n")
+    print("| recording | " + " | ".join(types) + " |")
+    print("|---|" + "---|" * len(types))
+    for r, res in results.items():
+        print("| %s | %s |" % (r, " | ".join(res.get("chosen", {}).get(t, "?") for t in types)))
+    print()
     print("At 4.8 / 12 s (a 1 Hz recording such as ATC: its first and last horizon, 10 / 60 s).\n")
     print("| recording | predictor | n | KDE-NLL 4.8 / 12 s | minADE20 4.8 / 12 s [m] | "
           "point ADE 4.8 / 12 s [m] | in 50 % | in 90 % |")
