@@ -196,9 +196,10 @@ void addPredictCommand(CLI::App& app) {
       "    --data $LHMP_DATA_DIR/atc/trajectories_20121024_1hz/*_test.csv.gz \\\n"
       "    --config configs/atc/lhmp.yaml --json out/predict_cliff.json --png out/predict.png");
   cmd->add_option("--predictor", args->predictor,
-                  "mod (default): sample the map | cvm | forecaster (--forecaster F.lhmpf) | "
-                  "pool: forecaster.pool_share of the rollouts from the forecaster, the rest "
-                  "from the sampler (overrides the config's predictor.type)");
+                  "mod: sample the map (the default, unless the config sets predictor.type) | "
+                  "cvm | forecaster (--forecaster F.lhmpf) | pool: forecaster.pool_share of the "
+                  "rollouts from the forecaster, the rest from the sampler (overrides the "
+                  "config's predictor.type)");
   cmd->add_option("--forecaster", args->forecaster_path,
                   "Model file of lhmp train-forecaster (--predictor forecaster or pool; "
                   "overrides the config's forecaster.model)");
