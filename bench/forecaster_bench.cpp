@@ -10,7 +10,8 @@
 //
 // --kind mixture trains the mixture of K = 3 modes with its map inputs set to zero (the network,
 // the loss and the optimiser of the map-conditioned kind; a map's queries only add to the window
-// building, reported apart).
+// building, reported apart) and the L1 point head, as `lhmp train-forecaster` trains the mixture
+// by default (the JSON's point_head says so).
 //
 // The machine is shared, so every phase reports its wall time and the process's CPU time (all
 // threads; CLOCK_PROCESS_CPUTIME_ID), and the 1-minute load average is read before and after.
@@ -187,6 +188,7 @@ int main(int argc, char** argv) {
     const double H = h.dt_s * h.horizon_steps;
     h.map_times_s = {0.0, H / 12, H / 6, H / 3, 2 * H / 3};
     h.map_zero = true;
+    h.point_head = true;  // lhmp train-forecaster's default (setMixtureDefaults)
   }
   predictor::ForecasterTraining t;
   t.threads = threads;
@@ -238,6 +240,7 @@ int main(int argc, char** argv) {
                    {"load_average_end", loadAverage()},
                    {"dataset", dataset},
                    {"kind", kind},
+                   {"point_head", h.point_head},
                    {"threads", threads},
                    {"train_trajectories", train_set.trajectories.size()},
                    {"train_windows", windows},

@@ -14,7 +14,9 @@
 //      path likelihood and the point prediction's weight temperature, each tried against the
 //      best so far;
 //   7. (unless --no-forecaster) the map-conditioned mixture forecaster, trained on the
-//      map-training persons with the same map, and pools of its rollouts with the sampler's
+//      map-training persons with the same map as lhmp train-forecaster trains it by default (the
+//      L1 point head on; alone it is scored and served with its own point forecast,
+//      evaluation.point_prediction model), and pools of its rollouts with the sampler's
 //      (forecaster.pool_share 0.5, 0.25, 0.75), scored by the same J: the lowest J of the sampler
 //      of steps 1-6, the forecaster and the pools is the config's predictor.type.
 // Writes the config (predictor, evaluation, cvm with rollouts = predictor.num_rollouts; with the
@@ -475,16 +477,17 @@ void run(const CalibrateArgs& a) {
   const std::string model_path = a.out + ".forecaster.lhmpf";
   if (!a.no_forecaster) {
     const auto t7 = Clock::now();
+    // What lhmp train-forecaster --data ... --map M trains by default (setMixtureDefaults:
+    // 3 modes, the default map times, the Gaussian density, the L1 point head; the training's
+    // defaults: mode anchors, window stride 3), on the config's grid.
     predictor::ForecasterHeader h;
-    h.kind = "mixture";
     h.dt_s = cfg.predictor.dt_s;
     h.observe_points = cfg.evaluation.observe_points;
     h.horizon_steps = cfg.predictor.numSteps();
     h.bounds = !a.data.bounds.empty()
                    ? Bounds{a.data.bounds[0], a.data.bounds[1], a.data.bounds[2], a.data.bounds[3]}
                    : predictor::trajectoryExtent(rest, "--data", "--bounds");
-    h.modes = 3;
-    h.map_times_s = predictor::defaultMapTimes(h);
+    setMixtureDefaults(h);  // ForecasterCommand.cpp
     h.map_type = map->typeName();
     h.map_hash = predictor::fileContentHash(map_path);
     predictor::ForecasterMaps maps;
@@ -494,8 +497,9 @@ void run(const CalibrateArgs& a) {
     t.threads = a.run.threads;
     t.validate();
     say("7. the map-conditioned mixture forecaster (lhmp train-forecaster's defaults: " +
-        std::to_string(h.modes) + " modes, MLP 2 x " + std::to_string(t.hidden_width) + ", " +
-        std::to_string(t.epochs) + " epochs, seed " + std::to_string(t.seed) +
+        std::to_string(h.modes) + " modes, " + h.density + " density" +
+        (h.point_head ? ", an L1 point head" : "") + ", MLP 2 x " + std::to_string(t.hidden_width) +
+        ", " + std::to_string(t.epochs) + " epochs, seed " + std::to_string(t.seed) +
         ") on the map-training persons with the validation map (features in-sample, as "
         "lhmp train-forecaster without --fold-maps), then scored on the validation windows "
         "with the same k and J, alone and pooled with the sampler");
@@ -531,9 +535,14 @@ void run(const CalibrateArgs& a) {
       say("  " + label + ": " + scoreLine(s) + ", J " + jText(j));
       return j;
     };
+    // The forecaster alone serves its own point forecast (the point head: point_prediction
+    // model), not the sampler's rule; the written config names it, so that lhmp predict serves
+    // what is scored here.
     predictor::PredictConfig out_cfg = cfg;
     out_cfg.type = predictor::PredictorType::kForecaster;
-    const double j_forecaster = scoreServed(out_cfg, false, "forecaster");
+    out_cfg.evaluation.point_prediction = predictor::PointPrediction::kModel;
+    const double j_forecaster =
+        scoreServed(out_cfg, false, "forecaster (evaluation.point_prediction model)");
     std::string chosen_label = "the sampler";
     double j_best = best;
     predictor::PredictConfig best_cfg = cfg;
@@ -595,6 +604,11 @@ void run(const CalibrateArgs& a) {
   yaml +=
       "# --predictor cvm with this config is the calibrated noisy constant velocity; with\n"
       "# cvm.rollouts: 1 and both sigma 0 the deterministic one.\n";
+  if (cfg.type == predictor::PredictorType::kForecaster)
+    yaml +=
+        "# evaluation.point_prediction: model is the forecaster's own point forecast (its point\n"
+        "# head); --predictor cvm or mod with this config takes the mean of its rollouts "
+        "instead.\n";
   yaml += predictor::toYaml(cfg);
   io::writeFileAtomically(a.out, yaml);
   if (!a.json_path.empty()) {

@@ -29,7 +29,7 @@ struct TrainForecasterArgs {
   DataArgs data;
   MapArgs map;
   std::vector<std::string> fold_maps;
-  int modes = 3;
+  int modes = kMixtureDefaultModes;
   std::vector<double> map_times_s;
   bool zero_map = false;
   bool no_anchors = false;
@@ -121,11 +121,12 @@ void run(const TrainForecasterArgs& a) {
   }
   predictor::ForecasterMaps maps;
   if (h.mixture()) {
+    setMixtureDefaults(h);
     h.modes = a.modes;
-    h.map_times_s = a.map_times_s.empty() ? predictor::defaultMapTimes(h) : a.map_times_s;
+    if (!a.map_times_s.empty()) h.map_times_s = a.map_times_s;
     h.map_zero = a.zero_map;
-    h.density = a.density.empty() ? "gaussian" : a.density;
-    h.point_head = !a.no_point_head;
+    if (!a.density.empty()) h.density = a.density;
+    if (a.no_point_head) h.point_head = false;
     if (!a.zero_map) {
       maps.map = a.map.load();
       h.map_type = maps.map->typeName();
@@ -184,6 +185,15 @@ void run(const TrainForecasterArgs& a) {
 }
 
 }  // namespace
+
+void setMixtureDefaults(predictor::ForecasterHeader& h) {
+  h.kind = "mixture";
+  h.modes = kMixtureDefaultModes;
+  h.map_times_s = predictor::defaultMapTimes(h);
+  h.map_zero = false;
+  h.density = "gaussian";
+  h.point_head = true;
+}
 
 namespace {
 

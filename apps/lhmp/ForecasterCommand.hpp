@@ -11,6 +11,13 @@
 
 namespace lhmp::app {
 
+/// lhmp train-forecaster's defaults for the map-conditioned mixture, the one place that sets them
+/// (lhmp calibrate's step 7 trains the same): kind mixture, 3 modes, the map queried at
+/// predictor::defaultMapTimes, the map read (not zeroed), the Gaussian density and the L1 point
+/// head (served as point_prediction: model). header.dt_s and horizon_steps must be set first.
+void setMixtureDefaults(predictor::ForecasterHeader& header);
+inline constexpr int kMixtureDefaultModes = 3;
+
 /// Loads the model file (`path` is --forecaster; empty: the config's forecaster.model, resolved
 /// against the config's directory), checks the config against it (predictor.dt_s,
 /// predictor.horizon_s, evaluation.observe_points) and turns off what the forecaster does not use

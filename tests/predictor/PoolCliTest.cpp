@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -268,7 +269,7 @@ TEST(PoolCli, CalibrateChoosesAmongTheSamplerTheForecasterAndThePools) {
   ASSERT_EQ(cal.status, 0) << cal.output;
   for (const char* what :
        {"7. the map-conditioned mixture forecaster", "forecaster epoch", "ETA",
-        "sampler (steps 1-6): J ", "  forecaster: ADE ",
+        "sampler (steps 1-6): J ", "  forecaster (evaluation.point_prediction model): ADE ",
         "pool, forecaster.pool_share 0.5, forecaster.pool_point model (10 forecaster + 10 "
         "sampler rollouts)",
         "pool, forecaster.pool_share 0.25, forecaster.pool_point rollouts (5 forecaster + 15 "
@@ -289,6 +290,78 @@ TEST(PoolCli, CalibrateChoosesAmongTheSamplerTheForecasterAndThePools) {
     EXPECT_EQ(c["forecaster"]["map_check"], "type");
   }
   EXPECT_THAT(cal.output, HasSubstr("predictor.type = " + type + ": "));
+  if (type == "forecaster")  // the forecaster alone serves its own point forecast (the head)
+    EXPECT_EQ(c["evaluation"]["point_prediction"], "model");
+
+  // Step 7 trains what lhmp train-forecaster trains by default (the L1 point head on) and scores
+  // the forecaster alone with its own point forecast (point_prediction model): the CLI's default
+  // model, trained on the map-training persons with calibrate's validation map, and served by
+  // lhmp predict on the validation persons with point_prediction model, reproduces the line
+  // calibrate printed. A calibrate that trained without the head, or scored the forecaster with
+  // the sampler's geometric median, prints other numbers.
+  EXPECT_THAT(cal.output, HasSubstr("gaussian density, an L1 point head"));
+  {
+    // The map-training persons: the training side (id % 10 != 0) less the validation persons
+    // (id % 7 == 0, which --persons test --person-modulus 7 selects: no id up to 60 is both).
+    const fs::path rest = w.d / "lanes_rest.csv";
+    {
+      std::ifstream in(w.d / "lanes.csv");
+      std::ofstream o(rest);
+      std::string line;
+      std::getline(in, line);
+      o << line << "\n";
+      while (std::getline(in, line)) {
+        const long id = std::stol(line.substr(line.find(',') + 1));
+        if (id % 10 != 0 && id % 7 != 0) o << line << "\n";
+      }
+    }
+    const std::string vmap = out.string() + ".validation.lhmp";
+    const fs::path cli = w.d / "cal_cli.lhmpf";
+    const auto tf =
+        run("train-forecaster --data " + rest.string() + " --data-format csv --map " + vmap +
+            " --config " + out.string() + " --seed 42 --threads 2 --quiet --out " +
+            cli.string());  // calibrate's seed
+    ASSERT_EQ(tf.status, 0) << tf.output;
+    if (type != "mod")  // the model calibrate wrote is the CLI's default, byte for byte
+      EXPECT_TRUE(slurp(model) == slurp(cli)) << model << " differs from " << cli;
+    std::string text = slurp(out);
+    const auto at = text.find("\n  point_prediction: ");
+    ASSERT_NE(at, std::string::npos) << text;
+    text.replace(at, text.find('\n', at + 1) - at, "\n  point_prediction: model");
+    const fs::path pm = w.d / "cal" / "P_model.yaml";
+    std::ofstream(pm) << text;
+    const std::string val = " --data " + (w.d / "lanes.csv").string() +
+                            " --data-format csv --persons test --person-modulus 7" +
+                            " --start-stride 4 --threads 2 --quiet";
+    const auto fp =
+        run("predict --predictor forecaster --forecaster " + cli.string() + " --map " + vmap + val +
+            " --config " + pm.string() + " --json " + (w.d / "calval.json").string());
+    ASSERT_EQ(fp.status, 0) << fp.output;
+    const auto jv = readJson(w.d / "calval.json");
+    EXPECT_EQ(jv["config"]["evaluation"]["point_prediction"], "model");
+    double ade = 0, min_ade = 0, nll = 0;
+    int used = 0;
+    for (const auto& h : jv["horizons"]) {
+      if (h["n"].get<int>() == 0) continue;
+      ade += h["ade_mean"].get<double>();
+      min_ade += h["ade_min_k"].get<double>();
+      nll += h["kde_nll_mean"].get<double>();
+      ++used;
+    }
+    ASSERT_GT(used, 0);
+    char line[160];
+    std::snprintf(line, sizeof line,
+                  "  forecaster (evaluation.point_prediction model): ADE %.3f m, minADE %.3f m, "
+                  "KDE-NLL %.3f,",
+                  ade / used, min_ade / used, nll / used);
+    EXPECT_THAT(cal.output, HasSubstr(line));
+    if (type == "forecaster") {  // the config as written serves the same (its model, its rule)
+      const auto sp = run("predict --map " + vmap + val + " --config " + out.string() + " --json " +
+                          (w.d / "calval_served.json").string());
+      ASSERT_EQ(sp.status, 0) << sp.output;
+      EXPECT_EQ(readJson(w.d / "calval_served.json")["horizons"], jv["horizons"]);
+    }
+  }
   // The config calibrate wrote is served with the user's map (built on all training persons) and
   // the noisy CVM check of the same config stays the calibrated CVM.
   const std::string test = w.data + " --persons test --start-stride 4 --quiet";
@@ -312,11 +385,24 @@ TEST(PoolCli, CalibrateChoosesAmongTheSamplerTheForecasterAndThePools) {
   const std::string text = slurp(plain);
   EXPECT_THAT(text, Not(HasSubstr("\n  type:")));
   EXPECT_THAT(text, Not(HasSubstr("\nforecaster:")));
-  // The sampler's settings are those of the full run (step 7 changes nothing before it).
+  // The sampler's settings are those of the full run (step 7 changes nothing before it; where the
+  // forecaster alone is chosen, its config names point_prediction model, the forecaster's own
+  // point forecast, which --predictor mod reads as the mean: the sampler's rule is put back).
+  std::string full = slurp(out);
+  if (type == "forecaster") {
+    const std::string key = "\n  point_prediction: ";
+    const auto at = full.find(key), pa = text.find(key);
+    ASSERT_NE(at, std::string::npos) << full;
+    ASSERT_NE(pa, std::string::npos) << text;
+    full.replace(at, full.find('\n', at + 1) - at, text.substr(pa, text.find('\n', pa + 1) - pa));
+  }
+  EXPECT_EQ(full.find("\n  point_prediction: model\n"), std::string::npos);
+  const fs::path full_p = w.d / "cal" / "P_sampler.yaml";
+  std::ofstream(full_p) << full;
   const auto jp = run("predict --predictor mod --map " + w.map + test + " --config " +
                       plain.string() + " --json " + (w.d / "plain.json").string());
   const auto jf = run("predict --predictor mod --map " + w.map + test + " --config " +
-                      out.string() + " --json " + (w.d / "full.json").string());
+                      full_p.string() + " --json " + (w.d / "full.json").string());
   ASSERT_EQ(jp.status, 0) << jp.output;
   ASSERT_EQ(jf.status, 0) << jf.output;
   EXPECT_EQ(readJson(w.d / "plain.json")["horizons"], readJson(w.d / "full.json")["horizons"]);
