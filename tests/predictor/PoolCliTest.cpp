@@ -290,8 +290,9 @@ TEST(PoolCli, CalibrateChoosesAmongTheSamplerTheForecasterAndThePools) {
     EXPECT_EQ(c["forecaster"]["map_check"], "type");
   }
   EXPECT_THAT(cal.output, HasSubstr("predictor.type = " + type + ": "));
-  if (type == "forecaster")  // the forecaster alone serves its own point forecast (the head)
+  if (type == "forecaster") {  // the forecaster alone serves its own point forecast (the head)
     EXPECT_EQ(c["evaluation"]["point_prediction"], "model");
+  }
 
   // Step 7 trains what lhmp train-forecaster trains by default (the L1 point head on) and scores
   // the forecaster alone with its own point forecast (point_prediction model): the CLI's default
@@ -322,8 +323,9 @@ TEST(PoolCli, CalibrateChoosesAmongTheSamplerTheForecasterAndThePools) {
             " --config " + out.string() + " --seed 42 --threads 2 --quiet --out " +
             cli.string());  // calibrate's seed
     ASSERT_EQ(tf.status, 0) << tf.output;
-    if (type != "mod")  // the model calibrate wrote is the CLI's default, byte for byte
+    if (type != "mod") {  // the model calibrate wrote is the CLI's default, byte for byte
       EXPECT_TRUE(slurp(model) == slurp(cli)) << model << " differs from " << cli;
+    }
     std::string text = slurp(out);
     const auto at = text.find("\n  point_prediction: ");
     ASSERT_NE(at, std::string::npos) << text;
@@ -339,27 +341,38 @@ TEST(PoolCli, CalibrateChoosesAmongTheSamplerTheForecasterAndThePools) {
     ASSERT_EQ(fp.status, 0) << fp.output;
     const auto jv = readJson(w.d / "calval.json");
     EXPECT_EQ(jv["config"]["evaluation"]["point_prediction"], "model");
-    double ade = 0, min_ade = 0, nll = 0;
-    int used = 0;
-    for (const auto& h : jv["horizons"]) {
-      if (h["n"].get<int>() == 0) continue;
-      ade += h["ade_mean"].get<double>();
-      min_ade += h["ade_min_k"].get<double>();
-      nll += h["kde_nll_mean"].get<double>();
-      ++used;
-    }
-    ASSERT_GT(used, 0);
-    char line[160];
-    std::snprintf(line, sizeof line,
-                  "  forecaster (evaluation.point_prediction model): ADE %.3f m, minADE %.3f m, "
-                  "KDE-NLL %.3f,",
-                  ade / used, min_ade / used, nll / used);
-    EXPECT_THAT(cal.output, HasSubstr(line));
-    if (type == "forecaster") {  // the config as written serves the same (its model, its rule)
+    // Calibrate's score line of a run: the means over the horizons with windows.
+    const auto scoreLine = [](const nlohmann::json& runj) {
+      double ade = 0, min_ade = 0, nll = 0, c50 = 0, c90 = 0;
+      int used = 0;
+      for (const auto& h : runj["horizons"]) {
+        if (h["n"].get<int>() == 0) continue;
+        ade += h["ade_mean"].get<double>();
+        min_ade += h["ade_min_k"].get<double>();
+        nll += h["kde_nll_mean"].get<double>();
+        c50 += h["kde_coverage_50"].get<double>();
+        c90 += h["kde_coverage_90"].get<double>();
+        ++used;
+      }
+      EXPECT_GT(used, 0);
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "ADE %.3f m, minADE %.3f m, KDE-NLL %.3f, in 50/90 %% %.3f / %.3f, J ",
+                    ade / used, min_ade / used, nll / used, c50 / used, c90 / used);
+      return std::string(line);
+    };
+    EXPECT_THAT(cal.output,
+                HasSubstr("  forecaster (evaluation.point_prediction model): " + scoreLine(jv)));
+    if (type != "mod") {  // the config as written, on the validation windows, scores as printed
       const auto sp = run("predict --map " + vmap + val + " --config " + out.string() + " --json " +
                           (w.d / "calval_served.json").string());
       ASSERT_EQ(sp.status, 0) << sp.output;
-      EXPECT_EQ(readJson(w.d / "calval_served.json")["horizons"], jv["horizons"]);
+      const auto js = readJson(w.d / "calval_served.json");
+      EXPECT_EQ(js["predictor"], type);
+      EXPECT_THAT(cal.output, HasSubstr(scoreLine(js)));
+      if (type == "forecaster") {
+        EXPECT_EQ(js["horizons"], jv["horizons"]);
+      }
     }
   }
   // The config calibrate wrote is served with the user's map (built on all training persons) and
