@@ -7,7 +7,9 @@ recording's training side only for every choice:
     lhmp calibrate --data TRAIN --map-type T --out P_T.yaml   (its step 7 may choose the learned
                                                    forecaster or a pool: what P_T.yaml serves)
     lhmp predict --map M --data TEST --config P_T.yaml --start-stride 4
-    lhmp predict --predictor cvm --data TEST --config P_T.yaml --start-stride 4   (calibrated noisy)
+    lhmp predict --predictor cvm --data TEST --config P_T.yaml --start-stride 4   (calibrated noisy;
+                                                   where P_T.yaml serves the forecaster alone, with
+                                                   the point rule calibrate scored the CVMs with)
     the same with cvm-noise's sigma as they are (on TRAIN, 20 rollouts), and the deterministic CVM
     (cvm.rollouts: 1, sigma 0)
 
@@ -67,6 +69,20 @@ def with_cvm(text, h, s, k):
     return head + "\ncvm:\n" + tail
 
 
+def sampler_point_rule(text):
+    """TEXT with `evaluation.point_prediction: model` (what calibrate writes where it chose the
+    forecaster alone: its own point forecast) put back to the rule calibrate scored the constant
+    velocities with (its comment line `evaluation.point_prediction = RULE`), so that the CVM rows
+    stay the calibrated CVM's; any other config as it is."""
+    if not re.search(r"(?m)^  point_prediction: model$", text):
+        return text
+    rule = re.search(r"(?m)^#   evaluation\.point_prediction = (\w+)", text)
+    if not rule:
+        sys.exit("predictor_heldback: the config names point_prediction: model and no calibrated "
+                 "rule in its comments")
+    return re.sub(r"(?m)^  point_prediction: model$", "  point_prediction: " + rule.group(1), text)
+
+
 def chosen_predictor(config):
     """What `lhmp calibrate` chose (its step 7): the sampler (mod), the forecaster, or a pool with
     its share and point rule."""
@@ -118,7 +134,7 @@ def recording(lhmp, out, name, types):
                     o("%s.csv" % t)] + args, log=o("%s.log" % t))
         runs[t] = json.load(open(js))["horizons"]
     p = configs[types[0]]
-    cfg = open(p).read()
+    cfg = sampler_point_rule(open(p).read())
     # cvm-noise's sigma as they are, on the training side with the config's windows.
     nj = o("cvm_noise.json")
     common.run([lhmp, "cvm-noise"] + train + ["--config", p, "--json", nj], log=o("cvm_noise.log"))
