@@ -7,6 +7,7 @@ both noisy CVMs (configs/atc/lhmp_cvm_noisy.yaml, lhmp_cvm_noisy_cvmnoise.yaml),
 (configs/atc/lhmp.yaml) with the NeMo map of configs/atc/nemo.yaml and with the hourly CLiFF-maps
 of configs/atc/cliff_hourly.yaml, the MLP baseline (seed 0) and the mixture forecaster with each
 map (CLiFF cross-fitted, NeMo in-sample) and with its map inputs zero (configs/atc/forecaster*.yaml),
+and the pool of the NeMo mixture's draws and the NeMo sampler's rollouts (configs/atc/lhmp_pool.yaml),
 trained with `lhmp train-forecaster`'s defaults (since 2026-12-24 with the L1 point head: models of
 an earlier default in MODELS are reused as they are).
 Each cell: point ADE / point FDE [m] · minADE_20 [m] · the standard KDE-NLL [nats] at 10-60 s
@@ -32,6 +33,7 @@ from experiments import common, forecaster_atc  # noqa: E402
 HORIZONS = [10, 20, 30, 40, 50, 60]
 FC = "configs/atc/forecaster.yaml"
 SAMPLER = "configs/atc/lhmp.yaml"
+POOL = "configs/atc/lhmp_pool.yaml"
 
 
 def at(res, h):
@@ -86,6 +88,8 @@ def main():
          ["--predictor", "forecaster", "--forecaster", mix_cliff, "--map", cliff], False),
         ("mixture, map inputs zero (point head)", FC,
          ["--predictor", "forecaster", "--forecaster", mix_zero], False),
+        ("pool + NeMo (lhmp_pool.yaml: 5 mixture draws, 15 sampler rollouts)", POOL,
+         ["--map", nemo, "--forecaster", mix_nemo], False),
     ]
     results = {}
     for i, (label, cfg, args, det) in enumerate(rows):

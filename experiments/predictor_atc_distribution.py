@@ -3,7 +3,7 @@
 configs (issue #35): k = 20 for every predictor, free space and with the walls, no
 --context-data.
 
-    experiments/predictor_atc_distribution.py LHMP NEMO_MAP OUT_DIR
+    experiments/predictor_atc_distribution.py LHMP NEMO_MAP OUT_DIR [FORECASTER]
 
 NEMO_MAP: the NeMo map of configs/atc/nemo.yaml on every ATC training person (`lhmp train --config
 configs/atc/nemo.yaml --data .../*_train.csv.gz --out nemo_atc.nemo`). Runs, all on the *_test files:
@@ -15,13 +15,18 @@ configs/atc/nemo.yaml --data .../*_train.csv.gz --out nemo_atc.nemo`). Runs, all
   cvm_det_cols   the cvm-noise config with sigma 0 and 1 rollout (columns, window 1.5: the
                  deterministic CVM of issue 14's ratios)
   nemo_occ, cvm_det_occ, cvm_det_cols_occ   the same with --occupancy configs/atc/map.yaml
+  pool, pool_occ (with FORECASTER, the mixture forecaster trained with --map NEMO_MAP on the same
+                 training persons)   --map NEMO_MAP --forecaster FORECASTER
+                 --config configs/atc/lhmp_pool.yaml, free space and with the walls
 
 then `lhmp predict-plot --metric kde_coverage_50|kde_coverage_90` of nemo, cvm_noisy and cvm_raw
 (the calibration curves), and the KDE pictures: one test window, the one whose NeMo KDE-NLL at
 30 s is the median over the windows covered at 30 s (a typical window, chosen by that rule before
 any picture was drawn), `lhmp predict --png --png-window I --png-horizon 10|30` for nemo and
 cvm_noisy. Writes OUT_DIR/atc_distribution.json (every run's horizons, the 60 s ratios, the
-window) and prints a table. Chooses nothing.
+window, and per run the paired KDE-NLL against both noisy CVMs: mean difference and the
+one-sided p of "lower" over the windows both cover, common.compare) and prints a table. Chooses
+nothing.
 """
 import csv
 import json
@@ -32,6 +37,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from experiments import common  # noqa: E402
 
 LHMP_YAML = "configs/atc/lhmp.yaml"
+POOL_YAML = "configs/atc/lhmp_pool.yaml"
 NOISY = "configs/atc/lhmp_cvm_noisy.yaml"
 RAW = "configs/atc/lhmp_cvm_noisy_cvmnoise.yaml"
 OCC = "configs/atc/map.yaml"
@@ -58,7 +64,10 @@ def main():
             "cvm_raw": ["--predictor", "cvm", "--config", RAW],
             "cvm_det": ["--predictor", "cvm", "--config", LHMP_YAML],
             "cvm_det_cols": ["--predictor", "cvm", "--config", cols]}
-    for name in ("nemo", "cvm_det", "cvm_det_cols"):
+    if len(sys.argv) > 4:
+        runs["pool"] = ["--map", nemo_map, "--forecaster", os.path.abspath(sys.argv[4]),
+                        "--config", POOL_YAML]
+    for name in [n for n in ("nemo", "cvm_det", "cvm_det_cols", "pool") if n in runs]:
         runs[name + "_occ"] = runs[name] + ["--occupancy", OCC]
     res = {}
     for name, args in runs.items():
@@ -102,9 +111,17 @@ def main():
     ratios = {}
     for space in ("", "_occ"):
         for det in ("cvm_det", "cvm_det_cols"):
-            ratios["nemo%s / %s%s" % (space, det, space)] = (
-                at("nemo" + space, 60)["ade_mean"] / at(det + space, 60)["ade_mean"])
-    summary = {"runs": res, "ade_60s_ratios": ratios,
+            for name in [n for n in ("nemo", "pool") if n in runs]:
+                ratios["%s%s / %s%s" % (name, space, det, space)] = (
+                    at(name + space, 60)["ade_mean"] / at(det + space, 60)["ade_mean"])
+    paired = {}
+    for name in [n for n in ("nemo", "pool") if n in runs]:
+        for base in ("cvm_noisy", "cvm_raw"):
+            cmp = common.compare(
+                *(common.load_traj(os.path.join(out, n + ".csv"), "kde_nll") for n in (name, base)))
+            paired["%s - %s" % (name, base)] = {h: {"n": n, "mean": m, "ci95": [lo, hi], "p": p}
+                                                for h, (n, m, lo, hi, p) in cmp.items()}
+    summary = {"runs": res, "ade_60s_ratios": ratios, "kde_nll_paired": paired,
                "picture": {"trajectory_index": window, "person_id": pick["person_id"],
                            "rule": "median NeMo KDE-NLL at 30 s over the covered windows",
                            "kde_nll": per}}
@@ -120,6 +137,9 @@ def main():
                 "%.2f" % at(name, h)[key] for h in hs) + " |")
     for k, v in ratios.items():
         print("60 s point ADE %s: %.3f" % (k, v))
+    for k, v in paired.items():
+        print("KDE-NLL %s: " % k + ", ".join("%g s %+.2f (p %.2g)" % (float(h), d["mean"], d["p"])
+                                             for h, d in v.items()))
     print("picture window %d (person %s): %s" % (window, pick["person_id"], per))
     return 0
 

@@ -14,6 +14,23 @@ namespace {
 
 using ::testing::HasSubstr;
 
+TEST(PredictConfig, AtcPoolIsTheAtcSamplerWithTheChosenPool) {
+  // configs/atc/lhmp_pool.yaml: configs/atc/lhmp.yaml's sampler, evaluation and cvm sections with
+  // predictor.type pool and the share and point chosen on validation persons
+  // (experiments/predictor_tune_pool.py); the model is given on the command line.
+  const auto pool = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp_pool.yaml");
+  EXPECT_NO_THROW(pool.validate());
+  EXPECT_EQ(pool.type, PredictorType::kPool);
+  EXPECT_DOUBLE_EQ(pool.forecaster.pool_share, 0.25);
+  EXPECT_EQ(pool.forecaster.pool_point, PoolPoint::kModel);
+  EXPECT_TRUE(pool.forecaster.model.empty());
+  auto sampler = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp.yaml");
+  sampler.type = pool.type;
+  sampler.forecaster = pool.forecaster;
+  sampler.key_lines = pool.key_lines;
+  EXPECT_EQ(toYaml(sampler), toYaml(pool));  // the two sampler sections stay the same
+}
+
 TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
   for (const char* name :
        {"configs/atc/lhmp.yaml", "configs/atc/lhmp_published.yaml",
