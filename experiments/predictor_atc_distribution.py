@@ -19,8 +19,8 @@ configs/atc/nemo.yaml --data .../*_train.csv.gz --out nemo_atc.nemo`). Runs, all
                  training persons)   --map NEMO_MAP --forecaster FORECASTER
                  --config configs/atc/lhmp_pool.yaml, free space and with the walls
 
-then `lhmp predict-plot --metric kde_coverage_50|kde_coverage_90` of nemo, cvm_noisy and cvm_raw
-(the calibration curves), and the KDE pictures: one test window, the one whose NeMo KDE-NLL at
+then `lhmp predict-plot --metric kde_coverage_50|kde_coverage_90` of nemo, cvm_noisy, cvm_raw and
+pool (the calibration curves), and the KDE pictures: one test window, the one whose NeMo KDE-NLL at
 30 s is the median over the windows covered at 30 s (a typical window, chosen by that rule before
 any picture was drawn), `lhmp predict --png --png-window I --png-horizon 10|30` for nemo and
 cvm_noisy. Writes OUT_DIR/atc_distribution.json (every run's horizons, the 60 s ratios, the
@@ -77,11 +77,15 @@ def main():
                    log=os.path.join(out, name + ".log"))
         j = json.load(open(js))
         res[name] = {"horizons": j["horizons"], "predict_s": j.get("predict_s")}
+    curves = [("nemo", "NeMo (lhmp.yaml)"), ("cvm_noisy", "noisy CVM calibrated"),
+              ("cvm_raw", "noisy CVM cvm-noise sigma")]
+    if "pool" in runs:
+        curves.append(("pool", "pool (lhmp_pool.yaml)"))
     for level in ("50", "90"):
         common.run([lhmp, "predict-plot", "--json"] +
-                   [os.path.join(out, n + ".json") for n in ("nemo", "cvm_noisy", "cvm_raw")] +
-                   ["--labels", "NeMo (lhmp.yaml)", "noisy CVM calibrated",
-                    "noisy CVM cvm-noise sigma", "--metric", "kde_coverage_" + level,
+                   [os.path.join(out, n + ".json") for n, _ in curves] +
+                   ["--labels"] + [label for _, label in curves] +
+                   ["--metric", "kde_coverage_" + level,
                     "--title", "ATC test split, k = 20",
                     "--png", os.path.join(out, "predictor_atc_calibration_k20_%s.png" % level)],
                    quiet=True)
