@@ -226,6 +226,22 @@ def compare_nll(lhmp, a_csv, b_csv, json_path, quiet=False):
     run([lhmp, "compare-nll", *(["--quiet"] if quiet else []), a_csv, b_csv, "--json", json_path])
 
 
+def cached_predict(lhmp, json_path, args):
+    """The per-horizon scores of `lhmp predict ARGS --json JSON_PATH` (run, quietly, with 2 threads,
+    only when JSON_PATH does not exist yet)."""
+    if not os.path.exists(json_path):
+        run([lhmp, "predict", *args, "--threads", "2", "--quiet", "--json", json_path], quiet=True)
+    return load_json(json_path)["horizons"]
+
+
+def calibrate_j(h, cvm, noisy):
+    """`lhmp calibrate`'s objective J of per-horizon scores H against the deterministic CVM's and the
+    noisy CVM's on the same windows: the mean over the horizons of ADE / ADE(cvm) + minADE /
+    minADE(noisy) + 0.1 x (KDE-NLL - KDE-NLL(noisy))."""
+    return mean([x["ade_mean"] / c["ade_mean"] + x["ade_min_k"] / n["ade_min_k"] +
+                 0.1 * (x["kde_nll_mean"] - n["kde_nll_mean"]) for x, c, n in zip(h, cvm, noisy)])
+
+
 def prog():
     return os.path.splitext(os.path.basename(sys.argv[0]))[0]
 

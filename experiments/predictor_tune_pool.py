@@ -59,17 +59,8 @@ def config(name, type_, share=None, point=None):
 
 
 def predict(name, cfg, seed, extra):
-    js = os.path.join(OUT, "runs", f"{name}_s{seed}.json")
-    if not os.path.exists(js):
-        common.run([LHMP, "predict", *extra, "--data", *TRAIN, *VAL, "--config", cfg,
-                    "--seed", seed, "--threads", "2", "--quiet", "--json", js], quiet=True)
-    return common.load_json(js)["horizons"]
-
-
-def objective(h, cvm, noisy):
-    return common.mean([x["ade_mean"] / c["ade_mean"] + x["ade_min_k"] / n["ade_min_k"] +
-                        0.1 * (x["kde_nll_mean"] - n["kde_nll_mean"])
-                        for x, c, n in zip(h, cvm, noisy)])
+    return common.cached_predict(LHMP, os.path.join(OUT, "runs", f"{name}_s{seed}.json"),
+                                 [*extra, "--data", *TRAIN, *VAL, "--config", cfg, "--seed", seed])
 
 
 def main():
@@ -95,7 +86,7 @@ def main():
                   for k in ("ade_mean", "ade_min_k", "kde_nll_mean", "kde_coverage_50",
                             "kde_coverage_90")} for i in range(len(runs[0]))]
         results.append({"variant": label, "config": cfg,
-                        "J": common.mean([objective(h, cvm, noisy) for h in runs]),
+                        "J": common.mean([common.calibrate_j(h, cvm, noisy) for h in runs]),
                         "horizons": per_h})
     common.write_json(os.path.join(OUT, "pool.json"),
                       {"cvm": cvm, "noisy": noisy, "results": results})

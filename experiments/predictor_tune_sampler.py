@@ -60,17 +60,8 @@ def config(name, keys):
 
 
 def predict(name, cfg, seed, extra):
-    js = os.path.join(OUT, "runs", f"{name}_s{seed}.json")
-    if not os.path.exists(js):
-        common.run([LHMP, "predict", *extra, "--data", *TRAIN, *VAL, "--config", cfg,
-                    "--seed", seed, "--threads", "2", "--quiet", "--json", js], quiet=True)
-    return common.load_json(js)["horizons"]
-
-
-def objective(h, cvm, noisy):
-    return common.mean([x["ade_mean"] / c["ade_mean"] + x["ade_min_k"] / n["ade_min_k"] +
-                        0.1 * (x["kde_nll_mean"] - n["kde_nll_mean"])
-                        for x, c, n in zip(h, cvm, noisy)])
+    return common.cached_predict(LHMP, os.path.join(OUT, "runs", f"{name}_s{seed}.json"),
+                                 [*extra, "--data", *TRAIN, *VAL, "--config", cfg, "--seed", seed])
 
 
 def main():
@@ -87,7 +78,7 @@ def main():
         cfg = config(name, keys)
         runs = [predict(name, cfg, s, ["--map", NEMO]) for s in SEEDS]
         results.append({"variant": label, "keys": keys,
-                        "J": common.mean([objective(h, cvm, noisy) for h in runs]),
+                        "J": common.mean([common.calibrate_j(h, cvm, noisy) for h in runs]),
                         "kde_nll": common.mean([common.mean([x["kde_nll_mean"] for x in h])
                                                 for h in runs]),
                         "coverage_50": [common.mean([h[i]["kde_coverage_50"] for h in runs])
