@@ -296,19 +296,11 @@ std::unique_ptr<predictor::Predictor> makePoolPredictor(
         "predictor.type = 'pool'; needs the map-conditioned mixture forecaster (the map-free "
         "MLP gives one rollout, no distribution to pool)");
   const int k = cfg.predictor.num_rollouts;
-  const int kf = predictor::poolFirstRollouts(cfg.forecaster.pool_share, k);
-  if (kf < 1 || kf > k - 1)
-    throw InvalidArgument("forecaster.pool_share = " + formatNumber(cfg.forecaster.pool_share) +
-                          "; round(pool_share x predictor.num_rollouts = " + std::to_string(k) +
-                          ") = " + std::to_string(kf) +
-                          " forecaster rollouts; a pool needs 1 to k - 1 of them");
+  const int kf = predictor::poolForecasterRollouts(cfg);
   // The point prediction is the forecaster's own unless forecaster.pool_point chooses the rule
   // of evaluation.point_prediction over the pooled rollouts; the sampler keeps every other
   // setting of the config.
-  if (cfg.forecaster.pool_point == predictor::PoolPoint::kModel) {
-    cfg.evaluation.point_prediction = predictor::PointPrediction::kModel;
-    cfg.evaluation.cvm_blend_time_s = 0.0;
-  }
+  predictor::applyPoolPoint(cfg);
   auto forecaster = std::make_shared<const predictor::ForecasterPredictor>(
       std::move(model), h.map_zero ? nullptr : map, kf);
   predictor::PredictorOptions so = cfg.predictor;

@@ -302,12 +302,7 @@ std::unique_ptr<predictor::Predictor> makeAny(
   if (!map)
     throw InvalidArgument("predictor 'pool' needs a map (the sampler's and the forecaster's)");
   const int k = cfg.predictor.num_rollouts;
-  const int kf = predictor::poolFirstRollouts(cfg.forecaster.pool_share, k);
-  if (kf < 1 || kf > k - 1)
-    throw InvalidArgument("forecaster.pool_share = " + formatNumber(cfg.forecaster.pool_share) +
-                          "; round(pool_share x predictor.num_rollouts = " + std::to_string(k) +
-                          ") = " + std::to_string(kf) +
-                          " forecaster rollouts; a pool needs 1 to k - 1 of them");
+  const int kf = predictor::poolForecasterRollouts(cfg);
   predictor::PredictConfig fc = cfg;
   fc.predictor.num_rollouts = kf;
   std::shared_ptr<const predictor::Predictor> first =
@@ -317,10 +312,7 @@ std::unique_ptr<predictor::Predictor> makeAny(
     throw InvalidArgument(
         "predictor = 'pool'; needs the map-conditioned mixture forecaster (the map-free MLP "
         "gives one rollout, no distribution to pool)");
-  if (cfg.forecaster.pool_point == predictor::PoolPoint::kModel) {
-    cfg.evaluation.point_prediction = predictor::PointPrediction::kModel;
-    cfg.evaluation.cvm_blend_time_s = 0.0;
-  }
+  predictor::applyPoolPoint(cfg);
   predictor::PredictConfig sc = cfg;
   sc.predictor.num_rollouts = k - kf;
   std::shared_ptr<const predictor::Predictor> second = makePredictor("mod", map, sc, occ);

@@ -12,6 +12,7 @@
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
 #include "lhmp/predictor/OptionRules.hpp"
+#include "lhmp/predictor/PoolPredictor.hpp"
 
 namespace lhmp::predictor {
 namespace {
@@ -331,6 +332,23 @@ PredictConfig loadPredictConfig(const std::string& path) {
 }
 
 std::string toYaml(const PredictConfig& c) { return PredictConfig::fields().toYaml(c); }
+
+int poolForecasterRollouts(const PredictConfig& c) {
+  const int k = c.predictor.num_rollouts;
+  const int kf = poolFirstRollouts(c.forecaster.pool_share, k);
+  if (kf < 1 || kf > k - 1)
+    throw InvalidArgument("forecaster.pool_share = " + formatNumber(c.forecaster.pool_share) +
+                          "; round(pool_share x predictor.num_rollouts = " + std::to_string(k) +
+                          ") = " + std::to_string(kf) +
+                          " forecaster rollouts; a pool needs 1 to k - 1 of them");
+  return kf;
+}
+
+void applyPoolPoint(PredictConfig& c) {
+  if (c.forecaster.pool_point != PoolPoint::kModel) return;
+  c.evaluation.point_prediction = PointPrediction::kModel;
+  c.evaluation.cvm_blend_time_s = 0.0;
+}
 
 DerivedProtocol deriveProtocol(const std::vector<Trajectory>& trajectories) {
   DerivedProtocol d;

@@ -118,4 +118,13 @@ PredictConfig loadPredictConfig(const std::string& path);
 /// The effective config as YAML that parsePredictConfig reads back to the same values.
 std::string toYaml(const PredictConfig& config);
 
+/// predictor.type pool: the forecaster's rollouts of the k = predictor.num_rollouts,
+/// round(forecaster.pool_share · k) (poolFirstRollouts); throws InvalidArgument
+/// "forecaster.pool_share = s; ..." when either part would be empty.
+int poolForecasterRollouts(const PredictConfig& config);
+/// predictor.type pool with forecaster.pool_point model: the point prediction is the forecaster's
+/// own (evaluation.point_prediction model, no shrinkage toward constant velocity); with rollouts
+/// the config is left as it is.
+void applyPoolPoint(PredictConfig& config);
+
 }  // namespace lhmp::predictor
