@@ -94,6 +94,9 @@ endif()
 lhmp_add_test(test_nn SOURCES nn/NnTest.cpp LIBS lhmp::nn)
 lhmp_add_test(test_forecaster SOURCES predictor/ForecasterTest.cpp predictor/ForecasterRoutesTest.cpp predictor/ForecasterLaplaceTest.cpp
               LIBS lhmp::predictor lhmp::nn)
+# Issue 40 item 5: the mixture forecaster's modes on Prediction and in the --png-modes picture.
+lhmp_add_test(test_forecaster_modes SOURCES predictor/ForecasterModesTest.cpp
+              LIBS lhmp::predictor lhmp::nn lhmp::predictor_report lhmp::viz)
 lhmp_add_test(test_eval SOURCES eval/NllTest.cpp LIBS lhmp::eval)
 # One conformance suite for every map of dynamics (support/ModConformance.hpp): ctest -R Conformance.
 lhmp_add_test(test_conformance SOURCES conformance/ModConformanceTest.cpp

@@ -38,6 +38,7 @@ struct PredictArgs {
   int png_trajectories = 25;
   std::optional<double> png_horizon_s;     // unset: the last horizon
   std::optional<int> png_window;           // unset: png_trajectories spread over the list
+  bool png_modes = false;                  // the mixture's modes instead of draws and regions
   std::optional<double> start_stride_s;    // unset: evaluation.start_stride_s of the config
   std::vector<std::string> context_files;  // more neighbours for the group start velocity
 };
@@ -53,6 +54,7 @@ void run(const PredictArgs& a) {
         "--forecaster is read by --predictor forecaster only (or --predictor pool)");
   if (a.predictor && *a.predictor == "mod" && a.map.path.empty())
     throw InvalidArgument("--predictor mod needs --map");
+  if (a.png_modes && a.png_path.empty()) throw InvalidArgument("--png-modes needs --png");
   const auto t0 = std::chrono::steady_clock::now();
   Dataset data = a.data.load();
   predictor::PredictConfig cfg;
@@ -164,7 +166,8 @@ void run(const PredictArgs& a) {
         a.png_path, res, data.trajectories, cfg, occ ? &*occ : nullptr, type,
         static_cast<std::size_t>(a.png_trajectories), a.png_horizon_s,
         a.png_window ? std::optional<std::size_t>(static_cast<std::size_t>(*a.png_window))
-                     : std::nullopt);
+                     : std::nullopt,
+        a.png_modes);
   predictor::printSummary(std::cout, res, cfg);
   std::cout << "wrote " << a.json_path << "\n";
 }
@@ -237,6 +240,14 @@ void addPredictCommand(CLI::App& app) {
              "Show this window alone (its trajectory_index in --per-trajectory) instead of "
              "--png-trajectories spread over the list",
              Rule::nonNegative());
+  cmd->add_flag(
+      "--png-modes", args->png_modes,
+      "The picture shows the mixture forecaster's modes instead of its draws and KDE "
+      "regions: each mode's mean path (width by its weight pi, labelled), its 50 % "
+      "region (circle of 1.177 sigma; Laplace: |dx|+|dy| = 1.678 b) at 1/6, 1/2 and all "
+      "of the horizon, the point forecast, observed window and truth, cropped to the "
+      "shown windows (best with --png-window; --predictor forecaster with a mixture model "
+      "only)");
   addChecked(*cmd, "--start-stride", args->start_stride_s,
              "Predict a window every S seconds along each trajectory, not once from its start "
              "(overrides evaluation.start_stride_s; 0: once)",

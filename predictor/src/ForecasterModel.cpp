@@ -379,6 +379,15 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
           Eigen::Vector2d(last.x_m, last.y_m) +
           (h.point_head ? Eigen::Vector2d(head[2 * i], head[2 * i + 1]) : f->means[best][i]));
     const Eigen::Vector2d origin(last.x_m, last.y_m);
+    auto modes = std::make_shared<MixtureModes>();
+    modes->weights = f->weights;
+    modes->spreads = f->spreads;
+    modes->laplace = laplace;
+    for (const auto& mean : f->means) {
+      modes->means.emplace_back();
+      for (const Eigen::Vector2d& m : mean) modes->means.back().push_back(origin + m);
+    }
+    p.modes = std::move(modes);
     p.nll_at = [f, origin](int step, double x, double y) {
       return f->nllAt(step, Eigen::Vector2d(x, y) - origin);
     };

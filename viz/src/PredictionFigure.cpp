@@ -40,6 +40,11 @@ Color trajectoryColor(std::size_t i) {
   return paletteColor(kOrder[i % 9]);
 }
 
+Color modeColor(std::size_t k) {
+  static constexpr std::size_t kOrder[4] = {8, 5, 6, 9};  // the trajectories' last colours
+  return paletteColor(kOrder[k % 4]);
+}
+
 void dashedPolyline(Canvas& canvas, const std::vector<cv::Point2d>& points_m, Color color,
                     int thickness_px, double dash_m, bool cased) {
   if (!(dash_m > 0.0) || !std::isfinite(dash_m))
@@ -177,8 +182,14 @@ Canvas drawPredictionFigure(const std::vector<PredictedCase>& cases,
     grow(c.observed);
     grow(c.truth);
     for (const auto& r : c.rollouts) grow(r);
+    if (!c.modes.empty()) grow(c.point_prediction);  // (pictures without modes as before)
+    for (const auto& m : c.modes) {
+      grow(m.mean);
+      for (const auto& r : m.regions) grow(r);
+    }
   }
-  if (backdrop) {
+  const bool crop = backdrop && options.crop_to_cases && w.x_min < w.x_max && w.y_min < w.y_max;
+  if (backdrop && !crop) {
     // The map's walkable part and whatever is drawn, not the whole image: the picture is larger.
     const cv::Mat free = backdrop->states() == static_cast<int>(occupancy::CellState::kFree);
     std::vector<cv::Point> free_px;
@@ -209,9 +220,21 @@ Canvas drawPredictionFigure(const std::vector<PredictedCase>& cases,
     w.y_max = std::min(w.y_max, backdrop->maxY());
     if (!(w.x_min < w.x_max) || !(w.y_min < w.y_max))
       w = {backdrop->originX(), backdrop->maxX(), backdrop->originY(), backdrop->maxY()};
-  } else {
+  }
+  if (!backdrop || crop) {
     const double longest = std::max(w.x_max - w.x_min, w.y_max - w.y_min);
     co.px_per_m = std::clamp(options.longest_side_px / longest, 1.0, 200.0);
+  }
+  if (crop) {
+    // A strip above the drawing for the legend (about 19 px a line), so that it hides nothing.
+    const double legend_px = 19.0 * static_cast<double>(predictionLegend(options).size()) + 30.0;
+    for (int pass = 0; pass < 2; ++pass) {
+      const double strip_m = legend_px / co.px_per_m;
+      const WorldRect t{w.x_min, w.x_max, w.y_min, w.y_max + strip_m};
+      co.px_per_m = std::clamp(
+          options.longest_side_px / std::max(t.x_max - t.x_min, t.y_max - t.y_min), 1.0, 200.0);
+      if (pass == 1) w = t;
+    }
   }
   Canvas fig(w, co);
   if (backdrop) fig.drawOccupancy(*backdrop);
@@ -247,7 +270,22 @@ Canvas drawPredictionFigure(const std::vector<PredictedCase>& cases,
     for (std::size_t k = 0; k < regions[i].size(); ++k)  // the smallest region's outline thickest
       fig.outlineRegion(regions[i][k], trajectoryColor(i), k + 1 == regions[i].size() ? 2 : 1, 1.0,
                         clip);
-  const double dash_m = 14.0 / fig.options().px_per_m;
+  const double px_m = 1.0 / fig.options().px_per_m;
+  for (const auto& c : cases)
+    for (std::size_t k = 0; k < c.modes.size(); ++k) {
+      fig.fillRegion(c.modes[k].regions, modeColor(k), 0.12, clip);
+      fig.outlineRegion(c.modes[k].regions, modeColor(k), 1, 1.0, clip);
+    }
+  for (const auto& c : cases)
+    for (std::size_t k = 0; k < c.modes.size(); ++k) {
+      const DrawnMode& m = c.modes[k];
+      const double pi = std::clamp(m.weight, 0.0, 1.0);
+      fig.polyline(m.mean, modeColor(k), 1 + static_cast<int>(std::lround(5.0 * pi)));
+      if (!m.mean.empty())
+        fig.text(m.mean.back().x + 6.0 * px_m, m.mean.back().y + 6.0 * px_m,
+                 "pi = " + formatNumber(std::round(100.0 * pi) / 100.0), modeColor(k), 0.5);
+    }
+  const double dash_m = 14.0 * px_m;
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const PredictedCase& c = cases[i];
     fig.polyline(c.truth, Color::black(), 5);
@@ -276,6 +314,22 @@ std::vector<LegendEntry> predictionLegend(const PredictionFigureOptions& options
   legend.push_back({"observed", Color::black()});
   legend.push_back({"ground truth (black-edged)", c, 3, false, true});
   legend.push_back({options.point_label + ", dashed", c, 2, true, true});
+  if (options.modes_legend) {
+    const std::string what = "mean paths (width by weight pi), " + options.mode_region_label;
+    if (options.mode_weights.empty()) {
+      legend.push_back({"modes: " + what, modeColor(0), 3});
+      legend.push_back({"each trajectory in its own colour", c, 0, false, false, 0.0});
+    } else {
+      for (std::size_t k = 0; k < options.mode_weights.size(); ++k)
+        legend.push_back({"mode " + std::to_string(k + 1) + ": pi = " +
+                              formatNumber(std::round(100.0 * options.mode_weights[k]) / 100.0),
+                          modeColor(k),
+                          1 + static_cast<int>(std::lround(
+                                  5.0 * std::clamp(options.mode_weights[k], 0.0, 1.0)))});
+      legend.push_back({"modes: " + what, modeColor(0), 0, false, false, 0.0});
+    }
+    return legend;
+  }
   legend.push_back({"rollouts, fading with time", c, 1});
   if (!masses.empty())
     legend.push_back({"KDE " + list + " % regions at the title's horizon (the " +

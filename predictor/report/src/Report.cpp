@@ -196,7 +196,7 @@ void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
                         const std::vector<Trajectory>& trajectories, const PredictConfig& config,
                         const occupancy::OccupancyMap* backdrop, const std::string& predictor_name,
                         std::size_t max_shown, std::optional<double> horizon_s,
-                        std::optional<std::size_t> window) {
+                        std::optional<std::size_t> window, bool modes) {
   if (run.trajectories.empty()) throw InvalidArgument(png_path + ": no evaluated trajectories");
   const auto& horizons = config.evaluation.horizons_s;
   double last_s = horizons.back();
@@ -230,6 +230,12 @@ void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
     for (std::size_t i = 0; i < shown; ++i)
       picked.push_back(&run.trajectories[i * run.trajectories.size() / shown]);
   }
+  // The steps whose mode regions are drawn: 1/6, 1/2 and all of the horizon (10, 30, 60 s).
+  std::vector<int> region_steps;
+  for (const int n : {last_n / 6, last_n / 2, last_n})
+    if (n >= 1 && (region_steps.empty() || region_steps.back() != n)) region_steps.push_back(n);
+  bool laplace = false;
+  std::vector<double> weights;  // of the one shown window
   std::vector<viz::PredictedCase> cases;
   for (const TrajectoryResult* rp : picked) {
     const auto& r = *rp;
@@ -245,7 +251,51 @@ void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
     for (std::size_t k = static_cast<std::size_t>(std::max(0, obs - 1));
          k < pts.size() && pts[k].t_s <= r.start.t_s + last_s + 1e-9; ++k)
       c.truth.emplace_back(pts[k].x_m, pts[k].y_m);
+    if (modes) {
+      if (!pred.modes)
+        throw InvalidArgument("--png-modes: the " + predictor_name +
+                              " predictor's prediction of window " +
+                              std::to_string(r.trajectory_index) +
+                              " has no modes (only the mixture forecaster gives them)");
+      const MixtureModes& m = *pred.modes;
+      laplace = m.laplace;
+      weights = m.weights;
+      // 50 % of an isotropic Gaussian lies within sqrt(2 ln 2) σ; of two independent Laplace
+      // axes with scale b within |dx| + |dy| ≤ c b, c the median of a Gamma(2, 1) draw.
+      const double gauss_50 = std::sqrt(2.0 * std::log(2.0)), laplace_50 = 1.678347;
+      for (std::size_t k = 0; k < m.means.size(); ++k) {
+        viz::DrawnMode d;
+        d.weight = m.weights[k];
+        d.mean.emplace_back(r.start.x_m, r.start.y_m);
+        for (int i = 0; i < last_n && i < static_cast<int>(m.means[k].size()); ++i)
+          d.mean.emplace_back(m.means[k][i].x(), m.means[k][i].y());
+        for (const int n : region_steps) {
+          if (n > static_cast<int>(m.means[k].size())) continue;
+          const Eigen::Vector2d& mu = m.means[k][n - 1];
+          const double s = m.spreads[k][n - 1];
+          std::vector<cv::Point2d> ring;
+          if (m.laplace) {
+            const double a = laplace_50 * s;
+            ring = {{mu.x() + a, mu.y()},
+                    {mu.x(), mu.y() + a},
+                    {mu.x() - a, mu.y()},
+                    {mu.x(), mu.y() - a},
+                    {mu.x() + a, mu.y()}};
+          } else {
+            constexpr int kSides = 72;
+            for (int j = 0; j <= kSides; ++j) {
+              const double t = 2.0 * M_PI * j / kSides;
+              ring.emplace_back(mu.x() + gauss_50 * s * std::cos(t),
+                                mu.y() + gauss_50 * s * std::sin(t));
+            }
+          }
+          d.regions.push_back(std::move(ring));
+        }
+        c.modes.push_back(std::move(d));
+      }
+    }
     for (const auto& ro : pred.rollouts) {
+      if (modes) break;  // the modes instead of the draws
       std::vector<cv::Point2d> line{{r.start.x_m, r.start.y_m}};
       for (std::size_t k = 0; k < ro.points.size() && static_cast<int>(k) < last_n; ++k)
         line.emplace_back(ro.points[k].x_m, ro.points[k].y_m);
@@ -270,6 +320,21 @@ void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
   o.point_label = "point prediction (" + toString(config.evaluation.point_prediction) + ")";
   o.kde_floor_m = config.evaluation.kdeFloorAt(last_s);
   o.kde_level_cells = kKdeRegionCells;  // the drawn regions are those kde_coverage_50/90 count
+  if (modes) {
+    o.title += ", modes";
+    o.crop_to_cases = true;
+    o.margin_m = 5.0;
+    o.longest_side_px = 900.0;
+    o.modes_legend = true;
+    if (picked.size() == 1) o.mode_weights = weights;
+    std::string at;
+    for (std::size_t j = 0; j < region_steps.size(); ++j)
+      at += (j ? (j + 1 == region_steps.size() ? " and " : ", ") : "") +
+            number(region_steps[j] * config.predictor.dt_s);
+    o.mode_region_label =
+        std::string(laplace ? "50 % squares |dx|+|dy| = 1.678 b" : "50 % circles r = 1.177 sigma") +
+        " at " + at + " s";
+  }
   viz::savePredictionFigure(cases, backdrop, o, png_path);
 }
 

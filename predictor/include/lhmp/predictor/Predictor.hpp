@@ -265,6 +265,15 @@ struct Rollout {
 };
 
 /// All rollouts of one prediction.
+/// The modes of a mixture forecast (the learned mixture forecaster's K trajectory modes), for
+/// pictures (`lhmp predict --png-modes`): nothing scores them.
+struct MixtureModes {
+  std::vector<double> weights;                      ///< π_k, summing to 1
+  std::vector<std::vector<Eigen::Vector2d>> means;  ///< [k][step]: absolute positions [m], 1..H
+  std::vector<std::vector<double>> spreads;  ///< [k][step]: σ_k,i (laplace: the scale b) [m]
+  bool laplace = false;  ///< per-axis Laplace densities instead of isotropic Gaussians
+};
+
 struct Prediction {
   StartState start;
   std::vector<Rollout> rollouts;
@@ -274,6 +283,8 @@ struct Prediction {
   /// The exact NLL of position (x, y) at step i (0-based) where the predictor has a density (the
   /// learned mixture forecaster); empty otherwise.
   std::function<double(int step, double x_m, double y_m)> nll_at;
+  /// The mixture's modes (the learned mixture forecaster); null for predictors without.
+  std::shared_ptr<const MixtureModes> modes;
 };
 
 /// What a predictor sees of one person: the start state and the observed window it came from

@@ -13,6 +13,16 @@
 
 namespace lhmp::viz {
 
+/// One mode of a mixture forecast as drawn: its mean path, a line whose width grows with its
+/// weight, labelled "π = W" at its end, and its 50 % regions at a few steps.
+struct DrawnMode {
+  std::vector<cv::Point2d> mean;  ///< from the last observed point on [m]
+  double weight = 0.0;            ///< π_k ∈ [0, 1]
+  /// The 50 % regions, each a closed ring [m] (a circle of radius 1.1774 σ for an isotropic
+  /// Gaussian, a square |dx| + |dy| ≤ 1.6783 b for per-axis Laplace densities).
+  std::vector<std::vector<cv::Point2d>> regions;
+};
+
 /// One predicted trajectory, every point in the map frame [m].
 struct PredictedCase {
   std::vector<cv::Point2d> observed;  ///< the observed window, oldest first
@@ -21,7 +31,12 @@ struct PredictedCase {
   std::vector<std::vector<cv::Point2d>> rollouts;
   std::vector<cv::Point2d> point_prediction;  ///< the scored point estimate, from the start
   std::vector<cv::Point2d> final_positions;   ///< rollouts' positions at the last horizon (KDE)
+  std::vector<DrawnMode> modes;  ///< a mixture's modes, each in modeColor(its index); may be empty
 };
+
+/// The colour of a mixture's k-th mode (the palette from its far end, apart from the first
+/// trajectories' colours).
+Color modeColor(std::size_t k);
 
 struct PredictionFigureOptions {
   std::string title;
@@ -41,6 +56,14 @@ struct PredictionFigureOptions {
   double fade = 0.8;
   /// Longest side of the picture without a backdrop [px] (the scale follows).
   double longest_side_px = 2000.0;
+  /// With a backdrop: show only the drawn geometry ± margin_m at longest_side_px (false: the
+  /// whole walkable area at the map's scale).
+  bool crop_to_cases = false;
+  /// The legend describes the modes (DrawnMode) instead of rollouts and KDE regions; with
+  /// mode_weights given (one case), one entry "mode k: π = W" per mode.
+  bool modes_legend = false;
+  std::vector<double> mode_weights;
+  std::string mode_region_label = "50 % regions";  ///< the legend's words for DrawnMode::regions
   /// Throws InvalidArgument naming the field and the rule.
   void validate() const;
 };
@@ -52,7 +75,8 @@ Color trajectoryColor(std::size_t i);
 /// Draws `cases` (over `backdrop` if given, otherwise over their own extent) and returns the
 /// canvas. Back to front: the KDE regions' translucent fills, the rollouts, the regions' outlines
 /// (each case in trajectoryColor(its index); over a backdrop, fill and outline only on its free
-/// cells), then truths, point predictions and observed windows. Only cases given get regions; a
+/// cells), then the modes (regions, then mean paths with their weight labels), truths, point
+/// predictions and observed windows. Only cases given get regions; a
 /// case with no final position gets none. Throws InvalidArgument for bad options.
 Canvas drawPredictionFigure(const std::vector<PredictedCase>& cases,
                             const occupancy::OccupancyMap* backdrop,

@@ -59,12 +59,15 @@ void printSummary(std::ostream& out, const EvaluationRun& run, const PredictConf
 /// predictions. `horizon_s` (one of evaluation.horizons_s; unset: the last) draws the truth, the
 /// rollouts, the point prediction and the KDE regions up to that horizon only; `window` (a
 /// trajectory_index of the run, as the per-trajectory CSV numbers them) shows that window alone
-/// instead of `max_shown` spread over the list.
+/// instead of `max_shown` spread over the list. `modes` (`--png-modes`) draws the mixture's modes
+/// (Prediction::modes: each mean path, its weight and its 50 % regions at 1/6, 1/2 and all of the
+/// horizon) instead of the rollouts and the KDE regions, cropped to the shown windows over the
+/// backdrop; throws InvalidArgument if a shown prediction has no modes.
 void writePredictionPng(const std::string& png_path, const EvaluationRun& run,
                         const std::vector<Trajectory>& trajectories, const PredictConfig& config,
                         const occupancy::OccupancyMap* backdrop, const std::string& predictor_name,
                         std::size_t max_shown, std::optional<double> horizon_s = std::nullopt,
-                        std::optional<std::size_t> window = std::nullopt);
+                        std::optional<std::size_t> window = std::nullopt, bool modes = false);
 
 /// The summary JSON key of a curve metric: ade → ade_mean, fde → fde_mean, min_ade → ade_min_k,
 /// min_fde → fde_min_k, kde_nll → kde_nll_mean; throws InvalidArgument naming the choices.

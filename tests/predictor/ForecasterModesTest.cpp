@@ -1,0 +1,237 @@
+// The mixture forecaster's modes on Prediction (issue 40 item 5, `lhmp predict --png-modes`):
+// filled by the mixture forecaster with its decoded weights, means (absolute) and spreads, absent
+// for the sampler, the constant-velocity floor and the MLP; the picture with modes is written,
+// differs from the one without, and is refused for a predictor without modes.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "TestMaps.hpp"
+#include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/nn/Mlp.hpp"
+#include "lhmp/predictor/Forecaster.hpp"
+#include "lhmp/predictor/Report.hpp"
+#include "lhmp/viz/PredictionFigure.hpp"
+
+namespace lhmp::predictor {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+constexpr int kSteps = 60;
+
+// Three groups of walkers at 1 m/s from (0, y0): straight on, turning left, turning right after
+// their observed window (70 points at 1 Hz), so that three modes have something to fit.
+std::vector<Trajectory> forkingWalkers(int people) {
+  std::vector<Trajectory> data;
+  for (int i = 0; i < people; ++i) {
+    const double turn = 0.03 * ((i % 3) - 1);  // rad per step after the window
+    Trajectory t;
+    t.person_id = i;
+    double x = 0, y = 0.5 * i, h = 0;
+    for (int k = 0; k < 70; ++k) {
+      TrajectoryPoint p;
+      p.t_s = 1000.0 + k;
+      p.x_m = x;
+      p.y_m = y;
+      p.speed_mps = 1.0;
+      p.heading_rad = h;
+      t.points.push_back(p);
+      if (k >= 3) h += turn;
+      x += std::cos(h);
+      y += std::sin(h);
+    }
+    data.push_back(t);
+  }
+  return data;
+}
+
+ForecasterTraining quickFit() {
+  ForecasterTraining tr;
+  tr.hidden_width = 16;
+  tr.epochs = 20;
+  tr.batch_size = 64;
+  tr.window_stride_steps = 100;  // one window per person
+  tr.threads = 1;
+  return tr;
+}
+
+std::shared_ptr<const ForecasterModel> mixtureModel(const std::vector<Trajectory>& data,
+                                                    const std::string& density) {
+  ForecasterHeader h;
+  h.kind = "mixture";
+  h.modes = 3;
+  h.observe_points = 4;
+  h.horizon_steps = kSteps;
+  h.map_times_s = {0.0};
+  h.map_zero = true;  // no map needed
+  h.density = density;
+  h.point_head = true;
+  h.bounds = Bounds{-10, 80, -60, 80};
+  return std::make_shared<ForecasterModel>(trainForecaster(h, data, quickFit()));
+}
+
+Observation observe(const Trajectory& t) {
+  Observation o;
+  o.observed.assign(t.points.begin(), t.points.begin() + 4);
+  o.start = estimateStartState(o.observed, PredictorOptions{});
+  o.start.t_s = o.observed.back().t_s;
+  return o;
+}
+
+// The modes against decodeMixture on the network's own output for the same window.
+void expectModesDecoded(const std::string& density) {
+  const auto data = forkingWalkers(30);
+  const auto model = mixtureModel(data, density);
+  const ForecasterHeader& h = model->header;
+  const Observation o = observe(data[4]);
+  std::vector<float> x(h.input_dim());
+  forecasterInput(h, o.observed.data(), x.data());
+  const nn::Mlp<float> net(h.widths);
+  nn::Mlp<float>::Workspace ws;
+  const Eigen::MatrixXf in = Eigen::Map<const Eigen::MatrixXf>(x.data(), h.input_dim(), 1);
+  const Eigen::MatrixXf& y = net.forward(model->params.data(), in, ws);
+  const bool laplace = density == "laplace";
+  const MixtureForecast f = decodeMixture(
+      y.data(), 3, kSteps, laplace ? ForecasterDensity::kLaplace : ForecasterDensity::kGaussian);
+  const ForecasterPredictor pred(model, nullptr, 5);
+  Rng rng(3);
+  const Prediction p = pred.predictObserved(o, rng);
+  ASSERT_TRUE(p.modes);
+  const MixtureModes& m = *p.modes;
+  EXPECT_EQ(m.laplace, laplace);
+  ASSERT_EQ(m.weights.size(), 3u);
+  ASSERT_EQ(m.means.size(), 3u);
+  ASSERT_EQ(m.spreads.size(), 3u);
+  EXPECT_NEAR(std::accumulate(m.weights.begin(), m.weights.end(), 0.0), 1.0, 1e-9);
+  const Eigen::Vector2d last(o.observed.back().x_m, o.observed.back().y_m);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_DOUBLE_EQ(m.weights[k], f.weights[k]) << k;
+    ASSERT_EQ(m.means[k].size(), static_cast<std::size_t>(kSteps));
+    ASSERT_EQ(m.spreads[k].size(), static_cast<std::size_t>(kSteps));
+    for (int i = 0; i < kSteps; ++i) {
+      EXPECT_NEAR((m.means[k][i] - (last + f.means[k][i])).norm(), 0.0, 1e-12) << k << " " << i;
+      EXPECT_DOUBLE_EQ(m.spreads[k][i], f.spreads[k][i]) << k << " " << i;
+      EXPECT_GT(m.spreads[k][i], 0.0);
+    }
+  }
+  // The served point forecast is the point head, not a mode's mean (so the picture shows both).
+  ASSERT_EQ(p.point.size(), static_cast<std::size_t>(kSteps));
+  const float* head = y.data() + 3 * kSteps * 3 + 3;
+  EXPECT_NEAR(p.point[kSteps - 1].x(), last.x() + head[2 * kSteps - 2], 1e-6);
+}
+
+TEST(ForecasterModes, TheMixtureFillsItsDecodedModes) { expectModesDecoded("gaussian"); }
+TEST(ForecasterModes, TheLaplaceMixtureFillsItsDecodedModes) { expectModesDecoded("laplace"); }
+
+TEST(ForecasterModes, TheSamplerTheCvmAndTheMlpHaveNone) {
+  PredictorOptions opt;
+  const MoDPredictor mod(testing::uniformFlow(1.0, 0.0), opt);
+  const ConstantVelocityPredictor cvm(opt);
+  Rng rng(1);
+  const StartState s = testing::startState(0, 0, 1, 0);
+  EXPECT_FALSE(mod.predict(s, rng).modes);
+  EXPECT_FALSE(cvm.predict(s, rng).modes);
+  const auto data = forkingWalkers(12);
+  ForecasterHeader h;  // the MLP
+  h.observe_points = 4;
+  h.horizon_steps = kSteps;
+  h.bounds = Bounds{-10, 80, -60, 80};
+  const auto mlp = std::make_shared<ForecasterModel>(trainForecaster(h, data, quickFit()));
+  ASSERT_FALSE(mlp->header.mixture());
+  const ForecasterPredictor pred(mlp, nullptr, 1);
+  const Prediction p = pred.predictObserved(observe(data[0]), rng);
+  EXPECT_EQ(p.rollouts.size(), 1u);
+  EXPECT_FALSE(p.modes);
+}
+
+TEST(ForecasterModes, ThePictureWithModesIsWrittenAndDiffersFromTheDraws) {
+  const auto data = forkingWalkers(30);
+  const auto model = mixtureModel(data, "gaussian");
+  PredictConfig cfg;
+  cfg.evaluation.point_prediction = PointPrediction::kModel;
+  const ForecasterPredictor pred(model, nullptr, 20);
+  const EvaluationRun run = evaluatePredictor(pred, data, cfg.evaluation, 42, 1, true);
+  ASSERT_FALSE(run.trajectories.empty());
+  ASSERT_TRUE(run.trajectories[0].prediction->modes);
+  const auto dir = fs::path(LHMP_BINARY_DIR) / "test_forecaster_modes_tmp";
+  fs::create_directories(dir);
+  const std::string draws = (dir / "draws.png").string(), modes = (dir / "modes.png").string();
+  fs::remove(draws);
+  fs::remove(modes);
+  writePredictionPng(draws, run, data, cfg, nullptr, "forecaster", 1, std::nullopt, 4);
+  writePredictionPng(modes, run, data, cfg, nullptr, "forecaster", 1, std::nullopt, 4, true);
+  ASSERT_TRUE(fs::exists(draws));
+  ASSERT_TRUE(fs::exists(modes));
+  EXPECT_GT(fs::file_size(modes), 1000u);
+  EXPECT_NE(io::readWholeFile(draws), io::readWholeFile(modes));
+  // Several windows draw their modes too (labelled at the paths' ends, one legend line).
+  const std::string several = (dir / "several.png").string();
+  writePredictionPng(several, run, data, cfg, nullptr, "forecaster", 3, std::nullopt, std::nullopt,
+                     true);
+  EXPECT_TRUE(fs::exists(several));
+  // A predictor without modes is refused, naming the flag.
+  const ConstantVelocityPredictor cvm(cfg.predictor);
+  const EvaluationRun cr = evaluatePredictor(cvm, data, cfg.evaluation, 42, 1, true);
+  try {
+    writePredictionPng((dir / "cvm.png").string(), cr, data, cfg, nullptr, "cvm", 1, std::nullopt,
+                       std::nullopt, true);
+    ADD_FAILURE() << "no throw";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--png-modes"));
+    EXPECT_THAT(e.what(), HasSubstr("no modes"));
+  }
+  EXPECT_FALSE(fs::exists(dir / "cvm.png"));
+}
+
+// The figure itself: the same case with and without its modes differs, and only the one with
+// modes has pixels in the modes' colours (a mode drawn in the trajectory's colour, or not at all,
+// fails).
+TEST(ForecasterModes, TheFigureDrawsTheModesInTheirColours) {
+  viz::PredictedCase c;
+  c.observed = {{0, 0}, {1, 0}, {2, 0}, {3, 0}};
+  c.truth = {{3, 0}, {8, 0}, {13, 1}};
+  c.point_prediction = {{3, 0}, {8, 0.5}, {13, 0.5}};
+  for (int k = 0; k < 3; ++k) {
+    viz::DrawnMode m;
+    m.weight = k == 0 ? 0.6 : 0.2;
+    m.mean = {{3, 0}, {8, 3.0 * (k - 1)}, {13, 6.0 * (k - 1)}};
+    std::vector<cv::Point2d> ring;
+    for (int j = 0; j <= 36; ++j)
+      ring.emplace_back(13 + std::cos(j * M_PI / 18), 6.0 * (k - 1) + std::sin(j * M_PI / 18));
+    m.regions.push_back(ring);
+    c.modes.push_back(m);
+  }
+  viz::PredictionFigureOptions o;
+  o.modes_legend = true;
+  o.mode_weights = {0.6, 0.2, 0.2};
+  viz::PredictedCase none = c;
+  none.modes.clear();
+  const cv::Mat with = viz::drawPredictionFigure({c}, nullptr, o).image();
+  const cv::Mat without = viz::drawPredictionFigure({none}, nullptr, o).image();
+  const auto count = [](const cv::Mat& img, viz::Color col) {
+    int n = 0;
+    for (int r = 0; r < img.rows; ++r)
+      for (int q = 0; q < img.cols; ++q) {
+        const cv::Vec3b p = img.at<cv::Vec3b>(r, q);  // BGR
+        n += p[2] == col.r && p[1] == col.g && p[0] == col.b;
+      }
+    return n;
+  };
+  for (int k = 0; k < 3; ++k) {
+    // The legend's keys have the modes' colours in both; the paths add many more pixels.
+    EXPECT_GT(count(with, viz::modeColor(k)), count(without, viz::modeColor(k)) + 50) << k;
+  }
+}
+
+}  // namespace
+}  // namespace lhmp::predictor
