@@ -97,6 +97,11 @@ void run(const PredictArgs& a) {
                                                                  ? " (" + cfg.where(why) + why + ")"
                                                                  : std::string()));
   }
+  if (a.png_modes && type != "forecaster")
+    throw InvalidArgument(
+        "--png-modes: only --predictor forecaster (a mixture model) gives modes; "
+        "the predictor is " +
+        type);
   std::optional<occupancy::OccupancyMap> occ;
   if (!a.occupancy_path.empty()) occ = occupancy::OccupancyMap::load(a.occupancy_path);
   std::shared_ptr<const MapOfDynamics> map;
