@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "ForecasterTestUtil.hpp"
 #include "lhmp/mod/Error.hpp"
-#include "lhmp/nn/Mlp.hpp"
 #include "lhmp/predictor/Forecaster.hpp"
 
 namespace lhmp::predictor {
@@ -194,12 +194,7 @@ OneModeFit fitOneMode(const std::string& density) {
   Observation o;
   o.observed.assign(data[0].points.begin(), data[0].points.begin() + 4);
   o.start.t_s = o.observed[3].t_s;
-  std::vector<float> x(h.input_dim());
-  forecasterInput(h, o.observed.data(), x.data());
-  const nn::Mlp<float> net(model->header.widths);
-  nn::Mlp<float>::Workspace ws;
-  const Eigen::MatrixXf in = Eigen::Map<const Eigen::MatrixXf>(x.data(), h.input_dim(), 1);
-  const Eigen::MatrixXf& y = net.forward(model->params.data(), in, ws);
+  const Eigen::MatrixXf y = testing::rawForecast(*model, o);
   const MixtureForecast f = decodeMixture(
       y.data(), 1, h.horizon_steps,
       density == "laplace" ? ForecasterDensity::kLaplace : ForecasterDensity::kGaussian);
@@ -262,12 +257,7 @@ TEST(ForecasterPointHead, FitsTheMedianBesideAGaussianModeAtTheMean) {
   Observation o;
   o.observed.assign(data[0].points.begin(), data[0].points.begin() + 4);
   o.start.t_s = o.observed[3].t_s;
-  std::vector<float> x(h.input_dim());
-  forecasterInput(h, o.observed.data(), x.data());
-  const nn::Mlp<float> net(model->header.widths);
-  nn::Mlp<float>::Workspace ws;
-  const Eigen::MatrixXf in = Eigen::Map<const Eigen::MatrixXf>(x.data(), h.input_dim(), 1);
-  const Eigen::MatrixXf& y = net.forward(model->params.data(), in, ws);
+  const Eigen::MatrixXf y = testing::rawForecast(*model, o);
   const MixtureForecast f = decodeMixture(y.data(), 1, 10);
   const Eigen::Vector2d head(y(31 + 18, 0), y(31 + 19, 0));
   std::printf("      mode step 10 at (%.3f, %.3f); head (%.3f, %.3f)\n", f.means[0][9].x(),

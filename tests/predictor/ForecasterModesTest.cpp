@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "ForecasterTestUtil.hpp"
 #include "TestMaps.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
-#include "lhmp/nn/Mlp.hpp"
 #include "lhmp/predictor/Forecaster.hpp"
 #include "lhmp/predictor/Report.hpp"
 #include "lhmp/viz/PredictionFigure.hpp"
@@ -94,12 +94,7 @@ void expectModesDecoded(const std::string& density) {
   const auto model = mixtureModel(data, density);
   const ForecasterHeader& h = model->header;
   const Observation o = observe(data[4]);
-  std::vector<float> x(h.input_dim());
-  forecasterInput(h, o.observed.data(), x.data());
-  const nn::Mlp<float> net(h.widths);
-  nn::Mlp<float>::Workspace ws;
-  const Eigen::MatrixXf in = Eigen::Map<const Eigen::MatrixXf>(x.data(), h.input_dim(), 1);
-  const Eigen::MatrixXf& y = net.forward(model->params.data(), in, ws);
+  const Eigen::MatrixXf y = testing::rawForecast(*model, o);
   const bool laplace = density == "laplace";
   const MixtureForecast f = decodeMixture(
       y.data(), 3, kSteps, laplace ? ForecasterDensity::kLaplace : ForecasterDensity::kGaussian);

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "lhmp/nn/Mlp.hpp"
+#include "ForecasterTestUtil.hpp"
 #include "lhmp/predictor/Forecaster.hpp"
 
 namespace lhmp::predictor {
@@ -71,12 +71,7 @@ TwoRouteFit fitTwoRoutes(bool anchors, const std::string& density = "gaussian") 
   Observation o;
   o.observed.assign(data[0].points.begin(), data[0].points.begin() + 4);
   o.start.t_s = o.observed[3].t_s;
-  std::vector<float> x(h.input_dim());
-  forecasterInput(h, o.observed.data(), x.data());
-  const nn::Mlp<float> net(model->header.widths);
-  nn::Mlp<float>::Workspace ws;
-  const Eigen::MatrixXf in = Eigen::Map<const Eigen::MatrixXf>(x.data(), h.input_dim(), 1);
-  const Eigen::MatrixXf& y = net.forward(model->params.data(), in, ws);
+  const Eigen::MatrixXf y = testing::rawForecast(*model, o);
   TwoRouteFit f{
       decodeMixture(y.data(), h.modes, h.horizon_steps,
                     h.laplace() ? ForecasterDensity::kLaplace : ForecasterDensity::kGaussian),
