@@ -279,8 +279,8 @@ std::unique_ptr<predictor::ForecasterPredictor> makeForecasterPredictor(
   cfg.evaluation.cvm_blend_time_s = 0.0;
   cfg.evaluation.point_prediction =
       predictor::forecasterPointPrediction(h, cfg.evaluation.point_prediction);
-  return std::make_unique<predictor::ForecasterPredictor>(std::move(model), std::move(map),
-                                                          cfg.predictor.num_rollouts);
+  return std::make_unique<predictor::ForecasterPredictor>(
+      std::move(model), std::move(map), cfg.predictor.num_rollouts, cfg.forecaster.spread_scale);
 }
 
 std::unique_ptr<predictor::Predictor> makeForecasterPredictor(
@@ -312,7 +312,7 @@ std::unique_ptr<predictor::Predictor> makePoolPredictor(
   // setting of the config.
   predictor::applyPoolPoint(cfg);
   auto forecaster = std::make_shared<const predictor::ForecasterPredictor>(
-      std::move(model), h.map_zero ? nullptr : map, kf);
+      std::move(model), h.map_zero ? nullptr : map, kf, cfg.forecaster.spread_scale);
   predictor::PredictorOptions so = cfg.predictor;
   so.num_rollouts = k - kf;
   predictor::checkMinCoverage(*map, so, "the pool's map");

@@ -314,13 +314,17 @@ std::string fileContentHash(const std::string& path) {
 }
 
 ForecasterPredictor::ForecasterPredictor(std::shared_ptr<const ForecasterModel> model,
-                                         std::shared_ptr<const MapOfDynamics> map, int rollouts)
-    : model_(std::move(model)), map_(std::move(map)) {
+                                         std::shared_ptr<const MapOfDynamics> map, int rollouts,
+                                         double spread_scale)
+    : model_(std::move(model)), map_(std::move(map)), spread_scale_(spread_scale) {
   if (!model_) throw InvalidArgument("ForecasterPredictor: null model");
   const ForecasterHeader& h = model_->header;
   if (h.mixture() && !h.map_zero && !map_)
     throw InvalidArgument("the mixture forecaster needs its map (--map)");
   if (rollouts < 1) throw InvalidArgument("ForecasterPredictor: rollouts must be ≥ 1");
+  if (!(spread_scale > 0.0) || !std::isfinite(spread_scale))
+    throw InvalidArgument("forecaster.spread_scale = " + formatNumber(spread_scale) +
+                          "; must be > 0 and finite");
   params_.assign(model_->params.begin(), model_->params.end());
   options_.dt_s = model_->header.dt_s;
   options_.horizon_s = model_->header.dt_s * model_->header.horizon_steps;
@@ -354,6 +358,9 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
     auto f = std::make_shared<MixtureForecast>(
         decodeMixture(y.data(), h.modes, h.horizon_steps,
                       laplace ? ForecasterDensity::kLaplace : ForecasterDensity::kGaussian));
+    if (spread_scale_ != 1.0)
+      for (auto& mode : f->spreads)
+        for (double& s : mode) s *= spread_scale_;
     std::discrete_distribution<int> pick(f->weights.begin(), f->weights.end());
     std::normal_distribution<double> n01(0.0, 1.0);
     std::exponential_distribution<double> e1(1.0);

@@ -292,7 +292,8 @@ std::unique_ptr<predictor::Predictor> makeForecaster(const py::object& forecaste
   cfg.evaluation.cvm_blend_time_s = 0.0;
   cfg.evaluation.point_prediction =
       predictor::forecasterPointPrediction(h, cfg.evaluation.point_prediction);
-  return std::make_unique<predictor::ForecasterPredictor>(f->model, m, cfg.predictor.num_rollouts);
+  return std::make_unique<predictor::ForecasterPredictor>(f->model, m, cfg.predictor.num_rollouts,
+                                                          cfg.forecaster.spread_scale);
 }
 
 void bindForecaster(py::module_& m) {

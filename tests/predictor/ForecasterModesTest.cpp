@@ -128,6 +128,61 @@ void expectModesDecoded(const std::string& density) {
 TEST(ForecasterModes, TheMixtureFillsItsDecodedModes) { expectModesDecoded("gaussian"); }
 TEST(ForecasterModes, TheLaplaceMixtureFillsItsDecodedModes) { expectModesDecoded("laplace"); }
 
+// forecaster.spread_scale c: with the same seed every draw's offset from its mode's mean is c
+// times the unscaled one (Gaussian: the same normal draws, scaled), the modes' spreads are c
+// times theirs and nll_at is the NLL of the tempered density (the per-step mixture with spreads
+// c·s, computed here by hand from the unscaled modes); a scale ≤ 0 or not finite is refused.
+TEST(ForecasterModes, TheSpreadScaleTempersDrawsNllAndModesAlike) {
+  const auto data = forkingWalkers(30);
+  const auto model = mixtureModel(data, "gaussian");
+  const Observation o = observe(data[7]);
+  const ForecasterPredictor base(model, nullptr, 8), half(model, nullptr, 8, 0.5);
+  Rng r1(11), r2(11);
+  const Prediction p1 = base.predictObserved(o, r1), p2 = half.predictObserved(o, r2);
+  ASSERT_TRUE(p1.modes && p2.modes);
+  ASSERT_EQ(p1.rollouts.size(), p2.rollouts.size());
+  // The mode each rollout was drawn from: the one whose mean is nearest its first step's point
+  // under both (the draws pick the same modes: the mode draw precedes the step draws).
+  for (std::size_t r = 0; r < p1.rollouts.size(); ++r) {
+    std::size_t k = 0;
+    double best = 1e300;
+    for (std::size_t j = 0; j < p1.modes->means.size(); ++j) {
+      double d = 0;
+      for (int i = 0; i < kSteps; ++i) {
+        const Eigen::Vector2d q(p1.rollouts[r].points[i].x_m, p1.rollouts[r].points[i].y_m);
+        const Eigen::Vector2d q2(p2.rollouts[r].points[i].x_m, p2.rollouts[r].points[i].y_m);
+        d += ((q2 - p1.modes->means[j][i]) - 0.5 * (q - p1.modes->means[j][i])).norm();
+      }
+      if (d < best) best = d, k = j;
+    }
+    EXPECT_LT(best / kSteps, 1e-5) << r;  // some mode explains the pair exactly
+    (void)k;
+  }
+  for (std::size_t k = 0; k < p1.modes->spreads.size(); ++k)
+    for (int i = 0; i < kSteps; ++i)
+      EXPECT_DOUBLE_EQ(p2.modes->spreads[k][i], 0.5 * p1.modes->spreads[k][i]);
+  // nll_at of the tempered density, by hand from the unscaled modes.
+  for (const int step : {9, 59}) {
+    const double x = p1.point[step].x() + 0.7, y = p1.point[step].y() - 0.4;
+    double z = 0;
+    for (std::size_t k = 0; k < p1.modes->weights.size(); ++k) {
+      const double s = 0.5 * p1.modes->spreads[k][step];
+      const double d2 = (Eigen::Vector2d(x, y) - p1.modes->means[k][step]).squaredNorm();
+      z += p1.modes->weights[k] * std::exp(-d2 / (2 * s * s)) / (2 * M_PI * s * s);
+    }
+    EXPECT_NEAR(p2.nll_at(step, x, y), -std::log(z), 1e-6 * std::max(1.0, -std::log(z))) << step;
+    EXPECT_NE(p2.nll_at(step, x, y), p1.nll_at(step, x, y));
+  }
+  for (const double bad : {0.0, -1.0, std::nan("")}) {
+    try {
+      const ForecasterPredictor refused(model, nullptr, 8, bad);
+      ADD_FAILURE() << bad;
+    } catch (const InvalidArgument& e) {
+      EXPECT_THAT(e.what(), HasSubstr("forecaster.spread_scale"));
+    }
+  }
+}
+
 TEST(ForecasterModes, TheSamplerTheCvmAndTheMlpHaveNone) {
   PredictorOptions opt;
   const MoDPredictor mod(testing::uniformFlow(1.0, 0.0), opt);

@@ -35,6 +35,7 @@ TEST(PredictConfigForecaster, KeysParseRoundTripAndDefaultsStayUnwritten) {
   EXPECT_EQ(d.forecaster.map_check, ForecasterMapCheck::kHash);
   EXPECT_DOUBLE_EQ(d.forecaster.pool_share, 0.5);
   EXPECT_EQ(d.forecaster.pool_point, PoolPoint::kModel);
+  EXPECT_DOUBLE_EQ(d.forecaster.spread_scale, 1.0);
   // A config of the sampler writes what it wrote before these keys existed.
   EXPECT_THAT(toYaml(d), Not(HasSubstr("type:")));
   EXPECT_THAT(toYaml(d), Not(HasSubstr("forecaster:")));
@@ -62,6 +63,11 @@ TEST(PredictConfigForecaster, KeysParseRoundTripAndDefaultsStayUnwritten) {
   EXPECT_DOUBLE_EQ(back.forecaster.pool_share, c.forecaster.pool_share);
   EXPECT_EQ(back.forecaster.pool_point, c.forecaster.pool_point);
   EXPECT_EQ(toYaml(back), out);
+  EXPECT_THAT(out, Not(HasSubstr("spread_scale")));  // 1 is not written
+  const PredictConfig t = parsePredictConfig("forecaster:\n  model: a\n  spread_scale: 0.8\n", "t");
+  EXPECT_DOUBLE_EQ(t.forecaster.spread_scale, 0.8);
+  EXPECT_THAT(toYaml(t), HasSubstr("  spread_scale: 0.8\n"));
+  EXPECT_DOUBLE_EQ(parsePredictConfig(toYaml(t), "t2").forecaster.spread_scale, 0.8);
   // Every type name reads back.
   for (const auto t :
        {PredictorType::kMod, PredictorType::kCvm, PredictorType::kForecaster, PredictorType::kPool})
@@ -88,6 +94,10 @@ TEST(PredictConfigForecaster, BadValuesAreRefusedWithFileLineKeyAndRule) {
   EXPECT_THAT(refusal("forecaster:\n  pool_share: 1\n"),
               HasSubstr("forecaster.pool_share = 1; must be in (0, 1)"));
   EXPECT_THAT(refusal("forecaster:\n  pool_share: text\n"), HasSubstr("forecaster.pool_share"));
+  for (const char* scale : {"0", "-1", ".nan", ".inf", "text"})
+    EXPECT_THAT(refusal(std::string("forecaster:\n  model: f\n  spread_scale: ") + scale + "\n"),
+                HasSubstr("x.yaml:3: forecaster.spread_scale = "))
+        << scale;
   EXPECT_THAT(refusal("forecaster:\n  modle: f\n"), HasSubstr("unknown key 'forecaster.modle'"));
   // A pool needs a rollout of each part: round(0.02 · 20) = 0 and round(0.98 · 20) = 20 refused.
   EXPECT_THAT(refusal("predictor:\n  type: pool\n  num_rollouts: 20\nforecaster:\n"

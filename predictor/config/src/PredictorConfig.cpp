@@ -199,7 +199,12 @@ const io::Fields<ForecasterConfig>& forecasterFields() {
           .choice("pool_point", &O::pool_point,
                   "predictor.type pool: the point prediction, the forecaster's own (model) or "
                   "evaluation.point_prediction over the pooled rollouts (rollouts)",
-                  named(std::array{PoolPoint::kModel, PoolPoint::kRollouts}));
+                  named(std::array{PoolPoint::kModel, PoolPoint::kRollouts}))
+          .field("spread_scale", &O::spread_scale,
+                 "the mixture forecaster's spreads are served multiplied by this factor (its "
+                 "draws, per-step NLL and modes alike; 1: as trained)",
+                 Rule::positive())
+          .writtenIf([](const O& c) { return c.spread_scale != 1.0; });
   return f;
 }
 
@@ -278,6 +283,10 @@ void PredictConfig::validate() const {
   if (!(s > 0.0 && s < 1.0))
     throw InvalidArgument(
         validate::message("forecaster.pool_share", validate::show(s), "must be in (0, 1)"));
+  const double c = forecaster.spread_scale;
+  if (!(c > 0.0) || !std::isfinite(c))
+    throw InvalidArgument(
+        validate::message("forecaster.spread_scale", validate::show(c), "must be > 0 and finite"));
   if (type == PredictorType::kPool) {
     const int k = predictor.num_rollouts;
     const long kf = std::lround(s * k);

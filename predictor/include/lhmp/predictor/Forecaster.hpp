@@ -229,12 +229,14 @@ ForecasterModel loadForecaster(const std::string& path);
 ///   step μ + σ N(0, I); laplace: μ + b (L_x, L_y), L independent standard Laplace draws),
 ///   Prediction::point the most likely mode's mean (with a point head: the head's offsets) and
 ///   Prediction::nll_at the exact NLL. The map
-///   must be the one the model was trained with (the caller checks its hash).
+///   must be the one the model was trained with (the caller checks its hash). `spread_scale`
+///   (forecaster.spread_scale, > 0) multiplies the mixture's spreads after decoding: the draws,
+///   nll_at and the modes then describe the same tempered density (1: the model as trained).
 class ForecasterPredictor final : public Predictor {
  public:
   explicit ForecasterPredictor(std::shared_ptr<const ForecasterModel> model,
-                               std::shared_ptr<const MapOfDynamics> map = nullptr,
-                               int rollouts = 1);
+                               std::shared_ptr<const MapOfDynamics> map = nullptr, int rollouts = 1,
+                               double spread_scale = 1.0);
   Prediction predict(const StartState& start, Rng& rng) const override;
   Prediction predictObserved(const Observation& observation, Rng& rng) const override;
   const PredictorOptions& options() const override { return options_; }
@@ -245,6 +247,7 @@ class ForecasterPredictor final : public Predictor {
   std::shared_ptr<const ForecasterModel> model_;
   std::shared_ptr<const MapOfDynamics> map_;
   PredictorOptions options_;
+  double spread_scale_ = 1.0;
   /// The parameters in a buffer aligned as the trainer's: Eigen's kernels then do bitwise the
   /// trainer's arithmetic, whatever the alignment of model_->params.
   std::vector<float, Eigen::aligned_allocator<float>> params_;

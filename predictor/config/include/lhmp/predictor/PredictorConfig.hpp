@@ -53,6 +53,10 @@ struct ForecasterConfig {
   ForecasterMapCheck map_check = ForecasterMapCheck::kHash;
   double pool_share = 0.5;  ///< predictor.type pool: the forecaster's share of the k, in (0, 1)
   PoolPoint pool_point = PoolPoint::kModel;  ///< predictor.type pool: its point prediction
+  /// The mixture forecaster's served spreads are multiplied by this factor (> 0): its draws, its
+  /// per-step NLL and its modes' spreads alike (a temperature on the density it serves; the model
+  /// file is unchanged). 1, the default, serves the model as trained; written only when not 1.
+  double spread_scale = 1.0;
 };
 
 struct PredictConfig {
