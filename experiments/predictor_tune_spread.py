@@ -1,0 +1,142 @@
+#!/usr/bin/env python3
+"""The spread of futures on ATC, calibrated on validation persons (issue #35 "Calibration" and
+"Distribution"): the forecaster's share of the k = 20 rollouts (`forecaster.pool_share`, or the
+forecaster alone) and a temperature on its spreads (`forecaster.spread_scale`), for the pool of
+configs/atc/lhmp_pool.yaml.
+
+Validation persons only, as experiments/predictor_tune_pool.py: ids divisible by 7 of the *_train
+files, one window per trajectory, free space, no --context-data, k = 20, seeds 42, 1 and 2. The
+NeMo map (NEMO) is configs/atc/nemo.yaml trained on the other persons of the same files, the
+forecaster (FORECASTER) `lhmp train-forecaster` with its defaults on those persons with that map;
+no test file is read. Baselines on the same windows: --predictor cvm with configs/atc/lhmp.yaml
+(deterministic), configs/atc/lhmp_cvm_noisy.yaml (calibrated) and
+configs/atc/lhmp_cvm_noisy_cvmnoise.yaml (cvm-noise's σ).
+
+The rule, fixed before any of its numbers was seen:
+  candidates: the sampler alone (lhmp.yaml); pools with forecaster.pool_share s in 0.25, 0.5, 0.75
+    and the forecaster alone (s = 1), each with forecaster.spread_scale c in 1, 0.85, 0.7, 0.55,
+    the point forecast the forecaster's own (pool_point: model);
+  the issue's ATC distribution goals, as conditions on the validation windows (mean over the three
+    seeds), one cell per horizon 10..60 s:
+    (a) KDE-NLL at least 1.5 nats below the lower of the two noisy CVMs';
+    (b) minADE20 at most 0.80 x the lower of the two noisy CVMs';
+    (c) the 50 % region holds 40-60 % of the truths and the 90 % region 80-95 %;
+  chosen: among the candidates meeting every cell, the lowest J (`lhmp calibrate`'s objective
+    against the deterministic and the calibrated noisy CVM); if none meets every cell, the one
+    with the fewest unmet cells (of 6 + 6 + 12), ties by J.
+
+Usage:
+  LHMP=build/apps/lhmp OUT=out/predictor_tune_spread NEMO=PATH.nemo FORECASTER=PATH.lhmpf \
+    experiments/predictor_tune_spread.py
+Writes OUT/spread.json (every candidate's scores and unmet cells) and OUT/spread.md (the table).
+"""
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
+
+common.tuning()
+LHMP, OUT = common.entry("out/predictor_tune_spread")
+NEMO = common.env("NEMO", os.path.join(OUT, "nemo_val.nemo"))
+FORECASTER = common.env("FORECASTER", os.path.join(OUT, "forecaster_val.lhmpf"))
+SEEDS = ["42", "1", "2"]
+TRAIN = common.atc_files("train")
+FIT = common.persons("train", common.VALIDATION_MODULUS)
+VAL = common.persons("test", common.VALIDATION_MODULUS)
+SHARES = [0.25, 0.5, 0.75, 1.0]
+SCALES = [1.0, 0.85, 0.7, 0.55]
+KEYS = ("ade_mean", "ade_min_k", "kde_nll_mean", "kde_coverage_50", "kde_coverage_90")
+
+
+def config(name, share=None, scale=1.0):
+    with open(os.path.join(common.ROOT, "configs/atc/lhmp.yaml")) as f:
+        text = f.read()
+    type_ = "mod" if share is None else "forecaster" if share >= 1 else "pool"
+    text = common.set_key(text, "predictor.type", type_)
+    if type_ == "forecaster":  # its own point forecast, as the pools' pool_point: model
+        text = common.set_key(text, "evaluation.point_prediction", "model")
+    text = text.rstrip("\n") + "\nforecaster:\n  model: " + os.path.abspath(FORECASTER) + "\n"
+    if type_ == "pool":
+        text += f"  pool_share: {share}\n  pool_point: model\n"
+    if scale != 1.0:
+        text += f"  spread_scale: {scale}\n"
+    path = os.path.join(OUT, "runs", name + ".yaml")
+    common.atomic_write(path, text)
+    return path
+
+
+def predict(name, cfg, seed, extra):
+    return common.cached_predict(LHMP, os.path.join(OUT, "runs", f"{name}_s{seed}.json"),
+                                 [*extra, "--data", *TRAIN, *VAL, "--config", cfg, "--seed", seed])
+
+
+def unmet(h, better):
+    cells = []
+    for x, b in zip(h, better):
+        hz = f"{x['horizon_s']:g} s"
+        if not x["kde_nll_mean"] <= b["kde_nll_mean"] - 1.5:
+            cells.append(f"KDE-NLL {hz}")
+        if not x["ade_min_k"] <= 0.80 * b["ade_min_k"]:
+            cells.append(f"minADE {hz}")
+        if not 0.40 <= x["kde_coverage_50"] <= 0.60:
+            cells.append(f"50 % {hz}")
+        if not 0.80 <= x["kde_coverage_90"] <= 0.95:
+            cells.append(f"90 % {hz}")
+    return cells
+
+
+def main():
+    os.makedirs(os.path.join(OUT, "runs"), exist_ok=True)
+    if not os.path.exists(NEMO):
+        common.run([LHMP, "train", "--config", "configs/atc/nemo.yaml", "--data", *TRAIN, *FIT,
+                    "--out", NEMO])
+    if not os.path.exists(FORECASTER):
+        common.run([LHMP, "train-forecaster", "--data", *TRAIN, *FIT, "--map", NEMO,
+                    "--config", "configs/atc/lhmp.yaml", "--scale-bounds", "-60", "80", "-40",
+                    "20", "--seed", "0", "--threads", "2", "--quiet", "--out", FORECASTER])
+    cvm = predict("cvm", "configs/atc/lhmp.yaml", "42", ["--predictor", "cvm"])
+    noisy = predict("noisy", "configs/atc/lhmp_cvm_noisy.yaml", "42", ["--predictor", "cvm"])
+    noisy2 = predict("noisy_cvmnoise", "configs/atc/lhmp_cvm_noisy_cvmnoise.yaml", "42",
+                     ["--predictor", "cvm"])
+    better = [{"kde_nll_mean": min(a["kde_nll_mean"], b["kde_nll_mean"]),
+               "ade_min_k": min(a["ade_min_k"], b["ade_min_k"])} for a, b in zip(noisy, noisy2)]
+    variants = [("sampler alone", config("sampler"))]
+    for s in SHARES:
+        for c in SCALES:
+            label = ("forecaster alone" if s >= 1 else f"pool {s:g}") + f", scale {c:g}"
+            variants.append((label, config(f"share_{s:g}_scale_{c:g}", s, c)))
+    results = []
+    for label, cfg in variants:
+        name = os.path.splitext(os.path.basename(cfg))[0]
+        runs = [predict(name, cfg, s, ["--map", NEMO]) for s in SEEDS]
+        per_h = [{"horizon_s": runs[0][i]["horizon_s"],
+                  **{k: common.mean([h[i][k] for h in runs]) for k in KEYS}}
+                 for i in range(len(runs[0]))]
+        results.append({"variant": label, "config": cfg,
+                        "J": common.mean([common.calibrate_j(h, cvm, noisy) for h in runs]),
+                        "horizons": per_h, "unmet": unmet(per_h, better)})
+    best = min(results, key=lambda r: (len(r["unmet"]), r["J"]))
+    common.write_json(os.path.join(OUT, "spread.json"),
+                      {"cvm": cvm, "noisy": noisy, "noisy_cvmnoise": noisy2, "results": results,
+                       "chosen": best["variant"]})
+    rows = [[r["variant"], f"{r['J']:.4f}", str(len(r["unmet"])),
+             " / ".join(f"{b['kde_nll_mean'] - x['kde_nll_mean']:.2f}"
+                        for x, b in zip(r["horizons"], better)),
+             " / ".join(f"{x['ade_min_k'] / b['ade_min_k']:.2f}"
+                        for x, b in zip(r["horizons"], better)),
+             " / ".join(f"{x['kde_coverage_50']:.2f}" for x in r["horizons"]),
+             " / ".join(f"{x['kde_coverage_90']:.2f}" for x in r["horizons"])]
+            for r in results]
+    common.atomic_write(os.path.join(OUT, "spread.md"),
+                        "\n".join(common.table(
+                            ["variant", "J (3 seeds)", "unmet cells",
+                             "KDE-NLL below the better noisy CVM (10..60 s)",
+                             "minADE / better noisy CVM", "in 50 %", "in 90 %"], rows)) +
+                        f"\n\nchosen: {best['variant']} (unmet: {', '.join(best['unmet']) or 'none'})\n")
+    print(f"{common.prog()}: chosen {best['variant']}, J {best['J']:.4f}, "
+          f"{len(best['unmet'])} unmet cells")
+
+
+if __name__ == "__main__":
+    main()
