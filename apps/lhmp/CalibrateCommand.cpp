@@ -18,7 +18,9 @@
 //      L1 point head on; alone it is scored and served with its own point forecast,
 //      evaluation.point_prediction model), and pools of its rollouts with the sampler's
 //      (forecaster.pool_share 0.5, 0.25, 0.75), scored by the same J: the lowest J of the sampler
-//      of steps 1-6, the forecaster and the pools is the config's predictor.type.
+//      of steps 1-6, the forecaster and the pools is the config's predictor.type; then the
+//      chosen forecaster's or pool's forecaster.spread_scale (0.85, 0.7, 0.55, each against the
+//      best so far).
 // Writes the config (predictor, evaluation, cvm with rollouts = predictor.num_rollouts; with the
 // forecaster or a pool chosen also predictor.type and the forecaster section, the model written
 // next to it as OUT.forecaster.lhmpf) and prints every choice.
@@ -572,6 +574,25 @@ void run(const CalibrateArgs& a) {
           chosen_label = "the " + label;
         }
       }
+    // Then the spread of the chosen forecaster or pool: forecaster.spread_scale 0.85, 0.7 and
+    // 0.55 (a temperature on the mixture's served spreads), each tried against the best so far
+    // and kept only if its J is lower (the forecaster's density is fitted by its NLL on the
+    // map-training persons, which a KDE of k draws need not score best).
+    if (best_cfg.type != predictor::PredictorType::kMod) {
+      const bool pool = best_cfg.type == predictor::PredictorType::kPool;
+      const std::string base = chosen_label;
+      for (const double scale : {0.85, 0.7, 0.55}) {
+        predictor::PredictConfig c = best_cfg;
+        c.forecaster.spread_scale = scale;
+        const std::string label = base + ", forecaster.spread_scale " + num(scale);
+        const double j = scoreServed(c, pool, label.substr(base.rfind("the ", 0) == 0 ? 4 : 0));
+        if (j < j_best) {
+          j_best = j;
+          best_cfg = c;
+          chosen_label = label;
+        }
+      }
+    }
     const double secs7 = std::chrono::duration<double>(Clock::now() - t7).count();
     if (best_cfg.type == predictor::PredictorType::kMod) {
       say("predictor.type = mod: the sampler's J " + jText(best) + " is the lowest (forecaster " +
@@ -590,6 +611,9 @@ void run(const CalibrateArgs& a) {
           (cfg.type == predictor::PredictorType::kPool
                ? ", forecaster.pool_share = " + num(cfg.forecaster.pool_share) +
                      ", forecaster.pool_point = " + predictor::toString(cfg.forecaster.pool_point)
+               : std::string()) +
+          (cfg.forecaster.spread_scale != 1.0
+               ? ", forecaster.spread_scale = " + num(cfg.forecaster.spread_scale)
                : std::string()) +
           " (" + num(std::round(secs7)) + " s)");
     }

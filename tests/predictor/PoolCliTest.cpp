@@ -290,6 +290,21 @@ TEST(PoolCli, CalibrateChoosesAmongTheSamplerTheForecasterAndThePools) {
     EXPECT_EQ(c["forecaster"]["map_check"], "type");
   }
   EXPECT_THAT(cal.output, HasSubstr("predictor.type = " + type + ": "));
+  // The chosen forecaster or pool's spread is then tried at three temperatures; a chosen one is
+  // written and named in the choice's line, none is written otherwise.
+  if (type != "mod") {
+    for (const char* scale : {"0.85", "0.7", "0.55"})
+      EXPECT_THAT(cal.output,
+                  HasSubstr(std::string(", forecaster.spread_scale ") + scale + ": ADE "))
+          << scale;
+    if (c["forecaster"].contains("spread_scale")) {
+      const double sc = c["forecaster"]["spread_scale"].get<double>();
+      EXPECT_TRUE(sc == 0.85 || sc == 0.7 || sc == 0.55) << sc;
+      EXPECT_THAT(cal.output, HasSubstr("forecaster.spread_scale = "));
+    }
+  } else {
+    EXPECT_THAT(cal.output, Not(HasSubstr("forecaster.spread_scale")));
+  }
   if (type == "forecaster") {  // the forecaster alone serves its own point forecast (the head)
     EXPECT_EQ(c["evaluation"]["point_prediction"], "model");
   }
@@ -330,6 +345,9 @@ TEST(PoolCli, CalibrateChoosesAmongTheSamplerTheForecasterAndThePools) {
     const auto at = text.find("\n  point_prediction: ");
     ASSERT_NE(at, std::string::npos) << text;
     text.replace(at, text.find('\n', at + 1) - at, "\n  point_prediction: model");
+    // The unscaled forecaster alone (a chosen forecaster.spread_scale is calibrate's last stage).
+    if (const auto sc = text.find("\n  spread_scale: "); sc != std::string::npos)
+      text.erase(sc, text.find('\n', sc + 1) - sc);
     const fs::path pm = w.d / "cal" / "P_model.yaml";
     std::ofstream(pm) << text;
     const std::string val = " --data " + (w.d / "lanes.csv").string() +
@@ -370,7 +388,7 @@ TEST(PoolCli, CalibrateChoosesAmongTheSamplerTheForecasterAndThePools) {
       const auto js = readJson(w.d / "calval_served.json");
       EXPECT_EQ(js["predictor"], type);
       EXPECT_THAT(cal.output, HasSubstr(scoreLine(js)));
-      if (type == "forecaster") {
+      if (type == "forecaster" && !c["forecaster"].contains("spread_scale")) {
         EXPECT_EQ(js["horizons"], jv["horizons"]);
       }
     }
