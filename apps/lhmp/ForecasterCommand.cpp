@@ -141,6 +141,7 @@ void run(const TrainForecasterArgs& a) {
     for (const double t : h.map_times_s) times += (times.empty() ? "" : ", ") + formatNumber(t);
     info() << "train-forecaster: mixture of " << h.modes << " modes"
            << (h.laplace() ? " (Laplace density)" : "")
+           << (h.correlated() ? " (correlated density)" : "")
            << (h.point_head ? ", an L1 point head" : "") << "; map "
            << (a.zero_map ? std::string("inputs set to zero (ablation)")
                           : a.map.path + " (" + h.map_type + ")")
@@ -372,8 +373,10 @@ void addForecasterCommand(CLI::App& app) {
                 "Mixture: start the modes from PyTorch's initialisation only, not on k-means "
                 "anchors of the training futures (the models before 2026-12-24)");
   cmd->add_option("--density", args->density,
-                  "Mixture: the modes' per-step density, gaussian (default) | laplace (two 1-D "
-                  "Laplace densities of one scale: an L1-like fit, robust to heavy tails)");
+                  "Mixture: the modes' density, gaussian (default) | laplace (two 1-D Laplace "
+                  "densities of one scale per step: an L1-like fit, robust to heavy tails) | "
+                  "correlated (Gaussian steps plus a learned per-step loading on one latent offset "
+                  "shared by a draw's steps: coherent draws; one step's spread sqrt(b^2 + s^2))");
   cmd->add_flag("--point-head", args->point_head,
                 "Mixture (the default): an auxiliary point head, H offsets trained by the L1 loss "
                 "beside the NLL, served as the point forecast (point_prediction: model)");

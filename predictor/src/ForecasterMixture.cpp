@@ -1,7 +1,7 @@
 // The map-conditioned forecaster's parts (Forecaster.hpp; docs/forecaster.md): the fixed-size
 // encoding of the map's answers along the constant-velocity extrapolation, the mixture-of-modes
-// NLL with its gradient (Gaussian or Laplace modes), the point prediction, draws and the exact
-// NLL at a step.
+// NLL with its gradient (Gaussian, Laplace or correlated modes), the point prediction, draws and
+// the exact NLL at a step.
 
 #include <algorithm>
 #include <cmath>
@@ -30,12 +30,98 @@ T sign(T v) {
   return T(v > T(0)) - T(v < T(0));
 }
 
+// The correlated density's mixture NLL (Forecaster.hpp, kCorrelated), accumulated in double
+// whatever T (the sums over the horizon cancel: Σ w r² − P² / D is small where the loadings
+// explain the residuals), its gradient added to grad in T. Per coordinate the covariance over the
+// reached steps is C = diag(s²) + b bᵀ; by the matrix determinant lemma and Woodbury's identity
+// log det C = Σ log s² + log D and rᵀ C⁻¹ r = Σ w r² − P² / D.
+template <class T>
+T correlatedNll(const T* out, const float* target, const float* mask, int K, int H, T* grad,
+                int loadings_at) {
+  thread_local std::vector<double> a, dk, px, py, spread;
+  a.resize(K);
+  dk.resize(K);
+  px.resize(K);
+  py.resize(K);
+  spread.resize(static_cast<std::size_t>(K) * H);
+  const T* logits = out + 3 * H * K;
+  const T* loads = out + loadings_at;
+  double lmax = static_cast<double>(logits[0]);
+  for (int k = 1; k < K; ++k) lmax = std::max(lmax, static_cast<double>(logits[k]));
+  double lse = 0;
+  for (int k = 0; k < K; ++k) lse += std::exp(static_cast<double>(logits[k]) - lmax);
+  lse = lmax + std::log(lse);
+  for (int k = 0; k < K; ++k) {
+    const T* mu = out + 3 * H * k;
+    const T* u = mu + 2 * H;
+    const T* b = loads + H * k;
+    double* sk = spread.data() + static_cast<std::size_t>(k) * H;
+    double n = 0, log_s2 = 0, d = 1, p_x = 0, p_y = 0, wr2 = 0;
+    for (int i = 0; i < H; ++i) {
+      if (!(mask[2 * i] > 0.f)) continue;
+      const double s = kMinSpread + softplus(static_cast<double>(u[i]));
+      sk[i] = s;
+      const double w = 1 / (s * s), bi = static_cast<double>(b[i]);
+      const double rx = static_cast<double>(target[2 * i]) - static_cast<double>(mu[2 * i]);
+      const double ry = static_cast<double>(target[2 * i + 1]) - static_cast<double>(mu[2 * i + 1]);
+      n += 1;
+      log_s2 += 2 * std::log(s);
+      d += bi * bi * w;
+      p_x += bi * w * rx;
+      p_y += bi * w * ry;
+      wr2 += w * (rx * rx + ry * ry);
+    }
+    dk[k] = d;
+    px[k] = p_x;
+    py[k] = p_y;
+    a[k] = static_cast<double>(logits[k]) - lse -
+           (n * kLog2Pi + log_s2 + std::log(d) + 0.5 * (wr2 - (p_x * p_x + p_y * p_y) / d));
+  }
+  double amax = a[0];
+  for (int k = 1; k < K; ++k) amax = std::max(amax, a[k]);
+  double z = 0;
+  for (int k = 0; k < K; ++k) z += std::exp(a[k] - amax);
+  const double log_lik = amax + std::log(z);
+  if (grad) {
+    for (int k = 0; k < K; ++k) {
+      const double r = std::exp(a[k] - log_lik);                         // responsibility
+      const double pi = std::exp(static_cast<double>(logits[k]) - lse);  // weight
+      grad[3 * H * K + k] += static_cast<T>(pi - r);
+      const T* mu = out + 3 * H * k;
+      const T* u = mu + 2 * H;
+      const T* b = loads + H * k;
+      const double* sk = spread.data() + static_cast<std::size_t>(k) * H;
+      T* gmu = grad + 3 * H * k;
+      T* gu = gmu + 2 * H;
+      T* gb = grad + loadings_at + H * k;
+      const double d = dk[k], p_x = px[k], p_y = py[k], pp = p_x * p_x + p_y * p_y;
+      for (int i = 0; i < H; ++i) {
+        if (!(mask[2 * i] > 0.f)) continue;
+        const double s = sk[i], w = 1 / (s * s), bi = static_cast<double>(b[i]);
+        const double rx = static_cast<double>(target[2 * i]) - static_cast<double>(mu[2 * i]);
+        const double ry =
+            static_cast<double>(target[2 * i + 1]) - static_cast<double>(mu[2 * i + 1]);
+        gmu[2 * i] += static_cast<T>(r * (-w * rx + p_x * bi * w / d));
+        gmu[2 * i + 1] += static_cast<T>(r * (-w * ry + p_y * bi * w / d));
+        gb[i] += static_cast<T>(
+            r * (2 * bi * w / d - (p_x * rx + p_y * ry) * w / d + pp * bi * w / (d * d)));
+        const double ex = rx - p_x * bi / d, ey = ry - p_y * bi / d;
+        const double g_w = -1 / w + bi * bi / d + 0.5 * (ex * ex + ey * ey);
+        // w = s⁻², dw/ds = −2 s⁻³, ds/du = sigmoid(u)
+        gu[i] += static_cast<T>(r * g_w * (-2 / (s * s * s)) * sigmoid(static_cast<double>(u[i])));
+      }
+    }
+  }
+  return static_cast<T>(-log_lik);
+}
+
 }  // namespace
 
 ForecasterDensity parseForecasterDensity(const std::string& name, const std::string& key) {
   if (name == "gaussian") return ForecasterDensity::kGaussian;
   if (name == "laplace") return ForecasterDensity::kLaplace;
-  throw InvalidArgument(key + " = '" + name + "'; must be one of: gaussian, laplace");
+  if (name == "correlated") return ForecasterDensity::kCorrelated;
+  throw InvalidArgument(key + " = '" + name + "'; must be one of: gaussian, laplace, correlated");
 }
 
 void mapFeatures(const ForecasterHeader& h, const MapOfDynamics* map, const TrajectoryPoint* obs,
@@ -77,7 +163,10 @@ void mapFeatures(const ForecasterHeader& h, const MapOfDynamics* map, const Traj
 
 template <class T>
 T mixtureNll(const T* out, const float* target, const float* mask, int K, int H, T* grad,
-             ForecasterDensity density) {
+             ForecasterDensity density, int loadings_at) {
+  if (density == ForecasterDensity::kCorrelated)
+    return correlatedNll(out, target, mask, K, H, grad,
+                         loadings_at < 0 ? 3 * H * K + K : loadings_at);
   const bool laplace = density == ForecasterDensity::kLaplace;
   // Per mode k: offsets out[k·3H + 2i, +1], spread σ = σ_min + softplus(u), u = out[k·3H + 2H + i];
   // logits out[3HK + k]. Each reached step's σ is computed once and kept for the gradient (the
@@ -144,9 +233,9 @@ T mixtureNll(const T* out, const float* target, const float* mask, int K, int H,
 }
 
 template double mixtureNll<double>(const double*, const float*, const float*, int, int, double*,
-                                   ForecasterDensity);
+                                   ForecasterDensity, int);
 template float mixtureNll<float>(const float*, const float*, const float*, int, int, float*,
-                                 ForecasterDensity);
+                                 ForecasterDensity, int);
 
 template <class T>
 T pointHeadL1(const T* point, const float* target, const float* mask, int H, T weight, T* grad) {
@@ -166,7 +255,8 @@ template double pointHeadL1<double>(const double*, const float*, const float*, i
                                     double*);
 template float pointHeadL1<float>(const float*, const float*, const float*, int, float, float*);
 
-MixtureForecast decodeMixture(const float* out, int K, int H, ForecasterDensity density) {
+MixtureForecast decodeMixture(const float* out, int K, int H, ForecasterDensity density,
+                              int loadings_at) {
   MixtureForecast f;
   f.density = density;
   f.weights.resize(K);
@@ -182,14 +272,27 @@ MixtureForecast decodeMixture(const float* out, int K, int H, ForecasterDensity 
       f.means[k][i] = Eigen::Vector2d(out[3 * H * k + 2 * i], out[3 * H * k + 2 * i + 1]);
       f.spreads[k][i] = kMinSpread + softplus(static_cast<double>(out[3 * H * k + 2 * H + i]));
     }
+  if (density == ForecasterDensity::kCorrelated) {
+    const float* loads = out + (loadings_at < 0 ? 3 * H * K + K : loadings_at);
+    f.loadings.assign(K, std::vector<double>(H));
+    for (int k = 0; k < K; ++k)
+      for (int i = 0; i < H; ++i) f.loadings[k][i] = loads[H * k + i];
+  }
   return f;
+}
+
+double MixtureForecast::marginalSpread(std::size_t k, int step) const {
+  const double s = spreads[k][step];
+  if (density != ForecasterDensity::kCorrelated) return s;
+  const double b = loadings[k][step];
+  return std::sqrt(b * b + s * s);
 }
 
 double MixtureForecast::nllAt(int step, const Eigen::Vector2d& offset) const {
   double best = -1e300;
   std::vector<double> l(weights.size());
   for (std::size_t k = 0; k < weights.size(); ++k) {
-    const double s = spreads[k][step];
+    const double s = marginalSpread(k, step);
     if (density == ForecasterDensity::kLaplace)
       l[k] = std::log(weights[k]) - 2 * (kLog2 + std::log(s)) -
              (offset - means[k][step]).lpNorm<1>() / s;

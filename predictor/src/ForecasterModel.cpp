@@ -160,8 +160,9 @@ ForecasterHeader parseHeader(const Json& j, const std::string& path) {
     h.map_zero = field<bool>(j, "map_zero", path);
     if (j.contains("density")) {
       h.density = field<std::string>(j, "density", path);
-      if (h.density != "gaussian" && h.density != "laplace")
-        bad(path, 3, "field 'density' = '" + h.density + "'; must be one of: gaussian, laplace");
+      if (h.density != "gaussian" && h.density != "laplace" && h.density != "correlated")
+        bad(path, 3,
+            "field 'density' = '" + h.density + "'; must be one of: gaussian, laplace, correlated");
     }
     if (j.contains("point_head")) h.point_head = field<bool>(j, "point_head", path);
   } else if (j.contains("density")) {
@@ -350,10 +351,13 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
   p.start = obs.start;
   const TrajectoryPoint& last = obs.observed.back();
   if (h.mixture()) {
-    const bool laplace = h.laplace();
-    auto f = std::make_shared<MixtureForecast>(
-        decodeMixture(y.data(), h.modes, h.horizon_steps,
-                      laplace ? ForecasterDensity::kLaplace : ForecasterDensity::kGaussian));
+    const bool laplace = h.laplace(), correlated = h.correlated();
+    auto f = std::make_shared<MixtureForecast>(decodeMixture(y.data(), h.modes, h.horizon_steps,
+                                                             laplace ? ForecasterDensity::kLaplace
+                                                             : correlated
+                                                                 ? ForecasterDensity::kCorrelated
+                                                                 : ForecasterDensity::kGaussian,
+                                                             h.loadings_offset()));
     std::discrete_distribution<int> pick(f->weights.begin(), f->weights.end());
     std::normal_distribution<double> n01(0.0, 1.0);
     std::exponential_distribution<double> e1(1.0);
@@ -362,12 +366,22 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
     for (int r = 0; r < options_.num_rollouts; ++r) {
       const int k = pick(rng);
       Rollout ro;
+      // correlated: the draw's shared latent offset a ~ N(0, I) (drawn before its steps)
+      double ax = 0, ay = 0;
+      if (correlated) {
+        ax = n01(rng);
+        ay = n01(rng);
+      }
       for (int i = 0; i < h.horizon_steps; ++i) {
         Rollout::Point q;
         q.t_s = obs.start.t_s + (i + 1) * h.dt_s;
         const double s = f->spreads[k][i];
         q.x_m = last.x_m + f->means[k][i].x() + s * noise();
         q.y_m = last.y_m + f->means[k][i].y() + s * noise();
+        if (correlated) {
+          q.x_m += f->loadings[k][i] * ax;
+          q.y_m += f->loadings[k][i] * ay;
+        }
         ro.points.push_back(q);
       }
       p.rollouts.push_back(std::move(ro));
@@ -381,7 +395,10 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
     const Eigen::Vector2d origin(last.x_m, last.y_m);
     auto modes = std::make_shared<MixtureModes>();
     modes->weights = f->weights;
-    modes->spreads = f->spreads;
+    modes->spreads = f->spreads;  // one step's marginal spread (correlated: √(b² + σ²))
+    if (correlated)
+      for (std::size_t k = 0; k < f->spreads.size(); ++k)
+        for (int i = 0; i < h.horizon_steps; ++i) modes->spreads[k][i] = f->marginalSpread(k, i);
     modes->laplace = laplace;
     for (const auto& mean : f->means) {
       modes->means.emplace_back();

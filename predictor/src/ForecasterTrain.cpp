@@ -1,10 +1,10 @@
 // Training of the learned forecasters (Forecaster.hpp; docs/forecaster.md): Adam on shuffled
-// mini-batches of the masked L1 loss (mlp) or the mixture's NLL (mixture; Gaussian or Laplace
-// modes; plus the point head's L1 where it has one), data-parallel over a persistent worker pool
-// (the batch in one contiguous chunk per thread, each chunk's gradient in its own buffer, the
-// buffers summed in chunk order: deterministic for a seed and thread count), a checkpoint after
-// every epoch. Per batch: one hand-over to the workers (forward, loss, backward), then the
-// gradient sum and Adam on the calling thread.
+// mini-batches of the masked L1 loss (mlp) or the mixture's NLL (mixture; Gaussian, Laplace or
+// correlated modes; plus the point head's L1 where it has one), data-parallel over a persistent
+// worker pool (the batch in one contiguous chunk per thread, each chunk's gradient in its own
+// buffer, the buffers summed in chunk order: deterministic for a seed and thread count), a
+// checkpoint after every epoch. Per batch: one hand-over to the workers (forward, loss, backward),
+// then the gradient sum and Adam on the calling thread.
 
 #include <algorithm>
 #include <chrono>
@@ -154,6 +154,7 @@ ForecasterModel trainForecaster(ForecasterHeader header,
   if (mixture && !header.map_zero && (!maps || !maps->map))
     throw InvalidArgument("the mixture forecaster needs a map (or map inputs set to zero)");
   const int K = header.modes, H = header.horizon_steps;
+  const int loadings_at = header.loadings_offset();  // the correlated density's loadings
   header.widths = {header.input_dim()};
   for (int l = 0; l < opt.hidden_layers; ++l) header.widths.push_back(opt.hidden_width);
   header.widths.push_back(header.output_dim());
@@ -288,8 +289,8 @@ ForecasterModel trainForecaster(ForecasterHeader header,
           const float* mk = maskOf(idx);
           if (mixture) {
             t.d_out.col(c).setZero();
-            loss +=
-                mixtureNll<float>(y.col(c).data(), tg, mk, K, H, t.d_out.col(c).data(), density);
+            loss += mixtureNll<float>(y.col(c).data(), tg, mk, K, H, t.d_out.col(c).data(), density,
+                                      loadings_at);
             if (header.point_head)
               loss += pointHeadL1<float>(y.col(c).data() + 3 * H * K + K, tg, mk, H,
                                          static_cast<float>(kPointHeadWeight),

@@ -38,6 +38,7 @@ std::string reprOf(const ForecasterHandle& f) {
   if (h.mixture()) {
     s << " modes=" << h.modes;
     if (h.laplace()) s << " density=laplace";
+    if (h.correlated()) s << " density=correlated";
     if (h.point_head) s << " point_head";
     if (h.map_zero)
       s << " map=zero (ablation)";
@@ -364,7 +365,8 @@ void bindForecaster(py::module_& m) {
         "data); scale_bounds: (x_min, x_max, y_min, y_max); out: model file (checkpoint: "
         "OUT.ckpt unless given); mode_anchors=False: the mixture's modes from PyTorch's "
         "initialisation only (CLI --no-mode-anchors); density: the mixture's mode density, "
-        "'gaussian' (default) or 'laplace' (CLI --density); point_head: the mixture's auxiliary "
+        "'gaussian' (default), 'laplace' or 'correlated' (CLI --density); point_head: the "
+        "mixture's auxiliary "
         "L1 point head, served as the point forecast (None: True for the mixture; False: CLI "
         "--no-point-head, the most likely mode, the models before 2026-12-24). Returns a "
         "ForecasterTrainResult");

@@ -173,7 +173,7 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
             json,
         "reads no map");
   fails("train-forecaster --zero-map-inputs --density cauchy" + data + " --out " + model,
-        "--density = 'cauchy'; must be one of: gaussian, laplace");
+        "--density = 'cauchy'; must be one of: gaussian, laplace, correlated");
   fails("train-forecaster --kind mlp --density laplace" + data + " --out " + model,
         "--density: the map-free MLP (--kind mlp) has no mode density");
   fails("train-forecaster --kind mlp --point-head" + data + " --out " + model,

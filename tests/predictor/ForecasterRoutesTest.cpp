@@ -1,7 +1,7 @@
 // The map-conditioned mixture on a synthetic world of two known routes (issue 40): about half its
 // weight on each route, one mode on each, with the modes started on k-means anchors of the
 // training futures (ForecasterTraining::mode_anchors), and the collapse onto one wide mode
-// without them.
+// without them; the same with Laplace and with correlated modes.
 
 #include <gtest/gtest.h>
 
@@ -72,10 +72,9 @@ TwoRouteFit fitTwoRoutes(bool anchors, const std::string& density = "gaussian") 
   o.observed.assign(data[0].points.begin(), data[0].points.begin() + 4);
   o.start.t_s = o.observed[3].t_s;
   const Eigen::MatrixXf y = testing::rawForecast(*model, o);
-  TwoRouteFit f{
-      decodeMixture(y.data(), h.modes, h.horizon_steps,
-                    h.laplace() ? ForecasterDensity::kLaplace : ForecasterDensity::kGaussian),
-      {}};
+  TwoRouteFit f{decodeMixture(y.data(), h.modes, h.horizon_steps,
+                              parseForecasterDensity(h.density, "density"), h.loadings_offset()),
+                {}};
   Rng rng(3);
   f.prediction = pred.predictObserved(o, rng);
   return f;
@@ -86,7 +85,7 @@ void expectTwoRoutes(const TwoRouteFit& f) {
   ASSERT_EQ(m.weights.size(), 2u);
   for (int k = 0; k < 2; ++k)
     std::printf("      mode %d: weight %.3f, step 20 at (%.2f, %.2f), spread %.2f m\n", k,
-                m.weights[k], m.means[k][19].x(), m.means[k][19].y(), m.spreads[k][19]);
+                m.weights[k], m.means[k][19].x(), m.means[k][19].y(), m.marginalSpread(k, 19));
   // About half the weight on each mode, and one mode on each route: at step 20 (t 23) the routes
   // are at (13, ±10) (the observed offset from the last point (3, 0) is (10, ±10)).
   for (const double w : m.weights) {
@@ -99,7 +98,7 @@ void expectTwoRoutes(const TwoRouteFit& f) {
     EXPECT_NEAR(m.means[k][19].x(), 10.0, 1.0) << "mode " << k;
     EXPECT_NEAR(m.means[k][19].y(), 10.0 * sign, 1.0) << "mode " << k;
     EXPECT_NEAR(m.means[k][9].x(), 10.0, 1.0) << "mode " << k;  // t 13: the corner
-    EXPECT_LT(m.spreads[k][19], 2.0) << "mode " << k;
+    EXPECT_LT(m.marginalSpread(k, 19), 2.0) << "mode " << k;
   }
   const Prediction& p = f.prediction;
   ASSERT_EQ(p.rollouts.size(), 400u);
@@ -126,6 +125,15 @@ TEST(ForecasterMixture, TwoRoutesGetAboutHalfTheWeightEach) { expectTwoRoutes(fi
 TEST(ForecasterMixture, TwoRoutesGetAboutHalfTheWeightEachWithLaplaceModes) {
   const TwoRouteFit f = fitTwoRoutes(true, "laplace");
   EXPECT_EQ(f.forecast.density, ForecasterDensity::kLaplace);
+  expectTwoRoutes(f);
+}
+
+// The same with correlated modes (`--density correlated`: a loading per step on one latent offset
+// shared by a draw's steps).
+TEST(ForecasterMixture, TwoRoutesGetAboutHalfTheWeightEachWithCorrelatedModes) {
+  const TwoRouteFit f = fitTwoRoutes(true, "correlated");
+  EXPECT_EQ(f.forecast.density, ForecasterDensity::kCorrelated);
+  ASSERT_EQ(f.forecast.loadings.size(), 2u);
   expectTwoRoutes(f);
 }
 

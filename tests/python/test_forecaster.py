@@ -69,6 +69,20 @@ def test_python_trains_the_cli_model(models, cli):
     assert lap.forecaster.header["density"] == "laplace"
     assert b'"density"' in laplace and b'"density"' not in (d / "py_mix.lhmpf").read_bytes()
     assert models["py_mix"].forecaster.header["density"] == "gaussian"
+    # Correlated modes (density='correlated', CLI --density correlated): the same bytes, the header
+    # says so, H · K more outputs (the loadings) than the Gaussian model.
+    cor = lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                                scale_bounds=BOUNDS, epochs=2, threads=2, seed=5,
+                                density="correlated", out=str(d / "py_mix_correlated.lhmpf"))
+    cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, *SETTINGS, "--density",
+        "correlated", "--out", d / "cli_mix_correlated.lhmpf")
+    correlated = (d / "py_mix_correlated.lhmpf").read_bytes()
+    assert correlated == (d / "cli_mix_correlated.lhmpf").read_bytes()
+    assert cor.forecaster.header["density"] == "correlated"
+    gh = models["py_mix"].forecaster.header
+    assert cor.forecaster.header["widths"][-1] == (gh["widths"][-1]
+                                                   + gh["modes"] * gh["horizon_steps"])
+    assert "density=correlated" in repr(cor.forecaster)
     # The point head is the mixture's default; point_head=False is the CLI's --no-point-head.
     assert models["py_mix"].forecaster.header["point_head"] is True
     lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
@@ -225,7 +239,7 @@ def test_training_refusals(models, tmp_path):
         lhmp.train_forecaster(data, kind="mlp", scale_bounds=(5, 1, 0, 1))
     with pytest.raises(lhmp.InvalidArgument, match="mode_anchors: the MLP"):
         lhmp.train_forecaster(data, kind="mlp", mode_anchors=False)
-    with pytest.raises(lhmp.InvalidArgument, match="density = 'cauchy'; must be one of: gaussian, laplace"):
+    with pytest.raises(lhmp.InvalidArgument, match="density = 'cauchy'; must be one of: gaussian, laplace, correlated"):
         lhmp.train_forecaster(data, map=models["cliff"], density="cauchy")
     with pytest.raises(lhmp.InvalidArgument, match="density: the map-free MLP"):
         lhmp.train_forecaster(data, kind="mlp", density="laplace")

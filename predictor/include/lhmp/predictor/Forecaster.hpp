@@ -15,9 +15,11 @@
 // encoding per point: mapFeatures) at the last position and along the constant-velocity
 // extrapolation at map_times_s, and outputs K modes (H offsets and H spreads each) and K weights,
 // trained by the exact NLL of the reached future (mixtureNll) under the mode density of
-// header.density: an isotropic Gaussian per step (gaussian, the default) or a product of two 1-D
+// header.density: an isotropic Gaussian per step (gaussian, the default), a product of two 1-D
 // Laplace densities of one scale per step (laplace; with K = 1 and a fixed scale its NLL is the
-// peer's L1 loss up to constants).
+// peer's L1 loss up to constants), or an isotropic Gaussian per step plus a loading per step on
+// one latent offset shared by all steps of a draw (correlated: y_i = μ_i + b_i a + s_i ε_i,
+// a, ε_i ~ N(0, I), coherent draws; H · K more outputs, the loadings, after all others).
 //
 // The network is an lhmp::nn::Mlp (Linear → ReLU → … → Linear) with PyTorch's default
 // initialisation.
@@ -60,9 +62,9 @@ struct ForecasterHeader {
   int modes = 0;                  ///< mixture: K trajectory modes
   std::vector<double> map_times_s;  ///< mixture: map queried at last + v τ, t + τ for these τ
   bool map_zero = false;            ///< mixture: map inputs set to 0 (the ablation; no map read)
-  /// mixture: the modes' per-step density, "gaussian" or "laplace" (ForecasterDensity). Files
+  /// mixture: the modes' density, "gaussian", "laplace" or "correlated" (ForecasterDensity). Files
   /// without the field are gaussian (the models before 2026-12-24); the field is written for
-  /// laplace only, so a gaussian model's file is the one earlier builds wrote.
+  /// laplace and correlated only, so a gaussian model's file is the one earlier builds wrote.
   std::string density = "gaussian";
   /// mixture: an auxiliary point head, H more offsets after the logits trained by the masked L1
   /// loss beside the NLL (pointHeadL1); it is the served point forecast (Prediction::point). Files
@@ -70,12 +72,18 @@ struct ForecasterHeader {
   bool point_head = false;
   bool mixture() const { return kind == "mixture"; }
   bool laplace() const { return density == "laplace"; }
+  bool correlated() const { return density == "correlated"; }
+  /// The index of the first of the correlated density's K · H loadings in the output (after the
+  /// modes, the logits and the point head: the other densities' layout is unchanged).
+  int loadings_offset() const {
+    return modes * 3 * horizon_steps + modes + (point_head ? 2 * horizon_steps : 0);
+  }
   int input_dim() const {
     return 2 + 2 * (observe_points - 1) + 2 +
            (mixture() ? static_cast<int>(map_times_s.size()) * kMapFeaturesPerPoint : 0);
   }
   int output_dim() const {
-    return mixture() ? modes * 3 * horizon_steps + modes + (point_head ? 2 * horizon_steps : 0)
+    return mixture() ? loadings_offset() + (correlated() ? modes * horizon_steps : 0)
                      : 2 * horizon_steps;
   }
   int output_dim_targets() const { return 2 * horizon_steps; }  ///< targets and mask per window
@@ -90,10 +98,15 @@ inline constexpr double kMinSpread = 0.05;
 
 /// The mixture modes' per-step density of an offset y around the mode's μ with spread s:
 ///   kGaussian: N(y; μ, s² I), NLL log 2π + 2 log s + |y − μ|² / (2 s²);
-///   kLaplace:  Laplace(y_x; μ_x, s) Laplace(y_y; μ_y, s), NLL 2 log 2s + (|Δx| + |Δy|) / s.
-enum class ForecasterDensity { kGaussian, kLaplace };
-/// "gaussian" | "laplace"; throws InvalidArgument "KEY = 'value'; must be one of: gaussian,
-/// laplace" otherwise.
+///   kLaplace:  Laplace(y_x; μ_x, s) Laplace(y_y; μ_y, s), NLL 2 log 2s + (|Δx| + |Δy|) / s;
+///   kCorrelated: over the reached steps jointly, per coordinate c (x, y independent) N(μ_c,
+///     C = b bᵀ + diag(s²)), b the mode's per-step loadings on one shared latent offset: with
+///     w_i = 1/s_i², D = 1 + Σ b_i² w_i, r_ci = y_ci − μ_ci, P_c = Σ b_i w_i r_ci, NLL
+///     n log 2π + Σ log s_i² + log D + ½ Σ_c (Σ w_i r_ci² − P_c² / D); one step's marginal is
+///     N(μ_i, (b_i² + s_i²) I).
+enum class ForecasterDensity { kGaussian, kLaplace, kCorrelated };
+/// "gaussian" | "laplace" | "correlated"; throws InvalidArgument "KEY = 'value'; must be one of:
+/// gaussian, laplace, correlated" otherwise.
 ForecasterDensity parseForecasterDensity(const std::string& name, const std::string& key);
 
 /// The map features of one window (map_times_s.size() × kMapFeatures values): velocity v from the
@@ -104,10 +117,13 @@ void mapFeatures(const ForecasterHeader& header, const MapOfDynamics* map,
 /// The NLL of one window's reached future under the mixture output `out` (K modes × 3H then K
 /// logits; mode k: offsets [x1, y1, …] then H spread parameters u): −log Σ_k π_k Π_i p(y_i; μ_ki,
 /// s_ki) over the steps with mask > 0, p the density (Gaussian N(μ, s² I) by default, or the
-/// product of two Laplace densities of scale s). Adds d(NLL)/d(out) to grad when not null.
+/// product of two Laplace densities of scale s); kCorrelated: −log Σ_k π_k p_k(y) with p_k the
+/// joint density of the reached steps (ForecasterDensity), the loadings b_ki at out[loadings_at +
+/// k H + i] (loadings_at < 0: 3HK + K, right after the logits; a model with a point head has them
+/// at header.loadings_offset()). Adds d(NLL)/d(out) to grad when not null.
 template <class T>
 T mixtureNll(const T* out, const float* target, const float* mask, int K, int H, T* grad,
-             ForecasterDensity density = ForecasterDensity::kGaussian);
+             ForecasterDensity density = ForecasterDensity::kGaussian, int loadings_at = -1);
 
 /// The auxiliary point head's loss: weight · Σ |Δx| + |Δy| over the reached steps (mask > 0) of
 /// the H offsets `point` ([x1, y1, …], out + 3HK + K of the mixture output); adds its gradient
@@ -122,15 +138,22 @@ struct MixtureForecast {
   std::vector<double> weights;                      ///< π_k
   std::vector<std::vector<Eigen::Vector2d>> means;  ///< [k][step]
   std::vector<std::vector<double>> spreads;         ///< σ_k,step (Laplace: the scale b) [m]
+  /// correlated: b_k,step, the loadings on the shared latent offset [m] (empty otherwise)
+  std::vector<std::vector<double>> loadings;
   ForecasterDensity density = ForecasterDensity::kGaussian;
-  /// −log Σ_k π_k p(offset; μ_k,step, s_k,step), the exact NLL of a position at one step.
+  /// The spread of one step's marginal: σ_k,step, or √(b² + σ²) for the correlated density.
+  double marginalSpread(std::size_t k, int step) const;
+  /// −log Σ_k π_k p(offset; μ_k,step, s_k,step), the exact NLL of a position at one step (the
+  /// correlated density: its marginal N(μ, (b² + σ²) I)).
   double nllAt(int step, const Eigen::Vector2d& offset) const;
   std::size_t mostLikelyMode() const;
   /// Σ_k π_k μ_k,step: the mixture's mean offset at a step.
   Eigen::Vector2d meanAt(int step) const;
 };
+/// loadings_at: as mixtureNll's (kCorrelated only).
 MixtureForecast decodeMixture(const float* out, int K, int H,
-                              ForecasterDensity density = ForecasterDensity::kGaussian);
+                              ForecasterDensity density = ForecasterDensity::kGaussian,
+                              int loadings_at = -1);
 
 /// The input of one window (header.input_dim() values) from its observed points
 /// (header.observe_points of them, sorted by time).
@@ -226,7 +249,8 @@ ForecasterModel loadForecaster(const std::string& path);
 /// throws InvalidArgument. options() carries the model's dt and horizon.
 ///   mlp: one rollout, the MLP's H offsets added to the last observed position (steps t + i Δt);
 ///   mixture: `rollouts` independent draws from the mixture (a mode by its weight, then every
-///   step μ + σ N(0, I); laplace: μ + b (L_x, L_y), L independent standard Laplace draws),
+///   step μ + σ N(0, I); laplace: μ + b (L_x, L_y), L independent standard Laplace draws;
+///   correlated: one a ~ N(0, I) per draw, then every step μ + b a + σ N(0, I)),
 ///   Prediction::point the most likely mode's mean (with a point head: the head's offsets) and
 ///   Prediction::nll_at the exact NLL. The map
 ///   must be the one the model was trained with (the caller checks its hash).

@@ -270,7 +270,8 @@ struct Rollout {
 struct MixtureModes {
   std::vector<double> weights;                      ///< π_k, summing to 1
   std::vector<std::vector<Eigen::Vector2d>> means;  ///< [k][step]: absolute positions [m], 1..H
-  std::vector<std::vector<double>> spreads;  ///< [k][step]: σ_k,i (laplace: the scale b) [m]
+  /// [k][step]: σ_k,i (laplace: the scale b; correlated: one step's marginal √(b² + σ²)) [m]
+  std::vector<std::vector<double>> spreads;
   bool laplace = false;  ///< per-axis Laplace densities instead of isotropic Gaussians
 };
 
