@@ -344,6 +344,46 @@ TEST(ForecasterCorrelated, NllAtIsTheMarginalMixtureDensityOfTwoModes) {
   }
 }
 
+// forecaster.spread_scale c multiplies the served s and b alike: one step's marginal spread is
+// c √(b² + s²) and the draws' covariance between steps c² b_i b_j.
+TEST(ForecasterCorrelated, SpreadScaleMultipliesSpreadsAndLoadingsAlike) {
+  const int K = 1, H = 2;
+  const Layout L{K, H};
+  std::vector<float> out(L.size(), 0.f);
+  out[0] = 1.f;
+  out[2] = 2.f;
+  out[2 * H] = -1.f;  // s = 0.05 + softplus(−1)
+  out[2 * H + 1] = 0.5f;
+  out[L.loads()] = 0.7f;
+  out[L.loads() + 1] = -1.5f;
+  const auto model = constantModel(K, H, out);
+  const double c = 2.0;
+  const int R = 40000;
+  const ForecasterPredictor scaled(model, nullptr, R, c), plain(model, nullptr, 1);
+  const Observation o = standing();
+  Rng rng(5);
+  const Prediction p = scaled.predictObserved(o, rng);
+  const Prediction q = plain.predictObserved(o, rng);
+  const MixtureForecast f = decodeMixture(out.data(), K, H, kCorrelated, L.loads());
+  for (int i = 0; i < H; ++i) {
+    EXPECT_NEAR(p.modes->spreads[0][i], c * f.marginalSpread(0, i), 1e-12) << i;
+    EXPECT_NEAR(q.modes->spreads[0][i], f.marginalSpread(0, i), 1e-12) << i;
+    const double v = c * c * f.marginalSpread(0, i) * f.marginalSpread(0, i);
+    const Eigen::Vector2d at(3.0, -1.0), d = at - Eigen::Vector2d(1.0, -2.0) - f.means[0][i];
+    EXPECT_NEAR(p.nll_at(i, at.x(), at.y()), std::log(2 * M_PI * v) + d.squaredNorm() / (2 * v),
+                1e-9)
+        << i;
+  }
+  double m0 = 0, m1 = 0, c01 = 0;
+  for (const auto& r : p.rollouts) {
+    m0 += r.points[0].x_m / R;
+    m1 += r.points[1].x_m / R;
+  }
+  for (const auto& r : p.rollouts) c01 += (r.points[0].x_m - m0) * (r.points[1].x_m - m1) / (R - 1);
+  const double want = c * c * 0.7 * -1.5;  // −4.2
+  EXPECT_NEAR(c01, want, 0.05 * std::abs(want));
+}
+
 std::string text(const fs::path& f) {
   std::ifstream in(f, std::ios::binary);
   std::stringstream ss;
