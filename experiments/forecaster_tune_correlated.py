@@ -9,6 +9,11 @@ Every model: seed 0, 2 threads, configs/atc/lhmp.yaml's grid, --scale-bounds -60
 point head on (today's default); scored with configs/atc/forecaster.yaml (k = 20, seed 42, point
 rule `model`). No test split is read (common.tuning refuses one).
 
+Chose (2026-12-24): nothing new; Gaussian modes stay the default and `--density correlated` an
+option. Correlated modes were not admissible: their KDE-NLL was 0.66-1.40 nats above Gaussian's at
+every horizon (limit 0.05), though their mean minADE20 ratio was 0.930 and their mean point-ADE
+ratio 0.996.
+
 The rule, fixed by the lead before any number existed:
   - candidates: the NeMo-map mixture, seed 0, point head on (today's default), point rule `model`:
     density gaussian (today's default) and density correlated;
