@@ -18,9 +18,11 @@ configs/atc/nemo.yaml --data .../*_train.csv.gz --out nemo_atc.nemo`). Runs, all
   pool, pool_occ (with FORECASTER, the mixture forecaster trained with --map NEMO_MAP on the same
                  training persons)   --map NEMO_MAP --forecaster FORECASTER
                  --config configs/atc/lhmp_pool.yaml, free space and with the walls
+  calibrated, calibrated_occ (with FORECASTER)   --map NEMO_MAP --forecaster FORECASTER
+                 --config configs/atc/lhmp_calibrated.yaml (the forecaster alone, spreads x 0.55)
 
-then `lhmp predict-plot --metric kde_coverage_50|kde_coverage_90` of nemo, cvm_noisy, cvm_raw and
-pool (the calibration curves), and the KDE pictures: one test window, the one whose NeMo KDE-NLL at
+then `lhmp predict-plot --metric kde_coverage_50|kde_coverage_90` of nemo, cvm_noisy, cvm_raw,
+pool and calibrated (the calibration curves), and the KDE pictures: one test window, the one whose NeMo KDE-NLL at
 30 s is the median over the windows covered at 30 s (a typical window, chosen by that rule before
 any picture was drawn), `lhmp predict --png --png-window I --png-horizon 10|30` for nemo and
 cvm_noisy. Writes OUT_DIR/atc_distribution.json (every run's horizons, the 60 s ratios, the
@@ -38,6 +40,7 @@ from experiments import common  # noqa: E402
 
 LHMP_YAML = "configs/atc/lhmp.yaml"
 POOL_YAML = "configs/atc/lhmp_pool.yaml"
+CALIBRATED_YAML = "configs/atc/lhmp_calibrated.yaml"
 NOISY = "configs/atc/lhmp_cvm_noisy.yaml"
 RAW = "configs/atc/lhmp_cvm_noisy_cvmnoise.yaml"
 OCC = "configs/atc/map.yaml"
@@ -67,7 +70,10 @@ def main():
     if len(sys.argv) > 4:
         runs["pool"] = ["--map", nemo_map, "--forecaster", os.path.abspath(sys.argv[4]),
                         "--config", POOL_YAML]
-    for name in [n for n in ("nemo", "cvm_det", "cvm_det_cols", "pool") if n in runs]:
+        runs["calibrated"] = ["--map", nemo_map, "--forecaster", os.path.abspath(sys.argv[4]),
+                              "--config", CALIBRATED_YAML]
+    for name in [n for n in ("nemo", "cvm_det", "cvm_det_cols", "pool", "calibrated")
+                 if n in runs]:
         runs[name + "_occ"] = runs[name] + ["--occupancy", OCC]
     res = {}
     for name, args in runs.items():
@@ -81,6 +87,7 @@ def main():
               ("cvm_raw", "noisy CVM cvm-noise sigma")]
     if "pool" in runs:
         curves.append(("pool", "pool (lhmp_pool.yaml)"))
+        curves.append(("calibrated", "forecaster x 0.55 (lhmp_calibrated.yaml)"))
     for level in ("50", "90"):
         common.run([lhmp, "predict-plot", "--json"] +
                    [os.path.join(out, n + ".json") for n, _ in curves] +
@@ -115,11 +122,11 @@ def main():
     ratios = {}
     for space in ("", "_occ"):
         for det in ("cvm_det", "cvm_det_cols"):
-            for name in [n for n in ("nemo", "pool") if n in runs]:
+            for name in [n for n in ("nemo", "pool", "calibrated") if n in runs]:
                 ratios["%s%s / %s%s" % (name, space, det, space)] = (
                     at(name + space, 60)["ade_mean"] / at(det + space, 60)["ade_mean"])
     paired = {}
-    for name in [n for n in ("nemo", "pool") if n in runs]:
+    for name in [n for n in ("nemo", "pool", "calibrated") if n in runs]:
         for base in ("cvm_noisy", "cvm_raw"):
             cmp = common.compare(
                 *(common.load_traj(os.path.join(out, n + ".csv"), "kde_nll") for n in (name, base)))

@@ -24,10 +24,22 @@ The rule, fixed before any of its numbers was seen:
   chosen: among the candidates meeting every cell, the lowest J (`lhmp calibrate`'s objective
     against the deterministic and the calibrated noisy CVM); if none meets every cell, the one
     with the fewest unmet cells (of 6 + 6 + 12), ties by J.
+Amended at 21:05 UTC on 2026-12-24, after the candidates above had been run with the default
+(Gaussian) forecaster and before any run of the following: the same pools and the forecaster alone
+with a second forecaster, FORECASTER2 (`lhmp train-forecaster --density correlated`, otherwise the
+same training; experiments/forecaster_tune_correlated.py's model), at the same four scales, are
+candidates too, under the same conditions and the same choice (the correlated density's marginals
+are wider than the Gaussian's on validation, which a spread scale may undo).
+
+Chose (2026-12-24): configs/atc/lhmp_calibrated.yaml, the Gaussian forecaster alone with
+forecaster.spread_scale 0.55: 3 unmet cells, all at 10 s (KDE-NLL 1.02 nats below the better
+noisy CVM, minADE20 0.88x, the 90 % region 0.74), J 1.017; its 50 % regions hold 45-56 % of the
+truths, its 90 % ones 74-83 %. Next: scale 0.7 (5 cells), the pools (6-8 cells, the sampler alone 9; share 0.25 at
+scale 1, configs/atc/lhmp_pool.yaml, J 0.922, 8), the correlated forecaster (at least 7).
 
 Usage:
   LHMP=build/apps/lhmp OUT=out/predictor_tune_spread NEMO=PATH.nemo FORECASTER=PATH.lhmpf \
-    experiments/predictor_tune_spread.py
+    [FORECASTER2=CORRELATED.lhmpf] experiments/predictor_tune_spread.py
 Writes OUT/spread.json (every candidate's scores and unmet cells) and OUT/spread.md (the table).
 """
 import os
@@ -40,6 +52,7 @@ common.tuning()
 LHMP, OUT = common.entry("out/predictor_tune_spread")
 NEMO = common.env("NEMO", os.path.join(OUT, "nemo_val.nemo"))
 FORECASTER = common.env("FORECASTER", os.path.join(OUT, "forecaster_val.lhmpf"))
+FORECASTER2 = os.environ.get("FORECASTER2")  # the correlated density's model (optional)
 SEEDS = ["42", "1", "2"]
 TRAIN = common.atc_files("train")
 FIT = common.persons("train", common.VALIDATION_MODULUS)
@@ -49,14 +62,14 @@ SCALES = [1.0, 0.85, 0.7, 0.55]
 KEYS = ("ade_mean", "ade_min_k", "kde_nll_mean", "kde_coverage_50", "kde_coverage_90")
 
 
-def config(name, share=None, scale=1.0):
+def config(name, share=None, scale=1.0, model=None):
     with open(os.path.join(common.ROOT, "configs/atc/lhmp.yaml")) as f:
         text = f.read()
     type_ = "mod" if share is None else "forecaster" if share >= 1 else "pool"
     text = common.set_key(text, "predictor.type", type_)
     if type_ == "forecaster":  # its own point forecast, as the pools' pool_point: model
         text = common.set_key(text, "evaluation.point_prediction", "model")
-    text = text.rstrip("\n") + "\nforecaster:\n  model: " + os.path.abspath(FORECASTER) + "\n"
+    text = text.rstrip("\n") + "\nforecaster:\n  model: " + os.path.abspath(model or FORECASTER) + "\n"
     if type_ == "pool":
         text += f"  pool_share: {share}\n  pool_point: model\n"
     if scale != 1.0:
@@ -106,6 +119,13 @@ def main():
         for c in SCALES:
             label = ("forecaster alone" if s >= 1 else f"pool {s:g}") + f", scale {c:g}"
             variants.append((label, config(f"share_{s:g}_scale_{c:g}", s, c)))
+    if FORECASTER2:
+        for s in SHARES:
+            for c in SCALES:
+                label = ("correlated forecaster alone" if s >= 1 else f"pool {s:g} correlated") + \
+                    f", scale {c:g}"
+                variants.append((label, config(f"corr_share_{s:g}_scale_{c:g}", s, c,
+                                               FORECASTER2)))
     results = []
     for label, cfg in variants:
         name = os.path.splitext(os.path.basename(cfg))[0]

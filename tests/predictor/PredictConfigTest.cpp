@@ -31,6 +31,25 @@ TEST(PredictConfig, AtcPoolIsTheAtcSamplerWithTheChosenPool) {
   EXPECT_EQ(toYaml(sampler), toYaml(pool));  // the two sampler sections stay the same
 }
 
+TEST(PredictConfig, AtcCalibratedIsTheAtcConfigWithTheTemperedForecaster) {
+  // configs/atc/lhmp_calibrated.yaml: configs/atc/lhmp.yaml's sections with predictor.type
+  // forecaster, the forecaster's own point forecast and the spread scale chosen on validation
+  // persons (experiments/predictor_tune_spread.py); the model is given on the command line.
+  const auto cal =
+      loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp_calibrated.yaml");
+  EXPECT_NO_THROW(cal.validate());
+  EXPECT_EQ(cal.type, PredictorType::kForecaster);
+  EXPECT_EQ(cal.evaluation.point_prediction, PointPrediction::kModel);
+  EXPECT_DOUBLE_EQ(cal.forecaster.spread_scale, 0.55);
+  EXPECT_TRUE(cal.forecaster.model.empty());
+  auto atc = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp.yaml");
+  atc.type = cal.type;
+  atc.forecaster = cal.forecaster;
+  atc.evaluation.point_prediction = cal.evaluation.point_prediction;
+  atc.key_lines = cal.key_lines;
+  EXPECT_EQ(toYaml(atc), toYaml(cal));  // every other setting is lhmp.yaml's
+}
+
 TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
   for (const char* name :
        {"configs/atc/lhmp.yaml", "configs/atc/lhmp_published.yaml",
