@@ -34,6 +34,7 @@ struct TrainForecasterArgs {
   bool zero_map = false;
   bool no_anchors = false;
   std::string density;                             // "": gaussian
+  std::string map_path;                            // "": setMixtureDefaults' (cv)
   bool point_head = false, no_point_head = false;  // the mixture's default: a point head
   std::string config_path;
   std::string out;
@@ -70,6 +71,11 @@ void run(const TrainForecasterArgs& a) {
     predictor::parseForecasterDensity(a.density, "--density");
     if (kind == "mlp")
       throw InvalidArgument("--density: the map-free MLP (--kind mlp) has no mode density");
+  }
+  if (!a.map_path.empty()) {
+    predictor::checkMapPath(a.map_path, "--map-path");
+    if (kind == "mlp")
+      throw InvalidArgument("--map-path: the map-free MLP (--kind mlp) reads no map");
   }
   if ((a.point_head || a.no_point_head) && kind == "mlp")
     throw InvalidArgument(std::string(a.point_head ? "--point-head" : "--no-point-head") +
@@ -126,6 +132,7 @@ void run(const TrainForecasterArgs& a) {
     if (!a.map_times_s.empty()) h.map_times_s = a.map_times_s;
     h.map_zero = a.zero_map;
     if (!a.density.empty()) h.density = a.density;
+    if (!a.map_path.empty()) h.map_path = a.map_path;
     if (a.no_point_head) h.point_head = false;
     if (!a.zero_map) {
       maps.map = a.map.load();
@@ -145,8 +152,10 @@ void run(const TrainForecasterArgs& a) {
            << (h.point_head ? ", an L1 point head" : "") << "; map "
            << (a.zero_map ? std::string("inputs set to zero (ablation)")
                           : a.map.path + " (" + h.map_type + ")")
-           << ", queried at the last position and along the constant velocity at [" << times
-           << "] s\n";
+           << ", queried at the last position and along "
+           << (h.flow_path() ? "the map's flow (map_path flow, with the path's offsets)"
+                             : "the constant velocity")
+           << " at [" << times << "] s\n";
     if (!a.zero_map)
       info() << "train-forecaster: "
              << (a.fold_maps.empty()
@@ -194,6 +203,7 @@ void setMixtureDefaults(predictor::ForecasterHeader& h) {
   h.map_zero = false;
   h.density = "gaussian";
   h.point_head = true;
+  h.map_path = "cv";
 }
 
 namespace {
@@ -377,6 +387,11 @@ void addForecasterCommand(CLI::App& app) {
                   "densities of one scale per step: an L1-like fit, robust to heavy tails) | "
                   "correlated (Gaussian steps plus a learned per-step loading on one latent offset "
                   "shared by a draw's steps: coherent draws; one step's spread sqrt(b^2 + s^2))");
+  cmd->add_option("--map-path", args->map_path,
+                  "Mixture: where the map is asked, cv (default: along the constant velocity, "
+                  "last + v tau) | flow (along the path the map's own flow leads to, the component "
+                  "nearest the current velocity every grid step; adds the path's offsets to the "
+                  "input)");
   cmd->add_flag("--point-head", args->point_head,
                 "Mixture (the default): an auxiliary point head, H offsets trained by the L1 loss "
                 "beside the NLL, served as the point forecast (point_prediction: model)");

@@ -6,7 +6,8 @@
 //   line 3  one JSON object: "file" ("model" | "checkpoint"), the header fields (kind, dt_s,
 //           observe_points, horizon_steps, bounds [x_min, x_max, y_min, y_max], time_mode,
 //           widths, map_type, map_hash, modes, map_times_s, map_zero; the mixture's "density"
-//           only where it is not gaussian), "params" (count) and "fnv" (FNV-1a of the float bytes);
+//           only where it is not gaussian, "point_head" only where true, "map_path" only where
+//           it is not cv), "params" (count) and "fnv" (FNV-1a of the float bytes);
 //           a checkpoint adds "epoch", "step" and "fingerprint"
 //   then    the float32 values, little-endian: the parameters (a checkpoint: parameters, Adam m,
 //           Adam v)

@@ -1,11 +1,15 @@
 // The map-conditioned forecaster's parts (Forecaster.hpp; docs/forecaster.md): the fixed-size
-// encoding of the map's answers along the constant-velocity extrapolation, the mixture-of-modes
+// encoding of the map's answers along the constant-velocity extrapolation or the flow-following
+// path (map_path), the mixture-of-modes
 // NLL with its gradient (Gaussian, Laplace or correlated modes), the point prediction, draws and
 // the exact NLL at a step.
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "lhmp/mod/Error.hpp"
@@ -124,40 +128,102 @@ ForecasterDensity parseForecasterDensity(const std::string& name, const std::str
   throw InvalidArgument(key + " = '" + name + "'; must be one of: gaussian, laplace, correlated");
 }
 
+void checkMapPath(const std::string& name, const std::string& key) {
+  if (name != "cv" && name != "flow")
+    throw InvalidArgument(key + " = '" + name + "'; must be one of: cv, flow");
+}
+
+namespace {
+
+// The nine numbers of one answered map point (Forecaster.hpp, kMapFeatures); f[0..8] stay 0 where
+// the map has no answer.
+void encodeAnswer(const std::optional<Mixture>& mix, float* f) {
+  if (!mix) return;
+  f[0] = 1.f;
+  std::vector<std::size_t> order(mix->components().size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) {
+    return mix->components()[i].weight > mix->components()[j].weight;
+  });
+  double mx = 0, my = 0;
+  for (const auto& c : mix->components()) {
+    mx += c.weight * c.mean(0) * std::cos(c.mean(1));
+    my += c.weight * c.mean(0) * std::sin(c.mean(1));
+  }
+  f[1] = static_cast<float>(mx);
+  f[2] = static_cast<float>(my);
+  for (std::size_t r = 0; r < 2 && r < order.size(); ++r) {
+    const auto& c = mix->components()[order[r]];
+    f[3 + 3 * r] = static_cast<float>(c.weight);
+    f[4 + 3 * r] = static_cast<float>(c.mean(0) * std::cos(c.mean(1)));
+    f[5 + 3 * r] = static_cast<float>(c.mean(0) * std::sin(c.mean(1)));
+  }
+}
+
+}  // namespace
+
 void mapFeatures(const ForecasterHeader& h, const MapOfDynamics* map, const TrajectoryPoint* obs,
                  float* out) {
   const int P = static_cast<int>(h.map_times_s.size());
-  std::fill(out, out + P * kMapFeatures, 0.f);
+  const int F = h.map_features_per_point();
+  std::fill(out, out + P * F, 0.f);
   if (!map || h.map_zero) return;
   const int m = h.observe_points;
   const TrajectoryPoint& a = obs[m - 2];
   const TrajectoryPoint& b = obs[m - 1];
   const double dt = b.t_s - a.t_s;
   const double vx = dt > 0 ? (b.x_m - a.x_m) / dt : 0.0, vy = dt > 0 ? (b.y_m - a.y_m) / dt : 0.0;
+  if (!h.flow_path()) {
+    for (int p = 0; p < P; ++p) {
+      const double tau = h.map_times_s[p];
+      encodeAnswer(map->query(b.x_m + vx * tau, b.y_m + vy * tau, b.t_s + tau), out + p * F);
+    }
+    return;
+  }
+  // The flow-following path on the model's grid: path[j] = p_j (p_0 the last observed point).
+  const double step = h.dt_s;
+  double max_tau = 0;
+  for (const double tau : h.map_times_s) max_tau = std::max(max_tau, tau);
+  const int n = max_tau > 0 ? static_cast<int>(std::ceil(max_tau / step - 1e-9)) : 0;
+  thread_local std::vector<Eigen::Vector2d> path;
+  path.assign(static_cast<std::size_t>(n) + 1, Eigen::Vector2d(b.x_m, b.y_m));
+  Eigen::Vector2d v(vx, vy);
+  for (int j = 1; j <= n; ++j) {
+    const Eigen::Vector2d& q = path[static_cast<std::size_t>(j) - 1];
+    const auto mix = map->query(q.x(), q.y(), b.t_s + j * step);
+    if (mix && !mix->components().empty()) {
+      double best = std::numeric_limits<double>::infinity();
+      Eigen::Vector2d chosen = v;
+      for (const auto& c : mix->components()) {
+        const Eigen::Vector2d u(c.mean(0) * std::cos(c.mean(1)), c.mean(0) * std::sin(c.mean(1)));
+        const double d = (u - v).squaredNorm();
+        if (d < best) {
+          best = d;
+          chosen = u;
+        }
+      }
+      v = chosen;
+    }
+    path[static_cast<std::size_t>(j)] = q + v * step;
+  }
   for (int p = 0; p < P; ++p) {
     const double tau = h.map_times_s[p];
-    const auto mix = map->query(b.x_m + vx * tau, b.y_m + vy * tau, b.t_s + tau);
-    if (!mix) continue;
-    float* f = out + p * kMapFeatures;
-    f[0] = 1.f;
-    std::vector<std::size_t> order(mix->components().size());
-    std::iota(order.begin(), order.end(), std::size_t{0});
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) {
-      return mix->components()[i].weight > mix->components()[j].weight;
-    });
-    double mx = 0, my = 0;
-    for (const auto& c : mix->components()) {
-      mx += c.weight * c.mean(0) * std::cos(c.mean(1));
-      my += c.weight * c.mean(0) * std::sin(c.mean(1));
+    const double s = tau / step;
+    const double r = std::round(s);
+    Eigen::Vector2d at;
+    if (std::abs(s - r) < 1e-9) {
+      at = path[static_cast<std::size_t>(std::min<double>(r, n))];
+    } else {
+      const int j0 = std::min(static_cast<int>(std::floor(s)), n);
+      const int j1 = std::min(j0 + 1, n);
+      const double frac = s - std::floor(s);
+      at = path[static_cast<std::size_t>(j0)] +
+           frac * (path[static_cast<std::size_t>(j1)] - path[static_cast<std::size_t>(j0)]);
     }
-    f[1] = static_cast<float>(mx);
-    f[2] = static_cast<float>(my);
-    for (std::size_t r = 0; r < 2 && r < order.size(); ++r) {
-      const auto& c = mix->components()[order[r]];
-      f[3 + 3 * r] = static_cast<float>(c.weight);
-      f[4 + 3 * r] = static_cast<float>(c.mean(0) * std::cos(c.mean(1)));
-      f[5 + 3 * r] = static_cast<float>(c.mean(0) * std::sin(c.mean(1)));
-    }
+    float* f = out + p * F;
+    encodeAnswer(map->query(at.x(), at.y(), b.t_s + tau), f);
+    f[kMapFeatures] = static_cast<float>(at.x() - b.x_m);
+    f[kMapFeatures + 1] = static_cast<float>(at.y() - b.y_m);
   }
 }
 

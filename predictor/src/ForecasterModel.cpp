@@ -58,6 +58,7 @@ Json headerJson(const ForecasterHeader& h) {
   // fingerprint) stays the one of the builds before the field.
   if (h.mixture() && h.density != "gaussian") j["density"] = h.density;
   if (h.mixture() && h.point_head) j["point_head"] = true;
+  if (h.mixture() && h.map_path != "cv") j["map_path"] = h.map_path;
   return j;
 }
 
@@ -165,10 +166,17 @@ ForecasterHeader parseHeader(const Json& j, const std::string& path) {
             "field 'density' = '" + h.density + "'; must be one of: gaussian, laplace, correlated");
     }
     if (j.contains("point_head")) h.point_head = field<bool>(j, "point_head", path);
+    if (j.contains("map_path")) {
+      h.map_path = field<std::string>(j, "map_path", path);
+      if (h.map_path != "cv" && h.map_path != "flow")
+        bad(path, 3, "field 'map_path' = '" + h.map_path + "'; must be one of: cv, flow");
+    }
   } else if (j.contains("density")) {
     bad(path, 3, "field 'density': the map-free MLP (kind 'mlp') has no mode density");
   } else if (j.contains("point_head")) {
     bad(path, 3, "field 'point_head': the map-free MLP (kind 'mlp') is a point forecaster");
+  } else if (j.contains("map_path")) {
+    bad(path, 3, "field 'map_path': the map-free MLP (kind 'mlp') reads no map");
   }
   h.dt_s = field<double>(j, "dt_s", path);
   if (!(h.dt_s > 0) || !std::isfinite(h.dt_s))

@@ -148,6 +148,10 @@ ForecasterModel trainForecaster(ForecasterHeader header,
   if (header.kind == "mlp" && header.density != "gaussian")
     throw InvalidArgument("forecaster.density = '" + header.density +
                           "'; the map-free MLP (kind mlp) has no mode density");
+  if (header.kind == "mlp" && header.map_path != "cv")
+    throw InvalidArgument("forecaster.map_path = '" + header.map_path +
+                          "'; the map-free MLP (kind mlp) reads no map");
+  if (mixture) checkMapPath(header.map_path, "forecaster.map_path");
   const ForecasterDensity density =
       mixture ? parseForecasterDensity(header.density, "forecaster.density")
               : ForecasterDensity::kGaussian;

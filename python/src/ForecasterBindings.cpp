@@ -40,6 +40,7 @@ std::string reprOf(const ForecasterHandle& f) {
     if (h.laplace()) s << " density=laplace";
     if (h.correlated()) s << " density=correlated";
     if (h.point_head) s << " point_head";
+    if (h.flow_path()) s << " map_path=flow";
     if (h.map_zero)
       s << " map=zero (ablation)";
     else
@@ -102,7 +103,8 @@ ForecasterTrainOutcome trainForecaster(
     std::uint64_t seed, int threads, int window_stride,
     const std::optional<std::string>& checkpoint, bool resume, const std::string& data_format,
     const std::string& persons, double radius, bool mode_anchors,
-    const std::optional<std::string>& density, std::optional<bool> point_head) {
+    const std::optional<std::string>& density, std::optional<bool> point_head,
+    const std::optional<std::string>& map_path) {
   // The CLI's checks, in its order and with its messages (the argument names of Python).
   const std::string kind = kind_arg.value_or("mixture");
   if (kind != "mlp" && kind != "mixture")
@@ -111,6 +113,11 @@ ForecasterTrainOutcome trainForecaster(
     predictor::parseForecasterDensity(*density, "density");
     if (kind == "mlp")
       throw InvalidArgument("density: the map-free MLP (kind = 'mlp') has no mode density");
+  }
+  if (map_path) {
+    predictor::checkMapPath(*map_path, "map_path");
+    if (kind == "mlp")
+      throw InvalidArgument("map_path: the map-free MLP (kind = 'mlp') reads no map");
   }
   const bool with_map = !map_arg.is_none();
   if (kind == "mlp" && (with_map || fold_maps || zero_map))
@@ -173,6 +180,7 @@ ForecasterTrainOutcome trainForecaster(
     h.map_zero = zero_map;
     h.density = density.value_or("gaussian");
     h.point_head = point_head.value_or(true);
+    h.map_path = map_path.value_or("cv");
     if (!zero_map) {
       const auto m = mapOf(map_arg, "map", radius);
       maps.map = m->map;
@@ -234,6 +242,7 @@ py::dict headerDict(const predictor::ForecasterHeader& h) {
   d["map_zero"] = h.map_zero;
   d["density"] = h.density;
   d["point_head"] = h.point_head;
+  d["map_path"] = h.map_path;
   return d;
 }
 
@@ -357,7 +366,7 @@ void bindForecaster(py::module_& m) {
         py::arg("threads") = 0, py::arg("window_stride") = 3, py::arg("checkpoint") = py::none(),
         py::arg("resume") = false, py::arg("data_format") = "atc", py::arg("persons") = "all",
         py::arg("radius") = 1.0, py::arg("mode_anchors") = true, py::arg("density") = py::none(),
-        py::arg("point_head") = py::none(),
+        py::arg("point_head") = py::none(), py::arg("map_path") = py::none(),
         "Trains a learned forecaster as `lhmp train-forecaster` (the same model for the same "
         "settings, seed and threads). data: recording file(s), a read_recordings dict or a list "
         "of tracks; kind: 'mixture' (default, needs map: a Map loaded from its file, or a path) "
@@ -369,8 +378,9 @@ void bindForecaster(py::module_& m) {
         "'gaussian' (default), 'laplace' or 'correlated' (CLI --density); point_head: the "
         "mixture's auxiliary "
         "L1 point head, served as the point forecast (None: True for the mixture; False: CLI "
-        "--no-point-head, the most likely mode, the models before 2026-12-24). Returns a "
-        "ForecasterTrainResult");
+        "--no-point-head, the most likely mode, the models before 2026-12-24); map_path: "
+        "where the mixture asks the map, 'cv' (None: the default, along the constant velocity) "
+        "or 'flow' (along the map's flow, CLI --map-path). Returns a ForecasterTrainResult");
   m.def("trajectory_seed", &predictor::trajectorySeed, py::arg("seed"), py::arg("index"),
         "The seed of trajectory `index` (its position in the window list) in lhmp predict "
         "--seed SEED and eval_predictor: predict(..., seed=trajectory_seed(S, i)) on its "

@@ -176,6 +176,10 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
         "--density = 'cauchy'; must be one of: gaussian, laplace, correlated");
   fails("train-forecaster --kind mlp --density laplace" + data + " --out " + model,
         "--density: the map-free MLP (--kind mlp) has no mode density");
+  fails("train-forecaster --zero-map-inputs --map-path straight" + data + " --out " + model,
+        "--map-path = 'straight'; must be one of: cv, flow");
+  fails("train-forecaster --kind mlp --map-path flow" + data + " --out " + model,
+        "--map-path: the map-free MLP (--kind mlp) reads no map");
   fails("train-forecaster --kind mlp --point-head" + data + " --out " + model,
         "--point-head: the map-free MLP (--kind mlp) is a point forecaster");
   fails(
@@ -199,6 +203,10 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
   EXPECT_THAT(header(""), ::testing::Not(HasSubstr("density")));
   EXPECT_THAT(header(" --no-point-head"), ::testing::Not(HasSubstr("point_head")));
   EXPECT_THAT(header(" --density laplace"), HasSubstr("\"density\":\"laplace\""));
+  // The map path: cv (the default) is not written, flow is.
+  EXPECT_THAT(header(""), ::testing::Not(HasSubstr("map_path")));
+  EXPECT_THAT(header(" --map-path cv"), ::testing::Not(HasSubstr("map_path")));
+  EXPECT_THAT(header(" --map-path flow"), HasSubstr("\"map_path\":\"flow\""));
 }
 
 }  // namespace

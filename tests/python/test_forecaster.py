@@ -83,6 +83,27 @@ def test_python_trains_the_cli_model(models, cli):
     assert cor.forecaster.header["widths"][-1] == (gh["widths"][-1]
                                                    + gh["modes"] * gh["horizon_steps"])
     assert "density=correlated" in repr(cor.forecaster)
+    # The flow-following map path (map_path='flow', CLI --map-path flow): the same bytes, the
+    # header says so, 2 more inputs per map time; a cv model's file has no map_path field.
+    flow = lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                                 scale_bounds=BOUNDS, epochs=2, threads=2, seed=5, map_path="flow",
+                                 out=str(d / "py_mix_flow.lhmpf"))
+    cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, *SETTINGS, "--map-path", "flow",
+        "--out", d / "cli_mix_flow.lhmpf")
+    flow_bytes = (d / "py_mix_flow.lhmpf").read_bytes()
+    assert flow_bytes == (d / "cli_mix_flow.lhmpf").read_bytes()
+    assert b'"map_path":"flow"' in flow_bytes
+    assert b'"map_path"' not in (d / "py_mix.lhmpf").read_bytes()
+    assert flow.forecaster.header["map_path"] == "flow"
+    assert models["py_mix"].forecaster.header["map_path"] == "cv"
+    gh = models["py_mix"].forecaster.header
+    assert flow.forecaster.header["widths"][0] == gh["widths"][0] + 2 * len(gh["map_times_s"])
+    assert "map_path=flow" in repr(flow.forecaster)
+    # map_path='cv' is the default's model.
+    lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                          scale_bounds=BOUNDS, epochs=2, threads=2, seed=5, map_path="cv",
+                          out=str(d / "py_mix_cv.lhmpf"))
+    assert (d / "py_mix_cv.lhmpf").read_bytes() == (d / "py_mix.lhmpf").read_bytes()
     # The point head is the mixture's default; point_head=False is the CLI's --no-point-head.
     assert models["py_mix"].forecaster.header["point_head"] is True
     lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
@@ -243,6 +264,10 @@ def test_training_refusals(models, tmp_path):
         lhmp.train_forecaster(data, map=models["cliff"], density="cauchy")
     with pytest.raises(lhmp.InvalidArgument, match="density: the map-free MLP"):
         lhmp.train_forecaster(data, kind="mlp", density="laplace")
+    with pytest.raises(lhmp.InvalidArgument, match="map_path = 'wind'; must be one of: cv, flow"):
+        lhmp.train_forecaster(data, map=models["cliff"], map_path="wind")
+    with pytest.raises(lhmp.InvalidArgument, match="map_path: the map-free MLP"):
+        lhmp.train_forecaster(data, kind="mlp", map_path="flow")
     with pytest.raises(lhmp.InvalidArgument, match="fold_maps: two maps"):
         lhmp.train_forecaster(data, map=models["cliff"], fold_maps=[models["cliff"]])
     # A map made in memory has no file to hash.

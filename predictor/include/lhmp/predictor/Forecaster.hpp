@@ -13,8 +13,9 @@
 //
 // The mixture kind adds to the input the map's answers (MapOfDynamics::query, a fixed-size
 // encoding per point: mapFeatures) at the last position and along the constant-velocity
-// extrapolation at map_times_s, and outputs K modes (H offsets and H spreads each) and K weights,
-// trained by the exact NLL of the reached future (mixtureNll) under the mode density of
+// extrapolation at map_times_s (map_path cv; map_path flow: along the path the map's own flow
+// leads to, plus the path point's offset), and outputs K modes (H offsets and H spreads each) and K
+// weights, trained by the exact NLL of the reached future (mixtureNll) under the mode density of
 // header.density: an isotropic Gaussian per step (gaussian, the default), a product of two 1-D
 // Laplace densities of one scale per step (laplace; with K = 1 and a fixed scale its NLL is the
 // peer's L1 loss up to constants), or an isotropic Gaussian per step plus a loading per step on
@@ -70,9 +71,19 @@ struct ForecasterHeader {
   /// loss beside the NLL (pointHeadL1); it is the served point forecast (Prediction::point). Files
   /// without the field have none; the field is written where it is true only.
   bool point_head = false;
+  /// mixture: where the map is asked, "cv" (last + v τ, the constant-velocity line) or "flow"
+  /// (the flow-following path of mapFeatures, two more features per point: the path point's
+  /// offset). Files without the field are cv (the models before 2026-12-24); the field is written
+  /// for flow only, so a cv model's file is the one earlier builds wrote.
+  std::string map_path = "cv";
   bool mixture() const { return kind == "mixture"; }
   bool laplace() const { return density == "laplace"; }
   bool correlated() const { return density == "correlated"; }
+  bool flow_path() const { return map_path == "flow"; }
+  /// Map features per map time: kMapFeaturesPerPoint (cv) or kFlowMapFeaturesPerPoint (flow).
+  int map_features_per_point() const {
+    return flow_path() ? kFlowMapFeaturesPerPoint : kMapFeaturesPerPoint;
+  }
   /// The index of the first of the correlated density's K · H loadings in the output (after the
   /// modes, the logits and the point head: the other densities' layout is unchanged).
   int loadings_offset() const {
@@ -80,7 +91,7 @@ struct ForecasterHeader {
   }
   int input_dim() const {
     return 2 + 2 * (observe_points - 1) + 2 +
-           (mixture() ? static_cast<int>(map_times_s.size()) * kMapFeaturesPerPoint : 0);
+           (mixture() ? static_cast<int>(map_times_s.size()) * map_features_per_point() : 0);
   }
   int output_dim() const {
     return mixture() ? loadings_offset() + (correlated() ? modes * horizon_steps : 0)
@@ -88,11 +99,14 @@ struct ForecasterHeader {
   }
   int output_dim_targets() const { return 2 * horizon_steps; }  ///< targets and mask per window
   static constexpr int kMapFeaturesPerPoint = 9;
+  static constexpr int kFlowMapFeaturesPerPoint = kMapFeaturesPerPoint + 2;
 };
 
 /// Features per map point: [answered, Σ w ρ cos θ, Σ w ρ sin θ, then for the two heaviest
-/// components w, ρ cos θ, ρ sin θ] (zeros where the map has no answer or no second component).
+/// components w, ρ cos θ, ρ sin θ] (zeros where the map has no answer or no second component);
+/// map_path flow appends the path point's offset p(τ) − p₀ [m] (kFlowMapFeatures in all).
 inline constexpr int kMapFeatures = ForecasterHeader::kMapFeaturesPerPoint;
+inline constexpr int kFlowMapFeatures = ForecasterHeader::kFlowMapFeaturesPerPoint;
 /// Spreads are σ = kMinSpread + softplus(u) [m] (the Laplace scale b likewise).
 inline constexpr double kMinSpread = 0.05;
 
@@ -109,8 +123,18 @@ enum class ForecasterDensity { kGaussian, kLaplace, kCorrelated };
 /// gaussian, laplace, correlated" otherwise.
 ForecasterDensity parseForecasterDensity(const std::string& name, const std::string& key);
 
-/// The map features of one window (map_times_s.size() × kMapFeatures values): velocity v from the
-/// last two observed points; zeros with a null map or header.map_zero.
+/// "cv" | "flow"; throws InvalidArgument "KEY = 'value'; must be one of: cv, flow" otherwise.
+void checkMapPath(const std::string& name, const std::string& key);
+
+/// The map features of one window (map_times_s.size() × header.map_features_per_point() values):
+/// velocity v from the last two observed points (p₀ the last, t₀ its time); zeros with a null map
+/// or header.map_zero.
+///   cv: the map's answer at (p₀ + v τ, t₀ + τ) for every τ of map_times_s;
+///   flow: the path p_0 = p₀, v_0 = v; for j = 1 … ceil(max τ / Δt): the map asked at (p_{j−1},
+///     t₀ + jΔt); where it answers, v becomes the mean velocity ρ (cos θ, sin θ) of its component
+///     nearest the current v (Euclidean; the first of equally near ones), else v is kept;
+///     p_j = p_{j−1} + v Δt. p(τ) is p_j at τ = jΔt, linear between grid steps; per τ the map's
+///     answer at (p(τ), t₀ + τ) (the nine cv numbers) and the offset p(τ) − p₀ [m].
 void mapFeatures(const ForecasterHeader& header, const MapOfDynamics* map,
                  const TrajectoryPoint* observed, float* out);
 
