@@ -85,12 +85,14 @@ def sampler_point_rule(text):
 
 def chosen_predictor(config):
     """What `lhmp calibrate` chose (its step 7): the sampler (mod), the forecaster, or a pool with
-    its share and point rule."""
+    its share and point rule, and a spread scale other than 1."""
     kind = config["predictor"].get("type", "mod")
+    f = config.get("forecaster", {})
+    scale = f.get("spread_scale", 1.0)
+    tail = ", spreads x %g" % scale if kind != "mod" and scale != 1.0 else ""
     if kind != "pool":
-        return kind
-    f = config["forecaster"]
-    return "pool %g (%s)" % (f["pool_share"], f["pool_point"])
+        return kind + (" (%s)" % tail[2:] if tail else "")
+    return "pool %g (%s%s)" % (f["pool_share"], f["pool_point"], tail)
 
 
 def at(hs, h):
