@@ -22,8 +22,9 @@
 //      chosen forecaster's or pool's forecaster.spread_scale (0.85, 0.7, 0.55, each against the
 //      best so far).
 // Writes the config (predictor, evaluation, cvm with rollouts = predictor.num_rollouts; with the
-// forecaster or a pool chosen also predictor.type and the forecaster section, the model written
-// next to it as OUT.forecaster.lhmpf) and prints every choice.
+// forecaster or a pool chosen also predictor.type and the forecaster section, the model refitted
+// on every given person with their no-config map, written next to it as OUT.forecaster.lhmpf and
+// OUT.map.nemo / OUT.map.lhmp) and prints every choice.
 
 #include <algorithm>
 #include <chrono>
@@ -186,44 +187,49 @@ void run(const CalibrateArgs& a) {
            : "validation windows: one every 4 s along each trajectory (fewer than " +
                  std::to_string(a.min_trajectories_once) + " trajectories)");
 
-  // The map on the rest.
+  // The map on the rest (and, after step 7 chose the forecaster or a pool, on every given
+  // person: the map lhmp train or lhmp build would build from them without a config).
+  const auto buildMap = [&](const std::vector<VelocitySample>& samples, const std::string& path,
+                            const std::string& what) {
+    if (a.map_type == "nemo") {
+      const nemo::AutoConfig ac = nemo::autoConfig(samples);
+      nemo::NemoConfig nc = ac.config;
+      for (const auto& line : ac.choices) say(what + " (lhmp train, no config): " + line);
+      nc.training.threads = a.run.threads;
+      nc.training.seed = a.run.seed;
+      nc.validate();
+      nemo::TrainRunOptions ro;
+      ro.checkpoint_path = path + ".ckpt";
+      ProgressReporter epochs("calibrate: " + what + " epochs", "epochs");
+      ro.on_epoch = [&](const nemo::EpochRecord& e, double) {
+        epochs(static_cast<std::size_t>(e.epoch),
+               static_cast<std::size_t>(std::max(nc.training.epochs, e.epoch)));
+      };
+      const nemo::SampleSource source = [&](const io::SampleChunkFn& fn) {
+        fn(samples.data(), samples.size());
+      };
+      nemo::TrainResult r = nemo::trainStreaming(nc, source, ro);
+      epochs.finish();
+      r.model.coverage = nemo::countCoverage(r.model.network, r.model.normalization, samples);
+      nemo::saveModel(path, r.model);
+      std::error_code ec;  // the checkpoints of training (one per ensemble member) are not kept
+      std::filesystem::remove(ro.checkpoint_path, ec);
+      for (int m = 1; m <= nc.training.ensemble_members; ++m)
+        std::filesystem::remove(ro.checkpoint_path + ".member" + std::to_string(m), ec);
+    } else {
+      cliff::CliffBuildConfig cc;
+      cc.validate();
+      say(what + " (lhmp build --type cliff, no config): one static CLiFF-map, grid " +
+          num(cc.cliff.grid_step_m) + " m, radius " + num(cc.cliff.radius_m) + " m");
+      ProgressReporter p("calibrate: CLiFF locations", "locations");
+      const auto locs =
+          cliff::buildCliffMap(samples, cc.cliff, a.run.threads, nullptr, std::ref(p));
+      io::writeLhmpDiscrete(path, locs);
+    }
+  };
   const std::string map_path =
       a.out + (a.map_type == "nemo" ? ".validation.nemo" : ".validation.lhmp");
-  if (a.map_type == "nemo") {
-    const nemo::AutoConfig ac = nemo::autoConfig(rest_samples);
-    nemo::NemoConfig nc = ac.config;
-    for (const auto& line : ac.choices) say("map (lhmp train, no config): " + line);
-    nc.training.threads = a.run.threads;
-    nc.training.seed = a.run.seed;
-    nc.validate();
-    nemo::TrainRunOptions ro;
-    ro.checkpoint_path = map_path + ".ckpt";
-    ProgressReporter epochs("calibrate: map epochs", "epochs");
-    ro.on_epoch = [&](const nemo::EpochRecord& e, double) {
-      epochs(static_cast<std::size_t>(e.epoch),
-             static_cast<std::size_t>(std::max(nc.training.epochs, e.epoch)));
-    };
-    const nemo::SampleSource source = [&](const io::SampleChunkFn& fn) {
-      fn(rest_samples.data(), rest_samples.size());
-    };
-    nemo::TrainResult r = nemo::trainStreaming(nc, source, ro);
-    epochs.finish();
-    r.model.coverage = nemo::countCoverage(r.model.network, r.model.normalization, rest_samples);
-    nemo::saveModel(map_path, r.model);
-    std::error_code ec;  // the checkpoints of training (one per ensemble member) are not kept
-    std::filesystem::remove(ro.checkpoint_path, ec);
-    for (int m = 1; m <= nc.training.ensemble_members; ++m)
-      std::filesystem::remove(ro.checkpoint_path + ".member" + std::to_string(m), ec);
-  } else {
-    cliff::CliffBuildConfig cc;
-    cc.validate();
-    say("map (lhmp build --type cliff, no config): one static CLiFF-map, grid " +
-        num(cc.cliff.grid_step_m) + " m, radius " + num(cc.cliff.radius_m) + " m");
-    ProgressReporter p("calibrate: CLiFF locations", "locations");
-    const auto locs =
-        cliff::buildCliffMap(rest_samples, cc.cliff, a.run.threads, nullptr, std::ref(p));
-    io::writeLhmpDiscrete(map_path, locs);
-  }
+  buildMap(rest_samples, map_path, "map");
   say("validation map written to " + map_path);
   const auto map = io::loadMap(map_path, "", io::MapLoadOptions{});
 
@@ -505,18 +511,23 @@ void run(const CalibrateArgs& a) {
         ") on the map-training persons with the validation map (features in-sample, as "
         "lhmp train-forecaster without --fold-maps), then scored on the validation windows "
         "with the same k and J, alone and pooled with the sampler");
-    ProgressReporter epochs("calibrate: forecaster epochs", "epochs");
-    const auto trained = predictor::trainForecaster(
-        h, rest, t, {},
-        [&epochs](int e, int n, double loss, double secs) {
-          std::ostringstream m;
-          m << "calibrate: forecaster epoch " << e << "/" << n << ", loss " << std::fixed
-            << std::setprecision(4) << loss << " nats/step, " << clockText(secs) << " elapsed, ETA "
-            << clockText(secs / e * (n - e));
-          epochs.step(static_cast<std::size_t>(e), static_cast<std::size_t>(n), m.str());
-        },
-        &maps);
-    epochs.finish();
+    const auto trainWith = [&](const predictor::ForecasterHeader& hh,
+                               const std::vector<Trajectory>& on, predictor::ForecasterMaps* mm) {
+      ProgressReporter epochs("calibrate: forecaster epochs", "epochs");
+      auto r = predictor::trainForecaster(
+          hh, on, t, {},
+          [&epochs](int e, int n, double loss, double secs) {
+            std::ostringstream m;
+            m << "calibrate: forecaster epoch " << e << "/" << n << ", loss " << std::fixed
+              << std::setprecision(4) << loss << " nats/step, " << clockText(secs)
+              << " elapsed, ETA " << clockText(secs / e * (n - e));
+            epochs.step(static_cast<std::size_t>(e), static_cast<std::size_t>(n), m.str());
+          },
+          mm);
+      epochs.finish();
+      return r;
+    };
+    const auto trained = trainWith(h, rest, &maps);
     const auto model = std::make_shared<const predictor::ForecasterModel>(trained);
     std::ostringstream sj;
     sj << std::fixed << std::setprecision(4) << best;
@@ -598,7 +609,27 @@ void run(const CalibrateArgs& a) {
       say("predictor.type = mod: the sampler's J " + jText(best) + " is the lowest (forecaster " +
           jText(j_forecaster) + "); no model file written (" + num(std::round(secs7)) + " s)");
     } else {
-      predictor::saveForecaster(*model, model_path);  // atomic
+      // The written model is refitted on every given person with the map lhmp train (or lhmp
+      // build) builds from them without a config, the map lhmp predict is then given: its
+      // features at training are those of that map (in-sample, as lhmp train-forecaster
+      // without --fold-maps), not of the validation map, which another training of the same
+      // map type answers differently. The choices above are the validation model's.
+      const std::string full_path = a.out + (a.map_type == "nemo" ? ".map.nemo" : ".map.lhmp");
+      say("refit: the map on all given persons, then the forecaster on all given persons with "
+          "it (lhmp train-forecaster --data ... --map " +
+          std::filesystem::path(full_path).filename().string() + " with these defaults)");
+      buildMap(data.samples, full_path, "refit map");
+      say("refit map written to " + full_path);
+      const auto full_map = io::loadMap(full_path, "", io::MapLoadOptions{});
+      predictor::ForecasterHeader hf = h;
+      if (a.data.bounds.empty())
+        hf.bounds = predictor::trajectoryExtent(trajectories, "--data", "--bounds");
+      hf.map_type = full_map->typeName();
+      hf.map_hash = predictor::fileContentHash(full_path);
+      predictor::ForecasterMaps full_maps;
+      full_maps.map = full_map;
+      const auto refit = trainWith(hf, trajectories, &full_maps);
+      predictor::saveForecaster(refit, model_path);  // atomic
       best_cfg.forecaster.model = std::filesystem::path(model_path).filename().string();
       best_cfg.forecaster.map_check = predictor::ForecasterMapCheck::kType;
       cfg = best_cfg;
@@ -606,8 +637,10 @@ void run(const CalibrateArgs& a) {
       say("predictor.type = " + predictor::toString(cfg.type) + ": " + chosen_label +
           " has the lowest J (" + jText(j_best) + " against the sampler's " + jText(best) +
           "); forecaster.model = " + cfg.forecaster.model +
-          " (written next to this config), forecaster.map_check = type (the model was trained "
-          "with the validation map; lhmp predict is given the user's map of the same type)" +
+          " (written next to this config, refitted with " +
+          std::filesystem::path(full_path).filename().string() +
+          "), forecaster.map_check = type (lhmp predict is given the user's map of the same "
+          "type)" +
           (cfg.type == predictor::PredictorType::kPool
                ? ", forecaster.pool_share = " + num(cfg.forecaster.pool_share) +
                      ", forecaster.pool_point = " + predictor::toString(cfg.forecaster.pool_point)
@@ -615,7 +648,8 @@ void run(const CalibrateArgs& a) {
           (cfg.forecaster.spread_scale != 1.0
                ? ", forecaster.spread_scale = " + num(cfg.forecaster.spread_scale)
                : std::string()) +
-          " (" + num(std::round(secs7)) + " s)");
+          " (" + num(std::round(std::chrono::duration<double>(Clock::now() - t7).count())) +
+          " s, with the refit)");
     }
   }
 

@@ -338,8 +338,22 @@ TEST(PoolCli, CalibrateChoosesAmongTheSamplerTheForecasterAndThePools) {
             " --config " + out.string() + " --seed 42 --threads 2 --quiet --out " +
             cli.string());  // calibrate's seed
     ASSERT_EQ(tf.status, 0) << tf.output;
-    if (type != "mod") {  // the model calibrate wrote is the CLI's default, byte for byte
-      EXPECT_TRUE(slurp(model) == slurp(cli)) << model << " differs from " << cli;
+    if (type != "mod") {
+      // The model calibrate wrote is the CLI's default refitted on every training person with
+      // the map lhmp build makes of them without a config (P.yaml.map.lhmp, byte for byte the
+      // user's M.lhmp), byte for byte; the validation model above is not what it wrote.
+      const std::string full = out.string() + ".map.lhmp";
+      EXPECT_TRUE(slurp(full) == slurp(w.map)) << full << " differs from " << w.map;
+      const fs::path refit = w.d / "cal_refit.lhmpf";
+      const auto tr =
+          run("train-forecaster" + w.data + " --persons train --map " + full + " --config " +
+              out.string() + " --seed 42 --threads 2 --quiet --out " + refit.string());
+      ASSERT_EQ(tr.status, 0) << tr.output;
+      EXPECT_TRUE(slurp(model) == slurp(refit)) << model << " differs from " << refit;
+      EXPECT_FALSE(slurp(model) == slurp(cli));
+      EXPECT_THAT(cal.output, HasSubstr("refit: the map on all given persons"));
+    } else {
+      EXPECT_FALSE(fs::exists(out.string() + ".map.lhmp"));
     }
     std::string text = slurp(out);
     const auto at = text.find("\n  point_prediction: ");
@@ -381,9 +395,11 @@ TEST(PoolCli, CalibrateChoosesAmongTheSamplerTheForecasterAndThePools) {
     };
     EXPECT_THAT(cal.output,
                 HasSubstr("  forecaster (evaluation.point_prediction model): " + scoreLine(jv)));
-    if (type != "mod") {  // the config as written, on the validation windows, scores as printed
-      const auto sp = run("predict --map " + vmap + val + " --config " + out.string() + " --json " +
-                          (w.d / "calval_served.json").string());
+    if (type != "mod") {  // the config as written, with the validation model and map, on the
+                          // validation windows, scores as printed
+      const auto sp =
+          run("predict --map " + vmap + " --forecaster " + cli.string() + val + " --config " +
+              out.string() + " --json " + (w.d / "calval_served.json").string());
       ASSERT_EQ(sp.status, 0) << sp.output;
       const auto js = readJson(w.d / "calval_served.json");
       EXPECT_EQ(js["predictor"], type);
