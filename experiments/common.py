@@ -15,8 +15,10 @@ import glob
 import json
 import math
 import os
+import resource
 import subprocess
 import sys
+import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -224,6 +226,31 @@ def nll(lhmp, map_path, data, json_path, per_sample=None, extra=(), quiet=False)
 def compare_nll(lhmp, a_csv, b_csv, json_path, quiet=False):
     """lhmp compare-nll: d = NLL(B) − NLL(A) on the same samples, one-sided paired test."""
     run([lhmp, "compare-nll", *(["--quiet"] if quiet else []), a_csv, b_csv, "--json", json_path])
+
+
+def timed_run(cmd):
+    """Runs CMD; its wall and CPU (user + system of the child) seconds."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.monotonic()
+    run(cmd)
+    wall = time.monotonic() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return {"wall_s": wall, "cpu_s": cpu}
+
+
+def atc_validation_sides(lhmp, out):
+    """The ATC forecaster tuning's validation split: (train files, fit side, validation side, NeMo
+    map). Fit: persons of the *_train files with id % 7 != 0; validation: id % 7 == 0; the NeMo
+    map of configs/atc/nemo.yaml on the fit side (NEMO_MAP, or trained into OUT if missing)."""
+    train = atc_files("train")
+    fit_side = ["--data", *train, "--persons", "train", "--person-modulus", "7"]
+    val_side = ["--data", *train, "--persons", "test", "--person-modulus", "7"]
+    nemo = os.environ.get("NEMO_MAP") or f"{out}/nemo_val.nemo"
+    if not os.path.isfile(nemo):
+        run([lhmp, "train", "--config", "configs/atc/nemo.yaml", *fit_side, "--out", nemo,
+             "--threads", "2", "--quiet"])
+    return train, fit_side, val_side, nemo
 
 
 def cached_predict(lhmp, json_path, args):

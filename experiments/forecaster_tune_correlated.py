@@ -34,9 +34,7 @@ validation NeMo map (built into OUT_DIR where not given or missing). Models and 
 OUT_DIR are kept. Writes OUT_DIR/choice.json and prints the table.
 """
 import os
-import resource
 import sys
-import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from experiments import common  # noqa: E402
@@ -45,27 +43,11 @@ CFG = "configs/atc/forecaster.yaml"
 DENSITIES = ("gaussian", "correlated")
 
 
-def timed_run(cmd):
-    """Runs CMD; its wall and CPU (user + system of the child) seconds."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.monotonic()
-    common.run(cmd)
-    wall = time.monotonic() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return {"wall_s": wall, "cpu_s": cpu}
-
 
 def main():
     common.tuning()
     lhmp, out = common.entry("out/forecaster_tune_correlated", positional=True)
-    train = common.atc_files("train")
-    fit_side = ["--data", *train, "--persons", "train", "--person-modulus", "7"]
-    val_side = ["--data", *train, "--persons", "test", "--person-modulus", "7"]
-    nemo = os.environ.get("NEMO_MAP") or f"{out}/nemo_val.nemo"
-    if not os.path.isfile(nemo):
-        common.run([lhmp, "train", "--config", "configs/atc/nemo.yaml", *fit_side, "--out", nemo,
-                    "--threads", "2", "--quiet"])
+    train, fit_side, val_side, nemo = common.atc_validation_sides(lhmp, out)
     shared = ["--config", "configs/atc/lhmp.yaml", "--scale-bounds", "-60", "80", "-40", "20",
               "--threads", "2", "--seed", "0", "--quiet"]
 
@@ -75,7 +57,7 @@ def main():
         model = f"{out}/{name}.lhmpf"
         timing = f"{out}/{name}.train_time.json"
         if not os.path.isfile(model):
-            t = timed_run([lhmp, "train-forecaster", "--map", nemo, "--density", d, *fit_side,
+            t = common.timed_run([lhmp, "train-forecaster", "--map", nemo, "--density", d, *fit_side,
                            *shared, "--out", model])
             common.write_json(timing, t)
         train_time[d] = common.load_json(timing) if os.path.isfile(timing) else None

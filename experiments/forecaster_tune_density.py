@@ -45,13 +45,7 @@ DENSITIES = ("gaussian", "laplace")
 def main():
     common.tuning()
     lhmp, out = common.entry("out/forecaster_tune_density", positional=True)
-    train = common.atc_files("train")
-    fit_side = ["--data", *train, "--persons", "train", "--person-modulus", "7"]
-    val_side = ["--data", *train, "--persons", "test", "--person-modulus", "7"]
-    nemo = os.environ.get("NEMO_MAP") or f"{out}/nemo_val.nemo"
-    if not os.path.isfile(nemo):
-        common.run([lhmp, "train", "--config", "configs/atc/nemo.yaml", *fit_side, "--out", nemo,
-                    "--threads", "2", "--quiet"])
+    train, fit_side, val_side, nemo = common.atc_validation_sides(lhmp, out)
     maps = {"nemo": nemo, "zero": None}
     if common.env("CLIFF", "1") != "0":
         cliff = os.environ.get("CLIFF_MAP") or f"{out}/cliff_val.yaml"
