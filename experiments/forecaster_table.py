@@ -7,7 +7,8 @@ both noisy CVMs (configs/atc/lhmp_cvm_noisy.yaml, lhmp_cvm_noisy_cvmnoise.yaml),
 (configs/atc/lhmp.yaml) with the NeMo map of configs/atc/nemo.yaml and with the hourly CLiFF-maps
 of configs/atc/cliff_hourly.yaml, the MLP baseline (seed 0) and the mixture forecaster with each
 map (CLiFF cross-fitted, NeMo in-sample) and with its map inputs zero (configs/atc/forecaster*.yaml),
-and the pool of the NeMo mixture's draws and the NeMo sampler's rollouts (configs/atc/lhmp_pool.yaml),
+the pool of the NeMo mixture's draws and the NeMo sampler's rollouts (configs/atc/lhmp_pool.yaml)
+and the NeMo mixture alone with its spreads x 0.55 (configs/atc/lhmp_calibrated.yaml),
 trained with `lhmp train-forecaster`'s defaults (since 2026-12-24 with the L1 point head: models of
 an earlier default in MODELS are reused as they are).
 Each cell: point ADE / point FDE [m] · minADE_20 [m] · the standard KDE-NLL [nats] at 10-60 s
@@ -34,6 +35,7 @@ HORIZONS = [10, 20, 30, 40, 50, 60]
 FC = "configs/atc/forecaster.yaml"
 SAMPLER = "configs/atc/lhmp.yaml"
 POOL = "configs/atc/lhmp_pool.yaml"
+CALIBRATED = "configs/atc/lhmp_calibrated.yaml"
 
 
 def at(res, h):
@@ -89,6 +91,8 @@ def main():
         ("mixture, map inputs zero (point head)", FC,
          ["--predictor", "forecaster", "--forecaster", mix_zero], False),
         ("pool + NeMo (lhmp_pool.yaml: 5 mixture draws, 15 sampler rollouts)", POOL,
+         ["--map", nemo, "--forecaster", mix_nemo], False),
+        ("mixture + NeMo, spreads × 0.55 (lhmp_calibrated.yaml)", CALIBRATED,
          ["--map", nemo, "--forecaster", mix_nemo], False),
     ]
     results = {}
