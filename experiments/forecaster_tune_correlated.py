@@ -43,7 +43,6 @@ CFG = "configs/atc/forecaster.yaml"
 DENSITIES = ("gaussian", "correlated")
 
 
-
 def main():
     common.tuning()
     lhmp, out = common.entry("out/forecaster_tune_correlated", positional=True)
@@ -57,8 +56,8 @@ def main():
         model = f"{out}/{name}.lhmpf"
         timing = f"{out}/{name}.train_time.json"
         if not os.path.isfile(model):
-            t = common.timed_run([lhmp, "train-forecaster", "--map", nemo, "--density", d, *fit_side,
-                           *shared, "--out", model])
+            t = common.timed_run([lhmp, "train-forecaster", "--map", nemo, "--density", d,
+                                  *fit_side, *shared, "--out", model])
             common.write_json(timing, t)
         train_time[d] = common.load_json(timing) if os.path.isfile(timing) else None
         if not os.path.isfile(f"{out}/{name}.json"):

@@ -53,7 +53,6 @@ KINDS = {"cv": (["--map-path", "cv"], True),
          "zero": (["--zero-map-inputs", "--map-path", "cv"], False)}
 
 
-
 def main():
     common.tuning()
     lhmp, out = common.entry("out/forecaster_tune_mappath", positional=True)
@@ -68,8 +67,9 @@ def main():
             model = f"{out}/{name}.lhmpf"
             timing = f"{out}/{name}.train_time.json"
             if not os.path.isfile(model):
-                t = common.timed_run([lhmp, "train-forecaster", *(["--map", nemo] if with_map else []),
-                               *args, *fit_side, *shared, "--seed", str(seed), "--out", model])
+                t = common.timed_run([lhmp, "train-forecaster",
+                                      *(["--map", nemo] if with_map else []), *args, *fit_side,
+                                      *shared, "--seed", str(seed), "--out", model])
                 common.write_json(timing, t)
             train_time[name] = common.load_json(timing) if os.path.isfile(timing) else None
             if not os.path.isfile(f"{out}/{name}.json"):
