@@ -486,7 +486,7 @@ void run(const CalibrateArgs& a) {
   if (!a.no_forecaster) {
     const auto t7 = Clock::now();
     // What lhmp train-forecaster --data ... --map M trains by default (setMixtureDefaults:
-    // 3 modes, the default map times, the Gaussian density, the L1 point head; the training's
+    // 6 modes, the default map times, the Gaussian density, the L1 point head; the training's
     // defaults: mode anchors, window stride 3), on the config's grid.
     predictor::ForecasterHeader h;
     h.dt_s = cfg.predictor.dt_s;

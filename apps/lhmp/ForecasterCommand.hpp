@@ -12,11 +12,12 @@
 namespace lhmp::app {
 
 /// lhmp train-forecaster's defaults for the map-conditioned mixture, the one place that sets them
-/// (lhmp calibrate's step 7 trains the same): kind mixture, 3 modes, the map queried at
+/// (lhmp calibrate's step 7 trains the same): kind mixture, 6 modes (3 before 2026-12-24,
+/// evening; experiments/forecaster_tune_modes.py), the map queried at
 /// predictor::defaultMapTimes, the map read (not zeroed), the Gaussian density and the L1 point
 /// head (served as point_prediction: model). header.dt_s and horizon_steps must be set first.
 void setMixtureDefaults(predictor::ForecasterHeader& header);
-inline constexpr int kMixtureDefaultModes = 3;
+inline constexpr int kMixtureDefaultModes = 6;
 
 /// Loads the model file (`path` is --forecaster; empty: the config's forecaster.model, resolved
 /// against the config's directory), checks the config against it (predictor.dt_s,

@@ -360,7 +360,7 @@ void bindForecaster(py::module_& m) {
 
   m.def("train_forecaster", &trainForecaster, py::arg("data"), py::arg("out") = py::none(),
         py::arg("kind") = py::none(), py::arg("map") = py::none(),
-        py::arg("fold_maps") = py::none(), py::arg("modes") = 3, py::arg("map_times") = py::none(),
+        py::arg("fold_maps") = py::none(), py::arg("modes") = 6, py::arg("map_times") = py::none(),
         py::arg("zero_map_inputs") = false, py::arg("config") = py::none(),
         py::arg("scale_bounds") = py::none(), py::arg("epochs") = py::none(), py::arg("seed") = 0,
         py::arg("threads") = 0, py::arg("window_stride") = 3, py::arg("checkpoint") = py::none(),

@@ -127,7 +127,8 @@ def test_a_forecaster_says_what_it_is(models):
     assert mlp.map_type == "" and mlp.map_hash == ""
     assert repr(mlp).startswith("<lhmp.Forecaster kind=mlp dt=1 s observe_points=4 horizon=60 s "
                                 "(60 steps) map=none params=")
-    assert mix.kind == "mixture" and mix.modes == 3 and mix.map_type == models["cliff"].kind
+    # the default K: 6 since 2026-12-24 (experiments/forecaster_tune_modes.py)
+    assert mix.kind == "mixture" and mix.modes == 6 and mix.map_type == models["cliff"].kind
     assert len(mix.map_hash) == 16
     assert f"map={mix.map_type} hash={mix.map_hash}" in repr(mix)
     assert mix.header["map_times_s"] == [0, 5, 10, 20, 40]
