@@ -20,7 +20,9 @@ geometric median of the pooled rollouts (pool_point: rollouts).
 
 Chose configs/atc/lhmp_pool.yaml's forecaster.pool_share 0.25 and forecaster.pool_point model:
 the lowest mean J (0.922; the sampler alone 1.144, the forecaster alone 1.147, share 0.5 0.942,
-0.75 1.003, the pooled geometric median 1.09-1.24).
+0.75 1.003, the pooled geometric median 1.09-1.24). Rerun with the forecaster of K = 6 modes, the
+default since 2026-12-24 (evening): share 0.25 with the forecaster's point again, J 0.901 (0.5:
+0.906; 0.75: 0.933; the forecaster alone 1.009; the sampler alone 1.144).
 
 Usage:
   experiments/predictor_tune_pool.py

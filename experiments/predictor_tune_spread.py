@@ -36,6 +36,9 @@ forecaster.spread_scale 0.55: 3 unmet cells, all at 10 s (KDE-NLL 1.02 nats belo
 noisy CVM, minADE20 0.88x, the 90 % region 0.74), J 1.017; its 50 % regions hold 45-56 % of the
 truths, its 90 % ones 74-83 %. Next: scale 0.7 (5 cells), the pools (6-8 cells, the sampler alone 9; share 0.25 at
 scale 1, configs/atc/lhmp_pool.yaml, J 0.922, 8), the correlated forecaster (at least 7).
+Rerun with the forecaster of K = 6 modes, the default since 2026-12-24 (evening; without
+FORECASTER2): the same choice, 3 unmet cells, all at 10 s (KDE-NLL 1.31 below, minADE20 0.81x,
+the 90 % region 0.78), J 0.891; pools 6-7 cells, the forecaster alone at 1 / 0.85 / 0.7: 7 / 7 / 5.
 
 Usage:
   LHMP=build/apps/lhmp OUT=out/predictor_tune_spread NEMO=PATH.nemo FORECASTER=PATH.lhmpf \

@@ -13,7 +13,9 @@
 # alone at spread scales 1 / 0.85 / 0.7 / 0.55, with Gaussian and with correlated modes: the
 # forecaster alone at 0.55 met all but 3 of the 24 cells (all at 10 s: KDE-NLL 1.02 below, minADE
 # 0.88x, 90 % region 0.74), every other candidate more (configs/atc/lhmp_pool.yaml's pool, the
-# lowest J: 8). The sampler sections below are configs/atc/lhmp.yaml's (unused by the forecaster);
+# lowest J: 8). Rerun with K = 6 modes (lhmp train-forecaster's default since 2026-12-24,
+# evening): the same choice, 3 cells unmet, all at 10 s (KDE-NLL 1.31 below, minADE 0.81x, 90 %
+# region 0.78). The sampler sections below are configs/atc/lhmp.yaml's (unused by the forecaster);
 # --predictor cvm with this config is that file's deterministic constant velocity.
 # The model is not part of the config: give it on the command line,
 #   lhmp predict --map NEMO.nemo --forecaster F.lhmpf --config configs/atc/lhmp_calibrated.yaml --data ...

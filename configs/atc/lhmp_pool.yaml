@@ -12,7 +12,8 @@
 # KDE-NLL(noisy cvm)), the mean over seeds 42, 1 and 2, among the sampler alone (J 1.144), the
 # forecaster alone (1.147) and pools of share 0.25, 0.5, 0.75 with the forecaster's point forecast
 # or the geometric median of the pooled rollouts: share 0.25 with the forecaster's point, J 0.922
-# (0.5: 0.942; 0.75: 1.003; the geometric median 1.09-1.24).
+# (0.5: 0.942; 0.75: 1.003; the geometric median 1.09-1.24). Rerun with K = 6 modes (the default
+# since 2026-12-24, evening): the same choice, J 0.901 (0.5: 0.906; 0.75: 0.933).
 # The model is not part of the config: give it on the command line,
 #   lhmp predict --map NEMO.nemo --forecaster F.lhmpf --config configs/atc/lhmp_pool.yaml --data ...
 # where F.lhmpf was trained with --map NEMO.nemo (the map check compares content hashes).
