@@ -371,7 +371,8 @@ void addForecasterCommand(CLI::App& app) {
                   "windows of the persons it never saw")
       ->expected(2)
       ->check(CLI::ExistingFile);
-  addChecked(*cmd, "--modes", args->modes, "Mixture: trajectory modes K (default 6; 3 before 2026-12-24, evening)",
+  addChecked(*cmd, "--modes", args->modes,
+             "Mixture: trajectory modes K (default 6; 3 before 2026-12-24, evening)",
              Rule::closed(1, 64));
   addChecked(*cmd, "--map-times", args->map_times_s,
              "Mixture: times τ [s] along the constant velocity where the map is asked "
