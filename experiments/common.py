@@ -253,6 +253,19 @@ def atc_validation_sides(lhmp, out):
     return train, fit_side, val_side, nemo
 
 
+def atc_pool_models(lhmp, train, fit, nemo, forecaster):
+    """The pool studies' validation models, trained where missing: NEMO, configs/atc/nemo.yaml on
+    the FIT persons of the TRAIN files, and FORECASTER, `lhmp train-forecaster`'s defaults with
+    that map on the same persons (seed 0, configs/atc/lhmp.yaml's grid, the ATC bounds)."""
+    if not os.path.exists(nemo):
+        run([lhmp, "train", "--config", "configs/atc/nemo.yaml", "--data", *train, *fit,
+             "--out", nemo])
+    if not os.path.exists(forecaster):
+        run([lhmp, "train-forecaster", "--data", *train, *fit, "--map", nemo,
+             "--config", "configs/atc/lhmp.yaml", "--scale-bounds", "-60", "80", "-40", "20",
+             "--seed", "0", "--threads", "2", "--quiet", "--out", forecaster])
+
+
 def cached_predict(lhmp, json_path, args):
     """The per-horizon scores of `lhmp predict ARGS --json JSON_PATH` (run, quietly, with 2 threads,
     only when JSON_PATH does not exist yet)."""

@@ -67,13 +67,7 @@ def predict(name, cfg, seed, extra):
 
 def main():
     os.makedirs(os.path.join(OUT, "runs"), exist_ok=True)
-    if not os.path.exists(NEMO):
-        common.run([LHMP, "train", "--config", "configs/atc/nemo.yaml", "--data", *TRAIN, *FIT,
-                    "--out", NEMO])
-    if not os.path.exists(FORECASTER):
-        common.run([LHMP, "train-forecaster", "--data", *TRAIN, *FIT, "--map", NEMO,
-                    "--config", "configs/atc/lhmp.yaml", "--scale-bounds", "-60", "80", "-40",
-                    "20", "--seed", "0", "--threads", "2", "--quiet", "--out", FORECASTER])
+    common.atc_pool_models(LHMP, TRAIN, FIT, NEMO, FORECASTER)
     cvm = predict("cvm", "configs/atc/lhmp.yaml", "42", ["--predictor", "cvm"])
     noisy = predict("noisy", "configs/atc/lhmp_cvm_noisy.yaml", "42", ["--predictor", "cvm"])
     variants = [("sampler alone", config("sampler", "mod")),
