@@ -35,6 +35,7 @@ struct TrainForecasterArgs {
   bool no_anchors = false;
   std::string density;                             // "": gaussian
   std::string map_path;                            // "": setMixtureDefaults' (cv)
+  std::string frame;                               // "": world
   bool point_head = false, no_point_head = false;  // the mixture's default: a point head
   std::string config_path;
   std::string out;
@@ -77,6 +78,7 @@ void run(const TrainForecasterArgs& a) {
     if (kind == "mlp")
       throw InvalidArgument("--map-path: the map-free MLP (--kind mlp) reads no map");
   }
+  if (!a.frame.empty()) predictor::checkForecasterFrame(a.frame, "--frame");
   if ((a.point_head || a.no_point_head) && kind == "mlp")
     throw InvalidArgument(std::string(a.point_head ? "--point-head" : "--no-point-head") +
                           ": the map-free MLP (--kind mlp) is a point forecaster");
@@ -92,6 +94,7 @@ void run(const TrainForecasterArgs& a) {
   const Dataset data = a.data.load();
   predictor::ForecasterHeader h;
   h.kind = kind;
+  if (!a.frame.empty()) h.frame = a.frame;
   // The grid, window and horizon: from the predict config, or derived from the data.
   if (!a.config_path.empty()) {
     const auto cfg = predictor::loadPredictConfig(a.config_path);
@@ -133,6 +136,7 @@ void run(const TrainForecasterArgs& a) {
     h.map_zero = a.zero_map;
     if (!a.density.empty()) h.density = a.density;
     if (!a.map_path.empty()) h.map_path = a.map_path;
+    if (!a.frame.empty()) h.frame = a.frame;
     if (a.no_point_head) h.point_head = false;
     if (!a.zero_map) {
       maps.map = a.map.load();
@@ -174,7 +178,8 @@ void run(const TrainForecasterArgs& a) {
     throw InvalidArgument("--no-mode-anchors: the MLP (--kind mlp) has no modes");
   t.mode_anchors = !a.no_anchors;
   info() << "train-forecaster: " << data.trajectories.size() << " trajectories from "
-         << a.data.files.size() << " file(s); " << kind << ", MLP 2 x " << t.hidden_width << ", "
+         << a.data.files.size() << " file(s); " << kind
+         << (h.heading_frame() ? " (heading frame)" : "") << ", MLP 2 x " << t.hidden_width << ", "
          << t.epochs << " epochs, batch " << t.batch_size << ", seed " << t.seed << ", "
          << resolveThreads(t.threads) << " thread(s)\n";
   predictor::ForecasterCheckpoint ck;
@@ -393,6 +398,10 @@ void addForecasterCommand(CLI::App& app) {
                   "last + v tau) | flow (along the path the map's own flow leads to, the component "
                   "nearest the current velocity every grid step; adds the path's offsets to the "
                   "input)");
+  cmd->add_option("--frame", args->frame,
+                  "The frame of the observed steps, the map's velocities and the predicted "
+                  "offsets: world (default: the data's axes) | heading (rotated so that the last "
+                  "observed step points along +x; the position and the time stay absolute)");
   cmd->add_flag("--point-head", args->point_head,
                 "Mixture (the default): an auxiliary point head, H offsets trained by the L1 loss "
                 "beside the NLL, served as the point forecast (point_prediction: model)");

@@ -90,15 +90,34 @@ std::vector<Trajectory> peerWindows(const std::vector<Trajectory>& trajectories,
   return out;
 }
 
+void checkForecasterFrame(const std::string& name, const std::string& key) {
+  if (name != "world" && name != "heading")
+    throw InvalidArgument(key + " = '" + name + "'; must be one of: world, heading");
+}
+
+double forecasterFrameAngle(const ForecasterHeader& h, const TrajectoryPoint* obs) {
+  if (!h.heading_frame()) return 0.0;
+  const int m = h.observe_points;
+  const TrajectoryPoint& last = obs[m - 1];
+  for (const TrajectoryPoint* from : {&obs[m - 2], &obs[0]}) {
+    const double dx = last.x_m - from->x_m, dy = last.y_m - from->y_m;
+    if (std::hypot(dx, dy) >= 1e-3) return std::atan2(dy, dx);
+  }
+  return 0.0;
+}
+
 void forecasterInput(const ForecasterHeader& h, const TrajectoryPoint* obs, float* out) {
   const int m = h.observe_points;
   const TrajectoryPoint& last = obs[m - 1];
   const double wx = h.bounds.x_max - h.bounds.x_min, wy = h.bounds.y_max - h.bounds.y_min;
   out[0] = static_cast<float>(2.0 * (last.x_m - h.bounds.x_min) / wx - 1.0);
   out[1] = static_cast<float>(2.0 * (last.y_m - h.bounds.y_min) / wy - 1.0);
+  const double phi = forecasterFrameAngle(h, obs);
+  const double c = std::cos(phi), s = std::sin(phi);  // R(−φ): (c x + s y, −s x + c y)
   for (int i = 1; i < m; ++i) {
-    out[2 * i] = static_cast<float>(obs[i].x_m - obs[i - 1].x_m);
-    out[2 * i + 1] = static_cast<float>(obs[i].y_m - obs[i - 1].y_m);
+    const double dx = obs[i].x_m - obs[i - 1].x_m, dy = obs[i].y_m - obs[i - 1].y_m;
+    out[2 * i] = static_cast<float>(c * dx + s * dy);
+    out[2 * i + 1] = static_cast<float>(-s * dx + c * dy);
   }
   const double day = std::fmod(last.t_s, 86400.0);
   const double a = 2.0 * 3.14159265358979323846 * (day < 0 ? day + 86400.0 : day) / 86400.0;
@@ -165,13 +184,16 @@ ForecasterWindows forecasterWindows(const ForecasterHeader& h,
       forecasterInput(h, g.points.data() + s, x);
       if (h.mixture()) mapFeatures(h, map, g.points.data() + s, x + base);
       const TrajectoryPoint& last = g.points[s + m - 1];
+      const double phi = forecasterFrameAngle(h, g.points.data() + s);
+      const double c = std::cos(phi), sn = std::sin(phi);
       float* tg = w.targets.data() + w.n * tw;
       float* mk = w.mask.data() + w.n * tw;
       for (int i = 1; i <= H; ++i) {
         const int k = s + m - 1 + i;
         if (k >= n) break;  // unreached: target and mask stay 0
-        tg[2 * i - 2] = static_cast<float>(g.points[k].x_m - last.x_m);
-        tg[2 * i - 1] = static_cast<float>(g.points[k].y_m - last.y_m);
+        const double dx = g.points[k].x_m - last.x_m, dy = g.points[k].y_m - last.y_m;
+        tg[2 * i - 2] = static_cast<float>(c * dx + sn * dy);
+        tg[2 * i - 1] = static_cast<float>(-sn * dx + c * dy);
         mk[2 * i - 2] = 1.f;
         mk[2 * i - 1] = 1.f;
       }

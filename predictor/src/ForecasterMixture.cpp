@@ -173,11 +173,30 @@ void mapFeatures(const ForecasterHeader& h, const MapOfDynamics* map, const Traj
   const TrajectoryPoint& b = obs[m - 1];
   const double dt = b.t_s - a.t_s;
   const double vx = dt > 0 ? (b.x_m - a.x_m) / dt : 0.0, vy = dt > 0 ? (b.y_m - a.y_m) / dt : 0.0;
+  // The heading frame: every (x, y) pair of the features rotated by −φ (velocities, offsets).
+  const auto toFrame = [&h, obs, P, F, out] {
+    const double phi = forecasterFrameAngle(h, obs);
+    if (phi == 0.0) return;
+    const double c = std::cos(phi), s = std::sin(phi);
+    const auto rotate = [c, s](float* v) {
+      const double x = v[0], y = v[1];
+      v[0] = static_cast<float>(c * x + s * y);
+      v[1] = static_cast<float>(-s * x + c * y);
+    };
+    for (int p = 0; p < P; ++p) {
+      float* f = out + p * F;
+      rotate(f + 1);
+      rotate(f + 4);
+      rotate(f + 7);
+      if (F > kMapFeatures) rotate(f + kMapFeatures);
+    }
+  };
   if (!h.flow_path()) {
     for (int p = 0; p < P; ++p) {
       const double tau = h.map_times_s[p];
       encodeAnswer(map->query(b.x_m + vx * tau, b.y_m + vy * tau, b.t_s + tau), out + p * F);
     }
+    toFrame();
     return;
   }
   // The flow-following path on the model's grid: path[j] = p_j (p_0 the last observed point).
@@ -225,6 +244,7 @@ void mapFeatures(const ForecasterHeader& h, const MapOfDynamics* map, const Traj
     f[kMapFeatures] = static_cast<float>(at.x() - b.x_m);
     f[kMapFeatures + 1] = static_cast<float>(at.y() - b.y_m);
   }
+  toFrame();
 }
 
 template <class T>

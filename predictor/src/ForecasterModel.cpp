@@ -59,6 +59,7 @@ Json headerJson(const ForecasterHeader& h) {
   if (h.mixture() && h.density != "gaussian") j["density"] = h.density;
   if (h.mixture() && h.point_head) j["point_head"] = true;
   if (h.mixture() && h.map_path != "cv") j["map_path"] = h.map_path;
+  if (h.frame != "world") j["frame"] = h.frame;
   return j;
 }
 
@@ -177,6 +178,11 @@ ForecasterHeader parseHeader(const Json& j, const std::string& path) {
     bad(path, 3, "field 'point_head': the map-free MLP (kind 'mlp') is a point forecaster");
   } else if (j.contains("map_path")) {
     bad(path, 3, "field 'map_path': the map-free MLP (kind 'mlp') reads no map");
+  }
+  if (j.contains("frame")) {
+    h.frame = field<std::string>(j, "frame", path);
+    if (h.frame != "world" && h.frame != "heading")
+      bad(path, 3, "field 'frame' = '" + h.frame + "'; must be one of: world, heading");
   }
   h.dt_s = field<double>(j, "dt_s", path);
   if (!(h.dt_s > 0) || !std::isfinite(h.dt_s))
@@ -362,6 +368,12 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
   Prediction p;
   p.start = obs.start;
   const TrajectoryPoint& last = obs.observed.back();
+  // The model's offsets are in its frame (heading: rotated by −φ); R(φ) turns them back.
+  const double phi = forecasterFrameAngle(h, obs.observed.data());
+  const double c = std::cos(phi), sn = std::sin(phi);
+  const auto toWorld = [c, sn](double ox, double oy) {
+    return Eigen::Vector2d(c * ox - sn * oy, sn * ox + c * oy);
+  };
   if (h.mixture()) {
     const bool laplace = h.laplace(), correlated = h.correlated();
     auto f = std::make_shared<MixtureForecast>(
@@ -391,22 +403,26 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
         Rollout::Point q;
         q.t_s = obs.start.t_s + (i + 1) * h.dt_s;
         const double s = f->spreads[k][i];
-        q.x_m = last.x_m + f->means[k][i].x() + s * noise();
-        q.y_m = last.y_m + f->means[k][i].y() + s * noise();
+        double ox = f->means[k][i].x() + s * noise();
+        double oy = f->means[k][i].y() + s * noise();
         if (correlated) {
-          q.x_m += f->loadings[k][i] * ax;
-          q.y_m += f->loadings[k][i] * ay;
+          ox += f->loadings[k][i] * ax;
+          oy += f->loadings[k][i] * ay;
         }
+        const Eigen::Vector2d o = toWorld(ox, oy);
+        q.x_m = last.x_m + o.x();
+        q.y_m = last.y_m + o.y();
         ro.points.push_back(q);
       }
       p.rollouts.push_back(std::move(ro));
     }
     const std::size_t best = f->mostLikelyMode();
     const float* head = y.data() + 3 * h.horizon_steps * h.modes + h.modes;
-    for (int i = 0; i < h.horizon_steps; ++i)
-      p.point.push_back(
-          Eigen::Vector2d(last.x_m, last.y_m) +
-          (h.point_head ? Eigen::Vector2d(head[2 * i], head[2 * i + 1]) : f->means[best][i]));
+    for (int i = 0; i < h.horizon_steps; ++i) {
+      const Eigen::Vector2d o =
+          h.point_head ? Eigen::Vector2d(head[2 * i], head[2 * i + 1]) : f->means[best][i];
+      p.point.push_back(Eigen::Vector2d(last.x_m, last.y_m) + toWorld(o.x(), o.y()));
+    }
     const Eigen::Vector2d origin(last.x_m, last.y_m);
     auto modes = std::make_shared<MixtureModes>();
     modes->weights = f->weights;
@@ -417,11 +433,13 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
     modes->laplace = laplace;
     for (const auto& mean : f->means) {
       modes->means.emplace_back();
-      for (const Eigen::Vector2d& m : mean) modes->means.back().push_back(origin + m);
+      for (const Eigen::Vector2d& m : mean)
+        modes->means.back().push_back(origin + toWorld(m.x(), m.y()));
     }
     p.modes = std::move(modes);
-    p.nll_at = [f, origin](int step, double x, double y) {
-      return f->nllAt(step, Eigen::Vector2d(x, y) - origin);
+    p.nll_at = [f, origin, c, sn](int step, double px, double py) {
+      const Eigen::Vector2d d = Eigen::Vector2d(px, py) - origin;  // into the model's frame: R(−φ)
+      return f->nllAt(step, Eigen::Vector2d(c * d.x() + sn * d.y(), -sn * d.x() + c * d.y()));
     };
     return p;
   }
@@ -429,8 +447,9 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
   for (int i = 0; i < h.horizon_steps; ++i) {
     Rollout::Point q;
     q.t_s = obs.start.t_s + (i + 1) * h.dt_s;
-    q.x_m = last.x_m + y(2 * i, 0);
-    q.y_m = last.y_m + y(2 * i + 1, 0);
+    const Eigen::Vector2d o = toWorld(y(2 * i, 0), y(2 * i + 1, 0));
+    q.x_m = last.x_m + o.x();
+    q.y_m = last.y_m + o.y();
     r.points.push_back(q);
   }
   p.rollouts.push_back(std::move(r));

@@ -152,6 +152,7 @@ ForecasterModel trainForecaster(ForecasterHeader header,
     throw InvalidArgument("forecaster.map_path = '" + header.map_path +
                           "'; the map-free MLP (kind mlp) reads no map");
   if (mixture) checkMapPath(header.map_path, "forecaster.map_path");
+  checkForecasterFrame(header.frame, "forecaster.frame");
   const ForecasterDensity density =
       mixture ? parseForecasterDensity(header.density, "forecaster.density")
               : ForecasterDensity::kGaussian;

@@ -48,6 +48,7 @@ std::string reprOf(const ForecasterHandle& f) {
   } else {
     s << " map=none";
   }
+  if (h.heading_frame()) s << " frame=heading";
   s << " params=" << f.model->params.size();
   if (!f.path.empty()) s << " path='" << f.path << "'";
   s << ">";
@@ -104,7 +105,7 @@ ForecasterTrainOutcome trainForecaster(
     const std::optional<std::string>& checkpoint, bool resume, const std::string& data_format,
     const std::string& persons, double radius, bool mode_anchors,
     const std::optional<std::string>& density, std::optional<bool> point_head,
-    const std::optional<std::string>& map_path) {
+    const std::optional<std::string>& map_path, const std::optional<std::string>& frame) {
   // The CLI's checks, in its order and with its messages (the argument names of Python).
   const std::string kind = kind_arg.value_or("mixture");
   if (kind != "mlp" && kind != "mixture")
@@ -119,6 +120,7 @@ ForecasterTrainOutcome trainForecaster(
     if (kind == "mlp")
       throw InvalidArgument("map_path: the map-free MLP (kind = 'mlp') reads no map");
   }
+  if (frame) predictor::checkForecasterFrame(*frame, "frame");
   const bool with_map = !map_arg.is_none();
   if (kind == "mlp" && (with_map || fold_maps || zero_map))
     throw InvalidArgument(
@@ -149,6 +151,7 @@ ForecasterTrainOutcome trainForecaster(
   ForecasterTrainOutcome o;
   predictor::ForecasterHeader h;
   h.kind = kind;
+  if (frame) h.frame = *frame;
   if (!config.is_none()) {
     const auto cfg = predictConfigOf(config);
     h.dt_s = cfg.predictor.dt_s;
@@ -243,6 +246,7 @@ py::dict headerDict(const predictor::ForecasterHeader& h) {
   d["density"] = h.density;
   d["point_head"] = h.point_head;
   d["map_path"] = h.map_path;
+  d["frame"] = h.frame;
   return d;
 }
 
@@ -367,6 +371,7 @@ void bindForecaster(py::module_& m) {
         py::arg("resume") = false, py::arg("data_format") = "atc", py::arg("persons") = "all",
         py::arg("radius") = 1.0, py::arg("mode_anchors") = true, py::arg("density") = py::none(),
         py::arg("point_head") = py::none(), py::arg("map_path") = py::none(),
+        py::arg("frame") = py::none(),
         "Trains a learned forecaster as `lhmp train-forecaster` (the same model for the same "
         "settings, seed and threads). data: recording file(s), a read_recordings dict or a list "
         "of tracks; kind: 'mixture' (default, needs map: a Map loaded from its file, or a path) "
@@ -380,7 +385,10 @@ void bindForecaster(py::module_& m) {
         "L1 point head, served as the point forecast (None: True for the mixture; False: CLI "
         "--no-point-head, the most likely mode, the models before 2026-12-24); map_path: "
         "where the mixture asks the map, 'cv' (None: the default, along the constant velocity) "
-        "or 'flow' (along the map's flow, CLI --map-path). Returns a ForecasterTrainResult");
+        "or 'flow' (along the map's flow, CLI --map-path); frame: 'world' (None: the default, the "
+        "data's axes) or 'heading' (the steps, the map's velocities and the offsets rotated so "
+        "that the last observed step points along +x, CLI --frame). Returns a "
+        "ForecasterTrainResult");
   m.def("trajectory_seed", &predictor::trajectorySeed, py::arg("seed"), py::arg("index"),
         "The seed of trajectory `index` (its position in the window list) in lhmp predict "
         "--seed SEED and eval_predictor: predict(..., seed=trajectory_seed(S, i)) on its "

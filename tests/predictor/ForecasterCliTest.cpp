@@ -180,6 +180,8 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
         "--map-path = 'straight'; must be one of: cv, flow");
   fails("train-forecaster --kind mlp --map-path flow" + data + " --out " + model,
         "--map-path: the map-free MLP (--kind mlp) reads no map");
+  fails("train-forecaster --kind mlp --frame ego" + data + " --out " + model,
+        "--frame = 'ego'; must be one of: world, heading");
   fails("train-forecaster --kind mlp --point-head" + data + " --out " + model,
         "--point-head: the map-free MLP (--kind mlp) is a point forecaster");
   fails(
@@ -207,6 +209,9 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
   EXPECT_THAT(header(""), ::testing::Not(HasSubstr("map_path")));
   EXPECT_THAT(header(" --map-path cv"), ::testing::Not(HasSubstr("map_path")));
   EXPECT_THAT(header(" --map-path flow"), HasSubstr("\"map_path\":\"flow\""));
+  // The frame: world (the default) is not written, heading is.
+  EXPECT_THAT(header(" --frame world"), ::testing::Not(HasSubstr("frame")));
+  EXPECT_THAT(header(" --frame heading"), HasSubstr("\"frame\":\"heading\""));
 }
 
 }  // namespace

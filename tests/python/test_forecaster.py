@@ -104,6 +104,27 @@ def test_python_trains_the_cli_model(models, cli):
                           scale_bounds=BOUNDS, epochs=2, threads=2, seed=5, map_path="cv",
                           out=str(d / "py_mix_cv.lhmpf"))
     assert (d / "py_mix_cv.lhmpf").read_bytes() == (d / "py_mix.lhmpf").read_bytes()
+    # The heading frame (frame='heading', CLI --frame heading): the same bytes, the header says
+    # so; frame='world' is the default's model, whose file has no frame field.
+    head = lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                                 scale_bounds=BOUNDS, epochs=2, threads=2, seed=5,
+                                 frame="heading", out=str(d / "py_mix_heading.lhmpf"))
+    cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, *SETTINGS, "--frame",
+        "heading", "--out", d / "cli_mix_heading.lhmpf")
+    heading_bytes = (d / "py_mix_heading.lhmpf").read_bytes()
+    assert heading_bytes == (d / "cli_mix_heading.lhmpf").read_bytes()
+    assert b'"frame":"heading"' in heading_bytes
+    assert head.forecaster.header["frame"] == "heading"
+    assert "frame=heading" in repr(head.forecaster)
+    lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                          scale_bounds=BOUNDS, epochs=2, threads=2, seed=5, frame="world",
+                          out=str(d / "py_mix_world.lhmpf"))
+    assert (d / "py_mix_world.lhmpf").read_bytes() == (d / "py_mix.lhmpf").read_bytes()
+    assert b'"frame"' not in (d / "py_mix.lhmpf").read_bytes()
+    with pytest.raises(lhmp.InvalidArgument,
+                       match=r"^frame = 'ego'; must be one of: world, heading$"):
+        lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                              scale_bounds=BOUNDS, epochs=1, threads=2, frame="ego")
     # The point head is the mixture's default; point_head=False is the CLI's --no-point-head.
     assert models["py_mix"].forecaster.header["point_head"] is True
     lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),

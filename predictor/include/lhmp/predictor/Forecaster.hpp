@@ -76,10 +76,17 @@ struct ForecasterHeader {
   /// offset). Files without the field are cv (the models before 2026-12-24); the field is written
   /// for flow only, so a cv model's file is the one earlier builds wrote.
   std::string map_path = "cv";
+  /// The frame of the observed displacements, the map's velocities and the predicted offsets:
+  /// "world" (the data's axes) or "heading" (rotated so that the last observed displacement
+  /// points along +x: forecasterFrameAngle; the last position and the time stay absolute, the
+  /// served offsets are rotated back). Either kind. Files without the field are world (the models
+  /// before 2026-12-25); the field is written for heading only.
+  std::string frame = "world";
   bool mixture() const { return kind == "mixture"; }
   bool laplace() const { return density == "laplace"; }
   bool correlated() const { return density == "correlated"; }
   bool flow_path() const { return map_path == "flow"; }
+  bool heading_frame() const { return frame == "heading"; }
   /// Map features per map time: kMapFeaturesPerPoint (cv) or kFlowMapFeaturesPerPoint (flow).
   int map_features_per_point() const {
     return flow_path() ? kFlowMapFeaturesPerPoint : kMapFeaturesPerPoint;
@@ -104,7 +111,9 @@ struct ForecasterHeader {
 
 /// Features per map point: [answered, Σ w ρ cos θ, Σ w ρ sin θ, then for the two heaviest
 /// components w, ρ cos θ, ρ sin θ] (zeros where the map has no answer or no second component);
-/// map_path flow appends the path point's offset p(τ) − p₀ [m] (kFlowMapFeatures in all).
+/// map_path flow appends the path point's offset p(τ) − p₀ [m] (kFlowMapFeatures in all). In the
+/// heading frame every velocity and offset pair is rotated by −φ (forecasterFrameAngle); the
+/// map is asked at the same world points.
 inline constexpr int kMapFeatures = ForecasterHeader::kMapFeaturesPerPoint;
 inline constexpr int kFlowMapFeatures = ForecasterHeader::kFlowMapFeaturesPerPoint;
 /// Spreads are σ = kMinSpread + softplus(u) [m] (the Laplace scale b likewise).
@@ -125,6 +134,13 @@ ForecasterDensity parseForecasterDensity(const std::string& name, const std::str
 
 /// "cv" | "flow"; throws InvalidArgument "KEY = 'value'; must be one of: cv, flow" otherwise.
 void checkMapPath(const std::string& name, const std::string& key);
+/// "world" | "heading"; throws InvalidArgument "KEY = 'value'; must be one of: world, heading".
+void checkForecasterFrame(const std::string& name, const std::string& key);
+
+/// The heading frame's angle φ [rad] of one window (0 in the world frame): the direction of the
+/// last observed displacement, or of the first-to-last one where the last is shorter than 1 mm,
+/// or 0 where that is too. A world vector v is v' = R(−φ) v in the heading frame.
+double forecasterFrameAngle(const ForecasterHeader& header, const TrajectoryPoint* observed);
 
 /// The map features of one window (map_times_s.size() × header.map_features_per_point() values):
 /// velocity v from the last two observed points (p₀ the last, t₀ its time); zeros with a null map
