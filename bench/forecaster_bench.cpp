@@ -7,8 +7,10 @@
 //
 //   forecaster_bench [--kind mlp|mixture] [--epochs N] [--threads T] [--reps N]
 //                    [--train-reps N] [--warmup-epochs N] [--scene NAME] [--data-dir DIR]
+//                    [--modes K]
 //
-// --kind mixture trains the mixture of K = 3 modes with its map inputs set to zero (the network,
+// --kind mixture trains the mixture of K modes (--modes, default 6: lhmp train-forecaster's
+// default since 2026-12-24, evening; 3 before) with its map inputs set to zero (the network,
 // the loss and the optimiser of the map-conditioned kind; a map's queries only add to the window
 // building, reported apart) and the L1 point head, as `lhmp train-forecaster` trains the mixture
 // by default (the JSON's point_head says so).
@@ -103,7 +105,7 @@ TrainRun train(const predictor::ForecasterHeader& h, const std::vector<Trajector
 }  // namespace
 
 int main(int argc, char** argv) {
-  int epochs = 40, threads = 2, reps = 5, train_reps = 1, warmup_epochs = 1;
+  int epochs = 40, threads = 2, reps = 5, train_reps = 1, warmup_epochs = 1, modes = 6;
   std::string data_dir = io::dataDir(), kind = "mlp", scene;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
@@ -119,6 +121,8 @@ int main(int argc, char** argv) {
       warmup_epochs = std::stoi(argv[i + 1]);
     else if (a == "--kind")
       kind = argv[i + 1];
+    else if (a == "--modes")
+      modes = std::stoi(argv[i + 1]);
     else if (a == "--scene")
       scene = argv[i + 1];
     else if (a == "--data-dir")
@@ -130,6 +134,10 @@ int main(int argc, char** argv) {
   }
   if ((argc - 1) % 2 != 0) {
     std::cerr << "forecaster_bench: every option takes a value\n";
+    return 2;
+  }
+  if (modes < 1 || modes > 64) {
+    std::cerr << "forecaster_bench: --modes " << modes << "; must be in [1, 64]\n";
     return 2;
   }
   if (kind != "mlp" && kind != "mixture") {
@@ -184,7 +192,7 @@ int main(int argc, char** argv) {
     dataset = "eth_ucy " + scene + " --persons train / test";
   }
   if (h.mixture()) {
-    h.modes = 3;
+    h.modes = modes;
     const double H = h.dt_s * h.horizon_steps;
     h.map_times_s = {0.0, H / 12, H / 6, H / 3, 2 * H / 3};
     h.map_zero = true;
@@ -241,6 +249,7 @@ int main(int argc, char** argv) {
                    {"dataset", dataset},
                    {"kind", kind},
                    {"point_head", h.point_head},
+                   {"modes", h.modes},
                    {"threads", threads},
                    {"train_trajectories", train_set.trajectories.size()},
                    {"train_windows", windows},
