@@ -281,6 +281,14 @@ TEST(ForecasterModes, TheFigureDrawsTheModesInTheirColours) {
     // The legend's keys have the modes' colours in both; the paths add many more pixels.
     EXPECT_GT(count(with, viz::modeColor(k)), count(without, viz::modeColor(k)) + 50) << k;
   }
+  // Eight modes, eight colours, none the truth's (the first trajectory's).
+  const auto same = [](viz::Color a, viz::Color b) {
+    return a.r == b.r && a.g == b.g && a.b == b.b;
+  };
+  for (int k = 0; k < 8; ++k) {
+    EXPECT_FALSE(same(viz::modeColor(k), viz::trajectoryColor(0))) << k;
+    for (int j = 0; j < k; ++j) EXPECT_FALSE(same(viz::modeColor(k), viz::modeColor(j))) << j << k;
+  }
 }
 
 }  // namespace

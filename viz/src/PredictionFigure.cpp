@@ -41,8 +41,10 @@ Color trajectoryColor(std::size_t i) {
 }
 
 Color modeColor(std::size_t k) {
-  static constexpr std::size_t kOrder[4] = {8, 5, 6, 9};  // the trajectories' last colours
-  return paletteColor(kOrder[k % 4]);
+  // The trajectories' last colours first, then the others but the first trajectory's (the
+  // truth's blue) and grey: eight modes in eight colours (K = 6 is the mixture's default).
+  static constexpr std::size_t kOrder[8] = {8, 5, 6, 9, 4, 3, 2, 1};
+  return paletteColor(kOrder[k % 8]);
 }
 
 void dashedPolyline(Canvas& canvas, const std::vector<cv::Point2d>& points_m, Color color,

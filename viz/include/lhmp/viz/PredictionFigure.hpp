@@ -34,8 +34,8 @@ struct PredictedCase {
   std::vector<DrawnMode> modes;  ///< a mixture's modes, each in modeColor(its index); may be empty
 };
 
-/// The colour of a mixture's k-th mode (the palette from its far end, apart from the first
-/// trajectories' colours).
+/// The colour of a mixture's k-th mode: eight distinct colours (the palette's last ones first),
+/// none of them the first trajectory's or grey; they repeat from the ninth mode on.
 Color modeColor(std::size_t k);
 
 struct PredictionFigureOptions {
