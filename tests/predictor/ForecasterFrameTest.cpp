@@ -138,8 +138,8 @@ std::vector<Trajectory> walkers() {
     Trajectory t;
     t.person_id = i;
     for (int k = 0; k < 14; ++k)
-      t.points.push_back({100.0 + k, 0.3 * i - 1 + k * std::cos(a), 0.5 - 0.2 * i + k * std::sin(a),
-                          1.0, a});
+      t.points.push_back(
+          {100.0 + k, 0.3 * i - 1 + k * std::cos(a), 0.5 - 0.2 * i + k * std::sin(a), 1.0, a});
     ts.push_back(t);
   }
   return ts;
