@@ -43,6 +43,7 @@ struct TrainForecasterArgs {
   bool resume = false;
   std::vector<double> scale_bounds;
   int epochs = -1;
+  int min_steps = -1;  // -1: the default (0)
   std::uint64_t seed = 0;
   int threads = 0;
   int stride = 3;
@@ -171,6 +172,7 @@ void run(const TrainForecasterArgs& a) {
   }
   predictor::ForecasterTraining t;
   if (a.epochs >= 0) t.epochs = a.epochs;
+  if (a.min_steps >= 0) t.min_steps = a.min_steps;
   t.seed = a.seed;
   t.threads = a.threads;
   t.window_stride_steps = a.stride;
@@ -180,7 +182,11 @@ void run(const TrainForecasterArgs& a) {
   info() << "train-forecaster: " << data.trajectories.size() << " trajectories from "
          << a.data.files.size() << " file(s); " << kind
          << (h.heading_frame() ? " (heading frame)" : "") << ", MLP 2 x " << t.hidden_width << ", "
-         << t.epochs << " epochs, batch " << t.batch_size << ", seed " << t.seed << ", "
+         << t.epochs << " epochs"
+         << (t.min_steps > 0 ? " (more where fewer give under " + std::to_string(t.min_steps) +
+                                   " optimiser steps)"
+                             : std::string())
+         << ", batch " << t.batch_size << ", seed " << t.seed << ", "
          << resolveThreads(t.threads) << " thread(s)\n";
   predictor::ForecasterCheckpoint ck;
   ck.path = a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path;
@@ -414,13 +420,18 @@ void addForecasterCommand(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out, "Model file (.lhmpf)")->required();
   cmd->add_option("--checkpoint", args->checkpoint_path,
-                  "Checkpoint after every epoch (default: OUT.ckpt)");
+                  "Checkpoint: after the last epoch and at most every 10 s before it (default: "
+                  "OUT.ckpt)");
   cmd->add_flag("--resume", args->resume, "Continue from the checkpoint (same result)");
   cmd->add_option("--scale-bounds", args->scale_bounds,
                   "x_min x_max y_min y_max [m] scaled to [-1, 1] (default: --bounds, else the "
                   "data's extent)")
       ->expected(4);
   addChecked(*cmd, "--epochs", args->epochs, "Epochs (default 40)", Rule::closed(1, 1 << 20));
+  addChecked(*cmd, "--min-steps", args->min_steps,
+             "At least this many optimiser steps (mini-batches): more epochs where --epochs give "
+             "fewer, for small recordings (default 0: off)",
+             Rule::closed(0, 1 << 24));
   cmd->add_option("--seed", args->seed, "Seed (default 0)");
   addChecked(*cmd, "--threads", args->threads, "Threads (0: all cores; results depend on it)",
              Rule::closed(0, 1024));

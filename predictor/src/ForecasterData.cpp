@@ -125,6 +125,14 @@ void forecasterInput(const ForecasterHeader& h, const TrajectoryPoint* obs, floa
   out[2 * m + 1] = static_cast<float>(std::cos(a));
 }
 
+int trainingEpochs(const ForecasterTraining& t, std::size_t windows) {
+  if (t.min_steps <= 0 || windows == 0) return t.epochs;
+  const std::size_t B = static_cast<std::size_t>(t.batch_size);
+  const std::size_t batches = (windows + B - 1) / B;
+  const std::size_t need = (static_cast<std::size_t>(t.min_steps) + batches - 1) / batches;
+  return static_cast<int>(std::max<std::size_t>(static_cast<std::size_t>(t.epochs), need));
+}
+
 void ForecasterTraining::validate() const {
   validate::check("forecaster.hidden_width", hidden_width, Rule::closed(1, 1 << 14));
   validate::check("forecaster.hidden_layers", hidden_layers, Rule::closed(0, 16));
@@ -135,6 +143,7 @@ void ForecasterTraining::validate() const {
   validate::check("forecaster.beta2", beta2, Rule::closedOpen(0, 1));
   validate::check("forecaster.epsilon", epsilon, Rule::positive());
   validate::check("forecaster.window_stride_steps", window_stride_steps, Rule::closed(1, 1 << 20));
+  validate::check("forecaster.min_steps", min_steps, Rule::closed(0, 1 << 24));
   validate::check("forecaster.threads", threads, Rule::closed(0, 1024));
 }
 

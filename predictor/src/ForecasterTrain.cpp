@@ -250,7 +250,10 @@ ForecasterModel trainForecaster(ForecasterHeader header,
   const std::size_t adam_chunk = (P + threads - 1) / static_cast<std::size_t>(threads);
   const auto t_begin = std::chrono::steady_clock::now();
   const std::size_t B = static_cast<std::size_t>(opt.batch_size);
-  for (int epoch = epoch_done; epoch < opt.epochs; ++epoch) {
+  const int epochs = trainingEpochs(opt, w.n);
+  constexpr double kCheckpointEvery_s = 10.0;
+  double checkpoint_s = 0.0;  // training seconds at the last checkpoint
+  for (int epoch = epoch_done; epoch < epochs; ++epoch) {
     const std::vector<std::uint32_t> order = epochOrder(w.n, opt.seed, epoch);
     double epoch_loss = 0.0, epoch_count = 0.0;
     for (std::size_t b0 = 0; b0 < w.n; b0 += B) {
@@ -335,7 +338,11 @@ ForecasterModel trainForecaster(ForecasterHeader header,
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-    if (!checkpoint.path.empty()) {
+    // A checkpoint after the last epoch and at most every kCheckpointEvery_s before it (small
+    // recordings run thousands of short epochs under --min-steps).
+    if (!checkpoint.path.empty() &&
+        (epoch + 1 == epochs || seconds - checkpoint_s >= kCheckpointEvery_s)) {
+      checkpoint_s = seconds;
       ForecasterCheckpointState st;
       st.fingerprint = fingerprint;
       st.epoch = epoch + 1;
@@ -345,7 +352,7 @@ ForecasterModel trainForecaster(ForecasterHeader header,
       st.adam_v.assign(adam_v.begin(), adam_v.end());
       saveForecasterCheckpoint(header, st, checkpoint.path);
     }
-    if (progress) progress(epoch + 1, opt.epochs, epoch_loss / std::max(1.0, epoch_count), seconds);
+    if (progress) progress(epoch + 1, epochs, epoch_loss / std::max(1.0, epoch_count), seconds);
   }
   model.params.assign(params.begin(), params.end());
   return model;

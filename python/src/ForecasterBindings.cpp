@@ -105,7 +105,8 @@ ForecasterTrainOutcome trainForecaster(
     const std::optional<std::string>& checkpoint, bool resume, const std::string& data_format,
     const std::string& persons, double radius, bool mode_anchors,
     const std::optional<std::string>& density, std::optional<bool> point_head,
-    const std::optional<std::string>& map_path, const std::optional<std::string>& frame) {
+    const std::optional<std::string>& map_path, const std::optional<std::string>& frame,
+    std::optional<int> min_steps) {
   // The CLI's checks, in its order and with its messages (the argument names of Python).
   const std::string kind = kind_arg.value_or("mixture");
   if (kind != "mlp" && kind != "mixture")
@@ -141,6 +142,7 @@ ForecasterTrainOutcome trainForecaster(
   if (map_times)
     for (const double t : *map_times) validate::check("map_times", t, Rule::closed(0, 1e6));
   if (epochs) validate::check("epochs", *epochs, Rule::closed(1, 1 << 20));
+  if (min_steps) validate::check("min_steps", *min_steps, Rule::closed(0, 1 << 24));
   validate::check("threads", threads, Rule::closed(0, 1024));
   validate::check("window_stride", window_stride, Rule::closed(1, 1 << 20));
   validate::check("radius", radius, Rule::positive());
@@ -195,6 +197,7 @@ ForecasterTrainOutcome trainForecaster(
   }
   predictor::ForecasterTraining t;
   if (epochs) t.epochs = *epochs;
+  if (min_steps) t.min_steps = *min_steps;
   t.seed = seed;
   t.threads = threads;
   t.window_stride_steps = window_stride;
@@ -371,7 +374,7 @@ void bindForecaster(py::module_& m) {
         py::arg("resume") = false, py::arg("data_format") = "atc", py::arg("persons") = "all",
         py::arg("radius") = 1.0, py::arg("mode_anchors") = true, py::arg("density") = py::none(),
         py::arg("point_head") = py::none(), py::arg("map_path") = py::none(),
-        py::arg("frame") = py::none(),
+        py::arg("frame") = py::none(), py::arg("min_steps") = py::none(),
         "Trains a learned forecaster as `lhmp train-forecaster` (the same model for the same "
         "settings, seed and threads). data: recording file(s), a read_recordings dict or a list "
         "of tracks; kind: 'mixture' (default, needs map: a Map loaded from its file, or a path) "
@@ -387,7 +390,9 @@ void bindForecaster(py::module_& m) {
         "where the mixture asks the map, 'cv' (None: the default, along the constant velocity) "
         "or 'flow' (along the map's flow, CLI --map-path); frame: 'world' (None: the default, the "
         "data's axes) or 'heading' (the steps, the map's velocities and the offsets rotated so "
-        "that the last observed step points along +x, CLI --frame). Returns a "
+        "that the last observed step points along +x, CLI --frame); min_steps: at least this many "
+        "optimiser steps, more epochs where `epochs` give fewer (CLI --min-steps; None: 0, off). "
+        "Returns a "
         "ForecasterTrainResult");
   m.def("trajectory_seed", &predictor::trajectorySeed, py::arg("seed"), py::arg("index"),
         "The seed of trajectory `index` (its position in the window list) in lhmp predict "

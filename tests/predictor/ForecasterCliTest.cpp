@@ -92,6 +92,12 @@ TEST(ForecasterCli, NoConfigTrainAndPredictDeriveTheSameProtocol) {
   ASSERT_EQ(tr.status, 0) << tr.output;
   EXPECT_THAT(tr.output, HasSubstr("derived from the data: dt_s = 0.4 "));
   EXPECT_THAT(tr.output, HasSubstr("observe_points = 8, horizon_s = 12"));
+  // Six tracks of 60 points at 0.4 s: one mini-batch per epoch, so --min-steps 5 runs 5 epochs.
+  const auto ms = run("train-forecaster --kind mlp" + data + " --epochs 2 --min-steps 5 --out " +
+                      model + ".steps");
+  ASSERT_EQ(ms.status, 0) << ms.output;
+  EXPECT_THAT(ms.output, HasSubstr("more where fewer give under 5 optimiser steps"));
+  EXPECT_THAT(ms.output, HasSubstr("epoch 5/5,"));
   const auto pr = run("predict --predictor forecaster --forecaster " + model + data +
                       " --quiet --json " + (d / "p.json").string());
   ASSERT_EQ(pr.status, 0) << pr.output;
@@ -162,6 +168,8 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
         "window_rule");
   fails("train-forecaster --kind lstm" + data + " --out " + model, "--kind = 'lstm'; known: mlp");
   fails("train-forecaster --kind mlp" + data + " --epochs 0 --out " + model, "--epochs = 0");
+  fails("train-forecaster --kind mlp" + data + " --min-steps -1 --out " + model,
+        "--min-steps = -1");
   fails("train-forecaster --kind mlp" + data + " --scale-bounds 5 1 0 1 --out " + model,
         "--scale-bounds");
   fails("train-forecaster --kind mlp" + data + " --map " + model + " --out " + model,

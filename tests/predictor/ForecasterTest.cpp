@@ -162,6 +162,43 @@ ForecasterTraining smallTraining() {
   return t;
 }
 
+TEST(Forecaster, MinStepsRaisesTheEpochsOfSmallTrainingsOnly) {
+  ForecasterTraining t;                    // 40 epochs, batch 512
+  EXPECT_EQ(trainingEpochs(t, 1142), 40);  // off by default
+  t.min_steps = 5000;
+  EXPECT_EQ(trainingEpochs(t, 168088), 40);  // ATC: 329 batches, 13 160 steps already
+  EXPECT_EQ(trainingEpochs(t, 1142), 1667);  // 3 batches: ceil(5000 / 3)
+  EXPECT_EQ(trainingEpochs(t, 512), 5000);   // 1 batch
+  EXPECT_EQ(trainingEpochs(t, 513), 2500);   // 2 batches
+  EXPECT_EQ(trainingEpochs(t, 64000), 40);   // 125 batches: 5000 steps exactly
+  EXPECT_EQ(trainingEpochs(t, 64001), 40);   // 126 batches: 40 epochs are more
+  t.min_steps = -1;
+  try {
+    t.validate();
+    ADD_FAILURE() << "min_steps -1 accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("forecaster.min_steps = -1"));
+  }
+  // A training with min_steps runs the raised epochs, and is the training of that many epochs.
+  const auto data = twoFlows(20);
+  ForecasterTraining small = smallTraining();
+  small.epochs = 2;
+  const std::size_t windows = forecasterWindows(smallHeader(), data, small.window_stride_steps).n;
+  const int batches = static_cast<int>((windows + 15) / 16);
+  small.min_steps = 5 * batches + 1;  // 6 epochs
+  ASSERT_EQ(trainingEpochs(small, windows), 6);
+  int last = 0, of = 0;
+  const auto a = trainForecaster(smallHeader(), data, small, {}, [&](int e, int n, double, double) {
+    last = e;
+    of = n;
+  });
+  EXPECT_EQ(last, 6);
+  EXPECT_EQ(of, 6);
+  ForecasterTraining six = smallTraining();
+  six.epochs = 6;
+  EXPECT_EQ(trainForecaster(smallHeader(), data, six).params, a.params);
+}
+
 TEST(Forecaster, LearnsTwoFlowsDeterministicallyAndResumesToTheSameModel) {
   const auto data = twoFlows(20);
   const auto a = trainForecaster(smallHeader(), data, smallTraining());

@@ -121,6 +121,24 @@ def test_python_trains_the_cli_model(models, cli):
                           out=str(d / "py_mix_world.lhmpf"))
     assert (d / "py_mix_world.lhmpf").read_bytes() == (d / "py_mix.lhmpf").read_bytes()
     assert b'"frame"' not in (d / "py_mix.lhmpf").read_bytes()
+    # min_steps (CLI --min-steps): more epochs where `epochs` give fewer optimiser steps (this
+    # file has at most 8 mini-batches an epoch, so 50 steps take at least 7 epochs); the same
+    # bytes as the CLI's and as training that many epochs, one history entry per epoch run.
+    steps = lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                                  scale_bounds=BOUNDS, epochs=1, threads=2, seed=5, min_steps=50,
+                                  out=str(d / "py_mix_steps.lhmpf"))
+    assert len(steps.history) >= 7
+    cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, "--config", ATC_CONFIG,
+        "--scale-bounds", *BOUNDS, "--epochs", 1, "--threads", 2, "--seed", 5, "--min-steps", 50,
+        "--out", d / "cli_mix_steps.lhmpf")
+    assert (d / "py_mix_steps.lhmpf").read_bytes() == (d / "cli_mix_steps.lhmpf").read_bytes()
+    lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                          scale_bounds=BOUNDS, epochs=len(steps.history), threads=2, seed=5,
+                          out=str(d / "py_mix_epochs.lhmpf"))
+    assert (d / "py_mix_epochs.lhmpf").read_bytes() == (d / "py_mix_steps.lhmpf").read_bytes()
+    with pytest.raises(lhmp.InvalidArgument, match=r"^min_steps = -1"):
+        lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                              scale_bounds=BOUNDS, epochs=1, threads=2, min_steps=-1)
     with pytest.raises(lhmp.InvalidArgument,
                        match=r"^frame = 'ego'; must be one of: world, heading$"):
         lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),

@@ -215,6 +215,9 @@ struct ForecasterTraining {
   double learning_rate = 1e-3;
   double beta1 = 0.9, beta2 = 0.999, epsilon = 1e-8;
   int window_stride_steps = 3;  ///< a training window starts every this many grid steps
+  /// At least this many optimiser steps (mini-batches): the epochs are raised to
+  /// ceil(min_steps / batches per epoch) where `epochs` gives fewer (small recordings; 0: off).
+  int min_steps = 0;
   std::uint64_t seed = 0;
   int threads = 0;  ///< 0: all cores (lhmp::resolveThreads); results depend on the count
   /// Mixture: mode k's offsets start at the k-th k-means centre of the training windows'
@@ -225,6 +228,10 @@ struct ForecasterTraining {
   /// Throws InvalidArgument naming the key (`forecaster.<key> = value; rule`).
   void validate() const;
 };
+
+/// The epochs a training of `windows` windows runs: max(epochs, ceil(min_steps / ceil(windows /
+/// batch_size))) (epochs where min_steps is 0).
+int trainingEpochs(const ForecasterTraining& training, std::size_t windows);
 
 /// Training windows: every track resampled to header.dt_s, a window starting at every
 /// window_stride_steps-th grid point that has observe_points points and at least one future
@@ -260,9 +267,10 @@ struct ForecasterModel {
 /// One line per epoch: (epoch from 1, epochs, mean training loss of the epoch, seconds so far).
 using ForecasterProgressFn = std::function<void(int, int, double, double)>;
 
-/// Where training keeps its state between epochs (empty path: no checkpoint). With resume and an
-/// existing checkpoint, training continues after its last epoch; the result is bitwise the one of
-/// an uninterrupted run (same settings and thread count).
+/// Where training keeps its state between epochs (empty path: no checkpoint): written after the
+/// last epoch and, before it, after the first epoch that ends 10 s or more after the last write.
+/// With resume and an existing checkpoint, training continues after the epoch it holds; the result
+/// is bitwise the one of an uninterrupted run (same settings and thread count).
 struct ForecasterCheckpoint {
   std::string path;
   bool resume = false;
