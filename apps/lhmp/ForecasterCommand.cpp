@@ -186,8 +186,8 @@ void run(const TrainForecasterArgs& a) {
          << (t.min_steps > 0 ? " (more where fewer give under " + std::to_string(t.min_steps) +
                                    " optimiser steps)"
                              : std::string())
-         << ", batch " << t.batch_size << ", seed " << t.seed << ", "
-         << resolveThreads(t.threads) << " thread(s)\n";
+         << ", batch " << t.batch_size << ", seed " << t.seed << ", " << resolveThreads(t.threads)
+         << " thread(s)\n";
   predictor::ForecasterCheckpoint ck;
   ck.path = a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path;
   ck.resume = a.resume;
