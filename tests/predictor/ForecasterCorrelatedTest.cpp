@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "TestFiles.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/nn/Mlp.hpp"
 #include "lhmp/predictor/Forecaster.hpp"
@@ -33,11 +34,7 @@ using ::testing::HasSubstr;
 constexpr auto kCorrelated = ForecasterDensity::kCorrelated;
 constexpr double kLog2Pi = 1.8378770664093453;
 
-fs::path tmp(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("lhmp_correlated_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d / name;
-}
+fs::path tmp(const std::string& name) { return testing::scratchPath("lhmp_correlated_", name); }
 
 double softplus(double u) { return std::log1p(std::exp(u)); }
 

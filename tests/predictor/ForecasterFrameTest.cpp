@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "TestFiles.hpp"
 #include "TestMaps.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/predictor/Forecaster.hpp"
@@ -28,20 +29,11 @@ using ::testing::HasSubstr;
 
 constexpr double kPi = 3.14159265358979323846;
 
-fs::path tmp(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("lhmp_frame_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d / name;
-}
+fs::path tmp(const std::string& name) { return testing::scratchPath("lhmp_frame_", name); }
 
-std::string text(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+std::string text(const fs::path& p) { return testing::readBytes(p); }
 
-void write(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+void write(const fs::path& p, const std::string& bytes) { testing::writeBytes(p, bytes); }
 
 std::vector<TrajectoryPoint> points(std::vector<std::pair<double, double>> xy, double t0 = 50.0) {
   std::vector<TrajectoryPoint> o;

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "ForecasterTestUtil.hpp"
+#include "TestFiles.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/predictor/Forecaster.hpp"
 
@@ -29,11 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-fs::path tmp(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("lhmp_laplace_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d / name;
-}
+fs::path tmp(const std::string& name) { return testing::scratchPath("lhmp_laplace_", name); }
 
 constexpr auto kLaplace = ForecasterDensity::kLaplace;
 

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "TestFiles.hpp"
 #include "TestMaps.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/nn/Mlp.hpp"
@@ -35,18 +36,9 @@ using ::testing::HasSubstr;
 
 constexpr double kPi = 3.14159265358979323846;
 
-fs::path tmp(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("lhmp_mappath_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d / name;
-}
+fs::path tmp(const std::string& name) { return testing::scratchPath("lhmp_mappath_", name); }
 
-std::string text(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+std::string text(const fs::path& p) { return testing::readBytes(p); }
 
 // A map that records where and when it was asked.
 struct Query {
@@ -341,10 +333,7 @@ std::shared_ptr<ForecasterModel> tinyModel(const std::string& map_path) {
   return m;
 }
 
-void write(const fs::path& p, const std::string& bytes) {
-  std::ofstream f(p, std::ios::binary);
-  f << bytes;
-}
+void write(const fs::path& p, const std::string& bytes) { testing::writeBytes(p, bytes); }
 
 TEST(ForecasterMapPath, ModelFileRoundTripsFlowAndRefusesAnUnknownPath) {
   const auto m = tinyModel("flow");

@@ -14,6 +14,7 @@
 #include <random>
 #include <sstream>
 
+#include "TestFiles.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/nn/Mlp.hpp"
 #include "lhmp/predictor/Evaluation.hpp"
@@ -26,11 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-fs::path tmp(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("lhmp_forecaster_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d / name;
-}
+fs::path tmp(const std::string& name) { return testing::scratchPath("lhmp_forecaster_", name); }
 
 Trajectory line(std::int64_t id, double t0, double x0, double y0, double vx, double vy, int n,
                 double dt = 1.0, double jitter = 0.0, std::uint64_t seed = 1) {
