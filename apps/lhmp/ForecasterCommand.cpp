@@ -372,7 +372,11 @@ void addForecasterCommand(CLI::App& app) {
       "    --config configs/atc/lhmp.yaml --scale-bounds -60 80 -40 20 --out out/mlp.lhmpf");
   cmd->add_option("--kind", args->kind,
                   "mixture (default, needs --map): the map-conditioned mixture of modes | mlp: "
-                  "the map-free MLP baseline");
+                  "the map-free MLP baseline")
+      ->each([](const std::string& v) {  // '' too: refused, not read as the default
+        if (v != "mlp" && v != "mixture")
+          throw InvalidArgument("--kind = '" + v + "'; known: mlp, mixture");
+      });
   args->data.add(*cmd);
   args->map.add(*cmd, /*required=*/false);
   cmd->add_option("--fold-maps", args->fold_maps,
@@ -398,16 +402,19 @@ void addForecasterCommand(CLI::App& app) {
                   "Mixture: the modes' density, gaussian (default) | laplace (two 1-D Laplace "
                   "densities of one scale per step: an L1-like fit, robust to heavy tails) | "
                   "correlated (Gaussian steps plus a learned per-step loading on one latent offset "
-                  "shared by a draw's steps: coherent draws; one step's spread sqrt(b^2 + s^2))");
+                  "shared by a draw's steps: coherent draws; one step's spread sqrt(b^2 + s^2))")
+      ->each([](const std::string& v) { predictor::parseForecasterDensity(v, "--density"); });
   cmd->add_option("--map-path", args->map_path,
                   "Mixture: where the map is asked, cv (default: along the constant velocity, "
                   "last + v tau) | flow (along the path the map's own flow leads to, the component "
                   "nearest the current velocity every grid step; adds the path's offsets to the "
-                  "input)");
+                  "input)")
+      ->each([](const std::string& v) { predictor::checkMapPath(v, "--map-path"); });
   cmd->add_option("--frame", args->frame,
                   "The frame of the observed steps, the map's velocities and the predicted "
                   "offsets: world (default: the data's axes) | heading (rotated so that the last "
-                  "observed step points along +x; the position and the time stay absolute)");
+                  "observed step points along +x; the position and the time stay absolute)")
+      ->each([](const std::string& v) { predictor::checkForecasterFrame(v, "--frame"); });
   cmd->add_flag("--point-head", args->point_head,
                 "Mixture (the default): an auxiliary point head, H offsets trained by the L1 loss "
                 "beside the NLL, served as the point forecast (point_prediction: model)");

@@ -190,6 +190,15 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
         "--map-path: the map-free MLP (--kind mlp) reads no map");
   fails("train-forecaster --kind mlp --frame ego" + data + " --out " + model,
         "--frame = 'ego'; must be one of: world, heading");
+  // An empty name is refused too, not read as the default.
+  fails("train-forecaster --zero-map-inputs --frame ''" + data + " --out " + model,
+        "--frame = ''; must be one of: world, heading");
+  fails("train-forecaster --zero-map-inputs --density ''" + data + " --out " + model,
+        "--density = ''; must be one of: gaussian, laplace, correlated");
+  fails("train-forecaster --zero-map-inputs --map-path ''" + data + " --out " + model,
+        "--map-path = ''; must be one of: cv, flow");
+  fails("train-forecaster --kind ''" + data + " --out " + model,
+        "--kind = ''; known: mlp, mixture");
   fails("train-forecaster --kind mlp --point-head" + data + " --out " + model,
         "--point-head: the map-free MLP (--kind mlp) is a point forecaster");
   fails(
