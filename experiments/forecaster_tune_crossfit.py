@@ -24,11 +24,11 @@ The rule, fixed before any of its numbers existed (00:20 UTC, 2026-12-25):
     r12 <= 1.00, (r4.8 + r12) / 2 <= 0.98 and the KDE-NLL at neither horizon is more than 0.05 nats
     above in-sample's; else nothing changes (--fold-maps stays the user's option).
 
-Result (2026-12-25): not adopted. Pooled point ADE 0.633 / 1.557 m at 4.8 / 12 s cross-fitted
-against 0.627 / 1.621 in-sample (ratios 1.010 / 0.960, mean 0.985), KDE-NLL +0.043 / -0.078
-nats, minADE20 0.534 / 1.135 against 0.519 / 1.144: better at 12 s, not at 4.8 s (n = 119 / 42
-windows pooled: few). The in-sample map is not what puts the mixture behind the MLP on these sides
-(MLP 0.571 / 1.512 m, experiments/forecaster_tune_steps.py).
+Chose (2026-12-25): nothing; cross-fitting is not adopted. Pooled point ADE 0.633 / 1.557 m at 4.8
+/ 12 s cross-fitted against 0.627 / 1.621 in-sample (ratios 1.010 / 0.960, mean 0.985), KDE-NLL
++0.043 / -0.078 nats, minADE20 0.534 / 1.135 against 0.519 / 1.144: better at 12 s, not at 4.8 s (n
+= 119 / 42 windows pooled: few). The in-sample map is not what puts the mixture behind the MLP on
+these sides (MLP 0.571 / 1.512 m, experiments/forecaster_tune_steps.py).
 
     experiments/forecaster_tune_crossfit.py [BUILD_DIR] [OUT_DIR]
 (default build, out/forecaster_tune_crossfit; LHMP overrides BUILD_DIR's binary). STEPS_DIR: the
