@@ -31,6 +31,13 @@ same training; experiments/forecaster_tune_correlated.py's model), at the same f
 candidates too, under the same conditions and the same choice (the correlated density's marginals
 are wider than the Gaussian's on validation, which a spread scale may undo).
 
+Amended at 00:52 UTC on 2026-12-25, before any run of it: FORECASTER2 may instead be the model of
+Laplace modes (`lhmp train-forecaster --density laplace`, otherwise FORECASTER's training; heavier
+tails than the Gaussian's, for the 90 % regions the scale narrows), named by FORECASTER2_LABEL
+(`laplace`; default `correlated`), at the same four scales and shares, under the same conditions and
+the same choice. If a Laplace variant is chosen, configs/atc/lhmp_calibrated.yaml takes its share
+and scale and says its model is trained with --density laplace.
+
 Chose (2026-12-24): configs/atc/lhmp_calibrated.yaml, the Gaussian forecaster alone with
 forecaster.spread_scale 0.55: 3 unmet cells, all at 10 s (KDE-NLL 1.02 nats below the better
 noisy CVM, minADE20 0.88x, the 90 % region 0.74), J 1.017; its 50 % regions hold 45-56 % of the
@@ -42,7 +49,8 @@ the 90 % region 0.78), J 0.891; pools 6-7 cells, the forecaster alone at 1 / 0.8
 
 Usage:
   LHMP=build/apps/lhmp OUT=out/predictor_tune_spread NEMO=PATH.nemo FORECASTER=PATH.lhmpf \
-    [FORECASTER2=CORRELATED.lhmpf] experiments/predictor_tune_spread.py
+    [FORECASTER2=SECOND.lhmpf [FORECASTER2_LABEL=correlated|laplace]] \
+    experiments/predictor_tune_spread.py
 Writes OUT/spread.json (every candidate's scores and unmet cells) and OUT/spread.md (the table).
 """
 import os
@@ -55,7 +63,8 @@ common.tuning()
 LHMP, OUT = common.entry("out/predictor_tune_spread")
 NEMO = common.env("NEMO", os.path.join(OUT, "nemo_val.nemo"))
 FORECASTER = common.env("FORECASTER", os.path.join(OUT, "forecaster_val.lhmpf"))
-FORECASTER2 = os.environ.get("FORECASTER2")  # the correlated density's model (optional)
+FORECASTER2 = os.environ.get("FORECASTER2")  # a second density's model (optional)
+FORECASTER2_LABEL = os.environ.get("FORECASTER2_LABEL", "correlated")
 SEEDS = ["42", "1", "2"]
 TRAIN = common.atc_files("train")
 FIT = common.persons("train", common.VALIDATION_MODULUS)
@@ -119,9 +128,10 @@ def main():
     if FORECASTER2:
         for s in SHARES:
             for c in SCALES:
-                label = ("correlated forecaster alone" if s >= 1 else f"pool {s:g} correlated") + \
-                    f", scale {c:g}"
-                variants.append((label, config(f"corr_share_{s:g}_scale_{c:g}", s, c,
+                label = (f"{FORECASTER2_LABEL} forecaster alone" if s >= 1
+                         else f"pool {s:g} {FORECASTER2_LABEL}") + f", scale {c:g}"
+                prefix = "corr" if FORECASTER2_LABEL == "correlated" else FORECASTER2_LABEL
+                variants.append((label, config(f"{prefix}_share_{s:g}_scale_{c:g}", s, c,
                                                FORECASTER2)))
     results = []
     for label, cfg in variants:
