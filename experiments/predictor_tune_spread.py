@@ -47,6 +47,10 @@ Rerun with the forecaster of K = 6 modes, the default since 2026-12-24 (evening;
 FORECASTER2): the same choice, 3 unmet cells, all at 10 s (KDE-NLL 1.31 below, minADE20 0.81x,
 the 90 % region 0.78), J 0.891; pools 6-7 cells, the forecaster alone at 1 / 0.85 / 0.7: 7 / 7 / 5.
 
+Laplace modes (K = 6, the amendment of 2026-12-25): 3-8 unmet cells; at scale 0.55 the same three
+10 s cells (KDE-NLL 1.25 nats below, minADE20 0.81x, the 90 % region 0.79) at J 0.914 against the
+Gaussian's 0.891: the Gaussian config stays.
+
 Usage:
   LHMP=build/apps/lhmp OUT=out/predictor_tune_spread NEMO=PATH.nemo FORECASTER=PATH.lhmpf \
     [FORECASTER2=SECOND.lhmpf [FORECASTER2_LABEL=correlated|laplace]] \
