@@ -51,6 +51,13 @@ Laplace modes (K = 6, the amendment of 2026-12-25): 3-8 unmet cells; at scale 0.
 10 s cells (KDE-NLL 1.25 nats below, minADE20 0.81x, the 90 % region 0.79) at J 0.914 against the
 Gaussian's 0.891: the Gaussian config stays.
 
+Amended at 00:54 UTC on 2026-12-25, after the Laplace run and before any run of this: FORECASTER2
+may be the model of ten modes (`lhmp train-forecaster --modes 10`, otherwise FORECASTER's training;
+experiments/forecaster_tune_modes_k10.py's model), FORECASTER2_LABEL `k10`, under the same
+conditions and choice among all candidates (the Gaussian K = 6 ones included). If a K = 10 variant
+is chosen, configs/atc/lhmp_calibrated.yaml takes its share and scale and says its model is
+trained with --modes 10 (lhmp train-forecaster's default stays K = 6).
+
 Usage:
   LHMP=build/apps/lhmp OUT=out/predictor_tune_spread NEMO=PATH.nemo FORECASTER=PATH.lhmpf \
     [FORECASTER2=SECOND.lhmpf [FORECASTER2_LABEL=correlated|laplace]] \
