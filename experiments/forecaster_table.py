@@ -8,8 +8,9 @@ both noisy CVMs (configs/atc/lhmp_cvm_noisy.yaml, lhmp_cvm_noisy_cvmnoise.yaml),
 of configs/atc/cliff_hourly.yaml, the MLP baseline (seed 0) and the mixture forecaster with each
 map (CLiFF cross-fitted, NeMo in-sample) and with its map inputs zero (configs/atc/forecaster*.yaml),
 the pool of the NeMo mixture's draws and the NeMo sampler's rollouts (configs/atc/lhmp_pool.yaml)
-and the NeMo mixture alone with its spreads x 0.55 (configs/atc/lhmp_calibrated.yaml),
-trained with `lhmp train-forecaster`'s defaults (since 2026-12-24 with the L1 point head: models of
+and the NeMo mixture alone with its spreads x 0.55 (configs/atc/lhmp_calibrated.yaml; its model
+of ten modes since 2026-12-25, `--modes 10`, the rest as the others), trained with
+`lhmp train-forecaster`'s defaults (since 2026-12-24 with the L1 point head: models of
 an earlier default in MODELS are reused as they are).
 Each cell: point ADE / point FDE [m] · minADE_20 [m] · the standard KDE-NLL [nats] at 10-60 s
 (the deterministic predictors have no minADE or KDE-NLL: left out). Chooses nothing, tunes nothing: every
@@ -18,7 +19,8 @@ setting is a shipped config's; the test split is scored once per model.
     experiments/forecaster_table.py [BUILD_DIR] [OUT_DIR] [--write-docs]
 (default build, out/forecaster_table; NEMO: a trained ATC NeMo map of configs/atc/nemo.yaml,
 else trained into OUT_DIR (about 15 min of CPU); MODELS: a folder with mlp_s0.lhmpf,
-mix_nemo_s0.lhmpf, mix_cliff_s0.lhmpf, mix_zero_s0.lhmpf and cliff_{all,even,odd}.yaml to reuse,
+mix_nemo_s0.lhmpf, mix_nemo_k10_s0.lhmpf, mix_cliff_s0.lhmpf, mix_zero_s0.lhmpf and
+cliff_{all,even,odd}.yaml to reuse,
 else they are trained there (experiments/forecaster_atc.py's commands); THREADS, default 2.)
 --write-docs splices the product's table into docs/results/predictor.md (`unified-table`
 markers), the peer's into docs/results/forecaster.md (`unified-table-peer`), and writes the
@@ -73,6 +75,7 @@ def main():
                     f"{models}/cliff_odd.yaml")
     mix_nemo = fit("mix_nemo_s0.lhmpf", "--map", nemo)
     mix_zero = fit("mix_zero_s0.lhmpf", "--zero-map-inputs")
+    mix_nemo_k10 = fit("mix_nemo_k10_s0.lhmpf", "--map", nemo, "--modes", "10")
 
     # (label, config, lhmp predict arguments, deterministic)
     rows = [
@@ -92,8 +95,8 @@ def main():
          ["--predictor", "forecaster", "--forecaster", mix_zero], False),
         ("pool + NeMo (lhmp_pool.yaml: 5 mixture draws, 15 sampler rollouts)", POOL,
          ["--map", nemo, "--forecaster", mix_nemo], False),
-        ("mixture + NeMo, spreads × 0.55 (lhmp_calibrated.yaml)", CALIBRATED,
-         ["--map", nemo, "--forecaster", mix_nemo], False),
+        ("mixture + NeMo, K = 10, spreads × 0.55 (lhmp_calibrated.yaml)", CALIBRATED,
+         ["--map", nemo, "--forecaster", mix_nemo_k10], False),
     ]
     results = {}
     for i, (label, cfg, args, det) in enumerate(rows):

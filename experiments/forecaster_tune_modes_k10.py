@@ -22,7 +22,9 @@ above K = 6's at 10 s (below it from 20 s on, by up to 0.13), its minADE20 0.917
 0.998x. With spreads x 0.55 its 10 s cells come closer but stay open: KDE-NLL 1.40 nats below the
 calibrated noisy CVM (K = 6: 1.34; goal 1.5), minADE20 0.759x (0.806x; goal 0.80), 90 % region
 0.796 (0.784; goal 0.80), and its KDE-NLL is 0.10-0.27 nats lower than K = 6's from 20 s on.
-Training 116 s wall, 216 s CPU (K = 6: 73-103 s, 137-143 s). K = 6 stays.
+Training 116 s wall, 216 s CPU (K = 6: 73-103 s, 137-143 s). K = 6 stays the default;
+experiments/predictor_tune_spread.py (amended) then chose K = 10's model for
+configs/atc/lhmp_calibrated.yaml.
 
     experiments/forecaster_tune_modes_k10.py [BUILD_DIR] [OUT_DIR]
 (default build, out/forecaster_tune_modes_k10; LHMP overrides BUILD_DIR's binary). NEMO_MAP: the

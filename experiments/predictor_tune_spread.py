@@ -57,6 +57,11 @@ experiments/forecaster_tune_modes_k10.py's model), FORECASTER2_LABEL `k10`, unde
 conditions and choice among all candidates (the Gaussian K = 6 ones included). If a K = 10 variant
 is chosen, configs/atc/lhmp_calibrated.yaml takes its share and scale and says its model is
 trained with --modes 10 (lhmp train-forecaster's default stays K = 6).
+Chose (2026-12-25, the K = 10 run): the K = 10 forecaster alone at scale 0.55, now
+configs/atc/lhmp_calibrated.yaml's model: 2 unmet cells (KDE-NLL 1.41 nats below the better noisy
+CVM at 10 s, the 50 % region 0.62 at 60 s), J 0.842; its KDE-NLL 1.41-2.65 nats below, minADE20
+0.50-0.76x, 50 % regions 53-62 %, 90 % regions 80-89 %. The Gaussian K = 6 one at 0.55: 3 cells, J
+0.891; K = 10 at 1 / 0.85 / 0.7: 7 / 7 / 6; its pools 6-8.
 
 Usage:
   LHMP=build/apps/lhmp OUT=out/predictor_tune_spread NEMO=PATH.nemo FORECASTER=PATH.lhmpf \

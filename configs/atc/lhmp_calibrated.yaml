@@ -1,7 +1,8 @@
 # lhmp predict on ATC (1 Hz): the calibrated distribution of futures (issue #35, "Calibration";
 # docs/predictor.md, "The forecaster in a predict config"): the k = 20 rollouts are independent
-# draws of the map-conditioned mixture forecaster (`lhmp train-forecaster --map M`, its defaults:
-# Gaussian modes and the L1 point head; docs/forecaster.md) served with every spread multiplied by
+# draws of the map-conditioned mixture forecaster of ten modes (`lhmp train-forecaster --map M
+# --modes 10`, its other defaults: Gaussian modes and the L1 point head; docs/forecaster.md; since
+# 2026-12-25, the K = 6 default's model before) served with every spread multiplied by
 # forecaster.spread_scale = 0.55 (a temperature: its draws, per-step NLL and modes alike); the
 # point forecast is the forecaster's own (point_prediction: model).
 # Chosen by experiments/predictor_tune_spread.py on validation persons of the *training*
@@ -15,11 +16,15 @@
 # 0.88x, 90 % region 0.74), every other candidate more (configs/atc/lhmp_pool.yaml's pool, the
 # lowest J: 8). Rerun with K = 6 modes (lhmp train-forecaster's default since 2026-12-24,
 # evening): the same choice, 3 cells unmet, all at 10 s (KDE-NLL 1.31 below, minADE 0.81x, 90 %
-# region 0.78). The sampler sections below are configs/atc/lhmp.yaml's (unused by the forecaster);
+# region 0.78). Rerun with ten modes as candidates too (2026-12-25; Laplace modes: 3 cells, J
+# 0.914): the forecaster of K = 10 alone at 0.55 met all but 2 cells (KDE-NLL 1.41 below at 10 s,
+# the 50 % region 0.62 at 60 s), J 0.842 against K = 6's 0.891: its model is this config's.
+# The sampler sections below are configs/atc/lhmp.yaml's (unused by the forecaster);
 # --predictor cvm with this config is that file's deterministic constant velocity.
 # The model is not part of the config: give it on the command line,
 #   lhmp predict --map NEMO.nemo --forecaster F.lhmpf --config configs/atc/lhmp_calibrated.yaml --data ...
-# where F.lhmpf was trained with --map NEMO.nemo (the map check compares content hashes).
+# where F.lhmpf was trained with --map NEMO.nemo --modes 10 (the map check compares content
+# hashes; a model of another K is served too, with the spread scale chosen for ten modes).
 predictor:
   type: forecaster
   dt_s: 1.0
