@@ -43,7 +43,9 @@ struct TrainForecasterArgs {
   bool resume = false;
   std::vector<double> scale_bounds;
   int epochs = -1;
-  int min_steps = -1;  // -1: the default (0)
+  int min_steps = -1;       // -1: the default (0)
+  std::string lr_schedule;  // "": constant
+  int hidden_layers = -1;   // -1: the default (2)
   std::uint64_t seed = 0;
   int threads = 0;
   int stride = 3;
@@ -173,6 +175,8 @@ void run(const TrainForecasterArgs& a) {
   predictor::ForecasterTraining t;
   if (a.epochs >= 0) t.epochs = a.epochs;
   if (a.min_steps >= 0) t.min_steps = a.min_steps;
+  if (!a.lr_schedule.empty()) t.lr_schedule = a.lr_schedule;
+  if (a.hidden_layers >= 0) t.hidden_layers = a.hidden_layers;
   t.seed = a.seed;
   t.threads = a.threads;
   t.window_stride_steps = a.stride;
@@ -181,13 +185,14 @@ void run(const TrainForecasterArgs& a) {
   t.mode_anchors = !a.no_anchors;
   info() << "train-forecaster: " << data.trajectories.size() << " trajectories from "
          << a.data.files.size() << " file(s); " << kind
-         << (h.heading_frame() ? " (heading frame)" : "") << ", MLP 2 x " << t.hidden_width << ", "
-         << t.epochs << " epochs"
+         << (h.heading_frame() ? " (heading frame)" : "") << ", MLP " << t.hidden_layers << " x "
+         << t.hidden_width << ", " << t.epochs << " epochs"
          << (t.min_steps > 0 ? " (more where fewer give under " + std::to_string(t.min_steps) +
                                    " optimiser steps)"
                              : std::string())
-         << ", batch " << t.batch_size << ", seed " << t.seed << ", " << resolveThreads(t.threads)
-         << " thread(s)\n";
+         << ", learning rate " << t.learning_rate
+         << (t.lr_schedule == "cosine" ? " (cosine decay)" : "") << ", batch " << t.batch_size
+         << ", seed " << t.seed << ", " << resolveThreads(t.threads) << " thread(s)\n";
   predictor::ForecasterCheckpoint ck;
   ck.path = a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path;
   ck.resume = a.resume;
@@ -302,7 +307,8 @@ std::unique_ptr<predictor::ForecasterPredictor> makeForecasterPredictor(
   cfg.evaluation.point_prediction =
       predictor::forecasterPointPrediction(h, cfg.evaluation.point_prediction);
   return std::make_unique<predictor::ForecasterPredictor>(
-      std::move(model), std::move(map), cfg.predictor.num_rollouts, cfg.forecaster.spread_scale);
+      std::move(model), std::move(map), cfg.predictor.num_rollouts, cfg.forecaster.spread_scale,
+      cfg.forecaster.spread_exponent);
 }
 
 std::unique_ptr<predictor::Predictor> makeForecasterPredictor(
@@ -334,7 +340,8 @@ std::unique_ptr<predictor::Predictor> makePoolPredictor(
   // setting of the config.
   predictor::applyPoolPoint(cfg);
   auto forecaster = std::make_shared<const predictor::ForecasterPredictor>(
-      std::move(model), h.map_zero ? nullptr : map, kf, cfg.forecaster.spread_scale);
+      std::move(model), h.map_zero ? nullptr : map, kf, cfg.forecaster.spread_scale,
+      cfg.forecaster.spread_exponent);
   predictor::PredictorOptions so = cfg.predictor;
   so.num_rollouts = k - kf;
   predictor::checkMinCoverage(*map, so, "the pool's map");
@@ -439,6 +446,12 @@ void addForecasterCommand(CLI::App& app) {
              "At least this many optimiser steps (mini-batches): more epochs where --epochs give "
              "fewer, for small recordings (default 0: off)",
              Rule::closed(0, 1 << 24));
+  cmd->add_option("--lr-schedule", args->lr_schedule,
+                  "The learning rate over the training: constant (default) | cosine (from 1e-3 "
+                  "at the first optimiser step down to nearly 0 at the last)")
+      ->each([](const std::string& v) { predictor::checkLrSchedule(v, "--lr-schedule"); });
+  addChecked(*cmd, "--hidden-layers", args->hidden_layers,
+             "Hidden layers of 256 ReLU units (default 2)", Rule::closed(0, 16));
   cmd->add_option("--seed", args->seed, "Seed (default 0)");
   addChecked(*cmd, "--threads", args->threads, "Threads (0: all cores; results depend on it)",
              Rule::closed(0, 1024));

@@ -133,6 +133,18 @@ int trainingEpochs(const ForecasterTraining& t, std::size_t windows) {
   return static_cast<int>(std::max<std::size_t>(static_cast<std::size_t>(t.epochs), need));
 }
 
+double learningRateAt(const ForecasterTraining& t, std::int64_t step, std::int64_t total) {
+  if (t.lr_schedule != "cosine" || total <= 0) return t.learning_rate;
+  const double u =
+      static_cast<double>(std::max<std::int64_t>(0, step - 1)) / static_cast<double>(total);
+  return t.learning_rate * 0.5 * (1.0 + std::cos(3.14159265358979323846 * std::min(1.0, u)));
+}
+
+void checkLrSchedule(const std::string& name, const std::string& what) {
+  if (name != "constant" && name != "cosine")
+    throw InvalidArgument(what + " = '" + name + "'; must be one of: constant, cosine");
+}
+
 void ForecasterTraining::validate() const {
   validate::check("forecaster.hidden_width", hidden_width, Rule::closed(1, 1 << 14));
   validate::check("forecaster.hidden_layers", hidden_layers, Rule::closed(0, 16));
@@ -144,6 +156,7 @@ void ForecasterTraining::validate() const {
   validate::check("forecaster.epsilon", epsilon, Rule::positive());
   validate::check("forecaster.window_stride_steps", window_stride_steps, Rule::closed(1, 1 << 20));
   validate::check("forecaster.min_steps", min_steps, Rule::closed(0, 1 << 24));
+  checkLrSchedule(lr_schedule, "forecaster.lr_schedule");
   validate::check("forecaster.threads", threads, Rule::closed(0, 1024));
 }
 

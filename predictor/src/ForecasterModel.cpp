@@ -238,6 +238,10 @@ std::string trainingFingerprint(const ForecasterHeader& header, const Forecaster
                    {"seed", t.seed},
                    {"threads", resolveThreads(t.threads)}};
   if (header.mixture()) j["training"]["mode_anchors"] = t.mode_anchors;
+  if (t.lr_schedule != "constant") {  // constant: the fingerprint of the runs before the key
+    j["training"]["lr_schedule"] = t.lr_schedule;
+    j["training"]["epochs"] = trainingEpochs(t, windows);  // the schedule's length
+  }
   j["windows"] = windows;
   return j.dump();
 }
@@ -330,7 +334,7 @@ std::string fileContentHash(const std::string& path) {
 
 ForecasterPredictor::ForecasterPredictor(std::shared_ptr<const ForecasterModel> model,
                                          std::shared_ptr<const MapOfDynamics> map, int rollouts,
-                                         double spread_scale)
+                                         double spread_scale, double spread_exponent)
     : model_(std::move(model)), map_(std::move(map)), spread_scale_(spread_scale) {
   if (!model_) throw InvalidArgument("ForecasterPredictor: null model");
   const ForecasterHeader& h = model_->header;
@@ -340,6 +344,18 @@ ForecasterPredictor::ForecasterPredictor(std::shared_ptr<const ForecasterModel> 
   if (!(spread_scale > 0.0) || !std::isfinite(spread_scale))
     throw InvalidArgument("forecaster.spread_scale = " + formatNumber(spread_scale) +
                           "; must be > 0 and finite");
+  if (!(spread_exponent >= -1.0 && spread_exponent <= 1.0))
+    throw InvalidArgument("forecaster.spread_exponent = " + formatNumber(spread_exponent) +
+                          "; must be in [-1, 1]");
+  if (spread_scale != 1.0 || spread_exponent != 0.0) {
+    const int H = h.horizon_steps;
+    step_scale_.resize(static_cast<std::size_t>(H));
+    for (int i = 0; i < H; ++i)
+      step_scale_[i] =
+          spread_exponent == 0.0
+              ? spread_scale
+              : spread_scale * std::pow(static_cast<double>(i + 1) / H, -spread_exponent);
+  }
   params_.assign(model_->params.begin(), model_->params.end());
   options_.dt_s = model_->header.dt_s;
   options_.horizon_s = model_->header.dt_s * model_->header.horizon_steps;
@@ -379,11 +395,11 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
     auto f = std::make_shared<MixtureForecast>(
         decodeMixture(y.data(), h.modes, h.horizon_steps,
                       parseForecasterDensity(h.density, "density"), h.loadings_offset()));
-    if (spread_scale_ != 1.0) {  // the correlated loadings alike: the whole covariance × scale²
+    if (!step_scale_.empty()) {  // the correlated loadings alike: step i's covariance × scale²
       for (auto& mode : f->spreads)
-        for (double& s : mode) s *= spread_scale_;
+        for (std::size_t i = 0; i < mode.size(); ++i) mode[i] *= step_scale_[i];
       for (auto& mode : f->loadings)
-        for (double& b : mode) b *= spread_scale_;
+        for (std::size_t i = 0; i < mode.size(); ++i) mode[i] *= step_scale_[i];
     }
     std::discrete_distribution<int> pick(f->weights.begin(), f->weights.end());
     std::normal_distribution<double> n01(0.0, 1.0);

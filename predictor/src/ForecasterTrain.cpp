@@ -3,8 +3,9 @@
 // correlated modes; plus the point head's L1 where it has one), data-parallel over a persistent
 // worker pool (the batch in one contiguous chunk per thread, each chunk's gradient in its own
 // buffer, the buffers summed in chunk order: deterministic for a seed and thread count), a
-// checkpoint after every epoch. Per batch: one hand-over to the workers (forward, loss, backward),
-// then the gradient sum and Adam on the calling thread.
+// checkpoint after the last epoch and at most every ForecasterCheckpoint::every_s before it, the
+// learning rate of ForecasterTraining::lr_schedule. Per batch: one hand-over to the workers
+// (forward, loss, backward), then the gradient sum and Adam on the calling thread.
 
 #include <algorithm>
 #include <chrono>
@@ -251,7 +252,8 @@ ForecasterModel trainForecaster(ForecasterHeader header,
   const auto t_begin = std::chrono::steady_clock::now();
   const std::size_t B = static_cast<std::size_t>(opt.batch_size);
   const int epochs = trainingEpochs(opt, w.n);
-  constexpr double kCheckpointEvery_s = 10.0;
+  const std::int64_t total_steps =
+      static_cast<std::int64_t>(epochs) * static_cast<std::int64_t>((w.n + B - 1) / B);
   double checkpoint_s = 0.0;  // training seconds at the last checkpoint
   for (int epoch = epoch_done; epoch < epochs; ++epoch) {
     const std::vector<std::uint32_t> order = epochOrder(w.n, opt.seed, epoch);
@@ -322,8 +324,8 @@ ForecasterModel trainForecaster(ForecasterHeader header,
       for (int tid = 0; tid < used; ++tid) epoch_loss += ts[tid].loss_sum;
       epoch_count += count;
       ++step;
-      const nn::AdamStep adam =
-          nn::AdamStep::at(step, opt.learning_rate, opt.beta1, opt.beta2, opt.epsilon);
+      const nn::AdamStep adam = nn::AdamStep::at(step, learningRateAt(opt, step, total_steps),
+                                                 opt.beta1, opt.beta2, opt.epsilon);
       for (int chunk = 0; chunk < threads; ++chunk) {
         using Arr = Eigen::Map<Eigen::ArrayXf>;
         const std::size_t b = std::min(P, chunk * adam_chunk), e = std::min(P, b + adam_chunk);
@@ -338,10 +340,10 @@ ForecasterModel trainForecaster(ForecasterHeader header,
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-    // A checkpoint after the last epoch and at most every kCheckpointEvery_s before it (small
+    // A checkpoint after the last epoch and at most every checkpoint.every_s before it (small
     // recordings run thousands of short epochs under --min-steps).
     if (!checkpoint.path.empty() &&
-        (epoch + 1 == epochs || seconds - checkpoint_s >= kCheckpointEvery_s)) {
+        (epoch + 1 == epochs || seconds - checkpoint_s >= checkpoint.every_s)) {
       checkpoint_s = seconds;
       ForecasterCheckpointState st;
       st.fingerprint = fingerprint;

@@ -106,7 +106,8 @@ ForecasterTrainOutcome trainForecaster(
     const std::string& persons, double radius, bool mode_anchors,
     const std::optional<std::string>& density, std::optional<bool> point_head,
     const std::optional<std::string>& map_path, const std::optional<std::string>& frame,
-    std::optional<int> min_steps) {
+    std::optional<int> min_steps, const std::optional<std::string>& lr_schedule,
+    std::optional<int> hidden_layers) {
   // The CLI's checks, in its order and with its messages (the argument names of Python).
   const std::string kind = kind_arg.value_or("mixture");
   if (kind != "mlp" && kind != "mixture")
@@ -143,6 +144,8 @@ ForecasterTrainOutcome trainForecaster(
     for (const double t : *map_times) validate::check("map_times", t, Rule::closed(0, 1e6));
   if (epochs) validate::check("epochs", *epochs, Rule::closed(1, 1 << 20));
   if (min_steps) validate::check("min_steps", *min_steps, Rule::closed(0, 1 << 24));
+  if (lr_schedule) predictor::checkLrSchedule(*lr_schedule, "lr_schedule");
+  if (hidden_layers) validate::check("hidden_layers", *hidden_layers, Rule::closed(0, 16));
   validate::check("threads", threads, Rule::closed(0, 1024));
   validate::check("window_stride", window_stride, Rule::closed(1, 1 << 20));
   validate::check("radius", radius, Rule::positive());
@@ -198,6 +201,8 @@ ForecasterTrainOutcome trainForecaster(
   predictor::ForecasterTraining t;
   if (epochs) t.epochs = *epochs;
   if (min_steps) t.min_steps = *min_steps;
+  if (lr_schedule) t.lr_schedule = *lr_schedule;
+  if (hidden_layers) t.hidden_layers = *hidden_layers;
   t.seed = seed;
   t.threads = threads;
   t.window_stride_steps = window_stride;
@@ -310,7 +315,8 @@ std::unique_ptr<predictor::Predictor> makeForecaster(const py::object& forecaste
   cfg.evaluation.point_prediction =
       predictor::forecasterPointPrediction(h, cfg.evaluation.point_prediction);
   return std::make_unique<predictor::ForecasterPredictor>(f->model, m, cfg.predictor.num_rollouts,
-                                                          cfg.forecaster.spread_scale);
+                                                          cfg.forecaster.spread_scale,
+                                                          cfg.forecaster.spread_exponent);
 }
 
 void bindForecaster(py::module_& m) {
@@ -375,6 +381,7 @@ void bindForecaster(py::module_& m) {
         py::arg("radius") = 1.0, py::arg("mode_anchors") = true, py::arg("density") = py::none(),
         py::arg("point_head") = py::none(), py::arg("map_path") = py::none(),
         py::arg("frame") = py::none(), py::arg("min_steps") = py::none(),
+        py::arg("lr_schedule") = py::none(), py::arg("hidden_layers") = py::none(),
         "Trains a learned forecaster as `lhmp train-forecaster` (the same model for the same "
         "settings, seed and threads). data: recording file(s), a read_recordings dict or a list "
         "of tracks; kind: 'mixture' (default, needs map: a Map loaded from its file, or a path) "
@@ -391,8 +398,10 @@ void bindForecaster(py::module_& m) {
         "or 'flow' (along the map's flow, CLI --map-path); frame: 'world' (None: the default, the "
         "data's axes) or 'heading' (the steps, the map's velocities and the offsets rotated so "
         "that the last observed step points along +x, CLI --frame); min_steps: at least this many "
-        "optimiser steps, more epochs where `epochs` give fewer (CLI --min-steps; None: 0, off). "
-        "Returns a "
+        "optimiser steps, more epochs where `epochs` give fewer (CLI --min-steps; None: 0, off); "
+        "lr_schedule: 'constant' (None: the default) or 'cosine' (from 1e-3 down to nearly 0 "
+        "by the last step, CLI --lr-schedule); hidden_layers: hidden layers of 256 (None: 2, CLI "
+        "--hidden-layers). Returns a "
         "ForecasterTrainResult");
   m.def("trajectory_seed", &predictor::trajectorySeed, py::arg("seed"), py::arg("index"),
         "The seed of trajectory `index` (its position in the window list) in lhmp predict "

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "support/LhmpCli.hpp"
 
@@ -98,6 +99,15 @@ TEST(ForecasterCli, NoConfigTrainAndPredictDeriveTheSameProtocol) {
   ASSERT_EQ(ms.status, 0) << ms.output;
   EXPECT_THAT(ms.output, HasSubstr("more where fewer give under 5 optimiser steps"));
   EXPECT_THAT(ms.output, HasSubstr("epoch 5/5,"));
+  // --lr-schedule cosine and --hidden-layers: said, and a model of its own (3 hidden layers in
+  // its widths).
+  const auto cs = run("train-forecaster --kind mlp" + data +
+                      " --epochs 2 --lr-schedule cosine --hidden-layers 3 --out " + model + ".cos");
+  ASSERT_EQ(cs.status, 0) << cs.output;
+  EXPECT_THAT(cs.output, HasSubstr("MLP 3 x 256, 2 epochs, learning rate 0.001 (cosine decay)"));
+  std::ifstream cos_file(model + ".cos", std::ios::binary);
+  const std::string cos_bytes((std::istreambuf_iterator<char>(cos_file)), {});
+  EXPECT_THAT(cos_bytes, HasSubstr(",256,256,256,"));
   const auto pr = run("predict --predictor forecaster --forecaster " + model + data +
                       " --quiet --json " + (d / "p.json").string());
   ASSERT_EQ(pr.status, 0) << pr.output;
@@ -170,6 +180,12 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
   fails("train-forecaster --kind mlp" + data + " --epochs 0 --out " + model, "--epochs = 0");
   fails("train-forecaster --kind mlp" + data + " --min-steps -1 --out " + model,
         "--min-steps = -1");
+  fails("train-forecaster --kind mlp" + data + " --lr-schedule linear --out " + model,
+        "--lr-schedule = 'linear'; must be one of: constant, cosine");
+  fails("train-forecaster --kind mlp" + data + " --lr-schedule '' --out " + model,
+        "--lr-schedule = ''; must be one of: constant, cosine");
+  fails("train-forecaster --kind mlp" + data + " --hidden-layers 17 --out " + model,
+        "--hidden-layers = 17");
   fails("train-forecaster --kind mlp" + data + " --scale-bounds 5 1 0 1 --out " + model,
         "--scale-bounds");
   fails("train-forecaster --kind mlp" + data + " --map " + model + " --out " + model,

@@ -183,6 +183,60 @@ TEST(ForecasterModes, TheSpreadScaleTempersDrawsNllAndModesAlike) {
   }
 }
 
+// forecaster.spread_exponent β: step i's spread is served times c · (i / H)^(−β) (hand-computed
+// factors), the draws' offsets from their mode's mean scale by the same factor per step, nll_at
+// is that per-step tempered density's, and β outside [−1, 1] or not finite is refused.
+TEST(ForecasterModes, TheSpreadExponentTempersEachStepByItsOwnFactor) {
+  const auto data = forkingWalkers(30);
+  const auto model = mixtureModel(data, "gaussian");
+  const Observation o = observe(data[7]);
+  const ForecasterPredictor base(model, nullptr, 8), tempered(model, nullptr, 8, 0.5, 0.25);
+  Rng r1(11), r2(11);
+  const Prediction p1 = base.predictObserved(o, r1), p2 = tempered.predictObserved(o, r2);
+  ASSERT_TRUE(p1.modes && p2.modes);
+  const auto factor = [](int step) {  // 0-based step of kSteps
+    return 0.5 * std::pow(static_cast<double>(step + 1) / kSteps, -0.25);
+  };
+  EXPECT_NEAR(factor(kSteps - 1), 0.5, 1e-15);  // spread_scale holds at the horizon
+  EXPECT_GT(factor(0), 0.5 * 2.0);              // (1 / 60)^(−1/4) = 2.78
+  for (std::size_t k = 0; k < p1.modes->spreads.size(); ++k)
+    for (int i = 0; i < kSteps; ++i)
+      EXPECT_NEAR(p2.modes->spreads[k][i], factor(i) * p1.modes->spreads[k][i],
+                  1e-12 * p1.modes->spreads[k][i]);
+  // Same seed, same modes picked: each step's offset from the mode mean is factor(i) times.
+  for (std::size_t r = 0; r < p1.rollouts.size(); ++r) {
+    double best = 1e300;
+    for (std::size_t j = 0; j < p1.modes->means.size(); ++j) {
+      double d = 0;
+      for (int i = 0; i < kSteps; ++i) {
+        const Eigen::Vector2d q(p1.rollouts[r].points[i].x_m, p1.rollouts[r].points[i].y_m);
+        const Eigen::Vector2d q2(p2.rollouts[r].points[i].x_m, p2.rollouts[r].points[i].y_m);
+        d += ((q2 - p1.modes->means[j][i]) - factor(i) * (q - p1.modes->means[j][i])).norm();
+      }
+      best = std::min(best, d);
+    }
+    EXPECT_LT(best / kSteps, 1e-5) << r;
+  }
+  for (const int step : {0, 9, 59}) {
+    const double x = p1.point[step].x() + 0.7, y = p1.point[step].y() - 0.4;
+    double z = 0;
+    for (std::size_t k = 0; k < p1.modes->weights.size(); ++k) {
+      const double s = factor(step) * p1.modes->spreads[k][step];
+      const double d2 = (Eigen::Vector2d(x, y) - p1.modes->means[k][step]).squaredNorm();
+      z += p1.modes->weights[k] * std::exp(-d2 / (2 * s * s)) / (2 * M_PI * s * s);
+    }
+    EXPECT_NEAR(p2.nll_at(step, x, y), -std::log(z), 1e-6 * std::max(1.0, -std::log(z))) << step;
+  }
+  for (const double bad : {1.5, -1.01, std::nan("")}) {
+    try {
+      const ForecasterPredictor refused(model, nullptr, 8, 1.0, bad);
+      ADD_FAILURE() << bad;
+    } catch (const InvalidArgument& e) {
+      EXPECT_THAT(e.what(), HasSubstr("forecaster.spread_exponent"));
+    }
+  }
+}
+
 TEST(ForecasterModes, TheSamplerTheCvmAndTheMlpHaveNone) {
   PredictorOptions opt;
   const MoDPredictor mod(testing::uniformFlow(1.0, 0.0), opt);

@@ -196,6 +196,66 @@ TEST(Forecaster, MinStepsRaisesTheEpochsOfSmallTrainingsOnly) {
   EXPECT_EQ(trainForecaster(smallHeader(), data, six).params, a.params);
 }
 
+TEST(Forecaster, CosineScheduleDecaysFromTheRateToNearlyZeroAndResumesBitwise) {
+  ForecasterTraining t;                        // lr 1e-3
+  EXPECT_EQ(learningRateAt(t, 1, 100), 1e-3);  // constant by default
+  EXPECT_EQ(learningRateAt(t, 100, 100), 1e-3);
+  t.lr_schedule = "cosine";
+  // Hand-computed: lr * (1 + cos(pi (t - 1) / T)) / 2.
+  EXPECT_DOUBLE_EQ(learningRateAt(t, 1, 100), 1e-3);
+  EXPECT_NEAR(learningRateAt(t, 51, 100), 0.5e-3, 1e-15);
+  EXPECT_NEAR(learningRateAt(t, 26, 100), 1e-3 * (1 + std::sqrt(0.5)) / 2, 1e-15);
+  EXPECT_NEAR(learningRateAt(t, 100, 100), 1e-3 * (1 + std::cos(3.14159265358979323846 * 0.99)) / 2,
+              1e-15);
+  EXPECT_LT(learningRateAt(t, 100, 100), 3e-7);
+  t.lr_schedule = "linear";
+  try {
+    t.validate();
+    ADD_FAILURE() << "lr_schedule linear accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("forecaster.lr_schedule = 'linear'; must be one of: "
+                                    "constant, cosine"));
+  }
+  // A cosine training differs from the constant one, is deterministic, and an interrupted run
+  // resumed from its checkpoint gives bitwise the uninterrupted model (the schedule's length is
+  // the whole run's, so the checkpoint of a finished shorter run is refused).
+  const auto data = twoFlows(20);
+  ForecasterTraining cos = smallTraining();
+  cos.lr_schedule = "cosine";
+  const auto a = trainForecaster(smallHeader(), data, cos);
+  EXPECT_EQ(trainForecaster(smallHeader(), data, cos).params, a.params);
+  EXPECT_NE(trainForecaster(smallHeader(), data, smallTraining()).params, a.params);
+  ForecasterCheckpoint ck{tmp("cosine.ckpt").string(), false, 0.0};
+  fs::remove(ck.path);
+  struct Interrupted {};
+  try {
+    trainForecaster(smallHeader(), data, cos, ck, [](int e, int, double, double) {
+      if (e == 12) throw Interrupted{};
+    });
+    ADD_FAILURE() << "not interrupted";
+  } catch (const Interrupted&) {
+  }
+  ck.resume = true;
+  int first_epoch = 0;
+  const auto c = trainForecaster(smallHeader(), data, cos, ck, [&](int e, int, double, double) {
+    if (!first_epoch) first_epoch = e;
+  });
+  EXPECT_EQ(first_epoch, 13);
+  EXPECT_EQ(c.params, a.params);
+  ForecasterTraining shorter = cos;
+  shorter.epochs = 12;
+  ForecasterCheckpoint done{tmp("cosine_short.ckpt").string(), false};
+  fs::remove(done.path);
+  trainForecaster(smallHeader(), data, shorter, done);
+  done.resume = true;
+  try {
+    trainForecaster(smallHeader(), data, cos, done);
+    ADD_FAILURE() << "a finished 12-epoch cosine run resumed as a 30-epoch one";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("cannot resume"));
+  }
+}
+
 TEST(Forecaster, LearnsTwoFlowsDeterministicallyAndResumesToTheSameModel) {
   const auto data = twoFlows(20);
   const auto a = trainForecaster(smallHeader(), data, smallTraining());

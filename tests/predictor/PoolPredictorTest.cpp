@@ -68,6 +68,12 @@ TEST(PredictConfigForecaster, KeysParseRoundTripAndDefaultsStayUnwritten) {
   EXPECT_DOUBLE_EQ(t.forecaster.spread_scale, 0.8);
   EXPECT_THAT(toYaml(t), HasSubstr("  spread_scale: 0.8\n"));
   EXPECT_DOUBLE_EQ(parsePredictConfig(toYaml(t), "t2").forecaster.spread_scale, 0.8);
+  EXPECT_DOUBLE_EQ(t.forecaster.spread_exponent, 0.0);
+  EXPECT_THAT(toYaml(t), Not(HasSubstr("spread_exponent")));  // 0 is not written
+  const PredictConfig e =
+      parsePredictConfig("forecaster:\n  model: a\n  spread_exponent: 0.25\n", "e");
+  EXPECT_DOUBLE_EQ(e.forecaster.spread_exponent, 0.25);
+  EXPECT_DOUBLE_EQ(parsePredictConfig(toYaml(e), "e2").forecaster.spread_exponent, 0.25);
   // Every type name reads back.
   for (const auto t :
        {PredictorType::kMod, PredictorType::kCvm, PredictorType::kForecaster, PredictorType::kPool})
@@ -98,6 +104,10 @@ TEST(PredictConfigForecaster, BadValuesAreRefusedWithFileLineKeyAndRule) {
     EXPECT_THAT(refusal(std::string("forecaster:\n  model: f\n  spread_scale: ") + scale + "\n"),
                 HasSubstr("x.yaml:3: forecaster.spread_scale = "))
         << scale;
+  for (const char* beta : {"1.5", "-2", ".nan", "text"})
+    EXPECT_THAT(refusal(std::string("forecaster:\n  model: f\n  spread_exponent: ") + beta + "\n"),
+                HasSubstr("x.yaml:3: forecaster.spread_exponent = "))
+        << beta;
   EXPECT_THAT(refusal("forecaster:\n  modle: f\n"), HasSubstr("unknown key 'forecaster.modle'"));
   // A pool needs a rollout of each part: round(0.02 · 20) = 0 and round(0.98 · 20) = 20 refused.
   EXPECT_THAT(refusal("predictor:\n  type: pool\n  num_rollouts: 20\nforecaster:\n"

@@ -136,6 +136,22 @@ def test_python_trains_the_cli_model(models, cli):
                           scale_bounds=BOUNDS, epochs=len(steps.history), threads=2, seed=5,
                           out=str(d / "py_mix_epochs.lhmpf"))
     assert (d / "py_mix_epochs.lhmpf").read_bytes() == (d / "py_mix_steps.lhmpf").read_bytes()
+    # lr_schedule / hidden_layers (CLI --lr-schedule / --hidden-layers): the CLI's bytes.
+    lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                          scale_bounds=BOUNDS, epochs=2, threads=2, seed=5, lr_schedule="cosine",
+                          hidden_layers=3, out=str(d / "py_mix_cos.lhmpf"))
+    cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, "--config", ATC_CONFIG,
+        "--scale-bounds", *BOUNDS, "--epochs", 2, "--threads", 2, "--seed", 5, "--lr-schedule",
+        "cosine", "--hidden-layers", 3, "--out", d / "cli_mix_cos.lhmpf")
+    assert (d / "py_mix_cos.lhmpf").read_bytes() == (d / "cli_mix_cos.lhmpf").read_bytes()
+    assert (d / "py_mix_cos.lhmpf").read_bytes() != (d / "py_mix.lhmpf").read_bytes()
+    with pytest.raises(lhmp.InvalidArgument,
+                       match=r"^lr_schedule = 'step'; must be one of: constant, cosine$"):
+        lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                              scale_bounds=BOUNDS, epochs=1, threads=2, lr_schedule="step")
+    with pytest.raises(lhmp.InvalidArgument, match=r"^hidden_layers = 17"):
+        lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                              scale_bounds=BOUNDS, epochs=1, threads=2, hidden_layers=17)
     with pytest.raises(lhmp.InvalidArgument, match=r"^min_steps = -1"):
         lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
                               scale_bounds=BOUNDS, epochs=1, threads=2, min_steps=-1)

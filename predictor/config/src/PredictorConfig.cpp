@@ -204,7 +204,13 @@ const io::Fields<ForecasterConfig>& forecasterFields() {
                  "the mixture forecaster's spreads are served multiplied by this factor (its "
                  "draws, per-step NLL and modes alike; 1: as trained)",
                  Rule::positive())
-          .writtenIf([](const O& c) { return c.spread_scale != 1.0; });
+          .writtenIf([](const O& c) { return c.spread_scale != 1.0; })
+          .field("spread_exponent", &O::spread_exponent,
+                 "the mixture forecaster's spread of step i is served multiplied by "
+                 "spread_scale * (t_i / horizon)^(-spread_exponent): > 0 widens the nearer steps "
+                 "(0: one factor for every step)",
+                 Rule::closed(-1, 1))
+          .writtenIf([](const O& c) { return c.spread_exponent != 0.0; });
   return f;
 }
 
@@ -287,6 +293,10 @@ void PredictConfig::validate() const {
   if (!(c > 0.0) || !std::isfinite(c))
     throw InvalidArgument(
         validate::message("forecaster.spread_scale", validate::show(c), "must be > 0 and finite"));
+  const double beta = forecaster.spread_exponent;
+  if (!(beta >= -1.0 && beta <= 1.0))
+    throw InvalidArgument(validate::message("forecaster.spread_exponent", validate::show(beta),
+                                            "must be in [-1, 1]"));
   if (type == PredictorType::kPool) {
     const int k = predictor.num_rollouts;
     const long kf = std::lround(s * k);

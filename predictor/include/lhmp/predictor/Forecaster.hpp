@@ -218,6 +218,11 @@ struct ForecasterTraining {
   /// At least this many optimiser steps (mini-batches): the epochs are raised to
   /// ceil(min_steps / batches per epoch) where `epochs` gives fewer (small recordings; 0: off).
   int min_steps = 0;
+  /// The learning rate over the training's T = epochs × batches per epoch optimiser steps:
+  /// `constant` (the default; the MLP peer's) learning_rate at every step; `cosine`
+  /// learning_rate · ½ (1 + cos(π (t − 1) / T)) at step t = 1 … T, from learning_rate at the
+  /// first step down to nearly 0 at the last (learningRateAt).
+  std::string lr_schedule = "constant";
   std::uint64_t seed = 0;
   int threads = 0;  ///< 0: all cores (lhmp::resolveThreads); results depend on the count
   /// Mixture: mode k's offsets start at the k-th k-means centre of the training windows'
@@ -232,6 +237,12 @@ struct ForecasterTraining {
 /// The epochs a training of `windows` windows runs: max(epochs, ceil(min_steps / ceil(windows /
 /// batch_size))) (epochs where min_steps is 0).
 int trainingEpochs(const ForecasterTraining& training, std::size_t windows);
+
+/// The learning rate of optimiser step `step` (from 1) of `total` under training.lr_schedule.
+double learningRateAt(const ForecasterTraining& training, std::int64_t step, std::int64_t total);
+
+/// Throws InvalidArgument (`what = 'value'; must be one of: constant, cosine`) for another name.
+void checkLrSchedule(const std::string& name, const std::string& what);
 
 /// Training windows: every track resampled to header.dt_s, a window starting at every
 /// window_stride_steps-th grid point that has observe_points points and at least one future
@@ -274,6 +285,9 @@ using ForecasterProgressFn = std::function<void(int, int, double, double)>;
 struct ForecasterCheckpoint {
   std::string path;
   bool resume = false;
+  /// Before the last epoch a checkpoint is written after an epoch that ends at least this many
+  /// seconds of training after the last write (0: after every epoch); always after the last.
+  double every_s = 10.0;
 };
 
 /// Trains the MLP on the windows of `trajectories`. header gives dt, observed points, horizon,
@@ -305,11 +319,13 @@ ForecasterModel loadForecaster(const std::string& path);
 ///   (forecaster.spread_scale, > 0) multiplies the mixture's spreads (and the correlated
 ///   density's loadings, so its whole covariance by scale²) after decoding: the draws,
 ///   nll_at and the modes then describe the same tempered density (1: the model as trained).
+///   `spread_exponent` β (forecaster.spread_exponent, in [−1, 1]) makes the factor of step i
+///   (1-based, of H) spread_scale · (i / H)^(−β) (0: spread_scale at every step).
 class ForecasterPredictor final : public Predictor {
  public:
   explicit ForecasterPredictor(std::shared_ptr<const ForecasterModel> model,
                                std::shared_ptr<const MapOfDynamics> map = nullptr, int rollouts = 1,
-                               double spread_scale = 1.0);
+                               double spread_scale = 1.0, double spread_exponent = 0.0);
   Prediction predict(const StartState& start, Rng& rng) const override;
   Prediction predictObserved(const Observation& observation, Rng& rng) const override;
   const PredictorOptions& options() const override { return options_; }
@@ -321,6 +337,7 @@ class ForecasterPredictor final : public Predictor {
   std::shared_ptr<const MapOfDynamics> map_;
   PredictorOptions options_;
   double spread_scale_ = 1.0;
+  std::vector<double> step_scale_;  ///< per step, spread_scale · (i / H)^(−β); empty: all 1
   /// The parameters in a buffer aligned as the trainer's: Eigen's kernels then do bitwise the
   /// trainer's arithmetic, whatever the alignment of model_->params.
   std::vector<float, Eigen::aligned_allocator<float>> params_;

@@ -57,6 +57,11 @@ struct ForecasterConfig {
   /// per-step NLL and its modes' spreads alike (a temperature on the density it serves; the model
   /// file is unchanged). 1, the default, serves the model as trained; written only when not 1.
   double spread_scale = 1.0;
+  /// β: the spread of step i (at τ_i = i Δt of the horizon τ_H) is served multiplied by
+  /// spread_scale · (τ_i / τ_H)^(−β), so that spread_scale holds at the horizon and β > 0 widens
+  /// the nearer steps (a temperature per horizon; 0, the default, one temperature for all; in
+  /// [−1, 1]; written only when not 0).
+  double spread_exponent = 0.0;
 };
 
 struct PredictConfig {
