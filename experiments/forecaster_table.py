@@ -8,7 +8,7 @@ both noisy CVMs (configs/atc/lhmp_cvm_noisy.yaml, lhmp_cvm_noisy_cvmnoise.yaml),
 of configs/atc/cliff_hourly.yaml, the MLP baseline (seed 0) and the mixture forecaster with each
 map (CLiFF cross-fitted, NeMo in-sample) and with its map inputs zero (configs/atc/forecaster*.yaml),
 the pool of the NeMo mixture's draws and the NeMo sampler's rollouts (configs/atc/lhmp_pool.yaml)
-and the NeMo mixture alone with its spreads x 0.55 (configs/atc/lhmp_calibrated.yaml; its model
+and the NeMo mixture alone with its spreads x 0.45 (configs/atc/lhmp_calibrated.yaml; its model
 of ten modes since 2026-12-25, `--modes 10`, the rest as the others), trained with
 `lhmp train-forecaster`'s defaults (since 2026-12-24 with the L1 point head: models of
 an earlier default in MODELS are reused as they are).
@@ -95,7 +95,7 @@ def main():
          ["--predictor", "forecaster", "--forecaster", mix_zero], False),
         ("pool + NeMo (lhmp_pool.yaml: 5 mixture draws, 15 sampler rollouts)", POOL,
          ["--map", nemo, "--forecaster", mix_nemo], False),
-        ("mixture + NeMo, K = 10, spreads × 0.55 (lhmp_calibrated.yaml)", CALIBRATED,
+        ("mixture + NeMo, K = 10, spreads × 0.45 (lhmp_calibrated.yaml)", CALIBRATED,
          ["--map", nemo, "--forecaster", mix_nemo_k10], False),
     ]
     results = {}

@@ -19,7 +19,7 @@ configs/atc/nemo.yaml --data .../*_train.csv.gz --out nemo_atc.nemo`). Runs, all
                  training persons)   --map NEMO_MAP --forecaster FORECASTER
                  --config configs/atc/lhmp_pool.yaml, free space and with the walls
   calibrated, calibrated_occ (with FORECASTER)   --map NEMO_MAP --forecaster CALIBRATED
-                 --config configs/atc/lhmp_calibrated.yaml (the forecaster alone, spreads x 0.55;
+                 --config configs/atc/lhmp_calibrated.yaml (the forecaster alone, spreads x 0.45;
                  CALIBRATED: its model, the mixture of ten modes since 2026-12-25, trained as
                  FORECASTER with --modes 10; default FORECASTER)
 
@@ -90,7 +90,7 @@ def main():
               ("cvm_raw", "noisy CVM cvm-noise sigma")]
     if "pool" in runs:
         curves.append(("pool", "pool (lhmp_pool.yaml)"))
-        curves.append(("calibrated", "forecaster x 0.55 (lhmp_calibrated.yaml)"))
+        curves.append(("calibrated", "forecaster (lhmp_calibrated.yaml)"))
     for level in ("50", "90"):
         common.run([lhmp, "predict-plot", "--json"] +
                    [os.path.join(out, n + ".json") for n, _ in curves] +

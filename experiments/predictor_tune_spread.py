@@ -63,6 +63,19 @@ CVM at 10 s, the 50 % region 0.62 at 60 s), J 0.842; its KDE-NLL 1.41-2.65 nats 
 0.50-0.76x, 50 % regions 53-62 %, 90 % regions 80-89 %. The Gaussian K = 6 one at 0.55: 3 cells, J
 0.891; K = 10 at 1 / 0.85 / 0.7: 7 / 7 / 6; its pools 6-8.
 
+Amended at 01:53 UTC on 2026-12-25, before any run of this: with FORECASTER2_LABEL k10 (and
+EXPONENTS=1), the K = 10 forecaster alone is also a candidate with a per-horizon temperature
+(`forecaster.spread_exponent` beta: step i of H served with spread_scale x (i / H)^-beta, so that
+spread_scale holds at 60 s and beta > 0 widens the nearer steps), at spread_scale c in 0.45, 0.5,
+0.55 and beta in 0, 0.1, 0.2, 0.3 (the c = 0.55, beta = 0 one is the candidate above), under the
+same conditions and the same choice among all candidates. If one of these is chosen,
+configs/atc/lhmp_calibrated.yaml takes its c and beta.
+Chose (2026-12-25, the exponent run): the K = 10 forecaster alone at scale 0.45, beta 0: 2 unmet
+cells (KDE-NLL 1.25 nats below the better noisy CVM and the 90 % region 0.77, both at 10 s), J 0.830
+against 0.842 at 0.55 (2 cells too); six candidates left 2 cells. beta > 0 widens the 10 s
+spread as meant (scale 0.5, beta 0.2: 10 s KDE-NLL 1.54 below, 90 % region 0.83) but costs the 10 s
+minADE20 (0.84x) and, at 0.3, the 50 % regions. configs/atc/lhmp_calibrated.yaml's scale is 0.45.
+
 Usage:
   LHMP=build/apps/lhmp OUT=out/predictor_tune_spread NEMO=PATH.nemo FORECASTER=PATH.lhmpf \
     [FORECASTER2=SECOND.lhmpf [FORECASTER2_LABEL=correlated|laplace]] \
@@ -87,10 +100,12 @@ FIT = common.persons("train", common.VALIDATION_MODULUS)
 VAL = common.persons("test", common.VALIDATION_MODULUS)
 SHARES = [0.25, 0.5, 0.75, 1.0]
 SCALES = [1.0, 0.85, 0.7, 0.55]
+EXPONENT_SCALES = [0.45, 0.5, 0.55]  # the amendment of 01:53 UTC, 2026-12-25
+EXPONENTS = [0.0, 0.1, 0.2, 0.3]
 KEYS = ("ade_mean", "ade_min_k", "kde_nll_mean", "kde_coverage_50", "kde_coverage_90")
 
 
-def config(name, share=None, scale=1.0, model=None):
+def config(name, share=None, scale=1.0, model=None, exponent=0.0):
     with open(os.path.join(common.ROOT, "configs/atc/lhmp.yaml")) as f:
         text = f.read()
     type_ = "mod" if share is None else "forecaster" if share >= 1 else "pool"
@@ -102,6 +117,8 @@ def config(name, share=None, scale=1.0, model=None):
         text += f"  pool_share: {share}\n  pool_point: model\n"
     if scale != 1.0:
         text += f"  spread_scale: {scale}\n"
+    if exponent != 0.0:
+        text += f"  spread_exponent: {exponent}\n"
     path = os.path.join(OUT, "runs", name + ".yaml")
     common.atomic_write(path, text)
     return path
@@ -149,6 +166,14 @@ def main():
                 prefix = "corr" if FORECASTER2_LABEL == "correlated" else FORECASTER2_LABEL
                 variants.append((label, config(f"{prefix}_share_{s:g}_scale_{c:g}", s, c,
                                                FORECASTER2)))
+    if FORECASTER2 and FORECASTER2_LABEL == "k10" and os.environ.get("EXPONENTS") == "1":
+        for c in EXPONENT_SCALES:
+            for beta in EXPONENTS:
+                if c == 0.55 and beta == 0:
+                    continue  # the K = 10 forecaster alone at 0.55 above
+                variants.append((f"k10 forecaster alone, scale {c:g}, exponent {beta:g}",
+                                 config(f"k10_share_1_scale_{c:g}_exp_{beta:g}", 1.0, c,
+                                        FORECASTER2, beta)))
     results = []
     for label, cfg in variants:
         name = os.path.splitext(os.path.basename(cfg))[0]

@@ -3,7 +3,7 @@
 # draws of the map-conditioned mixture forecaster of ten modes (`lhmp train-forecaster --map M
 # --modes 10`, its other defaults: Gaussian modes and the L1 point head; docs/forecaster.md; since
 # 2026-12-25, the K = 6 default's model before) served with every spread multiplied by
-# forecaster.spread_scale = 0.55 (a temperature: its draws, per-step NLL and modes alike); the
+# forecaster.spread_scale = 0.45 (a temperature: its draws, per-step NLL and modes alike); the
 # point forecast is the forecaster's own (point_prediction: model).
 # Chosen by experiments/predictor_tune_spread.py on validation persons of the *training*
 # recordings (ids divisible by 7 of the *_train files; the NeMo map of configs/atc/nemo.yaml and
@@ -19,6 +19,10 @@
 # region 0.78). Rerun with ten modes as candidates too (2026-12-25; Laplace modes: 3 cells, J
 # 0.914): the forecaster of K = 10 alone at 0.55 met all but 2 cells (KDE-NLL 1.41 below at 10 s,
 # the 50 % region 0.62 at 60 s), J 0.842 against K = 6's 0.891: its model is this config's.
+# Rerun with ten modes at spread scales 0.45 / 0.5 / 0.55 and a per-horizon temperature
+# (forecaster.spread_exponent 0 / 0.1 / 0.2 / 0.3) as candidates too (2026-12-25): K = 10 alone
+# at 0.45, exponent 0, met all but 2 cells (KDE-NLL 1.25 below and the 90 % region 0.77 at 10 s),
+# J 0.830 against 0.842 at 0.55 (also 2 cells): this config's scale since then (0.55 before).
 # The sampler sections below are configs/atc/lhmp.yaml's (unused by the forecaster);
 # --predictor cvm with this config is that file's deterministic constant velocity.
 # The model is not part of the config: give it on the command line,
@@ -76,4 +80,4 @@ cvm:
   velocity_sigma_steps: 0.75
   start_velocity: displacements
 forecaster:
-  spread_scale: 0.55
+  spread_scale: 0.45

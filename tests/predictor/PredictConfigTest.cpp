@@ -40,7 +40,7 @@ TEST(PredictConfig, AtcCalibratedIsTheAtcConfigWithTheTemperedForecaster) {
   EXPECT_NO_THROW(cal.validate());
   EXPECT_EQ(cal.type, PredictorType::kForecaster);
   EXPECT_EQ(cal.evaluation.point_prediction, PointPrediction::kModel);
-  EXPECT_DOUBLE_EQ(cal.forecaster.spread_scale, 0.55);
+  EXPECT_DOUBLE_EQ(cal.forecaster.spread_scale, 0.45);
   EXPECT_TRUE(cal.forecaster.model.empty());
   auto atc = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp.yaml");
   atc.type = cal.type;
