@@ -17,7 +17,8 @@ add_library(lhmp_predictor
   src/ForecasterTrain.cpp
   src/ForecasterModel.cpp
   src/ForecasterMixture.cpp
-  src/PoolPredictor.cpp)
+  src/PoolPredictor.cpp
+  src/ForecasterEnsemble.cpp)
 add_library(lhmp::predictor ALIAS lhmp_predictor)
 set_target_properties(lhmp_predictor PROPERTIES EXPORT_NAME predictor)
 lhmp_target_options(lhmp_predictor)

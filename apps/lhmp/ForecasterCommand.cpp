@@ -18,6 +18,7 @@
 #include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Parallel.hpp"
 #include "lhmp/predictor/Forecaster.hpp"
+#include "lhmp/predictor/ForecasterEnsemble.hpp"
 #include "lhmp/predictor/PoolPredictor.hpp"
 #include "lhmp/predictor/PredictorConfig.hpp"
 
@@ -312,9 +313,28 @@ std::unique_ptr<predictor::ForecasterPredictor> makeForecasterPredictor(
 }
 
 std::unique_ptr<predictor::Predictor> makeForecasterPredictor(
-    const std::string& flag_path, predictor::PredictConfig& cfg, const MapArgs& map_args,
-    std::shared_ptr<const MapOfDynamics>& map) {
-  const std::string path = servedModelPath(flag_path, cfg, "forecaster");
+    const std::vector<std::string>& flag_paths, predictor::PredictConfig& cfg,
+    const MapArgs& map_args, std::shared_ptr<const MapOfDynamics>& map) {
+  if (flag_paths.size() > 1) {  // an ensemble: every member served as alone, then combined
+    std::vector<std::shared_ptr<const predictor::ForecasterPredictor>> members;
+    const predictor::PredictConfig given = cfg;
+    for (const std::string& one : flag_paths) {
+      auto model = loadServed(one, given);
+      const auto& h = model->header;
+      const bool needs_map = h.mixture() && !h.map_zero;
+      if (needs_map) {  // every member's own checks (and the map loaded once)
+        auto m = servedMap(h, one, given, map_args, "forecaster");
+        if (!map) map = std::move(m);
+      }
+      cfg = given;
+      members.push_back(makeForecasterPredictor(std::move(model), cfg, needs_map ? map : nullptr));
+    }
+    if (!map && !map_args.path.empty())
+      throw InvalidArgument("--map: no --forecaster of the ensemble reads a map");
+    return std::make_unique<predictor::ForecasterEnsemble>(std::move(members));
+  }
+  const std::string path =
+      servedModelPath(flag_paths.empty() ? std::string() : flag_paths.front(), cfg, "forecaster");
   auto model = loadServed(path, cfg);
   const auto& h = model->header;
   const bool needs_map = h.mixture() && !h.map_zero;
@@ -349,11 +369,15 @@ std::unique_ptr<predictor::Predictor> makePoolPredictor(
   return std::make_unique<predictor::PoolPredictor>(std::move(forecaster), std::move(sampler));
 }
 
-std::unique_ptr<predictor::Predictor> makePoolPredictor(const std::string& flag_path,
+std::unique_ptr<predictor::Predictor> makePoolPredictor(const std::vector<std::string>& flag_paths,
                                                         predictor::PredictConfig& cfg,
                                                         const MapArgs& map_args,
                                                         const predictor::FreeSpaceFn& is_free,
                                                         std::shared_ptr<const MapOfDynamics>& map) {
+  if (flag_paths.size() > 1)
+    throw InvalidArgument("--forecaster given " + std::to_string(flag_paths.size()) +
+                          " times; predictor.type = 'pool' serves one forecaster");
+  const std::string flag_path = flag_paths.empty() ? std::string() : flag_paths.front();
   if (map_args.path.empty())
     throw InvalidArgument(
         "predictor.type = 'pool' needs --map (the sampler's map, and the forecaster's)");

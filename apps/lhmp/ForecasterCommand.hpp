@@ -25,8 +25,10 @@ inline constexpr int kMixtureDefaultModes = 6;
 /// (the group start velocity, the shrinkage toward constant velocity) in cfg.
 /// The mixture kind needs --map: with the model's content hash (forecaster.map_check hash), or of
 /// its map type (map_check type); map_out is set to it.
+/// Several paths: their equal-weight ensemble (predictor::ForecasterEnsemble), each member
+/// checked as alone (the same config rules, its own map check against --map).
 std::unique_ptr<predictor::Predictor> makeForecasterPredictor(
-    const std::string& path, predictor::PredictConfig& cfg, const MapArgs& map_args,
+    const std::vector<std::string>& paths, predictor::PredictConfig& cfg, const MapArgs& map_args,
     std::shared_ptr<const MapOfDynamics>& map_out);
 /// The same for a loaded model and map (lhmp calibrate): the config's adjustments and the
 /// predictor with predictor.num_rollouts rollouts.
@@ -40,7 +42,7 @@ std::unique_ptr<predictor::ForecasterPredictor> makeForecasterPredictor(
 /// forecaster.pool_point rollouts: evaluation.point_prediction over the pooled rollouts).
 /// Refuses the map-free MLP and a missing --map.
 std::unique_ptr<predictor::Predictor> makePoolPredictor(
-    const std::string& path, predictor::PredictConfig& cfg, const MapArgs& map_args,
+    const std::vector<std::string>& paths, predictor::PredictConfig& cfg, const MapArgs& map_args,
     const predictor::FreeSpaceFn& is_free, std::shared_ptr<const MapOfDynamics>& map_out);
 std::unique_ptr<predictor::Predictor> makePoolPredictor(
     std::shared_ptr<const predictor::ForecasterModel> model, predictor::PredictConfig& cfg,

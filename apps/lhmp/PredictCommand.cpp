@@ -24,8 +24,8 @@ namespace lhmp::app {
 namespace {
 
 struct PredictArgs {
-  std::optional<std::string> predictor;  // unset: the config's predictor.type (default mod)
-  std::string forecaster_path;           // --predictor forecaster | pool
+  std::optional<std::string> predictor;       // unset: the config's predictor.type (default mod)
+  std::vector<std::string> forecaster_paths;  // --predictor forecaster | pool (several: ensemble)
   MapArgs map;
   DataArgs data;
   RunArgs run;
@@ -48,7 +48,7 @@ void run(const PredictArgs& a) {
       *a.predictor != "forecaster" && *a.predictor != "pool")
     throw InvalidArgument("--predictor = '" + *a.predictor +
                           "'; known: mod, cvm, forecaster, pool");
-  if (a.predictor && !a.forecaster_path.empty() && *a.predictor != "forecaster" &&
+  if (a.predictor && !a.forecaster_paths.empty() && *a.predictor != "forecaster" &&
       *a.predictor != "pool")
     throw InvalidArgument(
         "--forecaster is read by --predictor forecaster only (or --predictor pool)");
@@ -87,7 +87,7 @@ void run(const PredictArgs& a) {
   const std::string type = a.predictor ? *a.predictor : predictor::toString(cfg.type);
   if (!a.predictor) {
     const std::string why = "predictor.type = '" + type + "'";
-    if (!a.forecaster_path.empty() && type != "forecaster" && type != "pool")
+    if (!a.forecaster_paths.empty() && type != "forecaster" && type != "pool")
       throw InvalidArgument(
           "--forecaster is read by --predictor forecaster only (or --predictor pool); the config "
           "sets " +
@@ -112,9 +112,9 @@ void run(const PredictArgs& a) {
     is_free = [o](double x, double y) { return o->isFree(x, y); };
   }
   if (type == "forecaster") {
-    pred = makeForecasterPredictor(a.forecaster_path, cfg, a.map, map);  // ForecasterCommand.cpp
+    pred = makeForecasterPredictor(a.forecaster_paths, cfg, a.map, map);  // ForecasterCommand.cpp
   } else if (type == "pool") {
-    pred = makePoolPredictor(a.forecaster_path, cfg, a.map, is_free, map);  // the same file
+    pred = makePoolPredictor(a.forecaster_paths, cfg, a.map, is_free, map);  // the same file
   } else if (type == "mod") {
     map = a.map.load();
     predictor::checkMinCoverage(*map, cfg.predictor, a.map.path);
@@ -212,9 +212,11 @@ void addPredictCommand(CLI::App& app) {
                   "cvm | forecaster (--forecaster F.lhmpf) | pool: forecaster.pool_share of the "
                   "rollouts from the forecaster, the rest from the sampler (overrides the "
                   "config's predictor.type)");
-  cmd->add_option("--forecaster", args->forecaster_path,
+  cmd->add_option("--forecaster", args->forecaster_paths,
                   "Model file of lhmp train-forecaster (--predictor forecaster or pool; "
-                  "overrides the config's forecaster.model)");
+                  "overrides the config's forecaster.model); given several times (forecaster "
+                  "only): their equal-weight ensemble, the mean of their point forecasts")
+      ->take_all();
   args->map.add(*cmd, /*required=*/false);
   args->data.add(*cmd);
   args->run.add(*cmd);

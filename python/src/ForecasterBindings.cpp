@@ -15,6 +15,7 @@
 #include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Validate.hpp"
 #include "lhmp/predictor/Forecaster.hpp"
+#include "lhmp/predictor/ForecasterEnsemble.hpp"
 #include "lhmp/predictor/Predictor.hpp"
 #include "lhmp/predictor/PredictorConfig.hpp"
 
@@ -260,10 +261,11 @@ py::dict headerDict(const predictor::ForecasterHeader& h) {
 
 }  // namespace
 
-std::unique_ptr<predictor::Predictor> makeForecaster(const py::object& forecaster,
-                                                     const std::shared_ptr<MapHandle>& map,
-                                                     predictor::PredictConfig& cfg,
-                                                     bool& reads_map) {
+namespace {
+
+std::unique_ptr<predictor::ForecasterPredictor> makeOneForecaster(
+    const py::object& forecaster, const std::shared_ptr<MapHandle>& map,
+    predictor::PredictConfig& cfg, bool& reads_map) {
   std::shared_ptr<ForecasterHandle> f;
   if (py::isinstance<ForecasterHandle>(forecaster))
     f = forecaster.cast<std::shared_ptr<ForecasterHandle>>();
@@ -317,6 +319,34 @@ std::unique_ptr<predictor::Predictor> makeForecaster(const py::object& forecaste
   return std::make_unique<predictor::ForecasterPredictor>(f->model, m, cfg.predictor.num_rollouts,
                                                           cfg.forecaster.spread_scale,
                                                           cfg.forecaster.spread_exponent);
+}
+
+}  // namespace
+
+std::unique_ptr<predictor::Predictor> makeForecaster(const py::object& forecaster,
+                                                     const std::shared_ptr<MapHandle>& map,
+                                                     predictor::PredictConfig& cfg,
+                                                     bool& reads_map) {
+  if (!py::isinstance<py::list>(forecaster) && !py::isinstance<py::tuple>(forecaster))
+    return makeOneForecaster(forecaster, map, cfg, reads_map);
+  // A list: the members' equal-weight ensemble (lhmp predict --forecaster A --forecaster B),
+  // each member checked as alone.
+  const py::sequence seq = forecaster.cast<py::sequence>();
+  if (seq.size() < 2)
+    throw InvalidArgument("forecaster: a list needs at least 2 forecasters (an ensemble); got " +
+                          std::to_string(seq.size()));
+  const predictor::PredictConfig given = cfg;
+  std::vector<std::shared_ptr<const predictor::ForecasterPredictor>> members;
+  bool any_map = false;
+  for (const py::handle item : seq) {
+    cfg = given;
+    bool one_reads = false;
+    members.emplace_back(
+        makeOneForecaster(py::reinterpret_borrow<py::object>(item), map, cfg, one_reads));
+    any_map = any_map || one_reads;
+  }
+  reads_map = any_map;
+  return std::make_unique<predictor::ForecasterEnsemble>(std::move(members));
 }
 
 void bindForecaster(py::module_& m) {

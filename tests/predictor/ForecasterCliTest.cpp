@@ -129,6 +129,29 @@ TEST(ForecasterCli, NoConfigTrainAndPredictDeriveTheSameProtocol) {
   const auto& bp = jm["horizons"][1]["by_point_prediction"];
   EXPECT_EQ(jm["horizons"][1]["ade_mean"], bp["model"]["ade_mean"]);
   EXPECT_NE(bp["model"]["ade_mean"], bp["geometric_median"]["ade_mean"]);
+  // --forecaster twice: the ensemble of two seeds' mixtures, on the same windows, scored apart
+  // from either member; a pool of two and a member of another horizon are refused.
+  const std::string mix2 = (d / "mix2.lhmpf").string();
+  ASSERT_EQ(run("train-forecaster --zero-map-inputs" + data + " --epochs 2 --seed 1 --out " + mix2)
+                .status,
+            0);
+  const auto en = run("predict --predictor forecaster --forecaster " + mix + " --forecaster " +
+                      mix2 + data + " --quiet --json " + (d / "ens.json").string());
+  ASSERT_EQ(en.status, 0) << en.output;
+  const auto je = readJson(d / "ens.json");
+  EXPECT_EQ(je["horizons"][1]["n"], jm["horizons"][1]["n"]);
+  EXPECT_NE(je["horizons"][1]["ade_mean"], jm["horizons"][1]["ade_mean"]);
+  ASSERT_TRUE(je["horizons"][1].contains("model_nll_mean"));  // the ensemble's exact NLL
+  EXPECT_NE(je["horizons"][1]["model_nll_mean"], jm["horizons"][1]["model_nll_mean"]);
+  const auto pool2 = run("predict --predictor pool --forecaster " + mix + " --forecaster " + mix2 +
+                         data + " --map " + mix + " --quiet --json " + (d / "x.json").string());
+  EXPECT_NE(pool2.status, 0);
+  EXPECT_THAT(pool2.output, HasSubstr("--forecaster given 2 times; predictor.type = 'pool' serves "
+                                      "one forecaster"));
+  const auto mixed = run("predict --predictor forecaster --forecaster " + mix + " --forecaster " +
+                         model + data + " --quiet --json " + (d / "x.json").string());
+  EXPECT_NE(mixed.status, 0);
+  EXPECT_THAT(mixed.output, HasSubstr("forecaster ensemble member 2: kind"));
 }
 
 TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <numeric>
@@ -18,6 +19,7 @@
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/predictor/Forecaster.hpp"
+#include "lhmp/predictor/ForecasterEnsemble.hpp"
 #include "lhmp/predictor/Report.hpp"
 #include "lhmp/viz/PredictionFigure.hpp"
 
@@ -66,18 +68,21 @@ ForecasterTraining quickFit() {
 }
 
 std::shared_ptr<const ForecasterModel> mixtureModel(const std::vector<Trajectory>& data,
-                                                    const std::string& density) {
+                                                    const std::string& density,
+                                                    std::uint64_t seed = 0, int horizon = kSteps) {
   ForecasterHeader h;
   h.kind = "mixture";
   h.modes = 3;
   h.observe_points = 4;
-  h.horizon_steps = kSteps;
+  h.horizon_steps = horizon;
   h.map_times_s = {0.0};
   h.map_zero = true;  // no map needed
   h.density = density;
   h.point_head = true;
   h.bounds = Bounds{-10, 80, -60, 80};
-  return std::make_shared<ForecasterModel>(trainForecaster(h, data, quickFit()));
+  ForecasterTraining tr = quickFit();
+  tr.seed = seed;
+  return std::make_shared<ForecasterModel>(trainForecaster(h, data, tr));
 }
 
 Observation observe(const Trajectory& t) {
@@ -186,6 +191,93 @@ TEST(ForecasterModes, TheSpreadScaleTempersDrawsNllAndModesAlike) {
 // forecaster.spread_exponent β: step i's spread is served times c · (i / H)^(−β) (hand-computed
 // factors), the draws' offsets from their mode's mean scale by the same factor per step, nll_at
 // is that per-step tempered density's, and β outside [−1, 1] or not finite is refused.
+// An ensemble of two mixtures (lhmp predict --forecaster A --forecaster B): its point is the
+// members' mean, its modes theirs with half the weight, nll_at −log of the members' mean density
+// (hand-computed from theirs), and each of its k rollouts is one of the rollouts the members draw
+// with the seeds the ensemble draws from the caller's generator, taken in order; members of
+// another horizon or kind, and a single member, are refused.
+TEST(ForecasterModes, AnEnsembleIsTheEqualWeightMixtureOfItsMembers) {
+  const auto data = forkingWalkers(30);
+  auto a =
+      std::make_shared<const ForecasterPredictor>(mixtureModel(data, "gaussian", 1), nullptr, 8);
+  auto b =
+      std::make_shared<const ForecasterPredictor>(mixtureModel(data, "gaussian", 2), nullptr, 8);
+  ASSERT_NE(a->model().params, b->model().params);
+  const ForecasterEnsemble ens({a, b});
+  const Observation o = observe(data[7]);
+  Rng rng(11);
+  const Prediction p = ens.predictObserved(o, rng);
+  Rng seeds(11);
+  Rng ra(seeds()), rb(seeds());
+  const Prediction pa = a->predictObserved(o, ra), pb = b->predictObserved(o, rb);
+  ASSERT_EQ(p.point.size(), static_cast<std::size_t>(kSteps));
+  for (int i = 0; i < kSteps; ++i)
+    EXPECT_LT((p.point[i] - 0.5 * (pa.point[i] + pb.point[i])).norm(), 1e-12) << i;
+  ASSERT_TRUE(p.modes);
+  ASSERT_EQ(p.modes->weights.size(), 6u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_DOUBLE_EQ(p.modes->weights[k], 0.5 * pa.modes->weights[k]);
+    EXPECT_DOUBLE_EQ(p.modes->weights[3 + k], 0.5 * pb.modes->weights[k]);
+    EXPECT_EQ(p.modes->means[3 + k], pb.modes->means[k]);
+  }
+  for (const int step : {0, 9, 59}) {
+    const double x = p.point[step].x() + 0.6, y = p.point[step].y() - 0.3;
+    const double want =
+        -std::log(0.5 * (std::exp(-pa.nll_at(step, x, y)) + std::exp(-pb.nll_at(step, x, y))));
+    EXPECT_NEAR(p.nll_at(step, x, y), want, 1e-9 * std::max(1.0, std::abs(want))) << step;
+  }
+  ASSERT_EQ(p.rollouts.size(), 8u);
+  std::size_t ia = 0, ib = 0;
+  for (const Rollout& r : p.rollouts) {
+    const bool is_a = ia < pa.rollouts.size() &&
+                      r.points.back().x_m == pa.rollouts[ia].points.back().x_m &&
+                      r.points.front().y_m == pa.rollouts[ia].points.front().y_m;
+    const bool is_b = ib < pb.rollouts.size() &&
+                      r.points.back().x_m == pb.rollouts[ib].points.back().x_m &&
+                      r.points.front().y_m == pb.rollouts[ib].points.front().y_m;
+    ASSERT_TRUE(is_a || is_b);
+    if (is_a)
+      ++ia;
+    else
+      ++ib;
+  }
+  EXPECT_EQ(ia + ib, 8u);
+  // Over many windows' draws both members take part about equally.
+  std::size_t a_total = 0, n = 0;
+  for (int w = 0; w < 30; ++w) {
+    Rng r(100 + w), s(100 + w);
+    const Prediction q = ens.predictObserved(observe(data[w]), r);
+    Rng qa(s());
+    const Prediction qa_p = a->predictObserved(observe(data[w]), qa);
+    std::size_t next = 0;
+    for (const Rollout& ro : q.rollouts) {
+      ++n;
+      if (next < qa_p.rollouts.size() &&
+          ro.points.back().x_m == qa_p.rollouts[next].points.back().x_m)
+        ++a_total, ++next;
+    }
+  }
+  EXPECT_GT(a_total, n / 2 - n / 8);
+  EXPECT_LT(a_total, n / 2 + n / 8);
+  // Refusals.
+  const auto refused = [](std::vector<std::shared_ptr<const ForecasterPredictor>> m,
+                          const std::string& what) {
+    try {
+      const ForecasterEnsemble e(std::move(m));
+      ADD_FAILURE() << what;
+    } catch (const InvalidArgument& e) {
+      EXPECT_THAT(e.what(), HasSubstr(what));
+    }
+  };
+  refused({a}, "at least 2 members");
+  auto short_h = std::make_shared<const ForecasterPredictor>(mixtureModel(data, "gaussian", 3, 30),
+                                                             nullptr, 8);
+  refused({a, short_h}, "member 2: kind, dt_s, observe_points and horizon");
+  refused({a, std::make_shared<const ForecasterPredictor>(mixtureModel(data, "gaussian", 1),
+                                                          nullptr, 4)},
+          "different rollout counts");
+}
+
 TEST(ForecasterModes, TheSpreadExponentTempersEachStepByItsOwnFactor) {
   const auto data = forkingWalkers(30);
   const auto model = mixtureModel(data, "gaussian");

@@ -248,6 +248,30 @@ def test_python_predicts_the_cli_rollouts(models, cli, name):
         lhmp.predict(m, track[-4:], config=str(FORECASTER_CONFIG), forecaster=f, seed=1)["rollouts"])
 
 
+def test_a_list_is_the_ensemble_of_the_cli(models, cli):
+    # forecaster=[A, B] (CLI --forecaster A --forecaster B): the same scores and rollouts as the
+    # CLI's ensemble, and not those of either member.
+    d = models["dir"]
+    a, b = d / "py_mix.lhmpf", d / "py_mix_cos.lhmpf"
+    summary, rows = _cli_predict(cli, d, "cli_ens", "--forecaster", a, "--forecaster", b,
+                                 "--map", ATC_CLIFF)
+    ours = lhmp.eval_predictor(models["cliff"], str(ATC_TEST), config=str(FORECASTER_CONFIG),
+                               forecaster=[lhmp.load_forecaster(str(a)), str(b)], threads=2,
+                               seed=42)
+    assert ours["horizons"] == summary["horizons"]
+    alone = lhmp.eval_predictor(models["cliff"], str(ATC_TEST), config=str(FORECASTER_CONFIG),
+                                forecaster=str(a), threads=2, seed=42)
+    assert alone["horizons"][0]["ade_mean"] != ours["horizons"][0]["ade_mean"]
+    tracks = lhmp.read_recordings(str(ATC_TEST))["trajectories"]
+    i = int(rows[0]["trajectory_index"])
+    p = lhmp.predict(models["cliff"], tracks[i]["points"][:4], config=str(FORECASTER_CONFIG),
+                     forecaster=[str(a), str(b)], seed=lhmp.trajectory_seed(42, i))
+    np.testing.assert_allclose(p["rollouts"], _rollouts_of(rows, i), rtol=0, atol=1e-9)
+    with pytest.raises(lhmp.InvalidArgument, match=r"^forecaster: a list needs at least 2"):
+        lhmp.eval_predictor(models["cliff"], str(ATC_TEST), config=str(FORECASTER_CONFIG),
+                            forecaster=[str(a)])
+
+
 def test_refusals_are_the_cli_ones(models, cli, tmp_path):
     d = models["dir"]
     mix_path, mlp_path = d / "py_mix.lhmpf", d / "py_mlp.lhmpf"
