@@ -44,9 +44,10 @@ struct TrainForecasterArgs {
   bool resume = false;
   std::vector<double> scale_bounds;
   int epochs = -1;
-  int min_steps = -1;       // -1: the default (0)
-  std::string lr_schedule;  // "": constant
-  int hidden_layers = -1;   // -1: the default (2)
+  int min_steps = -1;        // -1: the default (0)
+  std::string lr_schedule;   // "": constant
+  int hidden_layers = -1;    // -1: the default (2)
+  double weight_decay = -1;  // -1: the default (0)
   std::uint64_t seed = 0;
   int threads = 0;
   int stride = 3;
@@ -178,6 +179,7 @@ void run(const TrainForecasterArgs& a) {
   if (a.min_steps >= 0) t.min_steps = a.min_steps;
   if (!a.lr_schedule.empty()) t.lr_schedule = a.lr_schedule;
   if (a.hidden_layers >= 0) t.hidden_layers = a.hidden_layers;
+  if (a.weight_decay >= 0) t.weight_decay = a.weight_decay;
   t.seed = a.seed;
   t.threads = a.threads;
   t.window_stride_steps = a.stride;
@@ -192,8 +194,10 @@ void run(const TrainForecasterArgs& a) {
                                    " optimiser steps)"
                              : std::string())
          << ", learning rate " << t.learning_rate
-         << (t.lr_schedule == "cosine" ? " (cosine decay)" : "") << ", batch " << t.batch_size
-         << ", seed " << t.seed << ", " << resolveThreads(t.threads) << " thread(s)\n";
+         << (t.lr_schedule == "cosine" ? " (cosine decay)" : "")
+         << (t.weight_decay > 0 ? ", weight decay " + formatNumber(t.weight_decay) : std::string())
+         << ", batch " << t.batch_size << ", seed " << t.seed << ", " << resolveThreads(t.threads)
+         << " thread(s)\n";
   predictor::ForecasterCheckpoint ck;
   ck.path = a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path;
   ck.resume = a.resume;
@@ -474,6 +478,10 @@ void addForecasterCommand(CLI::App& app) {
                   "The learning rate over the training: constant (default) | cosine (from 1e-3 "
                   "at the first optimiser step down to nearly 0 at the last)")
       ->each([](const std::string& v) { predictor::checkLrSchedule(v, "--lr-schedule"); });
+  addChecked(*cmd, "--weight-decay", args->weight_decay,
+             "AdamW's decoupled weight decay: every step scales the parameters by 1 - lr * W "
+             "before Adam's update (default 0: plain Adam)",
+             Rule::closed(0, 1e3));
   addChecked(*cmd, "--hidden-layers", args->hidden_layers,
              "Hidden layers of 256 ReLU units (default 2)", Rule::closed(0, 16));
   cmd->add_option("--seed", args->seed, "Seed (default 0)");

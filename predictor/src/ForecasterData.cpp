@@ -157,6 +157,7 @@ void ForecasterTraining::validate() const {
   validate::check("forecaster.window_stride_steps", window_stride_steps, Rule::closed(1, 1 << 20));
   validate::check("forecaster.min_steps", min_steps, Rule::closed(0, 1 << 24));
   checkLrSchedule(lr_schedule, "forecaster.lr_schedule");
+  validate::check("forecaster.weight_decay", weight_decay, Rule::closed(0, 1e3));
   validate::check("forecaster.threads", threads, Rule::closed(0, 1024));
 }
 

@@ -242,6 +242,7 @@ std::string trainingFingerprint(const ForecasterHeader& header, const Forecaster
     j["training"]["lr_schedule"] = t.lr_schedule;
     j["training"]["epochs"] = trainingEpochs(t, windows);  // the schedule's length
   }
+  if (t.weight_decay != 0.0) j["training"]["weight_decay"] = t.weight_decay;
   j["windows"] = windows;
   return j.dump();
 }

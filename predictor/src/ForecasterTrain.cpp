@@ -324,8 +324,9 @@ ForecasterModel trainForecaster(ForecasterHeader header,
       for (int tid = 0; tid < used; ++tid) epoch_loss += ts[tid].loss_sum;
       epoch_count += count;
       ++step;
-      const nn::AdamStep adam = nn::AdamStep::at(step, learningRateAt(opt, step, total_steps),
-                                                 opt.beta1, opt.beta2, opt.epsilon);
+      const nn::AdamStep adam =
+          nn::AdamStep::at(step, learningRateAt(opt, step, total_steps), opt.beta1, opt.beta2,
+                           opt.epsilon, opt.weight_decay);
       for (int chunk = 0; chunk < threads; ++chunk) {
         using Arr = Eigen::Map<Eigen::ArrayXf>;
         const std::size_t b = std::min(P, chunk * adam_chunk), e = std::min(P, b + adam_chunk);

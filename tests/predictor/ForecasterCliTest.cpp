@@ -105,6 +105,10 @@ TEST(ForecasterCli, NoConfigTrainAndPredictDeriveTheSameProtocol) {
                       " --epochs 2 --lr-schedule cosine --hidden-layers 3 --out " + model + ".cos");
   ASSERT_EQ(cs.status, 0) << cs.output;
   EXPECT_THAT(cs.output, HasSubstr("MLP 3 x 256, 2 epochs, learning rate 0.001 (cosine decay)"));
+  const auto wd = run("train-forecaster --kind mlp" + data +
+                      " --epochs 2 --weight-decay 0.01 --out " + model + ".wd");
+  ASSERT_EQ(wd.status, 0) << wd.output;
+  EXPECT_THAT(wd.output, HasSubstr("learning rate 0.001, weight decay 0.01, batch"));
   std::ifstream cos_file(model + ".cos", std::ios::binary);
   const std::string cos_bytes((std::istreambuf_iterator<char>(cos_file)), {});
   EXPECT_THAT(cos_bytes, HasSubstr(",256,256,256,"));
@@ -209,6 +213,8 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
         "--lr-schedule = ''; must be one of: constant, cosine");
   fails("train-forecaster --kind mlp" + data + " --hidden-layers 17 --out " + model,
         "--hidden-layers = 17");
+  fails("train-forecaster --kind mlp" + data + " --weight-decay -1 --out " + model,
+        "--weight-decay = -1");
   fails("train-forecaster --kind mlp" + data + " --scale-bounds 5 1 0 1 --out " + model,
         "--scale-bounds");
   fails("train-forecaster --kind mlp" + data + " --map " + model + " --out " + model,

@@ -256,6 +256,51 @@ TEST(Forecaster, CosineScheduleDecaysFromTheRateToNearlyZeroAndResumesBitwise) {
   }
 }
 
+// --weight-decay λ: AdamW's decoupled decay, p ← p (1 − lr λ) before each Adam step. One epoch of
+// one batch from the same start: with λ the parameters are those without λ, each first scaled by
+// (1 − lr λ) (Adam's step is the same: the gradient is taken before the decay), to float
+// rounding; a negative λ is refused and a checkpoint of another λ is not resumed.
+TEST(Forecaster, WeightDecayShrinksEachStepAndIsPartOfTheCheckpoint) {
+  const auto data = twoFlows(20);
+  ForecasterTraining one = smallTraining();
+  one.epochs = 1;
+  one.batch_size = 1 << 20;  // one step
+  one.threads = 1;
+  const auto plain = trainForecaster(smallHeader(), data, one);
+  ForecasterTraining wd = one;
+  wd.weight_decay = 50.0;  // lr λ = 0.05: visible against Adam's step of about lr
+  const auto decayed = trainForecaster(smallHeader(), data, wd);
+  // The same start p0 and step u: p1 = p0 − u, with decay p1' = p0 (1 − lr λ) − u.
+  ASSERT_EQ(plain.params.size(), decayed.params.size());
+  // p1' − p1 = −lr λ p0, and p0 = p1 + step where |step| ≤ lr (Adam's first step is ±lr for a
+  // nonzero gradient): check |p1' − p1 + lr λ p1| ≤ lr λ · lr + float rounding.
+  const double lr_l = 1e-3 * 50.0;
+  double worst = 0;
+  for (std::size_t i = 0; i < plain.params.size(); ++i)
+    worst = std::max(worst, std::abs(static_cast<double>(decayed.params[i]) - plain.params[i] +
+                                     lr_l * plain.params[i]));
+  EXPECT_LE(worst, lr_l * 1.001e-3 + 1e-6);
+  EXPECT_NE(decayed.params, plain.params);
+  ForecasterTraining bad = one;
+  bad.weight_decay = -1;
+  try {
+    bad.validate();
+    ADD_FAILURE() << "weight_decay -1 accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("forecaster.weight_decay = -1"));
+  }
+  ForecasterCheckpoint ck{tmp("wd.ckpt").string(), false};
+  fs::remove(ck.path);
+  trainForecaster(smallHeader(), data, one, ck);
+  ck.resume = true;
+  try {
+    trainForecaster(smallHeader(), data, wd, ck);
+    ADD_FAILURE() << "resumed onto another weight decay";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("cannot resume"));
+  }
+}
+
 TEST(Forecaster, LearnsTwoFlowsDeterministicallyAndResumesToTheSameModel) {
   const auto data = twoFlows(20);
   const auto a = trainForecaster(smallHeader(), data, smallTraining());

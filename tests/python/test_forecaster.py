@@ -145,6 +145,17 @@ def test_python_trains_the_cli_model(models, cli):
         "cosine", "--hidden-layers", 3, "--out", d / "cli_mix_cos.lhmpf")
     assert (d / "py_mix_cos.lhmpf").read_bytes() == (d / "cli_mix_cos.lhmpf").read_bytes()
     assert (d / "py_mix_cos.lhmpf").read_bytes() != (d / "py_mix.lhmpf").read_bytes()
+    lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                          scale_bounds=BOUNDS, epochs=2, threads=2, seed=5, weight_decay=0.1,
+                          out=str(d / "py_mix_wd.lhmpf"))
+    cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, "--config", ATC_CONFIG,
+        "--scale-bounds", *BOUNDS, "--epochs", 2, "--threads", 2, "--seed", 5, "--weight-decay",
+        0.1, "--out", d / "cli_mix_wd.lhmpf")
+    assert (d / "py_mix_wd.lhmpf").read_bytes() == (d / "cli_mix_wd.lhmpf").read_bytes()
+    assert (d / "py_mix_wd.lhmpf").read_bytes() != (d / "py_mix.lhmpf").read_bytes()
+    with pytest.raises(lhmp.InvalidArgument, match=r"^weight_decay = -1"):
+        lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                              scale_bounds=BOUNDS, epochs=1, threads=2, weight_decay=-1)
     with pytest.raises(lhmp.InvalidArgument,
                        match=r"^lr_schedule = 'step'; must be one of: constant, cosine$"):
         lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),

@@ -223,6 +223,9 @@ struct ForecasterTraining {
   /// learning_rate · ½ (1 + cos(π (t − 1) / T)) at step t = 1 … T, from learning_rate at the
   /// first step down to nearly 0 at the last (learningRateAt).
   std::string lr_schedule = "constant";
+  /// AdamW's decoupled weight decay λ (≥ 0): every step multiplies the parameters by 1 − lr·λ
+  /// before Adam's update (0, the default: plain Adam, the peer's).
+  double weight_decay = 0.0;
   std::uint64_t seed = 0;
   int threads = 0;  ///< 0: all cores (lhmp::resolveThreads); results depend on the count
   /// Mixture: mode k's offsets start at the k-th k-means centre of the training windows'

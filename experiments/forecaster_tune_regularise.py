@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""Regularising the mixture forecaster (issue 40's point-ADE goals, docs/forecaster.md
+"Regularisation"), chosen on validation. experiments/forecaster_tune_schedule.py found that a
+learning rate decayed to nearly 0 fits the training windows more closely and scores worse on
+validation persons: the models overfit. Two remedies: AdamW's decoupled weight decay
+(`lhmp train-forecaster --weight-decay W`), and three times as many distinct training windows
+for the same optimiser steps (`--window-stride 1 --epochs 14`: a window at every grid step,
+each seen about a third as often). No test split is read (common.tuning refuses one).
+
+Validation: the two sides of experiments/forecaster_tune_schedule.py with its folder, maps and
+today's models (ATC: the split, the NeMo validation map, configs/atc/forecaster.yaml, seeds 0 and
+1; the five ETH/UCY training sides, the no-config path, seeds 0 and 1, pooled).
+
+The rule, fixed before any of its numbers existed (02:12 UTC, 2026-12-25):
+  - candidates: `wd0.01` (--weight-decay 0.01), `wd0.1` (--weight-decay 0.1) and `stride1`
+    (--window-stride 1 --epochs 14), against today's (stride 3, 40 epochs, no decay);
+  - the eligibility of experiments/forecaster_tune_schedule.py: on ATC the KDE-NLL at no
+    horizon more than 0.05 nats above today's, the mean point-ADE ratio over 10 and 20 s at most
+    1.00 and the validation fit's training at most 1.3x today's wall time (the mean of today's two
+    seeds' train_time files in OUT_DIR, the schedule study's); on the small sides the
+    pooled point-ADE ratios at 4.8 and 12 s each at most 1.01 and the pooled KDE-NLL at neither
+    more than 0.10 nats above;
+  - chosen: the eligible candidate with the lowest mean ATC point-ADE ratio over 30-60 s, if at
+    most 0.99; it becomes the mixture's default (`lhmp train-forecaster --map` and Python where
+    not given, `lhmp calibrate`'s step 7; the MLP keeps the peer's settings). If none, nothing
+    changes and the flags stay options.
+
+Chose (2026-12-25): nothing; no candidate is eligible and the settings stay (--weight-decay an
+option). ATC validation point ADE / today's, 10-60 s: wd0.01 1.002-1.007x, wd0.1 1.001-1.015x
+(KDE-NLL up to 0.06 nats worse), stride1 0.993-1.002x (30-60 s 0.997) with KDE-NLL up to 0.10
+worse at 40-60 s; small sides pooled 4.8 / 12 s: 1.000 / 0.997x, 1.002 / 0.996x and 1.042 /
+0.974x. Every difference is within the two seeds' spread (up to 2.5 % at 60 s).
+
+    experiments/forecaster_tune_regularise.py [BUILD_DIR] [OUT_DIR]
+(default build, out/forecaster_tune_schedule; LHMP overrides BUILD_DIR's binary; NEMO_MAP the ATC
+validation map). Writes OUT_DIR/regularise_choice.json.
+"""
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
+from experiments.forecaster_tune_schedule import (SCENES, SEEDS, pooled, seed_mean,  # noqa: E402
+                                                  train_and_score)
+
+CANDIDATES = {"s0": [], "wd0.01": ["--weight-decay", "0.01"], "wd0.1": ["--weight-decay", "0.1"],
+              "stride1": ["--window-stride", "1", "--epochs", "14"]}
+
+
+def main():
+    common.tuning()
+    lhmp, out = common.entry("out/forecaster_tune_schedule", positional=True)
+    _, fit_side, val_side, nemo = common.atc_validation_sides(lhmp, out)
+    shared = ["--config", "configs/atc/lhmp.yaml", "--scale-bounds", "-60", "80", "-40", "20"]
+    atc, small = {}, {s: {} for s in SCENES}
+    for cand, extra in CANDIDATES.items():
+        for seed in SEEDS:
+            atc[f"{cand}_seed{seed}"] = train_and_score(
+                lhmp, out, f"atc_{cand}_seed{seed}", ["--map", nemo, *extra, *fit_side, *shared],
+                ["--map", nemo, *val_side, "--config", "configs/atc/forecaster.yaml"], seed)
+    for scene in SCENES:
+        data = common.sgan(common.training_persons(scene, f"{out}/data/{scene}.txt"))
+        fit, val = [*data, *common.persons("train")], [*data, *common.persons("test")]
+        m = f"{out}/{scene}.nemo"
+        for cand, extra in CANDIDATES.items():
+            for seed in SEEDS:
+                small[scene][f"{cand}_seed{seed}"] = train_and_score(
+                    lhmp, out, f"{scene}_{cand}_seed{seed}", ["--map", m, *extra, *fit],
+                    ["--map", m, *val], seed)
+    hz = atc["s0_seed0"]["horizons_s"]
+    rows = [[f"{c} {label}", *[f"{v:.3f}" for v in seed_mean(atc, c, key)]]
+            for c in CANDIDATES for key, label in (("ade", "point ADE"), ("min_ade", "minADE20"),
+                                                   ("kde_nll", "KDE-NLL"))]
+    print("ATC validation (mean over seeds 0, 1)")
+    print("\n".join(common.table(["model / horizon", *[f"{h:g} s" for h in hz]], rows)))
+    base_ade, base_kde = seed_mean(atc, "s0", "ade"), seed_mean(atc, "s0", "kde_nll")
+    walls = [atc[f"s0_seed{s}"]["train_time"]["wall_s"] for s in SEEDS
+             if atc[f"s0_seed{s}"]["train_time"]]
+    base_wall = common.mean(walls)
+    small_sum = {c: {k: [pooled(small, c, k, i) for i in range(2)] for k in ("ade", "kde_nll")}
+                 for c in CANDIDATES}
+    verdicts = {}
+    for cand in list(CANDIDATES)[1:]:
+        r = [x / y for x, y in zip(seed_mean(atc, cand, "ade"), base_ade)]
+        excess = [x - y for x, y in zip(seed_mean(atc, cand, "kde_nll"), base_kde)]
+        wall = common.mean([atc[f"{cand}_seed{s}"]["train_time"]["wall_s"] for s in SEEDS
+                            if atc[f"{cand}_seed{s}"]["train_time"]])
+        sr = [x / y for x, y in zip(small_sum[cand]["ade"], small_sum["s0"]["ade"])]
+        sx = [x - y for x, y in zip(small_sum[cand]["kde_nll"], small_sum["s0"]["kde_nll"])]
+        short, long_ = common.mean(r[:2]), common.mean(r[2:])
+        ok = (max(excess) <= 0.05 and short <= 1.00 and wall <= 1.3 * base_wall
+              and all(v <= 1.01 for v in sr) and all(v <= 0.10 for v in sx))
+        verdicts[cand] = {"atc_ratios": r, "atc_kde_nll_excess": excess,
+                          "atc_mean_ratio_30_60": long_, "atc_mean_ratio_10_20": short,
+                          "train_wall_s": wall, "baseline_train_wall_s": base_wall,
+                          "small_ratios": sr, "small_kde_nll_excess": sx, "eligible": ok}
+        print(f"{cand}: ATC point ADE ratios " + " / ".join(f"{v:.4f}" for v in r)
+              + f" (10-20 s {short:.4f} <= 1.00; 30-60 s {long_:.4f}), KDE-NLL excess "
+              + " / ".join(f"{e:+.3f}" for e in excess)
+              + f" (<= 0.05), training {wall:.1f} s against {base_wall:.1f} (<= 1.3x); small "
+              + "sides " + " / ".join(f"{x:.3f}" for x in small_sum[cand]["ade"]) + " m, ratios "
+              + " / ".join(f"{v:.4f}" for v in sr) + " (<= 1.01), KDE-NLL "
+              + " / ".join(f"{e:+.3f}" for e in sx) + f" (<= 0.10): {'eligible' if ok else 'not'}")
+    eligible = [c for c, v in verdicts.items() if v["eligible"]]
+    chosen = min(eligible, key=lambda c: verdicts[c]["atc_mean_ratio_30_60"]) if eligible else None
+    if chosen and verdicts[chosen]["atc_mean_ratio_30_60"] > 0.99:
+        chosen = None
+    common.write_json(f"{out}/regularise_choice.json", {
+        "chosen": chosen, "verdicts": verdicts, "atc": atc, "small": small,
+        "small_pooled": small_sum, "horizons_s": hz})
+    print(f"chosen: {chosen or 'nothing (today settings stay)'}")
+
+
+if __name__ == "__main__":
+    main()
