@@ -40,8 +40,8 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from experiments import common  # noqa: E402
-from experiments.forecaster_tune_schedule import (SCENES, SEEDS, pooled, seed_mean,  # noqa: E402
-                                                  train_and_score)
+from experiments.forecaster_tune_schedule import (SCENES, SEEDS, choose, pooled,  # noqa: E402
+                                                  seed_mean, train_and_score, verdict)
 
 CANDIDATES = {"s0": [], "wd0.01": ["--weight-decay", "0.01"], "wd0.1": ["--weight-decay", "0.1"],
               "stride1": ["--window-stride", "1", "--epochs", "14"]}
@@ -73,38 +73,13 @@ def main():
                                                    ("kde_nll", "KDE-NLL"))]
     print("ATC validation (mean over seeds 0, 1)")
     print("\n".join(common.table(["model / horizon", *[f"{h:g} s" for h in hz]], rows)))
-    base_ade, base_kde = seed_mean(atc, "s0", "ade"), seed_mean(atc, "s0", "kde_nll")
     walls = [atc[f"s0_seed{s}"]["train_time"]["wall_s"] for s in SEEDS
              if atc[f"s0_seed{s}"]["train_time"]]
     base_wall = common.mean(walls)
     small_sum = {c: {k: [pooled(small, c, k, i) for i in range(2)] for k in ("ade", "kde_nll")}
                  for c in CANDIDATES}
-    verdicts = {}
-    for cand in list(CANDIDATES)[1:]:
-        r = [x / y for x, y in zip(seed_mean(atc, cand, "ade"), base_ade)]
-        excess = [x - y for x, y in zip(seed_mean(atc, cand, "kde_nll"), base_kde)]
-        wall = common.mean([atc[f"{cand}_seed{s}"]["train_time"]["wall_s"] for s in SEEDS
-                            if atc[f"{cand}_seed{s}"]["train_time"]])
-        sr = [x / y for x, y in zip(small_sum[cand]["ade"], small_sum["s0"]["ade"])]
-        sx = [x - y for x, y in zip(small_sum[cand]["kde_nll"], small_sum["s0"]["kde_nll"])]
-        short, long_ = common.mean(r[:2]), common.mean(r[2:])
-        ok = (max(excess) <= 0.05 and short <= 1.00 and wall <= 1.3 * base_wall
-              and all(v <= 1.01 for v in sr) and all(v <= 0.10 for v in sx))
-        verdicts[cand] = {"atc_ratios": r, "atc_kde_nll_excess": excess,
-                          "atc_mean_ratio_30_60": long_, "atc_mean_ratio_10_20": short,
-                          "train_wall_s": wall, "baseline_train_wall_s": base_wall,
-                          "small_ratios": sr, "small_kde_nll_excess": sx, "eligible": ok}
-        print(f"{cand}: ATC point ADE ratios " + " / ".join(f"{v:.4f}" for v in r)
-              + f" (10-20 s {short:.4f} <= 1.00; 30-60 s {long_:.4f}), KDE-NLL excess "
-              + " / ".join(f"{e:+.3f}" for e in excess)
-              + f" (<= 0.05), training {wall:.1f} s against {base_wall:.1f} (<= 1.3x); small "
-              + "sides " + " / ".join(f"{x:.3f}" for x in small_sum[cand]["ade"]) + " m, ratios "
-              + " / ".join(f"{v:.4f}" for v in sr) + " (<= 1.01), KDE-NLL "
-              + " / ".join(f"{e:+.3f}" for e in sx) + f" (<= 0.10): {'eligible' if ok else 'not'}")
-    eligible = [c for c, v in verdicts.items() if v["eligible"]]
-    chosen = min(eligible, key=lambda c: verdicts[c]["atc_mean_ratio_30_60"]) if eligible else None
-    if chosen and verdicts[chosen]["atc_mean_ratio_30_60"] > 0.99:
-        chosen = None
+    verdicts = {cand: verdict(atc, small_sum, cand, base_wall) for cand in list(CANDIDATES)[1:]}
+    chosen = choose(verdicts)
     common.write_json(f"{out}/regularise_choice.json", {
         "chosen": chosen, "verdicts": verdicts, "atc": atc, "small": small,
         "small_pooled": small_sum, "horizons_s": hz})

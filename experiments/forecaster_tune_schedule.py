@@ -130,6 +130,37 @@ def pooled(small, name, key, idx):
     return common.mean(vals)
 
 
+def verdict(atc, small_sum, cand, base_wall):
+    """The rule's eligibility of candidate CAND against today's ("s0"): ATC ratios and KDE-NLL
+    excess (means of the seeds), training wall time, the small sides' pooled ratios (printed)."""
+    r = [x / y for x, y in zip(seed_mean(atc, cand, "ade"), seed_mean(atc, "s0", "ade"))]
+    excess = [x - y for x, y in zip(seed_mean(atc, cand, "kde_nll"), seed_mean(atc, "s0", "kde_nll"))]
+    wall = common.mean([atc[f"{cand}_seed{s}"]["train_time"]["wall_s"] for s in SEEDS
+                        if atc[f"{cand}_seed{s}"]["train_time"]])
+    sr = [x / y for x, y in zip(small_sum[cand]["ade"], small_sum["s0"]["ade"])]
+    sx = [x - y for x, y in zip(small_sum[cand]["kde_nll"], small_sum["s0"]["kde_nll"])]
+    short, long_ = common.mean(r[:2]), common.mean(r[2:])
+    ok = (max(excess) <= 0.05 and short <= 1.00 and wall <= 1.3 * base_wall
+          and all(v <= 1.01 for v in sr) and all(v <= 0.10 for v in sx))
+    print(f"{cand}: ATC point ADE ratios " + " / ".join(f"{v:.4f}" for v in r)
+          + f" (10-20 s {short:.4f} <= 1.00; 30-60 s {long_:.4f}), KDE-NLL excess "
+          + " / ".join(f"{e:+.3f}" for e in excess)
+          + f" (<= 0.05), training {wall:.1f} s against {base_wall:.1f} (<= 1.3x); small sides "
+          + " / ".join(f"{x:.3f}" for x in small_sum[cand]["ade"]) + " m, ratios "
+          + " / ".join(f"{v:.4f}" for v in sr) + " (<= 1.01), KDE-NLL "
+          + " / ".join(f"{e:+.3f}" for e in sx) + f" (<= 0.10): {'eligible' if ok else 'not'}")
+    return {"atc_ratios": r, "atc_kde_nll_excess": excess, "atc_mean_ratio_10_20": short,
+            "atc_mean_ratio_30_60": long_, "train_wall_s": wall, "baseline_train_wall_s": base_wall,
+            "small_ratios": sr, "small_kde_nll_excess": sx, "eligible": ok}
+
+
+def choose(verdicts):
+    """The eligible candidate with the lowest mean ATC ratio over 30-60 s, if at most 0.99."""
+    eligible = [c for c, v in verdicts.items() if v["eligible"]]
+    best = min(eligible, key=lambda c: verdicts[c]["atc_mean_ratio_30_60"]) if eligible else None
+    return best if best and verdicts[best]["atc_mean_ratio_30_60"] <= 0.99 else None
+
+
 def main():
     common.tuning()
     lhmp, out = common.entry("out/forecaster_tune_schedule", positional=True)
@@ -145,7 +176,7 @@ def main():
             rows.append([f"{name} {label}", *[f"{v:.3f}" for v in seed_mean(atc, name, key, seeds)]])
     print("ATC validation (mean over seeds 0, 1; the MLP seed 0)")
     print("\n".join(common.table(["model / horizon", *[f"{h:g} s" for h in hz]], rows)))
-    base_ade, base_kde = seed_mean(atc, "s0", "ade"), seed_mean(atc, "s0", "kde_nll")
+    base_ade = seed_mean(atc, "s0", "ade")
     base_wall = common.mean([atc[f"s0_seed{s}"]["train_time"]["wall_s"] for s in SEEDS
                              if atc[f"s0_seed{s}"]["train_time"]])
     small_sum = {name: {key: [pooled(small, name, key, i) for i in range(2)]
@@ -155,32 +186,8 @@ def main():
         print(f"small sides pooled {name}: point ADE " + " / ".join(f"{x:.3f}" for x in v["ade"])
               + ("" if name == "mlp" else ", KDE-NLL " + " / ".join(f"{x:.3f}" for x in v["kde_nll"])
                  + ", minADE20 " + " / ".join(f"{x:.3f}" for x in v["min_ade"])))
-    verdicts = {}
-    for cand in list(CANDIDATES)[1:]:
-        ade = seed_mean(atc, cand, "ade")
-        r = [x / y for x, y in zip(ade, base_ade)]
-        excess = [x - y for x, y in zip(seed_mean(atc, cand, "kde_nll"), base_kde)]
-        wall = common.mean([atc[f"{cand}_seed{s}"]["train_time"]["wall_s"] for s in SEEDS
-                            if atc[f"{cand}_seed{s}"]["train_time"]])
-        sr = [x / y for x, y in zip(small_sum[cand]["ade"], small_sum["s0"]["ade"])]
-        sx = [x - y for x, y in zip(small_sum[cand]["kde_nll"], small_sum["s0"]["kde_nll"])]
-        short, long_ = common.mean(r[:2]), common.mean(r[2:])
-        ok = (max(excess) <= 0.05 and short <= 1.00 and wall <= 1.3 * base_wall
-              and all(v <= 1.01 for v in sr) and all(v <= 0.10 for v in sx))
-        verdicts[cand] = {"atc_ratios": r, "atc_kde_nll_excess": excess,
-                          "atc_mean_ratio_10_20": short, "atc_mean_ratio_30_60": long_,
-                          "train_wall_s": wall, "baseline_train_wall_s": base_wall,
-                          "small_ratios": sr, "small_kde_nll_excess": sx, "eligible": ok}
-        print(f"{cand}: ATC point ADE ratios " + " / ".join(f"{v:.4f}" for v in r)
-              + f" (10-20 s {short:.4f} <= 1.00; 30-60 s {long_:.4f}), KDE-NLL excess "
-              + " / ".join(f"{e:+.3f}" for e in excess)
-              + f" (<= 0.05), training {wall:.1f} s against {base_wall:.1f} (<= 1.3x); small "
-              + "sides ratios " + " / ".join(f"{v:.4f}" for v in sr) + " (<= 1.01), KDE-NLL "
-              + " / ".join(f"{e:+.3f}" for e in sx) + f" (<= 0.10): {'eligible' if ok else 'not'}")
-    eligible = [c for c, v in verdicts.items() if v["eligible"]]
-    chosen = min(eligible, key=lambda c: verdicts[c]["atc_mean_ratio_30_60"]) if eligible else None
-    if chosen and verdicts[chosen]["atc_mean_ratio_30_60"] > 0.99:
-        chosen = None
+    verdicts = {cand: verdict(atc, small_sum, cand, base_wall) for cand in list(CANDIDATES)[1:]}
+    chosen = choose(verdicts)
     mlp = atc["mlp_seed0"]["ade"]
     print("mixture / MLP on ATC validation (point ADE, chosen on nothing): today "
           + " / ".join(f"{x / y:.4f}" for x, y in zip(base_ade, mlp)) + "; "

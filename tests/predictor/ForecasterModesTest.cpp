@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -133,6 +134,25 @@ void expectModesDecoded(const std::string& density) {
 TEST(ForecasterModes, TheMixtureFillsItsDecodedModes) { expectModesDecoded("gaussian"); }
 TEST(ForecasterModes, TheLaplaceMixtureFillsItsDecodedModes) { expectModesDecoded("laplace"); }
 
+// The smallest, over p1's modes, mean per-step distance [m] between p2's draw r and p1's draw r
+// scaled about that mode's mean by factor(step): 0 where p2 drew the same normal draws as p1 from
+// the same mode with every spread times factor.
+template <class Factor>
+double scaledDrawMismatch(const Prediction& p1, const Prediction& p2, std::size_t r,
+                          Factor factor) {
+  double best = 1e300;
+  for (std::size_t j = 0; j < p1.modes->means.size(); ++j) {
+    double d = 0;
+    for (int i = 0; i < kSteps; ++i) {
+      const Eigen::Vector2d q(p1.rollouts[r].points[i].x_m, p1.rollouts[r].points[i].y_m);
+      const Eigen::Vector2d q2(p2.rollouts[r].points[i].x_m, p2.rollouts[r].points[i].y_m);
+      d += ((q2 - p1.modes->means[j][i]) - factor(i) * (q - p1.modes->means[j][i])).norm();
+    }
+    best = std::min(best, d);
+  }
+  return best / kSteps;
+}
+
 // forecaster.spread_scale c: with the same seed every draw's offset from its mode's mean is c
 // times the unscaled one (Gaussian: the same normal draws, scaled), the modes' spreads are c
 // times theirs and nll_at is the NLL of the tempered density (the per-step mixture with spreads
@@ -146,23 +166,10 @@ TEST(ForecasterModes, TheSpreadScaleTempersDrawsNllAndModesAlike) {
   const Prediction p1 = base.predictObserved(o, r1), p2 = half.predictObserved(o, r2);
   ASSERT_TRUE(p1.modes && p2.modes);
   ASSERT_EQ(p1.rollouts.size(), p2.rollouts.size());
-  // The mode each rollout was drawn from: the one whose mean is nearest its first step's point
-  // under both (the draws pick the same modes: the mode draw precedes the step draws).
-  for (std::size_t r = 0; r < p1.rollouts.size(); ++r) {
-    std::size_t k = 0;
-    double best = 1e300;
-    for (std::size_t j = 0; j < p1.modes->means.size(); ++j) {
-      double d = 0;
-      for (int i = 0; i < kSteps; ++i) {
-        const Eigen::Vector2d q(p1.rollouts[r].points[i].x_m, p1.rollouts[r].points[i].y_m);
-        const Eigen::Vector2d q2(p2.rollouts[r].points[i].x_m, p2.rollouts[r].points[i].y_m);
-        d += ((q2 - p1.modes->means[j][i]) - 0.5 * (q - p1.modes->means[j][i])).norm();
-      }
-      if (d < best) best = d, k = j;
-    }
-    EXPECT_LT(best / kSteps, 1e-5) << r;  // some mode explains the pair exactly
-    (void)k;
-  }
+  // The draws pick the same modes (the mode draw precedes the step draws): some mode explains
+  // each pair exactly.
+  for (std::size_t r = 0; r < p1.rollouts.size(); ++r)
+    EXPECT_LT(scaledDrawMismatch(p1, p2, r, [](int) { return 0.5; }), 1e-5) << r;
   for (std::size_t k = 0; k < p1.modes->spreads.size(); ++k)
     for (int i = 0; i < kSteps; ++i)
       EXPECT_DOUBLE_EQ(p2.modes->spreads[k][i], 0.5 * p1.modes->spreads[k][i]);
@@ -296,19 +303,8 @@ TEST(ForecasterModes, TheSpreadExponentTempersEachStepByItsOwnFactor) {
       EXPECT_NEAR(p2.modes->spreads[k][i], factor(i) * p1.modes->spreads[k][i],
                   1e-12 * p1.modes->spreads[k][i]);
   // Same seed, same modes picked: each step's offset from the mode mean is factor(i) times.
-  for (std::size_t r = 0; r < p1.rollouts.size(); ++r) {
-    double best = 1e300;
-    for (std::size_t j = 0; j < p1.modes->means.size(); ++j) {
-      double d = 0;
-      for (int i = 0; i < kSteps; ++i) {
-        const Eigen::Vector2d q(p1.rollouts[r].points[i].x_m, p1.rollouts[r].points[i].y_m);
-        const Eigen::Vector2d q2(p2.rollouts[r].points[i].x_m, p2.rollouts[r].points[i].y_m);
-        d += ((q2 - p1.modes->means[j][i]) - factor(i) * (q - p1.modes->means[j][i])).norm();
-      }
-      best = std::min(best, d);
-    }
-    EXPECT_LT(best / kSteps, 1e-5) << r;
-  }
+  for (std::size_t r = 0; r < p1.rollouts.size(); ++r)
+    EXPECT_LT(scaledDrawMismatch(p1, p2, r, factor), 1e-5) << r;
   for (const int step : {0, 9, 59}) {
     const double x = p1.point[step].x() + 0.7, y = p1.point[step].y() - 0.4;
     double z = 0;
