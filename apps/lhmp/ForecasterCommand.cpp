@@ -44,10 +44,11 @@ struct TrainForecasterArgs {
   bool resume = false;
   std::vector<double> scale_bounds;
   int epochs = -1;
-  int min_steps = -1;        // -1: the default (0)
-  std::string lr_schedule;   // "": constant
-  int hidden_layers = -1;    // -1: the default (2)
-  double weight_decay = -1;  // -1: the default (0)
+  int min_steps = -1;             // -1: the default (0)
+  std::string lr_schedule;        // "": constant
+  int hidden_layers = -1;         // -1: the default (2)
+  double weight_decay = -1;       // -1: the default (0)
+  double point_head_weight = -1;  // -1: the default (kPointHeadWeight)
   std::uint64_t seed = 0;
   int threads = 0;
   int stride = 3;
@@ -180,6 +181,12 @@ void run(const TrainForecasterArgs& a) {
   if (!a.lr_schedule.empty()) t.lr_schedule = a.lr_schedule;
   if (a.hidden_layers >= 0) t.hidden_layers = a.hidden_layers;
   if (a.weight_decay >= 0) t.weight_decay = a.weight_decay;
+  if (a.point_head_weight >= 0) {
+    if (!h.point_head)
+      throw InvalidArgument("--point-head-weight: the model has no point head (" +
+                            std::string(h.mixture() ? "--no-point-head" : "--kind mlp") + ")");
+    t.point_head_weight = a.point_head_weight;
+  }
   t.seed = a.seed;
   t.threads = a.threads;
   t.window_stride_steps = a.stride;
@@ -196,6 +203,9 @@ void run(const TrainForecasterArgs& a) {
          << ", learning rate " << t.learning_rate
          << (t.lr_schedule == "cosine" ? " (cosine decay)" : "")
          << (t.weight_decay > 0 ? ", weight decay " + formatNumber(t.weight_decay) : std::string())
+         << (t.point_head_weight != predictor::kPointHeadWeight
+                 ? ", point head weight " + formatNumber(t.point_head_weight)
+                 : std::string())
          << ", batch " << t.batch_size << ", seed " << t.seed << ", " << resolveThreads(t.threads)
          << " thread(s)\n";
   predictor::ForecasterCheckpoint ck;
@@ -482,6 +492,10 @@ void addForecasterCommand(CLI::App& app) {
              "AdamW's decoupled weight decay: every step scales the parameters by 1 - lr * W "
              "before Adam's update (default 0: plain Adam)",
              Rule::closed(0, 1e3));
+  addChecked(*cmd, "--point-head-weight", args->point_head_weight,
+             "Mixture: the weight of the point head's L1 loss [nats per m] beside the NLL "
+             "(default 1)",
+             Rule::closed(1e-6, 1e6));
   addChecked(*cmd, "--hidden-layers", args->hidden_layers,
              "Hidden layers of 256 ReLU units (default 2)", Rule::closed(0, 16));
   cmd->add_option("--seed", args->seed, "Seed (default 0)");

@@ -158,6 +158,7 @@ void ForecasterTraining::validate() const {
   validate::check("forecaster.min_steps", min_steps, Rule::closed(0, 1 << 24));
   checkLrSchedule(lr_schedule, "forecaster.lr_schedule");
   validate::check("forecaster.weight_decay", weight_decay, Rule::closed(0, 1e3));
+  validate::check("forecaster.point_head_weight", point_head_weight, Rule::closed(1e-6, 1e6));
   validate::check("forecaster.threads", threads, Rule::closed(0, 1024));
 }
 

@@ -243,6 +243,8 @@ std::string trainingFingerprint(const ForecasterHeader& header, const Forecaster
     j["training"]["epochs"] = trainingEpochs(t, windows);  // the schedule's length
   }
   if (t.weight_decay != 0.0) j["training"]["weight_decay"] = t.weight_decay;
+  if (t.point_head_weight != kPointHeadWeight)
+    j["training"]["point_head_weight"] = t.point_head_weight;
   j["windows"] = windows;
   return j.dump();
 }

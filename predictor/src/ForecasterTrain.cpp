@@ -303,7 +303,7 @@ ForecasterModel trainForecaster(ForecasterHeader header,
                                       loadings_at);
             if (header.point_head)
               loss += pointHeadL1<float>(y.col(c).data() + 3 * H * K + K, tg, mk, H,
-                                         static_cast<float>(kPointHeadWeight),
+                                         static_cast<float>(opt.point_head_weight),
                                          t.d_out.col(c).data() + 3 * H * K + K);
             t.d_out.col(c) *= inv;
             continue;

@@ -108,7 +108,8 @@ ForecasterTrainOutcome trainForecaster(
     const std::optional<std::string>& density, std::optional<bool> point_head,
     const std::optional<std::string>& map_path, const std::optional<std::string>& frame,
     std::optional<int> min_steps, const std::optional<std::string>& lr_schedule,
-    std::optional<int> hidden_layers, std::optional<double> weight_decay) {
+    std::optional<int> hidden_layers, std::optional<double> weight_decay,
+    std::optional<double> point_head_weight) {
   // The CLI's checks, in its order and with its messages (the argument names of Python).
   const std::string kind = kind_arg.value_or("mixture");
   if (kind != "mlp" && kind != "mixture")
@@ -148,6 +149,8 @@ ForecasterTrainOutcome trainForecaster(
   if (lr_schedule) predictor::checkLrSchedule(*lr_schedule, "lr_schedule");
   if (hidden_layers) validate::check("hidden_layers", *hidden_layers, Rule::closed(0, 16));
   if (weight_decay) validate::check("weight_decay", *weight_decay, Rule::closed(0, 1e3));
+  if (point_head_weight)
+    validate::check("point_head_weight", *point_head_weight, Rule::closed(1e-6, 1e6));
   validate::check("threads", threads, Rule::closed(0, 1024));
   validate::check("window_stride", window_stride, Rule::closed(1, 1 << 20));
   validate::check("radius", radius, Rule::positive());
@@ -206,6 +209,12 @@ ForecasterTrainOutcome trainForecaster(
   if (lr_schedule) t.lr_schedule = *lr_schedule;
   if (hidden_layers) t.hidden_layers = *hidden_layers;
   if (weight_decay) t.weight_decay = *weight_decay;
+  if (point_head_weight) {
+    if (!h.point_head)
+      throw InvalidArgument("point_head_weight: the model has no point head (" +
+                            std::string(h.mixture() ? "point_head=False" : "kind = 'mlp'") + ")");
+    t.point_head_weight = *point_head_weight;
+  }
   t.seed = seed;
   t.threads = threads;
   t.window_stride_steps = window_stride;
@@ -414,7 +423,7 @@ void bindForecaster(py::module_& m) {
         py::arg("point_head") = py::none(), py::arg("map_path") = py::none(),
         py::arg("frame") = py::none(), py::arg("min_steps") = py::none(),
         py::arg("lr_schedule") = py::none(), py::arg("hidden_layers") = py::none(),
-        py::arg("weight_decay") = py::none(),
+        py::arg("weight_decay") = py::none(), py::arg("point_head_weight") = py::none(),
         "Trains a learned forecaster as `lhmp train-forecaster` (the same model for the same "
         "settings, seed and threads). data: recording file(s), a read_recordings dict or a list "
         "of tracks; kind: 'mixture' (default, needs map: a Map loaded from its file, or a path) "
@@ -434,7 +443,9 @@ void bindForecaster(py::module_& m) {
         "optimiser steps, more epochs where `epochs` give fewer (CLI --min-steps; None: 0, off); "
         "lr_schedule: 'constant' (None: the default) or 'cosine' (from 1e-3 down to nearly 0 "
         "by the last step, CLI --lr-schedule); hidden_layers: hidden layers of 256 (None: 2, CLI "
-        "--hidden-layers); weight_decay: AdamW's decoupled decay (None: 0, CLI --weight-decay). "
+        "--hidden-layers); weight_decay: AdamW's decoupled decay (None: 0, CLI --weight-decay); "
+        "point_head_weight: the "
+        "point head's L1 weight beside the NLL (None: 1, CLI --point-head-weight). "
         "Returns a "
         "ForecasterTrainResult");
   m.def("trajectory_seed", &predictor::trajectorySeed, py::arg("seed"), py::arg("index"),

@@ -215,6 +215,13 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
         "--hidden-layers = 17");
   fails("train-forecaster --kind mlp" + data + " --weight-decay -1 --out " + model,
         "--weight-decay = -1");
+  fails("train-forecaster --zero-map-inputs" + data + " --point-head-weight 0 --out " + model,
+        "--point-head-weight = 0");
+  fails("train-forecaster --kind mlp" + data + " --point-head-weight 2 --out " + model,
+        "--point-head-weight: the model has no point head (--kind mlp)");
+  fails("train-forecaster --zero-map-inputs --no-point-head" + data +
+            " --point-head-weight 2 --out " + model,
+        "--point-head-weight: the model has no point head (--no-point-head)");
   fails("train-forecaster --kind mlp" + data + " --scale-bounds 5 1 0 1 --out " + model,
         "--scale-bounds");
   fails("train-forecaster --kind mlp" + data + " --map " + model + " --out " + model,

@@ -281,6 +281,14 @@ TEST(Forecaster, WeightDecayShrinksEachStepAndIsPartOfTheCheckpoint) {
                                      lr_l * plain.params[i]));
   EXPECT_LE(worst, lr_l * 1.001e-3 + 1e-6);
   EXPECT_NE(decayed.params, plain.params);
+  ForecasterTraining heavy = one;
+  heavy.point_head_weight = 0;
+  try {
+    heavy.validate();
+    ADD_FAILURE() << "point_head_weight 0 accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("forecaster.point_head_weight = 0"));
+  }
   ForecasterTraining bad = one;
   bad.weight_decay = -1;
   try {

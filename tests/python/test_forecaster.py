@@ -153,6 +153,17 @@ def test_python_trains_the_cli_model(models, cli):
         0.1, "--out", d / "cli_mix_wd.lhmpf")
     assert (d / "py_mix_wd.lhmpf").read_bytes() == (d / "cli_mix_wd.lhmpf").read_bytes()
     assert (d / "py_mix_wd.lhmpf").read_bytes() != (d / "py_mix.lhmpf").read_bytes()
+    lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
+                          scale_bounds=BOUNDS, epochs=2, threads=2, seed=5, point_head_weight=3,
+                          out=str(d / "py_mix_phw.lhmpf"))
+    cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, "--config", ATC_CONFIG,
+        "--scale-bounds", *BOUNDS, "--epochs", 2, "--threads", 2, "--seed", 5,
+        "--point-head-weight", 3, "--out", d / "cli_mix_phw.lhmpf")
+    assert (d / "py_mix_phw.lhmpf").read_bytes() == (d / "cli_mix_phw.lhmpf").read_bytes()
+    assert (d / "py_mix_phw.lhmpf").read_bytes() != (d / "py_mix.lhmpf").read_bytes()
+    with pytest.raises(lhmp.InvalidArgument, match=r"^point_head_weight: the model has no point"):
+        lhmp.train_forecaster(str(ATC_TRAIN), kind="mlp", config=str(ATC_CONFIG),
+                              scale_bounds=BOUNDS, epochs=1, threads=2, point_head_weight=3)
     with pytest.raises(lhmp.InvalidArgument, match=r"^weight_decay = -1"):
         lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
                               scale_bounds=BOUNDS, epochs=1, threads=2, weight_decay=-1)

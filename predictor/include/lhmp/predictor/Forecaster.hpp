@@ -226,6 +226,9 @@ struct ForecasterTraining {
   /// AdamW's decoupled weight decay λ (≥ 0): every step multiplies the parameters by 1 − lr·λ
   /// before Adam's update (0, the default: plain Adam, the peer's).
   double weight_decay = 0.0;
+  /// The mixture's point head: the weight of its L1 loss [nats per m] beside the NLL (> 0;
+  /// kPointHeadWeight, 1, by default).
+  double point_head_weight = kPointHeadWeight;
   std::uint64_t seed = 0;
   int threads = 0;  ///< 0: all cores (lhmp::resolveThreads); results depend on the count
   /// Mixture: mode k's offsets start at the k-th k-means centre of the training windows'
