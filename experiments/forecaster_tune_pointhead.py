@@ -35,8 +35,8 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from experiments import common  # noqa: E402
-from experiments.forecaster_tune_schedule import (SCENES, SEEDS, choose, pooled,  # noqa: E402
-                                                  seed_mean, train_and_score, verdict)
+from experiments.forecaster_tune_schedule import (SEEDS, choose, pooled,  # noqa: E402
+                                                  print_atc, run_candidates, verdict)
 
 CANDIDATES = {"s0": [], "phw3": ["--point-head-weight", "3"], "phw10": ["--point-head-weight", "10"]}
 
@@ -44,32 +44,8 @@ CANDIDATES = {"s0": [], "phw3": ["--point-head-weight", "3"], "phw10": ["--point
 def main():
     common.tuning()
     lhmp, out = common.entry("out/forecaster_tune_schedule", positional=True)
-    _, fit_side, val_side, nemo = common.atc_validation_sides(lhmp, out)
-    shared = ["--config", "configs/atc/lhmp.yaml", "--scale-bounds", "-60", "80", "-40", "20"]
-    atc, small = {}, {s: {} for s in SCENES}
-    for scene in SCENES:  # the small sides first: cheap
-        data = common.sgan(common.training_persons(scene, f"{out}/data/{scene}.txt"))
-        fit, val = [*data, *common.persons("train")], [*data, *common.persons("test")]
-        m = f"{out}/{scene}.nemo"
-        for cand, extra in CANDIDATES.items():
-            for seed in SEEDS:
-                small[scene][f"{cand}_seed{seed}"] = train_and_score(
-                    lhmp, out, f"{scene}_{cand}_seed{seed}", ["--map", m, *extra, *fit],
-                    ["--map", m, *val], seed)
-        for seed in SEEDS:
-            small[scene][f"mlp_seed{seed}"] = train_and_score(
-                lhmp, out, f"{scene}_mlp_seed{seed}", ["--kind", "mlp", *fit], val, seed)
-    for cand, extra in CANDIDATES.items():
-        for seed in SEEDS:
-            atc[f"{cand}_seed{seed}"] = train_and_score(
-                lhmp, out, f"atc_{cand}_seed{seed}", ["--map", nemo, *extra, *fit_side, *shared],
-                ["--map", nemo, *val_side, "--config", "configs/atc/forecaster.yaml"], seed)
-    hz = atc["s0_seed0"]["horizons_s"]
-    rows = [[f"{c} {label}", *[f"{v:.3f}" for v in seed_mean(atc, c, key)]]
-            for c in CANDIDATES for key, label in (("ade", "point ADE"), ("min_ade", "minADE20"),
-                                                   ("kde_nll", "KDE-NLL"))]
-    print("ATC validation (mean over seeds 0, 1)")
-    print("\n".join(common.table(["model / horizon", *[f"{h:g} s" for h in hz]], rows)))
+    atc, small = run_candidates(lhmp, out, CANDIDATES, mlp_small=True)
+    hz = print_atc(atc, CANDIDATES)
     base_wall = common.mean([atc[f"s0_seed{s}"]["train_time"]["wall_s"] for s in SEEDS
                              if atc[f"s0_seed{s}"]["train_time"]])
     small_sum = {c: {k: [pooled(small, c, k, i) for i in range(2)] for k in ("ade", "kde_nll")}

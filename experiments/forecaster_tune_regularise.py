@@ -40,8 +40,8 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from experiments import common  # noqa: E402
-from experiments.forecaster_tune_schedule import (SCENES, SEEDS, choose, pooled,  # noqa: E402
-                                                  seed_mean, train_and_score, verdict)
+from experiments.forecaster_tune_schedule import (SEEDS, choose, pooled,  # noqa: E402
+                                                  print_atc, run_candidates, verdict)
 
 CANDIDATES = {"s0": [], "wd0.01": ["--weight-decay", "0.01"], "wd0.1": ["--weight-decay", "0.1"],
               "stride1": ["--window-stride", "1", "--epochs", "14"]}
@@ -50,32 +50,10 @@ CANDIDATES = {"s0": [], "wd0.01": ["--weight-decay", "0.01"], "wd0.1": ["--weigh
 def main():
     common.tuning()
     lhmp, out = common.entry("out/forecaster_tune_schedule", positional=True)
-    _, fit_side, val_side, nemo = common.atc_validation_sides(lhmp, out)
-    shared = ["--config", "configs/atc/lhmp.yaml", "--scale-bounds", "-60", "80", "-40", "20"]
-    atc, small = {}, {s: {} for s in SCENES}
-    for cand, extra in CANDIDATES.items():
-        for seed in SEEDS:
-            atc[f"{cand}_seed{seed}"] = train_and_score(
-                lhmp, out, f"atc_{cand}_seed{seed}", ["--map", nemo, *extra, *fit_side, *shared],
-                ["--map", nemo, *val_side, "--config", "configs/atc/forecaster.yaml"], seed)
-    for scene in SCENES:
-        data = common.sgan(common.training_persons(scene, f"{out}/data/{scene}.txt"))
-        fit, val = [*data, *common.persons("train")], [*data, *common.persons("test")]
-        m = f"{out}/{scene}.nemo"
-        for cand, extra in CANDIDATES.items():
-            for seed in SEEDS:
-                small[scene][f"{cand}_seed{seed}"] = train_and_score(
-                    lhmp, out, f"{scene}_{cand}_seed{seed}", ["--map", m, *extra, *fit],
-                    ["--map", m, *val], seed)
-    hz = atc["s0_seed0"]["horizons_s"]
-    rows = [[f"{c} {label}", *[f"{v:.3f}" for v in seed_mean(atc, c, key)]]
-            for c in CANDIDATES for key, label in (("ade", "point ADE"), ("min_ade", "minADE20"),
-                                                   ("kde_nll", "KDE-NLL"))]
-    print("ATC validation (mean over seeds 0, 1)")
-    print("\n".join(common.table(["model / horizon", *[f"{h:g} s" for h in hz]], rows)))
-    walls = [atc[f"s0_seed{s}"]["train_time"]["wall_s"] for s in SEEDS
-             if atc[f"s0_seed{s}"]["train_time"]]
-    base_wall = common.mean(walls)
+    atc, small = run_candidates(lhmp, out, CANDIDATES, mlp_small=False)
+    hz = print_atc(atc, CANDIDATES)
+    base_wall = common.mean([atc[f"s0_seed{s}"]["train_time"]["wall_s"] for s in SEEDS
+                             if atc[f"s0_seed{s}"]["train_time"]])
     small_sum = {c: {k: [pooled(small, c, k, i) for i in range(2)] for k in ("ade", "kde_nll")}
                  for c in CANDIDATES}
     verdicts = {cand: verdict(atc, small_sum, cand, base_wall) for cand in list(CANDIDATES)[1:]}

@@ -84,39 +84,6 @@ def train_and_score(lhmp, out, name, train_args, predict_args, seed):
     return r
 
 
-def run_atc(lhmp, out):
-    _, fit_side, val_side, nemo = common.atc_validation_sides(lhmp, out)
-    shared = ["--config", "configs/atc/lhmp.yaml", "--scale-bounds", "-60", "80", "-40", "20"]
-    res = {}
-    for cand, extra in CANDIDATES.items():
-        for seed in SEEDS:
-            res[f"{cand}_seed{seed}"] = train_and_score(
-                lhmp, out, f"atc_{cand}_seed{seed}", ["--map", nemo, *extra, *fit_side, *shared],
-                ["--map", nemo, *val_side, "--config", "configs/atc/forecaster.yaml"], seed)
-    res["mlp_seed0"] = train_and_score(lhmp, out, "atc_mlp_seed0",
-                                       ["--kind", "mlp", *fit_side, *shared],
-                                       [*val_side, "--config", "configs/atc/forecaster.yaml"], 0)
-    return res
-
-
-def run_scene(lhmp, out, scene):
-    data = common.sgan(common.training_persons(scene, f"{out}/data/{scene}.txt"))
-    fit, val = [*data, *common.persons("train")], [*data, *common.persons("test")]
-    nemo = f"{out}/{scene}.nemo"
-    if not os.path.isfile(nemo):
-        common.run([lhmp, "train", *fit, "--out", nemo, "--threads", "2", "--quiet"])
-    res = {}
-    for cand, extra in CANDIDATES.items():
-        for seed in SEEDS:
-            res[f"{cand}_seed{seed}"] = train_and_score(
-                lhmp, out, f"{scene}_{cand}_seed{seed}", ["--map", nemo, *extra, *fit],
-                ["--map", nemo, *val], seed)
-    for seed in SEEDS:
-        res[f"mlp_seed{seed}"] = train_and_score(lhmp, out, f"{scene}_mlp_seed{seed}",
-                                                 ["--kind", "mlp", *fit], val, seed)
-    return res
-
-
 def seed_mean(res, name, key, seeds=SEEDS):
     return [common.mean(v) for v in zip(*[res[f"{name}_seed{s}"][key] for s in seeds])]
 
@@ -128,6 +95,43 @@ def pooled(small, name, key, idx):
         rows = [small[s][f"{name}_seed{seed}"] for s in SCENES]
         vals.append(sum(r[key][idx] * r["n"][idx] for r in rows) / sum(r["n"][idx] for r in rows))
     return common.mean(vals)
+
+
+def run_candidates(lhmp, out, candidates, mlp_small=False):
+    """Train (where missing) and score every candidate of CANDIDATES-like dict on both sides, seeds
+    SEEDS: (atc, small) as the studies read them; with mlp_small the MLP on the small sides too."""
+    _, fit_side, val_side, nemo = common.atc_validation_sides(lhmp, out)
+    shared = ["--config", "configs/atc/lhmp.yaml", "--scale-bounds", "-60", "80", "-40", "20"]
+    atc, small = {}, {s: {} for s in SCENES}
+    for cand, extra in candidates.items():
+        for seed in SEEDS:
+            atc[f"{cand}_seed{seed}"] = train_and_score(
+                lhmp, out, f"atc_{cand}_seed{seed}", ["--map", nemo, *extra, *fit_side, *shared],
+                ["--map", nemo, *val_side, "--config", "configs/atc/forecaster.yaml"], seed)
+    for scene in SCENES:
+        data = common.sgan(common.training_persons(scene, f"{out}/data/{scene}.txt"))
+        fit, val = [*data, *common.persons("train")], [*data, *common.persons("test")]
+        m = f"{out}/{scene}.nemo"
+        for cand, extra in candidates.items():
+            for seed in SEEDS:
+                small[scene][f"{cand}_seed{seed}"] = train_and_score(
+                    lhmp, out, f"{scene}_{cand}_seed{seed}", ["--map", m, *extra, *fit],
+                    ["--map", m, *val], seed)
+        for seed in SEEDS if mlp_small else ():
+            small[scene][f"mlp_seed{seed}"] = train_and_score(
+                lhmp, out, f"{scene}_mlp_seed{seed}", ["--kind", "mlp", *fit], val, seed)
+    return atc, small
+
+
+def print_atc(atc, candidates):
+    """The ATC validation table of point ADE, minADE20 and KDE-NLL (mean over the seeds)."""
+    hz = atc[f"{next(iter(candidates))}_seed{SEEDS[0]}"]["horizons_s"]
+    rows = [[f"{c} {label}", *[f"{v:.3f}" for v in seed_mean(atc, c, key)]]
+            for c in candidates for key, label in (("ade", "point ADE"), ("min_ade", "minADE20"),
+                                                   ("kde_nll", "KDE-NLL"))]
+    print("ATC validation (mean over seeds 0, 1)")
+    print("\n".join(common.table(["model / horizon", *[f"{h:g} s" for h in hz]], rows)))
+    return hz
 
 
 def verdict(atc, small_sum, cand, base_wall):
@@ -164,8 +168,12 @@ def choose(verdicts):
 def main():
     common.tuning()
     lhmp, out = common.entry("out/forecaster_tune_schedule", positional=True)
-    atc = run_atc(lhmp, out)
-    small = {scene: run_scene(lhmp, out, scene) for scene in SCENES}
+    atc, small = run_candidates(lhmp, out, CANDIDATES, mlp_small=True)
+    _, fit_side, val_side, _ = common.atc_validation_sides(lhmp, out)
+    atc["mlp_seed0"] = train_and_score(
+        lhmp, out, "atc_mlp_seed0",
+        ["--kind", "mlp", *fit_side, "--config", "configs/atc/lhmp.yaml", "--scale-bounds", "-60",
+         "80", "-40", "20"], [*val_side, "--config", "configs/atc/forecaster.yaml"], 0)
     hz = atc["s0_seed0"]["horizons_s"]
     rows = []
     for name in [*CANDIDATES, "mlp"]:
