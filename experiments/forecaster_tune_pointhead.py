@@ -35,8 +35,8 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from experiments import common  # noqa: E402
-from experiments.forecaster_tune_schedule import (SEEDS, choose, pooled,  # noqa: E402
-                                                  print_atc, run_candidates, verdict)
+from experiments.forecaster_tune_schedule import (judge, pooled, print_atc,  # noqa: E402
+                                                  run_candidates)
 
 CANDIDATES = {"s0": [], "phw3": ["--point-head-weight", "3"], "phw10": ["--point-head-weight", "10"]}
 
@@ -46,13 +46,8 @@ def main():
     lhmp, out = common.entry("out/forecaster_tune_schedule", positional=True)
     atc, small = run_candidates(lhmp, out, CANDIDATES, mlp_small=True)
     hz = print_atc(atc, CANDIDATES)
-    base_wall = common.mean([atc[f"s0_seed{s}"]["train_time"]["wall_s"] for s in SEEDS
-                             if atc[f"s0_seed{s}"]["train_time"]])
-    small_sum = {c: {k: [pooled(small, c, k, i) for i in range(2)] for k in ("ade", "kde_nll")}
-                 for c in CANDIDATES}
+    small_sum, verdicts, chosen = judge(atc, small, CANDIDATES)
     mlp_small = [pooled(small, "mlp", "ade", i) for i in range(2)]
-    verdicts = {cand: verdict(atc, small_sum, cand, base_wall) for cand in list(CANDIDATES)[1:]}
-    chosen = choose(verdicts)
     print("small sides pooled point ADE / the MLP's (chosen on nothing): "
           + "; ".join(f"{c} " + " / ".join(f"{x / y:.4f}" for x, y in
                                             zip(small_sum[c]["ade"], mlp_small))

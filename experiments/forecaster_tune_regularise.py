@@ -40,8 +40,8 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from experiments import common  # noqa: E402
-from experiments.forecaster_tune_schedule import (SEEDS, choose, pooled,  # noqa: E402
-                                                  print_atc, run_candidates, verdict)
+from experiments.forecaster_tune_schedule import (judge, print_atc,  # noqa: E402
+                                                  run_candidates)
 
 CANDIDATES = {"s0": [], "wd0.01": ["--weight-decay", "0.01"], "wd0.1": ["--weight-decay", "0.1"],
               "stride1": ["--window-stride", "1", "--epochs", "14"]}
@@ -52,12 +52,7 @@ def main():
     lhmp, out = common.entry("out/forecaster_tune_schedule", positional=True)
     atc, small = run_candidates(lhmp, out, CANDIDATES, mlp_small=False)
     hz = print_atc(atc, CANDIDATES)
-    base_wall = common.mean([atc[f"s0_seed{s}"]["train_time"]["wall_s"] for s in SEEDS
-                             if atc[f"s0_seed{s}"]["train_time"]])
-    small_sum = {c: {k: [pooled(small, c, k, i) for i in range(2)] for k in ("ade", "kde_nll")}
-                 for c in CANDIDATES}
-    verdicts = {cand: verdict(atc, small_sum, cand, base_wall) for cand in list(CANDIDATES)[1:]}
-    chosen = choose(verdicts)
+    small_sum, verdicts, chosen = judge(atc, small, CANDIDATES)
     common.write_json(f"{out}/regularise_choice.json", {
         "chosen": chosen, "verdicts": verdicts, "atc": atc, "small": small,
         "small_pooled": small_sum, "horizons_s": hz})

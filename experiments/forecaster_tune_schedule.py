@@ -165,6 +165,17 @@ def choose(verdicts):
     return best if best and verdicts[best]["atc_mean_ratio_30_60"] <= 0.99 else None
 
 
+def judge(atc, small, candidates):
+    """Every candidate but the first (today's, "s0") against it by `verdict`, and the `choose`n
+    one: (small sides pooled point ADE and KDE-NLL per candidate, verdicts, chosen or None)."""
+    base_wall = common.mean([atc[f"s0_seed{s}"]["train_time"]["wall_s"] for s in SEEDS
+                             if atc[f"s0_seed{s}"]["train_time"]])
+    small_sum = {c: {k: [pooled(small, c, k, i) for i in range(2)] for k in ("ade", "kde_nll")}
+                 for c in candidates}
+    verdicts = {c: verdict(atc, small_sum, c, base_wall) for c in list(candidates)[1:]}
+    return small_sum, verdicts, choose(verdicts)
+
+
 def main():
     common.tuning()
     lhmp, out = common.entry("out/forecaster_tune_schedule", positional=True)

@@ -17,6 +17,7 @@ FORECASTER_CONFIG = SOURCE / "configs" / "atc" / "forecaster.yaml"
 BOUNDS = (-60, 80, -40, 20)
 SETTINGS = ["--config", ATC_CONFIG, "--scale-bounds", *BOUNDS, "--epochs", 2, "--threads", 2,
             "--seed", 5]
+PY_SETTINGS = dict(config=str(ATC_CONFIG), scale_bounds=BOUNDS, epochs=2, threads=2, seed=5)
 
 
 def _need_data():
@@ -32,9 +33,10 @@ def models(tmp_path_factory):
     _need_data()
     d = tmp_path_factory.mktemp("forecaster")
     cliff = lhmp.load_map(str(ATC_CLIFF))
-    common = dict(config=str(ATC_CONFIG), scale_bounds=BOUNDS, epochs=2, threads=2, seed=5)
-    py_mlp = lhmp.train_forecaster(str(ATC_TRAIN), kind="mlp", out=str(d / "py_mlp.lhmpf"), **common)
-    py_mix = lhmp.train_forecaster(str(ATC_TRAIN), map=cliff, out=str(d / "py_mix.lhmpf"), **common)
+    py_mlp = lhmp.train_forecaster(str(ATC_TRAIN), kind="mlp", out=str(d / "py_mlp.lhmpf"),
+                                   **PY_SETTINGS)
+    py_mix = lhmp.train_forecaster(str(ATC_TRAIN), map=cliff, out=str(d / "py_mix.lhmpf"),
+                                   **PY_SETTINGS)
     return dict(dir=d, cliff=cliff, py_mlp=py_mlp, py_mix=py_mix)
 
 
@@ -136,31 +138,20 @@ def test_python_trains_the_cli_model(models, cli):
                           scale_bounds=BOUNDS, epochs=len(steps.history), threads=2, seed=5,
                           out=str(d / "py_mix_epochs.lhmpf"))
     assert (d / "py_mix_epochs.lhmpf").read_bytes() == (d / "py_mix_steps.lhmpf").read_bytes()
-    # lr_schedule / hidden_layers (CLI --lr-schedule / --hidden-layers): the CLI's bytes.
-    lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
-                          scale_bounds=BOUNDS, epochs=2, threads=2, seed=5, lr_schedule="cosine",
-                          hidden_layers=3, out=str(d / "py_mix_cos.lhmpf"))
-    cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, "--config", ATC_CONFIG,
-        "--scale-bounds", *BOUNDS, "--epochs", 2, "--threads", 2, "--seed", 5, "--lr-schedule",
-        "cosine", "--hidden-layers", 3, "--out", d / "cli_mix_cos.lhmpf")
-    assert (d / "py_mix_cos.lhmpf").read_bytes() == (d / "cli_mix_cos.lhmpf").read_bytes()
-    assert (d / "py_mix_cos.lhmpf").read_bytes() != (d / "py_mix.lhmpf").read_bytes()
-    lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
-                          scale_bounds=BOUNDS, epochs=2, threads=2, seed=5, weight_decay=0.1,
-                          out=str(d / "py_mix_wd.lhmpf"))
-    cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, "--config", ATC_CONFIG,
-        "--scale-bounds", *BOUNDS, "--epochs", 2, "--threads", 2, "--seed", 5, "--weight-decay",
-        0.1, "--out", d / "cli_mix_wd.lhmpf")
-    assert (d / "py_mix_wd.lhmpf").read_bytes() == (d / "cli_mix_wd.lhmpf").read_bytes()
-    assert (d / "py_mix_wd.lhmpf").read_bytes() != (d / "py_mix.lhmpf").read_bytes()
-    lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
-                          scale_bounds=BOUNDS, epochs=2, threads=2, seed=5, point_head_weight=3,
-                          out=str(d / "py_mix_phw.lhmpf"))
-    cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, "--config", ATC_CONFIG,
-        "--scale-bounds", *BOUNDS, "--epochs", 2, "--threads", 2, "--seed", 5,
-        "--point-head-weight", 3, "--out", d / "cli_mix_phw.lhmpf")
-    assert (d / "py_mix_phw.lhmpf").read_bytes() == (d / "cli_mix_phw.lhmpf").read_bytes()
-    assert (d / "py_mix_phw.lhmpf").read_bytes() != (d / "py_mix.lhmpf").read_bytes()
+    # lr_schedule / hidden_layers, weight_decay, point_head_weight (their CLI flags): the CLI's
+    # bytes, and a model of their own.
+    for name, kwargs, flags in (
+            ("cos", dict(lr_schedule="cosine", hidden_layers=3),
+             ["--lr-schedule", "cosine", "--hidden-layers", 3]),
+            ("wd", dict(weight_decay=0.1), ["--weight-decay", 0.1]),
+            ("phw", dict(point_head_weight=3), ["--point-head-weight", 3])):
+        lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"],
+                              out=str(d / f"py_mix_{name}.lhmpf"), **PY_SETTINGS, **kwargs)
+        cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, *SETTINGS, *flags,
+            "--out", d / f"cli_mix_{name}.lhmpf")
+        got = (d / f"py_mix_{name}.lhmpf").read_bytes()
+        assert got == (d / f"cli_mix_{name}.lhmpf").read_bytes(), name
+        assert got != (d / "py_mix.lhmpf").read_bytes(), name
     with pytest.raises(lhmp.InvalidArgument, match=r"^point_head_weight: the model has no point"):
         lhmp.train_forecaster(str(ATC_TRAIN), kind="mlp", config=str(ATC_CONFIG),
                               scale_bounds=BOUNDS, epochs=1, threads=2, point_head_weight=3)
