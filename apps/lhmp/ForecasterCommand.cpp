@@ -37,6 +37,7 @@ struct TrainForecasterArgs {
   std::string density;                             // "": gaussian
   std::string map_path;                            // "": setMixtureDefaults' (cv)
   std::string frame;                               // "": world
+  std::string target;                              // "": last
   bool point_head = false, no_point_head = false;  // the mixture's default: a point head
   std::string config_path;
   std::string out;
@@ -85,6 +86,7 @@ void run(const TrainForecasterArgs& a) {
       throw InvalidArgument("--map-path: the map-free MLP (--kind mlp) reads no map");
   }
   if (!a.frame.empty()) predictor::checkForecasterFrame(a.frame, "--frame");
+  if (!a.target.empty()) predictor::checkForecasterTarget(a.target, "--target");
   if ((a.point_head || a.no_point_head) && kind == "mlp")
     throw InvalidArgument(std::string(a.point_head ? "--point-head" : "--no-point-head") +
                           ": the map-free MLP (--kind mlp) is a point forecaster");
@@ -101,6 +103,7 @@ void run(const TrainForecasterArgs& a) {
   predictor::ForecasterHeader h;
   h.kind = kind;
   if (!a.frame.empty()) h.frame = a.frame;
+  if (!a.target.empty()) h.target = a.target;
   // The grid, window and horizon: from the predict config, or derived from the data.
   if (!a.config_path.empty()) {
     const auto cfg = predictor::loadPredictConfig(a.config_path);
@@ -142,7 +145,6 @@ void run(const TrainForecasterArgs& a) {
     h.map_zero = a.zero_map;
     if (!a.density.empty()) h.density = a.density;
     if (!a.map_path.empty()) h.map_path = a.map_path;
-    if (!a.frame.empty()) h.frame = a.frame;
     if (a.no_point_head) h.point_head = false;
     if (!a.zero_map) {
       maps.map = a.map.load();
@@ -195,8 +197,9 @@ void run(const TrainForecasterArgs& a) {
   t.mode_anchors = !a.no_anchors;
   info() << "train-forecaster: " << data.trajectories.size() << " trajectories from "
          << a.data.files.size() << " file(s); " << kind
-         << (h.heading_frame() ? " (heading frame)" : "") << ", MLP " << t.hidden_layers << " x "
-         << t.hidden_width << ", " << t.epochs << " epochs"
+         << (h.heading_frame() ? " (heading frame)" : "")
+         << (h.cv_target() ? " (offsets from the constant velocity)" : "") << ", MLP "
+         << t.hidden_layers << " x " << t.hidden_width << ", " << t.epochs << " epochs"
          << (t.min_steps > 0 ? " (more where fewer give under " + std::to_string(t.min_steps) +
                                    " optimiser steps)"
                              : std::string())
@@ -460,6 +463,11 @@ void addForecasterCommand(CLI::App& app) {
                   "offsets: world (default: the data's axes) | heading (rotated so that the last "
                   "observed step points along +x; the position and the time stay absolute)")
       ->each([](const std::string& v) { predictor::checkForecasterFrame(v, "--frame"); });
+  cmd->add_option("--target", args->target,
+                  "What the network's offsets are measured from: last (default: the last observed "
+                  "position) | cv (the constant-velocity extrapolation of the last observed step: "
+                  "the network learns the deviation from it; either kind)")
+      ->each([](const std::string& v) { predictor::checkForecasterTarget(v, "--target"); });
   cmd->add_flag("--point-head", args->point_head,
                 "Mixture (the default): an auxiliary point head, H offsets trained by the L1 loss "
                 "beside the NLL, served as the point forecast (point_prediction: model)");

@@ -95,6 +95,23 @@ void checkForecasterFrame(const std::string& name, const std::string& key) {
     throw InvalidArgument(key + " = '" + name + "'; must be one of: world, heading");
 }
 
+void checkForecasterTarget(const std::string& name, const std::string& key) {
+  if (name != "last" && name != "cv")
+    throw InvalidArgument(key + " = '" + name + "'; must be one of: last, cv");
+}
+
+Eigen::Vector2d forecasterCvStep(const ForecasterHeader& h, const TrajectoryPoint* obs) {
+  if (!h.cv_target()) return Eigen::Vector2d::Zero();
+  const TrajectoryPoint& a = obs[h.observe_points - 2];
+  const TrajectoryPoint& b = obs[h.observe_points - 1];
+  const double span = b.t_s - a.t_s;
+  if (!(span > 0)) return Eigen::Vector2d::Zero();
+  const double f = h.dt_s / span, dx = f * (b.x_m - a.x_m), dy = f * (b.y_m - a.y_m);
+  const double phi = forecasterFrameAngle(h, obs);
+  const double c = std::cos(phi), s = std::sin(phi);  // into the model's frame: R(−φ)
+  return Eigen::Vector2d(c * dx + s * dy, -s * dx + c * dy);
+}
+
 double forecasterFrameAngle(const ForecasterHeader& h, const TrajectoryPoint* obs) {
   if (!h.heading_frame()) return 0.0;
   const int m = h.observe_points;
@@ -210,14 +227,15 @@ ForecasterWindows forecasterWindows(const ForecasterHeader& h,
       const TrajectoryPoint& last = g.points[s + m - 1];
       const double phi = forecasterFrameAngle(h, g.points.data() + s);
       const double c = std::cos(phi), sn = std::sin(phi);
+      const Eigen::Vector2d cv = forecasterCvStep(h, g.points.data() + s);  // 0 unless target cv
       float* tg = w.targets.data() + w.n * tw;
       float* mk = w.mask.data() + w.n * tw;
       for (int i = 1; i <= H; ++i) {
         const int k = s + m - 1 + i;
         if (k >= n) break;  // unreached: target and mask stay 0
         const double dx = g.points[k].x_m - last.x_m, dy = g.points[k].y_m - last.y_m;
-        tg[2 * i - 2] = static_cast<float>(c * dx + sn * dy);
-        tg[2 * i - 1] = static_cast<float>(-sn * dx + c * dy);
+        tg[2 * i - 2] = static_cast<float>(c * dx + sn * dy - i * cv.x());
+        tg[2 * i - 1] = static_cast<float>(-sn * dx + c * dy - i * cv.y());
         mk[2 * i - 2] = 1.f;
         mk[2 * i - 1] = 1.f;
       }

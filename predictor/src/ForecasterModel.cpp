@@ -60,6 +60,7 @@ Json headerJson(const ForecasterHeader& h) {
   if (h.mixture() && h.point_head) j["point_head"] = true;
   if (h.mixture() && h.map_path != "cv") j["map_path"] = h.map_path;
   if (h.frame != "world") j["frame"] = h.frame;
+  if (h.target != "last") j["target"] = h.target;
   return j;
 }
 
@@ -183,6 +184,11 @@ ForecasterHeader parseHeader(const Json& j, const std::string& path) {
     h.frame = field<std::string>(j, "frame", path);
     if (h.frame != "world" && h.frame != "heading")
       bad(path, 3, "field 'frame' = '" + h.frame + "'; must be one of: world, heading");
+  }
+  if (j.contains("target")) {
+    h.target = field<std::string>(j, "target", path);
+    if (h.target != "last" && h.target != "cv")
+      bad(path, 3, "field 'target' = '" + h.target + "'; must be one of: last, cv");
   }
   h.dt_s = field<double>(j, "dt_s", path);
   if (!(h.dt_s > 0) || !std::isfinite(h.dt_s))
@@ -393,11 +399,16 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
   const auto toWorld = [c, sn](double ox, double oy) {
     return Eigen::Vector2d(c * ox - sn * oy, sn * ox + c * oy);
   };
+  // target cv: the network's offsets are from the constant-velocity point of each step
+  const Eigen::Vector2d cv = forecasterCvStep(h, obs.observed.data());
   if (h.mixture()) {
     const bool laplace = h.laplace(), correlated = h.correlated();
     auto f = std::make_shared<MixtureForecast>(
         decodeMixture(y.data(), h.modes, h.horizon_steps,
                       parseForecasterDensity(h.density, "density"), h.loadings_offset()));
+    if (h.cv_target())
+      for (auto& mode : f->means)
+        for (std::size_t i = 0; i < mode.size(); ++i) mode[i] += static_cast<double>(i + 1) * cv;
     if (!step_scale_.empty()) {  // the correlated loadings alike: step i's covariance × scale²
       for (auto& mode : f->spreads)
         for (std::size_t i = 0; i < mode.size(); ++i) mode[i] *= step_scale_[i];
@@ -438,8 +449,9 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
     const std::size_t best = f->mostLikelyMode();
     const float* head = y.data() + 3 * h.horizon_steps * h.modes + h.modes;
     for (int i = 0; i < h.horizon_steps; ++i) {
-      const Eigen::Vector2d o =
-          h.point_head ? Eigen::Vector2d(head[2 * i], head[2 * i + 1]) : f->means[best][i];
+      const Eigen::Vector2d o = h.point_head ? Eigen::Vector2d(head[2 * i], head[2 * i + 1]) +
+                                                   static_cast<double>(i + 1) * cv
+                                             : f->means[best][i];
       p.point.push_back(Eigen::Vector2d(last.x_m, last.y_m) + toWorld(o.x(), o.y()));
     }
     const Eigen::Vector2d origin(last.x_m, last.y_m);
@@ -466,7 +478,8 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
   for (int i = 0; i < h.horizon_steps; ++i) {
     Rollout::Point q;
     q.t_s = obs.start.t_s + (i + 1) * h.dt_s;
-    const Eigen::Vector2d o = toWorld(y(2 * i, 0), y(2 * i + 1, 0));
+    const Eigen::Vector2d o =
+        toWorld(y(2 * i, 0) + (i + 1) * cv.x(), y(2 * i + 1, 0) + (i + 1) * cv.y());
     q.x_m = last.x_m + o.x();
     q.y_m = last.y_m + o.y();
     r.points.push_back(q);

@@ -154,6 +154,7 @@ ForecasterModel trainForecaster(ForecasterHeader header,
                           "'; the map-free MLP (kind mlp) reads no map");
   if (mixture) checkMapPath(header.map_path, "forecaster.map_path");
   checkForecasterFrame(header.frame, "forecaster.frame");
+  checkForecasterTarget(header.target, "forecaster.target");
   const ForecasterDensity density =
       mixture ? parseForecasterDensity(header.density, "forecaster.density")
               : ForecasterDensity::kGaussian;

@@ -50,6 +50,7 @@ std::string reprOf(const ForecasterHandle& f) {
     s << " map=none";
   }
   if (h.heading_frame()) s << " frame=heading";
+  if (h.cv_target()) s << " target=cv";
   s << " params=" << f.model->params.size();
   if (!f.path.empty()) s << " path='" << f.path << "'";
   s << ">";
@@ -109,7 +110,7 @@ ForecasterTrainOutcome trainForecaster(
     const std::optional<std::string>& map_path, const std::optional<std::string>& frame,
     std::optional<int> min_steps, const std::optional<std::string>& lr_schedule,
     std::optional<int> hidden_layers, std::optional<double> weight_decay,
-    std::optional<double> point_head_weight) {
+    std::optional<double> point_head_weight, const std::optional<std::string>& target) {
   // The CLI's checks, in its order and with its messages (the argument names of Python).
   const std::string kind = kind_arg.value_or("mixture");
   if (kind != "mlp" && kind != "mixture")
@@ -125,6 +126,7 @@ ForecasterTrainOutcome trainForecaster(
       throw InvalidArgument("map_path: the map-free MLP (kind = 'mlp') reads no map");
   }
   if (frame) predictor::checkForecasterFrame(*frame, "frame");
+  if (target) predictor::checkForecasterTarget(*target, "target");
   const bool with_map = !map_arg.is_none();
   if (kind == "mlp" && (with_map || fold_maps || zero_map))
     throw InvalidArgument(
@@ -162,6 +164,7 @@ ForecasterTrainOutcome trainForecaster(
   predictor::ForecasterHeader h;
   h.kind = kind;
   if (frame) h.frame = *frame;
+  if (target) h.target = *target;
   if (!config.is_none()) {
     const auto cfg = predictConfigOf(config);
     h.dt_s = cfg.predictor.dt_s;
@@ -267,6 +270,7 @@ py::dict headerDict(const predictor::ForecasterHeader& h) {
   d["point_head"] = h.point_head;
   d["map_path"] = h.map_path;
   d["frame"] = h.frame;
+  d["target"] = h.target;
   return d;
 }
 
@@ -424,6 +428,7 @@ void bindForecaster(py::module_& m) {
         py::arg("frame") = py::none(), py::arg("min_steps") = py::none(),
         py::arg("lr_schedule") = py::none(), py::arg("hidden_layers") = py::none(),
         py::arg("weight_decay") = py::none(), py::arg("point_head_weight") = py::none(),
+        py::arg("target") = py::none(),
         "Trains a learned forecaster as `lhmp train-forecaster` (the same model for the same "
         "settings, seed and threads). data: recording file(s), a read_recordings dict or a list "
         "of tracks; kind: 'mixture' (default, needs map: a Map loaded from its file, or a path) "
@@ -445,7 +450,9 @@ void bindForecaster(py::module_& m) {
         "by the last step, CLI --lr-schedule); hidden_layers: hidden layers of 256 (None: 2, CLI "
         "--hidden-layers); weight_decay: AdamW's decoupled decay (None: 0, CLI --weight-decay); "
         "point_head_weight: the "
-        "point head's L1 weight beside the NLL (None: 1, CLI --point-head-weight). "
+        "point head's L1 weight beside the NLL (None: 1, CLI --point-head-weight); target: what "
+        "the offsets are measured from, 'last' (None: the default, the last observed position) "
+        "or 'cv' (the constant-velocity extrapolation of the last observed step, CLI --target). "
         "Returns a "
         "ForecasterTrainResult");
   m.def("trajectory_seed", &predictor::trajectorySeed, py::arg("seed"), py::arg("index"),

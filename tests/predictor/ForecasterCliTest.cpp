@@ -242,7 +242,11 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
         "--map-path: the map-free MLP (--kind mlp) reads no map");
   fails("train-forecaster --kind mlp --frame ego" + data + " --out " + model,
         "--frame = 'ego'; must be one of: world, heading");
+  fails("train-forecaster --kind mlp --target origin" + data + " --out " + model,
+        "--target = 'origin'; must be one of: last, cv");
   // An empty name is refused too, not read as the default.
+  fails("train-forecaster --zero-map-inputs --target ''" + data + " --out " + model,
+        "--target = ''; must be one of: last, cv");
   fails("train-forecaster --zero-map-inputs --frame ''" + data + " --out " + model,
         "--frame = ''; must be one of: world, heading");
   fails("train-forecaster --zero-map-inputs --density ''" + data + " --out " + model,
@@ -281,6 +285,9 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
   // The frame: world (the default) is not written, heading is.
   EXPECT_THAT(header(" --frame world"), ::testing::Not(HasSubstr("frame")));
   EXPECT_THAT(header(" --frame heading"), HasSubstr("\"frame\":\"heading\""));
+  // The target: last (the default) is not written, cv is.
+  EXPECT_THAT(header(" --target last"), ::testing::Not(HasSubstr("target")));
+  EXPECT_THAT(header(" --target cv"), HasSubstr("\"target\":\"cv\""));
 }
 
 }  // namespace

@@ -144,7 +144,8 @@ def test_python_trains_the_cli_model(models, cli):
             ("cos", dict(lr_schedule="cosine", hidden_layers=3),
              ["--lr-schedule", "cosine", "--hidden-layers", 3]),
             ("wd", dict(weight_decay=0.1), ["--weight-decay", 0.1]),
-            ("phw", dict(point_head_weight=3), ["--point-head-weight", 3])):
+            ("phw", dict(point_head_weight=3), ["--point-head-weight", 3]),
+            ("cvt", dict(target="cv"), ["--target", "cv"])):
         lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"],
                               out=str(d / f"py_mix_{name}.lhmpf"), **PY_SETTINGS, **kwargs)
         cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, *SETTINGS, *flags,
@@ -165,6 +166,11 @@ def test_python_trains_the_cli_model(models, cli):
     with pytest.raises(lhmp.InvalidArgument, match=r"^hidden_layers = 17"):
         lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
                               scale_bounds=BOUNDS, epochs=1, threads=2, hidden_layers=17)
+    with pytest.raises(lhmp.InvalidArgument, match=r"^target = 'ego'; must be one of: last, cv$"):
+        lhmp.train_forecaster(str(ATC_TRAIN), kind="mlp", config=str(ATC_CONFIG),
+                              scale_bounds=BOUNDS, epochs=1, threads=2, target="ego")
+    assert lhmp.load_forecaster(str(d / "py_mix_cvt.lhmpf")).header["target"] == "cv"
+    assert lhmp.load_forecaster(str(d / "py_mix.lhmpf")).header["target"] == "last"
     with pytest.raises(lhmp.InvalidArgument, match=r"^min_steps = -1"):
         lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
                               scale_bounds=BOUNDS, epochs=1, threads=2, min_steps=-1)

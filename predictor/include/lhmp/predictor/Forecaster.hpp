@@ -82,11 +82,18 @@ struct ForecasterHeader {
   /// served offsets are rotated back). Either kind. Files without the field are world (the models
   /// before 2026-12-25); the field is written for heading only.
   std::string frame = "world";
+  /// What the network's offsets are measured from: "last" (the last observed position: the
+  /// future offsets themselves, the peer's) or "cv" (the constant-velocity extrapolation: the
+  /// network predicts the future's deviation from last + v i Δt, v the last observed displacement
+  /// over its time; the served offsets add v i Δt back: forecasterCvOffsets). Either kind. Files
+  /// without the field are last (the models before 2026-12-25); the field is written for cv only.
+  std::string target = "last";
   bool mixture() const { return kind == "mixture"; }
   bool laplace() const { return density == "laplace"; }
   bool correlated() const { return density == "correlated"; }
   bool flow_path() const { return map_path == "flow"; }
   bool heading_frame() const { return frame == "heading"; }
+  bool cv_target() const { return target == "cv"; }
   /// Map features per map time: kMapFeaturesPerPoint (cv) or kFlowMapFeaturesPerPoint (flow).
   int map_features_per_point() const {
     return flow_path() ? kFlowMapFeaturesPerPoint : kMapFeaturesPerPoint;
@@ -136,6 +143,15 @@ ForecasterDensity parseForecasterDensity(const std::string& name, const std::str
 void checkMapPath(const std::string& name, const std::string& key);
 /// "world" | "heading"; throws InvalidArgument "KEY = 'value'; must be one of: world, heading".
 void checkForecasterFrame(const std::string& name, const std::string& key);
+
+/// "last" | "cv"; throws InvalidArgument "KEY = 'value'; must be one of: last, cv" otherwise.
+void checkForecasterTarget(const std::string& name, const std::string& key);
+
+/// The per-step offset of the constant-velocity extrapolation in the model's frame (rotated by
+/// −φ of forecasterFrameAngle): v Δt, v the last observed displacement over its time (0 where
+/// that time is 0), so that step i's is i v Δt; zero unless header.target is "cv". Training
+/// subtracts i v Δt from the targets, serving adds it to the network's offsets.
+Eigen::Vector2d forecasterCvStep(const ForecasterHeader& header, const TrajectoryPoint* observed);
 
 /// The heading frame's angle φ [rad] of one window (0 in the world frame): the direction of the
 /// last observed displacement, or of the first-to-last one where the last is shorter than 1 mm,
@@ -315,7 +331,9 @@ ForecasterModel loadForecaster(const std::string& path);
 
 /// The forecaster as a Predictor. Needs the observed window (predictObserved); predict(StartState)
 /// throws InvalidArgument. options() carries the model's dt and horizon.
-///   mlp: one rollout, the MLP's H offsets added to the last observed position (steps t + i Δt);
+///   mlp: one rollout, the MLP's H offsets added to the last observed position (steps t + i Δt;
+///   target cv: to the constant-velocity points last + i v Δt, and so the mixture's means and
+///   point head's offsets);
 ///   mixture: `rollouts` independent draws from the mixture (a mode by its weight, then every
 ///   step μ + σ N(0, I); laplace: μ + b (L_x, L_y), L independent standard Laplace draws;
 ///   correlated: one a ~ N(0, I) per draw, then every step μ + b a + σ N(0, I)),
