@@ -201,25 +201,16 @@ TEST(ForecasterTarget, ModelFileRoundTripsTheTargetAndRefusesAnUnknownOne) {
   bad.replace(bad.find("\"target\":\"cv\""), 13, "\"target\":\"ab\"");
   const fs::path q = tmp("bad.lhmpf");
   testing::writeBytes(q, bad);
-  try {
-    loadForecaster(q.string());
-    FAIL() << "no ParseError";
-  } catch (const ParseError& e) {
-    EXPECT_THAT(e.what(), HasSubstr(q.string() +
-                                    ": line 3: field 'target' = 'ab'; must be one of: last, cv"));
-  }
-  try {
-    checkForecasterTarget("ab", "--target");
-    FAIL() << "no InvalidArgument";
-  } catch (const InvalidArgument& e) {
-    EXPECT_STREQ(e.what(), "--target = 'ab'; must be one of: last, cv");
-  }
-  try {
-    trained("mlp", "ab");
-    FAIL() << "no InvalidArgument";
-  } catch (const InvalidArgument& e) {
-    EXPECT_STREQ(e.what(), "forecaster.target = 'ab'; must be one of: last, cv");
-  }
+  // The refusals, with the file, line and field, or the key and its rule.
+  EXPECT_THAT([&] { loadForecaster(q.string()); },
+              ::testing::ThrowsMessage<ParseError>(HasSubstr(
+                  q.string() + ": line 3: field 'target' = 'ab'; must be one of: last, cv")));
+  EXPECT_THAT([] { checkForecasterTarget("ab", "--target"); },
+              ::testing::ThrowsMessage<InvalidArgument>(
+                  ::testing::StrEq("--target = 'ab'; must be one of: last, cv")));
+  EXPECT_THAT([] { trained("mlp", "ab"); },
+              ::testing::ThrowsMessage<InvalidArgument>(
+                  ::testing::StrEq("forecaster.target = 'ab'; must be one of: last, cv")));
 }
 
 }  // namespace
