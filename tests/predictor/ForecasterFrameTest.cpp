@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "ForecasterTestUtil.hpp"
 #include "TestFiles.hpp"
 #include "TestMaps.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -152,22 +153,8 @@ TEST(ForecasterFrame, TrainingTargetsAreOffsetsInTheFrame) {
 }
 
 ForecasterModel trained(const std::string& kind, const std::string& frame) {
-  ForecasterHeader h = header(frame, 3);
-  h.kind = kind;
-  h.horizon_steps = 4;
-  if (kind == "mixture") {
-    h.modes = 2;
-    h.map_times_s = {0, 2};
-    h.map_zero = true;
-    h.point_head = true;
-  }
-  ForecasterTraining t;
-  t.hidden_width = 8;
-  t.epochs = 3;
-  t.batch_size = 8;
-  t.threads = 1;
-  t.window_stride_steps = 2;
-  return trainForecaster(h, walkers(), t);
+  return trainForecaster(testing::tinyHeader(header(frame, 3), kind), walkers(),
+                         testing::tinyTraining(8, 2));
 }
 
 Eigen::Vector2d rotatedAbout(const Eigen::Vector2d& p, const Eigen::Vector2d& c, double a) {

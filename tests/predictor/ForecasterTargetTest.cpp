@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "ForecasterTestUtil.hpp"
 #include "TestFiles.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/predictor/Forecaster.hpp"
@@ -102,20 +103,6 @@ TEST(ForecasterTarget, TrainingTargetsAreDeviationsFromTheConstantVelocity) {
 }
 
 ForecasterModel trained(const std::string& kind, const std::string& target) {
-  ForecasterHeader h = header(target);
-  h.kind = kind;
-  h.horizon_steps = 4;
-  if (kind == "mixture") {
-    h.modes = 2;
-    h.map_times_s = {0, 2};
-    h.map_zero = true;
-    h.point_head = true;
-  }
-  ForecasterTraining t;
-  t.hidden_width = 8;
-  t.epochs = 3;
-  t.batch_size = 4;
-  t.threads = 1;
   std::vector<Trajectory> ts = bend();
   for (int i = 0; i < 4; ++i) {  // rotated copies, so that the training has several velocities
     Trajectory r = ts.front();
@@ -124,7 +111,7 @@ ForecasterModel trained(const std::string& kind, const std::string& target) {
     for (auto& p : r.points) p = {p.t_s, c * p.x_m - s * p.y_m, s * p.x_m + c * p.y_m, 1.0, a};
     ts.push_back(r);
   }
-  return trainForecaster(h, ts, t);
+  return trainForecaster(testing::tinyHeader(header(target), kind), ts, testing::tinyTraining(4));
 }
 
 Observation window() {
