@@ -76,9 +76,19 @@ against 0.842 at 0.55 (2 cells too); six candidates left 2 cells. beta > 0 widen
 spread as meant (scale 0.5, beta 0.2: 10 s KDE-NLL 1.54 below, 90 % region 0.83) but costs the 10 s
 minADE20 (0.84x) and, at 0.3, the 50 % regions. configs/atc/lhmp_calibrated.yaml's scale is 0.45.
 
+Amended at 04:38 UTC on 2026-12-25, before any run of this: with FORECASTER2_LABEL k10 and
+ENSEMBLE2 a second K = 10 model (the same training as FORECASTER2 with --seed 1), the two-member
+ensemble (`lhmp predict --forecaster FORECASTER2 --forecaster ENSEMBLE2`: each rollout a draw of a
+uniformly picked member, the point the members' mean) alone is also a candidate at spread_scale c
+in 0.45, 0.5, 0.55 (beta 0), under the same conditions and the same choice among all candidates
+(seed disagreement widens the density where one model is overconfident, as at 10 s). If one is
+chosen, configs/atc/lhmp_calibrated.yaml takes its c and says it is served with two K = 10 models
+of seeds 0 and 1.
+
 Usage:
   LHMP=build/apps/lhmp OUT=out/predictor_tune_spread NEMO=PATH.nemo FORECASTER=PATH.lhmpf \
-    [FORECASTER2=SECOND.lhmpf [FORECASTER2_LABEL=correlated|laplace]] \
+    [FORECASTER2=SECOND.lhmpf [FORECASTER2_LABEL=correlated|laplace|k10 [EXPONENTS=1]
+    [ENSEMBLE2=K10_SEED1.lhmpf]]] \
     experiments/predictor_tune_spread.py
 Writes OUT/spread.json (every candidate's scores and unmet cells) and OUT/spread.md (the table).
 """
@@ -94,6 +104,8 @@ NEMO = common.env("NEMO", os.path.join(OUT, "nemo_val.nemo"))
 FORECASTER = common.env("FORECASTER", os.path.join(OUT, "forecaster_val.lhmpf"))
 FORECASTER2 = os.environ.get("FORECASTER2")  # a second density's model (optional)
 FORECASTER2_LABEL = os.environ.get("FORECASTER2_LABEL", "correlated")
+ENSEMBLE2 = os.environ.get("ENSEMBLE2")  # the amendment of 04:38 UTC, 2026-12-25
+ENSEMBLE_SCALES = [0.45, 0.5, 0.55]
 SEEDS = ["42", "1", "2"]
 TRAIN = common.atc_files("train")
 FIT = common.persons("train", common.VALIDATION_MODULUS)
@@ -174,10 +186,16 @@ def main():
                 variants.append((f"k10 forecaster alone, scale {c:g}, exponent {beta:g}",
                                  config(f"k10_share_1_scale_{c:g}_exp_{beta:g}", 1.0, c,
                                         FORECASTER2, beta)))
+    members = {}
+    if FORECASTER2 and FORECASTER2_LABEL == "k10" and ENSEMBLE2:
+        for c in ENSEMBLE_SCALES:
+            cfg = config(f"k10_ensemble2_scale_{c:g}", 1.0, c, FORECASTER2)
+            members[cfg] = ["--forecaster", FORECASTER2, "--forecaster", ENSEMBLE2]
+            variants.append((f"k10 ensemble of seeds 0, 1, scale {c:g}", cfg))
     results = []
     for label, cfg in variants:
         name = os.path.splitext(os.path.basename(cfg))[0]
-        runs = [predict(name, cfg, s, ["--map", NEMO]) for s in SEEDS]
+        runs = [predict(name, cfg, s, ["--map", NEMO, *members.get(cfg, [])]) for s in SEEDS]
         per_h = [{"horizon_s": runs[0][i]["horizon_s"],
                   **{k: common.mean([h[i][k] for h in runs]) for k in KEYS}}
                  for i in range(len(runs[0]))]
