@@ -84,6 +84,11 @@ in 0.45, 0.5, 0.55 (beta 0), under the same conditions and the same choice among
 (seed disagreement widens the density where one model is overconfident, as at 10 s). If one is
 chosen, configs/atc/lhmp_calibrated.yaml takes its c and says it is served with two K = 10 models
 of seeds 0 and 1.
+Chose (2026-12-25, the ensemble run): nothing new; the K = 10 forecaster alone at 0.45 stays (2
+cells). The ensembles have the lowest J (0.797 / 0.803 / 0.811 at 0.45 / 0.5 / 0.55; KDE-NLL 1.34
+/ 1.40 / 1.46 below the better noisy CVM at 10 s, minADE20 0.70-0.73x there) but leave 3 / 4 / 4
+cells: seed disagreement widens the 50 % regions past 0.60 (0.61-0.63 at 60 s, and at 20-30 s for
+0.5 and 0.55), and the 10 s KDE-NLL cell stays open at every scale.
 
 Usage:
   LHMP=build/apps/lhmp OUT=out/predictor_tune_spread NEMO=PATH.nemo FORECASTER=PATH.lhmpf \

@@ -23,6 +23,9 @@
 # (forecaster.spread_exponent 0 / 0.1 / 0.2 / 0.3) as candidates too (2026-12-25): K = 10 alone
 # at 0.45, exponent 0, met all but 2 cells (KDE-NLL 1.25 below and the 90 % region 0.77 at 10 s),
 # J 0.830 against 0.842 at 0.55 (also 2 cells): this config's scale since then (0.55 before).
+# Two-seed ensembles of the K = 10 model (--forecaster A --forecaster B) at 0.45 / 0.5 / 0.55 as
+# candidates too (2026-12-25): lower J (0.797-0.811) but 3-4 cells (their 50 % regions over-cover
+# at 60 s): not chosen.
 # The sampler sections below are configs/atc/lhmp.yaml's (unused by the forecaster);
 # --predictor cvm with this config is that file's deterministic constant velocity.
 # The model is not part of the config: give it on the command line,
