@@ -90,6 +90,14 @@ cells). The ensembles have the lowest J (0.797 / 0.803 / 0.811 at 0.45 / 0.5 / 0
 cells: seed disagreement widens the 50 % regions past 0.60 (0.61-0.63 at 60 s, and at 20-30 s for
 0.5 and 0.55), and the 10 s KDE-NLL cell stays open at every scale.
 
+Amended at 04:42 UTC on 2026-12-25, after the ensemble run above and before any run of this: the
+ensemble is wider than one model where the seeds disagree, too wide for the 50 % regions at 60 s
+and still too narrow at 10 s, which a per-horizon temperature addresses. With ENSEMBLE2 and
+EXPONENTS=1, the two-member ensemble alone is also a candidate at spread_scale c in 0.35, 0.4,
+0.45 with beta in 0.1, 0.2, 0.3, under the same conditions and the same choice among all
+candidates. If one is chosen, configs/atc/lhmp_calibrated.yaml takes its c and beta and says it is
+served with two K = 10 models of seeds 0 and 1.
+
 Usage:
   LHMP=build/apps/lhmp OUT=out/predictor_tune_spread NEMO=PATH.nemo FORECASTER=PATH.lhmpf \
     [FORECASTER2=SECOND.lhmpf [FORECASTER2_LABEL=correlated|laplace|k10 [EXPONENTS=1]
@@ -111,6 +119,8 @@ FORECASTER2 = os.environ.get("FORECASTER2")  # a second density's model (optiona
 FORECASTER2_LABEL = os.environ.get("FORECASTER2_LABEL", "correlated")
 ENSEMBLE2 = os.environ.get("ENSEMBLE2")  # the amendment of 04:38 UTC, 2026-12-25
 ENSEMBLE_SCALES = [0.45, 0.5, 0.55]
+ENSEMBLE_EXPONENT_SCALES = [0.35, 0.4, 0.45]  # the amendment of 04:42 UTC, 2026-12-25
+ENSEMBLE_EXPONENTS = [0.1, 0.2, 0.3]
 SEEDS = ["42", "1", "2"]
 TRAIN = common.atc_files("train")
 FIT = common.persons("train", common.VALIDATION_MODULUS)
@@ -197,6 +207,11 @@ def main():
             cfg = config(f"k10_ensemble2_scale_{c:g}", 1.0, c, FORECASTER2)
             members[cfg] = ["--forecaster", FORECASTER2, "--forecaster", ENSEMBLE2]
             variants.append((f"k10 ensemble of seeds 0, 1, scale {c:g}", cfg))
+        for c in ENSEMBLE_EXPONENT_SCALES if os.environ.get("EXPONENTS") == "1" else ():
+            for beta in ENSEMBLE_EXPONENTS:
+                cfg = config(f"k10_ensemble2_scale_{c:g}_exp_{beta:g}", 1.0, c, FORECASTER2, beta)
+                members[cfg] = ["--forecaster", FORECASTER2, "--forecaster", ENSEMBLE2]
+                variants.append((f"k10 ensemble of seeds 0, 1, scale {c:g}, exponent {beta:g}", cfg))
     results = []
     for label, cfg in variants:
         name = os.path.splitext(os.path.basename(cfg))[0]
