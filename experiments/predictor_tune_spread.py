@@ -90,7 +90,7 @@ cells). The ensembles have the lowest J (0.797 / 0.803 / 0.811 at 0.45 / 0.5 / 0
 cells: seed disagreement widens the 50 % regions past 0.60 (0.61-0.63 at 60 s, and at 20-30 s for
 0.5 and 0.55), and the 10 s KDE-NLL cell stays open at every scale.
 
-Amended at 04:42 UTC on 2026-12-25, after the ensemble run above and before any run of this: the
+Amended at 04:40 UTC on 2026-12-25, after the ensemble run above and before any run of this: the
 ensemble is wider than one model where the seeds disagree, too wide for the 50 % regions at 60 s
 and still too narrow at 10 s, which a per-horizon temperature addresses. With ENSEMBLE2 and
 EXPONENTS=1, the two-member ensemble alone is also a candidate at spread_scale c in 0.35, 0.4,
@@ -119,7 +119,7 @@ FORECASTER2 = os.environ.get("FORECASTER2")  # a second density's model (optiona
 FORECASTER2_LABEL = os.environ.get("FORECASTER2_LABEL", "correlated")
 ENSEMBLE2 = os.environ.get("ENSEMBLE2")  # the amendment of 04:38 UTC, 2026-12-25
 ENSEMBLE_SCALES = [0.45, 0.5, 0.55]
-ENSEMBLE_EXPONENT_SCALES = [0.35, 0.4, 0.45]  # the amendment of 04:42 UTC, 2026-12-25
+ENSEMBLE_EXPONENT_SCALES = [0.35, 0.4, 0.45]  # the amendment of 04:40 UTC, 2026-12-25
 ENSEMBLE_EXPONENTS = [0.1, 0.2, 0.3]
 SEEDS = ["42", "1", "2"]
 TRAIN = common.atc_files("train")
