@@ -8,8 +8,9 @@ both noisy CVMs (configs/atc/lhmp_cvm_noisy.yaml, lhmp_cvm_noisy_cvmnoise.yaml),
 of configs/atc/cliff_hourly.yaml, the MLP baseline (seed 0) and the mixture forecaster with each
 map (CLiFF cross-fitted, NeMo in-sample) and with its map inputs zero (configs/atc/forecaster*.yaml),
 the pool of the NeMo mixture's draws and the NeMo sampler's rollouts (configs/atc/lhmp_pool.yaml)
-and the NeMo mixture alone with its spreads x 0.45 (configs/atc/lhmp_calibrated.yaml; its model
-of ten modes since 2026-12-25, `--modes 10`, the rest as the others), trained with
+and the NeMo mixture alone with its spreads tempered (configs/atc/lhmp_calibrated.yaml; since
+2026-12-25 the ensemble of two models of ten modes, `--modes 10`, seeds 0 and 1, the rest as the
+others, with spreads x 0.35 (i / H)^-0.3; x 0.45 for one model before), trained with
 `lhmp train-forecaster`'s defaults (since 2026-12-24 with the L1 point head: models of
 an earlier default in MODELS are reused as they are).
 Each cell: point ADE / point FDE [m] · minADE_20 [m] · the standard KDE-NLL [nats] at 10-60 s
@@ -19,7 +20,7 @@ setting is a shipped config's; the test split is scored once per model.
     experiments/forecaster_table.py [BUILD_DIR] [OUT_DIR] [--write-docs]
 (default build, out/forecaster_table; NEMO: a trained ATC NeMo map of configs/atc/nemo.yaml,
 else trained into OUT_DIR (about 15 min of CPU); MODELS: a folder with mlp_s0.lhmpf,
-mix_nemo_s0.lhmpf, mix_nemo_k10_s0.lhmpf, mix_cliff_s0.lhmpf, mix_zero_s0.lhmpf and
+mix_nemo_s0.lhmpf, mix_nemo_k10_s0.lhmpf, mix_nemo_k10_s1.lhmpf, mix_cliff_s0.lhmpf, mix_zero_s0.lhmpf and
 cliff_{all,even,odd}.yaml to reuse,
 else they are trained there (experiments/forecaster_atc.py's commands); THREADS, default 2.)
 --write-docs splices the product's table into docs/results/predictor.md (`unified-table`
@@ -61,13 +62,12 @@ def main():
                     "--out", nemo, "--quiet"])
     forecaster_atc.cliff_fold_maps(lhmp, train, models)
     cliff = f"{models}/cliff_all.yaml"
-    shared = ["--config", FC, "--scale-bounds", "-60", "80", "-40", "20", "--threads", threads,
-              "--seed", "0"]
+    shared = ["--config", FC, "--scale-bounds", "-60", "80", "-40", "20", "--threads", threads]
 
-    def fit(model, *args):
+    def fit(model, *args, seed=0):
         if not os.path.isfile(f"{models}/{model}"):
-            common.run([lhmp, "train-forecaster", *args, "--data", *train, *shared,
-                        "--out", f"{models}/{model}", "--quiet"])
+            common.run([lhmp, "train-forecaster", *args, "--data", *train, *shared, "--seed",
+                        str(seed), "--out", f"{models}/{model}", "--quiet"])
         return f"{models}/{model}"
 
     mlp = fit("mlp_s0.lhmpf", "--kind", "mlp")
@@ -76,6 +76,7 @@ def main():
     mix_nemo = fit("mix_nemo_s0.lhmpf", "--map", nemo)
     mix_zero = fit("mix_zero_s0.lhmpf", "--zero-map-inputs")
     mix_nemo_k10 = fit("mix_nemo_k10_s0.lhmpf", "--map", nemo, "--modes", "10")
+    mix_nemo_k10_s1 = fit("mix_nemo_k10_s1.lhmpf", "--map", nemo, "--modes", "10", seed=1)
 
     # (label, config, lhmp predict arguments, deterministic)
     rows = [
@@ -95,8 +96,9 @@ def main():
          ["--predictor", "forecaster", "--forecaster", mix_zero], False),
         ("pool + NeMo (lhmp_pool.yaml: 5 mixture draws, 15 sampler rollouts)", POOL,
          ["--map", nemo, "--forecaster", mix_nemo], False),
-        ("mixture + NeMo, K = 10, spreads × 0.45 (lhmp_calibrated.yaml)", CALIBRATED,
-         ["--map", nemo, "--forecaster", mix_nemo_k10], False),
+        ("mixture + NeMo, K = 10, seeds 0 + 1, spreads × 0.35 (i/H)^−0.3 (lhmp_calibrated.yaml)",
+         CALIBRATED, ["--map", nemo, "--forecaster", mix_nemo_k10, "--forecaster",
+                      mix_nemo_k10_s1], False),
     ]
     results = {}
     for i, (label, cfg, args, det) in enumerate(rows):

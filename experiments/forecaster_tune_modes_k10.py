@@ -4,8 +4,9 @@ that keep configs/atc/lhmp_calibrated.yaml from the issues' ATC goals at 10 s? V
 the split, map and scoring of experiments/forecaster_tune_modes.py (ATC *_train files, id % 7 != 0
 train, id % 7 == 0 score; the NeMo validation map; seed 0, 2 threads, configs/atc/lhmp.yaml's
 grid, the ATC bounds; today's defaults otherwise), each model scored twice: with
-configs/atc/forecaster.yaml (spreads as trained) and with configs/atc/lhmp_calibrated.yaml (its
-spread scale 0.55). No test split is read (common.tuning refuses one).
+configs/atc/forecaster.yaml (spreads as trained) and with configs/atc/lhmp_calibrated.yaml as it
+was then (its spread scale 0.55, no exponent: written into OUT_DIR/x0.55.yaml, since the config's
+temperature has changed). No test split is read (common.tuning refuses one).
 
 The rule, fixed before any of its numbers existed (00:25 UTC, 2026-12-25): the admissibility of
 experiments/forecaster_tune_modes.py against today's K = 6 (KDE-NLL at no horizon more than 0.05
@@ -39,7 +40,16 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from experiments import common  # noqa: E402
 
-CONFIGS = {"as_trained": "configs/atc/forecaster.yaml", "x0.55": "configs/atc/lhmp_calibrated.yaml"}
+CONFIGS = {"as_trained": "configs/atc/forecaster.yaml", "x0.55": None}  # None: x0_55_config
+
+
+def x0_55_config(out):
+    """configs/atc/lhmp_calibrated.yaml as this study scored it: spread_scale 0.55, no exponent."""
+    path = f"{out}/x0.55.yaml"
+    with open(os.path.join(common.ROOT, "configs/atc/lhmp_calibrated.yaml")) as f:
+        text = common.set_key(f.read(), "forecaster.spread_scale", 0.55)
+    common.atomic_write(path, common.set_key(text, "forecaster.spread_exponent", None))
+    return path
 
 
 def row(js):
@@ -70,6 +80,7 @@ def main():
                  "--out", model]))
         times[k] = common.load_json(timing) if os.path.isfile(timing) else None
         for name, cfg in CONFIGS.items():
+            cfg = cfg or x0_55_config(out)
             js = f"{out}/val_k{k}_{name}.json"
             if not os.path.isfile(js):
                 common.run([lhmp, "predict", "--predictor", "forecaster", "--forecaster", model,

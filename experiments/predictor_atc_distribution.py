@@ -3,7 +3,7 @@
 configs (issue #35): k = 20 for every predictor, free space and with the walls, no
 --context-data.
 
-    experiments/predictor_atc_distribution.py LHMP NEMO_MAP OUT_DIR [FORECASTER [CALIBRATED]]
+    experiments/predictor_atc_distribution.py LHMP NEMO_MAP OUT_DIR [FORECASTER [CALIBRATED ...]]
 
 NEMO_MAP: the NeMo map of configs/atc/nemo.yaml on every ATC training person (`lhmp train --config
 configs/atc/nemo.yaml --data .../*_train.csv.gz --out nemo_atc.nemo`). Runs, all on the *_test files:
@@ -19,9 +19,11 @@ configs/atc/nemo.yaml --data .../*_train.csv.gz --out nemo_atc.nemo`). Runs, all
                  training persons)   --map NEMO_MAP --forecaster FORECASTER
                  --config configs/atc/lhmp_pool.yaml, free space and with the walls
   calibrated, calibrated_occ (with FORECASTER)   --map NEMO_MAP --forecaster CALIBRATED
-                 --config configs/atc/lhmp_calibrated.yaml (the forecaster alone, spreads x 0.45;
-                 CALIBRATED: its model, the mixture of ten modes since 2026-12-25, trained as
-                 FORECASTER with --modes 10; default FORECASTER)
+                 [--forecaster CALIBRATED2 ...] --config configs/atc/lhmp_calibrated.yaml (the
+                 forecaster alone, spreads x 0.35 (i / H)^-0.3 since 2026-12-25; CALIBRATED: its
+                 model, the mixture of ten modes, trained as FORECASTER with --modes 10, default
+                 FORECASTER; more model files after it make the served ensemble: the config's
+                 two K = 10 models of seeds 0 and 1)
 
 then `lhmp predict-plot --metric kde_coverage_50|kde_coverage_90` of nemo, cvm_noisy, cvm_raw,
 pool and calibrated (the calibration curves), and the KDE pictures: one test window, the one whose NeMo KDE-NLL at
@@ -72,8 +74,9 @@ def main():
     if len(sys.argv) > 4:
         runs["pool"] = ["--map", nemo_map, "--forecaster", os.path.abspath(sys.argv[4]),
                         "--config", POOL_YAML]
-        calibrated = sys.argv[5] if len(sys.argv) > 5 else sys.argv[4]
-        runs["calibrated"] = ["--map", nemo_map, "--forecaster", os.path.abspath(calibrated),
+        calibrated = sys.argv[5:] or sys.argv[4:5]
+        runs["calibrated"] = ["--map", nemo_map,
+                              *[a for m in calibrated for a in ("--forecaster", os.path.abspath(m))],
                               "--config", CALIBRATED_YAML]
     for name in [n for n in ("nemo", "cvm_det", "cvm_det_cols", "pool", "calibrated")
                  if n in runs]:

@@ -97,6 +97,12 @@ EXPONENTS=1, the two-member ensemble alone is also a candidate at spread_scale c
 0.45 with beta in 0.1, 0.2, 0.3, under the same conditions and the same choice among all
 candidates. If one is chosen, configs/atc/lhmp_calibrated.yaml takes its c and beta and says it is
 served with two K = 10 models of seeds 0 and 1.
+Chose (2026-12-25, the second ensemble run): the two-seed K = 10 ensemble alone at scale 0.35,
+beta 0.3, the only candidate of all to meet every cell (KDE-NLL 1.50 / 2.08 / 2.33 / 2.31 / 2.52 /
+2.66 nats below the better noisy CVM, minADE20 0.78 / 0.61 / 0.52 / 0.49 / 0.47 / 0.47x, 50 %
+regions 0.57 / 0.59 / 0.58 / 0.55 / 0.55 / 0.57, 90 % 0.82 / 0.85 / 0.84 / 0.83 / 0.85 / 0.88), J
+0.818; next, 1 cell each (the 10 s KDE-NLL): 0.35 with beta 0.2 (J 0.803) and 0.4 with 0.2
+(0.811). configs/atc/lhmp_calibrated.yaml: spread_scale 0.35, spread_exponent 0.3, two models.
 
 Usage:
   LHMP=build/apps/lhmp OUT=out/predictor_tune_spread NEMO=PATH.nemo FORECASTER=PATH.lhmpf \

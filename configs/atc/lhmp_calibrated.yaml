@@ -1,10 +1,12 @@
 # lhmp predict on ATC (1 Hz): the calibrated distribution of futures (issue #35, "Calibration";
 # docs/predictor.md, "The forecaster in a predict config"): the k = 20 rollouts are independent
-# draws of the map-conditioned mixture forecaster of ten modes (`lhmp train-forecaster --map M
-# --modes 10`, its other defaults: Gaussian modes and the L1 point head; docs/forecaster.md; since
-# 2026-12-25, the K = 6 default's model before) served with every spread multiplied by
-# forecaster.spread_scale = 0.45 (a temperature: its draws, per-step NLL and modes alike); the
-# point forecast is the forecaster's own (point_prediction: model).
+# draws of an equal-weight ensemble of two map-conditioned mixture forecasters of ten modes
+# (`lhmp train-forecaster --map M --modes 10 --seed 0` and `--seed 1`, their other defaults:
+# Gaussian modes and the L1 point head; docs/forecaster.md; one model until 2026-12-25, the K = 6
+# default's before that; each draw from a uniformly picked member) served with the spread of step
+# i of H = 60 multiplied by forecaster.spread_scale (i / H)^-spread_exponent = 0.35 (i / 60)^-0.3
+# (a temperature: 0.35 at 60 s, 0.60 at 10 s; the draws, per-step NLL and modes alike); the point
+# forecast is the members' mean point forecast (point_prediction: model).
 # Chosen by experiments/predictor_tune_spread.py on validation persons of the *training*
 # recordings (ids divisible by 7 of the *_train files; the NeMo map of configs/atc/nemo.yaml and
 # the forecaster trained on the other persons), with the issue's ATC distribution goals as
@@ -25,13 +27,18 @@
 # J 0.830 against 0.842 at 0.55 (also 2 cells): this config's scale since then (0.55 before).
 # Two-seed ensembles of the K = 10 model (--forecaster A --forecaster B) at 0.45 / 0.5 / 0.55 as
 # candidates too (2026-12-25): lower J (0.797-0.811) but 3-4 cells (their 50 % regions over-cover
-# at 60 s): not chosen.
+# at 60 s): not chosen. Then the ensemble at 0.35 / 0.4 / 0.45 x a per-horizon exponent 0.1 / 0.2
+# / 0.3 (2026-12-25, amended in before its run): at 0.35 with exponent 0.3 it met all 24 cells
+# (the only candidate to; KDE-NLL 1.50-2.66 below the better noisy CVM, minADE20 0.47-0.78x, 50 %
+# regions 55-59 %, 90 % 82-88 %), J 0.818: this config's settings since then.
 # The sampler sections below are configs/atc/lhmp.yaml's (unused by the forecaster);
 # --predictor cvm with this config is that file's deterministic constant velocity.
-# The model is not part of the config: give it on the command line,
-#   lhmp predict --map NEMO.nemo --forecaster F.lhmpf --config configs/atc/lhmp_calibrated.yaml --data ...
-# where F.lhmpf was trained with --map NEMO.nemo --modes 10 (the map check compares content
-# hashes; a model of another K is served too, with the spread scale chosen for ten modes).
+# The models are not part of the config: give both on the command line,
+#   lhmp predict --map NEMO.nemo --forecaster F0.lhmpf --forecaster F1.lhmpf \
+#     --config configs/atc/lhmp_calibrated.yaml --data ...
+# where F0 / F1.lhmpf were trained with --map NEMO.nemo --modes 10 --seed 0 / 1 (the map check
+# compares content hashes; one model, or a model of another K, is served too, with the
+# temperature chosen for the two-seed ensemble of ten modes).
 predictor:
   type: forecaster
   dt_s: 1.0
@@ -83,4 +90,5 @@ cvm:
   velocity_sigma_steps: 0.75
   start_velocity: displacements
 forecaster:
-  spread_scale: 0.45
+  spread_scale: 0.35
+  spread_exponent: 0.3

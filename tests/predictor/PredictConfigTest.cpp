@@ -33,14 +33,16 @@ TEST(PredictConfig, AtcPoolIsTheAtcSamplerWithTheChosenPool) {
 
 TEST(PredictConfig, AtcCalibratedIsTheAtcConfigWithTheTemperedForecaster) {
   // configs/atc/lhmp_calibrated.yaml: configs/atc/lhmp.yaml's sections with predictor.type
-  // forecaster, the forecaster's own point forecast and the spread scale chosen on validation
-  // persons (experiments/predictor_tune_spread.py); the model is given on the command line.
+  // forecaster, the forecaster's own point forecast and the spread scale and exponent chosen on
+  // validation persons (experiments/predictor_tune_spread.py); the models are given on the
+  // command line.
   const auto cal =
       loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp_calibrated.yaml");
   EXPECT_NO_THROW(cal.validate());
   EXPECT_EQ(cal.type, PredictorType::kForecaster);
   EXPECT_EQ(cal.evaluation.point_prediction, PointPrediction::kModel);
-  EXPECT_DOUBLE_EQ(cal.forecaster.spread_scale, 0.45);
+  EXPECT_DOUBLE_EQ(cal.forecaster.spread_scale, 0.35);
+  EXPECT_DOUBLE_EQ(cal.forecaster.spread_exponent, 0.3);
   EXPECT_TRUE(cal.forecaster.model.empty());
   auto atc = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp.yaml");
   atc.type = cal.type;
