@@ -76,7 +76,7 @@ against 0.842 at 0.55 (2 cells too); six candidates left 2 cells. beta > 0 widen
 spread as meant (scale 0.5, beta 0.2: 10 s KDE-NLL 1.54 below, 90 % region 0.83) but costs the 10 s
 minADE20 (0.84x) and, at 0.3, the 50 % regions. configs/atc/lhmp_calibrated.yaml's scale is 0.45.
 
-Amended at 04:38 UTC on 2026-12-25, before any run of this: with FORECASTER2_LABEL k10 and
+Amended at 04:37 UTC on 2026-12-25, before any run of this: with FORECASTER2_LABEL k10 and
 ENSEMBLE2 a second K = 10 model (the same training as FORECASTER2 with --seed 1), the two-member
 ensemble (`lhmp predict --forecaster FORECASTER2 --forecaster ENSEMBLE2`: each rollout a draw of a
 uniformly picked member, the point the members' mean) alone is also a candidate at spread_scale c
@@ -123,7 +123,7 @@ NEMO = common.env("NEMO", os.path.join(OUT, "nemo_val.nemo"))
 FORECASTER = common.env("FORECASTER", os.path.join(OUT, "forecaster_val.lhmpf"))
 FORECASTER2 = os.environ.get("FORECASTER2")  # a second density's model (optional)
 FORECASTER2_LABEL = os.environ.get("FORECASTER2_LABEL", "correlated")
-ENSEMBLE2 = os.environ.get("ENSEMBLE2")  # the amendment of 04:38 UTC, 2026-12-25
+ENSEMBLE2 = os.environ.get("ENSEMBLE2")  # the amendment of 04:37 UTC, 2026-12-25
 ENSEMBLE_SCALES = [0.45, 0.5, 0.55]
 ENSEMBLE_EXPONENT_SCALES = [0.35, 0.4, 0.45]  # the amendment of 04:40 UTC, 2026-12-25
 ENSEMBLE_EXPONENTS = [0.1, 0.2, 0.3]
