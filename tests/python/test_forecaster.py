@@ -153,31 +153,22 @@ def test_python_trains_the_cli_model(models, cli):
         got = (d / f"py_mix_{name}.lhmpf").read_bytes()
         assert got == (d / f"cli_mix_{name}.lhmpf").read_bytes(), name
         assert got != (d / "py_mix.lhmpf").read_bytes(), name
-    with pytest.raises(lhmp.InvalidArgument, match=r"^point_head_weight: the model has no point"):
-        lhmp.train_forecaster(str(ATC_TRAIN), kind="mlp", config=str(ATC_CONFIG),
-                              scale_bounds=BOUNDS, epochs=1, threads=2, point_head_weight=3)
-    with pytest.raises(lhmp.InvalidArgument, match=r"^weight_decay = -1"):
-        lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
-                              scale_bounds=BOUNDS, epochs=1, threads=2, weight_decay=-1)
-    with pytest.raises(lhmp.InvalidArgument,
-                       match=r"^lr_schedule = 'step'; must be one of: constant, cosine$"):
-        lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
-                              scale_bounds=BOUNDS, epochs=1, threads=2, lr_schedule="step")
-    with pytest.raises(lhmp.InvalidArgument, match=r"^hidden_layers = 17"):
-        lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
-                              scale_bounds=BOUNDS, epochs=1, threads=2, hidden_layers=17)
-    with pytest.raises(lhmp.InvalidArgument, match=r"^target = 'ego'; must be one of: last, cv$"):
-        lhmp.train_forecaster(str(ATC_TRAIN), kind="mlp", config=str(ATC_CONFIG),
-                              scale_bounds=BOUNDS, epochs=1, threads=2, target="ego")
+    # Refusals of the training options, each with its own argument's name and rule.
+    for kwargs, message in (
+            (dict(kind="mlp", point_head_weight=3), r"^point_head_weight: the model has no point"),
+            (dict(map=models["cliff"], weight_decay=-1), r"^weight_decay = -1"),
+            (dict(map=models["cliff"], lr_schedule="step"),
+             r"^lr_schedule = 'step'; must be one of: constant, cosine$"),
+            (dict(map=models["cliff"], hidden_layers=17), r"^hidden_layers = 17"),
+            (dict(kind="mlp", target="ego"), r"^target = 'ego'; must be one of: last, cv$"),
+            (dict(map=models["cliff"], min_steps=-1), r"^min_steps = -1"),
+            (dict(map=models["cliff"], frame="ego"),
+             r"^frame = 'ego'; must be one of: world, heading$")):
+        with pytest.raises(lhmp.InvalidArgument, match=message):
+            lhmp.train_forecaster(str(ATC_TRAIN), config=str(ATC_CONFIG), scale_bounds=BOUNDS,
+                                  epochs=1, threads=2, **kwargs)
     assert lhmp.load_forecaster(str(d / "py_mix_cvt.lhmpf")).header["target"] == "cv"
     assert lhmp.load_forecaster(str(d / "py_mix.lhmpf")).header["target"] == "last"
-    with pytest.raises(lhmp.InvalidArgument, match=r"^min_steps = -1"):
-        lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
-                              scale_bounds=BOUNDS, epochs=1, threads=2, min_steps=-1)
-    with pytest.raises(lhmp.InvalidArgument,
-                       match=r"^frame = 'ego'; must be one of: world, heading$"):
-        lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
-                              scale_bounds=BOUNDS, epochs=1, threads=2, frame="ego")
     # The point head is the mixture's default; point_head=False is the CLI's --no-point-head.
     assert models["py_mix"].forecaster.header["point_head"] is True
     lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
