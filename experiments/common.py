@@ -437,6 +437,16 @@ def mean(xs):
     return sum(xs) / len(xs) if xs else None
 
 
+def scene_pooled(res, name, key, idx, scenes, seeds):
+    """The window-weighted mean of res[scene][f"{name}_seed{seed}"][key][idx] over the scenes
+    (weights: that entry's "n"[idx]), then the mean over the seeds."""
+    vals = []
+    for seed in seeds:
+        rows = [res[s][f"{name}_seed{seed}"] for s in scenes]
+        vals.append(sum(r[key][idx] * r["n"][idx] for r in rows) / sum(r["n"][idx] for r in rows))
+    return mean(vals)
+
+
 # --- the paired statistics -----------------------------------------------------------------------
 
 def _betacf(a, b, x):

@@ -97,12 +97,9 @@ def run_scene(lhmp, out, steps, scene):
     return res
 
 
-def pooled(res, variant, key, idx):
-    vals = []
-    for seed in SEEDS:
-        rs = [res[s][f"{variant}_seed{seed}"] for s in SCENES]
-        vals.append(sum(r[key][idx] * r["n"][idx] for r in rs) / sum(r["n"][idx] for r in rs))
-    return common.mean(vals)
+def pooled(res, name, key, idx):
+    """The window-weighted mean of KEY at horizon index IDX over SCENES, mean over SEEDS."""
+    return common.scene_pooled(res, name, key, idx, SCENES, SEEDS)
 
 
 def main():

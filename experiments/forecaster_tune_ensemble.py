@@ -41,17 +41,9 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from experiments import common  # noqa: E402
+from experiments.forecaster_tune_schedule import scores  # noqa: E402
 
 SCENES = ("biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "students003")
-
-
-def scores(js):
-    hs = common.load_json(js)["horizons"]
-    return {"n": [h["n"] for h in hs], "horizons_s": [h["horizon_s"] for h in hs],
-            "ade": [h["by_point_prediction"]["model"]["ade_mean"]
-                    if "model" in h.get("by_point_prediction", {}) else h["ade_mean"] for h in hs],
-            "kde_nll": [h.get("kde_nll_mean") for h in hs],
-            "min_ade": [h.get("ade_min_k") for h in hs]}
 
 
 def predict(lhmp, js, models, args):

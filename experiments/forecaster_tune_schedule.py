@@ -88,13 +88,9 @@ def seed_mean(res, name, key, seeds=SEEDS):
     return [common.mean(v) for v in zip(*[res[f"{name}_seed{s}"][key] for s in seeds])]
 
 
-def pooled(small, name, key, idx):
-    """The window-weighted mean of KEY at horizon index IDX over the scenes, mean over the seeds."""
-    vals = []
-    for seed in SEEDS:
-        rows = [small[s][f"{name}_seed{seed}"] for s in SCENES]
-        vals.append(sum(r[key][idx] * r["n"][idx] for r in rows) / sum(r["n"][idx] for r in rows))
-    return common.mean(vals)
+def pooled(res, name, key, idx):
+    """The window-weighted mean of KEY at horizon index IDX over SCENES, mean over SEEDS."""
+    return common.scene_pooled(res, name, key, idx, SCENES, SEEDS)
 
 
 def run_candidates(lhmp, out, candidates, mlp_small=False):

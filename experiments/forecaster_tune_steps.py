@@ -87,13 +87,8 @@ def run_scene(lhmp, out, scene):
 
 
 def pooled(res, name, key, idx):
-    """The window-weighted mean of KEY at horizon index IDX over the scenes, mean over the seeds."""
-    vals = []
-    for seed in SEEDS:
-        n = sum(res[s][f"{name}_seed{seed}"]["n"][idx] for s in SCENES)
-        vals.append(sum(res[s][f"{name}_seed{seed}"][key][idx] * res[s][f"{name}_seed{seed}"]["n"][idx]
-                        for s in SCENES) / n)
-    return common.mean(vals)
+    """The window-weighted mean of KEY at horizon index IDX over SCENES, mean over SEEDS."""
+    return common.scene_pooled(res, name, key, idx, SCENES, SEEDS)
 
 
 def main():
