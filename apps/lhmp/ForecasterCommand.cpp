@@ -38,6 +38,7 @@ struct TrainForecasterArgs {
   std::string map_path;                            // "": setMixtureDefaults' (cv)
   std::string frame;                               // "": world
   std::string target;                              // "": last
+  std::string position;                            // "": absolute
   bool point_head = false, no_point_head = false;  // the mixture's default: a point head
   std::string config_path;
   std::string out;
@@ -87,6 +88,7 @@ void run(const TrainForecasterArgs& a) {
   }
   if (!a.frame.empty()) predictor::checkForecasterFrame(a.frame, "--frame");
   if (!a.target.empty()) predictor::checkForecasterTarget(a.target, "--target");
+  if (!a.position.empty()) predictor::checkForecasterPosition(a.position, "--position");
   if ((a.point_head || a.no_point_head) && kind == "mlp")
     throw InvalidArgument(std::string(a.point_head ? "--point-head" : "--no-point-head") +
                           ": the map-free MLP (--kind mlp) is a point forecaster");
@@ -104,6 +106,7 @@ void run(const TrainForecasterArgs& a) {
   h.kind = kind;
   if (!a.frame.empty()) h.frame = a.frame;
   if (!a.target.empty()) h.target = a.target;
+  if (!a.position.empty()) h.position = a.position;
   // The grid, window and horizon: from the predict config, or derived from the data.
   if (!a.config_path.empty()) {
     const auto cfg = predictor::loadPredictConfig(a.config_path);
@@ -198,8 +201,9 @@ void run(const TrainForecasterArgs& a) {
   info() << "train-forecaster: " << data.trajectories.size() << " trajectories from "
          << a.data.files.size() << " file(s); " << kind
          << (h.heading_frame() ? " (heading frame)" : "")
-         << (h.cv_target() ? " (offsets from the constant velocity)" : "") << ", MLP "
-         << t.hidden_layers << " x " << t.hidden_width << ", " << t.epochs << " epochs"
+         << (h.cv_target() ? " (offsets from the constant velocity)" : "")
+         << (h.position_input() ? "" : " (no position input)") << ", MLP " << t.hidden_layers
+         << " x " << t.hidden_width << ", " << t.epochs << " epochs"
          << (t.min_steps > 0 ? " (more where fewer give under " + std::to_string(t.min_steps) +
                                    " optimiser steps)"
                              : std::string())
@@ -468,6 +472,11 @@ void addForecasterCommand(CLI::App& app) {
                   "position) | cv (the constant-velocity extrapolation of the last observed step: "
                   "the network learns the deviation from it; either kind)")
       ->each([](const std::string& v) { predictor::checkForecasterTarget(v, "--target"); });
+  cmd->add_option("--position", args->position,
+                  "Whether the last observed position is an input: absolute (default: scaled to "
+                  "[-1, 1] by --scale-bounds) | none (held at 0: the network knows the place only "
+                  "through the map's answers; either kind)")
+      ->each([](const std::string& v) { predictor::checkForecasterPosition(v, "--position"); });
   cmd->add_flag("--point-head", args->point_head,
                 "Mixture (the default): an auxiliary point head, H offsets trained by the L1 loss "
                 "beside the NLL, served as the point forecast (point_prediction: model)");

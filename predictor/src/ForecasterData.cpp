@@ -100,6 +100,11 @@ void checkForecasterTarget(const std::string& name, const std::string& key) {
     throw InvalidArgument(key + " = '" + name + "'; must be one of: last, cv");
 }
 
+void checkForecasterPosition(const std::string& name, const std::string& key) {
+  if (name != "absolute" && name != "none")
+    throw InvalidArgument(key + " = '" + name + "'; must be one of: absolute, none");
+}
+
 Eigen::Vector2d forecasterCvStep(const ForecasterHeader& h, const TrajectoryPoint* obs) {
   if (!h.cv_target()) return Eigen::Vector2d::Zero();
   const TrajectoryPoint& a = obs[h.observe_points - 2];
@@ -127,8 +132,9 @@ void forecasterInput(const ForecasterHeader& h, const TrajectoryPoint* obs, floa
   const int m = h.observe_points;
   const TrajectoryPoint& last = obs[m - 1];
   const double wx = h.bounds.x_max - h.bounds.x_min, wy = h.bounds.y_max - h.bounds.y_min;
-  out[0] = static_cast<float>(2.0 * (last.x_m - h.bounds.x_min) / wx - 1.0);
-  out[1] = static_cast<float>(2.0 * (last.y_m - h.bounds.y_min) / wy - 1.0);
+  const bool pos = h.position_input();  // position none: the two inputs stay 0
+  out[0] = pos ? static_cast<float>(2.0 * (last.x_m - h.bounds.x_min) / wx - 1.0) : 0.f;
+  out[1] = pos ? static_cast<float>(2.0 * (last.y_m - h.bounds.y_min) / wy - 1.0) : 0.f;
   const double phi = forecasterFrameAngle(h, obs);
   const double c = std::cos(phi), s = std::sin(phi);  // R(−φ): (c x + s y, −s x + c y)
   for (int i = 1; i < m; ++i) {

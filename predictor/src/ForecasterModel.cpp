@@ -61,6 +61,7 @@ Json headerJson(const ForecasterHeader& h) {
   if (h.mixture() && h.map_path != "cv") j["map_path"] = h.map_path;
   if (h.frame != "world") j["frame"] = h.frame;
   if (h.target != "last") j["target"] = h.target;
+  if (h.position != "absolute") j["position"] = h.position;
   return j;
 }
 
@@ -189,6 +190,11 @@ ForecasterHeader parseHeader(const Json& j, const std::string& path) {
     h.target = field<std::string>(j, "target", path);
     if (h.target != "last" && h.target != "cv")
       bad(path, 3, "field 'target' = '" + h.target + "'; must be one of: last, cv");
+  }
+  if (j.contains("position")) {
+    h.position = field<std::string>(j, "position", path);
+    if (h.position != "absolute" && h.position != "none")
+      bad(path, 3, "field 'position' = '" + h.position + "'; must be one of: absolute, none");
   }
   h.dt_s = field<double>(j, "dt_s", path);
   if (!(h.dt_s > 0) || !std::isfinite(h.dt_s))

@@ -155,6 +155,7 @@ ForecasterModel trainForecaster(ForecasterHeader header,
   if (mixture) checkMapPath(header.map_path, "forecaster.map_path");
   checkForecasterFrame(header.frame, "forecaster.frame");
   checkForecasterTarget(header.target, "forecaster.target");
+  checkForecasterPosition(header.position, "forecaster.position");
   const ForecasterDensity density =
       mixture ? parseForecasterDensity(header.density, "forecaster.density")
               : ForecasterDensity::kGaussian;

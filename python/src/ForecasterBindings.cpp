@@ -51,6 +51,7 @@ std::string reprOf(const ForecasterHandle& f) {
   }
   if (h.heading_frame()) s << " frame=heading";
   if (h.cv_target()) s << " target=cv";
+  if (!h.position_input()) s << " position=none";
   s << " params=" << f.model->params.size();
   if (!f.path.empty()) s << " path='" << f.path << "'";
   s << ">";
@@ -110,7 +111,8 @@ ForecasterTrainOutcome trainForecaster(
     const std::optional<std::string>& map_path, const std::optional<std::string>& frame,
     std::optional<int> min_steps, const std::optional<std::string>& lr_schedule,
     std::optional<int> hidden_layers, std::optional<double> weight_decay,
-    std::optional<double> point_head_weight, const std::optional<std::string>& target) {
+    std::optional<double> point_head_weight, const std::optional<std::string>& target,
+    const std::optional<std::string>& position) {
   // The CLI's checks, in its order and with its messages (the argument names of Python).
   const std::string kind = kind_arg.value_or("mixture");
   if (kind != "mlp" && kind != "mixture")
@@ -127,6 +129,7 @@ ForecasterTrainOutcome trainForecaster(
   }
   if (frame) predictor::checkForecasterFrame(*frame, "frame");
   if (target) predictor::checkForecasterTarget(*target, "target");
+  if (position) predictor::checkForecasterPosition(*position, "position");
   const bool with_map = !map_arg.is_none();
   if (kind == "mlp" && (with_map || fold_maps || zero_map))
     throw InvalidArgument(
@@ -165,6 +168,7 @@ ForecasterTrainOutcome trainForecaster(
   h.kind = kind;
   if (frame) h.frame = *frame;
   if (target) h.target = *target;
+  if (position) h.position = *position;
   if (!config.is_none()) {
     const auto cfg = predictConfigOf(config);
     h.dt_s = cfg.predictor.dt_s;
@@ -271,6 +275,7 @@ py::dict headerDict(const predictor::ForecasterHeader& h) {
   d["map_path"] = h.map_path;
   d["frame"] = h.frame;
   d["target"] = h.target;
+  d["position"] = h.position;
   return d;
 }
 
@@ -428,7 +433,7 @@ void bindForecaster(py::module_& m) {
         py::arg("frame") = py::none(), py::arg("min_steps") = py::none(),
         py::arg("lr_schedule") = py::none(), py::arg("hidden_layers") = py::none(),
         py::arg("weight_decay") = py::none(), py::arg("point_head_weight") = py::none(),
-        py::arg("target") = py::none(),
+        py::arg("target") = py::none(), py::arg("position") = py::none(),
         "Trains a learned forecaster as `lhmp train-forecaster` (the same model for the same "
         "settings, seed and threads). data: recording file(s), a read_recordings dict or a list "
         "of tracks; kind: 'mixture' (default, needs map: a Map loaded from its file, or a path) "
@@ -452,7 +457,9 @@ void bindForecaster(py::module_& m) {
         "point_head_weight: the "
         "point head's L1 weight beside the NLL (None: 1, CLI --point-head-weight); target: what "
         "the offsets are measured from, 'last' (None: the default, the last observed position) "
-        "or 'cv' (the constant-velocity extrapolation of the last observed step, CLI --target). "
+        "or 'cv' (the constant-velocity extrapolation of the last observed step, CLI --target); "
+        "position: 'absolute' (None: the last position an input) or 'none' (held at 0: the place "
+        "only through the map, CLI --position). "
         "Returns a "
         "ForecasterTrainResult");
   m.def("trajectory_seed", &predictor::trajectorySeed, py::arg("seed"), py::arg("index"),

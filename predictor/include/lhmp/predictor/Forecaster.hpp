@@ -88,12 +88,19 @@ struct ForecasterHeader {
   /// over its time; the served offsets add v i Δt back: forecasterCvOffsets). Either kind. Files
   /// without the field are last (the models before 2026-12-25); the field is written for cv only.
   std::string target = "last";
+  /// Whether the last observed position is an input: "absolute" (scaled to [−1, 1] by the
+  /// bounds: the peer's) or "none" (the two inputs held at 0: the network knows the place only
+  /// through the map's answers, so that what it learns of people's motion is not tied to the
+  /// recording's coordinates). Either kind. Files without the field are absolute (the models
+  /// before 2026-12-25); the field is written for none only.
+  std::string position = "absolute";
   bool mixture() const { return kind == "mixture"; }
   bool laplace() const { return density == "laplace"; }
   bool correlated() const { return density == "correlated"; }
   bool flow_path() const { return map_path == "flow"; }
   bool heading_frame() const { return frame == "heading"; }
   bool cv_target() const { return target == "cv"; }
+  bool position_input() const { return position != "none"; }
   /// Map features per map time: kMapFeaturesPerPoint (cv) or kFlowMapFeaturesPerPoint (flow).
   int map_features_per_point() const {
     return flow_path() ? kFlowMapFeaturesPerPoint : kMapFeaturesPerPoint;
@@ -146,6 +153,9 @@ void checkForecasterFrame(const std::string& name, const std::string& key);
 
 /// "last" | "cv"; throws InvalidArgument "KEY = 'value'; must be one of: last, cv" otherwise.
 void checkForecasterTarget(const std::string& name, const std::string& key);
+
+/// "absolute" | "none"; throws InvalidArgument "KEY = 'value'; must be one of: absolute, none".
+void checkForecasterPosition(const std::string& name, const std::string& key);
 
 /// The per-step offset of the constant-velocity extrapolation in the model's frame (rotated by
 /// −φ of forecasterFrameAngle): v Δt, v the last observed displacement over its time (0 where

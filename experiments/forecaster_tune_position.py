@@ -1,0 +1,113 @@
+#!/usr/bin/env python3
+"""Whether the forecaster reads the last position itself, or knows the place only through the
+map (issue 40's point-ADE and map goals), chosen on validation. Every model so far has the last
+observed position among its inputs, as the peer has; with it the network can learn where people
+go from the coordinates alone, and the map's answers add little (ATC test: 2.3 % at 60 s against
+the zero-map retraining). `lhmp train-forecaster --position none` holds those two inputs at 0:
+what the network knows of the place comes through the map, and what it learns of motion is not
+tied to the recording's coordinates (fewer inputs to overfit on a small recording). No test split
+is read (common.tuning refuses one).
+
+Validation: the two sides of experiments/forecaster_tune_schedule.py with its folder, maps and
+today's models (ATC: the split, the NeMo validation map, configs/atc/forecaster.yaml, seeds 0 and
+1; the five ETH/UCY training sides, the no-config path, seeds 0 and 1, pooled).
+
+The rule, fixed before any of its numbers existed (05:59 UTC, 2026-12-25):
+  - candidate: `nopos` (--position none), against today's mixture (s0);
+  - eligible: the eligibility of experiments/forecaster_tune_schedule.py (its `verdict`: on ATC
+    the KDE-NLL at no horizon more than 0.05 nats above today's, the mean point-ADE ratio over
+    10 and 20 s at most 1.00, training at most 1.3x; on the small sides the pooled point-ADE
+    ratios at 4.8 and 12 s each at most 1.01 and the pooled KDE-NLL at neither more than 0.10
+    above), and also the mean ATC point-ADE ratio over 30-60 s at most 1.01;
+  - chosen if eligible and either (a) the mean ATC ratio over 30-60 s is at most 0.99 or the
+    mean of the small sides' two pooled ratios is at most 0.97, or (b) both of those means are
+    at most 1.00 and, on ATC validation, the candidate's zero-map retraining (`nopos_zero`:
+    --position none --zero-map-inputs, seeds 0 and 1) is at least 1.05x its point ADE at 60 s
+    (seed means): no worse anywhere, and its knowledge of the place demonstrably comes from the
+    map, which is what makes a model that serves with any map of its kind. A choice becomes the
+    mixture's default (`lhmp train-forecaster --map` and Python where not given, `lhmp
+    calibrate`'s step 7); the MLP keeps the peer's inputs. If not chosen, nothing changes and
+    --position none stays an option.
+Reported beside it, chosen on nothing: today's zero-map retraining (`zero`, seeds 0 and 1) on
+ATC validation, so that both map gains are measured alike, and the small sides' zero-map
+retrainings of both.
+
+Chose (2026-12-25): not yet run; the run follows the commit of this rule.
+
+    experiments/forecaster_tune_position.py [BUILD_DIR] [OUT_DIR]
+(default build, out/forecaster_tune_schedule; LHMP overrides BUILD_DIR's binary; NEMO_MAP the ATC
+validation map). Writes OUT_DIR/position_choice.json.
+"""
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from experiments import common  # noqa: E402
+from experiments.forecaster_tune_schedule import (SCENES, SEEDS, judge, pooled,  # noqa: E402
+                                                  print_atc, run_candidates, seed_mean,
+                                                  train_and_score)
+
+CANDIDATES = {"s0": [], "nopos": ["--position", "none"]}
+ZERO = {"zero": [], "nopos_zero": ["--position", "none"]}
+
+
+def zero_runs(lhmp, out):
+    """The zero-map retrainings of today's mixture and of the candidate, both sides, seeds SEEDS:
+    (atc, small) score dicts (scored with the map given, which a zero-map model does not read)."""
+    _, fit_side, val_side, nemo = common.atc_validation_sides(lhmp, out)
+    shared = ["--config", "configs/atc/lhmp.yaml", "--scale-bounds", "-60", "80", "-40", "20"]
+    atc, small = {}, {s: {} for s in SCENES}
+    for name, extra in ZERO.items():
+        for seed in SEEDS:
+            atc[f"{name}_seed{seed}"] = train_and_score(
+                lhmp, out, f"atc_{name}_seed{seed}",
+                ["--zero-map-inputs", *extra, *fit_side, *shared],
+                [*val_side, "--config", "configs/atc/forecaster.yaml"], seed)
+        for scene in SCENES:
+            data = common.sgan(common.training_persons(scene, f"{out}/data/{scene}.txt"))
+            fit, val = [*data, *common.persons("train")], [*data, *common.persons("test")]
+            for seed in SEEDS:
+                small[scene][f"{name}_seed{seed}"] = train_and_score(
+                    lhmp, out, f"{scene}_{name}_seed{seed}", ["--zero-map-inputs", *extra, *fit],
+                    val, seed)
+    return atc, small
+
+
+def main():
+    common.tuning()
+    lhmp, out = common.entry("out/forecaster_tune_schedule", positional=True)
+    atc, small = run_candidates(lhmp, out, CANDIDATES, mlp_small=False)
+    hz = print_atc(atc, CANDIDATES)
+    small_sum, verdicts, _ = judge(atc, small, CANDIDATES)
+    v = verdicts["nopos"]
+    small_mean = common.mean(v["small_ratios"])
+    long_ = v["atc_mean_ratio_30_60"]
+    eligible = v["eligible"] and long_ <= 1.01
+    zatc, zsmall = zero_runs(lhmp, out)
+    gains = {name: [z / m for z, m in zip(seed_mean(zatc, zname, "ade"), seed_mean(atc, name, "ade"))]
+             for name, zname in (("s0", "zero"), ("nopos", "nopos_zero"))}
+    gain60 = gains["nopos"][-1]
+    a = long_ <= 0.99 or small_mean <= 0.97
+    b = long_ <= 1.00 and small_mean <= 1.00 and gain60 >= 1.05
+    chosen = "nopos" if eligible and (a or b) else None
+    print(f"nopos: ATC 30-60 s ratio {long_:.4f} (<= 1.01 to be eligible), small sides mean ratio "
+          f"{small_mean:.4f}; (a) {a}, (b) {b} (zero-map / with map at 60 s {gain60:.4f}, >= 1.05)"
+          f": {'eligible' if eligible else 'not eligible'}")
+    for name in ("s0", "nopos"):
+        print(f"ATC validation, zero-map retraining / {name} (point ADE, seed means): "
+              + " / ".join(f"{g:.4f}" for g in gains[name]))
+    zsum = {n: [pooled(zsmall, n, "ade", i) for i in range(2)] for n in ZERO}
+    for name, zname in (("s0", "zero"), ("nopos", "nopos_zero")):
+        print(f"small sides pooled {name}: point ADE "
+              + " / ".join(f"{x:.3f}" for x in small_sum[name]["ade"]) + f" m; {zname} "
+              + " / ".join(f"{x:.3f}" for x in zsum[zname]) + " m")
+    common.write_json(f"{out}/position_choice.json", {
+        "chosen": chosen, "eligible": eligible, "clause_a": a, "clause_b": b,
+        "verdicts": verdicts, "small_mean_ratio": small_mean, "map_gains_atc": gains,
+        "atc": atc, "small": small, "small_pooled": small_sum, "zero_atc": zatc,
+        "zero_small": zsmall, "zero_small_pooled": zsum, "horizons_s": hz})
+    print(f"chosen: {chosen or 'nothing (the position stays an input)'}")
+
+
+if __name__ == "__main__":
+    main()
