@@ -92,7 +92,7 @@ if(TARGET lhmp)
 endif()
 # Issue 40: lhmp::nn and the learned forecaster.
 lhmp_add_test(test_nn SOURCES nn/NnTest.cpp LIBS lhmp::nn)
-lhmp_add_test(test_forecaster SOURCES predictor/ForecasterTest.cpp predictor/ForecasterRoutesTest.cpp predictor/ForecasterLaplaceTest.cpp predictor/ForecasterCorrelatedTest.cpp predictor/ForecasterMapPathTest.cpp predictor/ForecasterFrameTest.cpp predictor/ForecasterTargetTest.cpp
+lhmp_add_test(test_forecaster SOURCES predictor/ForecasterTest.cpp predictor/ForecasterRoutesTest.cpp predictor/ForecasterLaplaceTest.cpp predictor/ForecasterCorrelatedTest.cpp predictor/ForecasterMapPathTest.cpp predictor/ForecasterFrameTest.cpp predictor/ForecasterTargetTest.cpp predictor/ForecasterPositionTest.cpp
               LIBS lhmp::predictor lhmp::nn)
 # Issue 40 item 5: the mixture forecaster's modes on Prediction and in the --png-modes picture.
 lhmp_add_test(test_forecaster_modes SOURCES predictor/ForecasterModesTest.cpp

@@ -244,6 +244,8 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
         "--frame = 'ego'; must be one of: world, heading");
   fails("train-forecaster --kind mlp --target origin" + data + " --out " + model,
         "--target = 'origin'; must be one of: last, cv");
+  fails("train-forecaster --kind mlp --position here" + data + " --out " + model,
+        "--position = 'here'; must be one of: absolute, none");
   // An empty name is refused too, not read as the default.
   fails("train-forecaster --zero-map-inputs --target ''" + data + " --out " + model,
         "--target = ''; must be one of: last, cv");
@@ -288,6 +290,9 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
   // The target: last (the default) is not written, cv is.
   EXPECT_THAT(header(" --target last"), ::testing::Not(HasSubstr("target")));
   EXPECT_THAT(header(" --target cv"), HasSubstr("\"target\":\"cv\""));
+  // The position: absolute (the default) is not written, none is.
+  EXPECT_THAT(header(" --position absolute"), ::testing::Not(HasSubstr("position")));
+  EXPECT_THAT(header(" --position none"), HasSubstr("\"position\":\"none\""));
 }
 
 }  // namespace

@@ -145,7 +145,8 @@ def test_python_trains_the_cli_model(models, cli):
              ["--lr-schedule", "cosine", "--hidden-layers", 3]),
             ("wd", dict(weight_decay=0.1), ["--weight-decay", 0.1]),
             ("phw", dict(point_head_weight=3), ["--point-head-weight", 3]),
-            ("cvt", dict(target="cv"), ["--target", "cv"])):
+            ("cvt", dict(target="cv"), ["--target", "cv"]),
+            ("nopos", dict(position="none"), ["--position", "none"])):
         lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"],
                               out=str(d / f"py_mix_{name}.lhmpf"), **PY_SETTINGS, **kwargs)
         cli("train-forecaster", "--data", ATC_TRAIN, "--map", ATC_CLIFF, *SETTINGS, *flags,
@@ -161,6 +162,8 @@ def test_python_trains_the_cli_model(models, cli):
              r"^lr_schedule = 'step'; must be one of: constant, cosine$"),
             (dict(map=models["cliff"], hidden_layers=17), r"^hidden_layers = 17"),
             (dict(kind="mlp", target="ego"), r"^target = 'ego'; must be one of: last, cv$"),
+            (dict(kind="mlp", position="here"),
+             r"^position = 'here'; must be one of: absolute, none$"),
             (dict(map=models["cliff"], min_steps=-1), r"^min_steps = -1"),
             (dict(map=models["cliff"], frame="ego"),
              r"^frame = 'ego'; must be one of: world, heading$")):
@@ -169,6 +172,8 @@ def test_python_trains_the_cli_model(models, cli):
                                   epochs=1, threads=2, **kwargs)
     assert lhmp.load_forecaster(str(d / "py_mix_cvt.lhmpf")).header["target"] == "cv"
     assert lhmp.load_forecaster(str(d / "py_mix.lhmpf")).header["target"] == "last"
+    assert lhmp.load_forecaster(str(d / "py_mix_nopos.lhmpf")).header["position"] == "none"
+    assert lhmp.load_forecaster(str(d / "py_mix.lhmpf")).header["position"] == "absolute"
     # The point head is the mixture's default; point_head=False is the CLI's --no-point-head.
     assert models["py_mix"].forecaster.header["point_head"] is True
     lhmp.train_forecaster(str(ATC_TRAIN), map=models["cliff"], config=str(ATC_CONFIG),
