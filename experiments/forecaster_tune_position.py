@@ -32,7 +32,15 @@ Reported beside it, chosen on nothing: today's zero-map retraining (`zero`, seed
 ATC validation, so that both map gains are measured alike, and the small sides' zero-map
 retrainings of both.
 
-Chose (2026-12-25): not yet run; the run follows the commit of this rule.
+Chose (2026-12-25): nothing; the position stays an input, --position none an option. Not
+eligible: on ATC validation (mean of seeds 0 and 1) nopos's point ADE is 1.067 / 1.130 / 1.144 /
+1.115 / 1.092 / 1.072x today's at 10-60 s (1.292 / 2.463 / 3.449 / 4.760 / 6.157 / 7.493 m) and its
+KDE-NLL 0.25-0.48 nats worse; small sides pooled 0.630 / 1.694 m against 0.627 / 1.621 (1.005 /
+1.045x). Reported, chosen on nothing: without the position the map carries most of what the
+network knows of the place (its zero-map retraining is 1.154-1.196x nopos, 1.161x at 60 s), but
+less than the coordinates themselves; with them the map adds 0.0-2.1 % (zero-map / today's 1.000
+/ 1.000 / 1.008 / 1.010 / 1.013 / 1.021x). On the small sides the zero-map retrainings are ahead of
+both (today's 0.597 / 1.549 m, nopos's 0.615 / 1.664).
 
     experiments/forecaster_tune_position.py [BUILD_DIR] [OUT_DIR]
 (default build, out/forecaster_tune_schedule; LHMP overrides BUILD_DIR's binary; NEMO_MAP the ATC
