@@ -134,9 +134,12 @@ void addBuildCommand(CLI::App& app) {
   cmd->add_option("--config", args->config_path,
                   "Build config (YAML); without it --type cliff builds one static map with the "
                   "defaults");
-  cmd->add_option("--out", args->out,
-                  "Output map: an lhmp-discrete file, a YAML manifest (sequences; one "
-                  "<stem>.<i>.lhmp per interval next to it) or an lhmp-stef file")
+  outputFile(cmd->add_option(
+                 "--out", args->out,
+                 "Output map: an lhmp-discrete file, a YAML manifest (sequences; one "
+                 "<stem>.<i>.lhmp per interval next to it) or an lhmp-stef file; its folder is "
+                 "created if missing"),
+             true)
       ->required();
   args->data.add(*cmd);
   args->run.add(*cmd);

@@ -696,8 +696,11 @@ void addCalibrateCommand(CLI::App& app) {
   args->run.add(*cmd);
   cmd->add_option("--map-type", args->map_type,
                   "nemo (default): lhmp train's no-config rule | cliff: lhmp build --type cliff");
-  cmd->add_option("--out", args->out, "The predictor config (YAML)")->required();
-  cmd->add_option("--json", args->json_path, "Every choice and the config as JSON");
+  outputFile(cmd->add_option("--out", args->out,
+                             "The predictor config (YAML; its folder is created if missing)"),
+             true)
+      ->required();
+  outputFile(cmd->add_option("--json", args->json_path, "Every choice and the config as JSON"));
   cmd->add_flag("--no-forecaster", args->no_forecaster,
                 "Skip step 7 (training the learned forecaster and choosing between the sampler, "
                 "the forecaster and pools of both): the config of the sampler alone");

@@ -1,5 +1,7 @@
 #include "CommonOptions.hpp"
 
+#include <filesystem>
+
 #include "Progress.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -87,6 +89,21 @@ void RunArgs::add(CLI::App& cmd) {
   addChecked(cmd, "--seed", seed, "Random seed (default 42)", Rule::nonNegative());
   addChecked(cmd, "--threads", threads, "Worker threads (default 0 = all cores)",
              Rule::nonNegative().because("0 = all cores"));
+}
+
+CLI::Option* outputFile(CLI::Option* option, bool creates_directory) {
+  const std::string flag = option->get_name();
+  return option->each([flag, creates_directory](const std::string& v) {
+    namespace fs = std::filesystem;
+    const fs::path p(v);
+    std::error_code ec;
+    if (fs::is_directory(p, ec))
+      throw InvalidArgument(flag + " = '" + v + "'; is a directory, not a file");
+    const fs::path dir = p.parent_path();
+    if (!creates_directory && !dir.empty() && !fs::is_directory(dir, ec))
+      throw InvalidArgument(flag + " = '" + v + "'; its directory '" + dir.string() +
+                            "' does not exist");
+  });
 }
 
 void addCommonFlags(CLI::App& app) {

@@ -51,6 +51,13 @@ struct RunArgs {
   void add(CLI::App& cmd);
 };
 
+/// Refuses, while parsing, an output file that cannot be written, before any work is done: an
+/// existing directory, or a file in a directory that does not exist. Throws InvalidArgument
+/// "--flag = 'path'; is a directory, not a file" / "...; its directory 'D' does not exist" (the
+/// shape of every option error); with `creates_directory` (commands that create the folder, such
+/// as build and calibrate) only the first. Returns `option`, for chaining (->required()).
+CLI::Option* outputFile(CLI::Option* option, bool creates_directory = false);
+
 /// Adds --quiet (no progress and no informational messages on stderr; errors and results still
 /// show) to `app` and to every subcommand added so far. Call after all subcommands are added.
 void addCommonFlags(CLI::App& app);

@@ -65,7 +65,7 @@ void addCompareNllCommand(CLI::App& app) {
   cmd->add_option("OURS", *ours, "Per-sample CSV of our method (eval-nll --per-sample)")
       ->required();
   cmd->add_option("BASELINE", *base, "Per-sample CSV of the baseline")->required();
-  cmd->add_option("--json", *json, "Output JSON")->required();
+  outputFile(cmd->add_option("--json", *json, "Output JSON"))->required();
   cmd->callback([=] {
     const auto a = readPerSample(*ours);
     const auto b = readPerSample(*base);

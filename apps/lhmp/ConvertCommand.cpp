@@ -23,7 +23,7 @@ void addConvertCommand(CLI::App& app) {
   cmd->add_option("--map", a->in, "Input map file")->required();
   cmd->add_option("--map-format", a->in_format, "Input format (default: detect from the file)");
   cmd->add_option("--to", a->to, "Output format")->required();
-  cmd->add_option("--out", a->out, "Output file (written atomically)")->required();
+  outputFile(cmd->add_option("--out", a->out, "Output file (written atomically)"))->required();
   cmd->callback([a] {
     std::string fmt = a->in_format;
     if (fmt.empty() || fmt == "auto") {

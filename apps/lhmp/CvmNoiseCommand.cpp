@@ -86,7 +86,8 @@ void addCvmNoiseCommand(CLI::App& app) {
   cmd->add_option("--config", args->config_path,
                   "Predictor YAML config: observation window, horizons, idle filter")
       ->required();
-  cmd->add_option("--json", args->json_path, "Per-horizon and pooled estimates as JSON");
+  outputFile(
+      cmd->add_option("--json", args->json_path, "Per-horizon and pooled estimates as JSON"));
   addChecked(*cmd, "--min-displacement", args->min_displacement_m,
              "Heading errors only where the true displacement is at least this [m] "
              "(default 0.5)",

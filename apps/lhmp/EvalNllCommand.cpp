@@ -254,7 +254,7 @@ void addEvalNllCommand(CLI::App& app) {
   args->map.add(*cmd);
   args->data.add(*cmd);
   args->run.add(*cmd);
-  cmd->add_option("--json", args->json_path, "Summary JSON output")->required();
+  outputFile(cmd->add_option("--json", args->json_path, "Summary JSON output"))->required();
   cmd->add_option("--per-sample", args->per_sample_path,
                   "Per-sample CSV (t, person_id, x, y, speed, heading, nll), input order");
   addChecked(*cmd, "--utc-offset-h", args->utc_offset_h,

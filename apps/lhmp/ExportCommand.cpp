@@ -138,7 +138,7 @@ void addExportCommand(CLI::App& app) {
                   "Format of --locations-from (default: detected)");
   addChecked(*cmd, "--time", a->time_s, "Time [s] in the data's time base", Rule::finite())
       ->required();
-  cmd->add_option("--out", a->out, "Output file")->required();
+  outputFile(cmd->add_option("--out", a->out, "Output file"))->required();
   addChecked(*cmd, "--threads", a->threads, "Worker threads (default 0 = all cores)",
              Rule::nonNegative().because("0 = all cores"));
   cmd->callback([a] { run(*a); });

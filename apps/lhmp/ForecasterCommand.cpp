@@ -264,7 +264,8 @@ std::string servedModelPath(const std::string& flag_path, const predictor::Predi
   }
   if (!std::filesystem::is_regular_file(path)) {
     const std::string m =
-        "forecaster.model = '" + cfg.forecaster.model + "'; no such file" +
+        "forecaster.model = '" + cfg.forecaster.model + "'; " +
+        (std::filesystem::is_directory(path) ? "a directory, not a model file" : "no such file") +
         (path != cfg.forecaster.model ? " (" + path + ", relative to the config's directory)"
                                       : std::string());
     throw InvalidArgument(cfg.where(m) + m);
@@ -487,10 +488,11 @@ void addForecasterCommand(CLI::App& app) {
                   "Predict YAML config whose predictor.dt_s, predictor.horizon_s and "
                   "evaluation.observe_points the model uses (default: derived from the data)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--out", args->out, "Model file (.lhmpf)")->required();
-  cmd->add_option("--checkpoint", args->checkpoint_path,
-                  "Checkpoint: after the last epoch and at most every 10 s before it (default: "
-                  "OUT.ckpt)");
+  outputFile(cmd->add_option("--out", args->out, "Model file (.lhmpf)"))->required();
+  outputFile(
+      cmd->add_option("--checkpoint", args->checkpoint_path,
+                      "Checkpoint: after the last epoch and at most every 10 s before it (default: "
+                      "OUT.ckpt)"));
   cmd->add_flag("--resume", args->resume, "Continue from the checkpoint (same result)");
   cmd->add_option("--scale-bounds", args->scale_bounds,
                   "x_min x_max y_min y_max [m] scaled to [-1, 1] (default: --bounds, else the "

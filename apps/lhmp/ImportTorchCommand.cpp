@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "Commands.hpp"
+#include "CommonOptions.hpp"
 #include "Progress.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -170,7 +171,7 @@ void addImportTorchCommand(CLI::App& app) {
   cmd->add_option("--config", a->config,
                   "NeMo YAML giving the architecture (sizes, time encoding) and normalisation")
       ->required();
-  cmd->add_option("--out", a->out, "Model file to write (atomically)")->required();
+  outputFile(cmd->add_option("--out", a->out, "Model file to write (atomically)"))->required();
   cmd->add_option("--t-range", a->t_range,
                   "T_MIN T_MAX of linear time (time_mode linear only), as the official config's "
                   "time range")

@@ -55,7 +55,7 @@ void addPackCommand(CLI::App& app) {
   addChecked(*cmd, "--sgan-step-s", a->sgan_step_s,
              "sgan: seconds per annotation step (0.4; t = frame * step_s / frame_step)",
              Rule::positive());
-  cmd->add_option("--out", a->out, "Cache file to write (atomically)")->required();
+  outputFile(cmd->add_option("--out", a->out, "Cache file to write (atomically)"))->required();
   cmd->callback([a] { run(*a); });
 }
 

@@ -481,9 +481,10 @@ void addPlanCommand(CLI::App& app) {
                   "Predictor YAML for --people (default configs/atc/lhmp.yaml; k = 20 rollouts, "
                   "horizon people.horizon_s)");
   cmd->add_option("--config", a->config_path, "Planner YAML (configs/atc/plan.yaml)")->required();
-  cmd->add_option("--json", a->json_path, "Result JSON");
-  cmd->add_option("--csv", a->csv_path, "Path states CSV (x_m, y_m, yaw_rad)");
-  cmd->add_option("--png", a->png_path, "Picture: path over the occupancy map and the flow field");
+  outputFile(cmd->add_option("--json", a->json_path, "Result JSON"));
+  outputFile(cmd->add_option("--csv", a->csv_path, "Path states CSV (x_m, y_m, yaw_rad)"));
+  outputFile(cmd->add_option("--png", a->png_path,
+                             "Picture: path over the occupancy map and the flow field"));
   cmd->add_option("--png-compare", a->png_compare_path,
                   "Also draw this path in the --png picture, thinner and under the planned one, "
                   "coloured along / against the flow at --time like it: an lhmp plan --csv file, "

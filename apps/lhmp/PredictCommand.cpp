@@ -227,15 +227,18 @@ void addPredictCommand(CLI::App& app) {
                   "it the step, observation and horizons follow the recording's median time step "
                   "(about 1 Hz: 4 points, 1 s, 10-60 s; about 2.5 Hz: 8 points, 0.4 s, 4.8 and "
                   "12 s; other rates: the nearer, resampled), each choice printed");
-  cmd->add_option("--json", args->json_path, "Summary JSON output")->required();
-  cmd->add_option("--csv", args->csv_path,
-                  "Every rollout point: person_id, trajectory_index, rollout, step, t_s, x_m, y_m, "
-                  "log_density, most_likely (at the last horizon)");
-  cmd->add_option("--per-trajectory", args->per_trajectory_path,
-                  "Per trajectory and horizon: person_id, trajectory_index, horizon_s, covered, "
-                  "ade, fde, ade_min_k, fde_min_k, most_likely (for paired comparisons)");
-  cmd->add_option("--png", args->png_path,
-                  "Picture of observed, true and predicted trajectories (on --occupancy if given)");
+  outputFile(cmd->add_option("--json", args->json_path, "Summary JSON output"))->required();
+  outputFile(cmd->add_option(
+      "--csv", args->csv_path,
+      "Every rollout point: person_id, trajectory_index, rollout, step, t_s, x_m, y_m, "
+      "log_density, most_likely (at the last horizon)"));
+  outputFile(cmd->add_option(
+      "--per-trajectory", args->per_trajectory_path,
+      "Per trajectory and horizon: person_id, trajectory_index, horizon_s, covered, "
+      "ade, fde, ade_min_k, fde_min_k, most_likely (for paired comparisons)"));
+  outputFile(cmd->add_option(
+      "--png", args->png_path,
+      "Picture of observed, true and predicted trajectories (on --occupancy if given)"));
   addChecked(*cmd, "--png-trajectories", args->png_trajectories,
              "How many trajectories the picture shows (default 25, spread over the list)",
              Rule::atLeast(1));
@@ -279,7 +282,7 @@ void addPredictCommand(CLI::App& app) {
                  "kde_coverage_90 (calibration: the share of truths inside the KDE's 50 / 90 % "
                  "region, with the calibrated level drawn)");
   pc->add_option("--title", pargs->title, "Picture title");
-  pc->add_option("--png", pargs->png_path, "Output PNG")->required();
+  outputFile(pc->add_option("--png", pargs->png_path, "Output PNG"))->required();
   pc->callback([pargs] { plot(*pargs); });
 }
 

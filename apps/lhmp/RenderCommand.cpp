@@ -387,7 +387,7 @@ void addRenderCommand(CLI::App& app) {
              Rule::finite());
   addChecked(*cmd, "--times", a->times, "Several times: one panel each", Rule::finite())
       ->delimiter(',');
-  cmd->add_option("--png", a->png, "Output PNG")->required();
+  outputFile(cmd->add_option("--png", a->png, "Output PNG"))->required();
   cmd->add_flag("--nll", a->nll, "Draw the NLL heat map of --data instead of the flow field");
   cmd->add_flag("--intensity", a->intensity,
                 "Draw the map's intensity at --time (motion ratio p; a NeMo map's coverage) "

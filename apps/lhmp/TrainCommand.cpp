@@ -256,12 +256,14 @@ void addTrainCommand(CLI::App& app) {
                   "from the data and printed");
   a->data.add(*cmd);
   a->run.add(*cmd);
-  cmd->add_option("--out", a->out, "Model file to write (the best-validation parameters)")
+  outputFile(
+      cmd->add_option("--out", a->out, "Model file to write (the best-validation parameters)"))
       ->required();
   addChecked(*cmd, "--epochs", a->epochs, "Override training.epochs", Rule::atLeast(1));
   cmd->add_flag("--resume", a->resume, "Continue from the checkpoint (OUT.ckpt) if it exists");
-  cmd->add_option("--checkpoint", a->checkpoint_path, "Checkpoint file (default OUT.ckpt)");
-  cmd->add_option("--log", a->log_path, "JSON training log (default OUT.log.json)");
+  outputFile(
+      cmd->add_option("--checkpoint", a->checkpoint_path, "Checkpoint file (default OUT.ckpt)"));
+  outputFile(cmd->add_option("--log", a->log_path, "JSON training log (default OUT.log.json)"));
   addChecked(*cmd, "--data-parallel", a->data_parallel,
              "Override training.data_parallel_workers: N micro-batches of batch_size per step, "
              "gradients averaged (docs/scaling.md)",

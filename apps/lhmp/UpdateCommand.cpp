@@ -222,11 +222,13 @@ void addUpdateCommand(CLI::App& app) {
                   "Recordings the map was trained on, sampled into a replay buffer when MAP.replay "
                   "does not exist (a model from lhmp train); read with the --data options");
   a->run.add(*cmd);
-  cmd->add_option("--out", a->out, "Updated model to write (and OUT.replay)")->required();
+  outputFile(cmd->add_option("--out", a->out, "Updated model to write (and OUT.replay)"))
+      ->required();
   addChecked(*cmd, "--epochs", a->epochs, "Override update.epochs", Rule::atLeast(1));
   cmd->add_flag("--resume", a->resume, "Continue from the checkpoint (OUT.ckpt) if it exists");
-  cmd->add_option("--checkpoint", a->checkpoint_path, "Checkpoint file (default OUT.ckpt)");
-  cmd->add_option("--log", a->log_path, "JSON update log (default OUT.log.json)");
+  outputFile(
+      cmd->add_option("--checkpoint", a->checkpoint_path, "Checkpoint file (default OUT.ckpt)"));
+  outputFile(cmd->add_option("--log", a->log_path, "JSON update log (default OUT.log.json)"));
   cmd->callback([cmd, a] { run(*cmd, *a); });
 
   auto summary = std::make_shared<std::pair<std::string, std::string>>();
@@ -235,7 +237,7 @@ void addUpdateCommand(CLI::App& app) {
   pc->footer("Example:\n  lhmp update-plot --summary out/online/summary.json --png online.png");
   pc->add_option("--summary", summary->first, "summary.json of experiments/online_atc.py")
       ->required();
-  pc->add_option("--png", summary->second, "Output PNG")->required();
+  outputFile(pc->add_option("--png", summary->second, "Output PNG"))->required();
   pc->callback([summary] { plotSummary(summary->first, summary->second); });
 }
 

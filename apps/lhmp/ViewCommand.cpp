@@ -92,7 +92,7 @@ void addViewCommand(CLI::App& app) {
       "lhmp plan --csv path(s), after one --plan or several; the JSON beside each (same "
       "name, .json) is its summary");
   cmd->add_option("--title", a->title, "Page title (default: lhmp view)");
-  cmd->add_option("--out", a->out, "Output HTML page")->required();
+  outputFile(cmd->add_option("--out", a->out, "Output HTML page"))->required();
   cmd->callback([a] { run(*a); });
 }
 

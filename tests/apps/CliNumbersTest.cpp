@@ -1,8 +1,11 @@
 // Command-line numbers are checked like config keys: an out-of-range value fails with one message
-// of the config shape, "--flag = value; rule", and a non-zero exit, before any work.
+// of the config shape, "--flag = value; rule", and a non-zero exit, before any work. So are output
+// files that cannot be written (a directory, or a folder that does not exist): refused while
+// parsing, before a training or a prediction runs and fails at its end.
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -37,29 +40,44 @@ const std::string kPredictCfg = kSrc + "/configs/atc/lhmp.yaml";
 
 // Kept alive for the test's lifetime: GoogleTest stores the parameter structs by value, with
 // pointers into these strings.
+// An existing folder, for outputs that are never written (every case is refused first).
+const std::string kDir = [] {
+  const auto d = std::filesystem::temp_directory_path() / "lhmp_cli_numbers_outputs";
+  std::filesystem::create_directories(d);
+  return d.string();
+}();
+
 const std::vector<std::string>& argStrings() {
   static const std::vector<std::string> a = {
-      "train --config " + kNemoCfg + " --data " + kTrain + " --out /nonexistent/x.nemo --epochs -5",
-      "train --config " + kNemoCfg + " --data " + kTrain +
-          " --out /nonexistent/x.nemo --threads -3",
+      "train --config " + kNemoCfg + " --data " + kTrain + " --out " + kDir + "/x.nemo --epochs -5",
+      "train --config " + kNemoCfg + " --data " + kTrain + " --out " + kDir +
+          "/x.nemo --threads -3",
       "eval-nll --map " + kCliff + " --data " + kTest + " --radius 0",
       "eval-nll --map " + kCliff + " --data " + kTest + " --person-modulus 0",
       "eval-nll --map " + kCliff + " --data " + kTest + " --bounds -60 80 -40 inf",
       "eval-nll --map " + kCliff + " --data " + kTest + " --utc-offset-h 30",
       "eval-nll --map " + kCliff + " --data " + kTest + " --utc-offset-h 9 --exclude-hours 24",
       "eval-nll --map " + kCliff + " --data " + kTest + " --data-format sgan --sgan-step-s -0.4",
-      "predict --map " + kCliff + " --data " + kTest + " --config " + kPredictCfg +
-          " --json /nonexistent/p.json --png-trajectories 0",
+      "predict --map " + kCliff + " --data " + kTest + " --config " + kPredictCfg + " --json " +
+          kDir + "/p.json --png-trajectories 0",
       "plan --map " + kCliff + " --occupancy " + kMask +
           " --start -23 nan --goal 41 -17 --time 1351065600",
       "plan --map " + kCliff + " --occupancy " + kMask +
           " --start -23 1 --goal 41 -17 --time 1351065600 --iterations 0",
       "plan --map " + kCliff + " --occupancy " + kMask +
           " --start -23 1 --goal 41 -17 --time 1351065600 --w-c -1",
-      "render --map " + kCliff + " --time 0 --step -1 --png /nonexistent/r.png",
-      "render --map " + kCliff + " --times 0,inf --png /nonexistent/r.png",
-      "render --map " + kCliff + " --time 0 --min-weight 2 --png /nonexistent/r.png",
-      "export --map " + kCliff + " --time 0 --step 0 --out /nonexistent/e.csv",
+      "render --map " + kCliff + " --time 0 --step -1 --png " + kDir + "/r.png",
+      "render --map " + kCliff + " --times 0,inf --png " + kDir + "/r.png",
+      "render --map " + kCliff + " --time 0 --min-weight 2 --png " + kDir + "/r.png",
+      "export --map " + kCliff + " --time 0 --step 0 --out " + kDir + "/e.csv",
+      "train --config " + kNemoCfg + " --data " + kTrain + " --out /nonexistent/x.nemo",
+      "train-forecaster --kind mlp --data " + kTrain + " --out " + kDir,
+      "predict --map " + kCliff + " --data " + kTest + " --json " + kDir + "/p.json --csv " + kDir,
+      "calibrate --data " + kTrain + " --out " + kDir + "/p.yaml --json /nonexistent/c.json",
+      "--out = '/nonexistent/x.nemo'; its directory '/nonexistent' does not exist",
+      "--out = '" + kDir + "'; is a directory, not a file",
+      "--csv = '" + kDir + "'; is a directory, not a file",
+      "--json = '/nonexistent/c.json'; its directory '/nonexistent' does not exist",
   };
   return a;
 }
@@ -83,6 +101,10 @@ std::vector<BadNumber> cases() {
       {a[13].c_str(), "--times = inf; must be finite"},
       {a[14].c_str(), "--min-weight = 2; must be in [0, 1]"},
       {a[15].c_str(), "--step = 0; must be finite and > 0"},
+      {a[16].c_str(), a[20].c_str()},
+      {a[17].c_str(), a[21].c_str()},
+      {a[18].c_str(), a[22].c_str()},
+      {a[19].c_str(), a[23].c_str()},
   };
 }
 

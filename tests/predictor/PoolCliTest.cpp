@@ -220,6 +220,10 @@ TEST(PoolCli, BadConfigsAndFlagsAreRefusedNamingFileLineAndKey) {
   fails("predict --map " + w.map + test + " --config " + missing.string(),
         missing.string() + ":13: forecaster.model = 'nope.lhmpf'; no such file (" +
             (w.d / "sub" / "nope.lhmpf").string() + ", relative to the config's directory)");
+  const auto dir = config("dir.yaml", "  type: pool\n", "  model: " + w.d.string() + "\n");
+  fails("predict --map " + w.map + test + " --config " + dir.string(),
+        dir.string() + ":13: forecaster.model = '" + w.d.string() +
+            "'; a directory, not a model file");
   const auto nomodel = config("nomodel.yaml", "  type: forecaster\n", "");
   fails("predict --map " + w.map + test + " --config " + nomodel.string(),
         nomodel.string() + ":6: predictor.type = 'forecaster'; needs forecaster.model");
