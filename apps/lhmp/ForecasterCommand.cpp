@@ -218,6 +218,12 @@ void run(const TrainForecasterArgs& a) {
   predictor::ForecasterCheckpoint ck;
   ck.path = a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path;
   ck.resume = a.resume;
+  if (a.resume)
+    info() << "train-forecaster: "
+           << (std::filesystem::exists(ck.path)
+                   ? "resuming from " + ck.path
+                   : "--resume: no checkpoint at " + ck.path + "; training from the first epoch")
+           << "\n";
   const auto model = predictor::trainForecaster(
       h, data.trajectories, t, ck,
       [&h](int e, int n, double loss, double s) {
@@ -493,7 +499,10 @@ void addForecasterCommand(CLI::App& app) {
       cmd->add_option("--checkpoint", args->checkpoint_path,
                       "Checkpoint: after the last epoch and at most every 10 s before it (default: "
                       "OUT.ckpt)"));
-  cmd->add_flag("--resume", args->resume, "Continue from the checkpoint (same result)");
+  cmd->add_flag(
+      "--resume", args->resume,
+      "Continue from the checkpoint if it exists (same result); without one, train from the "
+      "first epoch");
   cmd->add_option("--scale-bounds", args->scale_bounds,
                   "x_min x_max y_min y_max [m] scaled to [-1, 1] (default: --bounds, else the "
                   "data's extent)")
