@@ -51,34 +51,11 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from experiments import common  # noqa: E402
-from experiments.forecaster_tune_schedule import (SCENES, SEEDS, judge, pooled,  # noqa: E402
-                                                  print_atc, run_candidates, seed_mean,
-                                                  train_and_score)
+from experiments.forecaster_tune_schedule import (judge, pooled, print_atc,  # noqa: E402
+                                                  run_candidates, seed_mean)
 
 CANDIDATES = {"s0": [], "nopos": ["--position", "none"]}
-ZERO = {"zero": [], "nopos_zero": ["--position", "none"]}
-
-
-def zero_runs(lhmp, out):
-    """The zero-map retrainings of today's mixture and of the candidate, both sides, seeds SEEDS:
-    (atc, small) score dicts (scored with the map given, which a zero-map model does not read)."""
-    _, fit_side, val_side, nemo = common.atc_validation_sides(lhmp, out)
-    shared = ["--config", "configs/atc/lhmp.yaml", "--scale-bounds", "-60", "80", "-40", "20"]
-    atc, small = {}, {s: {} for s in SCENES}
-    for name, extra in ZERO.items():
-        for seed in SEEDS:
-            atc[f"{name}_seed{seed}"] = train_and_score(
-                lhmp, out, f"atc_{name}_seed{seed}",
-                ["--zero-map-inputs", *extra, *fit_side, *shared],
-                [*val_side, "--config", "configs/atc/forecaster.yaml"], seed)
-        for scene in SCENES:
-            data = common.sgan(common.training_persons(scene, f"{out}/data/{scene}.txt"))
-            fit, val = [*data, *common.persons("train")], [*data, *common.persons("test")]
-            for seed in SEEDS:
-                small[scene][f"{name}_seed{seed}"] = train_and_score(
-                    lhmp, out, f"{scene}_{name}_seed{seed}", ["--zero-map-inputs", *extra, *fit],
-                    val, seed)
-    return atc, small
+ZERO = {"zero": ["--zero-map-inputs"], "nopos_zero": ["--zero-map-inputs", "--position", "none"]}
 
 
 def main():
@@ -91,7 +68,8 @@ def main():
     small_mean = common.mean(v["small_ratios"])
     long_ = v["atc_mean_ratio_30_60"]
     eligible = v["eligible"] and long_ <= 1.01
-    zatc, zsmall = zero_runs(lhmp, out)
+    # The zero-map retrainings, scored without a map (they read none).
+    zatc, zsmall = run_candidates(lhmp, out, ZERO, with_map=False)
     gains = {name: [z / m for z, m in zip(seed_mean(zatc, zname, "ade"), seed_mean(atc, name, "ade"))]
              for name, zname in (("s0", "zero"), ("nopos", "nopos_zero"))}
     gain60 = gains["nopos"][-1]

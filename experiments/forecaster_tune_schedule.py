@@ -93,26 +93,27 @@ def pooled(res, name, key, idx):
     return common.scene_pooled(res, name, key, idx, SCENES, SEEDS)
 
 
-def run_candidates(lhmp, out, candidates, mlp_small=False):
+def run_candidates(lhmp, out, candidates, mlp_small=False, with_map=True):
     """Train (where missing) and score every candidate of CANDIDATES-like dict on both sides, seeds
-    SEEDS: (atc, small) as the studies read them; with mlp_small the MLP on the small sides too."""
+    SEEDS: (atc, small) as the studies read them; with mlp_small the MLP on the small sides too;
+    without with_map no --map is given (candidates with --zero-map-inputs)."""
     _, fit_side, val_side, nemo = common.atc_validation_sides(lhmp, out)
+    atc_map = ["--map", nemo] if with_map else []
     shared = ["--config", "configs/atc/lhmp.yaml", "--scale-bounds", "-60", "80", "-40", "20"]
     atc, small = {}, {s: {} for s in SCENES}
     for cand, extra in candidates.items():
         for seed in SEEDS:
             atc[f"{cand}_seed{seed}"] = train_and_score(
-                lhmp, out, f"atc_{cand}_seed{seed}", ["--map", nemo, *extra, *fit_side, *shared],
-                ["--map", nemo, *val_side, "--config", "configs/atc/forecaster.yaml"], seed)
+                lhmp, out, f"atc_{cand}_seed{seed}", [*atc_map, *extra, *fit_side, *shared],
+                [*atc_map, *val_side, "--config", "configs/atc/forecaster.yaml"], seed)
     for scene in SCENES:
         data = common.sgan(common.training_persons(scene, f"{out}/data/{scene}.txt"))
         fit, val = [*data, *common.persons("train")], [*data, *common.persons("test")]
-        m = f"{out}/{scene}.nemo"
+        m = ["--map", f"{out}/{scene}.nemo"] if with_map else []
         for cand, extra in candidates.items():
             for seed in SEEDS:
                 small[scene][f"{cand}_seed{seed}"] = train_and_score(
-                    lhmp, out, f"{scene}_{cand}_seed{seed}", ["--map", m, *extra, *fit],
-                    ["--map", m, *val], seed)
+                    lhmp, out, f"{scene}_{cand}_seed{seed}", [*m, *extra, *fit], [*m, *val], seed)
         for seed in SEEDS if mlp_small else ():
             small[scene][f"mlp_seed{seed}"] = train_and_score(
                 lhmp, out, f"{scene}_mlp_seed{seed}", ["--kind", "mlp", *fit], val, seed)
