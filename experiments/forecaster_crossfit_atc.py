@@ -24,6 +24,14 @@ more than 0.05 nats worse; "in-sample features hurt nothing measurable" if every
 cross-fitted NeMo features for the ATC models would retrain them and their calibrated spreads,
 chosen on validation again, with the test split scored once after.
 
+Measured (2026-12-25): "mixed" by the reading above, and on the side of in-sample: cross-fitted
+features are nowhere better. Point ADE 1.216 / 2.201 / 3.066 / 4.361 / 5.736 / 7.114 m against
+1.211 / 2.179 / 3.015 / 4.268 / 5.637 / 6.990 at 10-60 s (ratios 1.004 / 1.010 / 1.017 / 1.022 /
+1.018 / 1.018, mean 1.015; seed 0 0.998-1.010, seed 1 1.006-1.038), KDE-NLL 0.06-0.13 nats worse,
+minADE20 0.996-1.016x. On ATC the in-sample NeMo features do not put the forecaster behind; the
+fold maps, each trained on half the fit persons, answer the training windows less well than the
+served map answers the validation windows.
+
     experiments/forecaster_crossfit_atc.py [BUILD_DIR] [OUT_DIR]
 (default build, out/forecaster_tune_schedule; LHMP overrides BUILD_DIR's binary; NEMO_MAP the ATC
 validation map). Writes OUT_DIR/crossfit_atc.json.
