@@ -17,6 +17,7 @@
 
 #include "ForecasterFile.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Parallel.hpp"
 #include "lhmp/nn/Adam.hpp"
 #include "lhmp/nn/Mlp.hpp"
@@ -175,7 +176,7 @@ ForecasterModel trainForecaster(ForecasterHeader header,
   if (w.n == 0)
     throw InvalidArgument("train-forecaster: no training window (a track needs " +
                           std::to_string(header.observe_points + 1) + " points on the " +
-                          std::to_string(header.dt_s) + " s grid)");
+                          formatNumber(header.dt_s) + " s grid)");
 
   ForecasterModel model;
   model.header = header;

@@ -264,6 +264,12 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
       "--point-head and --no-point-head: give one");
   fails("train-forecaster --kind mlp --data " + (d / "missing.csv").string() + " --out " + model,
         "missing.csv");
+  // Tracks too short for one window: refused, naming what a window needs.
+  const fs::path short_tracks = d / "short.csv";
+  std::ofstream(short_tracks) << "1351040400.0,1,0,0,1,0\n1351040401.0,1,1,0,1,0\n"
+                              << "1351040400.0,2,5,5,1,0\n1351040401.0,2,6,5,1,0\n";
+  fails("train-forecaster --kind mlp --data " + short_tracks.string() + " --out " + model,
+        "train-forecaster: no training window (a track needs 5 points on the 1 s grid)");
   // The mixture's point head is the default (--no-point-head: the models before it); --density
   // laplace is written into the header, gaussian is not.
   const auto header = [&](const std::string& flags) {
