@@ -77,7 +77,14 @@ io::DataOptions DataArgs::options() const {
   return o;
 }
 
-Dataset DataArgs::load() const { return io::loadDataset(files, options()); }
+Dataset DataArgs::load() const {
+  Dataset ds = io::loadDataset(files, options());
+  if (ds.trajectory_gaps > 0)
+    info() << "data: " << ds.trajectory_gaps << " gap(s) over " << kTrajectoryGapS
+           << " s inside a person's track (an id reused later, or a track lost): cut there into "
+              "separate trajectories\n";
+  return ds;
+}
 
 Dataset DataArgs::loadSamples() const {
   io::DataOptions o = options();

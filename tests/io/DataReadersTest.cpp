@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <string>
 
 #include "lhmp/io/DataReaders.hpp"
 #include "lhmp/mod/Angles.hpp"
@@ -145,6 +147,38 @@ TEST(Readers, SganTrajectoriesKnowTheirFile) {
   EXPECT_EQ(two.trajectories[2].source, 1u);
   EXPECT_EQ(two.trajectories[3].source, 1u);
   for (const auto& t : load("atc_small.csv").trajectories) EXPECT_EQ(t.source, 0u);
+}
+
+TEST(Readers, APersonsPointsFarApartInTimeAreTwoTrajectories) {
+  // Person 7 walks for 3 s, and again a day later (an id reused): two trajectories, velocities
+  // one-sided at each part's ends, never differentiated or interpolated across the gap. A gap of
+  // exactly kTrajectoryGapS is a dropout inside one trajectory.
+  const std::string f = ::testing::TempDir() + "lhmp_reader_gaps.csv";
+  std::ofstream(f) << "t,person_id,x,y\n0,7,0,0\n1,7,1,0\n2,7,2,0\n"
+                   << "86400,7,50,50\n86401,7,50,52\n"
+                   << "0,8,0,0\n"
+                   << kTrajectoryGapS << ",8,3,0\n";
+  DataOptions o;
+  o.format = DataFormat::kCsv;
+  const Dataset d = loadDataset({f}, o);
+  ASSERT_EQ(d.trajectories.size(), 3u);
+  EXPECT_EQ(d.trajectory_gaps, 1u);
+  EXPECT_EQ(d.trajectories[0].person_id, 7);
+  EXPECT_EQ(d.trajectories[1].person_id, 7);  // the part after the gap, where the whole was
+  EXPECT_EQ(d.trajectories[2].person_id, 8);
+  ASSERT_EQ(d.trajectories[0].points.size(), 3u);
+  ASSERT_EQ(d.trajectories[1].points.size(), 2u);
+  EXPECT_EQ(d.trajectories[1].points[0].t_s, 86400.0);
+  EXPECT_EQ(d.trajectories[2].points.size(), 2u);
+  ASSERT_EQ(d.samples.size(), 7u);
+  // The last point before the gap: (2 − 1) / 1 s along +x, not (50 − 2, 50) / 86398 s.
+  EXPECT_NEAR(d.samples[2].speed_mps, 1.0, 1e-12);
+  EXPECT_NEAR(d.samples[2].heading_rad, 0.0, 1e-12);
+  // The first after it: (0, 2) / 1 s, along +y.
+  EXPECT_NEAR(d.samples[3].speed_mps, 2.0, 1e-12);
+  EXPECT_NEAR(d.samples[3].heading_rad, kPi / 2, 1e-12);
+  // Person 8's points, exactly the gap apart: one trajectory, 3 m / 30 s.
+  EXPECT_NEAR(d.samples[6].speed_mps, 3.0 / kTrajectoryGapS, 1e-12);
 }
 
 TEST(PersonSelection, TestKeepsIdsDivisibleByTheModulus) {

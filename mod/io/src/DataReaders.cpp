@@ -94,6 +94,37 @@ struct PositionRow {
 
 // Finite-difference velocities per person (central inside a track, one-sided at its ends);
 // single-point tracks are dropped. Returns samples in row order.
+// Cuts every trajectory of ds where two consecutive points are more than kTrajectoryGapS apart,
+// the parts in place of the whole (the other trajectories keep their order), counting the cuts.
+void splitAtGaps(Dataset& ds) {
+  const auto gap = [](const TrajectoryPoint& a, const TrajectoryPoint& b) {
+    return b.t_s - a.t_s > kTrajectoryGapS;
+  };
+  bool any = false;
+  for (const auto& tr : ds.trajectories)
+    any = any || std::adjacent_find(tr.points.begin(), tr.points.end(), gap) != tr.points.end();
+  if (!any) return;
+  std::vector<Trajectory> out;
+  out.reserve(ds.trajectories.size());
+  for (auto& tr : ds.trajectories) {
+    auto begin = tr.points.begin();
+    while (true) {
+      auto cut = std::adjacent_find(begin, tr.points.end(), gap);
+      if (cut != tr.points.end()) ++cut;  // one past the part's last point
+      Trajectory part;
+      part.person_id = tr.person_id;
+      part.velocities_from_positions = tr.velocities_from_positions;
+      part.source = tr.source;
+      part.points.assign(begin, cut);
+      out.push_back(std::move(part));
+      if (cut == tr.points.end()) break;
+      ++ds.trajectory_gaps;
+      begin = cut;
+    }
+  }
+  ds.trajectories = std::move(out);
+}
+
 std::vector<VelocitySample> differentiate(const std::vector<PositionRow>& rows,
                                           const std::string& path) {
   std::unordered_map<std::int64_t, std::vector<std::size_t>> by_person;
@@ -109,9 +140,17 @@ std::vector<VelocitySample> differentiate(const std::vector<PositionRow>& rows,
         throw ParseError(where(path, rows[idx[k]].line) + "person " + std::to_string(id) +
                          " appears twice at the same time (also line " +
                          std::to_string(rows[idx[k - 1]].line) + ")");
+    // Neighbours across a gap over kTrajectoryGapS belong to another trajectory (Dataset): one-
+    // sided differences at a part's ends; a part of one point has no velocity and is dropped.
+    const auto near = [&](std::size_t i, std::size_t j) {
+      return std::abs(rows[idx[j]].t_s - rows[idx[i]].t_s) <= kTrajectoryGapS;
+    };
     for (std::size_t k = 0; k < idx.size(); ++k) {
-      const std::size_t a = idx[k == 0 ? 0 : k - 1];
-      const std::size_t b = idx[k + 1 == idx.size() ? k : k + 1];
+      const bool has_prev = k > 0 && near(k - 1, k);
+      const bool has_next = k + 1 < idx.size() && near(k, k + 1);
+      if (!has_prev && !has_next) continue;
+      const std::size_t a = idx[has_prev ? k - 1 : k];
+      const std::size_t b = idx[has_next ? k + 1 : k];
       const double dt = rows[b].t_s - rows[a].t_s;
       const double vx = (rows[b].x - rows[a].x) / dt;
       const double vy = (rows[b].y - rows[a].y) / dt;
@@ -579,6 +618,7 @@ Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& op
     std::stable_sort(
         tr.points.begin(), tr.points.end(),
         [](const TrajectoryPoint& a, const TrajectoryPoint& b) { return a.t_s < b.t_s; });
+  splitAtGaps(ds);
   return ds;
 }
 

@@ -50,11 +50,21 @@ struct Bounds {
   }
 };
 
+/// A person's consecutive points more than this apart [s] belong to two trajectories: an id reused
+/// later in the recording (another day, another session), or a track lost for longer than a
+/// tracker's dropout, is never one path interpolated across the gap. Velocities differentiated
+/// from positions are not taken across it either. (The public recordings' longest gaps inside a
+/// track: ATC 2.9 s, THÖR 5.0 s, ETH/UCY 0.4 s.)
+inline constexpr double kTrajectoryGapS = 30.0;
+
 /// A loaded recording: samples in input order (files in the order given, rows in file order) and
-/// trajectories grouped per person (per file for sgan scenes), sorted by time.
+/// trajectories grouped per person (per file for sgan scenes), sorted by time, a person's points
+/// cut into several trajectories where two consecutive ones are more than kTrajectoryGapS apart
+/// (the parts in time order, where the person's one trajectory would be).
 struct Dataset {
   std::vector<VelocitySample> samples;
   std::vector<Trajectory> trajectories;
+  std::size_t trajectory_gaps = 0;          ///< cuts at gaps over kTrajectoryGapS (extra parts)
   std::size_t excluded_by_bounds = 0;       ///< samples dropped by a bounds filter
   std::size_t excluded_by_persons = 0;      ///< samples dropped by the person selection
   std::size_t excluded_by_time_blocks = 0;  ///< samples dropped by the time-block selection

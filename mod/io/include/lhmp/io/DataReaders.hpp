@@ -55,7 +55,8 @@ struct DataOptions {
   void validate() const;
 };
 
-/// Reads and concatenates the files (in order), then applies the person selection and bounds.
+/// Reads and concatenates the files (in order), then applies the person selection and bounds;
+/// a person's points more than kTrajectoryGapS apart become separate trajectories (Dataset).
 /// Data caches (`lhmp pack`, DataCache.hpp) are read like recordings, known by their magic line.
 Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& options);
 
