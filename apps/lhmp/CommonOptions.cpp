@@ -80,7 +80,7 @@ io::DataOptions DataArgs::options() const {
 Dataset DataArgs::load() const {
   Dataset ds = io::loadDataset(files, options());
   if (ds.trajectory_gaps > 0)
-    info() << "data: " << ds.trajectory_gaps << " gap(s) over " << kTrajectoryGapS
+    info() << "data: " << ds.trajectory_gaps << " gap(s) over " << ds.trajectory_gap_s
            << " s inside a person's track (an id reused later, or a track lost): cut there into "
               "separate trajectories\n";
   return ds;

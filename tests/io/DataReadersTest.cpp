@@ -152,7 +152,8 @@ TEST(Readers, SganTrajectoriesKnowTheirFile) {
 TEST(Readers, APersonsPointsFarApartInTimeAreTwoTrajectories) {
   // Person 7 walks for 3 s, and again a day later (an id reused): two trajectories, velocities
   // one-sided at each part's ends, never differentiated or interpolated across the gap. A gap of
-  // exactly kTrajectoryGapS is a dropout inside one trajectory.
+  // exactly kTrajectoryGapS is a dropout inside one trajectory (the recording's 10 median steps,
+  // 10 s here, are less).
   const std::string f = ::testing::TempDir() + "lhmp_reader_gaps.csv";
   std::ofstream(f) << "t,person_id,x,y\n0,7,0,0\n1,7,1,0\n2,7,2,0\n"
                    << "86400,7,50,50\n86401,7,50,52\n"
@@ -179,6 +180,21 @@ TEST(Readers, APersonsPointsFarApartInTimeAreTwoTrajectories) {
   EXPECT_NEAR(d.samples[3].heading_rad, kPi / 2, 1e-12);
   // Person 8's points, exactly the gap apart: one trajectory, 3 m / 30 s.
   EXPECT_NEAR(d.samples[6].speed_mps, 3.0 / kTrajectoryGapS, 1e-12);
+  EXPECT_EQ(d.trajectory_gap_s, kTrajectoryGapS);
+
+  // A recording sampled once a minute: its steps are not gaps (the limit is 10 median steps),
+  // but an id reused a day later still is.
+  const std::string slow = ::testing::TempDir() + "lhmp_reader_slow.csv";
+  std::ofstream(slow) << "t,person_id,x,y\n0,3,0,0\n60,3,60,0\n120,3,120,0\n180,3,180,0\n"
+                      << "86400,3,0,0\n86460,3,0,60\n";
+  const Dataset m = loadDataset({slow}, o);
+  EXPECT_EQ(m.trajectory_gap_s, 10 * 60.0);
+  ASSERT_EQ(m.trajectories.size(), 2u);
+  EXPECT_EQ(m.trajectories[0].points.size(), 4u);
+  EXPECT_EQ(m.trajectory_gaps, 1u);
+  ASSERT_EQ(m.samples.size(), 6u);
+  EXPECT_NEAR(m.samples[1].speed_mps, 1.0, 1e-12);  // central: 120 m / 120 s
+  EXPECT_NEAR(m.samples[3].speed_mps, 1.0, 1e-12);  // one-sided before the day's gap
 }
 
 TEST(PersonSelection, TestKeepsIdsDivisibleByTheModulus) {

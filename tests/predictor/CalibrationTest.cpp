@@ -143,6 +143,13 @@ TEST(DeriveProtocol, FollowsThePublishedProtocolsByRate) {
   EXPECT_DOUBLE_EQ(deriveProtocol({track(1, 0.7, 30)}).config.predictor.dt_s, 1.0);
   EXPECT_DOUBLE_EQ(deriveProtocol({track(1, 0.6, 30)}).config.predictor.dt_s, 0.4);
   EXPECT_THROW(deriveProtocol({track(1, 1.0, 1)}), InvalidArgument);
+  // 10 s steps still resample to 1 s; a time column in milliseconds (1 s steps read as 1000 s) is
+  // refused, naming the median step.
+  EXPECT_DOUBLE_EQ(deriveProtocol({track(1, 10.0, 30)}).resample_step_s, 1.0);
+  EXPECT_THAT([] { deriveProtocol({track(1, 1000.0, 30)}); },
+              ::testing::ThrowsMessage<InvalidArgument>(
+                  ::testing::StartsWith("median time between points 1000 s: no protocol fits")));
+  EXPECT_THROW(deriveProtocol({track(1, 1e-4, 30)}), InvalidArgument);
   // The derived config asks `lhmp predict` to resample a recording of another rate as well.
   EXPECT_TRUE(eth.config.evaluation.resample_to_step);
   EXPECT_FALSE(EvaluationOptions{}.resample_to_step);

@@ -92,13 +92,28 @@ struct PositionRow {
   std::size_t line;
 };
 
-// Finite-difference velocities per person (central inside a track, one-sided at its ends);
-// single-point tracks are dropped. Returns samples in row order.
-// Cuts every trajectory of ds where two consecutive points are more than kTrajectoryGapS apart,
-// the parts in place of the whole (the other trajectories keep their order), counting the cuts.
+// The gap over which a person's consecutive points belong to two trajectories: kTrajectoryGapS,
+// or kTrajectoryGapSteps median steps of a recording sampled that slowly (`steps`: the positive
+// time steps inside the persons' tracks; reordered).
+double gapThreshold(std::vector<double>& steps) {
+  if (steps.empty()) return kTrajectoryGapS;
+  auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+  std::nth_element(steps.begin(), mid, steps.end());
+  return std::max(kTrajectoryGapS, kTrajectoryGapSteps * *mid);
+}
+
+// Cuts every trajectory of ds where two consecutive points are more than gapThreshold apart, the
+// parts in place of the whole (the other trajectories keep their order), counting the cuts.
 void splitAtGaps(Dataset& ds) {
-  const auto gap = [](const TrajectoryPoint& a, const TrajectoryPoint& b) {
-    return b.t_s - a.t_s > kTrajectoryGapS;
+  std::vector<double> steps;
+  for (const auto& tr : ds.trajectories)
+    for (std::size_t i = 1; i < tr.points.size(); ++i)
+      if (tr.points[i].t_s > tr.points[i - 1].t_s)
+        steps.push_back(tr.points[i].t_s - tr.points[i - 1].t_s);
+  const double limit = gapThreshold(steps);
+  ds.trajectory_gap_s = limit;
+  const auto gap = [limit](const TrajectoryPoint& a, const TrajectoryPoint& b) {
+    return b.t_s - a.t_s > limit;
   };
   bool any = false;
   for (const auto& tr : ds.trajectories)
@@ -125,25 +140,34 @@ void splitAtGaps(Dataset& ds) {
   ds.trajectories = std::move(out);
 }
 
+// Finite-difference velocities per person (central inside a track, one-sided at its ends and at
+// a gap over gapThreshold of the file's steps); single-point tracks and parts are dropped.
+// Returns samples in row order.
 std::vector<VelocitySample> differentiate(const std::vector<PositionRow>& rows,
                                           const std::string& path) {
   std::unordered_map<std::int64_t, std::vector<std::size_t>> by_person;
   for (std::size_t i = 0; i < rows.size(); ++i) by_person[rows[i].id].push_back(i);
   std::vector<char> keep(rows.size(), 0);
   std::vector<VelocitySample> out(rows.size());
+  std::vector<double> steps;
   for (auto& [id, idx] : by_person) {
     std::stable_sort(idx.begin(), idx.end(),
                      [&](std::size_t a, std::size_t b) { return rows[a].t_s < rows[b].t_s; });
-    if (idx.size() < 2) continue;
-    for (std::size_t k = 1; k < idx.size(); ++k)
+    for (std::size_t k = 1; k < idx.size(); ++k) {
       if (rows[idx[k]].t_s == rows[idx[k - 1]].t_s)
         throw ParseError(where(path, rows[idx[k]].line) + "person " + std::to_string(id) +
                          " appears twice at the same time (also line " +
                          std::to_string(rows[idx[k - 1]].line) + ")");
-    // Neighbours across a gap over kTrajectoryGapS belong to another trajectory (Dataset): one-
-    // sided differences at a part's ends; a part of one point has no velocity and is dropped.
+      steps.push_back(rows[idx[k]].t_s - rows[idx[k - 1]].t_s);
+    }
+  }
+  const double limit = gapThreshold(steps);
+  for (auto& [id, idx] : by_person) {
+    if (idx.size() < 2) continue;
+    // Neighbours across a gap over the limit belong to another trajectory (Dataset): one-sided
+    // differences at a part's ends; a part of one point has no velocity and is dropped.
     const auto near = [&](std::size_t i, std::size_t j) {
-      return std::abs(rows[idx[j]].t_s - rows[idx[i]].t_s) <= kTrajectoryGapS;
+      return std::abs(rows[idx[j]].t_s - rows[idx[i]].t_s) <= limit;
     };
     for (std::size_t k = 0; k < idx.size(); ++k) {
       const bool has_prev = k > 0 && near(k - 1, k);

@@ -374,6 +374,14 @@ DerivedProtocol deriveProtocol(const std::vector<Trajectory>& trajectories) {
   d.median_step_s = medianStepS(trajectories);
   const double m = d.median_step_s;
   const auto num = [](double v) { return formatNumber(v); };
+  // No protocol fits a recording sampled more slowly than every 10 s (1 s steps would be read off
+  // straight lines between its points), or faster than 1 kHz: most often a time column in
+  // milliseconds, or one that is not time at all.
+  if (m > 10.0 || m < 1e-3)
+    throw InvalidArgument(
+        "median time between points " + num(m) +
+        " s: no protocol fits (the 1 Hz and 2.5 Hz protocols read recordings of 1 ms to 10 s "
+        "steps); is the time column in seconds? Give a --config with the step to forecast");
   // The nearer protocol by the ratio of the steps: 1 s above √(1 · 0.4) = 0.632 s, 0.4 s below.
   const bool slow = m >= std::sqrt(0.4);
   PredictConfig& c = d.config;

@@ -54,20 +54,23 @@ struct Bounds {
 /// later in the recording (another day, another session), or a track lost for longer than a
 /// tracker's dropout, is never one path interpolated across the gap. Velocities differentiated
 /// from positions are not taken across it either. (The public recordings' longest gaps inside a
-/// track: ATC 2.9 s, THÖR 5.0 s, ETH/UCY 0.4 s.)
+/// track: ATC 2.9 s, THÖR 5.0 s, ETH/UCY 0.4 s.) A recording sampled more slowly than one point
+/// per kTrajectoryGapS / kTrajectoryGapSteps takes kTrajectoryGapSteps of its median steps instead.
 inline constexpr double kTrajectoryGapS = 30.0;
+inline constexpr double kTrajectoryGapSteps = 10.0;
 
 /// A loaded recording: samples in input order (files in the order given, rows in file order) and
 /// trajectories grouped per person (per file for sgan scenes), sorted by time, a person's points
-/// cut into several trajectories where two consecutive ones are more than kTrajectoryGapS apart
+/// cut into several trajectories where two consecutive ones are more than trajectory_gap_s apart
 /// (the parts in time order, where the person's one trajectory would be).
 struct Dataset {
   std::vector<VelocitySample> samples;
   std::vector<Trajectory> trajectories;
-  std::size_t trajectory_gaps = 0;          ///< cuts at gaps over kTrajectoryGapS (extra parts)
-  std::size_t excluded_by_bounds = 0;       ///< samples dropped by a bounds filter
-  std::size_t excluded_by_persons = 0;      ///< samples dropped by the person selection
-  std::size_t excluded_by_time_blocks = 0;  ///< samples dropped by the time-block selection
+  std::size_t trajectory_gaps = 0;            ///< cuts at gaps over trajectory_gap_s (extra parts)
+  double trajectory_gap_s = kTrajectoryGapS;  ///< the gap it cut at (kTrajectoryGapS; see there)
+  std::size_t excluded_by_bounds = 0;         ///< samples dropped by a bounds filter
+  std::size_t excluded_by_persons = 0;        ///< samples dropped by the person selection
+  std::size_t excluded_by_time_blocks = 0;    ///< samples dropped by the time-block selection
 };
 
 }  // namespace lhmp
