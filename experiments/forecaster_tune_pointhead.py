@@ -35,8 +35,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from experiments import common  # noqa: E402
-from experiments.forecaster_tune_schedule import (judge, pooled, print_atc,  # noqa: E402
-                                                  run_candidates)
+from experiments.forecaster_tune_schedule import pooled, run_and_judge  # noqa: E402
 
 CANDIDATES = {"s0": [], "phw3": ["--point-head-weight", "3"], "phw10": ["--point-head-weight", "10"]}
 
@@ -44,9 +43,8 @@ CANDIDATES = {"s0": [], "phw3": ["--point-head-weight", "3"], "phw10": ["--point
 def main():
     common.tuning()
     lhmp, out = common.entry("out/forecaster_tune_schedule", positional=True)
-    atc, small = run_candidates(lhmp, out, CANDIDATES, mlp_small=True)
-    hz = print_atc(atc, CANDIDATES)
-    small_sum, verdicts, chosen = judge(atc, small, CANDIDATES)
+    atc, small, hz, small_sum, verdicts, chosen = run_and_judge(
+        lhmp, out, CANDIDATES, mlp_small=True)
     mlp_small = [pooled(small, "mlp", "ade", i) for i in range(2)]
     print("small sides pooled point ADE / the MLP's (chosen on nothing): "
           + "; ".join(f"{c} " + " / ".join(f"{x / y:.4f}" for x, y in

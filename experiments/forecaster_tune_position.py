@@ -51,7 +51,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from experiments import common  # noqa: E402
-from experiments.forecaster_tune_schedule import (judge, pooled, print_atc,  # noqa: E402
+from experiments.forecaster_tune_schedule import (pooled, run_and_judge,  # noqa: E402
                                                   run_candidates, seed_mean)
 
 CANDIDATES = {"s0": [], "nopos": ["--position", "none"]}
@@ -61,9 +61,8 @@ ZERO = {"zero": ["--zero-map-inputs"], "nopos_zero": ["--zero-map-inputs", "--po
 def main():
     common.tuning()
     lhmp, out = common.entry("out/forecaster_tune_schedule", positional=True)
-    atc, small = run_candidates(lhmp, out, CANDIDATES, mlp_small=False)
-    hz = print_atc(atc, CANDIDATES)
-    small_sum, verdicts, _ = judge(atc, small, CANDIDATES)
+    atc, small, hz, small_sum, verdicts, _ = run_and_judge(
+        lhmp, out, CANDIDATES, mlp_small=False)
     v = verdicts["nopos"]
     small_mean = common.mean(v["small_ratios"])
     long_ = v["atc_mean_ratio_30_60"]

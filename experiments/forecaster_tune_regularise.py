@@ -40,8 +40,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from experiments import common  # noqa: E402
-from experiments.forecaster_tune_schedule import (judge, print_atc,  # noqa: E402
-                                                  run_candidates)
+from experiments.forecaster_tune_schedule import run_and_judge  # noqa: E402
 
 CANDIDATES = {"s0": [], "wd0.01": ["--weight-decay", "0.01"], "wd0.1": ["--weight-decay", "0.1"],
               "stride1": ["--window-stride", "1", "--epochs", "14"]}
@@ -50,9 +49,8 @@ CANDIDATES = {"s0": [], "wd0.01": ["--weight-decay", "0.01"], "wd0.1": ["--weigh
 def main():
     common.tuning()
     lhmp, out = common.entry("out/forecaster_tune_schedule", positional=True)
-    atc, small = run_candidates(lhmp, out, CANDIDATES, mlp_small=False)
-    hz = print_atc(atc, CANDIDATES)
-    small_sum, verdicts, chosen = judge(atc, small, CANDIDATES)
+    atc, small, hz, small_sum, verdicts, chosen = run_and_judge(
+        lhmp, out, CANDIDATES, mlp_small=False)
     common.write_json(f"{out}/regularise_choice.json", {
         "chosen": chosen, "verdicts": verdicts, "atc": atc, "small": small,
         "small_pooled": small_sum, "horizons_s": hz})

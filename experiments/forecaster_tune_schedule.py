@@ -173,6 +173,15 @@ def judge(atc, small, candidates):
     return small_sum, verdicts, choose(verdicts)
 
 
+def run_and_judge(lhmp, out, candidates, mlp_small=False):
+    """The later studies' common start on these sides: every candidate trained and scored
+    (run_candidates), the ATC table printed (print_atc) and judged against today's (judge):
+    (atc, small, horizons, small sides pooled, verdicts, chosen or None)."""
+    atc, small = run_candidates(lhmp, out, candidates, mlp_small=mlp_small)
+    hz = print_atc(atc, candidates)
+    return (atc, small, hz, *judge(atc, small, candidates))
+
+
 def main():
     common.tuning()
     lhmp, out = common.entry("out/forecaster_tune_schedule", positional=True)

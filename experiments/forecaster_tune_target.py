@@ -44,9 +44,8 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from experiments import common  # noqa: E402
-from experiments.forecaster_tune_schedule import (SCENES, SEEDS, judge, pooled,  # noqa: E402
-                                                  print_atc, run_candidates, seed_mean,
-                                                  train_and_score)
+from experiments.forecaster_tune_schedule import (SCENES, SEEDS, pooled,  # noqa: E402
+                                                  run_and_judge, seed_mean, train_and_score)
 
 CANDIDATES = {"s0": [], "cvt": ["--target", "cv"]}
 
@@ -73,9 +72,8 @@ def mlp_runs(lhmp, out):
 def main():
     common.tuning()
     lhmp, out = common.entry("out/forecaster_tune_schedule", positional=True)
-    atc, small = run_candidates(lhmp, out, CANDIDATES, mlp_small=False)
-    hz = print_atc(atc, CANDIDATES)
-    small_sum, verdicts, _ = judge(atc, small, CANDIDATES)
+    atc, small, hz, small_sum, verdicts, _ = run_and_judge(
+        lhmp, out, CANDIDATES, mlp_small=False)
     v = verdicts["cvt"]
     small_mean = common.mean(v["small_ratios"])
     eligible = v["eligible"] and v["atc_mean_ratio_30_60"] <= 1.01
