@@ -260,6 +260,17 @@ TEST(TimeBlocks, SidesPartitionTheDataAndIntersectWithPersons) {
   EXPECT_EQ(test.excluded_by_time_blocks, train.samples.size());
   for (const auto& s : test.samples)
     EXPECT_EQ(static_cast<long long>(std::floor(s.t_s / 10.0)) % 2, 0) << s.t_s;
+  // A trajectory that crosses a left-out block is cut there: with every other 10 s block left
+  // out, no trajectory of either side spans two blocks. Hand count from the file: one person of
+  // the test side is seen in two test blocks, none of the train side in two train blocks.
+  for (const auto* side : {&test, &train}) {
+    for (const auto& tr : side->trajectories)
+      EXPECT_EQ(std::floor(tr.points.front().t_s / 10.0), std::floor(tr.points.back().t_s / 10.0))
+          << tr.person_id;
+    EXPECT_EQ(side->trajectory_gaps, 0u);
+  }
+  EXPECT_EQ(test.trajectory_block_cuts, 1u);
+  EXPECT_EQ(train.trajectory_block_cuts, 0u);
   // Intersection with the person selection.
   o.persons = PersonSelection::kTest;
   o.person_modulus = 2;

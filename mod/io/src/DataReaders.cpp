@@ -102,9 +102,10 @@ double gapThreshold(std::vector<double>& steps) {
   return std::max(kTrajectoryGapS, kTrajectoryGapSteps * *mid);
 }
 
-// Cuts every trajectory of ds where two consecutive points are more than gapThreshold apart, the
-// parts in place of the whole (the other trajectories keep their order), counting the cuts.
-void splitAtGaps(Dataset& ds) {
+// Cuts every trajectory of ds where two consecutive points are more than gapThreshold apart, or
+// (with a time-block selection) where a left-out block lies between them, the parts in place of
+// the whole (the other trajectories keep their order), counting the cuts.
+void splitAtGaps(Dataset& ds, const DataOptions& options) {
   std::vector<double> steps;
   for (const auto& tr : ds.trajectories)
     for (std::size_t i = 1; i < tr.points.size(); ++i)
@@ -112,8 +113,19 @@ void splitAtGaps(Dataset& ds) {
         steps.push_back(tr.points[i].t_s - tr.points[i - 1].t_s);
   const double limit = gapThreshold(steps);
   ds.trajectory_gap_s = limit;
-  const auto gap = [limit](const TrajectoryPoint& a, const TrajectoryPoint& b) {
-    return b.t_s - a.t_s > limit;
+  const auto across_block = [&options](const TrajectoryPoint& a, const TrajectoryPoint& b) {
+    if (!options.time_block_s) return false;
+    const double s = *options.time_block_s;
+    const std::int64_t ka = timeBlockIndex(a.t_s, s), kb = timeBlockIndex(b.t_s, s);
+    if (kb - ka - 1 >= options.block_modulus) return true;  // M blocks in between: one left out
+    for (std::int64_t k = ka + 1; k < kb; ++k)
+      if (!selectTimeBlock((static_cast<double>(k) + 0.5) * s, s, options.block_modulus,
+                           options.block_side))
+        return true;
+    return false;
+  };
+  const auto gap = [limit, &across_block](const TrajectoryPoint& a, const TrajectoryPoint& b) {
+    return b.t_s - a.t_s > limit || across_block(a, b);
   };
   bool any = false;
   for (const auto& tr : ds.trajectories)
@@ -133,7 +145,7 @@ void splitAtGaps(Dataset& ds) {
       part.points.assign(begin, cut);
       out.push_back(std::move(part));
       if (cut == tr.points.end()) break;
-      ++ds.trajectory_gaps;
+      ++(cut->t_s - cut[-1].t_s > limit ? ds.trajectory_gaps : ds.trajectory_block_cuts);
       begin = cut;
     }
   }
@@ -642,7 +654,7 @@ Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& op
     std::stable_sort(
         tr.points.begin(), tr.points.end(),
         [](const TrajectoryPoint& a, const TrajectoryPoint& b) { return a.t_s < b.t_s; });
-  splitAtGaps(ds);
+  splitAtGaps(ds, options);
   return ds;
 }
 

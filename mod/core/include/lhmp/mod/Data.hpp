@@ -68,9 +68,10 @@ struct Dataset {
   std::vector<Trajectory> trajectories;
   std::size_t trajectory_gaps = 0;            ///< cuts at gaps over trajectory_gap_s (extra parts)
   double trajectory_gap_s = kTrajectoryGapS;  ///< the gap it cut at (kTrajectoryGapS; see there)
-  std::size_t excluded_by_bounds = 0;         ///< samples dropped by a bounds filter
-  std::size_t excluded_by_persons = 0;        ///< samples dropped by the person selection
-  std::size_t excluded_by_time_blocks = 0;    ///< samples dropped by the time-block selection
+  std::size_t trajectory_block_cuts = 0;  ///< cuts where a left-out time block lies between points
+  std::size_t excluded_by_bounds = 0;     ///< samples dropped by a bounds filter
+  std::size_t excluded_by_persons = 0;    ///< samples dropped by the person selection
+  std::size_t excluded_by_time_blocks = 0;  ///< samples dropped by the time-block selection
 };
 
 }  // namespace lhmp
