@@ -174,7 +174,9 @@ std::vector<VelocitySample> differentiate(const std::vector<PositionRow>& rows,
     }
   }
   const double limit = gapThreshold(steps);
-  for (auto& [id, idx] : by_person) {
+  for (auto& person : by_person) {
+    // (a named reference, not a structured binding: clang before 16 cannot capture one)
+    const auto& idx = person.second;
     if (idx.size() < 2) continue;
     // Neighbours across a gap over the limit belong to another trajectory (Dataset): one-sided
     // differences at a part's ends; a part of one point has no velocity and is dropped.
