@@ -1,6 +1,7 @@
 #include "CommonOptions.hpp"
 
 #include <filesystem>
+#include <set>
 
 #include "Progress.hpp"
 #include "lhmp/io/TextFile.hpp"
@@ -98,12 +99,60 @@ void RunArgs::add(CLI::App& cmd) {
              Rule::nonNegative().because("0 = all cores"));
 }
 
+namespace {
+
+/// The options outputFile() marked: checkOutputs compares them with every other option.
+std::set<const CLI::Option*>& outputOptions() {
+  static std::set<const CLI::Option*> options;
+  return options;
+}
+
+/// An output must not be an input of the same command (--out the --data file, --json the
+/// --forecaster model), nor another output: the command would replace the file it reads, or
+/// write two results into one file. Compared by identity (std::filesystem::equivalent) where the
+/// output exists, else by the normalised absolute path.
+void checkOutputs(const CLI::App& cmd) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto same = [&ec](const std::string& a, const std::string& b) {
+    if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+    return fs::weakly_canonical(fs::absolute(a, ec), ec) ==
+           fs::weakly_canonical(fs::absolute(b, ec), ec);
+  };
+  const auto options = cmd.get_options();
+  for (const CLI::Option* out : options) {
+    if (!outputOptions().count(out)) continue;
+    for (const std::string& o : out->results()) {
+      if (o.empty()) continue;
+      for (const CLI::Option* other : options) {
+        if (other == out) continue;
+        const bool is_output = outputOptions().count(other) > 0;
+        for (const std::string& v : other->results()) {
+          if (v.empty() || (!is_output && !fs::is_regular_file(v, ec))) continue;
+          if (!same(o, v)) continue;
+          throw InvalidArgument(out->get_name() + " = '" + o + "'; is also " + other->get_name() +
+                                (is_output ? ": two outputs cannot share one file"
+                                           : ": an output must not overwrite the command's input"));
+        }
+      }
+    }
+  }
+}
+
+bool numericType(const std::string& type) {
+  return type.rfind("INT", 0) == 0 || type.rfind("UINT", 0) == 0 || type.rfind("FLOAT", 0) == 0;
+}
+
+}  // namespace
+
 CLI::Option* outputFile(CLI::Option* option, bool creates_directory) {
   const std::string flag = option->get_name();
+  outputOptions().insert(option);
   return option->each([flag, creates_directory](const std::string& v) {
     namespace fs = std::filesystem;
     const fs::path p(v);
     std::error_code ec;
+    if (v.empty()) throw InvalidArgument(flag + " = ''; needs a file name");
     if (fs::is_directory(p, ec))
       throw InvalidArgument(flag + " = '" + v + "'; is a directory, not a file");
     const fs::path dir = p.parent_path();
@@ -118,8 +167,37 @@ void addCommonFlags(CLI::App& app) {
       "No progress and no informational messages on stderr (errors and results still show)";
   // `lhmp --quiet build ...` and `lhmp build ... --quiet` alike.
   app.add_flag("--quiet", quietFlag(), quiet_help);
-  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
     sub->add_flag("--quiet", quietFlag(), quiet_help);
+    // Every numeric option: CLI11 reads an empty value ('--threads ""') as 0, past the option's
+    // own rule (a modulus of 0 divided by zero), and an unsigned one reads -1 as 2^64 - 1.
+    for (CLI::Option* opt : sub->get_options()) {
+      const std::string type = opt->get_type_name();
+      if (!numericType(type)) continue;
+      const bool is_unsigned = type.rfind("UINT", 0) == 0;
+      const std::string flag = opt->get_name();
+      opt->each([flag, is_unsigned](const std::string& v) {
+        const std::size_t first = v.find_first_not_of(" \t");
+        if (first == std::string::npos)
+          throw InvalidArgument(flag + " = '" + v + "'; must be a number");
+        if (is_unsigned && v[first] == '-')
+          throw InvalidArgument(flag + " = " + v + "; must be ≥ 0");
+      });
+    }
+    // Last of the subcommand's options, and run whether given or not: every other option's
+    // values are in by then (CLI11 runs the option callbacks in the order they were added,
+    // before the subcommand's own callback runs the command).
+    sub->add_option(
+           "--lhmp-check-outputs",
+           [sub](const CLI::results_t&) {
+             checkOutputs(*sub);
+             return true;
+           },
+           "")
+        ->group("")
+        ->expected(0, 1)
+        ->force_callback();
+  }
 }
 
 void writeJson(const std::string& path, const std::string& json_text) {

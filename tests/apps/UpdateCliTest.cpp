@@ -114,7 +114,10 @@ TEST(UpdateCli, BaseThenTwoUpdatesKeepAHistoryAndAReplayBuffer) {
 
   r = run("update --map " + u1 + " --data " + kTest + " --out " + u1);
   EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.output.find("must differ from --map"), std::string::npos) << r.output;
+  // refused while parsing, as every command's output that names one of its inputs
+  EXPECT_NE(r.output.find("; is also --map: an output must not overwrite the command's input"),
+            std::string::npos)
+      << r.output;
   r = run("update --map " + u1 + " --past-data " + kTrain + " --data " + kTest + " --out " + u2);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("already holds the past"), std::string::npos) << r.output;

@@ -224,8 +224,21 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
         "--point-head-weight: the model has no point head (--no-point-head)");
   fails("train-forecaster --kind mlp" + data + " --scale-bounds 5 1 0 1 --out " + model,
         "--scale-bounds");
-  fails("train-forecaster --kind mlp" + data + " --map " + model + " --out " + model,
+  fails("train-forecaster --kind mlp" + data + " --map " + model + " --out " + model + ".2",
         "--kind mlp is the map-free baseline: it takes no --map");
+  // An output that names an input, or two outputs one file, are refused while parsing.
+  fails("train-forecaster --kind mlp" + data + " --map " + model + " --out " + model,
+        "--out = '" + model + "'; is also --map: an output must not overwrite the command's input");
+  fails("predict --predictor forecaster --forecaster " + model + data + " --json " + model,
+        "--json = '" + model + "'; is also --forecaster");
+  fails("predict --predictor forecaster --forecaster " + model + data + json + " --csv " +
+            (d / "x.json").string(),
+        "two outputs cannot share one file");
+  fails("train-forecaster --kind mlp" + data + " --out ''", "--out = ''; needs a file name");
+  fails("train-forecaster --kind mlp" + data + " --threads '' --out " + model + ".3",
+        "--threads = ''; must be a number");
+  fails("train-forecaster --kind mlp" + data + " --seed -1 --out " + model + ".3",
+        "--seed = -1; must be ≥ 0");
   fails("train-forecaster" + data + " --out " + model, "needs --map M");
   fails("train-forecaster --kind mlp --no-mode-anchors" + data + " --out " + model,
         "--no-mode-anchors: the MLP (--kind mlp) has no modes");
