@@ -491,7 +491,12 @@ void run(const CalibrateArgs& a) {
     predictor::ForecasterHeader h;
     h.dt_s = cfg.predictor.dt_s;
     h.observe_points = cfg.evaluation.observe_points;
-    h.horizon_steps = cfg.predictor.numSteps();
+    try {
+      h.horizon_steps =
+          predictor::forecasterHorizonSteps(cfg.predictor.dt_s, cfg.predictor.horizon_s);
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(cfg.where(e.what()) + e.what());
+    }
     h.bounds = !a.data.bounds.empty()
                    ? Bounds{a.data.bounds[0], a.data.bounds[1], a.data.bounds[2], a.data.bounds[3]}
                    : predictor::trajectoryExtent(rest, "--data", "--bounds");

@@ -43,6 +43,7 @@ struct TrainForecasterArgs {
   std::string config_path;
   std::string out;
   std::string checkpoint_path;
+  double checkpoint_every_s = 10.0;
   bool resume = false;
   std::vector<double> scale_bounds;
   int epochs = -1;
@@ -112,7 +113,12 @@ void run(const TrainForecasterArgs& a) {
     const auto cfg = predictor::loadPredictConfig(a.config_path);
     h.dt_s = cfg.predictor.dt_s;
     h.observe_points = cfg.evaluation.observe_points;
-    h.horizon_steps = cfg.predictor.numSteps();
+    try {
+      h.horizon_steps =
+          predictor::forecasterHorizonSteps(cfg.predictor.dt_s, cfg.predictor.horizon_s);
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(cfg.where(e.what()) + e.what());
+    }
   } else {
     // The protocol `lhmp predict` derives without a config (predictor::deriveProtocol), so that
     // the no-config model and the no-config predict agree.
@@ -218,6 +224,7 @@ void run(const TrainForecasterArgs& a) {
   predictor::ForecasterCheckpoint ck;
   ck.path = a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path;
   ck.resume = a.resume;
+  ck.every_s = a.checkpoint_every_s;
   if (a.resume)
     info() << "train-forecaster: "
            << (std::filesystem::exists(ck.path)
@@ -497,8 +504,12 @@ void addForecasterCommand(CLI::App& app) {
   outputFile(cmd->add_option("--out", args->out, "Model file (.lhmpf)"))->required();
   outputFile(
       cmd->add_option("--checkpoint", args->checkpoint_path,
-                      "Checkpoint: after the last epoch and at most every 10 s before it (default: "
-                      "OUT.ckpt)"));
+                      "Checkpoint: after the last epoch and at most every --checkpoint-every "
+                      "seconds before it (default: OUT.ckpt)"));
+  addChecked(*cmd, "--checkpoint-every", args->checkpoint_every_s,
+             "Seconds of training between checkpoints before the last epoch (default 10; 0: "
+             "after every epoch). The result does not depend on it",
+             Rule::closed(0.0, 1e6));
   cmd->add_flag(
       "--resume", args->resume,
       "Continue from the checkpoint if it exists (same result); without one, train from the "

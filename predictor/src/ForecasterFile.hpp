@@ -29,8 +29,13 @@ struct ForecasterCheckpointState {
 
 /// A text fingerprint of the training settings (all but the epoch count: a run may be resumed to
 /// train longer; the shuffle of epoch e does not depend on it), the header and the window count.
+/// `windows_hash` (windowsHash): the training windows' bytes, so that a checkpoint of other data
+/// with the same window count is refused too.
 std::string trainingFingerprint(const ForecasterHeader& header, const ForecasterTraining& training,
-                                std::size_t windows);
+                                std::size_t windows, const std::string& windows_hash = "");
+/// FNV-1a of the windows' inputs, targets and masks, as 16 hex digits.
+std::string windowsHash(const std::vector<float>& inputs, const std::vector<float>& targets,
+                        const std::vector<float>& mask);
 void saveForecasterCheckpoint(const ForecasterHeader& header, const ForecasterCheckpointState& st,
                               const std::string& path);
 ForecasterCheckpointState loadForecasterCheckpoint(const std::string& path);

@@ -5,11 +5,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 #include <string>
+#include <type_traits>
 
 #include "ForecasterFile.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -137,13 +139,48 @@ RawFile readRaw(const std::string& path) {
   return r;
 }
 
+// An integer field must be a JSON integer within T's range: nlohmann's get<int>() truncates 3.7
+// to 3 and converts 1e30 with undefined behaviour (it read as -2147483648), and get<size_t>()
+// wraps -1.
+template <class T>
+T integer(const Json& v, const std::string& what, const std::string& path) {
+  if (!v.is_number_integer())
+    bad(path, 3, "field '" + what + "' = " + v.dump() + "; must be an integer");
+  const auto fits = [](std::int64_t i) {
+    if constexpr (std::is_unsigned_v<T>)
+      return i >= 0 && static_cast<std::uint64_t>(i) <= std::numeric_limits<T>::max();
+    else
+      return i >= std::numeric_limits<T>::min() && i <= std::numeric_limits<T>::max();
+  };
+  if (v.is_number_unsigned()
+          ? v.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<T>::max())
+          : !fits(v.get<std::int64_t>()))
+    bad(path, 3,
+        "field '" + what + "' = " + v.dump() + "; must be in [" +
+            std::to_string(std::numeric_limits<T>::min()) + ", " +
+            std::to_string(std::numeric_limits<T>::max()) + "]");
+  return v.is_number_unsigned() ? static_cast<T>(v.get<std::uint64_t>())
+                                : static_cast<T>(v.get<std::int64_t>());
+}
+
 template <class T>
 T field(const Json& j, const char* key, const std::string& path) {
   if (!j.contains(key)) bad(path, 3, "field '" + std::string(key) + "' is missing");
-  try {
-    return j.at(key).get<T>();
-  } catch (const std::exception&) {
-    bad(path, 3, "field '" + std::string(key) + "' has the wrong type");
+  const Json& v = j.at(key);
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    return integer<T>(v, key, path);
+  } else if constexpr (std::is_same_v<T, std::vector<int>>) {
+    if (!v.is_array()) bad(path, 3, "field '" + std::string(key) + "' has the wrong type");
+    std::vector<int> out;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      out.push_back(integer<int>(v[i], std::string(key) + "[" + std::to_string(i) + "]", path));
+    return out;
+  } else {
+    try {
+      return v.get<T>();
+    } catch (const std::exception&) {
+      bad(path, 3, "field '" + std::string(key) + "' has the wrong type");
+    }
   }
 }
 
@@ -154,13 +191,7 @@ ForecasterHeader parseHeader(const Json& j, const std::string& path) {
     bad(path, 3, "field 'kind' = '" + h.kind + "'; must be one of: mlp, mixture");
   if (h.mixture()) {
     h.modes = field<int>(j, "modes", path);
-    if (h.modes < 1 || h.modes > 64)
-      bad(path, 3, "field 'modes' = " + std::to_string(h.modes) + "; must be in [1, 64]");
     h.map_times_s = field<std::vector<double>>(j, "map_times_s", path);
-    if (h.map_times_s.size() > 64) bad(path, 3, "field 'map_times_s' holds more than 64 times");
-    for (const double t : h.map_times_s)
-      if (!std::isfinite(t) || t < 0)
-        bad(path, 3, "field 'map_times_s' holds " + formatNumber(t) + "; every time must be ≥ 0");
     h.map_zero = field<bool>(j, "map_zero", path);
     if (j.contains("density")) {
       h.density = field<std::string>(j, "density", path);
@@ -197,34 +228,24 @@ ForecasterHeader parseHeader(const Json& j, const std::string& path) {
       bad(path, 3, "field 'position' = '" + h.position + "'; must be one of: absolute, none");
   }
   h.dt_s = field<double>(j, "dt_s", path);
-  if (!(h.dt_s > 0) || !std::isfinite(h.dt_s))
-    bad(path, 3, "field 'dt_s' = " + formatNumber(h.dt_s) + "; must be > 0");
   h.observe_points = field<int>(j, "observe_points", path);
-  if (h.observe_points < 2 || h.observe_points > 1000)
-    bad(path, 3,
-        "field 'observe_points' = " + std::to_string(h.observe_points) + "; must be in [2, 1000]");
   h.horizon_steps = field<int>(j, "horizon_steps", path);
-  if (h.horizon_steps < 1 || h.horizon_steps > 100000)
-    bad(path, 3,
-        "field 'horizon_steps' = " + std::to_string(h.horizon_steps) + "; must be in [1, 100000]");
   const auto b = field<std::vector<double>>(j, "bounds", path);
-  if (b.size() != 4 || !(b[1] > b[0]) || !(b[3] > b[2]))
-    bad(path, 3,
-        "field 'bounds' must be [x_min, x_max, y_min, y_max] with x_min < x_max, y_min < "
-        "y_max");
+  if (b.size() != 4) bad(path, 3, "field 'bounds' must be [x_min, x_max, y_min, y_max]");
   h.bounds = Bounds{b[0], b[1], b[2], b[3]};
   h.time_mode = field<std::string>(j, "time_mode", path);
   if (h.time_mode != "day")
     bad(path, 3, "field 'time_mode' = '" + h.time_mode + "'; must be one of: day");
   h.widths = field<std::vector<int>>(j, "widths", path);
-  if (h.widths.size() < 2 || h.widths.front() != h.input_dim() || h.widths.back() != h.output_dim())
-    bad(path, 3,
-        "field 'widths' must start with the input width " + std::to_string(h.input_dim()) +
-            " and end with the output width " + std::to_string(h.output_dim()));
-  for (const int w : h.widths)
-    if (w < 1 || w > (1 << 14)) bad(path, 3, "field 'widths' holds " + std::to_string(w));
   h.map_type = field<std::string>(j, "map_type", path);
   h.map_hash = field<std::string>(j, "map_hash", path);
+  try {
+    checkForecasterHeader(h);
+  } catch (const InvalidArgument& e) {
+    const std::string what = e.what() + std::strlen("forecaster: ");  // "FIELD = …" or "FIELD …"
+    const std::size_t space = what.find(' ');
+    bad(path, 3, "field '" + what.substr(0, space) + "'" + what.substr(space));
+  }
   return h;
 }
 
@@ -236,8 +257,86 @@ std::vector<float> floats(const std::string& payload, std::size_t offset, std::s
 
 }  // namespace
 
+void checkForecasterHeader(const ForecasterHeader& h) {
+  const auto fail = [](const std::string& what) { throw InvalidArgument("forecaster: " + what); };
+  if (!(h.dt_s >= kMinForecasterDt && h.dt_s <= kMaxForecasterDt))
+    fail("dt_s = " + formatNumber(h.dt_s) + "; the grid step must be in [" +
+         formatNumber(kMinForecasterDt) + ", " + formatNumber(kMaxForecasterDt) +
+         "] s (predictor.dt_s)");
+  if (h.observe_points < 2 || h.observe_points > 1000)
+    fail("observe_points = " + std::to_string(h.observe_points) +
+         "; must be in [2, 1000] (evaluation.observe_points)");
+  if (h.horizon_steps < 1 || h.horizon_steps > 100000)
+    fail("horizon_steps = " + std::to_string(h.horizon_steps) +
+         "; must be in [1, 100000] (predictor.horizon_s / predictor.dt_s)");
+  const Bounds& b = h.bounds;
+  if (!std::isfinite(b.x_min) || !std::isfinite(b.x_max) || !std::isfinite(b.y_min) ||
+      !std::isfinite(b.y_max) || !(b.x_max - b.x_min >= kMinForecasterExtent) ||
+      !(b.y_max - b.y_min >= kMinForecasterExtent))
+    fail("bounds = [" + formatNumber(b.x_min) + ", " + formatNumber(b.x_max) + ", " +
+         formatNumber(b.y_min) + ", " + formatNumber(b.y_max) +
+         "]; must be finite [x_min, x_max, y_min, y_max] with x_max - x_min and y_max - y_min at "
+         "least " +
+         formatNumber(kMinForecasterExtent) + " m (--scale-bounds)");
+  if (h.mixture()) {
+    if (h.modes < 1 || h.modes > 64)
+      fail("modes = " + std::to_string(h.modes) + "; must be in [1, 64] (--modes)");
+    if (h.map_times_s.size() > 64)
+      fail("map_times_s holds " + std::to_string(h.map_times_s.size()) +
+           " times; at most 64 (--map-times)");
+    double max_tau = 0;
+    for (const double t : h.map_times_s) {
+      if (!(t >= 0 && t <= 1e6))
+        fail("map_times_s holds " + formatNumber(t) + "; every time must be in [0, 1e6] s " +
+             "(--map-times)");
+      max_tau = std::max(max_tau, t);
+    }
+    if (h.flow_path() && std::ceil(max_tau / h.dt_s - 1e-9) > 100000)
+      fail("map_times_s holds " + formatNumber(max_tau) + " s; the flow path (map_path flow) " +
+           "reaches it in grid steps of " + formatNumber(h.dt_s) + " s, at most 100000 of them " +
+           "(--map-times)");
+  }
+  if (h.widths.size() < 2 || h.widths.size() > 66 || h.widths.front() != h.input_dim() ||
+      h.widths.back() != h.output_dim())
+    fail("widths must start with the input width " + std::to_string(h.input_dim()) +
+         " and end with the output width " + std::to_string(h.output_dim()) +
+         ", with at most 64 hidden layers");
+  for (std::size_t l = 0; l < h.widths.size(); ++l)
+    if (h.widths[l] < 1 || h.widths[l] > kMaxForecasterWidth)
+      fail("widths holds " + std::to_string(h.widths[l]) + " units in layer " + std::to_string(l) +
+           "; every layer must have 1 to " + std::to_string(kMaxForecasterWidth) +
+           (l + 1 == h.widths.size()
+                ? std::string(" (the output: ") +
+                      (h.mixture() ? std::to_string(h.modes) + " modes × " : std::string()) +
+                      std::to_string(h.horizon_steps) +
+                      " steps; fewer --modes, a shorter horizon or a longer predictor.dt_s)"
+                : std::string()));
+}
+
+int forecasterHorizonSteps(double dt_s, double horizon_s) {
+  const double n = std::round(horizon_s / dt_s);
+  if (!(n >= 1) || std::abs(n * dt_s - horizon_s) > 1e-6 * std::max(1.0, horizon_s))
+    throw InvalidArgument("predictor.horizon_s = " + formatNumber(horizon_s) +
+                          "; must be a whole number of predictor.dt_s = " + formatNumber(dt_s) +
+                          " (a forecaster predicts the steps of its grid)");
+  return n > 1e9 ? 1000000000 : static_cast<int>(n);  // beyond any model: checkForecasterHeader
+}
+
+std::string windowsHash(const std::vector<float>& inputs, const std::vector<float>& targets,
+                        const std::vector<float>& mask) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (const auto* v : {&inputs, &targets, &mask}) {
+    const auto* b = reinterpret_cast<const unsigned char*>(v->data());
+    for (std::size_t i = 0; i < v->size() * sizeof(float); ++i) {
+      h ^= b[i];
+      h *= 0x100000001b3ull;
+    }
+  }
+  return hex(h);
+}
+
 std::string trainingFingerprint(const ForecasterHeader& header, const ForecasterTraining& t,
-                                std::size_t windows) {
+                                std::size_t windows, const std::string& windows_hash) {
   Json j = headerJson(header);
   j["training"] = {{"hidden_width", t.hidden_width},
                    {"hidden_layers", t.hidden_layers},
@@ -258,6 +357,7 @@ std::string trainingFingerprint(const ForecasterHeader& header, const Forecaster
   if (t.point_head_weight != kPointHeadWeight)
     j["training"]["point_head_weight"] = t.point_head_weight;
   j["windows"] = windows;
+  if (!windows_hash.empty()) j["windows_fnv"] = windows_hash;
   return j.dump();
 }
 
@@ -321,6 +421,13 @@ ForecasterCheckpointState loadForecasterCheckpoint(const std::string& path) {
   st.epoch = field<int>(r.meta, "epoch", path);
   st.step = field<std::int64_t>(r.meta, "step", path);
   const auto P = field<std::size_t>(r.meta, "params", path);
+  // P from the header's widths: a count of its own (2^62: 3 P · 4 bytes wraps to 0) would size
+  // the parameter blocks before the payload could refuse it.
+  const nn::Mlp<float> net(parseHeader(r.meta, path).widths);
+  if (P != net.numParams())
+    bad(path, 3,
+        "field 'params' = " + std::to_string(P) + "; the widths need " +
+            std::to_string(net.numParams()));
   if (r.payload.size() != 3 * P * sizeof(float))
     throw ParseError(path + ": truncated checkpoint (the parameter block is short)");
   const std::vector<float> all = floats(r.payload, 0, 3 * P);
@@ -396,6 +503,15 @@ Prediction ForecasterPredictor::predictObserved(const Observation& obs, Rng& rng
     mapFeatures(h, map_.get(), obs.observed.data(), x.data() + 2 * h.observe_points + 2);
   nn::Mlp<float>::Workspace ws;
   const Eigen::MatrixXf& y = net.forward(params_.data(), x, ws);
+  // Far outside anything the model was trained on (positions ~1e35 m from its bounds, steps of
+  // 1e30 m) the float network overflows: refuse the window rather than forecast NaN.
+  if (!x.allFinite() || !y.allFinite())
+    throw InvalidArgument(
+        "the forecaster's network gives no finite forecast for the window "
+        "ending at (" +
+        formatNumber(obs.observed.back().x_m) + ", " + formatNumber(obs.observed.back().y_m) +
+        ") m, t = " + formatNumber(obs.observed.back().t_s) +
+        " s: its inputs are far outside the model's range (bounds, steps)");
   Prediction p;
   p.start = obs.start;
   const TrajectoryPoint& last = obs.observed.back();

@@ -167,6 +167,7 @@ ForecasterModel trainForecaster(ForecasterHeader header,
   header.widths = {header.input_dim()};
   for (int l = 0; l < opt.hidden_layers; ++l) header.widths.push_back(opt.hidden_width);
   header.widths.push_back(header.output_dim());
+  checkForecasterHeader(header);  // before any window is cut: the model must load again
   const nn::Mlp<float> net(header.widths);
   const std::size_t P = net.numParams();
   const int in = header.input_dim(), out = header.output_dim();
@@ -187,7 +188,11 @@ ForecasterModel trainForecaster(ForecasterHeader header,
     std::mt19937_64 rng(opt.seed * 0x9e3779b97f4a7c15ull + 0x1u);
     net.initialise(params.data(), rng);
   }
-  const std::string fingerprint = trainingFingerprint(header, opt, w.n);
+  // The windows' bytes (inputs with the map's answers, targets, masks) are part of the
+  // fingerprint: a recording shifted by half a metre has the window count and bounds of the
+  // original, and resumed onto it before they were.
+  const std::string fingerprint =
+      trainingFingerprint(header, opt, w.n, windowsHash(w.inputs, w.targets, w.mask));
   if (checkpoint.resume && !checkpoint.path.empty() && std::filesystem::exists(checkpoint.path)) {
     ForecasterCheckpointState st = loadForecasterCheckpoint(checkpoint.path);
     if (st.fingerprint != fingerprint)
@@ -195,6 +200,24 @@ ForecasterModel trainForecaster(ForecasterHeader header,
                             ": cannot resume: the checkpoint's settings or data differ from this "
                             "run's (" +
                             st.fingerprint + " vs " + fingerprint + ")");
+    // The epoch and step are outside the checksum's reach (the header): a checkpoint past this
+    // run's end would be returned as a model of fewer epochs than it was trained, and an epoch of
+    // 10^12 ran as a negative one for ever.
+    const int run_epochs = trainingEpochs(opt, w.n);
+    const std::int64_t batches =
+        static_cast<std::int64_t>((w.n + static_cast<std::size_t>(opt.batch_size) - 1) /
+                                  static_cast<std::size_t>(opt.batch_size));
+    if (st.epoch < 0 || st.epoch > run_epochs)
+      throw InvalidArgument(checkpoint.path + ": cannot resume: the checkpoint holds " +
+                            std::to_string(st.epoch) + " epochs, this run trains " +
+                            std::to_string(run_epochs) +
+                            " (forecaster.epochs); give at least as many, or train from the "
+                            "first epoch without --resume");
+    if (st.step != static_cast<std::int64_t>(st.epoch) * batches)
+      throw InvalidArgument(checkpoint.path + ": cannot resume: the checkpoint's step " +
+                            std::to_string(st.step) + " is not its " + std::to_string(st.epoch) +
+                            " epochs of " + std::to_string(batches) +
+                            " batches (an edited or corrupted checkpoint)");
     params.assign(st.params.begin(), st.params.end());
     adam_m.assign(st.adam_m.begin(), st.adam_m.end());
     adam_v.assign(st.adam_v.begin(), st.adam_v.end());

@@ -173,7 +173,12 @@ ForecasterTrainOutcome trainForecaster(
     const auto cfg = predictConfigOf(config);
     h.dt_s = cfg.predictor.dt_s;
     h.observe_points = cfg.evaluation.observe_points;
-    h.horizon_steps = cfg.predictor.numSteps();
+    try {
+      h.horizon_steps =
+          predictor::forecasterHorizonSteps(cfg.predictor.dt_s, cfg.predictor.horizon_s);
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(cfg.where(e.what()) + e.what());
+    }
   } else {
     const double med = predictor::deriveForecasterGrid(trajectories, h, "data");
     o.derived.push_back("dt_s = " + formatNumber(h.dt_s) + " (median step " + formatNumber(med) +

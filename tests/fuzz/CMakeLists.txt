@@ -9,7 +9,8 @@ set(LHMP_FUZZ_TARGETS
   "replay|FuzzReplay.cpp|lhmp::nemo|replay"
   "lhmpd|FuzzDataCache.cpp|lhmp::io|lhmpd"
   "update_config|FuzzUpdateConfig.cpp|lhmp::nemo|update_config"
-  "tensor_file|FuzzTensorFile.cpp|lhmp::nemo|tensor_file")
+  "tensor_file|FuzzTensorFile.cpp|lhmp::nemo|tensor_file"
+  "forecaster_files|FuzzForecasterFiles.cpp|lhmp::predictor|forecaster_files")
 
 function(lhmp_add_fuzz_target spec)
   string(REPLACE "|" ";" parts "${spec}")

@@ -309,6 +309,67 @@ TEST(Forecaster, WeightDecayShrinksEachStepAndIsPartOfTheCheckpoint) {
   }
 }
 
+TEST(Forecaster, ResumeRefusesOtherDataAFinishedLongerRunAndAnEditedStep) {
+  const auto data = twoFlows(6);
+  ForecasterTraining four = smallTraining();
+  four.epochs = 4;
+  ForecasterCheckpoint ck{tmp("r4.ckpt").string(), false};
+  fs::remove(ck.path);
+  trainForecaster(smallHeader(), data, four, ck);
+  ck.resume = true;
+  const auto refused = [&](const std::vector<Trajectory>& d, const ForecasterTraining& t,
+                           const std::string& what) {
+    try {
+      trainForecaster(smallHeader(), d, t, ck);
+      ADD_FAILURE() << "resumed: " << what;
+    } catch (const InvalidArgument& e) {
+      EXPECT_THAT(e.what(), HasSubstr(what));
+    }
+  };
+  // The same tracks half a metre east: the window count and bounds are the checkpoint's.
+  auto shifted = data;
+  for (auto& t : shifted)
+    for (auto& p : t.points) p.x_m += 0.5;
+  refused(shifted, four, "cannot resume: the checkpoint's settings or data differ");
+  // A finished run of 4 epochs is not served as a run of 2.
+  ForecasterTraining two = four;
+  two.epochs = 2;
+  refused(data, two, "the checkpoint holds 4 epochs, this run trains 2");
+  // More epochs continue it (a constant schedule's length is not in the fingerprint).
+  ForecasterTraining six = four;
+  six.epochs = 6;
+  int first = 0;
+  trainForecaster(smallHeader(), data, six, ck, [&](int e, int, double, double) {
+    if (!first) first = e;
+  });
+  EXPECT_EQ(first, 5);
+  // An edited step (outside the parameters' checksum) is refused.
+  std::ifstream in(ck.path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  in.close();
+  std::string b = ss.str();
+  const auto at = b.find("\"step\":");
+  ASSERT_NE(at, std::string::npos);
+  b.replace(at, 7, "\"step\":1");  // step 1NNN: no longer 6 epochs of its batches
+  std::ofstream(ck.path, std::ios::binary | std::ios::trunc) << b;
+  refused(data, six, "is not its 6 epochs of");
+}
+
+TEST(Forecaster, HorizonMustBeAWholeNumberOfSteps) {
+  EXPECT_EQ(forecasterHorizonSteps(1.0, 60.0), 60);
+  EXPECT_EQ(forecasterHorizonSteps(0.4, 12.0), 30);
+  EXPECT_EQ(forecasterHorizonSteps(0.4, 4.8), 12);
+  for (const double h : {0.5, 1.5, 0.0}) {
+    try {
+      forecasterHorizonSteps(1.0, h);
+      ADD_FAILURE() << h;
+    } catch (const InvalidArgument& e) {
+      EXPECT_THAT(e.what(), HasSubstr("; must be a whole number of predictor.dt_s = 1"));
+    }
+  }
+}
+
 TEST(Forecaster, LearnsTwoFlowsDeterministicallyAndResumesToTheSameModel) {
   const auto data = twoFlows(20);
   const auto a = trainForecaster(smallHeader(), data, smallTraining());
@@ -508,6 +569,87 @@ TEST(Forecaster, ModelFileRoundTripsAndRefusesBrokenFiles) {
   expectRefused(std::string("lhmp-forecaster\nversion 1\n{\"file\":\"model\"}\n"),
                 "field 'kind' is missing");
   EXPECT_THROW(loadForecaster(tmp("missing.lhmpf").string()), IoError);
+}
+
+TEST(Forecaster, HeaderFieldsOutsideTheirRulesAreRefusedNamingTheField) {
+  // Fields a hand edit (or a fuzzer: tests/fuzz/corpus/forecaster_files/regression_*) can put in a
+  // header whose parameters still match their checksum. Before the rules: 3.7 observed points
+  // read as 3, 1e30 as -2147483648 (undefined), bounds 1e-300 wide and a step of 1e-300 s gave
+  // NaN forecasts, and a checkpoint claiming 2^62 parameters sized its blocks before reading.
+  ForecasterTraining t = smallTraining();
+  t.epochs = 1;
+  const ForecasterModel m = trainForecaster(smallHeader(), twoFlows(4), t);
+  const fs::path p = tmp("h.lhmpf");
+  saveForecaster(m, p.string());
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string good = ss.str();
+  const auto edited = [&](const std::string& from, const std::string& to) {
+    std::string b = good;
+    const auto at = b.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) b.replace(at, from.size(), to);
+    const fs::path q = tmp("edited.lhmpf");
+    std::ofstream(q, std::ios::binary) << b;
+    try {
+      loadForecaster(q.string());
+    } catch (const ParseError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_THAT(edited("\"observe_points\":4", "\"observe_points\":3.7"),
+              HasSubstr("line 3: field 'observe_points' = 3.7; must be an integer"));
+  EXPECT_THAT(edited("\"observe_points\":4", "\"observe_points\":1e30"),
+              HasSubstr("field 'observe_points' = 1e+30; must be an integer"));
+  EXPECT_THAT(
+      edited("\"horizon_steps\":10", "\"horizon_steps\":4294967306"),
+      HasSubstr("field 'horizon_steps' = 4294967306; must be in [-2147483648, 2147483647]"));
+  EXPECT_THAT(edited("\"params\":", "\"params\":-1,\"x\":"),
+              HasSubstr("field 'params' = -1; must be in [0, "));
+  EXPECT_THAT(edited("\"dt_s\":1.0", "\"dt_s\":1e-300"),
+              HasSubstr("field 'dt_s' = 1e-300; the grid step must be in [0.001, 3600] s"));
+  EXPECT_THAT(edited("\"bounds\":[-30.0,30.0,", "\"bounds\":[0.0,1e-300,"),
+              HasSubstr("field 'bounds' = [0, 1e-300, -10, 10]; must be finite"));
+  EXPECT_THAT(edited("\"widths\":[", "\"widths\":[1.5,"),
+              HasSubstr("field 'widths[0]' = 1.5; must be an integer"));
+  EXPECT_EQ(edited("\"dt_s\":1.0", "\"dt_s\":2.0"), "accepted");  // in range: still a model
+
+  // Training checks the same rules before its first epoch: an output layer no build would load.
+  ForecasterHeader wide = smallHeader();
+  wide.horizon_steps = 9000;  // the MLP's 2 × 9000 outputs > 16384 units
+  try {
+    trainForecaster(wide, twoFlows(4), t);
+    ADD_FAILURE() << "trained a model with an 18000-unit output layer";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("forecaster: widths holds 18000 units in layer 3; every "
+                                    "layer must have 1 to 16384 (the output: 9000 steps"));
+  }
+  ForecasterHeader flat = smallHeader();
+  flat.bounds = Bounds{0, 0.0001, -30, 30};
+  EXPECT_THROW(trainForecaster(flat, twoFlows(4), t), InvalidArgument);
+
+  // A window whose inputs overflow the float network is refused, not forecast as NaN; a far but
+  // representable one is still served.
+  const ForecasterPredictor pred(std::make_shared<ForecasterModel>(m));
+  for (const double x0 : {1e300, 1e4}) {
+    const Trajectory far = line(99, 5000, x0, 0, 1, 0, 6);
+    Observation o;
+    o.observed.assign(far.points.begin(), far.points.begin() + 4);
+    o.start.t_s = o.observed.back().t_s;
+    Rng rng(1);
+    if (x0 > 1e100) {
+      try {
+        pred.predictObserved(o, rng);
+        ADD_FAILURE() << "forecast a window at x = 1e300 m";
+      } catch (const InvalidArgument& e) {
+        EXPECT_THAT(e.what(), HasSubstr("no finite forecast for the window ending at (1e+300, 0)"));
+      }
+    } else {
+      EXPECT_TRUE(std::isfinite(pred.predictObserved(o, rng).rollouts[0].points.back().x_m));
+    }
+  }
 }
 
 TEST(Forecaster, ConfigMustAgreeWithTheModel) {

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Interrupted work (issue #8): kills `lhmp train` and `lhmp build` with SIGKILL at pseudo-random
-# points and checks that (1) no half-written output is ever left under the final name — whatever
+# Interrupted work (issue #8): kills `lhmp train`, `lhmp build` and `lhmp train-forecaster` with
+# SIGKILL at pseudo-random points and checks that (1) no half-written output is ever left under the final name — whatever
 # is there loads as a map — and (2) `lhmp train --resume` ends with the same model as an
 # uninterrupted run (same weights: every test sample's NLL identical to the last digit; the model
 # file's header also records wall-clock timings, which differ), and a rerun of `lhmp build` with
@@ -71,5 +71,39 @@ for round in 1 2 3; do
     cmp -s "$f" "$work/b/$(basename "$f")" || { echo "FAIL: build round $round: $(basename "$f") differs"; exit 1; }
   done
   echo "build round $round: rebuilt output identical to the uninterrupted build"
+done
+# lhmp train-forecaster (issue 40): a checkpoint after every epoch, so kills land before, during
+# and after its writes; the resumed model file must be byte-identical to an uninterrupted run's
+# (the file holds no timings), and whatever stands under the final name must load and predict.
+fargs=(--kind mlp --data "$train" --config "$src/configs/atc/lhmp.yaml" --scale-bounds -60 80 -40 20
+  --epochs 150 --threads 2 --seed 3 --checkpoint-every 0)
+floads() {
+  "$lhmp" predict --predictor forecaster --forecaster "$1" --data "$test" \
+    --config "$src/configs/atc/forecaster.yaml" --json "$work/f.json" >/dev/null 2>&1 || {
+    echo "FAIL: $1 exists but does not load as a forecaster"; exit 1; }
+}
+"$lhmp" train-forecaster "${fargs[@]}" --out "$work/ref.lhmpf" >/dev/null 2>&1
+for round in 1 2 3; do
+  rm -f "$work"/k.lhmpf*
+  attempts=0
+  while :; do
+    attempts=$((attempts + 1))
+    resume=(); [ $attempts -gt 1 ] && resume=(--resume)
+    "$lhmp" train-forecaster "${fargs[@]}" "${resume[@]}" --out "$work/k.lhmpf" >/dev/null 2>&1 &
+    pid=$!
+    sleep "$(printf '0.%03d' $((RANDOM % 900 + 50)))"
+    if kill -9 "$pid" 2>/dev/null; then
+      wait "$pid" 2>/dev/null || true
+      kills=$((kills + 1))
+      [ -e "$work/k.lhmpf" ] && floads "$work/k.lhmpf"
+      [ $attempts -lt 6 ] && continue
+      "$lhmp" train-forecaster "${fargs[@]}" --resume --out "$work/k.lhmpf" >/dev/null 2>&1
+    else
+      wait "$pid"
+    fi
+    break
+  done
+  cmp -s "$work/k.lhmpf" "$work/ref.lhmpf" || { echo "FAIL: train-forecaster round $round (after $attempts starts) differs from the uninterrupted run"; exit 1; }
+  echo "train-forecaster round $round: $attempts start(s), model file identical to the uninterrupted run"
 done
 echo "kill test: $kills SIGKILLs, no half-written output, resumed results identical"

@@ -157,6 +157,27 @@ void checkForecasterTarget(const std::string& name, const std::string& key);
 /// "absolute" | "none"; throws InvalidArgument "KEY = 'value'; must be one of: absolute, none".
 void checkForecasterPosition(const std::string& name, const std::string& key);
 
+/// The numeric limits every model meets, checked by training before its first epoch and by
+/// loadForecaster (a ParseError naming the file, line 3 and the field there): dt_s in
+/// [kMinForecasterDt, kMaxForecasterDt]; observe_points in [2, 1000]; horizon_steps in
+/// [1, 100000]; bounds finite with both extents ≥ kMinForecasterExtent; at most 64 map times, each
+/// in [0, 1e6] s, and for map_path flow at most 100000 grid steps to the last; widths from the
+/// input width to the output width, every layer 1 to kMaxForecasterWidth units (the output of K
+/// modes over H steps included). Without them a hand-edited or fuzzed header made the network's
+/// inputs overflow (NaN forecasts), the flow path ask for 10^300 steps, or training ran for hours
+/// to write a model no build would load. Throws InvalidArgument "forecaster: FIELD = value; rule
+/// (the setting it comes from)".
+inline constexpr double kMinForecasterDt = 1e-3;
+inline constexpr double kMaxForecasterDt = 3600.0;
+inline constexpr double kMinForecasterExtent = 1e-3;
+inline constexpr int kMaxForecasterWidth = 1 << 14;
+void checkForecasterHeader(const ForecasterHeader& header);
+
+/// The forecaster's horizon in steps of its grid: horizon_s / dt_s, which must be a whole number
+/// (a model of 0.5 s at 1 s steps was rounded to 1 step, and then refused its own config).
+/// Throws InvalidArgument "predictor.horizon_s = H; must be a whole number of predictor.dt_s = D".
+int forecasterHorizonSteps(double dt_s, double horizon_s);
+
 /// The per-step offset of the constant-velocity extrapolation in the model's frame (rotated by
 /// −φ of forecasterFrameAngle): v Δt, v the last observed displacement over its time (0 where
 /// that time is 0), so that step i's is i v Δt; zero unless header.target is "cv". Training
