@@ -19,8 +19,8 @@ void MapArgs::add(CLI::App& cmd, bool required) {
         for (const auto& n : io::mapFormatNames()) s += (s.empty() ? "" : ", ") + n;
         return s;
       }());
-  addChecked(cmd, "--radius", radius_m, "Lookup radius of discrete maps [m] (default 1.0)",
-             Rule::positive());
+  radius_option = addChecked(cmd, "--radius", radius_m,
+                             "Lookup radius of discrete maps [m] (default 1.0)", Rule::positive());
 }
 
 std::shared_ptr<const MapOfDynamics> MapArgs::load() const {
@@ -96,7 +96,7 @@ Dataset DataArgs::loadSamples() const {
 void RunArgs::add(CLI::App& cmd) {
   addChecked(cmd, "--seed", seed, "Random seed (default 42)", Rule::nonNegative());
   addChecked(cmd, "--threads", threads, "Worker threads (default 0 = all cores)",
-             Rule::nonNegative().because("0 = all cores"));
+             Rule::closed(0, 1024).because("0 = all cores"));
 }
 
 namespace {

@@ -20,8 +20,10 @@ struct MapArgs {
   std::string path;
   std::string format;  // "" = detect
   double radius_m = 1.0;
+  const CLI::Option* radius_option = nullptr;  ///< set by add(); given: count() > 0
   /// Adds --map (required if `required`), --map-format and --radius.
   void add(CLI::App& cmd, bool required = true);
+  bool radiusGiven() const { return radius_option && radius_option->count() > 0; }
   std::shared_ptr<const MapOfDynamics> load() const;
 };
 

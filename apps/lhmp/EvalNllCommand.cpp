@@ -231,6 +231,14 @@ void run(const EvalNllArgs& a) {
     j["utc_offset_h"] = a.utc_offset_h;
     j["by_local_hour"] = hours;
   }
+  // A mean over no sample is no score (it was written as NLL = 0, a perfect one).
+  if (summary.n == 0)
+    throw InvalidArgument(
+        "eval-nll: no sample to score: " + std::to_string(counts.excluded_by_bounds) +
+        " outside --bounds, " + std::to_string(counts.excluded_by_persons) +
+        " of the other --persons side, " + std::to_string(excluded_by_time) +
+        " in --exclude-hours, " + std::to_string(counts.excluded_by_time_blocks) +
+        " on the other --time-blocks side; nothing is written");
   writeJson(a.json_path, j.dump(2));
   if (csv) csv->commit();
   info() << "eval-nll: " << summary.n << " samples read in " << seconds(read_time)

@@ -32,6 +32,8 @@ struct TrainForecasterArgs {
   std::vector<std::string> fold_maps;
   int modes = kMixtureDefaultModes;
   std::vector<double> map_times_s;
+  const CLI::Option* modes_option = nullptr;      // given: count() > 0
+  const CLI::Option* map_times_option = nullptr;  // given: count() > 0
   bool zero_map = false;
   bool no_anchors = false;
   std::string density;                             // "": gaussian
@@ -73,6 +75,10 @@ void run(const TrainForecasterArgs& a) {
     throw InvalidArgument(
         "--kind mlp is the map-free baseline: it takes no --map, --fold-maps or "
         "--zero-map-inputs");
+  for (const auto* o : {a.modes_option, a.map_times_option})
+    if (kind == "mlp" && o && o->count() > 0)
+      throw InvalidArgument(o->get_name() +
+                            ": the map-free MLP (--kind mlp) has no modes and asks no map");
   if (kind == "mixture" && a.map.path.empty() && !a.zero_map)
     throw InvalidArgument(
         "the map-conditioned forecaster needs --map M (or --zero-map-inputs for "
@@ -158,11 +164,18 @@ void run(const TrainForecasterArgs& a) {
     if (!a.zero_map) {
       maps.map = a.map.load();
       h.map_type = maps.map->typeName();
+      if (h.map_type == "discrete" || h.map_type == "sequence") h.map_radius_m = a.map.radius_m;
       h.map_hash = predictor::fileContentHash(a.map.path);
       for (int f = 0; f < static_cast<int>(a.fold_maps.size()); ++f) {
         MapArgs fm = a.map;
         fm.path = a.fold_maps[f];
         maps.fold[f] = fm.load();
+        // The training windows' features come from the fold maps, the served ones from --map:
+        // maps of another kind would teach the network answers it never gets.
+        if (maps.fold[f]->typeName() != h.map_type)
+          throw InvalidArgument("--fold-maps = " + fm.path + "; must be a " + h.map_type +
+                                " map, the kind of --map " + a.map.path + " (it is a " +
+                                maps.fold[f]->typeName() + " map)");
       }
     }
     std::string times;
@@ -308,6 +321,18 @@ std::shared_ptr<const MapOfDynamics> servedMap(const predictor::ForecasterHeader
   if (map_args.path.empty())
     throw InvalidArgument("--predictor " + type + ": " + path + " was trained with a " +
                           h.map_type + " map (content hash " + h.map_hash + "); give it as --map");
+  // A discrete map answers with the lookup radius the model was trained with: taken from the
+  // model unless --radius is given, and then it must agree (another radius changes every answer).
+  MapArgs args = map_args;
+  if (h.map_type == "discrete" || h.map_type == "sequence") {
+    if (!map_args.radiusGiven())
+      args.radius_m = h.map_radius_m;
+    else if (std::abs(map_args.radius_m - h.map_radius_m) > 1e-12 * h.map_radius_m)
+      throw InvalidArgument("--radius = " + formatNumber(map_args.radius_m) +
+                            "; must be the model's " + formatNumber(h.map_radius_m) +
+                            " m, the lookup radius " + path +
+                            " was trained with (leave it out to use it)");
+  }
   const std::string hash = predictor::fileContentHash(map_args.path);
   if (cfg.forecaster.map_check == predictor::ForecasterMapCheck::kHash) {
     if (hash != h.map_hash)
@@ -315,9 +340,9 @@ std::shared_ptr<const MapOfDynamics> servedMap(const predictor::ForecasterHeader
                             "; must be the map the forecaster was "
                             "trained with (content hash " +
                             hash + ", the model's " + h.map_hash + ")");
-    return map_args.load();
+    return args.load();
   }
-  auto map = map_args.load();
+  auto map = args.load();
   if (map->typeName() != h.map_type)
     throw InvalidArgument("--map = " + map_args.path + "; must be a " + h.map_type +
                           " map, the type the forecaster " + path + " was trained with (" +
@@ -452,13 +477,14 @@ void addForecasterCommand(CLI::App& app) {
                   "windows of the persons it never saw")
       ->expected(2)
       ->check(CLI::ExistingFile);
-  addChecked(*cmd, "--modes", args->modes,
-             "Mixture: trajectory modes K (default 6; 3 before 2026-12-24, evening)",
-             Rule::closed(1, 64));
-  addChecked(*cmd, "--map-times", args->map_times_s,
-             "Mixture: times τ [s] along the constant velocity where the map is asked "
-             "(default: horizon × 0, 1/12, 1/6, 1/3, 2/3)",
-             Rule::closed(0, 1e6));
+  args->modes_option = addChecked(
+      *cmd, "--modes", args->modes,
+      "Mixture: trajectory modes K (default 6; 3 before 2026-12-24, evening)", Rule::closed(1, 64));
+  args->map_times_option =
+      addChecked(*cmd, "--map-times", args->map_times_s,
+                 "Mixture: times τ [s] along the constant velocity where the map is asked "
+                 "(default: horizon × 0, 1/12, 1/6, 1/3, 2/3)",
+                 Rule::closed(0, 1e6));
   cmd->add_flag("--zero-map-inputs", args->zero_map,
                 "Mixture: the map inputs set to zero (the ablation; no map read)");
   cmd->add_flag("--no-mode-anchors", args->no_anchors,

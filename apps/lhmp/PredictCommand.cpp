@@ -148,6 +148,7 @@ void run(const PredictArgs& a) {
   const auto res = predictor::evaluatePredictor(*pred, data.trajectories, cfg.evaluation,
                                                 a.run.seed, a.run.threads, keep, std::ref(progress),
                                                 neighbours ? &*neighbours : nullptr);
+  predictor::requireScored(res, cfg);
 
   cfg.type = predictor::parsePredictorType(type);  // the echo names what was served
   predictor::RunContext ctx;

@@ -8,6 +8,8 @@
 
 #include "EvaluationDetail.hpp"
 #include "lhmp/mod/Angles.hpp"
+#include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 
 namespace lhmp::predictor {
 
@@ -80,6 +82,17 @@ CvmNoiseEstimate estimateCvmNoise(const std::vector<Trajectory>& trajectories,
       }
     }
   }
+  // A σ of 0 from no sample would be a ready-to-use, wrong noise config.
+  if (all_sp.empty())
+    throw InvalidArgument(
+        "cvm-noise: no window's truth reaches a horizon (" + std::to_string(trajectories.size()) +
+        " trajectories, " + std::to_string(out.trajectories) +
+        " long enough and not idle, evaluation.horizons_s from " +
+        formatNumber(options.horizons_s.front()) + " s): no sample to estimate the noise from");
+  if (all_th.empty())
+    throw InvalidArgument("cvm-noise: no displacement reaches the minimum displacement " +
+                          formatNumber(min_displacement_m) +
+                          " m (--min-displacement): no sample to estimate the heading noise from");
   for (std::size_t h = 0; h < nh; ++h)
     out.horizons.push_back(noiseStats(options.horizons_s[h], dth[h], dsp[h]));
   out.pooled = noiseStats(0.0, all_th, all_sp);

@@ -64,6 +64,7 @@ Json headerJson(const ForecasterHeader& h) {
   if (h.frame != "world") j["frame"] = h.frame;
   if (h.target != "last") j["target"] = h.target;
   if (h.position != "absolute") j["position"] = h.position;
+  if (h.mixture() && h.map_radius_m != 1.0) j["map_radius_m"] = h.map_radius_m;
   return j;
 }
 
@@ -200,6 +201,12 @@ ForecasterHeader parseHeader(const Json& j, const std::string& path) {
             "field 'density' = '" + h.density + "'; must be one of: gaussian, laplace, correlated");
     }
     if (j.contains("point_head")) h.point_head = field<bool>(j, "point_head", path);
+    if (j.contains("map_radius_m")) {
+      h.map_radius_m = field<double>(j, "map_radius_m", path);
+      if (!(h.map_radius_m > 0 && h.map_radius_m <= 1e6))
+        bad(path, 3,
+            "field 'map_radius_m' = " + formatNumber(h.map_radius_m) + "; must be in (0, 1e6] m");
+    }
     if (j.contains("map_path")) {
       h.map_path = field<std::string>(j, "map_path", path);
       if (h.map_path != "cv" && h.map_path != "flow")
@@ -281,9 +288,9 @@ void checkForecasterHeader(const ForecasterHeader& h) {
   if (h.mixture()) {
     if (h.modes < 1 || h.modes > 64)
       fail("modes = " + std::to_string(h.modes) + "; must be in [1, 64] (--modes)");
-    if (h.map_times_s.size() > 64)
+    if (h.map_times_s.empty() || h.map_times_s.size() > 64)
       fail("map_times_s holds " + std::to_string(h.map_times_s.size()) +
-           " times; at most 64 (--map-times)");
+           " times; a mixture asks the map at 1 to 64 (--map-times)");
     double max_tau = 0;
     for (const double t : h.map_times_s) {
       if (!(t >= 0 && t <= 1e6))
@@ -371,10 +378,13 @@ void saveForecaster(const ForecasterModel& model, const std::string& path) {
 
 ForecasterModel loadForecaster(const std::string& path) {
   const RawFile r = readRaw(path);
-  if (field<std::string>(r.meta, "file", path) != "model")
+  const std::string file = field<std::string>(r.meta, "file", path);
+  if (file == "checkpoint")
     bad(path, 3,
-        "field 'file' = '" + r.meta["file"].dump() +
-            "'; a training checkpoint is not a model (train to the end first)");
+        "field 'file' = 'checkpoint'; a training checkpoint is not a model (train to the end "
+        "first)");
+  if (file != "model")
+    bad(path, 3, "field 'file' = '" + file + "'; must be one of: model, checkpoint");
   ForecasterModel m;
   m.header = parseHeader(r.meta, path);
   const nn::Mlp<float> net(m.header.widths);
@@ -463,9 +473,9 @@ ForecasterPredictor::ForecasterPredictor(std::shared_ptr<const ForecasterModel> 
   if (h.mixture() && !h.map_zero && !map_)
     throw InvalidArgument("the mixture forecaster needs its map (--map)");
   if (rollouts < 1) throw InvalidArgument("ForecasterPredictor: rollouts must be ≥ 1");
-  if (!(spread_scale > 0.0) || !std::isfinite(spread_scale))
+  if (!(spread_scale > 0.0 && spread_scale <= 100.0))
     throw InvalidArgument("forecaster.spread_scale = " + formatNumber(spread_scale) +
-                          "; must be > 0 and finite");
+                          "; must be in (0, 100]");
   if (!(spread_exponent >= -1.0 && spread_exponent <= 1.0))
     throw InvalidArgument("forecaster.spread_exponent = " + formatNumber(spread_exponent) +
                           "; must be in [-1, 1]");

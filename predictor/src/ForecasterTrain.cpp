@@ -178,6 +178,29 @@ ForecasterModel trainForecaster(ForecasterHeader header,
     throw InvalidArgument("train-forecaster: no training window (a track needs " +
                           std::to_string(header.observe_points + 1) + " points on the " +
                           formatNumber(header.dt_s) + " s grid)");
+  if (mixture && !header.map_zero) {
+    // A map that answers no query along any window (a heading-only STeF-map, a map of another
+    // place or time base) gives all-zero map inputs: a "map-conditioned" model that reads nothing.
+    const int in_dim = header.input_dim(), base = 2 * header.observe_points + 2;
+    const int F = header.map_features_per_point(),
+              points = static_cast<int>(header.map_times_s.size());
+    std::size_t answered = 0;
+    for (std::size_t i = 0; i < w.n; ++i) {
+      const float* x = w.inputs.data() + i * static_cast<std::size_t>(in_dim) + base;
+      for (int q = 0; q < points; ++q)
+        if (x[q * F] != 0.f) {
+          ++answered;
+          break;
+        }
+    }
+    if (answered == 0)
+      throw InvalidArgument(
+          "the map (" + header.map_type + ") answers no query along any of the " +
+          std::to_string(w.n) +
+          " training windows: the forecaster would read nothing from it (a heading-only map, "
+          "or a map of another place or time base); give a map with velocity mixtures there, "
+          "or --zero-map-inputs for the ablation");
+  }
 
   ForecasterModel model;
   model.header = header;

@@ -211,6 +211,7 @@ ForecasterTrainOutcome trainForecaster(
       maps.map = m->map;
       h.map_type = m->map->typeName();
       h.map_hash = predictor::fileContentHash(mapFile(*m, "map"));
+      if (h.map_type == "discrete" || h.map_type == "sequence") h.map_radius_m = m->radius_m;
       for (std::size_t f = 0; fold_maps && f < 2; ++f)
         maps.fold[f] = mapOf((*fold_maps)[f], "fold_maps", radius)->map;
     }
@@ -318,6 +319,13 @@ std::unique_ptr<predictor::ForecasterPredictor> makeOneForecaster(
       throw InvalidArgument("predictor = 'forecaster': " + name + " was trained with a " +
                             h.map_type + " map (content hash " + h.map_hash + "); give it as map");
     const std::string& file = mapFile(*map, "map");
+    // A discrete map answers with its lookup radius: the one the model was trained with.
+    if ((h.map_type == "discrete" || h.map_type == "sequence") &&
+        std::abs(map->radius_m - h.map_radius_m) > 1e-12 * h.map_radius_m)
+      throw InvalidArgument("map: loaded with radius " + formatNumber(map->radius_m) +
+                            " m; must be the model's " + formatNumber(h.map_radius_m) +
+                            " m, the lookup radius " + name +
+                            " was trained with (lhmp.load_map(path, radius=...))");
     const std::string hash = predictor::fileContentHash(file);
     if (cfg.forecaster.map_check == predictor::ForecasterMapCheck::kType) {
       // forecaster.map_check type (a config of lhmp calibrate): any map of the model's type.

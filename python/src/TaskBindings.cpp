@@ -308,7 +308,11 @@ std::unique_ptr<predictor::Predictor> makeAny(
   std::shared_ptr<const predictor::Predictor> first =
       makeForecaster(forecaster, map, fc, reads_map);
   const auto* fp = dynamic_cast<const predictor::ForecasterPredictor*>(first.get());
-  if (!fp || !fp->model().header.mixture())
+  if (!fp)  // an ensemble (a list of forecasters)
+    throw InvalidArgument(
+        "predictor = 'pool' serves one forecaster; got an ensemble (as lhmp predict's "
+        "predictor.type pool)");
+  if (!fp->model().header.mixture())
     throw InvalidArgument(
         "predictor = 'pool'; needs the map-conditioned mixture forecaster (the map-free MLP "
         "gives one rollout, no distribution to pool)");
@@ -404,6 +408,7 @@ py::object evalPredictor(const std::shared_ptr<MapHandle>& map, const py::object
                          std::uint64_t seed, int threads, const py::object& occupancy,
                          const std::string& data_format, const std::string& persons,
                          const py::object& forecaster) {
+  validate::check("threads", threads, Rule::closed(0, 1024));  // as lhmp predict's --threads
   auto cfg = predictConfigOf(config);
   const std::string kind = predictorKind(predictor_kind, forecaster, cfg);
   const auto occ = occupancyOf(occupancy, 0.05, {0.0, 0.0});
@@ -437,6 +442,7 @@ py::object evalPredictor(const std::shared_ptr<MapHandle>& map, const py::object
     const auto res =
         predictor::evaluatePredictor(*pred, trajectories, cfg.evaluation, seed, threads, false, {},
                                      neighbours ? &*neighbours : nullptr);
+    predictor::requireScored(res, cfg);
     json = predictor::summaryJson(res, cfg, ctx);
   }
   return parseJson(json);

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -118,3 +120,44 @@ TEST(CliNumbers, InRangeValuesStillWork) {
 }
 
 }  // namespace
+
+// A mean over no sample is no score: a selection that leaves nothing to score is an error, not a
+// perfect 0 (eval-nll wrote NLL = 0, predict ADE = 0, cvm-noise σ = 0 as a ready-to-use config),
+// and a horizon no window reaches has n = 0 and null metrics, which predict-plot leaves out.
+TEST(CliNumbers, NothingToScoreIsAnErrorNotAPerfectZero) {
+  namespace fs = std::filesystem;
+  const auto dir = lhmp::test::tmpDir("lhmp_cli_nothing_");
+  const std::string json = (dir / "out.json").string();
+  const std::string none = " --persons train --person-modulus 1";  // every person is test-side
+  const auto refused = [&](const std::string& args, const std::string& what) {
+    const auto r = run(args);
+    EXPECT_NE(r.status, 0) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(what), std::string::npos) << args << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(json)) << args;
+  };
+  refused("eval-nll --map " + kCliff + " --data " + kTest + none + " --json " + json,
+          "eval-nll: no sample to score: 0 outside --bounds, ");
+  refused("cvm-noise --data " + kTest + none + " --config " + kPredictCfg + " --json " + json,
+          "cvm-noise: no window's truth reaches a horizon (0 trajectories");
+  refused("cvm-noise --data " + kTest + " --config " + kPredictCfg +
+              " --min-displacement 1e9 --json " + json,
+          "no sample to estimate the heading noise from");
+  refused("predict --predictor cvm --data " + kTest + none + " --config " + kPredictCfg +
+              " --json " + json,
+          "no window could be scored: of 0 trajectories");
+
+  const std::string cfg = (dir / "far.yaml").string();
+  std::ofstream(cfg) << "predictor:\n  dt_s: 1.0\n  horizon_s: 5000.0\nevaluation:\n"
+                        "  observe_points: 4\n  horizons_s: [10, 5000]\n";
+  const auto r =
+      run("predict --predictor cvm --data " + kTest + " --config " + cfg + " --json " + json);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("(no window's truth reaches this horizon)"), std::string::npos)
+      << r.output;
+  std::ifstream in(json);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"ade_mean\": null"), std::string::npos);
+  EXPECT_NE(text.find("\"n\": 0"), std::string::npos);
+  const auto plot = run("predict-plot --json " + json + " --png " + (dir / "p.png").string());
+  EXPECT_EQ(plot.status, 0) << plot.output;
+}

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 
 #include "support/LhmpCli.hpp"
 
@@ -239,6 +240,60 @@ TEST(ForecasterCli, RefusesBadFilesConfigsAndFlags) {
         "--threads = ''; must be a number");
   fails("train-forecaster --kind mlp" + data + " --seed -1 --out " + model + ".3",
         "--seed = -1; must be ≥ 0");
+  // Mixture-only flags are refused for the MLP rather than ignored.
+  fails("train-forecaster --kind mlp --modes 3" + data + " --out " + model + ".3",
+        "--modes: the map-free MLP (--kind mlp) has no modes and asks no map");
+  fails("train-forecaster --kind mlp --map-times 0 5" + data + " --out " + model + ".3",
+        "--map-times: the map-free MLP");
+  // Fold maps of another kind than --map (the served features would come from another kind).
+  const std::string cliff = " --map " + kSrc + "/data/atc/cliff_map_20121024_full_day.csv";
+  const std::string nemo = kSrc + "/tests/data/nemo_v1_tiny.nemo";
+  fails("train-forecaster" + data + cliff + " --fold-maps " + nemo + " " + nemo + " --out " +
+            model + ".3",
+        "--fold-maps = " + nemo + "; must be a discrete map, the kind of --map");
+  // A map that answers nowhere along the windows (the CLiFF-map's locations are in ATC, the
+  // walkers 10 km away) makes a model that reads nothing from it.
+  {
+    std::ifstream in(d / "walk.csv");
+    std::ofstream out(d / "far.csv");
+    std::string line;
+    out.precision(15);
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      std::string f[6];
+      for (auto& x : f) std::getline(ss, x, ',');
+      out << f[0] << "," << f[1] << "," << std::stod(f[2]) + 10000 << "," << f[3] << "," << f[4]
+          << "," << f[5] << "\n";
+    }
+  }
+  fails("train-forecaster --data " + (d / "far.csv").string() + cliff + " --epochs 1 --out " +
+            model + ".3",
+        "answers no query along any of the");
+  {
+    // The lookup radius of a discrete map is the model's: kept in its file, used without
+    // --radius, and another --radius is refused (before: served at the default 1 m silently).
+    const std::string r2 = model + ".r2";
+    const auto tr =
+        run("train-forecaster" + data + cliff + " --radius 2 --epochs 1 --quiet --out " + r2);
+    ASSERT_EQ(tr.status, 0) << tr.output;
+    std::ifstream in(r2);
+    std::string l1, l2, l3;
+    std::getline(in, l1);
+    std::getline(in, l2);
+    std::getline(in, l3);
+    EXPECT_THAT(l3, HasSubstr("\"map_radius_m\":2.0"));
+    const std::string serve = "predict --predictor forecaster --forecaster " + r2 + data + json +
+                              cliff + " --config " + kSrc + "/configs/atc/forecaster.yaml";
+    const auto ok = run(serve + " --quiet");
+    EXPECT_EQ(ok.status, 0) << ok.output;
+    fails(serve + " --radius 3", "--radius = 3; must be the model's 2 m, the lookup radius");
+  }
+  {
+    std::ofstream(d / "wide.yaml") << "forecaster:\n  spread_scale: 1e30\n";
+    fails("predict --predictor forecaster --forecaster " + model + data + json + " --config " +
+              (d / "wide.yaml").string(),
+          "forecaster.spread_scale = 1e+30; must be in (0, 100]");
+  }
   fails("train-forecaster" + data + " --out " + model, "needs --map M");
   fails("train-forecaster --kind mlp --no-mode-anchors" + data + " --out " + model,
         "--no-mode-anchors: the MLP (--kind mlp) has no modes");

@@ -375,3 +375,37 @@ def test_training_refusals(models, tmp_path):
     assert r.derived[0].startswith("dt_s = 1 (median step")
     assert r.derived[1:3] == ["observe_points = 4", "horizon_s = 60"]
     assert r.derived[3].startswith("position scaling from the data's extent")
+
+
+def test_trust_refusals(models, tmp_path):
+    """What the CLI refuses since 2026-12-25 (docs/reliability.md), refused from Python too."""
+    data = str(ATC_TRAIN)
+    track = lhmp.read_recordings(str(ATC_TEST))["trajectories"][0]["points"][:4]
+    mix = lhmp.load_forecaster(str(models["dir"] / "py_mix.lhmpf"))
+    # Infinite position scaling trained to NaN and wrote an unreadable model; refused up front.
+    with pytest.raises(lhmp.InvalidArgument, match=r"forecaster: bounds = \[-inf, inf, -1, 1\]; must be finite"):
+        lhmp.train_forecaster(data, kind="mlp", epochs=1, scale_bounds=(-np.inf, np.inf, -1, 1))
+    # A horizon that is not a whole number of steps.
+    with pytest.raises(lhmp.InvalidArgument, match="predictor.horizon_s = 1.5; must be a whole number"):
+        lhmp.train_forecaster(data, kind="mlp", epochs=1,
+                              config={"predictor": {"horizon_s": 1.5}, "evaluation": {"horizons_s": [1]}})
+    # A window far outside the model's range: refused, not an all-NaN forecast.
+    far = track.copy()
+    far[:, 1] = 1e300
+    with pytest.raises(lhmp.InvalidArgument, match="no finite forecast for the window"):
+        lhmp.predict(None, far, config=str(FORECASTER_CONFIG), forecaster=str(models["dir"] / "py_mlp.lhmpf"))
+    # The discrete map's lookup radius is the model's (1 m here).
+    wide = lhmp.load_map(str(ATC_CLIFF), radius=3.0)
+    with pytest.raises(lhmp.InvalidArgument, match="map: loaded with radius 3 m; must be the model's 1 m"):
+        lhmp.predict(wide, track, config=str(FORECASTER_CONFIG), forecaster=mix)
+    # Threads as lhmp predict's --threads; a pool serves one forecaster, not an ensemble.
+    with pytest.raises(lhmp.InvalidArgument, match=r"threads = 1000000; must be in \[0, 1024\]"):
+        lhmp.eval_predictor(None, str(ATC_TEST), forecaster=str(models["dir"] / "py_mlp.lhmpf"),
+                            config=str(FORECASTER_CONFIG), threads=10**6)
+    with pytest.raises(lhmp.InvalidArgument, match="predictor = 'pool' serves one forecaster"):
+        lhmp.eval_predictor(models["cliff"], str(ATC_TEST), forecaster=[mix, mix], predictor="pool",
+                            config=str(FORECASTER_CONFIG))
+    # Nothing to score is an error, not a perfect 0.
+    with pytest.raises(lhmp.InvalidArgument, match="no window could be scored"):
+        lhmp.eval_predictor(None, [track[:3]], forecaster=str(models["dir"] / "py_mlp.lhmpf"),
+                            config=str(FORECASTER_CONFIG))

@@ -203,7 +203,7 @@ const io::Fields<ForecasterConfig>& forecasterFields() {
           .field("spread_scale", &O::spread_scale,
                  "the mixture forecaster's spreads are served multiplied by this factor (its "
                  "draws, per-step NLL and modes alike; 1: as trained)",
-                 Rule::positive())
+                 Rule::openClosed(0, 100))
           .writtenIf([](const O& c) { return c.spread_scale != 1.0; })
           .field("spread_exponent", &O::spread_exponent,
                  "the mixture forecaster's spread of step i is served multiplied by "
@@ -290,9 +290,9 @@ void PredictConfig::validate() const {
     throw InvalidArgument(
         validate::message("forecaster.pool_share", validate::show(s), "must be in (0, 1)"));
   const double c = forecaster.spread_scale;
-  if (!(c > 0.0) || !std::isfinite(c))
+  if (!(c > 0.0 && c <= 100.0))  // 1e30 served minADE of 1e29 m
     throw InvalidArgument(
-        validate::message("forecaster.spread_scale", validate::show(c), "must be > 0 and finite"));
+        validate::message("forecaster.spread_scale", validate::show(c), "must be in (0, 100]"));
   const double beta = forecaster.spread_exponent;
   if (!(beta >= -1.0 && beta <= 1.0))
     throw InvalidArgument(validate::message("forecaster.spread_exponent", validate::show(beta),

@@ -31,11 +31,14 @@ Json configObject(const PredictConfig& c) {
 }
 
 // Per horizon: ADE and FDE of every point prediction (the configured one is ade_mean / fde_mean).
+// A horizon no window reaches (n = 0) has no mean: null, never a 0 that reads as a perfect score.
+Json mean(const HorizonMetrics& h, double v) { return h.n > 0 ? Json(v) : Json(nullptr); }
+
 Json byPoint(const HorizonMetrics& h) {
   Json o = Json::object();
   for (std::size_t j = 0; j < kNumPointPredictions; ++j)
-    o[toString(allPointPredictions()[j])] = {{"ade_mean", h.ade_by_point[j]},
-                                             {"fde_mean", h.fde_by_point[j]}};
+    o[toString(allPointPredictions()[j])] = {{"ade_mean", mean(h, h.ade_by_point[j])},
+                                             {"fde_mean", mean(h, h.fde_by_point[j])}};
   return o;
 }
 
@@ -53,6 +56,17 @@ std::string number(double v) { return io::formatDouble(v); }
 
 }  // namespace
 
+void requireScored(const EvaluationRun& run, const PredictConfig& config) {
+  if (!run.trajectories.empty()) return;
+  throw InvalidArgument(
+      "no window could be scored: of " + std::to_string(run.input_trajectories) +
+      " trajectories, " + std::to_string(run.skipped_short) + " are too short (a window needs " +
+      "evaluation.observe_points = " + std::to_string(config.evaluation.observe_points) +
+      " observed points and a truth reaching the first horizon, " +
+      number(config.evaluation.horizons_s.front()) + " s) and " + std::to_string(run.skipped_idle) +
+      " idle; nothing is written");
+}
+
 std::string configJson(const PredictConfig& config) { return configObject(config).dump(); }
 
 std::string summaryJson(const EvaluationRun& run, const PredictConfig& config,
@@ -61,21 +75,21 @@ std::string summaryJson(const EvaluationRun& run, const PredictConfig& config,
   for (const auto& h : run.horizons) {
     hs.push_back({{"horizon_s", h.horizon_s},
                   {"n", h.n},
-                  {"ade_mean", h.ade_mean},
-                  {"ade_std", h.ade_std},
-                  {"fde_mean", h.fde_mean},
-                  {"fde_std", h.fde_std},
-                  {"ade_min_k", h.ade_min_k},
-                  {"fde_min_k", h.fde_min_k},
-                  {"ade_min_k_std", h.ade_min_k_std},
-                  {"fde_min_k_std", h.fde_min_k_std},
-                  {"ade_avg_k", h.ade_avg_k},
-                  {"fde_avg_k", h.fde_avg_k},
-                  {"kde_nll_mean", h.kde_nll_mean},
-                  {"kde_nll_std", h.kde_nll_std},
-                  {"kde_degenerate_fraction", h.kde_degenerate_fraction},
-                  {"kde_coverage_50", h.kde_coverage_50},
-                  {"kde_coverage_90", h.kde_coverage_90},
+                  {"ade_mean", mean(h, h.ade_mean)},
+                  {"ade_std", mean(h, h.ade_std)},
+                  {"fde_mean", mean(h, h.fde_mean)},
+                  {"fde_std", mean(h, h.fde_std)},
+                  {"ade_min_k", mean(h, h.ade_min_k)},
+                  {"fde_min_k", mean(h, h.fde_min_k)},
+                  {"ade_min_k_std", mean(h, h.ade_min_k_std)},
+                  {"fde_min_k_std", mean(h, h.fde_min_k_std)},
+                  {"ade_avg_k", mean(h, h.ade_avg_k)},
+                  {"fde_avg_k", mean(h, h.fde_avg_k)},
+                  {"kde_nll_mean", mean(h, h.kde_nll_mean)},
+                  {"kde_nll_std", mean(h, h.kde_nll_std)},
+                  {"kde_degenerate_fraction", mean(h, h.kde_degenerate_fraction)},
+                  {"kde_coverage_50", mean(h, h.kde_coverage_50)},
+                  {"kde_coverage_90", mean(h, h.kde_coverage_90)},
                   {"by_point_prediction", byPoint(h)},
                   {"truncated", h.truncated},
                   {"scored_rollouts", h.scored_rollouts}});
@@ -184,10 +198,14 @@ void printSummary(std::ostream& out, const EvaluationRun& run, const PredictConf
   out << "horizon_s      n   ADE              FDE              minADE   minFDE   "
          "avgADE   avgFDE   KDE-NLL   in50%   in90%\n";
   for (const auto& h : run.horizons)
-    out << std::setw(9) << h.horizon_s << std::setw(7) << h.n << "   " << h.ade_mean << " ± "
-        << h.ade_std << "   " << h.fde_mean << " ± " << h.fde_std << "   " << h.ade_min_k << "   "
-        << h.fde_min_k << "   " << h.ade_avg_k << "   " << h.fde_avg_k << "   " << h.kde_nll_mean
-        << "   " << h.kde_coverage_50 << "   " << h.kde_coverage_90 << "\n";
+    if (h.n == 0)
+      out << std::setw(9) << h.horizon_s << std::setw(7) << 0
+          << "   (no window's truth reaches this horizon)\n";
+    else
+      out << std::setw(9) << h.horizon_s << std::setw(7) << h.n << "   " << h.ade_mean << " ± "
+          << h.ade_std << "   " << h.fde_mean << " ± " << h.fde_std << "   " << h.ade_min_k << "   "
+          << h.fde_min_k << "   " << h.ade_avg_k << "   " << h.fde_avg_k << "   " << h.kde_nll_mean
+          << "   " << h.kde_coverage_50 << "   " << h.kde_coverage_90 << "\n";
   out.flags(flags);
   out.precision(precision);
 }
@@ -365,6 +383,9 @@ std::vector<std::pair<double, double>> horizonCurve(const std::string& json_path
   const bool coverage = metric == "kde_coverage_50" || metric == "kde_coverage_90";
   if (metric != "kde_nll" && !coverage) curve.emplace_back(0.0, 0.0);
   for (const auto& h : j["horizons"]) {
+    // A horizon no window reached (n = 0) has null metrics: no point on the curve.
+    if (h.is_object() && h.contains("n") && h["n"] == 0 && h.contains(key) && h[key].is_null())
+      continue;
     if (!h.is_object() || !h.contains("horizon_s") || !h.contains(key) ||
         !h["horizon_s"].is_number() || !h[key].is_number())
       throw ParseError(json_path + ": a horizon lacks a number horizon_s or " + key);

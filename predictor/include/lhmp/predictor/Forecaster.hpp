@@ -94,6 +94,10 @@ struct ForecasterHeader {
   /// recording's coordinates). Either kind. Files without the field are absolute (the models
   /// before 2026-12-25); the field is written for none only.
   std::string position = "absolute";
+  /// mixture: the lookup radius [m] its discrete map (a CLiFF-map, a sequence) answered with in
+  /// training, which serving uses too; written where it is not the default 1 m only, so files of
+  /// the default radius are the ones earlier builds wrote.
+  double map_radius_m = 1.0;
   bool mixture() const { return kind == "mixture"; }
   bool laplace() const { return density == "laplace"; }
   bool correlated() const { return density == "correlated"; }

@@ -31,7 +31,13 @@ struct RunContext {
   double load_s = 0.0;  ///< time to load the map and the data [s]
 };
 
-/// The summary JSON (keys in docs/predictor.md): per horizon ADE/FDE of the configured point
+/// Throws InvalidArgument "no window could be scored: of N trajectories, S are too short (...)
+/// and I idle; nothing is written" when the run evaluated nothing (a mean over no window is no
+/// score, and read as a perfect 0 before).
+void requireScored(const EvaluationRun& run, const PredictConfig& config);
+
+/// The summary JSON (keys in docs/predictor.md; a horizon no window reaches has n = 0 and null
+/// metrics): per horizon ADE/FDE of the configured point
 /// prediction (ade_mean, fde_mean) and of every point prediction (by_point_prediction), min/avg
 /// over k, KDE-NLL; the counts; the effective config (every key of PredictConfig::fields()).
 std::string summaryJson(const EvaluationRun& run, const PredictConfig& config,
