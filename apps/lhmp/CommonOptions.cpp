@@ -44,7 +44,9 @@ void DataArgs::add(CLI::App& cmd, bool required) {
   addChecked(cmd, "--block-modulus", block_modulus,
              "test = blocks whose index is divisible by this (default 5)", Rule::atLeast(2));
   cmd.add_option("--block-side", block_side, "train | test: the side of the time-block split kept");
-  addChecked(cmd, "--bounds", bounds, "Keep samples inside XMIN XMAX YMIN YMAX [m], edges included",
+  addChecked(cmd, "--bounds", bounds,
+             "Keep samples and trajectory points inside XMIN XMAX YMIN YMAX [m], edges included "
+             "(a trajectory that leaves and comes back is cut into two)",
              Rule::finite())
       ->expected(4);
   addChecked(cmd, "--sgan-frame-step", sgan_frame_step, "sgan: frame ids per annotation step (10)",
@@ -84,6 +86,10 @@ Dataset DataArgs::load() const {
     info() << "data: " << ds.trajectory_gaps << " gap(s) over " << ds.trajectory_gap_s
            << " s inside a person's track (an id reused later, or a track lost): cut there into "
               "separate trajectories\n";
+  if (ds.trajectory_bounds_cuts > 0)
+    info() << "data: " << ds.trajectory_bounds_cuts
+           << " time(s) a trajectory leaves --bounds and comes back: cut there into separate "
+              "trajectories\n";
   return ds;
 }
 

@@ -203,6 +203,7 @@ py::dict datasetToDict(const Dataset& d) {
   out["samples"] = samplesToDict(d.samples);
   out["trajectories"] = trajectories;
   out["excluded_by_bounds"] = d.excluded_by_bounds;
+  out["trajectory_bounds_cuts"] = d.trajectory_bounds_cuts;
   out["excluded_by_persons"] = d.excluded_by_persons;
   out["excluded_by_time_blocks"] = d.excluded_by_time_blocks;
   return out;
@@ -298,7 +299,8 @@ void bindMaps(py::module_& m) {
       "backward difference of the last two observed positions), source (the file, for sgan's "
       "per-file scenes; 0 otherwise)}), excluded_by_bounds, "
       "excluded_by_persons, "
-      "excluded_by_time_blocks");
+      "excluded_by_time_blocks, trajectory_bounds_cuts (times a trajectory left the bounds and "
+      "came back: cut into two)");
 
   m.def(
       "eval_nll",

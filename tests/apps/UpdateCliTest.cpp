@@ -140,8 +140,8 @@ TEST(UpdateCli, OutOfBoundsSamplesAndAHopelessUpdateAreRefused) {
   std::size_t total = 0;
   const std::string far = (dir / "far.csv").string();
   lhmp::io::writeFileAtomically(far, atcRows(kTest, 600, 0.0, 2, &total));
-  r = run("update --map " + base + " --data " + kTest + " " + far +
-          " --epochs 1 --threads 2 --out " + out);
+  // far alone: beside kTest its first 600 rows would be persons twice at one time (refused).
+  r = run("update --map " + base + " --data " + far + " --epochs 1 --threads 2 --out " + out);
   EXPECT_NE(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("new samples lie outside the model's spatial normalisation bounds x "
                           "[-60, 80], y [-40, 20] m (" +

@@ -5,6 +5,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/io/YamlUtil.hpp"
 
@@ -266,6 +268,42 @@ TEST(ConfigBinding, VisitAndDocsRows) {
                            "step [s] |\n"));
   EXPECT_THAT(d, HasSubstr("| `opts.colour` | text | `red` | one of red, green | the colour |"));
   EXPECT_THAT(d, HasSubstr("| `opts.inner.count` | integer | `3` | must be >= 1 | how many |"));
+}
+
+// yaml-cpp keeps a key given twice and answers lookups with the first: `{dt_s: 1.0, dt_s: 0.4}`
+// read as 1.0 and a second section was ignored whole. The loader every config goes through
+// refuses both, naming the file, both lines and the key.
+TEST(YamlLoader, AKeyGivenTwiceInOneMappingIsRefused) {
+  const auto load = [](const std::string& text) {
+    return messageOf([&] { loadYamlString(text, "c.yaml"); });
+  };
+  EXPECT_EQ(load("predictor: {dt_s: 1.0, dt_s: 0.4}\n"),
+            "c.yaml:1: key 'predictor.dt_s' appears twice in this mapping (also line 1, "
+            "column 13)");
+  EXPECT_EQ(load("predictor:\n  dt_s: 1.0\n  observe_s: 4\n  dt_s: 0.4\n"),
+            "c.yaml:4: key 'predictor.dt_s' appears twice in this mapping (also line 2)");
+  EXPECT_EQ(load("predictor:\n  dt_s: 1.0\n# a comment\npredictor:\n  dt_s: 0.4\n"),
+            "c.yaml:4: key 'predictor' appears twice in this mapping (also line 1)");
+  EXPECT_EQ(load("forecaster:\n  model: {hidden: [8]}\n  model: {hidden: [16]}\n"),
+            "c.yaml:3: key 'forecaster.model' appears twice in this mapping (also line 2)");
+  // Inside a list, quoted or not (one key to yaml-cpp's lookup), null keys.
+  EXPECT_EQ(load("maps:\n  - {file: a.csv}\n  - file: b.csv\n    'file': c.csv\n"),
+            "c.yaml:4: key 'maps[1].file' appears twice in this mapping (also line 3)");
+  EXPECT_THAT(load("~: 1\nnull: 2\n"), HasSubstr("c.yaml:2: key 'null' appears twice"));
+  EXPECT_THROW(loadYamlString("a: 1\na: 1\n", "c.yaml"), ParseError);
+  // The same key in different mappings, anchors and aliases, and a complex key (not compared) are
+  // fine.
+  const YAML::Node ok = loadYamlString(
+      "a: &x {dt_s: 1, b: {dt_s: 2}}\nc: *x\nlist: [{dt_s: 1}, {dt_s: 2}]\n? [1, 2]\n: 3\n"
+      "d: {a: 1}\n",
+      "c.yaml");
+  EXPECT_EQ(ok["c"]["b"]["dt_s"].as<int>(), 2);
+  EXPECT_EQ(ok["list"][1]["dt_s"].as<int>(), 2);
+  // Files too: the message names the file.
+  const std::string f = ::testing::TempDir() + "lhmp_duplicate_key.yaml";
+  std::ofstream(f) << "opts:\n  step_s: 1\nopts:\n  step_s: 2\n";
+  EXPECT_EQ(messageOf([&] { loadYamlFile(f); }),
+            f + ":3: key 'opts' appears twice in this mapping (also line 1)");
 }
 
 }  // namespace

@@ -6,7 +6,10 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "lhmp/io/DataReaders.hpp"
 #include "lhmp/mod/Angles.hpp"
@@ -221,6 +224,149 @@ TEST(Bounds, EdgesIncludedAndExcludedCounted) {
   EXPECT_EQ(d.excluded_by_bounds, 3u);
   o.bounds = Bounds{1.0, 0.0, 0.0, 1.0};
   EXPECT_THROW(loadDataset({data("sgan_small.txt")}, o), InvalidArgument);
+}
+
+// --bounds used to filter the samples only: a trajectory was kept whole, so cvm-noise, predict
+// and train-forecaster with bounds holding no sample gave the unbounded results. A trajectory now
+// keeps only its points inside, and one that leaves and comes back is two, never interpolated
+// across the stretch outside.
+TEST(Bounds, TrajectoriesKeepTheirPointsInsideAndAreCutWhereTheyLeave) {
+  const std::string f = ::testing::TempDir() + "lhmp_reader_bounds.csv";
+  // x in [-1, 2]: person 1 leaves (t 2, 3) and comes back; 2 is never inside; 3 walks in; 4 walks
+  // on the edge; 5 has a gap of 199 s (a gap cut) and its point after it lies outside.
+  std::ofstream(f) << "1,1,0,0,1,0\n2,1,1,0,1,0\n3,1,5,0,1,0\n4,1,6,0,1,0\n5,1,1,0,1,0\n"
+                   << "6,1,0,0,1,0\n"
+                   << "1,2,10,0,1,0\n2,2,11,0,1,0\n"
+                   << "1,3,5,0,1,3\n2,3,2,0,1,3\n3,3,1,0,1,3\n"
+                   << "1,4,2,0,1,1.5\n2,4,2,1,1,1.5\n"
+                   << "1,5,0,0,1,0\n2,5,1,0,1,0\n201,5,9,0,1,0\n202,5,1,0,1,0\n";
+  DataOptions o;
+  const Dataset whole = loadDataset({f}, o);
+  ASSERT_EQ(whole.trajectories.size(), 6u);  // person 5 in two parts
+  EXPECT_EQ(whole.trajectory_gaps, 1u);
+  EXPECT_EQ(whole.trajectory_bounds_cuts, 0u);
+  o.bounds = Bounds{-1.0, 2.0, -1.0, 1.0};
+  const Dataset d = loadDataset({f}, o);
+  EXPECT_EQ(d.samples.size(), 11u);
+  EXPECT_EQ(d.excluded_by_bounds, 6u);
+  EXPECT_EQ(d.trajectory_gaps, 1u);  // the gap rule sees the whole recording
+  EXPECT_EQ(d.trajectory_bounds_cuts, 1u);
+  std::vector<std::pair<std::int64_t, std::vector<double>>> got;
+  std::size_t points = 0;
+  for (const auto& tr : d.trajectories) {
+    got.emplace_back(tr.person_id, std::vector<double>{});
+    for (const auto& p : tr.points) {
+      got.back().second.push_back(p.t_s);
+      EXPECT_TRUE(o.bounds->contains(p.x_m, p.y_m)) << tr.person_id << " at " << p.t_s;
+    }
+    points += tr.points.size();
+  }
+  EXPECT_EQ(points, d.samples.size());
+  const std::vector<std::pair<std::int64_t, std::vector<double>>> want = {
+      {1, {1, 2}}, {1, {5, 6}}, {3, {2, 3}}, {4, {1, 2}}, {5, {1, 2}}, {5, {202}}};
+  EXPECT_EQ(got, want);
+  // Bounds that hold no sample leave no trajectory (before: every trajectory, whole).
+  o.bounds = Bounds{1000.0, 1001.0, 1000.0, 1001.0};
+  const Dataset none = loadDataset({data("atc_small.csv")}, o);
+  EXPECT_TRUE(none.samples.empty());
+  EXPECT_TRUE(none.trajectories.empty());
+  EXPECT_EQ(none.excluded_by_bounds, 40u);
+  // Bounds that hold everything change nothing.
+  o.bounds = Bounds{-1e9, 1e9, -1e9, 1e9};
+  const Dataset all = loadDataset({data("atc_small.csv")}, o);
+  const Dataset unbounded = load("atc_small.csv");
+  ASSERT_EQ(all.trajectories.size(), unbounded.trajectories.size());
+  for (std::size_t i = 0; i < all.trajectories.size(); ++i)
+    EXPECT_EQ(all.trajectories[i].points.size(), unbounded.trajectories[i].points.size());
+  EXPECT_EQ(all.trajectory_bounds_cuts, 0u);
+}
+
+// A person twice at one time (a row duplicated in a file, or the same file given twice) was read
+// as two points of one trajectory with the same time; predict and cvm-noise then failed in
+// estimateStartState naming no file, line or person. Every reader refuses it, naming both rows.
+TEST(Readers, APersonTwiceAtOneTimeIsRefusedNamingBothRowsAndThePerson) {
+  const std::string dir = ::testing::TempDir();
+  const auto messageOf = [](const std::function<void()>& f) -> std::string {
+    try {
+      f();
+    } catch (const ParseError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  DataOptions o;
+  // Within one file, the repeat away from the first row (another person in between).
+  const std::string a = dir + "lhmp_repeat_a.csv";
+  std::ofstream(a) << "0,1,0,0,1,0\n1,1,1,0,1,0\n2,1,2,0,1,0\n0,2,0,5,1,0\n1,2,1,5,1,0\n"
+                   << "1,1,1,0,1,0\n";
+  EXPECT_EQ(messageOf([&] { loadDataset({a}, o); }),
+            a + ":6: person 1 appears twice at the same time, t = 1 s (also line 2)");
+  // The same file twice, whichever way it is read.
+  const std::string small = data("atc_small.csv");
+  const std::string twice = small + ":1: person 19595501 appears twice at the same time, t = " +
+                            "1351076400.975 s (also " + small + ":1; the file is given twice)";
+  EXPECT_EQ(messageOf([&] { loadDataset({small, small}, o); }), twice);
+  o.trajectories = false;
+  EXPECT_EQ(messageOf([&] { loadDataset({small, small}, o); }), twice);
+  EXPECT_EQ(messageOf([&] {
+              forEachSample({small, small}, o, [](const VelocitySample*, std::size_t) {});
+            }),
+            twice);
+  const std::string cache = dir + "lhmp_repeat.lhmpd";
+  EXPECT_EQ(messageOf([&] { packRecordings({small, small}, o, cache); }), twice);
+  // A cache and its recording; the person selection does not hide the repeat.
+  packRecordings({small}, o, cache);
+  o.persons = PersonSelection::kTest;
+  o.person_modulus = 2;
+  EXPECT_EQ(messageOf([&] {
+              loadDataset({cache, small}, o);
+            }),
+            small + ":1: person 19595501 appears twice at the same time, t = 1351076400.975 s " +
+                "(also " + cache + ": row 1)");
+  // Generic csv, with velocities and without (those are differentiated per file: the repeat is
+  // across the files).
+  o = DataOptions{};
+  o.format = DataFormat::kCsv;
+  const std::string b = dir + "lhmp_repeat_b.csv", c = dir + "lhmp_repeat_c.csv";
+  std::ofstream(b) << "t,person_id,x,y,speed,heading\n0,3,0,0,1,0\n# note\n1,3,1,0,1,0\n";
+  std::ofstream(c) << "t,person_id,x,y,speed,heading\n5,3,5,0,1,0\n1,3,1,0,1,0\n";
+  EXPECT_EQ(messageOf([&] {
+              loadDataset({b, c}, o);
+            }),
+            c + ":3: person 3 appears twice at the same time, t = 1 s (also " + b + ":4)");
+  std::ofstream(b) << "t,person_id,x,y\n0,3,0,0\n1,3,1,0\n";
+  std::ofstream(c) << "t,person_id,x,y\n1,3,1,0\n2,3,2,0\n";
+  EXPECT_EQ(messageOf([&] {
+              loadDataset({b, c}, o);
+            }),
+            c + ":2: person 3 appears twice at the same time, t = 1 s (also " + b + ":3)");
+  // sgan scenes have ids of their own: the same scene twice is two scenes, as before.
+  o.format = DataFormat::kSgan;
+  EXPECT_EQ(loadDataset({data("sgan_small.txt"), data("sgan_small.txt")}, o).trajectories.size(),
+            4u);
+}
+
+// What recordings do and must still read: a person's rows split over two files given in reverse
+// time order (ATC's hour files in name order: 10 before 9), rows of a person out of time order
+// in one file and a person whose later rows fill a hole between earlier ones.
+TEST(Readers, PersonsSplitOverFilesOrOutOfTimeOrderAreNotRepeats) {
+  const std::string dir = ::testing::TempDir();
+  const std::string early = dir + "lhmp_split_9.csv", late = dir + "lhmp_split_10.csv";
+  std::ofstream(early) << "0,1,0,0,1,0\n1,1,1,0,1,0\n0,2,5,5,1,0\n";
+  std::ofstream(late) << "2,1,2,0,1,0\n3,1,3,0,1,0\n";
+  DataOptions o;
+  const Dataset d = loadDataset({late, early}, o);
+  ASSERT_EQ(d.trajectories.size(), 2u);
+  ASSERT_EQ(d.trajectories[0].points.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(d.trajectories[0].points[i].t_s, double(i));
+  const std::string mixed = dir + "lhmp_unsorted.csv";
+  std::ofstream(mixed) << "3,1,3,0,1,0\n0,1,0,0,1,0\n0,2,5,5,1,0\n2,1,2,0,1,0\n1,1,1,0,1,0\n"
+                       << "10,2,5,6,1,0\n5,2,5,5,1,0\n";
+  const Dataset m = loadDataset({mixed}, o);
+  ASSERT_EQ(m.trajectories.size(), 2u);
+  ASSERT_EQ(m.trajectories[0].points.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(m.trajectories[0].points[i].t_s, double(i));
+  EXPECT_EQ(m.samples.size(), 7u);
 }
 
 TEST(TimeBlocks, BlockIndexIsTheFloorOfTimeOverBlockLength) {

@@ -8,6 +8,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -41,6 +42,21 @@ std::string bytesOf(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+// A second recording for the tests that read two: atc_small.csv two hours later, gzip-compressed
+// (atc_small.csv.gz holds the same rows, and a person twice at one time is refused).
+std::string laterGzip() {
+  const std::string path = tmp("atc_small_later.csv.gz");
+  std::ifstream in(data("atc_small.csv"));
+  gzFile gz = gzopen(path.c_str(), "wb");
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::size_t comma = line.find(',');
+    gzprintf(gz, "%.3f%s\n", std::stod(line.substr(0, comma)) + 7200.0, line.substr(comma).c_str());
+  }
+  gzclose(gz);
+  return path;
 }
 
 void writeBytes(const std::string& path, const std::string& b) {
@@ -116,11 +132,10 @@ TEST(FastReader, SlowPathCasesKeepTheirValues) {
 TEST(DataCache, ReadsBackExactlyWhatTheRecordingGives) {
   DataOptions o;
   const std::string c = tmp("atc.lhmpd");
-  packRecordings({data("atc_small.csv"), data("atc_small.csv.gz")}, o, c);
+  packRecordings({data("atc_small.csv"), laterGzip()}, o, c);
   o.bounds = Bounds{-40, 0, -10, 10};
   o.persons = PersonSelection::kTrain;
-  expectSameDataset(loadDataset({data("atc_small.csv"), data("atc_small.csv.gz")}, o),
-                    loadDataset({c}, o));
+  expectSameDataset(loadDataset({data("atc_small.csv"), laterGzip()}, o), loadDataset({c}, o));
   const DataCache cache(c);
   EXPECT_EQ(cache.size(), 80u);
   EXPECT_EQ(cache.segments(), (std::vector<std::uint64_t>{0, 40}));
@@ -398,11 +413,11 @@ TEST(DataCache, VersionOneIsRefusedWithHowToPackAgain) {
 TEST(ForEachSample, IsLoadDatasetsSamplesInChunks) {
   DataOptions o;
   o.bounds = Bounds{-40, 0, -10, 10};
-  const Dataset d = loadDataset({data("atc_small.csv"), data("atc_small.csv.gz")}, o);
+  const Dataset d = loadDataset({data("atc_small.csv"), laterGzip()}, o);
   std::vector<VelocitySample> got;
   std::size_t calls = 0;
   const SampleCounts n = forEachSample(
-      {data("atc_small.csv"), data("atc_small.csv.gz")}, o,
+      {data("atc_small.csv"), laterGzip()}, o,
       [&](const VelocitySample* s, std::size_t k) {
         ++calls;
         EXPECT_LE(k, 7u);

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <map>
 #include <numeric>
+#include <set>
+#include <tuple>
 #include <unordered_map>
 
 #include "lhmp/io/DataCache.hpp"
@@ -152,11 +154,43 @@ void splitAtGaps(Dataset& ds, const DataOptions& options) {
   ds.trajectories = std::move(out);
 }
 
+// Keeps only the trajectories' points inside the bounds: a trajectory that leaves them and comes
+// back is cut into its parts inside (never one path across the stretch outside), each cut counted
+// in trajectory_bounds_cuts; one that is never inside is dropped. The parts stand in place of the
+// whole, the other trajectories keep their order.
+void splitAtBounds(Dataset& ds, const Bounds& bounds) {
+  const auto inside = [&bounds](const TrajectoryPoint& p) { return bounds.contains(p.x_m, p.y_m); };
+  std::vector<Trajectory> out;
+  out.reserve(ds.trajectories.size());
+  for (auto& tr : ds.trajectories) {
+    const auto end = tr.points.end();
+    auto begin = std::find_if(tr.points.begin(), end, inside);
+    if (begin == tr.points.begin() && std::all_of(begin, end, inside)) {
+      out.push_back(std::move(tr));
+      continue;
+    }
+    for (bool first = true; begin != end; first = false) {
+      const auto stop = std::find_if_not(begin, end, inside);
+      if (!first) ++ds.trajectory_bounds_cuts;
+      out.push_back(Trajectory{tr.person_id, std::vector<TrajectoryPoint>(begin, stop),
+                               tr.velocities_from_positions, tr.source});
+      begin = std::find_if(stop, end, inside);
+    }
+  }
+  ds.trajectories = std::move(out);
+}
+
+// A sample and the line it was read from (the row number in a data cache).
+struct PlacedSample {
+  VelocitySample s;
+  std::size_t line;
+};
+
 // Finite-difference velocities per person (central inside a track, one-sided at its ends and at
 // a gap over gapThreshold of the file's steps); single-point tracks and parts are dropped.
-// Returns samples in row order.
-std::vector<VelocitySample> differentiate(const std::vector<PositionRow>& rows,
-                                          const std::string& path) {
+// Returns samples in row order, with their lines.
+std::vector<PlacedSample> differentiate(const std::vector<PositionRow>& rows,
+                                        const std::string& path) {
   std::unordered_map<std::int64_t, std::vector<std::size_t>> by_person;
   for (std::size_t i = 0; i < rows.size(); ++i) by_person[rows[i].id].push_back(i);
   std::vector<char> keep(rows.size(), 0);
@@ -204,10 +238,10 @@ std::vector<VelocitySample> differentiate(const std::vector<PositionRow>& rows,
       keep[idx[k]] = 1;
     }
   }
-  std::vector<VelocitySample> kept;
+  std::vector<PlacedSample> kept;
   kept.reserve(rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i)
-    if (keep[i]) kept.push_back(out[i]);
+    if (keep[i]) kept.push_back(PlacedSample{out[i], rows[i].line});
   return kept;
 }
 
@@ -247,7 +281,7 @@ void readAtc(const std::string& path, Emit&& emit) {
     } else {
       s = parseAtcLine(line, path, reader.lineNumber());
     }
-    emit(s);
+    emit(s, reader.lineNumber());
     ++rows;
   }
   if (rows == 0) throw ParseError(path + ": no data rows (empty file)");
@@ -270,7 +304,7 @@ PositionRow parseSganLine(std::string_view line, const std::string& path, std::s
   return r;
 }
 
-std::vector<VelocitySample> readSgan(const std::string& path, const DataOptions& o) {
+std::vector<PlacedSample> readSgan(const std::string& path, const DataOptions& o) {
   LineReader reader(path);
   std::vector<PositionRow> rows;
   std::string_view line;
@@ -353,7 +387,7 @@ void readGenericCsv(const std::string& path, Emit&& emit) {
         s.heading_rad = wrapTo2Pi(heading);
       else
         slow(line, ln, &s, nullptr);
-      emit(s);
+      emit(s, ln);
       ++n_samples;
     } else {
       PositionRow r;
@@ -366,8 +400,8 @@ void readGenericCsv(const std::string& path, Emit&& emit) {
     }
   }
   if (!has_speed)
-    for (const auto& s : differentiate(rows, path)) {
-      emit(s);
+    for (const auto& p : differentiate(rows, path)) {
+      emit(p.s, p.line);
       ++n_samples;
     }
   if (n_samples == 0) throw ParseError(path + ": no data rows");
@@ -477,33 +511,35 @@ bool csvHasSpeed(const std::string& path) {
 }
 
 // Streams the raw samples (no selection) of every source in order:
-// on_source(per_file_trajectories, velocities_from_positions) before each file (or each source
-// file a cache was packed from), then emit(sample) per row.
+// on_source(file_index, per_file_trajectories, velocities_from_positions) before each file (or
+// each source file a cache was packed from), then emit(sample, line) per row (line: the row
+// number, from 1, in a data cache).
 // A file is read as a data cache when its first bytes are the cache's magic line, whatever its
 // name; otherwise in options.format.
 template <class OnSource, class Emit>
-void readSources(const std::vector<std::string>& files, const DataOptions& options,
-                 OnSource&& on_source, Emit&& emit) {
-  for (const auto& file : files) {
+void streamSources(const std::vector<std::string>& files, const DataOptions& options,
+                   OnSource&& on_source, Emit&& emit) {
+  for (std::size_t file_index = 0; file_index < files.size(); ++file_index) {
+    const std::string& file = files[file_index];
     if (isDataCache(file)) {
       // Verified while streamed (one pass over the file); a corrupt cache throws at its end,
       // before any reader returns.
       const DataCache cache(file, DataCache::Verify::kWhileReading);
       const bool sgan = cache.sourceFormat() == DataFormat::kSgan;
       const bool derived = cache.velocitiesFromPositions();
-      std::size_t source = static_cast<std::size_t>(-1);
+      std::size_t source = static_cast<std::size_t>(-1), row = 0;
       cache.streamSamples(std::size_t{1} << 14,
                           [&](std::size_t k, const VelocitySample* s, std::size_t n) {
                             if (k != source) {
-                              on_source(sgan, derived);
+                              on_source(file_index, sgan, derived);
                               source = k;
                             }
-                            for (std::size_t i = 0; i < n; ++i) emit(s[i]);
+                            for (std::size_t i = 0; i < n; ++i) emit(s[i], ++row);
                           });
       continue;
     }
     // sgan scenes reuse pedestrian ids across files: trajectories are per file there.
-    on_source(options.format == DataFormat::kSgan,
+    on_source(file_index, options.format == DataFormat::kSgan,
               options.format == DataFormat::kSgan ||
                   (options.format == DataFormat::kCsv && !csvHasSpeed(file)));
     switch (options.format) {
@@ -511,13 +547,162 @@ void readSources(const std::vector<std::string>& files, const DataOptions& optio
         readAtc(file, emit);
         break;
       case DataFormat::kSgan:
-        for (const auto& s : readSgan(file, options)) emit(s);
+        for (const auto& p : readSgan(file, options)) emit(p.s, p.line);
         break;
       case DataFormat::kCsv:
         readGenericCsv(file, emit);
         break;
     }
   }
+}
+
+// A person (in a generation of sources: every per-file source, an sgan scene, starts one, as
+// loadDataset's trajectories do) whose rows might give one time twice. Rows come in runs of one
+// person (ATC files are grouped by person); a run whose times increase and whose span lies wholly
+// before or after all the person's earlier rows cannot repeat a time. That is what recordings do
+// (tracks sorted by time, grouped or interleaved; ATC's hour files in any order: none of the
+// shipped recordings has a suspect). Anything else makes the person a suspect, whose rows
+// refuseRepeats looks at one by one. Costs one comparison a row and one hash lookup a run.
+class RepeatCheck {
+ public:
+  using Key = std::pair<std::uint32_t, std::int64_t>;  // (generation, person id)
+
+  void newSource(bool per_file) {
+    closeRun();
+    if (per_file) {
+      spans_.clear();
+      ++generation_;
+    }
+  }
+
+  void add(std::int64_t id, double t_s) {
+    if (open_ && id == id_) {
+      if (t_s > hi_) {
+        hi_ = t_s;
+      } else {
+        suspect_ = true;
+        lo_ = std::min(lo_, t_s);
+      }
+      return;
+    }
+    closeRun();
+    open_ = true;
+    suspect_ = false;
+    id_ = id;
+    lo_ = hi_ = t_s;
+  }
+
+  /// The suspects, once every row was added.
+  const std::set<Key>& finish() {
+    closeRun();
+    return suspects_;
+  }
+
+ private:
+  struct Span {
+    double lo, hi;
+  };
+
+  void closeRun() {
+    if (!open_) return;
+    open_ = false;
+    const auto found = spans_.try_emplace(id_, Span{lo_, hi_});
+    if (!found.second) {
+      Span& span = found.first->second;
+      if (!(hi_ < span.lo || lo_ > span.hi)) suspect_ = true;
+      span.lo = std::min(span.lo, lo_);
+      span.hi = std::max(span.hi, hi_);
+    }
+    if (suspect_) suspects_.emplace(generation_, id_);
+  }
+
+  std::unordered_map<std::int64_t, Span> spans_;  // every person's times so far, as one span
+  std::set<Key> suspects_;
+  std::uint32_t generation_ = 0;
+  bool open_ = false, suspect_ = false;  // the current run, and whether it is a suspect's
+  std::int64_t id_ = 0;
+  double lo_ = 0.0, hi_ = 0.0;
+};
+
+// Reads the sources again and throws a ParseError naming both rows if a suspect (RepeatCheck)
+// appears twice at one time: the pair whose later row comes first, at that row, "also" the
+// earlier. Returns if none does (the suspects' rows were merely out of time order).
+void refuseRepeats(const std::vector<std::string>& files, const DataOptions& options,
+                   const std::set<RepeatCheck::Key>& suspects) {
+  struct Row {
+    RepeatCheck::Key key;
+    double t_s;
+    std::size_t order, file, line;
+  };
+  std::vector<Row> rows;
+  std::uint32_t generation = 0;
+  std::size_t file = 0, order = 0;
+  RepeatCheck::Key last{0, 0};
+  bool last_is_suspect = false, any = false;
+  streamSources(
+      files, options,
+      [&](std::size_t k, bool per_file, bool) {
+        file = k;
+        if (per_file) ++generation;
+      },
+      [&](const VelocitySample& s, std::size_t line) {
+        const RepeatCheck::Key key{generation, s.person_id};
+        if (!any || key != last) {
+          any = true;
+          last = key;
+          last_is_suspect = suspects.count(key) > 0;
+        }
+        if (last_is_suspect) rows.push_back(Row{key, s.t_s, order, file, line});
+        ++order;
+      });
+  std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
+    return std::tie(a.key, a.t_s, a.order) < std::tie(b.key, b.t_s, b.order);
+  });
+  const Row *first = nullptr, *second = nullptr;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    if (rows[i].key != rows[i - 1].key || rows[i].t_s != rows[i - 1].t_s) continue;
+    if (!second || rows[i].order < second->order) {
+      second = &rows[i];
+      first = &rows[i - 1];
+      while (first != rows.data() && first[-1].key == first->key && first[-1].t_s == first->t_s)
+        --first;  // the group's earliest row
+    }
+  }
+  if (!second) return;
+  const auto at = [&files](std::size_t f, std::size_t line) {
+    return isDataCache(files[f]) ? files[f] + ": row " + std::to_string(line)
+                                 : files[f] + ":" + std::to_string(line);
+  };
+  std::string also;
+  if (first->file == second->file)
+    also = (isDataCache(files[first->file]) ? "row " : "line ") + std::to_string(first->line);
+  else
+    also = at(first->file, first->line) +
+           (files[first->file] == files[second->file] ? "; the file is given twice" : "");
+  throw ParseError(at(second->file, second->line) + ": person " +
+                   std::to_string(second->key.second) + " appears twice at the same time, t = " +
+                   formatDouble(second->t_s) + " s (also " + also + ")");
+}
+
+// streamSources for the readers: on_source(per_file_trajectories, velocities_from_positions),
+// emit(sample); a person who appears twice at the same time (two rows of one file, or a file given
+// twice) is a ParseError naming both rows, thrown once every row was passed on.
+template <class OnSource, class Emit>
+void readSources(const std::vector<std::string>& files, const DataOptions& options,
+                 OnSource&& on_source, Emit&& emit) {
+  RepeatCheck check;
+  streamSources(
+      files, options,
+      [&](std::size_t, bool per_file, bool derived) {
+        check.newSource(per_file);
+        on_source(per_file, derived);
+      },
+      [&](const VelocitySample& s, std::size_t) {
+        check.add(s.person_id, s.t_s);
+        emit(s);
+      });
+  const auto& suspects = check.finish();
+  if (!suspects.empty()) refuseRepeats(files, options, suspects);
 }
 
 }  // namespace
@@ -632,6 +817,9 @@ Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& op
           ++ds.excluded_by_time_blocks;
           return;
         }
+        // Every selected point joins its trajectory, inside the bounds or not: the points are in
+        // time order only once sorted, and only then can a trajectory be cut where it leaves the
+        // bounds (splitAtBounds).
         if (options.trajectories) {
           if (last_traj == static_cast<std::size_t>(-1) || s.person_id != last_id) {
             auto [it, fresh] = traj_index.emplace(s.person_id, ds.trajectories.size());
@@ -657,6 +845,9 @@ Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& op
         tr.points.begin(), tr.points.end(),
         [](const TrajectoryPoint& a, const TrajectoryPoint& b) { return a.t_s < b.t_s; });
   splitAtGaps(ds, options);
+  // After the gap rule, which sees the whole recording (its steps, its gaps), so that its cuts
+  // and gap threshold are the same with and without bounds.
+  if (options.bounds && options.trajectories) splitAtBounds(ds, *options.bounds);
   return ds;
 }
 

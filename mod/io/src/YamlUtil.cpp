@@ -1,8 +1,12 @@
 #include "lhmp/io/YamlUtil.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <algorithm>
 #include <cstring>
+#include <map>
 #include <sstream>
+#include <vector>
 
 #include "lhmp/io/TextFile.hpp"
 
@@ -61,12 +65,103 @@ void checkDepth(const std::string& text, const std::string& name) {
                      " columns");
 }
 
+// Refuses a mapping that names one key twice. yaml-cpp keeps both entries and answers lookups with
+// the first, so `{dt_s: 1.0, dt_s: 0.4}` or a second `predictor:` section would be ignored without
+// a word. Works on the parser's events (aliases are not expanded, so the walk is linear in the
+// text) and looks at the first document only, as YAML::Load does.
+class DuplicateKeyCheck : public YAML::EventHandler {
+ public:
+  explicit DuplicateKeyCheck(const std::string& name) : name_(name) {}
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { node(mark, "null", true); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { node(mark, "", false); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                const std::string& value) override {
+    node(mark, value, true);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    node(mark, "", false);
+    frames_.emplace_back();
+    frames_.back().is_map = false;
+  }
+  void OnSequenceEnd() override { frames_.pop_back(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    node(mark, "", false);
+    frames_.emplace_back();
+    frames_.back().is_map = true;
+  }
+  void OnMapEnd() override { frames_.pop_back(); }
+
+ private:
+  struct Frame {
+    bool is_map = false;
+    bool expect_key = true;  // maps: the next node is a key (else its value)
+    std::size_t index = 0;   // sequences: the next element's index
+    std::string key;         // maps: the key whose value comes next ("" for a complex key)
+    std::map<std::string, YAML::Mark> keys;  // maps: the scalar keys seen, where first seen
+  };
+
+  // Every node starts here (a scalar, an alias or a collection), before a collection's frame is
+  // pushed: as a map's key it is checked against the map's keys seen so far.
+  void node(const YAML::Mark& mark, const std::string& scalar, bool is_scalar) {
+    if (frames_.empty()) return;
+    Frame& f = frames_.back();
+    if (!f.is_map) {
+      ++f.index;
+      return;
+    }
+    if (!f.expect_key) {
+      f.expect_key = true;
+      return;
+    }
+    f.expect_key = false;
+    f.key = is_scalar ? scalar : "";
+    if (!is_scalar) return;  // a complex key or an alias: compared by yaml-cpp only
+    const auto [it, fresh] = f.keys.emplace(scalar, mark);
+    if (fresh) return;
+    const YAML::Mark& first = it->second;
+    std::string also = "line " + std::to_string(first.line + 1);
+    if (first.line == mark.line) also += ", column " + std::to_string(first.column + 1);
+    throw ParseError(name_ + ":" + std::to_string(mark.line + 1) + ": key '" + path(scalar) +
+                     "' appears twice in this mapping (also " + also + ")");
+  }
+
+  // The dotted path of a key in the innermost map, e.g. "predictor.dt_s" or "maps[2].file".
+  std::string path(const std::string& leaf) const {
+    std::string p;
+    for (std::size_t i = 0; i + 1 < frames_.size(); ++i) {
+      const Frame& f = frames_[i];
+      if (f.is_map)
+        p += (p.empty() ? "" : ".") + f.key;
+      else
+        p += "[" + std::to_string(f.index - 1) + "]";
+    }
+    return p + (p.empty() ? "" : ".") + leaf;
+  }
+
+  std::string name_;
+  std::vector<Frame> frames_;
+};
+
+void checkDuplicateKeys(const std::string& text, const std::string& name) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DuplicateKeyCheck check(name);
+  parser.HandleNextDocument(check);
+}
+
 }  // namespace
 
 YAML::Node loadYamlString(const std::string& text, const std::string& name) {
   checkDepth(text, name);
   try {
-    return YAML::Load(text);
+    YAML::Node root = YAML::Load(text);
+    checkDuplicateKeys(text, name);
+    return root;
   } catch (const YAML::Exception& e) {
     throw ParseError(name + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML (" + e.msg +
                      ")");

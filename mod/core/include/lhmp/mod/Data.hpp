@@ -62,15 +62,17 @@ inline constexpr double kTrajectoryGapSteps = 10.0;
 /// A loaded recording: samples in input order (files in the order given, rows in file order) and
 /// trajectories grouped per person (per file for sgan scenes), sorted by time, a person's points
 /// cut into several trajectories where two consecutive ones are more than trajectory_gap_s apart
-/// (the parts in time order, where the person's one trajectory would be).
+/// (the parts in time order, where the person's one trajectory would be). With bounds, only the
+/// points inside them: a trajectory is also cut where it leaves the bounds and comes back.
 struct Dataset {
   std::vector<VelocitySample> samples;
   std::vector<Trajectory> trajectories;
   std::size_t trajectory_gaps = 0;            ///< cuts at gaps over trajectory_gap_s (extra parts)
   double trajectory_gap_s = kTrajectoryGapS;  ///< the gap it cut at (kTrajectoryGapS; see there)
-  std::size_t trajectory_block_cuts = 0;  ///< cuts where a left-out time block lies between points
-  std::size_t excluded_by_bounds = 0;     ///< samples dropped by a bounds filter
-  std::size_t excluded_by_persons = 0;    ///< samples dropped by the person selection
+  std::size_t trajectory_block_cuts = 0;   ///< cuts where a left-out time block lies between points
+  std::size_t trajectory_bounds_cuts = 0;  ///< cuts where one leaves the bounds and comes back
+  std::size_t excluded_by_bounds = 0;      ///< samples dropped by a bounds filter
+  std::size_t excluded_by_persons = 0;     ///< samples dropped by the person selection
   std::size_t excluded_by_time_blocks = 0;  ///< samples dropped by the time-block selection
 };
 

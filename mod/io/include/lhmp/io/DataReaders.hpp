@@ -42,7 +42,9 @@ struct DataOptions {
   std::optional<double> time_block_s;
   int block_modulus = 5;
   BlockSide block_side = BlockSide::kTrain;
-  /// Keep only samples inside these bounds (edges included); trajectories are not cut.
+  /// Keep only samples inside these bounds (edges included), and only the trajectories' points
+  /// inside them: a trajectory that leaves the bounds and comes back is cut into its parts inside
+  /// (Dataset::trajectory_bounds_cuts), one never inside is dropped.
   std::optional<Bounds> bounds;
   /// sgan: frame ids step by this much per annotation step (10 at 2.5 fps).
   int sgan_frame_step = 10;
@@ -56,8 +58,12 @@ struct DataOptions {
 };
 
 /// Reads and concatenates the files (in order), then applies the person selection and bounds;
-/// a person's points more than kTrajectoryGapS apart become separate trajectories (Dataset).
-/// Data caches (`lhmp pack`, DataCache.hpp) are read like recordings, known by their magic line.
+/// a person's points more than kTrajectoryGapS apart become separate trajectories (Dataset), and
+/// so do the parts of a trajectory inside the bounds. Data caches (`lhmp pack`, DataCache.hpp) are
+/// read like recordings, known by their magic line. A person who appears twice at one time (two
+/// rows of a file, or two files holding the same rows) is a ParseError naming both rows and the
+/// person, for every format: "B.csv:9: person 7 appears twice at the same time, t = 12.5 s (also
+/// A.csv:3)" (or "(also line 3)" within one file).
 Dataset loadDataset(const std::vector<std::string>& files, const DataOptions& options);
 
 /// How many samples a streaming read passed on and how many each selection dropped.
@@ -73,13 +79,15 @@ using SampleChunkFn = std::function<void(const VelocitySample* samples, std::siz
 /// chunks of at most `chunk`, without holding the recording in memory (sgan files and generic CSV
 /// without velocities are held one file at a time, for the finite differences). A file whose first
 /// bytes are the data cache's magic line (DataCache.hpp, `lhmp pack`) is read as a cache whatever
-/// options.format says. Throws like loadDataset; chunks passed before an error stay passed.
+/// options.format says. Throws like loadDataset (a person twice at one time: once every chunk was
+/// passed); chunks passed before an error stay passed.
 SampleCounts forEachSample(const std::vector<std::string>& files, const DataOptions& options,
                            const SampleChunkFn& fn, std::size_t chunk = 4096);
 
 /// Reads the recordings in options.format (the format options only: no selection is applied) and
 /// writes them as one data cache (DataCache.hpp) to out_path, atomically; the cache keeps the
-/// source-file boundaries, so that sgan scenes keep their per-file trajectories.
+/// source-file boundaries, so that sgan scenes keep their per-file trajectories. Refuses a person
+/// twice at one time as loadDataset does.
 void packRecordings(const std::vector<std::string>& files, const DataOptions& options,
                     const std::string& out_path);
 

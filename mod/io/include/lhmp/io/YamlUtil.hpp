@@ -1,7 +1,7 @@
 #pragma once
 // Helpers for reading YAML configs into options structs: unknown keys are errors, every error names
 // the file, the key, the value and the rule. Deeply nested documents are refused before yaml-cpp
-// sees them (its recursive parser overflows the stack).
+// sees them (its recursive parser overflows the stack), and so is a key given twice in a mapping.
 
 #include <yaml-cpp/yaml.h>
 
@@ -14,8 +14,9 @@
 
 namespace lhmp::io {
 
-/// Loads a YAML file. Throws IoError if missing, ParseError with the line on malformed YAML or
-/// nesting deeper than kMaxYamlDepth.
+/// Loads a YAML file. Throws IoError if missing, ParseError with the line on malformed YAML,
+/// nesting deeper than kMaxYamlDepth, or a mapping that names a key twice ("FILE:LINE: key
+/// 'predictor.dt_s' appears twice in this mapping (also line N)"; yaml-cpp would keep the first).
 YAML::Node loadYamlFile(const std::string& path);
 /// Parses YAML text (same checks); `name` is used in messages.
 YAML::Node loadYamlString(const std::string& text, const std::string& name);
