@@ -13,6 +13,10 @@
 namespace lhmp::app {
 namespace {
 
+// |NLL| above this is refused: differences stay below 2e100, their squares and sums (over up to
+// 1e100 samples) finite, so every statistic in the JSON is a number.
+constexpr double kMaxAbsNll = 1e100;
+
 struct Row {
   double t, x, y, speed, heading, nll;
   std::size_t line;
@@ -45,6 +49,10 @@ std::vector<Row> readPerSample(const std::string& path) {
     row.speed = io::parseFiniteDouble(f[4], path, ln, 5, "speed");
     row.heading = io::parseFiniteDouble(f[5], path, ln, 6, "heading");
     row.nll = io::parseFiniteDouble(f[6], path, ln, 7, "nll");
+    if (!(std::abs(row.nll) <= kMaxAbsNll))
+      throw ParseError(io::where(path, ln) + "field 7 (nll): " + std::string(f[6]) +
+                       " is beyond +-1e100; the mean and variance of the differences would "
+                       "overflow (eval-nll's NLLs are floored far inside this)");
     row.line = ln;
     rows.push_back(row);
   }
@@ -84,6 +92,10 @@ void addCompareNllCommand(CLI::App& app) {
       nb[i] = b[i].nll;
     }
     const auto c = eval::comparePaired(na, nb);
+    for (const double v : {c.diff_mean, c.diff_std, c.ci95_low, c.ci95_high, c.p_value})
+      if (!std::isfinite(v))
+        throw InvalidArgument("compare-nll: a statistic of " + *ours + " vs " + *base +
+                              " is not finite (" + io::formatDouble(v) + "); nothing written");
     nlohmann::json j = {{"n", c.n},
                         {"diff_mean", c.diff_mean},
                         {"diff_std", c.diff_std},

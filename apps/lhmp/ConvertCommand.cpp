@@ -18,6 +18,8 @@ void addConvertCommand(CLI::App& app) {
       "convert",
       "Convert a discrete map: lhmp-discrete | cliff-matlab-csv | cliff-python-csv | cliff-xml");
   cmd->footer(
+      "Every format holds the mixtures; what a target cannot hold of p, q or the locations is "
+      "named on stderr\n(docs/formats.md, \"Converting\").\n"
       "Example:\n  lhmp convert --map $LHMP_DATA_DIR/atc/mods/cliff_map_atc_planning.xml \\\n"
       "    --to lhmp-discrete --out atc_planning.lhmp");
   cmd->add_option("--map", a->in, "Input map file")->required();
@@ -26,19 +28,23 @@ void addConvertCommand(CLI::App& app) {
   outputFile(cmd->add_option("--out", a->out, "Output file (written atomically)"))->required();
   cmd->callback([a] {
     std::string fmt = a->in_format;
+    std::vector<MapLocation> locs;
     if (fmt.empty() || fmt == "auto") {
       const auto map = io::loadMap(a->in, "");
       const auto* d = dynamic_cast<const DiscreteMap*>(map.get());
       if (!d)
         throw InvalidArgument(a->in + ": convert handles discrete maps only (this is a " +
                               map->typeName() + ")");
-      io::writeDiscreteLocations(a->out, a->to, d->locations());
-      std::cout << "wrote " << d->locations().size() << " locations to " << a->out << "\n";
-      return;
+      locs = d->locations();
+    } else {
+      locs = io::readDiscreteLocations(a->in, fmt);
     }
-    const auto locs = io::readDiscreteLocations(a->in, fmt);
-    io::writeDiscreteLocations(a->out, a->to, locs);
-    std::cout << "wrote " << locs.size() << " locations to " << a->out << "\n";
+    const io::DiscreteWriteReport r = io::writeDiscreteLocations(a->out, a->to, locs);
+    // What the target format cannot hold is said even with --quiet: it is part of the result.
+    for (const auto& note : r.notes) std::cerr << "convert: note: " << note << "\n";
+    std::cout << "wrote " << r.written;
+    if (r.written != locs.size()) std::cout << " of " << locs.size();
+    std::cout << " locations to " << a->out << " (" << a->to << ")\n";
   });
 }
 

@@ -16,6 +16,9 @@
 namespace lhmp::app {
 namespace {
 
+// The largest grid export samples: 5e7 points (render's heat maps have the same limit).
+constexpr double kMaxGridPoints = 5e7;
+
 struct ExportArgs {
   std::string map_path;
   std::string format = "cliff-python-csv";
@@ -24,6 +27,7 @@ struct ExportArgs {
   std::string locations_from;
   std::string locations_format;
   bool step_set = false;
+  bool locations_format_set = false;
   double time_s = NAN;
   std::string out;
   int threads = 0;
@@ -37,6 +41,9 @@ void run(const ExportArgs& a) {
       a.format != "lhmp-discrete")
     throw InvalidArgument("--format = " + a.format +
                           "; known: cliff-python-csv, cliff-matlab-csv, cliff-xml, lhmp-discrete");
+  if (a.locations_format_set && a.locations_from.empty())
+    throw InvalidArgument("--locations-format = '" + a.locations_format +
+                          "'; names the format of --locations-from, which is not given");
   const auto map = nemo::loadNemoMap(a.map_path, a.threads);
   const nemo::Normalization& nz = map->model().normalization;
   std::vector<QueryPoint> pts;
@@ -69,10 +76,19 @@ void run(const ExportArgs& a) {
       if (!(b.x_max > b.x_min) || !(b.y_max > b.y_min))
         throw InvalidArgument("--bounds: need XMIN < XMAX and YMIN < YMAX");
     }
-    const long nx = static_cast<long>(std::floor((b.x_max - b.x_min) / a.step_m + 1e-9)) + 1;
-    const long ny = static_cast<long>(std::floor((b.y_max - b.y_min) / a.step_m + 1e-9)) + 1;
-    if (nx * ny > 50'000'000) throw InvalidArgument("--step too small: more than 5e7 grid points");
-    pts.reserve(nx * ny);
+    // Counted in double first: a huge extent or a tiny step must not overflow an integer.
+    const double nx_d = std::floor((b.x_max - b.x_min) / a.step_m + 1e-9) + 1;
+    const double ny_d = std::floor((b.y_max - b.y_min) / a.step_m + 1e-9) + 1;
+    if (!(nx_d * ny_d <= kMaxGridPoints))
+      throw InvalidArgument("--step = " + io::formatDouble(a.step_m) + " over --bounds " +
+                            io::formatDouble(b.x_min) + " " + io::formatDouble(b.x_max) + " " +
+                            io::formatDouble(b.y_min) + " " + io::formatDouble(b.y_max) +
+                            " gives a grid of " + io::formatDouble(nx_d) + " x " +
+                            io::formatDouble(ny_d) + " = " + io::formatDouble(nx_d * ny_d) +
+                            " points; at most 5e7: choose a larger --step or smaller --bounds");
+    const auto nx = static_cast<long>(nx_d);
+    const auto ny = static_cast<long>(ny_d);
+    pts.reserve(static_cast<std::size_t>(nx * ny));
     for (long i = 0; i < nx; ++i)
       for (long j = 0; j < ny; ++j) {
         pts.push_back({b.x_min + i * a.step_m, b.y_min + j * a.step_m, a.time_s});
@@ -104,13 +120,20 @@ void run(const ExportArgs& a) {
       l.components.push_back(r);
     }
   }
-  io::writeDiscreteLocations(a.out, a.format, locs);
-  std::cout << "export: " << locs.size() << " locations (" << where
+  if (no_answer == locs.size())
+    throw InvalidArgument("export: none of the " + std::to_string(locs.size()) + " locations (" +
+                          where + ") lies inside the model's bounds (x " +
+                          io::formatDouble(nz.x_min) + " .. " + io::formatDouble(nz.x_max) +
+                          ", y " + io::formatDouble(nz.y_min) + " .. " +
+                          io::formatDouble(nz.y_max) + " m): nothing to write");
+  const io::DiscreteWriteReport r = io::writeDiscreteLocations(a.out, a.format, locs);
+  for (const auto& note : r.notes) std::cerr << "export: note: " << note << "\n";
+  std::cout << "export: " << r.written << " locations (" << where
             << ") at t = " << io::formatDouble(a.time_s) << " written to " << a.out << " ("
             << a.format << ")";
   if (no_answer > 0)
-    std::cout << "; " << no_answer
-              << " outside the model's bounds have no components (no information there)";
+    std::cout << "; " << no_answer << " outside the model's bounds have no components (no "
+              << "information there)" << (r.written < locs.size() ? ", not written" : ", kept");
   std::cout << "\n";
 }
 
@@ -135,7 +158,8 @@ void addExportCommand(CLI::App& app) {
                   "Sample at the locations of this discrete map (copying their motion and "
                   "observation ratios p, q) instead of on a grid");
   cmd->add_option("--locations-format", a->locations_format,
-                  "Format of --locations-from (default: detected)");
+                  "Format of --locations-from (default: detected; only with --locations-from)")
+      ->each([a](const std::string&) { a->locations_format_set = true; });
   addChecked(*cmd, "--time", a->time_s, "Time [s] in the data's time base", Rule::finite())
       ->required();
   outputFile(cmd->add_option("--out", a->out, "Output file"))->required();

@@ -230,6 +230,21 @@ void fillCell(viz::Canvas& c, const viz::WorldRect& w, double step, int ix, int 
                 cv::Scalar(bgr[0], bgr[1], bgr[2]), cv::FILLED);
 }
 
+// The cells of a heat map over w: counted in double (a far-away location or a tiny step must not
+// overflow an int), at most 5e7 cells. Throws InvalidArgument naming --step and the real size.
+std::pair<int, int> heatMapGrid(const char* what, const viz::WorldRect& w, double step) {
+  const double nx = std::ceil((w.x_max - w.x_min) / step);
+  const double ny = std::ceil((w.y_max - w.y_min) / step);
+  if (!(nx >= 1 && ny >= 1 && nx * ny <= 5e7))
+    throw InvalidArgument("render " + std::string(what) + ": --step = " + io::formatDouble(step) +
+                          " over x " + io::formatDouble(w.x_min) + " .. " +
+                          io::formatDouble(w.x_max) + ", y " + io::formatDouble(w.y_min) + " .. " +
+                          io::formatDouble(w.y_max) + " m gives a grid of " + io::formatDouble(nx) +
+                          " x " + io::formatDouble(ny) +
+                          " cells; at most 5e7: choose a larger --step or smaller --bounds");
+  return {static_cast<int>(nx), static_cast<int>(ny)};
+}
+
 void renderNll(const RenderArgs& a, const MapOfDynamics& map, const occupancy::OccupancyMap* occ) {
   Dataset data = a.data.load();
   if (data.samples.empty()) throw InvalidArgument("render --nll: no samples left to score");
@@ -237,11 +252,7 @@ void renderNll(const RenderArgs& a, const MapOfDynamics& map, const occupancy::O
   const auto summary = eval::summarise(scores);
   const viz::WorldRect w = worldOf(a, occ, discreteAt(map, data.samples.front().t_s));
   const double step = a.step_m > 0.0 ? a.step_m : 1.0;
-  const int nx = static_cast<int>(std::ceil((w.x_max - w.x_min) / step));
-  const int ny = static_cast<int>(std::ceil((w.y_max - w.y_min) / step));
-  if (nx <= 0 || ny <= 0 || static_cast<long long>(nx) * ny > 50'000'000)
-    throw InvalidArgument("render --nll: --step gives a grid of " + std::to_string(nx) + " x " +
-                          std::to_string(ny) + " cells; choose a larger step");
+  const auto [nx, ny] = heatMapGrid("--nll", w, step);
   std::vector<double> sum(static_cast<std::size_t>(nx) * ny, 0.0);
   std::vector<int> cnt(sum.size(), 0);
   for (std::size_t i = 0; i < scores.size(); ++i) {
@@ -286,11 +297,7 @@ void renderIntensity(const RenderArgs& a, const MapOfDynamics& map,
                      const occupancy::OccupancyMap* occ, double t) {
   const viz::WorldRect w = worldOf(a, occ, discreteAt(map, t));
   const double step = a.step_m > 0.0 ? a.step_m : 1.0;
-  const int nx = static_cast<int>(std::ceil((w.x_max - w.x_min) / step));
-  const int ny = static_cast<int>(std::ceil((w.y_max - w.y_min) / step));
-  if (nx <= 0 || ny <= 0 || static_cast<long long>(nx) * ny > 50'000'000)
-    throw InvalidArgument("render --intensity: --step gives a grid of " + std::to_string(nx) +
-                          " x " + std::to_string(ny) + " cells; choose a larger step");
+  const auto [nx, ny] = heatMapGrid("--intensity", w, step);
   viz::Canvas c = makeCanvas(w, occ, a.px_per_m, 90);
   std::size_t answered = 0;
   for (int iy = 0; iy < ny; ++iy)
@@ -392,10 +399,11 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_flag("--intensity", a->intensity,
                 "Draw the map's intensity at --time (motion ratio p; a NeMo map's coverage) "
                 "on cells of --step instead of the flow field");
-  addChecked(*cmd, "--step", a->step_m,
-             "Grid step [m] (flow: 0 = the map's own locations for discrete maps, else 1; "
-             "NLL: cell size, default 1)",
-             Rule::positive());
+  addChecked(
+      *cmd, "--step", a->step_m,
+      "Grid step [m] (default 0; flow: 0 = the map's own locations for discrete maps, "
+      "else 1; --nll, --intensity: cell size, 0 = 1)",
+      Rule::nonNegative().because("0: flow at a discrete map's own locations, else 1 m cells"));
   addChecked(*cmd, "--min-weight", a->min_weight,
              "Components lighter than this are not drawn (0.05)", Rule::closed(0, 1));
   addChecked(*cmd, "--others-min-weight", a->others_min_weight,

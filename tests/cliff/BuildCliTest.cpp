@@ -83,4 +83,32 @@ TEST(BuildCliErrors, MismatchedTypeAndUnknownKeyAreReported) {
   EXPECT_NE(u.output.find("cell_size"), std::string::npos) << u.output;
 }
 
+// Configs whose grid or period tables would not fit are refused with the key, the value and the
+// size before the build allocates them (before: 3.9 GB / 4.2 GB within 20 s, never finishing).
+TEST(BuildCliErrors, GridAndPeriodTablesBeyondTheLimitsAreRefusedBeforeTheBuild) {
+  const fs::path dir = fs::path(LHMP_BINARY_DIR) / "test_build_cli" / "limits";
+  fs::create_directories(dir);
+  const std::string data = kSrc + "/tests/data/atc_small.csv";
+  std::ofstream(dir / "cliff.yaml") << "type: cliff\ncliff:\n  grid_step_m: 1e-6\n";
+  const CliRun c = run("build --type cliff --config " + (dir / "cliff.yaml").string() + " --data " +
+                       data + " --out " + (dir / "c.lhmp").string());
+  EXPECT_EQ(c.status, 1) << c.output;
+  EXPECT_NE(c.output.find("lhmp: error: cliff.grid_step_m = 1e-06; the grid over the data (x "
+                          "-33.661 .. 47.532, y -24.819 .. 2.608 m, widened by cliff.radius_m = "
+                          "1) has 83193001 x 29427001"),
+            std::string::npos)
+      << c.output;
+  std::ofstream(dir / "stef.yaml") << "type: stef\nstef:\n  num_periods: 1000000000\n";
+  const CliRun s = run("build --type stef --config " + (dir / "stef.yaml").string() + " --data " +
+                       data + " --out " + (dir / "s.stef").string());
+  EXPECT_EQ(s.status, 1) << s.output;
+  EXPECT_NE(s.output.find("lhmp: error: stef.num_periods = 1000000000; with the data's 1 "
+                          "interval(s) of stef.interval_s = 3600 the period tables hold 1e+09 "
+                          "entries; at most 2e7"),
+            std::string::npos)
+      << s.output;
+  EXPECT_FALSE(fs::exists(dir / "c.lhmp"));
+  EXPECT_FALSE(fs::exists(dir / "s.stef"));
+}
+
 }  // namespace

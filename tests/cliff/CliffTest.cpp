@@ -197,6 +197,41 @@ TEST(CliffMap, SamplesOnTheRadiusAreIncluded) {
   EXPECT_EQ(g.members[it - g.cells.begin()].size(), 3u);
 }
 
+// A grid step far below the data's extent (6 m x 4 m at 1e-6 m: 3.5e13 locations) or a radius
+// reaching millions of locations per sample is refused before any location is gathered, naming
+// the key, the value and the size (before: lhmp build grew past 4 GB and never finished).
+TEST(CliffMap, AGridTooFineOrARadiusTooWideIsRefusedWithTheKeyAndTheSize) {
+  Rng rng(kSeed);
+  const auto samples = uniformWorld(rng, 1000, 0.0, 0.5);
+  auto message = [&](double step, double radius) -> std::string {
+    CliffMapOptions o;
+    o.grid_step_m = step;
+    o.radius_m = radius;
+    try {
+      buildCliffMap(samples, o, 1);
+    } catch (const InvalidArgument& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  const std::string fine = message(1e-6, 1.0);
+  EXPECT_EQ(fine.rfind("cliff.grid_step_m = 1e-06; the grid over the data (x ", 0), 0u) << fine;
+  EXPECT_NE(fine.find(" locations; at most 5e7"), std::string::npos) << fine;
+  const std::string wide = message(0.01, 20.0);
+  EXPECT_EQ(wide.rfind("cliff.radius_m = 20; with cliff.grid_step_m = 0.01 each sample reaches up "
+                       "to 16008001 grid locations",
+                       0),
+            0u)
+      << wide;
+  // The online map checks each batch the same way.
+  OnlineCliffOptions online;
+  online.map.grid_step_m = 1e-6;
+  OnlineCliffMap m(online);
+  EXPECT_THROW(m.update(samples, nullptr, 1), InvalidArgument);
+  // Ordinary steps still build.
+  EXPECT_EQ(message(1.0, 1.0), "no error");
+}
+
 TEST(CliffSequence, HourlyMapsFollowTheLocalHourAndLoadBackAsASequence) {
   Rng rng(kSeed);
   // Local hour = UTC + 9: UTC 0:00–1:00 is local 9:00, UTC 2:00–3:00 is local 11:00.

@@ -115,6 +115,117 @@ TEST(MapFormats, RoundTripThroughOurFormatLosesNothing) {
   fs::remove_all(dir);
 }
 
+// Every convert between the four formats keeps what the target can hold, location by location:
+// the mixture rows (weights, means, covariances as read) always; p and q in lhmp-discrete,
+// cliff-xml and cliff-matlab-csv exactly; p in cliff-python-csv relative to the largest p (the
+// reader's count over the largest count), q there unknown; locations without rows only in
+// lhmp-discrete and cliff-xml (the CSV layouts have no row for them).
+TEST(MapFormats, ConvertRoundTripsKeepPQAndTheMixtureLocationByLocation) {
+  const auto dir = tmpDir();
+  auto eq = [](double x, double y) { return (std::isnan(x) && std::isnan(y)) || x == y; };
+  const std::pair<const char*, const char*> sources[] = {
+      {"cliff_matlab_small.csv", "cliff-matlab-csv"},
+      {"cliff_python_small.csv", "cliff-python-csv"},
+      {"cliff_small.xml", "cliff-xml"}};
+  for (const auto& [file, from] : sources) {
+    const auto original = readDiscreteLocations(data(file), from);
+    std::vector<const MapLocation*> with_rows;
+    double max_p = 0.0;
+    for (const auto& l : original) {
+      if (!l.components.empty()) with_rows.push_back(&l);
+      if (std::isfinite(l.motion_ratio)) max_p = std::max(max_p, l.motion_ratio);
+    }
+    for (const std::string to :
+         {"lhmp-discrete", "cliff-matlab-csv", "cliff-python-csv", "cliff-xml"}) {
+      SCOPED_TRACE(std::string(file) + " -> " + to);
+      const auto path = (dir / ("out_" + to)).string();
+      const auto report = writeDiscreteLocations(path, to, original);
+      EXPECT_EQ(detectMapFormat(path), to);
+      const auto back = readDiscreteLocations(path, to);
+      const bool csv = to == "cliff-matlab-csv" || to == "cliff-python-csv";
+      std::vector<const MapLocation*> expected;
+      for (const auto& l : original)
+        if (!csv || !l.components.empty()) expected.push_back(&l);
+      EXPECT_EQ(report.written, expected.size());
+      ASSERT_EQ(back.size(), expected.size());
+      for (std::size_t i = 0; i < back.size(); ++i) {
+        const MapLocation& a = *expected[i];
+        const MapLocation& b = back[i];
+        EXPECT_EQ(a.x_m, b.x_m) << i;
+        EXPECT_EQ(a.y_m, b.y_m) << i;
+        if (to == "cliff-python-csv") {
+          // Exact for a python source (its counts are kept), else p / largest p.
+          const double want = std::string(from) == "cliff-python-csv" ? a.motion_ratio
+                              : max_p > 0.0                           ? a.motion_ratio / max_p
+                                                                      : std::nan("");
+          if (std::isnan(want))
+            EXPECT_TRUE(std::isnan(b.motion_ratio)) << i;
+          else
+            EXPECT_NEAR(b.motion_ratio, want, 1e-15 * std::max(1.0, std::abs(want))) << i;
+          EXPECT_TRUE(std::isnan(b.observation_ratio)) << i;
+        } else {
+          EXPECT_TRUE(eq(a.motion_ratio, b.motion_ratio)) << i << ": " << b.motion_ratio;
+          EXPECT_TRUE(eq(a.observation_ratio, b.observation_ratio))
+              << i << ": " << b.observation_ratio;
+        }
+        ASSERT_EQ(a.components.size(), b.components.size()) << i;
+        for (std::size_t j = 0; j < a.components.size(); ++j) {
+          const auto &p = a.components[j], &q = b.components[j];
+          EXPECT_EQ(p.weight, q.weight);
+          EXPECT_EQ(p.mean_speed_mps, q.mean_speed_mps);
+          EXPECT_EQ(p.mean_heading_rad, q.mean_heading_rad);
+          EXPECT_EQ(p.covariance, q.covariance);
+        }
+      }
+    }
+  }
+  fs::remove_all(dir);
+}
+
+// Hand-checked columns of the published files (first rows of the shipped files).
+TEST(MapFormats, ConvertWritesTheRatiosIntoTheColumnsTheReadersTakeThemFrom) {
+  const auto dir = tmpDir();
+  // Matlab row 1: ..., 1, 1, 0.0038478 (q = 1, p = 0.0038478). As python, column 10 (the count)
+  // is p; q has no column.
+  const auto matlab = readCliffMatlabCsv(data("cliff_matlab_small.csv"));
+  const auto py = (dir / "py.csv").string();
+  const auto r1 = writeCliffPythonCsv(py, matlab);
+  EXPECT_THAT(readWholeFile(py).substr(0, readWholeFile(py).find('\n')),
+              ::testing::EndsWith(",1,0.0038478"));
+  ASSERT_EQ(r1.notes.size(), 2u);
+  EXPECT_THAT(r1.notes[0], HasSubstr("holds p only relative to the map's largest"));
+  EXPECT_THAT(r1.notes[1], HasSubstr("has no q column: the observation ratio q of 38 locations"));
+  double max_p = 0.0;
+  for (const auto& l : matlab) max_p = std::max(max_p, l.motion_ratio);
+  EXPECT_DOUBLE_EQ(readCliffPythonCsv(py).front().motion_ratio, 0.0038478 / max_p);
+  // Python row 1: ..., 1.0, 185 and the largest count 1197: p = 185 / 1197. As matlab, column 10
+  // (q) is unknown (NaN) and column 11 is p; the count is not taken for q.
+  const auto python = readCliffPythonCsv(data("cliff_python_small.csv"));
+  EXPECT_DOUBLE_EQ(python.front().motion_ratio, 185.0 / 1197.0);
+  const auto m = (dir / "m.csv").string();
+  EXPECT_TRUE(writeCliffMatlabCsv(m, python).notes.empty());
+  const std::string first = readWholeFile(m).substr(0, readWholeFile(m).find('\n'));
+  EXPECT_THAT(first, ::testing::EndsWith(",1,NaN," + formatDouble(185.0 / 1197.0)));
+  const auto back = readCliffMatlabCsv(m);
+  EXPECT_TRUE(std::isnan(back.front().observation_ratio));
+  EXPECT_EQ(back.front().motion_ratio, 185.0 / 1197.0);
+  // Back to python: the same counts as the shipped file (p over the largest p = 1).
+  const auto py2 = (dir / "py2.csv").string();
+  writeCliffPythonCsv(py2, back);
+  const auto again = readCliffPythonCsv(py2);
+  ASSERT_EQ(again.size(), python.size());
+  for (std::size_t i = 0; i < again.size(); ++i)
+    EXPECT_DOUBLE_EQ(again[i].motion_ratio, python[i].motion_ratio) << i;
+  // XML: 5 of its 25 locations have no distribution; the CSV formats cannot hold them, and say so.
+  const auto xml = readCliffXml(data("cliff_small.xml"));
+  const auto r3 = writeCliffMatlabCsv((dir / "x.csv").string(), xml);
+  EXPECT_EQ(r3.written, 20u);
+  ASSERT_EQ(r3.notes.size(), 1u);
+  EXPECT_THAT(r3.notes[0], HasSubstr("5 of 25 locations not written"));
+  EXPECT_EQ(writeCliffXml((dir / "x.xml").string(), xml).written, 25u);
+  fs::remove_all(dir);
+}
+
 TEST(MapFormats, LoadMapDetectsTheFormat) {
   EXPECT_EQ(loadMap(data("cliff_matlab_small.csv"))->typeName(), "discrete");
   const auto xml = std::dynamic_pointer_cast<const DiscreteMap>(loadMap(data("cliff_small.xml")));

@@ -189,6 +189,31 @@ TEST(Stef, MalformedFileNamesTheLine) {
   }
 }
 
+// num_periods = 1e9 would allocate 1e9 candidate periods and cos/sin tables of intervals x 1e9
+// doubles (before: 4.2 GB in 20 s); the table size is checked against the data first.
+TEST(Stef, CandidatePeriodTablesBeyondTheLimitAreRefusedBeforeAllocation) {
+  Rng rng(kSeed);
+  const auto samples = switchingFlow(rng);
+  StefOptions o;
+  o.num_periods = 1'000'000'000;
+  try {
+    buildStefMap(samples, o, 1);
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind("stef.num_periods = 1000000000; with the data's ", 0), 0u) << m;
+    EXPECT_NE(m.find("entries; at most 2e7"), std::string::npos) << m;
+  }
+  // Zero-filled missing intervals count every interval between the first and the last.
+  o = {};
+  o.interval_s = 1e-6;
+  o.missing_intervals = StefOptions::MissingIntervals::kZero;
+  EXPECT_THROW(buildStefMap(samples, o, 1), InvalidArgument);
+  o = {};
+  o.num_periods = 1'000'000'000;
+  EXPECT_THROW(fitFremen({0.0, 1.0}, {0.0, 1.0}, o), InvalidArgument);
+}
+
 TEST(Stef, OptionsRejectBadValues) {
   StefOptions o;
   o.interval_s = 0.0;

@@ -98,6 +98,48 @@ void roundComponents(std::vector<MixtureComponent>& comps, int decimals) {
   }
 }
 
+// Limits of the grid a build may gather onto, checked before any location is allocated: the
+// grid over the data's extent widened by the radius (the same 5e7 as export's and render's grids)
+// and the grid locations all samples visit together (each sample reaches the (2r/step + 1)^2
+// multiples of the step around it; 5e8 visits bound the member lists to about 4 GB).
+constexpr double kMaxGridLocations = 5e7;
+constexpr double kMaxSampleVisits = 5e8;
+
+void requireGridFits(const std::vector<VelocitySample>& samples,
+                     const std::vector<std::size_t>* subset, double step, double radius) {
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  std::size_t n = 0;
+  const std::size_t m = subset ? subset->size() : samples.size();
+  for (std::size_t q = 0; q < m; ++q) {
+    const auto& s = samples[subset ? (*subset)[q] : q];
+    if (!std::isfinite(s.x_m) || !std::isfinite(s.y_m)) continue;
+    x0 = std::min(x0, s.x_m);
+    x1 = std::max(x1, s.x_m);
+    y0 = std::min(y0, s.y_m);
+    y1 = std::max(y1, s.y_m);
+    ++n;
+  }
+  if (n == 0) return;
+  // In double: a tiny step over a wide extent must not overflow an integer.
+  const double nx = std::floor((x1 - x0 + 2 * radius) / step) + 1;
+  const double ny = std::floor((y1 - y0 + 2 * radius) / step) + 1;
+  if (!(nx * ny <= kMaxGridLocations))
+    throw InvalidArgument(validate::message(
+        "cliff.grid_step_m", validate::show(step),
+        "the grid over the data (x " + formatNumber(x0) + " .. " + formatNumber(x1) + ", y " +
+            formatNumber(y0) + " .. " + formatNumber(y1) + " m, widened by cliff.radius_m = " +
+            formatNumber(radius) + ") has " + formatNumber(nx) + " x " + formatNumber(ny) + " = " +
+            formatNumber(nx * ny) + " locations; at most 5e7: choose a larger cliff.grid_step_m"));
+  const double per_sample = std::pow(std::floor(2 * radius / step) + 1, 2);
+  if (!(per_sample * static_cast<double>(n) <= kMaxSampleVisits))
+    throw InvalidArgument(validate::message(
+        "cliff.radius_m", validate::show(radius),
+        "with cliff.grid_step_m = " + formatNumber(step) + " each sample reaches up to " +
+            formatNumber(per_sample) + " grid locations, " +
+            formatNumber(per_sample * static_cast<double>(n)) + " for the " + std::to_string(n) +
+            " samples; at most 5e8: choose a smaller radius or a larger step"));
+}
+
 }  // namespace
 
 const io::Fields<CliffMapOptions>& CliffMapOptions::fields() {
@@ -269,6 +311,7 @@ std::vector<MapLocation> buildCliffMap(const std::vector<VelocitySample>& sample
                                        const std::vector<std::size_t>* subset,
                                        const ProgressFn& progress) {
   options.validate();
+  requireGridFits(samples, subset, options.grid_step_m, options.radius_m);
   GridBounds bounds;
   if (options.grid_extent == GridExtent::kBoundingBox)
     bounds.cover(samples, subset, options.grid_step_m);
@@ -488,6 +531,7 @@ bool OnlineCliffMap::updateCell(Cell& cell, const std::vector<VelocityPoint>& ba
 
 OnlineUpdateSummary OnlineCliffMap::update(const std::vector<VelocitySample>& samples,
                                            const std::vector<std::size_t>* subset, int threads) {
+  requireGridFits(samples, subset, options_.map.grid_step_m, options_.map.radius_m);
   const bool boxed = options_.map.grid_extent == GridExtent::kBoundingBox;
   if (boxed) bounds_.cover(samples, subset, options_.map.grid_step_m);
   GridGather g = gatherOnGrid(samples, subset, options_.map.grid_step_m, options_.map.radius_m,

@@ -48,8 +48,8 @@ std::size_t firstLineFieldCount(const std::string& head) {
 }
 
 // Content test of the published CSV layouts: the first line is `ncol` comma-separated finite
-// numbers (no header, no magic: what the published files and our writers hold). A partial last
-// line of the head is not judged.
+// numbers (no header, no magic: what the published files and our writers hold), the ratio columns
+// (from 10 on) finite or NaN (an unknown p or q). A partial last line of the head is not judged.
 bool isNumericCsvHead(const std::string& head, std::size_t ncol) {
   const std::string_view line = firstContentLine(head);
   if (line.empty()) return false;
@@ -58,7 +58,9 @@ bool isNumericCsvHead(const std::string& head, std::size_t ncol) {
     return false;
   const auto fields = splitFields(line, ",");
   if (fields.size() != ncol) return false;
-  for (const auto f : fields) {
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    const auto f = fields[i];
+    if (i >= 9 && (f == "NaN" || f == "nan")) continue;
     try {
       parseFiniteDouble(f, "", 0, 0, "");
     } catch (const ParseError&) {

@@ -54,6 +54,19 @@ double parseDoubleOrNan(std::string_view text, const std::string& path, std::siz
 
 std::string fmtOrNan(double v) { return std::isnan(v) ? "nan" : formatDouble(v); }
 
+// The largest finite count (cliff-python-csv column 10) over every row of the map; 0 if none.
+double largestCount(const std::vector<MapLocation>& locations) {
+  double max_count = 0.0;
+  for (const auto& l : locations)
+    for (const auto& c : l.components)
+      if (std::isfinite(c.extra[0])) max_count = std::max(max_count, c.extra[0]);
+  return max_count;
+}
+
+// The ratio columns (matlab 10 and 11, python 10) may hold NaN: an unknown q or p, as Matlab's
+// dlmwrite and numpy write it (our writers write "NaN" for a ratio the map does not know).
+bool isRatioColumn(bool matlab, std::size_t i) { return matlab ? i >= 9 : i == 9; }
+
 std::vector<MapLocation> readCliffCsv(const std::string& path, bool matlab) {
   const std::size_t ncol = matlab ? 11 : 10;
   LineReader reader(path);
@@ -77,8 +90,11 @@ std::vector<MapLocation> readCliffCsv(const std::string& path, bool matlab) {
                                          "cov21", "cov22", "weight", "ratio10", "ratio11"};
     static const char* kPythonNames[] = {"x",     "y",     "rho",   "theta",  "cov11",
                                          "cov12", "cov21", "cov22", "weight", "count"};
-    for (std::size_t i = 0; i < ncol; ++i)
-      v[i] = parseFiniteDouble(f[i], path, ln, i + 1, matlab ? kMatlabNames[i] : kPythonNames[i]);
+    for (std::size_t i = 0; i < ncol; ++i) {
+      const char* name = matlab ? kMatlabNames[i] : kPythonNames[i];
+      v[i] = isRatioColumn(matlab, i) ? parseDoubleOrNan(f[i], path, ln, i + 1, name)
+                                      : parseFiniteDouble(f[i], path, ln, i + 1, name);
+    }
     MapLocation& loc = locs.at(v[0], v[1]);
     RawComponent c;
     c.weight = v[8];
@@ -112,55 +128,123 @@ std::vector<MapLocation> readCliffCsv(const std::string& path, bool matlab) {
   auto out = locs.take();
   if (!matlab) {
     // The count column: motion ratio p = the location's count / the largest count on the map.
-    double max_count = 0.0;
-    for (const auto& l : out)
-      for (const auto& c : l.components) max_count = std::max(max_count, c.extra[0]);
+    const double max_count = largestCount(out);
     for (auto& l : out)
       l.motion_ratio = max_count > 0.0 ? l.components.front().extra[0] / max_count : kNaN;
   }
   return out;
 }
 
-void writeCliffCsv(const std::string& path, const std::vector<MapLocation>& locations,
-                   bool matlab) {
-  std::string out;
-  for (const auto& l : locations) {
-    for (const auto& c : l.components) {
-      const auto& C = c.covariance;
-      std::vector<double> v;
-      if (matlab)
-        v = {l.x_m,
-             l.y_m,
-             c.mean_heading_rad,
-             c.mean_speed_mps,
-             C(1, 1),
-             C(1, 0),
-             C(0, 1),
-             C(0, 0),
-             c.weight,
-             std::isnan(c.extra[0]) ? (std::isnan(l.observation_ratio) ? 1.0 : l.observation_ratio)
-                                    : c.extra[0],
-             std::isnan(c.extra[1]) ? (std::isnan(l.motion_ratio) ? 1.0 : l.motion_ratio)
-                                    : c.extra[1]};
-      else
-        v = {l.x_m,
-             l.y_m,
-             c.mean_speed_mps,
-             c.mean_heading_rad,
-             C(0, 0),
-             C(0, 1),
-             C(1, 0),
-             C(1, 1),
-             c.weight,
-             std::isnan(c.extra[0]) ? 0.0 : c.extra[0]};
-      for (std::size_t i = 0; i < v.size(); ++i) {
-        if (i) out += ',';
-        out += formatDouble(v[i]);
-      }
-      out += '\n';
+bool sameOrBothNan(double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; }
+
+std::string fmtRatio(double v) { return std::isnan(v) ? "NaN" : formatDouble(v); }
+
+std::string countOf(std::size_t n, const char* what) {
+  return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
+}
+
+// The locations a published CSV file can hold: those with at least one component row (a location
+// is only its rows there). Adds the note on the others to `report`.
+std::vector<const MapLocation*> locationsWithRows(const std::vector<MapLocation>& locations,
+                                                  const char* format, DiscreteWriteReport& report) {
+  std::vector<const MapLocation*> kept;
+  for (const auto& l : locations)
+    if (!l.components.empty()) kept.push_back(&l);
+  const std::size_t dropped = locations.size() - kept.size();
+  if (dropped > 0)
+    report.notes.push_back(std::string(format) + " has no row for a location without components: " +
+                           std::to_string(dropped) + " of " +
+                           countOf(locations.size(), "location") +
+                           " not written (they hold no mixture and never answer a query)");
+  report.written = kept.size();
+  return kept;
+}
+
+// Python counts that reproduce every location's p exactly: the first rows' counts over the largest
+// count are the p's (a map read from a cliff-python-csv file, whose p were derived so).
+bool countsGiveP(const std::vector<const MapLocation*>& locs) {
+  double max_count = 0.0;
+  for (const auto* l : locs)
+    for (const auto& c : l->components) {
+      if (!std::isfinite(c.extra[0]) || c.extra[0] < 0.0) return false;
+      max_count = std::max(max_count, c.extra[0]);
     }
+  if (!(max_count > 0.0)) return false;
+  for (const auto* l : locs)
+    if (!sameOrBothNan(l->components.front().extra[0] / max_count, l->motion_ratio)) return false;
+  return true;
+}
+
+// Matlab ratio columns that give the location's (q, p) as read: the first row's columns 10, 11
+// (a map read from a cliff-matlab-csv file). Other rows' columns are then kept as they are.
+bool rowsGiveQP(const MapLocation& l) {
+  const auto& c = l.components.front();
+  return sameOrBothNan(c.extra[0], l.observation_ratio) &&
+         sameOrBothNan(c.extra[1], l.motion_ratio);
+}
+
+void appendRow(std::string& out, const std::vector<double>& v, std::size_t ratio_from) {
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i) out += ',';
+    out += i >= ratio_from ? fmtRatio(v[i]) : formatDouble(v[i]);
+  }
+  out += '\n';
+}
+
+DiscreteWriteReport writeCliffCsv(const std::string& path,
+                                  const std::vector<MapLocation>& locations, bool matlab) {
+  DiscreteWriteReport report;
+  const auto locs =
+      locationsWithRows(locations, matlab ? "cliff-matlab-csv" : "cliff-python-csv", report);
+  std::string out;
+  if (matlab) {
+    // Column 10 is q, column 11 is p (what the reader takes from a location's first row).
+    for (const auto* l : locs) {
+      const bool keep_rows = rowsGiveQP(*l);
+      for (const auto& c : l->components) {
+        const auto& C = c.covariance;
+        appendRow(out,
+                  {l->x_m, l->y_m, c.mean_heading_rad, c.mean_speed_mps, C(1, 1), C(1, 0), C(0, 1),
+                   C(0, 0), c.weight, keep_rows ? c.extra[0] : l->observation_ratio,
+                   keep_rows ? c.extra[1] : l->motion_ratio},
+                  9);
+      }
+    }
+  } else {
+    // Column 10 is a count; the reader's p is a location's count over the map's largest. Counts
+    // that give p are kept; otherwise every row of a location gets its p as the count, so that p
+    // reads back relative to the largest p.
+    const bool keep_counts = countsGiveP(locs);
+    double max_p = 0.0;
+    std::size_t with_p = 0, with_q = 0;
+    for (const auto* l : locs) {
+      if (std::isfinite(l->motion_ratio)) max_p = std::max(max_p, l->motion_ratio);
+      with_p += std::isfinite(l->motion_ratio);
+      with_q += std::isfinite(l->observation_ratio);
+    }
+    if (!keep_counts && max_p > 0.0 && max_p != 1.0)
+      report.notes.push_back(
+          "cliff-python-csv holds p only relative to the map's largest (a count over the largest "
+          "count): p is written as the count and reads back divided by " +
+          formatDouble(max_p) + ", the largest p of the map");
+    if (!keep_counts && max_p == 0.0 && with_p > 0)
+      report.notes.push_back(
+          "cliff-python-csv holds p only relative to the map's largest: no location has a p > 0, "
+          "so p reads back unknown");
+    if (with_q > 0)
+      report.notes.push_back("cliff-python-csv has no q column: the observation ratio q of " +
+                             countOf(with_q, "location") + " is not written (reads back unknown)");
+    for (const auto* l : locs)
+      for (const auto& c : l->components) {
+        const auto& C = c.covariance;
+        appendRow(out,
+                  {l->x_m, l->y_m, c.mean_speed_mps, c.mean_heading_rad, C(0, 0), C(0, 1), C(1, 0),
+                   C(1, 1), c.weight, keep_counts ? c.extra[0] : l->motion_ratio},
+                  9);
+      }
   }
   writeFileAtomically(path, out);
+  return report;
 }
 
 // ---- XML ----
@@ -195,11 +279,13 @@ std::vector<MapLocation> readCliffMatlabCsv(const std::string& path) {
 std::vector<MapLocation> readCliffPythonCsv(const std::string& path) {
   return readCliffCsv(path, false);
 }
-void writeCliffMatlabCsv(const std::string& path, const std::vector<MapLocation>& l) {
-  writeCliffCsv(path, l, true);
+DiscreteWriteReport writeCliffMatlabCsv(const std::string& path,
+                                        const std::vector<MapLocation>& l) {
+  return writeCliffCsv(path, l, true);
 }
-void writeCliffPythonCsv(const std::string& path, const std::vector<MapLocation>& l) {
-  writeCliffCsv(path, l, false);
+DiscreteWriteReport writeCliffPythonCsv(const std::string& path,
+                                        const std::vector<MapLocation>& l) {
+  return writeCliffCsv(path, l, false);
 }
 
 std::vector<MapLocation> readCliffXml(const std::string& path) {
@@ -246,7 +332,8 @@ std::vector<MapLocation> readCliffXml(const std::string& path) {
   return out;
 }
 
-void writeCliffXml(const std::string& path, const std::vector<MapLocation>& locations) {
+DiscreteWriteReport writeCliffXml(const std::string& path,
+                                  const std::vector<MapLocation>& locations) {
   double x_min = INFINITY, x_max = -INFINITY, y_min = INFINITY, y_max = -INFINITY;
   for (const auto& l : locations) {
     x_min = std::min(x_min, l.x_m);
@@ -299,6 +386,9 @@ void writeCliffXml(const std::string& path, const std::vector<MapLocation>& loca
   }
   o << "   </locations>\n   <locations_sparse/>\n</map>\n";
   writeFileAtomically(path, o.str());
+  DiscreteWriteReport report;
+  report.written = locations.size();
+  return report;
 }
 
 // ---- Our discrete format ----
@@ -369,7 +459,8 @@ std::vector<MapLocation> readLhmpDiscrete(const std::string& path) {
   return out;
 }
 
-void writeLhmpDiscrete(const std::string& path, const std::vector<MapLocation>& locations) {
+DiscreteWriteReport writeLhmpDiscrete(const std::string& path,
+                                      const std::vector<MapLocation>& locations) {
   std::string o = std::string(kDiscreteMagic) + " " + std::to_string(kDiscreteVersion) + "\n";
   o += "# L,x_m,y_m,motion_ratio_p,observation_ratio_q,n_components\n";
   o += "# C,weight,mean_speed_mps,mean_heading_rad,cov_rr,cov_rt,cov_tr,cov_tt,extra1,extra2\n";
@@ -385,6 +476,9 @@ void writeLhmpDiscrete(const std::string& path, const std::vector<MapLocation>& 
     }
   }
   writeFileAtomically(path, o);
+  DiscreteWriteReport report;
+  report.written = locations.size();
+  return report;
 }
 
 std::vector<MapLocation> readDiscreteLocations(const std::string& path, const std::string& format) {
@@ -397,8 +491,8 @@ std::vector<MapLocation> readDiscreteLocations(const std::string& path, const st
                         "cliff-xml");
 }
 
-void writeDiscreteLocations(const std::string& path, const std::string& format,
-                            const std::vector<MapLocation>& locations) {
+DiscreteWriteReport writeDiscreteLocations(const std::string& path, const std::string& format,
+                                           const std::vector<MapLocation>& locations) {
   if (format == "lhmp-discrete") return writeLhmpDiscrete(path, locations);
   if (format == "cliff-matlab-csv") return writeCliffMatlabCsv(path, locations);
   if (format == "cliff-python-csv") return writeCliffPythonCsv(path, locations);

@@ -100,6 +100,31 @@ FremenModel fitWithTables(const double* states, const int* time_index, std::size
   return model;
 }
 
+// Limits of a build's FreMEn work, checked before the tables are allocated: the cos/sin tables
+// (intervals x candidate periods, 2 doubles each: 2e7 entries = 320 MB) and the fits (for every
+// cell, bin and candidate period one pass over the cell's intervals: 2e10 steps).
+constexpr double kMaxTableEntries = 2e7;
+constexpr double kMaxFitSteps = 2e10;
+
+void requireTablesFit(const StefOptions& o, double intervals, double cell_intervals) {
+  const double periods = static_cast<double>(o.num_periods);
+  if (!(intervals * periods <= kMaxTableEntries))
+    throw InvalidArgument(validate::message(
+        "stef.num_periods", validate::show(o.num_periods),
+        "with the data's " + formatNumber(intervals) +
+            " interval(s) of stef.interval_s = " + formatNumber(o.interval_s) +
+            " the period tables hold " + formatNumber(intervals * periods) +
+            " entries; at most 2e7: lower stef.num_periods or raise stef.interval_s"));
+  const double steps = cell_intervals * kBins * periods;
+  if (!(steps <= kMaxFitSteps))
+    throw InvalidArgument(validate::message(
+        "stef.num_periods", validate::show(o.num_periods),
+        "the fits over the data's " + formatNumber(cell_intervals) +
+            " (cell, interval) pairs take " + formatNumber(steps) +
+            " steps; at most 2e10: lower stef.num_periods or raise stef.interval_s or "
+            "stef.cell_size_m"));
+}
+
 std::vector<double> candidatePeriods(const StefOptions& o) {
   std::vector<double> p;
   for (int i = 1; i <= o.num_periods; ++i) p.push_back(o.longest_period_s / i);
@@ -113,6 +138,7 @@ FremenModel fitFremen(const std::vector<double>& times, const std::vector<double
   o.validate();
   if (times.size() != states.size())
     throw InvalidArgument("fitFremen: times and states differ in length");
+  requireTablesFit(o, static_cast<double>(times.size()), static_cast<double>(times.size()));
   const auto periods = candidatePeriods(o);
   const std::size_t P = periods.size();
   std::vector<double> cos_t(times.size() * P), sin_t(times.size() * P);
@@ -240,7 +266,19 @@ StefMap buildStefMap(const std::vector<VelocitySample>& samples, const StefOptio
   }
   // MissingIntervals::kZero: every interval between the first and the last with data is a
   // measurement time of every cell.
-  if (o.missing_intervals == StefOptions::MissingIntervals::kZero && !interval_ids.empty()) {
+  const bool zero_fill = o.missing_intervals == StefOptions::MissingIntervals::kZero;
+  {
+    double intervals = static_cast<double>(interval_ids.size());
+    if (zero_fill && !interval_ids.empty())
+      intervals = static_cast<double>(interval_ids.rbegin()->first) -
+                  static_cast<double>(interval_ids.begin()->first) + 1;
+    double cell_intervals = 0;
+    for (const auto& [ck, per_interval] : counts)
+      cell_intervals += static_cast<double>(per_interval.size());
+    if (zero_fill) cell_intervals = intervals * static_cast<double>(counts.size());
+    requireTablesFit(o, intervals, cell_intervals);
+  }
+  if (zero_fill && !interval_ids.empty()) {
     const long long k0 = interval_ids.begin()->first, k1 = interval_ids.rbegin()->first;
     for (long long k = k0; k <= k1; ++k) interval_ids.emplace(k, 0);
   }

@@ -65,17 +65,33 @@ std::vector<MapLocation> readCliffXml(const std::string& path);        ///< Matl
 /// Our own discrete format (`lhmp-discrete-map`, docs/formats.md).
 std::vector<MapLocation> readLhmpDiscrete(const std::string& path);
 
-/// Writers; each writes atomically (temp file + rename). The published writers emit exactly the
-/// columns the readers take, so a round trip keeps every number.
-void writeCliffMatlabCsv(const std::string& path, const std::vector<MapLocation>& locations);
-void writeCliffPythonCsv(const std::string& path, const std::vector<MapLocation>& locations);
-void writeCliffXml(const std::string& path, const std::vector<MapLocation>& locations);
-void writeLhmpDiscrete(const std::string& path, const std::vector<MapLocation>& locations);
+/// What a writer put into the file, and what the target format could not hold.
+struct DiscreteWriteReport {
+  std::size_t written = 0;  ///< locations in the file
+  /// One line per kind of loss, e.g. "cliff-python-csv has no q column: ..."; empty if none.
+  std::vector<std::string> notes;
+};
+
+/// Writers; each writes atomically (temp file + rename) and returns what it wrote. The published
+/// writers emit exactly the columns the readers take, so a file read from a format writes back
+/// to the same format unchanged. Into another format, each keeps what the target can hold
+/// (docs/formats.md, "Converting"): cliff-matlab-csv writes q and p into columns 10 and 11 (NaN
+/// where unknown); cliff-python-csv writes p as the count (p then reads back relative to the
+/// largest p) and has no q; the CSV formats have no row for a location without components. The
+/// report's notes name each such loss.
+DiscreteWriteReport writeCliffMatlabCsv(const std::string& path,
+                                        const std::vector<MapLocation>& locations);
+DiscreteWriteReport writeCliffPythonCsv(const std::string& path,
+                                        const std::vector<MapLocation>& locations);
+DiscreteWriteReport writeCliffXml(const std::string& path,
+                                  const std::vector<MapLocation>& locations);
+DiscreteWriteReport writeLhmpDiscrete(const std::string& path,
+                                      const std::vector<MapLocation>& locations);
 
 /// Reads a discrete map in one of the four formats above ("lhmp-discrete", "cliff-matlab-csv",
 /// "cliff-python-csv", "cliff-xml").
 std::vector<MapLocation> readDiscreteLocations(const std::string& path, const std::string& format);
-void writeDiscreteLocations(const std::string& path, const std::string& format,
-                            const std::vector<MapLocation>& locations);
+DiscreteWriteReport writeDiscreteLocations(const std::string& path, const std::string& format,
+                                           const std::vector<MapLocation>& locations);
 
 }  // namespace lhmp::io
