@@ -33,7 +33,9 @@ target_link_libraries(lhmp PRIVATE lhmp::view)
 # import-torch runs scripts/torch_to_lhmp.py (Debian's python3 + python3-torch; docs/import-torch.md):
 # from the source tree when run from the build tree, from share/lhmp/ when installed.
 target_compile_definitions(lhmp PRIVATE
-  LHMP_TORCH_HELPER_SOURCE="${PROJECT_SOURCE_DIR}/scripts/torch_to_lhmp.py")
+  LHMP_TORCH_HELPER_SOURCE="${PROJECT_SOURCE_DIR}/scripts/torch_to_lhmp.py"
+  # plan --people without --predictor-config: the shipped configs/atc/lhmp.yaml of this tree
+  LHMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/torch_to_lhmp.py DESTINATION ${CMAKE_INSTALL_DATADIR}/lhmp)
 # lhmp train --distributed (docs/scaling.md): MPI data-parallel training, only where MPI is found.
 if(LHMP_MPI AND MPI_CXX_FOUND)

@@ -23,9 +23,12 @@
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
+#include "lhmp/mod/Validate.hpp"
 #include "lhmp/occupancy/OccupancyMap.hpp"
 #include "lhmp/people/People.hpp"
 #include "lhmp/planner/Planner.hpp"
+#include "lhmp/predictor/OptionRules.hpp"
 #include "lhmp/predictor/PredictorConfig.hpp"
 #include "lhmp/viz/PlanFigure.hpp"
 
@@ -50,13 +53,96 @@ struct PlanArgs {
   std::vector<std::string> people_files;
   std::string people_format = "atc";
   std::string people_persons = "all";
-  std::string predictor_config = "configs/atc/lhmp.yaml";
+  std::string predictor_config;  // empty: the default, kDefaultPredictorConfig
   double png_px_per_m = 10.0;
   double png_arrow_spacing_m = 2.0;
   bool verbose = false;
   bool no_png = false;
   bool people_risk = false;
 };
+
+constexpr const char* kDefaultPredictorConfig = "configs/atc/lhmp.yaml";
+// At most this many flow arrows in a picture (~1e6 map queries; 1e-3 m over 20 × 16 m took 47 s).
+constexpr double kMaxArrows = 1e6;
+
+#ifndef LHMP_SOURCE_DIR
+#define LHMP_SOURCE_DIR ""
+#endif
+
+// --predictor-config, or its default: configs/atc/lhmp.yaml in the current folder, else in the
+// source tree this binary was built from (configs/ is not installed). Throws IoError naming the
+// flag when the file is missing.
+std::string predictorConfig(const std::string& given) {
+  if (!given.empty()) {
+    if (!fs::is_regular_file(given))
+      throw IoError(validate::message("--predictor-config", validate::show(given),
+                                      "no such file (the predictor config of --people)"));
+    return given;
+  }
+  std::vector<fs::path> tried{kDefaultPredictorConfig};
+  if (*LHMP_SOURCE_DIR) tried.push_back(fs::path(LHMP_SOURCE_DIR) / kDefaultPredictorConfig);
+  std::string names;
+  for (const auto& c : tried) {
+    if (fs::is_regular_file(c)) return c.string();
+    names += (names.empty() ? "" : ", ") + c.string();
+  }
+  throw IoError(std::string("--people without --predictor-config reads the default ") +
+                kDefaultPredictorConfig + ", which is not there (tried " + names +
+                "); give --predictor-config");
+}
+
+// Three significant digits, rounded up: the smallest value a message states must pass its rule.
+double upTo3Digits(double v) {
+  if (!(std::isfinite(v) && v > 0.0)) return v;
+  const int e = static_cast<int>(std::floor(std::log10(v))) - 2;
+  const double p = std::pow(10.0, std::abs(e));
+  return e < 0 ? std::ceil(v * p - 1e-9) / p : std::ceil(v / p - 1e-9) * p;
+}
+
+// The flag combinations and outputs of one run, refused before anything is read.
+void checkFlags(const PlanArgs& a) {
+  const bool pairs = !a.pairs_path.empty();
+  if (!pairs) {
+    if (a.baseline_w_c)
+      throw InvalidArgument(
+          "--baseline-w-c plans a second path for every pair of --pairs; a single query has none "
+          "(plan it apart with --w-c and draw it with --png-compare)");
+    if (!a.out_dir.empty())
+      throw InvalidArgument(
+          "--out-dir is the output folder of --pairs; a single query writes "
+          "--json (and --csv, --png)");
+    if (a.no_png) throw InvalidArgument("--no-png is for --pairs; a single query draws only --png");
+  }
+  if (a.people_risk && (!pairs || a.people_files.empty()))
+    throw InvalidArgument("--people-risk needs --pairs and --people");
+  if (!pairs) return;
+  if (a.out_dir.empty()) throw InvalidArgument("--pairs needs --out-dir");
+  if (!a.start.empty() || !a.goal.empty())
+    throw InvalidArgument("--pairs and --start/--goal are exclusive");
+  if (!a.json_path.empty() || !a.csv_path.empty() || !a.png_path.empty())
+    throw InvalidArgument(
+        "--json, --csv and --png are a single query's outputs; --pairs writes into --out-dir");
+  std::error_code ec;
+  if (fs::exists(a.out_dir, ec) && !fs::is_directory(a.out_dir, ec))
+    throw InvalidArgument(
+        validate::message("--out-dir", validate::show(a.out_dir), "is a file, not a directory"));
+}
+
+// The flow arrows of a picture over the occupancy map: at most kMaxArrows.
+void checkArrowSpacing(const PlanArgs& a, const occupancy::OccupancyMap& occ) {
+  const double w = occ.cols() * occ.resolution(), h = occ.rows() * occ.resolution();
+  const auto arrows = [&](double s) { return std::ceil(w / s) * std::ceil(h / s); };
+  const double s = a.png_arrow_spacing_m;
+  if (arrows(s) <= kMaxArrows) return;
+  double least = upTo3Digits(std::sqrt(w * h / kMaxArrows));
+  while (arrows(least) > kMaxArrows) least = upTo3Digits(least * 1.001);
+  std::ostringstream os;
+  os << "must be >= " << formatNumber(least) << " on this map (at most 1e6 flow arrows over "
+     << occ.source() << ", " << formatNumber(upTo3Digits(w)) << " × "
+     << formatNumber(upTo3Digits(h)) << " m; this spacing would draw "
+     << formatNumber(upTo3Digits(arrows(s))) << ")";
+  throw InvalidArgument(validate::message("--png-arrow-spacing", formatNumber(s), os.str()));
+}
 
 planner::Pose2 poseArg(const std::vector<double>& v, const char* name) {
   if (v.size() != 2 && v.size() != 3)
@@ -280,6 +366,7 @@ std::string label(const planner::PlannerOptions& o) {
 }
 
 void runPlan(const PlanArgs& a) {
+  checkFlags(a);
   if (!a.png_compare_path.empty() || !a.png_compare_label.empty()) {
     if (!a.pairs_path.empty())
       throw InvalidArgument(
@@ -296,15 +383,41 @@ void runPlan(const PlanArgs& a) {
   if (a.iterations) opt.iterations = *a.iterations;
   if (a.threads) opt.threads = *a.threads;
   opt.validate();
+  // Cheap, so read before the maps: a bad pairs file fails at once.
+  const auto pairs = a.pairs_path.empty() ? std::vector<planner::NamedRequest>{}
+                                          : planner::loadPlanPairs(a.pairs_path);
   const auto occ = occupancy::OccupancyMap::load(a.occupancy_path);
   const auto mod = a.map.load();
-  const planner::FlowPlanner fp(occ, mod, opt);
+  const auto fp_owned = [&] {
+    try {
+      return std::make_unique<planner::FlowPlanner>(occ, mod, opt);
+    } catch (const InvalidArgument& e) {
+      // A key of the planner config that this map rules out (the grids' sizes): name the config.
+      const std::string m = e.what();
+      for (const char* key : {"collision_resolution_m = ", "guide_cell_m = ", "cost_cache_m = "})
+        if (m.rfind(key, 0) == 0) throw InvalidArgument(a.config_path + ": " + m);
+      throw;
+    }
+  }();
+  const planner::FlowPlanner& fp = *fp_owned;
+  if (mod && (!a.png_path.empty() || (!a.pairs_path.empty() && !a.no_png)))
+    checkArrowSpacing(a, occ);
   std::string effective =
       planner::toYaml(opt) + "# map: " + a.map.path + "\n# occupancy: " + a.occupancy_path + "\n";
   std::optional<PeopleSource> people_src;
   if (!a.people_files.empty()) {
     if (!mod) throw InvalidArgument("--people needs --map (the predictor uses the same map)");
-    const auto cfg = predictor::loadPredictConfig(a.predictor_config);
+    const std::string predictor_path = predictorConfig(a.predictor_config);
+    const auto cfg = predictor::loadPredictConfig(predictor_path);
+    // people.horizon_s becomes the predictor's horizon_s: refuse it under its own name (the
+    // predictor's rule, at most 1e6 steps of its dt_s).
+    if (!(opt.people.horizon_s / cfg.predictor.dt_s <= predictor::rules::kMaxSteps))
+      throw InvalidArgument(
+          a.config_path + ": " +
+          validate::message(
+              "people.horizon_s", formatNumber(opt.people.horizon_s),
+              "must be <= 1e6 steps of predictor.dt_s = " + formatNumber(cfg.predictor.dt_s) +
+                  " (--predictor-config " + predictor_path + ")"));
     PeopleSource src;
     src.options = opt.people;
     src.observe_points = cfg.evaluation.observe_points;
@@ -318,17 +431,17 @@ void runPlan(const PlanArgs& a) {
     src.trajectories = io::loadDataset(a.people_files, dopt).trajectories;
     people_src = std::move(src);
     effective += "# people: " + std::to_string(a.people_files.size()) + " file(s), predictor " +
-                 a.predictor_config + " (k = 20, horizon people.horizon_s)\n";
+                 predictor_path + " (k = 20, horizon people.horizon_s)\n";
   } else if (a.people_format != "atc" || a.people_persons != "all") {
     throw InvalidArgument("--data-format and --people-persons are read only with --people");
   }
 
   if (!a.pairs_path.empty()) {
-    if (a.out_dir.empty()) throw InvalidArgument("--pairs needs --out-dir");
-    if (!a.start.empty() || !a.goal.empty())
-      throw InvalidArgument("--pairs and --start/--goal are exclusive");
-    fs::create_directories(a.out_dir);
-    const auto pairs = planner::loadPlanPairs(a.pairs_path);
+    std::error_code ec;
+    fs::create_directories(a.out_dir, ec);
+    if (ec)
+      throw IoError(validate::message("--out-dir", validate::show(a.out_dir),
+                                      "cannot create the folder: " + ec.message()));
     nlohmann::json summary = {{"config", a.config_path}, {"map", a.map.path}, {"pairs", {}}};
     for (std::size_t i = 0; i < pairs.size(); ++i) {
       const auto& p = pairs[i];
@@ -409,6 +522,10 @@ void runPlan(const PlanArgs& a) {
   req.goal = poseArg(a.goal, "goal");
   req.time_s = a.time_s.value_or(0.0);
   if (people_src && !a.time_s) throw InvalidArgument("--people needs --time (the moment T)");
+  if (!a.time_s)
+    info() << "plan: note: no --time; planning at T = 0 in the map's time base (epoch seconds: "
+              "1970-01-01 00:00 UTC), which a map that changes with time answers for that "
+              "moment (the JSON's \"time\")\n";
   std::optional<PeopleAt> present;
   const auto t_people = std::chrono::steady_clock::now();
   if (people_src) {
@@ -417,6 +534,7 @@ void runPlan(const PlanArgs& a) {
   }
   const planner::PlanResult r = fp.plan(req);
   nlohmann::json out = resultJson(r);
+  out["time"] = req.time_s;  // T, as a pair's entry of --pairs has it
   if (present) {
     out["people"] = peopleJson(*present);
     out["people"]["query_with_prediction_s"] =
@@ -478,8 +596,8 @@ void addPlanCommand(CLI::App& app) {
   cmd->add_option("--people-persons", a->people_persons,
                   "all (default) | train | test: the person split of --people");
   cmd->add_option("--predictor-config", a->predictor_config,
-                  "Predictor YAML for --people (default configs/atc/lhmp.yaml; k = 20 rollouts, "
-                  "horizon people.horizon_s)");
+                  "Predictor YAML for --people (default configs/atc/lhmp.yaml in the current "
+                  "folder, else in the source tree; k = 20 rollouts, horizon people.horizon_s)");
   cmd->add_option("--config", a->config_path, "Planner YAML (configs/atc/plan.yaml)")->required();
   outputFile(cmd->add_option("--json", a->json_path, "Result JSON"));
   outputFile(cmd->add_option("--csv", a->csv_path, "Path states CSV (x_m, y_m, yaw_rad)"));
@@ -504,7 +622,8 @@ void addPlanCommand(CLI::App& app) {
   addChecked(*cmd, "--threads", a->threads, "Threads for the cost table (0 = all cores)",
              Rule::nonNegative().because("0 = all cores"));
   addChecked(*cmd, "--png-px-per-m", a->png_px_per_m, "PNG scale (default 10)", Rule::positive());
-  addChecked(*cmd, "--png-arrow-spacing", a->png_arrow_spacing_m, "Flow arrow spacing [m] (2)",
+  addChecked(*cmd, "--png-arrow-spacing", a->png_arrow_spacing_m,
+             "Flow arrow spacing [m] (2; at most 1e6 arrows over the occupancy map)",
              Rule::positive());
   cmd->add_flag("--verbose", a->verbose, "Show OMPL's progress messages");
   cmd->add_flag("--no-png", a->no_png, "With --pairs: no pictures (replays, sweeps)");

@@ -43,6 +43,14 @@ std::vector<Pose2> FlowPlanner::guidePath(const PlanRequest& req, double check_s
   const auto cy = [&](int r) { return by0_ + (r + 0.5) * g; };
   const int start = cellOf(req.start.x_m, req.start.y_m);
   const int goal = cellOf(req.goal.x_m, req.goal.y_m);
+  if (start == goal) {
+    // One cell: the segment from start to goal (a search would end where it starts, and
+    // astar_refine, given one node, would fall back to RRT*; its chain checks the motion).
+    std::vector<Pose2> out{req.start, req.goal};
+    out[0].yaw_rad = out[1].yaw_rad =
+        std::atan2(req.goal.y_m - req.start.y_m, req.goal.x_m - req.start.x_m);
+    return out;
+  }
   const auto nodeXY = [&](int n, double& x, double& y) {
     if (n == start) {
       x = req.start.x_m, y = req.start.y_m;

@@ -25,6 +25,8 @@
 #include "PlannerDetail.hpp"
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
+#include "lhmp/mod/Validate.hpp"
 
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
@@ -89,6 +91,60 @@ class GuidedSampler : public ob::StateSampler {
   bool se2_;
 };
 
+// A derived number as messages show it: three significant digits, rounded up for a lower bound
+// and down for an upper one (so the bound a message states passes its rule). Integer multiples
+// of 10^e are divided by 10^-e, not multiplied by 10^e, so the result prints as the decimal.
+double to3Digits(double v, bool up) {
+  if (!(std::isfinite(v) && v > 0.0)) return v;
+  const int e = static_cast<int>(std::floor(std::log10(v))) - 2;
+  const double p = std::pow(10.0, std::abs(e));
+  const double m = e < 0 ? v * p : v / p;
+  const double k = up ? std::ceil(m - 1e-9) : std::floor(m + 1e-9);
+  return e < 0 ? k / p : k * p;
+}
+double upTo3Digits(double v) { return to3Digits(v, true); }
+double downTo3Digits(double v) { return to3Digits(v, false); }
+std::string shown(double v) { return formatNumber(upTo3Digits(v)); }
+std::string shownDown(double v) { return formatNumber(downTo3Digits(v)); }
+
+// Plausible map_server maps for planning (docs/planner.md, "Bad input"): a pixel of at least 1 mm,
+// at most 1e5 m a side (the planner's grids and OMPL's bounds), the origin within ±1e8 m (UTM
+// northings reach 1e7 m; far beyond, the map's cells are lost to rounding).
+constexpr double kMinResolutionM = 1e-3;
+constexpr double kMaxMapSideM = 1e5;
+constexpr double kMaxOriginM = 1e8;
+// The guide path's grid search holds ~21 bytes a cell (cost, parent, closed, arc length).
+constexpr double kMaxGuideCells = 1e7;
+// CostGrid's own limit (its constructor refuses more).
+constexpr double kMaxCostEntries = static_cast<double>(1 << 28);
+
+// Refuses an occupancy map the planner cannot work on, naming its file and key.
+const occupancy::OccupancyMap& checkedMap(const occupancy::OccupancyMap& occ) {
+  const std::string src = occ.source().empty() ? "occupancy map" : occ.source();
+  const double res = occ.resolution();
+  const int side_px = std::max(occ.cols(), occ.rows());
+  const std::string size =
+      std::to_string(occ.cols()) + " × " + std::to_string(occ.rows()) + " px image";
+  if (!(res >= kMinResolutionM))
+    throw InvalidArgument(src + ": " +
+                          validate::message("resolution", formatNumber(res),
+                                            "must be >= 0.001 (m per pixel) for planning"));
+  if (!(side_px * res <= kMaxMapSideM))
+    throw InvalidArgument(
+        src + ": " +
+        validate::message("resolution", formatNumber(res),
+                          "must be <= " + shownDown(kMaxMapSideM / side_px) + " for the " + size +
+                              " (the planner takes maps of at most 1e5 m a side; this " +
+                              "one would be " + shown(side_px * res) + " m)"));
+  for (const double o : {occ.originX(), occ.originY()})
+    if (!(std::abs(o) <= kMaxOriginM))
+      throw InvalidArgument(src + ": origin = [" + formatNumber(occ.originX()) + ", " +
+                            formatNumber(occ.originY()) +
+                            "]; must be within ±1e8 m for planning (further out, rounding loses "
+                            "the map's cells)");
+  return occ;
+}
+
 }  // namespace
 
 using detail::MotionCheck;
@@ -112,7 +168,7 @@ FlowPlanner::~FlowPlanner() = default;
 
 FlowPlanner::FlowPlanner(const occupancy::OccupancyMap& occupancy,
                          std::shared_ptr<const MapOfDynamics> map, const PlannerOptions& options)
-    : occupancy_(occupancy.inflated(options.robot_radius_m)),
+    : occupancy_(checkedMap(occupancy).inflated(options.robot_radius_m)),
       options_(options),
       impl_(std::make_unique<Impl>()) {
   options_.validate();
@@ -139,6 +195,8 @@ FlowPlanner::FlowPlanner(const occupancy::OccupancyMap& occupancy,
   bx1_ = occupancy_.originX() + (box.x + box.width) * res;
   by1_ = occupancy_.originY() + (occupancy_.rows() - box.y) * res;
   by0_ = occupancy_.originY() + (occupancy_.rows() - box.y - box.height) * res;
+
+  checkGrids();
 
   // The state space and its validity checking, kept for every query.
   ob::RealVectorBounds b(2);
@@ -173,6 +231,42 @@ FlowPlanner::FlowPlanner(const occupancy::OccupancyMap& occupancy,
                                          impl_->space->getMaximumExtent());
   si->setup();
   impl_->si = si;
+}
+
+void FlowPlanner::checkGrids() const {
+  // The sizes of what a query builds over the free area, refused here, before any query.
+  const double w = bx1_ - bx0_, h = by1_ - by0_, extent = std::hypot(w, h);
+  const std::string src = occupancy_.source().empty() ? "the occupancy map" : occupancy_.source();
+  const std::string area = "the free area of " + src + " (" + shown(w) + " × " + shown(h) + " m)";
+  if (!(options_.collision_resolution_m < extent))
+    throw InvalidArgument(
+        validate::message("collision_resolution_m", formatNumber(options_.collision_resolution_m),
+                          "must be < " + shownDown(extent) + ", the diagonal of " + area));
+  const auto cells = [&](double cell_m) {
+    return std::max(1.0, std::ceil(w / cell_m)) * std::max(1.0, std::ceil(h / cell_m));
+  };
+  // The smallest cell giving at most `cap` cells, rounded up to three digits.
+  const auto smallest = [&](double per_cell, double cap) {
+    double g = upTo3Digits(std::sqrt(w * h * per_cell / cap));
+    while (cells(g) * per_cell > cap) g = upTo3Digits(g * 1.001);
+    return formatNumber(g);
+  };
+  const double g = options_.guide_cell_m;
+  if (cells(g) > kMaxGuideCells)
+    throw InvalidArgument(
+        validate::message("guide_cell_m", formatNumber(g),
+                          "must be >= " + smallest(1.0, kMaxGuideCells) + " on " + area +
+                              ": the guide path's grid is at most 1e7 cells (this one would have " +
+                              shown(cells(g)) + ")"));
+  const double c = options_.cost_cache_m, bins = options_.cost_cache_heading_bins;
+  if (flow_ && c > 0.0 && cells(c) * bins > kMaxCostEntries)
+    throw InvalidArgument(validate::message(
+        "cost_cache_m", formatNumber(c),
+        "must be >= " + smallest(bins, kMaxCostEntries) + " on " + area + " with " +
+            std::to_string(options_.cost_cache_heading_bins) +
+            " heading bins, or 0 (exact queries): the cost table is at most 2^28 entries (this "
+            "one would have " +
+            shown(cells(c) * bins) + ")"));
 }
 
 std::shared_ptr<const CostGrid> FlowPlanner::costTable(double time_s, double start_x_m,
@@ -243,7 +337,14 @@ PlanResult FlowPlanner::plan(const PlanRequest& req) const {
     return s;
   };
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-  pdef->setStartAndGoalStates(makeState(req.start), makeState(req.goal), 1e-3);
+  const ob::ScopedState<> start_state = makeState(req.start), goal_state = makeState(req.goal);
+  constexpr double kGoalTolerance = 1e-3;  // state-space distance
+  pdef->setStartAndGoalStates(start_state, goal_state, kGoalTolerance);
+  // The goal within the goal tolerance of the start: solved as it stands, at once (the path is the
+  // start, and the goal if it differs; docs/planner.md). The search would only look for a motion
+  // away and back (RRT* fallback, an approximate solution after all its iterations).
+  const double start_goal = si->distance(start_state.get(), goal_state.get());
+  const bool trivial = start_goal <= kGoalTolerance;
 
   ObjectiveOptions oo;
   oo.w_d = options_.w_d;
@@ -263,13 +364,13 @@ PlanResult FlowPlanner::plan(const PlanRequest& req) const {
   PlanResult result;
   const auto t0 = std::chrono::steady_clock::now();
   const auto elapsed = [&t0] { return seconds(t0); };
-  if (flow_ && w_c > 0.0 && options_.cost_cache_m > 0.0)
+  if (!trivial && flow_ && w_c > 0.0 && options_.cost_cache_m > 0.0)
     objective->setCostGrid(costTable(req.time_s, req.start.x_m, req.start.y_m, &result.cost_grid_s),
                            options_.planner == PlannerKind::kAstarRefine);
 
   std::shared_ptr<const std::vector<Pose2>> guide;
-  const bool refine = options_.planner == PlannerKind::kAstarRefine;
-  const bool guided = refine || (options_.sampler == SamplerKind::kGuidePath &&
+  const bool refine = !trivial && options_.planner == PlannerKind::kAstarRefine;
+  const bool guided = refine || (!trivial && options_.sampler == SamplerKind::kGuidePath &&
                                  options_.planner == PlannerKind::kRrtStar);
   if (guided) {
     const auto tg = std::chrono::steady_clock::now();
@@ -360,7 +461,14 @@ PlanResult FlowPlanner::plan(const PlanRequest& req) const {
       result.cost_curve.clear();
     }
   }
-  if (refine && !fallback) {
+  if (trivial) {
+    path = std::make_shared<og::PathGeometric>(si, start_state.get());
+    if (start_goal > 0.0) path->append(goal_state.get());
+    result.solved = true;
+    result.status = "Exact solution (the goal is the start)";
+    result.time_s = result.first_solution_time_s = elapsed();
+    result.search_s = result.time_s;
+  } else if (refine && !fallback) {
     path = std::make_shared<og::PathGeometric>(si);
     for (const auto& st : ro.states) path->append(st.get());
     result.solved = true;

@@ -1,7 +1,9 @@
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <type_traits>
 
@@ -9,6 +11,7 @@
 #include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
+#include "lhmp/mod/Validate.hpp"
 #include "lhmp/planner/Planner.hpp"
 
 namespace lhmp::planner {
@@ -43,7 +46,8 @@ const io::Fields<PeopleOptions>& peopleFields() {
           .field("radius_m", &P::radius_m, "kernel radius of the people's rollout density [m]",
                  Rule::positive())
           .field("horizon_s", &P::horizon_s, "predict people this far ahead of T [s]",
-                 Rule::positive());
+                 Rule::openClosed(0, 3600).because(
+                     "an hour: 1.8 km of path at 0.5 m/s; every step of every rollout is kept"));
   return f;
 }
 }  // namespace
@@ -75,10 +79,11 @@ const io::Fields<PlannerOptions>& PlannerOptions::fields() {
           .field("robot_radius_m", &O::robot_radius_m, "occupancy inflation [m]",
                  Rule::nonNegative())
           .field("collision_resolution_m", &O::collision_resolution_m,
-                 "collision-check step along motions [m]", Rule::positive())
+                 "collision-check step along motions [m]",
+                 Rule::atLeast(1e-3).because("1 mm; a finer step only multiplies the checks"))
           .field("seed", &O::seed, "ompl::RNG seed", Rule::atLeast(1).because("OMPL ignores 0"))
           .field("output_step_m", &O::output_step_m, "spacing of the returned path states [m]",
-                 Rule::positive())
+                 Rule::atLeast(1e-3).because("1 mm; a finer spacing only multiplies the states"))
           .choice("cost", &O::cost, "MoD cost term (docs/planner.md)",
                   named(FlowCostKind::kDtc, FlowCostKind::kUpstream, FlowCostKind::kIntensity))
           .choice("dtc_trust", &O::dtc_trust,
@@ -147,6 +152,22 @@ PlannerOptions loadPlannerOptions(const std::string& path) {
 
 std::string toYaml(const PlannerOptions& o) { return PlannerOptions::fields().toYaml(o); }
 
+namespace {
+
+constexpr const char* kStemRule =
+    "must be a plain file name stem: letters, digits, '.', '_' and '-', not starting with '.', at "
+    "most 200 characters (it names the pair's output files in --out-dir)";
+
+bool isPlainStem(const std::string& name) {
+  if (name.empty() || name.front() == '.' || name.size() > 200) return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+           c == '_' || c == '-';
+  });
+}
+
+}  // namespace
+
 std::vector<NamedRequest> loadPlanPairs(const std::string& path) {
   {
     std::ifstream probe(path);
@@ -163,6 +184,8 @@ std::vector<NamedRequest> loadPlanPairs(const std::string& path) {
   if (!pairs || !pairs.IsSequence() || pairs.size() == 0)
     throw ParseError(path + ": 'pairs' must be a non-empty list");
   std::vector<NamedRequest> out;
+  std::map<std::string, int> lines;  // name -> its line
+  const auto at = [&](int line) { return path + ":" + std::to_string(line) + ": "; };
   for (std::size_t i = 0; i < pairs.size(); ++i) {
     const YAML::Node& e = pairs[i];
     const std::string where =
@@ -170,6 +193,8 @@ std::vector<NamedRequest> loadPlanPairs(const std::string& path) {
     if (!e.IsMap()) throw ParseError(where + " must be a mapping");
     NamedRequest nr;
     nr.name = "pair" + std::to_string(i);
+    int name_line = e.Mark().line + 1;
+    bool named = false;
     bool have_start = false, have_goal = false, have_time = false;
     const auto pose = [&](const YAML::Node& v, const std::string& key) {
       if (!v.IsSequence() || (v.size() != 2 && v.size() != 3))
@@ -189,7 +214,12 @@ std::vector<NamedRequest> loadPlanPairs(const std::string& path) {
     for (const auto& kv : e) {
       const std::string key = kv.first.as<std::string>();
       if (key == "name") {
-        nr.name = kv.second.as<std::string>();
+        nr.name = kv.second.IsScalar() ? kv.second.as<std::string>() : std::string();
+        name_line = kv.second.Mark().line + 1;
+        named = true;
+        if (!isPlainStem(nr.name))
+          throw InvalidArgument(at(name_line) + "pairs[" + std::to_string(i) +
+                                "].name = " + validate::show(nr.name) + "; " + kStemRule);
       } else if (key == "start") {
         nr.request.start = pose(kv.second, key);
         have_start = true;
@@ -202,6 +232,10 @@ std::vector<NamedRequest> loadPlanPairs(const std::string& path) {
         } catch (const YAML::Exception&) {
           throw ParseError(where + ".time: not a number");
         }
+        if (!std::isfinite(nr.request.time_s))
+          throw InvalidArgument(at(kv.second.Mark().line + 1) + "pairs[" + std::to_string(i) +
+                                "].time = " + validate::show(nr.request.time_s) +
+                                "; must be finite");
         have_time = true;
       } else {
         throw ParseError(where + ": unknown key '" + key +
@@ -210,6 +244,14 @@ std::vector<NamedRequest> loadPlanPairs(const std::string& path) {
     }
     if (!have_start || !have_goal || !have_time)
       throw InvalidArgument(where + ": needs start, goal and time");
+    // The name is the stem of the pair's output files: two pairs of one name would overwrite
+    // each other's (an unnamed pair is "pair<i>", which an explicit name may also take).
+    if (const auto seen = lines.find(nr.name); seen != lines.end())
+      throw InvalidArgument(at(name_line) + "pairs[" + std::to_string(i) +
+                            "].name = " + validate::show(nr.name) + (named ? "" : " (unnamed)") +
+                            "; must be unique: line " + std::to_string(seen->second) +
+                            " has it (it names the pair's output files)");
+    lines.emplace(nr.name, name_line);
     out.push_back(nr);
   }
   return out;

@@ -6,8 +6,10 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
@@ -24,6 +26,7 @@ using lhmp::test::run;
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 fs::path tmpDir() { return lhmp::test::tmpDir("lhmp_plan_cli_"); }
 
@@ -64,11 +67,13 @@ TEST(PlanCli, WritesTheIssuesJsonKeysCsvAndPng) {
   const auto j = nlohmann::json::parse(in);
   std::set<std::string> keys;
   for (const auto& kv : j.items()) keys.insert(kv.key());
-  // Issue #6's keys, then issue #15's, then issue #36's.
-  EXPECT_EQ(keys, (std::set<std::string>{"solved", "length_m", "mod_cost", "total_cost",
-                                         "against_flow_fraction", "time_s", "iterations",
-                                         "mod_cost_timed", "against_flow_fraction_weighted",
-                                         "cost_table_s", "guide_s", "search_s", "people_cost"}));
+  // Issue #6's keys, then issue #15's, then issue #36's, then the query time T ("time").
+  EXPECT_EQ(keys, (std::set<std::string>{
+                      "solved", "length_m", "mod_cost", "total_cost", "against_flow_fraction",
+                      "time_s", "iterations", "mod_cost_timed", "against_flow_fraction_weighted",
+                      "cost_table_s", "guide_s", "search_s", "people_cost", "time"}));
+  EXPECT_EQ(j["time"].get<double>(), 0.0);
+  EXPECT_THAT(r.output, Not(HasSubstr("no --time")));
   // A static map: the timed MoD cost is the proxy's (up to the order of the sums).
   EXPECT_NEAR(j["mod_cost_timed"].get<double>(), j["mod_cost"].get<double>(),
               1e-9 * j["mod_cost"].get<double>());
@@ -85,8 +90,11 @@ TEST(PlanCli, WritesTheIssuesJsonKeysCsvAndPng) {
   const auto p =
       run(corridorArgs(d) + " --w-c 0 --start 1 4 --goal 19 4 --json " + (d / "q.json").string());
   ASSERT_EQ(p.status, 0) << p.output;
+  // Without --time it plans at T = 0 and says so; the JSON records T.
+  EXPECT_THAT(p.output, HasSubstr("plan: note: no --time; planning at T = 0"));
   std::ifstream in2(d / "q.json");
   const auto q = nlohmann::json::parse(in2);
+  EXPECT_EQ(q["time"].get<double>(), 0.0);
   EXPECT_GT(q["against_flow_fraction"].get<double>(), 0.8);
   EXPECT_GT(q["mod_cost"].get<double>(), j["mod_cost"].get<double>());
 }
@@ -162,6 +170,78 @@ TEST(PlanCli, BadInputGivesOneClearMessageAndNonZeroExit) {
   EXPECT_FALSE(fs::exists(d / "x.json"));
 }
 
+// Bad input (docs/planner.md, "Bad input"): refused with the flag, key or file before any planning.
+TEST(PlanCli, BadPairsOutDirFlagsAndMapsAreRefusedBeforePlanning) {
+  const auto d = tmpDir();
+  writeCorridor(d);
+  const std::string pairs = (d / "pairs.yaml").string(), out = (d / "out").string();
+  const auto refused = [&](const std::string& args, const std::string& message) {
+    const auto r = run(corridorArgs(d) + " " + args);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_THAT(r.output, HasSubstr(message)) << args;
+  };
+  // A pair's name is its files' stem: "../escape" wrote DIR/../escape_aware.csv (exit 0).
+  std::ofstream(pairs) << "pairs:\n  - {name: ../escape, start: [1, 4], goal: [19, 4], time: 0}\n";
+  refused("--pairs " + pairs + " --out-dir " + out,
+          pairs + ":2: pairs[0].name = '../escape'; must be a plain file name stem");
+  EXPECT_FALSE(fs::exists(d / "escape_aware.csv"));
+  std::ofstream(pairs) << "pairs:\n  - {name: a, start: [1, 4], goal: [19, 4], time: 0}\n"
+                          "  - {name: a, start: [1, 4], goal: [18, 4], time: 0}\n";
+  refused("--pairs " + pairs + " --out-dir " + out,
+          pairs + ":3: pairs[1].name = 'a'; must be unique: line 2 has it");
+  // --out-dir naming a file: std::filesystem's "cannot create directories: Not a directory".
+  std::ofstream(pairs) << "pairs:\n  - {name: a, start: [1, 4], goal: [19, 4], time: 0}\n";
+  refused("--pairs " + pairs + " --out-dir " + pairs,
+          "--out-dir = '" + pairs + "'; is a file, not a directory");
+  // Flags of the other mode, silently ignored before.
+  const std::string single = " --start 1 4 --goal 19 4 --json " + (d / "x.json").string();
+  refused(single + " --baseline-w-c 0",
+          "--baseline-w-c plans a second path for every pair of "
+          "--pairs; a single query has none");
+  refused(single + " --out-dir " + out, "--out-dir is the output folder of --pairs");
+  refused(single + " --no-png", "--no-png is for --pairs");
+  refused("--pairs " + pairs + " --out-dir " + out + " --json " + (d / "x.json").string(),
+          "--json, --csv and --png are a single query's outputs; --pairs writes into --out-dir");
+  // 1e-6 m between flow arrows hung (2e14 arrows); 1e6 over the 20 × 10 m map at most.
+  refused(single + " --png " + (d / "x.png").string() + " --png-arrow-spacing 1e-6",
+          "--png-arrow-spacing = 1e-06; must be >= 0.0142 on this map (at most 1e6 flow arrows "
+          "over " +
+              (d / "corridor.yaml").string() + ", 20 × 10 m; this spacing would draw 2e+14)");
+  // A grid the map makes too fine names the config (std::bad_alloc before).
+  std::ofstream(d / "fine.yaml") << "state_space: r2\nguide_cell_m: 1e-6\n";
+  const auto fine =
+      run("plan --map " + (d / "corridor_cliff.csv").string() +
+          " --map-format cliff-matlab-csv --occupancy " + (d / "corridor.yaml").string() +
+          " --config " + (d / "fine.yaml").string() + single);
+  EXPECT_NE(fine.status, 0);
+  EXPECT_THAT(fine.output,
+              HasSubstr((d / "fine.yaml").string() + ": guide_cell_m = 1e-06; must be >= "));
+  // An implausible occupancy YAML names itself and the key (OMPL's messages before).
+  std::ofstream(d / "huge.yaml") << "image: corridor.png\nresolution: 1e30\norigin: [0, 0, 0]\n";
+  const auto huge = run("plan --map " + (d / "corridor_cliff.csv").string() +
+                        " --map-format cliff-matlab-csv --occupancy " + (d / "huge.yaml").string() +
+                        " --config " + (d / "plan.yaml").string() + single);
+  EXPECT_NE(huge.status, 0);
+  EXPECT_THAT(huge.output, HasSubstr((d / "huge.yaml").string() +
+                                     ": resolution = 1e+30; must be <= 500 for the 200 × 100 "
+                                     "px image"));
+  EXPECT_THAT(huge.output, Not(HasSubstr("OMPL")));
+  EXPECT_FALSE(fs::exists(d / "x.json"));
+  // The goal at the start: a plan of one state at once (17 s and "not solved" before).
+  const auto same = run(corridorArgs(d) + " --start 5 4 --goal 5 4 --time 0 --json " +
+                        (d / "s.json").string() + " --csv " + (d / "s.csv").string());
+  ASSERT_EQ(same.status, 0) << same.output;
+  const auto s = readJson(d / "s.json");
+  EXPECT_TRUE(s["solved"].get<bool>());
+  EXPECT_EQ(s["length_m"].get<double>(), 0.0);
+  std::ifstream csv(d / "s.csv");
+  std::string header, row, none;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  EXPECT_EQ(row, "5,4,0");
+  EXPECT_FALSE(std::getline(csv, none));
+}
+
 TEST(PlanCli, AtcPairsWithTheAuthorsCliffMapStayInFreeSpace) {
   const std::string map = kDataDir + "/atc/mods/cliff_map_20121024_full_day.csv";
   if (!fs::exists(map)) GTEST_SKIP() << "shared ATC data not present";
@@ -228,6 +308,57 @@ TEST(PlanCli, PeopleArePredictedAvoidedAndBadRowsAreClearErrors) {
   EXPECT_NE(bad.status, 0);
   EXPECT_THAT(bad.output, HasSubstr("bad.csv:2"));
   EXPECT_FALSE(fs::exists(d / "x.json"));
+}
+
+TEST(PlanCli, PeopleFlagsAndKeysAreNamedInTheirErrors) {
+  const auto d = tmpDir();
+  writeCorridor(d);
+  {
+    std::ofstream p(d / "people.csv");
+    for (int i = 0; i <= 10; ++i) p << 90 + i << ",7,6.0,4.0,0.0,0.0\n";
+  }
+  const std::string args = corridorArgs(d) + " --start 1 4 --goal 19 4 --time 100 --people " +
+                           (d / "people.csv").string() + " --json " + (d / "p.json").string();
+  // Without --predictor-config, from a folder other than the source tree: the shipped default is
+  // found (before: "cannot read config 'configs/atc/lhmp.yaml'", no flag named).
+  const std::string cmd = "cd " + d.string() + " && " + kLhmp + " " + args + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(readJson(d / "p.json")["people"]["present"].get<int>(), 1);
+  const auto missing = run(args + " --predictor-config " + (d / "nope.yaml").string());
+  EXPECT_NE(missing.status, 0);
+  EXPECT_THAT(missing.output,
+              HasSubstr("--predictor-config = '" + (d / "nope.yaml").string() + "'; no such file"));
+  // people.horizon_s beyond the predictor's 1e6 steps: named as the plan config's key (before:
+  // "predictor.horizon_s = ...", a key of neither file).
+  std::string predictor;
+  {
+    std::ifstream in(kSrc + "/configs/atc/lhmp.yaml");
+    predictor.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"dt_s: 1.0", "dt_s: 0.001"},
+                                 {"horizon_tolerance_s: 0.1", "horizon_tolerance_s: 0.0001"}}) {
+    const auto at = predictor.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    predictor.replace(at, from.size(), to);
+  }
+  std::ofstream(d / "fine_dt.yaml") << predictor;
+  std::ofstream(d / "long.yaml") << "state_space: r2\niterations: 300\nrobot_radius_m: 0.2\n"
+                                    "cost: dtc\npeople:\n  horizon_s: 3000\n";
+  const auto horizon =
+      run("plan --map " + (d / "corridor_cliff.csv").string() +
+          " --map-format cliff-matlab-csv --occupancy " + (d / "corridor.yaml").string() +
+          " --config " + (d / "long.yaml").string() + " --start 1 4 --goal 19 4 --time 100 " +
+          "--people " + (d / "people.csv").string() + " --predictor-config " +
+          (d / "fine_dt.yaml").string() + " --json " + (d / "h.json").string());
+  EXPECT_NE(horizon.status, 0);
+  EXPECT_THAT(horizon.output,
+              HasSubstr((d / "long.yaml").string() +
+                        ": people.horizon_s = 3000; must be <= 1e6 steps of predictor.dt_s = "
+                        "0.001"));
+  // --people-risk is for --pairs --people.
+  const auto risk = run(args + " --people-risk");
+  EXPECT_NE(risk.status, 0);
+  EXPECT_THAT(risk.output, HasSubstr("--people-risk needs --pairs and --people"));
 }
 
 TEST(PlanCli, PeopleRiskSaysWhatThePredictionPutOnEachPath) {

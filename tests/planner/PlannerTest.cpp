@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "TestWorlds.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -481,4 +482,196 @@ TEST(PlannerConfig, ShippedConfigsLoadAndUnknownKeysAreErrors) {
   const auto holdout = loadPlanPairs((root / "configs/atc/plan_pairs_holdout.yaml").string());
   EXPECT_GE(holdout.size(), 4u);
   fs::remove_all(d);
+}
+
+// Bad input (docs/planner.md, "Bad input"): each refused with the key, the value and the rule
+// before any query runs; the goal at the start is answered at once.
+namespace {
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+TEST(PlannerConfig, StepsFinerThanAMillimetreAndHorizonsBeyondAnHourAreRefused) {
+  const fs::path d = fs::temp_directory_path() / "lhmp_planner_steps";
+  fs::create_directories(d);
+  const std::string m = (d / "m.yaml").string();
+  const auto message = [&](const std::string& text) {
+    std::ofstream(m) << text;
+    return errorOf([&] { loadPlannerOptions(m); });
+  };
+  // 1e-9 m hung (1e10 checks per motion); 1e-6 m returned 11.8 million states (43 s, 2.9 GB).
+  EXPECT_EQ(message("collision_resolution_m: 1e-9\n"),
+            m + ":1: collision_resolution_m = 1e-09; must be finite and >= 0.001 (1 mm; a finer "
+                "step only multiplies the checks)");
+  EXPECT_EQ(message("output_step_m: 1e-6\n"),
+            m + ":1: output_step_m = 1e-06; must be finite and >= 0.001 (1 mm; a finer spacing "
+                "only multiplies the states)");
+  EXPECT_EQ(message("people:\n  horizon_s: 1e9\n"),
+            m + ":2: people.horizon_s = 1e+09; must be in (0, 3600] (an hour: 1.8 km of path at "
+                "0.5 m/s; every step of every rollout is kept)");
+  EXPECT_EQ(message("collision_resolution_m: 0.001\noutput_step_m: 0.001\npeople:\n  horizon_s: "
+                    "3600\n"),
+            "(no error)");
+  fs::remove_all(d);
+}
+
+TEST(PlanPairs, NamesMustBePlainUniqueFileStemsAndTimesFinite) {
+  const fs::path d = fs::temp_directory_path() / "lhmp_planner_pairs";
+  fs::create_directories(d);
+  const std::string p = (d / "p.yaml").string();
+  const auto message = [&](const std::string& entries) {
+    std::ofstream(p) << "pairs:\n" << entries;
+    return errorOf([&] { loadPlanPairs(p); });
+  };
+  const std::string pose = "start: [1, 1], goal: [2, 2], time: 0";
+  const std::string rule =
+      "; must be a plain file name stem: letters, digits, '.', '_' and '-', not starting with "
+      "'.', at most 200 characters (it names the pair's output files in --out-dir)";
+  // A name is the stem of DIR/<name>_aware.csv: "../../escape" wrote outside DIR (exit 0).
+  for (const std::string bad : {"../../escape", "a/b", ".hidden", "a b", "/abs"})
+    EXPECT_EQ(message("  - {name: '" + bad + "', " + pose + "}\n"),
+              p + ":2: pairs[0].name = '" + bad + "'" + rule)
+        << bad;
+  EXPECT_EQ(message("  - {name: '', " + pose + "}\n"), p + ":2: pairs[0].name = ''" + rule);
+  EXPECT_EQ(message("  - {name: " + std::string(201, 'a') + ", " + pose + "}\n"),
+            p + ":2: pairs[0].name = '" + std::string(201, 'a') + "'" + rule);
+  // Two pairs of one name overwrote each other's files (exit 0); so may an unnamed pair ("pair1")
+  // and a pair named like it.
+  EXPECT_EQ(message("  - {name: a, " + pose + "}\n  - {name: a, " + pose + "}\n"),
+            p + ":3: pairs[1].name = 'a'; must be unique: line 2 has it (it names the pair's "
+                "output files)");
+  EXPECT_EQ(message("  - name: pair1\n    " + pose.substr(0, 13) +
+                    "\n    goal: [2, 2]\n    "
+                    "time: 0\n  - {" +
+                    pose + "}\n"),
+            p + ":6: pairs[1].name = 'pair1' (unnamed); must be unique: line 2 has it (it names "
+                "the pair's output files)");
+  // A time of .nan said only "time is not finite".
+  EXPECT_EQ(message("  - {name: a, start: [1, 1], goal: [2, 2],\n     time: .nan}\n"),
+            p + ":3: pairs[0].time = nan; must be finite");
+  EXPECT_EQ(message("  - {name: A.b_c-9, " + pose + "}\n  - {" + pose + "}\n"), "(no error)");
+  fs::remove_all(d);
+}
+
+TEST(FlowPlanner, GridsTooFineForTheMapAreRefusedBeforeAnyQuery) {
+  // emptyWorld(20, 10) inflated by 0.2 m: the free area is 19.6 × 9.6 m (diagonal 21.82 m).
+  const auto occ = emptyWorld(20, 10);
+  const auto message = [&](const PlannerOptions& o) {
+    return errorOf([&] { FlowPlanner(occ, twoLanes(), o); });
+  };
+  const std::string area = "the free area of the occupancy map (19.6 × 9.6 m)";
+  PlannerOptions o = laneOptions(StateSpaceKind::kR2, 0.1);
+  // std::bad_alloc before: 1.9e14 guide cells. The least cell: √(19.6 · 9.6 / 1e7) = 0.004338.
+  o.guide_cell_m = 1e-6;
+  EXPECT_EQ(message(o), "guide_cell_m = 1e-06; must be >= 0.00434 on " + area +
+                            ": the guide path's grid is at most 1e7 cells (this one would have "
+                            "1.89e+14)");
+  o.guide_cell_m = 0.00434;
+  EXPECT_EQ(message(o), "(no error)");
+  o = laneOptions(StateSpaceKind::kR2, 0.1);
+  // The table's own limit said "raise cost_cache_m" only at the first query.
+  o.cost_cache_m = 1e-4;
+  // √(19.6 · 9.6 · 64 / 2^28) = 0.006698.
+  EXPECT_EQ(message(o), "cost_cache_m = 1e-04; must be >= 0.0067 on " + area +
+                            " with 64 heading bins, or 0 (exact queries): the cost table is at "
+                            "most 2^28 entries (this one would have 1.21e+12)");
+  o.cost_cache_m = 0.0067;
+  EXPECT_EQ(message(o), "(no error)");
+  o = laneOptions(StateSpaceKind::kR2, 0.1);
+  // OMPL's "The fraction of the extent must be larger than 0 and less than 1" before.
+  o.collision_resolution_m = 100.0;
+  for (auto space : {StateSpaceKind::kR2, StateSpaceKind::kReedsShepp}) {
+    o.state_space = space;
+    EXPECT_EQ(message(o), "collision_resolution_m = 100; must be < 21.8, the diagonal of " + area);
+  }
+}
+
+TEST(FlowPlanner, ImplausibleOccupancyMapsAreRefusedNamingTheKey) {
+  const cv::Mat states(100, 200, CV_8UC1, cv::Scalar(0));
+  const PlannerOptions o = laneOptions(StateSpaceKind::kR2, 0.1);
+  const auto message = [&](double res, double ox, double oy) {
+    const occupancy::OccupancyMap occ(states, res, ox, oy);
+    return errorOf([&] { FlowPlanner(occ, twoLanes(), o); });
+  };
+  // Before: OMPL's "The fraction of the extent must be larger than 0 and less than 1" (1e30),
+  // "cost grid ... too large; raise cost_cache_m" (1e6), "The longest valid segment ... must be
+  // positive" with OMPL's settings dump (origin 1e300).
+  EXPECT_EQ(message(1e30, 0, 0),
+            "occupancy map: resolution = 1e+30; must be <= 500 for the 200 × 100 px image (the "
+            "planner takes maps of at most 1e5 m a side; this one would be 2e+32 m)");
+  EXPECT_EQ(message(1e6, 0, 0),
+            "occupancy map: resolution = 1e+06; must be <= 500 for the 200 × 100 px image (the "
+            "planner takes maps of at most 1e5 m a side; this one would be 2e+08 m)");
+  EXPECT_EQ(message(1e-5, 0, 0),
+            "occupancy map: resolution = 1e-05; must be >= 0.001 (m per pixel) for planning");
+  EXPECT_EQ(message(0.1, 1e300, 1e300),
+            "occupancy map: origin = [1e+300, 1e+300]; must be within ±1e8 m for planning "
+            "(further out, rounding loses the map's cells)");
+  EXPECT_EQ(message(0.1, -1e8, 9.9e7), "(no error)");  // UTM-sized coordinates plan
+}
+
+TEST(FlowPlanner, GoalAtTheStartIsSolvedAtOnce) {
+  // Before: astar_refine fell back to RRT* and, after all its iterations, answered "not solved
+  // (Approximate solution ...)" (17 s on a 20 × 16 m map). Now a zero-length plan of one state.
+  const auto occ = emptyWorld(20, 10);
+  for (auto space : {StateSpaceKind::kR2, StateSpaceKind::kReedsShepp})
+    for (auto planner : {PlannerKind::kAstarRefine, PlannerKind::kRrtStar, PlannerKind::kBitStar}) {
+      SCOPED_TRACE(toString(planner) + (space == StateSpaceKind::kR2 ? " r2" : " reeds_shepp"));
+      PlannerOptions o = laneOptions(space, 0.1);
+      o.planner = planner;
+      const FlowPlanner fp(occ, twoLanes(), o);
+      PlanRequest q;
+      q.start = q.goal = {5.0, 5.0, 0.5};
+      const PlanResult r = fp.plan(q);
+      EXPECT_TRUE(r.solved) << r.status;
+      EXPECT_EQ(r.status, "Exact solution (the goal is the start)");
+      EXPECT_EQ(r.iterations, 0u);
+      EXPECT_EQ(r.length_m, 0.0);
+      EXPECT_EQ(r.total_cost, 0.0);
+      EXPECT_TRUE(r.all_states_free);
+      ASSERT_EQ(r.path.size(), 1u);
+      EXPECT_EQ(r.path[0].x_m, 5.0);
+      EXPECT_EQ(r.path[0].y_m, 5.0);
+      EXPECT_EQ(r.waypoints.size(), 1u);
+      // The same yaw written as another angle (0.5 + 2π) is the same state.
+      q.goal.yaw_rad = 0.5 + 2.0 * kPi;
+      EXPECT_EQ(fp.plan(q).status, "Exact solution (the goal is the start)");
+    }
+}
+
+TEST(AstarRefine, GoalInTheStartsGuideCellIsTheDirectMotion) {
+  // Start and goal in one guide cell (0.5 m): the guide was one node, and astar_refine fell back
+  // to RRT* (5000 iterations, 27 s) instead of the motion between them.
+  const auto occ = emptyWorld(20, 10);
+  for (auto space : {StateSpaceKind::kR2, StateSpaceKind::kReedsShepp}) {
+    SCOPED_TRACE(space == StateSpaceKind::kR2 ? "r2" : "reeds_shepp");
+    PlannerOptions o = refineOptions(space, 0.1);
+    o.iterations = 5000;
+    const FlowPlanner fp(occ, twoLanes(), o);
+    PlanRequest q;
+    q.start = {5.1, 5.1, 0.0};
+    q.goal = {5.3, 5.1, 0.0};
+    PlanResult r = fp.plan(q);
+    ASSERT_TRUE(r.solved) << r.status;
+    EXPECT_EQ(r.status, "Exact solution");
+    EXPECT_NEAR(r.length_m, 0.2, 1e-9);
+    EXPECT_NEAR(r.path.back().x_m, 5.3, 1e-9);
+    EXPECT_LT(r.iterations, 1000u);              // objective evaluations, not RRT* iterations
+    if (space == StateSpaceKind::kReedsShepp) {  // a turn on the spot: a Reeds–Shepp manoeuvre
+      q.goal = {5.1, 5.1, 3.0};
+      r = fp.plan(q);
+      ASSERT_TRUE(r.solved) << r.status;
+      EXPECT_EQ(r.status, "Exact solution");
+      EXPECT_GT(r.length_m, 0.0);
+      EXPECT_LT(r.iterations, 1000u);
+    }
+  }
 }

@@ -192,7 +192,9 @@ class FlowPlanner {
  public:
   /// occupancy: the raw map (inflated here by options.robot_radius_m). map may be null only if
   /// w_c = 0 (mod_cost and against_flow_fraction are then 0). Throws InvalidArgument on bad
-  /// options or a cost the map cannot answer.
+  /// options, a cost the map cannot answer, an implausible occupancy map (resolution below 1 mm
+  /// or more than 1e5 m a side, origin beyond ±1e8 m; naming its source and key) or grids too
+  /// fine for it (checkGrids()).
   FlowPlanner(const occupancy::OccupancyMap& occupancy, std::shared_ptr<const MapOfDynamics> map,
               const PlannerOptions& options);
   ~FlowPlanner();
@@ -200,8 +202,9 @@ class FlowPlanner {
   FlowPlanner& operator=(const FlowPlanner&) = delete;
 
   /// Plans one query. Throws InvalidArgument if the start or goal is off the map or not free
-  /// (naming the point, the map and the robot radius). Not thread-safe (OMPL's global seed and
-  /// the planner's table cache).
+  /// (naming the point, the map and the robot radius). A goal within 1e-3 (state-space distance)
+  /// of the start is solved at once: the start alone (and the goal if it differs), length 0, no
+  /// iterations. Not thread-safe (OMPL's global seed and the planner's table cache).
   PlanResult plan(const PlanRequest& request) const;
 
   /// The cost table for a query at time T from (start_x, start_y) (built now, or the kept one);
@@ -226,6 +229,9 @@ class FlowPlanner {
 
  private:
   struct Impl;
+  /// Refuses options whose grids over this map would be too fine (collision step, guide grid,
+  /// cost table), naming the key, the value and the smallest value this map allows.
+  void checkGrids() const;
   occupancy::OccupancyMap occupancy_;  // inflated
   std::shared_ptr<const FlowCost> flow_;
   PlannerOptions options_;
