@@ -483,180 +483,187 @@ void run(const CalibrateArgs& a) {
 
   // 7. The learned forecaster and the pools against the sampler, by the same J.
   const std::string model_path = a.out + ".forecaster.lhmpf";
-  if (!a.no_forecaster) {
-    const auto t7 = Clock::now();
-    // What lhmp train-forecaster --data ... --map M trains by default (setMixtureDefaults:
-    // 6 modes, the default map times, the Gaussian density, the L1 point head; the training's
-    // defaults: mode anchors, window stride 3), on the config's grid.
-    predictor::ForecasterHeader h;
-    h.dt_s = cfg.predictor.dt_s;
-    h.observe_points = cfg.evaluation.observe_points;
-    try {
-      h.horizon_steps =
-          predictor::forecasterHorizonSteps(cfg.predictor.dt_s, cfg.predictor.horizon_s);
-    } catch (const InvalidArgument& e) {
-      throw InvalidArgument(cfg.where(e.what()) + e.what());
-    }
-    h.bounds = !a.data.bounds.empty()
-                   ? Bounds{a.data.bounds[0], a.data.bounds[1], a.data.bounds[2], a.data.bounds[3]}
-                   : predictor::trajectoryExtent(rest, "--data", "--bounds");
-    setMixtureDefaults(h);  // ForecasterCommand.cpp
-    h.map_type = map->typeName();
-    h.map_hash = predictor::fileContentHash(map_path);
-    predictor::ForecasterMaps maps;
-    maps.map = map;
-    predictor::ForecasterTraining t;
-    t.seed = a.run.seed;
-    t.threads = a.run.threads;
-    t.validate();
-    say("7. the map-conditioned mixture forecaster (lhmp train-forecaster's defaults: " +
-        std::to_string(h.modes) + " modes, " + h.density + " density" +
-        (h.point_head ? ", an L1 point head" : "") + ", MLP 2 x " + std::to_string(t.hidden_width) +
-        ", " + std::to_string(t.epochs) + " epochs, seed " + std::to_string(t.seed) +
-        ") on the map-training persons with the validation map (features in-sample, as "
-        "lhmp train-forecaster without --fold-maps), then scored on the validation windows "
-        "with the same k and J, alone and pooled with the sampler");
-    const auto trainWith = [&](const predictor::ForecasterHeader& hh,
-                               const std::vector<Trajectory>& on, predictor::ForecasterMaps* mm) {
-      ProgressReporter epochs("calibrate: forecaster epochs", "epochs");
-      auto r = predictor::trainForecaster(
-          hh, on, t, {},
-          [&epochs](int e, int n, double loss, double secs) {
-            std::ostringstream m;
-            m << "calibrate: forecaster epoch " << e << "/" << n << ", loss " << std::fixed
-              << std::setprecision(4) << loss << " nats/step, " << clockText(secs)
-              << " elapsed, ETA " << clockText(secs / e * (n - e));
-            epochs.step(static_cast<std::size_t>(e), static_cast<std::size_t>(n), m.str());
-          },
-          mm);
-      epochs.finish();
-      return r;
-    };
-    const auto trained = trainWith(h, rest, &maps);
-    const auto model = std::make_shared<const predictor::ForecasterModel>(trained);
-    std::ostringstream sj;
-    sj << std::fixed << std::setprecision(4) << best;
-    say("  sampler (steps 1-6): J " + sj.str());
-    const auto jText = [](double j) {
-      std::ostringstream o;
-      o << std::fixed << std::setprecision(4) << j;
-      return o.str();
-    };
-    // Scored as lhmp predict serves it: the config's adjustments of ForecasterCommand.cpp.
-    const auto scoreServed = [&](predictor::PredictConfig c, bool pool, const std::string& label) {
-      c.evaluation.start_stride_s = eval.start_stride_s;
-      const std::unique_ptr<predictor::Predictor> p =
-          pool ? makePoolPredictor(model, c, map) : makeForecasterPredictor(model, c, map);
-      const Scores s =
-          scoresOf(predictor::evaluatePredictor(*p, val, c.evaluation, a.run.seed, a.run.threads));
-      const double j = objective(s, cvm_scores, noisy_scores);
-      say("  " + label + ": " + scoreLine(s) + ", J " + jText(j));
-      return j;
-    };
-    // The forecaster alone serves its own point forecast (the point head: point_prediction
-    // model), not the sampler's rule; the written config names it, so that lhmp predict serves
-    // what is scored here.
-    predictor::PredictConfig out_cfg = cfg;
-    out_cfg.type = predictor::PredictorType::kForecaster;
-    out_cfg.evaluation.point_prediction = predictor::PointPrediction::kModel;
-    const double j_forecaster =
-        scoreServed(out_cfg, false, "forecaster (evaluation.point_prediction model)");
-    std::string chosen_label = "the sampler";
-    double j_best = best;
-    predictor::PredictConfig best_cfg = cfg;
-    if (j_forecaster < j_best) {
-      j_best = j_forecaster;
-      best_cfg = out_cfg;
-      chosen_label = "the forecaster";
-    }
-    // Each pool with the forecaster's point prediction (pool_point model) and with the sampler's
-    // rule over the pooled rollouts (pool_point rollouts: evaluation.point_prediction).
-    for (const double share : {0.5, 0.25, 0.75})
-      for (const auto point : {predictor::PoolPoint::kModel, predictor::PoolPoint::kRollouts}) {
-        predictor::PredictConfig c = cfg;
-        c.type = predictor::PredictorType::kPool;
-        c.forecaster.pool_share = share;
-        c.forecaster.pool_point = point;
-        const int kf = predictor::poolFirstRollouts(share, k);
-        if (kf < 1 || kf > k - 1) continue;
-        const std::string label = "pool, forecaster.pool_share " + num(share) +
-                                  ", forecaster.pool_point " + predictor::toString(point);
-        const double j = scoreServed(c, true,
-                                     label + " (" + std::to_string(kf) + " forecaster + " +
-                                         std::to_string(k - kf) + " sampler rollouts)");
-        if (j < j_best) {
-          j_best = j;
-          best_cfg = c;
-          chosen_label = "the " + label;
+  if (!a.no_forecaster) try {
+      const auto t7 = Clock::now();
+      // What lhmp train-forecaster --data ... --map M trains by default (setMixtureDefaults:
+      // 6 modes, the default map times, the Gaussian density, the L1 point head; the training's
+      // defaults: mode anchors, window stride 3), on the config's grid.
+      predictor::ForecasterHeader h;
+      h.dt_s = cfg.predictor.dt_s;
+      h.observe_points = cfg.evaluation.observe_points;
+      try {
+        h.horizon_steps =
+            predictor::forecasterHorizonSteps(cfg.predictor.dt_s, cfg.predictor.horizon_s);
+      } catch (const InvalidArgument& e) {
+        throw InvalidArgument(cfg.where(e.what()) + e.what());
+      }
+      h.bounds = !a.data.bounds.empty() ? Bounds{a.data.bounds[0], a.data.bounds[1],
+                                                 a.data.bounds[2], a.data.bounds[3]}
+                                        : predictor::trajectoryExtent(rest, "--data", "--bounds");
+      setMixtureDefaults(h);  // ForecasterCommand.cpp
+      h.map_type = map->typeName();
+      h.map_hash = predictor::fileContentHash(map_path);
+      predictor::ForecasterMaps maps;
+      maps.map = map;
+      predictor::ForecasterTraining t;
+      t.seed = a.run.seed;
+      t.threads = a.run.threads;
+      t.validate();
+      say("7. the map-conditioned mixture forecaster (lhmp train-forecaster's defaults: " +
+          std::to_string(h.modes) + " modes, " + h.density + " density" +
+          (h.point_head ? ", an L1 point head" : "") + ", MLP 2 x " +
+          std::to_string(t.hidden_width) + ", " + std::to_string(t.epochs) + " epochs, seed " +
+          std::to_string(t.seed) +
+          ") on the map-training persons with the validation map (features in-sample, as "
+          "lhmp train-forecaster without --fold-maps), then scored on the validation windows "
+          "with the same k and J, alone and pooled with the sampler");
+      const auto trainWith = [&](const predictor::ForecasterHeader& hh,
+                                 const std::vector<Trajectory>& on, predictor::ForecasterMaps* mm) {
+        ProgressReporter epochs("calibrate: forecaster epochs", "epochs");
+        auto r = predictor::trainForecaster(
+            hh, on, t, {},
+            [&epochs](int e, int n, double loss, double secs) {
+              std::ostringstream m;
+              m << "calibrate: forecaster epoch " << e << "/" << n << ", loss " << std::fixed
+                << std::setprecision(4) << loss << " nats/step, " << clockText(secs)
+                << " elapsed, ETA " << clockText(secs / e * (n - e));
+              epochs.step(static_cast<std::size_t>(e), static_cast<std::size_t>(n), m.str());
+            },
+            mm);
+        epochs.finish();
+        return r;
+      };
+      const auto trained = trainWith(h, rest, &maps);
+      const auto model = std::make_shared<const predictor::ForecasterModel>(trained);
+      std::ostringstream sj;
+      sj << std::fixed << std::setprecision(4) << best;
+      say("  sampler (steps 1-6): J " + sj.str());
+      const auto jText = [](double j) {
+        std::ostringstream o;
+        o << std::fixed << std::setprecision(4) << j;
+        return o.str();
+      };
+      // Scored as lhmp predict serves it: the config's adjustments of ForecasterCommand.cpp.
+      const auto scoreServed = [&](predictor::PredictConfig c, bool pool,
+                                   const std::string& label) {
+        c.evaluation.start_stride_s = eval.start_stride_s;
+        const std::unique_ptr<predictor::Predictor> p =
+            pool ? makePoolPredictor(model, c, map) : makeForecasterPredictor(model, c, map);
+        const Scores s = scoresOf(
+            predictor::evaluatePredictor(*p, val, c.evaluation, a.run.seed, a.run.threads));
+        const double j = objective(s, cvm_scores, noisy_scores);
+        say("  " + label + ": " + scoreLine(s) + ", J " + jText(j));
+        return j;
+      };
+      // The forecaster alone serves its own point forecast (the point head: point_prediction
+      // model), not the sampler's rule; the written config names it, so that lhmp predict serves
+      // what is scored here.
+      predictor::PredictConfig out_cfg = cfg;
+      out_cfg.type = predictor::PredictorType::kForecaster;
+      out_cfg.evaluation.point_prediction = predictor::PointPrediction::kModel;
+      const double j_forecaster =
+          scoreServed(out_cfg, false, "forecaster (evaluation.point_prediction model)");
+      std::string chosen_label = "the sampler";
+      double j_best = best;
+      predictor::PredictConfig best_cfg = cfg;
+      if (j_forecaster < j_best) {
+        j_best = j_forecaster;
+        best_cfg = out_cfg;
+        chosen_label = "the forecaster";
+      }
+      // Each pool with the forecaster's point prediction (pool_point model) and with the sampler's
+      // rule over the pooled rollouts (pool_point rollouts: evaluation.point_prediction).
+      for (const double share : {0.5, 0.25, 0.75})
+        for (const auto point : {predictor::PoolPoint::kModel, predictor::PoolPoint::kRollouts}) {
+          predictor::PredictConfig c = cfg;
+          c.type = predictor::PredictorType::kPool;
+          c.forecaster.pool_share = share;
+          c.forecaster.pool_point = point;
+          const int kf = predictor::poolFirstRollouts(share, k);
+          if (kf < 1 || kf > k - 1) continue;
+          const std::string label = "pool, forecaster.pool_share " + num(share) +
+                                    ", forecaster.pool_point " + predictor::toString(point);
+          const double j = scoreServed(c, true,
+                                       label + " (" + std::to_string(kf) + " forecaster + " +
+                                           std::to_string(k - kf) + " sampler rollouts)");
+          if (j < j_best) {
+            j_best = j;
+            best_cfg = c;
+            chosen_label = "the " + label;
+          }
+        }
+      // Then the spread of the chosen forecaster or pool: forecaster.spread_scale 0.85, 0.7 and
+      // 0.55 (a temperature on the mixture's served spreads), each tried against the best so far
+      // and kept only if its J is lower (the forecaster's density is fitted by its NLL on the
+      // map-training persons, which a KDE of k draws need not score best).
+      if (best_cfg.type != predictor::PredictorType::kMod) {
+        const bool pool = best_cfg.type == predictor::PredictorType::kPool;
+        const std::string base = chosen_label;
+        for (const double scale : {0.85, 0.7, 0.55}) {
+          predictor::PredictConfig c = best_cfg;
+          c.forecaster.spread_scale = scale;
+          const std::string label = base + ", forecaster.spread_scale " + num(scale);
+          const double j = scoreServed(c, pool, label.substr(base.rfind("the ", 0) == 0 ? 4 : 0));
+          if (j < j_best) {
+            j_best = j;
+            best_cfg = c;
+            chosen_label = label;
+          }
         }
       }
-    // Then the spread of the chosen forecaster or pool: forecaster.spread_scale 0.85, 0.7 and
-    // 0.55 (a temperature on the mixture's served spreads), each tried against the best so far
-    // and kept only if its J is lower (the forecaster's density is fitted by its NLL on the
-    // map-training persons, which a KDE of k draws need not score best).
-    if (best_cfg.type != predictor::PredictorType::kMod) {
-      const bool pool = best_cfg.type == predictor::PredictorType::kPool;
-      const std::string base = chosen_label;
-      for (const double scale : {0.85, 0.7, 0.55}) {
-        predictor::PredictConfig c = best_cfg;
-        c.forecaster.spread_scale = scale;
-        const std::string label = base + ", forecaster.spread_scale " + num(scale);
-        const double j = scoreServed(c, pool, label.substr(base.rfind("the ", 0) == 0 ? 4 : 0));
-        if (j < j_best) {
-          j_best = j;
-          best_cfg = c;
-          chosen_label = label;
-        }
+      const double secs7 = std::chrono::duration<double>(Clock::now() - t7).count();
+      if (best_cfg.type == predictor::PredictorType::kMod) {
+        say("predictor.type = mod: the sampler's J " + jText(best) + " is the lowest (forecaster " +
+            jText(j_forecaster) + "); no model file written (" + num(std::round(secs7)) + " s)");
+      } else {
+        // The written model is refitted on every given person with the map lhmp train (or lhmp
+        // build) builds from them without a config, the map lhmp predict is then given: its
+        // features at training are those of that map (in-sample, as lhmp train-forecaster
+        // without --fold-maps), not of the validation map, which another training of the same
+        // map type answers differently. The choices above are the validation model's.
+        const std::string full_path = a.out + (a.map_type == "nemo" ? ".map.nemo" : ".map.lhmp");
+        say("refit: the map on all given persons, then the forecaster on all given persons with "
+            "it (lhmp train-forecaster --data ... --map " +
+            std::filesystem::path(full_path).filename().string() + " with these defaults)");
+        buildMap(data.samples, full_path, "refit map");
+        say("refit map written to " + full_path);
+        const auto full_map = io::loadMap(full_path, "", io::MapLoadOptions{});
+        predictor::ForecasterHeader hf = h;
+        if (a.data.bounds.empty())
+          hf.bounds = predictor::trajectoryExtent(trajectories, "--data", "--bounds");
+        hf.map_type = full_map->typeName();
+        hf.map_hash = predictor::fileContentHash(full_path);
+        predictor::ForecasterMaps full_maps;
+        full_maps.map = full_map;
+        const auto refit = trainWith(hf, trajectories, &full_maps);
+        predictor::saveForecaster(refit, model_path);  // atomic
+        best_cfg.forecaster.model = std::filesystem::path(model_path).filename().string();
+        best_cfg.forecaster.map_check = predictor::ForecasterMapCheck::kType;
+        cfg = best_cfg;
+        cfg.validate();
+        say("predictor.type = " + predictor::toString(cfg.type) + ": " + chosen_label +
+            " has the lowest J (" + jText(j_best) + " against the sampler's " + jText(best) +
+            "); forecaster.model = " + cfg.forecaster.model +
+            " (written next to this config, refitted with " +
+            std::filesystem::path(full_path).filename().string() +
+            "), forecaster.map_check = type (lhmp predict is given the user's map of the same "
+            "type)" +
+            (cfg.type == predictor::PredictorType::kPool
+                 ? ", forecaster.pool_share = " + num(cfg.forecaster.pool_share) +
+                       ", forecaster.pool_point = " + predictor::toString(cfg.forecaster.pool_point)
+                 : std::string()) +
+            (cfg.forecaster.spread_scale != 1.0
+                 ? ", forecaster.spread_scale = " + num(cfg.forecaster.spread_scale)
+                 : std::string()) +
+            " (" + num(std::round(std::chrono::duration<double>(Clock::now() - t7).count())) +
+            " s, with the refit)");
       }
+    } catch (const predictor::MapAnswersNothing& e) {
+      // A map that answers along no training window (a heading-only map, a map of another place):
+      // the forecaster would read nothing from it, so it is no candidate; the sampler stays.
+      say(std::string("7. no forecaster candidate: ") + e.what() +
+          "; the sampler of steps 1-6 stays");
     }
-    const double secs7 = std::chrono::duration<double>(Clock::now() - t7).count();
-    if (best_cfg.type == predictor::PredictorType::kMod) {
-      say("predictor.type = mod: the sampler's J " + jText(best) + " is the lowest (forecaster " +
-          jText(j_forecaster) + "); no model file written (" + num(std::round(secs7)) + " s)");
-    } else {
-      // The written model is refitted on every given person with the map lhmp train (or lhmp
-      // build) builds from them without a config, the map lhmp predict is then given: its
-      // features at training are those of that map (in-sample, as lhmp train-forecaster
-      // without --fold-maps), not of the validation map, which another training of the same
-      // map type answers differently. The choices above are the validation model's.
-      const std::string full_path = a.out + (a.map_type == "nemo" ? ".map.nemo" : ".map.lhmp");
-      say("refit: the map on all given persons, then the forecaster on all given persons with "
-          "it (lhmp train-forecaster --data ... --map " +
-          std::filesystem::path(full_path).filename().string() + " with these defaults)");
-      buildMap(data.samples, full_path, "refit map");
-      say("refit map written to " + full_path);
-      const auto full_map = io::loadMap(full_path, "", io::MapLoadOptions{});
-      predictor::ForecasterHeader hf = h;
-      if (a.data.bounds.empty())
-        hf.bounds = predictor::trajectoryExtent(trajectories, "--data", "--bounds");
-      hf.map_type = full_map->typeName();
-      hf.map_hash = predictor::fileContentHash(full_path);
-      predictor::ForecasterMaps full_maps;
-      full_maps.map = full_map;
-      const auto refit = trainWith(hf, trajectories, &full_maps);
-      predictor::saveForecaster(refit, model_path);  // atomic
-      best_cfg.forecaster.model = std::filesystem::path(model_path).filename().string();
-      best_cfg.forecaster.map_check = predictor::ForecasterMapCheck::kType;
-      cfg = best_cfg;
-      cfg.validate();
-      say("predictor.type = " + predictor::toString(cfg.type) + ": " + chosen_label +
-          " has the lowest J (" + jText(j_best) + " against the sampler's " + jText(best) +
-          "); forecaster.model = " + cfg.forecaster.model +
-          " (written next to this config, refitted with " +
-          std::filesystem::path(full_path).filename().string() +
-          "), forecaster.map_check = type (lhmp predict is given the user's map of the same "
-          "type)" +
-          (cfg.type == predictor::PredictorType::kPool
-               ? ", forecaster.pool_share = " + num(cfg.forecaster.pool_share) +
-                     ", forecaster.pool_point = " + predictor::toString(cfg.forecaster.pool_point)
-               : std::string()) +
-          (cfg.forecaster.spread_scale != 1.0
-               ? ", forecaster.spread_scale = " + num(cfg.forecaster.spread_scale)
-               : std::string()) +
-          " (" + num(std::round(std::chrono::duration<double>(Clock::now() - t7).count())) +
-          " s, with the refit)");
-    }
-  }
 
   std::string yaml = "# lhmp calibrate --map-type " + a.map_type + " on";
   for (const auto& f : a.data.files) yaml += " " + f;

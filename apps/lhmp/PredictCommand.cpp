@@ -55,6 +55,14 @@ void run(const PredictArgs& a) {
   if (a.predictor && *a.predictor == "mod" && a.map.path.empty())
     throw InvalidArgument("--predictor mod needs --map");
   if (a.png_modes && a.png_path.empty()) throw InvalidArgument("--png-modes needs --png");
+  // The picture's other options, and a map for the constant velocity, were ignored silently.
+  if (a.png_path.empty() && (a.png_horizon_s || a.png_window || a.png_trajectories != 25))
+    throw InvalidArgument(std::string(a.png_horizon_s ? "--png-horizon"
+                                      : a.png_window  ? "--png-window"
+                                                      : "--png-trajectories") +
+                          " shapes the picture of --png, which is not given");
+  if (a.predictor && *a.predictor == "cvm" && !a.map.path.empty())
+    throw InvalidArgument("--map: --predictor cvm reads no map (the constant velocity)");
   const auto t0 = std::chrono::steady_clock::now();
   Dataset data = a.data.load();
   predictor::PredictConfig cfg;

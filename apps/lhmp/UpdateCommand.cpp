@@ -173,13 +173,24 @@ void run(CLI::App& cmd, const UpdateArgs& a) {
             << " samples) to " << nemo::replayPathFor(a.out) << "\n";
 }
 
-// NLL per hour of the online protocol (experiments/online_atc.py's summary.json). LinePlot shares
-// one scale between the axes, so the hour is drawn as hour / 10 (0.9 = 9:00, 2.0 = 20:00).
+// NLL per hour of the online protocol (experiments/online_atc.py's summary.json).
 void plotSummary(const std::string& summary_path, const std::string& png_path) {
-  const nlohmann::json j = nlohmann::json::parse(io::readWholeFile(summary_path));
-  if (!j.contains("hours") || !j["hours"].is_array())
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(io::readWholeFile(summary_path));
+  } catch (const nlohmann::json::exception& e) {  // not JSON, or a number like 1e999
+    throw ParseError(summary_path + ": not a JSON summary (" + e.what() + ")");
+  }
+  if (!j.is_object() || !j.contains("hours") || !j["hours"].is_array())
     throw ParseError(summary_path +
                      ": no 'hours' list (an experiments/online_atc.py summary.json?)");
+  for (std::size_t i = 0; i < j["hours"].size(); ++i) {
+    const auto& h = j["hours"][i];
+    if (!h.is_object() || !h.contains("hour") || !h["hour"].is_number() ||
+        !std::isfinite(h["hour"].get<double>()))
+      throw ParseError(summary_path + ": hours[" + std::to_string(i) +
+                       "]: needs a number 'hour' (the local hour)");
+  }
   const std::vector<std::pair<const char*, const char*>> keys = {
       {"nll_current", "online NeMo, current hour"},
       {"nll_earlier_mean", "online NeMo, earlier hours (mean)"},
@@ -191,12 +202,12 @@ void plotSummary(const std::string& summary_path, const std::string& png_path) {
     s.label = label;
     for (const auto& h : j["hours"])
       if (h.contains(key) && h[key].is_number())
-        s.points.emplace_back(h.at("hour").get<double>() / 10.0, h[key].get<double>());
+        s.points.emplace_back(h.at("hour").get<double>(), h[key].get<double>());
     if (!s.points.empty()) series.push_back(s);
   }
   viz::LinePlotOptions o;
   o.title = "ATC 2012-10-24: NLL per hour (test files)";
-  o.x_label = "local hour / 10";
+  o.x_label = "local hour";
   o.y_label = "NLL";
   o.include_origin = false;
   viz::saveLinePlot(series, o, png_path);

@@ -194,7 +194,7 @@ ForecasterModel trainForecaster(ForecasterHeader header,
         }
     }
     if (answered == 0)
-      throw InvalidArgument(
+      throw MapAnswersNothing(
           "the map (" + header.map_type + ") answers no query along any of the " +
           std::to_string(w.n) +
           " training windows: the forecaster would read nothing from it (a heading-only map, "

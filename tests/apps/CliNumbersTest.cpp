@@ -88,7 +88,7 @@ std::vector<BadNumber> cases() {
   const auto& a = argStrings();
   return {
       {a[0].c_str(), "--epochs = -5; must be >= 1"},
-      {a[1].c_str(), "--threads = -3; must be >= 0 (0 = all cores)"},
+      {a[1].c_str(), "--threads = -3; must be in [0, 1024] (0 = all cores)"},
       {a[2].c_str(), "--radius = 0; must be finite and > 0"},
       {a[3].c_str(), "--person-modulus = 0; must be >= 1"},
       {a[4].c_str(), "--bounds = inf; must be finite"},
@@ -99,7 +99,9 @@ std::vector<BadNumber> cases() {
       {a[9].c_str(), "--start = nan; must be finite"},
       {a[10].c_str(), "--iterations = 0; must be >= 1"},
       {a[11].c_str(), "--w-c = -1; must be finite and >= 0"},
-      {a[12].c_str(), "--step = -1; must be finite and > 0"},
+      {a[12].c_str(),
+       "--step = -1; must be finite and >= 0 (0: flow at a discrete map's own "
+       "locations, else 1 m cells)"},
       {a[13].c_str(), "--times = inf; must be finite"},
       {a[14].c_str(), "--min-weight = 2; must be in [0, 1]"},
       {a[15].c_str(), "--step = 0; must be finite and > 0"},
@@ -160,4 +162,24 @@ TEST(CliNumbers, NothingToScoreIsAnErrorNotAPerfectZero) {
   EXPECT_NE(text.find("\"n\": 0"), std::string::npos);
   const auto plot = run("predict-plot --json " + json + " --png " + (dir / "p.png").string());
   EXPECT_EQ(plot.status, 0) << plot.output;
+}
+
+// Options that shape an output not asked for, or a map the predictor does not read, are refused
+// rather than ignored.
+TEST(CliNumbers, PictureOptionsWithoutThePictureAndAMapForTheConstantVelocityAreRefused) {
+  const auto dir = lhmp::test::tmpDir("lhmp_cli_ignored_");
+  const std::string base = "predict --data " + kTest + " --config " + kPredictCfg + " --json " +
+                           (dir / "p.json").string();
+  for (const auto& [args, what] : std::vector<std::pair<std::string, std::string>>{
+           {" --map " + kCliff + " --png-horizon 10",
+            "--png-horizon shapes the picture of --png, which is not given"},
+           {" --map " + kCliff + " --png-window 2", "--png-window shapes the picture of --png"},
+           {" --map " + kCliff + " --png-trajectories 3",
+            "--png-trajectories shapes the picture of --png"},
+           {" --predictor cvm --map " + kCliff,
+            "--map: --predictor cvm reads no map (the constant velocity)"}}) {
+    const auto r = run(base + args);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_NE(r.output.find(what), std::string::npos) << args << "\n" << r.output;
+  }
 }

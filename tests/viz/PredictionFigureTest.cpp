@@ -159,6 +159,28 @@ TEST(LinePlot, WritesAPngAndRefusesNonFinitePoints) {
   EXPECT_THROW(saveLinePlot({{"a", {{0, NAN}}}}, {}, path), lhmp::InvalidArgument);
 }
 
+TEST(LinePlot, TheHeightDoesNotFollowTheValuesRange) {
+  // One scale for both axes made a 10 km ADE curve over 60 s 113 884 px tall (refused beyond
+  // 20 000 px) and a 0.01 range a strip of a few pixels; each axis has its own scale now.
+  const auto path = (tmpDir() / "range.png").string();
+  int heights[3] = {0, 0, 0};
+  const double tops[3] = {0.01, 5.0, 1e4};
+  for (int i = 0; i < 3; ++i) {
+    fs::remove(path);
+    saveLinePlot({{"a", {{0, 0}, {30, tops[i] / 2}, {60, tops[i]}}}}, {"ADE", "h [s]", "m"}, path);
+    const cv::Mat img = cv::imread(path);
+    ASSERT_FALSE(img.empty());
+    heights[i] = img.rows;
+  }
+  EXPECT_NEAR(heights[0], heights[1], 1);  // ±1 px of rounding up
+  EXPECT_NEAR(heights[1], heights[2], 1);
+  EXPECT_GT(heights[0], 400);  // 0.55 of a 900 px data area, plus the margins
+  EXPECT_LT(heights[0], 700);
+  LinePlotOptions bad;
+  bad.height_fraction = 0;
+  EXPECT_THROW(saveLinePlot({{"a", {{0, 0}, {1, 1}}}}, bad, path), lhmp::InvalidArgument);
+}
+
 namespace {
 
 Color pixelAt(const Canvas& c, cv::Point2d world) {

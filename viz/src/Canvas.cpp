@@ -83,6 +83,8 @@ void WorldRect::validate() const {
 void CanvasOptions::validate() const {
   if (!(std::isfinite(px_per_m) && px_per_m > 0.0))
     throw InvalidArgument("viz: px_per_m = " + num(px_per_m) + "; must be > 0");
+  if (!(std::isfinite(y_unit_scale) && y_unit_scale > 0.0))
+    throw InvalidArgument("viz: y_unit_scale = " + num(y_unit_scale) + "; must be > 0");
   for (auto [name, v] :
        {std::pair{"margin_left_px", margin_left_px}, std::pair{"margin_right_px", margin_right_px},
         std::pair{"margin_top_px", margin_top_px}, std::pair{"margin_bottom_px", margin_bottom_px}})
@@ -303,12 +305,17 @@ void Canvas::axes(double tick_m, const std::string& x_label, const std::string& 
     cv::putText(image_, s, {px - sz.width / 2, pr.y + pr.height + 8 + sz.height}, kFont, scale, ink,
                 1, cv::LINE_AA);
   }
-  for (double y = std::ceil(world_.y_min / tick_m) * tick_m; y <= world_.y_max + 1e-9;
-       y += tick_m) {
+  // The y ticks in the y quantity's units: the same tick as x for maps (y_unit_scale 1), a tick
+  // of their own for a line plot.
+  const double ys = options_.y_unit_scale;
+  const double tick_y = ys == 1.0 ? tick_m : niceTick((world_.y_max - world_.y_min) / ys);
+  for (double v = std::ceil(world_.y_min / ys / tick_y) * tick_y;
+       v <= world_.y_max / ys + 1e-9 * std::max(1.0, std::abs(world_.y_max / ys)); v += tick_y) {
+    const double y = v * ys;
     const int py = static_cast<int>(std::lround(toPixel(0, y).y));
     cv::line(image_, {pr.x - 5, py}, {pr.x, py}, ink, 1);
     int base = 0;
-    const std::string s = tickLabel(y);
+    const std::string s = tickLabel(v);
     const cv::Size sz = cv::getTextSize(s, kFont, scale, 1, &base);
     cv::putText(image_, s, {pr.x - 8 - sz.width, py + sz.height / 2}, kFont, scale, ink, 1,
                 cv::LINE_AA);

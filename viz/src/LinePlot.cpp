@@ -11,6 +11,12 @@ namespace lhmp::viz {
 void saveLinePlot(const std::vector<PlotSeries>& series, const LinePlotOptions& options,
                   const std::string& png_path) {
   if (series.empty()) throw InvalidArgument("saveLinePlot: no series to draw");
+  if (!(options.width_px >= 50 && options.width_px <= 10000))
+    throw InvalidArgument("saveLinePlot: width_px = " + std::to_string(options.width_px) +
+                          "; must be in [50, 10000]");
+  if (!(options.height_fraction > 0 && options.height_fraction <= 4))
+    throw InvalidArgument("saveLinePlot: height_fraction = " +
+                          std::to_string(options.height_fraction) + "; must be in (0, 4]");
   double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
   for (const auto& s : series)
     for (const auto& p : s.points) {
@@ -28,19 +34,26 @@ void saveLinePlot(const std::vector<PlotSeries>& series, const LinePlotOptions& 
   }
   if (!(x1 > x0)) x1 = x0 + 1.0;
   if (!(y1 > y0)) y1 = y0 + 1.0;
-  // Room on the right for the legend, so it does not hide the right end of the curves.
+  // Room on the right for the legend, so it does not hide the right end of the curves. The y
+  // axis has a scale of its own (CanvasOptions::y_unit_scale): the data area is
+  // height_fraction × its width whatever the values' range (one scale for both made a 10 km ADE
+  // curve 113 884 px tall, and a range of 0.01 a strip of a few pixels).
   const double span_x = x1 - x0, span_y = y1 - y0;
-  WorldRect w{x0, x1 + 0.45 * span_x, y0, y1 + 0.1 * span_y};
+  const double wx = 1.45 * span_x, ys = options.height_fraction * wx / (1.1 * span_y);
+  WorldRect w{x0, x1 + 0.45 * span_x, y0 * ys, (y1 + 0.1 * span_y) * ys};
   CanvasOptions co;
-  co.px_per_m = options.width_px / (w.x_max - w.x_min);  // one scale for both axes' units
+  co.px_per_m = options.width_px / (w.x_max - w.x_min);
+  co.y_unit_scale = ys;
   co.margin_right_px = 40;
   Canvas canvas(w, co);
   std::vector<LegendEntry> legend;
   for (std::size_t i = 0; i < series.size(); ++i) {
     const auto color = paletteColor(i);
-    canvas.polyline(series[i].points, color, 2);
+    std::vector<cv::Point2d> drawn = series[i].points;
+    for (auto& p : drawn) p.y *= ys;
+    canvas.polyline(drawn, color, 2);
     if (series[i].markers)
-      for (const auto& p : series[i].points) canvas.marker(p.x, p.y, color, 3);
+      for (const auto& p : drawn) canvas.marker(p.x, p.y, color, 3);
     legend.push_back({series[i].label, color});
   }
   canvas.title(options.title);

@@ -295,7 +295,7 @@ json plansLayer(const std::vector<std::string>& paths, const MapOfDynamics& map,
     if (jp.string() != path && fs::is_regular_file(jp, ec)) {
       try {
         summary = json::parse(io::readWholeFile(jp.string()));
-      } catch (const json::parse_error& e) {
+      } catch (const json::exception& e) {  // parse errors, and numbers like 1e999
         throw ParseError(jp.string() + ": not JSON (the plan's summary beside " + path +
                          "): " + e.what());
       }

@@ -374,9 +374,9 @@ std::vector<std::pair<double, double>> horizonCurve(const std::string& json_path
   try {
     j = Json::parse(io::readWholeFile(json_path));
   } catch (const Json::exception& e) {
-    throw ParseError(json_path + ": " + e.what());
+    throw ParseError(json_path + ": not JSON (" + std::string(e.what()) + ")");
   }
-  if (!j.contains("horizons") || !j["horizons"].is_array())
+  if (!j.is_object() || !j.contains("horizons") || !j["horizons"].is_array())
     throw ParseError(json_path + ": no \"horizons\" array (not an lhmp predict JSON)");
   // The errors are 0 at the start; a KDE-NLL has no value there.
   std::vector<std::pair<double, double>> curve;

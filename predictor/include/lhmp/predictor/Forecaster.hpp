@@ -161,6 +161,13 @@ void checkForecasterTarget(const std::string& name, const std::string& key);
 /// "absolute" | "none"; throws InvalidArgument "KEY = 'value'; must be one of: absolute, none".
 void checkForecasterPosition(const std::string& name, const std::string& key);
 
+/// Thrown by trainForecaster when the map answers no query along any training window (the map
+/// inputs would all be 0: a heading-only STeF-map, a map of another place or time base).
+class MapAnswersNothing : public InvalidArgument {
+ public:
+  using InvalidArgument::InvalidArgument;
+};
+
 /// The numeric limits every model meets, checked by training before its first epoch and by
 /// loadForecaster (a ParseError naming the file, line 3 and the field there): dt_s in
 /// [kMinForecasterDt, kMaxForecasterDt]; observe_points in [2, 1000]; horizon_steps in

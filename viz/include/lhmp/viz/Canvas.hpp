@@ -46,6 +46,10 @@ struct CanvasOptions {
   int margin_right_px = 20;
   int margin_top_px = 40;     ///< room for the title
   int margin_bottom_px = 50;  ///< room for x tick labels
+  /// World y per unit of the y axis's quantity (> 0): 1 for maps (both axes in metres); a line
+  /// plot draws its values × this, so that its height does not follow its value range, and
+  /// axes() then labels the y ticks in the quantity's own units, on a tick of their own.
+  double y_unit_scale = 1.0;
   Color background = Color::white();
   /// Throws InvalidArgument naming the field and the rule.
   void validate() const;

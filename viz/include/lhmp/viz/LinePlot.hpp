@@ -1,7 +1,8 @@
 #pragma once
 // Curves over a shared x axis (e.g. ADE [m] over the horizon [s]), one colour per series from the
-// palette, markers at the data points, the legend to the right (docs/viz.md). Both axes share one
-// scale (a Canvas in "metres"), so it suits quantities of similar magnitude.
+// palette, markers at the data points, the legend to the right (docs/viz.md). Each axis has its
+// own scale and ticks: the data area is width_px wide and height_fraction of that tall, whatever
+// the values' range.
 
 #include <opencv2/core.hpp>
 #include <string>
@@ -19,8 +20,9 @@ struct LinePlotOptions {
   std::string title;
   std::string x_label = "x";
   std::string y_label = "y";
-  bool include_origin = true;  ///< axes start at (0, 0); otherwise at the data's minimum
-  double width_px = 900.0;     ///< width of the data area
+  bool include_origin = true;     ///< axes start at (0, 0); otherwise at the data's minimum
+  double width_px = 900.0;        ///< width of the data area (legend room included)
+  double height_fraction = 0.55;  ///< height of the data area / its width, in (0, 4]
 };
 
 /// Draws the series and writes the PNG atomically. Throws InvalidArgument without series or
