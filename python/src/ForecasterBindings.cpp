@@ -4,6 +4,7 @@
 // CLI's, with the Python argument names. Training releases the GIL.
 
 #include <array>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -161,6 +162,19 @@ ForecasterTrainOutcome trainForecaster(
   validate::check("radius", radius, Rule::positive());
   if (resume && !out && !checkpoint)
     throw InvalidArgument("resume: needs checkpoint= (or out=, whose OUT.ckpt it reads)");
+  // As the CLI's output options: refused before the training, not after it.
+  for (const auto& [name, path] : {std::pair{"out", out}, std::pair{"checkpoint", checkpoint}}) {
+    if (!path) continue;
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path dir = fs::path(*path).parent_path();
+    if (path->empty()) throw InvalidArgument(std::string(name) + " = ''; needs a file name");
+    if (fs::is_directory(*path, ec))
+      throw InvalidArgument(std::string(name) + " = '" + *path + "'; is a directory, not a file");
+    if (!dir.empty() && !fs::is_directory(dir, ec))
+      throw InvalidArgument(std::string(name) + " = '" + *path + "'; its directory '" +
+                            dir.string() + "' does not exist");
+  }
 
   const std::vector<Trajectory> trajectories = trajectoriesOf(data, data_format, persons);
   ForecasterTrainOutcome o;

@@ -409,3 +409,15 @@ def test_trust_refusals(models, tmp_path):
     with pytest.raises(lhmp.InvalidArgument, match="no window could be scored"):
         lhmp.eval_predictor(None, [track[:3]], forecaster=str(models["dir"] / "py_mlp.lhmpf"),
                             config=str(FORECASTER_CONFIG))
+
+
+def test_output_paths_are_checked_before_training(tmp_path):
+    data = str(ATC_TRAIN)
+    for kw, what in [(dict(out=str(tmp_path)), "out = '.*'; is a directory, not a file"),
+                     (dict(out=str(tmp_path / "no" / "m.lhmpf")), "its directory '.*' does not exist"),
+                     (dict(out=str(tmp_path / "m.lhmpf"), checkpoint=str(tmp_path)),
+                      "checkpoint = '.*'; is a directory"),
+                     (dict(out=""), "out = ''; needs a file name")]:
+        with pytest.raises(lhmp.InvalidArgument, match=what):
+            lhmp.train_forecaster(data, kind="mlp", epochs=40, **kw)
+    assert not (tmp_path / "m.lhmpf").exists()
