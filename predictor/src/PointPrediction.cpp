@@ -174,8 +174,10 @@ PointPath pointPrediction(const Prediction& prediction, int n, PointPrediction w
       for (const std::size_t r : candidates) paths.push_back(heldPositions(prediction, r, n));
       double best = INFINITY;
       for (std::size_t a = 0; a < paths.size(); ++a) {
+        // O(k² n): a candidate stops as soon as its partial cost reaches the best so far (the
+        // cost only grows, and a tie keeps the earlier one), so the choice is the exhaustive one.
         double cost = 0.0;
-        for (std::size_t b = 0; b < paths.size(); ++b)
+        for (std::size_t b = 0; b < paths.size() && cost < best; ++b)
           for (int i = 0; i < n && a != b; ++i) cost += (paths[a][i] - paths[b][i]).norm();
         if (cost < best) {
           best = cost;

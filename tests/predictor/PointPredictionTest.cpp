@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <memory>
+#include <random>
 
 #include "TestMaps.hpp"
 #include "lhmp/mod/Angles.hpp"
@@ -122,6 +123,33 @@ TEST(PointPrediction, MedoidIsTheRolloutClosestToTheOthers) {
   // Ties go to the lower index.
   const auto tie = prediction({rollout({0}), rollout({2})});
   EXPECT_EQ(*pointPrediction(tie, 1, PointPrediction::kMedoid).rollout, 0u);
+}
+
+TEST(PointPrediction, TheStoppedMedoidSearchChoosesTheExhaustiveOne) {
+  // Candidates stop once their partial cost reaches the best so far; the choice must be the
+  // exhaustive minimum of Σ_b Σ_i |p_a,i − p_b,i| (the lowest index among ties).
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<Rollout> rs;
+    const int k = 5 + trial * 3, steps = 4;
+    for (int r = 0; r < k; ++r) {
+      std::vector<double> xs;
+      for (int i = 0; i < steps; ++i)
+        xs.push_back(i + (trial % 2 ? std::round(n01(rng)) : n01(rng)));
+      rs.push_back(rollout(xs));
+    }
+    const auto pred = prediction(rs);
+    std::size_t want = 0;
+    double best = INFINITY;
+    for (int a = 0; a < k; ++a) {
+      double cost = 0.0;
+      for (int b = 0; b < k; ++b)
+        for (int i = 0; i < steps; ++i) cost += std::abs(rs[a].points[i].x_m - rs[b].points[i].x_m);
+      if (cost < best) best = cost, want = static_cast<std::size_t>(a);
+    }
+    EXPECT_EQ(*pointPrediction(pred, steps, PointPrediction::kMedoid).rollout, want) << trial;
+  }
 }
 
 TEST(MoDPredictor, ExecutedDensityIsTheMapsDensityOfTheVelocityMovedWith) {
