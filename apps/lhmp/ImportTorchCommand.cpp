@@ -19,6 +19,7 @@
 #include "Progress.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 #include "lhmp/nemo/ModelFile.hpp"
 #include "lhmp/nemo/NemoYaml.hpp"
 #include "lhmp/nemo/TorchImport.hpp"
@@ -113,6 +114,13 @@ void run(const Args& a) {
       throw InvalidArgument(a.config +
                             ": normalization.time_mode = linear needs --t-range T_MIN T_MAX (the "
                             "time range the checkpoint was trained with, in the data's time base)");
+    // Named as the flag (the config's validation would say normalization.t_max = 5).
+    if (!(std::isfinite(a.t_range[0]) && std::isfinite(a.t_range[1]) &&
+          a.t_range[0] < a.t_range[1] && a.t_range[1] - a.t_range[0] <= 1e12))
+      throw InvalidArgument("--t-range = " + formatNumber(a.t_range[0]) + " " +
+                            formatNumber(a.t_range[1]) +
+                            "; must be finite T_MIN < T_MAX, at most 1e12 s apart (the time range "
+                            "the checkpoint was trained with)");
     cfg.normalization.t_min = a.t_range[0];
     cfg.normalization.t_max = a.t_range[1];
   } else if (!a.t_range.empty()) {
