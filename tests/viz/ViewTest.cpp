@@ -322,14 +322,24 @@ TEST(View, BadInputNamesFileLineAndField) {
   } catch (const ParseError& e) {
     EXPECT_NE(std::string(e.what()).find("no column 'nll'"), std::string::npos) << e.what();
   }
-  // A good file: the cell mean of the samples in it.
+  // An NLL no eval-nll writes (it swamped its cell's mean) is refused naming the line.
+  writeText(dir / "nll.csv", "t,person_id,x,y,speed,heading,nll\n1,2,3,4,1,0,-1e308\n");
+  try {
+    viz::viewHtml(*switchingMap(), o);
+    FAIL() << "no error";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("nll.csv:2: field 'nll' = "), std::string::npos)
+        << e.what();
+  }
+  // A good file: the cell mean of the samples in it; a sample at 1e300 m is outside (its cell
+  // index has no int: before, an undefined conversion).
   writeText(dir / "nll.csv",
             "t,person_id,x,y,speed,heading,nll\n1,2,3.1,4.1,1,0,2\n1,2,3.2,4.2,1,0,3\n"
-            "1,2,99,99,1,0,7\n");
+            "1,2,99,99,1,0,7\n1,2,1e300,4,1,0,1\n");
   viz::ViewSummary s;
   const auto d = pageData(viz::viewHtml(*switchingMap(), o, &s));
   EXPECT_EQ(s.nll_samples, 2u);
-  EXPECT_EQ(d["nll"]["outside"], 1);
+  EXPECT_EQ(d["nll"]["outside"], 2);
   ASSERT_EQ(d["nll"]["mean"].size(), 1u);
   EXPECT_DOUBLE_EQ(d["nll"]["mean"][0].get<double>(), 2.5);
   // Cell of (3.1, 4.1) on the grid from (−1, −1) of 0.5 m: ix 8, iy 10, nx 44.

@@ -88,13 +88,18 @@ json nllLayer(const std::string& path, const Grid& g, ViewSummary& s) {
     const double x = field(f, cols, "x", path, r.lineNumber());
     const double y = field(f, cols, "y", path, r.lineNumber());
     const double nll = field(f, cols, "nll", path, r.lineNumber());
+    // eval-nll's NLLs are floored far inside this; -1e308 would swamp every cell's mean.
+    if (!(std::abs(nll) <= 1e6))
+      throw ParseError(path + ":" + std::to_string(r.lineNumber()) + ": field 'nll' = " +
+                       std::to_string(nll) + "; must be within ±1e6 (an NLL of lhmp eval-nll)");
     ++rows;
-    const int ix = static_cast<int>(std::floor((x - g.x0) / g.step));
-    const int iy = static_cast<int>(std::floor((y - g.y0) / g.step));
-    if (ix < 0 || iy < 0 || ix >= g.nx || iy >= g.ny) {
+    // The cell in double first: a coordinate like 1e300 has no int cell (the cast is undefined).
+    const double cx = std::floor((x - g.x0) / g.step), cy = std::floor((y - g.y0) / g.step);
+    if (!(cx >= 0 && cy >= 0 && cx < g.nx && cy < g.ny)) {
       ++outside;
       continue;
     }
+    const int ix = static_cast<int>(cx), iy = static_cast<int>(cy);
     sum[iy * g.nx + ix] += nll;
     ++cnt[iy * g.nx + ix];
   }
