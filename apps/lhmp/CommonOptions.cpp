@@ -4,7 +4,9 @@
 #include <set>
 
 #include "Progress.hpp"
+#include "lhmp/io/DataCache.hpp"
 #include "lhmp/io/TextFile.hpp"
+#include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
 
 namespace lhmp::app {
@@ -40,7 +42,7 @@ void DataArgs::add(CLI::App& cmd, bool required) {
   addChecked(cmd, "--time-blocks", time_block_s,
              "Time-block split: blocks of S seconds, block = floor(t / S) in the data's time base "
              "(needs --block-side; intersects with --persons)",
-             Rule::positive());
+             Rule::atLeast(1e-3).because("1 ms"));
   addChecked(cmd, "--block-modulus", block_modulus,
              "test = blocks whose index is divisible by this (default 5)", Rule::atLeast(2));
   cmd.add_option("--block-side", block_side, "train | test: the side of the time-block split kept");
@@ -49,11 +51,11 @@ void DataArgs::add(CLI::App& cmd, bool required) {
              "(a trajectory that leaves and comes back is cut into two)",
              Rule::finite())
       ->expected(4);
-  addChecked(cmd, "--sgan-frame-step", sgan_frame_step, "sgan: frame ids per annotation step (10)",
-             Rule::atLeast(1));
-  addChecked(cmd, "--sgan-step-s", sgan_step_s,
-             "sgan: seconds per annotation step (0.4; t = frame * step_s / frame_step)",
-             Rule::positive());
+  sgan_frame_step_option = addChecked(cmd, "--sgan-frame-step", sgan_frame_step,
+                                      "sgan: frame ids per annotation step (10)", Rule::atLeast(1));
+  sgan_step_s_option = addChecked(
+      cmd, "--sgan-step-s", sgan_step_s,
+      "sgan: seconds per annotation step (0.4; t = frame * step_s / frame_step)", Rule::positive());
 }
 
 io::DataOptions DataArgs::options() const {
@@ -76,6 +78,14 @@ io::DataOptions DataArgs::options() const {
   }
   o.sgan_frame_step = sgan_frame_step;
   o.sgan_step_s = sgan_step_s;
+  // A cache holds its samples as packed (their times already in seconds): the sgan options of
+  // the read would be ignored silently (a cache packed at 0.4 s read with --sgan-step-s 4).
+  for (const auto* opt : {sgan_frame_step_option, sgan_step_s_option})
+    if (opt && opt->count() > 0)
+      for (const auto& f : files)
+        if (io::isDataCache(f))
+          throw InvalidArgument(opt->get_name() + " applies when sgan files are read or packed; " +
+                                f + " is a data cache (lhmp pack), whose times were set then");
   o.validate();
   return o;
 }
@@ -113,6 +123,20 @@ std::set<const CLI::Option*>& outputOptions() {
   return options;
 }
 
+/// The image an occupancy YAML names (relative to the YAML's folder), or "" when it names none
+/// or does not parse (the command itself then says why).
+std::string occupancyImage(const std::string& yaml_path) {
+  try {
+    const YAML::Node n = io::loadYamlFile(yaml_path);
+    if (!n.IsMap() || !n["image"] || !n["image"].IsScalar()) return "";
+    const std::filesystem::path image(n["image"].as<std::string>());
+    return (image.is_absolute() ? image : std::filesystem::path(yaml_path).parent_path() / image)
+        .string();
+  } catch (const std::exception&) {
+    return "";
+  }
+}
+
 /// An output must not be an input of the same command (--out the --data file, --json the
 /// --forecaster model), nor another output: the command would replace the file it reads, or
 /// write two results into one file. Compared by identity (std::filesystem::equivalent) where the
@@ -135,10 +159,19 @@ void checkOutputs(const CLI::App& cmd) {
         const bool is_output = outputOptions().count(other) > 0;
         for (const std::string& v : other->results()) {
           if (v.empty() || (!is_output && !fs::is_regular_file(v, ec))) continue;
-          if (!same(o, v)) continue;
-          throw InvalidArgument(out->get_name() + " = '" + o + "'; is also " + other->get_name() +
-                                (is_output ? ": two outputs cannot share one file"
-                                           : ": an output must not overwrite the command's input"));
+          if (same(o, v))
+            throw InvalidArgument(out->get_name() + " = '" + o + "'; is also " + other->get_name() +
+                                  (is_output
+                                       ? ": two outputs cannot share one file"
+                                       : ": an output must not overwrite the command's input"));
+          // An occupancy YAML names its image: an input too (a --png over it broke the map).
+          if (other->get_name() == "--occupancy") {
+            const std::string image = occupancyImage(v);
+            if (!image.empty() && fs::is_regular_file(image, ec) && same(o, image))
+              throw InvalidArgument(out->get_name() + " = '" + o +
+                                    "'; is the image of --occupancy " + v +
+                                    ": an output must not overwrite the command's input");
+          }
         }
       }
     }

@@ -38,6 +38,8 @@ struct DataArgs {
   std::vector<double> bounds;  // empty or 4 values: xmin xmax ymin ymax
   int sgan_frame_step = 10;
   double sgan_step_s = 0.4;
+  const CLI::Option* sgan_frame_step_option = nullptr;  ///< set by add(); given: count() > 0
+  const CLI::Option* sgan_step_s_option = nullptr;
   /// Adds --data (required if `required`), --data-format, --persons, --person-modulus,
   /// --time-blocks, --block-modulus, --block-side, --bounds, --sgan-frame-step, --sgan-step-s.
   void add(CLI::App& cmd, bool required = true);

@@ -183,3 +183,31 @@ TEST(CliNumbers, PictureOptionsWithoutThePictureAndAMapForTheConstantVelocityAre
     EXPECT_NE(r.output.find(what), std::string::npos) << args << "\n" << r.output;
   }
 }
+
+// The image an occupancy YAML names is an input too; sgan options cannot change a cache's times;
+// a folder is not a config.
+TEST(CliNumbers, TheOccupancyImageSganOptionsOnACacheAndAFolderAsConfigAreRefused) {
+  const auto dir = lhmp::test::tmpDir("lhmp_cli_inputs_");
+  const std::string image = kSrc + "/data/atc/atc_walkable_0.2m.png";
+  for (const auto& [args, what] : std::vector<std::pair<std::string, std::string>>{
+           {"render --map " + kCliff + " --occupancy " + kMask + " --time 0 --png " + image,
+            "; is the image of --occupancy " + kMask},
+           {"plan --map " + kCliff + " --occupancy " + kMask +
+                " --start -23 1 --goal 41 -17 --time 1351065600 --png " + image,
+            "; is the image of --occupancy"},
+           {"predict --predictor cvm --data " + kTest + " --config " + dir.string() + " --json " +
+                (dir / "p.json").string(),
+            ": is a directory, not a YAML file"}}) {
+    const auto r = run(args);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_NE(r.output.find(what), std::string::npos) << args << "\n" << r.output;
+  }
+  const std::string cache = (dir / "t.lhmpd").string();
+  ASSERT_EQ(run("pack " + kTest + " --out " + cache).status, 0);
+  const auto r = run("eval-nll --map " + kCliff + " --data " + cache + " --sgan-step-s 4 --json " +
+                     (dir / "e.json").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--sgan-step-s applies when sgan files are read or packed; " + cache),
+            std::string::npos)
+      << r.output;
+}

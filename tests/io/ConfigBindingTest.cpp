@@ -5,10 +5,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/io/YamlUtil.hpp"
+#include "lhmp/mod/Error.hpp"
 
 namespace lhmp::io {
 namespace {
@@ -273,6 +275,19 @@ TEST(ConfigBinding, VisitAndDocsRows) {
 // yaml-cpp keeps a key given twice and answers lookups with the first: `{dt_s: 1.0, dt_s: 0.4}`
 // read as 1.0 and a second section was ignored whole. The loader every config goes through
 // refuses both, naming the file, both lines and the key.
+TEST(YamlLoader, AFolderIsNotAnEmptyConfig) {
+  // A folder opened and read as nothing: every key at its default (`lhmp train --config /tmp`
+  // trained 100 epochs of the defaults, exit 0).
+  const auto dir = std::filesystem::temp_directory_path();
+  try {
+    loadYamlFile(dir.string());
+    ADD_FAILURE() << "a folder loaded as a config";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find(": is a directory, not a YAML file"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(YamlLoader, AKeyGivenTwiceInOneMappingIsRefused) {
   const auto load = [](const std::string& text) {
     return messageOf([&] { loadYamlString(text, "c.yaml"); });

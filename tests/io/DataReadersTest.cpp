@@ -438,7 +438,12 @@ TEST(TimeBlocks, SidesPartitionTheDataAndIntersectWithPersons) {
         }
         return std::string("no error");
       }(),
-      HasSubstr("time_block_s = 0; must be finite and > 0"));
+      HasSubstr("time_block_s = 0; must be finite and >= 0.001 s"));
+  // Blocks of 1e-12 s: floor(t / S) of an epoch time overflowed int64 (undefined; every sample
+  // went to the train side).
+  o.time_block_s = 1e-12;
+  EXPECT_THROW(loadDataset({data("atc_small.csv")}, o), InvalidArgument);
+  EXPECT_EQ(timeBlockIndex(1351076400.0, 1e-12), static_cast<std::int64_t>(9.0e18));
   o.time_block_s = 10.0;
   o.block_modulus = 1;
   EXPECT_THROW(loadDataset({data("atc_small.csv")}, o), InvalidArgument);

@@ -444,9 +444,12 @@ BlockSide parseBlockSide(const std::string& name) {
 std::string toString(BlockSide s) { return s == BlockSide::kTest ? "test" : "train"; }
 
 void DataOptions::validate() const {
-  if (time_block_s && !(std::isfinite(*time_block_s) && *time_block_s > 0.0))
+  // At least 1 ms: floor(t / S) of an epoch time overflowed int64 below about 1e-10 s (an
+  // undefined conversion: every sample on the train side), and blocks under a sampling step make
+  // every point a trajectory of its own.
+  if (time_block_s && !(std::isfinite(*time_block_s) && *time_block_s >= 1e-3))
     throw InvalidArgument("time_block_s = " + formatDouble(*time_block_s) +
-                          "; must be finite and > 0");
+                          "; must be finite and >= 0.001 s");
   if (block_modulus < 2)
     throw InvalidArgument("block_modulus = " + std::to_string(block_modulus) + "; must be >= 2");
   if (person_modulus < 1)
@@ -474,7 +477,11 @@ bool selectPerson(std::int64_t person_id, PersonSelection sel, int modulus) {
 }
 
 std::int64_t timeBlockIndex(double t_s, double block_s) {
-  return static_cast<std::int64_t>(std::floor(t_s / block_s));
+  // Clamped before the conversion (a time of 1e300 s has no int64 block): such times are refused
+  // by the readers, and the clamp keeps the index defined for every caller.
+  const double k = std::floor(t_s / block_s);
+  constexpr double kMax = 9.0e18;
+  return static_cast<std::int64_t>(std::isnan(k) ? 0.0 : std::clamp(k, -kMax, kMax));
 }
 
 bool selectTimeBlock(double t_s, double block_s, int modulus, BlockSide side) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <sstream>
 #include <vector>
@@ -169,6 +170,11 @@ YAML::Node loadYamlString(const std::string& text, const std::string& name) {
 }
 
 YAML::Node loadYamlFile(const std::string& path) {
+  // A folder opens and reads as nothing: an empty config, every key at its default (`lhmp train
+  // --config /tmp` trained 100 epochs of the defaults).
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw IoError(path + ": is a directory, not a YAML file");
   return loadYamlString(readWholeFile(path), path);
 }
 
