@@ -15,6 +15,7 @@
 #include "Progress.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Parallel.hpp"
 #include "lhmp/nemo/AutoConfig.hpp"
 #include "lhmp/nemo/Coverage.hpp"
@@ -115,7 +116,6 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
         << "\n";
   const std::string ckpt = a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path;
   const std::string log = a.log_path.empty() ? a.out + ".log.json" : a.log_path;
-  if (writer) io::writeFileAtomically(a.out + ".config.yaml", nemo::toYaml(config));
 
   nlohmann::json log_json{
       {"config", a.config_path.empty() ? "(derived from the data)" : a.config_path},
@@ -163,6 +163,23 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
   nemo::TrainResult r = nemo::trainStreaming(config, source, ro);
   if (writer) epochs->finish();
   if (!writer) return;
+  // A run that never reached a finite NLL keeps its random initialisation: refuse to write it.
+  if (config.training.epochs > 0) {
+    std::vector<double> best;  // per member (one without an ensemble)
+    for (const auto& m : r.members) best.push_back(m.best_validation_nll);
+    if (best.empty()) best.push_back(r.best_validation_nll);
+    for (std::size_t k = 0; k < best.size(); ++k)
+      if (!std::isfinite(best[k]))
+        throw InvalidArgument(
+            "training diverged: " +
+            (best.size() > 1 ? "ensemble member " + std::to_string(k + 1) + " " : std::string()) +
+            "reached no finite NLL in " + std::to_string(r.epochs_completed) +
+            " epoch(s); nothing written to " + a.out + ". Check training.learning_rate (" +
+            formatNumber(config.training.learning_rate) + "), training.weight_decay (" +
+            formatNumber(config.training.weight_decay) + "), training.grid_smoothness (" +
+            formatNumber(config.training.grid_smoothness) + "), network.siren_omega_first (" +
+            formatNumber(config.network.siren_omega_first) + ") and normalization.bounds");
+  }
   // Where the map has seen people: every sample given to training, per feature-grid cell and
   // hour (intensity(), predictor.min_coverage; docs/nemo.md "Coverage").
   if (streaming) {
@@ -178,6 +195,9 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
     r.model.coverage = nemo::countCoverage(r.model.network, r.model.normalization, data.samples);
   }
   nemo::saveModel(a.out, r.model);
+  // The effective config beside the model, only once the model is written (never beside an
+  // older model it does not describe).
+  io::writeFileAtomically(a.out + ".config.yaml", nemo::toYaml(config));
   log_json["status"] = r.message;
   log_json["epochs_completed"] = r.epochs_completed;
   log_json["best_epoch"] = r.best_epoch;

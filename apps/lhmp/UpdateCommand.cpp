@@ -11,6 +11,8 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <utility>
+#include <vector>
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
@@ -40,6 +42,41 @@ struct UpdateArgs {
   bool resume = false;
 };
 
+bool sameFile(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+  return fs::weakly_canonical(fs::absolute(a), ec) == fs::weakly_canonical(fs::absolute(b), ec);
+}
+
+// The files the command writes beside --out (its replay buffer, config, default checkpoint and
+// log) are named from --out, and the map's replay buffer from --map: none may be one of the
+// inputs (CLI parsing compares only the named options).
+void checkDerivedPaths(const UpdateArgs& a) {
+  const std::string replay_in = nemo::replayPathFor(a.map_path);
+  const std::vector<std::pair<std::string, std::string>> outputs{
+      {"--out", a.out},
+      {"--out's replay buffer", nemo::replayPathFor(a.out)},
+      {"--out's update config", a.out + ".update.yaml"},
+      {"--checkpoint", a.checkpoint_path.empty() ? a.out + ".ckpt" : a.checkpoint_path},
+      {"--log", a.log_path.empty() ? a.out + ".log.json" : a.log_path}};
+  std::vector<std::pair<std::string, std::string>> inputs{{"--map", a.map_path},
+                                                          {"--map's replay buffer", replay_in}};
+  if (!a.config_path.empty()) inputs.emplace_back("--config", a.config_path);
+  for (const auto& f : a.data.files) inputs.emplace_back("--data", f);
+  for (const auto& f : a.past_files) inputs.emplace_back("--past-data", f);
+  for (std::size_t i = 0; i < outputs.size(); ++i)
+    for (std::size_t j = i + 1; j < outputs.size(); ++j)
+      if (sameFile(outputs[i].second, outputs[j].second))
+        throw InvalidArgument(outputs[j].first + " = '" + outputs[j].second + "'; is also " +
+                              outputs[i].first + ": two outputs cannot share one file");
+  for (const auto& o : outputs)
+    for (const auto& i : inputs)
+      if (sameFile(o.second, i.second))
+        throw InvalidArgument(o.first + " = '" + o.second + "'; is also " + i.first + " ('" +
+                              i.second + "'): an output must not overwrite the command's input");
+}
+
 std::string utcNow() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
@@ -59,6 +96,7 @@ void run(CLI::App& cmd, const UpdateArgs& a) {
   opt.validate();
   if (a.out == a.map_path)
     throw InvalidArgument("--out = " + a.out + "; must differ from --map (the base is kept)");
+  checkDerivedPaths(a);
   const nemo::NemoModel base = nemo::loadModel(a.map_path);
   const std::string replay_in = nemo::replayPathFor(a.map_path);
   nemo::ReplayBuffer replay;

@@ -186,4 +186,58 @@ TEST(UpdateCli, OutOfBoundsSamplesAndAHopelessUpdateAreRefused) {
   EXPECT_FALSE(fs::exists(out + ".ckpt")) << "the refused run's checkpoint is removed";
 }
 
+// Outputs named from --out (OUT.replay, …) or the map's replay buffer (MAP.replay) that would
+// overwrite an input or another output are refused before anything is read or written (before:
+// exit 0, the map's replay buffer replaced by the new model or by the JSON log).
+TEST(UpdateCli, OutputsOnTheMapsReplayBufferOrOnEachOtherAreRefused) {
+  const auto dir = lhmp::test::tmpDir("lhmp_update_cli_paths_");
+  const std::string map = (dir / "u1.nemo").string(), u3 = (dir / "u3.nemo").string();
+  std::ofstream(map) << "model";
+  std::ofstream(map + ".replay") << "replay";
+  auto r = run("update --map " + map + " --data " + kTest + " --out " + map + ".replay");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--out = '" + map + ".replay'; is also --map's replay buffer"),
+            std::string::npos)
+      << r.output;
+  r = run("update --map " + map + " --data " + kTest + " --out " + u3 + " --log " + u3 + ".replay");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--log = '" + u3 +
+                          ".replay'; is also --out's replay buffer: two "
+                          "outputs cannot share one file"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(readAll(map), "model");
+  EXPECT_EQ(readAll(map + ".replay"), "replay");
+  EXPECT_FALSE(fs::exists(u3));
+  fs::remove_all(dir);
+}
+
+// lhmp train that diverges (no finite NLL) or fails on its data writes neither the model nor the
+// config beside it (before: the random initialisation written, exit 0; OUT.config.yaml rewritten
+// beside an older model it no longer described).
+TEST(TrainCli, ADivergedOrFailedRunWritesNoModelAndKeepsTheConfigBesideIt) {
+  const auto dir = lhmp::test::tmpDir("lhmp_train_cli_diverged_");
+  const std::string cfg = (dir / "c.yaml").string(), out = (dir / "t.nemo").string();
+  std::ofstream(cfg) << "network:\n  grid_height: 8\n  grid_width: 8\n  grid_features: 4\n"
+                        "  spatial_hidden: 16\n  spatial_out: 8\n  siren_hidden: 16\n"
+                        "normalization:\n  bounds: [-60, 80, -40, 20]\n"
+                        "training:\n  epochs: 1\n  threads: 2\n  weight_decay: 1.0e+300\n";
+  std::ofstream(out) << "older model";
+  std::ofstream(out + ".config.yaml") << "older config";
+  auto r = run("train --config " + cfg + " --data " + kTest + " --out " + out + " --quiet");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("training diverged: reached no finite NLL in 1 epoch(s); nothing "
+                          "written to " +
+                          out),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("training.weight_decay (1"), std::string::npos) << r.output;
+  r = run("train --config " + cfg + " --data " + (dir / "missing.csv").string() + " --out " + out +
+          " --quiet");
+  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(readAll(out), "older model");
+  EXPECT_EQ(readAll(out + ".config.yaml"), "older config");
+  fs::remove_all(dir);
+}
+
 }  // namespace

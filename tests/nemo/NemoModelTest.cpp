@@ -6,13 +6,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <thread>
 
+#include "NemoFileEdit.hpp"
 #include "lhmp/io/ConfigBinding.hpp"
 #include "lhmp/io/MapIO.hpp"
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/nemo/Coverage.hpp"
 #include "lhmp/nemo/Loss.hpp"
 #include "lhmp/nemo/NemoMap.hpp"
 #include "lhmp/nemo/NemoYaml.hpp"
@@ -149,6 +152,62 @@ TEST(NemoModelFile, TruncatedCorruptedAndWrongVersionFailClearly) {
   expectParseError(p, "trailing");
   fs::remove(p);
   EXPECT_THROW(loadModel(p), IoError);
+}
+
+// Edited headers (the checksum recomputed): each refused naming the file and the field, before
+// any array is allocated (before: std::bad_alloc, "cannot create std::vector larger than
+// max_size()", 4 GB for a 12 KB file, nlohmann's text, or a model that quietly answered nothing).
+TEST(NemoModelFile, EditedHeaderFieldsAreRefusedNamingTheField) {
+  NemoModel m = smallModel(3);
+  m.coverage = countCoverage(m.network, m.normalization, {});
+  const std::string p = tempPath("edited.nemo");
+  saveModel(p, m);
+  const std::string good = readBytes(p);
+  using Json = nlohmann::json;
+  const auto expectEdit = [&](const std::function<void(Json&)>& edit, const std::string& needle) {
+    writeBytes(p, good);
+    testing::editNemoHeader(p, edit);
+    expectParseError(p, needle);
+  };
+  expectEdit([](Json& h) { h["arrays"][0]["count"] = std::uint64_t{1} << 40; },
+             "NeMo header field 'arrays[0].count' = 1099511627776; more floats than the");
+  expectEdit([](Json& h) { h["arrays"][0]["count"] = -1; },
+             "'arrays[0].count' = -1; must be an integer ≥ 0");
+  expectEdit([](Json& h) { h["arrays"][0]["count"] = 924.5; },
+             "'arrays[0].count' = 924.5; must be an integer ≥ 0");
+  expectEdit([](Json& h) { h["arrays"][0]["count"] = 1000000000; }, "more floats than the");
+  expectEdit([](Json& h) { h["normalization"]["x_max"] = "80"; },
+             "NeMo header field 'normalization.x_max' = \"80\"; must be a finite number");
+  expectEdit([](Json& h) { h["network"]["grid_height"] = 5.5; },
+             "'network.grid_height' = 5.5; must be an integer");
+  expectEdit([](Json& h) { h["network"].erase("components"); },
+             "NeMo header has no field 'network.components'");
+  expectEdit([](Json& h) { h["arrays"] = 3; }, "'arrays' = 3; must be an array");
+  expectEdit([](Json& h) { h["normalization"]["x_max"] = -10 + 1e-13; },
+             "each extent must be at least 1 mm");
+  expectEdit([](Json& h) { h["network"]["siren_omega_first"] = 1e300; },
+             "network.siren_omega_first");
+  expectEdit([](Json& h) { h["normalization"]["utc_offset_s"] = 1e300; },
+             "normalization.utc_offset_s");
+  expectEdit(
+      [](Json& h) {
+        h["normalization"]["time_mode"] = "linear";
+        h["normalization"]["t_min"] = -1e308;
+        h["normalization"]["t_max"] = 1e308;
+      },
+      "linear time needs finite t_min < t_max, at least 1 ms apart");
+  expectEdit(
+      [](Json& h) {
+        Json extra = h["extra"];
+        extra["coverage"]["nx"] = (std::int64_t{1} << 33) + extra["coverage"]["nx"].get<int>();
+        h["extra"] = extra;
+      },
+      "'extra.coverage.nx' = 8589934");
+  // The unedited file (the helper round trip) still loads.
+  writeBytes(p, good);
+  testing::editNemoHeader(p, [](Json&) {});
+  EXPECT_EQ(loadModel(p).params, m.params);
+  fs::remove(p);
 }
 
 TEST(NemoMapBackend, QueryDecodesTheHeadAndAgreesWithBatchAndLikelihood) {
@@ -342,7 +401,18 @@ TEST(NemoConfigFiles, MessagesNameLineKeyValueAndRule) {
   EXPECT_EQ(nemoMessage("network:\n  components: 17\n"),
             "cfg.yaml:2: network.components = 17; must be in [1, 16]");
   EXPECT_EQ(nemoMessage("training:\n  learning_rate: .nan\n"),
-            "cfg.yaml:2: training.learning_rate = nan; must be finite and > 0");
+            "cfg.yaml:2: training.learning_rate = nan; must be in (0, 1]");
+  // Plausibility: values that only diverge or answer nothing (before: "model written", exit 0).
+  EXPECT_EQ(nemoMessage("training:\n  learning_rate: 1.0e+300\n"),
+            "cfg.yaml:2: training.learning_rate = 1e+300; must be in (0, 1]");
+  EXPECT_EQ(nemoMessage("training:\n  block_s: 1.0e-9\n"),
+            "cfg.yaml:2: training.block_s = 1e-09; must be in [0.001, 1000000000000]");
+  EXPECT_EQ(nemoMessage("network:\n  siren_omega_first: 1.0e+300\n"),
+            "cfg.yaml:2: network.siren_omega_first = 1e+300; must be in (0, 10000]");
+  EXPECT_NE(
+      nemoMessage("normalization:\n  bounds: [0, 1.0e-12, -40, 20]\n")
+          .find("normalization.bounds = [0, 1e-12, -40, 20]; each extent must be at least 1 mm"),
+      std::string::npos);
   EXPECT_EQ(nemoMessage("network:\n  time_encoding: wavelet\n"),
             "cfg.yaml:2: network.time_encoding = 'wavelet'; must be one of siren, grid, fourier, "
             "none");

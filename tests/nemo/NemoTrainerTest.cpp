@@ -4,9 +4,14 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <stdexcept>
+#include <string>
 
+#include "NemoFileEdit.hpp"
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/nemo/AutoConfig.hpp"
@@ -138,6 +143,103 @@ TEST(NemoTrainer, ResumeReproducesTheUninterruptedRun) {
   EXPECT_THROW(train(other, data, ro), InvalidArgument);
   fs::remove(full);
   fs::remove(part);
+}
+
+// A checkpoint of 3 epochs: resumed by a shorter run, with another ω0 or UTC offset, or edited
+// (checksum recomputed) to a counter out of range or disagreeing with its history, or a field
+// missing or mistyped: each refused naming the file and the rule or field (before: "checkpoint
+// already holds all 2 epochs; best epoch 3", exit 0; the counters were trusted; nlohmann's text).
+TEST(NemoTrainer, ResumeRefusesAShorterRunOtherSettingsAndEditedCounters) {
+  const auto data = world(600, 21, [](double, double, double) { return 1.0; });
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 3;
+  const std::string ck = (fs::temp_directory_path() / "lhmp_nemo_edited.ckpt").string();
+  fs::remove(ck);
+  TrainRunOptions ro;
+  ro.checkpoint_path = ck;
+  train(c, data, ro);
+  ro.resume = true;
+  std::string good;
+  {
+    std::ifstream in(ck, std::ios::binary);
+    good.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const auto expectRefused = [&](const NemoConfig& cfg, const std::string& needle) {
+    try {
+      train(cfg, data, ro);
+      ADD_FAILURE() << "expected a refusal containing '" << needle << "'";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(ck), std::string::npos) << e.what();
+    }
+  };
+  using Json = nlohmann::json;
+  const auto expectEdit = [&](const std::function<void(Json&)>& edit, const std::string& needle) {
+    std::ofstream(ck, std::ios::binary | std::ios::trunc) << good;
+    testing::editNemoHeader(ck, edit);
+    expectRefused(c, needle);
+  };
+  NemoConfig shorter = c;
+  shorter.training.epochs = 2;
+  expectRefused(shorter,
+                "cannot resume: the checkpoint holds 3 epochs, this run trains 2; give at least "
+                "as many, or train from the first epoch without --resume");
+  NemoConfig omega = c;
+  omega.network.siren_omega_first = 20;
+  expectRefused(omega, "architecture or normalisation differ");
+  NemoConfig utc = c;
+  utc.normalization.utc_offset_s = 3600;
+  expectRefused(utc,
+                "the checkpoint was trained with normalization.utc_offset_s = 0 and this run has "
+                "3600");
+  expectEdit([](Json& h) { h["extra"]["epochs_completed"] = -5; },
+             "NeMo header field 'extra.epochs_completed' = -5; must be an integer in [0, 1000000]");
+  expectEdit([](Json& h) { h["extra"]["epochs_completed"] = std::int64_t{1} << 40; },
+             "'extra.epochs_completed'");
+  expectEdit([](Json& h) { h["extra"]["epochs_completed"] = 1e9; }, "'extra.epochs_completed'");
+  expectEdit([](Json& h) { h["extra"]["epochs_completed"] = 2; },
+             "'extra.step'");  // 2 epochs, but 3 epochs' steps
+  expectEdit([](Json& h) { h["extra"]["step"] = -100; }, "'extra.step' = -100");
+  expectEdit([](Json& h) { h["extra"]["step"] = std::int64_t{1} << 62; },
+             "must be the checkpoint's 3 epochs × ");
+  expectEdit([](Json& h) { h["extra"]["best_epoch"] = 99; }, "'extra.best_epoch' = 99");
+  expectEdit([](Json& h) { h["extra"]["best_validation_nll"] = -1e300; },
+             "'extra.best_validation_nll' = -1e+300");
+  expectEdit([](Json& h) { h["extra"].erase("training"); },
+             "NeMo header has no field 'extra.training'");
+  expectEdit([](Json& h) { h["extra"]["data_fingerprint"] = "x"; },
+             "'extra.data_fingerprint' = \"x\"; must be an integer");
+  expectEdit([](Json& h) { h["extra"]["history"][1].erase("train_nll"); },
+             "no field 'extra.history[1].train_nll'");
+  expectEdit([](Json& h) { h["extra"]["history"] = 5; }, "'extra.history' = 5; must be an array");
+  // The unedited checkpoint (the helper's round trip) still resumes: nothing left to do.
+  std::ofstream(ck, std::ios::binary | std::ios::trunc) << good;
+  testing::editNemoHeader(ck, [](Json&) {});
+  EXPECT_EQ(train(c, data, ro).status, TrainResult::Status::kNothingToDo);
+  fs::remove(ck);
+}
+
+// A time-block split that leaves no sample for validation is refused naming the keys (before:
+// the training NLL was reported and chosen on as the "validation NLL").
+TEST(NemoTrainer, ATimeBlockSplitWithoutValidationSamplesIsRefused) {
+  const auto data = testing::flowWorld(
+      400, 22, [](double, double, double) { return 1.0; }, 0, 3000);
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 1;
+  c.training.split = SplitMode::kTimeBlocks;
+  c.training.block_s = 3600;  // all data in block 0; validation is block 3 mod 4
+  c.training.block_modulus = 4;
+  try {
+    train(c, data);
+    ADD_FAILURE() << "expected a refusal";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("training.split = time_blocks: no sample falls in a "
+                                         "validation block (training.block_s = 3600 s"),
+              std::string::npos)
+        << e.what();
+  }
+  c.training.block_s = 1e-9;
+  EXPECT_THROW(c.training.validate(), InvalidArgument);  // below 1 ms
 }
 
 TEST(NemoTrainer, LinearTimeModeUsesTheDataRange) {

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "HeaderFields.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/nemo/Network.hpp"
@@ -63,39 +64,38 @@ Json toJson(const Normalization& n) {
               {"t_max", n.t_max}};
 }
 
-NetworkConfig networkFromJson(const Json& j) {
+NetworkConfig networkFromJson(const detail::HeaderFields& j) {
   NetworkConfig n;
-  n.grid_height = j.at("grid_height").get<int>();
-  n.grid_width = j.at("grid_width").get<int>();
-  n.grid_features = j.at("grid_features").get<int>();
-  n.spatial_hidden = j.at("spatial_hidden").get<int>();
-  n.spatial_out = j.at("spatial_out").get<int>();
-  n.time_encoding = parseTimeEncoding(j.at("time_encoding").get<std::string>());
-  n.siren_hidden = j.at("siren_hidden").get<int>();
-  n.siren_omega_first = j.at("siren_omega_first").get<double>();
-  n.siren_omega_hidden = j.at("siren_omega_hidden").get<double>();
-  n.time_grid_bins = j.at("time_grid_bins").get<int>();
-  n.time_grid_features = j.at("time_grid_features").get<int>();
-  n.fourier_frequencies = j.at("fourier_frequencies").get<int>();
-  n.components = j.at("components").get<int>();
-  n.dropout = j.at("dropout").get<double>();
-  n.layer_norm = j.at("layer_norm").get<bool>();
+  n.grid_height = j.integer32("grid_height");
+  n.grid_width = j.integer32("grid_width");
+  n.grid_features = j.integer32("grid_features");
+  n.spatial_hidden = j.integer32("spatial_hidden");
+  n.spatial_out = j.integer32("spatial_out");
+  n.time_encoding = parseTimeEncoding(j.text("time_encoding"));
+  n.siren_hidden = j.integer32("siren_hidden");
+  n.siren_omega_first = j.number("siren_omega_first");
+  n.siren_omega_hidden = j.number("siren_omega_hidden");
+  n.time_grid_bins = j.integer32("time_grid_bins");
+  n.time_grid_features = j.integer32("time_grid_features");
+  n.fourier_frequencies = j.integer32("fourier_frequencies");
+  n.components = j.integer32("components");
+  n.dropout = j.number("dropout");
+  n.layer_norm = j.flag("layer_norm");
   // Version 4; older files have none (and were all centered).
-  if (j.contains("grid_index"))
-    n.grid_index = parseGridIndex(j.at("grid_index").get<std::string>());
+  if (j.has("grid_index")) n.grid_index = parseGridIndex(j.text("grid_index"));
   return n;
 }
 
-Normalization normalizationFromJson(const Json& j) {
+Normalization normalizationFromJson(const detail::HeaderFields& j) {
   Normalization n;
-  n.x_min = j.at("x_min").get<double>();
-  n.x_max = j.at("x_max").get<double>();
-  n.y_min = j.at("y_min").get<double>();
-  n.y_max = j.at("y_max").get<double>();
-  n.time_mode = parseTimeMode(j.at("time_mode").get<std::string>());
-  n.utc_offset_s = j.at("utc_offset_s").get<double>();
-  n.t_min = j.at("t_min").get<double>();
-  n.t_max = j.at("t_max").get<double>();
+  n.x_min = j.number("x_min");
+  n.x_max = j.number("x_max");
+  n.y_min = j.number("y_min");
+  n.y_max = j.number("y_max");
+  n.time_mode = parseTimeMode(j.text("time_mode"));
+  n.utc_offset_s = j.number("utc_offset_s");
+  n.t_min = j.number("t_min");
+  n.t_max = j.number("t_max");
   return n;
 }
 
@@ -190,19 +190,34 @@ NemoFile readNemoFile(const std::string& path) {
   Json h;
   try {
     h = Json::parse(s.substr(kPrefix, hlen));
-    if (h.at("format").get<std::string>() != "lhmp-nemo")
+  } catch (const Json::exception& e) {
+    throw ParseError(where + "malformed NeMo header: " + e.what());
+  }
+  try {
+    const detail::HeaderFields top(h, where, "");
+    if (top.text("format") != "lhmp-nemo")
       throw ParseError(where + "header format is not 'lhmp-nemo'");
-    f.kind = h.at("kind").get<std::string>();
-    f.network = networkFromJson(h.at("network"));
-    f.normalization = normalizationFromJson(h.at("normalization"));
-    f.extra_json = h.at("extra").dump();
+    f.kind = top.text("kind");
+    f.network = networkFromJson(top.object("network"));
+    f.normalization = normalizationFromJson(top.object("normalization"));
+    top.object("extra");  // must be an object
+    f.extra_json = top.at("extra").dump();
     f.version = version;
-    if (version >= 2 && h.contains("training_config"))
-      f.training_config_yaml = h.at("training_config").get<std::string>();
-    for (const auto& a : h.at("arrays")) {
-      f.arrays.emplace_back(a.at("name").get<std::string>(),
-                            std::vector<float>(a.at("count").get<std::size_t>()));
-      payload += f.arrays.back().second.size() * sizeof(float);
+    if (version >= 2 && top.has("training_config"))
+      f.training_config_yaml = top.text("training_config");
+    // Each count is checked against the bytes left before anything is allocated.
+    const std::size_t data_bytes = s.size() - kPrefix - hlen - 4;
+    int index = 0;
+    for (const auto& a : top.array("arrays")) {
+      const detail::HeaderFields array(a, where, "arrays[" + std::to_string(index++) + "]");
+      std::string name = array.text("name");
+      const std::uint64_t count = array.unsignedInteger("count");
+      const std::uint64_t left = (data_bytes - payload) / sizeof(float);
+      if (count > left)
+        array.fail("count", array.at("count"),
+                   "more floats than the " + std::to_string(left) + " the file has left for it");
+      f.arrays.emplace_back(std::move(name), std::vector<float>(count));
+      payload += count * sizeof(float);
     }
   } catch (const Json::exception& e) {
     throw ParseError(where + "malformed NeMo header: " + e.what());
@@ -278,15 +293,12 @@ NemoModel loadModel(const std::string& path) {
         m.ensemble_params.push_back(f.array("params_" + std::to_string(j), path));
     }
     if (extra.contains("coverage")) {
-      const Json& c = extra["coverage"];
-      if (!c.is_object() || !c.contains("nx") || !c.contains("ny") || !c.contains("nt") ||
-          !c["nx"].is_number_integer() || !c["ny"].is_number_integer() ||
-          !c["nt"].is_number_integer())
-        throw ParseError(path + ": NeMo header 'coverage' must be {nx, ny, nt} integers");
+      // Each size within Coverage's own rule (an int cast would read 2^33 + 8 as 8).
+      const detail::HeaderFields c(extra["coverage"], path + ": ", "extra.coverage");
       Coverage cov;
-      cov.nx = c["nx"].get<int>();
-      cov.ny = c["ny"].get<int>();
-      cov.nt = c["nt"].get<int>();
+      cov.nx = c.integer32("nx", 1, 1 << 16);
+      cov.ny = c.integer32("ny", 1, 1 << 16);
+      cov.nt = c.integer32("nt", 1, 1 << 16);
       cov.counts = f.array("coverage", path);
       cov.reference_count = cov.referenceCount();
       m.coverage = std::move(cov);

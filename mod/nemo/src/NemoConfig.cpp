@@ -70,9 +70,9 @@ const io::Fields<NetworkConfig>& NetworkConfig::fields() {
                   kTimeEncodings)
           .field("siren_hidden", &O::siren_hidden, "first SIREN layer width", Rule::closed(1, 4096))
           .field("siren_omega_first", &O::siren_omega_first, "ω0 of the first SIREN layer",
-                 Rule::positive())
+                 Rule::openClosed(0, 1e4))
           .field("siren_omega_hidden", &O::siren_omega_hidden, "ω0 of the second SIREN layer",
-                 Rule::positive())
+                 Rule::openClosed(0, 1e4))
           .field("time_grid_bins", &O::time_grid_bins, "K of the time-grid ablation",
                  Rule::closed(2, 100000))
           .field("time_grid_features", &O::time_grid_features, "features per time-grid bin",
@@ -105,9 +105,13 @@ const io::Fields<Normalization>& Normalization::fields() {
                   "τ = 0.5 (no time)",
                   kTimeModes)
           .field("utc_offset_s", &O::utc_offset_s, "day mode: added to t first [s]",
-                 Rule::finite());
+                 Rule::closed(-1e6, 1e6));
   return f;
 }
+
+namespace {
+constexpr double kMinExtent_m = 1e-3;
+}  // namespace
 
 void Normalization::validate() const {
   const auto bounds = [&] {
@@ -120,10 +124,16 @@ void Normalization::validate() const {
   if (!(std::isfinite(y_min) && std::isfinite(y_max) && y_max > y_min))
     throw InvalidArgument(
         validate::message("normalization.bounds", bounds(), "must be finite with y_max > y_min"));
+  // Below a millimetre every query falls outside the area (or the grid scale overflows).
+  if (!(x_max - x_min >= kMinExtent_m && y_max - y_min >= kMinExtent_m))
+    throw InvalidArgument(
+        validate::message("normalization.bounds", bounds(), "each extent must be at least 1 mm"));
   fields().check(*this);
   if (time_mode == TimeMode::kLinear)
-    validate::require(std::isfinite(t_min) && std::isfinite(t_max) && t_max > t_min,
-                      "normalization.t_max", t_max, "linear time needs finite t_min < t_max");
+    validate::require(std::isfinite(t_min) && std::isfinite(t_max) && t_max > t_min &&
+                          std::isfinite(t_max - t_min) && t_max - t_min >= 1e-3,
+                      "normalization.t_max", t_max,
+                      "linear time needs finite t_min < t_max, at least 1 ms apart");
 }
 
 void checkTimeInput(const NetworkConfig& network, const Normalization& normalization) {
@@ -150,7 +160,7 @@ const io::Fields<TrainOptions>& TrainOptions::fields() {
       io::Fields<O>("training")
           .field("epochs", &O::epochs, "passes over the training split", Rule::closed(0, 1e6))
           .field("batch_size", &O::batch_size, "samples per Adam step", Rule::closed(1, 1 << 20))
-          .field("learning_rate", &O::learning_rate, "Adam step size", Rule::positive())
+          .field("learning_rate", &O::learning_rate, "Adam step size", Rule::openClosed(0, 1))
           .field("beta1", &O::beta1, "Adam β1", Rule::closedOpen(0, 1))
           .field("beta2", &O::beta2, "Adam β2", Rule::closedOpen(0, 1))
           .field("epsilon", &O::epsilon, "Adam ε", Rule::positive())
@@ -161,7 +171,8 @@ const io::Fields<TrainOptions>& TrainOptions::fields() {
                   "whole time blocks",
                   kSplitModes)
           .field("block_s", &O::block_s,
-                 "time_blocks: block length [s], block = floor(t / block_s)", Rule::positive())
+                 "time_blocks: block length [s], block = floor(t / block_s)",
+                 Rule::closed(1e-3, 1e12))
           .field("block_modulus", &O::block_modulus,
                  "time_blocks: validation = blocks with index mod this = this − 1",
                  Rule::closed(2, 1000000))

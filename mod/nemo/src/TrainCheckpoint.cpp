@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "HeaderFields.hpp"
 #include "TrainDetail.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
@@ -12,15 +13,14 @@
 namespace lhmp::nemo::detail {
 namespace {
 
-EpochRecord recordFromJson(const Json& j) {
+EpochRecord recordFromJson(const HeaderFields& j) {
   EpochRecord e;
-  e.epoch = j.at("epoch").get<int>();
-  e.train_nll = j.at("train_nll").get<double>();
-  e.validation_nll = j.at("validation_nll").is_null() ? std::numeric_limits<double>::quiet_NaN()
-                                                      : j.at("validation_nll").get<double>();
-  e.seconds = j.at("seconds").get<double>();
-  e.samples_per_s = j.at("samples_per_s").get<double>();
-  e.best = j.at("best").get<bool>();
+  e.epoch = j.integer32("epoch", 1, std::numeric_limits<int>::max());
+  e.train_nll = j.number("train_nll");
+  e.validation_nll = j.numberOr("validation_nll", std::numeric_limits<double>::quiet_NaN());
+  e.seconds = j.number("seconds");
+  e.samples_per_s = j.number("samples_per_s");
+  e.best = j.flag("best");
   return e;
 }
 
@@ -64,11 +64,13 @@ Json trainingJson(const TrainOptions& t) {
 }
 
 void restoreCheckpoint(const std::string& path, const NemoConfig& config, const Json& train_json,
-                       std::uint64_t data_fp, bool averaging, std::size_t P, TrainState& s) {
+                       std::uint64_t data_fp, bool averaging, std::size_t P,
+                       std::int64_t steps_per_epoch, TrainState& s) {
   const TrainOptions& opt = config.training;
   const NemoFile ck = readNemoFile(path);
   if (ck.kind != "checkpoint") throw ParseError(path + ": not a NeMo training checkpoint");
   const Json extra = Json::parse(ck.extra_json);
+  const HeaderFields fields(extra, path + ": ", "extra");
   auto same = [&](const Json& a, const Json& b, const char* what) {
     if (a != b)
       throw InvalidArgument(path + ": cannot resume: the checkpoint's " + std::string(what) +
@@ -88,6 +90,12 @@ void restoreCheckpoint(const std::string& path, const NemoConfig& config, const 
                   {"h", f.network.spatial_hidden},
                   {"o", f.network.spatial_out},
                   {"s", f.network.siren_hidden},
+                  {"sw", f.network.siren_omega_first},
+                  {"sh", f.network.siren_omega_hidden},
+                  {"tk", f.network.time_grid_bins},
+                  {"tc", f.network.time_grid_features},
+                  {"ff", f.network.fourier_frequencies},
+                  {"gi", toString(f.network.grid_index)},
                   {"d", f.network.dropout},
                   {"l", f.network.layer_norm},
                   {"tm", toString(f.normalization.time_mode)},
@@ -97,10 +105,18 @@ void restoreCheckpoint(const std::string& path, const NemoConfig& config, const 
                   {"t", {f.normalization.t_min, f.normalization.t_max}}};
     };
     same(enc(ck), enc(tmp), "architecture or normalisation");
+    // Named on its own: the data fingerprint would otherwise say "other data".
+    if (ck.normalization.utc_offset_s != config.normalization.utc_offset_s)
+      throw InvalidArgument(
+          path + ": cannot resume: the checkpoint was trained with " +
+          "normalization.utc_offset_s = " + formatNumber(ck.normalization.utc_offset_s) +
+          " and this run has " + formatNumber(config.normalization.utc_offset_s) +
+          "; use the checkpoint's value or start a new run without --resume");
   }
   {
     // An average cannot be rebuilt from the iterates: say so before the generic comparison.
-    const Json& ck_training = extra.at("training");
+    fields.object("training");  // present, and an object
+    const Json& ck_training = extra["training"];
     const bool ck_averaging = ck_training.contains("ema_decay");
     if (ck_averaging != averaging)
       throw InvalidArgument(
@@ -110,9 +126,51 @@ void restoreCheckpoint(const std::string& path, const NemoConfig& config, const 
           (averaging ? " (the checkpoint holds no parameter average to continue)" : "") +
           "; use the checkpoint's value or start a new run without --resume");
   }
-  same(extra.at("training"), train_json, "training options (or thread count)");
-  if (extra.at("data_fingerprint").get<std::uint64_t>() != data_fp)
+  same(extra["training"], train_json, "training options (or thread count)");
+  if (fields.unsignedInteger("data_fingerprint") != data_fp)
     throw InvalidArgument(path + ": cannot resume: the checkpoint was trained on other data");
+  // The counters, before any is trusted: in range, and agreeing with the history they summarise.
+  const int epochs = fields.integer32("epochs_completed", 0, 1000000);
+  if (epochs > opt.epochs)
+    throw InvalidArgument(path + ": cannot resume: the checkpoint holds " + std::to_string(epochs) +
+                          " epochs, this run trains " + std::to_string(opt.epochs) +
+                          "; give at least as many, or train from the first epoch without "
+                          "--resume");
+  const std::int64_t step = fields.integer("step", 0);
+  if (step != static_cast<std::int64_t>(epochs) * steps_per_epoch)
+    fields.fail("step", extra["step"],
+                "must be the checkpoint's " + std::to_string(epochs) + " epochs × " +
+                    std::to_string(steps_per_epoch) + " steps per epoch");
+  const int best_epoch = fields.integer32("best_epoch", 0, epochs);
+  const double best_val =
+      fields.numberOr("best_validation_nll", std::numeric_limits<double>::infinity());
+  const Json& history = fields.array("history");
+  if (history.size() != static_cast<std::size_t>(epochs))
+    fields.fail("history", Json(history.size()),
+                "must hold one record per completed epoch (" + std::to_string(epochs) + ")");
+  std::vector<EpochRecord> records;
+  for (std::size_t k = 0; k < history.size(); ++k) {
+    const HeaderFields e(history[k], path + ": ", "extra.history[" + std::to_string(k) + "]");
+    records.push_back(recordFromJson(e));
+    if (records.back().epoch != static_cast<int>(k) + 1)
+      e.fail("epoch", history[k]["epoch"], "must be " + std::to_string(k + 1));
+  }
+  // The best epoch is the last one marked best, and its NLL the one the run kept.
+  int marked = 0;
+  for (const auto& r : records)
+    if (r.best) marked = r.epoch;
+  if (best_epoch != marked)
+    fields.fail("best_epoch", extra["best_epoch"],
+                "must be the last epoch the history marks best (" + std::to_string(marked) + ")");
+  if (best_epoch > 0) {
+    const EpochRecord& r = records[static_cast<std::size_t>(best_epoch - 1)];
+    if (best_val != r.validation_nll && best_val != r.train_nll)
+      fields.fail("best_validation_nll", extra["best_validation_nll"],
+                  "must be epoch " + std::to_string(best_epoch) + "'s NLL in the history");
+  } else if (std::isfinite(best_val)) {
+    fields.fail("best_validation_nll", extra["best_validation_nll"],
+                "must be null while no epoch is the best");
+  }
   s.params = aligned(ck.array("params", path));
   s.adam_m = aligned(ck.array("adam_m", path));
   s.adam_v = aligned(ck.array("adam_v", path));
@@ -121,13 +179,11 @@ void restoreCheckpoint(const std::string& path, const NemoConfig& config, const 
   if (s.params.size() != P || s.adam_m.size() != P || s.adam_v.size() != P ||
       s.best_params.size() != P || (averaging && s.average.size() != P))
     throw ParseError(path + ": checkpoint arrays have the wrong size");
-  s.step = extra.at("step").get<std::int64_t>();
-  s.epoch_done = extra.at("epochs_completed").get<int>();
-  s.best_val = extra.at("best_validation_nll").is_null()
-                   ? std::numeric_limits<double>::infinity()
-                   : extra.at("best_validation_nll").get<double>();
-  s.best_epoch = extra.at("best_epoch").get<int>();
-  for (const auto& e : extra.at("history")) s.history.push_back(recordFromJson(e));
+  s.step = step;
+  s.epoch_done = epochs;
+  s.best_val = best_val;
+  s.best_epoch = best_epoch;
+  s.history = std::move(records);
 }
 
 void writeCheckpoint(const std::string& path, const NemoConfig& config, const Json& train_json,

@@ -7,6 +7,7 @@
 #include "TrainDetail.hpp"
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Format.hpp"
 
 namespace lhmp::nemo {
 
@@ -118,6 +119,16 @@ TrainData splitAndLoad(const SampleSource& source, const TrainOptions& opt, cons
     result.train_persons = persons.size() - n_val_p;
   } else if (opt.split == SplitMode::kTimeBlocks) {
     n_val = count.n_val_blocks;
+    // Else the training NLL would be reported (and chosen on) as the validation NLL.
+    if (n_val == 0 && n > 0)
+      throw InvalidArgument(
+          "training.split = time_blocks: no sample falls in a validation block (training.block_s "
+          "= " +
+          formatNumber(opt.block_s) +
+          " s, training.block_modulus = " + std::to_string(opt.block_modulus) +
+          ", data from t = " + formatNumber(count.t_lo) + " to " + formatNumber(count.t_hi) +
+          " s); choose a block_s and block_modulus whose "
+          "validation blocks the data reaches");
   } else {
     std::vector<std::uint32_t> order(n);
     for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);

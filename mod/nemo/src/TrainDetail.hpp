@@ -151,9 +151,12 @@ struct TrainState {
 // Restores state from the checkpoint at path; throws ParseError/InvalidArgument naming the file if
 // it is no checkpoint or belongs to another architecture, normalisation, training options
 // (train_json), averaging or data (fingerprint).
+// steps_per_epoch: Adam steps in one epoch of this run (the checkpoint's step must be its epochs'
+// steps). Refuses a checkpoint of another run, one holding more epochs than this run trains, and
+// one whose counters are out of range or disagree with its history (ParseError naming the field).
 void restoreCheckpoint(const std::string& path, const NemoConfig& config, const Json& train_json,
                        std::uint64_t data_fingerprint, bool averaging, std::size_t P,
-                       TrainState& state);
+                       std::int64_t steps_per_epoch, TrainState& state);
 
 // Writes the checkpoint of state to path (atomically).
 void writeCheckpoint(const std::string& path, const NemoConfig& config, const Json& train_json,

@@ -121,7 +121,12 @@ TrainResult trainNetwork(const NemoConfig& config_in, const SampleSource& source
   const std::int64_t average_offset = run.initial_params.empty() ? 0 : 1;
 
   if (run.resume && !run.checkpoint_path.empty() && std::filesystem::exists(run.checkpoint_path)) {
-    restoreCheckpoint(run.checkpoint_path, config, train_json, data_fp, averaging, P, s);
+    const std::size_t samples_per_step =
+        static_cast<std::size_t>(opt.batch_size) * opt.data_parallel_workers;
+    const auto steps_per_epoch =
+        static_cast<std::int64_t>((n_train + samples_per_step - 1) / samples_per_step);
+    restoreCheckpoint(run.checkpoint_path, config, train_json, data_fp, averaging, P,
+                      steps_per_epoch, s);
     msg("resumed from " + run.checkpoint_path + " after epoch " + std::to_string(s.epoch_done));
   }
 
