@@ -43,11 +43,39 @@ std::vector<QueryPoint> toPoints(const Array& points);
 /// A path (str or os.PathLike) or an iterable of them → file names.
 std::vector<std::string> fileList(const py::object& files);
 
-/// An (N, 6) or column dict of samples → VelocitySample rows (t, person_id, x, y, speed, heading).
+/// An (N, 6) or column dict of samples → VelocitySample rows (t, person_id, x, y, speed, heading),
+/// checked as the file readers check theirs: finite values, speed >= 0, heading wrapped to
+/// [0, 2*pi), person ids integral in the int64 range (InvalidArgument naming row and column).
 std::vector<VelocitySample> toSamples(const py::object& samples);
 
 /// The samples as a dict of NumPy columns: t, person_id, x, y, speed, heading.
 py::dict samplesToDict(const std::vector<VelocitySample>& samples);
+
+/// A path argument of a binding (its name) for checkOutputs.
+struct NamedPath {
+  std::string name;
+  std::string path;
+};
+
+/// The path of argument `name` (a str or os.PathLike). Throws InvalidArgument
+/// "NAME = None; needs a file name" for None, TypeError for anything else that is not a path.
+std::string pathArg(const py::object& o, const char* name);
+
+/// Appends to `inputs` the files named by `o` when it is a path or a list of paths (arrays and
+/// dicts name none).
+void addInputPaths(std::vector<NamedPath>& inputs, const char* name, const py::object& o);
+
+/// Appends a map_server YAML path and the image it names (when the YAML can be read).
+void addOccupancyPaths(std::vector<NamedPath>& inputs, const char* name, const std::string& yaml);
+
+/// As the CLI's output options (apps/lhmp/CommonOptions.cpp), before any work: an output that is
+/// '', a folder, or a file in a missing folder is refused, and so is an output that is the same
+/// file as an input ("out = 'X'; is also config: an output must not overwrite the command's
+/// input") or as another output ("two outputs cannot share one file"). Throws InvalidArgument.
+void checkOutputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs);
+
+/// Throws InvalidArgument "threads = N; must be in [0, 1024]" (the CLI's --threads rule).
+void checkThreads(long long threads);
 
 /// A float64 array of the given shape, uninitialised.
 Array makeArray(std::vector<py::ssize_t> shape);

@@ -176,6 +176,14 @@ ForecasterTrainOutcome trainForecaster(
                             dir.string() + "' does not exist");
   }
 
+  {
+    std::vector<NamedPath> inputs, outputs;
+    addInputPaths(inputs, "data", data);
+    if (!py::isinstance<py::dict>(config)) addInputPaths(inputs, "config", config);
+    if (out) outputs.push_back({"out", *out});
+    if (checkpoint) outputs.push_back({"checkpoint", *checkpoint});
+    checkOutputs(outputs, inputs);
+  }
   const std::vector<Trajectory> trajectories = trajectoriesOf(data, data_format, persons);
   ForecasterTrainOutcome o;
   predictor::ForecasterHeader h;

@@ -64,10 +64,20 @@ std::size_t checkPairs(const Array& points, const Array& velocities) {
 // eval-nll's loop (eval::scoreEach, as eval::scoreSamples) reading the rows straight from the
 // arrays and writing −nll (NaN where not found) straight into the result: no copies.
 Array logLikelihood(const MapHandle& h, const Array& points, const Array& velocities, int threads) {
+  checkThreads(threads);
   const std::size_t n = checkPairs(points, velocities);
   Array out({static_cast<py::ssize_t>(n)});
   const double* p = points.data();
   const double* v = velocities.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    // As the readers' speed and heading checks (a negative speed would be scored, not refused).
+    for (int c = 0; c < 2; ++c)
+      if (!std::isfinite(v[2 * i + c]) || (c == 0 && v[2 * i] < 0.0))
+        throw InvalidArgument(
+            "velocities: row " + std::to_string(i) + ", column " + std::to_string(c) +
+            (c ? " (heading)" : " (speed)") + " = " + validate::show(v[2 * i + c]) +
+            (std::isfinite(v[2 * i + c]) ? "; must be >= 0" : "; must be finite"));
+  }
   double* o = out.mutable_data();
   {
     py::gil_scoped_release release;
@@ -139,6 +149,7 @@ Array sample(const MapHandle& h, const Array& points, int n, std::uint64_t seed)
 }
 
 Array intensity(const MapHandle& h, const Array& points, int threads) {
+  checkThreads(threads);
   const auto pts = toPoints(points);
   Array out({static_cast<py::ssize_t>(pts.size())});
   double* o = out.mutable_data();
@@ -172,7 +183,14 @@ io::DataOptions dataOptions(const std::string& format, const std::string& person
   }
   o.block_modulus = block_modulus;
   if (!bounds.is_none()) {
-    const auto b = bounds.cast<std::vector<double>>();
+    std::vector<double> b;
+    try {
+      if (py::isinstance<py::str>(bounds)) throw py::cast_error();
+      b = bounds.cast<std::vector<double>>();
+    } catch (const py::cast_error&) {
+      throw py::type_error("bounds = " + py::repr(bounds).cast<std::string>() +
+                           "; 4 numbers expected: (xmin, xmax, ymin, ymax)");
+    }
     if (b.size() != 4) throw InvalidArgument("bounds takes 4 values: (xmin, xmax, ymin, ymax)");
     o.bounds = Bounds{b[0], b[1], b[2], b[3]};
   }
@@ -257,7 +275,7 @@ void bindMaps(py::module_& m) {
         opt.radius_m = radius;
         validate::check("radius", radius, Rule::positive());
         auto h = std::make_shared<MapHandle>();
-        h->path = py::str(path).cast<std::string>();
+        h->path = pathArg(path, "path");
         h->radius_m = radius;
         const std::string fmt = format.value_or("");
         {
@@ -305,7 +323,9 @@ void bindMaps(py::module_& m) {
   m.def(
       "eval_nll",
       [](const MapHandle& h, const py::object& samples, int threads) {
+        checkThreads(threads);
         const auto s = toSamples(samples);
+        if (s.empty()) throw InvalidArgument("eval-nll: no sample to score");
         std::vector<eval::SampleNll> scores;
         {
           py::gil_scoped_release release;

@@ -1,12 +1,18 @@
 // The extension module lhmp._lhmp behind `import lhmp` (docs/python.md): exception types, the
 // array conversions shared by the bindings, and the module definition.
 
+#include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <string>
+#include <system_error>
 
 #include "Common.hpp"
+#include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/mod/Validate.hpp"
 #include "lhmp/nemo/NemoMap.hpp"
+#include "lhmp/occupancy/OccupancyMap.hpp"
 #include "lhmp/stef/StefMap.hpp"
 
 namespace lhmp::python {
@@ -52,7 +58,94 @@ Array column(const py::dict& d, const char* key, long long& n, bool required) {
   return a;
 }
 
+const char* const kSampleColumns[] = {"t", "person_id", "x", "y", "speed", "heading"};
+
+[[noreturn]] void badValue(std::size_t row, int col, double v, const std::string& rule) {
+  throw InvalidArgument("samples: row " + std::to_string(row) + ", column " + std::to_string(col) +
+                        " (" + kSampleColumns[col] + ") = " + validate::show(v) + "; " + rule);
+}
+
+// One sample row as the readers check theirs (mod/io/src/DataReaders.cpp).
+VelocitySample checkedSample(std::size_t row, double t, std::int64_t pid, double x, double y,
+                             double speed, double heading) {
+  const double v[] = {t, 0.0, x, y, speed, heading};
+  for (int c = 0; c < 6; ++c)
+    if (c != 1 && !std::isfinite(v[c])) badValue(row, c, v[c], "must be finite");
+  if (speed < 0.0) badValue(row, 4, speed, "must be >= 0");
+  return {t, pid, x, y, speed, wrapTo2Pi(heading)};
+}
+
+// A person id given as a float: integral and inside the int64 range.
+std::int64_t personIdOf(std::size_t row, double v) {
+  if (!std::isfinite(v) || v != std::floor(v) || v < -9223372036854775808.0 ||
+      v >= 9223372036854775808.0)
+    badValue(row, 1, v, "must be an integer in the int64 range");
+  return static_cast<std::int64_t>(v);
+}
+
 }  // namespace
+
+std::string pathArg(const py::object& o, const char* name) {
+  if (o.is_none()) throw InvalidArgument(std::string(name) + " = None; needs a file name");
+  if (!py::isinstance<py::str>(o) && !py::hasattr(o, "__fspath__"))
+    throw py::type_error(std::string(name) + " = " + py::repr(o).cast<std::string>() +
+                         "; a path (str or os.PathLike) expected");
+  return py::str(py::module_::import("os").attr("fspath")(o)).cast<std::string>();
+}
+
+void addInputPaths(std::vector<NamedPath>& inputs, const char* name, const py::object& o) {
+  if (o.is_none()) return;
+  if (py::isinstance<py::str>(o) || py::hasattr(o, "__fspath__")) {
+    inputs.push_back({name, py::str(py::module_::import("os").attr("fspath")(o))});
+    return;
+  }
+  if (py::isinstance<py::list>(o) || py::isinstance<py::tuple>(o))
+    for (const auto& e : o)
+      if (py::isinstance<py::str>(e) || py::hasattr(e, "__fspath__"))
+        inputs.push_back({name, py::str(py::module_::import("os").attr("fspath")(e))});
+}
+
+void addOccupancyPaths(std::vector<NamedPath>& inputs, const char* name, const std::string& yaml) {
+  if (yaml.empty()) return;
+  inputs.push_back({name, yaml});
+  try {
+    const auto c = occupancy::loadMapServerYaml(yaml);
+    if (!c.image.empty()) inputs.push_back({std::string(name) + " (its image)", c.image});
+  } catch (const std::exception&) {
+    // An unreadable YAML is refused where it is loaded.
+  }
+}
+
+void checkOutputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto same = [&ec](const std::string& a, const std::string& b) {
+    if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+    return fs::weakly_canonical(fs::absolute(a, ec), ec) ==
+           fs::weakly_canonical(fs::absolute(b, ec), ec);
+  };
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const auto& [name, path] = outputs[i];
+    if (path.empty()) throw InvalidArgument(name + " = ''; needs a file name");
+    if (fs::is_directory(path, ec))
+      throw InvalidArgument(name + " = '" + path + "'; is a directory, not a file");
+    const fs::path dir = fs::path(path).parent_path();
+    if (!dir.empty() && !fs::is_directory(dir, ec))
+      throw InvalidArgument(name + " = '" + path + "'; its directory '" + dir.string() +
+                            (fs::exists(dir, ec) ? "' is not a directory" : "' does not exist"));
+    for (const auto& in : inputs) {
+      if (in.path.empty() || !fs::is_regular_file(in.path, ec) || !same(path, in.path)) continue;
+      throw InvalidArgument(name + " = '" + path + "'; is also " + in.name +
+                            ": an output must not overwrite the command's input");
+    }
+    for (std::size_t j = i + 1; j < outputs.size(); ++j)
+      if (!outputs[j].path.empty() && same(path, outputs[j].path))
+        throw InvalidArgument(name + " = '" + path + "'; is also " + outputs[j].name +
+                              ": two outputs cannot share one file");
+  }
+}
+
+void checkThreads(long long threads) { validate::check("threads", threads, Rule::closed(0, 1024)); }
 
 std::vector<std::string> fileList(const py::object& files) {
   if (py::isinstance<py::str>(files) || py::hasattr(files, "__fspath__"))
@@ -75,17 +168,30 @@ std::vector<VelocitySample> toSamples(const py::object& samples) {
                 h = column(d, "heading", n, true);
     using Ids = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
     Ids pid;
+    Array pid_f;  // person ids given as floats: checked integral before the conversion
+    bool int_ids = false;
     const bool has_pid = d.contains("person_id");
     if (has_pid) {
-      pid = Ids::ensure(d["person_id"]);
-      if (!pid || pid.ndim() != 1 || pid.shape(0) != n)
+      const py::array given = py::array::ensure(d["person_id"]);
+      const char kind = given ? given.dtype().kind() : '?';
+      int_ids = kind == 'i' || kind == 'u' || kind == 'b';
+      if (int_ids)
+        pid = Ids::ensure(given);
+      else
+        pid_f = Array::ensure(d["person_id"]);
+      const py::array& ids = int_ids ? static_cast<const py::array&>(pid) : pid_f;
+      if (!ids || ids.ndim() != 1 || ids.shape(0) != n)
         throw InvalidArgument("samples['person_id']: a 1-D array of " + std::to_string(n) +
                               " integers expected");
     }
     out.resize(static_cast<std::size_t>(n));
-    for (long long i = 0; i < n; ++i)
-      out[i] = {t.data()[i], has_pid ? pid.data()[i] : 0, x.data()[i], y.data()[i], s.data()[i],
-                h.data()[i]};
+    for (long long i = 0; i < n; ++i) {
+      const auto row = static_cast<std::size_t>(i);
+      const std::int64_t id =
+          !has_pid ? 0 : (int_ids ? pid.data()[i] : personIdOf(row, pid_f.data()[i]));
+      out[row] =
+          checkedSample(row, t.data()[i], id, x.data()[i], y.data()[i], s.data()[i], h.data()[i]);
+    }
     return out;
   }
   const Array a = Array::ensure(samples);
@@ -95,7 +201,7 @@ std::vector<VelocitySample> toSamples(const py::object& samples) {
   out.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double* r = p + 6 * i;
-    out[i] = {r[0], static_cast<std::int64_t>(r[1]), r[2], r[3], r[4], r[5]};
+    out[i] = checkedSample(i, r[0], personIdOf(i, r[1]), r[2], r[3], r[4], r[5]);
   }
   return out;
 }

@@ -14,6 +14,7 @@
 #include "lhmp/classical/BuildMap.hpp"
 #include "lhmp/io/DataReaders.hpp"
 #include "lhmp/io/MapIO.hpp"
+#include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Parallel.hpp"
 #include "lhmp/mod/Validate.hpp"
@@ -65,7 +66,16 @@ std::vector<VelocitySample> samplesOf(const py::object& data, const std::string&
 
 // A dict config as YAML text: JSON is YAML, so the project's reader sees it with its own rules.
 std::string dictAsYaml(const py::dict& d) {
-  return py::module_::import("json").attr("dumps")(d).cast<std::string>();
+  // NumPy scalars and arrays as Python numbers and lists; anything else refused naming its type.
+  const py::cpp_function plain([](const py::object& v) -> py::object {
+    if (py::hasattr(v, "dtype") && py::hasattr(v, "tolist")) return v.attr("tolist")();
+    throw py::type_error("config: " + py::repr(v).cast<std::string>() + " (" +
+                         py::str(py::type::of(v).attr("__name__")).cast<std::string>() +
+                         ") is not a number, string, bool, list or dict");
+  });
+  return py::module_::import("json")
+      .attr("dumps")(d, py::arg("default") = plain)
+      .cast<std::string>();
 }
 
 std::vector<TrajectoryPoint> toTrack(const py::object& o, const char* name) {
@@ -74,8 +84,20 @@ std::vector<TrajectoryPoint> toTrack(const py::object& o, const char* name) {
   const std::size_t n = checkRows(a, 5, name, "t, x, y, speed, heading");
   std::vector<TrajectoryPoint> out(n);
   const double* p = a.data();
-  for (std::size_t i = 0; i < n; ++i)
-    out[i] = {p[5 * i], p[5 * i + 1], p[5 * i + 2], p[5 * i + 3], p[5 * i + 4]};
+  static const char* const kCols[] = {"t", "x", "y", "speed", "heading"};
+  const auto bad = [&](std::size_t row, int col, const std::string& rule) {
+    throw InvalidArgument(std::string(name) + ": row " + std::to_string(row) + ", column " +
+                          std::to_string(col) + " (" + kCols[col] +
+                          ") = " + validate::show(p[5 * row + col]) + "; " + rule);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < 5; ++c)
+      if (!std::isfinite(p[5 * i + c])) bad(i, c, "must be finite");
+    if (p[5 * i + 3] < 0.0) bad(i, 3, "must be >= 0");
+    if (i > 0 && !(p[5 * i] > p[5 * (i - 1)]))
+      bad(i, 0, "must be greater than the previous row's t (times increasing)");
+    out[i] = {p[5 * i], p[5 * i + 1], p[5 * i + 2], p[5 * i + 3], wrapTo2Pi(p[5 * i + 4])};
+  }
   return out;
 }
 
@@ -99,14 +121,27 @@ std::vector<Trajectory> trajectoriesOf(const py::object& data, const std::string
     Trajectory t;
     if (py::isinstance<py::dict>(e)) {
       const auto d = e.cast<py::dict>();
-      t.person_id = d.contains("person_id") ? d["person_id"].cast<std::int64_t>() : index;
-      t.points = toTrack(d["points"], "trajectory points");
+      const std::string where = "trajectories[" + std::to_string(index) + "]";
+      t.person_id = index;
+      if (d.contains("person_id")) {
+        try {
+          t.person_id = d["person_id"].cast<std::int64_t>();
+        } catch (const py::cast_error&) {
+          throw py::type_error(where +
+                               "['person_id'] = " + py::repr(d["person_id"]).cast<std::string>() +
+                               "; an integer in the int64 range expected");
+        }
+      }
+      if (!d.contains("points"))
+        throw InvalidArgument(where + ": missing key 'points' (an (M, 5) array)");
+      t.points = toTrack(d["points"], (where + "['points']").c_str());
       if (d.contains("velocities_from_positions"))
         t.velocities_from_positions = d["velocities_from_positions"].cast<bool>();
       if (d.contains("source")) t.source = d["source"].cast<std::uint32_t>();
     } else {
       t.person_id = index;
-      t.points = toTrack(py::reinterpret_borrow<py::object>(e), "trajectory points");
+      t.points = toTrack(py::reinterpret_borrow<py::object>(e),
+                         ("trajectories[" + std::to_string(index) + "]").c_str());
     }
     out.push_back(std::move(t));
     ++index;
@@ -170,6 +205,16 @@ TrainOutcome trainNemo(const py::object& data, const py::object& config,
                        std::optional<std::uint64_t> seed, std::optional<int> threads,
                        const std::optional<std::string>& checkpoint, bool resume,
                        const std::string& data_format) {
+  if (threads) checkThreads(*threads);
+  {
+    std::vector<NamedPath> inputs, outputs;
+    addInputPaths(inputs, "data", data);
+    if (!py::isinstance<py::dict>(config)) addInputPaths(inputs, "config", config);
+    if (out) outputs.push_back({"out", *out});
+    // The checkpoint is read back on resume: an output beside out, never the data or config.
+    if (checkpoint) outputs.push_back({"checkpoint", *checkpoint});
+    checkOutputs(outputs, inputs);
+  }
   const auto samples = samplesOf(data, data_format);
   TrainOutcome o;
   nemo::NemoConfig cfg;
@@ -230,13 +275,33 @@ std::shared_ptr<MapHandle> buildMap(const std::string& type, const py::object& d
                                     const std::optional<std::string>& config, int threads,
                                     const std::string& data_format, double radius) {
   // The same choice of builder as `lhmp build` (lhmp::classical), without its summary files.
+  checkThreads(threads);
+  {
+    std::vector<NamedPath> inputs;
+    addInputPaths(inputs, "data", data);
+    if (config) inputs.push_back({"config", *config});
+    // Missing folders of out are made (as before); a file in the way is refused by name.
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (const auto parent = fs::path(out).parent_path(); !out.empty() && !parent.empty()) {
+      for (fs::path p = parent; !p.empty(); p = p.parent_path()) {
+        if (fs::exists(p, ec) && !fs::is_directory(p, ec))
+          throw InvalidArgument("out = '" + out + "'; '" + p.string() +
+                                "' is a file, not a directory");
+        if (p == p.parent_path()) break;
+      }
+      fs::create_directories(parent, ec);
+      if (ec)
+        throw IoError("out = '" + out + "'; cannot create its directory '" + parent.string() +
+                      "': " + ec.message());
+    }
+    checkOutputs({{"out", out}}, inputs);
+  }
   const classical::BuildSpec spec = classical::chooseBuild(type, config, {"type", "config"});
   const auto samples = samplesOf(data, data_format);
   if (samples.empty()) throw InvalidArgument("build: the data hold no sample");
   {
     py::gil_scoped_release release;
-    if (const auto parent = std::filesystem::path(out).parent_path(); !parent.empty())
-      std::filesystem::create_directories(parent);
     classical::writeBuiltMap(out, spec, classical::buildMap(spec, samples, threads));
   }
   auto h = std::make_shared<MapHandle>();
@@ -471,12 +536,23 @@ py::dict plan(const std::shared_ptr<MapHandle>& map, const py::object& occupancy
               const std::optional<std::string>& png, const py::object& people_data,
               const std::string& data_format, const std::string& people_persons,
               const std::optional<std::string>& predictor_config) {
+  if (png) {
+    std::vector<NamedPath> inputs;
+    if (map && !map->path.empty()) inputs.push_back({"map", map->path});
+    if (py::isinstance<py::str>(occupancy) || py::hasattr(occupancy, "__fspath__"))
+      addOccupancyPaths(inputs, "occupancy", pathArg(occupancy, "occupancy"));
+    if (config) inputs.push_back({"config", *config});
+    if (predictor_config) inputs.push_back({"predictor_config", *predictor_config});
+    addInputPaths(inputs, "people", people_data);
+    checkOutputs({{"png", *png}}, inputs);
+  }
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   planner::PlannerOptions opt =
       config ? planner::loadPlannerOptions(*config) : planner::PlannerOptions{};
   if (w_c) opt.w_c = *w_c;
   if (seed) opt.seed = *seed;
   if (iterations) opt.iterations = *iterations;
+  if (threads) checkThreads(*threads);
   if (threads) opt.threads = *threads;
   opt.validate();
   const auto occ = occupancyOf(occupancy, resolution, origin);

@@ -22,6 +22,18 @@ py::dict view(const std::shared_ptr<MapHandle>& map, const py::object& out,
               const py::object& per_sample, const py::object& predictions, const py::object& data,
               const py::object& plans, const std::string& data_format, const std::string& title) {
   if (!map || !map->map) throw InvalidArgument("view: map is None");
+  const std::string path = pathArg(out, "out");
+  {
+    std::vector<NamedPath> inputs;
+    if (!map->path.empty()) inputs.push_back({"map", map->path});
+    if (!occupancy.is_none())
+      addOccupancyPaths(inputs, "occupancy", pathArg(occupancy, "occupancy"));
+    addInputPaths(inputs, "per_sample", per_sample);
+    addInputPaths(inputs, "predictions", predictions);
+    addInputPaths(inputs, "data", data);
+    addInputPaths(inputs, "plans", plans);
+    checkOutputs({{"out", path}}, inputs);
+  }
   viz::ViewOptions o;
   o.utc_offset_h = utc_offset_h;
   std::optional<occupancy::OccupancyMap> occ;
@@ -38,7 +50,6 @@ py::dict view(const std::shared_ptr<MapHandle>& map, const py::object& out,
   if (o.predictions_csv.empty() && !data.is_none())
     throw InvalidArgument("view: data gives the truth of predictions; give predictions too");
   Dataset truth;
-  const std::string path = py::str(out).cast<std::string>();
   viz::ViewSummary s;
   {
     const auto files = data.is_none() ? std::vector<std::string>() : fileList(data);
