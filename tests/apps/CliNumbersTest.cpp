@@ -197,6 +197,9 @@ TEST(CliNumbers, TheOccupancyImageSganOptionsOnACacheAndAFolderAsConfigAreRefuse
             "; is the image of --occupancy"},
            {"predict --predictor cvm --data " + kTest + " --config " + dir.string() + " --json " +
                 (dir / "p.json").string(),
+            ": is a directory, not a YAML file"},
+           {"train --config " + dir.string() + " --data " + kTrain + " --out " +
+                (dir / "t.nemo").string(),
             ": is a directory, not a YAML file"}}) {
     const auto r = run(args);
     EXPECT_NE(r.status, 0) << args;
