@@ -489,14 +489,7 @@ void run(const CalibrateArgs& a) {
       // 6 modes, the default map times, the Gaussian density, the L1 point head; the training's
       // defaults: mode anchors, window stride 3), on the config's grid.
       predictor::ForecasterHeader h;
-      h.dt_s = cfg.predictor.dt_s;
-      h.observe_points = cfg.evaluation.observe_points;
-      try {
-        h.horizon_steps =
-            predictor::forecasterHorizonSteps(cfg.predictor.dt_s, cfg.predictor.horizon_s);
-      } catch (const InvalidArgument& e) {
-        throw InvalidArgument(cfg.where(e.what()) + e.what());
-      }
+      predictor::forecasterGridFromConfig(cfg, h);
       h.bounds = !a.data.bounds.empty() ? Bounds{a.data.bounds[0], a.data.bounds[1],
                                                  a.data.bounds[2], a.data.bounds[3]}
                                         : predictor::trajectoryExtent(rest, "--data", "--bounds");

@@ -144,11 +144,7 @@ std::string occupancyImage(const std::string& yaml_path) {
 void checkOutputs(const CLI::App& cmd) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  const auto same = [&ec](const std::string& a, const std::string& b) {
-    if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
-    return fs::weakly_canonical(fs::absolute(a, ec), ec) ==
-           fs::weakly_canonical(fs::absolute(b, ec), ec);
-  };
+  const auto same = io::sameFile;
   const auto options = cmd.get_options();
   for (const CLI::Option* out : options) {
     if (!outputOptions().count(out)) continue;

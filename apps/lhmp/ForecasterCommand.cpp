@@ -117,14 +117,7 @@ void run(const TrainForecasterArgs& a) {
   // The grid, window and horizon: from the predict config, or derived from the data.
   if (!a.config_path.empty()) {
     const auto cfg = predictor::loadPredictConfig(a.config_path);
-    h.dt_s = cfg.predictor.dt_s;
-    h.observe_points = cfg.evaluation.observe_points;
-    try {
-      h.horizon_steps =
-          predictor::forecasterHorizonSteps(cfg.predictor.dt_s, cfg.predictor.horizon_s);
-    } catch (const InvalidArgument& e) {
-      throw InvalidArgument(cfg.where(e.what()) + e.what());
-    }
+    predictor::forecasterGridFromConfig(cfg, h);
   } else {
     // The protocol `lhmp predict` derives without a config (predictor::deriveProtocol), so that
     // the no-config model and the no-config predict agree.

@@ -7,6 +7,7 @@
 #include <pybind11/stl.h>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,11 @@ void addOccupancyPaths(std::vector<NamedPath>& inputs, const char* name, const s
 /// file as an input ("out = 'X'; is also config: an output must not overwrite the command's
 /// input") or as another output ("two outputs cannot share one file"). Throws InvalidArgument.
 void checkOutputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs);
+/// checkOutputs for a training: `out` and `checkpoint` (read back on resume: an output beside out,
+/// never the data or the config) against the data files and a config file (not a dict).
+void checkTrainingOutputs(const py::object& data, const py::object& config,
+                          const std::optional<std::string>& out,
+                          const std::optional<std::string>& checkpoint);
 
 /// Throws InvalidArgument "threads = N; must be in [0, 1024]" (the CLI's --threads rule).
 void checkThreads(long long threads);

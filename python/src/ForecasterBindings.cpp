@@ -4,7 +4,6 @@
 // CLI's, with the Python argument names. Training releases the GIL.
 
 #include <array>
-#include <filesystem>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -162,28 +161,7 @@ ForecasterTrainOutcome trainForecaster(
   validate::check("radius", radius, Rule::positive());
   if (resume && !out && !checkpoint)
     throw InvalidArgument("resume: needs checkpoint= (or out=, whose OUT.ckpt it reads)");
-  // As the CLI's output options: refused before the training, not after it.
-  for (const auto& [name, path] : {std::pair{"out", out}, std::pair{"checkpoint", checkpoint}}) {
-    if (!path) continue;
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    const fs::path dir = fs::path(*path).parent_path();
-    if (path->empty()) throw InvalidArgument(std::string(name) + " = ''; needs a file name");
-    if (fs::is_directory(*path, ec))
-      throw InvalidArgument(std::string(name) + " = '" + *path + "'; is a directory, not a file");
-    if (!dir.empty() && !fs::is_directory(dir, ec))
-      throw InvalidArgument(std::string(name) + " = '" + *path + "'; its directory '" +
-                            dir.string() + "' does not exist");
-  }
-
-  {
-    std::vector<NamedPath> inputs, outputs;
-    addInputPaths(inputs, "data", data);
-    if (!py::isinstance<py::dict>(config)) addInputPaths(inputs, "config", config);
-    if (out) outputs.push_back({"out", *out});
-    if (checkpoint) outputs.push_back({"checkpoint", *checkpoint});
-    checkOutputs(outputs, inputs);
-  }
+  checkTrainingOutputs(data, config, out, checkpoint);  // before the training, not after it
   const std::vector<Trajectory> trajectories = trajectoriesOf(data, data_format, persons);
   ForecasterTrainOutcome o;
   predictor::ForecasterHeader h;
@@ -193,14 +171,7 @@ ForecasterTrainOutcome trainForecaster(
   if (position) h.position = *position;
   if (!config.is_none()) {
     const auto cfg = predictConfigOf(config);
-    h.dt_s = cfg.predictor.dt_s;
-    h.observe_points = cfg.evaluation.observe_points;
-    try {
-      h.horizon_steps =
-          predictor::forecasterHorizonSteps(cfg.predictor.dt_s, cfg.predictor.horizon_s);
-    } catch (const InvalidArgument& e) {
-      throw InvalidArgument(cfg.where(e.what()) + e.what());
-    }
+    predictor::forecasterGridFromConfig(cfg, h);
   } else {
     const double med = predictor::deriveForecasterGrid(trajectories, h, "data");
     o.derived.push_back("dt_s = " + formatNumber(h.dt_s) + " (median step " + formatNumber(med) +

@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "Common.hpp"
+#include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Validate.hpp"
@@ -119,11 +120,7 @@ void addOccupancyPaths(std::vector<NamedPath>& inputs, const char* name, const s
 void checkOutputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  const auto same = [&ec](const std::string& a, const std::string& b) {
-    if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
-    return fs::weakly_canonical(fs::absolute(a, ec), ec) ==
-           fs::weakly_canonical(fs::absolute(b, ec), ec);
-  };
+  const auto same = io::sameFile;
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const auto& [name, path] = outputs[i];
     if (path.empty()) throw InvalidArgument(name + " = ''; needs a file name");
@@ -143,6 +140,17 @@ void checkOutputs(const std::vector<NamedPath>& outputs, const std::vector<Named
         throw InvalidArgument(name + " = '" + path + "'; is also " + outputs[j].name +
                               ": two outputs cannot share one file");
   }
+}
+
+void checkTrainingOutputs(const py::object& data, const py::object& config,
+                          const std::optional<std::string>& out,
+                          const std::optional<std::string>& checkpoint) {
+  std::vector<NamedPath> inputs, outputs;
+  addInputPaths(inputs, "data", data);
+  if (!py::isinstance<py::dict>(config)) addInputPaths(inputs, "config", config);
+  if (out) outputs.push_back({"out", *out});
+  if (checkpoint) outputs.push_back({"checkpoint", *checkpoint});
+  checkOutputs(outputs, inputs);
 }
 
 void checkThreads(long long threads) { validate::check("threads", threads, Rule::closed(0, 1024)); }

@@ -206,15 +206,7 @@ TrainOutcome trainNemo(const py::object& data, const py::object& config,
                        const std::optional<std::string>& checkpoint, bool resume,
                        const std::string& data_format) {
   if (threads) checkThreads(*threads);
-  {
-    std::vector<NamedPath> inputs, outputs;
-    addInputPaths(inputs, "data", data);
-    if (!py::isinstance<py::dict>(config)) addInputPaths(inputs, "config", config);
-    if (out) outputs.push_back({"out", *out});
-    // The checkpoint is read back on resume: an output beside out, never the data or config.
-    if (checkpoint) outputs.push_back({"checkpoint", *checkpoint});
-    checkOutputs(outputs, inputs);
-  }
+  checkTrainingOutputs(data, config, out, checkpoint);
   const auto samples = samplesOf(data, data_format);
   TrainOutcome o;
   nemo::NemoConfig cfg;

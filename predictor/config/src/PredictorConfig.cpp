@@ -435,6 +435,17 @@ DerivedProtocol deriveProtocol(const std::vector<Trajectory>& trajectories) {
   return d;
 }
 
+void forecasterGridFromConfig(const PredictConfig& config, ForecasterHeader& header) {
+  header.dt_s = config.predictor.dt_s;
+  header.observe_points = config.evaluation.observe_points;
+  try {
+    header.horizon_steps =
+        forecasterHorizonSteps(config.predictor.dt_s, config.predictor.horizon_s);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(config.where(e.what()) + e.what());
+  }
+}
+
 double deriveForecasterGrid(const std::vector<Trajectory>& trajectories, ForecasterHeader& h,
                             const std::string& key, const std::string& suffix) {
   const bool any_step = std::any_of(trajectories.begin(), trajectories.end(),

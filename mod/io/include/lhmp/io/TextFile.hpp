@@ -70,4 +70,9 @@ void writeFileAtomically(const std::string& path, const std::string& content);
 /// "file:line: " prefix for messages.
 std::string where(const std::string& path, std::size_t line);
 
+/// Whether two paths name one file: by identity (std::filesystem::equivalent) where both exist,
+/// else by their normalised absolute paths (an output not written yet). For the commands' and the
+/// Python functions' check that an output never overwrites an input.
+bool sameFile(const std::string& a, const std::string& b);
+
 }  // namespace lhmp::io

@@ -115,6 +115,11 @@ DerivedProtocol deriveProtocol(const std::vector<Trajectory>& trajectories);
 /// throws InvalidArgument "KEY: no trajectory with two points SUFFIX" when none has two.
 double deriveForecasterGrid(const std::vector<Trajectory>& trajectories, ForecasterHeader& header,
                             const std::string& key, const std::string& suffix = "");
+/// The forecaster's grid, window and horizon from a config (train-forecaster --config, calibrate,
+/// Python's train_forecaster): header.dt_s, observe_points and horizon_steps; throws
+/// InvalidArgument naming the config's file and line when predictor.horizon_s is not a whole
+/// number of predictor.dt_s (forecasterHorizonSteps).
+void forecasterGridFromConfig(const PredictConfig& config, ForecasterHeader& header);
 
 /// Parses YAML text; `source` names the file in messages. Throws ParseError on malformed YAML, an
 /// unknown key (listing the known ones) or a value of the wrong type, InvalidArgument on a value
