@@ -98,6 +98,27 @@ void roundComponents(std::vector<MixtureComponent>& comps, int decimals) {
   }
 }
 
+// The extent of the samples' finite positions (n of them; n = 0: none, x0 > x1).
+struct SampleExtent {
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  std::size_t n = 0;
+};
+SampleExtent sampleExtent(const std::vector<VelocitySample>& samples,
+                          const std::vector<std::size_t>* subset) {
+  SampleExtent e;
+  const std::size_t m = subset ? subset->size() : samples.size();
+  for (std::size_t q = 0; q < m; ++q) {
+    const auto& s = samples[subset ? (*subset)[q] : q];
+    if (!std::isfinite(s.x_m) || !std::isfinite(s.y_m)) continue;
+    e.x0 = std::min(e.x0, s.x_m);
+    e.x1 = std::max(e.x1, s.x_m);
+    e.y0 = std::min(e.y0, s.y_m);
+    e.y1 = std::max(e.y1, s.y_m);
+    ++e.n;
+  }
+  return e;
+}
+
 // Limits of the grid a build may gather onto, checked before any location is allocated: the
 // grid over the data's extent widened by the radius (the same 5e7 as export's and render's grids)
 // and the grid locations all samples visit together (each sample reaches the (2r/step + 1)^2
@@ -107,18 +128,9 @@ constexpr double kMaxSampleVisits = 5e8;
 
 void requireGridFits(const std::vector<VelocitySample>& samples,
                      const std::vector<std::size_t>* subset, double step, double radius) {
-  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
-  std::size_t n = 0;
-  const std::size_t m = subset ? subset->size() : samples.size();
-  for (std::size_t q = 0; q < m; ++q) {
-    const auto& s = samples[subset ? (*subset)[q] : q];
-    if (!std::isfinite(s.x_m) || !std::isfinite(s.y_m)) continue;
-    x0 = std::min(x0, s.x_m);
-    x1 = std::max(x1, s.x_m);
-    y0 = std::min(y0, s.y_m);
-    y1 = std::max(y1, s.y_m);
-    ++n;
-  }
+  const SampleExtent e = sampleExtent(samples, subset);
+  const double x0 = e.x0, x1 = e.x1, y0 = e.y0, y1 = e.y1;
+  const std::size_t n = e.n;
   if (n == 0) return;
   // In double: a tiny step over a wide extent must not overflow an integer.
   const double nx = std::floor((x1 - x0 + 2 * radius) / step) + 1;
@@ -230,16 +242,8 @@ void OnlineCliffOptions::validate() const {
 
 void GridBounds::cover(const std::vector<VelocitySample>& samples,
                        const std::vector<std::size_t>* subset, double step) {
-  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
-  const std::size_t n = subset ? subset->size() : samples.size();
-  for (std::size_t q = 0; q < n; ++q) {
-    const auto& s = samples[subset ? (*subset)[q] : q];
-    if (!std::isfinite(s.x_m) || !std::isfinite(s.y_m)) continue;
-    x0 = std::min(x0, s.x_m);
-    x1 = std::max(x1, s.x_m);
-    y0 = std::min(y0, s.y_m);
-    y1 = std::max(y1, s.y_m);
-  }
+  const SampleExtent e = sampleExtent(samples, subset);
+  const double x0 = e.x0, x1 = e.x1, y0 = e.y0, y1 = e.y1;
   if (!(x0 <= x1)) return;
   auto lo = [step](double v) { return static_cast<long long>(std::floor(v / step)); };
   auto hi = [step](double v) { return static_cast<long long>(std::ceil(v / step)); };
