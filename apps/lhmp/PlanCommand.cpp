@@ -402,6 +402,15 @@ void runPlan(const PlanArgs& a) {
   const planner::FlowPlanner& fp = *fp_owned;
   if (mod && (!a.png_path.empty() || (!a.pairs_path.empty() && !a.no_png)))
     checkArrowSpacing(a, occ);
+  if (!a.png_path.empty() || (!a.pairs_path.empty() && !a.no_png)) {
+    try {  // before planning, not after it (the picture's size is known from the map alone)
+      viz::checkPlanFigureScale(occ, a.png_px_per_m);
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(
+          validate::message("--png-px-per-m", formatNumber(a.png_px_per_m),
+                            std::string("too large for ") + occ.source() + " (" + e.what() + ")"));
+    }
+  }
   std::string effective =
       planner::toYaml(opt) + "# map: " + a.map.path + "\n# occupancy: " + a.occupancy_path + "\n";
   std::optional<PeopleSource> people_src;

@@ -240,11 +240,12 @@ void addPredictCommand(CLI::App& app) {
   outputFile(cmd->add_option(
       "--csv", args->csv_path,
       "Every rollout point: person_id, trajectory_index, rollout, step, t_s, x_m, y_m, "
-      "log_density, most_likely (at the last horizon)"));
+      "log_density, executed_log_density, most_likely (at the last horizon)"));
   outputFile(cmd->add_option(
       "--per-trajectory", args->per_trajectory_path,
       "Per trajectory and horizon: person_id, trajectory_index, horizon_s, covered, "
-      "ade, fde, ade_min_k, fde_min_k, most_likely (for paired comparisons)"));
+      "ade, fde, ade_min_k, fde_min_k, most_likely, kde_nll, kde_degenerate, kde_in_50, "
+      "kde_in_90 (for paired comparisons)"));
   outputFile(cmd->add_option(
       "--png", args->png_path,
       "Picture of observed, true and predicted trajectories (on --occupancy if given)"));

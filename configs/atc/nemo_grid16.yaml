@@ -1,4 +1,5 @@
-# Appendix ablation: a 16×16 feature grid; otherwise configs/atc/nemo.yaml.
+# Appendix ablation: a 16×16 feature grid; otherwise configs/atc/nemo.yaml
+# (its person split) without its weight decay and parameter averaging: the published training.
 network:
   grid_height: 16
   grid_width: 16

@@ -1,4 +1,5 @@
-# Appendix ablation: J = 4 mixture components; otherwise configs/atc/nemo.yaml.
+# Appendix ablation: J = 4 mixture components; otherwise configs/atc/nemo.yaml
+# (its person split) without its weight decay and parameter averaging: the published training.
 network:
   grid_height: 64
   grid_width: 64

@@ -1,5 +1,6 @@
 # Ablation (docs/nemo.md): the published model with the timegrid temporal encoding instead of SIREN + FiLM
-# (time features concatenated with [x̂, ŷ, τ, f_s], MLP 128 → 64 → 6J). Otherwise configs/atc/nemo.yaml.
+# (time features concatenated with [x̂, ŷ, τ, f_s], MLP 128 → 64 → 6J). Otherwise configs/atc/nemo.yaml
+# (its person split) without its weight decay and parameter averaging: the published training.
 network:
   grid_height: 64
   grid_width: 64

@@ -1,7 +1,8 @@
 # The published NeMo main model on ATC (docs/nemo.md): 64×64×32 grid, SIREN time branch with FiLM,
 # J = 3, time of day (UTC seconds, as the official code), bounds x [−60, 80], y [−40, 20] m.
-# The demo's NeMo: the published ATC model (configs/atc/nemo.yaml), trained for 30 epochs on the
-# shipped 20:00 hour (data/atc/atc-1024-20_train.csv.gz, 10 833 samples). Used by scripts/demo.
+# The demo's NeMo: the published ATC model (configs/atc/nemo.yaml without its weight decay and
+# parameter averaging: the published training), trained for 30 epochs on the shipped 20:00 hour
+# (data/atc/atc-1024-20_train.csv.gz, 10 833 samples). Used by scripts/demo.
 network:
   grid_height: 64
   grid_width: 64

@@ -282,9 +282,11 @@ py::dict headerDict(const predictor::ForecasterHeader& h) {
 
 namespace {
 
+// in_ensemble: a member that reads no map ignores the given map (the ensemble refuses it only when
+// no member reads it, as lhmp predict does).
 std::unique_ptr<predictor::ForecasterPredictor> makeOneForecaster(
     const py::object& forecaster, const std::shared_ptr<MapHandle>& map,
-    predictor::PredictConfig& cfg, bool& reads_map) {
+    predictor::PredictConfig& cfg, bool& reads_map, bool in_ensemble = false) {
   std::shared_ptr<ForecasterHandle> f;
   if (py::isinstance<ForecasterHandle>(forecaster))
     f = forecaster.cast<std::shared_ptr<ForecasterHandle>>();
@@ -302,7 +304,7 @@ std::unique_ptr<predictor::ForecasterPredictor> makeOneForecaster(
     throw InvalidArgument(cfg.where(e.what()) + e.what());
   }
   const bool needs_map = h.mixture() && !h.map_zero;
-  if (!needs_map && map)
+  if (!needs_map && map && !in_ensemble)
     throw InvalidArgument("map: the forecaster " + name + " reads no map (" +
                           (h.mixture() ? "map inputs set to zero" : "the map-free MLP") +
                           "); give map=None");
@@ -368,9 +370,11 @@ std::unique_ptr<predictor::Predictor> makeForecaster(const py::object& forecaste
     cfg = given;
     bool one_reads = false;
     members.emplace_back(
-        makeOneForecaster(py::reinterpret_borrow<py::object>(item), map, cfg, one_reads));
+        makeOneForecaster(py::reinterpret_borrow<py::object>(item), map, cfg, one_reads, true));
     any_map = any_map || one_reads;
   }
+  if (map && !any_map)
+    throw InvalidArgument("map: no forecaster of the ensemble reads a map; give map=None");
   reads_map = any_map;
   return std::make_unique<predictor::ForecasterEnsemble>(std::move(members));
 }

@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "Common.hpp"
+#include "lhmp/io/DataReaders.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Angles.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -72,6 +73,9 @@ VelocitySample checkedSample(std::size_t row, double t, std::int64_t pid, double
   const double v[] = {t, 0.0, x, y, speed, heading};
   for (int c = 0; c < 6; ++c)
     if (c != 1 && !std::isfinite(v[c])) badValue(row, c, v[c], "must be finite");
+  for (int c = 2; c < 4; ++c)
+    if (!(std::abs(v[c]) <= io::kMaxCoordinateM))
+      badValue(row, c, v[c], "must be within ±1e9 m (positions in metres)");
   if (speed < 0.0) badValue(row, 4, speed, "must be >= 0");
   return {t, pid, x, y, speed, wrapTo2Pi(heading)};
 }

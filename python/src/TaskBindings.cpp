@@ -93,6 +93,9 @@ std::vector<TrajectoryPoint> toTrack(const py::object& o, const char* name) {
   for (std::size_t i = 0; i < n; ++i) {
     for (int c = 0; c < 5; ++c)
       if (!std::isfinite(p[5 * i + c])) bad(i, c, "must be finite");
+    for (int c = 1; c < 3; ++c)
+      if (!(std::abs(p[5 * i + c]) <= io::kMaxCoordinateM))
+        bad(i, c, "must be within ±1e9 m (positions in metres)");
     if (p[5 * i + 3] < 0.0) bad(i, 3, "must be >= 0");
     if (i > 0 && !(p[5 * i] > p[5 * (i - 1)]))
       bad(i, 0, "must be greater than the previous row's t (times increasing)");

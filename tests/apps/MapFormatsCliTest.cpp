@@ -59,8 +59,8 @@ TEST(FormatsByContent, BuildOutputsUnderMisleadingNamesReadBack) {
       // A STeF file named like a manifest.
       {"stef", "configs/atc/stef.yaml", "stef.yaml", "stef", "lhmp-stef 1"},
       // One static CLiFF-map (lhmp-discrete) named like the published CSV and XML formats.
-      {"cliff", "configs/ethucy/cliff.yaml", "static.csv", "discrete", "# lhmp-discrete-map 1"},
-      {"cliff", "configs/ethucy/cliff.yaml", "static.xml", "discrete", "# lhmp-discrete-map 1"},
+      {"cliff", "configs/ethucy/cliff.yaml", "static.csv", "discrete", "# lhmp-discrete-map 2"},
+      {"cliff", "configs/ethucy/cliff.yaml", "static.xml", "discrete", "# lhmp-discrete-map 2"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.out);
@@ -195,7 +195,7 @@ TEST(ConvertCli, NamesWhatTheTargetCannotHoldAndCountsTheLocationsWritten) {
   ASSERT_EQ(r.status, 0) << r.output;
   std::ifstream in(d / "m.lhmp");
   std::string line;
-  for (int i = 0; i < 4; ++i) std::getline(in, line);
+  for (int i = 0; i < 5; ++i) std::getline(in, line);  // the version and the three comment lines
   EXPECT_EQ(line, "L,-41,-3,0.1545530492898914,nan,1");
 }
 

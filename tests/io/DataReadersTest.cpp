@@ -77,6 +77,36 @@ TEST(AtcReader, MalformedInputNamesFileLineAndField) {
   EXPECT_THAT(errorOf("does_not_exist.csv"), HasSubstr("does_not_exist.csv: cannot open"));
 }
 
+TEST(Readers, PositionsBeyondABillionMetresAreRefusedInEveryFormat) {
+  // 1e300 m passed before: squared distances overflowed and a horizon's mean ADE became NaN. The
+  // limit itself (1e9) and recordings in millimetres (ATC's raw files) still read.
+  const std::string dir = ::testing::TempDir();
+  const auto errorIn = [&](const std::string& name, const std::string& text, DataFormat fmt) {
+    std::ofstream(dir + name) << text;
+    DataOptions o;
+    o.format = fmt;
+    try {
+      loadDataset({dir + name}, o);
+    } catch (const ParseError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(errorIn("far.atc.csv", "1,1,0,0,1,0\n2,1,1e300,0,1,0\n", DataFormat::kAtc),
+              HasSubstr("far.atc.csv:2: field 3 (x): 1e+300 is beyond ±1e9 m"));
+  EXPECT_THAT(errorIn("far_y.atc.csv", "1,1,0,-2e9,1,0\n", DataFormat::kAtc),
+              HasSubstr("far_y.atc.csv:1: field 4 (y): -2e+09 is beyond ±1e9 m"));
+  EXPECT_THAT(errorIn("far.txt", "0\t1\t0\t0\n10\t1\t0\t1e10\n", DataFormat::kSgan),
+              HasSubstr("far.txt:2: field 4 (y): 1e+10 is beyond ±1e9 m"));
+  EXPECT_THAT(errorIn("far.csv", "t,person_id,x,y\n0,1,0,0\n1,1,-1e300,0\n", DataFormat::kCsv),
+              HasSubstr("far.csv:3: field 3 (x): -1e+300 is beyond ±1e9 m"));
+  EXPECT_THAT(
+      errorIn("far_v.csv", "t,person_id,x,y,speed,heading\n0,1,0,5e9,1,0\n", DataFormat::kCsv),
+      HasSubstr("far_v.csv:2: field 4 (y): 5e+09 is beyond ±1e9 m"));
+  EXPECT_EQ(errorIn("edge.atc.csv", "1,1,1e9,-1e9,1,0\n2,1,-33661,-2918,1,0\n", DataFormat::kAtc),
+            "no error");
+}
+
 TEST(SganReader, FiniteDifferenceVelocities) {
   const auto d = load("sgan_small.txt", DataFormat::kSgan);
   // Ped 3 has a single point: dropped. Rows come in file order.

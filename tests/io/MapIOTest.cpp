@@ -267,6 +267,32 @@ TEST(MapFormats, MalformedFilesNameFileAndLine) {
   EXPECT_THAT(err(ours, "lhmp-discrete"), HasSubstr("truncated"));
   { std::ofstream(ours) << "# lhmp-discrete-map 7\n"; }
   EXPECT_THAT(err(ours, "lhmp-discrete"), HasSubstr("unsupported lhmp-discrete-map version"));
+  // Version 2 ends with E,<locations>,<components>: a file cut at a location boundary (which
+  // version 1 read as a smaller map), an edited count or a record after the end are refused.
+  const auto locations = readCliffMatlabCsv(data("cliff_matlab_small.csv"));
+  writeLhmpDiscrete(ours, locations);
+  const std::string whole = readWholeFile(ours);
+  ASSERT_EQ(whole.rfind("# lhmp-discrete-map 2\n", 0), 0u);
+  ASSERT_EQ(readLhmpDiscrete(ours).size(), locations.size());
+  const std::size_t last_l = whole.rfind("\nL,") + 1;
+  { std::ofstream(ours) << whole.substr(0, last_l); }
+  EXPECT_THAT(err(ours, "lhmp-discrete"),
+              HasSubstr("file ends without its end line 'E,<locations>,<components>' after " +
+                        std::to_string(locations.size() - 1) + " location(s) (truncated?)"));
+  std::string edited = whole;
+  const std::size_t e = edited.rfind("\nE,") + 1;
+  edited.replace(e, std::string::npos, "E,3,3\n");
+  { std::ofstream(ours) << edited; }
+  EXPECT_THAT(err(ours, "lhmp-discrete"), HasSubstr("the end line counts 3 location(s)"));
+  { std::ofstream(ours) << whole << "L,0,0,0.5,1,0\n"; }
+  EXPECT_THAT(err(ours, "lhmp-discrete"), HasSubstr("a record after the end record of line"));
+  // Version 1 (no end record) is still read, with what it holds.
+  std::string v1 = whole.substr(0, whole.rfind("\nE,") + 1);
+  v1.replace(0, std::string("# lhmp-discrete-map 2").size(), "# lhmp-discrete-map 1");
+  { std::ofstream(ours) << v1; }
+  EXPECT_EQ(readLhmpDiscrete(ours).size(), locations.size());
+  { std::ofstream(ours) << v1 << "E,1,1\n"; }
+  EXPECT_THAT(err(ours, "lhmp-discrete"), HasSubstr("expected 'L' or 'C', found 'E'"));
   fs::remove_all(dir);
 }
 

@@ -203,6 +203,17 @@ TEST(NemoModelFile, EditedHeaderFieldsAreRefusedNamingTheField) {
         h["extra"] = extra;
       },
       "'extra.coverage.nx' = 8589934");
+  // nx and nt swapped: the same number of counts, another grid (read before 2026-12-25).
+  expectEdit(
+      [](Json& h) {
+        Json extra = h["extra"];
+        std::swap(extra["coverage"]["nx"], extra["coverage"]["nt"]);
+        h["extra"] = extra;
+      },
+      "coverage: a grid of nx × ny × nt = 24 × " + std::to_string(m.network.grid_height) + " × " +
+          std::to_string(m.network.grid_width) + "; must be the feature grid's " +
+          std::to_string(m.network.grid_width) + " × " + std::to_string(m.network.grid_height) +
+          " cells × 24 time bin(s)");
   // The unedited file (the helper round trip) still loads.
   writeBytes(p, good);
   testing::editNemoHeader(p, [](Json&) {});

@@ -634,6 +634,11 @@ TEST(NemoUpdateConfig, KeysRulesAndMessages) {
   EXPECT_NE(message("update:\n  learning_rate: -1\n").find("u.yaml:2: update.learning_rate = -1"),
             std::string::npos)
       << message("update:\n  learning_rate: -1\n");
+  // As training.learning_rate: at most 1 (1e30 ran the update and then refused it as diverged).
+  EXPECT_NE(message("update:\n  learning_rate: 1e30\n")
+                .find("update.learning_rate = 1e+30; must be in (0, 1]"),
+            std::string::npos)
+      << message("update:\n  learning_rate: 1e30\n");
   EXPECT_NE(message("update:\n  replay: 5\n").find("unknown key"), std::string::npos);
   EXPECT_NE(message("update:\n  linear_time: stretch\n").find("must be one of refuse, clamp"),
             std::string::npos)

@@ -207,6 +207,14 @@ TEST(PlanCli, BadPairsOutDirFlagsAndMapsAreRefusedBeforePlanning) {
           "--png-arrow-spacing = 1e-06; must be >= 0.0142 on this map (at most 1e6 flow arrows "
           "over " +
               (d / "corridor.yaml").string() + ", 20 × 10 m; this spacing would draw 2e+14)");
+  // A picture scale too large for the canvas limit is refused before planning (after it before:
+  // the plan ran, the JSON was written, then the PNG was refused).
+  refused(single + " --png " + (d / "x.png").string() + " --png-px-per-m 1e4",
+          "--png-px-per-m = 10000; too large for " + (d / "corridor.yaml").string() +
+              " (viz: canvas of ");
+  EXPECT_FALSE(fs::exists(d / "x.json"));
+  refused("--pairs " + pairs + " --out-dir " + out + " --png-px-per-m 1e4",
+          "--png-px-per-m = 10000; too large for ");
   // A grid the map makes too fine names the config (std::bad_alloc before).
   std::ofstream(d / "fine.yaml") << "state_space: r2\nguide_cell_m: 1e-6\n";
   const auto fine =

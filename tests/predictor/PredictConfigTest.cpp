@@ -56,11 +56,21 @@ TEST(PredictConfig, ShippedConfigsLoadAndValidate) {
   for (const char* name :
        {"configs/atc/lhmp.yaml", "configs/atc/lhmp_published.yaml",
         "configs/atc/lhmp_published_code.yaml", "configs/atc/lhmp_cvm_noisy.yaml",
-        "configs/ethucy/lhmp.yaml", "configs/atc/lhmp_cvm_noisy_cvmnoise.yaml"}) {
+        "configs/ethucy/lhmp.yaml", "configs/atc/lhmp_cvm_noisy_cvmnoise.yaml",
+        "configs/atc/forecaster.yaml", "configs/atc/forecaster_peer.yaml"}) {
     SCOPED_TRACE(name);
     const auto cfg = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/" + name);
     EXPECT_NO_THROW(cfg.validate());
   }
+  // The two forecaster protocols differ in the window rule alone (configs/README.md).
+  auto product = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/forecaster.yaml");
+  const auto peer =
+      loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/forecaster_peer.yaml");
+  EXPECT_EQ(product.evaluation.window_rule, WindowRule::kProduct);
+  EXPECT_EQ(peer.evaluation.window_rule, WindowRule::kPeer);
+  product.evaluation.window_rule = peer.evaluation.window_rule;
+  product.key_lines = peer.key_lines;
+  EXPECT_EQ(toYaml(product), toYaml(peer));
   const auto atc = loadPredictConfig(std::string(LHMP_SOURCE_DIR) + "/configs/atc/lhmp.yaml");
   EXPECT_EQ(atc.evaluation.observe_points, 4);
   // The settings tuned on validation persons (docs/results/predictor.md).

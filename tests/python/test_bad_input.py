@@ -158,6 +158,8 @@ def test_threads_outside_the_cli_rule_are_refused(threads, tmp_path):
     (4, 1, np.nan, r"row 4, column 1 \(person_id\) = nan; must be an integer in the int64 range"),
     (4, 1, 1e30, r"row 4, column 1 \(person_id\) = 1e\+30; must be an integer"),
     (4, 1, 1.5, r"row 4, column 1 \(person_id\) = 1.5; must be an integer"),
+    (1, 2, 1e300, r"row 1, column 2 \(x\) = 1e\+300; must be within ±1e9 m"),
+    (6, 3, -2e9, r"row 6, column 3 \(y\) = -2e\+09; must be within ±1e9 m"),
 ])
 def test_sample_arrays_are_checked_as_the_readers_check_files(row, col, value, rule, tmp_path):
     a = samples()
@@ -208,6 +210,7 @@ def track(n=20):
     (5, 0, np.nan, r"row 5, column 0 \(t\) = nan; must be finite"),
     (3, 2, np.nan, r"row 3, column 2 \(y\) = nan; must be finite"),
     (2, 3, -1.0, r"row 2, column 3 \(speed\) = -1; must be >= 0"),
+    (4, 1, 1e300, r"row 4, column 1 \(x\) = 1e\+300; must be within ±1e9 m"),
 ])
 def test_trajectory_points_are_checked(row, col, value, rule):
     tr = track()

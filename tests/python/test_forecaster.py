@@ -285,6 +285,23 @@ def test_a_list_is_the_ensemble_of_the_cli(models, cli):
     with pytest.raises(lhmp.InvalidArgument, match=r"^forecaster: a list needs at least 2"):
         lhmp.eval_predictor(models["cliff"], str(ATC_TEST), config=str(FORECASTER_CONFIG),
                             forecaster=[str(a)])
+    # A map model beside its zero-map retraining: the map serves the member that reads it (the
+    # CLI's rule; Python refused this ensemble until 2026-12-25), and the scores are the CLI's.
+    zero = d / "py_mix_zero.lhmpf"
+    lhmp.train_forecaster(str(ATC_TRAIN), zero_map_inputs=True, out=str(zero), **PY_SETTINGS)
+    summary, _ = _cli_predict(cli, d, "cli_ens_mixed", "--forecaster", a, "--forecaster", zero,
+                              "--map", ATC_CLIFF)
+    mixed = lhmp.eval_predictor(models["cliff"], str(ATC_TEST), config=str(FORECASTER_CONFIG),
+                                forecaster=[str(a), str(zero)], threads=2, seed=42)
+    assert mixed["horizons"] == summary["horizons"]
+    # No member reads a map: the map is refused, as by the CLI.
+    with pytest.raises(lhmp.InvalidArgument, match="no forecaster of the ensemble reads a map"):
+        lhmp.eval_predictor(models["cliff"], str(ATC_TEST), config=str(FORECASTER_CONFIG),
+                            forecaster=[str(zero), str(zero)])
+    r = cli("predict", "--predictor", "forecaster", "--forecaster", zero, "--forecaster", zero,
+            "--map", ATC_CLIFF, "--data", ATC_TEST, "--config", FORECASTER_CONFIG, "--json",
+            d / "x.json", check=False)
+    assert "no --forecaster of the ensemble reads a map" in cli_error(r)
 
 
 def test_refusals_are_the_cli_ones(models, cli, tmp_path):
@@ -389,10 +406,11 @@ def test_trust_refusals(models, tmp_path):
     with pytest.raises(lhmp.InvalidArgument, match="predictor.horizon_s = 1.5; must be a whole number"):
         lhmp.train_forecaster(data, kind="mlp", epochs=1,
                               config={"predictor": {"horizon_s": 1.5}, "evaluation": {"horizons_s": [1]}})
-    # A window far outside the model's range: refused, not an all-NaN forecast.
+    # A window far outside the model's range: refused, not an all-NaN forecast (since 2026-12-25
+    # by the positions' own rule, before the network; the network's check stays, C++ tests).
     far = track.copy()
     far[:, 1] = 1e300
-    with pytest.raises(lhmp.InvalidArgument, match="no finite forecast for the window"):
+    with pytest.raises(lhmp.InvalidArgument, match=r"observed: row 0, column 1 \(x\) = 1e\+300; must be within"):
         lhmp.predict(None, far, config=str(FORECASTER_CONFIG), forecaster=str(models["dir"] / "py_mlp.lhmpf"))
     # The discrete map's lookup radius is the model's (1 m here).
     wide = lhmp.load_map(str(ATC_CLIFF), radius=3.0)

@@ -344,6 +344,34 @@ TEST(View, BadInputNamesFileLineAndField) {
   EXPECT_DOUBLE_EQ(d["nll"]["mean"][0].get<double>(), 2.5);
   // Cell of (3.1, 4.1) on the grid from (−1, −1) of 0.5 m: ix 8, iy 10, nx 44.
   EXPECT_EQ(d["nll"]["cells"][0], 10 * 44 + 8);
+  // A predict CSV given as a plan (it has x_m and y_m: drawn before as one zigzag path), and a
+  // predictions file with its header alone (an empty layer before).
+  const std::string predict_header =
+      "person_id,trajectory_index,rollout,step,t_s,x_m,y_m,log_density,executed_log_density,"
+      "most_likely\n";
+  writeText(dir / "rollouts.csv", predict_header + "7,0,0,1,101,3,5,-1,-1,1\n");
+  viz::ViewOptions as_plan;
+  as_plan.plan_csvs = {(dir / "rollouts.csv").string()};
+  try {
+    viz::viewHtml(*switchingMap(), as_plan);
+    FAIL() << "a predict CSV taken as a plan";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("rollouts.csv:1: columns of lhmp predict --csv"),
+              std::string::npos)
+        << e.what();
+  }
+  writeText(dir / "rollouts.csv", predict_header);
+  std::vector<Trajectory> no_truth;
+  viz::ViewOptions empty;
+  empty.predictions_csv = (dir / "rollouts.csv").string();
+  empty.truth = &no_truth;
+  try {
+    viz::viewHtml(*switchingMap(), empty);
+    FAIL() << "a header-only predictions file taken";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("rollouts.csv: no predicted points"), std::string::npos)
+        << e.what();
+  }
   viz::ViewOptions nol;
   nol.leaflet_dir = (dir / "nothing").string();
   try {

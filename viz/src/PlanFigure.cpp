@@ -36,14 +36,7 @@ void drawPaths(const PlanFigure& f, Canvas& canvas, std::vector<LegendEntry>& le
 
 }  // namespace
 
-void drawPlanFigure(const PlanFigure& f, const std::string& png_path) {
-  drawPeoplePlanFigure(f, {}, {}, png_path);
-}
-
-void drawPeoplePlanFigure(const PlanFigure& f, const std::vector<PersonFan>& people,
-                          const std::vector<TimeTick>& ticks, const std::string& png_path) {
-  if (!f.occupancy) throw InvalidArgument("plan figure: no occupancy map");
-  const occupancy::OccupancyMap& occ = *f.occupancy;
+WorldRect planFigureWorld(const occupancy::OccupancyMap& occ) {
   // Crop to the free area (plus a margin) so the picture shows the walkable part.
   std::vector<cv::Point> free_px;
   cv::findNonZero(occ.freeMask(), free_px);
@@ -59,6 +52,24 @@ void drawPeoplePlanFigure(const PlanFigure& f, const std::vector<PersonFan>& peo
     w.y_min = std::max(occ.originY(), occ.originY() + (occ.rows() - r1 - 1) * res - m);
     w.y_max = std::min(occ.maxY(), occ.originY() + (occ.rows() - r0) * res + m);
   }
+  return w;
+}
+
+void checkPlanFigureScale(const occupancy::OccupancyMap& occ, double px_per_m) {
+  CanvasOptions co;
+  co.px_per_m = px_per_m;
+  Canvas::checkSize(planFigureWorld(occ), co);
+}
+
+void drawPlanFigure(const PlanFigure& f, const std::string& png_path) {
+  drawPeoplePlanFigure(f, {}, {}, png_path);
+}
+
+void drawPeoplePlanFigure(const PlanFigure& f, const std::vector<PersonFan>& people,
+                          const std::vector<TimeTick>& ticks, const std::string& png_path) {
+  if (!f.occupancy) throw InvalidArgument("plan figure: no occupancy map");
+  const occupancy::OccupancyMap& occ = *f.occupancy;
+  const WorldRect w = planFigureWorld(occ);
   CanvasOptions co;
   co.px_per_m = f.px_per_m;
   Canvas canvas = Canvas::overOccupancy(occ, co, &w);

@@ -197,6 +197,8 @@ json predictionsLayer(const std::string& path, const std::vector<Trajectory>* tr
     tr.rollouts[rollout].push_back(p);
     if (ml) tr.most_likely = rollout;
   }
+  if (where.empty())
+    throw ParseError(path + ": no predicted points (lhmp predict --csv rows expected)");
   s.trajectories_in = where.size();
   std::unordered_multimap<std::int64_t, const Trajectory*> by_person;
   for (const auto& t : *truth) by_person.emplace(t.person_id, &t);
@@ -284,6 +286,11 @@ json plansLayer(const std::vector<std::string>& paths, const MapOfDynamics& map,
   for (const auto& path : paths) {
     io::LineReader r(path);
     const auto cols = readHeader(r, path, {"x_m", "y_m"}, "lhmp plan --csv columns");
+    // A predict CSV has x_m, y_m too: drawn as one path, it zigzagged through every rollout.
+    if (cols.index.count("rollout") || cols.index.count("trajectory_index"))
+      throw ParseError(io::where(path, 1) +
+                       "columns of lhmp predict --csv (rollout, trajectory_index), not of lhmp "
+                       "plan --csv (x_m,y_m,yaw_rad); give it as --predictions");
     std::vector<std::pair<double, double>> pts;
     std::string_view line;
     while (r.next(line)) {

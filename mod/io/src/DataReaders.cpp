@@ -80,6 +80,19 @@ std::int64_t parsePersonId(std::string_view text, const std::string& path, std::
   return static_cast<std::int64_t>(v);
 }
 
+// A position field: finite and within ±kMaxCoordinateM.
+double parseCoordinate(std::string_view text, const std::string& path, std::size_t line,
+                       std::size_t field, const char* name) {
+  const double v = parseFiniteDouble(text, path, line, field, name);
+  if (!(std::abs(v) <= kMaxCoordinateM))
+    throw ParseError(where(path, line) + "field " + std::to_string(field) + " (" + name +
+                     "): " + formatDouble(v) +
+                     " is beyond ±1e9 m; positions must be in metres, within 10^9 m of the origin");
+  return v;
+}
+
+inline bool inRange(double coordinate) { return std::abs(coordinate) <= kMaxCoordinateM; }
+
 void checkSpeed(double speed, const std::string& path, std::size_t line, std::size_t field) {
   if (speed < 0.0)
     throw ParseError(where(path, line) + "field " + std::to_string(field) +
@@ -256,8 +269,8 @@ VelocitySample parseAtcLine(std::string_view line, const std::string& path, std:
   VelocitySample s;
   s.t_s = parseFiniteDouble(f[0], path, ln, 1, "t");
   s.person_id = parsePersonId(f[1], path, ln, 2);
-  s.x_m = parseFiniteDouble(f[2], path, ln, 3, "x");
-  s.y_m = parseFiniteDouble(f[3], path, ln, 4, "y");
+  s.x_m = parseCoordinate(f[2], path, ln, 3, "x");
+  s.y_m = parseCoordinate(f[3], path, ln, 4, "y");
   s.speed_mps = parseFiniteDouble(f[4], path, ln, 5, "speed");
   checkSpeed(s.speed_mps, path, ln, 5);
   s.heading_rad = wrapTo2Pi(parseFiniteDouble(f[5], path, ln, 6, "heading"));
@@ -276,7 +289,8 @@ void readAtc(const std::string& path, Emit&& emit) {
     double heading;
     if (splitInto(line, ',', f, 6) == 6 && fastDouble(f[0], s.t_s) &&
         fastPersonId(f[1], s.person_id) && fastDouble(f[2], s.x_m) && fastDouble(f[3], s.y_m) &&
-        fastDouble(f[4], s.speed_mps) && s.speed_mps > 0.0 && fastDouble(f[5], heading)) {
+        inRange(s.x_m) && inRange(s.y_m) && fastDouble(f[4], s.speed_mps) && s.speed_mps > 0.0 &&
+        fastDouble(f[5], heading)) {
       s.heading_rad = wrapTo2Pi(heading);
     } else {
       s = parseAtcLine(line, path, reader.lineNumber());
@@ -298,8 +312,8 @@ PositionRow parseSganLine(std::string_view line, const std::string& path, std::s
   PositionRow r;
   r.t_s = frame * s_per_frame;
   r.id = parsePersonId(f[1], path, ln, 2);
-  r.x = parseFiniteDouble(f[2], path, ln, 3, "x");
-  r.y = parseFiniteDouble(f[3], path, ln, 4, "y");
+  r.x = parseCoordinate(f[2], path, ln, 3, "x");
+  r.y = parseCoordinate(f[3], path, ln, 4, "y");
   r.line = ln;
   return r;
 }
@@ -357,17 +371,20 @@ void readGenericCsv(const std::string& path, Emit&& emit) {
     auto num = [&](const char* name) {
       return parseFiniteDouble(f[col[name]], path, ln, col[name] + 1, name);
     };
+    auto coordinate = [&](const char* name) {
+      return parseCoordinate(f[col[name]], path, ln, col[name] + 1, name);
+    };
     if (s) {
       s->t_s = num("t");
       s->person_id = parsePersonId(f[col["person_id"]], path, ln, col["person_id"] + 1);
-      s->x_m = num("x");
-      s->y_m = num("y");
+      s->x_m = coordinate("x");
+      s->y_m = coordinate("y");
       s->speed_mps = num("speed");
       checkSpeed(s->speed_mps, path, ln, col["speed"] + 1);
       s->heading_rad = wrapTo2Pi(num("heading"));
     } else {
       *r = PositionRow{num("t"), parsePersonId(f[col["person_id"]], path, ln, col["person_id"] + 1),
-                       num("x"), num("y"), ln};
+                       coordinate("x"), coordinate("y"), ln};
     }
   };
   std::vector<std::string_view> f(header.size());
@@ -381,8 +398,8 @@ void readGenericCsv(const std::string& path, Emit&& emit) {
       VelocitySample s;
       double heading;
       if (split_ok && fastDouble(f[c_t], s.t_s) && fastPersonId(f[c_id], s.person_id) &&
-          fastDouble(f[c_x], s.x_m) && fastDouble(f[c_y], s.y_m) &&
-          fastDouble(f[c_speed], s.speed_mps) && s.speed_mps > 0.0 &&
+          fastDouble(f[c_x], s.x_m) && fastDouble(f[c_y], s.y_m) && inRange(s.x_m) &&
+          inRange(s.y_m) && fastDouble(f[c_speed], s.speed_mps) && s.speed_mps > 0.0 &&
           fastDouble(f[c_heading], heading))
         s.heading_rad = wrapTo2Pi(heading);
       else
@@ -392,7 +409,7 @@ void readGenericCsv(const std::string& path, Emit&& emit) {
     } else {
       PositionRow r;
       if (split_ok && fastDouble(f[c_t], r.t_s) && fastPersonId(f[c_id], r.id) &&
-          fastDouble(f[c_x], r.x) && fastDouble(f[c_y], r.y))
+          fastDouble(f[c_x], r.x) && fastDouble(f[c_y], r.y) && inRange(r.x) && inRange(r.y))
         r.line = ln;
       else
         slow(line, ln, nullptr, &r);

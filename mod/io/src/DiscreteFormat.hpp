@@ -5,6 +5,8 @@
 namespace lhmp::io::detail {
 
 inline constexpr const char* kDiscreteMagic = "# lhmp-discrete-map";
-inline constexpr int kDiscreteVersion = 1;
+/// Written: version 2, whose last record `E,<locations>,<components>` makes a file cut at a
+/// location boundary detectable. Read: 2 and 1 (no end record).
+inline constexpr int kDiscreteVersion = 2;
 
 }  // namespace lhmp::io::detail

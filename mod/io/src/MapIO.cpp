@@ -400,16 +400,36 @@ std::vector<MapLocation> readLhmpDiscrete(const std::string& path) {
     throw ParseError(where(path, 1) + "not an lhmp discrete map (expected first line '" +
                      kDiscreteMagic + " " + std::to_string(kDiscreteVersion) + "')");
   const std::string ver = line.substr(std::strlen(kDiscreteMagic));
-  if (ver != " " + std::to_string(kDiscreteVersion))
+  const bool v1 = ver == " 1";
+  if (!v1 && ver != " " + std::to_string(kDiscreteVersion))
     throw ParseError(where(path, 1) + "unsupported lhmp-discrete-map version '" + ver +
-                     "'; this build reads version " + std::to_string(kDiscreteVersion));
+                     "'; this build reads versions 1 and " + std::to_string(kDiscreteVersion));
   std::vector<MapLocation> out;
-  std::size_t expected_components = 0;
+  std::size_t expected_components = 0, total_components = 0, end_line = 0;
   while (reader.next(line)) {
     if (line.empty() || line[0] == '#') continue;
     const std::size_t ln = reader.lineNumber();
+    if (end_line != 0)
+      throw ParseError(where(path, ln) + "a record after the end record of line " +
+                       std::to_string(end_line));
     const auto f = splitFields(line, ",");
-    if (f[0] == "L") {
+    if (f[0] == "E" && !v1) {  // E,<locations>,<components>: the file's last record
+      if (expected_components != 0)
+        throw ParseError(where(path, ln) + "previous location lacks " +
+                         std::to_string(expected_components) + " component line(s)");
+      if (f.size() != 3)
+        throw ParseError(where(path, ln) +
+                         "end line needs 3 fields (E,locations,components), found " +
+                         std::to_string(f.size()));
+      const double nl = parseFiniteDouble(f[1], path, ln, 2, "locations");
+      const double nc = parseFiniteDouble(f[2], path, ln, 3, "components");
+      if (nl != static_cast<double>(out.size()) || nc != static_cast<double>(total_components))
+        throw ParseError(where(path, ln) + "the end line counts " + std::string(f[1]) +
+                         " location(s) and " + std::string(f[2]) +
+                         " component(s); the file holds " + std::to_string(out.size()) + " and " +
+                         std::to_string(total_components) + " (a damaged file?)");
+      end_line = ln;
+    } else if (f[0] == "L") {
       if (expected_components != 0)
         throw ParseError(where(path, ln) + "previous location lacks " +
                          std::to_string(expected_components) + " component line(s)");
@@ -448,14 +468,19 @@ std::vector<MapLocation> readLhmpDiscrete(const std::string& path) {
       c.extra[1] = parseDoubleOrNan(f[9], path, ln, 10, kNames[9]);
       out.back().components.push_back(c);
       --expected_components;
+      ++total_components;
     } else {
-      throw ParseError(where(path, ln) + "field 1: expected 'L' or 'C', found '" +
-                       std::string(f[0]) + "'");
+      throw ParseError(where(path, ln) + "field 1: expected " +
+                       (v1 ? "'L' or 'C'" : "'L', 'C' or 'E'") + ", found '" + std::string(f[0]) +
+                       "'");
     }
   }
   if (expected_components != 0)
     throw ParseError(path + ": file ends before the last location's " +
                      std::to_string(expected_components) + " component line(s) (truncated?)");
+  if (!v1 && end_line == 0)
+    throw ParseError(path + ": file ends without its end line 'E,<locations>,<components>' after " +
+                     std::to_string(out.size()) + " location(s) (truncated?)");
   return out;
 }
 
@@ -464,7 +489,10 @@ DiscreteWriteReport writeLhmpDiscrete(const std::string& path,
   std::string o = std::string(kDiscreteMagic) + " " + std::to_string(kDiscreteVersion) + "\n";
   o += "# L,x_m,y_m,motion_ratio_p,observation_ratio_q,n_components\n";
   o += "# C,weight,mean_speed_mps,mean_heading_rad,cov_rr,cov_rt,cov_tr,cov_tt,extra1,extra2\n";
+  o += "# E,locations,components (the last record)\n";
+  std::size_t components = 0;
   for (const auto& l : locations) {
+    components += l.components.size();
     o += "L," + formatDouble(l.x_m) + "," + formatDouble(l.y_m) + "," + fmtOrNan(l.motion_ratio) +
          "," + fmtOrNan(l.observation_ratio) + "," + std::to_string(l.components.size()) + "\n";
     for (const auto& c : l.components) {
@@ -475,6 +503,7 @@ DiscreteWriteReport writeLhmpDiscrete(const std::string& path,
            fmtOrNan(c.extra[1]) + "\n";
     }
   }
+  o += "E," + std::to_string(locations.size()) + "," + std::to_string(components) + "\n";
   writeFileAtomically(path, o);
   DiscreteWriteReport report;
   report.written = locations.size();

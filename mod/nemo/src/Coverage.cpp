@@ -76,7 +76,18 @@ Coverage countCoverage(const Normalization& n, const std::vector<VelocitySample>
 
 Coverage countCoverage(const NetworkConfig& network, const Normalization& n,
                        const std::vector<VelocitySample>& samples) {
-  return countCoverage(n, samples, network.grid_width, network.grid_height, 24);
+  return countCoverage(n, samples, network.grid_width, network.grid_height, kCoverageTimeBins);
+}
+
+void checkModelCoverageGrid(const Coverage& c, const NetworkConfig& network,
+                            const Normalization& n) {
+  const int nt = n.time_mode == TimeMode::kStatic ? 1 : kCoverageTimeBins;
+  if (c.nx != network.grid_width || c.ny != network.grid_height || c.nt != nt)
+    throw InvalidArgument("coverage: a grid of nx × ny × nt = " + std::to_string(c.nx) + " × " +
+                          std::to_string(c.ny) + " × " + std::to_string(c.nt) +
+                          "; must be the feature grid's " + std::to_string(network.grid_width) +
+                          " × " + std::to_string(network.grid_height) + " cells × " +
+                          std::to_string(nt) + " time bin(s)");
 }
 
 }  // namespace lhmp::nemo

@@ -301,6 +301,7 @@ NemoModel loadModel(const std::string& path) {
       cov.nt = c.integer32("nt", 1, 1 << 16);
       cov.counts = f.array("coverage", path);
       cov.reference_count = cov.referenceCount();
+      checkModelCoverageGrid(cov, m.network, m.normalization);
       m.coverage = std::move(cov);
     }
     m.validate();

@@ -76,7 +76,7 @@ const io::Fields<UpdateOptions>& UpdateOptions::fields() {
                  Rule::closed(1, 1e6))
           .field("batch_size", &O::batch_size, "samples per Adam step", Rule::closed(1, 1 << 20))
           .field("learning_rate", &O::learning_rate, "Adam step size (a fresh Adam per update)",
-                 Rule::positive())
+                 Rule::openClosed(0, 1))
           .field("replay_size", &O::replay_size,
                  "samples of the earlier data kept beside the model (0: no replay)",
                  Rule::closed(0, 100000000))

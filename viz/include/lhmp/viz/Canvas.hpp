@@ -73,6 +73,10 @@ class Canvas {
   /// if the image would exceed 20000 px on a side.
   explicit Canvas(const WorldRect& world, const CanvasOptions& options = {});
 
+  /// The constructor's checks without drawing anything: throws as the constructor would for this
+  /// rectangle and these options (so a command can refuse a scale before its long work).
+  static void checkSize(const WorldRect& world, const CanvasOptions& options);
+
   /// A canvas showing `world` (default: the whole map) with the occupancy map drawn in: free cells
   /// white, occupied black-ish grey, unknown light grey (raw states, before inflation).
   static Canvas overOccupancy(const occupancy::OccupancyMap& map, const CanvasOptions& options = {},

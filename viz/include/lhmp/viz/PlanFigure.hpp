@@ -45,6 +45,14 @@ struct PlanFigure {
 PlanFigurePath awarePathStyle(std::string label, std::vector<PathPiece> pieces);
 PlanFigurePath shortestPathStyle(std::string label, std::vector<PathPiece> pieces);
 
+/// The world rectangle a plan figure of `occ` shows: the walkable cells' bounding box plus 2 m,
+/// within the map.
+WorldRect planFigureWorld(const occupancy::OccupancyMap& occ);
+
+/// Throws the InvalidArgument drawPlanFigure would for this scale (a canvas over 20000 px a side),
+/// without drawing: lhmp plan checks --png-px-per-m before it plans.
+void checkPlanFigureScale(const occupancy::OccupancyMap& occ, double px_per_m);
+
 /// Draws the figure and writes it as PNG (atomically). Throws InvalidArgument without an
 /// occupancy map, IoError if the file cannot be written.
 void drawPlanFigure(const PlanFigure& figure, const std::string& png_path);

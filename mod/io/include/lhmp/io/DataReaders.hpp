@@ -57,6 +57,12 @@ struct DataOptions {
   void validate() const;
 };
 
+/// The largest |x| or |y| a recording may hold [m]: 10^9 m (UTM northings and recordings in
+/// millimetres fit many times over). Beyond it squared distances overflow, so a row there is a
+/// ParseError naming the field, in every reader and in Python's sample and track arrays (before
+/// 2026-12-25, one person at 1e300 m turned a horizon's mean ADE into NaN).
+inline constexpr double kMaxCoordinateM = 1e9;
+
 /// Reads and concatenates the files (in order), then applies the person selection and bounds;
 /// a person's points more than kTrajectoryGapS apart become separate trajectories (Dataset), and
 /// so do the parts of a trajectory inside the bounds. Data caches (`lhmp pack`, DataCache.hpp) are

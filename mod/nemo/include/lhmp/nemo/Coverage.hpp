@@ -42,9 +42,18 @@ struct Coverage {
 Coverage countCoverage(const Normalization& n, const std::vector<VelocitySample>& samples, int nx,
                        int ny, int nt);
 
-/// The default grid of a model: the feature grid's cells (grid_width × grid_height) and 24 time
-/// bins (one per hour of the day in day mode), 1 bin for a static map.
+/// Time bins of a model's coverage (one per hour of the day in day mode; 1 for a static map).
+inline constexpr int kCoverageTimeBins = 24;
+
+/// The default grid of a model: the feature grid's cells (grid_width × grid_height) and
+/// kCoverageTimeBins time bins, 1 bin for a static map.
 Coverage countCoverage(const NetworkConfig& network, const Normalization& n,
                        const std::vector<VelocitySample>& samples);
+
+/// Throws InvalidArgument unless `c` has the default grid of a model of `network` and `n`
+/// (countCoverage's): the model file reader's check, so that sizes edited into another order of
+/// the same product (nx and nt swapped) are refused.
+void checkModelCoverageGrid(const Coverage& c, const NetworkConfig& network,
+                            const Normalization& n);
 
 }  // namespace lhmp::nemo
