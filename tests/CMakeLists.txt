@@ -25,7 +25,7 @@ endfunction()
 
 lhmp_add_test(test_mod_core
   SOURCES mod/MixtureTest.cpp mod/DiscreteMapTest.cpp mod/MapSequenceTest.cpp mod/RegistryTest.cpp
-          mod/CandidateLocationsTest.cpp
+          mod/CandidateLocationsTest.cpp mod/AtomicFileTest.cpp
   LIBS lhmp::mod)
 
 lhmp_add_test(test_occupancy SOURCES occupancy/OccupancyMapTest.cpp LIBS lhmp::occupancy)

@@ -18,6 +18,7 @@
 #include "Progress.hpp"
 #include "lhmp/classical/BuildMap.hpp"
 #include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/AtomicFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Parallel.hpp"
 
@@ -73,8 +74,7 @@ void run(const BuildArgs& a) {
            << spec.cliff.cliff.grid_step_m << " m, radius " << spec.cliff.cliff.radius_m << " m)\n";
   }
   // The output folder is created if missing (the maps of a sequence go next to the manifest).
-  if (const auto parent = std::filesystem::path(a.out).parent_path(); !parent.empty())
-    std::filesystem::create_directories(parent);
+  createOutputFolder("--out", a.out);
   auto t0 = Clock::now();
   const Dataset data = a.data.load();
   const double load_s = secondsSince(t0);
@@ -87,6 +87,7 @@ void run(const BuildArgs& a) {
   t0 = Clock::now();
   const classical::BuildOutput output = spec.output();
   double write_s = 0.0;
+  std::optional<OutputBatch> outputs;
   {
     const auto [label, unit] = progressLabel(spec);
     ProgressReporter p(label, unit);
@@ -108,6 +109,8 @@ void run(const BuildArgs& a) {
       summary["maps"] = per;
     }
     const auto tw = Clock::now();
+    // The map (a manifest: its interval maps too) and its two sidecars, all or none.
+    outputs.emplace();
     classical::writeBuiltMap(a.out, spec, built);
     write_s = secondsSince(tw);
   }
@@ -115,6 +118,7 @@ void run(const BuildArgs& a) {
   summary["total_s"] = secondsSince(t_start);
   io::writeFileAtomically(a.out + ".config.yaml", spec.effectiveYaml());
   writeJson(a.out + ".build.json", summary.dump(2));
+  outputs->commit();
   info() << "build: wrote " << a.out << " (build " << summary["build_s"].get<double>()
          << " s, write " << write_s << " s)\n";
 }
@@ -134,13 +138,15 @@ void addBuildCommand(CLI::App& app) {
   cmd->add_option("--config", args->config_path,
                   "Build config (YAML); without it --type cliff builds one static map with the "
                   "defaults");
-  outputFile(cmd->add_option(
-                 "--out", args->out,
-                 "Output map: an lhmp-discrete file, a YAML manifest (sequences; one "
-                 "<stem>.<i>.lhmp per interval next to it) or an lhmp-stef file; its folder is "
-                 "created if missing"),
-             true)
-      ->required();
+  sidecarOutputs(
+      outputFile(cmd->add_option(
+                     "--out", args->out,
+                     "Output map: an lhmp-discrete file, a YAML manifest (sequences; one "
+                     "<stem>.<i>.lhmp per interval next to it) or an lhmp-stef file; its folder is "
+                     "created if missing"),
+                 true)
+          ->required(),
+      {suffixed("config", ".config.yaml"), suffixed("build summary", ".build.json")});
   args->data.add(*cmd);
   args->run.add(*cmd);
   cmd->callback([args] { run(*args); });

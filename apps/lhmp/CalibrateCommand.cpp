@@ -142,8 +142,7 @@ void run(const CalibrateArgs& a) {
   const auto t_start = Clock::now();
   if (a.map_type != "nemo" && a.map_type != "cliff")
     throw InvalidArgument("--map-type = '" + a.map_type + "'; known: nemo, cliff");
-  if (const auto parent = std::filesystem::path(a.out).parent_path(); !parent.empty())
-    std::filesystem::create_directories(parent);
+  createOutputFolder("--out", a.out);
   Dataset data = a.data.load();
   if (data.trajectories.empty()) throw InvalidArgument("calibrate: the data hold no trajectory");
   std::vector<std::string> log;  // every choice, printed as it is made and written to the YAML

@@ -1,6 +1,11 @@
 #include "CommonOptions.hpp"
 
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "Progress.hpp"
@@ -123,6 +128,11 @@ std::set<const CLI::Option*>& outputOptions() {
   return options;
 }
 
+std::map<const CLI::Option*, std::vector<Sidecar>>& sidecarRegistry() {
+  static std::map<const CLI::Option*, std::vector<Sidecar>> sidecars;
+  return sidecars;
+}
+
 /// The image an occupancy YAML names (relative to the YAML's folder), or "" when it names none
 /// or does not parse (the command itself then says why).
 std::string occupancyImage(const std::string& yaml_path) {
@@ -146,27 +156,44 @@ void checkOutputs(const CLI::App& cmd) {
   std::error_code ec;
   const auto same = io::sameFile;
   const auto options = cmd.get_options();
+  const auto given = [&cmd](const std::string& flag) {
+    const CLI::Option* o = cmd.get_option_no_throw(flag);
+    return o && o->count() > 0;
+  };
   for (const CLI::Option* out : options) {
     if (!outputOptions().count(out)) continue;
-    for (const std::string& o : out->results()) {
-      if (o.empty()) continue;
-      for (const CLI::Option* other : options) {
-        if (other == out) continue;
-        const bool is_output = outputOptions().count(other) > 0;
-        for (const std::string& v : other->results()) {
-          if (v.empty() || (!is_output && !fs::is_regular_file(v, ec))) continue;
-          if (same(o, v))
-            throw InvalidArgument(out->get_name() + " = '" + o + "'; is also " + other->get_name() +
-                                  (is_output
-                                       ? ": two outputs cannot share one file"
-                                       : ": an output must not overwrite the command's input"));
-          // An occupancy YAML names its image: an input too (a --png over it broke the map).
-          if (other->get_name() == "--occupancy") {
-            const std::string image = occupancyImage(v);
-            if (!image.empty() && fs::is_regular_file(image, ec) && same(o, image))
-              throw InvalidArgument(out->get_name() + " = '" + o +
-                                    "'; is the image of --occupancy " + v +
-                                    ": an output must not overwrite the command's input");
+    for (const std::string& value : out->results()) {
+      if (value.empty()) continue;
+      // The value itself, then the files written beside it and named from it.
+      std::vector<std::pair<std::string, std::string>> written{{value, out->get_name()}};
+      const auto sc = sidecarRegistry().find(out);
+      if (sc != sidecarRegistry().end())
+        for (const Sidecar& s : sc->second)
+          if (s.unless.empty() || !given(s.unless))
+            written.emplace_back(s.name(value), out->get_name() + "'s " + s.what);
+      for (const auto& [o, label] : written) {
+        const bool sidecar = o != value;
+        for (const CLI::Option* other : options) {
+          if (other == out && !sidecar) continue;
+          const bool is_output = outputOptions().count(other) > 0;
+          for (const std::string& v : other->results()) {
+            if (v.empty() || (!is_output && !fs::is_regular_file(v, ec))) continue;
+            if (other == out && v == value) continue;
+            if (same(o, v))
+              throw InvalidArgument((sidecar ? label + " '" + o + "' (named from " +
+                                                   out->get_name() + " = '" + value + "')"
+                                             : out->get_name() + " = '" + o + "';") +
+                                    " is also " + other->get_name() +
+                                    (is_output
+                                         ? ": two outputs cannot share one file"
+                                         : ": an output must not overwrite the command's input"));
+            // An occupancy YAML names its image: an input too (a --png over it broke the map).
+            if (other->get_name() == "--occupancy") {
+              const std::string image = occupancyImage(v);
+              if (!image.empty() && fs::is_regular_file(image, ec) && same(o, image))
+                throw InvalidArgument(label + " = '" + o + "'; is the image of --occupancy " + v +
+                                      ": an output must not overwrite the command's input");
+            }
           }
         }
       }
@@ -188,13 +215,55 @@ CLI::Option* outputFile(CLI::Option* option, bool creates_directory) {
     const fs::path p(v);
     std::error_code ec;
     if (v.empty()) throw InvalidArgument(flag + " = ''; needs a file name");
+    if (v == "-")
+      throw InvalidArgument(flag + " = '-'; names a file here, not standard output (give " +
+                            "/dev/stdout for that)");
     if (fs::is_directory(p, ec))
       throw InvalidArgument(flag + " = '" + v + "'; is a directory, not a file");
     const fs::path dir = p.parent_path();
     if (!creates_directory && !dir.empty() && !fs::is_directory(dir, ec))
       throw InvalidArgument(flag + " = '" + v + "'; its directory '" + dir.string() +
                             "' does not exist");
+    // Writable, checked now rather than after the work (a read-only folder failed a training at
+    // its end). A device or FIFO is written in place; a regular file beside itself (a symbolic
+    // link: beside the file it points to).
+    const auto st = fs::status(p, ec);
+    if (fs::exists(st) && !fs::is_regular_file(st)) {
+      if (::access(v.c_str(), W_OK) != 0)
+        throw InvalidArgument(flag + " = '" + v + "'; cannot be written: " + std::strerror(errno));
+      return;
+    }
+    fs::path folder = dir.empty() ? fs::path(".") : dir;
+    if (fs::is_symlink(fs::symlink_status(p, ec)) && fs::exists(st)) {
+      const fs::path target = fs::canonical(p, ec);
+      if (!ec) folder = target.parent_path();
+    }
+    if (fs::is_directory(folder, ec) && ::access(folder.c_str(), W_OK | X_OK) != 0)
+      throw InvalidArgument(flag + " = '" + v + "'; its directory '" + folder.string() +
+                            "' is not writable: " + std::strerror(errno));
   });
+}
+
+void createOutputFolder(const std::string& flag, const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (parent.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(parent, ec);
+  if (ec)
+    throw IoError(
+        validate::message(flag, validate::show(path),
+                          "cannot create its folder '" + parent.string() + "': " + ec.message()));
+}
+
+CLI::Option* sidecarOutputs(CLI::Option* option, std::vector<Sidecar> sidecars) {
+  auto& list = sidecarRegistry()[option];
+  for (auto& s : sidecars) list.push_back(std::move(s));
+  return option;
+}
+
+Sidecar suffixed(std::string what, std::string suffix, std::string unless) {
+  return {std::move(what), [suffix](const std::string& out) { return out + suffix; },
+          std::move(unless)};
 }
 
 void addCommonFlags(CLI::App& app) {

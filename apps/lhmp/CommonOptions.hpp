@@ -4,6 +4,7 @@
 // and --quiet (every subcommand; Progress.hpp).
 
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -61,6 +62,27 @@ struct RunArgs {
 /// shape of every option error); with `creates_directory` (commands that create the folder, such
 /// as build and calibrate) only the first. Returns `option`, for chaining (->required()).
 CLI::Option* outputFile(CLI::Option* option, bool creates_directory = false);
+
+/// Creates the folder of an output that may name a new one (build, calibrate --out); throws
+/// IoError "--out = 'PATH'; cannot create its folder 'DIR': REASON".
+void createOutputFolder(const std::string& flag, const std::string& path);
+
+/// A file a command writes beside an output option's value, named from it (train's OUT.ckpt and
+/// OUT.config.yaml, plan's STEM.effective.yaml): `name` derives it; `unless` is the flag that,
+/// when given, names it instead (--checkpoint for OUT.ckpt), or "" if none.
+struct Sidecar {
+  std::string what;  ///< for the message, e.g. "its default checkpoint"
+  std::function<std::string(const std::string&)> name;
+  std::string unless;
+};
+
+/// Registers the sidecars of an output option (marked by outputFile()): the parse-time check
+/// refuses a sidecar that names one of the command's inputs or outputs, as it refuses the option
+/// itself. Returns `option`.
+CLI::Option* sidecarOutputs(CLI::Option* option, std::vector<Sidecar> sidecars);
+
+/// Sidecar: the output's name with `suffix` appended.
+Sidecar suffixed(std::string what, std::string suffix, std::string unless = "");
 
 /// Adds --quiet (no progress and no informational messages on stderr; errors and results still
 /// show) to `app` and to every subcommand added so far. Call after all subcommands are added.

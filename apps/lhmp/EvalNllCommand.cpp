@@ -19,6 +19,7 @@
 #include "Progress.hpp"
 #include "lhmp/eval/Nll.hpp"
 #include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/AtomicFile.hpp"
 #include "lhmp/mod/Error.hpp"
 
 namespace lhmp::app {
@@ -51,53 +52,9 @@ int localHour(double t_s, double offset_h) {
   return static_cast<int>(local / 3600.0);
 }
 
-// A file written in pieces and put under its name only when complete (writeFileAtomically's
-// temporary file, flush, fsync and rename, for output too large to hold): until commit() the
-// destination is untouched, and a writer destroyed without commit() removes its temporary file.
-class AtomicStreamFile {
- public:
-  explicit AtomicStreamFile(const std::string& path) : path_(path) {
-    const fs::path target(path);
-    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    std::random_device rd;
-    tmp_ = dir / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) + "." +
-                  std::to_string(rd()));
-    out_.open(tmp_, std::ios::binary | std::ios::trunc);
-    if (!out_) throw IoError(path + ": cannot write (temporary file " + tmp_.string() + ")");
-  }
-  AtomicStreamFile(const AtomicStreamFile&) = delete;
-  AtomicStreamFile& operator=(const AtomicStreamFile&) = delete;
-  ~AtomicStreamFile() {
-    if (committed_) return;
-    out_.close();
-    std::error_code ec;
-    fs::remove(tmp_, ec);
-  }
-  void write(const std::string& text) {
-    out_.write(text.data(), static_cast<std::streamsize>(text.size()));
-    if (!out_) throw IoError(path_ + ": write failed");
-  }
-  void commit() {
-    out_.flush();
-    if (!out_) throw IoError(path_ + ": write failed");
-    out_.close();
-    // fsync so a crash after the rename cannot leave an empty file under the final name.
-    if (FILE* f = std::fopen(tmp_.c_str(), "rb")) {
-      ::fsync(fileno(f));
-      std::fclose(f);
-    }
-    std::error_code ec;
-    fs::rename(tmp_, path_, ec);
-    if (ec) throw IoError(path_ + ": cannot rename temporary file into place");
-    committed_ = true;
-  }
-
- private:
-  std::string path_;
-  fs::path tmp_;
-  std::ofstream out_;
-  bool committed_ = false;
-};
+// The per-sample CSV, written in pieces and put under its name only when complete (the shared
+// atomic writer: until commit() the destination is untouched).
+using AtomicStreamFile = AtomicFile;
 
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
@@ -239,8 +196,10 @@ void run(const EvalNllArgs& a) {
         " of the other --persons side, " + std::to_string(excluded_by_time) +
         " in --exclude-hours, " + std::to_string(counts.excluded_by_time_blocks) +
         " on the other --time-blocks side; nothing is written");
+  OutputBatch outputs;  // the summary and the per-sample CSV, both or neither
   writeJson(a.json_path, j.dump(2));
   if (csv) csv->commit();
+  outputs.commit();
   info() << "eval-nll: " << summary.n << " samples read in " << seconds(read_time)
          << " s, scored in " << seconds(score_time) << " s\n";
   std::cout << "n = " << summary.n << ", NLL = " << summary.nll_mean << " ± " << summary.nll_std
@@ -263,8 +222,9 @@ void addEvalNllCommand(CLI::App& app) {
   args->data.add(*cmd);
   args->run.add(*cmd);
   outputFile(cmd->add_option("--json", args->json_path, "Summary JSON output"))->required();
-  cmd->add_option("--per-sample", args->per_sample_path,
-                  "Per-sample CSV (t, person_id, x, y, speed, heading, nll), input order");
+  outputFile(
+      cmd->add_option("--per-sample", args->per_sample_path,
+                      "Per-sample CSV (t, person_id, x, y, speed, heading, nll), input order"));
   addChecked(*cmd, "--utc-offset-h", args->utc_offset_h,
              "Add a breakdown by local hour (local = UTC + offset; ATC: 9)", Rule::closed(-24, 24));
   addChecked(*cmd, "--exclude-hours", args->exclude_hours,

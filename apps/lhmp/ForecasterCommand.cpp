@@ -520,7 +520,8 @@ void addForecasterCommand(CLI::App& app) {
                   "Predict YAML config whose predictor.dt_s, predictor.horizon_s and "
                   "evaluation.observe_points the model uses (default: derived from the data)")
       ->check(CLI::ExistingFile);
-  outputFile(cmd->add_option("--out", args->out, "Model file (.lhmpf)"))->required();
+  sidecarOutputs(outputFile(cmd->add_option("--out", args->out, "Model file (.lhmpf)"))->required(),
+                 {suffixed("default checkpoint", ".ckpt", "--checkpoint")});
   outputFile(
       cmd->add_option("--checkpoint", args->checkpoint_path,
                       "Checkpoint: after the last epoch and at most every --checkpoint-every "

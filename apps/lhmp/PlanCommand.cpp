@@ -22,6 +22,7 @@
 #include "lhmp/io/DataReaders.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/mod/Angles.hpp"
+#include "lhmp/mod/AtomicFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Validate.hpp"
@@ -549,6 +550,7 @@ void runPlan(const PlanArgs& a) {
     out["people"]["query_with_prediction_s"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_people).count();
   }
+  OutputBatch outputs;  // the JSON, its effective config, the CSV and the picture: all or none
   writeJson(a.json_path, out.dump(2));
   const fs::path jp(a.json_path);
   io::writeFileAtomically((jp.parent_path() / (jp.stem().string() + ".effective.yaml")).string(),
@@ -568,6 +570,7 @@ void runPlan(const PlanArgs& a) {
     drawPng(a.png_path, occ, fp, req, std::move(drawn),
             "lhmp plan: t=" + io::formatDouble(req.time_s), a, present ? &*present : nullptr, &r);
   }
+  outputs.commit();
   std::cerr << (r.solved ? "solved" : "not solved (" + r.status + ")") << ": " << r.length_m
             << " m, mod_cost " << r.mod_cost << ", against_flow_fraction "
             << r.against_flow_fraction << ", " << r.iterations << " iterations in " << r.time_s
@@ -608,7 +611,13 @@ void addPlanCommand(CLI::App& app) {
                   "Predictor YAML for --people (default configs/atc/lhmp.yaml in the current "
                   "folder, else in the source tree; k = 20 rollouts, horizon people.horizon_s)");
   cmd->add_option("--config", a->config_path, "Planner YAML (configs/atc/plan.yaml)")->required();
-  outputFile(cmd->add_option("--json", a->json_path, "Result JSON"));
+  sidecarOutputs(outputFile(cmd->add_option("--json", a->json_path, "Result JSON")),
+                 {{"effective config",
+                   [](const std::string& json) {
+                     const fs::path jp(json);
+                     return (jp.parent_path() / (jp.stem().string() + ".effective.yaml")).string();
+                   },
+                   ""}});
   outputFile(cmd->add_option("--csv", a->csv_path, "Path states CSV (x_m, y_m, yaw_rad)"));
   outputFile(cmd->add_option("--png", a->png_path,
                              "Picture: path over the occupancy map and the flow field"));

@@ -12,6 +12,7 @@
 #include "ForecasterCommand.hpp"
 #include "Progress.hpp"
 #include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/AtomicFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Parallel.hpp"
 #include "lhmp/occupancy/OccupancyMap.hpp"
@@ -171,6 +172,8 @@ void run(const PredictArgs& a) {
   ctx.seed = a.run.seed;
   ctx.threads = resolveThreads(a.run.threads);
   ctx.load_s = std::chrono::duration<double>(t1 - t0).count();
+  // All outputs or none (a full disk on the CSV must not leave a new JSON beside old CSVs).
+  OutputBatch outputs;
   writeJson(a.json_path, predictor::summaryJson(res, cfg, ctx));
   if (!a.csv_path.empty()) io::writeFileAtomically(a.csv_path, predictor::rolloutsCsv(res, cfg));
   if (!a.per_trajectory_path.empty())
@@ -182,6 +185,7 @@ void run(const PredictArgs& a) {
         a.png_window ? std::optional<std::size_t>(static_cast<std::size_t>(*a.png_window))
                      : std::nullopt,
         a.png_modes);
+  outputs.commit();
   predictor::printSummary(std::cout, res, cfg);
   std::cout << "wrote " << a.json_path << "\n";
 }

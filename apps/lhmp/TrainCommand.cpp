@@ -14,6 +14,7 @@
 #include "Distributed.hpp"
 #include "Progress.hpp"
 #include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/AtomicFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Parallel.hpp"
@@ -194,6 +195,8 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
   } else {
     r.model.coverage = nemo::countCoverage(r.model.network, r.model.normalization, data.samples);
   }
+  // The model, its config and the final log, all or none.
+  OutputBatch outputs;
   nemo::saveModel(a.out, r.model);
   // The effective config beside the model, only once the model is written (never beside an
   // older model it does not describe).
@@ -237,6 +240,7 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
     log_json["ensemble_members"] = members;
   }
   writeJson(log, log_json.dump(2));
+  outputs.commit();
   if (r.members.empty()) {
     std::cout << "train: " << r.message << "; best epoch " << r.best_epoch << " (validation NLL "
               << r.best_validation_nll << "); model written to " << a.out << "\n";
@@ -276,9 +280,12 @@ void addTrainCommand(CLI::App& app) {
                   "from the data and printed");
   a->data.add(*cmd);
   a->run.add(*cmd);
-  outputFile(
-      cmd->add_option("--out", a->out, "Model file to write (the best-validation parameters)"))
-      ->required();
+  sidecarOutputs(
+      outputFile(
+          cmd->add_option("--out", a->out, "Model file to write (the best-validation parameters)"))
+          ->required(),
+      {suffixed("default checkpoint", ".ckpt", "--checkpoint"),
+       suffixed("default log", ".log.json", "--log"), suffixed("config", ".config.yaml")});
   addChecked(*cmd, "--epochs", a->epochs, "Override training.epochs", Rule::atLeast(1));
   cmd->add_flag("--resume", a->resume, "Continue from the checkpoint (OUT.ckpt) if it exists");
   outputFile(

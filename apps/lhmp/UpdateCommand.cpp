@@ -19,6 +19,7 @@
 #include "Progress.hpp"
 #include "lhmp/io/DataReaders.hpp"
 #include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/AtomicFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Parallel.hpp"
@@ -190,6 +191,8 @@ void run(CLI::App& cmd, const UpdateArgs& a) {
   }
   const nemo::UpdateResult& r = *result;
   epochs->finish();
+  // The config, the replay buffer, the model and the log, all or none.
+  OutputBatch outputs;
   io::writeFileAtomically(a.out + ".update.yaml", nemo::toYaml(opt));
   // The replay first: a model file without its buffer would make the next update forget.
   nemo::saveReplay(nemo::replayPathFor(a.out), r.replay);
@@ -204,6 +207,7 @@ void run(CLI::App& cmd, const UpdateArgs& a) {
   log_json["status"] = r.training.message;
   log_json["seconds_total"] = seconds;
   writeJson(log, log_json.dump(2));
+  outputs.commit();
   std::cout << "update: " << r.training.message << " on " << r.new_samples << " new + "
             << r.replay_samples << " replayed samples; best epoch " << r.training.best_epoch
             << " (validation NLL " << r.training.best_validation_nll << "); " << seconds

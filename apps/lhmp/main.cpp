@@ -2,6 +2,9 @@
 // non-zero.
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <exception>
 #include <iostream>
 
@@ -11,7 +14,24 @@
 #include "lhmp/nemo/NemoMap.hpp"
 #include "lhmp/stef/StefMap.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+// Results and help go to standard output: a run whose output was lost (a full disk behind
+// `> file`, /dev/full) must not exit 0. A closed pipe ends the run by SIGPIPE, as usual.
+int checkedExit(int status) {
+  errno = 0;  // the reason below is the flush's own
+  std::cout.flush();
+  const bool lost = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout);
+  if (lost) {
+    const int e = errno;
+    std::cerr << "lhmp: error: standard output: cannot write"
+              << (e != 0 ? std::string(": ") + std::strerror(e) : std::string()) << "\n";
+    return status == 0 ? 1 : status;
+  }
+  return status;
+}
+
+int run(int argc, char** argv) {
   CLI::App app{"lhmp — long-term human motion prediction on maps of dynamics"};
   app.require_subcommand(1);
   app.footer(
@@ -50,4 +70,11 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int status = run(argc, argv);
+  return checkedExit(status);
 }

@@ -1,5 +1,6 @@
 # lhmp::mod — the MoD core: mixtures, the MoD interface, discrete maps, map sequences. Eigen only.
 add_library(lhmp_mod
+  src/AtomicFile.cpp
   src/Mixture.cpp
   src/MapOfDynamics.cpp
   src/DiscreteMap.cpp

@@ -14,6 +14,7 @@
 #include <type_traits>
 
 #include "ForecasterFile.hpp"
+#include "lhmp/mod/AtomicFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Parallel.hpp"
@@ -66,22 +67,6 @@ Json headerJson(const ForecasterHeader& h) {
   if (h.position != "absolute") j["position"] = h.position;
   if (h.mixture() && h.map_radius_m != 1.0) j["map_radius_m"] = h.map_radius_m;
   return j;
-}
-
-void writeAtomically(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw IoError(path + ": cannot write (" + tmp + ")");
-    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!f) throw IoError(path + ": write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw IoError(path + ": cannot move the finished file into place");
-  }
 }
 
 void appendFloats(std::string& s, const std::vector<float>& v) {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -213,4 +214,67 @@ TEST(CliNumbers, TheOccupancyImageSganOptionsOnACacheAndAFolderAsConfigAreRefuse
   EXPECT_NE(r.output.find("--sgan-step-s applies when sgan files are read or packed; " + cache),
             std::string::npos)
       << r.output;
+}
+
+// Outputs that would lose a file or succeed without writing (a probe with full and read-only
+// disks, 2026-12-25): eval-nll --per-sample over an input or the --json, a sidecar named from an
+// output over an input, '-' taken as a file name, and lost standard output exiting 0.
+TEST(CliOutputs, SidecarsPerSampleDashAndLostStdoutAreRefused) {
+  const auto dir = lhmp::test::tmpDir("lhmp_cli_outputs_");
+  const std::string json = (dir / "e.json").string();
+  const std::string copy = (dir / "test.csv.gz").string();
+  std::filesystem::copy_file(kTest, copy);
+  const std::string plan_cfg = (dir / "q.effective.yaml").string();
+  std::filesystem::copy_file(kSrc + "/configs/atc/plan.yaml", plan_cfg);
+  const std::string ckpt_data = (dir / "tr.csv.gz.ckpt").string();
+  std::filesystem::copy_file(kTrain, ckpt_data);
+  for (const auto& [args, what] : std::vector<std::pair<std::string, std::string>>{
+           {"eval-nll --map " + kCliff + " --data " + copy + " --json " + json + " --per-sample " +
+                copy,
+            "--per-sample = '" + copy + "'; is also --data: an output must not overwrite"},
+           {"eval-nll --map " + kCliff + " --data " + copy + " --json " + json + " --per-sample " +
+                json,
+            "; is also --per-sample: two outputs cannot share one file"},
+           {"eval-nll --map " + kCliff + " --data " + copy + " --json -",
+            "--json = '-'; names a file here, not standard output (give /dev/stdout for that)"},
+           {"train --config " + kNemoCfg + " --data " + ckpt_data + " --out " +
+                (dir / "tr.csv.gz").string() + " --epochs 1",
+            "--out's default checkpoint '" + ckpt_data + "' (named from --out = '" +
+                (dir / "tr.csv.gz").string() + "') is also --data"},
+           {"plan --map " + kCliff + " --occupancy " + kMask + " --config " + plan_cfg +
+                " --start -23 1 --goal 41 -17 --time 1351065600 --json " +
+                (dir / "q.json").string(),
+            "--json's effective config '" + plan_cfg + "'"}}) {
+    const auto r = run(args);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_NE(r.output.find(what), std::string::npos) << args << "\n" << r.output;
+  }
+  // The inputs are as they were.
+  EXPECT_EQ(std::filesystem::file_size(copy), std::filesystem::file_size(kTest));
+  EXPECT_EQ(std::filesystem::file_size(ckpt_data), std::filesystem::file_size(kTrain));
+  // Given --checkpoint, OUT.ckpt is not written, so it may be anything.
+  EXPECT_EQ(run("train --config " + kNemoCfg + " --data " + ckpt_data + " --out " +
+                (dir / "tr.csv.gz").string() + " --checkpoint " + (dir / "c.ckpt").string() +
+                " --epochs 1 --quiet")
+                .status,
+            0);
+  // Standard output lost: exit 1 with the reason (exit 0 before).
+  if (std::filesystem::is_character_file("/dev/full")) {
+    // stderr to the pipe we read, stdout to /dev/full.
+    const auto toFull = [](const std::string& args) {
+      const std::string cmd = lhmp::test::kLhmp + " " + args + " 2>&1 >/dev/full";
+      FILE* p = popen(cmd.c_str(), "r");
+      std::string out;
+      std::array<char, 4096> buf{};
+      while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
+      const int st = p ? pclose(p) : -1;
+      return lhmp::test::Run{WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+    };
+    const auto r =
+        toFull("eval-nll --map " + kCliff + " --data " + copy + " --json " + json + " --quiet");
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_NE(r.output.find("lhmp: error: standard output: cannot write"), std::string::npos)
+        << r.output;
+    EXPECT_EQ(toFull("predict --help").status, 1);
+  }
 }

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "lhmp/mod/Angles.hpp"
+#include "lhmp/mod/AtomicFile.hpp"
 #include "lhmp/mod/Error.hpp"
 
 namespace lhmp::viz {
@@ -406,26 +407,8 @@ void Canvas::savePng(const std::string& path) const {
 }
 
 void writeBytesAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes) {
-  namespace fs = std::filesystem;
-  const fs::path dest(path);
-  const fs::path dir = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
-  if (!fs::is_directory(dir))
-    throw IoError("cannot write '" + path + "': folder '" + dir.string() + "' does not exist");
-  const fs::path tmp = dir / ("." + dest.filename().string() + ".tmp" + std::to_string(getpid()));
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw IoError("cannot write '" + tmp.string() + "'");
-  const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() &&
-                  std::fflush(f) == 0 && fsync(fileno(f)) == 0;
-  if (std::fclose(f) != 0 || !ok) {
-    std::remove(tmp.c_str());
-    throw IoError("cannot write '" + tmp.string() + "'");
-  }
-  std::error_code ec;
-  fs::rename(tmp, dest, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw IoError("cannot rename '" + tmp.string() + "' to '" + path + "': " + ec.message());
-  }
+  writeAtomically(path,
+                  std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 }  // namespace lhmp::viz

@@ -15,6 +15,7 @@
 #include <random>
 #include <system_error>
 
+#include "lhmp/mod/AtomicFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
 
@@ -329,34 +330,7 @@ double parseFiniteDouble(std::string_view text, const std::string& path, std::si
 std::string formatDouble(double v) { return formatNumber(v); }
 
 void writeFileAtomically(const std::string& path, const std::string& content) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::random_device rd;
-  const fs::path tmp = dir / ("." + target.filename().string() + ".tmp" +
-                              std::to_string(::getpid()) + "." + std::to_string(rd()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError(path + ": cannot write (temporary file " + tmp.string() + ")");
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw IoError(path + ": write failed");
-    }
-  }
-  // fsync so a crash after the rename cannot leave an empty file under the final name.
-  if (FILE* f = std::fopen(tmp.c_str(), "rb")) {
-    ::fsync(fileno(f));
-    std::fclose(f);
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw IoError(path + ": cannot rename temporary file into place");
-  }
+  writeAtomically(path, content);
 }
 
 bool sameFile(const std::string& a, const std::string& b) {

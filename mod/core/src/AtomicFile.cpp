@@ -1,0 +1,167 @@
+#include "lhmp/mod/AtomicFile.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <climits>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+
+#include "lhmp/mod/Error.hpp"
+
+namespace lhmp {
+namespace {
+
+constexpr std::size_t kBufferBytes = std::size_t{1} << 20;
+
+std::string folderOf(const std::string& path) {
+  const std::size_t slash = path.rfind('/');
+  if (slash == std::string::npos) return ".";
+  return slash == 0 ? std::string("/") : path.substr(0, slash);
+}
+
+std::string nameOf(const std::string& path) {
+  const std::size_t slash = path.rfind('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+}  // namespace
+
+AtomicFile::AtomicFile(const std::string& path) : path_(path), target_(path) {
+  if (path.empty()) throw IoError("cannot write a file without a name");
+  struct stat st {};
+  bool exists = ::stat(path.c_str(), &st) == 0;  // follows a symbolic link
+  struct stat lst {};
+  if (::lstat(path.c_str(), &lst) == 0 && S_ISLNK(lst.st_mode)) {
+    if (!exists) fail("a symbolic link to a missing file", 0);
+    if (S_ISREG(st.st_mode)) {  // replace the file it points to, keep the link
+      char resolved[PATH_MAX];
+      if (!::realpath(path.c_str(), resolved)) fail("", errno);
+      target_ = resolved;
+    }
+  }
+  if (exists && S_ISDIR(st.st_mode)) fail("is a directory", 0);
+  if (exists && !S_ISREG(st.st_mode)) {  // a device, FIFO or socket: written in place
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd_ < 0) fail("", errno);
+    return;
+  }
+  std::random_device rd;
+  tmp_ = folderOf(target_) + "/." + nameOf(target_) + ".tmp" + std::to_string(::getpid()) + "." +
+         std::to_string(rd());
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd_ < 0) {
+    const int e = errno;
+    tmp_.clear();  // not created: nothing to remove
+    if (e == ENOENT) fail("its folder '" + folderOf(target_) + "' does not exist", 0);
+    fail("", e);
+  }
+  // The replaced file's permission bits (0640 stays 0640), best effort.
+  if (exists) (void)::fchmod(fd_, st.st_mode & 07777);
+}
+
+AtomicFile::~AtomicFile() {
+  if (committed_) return;
+  if (fd_ >= 0) ::close(fd_);
+  if (!tmp_.empty()) ::unlink(tmp_.c_str());
+}
+
+void AtomicFile::write(std::string_view bytes) {
+  if (committed_) throw IoError(path_ + ": written after commit (a bug)");
+  if (buffer_.size() + bytes.size() > kBufferBytes) flushBuffer();
+  if (bytes.size() >= kBufferBytes)
+    writeAll(bytes.data(), bytes.size());  // large pieces straight through
+  else
+    buffer_.append(bytes.data(), bytes.size());
+}
+
+void AtomicFile::writeAll(const char* p, std::size_t left) {
+  while (left > 0) {
+    const ssize_t n = ::write(fd_, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail("", errno);
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+}
+
+void AtomicFile::flushBuffer() {
+  writeAll(buffer_.data(), buffer_.size());
+  buffer_.clear();
+}
+
+namespace {
+thread_local OutputBatch* current_batch = nullptr;
+}  // namespace
+
+void AtomicFile::prepare() {
+  if (committed_ || prepared_) return;
+  flushBuffer();
+  // fsync so that a crash after the rename cannot leave an empty file under the final name
+  // (a device in place has nothing to sync: a pipe or terminal refuses it).
+  if (!tmp_.empty() && ::fsync(fd_) != 0) fail("", errno);
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) fail("", errno);
+  prepared_ = true;
+}
+
+void AtomicFile::publish() {
+  if (committed_) return;
+  prepare();
+  if (!tmp_.empty() && ::rename(tmp_.c_str(), target_.c_str()) != 0) fail("", errno);
+  committed_ = true;
+}
+
+void AtomicFile::commit() {
+  if (committed_) return;
+  prepare();
+  if (!current_batch) {
+    publish();
+    return;
+  }
+  // The batch renames it: the prepared file moves into the batch (its owner may go away first).
+  auto moved = std::unique_ptr<AtomicFile>(new AtomicFile(Adopted{}));
+  moved->path_ = path_;
+  moved->target_ = target_;
+  moved->tmp_ = std::move(tmp_);
+  moved->prepared_ = true;
+  tmp_.clear();
+  committed_ = true;
+  current_batch->files_.push_back(std::move(moved));
+}
+
+OutputBatch::OutputBatch() : previous_(current_batch) { current_batch = this; }
+
+OutputBatch::~OutputBatch() {
+  current_batch = previous_;
+  files_.clear();  // uncommitted: each removes its temporary
+}
+
+void OutputBatch::commit() {
+  current_batch = previous_;  // later writes are the caller's own again
+  for (auto& f : files_) f->publish();
+  files_.clear();
+}
+
+void AtomicFile::fail(const std::string& what, int error) {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  if (!tmp_.empty()) ::unlink(tmp_.c_str());
+  tmp_.clear();
+  committed_ = true;  // nothing left to clean up
+  throw IoError(path_ + ": cannot write: " + (what.empty() ? std::strerror(error) : what));
+}
+
+void writeAtomically(const std::string& path, std::string_view bytes) {
+  AtomicFile f(path);
+  f.write(bytes);
+  f.commit();
+}
+
+}  // namespace lhmp
