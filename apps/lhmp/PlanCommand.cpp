@@ -520,8 +520,9 @@ void runPlan(const PlanArgs& a) {
       info() << " (" << r.time_s + b.time_s << " s)\n";
       summary["pairs"].push_back(entry);
     }
-    writeJson((fs::path(a.out_dir) / "summary.json").string(), summary.dump(2));
+    // The summary last: its presence means every pair's files are there.
     io::writeFileAtomically((fs::path(a.out_dir) / "plan.effective.yaml").string(), effective);
+    writeJson((fs::path(a.out_dir) / "summary.json").string(), summary.dump(2));
     return;
   }
 

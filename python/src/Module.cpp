@@ -73,6 +73,7 @@ VelocitySample checkedSample(std::size_t row, double t, std::int64_t pid, double
   const double v[] = {t, 0.0, x, y, speed, heading};
   for (int c = 0; c < 6; ++c)
     if (c != 1 && !std::isfinite(v[c])) badValue(row, c, v[c], "must be finite");
+  if (!(std::abs(t) <= io::kMaxTimeS)) badValue(row, 0, t, "must be within ±1e11 s (seconds)");
   for (int c = 2; c < 4; ++c)
     if (!(std::abs(v[c]) <= io::kMaxCoordinateM))
       badValue(row, c, v[c], "must be within ±1e9 m (positions in metres)");

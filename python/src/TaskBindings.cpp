@@ -93,6 +93,7 @@ std::vector<TrajectoryPoint> toTrack(const py::object& o, const char* name) {
   for (std::size_t i = 0; i < n; ++i) {
     for (int c = 0; c < 5; ++c)
       if (!std::isfinite(p[5 * i + c])) bad(i, c, "must be finite");
+    if (!(std::abs(p[5 * i]) <= io::kMaxTimeS)) bad(i, 0, "must be within ±1e11 s (seconds)");
     for (int c = 1; c < 3; ++c)
       if (!(std::abs(p[5 * i + c]) <= io::kMaxCoordinateM))
         bad(i, c, "must be within ±1e9 m (positions in metres)");

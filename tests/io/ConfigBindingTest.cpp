@@ -275,6 +275,53 @@ TEST(ConfigBinding, VisitAndDocsRows) {
 // yaml-cpp keeps a key given twice and answers lookups with the first: `{dt_s: 1.0, dt_s: 0.4}`
 // read as 1.0 and a second section was ignored whole. The loader every config goes through
 // refuses both, naming the file, both lines and the key.
+TEST(YamlLoader, EmptyEndlessAndHugeFilesAreNoConfig) {
+  // An empty file, or only comments, ran every default silently (a config cut to nothing).
+  const auto dir = std::filesystem::temp_directory_path() / "lhmp_yaml_loader";
+  std::filesystem::create_directories(dir);
+  const std::string p = (dir / "c.yaml").string();
+  for (const std::string text : {"", "# only a comment\n", "---\n...\n", "%%%\n"}) {
+    { std::ofstream(p) << text; }
+    try {
+      loadYamlFile(p);
+      ADD_FAILURE() << "'" << text << "' loaded as a config";
+    } catch (const ParseError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("c.yaml: an empty YAML file (no keys")) << text;
+    }
+  }
+  { std::ofstream(p) << "a: 1\n"; }
+  EXPECT_TRUE(loadYamlFile(p)["a"]);
+  // A UTF-8 byte-order mark is skipped.
+  {
+    std::ofstream(p) << "\xEF\xBB\xBF"
+                     << "a: 1\n";
+  }
+  EXPECT_EQ(loadYamlFile(p)["a"].as<int>(), 1);
+  // More than 16 MiB: refused before parsing (a 100 MB list took 3.8 GB); /dev/zero: a line
+  // longer than LineReader's limit (it ran to the memory limit).
+  {
+    std::ofstream o(p);
+    o << "a:\n";
+    const std::string row = "  - 123456789\n";
+    for (std::size_t n = 0; n < (std::size_t{17} << 20) / row.size(); ++n) o << row;
+  }
+  try {
+    loadYamlFile(p);
+    ADD_FAILURE() << "a 17 MiB config loaded";
+  } catch (const IoError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("c.yaml: larger than 16 MiB"));
+  }
+  if (std::filesystem::exists("/dev/zero")) {
+    try {
+      loadYamlFile("/dev/zero");
+      ADD_FAILURE() << "/dev/zero loaded";
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("/dev/zero"));
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(YamlLoader, AFolderIsNotAnEmptyConfig) {
   // A folder opened and read as nothing: every key at its default (`lhmp train --config /tmp`
   // trained 100 epochs of the defaults, exit 0).

@@ -105,6 +105,19 @@ TEST(Readers, PositionsBeyondABillionMetresAreRefusedInEveryFormat) {
       HasSubstr("far_v.csv:2: field 4 (y): 5e+09 is beyond ±1e9 m"));
   EXPECT_EQ(errorIn("edge.atc.csv", "1,1,1e9,-1e9,1,0\n2,1,-33661,-2918,1,0\n", DataFormat::kAtc),
             "no error");
+  // Times beyond ±1e11 s (one row at 1e300 s made train-forecaster loop for ever; milliseconds
+  // were read as walking a thousand times slower).
+  EXPECT_THAT(errorIn("late.atc.csv", "1,1,0,0,1,0\n1e300,1,1,0,1,0\n", DataFormat::kAtc),
+              HasSubstr("late.atc.csv:2: field 1 (t): 1e+300 is beyond ±1e11 s; times must be in "
+                        "seconds"));
+  EXPECT_THAT(errorIn("ms.csv", "t,person_id,x,y\n1351076400975,1,0,0\n", DataFormat::kCsv),
+              HasSubstr("ms.csv:2: field 1 (t): 1351076400975 is beyond ±1e11 s"));
+  EXPECT_THAT(
+      errorIn("ms_v.csv", "t,person_id,x,y,speed,heading\n-2e11,1,0,0,1,0\n", DataFormat::kCsv),
+      HasSubstr("ms_v.csv:2: field 1 (t): -2e+11 is beyond ±1e11 s"));
+  EXPECT_THAT(errorIn("frames.txt", "1e13\t1\t0\t0\n", DataFormat::kSgan),
+              HasSubstr("frames.txt:1: field 1 (frame × the step): 4e+11 is beyond"));
+  EXPECT_EQ(errorIn("epoch.atc.csv", "1351076400.975,1,0,0,1,0\n", DataFormat::kAtc), "no error");
 }
 
 TEST(SganReader, FiniteDifferenceVelocities) {

@@ -155,6 +155,22 @@ TEST(OccupancyMap, BadYamlGivesErrorsNamingFileAndKey) {
   writeText(d / "notimg.png", "not a png");
   EXPECT_NE(load("image: notimg.png\nresolution: 0.1\norigin: [0, 0, 0]\n").find("notimg.png"),
             std::string::npos);
+  // A PNG whose header claims 30000 × 30000 pixels: refused from the header, before decoding
+  // (a 150 KB file took 3.6 GB and ended in OpenCV's raw message).
+  {
+    std::ofstream o(d / "huge.png", std::ios::binary);
+    const unsigned char head[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n', 0, 0, 0,    13,
+                                  'I',  'H', 'D', 'R', 0,    0,    0x75, 0x30, 0, 0, 0x75, 0x30};
+    o.write(reinterpret_cast<const char*>(head), sizeof head);
+  }
+  EXPECT_EQ(load("image: huge.png\nresolution: 0.05\norigin: [0, 0, 0]\n"),
+            bad + ": image '" + (d / "huge.png").string() +
+                "' is 30000 × 30000 pixels; at most 50 million (coarsen the map: resolution in "
+                "metres per pixel)");
+  // A folder as the image: not "does not exist".
+  fs::create_directories(d / "adir");
+  EXPECT_EQ(load("image: adir\nresolution: 0.05\norigin: [0, 0, 0]\n"),
+            bad + ": image '" + (d / "adir").string() + "' is not a regular file");
   fs::remove_all(d);
 }
 

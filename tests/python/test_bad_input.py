@@ -160,6 +160,7 @@ def test_threads_outside_the_cli_rule_are_refused(threads, tmp_path):
     (4, 1, 1.5, r"row 4, column 1 \(person_id\) = 1.5; must be an integer"),
     (1, 2, 1e300, r"row 1, column 2 \(x\) = 1e\+300; must be within ±1e9 m"),
     (6, 3, -2e9, r"row 6, column 3 \(y\) = -2e\+09; must be within ±1e9 m"),
+    (2, 0, 1351076400975.0, r"row 2, column 0 \(t\) = 1351076400975; must be within ±1e11 s"),
 ])
 def test_sample_arrays_are_checked_as_the_readers_check_files(row, col, value, rule, tmp_path):
     a = samples()
@@ -211,6 +212,7 @@ def track(n=20):
     (3, 2, np.nan, r"row 3, column 2 \(y\) = nan; must be finite"),
     (2, 3, -1.0, r"row 2, column 3 \(speed\) = -1; must be >= 0"),
     (4, 1, 1e300, r"row 4, column 1 \(x\) = 1e\+300; must be within ±1e9 m"),
+    (5, 0, 1e300, r"row 5, column 0 \(t\) = 1e\+300; must be within ±1e11 s"),
 ])
 def test_trajectory_points_are_checked(row, col, value, rule):
     tr = track()

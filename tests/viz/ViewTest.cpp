@@ -169,6 +169,16 @@ TEST(View, PageIsSelfContainedAndCarriesTheMapPerFrame) {
   EXPECT_EQ(html.find("<script src"), std::string::npos);
   EXPECT_EQ(html.find("<link"), std::string::npos);
   EXPECT_EQ(html.find("url(images/"), std::string::npos);  // Leaflet's icons are inlined
+  // ... byte for byte: every inlined PNG starts with the PNG signature 89 50 4E 47 0D 0A 1A 0A
+  // (base64 "iVBORw0KGgo"). Until 2026-12-25 the icons were read as text lines, their "\r\n"
+  // turned into "\n", and the browser could not decode them ("iVBORwoaCg").
+  const std::string uri = "data:image/png;base64,";
+  std::size_t icons = 0;
+  for (std::size_t at = html.find(uri); at != std::string::npos; at = html.find(uri, at + 1)) {
+    EXPECT_EQ(html.compare(at + uri.size(), 11, "iVBORw0KGgo"), 0) << html.substr(at, 40);
+    ++icons;
+  }
+  EXPECT_GT(icons, 0u);
   EXPECT_NE(html.find("L.CRS.Simple"), std::string::npos);
   EXPECT_EQ(s.frames, 24u);
   EXPECT_EQ(s.cell_m, 0.5);  // the smallest cell size: 24 frames of this small map fit

@@ -66,7 +66,7 @@ std::string inlinedLeafletCss(const fs::path& dir) {
     std::error_code ec;
     const fs::path img = dir / "images" / name;
     if (fs::is_regular_file(img, ec)) {
-      const std::string bytes = io::readWholeFile(img.string());
+      const std::string bytes = io::readFileBytes(img.string());  // binary: no line handling
       out += "url(data:image/png;base64," +
              base64(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()) + ")";
     } else {

@@ -74,9 +74,13 @@ inline bool fastPersonId(std::string_view t, std::int64_t& id) {
 std::int64_t parsePersonId(std::string_view text, const std::string& path, std::size_t line,
                            std::size_t field) {
   const double v = parseFiniteDouble(text, path, line, field, "person_id");
-  if (v != std::floor(v) || std::abs(v) > 9.0e15)
+  if (v != std::floor(v))
     throw ParseError(where(path, line) + "field " + std::to_string(field) + " (person_id): '" +
-                     std::string(text) + "' is not an integer");
+                     shownField(text) + "' is not an integer");
+  if (std::abs(v) > 9.0e15)
+    throw ParseError(where(path, line) + "field " + std::to_string(field) + " (person_id): '" +
+                     shownField(text) +
+                     "' is beyond ±9e15 (ids are read as doubles: larger ones lose digits)");
   return static_cast<std::int64_t>(v);
 }
 
@@ -92,6 +96,24 @@ double parseCoordinate(std::string_view text, const std::string& path, std::size
 }
 
 inline bool inRange(double coordinate) { return std::abs(coordinate) <= kMaxCoordinateM; }
+
+// A time field: finite and within ±kMaxTimeS.
+void checkTime(double t, const std::string& path, std::size_t line, std::size_t field,
+               const char* name) {
+  if (!(std::abs(t) <= kMaxTimeS))
+    throw ParseError(where(path, line) + "field " + std::to_string(field) + " (" + name +
+                     "): " + formatDouble(t) +
+                     " is beyond ±1e11 s; times must be in seconds (not milliseconds)");
+}
+
+double parseTime(std::string_view text, const std::string& path, std::size_t line,
+                 std::size_t field) {
+  const double t = parseFiniteDouble(text, path, line, field, "t");
+  checkTime(t, path, line, field, "t");
+  return t;
+}
+
+inline bool inTimeRange(double t) { return std::abs(t) <= kMaxTimeS; }
 
 void checkSpeed(double speed, const std::string& path, std::size_t line, std::size_t field) {
   if (speed < 0.0)
@@ -260,14 +282,16 @@ std::vector<PlacedSample> differentiate(const std::vector<PositionRow>& rows,
 
 // The original per-line ATC parser: the reference for values and error messages.
 VelocitySample parseAtcLine(std::string_view line, const std::string& path, std::size_t ln) {
-  const auto f = splitFields(line, ",");
-  if (f.size() != 6)
+  // Counted before splitting: a 50 MB line of commas took 1.2 GB of field views.
+  const std::size_t n = 1 + static_cast<std::size_t>(std::count(line.begin(), line.end(), ','));
+  if (n != 6)
     throw ParseError(where(path, ln) +
                      "expected 6 comma-separated fields (t, person_id, x, y, "
                      "speed, heading), found " +
-                     std::to_string(f.size()));
+                     std::to_string(n));
+  const auto f = splitFields(line, ",");
   VelocitySample s;
-  s.t_s = parseFiniteDouble(f[0], path, ln, 1, "t");
+  s.t_s = parseTime(f[0], path, ln, 1);
   s.person_id = parsePersonId(f[1], path, ln, 2);
   s.x_m = parseCoordinate(f[2], path, ln, 3, "x");
   s.y_m = parseCoordinate(f[3], path, ln, 4, "y");
@@ -287,7 +311,7 @@ void readAtc(const std::string& path, Emit&& emit) {
     if (isBlank(line)) continue;
     VelocitySample s;
     double heading;
-    if (splitInto(line, ',', f, 6) == 6 && fastDouble(f[0], s.t_s) &&
+    if (splitInto(line, ',', f, 6) == 6 && fastDouble(f[0], s.t_s) && inTimeRange(s.t_s) &&
         fastPersonId(f[1], s.person_id) && fastDouble(f[2], s.x_m) && fastDouble(f[3], s.y_m) &&
         inRange(s.x_m) && inRange(s.y_m) && fastDouble(f[4], s.speed_mps) && s.speed_mps > 0.0 &&
         fastDouble(f[5], heading)) {
@@ -306,11 +330,12 @@ PositionRow parseSganLine(std::string_view line, const std::string& path, std::s
   const auto f = splitFields(line, " \t", true);
   if (f.size() != 4)
     throw ParseError(where(path, ln) +
-                     "expected 4 tab-separated fields (frame, ped, x, y), found " +
+                     "expected 4 whitespace-separated fields (frame, ped, x, y), found " +
                      std::to_string(f.size()));
   const double frame = parseFiniteDouble(f[0], path, ln, 1, "frame");
   PositionRow r;
   r.t_s = frame * s_per_frame;
+  checkTime(r.t_s, path, ln, 1, "frame × the step");
   r.id = parsePersonId(f[1], path, ln, 2);
   r.x = parseCoordinate(f[2], path, ln, 3, "x");
   r.y = parseCoordinate(f[3], path, ln, 4, "y");
@@ -364,10 +389,11 @@ void readGenericCsv(const std::string& path, Emit&& emit) {
                     c_heading = has_speed ? col["heading"] : 0;
   // The original per-line code: the reference for values and messages.
   auto slow = [&](std::string_view l, std::size_t ln, VelocitySample* s, PositionRow* r) {
-    const auto f = splitFields(l, ",");
-    if (f.size() != header.size())
+    const std::size_t n = 1 + static_cast<std::size_t>(std::count(l.begin(), l.end(), ','));
+    if (n != header.size())
       throw ParseError(where(path, ln) + "expected " + std::to_string(header.size()) +
-                       " fields as in the header, found " + std::to_string(f.size()));
+                       " fields as in the header, found " + std::to_string(n));
+    const auto f = splitFields(l, ",");
     auto num = [&](const char* name) {
       return parseFiniteDouble(f[col[name]], path, ln, col[name] + 1, name);
     };
@@ -376,6 +402,7 @@ void readGenericCsv(const std::string& path, Emit&& emit) {
     };
     if (s) {
       s->t_s = num("t");
+      checkTime(s->t_s, path, ln, col["t"] + 1, "t");
       s->person_id = parsePersonId(f[col["person_id"]], path, ln, col["person_id"] + 1);
       s->x_m = coordinate("x");
       s->y_m = coordinate("y");
@@ -383,7 +410,12 @@ void readGenericCsv(const std::string& path, Emit&& emit) {
       checkSpeed(s->speed_mps, path, ln, col["speed"] + 1);
       s->heading_rad = wrapTo2Pi(num("heading"));
     } else {
-      *r = PositionRow{num("t"), parsePersonId(f[col["person_id"]], path, ln, col["person_id"] + 1),
+      *r = PositionRow{[&] {
+                         const double t = num("t");
+                         checkTime(t, path, ln, col["t"] + 1, "t");
+                         return t;
+                       }(),
+                       parsePersonId(f[col["person_id"]], path, ln, col["person_id"] + 1),
                        coordinate("x"), coordinate("y"), ln};
     }
   };
@@ -397,9 +429,10 @@ void readGenericCsv(const std::string& path, Emit&& emit) {
     if (has_speed) {
       VelocitySample s;
       double heading;
-      if (split_ok && fastDouble(f[c_t], s.t_s) && fastPersonId(f[c_id], s.person_id) &&
-          fastDouble(f[c_x], s.x_m) && fastDouble(f[c_y], s.y_m) && inRange(s.x_m) &&
-          inRange(s.y_m) && fastDouble(f[c_speed], s.speed_mps) && s.speed_mps > 0.0 &&
+      if (split_ok && fastDouble(f[c_t], s.t_s) && inTimeRange(s.t_s) &&
+          fastPersonId(f[c_id], s.person_id) && fastDouble(f[c_x], s.x_m) &&
+          fastDouble(f[c_y], s.y_m) && inRange(s.x_m) && inRange(s.y_m) &&
+          fastDouble(f[c_speed], s.speed_mps) && s.speed_mps > 0.0 &&
           fastDouble(f[c_heading], heading))
         s.heading_rad = wrapTo2Pi(heading);
       else
@@ -408,8 +441,9 @@ void readGenericCsv(const std::string& path, Emit&& emit) {
       ++n_samples;
     } else {
       PositionRow r;
-      if (split_ok && fastDouble(f[c_t], r.t_s) && fastPersonId(f[c_id], r.id) &&
-          fastDouble(f[c_x], r.x) && fastDouble(f[c_y], r.y) && inRange(r.x) && inRange(r.y))
+      if (split_ok && fastDouble(f[c_t], r.t_s) && inTimeRange(r.t_s) &&
+          fastPersonId(f[c_id], r.id) && fastDouble(f[c_x], r.x) && fastDouble(f[c_y], r.y) &&
+          inRange(r.x) && inRange(r.y))
         r.line = ln;
       else
         slow(line, ln, nullptr, &r);

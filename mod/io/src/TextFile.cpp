@@ -9,6 +9,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -222,7 +223,11 @@ bool LineReader::fill() {
     end_ -= pos_;
     pos_ = 0;
   }
-  if (end_ == buf_size_) {  // a line longer than the buffer
+  if (end_ == buf_size_) {           // a line longer than the buffer
+    if (buf_size_ >= kMaxLineBytes)  // /dev/zero, a gzip bomb, a binary file: bounded memory
+      throw ParseError(where(path_, line_no_ + 1) + "a line longer than " +
+                       std::to_string(kMaxLineBytes >> 20) +
+                       " MiB (not a text file, or one without line breaks)");
     std::unique_ptr<char[]> bigger(new char[2 * buf_size_]);
     std::memcpy(bigger.get(), buf_.get(), end_);
     buf_ = std::move(bigger);
@@ -245,6 +250,12 @@ bool LineReader::next(std::string& line) {
 }
 
 bool LineReader::next(std::string_view& line) {
+  if (line_no_ == 0 && !bom_checked_) {  // a UTF-8 byte-order mark is not part of the first line
+    bom_checked_ = true;
+    while (end_ - pos_ < 3 && fill()) {
+    }
+    if (end_ - pos_ >= 3 && std::memcmp(buf_.get() + pos_, "\xEF\xBB\xBF", 3) == 0) pos_ += 3;
+  }
   for (;;) {
     const char* begin = buf_.get() + pos_;
     const void* nl = std::memchr(begin, '\n', end_ - pos_);
@@ -270,13 +281,39 @@ bool LineReader::next(std::string_view& line) {
   }
 }
 
-std::string readWholeFile(const std::string& path) {
+std::string readWholeFile(const std::string& path, std::size_t max_bytes) {
   LineReader r(path);
-  std::string out, line;
+  std::string out;
+  std::string_view line;
   while (r.next(line)) {
+    if (out.size() + line.size() + 1 > max_bytes)
+      throw IoError(path + ": larger than " + std::to_string(max_bytes >> 20) +
+                    " MiB, more than lhmp reads whole (a config, map or summary file expected)");
     out += line;
     out += '\n';
   }
+  return out;
+}
+
+std::string readFileBytes(const std::string& path, std::size_t max_bytes) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw IoError(path + ": is a directory, not a file");
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw IoError(path + ": cannot open (" + std::strerror(errno) + ")");
+  std::string out;
+  char chunk[1 << 16];
+  for (;;) {
+    const std::size_t n = std::fread(chunk, 1, sizeof chunk, f);
+    if (n == 0) break;
+    if (out.size() + n > max_bytes) {
+      std::fclose(f);
+      throw IoError(path + ": larger than " + std::to_string(max_bytes >> 20) + " MiB");
+    }
+    out.append(chunk, n);
+  }
+  const bool bad = std::ferror(f) != 0;
+  std::fclose(f);
+  if (bad) throw IoError(path + ": read failed");
   return out;
 }
 
@@ -310,6 +347,26 @@ std::vector<std::string_view> splitFields(std::string_view line, std::string_vie
   return out;
 }
 
+std::string shownField(std::string_view text) {
+  // Control bytes escaped (a NUL cut the message off, UTF-16 text showed as a stray byte) and a
+  // long field cut (a 20 MB field was echoed whole on stderr).
+  constexpr std::size_t kShown = 80;
+  std::string out;
+  for (std::size_t i = 0; i < text.size() && i < kShown; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x20 || c == 0x7F) {
+      static const char* const kHex = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  if (text.size() > kShown) out += "... (" + std::to_string(text.size()) + " characters)";
+  return out;
+}
+
 double parseFiniteDouble(std::string_view text, const std::string& path, std::size_t line,
                          std::size_t field, const char* name) {
   const std::string prefix =
@@ -320,10 +377,10 @@ double parseFiniteDouble(std::string_view text, const std::string& path, std::si
   double v = 0.0;
   const auto res = std::from_chars(t.data(), t.data() + t.size(), v);
   if (res.ec == std::errc::result_out_of_range)
-    throw ParseError(prefix + "'" + std::string(text) + "' is out of range");
+    throw ParseError(prefix + "'" + shownField(text) + "' is out of range");
   if (res.ec != std::errc() || res.ptr != t.data() + t.size())
-    throw ParseError(prefix + "'" + std::string(text) + "' is not a number");
-  if (!std::isfinite(v)) throw ParseError(prefix + "'" + std::string(text) + "' is not finite");
+    throw ParseError(prefix + "'" + shownField(text) + "' is not a number");
+  if (!std::isfinite(v)) throw ParseError(prefix + "'" + shownField(text) + "' is not finite");
   return v;
 }
 

@@ -169,13 +169,27 @@ YAML::Node loadYamlString(const std::string& text, const std::string& name) {
   }
 }
 
-YAML::Node loadYamlFile(const std::string& path) {
+std::string readYamlFile(const std::string& path) {
   // A folder opens and reads as nothing: an empty config, every key at its default (`lhmp train
   // --config /tmp` trained 100 epochs of the defaults).
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
     throw IoError(path + ": is a directory, not a YAML file");
-  return loadYamlString(readWholeFile(path), path);
+  // Configs, manifests and map_server files are small: 16 MiB bounds /dev/zero or a 100 MB
+  // list (which took 3.8 GB before any key was checked).
+  std::string text = readWholeFile(path, std::size_t{16} << 20);
+  // An empty file (or only comments) is no config: a file cut to nothing ran every default
+  // silently.
+  const YAML::Node root = loadYamlString(text, path);
+  if (!root || root.IsNull())
+    throw ParseError(path +
+                     ": an empty YAML file (no keys, only comments or nothing); give its "
+                     "keys, or leave the file out for the defaults");
+  return text;
+}
+
+YAML::Node loadYamlFile(const std::string& path) {
+  return loadYamlString(readYamlFile(path), path);
 }
 
 void requireMap(const YAML::Node& node, const std::string& file, const std::string& key) {

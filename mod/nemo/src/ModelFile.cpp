@@ -159,12 +159,16 @@ void writeNemoFile(const std::string& path, const NemoFile& file) {
 NemoFile readNemoFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open NeMo model file");
+  const std::string where = path + ": ";
+  // The magic before the rest: /dev/urandom given as a model was read to the memory limit.
+  char magic[8] = {};
+  in.read(magic, 8);
+  if (in.gcount() < 8 || std::memcmp(magic, kNemoMagic, 8) != 0)
+    throw ParseError(where + "not a NeMo model file (missing the 'LHMPNEMO' magic)");
   std::stringstream ss;
+  ss.write(magic, 8);
   ss << in.rdbuf();
   const std::string s = ss.str();
-  const std::string where = path + ": ";
-  if (s.size() < 8 || std::memcmp(s.data(), kNemoMagic, 8) != 0)
-    throw ParseError(where + "not a NeMo model file (missing the 'LHMPNEMO' magic)");
   if (s.size() < kPrefix + 4)
     throw ParseError(where + "truncated NeMo file (" + std::to_string(s.size()) + " bytes)");
   const auto version = get<std::uint32_t>(s, 8);

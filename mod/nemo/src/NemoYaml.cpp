@@ -23,14 +23,7 @@ NemoConfig parseNemoConfig(const std::string& yaml_text, const std::string& sour
 
 NemoConfig loadNemoConfig(const std::string& path) {
   // A folder opens and reads as nothing: a config of the defaults (`lhmp train --config /tmp`).
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw IoError(path + ": is a directory, not a YAML file");
-  std::ifstream in(path);
-  if (!in) throw IoError(path + ": cannot open config file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseNemoConfig(ss.str(), path);
+  return parseNemoConfig(io::readYamlFile(path), path);
 }
 
 std::string toYaml(const NemoConfig& c) { return NemoConfig::fields().toYaml(c); }

@@ -145,14 +145,7 @@ UpdateOptions parseUpdateConfig(const std::string& yaml_text, const std::string&
 
 UpdateOptions loadUpdateConfig(const std::string& path) {
   // A folder opens and reads as nothing: a config of the defaults (`lhmp train --config /tmp`).
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw IoError(path + ": is a directory, not a YAML file");
-  std::ifstream in(path);
-  if (!in) throw IoError(path + ": cannot open config file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseUpdateConfig(ss.str(), path);
+  return parseUpdateConfig(io::readYamlFile(path), path);
 }
 
 std::string toYaml(const UpdateOptions& options) {

@@ -3,6 +3,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -73,13 +75,47 @@ MapServerConfig loadMapServerYaml(const std::string& yaml_path) {
   return c;
 }
 
+namespace {
+
+// A PNG's size from its header, before decoding: a 150 KB file claiming 30000 × 30000 pixels
+// took 3.6 GB (other formats are left to OpenCV's own limit).
+void checkImageSize(const std::string& yaml_path, const std::string& image) {
+  std::ifstream in(image, std::ios::binary);
+  unsigned char h[24] = {};
+  in.read(reinterpret_cast<char*>(h), sizeof h);
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  if (in.gcount() < 24 || std::memcmp(h, kPng, 8) != 0 || std::memcmp(h + 12, "IHDR", 4) != 0)
+    return;
+  const auto be32 = [](const unsigned char* p) {
+    return (std::uint64_t{p[0]} << 24) | (std::uint64_t{p[1]} << 16) | (std::uint64_t{p[2]} << 8) |
+           std::uint64_t{p[3]};
+  };
+  const std::uint64_t w = be32(h + 16), hh = be32(h + 20);
+  if (w * hh > kMaxOccupancyPixels)
+    throw IoError(yaml_path + ": image '" + image + "' is " + std::to_string(w) + " × " +
+                  std::to_string(hh) + " pixels; at most " +
+                  std::to_string(kMaxOccupancyPixels / 1000000) +
+                  " million (coarsen the map: resolution in metres per pixel)");
+}
+
+}  // namespace
+
 OccupancyMap OccupancyMap::load(const std::string& yaml_path) {
   const MapServerConfig c = loadMapServerYaml(yaml_path);
-  if (!std::filesystem::is_regular_file(c.image))
+  std::error_code ec;
+  if (!std::filesystem::exists(c.image, ec))
     throw IoError(yaml_path + ": image '" + c.image + "' does not exist");
+  if (!std::filesystem::is_regular_file(c.image, ec))
+    throw IoError(yaml_path + ": image '" + c.image + "' is not a regular file");
+  checkImageSize(yaml_path, c.image);
   // map_server averages the colour channels; IMREAD_GRAYSCALE uses luminance weights, which
   // agree on grey and binary images (the ATC masks).
-  cv::Mat grey = cv::imread(c.image, cv::IMREAD_GRAYSCALE);
+  cv::Mat grey;
+  try {
+    grey = cv::imread(c.image, cv::IMREAD_GRAYSCALE);
+  } catch (const cv::Exception& e) {  // OpenCV's own limits and allocation failures
+    throw IoError(yaml_path + ": image '" + c.image + "' cannot be read: " + e.err);
+  }
   if (grey.empty())
     throw IoError(yaml_path + ": image '" + c.image + "' cannot be read as an image");
   OccupancyMap m = fromImage(grey, c);

@@ -341,14 +341,7 @@ PredictConfig parsePredictConfig(const std::string& yaml_text, const std::string
 
 PredictConfig loadPredictConfig(const std::string& path) {
   // A folder opens and reads as nothing: a config of the defaults (`predict --config /tmp`).
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw IoError(path + ": is a directory, not a YAML file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError("cannot read config '" + path + "'");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  PredictConfig cfg = parsePredictConfig(ss.str(), path);
+  PredictConfig cfg = parsePredictConfig(io::readYamlFile(path), path);
   const auto dir = std::filesystem::path(path).parent_path();
   cfg.source_dir = dir.empty() ? "." : dir.string();
   return cfg;

@@ -63,6 +63,12 @@ struct DataOptions {
 /// 2026-12-25, one person at 1e300 m turned a horizon's mean ADE into NaN).
 inline constexpr double kMaxCoordinateM = 1e9;
 
+/// The largest |t| a recording may hold [s]: 10^11 s (the year 5138 in Unix seconds). Beyond it
+/// a double no longer resolves the recordings' steps (and a row at 1e300 s made train-forecaster's
+/// resampling loop for ever); times in milliseconds or nanoseconds are refused by it too, rather
+/// than read as a thousand times slower walking.
+inline constexpr double kMaxTimeS = 1e11;
+
 /// Reads and concatenates the files (in order), then applies the person selection and bounds;
 /// a person's points more than kTrajectoryGapS apart become separate trajectories (Dataset), and
 /// so do the parts of a trajectory inside the bounds. Data caches (`lhmp pack`, DataCache.hpp) are

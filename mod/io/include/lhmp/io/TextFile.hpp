@@ -18,6 +18,10 @@ namespace lhmp::io {
 /// boundary), a corrupt member (a bad block, a CRC or length mismatch) or bytes after the last
 /// member that are neither another member nor zero padding is a ParseError naming the file, the
 /// member and the compressed byte offset; next() throws it instead of returning false.
+/// The longest line LineReader returns (a longer one is a ParseError naming the file and line):
+/// bounded memory for /dev/zero, a gzip bomb or a binary file given as a recording.
+inline constexpr std::size_t kMaxLineBytes = std::size_t{64} << 20;
+
 class LineReader {
  public:
   /// Throws IoError if the file cannot be opened.
@@ -26,7 +30,8 @@ class LineReader {
   LineReader(const LineReader&) = delete;
   LineReader& operator=(const LineReader&) = delete;
 
-  /// Next line without its line terminator ("\n" or "\r\n"); false at end of file.
+  /// Next line without its line terminator ("\n" or "\r\n"); false at end of file. A UTF-8
+  /// byte-order mark at the start of the file is skipped.
   bool next(std::string& line);
   /// Same as next(std::string&) without a copy: the view points into the reader's buffer and stays
   /// valid until the next call.
@@ -44,17 +49,26 @@ class LineReader {
   std::size_t buf_size_ = 0;
   std::size_t pos_ = 0, end_ = 0;
   bool eof_ = false;
+  bool bom_checked_ = false;
   std::size_t line_no_ = 0;
 };
 
-/// Reads a whole (plain or gzip) file into memory. Throws IoError, or ParseError for a truncated or
-/// corrupt gzip stream (as LineReader).
-std::string readWholeFile(const std::string& path);
+/// Reads a whole (plain or gzip) text file into memory, lines joined by '\n' (CRLF read as LF, a
+/// final '\n' added). Throws IoError, beyond max_bytes too (/dev/zero as a config), or ParseError
+/// for a truncated or corrupt gzip stream (as LineReader).
+std::string readWholeFile(const std::string& path, std::size_t max_bytes = std::size_t{256} << 20);
+
+/// A file's bytes exactly as stored (no decompression, no line handling: images, binaries).
+/// Throws IoError, beyond max_bytes too.
+std::string readFileBytes(const std::string& path, std::size_t max_bytes = std::size_t{256} << 20);
 
 /// Splits on any of the delimiter characters; consecutive whitespace delimiters are merged when
 /// merge_whitespace is true. Fields are trimmed of surrounding spaces.
 std::vector<std::string_view> splitFields(std::string_view line, std::string_view delimiters,
                                           bool merge_whitespace = false);
+
+/// A field as a message shows it: control bytes as \xHH, at most 80 characters (then the length).
+std::string shownField(std::string_view text);
 
 /// Parses a finite double; throws ParseError "file:line: field N (name): ..." otherwise.
 double parseFiniteDouble(std::string_view text, const std::string& path, std::size_t line,

@@ -17,7 +17,11 @@ namespace lhmp::io {
 /// Loads a YAML file. Throws IoError if missing, ParseError with the line on malformed YAML,
 /// nesting deeper than kMaxYamlDepth, or a mapping that names a key twice ("FILE:LINE: key
 /// 'predictor.dt_s' appears twice in this mapping (also line N)"; yaml-cpp would keep the first).
+/// Also refuses a folder, a file over 16 MiB and an empty document (nothing, or only comments).
 YAML::Node loadYamlFile(const std::string& path);
+
+/// The text of a YAML file under loadYamlFile's rules (for parsers that take the text).
+std::string readYamlFile(const std::string& path);
 /// Parses YAML text (same checks); `name` is used in messages.
 YAML::Node loadYamlString(const std::string& text, const std::string& name);
 

@@ -52,6 +52,10 @@ enum class CellState : std::uint8_t { kFree = 0, kOccupied = 1, kUnknown = 2 };
 
 /// An occupancy grid with an optional robot-radius inflation. Immutable after construction; all
 /// methods are const and thread-safe.
+/// The most pixels an occupancy image may have (50 million: the ATC mask has 3.4 million);
+/// a PNG's size is checked from its header before decoding.
+inline constexpr std::uint64_t kMaxOccupancyPixels = 50000000;
+
 class OccupancyMap {
  public:
   /// Loads the YAML and its image. Throws IoError (file missing / not an image, naming the file)
