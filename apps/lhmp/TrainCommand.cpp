@@ -209,6 +209,15 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
                                         : nlohmann::json();
   log_json["train_samples"] = r.train_samples;
   log_json["validation_samples"] = r.validation_samples;
+  // With no validation sample the best epoch is chosen on the training NLL, and
+  // best_validation_nll holds that (docs/nemo.md): say so, in the log and on stderr.
+  log_json["selected_on"] =
+      r.validation_samples > 0 ? "validation NLL" : "training NLL (no validation samples)";
+  if (r.validation_samples == 0 && config.training.validation_fraction > 0.0)
+    info() << "train: note: no validation sample (training.validation_fraction = "
+           << config.training.validation_fraction << " of " << r.train_persons
+           << " person(s) held out none): the best epoch is chosen on the training NLL, and the "
+              "log's best_validation_nll is that NLL\n";
   log_json["train_persons"] = r.train_persons;
   log_json["validation_persons"] = r.validation_persons;
   log_json["seconds_this_run"] = r.seconds;

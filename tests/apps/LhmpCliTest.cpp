@@ -155,6 +155,7 @@ TEST(Train, EnsembleFlagWritesOneFileWithEveryMember) {
   std::ifstream in(model + ".log.json");
   const auto log = nlohmann::json::parse(in);
   ASSERT_EQ(log.at("ensemble_members").size(), 2u);
+  EXPECT_EQ(log.at("selected_on"), "validation NLL");
   EXPECT_EQ(log["ensemble_members"][1]["seed"], 43);
   EXPECT_EQ(log["ensemble_members"][1]["epochs"].size(), 1u);
   r = run("eval-nll --map " + model + " --data " + kSrc +
@@ -169,6 +170,23 @@ TEST(Train, EnsembleFlagWritesOneFileWithEveryMember) {
           " --epochs 1 --ensemble 0 --out " + model);
   EXPECT_NE(r.status, 0);
   EXPECT_THAT(r.output, HasSubstr("--ensemble"));
+}
+
+// One person: validation_fraction 0.1 holds out nobody. The best epoch is chosen on the training
+// NLL and the log says so (it read as a validation NLL of 0 validation samples).
+TEST(Train, WithoutValidationSamplesTheLogSaysWhatChoseTheEpoch) {
+  const auto d = tmpDir();
+  const std::string one = (d / "one.csv").string();
+  { std::ofstream(one) << "1,7,0,0,1,0\n2,7,1,0,1,0\n3,7,2,0,1,0\n"; }
+  const std::string model = (d / "one.nemo").string();
+  const auto r = run("train --config " + kSrc + "/configs/demo/nemo.yaml --data " + one +
+                     " --epochs 1 --out " + model);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("train: note: no validation sample"));
+  std::ifstream in(model + ".log.json");
+  const auto log = nlohmann::json::parse(in);
+  EXPECT_EQ(log.at("validation_samples"), 0);
+  EXPECT_EQ(log.at("selected_on"), "training NLL (no validation samples)");
 }
 
 TEST(Export, GridAndLocationsOfADiscreteMapReadBackAsMaps) {
