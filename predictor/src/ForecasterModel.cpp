@@ -93,8 +93,16 @@ struct RawFile {
 RawFile readRaw(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw IoError(path + ": cannot open the forecaster file");
+  // The magic line before the rest (/dev/zero given as a model would be read to the memory
+  // limit).
+  const std::size_t magic_len = std::strlen(kMagic) + 1;
+  std::string head(magic_len, '\0');
+  f.read(head.data(), static_cast<std::streamsize>(magic_len));
+  if (static_cast<std::size_t>(f.gcount()) != magic_len || head != std::string(kMagic) + "\n")
+    bad(path, 1,
+        "not an lhmp forecaster file (the first line must be '" + std::string(kMagic) + "')");
   std::stringstream ss;
-  ss << f.rdbuf();
+  ss << head << f.rdbuf();
   const std::string all = ss.str();
   std::size_t pos = 0;
   auto line = [&](int no) {

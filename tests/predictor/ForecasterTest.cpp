@@ -553,6 +553,16 @@ TEST(Forecaster, ModelFileRoundTripsAndRefusesBrokenFiles) {
     }
   };
   expectRefused("hello\n", "line 1: not an lhmp forecaster file");
+  expectRefused("", "line 1: not an lhmp forecaster file");
+  // An endless stream is refused on its first bytes (it was read to the memory limit first).
+  if (fs::exists("/dev/zero")) {
+    try {
+      loadForecaster("/dev/zero");
+      ADD_FAILURE() << "/dev/zero loaded";
+    } catch (const ParseError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("/dev/zero: line 1: not an lhmp forecaster file"));
+    }
+  }
   std::string v = good;
   v.replace(v.find("version 1"), 9, "version 9");
   expectRefused(v, "line 2: field 'version'");
