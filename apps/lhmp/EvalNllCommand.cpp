@@ -52,10 +52,6 @@ int localHour(double t_s, double offset_h) {
   return static_cast<int>(local / 3600.0);
 }
 
-// The per-sample CSV, written in pieces and put under its name only when complete (the shared
-// atomic writer: until commit() the destination is untouched).
-using AtomicStreamFile = AtomicFile;
-
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 // CPU seconds of the calling thread (the reading runs on it): unlike the wall time, this does not
@@ -90,9 +86,9 @@ void run(const EvalNllArgs& a) {
   info() << "eval-nll: map " << a.map.path << " (" << map->typeName()
          << "), scoring the samples in chunks of " << a.chunk_samples << "\n";
 
-  std::unique_ptr<AtomicStreamFile> csv;
+  std::unique_ptr<AtomicFile> csv;  // the per-sample CSV, under its name once complete
   if (!a.per_sample_path.empty()) {
-    csv = std::make_unique<AtomicStreamFile>(a.per_sample_path);
+    csv = std::make_unique<AtomicFile>(a.per_sample_path);
     csv->write("t,person_id,x,y,speed,heading,nll\n");
   }
   eval::ScoreStream stream;

@@ -94,25 +94,37 @@ void CanvasOptions::validate() const {
                             "; must be in [0, 2000]");
 }
 
-void Canvas::checkSize(const WorldRect& world, const CanvasOptions& options) {
+namespace {
+
+// The plot area and the whole image [px], checked against kMaxSidePx.
+struct CanvasSize {
+  double w, h, total_w, total_h;
+};
+
+CanvasSize measure(const WorldRect& world, const CanvasOptions& options) {
   world.validate();
   options.validate();
-  const double w = std::ceil((world.x_max - world.x_min) * options.px_per_m);
-  const double h = std::ceil((world.y_max - world.y_min) * options.px_per_m);
-  const double total_w = w + options.margin_left_px + options.margin_right_px;
-  const double total_h = h + options.margin_top_px + options.margin_bottom_px;
-  if (total_w > kMaxSidePx || total_h > kMaxSidePx)
-    throw InvalidArgument("viz: canvas of " + num(total_w) + " x " + num(total_h) + " px exceeds " +
-                          std::to_string(kMaxSidePx) + " px a side; lower px_per_m");
+  CanvasSize s;
+  s.w = std::ceil((world.x_max - world.x_min) * options.px_per_m);
+  s.h = std::ceil((world.y_max - world.y_min) * options.px_per_m);
+  s.total_w = s.w + options.margin_left_px + options.margin_right_px;
+  s.total_h = s.h + options.margin_top_px + options.margin_bottom_px;
+  if (s.total_w > kMaxSidePx || s.total_h > kMaxSidePx)
+    throw InvalidArgument("viz: canvas of " + num(s.total_w) + " x " + num(s.total_h) +
+                          " px exceeds " + std::to_string(kMaxSidePx) +
+                          " px a side; lower px_per_m");
+  return s;
+}
+
+}  // namespace
+
+void Canvas::checkSize(const WorldRect& world, const CanvasOptions& options) {
+  measure(world, options);
 }
 
 Canvas::Canvas(const WorldRect& world, const CanvasOptions& options)
     : world_(world), options_(options) {
-  checkSize(world_, options_);
-  const double w = std::ceil((world_.x_max - world_.x_min) * options_.px_per_m);
-  const double h = std::ceil((world_.y_max - world_.y_min) * options_.px_per_m);
-  const double total_w = w + options_.margin_left_px + options_.margin_right_px;
-  const double total_h = h + options_.margin_top_px + options_.margin_bottom_px;
+  const auto [w, h, total_w, total_h] = measure(world_, options_);
   plot_w_ = std::max(1, static_cast<int>(w));
   plot_h_ = std::max(1, static_cast<int>(h));
   image_ = cv::Mat(static_cast<int>(total_h), static_cast<int>(total_w), CV_8UC3,

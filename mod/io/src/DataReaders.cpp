@@ -400,9 +400,13 @@ void readGenericCsv(const std::string& path, Emit&& emit) {
     auto coordinate = [&](const char* name) {
       return parseCoordinate(f[col[name]], path, ln, col[name] + 1, name);
     };
+    auto time = [&] {
+      const double t = num("t");
+      checkTime(t, path, ln, col["t"] + 1, "t");
+      return t;
+    };
     if (s) {
-      s->t_s = num("t");
-      checkTime(s->t_s, path, ln, col["t"] + 1, "t");
+      s->t_s = time();
       s->person_id = parsePersonId(f[col["person_id"]], path, ln, col["person_id"] + 1);
       s->x_m = coordinate("x");
       s->y_m = coordinate("y");
@@ -410,12 +414,7 @@ void readGenericCsv(const std::string& path, Emit&& emit) {
       checkSpeed(s->speed_mps, path, ln, col["speed"] + 1);
       s->heading_rad = wrapTo2Pi(num("heading"));
     } else {
-      *r = PositionRow{[&] {
-                         const double t = num("t");
-                         checkTime(t, path, ln, col["t"] + 1, "t");
-                         return t;
-                       }(),
-                       parsePersonId(f[col["person_id"]], path, ln, col["person_id"] + 1),
+      *r = PositionRow{time(), parsePersonId(f[col["person_id"]], path, ln, col["person_id"] + 1),
                        coordinate("x"), coordinate("y"), ln};
     }
   };
