@@ -33,6 +33,7 @@
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "Commands.hpp"
@@ -43,6 +44,7 @@
 #include "lhmp/cliff/CliffMap.hpp"
 #include "lhmp/io/MapIO.hpp"
 #include "lhmp/io/TextFile.hpp"
+#include "lhmp/mod/AtomicFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/Format.hpp"
 #include "lhmp/mod/Parallel.hpp"
@@ -482,6 +484,9 @@ void run(const CalibrateArgs& a) {
 
   // 7. The learned forecaster and the pools against the sampler, by the same J.
   const std::string model_path = a.out + ".forecaster.lhmpf";
+  // The final outputs (the refitted forecaster, the config that names it, the JSON): all or none.
+  // It begins after the last file that is read back (the maps) and the last checkpoint.
+  std::optional<OutputBatch> finals;
   if (!a.no_forecaster) try {
       const auto t7 = Clock::now();
       // What lhmp train-forecaster --data ... --map M trains by default (setMixtureDefaults:
@@ -628,7 +633,8 @@ void run(const CalibrateArgs& a) {
         predictor::ForecasterMaps full_maps;
         full_maps.map = full_map;
         const auto refit = trainWith(hf, trajectories, &full_maps);
-        predictor::saveForecaster(refit, model_path);  // atomic
+        finals.emplace();
+        predictor::saveForecaster(refit, model_path);  // renamed with the config
         best_cfg.forecaster.model = std::filesystem::path(model_path).filename().string();
         best_cfg.forecaster.map_check = predictor::ForecasterMapCheck::kType;
         cfg = best_cfg;
@@ -672,6 +678,7 @@ void run(const CalibrateArgs& a) {
         "# head); --predictor cvm or mod with this config takes the mean of its rollouts "
         "instead.\n";
   yaml += predictor::toYaml(cfg);
+  if (!finals) finals.emplace();
   io::writeFileAtomically(a.out, yaml);
   if (!a.json_path.empty()) {
     nlohmann::json j;
@@ -680,6 +687,7 @@ void run(const CalibrateArgs& a) {
     j["seconds"] = std::chrono::duration<double>(Clock::now() - t_start).count();
     writeJson(a.json_path, j.dump(2));
   }
+  finals->commit();
   std::cout << "calibrate: wrote " << a.out << " in "
             << std::chrono::duration<double>(Clock::now() - t_start).count() << " s\n";
 }

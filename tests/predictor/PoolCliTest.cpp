@@ -459,4 +459,30 @@ TEST(PoolCli, CalibrateChoosesAmongTheSamplerTheForecasterAndThePools) {
   EXPECT_EQ(readJson(w.d / "plain.json")["horizons"], readJson(w.d / "full.json")["horizons"]);
 }
 
+// The final outputs of calibrate (the refitted forecaster, the config naming it, the JSON) are
+// all or none: a JSON that cannot be written leaves the config and the model that stood under
+// their names as they were, and no temporary behind (the config had been replaced before the
+// JSON failed, and could then name a model of another run).
+TEST(PoolCli, CalibrateFinalOutputsAreAllOrNone) {
+  if (!fs::is_character_file("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const World& w = world();
+  const fs::path dir = w.d / "cal_batch";
+  fs::create_directories(dir);
+  const fs::path out = dir / "P.yaml";
+  const fs::path model = out.string() + ".forecaster.lhmpf";
+  {
+    std::ofstream(out) << "# the user's config\n";
+    std::ofstream(model) << "the user's model\n";
+  }
+  const auto cal = run("calibrate" + w.data + " --persons train --map-type cliff --threads 2" +
+                       " --out " + out.string() + " --json /dev/full");
+  EXPECT_NE(cal.status, 0) << cal.output;
+  EXPECT_THAT(cal.output, HasSubstr("/dev/full: cannot write: No space left on device"));
+  EXPECT_THAT(cal.output, HasSubstr("predictor.type = "));  // it ran to the end
+  EXPECT_TRUE(slurp(out) == "# the user's config\n") << out << " was replaced";
+  EXPECT_TRUE(slurp(model) == "the user's model\n") << model << " was replaced";
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
 }  // namespace
