@@ -78,6 +78,9 @@ VelocitySample checkedSample(std::size_t row, double t, std::int64_t pid, double
     if (!(std::abs(v[c]) <= io::kMaxCoordinateM))
       badValue(row, c, v[c], "must be within ±1e9 m (positions in metres)");
   if (speed < 0.0) badValue(row, 4, speed, "must be >= 0");
+  if (speed > io::kMaxSpeedMps) badValue(row, 4, speed, "must be at most 1000 m/s (m/s)");
+  if (!(std::abs(heading) <= io::kMaxHeadingRad))
+    badValue(row, 5, heading, "must be within ±1e4 rad (radians)");
   return {t, pid, x, y, speed, wrapTo2Pi(heading)};
 }
 

@@ -98,6 +98,9 @@ std::vector<TrajectoryPoint> toTrack(const py::object& o, const char* name) {
       if (!(std::abs(p[5 * i + c]) <= io::kMaxCoordinateM))
         bad(i, c, "must be within ±1e9 m (positions in metres)");
     if (p[5 * i + 3] < 0.0) bad(i, 3, "must be >= 0");
+    if (p[5 * i + 3] > io::kMaxSpeedMps) bad(i, 3, "must be at most 1000 m/s (m/s)");
+    if (!(std::abs(p[5 * i + 4]) <= io::kMaxHeadingRad))
+      bad(i, 4, "must be within ±1e4 rad (radians)");
     if (i > 0 && !(p[5 * i] > p[5 * (i - 1)]))
       bad(i, 0, "must be greater than the previous row's t (times increasing)");
     out[i] = {p[5 * i], p[5 * i + 1], p[5 * i + 2], p[5 * i + 3], wrapTo2Pi(p[5 * i + 4])};

@@ -118,6 +118,25 @@ TEST(Readers, PositionsBeyondABillionMetresAreRefusedInEveryFormat) {
   EXPECT_THAT(errorIn("frames.txt", "1e13\t1\t0\t0\n", DataFormat::kSgan),
               HasSubstr("frames.txt:1: field 1 (frame × the step): 4e+11 is beyond"));
   EXPECT_EQ(errorIn("epoch.atc.csv", "1351076400.975,1,0,0,1,0\n", DataFormat::kAtc), "no error");
+  // Speeds above 1000 m/s (mm/s were read as running) and headings beyond ±1e4 rad (1e300 rad
+  // wrapped to noise), on the fast path and the slow one (a zero field takes the slow path).
+  EXPECT_THAT(errorIn("fast.atc.csv", "1,1,0,0,1,0\n2,1,1,0,1400,0\n", DataFormat::kAtc),
+              HasSubstr("fast.atc.csv:2: field 5 (speed): 1400 is above 1000 m/s; speeds must be "
+                        "in m/s"));
+  EXPECT_THAT(errorIn("fast0.atc.csv", "1,1,0,0,1e300,0\n", DataFormat::kAtc),
+              HasSubstr("fast0.atc.csv:1: field 5 (speed): 1e+300 is above 1000 m/s"));
+  EXPECT_THAT(errorIn("turn.atc.csv", "1,1,0,0,1,0\n2,1,1,0,1,1e300\n", DataFormat::kAtc),
+              HasSubstr("turn.atc.csv:2: field 6 (heading): 1e+300 is beyond ±1e4 rad"));
+  EXPECT_THAT(errorIn("turn0.atc.csv", "1,1,0,0,0,-2e4\n", DataFormat::kAtc),
+              HasSubstr("turn0.atc.csv:1: field 6 (heading): -20000 is beyond ±1e4 rad"));
+  EXPECT_THAT(
+      errorIn("fast.csv", "t,person_id,x,y,speed,heading\n0,1,0,0,2000,1\n", DataFormat::kCsv),
+      HasSubstr("fast.csv:2: field 5 (speed): 2000 is above 1000 m/s"));
+  EXPECT_THAT(
+      errorIn("turn.csv", "t,person_id,heading,x,y,speed\n0,1,1e5,0,0,1\n", DataFormat::kCsv),
+      HasSubstr("turn.csv:2: field 3 (heading): 1e+05 is beyond ±1e4 rad"));
+  EXPECT_EQ(errorIn("edge_v.atc.csv", "1,1,0,0,1000,-10000\n2,1,1,0,0,359.5\n", DataFormat::kAtc),
+            "no error");
 }
 
 TEST(SganReader, FiniteDifferenceVelocities) {

@@ -161,6 +161,8 @@ def test_threads_outside_the_cli_rule_are_refused(threads, tmp_path):
     (1, 2, 1e300, r"row 1, column 2 \(x\) = 1e\+300; must be within ±1e9 m"),
     (6, 3, -2e9, r"row 6, column 3 \(y\) = -2e\+09; must be within ±1e9 m"),
     (2, 0, 1351076400975.0, r"row 2, column 0 \(t\) = 1351076400975; must be within ±1e11 s"),
+    (3, 4, 1400.0, r"row 3, column 4 \(speed\) = 1400; must be at most 1000 m/s"),
+    (0, 5, 1e300, r"row 0, column 5 \(heading\) = 1e\+300; must be within ±1e4 rad"),
 ])
 def test_sample_arrays_are_checked_as_the_readers_check_files(row, col, value, rule, tmp_path):
     a = samples()
@@ -213,6 +215,8 @@ def track(n=20):
     (2, 3, -1.0, r"row 2, column 3 \(speed\) = -1; must be >= 0"),
     (4, 1, 1e300, r"row 4, column 1 \(x\) = 1e\+300; must be within ±1e9 m"),
     (5, 0, 1e300, r"row 5, column 0 \(t\) = 1e\+300; must be within ±1e11 s"),
+    (2, 3, 2e3, r"row 2, column 3 \(speed\) = 2000; must be at most 1000 m/s"),
+    (3, 4, -1e5, r"row 3, column 4 \(heading\) = -1e\+05; must be within ±1e4 rad"),
 ])
 def test_trajectory_points_are_checked(row, col, value, rule):
     tr = track()

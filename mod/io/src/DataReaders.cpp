@@ -119,7 +119,24 @@ void checkSpeed(double speed, const std::string& path, std::size_t line, std::si
   if (speed < 0.0)
     throw ParseError(where(path, line) + "field " + std::to_string(field) +
                      " (speed): " + formatDouble(speed) + " is negative; speeds must be >= 0");
+  if (speed > kMaxSpeedMps)
+    throw ParseError(where(path, line) + "field " + std::to_string(field) +
+                     " (speed): " + formatDouble(speed) +
+                     " is above 1000 m/s; speeds must be in m/s (not mm/s or cm/s)");
 }
+
+// A heading field: finite and within ±kMaxHeadingRad, returned wrapped to [0, 2π).
+double checkedHeading(double heading, const std::string& path, std::size_t line,
+                      std::size_t field) {
+  if (!(std::abs(heading) <= kMaxHeadingRad))
+    throw ParseError(where(path, line) + "field " + std::to_string(field) +
+                     " (heading): " + formatDouble(heading) +
+                     " is beyond ±1e4 rad; headings must be angles in radians");
+  return wrapTo2Pi(heading);
+}
+
+inline bool inSpeedRange(double speed) { return speed <= kMaxSpeedMps; }
+inline bool inHeadingRange(double heading) { return std::abs(heading) <= kMaxHeadingRad; }
 
 // Rows of one file before velocities are known: (t, id, x, y).
 struct PositionRow {
@@ -297,7 +314,7 @@ VelocitySample parseAtcLine(std::string_view line, const std::string& path, std:
   s.y_m = parseCoordinate(f[3], path, ln, 4, "y");
   s.speed_mps = parseFiniteDouble(f[4], path, ln, 5, "speed");
   checkSpeed(s.speed_mps, path, ln, 5);
-  s.heading_rad = wrapTo2Pi(parseFiniteDouble(f[5], path, ln, 6, "heading"));
+  s.heading_rad = checkedHeading(parseFiniteDouble(f[5], path, ln, 6, "heading"), path, ln, 6);
   return s;
 }
 
@@ -314,7 +331,7 @@ void readAtc(const std::string& path, Emit&& emit) {
     if (splitInto(line, ',', f, 6) == 6 && fastDouble(f[0], s.t_s) && inTimeRange(s.t_s) &&
         fastPersonId(f[1], s.person_id) && fastDouble(f[2], s.x_m) && fastDouble(f[3], s.y_m) &&
         inRange(s.x_m) && inRange(s.y_m) && fastDouble(f[4], s.speed_mps) && s.speed_mps > 0.0 &&
-        fastDouble(f[5], heading)) {
+        inSpeedRange(s.speed_mps) && fastDouble(f[5], heading) && inHeadingRange(heading)) {
       s.heading_rad = wrapTo2Pi(heading);
     } else {
       s = parseAtcLine(line, path, reader.lineNumber());
@@ -412,7 +429,7 @@ void readGenericCsv(const std::string& path, Emit&& emit) {
       s->y_m = coordinate("y");
       s->speed_mps = num("speed");
       checkSpeed(s->speed_mps, path, ln, col["speed"] + 1);
-      s->heading_rad = wrapTo2Pi(num("heading"));
+      s->heading_rad = checkedHeading(num("heading"), path, ln, col["heading"] + 1);
     } else {
       *r = PositionRow{time(), parsePersonId(f[col["person_id"]], path, ln, col["person_id"] + 1),
                        coordinate("x"), coordinate("y"), ln};
@@ -431,8 +448,8 @@ void readGenericCsv(const std::string& path, Emit&& emit) {
       if (split_ok && fastDouble(f[c_t], s.t_s) && inTimeRange(s.t_s) &&
           fastPersonId(f[c_id], s.person_id) && fastDouble(f[c_x], s.x_m) &&
           fastDouble(f[c_y], s.y_m) && inRange(s.x_m) && inRange(s.y_m) &&
-          fastDouble(f[c_speed], s.speed_mps) && s.speed_mps > 0.0 &&
-          fastDouble(f[c_heading], heading))
+          fastDouble(f[c_speed], s.speed_mps) && s.speed_mps > 0.0 && inSpeedRange(s.speed_mps) &&
+          fastDouble(f[c_heading], heading) && inHeadingRange(heading))
         s.heading_rad = wrapTo2Pi(heading);
       else
         slow(line, ln, &s, nullptr);

@@ -69,6 +69,14 @@ inline constexpr double kMaxCoordinateM = 1e9;
 /// than read as a thousand times slower walking.
 inline constexpr double kMaxTimeS = 1e11;
 
+/// The largest speed a recording's speed column may hold [m/s]: 10^3 m/s, a hundred times any
+/// person's; speeds in mm/s or cm/s are refused by it rather than read as running. The largest
+/// |heading| [rad]: 10^4 rad (headings in degrees, or unwrapped over many turns, still fit; at
+/// 1e300 rad the wrapped angle is noise). Both a ParseError naming the field, in every reader and
+/// in Python's arrays.
+inline constexpr double kMaxSpeedMps = 1e3;
+inline constexpr double kMaxHeadingRad = 1e4;
+
 /// Reads and concatenates the files (in order), then applies the person selection and bounds;
 /// a person's points more than kTrajectoryGapS apart become separate trajectories (Dataset), and
 /// so do the parts of a trajectory inside the bounds. Data caches (`lhmp pack`, DataCache.hpp) are
