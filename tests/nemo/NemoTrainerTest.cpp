@@ -406,6 +406,27 @@ TEST(NemoRegularisation, CosineScheduleEndsAtTheFloorAndResumes) {
   ro.resume = true;
   EXPECT_EQ(train(c, data, ro).model.params, cosine.model.params);
   fs::remove(ck);
+  // A finished shorter cosine run is not continued as a longer one (its rate was planned over 2
+  // epochs; before, the 4-epoch resume ran on and gave another model than a straight run).
+  c.training.epochs = 2;
+  ro.resume = false;
+  train(c, data, ro);
+  ASSERT_TRUE(fs::exists(ck));
+  c.training.epochs = 4;
+  ro.resume = true;
+  try {
+    train(c, data, ro);
+    ADD_FAILURE() << "a 2-epoch cosine checkpoint resumed as a 4-epoch run";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("cannot resume: the checkpoint is of a run of 2 epochs with "
+                                   "training.lr_schedule = cosine, and this run trains 4"),
+        std::string::npos)
+        << e.what();
+  }
+  c.training.epochs = 2;  // the same length resumes (nothing left to train)
+  EXPECT_NO_THROW(train(c, data, ro));
+  fs::remove(ck);
   // Bad values name the key.
   c.training.lr_min_fraction = 1.5;
   try {

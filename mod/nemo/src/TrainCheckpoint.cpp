@@ -58,6 +58,7 @@ Json trainingJson(const TrainOptions& t) {
   if (t.lr_schedule != LrSchedule::kConstant) {
     j["lr_schedule"] = toString(t.lr_schedule);
     j["lr_min_fraction"] = t.lr_min_fraction;
+    j["epochs"] = t.epochs;  // the schedule's length: a resume must plan the same
   }
   if (t.ema_decay > 0) j["ema_decay"] = t.ema_decay;
   return j;
@@ -125,6 +126,30 @@ void restoreCheckpoint(const std::string& path, const NemoConfig& config, const 
           " and this run has training.ema_decay = " + formatNumber(opt.ema_decay) +
           (averaging ? " (the checkpoint holds no parameter average to continue)" : "") +
           "; use the checkpoint's value or start a new run without --resume");
+  }
+  {
+    // A decaying rate is planned over the run's epochs: a checkpoint of a shorter (finished) run
+    // resumed with more epochs would continue on another schedule than an uninterrupted run.
+    const Json& ck_training = extra["training"];
+    if (ck_training.contains("lr_schedule") && train_json.contains("lr_schedule") &&
+        ck_training["lr_schedule"] == train_json["lr_schedule"]) {
+      if (!ck_training.contains("epochs"))
+        throw InvalidArgument(
+            path +
+            ": cannot resume: the checkpoint is of a run with training.lr_schedule "
+            "= " +
+            ck_training["lr_schedule"].get<std::string>() +
+            " and does not say how many epochs it planned (written before "
+            "2026-12-25); train from the first epoch without --resume");
+      if (ck_training["epochs"] != train_json["epochs"])
+        throw InvalidArgument(
+            path + ": cannot resume: the checkpoint is of a run of " +
+            ck_training["epochs"].dump() +
+            " epochs with training.lr_schedule = " + ck_training["lr_schedule"].get<std::string>() +
+            ", and this run trains " + std::to_string(opt.epochs) +
+            " (the rate's schedule is planned over the run's epochs); give --epochs " +
+            ck_training["epochs"].dump() + ", or train from the first epoch without --resume");
+    }
   }
   same(extra["training"], train_json, "training options (or thread count)");
   if (fields.unsignedInteger("data_fingerprint") != data_fp)

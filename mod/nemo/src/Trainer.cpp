@@ -128,6 +128,8 @@ TrainResult trainNetwork(const NemoConfig& config_in, const SampleSource& source
     restoreCheckpoint(run.checkpoint_path, config, train_json, data_fp, averaging, P,
                       steps_per_epoch, s);
     msg("resumed from " + run.checkpoint_path + " after epoch " + std::to_string(s.epoch_done));
+  } else if (run.resume && !run.checkpoint_path.empty()) {
+    msg("resume: no checkpoint at " + run.checkpoint_path + "; training from the first epoch");
   }
 
   const int B = opt.batch_size;
