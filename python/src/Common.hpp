@@ -38,11 +38,17 @@ struct MapHandle {
 /// `cols` columns (a 1-D array of `cols` values is taken as one row). Returns N.
 std::size_t checkRows(const Array& a, py::ssize_t cols, const char* name, const char* what);
 
-/// Rows of an (N, 3) array as query points.
+/// checkRows for an (N, 3) array of query points (x, y, t), each value checked as the readers
+/// check positions and times (finite, within ±1e9 m and ±1e11 s: InvalidArgument naming row and
+/// column). Returns N.
+std::size_t checkPoints(const Array& points);
+
+/// Rows of an (N, 3) array as query points (checkPoints).
 std::vector<QueryPoint> toPoints(const Array& points);
 
-/// A path (str or os.PathLike) or an iterable of them → file names.
-std::vector<std::string> fileList(const py::object& files);
+/// A path (str or os.PathLike) or a list or tuple of them → file names; anything else (None, a
+/// number, bytes) a TypeError naming the argument `name`.
+std::vector<std::string> fileList(const py::object& files, const char* name = "data");
 
 /// An (N, 6) or column dict of samples → VelocitySample rows (t, person_id, x, y, speed, heading),
 /// checked as the file readers check theirs: finite values, speed >= 0, heading wrapped to
@@ -62,6 +68,14 @@ struct NamedPath {
 /// "NAME = None; needs a file name" for None, TypeError for anything else that is not a path.
 std::string pathArg(const py::object& o, const char* name);
 
+/// An optional path argument: None gives nullopt, a str or os.PathLike its path, anything else a
+/// TypeError naming the argument (pathArg).
+std::optional<std::string> optionalPathArg(const py::object& o, const char* name);
+
+/// An input file that must exist: lhmp::IoError "NAME = 'PATH': does not exist" (lhmp.FileNotFound)
+/// or "...: is a directory, not a file" otherwise.
+void requireInputFile(const std::string& path, const char* name);
+
 /// Appends to `inputs` the files named by `o` when it is a path or a list of paths (arrays and
 /// dicts name none).
 void addInputPaths(std::vector<NamedPath>& inputs, const char* name, const py::object& o);
@@ -76,9 +90,19 @@ void addOccupancyPaths(std::vector<NamedPath>& inputs, const char* name, const s
 void checkOutputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs);
 /// checkOutputs for a training: `out` and `checkpoint` (read back on resume: an output beside out,
 /// never the data or the config) against the data files and a config file (not a dict).
+/// `more_inputs`: other files the training reads (the forecaster's map and fold maps).
 void checkTrainingOutputs(const py::object& data, const py::object& config,
                           const std::optional<std::string>& out,
-                          const std::optional<std::string>& checkpoint);
+                          const std::optional<std::string>& checkpoint,
+                          const std::vector<NamedPath>& more_inputs = {});
+
+/// For a long call that released the GIL (training): takes the GIL and runs Python's pending
+/// signal handlers; a KeyboardInterrupt (Ctrl-C) they raise is thrown as py::error_already_set,
+/// which unwinds the C++ work and reaches the caller as the KeyboardInterrupt. Between epochs.
+inline void throwIfInterrupted() {
+  py::gil_scoped_acquire gil;
+  if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+}
 
 /// Throws InvalidArgument "threads = N; must be in [0, 1024]" (the CLI's --threads rule).
 void checkThreads(long long threads);

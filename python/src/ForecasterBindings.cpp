@@ -58,7 +58,8 @@ std::string reprOf(const ForecasterHandle& f) {
   return s.str();
 }
 
-std::shared_ptr<ForecasterHandle> loadForecasterFile(const std::string& path) {
+std::shared_ptr<ForecasterHandle> loadForecasterFile(const std::string& path, const char* name) {
+  requireInputFile(path, name);
   auto f = std::make_shared<ForecasterHandle>();
   f->path = path;
   py::gil_scoped_release release;
@@ -73,7 +74,7 @@ std::shared_ptr<MapHandle> mapOf(const py::object& o, const char* name, double r
   if (!py::isinstance<py::str>(o) && !py::hasattr(o, "__fspath__"))
     throw InvalidArgument(std::string(name) + ": a Map (lhmp.load_map) or a map path expected");
   auto h = std::make_shared<MapHandle>();
-  h->path = py::str(o).cast<std::string>();
+  h->path = pathArg(o, name);
   h->radius_m = radius;
   io::MapLoadOptions lo;
   lo.radius_m = radius;
@@ -99,21 +100,21 @@ struct ForecasterTrainOutcome {
 };
 
 ForecasterTrainOutcome trainForecaster(
-    const py::object& data, const std::optional<std::string>& out,
-    const std::optional<std::string>& kind_arg, const py::object& map_arg,
-    const std::optional<std::vector<py::object>>& fold_maps, int modes,
+    const py::object& data, const py::object& out_arg, const std::optional<std::string>& kind_arg,
+    const py::object& map_arg, const std::optional<std::vector<py::object>>& fold_maps, int modes,
     const std::optional<std::vector<double>>& map_times, bool zero_map, const py::object& config,
     const std::optional<std::vector<double>>& scale_bounds, std::optional<int> epochs,
-    std::uint64_t seed, int threads, int window_stride,
-    const std::optional<std::string>& checkpoint, bool resume, const std::string& data_format,
-    const std::string& persons, double radius, bool mode_anchors,
-    const std::optional<std::string>& density, std::optional<bool> point_head,
+    std::uint64_t seed, int threads, int window_stride, const py::object& checkpoint_arg,
+    bool resume, const std::string& data_format, const std::string& persons, double radius,
+    bool mode_anchors, const std::optional<std::string>& density, std::optional<bool> point_head,
     const std::optional<std::string>& map_path, const std::optional<std::string>& frame,
     std::optional<int> min_steps, const std::optional<std::string>& lr_schedule,
     std::optional<int> hidden_layers, std::optional<double> weight_decay,
     std::optional<double> point_head_weight, const std::optional<std::string>& target,
     const std::optional<std::string>& position) {
   // The CLI's checks, in its order and with its messages (the argument names of Python).
+  const std::optional<std::string> out = optionalPathArg(out_arg, "out");
+  const std::optional<std::string> checkpoint = optionalPathArg(checkpoint_arg, "checkpoint");
   const std::string kind = kind_arg.value_or("mixture");
   if (kind != "mlp" && kind != "mixture")
     throw InvalidArgument("kind = '" + kind + "'; known: mlp, mixture");
@@ -161,7 +162,22 @@ ForecasterTrainOutcome trainForecaster(
   validate::check("radius", radius, Rule::positive());
   if (resume && !out && !checkpoint)
     throw InvalidArgument("resume: needs checkpoint= (or out=, whose OUT.ckpt it reads)");
-  checkTrainingOutputs(data, config, out, checkpoint);  // before the training, not after it
+  {
+    // The map and fold maps are inputs too (out = the map's file replaced it with the model).
+    std::vector<NamedPath> maps_read;
+    const auto addMap = [&](const py::object& m, const char* name) {
+      if (py::isinstance<MapHandle>(m)) {
+        const auto h = m.cast<std::shared_ptr<MapHandle>>();
+        if (!h->path.empty()) maps_read.push_back({name, h->path});
+      } else {
+        addInputPaths(maps_read, name, m);
+      }
+    };
+    addMap(map_arg, "map");
+    for (std::size_t f = 0; fold_maps && f < fold_maps->size(); ++f)
+      addMap((*fold_maps)[f], ("fold_maps[" + std::to_string(f) + "]").c_str());
+    checkTrainingOutputs(data, config, out, checkpoint, maps_read);  // before the training
+  }
   const std::vector<Trajectory> trajectories = trajectoriesOf(data, data_format, persons);
   ForecasterTrainOutcome o;
   predictor::ForecasterHeader h;
@@ -238,6 +254,7 @@ ForecasterTrainOutcome trainForecaster(
         h, trajectories, t, ck,
         [&epochs_seen](int e, int, double loss, double s) {
           epochs_seen.push_back({static_cast<double>(e), loss, s});
+          throwIfInterrupted();  // Ctrl-C stops after this epoch
         },
         &maps);
     if (out) predictor::saveForecaster(model, *out);
@@ -291,7 +308,7 @@ std::unique_ptr<predictor::ForecasterPredictor> makeOneForecaster(
   if (py::isinstance<ForecasterHandle>(forecaster))
     f = forecaster.cast<std::shared_ptr<ForecasterHandle>>();
   else if (py::isinstance<py::str>(forecaster) || py::hasattr(forecaster, "__fspath__"))
-    f = loadForecasterFile(py::str(forecaster).cast<std::string>());
+    f = loadForecasterFile(pathArg(forecaster, "forecaster"), "forecaster");
   else
     throw InvalidArgument(
         "forecaster: a Forecaster (lhmp.load_forecaster) or a model path expected");
@@ -413,7 +430,9 @@ void bindForecaster(py::module_& m) {
                              [](const ForecasterHandle& f) { return f.model->params.size(); })
       .def(
           "save",
-          [](ForecasterHandle& f, const std::string& path) {
+          [](ForecasterHandle& f, const py::object& path_arg) {
+            const std::string path = pathArg(path_arg, "path");
+            checkOutputs({{"path", path}}, {});
             {
               py::gil_scoped_release release;
               predictor::saveForecaster(*f.model, path);
@@ -478,7 +497,7 @@ void bindForecaster(py::module_& m) {
         "observed window draws its rollouts");
   m.def(
       "load_forecaster",
-      [](const py::object& path) { return loadForecasterFile(py::str(path).cast<std::string>()); },
+      [](const py::object& path) { return loadForecasterFile(pathArg(path, "path"), "path"); },
       py::arg("path"), "Reads a model file of lhmp train-forecaster (.lhmpf) as a Forecaster");
 }
 

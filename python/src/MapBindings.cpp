@@ -53,7 +53,7 @@ py::object boundsTuple(const std::optional<Bounds>& b) {
 
 // Shape checks of a (points, velocities) pair; returns N.
 std::size_t checkPairs(const Array& points, const Array& velocities) {
-  const std::size_t n = checkRows(points, 3, "points", "x, y, t");
+  const std::size_t n = checkPoints(points);
   const std::size_t nv = checkRows(velocities, 2, "velocities", "speed, heading");
   if (nv != n)
     throw InvalidArgument("log_likelihood: " + std::to_string(n) + " points but " +

@@ -32,8 +32,28 @@ std::size_t checkRows(const Array& a, py::ssize_t cols, const char* name, const 
   return static_cast<std::size_t>(a.shape(0));
 }
 
-std::vector<QueryPoint> toPoints(const Array& points) {
+std::size_t checkPoints(const Array& points) {
   const std::size_t n = checkRows(points, 3, "points", "x, y, t");
+  const double* p = points.data();
+  static const char* const kCols[] = {"x", "y", "t"};
+  for (std::size_t i = 0; i < n; ++i) {
+    // As the readers check positions and times (a time of 1e300 s was answered, as noise).
+    for (int c = 0; c < 3; ++c) {
+      const double v = p[3 * i + c];
+      const bool ok = c < 2 ? std::abs(v) <= io::kMaxCoordinateM : std::abs(v) <= io::kMaxTimeS;
+      if (!ok)
+        throw InvalidArgument("points: row " + std::to_string(i) + ", column " + std::to_string(c) +
+                              " (" + kCols[c] + ") = " + validate::show(v) + "; " +
+                              (!std::isfinite(v) ? "must be finite"
+                               : c < 2           ? "must be within ±1e9 m (positions in metres)"
+                                                 : "must be within ±1e11 s (seconds)"));
+    }
+  }
+  return n;
+}
+
+std::vector<QueryPoint> toPoints(const Array& points) {
+  const std::size_t n = checkPoints(points);
   const double* p = points.data();
   std::vector<QueryPoint> out(n);
   for (std::size_t i = 0; i < n; ++i) out[i] = {p[3 * i], p[3 * i + 1], p[3 * i + 2]};
@@ -102,6 +122,19 @@ std::string pathArg(const py::object& o, const char* name) {
   return py::str(py::module_::import("os").attr("fspath")(o)).cast<std::string>();
 }
 
+std::optional<std::string> optionalPathArg(const py::object& o, const char* name) {
+  if (o.is_none()) return std::nullopt;
+  return pathArg(o, name);
+}
+
+void requireInputFile(const std::string& path, const char* name) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw IoError(std::string(name) + " = '" + path + "': does not exist");
+  if (std::filesystem::is_directory(path, ec))
+    throw IoError(std::string(name) + " = '" + path + "': is a directory, not a file");
+}
+
 void addInputPaths(std::vector<NamedPath>& inputs, const char* name, const py::object& o) {
   if (o.is_none()) return;
   if (py::isinstance<py::str>(o) || py::hasattr(o, "__fspath__")) {
@@ -152,10 +185,12 @@ void checkOutputs(const std::vector<NamedPath>& outputs, const std::vector<Named
 
 void checkTrainingOutputs(const py::object& data, const py::object& config,
                           const std::optional<std::string>& out,
-                          const std::optional<std::string>& checkpoint) {
+                          const std::optional<std::string>& checkpoint,
+                          const std::vector<NamedPath>& more_inputs) {
   std::vector<NamedPath> inputs, outputs;
   addInputPaths(inputs, "data", data);
   if (!py::isinstance<py::dict>(config)) addInputPaths(inputs, "config", config);
+  inputs.insert(inputs.end(), more_inputs.begin(), more_inputs.end());
   if (out) outputs.push_back({"out", *out});
   if (checkpoint) outputs.push_back({"checkpoint", *checkpoint});
   checkOutputs(outputs, inputs);
@@ -163,11 +198,18 @@ void checkTrainingOutputs(const py::object& data, const py::object& config,
 
 void checkThreads(long long threads) { validate::check("threads", threads, Rule::closed(0, 1024)); }
 
-std::vector<std::string> fileList(const py::object& files) {
+std::vector<std::string> fileList(const py::object& files, const char* name) {
   if (py::isinstance<py::str>(files) || py::hasattr(files, "__fspath__"))
-    return {py::str(files).cast<std::string>()};
+    return {pathArg(files, name)};
+  if (!py::isinstance<py::list>(files) && !py::isinstance<py::tuple>(files))
+    throw py::type_error(std::string(name) + " = " + py::repr(files).cast<std::string>() +
+                         "; a path (str or os.PathLike) or a list of paths expected");
   std::vector<std::string> out;
-  for (const auto& f : files) out.push_back(py::str(f).cast<std::string>());
+  std::size_t i = 0;
+  for (const auto& f : files) {
+    const std::string item = std::string(name) + "[" + std::to_string(i++) + "]";
+    out.push_back(pathArg(py::reinterpret_borrow<py::object>(f), item.c_str()));
+  }
   return out;
 }
 

@@ -112,6 +112,12 @@ std::vector<TrajectoryPoint> toTrack(const py::object& o, const char* name) {
 
 std::vector<Trajectory> trajectoriesOf(const py::object& data, const std::string& data_format,
                                        const std::string& persons) {
+  if (data.is_none() || (!py::isinstance<py::dict>(data) && !py::isinstance<py::list>(data) &&
+                         !py::isinstance<py::tuple>(data) && !py::isinstance<py::str>(data) &&
+                         !py::hasattr(data, "__fspath__")))
+    throw py::type_error("data = " + py::repr(data).cast<std::string>().substr(0, 80) +
+                         "; recording file(s) (a path or a list of paths), a read_recordings "
+                         "dict or a list of tracks expected");
   if (isFileList(data)) {
     io::DataOptions o;
     o.format = io::parseDataFormat(data_format);
@@ -164,7 +170,7 @@ predictor::PredictConfig predictConfigOf(const py::object& config) {
   }
   if (py::isinstance<py::dict>(config))
     return predictor::parsePredictConfig(dictAsYaml(config.cast<py::dict>()), "<config dict>");
-  return predictor::loadPredictConfig(py::str(config).cast<std::string>());
+  return predictor::loadPredictConfig(pathArg(config, "config"));
 }
 
 namespace {
@@ -178,9 +184,11 @@ py::object parseJson(const std::string& text) {
 std::shared_ptr<const occupancy::OccupancyMap> occupancyOf(const py::object& occ, double resolution,
                                                            const std::vector<double>& origin) {
   if (occ.is_none()) return nullptr;
-  if (py::isinstance<py::str>(occ) || py::hasattr(occ, "__fspath__"))
-    return std::make_shared<occupancy::OccupancyMap>(
-        occupancy::OccupancyMap::load(py::str(occ).cast<std::string>()));
+  if (py::isinstance<py::str>(occ) || py::hasattr(occ, "__fspath__")) {
+    const std::string path = pathArg(occ, "occupancy");
+    requireInputFile(path, "occupancy");
+    return std::make_shared<occupancy::OccupancyMap>(occupancy::OccupancyMap::load(path));
+  }
   auto img = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(occ);
   if (!img || img.ndim() != 2)
     throw InvalidArgument("occupancy: a map_server YAML path or a 2-D uint8 image expected");
@@ -207,12 +215,15 @@ struct TrainOutcome {
   std::string config_yaml;
 };
 
-TrainOutcome trainNemo(const py::object& data, const py::object& config,
-                       const std::optional<std::string>& out, std::optional<int> epochs,
-                       std::optional<std::uint64_t> seed, std::optional<int> threads,
-                       const std::optional<std::string>& checkpoint, bool resume,
+TrainOutcome trainNemo(const py::object& data, const py::object& config, const py::object& out_arg,
+                       std::optional<int> epochs, std::optional<std::uint64_t> seed,
+                       std::optional<int> threads, const py::object& checkpoint_arg, bool resume,
                        const std::string& data_format) {
+  const std::optional<std::string> out = optionalPathArg(out_arg, "out");
+  const std::optional<std::string> checkpoint = optionalPathArg(checkpoint_arg, "checkpoint");
   if (threads) checkThreads(*threads);
+  if (resume && !checkpoint)
+    throw InvalidArgument("resume: needs checkpoint= (the file it resumes from)");
   checkTrainingOutputs(data, config, out, checkpoint);
   const auto samples = samplesOf(data, data_format);
   TrainOutcome o;
@@ -225,7 +236,7 @@ TrainOutcome trainNemo(const py::object& data, const py::object& config,
   } else if (py::isinstance<py::dict>(config)) {
     cfg = nemo::parseNemoConfig(dictAsYaml(config.cast<py::dict>()), "<config dict>");
   } else {
-    cfg = nemo::loadNemoConfig(py::str(config).cast<std::string>());
+    cfg = nemo::loadNemoConfig(pathArg(config, "config"));
   }
   if (epochs) {
     validate::check("epochs", *epochs, Rule::atLeast(1));
@@ -237,6 +248,7 @@ TrainOutcome trainNemo(const py::object& data, const py::object& config,
   nemo::TrainRunOptions ro;
   if (checkpoint) ro.checkpoint_path = *checkpoint;
   ro.resume = resume;
+  ro.on_epoch = [](const nemo::EpochRecord&, double) { throwIfInterrupted(); };  // Ctrl-C
   nemo::TrainResult r;
   {
     py::gil_scoped_release release;
@@ -270,11 +282,13 @@ TrainOutcome trainNemo(const py::object& data, const py::object& config,
 }
 
 std::shared_ptr<MapHandle> buildMap(const std::string& type, const py::object& data,
-                                    const std::string& out,
-                                    const std::optional<std::string>& config, int threads,
-                                    const std::string& data_format, double radius) {
+                                    const py::object& out_arg, const py::object& config_arg,
+                                    int threads, const std::string& data_format, double radius) {
   // The same choice of builder as `lhmp build` (lhmp::classical), without its summary files.
+  const std::string out = pathArg(out_arg, "out");
+  const std::optional<std::string> config = optionalPathArg(config_arg, "config");
   checkThreads(threads);
+  validate::check("radius", radius, Rule::positive());  // before the map is written
   {
     std::vector<NamedPath> inputs;
     addInputPaths(inputs, "data", data);
@@ -492,12 +506,14 @@ py::object evalPredictor(const std::shared_ptr<MapHandle>& map, const py::object
   reads_map = reads_map || kind == "mod";
   ctx.map_path = map && reads_map ? map->path : "";
   ctx.map_type = map && reads_map ? map->map->typeName() : "";
-  if (!occupancy.is_none()) ctx.occupancy_path = py::str(occupancy).cast<std::string>();
+  if (!occupancy.is_none() &&
+      (py::isinstance<py::str>(occupancy) || py::hasattr(occupancy, "__fspath__")))
+    ctx.occupancy_path = pathArg(occupancy, "occupancy");
   if (isFileList(data)) ctx.data_files = fileList(data);
   ctx.persons = persons;
   ctx.config_path = config.is_none()                   ? ""
                     : py::isinstance<py::dict>(config) ? "<config dict>"
-                                                       : py::str(config).cast<std::string>();
+                                                       : pathArg(config, "config");
   ctx.seed = seed;
   ctx.threads = resolveThreads(threads);
   std::string json;
@@ -529,12 +545,18 @@ planner::Pose2 pose(const std::vector<double>& v, const char* name) {
 
 py::dict plan(const std::shared_ptr<MapHandle>& map, const py::object& occupancy,
               const std::vector<double>& start, const std::vector<double>& goal, double time_s,
-              const std::optional<std::string>& config, std::optional<double> w_c,
+              const py::object& config_arg, std::optional<double> w_c,
               std::optional<std::uint32_t> seed, std::optional<unsigned> iterations,
               std::optional<int> threads, double resolution, const std::vector<double>& origin,
-              const std::optional<std::string>& png, const py::object& people_data,
+              const py::object& png_arg, const py::object& people_data,
               const std::string& data_format, const std::string& people_persons,
-              const std::optional<std::string>& predictor_config) {
+              const py::object& predictor_config_arg) {
+  const std::optional<std::string> config = optionalPathArg(config_arg, "config");
+  const std::optional<std::string> png = optionalPathArg(png_arg, "png");
+  std::optional<std::string> predictor_config =
+      optionalPathArg(predictor_config_arg, "predictor_config");
+  if (config) requireInputFile(*config, "config");
+  if (predictor_config) requireInputFile(*predictor_config, "predictor_config");
   if (png) {
     std::vector<NamedPath> inputs;
     if (map && !map->path.empty()) inputs.push_back({"map", map->path});
@@ -566,6 +588,16 @@ py::dict plan(const std::shared_ptr<MapHandle>& map, const py::object& occupancy
   if (with_people) {
     if (!map) throw InvalidArgument("plan: people needs a map (the predictor uses the same map)");
     people_tracks = trajectoriesOf(people_data, data_format, people_persons);
+    if (!predictor_config) {
+      // As lhmp plan --people: the default predictor config is read from the current folder.
+      const std::string fallback = "configs/atc/lhmp.yaml";
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(fallback, ec))
+        throw IoError("people without predictor_config reads the default " + fallback +
+                      " in the current folder, which is not there: does not exist (give "
+                      "predictor_config)");
+      predictor_config = fallback;
+    }
   }
   planner::PlanResult r;
   people::PeopleAtTime present;
@@ -574,8 +606,7 @@ py::dict plan(const std::shared_ptr<MapHandle>& map, const py::object& occupancy
     py::gil_scoped_release release;
     const planner::FlowPlanner fp(*occ, map ? map->map : nullptr, opt);
     if (with_people) {
-      const auto cfg =
-          predictor::loadPredictConfig(predictor_config.value_or("configs/atc/lhmp.yaml"));
+      const auto cfg = predictor::loadPredictConfig(*predictor_config);
       const occupancy::OccupancyMap* raw = occ.get();
       const predictor::MoDPredictor pred(map->map,
                                          people::makePredictorOptions(cfg.predictor, opt.people),

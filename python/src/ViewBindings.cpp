@@ -13,8 +13,8 @@
 namespace lhmp::python {
 namespace {
 
-std::string optionalPath(const py::object& o) {
-  return o.is_none() ? std::string() : py::str(o).cast<std::string>();
+std::string optionalPath(const py::object& o, const char* name) {
+  return optionalPathArg(o, name).value_or("");
 }
 
 py::dict view(const std::shared_ptr<MapHandle>& map, const py::object& out,
@@ -37,11 +37,12 @@ py::dict view(const std::shared_ptr<MapHandle>& map, const py::object& out,
   viz::ViewOptions o;
   o.utc_offset_h = utc_offset_h;
   std::optional<occupancy::OccupancyMap> occ;
-  if (!occupancy.is_none()) occ = occupancy::OccupancyMap::load(optionalPath(occupancy));
+  if (!occupancy.is_none())
+    occ = occupancy::OccupancyMap::load(optionalPath(occupancy, "occupancy"));
   o.occupancy = occ ? &*occ : nullptr;
-  o.per_sample_csv = optionalPath(per_sample);
-  o.predictions_csv = optionalPath(predictions);
-  if (!plans.is_none()) o.plan_csvs = fileList(plans);
+  o.per_sample_csv = optionalPath(per_sample, "per_sample");
+  o.predictions_csv = optionalPath(predictions, "predictions");
+  if (!plans.is_none()) o.plan_csvs = fileList(plans, "plans");
   if (!title.empty()) o.title = title;
   if (!o.predictions_csv.empty() && data.is_none())
     throw InvalidArgument(

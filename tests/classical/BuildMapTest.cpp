@@ -37,6 +37,9 @@ TEST(ChooseBuild, WithoutAConfigOnlyCliffBuildsOneStaticMapWithTheDefaults) {
             "--type stef needs --config (only --type cliff has defaults)");
   EXPECT_EQ(errorOf("online-cliff", std::nullopt, {"type", "config"}),
             "type online-cliff needs config (only type cliff has defaults)");
+  // An unknown type is named as such, with or without a config (it was told to give a config).
+  EXPECT_EQ(errorOf("bogus", std::nullopt, {"type", "config"}),
+            "type bogus; must be cliff, online-cliff or stef");
 }
 
 TEST(ChooseBuild, TheConfigDecidesBetweenAStaticMapAndASequence) {

@@ -248,3 +248,131 @@ def test_numpy_scalars_in_config_dicts():
     assert lhmp.train_nemo(samples(), config=cfg).epochs_completed == 1
     with pytest.raises(TypeError, match=r"config: .*object.*is not a number"):
         lhmp.train_nemo(samples(), config={"training": {"epochs": object()}})
+
+
+# --- a probe of every binding (2026-12-25, afternoon) -------------------------------------------
+
+def test_train_forecaster_out_may_not_be_its_map_or_fold_maps(tmp_path):
+    # out = the map's file replaced the map by the model, exit OK (the CLI refused it).
+    m = tmp_path / "c.csv"
+    shutil.copy(ATC_CLIFF, m)
+    before = m.read_bytes()
+    for kwargs, name in [({"map": str(m)}, "map"), ({"map": lhmp.load_map(str(m))}, "map"),
+                         ({"map": str(ATC_CLIFF), "fold_maps": [str(m), str(ATC_CLIFF)]},
+                          r"fold_maps\[0\]")]:
+        with pytest.raises(lhmp.InvalidArgument, match=f"out = '.*c.csv'; is also {name}: {OVERWRITE}"):
+            lhmp.train_forecaster(str(TEST_DATA / "atc_small.csv"), out=m, epochs=1, **kwargs)
+        with pytest.raises(lhmp.InvalidArgument, match=f"checkpoint = .*is also {name}"):
+            lhmp.train_forecaster(str(TEST_DATA / "atc_small.csv"), out=tmp_path / "f.lhmpf",
+                                  checkpoint=str(m), epochs=1, **kwargs)
+    unchanged(m, before)
+
+
+def test_paths_are_str_or_pathlike_and_anything_else_names_the_argument(tmp_path):
+    m = lhmp.load_map(str(ATC_CLIFF))
+    obs = np.column_stack([np.arange(4.0), np.arange(4.0), np.zeros(4), np.ones(4), np.zeros(4)])
+    for call, name in [(lambda: lhmp.predict(m, obs, config=[1, 2]), "config"),
+                       (lambda: lhmp.predict(m, obs, config=5), "config"),
+                       (lambda: lhmp.load_forecaster(5), "path"),
+                       (lambda: lhmp.read_recordings(b"/tmp/x"), "data"),
+                       (lambda: lhmp.read_recordings(5), "data"),
+                       (lambda: lhmp.eval_predictor(m, None, predictor="cvm"), "data"),
+                       (lambda: lhmp.train_nemo(samples(), config=TINY, out=7), "out")]:
+        with pytest.raises(TypeError, match=f"^{name}"):
+            call()
+    for call in (lambda: lhmp.load_forecaster(None),
+                 lambda: lhmp.build_map("cliff", samples(), out=None)):
+        with pytest.raises(lhmp.InvalidArgument, match="(path|out) = None; needs a file name"):
+            call()
+    # pathlib.Path works for outputs too (it was refused as "incompatible function arguments").
+    built = lhmp.build_map("cliff", samples(), out=tmp_path / "m.lhmp")
+    assert (tmp_path / "m.lhmp").exists() and built.path.endswith("m.lhmp")
+    r = lhmp.train_nemo(samples(), config=TINY, out=tmp_path / "n.nemo",
+                        checkpoint=tmp_path / "n.ckpt")
+    assert (tmp_path / "n.nemo").exists() and (tmp_path / "n.ckpt").exists()
+    f = lhmp.train_forecaster(str(TEST_DATA / "atc_small.csv"), kind="mlp", epochs=1,
+                              out=tmp_path / "f.lhmpf")
+    f.forecaster.save(tmp_path / "g.lhmpf")
+    assert (tmp_path / "g.lhmpf").read_bytes() == (tmp_path / "f.lhmpf").read_bytes()
+    assert r.map.path.endswith("n.nemo")
+
+
+def test_missing_inputs_are_file_not_found(tmp_path):
+    m = lhmp.load_map(str(ATC_CLIFF))
+    obs = np.column_stack([np.arange(4.0), np.arange(4.0), np.zeros(4), np.ones(4), np.zeros(4)])
+    for call, name in [(lambda: lhmp.load_forecaster(tmp_path / "none.lhmpf"), "path"),
+                       (lambda: lhmp.predict(None, obs, forecaster=str(tmp_path / "none.lhmpf")),
+                        "forecaster"),
+                       (lambda: lhmp.predict(m, obs, occupancy=str(tmp_path / "none.yaml")),
+                        "occupancy")]:
+        with pytest.raises(lhmp.FileNotFound, match=f"^{name} = '.*none.*': does not exist"):
+            call()
+    with pytest.raises(lhmp.IoError, match="is a directory, not a file"):
+        lhmp.load_forecaster(tmp_path)
+
+
+def test_build_map_refuses_a_bad_radius_and_type_before_writing(tmp_path):
+    out = tmp_path / "pre.lhmp"
+    out.write_text("the user's map\n")
+    for radius in (-1.0, 0.0, float("nan")):
+        with pytest.raises(lhmp.InvalidArgument, match="radius = .*; must be finite and > 0"):
+            lhmp.build_map("cliff", samples(), out=str(out), radius=radius)
+    with pytest.raises(lhmp.InvalidArgument, match="type bogus; must be cliff, online-cliff or stef"):
+        lhmp.build_map("bogus", samples(), out=str(out))
+    assert out.read_text() == "the user's map\n"
+
+
+def test_train_nemo_resume_needs_a_checkpoint():
+    with pytest.raises(lhmp.InvalidArgument, match="resume: needs checkpoint="):
+        lhmp.train_nemo(samples(), config=TINY, resume=True)
+
+
+@pytest.mark.parametrize("col, value, rule", [
+    (2, 1e300, r"row 1, column 2 \(t\) = 1e\+300; must be within ±1e11 s"),
+    (0, -2e9, r"row 1, column 0 \(x\) = -2e\+09; must be within ±1e9 m"),
+    (1, np.nan, r"row 1, column 1 \(y\) = nan; must be finite"),
+])
+def test_query_points_are_checked_as_the_readers_check_files(col, value, rule):
+    m = lhmp.load_map(str(ATC_CLIFF))
+    p = np.zeros((3, 3))
+    p[1, col] = value
+    for call in (lambda: m.query(p), lambda: m.log_likelihood(p, np.ones((3, 2))),
+                 lambda: m.sample(p), lambda: m.intensity(p)):
+        with pytest.raises(lhmp.InvalidArgument, match="points: " + rule):
+            call()
+
+
+@pytest.mark.parametrize("call", [
+    "lhmp.train_nemo(samples, config=TINY, epochs=1000000)",
+    "lhmp.train_forecaster(DATA, kind='mlp', epochs=1000000, threads=1)",
+])
+def test_ctrl_c_stops_a_training(call, tmp_path):
+    # Ctrl-C was held until the training ended (1000 epochs ran on, then KeyboardInterrupt).
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    script = tmp_path / "train.py"
+    script.write_text(
+        "import sys, numpy as np, lhmp\n"
+        f"TINY = {TINY!r}\n"
+        f"DATA = {str(TEST_DATA / 'atc_small.csv')!r}\n"
+        "rng = np.random.default_rng(0)\n"
+        "samples = np.zeros((400, 6)); samples[:, 0] = np.arange(400) * 0.1\n"
+        "samples[:, 1] = np.arange(400) % 3; samples[:, 2:4] = rng.uniform(0, 10, (400, 2))\n"
+        "samples[:, 4] = 1.0; samples[:, 5] = 0.5\n"
+        "print('started', flush=True)\n"
+        f"{call}\n")
+    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, env=os.environ.copy(), text=True)
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(1.0)  # into the epochs
+    p.send_signal(signal.SIGINT)
+    try:
+        _, err = p.communicate(timeout=60)  # a million epochs take far longer
+    except subprocess.TimeoutExpired:
+        p.kill()
+        pytest.fail("Ctrl-C did not stop " + call)
+    assert p.returncode != 0
+    assert "KeyboardInterrupt" in err, err

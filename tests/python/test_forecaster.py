@@ -354,7 +354,7 @@ def test_refusals_are_the_cli_ones(models, cli, tmp_path):
     with pytest.raises(lhmp.ParseError) as e:
         lhmp.load_forecaster(str(bad))
     assert str(e.value) == cli_error(r)
-    with pytest.raises(lhmp.IoError, match="missing.lhmpf: cannot open the forecaster file"):
+    with pytest.raises(lhmp.FileNotFound, match="missing.lhmpf': does not exist"):
         lhmp.load_forecaster(str(tmp_path / "missing.lhmpf"))
 
 

@@ -19,6 +19,8 @@ BuildSpec chooseBuild(const std::string& type, const std::optional<std::string>&
                       const BuildInputNames& names) {
   BuildSpec spec;
   spec.type = type;
+  if (type != "cliff" && type != "online-cliff" && type != "stef")
+    throw InvalidArgument(names.type + " " + type + "; must be cliff, online-cliff or stef");
   if (!config_path) {
     // No config: one static CLiFF-map with the shipped defaults (docs/classical.md).
     if (type != "cliff")
@@ -31,10 +33,8 @@ BuildSpec chooseBuild(const std::string& type, const std::optional<std::string>&
     if (spec.cliff.type != type)
       throw InvalidArgument(*config_path + ": type = '" + spec.cliff.type + "' does not match " +
                             names.type + " " + type);
-  } else if (type == "stef") {
-    spec.stef = stef::loadStefConfig(*config_path);
   } else {
-    throw InvalidArgument(names.type + " " + type + "; must be cliff, online-cliff or stef");
+    spec.stef = stef::loadStefConfig(*config_path);
   }
   return spec;
 }
