@@ -3,10 +3,13 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <map>
 #include <set>
+#include <string_view>
 
 #include "Progress.hpp"
 #include "lhmp/io/DataCache.hpp"
@@ -286,6 +289,16 @@ void addCommonFlags(CLI::App& app) {
           throw InvalidArgument(flag + " = '" + v + "'; must be a number");
         if (is_unsigned && v[first] == '-')
           throw InvalidArgument(flag + " = " + v + "; must be ≥ 0");
+        // CLI11 reads a decimal beyond 2^64 - 1 as 2^64 - 1 (--seed 2^64 ran as seed 2^64 - 1).
+        if (is_unsigned) {
+          const std::size_t last = v.find_last_not_of(" \t");
+          const std::string_view digits(v.data() + first, last + 1 - first);
+          std::uint64_t value = 0;
+          const auto [ptr, ec] =
+              std::from_chars(digits.data(), digits.data() + digits.size(), value);
+          if (ec == std::errc::result_out_of_range)
+            throw InvalidArgument(flag + " = " + v + "; must be at most 18446744073709551615");
+        }
       });
     }
     // Last of the subcommand's options, and run whether given or not: every other option's

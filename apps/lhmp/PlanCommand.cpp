@@ -639,7 +639,7 @@ void addPlanCommand(CLI::App& app) {
   addChecked(*cmd, "--iterations", a->iterations, "Override the config's iterations",
              Rule::atLeast(1));
   addChecked(*cmd, "--threads", a->threads, "Threads for the cost table (0 = all cores)",
-             Rule::nonNegative().because("0 = all cores"));
+             Rule::closed(0, 1024).because("0 = all cores"));
   addChecked(*cmd, "--png-px-per-m", a->png_px_per_m, "PNG scale (default 10)", Rule::positive());
   addChecked(*cmd, "--png-arrow-spacing", a->png_arrow_spacing_m,
              "Flow arrow spacing [m] (2; at most 1e6 arrows over the occupancy map)",

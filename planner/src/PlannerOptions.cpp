@@ -106,7 +106,7 @@ const io::Fields<PlannerOptions>& PlannerOptions::fields() {
           .field("cost_cache_heading_bins", &O::cost_cache_heading_bins,
                  "heading bins of the cost table", Rule::closed(4, 4096))
           .field("threads", &O::threads, "threads for the cost table (0: all cores)",
-                 Rule::atLeast(0))
+                 Rule::closed(0, 1024))
           .choice("sampler", &O::sampler,
                   "RRT* samples: uniform, or biased to a grid-search guide path",
                   named(SamplerKind::kUniform, SamplerKind::kGuidePath))

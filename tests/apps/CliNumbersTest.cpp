@@ -81,6 +81,11 @@ const std::vector<std::string>& argStrings() {
       "--out = '" + kDir + "'; is a directory, not a file",
       "--csv = '" + kDir + "'; is a directory, not a file",
       "--json = '/nonexistent/c.json'; its directory '/nonexistent' does not exist",
+      // 24, 25: plan started 100000 threads and aborted; a seed past 2^64 - 1 ran as 2^64 - 1.
+      "plan --map " + kCliff + " --occupancy " + kMask +
+          " --start -23 1 --goal 41 -17 --time 1351065600 --threads 100000",
+      "predict --predictor cvm --data " + kTest + " --json " + kDir +
+          "/p.json --seed 18446744073709551616",
   };
   return a;
 }
@@ -110,6 +115,8 @@ std::vector<BadNumber> cases() {
       {a[17].c_str(), a[21].c_str()},
       {a[18].c_str(), a[22].c_str()},
       {a[19].c_str(), a[23].c_str()},
+      {a[24].c_str(), "--threads = 100000; must be in [0, 1024] (0 = all cores)"},
+      {a[25].c_str(), "--seed = 18446744073709551616; must be at most 18446744073709551615"},
   };
 }
 
@@ -120,6 +127,25 @@ TEST(CliNumbers, InRangeValuesStillWork) {
   const auto r = run("eval-nll --map " + kCliff + " --data " + kTest +
                      " --radius 1.5 --threads 1 --json " + (dir / "nll.json").string());
   EXPECT_EQ(r.status, 0) << r.output;
+  const auto s = run("predict --predictor cvm --data " + kTest + " --json " +
+                     (dir / "p.json").string() + " --seed 18446744073709551615 --quiet");
+  EXPECT_EQ(s.status, 0) << s.output;
+}
+
+// --threads 0 is the cores this process may run on: under `taskset -c 0` one (it was every core
+// of the machine, so a pinned process ran two threads on one core).
+TEST(CliNumbers, ThreadsZeroFollowsTheCpuAffinity) {
+  if (std::system("taskset -c 0 true > /dev/null 2>&1") != 0) GTEST_SKIP() << "no taskset";
+  const auto dir = lhmp::test::tmpDir("lhmp_cli_affinity_");
+  const std::string json = (dir / "p.json").string();
+  const int rc =
+      std::system(("taskset -c 0 " + lhmp::test::kLhmp + " predict --predictor cvm " + "--data " +
+                   kTest + " --threads 0 --quiet --json " + json + " > /dev/null 2>&1")
+                      .c_str());
+  ASSERT_EQ(rc, 0);
+  std::ifstream in(json);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"threads\": 1,"), std::string::npos) << text.substr(0, 400);
 }
 
 }  // namespace

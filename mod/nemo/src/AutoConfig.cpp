@@ -109,8 +109,8 @@ AutoConfig autoConfig(const std::vector<VelocitySample>& samples) {
     c.training.ensemble_members = kAutoStaticEnsembleMembers;
     a.choices.push_back(
         "training.ensemble_members = " + std::to_string(kAutoStaticEnsembleMembers) +
-        ": a seed ensemble (seeds " + std::to_string(c.training.seed) + " to " +
-        std::to_string(c.training.seed + kAutoStaticEnsembleMembers - 1) +
+        ": a seed ensemble (seeds training.seed to training.seed + " +
+        std::to_string(kAutoStaticEnsembleMembers - 1) +
         ", each its own validation persons), the map is the mixture of their mixtures (one "
         "network's kept epoch and start vary more than the settings do; chosen on validation "
         "persons)");

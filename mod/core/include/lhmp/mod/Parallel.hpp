@@ -8,11 +8,25 @@
 #include <thread>
 #include <vector>
 
+#if defined(__linux__)
+#include <sched.h>
+#endif
+
 namespace lhmp {
 
-/// The number of worker threads for a request: threads ≥ 1 as given, 0 = all hardware threads.
+/// The number of worker threads for a request: threads ≥ 1 as given, 0 = all the cores this
+/// process may run on (its CPU affinity on Linux: `taskset -c 0` gives 1, where
+/// hardware_concurrency counted every core of the machine), else all hardware threads.
 inline int resolveThreads(int threads) {
   if (threads > 0) return threads;
+#if defined(__linux__)
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof(set), &set) == 0) {
+    const int n = CPU_COUNT(&set);
+    if (n > 0) return n;
+  }
+#endif
   const unsigned hw = std::thread::hardware_concurrency();
   return hw == 0 ? 1 : static_cast<int>(hw);
 }
