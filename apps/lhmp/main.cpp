@@ -10,6 +10,7 @@
 
 #include "Commands.hpp"
 #include "CommonOptions.hpp"
+#include "lhmp/mod/AtomicFile.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/nemo/NemoMap.hpp"
 #include "lhmp/stef/StefMap.hpp"
@@ -75,6 +76,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  lhmp::removeTemporaryFilesOnSignals();  // Ctrl-C leaves no half-written temporary behind
   const int status = run(argc, argv);
   return checkedExit(status);
 }

@@ -5,9 +5,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -176,6 +178,46 @@ TEST(OutputBatch, AllOrNone) {
   // After the batch, writes land at once again.
   writeAtomically((d / "c.png").string(), "new c");
   EXPECT_EQ(readAll(d / "c.png"), "new c");
+}
+
+// A signal while a file is being written: the temporary is removed, the destination keeps its
+// old content, and the process still ends by that signal (before, ".NAME.tmpPID.N" was left
+// behind after every Ctrl-C in a write). In a child process, which installs the handlers.
+TEST(AtomicFile, ASignalRemovesTheTemporaryBeingWritten) {
+  const fs::path d = freshDir("signal");
+  std::ofstream(d / "out.json") << "old";
+  // Without a signal: removeTemporaryFiles() removes the live temporary, nothing else.
+  {
+    AtomicFile f((d / "a.txt").string());
+    f.write("partial");
+    ASSERT_EQ(names(d).size(), 2u);  // out.json and the temporary
+    removeTemporaryFiles();
+    EXPECT_EQ(names(d), (std::vector<std::string>{"out.json"}));
+  }
+  for (const int sig : {SIGINT, SIGTERM}) {
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      removeTemporaryFilesOnSignals();
+      AtomicFile f((d / "out.json").string());
+      f.write("new, half written");
+      ::raise(sig);
+      std::_Exit(0);  // not reached
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == sig) << status;
+    EXPECT_EQ(readAll(d / "out.json"), "old");
+    EXPECT_EQ(names(d), (std::vector<std::string>{"out.json"})) << "signal " << sig;
+  }
+  // A committed file is not a temporary any more: a later removal leaves it.
+  {
+    AtomicFile f((d / "b.txt").string());
+    f.write("b");
+    f.commit();
+  }
+  removeTemporaryFiles();
+  EXPECT_EQ(readAll(d / "b.txt"), "b");
 }
 
 }  // namespace

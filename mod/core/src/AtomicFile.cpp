@@ -4,8 +4,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <climits>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <random>
@@ -28,7 +30,64 @@ std::string nameOf(const std::string& path) {
   return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
+// The temporaries being written, for removeTemporaryFiles() in a signal handler: fixed slots (no
+// allocation, no lock), each claimed by one writer; `live` is set after the name is in place and
+// cleared before the slot is given back, so the handler reads only whole names.
+constexpr int kTempSlots = 64;
+struct TempSlot {
+  std::atomic<bool> claimed{false};
+  std::atomic<bool> live{false};
+  char path[4096];
+};
+TempSlot g_temps[kTempSlots];
+
+int registerTemp(const std::string& path) {
+  if (path.size() >= sizeof(TempSlot::path)) return -1;
+  for (int i = 0; i < kTempSlots; ++i) {
+    bool free = false;
+    if (!g_temps[i].claimed.compare_exchange_strong(free, true)) continue;
+    std::memcpy(g_temps[i].path, path.c_str(), path.size() + 1);
+    g_temps[i].live.store(true, std::memory_order_release);
+    return i;
+  }
+  return -1;  // more than kTempSlots at once: that one is not removed on a signal
+}
+
+void unregisterTemp(int& slot) {
+  if (slot < 0) return;
+  g_temps[slot].live.store(false, std::memory_order_release);
+  g_temps[slot].claimed.store(false, std::memory_order_release);
+  slot = -1;
+}
+
+extern "C" void onInterrupt(int sig) {
+  removeTemporaryFiles();
+  static const char msg[] = "lhmp: interrupted; a file being written was left as it was\n";
+  (void)!::write(STDERR_FILENO, msg, sizeof msg - 1);
+  // SA_RESETHAND restored the default action: raised again on return, the process ends by the
+  // signal (exit status 128 + sig to a shell), as without the handler.
+  ::raise(sig);
+}
+
 }  // namespace
+
+void removeTemporaryFiles() noexcept {
+  for (auto& t : g_temps)
+    if (t.live.load(std::memory_order_acquire)) ::unlink(t.path);
+}
+
+void removeTemporaryFilesOnSignals() {
+  struct sigaction sa {};
+  sa.sa_handler = onInterrupt;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND;
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction old {};
+    // A signal the caller ignores (nohup's SIGHUP) stays ignored.
+    if (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
+    ::sigaction(sig, &sa, nullptr);
+  }
+}
 
 AtomicFile::AtomicFile(const std::string& path) : path_(path), target_(path) {
   if (path.empty()) throw IoError("cannot write a file without a name");
@@ -59,6 +118,7 @@ AtomicFile::AtomicFile(const std::string& path) : path_(path), target_(path) {
     if (e == ENOENT) fail("its folder '" + folderOf(target_) + "' does not exist", 0);
     fail("", e);
   }
+  slot_ = registerTemp(tmp_);
   // The replaced file's permission bits (0640 stays 0640), best effort.
   if (exists) (void)::fchmod(fd_, st.st_mode & 07777);
 }
@@ -67,6 +127,7 @@ AtomicFile::~AtomicFile() {
   if (committed_) return;
   if (fd_ >= 0) ::close(fd_);
   if (!tmp_.empty()) ::unlink(tmp_.c_str());
+  unregisterTemp(slot_);
 }
 
 void AtomicFile::write(std::string_view bytes) {
@@ -115,6 +176,7 @@ void AtomicFile::publish() {
   if (committed_) return;
   prepare();
   if (!tmp_.empty() && ::rename(tmp_.c_str(), target_.c_str()) != 0) fail("", errno);
+  unregisterTemp(slot_);
   committed_ = true;
 }
 
@@ -130,8 +192,10 @@ void AtomicFile::commit() {
   moved->path_ = path_;
   moved->target_ = target_;
   moved->tmp_ = std::move(tmp_);
+  moved->slot_ = slot_;
   moved->prepared_ = true;
   tmp_.clear();
+  slot_ = -1;
   committed_ = true;
   current_batch->files_.push_back(std::move(moved));
 }
@@ -153,6 +217,7 @@ void AtomicFile::fail(const std::string& what, int error) {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
   if (!tmp_.empty()) ::unlink(tmp_.c_str());
+  unregisterTemp(slot_);
   tmp_.clear();
   committed_ = true;  // nothing left to clean up
   throw IoError(path_ + ": cannot write: " + (what.empty() ? std::strerror(error) : what));

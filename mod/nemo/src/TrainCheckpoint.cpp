@@ -153,7 +153,9 @@ void restoreCheckpoint(const std::string& path, const NemoConfig& config, const 
   }
   same(extra["training"], train_json, "training options (or thread count)");
   if (fields.unsignedInteger("data_fingerprint") != data_fp)
-    throw InvalidArgument(path + ": cannot resume: the checkpoint was trained on other data");
+    throw InvalidArgument(path +
+                          ": cannot resume: the checkpoint was trained on other data (or, for lhmp "
+                          "update, from another starting model or anchor weight)");
   // The counters, before any is trusted: in range, and agreeing with the history they summarise.
   const int epochs = fields.integer32("epochs_completed", 0, 1000000);
   if (epochs > opt.epochs)

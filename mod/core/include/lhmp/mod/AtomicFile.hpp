@@ -54,9 +54,19 @@ class AtomicFile {
   std::string tmp_;     // empty when writing a device in place
   std::string buffer_;
   int fd_ = -1;
+  int slot_ = -1;  // its entry for removeTemporaryFiles()
   bool prepared_ = false;
   bool committed_ = false;
 };
+
+/// Removes every temporary file an AtomicFile is writing now (async-signal-safe: for a signal
+/// handler; the destinations are untouched).
+void removeTemporaryFiles() noexcept;
+
+/// For a program's main (the lhmp CLI): SIGINT, SIGTERM and SIGHUP (unless ignored) remove the
+/// temporaries being written (removeTemporaryFiles), say so on stderr and end the process by the
+/// same signal. Without it an interrupted write left its ".NAME.tmpPID.N" beside the output.
+void removeTemporaryFilesOnSignals();
 
 /// All or nothing for a command's final outputs (a JSON summary beside its CSVs and pictures):
 /// while it lives, every AtomicFile::commit() and writeAtomically() on this thread writes its
