@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -263,8 +264,27 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
   }
 }
 
+// The number of processes mpirun started this one among (OpenMPI's or a PMI's environment), 1
+// when not started by mpirun.
+int mpirunWorldSize() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
+    if (const char* v = std::getenv(name)) {
+      const int n = std::atoi(v);
+      if (n > 1) return n;
+    }
+  return 1;
+}
+
 void run(CLI::App& cmd, const TrainArgs& a) {
-  if (!a.distributed) return runTrain(cmd, a);
+  if (!a.distributed) {
+    // Without --distributed every process would train the whole run alone, all writing --out.
+    if (const int n = mpirunWorldSize(); n > 1)
+      throw InvalidArgument("train: started by mpirun as one of " + std::to_string(n) +
+                            " processes without --distributed: each would train the whole run "
+                            "alone and write the same --out; add --distributed (one training "
+                            "over all ranks), or run lhmp train without mpirun");
+    return runTrain(cmd, a);
+  }
   try {
     runTrain(cmd, a);
   } catch (const std::exception& e) {

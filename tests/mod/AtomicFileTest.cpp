@@ -191,7 +191,7 @@ TEST(AtomicFile, ASignalRemovesTheTemporaryBeingWritten) {
     AtomicFile f((d / "a.txt").string());
     f.write("partial");
     ASSERT_EQ(names(d).size(), 2u);  // out.json and the temporary
-    removeTemporaryFiles();
+    EXPECT_EQ(removeTemporaryFiles(), 1);
     EXPECT_EQ(names(d), (std::vector<std::string>{"out.json"}));
   }
   for (const int sig : {SIGINT, SIGTERM}) {
@@ -216,7 +216,7 @@ TEST(AtomicFile, ASignalRemovesTheTemporaryBeingWritten) {
     f.write("b");
     f.commit();
   }
-  removeTemporaryFiles();
+  EXPECT_EQ(removeTemporaryFiles(), 0);
   EXPECT_EQ(readAll(d / "b.txt"), "b");
 }
 

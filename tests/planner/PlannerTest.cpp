@@ -443,7 +443,7 @@ TEST(PlannerConfig, ShippedConfigsLoadAndUnknownKeysAreErrors) {
   EXPECT_EQ(message("iterations: 2.5\n"),
             m + ":1: iterations = '2.5'; must be a non-negative integer");
   EXPECT_EQ(message("w_c: -1\n"), m + ":1: w_c = -1; must be finite and >= 0");
-  EXPECT_EQ(message("threads: -2\n"), m + ":1: threads = -2; must be >= 0");
+  EXPECT_EQ(message("threads: -2\n"), m + ":1: threads = -2; must be in [0, 1024]");
   EXPECT_EQ(message("sampler_bias: 1.5\n"), m + ":1: sampler_bias = 1.5; must be in [0, 1]");
   EXPECT_EQ(message("sampler: smart\n"),
             m + ":1: sampler = 'smart'; must be one of uniform, guide_path");

@@ -87,4 +87,42 @@ close "$b" "$c" 0 || fail "the resumed 2-rank run gives $c, the uninterrupted on
   --distributed > /dev/null
 d=$(nll cache.nemo)
 close "$b" "$d" 0 || fail "2 ranks on the .lhmpd cache give $d, on the CSV $b"
+
+# Every rank must run the same command on the same data (a probe, 2026-12-25): another --epochs
+# on one rank hung the run, another learning rate or shifted data trained silently, --resume on
+# one rank trained on mixed state and hung. Now the odd rank names what differs and the job ends
+# (within the timeout; a hang fails the test by it), writing no model.
+mismatch() {  # expected-message, then the two ranks' extra arguments, separated by ::
+  local want=$1; shift
+  local args0=() args1=() side=0
+  for x in "$@"; do
+    if [ "$x" = :: ]; then side=1; continue; fi
+    if [ $side = 0 ]; then args0+=("$x"); else args1+=("$x"); fi
+  done
+  rm -f odd.nemo
+  if timeout 60 "$mpiexec" -np 1 "$lhmp" train --out odd.nemo --quiet --distributed \
+       "${args0[@]}" : -np 1 "$lhmp" train --out odd.nemo --quiet --distributed "${args1[@]}" \
+       > odd.out 2>&1; then
+    fail "ranks with other settings ($*) trained: $(tail -3 odd.out)"
+  fi
+  grep -q -- "$want" odd.out || fail "no '$want' for ranks given $*: $(tail -5 odd.out)"
+  [ ! -f odd.nemo ] || fail "ranks given $* wrote a model"
+}
+awk -F, 'BEGIN { OFS = "," } { $3 = $3 + 5; print }' train.csv > shifted.csv
+T="--config tiny.yaml --data"
+mismatch "rank 1's settings or data differ from rank 0's: training.epochs = 2 (rank 0: training.epochs = 3)" \
+  $T train.csv --epochs 3 :: $T train.csv
+sed 's/learning_rate: 0.003/learning_rate: 0.001/' tiny.yaml > slow.yaml
+mismatch "training.learning_rate = 0.001 (rank 0: training.learning_rate = 0.003)" \
+  $T train.csv :: --config slow.yaml --data train.csv
+mismatch "rank 1's settings or data differ from rank 0's: data: " $T train.csv :: $T shifted.csv
+cp part.nemo.ckpt odd.nemo.ckpt
+mismatch "resume = true (rank 0: resume = false)" $T train.csv :: $T train.csv --resume
+# Without --distributed, mpirun's processes would each train alone and all write --out.
+if "$mpiexec" -np 2 "$lhmp" train --config tiny.yaml --data train.csv --out race.nemo --quiet \
+     > race.out 2>&1; then
+  fail "mpirun -np 2 without --distributed trained"
+fi
+grep -q "started by mpirun as one of 2 processes without --distributed" race.out ||
+  fail "no refusal of mpirun without --distributed: $(tail -3 race.out)"
 echo "OK"

@@ -61,9 +61,14 @@ void unregisterTemp(int& slot) {
 }
 
 extern "C" void onInterrupt(int sig) {
-  removeTemporaryFiles();
-  static const char msg[] = "lhmp: interrupted; a file being written was left as it was\n";
-  (void)!::write(STDERR_FILENO, msg, sizeof msg - 1);
+  static const char plain[] = "lhmp: interrupted\n";
+  static const char removed[] =
+      "lhmp: interrupted; the file it was writing keeps its old content (its temporary "
+      "removed)\n";
+  if (removeTemporaryFiles() > 0)
+    (void)!::write(STDERR_FILENO, removed, sizeof removed - 1);
+  else
+    (void)!::write(STDERR_FILENO, plain, sizeof plain - 1);
   // SA_RESETHAND restored the default action: raised again on return, the process ends by the
   // signal (exit status 128 + sig to a shell), as without the handler.
   ::raise(sig);
@@ -71,9 +76,11 @@ extern "C" void onInterrupt(int sig) {
 
 }  // namespace
 
-void removeTemporaryFiles() noexcept {
+int removeTemporaryFiles() noexcept {
+  int n = 0;
   for (auto& t : g_temps)
-    if (t.live.load(std::memory_order_acquire)) ::unlink(t.path);
+    if (t.live.load(std::memory_order_acquire) && ::unlink(t.path) == 0) ++n;
+  return n;
 }
 
 void removeTemporaryFilesOnSignals() {

@@ -151,6 +151,20 @@ void restoreCheckpoint(const std::string& path, const NemoConfig& config, const 
             ck_training["epochs"].dump() + ", or train from the first epoch without --resume");
     }
   }
+  {
+    // The rank count on its own: the JSON comparison below shows it only as a missing key.
+    const Json& ck_training = extra["training"];
+    const int ck_ranks = ck_training.contains("ranks") && ck_training["ranks"].is_number_integer()
+                             ? ck_training["ranks"].get<int>()
+                             : 1;
+    const int ranks = train_json.contains("ranks") ? train_json["ranks"].get<int>() : 1;
+    if (ck_ranks != ranks)
+      throw InvalidArgument(path + ": cannot resume: the checkpoint was trained by " +
+                            std::to_string(ck_ranks) + " rank(s) and this run has " +
+                            std::to_string(ranks) +
+                            " (mpirun -np and --distributed); resume with the checkpoint's rank "
+                            "count, or train from the first epoch without --resume");
+  }
   same(extra["training"], train_json, "training options (or thread count)");
   if (fields.unsignedInteger("data_fingerprint") != data_fp)
     throw InvalidArgument(path +

@@ -40,6 +40,81 @@ TrainResult trainStreaming(const NemoConfig& config, const SampleSource& source,
 namespace detail {
 namespace {
 using Clock = std::chrono::steady_clock;
+
+// Rank 0's text on every rank: a broadcast through the sum (the other ranks add zeros).
+std::string rankZeroText(const Communicator& c, const std::string& mine) {
+  double length = c.rank == 0 ? static_cast<double>(mine.size()) : 0.0;
+  c.sum_doubles(&length, 1);
+  std::vector<double> bytes(static_cast<std::size_t>(length), 0.0);
+  if (c.rank == 0)
+    for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<unsigned char>(mine[i]);
+  c.sum_doubles(bytes.data(), bytes.size());
+  std::string text(bytes.size(), '\0');
+  for (std::size_t i = 0; i < bytes.size(); ++i)
+    text[i] = static_cast<char>(static_cast<int>(bytes[i]));
+  return text;
+}
+
+// "key = value" lines of a config's YAML (a section's keys prefixed with "section."), for a
+// comparison that names what differs.
+std::vector<std::string> flatLines(const std::string& yaml) {
+  std::vector<std::string> out;
+  std::string section;
+  std::size_t pos = 0;
+  while (pos < yaml.size()) {
+    std::size_t end = yaml.find('\n', pos);
+    if (end == std::string::npos) end = yaml.size();
+    std::string line = yaml.substr(pos, end - pos);
+    pos = end + 1;
+    if (line.empty() || line[0] == '#') continue;
+    const bool nested = line[0] == ' ';
+    const std::size_t first = line.find_first_not_of(' ');
+    if (first == std::string::npos) continue;
+    line = line.substr(first);
+    if (!nested && !line.empty() && line.back() == ':') {
+      section = line.substr(0, line.size() - 1);
+      continue;
+    }
+    const std::size_t colon = line.find(':');
+    std::string key = colon == std::string::npos ? line : line.substr(0, colon);
+    std::string value = colon == std::string::npos ? "" : line.substr(colon + 1);
+    if (!value.empty() && value[0] == ' ') value.erase(0, 1);
+    out.push_back((nested && !section.empty() ? section + "." : "") + key + " = " + value);
+  }
+  return out;
+}
+
+// Every rank of a distributed run must train the same run (a rank with other epochs waited in a
+// sum for ever, another architecture corrupted memory, another learning rate or shifted data
+// trained silently). A rank whose `mine` differs from rank 0's throws, naming what differs; rank 0
+// and the agreeing ranks go on to the next sum, where the thrower's MPI_Abort ends them all.
+void requireSameRunAsRankZero(const Communicator& c, const std::string& what,
+                              const std::vector<std::string>& mine) {
+  std::string text;
+  for (const auto& l : mine) text += l + "\n";
+  const std::string zero = rankZeroText(c, text);
+  if (c.rank == 0 || zero == text) return;
+  std::vector<std::string> theirs;
+  for (std::size_t pos = 0; pos < zero.size();) {
+    const std::size_t end = zero.find('\n', pos);
+    theirs.push_back(zero.substr(pos, end - pos));
+    pos = end + 1;
+  }
+  std::string diff;
+  int shown = 0;
+  const std::size_t n = std::max(mine.size(), theirs.size());
+  for (std::size_t i = 0; i < n && shown < 4; ++i) {
+    const std::string a = i < mine.size() ? mine[i] : "(nothing)";
+    const std::string b = i < theirs.size() ? theirs[i] : "(nothing)";
+    if (a == b) continue;
+    diff += std::string(shown ? "; " : "") + a + " (rank 0: " + b + ")";
+    ++shown;
+  }
+  throw InvalidArgument("--distributed: rank " + std::to_string(c.rank) + "'s " + what +
+                        " differ from rank 0's: " + diff +
+                        "; every rank must run the same command on the same data");
+}
+
 }  // namespace
 
 TrainResult trainNetwork(const NemoConfig& config_in, const SampleSource& source,
@@ -105,6 +180,17 @@ TrainResult trainNetwork(const NemoConfig& config_in, const SampleSource& source
   }
   Json train_json = trainingJson(opt);
   if (comm) train_json["ranks"] = comm->size;
+  if (comm) {
+    // Before any sum that depends on them: the settings (each rank's thread count is its own)
+    // and the data every rank read.
+    std::vector<std::string> mine;
+    for (auto& l : flatLines(toYaml(config)))
+      if (l.rfind("training.threads = ", 0) != 0) mine.push_back(std::move(l));
+    mine.push_back("data: " + std::to_string(n) + " samples, fingerprint " +
+                   std::to_string(data_fp));
+    mine.push_back("resume = " + std::string(run.resume ? "true" : "false"));
+    requireSameRunAsRankZero(*comm, "settings or data", mine);
+  }
   if (run.initial_params.empty()) {
     auto rng = seededRng(opt.seed, 0, 0x1u);
     net.initialise(s.params.data(), rng);
@@ -131,6 +217,10 @@ TrainResult trainNetwork(const NemoConfig& config_in, const SampleSource& source
   } else if (run.resume && !run.checkpoint_path.empty()) {
     msg("resume: no checkpoint at " + run.checkpoint_path + "; training from the first epoch");
   }
+  if (comm)  // every rank resumed from the same point (one rank's checkpoint alone hung the run)
+    requireSameRunAsRankZero(
+        *comm, "starting point",
+        {"epochs completed = " + std::to_string(s.epoch_done), "step = " + std::to_string(s.step)});
 
   const int B = opt.batch_size;
   nn::WorkerPool pool(threads);

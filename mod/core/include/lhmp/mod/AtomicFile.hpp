@@ -60,8 +60,8 @@ class AtomicFile {
 };
 
 /// Removes every temporary file an AtomicFile is writing now (async-signal-safe: for a signal
-/// handler; the destinations are untouched).
-void removeTemporaryFiles() noexcept;
+/// handler; the destinations are untouched). Returns how many it removed.
+int removeTemporaryFiles() noexcept;
 
 /// For a program's main (the lhmp CLI): SIGINT, SIGTERM and SIGHUP (unless ignored) remove the
 /// temporaries being written (removeTemporaryFiles), say so on stderr and end the process by the
