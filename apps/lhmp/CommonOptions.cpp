@@ -7,12 +7,14 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <string_view>
 
 #include "Progress.hpp"
 #include "lhmp/io/DataCache.hpp"
+#include "lhmp/io/Manifest.hpp"
 #include "lhmp/io/TextFile.hpp"
 #include "lhmp/io/YamlUtil.hpp"
 #include "lhmp/mod/Error.hpp"
@@ -150,6 +152,28 @@ std::string occupancyImage(const std::string& yaml_path) {
   }
 }
 
+// The map files a manifest input lists (resolved against its folder); none for other files.
+std::vector<std::string> manifestFiles(const std::string& path) {
+  namespace fs = std::filesystem;
+  const std::string ext = fs::path(path).extension().string();
+  if (ext != ".yaml" && ext != ".yml") return {};
+  try {
+    std::ifstream in(path, std::ios::binary);
+    std::string head(4096, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(in.gcount()));
+    if (!io::hasManifestMagic(head) && !io::looksLikeManifest(head)) return {};
+    std::vector<std::string> out;
+    for (const auto& e : io::readManifest(path).maps) {
+      const fs::path f(e.file);
+      out.push_back((f.is_absolute() ? f : fs::path(path).parent_path() / f).string());
+    }
+    return out;
+  } catch (const std::exception&) {
+    return {};  // an unreadable manifest is refused where it is loaded
+  }
+}
+
 /// An output must not be an input of the same command (--out the --data file, --json the
 /// --forecaster model), nor another output: the command would replace the file it reads, or
 /// write two results into one file. Compared by identity (std::filesystem::equivalent) where the
@@ -190,6 +214,16 @@ void checkOutputs(const CLI::App& cmd) {
                                     (is_output
                                          ? ": two outputs cannot share one file"
                                          : ": an output must not overwrite the command's input"));
+            // A manifest names its maps, and view reads a --plan CSV's summary beside it
+            // (PLAN.json): inputs too (--json over a listed map replaced it, exit 0).
+            std::vector<std::string> read_too = manifestFiles(v);
+            if (other->get_name() == "--plan")
+              read_too.push_back(fs::path(v).replace_extension(".json").string());
+            for (const std::string& f : read_too)
+              if (fs::is_regular_file(f, ec) && same(o, f))
+                throw InvalidArgument(label + " = '" + o + "'; is read through " +
+                                      other->get_name() + " " + v +
+                                      ": an output must not overwrite the command's input");
             // An occupancy YAML names its image: an input too (a --png over it broke the map).
             if (other->get_name() == "--occupancy") {
               const std::string image = occupancyImage(v);

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,6 +17,10 @@
 #include "lhmp/mod/Validate.hpp"
 
 namespace lhmp::app {
+
+/// JSON outputs replace bytes that are not UTF-8 (a file or a title named in Latin-1) by U+FFFD
+/// instead of failing after the work ("[json.exception.type_error.316] invalid UTF-8 byte").
+inline constexpr auto kJsonReplaceInvalidUtf8 = nlohmann::json::error_handler_t::replace;
 
 struct MapArgs {
   std::string path;

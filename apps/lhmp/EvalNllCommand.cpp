@@ -39,9 +39,12 @@ struct EvalNllArgs {
 };
 
 nlohmann::json toJson(const eval::NllSummary& s) {
+  // A mean over no sample is no score: null (time_covered of a manifest that covers nothing
+  // read as a perfect 0).
+  const auto orNull = [&s](double v) { return s.n > 0 ? nlohmann::json(v) : nlohmann::json(); };
   return {{"n", s.n},
-          {"nll_mean", s.nll_mean},
-          {"nll_std", s.nll_std},
+          {"nll_mean", orNull(s.nll_mean)},
+          {"nll_std", orNull(s.nll_std)},
           {"not_found", s.not_found},
           {"time_fallback", s.time_fallback}};
 }
@@ -193,7 +196,7 @@ void run(const EvalNllArgs& a) {
         " in --exclude-hours, " + std::to_string(counts.excluded_by_time_blocks) +
         " on the other --time-blocks side; nothing is written");
   OutputBatch outputs;  // the summary and the per-sample CSV, both or neither
-  writeJson(a.json_path, j.dump(2));
+  writeJson(a.json_path, j.dump(2, ' ', false, kJsonReplaceInvalidUtf8));
   if (csv) csv->commit();
   outputs.commit();
   info() << "eval-nll: " << summary.n << " samples read in " << seconds(read_time)

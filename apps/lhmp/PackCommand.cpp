@@ -21,9 +21,18 @@ struct PackArgs {
   int sgan_frame_step = 10;
   double sgan_step_s = 0.4;
   std::string out;
+  const CLI::Option* sgan_options[2] = {nullptr, nullptr};
 };
 
 void run(const PackArgs& a) {
+  // A cache's samples keep the times they were packed with: the sgan options would be ignored
+  // for it (a cache "re-packed" at another step came out byte for byte the same).
+  for (const CLI::Option* opt : a.sgan_options)
+    if (opt && opt->count() > 0)
+      for (const auto& f : a.files)
+        if (io::isDataCache(f))
+          throw InvalidArgument(opt->get_name() + " applies when sgan files are packed; " + f +
+                                " is a data cache (lhmp pack), whose times were set then");
   io::DataOptions o;
   o.format = io::parseDataFormat(a.format);
   o.sgan_frame_step = a.sgan_frame_step;
@@ -50,11 +59,11 @@ void addPackCommand(CLI::App& app) {
   cmd->add_option("FILES", a->files, "Recording files (plain or .gz, or other .lhmpd caches)")
       ->required();
   cmd->add_option("--data-format", a->format, "atc (default) | sgan | csv");
-  addChecked(*cmd, "--sgan-frame-step", a->sgan_frame_step,
-             "sgan: frame ids per annotation step (10)", Rule::atLeast(1));
-  addChecked(*cmd, "--sgan-step-s", a->sgan_step_s,
-             "sgan: seconds per annotation step (0.4; t = frame * step_s / frame_step)",
-             Rule::positive());
+  a->sgan_options[0] = addChecked(*cmd, "--sgan-frame-step", a->sgan_frame_step,
+                                  "sgan: frame ids per annotation step (10)", Rule::atLeast(1));
+  a->sgan_options[1] = addChecked(
+      *cmd, "--sgan-step-s", a->sgan_step_s,
+      "sgan: seconds per annotation step (0.4; t = frame * step_s / frame_step)", Rule::positive());
   outputFile(cmd->add_option("--out", a->out, "Cache file to write (atomically)"))->required();
   cmd->callback([a] { run(*a); });
 }

@@ -18,6 +18,7 @@
 #include "lhmp/mod/DiscreteMap.hpp"
 #include "lhmp/mod/Error.hpp"
 #include "lhmp/mod/MapSequence.hpp"
+#include "lhmp/nemo/NemoMap.hpp"
 #include "lhmp/occupancy/OccupancyMap.hpp"
 #include "lhmp/viz/Canvas.hpp"
 #include "lhmp/viz/FlowField.hpp"
@@ -72,7 +73,7 @@ viz::Color blend(viz::Color c, viz::Color bg, double alpha) {
 }
 
 viz::WorldRect worldOf(const RenderArgs& a, const occupancy::OccupancyMap* occ,
-                       const DiscreteMap* d) {
+                       const DiscreteMap* d, const MapOfDynamics& map) {
   if (!a.data.bounds.empty()) {
     if (a.data.bounds.size() != 4) throw InvalidArgument("--bounds takes XMIN XMAX YMIN YMAX");
     viz::WorldRect w{a.data.bounds[0], a.data.bounds[1], a.data.bounds[2], a.data.bounds[3]};
@@ -89,6 +90,13 @@ viz::WorldRect worldOf(const RenderArgs& a, const occupancy::OccupancyMap* occ,
       w.y_min = std::min(w.y_min, d->locations()[i].y_m - 1);
       w.y_max = std::max(w.y_max, d->locations()[i].y_m + 1);
     }
+    return w;
+  }
+  // A NeMo model knows the area it was trained on: its normalisation bounds.
+  if (const auto* n = dynamic_cast<const nemo::NemoMap*>(&map)) {
+    const auto& nz = n->model().normalization;
+    viz::WorldRect w{nz.x_min, nz.x_max, nz.y_min, nz.y_max};
+    w.validate();
     return w;
   }
   throw InvalidArgument("render: give --bounds XMIN XMAX YMIN YMAX (or --occupancy) for this map");
@@ -250,7 +258,7 @@ void renderNll(const RenderArgs& a, const MapOfDynamics& map, const occupancy::O
   if (data.samples.empty()) throw InvalidArgument("render --nll: no samples left to score");
   const auto scores = eval::scoreSamples(map, data.samples, a.run.threads);
   const auto summary = eval::summarise(scores);
-  const viz::WorldRect w = worldOf(a, occ, discreteAt(map, data.samples.front().t_s));
+  const viz::WorldRect w = worldOf(a, occ, discreteAt(map, data.samples.front().t_s), map);
   const double step = a.step_m > 0.0 ? a.step_m : 1.0;
   const auto [nx, ny] = heatMapGrid("--nll", w, step);
   std::vector<double> sum(static_cast<std::size_t>(nx) * ny, 0.0);
@@ -295,7 +303,7 @@ void renderNll(const RenderArgs& a, const MapOfDynamics& map, const occupancy::O
 // coverage) on cells of --step; cells where the map has none stay blank.
 void renderIntensity(const RenderArgs& a, const MapOfDynamics& map,
                      const occupancy::OccupancyMap* occ, double t) {
-  const viz::WorldRect w = worldOf(a, occ, discreteAt(map, t));
+  const viz::WorldRect w = worldOf(a, occ, discreteAt(map, t), map);
   const double step = a.step_m > 0.0 ? a.step_m : 1.0;
   const auto [nx, ny] = heatMapGrid("--intensity", w, step);
   viz::Canvas c = makeCanvas(w, occ, a.px_per_m, 90);
@@ -343,6 +351,9 @@ void run(const RenderArgs& a) {
     return;
   }
   if (a.intensity) {
+    // One picture at one time (--times drew t = 0 without a word).
+    if (!a.times.empty())
+      throw InvalidArgument("--intensity draws the map at one time: give --time, not --times");
     renderIntensity(a, *map, occp, std::isnan(a.time_s) ? 0.0 : a.time_s);
     return;
   }
@@ -352,7 +363,23 @@ void run(const RenderArgs& a) {
   if (times.empty()) times.push_back(0.0);
   for (double t : times)
     if (!std::isfinite(t)) throw InvalidArgument("--time/--times must be finite");
-  const viz::WorldRect w = worldOf(a, occp, discreteAt(*map, times.front()));
+  // At most 48 panels side by side, and 1e6 arrow cells each (a --step of 1e-9 ran for ever;
+  // 300 times made a 300000 px wide picture).
+  if (times.size() > 48)
+    throw InvalidArgument("--times: " + std::to_string(times.size()) +
+                          " panels; at most 48 in one picture");
+  const viz::WorldRect w = worldOf(a, occp, discreteAt(*map, times.front()), *map);
+  if (a.step_m > 0.0) {
+    const double nx = std::ceil((w.x_max - w.x_min) / a.step_m);
+    const double ny = std::ceil((w.y_max - w.y_min) / a.step_m);
+    if (!(nx * ny <= 1e6))
+      throw InvalidArgument("render: --step = " + io::formatDouble(a.step_m) + " over x " +
+                            io::formatDouble(w.x_min) + " .. " + io::formatDouble(w.x_max) +
+                            ", y " + io::formatDouble(w.y_min) + " .. " +
+                            io::formatDouble(w.y_max) + " m gives " + io::formatDouble(nx * ny) +
+                            " arrow cells; at most 1e6 for the flow field: choose a larger --step "
+                            "or smaller --bounds");
+  }
   std::vector<cv::Mat> panels;
   std::size_t arrows = 0;
   for (double t : times) {

@@ -304,3 +304,71 @@ TEST(CliOutputs, SidecarsPerSampleDashAndLostStdoutAreRefused) {
     EXPECT_EQ(toFull("predict --help").status, 1);
   }
 }
+
+// A probe of the less-used commands (2026-12-25, afternoon): outputs over a map a manifest lists
+// or over the summary view reads beside a --plan CSV, a flow field of 1e-9 m cells (ran for
+// ever), --intensity with --times (drew t = 0), pack's sgan options on a cache (ignored),
+// time_covered of nothing (a perfect 0), and a file name that is not UTF-8 (the JSON failed
+// after the work).
+TEST(CliOutputs, ManifestMapsPlanSummaryRenderLimitsPackAndNames) {
+  namespace fs = std::filesystem;
+  const auto dir = lhmp::test::tmpDir("lhmp_cli_probe_e_");
+  const std::string map = (dir / "m.csv").string();
+  fs::copy_file(kCliff, map);
+  const std::string seq = (dir / "s.yaml").string();
+  std::ofstream(seq) << "type: sequence\nmaps:\n  - {start: 9, end: 10, file: m.csv}\n";
+  const auto refused = [](const std::string& args, const std::string& what) {
+    const auto r = run(args);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_NE(r.output.find(what), std::string::npos) << args << "\n" << r.output;
+  };
+  const std::string listed = "; is read through --map " + seq + ": an output must not overwrite";
+  refused("eval-nll --map " + seq + " --data " + kTest + " --json " + map, listed);
+  refused("view --map " + seq + " --out " + map, listed);
+  refused("render --map " + seq + " --time 72000 --png " + map, listed);
+  EXPECT_EQ(fs::file_size(map), fs::file_size(kCliff));
+  const std::string plan = (dir / "pl.csv").string(), summary = (dir / "pl.json").string();
+  std::ofstream(plan) << "x\n";
+  std::ofstream(summary) << "{}\n";
+  refused("view --map " + kCliff + " --plan " + plan + " --out " + summary,
+          "--out = '" + summary + "'; is read through --plan " + plan);
+  const std::string png = (dir / "r.png").string();
+  refused("render --map " + kCliff + " --step 1e-9 --png " + png,
+          "arrow cells; at most 1e6 for the flow field");
+  // A NeMo model is drawn over the area it was trained on (its normalisation bounds): render's
+  // own --help example failed with "give --bounds" before.
+  const auto nemo = run("render --map " + kSrc + "/tests/data/nemo_v1_tiny.nemo --time 0 --png " +
+                        (dir / "n.png").string());
+  EXPECT_EQ(nemo.status, 0) << nemo.output;
+  EXPECT_TRUE(fs::exists(dir / "n.png"));
+  refused("render --map " + kCliff + " --intensity --times 0,3600 --png " + png,
+          "--intensity draws the map at one time: give --time, not --times");
+  std::string times = "0";
+  for (int i = 1; i < 49; ++i) times += "," + std::to_string(i * 60);
+  refused("render --map " + kCliff + " --times " + times + " --png " + png,
+          "--times: 49 panels; at most 48");
+  EXPECT_FALSE(fs::exists(png));
+  const std::string cache = (dir / "c.lhmpd").string();
+  ASSERT_EQ(run("pack " + kTest + " --out " + cache + " --quiet").status, 0);
+  refused("pack " + cache + " --sgan-step-s 0.1 --out " + (dir / "c2.lhmpd").string(),
+          "--sgan-step-s applies when sgan files are packed; " + cache + " is a data cache");
+  // The manifest covers 9:00-10:00 only: every 20:00 test sample falls back, time_covered is
+  // n = 0 with null means.
+  const std::string json = (dir / "e.json").string();
+  ASSERT_EQ(run("eval-nll --map " + seq + " --data " + kTest + " --json " + json).status, 0);
+  std::ifstream in(json);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = text.find("\"time_covered\"");
+  ASSERT_NE(at, std::string::npos) << text;
+  const std::string covered = text.substr(at, 200);
+  EXPECT_NE(covered.find("\"n\": 0"), std::string::npos) << covered;
+  EXPECT_NE(covered.find("\"nll_mean\": null"), std::string::npos) << covered;
+  // A recording named in Latin-1: the JSON names it with U+FFFD, exit 0.
+  const std::string latin1 = (dir / "d\xff.csv.gz").string();
+  fs::copy_file(kTest, latin1);
+  const auto r = run("eval-nll --map " + kCliff + " --data '" + latin1 + "' --json " + json);
+  EXPECT_EQ(r.status, 0) << r.output;
+  std::ifstream in2(json);
+  const std::string t2((std::istreambuf_iterator<char>(in2)), std::istreambuf_iterator<char>());
+  EXPECT_NE(t2.find("d\xEF\xBF\xBD.csv.gz"), std::string::npos) << t2.substr(0, 300);
+}

@@ -263,8 +263,9 @@ std::string viewHtml(const MapOfDynamics& map, const ViewOptions& o, ViewSummary
   html += "\n</style>\n</head>\n<body>\n";
   html += kViewBody;
   html += "\n<script>\n" + scriptSafe(leaflet_js) + "\n</script>\n";
-  html +=
-      "<script id=\"lhmp-data\" type=\"application/json\">" + scriptSafe(d.dump()) + "</script>\n";
+  html += "<script id=\"lhmp-data\" type=\"application/json\">" +
+          scriptSafe(d.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)) +
+          "</script>\n";
   html += "<script>\n" + scriptSafe(kViewJs) + "\n</script>\n</body>\n</html>\n";
   s.bytes = html.size();
   if (summary_out) *summary_out = s;

@@ -254,8 +254,8 @@ std::vector<PlacedSample> differentiate(const std::vector<PositionRow>& rows,
     for (std::size_t k = 1; k < idx.size(); ++k) {
       if (rows[idx[k]].t_s == rows[idx[k - 1]].t_s)
         throw ParseError(where(path, rows[idx[k]].line) + "person " + std::to_string(id) +
-                         " appears twice at the same time (also line " +
-                         std::to_string(rows[idx[k - 1]].line) + ")");
+                         " appears twice at the same time, t = " + formatDouble(rows[idx[k]].t_s) +
+                         " s (also line " + std::to_string(rows[idx[k - 1]].line) + ")");
       steps.push_back(rows[idx[k]].t_s - rows[idx[k - 1]].t_s);
     }
   }

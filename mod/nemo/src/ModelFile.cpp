@@ -139,7 +139,7 @@ void writeNemoFile(const std::string& path, const NemoFile& file) {
     payload += a.size() * sizeof(float);
   }
   header["arrays"] = arrays;
-  const std::string htext = header.dump(1);
+  const std::string htext = header.dump(1, ' ', false, Json::error_handler_t::replace);
   const std::uint64_t total = kPrefix + htext.size() + payload + 4;
   std::string out;
   out.reserve(total);

@@ -453,7 +453,7 @@ NemoModel importOfficialStateDict(const TensorFile& tensors, const NemoConfig& c
   Json info{{"imported_from", source},
             {"official_model", toString(model)},
             {"state_dict_container", tensors.container}};
-  m.info_json = info.dump();
+  m.info_json = info.dump(-1, ' ', false, Json::error_handler_t::replace);
   m.validate();
   return m;
 }

@@ -205,10 +205,10 @@ UpdateResult updateEnsemble(const NemoModel& model, const ReplayBuffer& replay,
   // Member 1's entry, with every member: in the returned entry and in the model's history.
   Json entry = Json::parse(out.history_entry_json);
   entry["ensemble_members"] = members;
-  out.history_entry_json = entry.dump();
+  out.history_entry_json = entry.dump(-1, ' ', false, Json::error_handler_t::replace);
   Json info = Json::parse(out.model.info_json);
   info["update_history"].back() = entry;
-  out.model.info_json = info.dump();
+  out.model.info_json = info.dump(-1, ' ', false, Json::error_handler_t::replace);
   out.model.validate();
   return out;
 }
@@ -374,11 +374,11 @@ UpdateResult updateOne(const NemoModel& model, const ReplayBuffer& replay,
   if (!info.contains("update_history") || !info["update_history"].is_array())
     info["update_history"] = Json::array();
   info["update_history"].push_back(entry);
-  result.history_entry_json = entry.dump();
+  result.history_entry_json = entry.dump(-1, ' ', false, Json::error_handler_t::replace);
 
   result.model = model;
   result.model.params = tr.model.params;
-  result.model.info_json = info.dump();
+  result.model.info_json = info.dump(-1, ' ', false, Json::error_handler_t::replace);
   return result;
 }
 

@@ -67,7 +67,9 @@ void requireScored(const EvaluationRun& run, const PredictConfig& config) {
       " idle; nothing is written");
 }
 
-std::string configJson(const PredictConfig& config) { return configObject(config).dump(); }
+std::string configJson(const PredictConfig& config) {
+  return configObject(config).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
 
 std::string summaryJson(const EvaluationRun& run, const PredictConfig& config,
                         const RunContext& ctx) {
@@ -127,7 +129,7 @@ std::string summaryJson(const EvaluationRun& run, const PredictConfig& config,
   j["rollouts_per_s"] = run.seconds > 0 ? run.rollouts / run.seconds : 0.0;
   j["std_note"] =
       "population std over trajectories; min_k: ADE and FDE each minimised over rollouts";
-  return j.dump(2);
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 std::string rolloutsCsv(const EvaluationRun& run, const PredictConfig& config) {
