@@ -107,6 +107,8 @@ struct Args {
 };
 
 void run(const Args& a) {
+  if (fs::is_directory(a.checkpoint))
+    throw IoError(a.checkpoint + ": is a directory, not a checkpoint file");
   if (!fs::is_regular_file(a.checkpoint)) throw IoError(a.checkpoint + ": no such file");
   nemo::NemoConfig cfg = nemo::loadNemoConfig(a.config);
   if (cfg.normalization.time_mode == nemo::TimeMode::kLinear) {
@@ -146,8 +148,9 @@ void run(const Args& a) {
                   "or name another interpreter with --python / LHMP_PYTHON");
   if (rc == 127) throw IoError("cannot run " + python);
   if (rc != 0)
-    throw ParseError(a.checkpoint + ": the checkpoint reader failed (exit status " +
-                     std::to_string(rc) + "; its message is above)");
+    throw ParseError(a.checkpoint + ": the checkpoint reader (" + python + " " + helper +
+                     ") failed with exit status " + std::to_string(rc) +
+                     " (its own message, if it printed one, is above)");
   const nemo::TensorFile tf = nemo::readTensorFile(tensors.path);
   nemo::NemoModel model = nemo::importOfficialStateDict(tf, cfg, a.checkpoint);
   nemo::saveModel(a.out, model);

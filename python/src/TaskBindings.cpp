@@ -73,9 +73,16 @@ std::string dictAsYaml(const py::dict& d) {
                          py::str(py::type::of(v).attr("__name__")).cast<std::string>() +
                          ") is not a number, string, bool, list or dict");
   });
-  return py::module_::import("json")
-      .attr("dumps")(d, py::arg("default") = plain)
-      .cast<std::string>();
+  try {
+    return py::module_::import("json")
+        .attr("dumps")(d, py::arg("default") = plain)
+        .cast<std::string>();
+  } catch (py::error_already_set& e) {
+    // A dict nested past Python's recursion limit (a config is a few levels deep).
+    if (e.matches(PyExc_RecursionError))
+      throw InvalidArgument("<config dict>: nested too deeply to be a config");
+    throw;
+  }
 }
 
 std::vector<TrajectoryPoint> toTrack(const py::object& o, const char* name) {

@@ -376,3 +376,13 @@ def test_ctrl_c_stops_a_training(call, tmp_path):
         pytest.fail("Ctrl-C did not stop " + call)
     assert p.returncode != 0
     assert "KeyboardInterrupt" in err, err
+
+
+def test_a_config_dict_nested_too_deeply_is_an_lhmp_error():
+    deep = {}
+    d = deep
+    for _ in range(3000):
+        d["a"] = {}
+        d = d["a"]
+    with pytest.raises(lhmp.InvalidArgument, match="nested too deeply"):
+        lhmp.train_nemo(samples(), config=deep)
