@@ -145,6 +145,29 @@ TEST(NemoTrainer, ResumeReproducesTheUninterruptedRun) {
   fs::remove(part);
 }
 
+// The same run twice writes the same model file, byte for byte: the wall-clock fields stay in
+// the training log (they made every model file differ, so a forecaster's content hash of its map
+// refused a map retrained with the same seed and threads).
+TEST(NemoTrainer, TheSameRunWritesTheSameModelBytes) {
+  const auto data = world(800, 6, [](double, double y, double) { return 0.3 * y; });
+  NemoConfig c = tinyConfig();
+  c.training.epochs = 3;
+  const fs::path d = fs::temp_directory_path() / "lhmp_nemo_bytes";
+  fs::create_directories(d);
+  saveModel((d / "a.nemo").string(), train(c, data).model);
+  saveModel((d / "b.nemo").string(), train(c, data).model);
+  const auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  EXPECT_TRUE(bytes(d / "a.nemo") == bytes(d / "b.nemo"));
+  // The history keeps the epochs' NLLs, not their seconds.
+  const std::string text = bytes(d / "a.nemo");
+  EXPECT_NE(text.find("\"validation_nll\""), std::string::npos);
+  EXPECT_EQ(text.find("\"samples_per_s\""), std::string::npos);
+  fs::remove_all(d);
+}
+
 // A checkpoint of 3 epochs: resumed by a shorter run, with another ω0 or UTC offset, or edited
 // (checksum recomputed) to a counter out of range or disagreeing with its history, or a field
 // missing or mistyped: each refused naming the file and the rule or field (before: "checkpoint

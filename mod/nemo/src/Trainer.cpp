@@ -366,8 +366,16 @@ TrainResult trainNetwork(const NemoConfig& config_in, const SampleSource& source
   result.model.normalization = config.normalization;
   result.model.params = std::vector<float>(s.best_params.begin(), s.best_params.end());
   result.model.training_config_yaml = toYaml(config);
+  // The model's history without the wall-clock fields (seconds, samples/s; they are in the
+  // training log): the same run writes the same bytes, so a forecaster's content hash of its map
+  // still matches a map retrained with the same seed and threads.
   Json hist = Json::array();
-  for (const auto& h : s.history) hist.push_back(toJson(h));
+  for (const auto& h : s.history) {
+    Json e = toJson(h);
+    e.erase("seconds");
+    e.erase("samples_per_s");
+    hist.push_back(std::move(e));
+  }
   result.model.info_json = Json{
       {"training", train_json},
       {"epochs_completed", epoch_done},
