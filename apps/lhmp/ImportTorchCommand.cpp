@@ -148,9 +148,9 @@ void run(const Args& a) {
                   "or name another interpreter with --python / LHMP_PYTHON");
   if (rc == 127) throw IoError("cannot run " + python);
   if (rc != 0)
-    throw ParseError(a.checkpoint + ": the checkpoint reader (" + python + " " + helper +
-                     ") failed with exit status " + std::to_string(rc) +
-                     " (its own message, if it printed one, is above)");
+    throw ParseError(a.checkpoint + ": the checkpoint reader failed (" + python + " " + helper +
+                     ", exit status " + std::to_string(rc) +
+                     "; its own message, if it printed one, is above)");
   const nemo::TensorFile tf = nemo::readTensorFile(tensors.path);
   nemo::NemoModel model = nemo::importOfficialStateDict(tf, cfg, a.checkpoint);
   nemo::saveModel(a.out, model);
