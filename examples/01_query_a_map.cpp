@@ -10,6 +10,8 @@
 
 #include "lhmp/io/MapIO.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/nemo/NemoMap.hpp"
+#include "lhmp/stef/StefMap.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) {
@@ -18,6 +20,10 @@ int main(int argc, char** argv) {
   }
   try {
     // 1. Load the map. The format (here the 11-column CLiFF-LHMP CSV) is detected from the file.
+    //    NeMo models and STeF maps live in their own libraries: registering them lets loadMap
+    //    read those files too (the CLI does the same).
+    lhmp::nemo::registerMapFormats();
+    lhmp::stef::registerMapFormats();
     const auto map = lhmp::io::loadMap(argv[1]);
 
     // 2. Query a point in the ATC east corridor. A discrete map answers with its nearest location

@@ -11,6 +11,8 @@
 #include "lhmp/io/DataReaders.hpp"
 #include "lhmp/io/MapIO.hpp"
 #include "lhmp/mod/Error.hpp"
+#include "lhmp/nemo/NemoMap.hpp"
+#include "lhmp/stef/StefMap.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 3) {
@@ -18,6 +20,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
+    lhmp::nemo::registerMapFormats();  // NeMo models and STeF maps too (as example 01)
+    lhmp::stef::registerMapFormats();
     const auto map = lhmp::io::loadMap(argv[1]);
 
     // 1. Read the recording (6-column ATC CSV, gzip or plain) inside the published ATC bounds.

@@ -226,6 +226,57 @@ TEST(MapFormats, ConvertWritesTheRatiosIntoTheColumnsTheReadersTakeThemFrom) {
   fs::remove_all(dir);
 }
 
+// Every writer refuses what its reader would refuse (a NaN position or speed was written, then
+// the file could not be read back), naming the location.
+TEST(MapFormats, WritersRefuseLocationsTheirReadersWouldRefuse) {
+  const fs::path d = fs::temp_directory_path() / "lhmp_writers_nan";
+  fs::create_directories(d);
+  MapLocation good;
+  good.x_m = 1.0;
+  good.y_m = 2.0;
+  RawComponent c;
+  c.weight = 1.0;
+  c.mean_speed_mps = 1.0;
+  good.components.push_back(c);
+  MapLocation nan_x = good;
+  nan_x.x_m = NAN;
+  MapLocation nan_speed = good;
+  nan_speed.components[0].mean_speed_mps = NAN;
+  for (const char* format :
+       {"lhmp-discrete", "cliff-matlab-csv", "cliff-python-csv", "cliff-xml"}) {
+    const std::string p = (d / (std::string("m.") + format)).string();
+    try {
+      writeDiscreteLocations(p, format, {good, nan_x});
+      ADD_FAILURE() << format << " wrote a NaN position";
+    } catch (const InvalidArgument& e) {
+      EXPECT_THAT(e.what(), HasSubstr("cannot write location 1 (x nan, y 2): x = nan; must be "
+                                      "finite"))
+          << format;
+    }
+    try {
+      writeDiscreteLocations(p, format, {nan_speed});
+      ADD_FAILURE() << format << " wrote a NaN speed";
+    } catch (const InvalidArgument& e) {
+      EXPECT_THAT(e.what(), HasSubstr("component 0 mean speed = nan")) << format;
+    }
+    EXPECT_FALSE(fs::exists(p)) << format;
+    writeDiscreteLocations(p, format, {good});  // NaN p and q (unknown) are fine
+    EXPECT_EQ(readDiscreteLocations(p, format).size(), 1u) << format;
+  }
+  fs::remove_all(d);
+}
+
+// A NeMo model in a program that did not register the NeMo format: the message names the call.
+TEST(MapFormats, AnUnregisteredNemoModelNamesTheRegistration) {
+  try {
+    loadMap(std::string(LHMP_SOURCE_DIR) + "/tests/data/nemo_v1_tiny.nemo");
+    ADD_FAILURE() << "loaded without the NeMo format";
+  } catch (const ParseError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("a NeMo model, but this program has not registered the NeMo "
+                                    "format: call lhmp::nemo::registerMapFormats() first"));
+  }
+}
+
 TEST(MapFormats, LoadMapDetectsTheFormat) {
   EXPECT_EQ(loadMap(data("cliff_matlab_small.csv"))->typeName(), "discrete");
   const auto xml = std::dynamic_pointer_cast<const DiscreteMap>(loadMap(data("cliff_small.xml")));

@@ -34,6 +34,16 @@ TEST(Mixture, SingleUncorrelatedComponentAtItsMeanMatchesClosedForm) {
   EXPECT_NEAR(m.logPdf(1.0, kTwoPi - 1e-9), -std::log(kTwoPi * 0.5 * 0.2), 1e-9);
 }
 
+// Weights are relative: two equal weights of 1e308 (their sum overflows) are 0.5 each, as two of 1
+// (every weight became 0 and the density the floor).
+TEST(Mixture, HugeFiniteWeightsNormaliseLikeSmallOnes) {
+  const Mixture big(
+      {comp(1e308, 1.0, 0.0, 0.25, 0.04, 0.0), comp(1e308, 1.0, 0.0, 0.25, 0.04, 0.0)});
+  const Mixture one({comp(1.0, 1.0, 0.0, 0.25, 0.04, 0.0)});
+  EXPECT_DOUBLE_EQ(big.components()[0].weight, 0.5);
+  EXPECT_NEAR(big.logPdf(1.0, 0.0), one.logPdf(1.0, 0.0), 1e-12);
+}
+
 TEST(Mixture, CorrelatedWideComponentSumsThreeWindings) {
   const Mixture m({comp(1.0, 1.0, 0.1, 0.25, 1.0, 0.5)});
   EXPECT_NEAR(m.logPdf(1.2, 0.3), -1.08088884961608, kGoldenTol);

@@ -77,12 +77,21 @@ Mixture::Mixture(std::vector<MixtureComponent> components) : components_(std::mo
         c.covariance.determinant() <= 0.0)
       throw InvalidArgument(where + "covariance must be positive definite");
     c.mean(1) = wrapTo2Pi(c.mean(1));
-    total += c.weight;
+  }
+  for (const auto& c : components_) total += c.weight;
+  // Finite weights near 1e308 overflow the sum (every weight became 0): then relative to the
+  // largest one (the usual sum is kept bit for bit otherwise).
+  double largest = 1.0;
+  if (!std::isfinite(total)) {
+    largest = 0.0;
+    for (const auto& c : components_) largest = std::max(largest, c.weight);
+    total = 0.0;
+    for (const auto& c : components_) total += c.weight / largest;
   }
   cache_.resize(components_.size());
   for (std::size_t j = 0; j < components_.size(); ++j) {
     auto& c = components_[j];
-    c.weight /= total;
+    c.weight = largest == 1.0 ? c.weight / total : c.weight / largest / total;
     const Standardised s = standardise(c.covariance);
     Cached& k = cache_[j];
     k.inv_sr = 1.0 / s.sr;

@@ -201,6 +201,18 @@ const MapFormat& detectLocked(GlobalRegistry& g, const std::string& path) {
     const auto& f = g.formats.get(name);
     if (f.detect_fallback && f.detect_fallback(path, head)) return f;
   }
+  // A NeMo model or STeF map in a program that has not registered their formats (the CLI does;
+  // a program of one's own links the backend and registers it).
+  if (head.rfind("LHMPNEMO", 0) == 0 && !g.formats.contains("nemo"))
+    throw ParseError(path +
+                     ": a NeMo model, but this program has not registered the NeMo format: call "
+                     "lhmp::nemo::registerMapFormats() first (lhmp/nemo/NemoMap.hpp, link "
+                     "lhmp::nemo)");
+  if (head.rfind("lhmp-stef", 0) == 0 && !g.formats.contains("lhmp-stef"))
+    throw ParseError(path +
+                     ": a STeF map, but this program has not registered the STeF format: call "
+                     "lhmp::stef::registerMapFormats() first (lhmp/stef/StefMap.hpp, link "
+                     "lhmp::stef)");
   throw ParseError(path + ": cannot tell the map format; pass --map-format (known: " +
                    g.formats.knownList() + ")");
 }

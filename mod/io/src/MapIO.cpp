@@ -191,8 +191,35 @@ void appendRow(std::string& out, const std::vector<double>& v, std::size_t ratio
   out += '\n';
 }
 
+// What every discrete reader requires of a row, checked before a writer writes (the writers wrote
+// NaN positions and speeds their own readers then refused): a finite position, weight, mean and
+// covariance per component. p, q and the extra columns may be NaN (unknown).
+void requireWritable(const std::string& path, const std::vector<MapLocation>& locations) {
+  for (std::size_t i = 0; i < locations.size(); ++i) {
+    const MapLocation& l = locations[i];
+    const auto bad = [&](const std::string& what, double v) {
+      throw InvalidArgument(path + ": cannot write location " + std::to_string(i) + " (x " +
+                            formatDouble(l.x_m) + ", y " + formatDouble(l.y_m) + "): " + what +
+                            " = " + formatDouble(v) + "; must be finite (the readers refuse it)");
+    };
+    if (!std::isfinite(l.x_m)) bad("x", l.x_m);
+    if (!std::isfinite(l.y_m)) bad("y", l.y_m);
+    for (std::size_t k = 0; k < l.components.size(); ++k) {
+      const RawComponent& c = l.components[k];
+      const std::string ck = "component " + std::to_string(k) + " ";
+      if (!std::isfinite(c.weight)) bad(ck + "weight", c.weight);
+      if (!std::isfinite(c.mean_speed_mps)) bad(ck + "mean speed", c.mean_speed_mps);
+      if (!std::isfinite(c.mean_heading_rad)) bad(ck + "mean heading", c.mean_heading_rad);
+      for (int e = 0; e < 4; ++e)
+        if (!std::isfinite(c.covariance(e / 2, e % 2)))
+          bad(ck + "covariance", c.covariance(e / 2, e % 2));
+    }
+  }
+}
+
 DiscreteWriteReport writeCliffCsv(const std::string& path,
                                   const std::vector<MapLocation>& locations, bool matlab) {
+  requireWritable(path, locations);
   DiscreteWriteReport report;
   const auto locs =
       locationsWithRows(locations, matlab ? "cliff-matlab-csv" : "cliff-python-csv", report);
@@ -334,6 +361,7 @@ std::vector<MapLocation> readCliffXml(const std::string& path) {
 
 DiscreteWriteReport writeCliffXml(const std::string& path,
                                   const std::vector<MapLocation>& locations) {
+  requireWritable(path, locations);
   double x_min = INFINITY, x_max = -INFINITY, y_min = INFINITY, y_max = -INFINITY;
   for (const auto& l : locations) {
     x_min = std::min(x_min, l.x_m);
@@ -486,6 +514,7 @@ std::vector<MapLocation> readLhmpDiscrete(const std::string& path) {
 
 DiscreteWriteReport writeLhmpDiscrete(const std::string& path,
                                       const std::vector<MapLocation>& locations) {
+  requireWritable(path, locations);
   std::string o = std::string(kDiscreteMagic) + " " + std::to_string(kDiscreteVersion) + "\n";
   o += "# L,x_m,y_m,motion_ratio_p,observation_ratio_q,n_components\n";
   o += "# C,weight,mean_speed_mps,mean_heading_rad,cov_rr,cov_rt,cov_tr,cov_tt,extra1,extra2\n";
