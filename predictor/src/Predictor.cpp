@@ -244,7 +244,22 @@ MoDPredictor::Draw MoDPredictor::draw(double x_m, double y_m, double t_s, const 
   return d;
 }
 
+namespace {
+// A start state a caller of the library filled by hand: NaN rolled out as NaN points (CVM) or
+// was refused by the map's query naming the next step, not the start.
+void requireFiniteStart(const StartState& s, const char* who) {
+  if (!(std::isfinite(s.t_s) && std::isfinite(s.x_m) && std::isfinite(s.y_m) &&
+        std::isfinite(s.speed_mps) && std::isfinite(s.heading_rad) && s.speed_mps >= 0.0))
+    throw InvalidArgument(std::string(who) + ": start state (t " + std::to_string(s.t_s) + ", x " +
+                          std::to_string(s.x_m) + ", y " + std::to_string(s.y_m) + ", speed " +
+                          std::to_string(s.speed_mps) + ", heading " +
+                          std::to_string(s.heading_rad) +
+                          "); every value must be finite and the speed >= 0");
+}
+}  // namespace
+
 Prediction MoDPredictor::predict(const StartState& start, Rng& rng) const {
+  requireFiniteStart(start, "MoDPredictor::predict");
   const int k = options_.num_rollouts - options_.mixtureCvmRollouts();
   Prediction out;
   if (options_.resample_factor > 1) {
@@ -534,6 +549,7 @@ ConstantVelocityPredictor::ConstantVelocityPredictor(PredictorOptions options, F
 }
 
 Prediction ConstantVelocityPredictor::predict(const StartState& start, Rng& rng) const {
+  requireFiniteStart(start, "ConstantVelocityPredictor::predict");
   const int steps = options_.numSteps();
   Prediction out;
   out.start = start;

@@ -247,6 +247,13 @@ StartState estimateStartState(const std::vector<TrajectoryPoint>& observed, doub
     if (!std::isfinite(p.speed_mps) || !std::isfinite(p.heading_rad))
       throw InvalidArgument("estimateStartState: observed point " + std::to_string(i) +
                             " has a non-finite velocity");
+    if (!std::isfinite(p.t_s) || !std::isfinite(p.x_m) || !std::isfinite(p.y_m))
+      throw InvalidArgument("estimateStartState: observed point " + std::to_string(i) +
+                            " has a non-finite time or position (t " + num(p.t_s) + ", x " +
+                            num(p.x_m) + ", y " + num(p.y_m) + ")");
+    if (p.speed_mps < 0.0)
+      throw InvalidArgument("estimateStartState: observed point " + std::to_string(i) +
+                            " has speed " + num(p.speed_mps) + "; must be >= 0");
     w_sum += w;
     speed += w * p.speed_mps;
     s += w * std::sin(p.heading_rad);

@@ -604,6 +604,34 @@ TEST(ConstantVelocityPredictor, IsExact) {
   }
 }
 
+// A start state filled by hand with NaN, inf or a negative speed is refused naming the start
+// (the CVM rolled NaN out as points; the sampler named a map query of its next step); so are such
+// points in estimateStartState's window (a NaN position became the start).
+TEST(ConstantVelocityPredictor, RefusesANonFiniteStartState) {
+  PredictorOptions o;
+  o.dt_s = 0.4;
+  o.horizon_s = 4.0;
+  ConstantVelocityPredictor p(o);
+  Rng rng(kSeed);
+  for (const StartState& bad :
+       {start(NAN, 2.0, 1.5, 0.3, 10.0), start(1.0, INFINITY, 1.5, 0.3, 10.0),
+        start(1.0, 2.0, NAN, 0.3, 10.0), start(1.0, 2.0, -2.0, 0.3, 10.0),
+        start(1.0, 2.0, 1.5, NAN, 10.0)}) {
+    try {
+      p.predict(bad, rng);
+      ADD_FAILURE() << "predicted from x " << bad.x_m << ", speed " << bad.speed_mps;
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find("ConstantVelocityPredictor::predict: start state"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  const std::vector<TrajectoryPoint> window{{0.0, 0.0, 0.0, 1.0, 0.0}, {1.0, NAN, 0.0, 1.0, 0.0}};
+  EXPECT_THROW(estimateStartState(window, 1.5), InvalidArgument);
+  const std::vector<TrajectoryPoint> backwards{{0.0, 0.0, 0.0, -2.0, 0.0}};
+  EXPECT_THROW(estimateStartState(backwards, 1.5), InvalidArgument);
+}
+
 TEST(ConstantVelocityPredictor, StopsAtWalls) {
   PredictorOptions o;
   o.horizon_s = 5.0;
