@@ -185,6 +185,18 @@ struct PeopleAt {
 PeopleAt peopleAt(const PeopleSource& src, double t) {
   PeopleAt out;
   out.present = people::peopleAt(src.trajectories, t, src.observe_points);
+  if (out.present.observed.empty() && !src.trajectories.empty()) {
+    // A --time outside the recording planned as if nobody were there without a word.
+    double t0 = INFINITY, t1 = -INFINITY;
+    for (const auto& tr : src.trajectories)
+      if (!tr.points.empty())
+        t0 = std::min(t0, tr.points.front().t_s), t1 = std::max(t1, tr.points.back().t_s);
+    if (t < t0 || t > t1)
+      info() << "plan: note: --time " << io::formatDouble(t)
+             << " is outside the --people recording (" << io::formatDouble(t0) << " to "
+             << io::formatDouble(t1) << " s): nobody is observed, the path is the one without "
+             << "people\n";
+  }
   out.prediction = people::predictPeople(*src.predictor, out.present.observed, t, src.options,
                                          src.observe_points, src.seed);
   return out;
@@ -388,6 +400,13 @@ void runPlan(const PlanArgs& a) {
   const auto pairs = a.pairs_path.empty() ? std::vector<planner::NamedRequest>{}
                                           : planner::loadPlanPairs(a.pairs_path);
   const auto occ = occupancy::OccupancyMap::load(a.occupancy_path);
+  // Inflation rounds to whole cells, so a radius under one cell inflates nothing and a path may
+  // cut the corner of a one-cell wall (said, not refused: a point robot is a valid model).
+  if (opt.robot_radius_m < occ.resolution())
+    std::cerr << "plan: warning: robot_radius_m = " << io::formatDouble(opt.robot_radius_m)
+              << " is below the occupancy map's cell of " << io::formatDouble(occ.resolution())
+              << " m: walls one cell thick may be cut at their corners; give robot_radius_m of "
+                 "at least one cell\n";
   const auto mod = a.map.load();
   const auto fp_owned = [&] {
     try {

@@ -443,7 +443,11 @@ PlanResult FlowPlanner::plan(const PlanRequest& req) const {
     result.iterations = ro.evaluations;
     result.cost_curve = ro.curve;
     if (ro.states.empty() && guide->empty()) {
-      result.status = "No solution (the guide path's grid search found none)";
+      result.status =
+          "No solution (the guide path's grid search found none on its " +
+          formatNumber(options_.guide_cell_m) +
+          " m grid: a passage narrower than about one guide cell can be missed; a smaller "
+          "guide_cell_m or planner: rrtstar may find one)";
       return result;
     }
     fallback = ro.states.empty();

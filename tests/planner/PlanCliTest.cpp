@@ -305,6 +305,21 @@ TEST(PlanCli, PeopleArePredictedAvoidedAndBadRowsAreClearErrors) {
   ASSERT_EQ(early.status, 0) << early.output;
   std::ifstream ein(d / "e.json");
   EXPECT_EQ(nlohmann::json::parse(ein)["people"]["present"].get<int>(), 0);
+  // ... and it says so (a time outside the recording planned without a word).
+  EXPECT_THAT(early.output, HasSubstr("plan: note: --time 50 is outside the --people recording "
+                                      "(90 to 105 s): nobody is observed"));
+  EXPECT_THAT(r.output, Not(HasSubstr("outside the --people recording")));
+  EXPECT_THAT(r.output, Not(HasSubstr("robot_radius_m")));  // 0.2 m on 0.1 m cells
+  // A robot radius under one cell inflates nothing: said (a 1-cell wall's corner can be cut).
+  std::ofstream(d / "thin.yaml") << "state_space: r2\niterations: 300\nrange_m: 2.0\n"
+                                    "robot_radius_m: 0.05\nseed: 3\ncost: dtc\nw_c: 0.1\n";
+  const auto thin = run("plan --map " + (d / "corridor_cliff.csv").string() +
+                        " --map-format cliff-matlab-csv --occupancy " +
+                        (d / "corridor.yaml").string() + " --config " + (d / "thin.yaml").string() +
+                        " --start 1 4 --goal 19 4 --time 100 --json " + (d / "t.json").string());
+  EXPECT_EQ(thin.status, 0) << thin.output;
+  EXPECT_THAT(thin.output, HasSubstr("plan: warning: robot_radius_m = 0.05 is below the occupancy "
+                                     "map's cell of 0.1 m"));
   // --people without --time, and a bad row: one clear message each.
   const auto no_t = run(common + " --json " + (d / "x.json").string());
   EXPECT_NE(no_t.status, 0);
