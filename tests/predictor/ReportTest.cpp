@@ -110,6 +110,32 @@ TEST(Report, HorizonCurvesReadSummariesAndNameBadFiles) {
     EXPECT_THAT(e.what(), HasSubstr(bad + ": a horizon lacks a number horizon_s or ade_mean"));
   }
   EXPECT_THROW(horizonCurve(good, "nll"), InvalidArgument);
+  // Not what lhmp predict writes (a probe, 2026-12-25): no horizon at all (an empty plot), a share
+  // of 7 (drawn as 700 %), a horizon twice; unsorted horizons are drawn in order (a zigzag).
+  const auto refusedWith = [&](const std::string& text, const std::string& metric,
+                               const std::string& what) {
+    io::writeFileAtomically(bad, text);
+    try {
+      horizonCurve(bad, metric);
+      ADD_FAILURE() << text;
+    } catch (const ParseError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(what)) << text;
+    }
+  };
+  refusedWith("{\"horizons\": []}", "ade", "no horizon with a ade_mean to draw");
+  refusedWith("{\"horizons\": [{\"horizon_s\": 10, \"kde_coverage_50\": 7}]}", "kde_coverage_50",
+              "kde_coverage_50 = 7; not what lhmp predict writes (horizons > 0, shares in [0, 1])");
+  refusedWith(
+      "{\"horizons\": [{\"horizon_s\": 10, \"ade_mean\": 1}, {\"horizon_s\": 10, \"ade_mean\": "
+      "2}]}",
+      "ade", "horizon_s = 10 appears twice");
+  io::writeFileAtomically(bad,
+                          "{\"horizons\": [{\"horizon_s\": 20, \"ade_mean\": 2}, {\"horizon_s\": "
+                          "10, \"ade_mean\": 1}]}");
+  const auto sorted = horizonCurve(bad, "ade");
+  ASSERT_EQ(sorted.size(), 3u);
+  EXPECT_EQ(sorted[1], std::make_pair(10.0, 1.0));
+  EXPECT_EQ(sorted[2], std::make_pair(20.0, 2.0));
   // minADE and KDE-NLL read their own keys; the KDE-NLL curve has no start point.
   const auto min_ade = horizonCurve(good, "min_ade");
   ASSERT_EQ(min_ade.size(), 7u);

@@ -391,8 +391,25 @@ std::vector<std::pair<double, double>> horizonCurve(const std::string& json_path
     if (!h.is_object() || !h.contains("horizon_s") || !h.contains(key) ||
         !h["horizon_s"].is_number() || !h[key].is_number())
       throw ParseError(json_path + ": a horizon lacks a number horizon_s or " + key);
-    curve.emplace_back(h["horizon_s"].get<double>(), h[key].get<double>());
+    const double hs = h["horizon_s"].get<double>(), v = h[key].get<double>();
+    // What lhmp predict writes: a finite horizon > 0, finite metrics, shares in [0, 1] (a share of
+    // 7 was drawn as 700 %).
+    if (!(std::isfinite(hs) && hs > 0.0) || !std::isfinite(v) ||
+        (coverage && !(v >= 0.0 && v <= 1.0)))
+      throw ParseError(json_path + ": horizon_s = " + formatNumber(hs) + ", " + key + " = " +
+                       formatNumber(v) + "; not what lhmp predict writes (horizons > 0" +
+                       (coverage ? ", shares in [0, 1])" : ", finite metrics)"));
+    curve.emplace_back(hs, v);
   }
+  // Drawn in horizon order (unsorted horizons were joined as a zigzag); one horizon once.
+  std::sort(curve.begin(), curve.end());
+  for (std::size_t i = 1; i < curve.size(); ++i)
+    if (curve[i].first == curve[i - 1].first)
+      throw ParseError(json_path + ": horizon_s = " + formatNumber(curve[i].first) +
+                       " appears twice");
+  if (curve.size() < (metric != "kde_nll" && !coverage ? 2u : 1u))
+    throw ParseError(json_path + ": no horizon with a " + key +
+                     " to draw (every horizon empty, or \"horizons\" is [])");
   return curve;
 }
 
