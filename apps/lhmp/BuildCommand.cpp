@@ -117,7 +117,7 @@ void run(const BuildArgs& a) {
   summary["write_s"] = write_s;
   summary["total_s"] = secondsSince(t_start);
   io::writeFileAtomically(a.out + ".config.yaml", spec.effectiveYaml());
-  writeJson(a.out + ".build.json", summary.dump(2, ' ', false, kJsonReplaceInvalidUtf8));
+  writeJson(a.out + ".build.json", summary);
   outputs->commit();
   info() << "build: wrote " << a.out << " (build " << summary["build_s"].get<double>()
          << " s, write " << write_s << " s)\n";

@@ -685,7 +685,7 @@ void run(const CalibrateArgs& a) {
     j["choices"] = log;
     j["config"] = nlohmann::json::parse(predictor::configJson(cfg));
     j["seconds"] = std::chrono::duration<double>(Clock::now() - t_start).count();
-    writeJson(a.json_path, j.dump(2, ' ', false, kJsonReplaceInvalidUtf8));
+    writeJson(a.json_path, j);
   }
   finals->commit();
   std::cout << "calibrate: wrote " << a.out << " in "

@@ -355,4 +355,8 @@ void writeJson(const std::string& path, const std::string& json_text) {
   io::writeFileAtomically(path, json_text + "\n");
 }
 
+void writeJson(const std::string& path, const nlohmann::json& json) {
+  writeJson(path, json.dump(2, ' ', false, nlohmann::json::error_handler_t::replace));
+}
+
 }  // namespace lhmp::app

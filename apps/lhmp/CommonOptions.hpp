@@ -18,10 +18,6 @@
 
 namespace lhmp::app {
 
-/// JSON outputs replace bytes that are not UTF-8 (a file or a title named in Latin-1) by U+FFFD
-/// instead of failing after the work ("[json.exception.type_error.316] invalid UTF-8 byte").
-inline constexpr auto kJsonReplaceInvalidUtf8 = nlohmann::json::error_handler_t::replace;
-
 struct MapArgs {
   std::string path;
   std::string format;  // "" = detect
@@ -127,5 +123,9 @@ CLI::Option* addChecked(CLI::App& cmd, const std::string& name, V& variable,
 
 /// Writes a JSON text atomically; the folder must exist.
 void writeJson(const std::string& path, const std::string& json_text);
+/// Writes a JSON value indented by 2, bytes that are not UTF-8 (a file or a title named in
+/// Latin-1) replaced by U+FFFD instead of failing after the work ("[json.exception.type_error.316]
+/// invalid UTF-8 byte").
+void writeJson(const std::string& path, const nlohmann::json& json);
 
 }  // namespace lhmp::app

@@ -104,7 +104,7 @@ void addCompareNllCommand(CLI::App& app) {
                         {"p_value", c.p_value},
                         {"ours", *ours},
                         {"baseline", *base}};
-    writeJson(*json, j.dump(2, ' ', false, kJsonReplaceInvalidUtf8));
+    writeJson(*json, j);
     std::cout << "n = " << c.n << ", mean(NLL_baseline - NLL_ours) = " << c.diff_mean << " [95% CI "
               << c.ci95_low << ", " << c.ci95_high << "], one-sided p = " << c.p_value << "\n";
   });

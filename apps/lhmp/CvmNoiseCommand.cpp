@@ -68,7 +68,7 @@ void run(const CvmNoiseArgs& a) {
     j["pooled"] = toJson(est.pooled);
     j["suggested"] = {{"heading_sigma_rad", est.pooled.heading_rms_rad},
                       {"speed_sigma_mps", est.pooled.speed_rms_mps}};
-    writeJson(a.json_path, j.dump(2, ' ', false, kJsonReplaceInvalidUtf8));
+    writeJson(a.json_path, j);
     std::cout << "wrote " << a.json_path << "\n";
   }
 }

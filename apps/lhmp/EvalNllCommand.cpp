@@ -196,7 +196,7 @@ void run(const EvalNllArgs& a) {
         " in --exclude-hours, " + std::to_string(counts.excluded_by_time_blocks) +
         " on the other --time-blocks side; nothing is written");
   OutputBatch outputs;  // the summary and the per-sample CSV, both or neither
-  writeJson(a.json_path, j.dump(2, ' ', false, kJsonReplaceInvalidUtf8));
+  writeJson(a.json_path, j);
   if (csv) csv->commit();
   outputs.commit();
   info() << "eval-nll: " << summary.n << " samples read in " << seconds(read_time)

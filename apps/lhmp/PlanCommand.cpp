@@ -541,8 +541,7 @@ void runPlan(const PlanArgs& a) {
     }
     // The summary last: its presence means every pair's files are there.
     io::writeFileAtomically((fs::path(a.out_dir) / "plan.effective.yaml").string(), effective);
-    writeJson((fs::path(a.out_dir) / "summary.json").string(),
-              summary.dump(2, ' ', false, kJsonReplaceInvalidUtf8));
+    writeJson((fs::path(a.out_dir) / "summary.json").string(), summary);
     return;
   }
 
@@ -572,7 +571,7 @@ void runPlan(const PlanArgs& a) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_people).count();
   }
   OutputBatch outputs;  // the JSON, its effective config, the CSV and the picture: all or none
-  writeJson(a.json_path, out.dump(2, ' ', false, kJsonReplaceInvalidUtf8));
+  writeJson(a.json_path, out);
   const fs::path jp(a.json_path);
   io::writeFileAtomically((jp.parent_path() / (jp.stem().string() + ".effective.yaml")).string(),
                           effective);

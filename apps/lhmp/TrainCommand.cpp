@@ -160,7 +160,7 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
     nlohmann::json j = epochJson(e);
     j["member"] = member + 1;
     log_json["epochs"].push_back(std::move(j));
-    writeJson(log, log_json.dump(2, ' ', false, kJsonReplaceInvalidUtf8));
+    writeJson(log, log_json);
   };
   nemo::TrainResult r = nemo::trainStreaming(config, source, ro);
   if (writer) epochs->finish();
@@ -249,7 +249,7 @@ void runTrain(CLI::App& cmd, const TrainArgs& a) {
     }
     log_json["ensemble_members"] = members;
   }
-  writeJson(log, log_json.dump(2, ' ', false, kJsonReplaceInvalidUtf8));
+  writeJson(log, log_json);
   outputs.commit();
   if (r.members.empty()) {
     std::cout << "train: " << r.message << "; best epoch " << r.best_epoch << " (validation NLL "

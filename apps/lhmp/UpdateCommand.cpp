@@ -206,7 +206,7 @@ void run(CLI::App& cmd, const UpdateArgs& a) {
   log_json["config"] = a.config_path;
   log_json["status"] = r.training.message;
   log_json["seconds_total"] = seconds;
-  writeJson(log, log_json.dump(2, ' ', false, kJsonReplaceInvalidUtf8));
+  writeJson(log, log_json);
   outputs.commit();
   std::cout << "update: " << r.training.message << " on " << r.new_samples << " new + "
             << r.replay_samples << " replayed samples; best epoch " << r.training.best_epoch
